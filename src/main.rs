@@ -1,1 +1,93 @@
-fn main() {}
+//! `jetbed`: the command-line program of the CFD-DEM system (run scenes, benchmarks).
+
+mod bench;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(
+    name = "jetbed",
+    version,
+    about = "CFD-DEM co-simulation of dense gas-particle flows"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene (DEM alone when the scene has no gas), or resume a checkpoint.
+    Run {
+        /// Scene file (TOML).
+        scene: Option<PathBuf>,
+        /// Resume from this checkpoint instead (bitwise identical to an uninterrupted run).
+        #[arg(long)]
+        resume: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output folder (default: target/runs/<scene name>).
+        #[arg(long)]
+        output: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Benchmarks (print named figures; not tests).
+    Bench {
+        #[command(subcommand)]
+        what: bench::BenchCommand,
+    },
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run {
+            scene,
+            resume,
+            threads,
+            output,
+            quiet,
+        } => {
+            let pool = thread_pool(threads)?;
+            let opts = dem::run::RunOptions {
+                progress: !quiet,
+                max_steps: None,
+                output_dir: output,
+            };
+            let summary = pool
+                .install(|| dem::run::run(scene.as_deref(), resume.as_deref(), &opts))
+                .map_err(anyhow::Error::from)
+                .context("run failed")?;
+            let s = &summary.sim;
+            println!(
+                "{:?} at step {} (t = {:.6e} s): {} particles, {} steps in {:.2} s ({:.3e} particle-steps/s)",
+                summary.end,
+                s.step,
+                s.time,
+                s.particles.len(),
+                summary.steps,
+                summary.wall_s,
+                summary.steps as f64 * s.particles.len() as f64 / summary.wall_s.max(1e-9)
+            );
+            println!("outputs: {}", summary.output_dir.display());
+            println!("checkpoint: {}", summary.checkpoint.display());
+            Ok(())
+        }
+        Command::Bench { what } => bench::run(what),
+    }
+}
+
+/// A rayon pool with `threads` workers (all cores when `None`).
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        anyhow::ensure!(t >= 1, "--threads must be >= 1, got {t}");
+        b = b.num_threads(t);
+    }
+    Ok(b.build()?)
+}

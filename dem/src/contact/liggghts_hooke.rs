@@ -1,0 +1,63 @@
+//! A law that reproduces LIGGGHTS 3.8 `pair gran model hooke/stiffness tangential history
+//! limitForce on` (with `absolute_damping off`) term by term, for regression runs.
+//!
+//! Normal: F_n = k_n delta + gamma_n m_eff v_n (approach positive), clamped at 0 (limitForce).
+//! Tangential: s += v_t dt, then s projected (not rotated) onto the tangent plane; trial
+//! F_t = -k_t s; if k_t |s| > mu F_n it slides: F_t scaled to mu F_n, s = -F_t / k_t, no damping;
+//! otherwise F_t = -k_t s - gamma_t m_eff v_t (damping added after the Coulomb check).
+
+use super::{ContactForce, ContactGeometry, ContactLaw, PairCoefficients};
+use crate::vec3::*;
+
+/// LIGGGHTS hooke/stiffness with tangential history and limitForce.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LiggghtsHooke;
+
+impl ContactLaw for LiggghtsHooke {
+    #[inline(always)]
+    fn force(
+        &self,
+        g: &ContactGeometry,
+        c: &PairCoefficients,
+        history: Option<&mut Vec3>,
+    ) -> ContactForce {
+        let n = g.normal;
+        let vn = dot(g.relative_velocity, n);
+        let fn_mag = (c.kn * g.overlap + c.normal_damping * g.effective_mass * vn).max(0.0);
+        let mut force = scale(n, -fn_mag);
+        let mut elastic = 0.5 * c.kn * g.overlap * g.overlap;
+        let mut tangential = [0.0; 3];
+        if let Some(s_ref) = history {
+            let vt = add_scaled(g.relative_velocity, n, -vn);
+            let mut s = add_scaled(*s_ref, vt, g.dt);
+            s = add_scaled(s, n, -dot(s, n));
+            let mut ft = scale(s, -c.kt);
+            let f_shear = c.kt * norm(s);
+            let f_friction = c.friction * fn_mag;
+            if f_shear > f_friction {
+                if f_shear > 0.0 {
+                    ft = scale(ft, f_friction / f_shear);
+                    s = scale(ft, -1.0 / c.kt);
+                } else {
+                    ft = [0.0; 3];
+                }
+            } else {
+                ft = add_scaled(ft, vt, -c.tangential_damping * g.effective_mass);
+            }
+            *s_ref = s;
+            elastic += 0.5 * c.kt * norm2(s);
+            force = add(force, ft);
+            tangential = ft;
+        }
+        ContactForce {
+            force,
+            tangential,
+            elastic_energy: elastic,
+        }
+    }
+
+    #[inline(always)]
+    fn lever_arm(&self, radius: f64, _overlap: f64) -> f64 {
+        radius
+    }
+}

@@ -1,0 +1,90 @@
+//! Contact laws: pure functions from one contact's geometry (passed by value) and its tangential
+//! history to the force on particle `i`.
+//!
+//! Sign conventions used by every law: `n` is the unit normal from particle `i` towards its
+//! partner (particle `j` or the wall), `delta > 0` the overlap, `v_rel` the velocity of `i`'s
+//! contact point relative to the partner's, so `v_n = v_rel . n > 0` means approach. The
+//! tangential history `s` is the accumulated tangential displacement of `i` relative to the
+//! partner. The force on `j` is the negative of the force on `i`.
+
+pub mod liggghts_hooke;
+pub mod spring_dashpot;
+
+pub use liggghts_hooke::LiggghtsHooke;
+pub use spring_dashpot::SpringDashpot;
+
+use crate::vec3::Vec3;
+
+/// Geometry and kinematics of one contact, as seen from particle `i`.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactGeometry {
+    /// Unit normal from `i` towards the partner.
+    pub normal: Vec3,
+    /// Overlap, m (positive in contact).
+    pub overlap: f64,
+    /// Contact-point velocity of `i` relative to the partner, m/s.
+    pub relative_velocity: Vec3,
+    /// Effective mass m_i m_j / (m_i + m_j), or m_i for a wall, kg.
+    pub effective_mass: f64,
+    /// Time step, s.
+    pub dt: f64,
+}
+
+/// Result of one contact evaluation.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ContactForce {
+    /// Total force on `i`, N.
+    pub force: Vec3,
+    /// Tangential part of the force on `i`, N (its torque on `i` is r_i n x f_t).
+    pub tangential: Vec3,
+    /// Elastic energy stored in the contact's springs, J.
+    pub elastic_energy: f64,
+}
+
+/// Coefficients of one pair type (particle-particle or particle-wall) of a law.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PairCoefficients {
+    /// Normal spring stiffness k_n, N/m.
+    pub kn: f64,
+    /// Tangential spring stiffness k_t, N/m.
+    pub kt: f64,
+    /// Coulomb friction coefficient mu (0 = frictionless: no tangential force, no history).
+    pub friction: f64,
+    /// Normal damping: for [`SpringDashpot`] the dimensionless factor
+    /// c = 2 |ln e| / sqrt(pi^2 + ln^2 e) with eta_n = c sqrt(m_eff k_n) (kg/s);
+    /// for [`LiggghtsHooke`] gamma_n in 1/s with eta_n = m_eff gamma_n.
+    pub normal_damping: f64,
+    /// Tangential damping: for [`SpringDashpot`] the ratio eta_t / eta_n;
+    /// for [`LiggghtsHooke`] gamma_t in 1/s with eta_t = m_eff gamma_t.
+    pub tangential_damping: f64,
+}
+
+/// A contact law: a pure function of the geometry, the coefficients and the history.
+/// Implementations are zero-sized or small `Copy` types so the force loop is monomorphised
+/// (static dispatch chosen once per run by one `match`).
+pub trait ContactLaw: Copy + Send + Sync + 'static {
+    /// Evaluates one contact. `history` is `Some` exactly when the pair type has friction.
+    fn force(
+        &self,
+        geom: &ContactGeometry,
+        coef: &PairCoefficients,
+        history: Option<&mut Vec3>,
+    ) -> ContactForce;
+
+    /// Radius of `i` used for its contact point (lever arm) given its radius and the overlap, m.
+    fn lever_arm(&self, radius: f64, overlap: f64) -> f64;
+}
+
+/// Damping factor c(e) = 2 |ln e| / sqrt(pi^2 + ln^2 e) of the linear spring-dashpot
+/// (eta_n = c sqrt(m_eff k_n) gives restitution e; e = 0 would be infinite damping).
+pub fn damping_factor_from_restitution(e: f64) -> f64 {
+    let l = e.ln().abs();
+    2.0 * l / (std::f64::consts::PI.powi(2) + l * l).sqrt()
+}
+
+/// Collision time tau = pi / sqrt(k/m - (eta/2m)^2) of the damped linear spring, s,
+/// for effective mass `m_eff` (kg), stiffness `kn` (N/m) and damping `eta` (kg/s).
+pub fn collision_time(m_eff: f64, kn: f64, eta: f64) -> f64 {
+    let w2 = kn / m_eff - (eta / (2.0 * m_eff)).powi(2);
+    std::f64::consts::PI / w2.sqrt()
+}

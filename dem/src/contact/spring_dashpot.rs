@@ -1,0 +1,72 @@
+//! The default law: linear spring-dashpot as in MFIX-Exa (DESIGN.md section 3).
+//!
+//! Normal: F_n,i = -(k_n delta + eta_n v_n) n, eta_n = 2 sqrt(m_eff k_n) |ln e| / sqrt(pi^2 + ln^2 e)
+//! (Cundall & Strack 1979; the damping that gives restitution e for the linear oscillator).
+//! Tangential: history s rotated onto the current tangent plane (magnitude kept), s += v_t dt,
+//! F_t = -k_t s - eta_t v_t with k_t = 2/7 k_n and eta_t = 0.5 eta_n by default; if
+//! |F_t| > mu |F_n| the force is scaled to mu |F_n| and s reset to the consistent value
+//! s = -(F_t + eta_t v_t) / k_t. The normal force is not clamped: the damped linear oscillator's
+//! restitution then equals e exactly for the continuous equations.
+
+use super::{ContactForce, ContactGeometry, ContactLaw, PairCoefficients};
+use crate::vec3::*;
+
+/// Linear spring-dashpot with rotated tangential history (our default law).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SpringDashpot;
+
+impl ContactLaw for SpringDashpot {
+    #[inline(always)]
+    fn force(
+        &self,
+        g: &ContactGeometry,
+        c: &PairCoefficients,
+        history: Option<&mut Vec3>,
+    ) -> ContactForce {
+        let n = g.normal;
+        let eta_n = c.normal_damping * (g.effective_mass * c.kn).sqrt();
+        let vn = dot(g.relative_velocity, n);
+        let fn_mag = c.kn * g.overlap + eta_n * vn;
+        let mut force = scale(n, -fn_mag);
+        let mut elastic = 0.5 * c.kn * g.overlap * g.overlap;
+        let mut tangential = [0.0; 3];
+        if let Some(s_ref) = history {
+            let vt = add_scaled(g.relative_velocity, n, -vn);
+            let eta_t = c.tangential_damping * eta_n;
+            // Rotate the old displacement onto the current tangent plane, keeping its length.
+            let mut s = *s_ref;
+            let s_len2 = norm2(s);
+            if s_len2 > 0.0 {
+                let proj = add_scaled(s, n, -dot(s, n));
+                let p_len2 = norm2(proj);
+                s = if p_len2 > 0.0 {
+                    scale(proj, (s_len2 / p_len2).sqrt())
+                } else {
+                    [0.0; 3]
+                };
+            }
+            s = add_scaled(s, vt, g.dt);
+            let mut ft = add_scaled(scale(s, -c.kt), vt, -eta_t);
+            let f_max = c.friction * fn_mag.abs();
+            let ft2 = norm2(ft);
+            if ft2 > f_max * f_max {
+                ft = scale(ft, f_max / ft2.sqrt());
+                s = scale(add_scaled(ft, vt, eta_t), -1.0 / c.kt);
+            }
+            *s_ref = s;
+            elastic += 0.5 * c.kt * norm2(s);
+            force = add(force, ft);
+            tangential = ft;
+        }
+        ContactForce {
+            force,
+            tangential,
+            elastic_energy: elastic,
+        }
+    }
+
+    #[inline(always)]
+    fn lever_arm(&self, radius: f64, _overlap: f64) -> f64 {
+        radius
+    }
+}

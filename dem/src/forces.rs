@@ -1,0 +1,336 @@
+//! The force pass: particle-particle contacts over the half list in two phases of disjoint
+//! chunks (even chunks, then odd chunks), then particle-wall contacts per particle. No atomics:
+//! each task owns the force slots it writes, and every per-particle sum runs in a fixed order
+//! set by the neighbour list, so results are bitwise identical for any number of threads.
+
+use crate::contact::{ContactGeometry, ContactLaw, PairCoefficients};
+use crate::neighbour::NeighbourList;
+use crate::particles::Particles;
+use crate::vec3::*;
+use crate::wall::Wall;
+use rayon::prelude::*;
+
+/// Particles per block of the wall pass (fixed, so the reduction order is fixed).
+const WALL_BLOCK: usize = 4096;
+
+/// Which contact produced the largest overlap.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OverlapSite {
+    /// No contact.
+    None,
+    /// Between particles at indices (i, j).
+    Pair(usize, usize),
+    /// Between particle at index i and wall w.
+    Wall(usize, usize),
+}
+
+/// Sums over one force evaluation.
+#[derive(Clone, Debug)]
+pub struct ForceStats {
+    /// Elastic energy in all contact springs, J.
+    pub elastic_energy: f64,
+    /// Number of particle-particle contacts.
+    pub pair_contacts: u64,
+    /// Number of particle-wall contacts.
+    pub wall_contacts: u64,
+    /// Largest overlap divided by the smaller radius of the pair (or the particle's radius).
+    pub max_overlap_ratio: f64,
+    /// Where the largest overlap is.
+    pub max_overlap_site: OverlapSite,
+    /// Force exerted by the particles on each wall, N.
+    pub wall_force: Vec<Vec3>,
+}
+
+impl ForceStats {
+    fn empty(nwall: usize) -> Self {
+        ForceStats {
+            elastic_energy: 0.0,
+            pair_contacts: 0,
+            wall_contacts: 0,
+            max_overlap_ratio: 0.0,
+            max_overlap_site: OverlapSite::None,
+            wall_force: vec![[0.0; 3]; nwall],
+        }
+    }
+
+    /// Adds `o` after `self` (fixed order keeps sums reproducible).
+    fn merge(&mut self, o: ForceStats) {
+        self.elastic_energy += o.elastic_energy;
+        self.pair_contacts += o.pair_contacts;
+        self.wall_contacts += o.wall_contacts;
+        if o.max_overlap_ratio > self.max_overlap_ratio {
+            self.max_overlap_ratio = o.max_overlap_ratio;
+            self.max_overlap_site = o.max_overlap_site;
+        }
+        for (a, b) in self.wall_force.iter_mut().zip(o.wall_force) {
+            *a = add(*a, b);
+        }
+    }
+
+    fn note_overlap(&mut self, ratio: f64, site: OverlapSite) {
+        if ratio > self.max_overlap_ratio || ratio.is_nan() {
+            self.max_overlap_ratio = ratio;
+            self.max_overlap_site = site;
+        }
+    }
+}
+
+/// Contact coefficients of a run: particle-particle and particle-wall.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ContactCoefficients {
+    /// Particle-particle coefficients.
+    pub pp: PairCoefficients,
+    /// Particle-wall coefficients.
+    pub pw: PairCoefficients,
+}
+
+/// Evaluates all contact forces and torques into `p.force` / `p.torque` (overwritten).
+pub fn compute_forces<L: ContactLaw>(
+    law: L,
+    coef: &ContactCoefficients,
+    p: &mut Particles,
+    nl: &mut NeighbourList,
+    walls: &[Wall],
+    dt: f64,
+) -> ForceStats {
+    let n = p.len();
+    let Particles {
+        position,
+        velocity,
+        omega,
+        force,
+        torque,
+        radius,
+        mass,
+        ..
+    } = p;
+    let kin = Kinematics {
+        x: position,
+        v: velocity,
+        w: omega,
+        r: radius,
+        m: mass,
+    };
+    force.par_iter_mut().for_each(|f| *f = [0.0; 3]);
+    torque.par_iter_mut().for_each(|t| *t = [0.0; 3]);
+    let mut stats = ForceStats::empty(walls.len());
+    if n == 0 {
+        return stats;
+    }
+    let len = nl.chunk_len.max(1);
+    let nchunk = n.div_ceil(len);
+    let with_history = !nl.history.is_empty();
+    // Split the history into one slice per chunk (entries of the particles of that chunk).
+    let mut hist_even: Vec<&mut [Vec3]> = Vec::new();
+    let mut hist_odd: Vec<&mut [Vec3]> = Vec::new();
+    if with_history {
+        let mut rest: &mut [Vec3] = &mut nl.history;
+        let mut consumed = 0usize;
+        for c in 0..nchunk {
+            let end = nl.offsets[((c + 1) * len).min(n)] as usize;
+            let (head, tail) = rest.split_at_mut(end - consumed);
+            consumed = end;
+            rest = tail;
+            if c % 2 == 0 {
+                hist_even.push(head);
+            } else {
+                hist_odd.push(head);
+            }
+        }
+    }
+    let offsets = &nl.offsets;
+    let partners = &nl.partners;
+    for phase in 0..2usize {
+        let start = phase * len;
+        if start >= n {
+            break;
+        }
+        let hist = if phase == 0 {
+            std::mem::take(&mut hist_even)
+        } else {
+            std::mem::take(&mut hist_odd)
+        };
+        let mut hist_iter: Vec<Option<&mut [Vec3]>> = hist.into_iter().map(Some).collect();
+        let npiece = (n - start).div_ceil(2 * len);
+        hist_iter.resize_with(npiece, || None);
+        let partials: Vec<ForceStats> = force[start..]
+            .par_chunks_mut(2 * len)
+            .zip(torque[start..].par_chunks_mut(2 * len))
+            .zip(hist_iter.into_par_iter())
+            .enumerate()
+            .map(|(k, ((f, t), h))| {
+                let c = 2 * k + phase;
+                let base = c * len;
+                pair_chunk(
+                    law,
+                    &coef.pp,
+                    &kin,
+                    offsets,
+                    partners,
+                    base,
+                    (base + len).min(n),
+                    f,
+                    t,
+                    h,
+                    dt,
+                    walls.len(),
+                )
+            })
+            .collect();
+        for s in partials {
+            stats.merge(s);
+        }
+    }
+
+    // Walls: each particle only touches its own force.
+    if !walls.is_empty() {
+        let woff = &nl.wall_offsets;
+        let wids = &nl.wall_ids;
+        let mut wh_pieces: Vec<Option<&mut [Vec3]>> = Vec::new();
+        let nblock = n.div_ceil(WALL_BLOCK);
+        if !nl.wall_history.is_empty() {
+            let mut rest: &mut [Vec3] = &mut nl.wall_history;
+            let mut consumed = 0usize;
+            for b in 0..nblock {
+                let end = woff[((b + 1) * WALL_BLOCK).min(n)] as usize;
+                let (head, tail) = rest.split_at_mut(end - consumed);
+                consumed = end;
+                rest = tail;
+                wh_pieces.push(Some(head));
+            }
+        } else {
+            wh_pieces.resize_with(nblock, || None);
+        }
+        let skin = nl.skin;
+        let partials: Vec<ForceStats> = force
+            .par_chunks_mut(WALL_BLOCK)
+            .zip(torque.par_chunks_mut(WALL_BLOCK))
+            .zip(wh_pieces.into_par_iter())
+            .enumerate()
+            .map(|(b, ((f, t), mut h))| {
+                let mut st = ForceStats::empty(walls.len());
+                let base = b * WALL_BLOCK;
+                let hbase = woff[base] as usize;
+                for (li, (fi, ti)) in f.iter_mut().zip(t.iter_mut()).enumerate() {
+                    let i = base + li;
+                    for e in woff[i] as usize..woff[i + 1] as usize {
+                        let w = wids[e] as usize;
+                        let ri = kin.r[i];
+                        let (phi, g) = walls[w].level_set(kin.x[i], ri + skin);
+                        let overlap = ri - phi;
+                        let hist = h.as_deref_mut().map(|hs| &mut hs[e - hbase]);
+                        if overlap <= 0.0 {
+                            if let Some(s) = hist {
+                                *s = [0.0; 3];
+                            }
+                            continue;
+                        }
+                        let nrm = scale(g, -1.0);
+                        let arm = law.lever_arm(ri, overlap);
+                        let vrel = add(kin.v[i], cross(scale(kin.w[i], arm), nrm));
+                        let geom = ContactGeometry {
+                            normal: nrm,
+                            overlap,
+                            relative_velocity: vrel,
+                            effective_mass: kin.m[i],
+                            dt,
+                        };
+                        let cf = law.force(&geom, &coef.pw, hist);
+                        *fi = add(*fi, cf.force);
+                        *ti = add(*ti, scale(cross(nrm, cf.tangential), arm));
+                        st.wall_force[w] = sub(st.wall_force[w], cf.force);
+                        st.elastic_energy += cf.elastic_energy;
+                        st.wall_contacts += 1;
+                        st.note_overlap(overlap / ri, OverlapSite::Wall(i, w));
+                    }
+                }
+                st
+            })
+            .collect();
+        for s in partials {
+            stats.merge(s);
+        }
+    }
+    stats
+}
+
+/// Read-only particle state used by the kernels.
+struct Kinematics<'a> {
+    x: &'a [Vec3],
+    v: &'a [Vec3],
+    w: &'a [Vec3],
+    r: &'a [f64],
+    m: &'a [f64],
+}
+
+/// Contacts of the particles [i0, i1); `f`/`t` start at particle `i0` and cover two chunks.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn pair_chunk<L: ContactLaw>(
+    law: L,
+    coef: &PairCoefficients,
+    k: &Kinematics,
+    offsets: &[u32],
+    partners: &[u32],
+    i0: usize,
+    i1: usize,
+    f: &mut [Vec3],
+    t: &mut [Vec3],
+    mut hist: Option<&mut [Vec3]>,
+    dt: f64,
+    nwall: usize,
+) -> ForceStats {
+    let mut st = ForceStats::empty(nwall);
+    let hbase = offsets[i0] as usize;
+    for i in i0..i1 {
+        let xi = k.x[i];
+        let ri = k.r[i];
+        let mi = k.m[i];
+        let (e0, e1) = (offsets[i] as usize, offsets[i + 1] as usize);
+        let mut fi = [0.0; 3];
+        let mut ti = [0.0; 3];
+        for e in e0..e1 {
+            let j = partners[e] as usize;
+            let d = sub(k.x[j], xi);
+            let dist2 = norm2(d);
+            let rj = k.r[j];
+            let rsum = ri + rj;
+            let h = hist.as_deref_mut().map(|hs| &mut hs[e - hbase]);
+            if dist2 >= rsum * rsum {
+                if let Some(s) = h {
+                    *s = [0.0; 3];
+                }
+                continue;
+            }
+            let dist = dist2.sqrt();
+            let overlap = rsum - dist;
+            let nrm = scale(d, 1.0 / dist);
+            let arm_i = law.lever_arm(ri, overlap);
+            let arm_j = law.lever_arm(rj, overlap);
+            let spin = add(scale(k.w[i], arm_i), scale(k.w[j], arm_j));
+            let vrel = add(sub(k.v[i], k.v[j]), cross(spin, nrm));
+            let mj = k.m[j];
+            let geom = ContactGeometry {
+                normal: nrm,
+                overlap,
+                relative_velocity: vrel,
+                effective_mass: mi * mj / (mi + mj),
+                dt,
+            };
+            let cf = law.force(&geom, coef, h);
+            fi = add(fi, cf.force);
+            let lj = j - i0;
+            f[lj] = sub(f[lj], cf.force);
+            let c = cross(nrm, cf.tangential);
+            ti = add_scaled(ti, c, arm_i);
+            t[lj] = add_scaled(t[lj], c, arm_j);
+            st.elastic_energy += cf.elastic_energy;
+            st.pair_contacts += 1;
+            st.note_overlap(overlap / ri.min(rj), OverlapSite::Pair(i, j));
+        }
+        let li = i - i0;
+        f[li] = add(f[li], fi);
+        t[li] = add(t[li], ti);
+    }
+    st
+}

@@ -1,0 +1,364 @@
+//! Neighbour search: a cell list sorts particles by cell (for memory locality), then a half
+//! Verlet list (partners j > i within r_i + r_j + skin) and a particle-wall candidate list are
+//! built. Lists are rebuilt only when some particle moved more than half the skin since the last
+//! build. Tangential histories are carried across rebuilds by particle id.
+//!
+//! The list also fixes the chunk length used by the force pass: chunks of `chunk_len`
+//! consecutive particles such that every partner of a particle in chunk c lies in chunk c or
+//! c + 1. The chunk length depends only on the particle arrangement, never on the thread
+//! count, which is what makes the force sums bitwise identical for any number of threads.
+
+use crate::particles::Particles;
+use crate::vec3::*;
+use crate::wall::Wall;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Particles per block in the parallel list build (a fixed number: results do not depend on it).
+const BUILD_BLOCK: usize = 4096;
+/// Smallest chunk of the force pass (keeps per-task overhead low for small scenes).
+const MIN_CHUNK: usize = 2048;
+
+/// The half Verlet list with its per-contact tangential histories, and the wall candidates.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct NeighbourList {
+    /// Verlet skin, m.
+    pub skin: f64,
+    /// CSR offsets into `partners` (length N + 1).
+    pub offsets: Vec<u32>,
+    /// Partner indices j > i.
+    pub partners: Vec<u32>,
+    /// Tangential displacement per entry (empty when particle-particle contacts are frictionless), m.
+    pub history: Vec<Vec3>,
+    /// CSR offsets into `wall_ids` (length N + 1).
+    pub wall_offsets: Vec<u32>,
+    /// Wall index per candidate.
+    pub wall_ids: Vec<u16>,
+    /// Tangential displacement per wall candidate (empty when walls are frictionless), m.
+    pub wall_history: Vec<Vec3>,
+    /// Positions at the last build, m.
+    pub position_at_build: Vec<Vec3>,
+    /// Chunk length of the force pass (see module doc).
+    pub chunk_len: usize,
+    /// Number of builds so far.
+    pub builds: u64,
+}
+
+/// The cell grid of one build.
+struct CellGrid {
+    lo: Vec3,
+    inv_h: f64,
+    /// Cell counts along the axes in the order (fast, mid, slow).
+    dims: [usize; 3],
+    /// Spatial axis for (fast, mid, slow).
+    axes: [usize; 3],
+}
+
+impl CellGrid {
+    fn new(p: &Particles, cutoff: f64) -> CellGrid {
+        let n = p.len();
+        let (lo, hi) = bounding_box(&p.position);
+        let ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+        // Slowest axis = longest extent: the slabs of the cell order are then as small as
+        // possible, which keeps the chunk length (partner index span) short.
+        let mut axes = [0usize, 1, 2];
+        axes.sort_by(|&a, &b| ext[a].partial_cmp(&ext[b]).unwrap().then(a.cmp(&b)));
+        let max_cells = 2 * n + 64;
+        let mut h = cutoff.max(1e-300);
+        loop {
+            let dims = axes.map(|a| ((ext[a] / h).floor() as usize).max(0) + 1);
+            let total = dims[0] as f64 * dims[1] as f64 * dims[2] as f64;
+            if total <= max_cells as f64 {
+                return CellGrid {
+                    lo,
+                    inv_h: 1.0 / h,
+                    dims,
+                    axes,
+                };
+            }
+            h *= (total / max_cells as f64).cbrt() * 1.01;
+        }
+    }
+
+    fn count(&self) -> usize {
+        self.dims[0] * self.dims[1] * self.dims[2]
+    }
+
+    #[inline]
+    fn coords(&self, x: Vec3) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for k in 0..3 {
+            let a = self.axes[k];
+            let f = ((x[a] - self.lo[a]) * self.inv_h).floor();
+            c[k] = (f.max(0.0) as usize).min(self.dims[k] - 1);
+        }
+        c
+    }
+
+    #[inline]
+    fn index(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+}
+
+fn bounding_box(x: &[Vec3]) -> (Vec3, Vec3) {
+    x.par_iter()
+        .fold(
+            || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+            |(mut lo, mut hi), p| {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+                (lo, hi)
+            },
+        )
+        .reduce(
+            || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+            |(a, b), (c, d)| {
+                (
+                    [a[0].min(c[0]), a[1].min(c[1]), a[2].min(c[2])],
+                    [b[0].max(d[0]), b[1].max(d[1]), b[2].max(d[2])],
+                )
+            },
+        )
+}
+
+impl NeighbourList {
+    /// An empty list with the given skin (m); the first call to [`NeighbourList::rebuild`] fills it.
+    pub fn new(skin: f64) -> Self {
+        NeighbourList {
+            skin,
+            ..Default::default()
+        }
+    }
+
+    /// True when some particle moved more than half the skin since the last build
+    /// (or when there has been no build).
+    pub fn needs_rebuild(&self, position: &[Vec3]) -> bool {
+        if self.position_at_build.len() != position.len() {
+            return true;
+        }
+        let limit2 = (0.5 * self.skin).powi(2);
+        position
+            .par_iter()
+            .zip(self.position_at_build.par_iter())
+            .any(|(x, x0)| norm2(sub(*x, *x0)) > limit2)
+    }
+
+    /// Sorts the particles by cell and rebuilds both lists, carrying tangential histories by id.
+    /// `pp_history` / `pw_history` say whether particle-particle / particle-wall contacts have
+    /// friction (only then are histories kept).
+    pub fn rebuild(
+        &mut self,
+        p: &mut Particles,
+        walls: &[Wall],
+        pp_history: bool,
+        pw_history: bool,
+    ) {
+        let n = p.len();
+        let cutoff = 2.0 * p.max_radius() + self.skin;
+        let grid = CellGrid::new(p, cutoff);
+        let cell_of: Vec<u32> = p
+            .position
+            .par_iter()
+            .map(|&x| grid.index(grid.coords(x)) as u32)
+            .collect();
+        // Stable counting sort by cell: perm[new] = old.
+        let ncell = grid.count();
+        let mut cell_start = vec![0u32; ncell + 1];
+        for &c in &cell_of {
+            cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..ncell {
+            cell_start[c + 1] += cell_start[c];
+        }
+        let mut fill = cell_start.clone();
+        let mut perm = vec![0u32; n];
+        for (old, &c) in cell_of.iter().enumerate() {
+            let slot = &mut fill[c as usize];
+            perm[*slot as usize] = old as u32;
+            *slot += 1;
+        }
+        drop(fill);
+        drop(cell_of);
+        p.permute(&perm);
+
+        // Half list: for every i, partners j > i in the 27 surrounding cells, ascending.
+        let skin = self.skin;
+        let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(BUILD_BLOCK))
+            .into_par_iter()
+            .map(|b| {
+                let start = b * BUILD_BLOCK;
+                let end = (start + BUILD_BLOCK).min(n);
+                let mut counts = Vec::with_capacity(end - start);
+                let mut list = Vec::with_capacity((end - start) * 8);
+                let mut local = Vec::with_capacity(32);
+                for i in start..end {
+                    local.clear();
+                    let xi = p.position[i];
+                    let ri = p.radius[i];
+                    let c = grid.coords(xi);
+                    for dz in -1i64..=1 {
+                        let cz = c[2] as i64 + dz;
+                        if cz < 0 || cz >= grid.dims[2] as i64 {
+                            continue;
+                        }
+                        for dy in -1i64..=1 {
+                            let cy = c[1] as i64 + dy;
+                            if cy < 0 || cy >= grid.dims[1] as i64 {
+                                continue;
+                            }
+                            let row = grid.index([0, cy as usize, cz as usize]);
+                            let x0 = c[0].saturating_sub(1);
+                            let x1 = (c[0] + 1).min(grid.dims[0] - 1);
+                            let s = cell_start[row + x0] as usize;
+                            let e = cell_start[row + x1 + 1] as usize;
+                            for j in s.max(i + 1)..e {
+                                let cut = ri + p.radius[j] + skin;
+                                if norm2(sub(p.position[j], xi)) < cut * cut {
+                                    local.push(j as u32);
+                                }
+                            }
+                        }
+                    }
+                    local.sort_unstable();
+                    counts.push(local.len() as u32);
+                    list.extend_from_slice(&local);
+                }
+                (counts, list)
+            })
+            .collect();
+        drop(cell_start);
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0u32);
+        let total: usize = blocks.iter().map(|b| b.1.len()).sum();
+        let mut partners = Vec::with_capacity(total);
+        for (counts, list) in blocks {
+            for c in counts {
+                let last = *offsets.last().unwrap();
+                offsets.push(last + c);
+            }
+            partners.extend_from_slice(&list);
+        }
+
+        // Carry particle-particle histories: old pair (a, b), a < b, stored under a.
+        let history = if pp_history && !self.history.is_empty() {
+            let (old_off, old_partners, old_hist) = (&self.offsets, &self.partners, &self.history);
+            let (perm, offsets, partners) = (&perm, &offsets, &partners);
+            (0..n)
+                .into_par_iter()
+                .flat_map_iter(|i| {
+                    let oi = perm[i];
+                    (offsets[i]..offsets[i + 1]).map(move |e| {
+                        let oj = perm[partners[e as usize] as usize];
+                        let (a, b, sign) = if oi < oj {
+                            (oi, oj, 1.0)
+                        } else {
+                            (oj, oi, -1.0)
+                        };
+                        let (s, t) = (
+                            old_off[a as usize] as usize,
+                            old_off[a as usize + 1] as usize,
+                        );
+                        match old_partners[s..t].binary_search(&b) {
+                            Ok(k) => scale(old_hist[s + k], sign),
+                            Err(_) => [0.0; 3],
+                        }
+                    })
+                })
+                .collect()
+        } else if pp_history {
+            vec![[0.0; 3]; partners.len()]
+        } else {
+            Vec::new()
+        };
+
+        // Wall candidates: walls within r + skin.
+        let wall_blocks: Vec<(Vec<u32>, Vec<u16>, Vec<Vec3>)> = (0..n.div_ceil(BUILD_BLOCK))
+            .into_par_iter()
+            .map(|b| {
+                let start = b * BUILD_BLOCK;
+                let end = (start + BUILD_BLOCK).min(n);
+                let mut counts = Vec::with_capacity(end - start);
+                let mut ids = Vec::new();
+                let mut hist = Vec::new();
+                for i in start..end {
+                    let mut c = 0;
+                    let reach = p.radius[i] + skin;
+                    for (w, wall) in walls.iter().enumerate() {
+                        let (phi, _) = wall.level_set(p.position[i], reach);
+                        if phi < reach {
+                            ids.push(w as u16);
+                            c += 1;
+                            if pw_history {
+                                hist.push(self.old_wall_history(perm[i] as usize, w as u16));
+                            }
+                        }
+                    }
+                    counts.push(c);
+                }
+                (counts, ids, hist)
+            })
+            .collect();
+        let mut wall_offsets = Vec::with_capacity(n + 1);
+        wall_offsets.push(0u32);
+        let mut wall_ids = Vec::new();
+        let mut wall_history = Vec::new();
+        for (counts, ids, hist) in wall_blocks {
+            for c in counts {
+                let last = *wall_offsets.last().unwrap();
+                wall_offsets.push(last + c);
+            }
+            wall_ids.extend_from_slice(&ids);
+            wall_history.extend_from_slice(&hist);
+        }
+
+        // Chunk length: largest partner index span + 1, at least MIN_CHUNK.
+        let span = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let (s, e) = (offsets[i] as usize, offsets[i + 1] as usize);
+                if e > s {
+                    partners[e - 1] as usize - i
+                } else {
+                    0
+                }
+            })
+            .max()
+            .unwrap_or(0);
+        self.chunk_len = (span + 1).max(MIN_CHUNK);
+        self.offsets = offsets;
+        self.partners = partners;
+        self.history = history;
+        self.wall_offsets = wall_offsets;
+        self.wall_ids = wall_ids;
+        self.wall_history = wall_history;
+        self.position_at_build = p.position.clone();
+        self.builds += 1;
+    }
+
+    fn old_wall_history(&self, old_i: usize, wall: u16) -> Vec3 {
+        if self.wall_history.is_empty() || old_i + 1 >= self.wall_offsets.len() {
+            return [0.0; 3];
+        }
+        let (s, e) = (
+            self.wall_offsets[old_i] as usize,
+            self.wall_offsets[old_i + 1] as usize,
+        );
+        (s..e)
+            .find(|&k| self.wall_ids[k] == wall)
+            .map(|k| self.wall_history[k])
+            .unwrap_or([0.0; 3])
+    }
+
+    /// Bytes held by the lists (capacity).
+    pub fn heap_bytes(&self) -> usize {
+        (self.offsets.capacity() + self.partners.capacity() + self.wall_offsets.capacity()) * 4
+            + self.wall_ids.capacity() * 2
+            + (self.history.capacity()
+                + self.wall_history.capacity()
+                + self.position_at_build.capacity())
+                * 24
+    }
+}

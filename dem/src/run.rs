@@ -1,0 +1,255 @@
+//! Driving a whole run: progress bar (simulated time, steps/s, ETA), VTK snapshots, CSV time
+//! series, periodic checkpoints, Ctrl-C (checkpoint and clean exit) and resume.
+
+use crate::checkpoint::{self, Checkpoint, FORMAT_VERSION};
+use crate::output::{csv_header, csv_row, write_vtk};
+use crate::scene::Scene;
+use crate::sim::Simulation;
+use crate::{DemError, Result};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// How a run ended.
+#[derive(Debug)]
+pub enum RunEnd {
+    /// Reached the scene's duration.
+    Finished,
+    /// Stopped by Ctrl-C (or the stop flag); a checkpoint was written.
+    Interrupted,
+}
+
+/// Options of [`run`].
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Show a progress bar on stderr.
+    pub progress: bool,
+    /// Stop after this many steps in this call (for tests of resume); `None` = run to the end.
+    pub max_steps: Option<u64>,
+    /// Output folder override.
+    pub output_dir: Option<PathBuf>,
+}
+
+/// Summary of a run.
+#[derive(Debug)]
+pub struct RunSummary {
+    /// How it ended.
+    pub end: RunEnd,
+    /// The output folder.
+    pub output_dir: PathBuf,
+    /// The last checkpoint written.
+    pub checkpoint: PathBuf,
+    /// Steps taken in this call.
+    pub steps: u64,
+    /// Wall time of this call, s.
+    pub wall_s: f64,
+    /// Final state.
+    pub sim: Simulation,
+}
+
+/// Installs (once per process) a Ctrl-C handler that raises the returned flag.
+pub fn stop_flag() -> Arc<AtomicBool> {
+    static FLAG: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
+    FLAG.get_or_init(|| {
+        let f = Arc::new(AtomicBool::new(false));
+        let g = f.clone();
+        let _ = ctrlc::set_handler(move || g.store(true, Ordering::SeqCst));
+        f
+    })
+    .clone()
+}
+
+struct Schedule {
+    total: u64,
+    vtk_every: u64,
+    csv_every: u64,
+    checkpoint_every: u64,
+}
+
+fn schedule(scene: &Scene, dt: f64) -> Schedule {
+    let d = scene.simulation.duration;
+    let steps = |t: f64| ((t / dt).round() as u64).max(1);
+    let o = &scene.output;
+    let every = |v: Option<f64>, default: f64| match v {
+        Some(x) if x == 0.0 => u64::MAX,
+        Some(x) => steps(x),
+        None => steps(default),
+    };
+    Schedule {
+        total: ((d / dt) - 1e-9).ceil().max(1.0) as u64,
+        vtk_every: every(o.vtk_interval, d / 10.0),
+        csv_every: every(o.csv_interval, d / 200.0),
+        checkpoint_every: every(o.checkpoint_interval, d / 4.0),
+    }
+}
+
+/// Runs a scene from its start, or from `resume` (a checkpoint path).
+///
+/// # Errors
+/// Scene errors, I/O errors, and [`DemError::Unstable`]; in the last case the failing state is
+/// written as `unstable_<step>.vtk` and the message says where the last good checkpoint is.
+pub fn run(
+    scene_path: Option<&Path>,
+    resume: Option<&Path>,
+    opts: &RunOptions,
+) -> Result<RunSummary> {
+    let (scene, scene_text, mut sim, csv_len, mut next_vtk) = match resume {
+        Some(cp_path) => {
+            let cp = checkpoint::load(cp_path)?;
+            let scene = Scene::from_str(
+                &cp.scene_text,
+                &format!("{} (scene inside)", cp_path.display()),
+            )?;
+            (scene, cp.scene_text, cp.sim, Some(cp.csv_len), cp.next_vtk)
+        }
+        None => {
+            let path = scene_path
+                .ok_or_else(|| DemError::field("scene", "none", "a scene file or --resume"))?;
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| DemError::io(format!("reading scene {}", path.display()), e))?;
+            let scene = Scene::from_file(path)?;
+            let sim = scene.build()?;
+            (scene, text, sim, None, 0)
+        }
+    };
+    let dir = opts
+        .output_dir
+        .clone()
+        .unwrap_or_else(|| scene.output_dir());
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| DemError::io(format!("creating {}", dir.display()), e))?;
+    let csv_path = dir.join("timeseries.csv");
+    let cp_path = dir.join("checkpoint.bin");
+    let mut csv = open_csv(&csv_path, csv_len, &sim)?;
+    let sch = schedule(&scene, sim.dt);
+    let stop = stop_flag();
+    let bar = opts.progress.then(|| progress_bar(sch.total, sim.step));
+    let t0 = std::time::Instant::now();
+    let start_step = sim.step;
+    let io_err = |e: std::io::Error| DemError::io(format!("writing {}", csv_path.display()), e);
+    if sim.step == 0 {
+        writeln!(csv, "{}", csv_row(&sim)).map_err(io_err)?;
+        if sch.vtk_every != u64::MAX {
+            write_vtk(&dir.join(format!("particles_{next_vtk:06}.vtk")), &sim)?;
+            next_vtk += 1;
+        }
+    }
+    let write_cp = |sim: &Simulation,
+                    csv: &mut std::io::BufWriter<std::fs::File>,
+                    next_vtk: u64|
+     -> Result<()> {
+        csv.flush()
+            .map_err(|e| DemError::io("flushing csv".to_string(), e))?;
+        let len = std::fs::metadata(&csv_path).map(|m| m.len()).unwrap_or(0);
+        checkpoint::save(
+            &cp_path,
+            &Checkpoint {
+                format_version: FORMAT_VERSION,
+                scene_text: scene_text.clone(),
+                csv_len: len,
+                next_vtk,
+                sim: sim.clone(),
+            },
+        )
+    };
+    let mut end = RunEnd::Finished;
+    while sim.step < sch.total {
+        if stop.load(Ordering::SeqCst) || opts.max_steps.is_some_and(|m| sim.step - start_step >= m)
+        {
+            end = RunEnd::Interrupted;
+            break;
+        }
+        if let Err(e) = sim.step() {
+            let bad = dir.join(format!("unstable_{:08}.vtk", sim.step));
+            let _ = write_vtk(&bad, &sim);
+            let _ = csv.flush();
+            if let Some(b) = &bar {
+                b.abandon();
+            }
+            let last = if cp_path.exists() {
+                format!(
+                    "last good state: {} (resume with --resume)",
+                    cp_path.display()
+                )
+            } else {
+                "no checkpoint was written before the failure; lower output.checkpoint_interval"
+                    .into()
+            };
+            return Err(DemError::Unstable {
+                step: sim.step,
+                time: sim.time,
+                diagnosis: format!("{e}\nfailing state written to {}; {last}", bad.display()),
+            });
+        }
+        let s = sim.step;
+        if s % sch.csv_every == 0 || s == sch.total {
+            writeln!(csv, "{}", csv_row(&sim)).map_err(io_err)?;
+        }
+        if sch.vtk_every != u64::MAX && (s % sch.vtk_every == 0 || s == sch.total) {
+            write_vtk(&dir.join(format!("particles_{next_vtk:06}.vtk")), &sim)?;
+            next_vtk += 1;
+        }
+        if s % sch.checkpoint_every == 0 {
+            write_cp(&sim, &mut csv, next_vtk)?;
+        }
+        if let Some(b) = &bar {
+            if s % 50 == 0 {
+                b.set_position(s);
+                b.set_message(format!("t = {:.4e} s", sim.time));
+            }
+        }
+    }
+    write_cp(&sim, &mut csv, next_vtk)?;
+    if let Some(b) = &bar {
+        b.set_position(sim.step);
+        b.finish();
+    }
+    Ok(RunSummary {
+        end,
+        output_dir: dir,
+        checkpoint: cp_path,
+        steps: sim.step - start_step,
+        wall_s: t0.elapsed().as_secs_f64(),
+        sim,
+    })
+}
+
+fn open_csv(
+    path: &Path,
+    keep: Option<u64>,
+    sim: &Simulation,
+) -> Result<std::io::BufWriter<std::fs::File>> {
+    let err = |e| DemError::io(format!("opening {}", path.display()), e);
+    let f = match keep {
+        Some(len) if path.exists() => {
+            let f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(err)?;
+            f.set_len(len).map_err(err)?;
+            let mut f = f;
+            use std::io::Seek;
+            f.seek(std::io::SeekFrom::End(0)).map_err(err)?;
+            f
+        }
+        _ => {
+            let mut f = std::fs::File::create(path).map_err(err)?;
+            writeln!(f, "{}", csv_header(sim)).map_err(err)?;
+            f
+        }
+    };
+    Ok(std::io::BufWriter::new(f))
+}
+
+fn progress_bar(total: u64, pos: u64) -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::new(total);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} steps  {msg}  {per_sec}  ETA {eta}",
+        )
+        .unwrap(),
+    );
+    b.set_position(pos);
+    b
+}

@@ -1,0 +1,344 @@
+//! One DEM run's state and its time step: velocity Verlet with a neighbour-list rebuild when
+//! needed, the force pass, and the stability guard after every step.
+//!
+//! Integrator: velocity Verlet (kick-drift-force-kick), as LIGGGHTS `fix nve/sphere`. It is
+//! symplectic and second order for the conservative spring, needs one force evaluation per step,
+//! and lets regression runs match LIGGGHTS to round-off. Velocity-dependent (damping) forces are
+//! evaluated with the half-step velocity, which makes the dashpot first order in dt: the
+//! measured restitution error against dt/tau is tabulated in docs/dem.md.
+
+use crate::contact::{LiggghtsHooke, SpringDashpot};
+use crate::forces::{compute_forces, ContactCoefficients, ForceStats, OverlapSite};
+use crate::guard::{Guard, GuardSettings};
+use crate::neighbour::NeighbourList;
+use crate::particles::Particles;
+use crate::vec3::*;
+use crate::wall::Wall;
+use crate::Result;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Particles per block of the per-particle reductions (fixed: reproducible sums).
+const REDUCE_BLOCK: usize = 4096;
+
+/// Which contact law a run uses (one `match` per force pass picks the monomorphised kernel).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LawChoice {
+    /// Linear spring-dashpot with rotated history (DESIGN.md section 3): the default.
+    SpringDashpot,
+    /// LIGGGHTS 3.8 hooke/stiffness, tangential history, limitForce on (regression mode).
+    LiggghtsHooke,
+}
+
+/// Energies and counts after a step.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct StepStats {
+    /// Translational kinetic energy, J.
+    pub kinetic_translational: f64,
+    /// Rotational kinetic energy, J.
+    pub kinetic_rotational: f64,
+    /// Gravitational potential energy -sum m g . x, J.
+    pub potential: f64,
+    /// Elastic energy in contact springs, J.
+    pub elastic: f64,
+    /// Particle-particle contacts.
+    pub pair_contacts: u64,
+    /// Particle-wall contacts.
+    pub wall_contacts: u64,
+    /// Largest overlap / radius.
+    pub max_overlap_ratio: f64,
+    /// Force of the particles on each wall, N.
+    pub wall_force: Vec<Vec3>,
+    /// Cumulative work of external forces, J.
+    pub external_work: f64,
+}
+
+impl StepStats {
+    /// Total mechanical energy (kinetic + potential + elastic), J.
+    pub fn mechanical_energy(&self) -> f64 {
+        self.kinetic_translational + self.kinetic_rotational + self.potential + self.elastic
+    }
+}
+
+/// Wall-clock seconds spent in each stage (for benchmarks).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StageTimes {
+    /// Neighbour-list checks and rebuilds, s.
+    pub neighbour: f64,
+    /// Particle-particle and particle-wall contacts, s.
+    pub contacts: f64,
+    /// Integration (both kicks and the drift) and reductions, s.
+    pub integrate: f64,
+}
+
+/// The complete state of a DEM run. Serialising it is a checkpoint: a resumed run continues
+/// bitwise identically.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Simulation {
+    /// All particles.
+    pub particles: Particles,
+    /// Wall surfaces.
+    pub walls: Vec<Wall>,
+    /// The contact law.
+    pub law: LawChoice,
+    /// Its coefficients.
+    pub coefficients: ContactCoefficients,
+    /// Gravitational acceleration, m/s^2.
+    pub gravity: Vec3,
+    /// Time step, s.
+    pub dt: f64,
+    /// Neighbour list with tangential histories.
+    pub neighbours: NeighbourList,
+    /// Steps taken.
+    pub step: u64,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Stability guard.
+    pub guard: Guard,
+    /// Statistics of the last step.
+    pub stats: StepStats,
+    /// Collision time of the stiffest pair type, s (for messages).
+    pub collision_time: f64,
+    /// Stage timers (not part of the physical state).
+    #[serde(skip)]
+    pub times: StageTimes,
+}
+
+impl Simulation {
+    /// Builds a run and evaluates the initial forces.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        particles: Particles,
+        walls: Vec<Wall>,
+        law: LawChoice,
+        coefficients: ContactCoefficients,
+        gravity: Vec3,
+        dt: f64,
+        skin: f64,
+        collision_time: f64,
+        guard: GuardSettings,
+    ) -> Result<Self> {
+        let mut sim = Simulation {
+            particles,
+            walls,
+            law,
+            coefficients,
+            gravity,
+            dt,
+            neighbours: NeighbourList::new(skin),
+            step: 0,
+            time: 0.0,
+            guard: Guard::new(guard),
+            stats: StepStats::default(),
+            collision_time,
+            times: StageTimes::default(),
+        };
+        sim.rebuild();
+        let fs = sim.forces();
+        sim.finish_stats(fs);
+        let (ke_t, ke_r, pe, _) = sim.kinetic_and_potential();
+        sim.stats.kinetic_translational = ke_t;
+        sim.stats.kinetic_rotational = ke_r;
+        sim.stats.potential = pe;
+        sim.guard.start(&sim.stats, sim.potential_scale());
+        Ok(sim)
+    }
+
+    fn rebuild(&mut self) {
+        let pp = self.coefficients.pp.friction > 0.0;
+        let pw = self.coefficients.pw.friction > 0.0 && !self.walls.is_empty();
+        self.neighbours
+            .rebuild(&mut self.particles, &self.walls, pp, pw);
+    }
+
+    fn forces(&mut self) -> ForceStats {
+        let t0 = std::time::Instant::now();
+        let s = match self.law {
+            LawChoice::SpringDashpot => compute_forces(
+                SpringDashpot,
+                &self.coefficients,
+                &mut self.particles,
+                &mut self.neighbours,
+                &self.walls,
+                self.dt,
+            ),
+            LawChoice::LiggghtsHooke => compute_forces(
+                LiggghtsHooke,
+                &self.coefficients,
+                &mut self.particles,
+                &mut self.neighbours,
+                &self.walls,
+                self.dt,
+            ),
+        };
+        self.times.contacts += t0.elapsed().as_secs_f64();
+        s
+    }
+
+    fn finish_stats(&mut self, fs: ForceStats) -> OverlapSite {
+        self.stats.elastic = fs.elastic_energy;
+        self.stats.pair_contacts = fs.pair_contacts;
+        self.stats.wall_contacts = fs.wall_contacts;
+        self.stats.max_overlap_ratio = fs.max_overlap_ratio;
+        self.stats.wall_force = fs.wall_force;
+        fs.max_overlap_site
+    }
+
+    /// Scale of the round-off in the potential energy sum, J.
+    fn potential_scale(&self) -> f64 {
+        let g = self.gravity;
+        self.particles
+            .position
+            .par_chunks(REDUCE_BLOCK)
+            .zip(self.particles.mass.par_chunks(REDUCE_BLOCK))
+            .map(|(x, m)| {
+                x.iter()
+                    .zip(m)
+                    .map(|(x, m)| (m * dot(g, *x)).abs())
+                    .sum::<f64>()
+            })
+            .collect::<Vec<f64>>()
+            .iter()
+            .sum()
+    }
+
+    /// (translational KE, rotational KE, potential energy, first non-finite particle index).
+    fn kinetic_and_potential(&self) -> (f64, f64, f64, Option<usize>) {
+        let p = &self.particles;
+        let g = self.gravity;
+        let parts: Vec<(f64, f64, f64, Option<usize>)> = (0..p.len().div_ceil(REDUCE_BLOCK))
+            .into_par_iter()
+            .map(|b| {
+                let (s, e) = (b * REDUCE_BLOCK, ((b + 1) * REDUCE_BLOCK).min(p.len()));
+                let mut acc = (0.0, 0.0, 0.0, None);
+                for i in s..e {
+                    acc.0 += 0.5 * p.mass[i] * norm2(p.velocity[i]);
+                    acc.1 += 0.5 * p.inertia(i) * norm2(p.omega[i]);
+                    acc.2 -= p.mass[i] * dot(g, p.position[i]);
+                    if acc.3.is_none()
+                        && !(is_finite(p.position[i])
+                            && is_finite(p.velocity[i])
+                            && is_finite(p.omega[i]))
+                    {
+                        acc.3 = Some(i);
+                    }
+                }
+                acc
+            })
+            .collect();
+        parts.into_iter().fold((0.0, 0.0, 0.0, None), |a, b| {
+            (a.0 + b.0, a.1 + b.1, a.2 + b.2, a.3.or(b.3))
+        })
+    }
+
+    /// Half kick: v += dt/2 (F/m + g + F_ext/m), omega += dt/2 T/I.
+    fn kick(&mut self) {
+        let half = 0.5 * self.dt;
+        let g = self.gravity;
+        let p = &mut self.particles;
+        let ext = p.external_force.as_deref();
+        p.velocity
+            .par_iter_mut()
+            .zip(p.omega.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (v, w))| {
+                let inv_m = 1.0 / p.mass[i];
+                let mut a = add_scaled(g, p.force[i], inv_m);
+                if let Some(e) = ext {
+                    a = add_scaled(a, e[i], inv_m);
+                }
+                *v = add_scaled(*v, a, half);
+                let inv_i = 1.0 / (0.4 * p.mass[i] * p.radius[i] * p.radius[i]);
+                *w = add_scaled(*w, p.torque[i], half * inv_i);
+            });
+    }
+
+    /// Drift x += dt v; returns the work of external forces over the step (with v at t + dt/2), J.
+    fn drift(&mut self) -> f64 {
+        let dt = self.dt;
+        let p = &mut self.particles;
+        let v = &p.velocity;
+        p.position
+            .par_iter_mut()
+            .zip(v.par_iter())
+            .for_each(|(x, v)| *x = add_scaled(*x, *v, dt));
+        match p.external_force.as_deref() {
+            None => 0.0,
+            Some(e) => e
+                .par_chunks(REDUCE_BLOCK)
+                .zip(v.par_chunks(REDUCE_BLOCK))
+                .map(|(e, v)| e.iter().zip(v).map(|(e, v)| dot(*e, *v)).sum::<f64>() * dt)
+                .collect::<Vec<f64>>()
+                .iter()
+                .sum(),
+        }
+    }
+
+    /// Advances one time step and runs the stability guard.
+    ///
+    /// # Errors
+    /// [`crate::DemError::Unstable`] with a diagnosis when the step produced non-finite values,
+    /// an overlap above the guard's limit, or energy growth without input.
+    pub fn step(&mut self) -> Result<()> {
+        let t0 = std::time::Instant::now();
+        let before = self.stats.clone();
+        self.kick();
+        let work = self.drift();
+        let t1 = std::time::Instant::now();
+        if self.neighbours.needs_rebuild(&self.particles.position) {
+            self.rebuild();
+        }
+        let t2 = std::time::Instant::now();
+        let fs = self.forces();
+        let site = self.finish_stats(fs);
+        let t3 = std::time::Instant::now();
+        self.kick();
+        let (ke_t, ke_r, pe, bad) = self.kinetic_and_potential();
+        self.stats.kinetic_translational = ke_t;
+        self.stats.kinetic_rotational = ke_r;
+        self.stats.potential = pe;
+        self.stats.external_work = before.external_work + work;
+        self.step += 1;
+        self.time += self.dt;
+        self.times.neighbour += (t2 - t1).as_secs_f64();
+        self.times.integrate += (t1 - t0).as_secs_f64() + t3.elapsed().as_secs_f64();
+        let mut guard = self.guard.clone();
+        let scale = guard.potential_scale;
+        let verdict = guard.check(self, &before, bad, site, scale);
+        self.guard = guard;
+        verdict
+    }
+
+    /// Advances `n` steps (stops at the first error).
+    pub fn run_steps(&mut self, n: u64) -> Result<()> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Force exerted by the particles on the wall called `name`, N.
+    pub fn wall_force(&self, name: &str) -> Option<Vec3> {
+        self.walls
+            .iter()
+            .position(|w| w.name == name)
+            .map(|k| self.stats.wall_force[k])
+    }
+
+    /// Total weight of the particles, m g (vector), N.
+    pub fn total_weight(&self) -> Vec3 {
+        let m: f64 = self.particles.mass.iter().sum();
+        scale(self.gravity, m)
+    }
+
+    /// Index of particle with identifier `id`.
+    pub fn index_of(&self, id: u32) -> Option<usize> {
+        self.particles.id.iter().position(|&k| k == id)
+    }
+
+    /// Bytes held by the particle arrays and lists.
+    pub fn heap_bytes(&self) -> usize {
+        self.particles.heap_bytes() + self.neighbours.heap_bytes()
+    }
+}
