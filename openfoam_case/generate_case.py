@@ -1,0 +1,983 @@
+#!/usr/bin/env python3
+"""Generate an OpenFOAM case for our fluid solver from a scene file (TOML).
+
+    python3 openfoam_case/generate_case.py SCENE.toml CASE_DIR [--dx DX] [--jets EB|flow|none] [--np N]
+
+No case is edited by hand: everything under CASE_DIR is written here from the scene.
+Two geometries (``[fluid.geometry] kind``):
+
+* ``box``: a rectangular column, blockMesh only. Inlet at y = 0 (uniform superficial
+  velocity), pressure outlet at y = Ly, side walls slip or no-slip. For settling,
+  packed-bed and fluidized-bed checks.
+* ``jet_bed``: the semicircular bed of the paper. The blockMesh background grid *is* the
+  coupling grid (origin, dx, counts). The bed wall, an elliptic cylinder with semi-axes
+  W/2 along x and D_mx along z, centred at x = Lx/2 on the front plane z = 0, extruded
+  along y, is written as an STL and cut into the grid with snappyHexMesh. The front plane
+  z = 0 is the domain boundary itself; the STL's flat faces (front, bottom, top) lie
+  outside the domain so that only the curved wall (and the jet ducts) cross the mesh
+  (DESIGN.md section 5). Jet models:
+    - ``EB``: square ducts joined with the bed into one closed surface, walls on grid planes,
+      extended to the domain sides; the inflow patch is a window of n x n faces at the
+      duct's far end (on the domain side), n = round(sqrt(pi/4) D_j / dx), centred on the
+      jet axis. At the paper's dx = 1.71 mm, n = 2: area 4 dx^2 = pi D_j^2 / 4 inside a
+      3 dx duct, as in the paper (sec. 3.3: "square ducts with an edge length of 3dx ...
+      enclose four uncut cells").
+    - ``flow``: no ducts; topoSet selects the n x n bed-wall faces at the jet position
+      whose normal is within 45 deg of x, createPatch makes them an inflow patch.
+  Both impose the jet's volumetric flow U_j pi D_j^2 / 4 (flowRateInletVelocity), not a
+  velocity, because whole faces are selected and the patch area comes in steps.
+
+Monitors (function objects, whitespace-separated .dat files under postProcessing/, turned
+into CSV by openfoam_case/monitors_to_csv.py): ``pressureTap`` (volume average of p over a
+small box of cells at the back wall at y_DP), ``inletPressure`` (area average of p over
+the inlet plane; its logged/written area is the bed cross-section), ``outletPressure``.
+
+The scene keys read here are documented in docs/openfoam.md. Every key is validated and a
+bad value stops with a message naming the key and the allowed range.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import shutil
+import sys
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+
+class SceneError(Exception):
+    """A scene value outside its allowed range (message names the key)."""
+
+
+# --------------------------------------------------------------------------- scene reading
+
+def _get(tbl: dict, key: str, path: str, kind, default=None, required=True):
+    full = f"{path}.{key}"
+    if key not in tbl:
+        if required and default is None:
+            raise SceneError(f"missing key `{full}`")
+        return default
+    v = tbl[key]
+    if kind is float:
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise SceneError(f"`{full}` = {v!r}: expected a number")
+        v = float(v)
+        if not math.isfinite(v):
+            raise SceneError(f"`{full}` = {v!r}: must be finite")
+    elif kind is int:
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise SceneError(f"`{full}` = {v!r}: expected an integer")
+    elif kind is str:
+        if not isinstance(v, str):
+            raise SceneError(f"`{full}` = {v!r}: expected a string")
+    elif kind == "vec3":
+        if not (isinstance(v, list) and len(v) == 3 and all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in v)):
+            raise SceneError(f"`{full}` = {v!r}: expected an array of 3 numbers")
+        v = [float(c) for c in v]
+    elif kind == "ivec3":
+        if not (isinstance(v, list) and len(v) == 3 and all(isinstance(c, int) and not isinstance(c, bool) for c in v)):
+            raise SceneError(f"`{full}` = {v!r}: expected an array of 3 integers")
+    return v
+
+
+def _positive(v: float, name: str):
+    if not v > 0:
+        raise SceneError(f"`{name}` = {v}: must be > 0")
+
+
+def _unknown(tbl: dict, allowed: set, path: str):
+    extra = sorted(set(tbl) - allowed)
+    if extra:
+        raise SceneError(f"unknown key(s) in [{path}]: {', '.join(extra)} (allowed: {', '.join(sorted(allowed))})")
+
+
+@dataclass
+class Jet:
+    name: str          # jetLeft / jetRight
+    side: int          # -1: left wall (duct to x = 0), +1: right wall (duct to x = Lx)
+    elevation: float   # nominal y of the axis (m)
+    depth: float       # nominal z of the axis (m)
+    # filled by layout():
+    window_y: tuple = (0.0, 0.0)
+    window_z: tuple = (0.0, 0.0)
+    duct_y: tuple = (0.0, 0.0)
+    duct_z: tuple = (0.0, 0.0)
+    axis: tuple = (0.0, 0.0)
+
+
+@dataclass
+class Case:
+    kind: str
+    origin: list
+    dx: float
+    cells: list
+    rho: float
+    mu: float
+    inlet_velocity: float
+    gravity: list
+    end_time: float
+    dt: float
+    max_co: float
+    write_interval: float
+    side_walls: str = "noSlip"
+    width: float = 0.0
+    max_depth: float = 0.0
+    jet_model: str = "none"
+    jet_diameter: float = 0.0
+    jet_velocity: float = 0.0
+    duct_edge: float = 0.0
+    jets: list = field(default_factory=list)
+    window_cells: int = 0
+    duct_cells: int = 0
+    tap_elevation: float | None = None
+    eps_g: float = 1.0
+    beta: float = 0.0
+    u_p: list = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    n_procs: int = 1
+    n_outer: int = 1
+    n_corr: int = 2
+
+    @property
+    def length(self):
+        return [self.cells[i] * self.dx for i in range(3)]
+
+
+def read_scene(path: Path, dx_override=None, jets_override=None, np_override=None) -> Case:
+    try:
+        with open(path, "rb") as f:
+            scene = tomllib.load(f)
+    except FileNotFoundError:
+        raise SceneError(f"scene file {path} not found")
+    except tomllib.TOMLDecodeError as e:
+        raise SceneError(f"scene file {path}: TOML syntax error: {e}")
+    if "fluid" not in scene or not isinstance(scene["fluid"], dict):
+        raise SceneError("missing table [fluid]")
+    fl = scene["fluid"]
+    _unknown(fl, {"solver", "density", "viscosity", "superficial_velocity", "gravity", "end_time",
+                  "dt", "max_courant", "write_interval", "n_outer_correctors", "n_correctors",
+                  "n_procs", "grid", "geometry", "jets", "monitors", "fixed_bed"}, "fluid")
+    g = fl.get("grid")
+    if not isinstance(g, dict):
+        raise SceneError("missing table [fluid.grid] (origin, dx, cells: the coupling grid)")
+    _unknown(g, {"origin", "dx", "cells"}, "fluid.grid")
+    origin = _get(g, "origin", "fluid.grid", "vec3")
+    dx = _get(g, "dx", "fluid.grid", float)
+    cells = _get(g, "cells", "fluid.grid", "ivec3")
+    _positive(dx, "fluid.grid.dx")
+    for i, c in enumerate(cells):
+        if c < 1:
+            raise SceneError(f"`fluid.grid.cells[{i}]` = {c}: must be >= 1")
+    if dx_override is not None:
+        # Keep the physical domain: counts scale with the spacing and must stay integers.
+        _positive(dx_override, "--dx")
+        new = []
+        for i in range(3):
+            n = cells[i] * dx / dx_override
+            if abs(n - round(n)) > 1e-6 * n:
+                raise SceneError(f"--dx {dx_override}: domain length {cells[i] * dx} along axis {i} is not a whole number of cells ({n:.4f})")
+            new.append(int(round(n)))
+        cells, dx = new, dx_override
+
+    geo = fl.get("geometry")
+    if not isinstance(geo, dict):
+        raise SceneError("missing table [fluid.geometry] (kind = \"box\" or \"jet_bed\")")
+    kind = _get(geo, "kind", "fluid.geometry", str)
+    if kind not in ("box", "jet_bed"):
+        raise SceneError(f"`fluid.geometry.kind` = {kind!r}: allowed \"box\", \"jet_bed\"")
+
+    case = Case(
+        kind=kind, origin=origin, dx=dx, cells=cells,
+        rho=_get(fl, "density", "fluid", float, 1.2), mu=_get(fl, "viscosity", "fluid", float, 1.8e-5),
+        inlet_velocity=_get(fl, "superficial_velocity", "fluid", float),
+        gravity=_get(fl, "gravity", "fluid", "vec3", [0.0, -9.81, 0.0]),
+        end_time=_get(fl, "end_time", "fluid", float), dt=_get(fl, "dt", "fluid", float),
+        max_co=_get(fl, "max_courant", "fluid", float, 0.5),
+        write_interval=_get(fl, "write_interval", "fluid", float, 0.0, required=False) or 0.0,
+        n_outer=_get(fl, "n_outer_correctors", "fluid", int, 1),
+        n_corr=_get(fl, "n_correctors", "fluid", int, 2),
+        n_procs=_get(fl, "n_procs", "fluid", int, 1),
+    )
+    _positive(case.rho, "fluid.density")
+    _positive(case.mu, "fluid.viscosity")
+    _positive(case.end_time, "fluid.end_time")
+    _positive(case.dt, "fluid.dt")
+    if not 0 < case.max_co <= 5:
+        raise SceneError(f"`fluid.max_courant` = {case.max_co}: allowed (0, 5]")
+    if case.inlet_velocity < 0:
+        raise SceneError(f"`fluid.superficial_velocity` = {case.inlet_velocity}: must be >= 0 (inflow along +y)")
+    if case.write_interval <= 0:
+        case.write_interval = case.end_time
+    if not 1 <= case.n_outer <= 50:
+        raise SceneError(f"`fluid.n_outer_correctors` = {case.n_outer}: allowed 1..50")
+    if not 1 <= case.n_corr <= 10:
+        raise SceneError(f"`fluid.n_correctors` = {case.n_corr}: allowed 1..10")
+    if np_override is not None:
+        case.n_procs = np_override
+    if not 1 <= case.n_procs <= 256:
+        raise SceneError(f"`fluid.n_procs` = {case.n_procs}: allowed 1..256")
+
+    fb = fl.get("fixed_bed", {})
+    if fb:
+        # A fixed, uniform particle phase for solver checks before the coupling exists:
+        # eps_g, beta (kg/m^3/s) and u_p written as initial fields.
+        _unknown(fb, {"eps_g", "beta", "u_p"}, "fluid.fixed_bed")
+        case.eps_g = _get(fb, "eps_g", "fluid.fixed_bed", float)
+        case.beta = _get(fb, "beta", "fluid.fixed_bed", float)
+        case.u_p = _get(fb, "u_p", "fluid.fixed_bed", "vec3", [0.0, 0.0, 0.0])
+        if not 0.2 <= case.eps_g <= 1.0:
+            raise SceneError(f"`fluid.fixed_bed.eps_g` = {case.eps_g}: allowed [0.2, 1]")
+        if case.beta < 0:
+            raise SceneError(f"`fluid.fixed_bed.beta` = {case.beta}: must be >= 0")
+
+    if kind == "box":
+        _unknown(geo, {"kind", "side_walls"}, "fluid.geometry")
+        case.side_walls = _get(geo, "side_walls", "fluid.geometry", str, "noSlip")
+        if case.side_walls not in ("noSlip", "slip"):
+            raise SceneError(f"`fluid.geometry.side_walls` = {case.side_walls!r}: allowed \"noSlip\", \"slip\"")
+        if "jets" in fl:
+            raise SceneError("[fluid.jets] is only allowed with fluid.geometry.kind = \"jet_bed\"")
+    else:
+        _unknown(geo, {"kind", "width", "max_depth"}, "fluid.geometry")
+        case.width = _get(geo, "width", "fluid.geometry", float)
+        case.max_depth = _get(geo, "max_depth", "fluid.geometry", float)
+        _positive(case.width, "fluid.geometry.width")
+        _positive(case.max_depth, "fluid.geometry.max_depth")
+        L = case.length
+        cx = origin[0] + L[0] / 2
+        if not (case.width / 2 + 2 * dx <= L[0] / 2):
+            raise SceneError(f"`fluid.geometry.width` = {case.width}: allowed (0, Lx - 4 dx] = (0, {L[0] - 4 * dx:.6g}] so the wall stays inside the domain")
+        if not (origin[2] == 0.0):
+            raise SceneError(f"`fluid.grid.origin[2]` = {origin[2]}: the bed's front plane is z = 0, so the grid must start there (allowed: 0)")
+        if not (case.max_depth + 2 * dx <= L[2]):
+            raise SceneError(f"`fluid.geometry.max_depth` = {case.max_depth}: allowed (0, Lz - 2 dx] = (0, {L[2] - 2 * dx:.6g}]")
+        jets = fl.get("jets", {"model": "none"})
+        _unknown(jets, {"model", "diameter", "velocity", "left_elevation", "right_elevation", "depth", "duct_edge"}, "fluid.jets")
+        case.jet_model = _get(jets, "model", "fluid.jets", str)
+        if jets_override is not None:
+            case.jet_model = jets_override
+        if case.jet_model not in ("EB", "flow", "none"):
+            raise SceneError(f"`fluid.jets.model` = {case.jet_model!r}: allowed \"EB\", \"flow\", \"none\"")
+        if case.jet_model != "none":
+            case.jet_diameter = _get(jets, "diameter", "fluid.jets", float)
+            case.jet_velocity = _get(jets, "velocity", "fluid.jets", float)
+            case.duct_edge = _get(jets, "duct_edge", "fluid.jets", float, 3 * 0.00171)
+            _positive(case.jet_diameter, "fluid.jets.diameter")
+            if case.jet_velocity < 0:
+                raise SceneError(f"`fluid.jets.velocity` = {case.jet_velocity}: must be >= 0")
+            _positive(case.duct_edge, "fluid.jets.duct_edge")
+            depth = _get(jets, "depth", "fluid.jets", float)
+            case.jets = [Jet("jetLeft", -1, _get(jets, "left_elevation", "fluid.jets", float), depth),
+                         Jet("jetRight", +1, _get(jets, "right_elevation", "fluid.jets", float), depth)]
+            layout_jets(case, cx)
+        mon = fl.get("monitors", {})
+        _unknown(mon, {"pressure_tap_elevation"}, "fluid.monitors")
+        case.tap_elevation = _get(mon, "pressure_tap_elevation", "fluid.monitors", float, 0.07036)
+        if not origin[1] + 2 * dx < case.tap_elevation < origin[1] + L[1] - 2 * dx:
+            raise SceneError(f"`fluid.monitors.pressure_tap_elevation` = {case.tap_elevation}: must lie inside the domain, 2 dx from its ends")
+    return case
+
+
+def layout_jets(case: Case, cx: float):
+    """Snap jets to the grid: n x n inflow window centred on a node (n even) or cell centre
+    (n odd), duct of m > n cells on grid planes containing the window (shifted by half a cell
+    when m - n is odd, as DESIGN.md section 5 asks)."""
+    dx = case.dx
+    n = max(1, round(math.sqrt(math.pi / 4) * case.jet_diameter / dx))
+    m = max(round(case.duct_edge / dx + 1e-9), n + 1)
+    case.window_cells, case.duct_cells = n, m
+    o = case.origin
+    a, b = case.width / 2, case.max_depth
+    for j in case.jets:
+        def snap(v, o0):
+            u = (v - o0) / dx
+            # nearest node (n even) or nearest cell centre (n odd; a tie goes to the lower one)
+            centre = round(u) if n % 2 == 0 else math.ceil(u - 1e-9) - 0.5
+            w0 = o0 + (centre - n / 2) * dx
+            d0 = w0 - ((m - n) // 2) * dx
+            return o0 + centre * dx, (w0, w0 + n * dx), (d0, d0 + m * dx)
+        ay, j.window_y, j.duct_y = snap(j.elevation, o[1])
+        az, j.window_z, j.duct_z = snap(j.depth, o[2])
+        j.axis = (ay, az)
+        if j.duct_z[0] < dx:
+            raise SceneError(f"`fluid.jets.depth` = {j.depth}: the duct ({m} cells) would touch the front plane; allowed >= {(m / 2 + 1) * dx:.6g}")
+        if j.duct_z[1] > 0.5 * b:
+            raise SceneError(f"`fluid.jets.depth` = {j.depth}: allowed up to half the bed depth ({0.5 * b:.6g}) so the duct meets the steep part of the wall")
+        if not (o[1] + 2 * dx <= j.duct_y[0] and j.duct_y[1] <= o[1] + case.length[1] - 2 * dx):
+            raise SceneError(f"`fluid.jets.*_elevation` = {j.elevation}: the duct must lie inside the domain, 2 dx from its ends")
+
+
+# --------------------------------------------------------------------------- geometry (STL)
+
+def wall_x(case: Case, z: float, side: int) -> float:
+    a, b = case.width / 2, case.max_depth
+    cx = case.origin[0] + case.length[0] / 2
+    return cx + side * a * math.sqrt(max(0.0, 1 - (z / b) ** 2))
+
+
+def bed_stl(case: Case) -> tuple[list, int]:
+    """Closed triangulated surface of the bed (half elliptic cylinder; flat faces outside the
+    domain) joined with the jet ducts (EB). Returns (triangles, number of outline segments)."""
+    dx = case.dx
+    L = case.length
+    a, b = case.width / 2, case.max_depth
+    cx = case.origin[0] + L[0] / 2
+    e = 2 * dx                                   # how far flat faces sit outside the domain
+    ylo, yhi = case.origin[1] - e, case.origin[1] + L[1] + e
+    zfront = -e
+    ducts = case.jets if case.jet_model == "EB" else []
+
+    # Outline parameter t in [0, pi]: x = cx + a cos t, z = b sin t. Chord sag of 1440
+    # segments is a * (pi/1440)^2 / 8 ~ 1e-7 m, far below dx.
+    N = 1440
+    ts = {math.pi * i / N for i in range(N + 1)}
+    holes = []                                   # (t0, t1, y0, y1) per duct
+    for j in ducts:
+        z0, z1 = j.duct_z
+        if j.side < 0:
+            t0, t1 = math.pi - math.asin(z1 / b), math.pi - math.asin(z0 / b)
+        else:
+            t0, t1 = math.asin(z0 / b), math.asin(z1 / b)
+        # a few extra samples across the hole so the duct/wall intersection is resolved
+        for k in range(17):
+            ts.add(t0 + (t1 - t0) * k / 16)
+        holes.append((t0, t1, j.duct_y[0], j.duct_y[1]))
+    ts = sorted(ts)
+    # merge near-duplicates
+    tt = [ts[0]]
+    for t in ts[1:]:
+        if t - tt[-1] > 1e-12:
+            tt.append(t)
+    ts = tt
+    ys = sorted({ylo, yhi} | {v for j in ducts for v in j.duct_y})
+
+    tris = []
+
+    def tri(p, q, r, outward):
+        n = _cross(_sub(q, p), _sub(r, p))
+        if _dot(n, outward) < 0:
+            q, r = r, q
+        tris.append((p, q, r))
+
+    def quad(p, q, r, s, outward):
+        tri(p, q, r, outward)
+        tri(p, r, s, outward)
+
+    # Outline points: front-right corner, curve, front-left corner.
+    outline = [(cx + a, zfront)] + [(cx + a * math.cos(t), b * math.sin(t)) for t in ts] + [(cx - a, zfront)]
+    # Outward normal (in x-z) of each outline segment
+    def seg_out(i):
+        (x0, z0), (x1, z1) = outline[i], outline[i + 1]
+        # outline runs counter-clockwise seen from +y? ensure outward = away from (cx, b/3)
+        nx, nz = (z1 - z0), -(x1 - x0)
+        xm, zm = (x0 + x1) / 2, (z0 + z1) / 2
+        if nx * (xm - cx) + nz * (zm - b / 3) < 0:
+            nx, nz = -nx, -nz
+        return (nx, 0.0, nz)
+
+    def in_hole(i, y0, y1):
+        # segment i of outline between outline[i] and outline[i+1]; curve segments are i=1..len(ts)-1
+        if i == 0 or i == len(outline) - 2:
+            return False
+        tm = (ts[i - 1] + ts[i]) / 2
+        ym = (y0 + y1) / 2
+        return any(h[0] < tm < h[1] and h[2] < ym < h[3] for h in holes)
+
+    # side walls (curve and the two straight extensions to the front face)
+    for i in range(len(outline) - 1):
+        (x0, z0), (x1, z1) = outline[i], outline[i + 1]
+        out = seg_out(i)
+        for k in range(len(ys) - 1):
+            y0, y1 = ys[k], ys[k + 1]
+            if in_hole(i, y0, y1):
+                continue
+            quad((x0, y0, z0), (x1, y0, z1), (x1, y1, z1), (x0, y1, z0), out)
+    # front face z = zfront, strips in y (conforming with the y breakpoints of the corners)
+    for k in range(len(ys) - 1):
+        y0, y1 = ys[k], ys[k + 1]
+        quad((cx - a, y0, zfront), (cx + a, y0, zfront), (cx + a, y1, zfront), (cx - a, y1, zfront), (0, 0, -1))
+    # bottom and top caps: fan from an interior point (the outline is convex)
+    c0 = (cx, b / 3)
+    for y, out in ((ylo, (0, -1, 0)), (yhi, (0, 1, 0))):
+        for i in range(len(outline) - 1):
+            (x0, z0), (x1, z1) = outline[i], outline[i + 1]
+            tri((c0[0], y, c0[1]), (x0, y, z0), (x1, y, z1), out)
+        (x0, z0), (x1, z1) = outline[-1], outline[0]
+        tri((c0[0], y, c0[1]), (x0, y, z0), (x1, y, z1), out)
+    # ducts
+    for j, h in zip(ducts, holes):
+        s = j.side
+        xout = case.origin[0] - e if s < 0 else case.origin[0] + L[0] + e
+        tin = [t for t in ts if h[0] - 1e-12 <= t <= h[1] + 1e-12]
+        cz = sorted((b * math.sin(t), cx + a * math.cos(t)) for t in tin)   # (z, x_wall) along the hole edge
+        yk = [y for y in ys if j.duct_y[0] - 1e-12 <= y <= j.duct_y[1] + 1e-12]
+        # faces y = y0 (outward -y) and y = y1 (+y): strips between the wall curve and x = xout
+        for y, out in ((j.duct_y[0], (0, -1, 0)), (j.duct_y[1], (0, 1, 0))):
+            for (za, xa), (zb, xb) in zip(cz[:-1], cz[1:]):
+                quad((xout, y, za), (xa, y, za), (xb, y, zb), (xout, y, zb), out)
+        # faces z = z0 (outward -z) and z = z1 (+z)
+        for (z, xw), out in ((cz[0], (0, 0, -1)), (cz[-1], (0, 0, 1))):
+            for ya, yb in zip(yk[:-1], yk[1:]):
+                quad((xout, ya, z), (xw, ya, z), (xw, yb, z), (xout, yb, z), out)
+        # far-end cap x = xout (outside the domain)
+        for (za, _), (zb, _) in zip(cz[:-1], cz[1:]):
+            for ya, yb in zip(yk[:-1], yk[1:]):
+                quad((xout, ya, za), (xout, ya, zb), (xout, yb, zb), (xout, yb, za), (s, 0, 0))
+    return tris, len(outline) - 1
+
+
+def _sub(p, q):
+    return (p[0] - q[0], p[1] - q[1], p[2] - q[2])
+
+
+def _cross(u, v):
+    return (u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0])
+
+
+def _dot(u, v):
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+
+
+def write_stl(path: Path, name: str, tris):
+    with open(path, "w") as f:
+        f.write(f"solid {name}\n")
+        for p, q, r in tris:
+            n = _cross(_sub(q, p), _sub(r, p))
+            m = math.sqrt(_dot(n, n)) or 1.0
+            f.write(f" facet normal {n[0]/m:.9e} {n[1]/m:.9e} {n[2]/m:.9e}\n  outer loop\n")
+            for v in (p, q, r):
+                f.write(f"   vertex {v[0]:.12e} {v[1]:.12e} {v[2]:.12e}\n")
+            f.write("  endloop\n endfacet\n")
+        f.write(f"endsolid {name}\n")
+
+
+def check_closed(tris) -> int:
+    """Number of edges not shared by exactly two triangles (0 for a closed surface)."""
+    from collections import Counter
+    key = lambda v: (round(v[0], 10), round(v[1], 10), round(v[2], 10))
+    c = Counter()
+    for t in tris:
+        ks = [key(v) for v in t]
+        for i in range(3):
+            c[tuple(sorted((ks[i], ks[(i + 1) % 3])))] += 1
+    return sum(1 for v in c.values() if v != 2)
+
+
+# --------------------------------------------------------------------------- dictionaries
+
+HEADER = """/*--------------------------------*- C++ -*----------------------------------*\\
+  Generated by openfoam_case/generate_case.py from {scene}. Do not edit: regenerate.
+\\*---------------------------------------------------------------------------*/
+FoamFile
+{{
+    version     2.0;
+    format      ascii;
+    class       {cls};
+    {loc}object      {obj};
+}}
+"""
+
+
+def foam_file(path: Path, cls: str, obj: str, body: str, scene: str, location: str | None = None):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    loc = f'location    "{location}";\n    ' if location else ""
+    path.write_text(HEADER.format(scene=scene, cls=cls, obj=obj, loc=loc) + body)
+
+
+def v3(v):
+    return f"({v[0]:.12g} {v[1]:.12g} {v[2]:.12g})"
+
+
+def block_mesh_dict(case: Case) -> str:
+    o, n, L = case.origin, case.cells, case.length
+    x0, y0, z0 = o
+    x1, y1, z1 = o[0] + L[0], o[1] + L[1], o[2] + L[2]
+    if case.kind == "box":
+        side = "wall"
+        patches = f"""    inlet  {{ type patch; faces ((1 5 4 0)); }}
+    outlet {{ type patch; faces ((3 7 6 2)); }}
+    walls  {{ type {side}; faces ((0 4 7 3) (2 6 5 1) (0 3 2 1) (4 5 6 7)); }}
+"""
+    else:
+        patches = """    inlet  { type patch; faces ((1 5 4 0)); }
+    outlet { type patch; faces ((3 7 6 2)); }
+    front  { type wall;  faces ((0 3 2 1)); }
+    sideLeft  { type wall; faces ((0 4 7 3)); }
+    sideRight { type wall; faces ((2 6 5 1)); }
+    back   { type wall;  faces ((4 5 6 7)); }
+"""
+    return f"""
+// Background grid = the coupling grid: origin {v3(o)}, dx {case.dx:.12g}, cells {n[0]} {n[1]} {n[2]}.
+scale 1;
+vertices
+(
+    ({x0:.12g} {y0:.12g} {z0:.12g}) ({x1:.12g} {y0:.12g} {z0:.12g}) ({x1:.12g} {y1:.12g} {z0:.12g}) ({x0:.12g} {y1:.12g} {z0:.12g})
+    ({x0:.12g} {y0:.12g} {z1:.12g}) ({x1:.12g} {y0:.12g} {z1:.12g}) ({x1:.12g} {y1:.12g} {z1:.12g}) ({x0:.12g} {y1:.12g} {z1:.12g})
+);
+blocks ( hex (0 1 2 3 4 5 6 7) ({n[0]} {n[1]} {n[2]}) simpleGrading (1 1 1) );
+edges ();
+boundary
+(
+{patches});
+mergePatchPairs ();
+"""
+
+
+def snappy_dict(case: Case) -> str:
+    L = case.length
+    cx = case.origin[0] + L[0] / 2
+    # a point inside the bed, away from every face: centre x, a bit above mid-height, mid-depth
+    # (offset by irrational fractions of dx so it is never on a face)
+    loc = (cx + 0.31 * case.dx, case.origin[1] + L[1] * 0.5 + 0.37 * case.dx, case.max_depth * 0.5 + 0.23 * case.dx)
+    eb = case.jet_model == "EB"
+    features = '        { file "bed.eMesh"; level 0; }\n' if eb else ""
+    total = case.cells[0] * case.cells[1] * case.cells[2]
+    return f"""
+// Settings measured to work on this bed (DESIGN.md section 5): level (0 0), no layers,
+// nSmoothPatch 3, tolerance 2, nRelaxIter 5, mergePatchFaces false, nSolveIter 0.
+castellatedMesh true;
+snap            true;
+addLayers       false;
+mergePatchFaces false;
+
+geometry
+{{
+    bed.stl {{ type triSurfaceMesh; name bed; }}
+}}
+
+castellatedMeshControls
+{{
+    maxLocalCells   {max(total, 1000000)};
+    maxGlobalCells  {max(2 * total, 2000000)};
+    minRefinementCells 0;
+    maxLoadUnbalance 0.10;
+    nCellsBetweenLevels 1;
+    features
+    (
+{features}    );
+    refinementSurfaces
+    {{
+        bed {{ level (0 0); patchInfo {{ type wall; }} }}
+    }}
+    resolveFeatureAngle 30;
+    refinementRegions {{}}
+    locationInMesh {v3(loc)};
+    allowFreeStandingZoneFaces false;
+}}
+
+snapControls
+{{
+    nSmoothPatch    3;
+    tolerance       2.0;
+    nSolveIter      0;
+    nRelaxIter      5;
+    nFeatureSnapIter {10 if eb else 0};
+    implicitFeatureSnap false;
+    explicitFeatureSnap {"true" if eb else "false"};
+    multiRegionFeatureSnap false;
+}}
+
+addLayersControls
+{{
+    relativeSizes true;
+    layers {{}}
+    expansionRatio 1.0;
+    finalLayerThickness 0.3;
+    minThickness 0.1;
+    nGrow 0;
+    featureAngle 60;
+    nRelaxIter 3;
+    nSmoothSurfaceNormals 1;
+    nSmoothNormals 3;
+    nSmoothThickness 10;
+    maxFaceThicknessRatio 0.5;
+    maxThicknessToMedialRatio 0.3;
+    minMedialAxisAngle 90;
+    nBufferCellsNoExtrude 0;
+    nLayerIter 50;
+}}
+
+meshQualityControls
+{{
+    maxNonOrtho 65;
+    maxBoundarySkewness 20;
+    maxInternalSkewness 4;
+    maxConcave 80;
+    minVol 1e-13;
+    minTetQuality 1e-15;
+    minArea -1;
+    minTwist 0.02;
+    minDeterminant 0.001;
+    minFaceWeight 0.05;
+    minVolRatio 0.01;
+    minTriangleTwist -1;
+    nSmoothScale 4;
+    errorReduction 0.75;
+    relaxed {{ maxNonOrtho 75; }}
+}}
+
+writeFlags ();
+mergeTolerance 1e-6;
+"""
+
+
+def feature_dict(case: Case) -> str:
+    return """
+bed.stl
+{
+    extractionMethod    extractFromSurface;
+    extractFromSurfaceCoeffs { includedAngle 150; }
+    subsetFeatures { nonManifoldEdges no; openEdges yes; }
+    writeObj            no;
+}
+"""
+
+
+def topo_set_dict(case: Case) -> str:
+    dx = case.dx
+    acts = []
+    L = case.length
+    if case.kind == "jet_bed":
+        cx = case.origin[0] + L[0] / 2
+        b = case.max_depth
+        # Pressure tap: the paper's ~18-cell volume at the back wall (3 x 3 cells of 1.71 mm
+        # across, 2 deep, half of them cut): a box 5.13 mm x 5.13 mm x 3.42 mm, never smaller
+        # than one cell of the grid in use.
+        h = max(1.5 * 0.00171, 0.75 * dx)
+        dz = max(2 * 0.00171, 1.5 * dx)
+        y = case.tap_elevation
+        acts.append(f"""    {{ name pressureTapSet; type cellSet; action new; source boxToCell;
+      box ({cx - h:.12g} {y - h:.12g} {b - dz:.12g}) ({cx + h:.12g} {y + h:.12g} {b + dx:.12g}); }}
+    {{ name pressureTap; type cellZoneSet; action new; source setToCellZone; set pressureTapSet; }}""")
+        for j in case.jets:
+            (wy0, wy1), (wz0, wz1) = j.window_y, j.window_z
+            eps = 0.25 * dx   # window edges lie on grid lines; face centres are dx/2 away from them
+            if case.jet_model == "EB":
+                xb = case.origin[0] if j.side < 0 else case.origin[0] + L[0]
+                patch = "sideLeft" if j.side < 0 else "sideRight"
+                acts.append(f"""    {{ name {j.name}Set; type faceSet; action new; source patchToFace; patch {patch}; }}
+    {{ name {j.name}Set; type faceSet; action subset; source boxToFace;
+      box ({xb - eps:.12g} {wy0 + eps:.12g} {wz0 + eps:.12g}) ({xb + eps:.12g} {wy1 - eps:.12g} {wz1 - eps:.12g}); }}""")
+            else:
+                xw = wall_x(case, 0.5 * (wz0 + wz1), j.side)
+                acts.append(f"""    {{ name {j.name}Set; type faceSet; action new; source patchToFace; patch bed; }}
+    {{ name {j.name}Set; type faceSet; action subset; source boxToFace;
+      box ({xw - 2 * dx:.12g} {wy0 + eps:.12g} {wz0 + eps:.12g}) ({xw + 2 * dx:.12g} {wy1 - eps:.12g} {wz1 - eps:.12g}); }}
+    {{ name {j.name}Set; type faceSet; action subset; source normalToFace; normal ({j.side} 0 0); cos 0.3; }}""")
+    body = "\nactions\n(\n" + "\n".join(acts) + "\n);\n"
+    return body
+
+
+def create_patch_dict(case: Case) -> str:
+    pats = []
+    for j in case.jets:
+        pats.append(f"    {{ name {j.name}; patchInfo {{ type patch; }} constructFrom set; set {j.name}Set; }}")
+    return "\npointSync false;\npatches\n(\n" + "\n".join(pats) + "\n);\n"
+
+
+def control_dict(case: Case, solver: str) -> str:
+    fos = []
+    if case.kind == "jet_bed":
+        fos.append("""    pressureTap
+    {
+        type            volFieldValue;
+        libs            (fieldFunctionObjects);
+        regionType      cellZone;
+        name            pressureTap;
+        operation       volAverage;
+        fields          (p);
+        writeFields     false;
+        writeControl    timeStep;
+        writeInterval   1;
+        log             true;
+    }""")
+    fos.append("""    inletPressure
+    {
+        type            surfaceFieldValue;
+        libs            (fieldFunctionObjects);
+        regionType      patch;
+        name            inlet;
+        operation       areaAverage;
+        fields          (p);
+        writeFields     false;
+        writeArea       true;
+        surfaceFormat   none;
+        writeControl    timeStep;
+        writeInterval   1;
+        log             true;
+    }
+    outletPressure
+    {
+        type            surfaceFieldValue;
+        libs            (fieldFunctionObjects);
+        regionType      patch;
+        name            outlet;
+        operation       areaAverage;
+        fields          (p);
+        writeFields     false;
+        writeArea       true;
+        surfaceFormat   none;
+        writeControl    timeStep;
+        writeInterval   1;
+        log             true;
+    }""")
+    for j in case.jets:
+        fos.append(f"""    {j.name}Flow
+    {{
+        type            surfaceFieldValue;
+        libs            (fieldFunctionObjects);
+        regionType      patch;
+        name            {j.name};
+        operation       sum;
+        fields          (phi);
+        writeFields     false;
+        writeArea       true;
+        surfaceFormat   none;
+        writeControl    timeStep;
+        writeInterval   1;
+        log             true;
+    }}""")
+    return f"""
+application     {solver};
+startFrom       latestTime;
+startTime       0;
+stopAt          endTime;
+endTime         {case.end_time:.12g};
+deltaT          {case.dt:.12g};
+writeControl    adjustableRunTime;
+writeInterval   {case.write_interval:.12g};
+purgeWrite      0;
+writeFormat     binary;
+writePrecision  12;
+writeCompression off;
+timeFormat      general;
+timePrecision   10;
+runTimeModifiable false;
+adjustTimeStep  yes;
+maxCo           {case.max_co:.12g};
+maxDeltaT       {case.dt:.12g};
+
+functions
+{{
+{chr(10).join(fos)}
+}}
+"""
+
+
+def fv_schemes() -> str:
+    return """
+ddtSchemes      { default Euler; }
+gradSchemes     { default Gauss linear; }
+divSchemes
+{
+    default         none;
+    div(phi,U)      Gauss limitedLinearV 1;
+    div((nuEff*dev2(T(grad(U)))))  Gauss linear;
+    div(((eps_g*nuEff)*dev2(T(grad(U))))) Gauss linear;
+}
+laplacianSchemes { default Gauss linear limited corrected 0.5; }
+interpolationSchemes { default linear; }
+snGradSchemes   { default limited corrected 0.5; }
+"""
+
+
+def fv_solution(case: Case) -> str:
+    return f"""
+solvers
+{{
+    p
+    {{
+        solver          GAMG;
+        smoother        GaussSeidel;
+        tolerance       1e-8;
+        relTol          0.01;
+    }}
+    pFinal
+    {{
+        $p;
+        relTol          0;
+    }}
+    "(U|UFinal)"
+    {{
+        solver          smoothSolver;
+        smoother        symGaussSeidel;
+        tolerance       1e-9;
+        relTol          0;
+    }}
+}}
+
+PIMPLE
+{{
+    nOuterCorrectors {case.n_outer};
+    nCorrectors      {case.n_corr};
+    nNonOrthogonalCorrectors 1;
+    pRefCell        0;
+    pRefValue       0;
+}}
+
+relaxationFactors
+{{
+    equations {{ ".*" 1; }}
+}}
+"""
+
+
+def decompose_dict(case: Case) -> str:
+    n = case.n_procs
+    # split along y (the long axis): equal slabs keep the cut-cell load roughly balanced
+    return f"""
+numberOfSubdomains {n};
+method          simple;
+coeffs          {{ n (1 {n} 1); }}
+"""
+
+
+def fields(case: Case, scene: str, root: Path):
+    """Initial fields in 0.orig/ (copied to 0/ after meshing; createPatch and snappy leave 0.orig alone)."""
+    walls_u = "slip" if (case.kind == "box" and case.side_walls == "slip") else "noSlip"
+    z = root / "0.orig"
+    Us = case.inlet_velocity
+    jets_u = "".join(f"""    {j.name}
+    {{
+        type            flowRateInletVelocity;
+        volumetricFlowRate constant {case.jet_velocity * math.pi * case.jet_diameter ** 2 / 4:.12g};
+        extrapolateProfile false;
+        value           uniform (0 0 0);
+    }}
+""" for j in case.jets)
+    jets_zg = "".join(f"    {j.name} {{ type zeroGradient; }}\n" for j in case.jets)
+    wall_u = f"""    "(walls|front|back|sideLeft|sideRight|bed)"
+    {{
+        type            {walls_u};
+    }}
+"""
+    # Inflow: uniform superficial velocity U_s at y = 0. The solver's U is the interstitial gas
+    # velocity, so its inlet value is U_s / eps_g(inlet face); the solver sets it every step
+    # from `superficialVelocity` (see openfoam_case/solver/jetbedFoam/README in docs/openfoam.md).
+    foam_file(z / "U", "volVectorField", "U", f"""
+dimensions      [0 1 -1 0 0 0 0];
+internalField   uniform (0 {Us / case.eps_g:.12g} 0);
+boundaryField
+{{
+    inlet
+    {{
+        type            fixedValue;
+        value           uniform (0 {Us / case.eps_g:.12g} 0);
+        superficialVelocity (0 {Us:.12g} 0);
+    }}
+    outlet
+    {{
+        type            pressureInletOutletVelocity;
+        value           uniform (0 0 0);
+    }}
+{wall_u}{jets_u}}}
+""", scene, "0")
+    foam_file(z / "p", "volScalarField", "p", f"""
+// Pressure in Pa (not kinematic): the momentum equation is divided by rho_g in the solver.
+dimensions      [1 -1 -2 0 0 0 0];
+internalField   uniform 0;
+boundaryField
+{{
+    inlet           {{ type fixedFluxPressure; value uniform 0; }}
+    outlet          {{ type fixedValue; value uniform 0; }}
+    "(walls|front|back|sideLeft|sideRight|bed)" {{ type fixedFluxPressure; value uniform 0; }}
+{"".join(f"    {j.name} {{ type fixedFluxPressure; value uniform 0; }}" + chr(10) for j in case.jets)}}}
+""", scene, "0")
+    for name, cls, dim, val in (("eps_g", "volScalarField", "[0 0 0 0 0 0 0]", f"{case.eps_g:.12g}"),
+                                ("beta", "volScalarField", "[1 -3 -1 0 0 0 0]", f"{case.beta:.12g}"),
+                                ("beta_up", "volVectorField", "[1 -2 -2 0 0 0 0]", v3([case.beta * u for u in case.u_p]))):
+        foam_file(z / name, cls, name, f"""
+// Filled by the coupling every fluid step; this is the value before the first exchange.
+dimensions      {dim};
+internalField   uniform {val};
+boundaryField
+{{
+    ".*" {{ type zeroGradient; }}
+}}
+""", scene, "0")
+
+
+def write_case(case: Case, scene_path: Path, out: Path, solver: str):
+    scene = os.path.relpath(scene_path, out) if scene_path.is_absolute() else str(scene_path)
+    scene = scene_path.name
+    if out.exists():
+        # only ever remove what this script made
+        if not (out / "case.json").exists():
+            raise SceneError(f"{out} exists and was not made by generate_case.py (no case.json); refusing to overwrite")
+        shutil.rmtree(out)
+    (out / "system").mkdir(parents=True)
+    (out / "constant" / "triSurface").mkdir(parents=True)
+    foam_file(out / "system" / "blockMeshDict", "dictionary", "blockMeshDict", block_mesh_dict(case), scene, "system")
+    foam_file(out / "system" / "controlDict", "dictionary", "controlDict", control_dict(case, solver), scene, "system")
+    foam_file(out / "system" / "fvSchemes", "dictionary", "fvSchemes", fv_schemes(), scene, "system")
+    foam_file(out / "system" / "fvSolution", "dictionary", "fvSolution", fv_solution(case), scene, "system")
+    foam_file(out / "system" / "decomposeParDict", "dictionary", "decomposeParDict", decompose_dict(case), scene, "system")
+    nu = case.mu / case.rho
+    foam_file(out / "constant" / "transportProperties", "dictionary", "transportProperties", f"""
+transportModel  Newtonian;
+rho             {case.rho:.12g};   // kg/m^3
+nu              {nu:.12g};   // m^2/s (= mu / rho = {case.mu:.6g} / {case.rho:.6g})
+""", scene, "constant")
+    foam_file(out / "constant" / "g", "uniformDimensionedVectorField", "g", f"""
+dimensions      [0 1 -2 0 0 0 0];
+value           {v3(case.gravity)};
+""", scene, "constant")
+    info = {"scene": str(scene_path), "kind": case.kind, "origin": case.origin, "dx": case.dx,
+            "cells": case.cells, "n_procs": case.n_procs, "jet_model": case.jet_model}
+    if case.kind == "jet_bed":
+        tris, nseg = bed_stl(case)
+        bad = check_closed(tris)
+        if bad:
+            raise RuntimeError(f"internal error: bed STL is not closed ({bad} unmatched edges)")
+        write_stl(out / "constant" / "triSurface" / "bed.stl", "bed", tris)
+        foam_file(out / "system" / "snappyHexMeshDict", "dictionary", "snappyHexMeshDict", snappy_dict(case), scene, "system")
+        if case.jet_model == "EB":
+            foam_file(out / "system" / "surfaceFeatureExtractDict", "dictionary", "surfaceFeatureExtractDict", feature_dict(case), scene, "system")
+        foam_file(out / "system" / "topoSetDict", "dictionary", "topoSetDict", topo_set_dict(case), scene, "system")
+        if case.jets:
+            foam_file(out / "system" / "createPatchDict", "dictionary", "createPatchDict", create_patch_dict(case), scene, "system")
+        info.update({
+            "bed_width": case.width, "bed_max_depth": case.max_depth, "stl_triangles": len(tris),
+            "tap_elevation": case.tap_elevation, "jet_diameter": case.jet_diameter,
+            "jet_velocity": case.jet_velocity, "window_cells": case.window_cells, "duct_cells": case.duct_cells,
+            "jets": [{"name": j.name, "axis_y": j.axis[0], "axis_z": j.axis[1], "window_y": j.window_y,
+                      "window_z": j.window_z, "duct_y": j.duct_y if case.jet_model == "EB" else None,
+                      "duct_z": j.duct_z if case.jet_model == "EB" else None,
+                      "nominal_y": j.elevation, "nominal_z": j.depth} for j in case.jets],
+        })
+    fields(case, scene, out)
+    (out / "case.json").write_text(json.dumps(info, indent=1) + "\n")
+    return info
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("scene", type=Path)
+    ap.add_argument("case_dir", type=Path)
+    ap.add_argument("--dx", type=float, help="override the grid spacing (domain kept; counts must come out whole)")
+    ap.add_argument("--jets", choices=["EB", "flow", "none"], help="override fluid.jets.model")
+    ap.add_argument("--np", type=int, help="override fluid.n_procs")
+    ap.add_argument("--solver", default="jetbedFoam")
+    args = ap.parse_args(argv)
+    try:
+        case = read_scene(args.scene, args.dx, args.jets, args.np)
+        info = write_case(case, args.scene.resolve(), args.case_dir, args.solver)
+    except SceneError as e:
+        print(f"generate_case: {args.scene}: {e}", file=sys.stderr)
+        return 2
+    n = case.cells
+    print(f"generate_case: {case.kind} case in {args.case_dir}: grid {n[0]}x{n[1]}x{n[2]} = {n[0]*n[1]*n[2]} cells, dx = {case.dx:.6g} m, origin {case.origin}")
+    if case.kind == "jet_bed":
+        print(f"generate_case: bed W = {case.width} m, D_mx = {case.max_depth} m, jets {case.jet_model}, STL {info['stl_triangles']} triangles")
+        for j in info["jets"]:
+            print(f"generate_case: {j['name']}: axis y = {j['axis_y']:.6g} (nominal {j['nominal_y']}), z = {j['axis_z']:.6g} (nominal {j['nominal_z']}), "
+                  f"window {case.window_cells}x{case.window_cells} faces" + (f", duct {case.duct_cells}x{case.duct_cells} cells" if case.jet_model == "EB" else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
