@@ -1,1 +1,30 @@
-//! Coupling crate (being written).
+//! CFD-DEM coupling: the grid both sides agree on, deposition of particles onto it,
+//! interpolation of gas fields back to particles, drag laws, the exchange protocol
+//! (PROTOCOL.md), its iceoryx2 shared-memory transport, and a C ABI for the OpenFOAM side.
+//!
+//! Map of the modules (one job each):
+//! * [`grid`] - Cartesian coupling grid with per-cell fluid fractions.
+//! * [`kernel`] - wall-aware weight stencils (trilinear, centroid, cube).
+//! * [`deposit`] - volume-conserving deposition of eps_g, beta, beta*u_p.
+//! * [`interpolate`] - u_g and grad p from cells to particles.
+//! * [`drag`] - drag laws (one file each) and the per-particle fluid force.
+//! * [`fields`] - the field blocks in protocol layout.
+//!
+//! This crate depends on neither `dem` nor any fluid solver.
+#![warn(missing_docs)]
+
+pub mod deposit;
+pub mod drag;
+pub mod error;
+pub mod fields;
+pub mod grid;
+pub mod interpolate;
+pub mod kernel;
+
+pub use deposit::{DepositOptions, DepositionReport, Depositor, Particles};
+pub use drag::{beta, fluid_force, DragInput, DragLaw, FluidForce, FluidForceInput};
+pub use error::{CouplingError, Result};
+pub use fields::{DemFields, FluidFieldsView, DEM_COMPONENTS, FLUID_COMPONENTS};
+pub use grid::CouplingGrid;
+pub use interpolate::{GasAtParticle, Interpolator};
+pub use kernel::Kernel;

@@ -1,0 +1,316 @@
+//! Deposition of particle volume, `V_p beta_p` and `V_p beta_p u_p` onto the coupling grid.
+//!
+//! For every particle the wall-aware stencil of [`crate::kernel`] spreads its volume over fluid
+//! cells with weights summing to 1, so the deposited volume equals the particles' total volume up
+//! to floating-point rounding (relative ~1e-15), near walls and in cut cells included. Then any
+//! cell whose solid volume exceeds `max_solid_fraction` times its fluid volume hands the excess
+//! (with the matching share of its beta and beta*u_p sums) to the nearest fluid cells with spare
+//! room, in breadth-first order over the 26-connected fluid cells; the moved volume is reported in
+//! [`DepositionReport`], never dropped. Finally the sums are turned into the per-fluid-volume
+//! fields of [`DemFields`]: `eps_g = 1 - V_s / V_f`, `beta = sum(w V_p beta_p) / V_f`,
+//! `beta_up = sum(w V_p beta_p u_p) / V_f`, with `V_f` the cell's fluid volume, so the integral of
+//! `beta (u_p - u_g)` over the fluid volume is the sum of the particle drag forces.
+
+use crate::error::{CouplingError, Result};
+use crate::fields::DemFields;
+use crate::grid::CouplingGrid;
+use crate::kernel::{stencil, Kernel, Stencil};
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use std::f64::consts::PI;
+
+/// Particle data for deposition, as structure-of-arrays slices of equal length.
+#[derive(Debug, Clone, Copy)]
+pub struct Particles<'a> {
+    /// Centre positions (m).
+    pub positions: &'a [[f64; 3]],
+    /// Radii (m).
+    pub radii: &'a [f64],
+    /// Velocities (m/s).
+    pub velocities: &'a [[f64; 3]],
+    /// Per-particle drag coefficient beta_p of `F_d = V_p beta_p (u_g - u_p)` (kg/(m^3 s)).
+    pub beta: &'a [f64],
+}
+
+/// Deposition settings (from the scene file).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DepositOptions {
+    /// Kernel that spreads each particle over cells.
+    pub kernel: Kernel,
+    /// Largest solid volume fraction a cell may hold (dimensionless, in (0, 1)); the excess is
+    /// redistributed. Default 0.7: above random close packing (~0.64) so a settled bed is left
+    /// alone, and below 1 so the fluid side never sees eps_g near 0.
+    pub max_solid_fraction: f64,
+}
+
+impl Default for DepositOptions {
+    fn default() -> Self {
+        Self {
+            kernel: Kernel::Trilinear,
+            max_solid_fraction: 0.7,
+        }
+    }
+}
+
+/// Diagnostics of one deposition.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DepositionReport {
+    /// Sum of the particles' volumes `4/3 pi r^3` (m^3).
+    pub particle_volume: f64,
+    /// Sum of the solid volume deposited onto the grid, after redistribution (m^3).
+    pub deposited_volume: f64,
+    /// Particles whose whole stencil lay in covered cells or outside the grid, moved to the
+    /// nearest fluid cell.
+    pub relocated_particles: usize,
+    /// Cells that exceeded `max_solid_fraction` before redistribution.
+    pub overfull_cells: usize,
+    /// Solid volume moved out of overfull cells (m^3).
+    pub redistributed_volume: f64,
+    /// Largest cell solid fraction before redistribution (dimensionless).
+    pub peak_solid_fraction: f64,
+}
+
+/// Deposition with its scratch memory (so the per-step call never allocates).
+#[derive(Debug, Clone)]
+pub struct Depositor {
+    stencil: StencilBox,
+    stamp: Vec<u32>,
+    epoch: u32,
+    queue: VecDeque<usize>,
+}
+
+#[derive(Clone, Default)]
+struct StencilBox(Stencil);
+
+impl std::fmt::Debug for StencilBox {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Stencil")
+    }
+}
+
+impl Depositor {
+    /// Scratch for `grid`.
+    pub fn new(grid: &CouplingGrid) -> Self {
+        Self {
+            stencil: StencilBox::default(),
+            stamp: vec![0; grid.n_cells()],
+            epoch: 0,
+            queue: VecDeque::new(),
+        }
+    }
+
+    /// Deposits `particles` onto `grid`, overwriting `out`.
+    ///
+    /// # Errors
+    /// [`CouplingError::LengthMismatch`] if the slices differ in length or `out` is sized for
+    /// another grid; [`CouplingError::OutOfRange`] for a non-finite position, a bad radius or
+    /// beta, or bad options; [`CouplingError::InsufficientCapacity`] if the particles do not fit
+    /// into the fluid cells at `max_solid_fraction`.
+    pub fn deposit(
+        &mut self,
+        grid: &CouplingGrid,
+        particles: &Particles<'_>,
+        options: &DepositOptions,
+        out: &mut DemFields,
+    ) -> Result<DepositionReport> {
+        let np = particles.positions.len();
+        for (field, len) in [
+            ("particles.radii", particles.radii.len()),
+            ("particles.velocities", particles.velocities.len()),
+            ("particles.beta", particles.beta.len()),
+        ] {
+            if len != np {
+                return Err(CouplingError::LengthMismatch {
+                    field,
+                    got: len,
+                    expected: np,
+                });
+            }
+        }
+        let n = grid.n_cells();
+        if out.n_cells() != n {
+            return Err(CouplingError::LengthMismatch {
+                field: "DemFields cells",
+                got: out.n_cells(),
+                expected: n,
+            });
+        }
+        let smax = options.max_solid_fraction;
+        if !(smax > 0.0 && smax < 1.0) {
+            return Err(CouplingError::OutOfRange {
+                field: "max_solid_fraction",
+                value: smax,
+                allowed: "(0, 1)",
+            });
+        }
+        if self.stamp.len() != n {
+            *self = Self::new(grid);
+        }
+        let data = out.as_mut_slice();
+        data.fill(0.0);
+        let (vol, rest) = data.split_at_mut(n);
+        let (vbeta, vbu) = rest.split_at_mut(n);
+        let mut report = DepositionReport::default();
+        let st = &mut self.stencil.0;
+        for p in 0..np {
+            let r = particles.radii[p];
+            let b = particles.beta[p];
+            if !(r.is_finite() && r > 0.0) {
+                return Err(CouplingError::OutOfRange {
+                    field: "particle radius (m)",
+                    value: r,
+                    allowed: "finite and > 0",
+                });
+            }
+            if !(b.is_finite() && b >= 0.0) {
+                return Err(CouplingError::OutOfRange {
+                    field: "particle beta (kg/(m^3 s))",
+                    value: b,
+                    allowed: "finite and >= 0",
+                });
+            }
+            stencil(grid, options.kernel, particles.positions[p], r, st)?;
+            if st.relocated {
+                report.relocated_particles += 1;
+            }
+            let vp = 4.0 / 3.0 * PI * r * r * r;
+            report.particle_volume += vp;
+            let vb = vp * b;
+            let u = particles.velocities[p];
+            for (&c, &w) in st.cells.iter().zip(&st.weights) {
+                vol[c] += w * vp;
+                vbeta[c] += w * vb;
+                vbu[c] += w * vb * u[0];
+                vbu[n + c] += w * vb * u[1];
+                vbu[2 * n + c] += w * vb * u[2];
+            }
+        }
+        self.redistribute(grid, smax, vol, vbeta, vbu, &mut report)?;
+        report.deposited_volume = vol.iter().sum();
+        // Turn sums into per-fluid-volume fields.
+        for c in 0..n {
+            let vf = grid.fluid_volume(c);
+            if vf > 0.0 {
+                let inv = 1.0 / vf;
+                vol[c] = 1.0 - vol[c] * inv;
+                vbeta[c] *= inv;
+                vbu[c] *= inv;
+                vbu[n + c] *= inv;
+                vbu[2 * n + c] *= inv;
+            } else {
+                vol[c] = 1.0;
+            }
+        }
+        Ok(report)
+    }
+
+    fn redistribute(
+        &mut self,
+        grid: &CouplingGrid,
+        smax: f64,
+        vol: &mut [f64],
+        vbeta: &mut [f64],
+        vbu: &mut [f64],
+        report: &mut DepositionReport,
+    ) -> Result<()> {
+        let n = grid.n_cells();
+        let cap = |c: usize| smax * grid.fluid_volume(c);
+        let mut total = 0.0;
+        let mut overfull = false;
+        for (c, &v) in vol.iter().enumerate() {
+            total += v;
+            let vf = grid.fluid_volume(c);
+            if vf > 0.0 {
+                report.peak_solid_fraction = report.peak_solid_fraction.max(v / vf);
+            }
+            if v > cap(c) {
+                overfull = true;
+            }
+        }
+        if !overfull {
+            return Ok(());
+        }
+        let capacity = smax * grid.total_fluid_volume();
+        if total > capacity {
+            return Err(CouplingError::InsufficientCapacity {
+                solid_volume: total,
+                capacity,
+            });
+        }
+        let [nx, ny, nz] = grid.counts();
+        for c in 0..n {
+            let excess = vol[c] - cap(c);
+            if excess <= 0.0 {
+                continue;
+            }
+            report.overfull_cells += 1;
+            report.redistributed_volume += excess;
+            let share_total = excess / vol[c];
+            let (b0, bu0) = (vbeta[c], [vbu[c], vbu[n + c], vbu[2 * n + c]]);
+            self.epoch = self.epoch.wrapping_add(1);
+            if self.epoch == 0 {
+                self.stamp.fill(0);
+                self.epoch = 1;
+            }
+            self.queue.clear();
+            self.stamp[c] = self.epoch;
+            self.queue.push_back(c);
+            let mut left = excess;
+            while left > 0.0 {
+                let Some(m) = self.queue.pop_front() else {
+                    return Err(CouplingError::InsufficientCapacity {
+                        solid_volume: excess,
+                        capacity: excess - left,
+                    });
+                };
+                if m != c {
+                    let room = cap(m) - vol[m];
+                    if room > 0.0 {
+                        let dv = room.min(left);
+                        let share = dv / excess * share_total;
+                        vol[m] += dv;
+                        vbeta[m] += share * b0;
+                        vbu[m] += share * bu0[0];
+                        vbu[n + m] += share * bu0[1];
+                        vbu[2 * n + m] += share * bu0[2];
+                        left -= dv;
+                        if left <= 0.0 {
+                            break;
+                        }
+                    }
+                }
+                let [i, j, k] = grid.ijk(m);
+                for dk in -1i64..=1 {
+                    let kk = k as i64 + dk;
+                    if kk < 0 || kk >= nz as i64 {
+                        continue;
+                    }
+                    for dj in -1i64..=1 {
+                        let jj = j as i64 + dj;
+                        if jj < 0 || jj >= ny as i64 {
+                            continue;
+                        }
+                        for di in -1i64..=1 {
+                            let ii = i as i64 + di;
+                            if ii < 0 || ii >= nx as i64 {
+                                continue;
+                            }
+                            let q = grid.index(ii as usize, jj as usize, kk as usize);
+                            if self.stamp[q] != self.epoch && grid.is_fluid(q) {
+                                self.stamp[q] = self.epoch;
+                                self.queue.push_back(q);
+                            }
+                        }
+                    }
+                }
+            }
+            vol[c] -= excess;
+            vbeta[c] -= share_total * b0;
+            vbu[c] -= share_total * bu0[0];
+            vbu[n + c] -= share_total * bu0[1];
+            vbu[2 * n + c] -= share_total * bu0[2];
+        }
+        Ok(())
+    }
+}
