@@ -1,0 +1,88 @@
+//! Shared helpers of the physics tests: scenes from TOML text, contact measurements.
+#![allow(dead_code)]
+
+use dem::vec3::*;
+use dem::{Scene, Simulation};
+
+/// The jet bed's beads (../shared/reference/jetbed.toml): d = 1.231 mm, rho = 2615 kg/m^3.
+pub const D: f64 = 0.001231;
+/// Density, kg/m^3.
+pub const RHO: f64 = 2615.0;
+/// Spring constant, N/m.
+pub const KN: f64 = 5.0e5;
+
+/// Builds a simulation from scene text.
+pub fn build(text: &str) -> Simulation {
+    Scene::from_str(text, "test scene")
+        .unwrap()
+        .build()
+        .unwrap()
+}
+
+/// Mass of one bead, kg.
+pub fn bead_mass() -> f64 {
+    RHO * std::f64::consts::PI / 6.0 * D * D * D
+}
+
+/// Analytic collision time pi / sqrt(k/m - (eta/2m)^2) and damping eta for restitution e.
+pub fn analytic_tau(m_eff: f64, k: f64, e: f64) -> f64 {
+    let l = e.ln().abs();
+    let eta = 2.0 * (m_eff * k).sqrt() * l / (std::f64::consts::PI.powi(2) + l * l).sqrt();
+    std::f64::consts::PI / (k / m_eff - (eta / (2.0 * m_eff)).powi(2)).sqrt()
+}
+
+/// Outcome of one impact.
+pub struct Impact {
+    /// Contact duration from linear interpolation of the overlap's zero crossings, s.
+    pub duration: f64,
+    /// Simulation after the contact ended.
+    pub sim: Simulation,
+}
+
+/// Steps until the overlap returned by `overlap` has been positive and is negative again,
+/// interpolating both zero crossings linearly in time. Panics after `max_steps`.
+pub fn impact(mut sim: Simulation, overlap: impl Fn(&Simulation) -> f64, max_steps: u64) -> Impact {
+    let mut prev = overlap(&sim);
+    assert!(prev < 0.0, "particles start in contact");
+    let mut t_start = None;
+    for _ in 0..max_steps {
+        let t_prev = sim.time;
+        sim.step().unwrap();
+        let now = overlap(&sim);
+        let cross = t_prev + (sim.time - t_prev) * prev / (prev - now);
+        if t_start.is_none() && now > 0.0 {
+            t_start = Some(cross);
+        } else if let Some(t0) = t_start {
+            if now <= 0.0 {
+                return Impact {
+                    duration: cross - t0,
+                    sim,
+                };
+            }
+        }
+        prev = now;
+    }
+    panic!("contact did not end within {max_steps} steps");
+}
+
+/// Overlap of particles 1 and 2 (by id), m.
+pub fn pair_overlap(sim: &Simulation) -> f64 {
+    let (a, b) = (sim.index_of(1).unwrap(), sim.index_of(2).unwrap());
+    let p = &sim.particles;
+    p.radius[a] + p.radius[b] - norm(sub(p.position[b], p.position[a]))
+}
+
+/// Velocity of particle `id`, m/s.
+pub fn velocity(sim: &Simulation, id: u32) -> Vec3 {
+    sim.particles.velocity[sim.index_of(id).unwrap()]
+}
+
+/// Angular velocity of particle `id`, rad/s.
+pub fn omega(sim: &Simulation, id: u32) -> Vec3 {
+    sim.particles.omega[sim.index_of(id).unwrap()]
+}
+
+/// Relative error |a - b| / |b|.
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
