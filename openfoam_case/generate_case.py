@@ -326,7 +326,11 @@ def bed_stl(case: Case) -> tuple[list, int]:
     L = case.length
     a, b = case.width / 2, case.max_depth
     cx = case.origin[0] + L[0] / 2
-    e = 2 * dx                                   # how far flat faces sit outside the domain
+    # How far the flat faces (front, bottom, top, duct ends) sit outside the domain: 10 dx, well
+    # beyond the reach of snapping (tolerance 2 x edge length), or feature snapping on EB
+    # meshes pulls points toward the caps' edges (measured: 3 % area defects 3 layers below the top
+    # with 2 dx).
+    e = 10 * dx
     ylo, yhi = case.origin[1] - e, case.origin[1] + L[1] + e
     zfront = -e
     ducts = case.jets if case.jet_model == "EB" else []
@@ -915,6 +919,13 @@ def write_case(case: Case, scene_path: Path, out: Path, solver: str):
     foam_file(out / "system" / "controlDict", "dictionary", "controlDict", control_dict(case, solver), scene, "system")
     foam_file(out / "system" / "fvSchemes", "dictionary", "fvSchemes", fv_schemes(), scene, "system")
     foam_file(out / "system" / "fvSolution", "dictionary", "fvSolution", fv_solution(case), scene, "system")
+    n = case.cells
+    foam_file(out / "system" / "couplingGrid", "dictionary", "couplingGrid", f"""
+// The coupling grid both sides agree on (DESIGN.md section 2); the blockMesh background grid.
+origin  {v3(case.origin)};
+dx      {case.dx:.12g};
+cells   ({n[0]} {n[1]} {n[2]});
+""", scene, "system")
     foam_file(out / "system" / "decomposeParDict", "dictionary", "decomposeParDict", decompose_dict(case), scene, "system")
     nu = case.mu / case.rho
     foam_file(out / "constant" / "transportProperties", "dictionary", "transportProperties", f"""

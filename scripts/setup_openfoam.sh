@@ -209,7 +209,7 @@ else
 fi
 
 # ---------------------------------------------------------------- 6. our code
-for app in "$ROOT"/openfoam_case/solver/*/; do
+for app in "$ROOT"/openfoam_case/utilities/*/ "$ROOT"/openfoam_case/solver/*/; do
     [ -f "$app/Make/files" ] || continue
     name=$(basename "$app")
     t=$(date +%s.%N)
