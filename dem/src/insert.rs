@@ -38,7 +38,7 @@ pub enum InsertSpec {
         lo: Vec3,
         /// Region upper corner, m.
         hi: Vec3,
-        /// Centre distance / diameter (>= 1, default 1.001).
+        /// Centre distance / diameter (>= 0.95, default 1.001; below 1 starts with overlaps).
         spacing: Option<f64>,
         /// Initial velocity, m/s (default 0).
         velocity: Option<Vec3>,
@@ -120,11 +120,11 @@ impl InsertSpec {
                 positive(&format!("{field}.density"), *density)?;
                 region(lo, hi)?;
                 if let Some(s) = spacing {
-                    if !(s.is_finite() && *s >= 1.0) {
+                    if !(s.is_finite() && *s >= 0.95) {
                         return Err(DemError::field(
                             format!("{field}.spacing"),
                             s,
-                            ">= 1 (diameters)",
+                            ">= 0.95 (diameters; below 1 the lattice starts compressed, 0.95 keeps initial overlaps at 5% of a diameter)",
                         ));
                     }
                 }
