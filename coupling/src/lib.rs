@@ -9,6 +9,9 @@
 //! * [`interpolate`] - u_g and grad p from cells to particles.
 //! * [`drag`] - drag laws (one file each) and the per-particle fluid force.
 //! * [`fields`] - the field blocks in protocol layout.
+//! * [`protocol`] - message layout and handshake checks (PROTOCOL.md).
+//! * [`transport`] - iceoryx2 channel: loans, wake-ups, heartbeats, /dev/shm check.
+//! * [`session`] - the two sides' handshake / step / shutdown API.
 //!
 //! This crate depends on neither `dem` nor any fluid solver.
 #![warn(missing_docs)]
@@ -20,6 +23,10 @@ pub mod fields;
 pub mod grid;
 pub mod interpolate;
 pub mod kernel;
+pub mod protocol;
+pub mod selftest;
+pub mod session;
+pub mod transport;
 
 pub use deposit::{DepositOptions, DepositionReport, Depositor, Particles};
 pub use drag::{beta, fluid_force, DragInput, DragLaw, FluidForce, FluidForceInput};
@@ -28,3 +35,5 @@ pub use fields::{DemFields, FluidFieldsView, DEM_COMPONENTS, FLUID_COMPONENTS};
 pub use grid::CouplingGrid;
 pub use interpolate::{GasAtParticle, Interpolator};
 pub use kernel::Kernel;
+pub use session::{GridSpec, Incoming, Session, SessionConfig, StepMessage};
+pub use transport::Side;
