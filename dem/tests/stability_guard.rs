@@ -1,0 +1,98 @@
+//! Stiff and extreme cases end with a clear diagnosis, never a silent blow-up.
+
+mod common;
+use common::*;
+
+fn wall_impact(speed: f64, kn: f64) -> String {
+    format!(
+        r#"
+name = "impact"
+[simulation]
+duration = 1.0
+gravity = [0.0, 0.0, 0.0]
+[contact]
+law = "spring_dashpot"
+spring_constant = {kn}
+restitution = 0.9165
+friction = 0.2173
+[[walls]]
+type = "plane"
+name = "floor"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+[[insert]]
+type = "particle"
+position = [0.0, 0.00065, 0.0]
+velocity = [0.0, -{speed}, 0.0]
+diameter = {D}
+density = {RHO}
+"#
+    )
+}
+
+#[test]
+fn jet_speed_impact_on_a_soft_spring_stops_with_an_overlap_diagnosis() {
+    // 200 m/s into a wall with k_n = 5e5 N/m: peak overlap v sqrt(m/k) = 0.45 mm = 73% of r.
+    let mut sim = build(&wall_impact(200.0, KN));
+    let err = sim.run_steps(10_000).unwrap_err().to_string();
+    println!("{err}");
+    for m in [
+        "particle id 1",
+        "wall `floor`",
+        "% of its radius",
+        "spring constant",
+    ] {
+        assert!(err.contains(m), "diagnosis lacks `{m}`: {err}");
+    }
+    // detected within one step of crossing the 10% limit: overlap then < 10% + v dt / r
+    let overlap = sim.particles.radius[0] - sim.particles.position[0][1];
+    let per_step = 200.0 * sim.dt / sim.particles.radius[0];
+    assert!(
+        overlap / sim.particles.radius[0] < 0.1 + per_step,
+        "detected late: {overlap}"
+    );
+}
+
+#[test]
+fn stiff_spring_keeps_restitution() {
+    // k_n = 5e9 N/m (10^4 stiffer): tau = 50 ns, the default dt = tau/20 follows, e is unchanged.
+    let sim = build(&wall_impact(5.0, 5.0e9));
+    let v0 = sim.particles.velocity[0][1];
+    let out = impact(
+        sim,
+        |s| s.particles.radius[0] - s.particles.position[0][1],
+        1_000_000,
+    );
+    let e = -out.sim.particles.velocity[0][1] / v0;
+    assert!(rel(e, 0.9165) < 0.005, "e = {e}");
+}
+
+#[test]
+fn time_step_past_the_verlet_limit_is_caught_by_the_energy_check() {
+    // Bypass the scene's dt check (it refuses > 0.2 tau) to see the run-time guard work:
+    // at dt = 0.8 tau Verlet is unstable for an undamped contact (limit 2 tau / pi = 0.64 tau).
+    let text = wall_impact(0.5, KN).replace("restitution = 0.9165", "restitution = 1.0");
+    let mut sim = build(&text);
+    sim.dt = 0.8 * sim.collision_time;
+    let err = sim.run_steps(1000).unwrap_err().to_string();
+    println!("{err}");
+    assert!(
+        err.contains("energy grew") || err.contains("% of its radius"),
+        "no diagnosis: {err}"
+    );
+    assert!(
+        err.contains("dt_over_tau") || err.contains("dt/tau"),
+        "no advice: {err}"
+    );
+}
+
+#[test]
+fn non_finite_state_is_reported_with_the_particle() {
+    let mut sim = build(&wall_impact(0.5, KN));
+    sim.particles.velocity[0][0] = f64::NAN;
+    let err = sim.step().unwrap_err().to_string();
+    assert!(
+        err.contains("non-finite") && err.contains("particle id 1"),
+        "{err}"
+    );
+}
