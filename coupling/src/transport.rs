@@ -149,7 +149,9 @@ pub fn shm_free_bytes() -> Result<u64> {
     }
     // SAFETY: statvfs returned 0, so it filled the struct.
     let st = unsafe { st.assume_init() };
-    Ok(st.f_bavail as u64 * st.f_frsize as u64)
+    #[allow(clippy::unnecessary_cast)] // the field types differ between libc targets
+    let free = st.f_bavail as u64 * st.f_frsize as u64;
+    Ok(free)
 }
 
 /// Bytes of shared memory both directions of a channel map: 3 payloads each, plus 1 MiB for
