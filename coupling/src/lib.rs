@@ -12,6 +12,7 @@
 //! * [`protocol`] - message layout and handshake checks (PROTOCOL.md).
 //! * [`transport`] - iceoryx2 channel: loans, wake-ups, heartbeats, /dev/shm check.
 //! * [`session`] - the two sides' handshake / step / shutdown API.
+//! * [`ffi`] - the C ABI (`include/coupling.h`) over [`session`] for the OpenFOAM side.
 //!
 //! This crate depends on neither `dem` nor any fluid solver.
 #![warn(missing_docs)]
@@ -19,6 +20,7 @@
 pub mod deposit;
 pub mod drag;
 pub mod error;
+pub mod ffi;
 pub mod fields;
 pub mod grid;
 pub mod interpolate;

@@ -310,6 +310,20 @@ impl Session {
         Ok(())
     }
 
+    /// As [`Session::send_step`] for a loan written through [`Loan::as_mut_ptr`] (C ABI).
+    ///
+    /// # Safety
+    /// Every word of the loan must have been written.
+    ///
+    /// # Errors
+    /// As [`Loan::send_assume_init`].
+    pub unsafe fn send_step_assume_init(&self, loan: Loan<'_>, step: u64) -> Result<()> {
+        loan.send_assume_init()?;
+        self.last_step.set(Some(step));
+        self.ch.set_last_completed_step(Some(step));
+        Ok(())
+    }
+
     /// DEM side convenience: sends the deposited fields (one copy into shared memory).
     ///
     /// # Errors
