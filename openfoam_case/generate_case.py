@@ -781,7 +781,7 @@ divSchemes
     default         none;
     div(phi,U)      Gauss limitedLinearV 1;
     div((nuEff*dev2(T(grad(U)))))  Gauss linear;
-    div(((eps_g*nuEff)*dev2(T(grad(U))))) Gauss linear;
+    div(((eps_g*nu)*dev2(T(grad(U))))) Gauss linear;
 }
 laplacianSchemes { default Gauss linear limited corrected 0.5; }
 interpolationSchemes { default linear; }
@@ -871,7 +871,6 @@ boundaryField
     {{
         type            fixedValue;
         value           uniform (0 {Us / case.eps_g:.12g} 0);
-        superficialVelocity (0 {Us:.12g} 0);
     }}
     outlet
     {{
@@ -936,6 +935,15 @@ nu              {nu:.12g};   // m^2/s (= mu / rho = {case.mu:.6g} / {case.rho:.6
     foam_file(out / "constant" / "g", "uniformDimensionedVectorField", "g", f"""
 dimensions      [0 1 -2 0 0 0 0];
 value           {v3(case.gravity)};
+""", scene, "constant")
+    foam_file(out / "constant" / "couplingProperties", "dictionary", "couplingProperties", f"""
+// none: eps_g, beta, beta_up keep the values of 0/ (fixed particle phase, no DEM process).
+exchange        none;
+// Uniform superficial velocity U_s at these patches; the solver sets U_b = U_s / eps_g,b each step.
+superficialInlets
+{{
+    inlet       (0 {case.inlet_velocity:.12g} 0);
+}}
 """, scene, "constant")
     info = {"scene": str(scene_path), "kind": case.kind, "origin": case.origin, "dx": case.dx,
             "cells": case.cells, "n_procs": case.n_procs, "jet_model": case.jet_model}

@@ -1,0 +1,148 @@
+/*---------------------------------------------------------------------------*\
+Application
+    jetbedFoam
+
+Description
+    Volume-averaged incompressible gas solver for CFD-DEM (Model A, DESIGN.md section 3),
+    PIMPLE pressure-velocity coupling, written for this project against OpenFOAM v1912's API.
+
+    With eps = eps_g, U the interstitial gas velocity, p the pressure (Pa), rho and nu the gas
+    density and kinematic viscosity, beta the drag coefficient sum (kg/m^3/s) and
+    beta_up = beta*u_p (kg/m^2/s^2), both per unit cell volume:
+
+        d(eps U)/dt + div(phi U) - div(eps nu grad U) - div(eps nu dev2(T(grad U)))
+            = -eps grad(p)/rho + eps g + (beta_up - beta U)/rho              (momentum / rho)
+        d(eps)/dt + div(phi) = 0,     phi = (eps U)_f . S_f                  (continuity)
+
+    The drag is semi-implicit: beta/rho enters the matrix diagonal (fvm::Sp), beta_up/rho is
+    an explicit source. The pressure equation follows from continuity with
+    U = HbyA - rAU eps grad(p)/rho:
+
+        div( eps_f^2 rAU_f / rho  grad p ) = div(phiHbyA) + d(eps)/dt,
+        phiHbyA = eps_f (HbyA)_f . S_f
+
+    so the d(eps)/dt term of the particle phase is a volume source in the pressure equation.
+
+    Fields: U, p, eps_g, beta, beta_up (0/), constant/transportProperties (rho, nu),
+    constant/g, constant/couplingProperties:
+        exchange      none;            // none: eps_g, beta, beta_up stay as read (fixed bed)
+        superficialInlets { inlet (0 0.54 0); }   // U_b = U_s / eps_b set every step
+
+    The exchange with the DEM side (coupling library's C ABI) goes in exchangeWithParticles()
+    below: the floating-point environment is saved before and restored after that call,
+    because OpenFOAM enables FP traps that must not fire inside the Rust library.
+\*---------------------------------------------------------------------------*/
+
+#include "fvCFD.H"
+#include "pimpleControl.H"
+#include "fixedFluxPressureFvPatchScalarField.H"
+#include <cfenv>
+
+namespace
+{
+
+//- Where the coupling exchange goes. Called once per fluid step, before the momentum
+//  predictor, with the step dt the fluid is about to take. With `exchange none` it leaves
+//  the particle fields as read; the coupled mode is added when coupling/'s C ABI exists.
+void exchangeWithParticles
+(
+    const Foam::word& mode,
+    Foam::volScalarField& eps,
+    Foam::volScalarField& beta,
+    Foam::volVectorField& betaUp,
+    const Foam::volVectorField& U,
+    const Foam::volScalarField& p,
+    Foam::scalar t,
+    Foam::scalar dt
+)
+{
+    std::fenv_t foamEnv;
+    // Save OpenFOAM's FP environment (with its traps) and clear the traps for the foreign call.
+    std::feholdexcept(&foamEnv);
+
+    if (mode == "none")
+    {
+        // Fixed particle phase: nothing to receive.
+    }
+
+    // Restore OpenFOAM's environment (traps back on); exceptions raised inside are dropped.
+    std::fesetenv(&foamEnv);
+    (void)eps; (void)beta; (void)betaUp; (void)U; (void)p; (void)t; (void)dt;
+}
+
+} // namespace
+
+
+int main(int argc, char *argv[])
+{
+    argList::addNote("Volume-averaged incompressible PIMPLE gas solver for CFD-DEM (Model A).");
+    #include "postProcess.H"
+    #include "addCheckCaseOptions.H"
+    #include "setRootCaseLists.H"
+    #include "createTime.H"
+    #include "createMesh.H"
+
+    pimpleControl pimple(mesh);
+
+    #include "createFields.H"
+
+    bool adjustTimeStep = false;
+    scalar maxCo = 1;
+    scalar maxDeltaT = GREAT;
+    #include "readTimeControls.H"
+
+    Info<< "\nStarting time loop\n" << endl;
+
+    while (runTime.run())
+    {
+        #include "readTimeControls.H"
+
+        // Courant number of the interstitial velocity: |phi| / eps_f per face.
+        scalar CoNum = 0;
+        {
+            const scalarField sumPhi
+            (
+                fvc::surfaceSum(mag(phi)/max(epsf, SMALL))().primitiveField()
+            );
+            CoNum = 0.5*gMax(sumPhi/mesh.V().field())*runTime.deltaTValue();
+            Info<< "Courant Number max: " << CoNum << endl;
+        }
+        #include "setDeltaT.H"
+
+        runTime++;
+        Info<< "Time = " << runTime.timeName() << nl << endl;
+
+        eps.storeOldTime();
+        exchangeWithParticles
+        (
+            exchangeMode, eps, beta, betaUp, U, p,
+            runTime.value(), runTime.deltaTValue()
+        );
+        eps.correctBoundaryConditions();
+        epsf = fvc::interpolate(eps);
+
+        // Uniform superficial inflow: interstitial U_b = U_s / eps_b.
+        forAll(superficialPatches, i)
+        {
+            const label patchi = superficialPatches[i];
+            const scalarField epsb(max(eps.boundaryField()[patchi], SMALL));
+            U.boundaryFieldRef()[patchi] ==
+                vectorField(epsb.size(), superficialVelocity[i])/epsb;
+        }
+
+        while (pimple.loop())
+        {
+            #include "UEqn.H"
+            while (pimple.correct())
+            {
+                #include "pEqn.H"
+            }
+        }
+
+        runTime.write();
+        runTime.printExecutionTime(Info);
+    }
+
+    Info<< "End\n" << endl;
+    return 0;
+}
