@@ -1,0 +1,85 @@
+//! jetbedFoam (openfoam_case/solver/jetbedFoam) on a fixed, uniform particle bed: the pressure
+//! drop of uniform gas flow through it against the analytic momentum balance.
+//!
+//! Model A momentum (DESIGN.md section 3), per unit volume:
+//!   d(eps rho u)/dt + div(eps rho u u) = -eps grad p + div(eps tau) + eps rho g + beta (u_p - u).
+//! Column with slip side walls, eps = eps_g and beta uniform and fixed, particles at rest
+//! (u_p = 0), inflow of superficial velocity U_s along +y. Continuity d(eps)/dt + div(eps u) = 0
+//! with eps constant gives a uniform interstitial velocity u = U_s / eps; then the time
+//! derivative, convection and viscous terms vanish, and the y component reads
+//!   0 = -eps dp/dy - eps rho |g| - beta U_s / eps
+//!   =>  dp/dy = -(beta U_s / eps^2 + rho |g|),   p(0) - p(H) = (beta U_s / eps^2 + rho |g|) H.
+//! The scene (openfoam_case/scenes/fixed_bed_column.toml): eps = 0.4, beta = 5000 kg/m^3/s,
+//! U_s = 0.5 m/s, rho = 1.2 kg/m^3, g = 9.81 m/s^2, H = 50 x 2 mm = 0.1 m: 1563.68 Pa.
+//!
+//! The pressure is linear, which Gauss-linear gradients and the fixed-flux inlet reproduce
+//! exactly, so the only error left is the linear solvers' (GAMG to 1e-8 absolute on p, final
+//! corrector relTol 0): tolerance 1e-5 relative.
+//!
+//! Run: `CARGO_TARGET_DIR=target/openfoam-helper cargo test --release --test openfoam_fixed_bed`.
+
+use std::fs::OpenOptions;
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::Instant;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn run(cmd: &mut Command, what: &str) -> String {
+    let out = cmd.output().unwrap_or_else(|e| panic!("{what}: could not start: {e}"));
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    if !out.status.success() {
+        panic!("{what} failed ({}):\n{stdout}\n{}", out.status, String::from_utf8_lossy(&out.stderr));
+    }
+    stdout
+}
+
+/// Last row's last column of an OpenFOAM function-object .dat file (time, area, value).
+fn last_value(path: &PathBuf) -> f64 {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let line = text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()).last().expect("no rows");
+    line.split_whitespace().last().unwrap().parse().expect("number")
+}
+
+#[test]
+fn fixed_bed_pressure_drop_matches_momentum_balance() {
+    run(&mut Command::new(root().join("scripts/setup_openfoam.sh")), "setup_openfoam.sh");
+    let case = root().join("target/openfoam/cases/test_fixed_bed");
+    run(
+        Command::new("python3")
+            .arg(root().join("openfoam_case/generate_case.py"))
+            .arg(root().join("openfoam_case/scenes/fixed_bed_column.toml"))
+            .arg(&case),
+        "generate_case.py",
+    );
+    run(Command::new(root().join("scripts/openfoam_mesh.sh")).arg(&case), "openfoam_mesh.sh");
+    let t0 = Instant::now();
+    let log = run(
+        Command::new(root().join("scripts/openfoam_run.sh")).args(["jetbedFoam", "-case"]).arg(&case),
+        "jetbedFoam",
+    );
+    let wall_s = t0.elapsed().as_secs_f64();
+    assert!(log.contains("End"), "jetbedFoam did not finish:\n{log}");
+
+    let (eps, beta, us, rho, g, h) = (0.4_f64, 5000.0_f64, 0.5_f64, 1.2_f64, 9.81_f64, 0.1_f64);
+    let reference = (beta * us / (eps * eps) + rho * g) * h;
+    let p_in = last_value(&case.join("postProcessing/inletPressure/0/surfaceFieldValue.dat"));
+    let p_out = last_value(&case.join("postProcessing/outletPressure/0/surfaceFieldValue.dat"));
+    let dp = p_in - p_out;
+    let rel = (dp - reference) / reference;
+    println!("fixed bed: dp = {dp:.6} Pa, analytic {reference:.6} Pa, rel. error {rel:+.2e}, solver {wall_s:.1} s");
+
+    let dir = root().join("target/validation");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("results.csv");
+    let new = !path.exists();
+    let mut f = OpenOptions::new().create(true).append(true).open(&path).unwrap();
+    if new {
+        writeln!(f, "case,quantity,reference,value,rel_error,wall_s").unwrap();
+    }
+    writeln!(f, "openfoam_fixed_bed_column,pressure_drop_pa,{reference:.9e},{dp:.9e},{rel:.3e},{wall_s:.1}").unwrap();
+    assert!(rel.abs() < 1e-5, "fixed-bed pressure drop {dp} Pa vs analytic {reference} Pa (rel {rel:+.2e})");
+}
