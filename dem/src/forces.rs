@@ -39,6 +39,10 @@ pub struct ForceStats {
     pub max_overlap_site: OverlapSite,
     /// Force exerted by the particles on each wall, N.
     pub wall_force: Vec<Vec3>,
+    /// Wall time of the particle-particle part, s.
+    pub pair_seconds: f64,
+    /// Wall time of the particle-wall part, s.
+    pub wall_seconds: f64,
 }
 
 impl ForceStats {
@@ -50,6 +54,8 @@ impl ForceStats {
             max_overlap_ratio: 0.0,
             max_overlap_site: OverlapSite::None,
             wall_force: vec![[0.0; 3]; nwall],
+            pair_seconds: 0.0,
+            wall_seconds: 0.0,
         }
     }
 
@@ -111,12 +117,11 @@ pub fn compute_forces<L: ContactLaw>(
         r: radius,
         m: mass,
     };
-    force.par_iter_mut().for_each(|f| *f = [0.0; 3]);
-    torque.par_iter_mut().for_each(|t| *t = [0.0; 3]);
     let mut stats = ForceStats::empty(walls.len());
     if n == 0 {
         return stats;
     }
+    let t_pairs = std::time::Instant::now();
     let len = nl.chunk_len.max(1);
     let nchunk = n.div_ceil(len);
     let with_history = !nl.history.is_empty();
@@ -159,6 +164,12 @@ pub fn compute_forces<L: ContactLaw>(
             .zip(hist_iter.into_par_iter())
             .enumerate()
             .map(|(k, ((f, t), h))| {
+                if phase == 0 {
+                    // The even phase is the first writer of every slot: zero here instead of
+                    // in a separate pass (the pieces of the even phase cover all particles).
+                    f.fill([0.0; 3]);
+                    t.fill([0.0; 3]);
+                }
                 let c = 2 * k + phase;
                 let base = c * len;
                 pair_chunk(
@@ -182,7 +193,9 @@ pub fn compute_forces<L: ContactLaw>(
         }
     }
 
+    stats.pair_seconds = t_pairs.elapsed().as_secs_f64();
     // Walls: each particle only touches its own force.
+    let t_walls = std::time::Instant::now();
     if !walls.is_empty() {
         let woff = &nl.wall_offsets;
         let wids = &nl.wall_ids;
@@ -251,6 +264,7 @@ pub fn compute_forces<L: ContactLaw>(
             stats.merge(s);
         }
     }
+    stats.wall_seconds = t_walls.elapsed().as_secs_f64();
     stats
 }
 

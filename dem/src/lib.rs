@@ -7,6 +7,7 @@
 //! particles; [`output`] writes VTK, CSV and checkpoints; [`run`] drives a whole run.
 #![warn(missing_docs)]
 
+pub mod bench_state;
 pub mod checkpoint;
 pub mod contact;
 pub mod error;

@@ -66,7 +66,7 @@ impl CellGrid {
         let max_cells = 2 * n + 64;
         let mut h = cutoff.max(1e-300);
         loop {
-            let dims = axes.map(|a| ((ext[a] / h).floor() as usize).max(0) + 1);
+            let dims = axes.map(|a| (ext[a] / h).floor() as usize + 1);
             let total = dims[0] as f64 * dims[1] as f64 * dims[2] as f64;
             if total <= max_cells as f64 {
                 return CellGrid {
@@ -86,13 +86,11 @@ impl CellGrid {
 
     #[inline]
     fn coords(&self, x: Vec3) -> [usize; 3] {
-        let mut c = [0usize; 3];
-        for k in 0..3 {
+        std::array::from_fn(|k| {
             let a = self.axes[k];
             let f = ((x[a] - self.lo[a]) * self.inv_h).floor();
-            c[k] = (f.max(0.0) as usize).min(self.dims[k] - 1);
-        }
-        c
+            (f.max(0.0) as usize).min(self.dims[k] - 1)
+        })
     }
 
     #[inline]
@@ -283,7 +281,7 @@ impl NeighbourList {
                 let mut counts = Vec::with_capacity(end - start);
                 let mut ids = Vec::new();
                 let mut hist = Vec::new();
-                for i in start..end {
+                for (i, &old_i) in perm.iter().enumerate().take(end).skip(start) {
                     let mut c = 0;
                     let reach = p.radius[i] + skin;
                     for (w, wall) in walls.iter().enumerate() {
@@ -292,7 +290,7 @@ impl NeighbourList {
                             ids.push(w as u16);
                             c += 1;
                             if pw_history {
-                                hist.push(self.old_wall_history(perm[i] as usize, w as u16));
+                                hist.push(self.old_wall_history(old_i as usize, w as u16));
                             }
                         }
                     }

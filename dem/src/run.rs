@@ -72,7 +72,7 @@ fn schedule(scene: &Scene, dt: f64) -> Schedule {
     let steps = |t: f64| ((t / dt).round() as u64).max(1);
     let o = &scene.output;
     let every = |v: Option<f64>, default: f64| match v {
-        Some(x) if x == 0.0 => u64::MAX,
+        Some(0.0) => u64::MAX,
         Some(x) => steps(x),
         None => steps(default),
     };

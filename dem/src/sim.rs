@@ -66,8 +66,10 @@ impl StepStats {
 pub struct StageTimes {
     /// Neighbour-list checks and rebuilds, s.
     pub neighbour: f64,
-    /// Particle-particle and particle-wall contacts, s.
+    /// Particle-particle contacts, s.
     pub contacts: f64,
+    /// Particle-wall contacts, s.
+    pub walls: f64,
     /// Integration (both kicks and the drift) and reductions, s.
     pub integrate: f64,
 }
@@ -153,7 +155,6 @@ impl Simulation {
     }
 
     fn forces(&mut self) -> ForceStats {
-        let t0 = std::time::Instant::now();
         let s = match self.law {
             LawChoice::SpringDashpot => compute_forces(
                 SpringDashpot,
@@ -172,7 +173,8 @@ impl Simulation {
                 self.dt,
             ),
         };
-        self.times.contacts += t0.elapsed().as_secs_f64();
+        self.times.contacts += s.pair_seconds;
+        self.times.walls += s.wall_seconds;
         s
     }
 
@@ -232,47 +234,93 @@ impl Simulation {
         })
     }
 
-    /// Half kick: v += dt/2 (F/m + g + F_ext/m), omega += dt/2 T/I.
-    fn kick(&mut self) {
-        let half = 0.5 * self.dt;
-        let g = self.gravity;
+    /// First half kick and drift, fused: v += dt/2 (F/m + g + F_ext/m), omega += dt/2 T/I,
+    /// x += dt v. Returns (work of external forces over the step with v at t + dt/2 in J,
+    /// largest squared displacement since the last neighbour build in m^2).
+    fn kick_drift(&mut self) -> (f64, f64) {
+        let (half, dt, g) = (0.5 * self.dt, self.dt, self.gravity);
+        let x_build = &self.neighbours.position_at_build;
         let p = &mut self.particles;
+        let (force, torque, mass, radius) = (&p.force, &p.torque, &p.mass, &p.radius);
         let ext = p.external_force.as_deref();
-        p.velocity
-            .par_iter_mut()
-            .zip(p.omega.par_iter_mut())
+        let parts: Vec<(f64, f64)> = p
+            .velocity
+            .par_chunks_mut(REDUCE_BLOCK)
+            .zip(p.omega.par_chunks_mut(REDUCE_BLOCK))
+            .zip(p.position.par_chunks_mut(REDUCE_BLOCK))
             .enumerate()
-            .for_each(|(i, (v, w))| {
-                let inv_m = 1.0 / p.mass[i];
-                let mut a = add_scaled(g, p.force[i], inv_m);
-                if let Some(e) = ext {
-                    a = add_scaled(a, e[i], inv_m);
+            .map(|(b, ((v, w), x))| {
+                let mut work = 0.0;
+                let mut disp2: f64 = 0.0;
+                for k in 0..v.len() {
+                    let i = b * REDUCE_BLOCK + k;
+                    let inv_m = 1.0 / mass[i];
+                    let mut a = add_scaled(g, force[i], inv_m);
+                    if let Some(e) = ext {
+                        a = add_scaled(a, e[i], inv_m);
+                    }
+                    v[k] = add_scaled(v[k], a, half);
+                    let inv_i = 1.0 / (0.4 * mass[i] * radius[i] * radius[i]);
+                    w[k] = add_scaled(w[k], torque[i], half * inv_i);
+                    x[k] = add_scaled(x[k], v[k], dt);
+                    if let Some(e) = ext {
+                        work += dot(e[i], v[k]) * dt;
+                    }
+                    if let Some(x0) = x_build.get(i) {
+                        disp2 = disp2.max(norm2(sub(x[k], *x0)));
+                    } else {
+                        disp2 = f64::INFINITY;
+                    }
                 }
-                *v = add_scaled(*v, a, half);
-                let inv_i = 1.0 / (0.4 * p.mass[i] * p.radius[i] * p.radius[i]);
-                *w = add_scaled(*w, p.torque[i], half * inv_i);
-            });
+                (work, disp2)
+            })
+            .collect();
+        parts
+            .into_iter()
+            .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1.max(b.1)))
     }
 
-    /// Drift x += dt v; returns the work of external forces over the step (with v at t + dt/2), J.
-    fn drift(&mut self) -> f64 {
-        let dt = self.dt;
+    /// Second half kick fused with the energy sums and the finiteness check. Returns
+    /// (translational KE, rotational KE, potential energy, first non-finite particle index).
+    fn kick_and_energies(&mut self) -> (f64, f64, f64, Option<usize>) {
+        let (half, g) = (0.5 * self.dt, self.gravity);
         let p = &mut self.particles;
-        let v = &p.velocity;
-        p.position
-            .par_iter_mut()
-            .zip(v.par_iter())
-            .for_each(|(x, v)| *x = add_scaled(*x, *v, dt));
-        match p.external_force.as_deref() {
-            None => 0.0,
-            Some(e) => e
-                .par_chunks(REDUCE_BLOCK)
-                .zip(v.par_chunks(REDUCE_BLOCK))
-                .map(|(e, v)| e.iter().zip(v).map(|(e, v)| dot(*e, *v)).sum::<f64>() * dt)
-                .collect::<Vec<f64>>()
-                .iter()
-                .sum(),
-        }
+        let (force, torque, mass, radius, position) =
+            (&p.force, &p.torque, &p.mass, &p.radius, &p.position);
+        let ext = p.external_force.as_deref();
+        let parts: Vec<(f64, f64, f64, Option<usize>)> = p
+            .velocity
+            .par_chunks_mut(REDUCE_BLOCK)
+            .zip(p.omega.par_chunks_mut(REDUCE_BLOCK))
+            .enumerate()
+            .map(|(b, (v, w))| {
+                let mut acc = (0.0, 0.0, 0.0, None);
+                for k in 0..v.len() {
+                    let i = b * REDUCE_BLOCK + k;
+                    let m = mass[i];
+                    let inv_m = 1.0 / m;
+                    let mut a = add_scaled(g, force[i], inv_m);
+                    if let Some(e) = ext {
+                        a = add_scaled(a, e[i], inv_m);
+                    }
+                    v[k] = add_scaled(v[k], a, half);
+                    let inertia = 0.4 * m * radius[i] * radius[i];
+                    w[k] = add_scaled(w[k], torque[i], half / inertia);
+                    acc.0 += 0.5 * m * norm2(v[k]);
+                    acc.1 += 0.5 * inertia * norm2(w[k]);
+                    acc.2 -= m * dot(g, position[i]);
+                    if acc.3.is_none()
+                        && !(is_finite(position[i]) && is_finite(v[k]) && is_finite(w[k]))
+                    {
+                        acc.3 = Some(i);
+                    }
+                }
+                acc
+            })
+            .collect();
+        parts.into_iter().fold((0.0, 0.0, 0.0, None), |a, b| {
+            (a.0 + b.0, a.1 + b.1, a.2 + b.2, a.3.or(b.3))
+        })
     }
 
     /// Advances one time step and runs the stability guard.
@@ -283,18 +331,16 @@ impl Simulation {
     pub fn step(&mut self) -> Result<()> {
         let t0 = std::time::Instant::now();
         let before = self.stats.clone();
-        self.kick();
-        let work = self.drift();
+        let (work, disp2) = self.kick_drift();
         let t1 = std::time::Instant::now();
-        if self.neighbours.needs_rebuild(&self.particles.position) {
+        if disp2 > (0.5 * self.neighbours.skin).powi(2) {
             self.rebuild();
         }
         let t2 = std::time::Instant::now();
         let fs = self.forces();
         let site = self.finish_stats(fs);
         let t3 = std::time::Instant::now();
-        self.kick();
-        let (ke_t, ke_r, pe, bad) = self.kinetic_and_potential();
+        let (ke_t, ke_r, pe, bad) = self.kick_and_energies();
         self.stats.kinetic_translational = ke_t;
         self.stats.kinetic_rotational = ke_r;
         self.stats.potential = pe;
