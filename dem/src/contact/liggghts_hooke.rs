@@ -57,7 +57,7 @@ impl ContactLaw for LiggghtsHooke {
     }
 
     #[inline(always)]
-    fn lever_arm(&self, radius: f64, _overlap: f64) -> f64 {
-        radius
+    fn lever_arm(&self, radius: f64, overlap: f64) -> f64 {
+        radius - 0.5 * overlap
     }
 }
