@@ -40,6 +40,14 @@ pub enum CouplingError {
         /// Total capacity of the fluid cells at the maximum packing (m^3).
         capacity: f64,
     },
+    /// A value to be sent is NaN or infinite.
+    #[error("message word {word} is {value}, not finite")]
+    NonFinite {
+        /// Index of the word in the message (header included).
+        word: usize,
+        /// The value.
+        value: f64,
+    },
     /// The other process broke the protocol or failed; the text says which side and where.
     #[error("{0}")]
     Protocol(String),

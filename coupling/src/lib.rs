@@ -10,13 +10,17 @@
 //! * [`drag`] - drag laws (one file each) and the per-particle fluid force.
 //! * [`fields`] - the field blocks in protocol layout.
 //! * [`protocol`] - message layout and handshake checks (PROTOCOL.md).
+//! * [`copy`] - copy into shared memory with a fused finiteness check.
 //! * [`transport`] - iceoryx2 channel: loans, wake-ups, heartbeats, /dev/shm check.
 //! * [`session`] - the two sides' handshake / step / shutdown API.
+//! * [`bench`] - the `exchange` benchmark (exchange_ms against memcpy_ms).
 //! * [`ffi`] - the C ABI (`include/coupling.h`) over [`session`] for the OpenFOAM side.
 //!
 //! This crate depends on neither `dem` nor any fluid solver.
 #![warn(missing_docs)]
 
+pub mod bench;
+pub mod copy;
 pub mod deposit;
 pub mod drag;
 pub mod error;

@@ -88,7 +88,12 @@ pub struct Header {
     pub n_cells: u64,
     /// Number of n-cell field blocks in the payload.
     pub n_comp: u32,
+    /// The sender checked every payload value finite while writing it (header word 10).
+    pub checked: bool,
 }
+
+/// Header word holding the CHECKED flag.
+pub const WORD_CHECKED: usize = 10;
 
 impl Header {
     /// Writes the 16 header words.
@@ -104,6 +109,7 @@ impl Header {
         h[7] = self.status as f64;
         h[8] = self.n_cells as f64;
         h[9] = self.n_comp as f64;
+        h[WORD_CHECKED] = if self.checked { 1.0 } else { 0.0 };
         h
     }
 
@@ -154,6 +160,7 @@ impl Header {
             status: msg[7] as u32,
             n_cells: msg[8] as u64,
             n_comp: msg[9] as u32,
+            checked: msg[WORD_CHECKED] == 1.0,
         })
     }
 }

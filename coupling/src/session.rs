@@ -1,12 +1,13 @@
 //! The two sides' step API over a [`Channel`]: handshake, per-step messages, shutdown and
 //! errors, as PROTOCOL.md describes. The fluid side leads.
 
+use crate::copy::first_non_finite;
 use crate::error::{CouplingError, Result};
 use crate::fields::{DemFields, FluidFieldsView, DEM_COMPONENTS, FLUID_COMPONENTS};
 use crate::grid::CouplingGrid;
 use crate::protocol::{
     encode_text, error_from_message, Description, ErrorCode, Header, Kind, DESCRIPTION_LEN,
-    HEADER_LEN, MAX_ERROR_TEXT, PROTOCOL_VERSION,
+    HEADER_LEN, MAX_ERROR_TEXT, PROTOCOL_VERSION, WORD_CHECKED,
 };
 use crate::transport::{Channel, ChannelConfig, Loan, Received, Side};
 use std::time::Duration;
@@ -244,6 +245,7 @@ impl Session {
             status: 0,
             n_cells: self.grid.n_cells() as u64,
             n_comp,
+            checked: false,
         }
     }
 
@@ -303,7 +305,9 @@ impl Session {
     ///
     /// # Errors
     /// As [`Loan::send`].
-    pub fn send_step(&self, loan: Loan<'_>, step: u64) -> Result<()> {
+    pub fn send_step(&self, mut loan: Loan<'_>, step: u64) -> Result<()> {
+        let flag = if loan.all_checked() { 1.0 } else { 0.0 };
+        loan.set_word(WORD_CHECKED, flag)?;
         loan.send()?;
         self.last_step.set(Some(step));
         self.ch.set_last_completed_step(Some(step));
@@ -336,8 +340,16 @@ impl Session {
                 expected: self.grid.n_cells(),
             });
         }
+        let n = self.grid.n_cells();
         let mut l = self.loan_step(step, t, dt_f)?;
-        l.append(f.as_slice())?;
+        if let Err(CouplingError::NonFinite { word, value }) = l.append(f.as_slice()) {
+            let i = word - HEADER_LEN;
+            let name = ["eps_g", "beta", "beta_up x", "beta_up y", "beta_up z"][i / n];
+            return Err(CouplingError::Protocol(format!(
+                "dem: deposited {name} of cell {} is {value} at step {step}; not sent",
+                i % n
+            )));
+        }
         self.send_step(l, step)
     }
 
@@ -368,7 +380,14 @@ impl Session {
                     self.send_error(ErrorCode::Other, &e.to_string());
                     return Err(e);
                 }
-                if let Some(bad) = msg.data()[HEADER_LEN..].iter().position(|v| !v.is_finite()) {
+                // A writer that checked while copying (Loan::append) says so in the header;
+                // otherwise (e.g. the C ABI, which writes through a pointer) scan here.
+                let bad = if h.checked {
+                    None
+                } else {
+                    first_non_finite(&msg.data()[HEADER_LEN..])
+                };
+                if let Some(bad) = bad {
                     let text = format!(
                         "step {}: non-finite value {} from {} in field block {} cell {}",
                         h.step,

@@ -268,6 +268,7 @@ impl Received {
 pub struct Loan<'a> {
     sample: SampleMutUninit<ipc::Service, [MaybeUninit<f64>], ()>,
     filled: usize,
+    checked: bool,
     notifier: &'a Notifier<ipc::Service>,
 }
 
@@ -284,10 +285,13 @@ impl Loan<'_> {
     pub fn filled(&self) -> usize {
         self.filled
     }
-    /// Appends `data` after what was written so far.
+    /// Appends `data` after what was written so far, checking in the same pass that every
+    /// value is finite ([`crate::copy::copy_checked`]).
     ///
     /// # Errors
-    /// [`CouplingError::LengthMismatch`] if it would run past the end.
+    /// [`CouplingError::LengthMismatch`] if it would run past the end;
+    /// [`CouplingError::NonFinite`] with the message word of the first non-finite value (the
+    /// data is copied all the same).
     pub fn append(&mut self, data: &[f64]) -> Result<()> {
         let end = self.filled + data.len();
         if end > self.len() {
@@ -297,11 +301,36 @@ impl Loan<'_> {
                 expected: self.len(),
             });
         }
-        let dst = &mut self.sample.payload_mut()[self.filled..end];
-        for (d, s) in dst.iter_mut().zip(data) {
-            d.write(*s);
-        }
+        let start = self.filled;
+        let dst = &mut self.sample.payload_mut()[start..end];
+        let bad = crate::copy::copy_checked(data, dst);
         self.filled = end;
+        if let Some(i) = bad {
+            self.checked = false;
+            return Err(CouplingError::NonFinite {
+                word: start + i,
+                value: data[i],
+            });
+        }
+        Ok(())
+    }
+    /// Whether every word so far was written by [`Loan::append`] and found finite.
+    pub fn all_checked(&self) -> bool {
+        self.checked
+    }
+    /// Overwrites word `idx`, which must already be written (used to patch header flags).
+    ///
+    /// # Errors
+    /// [`CouplingError::LengthMismatch`] if `idx` is not yet written.
+    pub fn set_word(&mut self, idx: usize, value: f64) -> Result<()> {
+        if idx >= self.filled {
+            return Err(CouplingError::LengthMismatch {
+                field: "loaned message word to patch",
+                got: idx,
+                expected: self.filled,
+            });
+        }
+        self.sample.payload_mut()[idx].write(value);
         Ok(())
     }
     /// Appends `len` words produced by `f(i)`, `i` counting from 0.
@@ -322,10 +351,12 @@ impl Loan<'_> {
             d.write(f(i));
         }
         self.filled = end;
+        self.checked = false;
         Ok(())
     }
     /// Raw pointer to the start of the message (for the C ABI, which writes it directly).
     pub fn as_mut_ptr(&mut self) -> *mut f64 {
+        self.checked = false;
         self.sample.payload_mut().as_mut_ptr() as *mut f64
     }
     /// Publishes the message and wakes the peer.
@@ -484,6 +515,7 @@ impl Channel {
         Ok(Loan {
             sample,
             filled: 0,
+            checked: true,
             notifier: &self.notifier,
         })
     }

@@ -289,3 +289,20 @@ fn version_mismatch_stops_both_sides_showing_both_values() {
         "{ef}"
     );
 }
+
+#[test]
+fn non_finite_field_stops_both_sides_naming_the_cell() {
+    // The peer writes through `append_with` (unchecked, like the C ABI), so the DEM reader
+    // scans, finds the NaN in grad p z (block 5) of cell 5 at step 1, and sends ERROR code 5.
+    let run = run_name("nan");
+    let dem = peer("dem", &run, &[]);
+    let fluid = peer("fluid", &run, &["--poison-step", "1"]);
+    let (cf, ef, _) = finish(fluid, Duration::from_secs(20));
+    let (cd, ed, _) = finish(dem, Duration::from_secs(20));
+    assert_eq!((cd, cf), (Some(1), Some(1)), "{ed}\n{ef}");
+    assert!(
+        ed.contains("step 1: non-finite value NaN from fluid in field block 5 cell 5"),
+        "{ed}"
+    );
+    assert!(ef.contains("NonFinite") && ef.contains("cell 5"), "{ef}");
+}

@@ -3,7 +3,7 @@
 //! run, 1 on any error (printing it). Used by the two-process integration tests.
 //!
 //! `coupling_peer --side fluid|dem --run NAME [--counts NX,NY,NZ] [--dx M] [--origin X,Y,Z]
-//!  [--steps K] [--step-sleep-ms MS] [--version V] [--peer-timeout-s S]`
+//!  [--steps K] [--step-sleep-ms MS] [--version V] [--peer-timeout-s S] [--poison-step K]`
 
 use coupling::selftest::{dem_value, fluid_value, fraction};
 use coupling::{CouplingGrid, GridSpec, Incoming, Session, SessionConfig};
@@ -20,6 +20,7 @@ struct Args {
     sleep_ms: u64,
     version: u32,
     peer_timeout_s: f64,
+    poison_step: Option<u64>,
 }
 
 fn parse() -> Result<Args, String> {
@@ -33,6 +34,7 @@ fn parse() -> Result<Args, String> {
         sleep_ms: 0,
         version: coupling::protocol::PROTOCOL_VERSION,
         peer_timeout_s: 3.0,
+        poison_step: None,
     };
     let v: Vec<String> = std::env::args().skip(1).collect();
     let triple = |s: &str| -> Result<Vec<f64>, String> {
@@ -62,6 +64,7 @@ fn parse() -> Result<Args, String> {
             "--step-sleep-ms" => a.sleep_ms = num(val)? as u64,
             "--version" => a.version = num(val)? as u32,
             "--peer-timeout-s" => a.peer_timeout_s = num(val)?,
+            "--poison-step" => a.poison_step = Some(num(val)? as u64),
             other => return Err(format!("unknown option {other}")),
         }
         i += 2;
@@ -80,8 +83,16 @@ fn run_fluid(a: &Args, cfg: &SessionConfig) -> coupling::Result<()> {
     let dt = 1e-3;
     for k in 0..a.steps {
         let mut l = s.loan_step(k, k as f64 * dt, dt)?;
+        let poison = a.poison_step == Some(k);
         for c in 0..6 {
-            l.append_with(n, |i| fluid_value(k, c, i))?;
+            // With --poison-step, cell 5 of grad p z carries a NaN (to test the reader's check).
+            l.append_with(n, |i| {
+                if poison && c == 5 && i == 5 {
+                    f64::NAN
+                } else {
+                    fluid_value(k, c, i)
+                }
+            })?;
         }
         s.send_step(l, k)?;
         match s.receive()? {
