@@ -152,6 +152,7 @@ impl Depositor {
         let (vol, rest) = data.split_at_mut(n);
         let (vbeta, vbu) = rest.split_at_mut(n);
         let mut report = DepositionReport::default();
+        let mut particle_volume = Neumaier::default();
         let st = &mut self.stencil.0;
         for p in 0..np {
             let r = particles.radii[p];
@@ -175,7 +176,7 @@ impl Depositor {
                 report.relocated_particles += 1;
             }
             let vp = 4.0 / 3.0 * PI * r * r * r;
-            report.particle_volume += vp;
+            particle_volume.add(vp);
             let vb = vp * b;
             let u = particles.velocities[p];
             for (&c, &w) in st.cells.iter().zip(&st.weights) {
@@ -186,8 +187,11 @@ impl Depositor {
                 vbu[2 * n + c] += w * vb * u[2];
             }
         }
+        report.particle_volume = particle_volume.sum();
         self.redistribute(grid, smax, vol, vbeta, vbu, &mut report)?;
-        report.deposited_volume = vol.iter().sum();
+        let mut deposited = Neumaier::default();
+        vol.iter().for_each(|v| deposited.add(*v));
+        report.deposited_volume = deposited.sum();
         // Turn sums into per-fluid-volume fields.
         for c in 0..n {
             let vf = grid.fluid_volume(c);
@@ -216,10 +220,10 @@ impl Depositor {
     ) -> Result<()> {
         let n = grid.n_cells();
         let cap = |c: usize| smax * grid.fluid_volume(c);
-        let mut total = 0.0;
+        let mut total = Neumaier::default();
         let mut overfull = false;
         for (c, &v) in vol.iter().enumerate() {
-            total += v;
+            total.add(v);
             let vf = grid.fluid_volume(c);
             if vf > 0.0 {
                 report.peak_solid_fraction = report.peak_solid_fraction.max(v / vf);
@@ -232,6 +236,7 @@ impl Depositor {
             return Ok(());
         }
         let capacity = smax * grid.total_fluid_volume();
+        let total = total.sum();
         if total > capacity {
             return Err(CouplingError::InsufficientCapacity {
                 solid_volume: total,
@@ -312,5 +317,30 @@ impl Depositor {
             vbu[2 * n + c] -= share_total * bu0[2];
         }
         Ok(())
+    }
+}
+
+/// Neumaier's compensated sum: the report's totals over millions of particles and cells stay
+/// exact to ~1e-16 relative, so the 1e-12 volume-conservation check measures the deposition,
+/// not the summation of the check.
+#[derive(Default, Clone, Copy)]
+struct Neumaier {
+    sum: f64,
+    c: f64,
+}
+
+impl Neumaier {
+    #[inline]
+    fn add(&mut self, x: f64) {
+        let t = self.sum + x;
+        if self.sum.abs() >= x.abs() {
+            self.c += (self.sum - t) + x;
+        } else {
+            self.c += (x - t) + self.sum;
+        }
+        self.sum = t;
+    }
+    fn sum(self) -> f64 {
+        self.sum + self.c
     }
 }

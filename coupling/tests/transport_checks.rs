@@ -1,0 +1,62 @@
+//! Start-up checks of the transport that need no peer: the /dev/shm capacity check refuses a
+//! channel that could not fit (instead of the SIGBUS a too-small /dev/shm gives on first write),
+//! and bad run names are refused with the name shown.
+
+use coupling::transport::{shm_free_bytes, shm_needed_bytes, Channel, ChannelConfig};
+use coupling::{CouplingError, Side};
+use std::time::Duration;
+
+fn cfg(run: &str, words: usize) -> ChannelConfig {
+    ChannelConfig {
+        run: run.into(),
+        side: Side::Dem,
+        max_send_len: words,
+        max_recv_len: words,
+        peer_timeout: Duration::from_secs(1),
+        connect_timeout: Duration::from_millis(100),
+    }
+}
+
+#[test]
+fn too_small_dev_shm_is_a_clear_error() {
+    let free = shm_free_bytes().unwrap();
+    // A payload of `free` words (8 free bytes each) needs 3 * 2 * 8 = 48 times the free space.
+    let words = free as usize;
+    assert!(shm_needed_bytes(words, words) > free);
+    let e = Channel::open(&cfg(&format!("shm{}", std::process::id()), words)).unwrap_err();
+    match &e {
+        CouplingError::SharedMemoryTooSmall { available, needed } => {
+            assert!(*needed > *available);
+        }
+        other => panic!("expected SharedMemoryTooSmall, got {other}"),
+    }
+    let msg = e.to_string();
+    assert!(
+        msg.contains("/dev/shm") && msg.contains("bytes free"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn needed_bytes_are_three_payloads_per_direction() {
+    // 3 samples of 8-byte words per direction plus 1 MiB of management.
+    assert_eq!(shm_needed_bytes(1000, 500), 3 * 8 * 1500 + (1 << 20));
+}
+
+#[test]
+fn bad_run_names_are_refused() {
+    for bad in ["", "has space", "slash/name", &"x".repeat(65)] {
+        let e = Channel::open(&cfg(bad, 10)).unwrap_err().to_string();
+        assert!(e.contains("run name"), "{bad}: {e}");
+    }
+}
+
+#[test]
+fn missing_peer_is_reported_after_the_connect_timeout() {
+    let run = format!("lonely{}", std::process::id());
+    let e = Channel::open(&cfg(&run, 10)).unwrap_err().to_string();
+    assert!(
+        e.contains("peer 'fluid'") && e.contains("never connected"),
+        "{e}"
+    );
+}
