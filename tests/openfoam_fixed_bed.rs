@@ -29,10 +29,16 @@ fn root() -> PathBuf {
 }
 
 fn run(cmd: &mut Command, what: &str) -> String {
-    let out = cmd.output().unwrap_or_else(|e| panic!("{what}: could not start: {e}"));
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("{what}: could not start: {e}"));
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     if !out.status.success() {
-        panic!("{what} failed ({}):\n{stdout}\n{}", out.status, String::from_utf8_lossy(&out.stderr));
+        panic!(
+            "{what} failed ({}):\n{stdout}\n{}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
     stdout
 }
@@ -40,27 +46,67 @@ fn run(cmd: &mut Command, what: &str) -> String {
 /// Last row's last column of an OpenFOAM function-object .dat file (time, area, value).
 fn last_value(path: &PathBuf) -> f64 {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let line = text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()).last().expect("no rows");
-    line.split_whitespace().last().unwrap().parse().expect("number")
+    let line = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .last()
+        .expect("no rows");
+    line.split_whitespace()
+        .last()
+        .unwrap()
+        .parse()
+        .expect("number")
 }
 
 #[test]
-fn fixed_bed_pressure_drop_matches_momentum_balance() {
-    run(&mut Command::new(root().join("scripts/setup_openfoam.sh")), "setup_openfoam.sh");
-    let case = root().join("target/openfoam/cases/test_fixed_bed");
+fn fixed_bed_pressure_drop_matches_momentum_balance_serial() {
+    fixed_bed(1);
+}
+
+/// Same case on 2 MPI ranks (decomposed along y, so the pressure drop crosses the processor
+/// boundary).
+#[test]
+fn fixed_bed_pressure_drop_matches_momentum_balance_np2() {
+    fixed_bed(2);
+}
+
+fn fixed_bed(np: usize) {
+    run(
+        &mut Command::new(root().join("scripts/setup_openfoam.sh")),
+        "setup_openfoam.sh",
+    );
+    let case = root().join(format!("target/openfoam/cases/test_fixed_bed_np{np}"));
     run(
         Command::new("python3")
             .arg(root().join("openfoam_case/generate_case.py"))
             .arg(root().join("openfoam_case/scenes/fixed_bed_column.toml"))
-            .arg(&case),
+            .arg(&case)
+            .args(["--np", &np.to_string()]),
         "generate_case.py",
     );
-    run(Command::new(root().join("scripts/openfoam_mesh.sh")).arg(&case), "openfoam_mesh.sh");
-    let t0 = Instant::now();
-    let log = run(
-        Command::new(root().join("scripts/openfoam_run.sh")).args(["jetbedFoam", "-case"]).arg(&case),
-        "jetbedFoam",
+    run(
+        Command::new(root().join("scripts/openfoam_mesh.sh")).arg(&case),
+        "openfoam_mesh.sh",
     );
+    let of = root().join("scripts/openfoam_run.sh");
+    let t0 = Instant::now();
+    let log = if np > 1 {
+        run(
+            Command::new(&of).args(["decomposePar", "-force", "-case"]).arg(&case),
+            "decomposePar",
+        );
+        run(
+            Command::new(&of)
+                .args(["mpirun", "-np", &np.to_string(), "jetbedFoam", "-parallel", "-case"])
+                .arg(&case),
+            "mpirun jetbedFoam",
+        )
+    } else {
+        run(
+            Command::new(&of).args(["jetbedFoam", "-case"]).arg(&case),
+            "jetbedFoam",
+        )
+    };
     let wall_s = t0.elapsed().as_secs_f64();
     assert!(log.contains("End"), "jetbedFoam did not finish:\n{log}");
 
@@ -70,16 +116,27 @@ fn fixed_bed_pressure_drop_matches_momentum_balance() {
     let p_out = last_value(&case.join("postProcessing/outletPressure/0/surfaceFieldValue.dat"));
     let dp = p_in - p_out;
     let rel = (dp - reference) / reference;
-    println!("fixed bed: dp = {dp:.6} Pa, analytic {reference:.6} Pa, rel. error {rel:+.2e}, solver {wall_s:.1} s");
+    println!("fixed bed (np {np}): dp = {dp:.6} Pa, analytic {reference:.6} Pa, rel. error {rel:+.2e}, solver {wall_s:.1} s");
 
     let dir = root().join("target/validation");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("results.csv");
     let new = !path.exists();
-    let mut f = OpenOptions::new().create(true).append(true).open(&path).unwrap();
+    let mut f = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .unwrap();
     if new {
         writeln!(f, "case,quantity,reference,value,rel_error,wall_s").unwrap();
     }
-    writeln!(f, "openfoam_fixed_bed_column,pressure_drop_pa,{reference:.9e},{dp:.9e},{rel:.3e},{wall_s:.1}").unwrap();
-    assert!(rel.abs() < 1e-5, "fixed-bed pressure drop {dp} Pa vs analytic {reference} Pa (rel {rel:+.2e})");
+    writeln!(
+        f,
+        "openfoam_fixed_bed_column_np{np},pressure_drop_pa,{reference:.9e},{dp:.9e},{rel:.3e},{wall_s:.1}"
+    )
+    .unwrap();
+    assert!(
+        rel.abs() < 1e-5,
+        "fixed-bed pressure drop {dp} Pa vs analytic {reference} Pa (rel {rel:+.2e})"
+    );
 }

@@ -80,7 +80,7 @@ fn run(cmd: &mut Command, what: &str) -> String {
 
 fn setup() {
     run(
-        Command::new(root().join("scripts/setup_openfoam.sh")),
+        &mut Command::new(root().join("scripts/setup_openfoam.sh")),
         "scripts/setup_openfoam.sh",
     );
 }
@@ -188,25 +188,46 @@ fn check(dx: f64, jets: &str, np: usize) -> Vec<String> {
     let area = PI * a * b / 2.0;
     let n = ((PI / 4.0).sqrt() * JET_DIAMETER / dx).round().max(1.0);
     let mut fails = Vec::new();
-    let mut cmp = |q: &str, reference: f64, value: f64, tol: f64| {
+    let cmp = |q: &str, reference: f64, value: f64, tol: f64| -> Option<String> {
         let rel = (value - reference) / reference;
         println!("{label}: {q}: value {value:.6e}, reference {reference:.6e}, rel. error {rel:+.3e} (tolerance {tol:.1e})");
         append_result(&label, q, reference, value, m.wall_s);
         if !(rel.abs() <= tol) {
-            fails.push(format!(
+            return Some(format!(
                 "{q}: {value:.6e} vs {reference:.6e} (rel {rel:+.3e} > {tol:.1e})"
             ));
         }
+        None
     };
 
     // Bed cross-section.
-    cmp("bed_area_inlet_m2", area, m.get("patch.inlet.area"), 0.01);
-    cmp("bed_area_outlet_m2", area, m.get("patch.outlet.area"), 0.01);
+    fails.extend(cmp(
+        "bed_area_inlet_m2",
+        area,
+        m.get("patch.inlet.area"),
+        0.01,
+    ));
+    fails.extend(cmp(
+        "bed_area_outlet_m2",
+        area,
+        m.get("patch.outlet.area"),
+        0.01,
+    ));
     // Interior layers: the jets' layers carry the duct's area as well, so for EB the extremes are
     // checked against the layer-mean of the plain bed only via min (never below the bed).
-    cmp("bed_area_layer_min_m2", area, m.get("layer_area.min"), 0.01);
+    fails.extend(cmp(
+        "bed_area_layer_min_m2",
+        area,
+        m.get("layer_area.min"),
+        0.01,
+    ));
     if jets != "EB" {
-        cmp("bed_area_layer_max_m2", area, m.get("layer_area.max"), 0.01);
+        fails.extend(cmp(
+            "bed_area_layer_max_m2",
+            area,
+            m.get("layer_area.max"),
+            0.01,
+        ));
     }
     // Volume: the bed prism, plus for EB the ducts from the domain side to the wall.
     let mut volume = area * DOMAIN_HEIGHT;
@@ -227,9 +248,14 @@ fn check(dx: f64, jets: &str, np: usize) -> Vec<String> {
         let x_wall_from_side = DOMAIN_WIDTH / 2.0 - a * (1.0 - (zmid / b).powi(2)).sqrt();
         volume += 2.0 * (m_duct * dx).powi(2) * x_wall_from_side;
     }
-    cmp("fluid_volume_m3", volume, m.get("volume.total"), 0.01);
+    fails.extend(cmp("fluid_volume_m3", volume, m.get("volume.total"), 0.01));
     let cells = m.get("cells");
-    cmp("cells_vs_volume_over_dx3", volume / dx.powi(3), cells, 0.05);
+    fails.extend(cmp(
+        "cells_vs_volume_over_dx3",
+        volume / dx.powi(3),
+        cells,
+        0.05,
+    ));
     if m.get("hex_cells") != cells {
         fails.push(format!(
             "{} of {cells} cells are not hexahedra",
@@ -276,19 +302,19 @@ fn check(dx: f64, jets: &str, np: usize) -> Vec<String> {
             fails.push(format!("{side}: {faces} faces, expected {}", n * n));
         }
         match jets {
-            "EB" => cmp(
+            "EB" => fails.extend(cmp(
                 &format!("{side}_inflow_area_m2"),
                 jet_area,
                 m.get(&format!("patch.{side}.area")),
                 0.01,
-            ),
+            )),
             "flow" => {
-                cmp(
+                fails.extend(cmp(
                     &format!("{side}_area_x_vs_n2dx2_m2"),
                     n * n * dx * dx,
                     m.get(&format!("patch.{side}.area_x")),
                     0.30,
-                );
+                ));
                 append_result(
                     &label,
                     &format!("{side}_area_vs_jet_area_m2"),
