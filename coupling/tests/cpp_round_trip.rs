@@ -22,9 +22,12 @@ fn cdylib_dir() -> PathBuf {
     panic!("libcoupling.so not found next to {PEER}");
 }
 
-fn compile_cpp() -> PathBuf {
+fn compile_cpp(tag: &str) -> PathBuf {
     let crate_dir = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let out = std::env::temp_dir().join(format!("coupling_fluid_peer_{}", std::process::id()));
+    // One executable per test: tests run in parallel threads and must not overwrite a binary
+    // another test is starting.
+    let out =
+        std::env::temp_dir().join(format!("coupling_fluid_peer_{}_{tag}", std::process::id()));
     let lib = cdylib_dir();
     let st = Command::new("g++")
         .args(["-std=c++17", "-O2", "-Wall", "-Werror"])
@@ -45,7 +48,7 @@ fn compile_cpp() -> PathBuf {
 
 #[test]
 fn rust_dem_to_cpp_fluid_round_trip_element_by_element() {
-    let exe = compile_cpp();
+    let exe = compile_cpp("rt");
     let run = format!("t{}-cpp", std::process::id());
     let dem = Command::new(PEER)
         .args(["--side", "dem", "--run", &run, "--counts", "16,12,9"])
@@ -75,7 +78,7 @@ fn rust_dem_to_cpp_fluid_round_trip_element_by_element() {
 
 #[test]
 fn cpp_fluid_reports_a_killed_dem() {
-    let exe = compile_cpp();
+    let exe = compile_cpp("kill");
     let run = format!("t{}-cppkill", std::process::id());
     let mut dem = Command::new(PEER)
         .args(["--side", "dem", "--run", &run, "--step-sleep-ms", "300"])
