@@ -69,12 +69,14 @@ fn mean_coordination(sim: &Simulation) -> f64 {
 /// Settles about `n` beads in a square box (height ~ 1.6 x width) and caches the state in
 /// `cache` (a checkpoint file). Preparation: simple cubic lattice at 1.02 d with +-0.009 d jitter
 /// (solid fraction 0.49), soft spring k_n = 500 N/m with e = 0.3 until the kinetic energy is
-/// below 1e-6 of the potential energy drop, then the bead material and 300 relaxation steps.
+/// below 1e-4 of the potential energy drop, stiffened to 5e5 N/m in ten damped stages, then the
+/// bead material and 300 relaxation steps.
 pub fn dense_box(n: usize, cache: &Path, progress: bool) -> Result<BenchState> {
     let describe = |s: &Simulation| {
         format!(
             "box of {} beads settled from a jittered cubic lattice with a soft preparation spring, \
-             then relaxed 300 steps with k_n = 5e5 N/m; mean coordination {:.2}",
+             stiffened to k_n = 5e5 N/m in ten damped stages, relaxed 300 steps with the bead \
+             material; mean coordination {:.2}",
             s.particles.len(),
             mean_coordination(s)
         )
@@ -145,12 +147,20 @@ pub fn dense_box(n: usize, cache: &Path, progress: bool) -> Result<BenchState> {
             ));
             b.tick();
         }
-        if (chunk > 20 && ke < 1e-6 * drop) || chunk > 2000 {
+        if (chunk > 10 && ke < 1e-4 * drop) || chunk > 2000 {
             break;
         }
     }
     if let Some(b) = &bar {
         b.finish_and_clear();
+    }
+    // Stiffen in 10 steps of ~2x with heavy damping, 50 collision times each, so the soft
+    // overlaps relax quasi-statically instead of exploding when the real spring is switched on.
+    let mut sim = sim;
+    for s in 1..=10 {
+        let kn = 500.0 * (BEAD_KN / 500.0f64).powf(s as f64 / 10.0);
+        sim = with_material(sim, bead_coefficients(kn, 0.3))?;
+        sim.run_steps(1000)?;
     }
     let mut sim = with_material(sim, bead_coefficients(BEAD_KN, BEAD_RESTITUTION))?;
     sim.run_steps(300)?;

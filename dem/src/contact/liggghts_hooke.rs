@@ -29,8 +29,12 @@ impl ContactLaw for LiggghtsHooke {
         let mut tangential = [0.0; 3];
         if let Some(s_ref) = history {
             let vt = add_scaled(g.relative_velocity, n, -vn);
-            let mut s = add_scaled(*s_ref, vt, g.dt);
-            s = add_scaled(s, n, -dot(s, n));
+            // Project the stored displacement onto the current tangent plane, then add v_t dt.
+            // Since v_t is tangent to the current normal this equals projecting after the
+            // increment up to round-off; this order reproduced LIGGGHTS bit for bit in the
+            // sticking particle-particle regression scene (docs/liggghts.md).
+            let mut s = add_scaled(*s_ref, n, -dot(*s_ref, n));
+            s = add_scaled(s, vt, g.dt);
             let mut ft = scale(s, -c.kt);
             let f_shear = c.kt * norm(s);
             let f_friction = c.friction * fn_mag;
