@@ -9,6 +9,7 @@ use crate::error::{CouplingError, Result};
 use crate::fields::FluidFieldsView;
 use crate::grid::CouplingGrid;
 use crate::kernel::{stencil, Kernel, Stencil};
+use rayon::prelude::*;
 
 /// Gas state at one particle.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -25,7 +26,6 @@ pub struct GasAtParticle {
 #[derive(Clone)]
 pub struct Interpolator {
     kernel: Kernel,
-    stencil: Stencil,
 }
 
 impl std::fmt::Debug for Interpolator {
@@ -38,13 +38,10 @@ impl Interpolator {
     /// New interpolator with `kernel` (normally [`Kernel::Trilinear`]; particle radii only
     /// matter for [`Kernel::Cube`]).
     pub fn new(kernel: Kernel) -> Self {
-        Self {
-            kernel,
-            stencil: Stencil::default(),
-        }
+        Self { kernel }
     }
 
-    /// Interpolates `fluid` (and, if given, the voidage `eps_g` per cell, e.g. the one DEM last
+    /// Interpolates `fluid` (in parallel over rayon's current pool) (and, if given, the voidage `eps_g` per cell, e.g. the one DEM last
     /// deposited) to every position in `positions` (m), writing `out[p]`.
     ///
     /// Particles whose stencil holds no fluid cell take the values of the
@@ -90,22 +87,32 @@ impl Interpolator {
         }
         let u = [fluid.u_g(0), fluid.u_g(1), fluid.u_g(2)];
         let g = [fluid.grad_p(0), fluid.grad_p(1), fluid.grad_p(2)];
-        for (p, x) in positions.iter().enumerate() {
-            stencil(grid, self.kernel, *x, radii[p], &mut self.stencil)?;
-            let mut o = GasAtParticle::default();
-            let mut e_sum = 0.0;
-            for (&c, &w) in self.stencil.cells.iter().zip(&self.stencil.weights) {
-                for a in 0..3 {
-                    o.u_g[a] += w * u[a][c];
-                    o.grad_p[a] += w * g[a][c];
+        let kernel = self.kernel;
+        // Particles are independent: split them over rayon's pool in fixed chunks. Each
+        // particle's arithmetic is the same whatever the thread count, so results are too.
+        const CHUNK: usize = 4096;
+        out.par_chunks_mut(CHUNK)
+            .zip(positions.par_chunks(CHUNK))
+            .zip(radii.par_chunks(CHUNK))
+            .try_for_each_init(Stencil::default, |st, ((out, pos), rad)| -> Result<()> {
+                for ((o, x), r) in out.iter_mut().zip(pos).zip(rad) {
+                    stencil(grid, kernel, *x, *r, st)?;
+                    let mut v = GasAtParticle::default();
+                    let mut e_sum = 0.0;
+                    for (&c, &w) in st.cells.iter().zip(&st.weights) {
+                        for a in 0..3 {
+                            v.u_g[a] += w * u[a][c];
+                            v.grad_p[a] += w * g[a][c];
+                        }
+                        if let Some(e) = eps_g {
+                            e_sum += w * e[c];
+                        }
+                    }
+                    v.eps_g = if eps_g.is_some() { e_sum } else { 1.0 };
+                    *o = v;
                 }
-                if let Some(e) = eps_g {
-                    e_sum += w * e[c];
-                }
-            }
-            o.eps_g = if eps_g.is_some() { e_sum } else { 1.0 };
-            out[p] = o;
-        }
+                Ok(())
+            })?;
         Ok(())
     }
 }

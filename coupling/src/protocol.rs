@@ -351,3 +351,74 @@ pub fn error_from_message(
         code = ErrorCode::from_word(header.status as f64),
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_round_trip() {
+        let h = Header {
+            version: PROTOCOL_VERSION,
+            kind: Kind::Step,
+            sender: Side::Fluid,
+            step: 123_456_789,
+            t: 0.125,
+            dt_f: 2.5e-4,
+            status: 0,
+            n_cells: 7_077_888,
+            n_comp: 6,
+            checked: true,
+        };
+        let w = h.encode();
+        assert_eq!(w[0], MAGIC);
+        assert_eq!(Header::decode(&w).unwrap(), h);
+        let mut bad = w;
+        bad[0] = 1.0;
+        assert!(Header::decode(&bad)
+            .unwrap_err()
+            .to_string()
+            .contains("MAGIC"));
+        assert!(Header::decode(&w[..5]).is_err());
+    }
+
+    #[test]
+    fn description_round_trip_and_checks() {
+        let d = Description::ours(Side::Dem, [0.1, -0.2, 0.0], 1.71e-3, [192, 384, 96]);
+        assert_eq!(Description::decode(&d.encode()).unwrap(), d);
+        let f = Description::ours(Side::Fluid, [0.1, -0.2, 0.0], 1.71e-3, [192, 384, 96]);
+        assert!(d.check_peer(Side::Dem, &f).is_ok());
+        assert!(f.check_peer(Side::Fluid, &d).is_ok());
+        let mut g = f.clone();
+        g.counts[2] = 95;
+        let (code, e) = d.check_peer(Side::Dem, &g).unwrap_err();
+        assert_eq!(code, ErrorCode::Grid);
+        let m = e.to_string();
+        assert!(
+            m.contains("[192, 384, 96]") && m.contains("[192, 384, 95]"),
+            "{m}"
+        );
+        let mut g = f.clone();
+        g.dx *= 1.0 + 1e-9;
+        assert_eq!(d.check_peer(Side::Dem, &g).unwrap_err().0, ErrorCode::Grid);
+        let mut g = f.clone();
+        g.leader = Side::Dem;
+        assert_eq!(
+            d.check_peer(Side::Dem, &g).unwrap_err().0,
+            ErrorCode::Leader
+        );
+        let mut g = f.clone();
+        g.fields.pop();
+        assert_eq!(
+            d.check_peer(Side::Dem, &g).unwrap_err().0,
+            ErrorCode::Fields
+        );
+    }
+
+    #[test]
+    fn error_text_round_trip() {
+        let t = "grid counts differ: [1, 2, 3] vs [1, 2, 4]";
+        assert_eq!(decode_text(&encode_text(t)), t);
+        assert_eq!(encode_text(&"x".repeat(5000)).len(), MAX_ERROR_TEXT);
+    }
+}

@@ -400,16 +400,22 @@ impl Session {
                     self.send_error(ErrorCode::NonFinite, &text);
                     return Err(CouplingError::Protocol(text));
                 }
-                if self.side == Side::Dem {
-                    // The fluid's step k follows the last one the DEM answered.
-                    let expect_step = self.last_step.get().map_or(h.step, |s| s + 1);
-                    if h.step != expect_step {
-                        let text =
-                            format!("fluid sent step {} but dem expected {expect_step}", h.step);
-                        drop(msg);
-                        self.send_error(ErrorCode::StepOrder, &text);
-                        return Err(CouplingError::Protocol(text));
-                    }
+                // DEM: the fluid's step k follows the last one the DEM answered.
+                // Fluid: the DEM answers the step the fluid last sent.
+                let expect_step = match self.side {
+                    Side::Dem => self.last_step.get().map_or(h.step, |s| s + 1),
+                    Side::Fluid => self.last_step.get().unwrap_or(h.step),
+                };
+                if h.step != expect_step {
+                    let text = format!(
+                        "{} sent step {} but {} expected {expect_step}",
+                        self.side.peer().name(),
+                        h.step,
+                        self.side.name()
+                    );
+                    drop(msg);
+                    self.send_error(ErrorCode::StepOrder, &text);
+                    return Err(CouplingError::Protocol(text));
                 }
                 Ok(Incoming::Step(StepMessage { header: h, msg }))
             }
