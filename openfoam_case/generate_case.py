@@ -141,6 +141,7 @@ class Case:
     n_procs: int = 1
     n_outer: int = 1
     n_corr: int = 2
+    eps_rate: float = 0.0
 
     @property
     def length(self):
@@ -225,7 +226,10 @@ def read_scene(path: Path, dx_override=None, jets_override=None, np_override=Non
     if fb:
         # A fixed, uniform particle phase for solver checks before the coupling exists:
         # eps_g, beta (kg/m^3/s) and u_p written as initial fields.
-        _unknown(fb, {"eps_g", "beta", "u_p"}, "fluid.fixed_bed")
+        _unknown(fb, {"eps_g", "beta", "u_p", "eps_rate"}, "fluid.fixed_bed")
+        case.eps_rate = _get(fb, "eps_rate", "fluid.fixed_bed", float, 0.0)
+        if not -10 <= case.eps_rate <= 10:
+            raise SceneError(f"`fluid.fixed_bed.eps_rate` = {case.eps_rate}: allowed [-10, 10] 1/s")
         case.eps_g = _get(fb, "eps_g", "fluid.fixed_bed", float)
         case.beta = _get(fb, "beta", "fluid.fixed_bed", float)
         case.u_p = _get(fb, "u_p", "fluid.fixed_bed", "vec3", [0.0, 0.0, 0.0])
@@ -729,17 +733,16 @@ def control_dict(case: Case, solver: str) -> str:
         writeInterval   1;
         log             true;
     }""")
-    for j in case.jets:
-        fos.append(f"""    {j.name}Flow
+    for pname in ["inlet", "outlet"] + [j.name for j in case.jets]:
+        fos.append(f"""    {pname}Flow
     {{
         type            surfaceFieldValue;
         libs            (fieldFunctionObjects);
         regionType      patch;
-        name            {j.name};
+        name            {pname};
         operation       sum;
         fields          (phi);
         writeFields     false;
-        writeArea       true;
         surfaceFormat   none;
         writeControl    timeStep;
         writeInterval   1;
@@ -937,8 +940,10 @@ dimensions      [0 1 -2 0 0 0 0];
 value           {v3(case.gravity)};
 """, scene, "constant")
     foam_file(out / "constant" / "couplingProperties", "dictionary", "couplingProperties", f"""
-// none: eps_g, beta, beta_up keep the values of 0/ (fixed particle phase, no DEM process).
-exchange        none;
+// none: eps_g, beta, beta_up keep the values of 0/ (fixed particle phase, no DEM process);
+// uniformRate: eps_g changes by epsRate (1/s) everywhere (check of the d(eps)/dt term).
+exchange        {"uniformRate" if case.eps_rate != 0 else "none"};
+epsRate         {case.eps_rate:.12g};
 // Uniform superficial velocity U_s at these patches; the solver sets U_b = U_s / eps_g,b each step.
 superficialInlets
 {{

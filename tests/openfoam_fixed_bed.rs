@@ -16,6 +16,8 @@
 //! exactly, so the only error left is the linear solvers' (GAMG to 1e-8 absolute on p, final
 //! corrector relTol 0): tolerance 1e-5 relative.
 //!
+//! Also: the d(eps_g)/dt term of continuity (draining_bed_outflow_matches_continuity).
+//!
 //! Run: `CARGO_TARGET_DIR=target/openfoam-helper cargo test --release --test openfoam_fixed_bed`.
 
 use std::fs::OpenOptions;
@@ -92,12 +94,21 @@ fn fixed_bed(np: usize) {
     let t0 = Instant::now();
     let log = if np > 1 {
         run(
-            Command::new(&of).args(["decomposePar", "-force", "-case"]).arg(&case),
+            Command::new(&of)
+                .args(["decomposePar", "-force", "-case"])
+                .arg(&case),
             "decomposePar",
         );
         run(
             Command::new(&of)
-                .args(["mpirun", "-np", &np.to_string(), "jetbedFoam", "-parallel", "-case"])
+                .args([
+                    "mpirun",
+                    "-np",
+                    &np.to_string(),
+                    "jetbedFoam",
+                    "-parallel",
+                    "-case",
+                ])
                 .arg(&case),
             "mpirun jetbedFoam",
         )
@@ -138,5 +149,70 @@ fn fixed_bed(np: usize) {
     assert!(
         rel.abs() < 1e-5,
         "fixed-bed pressure drop {dp} Pa vs analytic {reference} Pa (rel {rel:+.2e})"
+    );
+}
+
+/// The d(eps_g)/dt term of continuity. openfoam_case/scenes/draining_bed_column.toml prescribes
+/// eps_g(t) = 0.4 - 1 /s * t everywhere (exchange `uniformRate`), same column otherwise.
+/// Integrating d(eps)/dt + div(eps u) = 0 over the column (volume A H, slip side walls):
+///   Q_out - Q_in = -(d eps/dt) A H,   Q_in = U_s A
+/// so Q_out = 0.5 * 1e-4 + 1 * 1e-4 * 0.1 = 6e-5 m^3/s. The finite-volume balance is exact
+/// per step (the same Euler difference enters the pressure equation), so only the linear
+/// solvers' tolerance is left: 1e-6 relative.
+#[test]
+fn draining_bed_outflow_matches_continuity() {
+    run(
+        &mut Command::new(root().join("scripts/setup_openfoam.sh")),
+        "setup_openfoam.sh",
+    );
+    let case = root().join("target/openfoam/cases/test_draining_bed");
+    run(
+        Command::new("python3")
+            .arg(root().join("openfoam_case/generate_case.py"))
+            .arg(root().join("openfoam_case/scenes/draining_bed_column.toml"))
+            .arg(&case),
+        "generate_case.py",
+    );
+    run(
+        Command::new(root().join("scripts/openfoam_mesh.sh")).arg(&case),
+        "openfoam_mesh.sh",
+    );
+    let t0 = Instant::now();
+    let log = run(
+        Command::new(root().join("scripts/openfoam_run.sh"))
+            .args(["jetbedFoam", "-case"])
+            .arg(&case),
+        "jetbedFoam",
+    );
+    let wall_s = t0.elapsed().as_secs_f64();
+    assert!(log.contains("End"), "jetbedFoam did not finish:\n{log}");
+    let (us, area, height, rate) = (0.5_f64, 1e-4_f64, 0.1_f64, -1.0_f64);
+    let reference = us * area - rate * area * height;
+    let q_out = last_value(&case.join("postProcessing/outletFlow/0/surfaceFieldValue.dat"));
+    let q_in = -last_value(&case.join("postProcessing/inletFlow/0/surfaceFieldValue.dat"));
+    let rel = (q_out - reference) / reference;
+    println!(
+        "draining bed: Q_in {q_in:.9e}, Q_out {q_out:.9e} m^3/s, expected {reference:.9e}, rel. error {rel:+.2e}, solver {wall_s:.1} s"
+    );
+    let dir = root().join("target/validation");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("results.csv");
+    let new = !path.exists();
+    let mut f = OpenOptions::new().create(true).append(true).open(&path).unwrap();
+    if new {
+        writeln!(f, "case,quantity,reference,value,rel_error,wall_s").unwrap();
+    }
+    writeln!(
+        f,
+        "openfoam_draining_bed_column,outlet_flow_m3_s,{reference:.9e},{q_out:.9e},{rel:.3e},{wall_s:.1}"
+    )
+    .unwrap();
+    assert!(
+        ((q_in - us * area) / (us * area)).abs() < 1e-9,
+        "inlet flow {q_in} != U_s A"
+    );
+    assert!(
+        rel.abs() < 1e-6,
+        "outlet flow {q_out} vs continuity {reference} (rel {rel:+.2e})"
     );
 }

@@ -19,12 +19,17 @@ IOdictionary couplingProperties
     IOobject("couplingProperties", runTime.constant(), mesh, IOobject::MUST_READ, IOobject::NO_WRITE)
 );
 const word exchangeMode(couplingProperties.get<word>("exchange"));
-if (exchangeMode != "none")
+if (exchangeMode != "none" && exchangeMode != "uniformRate")
 {
     FatalIOErrorInFunction(couplingProperties)
-        << "exchange = " << exchangeMode << ": allowed: none (coupled exchange not built yet)"
+        << "exchange = " << exchangeMode
+        << ": allowed: none, uniformRate (coupled exchange not built yet)"
         << exit(FatalIOError);
 }
+const scalar epsRate
+(
+    exchangeMode == "uniformRate" ? couplingProperties.get<scalar>("epsRate") : 0.0
+);
 
 Info<< "Reading fields p, U, eps_g, beta, beta_up\n" << endl;
 volScalarField p

@@ -26,6 +26,7 @@ Description
     Fields: U, p, eps_g, beta, beta_up (0/), constant/transportProperties (rho, nu),
     constant/g, constant/couplingProperties:
         exchange      none;            // none: eps_g, beta, beta_up stay as read (fixed bed)
+                                       // uniformRate: eps_g += epsRate*dt each step (checks d(eps)/dt)
         superficialInlets { inlet (0 0.54 0); }   // U_b = U_s / eps_b set every step
 
     The exchange with the DEM side (coupling library's C ABI) goes in exchangeWithParticles()
@@ -47,6 +48,7 @@ namespace
 void exchangeWithParticles
 (
     const Foam::word& mode,
+    Foam::scalar epsRate,
     Foam::volScalarField& eps,
     Foam::volScalarField& beta,
     Foam::volVectorField& betaUp,
@@ -63,6 +65,17 @@ void exchangeWithParticles
     if (mode == "none")
     {
         // Fixed particle phase: nothing to receive.
+    }
+    else if (mode == "uniformRate")
+    {
+        // Prescribed particle phase for checking the d(eps)/dt term: eps_g changes at a
+        // uniform rate (constant/couplingProperties epsRate, 1/s), everything else fixed.
+        eps.primitiveFieldRef() += epsRate*dt;
+        if (Foam::gMin(eps.primitiveField()) <= 0 || Foam::gMax(eps.primitiveField()) > 1)
+        {
+            FatalErrorInFunction
+                << "uniformRate: eps_g left (0, 1] at t = " << t << Foam::exit(Foam::FatalError);
+        }
     }
 
     // Restore OpenFOAM's environment (traps back on); exceptions raised inside are dropped.
@@ -115,7 +128,7 @@ int main(int argc, char *argv[])
         eps.storeOldTime();
         exchangeWithParticles
         (
-            exchangeMode, eps, beta, betaUp, U, p,
+            exchangeMode, epsRate, eps, beta, betaUp, U, p,
             runTime.value(), runTime.deltaTValue()
         );
         eps.correctBoundaryConditions();
