@@ -67,6 +67,10 @@ fn bench_dem(n: usize, scene: Option<&str>, threads: usize, steps: u64) -> Resul
         2.0 * sim.stats.pair_contacts as f64 / np as f64
     );
     println!(
+        "half_list_entries_per_particle: {:.2}",
+        sim.neighbours.partners.len() as f64 / np as f64
+    );
+    println!(
         "particle_steps_per_s: {:.4e}",
         np as f64 * steps as f64 / wall
     );

@@ -156,7 +156,6 @@ pub fn dense_box(n: usize, cache: &Path, progress: bool) -> Result<BenchState> {
     }
     // Stiffen in 10 steps of ~2x with heavy damping, 50 collision times each, so the soft
     // overlaps relax quasi-statically instead of exploding when the real spring is switched on.
-    let mut sim = sim;
     for s in 1..=10 {
         let kn = 500.0 * (BEAD_KN / 500.0f64).powf(s as f64 / 10.0);
         sim = with_material(sim, bead_coefficients(kn, 0.3))?;

@@ -145,6 +145,8 @@ pub fn compute_forces<L: ContactLaw>(
     }
     let offsets = &nl.offsets;
     let partners = &nl.partners;
+    // Monodisperse runs (one mass): the effective mass and its root are constants.
+    let mono = nl.uniform_mass.map(|m0| (0.5 * m0, (0.5 * m0).sqrt()));
     for phase in 0..2usize {
         let start = phase * len;
         if start >= n {
@@ -185,6 +187,7 @@ pub fn compute_forces<L: ContactLaw>(
                     h,
                     dt,
                     walls.len(),
+                    mono,
                 )
             })
             .collect();
@@ -246,6 +249,7 @@ pub fn compute_forces<L: ContactLaw>(
                             overlap,
                             relative_velocity: vrel,
                             effective_mass: kin.m[i],
+                            sqrt_effective_mass: kin.m[i].sqrt(),
                             dt,
                         };
                         let cf = law.force(&geom, &coef.pw, hist);
@@ -293,6 +297,7 @@ fn pair_chunk<L: ContactLaw>(
     mut hist: Option<&mut [Vec3]>,
     dt: f64,
     nwall: usize,
+    mono: Option<(f64, f64)>,
 ) -> ForceStats {
     let mut st = ForceStats::empty(nwall);
     let hbase = offsets[i0] as usize;
@@ -323,12 +328,20 @@ fn pair_chunk<L: ContactLaw>(
             let arm_j = law.lever_arm(rj, overlap);
             let spin = add(scale(k.w[i], arm_i), scale(k.w[j], arm_j));
             let vrel = add(sub(k.v[i], k.v[j]), cross(spin, nrm));
-            let mj = k.m[j];
+            let (m_eff, sqrt_m_eff) = match mono {
+                Some(c) => c,
+                None => {
+                    let mj = k.m[j];
+                    let m = mi * mj / (mi + mj);
+                    (m, m.sqrt())
+                }
+            };
             let geom = ContactGeometry {
                 normal: nrm,
                 overlap,
                 relative_velocity: vrel,
-                effective_mass: mi * mj / (mi + mj),
+                effective_mass: m_eff,
+                sqrt_effective_mass: sqrt_m_eff,
                 dt,
             };
             let cf = law.force(&geom, coef, h);

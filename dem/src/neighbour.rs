@@ -42,6 +42,8 @@ pub struct NeighbourList {
     pub chunk_len: usize,
     /// Number of builds so far.
     pub builds: u64,
+    /// The particles' common mass when all are equal (monodisperse), kg.
+    pub uniform_mass: Option<f64>,
 }
 
 /// The cell grid of one build.
@@ -334,6 +336,8 @@ impl NeighbourList {
         self.wall_history = wall_history;
         self.position_at_build = p.position.clone();
         self.builds += 1;
+        let m0 = p.mass.first().copied().unwrap_or(0.0);
+        self.uniform_mass = p.mass.par_iter().all(|&m| m == m0).then_some(m0);
     }
 
     fn old_wall_history(&self, old_i: usize, wall: u16) -> Vec3 {

@@ -26,6 +26,8 @@ pub struct ContactGeometry {
     pub relative_velocity: Vec3,
     /// Effective mass m_i m_j / (m_i + m_j), or m_i for a wall, kg.
     pub effective_mass: f64,
+    /// sqrt(effective_mass), kg^0.5 (precomputed: constant in monodisperse runs).
+    pub sqrt_effective_mass: f64,
     /// Time step, s.
     pub dt: f64,
 }

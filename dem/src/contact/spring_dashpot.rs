@@ -24,7 +24,7 @@ impl ContactLaw for SpringDashpot {
         history: Option<&mut Vec3>,
     ) -> ContactForce {
         let n = g.normal;
-        let eta_n = c.normal_damping * (g.effective_mass * c.kn).sqrt();
+        let eta_n = c.normal_damping * g.sqrt_effective_mass * c.kn.sqrt();
         let vn = dot(g.relative_velocity, n);
         let fn_mag = c.kn * g.overlap + eta_n * vn;
         let mut force = scale(n, -fn_mag);
