@@ -1,0 +1,1 @@
+//! Rust-native fluid solver (being written).
