@@ -14,7 +14,8 @@
 use crate::error::{CouplingError, Result};
 use crate::fields::DemFields;
 use crate::grid::CouplingGrid;
-use crate::kernel::{stencil, Kernel, Stencil};
+use crate::kernel::{stencil, Kernel, Stencil, MAX_REACH_CELLS};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::f64::consts::PI;
@@ -71,13 +72,74 @@ pub struct DepositionReport {
     pub peak_solid_fraction: f64,
 }
 
-/// Deposition with its scratch memory (so the per-step call never allocates).
+/// Deposition with its scratch memory (the per-step call allocates only when the particle
+/// count grows). Runs in parallel over rayon's current pool, deterministically: the result is
+/// bitwise the same for any thread count.
 #[derive(Debug, Clone)]
 pub struct Depositor {
     stencil: StencilBox,
     stamp: Vec<u32>,
     epoch: u32,
     queue: VecDeque<usize>,
+    slab_of: Vec<u32>,
+    slab_start: Vec<usize>,
+    order: Vec<u32>,
+    relocated: Vec<bool>,
+}
+
+/// Thickness (cells along z) of the slabs deposited in parallel; at least twice the reach.
+const SLAB: usize = 2 * MAX_REACH_CELLS;
+
+/// Raw pointers to the accumulation arrays, shared by the slab threads (see `deposit`).
+#[derive(Clone, Copy)]
+struct SharedAcc {
+    vol: *mut f64,
+    vbeta: *mut f64,
+    vbu: *mut f64,
+    n: usize,
+}
+
+// SAFETY: threads write disjoint cells (slab separation), documented at the use.
+unsafe impl Send for SharedAcc {}
+unsafe impl Sync for SharedAcc {}
+
+impl SharedAcc {
+    /// Adds particle `p`'s weighted volume, V beta and V beta u to its stencil cells.
+    ///
+    /// # Safety
+    /// No other thread may write the stencil's cells at the same time.
+    #[inline]
+    unsafe fn add(&self, st: &Stencil, particles: &Particles<'_>, p: usize) {
+        let r = particles.radii[p];
+        let vp = 4.0 / 3.0 * PI * r * r * r;
+        let vb = vp * particles.beta[p];
+        let u = particles.velocities[p];
+        let n = self.n;
+        for (&c, &w) in st.cells.iter().zip(&st.weights) {
+            *self.vol.add(c) += w * vp;
+            *self.vbeta.add(c) += w * vb;
+            *self.vbu.add(c) += w * vb * u[0];
+            *self.vbu.add(n + c) += w * vb * u[1];
+            *self.vbu.add(2 * n + c) += w * vb * u[2];
+        }
+    }
+}
+
+/// Raw pointer to the per-particle relocation flags (each index written by one thread).
+#[derive(Clone, Copy)]
+struct SharedFlags(*mut bool);
+
+// SAFETY: each flag index is written by the one thread that owns its particle's slab.
+unsafe impl Send for SharedFlags {}
+unsafe impl Sync for SharedFlags {}
+
+impl SharedFlags {
+    /// # Safety
+    /// Only one thread may write index `p`.
+    #[inline]
+    unsafe fn set(&self, p: usize) {
+        *self.0.add(p) = true;
+    }
 }
 
 #[derive(Clone, Default)]
@@ -97,6 +159,10 @@ impl Depositor {
             stamp: vec![0; grid.n_cells()],
             epoch: 0,
             queue: VecDeque::new(),
+            slab_of: Vec::new(),
+            slab_start: Vec::new(),
+            order: Vec::new(),
+            relocated: Vec::new(),
         }
     }
 
@@ -152,11 +218,12 @@ impl Depositor {
         let (vol, rest) = data.split_at_mut(n);
         let (vbeta, vbu) = rest.split_at_mut(n);
         let mut report = DepositionReport::default();
+        // 1. Validate every particle (first bad one reported) and sum the volumes in order.
         let mut particle_volume = Neumaier::default();
-        let st = &mut self.stencil.0;
         for p in 0..np {
             let r = particles.radii[p];
             let b = particles.beta[p];
+            let x = particles.positions[p];
             if !(r.is_finite() && r > 0.0) {
                 return Err(CouplingError::OutOfRange {
                     field: "particle radius (m)",
@@ -171,23 +238,91 @@ impl Depositor {
                     allowed: "finite and >= 0",
                 });
             }
-            stencil(grid, options.kernel, particles.positions[p], r, st)?;
-            if st.relocated {
-                report.relocated_particles += 1;
+            if let Some(bad) = x.iter().find(|v| !v.is_finite()) {
+                return Err(CouplingError::OutOfRange {
+                    field: "particle position (m)",
+                    value: *bad,
+                    allowed: "finite",
+                });
             }
-            let vp = 4.0 / 3.0 * PI * r * r * r;
-            particle_volume.add(vp);
-            let vb = vp * b;
-            let u = particles.velocities[p];
-            for (&c, &w) in st.cells.iter().zip(&st.weights) {
-                vol[c] += w * vp;
-                vbeta[c] += w * vb;
-                vbu[c] += w * vb * u[0];
-                vbu[n + c] += w * vb * u[1];
-                vbu[2 * n + c] += w * vb * u[2];
-            }
+            options.kernel.check(r, grid.dx())?;
+            particle_volume.add(4.0 / 3.0 * PI * r * r * r);
         }
         report.particle_volume = particle_volume.sum();
+        // 2. Bucket particles by z-slab of SLAB cells (counting sort, stable).
+        let nz = grid.counts()[2];
+        let n_slabs = nz.div_ceil(SLAB);
+        self.slab_start.clear();
+        self.slab_start.resize(n_slabs + 1, 0);
+        self.slab_of.clear();
+        self.slab_of.extend(
+            particles
+                .positions
+                .iter()
+                .map(|x| (grid.cell_of(*x)[2] / SLAB) as u32),
+        );
+        for &s in &self.slab_of {
+            self.slab_start[s as usize + 1] += 1;
+        }
+        for s in 0..n_slabs {
+            self.slab_start[s + 1] += self.slab_start[s];
+        }
+        self.order.clear();
+        self.order.resize(np, 0);
+        {
+            let mut next = self.slab_start.clone();
+            for (p, &s) in self.slab_of.iter().enumerate() {
+                self.order[next[s as usize]] = p as u32;
+                next[s as usize] += 1;
+            }
+        }
+        self.relocated.clear();
+        self.relocated.resize(np, false);
+        // 3. Even slabs in parallel, then odd ones. A stencil reaches at most MAX_REACH_CELLS
+        // cells from its centre cell and SLAB >= 2 * MAX_REACH_CELLS, so two slabs of the same
+        // parity never touch the same cell; each cell therefore receives its contributions in
+        // an order fixed by the particle order alone, whatever the thread count.
+        let acc = SharedAcc {
+            vol: vol.as_mut_ptr(),
+            vbeta: vbeta.as_mut_ptr(),
+            vbu: vbu.as_mut_ptr(),
+            n,
+        };
+        let relocated = SharedFlags(self.relocated.as_mut_ptr());
+        let order = &self.order;
+        let starts = &self.slab_start;
+        let kernel = options.kernel;
+        for parity in 0..2 {
+            (parity..n_slabs)
+                .step_by(2)
+                .collect::<Vec<usize>>()
+                .into_par_iter()
+                .try_for_each_init(Stencil::default, |st, s| -> Result<()> {
+                    for &p in &order[starts[s]..starts[s + 1]] {
+                        let p = p as usize;
+                        stencil(grid, kernel, particles.positions[p], particles.radii[p], st)?;
+                        if st.relocated {
+                            // SAFETY: index p belongs to this slab only.
+                            unsafe { relocated.set(p) };
+                            continue;
+                        }
+                        // SAFETY: cells of this slab's stencils are touched by no other slab
+                        // of this parity (see above), so no two threads write one cell.
+                        unsafe { acc.add(st, particles, p) };
+                    }
+                    Ok(())
+                })?;
+        }
+        // 4. Particles moved to the nearest fluid cell (possibly far away): serially, in order.
+        let st = &mut self.stencil.0;
+        for p in 0..np {
+            if self.relocated[p] {
+                report.relocated_particles += 1;
+                stencil(grid, kernel, particles.positions[p], particles.radii[p], st)?;
+                // SAFETY: no other thread runs now.
+                unsafe { acc.add(st, particles, p) };
+            }
+        }
         self.redistribute(grid, smax, vol, vbeta, vbu, &mut report)?;
         let mut deposited = Neumaier::default();
         vol.iter().for_each(|v| deposited.add(*v));

@@ -36,6 +36,38 @@ pub enum Kernel {
     },
 }
 
+/// Farthest a stencil reaches from the cell holding the particle centre, in cells per axis.
+pub const MAX_REACH_CELLS: usize = 4;
+
+impl Kernel {
+    /// Checks the kernel can be used for a particle of radius `r` (m) on a grid of spacing
+    /// `dx` (m): a `Cube` needs a positive factor and a half-width of at most 3.5 dx (so it
+    /// reaches at most [`MAX_REACH_CELLS`] cells from the centre cell).
+    ///
+    /// # Errors
+    /// [`CouplingError::OutOfRange`] naming the parameter.
+    pub fn check(&self, r: f64, dx: f64) -> Result<()> {
+        if let Kernel::Cube { half_width_factor } = *self {
+            if !(half_width_factor.is_finite() && half_width_factor > 0.0) {
+                return Err(CouplingError::OutOfRange {
+                    field: "Cube half_width_factor",
+                    value: half_width_factor,
+                    allowed: "finite and > 0",
+                });
+            }
+            let h = (half_width_factor * r).max(0.5 * dx);
+            if h > 3.5 * dx {
+                return Err(CouplingError::OutOfRange {
+                    field: "Cube kernel half-width (m)",
+                    value: h,
+                    allowed: "<= 3.5 dx",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Per-axis weights: `(first cell index (may be negative or past the end), weights)`.
 #[derive(Clone, Copy)]
 struct Axis {
@@ -153,21 +185,8 @@ pub fn stencil(
             [a(0), a(1), a(2)]
         }
         Kernel::Cube { half_width_factor } => {
-            if !(half_width_factor.is_finite() && half_width_factor > 0.0) {
-                return Err(CouplingError::OutOfRange {
-                    field: "Cube half_width_factor",
-                    value: half_width_factor,
-                    allowed: "finite and > 0",
-                });
-            }
+            kernel.check(r, dx)?;
             let h = (half_width_factor * r).max(0.5 * dx);
-            if h > 3.5 * dx {
-                return Err(CouplingError::OutOfRange {
-                    field: "Cube kernel half-width (m)",
-                    value: h,
-                    allowed: "<= 3.5 dx",
-                });
-            }
             let a = |ax: usize| {
                 let s = (x[ax] - o[ax]) / dx;
                 axis_cube(s - h / dx, s + h / dx)

@@ -13,7 +13,7 @@
 //! * [`copy`] - copy into shared memory with a fused finiteness check.
 //! * [`transport`] - iceoryx2 channel: loans, wake-ups, heartbeats, /dev/shm check.
 //! * [`session`] - the two sides' handshake / step / shutdown API.
-//! * [`bench`] - the `exchange` benchmark (exchange_ms against memcpy_ms).
+//! * [`mod@bench`] - the `exchange` benchmark (exchange_ms against memcpy_ms).
 //! * [`ffi`] - the C ABI (`include/coupling.h`) over [`session`] for the OpenFOAM side.
 //!
 //! This crate depends on neither `dem` nor any fluid solver.

@@ -309,3 +309,61 @@ fn trilinear_weights_match_the_cloud_in_cell_formula() {
         }
     }
 }
+
+#[test]
+fn parallel_deposition_is_bitwise_independent_of_thread_count() {
+    // 40 z-layers give 5 slabs of 8 cells; a plane wall makes some particles relocate and an
+    // overfull cell makes redistribution run.
+    let (o, dx, counts) = ([0.0; 3], 0.01, [6, 10, 40]);
+    let g0 = CouplingGrid::all_fluid(o, dx, counts).unwrap();
+    let frac: Vec<f64> = (0..g0.n_cells())
+        .map(|c| ((g0.ijk(c)[1] as f64 * dx + dx - 0.0237) / dx).clamp(0.0, 1.0))
+        .collect();
+    let g = CouplingGrid::new(o, dx, counts, frac).unwrap();
+    let mut cloud = Cloud::random(20000, [0.0; 3], [0.06, 0.1, 0.4], 1e-3, 21);
+    let crowd = Cloud::random(
+        800,
+        [0.0449, 0.0449, 0.2049],
+        [0.0451, 0.0451, 0.2051],
+        1e-3,
+        22,
+    );
+    cloud.x.extend(crowd.x);
+    cloud.r.extend(crowd.r);
+    cloud.u.extend(crowd.u);
+    cloud.b.extend(crowd.b);
+    for k in KERNELS {
+        let opts = DepositOptions {
+            kernel: k,
+            max_solid_fraction: 0.6,
+        };
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut dep = Depositor::new(&g);
+                let mut f = DemFields::new(g.n_cells());
+                let rep = dep.deposit(&g, &cloud.particles(), &opts, &mut f).unwrap();
+                (f, rep)
+            })
+        };
+        let (f1, r1) = run(1);
+        assert!(
+            r1.relocated_particles > 0 && r1.overfull_cells > 0,
+            "{k:?}: {r1:?}"
+        );
+        assert_conserved(&g, &f1, &cloud, &format!("parallel {k:?}"));
+        for threads in [2, 3, 4] {
+            let (f, r) = run(threads);
+            assert_eq!(r, r1, "{k:?}: report with {threads} threads");
+            let same = f
+                .as_slice()
+                .iter()
+                .zip(f1.as_slice())
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same, "{k:?}: fields differ with {threads} threads");
+        }
+    }
+}
