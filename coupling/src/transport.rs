@@ -193,12 +193,10 @@ impl Heartbeat {
                         return;
                     }
                 };
-                while !stop2.load(Ordering::Relaxed) {
+                while !stop2.load(Ordering::Acquire) {
                     let _ = notifier.notify_with_custom_event_id(EventId::new(EVENT_HEARTBEAT));
-                    let until = Instant::now() + HEARTBEAT_INTERVAL;
-                    while Instant::now() < until && !stop2.load(Ordering::Relaxed) {
-                        std::thread::sleep(Duration::from_millis(25));
-                    }
+                    // Sleeps the interval; Drop unparks it to stop at once.
+                    std::thread::park_timeout(HEARTBEAT_INTERVAL);
                 }
             })
             .map_err(|e| transport_err("spawn heartbeat thread", e))?;
@@ -218,8 +216,9 @@ impl Heartbeat {
 
 impl Drop for Heartbeat {
     fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
+        self.stop.store(true, Ordering::Release);
         if let Some(h) = self.handle.take() {
+            h.thread().unpark();
             let _ = h.join();
         }
     }
