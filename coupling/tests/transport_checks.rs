@@ -60,3 +60,50 @@ fn missing_peer_is_reported_after_the_connect_timeout() {
         "{e}"
     );
 }
+
+#[test]
+fn each_channel_preallocates_three_payloads() {
+    // Open both ends (threads with their own nodes) with odd payload sizes, then find their data
+    // segments in /dev/shm: 3 samples (buffer 1 + borrowed 1 + loaned 1) of the payload each,
+    // plus at most 4 KiB of headers, instead of iceoryx2's default ~34 samples.
+    let run = format!("qos{}", std::process::id());
+    let (dem_len, fluid_len) = (1_234_567usize, 2_345_679usize);
+    let (tx, rx) = std::sync::mpsc::channel::<()>();
+    let run2 = run.clone();
+    let dem = std::thread::spawn(move || {
+        let mut c = cfg(&run2, dem_len);
+        c.max_recv_len = fluid_len;
+        c.connect_timeout = Duration::from_secs(20);
+        let ch = Channel::open(&c).unwrap();
+        rx.recv().unwrap();
+        drop(ch);
+    });
+    let mut c = cfg(&run, fluid_len);
+    c.side = Side::Fluid;
+    c.max_recv_len = dem_len;
+    c.connect_timeout = Duration::from_secs(20);
+    let ch = Channel::open(&c).unwrap();
+    let sizes: Vec<u64> = std::fs::read_dir("/dev/shm")
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".data"))
+        .filter_map(|e| e.metadata().ok().map(|m| m.len()))
+        .collect();
+    tx.send(()).unwrap();
+    dem.join().unwrap();
+    drop(ch);
+    for len in [dem_len, fluid_len] {
+        let three = 3 * 8 * len as u64;
+        assert!(
+            sizes.iter().any(|&s| s >= three && s <= three + 4096),
+            "no data segment of 3 x {len} words in {sizes:?}"
+        );
+        for k in 4..=40u64 {
+            let kp = k * 8 * len as u64;
+            assert!(
+                !sizes.iter().any(|&s| s >= kp && s <= kp + 4096),
+                "a segment of {k} payloads of {len} words exists: {sizes:?}"
+            );
+        }
+    }
+}
