@@ -27,6 +27,11 @@ OF_OUT="$ROOT/target/openfoam"
 SOURCES=/etc/apt/sources.list.d/debian.sources
 T0=$(date +%s.%N)
 
+# One setup at a time (tests call this script from parallel threads).
+mkdir -p "$ROOT/target"
+exec 9>"$ROOT/target/.setup_openfoam.lock"
+flock 9
+
 say()  { printf '[setup_openfoam] %s\n' "$*"; }
 die()  { printf '[setup_openfoam] ERROR: %s\n' "$*" >&2; exit 1; }
 elapsed() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}'; }
