@@ -183,8 +183,8 @@ fn main() -> Result<()> {
     }
     std::fs::write(&csv, s)?;
     println!(
-        "{:<28} {:<26} {:>16} {:>16} {:>10} {:>9} {}",
-        "scene", "quantity", "liggghts", "ours", "rel_diff", "tol", "pass"
+        "{:<28} {:<26} {:>16} {:>16} {:>10} {:>9} pass",
+        "scene", "quantity", "liggghts", "ours", "rel_diff", "tol"
     );
     for r in &rows {
         println!(
@@ -692,12 +692,12 @@ fn contact(path: &Path, dir: &Path) -> Result<Vec<Row>> {
     // 1e-9: LIGGGHTS and we evaluate the same formulas in a different order; round-off
     // (1e-16 relative per operation) grows through the ~100-step contact to ~1e-13, far below.
     const EXACT: f64 = 1e-9;
-    for i in 0..p.len() {
+    for (i, &x0i) in x0.iter().enumerate() {
         let id = p.id[i];
         let l = lig.get(&id).with_context(|| format!("atom {id} missing"))?;
         let r = p.radius[i];
-        let ours_dx = sub(p.position[i], x0[i]);
-        let lig_dx = sub(l.x, x0[i]);
+        let ours_dx = sub(p.position[i], x0i);
+        let lig_dx = sub(l.x, x0i);
         for (q, a, b, floor) in [
             ("dx", lig_dx, ours_dx, vscale * t),
             ("v", l.v, p.velocity[i], vscale),
@@ -1288,7 +1288,10 @@ fn example(path: &Path, dir: &Path) -> Result<Vec<Row>> {
         x.iter().zip(r).filter(|(p, r)| p[up] < **r).count() as f64 / x.len() as f64
     };
     let radial = |x: &[Vec3]| {
-        x.iter().map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt()).sum::<f64>() / x.len() as f64
+        x.iter()
+            .map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt())
+            .sum::<f64>()
+            / x.len() as f64
     };
     let (ox, or) = (&sim.particles.position, &sim.particles.radius);
     let ov = sim
@@ -1339,12 +1342,6 @@ fn example(path: &Path, dir: &Path) -> Result<Vec<Row>> {
             op.coordination,
             Rule::Abs { tol: 0.1 },
         ),
-        Row::new(
-            &name,
-            "max_speed_m/s",
-            lv,
-            ov,
-            Rule::BothBelow { tol: 1.0 },
-        ),
+        Row::new(&name, "max_speed_m/s", lv, ov, Rule::BothBelow { tol: 1.0 }),
     ])
 }
