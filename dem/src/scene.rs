@@ -34,6 +34,13 @@ pub struct Scene {
     /// Stability guard limits.
     #[serde(default)]
     pub guard: GuardSettings,
+    /// The gas side of a coupled scene (`[fluid]`: grid, gas properties, geometry, jets,
+    /// monitors). Read and validated by the fluid solvers and the coupled driver; the DEM
+    /// engine does not interpret it. Absent: the scene has no gas and no fluid is started.
+    pub fluid: Option<toml::Table>,
+    /// Coupling settings of a coupled scene (`[coupling]`: drag law, deposition kernel).
+    /// Read and validated by the coupled driver.
+    pub coupling: Option<toml::Table>,
 }
 
 /// `[simulation]`
