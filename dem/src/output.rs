@@ -27,19 +27,17 @@ pub fn write_vtk(path: &Path, sim: &Simulation) -> Result<()> {
         b.extend_from_slice(&1i32.to_be_bytes());
         b.extend_from_slice(&i.to_be_bytes());
     }
-    let _ = write!(
-        b,
-        "\nPOINT_DATA {n}\nSCALARS id int 1\nLOOKUP_TABLE default\n"
-    );
+    // FIELD data: every reader (ParaView, VTK's default legacy reader) loads all four arrays.
+    let _ = write!(b, "\nPOINT_DATA {n}\nFIELD attributes 4\nid 1 {n} int\n");
     for &id in &p.id {
         b.extend_from_slice(&(id as i32).to_be_bytes());
     }
-    let _ = write!(b, "\nSCALARS diameter double 1\nLOOKUP_TABLE default\n");
+    let _ = write!(b, "\ndiameter 1 {n} double\n");
     for &r in &p.radius {
         b.extend_from_slice(&(2.0 * r).to_be_bytes());
     }
     for (name, field) in [("velocity", &p.velocity), ("omega", &p.omega)] {
-        let _ = write!(b, "\nVECTORS {name} double\n");
+        let _ = write!(b, "\n{name} 3 {n} double\n");
         for v in field.iter() {
             for c in v {
                 b.extend_from_slice(&c.to_be_bytes());
@@ -82,4 +80,76 @@ pub fn csv_row(sim: &Simulation) -> String {
         r.push_str(&format!(",{:.9e},{:.9e},{:.9e}", f[0], f[1], f[2]));
     }
     r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Reads the file back the way a legacy-VTK reader does (header lines, block keywords,
+    /// big-endian values) and checks the positions round-trip.
+    #[test]
+    fn vtk_file_has_the_legacy_layout_and_round_trips() {
+        let scene = crate::Scene::from_str(
+            r#"
+name = "vtk"
+[simulation]
+duration = 1.0
+[contact]
+law = "spring_dashpot"
+spring_constant = 1e5
+restitution = 0.9
+friction = 0.0
+[[insert]]
+type = "particle"
+position = [0.1, 0.2, 0.3]
+velocity = [1.0, 2.0, 3.0]
+diameter = 0.002
+density = 2000.0
+[[insert]]
+type = "particle"
+position = [0.5, 0.2, 0.3]
+diameter = 0.003
+density = 2000.0
+"#,
+            "vtk",
+        )
+        .unwrap();
+        let sim = scene.build().unwrap();
+        let path = std::env::temp_dir().join(format!("vtk_test_{}.vtk", std::process::id()));
+        write_vtk(&path, &sim).unwrap();
+        let b = std::fs::read(&path).unwrap();
+        std::fs::remove_file(&path).ok();
+        let mut pos = 0;
+        let mut line = || {
+            let end = pos + b[pos..].iter().position(|&c| c == b'\n').unwrap();
+            let l = String::from_utf8(b[pos..end].to_vec()).unwrap();
+            pos = end + 1;
+            l
+        };
+        assert_eq!(line(), "# vtk DataFile Version 3.0");
+        line();
+        assert_eq!(line(), "BINARY");
+        assert_eq!(line(), "DATASET POLYDATA");
+        assert_eq!(line(), "POINTS 2 double");
+        let f64_at = |at: usize| f64::from_be_bytes(b[at..at + 8].try_into().unwrap());
+        let first = sim.particles.id.iter().position(|&i| i == 1).unwrap();
+        let p0 = pos + first * 24;
+        assert_eq!(
+            [f64_at(p0), f64_at(p0 + 8), f64_at(p0 + 16)],
+            [0.1, 0.2, 0.3]
+        );
+        let text = String::from_utf8_lossy(&b);
+        for key in [
+            "VERTICES 2 4",
+            "POINT_DATA 2",
+            "FIELD attributes 4",
+            "id 1 2 int",
+            "diameter 1 2 double",
+            "velocity 3 2 double",
+            "omega 3 2 double",
+        ] {
+            assert!(text.contains(key), "missing `{key}`");
+        }
+    }
 }
