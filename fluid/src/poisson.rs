@@ -1,0 +1,559 @@
+//! Pressure solver: conjugate gradients preconditioned by one geometric multigrid V-cycle
+//! (MGPCG), for the symmetric positive (semi-)definite cell-centred system
+//!
+//! `diag_c x_c - sum_nb w_f x_nb = b_c`, `diag_c = sum of the cell's face coefficients`,
+//!
+//! where a face coefficient on the domain boundary is a Dirichlet coupling to a zero ghost value
+//! (0 for a Neumann face). Cost per iteration is linear in the number of cells, the iteration
+//! count grows slowly with the grid (about 10-20 at 1e-8 for the grids measured in the tests).
+//!
+//! Multigrid (after the cell-centred aggregation multigrid of e.g. Trottenberg, Oosterlee and
+//! Schueller, "Multigrid", 2001, sec. 5.3, read as reference): coarse cells aggregate 2 (or 1) fine
+//! cells per axis; restriction sums the residual over the aggregate (the transpose of piecewise
+//! constant prolongation); the coarse face coefficient is the sum of the fine face coefficients
+//! across the coarse face divided by the coarsening factor along its normal (the rediscretised
+//! operator, which for cut cells carries the apertures down); smoother red-black Gauss-Seidel,
+//! two sweeps before (red, black) and two after (black, red) so the V-cycle is a symmetric
+//! preconditioner as CG requires. Parallel with rayon over grid rows inside each colour.
+
+use crate::error::{FluidError, Result};
+use rayon::prelude::*;
+
+/// One level of the hierarchy.
+#[derive(Debug, Clone)]
+struct Level {
+    counts: [usize; 3],
+    periodic: [bool; 3],
+    /// Face coefficients per axis, face-indexed as in [`crate::geometry`] (boundary faces hold
+    /// the Dirichlet coupling; on a periodic axis face 0 couples cell 0 with cell n-1 and face n
+    /// is unused).
+    w: [Vec<f64>; 3],
+    diag: Vec<f64>,
+}
+
+#[derive(Clone, Copy)]
+struct SyncPtr(*mut f64);
+// SAFETY: used only for red-black sweeps in which concurrently written cells (one colour) are
+// never read or written by another thread in the same sweep.
+unsafe impl Sync for SyncPtr {}
+unsafe impl Send for SyncPtr {}
+
+impl Level {
+    fn n(&self) -> usize {
+        self.counts.iter().product()
+    }
+
+    fn fidx(&self, a: usize, i: usize, j: usize, k: usize) -> usize {
+        crate::geometry::face_index(self.counts, a, i, j, k)
+    }
+
+    fn build_diag(&mut self) {
+        let [nx, ny, nz] = self.counts;
+        let mut d = vec![0.0; nx * ny * nz];
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    let c = i + nx * (j + ny * k);
+                    let hi = |a: usize, n: usize, idx: usize| {
+                        if self.periodic[a] && idx == n {
+                            0
+                        } else {
+                            idx
+                        }
+                    };
+                    d[c] = self.w[0][self.fidx(0, i, j, k)]
+                        + self.w[0][self.fidx(0, hi(0, nx, i + 1), j, k)]
+                        + self.w[1][self.fidx(1, i, j, k)]
+                        + self.w[1][self.fidx(1, i, hi(1, ny, j + 1), k)]
+                        + self.w[2][self.fidx(2, i, j, k)]
+                        + self.w[2][self.fidx(2, i, j, hi(2, nz, k + 1))];
+                }
+            }
+        }
+        self.diag = d;
+    }
+
+    /// `sum_nb w x_nb` for cell (i, j, k).
+    #[inline]
+    fn offdiag(&self, x: &[f64], i: usize, j: usize, k: usize) -> f64 {
+        let [nx, ny, nz] = self.counts;
+        let c = i + nx * (j + ny * k);
+        let mut s = 0.0;
+        // x
+        if i > 0 {
+            s += self.w[0][self.fidx(0, i, j, k)] * x[c - 1];
+        } else if self.periodic[0] && nx > 1 {
+            s += self.w[0][self.fidx(0, 0, j, k)] * x[c + nx - 1];
+        }
+        if i + 1 < nx {
+            s += self.w[0][self.fidx(0, i + 1, j, k)] * x[c + 1];
+        } else if self.periodic[0] && nx > 1 {
+            s += self.w[0][self.fidx(0, 0, j, k)] * x[c + 1 - nx];
+        }
+        // y
+        let sy = nx;
+        if j > 0 {
+            s += self.w[1][self.fidx(1, i, j, k)] * x[c - sy];
+        } else if self.periodic[1] && ny > 1 {
+            s += self.w[1][self.fidx(1, i, 0, k)] * x[c + sy * (ny - 1)];
+        }
+        if j + 1 < ny {
+            s += self.w[1][self.fidx(1, i, j + 1, k)] * x[c + sy];
+        } else if self.periodic[1] && ny > 1 {
+            s += self.w[1][self.fidx(1, i, 0, k)] * x[c - sy * (ny - 1)];
+        }
+        // z
+        let sz = nx * ny;
+        if k > 0 {
+            s += self.w[2][self.fidx(2, i, j, k)] * x[c - sz];
+        } else if self.periodic[2] && nz > 1 {
+            s += self.w[2][self.fidx(2, i, j, 0)] * x[c + sz * (nz - 1)];
+        }
+        if k + 1 < nz {
+            s += self.w[2][self.fidx(2, i, j, k + 1)] * x[c + sz];
+        } else if self.periodic[2] && nz > 1 {
+            s += self.w[2][self.fidx(2, i, j, 0)] * x[c - sz * (nz - 1)];
+        }
+        s
+    }
+
+    fn apply(&self, x: &[f64], y: &mut [f64]) {
+        let [nx, ny, _] = self.counts;
+        y.par_chunks_mut(nx).enumerate().for_each(|(row, yr)| {
+            let (j, k) = (row % ny, row / ny);
+            for (i, v) in yr.iter_mut().enumerate() {
+                let c = i + nx * row;
+                *v = self.diag[c] * x[c] - self.offdiag(x, i, j, k);
+            }
+        });
+    }
+
+    fn residual(&self, x: &[f64], b: &[f64], r: &mut [f64]) {
+        let [nx, ny, _] = self.counts;
+        r.par_chunks_mut(nx).enumerate().for_each(|(row, rr)| {
+            let (j, k) = (row % ny, row / ny);
+            for (i, v) in rr.iter_mut().enumerate() {
+                let c = i + nx * row;
+                *v = b[c] - (self.diag[c] * x[c] - self.offdiag(x, i, j, k));
+            }
+        });
+    }
+
+    /// One Gauss-Seidel pass over the cells of `colour` ((i + j + k) % 2).
+    fn sweep(&self, x: &mut [f64], b: &[f64], colour: usize) {
+        let [nx, ny, nz] = self.counts;
+        let p = SyncPtr(x.as_mut_ptr());
+        let n = x.len();
+        (0..ny * nz).into_par_iter().for_each(|row| {
+            let p = p;
+            let (j, k) = (row % ny, row / ny);
+            // SAFETY: this thread writes only cells of `colour` in its row; every value it reads
+            // (neighbours) has the other colour (periodic axes have even counts, checked at build),
+            // so no location is written by one thread while another reads or writes it.
+            let xs = unsafe { std::slice::from_raw_parts_mut(p.0, n) };
+            let i0 = (colour + j + k) % 2;
+            let mut i = i0;
+            while i < nx {
+                let c = i + nx * row;
+                let d = self.diag[c];
+                if d > 0.0 {
+                    xs[c] = (b[c] + self.offdiag(xs, i, j, k)) / d;
+                } else {
+                    xs[c] = 0.0;
+                }
+                i += 2;
+            }
+        });
+    }
+
+    fn coarsen(&self) -> Option<(Level, [usize; 3])> {
+        let mut f = [1usize; 3];
+        for a in 0..3 {
+            let n = self.counts[a];
+            if n % 2 == 0 && n >= 4 && (!self.periodic[a] || (n / 2) % 2 == 0 || n / 2 == 1) {
+                f[a] = 2;
+            }
+        }
+        if f == [1, 1, 1] || self.n() <= 64 {
+            return None;
+        }
+        let cc = [
+            self.counts[0] / f[0],
+            self.counts[1] / f[1],
+            self.counts[2] / f[2],
+        ];
+        let mut lv = Level {
+            counts: cc,
+            periodic: self.periodic,
+            w: [
+                vec![0.0; (cc[0] + 1) * cc[1] * cc[2]],
+                vec![0.0; cc[0] * (cc[1] + 1) * cc[2]],
+                vec![0.0; cc[0] * cc[1] * (cc[2] + 1)],
+            ],
+            diag: vec![],
+        };
+        for a in 0..3 {
+            let (b1, b2) = ((a + 1) % 3, (a + 2) % 3);
+            let mut fc = cc;
+            fc[a] += 1;
+            for kk in 0..fc[2] {
+                for jj in 0..fc[1] {
+                    for ii in 0..fc[0] {
+                        let cidx = [ii, jj, kk];
+                        let mut s = 0.0;
+                        for u in 0..f[b1] {
+                            for v in 0..f[b2] {
+                                let mut fi = [0usize; 3];
+                                fi[a] = cidx[a] * f[a];
+                                fi[b1] = cidx[b1] * f[b1] + u;
+                                fi[b2] = cidx[b2] * f[b2] + v;
+                                s += self.w[a][self.fidx(a, fi[0], fi[1], fi[2])];
+                            }
+                        }
+                        let ci = lv.fidx(a, ii, jj, kk);
+                        lv.w[a][ci] = s / f[a] as f64;
+                    }
+                }
+            }
+        }
+        lv.build_diag();
+        Some((lv, f))
+    }
+}
+
+/// Outcome of a solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveStats {
+    /// CG iterations done.
+    pub iterations: usize,
+    /// Final residual norm divided by the right-hand side norm.
+    pub relative_residual: f64,
+}
+
+/// MGPCG solver for one operator (rebuild when the coefficients change).
+#[derive(Debug, Clone)]
+pub struct Poisson {
+    levels: Vec<Level>,
+    factors: Vec<[usize; 3]>,
+    singular: bool,
+    /// Relative residual tolerance (dimensionless), default 1e-9.
+    pub tolerance: f64,
+    /// Iteration limit, default 200.
+    pub max_iterations: usize,
+}
+
+impl Poisson {
+    /// Builds the hierarchy from face coefficients `w` (per axis, face-indexed as in
+    /// [`crate::geometry`]; units of the caller's choice, e.g. m^3 s/kg for the projection),
+    /// with `periodic` axes (face 0 couples the first and last cells; face n is ignored).
+    ///
+    /// # Errors
+    /// [`FluidError::OutOfRange`] if a periodic axis has an odd count above 1 (red-black ordering
+    /// needs an even count) or the lengths do not match `counts`.
+    pub fn new(counts: [usize; 3], periodic: [bool; 3], w: [Vec<f64>; 3]) -> Result<Self> {
+        for a in 0..3 {
+            if periodic[a] && counts[a] > 1 && counts[a] % 2 == 1 {
+                return Err(crate::error::out_of_range(
+                    format!("cells along periodic axis {a}"),
+                    counts[a] as f64,
+                    "even, or 1",
+                ));
+            }
+            let mut fc = counts;
+            fc[a] += 1;
+            let want: usize = fc.iter().product();
+            if w[a].len() != want {
+                return Err(crate::error::out_of_range(
+                    format!("face coefficient count along axis {a}"),
+                    w[a].len() as f64,
+                    format!("{want}"),
+                ));
+            }
+        }
+        let mut w = w;
+        for a in 0..3 {
+            if periodic[a] && counts[a] == 1 {
+                // A single periodic cell couples only with itself: no coupling at all.
+                w[a].iter_mut().for_each(|v| *v = 0.0);
+            }
+        }
+        let mut fine = Level {
+            counts,
+            periodic,
+            w,
+            diag: vec![],
+        };
+        fine.build_diag();
+        // Singular if no boundary face carries a Dirichlet coupling.
+        let mut dirichlet = 0.0;
+        for a in 0..3 {
+            if periodic[a] {
+                continue;
+            }
+            let (b1, b2) = ((a + 1) % 3, (a + 2) % 3);
+            for u in 0..counts[b1] {
+                for v in 0..counts[b2] {
+                    for side in [0, counts[a]] {
+                        let mut fi = [0usize; 3];
+                        fi[a] = side;
+                        fi[b1] = u;
+                        fi[b2] = v;
+                        dirichlet += fine.w[a][fine.fidx(a, fi[0], fi[1], fi[2])];
+                    }
+                }
+            }
+        }
+        let mut levels = vec![fine];
+        let mut factors = vec![];
+        while let Some((c, f)) = levels.last().unwrap().coarsen() {
+            levels.push(c);
+            factors.push(f);
+        }
+        Ok(Self {
+            levels,
+            factors,
+            singular: dirichlet == 0.0,
+            tolerance: 1e-9,
+            max_iterations: 200,
+        })
+    }
+
+    /// Number of multigrid levels.
+    pub fn n_levels(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// `y = A x` with the fine operator.
+    pub fn apply(&self, x: &[f64], y: &mut [f64]) {
+        self.levels[0].apply(x, y);
+    }
+
+    fn vcycle(&self, l: usize, x: &mut [f64], b: &[f64]) {
+        let lv = &self.levels[l];
+        x.iter_mut().for_each(|v| *v = 0.0);
+        if l + 1 == self.levels.len() {
+            for _ in 0..30 {
+                lv.sweep(x, b, 0);
+                lv.sweep(x, b, 1);
+            }
+            for _ in 0..30 {
+                lv.sweep(x, b, 1);
+                lv.sweep(x, b, 0);
+            }
+            return;
+        }
+        lv.sweep(x, b, 0);
+        lv.sweep(x, b, 1);
+        lv.sweep(x, b, 0);
+        lv.sweep(x, b, 1);
+        let mut r = vec![0.0; lv.n()];
+        lv.residual(x, b, &mut r);
+        let cl = &self.levels[l + 1];
+        let f = self.factors[l];
+        let [cx, cy, _] = cl.counts;
+        let [nx, ny, _] = lv.counts;
+        let mut bc = vec![0.0; cl.n()];
+        bc.par_chunks_mut(cx).enumerate().for_each(|(row, br)| {
+            let (jj, kk) = (row % cy, row / cy);
+            for (ii, v) in br.iter_mut().enumerate() {
+                let mut s = 0.0;
+                for dk in 0..f[2] {
+                    for dj in 0..f[1] {
+                        for di in 0..f[0] {
+                            let (i, j, k) = (ii * f[0] + di, jj * f[1] + dj, kk * f[2] + dk);
+                            s += r[i + nx * (j + ny * k)];
+                        }
+                    }
+                }
+                *v = s;
+            }
+        });
+        let mut xc = vec![0.0; cl.n()];
+        self.vcycle(l + 1, &mut xc, &bc);
+        x.par_chunks_mut(nx).enumerate().for_each(|(row, xr)| {
+            let (j, k) = (row % ny, row / ny);
+            for (i, v) in xr.iter_mut().enumerate() {
+                *v += xc[i / f[0] + cx * (j / f[1] + cy * (k / f[2]))];
+            }
+        });
+        lv.sweep(x, b, 1);
+        lv.sweep(x, b, 0);
+        lv.sweep(x, b, 1);
+        lv.sweep(x, b, 0);
+    }
+
+    fn project_mean(&self, v: &mut [f64]) {
+        if !self.singular {
+            return;
+        }
+        let d = &self.levels[0].diag;
+        let (s, m) = v
+            .par_iter()
+            .zip(d.par_iter())
+            .filter(|(_, &d)| d > 0.0)
+            .map(|(x, _)| (*x, 1.0))
+            .reduce(|| (0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+        if m > 0.0 {
+            let mean = s / m;
+            v.par_iter_mut()
+                .zip(d.par_iter())
+                .filter(|(_, &d)| d > 0.0)
+                .for_each(|(x, _)| *x -= mean);
+        }
+    }
+
+    /// Solves `A x = b`, starting from `x` (a good initial guess saves iterations). Cells whose
+    /// diagonal is 0 (covered, or isolated) get `x = 0`. For a singular operator (no Dirichlet
+    /// face) the mean of `b` over the active cells is removed first and the solution returned
+    /// with zero mean.
+    ///
+    /// # Errors
+    /// [`FluidError::PressureNotConverged`] if the tolerance is not reached within
+    /// `max_iterations`.
+    pub fn solve(&self, b: &[f64], x: &mut [f64]) -> Result<SolveStats> {
+        let lv = &self.levels[0];
+        let n = lv.n();
+        let mut b = b.to_vec();
+        b.par_iter_mut()
+            .zip(lv.diag.par_iter())
+            .for_each(|(v, &d)| {
+                if d <= 0.0 {
+                    *v = 0.0
+                }
+            });
+        self.project_mean(&mut b);
+        let bnorm = dot(&b, &b).sqrt();
+        if bnorm == 0.0 {
+            x.iter_mut().for_each(|v| *v = 0.0);
+            return Ok(SolveStats {
+                iterations: 0,
+                relative_residual: 0.0,
+            });
+        }
+        x.par_iter_mut()
+            .zip(lv.diag.par_iter())
+            .for_each(|(v, &d)| {
+                if d <= 0.0 {
+                    *v = 0.0
+                }
+            });
+        let mut r = vec![0.0; n];
+        lv.residual(x, &b, &mut r);
+        self.project_mean(&mut r);
+        let mut z = vec![0.0; n];
+        self.vcycle(0, &mut z, &r);
+        self.project_mean(&mut z);
+        let mut p = z.clone();
+        let mut rz = dot(&r, &z);
+        let mut q = vec![0.0; n];
+        let mut res = dot(&r, &r).sqrt() / bnorm;
+        let mut it = 0;
+        while res > self.tolerance && it < self.max_iterations {
+            lv.apply(&p, &mut q);
+            let pq = dot(&p, &q);
+            if pq <= 0.0 {
+                break;
+            }
+            let alpha = rz / pq;
+            x.par_iter_mut()
+                .zip(p.par_iter())
+                .for_each(|(x, p)| *x += alpha * p);
+            r.par_iter_mut()
+                .zip(q.par_iter())
+                .for_each(|(r, q)| *r -= alpha * q);
+            res = dot(&r, &r).sqrt() / bnorm;
+            it += 1;
+            if res <= self.tolerance {
+                break;
+            }
+            self.vcycle(0, &mut z, &r);
+            self.project_mean(&mut z);
+            let rz_new = dot(&r, &z);
+            let beta = rz_new / rz;
+            rz = rz_new;
+            p.par_iter_mut()
+                .zip(z.par_iter())
+                .for_each(|(p, z)| *p = z + beta * *p);
+        }
+        self.project_mean(x);
+        if res > self.tolerance {
+            return Err(FluidError::PressureNotConverged {
+                residual: res,
+                iterations: it,
+                tolerance: self.tolerance,
+            });
+        }
+        Ok(SolveStats {
+            iterations: it,
+            relative_residual: res,
+        })
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.par_chunks(4096)
+        .zip(b.par_chunks(4096))
+        .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u * v).sum::<f64>())
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Poisson problem -u'' = f on the unit cube with Dirichlet u = 0 on all sides, solved
+    /// against a manufactured solution: the discrete solution must match the discrete operator
+    /// applied back (residual check) and iterations must stay low as the grid doubles.
+    #[test]
+    fn dirichlet_cube_converges_in_few_iterations() {
+        for &m in &[16usize, 32] {
+            let counts = [m, m, m];
+            let h = 1.0 / m as f64;
+            let mut w: [Vec<f64>; 3] = [
+                vec![1.0; (m + 1) * m * m],
+                vec![1.0; (m + 1) * m * m],
+                vec![1.0; (m + 1) * m * m],
+            ];
+            // Dirichlet at half a cell: coefficient 2 on boundary faces.
+            for a in 0..3 {
+                for u in 0..m {
+                    for v in 0..m {
+                        for side in [0, m] {
+                            let mut fi = [0; 3];
+                            fi[a] = side;
+                            fi[(a + 1) % 3] = u;
+                            fi[(a + 2) % 3] = v;
+                            let id = crate::geometry::face_index(counts, a, fi[0], fi[1], fi[2]);
+                            w[a][id] = 2.0;
+                        }
+                    }
+                }
+            }
+            let p = Poisson::new(counts, [false; 3], w).unwrap();
+            let b: Vec<f64> = (0..m * m * m)
+                .map(|c| {
+                    let (i, j, k) = (c % m, (c / m) % m, c / (m * m));
+                    let x = [
+                        (i as f64 + 0.5) * h,
+                        (j as f64 + 0.5) * h,
+                        (k as f64 + 0.5) * h,
+                    ];
+                    (x[0] * 7.0).sin() * (x[1] * 3.0).cos() + x[2]
+                })
+                .collect();
+            let mut x = vec![0.0; b.len()];
+            let st = p.solve(&b, &mut x).unwrap();
+            assert!(st.iterations <= 25, "{m}: {st:?}");
+            let mut ax = vec![0.0; b.len()];
+            p.apply(&x, &mut ax);
+            let err: f64 = ax
+                .iter()
+                .zip(&b)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let bn: f64 = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+            assert!(err / bn < 1e-8);
+        }
+    }
+}
