@@ -26,6 +26,19 @@ pub struct Particles {
     /// External force per particle (gas drag and pressure force from the coupling), N.
     /// `None` for scenes without gas: nothing is allocated.
     pub external_force: Option<Vec<Vec3>>,
+    /// Linear drag toward a velocity field, F = c (u - v), integrated implicitly in v so that
+    /// stiff drag (c dt / m >> 1) stays stable. `None` without gas.
+    pub drag: Option<LinearDrag>,
+}
+
+/// Per-particle linear drag F = coefficient (target_velocity - v) (the gas drag of a coupled
+/// run: coefficient V_p beta_p, target the gas velocity at the particle).
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct LinearDrag {
+    /// Drag coefficient c, kg/s.
+    pub coefficient: Vec<f64>,
+    /// Velocity the drag pulls towards, m/s.
+    pub target_velocity: Vec<Vec3>,
 }
 
 /// One particle's initial data, used by insertion and file readers.
@@ -102,6 +115,10 @@ impl Particles {
         permute_vec(&mut self.mass, perm);
         if let Some(f) = self.external_force.as_mut() {
             permute_vec(f, perm);
+        }
+        if let Some(d) = self.drag.as_mut() {
+            permute_vec(&mut d.coefficient, perm);
+            permute_vec(&mut d.target_velocity, perm);
         }
     }
 

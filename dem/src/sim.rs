@@ -234,8 +234,8 @@ impl Simulation {
         })
     }
 
-    /// First half kick and drift, fused: v += dt/2 (F/m + g + F_ext/m), omega += dt/2 T/I,
-    /// x += dt v. Returns (work of external forces over the step with v at t + dt/2 in J,
+    /// First half kick and drift, fused (drag, when present, implicit in v): v += dt/2 (F/m + g + F_ext/m), omega += dt/2 T/I,
+    /// x += dt v. Returns (work of external forces and drag in this half kick in J,
     /// largest squared displacement since the last neighbour build in m^2).
     fn kick_drift(&mut self) -> (f64, f64) {
         let (half, dt, g) = (0.5 * self.dt, self.dt, self.gravity);
@@ -243,6 +243,7 @@ impl Simulation {
         let p = &mut self.particles;
         let (force, torque, mass, radius) = (&p.force, &p.torque, &p.mass, &p.radius);
         let ext = p.external_force.as_deref();
+        let drag = p.drag.as_ref();
         let parts: Vec<(f64, f64)> = p
             .velocity
             .par_chunks_mut(REDUCE_BLOCK)
@@ -259,13 +260,20 @@ impl Simulation {
                     if let Some(e) = ext {
                         a = add_scaled(a, e[i], inv_m);
                     }
-                    v[k] = add_scaled(v[k], a, half);
+                    let v_old = v[k];
+                    v[k] = half_kick(
+                        v_old,
+                        a,
+                        drag.map(|d| (d.coefficient[i], d.target_velocity[i])),
+                        inv_m,
+                        half,
+                    );
+                    if ext.is_some() || drag.is_some() {
+                        work += external_work(v_old, v[k], g, force[i], inv_m, half);
+                    }
                     let inv_i = 1.0 / (0.4 * mass[i] * radius[i] * radius[i]);
                     w[k] = add_scaled(w[k], torque[i], half * inv_i);
                     x[k] = add_scaled(x[k], v[k], dt);
-                    if let Some(e) = ext {
-                        work += dot(e[i], v[k]) * dt;
-                    }
                     if let Some(x0) = x_build.get(i) {
                         disp2 = disp2.max(norm2(sub(x[k], *x0)));
                     } else {
@@ -281,20 +289,23 @@ impl Simulation {
     }
 
     /// Second half kick fused with the energy sums and the finiteness check. Returns
-    /// (translational KE, rotational KE, potential energy, first non-finite particle index).
-    fn kick_and_energies(&mut self) -> (f64, f64, f64, Option<usize>) {
+    /// (translational KE, rotational KE, potential energy, first non-finite particle index,
+    /// work of external forces and drag in this half kick in J).
+    fn kick_and_energies(&mut self) -> (f64, f64, f64, Option<usize>, f64) {
         let (half, g) = (0.5 * self.dt, self.gravity);
         let p = &mut self.particles;
         let (force, torque, mass, radius, position) =
             (&p.force, &p.torque, &p.mass, &p.radius, &p.position);
         let ext = p.external_force.as_deref();
-        let parts: Vec<(f64, f64, f64, Option<usize>)> = p
+        let drag = p.drag.as_ref();
+        let parts: Vec<((f64, f64, f64, Option<usize>), f64)> = p
             .velocity
             .par_chunks_mut(REDUCE_BLOCK)
             .zip(p.omega.par_chunks_mut(REDUCE_BLOCK))
             .enumerate()
             .map(|(b, (v, w))| {
                 let mut acc = (0.0, 0.0, 0.0, None);
+                let mut work = 0.0;
                 for k in 0..v.len() {
                     let i = b * REDUCE_BLOCK + k;
                     let m = mass[i];
@@ -303,7 +314,17 @@ impl Simulation {
                     if let Some(e) = ext {
                         a = add_scaled(a, e[i], inv_m);
                     }
-                    v[k] = add_scaled(v[k], a, half);
+                    let v_old = v[k];
+                    v[k] = half_kick(
+                        v_old,
+                        a,
+                        drag.map(|d| (d.coefficient[i], d.target_velocity[i])),
+                        inv_m,
+                        half,
+                    );
+                    if ext.is_some() || drag.is_some() {
+                        work += external_work(v_old, v[k], g, force[i], inv_m, half);
+                    }
                     let inertia = 0.4 * m * radius[i] * radius[i];
                     w[k] = add_scaled(w[k], torque[i], half / inertia);
                     acc.0 += 0.5 * m * norm2(v[k]);
@@ -315,12 +336,14 @@ impl Simulation {
                         acc.3 = Some(i);
                     }
                 }
-                acc
+                (acc, work)
             })
             .collect();
-        parts.into_iter().fold((0.0, 0.0, 0.0, None), |a, b| {
-            (a.0 + b.0, a.1 + b.1, a.2 + b.2, a.3.or(b.3))
-        })
+        parts
+            .into_iter()
+            .fold((0.0, 0.0, 0.0, None, 0.0), |a, (b, w)| {
+                (a.0 + b.0, a.1 + b.1, a.2 + b.2, a.3.or(b.3), a.4 + w)
+            })
     }
 
     /// Advances one time step and runs the stability guard.
@@ -340,11 +363,11 @@ impl Simulation {
         let fs = self.forces();
         let site = self.finish_stats(fs);
         let t3 = std::time::Instant::now();
-        let (ke_t, ke_r, pe, bad) = self.kick_and_energies();
+        let (ke_t, ke_r, pe, bad, work2) = self.kick_and_energies();
         self.stats.kinetic_translational = ke_t;
         self.stats.kinetic_rotational = ke_r;
         self.stats.potential = pe;
-        self.stats.external_work = before.external_work + work;
+        self.stats.external_work = before.external_work + work + work2;
         self.step += 1;
         self.time += self.dt;
         self.times.neighbour += (t2 - t1).as_secs_f64();
@@ -387,4 +410,30 @@ impl Simulation {
     pub fn heap_bytes(&self) -> usize {
         self.particles.heap_bytes() + self.neighbours.heap_bytes()
     }
+}
+
+/// Half kick of one particle over h = dt/2 with acceleration `a` and, if present, the linear
+/// drag c (u - v) integrated exactly (exponential integrator for constant a, c, u):
+/// v_new = v + k (u - v) + a h k / r with r = c h / m, k = 1 - exp(-r). Unconditionally stable
+/// and exact for a stiff drag; reduces to v + h a when c = 0.
+#[inline(always)]
+fn half_kick(v: Vec3, a: Vec3, drag: Option<(f64, Vec3)>, inv_m: f64, h: f64) -> Vec3 {
+    match drag {
+        Some((c, u)) if c > 0.0 => {
+            let r = h * c * inv_m;
+            let k = -(-r).exp_m1();
+            add_scaled(add_scaled(v, sub(u, v), k), a, h * k / r)
+        }
+        _ => add_scaled(v, a, h),
+    }
+}
+
+/// Work (J) done by the external force and drag during a half kick from `v_old` to `v_new`: the
+/// kinetic energy change m dv . (v_old + v_new) / 2 of the part of dv not due to gravity and
+/// contacts (h (g + F / m)). Exact bookkeeping of the kinetic energy, so the energy guard sees
+/// no spurious growth however stiff the drag.
+#[inline(always)]
+fn external_work(v_old: Vec3, v_new: Vec3, g: Vec3, f: Vec3, inv_m: f64, h: f64) -> f64 {
+    let dv_ext = sub(sub(v_new, v_old), scale(add_scaled(g, f, inv_m), h));
+    dot(dv_ext, scale(add(v_old, v_new), 0.5)) / inv_m
 }
