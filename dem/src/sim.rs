@@ -18,6 +18,9 @@ use crate::Result;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+/// Partial sums of one block of the second kick: ((KE_t, KE_r, PE, first non-finite), work).
+type KickPartial = ((f64, f64, f64, Option<usize>), f64);
+
 /// Particles per block of the per-particle reductions (fixed: reproducible sums).
 const REDUCE_BLOCK: usize = 4096;
 
@@ -298,7 +301,7 @@ impl Simulation {
             (&p.force, &p.torque, &p.mass, &p.radius, &p.position);
         let ext = p.external_force.as_deref();
         let drag = p.drag.as_ref();
-        let parts: Vec<((f64, f64, f64, Option<usize>), f64)> = p
+        let parts: Vec<KickPartial> = p
             .velocity
             .par_chunks_mut(REDUCE_BLOCK)
             .zip(p.omega.par_chunks_mut(REDUCE_BLOCK))
