@@ -382,15 +382,73 @@ impl Geometry {
                 "> 0 (the level set covers every cell)",
             ));
         }
+        // Wall patches from the final apertures: closing a face next to a covered cell (e.g. a
+        // duct wall lying on a grid plane) turns it into wall, so the closure vector is recomputed
+        // for every active cell. Cells the level set cut keep their crossing point; whole cells
+        // with closed faces take the mean centre of those faces.
         let mut cut = Vec::new();
         let mut cut_slot = vec![u32::MAX; n];
+        let h2 = h * h;
         for (c, (_, cc)) in cells.into_iter().enumerate() {
-            if let Some(cc) = cc {
-                if kappa[c] > 0.0 {
-                    cut_slot[c] = cut.len() as u32;
-                    cut.push(cc);
-                }
+            if kappa[c] == 0.0 {
+                continue;
             }
+            let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
+            let lo = [
+                aperture[0][face_index(counts, 0, i, j, k)],
+                aperture[1][face_index(counts, 1, i, j, k)],
+                aperture[2][face_index(counts, 2, i, j, k)],
+            ];
+            let hi = [
+                aperture[0][face_index(counts, 0, i + 1, j, k)],
+                aperture[1][face_index(counts, 1, i, j + 1, k)],
+                aperture[2][face_index(counts, 2, i, j, k + 1)],
+            ];
+            // Domain-boundary faces keep their level-set aperture (their open part is inflow,
+            // outlet or wall by the boundary conditions), so the closure is the same formula.
+            let b = [
+                (lo[0] - hi[0]) * h2,
+                (lo[1] - hi[1]) * h2,
+                (lo[2] - hi[2]) * h2,
+            ];
+            let bn = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+            if bn <= 1e-12 * h2 {
+                continue;
+            }
+            let normal = [-b[0] / bn, -b[1] / bn, -b[2] / bn];
+            let (centroid, wall_point) = match cc {
+                Some(cc) => (cc.centroid, cc.wall_point),
+                None => {
+                    let mut p = [0.0; 3];
+                    let mut m = 0.0;
+                    for a in 0..3 {
+                        if lo[a] == 0.0 {
+                            p[a] -= 0.5 * h;
+                            m += 1.0;
+                        }
+                        if hi[a] == 0.0 {
+                            p[a] += 0.5 * h;
+                            m += 1.0;
+                        }
+                    }
+                    if m == 0.0 {
+                        continue;
+                    }
+                    ([0.0; 3], p)
+                }
+            };
+            let d = (centroid[0] - wall_point[0]) * normal[0]
+                + (centroid[1] - wall_point[1]) * normal[1]
+                + (centroid[2] - wall_point[2]) * normal[2];
+            cut_slot[c] = cut.len() as u32;
+            cut.push(CutCell {
+                cell: c,
+                wall_area: bn,
+                normal,
+                centroid,
+                wall_point,
+                wall_distance: d.max(1e-3 * h),
+            });
         }
         Ok(Self {
             origin,

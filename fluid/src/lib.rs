@@ -4,11 +4,17 @@
 //!
 //! Map of the modules:
 //! * [`geometry`] - level sets and cut-cell moments (volume and area fractions, wall patches).
+//! * [`monitors`] - pressure tap, inlet/outlet pressure and flows as CSV.
 //! * [`poisson`] - multigrid-preconditioned CG for the pressure equation.
+//! * [`solver`] - Model A gas equations, boundary conditions, projection step.
 #![warn(missing_docs)]
 
 pub mod error;
 pub mod geometry;
+pub mod monitors;
 pub mod poisson;
+pub mod solver;
 
 pub use error::{FluidError, Result};
+pub use geometry::{Geometry, LevelSet};
+pub use solver::{Boundaries, FaceBc, FluidParams, InflowPatch, ParticleFields, Solver, State, WallInflow};

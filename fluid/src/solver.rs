@@ -1,0 +1,1083 @@
+//! The gas solver: volume-averaged incompressible Navier-Stokes (Model A, DESIGN.md section 3)
+//! on the cut-cell grid of [`crate::geometry`], advanced by a projection method.
+//!
+//! Equations (u interstitial gas velocity, p pressure in Pa including the hydrostatic part,
+//! eps = eps_g, nu = mu/rho):
+//!
+//! `eps rho (du/dt + u.grad u) = -eps grad p + div(eps mu grad u) + eps rho g + beta (u_p - u)`,
+//! `d(eps)/dt + div(eps u) = 0`.
+//!
+//! (The momentum equation is the conservative form of Model A with continuity subtracted; the
+//! viscous stress keeps `div(eps mu grad u)` and drops the transpose part, whose divergence
+//! vanishes where eps is uniform.) Unknowns: cell-centred velocity `u` (3 components), cell
+//! pressure `p`, and the face-normal velocity `U_f` that carries the fluxes.
+//!
+//! One step `t -> t + dt` (eps^n -> eps^{n+1} given, beta, beta u_p given):
+//! 1. Explicit rate `D` of each velocity component: first-order upwind advection in the
+//!    non-conservative flux form `(1/(kappa V eps)) sum_f F_f (u_up - u_c)` with the face fluxes
+//!    `F_f = eps_f a_f A U_f` of the previous step (free-stream preserving for any eps), and viscous
+//!    fluxes `nu eps_f a_f A (u_nb - u_c)/dx`; wall friction (embedded walls at the distance from
+//!    the cut cell's centroid, domain walls at dx/2) and Dirichlet inflow values enter as a
+//!    point-implicit relaxation `-lambda (u - u_wall)`.
+//! 2. Small cut cells: `D` is stabilised by flux redistribution (Chern & Colella 1987,
+//!    "A conservative front tracking method for hyperbolic conservation laws", LLNL UCRL-97200;
+//!    Pember et al. 1995, J. Comput. Phys. 120:278; as in AMReX/MFIX-Exa's "FluxRedistribution",
+//!    read as reference): a cut cell keeps `kappa D + (1 - kappa) D_nc` where `D_nc` is the
+//!    volume-weighted mean of `D` over its 3x3x3 neighbourhood, and the remainder
+//!    `kappa (1 - kappa)(D - D_nc)` (per cell volume) is given to the neighbours in proportion to
+//!    their volume, so the kappa-weighted sum is unchanged. With the wall friction and drag
+//!    implicit and the pressure solved implicitly, the step is limited only by the full-cell CFL.
+//! 3. Predictor, drag implicit in u (protocol: source `beta (u_p - u^{n+1})`):
+//!    `u* = [u^n + dt (D + g + beta u_p/(eps rho) + lambda u_w - grad p^n / rho)] / a`,
+//!    `a = 1 + dt beta/(eps rho) + dt lambda`.
+//! 4. Face velocity by momentum interpolation (Rhie-Chow): the mean of the neighbours'
+//!    `u* + (dt/(rho a)) grad p^n` minus `d_f` times the face-normal gradient of `p^n`,
+//!    `d_f = dt/(rho a)` averaged; boundary faces take their condition.
+//! 5. Projection: `sum_f eps_f a_f A U_f^{n+1} + kappa V (eps^{n+1} - eps^n)/dt = Q_in` with
+//!    `U_f^{n+1} = U_f* - d_f dphi/dn`, a symmetric positive system for the pressure increment
+//!    `phi` (MGPCG, [`crate::poisson`]); then `p += phi`, `U_f` corrected, `u = u* - d grad phi`.
+//!
+//! Time step: `dt = cfl / (sum_a max|u_a| / dx + 6 nu / dx^2)` (positivity of the explicit
+//! upwind + diffusion update), capped by the caller's largest step.
+//!
+//! Incompressible gas: the paper's MFIX-Exa runs are low-Mach (variable density); the jets at
+//! ~200 m/s are Mach ~0.6, where the gas density in the jet core differs by up to ~15 % from
+//! the ambient value. Here rho is constant; the jets carry the right volume flow, not the right
+//! momentum density at the nozzle.
+
+use crate::error::{out_of_range, FluidError, Result};
+use crate::geometry::{face_index, Geometry};
+use crate::poisson::{Poisson, SolveStats};
+use rayon::prelude::*;
+
+/// Kind of a domain side (or of one boundary face).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FaceBc {
+    /// No-slip wall.
+    Wall,
+    /// Free-slip wall (no normal flow, no tangential stress).
+    Slip,
+    /// Velocity inlet with the given superficial velocity into the domain (m/s, >= 0), normal
+    /// to the side; the interstitial face velocity is this divided by the adjacent eps_g.
+    Inflow(f64),
+    /// Pressure outlet, p = 0 Pa on the face, zero-gradient velocity.
+    Outlet,
+    /// Periodic (both sides of the axis must be periodic).
+    Periodic,
+}
+
+/// A rectangular inflow window on a domain side, overriding the side's condition for the faces
+/// whose centres lie inside it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InflowPatch {
+    /// Axis normal to the side (0 x, 1 y, 2 z).
+    pub axis: usize,
+    /// Side: 0 the low side (origin), 1 the high side.
+    pub side: usize,
+    /// Lower corner of the window in the two tangential coordinates, in increasing axis order
+    /// (x side: y, z; y side: x, z; z side: x, y) (m).
+    pub lo: [f64; 2],
+    /// Upper corner of the window (m).
+    pub hi: [f64; 2],
+    /// Superficial inflow velocity into the domain (m/s).
+    pub velocity: f64,
+}
+
+/// Inflow through the embedded wall of one cut cell (the paper's `flow` jet model).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallInflow {
+    /// Linear cell index.
+    pub cell: usize,
+    /// Volume flow into the cell (m^3/s).
+    pub flow: f64,
+    /// Gas velocity of the inflow (m/s), the wall value of the viscous term.
+    pub velocity: [f64; 3],
+}
+
+/// Gas properties and numerical parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FluidParams {
+    /// Gas density (kg/m^3), > 0.
+    pub density: f64,
+    /// Dynamic viscosity (Pa s), > 0.
+    pub viscosity: f64,
+    /// Gravity (m/s^2).
+    pub gravity: [f64; 3],
+    /// CFL number of the explicit part, in (0, 1].
+    pub cfl: f64,
+    /// Largest time step (s), > 0.
+    pub dt_max: f64,
+    /// Relative residual tolerance of the pressure solve (dimensionless), in (0, 1e-2].
+    pub pressure_tolerance: f64,
+}
+
+impl FluidParams {
+    /// Air at room conditions (1.2 kg/m^3, 1.8e-5 Pa s), g = -9.81 m/s^2 along y, CFL 0.5,
+    /// dt_max 1e-3 s, pressure tolerance 1e-9.
+    pub fn air() -> Self {
+        Self {
+            density: 1.2,
+            viscosity: 1.8e-5,
+            gravity: [0.0, -9.81, 0.0],
+            cfl: 0.5,
+            dt_max: 1e-3,
+            pressure_tolerance: 1e-9,
+        }
+    }
+
+    fn check(&self) -> Result<()> {
+        let pos = |f: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(out_of_range(f, v, "finite and > 0"))
+            }
+        };
+        pos("density (kg/m^3)", self.density)?;
+        pos("viscosity (Pa s)", self.viscosity)?;
+        pos("dt_max (s)", self.dt_max)?;
+        if !(self.cfl > 0.0 && self.cfl <= 1.0) {
+            return Err(out_of_range("cfl", self.cfl, "(0, 1]"));
+        }
+        if !(self.pressure_tolerance > 0.0 && self.pressure_tolerance <= 1e-2) {
+            return Err(out_of_range(
+                "pressure_tolerance",
+                self.pressure_tolerance,
+                "(0, 1e-2]",
+            ));
+        }
+        for (a, g) in self.gravity.iter().enumerate() {
+            if !g.is_finite() {
+                return Err(out_of_range(format!("gravity[{a}] (m/s^2)"), *g, "finite"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Boundary conditions of the six domain sides plus windows and wall inflows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Boundaries {
+    /// Condition of the low and high side of each axis: `sides[axis][side]`.
+    pub sides: [[FaceBc; 2]; 3],
+    /// Inflow windows on the sides.
+    pub patches: Vec<InflowPatch>,
+    /// Inflows through embedded walls.
+    pub wall_inflows: Vec<WallInflow>,
+}
+
+/// Particle-phase fields for one step, per cell (protocol layout of [`coupling::DemFields`]).
+#[derive(Debug, Clone, Copy)]
+pub struct ParticleFields<'a> {
+    /// Gas volume fraction at the end of the step (dimensionless, (0, 1]).
+    pub eps_g: &'a [f64],
+    /// Drag coefficient sum (kg/(m^3 s)), >= 0.
+    pub beta: &'a [f64],
+    /// beta * u_p per component (kg/(m^2 s^2)).
+    pub beta_up: [&'a [f64]; 3],
+}
+
+/// The evolving gas state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// Time (s).
+    pub t: f64,
+    /// Completed steps.
+    pub step: u64,
+    /// Cell-centred interstitial gas velocity per component (m/s); 0 in covered cells.
+    pub u: [Vec<f64>; 3],
+    /// Cell pressure (Pa); 0 in covered cells.
+    pub p: Vec<f64>,
+    /// Face-normal interstitial velocity per axis (m/s), face-indexed.
+    pub uf: [Vec<f64>; 3],
+    /// Gas volume fraction of the last step (dimensionless).
+    pub eps: Vec<f64>,
+}
+
+/// Per-step diagnostics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepStats {
+    /// Step taken (s).
+    pub dt: f64,
+    /// Pressure solve statistics.
+    pub pressure: SolveStats,
+    /// Largest |continuity residual| per cell after the projection, relative to the largest
+    /// face flux of the step (dimensionless).
+    pub continuity_residual: f64,
+}
+
+/// The solver: geometry, boundary conditions, parameters and state.
+#[derive(Debug, Clone)]
+pub struct Solver {
+    /// Cut-cell geometry (the coupling grid).
+    pub geom: Geometry,
+    /// Boundary conditions as given.
+    pub boundaries: Boundaries,
+    /// Gas properties and numerics.
+    pub params: FluidParams,
+    /// Current state.
+    pub state: State,
+    /// Condition of each boundary face: `face_bc[axis][side][u + n_t1 * v]` with `(u, v)` the
+    /// tangential indices in increasing axis order.
+    face_bc: [[Vec<FaceBc>; 2]; 3],
+    /// Wall inflow per cell: index into `boundaries.wall_inflows` or u32::MAX.
+    wall_in_slot: Vec<u32>,
+    /// Cells that are cut (0 < kappa < 1), for the redistribution.
+    small: Vec<usize>,
+    periodic: [bool; 3],
+}
+
+#[inline]
+fn tangential(a: usize) -> (usize, usize) {
+    match a {
+        0 => (1, 2),
+        1 => (0, 2),
+        _ => (0, 1),
+    }
+}
+
+impl Solver {
+    /// Builds a solver at rest (u = 0, p = 0, eps = 1) on `geom`.
+    ///
+    /// # Errors
+    /// [`FluidError::OutOfRange`] for bad parameters, a periodic side paired with a non-periodic
+    /// one, a negative inflow velocity, or a wall inflow on a covered cell.
+    pub fn new(geom: Geometry, boundaries: Boundaries, params: FluidParams) -> Result<Self> {
+        params.check()?;
+        let counts = geom.counts;
+        let mut periodic = [false; 3];
+        for a in 0..3 {
+            let p0 = boundaries.sides[a][0] == FaceBc::Periodic;
+            let p1 = boundaries.sides[a][1] == FaceBc::Periodic;
+            if p0 != p1 {
+                return Err(out_of_range(
+                    format!("boundary of axis {a}: periodic sides"),
+                    (p0 as u8 + p1 as u8) as f64,
+                    "0 or 2 (both sides periodic or neither)",
+                ));
+            }
+            periodic[a] = p0;
+            for s in 0..2 {
+                if let FaceBc::Inflow(v) = boundaries.sides[a][s] {
+                    if !(v.is_finite() && v >= 0.0) {
+                        return Err(out_of_range(
+                            format!("inflow velocity of side {a}/{s} (m/s)"),
+                            v,
+                            "finite and >= 0",
+                        ));
+                    }
+                }
+            }
+        }
+        let mut face_bc: [[Vec<FaceBc>; 2]; 3] = Default::default();
+        for a in 0..3 {
+            let (t1, t2) = tangential(a);
+            for s in 0..2 {
+                let mut v = vec![boundaries.sides[a][s]; counts[t1] * counts[t2]];
+                for p in boundaries.patches.iter().filter(|p| p.axis == a && p.side == s) {
+                    if !(p.velocity.is_finite() && p.velocity >= 0.0) {
+                        return Err(out_of_range(
+                            "inflow patch velocity (m/s)",
+                            p.velocity,
+                            "finite and >= 0",
+                        ));
+                    }
+                    for jv in 0..counts[t2] {
+                        for iu in 0..counts[t1] {
+                            let cu = geom.origin[t1] + (iu as f64 + 0.5) * geom.dx;
+                            let cv = geom.origin[t2] + (jv as f64 + 0.5) * geom.dx;
+                            if cu > p.lo[0] && cu < p.hi[0] && cv > p.lo[1] && cv < p.hi[1] {
+                                v[iu + counts[t1] * jv] = FaceBc::Inflow(p.velocity);
+                            }
+                        }
+                    }
+                }
+                face_bc[a][s] = v;
+            }
+        }
+        let n = geom.n_cells();
+        let mut wall_in_slot = vec![u32::MAX; n];
+        for (q, w) in boundaries.wall_inflows.iter().enumerate() {
+            if w.cell >= n || geom.kappa[w.cell] == 0.0 || geom.cut_slot[w.cell] == u32::MAX {
+                return Err(out_of_range(
+                    "wall inflow cell",
+                    w.cell as f64,
+                    "a cut cell with a wall patch",
+                ));
+            }
+            wall_in_slot[w.cell] = q as u32;
+        }
+        let small = (0..n)
+            .filter(|&c| geom.kappa[c] > 0.0 && geom.kappa[c] < 1.0)
+            .collect();
+        let nf = |a: usize| {
+            let mut c = counts;
+            c[a] += 1;
+            c.iter().product::<usize>()
+        };
+        let state = State {
+            t: 0.0,
+            step: 0,
+            u: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            p: vec![0.0; n],
+            uf: [vec![0.0; nf(0)], vec![0.0; nf(1)], vec![0.0; nf(2)]],
+            eps: vec![1.0; n],
+        };
+        Ok(Self {
+            geom,
+            boundaries,
+            params,
+            state,
+            face_bc,
+            wall_in_slot,
+            small,
+            periodic,
+        })
+    }
+
+    /// Condition of the boundary face of `axis`, `side` at cell `(i, j, k)`.
+    #[inline]
+    fn bc(&self, axis: usize, side: usize, ijk: [usize; 3]) -> FaceBc {
+        let (t1, t2) = tangential(axis);
+        self.face_bc[axis][side][ijk[t1] + self.geom.counts[t1] * ijk[t2]]
+    }
+
+    /// Cell index of the neighbour of `ijk` across its `side` face along `axis` (with periodic
+    /// wrap), or `None` at a non-periodic domain side.
+    #[inline]
+    fn neighbour(&self, ijk: [usize; 3], axis: usize, side: usize) -> Option<usize> {
+        let n = self.geom.counts;
+        let mut q = ijk;
+        if side == 0 {
+            if q[axis] == 0 {
+                if !self.periodic[axis] || n[axis] == 1 {
+                    return None;
+                }
+                q[axis] = n[axis] - 1;
+            } else {
+                q[axis] -= 1;
+            }
+        } else if q[axis] + 1 == n[axis] {
+            if !self.periodic[axis] || n[axis] == 1 {
+                return None;
+            }
+            q[axis] = 0;
+        } else {
+            q[axis] += 1;
+        }
+        Some(q[0] + n[0] * (q[1] + n[1] * q[2]))
+    }
+
+    /// Face index of the `side` face of cell `ijk` along `axis`.
+    #[inline]
+    fn face_of(&self, ijk: [usize; 3], axis: usize, side: usize) -> usize {
+        let mut q = ijk;
+        q[axis] += side;
+        face_index(self.geom.counts, axis, q[0], q[1], q[2])
+    }
+
+    /// Whether the `side` face of `ijk` along `axis` is a periodic boundary face with a single
+    /// cell along the axis (no coupling).
+    #[inline]
+    fn is_degenerate_periodic(&self, axis: usize) -> bool {
+        self.periodic[axis] && self.geom.counts[axis] == 1
+    }
+
+    /// Cell gradient of `x` (component `axis`) at cell `c`: aperture-weighted mean of the
+    /// face-normal differences over the faces that carry pressure (interior open faces and
+    /// outlet faces with x = 0 there).
+    fn cell_gradient(&self, x: &[f64], c: usize, ijk: [usize; 3], axis: usize) -> f64 {
+        let dx = self.geom.dx;
+        let (mut s, mut w) = (0.0, 0.0);
+        for side in 0..2 {
+            if self.is_degenerate_periodic(axis) {
+                break;
+            }
+            let f = self.face_of(ijk, axis, side);
+            let ap = self.geom.aperture[axis][f];
+            if ap == 0.0 {
+                continue;
+            }
+            let g = match self.neighbour(ijk, axis, side) {
+                Some(nb) => {
+                    if side == 1 {
+                        (x[nb] - x[c]) / dx
+                    } else {
+                        (x[c] - x[nb]) / dx
+                    }
+                }
+                None => match self.bc(axis, side, ijk) {
+                    FaceBc::Outlet => {
+                        if side == 1 {
+                            -x[c] / (0.5 * dx)
+                        } else {
+                            x[c] / (0.5 * dx)
+                        }
+                    }
+                    _ => continue,
+                },
+            };
+            s += ap * g;
+            w += ap;
+        }
+        if w > 0.0 {
+            s / w
+        } else {
+            0.0
+        }
+    }
+
+    /// Cell gradient of the pressure (Pa/m), component `axis`, all cells (0 in covered cells).
+    pub fn pressure_gradient(&self, axis: usize) -> Vec<f64> {
+        self.gradient_of(&self.state.p, axis)
+    }
+
+    fn gradient_of(&self, x: &[f64], axis: usize) -> Vec<f64> {
+        let [nx, ny, _] = self.geom.counts;
+        let mut g = vec![0.0; x.len()];
+        g.par_chunks_mut(nx).enumerate().for_each(|(row, gr)| {
+            let (j, k) = (row % ny, row / ny);
+            for (i, v) in gr.iter_mut().enumerate() {
+                let c = i + nx * row;
+                if self.geom.kappa[c] > 0.0 {
+                    *v = self.cell_gradient(x, c, [i, j, k], axis);
+                }
+            }
+        });
+        g
+    }
+
+    /// Stable time step for the current velocities (s): the CFL limit of the explicit upwind
+    /// advection plus diffusion, including the inflow velocities, capped at `dt_max`.
+    pub fn stable_dt(&self) -> f64 {
+        let mut umax = [0.0f64; 3];
+        for a in 0..3 {
+            let m1 = self.state.uf[a]
+                .par_iter()
+                .map(|v| v.abs())
+                .reduce(|| 0.0, f64::max);
+            let m2 = self.state.u[a]
+                .par_iter()
+                .map(|v| v.abs())
+                .reduce(|| 0.0, f64::max);
+            umax[a] = m1.max(m2);
+        }
+        // inflows not yet in the face field (first step)
+        let mut uin = 0.0f64;
+        for a in 0..3 {
+            for s in 0..2 {
+                for bc in &self.face_bc[a][s] {
+                    if let FaceBc::Inflow(v) = bc {
+                        uin = uin.max(*v);
+                    }
+                }
+            }
+        }
+        let eps_min = self
+            .state
+            .eps
+            .par_iter()
+            .cloned()
+            .reduce(|| 1.0, f64::min)
+            .max(0.05);
+        let dx = self.geom.dx;
+        let nu = self.params.viscosity / self.params.density;
+        let mut wall_u = 0.0f64;
+        for w in &self.boundaries.wall_inflows {
+            for v in w.velocity {
+                wall_u = wall_u.max(v.abs());
+            }
+        }
+        let adv = (umax[0] + umax[1] + umax[2]).max(uin / eps_min).max(wall_u) / dx;
+        let dt = self.params.cfl / (adv + 6.0 * nu / (dx * dx));
+        dt.min(self.params.dt_max)
+    }
+
+    /// Checks the particle fields: lengths, eps_g in (0, 1] and beta >= 0 in fluid cells, all
+    /// finite.
+    fn check_particles(&self, pf: &ParticleFields<'_>) -> Result<()> {
+        let n = self.geom.n_cells();
+        for (name, len) in [
+            ("eps_g", pf.eps_g.len()),
+            ("beta", pf.beta.len()),
+            ("beta_up x", pf.beta_up[0].len()),
+            ("beta_up y", pf.beta_up[1].len()),
+            ("beta_up z", pf.beta_up[2].len()),
+        ] {
+            if len != n {
+                return Err(out_of_range(
+                    format!("length of {name}"),
+                    len as f64,
+                    format!("{n} (cells)"),
+                ));
+            }
+        }
+        let bad = (0..n).into_par_iter().find_first(|&c| {
+            self.geom.kappa[c] > 0.0
+                && !(pf.eps_g[c] > 0.0
+                    && pf.eps_g[c] <= 1.0
+                    && pf.beta[c] >= 0.0
+                    && pf.beta[c].is_finite()
+                    && pf.beta_up.iter().all(|b| b[c].is_finite()))
+        });
+        if let Some(c) = bad {
+            let (field, value, allowed) = if !(pf.eps_g[c] > 0.0 && pf.eps_g[c] <= 1.0) {
+                ("eps_g", pf.eps_g[c], "(0, 1]")
+            } else if !(pf.beta[c] >= 0.0 && pf.beta[c].is_finite()) {
+                ("beta", pf.beta[c], ">= 0 and finite")
+            } else {
+                ("beta_up", f64::NAN, "finite")
+            };
+            let [nx, ny, _] = self.geom.counts;
+            return Err(FluidError::BadParticleField {
+                field,
+                cell: c,
+                ijk: [c % nx, (c / nx) % ny, c / (nx * ny)],
+                step: self.state.step,
+                value,
+                allowed,
+            });
+        }
+        Ok(())
+    }
+
+    /// Sets the gas volume fraction of the current state (e.g. the first particle fields before
+    /// the first step, so that d(eps)/dt of that step is 0).
+    ///
+    /// # Errors
+    /// [`FluidError::OutOfRange`] for a wrong length or a value outside (0, 1] in a fluid cell.
+    pub fn set_eps(&mut self, eps: &[f64]) -> Result<()> {
+        if eps.len() != self.geom.n_cells() {
+            return Err(out_of_range(
+                "length of eps_g",
+                eps.len() as f64,
+                format!("{}", self.geom.n_cells()),
+            ));
+        }
+        for (c, &e) in eps.iter().enumerate() {
+            if self.geom.kappa[c] > 0.0 && !(e > 0.0 && e <= 1.0) {
+                return Err(out_of_range(format!("eps_g of cell {c}"), e, "(0, 1]"));
+            }
+        }
+        self.state.eps.copy_from_slice(eps);
+        Ok(())
+    }
+
+    /// Advances the state by `dt` (s) with the particle fields `pf` (eps_g at the end of the step).
+    ///
+    /// # Errors
+    /// [`FluidError::OutOfRange`] for `dt <= 0`; [`FluidError::BadParticleField`] for invalid
+    /// particle fields; [`FluidError::PressureNotConverged`]; [`FluidError::NonFinite`] if the
+    /// new velocity or pressure is not finite.
+    pub fn step(&mut self, dt: f64, pf: &ParticleFields<'_>) -> Result<StepStats> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(out_of_range("dt (s)", dt, "finite and > 0"));
+        }
+        self.check_particles(pf)?;
+        let g = &self.geom;
+        let [nx, ny, nz] = g.counts;
+        let n = g.n_cells();
+        let dx = g.dx;
+        let area = dx * dx;
+        let vol = dx * dx * dx;
+        let rho = self.params.density;
+        let nu = self.params.viscosity / rho;
+        let eps_new = pf.eps_g;
+        let eps_old = &self.state.eps;
+        let eps_c = |c: usize| if g.kappa[c] > 0.0 { eps_new[c] } else { 1.0 };
+        // Face eps (new) for interior faces: mean of the two cells.
+        let gp: [Vec<f64>; 3] = [
+            self.gradient_of(&self.state.p, 0),
+            self.gradient_of(&self.state.p, 1),
+            self.gradient_of(&self.state.p, 2),
+        ];
+        // 1. explicit rates and implicit wall coefficients.
+        let mut rate: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let mut lam: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let mut lamu: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        {
+            let st = &self.state;
+            let [r0, r1, r2] = &mut rate;
+            let [l0, l1, l2] = &mut lam;
+            let [m0, m1, m2] = &mut lamu;
+            r0.par_chunks_mut(nx)
+                .zip(r1.par_chunks_mut(nx))
+                .zip(r2.par_chunks_mut(nx))
+                .zip(l0.par_chunks_mut(nx))
+                .zip(l1.par_chunks_mut(nx))
+                .zip(l2.par_chunks_mut(nx))
+                .zip(m0.par_chunks_mut(nx))
+                .zip(m1.par_chunks_mut(nx))
+                .zip(m2.par_chunks_mut(nx))
+                .enumerate()
+                .for_each(|(row, ((((((((r0, r1), r2), l0), l1), l2), m0), m1), m2))| {
+                    let (j, k) = (row % ny, row / ny);
+                    for i in 0..nx {
+                        let c = i + nx * row;
+                        let kap = g.kappa[c];
+                        if kap == 0.0 {
+                            continue;
+                        }
+                        let ijk = [i, j, k];
+                        let ec = eps_c(c);
+                        let uc = [st.u[0][c], st.u[1][c], st.u[2][c]];
+                        let mut adv = [0.0; 3];
+                        let mut vis = [0.0; 3];
+                        let mut la = [0.0; 3];
+                        let mut lu = [0.0; 3];
+                        for a in 0..3 {
+                            if self.is_degenerate_periodic(a) {
+                                continue;
+                            }
+                            for side in 0..2 {
+                                let f = self.face_of(ijk, a, side);
+                                let ap = g.aperture[a][f];
+                                if ap == 0.0 {
+                                    continue;
+                                }
+                                let sign = if side == 1 { 1.0 } else { -1.0 };
+                                match self.neighbour(ijk, a, side) {
+                                    Some(nb) => {
+                                        let ef = 0.5 * (eps_old[c] + eps_old[nb]);
+                                        let fout = sign * ef * ap * area * st.uf[a][f];
+                                        let efn = 0.5 * (ec + eps_c(nb));
+                                        for m in 0..3 {
+                                            let du = st.u[m][nb] - uc[m];
+                                            if fout < 0.0 {
+                                                adv[m] += fout * du;
+                                            }
+                                            vis[m] += efn * ap * area * du / dx;
+                                        }
+                                    }
+                                    None => match self.bc(a, side, ijk) {
+                                        FaceBc::Wall => {
+                                            for m in 0..3 {
+                                                if m != a {
+                                                    la[m] += nu * ap * area / (0.5 * dx);
+                                                }
+                                            }
+                                        }
+                                        FaceBc::Inflow(us) => {
+                                            let ub = -sign * us / ec;
+                                            let fout = -us * ap * area;
+                                            for m in 0..3 {
+                                                let uw = if m == a { ub } else { 0.0 };
+                                                adv[m] += fout * (uw - uc[m]);
+                                                let l = nu * ap * area / (0.5 * dx);
+                                                la[m] += l;
+                                                lu[m] += l * uw;
+                                            }
+                                        }
+                                        FaceBc::Slip | FaceBc::Outlet | FaceBc::Periodic => {}
+                                    },
+                                }
+                            }
+                        }
+                        let slot = g.cut_slot[c];
+                        if slot != u32::MAX {
+                            let cc = &g.cut[slot as usize];
+                            let l = nu * cc.wall_area / cc.wall_distance;
+                            let q = self.wall_in_slot[c];
+                            let (uw, flow) = if q != u32::MAX {
+                                let w = &self.boundaries.wall_inflows[q as usize];
+                                (w.velocity, w.flow)
+                            } else {
+                                ([0.0; 3], 0.0)
+                            };
+                            for m in 0..3 {
+                                la[m] += l;
+                                lu[m] += l * uw[m];
+                                adv[m] += -flow * (uw[m] - uc[m]);
+                            }
+                        }
+                        let kv = kap * vol;
+                        let out = [
+                            (&mut *r0, &mut *l0, &mut *m0),
+                            (&mut *r1, &mut *l1, &mut *m1),
+                            (&mut *r2, &mut *l2, &mut *m2),
+                        ];
+                        for (m, (r, l, mu)) in out.into_iter().enumerate() {
+                            r[i] = (-adv[m] / ec + nu * vis[m] / ec) / kv;
+                            l[i] = la[m] / kv;
+                            mu[i] = lu[m] / kv;
+                        }
+                    }
+                });
+        }
+        // 2. flux redistribution in the cut cells.
+        for r in rate.iter_mut() {
+            self.redistribute(r);
+        }
+        // 3. predictor.
+        let mut us: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let mut dcoef: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        for m in 0..3 {
+            let gm = self.params.gravity[m];
+            let (u0, r, l, lu, gpm, bu) = (
+                &self.state.u[m],
+                &rate[m],
+                &lam[m],
+                &lamu[m],
+                &gp[m],
+                pf.beta_up[m],
+            );
+            us[m]
+                .par_iter_mut()
+                .zip(dcoef[m].par_iter_mut())
+                .enumerate()
+                .for_each(|(c, (u, d))| {
+                    if g.kappa[c] == 0.0 {
+                        return;
+                    }
+                    let e = eps_new[c];
+                    let a = 1.0 + dt * pf.beta[c] / (e * rho) + dt * l[c];
+                    *u = (u0[c] + dt * (r[c] + gm + bu[c] / (e * rho) + lu[c] - gpm[c] / rho)) / a;
+                    *d = dt / (rho * a);
+                });
+        }
+        // 4. predicted face velocities and Poisson coefficients.
+        let mut uhat: [Vec<f64>; 3] = [
+            vec![0.0; self.state.uf[0].len()],
+            vec![0.0; self.state.uf[1].len()],
+            vec![0.0; self.state.uf[2].len()],
+        ];
+        let mut w: [Vec<f64>; 3] = [
+            vec![0.0; self.state.uf[0].len()],
+            vec![0.0; self.state.uf[1].len()],
+            vec![0.0; self.state.uf[2].len()],
+        ];
+        let mut dface: [Vec<f64>; 3] = [
+            vec![0.0; self.state.uf[0].len()],
+            vec![0.0; self.state.uf[1].len()],
+            vec![0.0; self.state.uf[2].len()],
+        ];
+        for a in 0..3 {
+            let mut fc = g.counts;
+            fc[a] += 1;
+            let (fx, fy) = (fc[0], fc[1]);
+            let p = &self.state.p;
+            uhat[a]
+                .par_iter_mut()
+                .zip(w[a].par_iter_mut())
+                .zip(dface[a].par_iter_mut())
+                .enumerate()
+                .for_each(|(f, ((uh, wf), df))| {
+                    let ap = g.aperture[a][f];
+                    if ap == 0.0 {
+                        return;
+                    }
+                    let q = [f % fx, (f / fx) % fy, f / (fx * fy)];
+                    let nfa = g.counts[a];
+                    if self.is_degenerate_periodic(a) {
+                        return;
+                    }
+                    // cells on either side
+                    let hi_cell = if q[a] < nfa {
+                        Some(q)
+                    } else if self.periodic[a] {
+                        return; // face n is an alias of face 0 on a periodic axis
+                    } else {
+                        None
+                    };
+                    let lo_cell = if q[a] > 0 {
+                        let mut l = q;
+                        l[a] -= 1;
+                        Some(l)
+                    } else if self.periodic[a] {
+                        let mut l = q;
+                        l[a] = nfa - 1;
+                        Some(l)
+                    } else {
+                        None
+                    };
+                    let idx = |v: [usize; 3]| v[0] + nx * (v[1] + ny * v[2]);
+                    match (lo_cell, hi_cell) {
+                        (Some(l), Some(r)) => {
+                            let (cl, cr) = (idx(l), idx(r));
+                            let ul = us[a][cl] + dcoef[a][cl] * gp[a][cl];
+                            let ur = us[a][cr] + dcoef[a][cr] * gp[a][cr];
+                            let d = 0.5 * (dcoef[a][cl] + dcoef[a][cr]);
+                            *uh = 0.5 * (ul + ur) - d * (p[cr] - p[cl]) / dx;
+                            *df = d;
+                            *wf = 0.5 * (eps_new[cl] + eps_new[cr]) * ap * area * d / dx;
+                        }
+                        (Some(l), None) | (None, Some(l)) => {
+                            let side = if hi_cell.is_none() { 1 } else { 0 };
+                            let c = idx(l);
+                            let sign = if side == 1 { 1.0 } else { -1.0 };
+                            match self.bc(a, side, l) {
+                                FaceBc::Inflow(v) => *uh = -sign * v / eps_new[c],
+                                FaceBc::Outlet => {
+                                    let d = dcoef[a][c];
+                                    let grad = sign * (0.0 - p[c]) / (0.5 * dx);
+                                    *uh = us[a][c] + d * gp[a][c] - d * grad;
+                                    *df = d;
+                                    *wf = eps_new[c] * ap * area * d / (0.5 * dx);
+                                }
+                                _ => *uh = 0.0,
+                            }
+                        }
+                        (None, None) => {}
+                    }
+                });
+        }
+        // 5. right-hand side and projection.
+        let mut b = self.mass_balance(&uhat, eps_new, eps_old, dt);
+        b.par_iter_mut().for_each(|v| *v = -*v);
+        let mut poisson = Poisson::new(g.counts, self.periodic, w.clone())?;
+        poisson.tolerance = self.params.pressure_tolerance;
+        let mut phi = vec![0.0; n];
+        let stats = poisson.solve(&b, &mut phi)?;
+        // corrections
+        let gphi: [Vec<f64>; 3] = [
+            self.gradient_of(&phi, 0),
+            self.gradient_of(&phi, 1),
+            self.gradient_of(&phi, 2),
+        ];
+        for a in 0..3 {
+            let mut fc = g.counts;
+            fc[a] += 1;
+            let (fx, fy) = (fc[0], fc[1]);
+            let nfa = g.counts[a];
+            let periodic = self.periodic[a];
+            let uh = &uhat[a];
+            let dfa = &dface[a];
+            let phi = &phi;
+            self.state.uf[a]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(f, uf)| {
+                    let q = [f % fx, (f / fx) % fy, f / (fx * fy)];
+                    let idx = |v: [usize; 3]| v[0] + nx * (v[1] + ny * v[2]);
+                    if dfa[f] == 0.0 {
+                        *uf = uh[f];
+                        return;
+                    }
+                    let grad = if q[a] == 0 && !periodic {
+                        (phi[idx(q)] - 0.0) / (0.5 * dx)
+                    } else if q[a] == nfa && !periodic {
+                        let mut l = q;
+                        l[a] -= 1;
+                        (0.0 - phi[idx(l)]) / (0.5 * dx)
+                    } else {
+                        let mut l = q;
+                        if q[a] == 0 {
+                            l[a] = nfa - 1;
+                        } else {
+                            l[a] -= 1;
+                        }
+                        (phi[idx(q)] - phi[idx(l)]) / dx
+                    };
+                    *uf = uh[f] - dfa[f] * grad;
+                });
+            if periodic && nfa > 1 {
+                // keep the alias face n equal to face 0
+                let (t1, t2) = tangential(a);
+                for v in 0..g.counts[t2] {
+                    for u in 0..g.counts[t1] {
+                        let mut q0 = [0usize; 3];
+                        q0[t1] = u;
+                        q0[t2] = v;
+                        let mut q1 = q0;
+                        q1[a] = nfa;
+                        let f0 = face_index(g.counts, a, q0[0], q0[1], q0[2]);
+                        let f1 = face_index(g.counts, a, q1[0], q1[1], q1[2]);
+                        self.state.uf[a][f1] = self.state.uf[a][f0];
+                    }
+                }
+            }
+        }
+        for m in 0..3 {
+            let (usm, dm, gm) = (&us[m], &dcoef[m], &gphi[m]);
+            self.state.u[m]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(c, u)| {
+                    *u = if g.kappa[c] > 0.0 {
+                        usm[c] - dm[c] * gm[c]
+                    } else {
+                        0.0
+                    };
+                });
+        }
+        self.state
+            .p
+            .par_iter_mut()
+            .zip(phi.par_iter())
+            .for_each(|(p, f)| *p += f);
+        let res = self.mass_balance(&self.state.uf, eps_new, &self.state.eps, dt);
+        let res_max = res.par_iter().map(|v| v.abs()).reduce(|| 0.0, f64::max);
+        let flux_max = (0..3)
+            .map(|a| {
+                self.state.uf[a]
+                    .par_iter()
+                    .map(|v| v.abs())
+                    .reduce(|| 0.0, f64::max)
+            })
+            .fold(0.0, f64::max)
+            * area;
+        let cont = if flux_max > 0.0 { res_max / flux_max } else { res_max };
+        self.state.eps.copy_from_slice(eps_new);
+        self.state.t += dt;
+        self.state.step += 1;
+        // finiteness and continuity check
+        let bad = (0..n).into_par_iter().find_first(|&c| {
+            !(self.state.p[c].is_finite()
+                && self.state.u[0][c].is_finite()
+                && self.state.u[1][c].is_finite()
+                && self.state.u[2][c].is_finite())
+        });
+        if let Some(c) = bad {
+            return Err(FluidError::NonFinite {
+                field: if self.state.p[c].is_finite() {
+                    "u_g"
+                } else {
+                    "p"
+                },
+                cell: c,
+                ijk: [c % nx, (c / nx) % ny, c / (nx * ny)],
+                step: self.state.step,
+                t: self.state.t,
+            });
+        }
+        let _ = nz;
+        Ok(StepStats {
+            dt,
+            pressure: stats,
+            continuity_residual: cont,
+        })
+    }
+
+    /// Per cell: `sum_f eps_f a_f A U_f (outward) + kappa V (eps_new - eps_old)/dt - Q_wall`
+    /// (m^3/s), the discrete continuity residual for face velocities `uf`.
+    fn mass_balance(
+        &self,
+        uf: &[Vec<f64>; 3],
+        eps_new: &[f64],
+        eps_old: &[f64],
+        dt: f64,
+    ) -> Vec<f64> {
+        let g = &self.geom;
+        let [nx, ny, _] = g.counts;
+        let area = g.dx * g.dx;
+        let vol = area * g.dx;
+        let mut b = vec![0.0; g.n_cells()];
+        b.par_chunks_mut(nx).enumerate().for_each(|(row, br)| {
+            let (j, k) = (row % ny, row / ny);
+            for (i, bv) in br.iter_mut().enumerate() {
+                let c = i + nx * row;
+                if g.kappa[c] == 0.0 {
+                    continue;
+                }
+                let ijk = [i, j, k];
+                let mut div = 0.0;
+                for a in 0..3 {
+                    if self.is_degenerate_periodic(a) {
+                        continue;
+                    }
+                    for side in 0..2 {
+                        let mut f = self.face_of(ijk, a, side);
+                        if side == 1 && self.periodic[a] && ijk[a] + 1 == g.counts[a] {
+                            let mut q = ijk;
+                            q[a] = 0;
+                            f = face_index(g.counts, a, q[0], q[1], q[2]);
+                        }
+                        let ap = g.aperture[a][f];
+                        if ap == 0.0 {
+                            continue;
+                        }
+                        let sign = if side == 1 { 1.0 } else { -1.0 };
+                        let ef = match self.neighbour(ijk, a, side) {
+                            Some(nb) => 0.5 * (eps_new[c] + eps_new[nb]),
+                            None => eps_new[c],
+                        };
+                        div += sign * ef * ap * area * uf[a][f];
+                    }
+                }
+                let q = self.wall_in_slot[c];
+                let qin = if q != u32::MAX {
+                    self.boundaries.wall_inflows[q as usize].flow
+                } else {
+                    0.0
+                };
+                *bv = div + g.kappa[c] * vol * (eps_new[c] - eps_old[c]) / dt - qin;
+            }
+        });
+        b
+    }
+
+    fn redistribute(&self, r: &mut [f64]) {
+        let g = &self.geom;
+        let [nx, ny, nz] = g.counts;
+        if self.small.is_empty() {
+            return;
+        }
+        // D_nc from the rates before any redistribution (r is only changed in the second pass).
+        let mut updates: Vec<(usize, f64, f64)> = Vec::with_capacity(self.small.len());
+        for &c in self.small.iter() {
+            let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
+            let (mut s, mut wsum, mut wnb) = (0.0, 0.0, 0.0);
+            for dk in -1i64..=1 {
+                for dj in -1i64..=1 {
+                    for di in -1i64..=1 {
+                        let (ii, jj, kk) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
+                        if ii < 0
+                            || jj < 0
+                            || kk < 0
+                            || ii >= nx as i64
+                            || jj >= ny as i64
+                            || kk >= nz as i64
+                        {
+                            continue;
+                        }
+                        let m = ii as usize + nx * (jj as usize + ny * kk as usize);
+                        let km = g.kappa[m];
+                        if km == 0.0 {
+                            continue;
+                        }
+                        s += km * r[m];
+                        wsum += km;
+                        if m != c {
+                            wnb += km;
+                        }
+                    }
+                }
+            }
+            let dnc = s / wsum;
+            let kap = g.kappa[c];
+            let excess = kap * (1.0 - kap) * (r[c] - dnc);
+            updates.push((c, excess, wnb));
+        }
+        // apply: own cell keeps kappa D + (1 - kappa) D_nc; neighbours receive excess / wnb
+        for &(c, excess, wnb) in updates.iter() {
+            let kap = g.kappa[c];
+            r[c] -= excess / kap;
+            if wnb == 0.0 {
+                r[c] += excess / kap;
+                continue;
+            }
+            let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
+            for dk in -1i64..=1 {
+                for dj in -1i64..=1 {
+                    for di in -1i64..=1 {
+                        let (ii, jj, kk) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
+                        if ii < 0
+                            || jj < 0
+                            || kk < 0
+                            || ii >= nx as i64
+                            || jj >= ny as i64
+                            || kk >= nz as i64
+                        {
+                            continue;
+                        }
+                        let m = ii as usize + nx * (jj as usize + ny * kk as usize);
+                        if m == c || g.kappa[m] == 0.0 {
+                            continue;
+                        }
+                        r[m] += excess / wnb;
+                    }
+                }
+            }
+        }
+    }
+}
