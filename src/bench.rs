@@ -22,6 +22,16 @@ pub enum BenchCommand {
         #[arg(long, default_value_t = 200)]
         steps: u64,
     },
+    /// One full fluid-step exchange (both ways, all fields) through the iceoryx2 channels,
+    /// against copying the same bytes once in one process.
+    Exchange {
+        /// Grid cells (the jet bed's 192 x 384 x 96 grid has 7.08M).
+        #[arg(long, default_value_t = 7_000_000)]
+        cells: usize,
+        /// Repetitions (the median is printed).
+        #[arg(long, default_value_t = 10)]
+        repeats: usize,
+    },
 }
 
 /// Runs a benchmark.
@@ -33,6 +43,14 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
             threads,
             steps,
         } => bench_dem(particles, scene.as_deref(), threads, steps),
+        BenchCommand::Exchange { cells, repeats } => {
+            let f = coupling::bench::exchange(cells, repeats)?;
+            println!("cells: {cells}");
+            println!("exchange_ms: {:.3}", f.exchange_ms);
+            println!("memcpy_ms: {:.3}", f.memcpy_ms);
+            println!("ratio: {:.3}", f.exchange_ms / f.memcpy_ms);
+            Ok(())
+        }
     }
 }
 

@@ -1,6 +1,7 @@
 //! `jetbed`: the command-line program of the CFD-DEM system (run scenes, benchmarks).
 
 mod bench;
+mod coupled;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -35,6 +36,10 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Run as the DEM side of coupled run NAME (the scene's [fluid] and [coupling] sections
+        /// are used; scripts/run_coupled.sh starts both sides).
+        #[arg(long, value_name = "NAME")]
+        couple: Option<String>,
     },
     /// Benchmarks (print named figures; not tests).
     Bench {
@@ -52,8 +57,21 @@ fn main() -> Result<()> {
             threads,
             output,
             quiet,
+            couple,
         } => {
             let pool = thread_pool(threads)?;
+            if let Some(run) = couple {
+                let scene = scene.context("--couple needs a scene file")?;
+                let out =
+                    output.unwrap_or_else(|| PathBuf::from("target/runs").join(&run).join("dem"));
+                let s = pool.install(|| coupled::run_dem_side(&scene, &run, &out, !quiet))?;
+                println!(
+                    "DEM side done: {} fluid steps, {} DEM steps in {:.2} s; exchange fraction {:.3}",
+                    s.fluid_steps, s.dem_steps, s.wall_s, s.exchange_fraction
+                );
+                println!("outputs: {}", s.output_dir.display());
+                return Ok(());
+            }
             let opts = dem::run::RunOptions {
                 progress: !quiet,
                 max_steps: None,
