@@ -72,6 +72,15 @@ fn main() -> Result<()> {
                 println!("outputs: {}", s.output_dir.display());
                 return Ok(());
             }
+            if let Some(path) = scene.as_deref() {
+                let sc = dem::Scene::from_file(path)?;
+                anyhow::ensure!(
+                    sc.fluid.is_none(),
+                    "{} has gas ([fluid]): start both sides with scripts/run_coupled.sh {}",
+                    path.display(),
+                    path.display()
+                );
+            }
             let opts = dem::run::RunOptions {
                 progress: !quiet,
                 max_steps: None,
