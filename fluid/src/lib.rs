@@ -17,4 +17,6 @@ pub mod solver;
 
 pub use error::{FluidError, Result};
 pub use geometry::{Geometry, LevelSet};
-pub use solver::{Boundaries, FaceBc, FluidParams, InflowPatch, ParticleFields, Solver, State, WallInflow};
+pub use solver::{
+    Boundaries, FaceBc, FluidParams, InflowPatch, ParticleFields, Solver, State, WallInflow,
+};

@@ -262,7 +262,12 @@ impl MonitorFiles {
             format!("{t:.9e},{:.9e}", side_flow(s, 1, 1)),
         ];
         if self.jets {
-            let q: f64 = s.boundaries.wall_inflows.iter().map(|w| -w.flow).sum::<f64>()
+            let q: f64 = s
+                .boundaries
+                .wall_inflows
+                .iter()
+                .map(|w| -w.flow)
+                .sum::<f64>()
                 + side_flow(s, 0, 0)
                 + side_flow(s, 0, 1);
             rows.push(format!("{t:.9e},{q:.9e}"));

@@ -224,6 +224,10 @@ pub struct Solver {
     wall_in_slot: Vec<u32>,
     /// Cells that are cut (0 < kappa < 1), for the redistribution.
     small: Vec<usize>,
+    /// Cells that are cut or touch a cut cell through a face: where the velocity gradient is
+    /// reconstructed (least squares) for the viscous fluxes; `band_slot[c]` indexes it.
+    band: Vec<usize>,
+    band_slot: Vec<u32>,
     periodic: [bool; 3],
 }
 
@@ -274,7 +278,11 @@ impl Solver {
             let (t1, t2) = tangential(a);
             for s in 0..2 {
                 let mut v = vec![boundaries.sides[a][s]; counts[t1] * counts[t2]];
-                for p in boundaries.patches.iter().filter(|p| p.axis == a && p.side == s) {
+                for p in boundaries
+                    .patches
+                    .iter()
+                    .filter(|p| p.axis == a && p.side == s)
+                {
                     if !(p.velocity.is_finite() && p.velocity >= 0.0) {
                         return Err(out_of_range(
                             "inflow patch velocity (m/s)",
@@ -307,6 +315,27 @@ impl Solver {
             }
             wall_in_slot[w.cell] = q as u32;
         }
+        let mut band_slot = vec![u32::MAX; n];
+        let mut band = vec![];
+        {
+            let [nx, ny, _] = counts;
+            for c in 0..n {
+                if geom.kappa[c] == 0.0 {
+                    continue;
+                }
+                let ijk = [c % nx, (c / nx) % ny, c / (nx * ny)];
+                let mut near = geom.cut_slot[c] != u32::MAX;
+                for d in NEIGHBOURS6 {
+                    if let Some(m) = offset_cell(counts, periodic, ijk, d) {
+                        near |= geom.cut_slot[m] != u32::MAX;
+                    }
+                }
+                if near {
+                    band_slot[c] = band.len() as u32;
+                    band.push(c);
+                }
+            }
+        }
         let small = (0..n)
             .filter(|&c| geom.kappa[c] > 0.0 && geom.kappa[c] < 1.0)
             .collect();
@@ -331,6 +360,8 @@ impl Solver {
             face_bc,
             wall_in_slot,
             small,
+            band,
+            band_slot,
             periodic,
         })
     }
@@ -591,6 +622,17 @@ impl Solver {
             self.gradient_of(&self.state.p, 1),
             self.gradient_of(&self.state.p, 2),
         ];
+        // Velocity gradients in the near-wall band (explicit, from u^n).
+        let band_grad: Vec<[[f64; 3]; 3]> =
+            self.band.par_iter().map(|&c| self.ls_gradient(c)).collect();
+        let offset = |c: usize| -> [f64; 3] {
+            let sl = g.cut_slot[c];
+            if sl == u32::MAX {
+                [0.0; 3]
+            } else {
+                g.cut[sl as usize].centroid
+            }
+        };
         // 1. explicit rates and implicit wall coefficients.
         let mut rate: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         let mut lam: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
@@ -610,101 +652,138 @@ impl Solver {
                 .zip(m1.par_chunks_mut(nx))
                 .zip(m2.par_chunks_mut(nx))
                 .enumerate()
-                .for_each(|(row, ((((((((r0, r1), r2), l0), l1), l2), m0), m1), m2))| {
-                    let (j, k) = (row % ny, row / ny);
-                    for i in 0..nx {
-                        let c = i + nx * row;
-                        let kap = g.kappa[c];
-                        if kap == 0.0 {
-                            continue;
-                        }
-                        let ijk = [i, j, k];
-                        let ec = eps_c(c);
-                        let uc = [st.u[0][c], st.u[1][c], st.u[2][c]];
-                        let mut adv = [0.0; 3];
-                        let mut vis = [0.0; 3];
-                        let mut la = [0.0; 3];
-                        let mut lu = [0.0; 3];
-                        for a in 0..3 {
-                            if self.is_degenerate_periodic(a) {
+                .for_each(
+                    |(row, ((((((((r0, r1), r2), l0), l1), l2), m0), m1), m2))| {
+                        let (j, k) = (row % ny, row / ny);
+                        for i in 0..nx {
+                            let c = i + nx * row;
+                            let kap = g.kappa[c];
+                            if kap == 0.0 {
                                 continue;
                             }
-                            for side in 0..2 {
-                                let f = self.face_of(ijk, a, side);
-                                let ap = g.aperture[a][f];
-                                if ap == 0.0 {
+                            let ijk = [i, j, k];
+                            let ec = eps_c(c);
+                            let uc = [st.u[0][c], st.u[1][c], st.u[2][c]];
+                            let mut adv = [0.0; 3];
+                            let mut vis = [0.0; 3];
+                            let mut la = [0.0; 3];
+                            let mut lu = [0.0; 3];
+                            // sum of the viscous face coefficients (m^3/s), for the point-implicit diagonal
+                            let mut vdiag = 0.0;
+                            for a in 0..3 {
+                                if self.is_degenerate_periodic(a) {
                                     continue;
                                 }
-                                let sign = if side == 1 { 1.0 } else { -1.0 };
-                                match self.neighbour(ijk, a, side) {
-                                    Some(nb) => {
-                                        let ef = 0.5 * (eps_old[c] + eps_old[nb]);
-                                        let fout = sign * ef * ap * area * st.uf[a][f];
-                                        let efn = 0.5 * (ec + eps_c(nb));
-                                        for m in 0..3 {
-                                            let du = st.u[m][nb] - uc[m];
-                                            if fout < 0.0 {
-                                                adv[m] += fout * du;
-                                            }
-                                            vis[m] += efn * ap * area * du / dx;
-                                        }
+                                for side in 0..2 {
+                                    let f = self.face_of(ijk, a, side);
+                                    let ap = g.aperture[a][f];
+                                    if ap == 0.0 {
+                                        continue;
                                     }
-                                    None => match self.bc(a, side, ijk) {
-                                        FaceBc::Wall => {
+                                    let sign = if side == 1 { 1.0 } else { -1.0 };
+                                    match self.neighbour(ijk, a, side) {
+                                        Some(nb) => {
+                                            let ef = 0.5 * (eps_old[c] + eps_old[nb]);
+                                            let fout = sign * ef * ap * area * st.uf[a][f];
+                                            let efn = 0.5 * (ec + eps_c(nb));
+                                            // Viscous flux between the value points (centroids of
+                                            // cut cells): the difference along the axis, corrected
+                                            // for the transverse offset with the mean band gradient.
+                                            let (oc, on) = (offset(c), offset(nb));
+                                            let shifted = oc != [0.0; 3] || on != [0.0; 3];
+                                            let mut delta =
+                                                [on[0] - oc[0], on[1] - oc[1], on[2] - oc[2]];
+                                            delta[a] += sign * dx;
+                                            delta[a] = sign * delta[a].abs().max(0.5 * dx);
                                             for m in 0..3 {
-                                                if m != a {
-                                                    la[m] += nu * ap * area / (0.5 * dx);
+                                                let du = st.u[m][nb] - uc[m];
+                                                if fout < 0.0 {
+                                                    adv[m] += fout * du;
+                                                }
+                                                let dn = if shifted {
+                                                    let gc =
+                                                        &band_grad[self.band_slot[c] as usize][m];
+                                                    let gn =
+                                                        &band_grad[self.band_slot[nb] as usize][m];
+                                                    let mut corr = 0.0;
+                                                    for b in 0..3 {
+                                                        if b != a {
+                                                            corr +=
+                                                                delta[b] * 0.5 * (gc[b] + gn[b]);
+                                                        }
+                                                    }
+                                                    sign * (du - corr) / delta[a]
+                                                } else {
+                                                    du / dx
+                                                };
+                                                vis[m] += efn * ap * area * dn;
+                                            }
+                                            vdiag += efn * ap * area / delta[a].abs();
+                                        }
+                                        None => match self.bc(a, side, ijk) {
+                                            FaceBc::Wall => {
+                                                for m in 0..3 {
+                                                    if m != a {
+                                                        la[m] += nu * ap * area / (0.5 * dx);
+                                                    }
                                                 }
                                             }
-                                        }
-                                        FaceBc::Inflow(us) => {
-                                            let ub = -sign * us / ec;
-                                            let fout = -us * ap * area;
-                                            for m in 0..3 {
-                                                let uw = if m == a { ub } else { 0.0 };
-                                                adv[m] += fout * (uw - uc[m]);
-                                                let l = nu * ap * area / (0.5 * dx);
-                                                la[m] += l;
-                                                lu[m] += l * uw;
+                                            FaceBc::Inflow(us) => {
+                                                let ub = -sign * us / ec;
+                                                let fout = -us * ap * area;
+                                                for m in 0..3 {
+                                                    let uw = if m == a { ub } else { 0.0 };
+                                                    adv[m] += fout * (uw - uc[m]);
+                                                    let l = nu * ap * area / (0.5 * dx);
+                                                    la[m] += l;
+                                                    lu[m] += l * uw;
+                                                }
                                             }
-                                        }
-                                        FaceBc::Slip | FaceBc::Outlet | FaceBc::Periodic => {}
-                                    },
+                                            FaceBc::Slip | FaceBc::Outlet | FaceBc::Periodic => {}
+                                        },
+                                    }
                                 }
                             }
-                        }
-                        let slot = g.cut_slot[c];
-                        if slot != u32::MAX {
-                            let cc = &g.cut[slot as usize];
-                            let l = nu * cc.wall_area / cc.wall_distance;
-                            let q = self.wall_in_slot[c];
-                            let (uw, flow) = if q != u32::MAX {
-                                let w = &self.boundaries.wall_inflows[q as usize];
-                                (w.velocity, w.flow)
-                            } else {
-                                ([0.0; 3], 0.0)
-                            };
-                            for m in 0..3 {
-                                la[m] += l;
-                                lu[m] += l * uw[m];
-                                adv[m] += -flow * (uw[m] - uc[m]);
+                            let slot = g.cut_slot[c];
+                            if slot != u32::MAX {
+                                let cc = &g.cut[slot as usize];
+                                let l = nu * cc.wall_area / cc.wall_distance;
+                                let q = self.wall_in_slot[c];
+                                let (uw, flow) = if q != u32::MAX {
+                                    let w = &self.boundaries.wall_inflows[q as usize];
+                                    (w.velocity, w.flow)
+                                } else {
+                                    ([0.0; 3], 0.0)
+                                };
+                                for m in 0..3 {
+                                    la[m] += l;
+                                    lu[m] += l * uw[m];
+                                    adv[m] += -flow * (uw[m] - uc[m]);
+                                }
+                            }
+                            let kv = kap * vol;
+                            let out = [
+                                (&mut *r0, &mut *l0, &mut *m0),
+                                (&mut *r1, &mut *l1, &mut *m1),
+                                (&mut *r2, &mut *l2, &mut *m2),
+                            ];
+                            // Cut cells: the cell's own share of the viscous fluxes is taken implicitly
+                            // (point-implicit diagonal; the steady discretisation is unchanged), so small
+                            // cells need no viscous step limit.
+                            let vd = if kap < 1.0 { nu * vdiag / ec } else { 0.0 };
+                            for (m, (r, l, mu)) in out.into_iter().enumerate() {
+                                r[i] = -adv[m] / ec / kv;
+                                l[i] = (la[m] + vd) / kv;
+                                mu[i] = (lu[m] + nu * vis[m] / ec + vd * uc[m]) / kv;
                             }
                         }
-                        let kv = kap * vol;
-                        let out = [
-                            (&mut *r0, &mut *l0, &mut *m0),
-                            (&mut *r1, &mut *l1, &mut *m1),
-                            (&mut *r2, &mut *l2, &mut *m2),
-                        ];
-                        for (m, (r, l, mu)) in out.into_iter().enumerate() {
-                            r[i] = (-adv[m] / ec + nu * vis[m] / ec) / kv;
-                            l[i] = la[m] / kv;
-                            mu[i] = lu[m] / kv;
-                        }
-                    }
-                });
+                    },
+                );
         }
-        // 2. flux redistribution in the cut cells.
+        // 2. flux redistribution of the advective rate in the cut cells (the viscous and wall
+        // terms are not redistributed: redistribution would change their steady state, which
+        // measured first order instead of second in the tilted-channel test; their stiffness in
+        // small cells is taken by the point-implicit diagonal instead).
         for r in rate.iter_mut() {
             self.redistribute(r);
         }
@@ -916,7 +995,11 @@ impl Solver {
             })
             .fold(0.0, f64::max)
             * area;
-        let cont = if flux_max > 0.0 { res_max / flux_max } else { res_max };
+        let cont = if flux_max > 0.0 {
+            res_max / flux_max
+        } else {
+            res_max
+        };
         self.state.eps.copy_from_slice(eps_new);
         self.state.t += dt;
         self.state.step += 1;
@@ -1006,6 +1089,96 @@ impl Solver {
         b
     }
 
+    /// Least-squares gradient of each velocity component at cell `c` (1/s): fit of
+    /// `u_m - u_c = grad u . (x_m - x_c)` over the active cells of the 3x3x3 neighbourhood (values at
+    /// the cut cells' centroids) and, in a cut cell, the wall point with the wall velocity; weights
+    /// 1/|x_m - x_c|^2. First-order accurate, which keeps the viscous face fluxes of the cut cells
+    /// accurate to O(dx) and the solution to O(dx^2).
+    fn ls_gradient(&self, c: usize) -> [[f64; 3]; 3] {
+        let g = &self.geom;
+        let [nx, ny, _] = g.counts;
+        let ijk = [c % nx, (c / nx) % ny, c / (nx * ny)];
+        let off = |m: usize| -> [f64; 3] {
+            let sl = g.cut_slot[m];
+            if sl == u32::MAX {
+                [0.0; 3]
+            } else {
+                g.cut[sl as usize].centroid
+            }
+        };
+        let oc = off(c);
+        let mut mm = [[0.0; 3]; 3];
+        let mut rr = [[0.0; 3]; 3];
+        let mut add = |d: [f64; 3], du: [f64; 3]| {
+            let w = 1.0 / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            for p in 0..3 {
+                for q in 0..3 {
+                    mm[p][q] += w * d[p] * d[q];
+                }
+                for comp in 0..3 {
+                    rr[comp][p] += w * d[p] * du[comp];
+                }
+            }
+        };
+        let uc = [self.state.u[0][c], self.state.u[1][c], self.state.u[2][c]];
+        for dk in -1i64..=1 {
+            for dj in -1i64..=1 {
+                for di in -1i64..=1 {
+                    if di == 0 && dj == 0 && dk == 0 {
+                        continue;
+                    }
+                    let dd = [di, dj, dk];
+                    let Some(m) = offset_cell(g.counts, self.periodic, ijk, dd) else {
+                        continue;
+                    };
+                    if g.kappa[m] == 0.0 || m == c {
+                        continue;
+                    }
+                    let om = off(m);
+                    let d = [
+                        di as f64 * g.dx + om[0] - oc[0],
+                        dj as f64 * g.dx + om[1] - oc[1],
+                        dk as f64 * g.dx + om[2] - oc[2],
+                    ];
+                    add(
+                        d,
+                        [
+                            self.state.u[0][m] - uc[0],
+                            self.state.u[1][m] - uc[1],
+                            self.state.u[2][m] - uc[2],
+                        ],
+                    );
+                }
+            }
+        }
+        let sl = g.cut_slot[c];
+        if sl != u32::MAX {
+            let cc = &g.cut[sl as usize];
+            let q = self.wall_in_slot[c];
+            let uw = if q != u32::MAX {
+                self.boundaries.wall_inflows[q as usize].velocity
+            } else {
+                [0.0; 3]
+            };
+            // foot of the normal from the centroid on the wall plane
+            let d = [
+                -cc.normal[0] * cc.wall_distance,
+                -cc.normal[1] * cc.wall_distance,
+                -cc.normal[2] * cc.wall_distance,
+            ];
+            add(d, [uw[0] - uc[0], uw[1] - uc[1], uw[2] - uc[2]]);
+        }
+        let tr = mm[0][0] + mm[1][1] + mm[2][2];
+        for (p, row) in mm.iter_mut().enumerate() {
+            row[p] += 1e-12 * tr;
+        }
+        let mut out = [[0.0; 3]; 3];
+        for comp in 0..3 {
+            out[comp] = solve3(mm, rr[comp]);
+        }
+        out
+    }
+
     fn redistribute(&self, r: &mut [f64]) {
         let g = &self.geom;
         let [nx, ny, nz] = g.counts;
@@ -1080,4 +1253,58 @@ impl Solver {
             }
         }
     }
+}
+
+const NEIGHBOURS6: [[i64; 3]; 6] = [
+    [-1, 0, 0],
+    [1, 0, 0],
+    [0, -1, 0],
+    [0, 1, 0],
+    [0, 0, -1],
+    [0, 0, 1],
+];
+
+/// The cell at `ijk + d` with periodic wrap on periodic axes (none along a periodic axis of one
+/// cell), or `None` outside the grid.
+fn offset_cell(
+    counts: [usize; 3],
+    periodic: [bool; 3],
+    ijk: [usize; 3],
+    d: [i64; 3],
+) -> Option<usize> {
+    let mut q = [0usize; 3];
+    for a in 0..3 {
+        let n = counts[a] as i64;
+        let mut v = ijk[a] as i64 + d[a];
+        if v < 0 || v >= n {
+            if !periodic[a] || n == 1 {
+                return None;
+            }
+            v = v.rem_euclid(n);
+        }
+        q[a] = v as usize;
+    }
+    Some(q[0] + counts[0] * (q[1] + counts[1] * q[2]))
+}
+
+/// Solves the 3x3 system `m x = r` by Cramer's rule (m symmetric positive definite here).
+fn solve3(m: [[f64; 3]; 3], r: [f64; 3]) -> [f64; 3] {
+    let det = |a: [[f64; 3]; 3]| {
+        a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+    };
+    let d = det(m);
+    if d == 0.0 {
+        return [0.0; 3];
+    }
+    let mut x = [0.0; 3];
+    for (col, xv) in x.iter_mut().enumerate() {
+        let mut a = m;
+        for row in 0..3 {
+            a[row][col] = r[row];
+        }
+        *xv = det(a) / d;
+    }
+    x
 }
