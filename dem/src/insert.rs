@@ -569,6 +569,35 @@ mod tests {
     }
 
     #[test]
+    fn liggghts_data_file_round_trips_to_the_last_digit() {
+        let mut p = Particles::default();
+        for k in 0..5u32 {
+            p.push(&ParticleInit {
+                id: 10 + k,
+                position: [0.1 * k as f64 + 1e-17, -0.3, 1.0 / 3.0],
+                velocity: [1.0 / 7.0, -2.0, 0.0],
+                omega: [3.0, 1e-300, -5.5],
+                diameter: 0.001231 * (1.0 + k as f64 / 3.0),
+                density: 2615.0,
+            });
+        }
+        let path = std::env::temp_dir().join(format!("lig_{}.data", std::process::id()));
+        write_liggghts_data(&path, &p, [-1.0; 3], [1.0; 3]).unwrap();
+        let back = read_liggghts_data(&path).unwrap();
+        std::fs::remove_file(&path).ok();
+        assert_eq!(back.len(), 5);
+        for (k, b) in back.iter().enumerate() {
+            assert_eq!(b.id, p.id[k]);
+            assert_eq!(b.position, p.position[k]);
+            assert_eq!(b.velocity, p.velocity[k]);
+            assert_eq!(b.omega, p.omega[k]);
+            assert_eq!(b.diameter, 2.0 * p.radius[k]);
+            // density goes through m / V and back: equal to round-off
+            assert!((b.density - 2615.0).abs() < 1e-9);
+        }
+    }
+
+    #[test]
     fn random_fill_has_no_overlap() {
         let x = random_fill(1.0, 200, [0.0; 3], [10.0; 3], 7, &[], &[]).unwrap();
         for (a, p) in x.iter().enumerate() {
