@@ -3,16 +3,22 @@
 //! pressure solver, and the coupling protocol's fluid side.
 //!
 //! Map of the modules:
+//! * [`case`] - the scene's `[fluid]` table (same keys as the OpenFOAM side) and the jet layout.
 //! * [`geometry`] - level sets and cut-cell moments (volume and area fractions, wall patches).
 //! * [`monitors`] - pressure tap, inlet/outlet pressure and flows as CSV.
+//! * [`output`] - VTK field files and checkpoints.
 //! * [`poisson`] - multigrid-preconditioned CG for the pressure equation.
+//! * [`run`] - the fluid process (coupled via the `coupling` Session, or standalone).
 //! * [`solver`] - Model A gas equations, boundary conditions, projection step.
 #![warn(missing_docs)]
 
+pub mod case;
 pub mod error;
 pub mod geometry;
 pub mod monitors;
+pub mod output;
 pub mod poisson;
+pub mod run;
 pub mod solver;
 
 pub use error::{FluidError, Result};

@@ -1,0 +1,79 @@
+//! The Rust-native fluid process.
+//!
+//! `fluid_native CASE.toml --out DIR [--run NAME] [--resume CKPT] [--steps K] [--peer-timeout-s S]`
+//!
+//! With `--run`, it is the fluid side of coupled run NAME (start the DEM side with the same
+//! name); without, it runs standalone with the case's `[fluid.fixed_bed]` particle phase (or none).
+//! Exit status 0 on a clean end, 1 on any error (printed).
+
+use fluid::run::{run, RunOptions};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+fn parse() -> Result<RunOptions, String> {
+    let v: Vec<String> = std::env::args().skip(1).collect();
+    let mut o = RunOptions {
+        case: PathBuf::new(),
+        out: PathBuf::from("target/fluid_native"),
+        run: None,
+        resume: None,
+        max_steps: None,
+        peer_timeout: Duration::from_secs(3),
+    };
+    let mut i = 0;
+    let mut case = None;
+    while i < v.len() {
+        let a = v[i].as_str();
+        let val = || v.get(i + 1).cloned().ok_or(format!("{a} needs a value"));
+        match a {
+            "--out" => o.out = PathBuf::from(val()?),
+            "--run" => o.run = Some(val()?),
+            "--resume" => o.resume = Some(PathBuf::from(val()?)),
+            "--steps" => o.max_steps = Some(val()?.parse().map_err(|e| format!("--steps: {e}"))?),
+            "--peer-timeout-s" => {
+                let s: f64 = val()?.parse().map_err(|e| format!("--peer-timeout-s: {e}"))?;
+                if !(s > 0.0 && s <= 600.0) {
+                    return Err(format!("--peer-timeout-s = {s}: allowed (0, 600]"));
+                }
+                o.peer_timeout = Duration::from_secs_f64(s);
+            }
+            "-h" | "--help" => return Err(String::new()),
+            s if !s.starts_with('-') && case.is_none() => {
+                case = Some(PathBuf::from(s));
+                i += 1;
+                continue;
+            }
+            other => return Err(format!("unknown argument {other}")),
+        }
+        i += 2;
+    }
+    o.case = case.ok_or("missing CASE file")?;
+    Ok(o)
+}
+
+fn main() -> ExitCode {
+    let o = match parse() {
+        Ok(o) => o,
+        Err(e) => {
+            if !e.is_empty() {
+                eprintln!("fluid_native: {e}");
+            }
+            eprintln!("usage: fluid_native CASE.toml --out DIR [--run NAME] [--resume CKPT] [--steps K] [--peer-timeout-s S]");
+            return ExitCode::from(2);
+        }
+    };
+    match run(&o) {
+        Ok(s) => {
+            println!(
+                "fluid_native: {} steps to t = {:.6e} s in {:.2} s wall, cell_steps_per_s: {:.4e}",
+                s.steps, s.t, s.wall_s, s.cell_steps_per_s
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("fluid_native: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

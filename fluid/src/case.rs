@@ -1,0 +1,520 @@
+//! Case files: the `[fluid]` table of a scene, the same keys the OpenFOAM side's generator reads
+//! (docs/openfoam.md, "Scene keys read"), so one scene drives either fluid side. Other top-level
+//! tables (`[dem]`, ...) are ignored; unknown keys inside `[fluid]` are errors naming the key.
+//!
+//! Keys the native solver does not use: `n_outer_correctors`, `n_correctors` (PIMPLE loop counts
+//! of OpenFOAM; the projection here is non-iterative) and `n_procs` (the native solver uses the
+//! rayon threads it is given). `max_courant` must be <= 1 here (explicit upwind advection).
+//! Native-only keys live in `[fluid.native]`.
+
+use crate::error::{out_of_range, FluidError, Result};
+use crate::geometry::{Geometry, LevelSet};
+use crate::solver::{Boundaries, FaceBc, FluidParams, InflowPatch, Solver, WallInflow};
+use serde::Deserialize;
+use std::path::Path;
+
+fn d_density() -> f64 {
+    1.2
+}
+fn d_viscosity() -> f64 {
+    1.8e-5
+}
+fn d_gravity() -> [f64; 3] {
+    [0.0, -9.81, 0.0]
+}
+fn d_courant() -> f64 {
+    0.5
+}
+
+/// The `[fluid]` table.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FluidCase {
+    /// Gas density (kg/m^3).
+    #[serde(default = "d_density")]
+    pub density: f64,
+    /// Gas dynamic viscosity (Pa s).
+    #[serde(default = "d_viscosity")]
+    pub viscosity: f64,
+    /// Superficial inflow velocity at y = 0 (m/s).
+    pub superficial_velocity: f64,
+    /// Gravity (m/s^2).
+    #[serde(default = "d_gravity")]
+    pub gravity: [f64; 3],
+    /// End time (s).
+    pub end_time: f64,
+    /// Largest (and initial) time step (s).
+    pub dt: f64,
+    /// CFL number, (0, 1].
+    #[serde(default = "d_courant")]
+    pub max_courant: f64,
+    /// Field output interval (s), default end_time.
+    pub write_interval: Option<f64>,
+    /// OpenFOAM only (ignored).
+    pub n_outer_correctors: Option<u32>,
+    /// OpenFOAM only (ignored).
+    pub n_correctors: Option<u32>,
+    /// OpenFOAM only (ignored).
+    pub n_procs: Option<u32>,
+    /// The coupling grid.
+    pub grid: GridCase,
+    /// Geometry.
+    pub geometry: GeometryCase,
+    /// Jets (jet_bed only).
+    pub jets: Option<JetCase>,
+    /// Monitors.
+    pub monitors: Option<MonitorCase>,
+    /// Fixed particle phase (standalone runs, no DEM).
+    pub fixed_bed: Option<FixedBedCase>,
+    /// Native-solver options.
+    pub native: Option<NativeCase>,
+}
+
+/// `[fluid.grid]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GridCase {
+    /// Lower corner (m).
+    pub origin: [f64; 3],
+    /// Cell edge (m).
+    pub dx: f64,
+    /// Cells along x, y, z.
+    pub cells: [usize; 3],
+}
+
+/// Geometry kinds.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum GeometryKind {
+    /// Box column (no embedded boundary).
+    Box,
+    /// The semicircular jet bed.
+    JetBed,
+}
+
+/// Side-wall kinds of a box column.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+pub enum SideWalls {
+    /// No-slip.
+    #[serde(rename = "noSlip")]
+    NoSlip,
+    /// Free slip.
+    #[serde(rename = "slip")]
+    Slip,
+}
+
+/// `[fluid.geometry]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GeometryCase {
+    /// Kind.
+    pub kind: GeometryKind,
+    /// Box only: side walls (default noSlip).
+    pub side_walls: Option<SideWalls>,
+    /// Jet bed: W (m), the ellipse semi-axis along x is W/2.
+    pub width: Option<f64>,
+    /// Jet bed: D_mx (m), the semi-axis along z.
+    pub max_depth: Option<f64>,
+}
+
+/// Jet models.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+pub enum JetModel {
+    /// Ducts in the geometry, inflow window at their far ends.
+    #[serde(rename = "EB")]
+    Eb,
+    /// Inflow through the bed-wall faces at the jet position.
+    #[serde(rename = "flow")]
+    Flow,
+    /// No jets.
+    #[serde(rename = "none")]
+    None,
+}
+
+/// `[fluid.jets]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct JetCase {
+    /// Model.
+    pub model: JetModel,
+    /// Jet diameter D_j (m).
+    pub diameter: f64,
+    /// Jet velocity (m/s); the volume flow is velocity * pi D_j^2 / 4.
+    pub velocity: f64,
+    /// Left jet axis elevation (m).
+    pub left_elevation: f64,
+    /// Right jet axis elevation (m).
+    pub right_elevation: f64,
+    /// Jet axis depth from the front plane (m).
+    pub depth: f64,
+    /// EB duct edge (m), default 3 * 1.71 mm.
+    pub duct_edge: Option<f64>,
+}
+
+/// `[fluid.monitors]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MonitorCase {
+    /// Tap elevation y_DP (m).
+    pub pressure_tap_elevation: f64,
+}
+
+/// `[fluid.fixed_bed]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FixedBedCase {
+    /// Gas volume fraction (dimensionless).
+    pub eps_g: f64,
+    /// Drag coefficient sum (kg/(m^3 s)).
+    pub beta: f64,
+    /// Particle velocity (m/s).
+    pub u_p: [f64; 3],
+}
+
+/// `[fluid.native]`.
+#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct NativeCase {
+    /// Checkpoint every this many steps (default 1000).
+    pub checkpoint_every: Option<u64>,
+    /// Relative residual tolerance of the pressure solve (default 1e-9).
+    pub pressure_tolerance: Option<f64>,
+}
+
+impl FluidCase {
+    /// Reads the `[fluid]` table of a scene file.
+    ///
+    /// # Errors
+    /// [`FluidError::Case`] if the file is unreadable, not TOML, has no `[fluid]` table, or has
+    /// an unknown key or a wrong type in it.
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| FluidError::Case {
+            path: path.display().to_string(),
+            detail: e.to_string(),
+        })?;
+        Self::from_str(&text).map_err(|e| match e {
+            FluidError::Case { detail, .. } => FluidError::Case {
+                path: path.display().to_string(),
+                detail,
+            },
+            e => e,
+        })
+    }
+
+    /// Parses scene text (see [`FluidCase::from_file`]).
+    ///
+    /// # Errors
+    /// As [`FluidCase::from_file`].
+    #[allow(clippy::should_implement_trait)]
+    pub fn from_str(text: &str) -> Result<Self> {
+        let err = |d: String| FluidError::Case {
+            path: "<text>".into(),
+            detail: d,
+        };
+        let v: toml::Table = toml::from_str(text).map_err(|e| err(e.to_string()))?;
+        let f = v
+            .get("fluid")
+            .ok_or_else(|| err("no [fluid] table".into()))?
+            .clone();
+        let c: FluidCase = f
+            .try_into()
+            .map_err(|e: toml::de::Error| err(format!("[fluid]: {e}")))?;
+        Ok(c)
+    }
+
+    /// Solver parameters.
+    ///
+    /// # Errors
+    /// [`FluidError::OutOfRange`] for `max_courant` outside (0, 1] or bad tolerances.
+    pub fn params(&self) -> Result<FluidParams> {
+        if !(self.max_courant > 0.0 && self.max_courant <= 1.0) {
+            return Err(out_of_range(
+                "fluid.max_courant",
+                self.max_courant,
+                "(0, 1] for the native solver (explicit upwind advection)",
+            ));
+        }
+        Ok(FluidParams {
+            density: self.density,
+            viscosity: self.viscosity,
+            gravity: self.gravity,
+            cfl: self.max_courant,
+            dt_max: self.dt,
+            pressure_tolerance: self
+                .native
+                .as_ref()
+                .and_then(|n| n.pressure_tolerance)
+                .unwrap_or(1e-9),
+        })
+    }
+
+    /// Builds the solver: geometry (level sets, cut cells), boundary conditions and jets.
+    ///
+    /// # Errors
+    /// [`FluidError::OutOfRange`] naming the key for missing or out-of-range values.
+    pub fn build(&self) -> Result<Solver> {
+        let g = &self.grid;
+        let params = self.params()?;
+        if !(self.superficial_velocity.is_finite() && self.superficial_velocity >= 0.0) {
+            return Err(out_of_range(
+                "fluid.superficial_velocity (m/s)",
+                self.superficial_velocity,
+                ">= 0",
+            ));
+        }
+        if !(self.end_time.is_finite() && self.end_time > 0.0) {
+            return Err(out_of_range("fluid.end_time (s)", self.end_time, "> 0"));
+        }
+        let len = [
+            g.dx * g.cells[0] as f64,
+            g.dx * g.cells[1] as f64,
+            g.dx * g.cells[2] as f64,
+        ];
+        let inflow = FaceBc::Inflow(self.superficial_velocity);
+        match self.geometry.kind {
+            GeometryKind::Box => {
+                let wall = match self.geometry.side_walls.unwrap_or(SideWalls::NoSlip) {
+                    SideWalls::NoSlip => FaceBc::Wall,
+                    SideWalls::Slip => FaceBc::Slip,
+                };
+                let geom = Geometry::new(&LevelSet::All, g.origin, g.dx, g.cells)?;
+                Solver::new(
+                    geom,
+                    Boundaries {
+                        sides: [[wall, wall], [inflow, FaceBc::Outlet], [wall, wall]],
+                        patches: vec![],
+                        wall_inflows: vec![],
+                    },
+                    params,
+                )
+            }
+            GeometryKind::JetBed => {
+                let w = self.geometry.width.ok_or_else(|| {
+                    out_of_range("fluid.geometry.width (m)", f64::NAN, "required for jet_bed")
+                })?;
+                let b = self.geometry.max_depth.ok_or_else(|| {
+                    out_of_range(
+                        "fluid.geometry.max_depth (m)",
+                        f64::NAN,
+                        "required for jet_bed",
+                    )
+                })?;
+                if !(w > 0.0 && w < len[0]) {
+                    return Err(out_of_range(
+                        "fluid.geometry.width (m)",
+                        w,
+                        format!("(0, {}) (the domain width)", len[0]),
+                    ));
+                }
+                if !(b > 0.0 && b < len[2]) {
+                    return Err(out_of_range(
+                        "fluid.geometry.max_depth (m)",
+                        b,
+                        format!("(0, {}) (the domain depth)", len[2]),
+                    ));
+                }
+                if g.origin[2] != 0.0 {
+                    return Err(out_of_range(
+                        "fluid.grid.origin z (m)",
+                        g.origin[2],
+                        "0 (the front plane) for jet_bed",
+                    ));
+                }
+                let cx = g.origin[0] + 0.5 * len[0];
+                let bed = LevelSet::EllipticCylinderY {
+                    cx,
+                    cz: 0.0,
+                    a: 0.5 * w,
+                    b,
+                };
+                let jets = self.jets.clone().filter(|j| j.model != JetModel::None);
+                let layout = match &jets {
+                    Some(j) => Some(layout_jets(j, g.origin, g.dx, len, b)?),
+                    None => None,
+                };
+                let mut members = vec![bed];
+                let mut patches = vec![];
+                if let (Some(j), Some(l)) = (&jets, &layout) {
+                    if j.model == JetModel::Eb {
+                        for jl in l {
+                            let (x0, x1) = if jl.side < 0 {
+                                (g.origin[0] - 10.0 * g.dx, cx)
+                            } else {
+                                (cx, g.origin[0] + len[0] + 10.0 * g.dx)
+                            };
+                            members.push(LevelSet::Box {
+                                lo: [x0, jl.duct_y.0, jl.duct_z.0],
+                                hi: [x1, jl.duct_y.1, jl.duct_z.1],
+                            });
+                            let area =
+                                (jl.window_y.1 - jl.window_y.0) * (jl.window_z.1 - jl.window_z.0);
+                            patches.push(InflowPatch {
+                                axis: 0,
+                                side: if jl.side < 0 { 0 } else { 1 },
+                                lo: [jl.window_y.0, jl.window_z.0],
+                                hi: [jl.window_y.1, jl.window_z.1],
+                                velocity: j.velocity * std::f64::consts::PI * j.diameter.powi(2)
+                                    / 4.0
+                                    / area,
+                            });
+                        }
+                    }
+                }
+                let ls = if members.len() == 1 {
+                    members.pop().unwrap()
+                } else {
+                    LevelSet::Union(members)
+                };
+                let geom = Geometry::new(&ls, g.origin, g.dx, g.cells)?;
+                let mut wall_inflows = vec![];
+                if let (Some(j), Some(l)) = (&jets, &layout) {
+                    if j.model == JetModel::Flow {
+                        for jl in l {
+                            wall_inflows.extend(flow_jet(&geom, jl, j, cx)?);
+                        }
+                    }
+                }
+                Solver::new(
+                    geom,
+                    Boundaries {
+                        sides: [
+                            [FaceBc::Wall, FaceBc::Wall],
+                            [inflow, FaceBc::Outlet],
+                            [FaceBc::Wall, FaceBc::Wall],
+                        ],
+                        patches,
+                        wall_inflows,
+                    },
+                    params,
+                )
+            }
+        }
+    }
+}
+
+/// A jet snapped to the grid (as openfoam_case/generate_case.py `layout_jets`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JetLayout {
+    /// -1 left wall (duct to x = origin), +1 right wall.
+    pub side: i32,
+    /// Inflow window along y (m).
+    pub window_y: (f64, f64),
+    /// Inflow window along z (m).
+    pub window_z: (f64, f64),
+    /// Duct extent along y (m).
+    pub duct_y: (f64, f64),
+    /// Duct extent along z (m).
+    pub duct_z: (f64, f64),
+}
+
+/// Snaps the jets to the grid: an n x n window (n = round(sqrt(pi/4) D_j / dx)) centred on a
+/// node (n even) or a cell centre (n odd), a duct of m = max(round(duct_edge/dx), n + 1) cells
+/// on grid planes containing it.
+///
+/// # Errors
+/// [`FluidError::OutOfRange`] for a duct that would touch the front plane, reach past half the
+/// bed depth, or leave the domain in y.
+pub fn layout_jets(
+    j: &JetCase,
+    origin: [f64; 3],
+    dx: f64,
+    len: [f64; 3],
+    depth: f64,
+) -> Result<Vec<JetLayout>> {
+    let n = ((std::f64::consts::PI / 4.0).sqrt() * j.diameter / dx)
+        .round()
+        .max(1.0) as i64;
+    let m = ((j.duct_edge.unwrap_or(3.0 * 0.00171) / dx + 1e-9).round() as i64).max(n + 1);
+    let snap = |v: f64, o0: f64| {
+        let u = (v - o0) / dx;
+        let centre = if n % 2 == 0 {
+            u.round()
+        } else {
+            (u - 1e-9).ceil() - 0.5
+        };
+        let w0 = o0 + (centre - n as f64 / 2.0) * dx;
+        let d0 = w0 - ((m - n) / 2) as f64 * dx;
+        ((w0, w0 + n as f64 * dx), (d0, d0 + m as f64 * dx))
+    };
+    let mut out = vec![];
+    for (side, elev) in [(-1, j.left_elevation), (1, j.right_elevation)] {
+        let (wy, dy) = snap(elev, origin[1]);
+        let (wz, dz) = snap(j.depth, origin[2]);
+        if dz.0 < dx {
+            return Err(out_of_range(
+                "fluid.jets.depth (m)",
+                j.depth,
+                format!(
+                    ">= {} (the duct must not touch the front plane)",
+                    (m as f64 / 2.0 + 1.0) * dx
+                ),
+            ));
+        }
+        if dz.1 > 0.5 * depth {
+            return Err(out_of_range(
+                "fluid.jets.depth (m)",
+                j.depth,
+                format!("<= half the bed depth ({})", 0.5 * depth),
+            ));
+        }
+        if !(origin[1] + 2.0 * dx <= dy.0 && dy.1 <= origin[1] + len[1] - 2.0 * dx) {
+            return Err(out_of_range(
+                "fluid.jets.*_elevation (m)",
+                elev,
+                "inside the domain, 2 dx from its ends",
+            ));
+        }
+        out.push(JetLayout {
+            side,
+            window_y: wy,
+            window_z: wz,
+            duct_y: dy,
+            duct_z: dz,
+        });
+    }
+    Ok(out)
+}
+
+/// The `flow` jet: the cut cells on the jet's side whose wall point lies in the window and whose
+/// wall normal is within 45 degrees of x; the volume flow U_j pi D_j^2/4 enters through them in
+/// proportion to their wall area projected on x, along +-x.
+fn flow_jet(geom: &Geometry, jl: &JetLayout, j: &JetCase, cx: f64) -> Result<Vec<WallInflow>> {
+    let [nx, ny, _] = geom.counts;
+    let mut sel = vec![];
+    for cc in &geom.cut {
+        let c = cc.cell;
+        let ijk = [c % nx, (c / nx) % ny, c / (nx * ny)];
+        let x: Vec<f64> = (0..3)
+            .map(|a| geom.origin[a] + (ijk[a] as f64 + 0.5) * geom.dx + cc.wall_point[a])
+            .collect();
+        let on_side = (x[0] - cx) * jl.side as f64 > 0.0;
+        let facing = cc.normal[0] * (-jl.side as f64) > std::f64::consts::FRAC_1_SQRT_2;
+        if on_side
+            && facing
+            && x[1] > jl.window_y.0
+            && x[1] < jl.window_y.1
+            && x[2] > jl.window_z.0
+            && x[2] < jl.window_z.1
+        {
+            sel.push((c, cc.wall_area * cc.normal[0].abs()));
+        }
+    }
+    let ax: f64 = sel.iter().map(|s| s.1).sum();
+    if sel.is_empty() || ax <= 0.0 {
+        return Err(out_of_range(
+            "flow jet: wall cells in the window",
+            0.0,
+            ">= 1 (window misses the bed wall)",
+        ));
+    }
+    let q = j.velocity * std::f64::consts::PI * j.diameter.powi(2) / 4.0;
+    let u = q / ax;
+    Ok(sel
+        .into_iter()
+        .map(|(c, a)| WallInflow {
+            cell: c,
+            flow: u * a,
+            velocity: [-(jl.side as f64) * u, 0.0, 0.0],
+        })
+        .collect())
+}

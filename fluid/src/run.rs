@@ -1,0 +1,246 @@
+//! The fluid process: builds the solver from a case, and either runs coupled as the fluid side
+//! of the coupling protocol (coupling/PROTOCOL.md: the fluid leads; HELLO with the grid and the
+//! fluid fractions; per step it sends u_g and grad p at t_k with dt_f, receives eps_g, beta and
+//! beta*u_p for t_k + dt_f and advances) or standalone with the case's fixed particle phase.
+//! Writes monitors (CSV), VTK fields and checkpoints; resumes from a checkpoint.
+
+use crate::case::FluidCase;
+use crate::error::{FluidError, Result};
+use crate::monitors::{MonitorFiles, Monitors};
+use crate::output::{read_checkpoint, write_checkpoint, write_vtk};
+use crate::solver::{ParticleFields, Solver};
+use coupling::protocol::ErrorCode;
+use coupling::{CouplingGrid, Incoming, Session, SessionConfig};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// How to run.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Scene / case file with a `[fluid]` table.
+    pub case: PathBuf,
+    /// Output folder (monitors/, vtk/, checkpoint/).
+    pub out: PathBuf,
+    /// Coupling run name; `None` runs standalone with `[fluid.fixed_bed]` (or eps_g = 1).
+    pub run: Option<String>,
+    /// Checkpoint to resume from.
+    pub resume: Option<PathBuf>,
+    /// Stop after this many steps (default: run to the case's end_time).
+    pub max_steps: Option<u64>,
+    /// Silence from the DEM side after which the run stops (default 3 s, reported within 5 s).
+    pub peer_timeout: Duration,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunSummary {
+    /// Steps done in this run.
+    pub steps: u64,
+    /// Final time (s).
+    pub t: f64,
+    /// Wall time (s).
+    pub wall_s: f64,
+    /// Grid cells times steps per wall second.
+    pub cell_steps_per_s: f64,
+}
+
+fn latest_checkpoint_path(out: &Path) -> PathBuf {
+    out.join("checkpoint").join("latest.bin")
+}
+
+/// Runs the fluid process.
+///
+/// # Errors
+/// Case, solver, output and coupling errors ([`FluidError`]); on a solver failure in a coupled
+/// run the DEM side is sent an ERROR with the text, and the message names the last checkpoint.
+pub fn run(opts: &RunOptions) -> Result<RunSummary> {
+    let case = FluidCase::from_file(&opts.case)?;
+    let mut solver = case.build()?;
+    let n = solver.geom.n_cells();
+    if let Some(r) = &opts.resume {
+        read_checkpoint(&mut solver, r)?;
+        eprintln!(
+            "fluid: resumed from {} at step {} t = {:.6e} s",
+            r.display(),
+            solver.state.step,
+            solver.state.t
+        );
+    }
+    let tap_y = case
+        .monitors
+        .as_ref()
+        .map(|m| m.pressure_tap_elevation)
+        .unwrap_or(0.5 * solver.geom.dx * solver.geom.counts[1] as f64);
+    let jets = !solver.boundaries.patches.is_empty() || !solver.boundaries.wall_inflows.is_empty();
+    let mon = Monitors::new(&solver, tap_y);
+    let resume_t = opts.resume.as_ref().map(|_| solver.state.t);
+    let mut files = MonitorFiles::open(&opts.out, mon, jets, resume_t)?;
+    let ckpt_every = case
+        .native
+        .as_ref()
+        .and_then(|n| n.checkpoint_every)
+        .unwrap_or(1000)
+        .max(1);
+    let write_interval = case.write_interval.unwrap_or(case.end_time);
+    let mut next_write = (solver.state.t / write_interval).floor() * write_interval + write_interval;
+    let ckpt_path = latest_checkpoint_path(&opts.out);
+    let start = Instant::now();
+    let start_step = solver.state.step;
+    let fixed = case.fixed_bed.clone();
+    let mut session = match &opts.run {
+        Some(r) => {
+            let mut cfg = SessionConfig::new(r);
+            cfg.peer_timeout = opts.peer_timeout;
+            let grid = CouplingGrid::new(
+                solver.geom.origin,
+                solver.geom.dx,
+                solver.geom.counts,
+                solver.geom.kappa.clone(),
+            )?;
+            let s = Session::connect_fluid(&cfg, &grid)?;
+            eprintln!("fluid: connected as the fluid side of run '{r}', {n} cells");
+            Some(s)
+        }
+        None => None,
+    };
+    // Standalone particle fields.
+    let (fe, fb, fu) = match &fixed {
+        Some(f) => (
+            vec![f.eps_g; n],
+            vec![f.beta; n],
+            [
+                vec![f.beta * f.u_p[0]; n],
+                vec![f.beta * f.u_p[1]; n],
+                vec![f.beta * f.u_p[2]; n],
+            ],
+        ),
+        None => (vec![1.0; n], vec![0.0; n], [vec![0.0; n], vec![0.0; n], vec![0.0; n]]),
+    };
+    if session.is_none() && opts.resume.is_none() {
+        solver.set_eps(&fe)?;
+    }
+    let mut first = opts.resume.is_none();
+    let end = case.end_time;
+    loop {
+        let done_steps = solver.state.step - start_step;
+        if solver.state.t >= end * (1.0 - 1e-12) || opts.max_steps.is_some_and(|m| done_steps >= m) {
+            break;
+        }
+        let mut dt = solver.stable_dt();
+        if solver.state.t + dt > end {
+            dt = (end - solver.state.t).max(1e-15);
+        }
+        let result = match session.as_mut() {
+            Some(sess) => coupled_step(sess, &mut solver, dt, first),
+            None => {
+                let pf = ParticleFields {
+                    eps_g: &fe,
+                    beta: &fb,
+                    beta_up: [&fu[0], &fu[1], &fu[2]],
+                };
+                solver.step(dt, &pf).map(|_| true)
+            }
+        };
+        match result {
+            Ok(true) => {}
+            Ok(false) => {
+                eprintln!("fluid: the DEM side shut down after step {}", solver.state.step);
+                return Ok(summary(&solver, start_step, start));
+            }
+            Err(e) => {
+                let text = format!(
+                    "fluid failed at step {} (t = {:.6e} s): {e}; last checkpoint: {}",
+                    solver.state.step,
+                    solver.state.t,
+                    if ckpt_path.exists() {
+                        ckpt_path.display().to_string()
+                    } else {
+                        "none".into()
+                    }
+                );
+                if let Some(s) = session.as_mut() {
+                    if !matches!(e, FluidError::Coupling(_)) {
+                        s.send_error(ErrorCode::Other, &text);
+                    }
+                }
+                eprintln!("{text}");
+                return Err(e);
+            }
+        }
+        first = false;
+        files.write(&solver)?;
+        if solver.state.t >= next_write * (1.0 - 1e-9) {
+            let p = opts
+                .out
+                .join("vtk")
+                .join(format!("fluid_{:08}.vtk", solver.state.step));
+            write_vtk(&solver, &p)?;
+            next_write += write_interval;
+        }
+        if solver.state.step % ckpt_every == 0 {
+            write_checkpoint(&solver, &ckpt_path)?;
+        }
+    }
+    write_checkpoint(&solver, &ckpt_path)?;
+    if let Some(mut s) = session {
+        s.shutdown()?;
+    }
+    Ok(summary(&solver, start_step, start))
+}
+
+fn summary(s: &Solver, start_step: u64, start: Instant) -> RunSummary {
+    let steps = s.state.step - start_step;
+    let wall = start.elapsed().as_secs_f64();
+    RunSummary {
+        steps,
+        t: s.state.t,
+        wall_s: wall,
+        cell_steps_per_s: s.geom.n_cells() as f64 * steps as f64 / wall.max(1e-12),
+    }
+}
+
+/// One coupled step: send u_g, grad p at t with dt, receive the particle fields, advance.
+/// Returns `Ok(false)` if the DEM side shut down instead of answering.
+fn coupled_step(sess: &mut Session, solver: &mut Solver, dt: f64, first: bool) -> Result<bool> {
+    let k = solver.state.step;
+    let t = solver.state.t;
+    let gp = [
+        solver.pressure_gradient(0),
+        solver.pressure_gradient(1),
+        solver.pressure_gradient(2),
+    ];
+    {
+        let mut l = sess.loan_step(k, t, dt)?;
+        for c in 0..3 {
+            l.append(&solver.state.u[c])?;
+        }
+        for g in &gp {
+            l.append(g)?;
+        }
+        sess.send_step(l, k)?;
+    }
+    match sess.receive()? {
+        Incoming::Step(m) => {
+            let n = solver.geom.n_cells();
+            let p = m.payload();
+            if (m.header.dt_f - dt).abs() > 1e-12 * dt {
+                return Err(FluidError::Coupling(coupling::CouplingError::Protocol(format!(
+                    "dem echoed dt_f = {} for step {k}, fluid sent {dt}",
+                    m.header.dt_f
+                ))));
+            }
+            let pf = ParticleFields {
+                eps_g: &p[..n],
+                beta: &p[n..2 * n],
+                beta_up: [&p[2 * n..3 * n], &p[3 * n..4 * n], &p[4 * n..5 * n]],
+            };
+            if first {
+                // No earlier voidage: d(eps)/dt of the first step is taken as 0.
+                solver.set_eps(pf.eps_g)?;
+            }
+            solver.step(dt, &pf)?;
+            Ok(true)
+        }
+        Incoming::Shutdown { .. } => Ok(false),
+    }
+}
