@@ -198,7 +198,11 @@ fn draining_bed_outflow_matches_continuity() {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("results.csv");
     let new = !path.exists();
-    let mut f = OpenOptions::new().create(true).append(true).open(&path).unwrap();
+    let mut f = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .unwrap();
     if new {
         writeln!(f, "case,quantity,reference,value,rel_error,wall_s").unwrap();
     }
