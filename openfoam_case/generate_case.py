@@ -908,7 +908,6 @@ boundaryField
 
 
 def write_case(case: Case, scene_path: Path, out: Path, solver: str):
-    scene = os.path.relpath(scene_path, out) if scene_path.is_absolute() else str(scene_path)
     scene = scene_path.name
     if out.exists():
         # only ever remove what this script made
