@@ -3,6 +3,7 @@
 //! pressure solver, and the coupling protocol's fluid side.
 //!
 //! Map of the modules:
+//! * [`mod@bench`] - the `fluid` benchmark (single-phase jet into the bed, cell_steps_per_s).
 //! * [`case`] - the scene's `[fluid]` table (same keys as the OpenFOAM side) and the jet layout.
 //! * [`geometry`] - level sets and cut-cell moments (volume and area fractions, wall patches).
 //! * [`monitors`] - pressure tap, inlet/outlet pressure and flows as CSV.
@@ -12,6 +13,7 @@
 //! * [`solver`] - Model A gas equations, boundary conditions, projection step.
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod case;
 pub mod error;
 pub mod geometry;
