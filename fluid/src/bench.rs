@@ -5,7 +5,9 @@
 //! the grid (covered ones too), as the coupling grid is what both sides share; the fluid-cell
 //! figure is printed beside it. The OpenFOAM comparison on the same grid is a later step.
 
-use crate::case::{FluidCase, GeometryCase, GeometryKind, GridCase, JetCase, JetModel, MonitorCase};
+use crate::case::{
+    FluidCase, GeometryCase, GeometryKind, GridCase, JetCase, JetModel, MonitorCase,
+};
 use crate::error::Result;
 use crate::solver::ParticleFields;
 use std::time::Instant;

@@ -12,6 +12,9 @@
 //! * [`run`] - the fluid process (coupled via the `coupling` Session, or standalone).
 //! * [`solver`] - Model A gas equations, boundary conditions, projection step.
 #![warn(missing_docs)]
+// Grid code indexes several arrays by the same axis or cell index; index loops say that more
+// plainly than zipped iterators.
+#![allow(clippy::needless_range_loop)]
 
 pub mod bench;
 pub mod case;

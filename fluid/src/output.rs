@@ -30,7 +30,9 @@ pub fn write_vtk(s: &Solver, path: &Path) -> Result<()> {
     )
     .map_err(|e| io(path, e))?;
     let scal = |buf: &mut Vec<u8>, name: &str, v: &[f64]| {
-        buf.extend_from_slice(format!("SCALARS {name} double 1\nLOOKUP_TABLE default\n").as_bytes());
+        buf.extend_from_slice(
+            format!("SCALARS {name} double 1\nLOOKUP_TABLE default\n").as_bytes(),
+        );
         for x in v {
             buf.extend_from_slice(&x.to_be_bytes());
         }
@@ -47,7 +49,11 @@ pub fn write_vtk(s: &Solver, path: &Path) -> Result<()> {
     };
     scal(&mut buf, "p", &s.state.p);
     vect(&mut buf, "U", [&s.state.u[0], &s.state.u[1], &s.state.u[2]]);
-    let gp = [s.pressure_gradient(0), s.pressure_gradient(1), s.pressure_gradient(2)];
+    let gp = [
+        s.pressure_gradient(0),
+        s.pressure_gradient(1),
+        s.pressure_gradient(2),
+    ];
     vect(&mut buf, "grad_p", [&gp[0], &gp[1], &gp[2]]);
     scal(&mut buf, "eps_g", &s.state.eps);
     scal(&mut buf, "kappa", &g.kappa);
@@ -112,7 +118,9 @@ pub fn read_checkpoint(s: &mut Solver, path: &Path) -> Result<()> {
         .and_then(|mut f| f.read_to_end(&mut b))
         .map_err(|e| io(path, e))?;
     if b.len() < 8 || &b[..8] != MAGIC {
-        return Err(bad("not a jetbed fluid checkpoint (magic JBFLCK01 missing)".into()));
+        return Err(bad(
+            "not a jetbed fluid checkpoint (magic JBFLCK01 missing)".into(),
+        ));
     }
     let mut pos = 8;
     let word = |pos: &mut usize| -> Result<[u8; 8]> {
@@ -130,7 +138,10 @@ pub fn read_checkpoint(s: &mut Solver, path: &Path) -> Result<()> {
         *c = u64::from_le_bytes(word(&mut pos)?) as usize;
     }
     if counts != g.counts {
-        return Err(bad(format!("grid counts {:?}, this case has {:?}", counts, g.counts)));
+        return Err(bad(format!(
+            "grid counts {:?}, this case has {:?}",
+            counts, g.counts
+        )));
     }
     let mut hdr = [0.0; 5];
     for h in hdr.iter_mut() {

@@ -38,6 +38,13 @@ struct SyncPtr(*mut f64);
 unsafe impl Sync for SyncPtr {}
 unsafe impl Send for SyncPtr {}
 
+impl SyncPtr {
+    // A method (not the field) so closures capture the whole Sync wrapper.
+    fn ptr(&self) -> *mut f64 {
+        self.0
+    }
+}
+
 impl Level {
     fn n(&self) -> usize {
         self.counts.iter().product()
@@ -145,12 +152,11 @@ impl Level {
         let p = SyncPtr(x.as_mut_ptr());
         let n = x.len();
         (0..ny * nz).into_par_iter().for_each(|row| {
-            let p = p;
             let (j, k) = (row % ny, row / ny);
             // SAFETY: this thread writes only cells of `colour` in its row; every value it reads
             // (neighbours) has the other colour (periodic axes have even counts, checked at build),
             // so no location is written by one thread while another reads or writes it.
-            let xs = unsafe { std::slice::from_raw_parts_mut(p.0, n) };
+            let xs = unsafe { std::slice::from_raw_parts_mut(p.ptr(), n) };
             let i0 = (colour + j + k) % 2;
             let mut i = i0;
             while i < nx {
@@ -170,7 +176,10 @@ impl Level {
         let mut f = [1usize; 3];
         for a in 0..3 {
             let n = self.counts[a];
-            if n % 2 == 0 && n >= 4 && (!self.periodic[a] || (n / 2) % 2 == 0 || n / 2 == 1) {
+            if n.is_multiple_of(2)
+                && n >= 4
+                && (!self.periodic[a] || (n / 2).is_multiple_of(2) || n / 2 == 1)
+            {
                 f[a] = 2;
             }
         }

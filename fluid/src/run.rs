@@ -82,7 +82,8 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         .unwrap_or(1000)
         .max(1);
     let write_interval = case.write_interval.unwrap_or(case.end_time);
-    let mut next_write = (solver.state.t / write_interval).floor() * write_interval + write_interval;
+    let mut next_write =
+        (solver.state.t / write_interval).floor() * write_interval + write_interval;
     let ckpt_path = latest_checkpoint_path(&opts.out);
     let start = Instant::now();
     let start_step = solver.state.step;
@@ -114,7 +115,11 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                 vec![f.beta * f.u_p[2]; n],
             ],
         ),
-        None => (vec![1.0; n], vec![0.0; n], [vec![0.0; n], vec![0.0; n], vec![0.0; n]]),
+        None => (
+            vec![1.0; n],
+            vec![0.0; n],
+            [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+        ),
     };
     if session.is_none() && opts.resume.is_none() {
         solver.set_eps(&fe)?;
@@ -123,7 +128,8 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let end = case.end_time;
     loop {
         let done_steps = solver.state.step - start_step;
-        if solver.state.t >= end * (1.0 - 1e-12) || opts.max_steps.is_some_and(|m| done_steps >= m) {
+        if solver.state.t >= end * (1.0 - 1e-12) || opts.max_steps.is_some_and(|m| done_steps >= m)
+        {
             break;
         }
         let mut dt = solver.stable_dt();
@@ -144,7 +150,10 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         match result {
             Ok(true) => {}
             Ok(false) => {
-                eprintln!("fluid: the DEM side shut down after step {}", solver.state.step);
+                eprintln!(
+                    "fluid: the DEM side shut down after step {}",
+                    solver.state.step
+                );
                 return Ok(summary(&solver, start_step, start));
             }
             Err(e) => {
@@ -224,10 +233,12 @@ fn coupled_step(sess: &mut Session, solver: &mut Solver, dt: f64, first: bool) -
             let n = solver.geom.n_cells();
             let p = m.payload();
             if (m.header.dt_f - dt).abs() > 1e-12 * dt {
-                return Err(FluidError::Coupling(coupling::CouplingError::Protocol(format!(
-                    "dem echoed dt_f = {} for step {k}, fluid sent {dt}",
-                    m.header.dt_f
-                ))));
+                return Err(FluidError::Coupling(coupling::CouplingError::Protocol(
+                    format!(
+                        "dem echoed dt_f = {} for step {k}, fluid sent {dt}",
+                        m.header.dt_f
+                    ),
+                )));
             }
             let pf = ParticleFields {
                 eps_g: &p[..n],

@@ -33,7 +33,11 @@ fn setup(tag: &str) -> (PathBuf, PathBuf, String) {
     std::fs::create_dir_all(&dir).unwrap();
     let case = dir.join("case.toml");
     std::fs::write(&case, CASE).unwrap();
-    (dir.clone(), case, format!("fluidtest_{tag}_{}", std::process::id()))
+    (
+        dir.clone(),
+        case,
+        format!("fluidtest_{tag}_{}", std::process::id()),
+    )
 }
 
 fn spec() -> GridSpec {
@@ -56,7 +60,11 @@ fn fixed_bed_fields(n: usize) -> DemFields {
 fn coupled_fixed_bed_against_analytic() {
     let (dir, case, run) = setup("coupled");
     let child = Command::new(env!("CARGO_BIN_EXE_fluid_native"))
-        .args([case.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()])
+        .args([
+            case.to_str().unwrap(),
+            "--out",
+            dir.join("out").to_str().unwrap(),
+        ])
         .args(["--run", &run, "--steps", "25"])
         .stderr(Stdio::piped())
         .spawn()
@@ -87,13 +95,20 @@ fn coupled_fixed_bed_against_analytic() {
         }
     }
     let out = child.wait_with_output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_eq!(steps, 25);
     let (u, eps, beta, rho) = (0.5, 0.4, 5000.0, 1.2);
     let want_g = -(beta * u / (eps * eps) + rho * 9.81);
     // u_g, grad p of step 24 are the state after 24 steps
     assert!((last_u - u / eps).abs() < 1e-9 * u / eps, "u_g {last_u}");
-    assert!((last_g - want_g).abs() < 1e-9 * want_g.abs(), "grad p {last_g} vs {want_g}");
+    assert!(
+        (last_g - want_g).abs() < 1e-9 * want_g.abs(),
+        "grad p {last_g} vs {want_g}"
+    );
     println!("coupled fixed bed: u_g = {last_u} m/s, grad p = {last_g} Pa/m (analytic {want_g})");
 }
 
@@ -101,7 +116,11 @@ fn coupled_fixed_bed_against_analytic() {
 fn dem_side_vanishing_is_noticed_within_5_s() {
     let (dir, case, run) = setup("liveness");
     let mut child = Command::new(env!("CARGO_BIN_EXE_fluid_native"))
-        .args([case.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()])
+        .args([
+            case.to_str().unwrap(),
+            "--out",
+            dir.join("out").to_str().unwrap(),
+        ])
         .args(["--run", &run])
         .stderr(Stdio::piped())
         .spawn()
@@ -123,17 +142,28 @@ fn dem_side_vanishing_is_noticed_within_5_s() {
         if let Some(st) = child.try_wait().unwrap() {
             break st;
         }
-        assert!(t0.elapsed() < Duration::from_secs(10), "fluid still running after 10 s");
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "fluid still running after 10 s"
+        );
         std::thread::sleep(Duration::from_millis(50));
     };
     let waited = t0.elapsed().as_secs_f64();
     let mut err = String::new();
     use std::io::Read;
-    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
     println!("fluid exited {status} after {waited:.2} s: {}", err.trim());
     assert!(!status.success());
     assert!(waited < 5.0, "noticed after {waited} s");
-    assert!(err.contains("dem") && err.contains("last checkpoint"), "{err}");
+    assert!(
+        err.contains("dem") && err.contains("last checkpoint"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -23,7 +23,13 @@ fn main() -> ExitCode {
     match fluid::bench::bench_fluid(cells, warmup, steps) {
         Ok(b) => {
             println!("scene: single-phase jet into the semicircular bed (EB jets 197 m/s, U = 0.5405 m/s)");
-            println!("cells: {} (fluid {}), dx: {:.4e} m, threads: {}", b.cells, b.fluid_cells, b.dx, rayon::current_num_threads());
+            println!(
+                "cells: {} (fluid {}), dx: {:.4e} m, threads: {}",
+                b.cells,
+                b.fluid_cells,
+                b.dx,
+                rayon::current_num_threads()
+            );
             println!("steps: {} timed after {warmup} warm-up, wall_s: {:.3}, mean dt: {:.3e} s, pressure_iterations: {:.1}", b.steps, b.wall_s, b.dt, b.pressure_iterations);
             println!("cell_steps_per_s: {:.4e}", b.cell_steps_per_s);
             println!("openfoam_cell_steps_per_s: not measured (the OpenFOAM comparison on the same grid is a later step)");

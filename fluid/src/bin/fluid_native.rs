@@ -32,7 +32,9 @@ fn parse() -> Result<RunOptions, String> {
             "--resume" => o.resume = Some(PathBuf::from(val()?)),
             "--steps" => o.max_steps = Some(val()?.parse().map_err(|e| format!("--steps: {e}"))?),
             "--peer-timeout-s" => {
-                let s: f64 = val()?.parse().map_err(|e| format!("--peer-timeout-s: {e}"))?;
+                let s: f64 = val()?
+                    .parse()
+                    .map_err(|e| format!("--peer-timeout-s: {e}"))?;
                 if !(s > 0.0 && s <= 600.0) {
                     return Err(format!("--peer-timeout-s = {s}: allowed (0, 600]"));
                 }
