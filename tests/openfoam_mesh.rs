@@ -374,7 +374,7 @@ fn jetbed_mesh_3p42mm_flow_jets() {
 
 /// The paper's resolution, dx = 1.71 mm (192 x 384 x 96 background), 2 MPI ranks.
 #[test]
-#[ignore = "about 5-10 min and 7 GiB per jet model; run with -- --ignored"]
+#[ignore = "1.71 mm: ~5 min per jet model on an idle machine with 2 ranks (12-32 min measured under load), 7.4 GiB; run with -- --ignored"]
 fn jetbed_mesh_1p71mm_paper() {
     let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     setup();
