@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# Run a coupled CFD-DEM scene: the DEM side (`jetbed run --couple`) and a fluid side, joined
+# by the coupling channels of run NAME (the scene's name).
+#
+#   scripts/run_coupled.sh SCENE.toml [--fluid native|openfoam] [--np N] [--threads T] [--force]
+#
+# Outputs go under target/runs/NAME/: dem/ (particle VTK, time series, checkpoint),
+# fluid/ (fields, monitors/*.csv, checkpoints), dem.log, fluid.log, summary.txt (the report).
+# A finished run is not re-run unless --force is given. If either side fails, the other is
+# stopped and the script says which side failed, why (the tail of its log), and exits non-zero.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+
+usage() { echo "usage: scripts/run_coupled.sh SCENE.toml [--fluid native|openfoam] [--np N] [--threads T] [--force]" >&2; exit 2; }
+[ $# -ge 1 ] || usage
+SCENE="$1"; shift
+FLUID=native; NP=1; THREADS=""; FORCE=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --fluid) FLUID="${2:-}"; shift 2 ;;
+    --np) NP="${2:-}"; shift 2 ;;
+    --threads) THREADS="${2:-}"; shift 2 ;;
+    --force) FORCE=1; shift ;;
+    *) usage ;;
+  esac
+done
+[ -f "$SCENE" ] || { echo "run_coupled: scene file $SCENE not found" >&2; exit 2; }
+case "$FLUID" in native|openfoam) ;; *) echo "run_coupled: --fluid must be native or openfoam, got '$FLUID'" >&2; exit 2 ;; esac
+NAME="$(python3 -c 'import sys,tomllib; print(tomllib.load(open(sys.argv[1],"rb"))["name"])' "$SCENE")"
+RUN_DIR="target/runs/$NAME"
+if [ -f "$RUN_DIR/summary.txt" ] && [ "$FORCE" -eq 0 ]; then
+  echo "run_coupled: $RUN_DIR is a finished run (summary.txt exists); use --force to run it again" >&2
+  exit 3
+fi
+rm -rf "$RUN_DIR"; mkdir -p "$RUN_DIR"
+
+echo "== building (release)"
+cargo build --release -q -p jetbed --bin jetbed
+FLUID_CMD=()
+case "$FLUID" in
+  native)
+    cargo build --release -q -p fluid --bin fluid_native
+    FLUID_CMD=(target/release/fluid_native "$SCENE" --out "$RUN_DIR/fluid" --run "$NAME")
+    ;;
+  openfoam)
+    scripts/setup_openfoam.sh
+    python3 openfoam_case/generate_case.py "$SCENE" "$RUN_DIR/fluid" --np "$NP" --coupled "$NAME"
+    FLUID_CMD=(scripts/openfoam_run.sh "$RUN_DIR/fluid/Allrun")
+    ;;
+esac
+DEM_CMD=(target/release/jetbed run "$SCENE" --couple "$NAME" --quiet --output "$RUN_DIR/dem")
+[ -n "$THREADS" ] && DEM_CMD+=(--threads "$THREADS")
+
+echo "== run $NAME: fluid side $FLUID, outputs in $RUN_DIR"
+T0=$(date +%s.%N)
+"${FLUID_CMD[@]}" > "$RUN_DIR/fluid.log" 2>&1 &
+FLUID_PID=$!
+"${DEM_CMD[@]}" > "$RUN_DIR/dem.log" 2>&1 &
+DEM_PID=$!
+trap 'kill $FLUID_PID $DEM_PID 2>/dev/null || true' INT TERM
+
+# Progress: the DEM side's coupling.csv grows one row per fluid step.
+status_of() { kill -0 "$1" 2>/dev/null && echo running || echo done; }
+shown=""
+while [ "$(status_of $FLUID_PID)" = running ] && [ "$(status_of $DEM_PID)" = running ]; do
+  sleep 5
+  if [ -f "$RUN_DIR/dem/coupling.csv" ]; then
+    last=$(tail -n 2 "$RUN_DIR/dem/coupling.csv" | head -n 1 | awk -F, '{printf "fluid step %s, t = %.4f s", $1, $2}')
+    [ "$last" != "$shown" ] && echo "   $last" && shown="$last"
+  fi
+done
+set +e
+if [ "$(status_of $DEM_PID)" = done ]; then
+  wait $DEM_PID; DEM_RC=$?; FIRST=dem
+else
+  wait $FLUID_PID; FLUID_RC=$?; FIRST=fluid
+fi
+# Give the other side the protocol's liveness window (5 s) to finish or notice, then stop it.
+for _ in $(seq 1 20); do
+  [ "$(status_of $FLUID_PID)" = done ] && [ "$(status_of $DEM_PID)" = done ] && break
+  sleep 0.5
+done
+kill $FLUID_PID $DEM_PID 2>/dev/null
+wait $DEM_PID 2>/dev/null; DEM_RC=${DEM_RC:-$?}
+wait $FLUID_PID 2>/dev/null; FLUID_RC=${FLUID_RC:-$?}
+set -e
+WALL=$(python3 -c "import time,sys; print(f'{time.time()-float(sys.argv[1]):.1f}')" "$T0")
+if [ "$DEM_RC" -ne 0 ] || [ "$FLUID_RC" -ne 0 ]; then
+  echo "run_coupled: run $NAME FAILED after $WALL s (first to stop: $FIRST side; dem exit $DEM_RC, fluid exit $FLUID_RC)" >&2
+  for side in $FIRST dem fluid; do
+    echo "---- last lines of $RUN_DIR/$side.log" >&2
+    tail -n 15 "$RUN_DIR/$side.log" >&2
+  done | awk '!seen[$0]++' >&2
+  exit 1
+fi
+python3 scripts/coupled_report.py "$SCENE" "$RUN_DIR" "$FLUID" "$WALL" | tee "$RUN_DIR/summary.txt"
+echo "results: $RUN_DIR (summary.txt, dem/, fluid/)"
