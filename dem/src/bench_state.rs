@@ -82,13 +82,16 @@ pub fn dense_box(n: usize, cache: &Path, progress: bool) -> Result<BenchState> {
         )
     };
     if let Ok(cp) = crate::checkpoint::load(cache) {
-        if cp.sim.particles.len() == n_lattice(n).0 {
+        if cp.sim.particles.len() == n_lattice(n).0 || (n > BLOCK && cp.sim.particles.len() == n) {
             let sim = cp.sim;
             return Ok(BenchState {
                 description: format!("{} (cached {})", describe(&sim), cache.display()),
                 sim,
             });
         }
+    }
+    if n > BLOCK {
+        return tiled_box(n, cache, progress);
     }
     let (count, per_side, layers) = n_lattice(n);
     let a = 1.02 * BEAD_DIAMETER;
@@ -154,18 +157,67 @@ pub fn dense_box(n: usize, cache: &Path, progress: bool) -> Result<BenchState> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    // Stiffen in 10 steps of ~2x with heavy damping, 50 collision times each, so the soft
+    // Stiffen in 10 steps of ~2x with heavy damping, 100 collision times each, so the soft
     // overlaps relax quasi-statically instead of exploding when the real spring is switched on.
     for s in 1..=10 {
         let kn = 500.0 * (BEAD_KN / 500.0f64).powf(s as f64 / 10.0);
         sim = with_material(sim, bead_coefficients(kn, 0.3))?;
-        sim.run_steps(1000)?;
+        sim.run_steps(2000)?;
     }
     let mut sim = with_material(sim, bead_coefficients(BEAD_KN, BEAD_RESTITUTION))?;
     sim.run_steps(300)?;
     save_cache(cache, &sim)?;
     Ok(BenchState {
         description: describe(&sim),
+        sim,
+    })
+}
+
+/// A box of exactly `n` > [`BLOCK`] beads tiled from the settled block (square base, height about
+/// equal to the width), relaxed 300 steps; cached in `cache`.
+fn tiled_box(n: usize, cache: &Path, progress: bool) -> Result<BenchState> {
+    let block = dense_box(
+        BLOCK,
+        &cache.with_file_name(format!("dense_box_{BLOCK}.bin")),
+        progress,
+    )?
+    .sim;
+    let volume = n as f64 * std::f64::consts::PI / 6.0 * BEAD_DIAMETER.powi(3) / 0.6;
+    let width = volume.cbrt();
+    let walls = box_walls(width, 4.0 * width, width);
+    let sites = tile_block(&block, n, &walls, width, width)?;
+    let mut particles = Particles::default();
+    for (k, x) in sites.iter().enumerate() {
+        particles.push(&ParticleInit {
+            id: k as u32 + 1,
+            position: *x,
+            velocity: [0.0; 3],
+            omega: [0.0; 3],
+            diameter: BEAD_DIAMETER,
+            density: BEAD_DENSITY,
+        });
+    }
+    let coef = bead_coefficients(BEAD_KN, BEAD_RESTITUTION);
+    let tau = run_collision_time(LawChoice::SpringDashpot, &coef, &particles.mass)?;
+    let mut sim = Simulation::new(
+        particles,
+        walls,
+        LawChoice::SpringDashpot,
+        coef,
+        [0.0, -9.81, 0.0],
+        0.05 * tau,
+        0.1 * BEAD_DIAMETER,
+        tau,
+        GuardSettings::default(),
+    )?;
+    sim.run_steps(300)?;
+    save_cache(cache, &sim)?;
+    Ok(BenchState {
+        description: format!(
+            "box of {n} beads tiled from a settled {BLOCK}-bead block, relaxed 300 steps; mean \
+             coordination {:.2}",
+            mean_coordination(&sim)
+        ),
         sim,
     })
 }
@@ -206,9 +258,79 @@ fn save_cache(path: &Path, sim: &Simulation) -> Result<()> {
     )
 }
 
+/// Beads of the settled block that large states are tiled from.
+pub const BLOCK: usize = 20_000;
+
+/// Tiles the settled `block` over x in [0, lx] and z in [0, lz] and upward, keeps the sites
+/// inside every wall, and returns the lowest `count` of them (m). The block is cropped one
+/// diameter from its side walls and 1.5 diameters below its top so the tiles do not carry
+/// wall layering into the seams.
+fn tile_block(
+    block: &Simulation,
+    count: usize,
+    walls: &[Wall],
+    lx: f64,
+    lz: f64,
+) -> Result<Vec<Vec3>> {
+    let bp = &block.particles;
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for x in &bp.position {
+        for k in 0..3 {
+            lo[k] = lo[k].min(x[k]);
+            hi[k] = hi[k].max(x[k]);
+        }
+    }
+    let d = BEAD_DIAMETER;
+    let crop_lo = [lo[0] + d, lo[1], lo[2] + d];
+    let crop_hi = [hi[0] - d, hi[1] - 1.5 * d, hi[2] - d];
+    let period: Vec3 = std::array::from_fn(|k| crop_hi[k] - crop_lo[k] + d);
+    let sites: Vec<Vec3> = bp
+        .position
+        .iter()
+        .filter(|x| (0..3).all(|k| x[k] >= crop_lo[k] && x[k] <= crop_hi[k]))
+        .copied()
+        .collect();
+    let r = 0.5 * d;
+    let (nx, nz) = (
+        (lx / period[0]).ceil() as i64,
+        (lz / period[2]).ceil() as i64,
+    );
+    let mut out: Vec<Vec3> = Vec::new();
+    let mut ty = 0i64;
+    while out.len() < count {
+        if ty > 1000 {
+            return Err(DemError::Insertion {
+                which: "bench state".into(),
+                message: format!("tiling reached only {} of {count} beads", out.len()),
+            });
+        }
+        for tz in 0..nz {
+            for tx in 0..nx {
+                for b in &sites {
+                    let x = [
+                        b[0] - crop_lo[0] + tx as f64 * period[0] + r,
+                        b[1] - crop_lo[1] + ty as f64 * period[1] + r,
+                        b[2] - crop_lo[2] + tz as f64 * period[2] + r,
+                    ];
+                    if x[0] + r <= lx
+                        && x[2] + r <= lz
+                        && walls.iter().all(|w| w.level_set(x, r).0 >= r)
+                    {
+                        out.push(x);
+                    }
+                }
+            }
+        }
+        ty += 1;
+    }
+    out.sort_by(|a, b| a[1].partial_cmp(&b[1]).unwrap());
+    out.truncate(count);
+    Ok(out)
+}
+
 /// The full jet bed: `count` beads in the semicircular bed (jetbed.toml: W = 0.2858 m,
 /// D_mx = 0.15169 m, centre x = Lx / 2 = 0.16416 m, floor y = 0), made by tiling a settled box
-/// block (from [`dense_box`], cached beside `cache`) through the bed, keeping beads inside the
+/// block (from [`dense_box`] with [`BLOCK`] beads, cached beside `cache`) through the bed, keeping beads inside the
 /// level set and below the height that gives `count` beads, then relaxing 200 steps.
 pub fn jet_bed(count: usize, cache: &Path, progress: bool) -> Result<BenchState> {
     let walls = jet_bed_walls();
@@ -235,76 +357,9 @@ pub fn jet_bed(count: usize, cache: &Path, progress: bool) -> Result<BenchState>
             });
         }
     }
-    let block_cache = cache.with_file_name("dense_box_100000.bin");
-    let block = dense_box(100_000, &block_cache, progress)?.sim;
-    let bp = &block.particles;
-    // Block extent: use the walls' box; crop 1.5 d from the side walls so tiles do not carry
-    // wall layering into the seams.
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for x in &bp.position {
-        for k in 0..3 {
-            lo[k] = lo[k].min(x[k]);
-            hi[k] = hi[k].max(x[k]);
-        }
-    }
-    let top_block = hi[1] - 1.5 * BEAD_DIAMETER;
-    let crop_lo = [
-        lo[0] + 1.0 * BEAD_DIAMETER,
-        lo[1],
-        lo[2] + 1.0 * BEAD_DIAMETER,
-    ];
-    let crop_hi = [
-        hi[0] - 1.0 * BEAD_DIAMETER,
-        top_block,
-        hi[2] - 1.0 * BEAD_DIAMETER,
-    ];
-    let period = [
-        crop_hi[0] - crop_lo[0] + BEAD_DIAMETER,
-        crop_hi[1] - crop_lo[1] + BEAD_DIAMETER,
-        crop_hi[2] - crop_lo[2] + BEAD_DIAMETER,
-    ];
-    let block_sites: Vec<usize> = (0..bp.len())
-        .filter(|&i| {
-            (0..3).all(|k| bp.position[i][k] >= crop_lo[k] && bp.position[i][k] <= crop_hi[k])
-        })
-        .collect();
-    // Tiles: x over [0, 0.32832], z over [0, 0.16], y upward until `count` is reached.
-    let mut candidates: Vec<Vec3> = Vec::new();
-    let r = 0.5 * BEAD_DIAMETER;
-    let (nx, nz) = (
-        (0.32832 / period[0]).ceil() as i64,
-        (0.16 / period[2]).ceil() as i64,
-    );
-    let mut ty = 0i64;
-    while candidates.len() < count {
-        if ty > 1000 {
-            return Err(DemError::Insertion {
-                which: "jet_bed".into(),
-                message: "could not reach the requested count".into(),
-            });
-        }
-        let mut layer = Vec::new();
-        for tz in 0..nz {
-            for tx in 0..nx {
-                for &i in &block_sites {
-                    let b = bp.position[i];
-                    let x = [
-                        b[0] - crop_lo[0] + tx as f64 * period[0] + r,
-                        b[1] - crop_lo[1] + ty as f64 * period[1] + r,
-                        b[2] - crop_lo[2] + tz as f64 * period[2] + r,
-                    ];
-                    if walls.iter().all(|w| w.level_set(x, r).0 >= r) {
-                        layer.push(x);
-                    }
-                }
-            }
-        }
-        layer.sort_by(|a, b| a[1].partial_cmp(&b[1]).unwrap());
-        candidates.extend(layer);
-        ty += 1;
-    }
-    candidates.sort_by(|a, b| a[1].partial_cmp(&b[1]).unwrap());
-    candidates.truncate(count);
+    let block_cache = cache.with_file_name(format!("dense_box_{BLOCK}.bin"));
+    let block = dense_box(BLOCK, &block_cache, progress)?.sim;
+    let candidates = tile_block(&block, count, &walls, 0.32832, 0.16)?;
     let mut particles = Particles::default();
     for (k, x) in candidates.iter().enumerate() {
         particles.push(&ParticleInit {
