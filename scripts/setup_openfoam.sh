@@ -15,7 +15,9 @@
 #      tree, FOAM_USER_APPBIN/LIBBIN = target/openfoam/{bin,lib}) and
 #      target/openfoam/run-env.sh (run environment: WM_PROJECT_DIR=/usr/share/openfoam,
 #      our bin/lib first on PATH/LD_LIBRARY_PATH). scripts/openfoam_run.sh wraps the latter.
-#   6. Build our solver(s) under openfoam_case/ with wmake (incremental).
+#   6. Build the coupling library (cargo build --release -p coupling, C ABI) into
+#      target/openfoam/lib, then our solver(s) under openfoam_case/ with wmake
+#      (incremental; jetbedFoam links -lcoupling with an rpath to that folder).
 #
 # It writes into /usr only through apt, and into /etc only the deb-src switch.
 # Facts behind the choices: ../shared/DESIGN.md section 5 and docs/openfoam.md.
@@ -212,6 +214,26 @@ else
     touch "$SRC_DIR/.setup-lninclude"
     say "lnInclude ready ($(elapsed "$t") s)"
 fi
+
+# ---------------------------------------------------------------- 5b. coupling library
+# The C ABI (coupling/include/coupling.h) our solver links against: libcoupling.so, built by
+# cargo from the workspace's Cargo.lock (the same one the DEM side uses), into target/release
+# whatever CARGO_TARGET_DIR says, then copied to target/openfoam/lib (what the solver's
+# Make/options link against and its rpath names) when it changed.
+t=$(date +%s.%N)
+command -v cargo >/dev/null 2>&1 || die "cargo not found (needed to build the coupling library)"
+(cd "$ROOT" && cargo build --release -q -p coupling --target-dir "$ROOT/target" >"$OF_OUT/build-coupling.log" 2>&1) \
+    || { tail -n 30 "$OF_OUT/build-coupling.log" >&2; die "building the coupling library failed; see ${OF_OUT#$ROOT/}/build-coupling.log"; }
+CPL_SO="$ROOT/target/release/libcoupling.so"
+[ -f "$CPL_SO" ] || die "cargo built the coupling package but $CPL_SO is missing"
+if cmp -s "$CPL_SO" "$OF_OUT/lib/libcoupling.so"; then
+    say "coupling library up to date: ${OF_OUT#$ROOT/}/lib/libcoupling.so ($(elapsed "$t") s)"
+else
+    cp -f "$CPL_SO" "$OF_OUT/lib/libcoupling.so.tmp" && mv -f "$OF_OUT/lib/libcoupling.so.tmp" "$OF_OUT/lib/libcoupling.so"
+    say "coupling library -> ${OF_OUT#$ROOT/}/lib/libcoupling.so ($(elapsed "$t") s)"
+fi
+export JETBED_COUPLING_INC="$ROOT/coupling/include"
+export JETBED_COUPLING_LIB="$OF_OUT/lib"
 
 # ---------------------------------------------------------------- 6. our code
 for app in "$ROOT"/openfoam_case/utilities/*/ "$ROOT"/openfoam_case/solver/*/; do

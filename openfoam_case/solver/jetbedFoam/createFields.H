@@ -19,11 +19,11 @@ IOdictionary couplingProperties
     IOobject("couplingProperties", runTime.constant(), mesh, IOobject::MUST_READ, IOobject::NO_WRITE)
 );
 const word exchangeMode(couplingProperties.get<word>("exchange"));
-if (exchangeMode != "none" && exchangeMode != "uniformRate")
+if (exchangeMode != "none" && exchangeMode != "uniformRate" && exchangeMode != "coupled")
 {
     FatalIOErrorInFunction(couplingProperties)
         << "exchange = " << exchangeMode
-        << ": allowed: none, uniformRate (coupled exchange not built yet)"
+        << ": allowed: none, uniformRate, coupled"
         << exit(FatalIOError);
 }
 const scalar epsRate

@@ -27,6 +27,8 @@ Description
     constant/g, constant/couplingProperties:
         exchange      none;            // none: eps_g, beta, beta_up stay as read (fixed bed)
                                        // uniformRate: eps_g += epsRate*dt each step (checks d(eps)/dt)
+                                       // coupled: exchange with the DEM side of run `run`
+        run           NAME;            // coupled only; peerTimeout (5 s), connectTimeout (120 s)
         superficialInlets { inlet (0 0.54 0); }   // U_b = U_s / eps_b set every step
 
     The exchange with the DEM side (coupling library's C ABI) goes in exchangeWithParticles()
@@ -38,6 +40,7 @@ Description
 #include "pimpleControl.H"
 #include "fixedFluxPressureFvPatchScalarField.H"
 #include <cfenv>
+#include "coupledExchange.H"
 
 namespace
 {
@@ -104,6 +107,14 @@ int main(int argc, char *argv[])
     scalar maxDeltaT = GREAT;
     #include "readTimeControls.H"
 
+    // Coupled mode: map the mesh to the coupling grid and do the handshake before the loop.
+    autoPtr<CoupledExchange> coupled;
+    if (exchangeMode == "coupled")
+    {
+        coupled.reset(new CoupledExchange(mesh, couplingProperties));
+    }
+    bool endedByDem = false;
+
     Info<< "\nStarting time loop\n" << endl;
 
     while (runTime.run())
@@ -122,15 +133,36 @@ int main(int argc, char *argv[])
         }
         #include "setDeltaT.H"
 
+        const scalar tOld = runTime.value();
         runTime++;
         Info<< "Time = " << runTime.timeName() << nl << endl;
 
         eps.storeOldTime();
-        exchangeWithParticles
-        (
-            exchangeMode, epsRate, eps, beta, betaUp, U, p,
-            runTime.value(), runTime.deltaTValue()
-        );
+        if (coupled.valid())
+        {
+            // Protocol STEP: u_g, grad p of t_k and dt_f out; eps_g, beta, beta*u_p of
+            // t_k + dt_f back (fields of the step's end, drag implicit in U below).
+            const bool first = coupled->nSteps() == 0;
+            if (!coupled->exchange(tOld, runTime.deltaTValue(), U, p, eps, beta, betaUp))
+            {
+                endedByDem = true;
+                break;
+            }
+            // The 0/ voidage is a placeholder before the first deposit: start d(eps)/dt
+            // from the DEM's first field instead of a jump from it.
+            if (first)
+            {
+                eps.oldTime().primitiveFieldRef() = eps.primitiveField();
+            }
+        }
+        else
+        {
+            exchangeWithParticles
+            (
+                exchangeMode, epsRate, eps, beta, betaUp, U, p,
+                runTime.value(), runTime.deltaTValue()
+            );
+        }
         eps.correctBoundaryConditions();
         epsf = fvc::interpolate(eps);
 
@@ -154,6 +186,11 @@ int main(int argc, char *argv[])
 
         runTime.write();
         runTime.printExecutionTime(Info);
+    }
+
+    if (coupled.valid() && !endedByDem)
+    {
+        coupled->shutdown();
     }
 
     Info<< "End\n" << endl;
