@@ -186,6 +186,21 @@ fn tiled_box(n: usize, cache: &Path, progress: bool) -> Result<BenchState> {
     let width = volume.cbrt();
     let walls = box_walls(width, 4.0 * width, width);
     let sites = tile_block(&block, n, &walls, width, width)?;
+    let sim = relaxed_beads(&sites, walls, 300)?;
+    save_cache(cache, &sim)?;
+    Ok(BenchState {
+        description: format!(
+            "box of {n} beads tiled from a settled {BLOCK}-bead block, relaxed 300 steps; mean \
+             coordination {:.2}",
+            mean_coordination(&sim)
+        ),
+        sim,
+    })
+}
+
+/// Beads of the bead material at rest at `sites` (m) inside `walls`, at dt = tau/20 under
+/// gravity, relaxed `steps` steps.
+fn relaxed_beads(sites: &[Vec3], walls: Vec<Wall>, steps: u64) -> Result<Simulation> {
     let mut particles = Particles::default();
     for (k, x) in sites.iter().enumerate() {
         particles.push(&ParticleInit {
@@ -210,16 +225,8 @@ fn tiled_box(n: usize, cache: &Path, progress: bool) -> Result<BenchState> {
         tau,
         GuardSettings::default(),
     )?;
-    sim.run_steps(300)?;
-    save_cache(cache, &sim)?;
-    Ok(BenchState {
-        description: format!(
-            "box of {n} beads tiled from a settled {BLOCK}-bead block, relaxed 300 steps; mean \
-             coordination {:.2}",
-            mean_coordination(&sim)
-        ),
-        sim,
-    })
+    sim.run_steps(steps)?;
+    Ok(sim)
 }
 
 /// (count, beads per side, layers) of the preparation lattice for about `n` beads.
@@ -360,32 +367,8 @@ pub fn jet_bed(count: usize, cache: &Path, progress: bool) -> Result<BenchState>
     let block_cache = cache.with_file_name(format!("dense_box_{BLOCK}.bin"));
     let block = dense_box(BLOCK, &block_cache, progress)?.sim;
     let candidates = tile_block(&block, count, &walls, 0.32832, 0.16)?;
-    let mut particles = Particles::default();
-    for (k, x) in candidates.iter().enumerate() {
-        particles.push(&ParticleInit {
-            id: k as u32 + 1,
-            position: *x,
-            velocity: [0.0; 3],
-            omega: [0.0; 3],
-            diameter: BEAD_DIAMETER,
-            density: BEAD_DENSITY,
-        });
-    }
     drop(block);
-    let coef = bead_coefficients(BEAD_KN, BEAD_RESTITUTION);
-    let tau = run_collision_time(LawChoice::SpringDashpot, &coef, &particles.mass)?;
-    let mut sim = Simulation::new(
-        particles,
-        walls,
-        LawChoice::SpringDashpot,
-        coef,
-        [0.0, -9.81, 0.0],
-        0.05 * tau,
-        0.1 * BEAD_DIAMETER,
-        tau,
-        GuardSettings::default(),
-    )?;
-    sim.run_steps(200)?;
+    let sim = relaxed_beads(&candidates, walls, 200)?;
     save_cache(cache, &sim)?;
     let top = sim
         .particles
