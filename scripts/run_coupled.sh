@@ -44,9 +44,17 @@ case "$FLUID" in
     FLUID_CMD=(target/release/fluid_native "$SCENE" --out "$RUN_DIR/fluid" --run "$NAME")
     ;;
   openfoam)
-    scripts/setup_openfoam.sh
+    # Setup (idempotent: libcoupling + jetbedFoam), the case from the scene's [fluid] with
+    # `exchange coupled` for run NAME, the mesh (before the DEM side starts, so meshing time
+    # does not count against the handshake's connect timeout), then Allrun runs the solver
+    # (decomposePar and mpirun with --np N > 1), forwards TERM to it and converts the monitors
+    # to fluid/monitors/*.csv (p is in Pa: the solver's pressure is not kinematic).
+    scripts/setup_openfoam.sh > "$RUN_DIR/setup_openfoam.log" 2>&1 \
+      || { tail -n 20 "$RUN_DIR/setup_openfoam.log" >&2; echo "run_coupled: scripts/setup_openfoam.sh failed (log $RUN_DIR/setup_openfoam.log)" >&2; exit 1; }
     python3 openfoam_case/generate_case.py "$SCENE" "$RUN_DIR/fluid" --np "$NP" --coupled "$NAME"
-    FLUID_CMD=(scripts/openfoam_run.sh "$RUN_DIR/fluid/Allrun")
+    scripts/openfoam_mesh.sh "$RUN_DIR/fluid" "$NP" > "$RUN_DIR/mesh.log" 2>&1 \
+      || { tail -n 20 "$RUN_DIR/mesh.log" >&2; echo "run_coupled: meshing failed (log $RUN_DIR/mesh.log)" >&2; exit 1; }
+    FLUID_CMD=("$RUN_DIR/fluid/Allrun")
     ;;
 esac
 DEM_CMD=(target/release/jetbed run "$SCENE" --couple "$NAME" --quiet --output "$RUN_DIR/dem")
