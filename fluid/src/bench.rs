@@ -79,6 +79,7 @@ pub fn jet_case(cells: usize) -> FluidCase {
         }),
         fixed_bed: None,
         native: None,
+        inlet_ramp: None,
     }
 }
 

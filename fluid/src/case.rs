@@ -68,6 +68,76 @@ pub struct FluidCase {
     pub fixed_bed: Option<FixedBedCase>,
     /// Native-solver options.
     pub native: Option<NativeCase>,
+    /// Time-dependent superficial inflow velocity (optional).
+    pub inlet_ramp: Option<InletRampCase>,
+}
+
+/// `[fluid.inlet_ramp]`: the superficial inflow velocity at y = 0 as a piecewise-linear function
+/// of time through the points (`times[i]`, `velocities[i]`): `superficial_velocity` before
+/// `times[0]`, linear between points, `velocities[last]` after the last. Used for the U_mf
+/// procedure (settle, then ramp U slowly). Native solver only.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct InletRampCase {
+    /// Times (s), strictly increasing, >= 0.
+    pub times: Vec<f64>,
+    /// Superficial velocities at those times (m/s), >= 0.
+    pub velocities: Vec<f64>,
+}
+
+impl InletRampCase {
+    /// Checks the table.
+    ///
+    /// # Errors
+    /// [`FluidError::OutOfRange`] naming the key: empty or unequal lengths, times not
+    /// finite / negative / not strictly increasing, velocities not finite or negative.
+    pub fn validate(&self) -> Result<()> {
+        if self.times.is_empty() || self.times.len() != self.velocities.len() {
+            return Err(out_of_range(
+                "fluid.inlet_ramp.times (length)",
+                self.times.len() as f64,
+                format!(
+                    "at least 1 and equal to the length of fluid.inlet_ramp.velocities ({})",
+                    self.velocities.len()
+                ),
+            ));
+        }
+        for (i, &t) in self.times.iter().enumerate() {
+            let prev = if i == 0 { 0.0 } else { self.times[i - 1] };
+            if !(t.is_finite() && t >= 0.0 && (i == 0 || t > prev)) {
+                return Err(out_of_range(
+                    format!("fluid.inlet_ramp.times[{i}] (s)"),
+                    t,
+                    "finite, >= 0 and strictly increasing",
+                ));
+            }
+        }
+        for (i, &v) in self.velocities.iter().enumerate() {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(out_of_range(
+                    format!("fluid.inlet_ramp.velocities[{i}] (m/s)"),
+                    v,
+                    "finite and >= 0",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The superficial velocity at time `t` (m/s); `before` is returned for t < times[0].
+    pub fn velocity(&self, t: f64, before: f64) -> f64 {
+        let (ts, vs) = (&self.times, &self.velocities);
+        if t < ts[0] {
+            return before;
+        }
+        for i in 1..ts.len() {
+            if t <= ts[i] {
+                let w = (t - ts[i - 1]) / (ts[i] - ts[i - 1]);
+                return vs[i - 1] + w * (vs[i] - vs[i - 1]);
+            }
+        }
+        vs[vs.len() - 1]
+    }
 }
 
 /// `[fluid.grid]`.
@@ -264,6 +334,9 @@ impl FluidCase {
         }
         if !(self.end_time.is_finite() && self.end_time > 0.0) {
             return Err(out_of_range("fluid.end_time (s)", self.end_time, "> 0"));
+        }
+        if let Some(r) = &self.inlet_ramp {
+            r.validate()?;
         }
         let len = [
             g.dx * g.cells[0] as f64,
@@ -517,4 +590,60 @@ fn flow_jet(geom: &Geometry, jl: &JetLayout, j: &JetCase, cx: f64) -> Result<Vec
             velocity: [-(jl.side as f64) * u, 0.0, 0.0],
         })
         .collect())
+}
+
+#[cfg(test)]
+mod ramp_tests {
+    use super::*;
+
+    const BASE: &str = r#"
+[fluid]
+superficial_velocity = 0.1
+end_time = 1.0
+dt = 1e-3
+[fluid.grid]
+origin = [0.0, 0.0, 0.0]
+dx = 0.01
+cells = [2, 4, 2]
+[fluid.geometry]
+kind = "box"
+"#;
+
+    #[test]
+    fn inlet_ramp_interpolates_piecewise_linearly() {
+        let c = FluidCase::from_str(&format!(
+            "{BASE}[fluid.inlet_ramp]\ntimes = [0.2, 0.6, 0.8]\nvelocities = [0.0, 0.4, 0.2]\n"
+        ))
+        .unwrap();
+        let r = c.inlet_ramp.clone().unwrap();
+        c.build().unwrap();
+        for (t, want) in [
+            (0.1, 0.1),
+            (0.2, 0.0),
+            (0.4, 0.2),
+            (0.6, 0.4),
+            (0.7, 0.3),
+            (2.0, 0.2),
+        ] {
+            let v = r.velocity(t, c.superficial_velocity);
+            assert!((v - want).abs() < 1e-12, "t = {t}: {v} != {want}");
+        }
+    }
+
+    #[test]
+    fn bad_inlet_ramps_are_rejected_naming_the_key() {
+        for (ramp, key) in [
+            ("times = [0.1, 0.1]\nvelocities = [0.0, 1.0]", "times[1]"),
+            ("times = [0.1]\nvelocities = [0.0, 1.0]", "times (length)"),
+            (
+                "times = [0.1, 0.2]\nvelocities = [0.0, -1.0]",
+                "velocities[1]",
+            ),
+            ("times = [-0.1]\nvelocities = [0.0]", "times[0]"),
+        ] {
+            let c = FluidCase::from_str(&format!("{BASE}[fluid.inlet_ramp]\n{ramp}\n")).unwrap();
+            let e = c.build().err().expect(ramp).to_string();
+            assert!(e.contains(key), "{e}");
+        }
+    }
 }

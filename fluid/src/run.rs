@@ -136,6 +136,11 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         if solver.state.t + dt > end {
             dt = (end - solver.state.t).max(1e-15);
         }
+        if let Some(r) = &case.inlet_ramp {
+            // the inflow of the step's end time (the projection imposes it at t + dt)
+            let u = r.velocity(solver.state.t + dt, case.superficial_velocity);
+            solver.set_side_inflow(1, 0, u)?;
+        }
         let result = match session.as_mut() {
             Some(sess) => coupled_step(sess, &mut solver, dt, first),
             None => {

@@ -368,6 +368,31 @@ impl Solver {
 
     /// Condition of the boundary face of `axis`, `side` at cell `(i, j, k)`.
     #[inline]
+    /// Sets the velocity of every uniform-inflow face on side `side` (0 low, 1 high) of axis
+    /// `axis` to `v` (m/s), for a time-dependent inflow (`[fluid.inlet_ramp]`). Inflow patches
+    /// (jet windows) on that side are changed too; walls and outlets are left alone.
+    ///
+    /// # Errors
+    /// [`FluidError::OutOfRange`] if `v` is not finite and >= 0.
+    pub fn set_side_inflow(&mut self, axis: usize, side: usize, v: f64) -> Result<()> {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(out_of_range(
+                format!("inflow velocity of side {axis}/{side} (m/s)"),
+                v,
+                "finite and >= 0",
+            ));
+        }
+        if let FaceBc::Inflow(_) = self.boundaries.sides[axis][side] {
+            self.boundaries.sides[axis][side] = FaceBc::Inflow(v);
+        }
+        for bc in self.face_bc[axis][side].iter_mut() {
+            if let FaceBc::Inflow(_) = bc {
+                *bc = FaceBc::Inflow(v);
+            }
+        }
+        Ok(())
+    }
+
     fn bc(&self, axis: usize, side: usize, ijk: [usize; 3]) -> FaceBc {
         let (t1, t2) = tangential(axis);
         self.face_bc[axis][side][ijk[t1] + self.geom.counts[t1] * ijk[t2]]
