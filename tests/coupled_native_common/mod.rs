@@ -1,0 +1,184 @@
+//! Shared helpers of the coupled validations with the Rust-native fluid side
+//! (tests/coupled_native_*.rs): run a scene through `scripts/run_coupled.sh --fluid native
+//! --force`, read the fluid side's monitors and VTK fields, append to
+//! target/validation/results.csv.
+#![allow(dead_code)]
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+/// Gravity (m/s^2), as the scenes.
+pub const G: f64 = 9.81;
+/// The jet-bed beads (../shared/reference/jetbed.toml).
+pub const D_P: f64 = 0.001231;
+/// Bead density (kg/m^3).
+pub const RHO_P: f64 = 2615.0;
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Runs `scenes/validation/NAME.toml` through the launch script; returns the run folder and
+/// the wall time (s). Panics with the script's output if it fails.
+pub fn run_scene(scene: &str, run_name: &str) -> (PathBuf, f64) {
+    let t0 = Instant::now();
+    let out = Command::new("bash")
+        .current_dir(root())
+        .args([
+            "scripts/run_coupled.sh",
+            &format!("scenes/validation/{scene}.toml"),
+            "--fluid",
+            "native",
+            "--force",
+        ])
+        .output()
+        .expect("bash scripts/run_coupled.sh");
+    let wall = t0.elapsed().as_secs_f64();
+    let text = format!(
+        "{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    println!("{text}");
+    assert!(out.status.success(), "run_coupled.sh failed:\n{text}");
+    (root().join("target/runs").join(run_name), wall)
+}
+
+/// (time, value) pairs of column `col` of a monitor CSV.
+pub fn series(path: &Path, col: &str) -> Vec<(f64, f64)> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = head.iter().position(|h| *h == col).expect(col);
+    lines
+        .filter(|l| !l.is_empty())
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            (f[0], f[k])
+        })
+        .collect()
+}
+
+/// Inlet-plane minus outlet-plane pressure (Pa) per monitor time.
+pub fn bed_pressure_drop(run: &Path) -> Vec<(f64, f64)> {
+    let m = run.join("fluid/monitors");
+    let pin = series(&m.join("inletPressure.csv"), "areaAverage(p)");
+    let pout = series(&m.join("outletPressure.csv"), "areaAverage(p)");
+    assert_eq!(pin.len(), pout.len());
+    pin.iter()
+        .zip(&pout)
+        .map(|(a, b)| {
+            assert_eq!(a.0, b.0);
+            (a.0, a.1 - b.1)
+        })
+        .collect()
+}
+
+/// Mean of the values with t0 <= t <= t1 (panics if none).
+pub fn mean_between(s: &[(f64, f64)], t0: f64, t1: f64) -> f64 {
+    let v: Vec<f64> = s
+        .iter()
+        .filter(|(t, _)| *t >= t0 - 1e-12 && *t <= t1 + 1e-12)
+        .map(|p| p.1)
+        .collect();
+    assert!(!v.is_empty(), "no samples in [{t0}, {t1}]");
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+/// A fluid VTK file (legacy binary STRUCTURED_POINTS written by fluid/src/output.rs).
+pub struct Vtk {
+    pub t: f64,
+    pub counts: [usize; 3],
+    pub dx: f64,
+    pub eps_g: Vec<f64>,
+    pub u: Vec<[f64; 3]>,
+}
+
+fn find(hay: &[u8], needle: &[u8]) -> usize {
+    hay.windows(needle.len())
+        .position(|w| w == needle)
+        .unwrap_or_else(|| panic!("{} not in VTK", String::from_utf8_lossy(needle)))
+}
+
+pub fn read_vtk(path: &Path) -> Vtk {
+    let b = std::fs::read(path).unwrap();
+    let head = String::from_utf8_lossy(&b[..find(&b, b"CELL_DATA")]).to_string();
+    let t: f64 = head.split("t = ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    let dims: Vec<usize> = head.split("DIMENSIONS ").nth(1).unwrap().lines().next().unwrap()
+        .split(' ').map(|x| x.parse::<usize>().unwrap() - 1).collect();
+    let dx: f64 = head.split("SPACING ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    let n = dims.iter().product::<usize>();
+    let f64s = |tag: &[u8], m: usize| -> Vec<f64> {
+        let s = find(&b, tag) + tag.len();
+        (0..n * m)
+            .map(|i| f64::from_be_bytes(b[s + 8 * i..s + 8 * i + 8].try_into().unwrap()))
+            .collect()
+    };
+    let eps_g = f64s(b"SCALARS eps_g double 1\nLOOKUP_TABLE default\n", 1);
+    let uu = f64s(b"VECTORS U double\n", 3);
+    Vtk {
+        t,
+        counts: [dims[0], dims[1], dims[2]],
+        dx,
+        eps_g,
+        u: uu.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
+    }
+}
+
+/// All fluid VTK files of a run, in time order.
+pub fn vtk_files(run: &Path) -> Vec<Vtk> {
+    let mut p: Vec<PathBuf> = std::fs::read_dir(run.join("fluid/vtk"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    p.sort();
+    p.iter().map(|x| read_vtk(x)).collect()
+}
+
+/// Horizontal (x-z) mean of eps_g per y layer (box geometry: every cell is fluid).
+pub fn layer_voidage(v: &Vtk) -> Vec<f64> {
+    let [nx, ny, nz] = v.counts;
+    (0..ny)
+        .map(|j| {
+            let mut s = 0.0;
+            for k in 0..nz {
+                for i in 0..nx {
+                    s += v.eps_g[i + nx * (j + ny * k)];
+                }
+            }
+            s / (nx * nz) as f64
+        })
+        .collect()
+}
+
+/// Bisection for the root of a function increasing in x on [lo, hi].
+pub fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    assert!(f(lo) < 0.0 && f(hi) > 0.0, "root not bracketed");
+    for _ in 0..200 {
+        let m = 0.5 * (lo + hi);
+        if f(m) > 0.0 {
+            hi = m;
+        } else {
+            lo = m;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Appends `case,quantity,reference,value,rel_error,wall_s` to target/validation/results.csv
+/// (header written if the file is new); one write per line, O_APPEND, so concurrent writers
+/// do not interleave.
+pub fn record(case: &str, quantity: &str, reference: f64, value: f64, wall_s: f64) {
+    let dir = root().join("target/validation");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("results.csv");
+    if let Ok(mut f) = std::fs::OpenOptions::new().write(true).create_new(true).open(&path) {
+        f.write_all(b"case,quantity,reference,value,rel_error,wall_s\n").unwrap();
+    }
+    let rel = (value - reference) / reference;
+    let line = format!("{case},{quantity},{reference:.6e},{value:.6e},{rel:.4e},{wall_s:.1}\n");
+    let mut f = std::fs::OpenOptions::new().append(true).open(&path).unwrap();
+    f.write_all(line.as_bytes()).unwrap();
+}
