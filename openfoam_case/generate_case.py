@@ -982,7 +982,8 @@ value           {v3(case.gravity)};
     if coupled is not None:
         exchange = f"""exchange        coupled;
 run             {coupled};
-peerTimeout     5;      // s without DATA or heartbeat from the DEM side before giving up
+peerTimeout     3;      // s without DATA or heartbeat from the DEM side before giving up (the
+                        // survivor must exit within 5 s of a kill: 3 s + 0.25 s wait slice + exit)
 connectTimeout  120;    // s to wait for the DEM side at start
 """
     else:

@@ -125,8 +125,11 @@ fn kill_and_watch(name: &str, victim: Victim) -> (f64, PathBuf) {
     let _g = LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let t0 = Instant::now();
     let scene = scene_copy(name);
-    let (mut child, log) = start(&scene, name);
     let run = root().join("target/runs").join(name);
+    // This test's own run folder: a previous run's coupling.csv and solver.pid must not be
+    // mistaken for this run's.
+    let _ = std::fs::remove_dir_all(&run);
+    let (mut child, log) = start(&scene, name);
     let csv = run.join("dem/coupling.csv");
     // Setup, builds and meshing may take minutes on a fresh machine.
     let deadline = Instant::now() + Duration::from_secs(900);
