@@ -83,7 +83,7 @@ public:
         mesh_(mesh),
         run_(cplDict.get<Foam::word>("run")),
         s_(nullptr),
-        peerTimeout_(cplDict.lookupOrDefault<Foam::scalar>("peerTimeout", 5.0)),
+        peerTimeout_(cplDict.lookupOrDefault<Foam::scalar>("peerTimeout", 3.0)),
         connectTimeout_(cplDict.lookupOrDefault<Foam::scalar>("connectTimeout", 120.0)),
         nSteps_(0)
     {

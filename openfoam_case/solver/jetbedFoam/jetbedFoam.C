@@ -28,7 +28,7 @@ Description
         exchange      none;            // none: eps_g, beta, beta_up stay as read (fixed bed)
                                        // uniformRate: eps_g += epsRate*dt each step (checks d(eps)/dt)
                                        // coupled: exchange with the DEM side of run `run`
-        run           NAME;            // coupled only; peerTimeout (5 s), connectTimeout (120 s)
+        run           NAME;            // coupled only; peerTimeout (3 s), connectTimeout (120 s)
         superficialInlets { inlet (0 0.54 0); }   // U_b = U_s / eps_b set every step
 
     The exchange with the DEM side (coupling library's C ABI) goes in exchangeWithParticles()
