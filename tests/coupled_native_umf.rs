@@ -1,6 +1,6 @@
 //! Validation 4 (issues 5/6): U_mf from a slow velocity ramp, the paper's procedure shortened,
 //! coupled through `scripts/run_coupled.sh scenes/validation/umf.toml --fluid native`
-//! (`[fluid.inlet_ramp]`: settle with no flow for 0.15 s, then U from 0.2 to 0.7 m/s over
+//! (`[fluid.inlet_ramp]`: settle with no flow for 0.15 s, then U from 0.4 to 1.0 m/s over
 //! 0.3 s). Measured U_mf: the superficial velocity at which the bed pressure drop (inlet -
 //! outlet, less the gas column's weight) first reaches 99 % of the buoyant weight per area.
 //! Reference: the Wen-Yu force balance of the same bed at its packed voidage, solved here by
@@ -60,7 +60,7 @@ fn minimum_fluidization_velocity_from_a_ramp_matches_the_wen_yu_force_balance() 
         5.0,
     );
     // the ramp, as in the scene
-    let ramp = |t: f64| 0.2 + (0.7 - 0.2) * (t - 0.15) / 0.3;
+    let ramp = |t: f64| 0.4 + (1.0 - 0.4) * (t - 0.15) / 0.3;
     let cross = dp
         .iter()
         .find(|(t, p)| *t > 0.15 && p - RHO_G * G * h >= 0.99 * weight)
