@@ -128,7 +128,11 @@ pub fn run_dem_side(
         dx: gas.grid.dx,
         counts: gas.grid.cells,
     };
-    let mut session = Session::connect_dem(&SessionConfig::new(run), &spec).map_err(|e| {
+    // The DEM side only listens between fluid steps; its subcycles can take a second or two,
+    // so it allows 2 s of silence (not the default 3 s) to report a dead fluid side within 5 s.
+    let mut cfg = SessionConfig::new(run);
+    cfg.peer_timeout = std::time::Duration::from_secs(2);
+    let mut session = Session::connect_dem(&cfg, &spec).map_err(|e| {
         anyhow::anyhow!("DEM side: connecting to the fluid side of run `{run}`: {e}")
     })?;
     let grid = session.grid().clone();

@@ -65,7 +65,13 @@ fn single_bead_settles_at_the_wen_yu_terminal_velocity() {
          max gas speed {u_gas_max:.3e} m/s ({:.3} % of u_t); wall {wall:.1} s",
         100.0 * u_gas_max / ut_1
     );
-    record("coupled_native_settling", "terminal_velocity_m_s", ut_1, v, wall);
+    record(
+        "coupled_native_settling",
+        "terminal_velocity_m_s",
+        ut_1,
+        v,
+        wall,
+    );
     assert!(
         u_gas_max < 0.005 * ut_1,
         "the bead's back-reaction moves the gas at {u_gas_max} m/s, not negligible against u_t = {ut_1}"

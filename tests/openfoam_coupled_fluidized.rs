@@ -28,8 +28,14 @@ fn series(path: &Path, col: &str) -> Vec<(f64, f64)> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let it = header.iter().position(|h| *h == "Time").expect("Time column");
-    let ic = header.iter().position(|h| *h == col).unwrap_or_else(|| panic!("{col} column in {header:?}"));
+    let it = header
+        .iter()
+        .position(|h| *h == "Time")
+        .expect("Time column");
+    let ic = header
+        .iter()
+        .position(|h| *h == col)
+        .unwrap_or_else(|| panic!("{col} column in {header:?}"));
     lines
         .filter(|l| !l.trim().is_empty())
         .map(|l| {
@@ -47,7 +53,11 @@ fn fluidized_bed_pressure_drop_equals_buoyant_weight() {
     let dir = root().join("target/openfoam-helper/scenes");
     std::fs::create_dir_all(&dir).unwrap();
     let scene = dir.join(format!("{name}.toml"));
-    std::fs::write(&scene, text.replace("name = \"fluidized_column\"", &format!("name = \"{name}\""))).unwrap();
+    std::fs::write(
+        &scene,
+        text.replace("name = \"fluidized_column\"", &format!("name = \"{name}\"")),
+    )
+    .unwrap();
 
     let t0 = Instant::now();
     let out = Command::new(root().join("scripts/run_coupled.sh"))
@@ -81,12 +91,16 @@ fn fluidized_bed_pressure_drop_equals_buoyant_weight() {
 
     let mon = root().join("target/runs").join(name).join("fluid/monitors");
     let pin = series(&mon.join("inletPressure.csv"), "areaAverage(p)");
-    let pout: std::collections::HashMap<u64, f64> = series(&mon.join("outletPressure.csv"), "areaAverage(p)")
-        .into_iter()
-        .map(|(t, p)| ((t * 1e9).round() as u64, p))
-        .collect();
+    let pout: std::collections::HashMap<u64, f64> =
+        series(&mon.join("outletPressure.csv"), "areaAverage(p)")
+            .into_iter()
+            .map(|(t, p)| ((t * 1e9).round() as u64, p))
+            .collect();
     let t_end = pin.last().unwrap().0;
-    assert!((t_end - 0.1).abs() < 1e-9, "run ended at t = {t_end}, expected 0.1 s");
+    assert!(
+        (t_end - 0.1).abs() < 1e-9,
+        "run ended at t = {t_end}, expected 0.1 s"
+    );
     let dps: Vec<f64> = pin
         .iter()
         .filter(|(t, _)| *t >= 0.5 * t_end)
@@ -101,10 +115,17 @@ fn fluidized_bed_pressure_drop_equals_buoyant_weight() {
     let path = root().join("target/validation/results.csv");
     std::fs::create_dir_all(path.parent().unwrap()).unwrap();
     let new = !path.exists();
-    let mut f = OpenOptions::new().create(true).append(true).open(&path).unwrap();
+    let mut f = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .unwrap();
     if new {
         writeln!(f, "case,quantity,reference,value,rel_error,wall_s").unwrap();
     }
     writeln!(f, "openfoam_coupled_fluidized_column,bed_pressure_drop_Pa,{reference:.4},{mean:.4},{rel:.5},{wall:.1}").unwrap();
-    assert!(rel.abs() < 0.03, "bed pressure drop {mean:.3} Pa vs {reference:.3} Pa: {rel:+.4} (tolerance 3 %)");
+    assert!(
+        rel.abs() < 0.03,
+        "bed pressure drop {mean:.3} Pa vs {reference:.3} Pa: {rel:+.4} (tolerance 3 %)"
+    );
 }

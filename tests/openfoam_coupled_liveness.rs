@@ -13,6 +13,7 @@
 //!   the column.
 //! * DEM killed: jetbedFoam must exit within 5 s, non-zero, its log showing the library's
 //!   message ("dead or not answering").
+//!
 //! In both cases run_coupled.sh must exit non-zero and say the run FAILED.
 //!
 //! Run: `CARGO_TARGET_DIR=target/openfoam-helper cargo test --release --test openfoam_coupled_liveness`
@@ -72,7 +73,12 @@ fn alive(pid: u32) -> bool {
 
 fn ppid(pid: u32) -> Option<u32> {
     let s = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-    s.rsplit_once(')')?.1.split_whitespace().nth(1)?.parse().ok()
+    s.rsplit_once(')')?
+        .1
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()
 }
 
 fn cmdline(pid: u32) -> String {
@@ -84,7 +90,9 @@ fn cmdline(pid: u32) -> String {
 /// The DEM process: the child of run_coupled.sh (pid `parent`) running `jetbed run ... --couple`.
 fn dem_pid(parent: u32) -> Option<u32> {
     for e in std::fs::read_dir("/proc").ok()?.flatten() {
-        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else { continue };
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
         if ppid(pid) == Some(parent) {
             let c = cmdline(pid);
             if c.contains("target/release/jetbed run") && c.contains("--couple") {
@@ -96,7 +104,9 @@ fn dem_pid(parent: u32) -> Option<u32> {
 }
 
 fn data_rows(p: &Path) -> usize {
-    std::fs::read_to_string(p).map(|s| s.lines().count().saturating_sub(1)).unwrap_or(0)
+    std::fs::read_to_string(p)
+        .map(|s| s.lines().count().saturating_sub(1))
+        .unwrap_or(0)
 }
 
 fn append_result(case: &str, quantity: &str, reference: f64, value: f64, wall_s: f64) {
@@ -104,7 +114,11 @@ fn append_result(case: &str, quantity: &str, reference: f64, value: f64, wall_s:
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("results.csv");
     let new = !path.exists();
-    let mut f = OpenOptions::new().create(true).append(true).open(&path).unwrap();
+    let mut f = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .unwrap();
     if new {
         writeln!(f, "case,quantity,reference,value,rel_error,wall_s").unwrap();
     }
@@ -149,7 +163,9 @@ fn kill_and_watch(name: &str, victim: Victim) -> (f64, PathBuf) {
         .parse()
         .unwrap();
     assert_eq!(
-        std::fs::read_to_string(format!("/proc/{solver}/comm")).unwrap().trim(),
+        std::fs::read_to_string(format!("/proc/{solver}/comm"))
+            .unwrap()
+            .trim(),
         "jetbedFoam",
         "solver.pid does not name the jetbedFoam process"
     );
@@ -158,7 +174,10 @@ fn kill_and_watch(name: &str, victim: Victim) -> (f64, PathBuf) {
         Victim::Fluid => (solver, dem, "DEM side"),
         Victim::Dem => (dem, solver, "fluid side (jetbedFoam)"),
     };
-    let st = Command::new("kill").args(["-9", &kill.to_string()]).status().unwrap();
+    let st = Command::new("kill")
+        .args(["-9", &kill.to_string()])
+        .status()
+        .unwrap();
     assert!(st.success());
     let tk = Instant::now();
     while alive(survivor) && tk.elapsed() < Duration::from_secs(30) {
@@ -168,11 +187,29 @@ fn kill_and_watch(name: &str, victim: Victim) -> (f64, PathBuf) {
     let st = child.wait().unwrap();
     let out = std::fs::read_to_string(&log).unwrap_or_default();
     println!("{out}");
-    println!("{name}: {who} exited {exit_s:.2} s after the kill (total test {:.1} s)", t0.elapsed().as_secs_f64());
-    append_result(name, "survivor_exit_after_kill_s", 5.0, exit_s, t0.elapsed().as_secs_f64());
-    assert!(exit_s < 5.0, "{who} took {exit_s:.2} s (limit 5 s) to exit after the peer was killed");
-    assert!(!st.success(), "run_coupled.sh exited 0 after a side was killed");
-    assert!(out.contains("FAILED"), "run_coupled.sh did not report the failure:\n{out}");
+    println!(
+        "{name}: {who} exited {exit_s:.2} s after the kill (total test {:.1} s)",
+        t0.elapsed().as_secs_f64()
+    );
+    append_result(
+        name,
+        "survivor_exit_after_kill_s",
+        5.0,
+        exit_s,
+        t0.elapsed().as_secs_f64(),
+    );
+    assert!(
+        exit_s < 5.0,
+        "{who} took {exit_s:.2} s (limit 5 s) to exit after the peer was killed"
+    );
+    assert!(
+        !st.success(),
+        "run_coupled.sh exited 0 after a side was killed"
+    );
+    assert!(
+        out.contains("FAILED"),
+        "run_coupled.sh did not report the failure:\n{out}"
+    );
     (exit_s, run)
 }
 
@@ -189,14 +226,25 @@ fn dem_side_exits_with_checkpoint_when_fluid_is_killed() {
     assert_eq!(pos.len(), 3000);
     for p in pos {
         assert!(p.iter().all(|v| v.is_finite()));
-        assert!(p[0] > -1e-3 && p[0] < 0.026 && p[1] > -1e-3 && p[1] < 0.101 && p[2] > -1e-3 && p[2] < 0.0135, "{p:?}");
+        assert!(
+            p[0] > -1e-3
+                && p[0] < 0.026
+                && p[1] > -1e-3
+                && p[1] < 0.101
+                && p[2] > -1e-3
+                && p[2] < 0.0135,
+            "{p:?}"
+        );
     }
     let step: u64 = std::fs::read_to_string(run.join("dem/checkpoint_fluid_step.txt"))
         .unwrap()
         .trim()
         .parse()
         .unwrap();
-    assert!(step >= 20, "checkpoint at fluid step {step}, expected >= 20");
+    assert!(
+        step >= 20,
+        "checkpoint at fluid step {step}, expected >= 20"
+    );
 }
 
 #[test]
@@ -207,5 +255,8 @@ fn fluid_side_exits_when_dem_is_killed() {
         fl.contains("dead or not answering"),
         "fluid log does not show the library's message about the dead DEM side:\n{fl}"
     );
-    assert!(fl.contains("jetbedFoam exited with status"), "Allrun did not report the solver's non-zero exit:\n{fl}");
+    assert!(
+        fl.contains("jetbedFoam exited with status"),
+        "Allrun did not report the solver's non-zero exit:\n{fl}"
+    );
 }

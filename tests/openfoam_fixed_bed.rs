@@ -50,8 +50,7 @@ fn last_value(path: &PathBuf) -> f64 {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let line = text
         .lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .last()
+        .rfind(|l| !l.starts_with('#') && !l.trim().is_empty())
         .expect("no rows");
     line.split_whitespace()
         .last()

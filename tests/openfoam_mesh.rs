@@ -192,7 +192,7 @@ fn check(dx: f64, jets: &str, np: usize) -> Vec<String> {
         let rel = (value - reference) / reference;
         println!("{label}: {q}: value {value:.6e}, reference {reference:.6e}, rel. error {rel:+.3e} (tolerance {tol:.1e})");
         append_result(&label, q, reference, value, m.wall_s);
-        if !(rel.abs() <= tol) {
+        if rel.abs() > tol || rel.is_nan() {
             return Some(format!(
                 "{q}: {value:.6e} vs {reference:.6e} (rel {rel:+.3e} > {tol:.1e})"
             ));

@@ -642,7 +642,7 @@ kind = "box"
             ("times = [-0.1]\nvelocities = [0.0]", "times[0]"),
         ] {
             let c = FluidCase::from_str(&format!("{BASE}[fluid.inlet_ramp]\n{ramp}\n")).unwrap();
-            let e = c.build().err().expect(ramp).to_string();
+            let e = c.build().expect_err(ramp).to_string();
             assert!(e.contains(key), "{e}");
         }
     }

@@ -105,10 +105,34 @@ fn find(hay: &[u8], needle: &[u8]) -> usize {
 pub fn read_vtk(path: &Path) -> Vtk {
     let b = std::fs::read(path).unwrap();
     let head = String::from_utf8_lossy(&b[..find(&b, b"CELL_DATA")]).to_string();
-    let t: f64 = head.split("t = ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
-    let dims: Vec<usize> = head.split("DIMENSIONS ").nth(1).unwrap().lines().next().unwrap()
-        .split(' ').map(|x| x.parse::<usize>().unwrap() - 1).collect();
-    let dx: f64 = head.split("SPACING ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    let t: f64 = head
+        .split("t = ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let dims: Vec<usize> = head
+        .split("DIMENSIONS ")
+        .nth(1)
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .split(' ')
+        .map(|x| x.parse::<usize>().unwrap() - 1)
+        .collect();
+    let dx: f64 = head
+        .split("SPACING ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
     let n = dims.iter().product::<usize>();
     let f64s = |tag: &[u8], m: usize| -> Vec<f64> {
         let s = find(&b, tag) + tag.len();
@@ -174,11 +198,19 @@ pub fn record(case: &str, quantity: &str, reference: f64, value: f64, wall_s: f6
     let dir = root().join("target/validation");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("results.csv");
-    if let Ok(mut f) = std::fs::OpenOptions::new().write(true).create_new(true).open(&path) {
-        f.write_all(b"case,quantity,reference,value,rel_error,wall_s\n").unwrap();
+    if let Ok(mut f) = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&path)
+    {
+        f.write_all(b"case,quantity,reference,value,rel_error,wall_s\n")
+            .unwrap();
     }
     let rel = (value - reference) / reference;
     let line = format!("{case},{quantity},{reference:.6e},{value:.6e},{rel:.4e},{wall_s:.1}\n");
-    let mut f = std::fs::OpenOptions::new().append(true).open(&path).unwrap();
+    let mut f = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&path)
+        .unwrap();
     f.write_all(line.as_bytes()).unwrap();
 }
