@@ -21,10 +21,11 @@
 
 use anyhow::{bail, ensure, Context, Result};
 use clap::Parser;
-use dem::contact::damping_factor_from_restitution;
+use dem::contact::PairCoefficients;
 use dem::insert::{read_liggghts_data, write_liggghts_data, InsertSpec};
 use dem::particles::Particles;
 use dem::scene::{ContactSection, WallSpec};
+use dem::sim::LawChoice;
 use dem::vec3::*;
 use dem::{Scene, Simulation};
 use std::fmt::Write as _;
@@ -231,66 +232,44 @@ struct Hooke {
 
 /// Particle-particle and particle-wall coefficients of a `liggghts_hooke` scene.
 fn hooke_of(scene: &Scene) -> Result<(Hooke, Hooke)> {
-    match &scene.contact {
-        ContactSection::LiggghtsHooke {
-            kn,
-            kt,
-            gamman,
-            gammat,
-            friction,
-            gamman_wall,
-            gammat_wall,
-            friction_wall,
-        } => {
-            let pp = Hooke {
-                kn: *kn,
-                kt: *kt,
-                gamman: *gamman,
-                gammat: *gammat,
-                mu: *friction,
-            };
-            let pw = Hooke {
-                gamman: gamman_wall.unwrap_or(*gamman),
-                gammat: gammat_wall.unwrap_or(*gammat),
-                mu: friction_wall.unwrap_or(*friction),
-                ..pp
-            };
-            Ok((pp, pw))
-        }
-        _ => bail!("LIGGGHTS input needs a liggghts_hooke scene"),
-    }
+    // The scene resolves its own defaults (wall values falling back to particle values).
+    let (law, c) = scene.coefficients();
+    ensure!(
+        law == LawChoice::LiggghtsHooke,
+        "LIGGGHTS input needs a liggghts_hooke scene"
+    );
+    let hooke = |p: &PairCoefficients| Hooke {
+        kn: p.kn,
+        kt: p.kt,
+        gamman: p.normal_damping,
+        gammat: p.tangential_damping,
+        mu: p.friction,
+    };
+    Ok((hooke(&c.pp), hooke(&c.pw)))
 }
 
 /// The `liggghts_hooke` scene equivalent to a `spring_dashpot` one for equal masses `m` (kg):
 /// eta_n = c(e) sqrt(m_eff k_n) = m_eff gamma_n gives gamma_n = c(e) sqrt(k_n / m_eff), with
 /// m_eff = m/2 between particles and m at walls; k_t and eta_t / eta_n carry over.
 fn hooke_equivalent(scene: &Scene, m: f64) -> Result<Scene> {
-    let ContactSection::SpringDashpot {
-        spring_constant: kn,
-        restitution,
-        friction,
-        restitution_wall,
-        friction_wall,
-        tangential_stiffness_ratio,
-        tangential_damping_ratio,
-    } = &scene.contact
-    else {
-        bail!("hooke_equivalent needs a spring_dashpot scene");
-    };
-    let td = tangential_damping_ratio.unwrap_or(0.5);
-    let gpp = damping_factor_from_restitution(*restitution) * (kn / (0.5 * m)).sqrt();
-    let gpw =
-        damping_factor_from_restitution(restitution_wall.unwrap_or(*restitution)) * (kn / m).sqrt();
+    // The spring-dashpot coefficients as the scene resolves them (k_t, eta_t / eta_n, c(e)).
+    let (law, c) = scene.coefficients();
+    ensure!(
+        law == LawChoice::SpringDashpot,
+        "hooke_equivalent needs a spring_dashpot scene"
+    );
+    let gpp = c.pp.normal_damping * (c.pp.kn / (0.5 * m)).sqrt();
+    let gpw = c.pw.normal_damping * (c.pw.kn / m).sqrt();
     let mut s = scene.clone();
     s.contact = ContactSection::LiggghtsHooke {
-        kn: *kn,
-        kt: kn * tangential_stiffness_ratio.unwrap_or(2.0 / 7.0),
+        kn: c.pp.kn,
+        kt: c.pp.kt,
         gamman: gpp,
-        gammat: td * gpp,
-        friction: *friction,
+        gammat: c.pp.tangential_damping * gpp,
+        friction: c.pp.friction,
         gamman_wall: Some(gpw),
-        gammat_wall: Some(td * gpw),
-        friction_wall: Some(friction_wall.unwrap_or(*friction)),
+        gammat_wall: Some(c.pw.tangential_damping * gpw),
+        friction_wall: Some(c.pw.friction),
     };
     Ok(s)
 }
