@@ -133,17 +133,10 @@ impl NeighbourList {
         }
     }
 
-    /// True when some particle moved more than half the skin since the last build
-    /// (or when there has been no build).
-    pub fn needs_rebuild(&self, position: &[Vec3]) -> bool {
-        if self.position_at_build.len() != position.len() {
-            return true;
-        }
-        let limit2 = (0.5 * self.skin).powi(2);
-        position
-            .par_iter()
-            .zip(self.position_at_build.par_iter())
-            .any(|(x, x0)| norm2(sub(*x, *x0)) > limit2)
+    /// Squared displacement since the last build beyond which the list must be rebuilt
+    /// (half the skin, squared), m^2.
+    pub fn rebuild_displacement2(&self) -> f64 {
+        (0.5 * self.skin).powi(2)
     }
 
     /// Sorts the particles by cell and rebuilds both lists, carrying tangential histories by id.

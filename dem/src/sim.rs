@@ -359,7 +359,7 @@ impl Simulation {
         let before = self.stats.clone();
         let (work, disp2) = self.kick_drift();
         let t1 = std::time::Instant::now();
-        if disp2 > (0.5 * self.neighbours.skin).powi(2) {
+        if disp2 > self.neighbours.rebuild_displacement2() {
             self.rebuild();
         }
         let t2 = std::time::Instant::now();
