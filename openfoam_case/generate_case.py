@@ -143,6 +143,7 @@ class Case:
     n_outer: int = 1
     n_corr: int = 2
     eps_rate: float = 0.0
+    inlet_ramp: list = field(default_factory=list)
 
     @property
     def length(self):
@@ -162,7 +163,8 @@ def read_scene(path: Path, dx_override=None, jets_override=None, np_override=Non
     fl = scene["fluid"]
     _unknown(fl, {"solver", "density", "viscosity", "superficial_velocity", "gravity", "end_time",
                   "dt", "max_courant", "write_interval", "n_outer_correctors", "n_correctors",
-                  "n_procs", "grid", "geometry", "jets", "monitors", "fixed_bed"}, "fluid")
+                  "n_procs", "grid", "geometry", "jets", "monitors", "fixed_bed",
+                  "inlet_ramp", "native"}, "fluid")
     g = fl.get("grid")
     if not isinstance(g, dict):
         raise SceneError("missing table [fluid.grid] (origin, dx, cells: the coupling grid)")
@@ -222,6 +224,31 @@ def read_scene(path: Path, dx_override=None, jets_override=None, np_override=Non
         case.n_procs = np_override
     if not 1 <= case.n_procs <= 256:
         raise SceneError(f"`fluid.n_procs` = {case.n_procs}: allowed 1..256")
+
+    ramp = fl.get("inlet_ramp")
+    if ramp is not None:
+        # U_s(t) at the inlet: superficial_velocity before times[0], linear between the points,
+        # the last value after (the native side's [fluid.inlet_ramp], fluid/src/case.rs).
+        _unknown(ramp, {"times", "velocities"}, "fluid.inlet_ramp")
+        ts, vs = ramp.get("times"), ramp.get("velocities")
+        if not isinstance(ts, list) or not isinstance(vs, list) or not ts or len(ts) != len(vs):
+            raise SceneError("`fluid.inlet_ramp.times` and `.velocities`: lists of equal length >= 1")
+        prev = None
+        for i, (t, v) in enumerate(zip(ts, vs)):
+            if not isinstance(t, (int, float)) or not math.isfinite(t) or t < 0 or (prev is not None and t <= prev):
+                raise SceneError(f"`fluid.inlet_ramp.times[{i}]` = {t}: finite, >= 0 and strictly increasing (s)")
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+                raise SceneError(f"`fluid.inlet_ramp.velocities[{i}]` = {v}: finite and >= 0 (m/s)")
+            prev = t
+        pts = [(float(t), float(v)) for t, v in zip(ts, vs)]
+        t0, v0 = pts[0]
+        if t0 > 0:
+            # OpenFOAM's table needs strictly increasing times: a jump at t0 from the value
+            # before becomes a step over 1e-9 t0
+            pts = ([(0.0, case.inlet_velocity)]
+                   + ([(t0 * (1 - 1e-9), case.inlet_velocity)] if v0 != case.inlet_velocity else [])
+                   + pts)
+        case.inlet_ramp = pts
 
     fb = fl.get("fixed_bed", {})
     if fb:
@@ -948,6 +975,14 @@ exit $rc
 """
 
 
+def inlet_function(case: Case) -> str:
+    """The inlet's U_s(t) as an OpenFOAM Function1 of vectors: constant, or a clamped linear table."""
+    if not case.inlet_ramp:
+        return f"(0 {case.inlet_velocity:.12g} 0)"
+    rows = " ".join(f"({t:.12g} (0 {v:.12g} 0))" for t, v in case.inlet_ramp)
+    return f"table ({rows})"
+
+
 def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: str | None = None):
     scene = scene_path.name
     if out.exists():
@@ -997,7 +1032,7 @@ epsRate         {case.eps_rate:.12g};
 {exchange}// Uniform superficial velocity U_s at these patches; the solver sets U_b = U_s / eps_g,b each step.
 superficialInlets
 {{
-    inlet       (0 {case.inlet_velocity:.12g} 0);
+    inlet       {inlet_function(case)};
 }}
 """, scene, "constant")
     info = {"scene": str(scene_path), "kind": case.kind, "origin": case.origin, "dx": case.dx,

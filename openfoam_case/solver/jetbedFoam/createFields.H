@@ -78,9 +78,11 @@ scalar pRefValue = 0;
 setRefCell(p, pimple.dict(), pRefCell, pRefValue);
 mesh.setFluxRequired(p.name());
 
-// Superficial-velocity inlets: patch name -> U_s vector
+// Superficial-velocity inlets: patch name -> U_s(t) (m/s), a Function1 of time: a bare
+// vector is constant, `table ((t0 U0) (t1 U1) ...)` is piecewise linear and clamped outside
+// (generate_case.py writes it from the scene's [fluid.inlet_ramp]).
 labelList superficialPatches;
-List<vector> superficialVelocity;
+PtrList<Function1<vector>> superficialVelocity;
 {
     const dictionary& sd = couplingProperties.subDict("superficialInlets");
     for (const word& name : sd.toc())
@@ -92,6 +94,6 @@ List<vector> superficialVelocity;
                 << "superficialInlets: no patch named " << name << exit(FatalIOError);
         }
         superficialPatches.append(patchi);
-        superficialVelocity.append(sd.get<vector>(name));
+        superficialVelocity.append(Function1<vector>::New(name, sd));
     }
 }

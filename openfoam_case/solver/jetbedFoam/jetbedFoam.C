@@ -171,8 +171,8 @@ int main(int argc, char *argv[])
         {
             const label patchi = superficialPatches[i];
             const scalarField epsb(max(eps.boundaryField()[patchi], SMALL));
-            U.boundaryFieldRef()[patchi] ==
-                vectorField(epsb.size(), superficialVelocity[i])/epsb;
+            const vector Us(superficialVelocity[i].value(runTime.value()));
+            U.boundaryFieldRef()[patchi] == vectorField(epsb.size(), Us)/epsb;
         }
 
         while (pimple.loop())
