@@ -5,14 +5,14 @@
 //! t = 0.15-0.5 s (after the poured bed has expanded). Tolerance 3 % (the issue's): wall
 //! friction on the DEM side (mu = 0.2173) and the bubbling's fluctuations are what can move it.
 
-mod coupled_native_common;
-use coupled_native_common::*;
+mod coupled_common;
+use coupled_common::*;
 
 const RHO_G: f64 = 1.2;
 
 #[test]
 fn fluidized_bed_pressure_drop_equals_buoyant_weight_per_area() {
-    let (run, wall) = run_scene("fluidized", "val_fluidized");
+    let (run, wall) = run_scene("fluidized", Fluid::Native);
     let dp = bed_pressure_drop(&run);
     let (n, area, h) = (2000.0, 0.02 * 0.01, 0.1);
     let v_p = std::f64::consts::PI / 6.0 * D_P.powi(3);

@@ -1,8 +1,15 @@
-//! Shared helpers of the coupled validations with the Rust-native fluid side
-//! (tests/coupled_native_*.rs): run a scene through `scripts/run_coupled.sh --fluid native
-//! --force`, read the fluid side's monitors and VTK fields, append to
-//! target/validation/results.csv.
+//! Shared helpers of the coupled validations (tests/coupled_native_*.rs with the Rust-native
+//! fluid side, tests/openfoam_coupled_*.rs with the OpenFOAM side): run a scene through
+//! `scripts/run_coupled.sh --fluid SIDE --force`, read the fluid side's monitors and fields
+//! (native VTK or OpenFOAM time folders), append to target/validation/results.csv. The checks
+//! themselves live in the submodules, one per validation, so both fluid sides run the same
+//! check against the same reference.
 #![allow(dead_code)]
+
+pub mod ergun;
+pub mod foam;
+pub mod settling;
+pub mod umf;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -20,19 +27,72 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// Runs `scenes/validation/NAME.toml` through the launch script; returns the run folder and
-/// the wall time (s). Panics with the script's output if it fails.
-pub fn run_scene(scene: &str, run_name: &str) -> (PathBuf, f64) {
+/// Which fluid side a coupled run uses (`run_coupled.sh --fluid`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fluid {
+    /// The Rust-native solver (fluid/).
+    Native,
+    /// Our OpenFOAM solver jetbedFoam (openfoam_case/).
+    OpenFoam,
+}
+
+impl Fluid {
+    /// The `--fluid` argument.
+    pub fn arg(self) -> &'static str {
+        match self {
+            Fluid::Native => "native",
+            Fluid::OpenFoam => "openfoam",
+        }
+    }
+
+    /// Prefix of the results.csv case names.
+    pub fn case_prefix(self) -> &'static str {
+        match self {
+            Fluid::Native => "coupled_native",
+            Fluid::OpenFoam => "coupled_openfoam",
+        }
+    }
+}
+
+/// Runs `scenes/validation/SCENE.toml` through the launch script under the run name
+/// `val_SCENE_SIDE` (a renamed copy of the scene in target/validation/scenes, so the two fluid
+/// sides' runs do not overwrite each other); returns the run folder and the wall time (s).
+/// Panics with the script's output if it fails. With `JETBED_REUSE_RUNS` set, a finished run
+/// of that name is checked again without running it (wall time NaN).
+pub fn run_scene(scene: &str, fluid: Fluid) -> (PathBuf, f64) {
+    run_scene_with(scene, fluid, &[])
+}
+
+/// As [`run_scene`] with extra launch-script arguments (e.g. `--np 2`).
+pub fn run_scene_with(scene: &str, fluid: Fluid, extra: &[&str]) -> (PathBuf, f64) {
+    let text = std::fs::read_to_string(root().join(format!("scenes/validation/{scene}.toml")))
+        .expect("validation scene");
+    let old = format!("name = \"val_{scene}\"");
+    assert!(
+        text.contains(&old),
+        "scene {scene} is not named val_{scene}"
+    );
+    let name = format!("val_{scene}_{}", fluid.arg());
+    let dir = root().join("target/validation/scenes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text.replace(&old, &format!("name = \"{name}\""))).unwrap();
+    let run = root().join("target/runs").join(&name);
+    if std::env::var_os("JETBED_REUSE_RUNS").is_some() && run.join("summary.txt").exists() {
+        // development aid: re-check a finished run's outputs without running it again
+        println!(
+            "JETBED_REUSE_RUNS: reusing the finished run {}",
+            run.display()
+        );
+        return (run, f64::NAN);
+    }
     let t0 = Instant::now();
     let out = Command::new("bash")
         .current_dir(root())
-        .args([
-            "scripts/run_coupled.sh",
-            &format!("scenes/validation/{scene}.toml"),
-            "--fluid",
-            "native",
-            "--force",
-        ])
+        .arg("scripts/run_coupled.sh")
+        .arg(&path)
+        .args(["--fluid", fluid.arg(), "--force"])
+        .args(extra)
         .output()
         .expect("bash scripts/run_coupled.sh");
     let wall = t0.elapsed().as_secs_f64();
@@ -43,7 +103,7 @@ pub fn run_scene(scene: &str, run_name: &str) -> (PathBuf, f64) {
     );
     println!("{text}");
     assert!(out.status.success(), "run_coupled.sh failed:\n{text}");
-    (root().join("target/runs").join(run_name), wall)
+    (run, wall)
 }
 
 /// (time, value) pairs of column `col` of a monitor CSV.
@@ -161,6 +221,24 @@ pub fn vtk_files(run: &Path) -> Vec<Vtk> {
     p.iter().map(|x| read_vtk(x)).collect()
 }
 
+/// The fluid fields a run wrote, in time order, from either side (native VTK files or
+/// OpenFOAM time folders; box cases only, where the OpenFOAM cells are the grid cells in the
+/// same x-fastest order).
+pub fn field_files(run: &Path, fluid: Fluid) -> Vec<Vtk> {
+    match fluid {
+        Fluid::Native => vtk_files(run),
+        Fluid::OpenFoam => foam::time_fields(&run.join("fluid")),
+    }
+}
+
+/// The written fields at time `t` (s); panics if none.
+pub fn field_at(fields: &[Vtk], t: f64) -> &Vtk {
+    fields
+        .iter()
+        .find(|v| (v.t - t).abs() < 1e-6)
+        .unwrap_or_else(|| panic!("no fluid fields written at t = {t}"))
+}
+
 /// Horizontal (x-z) mean of eps_g per y layer (box geometry: every cell is fluid).
 pub fn layer_voidage(v: &Vtk) -> Vec<f64> {
     let [nx, ny, nz] = v.counts;
@@ -175,6 +253,21 @@ pub fn layer_voidage(v: &Vtk) -> Vec<f64> {
             s / (nx * nz) as f64
         })
         .collect()
+}
+
+/// Wen & Yu (1966) drag coefficient of Model A (kg/m^3/s) for gas density `rho_g` (kg/m^3),
+/// viscosity `mu_g` (Pa s), voidage `eps` and slip speed `slip` (m/s), sphericity 1, written out
+/// from the published formula (not taken from the coupling crate):
+/// Re = eps rho_g d |u| / mu_g, C_D = 24/Re (1 + 0.15 Re^0.687) (Re < 1000, else 0.44),
+/// beta_p = 3/4 C_D eps rho_g |u| eps^-2.65 / d.
+pub fn wen_yu_beta(rho_g: f64, mu_g: f64, eps: f64, slip: f64) -> f64 {
+    let re = eps * rho_g * D_P * slip / mu_g;
+    let cd = if re < 1000.0 {
+        24.0 / re * (1.0 + 0.15 * re.powf(0.687))
+    } else {
+        0.44
+    };
+    0.75 * cd * eps * rho_g * slip * eps.powf(-2.65) / D_P
 }
 
 /// Bisection for the root of a function increasing in x on [lo, hi].

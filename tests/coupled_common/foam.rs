@@ -1,0 +1,99 @@
+//! Reader of the OpenFOAM side's written fields (eps_g, U) for the coupled validations: the
+//! time folders of a (reconstructed) case in binary or ascii format, box cases only (the mesh is
+//! the blockMesh grid of case.json, cells x-fastest as the native VTK).
+
+use super::Vtk;
+use std::path::Path;
+
+/// Grid counts and spacing from the case.json generate_case.py wrote.
+fn grid(case: &Path) -> ([usize; 3], f64) {
+    let text = std::fs::read_to_string(case.join("case.json")).expect("case.json");
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["kind"], "box", "field reader is for box cases");
+    let c = v["cells"].as_array().unwrap();
+    let n = |i: usize| c[i].as_u64().unwrap() as usize;
+    ([n(0), n(1), n(2)], v["dx"].as_f64().unwrap())
+}
+
+fn position(hay: &[u8], needle: &[u8], from: usize) -> Option<usize> {
+    hay[from..]
+        .windows(needle.len())
+        .position(|w| w == needle)
+        .map(|p| p + from)
+}
+
+/// The internal field of an OpenFOAM field file as `n * width` doubles.
+fn internal_field(path: &Path, n: usize, width: usize) -> Vec<f64> {
+    let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let binary = position(&b, b"format      binary;", 0).is_some()
+        || position(&b, b"format binary;", 0).is_some();
+    let at = position(&b, b"internalField", 0).expect("internalField") + "internalField".len();
+    let rest = String::from_utf8_lossy(&b[at..at + 200.min(b.len() - at)]).to_string();
+    let word = rest.split_whitespace().next().unwrap();
+    if word == "uniform" {
+        let value: Vec<f64> = rest
+            .split_once("uniform")
+            .unwrap()
+            .1
+            .split(';')
+            .next()
+            .unwrap()
+            .replace(['(', ')'], " ")
+            .split_whitespace()
+            .map(|x| x.parse().unwrap())
+            .collect();
+        assert_eq!(value.len(), width, "{}", path.display());
+        return (0..n).flat_map(|_| value.clone()).collect();
+    }
+    assert_eq!(word, "nonuniform", "{}", path.display());
+    let open = position(&b, b"(", at).unwrap();
+    let count: usize = String::from_utf8_lossy(&b[at..open])
+        .split_whitespace()
+        .last()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(count, n, "{}: {count} cells, grid has {n}", path.display());
+    let data = &b[open + 1..];
+    if binary {
+        (0..n * width)
+            .map(|i| f64::from_le_bytes(data[8 * i..8 * i + 8].try_into().unwrap()))
+            .collect()
+    } else {
+        let close = position(data, b"\n)", 0).unwrap();
+        String::from_utf8_lossy(&data[..close])
+            .replace(['(', ')'], " ")
+            .split_whitespace()
+            .map(|x| x.parse().unwrap())
+            .collect()
+    }
+}
+
+/// Every time folder of `case` that holds eps_g and U (time > 0), in time order.
+pub fn time_fields(case: &Path) -> Vec<Vtk> {
+    let (counts, dx) = grid(case);
+    let n = counts.iter().product::<usize>();
+    let mut times: Vec<(f64, std::path::PathBuf)> = std::fs::read_dir(case)
+        .unwrap()
+        .filter_map(|e| {
+            let p = e.unwrap().path();
+            let t: f64 = p.file_name()?.to_str()?.parse().ok()?;
+            (t > 0.0 && p.join("eps_g").exists() && p.join("U").exists()).then_some((t, p))
+        })
+        .collect();
+    times.sort_by(|a, b| a.0.total_cmp(&b.0));
+    times
+        .into_iter()
+        .map(|(t, p)| {
+            let eps_g = internal_field(&p.join("eps_g"), n, 1);
+            let u = internal_field(&p.join("U"), n, 3);
+            Vtk {
+                t,
+                counts,
+                dx,
+                eps_g,
+                u: u.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
+            }
+        })
+        .collect()
+}
