@@ -4,12 +4,16 @@
 //!
 //! Keys the native solver does not use: `n_outer_correctors`, `n_correctors` (PIMPLE loop counts
 //! of OpenFOAM; the projection here is non-iterative) and `n_procs` (the native solver uses the
-//! rayon threads it is given). `max_courant` must be <= 1 here (explicit upwind advection).
+//! rayon threads it is given). `max_courant` must be <= 1 here: it is the fraction of the
+//! explicit scheme's positivity limit (for the default TVD advection the Courant number
+//! `sum_a |u_a| dt / dx` is then at most `max_courant / 2`, see [`crate::solver::Advection`]).
 //! Native-only keys live in `[fluid.native]`.
 
 use crate::error::{out_of_range, FluidError, Result};
 use crate::geometry::{Geometry, LevelSet};
-use crate::solver::{Boundaries, FaceBc, FluidParams, InflowPatch, Solver, WallInflow};
+use crate::solver::{
+    Advection, Boundaries, FaceBc, FluidParams, InflowPatch, Limiter, Solver, WallInflow,
+};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -249,6 +253,42 @@ pub struct NativeCase {
     pub checkpoint_every: Option<u64>,
     /// Relative residual tolerance of the pressure solve (default 1e-9).
     pub pressure_tolerance: Option<f64>,
+    /// Advection scheme: `"tvd"` (default: second-order limited MUSCL with Heun's method, time
+    /// step at half the upwind Courant limit) or `"upwind"` (first order, forward Euler).
+    pub advection: Option<String>,
+    /// Limiter of the `"tvd"` scheme: `"van_leer"` (default), `"koren"` or `"minmod"`.
+    pub limiter: Option<String>,
+}
+
+impl NativeCase {
+    /// The advection scheme these keys select.
+    ///
+    /// # Errors
+    /// A message naming the key, the value and the allowed values: an unknown `advection` or
+    /// `limiter`, or a `limiter` given with `advection = "upwind"`.
+    pub fn advection(&self) -> std::result::Result<Advection, String> {
+        let limiter = match self.limiter.as_deref() {
+            None | Some("van_leer") => Limiter::VanLeer,
+            Some("koren") => Limiter::Koren,
+            Some("minmod") => Limiter::Minmod,
+            Some(other) => {
+                return Err(format!(
+                    "fluid.native.limiter = \"{other}\" is not allowed: allowed \"van_leer\", \"koren\" or \"minmod\""
+                ))
+            }
+        };
+        match self.advection.as_deref() {
+            None | Some("tvd") => Ok(Advection::Tvd(limiter)),
+            Some("upwind") if self.limiter.is_none() => Ok(Advection::Upwind),
+            Some("upwind") => Err(format!(
+                "fluid.native.limiter = \"{}\" is only allowed with fluid.native.advection = \"tvd\"",
+                self.limiter.as_deref().unwrap_or_default()
+            )),
+            Some(other) => Err(format!(
+                "fluid.native.advection = \"{other}\" is not allowed: allowed \"tvd\" or \"upwind\""
+            )),
+        }
+    }
 }
 
 impl FluidCase {
@@ -289,6 +329,7 @@ impl FluidCase {
         let c: FluidCase = f
             .try_into()
             .map_err(|e: toml::de::Error| err(format!("[fluid]: {e}")))?;
+        c.advection().map_err(err)?;
         Ok(c)
     }
 
@@ -301,7 +342,7 @@ impl FluidCase {
             return Err(out_of_range(
                 "fluid.max_courant",
                 self.max_courant,
-                "(0, 1] for the native solver (explicit upwind advection)",
+                "(0, 1] for the native solver (fraction of the explicit advection-diffusion limit)",
             ));
         }
         Ok(FluidParams {
@@ -321,8 +362,29 @@ impl FluidCase {
     /// Builds the solver: geometry (level sets, cut cells), boundary conditions and jets.
     ///
     /// # Errors
-    /// [`FluidError::OutOfRange`] naming the key for missing or out-of-range values.
+    /// [`FluidError::OutOfRange`] naming the key for missing or out-of-range values;
+    /// [`FluidError::Case`] for an unknown `[fluid.native]` advection scheme or limiter.
     pub fn build(&self) -> Result<Solver> {
+        let advection = self.advection().map_err(|detail| FluidError::Case {
+            path: "<case>".into(),
+            detail,
+        })?;
+        let mut s = self.build_solver()?;
+        s.advection = advection;
+        Ok(s)
+    }
+
+    /// The advection scheme of `[fluid.native]` (the default TVD scheme without the table).
+    ///
+    /// # Errors
+    /// As [`NativeCase::advection`].
+    pub fn advection(&self) -> std::result::Result<Advection, String> {
+        self.native
+            .as_ref()
+            .map_or(Ok(Advection::default()), NativeCase::advection)
+    }
+
+    fn build_solver(&self) -> Result<Solver> {
         let g = &self.grid;
         let params = self.params()?;
         if !(self.superficial_velocity.is_finite() && self.superficial_velocity >= 0.0) {

@@ -13,10 +13,18 @@
 //! pressure `p`, and the face-normal velocity `U_f` that carries the fluxes.
 //!
 //! One step `t -> t + dt` (eps^n -> eps^{n+1} given, beta, beta u_p given):
-//! 1. Explicit rate `D` of each velocity component: first-order upwind advection in the
-//!    non-conservative flux form `(1/(kappa V eps)) sum_f F_f (u_up - u_c)` with the face fluxes
-//!    `F_f = eps_f a_f A U_f` of the previous step (free-stream preserving for any eps), and viscous
-//!    fluxes `nu eps_f a_f A (u_nb - u_c)/dx`; wall friction (embedded walls at the distance from
+//! 1. Explicit rate `D` of each velocity component: advection in the non-conservative flux form
+//!    `-(1/(kappa V eps)) sum_f F_f (u_f - u_c)` with the face fluxes `F_f = eps_f a_f A U_f` of
+//!    the previous step (free-stream preserving for any eps; it equals the conservative form
+//!    `div(F u)` minus `u` times the discrete continuity). Face value `u_f` ([`Advection`]):
+//!    `upwind` takes the upwind cell's value; `tvd` (default) adds the limited MUSCL increment
+//!    `0.5 psi(r) (u_D - u_C)`, `r = (u_C - u_U)/(u_D - u_C)` (C upwind, D downwind, U the cell
+//!    behind C along the face normal; [`Limiter`], van Leer by default), second order on smooth
+//!    data and without new extrema. Near embedded walls the reconstruction falls back to the
+//!    upwind value on every face whose three-cell stencil holds a cut or covered cell or
+//!    reaches a non-periodic domain side, so the cut-cell layer and its neighbours are first
+//!    order there (the fluxes themselves always carry the face apertures). Viscous fluxes
+//!    `nu eps_f a_f A (u_nb - u_c)/dx`; wall friction (embedded walls at the distance from
 //!    the cut cell's centroid, domain walls at dx/2) and Dirichlet inflow values enter as a
 //!    point-implicit relaxation `-lambda (u - u_wall)`.
 //! 2. Small cut cells: `D` is stabilised by flux redistribution (Chern & Colella 1987,
@@ -27,6 +35,13 @@
 //!    `kappa (1 - kappa)(D - D_nc)` (per cell volume) is given to the neighbours in proportion to
 //!    their volume, so the kappa-weighted sum is unchanged. With the wall friction and drag
 //!    implicit and the pressure solved implicitly, the step is limited only by the full-cell CFL.
+//!    With `tvd` the advective rate is integrated by Heun's method (SSP-RK2, TVD under the same
+//!    Courant limit as forward Euler): a first predictor (step 3 with the rate `A(u^n)`) gives
+//!    `u^(1)`, and the step uses `(A(u^n) + A(u^(1)))/2`, each redistributed, with the face
+//!    fluxes frozen at the previous step's (second order in time for the advection of a field
+//!    by a given flux; the projection step itself stays first order in time). The first
+//!    predictor includes the pressure gradient, gravity, drag and viscous terms so that a steady
+//!    state of the scheme is that of its spatial operator.
 //! 3. Predictor, drag implicit in u (protocol: source `beta (u_p - u^{n+1})`):
 //!    `u* = [u^n + dt (D + g + beta u_p/(eps rho) + lambda u_w - grad p^n / rho)] / a`,
 //!    `a = 1 + dt beta/(eps rho) + dt lambda`.
@@ -37,8 +52,10 @@
 //!    `U_f^{n+1} = U_f* - d_f dphi/dn`, a symmetric positive system for the pressure increment
 //!    `phi` (MGPCG, [`crate::poisson`]); then `p += phi`, `U_f` corrected, `u = u* - d grad phi`.
 //!
-//! Time step: `dt = cfl / (sum_a max|u_a| / dx + 6 nu / dx^2)` (positivity of the explicit
-//! upwind + diffusion update), capped by the caller's largest step.
+//! Time step: `dt = cfl / (f sum_a max|u_a| / dx + 6 nu / dx^2)`, `f` = 1 (upwind) or 2 (tvd:
+//! the limited increments can double the upwind coefficient, `psi/r <= 2`), the positivity
+//! bound of the explicit advection + diffusion update, capped by the caller's largest step. With
+//! the default `cfl` 0.5 the TVD scheme runs at Courant number <= 0.25, half the upwind step.
 //!
 //! Incompressible gas: the paper's MFIX-Exa runs are low-Mach (variable density); the jets at
 //! ~200 m/s are Mach ~0.6, where the gas density in the jet core differs by up to ~15 % from
@@ -92,6 +109,68 @@ pub struct WallInflow {
     pub flow: f64,
     /// Gas velocity of the inflow (m/s), the wall value of the viscous term.
     pub velocity: [f64; 3],
+}
+
+/// Slope limiter of the [`Advection::Tvd`] scheme: `psi(r)` with `r` the ratio of the upwind
+/// to the downwind difference at the upwind cell; all three lie in Sweby's second-order TVD
+/// region (`0 <= psi <= 2`, `psi <= 2 r`, `psi(1) = 1`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Limiter {
+    /// van Leer (1974): `psi = (r + |r|)/(1 + |r|)`, smooth.
+    VanLeer,
+    /// Koren (1993): `psi = max(0, min(2r, (1 + 2r)/3, 2))`, third-order (kappa = 1/3) on
+    /// smooth monotone data.
+    Koren,
+    /// minmod: `psi = max(0, min(r, 1))`, the most diffusive.
+    Minmod,
+}
+
+/// Advection scheme of the explicit momentum rate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Advection {
+    /// First-order upwind face values, forward Euler in time (Courant limit
+    /// `sum_a |u_a| dt/dx <= cfl`).
+    Upwind,
+    /// Second-order MUSCL face values limited by the given limiter (TVD), upwinded on the face
+    /// flux, with Heun's method (SSP-RK2) for the advective rate; Courant limit
+    /// `sum_a |u_a| dt/dx <= cfl / 2` (the positivity bound of a limiter with `psi/r <= 2`).
+    Tvd(Limiter),
+}
+
+impl Default for Advection {
+    /// The second-order scheme with the van Leer limiter.
+    fn default() -> Self {
+        Advection::Tvd(Limiter::VanLeer)
+    }
+}
+
+impl Advection {
+    /// Factor on the advective speed in the time-step limit: 1 for upwind, 2 for TVD
+    /// (`1 + max(psi/r)/2`).
+    pub fn courant_factor(&self) -> f64 {
+        match self {
+            Advection::Upwind => 1.0,
+            Advection::Tvd(_) => 2.0,
+        }
+    }
+}
+
+/// `0.5 psi(a/b) b`: the limited increment from the upwind cell's value to its face value, with
+/// `a` the difference upwind of the cell (`u_C - u_U`) and `b` the downwind one (`u_D - u_C`);
+/// 0 at extrema (`a b <= 0`).
+#[inline]
+fn limited(l: Limiter, a: f64, b: f64) -> f64 {
+    if a * b <= 0.0 {
+        return 0.0;
+    }
+    match l {
+        Limiter::VanLeer => a * b / (a + b),
+        Limiter::Minmod => 0.5 * if a.abs() < b.abs() { a } else { b },
+        Limiter::Koren => {
+            let (aa, bb) = (a.abs(), b.abs());
+            0.5 * b.signum() * (2.0 * aa).min((bb + 2.0 * aa) / 3.0).min(2.0 * bb)
+        }
+    }
 }
 
 /// Gas properties and numerical parameters.
@@ -217,6 +296,8 @@ pub struct Solver {
     pub params: FluidParams,
     /// Current state.
     pub state: State,
+    /// Advection scheme (default [`Advection::default`], the TVD scheme).
+    pub advection: Advection,
     /// Condition of each boundary face: `face_bc[axis][side][u + n_t1 * v]` with `(u, v)` the
     /// tangential indices in increasing axis order.
     face_bc: [[Vec<FaceBc>; 2]; 3],
@@ -357,6 +438,7 @@ impl Solver {
             boundaries,
             params,
             state,
+            advection: Advection::default(),
             face_bc,
             wall_in_slot,
             small,
@@ -503,8 +585,10 @@ impl Solver {
         g
     }
 
-    /// Stable time step for the current velocities (s): the CFL limit of the explicit upwind
-    /// advection plus diffusion, including the inflow velocities, capped at `dt_max`.
+    /// Stable time step for the current velocities (s): the positivity limit of the explicit
+    /// advection plus diffusion, `cfl / (f sum_a max|u_a| / dx + 6 nu / dx^2)` with `f` the
+    /// scheme's [`Advection::courant_factor`], including the inflow velocities, capped at
+    /// `dt_max`.
     pub fn stable_dt(&self) -> f64 {
         let mut umax = [0.0f64; 3];
         for a in 0..3 {
@@ -545,7 +629,7 @@ impl Solver {
             }
         }
         let adv = (umax[0] + umax[1] + umax[2]).max(uin / eps_min).max(wall_u) / dx;
-        let dt = self.params.cfl / (adv + 6.0 * nu / (dx * dx));
+        let dt = self.params.cfl / (self.advection.courant_factor() * adv + 6.0 * nu / (dx * dx));
         dt.min(self.params.dt_max)
     }
 
@@ -658,187 +742,187 @@ impl Solver {
                 g.cut[sl as usize].centroid
             }
         };
-        // 1. explicit rates and implicit wall coefficients.
-        let mut rate: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        // 1. viscous explicit rates and implicit wall coefficients (the advective rate follows).
         let mut lam: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         let mut lamu: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         {
             let st = &self.state;
-            let [r0, r1, r2] = &mut rate;
             let [l0, l1, l2] = &mut lam;
             let [m0, m1, m2] = &mut lamu;
-            r0.par_chunks_mut(nx)
-                .zip(r1.par_chunks_mut(nx))
-                .zip(r2.par_chunks_mut(nx))
-                .zip(l0.par_chunks_mut(nx))
+            l0.par_chunks_mut(nx)
                 .zip(l1.par_chunks_mut(nx))
                 .zip(l2.par_chunks_mut(nx))
                 .zip(m0.par_chunks_mut(nx))
                 .zip(m1.par_chunks_mut(nx))
                 .zip(m2.par_chunks_mut(nx))
                 .enumerate()
-                .for_each(
-                    |(row, ((((((((r0, r1), r2), l0), l1), l2), m0), m1), m2))| {
-                        let (j, k) = (row % ny, row / ny);
-                        for i in 0..nx {
-                            let c = i + nx * row;
-                            let kap = g.kappa[c];
-                            if kap == 0.0 {
+                .for_each(|(row, (((((l0, l1), l2), m0), m1), m2))| {
+                    let (j, k) = (row % ny, row / ny);
+                    for i in 0..nx {
+                        let c = i + nx * row;
+                        let kap = g.kappa[c];
+                        if kap == 0.0 {
+                            continue;
+                        }
+                        let ijk = [i, j, k];
+                        let ec = eps_c(c);
+                        let uc = [st.u[0][c], st.u[1][c], st.u[2][c]];
+                        let mut vis = [0.0; 3];
+                        let mut la = [0.0; 3];
+                        let mut lu = [0.0; 3];
+                        // sum of the viscous face coefficients (m^3/s), for the point-implicit diagonal
+                        let mut vdiag = 0.0;
+                        for a in 0..3 {
+                            if self.is_degenerate_periodic(a) {
                                 continue;
                             }
-                            let ijk = [i, j, k];
-                            let ec = eps_c(c);
-                            let uc = [st.u[0][c], st.u[1][c], st.u[2][c]];
-                            let mut adv = [0.0; 3];
-                            let mut vis = [0.0; 3];
-                            let mut la = [0.0; 3];
-                            let mut lu = [0.0; 3];
-                            // sum of the viscous face coefficients (m^3/s), for the point-implicit diagonal
-                            let mut vdiag = 0.0;
-                            for a in 0..3 {
-                                if self.is_degenerate_periodic(a) {
+                            for side in 0..2 {
+                                let f = self.face_of(ijk, a, side);
+                                let ap = g.aperture[a][f];
+                                if ap == 0.0 {
                                     continue;
                                 }
-                                for side in 0..2 {
-                                    let f = self.face_of(ijk, a, side);
-                                    let ap = g.aperture[a][f];
-                                    if ap == 0.0 {
-                                        continue;
-                                    }
-                                    let sign = if side == 1 { 1.0 } else { -1.0 };
-                                    match self.neighbour(ijk, a, side) {
-                                        Some(nb) => {
-                                            let ef = 0.5 * (eps_old[c] + eps_old[nb]);
-                                            let fout = sign * ef * ap * area * st.uf[a][f];
-                                            let efn = 0.5 * (ec + eps_c(nb));
-                                            // Viscous flux between the value points (centroids of
-                                            // cut cells): the difference along the axis, corrected
-                                            // for the transverse offset with the mean band gradient.
-                                            let (oc, on) = (offset(c), offset(nb));
-                                            let shifted = oc != [0.0; 3] || on != [0.0; 3];
-                                            let mut delta =
-                                                [on[0] - oc[0], on[1] - oc[1], on[2] - oc[2]];
-                                            delta[a] += sign * dx;
-                                            delta[a] = sign * delta[a].abs().max(0.5 * dx);
-                                            for m in 0..3 {
-                                                let du = st.u[m][nb] - uc[m];
-                                                if fout < 0.0 {
-                                                    adv[m] += fout * du;
-                                                }
-                                                let dn = if shifted {
-                                                    let gc =
-                                                        &band_grad[self.band_slot[c] as usize][m];
-                                                    let gn =
-                                                        &band_grad[self.band_slot[nb] as usize][m];
-                                                    let mut corr = 0.0;
-                                                    for b in 0..3 {
-                                                        if b != a {
-                                                            corr +=
-                                                                delta[b] * 0.5 * (gc[b] + gn[b]);
-                                                        }
+                                let sign = if side == 1 { 1.0 } else { -1.0 };
+                                match self.neighbour(ijk, a, side) {
+                                    Some(nb) => {
+                                        let efn = 0.5 * (ec + eps_c(nb));
+                                        // Viscous flux between the value points (centroids of
+                                        // cut cells): the difference along the axis, corrected
+                                        // for the transverse offset with the mean band gradient.
+                                        let (oc, on) = (offset(c), offset(nb));
+                                        let shifted = oc != [0.0; 3] || on != [0.0; 3];
+                                        let mut delta =
+                                            [on[0] - oc[0], on[1] - oc[1], on[2] - oc[2]];
+                                        delta[a] += sign * dx;
+                                        delta[a] = sign * delta[a].abs().max(0.5 * dx);
+                                        for m in 0..3 {
+                                            let du = st.u[m][nb] - uc[m];
+                                            let dn = if shifted {
+                                                let gc = &band_grad[self.band_slot[c] as usize][m];
+                                                let gn = &band_grad[self.band_slot[nb] as usize][m];
+                                                let mut corr = 0.0;
+                                                for b in 0..3 {
+                                                    if b != a {
+                                                        corr += delta[b] * 0.5 * (gc[b] + gn[b]);
                                                     }
-                                                    sign * (du - corr) / delta[a]
-                                                } else {
-                                                    du / dx
-                                                };
-                                                vis[m] += efn * ap * area * dn;
-                                            }
-                                            vdiag += efn * ap * area / delta[a].abs();
+                                                }
+                                                sign * (du - corr) / delta[a]
+                                            } else {
+                                                du / dx
+                                            };
+                                            vis[m] += efn * ap * area * dn;
                                         }
-                                        None => match self.bc(a, side, ijk) {
-                                            FaceBc::Wall => {
-                                                for m in 0..3 {
-                                                    if m != a {
-                                                        la[m] += nu * ap * area / (0.5 * dx);
-                                                    }
-                                                }
-                                            }
-                                            FaceBc::Inflow(us) => {
-                                                let ub = -sign * us / ec;
-                                                let fout = -us * ap * area;
-                                                for m in 0..3 {
-                                                    let uw = if m == a { ub } else { 0.0 };
-                                                    adv[m] += fout * (uw - uc[m]);
-                                                    let l = nu * ap * area / (0.5 * dx);
-                                                    la[m] += l;
-                                                    lu[m] += l * uw;
-                                                }
-                                            }
-                                            FaceBc::Slip | FaceBc::Outlet | FaceBc::Periodic => {}
-                                        },
+                                        vdiag += efn * ap * area / delta[a].abs();
                                     }
+                                    None => match self.bc(a, side, ijk) {
+                                        FaceBc::Wall => {
+                                            for m in 0..3 {
+                                                if m != a {
+                                                    la[m] += nu * ap * area / (0.5 * dx);
+                                                }
+                                            }
+                                        }
+                                        FaceBc::Inflow(us) => {
+                                            let ub = -sign * us / ec;
+                                            for m in 0..3 {
+                                                let uw = if m == a { ub } else { 0.0 };
+                                                let l = nu * ap * area / (0.5 * dx);
+                                                la[m] += l;
+                                                lu[m] += l * uw;
+                                            }
+                                        }
+                                        FaceBc::Slip | FaceBc::Outlet | FaceBc::Periodic => {}
+                                    },
                                 }
-                            }
-                            let slot = g.cut_slot[c];
-                            if slot != u32::MAX {
-                                let cc = &g.cut[slot as usize];
-                                let l = nu * cc.wall_area / cc.wall_distance;
-                                let q = self.wall_in_slot[c];
-                                let (uw, flow) = if q != u32::MAX {
-                                    let w = &self.boundaries.wall_inflows[q as usize];
-                                    (w.velocity, w.flow)
-                                } else {
-                                    ([0.0; 3], 0.0)
-                                };
-                                for m in 0..3 {
-                                    la[m] += l;
-                                    lu[m] += l * uw[m];
-                                    adv[m] += -flow * (uw[m] - uc[m]);
-                                }
-                            }
-                            let kv = kap * vol;
-                            let out = [
-                                (&mut *r0, &mut *l0, &mut *m0),
-                                (&mut *r1, &mut *l1, &mut *m1),
-                                (&mut *r2, &mut *l2, &mut *m2),
-                            ];
-                            // Cut cells: the cell's own share of the viscous fluxes is taken implicitly
-                            // (point-implicit diagonal; the steady discretisation is unchanged), so small
-                            // cells need no viscous step limit.
-                            let vd = if kap < 1.0 { nu * vdiag / ec } else { 0.0 };
-                            for (m, (r, l, mu)) in out.into_iter().enumerate() {
-                                r[i] = -adv[m] / ec / kv;
-                                l[i] = (la[m] + vd) / kv;
-                                mu[i] = (lu[m] + nu * vis[m] / ec + vd * uc[m]) / kv;
                             }
                         }
-                    },
-                );
+                        let slot = g.cut_slot[c];
+                        if slot != u32::MAX {
+                            let cc = &g.cut[slot as usize];
+                            let l = nu * cc.wall_area / cc.wall_distance;
+                            let q = self.wall_in_slot[c];
+                            let uw = if q != u32::MAX {
+                                self.boundaries.wall_inflows[q as usize].velocity
+                            } else {
+                                [0.0; 3]
+                            };
+                            for m in 0..3 {
+                                la[m] += l;
+                                lu[m] += l * uw[m];
+                            }
+                        }
+                        let kv = kap * vol;
+                        let out = [
+                            (&mut *l0, &mut *m0),
+                            (&mut *l1, &mut *m1),
+                            (&mut *l2, &mut *m2),
+                        ];
+                        // Cut cells: the cell's own share of the viscous fluxes is taken implicitly
+                        // (point-implicit diagonal; the steady discretisation is unchanged), so small
+                        // cells need no viscous step limit.
+                        let vd = if kap < 1.0 { nu * vdiag / ec } else { 0.0 };
+                        for (m, (l, mu)) in out.into_iter().enumerate() {
+                            l[i] = (la[m] + vd) / kv;
+                            mu[i] = (lu[m] + nu * vis[m] / ec + vd * uc[m]) / kv;
+                        }
+                    }
+                });
         }
-        // 2. flux redistribution of the advective rate in the cut cells (the viscous and wall
+        // 3. predictor for a given advective rate `r` (redistributed), from u^n.
+        let predict = |rate: &[Vec<f64>; 3]| -> ([Vec<f64>; 3], [Vec<f64>; 3]) {
+            let mut us: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+            let mut dcoef: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+            for m in 0..3 {
+                let gm = self.params.gravity[m];
+                let (u0, r, l, lu, gpm, bu) = (
+                    &self.state.u[m],
+                    &rate[m],
+                    &lam[m],
+                    &lamu[m],
+                    &gp[m],
+                    pf.beta_up[m],
+                );
+                us[m]
+                    .par_iter_mut()
+                    .zip(dcoef[m].par_iter_mut())
+                    .enumerate()
+                    .for_each(|(c, (u, d))| {
+                        if g.kappa[c] == 0.0 {
+                            return;
+                        }
+                        let e = eps_new[c];
+                        let a = 1.0 + dt * pf.beta[c] / (e * rho) + dt * l[c];
+                        *u = (u0[c] + dt * (r[c] + gm + bu[c] / (e * rho) + lu[c] - gpm[c] / rho))
+                            / a;
+                        *d = dt / (rho * a);
+                    });
+            }
+            (us, dcoef)
+        };
+        // 2. advective rate, with flux redistribution in the cut cells (the viscous and wall
         // terms are not redistributed: redistribution would change their steady state, which
         // measured first order instead of second in the tilted-channel test; their stiffness in
-        // small cells is taken by the point-implicit diagonal instead).
+        // small cells is taken by the point-implicit diagonal instead). TVD: Heun's method on the
+        // advective rate, the second evaluation at the first predictor (face fluxes frozen).
+        let mut rate = self.advection_rate(&self.state.u, eps_new);
         for r in rate.iter_mut() {
             self.redistribute(r);
         }
-        // 3. predictor.
-        let mut us: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        let mut dcoef: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        for m in 0..3 {
-            let gm = self.params.gravity[m];
-            let (u0, r, l, lu, gpm, bu) = (
-                &self.state.u[m],
-                &rate[m],
-                &lam[m],
-                &lamu[m],
-                &gp[m],
-                pf.beta_up[m],
-            );
-            us[m]
-                .par_iter_mut()
-                .zip(dcoef[m].par_iter_mut())
-                .enumerate()
-                .for_each(|(c, (u, d))| {
-                    if g.kappa[c] == 0.0 {
-                        return;
-                    }
-                    let e = eps_new[c];
-                    let a = 1.0 + dt * pf.beta[c] / (e * rho) + dt * l[c];
-                    *u = (u0[c] + dt * (r[c] + gm + bu[c] / (e * rho) + lu[c] - gpm[c] / rho)) / a;
-                    *d = dt / (rho * a);
-                });
-        }
+        let (us, dcoef) = match self.advection {
+            Advection::Upwind => predict(&rate),
+            Advection::Tvd(_) => {
+                let (u1, _) = predict(&rate);
+                let mut rate2 = self.advection_rate(&u1, eps_new);
+                drop(u1);
+                for (r2, r1) in rate2.iter_mut().zip(rate.iter()) {
+                    self.redistribute(r2);
+                    r2.par_iter_mut()
+                        .zip(r1.par_iter())
+                        .for_each(|(b, a)| *b = 0.5 * (*a + *b));
+                }
+                predict(&rate2)
+            }
+        };
         // 4. predicted face velocities and Poisson coefficients.
         let mut uhat: [Vec<f64>; 3] = [
             vec![0.0; self.state.uf[0].len()],
@@ -1054,6 +1138,117 @@ impl Solver {
             pressure: stats,
             continuity_residual: cont,
         })
+    }
+
+    /// Advective rate of each component of `u` (m/s^2), all cells (0 in covered cells):
+    /// `-(1/(kappa V eps_c)) sum_f F_f (u_f - u_c)` with the outward face fluxes
+    /// `F_f = eps_f a_f A U_f` of the current face field (`eps_f` from the state's eps, `eps_c`
+    /// from `eps_new`), inflow faces and wall inflows at their boundary values. Face value
+    /// `u_f`: the upwind cell's value (upwind), or that plus the limited increment
+    /// `0.5 psi(r) (u_D - u_C)` (TVD) where the upwind cell C, the downwind cell D and the far-upwind
+    /// cell U behind C along the face normal are all whole fluid cells (kappa = 1); a face whose
+    /// stencil holds a cut or covered cell or reaches the domain side takes the upwind value.
+    fn advection_rate(&self, u: &[Vec<f64>; 3], eps_new: &[f64]) -> [Vec<f64>; 3] {
+        let g = &self.geom;
+        let [nx, ny, _] = g.counts;
+        let n = g.n_cells();
+        let area = g.dx * g.dx;
+        let vol = area * g.dx;
+        let eps_old = &self.state.eps;
+        let uf = &self.state.uf;
+        let lim = match self.advection {
+            Advection::Upwind => None,
+            Advection::Tvd(l) => Some(l),
+        };
+        let full = |c: usize| g.kappa[c] == 1.0;
+        let mut out: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let [o0, o1, o2] = &mut out;
+        o0.par_chunks_mut(nx)
+            .zip(o1.par_chunks_mut(nx))
+            .zip(o2.par_chunks_mut(nx))
+            .enumerate()
+            .for_each(|(row, ((o0, o1), o2))| {
+                let (j, k) = (row % ny, row / ny);
+                for i in 0..nx {
+                    let c = i + nx * row;
+                    let kap = g.kappa[c];
+                    if kap == 0.0 {
+                        continue;
+                    }
+                    let ijk = [i, j, k];
+                    let ec = eps_new[c];
+                    let uc = [u[0][c], u[1][c], u[2][c]];
+                    let mut adv = [0.0; 3];
+                    for a in 0..3 {
+                        if self.is_degenerate_periodic(a) {
+                            continue;
+                        }
+                        for side in 0..2 {
+                            let f = self.face_of(ijk, a, side);
+                            let ap = g.aperture[a][f];
+                            if ap == 0.0 {
+                                continue;
+                            }
+                            let sign = if side == 1 { 1.0 } else { -1.0 };
+                            match self.neighbour(ijk, a, side) {
+                                Some(nb) => {
+                                    let ef = 0.5 * (eps_old[c] + eps_old[nb]);
+                                    let fout = sign * ef * ap * area * uf[a][f];
+                                    let far = match lim {
+                                        Some(_) if full(c) && full(nb) => {
+                                            if fout > 0.0 {
+                                                self.neighbour(ijk, a, 1 - side)
+                                            } else if fout < 0.0 {
+                                                let q = [nb % nx, (nb / nx) % ny, nb / (nx * ny)];
+                                                self.neighbour(q, a, side)
+                                            } else {
+                                                None
+                                            }
+                                        }
+                                        _ => None,
+                                    }
+                                    .filter(|&m| full(m));
+                                    for m in 0..3 {
+                                        let du = u[m][nb] - uc[m];
+                                        // face value minus u_c
+                                        let mut d = if fout < 0.0 { du } else { 0.0 };
+                                        if let (Some(l), Some(fu)) = (lim, far) {
+                                            d += if fout > 0.0 {
+                                                limited(l, uc[m] - u[m][fu], du)
+                                            } else {
+                                                limited(l, u[m][nb] - u[m][fu], -du)
+                                            };
+                                        }
+                                        adv[m] += fout * d;
+                                    }
+                                }
+                                None => {
+                                    if let FaceBc::Inflow(us) = self.bc(a, side, ijk) {
+                                        let ub = -sign * us / ec;
+                                        let fout = -us * ap * area;
+                                        for m in 0..3 {
+                                            let uw = if m == a { ub } else { 0.0 };
+                                            adv[m] += fout * (uw - uc[m]);
+                                        }
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    let q = self.wall_in_slot[c];
+                    if q != u32::MAX {
+                        let w = &self.boundaries.wall_inflows[q as usize];
+                        for m in 0..3 {
+                            adv[m] += -w.flow * (w.velocity[m] - uc[m]);
+                        }
+                    }
+                    let s = -1.0 / (ec * kap * vol);
+                    o0[i] = s * adv[0];
+                    o1[i] = s * adv[1];
+                    o2[i] = s * adv[2];
+                }
+            });
+        out
     }
 
     /// Per cell: `sum_f eps_f a_f A U_f (outward) + kappa V (eps_new - eps_old)/dt - Q_wall`

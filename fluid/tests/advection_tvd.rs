@@ -1,0 +1,236 @@
+//! Order and boundedness of the advection schemes, against the exact solution of a profile
+//! carried by a uniform flow.
+//!
+//! Set-up: a periodic box `L x dx x dx` (L = 0.1 m, one cell across y and z), uniform gas
+//! velocity `u_x = U = 1 m/s`, no gravity, no particles, and a transverse velocity profile
+//! `u_y(x, 0) = f(x)`. Then `u_x = U`, `p = const` and
+//! `u_y(x, t) = sum_k f_k exp(-nu k^2 t) e^{ik(x - U t)}` solve the incompressible Navier-Stokes
+//! equations exactly (`u . grad u_y = U d_x u_y`, `div u = 0`): the profile is translated and
+//! each Fourier mode decays viscously. This is the reference; nothing in it comes from the
+//! solver.
+//!
+//! 1. Smooth profile `f = A sin(2 pi x / L)` advected over one period (t = L/U), step from
+//!    `stable_dt` rounded down so that a whole number of steps ends at t = L/U. Error: mean of
+//!    |u_y - exact| / A over the cells (L1) and the largest (max norm), on nx = 32, 64, 128 cells
+//!    (0.8 ... 3.1 mm). Requirement (issue 6): observed L1 order > 1.8 between successive grids
+//!    for the default TVD scheme (van Leer limiter; second order; the limiter clips the two extrema to first order over
+//!    O(1) cells, which costs the max norm more than the L1 norm, so the max norm is printed,
+//!    not asserted). The upwind scheme is run too, as a check that the test can tell the
+//!    orders apart: its observed order must be below 1.2 (first order).
+//! 2. Step profile (`u_y = 1 m/s` on a quarter of the period, 0 elsewhere) advected over half a
+//!    period: every step must keep `min u_y >= 0` and `max u_y <= 1` to within 1e-12 m/s
+//!    (the rounding of sums of ~1 m/s terms plus the 1e-10 relative pressure tolerance acting
+//!    on a pressure increment that is zero in the exact solution), i.e. no new extrema (TVD),
+//!    and the total variation must not grow by more than 1e-12 m/s per step.
+
+use fluid::geometry::{Geometry, LevelSet};
+use fluid::solver::{Advection, Boundaries, FaceBc, FluidParams, Limiter, ParticleFields, Solver};
+
+const L: f64 = 0.1;
+const U: f64 = 1.0;
+const RHO: f64 = 1.2;
+const MU: f64 = 1.8e-5;
+
+fn solver(nx: usize, scheme: Advection, profile: impl Fn(f64) -> f64) -> Solver {
+    let dx = L / nx as f64;
+    let geom = Geometry::new(&LevelSet::All, [0.0; 3], dx, [nx, 1, 1]).unwrap();
+    let bounds = Boundaries {
+        sides: [[FaceBc::Periodic; 2]; 3],
+        patches: vec![],
+        wall_inflows: vec![],
+    };
+    let params = FluidParams {
+        density: RHO,
+        viscosity: MU,
+        gravity: [0.0; 3],
+        cfl: 0.5,
+        dt_max: 1.0,
+        pressure_tolerance: 1e-10,
+    };
+    let mut s = Solver::new(geom, bounds, params).unwrap();
+    s.advection = scheme;
+    for i in 0..nx {
+        let x = (i as f64 + 0.5) * dx;
+        s.state.u[0][i] = U;
+        s.state.u[1][i] = profile(x);
+    }
+    for f in s.state.uf[0].iter_mut() {
+        *f = U;
+    }
+    s
+}
+
+/// Runs `s` to time `t_end` with equal steps no longer than `stable_dt`, calling `each` after
+/// every step.
+fn advance(s: &mut Solver, t_end: f64, mut each: impl FnMut(&Solver)) -> usize {
+    let n = s.geom.n_cells();
+    let one = vec![1.0; n];
+    let z = vec![0.0; n];
+    let pf = ParticleFields {
+        eps_g: &one,
+        beta: &z,
+        beta_up: [&z, &z, &z],
+    };
+    let steps = (t_end / s.stable_dt()).ceil() as usize;
+    let dt = t_end / steps as f64;
+    for _ in 0..steps {
+        s.step(dt, &pf).unwrap();
+        each(s);
+    }
+    steps
+}
+
+/// (L1, max) error of the sine profile after one period, relative to the amplitude.
+fn sine_error(nx: usize, scheme: Advection) -> (f64, f64) {
+    let a = 0.1; // m/s
+    let k = 2.0 * std::f64::consts::PI / L;
+    let mut s = solver(nx, scheme, |x| a * (k * x).sin());
+    let t_end = L / U;
+    let steps = advance(&mut s, t_end, |_| {});
+    let decay = (-(MU / RHO) * k * k * t_end).exp();
+    let dx = L / nx as f64;
+    let (mut e1, mut emax) = (0.0, 0.0f64);
+    for i in 0..nx {
+        let x = (i as f64 + 0.5) * dx;
+        let exact = a * decay * (k * (x - U * t_end)).sin();
+        let e = (s.state.u[1][i] - exact).abs() / a;
+        e1 += e / nx as f64;
+        emax = emax.max(e);
+    }
+    println!("{scheme:?} nx = {nx}: {steps} steps, L1 error {e1:.3e}, max error {emax:.3e}");
+    (e1, emax)
+}
+
+fn orders(scheme: Advection) -> Vec<f64> {
+    let grids = [32usize, 64, 128];
+    let e: Vec<(f64, f64)> = grids.iter().map(|&n| sine_error(n, scheme)).collect();
+    let mut o = vec![];
+    for w in 0..2 {
+        let o1 = (e[w].0 / e[w + 1].0).log2();
+        let om = (e[w].1 / e[w + 1].1).log2();
+        println!(
+            "{scheme:?} observed order {} -> {}: L1 {o1:.2}, max {om:.2}",
+            grids[w],
+            grids[w + 1]
+        );
+        o.push(o1);
+    }
+    o
+}
+
+#[test]
+fn tvd_second_order_on_smooth_profile() {
+    let o = orders(Advection::default());
+    for v in o {
+        assert!(
+            v > 1.8,
+            "default TVD scheme: observed L1 order {v:.2} <= 1.8"
+        );
+    }
+    // The other limiters are printed for the record (docs/performance.md), not asserted.
+    orders(Advection::Tvd(Limiter::Koren));
+    orders(Advection::Tvd(Limiter::Minmod));
+    let o = orders(Advection::Upwind);
+    assert!(
+        o[1] < 1.2,
+        "upwind observed order {:.2}: the test does not separate the orders",
+        o[1]
+    );
+}
+
+#[test]
+fn tvd_no_new_extrema_on_step() {
+    for lim in [Limiter::VanLeer, Limiter::Koren, Limiter::Minmod] {
+        let nx = 64;
+        let mut s = solver(nx, Advection::Tvd(lim), |x| {
+            if x > 0.25 * L && x < 0.5 * L {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        let tv = |s: &Solver| -> f64 {
+            (0..nx)
+                .map(|i| (s.state.u[1][(i + 1) % nx] - s.state.u[1][i]).abs())
+                .sum()
+        };
+        let mut tv_prev = tv(&s);
+        let (mut lo, mut hi, mut tv_growth) = (0.0f64, 1.0f64, 0.0f64);
+        let steps = advance(&mut s, 0.5 * L / U, |s| {
+            for &v in &s.state.u[1] {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+            let t = tv(s);
+            tv_growth = tv_growth.max(t - tv_prev);
+            tv_prev = t;
+        });
+        println!(
+            "{lim:?}: {steps} steps, min {lo:.3e}, max - 1 {:.3e}, largest TV growth per step {tv_growth:.3e}, final TV {tv_prev:.4}",
+            hi - 1.0
+        );
+        assert!(lo >= -1e-12, "{lim:?}: new minimum {lo:e}");
+        assert!(hi <= 1.0 + 1e-12, "{lim:?}: new maximum 1 + {:e}", hi - 1.0);
+        assert!(
+            tv_growth <= 1e-12,
+            "{lim:?}: total variation grew by {tv_growth:e}"
+        );
+    }
+}
+
+/// `[fluid.native] advection` / `limiter`: default, each allowed value, and errors that name the
+/// key and the allowed values.
+#[test]
+fn advection_keys_of_the_scene() {
+    let base = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/cases/jetbed_coarse.toml"
+    ))
+    .unwrap();
+    let with =
+        |extra: &str| base.replace("[fluid.native]\n", &format!("[fluid.native]\n{extra}\n"));
+    let scheme =
+        |extra: &str| fluid::case::FluidCase::from_str(&with(extra)).map(|c| c.advection());
+    assert_eq!(
+        scheme("").unwrap().unwrap(),
+        Advection::Tvd(Limiter::VanLeer)
+    );
+    assert_eq!(
+        scheme("advection = \"upwind\"").unwrap().unwrap(),
+        Advection::Upwind
+    );
+    assert_eq!(
+        scheme("advection = \"tvd\"\nlimiter = \"koren\"")
+            .unwrap()
+            .unwrap(),
+        Advection::Tvd(Limiter::Koren)
+    );
+    assert_eq!(
+        scheme("limiter = \"minmod\"").unwrap().unwrap(),
+        Advection::Tvd(Limiter::Minmod)
+    );
+    for (extra, key, allowed) in [
+        (
+            "advection = \"central\"",
+            "fluid.native.advection",
+            "\"tvd\" or \"upwind\"",
+        ),
+        (
+            "limiter = \"superbee\"",
+            "fluid.native.limiter",
+            "\"minmod\"",
+        ),
+        (
+            "advection = \"upwind\"\nlimiter = \"koren\"",
+            "fluid.native.limiter",
+            "\"tvd\"",
+        ),
+    ] {
+        let e = scheme(extra).unwrap_err().to_string();
+        assert!(e.contains(key) && e.contains(allowed), "{extra}: {e}");
+        println!("{extra}: {e}");
+    }
+    // the solver built from the scene uses the scheme
+    let c = fluid::case::FluidCase::from_str(&with("advection = \"upwind\"")).unwrap();
+    assert_eq!(c.build().unwrap().advection, Advection::Upwind);
+}
