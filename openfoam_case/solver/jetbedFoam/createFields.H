@@ -30,6 +30,17 @@ const scalar epsRate
 (
     exchangeMode == "uniformRate" ? couplingProperties.get<scalar>("epsRate") : 0.0
 );
+// d(eps_g)/dt in continuity (Model A): on by default; `voidageRateInContinuity false` drops
+// it, for the measured study of what it does (scripts/study_voidage_rate.sh, docs/openfoam.md).
+const bool voidageRateInContinuity
+(
+    couplingProperties.getOrDefault<bool>("voidageRateInContinuity", true)
+);
+if (!voidageRateInContinuity)
+{
+    Info<< "couplingProperties: voidageRateInContinuity false: continuity WITHOUT d(eps_g)/dt"
+        << " (gas volume not conserved where the voidage changes)" << endl;
+}
 
 Info<< "Reading fields p, U, eps_g, beta, beta_up\n" << endl;
 volScalarField p

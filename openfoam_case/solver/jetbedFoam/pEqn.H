@@ -36,7 +36,9 @@
     {
         fvScalarMatrix pEqn
         (
-            fvm::laplacian(Dp, p) == fvc::div(phiHbyA) + fvc::ddt(eps)
+            voidageRateInContinuity
+          ? fvm::laplacian(Dp, p) == fvc::div(phiHbyA) + fvc::ddt(eps)
+          : fvm::laplacian(Dp, p) == fvc::div(phiHbyA)
         );
         pEqn.setReference(pRefCell, pRefValue);
         pEqn.solve(mesh.solver(p.select(pimple.finalInnerIter())));
