@@ -143,6 +143,7 @@ class Case:
     n_outer: int = 1
     n_corr: int = 2
     eps_rate: float = 0.0
+    voidage_rate: bool = True
     inlet_ramp: list = field(default_factory=list)
 
     @property
@@ -164,7 +165,7 @@ def read_scene(path: Path, dx_override=None, jets_override=None, np_override=Non
     _unknown(fl, {"solver", "density", "viscosity", "superficial_velocity", "gravity", "end_time",
                   "dt", "max_courant", "write_interval", "n_outer_correctors", "n_correctors",
                   "n_procs", "grid", "geometry", "jets", "monitors", "fixed_bed",
-                  "inlet_ramp", "native"}, "fluid")
+                  "inlet_ramp", "native", "openfoam"}, "fluid")
     g = fl.get("grid")
     if not isinstance(g, dict):
         raise SceneError("missing table [fluid.grid] (origin, dx, cells: the coupling grid)")
@@ -224,6 +225,15 @@ def read_scene(path: Path, dx_override=None, jets_override=None, np_override=Non
         case.n_procs = np_override
     if not 1 <= case.n_procs <= 256:
         raise SceneError(f"`fluid.n_procs` = {case.n_procs}: allowed 1..256")
+
+    ofs = fl.get("openfoam", {})
+    if ofs:
+        # OpenFOAM-side switches ([fluid.native] holds the native solver's)
+        _unknown(ofs, {"voidage_rate_in_continuity"}, "fluid.openfoam")
+        v = ofs.get("voidage_rate_in_continuity", True)
+        if not isinstance(v, bool):
+            raise SceneError(f"`fluid.openfoam.voidage_rate_in_continuity` = {v!r}: allowed true, false")
+        case.voidage_rate = v
 
     ramp = fl.get("inlet_ramp")
     if ramp is not None:
@@ -1029,7 +1039,9 @@ epsRate         {case.eps_rate:.12g};
 // none: eps_g, beta, beta_up keep the values of 0/ (fixed particle phase, no DEM process);
 // uniformRate: eps_g changes by epsRate (1/s) everywhere (check of the d(eps)/dt term);
 // coupled: exchanged with the DEM side of run `run` every step (coupling/PROTOCOL.md).
-{exchange}// Uniform superficial velocity U_s at these patches; the solver sets U_b = U_s / eps_g,b each step.
+{exchange}// d(eps_g)/dt in continuity (false only for the study of what the term does)
+voidageRateInContinuity {"true" if case.voidage_rate else "false"};
+// Uniform superficial velocity U_s at these patches; the solver sets U_b = U_s / eps_g,b each step.
 superficialInlets
 {{
     inlet       {inlet_function(case)};
