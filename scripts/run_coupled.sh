@@ -8,6 +8,11 @@
 # fluid/ (fields, monitors/*.csv, checkpoints), dem.log, fluid.log, summary.txt (the report).
 # A finished run is not re-run unless --force is given. If either side fails, the other is
 # stopped and the script says which side failed, why (the tail of its log), and exits non-zero.
+# An interrupted run (the folder exists without summary.txt: Ctrl-C, kill, crash) is resumed
+# from the latest fluid step K both sides have a checkpoint of (scripts/coupled_resume.py):
+# the DEM side from dem/checkpoints/step_K.bin, the fluid side from its step-K checkpoint
+# (native: fluid/checkpoint/step_K.bin; OpenFOAM: the time folder of step K); with nothing to
+# resume from it starts fresh, and --force always starts fresh.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -33,7 +38,30 @@ if [ -f "$RUN_DIR/summary.txt" ] && [ "$FORCE" -eq 0 ]; then
   echo "run_coupled: $RUN_DIR is a finished run (summary.txt exists); use --force to run it again" >&2
   exit 3
 fi
-rm -rf "$RUN_DIR"; mkdir -p "$RUN_DIR"
+RESUME_K=""; RESUME_T=""; RESUME_REF=""
+if [ -d "$RUN_DIR" ] && [ "$FORCE" -eq 0 ]; then
+  # An interrupted run: resume it with the options it was started with.
+  if [ -f "$RUN_DIR/run.conf" ] && [ "$(cat "$RUN_DIR/run.conf")" != "fluid=$FLUID np=$NP" ]; then
+    echo "run_coupled: $RUN_DIR is an interrupted run started with '$(cat "$RUN_DIR/run.conf")', not 'fluid=$FLUID np=$NP': give the same --fluid/--np to resume it, or --force to start over" >&2
+    exit 2
+  fi
+  if found=$(python3 scripts/coupled_resume.py find "$RUN_DIR" "$FLUID" 2>"$RUN_DIR/resume_why.txt"); then
+    read -r RESUME_K RESUME_T RESUME_REF <<<"$found"
+    echo "== resuming run $NAME from fluid step $RESUME_K, t = $RESUME_T s (interrupted run in $RUN_DIR; --force starts over)"
+    python3 scripts/coupled_resume.py prune "$RUN_DIR" "$FLUID" "$RESUME_K"
+  else
+    echo "== run $NAME: $RUN_DIR holds an interrupted run with nothing to resume from ($(cat "$RUN_DIR/resume_why.txt")); starting fresh"
+  fi
+fi
+if [ -z "$RESUME_K" ]; then
+  rm -rf "$RUN_DIR"; mkdir -p "$RUN_DIR"
+else
+  # Keep the interrupted attempt's logs.
+  for side in dem fluid; do
+    if [ -f "$RUN_DIR/$side.log" ]; then mv "$RUN_DIR/$side.log" "$RUN_DIR/$side.log.before_step_$RESUME_K"; fi
+  done
+fi
+echo "fluid=$FLUID np=$NP" > "$RUN_DIR/run.conf"
 
 echo "== building (release)"
 cargo build --release -q -p jetbed --bin jetbed
@@ -42,6 +70,7 @@ case "$FLUID" in
   native)
     cargo build --release -q -p fluid --bin fluid_native
     FLUID_CMD=(target/release/fluid_native "$SCENE" --out "$RUN_DIR/fluid" --run "$NAME")
+    if [ -n "$RESUME_K" ]; then FLUID_CMD+=(--resume "$RESUME_REF"); fi
     ;;
   openfoam)
     # Setup (idempotent: libcoupling + jetbedFoam), the case from the scene's [fluid] with
@@ -51,14 +80,22 @@ case "$FLUID" in
     # to fluid/monitors/*.csv (p is in Pa: the solver's pressure is not kinematic).
     scripts/setup_openfoam.sh > "$RUN_DIR/setup_openfoam.log" 2>&1 \
       || { tail -n 20 "$RUN_DIR/setup_openfoam.log" >&2; echo "run_coupled: scripts/setup_openfoam.sh failed (log $RUN_DIR/setup_openfoam.log)" >&2; exit 1; }
-    python3 openfoam_case/generate_case.py "$SCENE" "$RUN_DIR/fluid" --np "$NP" --coupled "$NAME"
-    scripts/openfoam_mesh.sh "$RUN_DIR/fluid" "$NP" > "$RUN_DIR/mesh.log" 2>&1 \
-      || { tail -n 20 "$RUN_DIR/mesh.log" >&2; echo "run_coupled: meshing failed (log $RUN_DIR/mesh.log)" >&2; exit 1; }
-    FLUID_CMD=("$RUN_DIR/fluid/Allrun")
+    if [ -z "$RESUME_K" ]; then
+      python3 openfoam_case/generate_case.py "$SCENE" "$RUN_DIR/fluid" --np "$NP" --coupled "$NAME"
+      scripts/openfoam_mesh.sh "$RUN_DIR/fluid" "$NP" > "$RUN_DIR/mesh.log" 2>&1 \
+        || { tail -n 20 "$RUN_DIR/mesh.log" >&2; echo "run_coupled: meshing failed (log $RUN_DIR/mesh.log)" >&2; exit 1; }
+      FLUID_CMD=("$RUN_DIR/fluid/Allrun")
+    else
+      # The case and mesh (and decomposition) of the interrupted run; start at step K's time.
+      FLUID_CMD=("$RUN_DIR/fluid/Allrun" --resume "$RESUME_REF")
+    fi
     ;;
 esac
 DEM_CMD=(target/release/jetbed run "$SCENE" --couple "$NAME" --quiet --output "$RUN_DIR/dem")
 [ -n "$THREADS" ] && DEM_CMD+=(--threads "$THREADS")
+if [ -n "$RESUME_K" ]; then
+  DEM_CMD+=(--resume "$RUN_DIR/dem/checkpoints/step_$(printf %09d "$RESUME_K").bin")
+fi
 
 echo "== run $NAME: fluid side $FLUID, outputs in $RUN_DIR"
 T0=$(date +%s.%N)
@@ -66,13 +103,14 @@ T0=$(date +%s.%N)
 FLUID_PID=$!
 "${DEM_CMD[@]}" > "$RUN_DIR/dem.log" 2>&1 &
 DEM_PID=$!
-trap 'kill $FLUID_PID $DEM_PID 2>/dev/null || true' INT TERM
+INTERRUPTED=0
+trap 'INTERRUPTED=1; kill $FLUID_PID $DEM_PID 2>/dev/null || true' INT TERM
 
 # Progress: the DEM side's coupling.csv grows one row per fluid step.
 status_of() { kill -0 "$1" 2>/dev/null && echo running || echo done; }
 shown=""
 while [ "$(status_of $FLUID_PID)" = running ] && [ "$(status_of $DEM_PID)" = running ]; do
-  sleep 5
+  sleep 5 || true  # a signal to the process group also ends the sleep
   if [ -f "$RUN_DIR/dem/coupling.csv" ]; then
     last=$(tail -n 2 "$RUN_DIR/dem/coupling.csv" | head -n 1 | awk -F, '{printf "fluid step %s, t = %.4f s", $1, $2}')
     [ "$last" != "$shown" ] && echo "   $last" && shown="$last"
@@ -94,6 +132,10 @@ wait $DEM_PID 2>/dev/null; DEM_RC=${DEM_RC:-$?}
 wait $FLUID_PID 2>/dev/null; FLUID_RC=${FLUID_RC:-$?}
 set -e
 WALL=$(python3 -c "import time,sys; print(f'{time.time()-float(sys.argv[1]):.1f}')" "$T0")
+if [ "$INTERRUPTED" -eq 1 ]; then
+  echo "run_coupled: run $NAME interrupted after $WALL s (dem exit $DEM_RC, fluid exit $FLUID_RC); run the same command again to resume it from the last checkpoint both sides have, or with --force to start over" >&2
+  exit 130
+fi
 if [ "$DEM_RC" -ne 0 ] || [ "$FLUID_RC" -ne 0 ]; then
   echo "run_coupled: run $NAME FAILED after $WALL s (first to stop: $FIRST side; dem exit $DEM_RC, fluid exit $FLUID_RC)" >&2
   for side in $FIRST dem fluid; do

@@ -59,7 +59,9 @@ struct FluidGrid {
 
 /// Summary of the DEM side of a coupled run.
 pub struct CoupledSummary {
-    /// Fluid steps exchanged.
+    /// Fluid step this call started at (0, or K of a resumed run).
+    pub first_step: u64,
+    /// Fluid steps completed at the end (the step index of the next step).
     pub fluid_steps: u64,
     /// DEM steps taken.
     pub dem_steps: u64,
@@ -105,23 +107,97 @@ fn gas_of(scene: &Scene) -> Result<(FluidGas, CouplingSection)> {
     Ok((gas, cs))
 }
 
-/// Runs the DEM side of coupled run `run` for `scene_path`, writing outputs under `out`.
+/// Where a resumed coupled run starts: the fluid step K both sides restart from and the time
+/// t_K (s) at its start, as recorded next to the DEM checkpoint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResumePoint {
+    /// Fluid steps completed before the checkpoint (the first step of the resumed run is K).
+    pub fluid_step: u64,
+    /// Fluid time at the checkpoint, s (t + dt_f of step K - 1).
+    pub t: f64,
+}
+
+/// Reads the metadata file of DEM checkpoint `cp` (`cp` with extension `txt`: lines
+/// `fluid_step K` and `t T`).
+///
+/// # Errors
+/// A missing or malformed file, named.
+pub fn read_resume_point(cp: &Path) -> Result<ResumePoint> {
+    let meta = cp.with_extension("txt");
+    let text = std::fs::read_to_string(&meta).with_context(|| {
+        format!(
+            "reading {} (the fluid step and time of checkpoint {})",
+            meta.display(),
+            cp.display()
+        )
+    })?;
+    let (mut k, mut t) = (None, None);
+    for line in text.lines() {
+        let mut w = line.split_whitespace();
+        match (w.next(), w.next()) {
+            (Some("fluid_step"), Some(v)) => k = v.parse::<u64>().ok(),
+            (Some("t"), Some(v)) => t = v.parse::<f64>().ok(),
+            _ => {}
+        }
+    }
+    match (k, t) {
+        (Some(fluid_step), Some(t)) if t.is_finite() => Ok(ResumePoint { fluid_step, t }),
+        _ => bail!(
+            "{}: expected lines `fluid_step K` and `t T`, got {text:?}",
+            meta.display()
+        ),
+    }
+}
+
+/// Runs the DEM side of coupled run `run` for `scene_path`, writing outputs under `out`; with
+/// `resume` (a DEM checkpoint of this scene written by a coupled run), continues from the
+/// fluid step K recorded with it: the fluid side must restart from the same step and time,
+/// `coupling.csv` keeps its rows of steps < K and is appended to.
 pub fn run_dem_side(
     scene_path: &Path,
     run: &str,
     out: &Path,
     progress: bool,
+    resume: Option<&Path>,
 ) -> Result<CoupledSummary> {
+    let scene_text = std::fs::read_to_string(scene_path)
+        .with_context(|| format!("reading {}", scene_path.display()))?;
     let scene = Scene::from_file(scene_path)?;
     let (gas, cs) = gas_of(&scene)?;
-    let mut sim = scene.build()?;
-    let dt_p_max = sim.dt;
+    if cs.checkpoint_every == 0 {
+        bail!("invalid value for `coupling.checkpoint_every`: 0 (allowed: >= 1)");
+    }
+    let fresh = scene.build()?;
+    // The scene's DEM step bound; a checkpoint's sim.dt is the last subcycle's dt instead.
+    let dt_p_max = fresh.dt;
+    let (mut sim, start) = match resume {
+        None => (fresh, None),
+        Some(cp_path) => {
+            let cp = dem::checkpoint::load(cp_path)?;
+            check_checkpoint_scene(cp_path, &cp, &scene_text, &scene, scene_path)?;
+            if cp.sim.particles.len() != fresh.particles.len() {
+                bail!(
+                    "checkpoint {} holds {} particles, scene {} inserts {}",
+                    cp_path.display(),
+                    cp.sim.particles.len(),
+                    scene_path.display(),
+                    fresh.particles.len()
+                );
+            }
+            let rp = read_resume_point(cp_path)?;
+            (cp.sim, Some(rp))
+        }
+    };
     let n = sim.particles.len();
-    sim.particles.external_force = Some(vec![[0.0; 3]; n]);
-    sim.particles.drag = Some(LinearDrag {
-        coefficient: vec![0.0; n],
-        target_velocity: vec![[0.0; 3]; n],
-    });
+    if sim.particles.external_force.is_none() {
+        sim.particles.external_force = Some(vec![[0.0; 3]; n]);
+    }
+    if sim.particles.drag.is_none() {
+        sim.particles.drag = Some(LinearDrag {
+            coefficient: vec![0.0; n],
+            target_velocity: vec![[0.0; 3]; n],
+        });
+    }
     std::fs::create_dir_all(out)?;
     let spec = GridSpec {
         origin: gas.grid.origin,
@@ -149,11 +225,12 @@ pub fn run_dem_side(
     deposit(&mut depositor, &grid, &sim, &beta, &opts, &mut fields)?;
 
     let csv_path = out.join("coupling.csv");
-    let mut csv = std::io::BufWriter::new(std::fs::File::create(&csv_path)?);
-    writeln!(
-        csv,
-        "step,t,dt_f,substeps,redistributed_volume,peak_solid_fraction,exchange_s,dem_s"
-    )?;
+    let mut csv = open_coupling_csv(&csv_path, start.map(|r| r.fluid_step))?;
+    let ctx = CheckpointCtx {
+        out,
+        scene_text: &scene_text,
+        every: cs.checkpoint_every,
+    };
     let stop = dem::run::stop_flag();
     let bar = progress.then(|| {
         let b = indicatif::ProgressBar::new_spinner();
@@ -161,7 +238,10 @@ pub fn run_dem_side(
         b
     });
     let t0 = std::time::Instant::now();
-    let (mut exchange_s, mut fluid_steps, mut dem_steps) = (0.0, 0u64, 0u64);
+    let first_step = start.map_or(0, |r| r.fluid_step);
+    let (mut exchange_s, mut fluid_steps, mut dem_steps) = (0.0, first_step, 0u64);
+    // Fluid time at the end of the last completed step (the checkpoint's time on resume).
+    let mut t_done = start.map_or(0.0, |r| r.t);
     loop {
         let tx = std::time::Instant::now();
         let msg = match session.receive() {
@@ -175,7 +255,7 @@ pub fn run_dem_side(
                 break;
             }
             Err(e) => {
-                save_checkpoint(out, &sim, fluid_steps)?;
+                ctx.save(&sim, fluid_steps, t_done, true)?;
                 bail!(
                     "DEM side: {e}\nDEM checkpoint at fluid step {fluid_steps}: {}",
                     out.join("checkpoint.bin").display()
@@ -183,6 +263,27 @@ pub fn run_dem_side(
             }
         };
         let (k, t, dt_f) = (msg.header.step, msg.header.t, msg.header.dt_f);
+        if k == first_step && fluid_steps == first_step {
+            if let Some(rp) = start {
+                // The session accepts any first step; a resumed run must see exactly K, t_K.
+                if (t - rp.t).abs() > 1e-9 * rp.t.abs().max(dt_f.abs()) {
+                    let text = format!(
+                        "DEM side resumed at fluid step {} t = {:?} s, but the fluid side sent step {k} at t = {t:?} s: both sides must restart from the same checkpoint",
+                        rp.fluid_step, rp.t
+                    );
+                    session.send_error(coupling::protocol::ErrorCode::StepOrder, &text);
+                    bail!(text);
+                }
+            }
+        }
+        if fluid_steps == first_step && k != first_step {
+            let text = format!(
+                "DEM side {} fluid step {first_step}, but the fluid side sent step {k} (t = {t:?} s): both sides must restart from the same fluid step",
+                if start.is_some() { "resumed at" } else { "starts at" }
+            );
+            session.send_error(coupling::protocol::ErrorCode::StepOrder, &text);
+            bail!(text);
+        }
         let p = &sim.particles;
         interp.interpolate(
             &grid,
@@ -227,7 +328,8 @@ pub fn run_dem_side(
         let ids_before = sim.particles.id.clone();
         for _ in 0..sub {
             if let Err(e) = sim.step() {
-                save_checkpoint(out, &sim, fluid_steps)?;
+                // A state inside the subcycles is no step boundary: not a resume point.
+                ctx.save(&sim, fluid_steps, t_done, false)?;
                 session.send_error(
                     coupling::protocol::ErrorCode::Other,
                     &format!("DEM side: {e}"),
@@ -252,6 +354,7 @@ pub fn run_dem_side(
         let ex = tx.elapsed().as_secs_f64();
         exchange_s += ex;
         fluid_steps += 1;
+        t_done = t + dt_f;
         writeln!(
             csv,
             "{k},{:.9e},{dt_f:.6e},{sub},{:.6e},{:.6},{ex:.6e},{dem_s:.6e}",
@@ -260,7 +363,9 @@ pub fn run_dem_side(
             report.peak_solid_fraction
         )?;
         if fluid_steps % cs.checkpoint_every == 0 {
-            save_checkpoint(out, &sim, fluid_steps)?;
+            // The coupling.csv rows of the steps before the checkpoint must be on disk.
+            csv.flush()?;
+            ctx.save(&sim, fluid_steps, t_done, true)?;
         }
         if let Some(b) = &bar {
             b.set_message(format!(
@@ -270,17 +375,19 @@ pub fn run_dem_side(
             b.tick();
         }
         if stop.load(Ordering::SeqCst) {
-            save_checkpoint(out, &sim, fluid_steps)?;
+            csv.flush()?;
+            ctx.save(&sim, fluid_steps, t_done, true)?;
             let _ = session.shutdown();
             eprintln!("DEM side: interrupted; checkpoint at fluid step {fluid_steps}");
             break;
         }
     }
     csv.flush()?;
-    save_checkpoint(out, &sim, fluid_steps)?;
+    ctx.save(&sim, fluid_steps, t_done, true)?;
     dem::output::write_vtk(&out.join("particles_final.vtk"), &sim)?;
     let wall_s = t0.elapsed().as_secs_f64();
     Ok(CoupledSummary {
+        first_step,
         fluid_steps,
         dem_steps,
         wall_s,
@@ -311,20 +418,167 @@ fn deposit(
     )?)
 }
 
-fn save_checkpoint(out: &Path, sim: &Simulation, fluid_step: u64) -> Result<()> {
-    dem::checkpoint::save(
-        &out.join("checkpoint.bin"),
-        &dem::checkpoint::Checkpoint {
+/// Opens `coupling.csv`: created with its header for a fresh run; for a run resumed at fluid
+/// step `k`, the header and the rows of steps < k are kept (later ones, written after the
+/// checkpoint by the interrupted run, and a torn last line are dropped) and rows are appended.
+fn open_coupling_csv(
+    path: &Path,
+    resume_at: Option<u64>,
+) -> Result<std::io::BufWriter<std::fs::File>> {
+    const HEADER: &str =
+        "step,t,dt_f,substeps,redistributed_volume,peak_solid_fraction,exchange_s,dem_s";
+    let mut keep = format!("{HEADER}\n");
+    if let Some(k) = resume_at {
+        let old = std::fs::read_to_string(path).unwrap_or_default();
+        let n_cols = HEADER.split(',').count();
+        let mut expect = 0u64;
+        for line in old.lines().skip(1) {
+            let cols: Vec<&str> = line.split(',').collect();
+            let Some(step) = cols.first().and_then(|v| v.parse::<u64>().ok()) else {
+                continue;
+            };
+            if cols.len() != n_cols || step >= k {
+                continue;
+            }
+            if step != expect {
+                bail!(
+                    "{}: row of step {step} where step {expect} was expected; cannot resume at step {k} with a broken series (use --force to start over)",
+                    path.display()
+                );
+            }
+            expect += 1;
+            keep.push_str(line);
+            keep.push('\n');
+        }
+        if expect != k {
+            bail!(
+                "{} holds rows up to step {} only; cannot resume at step {k} (use --force to start over)",
+                path.display(),
+                expect as i64 - 1
+            );
+        }
+    }
+    std::fs::write(path, &keep).with_context(|| format!("writing {}", path.display()))?;
+    let f = std::fs::OpenOptions::new()
+        .append(true)
+        .open(path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    Ok(std::io::BufWriter::new(f))
+}
+
+/// A resumed run's checkpoint must come from this scene: same name, same text.
+fn check_checkpoint_scene(
+    cp_path: &Path,
+    cp: &dem::checkpoint::Checkpoint,
+    scene_text: &str,
+    scene: &Scene,
+    scene_path: &Path,
+) -> Result<()> {
+    if cp.scene_text.is_empty() {
+        bail!(
+            "checkpoint {} records no scene (written by an older build): cannot check it belongs to {}; start over with --force",
+            cp_path.display(),
+            scene_path.display()
+        );
+    }
+    let theirs = Scene::from_str(&cp.scene_text, &cp_path.display().to_string())
+        .map(|s| s.name)
+        .unwrap_or_else(|_| "<unreadable>".into());
+    if theirs != scene.name {
+        bail!(
+            "checkpoint {} is of scene `{theirs}`, not of `{}` ({})",
+            cp_path.display(),
+            scene.name,
+            scene_path.display()
+        );
+    }
+    if cp.scene_text != scene_text {
+        bail!(
+            "checkpoint {} was written with a different text of scene `{}` than {} has now: a resumed run must use the scene it started with (use --force to start over)",
+            cp_path.display(),
+            scene.name,
+            scene_path.display()
+        );
+    }
+    Ok(())
+}
+
+/// Where and how the DEM side writes its checkpoints.
+struct CheckpointCtx<'a> {
+    out: &'a Path,
+    scene_text: &'a str,
+    every: u64,
+}
+
+impl CheckpointCtx<'_> {
+    /// Writes `checkpoint.bin` (+ `checkpoint_fluid_step.txt`, `checkpoint.txt`): the latest
+    /// state; and, when `resumable` (a state at a fluid-step boundary), also
+    /// `checkpoints/step_K.bin` + `.txt`, keeping the two latest multiples of `every` and the
+    /// newest one, so that a step both sides have survives a kill between their writes.
+    fn save(&self, sim: &Simulation, fluid_step: u64, t: f64, resumable: bool) -> Result<()> {
+        let cp = dem::checkpoint::Checkpoint {
             format_version: dem::checkpoint::FORMAT_VERSION,
-            scene_text: String::new(),
+            scene_text: self.scene_text.to_string(),
             csv_len: 0,
             next_vtk: 0,
             sim: sim.clone(),
-        },
-    )?;
-    std::fs::write(
-        out.join("checkpoint_fluid_step.txt"),
-        format!("{fluid_step}\n"),
-    )?;
+        };
+        let meta = format!("fluid_step {fluid_step}\nt {t:?}\n");
+        let latest = self.out.join("checkpoint.bin");
+        dem::checkpoint::save(&latest, &cp)?;
+        write_atomic(&latest.with_extension("txt"), &meta)?;
+        write_atomic(
+            &self.out.join("checkpoint_fluid_step.txt"),
+            &format!("{fluid_step}\n"),
+        )?;
+        if !resumable || fluid_step == 0 {
+            return Ok(());
+        }
+        let dir = self.out.join("checkpoints");
+        std::fs::create_dir_all(&dir)?;
+        let bin = dir.join(format!("step_{fluid_step:09}.bin"));
+        dem::checkpoint::save(&bin, &cp)?;
+        // The metadata last: the launch script counts a step only when its .txt exists.
+        write_atomic(&bin.with_extension("txt"), &meta)?;
+        prune_checkpoints(&dir, self.every, fluid_step)
+    }
+}
+
+fn write_atomic(path: &Path, text: &str) -> Result<()> {
+    let tmp = path.with_extension("part");
+    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
+    Ok(())
+}
+
+/// Keeps in `dir` the checkpoints `step_K.{bin,txt}` of the two largest K that are multiples of
+/// `every`, and of `newest`; removes the others.
+fn prune_checkpoints(dir: &Path, every: u64, newest: u64) -> Result<()> {
+    let mut steps: Vec<u64> = std::fs::read_dir(dir)?
+        .filter_map(|e| e.ok())
+        .filter_map(|e| {
+            let name = e.file_name().into_string().ok()?;
+            name.strip_prefix("step_")?
+                .strip_suffix(".txt")?
+                .parse::<u64>()
+                .ok()
+        })
+        .collect();
+    steps.sort_unstable();
+    let multiples: Vec<u64> = steps.iter().copied().filter(|k| k % every == 0).collect();
+    let keep: Vec<u64> = multiples
+        .iter()
+        .rev()
+        .take(2)
+        .copied()
+        .chain([newest])
+        .collect();
+    for k in steps {
+        if !keep.contains(&k) {
+            for ext in ["txt", "bin"] {
+                let _ = std::fs::remove_file(dir.join(format!("step_{k:09}.{ext}")));
+            }
+        }
+    }
     Ok(())
 }

@@ -25,6 +25,8 @@ enum Command {
         /// Scene file (TOML).
         scene: Option<PathBuf>,
         /// Resume from this checkpoint instead (bitwise identical to an uninterrupted run).
+        /// With --couple: a DEM checkpoint of this scene from a coupled run
+        /// (dem/checkpoints/step_K.bin); the fluid side must restart from the same step K.
         #[arg(long)]
         resume: Option<PathBuf>,
         /// Worker threads (default: all cores).
@@ -64,10 +66,17 @@ fn main() -> Result<()> {
                 let scene = scene.context("--couple needs a scene file")?;
                 let out =
                     output.unwrap_or_else(|| PathBuf::from("target/runs").join(&run).join("dem"));
-                let s = pool.install(|| coupled::run_dem_side(&scene, &run, &out, !quiet))?;
+                let s = pool.install(|| {
+                    coupled::run_dem_side(&scene, &run, &out, !quiet, resume.as_deref())
+                })?;
                 println!(
-                    "DEM side done: {} fluid steps, {} DEM steps in {:.2} s; exchange fraction {:.3}",
-                    s.fluid_steps, s.dem_steps, s.wall_s, s.exchange_fraction
+                    "DEM side done: fluid steps {}..{} ({} steps), {} DEM steps in {:.2} s; exchange fraction {:.3}",
+                    s.first_step,
+                    s.fluid_steps,
+                    s.fluid_steps - s.first_step,
+                    s.dem_steps,
+                    s.wall_s,
+                    s.exchange_fraction
                 );
                 println!("outputs: {}", s.output_dir.display());
                 return Ok(());

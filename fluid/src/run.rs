@@ -23,7 +23,8 @@ pub struct RunOptions {
     pub out: PathBuf,
     /// Coupling run name; `None` runs standalone with `[fluid.fixed_bed]` (or eps_g = 1).
     pub run: Option<String>,
-    /// Checkpoint to resume from.
+    /// Checkpoint to resume from (in a coupled run: the step checkpoint of the step K the DEM
+    /// side resumes from; the step counter sent to it continues at K).
     pub resume: Option<PathBuf>,
     /// Stop after this many steps (default: run to the case's end_time).
     pub max_steps: Option<u64>,
@@ -46,6 +47,62 @@ pub struct RunSummary {
 
 fn latest_checkpoint_path(out: &Path) -> PathBuf {
     out.join("checkpoint").join("latest.bin")
+}
+
+/// Path of the step-numbered checkpoint after `step` fluid steps under output folder `out`
+/// (`checkpoint/step_K.bin`, K zero-padded to 9 digits), as a coupled run writes them.
+pub fn step_checkpoint_path(out: &Path, step: u64) -> PathBuf {
+    out.join("checkpoint").join(format!("step_{step:09}.bin"))
+}
+
+/// `[coupling] checkpoint_every` of the scene file (default 100, as on the DEM side): a coupled
+/// run checkpoints at the same fluid steps as its DEM side.
+fn coupling_checkpoint_every(case: &Path) -> Result<u64> {
+    let bad = |d: String| FluidError::Case {
+        path: case.display().to_string(),
+        detail: d,
+    };
+    let text = std::fs::read_to_string(case).map_err(|e| bad(e.to_string()))?;
+    let v: toml::Value = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    match v.get("coupling").and_then(|c| c.get("checkpoint_every")) {
+        None => Ok(100),
+        Some(toml::Value::Integer(k)) if *k >= 1 => Ok(*k as u64),
+        Some(other) => Err(bad(format!(
+            "invalid value for `coupling.checkpoint_every`: {other} (allowed: integer >= 1)"
+        ))),
+    }
+}
+
+/// Keeps the step checkpoints of the two largest steps that are multiples of `every`, and of
+/// `newest`, in `dir`; removes the other `step_K.bin`.
+fn prune_step_checkpoints(dir: &Path, every: u64, newest: u64) {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let mut steps: Vec<u64> = rd
+        .filter_map(|e| e.ok())
+        .filter_map(|e| {
+            let name = e.file_name().into_string().ok()?;
+            name.strip_prefix("step_")?
+                .strip_suffix(".bin")?
+                .parse::<u64>()
+                .ok()
+        })
+        .collect();
+    steps.sort_unstable();
+    let keep: Vec<u64> = steps
+        .iter()
+        .copied()
+        .filter(|k| k % every == 0)
+        .rev()
+        .take(2)
+        .chain([newest])
+        .collect();
+    for k in steps {
+        if !keep.contains(&k) {
+            let _ = std::fs::remove_file(dir.join(format!("step_{k:09}.bin")));
+        }
+    }
 }
 
 /// Runs the fluid process.
@@ -75,12 +132,17 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let mon = Monitors::new(&solver, tap_y);
     let resume_t = opts.resume.as_ref().map(|_| solver.state.t);
     let mut files = MonitorFiles::open(&opts.out, mon, jets, resume_t)?;
-    let ckpt_every = case
-        .native
-        .as_ref()
-        .and_then(|n| n.checkpoint_every)
-        .unwrap_or(1000)
-        .max(1);
+    // Coupled: the DEM side's `[coupling] checkpoint_every`, so both sides have checkpoints
+    // of the same fluid steps to resume from; standalone: `[fluid.native] checkpoint_every`.
+    let ckpt_every = if opts.run.is_some() {
+        coupling_checkpoint_every(&opts.case)?
+    } else {
+        case.native
+            .as_ref()
+            .and_then(|n| n.checkpoint_every)
+            .unwrap_or(1000)
+            .max(1)
+    };
     let write_interval = case.write_interval.unwrap_or(case.end_time);
     let mut next_write =
         (solver.state.t / write_interval).floor() * write_interval + write_interval;
@@ -193,13 +255,33 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         }
         if solver.state.step % ckpt_every == 0 {
             write_checkpoint(&solver, &ckpt_path)?;
+            if session.is_some() {
+                write_step_checkpoint(&solver, &opts.out, ckpt_every)?;
+            }
         }
     }
     write_checkpoint(&solver, &ckpt_path)?;
+    if session.is_some() {
+        write_step_checkpoint(&solver, &opts.out, ckpt_every)?;
+    }
     if let Some(mut s) = session {
         s.shutdown()?;
     }
     Ok(summary(&solver, start_step, start))
+}
+
+/// Writes `checkpoint/step_K.bin` of the current step K and prunes the older ones.
+fn write_step_checkpoint(solver: &Solver, out: &Path, every: u64) -> Result<()> {
+    let k = solver.state.step;
+    if k == 0 {
+        return Ok(());
+    }
+    let p = step_checkpoint_path(out, k);
+    write_checkpoint(solver, &p)?;
+    if let Some(d) = p.parent() {
+        prune_step_checkpoints(d, every, k);
+    }
+    Ok(())
 }
 
 fn summary(s: &Solver, start_step: u64, start: Instant) -> RunSummary {
