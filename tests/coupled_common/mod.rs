@@ -7,8 +7,11 @@
 #![allow(dead_code)]
 
 pub mod ergun;
+pub mod fluidized;
 pub mod foam;
+pub mod network;
 pub mod settling;
+pub mod spectrum;
 pub mod umf;
 
 use std::io::Write;

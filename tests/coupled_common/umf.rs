@@ -10,26 +10,20 @@
 //! (fields written at t = 0.15 s). How the gas shares itself among the cells of a row is what
 //! a uniform-voidage formula cannot say (a row-averaged voidage put the measured dp 6.4 % low,
 //! as the bed's looser wall cells carry more gas), so the reference is the pair of network
-//! limits of the same cells, which bracket any flow the grid can carry:
-//!   * columns in parallel (no cross flow between the vertical columns of cells: every column
-//!     has the same dp; the most constrained flow, highest dp, lowest U_mf), and
-//!   * layers in series (pressure uniform over each row, the cells of a row in parallel: free
-//!     cross flow, lowest dp, highest U_mf).
-//! For a linear (Darcy) network these are the classical upper and lower bounds of the
-//! resistance; the Wen-Yu law at Re_p ~ 50 is mildly nonlinear (dp ~ U^1.2), which keeps them
-//! brackets. Both are solved here by nested bisection on the published formula. The measured
-//! U_mf must lie within the bracket widened by 5 % (the tolerance) on each side, and the
+//! limits of the same cells (tests/coupled_common/network.rs: columns in parallel, highest dp,
+//! lowest U_mf; layers in series, lowest dp, highest U_mf), which bracket any flow the grid can
+//! carry, solved by nested bisection on the published formula. The measured U_mf must lie
+//! within the bracket widened by 5 % (the tolerance) on each side, and the
 //! bracket itself must be narrower than +-5 % about its centre (so the check can fail); the
 //! results row reports the error against the bracket's centre.
 
+use super::network::{invert, Bed};
 use super::*;
 
 const RHO_G: f64 = 1.2;
 const MU_G: f64 = 1.8e-5;
 /// Start and end of the ramp (s) and its velocities (m/s), as in the scene.
 const RAMP: (f64, f64, f64, f64) = (0.15, 0.45, 0.4, 1.0);
-/// Largest local superficial velocity the inversions look at (m/s): far above any in the bed.
-const U_CAP: f64 = 100.0;
 
 /// Drag per unit bed volume (Pa/m) at local superficial velocity `u` (m/s) through voidage `eps`.
 fn drag_gradient(eps: f64, u: f64) -> f64 {
@@ -39,97 +33,21 @@ fn drag_gradient(eps: f64, u: f64) -> f64 {
     (1.0 - eps) * wen_yu_beta(RHO_G, MU_G, eps, u / eps) * u / (eps * eps)
 }
 
-/// x in [0, hi] with f(x) = y for f increasing (bisection, 60 halvings).
-fn invert(f: impl Fn(f64) -> f64, y: f64, hi: f64) -> f64 {
-    let (mut lo, mut hi) = (0.0, hi);
-    for _ in 0..60 {
-        let m = 0.5 * (lo + hi);
-        if f(m) < y {
-            lo = m;
-        } else {
-            hi = m;
-        }
-    }
-    0.5 * (lo + hi)
-}
-
-/// The bed's cells: voidage per (column, row), columns = x-z positions.
-struct Bed {
-    columns: Vec<Vec<f64>>,
-    dy: f64,
-}
-
-impl Bed {
-    fn new(v: &Vtk) -> Bed {
-        let [nx, ny, nz] = v.counts;
-        let columns = (0..nx * nz)
-            .map(|c| {
-                let (i, k) = (c % nx, c / nx);
-                (0..ny).map(|j| v.eps_g[i + nx * (j + ny * k)]).collect()
-            })
-            .collect();
-        Bed { columns, dy: v.dx }
-    }
-
-    /// Pressure drop (Pa) at mean superficial velocity `u`, layers in series.
-    fn dp_layers(&self, u: f64) -> f64 {
-        let ny = self.columns[0].len();
-        (0..ny)
-            .map(|j| {
-                let row: Vec<f64> = self.columns.iter().map(|c| c[j]).collect();
-                let mean_u = |g: f64| {
-                    row.iter()
-                        .map(|&e| invert(|x| drag_gradient(e, x), g, U_CAP))
-                        .sum::<f64>()
-                        / row.len() as f64
-                };
-                let g_max = row.iter().map(|&e| drag_gradient(e, u)).fold(0.0, f64::max);
-                if g_max == 0.0 {
-                    return 0.0;
-                }
-                invert(mean_u, u, g_max) * self.dy
-            })
-            .sum()
-    }
-
-    /// Pressure drop (Pa) at mean superficial velocity `u`, columns in parallel.
-    fn dp_columns(&self, u: f64) -> f64 {
-        let column_dp = |c: &[f64], x: f64| {
-            c.iter()
-                .map(|&e| drag_gradient(e, x) * self.dy)
-                .sum::<f64>()
-        };
-        let mean_u = |p: f64| {
-            self.columns
-                .iter()
-                .map(|c| invert(|x| column_dp(c, x), p, U_CAP))
-                .sum::<f64>()
-                / self.columns.len() as f64
-        };
-        let p_max = self
-            .columns
-            .iter()
-            .map(|c| column_dp(c, u))
-            .fold(0.0, f64::max);
-        invert(mean_u, u, p_max)
-    }
-}
-
 /// Runs the check with fluid side `fluid`; panics if it fails.
 pub fn check(fluid: Fluid) {
     let (run, wall) = run_scene("umf", fluid);
     let dp = bed_pressure_drop(&run);
     let fields = field_files(&run, fluid);
     let packed = field_at(&fields, RAMP.0);
-    let bed = Bed::new(packed);
+    let bed = Bed::new(packed, drag_gradient);
     let h = bed.dy * bed.columns[0].len() as f64;
     let (n, area) = (3000.0, 0.02 * 0.01);
     let v_p = std::f64::consts::PI / 6.0 * D_P.powi(3);
     let weight = n * v_p * (RHO_P - RHO_G) * G / area;
     let cell_solid: f64 =
         bed.columns.iter().flatten().map(|e| 1.0 - e).sum::<f64>() * bed.dy.powi(3) / (n * v_p);
-    let u_columns = bisect(|u| bed.dp_columns(u) - 0.99 * weight, 1e-3, 5.0);
-    let u_layers = bisect(|u| bed.dp_layers(u) - 0.99 * weight, 1e-3, 5.0);
+    let u_columns = invert(|u| bed.dp_columns(u), 0.99 * weight, 5.0);
+    let u_layers = invert(|u| bed.dp_layers(u), 0.99 * weight, 5.0);
     let centre = 0.5 * (u_columns + u_layers);
     let half = 0.5 * (u_layers - u_columns);
     let (t0, t1, u0, u1) = RAMP;

@@ -1,0 +1,75 @@
+//! Validation 3 with both fluid sides, and their cross-check (issue 6): tests/coupled_common/
+//! fluidized.rs. The OpenFOAM side runs decomposed on 2 ranks (`--np 2`), so this is also the
+//! coupled parallel run of issue 5 (the master rank gathers the grid, docs/openfoam.md).
+
+mod coupled_common;
+use coupled_common::fluidized::{check, BAND};
+use coupled_common::spectrum::welch;
+use coupled_common::{record, Fluid};
+
+/// The spectral peak finder against a signal of known frequency: 13.7 Hz plus a 2.3 Hz drift
+/// and deterministic broadband noise, sampled at irregular times (as a CFL-limited solver
+/// writes its monitors). Tolerance 1 %: the parabolic refinement of 8x zero-padded bins is
+/// good to a small fraction of a bin (0.37 Hz here).
+#[test]
+fn welch_peak_finds_a_known_frequency() {
+    let (f0, mut t, mut x) = (13.7, 0.0, 0.12345f64);
+    let mut s = vec![];
+    while t < 1.2 {
+        x = (x * 3.987 * (1.0 - x)).clamp(1e-9, 1.0 - 1e-9); // logistic map: noise in (0, 1)
+        let v = (2.0 * std::f64::consts::PI * f0 * t).sin()
+            + 0.5 * (2.0 * std::f64::consts::PI * 2.3 * t).sin()
+            + 0.8 * (x - 0.5);
+        s.push((t, v));
+        t += 1.5e-4 + 1.0e-4 * x;
+    }
+    let spec = welch(&s, 0.15, 1.0, 1e-3, 0.34);
+    let f = spec.peak(BAND.0.max(5.0), BAND.1);
+    println!("peak {f:.4} Hz vs {f0} Hz, {} segments", spec.segments);
+    assert!((f - f0).abs() < 0.01 * f0, "peak {f} Hz, signal {f0} Hz");
+}
+
+#[test]
+fn both_fluid_sides_agree_on_a_bubbling_bed() {
+    let native = check(Fluid::Native, &[]);
+    let foam = check(Fluid::OpenFoam, &["--np", "2"]);
+    let rel_dp = (foam.dp - native.dp) / native.dp;
+    let rel_f = (foam.frequency - native.frequency) / native.frequency;
+    println!(
+        "cross-check: dp native {:.3} Pa, OpenFOAM {:.3} Pa ({:+.2} %); bubbling frequency \
+         native {:.2} Hz, OpenFOAM {:.2} Hz ({:+.2} %); centroids {:.2} / {:.2} Hz; sd {:.2} / \
+         {:.2} Pa; wall {:.1} / {:.1} s",
+        native.dp,
+        foam.dp,
+        100.0 * rel_dp,
+        native.frequency,
+        foam.frequency,
+        100.0 * rel_f,
+        native.centroid,
+        foam.centroid,
+        native.sd,
+        foam.sd,
+        native.wall,
+        foam.wall
+    );
+    let wall = native.wall + foam.wall;
+    record(
+        "cross_check_fluidized",
+        "dp_openfoam_vs_native_Pa",
+        native.dp,
+        foam.dp,
+        wall,
+    );
+    record(
+        "cross_check_fluidized",
+        "bubbling_frequency_openfoam_vs_native_Hz",
+        native.frequency,
+        foam.frequency,
+        wall,
+    );
+    assert!(rel_dp.abs() < 0.02, "pressure drops differ by {rel_dp:+.4}");
+    assert!(
+        rel_f.abs() < 0.10,
+        "bubbling frequencies differ by {rel_f:+.4}"
+    );
+}
