@@ -22,6 +22,32 @@ pub enum BenchCommand {
         #[arg(long, default_value_t = 200)]
         steps: u64,
     },
+    /// Native fluid solver against OpenFOAM's jetbedFoam on the same grid (single-phase jet
+    /// into the semicircular bed, EB jets at 197 m/s, no particles), same fixed dt, same steps,
+    /// same number of cores (rayon threads / MPI ranks).
+    Fluid {
+        /// Grid cells (counts 2m x 4m x m; 7000000 gives the paper's 192 x 384 x 96, 1.71 mm).
+        #[arg(long, default_value_t = 200_000)]
+        cells: usize,
+        /// Threads of the native solver and MPI ranks of OpenFOAM.
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+        /// Timed steps.
+        #[arg(long, default_value_t = 20)]
+        steps: usize,
+        /// Untimed steps before the timed ones (>= 1).
+        #[arg(long, default_value_t = 3)]
+        warmup: usize,
+        /// Fixed time step (s); default 0.7 times the native solver's stable step at rest.
+        #[arg(long)]
+        dt: Option<f64>,
+        /// Native advection scheme: tvd or upwind.
+        #[arg(long, default_value = "tvd")]
+        advection: String,
+        /// Skip the OpenFOAM side.
+        #[arg(long)]
+        no_openfoam: bool,
+    },
     /// One full fluid-step exchange (both ways, all fields) through the iceoryx2 channels,
     /// against copying the same bytes once in one process.
     Exchange {
@@ -43,6 +69,15 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
             threads,
             steps,
         } => bench_dem(particles, scene.as_deref(), threads, steps),
+        BenchCommand::Fluid {
+            cells,
+            threads,
+            steps,
+            warmup,
+            dt,
+            advection,
+            no_openfoam,
+        } => bench_fluid(cells, threads, steps, warmup, dt, &advection, !no_openfoam),
         BenchCommand::Exchange { cells, repeats } => {
             let f = coupling::bench::exchange(cells, repeats)?;
             println!("cells: {cells}");
@@ -123,4 +158,437 @@ fn peak_rss_bytes() -> u64 {
         })
         .map(|kb| kb * 1024)
         .unwrap_or(0)
+}
+
+/// Figures of one jetbedFoam run of the benchmark case.
+struct OpenFoamRun {
+    /// Wall time of the timed steps (s), from the arrival of each step's ExecutionTime line.
+    wall_s: f64,
+    /// The same steps' CPU time of rank 0 (s), from the ExecutionTime values.
+    cpu_s: f64,
+    /// Steps found in the log.
+    steps_logged: usize,
+    /// Tap pressure after the last step (Pa).
+    tap_pressure: Option<f64>,
+    /// Probe velocities after the last step (m/s), in probe order.
+    probes: Vec<Option<[f64; 3]>>,
+    /// Cells of the OpenFOAM mesh (checkMesh).
+    mesh_cells: Option<usize>,
+    /// Meshing wall time of this run (s), 0 when the cached mesh was used.
+    mesh_s: f64,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn bench_fluid(
+    cells: usize,
+    threads: usize,
+    steps: usize,
+    warmup: usize,
+    dt: Option<f64>,
+    advection: &str,
+    openfoam: bool,
+) -> Result<()> {
+    use fluid::solver::Advection;
+    anyhow::ensure!(
+        warmup >= 1,
+        "--warmup must be >= 1 (the first OpenFOAM step includes its start-up)"
+    );
+    anyhow::ensure!(steps >= 1, "--steps must be >= 1");
+    let advection = match advection {
+        "tvd" => Advection::default(),
+        "upwind" => Advection::Upwind,
+        other => anyhow::bail!("--advection {other}: allowed tvd or upwind"),
+    };
+    let pool = crate::thread_pool(Some(threads))?;
+    let o = fluid::bench::BenchOptions {
+        cells,
+        warmup,
+        steps,
+        dt,
+        advection,
+    };
+    let b = pool.install(|| fluid::bench::bench_fluid(&o))?;
+    let total = warmup + steps + 1;
+    println!("scene: single-phase jet into the semicircular bed (EB jets 197 m/s, U = 0.5405 m/s, eps_g = 1)");
+    println!(
+        "grid: {} x {} x {} = {} cells, dx = {:.4e} m",
+        b.counts[0], b.counts[1], b.counts[2], b.cells, b.dx
+    );
+    println!("native_fluid_cells: {}", b.fluid_cells);
+    println!("threads: {threads}");
+    println!(
+        "dt: {:.6e} s (fixed, both solvers), steps: {warmup} warm-up + {steps} timed + 1, t_end = {:.6e} s",
+        b.dt, b.t_end
+    );
+    println!("native_advection: {advection:?}");
+    println!("native_stable_dt_over_dt_at_end: {:.3}", b.stability_margin);
+    println!("native_wall_s: {:.3}", b.wall_s);
+    println!("native_pressure_iterations: {:.1}", b.pressure_iterations);
+    println!("cell_steps_per_s: {:.4e}", b.cell_steps_per_s);
+    println!("fluid_cell_steps_per_s: {:.4e}", b.fluid_cell_steps_per_s);
+    println!("native_tap_pressure_pa: {:.6e}", b.tap_pressure);
+    if !openfoam {
+        println!("openfoam_cell_steps_per_s: not run (--no-openfoam)");
+        return Ok(());
+    }
+    let case = fluid::bench::jet_case(cells);
+    let of = openfoam_side(&case, &b, threads, total)?;
+    let of_rate = b.cells as f64 * steps as f64 / of.wall_s;
+    // the machine's load changes while OpenFOAM runs: time the native solver again after it
+    let b2 = pool.install(|| fluid::bench::bench_fluid(&o))?;
+    let native_rate = 0.5 * (b.cell_steps_per_s + b2.cell_steps_per_s);
+    println!(
+        "cell_steps_per_s_after_openfoam: {:.4e}",
+        b2.cell_steps_per_s
+    );
+    println!(
+        "native_cpu_s_all_threads: {:.3} / {:.3} (before / after)",
+        b.cpu_s, b2.cpu_s
+    );
+    println!(
+        "openfoam_mesh_cells: {}",
+        of.mesh_cells.map_or("?".to_string(), |c| c.to_string())
+    );
+    println!("openfoam_mesh_s: {:.1} (0: cached mesh)", of.mesh_s);
+    println!("openfoam_steps_logged: {}", of.steps_logged);
+    println!("openfoam_wall_s: {:.3}", of.wall_s);
+    println!("openfoam_cpu_s_rank0: {:.3}", of.cpu_s);
+    println!("openfoam_cell_steps_per_s: {of_rate:.4e}");
+    if let Some(mc) = of.mesh_cells {
+        println!(
+            "openfoam_fluid_cell_steps_per_s: {:.4e}",
+            mc as f64 * steps as f64 / of.wall_s
+        );
+    }
+    println!(
+        "openfoam_cell_steps_per_cpu_s: {:.4e}",
+        b.cells as f64 * steps as f64 / of.cpu_s
+    );
+    println!(
+        "ratio: {:.3} (mean of the two native runs over OpenFOAM, wall time)",
+        native_rate / of_rate
+    );
+    if b.cpu_s > 0.0 && b2.cpu_s > 0.0 {
+        println!(
+            "ratio_cpu: {:.3} (OpenFOAM rank-0 CPU s x ranks over the native process CPU s, mean of the two runs)",
+            of.cpu_s * threads as f64 / (0.5 * (b.cpu_s + b2.cpu_s))
+        );
+    }
+    match of.tap_pressure {
+        Some(p) => println!(
+            "tap_pressure_pa: native {:.6e}, openfoam {:.6e}, difference {:.3e}",
+            b.tap_pressure,
+            p,
+            b.tap_pressure - p
+        ),
+        None => println!(
+            "tap_pressure_pa: native {:.6e}, openfoam not found",
+            b.tap_pressure
+        ),
+    }
+    println!("centreline (left jet axis, u_x m/s): x_m native openfoam");
+    let (mut d2, mut n2, mut umax) = (0.0, 0usize, 0.0f64);
+    for (pr, ofu) in b.centreline.iter().zip(&of.probes) {
+        match ofu {
+            Some(u) => {
+                println!("  {:.5} {:.4e} {:.4e}", pr.point[0], pr.u[0], u[0]);
+                d2 += (pr.u[0] - u[0]).powi(2);
+                n2 += 1;
+                umax = umax.max(pr.u[0].abs()).max(u[0].abs());
+            }
+            None => println!("  {:.5} {:.4e} (not found)", pr.point[0], pr.u[0]),
+        }
+    }
+    if n2 > 0 {
+        println!(
+            "centreline_rms_difference_m_s: {:.4e} ({:.2} % of the largest |u_x| on the axis, {umax:.3e} m/s)",
+            (d2 / n2 as f64).sqrt(),
+            100.0 * (d2 / n2 as f64).sqrt() / umax.max(1e-30)
+        );
+    }
+    Ok(())
+}
+
+/// Runs a shell command from the repository root, output appended to `log`.
+fn sh(root: &std::path::Path, log: &std::path::Path, cmd: &[&str]) -> Result<()> {
+    use std::process::{Command, Stdio};
+    let f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(log)?;
+    let st = Command::new(cmd[0])
+        .args(&cmd[1..])
+        .current_dir(root)
+        .stdout(Stdio::from(f.try_clone()?))
+        .stderr(Stdio::from(f))
+        .status()?;
+    anyhow::ensure!(
+        st.success(),
+        "{} failed ({st}); see {}",
+        cmd.join(" "),
+        log.display()
+    );
+    Ok(())
+}
+
+/// Generates (or reuses) the OpenFOAM case of the benchmark grid, runs jetbedFoam for `total`
+/// steps of the native run's dt with `np` ranks and reads the timing and the probes.
+fn openfoam_side(
+    case: &fluid::case::FluidCase,
+    b: &fluid::bench::FluidBench,
+    np: usize,
+    total: usize,
+) -> Result<OpenFoamRun> {
+    use std::io::BufRead;
+    use std::process::{Command, Stdio};
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let [nx, ny, nz] = b.counts;
+    let base = root.join("target/bench/fluid_openfoam");
+    std::fs::create_dir_all(&base)?;
+    let dir = base.join(format!("grid_{nx}x{ny}x{nz}_np{np}"));
+    let scene_path = base.join(format!("grid_{nx}x{ny}x{nz}_np{np}.toml"));
+    let log = base.join(format!("grid_{nx}x{ny}x{nz}_np{np}.log"));
+    let _ = std::fs::remove_file(&log);
+    eprintln!(
+        "openfoam: setup (scripts/setup_openfoam.sh, log {})",
+        log.display()
+    );
+    sh(&root, &log, &["scripts/setup_openfoam.sh"])?;
+    let scene = fluid::bench::openfoam_scene(case, b.dt, total, np);
+    // the mesh depends on the grid, geometry and ranks only: the scene minus its time keys
+    let key: String = scene
+        .lines()
+        .filter(|l| {
+            !(l.starts_with("end_time") || l.starts_with("dt ") || l.starts_with("write_interval"))
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let key_path = dir.join("bench_mesh.key");
+    let mut mesh_s = 0.0;
+    if std::fs::read_to_string(&key_path).ok().as_deref() != Some(key.as_str()) {
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir)?;
+        }
+        std::fs::write(&scene_path, &scene)?;
+        eprintln!(
+            "openfoam: generating and meshing {} (log {})",
+            dir.display(),
+            log.display()
+        );
+        let t0 = std::time::Instant::now();
+        let np_s = np.to_string();
+        let sp = scene_path.to_string_lossy().to_string();
+        let dp = dir.to_string_lossy().to_string();
+        sh(
+            &root,
+            &log,
+            &[
+                "python3",
+                "openfoam_case/generate_case.py",
+                &sp,
+                &dp,
+                "--np",
+                &np_s,
+            ],
+        )?;
+        sh(&root, &log, &["scripts/openfoam_mesh.sh", &dp, &np_s])?;
+        mesh_s = t0.elapsed().as_secs_f64();
+        std::fs::copy(
+            dir.join("system/controlDict"),
+            dir.join("system/controlDict.generated"),
+        )?;
+        std::fs::write(&key_path, &key)?;
+    }
+    // controlDict for this run: fixed dt, total steps, function objects written (and so
+    // evaluated) at the last step only, plus the centreline probes.
+    let gen = std::fs::read_to_string(dir.join("system/controlDict.generated"))?;
+    let end = b.dt * total as f64;
+    let pts: String = b
+        .centreline
+        .iter()
+        .map(|p| {
+            format!(
+                "            ({:.9e} {:.9e} {:.9e})\n",
+                p.point[0], p.point[1], p.point[2]
+            )
+        })
+        .collect();
+    let mut cd = String::new();
+    for line in gen.lines() {
+        let l = if line.starts_with("endTime") {
+            format!("endTime         {end:.12e};")
+        } else if line.starts_with("deltaT") {
+            format!("deltaT          {:.12e};", b.dt)
+        } else if line.starts_with("writeInterval") {
+            format!("writeInterval   {end:.12e};")
+        } else if line.starts_with("adjustTimeStep") {
+            "adjustTimeStep  no;".to_string()
+        } else if line.starts_with("maxDeltaT") {
+            format!("maxDeltaT       {:.12e};", b.dt)
+        } else if line.trim() == "writeInterval   1;" {
+            format!("        writeInterval   {total};")
+        } else {
+            line.to_string()
+        };
+        cd += &l;
+        cd.push('\n');
+        if line == "{" && cd.ends_with("functions\n{\n") {
+            cd += &format!(
+                "    jetProbes\n    {{\n        type            probes;\n        libs            (sampling);\n        fields          (U);\n        writeControl    timeStep;\n        writeInterval   {total};\n        probeLocations\n        (\n{pts}        );\n    }}\n"
+            );
+        }
+    }
+    std::fs::write(dir.join("system/controlDict"), cd)?;
+    // clear earlier results
+    for e in std::fs::read_dir(&dir)? {
+        let e = e?;
+        let name = e.file_name().to_string_lossy().to_string();
+        let is_time = name.parse::<f64>().map(|t| t > 0.0).unwrap_or(false);
+        if is_time || name.starts_with("processor") || name == "postProcessing" {
+            std::fs::remove_dir_all(e.path())?;
+        }
+    }
+    let dp = dir.to_string_lossy().to_string();
+    let np_s = np.to_string();
+    let mut cmd = Command::new(root.join("scripts/openfoam_run.sh"));
+    if np > 1 {
+        sh(
+            &root,
+            &log,
+            &[
+                "scripts/openfoam_run.sh",
+                "decomposePar",
+                "-force",
+                "-case",
+                &dp,
+            ],
+        )?;
+        cmd.args([
+            "mpirun",
+            "-np",
+            &np_s,
+            "jetbedFoam",
+            "-parallel",
+            "-case",
+            &dp,
+        ]);
+    } else {
+        cmd.args(["jetbedFoam", "-case", &dp]);
+    }
+    eprintln!(
+        "openfoam: jetbedFoam, {total} steps on {np} rank(s) (log {}/log.bench)",
+        dir.display()
+    );
+    let mut child = cmd
+        .current_dir(&root)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()?;
+    let stderr = child.stderr.take();
+    let errt = std::thread::spawn(move || {
+        let mut s = String::new();
+        if let Some(mut e) = stderr {
+            let _ = std::io::Read::read_to_string(&mut e, &mut s);
+        }
+        s
+    });
+    let out = child.stdout.take().expect("piped stdout");
+    let mut text = String::new();
+    let mut stamps: Vec<(std::time::Instant, f64)> = vec![];
+    for line in std::io::BufReader::new(out).lines() {
+        let line = line?;
+        if let Some(rest) = line.trim_start().strip_prefix("ExecutionTime = ") {
+            if let Some(v) = rest
+                .split_whitespace()
+                .next()
+                .and_then(|v| v.parse::<f64>().ok())
+            {
+                stamps.push((std::time::Instant::now(), v));
+            }
+        }
+        text += &line;
+        text.push('\n');
+    }
+    let st = child.wait()?;
+    let err = errt.join().unwrap_or_default();
+    std::fs::write(
+        dir.join("log.bench"),
+        format!("{text}\n--- stderr ---\n{err}"),
+    )?;
+    anyhow::ensure!(
+        st.success(),
+        "jetbedFoam failed ({st}); see {}/log.bench",
+        dir.display()
+    );
+    let (w, s) = (b.warmup, b.steps);
+    anyhow::ensure!(
+        stamps.len() >= w + s,
+        "jetbedFoam logged {} steps, expected {total}; see {}/log.bench",
+        stamps.len(),
+        dir.display()
+    );
+    let wall_s = stamps[w + s - 1]
+        .0
+        .duration_since(stamps[w - 1].0)
+        .as_secs_f64();
+    let cpu_s = stamps[w + s - 1].1 - stamps[w - 1].1;
+    // function-object outputs (the last line of each file)
+    let last_values = |p: PathBuf| -> Option<Vec<String>> {
+        let t = std::fs::read_to_string(p).ok()?;
+        let l = t
+            .lines()
+            .rev()
+            .find(|l| !l.starts_with('#') && !l.trim().is_empty())?;
+        Some(l.split_whitespace().map(str::to_string).collect())
+    };
+    let tap_pressure = last_values(dir.join("postProcessing/pressureTap/0/volFieldValue.dat"))
+        .and_then(|v| v.get(1).and_then(|x| x.parse().ok()));
+    // probes: header "# Probe i (x y z)" per found probe, data "t (ux uy uz) ..."
+    let mut probes = vec![None; b.centreline.len()];
+    if let Ok(t) = std::fs::read_to_string(dir.join("postProcessing/jetProbes/0/U")) {
+        let mut ids = vec![];
+        for l in t.lines() {
+            if let Some(r) = l.strip_prefix("# Probe ") {
+                if let Some(i) = r
+                    .split_whitespace()
+                    .next()
+                    .and_then(|v| v.parse::<usize>().ok())
+                {
+                    ids.push(i);
+                }
+            }
+        }
+        if let Some(l) = t
+            .lines()
+            .rev()
+            .find(|l| !l.starts_with('#') && !l.trim().is_empty())
+        {
+            let nums: Vec<f64> = l
+                .replace(['(', ')'], " ")
+                .split_whitespace()
+                .filter_map(|v| v.parse().ok())
+                .collect();
+            for (q, &i) in ids.iter().enumerate() {
+                if i < probes.len() && nums.len() > 3 * (q + 1) {
+                    probes[i] = Some([nums[1 + 3 * q], nums[2 + 3 * q], nums[3 + 3 * q]]);
+                }
+            }
+        }
+    }
+    let mesh_cells = std::fs::read_to_string(dir.join("log.checkMesh"))
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.trim_start().starts_with("cells:"))
+                .and_then(|l| l.split_whitespace().nth(1).and_then(|v| v.parse().ok()))
+        });
+    Ok(OpenFoamRun {
+        wall_s,
+        cpu_s,
+        steps_logged: stamps.len(),
+        tap_pressure,
+        probes,
+        mesh_cells,
+        mesh_s,
+    })
 }

@@ -1,38 +1,62 @@
-//! `fluid_bench --cells N [--steps K] [--warmup W]`: single-phase jet into the semicircular bed,
-//! prints `cell_steps_per_s: X` and the figures behind it (see `fluid::bench`).
+//! `fluid_bench --cells N [--steps K] [--warmup W] [--dt DT] [--advection tvd|upwind]`:
+//! single-phase jet into the semicircular bed, the native solver alone; prints
+//! `cell_steps_per_s: X` and the figures behind it (see `fluid::bench`). The comparison with
+//! OpenFOAM on the same grid is `jetbed bench fluid`.
 
+use fluid::bench::{bench_fluid, BenchOptions};
+use fluid::solver::Advection;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let v: Vec<String> = std::env::args().skip(1).collect();
-    let (mut cells, mut steps, mut warmup) = (1_000_000usize, 10usize, 3usize);
+    let mut o = BenchOptions {
+        cells: 1_000_000,
+        warmup: 3,
+        steps: 10,
+        dt: None,
+        advection: Advection::default(),
+    };
     let mut i = 0;
     while i < v.len() {
-        let val = v.get(i + 1).and_then(|s| s.parse::<f64>().ok());
-        match (v[i].as_str(), val) {
-            ("--cells", Some(x)) if x >= 1000.0 => cells = x as usize,
-            ("--steps", Some(x)) if x >= 1.0 => steps = x as usize,
-            ("--warmup", Some(x)) if x >= 0.0 => warmup = x as usize,
-            (a, _) => {
-                eprintln!("fluid_bench: bad argument {a} (--cells N >= 1000, --steps K >= 1, --warmup W >= 0)");
+        let arg = v.get(i + 1).map(String::as_str);
+        let val = arg.and_then(|s| s.parse::<f64>().ok());
+        match (v[i].as_str(), val, arg) {
+            ("--cells", Some(x), _) if x >= 1000.0 => o.cells = x as usize,
+            ("--steps", Some(x), _) if x >= 1.0 => o.steps = x as usize,
+            ("--warmup", Some(x), _) if x >= 0.0 => o.warmup = x as usize,
+            ("--dt", Some(x), _) if x > 0.0 => o.dt = Some(x),
+            ("--advection", _, Some("tvd")) => o.advection = Advection::default(),
+            ("--advection", _, Some("upwind")) => o.advection = Advection::Upwind,
+            (a, _, _) => {
+                eprintln!("fluid_bench: bad argument {a} (--cells N >= 1000, --steps K >= 1, --warmup W >= 0, --dt DT > 0 (s), --advection tvd|upwind)");
                 return ExitCode::from(2);
             }
         }
         i += 2;
     }
-    match fluid::bench::bench_fluid(cells, warmup, steps) {
+    match bench_fluid(&o) {
         Ok(b) => {
-            println!("scene: single-phase jet into the semicircular bed (EB jets 197 m/s, U = 0.5405 m/s)");
+            println!("scene: single-phase jet into the semicircular bed (EB jets 197 m/s, U = 0.5405 m/s), advection {:?}", o.advection);
             println!(
-                "cells: {} (fluid {}), dx: {:.4e} m, threads: {}",
+                "cells: {} ({} x {} x {}; fluid {}), dx: {:.4e} m, threads: {}",
                 b.cells,
+                b.counts[0],
+                b.counts[1],
+                b.counts[2],
                 b.fluid_cells,
                 b.dx,
                 rayon::current_num_threads()
             );
-            println!("steps: {} timed after {warmup} warm-up, wall_s: {:.3}, mean dt: {:.3e} s, pressure_iterations: {:.1}", b.steps, b.wall_s, b.dt, b.pressure_iterations);
+            println!(
+                "steps: {} timed after {} warm-up (+1), dt: {:.4e} s (stable step at the end / dt = {:.2}), wall_s: {:.3}, pressure_iterations: {:.1}",
+                b.steps, b.warmup, b.dt, b.stability_margin, b.wall_s, b.pressure_iterations
+            );
             println!("cell_steps_per_s: {:.4e}", b.cell_steps_per_s);
-            println!("openfoam_cell_steps_per_s: not measured (the OpenFOAM comparison on the same grid is a later step)");
+            println!("fluid_cell_steps_per_s: {:.4e}", b.fluid_cell_steps_per_s);
+            println!(
+                "tap_pressure_pa: {:.6e} at t = {:.4e} s",
+                b.tap_pressure, b.t_end
+            );
             ExitCode::SUCCESS
         }
         Err(e) => {
