@@ -326,8 +326,13 @@ pub fn run_dem_side(
         // beta and the drag targets follow the particles through neighbour-list reorderings
         // inside the subcycles; beta is per particle for deposition, so carry it by id.
         let ids_before = sim.particles.id.clone();
+        // vertical force of the particles on all walls, averaged over the substeps (N): what
+        // the walls carry of the bed's weight, for the fluidized bed's momentum balance
+        let mut wall_force_y = 0.0;
         for _ in 0..sub {
-            if let Err(e) = sim.step() {
+            let stepped = sim.step();
+            wall_force_y += sim.stats.wall_force.iter().map(|f| f[1]).sum::<f64>() / sub as f64;
+            if let Err(e) = stepped {
                 // A state inside the subcycles is no step boundary: not a resume point.
                 ctx.save(&sim, fluid_steps, t_done, false)?;
                 session.send_error(
@@ -357,7 +362,7 @@ pub fn run_dem_side(
         t_done = t + dt_f;
         writeln!(
             csv,
-            "{k},{:.9e},{dt_f:.6e},{sub},{:.6e},{:.6},{ex:.6e},{dem_s:.6e}",
+            "{k},{:.9e},{dt_f:.6e},{sub},{:.6e},{:.6},{ex:.6e},{dem_s:.6e},{wall_force_y:.6e}",
             t + dt_f,
             report.redistributed_volume,
             report.peak_solid_fraction
@@ -426,7 +431,7 @@ fn open_coupling_csv(
     resume_at: Option<u64>,
 ) -> Result<std::io::BufWriter<std::fs::File>> {
     const HEADER: &str =
-        "step,t,dt_f,substeps,redistributed_volume,peak_solid_fraction,exchange_s,dem_s";
+        "step,t,dt_f,substeps,redistributed_volume,peak_solid_fraction,exchange_s,dem_s,wall_force_y";
     let mut keep = format!("{HEADER}\n");
     if let Some(k) = resume_at {
         let old = std::fs::read_to_string(path).unwrap_or_default();
