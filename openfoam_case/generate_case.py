@@ -725,7 +725,16 @@ def create_patch_dict(case: Case) -> str:
     return "\npointSync false;\npatches\n(\n" + "\n".join(pats) + "\n);\n"
 
 
-def control_dict(case: Case, solver: str) -> str:
+def coupling_checkpoint_every(scene_path: Path) -> int:
+    """[coupling] checkpoint_every of the scene (fluid steps; default 100, as the DEM side)."""
+    with open(scene_path, "rb") as f:
+        v = tomllib.load(f).get("coupling", {}).get("checkpoint_every", 100)
+    if not (isinstance(v, int) and not isinstance(v, bool) and v >= 1):
+        raise SceneError(f"invalid value for `coupling.checkpoint_every`: {v!r} (allowed: integer >= 1)")
+    return v
+
+
+def control_dict(case: Case, solver: str, checkpoint_every: int = 0) -> str:
     fos = []
     if case.kind == "jet_bed":
         fos.append("""    pressureTap
@@ -793,7 +802,7 @@ startTime       0;
 stopAt          endTime;
 endTime         {case.end_time:.12g};
 deltaT          {case.dt:.12g};
-writeControl    adjustableRunTime;
+writeControl    {"runTime" if checkpoint_every else "adjustableRunTime"};
 writeInterval   {case.write_interval:.12g};
 purgeWrite      0;
 writeFormat     binary;
@@ -805,6 +814,12 @@ runTimeModifiable false;
 adjustTimeStep  yes;
 maxCo           {case.max_co:.12g};
 maxDeltaT       {case.dt:.12g};
+// jetbedFoam, coupled: a restart time folder (with uniform/couplingStep) every this many
+// fluid steps, at the DEM side's checkpoint steps ([coupling] checkpoint_every); 0 = off.
+// Coupled cases write with `runTime` (the step nearest each write time), not
+// adjustableRunTime: that one shortens steps to land on write times counted from the start
+// time, so a restarted run would take other steps than the uninterrupted one.
+checkpointEvery {checkpoint_every};
 
 functions
 {{
@@ -948,14 +963,20 @@ boundaryField
 def allrun(case: Case, solver: str, run: str) -> str:
     """Allrun of a coupled case: (decomposePar,) the solver, monitors to CSV. Started through
     scripts/openfoam_run.sh after scripts/openfoam_mesh.sh. The solver's pid goes to
-    solver.pid; TERM/INT are forwarded to it so stopping Allrun stops the solver."""
+    solver.pid; TERM/INT are forwarded to it so stopping Allrun stops the solver.
+    `Allrun --resume TIME` restarts from time folder TIME of an interrupted run (controlDict
+    startFrom startTime; no decomposePar: processor*/TIME is used as it is)."""
     root = Path(__file__).resolve().parent.parent
     run_sh = root / "scripts" / "openfoam_run.sh"
     conv = root / "openfoam_case" / "monitors_to_csv.py"
     n = case.n_procs
     if n > 1:
-        start = f"""sed -i -E "s/^numberOfSubdomains .*/numberOfSubdomains {n};/; s/^coeffs .*/coeffs          {{ n (1 {n} 1); }}/" system/decomposeParDict
+        start = f"""if [ -z "$RESUME" ]; then
+sed -i -E "s/^numberOfSubdomains .*/numberOfSubdomains {n};/; s/^coeffs .*/coeffs          {{ n (1 {n} 1); }}/" system/decomposeParDict
 "{run_sh}" decomposePar -force -case . > log.decomposePar 2>&1 || {{ echo "Allrun: decomposePar failed (log.decomposePar)" >&2; tail -n 20 log.decomposePar >&2; exit 1; }}
+else
+    for d in processor*; do [ -d "$d/$RESUME" ] || {{ echo "Allrun: --resume $RESUME: $d/$RESUME does not exist" >&2; exit 2; }}; done
+fi
 "{run_sh}" mpirun -np {n} {solver} -parallel -case . &"""
         post = f'"{run_sh}" reconstructPar -case . > log.reconstructPar 2>&1 || echo "Allrun: reconstructPar failed (log.reconstructPar)" >&2'
     else:
@@ -968,7 +989,16 @@ def allrun(case: Case, solver: str, run: str) -> str:
 set -uo pipefail
 cd "$(dirname "${{BASH_SOURCE[0]}}")"
 [ -f constant/polyMesh/faces ] || {{ echo "Allrun: no mesh in $PWD; run scripts/openfoam_mesh.sh first" >&2; exit 2; }}
-[ -d 0 ] || cp -r 0.orig 0
+RESUME=""
+if [ "${{1:-}}" = "--resume" ]; then
+    RESUME="${{2:?Allrun --resume TIME}}"
+    sed -i -E "s/^startFrom .*/startFrom       startTime;/; s/^startTime .*/startTime       $RESUME;/" system/controlDict
+    [ -d "$RESUME" ] || [ -d "processor0/$RESUME" ] || {{ echo "Allrun: --resume $RESUME: no time folder $RESUME" >&2; exit 2; }}
+    echo "Allrun: restarting from time $RESUME"
+else
+    sed -i -E "s/^startFrom .*/startFrom       latestTime;/; s/^startTime .*/startTime       0;/" system/controlDict
+    [ -d 0 ] || cp -r 0.orig 0
+fi
 {start}
 pid=$!
 echo $pid > solver.pid
@@ -1003,7 +1033,8 @@ def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: st
     (out / "system").mkdir(parents=True)
     (out / "constant" / "triSurface").mkdir(parents=True)
     foam_file(out / "system" / "blockMeshDict", "dictionary", "blockMeshDict", block_mesh_dict(case), scene, "system")
-    foam_file(out / "system" / "controlDict", "dictionary", "controlDict", control_dict(case, solver), scene, "system")
+    cp_every = coupling_checkpoint_every(scene_path) if coupled is not None else 0
+    foam_file(out / "system" / "controlDict", "dictionary", "controlDict", control_dict(case, solver, cp_every), scene, "system")
     foam_file(out / "system" / "fvSchemes", "dictionary", "fvSchemes", fv_schemes(), scene, "system")
     foam_file(out / "system" / "fvSolution", "dictionary", "fvSolution", fv_solution(case), scene, "system")
     n = case.cells

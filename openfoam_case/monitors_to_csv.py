@@ -5,8 +5,11 @@
 
 For every postProcessing/<monitor>/<startTime>/<file>.dat it writes OUT_DIR/<monitor>.csv
 (default OUT_DIR = CASE_DIR/monitors): the column names come from the last '#' header line
-(e.g. "Time  areaAverage(p)"), restarts (several start-time folders) are concatenated in
-time order, and rows repeated by a restart (time <= the last time kept) are dropped.
+(e.g. "Time  areaAverage(p)"). Restarts make one continuous series: every .dat file (one per
+start-time folder, and <name>_<time>.dat when a restart reused a folder) is a segment, taken in
+order of start time then file age; a segment supersedes the rows of the earlier ones from its
+first time on (an interrupted run that went on past the restart time is overwritten by the
+restarted one), so the times are strictly increasing and none is repeated.
 """
 import csv
 import sys
@@ -21,9 +24,10 @@ def convert(case: Path, out: Path) -> list:
     written = []
     for mon in sorted(p for p in pp.iterdir() if p.is_dir()):
         starts = sorted((d for d in mon.iterdir() if d.is_dir()), key=lambda d: float(d.name))
-        header, rows, last_t = None, [], -float("inf")
+        header, rows = None, []
         for d in starts:
-            for dat in sorted(d.glob("*.dat")):
+            for dat in sorted(d.glob("*.dat"), key=lambda p: (p.stat().st_mtime, p.name)):
+                seg = []
                 for line in dat.read_text().splitlines():
                     if line.startswith("#"):
                         cols = line[1:].split("\t") if "\t" in line else line[1:].split()
@@ -34,11 +38,17 @@ def convert(case: Path, out: Path) -> list:
                     vals = line.split()
                     if not vals:
                         continue
-                    t = float(vals[0])
-                    if t <= last_t:
+                    try:
+                        t = float(vals[0])
+                    except ValueError:
                         continue
-                    rows.append(vals)
-                    last_t = t
+                    if seg and t <= float(seg[-1][0]):
+                        continue
+                    seg.append(vals)
+                if not seg:
+                    continue
+                t0 = float(seg[0][0])
+                rows = [r for r in rows if float(r[0]) < t0] + seg
         if header is None or not rows:
             continue
         path = out / f"{mon.name}.csv"

@@ -13,7 +13,8 @@ the reason on stderr when there is none.
 
 `prune` removes what the interrupted run wrote after step K, so the resumed run's checkpoints
 and time folders are the only ones past K: DEM step checkpoints > K, native step checkpoints
-> K, OpenFOAM time folders later than step K's (serial and processor*/).
+> K, OpenFOAM time folders later than step K's (serial and processor*/) and monitor folders
+postProcessing/*/TIME started later.
 """
 import re
 import shutil
@@ -116,10 +117,12 @@ def prune(run: Path, fluid: str, k: int) -> int:
             print(f"prune: no OpenFOAM time folder of step {k}", file=sys.stderr)
             return 1
         t_k = float(steps[k])
-        for root in foam_roots(run):
-            for d in root.iterdir():
-                if d.is_dir() and _is_time(d.name) and float(d.name) > t_k:
-                    shutil.rmtree(d)
+        pp = run / "fluid" / "postProcessing"
+        later = [r / d.name for r in foam_roots(run) for d in r.iterdir()]
+        later += list(pp.glob("*/*")) if pp.is_dir() else []
+        for d in later:
+            if d.is_dir() and _is_time(d.name) and float(d.name) > t_k:
+                shutil.rmtree(d)
     return 0
 
 

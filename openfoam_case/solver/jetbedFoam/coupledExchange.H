@@ -20,6 +20,13 @@
 
     Every call into the library is made with the floating-point environment saved and the
     traps cleared (FpGuard), and restored on return.
+
+    Restart: every time folder the coupled solver writes (writeInterval, and each
+    checkpointEvery fluid steps of system/controlDict) gets TIME/uniform/couplingStep (on every
+    rank: processorN/TIME/uniform/ when decomposed) with the fluid step K completed at that
+    time, the exact time and deltaT (17 significant digits, so they read back bit for bit; the
+    time folder's name has only timePrecision digits). Started from such a folder, the solver
+    restores that time and deltaT and continues the protocol's step count at K.
 \*---------------------------------------------------------------------------*/
 
 #include "coupling.h"
@@ -29,9 +36,79 @@
 #include "OPstream.H"
 #include <cfenv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
 
 namespace
 {
+
+//- What TIME/uniform/couplingStep records: the fluid steps completed at TIME, its exact time
+//  value and the deltaT of the step that ended there (s).
+struct CouplingStepRecord
+{
+    Foam::label step;
+    double time;
+    double deltaT;
+};
+
+//- Path of the couplingStep file of the current time folder (this rank's).
+Foam::fileName couplingStepPath(const Foam::Time& runTime)
+{
+    return runTime.timePath()/"uniform"/"couplingStep";
+}
+
+//- Writes TIME/uniform/couplingStep for the current time (every rank writes its own).
+void writeCouplingStep(const Foam::Time& runTime, Foam::label step)
+{
+    const Foam::fileName dir(runTime.timePath()/"uniform");
+    Foam::mkDir(dir);
+    char t[64], dt[64];
+    std::snprintf(t, sizeof t, "%.17g", runTime.value());
+    std::snprintf(dt, sizeof dt, "%.17g", runTime.deltaTValue());
+    const std::string path(couplingStepPath(runTime));
+    const std::string tmp(path + ".tmp");
+    {
+        std::ofstream os(tmp);
+        os << "// jetbedFoam: coupled-run restart record of this time folder\n"
+           << "step    " << step << ";\n"
+           << "time    " << t << ";\n"
+           << "deltaT  " << dt << ";\n";
+        if (!os)
+        {
+            FatalErrorInFunction << "cannot write " << tmp << Foam::exit(Foam::FatalError);
+        }
+    }
+    std::rename(tmp.c_str(), path.c_str());
+}
+
+//- Reads the current time folder's couplingStep; false if there is none.
+bool readCouplingStep(const Foam::Time& runTime, CouplingStepRecord& rec)
+{
+    const std::string path(couplingStepPath(runTime));
+    std::ifstream is(path);
+    if (!is) return false;
+    bool haveStep = false, haveTime = false, haveDt = false;
+    std::string key, value;
+    while (is >> key)
+    {
+        if (key.rfind("//", 0) == 0) { std::getline(is, value); continue; }
+        if (!(is >> value)) break;
+        if (!value.empty() && value.back() == ';') value.pop_back();
+        char* end = nullptr;
+        if (key == "step") { rec.step = Foam::label(std::strtoll(value.c_str(), &end, 10)); haveStep = *end == 0; }
+        else if (key == "time") { rec.time = std::strtod(value.c_str(), &end); haveTime = *end == 0; }
+        else if (key == "deltaT") { rec.deltaT = std::strtod(value.c_str(), &end); haveDt = *end == 0; }
+    }
+    if (!(haveStep && haveTime && haveDt && rec.step >= 0 && rec.deltaT > 0))
+    {
+        FatalErrorInFunction
+            << path << ": expected entries step (>= 0), time and deltaT (> 0)"
+            << Foam::exit(Foam::FatalError);
+    }
+    return true;
+}
 
 //- Saves OpenFOAM's FP environment (traps included) and clears the traps for the scope.
 struct FpGuard
@@ -78,14 +155,16 @@ class CoupledExchange
 
 public:
 
-    CoupledExchange(const Foam::fvMesh& mesh, const Foam::dictionary& cplDict)
+    //- Map the mesh to the coupling grid and do the handshake; the protocol's step count
+    //  starts at firstStep (0, or K of a restart from a time folder of step K).
+    CoupledExchange(const Foam::fvMesh& mesh, const Foam::dictionary& cplDict, Foam::label firstStep)
     :
         mesh_(mesh),
         run_(cplDict.get<Foam::word>("run")),
         s_(nullptr),
         peerTimeout_(cplDict.lookupOrDefault<Foam::scalar>("peerTimeout", 3.0)),
         connectTimeout_(cplDict.lookupOrDefault<Foam::scalar>("connectTimeout", 120.0)),
-        nSteps_(0)
+        nSteps_(firstStep)
     {
         using namespace Foam;
         IOdictionary gridDict

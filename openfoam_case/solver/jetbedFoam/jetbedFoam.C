@@ -108,10 +108,49 @@ int main(int argc, char *argv[])
     #include "readTimeControls.H"
 
     // Coupled mode: map the mesh to the coupling grid and do the handshake before the loop.
+    // Restart: a start time written by a coupled run holds uniform/couplingStep (fluid step K,
+    // exact time and deltaT); restore those and continue the step count at K. controlDict
+    // checkpointEvery (fluid steps, 0 = off) adds a time folder every that many steps.
     autoPtr<CoupledExchange> coupled;
+    const label checkpointEvery
+    (
+        runTime.controlDict().lookupOrDefault<label>("checkpointEvery", 0)
+    );
+    DynamicList<word> checkpointOnly;   // time folders written only as restart points
     if (exchangeMode == "coupled")
     {
-        coupled.reset(new CoupledExchange(mesh, couplingProperties));
+        label firstStep = 0;
+        CouplingStepRecord rec;
+        if (readCouplingStep(runTime, rec))
+        {
+            if (std::abs(rec.time - runTime.value()) > 1e-9*max(rec.deltaT, mag(rec.time)))
+            {
+                FatalErrorInFunction
+                    << couplingStepPath(runTime) << " records time " << rec.time
+                    << ", its folder is time " << runTime.value() << exit(FatalError);
+            }
+            firstStep = rec.step;
+            runTime.setTime(rec.time, runTime.timeIndex());
+            runTime.setDeltaT(rec.deltaT, false);
+            // The old-time fields an uninterrupted run carries into step K (eps_g for
+            // d(eps)/dt, U and phi for ddt and ddtCorr) are the step K-1 values just read;
+            // create them now, before the step modifies eps and U's inlet values (created
+            // lazily later they would copy the modified fields: d(eps)/dt = 0 in step K).
+            eps.oldTime();
+            U.oldTime();
+            phi.oldTime();
+            Info<< "coupling: restart at fluid step " << firstStep << ", t = " << rec.time
+                << " s, deltaT = " << rec.deltaT << " s" << endl;
+        }
+        else if (runTime.value() > 0)
+        {
+            FatalErrorInFunction
+                << "start time " << runTime.timeName() << " has no uniform/couplingStep"
+                << " (" << couplingStepPath(runTime) << "): it was not written by a coupled run,"
+                << " so the fluid step to resume at is unknown; start from 0 or from a time"
+                << " folder of a coupled run (scripts/run_coupled.sh picks one)" << exit(FatalError);
+        }
+        coupled.reset(new CoupledExchange(mesh, couplingProperties, firstStep));
     }
     bool endedByDem = false;
 
@@ -185,11 +224,45 @@ int main(int argc, char *argv[])
         }
 
         runTime.write();
+        if (coupled.valid())
+        {
+            // A restart point at every checkpointEvery-th step and in every written folder.
+            if
+            (
+                checkpointEvery > 0 && coupled->nSteps() % checkpointEvery == 0
+             && !runTime.writeTime()
+            )
+            {
+                // A checkpoint-only folder: the two latest are kept while running (a kill
+                // can land between the two sides' checkpoint writes), none at a clean end.
+                runTime.writeNow();
+                checkpointOnly.append(runTime.timeName());
+                if (checkpointOnly.size() > 2)
+                {
+                    rmDir(runTime.path()/checkpointOnly[0]);
+                    for (label i = 1; i < checkpointOnly.size(); ++i) checkpointOnly[i-1] = checkpointOnly[i];
+                    checkpointOnly.setSize(checkpointOnly.size() - 1);
+                }
+            }
+            if (runTime.writeTime())
+            {
+                writeCouplingStep(runTime, coupled->nSteps());
+            }
+        }
         runTime.printExecutionTime(Info);
     }
 
     if (coupled.valid() && !endedByDem)
     {
+        // The run is complete: its checkpoint-only folders are not needed for a restart, and
+        // the time folders left are those of writeInterval (and the end time).
+        forAll(checkpointOnly, i)
+        {
+            if (checkpointOnly[i] != runTime.timeName())
+            {
+                rmDir(runTime.path()/checkpointOnly[i]);
+            }
+        }
         coupled->shutdown();
     }
 
