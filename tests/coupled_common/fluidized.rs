@@ -32,8 +32,11 @@ const RHO_G: f64 = 1.2;
 /// Averaging window (s): after the poured bed's startup slug (0-0.3 s: block means of dp
 /// 136-352 Pa against 250 Pa) to the end of the run.
 pub const WINDOW: (f64, f64) = (0.3, 1.0);
-/// Welch segment length (s) and resampling step (s).
-const SEGMENT: (f64, f64) = (0.34, 1.0e-3);
+/// Batch length (s) for the standard error of the mean: about one bubble period (~7 Hz), so
+/// the 0.7 s window gives 5 batches.
+pub const BATCH: f64 = 0.14;
+/// Welch segment length (s) and resampling step (s); 1 / segment is the spectral resolution.
+pub const SEGMENT: (f64, f64) = (0.34, 1.0e-3);
 /// Band searched for the bubbling peak (Hz): above the window's slow drift, below the
 /// single-bubble passage times of a 20 mm column.
 pub const BAND: (f64, f64) = (2.0, 60.0);
@@ -49,6 +52,9 @@ pub struct Stats {
     pub halves: (f64, f64),
     /// Standard deviation of the pressure drop over the window (Pa).
     pub sd: f64,
+    /// Standard error of the time-averaged pressure drop (Pa), from the means of
+    /// [`BATCH`]-long batches (batch means: the batches are longer than a bubble cycle).
+    pub se: f64,
     /// Dominant frequency of the fluctuations (Hz).
     pub frequency: f64,
     /// Power-weighted mean frequency over the band (Hz).
@@ -112,6 +118,17 @@ pub fn check(fluid: Fluid, extra: &[&str]) -> Stats {
         .map(|p| p.1 - head)
         .collect();
     let sd = (window.iter().map(|p| (p - value).powi(2)).sum::<f64>() / window.len() as f64).sqrt();
+    let batches = ((t1 - t0) / BATCH).floor() as usize;
+    let means: Vec<f64> = (0..batches)
+        .map(|b| {
+            let a = t1 - (b + 1) as f64 * BATCH;
+            mean_between(&dp, a, a + BATCH) - head
+        })
+        .collect();
+    let mb = means.iter().sum::<f64>() / batches as f64;
+    let se = (means.iter().map(|m| (m - mb).powi(2)).sum::<f64>()
+        / ((batches - 1) * batches) as f64)
+        .sqrt();
     let spec = welch(&dp, t0, t1, SEGMENT.1, SEGMENT.0);
     let f_wall = wall_force_y(&run, t0, t1);
     let balance = (value * area - reference * area - f_wall) / weight;
@@ -120,6 +137,7 @@ pub fn check(fluid: Fluid, extra: &[&str]) -> Stats {
         reference,
         halves,
         sd,
+        se,
         frequency: spec.peak(BAND.0, BAND.1),
         centroid: spec.centroid(BAND.0, BAND.1),
         wall_share: -f_wall / weight,
@@ -128,7 +146,7 @@ pub fn check(fluid: Fluid, extra: &[&str]) -> Stats {
     };
     let rel = (value - reference) / reference;
     println!(
-        "{}: time-averaged dp {value:.3} Pa (halves {:.3}, {:.3}; sd {sd:.2}), buoyant weight / \
+        "{}: time-averaged dp {value:.3} Pa (+-{se:.2} standard error; halves {:.3}, {:.3}; sd {sd:.2}), buoyant weight / \
          area {reference:.3} Pa, {:+.2} %; walls carry {:.2} % of the weight; momentum balance \
          error {:+.3} % of the weight; bubbling peak {:.2} Hz (centroid {:.2} Hz, {} \
          segments); wall {wall:.1} s",
