@@ -41,7 +41,8 @@ pub enum BenchCommand {
         /// Fixed time step (s); default 0.7 times the native solver's stable step at rest.
         #[arg(long)]
         dt: Option<f64>,
-        /// Native advection scheme: tvd or upwind.
+        /// Native advection scheme: tvd (TVD with the van Leer limiter, = van_leer), koren,
+        /// minmod (TVD with those limiters) or upwind.
         #[arg(long, default_value = "tvd")]
         advection: String,
         /// Skip the OpenFOAM side.
@@ -195,9 +196,13 @@ fn bench_fluid(
     );
     anyhow::ensure!(steps >= 1, "--steps must be >= 1");
     let advection = match advection {
-        "tvd" => Advection::default(),
+        "tvd" | "van_leer" => Advection::default(),
+        "koren" => Advection::Tvd(fluid::solver::Limiter::Koren),
+        "minmod" => Advection::Tvd(fluid::solver::Limiter::Minmod),
         "upwind" => Advection::Upwind,
-        other => anyhow::bail!("--advection {other}: allowed tvd or upwind"),
+        other => {
+            anyhow::bail!("--advection {other}: allowed tvd (= van_leer), koren, minmod or upwind")
+        }
     };
     let pool = crate::thread_pool(Some(threads))?;
     let o = fluid::bench::BenchOptions {
@@ -229,6 +234,10 @@ fn bench_fluid(
     println!("native_tap_pressure_pa: {:.6e}", b.tap_pressure);
     if !openfoam {
         println!("openfoam_cell_steps_per_s: not run (--no-openfoam)");
+        println!("centreline (left jet axis, u_x m/s): x_m native");
+        for pr in &b.centreline {
+            println!("  {:.5} {:.4e}", pr.point[0], pr.u[0]);
+        }
         return Ok(());
     }
     let case = fluid::bench::jet_case(cells);

@@ -118,8 +118,9 @@ pub struct WallInflow {
 pub enum Limiter {
     /// van Leer (1974): `psi = (r + |r|)/(1 + |r|)`, smooth.
     VanLeer,
-    /// Koren (1993): `psi = max(0, min(2r, (1 + 2r)/3, 2))`, third-order (kappa = 1/3) on
-    /// smooth monotone data.
+    /// Koren (1993): `psi = max(0, min(2r, (2 + r)/3, 2))` in this `r` convention (Koren writes
+    /// `(1 + 2r)/3` with the inverse ratio), i.e. the kappa = 1/3 face value
+    /// `u_C + (u_C - u_U)/6 + (u_D - u_C)/3`, third order on smooth monotone data.
     Koren,
     /// minmod: `psi = max(0, min(r, 1))`, the most diffusive.
     Minmod,
@@ -168,7 +169,7 @@ fn limited(l: Limiter, a: f64, b: f64) -> f64 {
         Limiter::Minmod => 0.5 * if a.abs() < b.abs() { a } else { b },
         Limiter::Koren => {
             let (aa, bb) = (a.abs(), b.abs());
-            0.5 * b.signum() * (2.0 * aa).min((bb + 2.0 * aa) / 3.0).min(2.0 * bb)
+            0.5 * b.signum() * (2.0 * aa).min((aa + 2.0 * bb) / 3.0).min(2.0 * bb)
         }
     }
 }

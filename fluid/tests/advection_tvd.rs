@@ -13,7 +13,7 @@
 //!    `stable_dt` rounded down so that a whole number of steps ends at t = L/U. Error: mean of
 //!    |u_y - exact| / A over the cells (L1) and the largest (max norm), on nx = 32, 64, 128 cells
 //!    (0.8 ... 3.1 mm). Requirement (issue 6): observed L1 order > 1.8 between successive grids
-//!    for the default TVD scheme (van Leer limiter; second order; the limiter clips the two extrema to first order over
+//!    for the TVD scheme with the van Leer (default) and Koren limiters (second order; the limiter clips the two extrema to first order over
 //!    O(1) cells, which costs the max norm more than the L1 norm, so the max norm is printed,
 //!    not asserted). The upwind scheme is run too, as a check that the test can tell the
 //!    orders apart: its observed order must be below 1.2 (first order).
@@ -22,6 +22,12 @@
 //!    (the rounding of sums of ~1 m/s terms plus the 1e-10 relative pressure tolerance acting
 //!    on a pressure increment that is zero in the exact solution), i.e. no new extrema (TVD),
 //!    and the total variation must not grow by more than 1e-12 m/s per step.
+//!
+//! Measured (this machine, under load; the test takes ~2.5 s): van Leer L1 error 3.20e-2,
+//! 8.48e-3, 1.95e-3 (orders 1.92, 2.12; max norm 1.46, 1.59); Koren 1.26e-2, 2.50e-3,
+//! 4.12e-4 (2.33, 2.60); minmod 1.62, 1.86; upwind 0.86, 0.89 (L1 error 5.5e-2 at nx = 128,
+//! 28x the van Leer error). Step: no new
+//! extrema at all (min 0, max 1 exactly), largest TV growth per step 1.3e-15 m/s (rounding).
 
 use fluid::geometry::{Geometry, LevelSet};
 use fluid::solver::{Advection, Boundaries, FaceBc, FluidParams, Limiter, ParticleFields, Solver};
@@ -120,15 +126,13 @@ fn orders(scheme: Advection) -> Vec<f64> {
 
 #[test]
 fn tvd_second_order_on_smooth_profile() {
-    let o = orders(Advection::default());
-    for v in o {
-        assert!(
-            v > 1.8,
-            "default TVD scheme: observed L1 order {v:.2} <= 1.8"
-        );
+    for lim in [Limiter::VanLeer, Limiter::Koren] {
+        let o = orders(Advection::Tvd(lim));
+        for v in o {
+            assert!(v > 1.8, "{lim:?}: observed L1 order {v:.2} <= 1.8");
+        }
     }
-    // The other limiters are printed for the record (docs/performance.md), not asserted.
-    orders(Advection::Tvd(Limiter::Koren));
+    // minmod clips every extremum hardest (measured 1.62 on the coarse pair): printed only.
     orders(Advection::Tvd(Limiter::Minmod));
     let o = orders(Advection::Upwind);
     assert!(

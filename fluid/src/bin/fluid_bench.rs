@@ -1,10 +1,10 @@
-//! `fluid_bench --cells N [--steps K] [--warmup W] [--dt DT] [--advection tvd|upwind]`:
+//! `fluid_bench --cells N [--steps K] [--warmup W] [--dt DT] [--advection tvd|koren|minmod|upwind]`:
 //! single-phase jet into the semicircular bed, the native solver alone; prints
 //! `cell_steps_per_s: X` and the figures behind it (see `fluid::bench`). The comparison with
 //! OpenFOAM on the same grid is `jetbed bench fluid`.
 
 use fluid::bench::{bench_fluid, BenchOptions};
-use fluid::solver::Advection;
+use fluid::solver::{Advection, Limiter};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -25,10 +25,12 @@ fn main() -> ExitCode {
             ("--steps", Some(x), _) if x >= 1.0 => o.steps = x as usize,
             ("--warmup", Some(x), _) if x >= 0.0 => o.warmup = x as usize,
             ("--dt", Some(x), _) if x > 0.0 => o.dt = Some(x),
-            ("--advection", _, Some("tvd")) => o.advection = Advection::default(),
+            ("--advection", _, Some("tvd" | "van_leer")) => o.advection = Advection::default(),
+            ("--advection", _, Some("koren")) => o.advection = Advection::Tvd(Limiter::Koren),
+            ("--advection", _, Some("minmod")) => o.advection = Advection::Tvd(Limiter::Minmod),
             ("--advection", _, Some("upwind")) => o.advection = Advection::Upwind,
             (a, _, _) => {
-                eprintln!("fluid_bench: bad argument {a} (--cells N >= 1000, --steps K >= 1, --warmup W >= 0, --dt DT > 0 (s), --advection tvd|upwind)");
+                eprintln!("fluid_bench: bad argument {a} (--cells N >= 1000, --steps K >= 1, --warmup W >= 0, --dt DT > 0 (s), --advection tvd|van_leer|koren|minmod|upwind)");
                 return ExitCode::from(2);
             }
         }
