@@ -27,14 +27,10 @@ import tomllib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "scripts"))
+from coupled_report import series  # noqa: E402  (Time, value) pairs of a monitor CSV
+
 RHO_G, G, H = 1.2, 9.81, 0.1
-
-
-def series(path: Path, col: str):
-    lines = path.read_text().splitlines()
-    head = lines[0].split(",")
-    k = head.index(col)
-    return [(float(r.split(",")[0]), float(r.split(",")[k])) for r in lines[1:] if r.strip()]
 
 
 def run(name: str, dt: float, with_term: bool, end: float):

@@ -70,21 +70,10 @@ pub struct Stats {
 /// Time-averaged particle force on the walls (N, y component) over [t0, t1], from the DEM
 /// side's dem/coupling.csv.
 fn wall_force_y(run: &Path, t0: f64, t1: f64) -> f64 {
-    let s = series(&run.join("dem/coupling.csv"), "wall_force_y");
-    // coupling.csv's first column is the step; its t is the second
-    let text = std::fs::read_to_string(run.join("dem/coupling.csv")).unwrap();
-    let t: Vec<f64> = text
-        .lines()
-        .skip(1)
-        .filter(|l| !l.is_empty())
-        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
-        .collect();
-    assert_eq!(t.len(), s.len());
-    let v: Vec<f64> = t
-        .iter()
-        .zip(&s)
-        .filter(|(t, _)| **t >= t0 - 1e-12 && **t <= t1 + 1e-12)
-        .map(|(_, f)| f.1)
+    let v: Vec<f64> = series_xy(&run.join("dem/coupling.csv"), Some("t"), "wall_force_y")
+        .into_iter()
+        .filter(|(t, _)| *t >= t0 - 1e-12 && *t <= t1 + 1e-12)
+        .map(|(_, f)| f)
         .collect();
     assert!(!v.is_empty(), "no coupling.csv rows in [{t0}, {t1}]");
     v.iter().sum::<f64>() / v.len() as f64

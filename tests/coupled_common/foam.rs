@@ -2,7 +2,7 @@
 //! time folders of a (reconstructed) case in binary or ascii format, box cases only (the mesh is
 //! the blockMesh grid of case.json, cells x-fastest as the native VTK).
 
-use super::Vtk;
+use super::{position, Vtk};
 use std::path::Path;
 
 /// Grid counts and spacing from the case.json generate_case.py wrote.
@@ -13,13 +13,6 @@ fn grid(case: &Path) -> ([usize; 3], f64) {
     let c = v["cells"].as_array().unwrap();
     let n = |i: usize| c[i].as_u64().unwrap() as usize;
     ([n(0), n(1), n(2)], v["dx"].as_f64().unwrap())
-}
-
-fn position(hay: &[u8], needle: &[u8], from: usize) -> Option<usize> {
-    hay[from..]
-        .windows(needle.len())
-        .position(|w| w == needle)
-        .map(|p| p + from)
 }
 
 /// The internal field of an OpenFOAM field file as `n * width` doubles.

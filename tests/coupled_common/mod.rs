@@ -109,17 +109,23 @@ pub fn run_scene_with(scene: &str, fluid: Fluid, extra: &[&str]) -> (PathBuf, f6
     (run, wall)
 }
 
-/// (time, value) pairs of column `col` of a monitor CSV.
+/// (time, value) pairs of column `col` of a monitor CSV (time: the first column).
 pub fn series(path: &Path, col: &str) -> Vec<(f64, f64)> {
+    series_xy(path, None, col)
+}
+
+/// (x, y) pairs of columns `x` (the first column if `None`) and `y` of a numeric CSV.
+pub fn series_xy(path: &Path, x: Option<&str>, y: &str) -> Vec<(f64, f64)> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut lines = text.lines();
     let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let k = head.iter().position(|h| *h == col).expect(col);
+    let column = |name: &str| head.iter().position(|h| *h == name).expect(name);
+    let (i, k) = (x.map_or(0, column), column(y));
     lines
         .filter(|l| !l.is_empty())
         .map(|l| {
             let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
-            (f[0], f[k])
+            (f[i], f[k])
         })
         .collect()
 }
@@ -159,43 +165,46 @@ pub struct Vtk {
     pub u: Vec<[f64; 3]>,
 }
 
-fn find(hay: &[u8], needle: &[u8]) -> usize {
-    hay.windows(needle.len())
+/// Offset of the first `needle` in `hay` at or after `from`.
+pub fn position(hay: &[u8], needle: &[u8], from: usize) -> Option<usize> {
+    hay[from..]
+        .windows(needle.len())
         .position(|w| w == needle)
+        .map(|p| p + from)
+}
+
+fn find(hay: &[u8], needle: &[u8]) -> usize {
+    position(hay, needle, 0)
         .unwrap_or_else(|| panic!("{} not in VTK", String::from_utf8_lossy(needle)))
+}
+
+/// The text after `key` in a VTK header, up to the end of its line.
+fn header_value<'a>(head: &'a str, key: &str) -> &'a str {
+    head.split(key)
+        .nth(1)
+        .unwrap_or_else(|| panic!("{key} not in the VTK header"))
+        .lines()
+        .next()
+        .unwrap()
 }
 
 pub fn read_vtk(path: &Path) -> Vtk {
     let b = std::fs::read(path).unwrap();
     let head = String::from_utf8_lossy(&b[..find(&b, b"CELL_DATA")]).to_string();
-    let t: f64 = head
-        .split("t = ")
-        .nth(1)
-        .unwrap()
-        .split(' ')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
-    let dims: Vec<usize> = head
-        .split("DIMENSIONS ")
-        .nth(1)
-        .unwrap()
-        .lines()
-        .next()
-        .unwrap()
+    let first = |key: &str| -> f64 {
+        header_value(&head, key)
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let t = first("t = ");
+    let dims: Vec<usize> = header_value(&head, "DIMENSIONS ")
         .split(' ')
         .map(|x| x.parse::<usize>().unwrap() - 1)
         .collect();
-    let dx: f64 = head
-        .split("SPACING ")
-        .nth(1)
-        .unwrap()
-        .split(' ')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
+    let dx = first("SPACING ");
     let n = dims.iter().product::<usize>();
     let f64s = |tag: &[u8], m: usize| -> Vec<f64> {
         let s = find(&b, tag) + tag.len();
