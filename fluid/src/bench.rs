@@ -131,6 +131,7 @@ pub fn jet_case(cells: usize) -> FluidCase {
         fixed_bed: None,
         native: Some(NativeCase::default()),
         inlet_ramp: None,
+        openfoam: None,
     }
 }
 

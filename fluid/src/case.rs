@@ -7,7 +7,8 @@
 //! rayon threads it is given). `max_courant` must be <= 1 here: it is the fraction of the
 //! explicit scheme's positivity limit (for the default TVD advection the Courant number
 //! `sum_a |u_a| dt / dx` is then at most `max_courant / 2`, see [`crate::solver::Advection`]).
-//! Native-only keys live in `[fluid.native]`.
+//! Native-only keys live in `[fluid.native]`; `[fluid.openfoam]` (OpenFOAM-only switches) is
+//! checked for unknown keys and otherwise ignored.
 
 use crate::error::{out_of_range, FluidError, Result};
 use crate::geometry::{Geometry, LevelSet};
@@ -74,6 +75,18 @@ pub struct FluidCase {
     pub native: Option<NativeCase>,
     /// Time-dependent superficial inflow velocity (optional).
     pub inlet_ramp: Option<InletRampCase>,
+    /// OpenFOAM-side switches (`[fluid.openfoam]`): checked for unknown keys and types so that a
+    /// scene is valid for both fluid sides, otherwise ignored here.
+    pub openfoam: Option<OpenFoamCase>,
+}
+
+/// `[fluid.openfoam]`: switches of the OpenFOAM side (openfoam_case/generate_case.py). The native
+/// solver reads them only to reject misspelt keys; it always keeps d(eps_g)/dt in continuity.
+#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct OpenFoamCase {
+    /// Whether jetbedFoam keeps d(eps_g)/dt in its continuity equation (default true).
+    pub voidage_rate_in_continuity: Option<bool>,
 }
 
 /// `[fluid.inlet_ramp]`: the superficial inflow velocity at y = 0 as a piecewise-linear function
@@ -655,7 +668,7 @@ fn flow_jet(geom: &Geometry, jl: &JetLayout, j: &JetCase, cx: f64) -> Result<Vec
 }
 
 #[cfg(test)]
-mod ramp_tests {
+mod tests {
     use super::*;
 
     const BASE: &str = r#"
@@ -707,5 +720,22 @@ kind = "box"
             let e = c.build().expect_err(ramp).to_string();
             assert!(e.contains(key), "{e}");
         }
+    }
+
+    #[test]
+    fn openfoam_table_is_accepted_and_its_keys_checked() {
+        let c = FluidCase::from_str(&format!(
+            "{BASE}[fluid.openfoam]\nvoidage_rate_in_continuity = false\n"
+        ))
+        .unwrap();
+        assert_eq!(
+            c.openfoam.as_ref().unwrap().voidage_rate_in_continuity,
+            Some(false)
+        );
+        c.build().unwrap();
+        let e = FluidCase::from_str(&format!("{BASE}[fluid.openfoam]\nvoidage_rate = false\n"))
+            .expect_err("misspelt key")
+            .to_string();
+        assert!(e.contains("voidage_rate"), "{e}");
     }
 }
