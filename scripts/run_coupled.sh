@@ -2,7 +2,7 @@
 # Run a coupled CFD-DEM scene: the DEM side (`jetbed run --couple`) and a fluid side, joined
 # by the coupling channels of run NAME (the scene's name).
 #
-#   scripts/run_coupled.sh SCENE.toml [--fluid native|openfoam] [--np N] [--threads T] [--force]
+#   scripts/run_coupled.sh SCENE.toml [--fluid native|openfoam] [--np N] [--threads T] [--steps K] [--force]
 #
 # Outputs go under target/runs/NAME/: dem/ (particle VTK, time series, checkpoint),
 # fluid/ (fields, monitors/*.csv, checkpoints), dem.log, fluid.log, summary.txt (the report).
@@ -13,19 +13,23 @@
 # the DEM side from dem/checkpoints/step_K.bin, the fluid side from its step-K checkpoint
 # (native: fluid/checkpoint/step_K.bin; OpenFOAM: the time folder of step K); with nothing to
 # resume from it starts fresh, and --force always starts fresh.
+# --steps K (native fluid side only) stops after the first K fluid steps, as run NAME_stepsK in
+# its own folder, always from the start: a benchmark of the scene's start (e.g. the full-scale
+# jet bed).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
-usage() { echo "usage: scripts/run_coupled.sh SCENE.toml [--fluid native|openfoam] [--np N] [--threads T] [--force]" >&2; exit 2; }
+usage() { echo "usage: scripts/run_coupled.sh SCENE.toml [--fluid native|openfoam] [--np N] [--threads T] [--steps K] [--force]" >&2; exit 2; }
 [ $# -ge 1 ] || usage
 SCENE="$1"; shift
-FLUID=native; NP=1; THREADS=""; FORCE=0
+FLUID=native; NP=1; THREADS=""; FORCE=0; STEPS=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --fluid) FLUID="${2:-}"; shift 2 ;;
     --np) NP="${2:-}"; shift 2 ;;
     --threads) THREADS="${2:-}"; shift 2 ;;
+    --steps) STEPS="${2:-}"; shift 2 ;;
     --force) FORCE=1; shift ;;
     *) usage ;;
   esac
@@ -33,6 +37,12 @@ done
 [ -f "$SCENE" ] || { echo "run_coupled: scene file $SCENE not found" >&2; exit 2; }
 case "$FLUID" in native|openfoam) ;; *) echo "run_coupled: --fluid must be native or openfoam, got '$FLUID'" >&2; exit 2 ;; esac
 NAME="$(python3 -c 'import sys,tomllib; print(tomllib.load(open(sys.argv[1],"rb"))["name"])' "$SCENE")"
+if [ -n "$STEPS" ]; then
+  [[ "$STEPS" =~ ^[1-9][0-9]*$ ]] || { echo "run_coupled: --steps must be a whole number >= 1, got '$STEPS'" >&2; exit 2; }
+  [ "$FLUID" = native ] || { echo "run_coupled: --steps K needs --fluid native (the OpenFOAM side runs to the scene's fluid.end_time)" >&2; exit 2; }
+  NAME="${NAME}_steps${STEPS}"
+  FORCE=1  # a benchmark run: always from the start
+fi
 RUN_DIR="target/runs/$NAME"
 if [ -f "$RUN_DIR/summary.txt" ] && [ "$FORCE" -eq 0 ]; then
   echo "run_coupled: $RUN_DIR is a finished run (summary.txt exists); use --force to run it again" >&2
@@ -71,6 +81,7 @@ case "$FLUID" in
     cargo build --release -q -p fluid --bin fluid_native
     FLUID_CMD=(target/release/fluid_native "$SCENE" --out "$RUN_DIR/fluid" --run "$NAME")
     if [ -n "$RESUME_K" ]; then FLUID_CMD+=(--resume "$RESUME_REF"); fi
+    if [ -n "$STEPS" ]; then FLUID_CMD+=(--steps "$STEPS"); fi
     ;;
   openfoam)
     # Setup (idempotent: libcoupling + jetbedFoam), the case from the scene's [fluid] with
@@ -112,8 +123,8 @@ shown=""
 while [ "$(status_of $FLUID_PID)" = running ] && [ "$(status_of $DEM_PID)" = running ]; do
   sleep 5 || true  # a signal to the process group also ends the sleep
   if [ -f "$RUN_DIR/dem/coupling.csv" ]; then
-    last=$(tail -n 2 "$RUN_DIR/dem/coupling.csv" | head -n 1 | awk -F, '{printf "fluid step %s, t = %.4f s", $1, $2}')
-    [ "$last" != "$shown" ] && echo "   $last" && shown="$last"
+    last=$(tail -n 2 "$RUN_DIR/dem/coupling.csv" | head -n 1 | awk -F, '$1 ~ /^[0-9]+$/ {printf "fluid step %s, t = %.6g s", $1, $2}')
+    [ -n "$last" ] && [ "$last" != "$shown" ] && echo "   $last" && shown="$last"
   fi
 done
 set +e
@@ -122,9 +133,13 @@ if [ "$(status_of $DEM_PID)" = done ]; then
 else
   wait $FLUID_PID; FLUID_RC=$?; FIRST=fluid
 fi
-# Give the other side the protocol's liveness window (5 s) to finish or notice, then stop it.
-for _ in $(seq 1 20); do
+# After a failure, give the other side the protocol's liveness window (5 s) to notice, then stop
+# it. After a clean end the other side has been told (shutdown) and is writing its final outputs
+# (a full-scale bed's checkpoint and VTK take a while): wait for it, up to 10 minutes.
+if [ "${DEM_RC:-${FLUID_RC:-1}}" -eq 0 ]; then GRACE=1200; else GRACE=20; fi
+for i in $(seq 1 "$GRACE"); do
   [ "$(status_of $FLUID_PID)" = done ] && [ "$(status_of $DEM_PID)" = done ] && break
+  [ "$i" -eq 20 ] && [ "$GRACE" -gt 20 ] && echo "   the $FIRST side has finished; waiting for the other to write its final outputs"
   sleep 0.5
 done
 kill $FLUID_PID $DEM_PID 2>/dev/null

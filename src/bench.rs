@@ -130,7 +130,7 @@ fn bench_dem(n: usize, scene: Option<&str>, threads: usize, steps: u64) -> Resul
     );
     println!(
         "bytes_per_particle: {:.0}",
-        peak_rss_bytes() as f64 / np as f64
+        crate::memory::peak_rss_bytes() as f64 / np as f64
     );
     println!(
         "state_bytes_per_particle: {:.0}",
@@ -148,19 +148,6 @@ fn bench_dem(n: usize, scene: Option<&str>, threads: usize, steps: u64) -> Resul
 }
 
 /// Peak resident memory of this process (VmHWM), bytes; 0 where /proc is unavailable.
-fn peak_rss_bytes() -> u64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
-                .and_then(|l| l.split_whitespace().nth(1))
-                .and_then(|v| v.parse::<u64>().ok())
-        })
-        .map(|kb| kb * 1024)
-        .unwrap_or(0)
-}
-
 /// Figures of one jetbedFoam run of the benchmark case.
 struct OpenFoamRun {
     /// Wall time of the timed steps (s), from the arrival of each step's ExecutionTime line.

@@ -65,6 +65,10 @@ pub struct CoupledSummary {
     pub fluid_steps: u64,
     /// DEM steps taken.
     pub dem_steps: u64,
+    /// Particles at the end.
+    pub particles: usize,
+    /// Wall time of the DEM substeps alone (s).
+    pub dem_s: f64,
     /// Wall time, s.
     pub wall_s: f64,
     /// Fraction of the wall time spent in the exchange (waiting for and reading/writing the
@@ -240,6 +244,7 @@ pub fn run_dem_side(
     let t0 = std::time::Instant::now();
     let first_step = start.map_or(0, |r| r.fluid_step);
     let (mut exchange_s, mut fluid_steps, mut dem_steps) = (0.0, first_step, 0u64);
+    let mut dem_total_s = 0.0;
     // Fluid time at the end of the last completed step (the checkpoint's time on resume).
     let mut t_done = start.map_or(0.0, |r| r.t);
     loop {
@@ -262,6 +267,8 @@ pub fn run_dem_side(
                 );
             }
         };
+        // waiting for the fluid side's step: its solve plus the channel latency
+        let wait_s = tx.elapsed().as_secs_f64();
         let (k, t, dt_f) = (msg.header.step, msg.header.t, msg.header.dt_f);
         if k == first_step && fluid_steps == first_step {
             if let Some(rp) = start {
@@ -316,7 +323,10 @@ pub fn run_dem_side(
                 ext[i] = f.pressure;
             }
         }
-        exchange_s += tx.elapsed().as_secs_f64();
+        let received_s = tx.elapsed().as_secs_f64();
+        // interpolation of the gas fields to the particles and the drag law
+        let interp_s = received_s - wait_s;
+        exchange_s += received_s;
         let td = std::time::Instant::now();
         if !(dt_f.is_finite() && dt_f > 0.0) {
             bail!("DEM side: fluid step {k} announced dt_f = {dt_f} s");
@@ -351,6 +361,7 @@ pub fn run_dem_side(
             beta = sim.particles.id.iter().map(|id| by_id[id]).collect();
         }
         let dem_s = td.elapsed().as_secs_f64();
+        dem_total_s += dem_s;
         let tx = std::time::Instant::now();
         let report = deposit(&mut depositor, &grid, &sim, &beta, &opts, &mut fields)?;
         session
@@ -362,7 +373,7 @@ pub fn run_dem_side(
         t_done = t + dt_f;
         writeln!(
             csv,
-            "{k},{:.9e},{dt_f:.6e},{sub},{:.6e},{:.6},{ex:.6e},{dem_s:.6e},{wall_force_y:.6e}",
+            "{k},{:.9e},{dt_f:.6e},{sub},{:.6e},{:.6},{ex:.6e},{dem_s:.6e},{wall_force_y:.6e},{wait_s:.6e},{interp_s:.6e}",
             t + dt_f,
             report.redistributed_volume,
             report.peak_solid_fraction
@@ -395,6 +406,8 @@ pub fn run_dem_side(
         first_step,
         fluid_steps,
         dem_steps,
+        particles: sim.particles.len(),
+        dem_s: dem_total_s,
         wall_s,
         exchange_fraction: exchange_s / wall_s.max(1e-12),
         output_dir: out.to_path_buf(),
@@ -431,7 +444,7 @@ fn open_coupling_csv(
     resume_at: Option<u64>,
 ) -> Result<std::io::BufWriter<std::fs::File>> {
     const HEADER: &str =
-        "step,t,dt_f,substeps,redistributed_volume,peak_solid_fraction,exchange_s,dem_s,wall_force_y";
+        "step,t,dt_f,substeps,redistributed_volume,peak_solid_fraction,exchange_s,dem_s,wall_force_y,wait_s,interp_s";
     let mut keep = format!("{HEADER}\n");
     if let Some(k) = resume_at {
         let old = std::fs::read_to_string(path).unwrap_or_default();

@@ -2,6 +2,7 @@
 
 mod bench;
 mod coupled;
+mod memory;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -77,6 +78,12 @@ fn main() -> Result<()> {
                     s.dem_steps,
                     s.wall_s,
                     s.exchange_fraction
+                );
+                println!(
+                    "DEM side figures: particles {}, particle_steps_per_s {:.4e} (DEM substeps only), peak_rss_bytes_per_particle {:.0}",
+                    s.particles,
+                    s.particles as f64 * s.dem_steps as f64 / s.dem_s.max(1e-12),
+                    memory::peak_rss_bytes() as f64 / s.particles.max(1) as f64
                 );
                 println!("outputs: {}", s.output_dir.display());
                 return Ok(());

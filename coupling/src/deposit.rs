@@ -20,6 +20,12 @@ use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::f64::consts::PI;
 
+/// How far (cells, in each direction: a (2R+1)^3 block) the redistribution searches for room
+/// for one cell's excess before it gives up with [`CouplingError::OverpackedRegion`]. A settled or
+/// fluidized bed places its excess within one or two cells; a bed packed above the limit
+/// everywhere would need a search through the whole bed per cell (quadratic in the cells).
+pub const REDISTRIBUTION_REACH: usize = 10;
+
 /// Particle data for deposition, as structure-of-arrays slices of equal length.
 #[derive(Debug, Clone, Copy)]
 pub struct Particles<'a> {
@@ -356,20 +362,22 @@ impl Depositor {
         let n = grid.n_cells();
         let cap = |c: usize| smax * grid.fluid_volume(c);
         let mut total = Neumaier::default();
-        let mut overfull = false;
+        let (mut overfull_cells, mut fluid_cells) = (0usize, 0usize);
         for (c, &v) in vol.iter().enumerate() {
             total.add(v);
             let vf = grid.fluid_volume(c);
             if vf > 0.0 {
+                fluid_cells += 1;
                 report.peak_solid_fraction = report.peak_solid_fraction.max(v / vf);
             }
             if v > cap(c) {
-                overfull = true;
+                overfull_cells += 1;
             }
         }
-        if !overfull {
+        if overfull_cells == 0 {
             return Ok(());
         }
+        let max_visits = (2 * REDISTRIBUTION_REACH + 1).pow(3);
         let capacity = smax * grid.total_fluid_volume();
         let total = total.sum();
         if total > capacity {
@@ -397,7 +405,18 @@ impl Depositor {
             self.stamp[c] = self.epoch;
             self.queue.push_back(c);
             let mut left = excess;
+            let mut visits = 0usize;
             while left > 0.0 {
+                visits += 1;
+                if visits > max_visits {
+                    return Err(CouplingError::OverpackedRegion {
+                        cell: grid.ijk(c),
+                        max_solid_fraction: smax,
+                        reach: REDISTRIBUTION_REACH,
+                        overfull_cells,
+                        fluid_cells,
+                    });
+                }
                 let Some(m) = self.queue.pop_front() else {
                     return Err(CouplingError::InsufficientCapacity {
                         solid_volume: excess,

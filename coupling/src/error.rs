@@ -40,6 +40,28 @@ pub enum CouplingError {
         /// Total capacity of the fluid cells at the maximum packing (m^3).
         capacity: f64,
     },
+    /// A cell's excess solid volume found no room within [`crate::deposit::REDISTRIBUTION_REACH`]
+    /// cells: the particles are packed above `max_solid_fraction` over a wide region.
+    #[error(
+        "the particle volume around coupling cell {cell:?} exceeds coupling.max_solid_fraction = \
+         {max_solid_fraction} over a region wider than {reach} cells in every direction \
+         ({overfull_cells} of {fluid_cells} fluid cells are over it): the particles are packed \
+         more densely than the coupling allows (for example a touching hcp lattice, solid \
+         fraction 0.74); start from a looser packing (a larger [[insert]] spacing) or raise \
+         coupling.max_solid_fraction (allowed below 1)"
+    )]
+    OverpackedRegion {
+        /// (i, j, k) of the cell whose excess could not be placed.
+        cell: [usize; 3],
+        /// The limit, dimensionless.
+        max_solid_fraction: f64,
+        /// Search reach, cells.
+        reach: usize,
+        /// Cells above the limit before the redistribution.
+        overfull_cells: usize,
+        /// Cells with fluid volume.
+        fluid_cells: usize,
+    },
     /// A value to be sent is NaN or infinite.
     #[error("message word {word} is {value}, not finite")]
     NonFinite {

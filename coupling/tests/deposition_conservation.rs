@@ -259,6 +259,63 @@ fn overfull_cells_redistribute_and_report() {
 }
 
 #[test]
+fn a_bed_packed_above_the_limit_throughout_is_a_clear_error() {
+    // Beads of 1 mm on a touching hcp lattice (solid fraction 0.7405) filling the lowest 30 of 40
+    // cell layers of 1 mm cells: every cell inside the block is above max_solid_fraction = 0.7
+    // and the only room is above the block, 20-30 cells away from its lower half, beyond the
+    // redistribution's reach. The grid as a whole has room (0.74 * 30/40 < 0.7), so this is not
+    // the capacity error: it must name the limit and the way out, not search the whole block.
+    let g = CouplingGrid::all_fluid([0.0; 3], 0.001, [40, 40, 40]).unwrap();
+    let (d, r) = (1e-3, 0.5e-3);
+    let (dz, dy) = (d * 3f64.sqrt() / 2.0, d * (2.0f64 / 3.0).sqrt());
+    let mut cloud = Cloud {
+        x: vec![],
+        r: vec![],
+        u: vec![],
+        b: vec![],
+    };
+    for l in 0.. {
+        let y = r + l as f64 * dy;
+        if y + r > 0.030 {
+            break;
+        }
+        for k in 0.. {
+            let oz = if l % 2 == 1 {
+                d * 3f64.sqrt() / 6.0
+            } else {
+                0.0
+            };
+            let z = r + k as f64 * dz + oz;
+            if z + r > 0.040 {
+                break;
+            }
+            for i in 0.. {
+                let ox = 0.5 * d * (((k % 2) + (l % 2)) as f64);
+                let x = r + i as f64 * d + ox;
+                if x + r > 0.040 {
+                    break;
+                }
+                cloud.x.push([x, y, z]);
+                cloud.r.push(r);
+                cloud.u.push([0.0; 3]);
+                cloud.b.push(1e4);
+            }
+        }
+    }
+    let mut dep = Depositor::new(&g);
+    let mut f = DemFields::new(g.n_cells());
+    let e = dep
+        .deposit(&g, &cloud.particles(), &DepositOptions::default(), &mut f)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("max_solid_fraction = 0.7") && e.contains("spacing"),
+        "{} beads: {e}",
+        cloud.x.len()
+    );
+}
+
+#[test]
 fn too_much_solid_is_an_error_naming_both_volumes() {
     let g = CouplingGrid::all_fluid([0.0; 3], 0.001, [2, 2, 2]).unwrap();
     let cloud = Cloud::random(50, [0.0; 3], [0.002; 3], 5e-4, 5);
