@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Generate an OpenFOAM case for our fluid solver from a scene file (TOML).
 
-    python3 openfoam_case/generate_case.py SCENE.toml CASE_DIR [--dx DX] [--jets EB|flow|none] [--np N]
+    python3 openfoam_case/generate_case.py SCENE.toml CASE_DIR [--dx DX] [--jets EB|flow|none] [--np N] [--coupled NAME]
+        [--fixed-dt DT] [--monitor-every N] [--probes FILE] [--control-only]
 
 No case is edited by hand: everything under CASE_DIR is written here from the scene.
 Two geometries (``[fluid.geometry] kind``):
@@ -734,7 +735,11 @@ def coupling_checkpoint_every(scene_path: Path) -> int:
     return v
 
 
-def control_dict(case: Case, solver: str, checkpoint_every: int = 0) -> str:
+def control_dict(case: Case, solver: str, checkpoint_every: int = 0, fixed_dt: float | None = None,
+                 monitor_every: int = 1, probes: list | None = None) -> str:
+    """system/controlDict. `fixed_dt` (s): constant step instead of the Courant-limited one;
+    `monitor_every`: the monitors are evaluated and written every this many steps; `probes`:
+    points (m) where U is sampled (a `jetProbes` function object, same interval)."""
     fos = []
     if case.kind == "jet_bed":
         fos.append("""    pressureTap
@@ -747,9 +752,9 @@ def control_dict(case: Case, solver: str, checkpoint_every: int = 0) -> str:
         fields          (p);
         writeFields     false;
         writeControl    timeStep;
-        writeInterval   1;
+        writeInterval   MONITOR_EVERY;
         log             true;
-    }""")
+    }""".replace("MONITOR_EVERY", str(monitor_every)))
     fos.append("""    inletPressure
     {
         type            surfaceFieldValue;
@@ -762,7 +767,7 @@ def control_dict(case: Case, solver: str, checkpoint_every: int = 0) -> str:
         writeArea       true;
         surfaceFormat   none;
         writeControl    timeStep;
-        writeInterval   1;
+        writeInterval   MONITOR_EVERY;
         log             true;
     }
     outletPressure
@@ -777,9 +782,9 @@ def control_dict(case: Case, solver: str, checkpoint_every: int = 0) -> str:
         writeArea       true;
         surfaceFormat   none;
         writeControl    timeStep;
-        writeInterval   1;
+        writeInterval   MONITOR_EVERY;
         log             true;
-    }""")
+    }""".replace("MONITOR_EVERY", str(monitor_every)))
     for pname in ["inlet", "outlet"] + [j.name for j in case.jets]:
         fos.append(f"""    {pname}Flow
     {{
@@ -792,16 +797,30 @@ def control_dict(case: Case, solver: str, checkpoint_every: int = 0) -> str:
         writeFields     false;
         surfaceFormat   none;
         writeControl    timeStep;
-        writeInterval   1;
+        writeInterval   {monitor_every};
         log             true;
     }}""")
+    if probes:
+        pts = "".join(f"            ({x:.9e} {y:.9e} {z:.9e})\n" for x, y, z in probes)
+        fos.append(f"""    jetProbes
+    {{
+        type            probes;
+        libs            (sampling);
+        fields          (U);
+        writeControl    timeStep;
+        writeInterval   {monitor_every};
+        probeLocations
+        (
+{pts}        );
+    }}""")
+    dt = case.dt if fixed_dt is None else fixed_dt
     return f"""
 application     {solver};
 startFrom       latestTime;
 startTime       0;
 stopAt          endTime;
 endTime         {case.end_time:.12g};
-deltaT          {case.dt:.12g};
+deltaT          {dt:.12g};
 writeControl    {"runTime" if checkpoint_every else "adjustableRunTime"};
 writeInterval   {case.write_interval:.12g};
 purgeWrite      0;
@@ -811,9 +830,9 @@ writeCompression off;
 timeFormat      general;
 timePrecision   10;
 runTimeModifiable false;
-adjustTimeStep  yes;
+adjustTimeStep  {"no" if fixed_dt is not None else "yes"};
 maxCo           {case.max_co:.12g};
-maxDeltaT       {case.dt:.12g};
+maxDeltaT       {dt:.12g};
 // jetbedFoam, coupled: a restart time folder (with uniform/couplingStep) every this many
 // fluid steps, at the DEM side's checkpoint steps ([coupling] checkpoint_every); 0 = off.
 // Coupled cases write with `runTime` (the step nearest each write time), not
@@ -1023,7 +1042,31 @@ def inlet_function(case: Case) -> str:
     return f"table ({rows})"
 
 
-def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: str | None = None):
+def read_probes(path: Path) -> list:
+    """Probe points from a file of `x y z` lines (m); blank lines and `#` comments skipped."""
+    pts = []
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise SceneError(f"--probes {path}: {e}")
+    for n, line in enumerate(text.splitlines(), 1):
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            continue
+        try:
+            xyz = [float(v) for v in line.split()]
+        except ValueError:
+            xyz = []
+        if len(xyz) != 3 or not all(math.isfinite(v) for v in xyz):
+            raise SceneError(f"--probes {path}: line {n} is not three numbers `x y z` (m): {line!r}")
+        pts.append(tuple(xyz))
+    if not pts:
+        raise SceneError(f"--probes {path}: no points")
+    return pts
+
+
+def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: str | None = None,
+               fixed_dt: float | None = None, monitor_every: int = 1, probes: list | None = None):
     scene = scene_path.name
     if out.exists():
         # only ever remove what this script made
@@ -1034,7 +1077,7 @@ def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: st
     (out / "constant" / "triSurface").mkdir(parents=True)
     foam_file(out / "system" / "blockMeshDict", "dictionary", "blockMeshDict", block_mesh_dict(case), scene, "system")
     cp_every = coupling_checkpoint_every(scene_path) if coupled is not None else 0
-    foam_file(out / "system" / "controlDict", "dictionary", "controlDict", control_dict(case, solver, cp_every), scene, "system")
+    foam_file(out / "system" / "controlDict", "dictionary", "controlDict", control_dict(case, solver, cp_every, fixed_dt, monitor_every, probes), scene, "system")
     foam_file(out / "system" / "fvSchemes", "dictionary", "fvSchemes", fv_schemes(), scene, "system")
     foam_file(out / "system" / "fvSolution", "dictionary", "fvSolution", fv_solution(case), scene, "system")
     n = case.cells
@@ -1119,12 +1162,32 @@ def main(argv=None):
     ap.add_argument("--np", type=int, help="override fluid.n_procs")
     ap.add_argument("--solver", default="jetbedFoam")
     ap.add_argument("--coupled", metavar="NAME", help="coupled case for run NAME: exchange coupled, and an Allrun")
+    ap.add_argument("--fixed-dt", type=float, metavar="DT", help="constant time step DT (s) instead of the Courant-limited one")
+    ap.add_argument("--monitor-every", type=int, default=1, metavar="N", help="evaluate and write the monitors every N steps (default 1)")
+    ap.add_argument("--probes", type=Path, metavar="FILE", help="sample U at the points of FILE (one 'x y z' in m per line), every --monitor-every steps")
+    ap.add_argument("--control-only", action="store_true",
+                    help="rewrite only system/controlDict of an existing case made by this script (the mesh is kept)")
     args = ap.parse_args(argv)
     try:
         if args.coupled is not None and not re.fullmatch(r"[A-Za-z0-9_-]{1,64}", args.coupled):
             raise SceneError(f"--coupled {args.coupled!r}: run names are letters, digits, _ and -, at most 64 characters")
+        if args.fixed_dt is not None and not (math.isfinite(args.fixed_dt) and args.fixed_dt > 0):
+            raise SceneError(f"--fixed-dt {args.fixed_dt}: allowed > 0 (s)")
+        if args.monitor_every < 1:
+            raise SceneError(f"--monitor-every {args.monitor_every}: allowed >= 1")
+        probes = read_probes(args.probes) if args.probes is not None else None
         case = read_scene(args.scene, args.dx, args.jets, args.np)
-        info = write_case(case, args.scene.resolve(), args.case_dir, args.solver, args.coupled)
+        if args.control_only:
+            if not (args.case_dir / "case.json").exists():
+                raise SceneError(f"--control-only: {args.case_dir} is no case made by generate_case.py (no case.json)")
+            cp_every = coupling_checkpoint_every(args.scene) if args.coupled is not None else 0
+            foam_file(args.case_dir / "system" / "controlDict", "dictionary", "controlDict",
+                      control_dict(case, args.solver, cp_every, args.fixed_dt, args.monitor_every, probes),
+                      args.scene.resolve().name, "system")
+            print(f"generate_case: rewrote {args.case_dir / 'system' / 'controlDict'}")
+            return 0
+        info = write_case(case, args.scene.resolve(), args.case_dir, args.solver, args.coupled,
+                          args.fixed_dt, args.monitor_every, probes)
     except SceneError as e:
         print(f"generate_case: {args.scene}: {e}", file=sys.stderr)
         return 2

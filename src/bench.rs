@@ -389,52 +389,43 @@ fn openfoam_side(
         )?;
         sh(&root, &log, &["scripts/openfoam_mesh.sh", &dp, &np_s])?;
         mesh_s = t0.elapsed().as_secs_f64();
-        std::fs::copy(
-            dir.join("system/controlDict"),
-            dir.join("system/controlDict.generated"),
-        )?;
         std::fs::write(&key_path, &key)?;
     }
-    // controlDict for this run: fixed dt, total steps, function objects written (and so
-    // evaluated) at the last step only, plus the centreline probes.
-    let gen = std::fs::read_to_string(dir.join("system/controlDict.generated"))?;
-    let end = b.dt * total as f64;
+    // controlDict for this run (the mesh is kept): fixed dt, total steps, monitors evaluated
+    // and written at the last step only, plus the centreline probes
+    std::fs::write(&scene_path, &scene)?;
+    let probes_path = base.join(format!("grid_{nx}x{ny}x{nz}_np{np}.probes"));
     let pts: String = b
         .centreline
         .iter()
-        .map(|p| {
-            format!(
-                "            ({:.9e} {:.9e} {:.9e})\n",
-                p.point[0], p.point[1], p.point[2]
-            )
-        })
+        .map(|p| format!("{:.9e} {:.9e} {:.9e}\n", p.point[0], p.point[1], p.point[2]))
         .collect();
-    let mut cd = String::new();
-    for line in gen.lines() {
-        let l = if line.starts_with("endTime") {
-            format!("endTime         {end:.12e};")
-        } else if line.starts_with("deltaT") {
-            format!("deltaT          {:.12e};", b.dt)
-        } else if line.starts_with("writeInterval") {
-            format!("writeInterval   {end:.12e};")
-        } else if line.starts_with("adjustTimeStep") {
-            "adjustTimeStep  no;".to_string()
-        } else if line.starts_with("maxDeltaT") {
-            format!("maxDeltaT       {:.12e};", b.dt)
-        } else if line.trim() == "writeInterval   1;" {
-            format!("        writeInterval   {total};")
-        } else {
-            line.to_string()
-        };
-        cd += &l;
-        cd.push('\n');
-        if line == "{" && cd.ends_with("functions\n{\n") {
-            cd += &format!(
-                "    jetProbes\n    {{\n        type            probes;\n        libs            (sampling);\n        fields          (U);\n        writeControl    timeStep;\n        writeInterval   {total};\n        probeLocations\n        (\n{pts}        );\n    }}\n"
-            );
-        }
-    }
-    std::fs::write(dir.join("system/controlDict"), cd)?;
+    std::fs::write(&probes_path, pts)?;
+    let (sp, dp) = (
+        scene_path.to_string_lossy().to_string(),
+        dir.to_string_lossy().to_string(),
+    );
+    let (np_s, dt_s, every_s) = (np.to_string(), format!("{:.12e}", b.dt), total.to_string());
+    let pp = probes_path.to_string_lossy().to_string();
+    sh(
+        &root,
+        &log,
+        &[
+            "python3",
+            "openfoam_case/generate_case.py",
+            &sp,
+            &dp,
+            "--np",
+            &np_s,
+            "--control-only",
+            "--fixed-dt",
+            &dt_s,
+            "--monitor-every",
+            &every_s,
+            "--probes",
+            &pp,
+        ],
+    )?;
     // clear earlier results
     for e in std::fs::read_dir(&dir)? {
         let e = e?;

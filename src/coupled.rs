@@ -302,26 +302,35 @@ pub fn run_dem_side(
         )?;
         drop(msg);
         {
+            // independent per particle: over rayon's pool (the same arithmetic per particle
+            // whatever the thread count, so the results are too)
+            use rayon::prelude::*;
             let p = &mut sim.particles;
             let (ext, drag) = (p.external_force.as_mut().unwrap(), p.drag.as_mut().unwrap());
-            for i in 0..n {
-                let f = fluid_force(
-                    &FluidForceInput {
-                        d_p: 2.0 * p.radius[i],
-                        u_p: p.velocity[i],
-                        u_g: gas_at[i].u_g,
-                        grad_p: gas_at[i].grad_p,
-                        eps_g: gas_at[i].eps_g,
-                        rho_g: gas.density,
-                        mu_g: gas.viscosity,
-                    },
-                    &cs.drag,
-                );
-                beta[i] = f.beta_p;
-                drag.coefficient[i] = f.beta_vp;
-                drag.target_velocity[i] = gas_at[i].u_g;
-                ext[i] = f.pressure;
-            }
+            let (radius, velocity) = (&p.radius, &p.velocity);
+            beta.par_iter_mut()
+                .zip(drag.coefficient.par_iter_mut())
+                .zip(drag.target_velocity.par_iter_mut())
+                .zip(ext.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (((b, c), target), e))| {
+                    let f = fluid_force(
+                        &FluidForceInput {
+                            d_p: 2.0 * radius[i],
+                            u_p: velocity[i],
+                            u_g: gas_at[i].u_g,
+                            grad_p: gas_at[i].grad_p,
+                            eps_g: gas_at[i].eps_g,
+                            rho_g: gas.density,
+                            mu_g: gas.viscosity,
+                        },
+                        &cs.drag,
+                    );
+                    *b = f.beta_p;
+                    *c = f.beta_vp;
+                    *target = gas_at[i].u_g;
+                    *e = f.pressure;
+                });
         }
         let received_s = tx.elapsed().as_secs_f64();
         // interpolation of the gas fields to the particles and the drag law
@@ -354,11 +363,7 @@ pub fn run_dem_side(
         }
         dem_steps += sub;
         if sim.particles.id != ids_before {
-            let mut by_id = std::collections::HashMap::with_capacity(n);
-            for (i, &id) in ids_before.iter().enumerate() {
-                by_id.insert(id, beta[i]);
-            }
-            beta = sim.particles.id.iter().map(|id| by_id[id]).collect();
+            beta = carry_by_id(&ids_before, &beta, &sim.particles.id);
         }
         let dem_s = td.elapsed().as_secs_f64();
         dem_total_s += dem_s;
@@ -434,6 +439,27 @@ fn deposit(
         opts,
         fields,
     )?)
+}
+
+/// `values[i]` belongs to the particle with id `before[i]`; returns them in the order of
+/// `after` (the same ids, reordered by the neighbour search). A dense table indexed by id where
+/// the ids are compact (insertion numbers them 1..N), a hash map otherwise.
+fn carry_by_id(before: &[u32], values: &[f64], after: &[u32]) -> Vec<f64> {
+    let max_id = before.iter().copied().max().unwrap_or(0) as usize;
+    if max_id <= 4 * before.len() + 16 {
+        let mut slot = vec![u32::MAX; max_id + 1];
+        for (i, &id) in before.iter().enumerate() {
+            slot[id as usize] = i as u32;
+        }
+        after
+            .iter()
+            .map(|&id| values[slot[id as usize] as usize])
+            .collect()
+    } else {
+        let by_id: std::collections::HashMap<u32, f64> =
+            before.iter().copied().zip(values.iter().copied()).collect();
+        after.iter().map(|id| by_id[id]).collect()
+    }
 }
 
 /// Opens `coupling.csv`: created with its header for a fresh run; for a run resumed at fluid
@@ -534,12 +560,12 @@ impl CheckpointCtx<'_> {
     /// `checkpoints/step_K.bin` + `.txt`, keeping the two latest multiples of `every` and the
     /// newest one, so that a step both sides have survives a kill between their writes.
     fn save(&self, sim: &Simulation, fluid_step: u64, t: f64, resumable: bool) -> Result<()> {
-        let cp = dem::checkpoint::Checkpoint {
+        let cp = dem::checkpoint::CheckpointRef {
             format_version: dem::checkpoint::FORMAT_VERSION,
-            scene_text: self.scene_text.to_string(),
+            scene_text: self.scene_text,
             csv_len: 0,
             next_vtk: 0,
-            sim: sim.clone(),
+            sim,
         };
         let meta = format!("fluid_step {fluid_step}\nt {t:?}\n");
         let latest = self.out.join("checkpoint.bin");
@@ -599,4 +625,27 @@ fn prune_checkpoints(dir: &Path, every: u64, newest: u64) -> Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::carry_by_id;
+
+    #[test]
+    fn values_follow_their_particles_through_a_reordering() {
+        let before = [3u32, 1, 2, 5, 4];
+        let values = [30.0, 10.0, 20.0, 50.0, 40.0];
+        let after = [1u32, 2, 3, 4, 5];
+        assert_eq!(
+            carry_by_id(&before, &values, &after),
+            vec![10.0, 20.0, 30.0, 40.0, 50.0]
+        );
+        // sparse ids take the hash-map path
+        let before = [7_000_000u32, 9, 1];
+        let after = [1u32, 7_000_000, 9];
+        assert_eq!(
+            carry_by_id(&before, &[1.0, 2.0, 3.0], &after),
+            vec![3.0, 1.0, 2.0]
+        );
+    }
 }

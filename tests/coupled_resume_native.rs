@@ -76,12 +76,12 @@ fn resume_refuses_another_scene() {
     let cp = dir.join("step_000000010.bin");
     dem::checkpoint::save(
         &cp,
-        &dem::checkpoint::Checkpoint {
+        &dem::checkpoint::CheckpointRef {
             format_version: dem::checkpoint::FORMAT_VERSION,
-            scene_text: std::fs::read_to_string(&a).unwrap(),
+            scene_text: &std::fs::read_to_string(&a).unwrap(),
             csv_len: 0,
             next_vtk: 0,
-            sim,
+            sim: &sim,
         },
     )
     .unwrap();

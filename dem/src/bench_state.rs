@@ -255,12 +255,12 @@ fn save_cache(path: &Path, sim: &Simulation) -> Result<()> {
     }
     crate::checkpoint::save(
         path,
-        &crate::checkpoint::Checkpoint {
+        &crate::checkpoint::CheckpointRef {
             format_version: crate::checkpoint::FORMAT_VERSION,
-            scene_text: String::new(),
+            scene_text: "",
             csv_len: 0,
             next_vtk: 0,
-            sim: sim.clone(),
+            sim,
         },
     )
 }

@@ -25,8 +25,24 @@ pub struct Checkpoint {
     pub sim: Simulation,
 }
 
+/// What [`save`] writes: a [`Checkpoint`] that borrows the state instead of owning a copy (the
+/// same bytes; a copy of a 7.4M-bead state would be another ~3 GB at every checkpoint).
+#[derive(Serialize)]
+pub struct CheckpointRef<'a> {
+    /// Layout version ([`FORMAT_VERSION`]).
+    pub format_version: u32,
+    /// The scene file's text.
+    pub scene_text: &'a str,
+    /// Byte length of the CSV time series when the checkpoint was written.
+    pub csv_len: u64,
+    /// Index of the next VTK snapshot.
+    pub next_vtk: u64,
+    /// The run state.
+    pub sim: &'a Simulation,
+}
+
 /// Writes `cp` to `path` atomically.
-pub fn save(path: &Path, cp: &Checkpoint) -> Result<()> {
+pub fn save(path: &Path, cp: &CheckpointRef) -> Result<()> {
     let tmp = path.with_extension("tmp");
     let f = std::fs::File::create(&tmp)
         .map_err(|e| DemError::io(format!("creating {}", tmp.display()), e))?;

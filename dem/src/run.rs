@@ -1,7 +1,7 @@
 //! Driving a whole run: progress bar (simulated time, steps/s, ETA), VTK snapshots, CSV time
 //! series, periodic checkpoints, Ctrl-C (checkpoint and clean exit) and resume.
 
-use crate::checkpoint::{self, Checkpoint, FORMAT_VERSION};
+use crate::checkpoint::{self, CheckpointRef, FORMAT_VERSION};
 use crate::output::{csv_header, csv_row, write_vtk};
 use crate::scene::Scene;
 use crate::sim::Simulation;
@@ -144,12 +144,12 @@ pub fn run(
         let len = std::fs::metadata(&csv_path).map(|m| m.len()).unwrap_or(0);
         checkpoint::save(
             &cp_path,
-            &Checkpoint {
+            &CheckpointRef {
                 format_version: FORMAT_VERSION,
-                scene_text: scene_text.clone(),
+                scene_text: &scene_text,
                 csv_len: len,
                 next_vtk,
-                sim: sim.clone(),
+                sim,
             },
         )
     };

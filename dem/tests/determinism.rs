@@ -81,12 +81,12 @@ fn checkpoint_resume_is_bitwise_identical() {
     let path = dir.join("cp.bin");
     dem::checkpoint::save(
         &path,
-        &dem::checkpoint::Checkpoint {
+        &dem::checkpoint::CheckpointRef {
             format_version: dem::checkpoint::FORMAT_VERSION,
-            scene_text: String::new(),
+            scene_text: "",
             csv_len: 0,
             next_vtk: 0,
-            sim: first,
+            sim: &first,
         },
     )
     .unwrap();
