@@ -410,6 +410,18 @@ fn openfoam(n: usize) -> Run {
     analyse("openfoam", n, &foam::time_fields(&case), steps, wall, cpu)
 }
 
+/// U D / nu of the scene (checks that its inflow is [`U`]).
+fn reynolds() -> f64 {
+    let text = std::fs::read_to_string(root().join("scenes/validation/duct.toml")).unwrap();
+    let t: toml::Table = toml::from_str(&text).unwrap();
+    let f = t["fluid"].as_table().unwrap();
+    let num = |v: &toml::Value| v.as_float().unwrap();
+    assert_eq!(num(&f["superficial_velocity"]), U, "the scene's inflow");
+    let g = f["grid"].as_table().unwrap();
+    let d = num(&g["dx"]) * g["cells"][0].as_integer().unwrap() as f64;
+    U * d * num(&f["density"]) / num(&f["viscosity"])
+}
+
 fn order(coarse: f64, fine: f64) -> f64 {
     (coarse / fine).ln() / 2.0_f64.ln()
 }
@@ -427,7 +439,8 @@ fn square_duct_profile_against_the_series_both_sides() {
     }
     let get = |side: &str, n: usize| runs.iter().find(|r| r.side == side && r.n == n).unwrap();
     println!(
-        "\nsquare duct, Re = 5, u_y/U at mid-height against the series ({} core(s) per side)",
+        "\nsquare duct, Re = U D / nu = {:.3}, u_y/U at mid-height against the series ({} core(s) per side)",
+        reynolds(),
         threads()
     );
     println!("| cells across | side | rms error | max error | order (rms) | order (max) | peak u/U (series) | layer mean u/U | change over last interval | steps | wall (s) | CPU (s) |");
