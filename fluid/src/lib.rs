@@ -9,6 +9,7 @@
 //! * [`monitors`] - pressure tap, inlet/outlet pressure and flows as CSV.
 //! * [`output`] - VTK field files and checkpoints.
 //! * [`poisson`] - multigrid-preconditioned CG for the pressure equation.
+//! * [`profile`] - wall time per phase of the solver step.
 //! * [`run`] - the fluid process (coupled via the `coupling` Session, or standalone).
 //! * [`solver`] - Model A gas equations, boundary conditions, projection step.
 #![warn(missing_docs)]
@@ -23,6 +24,7 @@ pub mod geometry;
 pub mod monitors;
 pub mod output;
 pub mod poisson;
+pub mod profile;
 pub mod run;
 pub mod solver;
 

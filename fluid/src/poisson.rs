@@ -85,6 +85,20 @@ impl Level {
     fn offdiag(&self, x: &[f64], i: usize, j: usize, k: usize) -> f64 {
         let [nx, ny, nz] = self.counts;
         let c = i + nx * (j + ny * k);
+        if i > 0 && i + 1 < nx && j > 0 && j + 1 < ny && k > 0 && k + 1 < nz {
+            // Interior cell: all six neighbours exist, no wrap; same terms in the same order as
+            // the general path below (bitwise the same sum).
+            let sz = nx * ny;
+            let fx = i + (nx + 1) * (j + ny * k);
+            let fy = i + nx * (j + (ny + 1) * k);
+            let (w0, w1, w2) = (&self.w[0], &self.w[1], &self.w[2]);
+            return w0[fx] * x[c - 1]
+                + w0[fx + 1] * x[c + 1]
+                + w1[fy] * x[c - nx]
+                + w1[fy + nx] * x[c + nx]
+                + w2[c] * x[c - sz]
+                + w2[c + sz] * x[c + sz];
+        }
         let mut s = 0.0;
         // x
         if i > 0 {

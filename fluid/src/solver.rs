@@ -65,6 +65,7 @@
 use crate::error::{out_of_range, FluidError, Result};
 use crate::geometry::{face_index, Geometry};
 use crate::poisson::{Poisson, SolveStats};
+use crate::profile::{Lap, PhaseTimes};
 use rayon::prelude::*;
 
 /// Kind of a domain side (or of one boundary face).
@@ -311,6 +312,9 @@ pub struct Solver {
     band: Vec<usize>,
     band_slot: Vec<u32>,
     periodic: [bool; 3],
+    /// Wall time per phase of [`Solver::step`], accumulated since the solver was built (or the
+    /// caller reset it), for profiling.
+    pub phase_times: PhaseTimes,
 }
 
 #[inline]
@@ -446,6 +450,7 @@ impl Solver {
             band,
             band_slot,
             periodic,
+            phase_times: PhaseTimes::default(),
         })
     }
 
@@ -714,7 +719,10 @@ impl Solver {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(out_of_range("dt (s)", dt, "finite and > 0"));
         }
+        let mut lap = Lap::start();
+        let mut pt = self.phase_times;
         self.check_particles(pf)?;
+        pt.checks += lap.lap();
         let g = &self.geom;
         let [nx, ny, nz] = g.counts;
         let n = g.n_cells();
@@ -735,6 +743,7 @@ impl Solver {
         // Velocity gradients in the near-wall band (explicit, from u^n).
         let band_grad: Vec<[[f64; 3]; 3]> =
             self.band.par_iter().map(|&c| self.ls_gradient(c)).collect();
+        pt.gradients += lap.lap();
         let offset = |c: usize| -> [f64; 3] {
             let sl = g.cut_slot[c];
             if sl == u32::MAX {
@@ -869,6 +878,7 @@ impl Solver {
                     }
                 });
         }
+        pt.viscous += lap.lap();
         // 3. predictor for a given advective rate `r` (redistributed), from u^n.
         let predict = |rate: &[Vec<f64>; 3]| -> ([Vec<f64>; 3], [Vec<f64>; 3]) {
             let mut us: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
@@ -906,24 +916,30 @@ impl Solver {
         // small cells is taken by the point-implicit diagonal instead). TVD: Heun's method on the
         // advective rate, the second evaluation at the first predictor (face fluxes frozen).
         let mut rate = self.advection_rate(&self.state.u, eps_new);
+        pt.advection += lap.lap();
         for r in rate.iter_mut() {
             self.redistribute(r);
         }
+        pt.redistribution += lap.lap();
         let (us, dcoef) = match self.advection {
             Advection::Upwind => predict(&rate),
             Advection::Tvd(_) => {
                 let (u1, _) = predict(&rate);
+                pt.predictor += lap.lap();
                 let mut rate2 = self.advection_rate(&u1, eps_new);
                 drop(u1);
+                pt.advection += lap.lap();
                 for (r2, r1) in rate2.iter_mut().zip(rate.iter()) {
                     self.redistribute(r2);
                     r2.par_iter_mut()
                         .zip(r1.par_iter())
                         .for_each(|(b, a)| *b = 0.5 * (*a + *b));
                 }
+                pt.redistribution += lap.lap();
                 predict(&rate2)
             }
         };
+        pt.predictor += lap.lap();
         // 4. predicted face velocities and Poisson coefficients.
         let mut uhat: [Vec<f64>; 3] = [
             vec![0.0; self.state.uf[0].len()],
@@ -1010,13 +1026,17 @@ impl Solver {
                     }
                 });
         }
+        pt.faces += lap.lap();
         // 5. right-hand side and projection.
         let mut b = self.mass_balance(&uhat, eps_new, eps_old, dt);
         b.par_iter_mut().for_each(|v| *v = -*v);
         let mut poisson = Poisson::new(g.counts, self.periodic, w.clone())?;
         poisson.tolerance = self.params.pressure_tolerance;
         let mut phi = vec![0.0; n];
+        pt.pressure_setup += lap.lap();
         let stats = poisson.solve(&b, &mut phi)?;
+        pt.pressure_solve += lap.lap();
+        pt.pressure_iterations += stats.iterations as u64;
         // corrections
         let gphi: [Vec<f64>; 3] = [
             self.gradient_of(&phi, 0),
@@ -1094,6 +1114,7 @@ impl Solver {
             .par_iter_mut()
             .zip(phi.par_iter())
             .for_each(|(p, f)| *p += f);
+        pt.correction += lap.lap();
         let res = self.mass_balance(&self.state.uf, eps_new, &self.state.eps, dt);
         let res_max = res.par_iter().map(|v| v.abs()).reduce(|| 0.0, f64::max);
         let flux_max = (0..3)
@@ -1134,6 +1155,9 @@ impl Solver {
             });
         }
         let _ = nz;
+        pt.diagnostics += lap.lap();
+        pt.steps += 1;
+        self.phase_times = pt;
         Ok(StepStats {
             dt,
             pressure: stats,
@@ -1162,6 +1186,7 @@ impl Solver {
             Advection::Tvd(l) => Some(l),
         };
         let full = |c: usize| g.kappa[c] == 1.0;
+        let nz = g.counts[2];
         let mut out: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         let [o0, o1, o2] = &mut out;
         o0.par_chunks_mut(nx)
@@ -1180,56 +1205,86 @@ impl Solver {
                     let ec = eps_new[c];
                     let uc = [u[0][c], u[1][c], u[2][c]];
                     let mut adv = [0.0; 3];
-                    for a in 0..3 {
-                        if self.is_degenerate_periodic(a) {
-                            continue;
+                    if i >= 2 && i + 2 < nx && j >= 2 && j + 2 < ny && k >= 2 && k + 2 < nz {
+                        // Interior cell (the two-cell TVD stencil lies inside the grid, no wrap):
+                        // the same face terms as the general path below, in the same order,
+                        // with the neighbour and face indices from strides.
+                        let st = [1, nx, nx * ny];
+                        let fl = [i + (nx + 1) * (j + ny * k), i + nx * (j + (ny + 1) * k), c];
+                        let fh = [fl[0] + 1, fl[1] + nx, fl[2] + nx * ny];
+                        let tvd_c = lim.is_some() && full(c);
+                        for a in 0..3 {
+                            for side in 0..2 {
+                                let f = if side == 1 { fh[a] } else { fl[a] };
+                                let ap = g.aperture[a][f];
+                                if ap == 0.0 {
+                                    continue;
+                                }
+                                let (sign, nb) = if side == 1 {
+                                    (1.0, c + st[a])
+                                } else {
+                                    (-1.0, c - st[a])
+                                };
+                                let ef = 0.5 * (eps_old[c] + eps_old[nb]);
+                                let fout = sign * ef * ap * area * uf[a][f];
+                                let far = if tvd_c && full(nb) {
+                                    if fout > 0.0 {
+                                        // behind c, away from the face
+                                        Some(if side == 1 { c - st[a] } else { c + st[a] })
+                                    } else if fout < 0.0 {
+                                        // behind nb, away from the face
+                                        Some(if side == 1 { nb + st[a] } else { nb - st[a] })
+                                    } else {
+                                        None
+                                    }
+                                } else {
+                                    None
+                                }
+                                .filter(|&m| full(m));
+                                face_advection(lim, fout, far, u, &uc, nb, &mut adv);
+                            }
                         }
-                        for side in 0..2 {
-                            let f = self.face_of(ijk, a, side);
-                            let ap = g.aperture[a][f];
-                            if ap == 0.0 {
+                    } else {
+                        for a in 0..3 {
+                            if self.is_degenerate_periodic(a) {
                                 continue;
                             }
-                            let sign = if side == 1 { 1.0 } else { -1.0 };
-                            match self.neighbour(ijk, a, side) {
-                                Some(nb) => {
-                                    let ef = 0.5 * (eps_old[c] + eps_old[nb]);
-                                    let fout = sign * ef * ap * area * uf[a][f];
-                                    let far = match lim {
-                                        Some(_) if full(c) && full(nb) => {
-                                            if fout > 0.0 {
-                                                self.neighbour(ijk, a, 1 - side)
-                                            } else if fout < 0.0 {
-                                                let q = [nb % nx, (nb / nx) % ny, nb / (nx * ny)];
-                                                self.neighbour(q, a, side)
-                                            } else {
-                                                None
-                                            }
-                                        }
-                                        _ => None,
-                                    }
-                                    .filter(|&m| full(m));
-                                    for m in 0..3 {
-                                        let du = u[m][nb] - uc[m];
-                                        // face value minus u_c
-                                        let mut d = if fout < 0.0 { du } else { 0.0 };
-                                        if let (Some(l), Some(fu)) = (lim, far) {
-                                            d += if fout > 0.0 {
-                                                limited(l, uc[m] - u[m][fu], du)
-                                            } else {
-                                                limited(l, u[m][nb] - u[m][fu], -du)
-                                            };
-                                        }
-                                        adv[m] += fout * d;
-                                    }
+                            for side in 0..2 {
+                                let f = self.face_of(ijk, a, side);
+                                let ap = g.aperture[a][f];
+                                if ap == 0.0 {
+                                    continue;
                                 }
-                                None => {
-                                    if let FaceBc::Inflow(us) = self.bc(a, side, ijk) {
-                                        let ub = -sign * us / ec;
-                                        let fout = -us * ap * area;
-                                        for m in 0..3 {
-                                            let uw = if m == a { ub } else { 0.0 };
-                                            adv[m] += fout * (uw - uc[m]);
+                                let sign = if side == 1 { 1.0 } else { -1.0 };
+                                match self.neighbour(ijk, a, side) {
+                                    Some(nb) => {
+                                        let ef = 0.5 * (eps_old[c] + eps_old[nb]);
+                                        let fout = sign * ef * ap * area * uf[a][f];
+                                        let far = match lim {
+                                            Some(_) if full(c) && full(nb) => {
+                                                if fout > 0.0 {
+                                                    self.neighbour(ijk, a, 1 - side)
+                                                } else if fout < 0.0 {
+                                                    let q =
+                                                        [nb % nx, (nb / nx) % ny, nb / (nx * ny)];
+                                                    self.neighbour(q, a, side)
+                                                } else {
+                                                    None
+                                                }
+                                            }
+                                            _ => None,
+                                        }
+                                        .filter(|&m| full(m));
+                                        face_advection(lim, fout, far, u, &uc, nb, &mut adv);
+                                    }
+                                    None => {
+                                        if let FaceBc::Inflow(us) = self.bc(a, side, ijk) {
+                                            let ub = -sign * us / ec;
+                                            let fout = -us * ap * area;
+                                            for m in 0..3 {
+                                                let uw = if m == a { ub } else { 0.0 };
+                                                adv[m] += fout * (uw - uc[m]);
+                                            }
                                         }
                                     }
                                 }
@@ -1473,6 +1528,35 @@ impl Solver {
                 }
             }
         }
+    }
+}
+
+/// Adds the advective term of one face to `adv` (m^4/s^2 per component): `fout (u_f - u_c)`
+/// with `fout` the outward face flux (m^3/s), `u_f` the upwind value plus, where `far` (the
+/// cell behind the upwind cell) is given, the limited increment; `nb` is the neighbour across
+/// the face.
+#[inline(always)]
+fn face_advection(
+    lim: Option<Limiter>,
+    fout: f64,
+    far: Option<usize>,
+    u: &[Vec<f64>; 3],
+    uc: &[f64; 3],
+    nb: usize,
+    adv: &mut [f64; 3],
+) {
+    for m in 0..3 {
+        let du = u[m][nb] - uc[m];
+        // face value minus u_c
+        let mut d = if fout < 0.0 { du } else { 0.0 };
+        if let (Some(l), Some(fu)) = (lim, far) {
+            d += if fout > 0.0 {
+                limited(l, uc[m] - u[m][fu], du)
+            } else {
+                limited(l, u[m][nb] - u[m][fu], -du)
+            };
+        }
+        adv[m] += fout * d;
     }
 }
 
