@@ -54,6 +54,11 @@ impl Level {
         crate::geometry::face_index(self.counts, a, i, j, k)
     }
 
+    /// Rows per parallel task: at least ~8k cells, so that coarse levels run on one thread.
+    fn min_rows(&self) -> usize {
+        8192usize.div_ceil(self.counts[0].max(1))
+    }
+
     fn build_diag(&mut self) {
         let [nx, ny, nz] = self.counts;
         let mut d = vec![0.0; nx * ny * nz];
@@ -81,7 +86,7 @@ impl Level {
     }
 
     /// `sum_nb w x_nb` for cell (i, j, k).
-    #[inline]
+    #[inline(always)]
     fn offdiag(&self, x: &[f64], i: usize, j: usize, k: usize) -> f64 {
         let [nx, ny, nz] = self.counts;
         let c = i + nx * (j + ny * k);
@@ -140,24 +145,32 @@ impl Level {
 
     fn apply(&self, x: &[f64], y: &mut [f64]) {
         let [nx, ny, _] = self.counts;
-        y.par_chunks_mut(nx).enumerate().for_each(|(row, yr)| {
-            let (j, k) = (row % ny, row / ny);
-            for (i, v) in yr.iter_mut().enumerate() {
-                let c = i + nx * row;
-                *v = self.diag[c] * x[c] - self.offdiag(x, i, j, k);
-            }
-        });
+        let mr = self.min_rows();
+        y.par_chunks_mut(nx)
+            .with_min_len(mr)
+            .enumerate()
+            .for_each(|(row, yr)| {
+                let (j, k) = (row % ny, row / ny);
+                for (i, v) in yr.iter_mut().enumerate() {
+                    let c = i + nx * row;
+                    *v = self.diag[c] * x[c] - self.offdiag(x, i, j, k);
+                }
+            });
     }
 
     fn residual(&self, x: &[f64], b: &[f64], r: &mut [f64]) {
         let [nx, ny, _] = self.counts;
-        r.par_chunks_mut(nx).enumerate().for_each(|(row, rr)| {
-            let (j, k) = (row % ny, row / ny);
-            for (i, v) in rr.iter_mut().enumerate() {
-                let c = i + nx * row;
-                *v = b[c] - (self.diag[c] * x[c] - self.offdiag(x, i, j, k));
-            }
-        });
+        let mr = self.min_rows();
+        r.par_chunks_mut(nx)
+            .with_min_len(mr)
+            .enumerate()
+            .for_each(|(row, rr)| {
+                let (j, k) = (row % ny, row / ny);
+                for (i, v) in rr.iter_mut().enumerate() {
+                    let c = i + nx * row;
+                    *v = b[c] - (self.diag[c] * x[c] - self.offdiag(x, i, j, k));
+                }
+            });
     }
 
     /// One Gauss-Seidel pass over the cells of `colour` ((i + j + k) % 2).
@@ -165,25 +178,28 @@ impl Level {
         let [nx, ny, nz] = self.counts;
         let p = SyncPtr(x.as_mut_ptr());
         let n = x.len();
-        (0..ny * nz).into_par_iter().for_each(|row| {
-            let (j, k) = (row % ny, row / ny);
-            // SAFETY: this thread writes only cells of `colour` in its row; every value it reads
-            // (neighbours) has the other colour (periodic axes have even counts, checked at build),
-            // so no location is written by one thread while another reads or writes it.
-            let xs = unsafe { std::slice::from_raw_parts_mut(p.ptr(), n) };
-            let i0 = (colour + j + k) % 2;
-            let mut i = i0;
-            while i < nx {
-                let c = i + nx * row;
-                let d = self.diag[c];
-                if d > 0.0 {
-                    xs[c] = (b[c] + self.offdiag(xs, i, j, k)) / d;
-                } else {
-                    xs[c] = 0.0;
+        (0..ny * nz)
+            .into_par_iter()
+            .with_min_len(self.min_rows())
+            .for_each(|row| {
+                let (j, k) = (row % ny, row / ny);
+                // SAFETY: this thread writes only cells of `colour` in its row; every value it reads
+                // (neighbours) has the other colour (periodic axes have even counts, checked at build),
+                // so no location is written by one thread while another reads or writes it.
+                let xs = unsafe { std::slice::from_raw_parts_mut(p.ptr(), n) };
+                let i0 = (colour + j + k) % 2;
+                let mut i = i0;
+                while i < nx {
+                    let c = i + nx * row;
+                    let d = self.diag[c];
+                    if d > 0.0 {
+                        xs[c] = (b[c] + self.offdiag(xs, i, j, k)) / d;
+                    } else {
+                        xs[c] = 0.0;
+                    }
+                    i += 2;
                 }
-                i += 2;
-            }
-        });
+            });
     }
 
     fn coarsen(&self) -> Option<(Level, [usize; 3])> {
@@ -341,6 +357,21 @@ impl Poisson {
         })
     }
 
+    /// Whether `w` equals (bitwise, as f64 values) the face coefficients this hierarchy was
+    /// built from, so that it can be reused for a new right-hand side.
+    pub fn has_coefficients(&self, w: &[Vec<f64>; 3]) -> bool {
+        let lv = &self.levels[0];
+        (0..3).all(|a| {
+            // a single periodic cell's coefficients are zeroed by `new` whatever they are
+            (lv.w[a].len() == w[a].len() && lv.periodic[a] && lv.counts[a] == 1)
+                || (lv.w[a].len() == w[a].len()
+                    && lv.w[a]
+                        .par_chunks(4096)
+                        .zip(w[a].par_chunks(4096))
+                        .all(|(p, q)| p.iter().zip(q).all(|(u, v)| u.to_bits() == v.to_bits())))
+        })
+    }
+
     /// Number of multigrid levels.
     pub fn n_levels(&self) -> usize {
         self.levels.len()
@@ -351,9 +382,20 @@ impl Poisson {
         self.levels[0].apply(x, y);
     }
 
-    fn vcycle(&self, l: usize, x: &mut [f64], b: &[f64]) {
+    /// Scratch vectors of the coarse levels: right-hand side and correction per level below
+    /// the finest (allocated once per solve, reused by every V-cycle).
+    fn scratch(&self) -> Vec<(Vec<f64>, Vec<f64>)> {
+        self.levels[1..]
+            .iter()
+            .map(|lv| (vec![0.0; lv.n()], vec![0.0; lv.n()]))
+            .collect()
+    }
+
+    /// One V-cycle from zero on level `l`: `x` approximates `A_l^-1 b`. `scratch[l']` holds the
+    /// right-hand side and correction of level `l' + 1`.
+    fn vcycle(&self, l: usize, x: &mut [f64], b: &[f64], scratch: &mut [(Vec<f64>, Vec<f64>)]) {
         let lv = &self.levels[l];
-        x.iter_mut().for_each(|v| *v = 0.0);
+        x.par_iter_mut().with_min_len(4096).for_each(|v| *v = 0.0);
         if l + 1 == self.levels.len() {
             for _ in 0..30 {
                 lv.sweep(x, b, 0);
@@ -369,36 +411,56 @@ impl Poisson {
         lv.sweep(x, b, 1);
         lv.sweep(x, b, 0);
         lv.sweep(x, b, 1);
-        let mut r = vec![0.0; lv.n()];
-        lv.residual(x, b, &mut r);
+        let (here, below) = scratch.split_at_mut(1);
+        let (bc, xc) = &mut here[0];
         let cl = &self.levels[l + 1];
         let f = self.factors[l];
         let [cx, cy, _] = cl.counts;
         let [nx, ny, _] = lv.counts;
-        let mut bc = vec![0.0; cl.n()];
-        bc.par_chunks_mut(cx).enumerate().for_each(|(row, br)| {
-            let (jj, kk) = (row % cy, row / cy);
-            for (ii, v) in br.iter_mut().enumerate() {
-                let mut s = 0.0;
-                for dk in 0..f[2] {
-                    for dj in 0..f[1] {
-                        for di in 0..f[0] {
-                            let (i, j, k) = (ii * f[0] + di, jj * f[1] + dj, kk * f[2] + dk);
-                            s += r[i + nx * (j + ny * k)];
+        {
+            // residual summed over each aggregate (restriction), without storing it
+            let xr: &[f64] = x;
+            let mr = cl.min_rows();
+            bc.par_chunks_mut(cx)
+                .with_min_len(mr)
+                .enumerate()
+                .for_each(|(row, br)| {
+                    let (jj, kk) = (row % cy, row / cy);
+                    for (ii, v) in br.iter_mut().enumerate() {
+                        let mut s = 0.0;
+                        for dk in 0..f[2] {
+                            for dj in 0..f[1] {
+                                for di in 0..f[0] {
+                                    let (i, j, k) =
+                                        (ii * f[0] + di, jj * f[1] + dj, kk * f[2] + dk);
+                                    let c = i + nx * (j + ny * k);
+                                    s += b[c] - (lv.diag[c] * xr[c] - lv.offdiag(xr, i, j, k));
+                                }
+                            }
                         }
+                        *v = s;
+                    }
+                });
+        }
+        self.vcycle(l + 1, xc, bc, below);
+        let xc: &[f64] = xc;
+        let mr = lv.min_rows();
+        x.par_chunks_mut(nx)
+            .with_min_len(mr)
+            .enumerate()
+            .for_each(|(row, xr)| {
+                let (j, k) = (row % ny, row / ny);
+                let base = cx * (j / f[1] + cy * (k / f[2]));
+                if f[0] == 2 {
+                    for (i, v) in xr.iter_mut().enumerate() {
+                        *v += xc[(i >> 1) + base];
+                    }
+                } else {
+                    for (i, v) in xr.iter_mut().enumerate() {
+                        *v += xc[i / f[0] + base];
                     }
                 }
-                *v = s;
-            }
-        });
-        let mut xc = vec![0.0; cl.n()];
-        self.vcycle(l + 1, &mut xc, &bc);
-        x.par_chunks_mut(nx).enumerate().for_each(|(row, xr)| {
-            let (j, k) = (row % ny, row / ny);
-            for (i, v) in xr.iter_mut().enumerate() {
-                *v += xc[i / f[0] + cx * (j / f[1] + cy * (k / f[2]))];
-            }
-        });
+            });
         lv.sweep(x, b, 1);
         lv.sweep(x, b, 0);
         lv.sweep(x, b, 1);
@@ -464,7 +526,8 @@ impl Poisson {
         lv.residual(x, &b, &mut r);
         self.project_mean(&mut r);
         let mut z = vec![0.0; n];
-        self.vcycle(0, &mut z, &r);
+        let mut scratch = self.scratch();
+        self.vcycle(0, &mut z, &r, &mut scratch);
         self.project_mean(&mut z);
         let mut p = z.clone();
         let mut rz = dot(&r, &z);
@@ -489,7 +552,7 @@ impl Poisson {
             if res <= self.tolerance {
                 break;
             }
-            self.vcycle(0, &mut z, &r);
+            self.vcycle(0, &mut z, &r, &mut scratch);
             self.project_mean(&mut z);
             let rz_new = dot(&r, &z);
             let beta = rz_new / rz;
@@ -513,11 +576,15 @@ impl Poisson {
     }
 }
 
+/// `a . b`, summed in a fixed order (partial sums of 4096-element chunks, added in chunk
+/// order), so the result does not depend on the thread count or on work stealing.
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.par_chunks(4096)
+    let parts: Vec<f64> = a
+        .par_chunks(4096)
         .zip(b.par_chunks(4096))
         .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u * v).sum::<f64>())
-        .sum()
+        .collect();
+    parts.iter().sum()
 }
 
 #[cfg(test)]

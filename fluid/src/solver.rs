@@ -315,6 +315,9 @@ pub struct Solver {
     /// Wall time per phase of [`Solver::step`], accumulated since the solver was built (or the
     /// caller reset it), for profiling.
     pub phase_times: PhaseTimes,
+    /// The pressure operator of the last step, reused while its face coefficients are unchanged
+    /// (fixed dt, no drag change).
+    poisson: Option<Poisson>,
 }
 
 #[inline]
@@ -451,6 +454,7 @@ impl Solver {
             band_slot,
             periodic,
             phase_times: PhaseTimes::default(),
+            poisson: None,
         })
     }
 
@@ -716,11 +720,18 @@ impl Solver {
     /// particle fields; [`FluidError::PressureNotConverged`]; [`FluidError::NonFinite`] if the
     /// new velocity or pressure is not finite.
     pub fn step(&mut self, dt: f64, pf: &ParticleFields<'_>) -> Result<StepStats> {
+        // On a worker thread of the pool, the many small parallel loops of a step (coarse
+        // multigrid levels) run inline instead of each waking the pool from outside.
+        rayon::scope(|_| self.step_in_pool(dt, pf))
+    }
+
+    fn step_in_pool(&mut self, dt: f64, pf: &ParticleFields<'_>) -> Result<StepStats> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(out_of_range("dt (s)", dt, "finite and > 0"));
         }
         let mut lap = Lap::start();
         let mut pt = self.phase_times;
+        let cached_poisson = self.poisson.take();
         self.check_particles(pf)?;
         pt.checks += lap.lap();
         let g = &self.geom;
@@ -1030,7 +1041,10 @@ impl Solver {
         // 5. right-hand side and projection.
         let mut b = self.mass_balance(&uhat, eps_new, eps_old, dt);
         b.par_iter_mut().for_each(|v| *v = -*v);
-        let mut poisson = Poisson::new(g.counts, self.periodic, w.clone())?;
+        let mut poisson = match cached_poisson {
+            Some(p) if p.has_coefficients(&w) => p,
+            _ => Poisson::new(g.counts, self.periodic, w)?,
+        };
         poisson.tolerance = self.params.pressure_tolerance;
         let mut phi = vec![0.0; n];
         pt.pressure_setup += lap.lap();
@@ -1158,6 +1172,7 @@ impl Solver {
         pt.diagnostics += lap.lap();
         pt.steps += 1;
         self.phase_times = pt;
+        self.poisson = Some(poisson);
         Ok(StepStats {
             dt,
             pressure: stats,
