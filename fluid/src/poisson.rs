@@ -173,33 +173,82 @@ impl Level {
             });
     }
 
+    /// Gauss-Seidel update of the cells of `colour` in row `(j, k)`.
+    ///
+    /// # Safety
+    /// `xs` points to this level's `n` unknowns; no other thread may write the cells this row
+    /// reads or writes, or read the cells it writes, during the call.
+    #[inline(always)]
+    unsafe fn sweep_row(&self, xs: *mut f64, b: &[f64], colour: usize, j: usize, k: usize) {
+        let [nx, ny, _] = self.counts;
+        let n = self.diag.len();
+        // SAFETY: see the function's contract.
+        let xs = unsafe { std::slice::from_raw_parts_mut(xs, n) };
+        let row = j + ny * k;
+        let mut i = (colour + j + k) % 2;
+        while i < nx {
+            let c = i + nx * row;
+            let d = self.diag[c];
+            if d > 0.0 {
+                xs[c] = (b[c] + self.offdiag(xs, i, j, k)) / d;
+            } else {
+                xs[c] = 0.0;
+            }
+            i += 2;
+        }
+    }
+
     /// One Gauss-Seidel pass over the cells of `colour` ((i + j + k) % 2).
     fn sweep(&self, x: &mut [f64], b: &[f64], colour: usize) {
-        let [nx, ny, nz] = self.counts;
+        let [_, ny, nz] = self.counts;
         let p = SyncPtr(x.as_mut_ptr());
-        let n = x.len();
         (0..ny * nz)
             .into_par_iter()
             .with_min_len(self.min_rows())
             .for_each(|row| {
-                let (j, k) = (row % ny, row / ny);
                 // SAFETY: this thread writes only cells of `colour` in its row; every value it reads
                 // (neighbours) has the other colour (periodic axes have even counts, checked at build),
                 // so no location is written by one thread while another reads or writes it.
-                let xs = unsafe { std::slice::from_raw_parts_mut(p.ptr(), n) };
-                let i0 = (colour + j + k) % 2;
-                let mut i = i0;
-                while i < nx {
-                    let c = i + nx * row;
-                    let d = self.diag[c];
-                    if d > 0.0 {
-                        xs[c] = (b[c] + self.offdiag(xs, i, j, k)) / d;
-                    } else {
-                        xs[c] = 0.0;
+                unsafe { self.sweep_row(p.ptr(), b, colour, row % ny, row / ny) };
+            });
+    }
+
+    /// Gauss-Seidel passes over the colours `colours` (alternating), the same result as
+    /// calling [`Level::sweep`] for each in turn, done as one wavefront through the z planes
+    /// (pass `s` works on plane `t - s` at stage `t`), so the unknowns and coefficients of a
+    /// plane are read from memory once for all passes instead of once per pass.
+    fn sweeps(&self, x: &mut [f64], b: &[f64], colours: &[usize]) {
+        let [nx, ny, nz] = self.counts;
+        let np = colours.len();
+        if nz < 2 * np || self.periodic[2] || nx * ny * nz < 65536 {
+            for &c in colours {
+                self.sweep(x, b, c);
+            }
+            return;
+        }
+        let p = SyncPtr(x.as_mut_ptr());
+        let min_j = 4096usize.div_ceil(nx * np).max(1);
+        for t in 0..nz + np - 1 {
+            (0..ny).into_par_iter().with_min_len(min_j).for_each(|j| {
+                for (s, &colour) in colours.iter().enumerate() {
+                    if s > t {
+                        break;
                     }
-                    i += 2;
+                    let k = t - s;
+                    if k >= nz {
+                        continue;
+                    }
+                    // SAFETY: at stage t the task of row j runs pass s on (j, t - s) for
+                    // s = 0, 1, ... in turn. Pass s writes colour c_s and reads colour c_{s-1}
+                    // = c_{s+1}: in its own plane (rows j, j +- 1: written by pass s - 1 at stage
+                    // t - 1, before this stage), and in planes t - s +- 1 of row j only, which
+                    // passes s - 1 and s + 1 touch in this stage in this same task, before and
+                    // after it as the sequential order needs. No two tasks write a location
+                    // another task reads or writes in the same stage.
+                    unsafe { self.sweep_row(p.ptr(), b, colour, j, k) };
                 }
             });
+        }
     }
 
     fn coarsen(&self) -> Option<(Level, [usize; 3])> {
@@ -407,10 +456,7 @@ impl Poisson {
             }
             return;
         }
-        lv.sweep(x, b, 0);
-        lv.sweep(x, b, 1);
-        lv.sweep(x, b, 0);
-        lv.sweep(x, b, 1);
+        lv.sweeps(x, b, &[0, 1, 0, 1]);
         let (here, below) = scratch.split_at_mut(1);
         let (bc, xc) = &mut here[0];
         let cl = &self.levels[l + 1];
@@ -461,10 +507,7 @@ impl Poisson {
                     }
                 }
             });
-        lv.sweep(x, b, 1);
-        lv.sweep(x, b, 0);
-        lv.sweep(x, b, 1);
-        lv.sweep(x, b, 0);
+        lv.sweeps(x, b, &[1, 0, 1, 0]);
     }
 
     fn project_mean(&self, v: &mut [f64]) {

@@ -928,9 +928,7 @@ impl Solver {
         // advective rate, the second evaluation at the first predictor (face fluxes frozen).
         let mut rate = self.advection_rate(&self.state.u, eps_new);
         pt.advection += lap.lap();
-        for r in rate.iter_mut() {
-            self.redistribute(r);
-        }
+        self.redistribute(&mut rate);
         pt.redistribution += lap.lap();
         let (us, dcoef) = match self.advection {
             Advection::Upwind => predict(&rate),
@@ -940,8 +938,8 @@ impl Solver {
                 let mut rate2 = self.advection_rate(&u1, eps_new);
                 drop(u1);
                 pt.advection += lap.lap();
+                self.redistribute(&mut rate2);
                 for (r2, r1) in rate2.iter_mut().zip(rate.iter()) {
-                    self.redistribute(r2);
                     r2.par_iter_mut()
                         .zip(r1.par_iter())
                         .for_each(|(b, a)| *b = 0.5 * (*a + *b));
@@ -1470,78 +1468,78 @@ impl Solver {
         out
     }
 
-    fn redistribute(&self, r: &mut [f64]) {
+    /// Flux redistribution of the three rate components `r` (see the module documentation):
+    /// the same arithmetic per component as one pass per component, with the 3x3x3
+    /// neighbourhood of each cut cell visited once for all three.
+    fn redistribute(&self, r: &mut [Vec<f64>; 3]) {
         let g = &self.geom;
         let [nx, ny, nz] = g.counts;
         if self.small.is_empty() {
             return;
         }
-        // D_nc from the rates before any redistribution (r is only changed in the second pass).
-        let mut updates: Vec<(usize, f64, f64)> = Vec::with_capacity(self.small.len());
-        for &c in self.small.iter() {
+        // The in-grid neighbourhood of cell c: linear indices in increasing order.
+        let hood = |c: usize, f: &mut dyn FnMut(usize)| {
             let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
-            let (mut s, mut wsum, mut wnb) = (0.0, 0.0, 0.0);
-            for dk in -1i64..=1 {
-                for dj in -1i64..=1 {
-                    for di in -1i64..=1 {
-                        let (ii, jj, kk) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
-                        if ii < 0
-                            || jj < 0
-                            || kk < 0
-                            || ii >= nx as i64
-                            || jj >= ny as i64
-                            || kk >= nz as i64
-                        {
-                            continue;
-                        }
-                        let m = ii as usize + nx * (jj as usize + ny * kk as usize);
-                        let km = g.kappa[m];
-                        if km == 0.0 {
-                            continue;
-                        }
-                        s += km * r[m];
-                        wsum += km;
-                        if m != c {
-                            wnb += km;
-                        }
+            for kk in k.saturating_sub(1)..(k + 2).min(nz) {
+                for jj in j.saturating_sub(1)..(j + 2).min(ny) {
+                    for ii in i.saturating_sub(1)..(i + 2).min(nx) {
+                        f(ii + nx * (jj + ny * kk));
                     }
                 }
             }
-            let dnc = s / wsum;
-            let kap = g.kappa[c];
-            let excess = kap * (1.0 - kap) * (r[c] - dnc);
-            updates.push((c, excess, wnb));
-        }
+        };
+        // D_nc from the rates before any redistribution (r is only changed in the second pass).
+        let rr: &[Vec<f64>; 3] = r;
+        let updates: Vec<(usize, [f64; 3], f64)> = self
+            .small
+            .par_iter()
+            .with_min_len(256)
+            .map(|&c| {
+                let (mut s, mut wsum, mut wnb) = ([0.0; 3], 0.0, 0.0);
+                hood(c, &mut |m| {
+                    let km = g.kappa[m];
+                    if km == 0.0 {
+                        return;
+                    }
+                    for q in 0..3 {
+                        s[q] += km * rr[q][m];
+                    }
+                    wsum += km;
+                    if m != c {
+                        wnb += km;
+                    }
+                });
+                let kap = g.kappa[c];
+                let mut excess = [0.0; 3];
+                for q in 0..3 {
+                    let dnc = s[q] / wsum;
+                    excess[q] = kap * (1.0 - kap) * (rr[q][c] - dnc);
+                }
+                (c, excess, wnb)
+            })
+            .collect();
         // apply: own cell keeps kappa D + (1 - kappa) D_nc; neighbours receive excess / wnb
+        let [r0, r1, r2] = r;
         for &(c, excess, wnb) in updates.iter() {
             let kap = g.kappa[c];
-            r[c] -= excess / kap;
-            if wnb == 0.0 {
-                r[c] += excess / kap;
-                continue;
-            }
-            let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
-            for dk in -1i64..=1 {
-                for dj in -1i64..=1 {
-                    for di in -1i64..=1 {
-                        let (ii, jj, kk) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
-                        if ii < 0
-                            || jj < 0
-                            || kk < 0
-                            || ii >= nx as i64
-                            || jj >= ny as i64
-                            || kk >= nz as i64
-                        {
-                            continue;
-                        }
-                        let m = ii as usize + nx * (jj as usize + ny * kk as usize);
-                        if m == c || g.kappa[m] == 0.0 {
-                            continue;
-                        }
-                        r[m] += excess / wnb;
-                    }
+            let rs: [&mut Vec<f64>; 3] = [&mut *r0, &mut *r1, &mut *r2];
+            for (q, rq) in rs.into_iter().enumerate() {
+                rq[c] -= excess[q] / kap;
+                if wnb == 0.0 {
+                    rq[c] += excess[q] / kap;
                 }
             }
+            if wnb == 0.0 {
+                continue;
+            }
+            hood(c, &mut |m| {
+                if m == c || g.kappa[m] == 0.0 {
+                    return;
+                }
+                r0[m] += excess[0] / wnb;
+                r1[m] += excess[1] / wnb;
+                r2[m] += excess[2] / wnb;
+            });
         }
     }
 }

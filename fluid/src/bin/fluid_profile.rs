@@ -61,12 +61,14 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     }
     s.phase_times = Default::default();
+    let c0 = fluid::bench::process_cpu_s();
     let t0 = Instant::now();
     if let Err(e) = run(&mut s, steps) {
         eprintln!("fluid_profile: {e}");
         return ExitCode::FAILURE;
     }
     let wall = t0.elapsed().as_secs_f64();
+    let cpu = fluid::bench::process_cpu_s() - c0;
     let pt = s.phase_times;
     if let Err(e) = run(&mut s, 1) {
         eprintln!("fluid_profile: {e}");
@@ -78,7 +80,7 @@ fn main() -> ExitCode {
         rayon::current_num_threads()
     );
     println!(
-        "wall_s: {wall:.3}, cell_steps_per_s: {:.4e}, pressure_iterations: {:.2}",
+        "wall_s: {wall:.3}, cpu_s: {cpu:.2}, cell_steps_per_s: {:.4e}, pressure_iterations: {:.2}",
         n as f64 * steps as f64 / wall,
         pt.pressure_iterations as f64 / steps as f64
     );
