@@ -13,7 +13,8 @@
 //! constant prolongation); the coarse face coefficient is the sum of the fine face coefficients
 //! across the coarse face divided by the coarsening factor along its normal (the rediscretised
 //! operator, which for cut cells carries the apertures down); smoother red-black Gauss-Seidel,
-//! two sweeps before (red, black) and two after (black, red) so the V-cycle is a symmetric
+//! two red-black pairs before (red, black, red, black) and two after (black, red, black, red) so
+//! the V-cycle is a symmetric
 //! preconditioner as CG requires. Parallel with rayon over grid rows inside each colour.
 
 use crate::error::{FluidError, Result};
@@ -211,44 +212,6 @@ impl Level {
                 // so no location is written by one thread while another reads or writes it.
                 unsafe { self.sweep_row(p.ptr(), b, colour, row % ny, row / ny) };
             });
-    }
-
-    /// Gauss-Seidel passes over the colours `colours` (alternating), the same result as
-    /// calling [`Level::sweep`] for each in turn, done as one wavefront through the z planes
-    /// (pass `s` works on plane `t - s` at stage `t`), so the unknowns and coefficients of a
-    /// plane are read from memory once for all passes instead of once per pass.
-    fn sweeps(&self, x: &mut [f64], b: &[f64], colours: &[usize]) {
-        let [nx, ny, nz] = self.counts;
-        let np = colours.len();
-        if nz < 2 * np || self.periodic[2] || nx * ny * nz < 65536 {
-            for &c in colours {
-                self.sweep(x, b, c);
-            }
-            return;
-        }
-        let p = SyncPtr(x.as_mut_ptr());
-        let min_j = 4096usize.div_ceil(nx * np).max(1);
-        for t in 0..nz + np - 1 {
-            (0..ny).into_par_iter().with_min_len(min_j).for_each(|j| {
-                for (s, &colour) in colours.iter().enumerate() {
-                    if s > t {
-                        break;
-                    }
-                    let k = t - s;
-                    if k >= nz {
-                        continue;
-                    }
-                    // SAFETY: at stage t the task of row j runs pass s on (j, t - s) for
-                    // s = 0, 1, ... in turn. Pass s writes colour c_s and reads colour c_{s-1}
-                    // = c_{s+1}: in its own plane (rows j, j +- 1: written by pass s - 1 at stage
-                    // t - 1, before this stage), and in planes t - s +- 1 of row j only, which
-                    // passes s - 1 and s + 1 touch in this stage in this same task, before and
-                    // after it as the sequential order needs. No two tasks write a location
-                    // another task reads or writes in the same stage.
-                    unsafe { self.sweep_row(p.ptr(), b, colour, j, k) };
-                }
-            });
-        }
     }
 
     fn coarsen(&self) -> Option<(Level, [usize; 3])> {
@@ -456,7 +419,10 @@ impl Poisson {
             }
             return;
         }
-        lv.sweeps(x, b, &[0, 1, 0, 1]);
+        lv.sweep(x, b, 0);
+        lv.sweep(x, b, 1);
+        lv.sweep(x, b, 0);
+        lv.sweep(x, b, 1);
         let (here, below) = scratch.split_at_mut(1);
         let (bc, xc) = &mut here[0];
         let cl = &self.levels[l + 1];
@@ -507,7 +473,10 @@ impl Poisson {
                     }
                 }
             });
-        lv.sweeps(x, b, &[1, 0, 1, 0]);
+        lv.sweep(x, b, 1);
+        lv.sweep(x, b, 0);
+        lv.sweep(x, b, 1);
+        lv.sweep(x, b, 0);
     }
 
     fn project_mean(&self, v: &mut [f64]) {

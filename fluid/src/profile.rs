@@ -1,12 +1,17 @@
-//! Wall time of the phases of [`crate::solver::Solver::step`], accumulated over steps, for
-//! profiling the native gas step (`fluid_bench --phases`). Reading the clock costs ~20 ns per
-//! phase, far below a step of a grid of any useful size.
+//! Time of the phases of [`crate::solver::Solver::step`], accumulated over steps, for
+//! profiling the native gas step (`fluid_profile`). The clock is the wall clock, or the
+//! process's CPU time (all threads; Linux `CLOCK_PROCESS_CPUTIME_ID`) where
+//! [`PhaseTimes::cpu_clock`] is set: on a machine shared with other jobs the CPU time of a
+//! single-threaded run is the steadier measure. Reading either clock costs well under a
+//! microsecond per phase, far below a step of a grid of any useful size.
 
 use std::time::Instant;
 
 /// Accumulated wall seconds per phase of the step (s) and the pressure iterations.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PhaseTimes {
+    /// Measure process CPU time instead of wall time (Linux only; elsewhere wall time).
+    pub cpu_clock: bool,
     /// Steps accumulated.
     pub steps: u64,
     /// Particle-field checks (s).
@@ -61,17 +66,54 @@ impl PhaseTimes {
 
 /// A lap clock: [`Lap::lap`] returns the seconds since the previous lap (or the start).
 #[derive(Debug)]
-pub(crate) struct Lap(Instant);
+pub(crate) struct Lap {
+    wall: Instant,
+    cpu: Option<f64>,
+}
+
+#[cfg(target_os = "linux")]
+fn process_cpu_time() -> Option<f64> {
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+    }
+    const CLOCK_PROCESS_CPUTIME_ID: i32 = 2;
+    let mut t = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec (two 64-bit fields on 64-bit Linux) to `t`.
+    let rc = unsafe { clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &mut t) };
+    (rc == 0).then(|| t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64)
+}
+
+#[cfg(not(target_os = "linux"))]
+fn process_cpu_time() -> Option<f64> {
+    None
+}
 
 impl Lap {
-    pub(crate) fn start() -> Self {
-        Lap(Instant::now())
+    pub(crate) fn start(cpu_clock: bool) -> Self {
+        Lap {
+            wall: Instant::now(),
+            cpu: if cpu_clock { process_cpu_time() } else { None },
+        }
     }
 
     pub(crate) fn lap(&mut self) -> f64 {
+        if let Some(c0) = self.cpu {
+            if let Some(c) = process_cpu_time() {
+                self.cpu = Some(c);
+                return c - c0;
+            }
+        }
         let now = Instant::now();
-        let d = now.duration_since(self.0).as_secs_f64();
-        self.0 = now;
+        let d = now.duration_since(self.wall).as_secs_f64();
+        self.wall = now;
         d
     }
 }

@@ -580,6 +580,56 @@ impl Solver {
         self.gradient_of(&self.state.p, axis)
     }
 
+    /// The three components of [`Solver::cell_gradient`] of `x` in one pass over the grid
+    /// (0 in covered cells); interior cells take the same face terms from strides.
+    fn gradient3(&self, x: &[f64]) -> [Vec<f64>; 3] {
+        let g = &self.geom;
+        let [nx, ny, nz] = g.counts;
+        let dx = g.dx;
+        let n = x.len();
+        let mut out: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let [o0, o1, o2] = &mut out;
+        o0.par_chunks_mut(nx)
+            .zip(o1.par_chunks_mut(nx))
+            .zip(o2.par_chunks_mut(nx))
+            .enumerate()
+            .for_each(|(row, ((o0, o1), o2))| {
+                let (j, k) = (row % ny, row / ny);
+                let row_inside = j > 0 && j + 1 < ny && k > 0 && k + 1 < nz;
+                let fl = [(nx + 1) * row, nx * (j + (ny + 1) * k), nx * row];
+                let st = [1, nx, nx * ny];
+                let fst = [1, nx, nx * ny];
+                for i in 0..nx {
+                    let c = i + nx * row;
+                    if g.kappa[c] == 0.0 {
+                        continue;
+                    }
+                    let out = [&mut o0[i], &mut o1[i], &mut o2[i]];
+                    if row_inside && i > 0 && i + 1 < nx {
+                        for (a, o) in out.into_iter().enumerate() {
+                            let f = fl[a] + i;
+                            let (apl, aph) = (g.aperture[a][f], g.aperture[a][f + fst[a]]);
+                            let (mut s, mut w) = (0.0, 0.0);
+                            if apl != 0.0 {
+                                s += apl * ((x[c] - x[c - st[a]]) / dx);
+                                w += apl;
+                            }
+                            if aph != 0.0 {
+                                s += aph * ((x[c + st[a]] - x[c]) / dx);
+                                w += aph;
+                            }
+                            *o = if w > 0.0 { s / w } else { 0.0 };
+                        }
+                    } else {
+                        for (a, o) in out.into_iter().enumerate() {
+                            *o = self.cell_gradient(x, c, [i, j, k], a);
+                        }
+                    }
+                }
+            });
+        out
+    }
+
     fn gradient_of(&self, x: &[f64], axis: usize) -> Vec<f64> {
         let [nx, ny, _] = self.geom.counts;
         let mut g = vec![0.0; x.len()];
@@ -729,7 +779,7 @@ impl Solver {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(out_of_range("dt (s)", dt, "finite and > 0"));
         }
-        let mut lap = Lap::start();
+        let mut lap = Lap::start(self.phase_times.cpu_clock);
         let mut pt = self.phase_times;
         let cached_poisson = self.poisson.take();
         self.check_particles(pf)?;
@@ -746,11 +796,7 @@ impl Solver {
         let eps_old = &self.state.eps;
         let eps_c = |c: usize| if g.kappa[c] > 0.0 { eps_new[c] } else { 1.0 };
         // Face eps (new) for interior faces: mean of the two cells.
-        let gp: [Vec<f64>; 3] = [
-            self.gradient_of(&self.state.p, 0),
-            self.gradient_of(&self.state.p, 1),
-            self.gradient_of(&self.state.p, 2),
-        ];
+        let gp: [Vec<f64>; 3] = self.gradient3(&self.state.p);
         // Velocity gradients in the near-wall band (explicit, from u^n).
         let band_grad: Vec<[[f64; 3]; 3]> =
             self.band.par_iter().map(|&c| self.ls_gradient(c)).collect();
@@ -1050,11 +1096,7 @@ impl Solver {
         pt.pressure_solve += lap.lap();
         pt.pressure_iterations += stats.iterations as u64;
         // corrections
-        let gphi: [Vec<f64>; 3] = [
-            self.gradient_of(&phi, 0),
-            self.gradient_of(&phi, 1),
-            self.gradient_of(&phi, 2),
-        ];
+        let gphi: [Vec<f64>; 3] = self.gradient3(&phi);
         for a in 0..3 {
             let mut fc = g.counts;
             fc[a] += 1;
@@ -1330,7 +1372,7 @@ impl Solver {
         dt: f64,
     ) -> Vec<f64> {
         let g = &self.geom;
-        let [nx, ny, _] = g.counts;
+        let [nx, ny, nz] = g.counts;
         let area = g.dx * g.dx;
         let vol = area * g.dx;
         let mut b = vec![0.0; g.n_cells()];
@@ -1343,27 +1385,48 @@ impl Solver {
                 }
                 let ijk = [i, j, k];
                 let mut div = 0.0;
-                for a in 0..3 {
-                    if self.is_degenerate_periodic(a) {
-                        continue;
-                    }
-                    for side in 0..2 {
-                        let mut f = self.face_of(ijk, a, side);
-                        if side == 1 && self.periodic[a] && ijk[a] + 1 == g.counts[a] {
-                            let mut q = ijk;
-                            q[a] = 0;
-                            f = face_index(g.counts, a, q[0], q[1], q[2]);
+                if i > 0 && i + 1 < nx && j > 0 && j + 1 < ny && k > 0 && k + 1 < nz {
+                    // interior cell: the same terms from strides
+                    let st = [1, nx, nx * ny];
+                    let fl = [i + (nx + 1) * row, i + nx * (j + (ny + 1) * k), c];
+                    for a in 0..3 {
+                        for side in 0..2 {
+                            let (f, nb, sign) = if side == 1 {
+                                (fl[a] + st[a], c + st[a], 1.0)
+                            } else {
+                                (fl[a], c - st[a], -1.0)
+                            };
+                            let ap = g.aperture[a][f];
+                            if ap == 0.0 {
+                                continue;
+                            }
+                            let ef = 0.5 * (eps_new[c] + eps_new[nb]);
+                            div += sign * ef * ap * area * uf[a][f];
                         }
-                        let ap = g.aperture[a][f];
-                        if ap == 0.0 {
+                    }
+                } else {
+                    for a in 0..3 {
+                        if self.is_degenerate_periodic(a) {
                             continue;
                         }
-                        let sign = if side == 1 { 1.0 } else { -1.0 };
-                        let ef = match self.neighbour(ijk, a, side) {
-                            Some(nb) => 0.5 * (eps_new[c] + eps_new[nb]),
-                            None => eps_new[c],
-                        };
-                        div += sign * ef * ap * area * uf[a][f];
+                        for side in 0..2 {
+                            let mut f = self.face_of(ijk, a, side);
+                            if side == 1 && self.periodic[a] && ijk[a] + 1 == g.counts[a] {
+                                let mut q = ijk;
+                                q[a] = 0;
+                                f = face_index(g.counts, a, q[0], q[1], q[2]);
+                            }
+                            let ap = g.aperture[a][f];
+                            if ap == 0.0 {
+                                continue;
+                            }
+                            let sign = if side == 1 { 1.0 } else { -1.0 };
+                            let ef = match self.neighbour(ijk, a, side) {
+                                Some(nb) => 0.5 * (eps_new[c] + eps_new[nb]),
+                                None => eps_new[c],
+                            };
+                            div += sign * ef * ap * area * uf[a][f];
+                        }
                     }
                 }
                 let q = self.wall_in_slot[c];

@@ -4,7 +4,8 @@
 //! ([`fluid::profile::PhaseTimes`]), the tap pressure and the left-jet centreline u_x after the
 //! last step. `--dump FILE` writes u_x, u_y, u_z and p of the final state as little-endian f64
 //! (cell order, 4 n values), for comparing two builds field by field (`--compare FILE`
-//! prints the largest differences against such a file).
+//! prints the largest differences against such a file). With `FLUID_PROFILE_CPU` set in the
+//! environment the phases are timed by the process's CPU time instead of the wall clock.
 
 use fluid::bench::{centreline_points, default_dt, jet_case, probe};
 use fluid::monitors::Monitors;
@@ -60,7 +61,10 @@ fn main() -> ExitCode {
         eprintln!("fluid_profile: {e}");
         return ExitCode::FAILURE;
     }
-    s.phase_times = Default::default();
+    s.phase_times = fluid::profile::PhaseTimes {
+        cpu_clock: std::env::var_os("FLUID_PROFILE_CPU").is_some(),
+        ..Default::default()
+    };
     let c0 = fluid::bench::process_cpu_s();
     let t0 = Instant::now();
     if let Err(e) = run(&mut s, steps) {
