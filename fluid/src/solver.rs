@@ -839,67 +839,104 @@ impl Solver {
                         let mut lu = [0.0; 3];
                         // sum of the viscous face coefficients (m^3/s), for the point-implicit diagonal
                         let mut vdiag = 0.0;
-                        for a in 0..3 {
-                            if self.is_degenerate_periodic(a) {
-                                continue;
+                        if i > 0
+                            && i + 1 < nx
+                            && j > 0
+                            && j + 1 < ny
+                            && k > 0
+                            && k + 1 < nz
+                            && self.band_slot[c] == u32::MAX
+                        {
+                            // Interior cell away from the walls: no cut cell on either side of
+                            // any face, so no centroid offsets and no boundary faces; the same
+                            // terms as the general path below.
+                            let strides = [1, nx, nx * ny];
+                            let fl = [i + (nx + 1) * row, i + nx * (j + (ny + 1) * k), c];
+                            for a in 0..3 {
+                                for side in 0..2 {
+                                    let (f, nb) = if side == 1 {
+                                        (fl[a] + strides[a], c + strides[a])
+                                    } else {
+                                        (fl[a], c - strides[a])
+                                    };
+                                    let ap = g.aperture[a][f];
+                                    if ap == 0.0 {
+                                        continue;
+                                    }
+                                    let efn = 0.5 * (ec + eps_c(nb));
+                                    for m in 0..3 {
+                                        let du = st.u[m][nb] - uc[m];
+                                        vis[m] += efn * ap * area * (du / dx);
+                                    }
+                                    vdiag += efn * ap * area / dx;
+                                }
                             }
-                            for side in 0..2 {
-                                let f = self.face_of(ijk, a, side);
-                                let ap = g.aperture[a][f];
-                                if ap == 0.0 {
+                        } else {
+                            for a in 0..3 {
+                                if self.is_degenerate_periodic(a) {
                                     continue;
                                 }
-                                let sign = if side == 1 { 1.0 } else { -1.0 };
-                                match self.neighbour(ijk, a, side) {
-                                    Some(nb) => {
-                                        let efn = 0.5 * (ec + eps_c(nb));
-                                        // Viscous flux between the value points (centroids of
-                                        // cut cells): the difference along the axis, corrected
-                                        // for the transverse offset with the mean band gradient.
-                                        let (oc, on) = (offset(c), offset(nb));
-                                        let shifted = oc != [0.0; 3] || on != [0.0; 3];
-                                        let mut delta =
-                                            [on[0] - oc[0], on[1] - oc[1], on[2] - oc[2]];
-                                        delta[a] += sign * dx;
-                                        delta[a] = sign * delta[a].abs().max(0.5 * dx);
-                                        for m in 0..3 {
-                                            let du = st.u[m][nb] - uc[m];
-                                            let dn = if shifted {
-                                                let gc = &band_grad[self.band_slot[c] as usize][m];
-                                                let gn = &band_grad[self.band_slot[nb] as usize][m];
-                                                let mut corr = 0.0;
-                                                for b in 0..3 {
-                                                    if b != a {
-                                                        corr += delta[b] * 0.5 * (gc[b] + gn[b]);
+                                for side in 0..2 {
+                                    let f = self.face_of(ijk, a, side);
+                                    let ap = g.aperture[a][f];
+                                    if ap == 0.0 {
+                                        continue;
+                                    }
+                                    let sign = if side == 1 { 1.0 } else { -1.0 };
+                                    match self.neighbour(ijk, a, side) {
+                                        Some(nb) => {
+                                            let efn = 0.5 * (ec + eps_c(nb));
+                                            // Viscous flux between the value points (centroids of
+                                            // cut cells): the difference along the axis, corrected
+                                            // for the transverse offset with the mean band gradient.
+                                            let (oc, on) = (offset(c), offset(nb));
+                                            let shifted = oc != [0.0; 3] || on != [0.0; 3];
+                                            let mut delta =
+                                                [on[0] - oc[0], on[1] - oc[1], on[2] - oc[2]];
+                                            delta[a] += sign * dx;
+                                            delta[a] = sign * delta[a].abs().max(0.5 * dx);
+                                            for m in 0..3 {
+                                                let du = st.u[m][nb] - uc[m];
+                                                let dn = if shifted {
+                                                    let gc =
+                                                        &band_grad[self.band_slot[c] as usize][m];
+                                                    let gn =
+                                                        &band_grad[self.band_slot[nb] as usize][m];
+                                                    let mut corr = 0.0;
+                                                    for b in 0..3 {
+                                                        if b != a {
+                                                            corr +=
+                                                                delta[b] * 0.5 * (gc[b] + gn[b]);
+                                                        }
+                                                    }
+                                                    sign * (du - corr) / delta[a]
+                                                } else {
+                                                    du / dx
+                                                };
+                                                vis[m] += efn * ap * area * dn;
+                                            }
+                                            vdiag += efn * ap * area / delta[a].abs();
+                                        }
+                                        None => match self.bc(a, side, ijk) {
+                                            FaceBc::Wall => {
+                                                for m in 0..3 {
+                                                    if m != a {
+                                                        la[m] += nu * ap * area / (0.5 * dx);
                                                     }
                                                 }
-                                                sign * (du - corr) / delta[a]
-                                            } else {
-                                                du / dx
-                                            };
-                                            vis[m] += efn * ap * area * dn;
-                                        }
-                                        vdiag += efn * ap * area / delta[a].abs();
-                                    }
-                                    None => match self.bc(a, side, ijk) {
-                                        FaceBc::Wall => {
-                                            for m in 0..3 {
-                                                if m != a {
-                                                    la[m] += nu * ap * area / (0.5 * dx);
+                                            }
+                                            FaceBc::Inflow(us) => {
+                                                let ub = -sign * us / ec;
+                                                for m in 0..3 {
+                                                    let uw = if m == a { ub } else { 0.0 };
+                                                    let l = nu * ap * area / (0.5 * dx);
+                                                    la[m] += l;
+                                                    lu[m] += l * uw;
                                                 }
                                             }
-                                        }
-                                        FaceBc::Inflow(us) => {
-                                            let ub = -sign * us / ec;
-                                            for m in 0..3 {
-                                                let uw = if m == a { ub } else { 0.0 };
-                                                let l = nu * ap * area / (0.5 * dx);
-                                                la[m] += l;
-                                                lu[m] += l * uw;
-                                            }
-                                        }
-                                        FaceBc::Slip | FaceBc::Outlet | FaceBc::Periodic => {}
-                                    },
+                                            FaceBc::Slip | FaceBc::Outlet | FaceBc::Periodic => {}
+                                        },
+                                    }
                                 }
                             }
                         }
@@ -1016,68 +1053,74 @@ impl Solver {
             fc[a] += 1;
             let (fx, fy) = (fc[0], fc[1]);
             let p = &self.state.p;
-            uhat[a]
-                .par_iter_mut()
-                .zip(w[a].par_iter_mut())
-                .zip(dface[a].par_iter_mut())
-                .enumerate()
-                .for_each(|(f, ((uh, wf), df))| {
-                    let ap = g.aperture[a][f];
-                    if ap == 0.0 {
-                        return;
+            let face = |f: usize, q: [usize; 3], uh: &mut f64, wf: &mut f64, df: &mut f64| {
+                let ap = g.aperture[a][f];
+                if ap == 0.0 {
+                    return;
+                }
+                let nfa = g.counts[a];
+                if self.is_degenerate_periodic(a) {
+                    return;
+                }
+                // cells on either side
+                let hi_cell = if q[a] < nfa {
+                    Some(q)
+                } else if self.periodic[a] {
+                    return; // face n is an alias of face 0 on a periodic axis
+                } else {
+                    None
+                };
+                let lo_cell = if q[a] > 0 {
+                    let mut l = q;
+                    l[a] -= 1;
+                    Some(l)
+                } else if self.periodic[a] {
+                    let mut l = q;
+                    l[a] = nfa - 1;
+                    Some(l)
+                } else {
+                    None
+                };
+                let idx = |v: [usize; 3]| v[0] + nx * (v[1] + ny * v[2]);
+                match (lo_cell, hi_cell) {
+                    (Some(l), Some(r)) => {
+                        let (cl, cr) = (idx(l), idx(r));
+                        let ul = us[a][cl] + dcoef[a][cl] * gp[a][cl];
+                        let ur = us[a][cr] + dcoef[a][cr] * gp[a][cr];
+                        let d = 0.5 * (dcoef[a][cl] + dcoef[a][cr]);
+                        *uh = 0.5 * (ul + ur) - d * (p[cr] - p[cl]) / dx;
+                        *df = d;
+                        *wf = 0.5 * (eps_new[cl] + eps_new[cr]) * ap * area * d / dx;
                     }
-                    let q = [f % fx, (f / fx) % fy, f / (fx * fy)];
-                    let nfa = g.counts[a];
-                    if self.is_degenerate_periodic(a) {
-                        return;
-                    }
-                    // cells on either side
-                    let hi_cell = if q[a] < nfa {
-                        Some(q)
-                    } else if self.periodic[a] {
-                        return; // face n is an alias of face 0 on a periodic axis
-                    } else {
-                        None
-                    };
-                    let lo_cell = if q[a] > 0 {
-                        let mut l = q;
-                        l[a] -= 1;
-                        Some(l)
-                    } else if self.periodic[a] {
-                        let mut l = q;
-                        l[a] = nfa - 1;
-                        Some(l)
-                    } else {
-                        None
-                    };
-                    let idx = |v: [usize; 3]| v[0] + nx * (v[1] + ny * v[2]);
-                    match (lo_cell, hi_cell) {
-                        (Some(l), Some(r)) => {
-                            let (cl, cr) = (idx(l), idx(r));
-                            let ul = us[a][cl] + dcoef[a][cl] * gp[a][cl];
-                            let ur = us[a][cr] + dcoef[a][cr] * gp[a][cr];
-                            let d = 0.5 * (dcoef[a][cl] + dcoef[a][cr]);
-                            *uh = 0.5 * (ul + ur) - d * (p[cr] - p[cl]) / dx;
-                            *df = d;
-                            *wf = 0.5 * (eps_new[cl] + eps_new[cr]) * ap * area * d / dx;
-                        }
-                        (Some(l), None) | (None, Some(l)) => {
-                            let side = if hi_cell.is_none() { 1 } else { 0 };
-                            let c = idx(l);
-                            let sign = if side == 1 { 1.0 } else { -1.0 };
-                            match self.bc(a, side, l) {
-                                FaceBc::Inflow(v) => *uh = -sign * v / eps_new[c],
-                                FaceBc::Outlet => {
-                                    let d = dcoef[a][c];
-                                    let grad = sign * (0.0 - p[c]) / (0.5 * dx);
-                                    *uh = us[a][c] + d * gp[a][c] - d * grad;
-                                    *df = d;
-                                    *wf = eps_new[c] * ap * area * d / (0.5 * dx);
-                                }
-                                _ => *uh = 0.0,
+                    (Some(l), None) | (None, Some(l)) => {
+                        let side = if hi_cell.is_none() { 1 } else { 0 };
+                        let c = idx(l);
+                        let sign = if side == 1 { 1.0 } else { -1.0 };
+                        match self.bc(a, side, l) {
+                            FaceBc::Inflow(v) => *uh = -sign * v / eps_new[c],
+                            FaceBc::Outlet => {
+                                let d = dcoef[a][c];
+                                let grad = sign * (0.0 - p[c]) / (0.5 * dx);
+                                *uh = us[a][c] + d * gp[a][c] - d * grad;
+                                *df = d;
+                                *wf = eps_new[c] * ap * area * d / (0.5 * dx);
                             }
+                            _ => *uh = 0.0,
                         }
-                        (None, None) => {}
+                    }
+                    (None, None) => {}
+                }
+            };
+            // one task per row of faces along x (face indices from the row, no divisions)
+            uhat[a]
+                .par_chunks_mut(fx)
+                .zip(w[a].par_chunks_mut(fx))
+                .zip(dface[a].par_chunks_mut(fx))
+                .enumerate()
+                .for_each(|(r, ((uh, wf), df))| {
+                    let (q1, q2) = (r % fy, r / fy);
+                    for i in 0..fx {
+                        face(fx * r + i, [i, q1, q2], &mut uh[i], &mut wf[i], &mut df[i]);
                     }
                 });
         }
@@ -1106,32 +1149,37 @@ impl Solver {
             let uh = &uhat[a];
             let dfa = &dface[a];
             let phi = &phi;
-            self.state.uf[a]
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(f, uf)| {
-                    let q = [f % fx, (f / fx) % fy, f / (fx * fy)];
-                    let idx = |v: [usize; 3]| v[0] + nx * (v[1] + ny * v[2]);
-                    if dfa[f] == 0.0 {
-                        *uf = uh[f];
-                        return;
-                    }
-                    let grad = if q[a] == 0 && !periodic {
-                        (phi[idx(q)] - 0.0) / (0.5 * dx)
-                    } else if q[a] == nfa && !periodic {
-                        let mut l = q;
-                        l[a] -= 1;
-                        (0.0 - phi[idx(l)]) / (0.5 * dx)
+            let correct = |f: usize, q: [usize; 3], uf: &mut f64| {
+                let idx = |v: [usize; 3]| v[0] + nx * (v[1] + ny * v[2]);
+                if dfa[f] == 0.0 {
+                    *uf = uh[f];
+                    return;
+                }
+                let grad = if q[a] == 0 && !periodic {
+                    (phi[idx(q)] - 0.0) / (0.5 * dx)
+                } else if q[a] == nfa && !periodic {
+                    let mut l = q;
+                    l[a] -= 1;
+                    (0.0 - phi[idx(l)]) / (0.5 * dx)
+                } else {
+                    let mut l = q;
+                    if q[a] == 0 {
+                        l[a] = nfa - 1;
                     } else {
-                        let mut l = q;
-                        if q[a] == 0 {
-                            l[a] = nfa - 1;
-                        } else {
-                            l[a] -= 1;
-                        }
-                        (phi[idx(q)] - phi[idx(l)]) / dx
-                    };
-                    *uf = uh[f] - dfa[f] * grad;
+                        l[a] -= 1;
+                    }
+                    (phi[idx(q)] - phi[idx(l)]) / dx
+                };
+                *uf = uh[f] - dfa[f] * grad;
+            };
+            self.state.uf[a]
+                .par_chunks_mut(fx)
+                .enumerate()
+                .for_each(|(r, ufr)| {
+                    let (q1, q2) = (r % fy, r / fy);
+                    for (i, uf) in ufr.iter_mut().enumerate() {
+                        correct(fx * r + i, [i, q1, q2], uf);
+                    }
                 });
             if periodic && nfa > 1 {
                 // keep the alias face n equal to face 0
