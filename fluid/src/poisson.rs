@@ -62,6 +62,12 @@ impl Level {
 
     fn build_diag(&mut self) {
         let [nx, ny, nz] = self.counts;
+        // the face-array lengths that the unchecked interior stencil relies on
+        assert!(
+            self.w[0].len() == (nx + 1) * ny * nz
+                && self.w[1].len() == nx * (ny + 1) * nz
+                && self.w[2].len() == nx * ny * (nz + 1)
+        );
         let mut d = vec![0.0; nx * ny * nz];
         for k in 0..nz {
             for j in 0..ny {
@@ -98,12 +104,20 @@ impl Level {
             let fx = i + (nx + 1) * (j + ny * k);
             let fy = i + nx * (j + (ny + 1) * k);
             let (w0, w1, w2) = (&self.w[0], &self.w[1], &self.w[2]);
-            return w0[fx] * x[c - 1]
-                + w0[fx + 1] * x[c + 1]
-                + w1[fy] * x[c - nx]
-                + w1[fy + nx] * x[c + nx]
-                + w2[c] * x[c - sz]
-                + w2[c + sz] * x[c + sz];
+            debug_assert!(x.len() == nx * ny * nz);
+            // SAFETY: 0 < i < nx - 1, 0 < j < ny - 1, 0 < k < nz - 1, so every cell index below
+            // lies in 0..nx ny nz (the length of x: every caller asserts it, see
+            // `assert_len`) and every face index in its axis's face range ((nx + 1) ny nz,
+            // nx (ny + 1) nz, nx ny (nz + 1): the lengths of w0, w1, w2, asserted in
+            // `build_diag`, which every level goes through).
+            unsafe {
+                return w0.get_unchecked(fx) * x.get_unchecked(c - 1)
+                    + w0.get_unchecked(fx + 1) * x.get_unchecked(c + 1)
+                    + w1.get_unchecked(fy) * x.get_unchecked(c - nx)
+                    + w1.get_unchecked(fy + nx) * x.get_unchecked(c + nx)
+                    + w2.get_unchecked(c) * x.get_unchecked(c - sz)
+                    + w2.get_unchecked(c + sz) * x.get_unchecked(c + sz);
+            }
         }
         let mut s = 0.0;
         // x
@@ -144,7 +158,15 @@ impl Level {
         s
     }
 
+    /// Panics unless every vector has this level's cell count (the unchecked interior
+    /// stencil of [`Level::offdiag`] relies on it).
+    fn assert_len(&self, v: &[&[f64]]) {
+        let n = self.diag.len();
+        assert!(v.iter().all(|x| x.len() == n), "level vector length");
+    }
+
     fn apply(&self, x: &[f64], y: &mut [f64]) {
+        self.assert_len(&[x, y]);
         let [nx, ny, _] = self.counts;
         let mr = self.min_rows();
         y.par_chunks_mut(nx)
@@ -160,6 +182,7 @@ impl Level {
     }
 
     fn residual(&self, x: &[f64], b: &[f64], r: &mut [f64]) {
+        self.assert_len(&[x, b, r]);
         let [nx, ny, _] = self.counts;
         let mr = self.min_rows();
         r.par_chunks_mut(nx)
@@ -177,8 +200,8 @@ impl Level {
     /// Gauss-Seidel update of the cells of `colour` in row `(j, k)`.
     ///
     /// # Safety
-    /// `xs` points to this level's `n` unknowns; no other thread may write the cells this row
-    /// reads or writes, or read the cells it writes, during the call.
+    /// `xs` points to this level's `n` unknowns and `b` has `n` values; no other thread may
+    /// write the cells this row reads or writes, or read the cells it writes, during the call.
     #[inline(always)]
     unsafe fn sweep_row(&self, xs: *mut f64, b: &[f64], colour: usize, j: usize, k: usize) {
         let [nx, ny, _] = self.counts;
@@ -189,11 +212,14 @@ impl Level {
         let mut i = (colour + j + k) % 2;
         while i < nx {
             let c = i + nx * row;
-            let d = self.diag[c];
-            if d > 0.0 {
-                xs[c] = (b[c] + self.offdiag(xs, i, j, k)) / d;
-            } else {
-                xs[c] = 0.0;
+            // SAFETY: c < nx ny nz = n, the length of diag, xs and b (the contract).
+            unsafe {
+                let d = *self.diag.get_unchecked(c);
+                *xs.get_unchecked_mut(c) = if d > 0.0 {
+                    (b.get_unchecked(c) + self.offdiag(xs, i, j, k)) / d
+                } else {
+                    0.0
+                };
             }
             i += 2;
         }
@@ -201,6 +227,7 @@ impl Level {
 
     /// One Gauss-Seidel pass over the cells of `colour` ((i + j + k) % 2).
     fn sweep(&self, x: &mut [f64], b: &[f64], colour: usize) {
+        self.assert_len(&[x, b]);
         let [_, ny, nz] = self.counts;
         let p = SyncPtr(x.as_mut_ptr());
         (0..ny * nz)
@@ -432,6 +459,7 @@ impl Poisson {
         {
             // residual summed over each aggregate (restriction), without storing it
             let xr: &[f64] = x;
+            lv.assert_len(&[xr, b]);
             let mr = cl.min_rows();
             bc.par_chunks_mut(cx)
                 .with_min_len(mr)

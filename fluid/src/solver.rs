@@ -312,8 +312,8 @@ pub struct Solver {
     band: Vec<usize>,
     band_slot: Vec<u32>,
     periodic: [bool; 3],
-    /// Wall time per phase of [`Solver::step`], accumulated since the solver was built (or the
-    /// caller reset it), for profiling.
+    /// Time per phase of [`Solver::step`] (s; wall clock, or CPU time where its `cpu_clock` is
+    /// set), accumulated since the solver was built or the caller reset it, for profiling.
     pub phase_times: PhaseTimes,
     /// The pressure operator of the last step, reused while its face coefficients are unchanged
     /// (fixed dt, no drag change).
