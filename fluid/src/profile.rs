@@ -88,7 +88,7 @@ fn process_cpu_time() -> Option<f64> {
     };
     // SAFETY: clock_gettime writes one timespec (two 64-bit fields on 64-bit Linux) to `t`.
     let rc = unsafe { clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &mut t) };
-    (rc == 0).then(|| t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64)
+    (rc == 0).then_some(t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64)
 }
 
 #[cfg(not(target_os = "linux"))]

@@ -1290,6 +1290,14 @@ impl Solver {
         };
         let full = |c: usize| g.kappa[c] == 1.0;
         let nz = g.counts[2];
+        // the lengths the unchecked reads of the interior path rely on
+        assert!(u.iter().all(|v| v.len() == n) && eps_old.len() == n && g.kappa.len() == n);
+        for a in 0..3 {
+            let mut fc = g.counts;
+            fc[a] += 1;
+            let nf: usize = fc.iter().product();
+            assert!(g.aperture[a].len() == nf && uf[a].len() == nf);
+        }
         let mut out: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         let [o0, o1, o2] = &mut out;
         o0.par_chunks_mut(nx)
@@ -1316,10 +1324,16 @@ impl Solver {
                         let fl = [i + (nx + 1) * (j + ny * k), i + nx * (j + (ny + 1) * k), c];
                         let fh = [fl[0] + 1, fl[1] + nx, fl[2] + nx * ny];
                         let tvd_c = lim.is_some() && full(c);
+                        // SAFETY (all unchecked reads below): 2 <= i, j, k and i + 2 < nx etc., so
+                        // the cells c +- st, c +- 2 st lie in the grid (cell vectors of length n,
+                        // asserted above) and the faces fl, fh in their axis's face range
+                        // (aperture and uf lengths asserted above).
+                        let uq = |m: usize, q: usize| unsafe { *u[m].get_unchecked(q) };
+                        let fullq = |q: usize| unsafe { *g.kappa.get_unchecked(q) } == 1.0;
                         for a in 0..3 {
                             for side in 0..2 {
                                 let f = if side == 1 { fh[a] } else { fl[a] };
-                                let ap = g.aperture[a][f];
+                                let ap = unsafe { *g.aperture[a].get_unchecked(f) };
                                 if ap == 0.0 {
                                     continue;
                                 }
@@ -1328,9 +1342,13 @@ impl Solver {
                                 } else {
                                     (-1.0, c - st[a])
                                 };
-                                let ef = 0.5 * (eps_old[c] + eps_old[nb]);
-                                let fout = sign * ef * ap * area * uf[a][f];
-                                let far = if tvd_c && full(nb) {
+                                let ef = 0.5
+                                    * unsafe {
+                                        eps_old.get_unchecked(c) + eps_old.get_unchecked(nb)
+                                    };
+                                let fout =
+                                    sign * ef * ap * area * unsafe { uf[a].get_unchecked(f) };
+                                let far = if tvd_c && fullq(nb) {
                                     if fout > 0.0 {
                                         // behind c, away from the face
                                         Some(if side == 1 { c - st[a] } else { c + st[a] })
@@ -1343,8 +1361,8 @@ impl Solver {
                                 } else {
                                     None
                                 }
-                                .filter(|&m| full(m));
-                                face_advection(lim, fout, far, u, &uc, nb, &mut adv);
+                                .filter(|&m| fullq(m));
+                                face_advection(lim, fout, far, uq, &uc, nb, &mut adv);
                             }
                         }
                     } else {
@@ -1378,7 +1396,15 @@ impl Solver {
                                             _ => None,
                                         }
                                         .filter(|&m| full(m));
-                                        face_advection(lim, fout, far, u, &uc, nb, &mut adv);
+                                        face_advection(
+                                            lim,
+                                            fout,
+                                            far,
+                                            |m, q| u[m][q],
+                                            &uc,
+                                            nb,
+                                            &mut adv,
+                                        );
                                     }
                                     None => {
                                         if let FaceBc::Inflow(us) = self.bc(a, side, ijk) {
@@ -1664,20 +1690,20 @@ fn face_advection(
     lim: Option<Limiter>,
     fout: f64,
     far: Option<usize>,
-    u: &[Vec<f64>; 3],
+    u: impl Fn(usize, usize) -> f64,
     uc: &[f64; 3],
     nb: usize,
     adv: &mut [f64; 3],
 ) {
     for m in 0..3 {
-        let du = u[m][nb] - uc[m];
+        let du = u(m, nb) - uc[m];
         // face value minus u_c
         let mut d = if fout < 0.0 { du } else { 0.0 };
         if let (Some(l), Some(fu)) = (lim, far) {
             d += if fout > 0.0 {
-                limited(l, uc[m] - u[m][fu], du)
+                limited(l, uc[m] - u(m, fu), du)
             } else {
-                limited(l, u[m][nb] - u[m][fu], -du)
+                limited(l, u(m, nb) - u(m, fu), -du)
             };
         }
         adv[m] += fout * d;
