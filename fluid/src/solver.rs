@@ -580,15 +580,53 @@ impl Solver {
         self.gradient_of(&self.state.p, axis)
     }
 
-    /// The three components of [`Solver::cell_gradient`] of `x` in one pass over the grid
-    /// (0 in covered cells); interior cells take the same face terms from strides.
-    fn gradient3(&self, x: &[f64]) -> [Vec<f64>; 3] {
+    /// The three components of [`Solver::cell_gradient`] of `x` at the fluid cell `c` =
+    /// `(i, j, k)`; `row_inside`: `0 < j < ny - 1` and `0 < k < nz - 1`, where the interior
+    /// cells take the same face terms from strides.
+    #[inline(always)]
+    fn cell_gradient3(&self, x: &[f64], c: usize, ijk: [usize; 3], row_inside: bool) -> [f64; 3] {
+        let g = &self.geom;
+        let [nx, ny, _] = g.counts;
+        let [i, j, k] = ijk;
+        let dx = g.dx;
+        let mut out = [0.0; 3];
+        if row_inside && i > 0 && i + 1 < nx {
+            let st = [1, nx, nx * ny];
+            let fl = [i + (nx + 1) * (j + ny * k), i + nx * (j + (ny + 1) * k), c];
+            for (a, o) in out.iter_mut().enumerate() {
+                let f = fl[a];
+                let (apl, aph) = (g.aperture[a][f], g.aperture[a][f + st[a]]);
+                let (mut s, mut w) = (0.0, 0.0);
+                if apl != 0.0 {
+                    s += apl * ((x[c] - x[c - st[a]]) / dx);
+                    w += apl;
+                }
+                if aph != 0.0 {
+                    s += aph * ((x[c + st[a]] - x[c]) / dx);
+                    w += aph;
+                }
+                *o = if w > 0.0 { s / w } else { 0.0 };
+            }
+        } else {
+            for (a, o) in out.iter_mut().enumerate() {
+                *o = self.cell_gradient(x, c, ijk, a);
+            }
+        }
+        out
+    }
+
+    /// For each cell `c` (position `i` in its row), calls `sink(i, c, grad x, out)` with the
+    /// three components of [`Solver::cell_gradient`] (`None` in covered cells) and the cell's
+    /// entries of the three vectors `o`, the rows in parallel.
+    fn for_gradient3(
+        &self,
+        x: &[f64],
+        o: [&mut [f64]; 3],
+        sink: impl Fn(usize, usize, Option<[f64; 3]>, [&mut f64; 3]) + Sync,
+    ) {
         let g = &self.geom;
         let [nx, ny, nz] = g.counts;
-        let dx = g.dx;
-        let n = x.len();
-        let mut out: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        let [o0, o1, o2] = &mut out;
+        let [o0, o1, o2] = o;
         o0.par_chunks_mut(nx)
             .zip(o1.par_chunks_mut(nx))
             .zip(o2.par_chunks_mut(nx))
@@ -596,37 +634,31 @@ impl Solver {
             .for_each(|(row, ((o0, o1), o2))| {
                 let (j, k) = (row % ny, row / ny);
                 let row_inside = j > 0 && j + 1 < ny && k > 0 && k + 1 < nz;
-                let fl = [(nx + 1) * row, nx * (j + (ny + 1) * k), nx * row];
-                let st = [1, nx, nx * ny];
-                let fst = [1, nx, nx * ny];
                 for i in 0..nx {
                     let c = i + nx * row;
-                    if g.kappa[c] == 0.0 {
-                        continue;
-                    }
-                    let out = [&mut o0[i], &mut o1[i], &mut o2[i]];
-                    if row_inside && i > 0 && i + 1 < nx {
-                        for (a, o) in out.into_iter().enumerate() {
-                            let f = fl[a] + i;
-                            let (apl, aph) = (g.aperture[a][f], g.aperture[a][f + fst[a]]);
-                            let (mut s, mut w) = (0.0, 0.0);
-                            if apl != 0.0 {
-                                s += apl * ((x[c] - x[c - st[a]]) / dx);
-                                w += apl;
-                            }
-                            if aph != 0.0 {
-                                s += aph * ((x[c + st[a]] - x[c]) / dx);
-                                w += aph;
-                            }
-                            *o = if w > 0.0 { s / w } else { 0.0 };
-                        }
+                    let gr = if g.kappa[c] == 0.0 {
+                        None
                     } else {
-                        for (a, o) in out.into_iter().enumerate() {
-                            *o = self.cell_gradient(x, c, [i, j, k], a);
-                        }
-                    }
+                        Some(self.cell_gradient3(x, c, [i, j, k], row_inside))
+                    };
+                    sink(i, c, gr, [&mut o0[i], &mut o1[i], &mut o2[i]]);
                 }
             });
+    }
+
+    /// The three components of [`Solver::cell_gradient`] of `x` in one pass over the grid
+    /// (0 in covered cells).
+    fn gradient3(&self, x: &[f64]) -> [Vec<f64>; 3] {
+        let n = x.len();
+        let mut out: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let [o0, o1, o2] = &mut out;
+        self.for_gradient3(x, [o0, o1, o2], |_, _, gr, o| {
+            if let Some(gr) = gr {
+                for (v, gv) in o.into_iter().zip(gr) {
+                    *v = gv;
+                }
+            }
+        });
         out
     }
 
@@ -1139,7 +1171,6 @@ impl Solver {
         pt.pressure_solve += lap.lap();
         pt.pressure_iterations += stats.iterations as u64;
         // corrections
-        let gphi: [Vec<f64>; 3] = self.gradient3(&phi);
         for a in 0..3 {
             let mut fc = g.counts;
             fc[a] += 1;
@@ -1198,19 +1229,20 @@ impl Solver {
                 }
             }
         }
-        for m in 0..3 {
-            let (usm, dm, gm) = (&us[m], &dcoef[m], &gphi[m]);
-            self.state.u[m]
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(c, u)| {
-                    *u = if g.kappa[c] > 0.0 {
-                        usm[c] - dm[c] * gm[c]
-                    } else {
-                        0.0
+        // cell velocities u = u* - d grad phi (covered cells 0), the gradient taken per cell
+        let mut u_new = std::mem::take(&mut self.state.u);
+        {
+            let [u0, u1, u2] = &mut u_new;
+            self.for_gradient3(&phi, [u0, u1, u2], |_, c, gphi, o| {
+                for (m, v) in o.into_iter().enumerate() {
+                    *v = match gphi {
+                        Some(gp) => us[m][c] - dcoef[m][c] * gp[m],
+                        None => 0.0,
                     };
-                });
+                }
+            });
         }
+        self.state.u = u_new;
         self.state
             .p
             .par_iter_mut()
