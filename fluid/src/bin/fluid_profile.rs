@@ -1,8 +1,9 @@
-//! `fluid_profile --cells N [--steps K] [--warmup W] [--dump FILE]`: the `fluid` benchmark's
+//! `fluid_profile --cells N [--steps K] [--warmup W] [--tolerance T] [--dump FILE]`: the `fluid` benchmark's
 //! case (single-phase jet into the semicircular bed, `fluid::bench::jet_case`, default fixed dt,
 //! TVD van Leer) run natively, printing the wall time per phase of the timed steps
 //! ([`fluid::profile::PhaseTimes`]), the tap pressure and the left-jet centreline u_x after the
-//! last step. `--dump FILE` writes u_x, u_y, u_z and p of the final state as little-endian f64
+//! last step. `--tolerance` sets the pressure solve's relative residual tolerance (default
+//! the case's, 1e-9). `--dump FILE` writes u_x, u_y, u_z and p of the final state as little-endian f64
 //! (cell order, 4 n values), for comparing two builds field by field (`--compare FILE`
 //! prints the largest differences against such a file). With `FLUID_PROFILE_CPU` set in the
 //! environment the phases are timed by the process's CPU time instead of the wall clock.
@@ -16,7 +17,7 @@ use std::time::Instant;
 fn main() -> ExitCode {
     let v: Vec<String> = std::env::args().skip(1).collect();
     let (mut cells, mut steps, mut warmup) = (175_616usize, 20usize, 3usize);
-    let (mut dump, mut compare) = (None, None);
+    let (mut dump, mut compare, mut tol) = (None, None, None);
     let mut i = 0;
     while i < v.len() {
         let arg = v.get(i + 1).cloned();
@@ -25,10 +26,11 @@ fn main() -> ExitCode {
             ("--cells", Some(x)) if x >= 1000.0 => cells = x as usize,
             ("--steps", Some(x)) if x >= 1.0 => steps = x as usize,
             ("--warmup", Some(x)) if x >= 0.0 => warmup = x as usize,
+            ("--tolerance", Some(x)) if x > 0.0 && x <= 1e-2 => tol = Some(x),
             ("--dump", _) if arg.is_some() => dump = arg,
             ("--compare", _) if arg.is_some() => compare = arg,
             (a, _) => {
-                eprintln!("fluid_profile: bad argument {a} (--cells N, --steps K, --warmup W, --dump FILE, --compare FILE)");
+                eprintln!("fluid_profile: bad argument {a} (--cells N, --steps K, --warmup W, --tolerance T, --dump FILE, --compare FILE)");
                 return ExitCode::from(2);
             }
         }
@@ -42,6 +44,9 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    if let Some(t) = tol {
+        s.params.pressure_tolerance = t;
+    }
     let dt = default_dt(&s);
     let n = s.geom.n_cells();
     let one = vec![1.0; n];
