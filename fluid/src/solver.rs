@@ -65,6 +65,7 @@
 use crate::error::{out_of_range, FluidError, Result};
 use crate::geometry::{face_index, Geometry};
 use crate::poisson::{Poisson, SolveStats};
+use crate::profile::{Lap, PhaseTimes};
 use rayon::prelude::*;
 
 /// Kind of a domain side (or of one boundary face).
@@ -311,6 +312,12 @@ pub struct Solver {
     band: Vec<usize>,
     band_slot: Vec<u32>,
     periodic: [bool; 3],
+    /// Time per phase of [`Solver::step`] (s; wall clock, or CPU time where its `cpu_clock` is
+    /// set), accumulated since the solver was built or the caller reset it, for profiling.
+    pub phase_times: PhaseTimes,
+    /// The pressure operator of the last step, reused while its face coefficients are unchanged
+    /// (fixed dt, no drag change).
+    poisson: Option<Poisson>,
 }
 
 #[inline]
@@ -446,6 +453,8 @@ impl Solver {
             band,
             band_slot,
             periodic,
+            phase_times: PhaseTimes::default(),
+            poisson: None,
         })
     }
 
@@ -569,6 +578,88 @@ impl Solver {
     /// Cell gradient of the pressure (Pa/m), component `axis`, all cells (0 in covered cells).
     pub fn pressure_gradient(&self, axis: usize) -> Vec<f64> {
         self.gradient_of(&self.state.p, axis)
+    }
+
+    /// The three components of [`Solver::cell_gradient`] of `x` at the fluid cell `c` =
+    /// `(i, j, k)`; `row_inside`: `0 < j < ny - 1` and `0 < k < nz - 1`, where the interior
+    /// cells take the same face terms from strides.
+    #[inline(always)]
+    fn cell_gradient3(&self, x: &[f64], c: usize, ijk: [usize; 3], row_inside: bool) -> [f64; 3] {
+        let g = &self.geom;
+        let [nx, ny, _] = g.counts;
+        let [i, j, k] = ijk;
+        let dx = g.dx;
+        let mut out = [0.0; 3];
+        if row_inside && i > 0 && i + 1 < nx {
+            let st = [1, nx, nx * ny];
+            let fl = [i + (nx + 1) * (j + ny * k), i + nx * (j + (ny + 1) * k), c];
+            for (a, o) in out.iter_mut().enumerate() {
+                let f = fl[a];
+                let (apl, aph) = (g.aperture[a][f], g.aperture[a][f + st[a]]);
+                let (mut s, mut w) = (0.0, 0.0);
+                if apl != 0.0 {
+                    s += apl * ((x[c] - x[c - st[a]]) / dx);
+                    w += apl;
+                }
+                if aph != 0.0 {
+                    s += aph * ((x[c + st[a]] - x[c]) / dx);
+                    w += aph;
+                }
+                *o = if w > 0.0 { s / w } else { 0.0 };
+            }
+        } else {
+            for (a, o) in out.iter_mut().enumerate() {
+                *o = self.cell_gradient(x, c, ijk, a);
+            }
+        }
+        out
+    }
+
+    /// For each cell `c` (position `i` in its row), calls `sink(i, c, grad x, out)` with the
+    /// three components of [`Solver::cell_gradient`] (`None` in covered cells) and the cell's
+    /// entries of the three vectors `o`, the rows in parallel.
+    fn for_gradient3(
+        &self,
+        x: &[f64],
+        o: [&mut [f64]; 3],
+        sink: impl Fn(usize, usize, Option<[f64; 3]>, [&mut f64; 3]) + Sync,
+    ) {
+        let g = &self.geom;
+        let [nx, ny, nz] = g.counts;
+        let [o0, o1, o2] = o;
+        o0.par_chunks_mut(nx)
+            .zip(o1.par_chunks_mut(nx))
+            .zip(o2.par_chunks_mut(nx))
+            .enumerate()
+            .for_each(|(row, ((o0, o1), o2))| {
+                let (j, k) = (row % ny, row / ny);
+                let row_inside = j > 0 && j + 1 < ny && k > 0 && k + 1 < nz;
+                for i in 0..nx {
+                    let c = i + nx * row;
+                    let gr = if g.kappa[c] == 0.0 {
+                        None
+                    } else {
+                        Some(self.cell_gradient3(x, c, [i, j, k], row_inside))
+                    };
+                    sink(i, c, gr, [&mut o0[i], &mut o1[i], &mut o2[i]]);
+                }
+            });
+    }
+
+    /// The three components of [`Solver::cell_gradient`] of `x` in one pass over the grid
+    /// (0 in covered cells).
+    fn gradient3(&self, x: &[f64]) -> [Vec<f64>; 3] {
+        let n = x.len();
+        let mut out: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let [o0, o1, o2] = &mut out;
+        self.for_gradient3(x, [o0, o1, o2], |_, _, gr, o| {
+            if let Some(gr) = gr {
+                for (v, gv) in o.into_iter().zip(gr) {
+                    *v = gv;
+                }
+            }
+        });
+        out
     }
 
     fn gradient_of(&self, x: &[f64], axis: usize) -> Vec<f64> {
@@ -711,10 +802,20 @@ impl Solver {
     /// particle fields; [`FluidError::PressureNotConverged`]; [`FluidError::NonFinite`] if the
     /// new velocity or pressure is not finite.
     pub fn step(&mut self, dt: f64, pf: &ParticleFields<'_>) -> Result<StepStats> {
+        // On a worker thread of the pool, the many small parallel loops of a step (coarse
+        // multigrid levels) run inline instead of each waking the pool from outside.
+        rayon::scope(|_| self.step_in_pool(dt, pf))
+    }
+
+    fn step_in_pool(&mut self, dt: f64, pf: &ParticleFields<'_>) -> Result<StepStats> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(out_of_range("dt (s)", dt, "finite and > 0"));
         }
+        let mut lap = Lap::start(self.phase_times.cpu_clock);
+        let mut pt = self.phase_times;
+        let cached_poisson = self.poisson.take();
         self.check_particles(pf)?;
+        pt.checks += lap.lap();
         let g = &self.geom;
         let [nx, ny, nz] = g.counts;
         let n = g.n_cells();
@@ -727,14 +828,11 @@ impl Solver {
         let eps_old = &self.state.eps;
         let eps_c = |c: usize| if g.kappa[c] > 0.0 { eps_new[c] } else { 1.0 };
         // Face eps (new) for interior faces: mean of the two cells.
-        let gp: [Vec<f64>; 3] = [
-            self.gradient_of(&self.state.p, 0),
-            self.gradient_of(&self.state.p, 1),
-            self.gradient_of(&self.state.p, 2),
-        ];
+        let gp: [Vec<f64>; 3] = self.gradient3(&self.state.p);
         // Velocity gradients in the near-wall band (explicit, from u^n).
         let band_grad: Vec<[[f64; 3]; 3]> =
             self.band.par_iter().map(|&c| self.ls_gradient(c)).collect();
+        pt.gradients += lap.lap();
         let offset = |c: usize| -> [f64; 3] {
             let sl = g.cut_slot[c];
             if sl == u32::MAX {
@@ -773,67 +871,104 @@ impl Solver {
                         let mut lu = [0.0; 3];
                         // sum of the viscous face coefficients (m^3/s), for the point-implicit diagonal
                         let mut vdiag = 0.0;
-                        for a in 0..3 {
-                            if self.is_degenerate_periodic(a) {
-                                continue;
+                        if i > 0
+                            && i + 1 < nx
+                            && j > 0
+                            && j + 1 < ny
+                            && k > 0
+                            && k + 1 < nz
+                            && self.band_slot[c] == u32::MAX
+                        {
+                            // Interior cell away from the walls: no cut cell on either side of
+                            // any face, so no centroid offsets and no boundary faces; the same
+                            // terms as the general path below.
+                            let strides = [1, nx, nx * ny];
+                            let fl = [i + (nx + 1) * row, i + nx * (j + (ny + 1) * k), c];
+                            for a in 0..3 {
+                                for side in 0..2 {
+                                    let (f, nb) = if side == 1 {
+                                        (fl[a] + strides[a], c + strides[a])
+                                    } else {
+                                        (fl[a], c - strides[a])
+                                    };
+                                    let ap = g.aperture[a][f];
+                                    if ap == 0.0 {
+                                        continue;
+                                    }
+                                    let efn = 0.5 * (ec + eps_c(nb));
+                                    for m in 0..3 {
+                                        let du = st.u[m][nb] - uc[m];
+                                        vis[m] += efn * ap * area * (du / dx);
+                                    }
+                                    vdiag += efn * ap * area / dx;
+                                }
                             }
-                            for side in 0..2 {
-                                let f = self.face_of(ijk, a, side);
-                                let ap = g.aperture[a][f];
-                                if ap == 0.0 {
+                        } else {
+                            for a in 0..3 {
+                                if self.is_degenerate_periodic(a) {
                                     continue;
                                 }
-                                let sign = if side == 1 { 1.0 } else { -1.0 };
-                                match self.neighbour(ijk, a, side) {
-                                    Some(nb) => {
-                                        let efn = 0.5 * (ec + eps_c(nb));
-                                        // Viscous flux between the value points (centroids of
-                                        // cut cells): the difference along the axis, corrected
-                                        // for the transverse offset with the mean band gradient.
-                                        let (oc, on) = (offset(c), offset(nb));
-                                        let shifted = oc != [0.0; 3] || on != [0.0; 3];
-                                        let mut delta =
-                                            [on[0] - oc[0], on[1] - oc[1], on[2] - oc[2]];
-                                        delta[a] += sign * dx;
-                                        delta[a] = sign * delta[a].abs().max(0.5 * dx);
-                                        for m in 0..3 {
-                                            let du = st.u[m][nb] - uc[m];
-                                            let dn = if shifted {
-                                                let gc = &band_grad[self.band_slot[c] as usize][m];
-                                                let gn = &band_grad[self.band_slot[nb] as usize][m];
-                                                let mut corr = 0.0;
-                                                for b in 0..3 {
-                                                    if b != a {
-                                                        corr += delta[b] * 0.5 * (gc[b] + gn[b]);
+                                for side in 0..2 {
+                                    let f = self.face_of(ijk, a, side);
+                                    let ap = g.aperture[a][f];
+                                    if ap == 0.0 {
+                                        continue;
+                                    }
+                                    let sign = if side == 1 { 1.0 } else { -1.0 };
+                                    match self.neighbour(ijk, a, side) {
+                                        Some(nb) => {
+                                            let efn = 0.5 * (ec + eps_c(nb));
+                                            // Viscous flux between the value points (centroids of
+                                            // cut cells): the difference along the axis, corrected
+                                            // for the transverse offset with the mean band gradient.
+                                            let (oc, on) = (offset(c), offset(nb));
+                                            let shifted = oc != [0.0; 3] || on != [0.0; 3];
+                                            let mut delta =
+                                                [on[0] - oc[0], on[1] - oc[1], on[2] - oc[2]];
+                                            delta[a] += sign * dx;
+                                            delta[a] = sign * delta[a].abs().max(0.5 * dx);
+                                            for m in 0..3 {
+                                                let du = st.u[m][nb] - uc[m];
+                                                let dn = if shifted {
+                                                    let gc =
+                                                        &band_grad[self.band_slot[c] as usize][m];
+                                                    let gn =
+                                                        &band_grad[self.band_slot[nb] as usize][m];
+                                                    let mut corr = 0.0;
+                                                    for b in 0..3 {
+                                                        if b != a {
+                                                            corr +=
+                                                                delta[b] * 0.5 * (gc[b] + gn[b]);
+                                                        }
+                                                    }
+                                                    sign * (du - corr) / delta[a]
+                                                } else {
+                                                    du / dx
+                                                };
+                                                vis[m] += efn * ap * area * dn;
+                                            }
+                                            vdiag += efn * ap * area / delta[a].abs();
+                                        }
+                                        None => match self.bc(a, side, ijk) {
+                                            FaceBc::Wall => {
+                                                for m in 0..3 {
+                                                    if m != a {
+                                                        la[m] += nu * ap * area / (0.5 * dx);
                                                     }
                                                 }
-                                                sign * (du - corr) / delta[a]
-                                            } else {
-                                                du / dx
-                                            };
-                                            vis[m] += efn * ap * area * dn;
-                                        }
-                                        vdiag += efn * ap * area / delta[a].abs();
-                                    }
-                                    None => match self.bc(a, side, ijk) {
-                                        FaceBc::Wall => {
-                                            for m in 0..3 {
-                                                if m != a {
-                                                    la[m] += nu * ap * area / (0.5 * dx);
+                                            }
+                                            FaceBc::Inflow(us) => {
+                                                let ub = -sign * us / ec;
+                                                for m in 0..3 {
+                                                    let uw = if m == a { ub } else { 0.0 };
+                                                    let l = nu * ap * area / (0.5 * dx);
+                                                    la[m] += l;
+                                                    lu[m] += l * uw;
                                                 }
                                             }
-                                        }
-                                        FaceBc::Inflow(us) => {
-                                            let ub = -sign * us / ec;
-                                            for m in 0..3 {
-                                                let uw = if m == a { ub } else { 0.0 };
-                                                let l = nu * ap * area / (0.5 * dx);
-                                                la[m] += l;
-                                                lu[m] += l * uw;
-                                            }
-                                        }
-                                        FaceBc::Slip | FaceBc::Outlet | FaceBc::Periodic => {}
-                                    },
+                                            FaceBc::Slip | FaceBc::Outlet | FaceBc::Periodic => {}
+                                        },
+                                    }
                                 }
                             }
                         }
@@ -869,6 +1004,7 @@ impl Solver {
                     }
                 });
         }
+        pt.viscous += lap.lap();
         // 3. predictor for a given advective rate `r` (redistributed), from u^n.
         let predict = |rate: &[Vec<f64>; 3]| -> ([Vec<f64>; 3], [Vec<f64>; 3]) {
             let mut us: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
@@ -906,24 +1042,28 @@ impl Solver {
         // small cells is taken by the point-implicit diagonal instead). TVD: Heun's method on the
         // advective rate, the second evaluation at the first predictor (face fluxes frozen).
         let mut rate = self.advection_rate(&self.state.u, eps_new);
-        for r in rate.iter_mut() {
-            self.redistribute(r);
-        }
+        pt.advection += lap.lap();
+        self.redistribute(&mut rate);
+        pt.redistribution += lap.lap();
         let (us, dcoef) = match self.advection {
             Advection::Upwind => predict(&rate),
             Advection::Tvd(_) => {
                 let (u1, _) = predict(&rate);
+                pt.predictor += lap.lap();
                 let mut rate2 = self.advection_rate(&u1, eps_new);
                 drop(u1);
+                pt.advection += lap.lap();
+                self.redistribute(&mut rate2);
                 for (r2, r1) in rate2.iter_mut().zip(rate.iter()) {
-                    self.redistribute(r2);
                     r2.par_iter_mut()
                         .zip(r1.par_iter())
                         .for_each(|(b, a)| *b = 0.5 * (*a + *b));
                 }
+                pt.redistribution += lap.lap();
                 predict(&rate2)
             }
         };
+        pt.predictor += lap.lap();
         // 4. predicted face velocities and Poisson coefficients.
         let mut uhat: [Vec<f64>; 3] = [
             vec![0.0; self.state.uf[0].len()],
@@ -945,84 +1085,92 @@ impl Solver {
             fc[a] += 1;
             let (fx, fy) = (fc[0], fc[1]);
             let p = &self.state.p;
-            uhat[a]
-                .par_iter_mut()
-                .zip(w[a].par_iter_mut())
-                .zip(dface[a].par_iter_mut())
-                .enumerate()
-                .for_each(|(f, ((uh, wf), df))| {
-                    let ap = g.aperture[a][f];
-                    if ap == 0.0 {
-                        return;
+            let face = |f: usize, q: [usize; 3], uh: &mut f64, wf: &mut f64, df: &mut f64| {
+                let ap = g.aperture[a][f];
+                if ap == 0.0 {
+                    return;
+                }
+                let nfa = g.counts[a];
+                if self.is_degenerate_periodic(a) {
+                    return;
+                }
+                // cells on either side
+                let hi_cell = if q[a] < nfa {
+                    Some(q)
+                } else if self.periodic[a] {
+                    return; // face n is an alias of face 0 on a periodic axis
+                } else {
+                    None
+                };
+                let lo_cell = if q[a] > 0 {
+                    let mut l = q;
+                    l[a] -= 1;
+                    Some(l)
+                } else if self.periodic[a] {
+                    let mut l = q;
+                    l[a] = nfa - 1;
+                    Some(l)
+                } else {
+                    None
+                };
+                let idx = |v: [usize; 3]| v[0] + nx * (v[1] + ny * v[2]);
+                match (lo_cell, hi_cell) {
+                    (Some(l), Some(r)) => {
+                        let (cl, cr) = (idx(l), idx(r));
+                        let ul = us[a][cl] + dcoef[a][cl] * gp[a][cl];
+                        let ur = us[a][cr] + dcoef[a][cr] * gp[a][cr];
+                        let d = 0.5 * (dcoef[a][cl] + dcoef[a][cr]);
+                        *uh = 0.5 * (ul + ur) - d * (p[cr] - p[cl]) / dx;
+                        *df = d;
+                        *wf = 0.5 * (eps_new[cl] + eps_new[cr]) * ap * area * d / dx;
                     }
-                    let q = [f % fx, (f / fx) % fy, f / (fx * fy)];
-                    let nfa = g.counts[a];
-                    if self.is_degenerate_periodic(a) {
-                        return;
-                    }
-                    // cells on either side
-                    let hi_cell = if q[a] < nfa {
-                        Some(q)
-                    } else if self.periodic[a] {
-                        return; // face n is an alias of face 0 on a periodic axis
-                    } else {
-                        None
-                    };
-                    let lo_cell = if q[a] > 0 {
-                        let mut l = q;
-                        l[a] -= 1;
-                        Some(l)
-                    } else if self.periodic[a] {
-                        let mut l = q;
-                        l[a] = nfa - 1;
-                        Some(l)
-                    } else {
-                        None
-                    };
-                    let idx = |v: [usize; 3]| v[0] + nx * (v[1] + ny * v[2]);
-                    match (lo_cell, hi_cell) {
-                        (Some(l), Some(r)) => {
-                            let (cl, cr) = (idx(l), idx(r));
-                            let ul = us[a][cl] + dcoef[a][cl] * gp[a][cl];
-                            let ur = us[a][cr] + dcoef[a][cr] * gp[a][cr];
-                            let d = 0.5 * (dcoef[a][cl] + dcoef[a][cr]);
-                            *uh = 0.5 * (ul + ur) - d * (p[cr] - p[cl]) / dx;
-                            *df = d;
-                            *wf = 0.5 * (eps_new[cl] + eps_new[cr]) * ap * area * d / dx;
-                        }
-                        (Some(l), None) | (None, Some(l)) => {
-                            let side = if hi_cell.is_none() { 1 } else { 0 };
-                            let c = idx(l);
-                            let sign = if side == 1 { 1.0 } else { -1.0 };
-                            match self.bc(a, side, l) {
-                                FaceBc::Inflow(v) => *uh = -sign * v / eps_new[c],
-                                FaceBc::Outlet => {
-                                    let d = dcoef[a][c];
-                                    let grad = sign * (0.0 - p[c]) / (0.5 * dx);
-                                    *uh = us[a][c] + d * gp[a][c] - d * grad;
-                                    *df = d;
-                                    *wf = eps_new[c] * ap * area * d / (0.5 * dx);
-                                }
-                                _ => *uh = 0.0,
+                    (Some(l), None) | (None, Some(l)) => {
+                        let side = if hi_cell.is_none() { 1 } else { 0 };
+                        let c = idx(l);
+                        let sign = if side == 1 { 1.0 } else { -1.0 };
+                        match self.bc(a, side, l) {
+                            FaceBc::Inflow(v) => *uh = -sign * v / eps_new[c],
+                            FaceBc::Outlet => {
+                                let d = dcoef[a][c];
+                                let grad = sign * (0.0 - p[c]) / (0.5 * dx);
+                                *uh = us[a][c] + d * gp[a][c] - d * grad;
+                                *df = d;
+                                *wf = eps_new[c] * ap * area * d / (0.5 * dx);
                             }
+                            _ => *uh = 0.0,
                         }
-                        (None, None) => {}
+                    }
+                    (None, None) => {}
+                }
+            };
+            // one task per row of faces along x (face indices from the row, no divisions)
+            uhat[a]
+                .par_chunks_mut(fx)
+                .zip(w[a].par_chunks_mut(fx))
+                .zip(dface[a].par_chunks_mut(fx))
+                .enumerate()
+                .for_each(|(r, ((uh, wf), df))| {
+                    let (q1, q2) = (r % fy, r / fy);
+                    for i in 0..fx {
+                        face(fx * r + i, [i, q1, q2], &mut uh[i], &mut wf[i], &mut df[i]);
                     }
                 });
         }
+        pt.faces += lap.lap();
         // 5. right-hand side and projection.
         let mut b = self.mass_balance(&uhat, eps_new, eps_old, dt);
         b.par_iter_mut().for_each(|v| *v = -*v);
-        let mut poisson = Poisson::new(g.counts, self.periodic, w.clone())?;
+        let mut poisson = match cached_poisson {
+            Some(p) if p.has_coefficients(&w) => p,
+            _ => Poisson::new(g.counts, self.periodic, w)?,
+        };
         poisson.tolerance = self.params.pressure_tolerance;
         let mut phi = vec![0.0; n];
+        pt.pressure_setup += lap.lap();
         let stats = poisson.solve(&b, &mut phi)?;
+        pt.pressure_solve += lap.lap();
+        pt.pressure_iterations += stats.iterations as u64;
         // corrections
-        let gphi: [Vec<f64>; 3] = [
-            self.gradient_of(&phi, 0),
-            self.gradient_of(&phi, 1),
-            self.gradient_of(&phi, 2),
-        ];
         for a in 0..3 {
             let mut fc = g.counts;
             fc[a] += 1;
@@ -1032,32 +1180,37 @@ impl Solver {
             let uh = &uhat[a];
             let dfa = &dface[a];
             let phi = &phi;
-            self.state.uf[a]
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(f, uf)| {
-                    let q = [f % fx, (f / fx) % fy, f / (fx * fy)];
-                    let idx = |v: [usize; 3]| v[0] + nx * (v[1] + ny * v[2]);
-                    if dfa[f] == 0.0 {
-                        *uf = uh[f];
-                        return;
-                    }
-                    let grad = if q[a] == 0 && !periodic {
-                        (phi[idx(q)] - 0.0) / (0.5 * dx)
-                    } else if q[a] == nfa && !periodic {
-                        let mut l = q;
-                        l[a] -= 1;
-                        (0.0 - phi[idx(l)]) / (0.5 * dx)
+            let correct = |f: usize, q: [usize; 3], uf: &mut f64| {
+                let idx = |v: [usize; 3]| v[0] + nx * (v[1] + ny * v[2]);
+                if dfa[f] == 0.0 {
+                    *uf = uh[f];
+                    return;
+                }
+                let grad = if q[a] == 0 && !periodic {
+                    (phi[idx(q)] - 0.0) / (0.5 * dx)
+                } else if q[a] == nfa && !periodic {
+                    let mut l = q;
+                    l[a] -= 1;
+                    (0.0 - phi[idx(l)]) / (0.5 * dx)
+                } else {
+                    let mut l = q;
+                    if q[a] == 0 {
+                        l[a] = nfa - 1;
                     } else {
-                        let mut l = q;
-                        if q[a] == 0 {
-                            l[a] = nfa - 1;
-                        } else {
-                            l[a] -= 1;
-                        }
-                        (phi[idx(q)] - phi[idx(l)]) / dx
-                    };
-                    *uf = uh[f] - dfa[f] * grad;
+                        l[a] -= 1;
+                    }
+                    (phi[idx(q)] - phi[idx(l)]) / dx
+                };
+                *uf = uh[f] - dfa[f] * grad;
+            };
+            self.state.uf[a]
+                .par_chunks_mut(fx)
+                .enumerate()
+                .for_each(|(r, ufr)| {
+                    let (q1, q2) = (r % fy, r / fy);
+                    for (i, uf) in ufr.iter_mut().enumerate() {
+                        correct(fx * r + i, [i, q1, q2], uf);
+                    }
                 });
             if periodic && nfa > 1 {
                 // keep the alias face n equal to face 0
@@ -1076,24 +1229,26 @@ impl Solver {
                 }
             }
         }
-        for m in 0..3 {
-            let (usm, dm, gm) = (&us[m], &dcoef[m], &gphi[m]);
-            self.state.u[m]
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(c, u)| {
-                    *u = if g.kappa[c] > 0.0 {
-                        usm[c] - dm[c] * gm[c]
-                    } else {
-                        0.0
+        // cell velocities u = u* - d grad phi (covered cells 0), the gradient taken per cell
+        let mut u_new = std::mem::take(&mut self.state.u);
+        {
+            let [u0, u1, u2] = &mut u_new;
+            self.for_gradient3(&phi, [u0, u1, u2], |_, c, gphi, o| {
+                for (m, v) in o.into_iter().enumerate() {
+                    *v = match gphi {
+                        Some(gp) => us[m][c] - dcoef[m][c] * gp[m],
+                        None => 0.0,
                     };
-                });
+                }
+            });
         }
+        self.state.u = u_new;
         self.state
             .p
             .par_iter_mut()
             .zip(phi.par_iter())
             .for_each(|(p, f)| *p += f);
+        pt.correction += lap.lap();
         let res = self.mass_balance(&self.state.uf, eps_new, &self.state.eps, dt);
         let res_max = res.par_iter().map(|v| v.abs()).reduce(|| 0.0, f64::max);
         let flux_max = (0..3)
@@ -1134,6 +1289,10 @@ impl Solver {
             });
         }
         let _ = nz;
+        pt.diagnostics += lap.lap();
+        pt.steps += 1;
+        self.phase_times = pt;
+        self.poisson = Some(poisson);
         Ok(StepStats {
             dt,
             pressure: stats,
@@ -1162,6 +1321,15 @@ impl Solver {
             Advection::Tvd(l) => Some(l),
         };
         let full = |c: usize| g.kappa[c] == 1.0;
+        let nz = g.counts[2];
+        // the lengths the unchecked reads of the interior path rely on
+        assert!(u.iter().all(|v| v.len() == n) && eps_old.len() == n && g.kappa.len() == n);
+        for a in 0..3 {
+            let mut fc = g.counts;
+            fc[a] += 1;
+            let nf: usize = fc.iter().product();
+            assert!(g.aperture[a].len() == nf && uf[a].len() == nf);
+        }
         let mut out: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         let [o0, o1, o2] = &mut out;
         o0.par_chunks_mut(nx)
@@ -1180,56 +1348,104 @@ impl Solver {
                     let ec = eps_new[c];
                     let uc = [u[0][c], u[1][c], u[2][c]];
                     let mut adv = [0.0; 3];
-                    for a in 0..3 {
-                        if self.is_degenerate_periodic(a) {
-                            continue;
+                    if i >= 2 && i + 2 < nx && j >= 2 && j + 2 < ny && k >= 2 && k + 2 < nz {
+                        // Interior cell (the two-cell TVD stencil lies inside the grid, no wrap):
+                        // the same face terms as the general path below, in the same order,
+                        // with the neighbour and face indices from strides.
+                        let st = [1, nx, nx * ny];
+                        let fl = [i + (nx + 1) * (j + ny * k), i + nx * (j + (ny + 1) * k), c];
+                        let fh = [fl[0] + 1, fl[1] + nx, fl[2] + nx * ny];
+                        let tvd_c = lim.is_some() && full(c);
+                        // SAFETY (all unchecked reads below): 2 <= i, j, k and i + 2 < nx etc., so
+                        // the cells c +- st, c +- 2 st lie in the grid (cell vectors of length n,
+                        // asserted above) and the faces fl, fh in their axis's face range
+                        // (aperture and uf lengths asserted above).
+                        let uq = |m: usize, q: usize| unsafe { *u[m].get_unchecked(q) };
+                        let fullq = |q: usize| unsafe { *g.kappa.get_unchecked(q) } == 1.0;
+                        for a in 0..3 {
+                            for side in 0..2 {
+                                let f = if side == 1 { fh[a] } else { fl[a] };
+                                let ap = unsafe { *g.aperture[a].get_unchecked(f) };
+                                if ap == 0.0 {
+                                    continue;
+                                }
+                                let (sign, nb) = if side == 1 {
+                                    (1.0, c + st[a])
+                                } else {
+                                    (-1.0, c - st[a])
+                                };
+                                let ef = 0.5
+                                    * unsafe {
+                                        eps_old.get_unchecked(c) + eps_old.get_unchecked(nb)
+                                    };
+                                let fout =
+                                    sign * ef * ap * area * unsafe { uf[a].get_unchecked(f) };
+                                let far = if tvd_c && fullq(nb) {
+                                    if fout > 0.0 {
+                                        // behind c, away from the face
+                                        Some(if side == 1 { c - st[a] } else { c + st[a] })
+                                    } else if fout < 0.0 {
+                                        // behind nb, away from the face
+                                        Some(if side == 1 { nb + st[a] } else { nb - st[a] })
+                                    } else {
+                                        None
+                                    }
+                                } else {
+                                    None
+                                }
+                                .filter(|&m| fullq(m));
+                                face_advection(lim, fout, far, uq, &uc, nb, &mut adv);
+                            }
                         }
-                        for side in 0..2 {
-                            let f = self.face_of(ijk, a, side);
-                            let ap = g.aperture[a][f];
-                            if ap == 0.0 {
+                    } else {
+                        for a in 0..3 {
+                            if self.is_degenerate_periodic(a) {
                                 continue;
                             }
-                            let sign = if side == 1 { 1.0 } else { -1.0 };
-                            match self.neighbour(ijk, a, side) {
-                                Some(nb) => {
-                                    let ef = 0.5 * (eps_old[c] + eps_old[nb]);
-                                    let fout = sign * ef * ap * area * uf[a][f];
-                                    let far = match lim {
-                                        Some(_) if full(c) && full(nb) => {
-                                            if fout > 0.0 {
-                                                self.neighbour(ijk, a, 1 - side)
-                                            } else if fout < 0.0 {
-                                                let q = [nb % nx, (nb / nx) % ny, nb / (nx * ny)];
-                                                self.neighbour(q, a, side)
-                                            } else {
-                                                None
-                                            }
-                                        }
-                                        _ => None,
-                                    }
-                                    .filter(|&m| full(m));
-                                    for m in 0..3 {
-                                        let du = u[m][nb] - uc[m];
-                                        // face value minus u_c
-                                        let mut d = if fout < 0.0 { du } else { 0.0 };
-                                        if let (Some(l), Some(fu)) = (lim, far) {
-                                            d += if fout > 0.0 {
-                                                limited(l, uc[m] - u[m][fu], du)
-                                            } else {
-                                                limited(l, u[m][nb] - u[m][fu], -du)
-                                            };
-                                        }
-                                        adv[m] += fout * d;
-                                    }
+                            for side in 0..2 {
+                                let f = self.face_of(ijk, a, side);
+                                let ap = g.aperture[a][f];
+                                if ap == 0.0 {
+                                    continue;
                                 }
-                                None => {
-                                    if let FaceBc::Inflow(us) = self.bc(a, side, ijk) {
-                                        let ub = -sign * us / ec;
-                                        let fout = -us * ap * area;
-                                        for m in 0..3 {
-                                            let uw = if m == a { ub } else { 0.0 };
-                                            adv[m] += fout * (uw - uc[m]);
+                                let sign = if side == 1 { 1.0 } else { -1.0 };
+                                match self.neighbour(ijk, a, side) {
+                                    Some(nb) => {
+                                        let ef = 0.5 * (eps_old[c] + eps_old[nb]);
+                                        let fout = sign * ef * ap * area * uf[a][f];
+                                        let far = match lim {
+                                            Some(_) if full(c) && full(nb) => {
+                                                if fout > 0.0 {
+                                                    self.neighbour(ijk, a, 1 - side)
+                                                } else if fout < 0.0 {
+                                                    let q =
+                                                        [nb % nx, (nb / nx) % ny, nb / (nx * ny)];
+                                                    self.neighbour(q, a, side)
+                                                } else {
+                                                    None
+                                                }
+                                            }
+                                            _ => None,
+                                        }
+                                        .filter(|&m| full(m));
+                                        face_advection(
+                                            lim,
+                                            fout,
+                                            far,
+                                            |m, q| u[m][q],
+                                            &uc,
+                                            nb,
+                                            &mut adv,
+                                        );
+                                    }
+                                    None => {
+                                        if let FaceBc::Inflow(us) = self.bc(a, side, ijk) {
+                                            let ub = -sign * us / ec;
+                                            let fout = -us * ap * area;
+                                            for m in 0..3 {
+                                                let uw = if m == a { ub } else { 0.0 };
+                                                adv[m] += fout * (uw - uc[m]);
+                                            }
                                         }
                                     }
                                 }
@@ -1262,7 +1478,7 @@ impl Solver {
         dt: f64,
     ) -> Vec<f64> {
         let g = &self.geom;
-        let [nx, ny, _] = g.counts;
+        let [nx, ny, nz] = g.counts;
         let area = g.dx * g.dx;
         let vol = area * g.dx;
         let mut b = vec![0.0; g.n_cells()];
@@ -1275,27 +1491,48 @@ impl Solver {
                 }
                 let ijk = [i, j, k];
                 let mut div = 0.0;
-                for a in 0..3 {
-                    if self.is_degenerate_periodic(a) {
-                        continue;
-                    }
-                    for side in 0..2 {
-                        let mut f = self.face_of(ijk, a, side);
-                        if side == 1 && self.periodic[a] && ijk[a] + 1 == g.counts[a] {
-                            let mut q = ijk;
-                            q[a] = 0;
-                            f = face_index(g.counts, a, q[0], q[1], q[2]);
+                if i > 0 && i + 1 < nx && j > 0 && j + 1 < ny && k > 0 && k + 1 < nz {
+                    // interior cell: the same terms from strides
+                    let st = [1, nx, nx * ny];
+                    let fl = [i + (nx + 1) * row, i + nx * (j + (ny + 1) * k), c];
+                    for a in 0..3 {
+                        for side in 0..2 {
+                            let (f, nb, sign) = if side == 1 {
+                                (fl[a] + st[a], c + st[a], 1.0)
+                            } else {
+                                (fl[a], c - st[a], -1.0)
+                            };
+                            let ap = g.aperture[a][f];
+                            if ap == 0.0 {
+                                continue;
+                            }
+                            let ef = 0.5 * (eps_new[c] + eps_new[nb]);
+                            div += sign * ef * ap * area * uf[a][f];
                         }
-                        let ap = g.aperture[a][f];
-                        if ap == 0.0 {
+                    }
+                } else {
+                    for a in 0..3 {
+                        if self.is_degenerate_periodic(a) {
                             continue;
                         }
-                        let sign = if side == 1 { 1.0 } else { -1.0 };
-                        let ef = match self.neighbour(ijk, a, side) {
-                            Some(nb) => 0.5 * (eps_new[c] + eps_new[nb]),
-                            None => eps_new[c],
-                        };
-                        div += sign * ef * ap * area * uf[a][f];
+                        for side in 0..2 {
+                            let mut f = self.face_of(ijk, a, side);
+                            if side == 1 && self.periodic[a] && ijk[a] + 1 == g.counts[a] {
+                                let mut q = ijk;
+                                q[a] = 0;
+                                f = face_index(g.counts, a, q[0], q[1], q[2]);
+                            }
+                            let ap = g.aperture[a][f];
+                            if ap == 0.0 {
+                                continue;
+                            }
+                            let sign = if side == 1 { 1.0 } else { -1.0 };
+                            let ef = match self.neighbour(ijk, a, side) {
+                                Some(nb) => 0.5 * (eps_new[c] + eps_new[nb]),
+                                None => eps_new[c],
+                            };
+                            div += sign * ef * ap * area * uf[a][f];
+                        }
                     }
                 }
                 let q = self.wall_in_slot[c];
@@ -1400,79 +1637,108 @@ impl Solver {
         out
     }
 
-    fn redistribute(&self, r: &mut [f64]) {
+    /// Flux redistribution of the three rate components `r` (see the module documentation):
+    /// the same arithmetic per component as one pass per component, with the 3x3x3
+    /// neighbourhood of each cut cell visited once for all three.
+    fn redistribute(&self, r: &mut [Vec<f64>; 3]) {
         let g = &self.geom;
         let [nx, ny, nz] = g.counts;
         if self.small.is_empty() {
             return;
         }
-        // D_nc from the rates before any redistribution (r is only changed in the second pass).
-        let mut updates: Vec<(usize, f64, f64)> = Vec::with_capacity(self.small.len());
-        for &c in self.small.iter() {
+        // The in-grid neighbourhood of cell c: linear indices in increasing order.
+        let hood = |c: usize, f: &mut dyn FnMut(usize)| {
             let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
-            let (mut s, mut wsum, mut wnb) = (0.0, 0.0, 0.0);
-            for dk in -1i64..=1 {
-                for dj in -1i64..=1 {
-                    for di in -1i64..=1 {
-                        let (ii, jj, kk) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
-                        if ii < 0
-                            || jj < 0
-                            || kk < 0
-                            || ii >= nx as i64
-                            || jj >= ny as i64
-                            || kk >= nz as i64
-                        {
-                            continue;
-                        }
-                        let m = ii as usize + nx * (jj as usize + ny * kk as usize);
-                        let km = g.kappa[m];
-                        if km == 0.0 {
-                            continue;
-                        }
-                        s += km * r[m];
-                        wsum += km;
-                        if m != c {
-                            wnb += km;
-                        }
+            for kk in k.saturating_sub(1)..(k + 2).min(nz) {
+                for jj in j.saturating_sub(1)..(j + 2).min(ny) {
+                    for ii in i.saturating_sub(1)..(i + 2).min(nx) {
+                        f(ii + nx * (jj + ny * kk));
                     }
                 }
             }
-            let dnc = s / wsum;
-            let kap = g.kappa[c];
-            let excess = kap * (1.0 - kap) * (r[c] - dnc);
-            updates.push((c, excess, wnb));
-        }
+        };
+        // D_nc from the rates before any redistribution (r is only changed in the second pass).
+        let rr: &[Vec<f64>; 3] = r;
+        let updates: Vec<(usize, [f64; 3], f64)> = self
+            .small
+            .par_iter()
+            .with_min_len(256)
+            .map(|&c| {
+                let (mut s, mut wsum, mut wnb) = ([0.0; 3], 0.0, 0.0);
+                hood(c, &mut |m| {
+                    let km = g.kappa[m];
+                    if km == 0.0 {
+                        return;
+                    }
+                    for q in 0..3 {
+                        s[q] += km * rr[q][m];
+                    }
+                    wsum += km;
+                    if m != c {
+                        wnb += km;
+                    }
+                });
+                let kap = g.kappa[c];
+                let mut excess = [0.0; 3];
+                for q in 0..3 {
+                    let dnc = s[q] / wsum;
+                    excess[q] = kap * (1.0 - kap) * (rr[q][c] - dnc);
+                }
+                (c, excess, wnb)
+            })
+            .collect();
         // apply: own cell keeps kappa D + (1 - kappa) D_nc; neighbours receive excess / wnb
+        let [r0, r1, r2] = r;
         for &(c, excess, wnb) in updates.iter() {
             let kap = g.kappa[c];
-            r[c] -= excess / kap;
-            if wnb == 0.0 {
-                r[c] += excess / kap;
-                continue;
-            }
-            let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
-            for dk in -1i64..=1 {
-                for dj in -1i64..=1 {
-                    for di in -1i64..=1 {
-                        let (ii, jj, kk) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
-                        if ii < 0
-                            || jj < 0
-                            || kk < 0
-                            || ii >= nx as i64
-                            || jj >= ny as i64
-                            || kk >= nz as i64
-                        {
-                            continue;
-                        }
-                        let m = ii as usize + nx * (jj as usize + ny * kk as usize);
-                        if m == c || g.kappa[m] == 0.0 {
-                            continue;
-                        }
-                        r[m] += excess / wnb;
-                    }
+            let rs: [&mut Vec<f64>; 3] = [&mut *r0, &mut *r1, &mut *r2];
+            for (q, rq) in rs.into_iter().enumerate() {
+                rq[c] -= excess[q] / kap;
+                if wnb == 0.0 {
+                    rq[c] += excess[q] / kap;
                 }
             }
+            if wnb == 0.0 {
+                continue;
+            }
+            hood(c, &mut |m| {
+                if m == c || g.kappa[m] == 0.0 {
+                    return;
+                }
+                r0[m] += excess[0] / wnb;
+                r1[m] += excess[1] / wnb;
+                r2[m] += excess[2] / wnb;
+            });
         }
+    }
+}
+
+/// Adds the advective term of one face to `adv` (m^4/s^2 per component): `fout (u_f - u_c)`
+/// with `fout` the outward face flux (m^3/s), `u_f` the upwind value plus, where `far` (the
+/// cell behind the upwind cell) is given, the limited increment; `nb` is the neighbour across
+/// the face.
+#[inline(always)]
+fn face_advection(
+    lim: Option<Limiter>,
+    fout: f64,
+    far: Option<usize>,
+    u: impl Fn(usize, usize) -> f64,
+    uc: &[f64; 3],
+    nb: usize,
+    adv: &mut [f64; 3],
+) {
+    for m in 0..3 {
+        let du = u(m, nb) - uc[m];
+        // face value minus u_c
+        let mut d = if fout < 0.0 { du } else { 0.0 };
+        if let (Some(l), Some(fu)) = (lim, far) {
+            d += if fout > 0.0 {
+                limited(l, uc[m] - u(m, fu), du)
+            } else {
+                limited(l, u(m, nb) - u(m, fu), -du)
+            };
+        }
+        adv[m] += fout * d;
     }
 }
 
