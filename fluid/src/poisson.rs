@@ -299,6 +299,24 @@ impl Level {
     }
 }
 
+/// Work vectors of [`Poisson::solve_with`], kept by the caller between solves so that a solve
+/// allocates nothing once they are sized; they carry no state from one solve to the next.
+#[derive(Default)]
+pub struct SolveWork {
+    /// Right-hand side (copied, masked and mean-free).
+    b: Vec<f64>,
+    /// CG residual.
+    r: Vec<f64>,
+    /// Preconditioned residual.
+    z: Vec<f64>,
+    /// Search direction.
+    p: Vec<f64>,
+    /// Operator times the search direction.
+    q: Vec<f64>,
+    /// Right-hand side and correction of each level below the finest.
+    scratch: Vec<(Vec<f64>, Vec<f64>)>,
+}
+
 /// Outcome of a solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolveStats {
@@ -421,13 +439,38 @@ impl Poisson {
         self.levels[0].apply(x, y);
     }
 
-    /// Scratch vectors of the coarse levels: right-hand side and correction per level below
-    /// the finest (allocated once per solve, reused by every V-cycle).
-    fn scratch(&self) -> Vec<(Vec<f64>, Vec<f64>)> {
-        self.levels[1..]
-            .iter()
-            .map(|lv| (vec![0.0; lv.n()], vec![0.0; lv.n()]))
-            .collect()
+    /// Sizes the work vectors of a solve for this hierarchy: the fine-level vectors and, per
+    /// level below the finest, the right-hand side and correction of its V-cycles (no-op when
+    /// already sized).
+    fn fit_work(&self, work: &mut SolveWork) {
+        let n = self.levels[0].n();
+        for v in [
+            &mut work.b,
+            &mut work.r,
+            &mut work.z,
+            &mut work.p,
+            &mut work.q,
+        ] {
+            crate::workspace::fit(v, n);
+        }
+        let coarse = &self.levels[1..];
+        if work.scratch.len() != coarse.len() {
+            work.scratch.resize_with(coarse.len(), Default::default);
+        }
+        for (lv, (b, x)) in coarse.iter().zip(work.scratch.iter_mut()) {
+            crate::workspace::fit(b, lv.n());
+            crate::workspace::fit(x, lv.n());
+        }
+    }
+
+    /// The fine-level face coefficients this hierarchy was built from (as stored: zeroed along
+    /// a single periodic cell), giving their storage back for reuse.
+    pub fn into_coefficients(self) -> [Vec<f64>; 3] {
+        self.levels
+            .into_iter()
+            .next()
+            .map(|lv| lv.w)
+            .unwrap_or_default()
     }
 
     /// One V-cycle from zero on level `l`: `x` approximates `A_l^-1 b`. `scratch[l']` holds the
@@ -536,9 +579,27 @@ impl Poisson {
     /// [`FluidError::PressureNotConverged`] if the tolerance is not reached within
     /// `max_iterations`.
     pub fn solve(&self, b: &[f64], x: &mut [f64]) -> Result<SolveStats> {
+        self.solve_with(b, x, &mut SolveWork::default())
+    }
+
+    /// [`Poisson::solve`] with the work vectors in `work` (sized here on first use), so that
+    /// repeated solves allocate nothing; the result does not depend on what `work` held.
+    ///
+    /// # Errors
+    /// As [`Poisson::solve`].
+    pub fn solve_with(&self, b: &[f64], x: &mut [f64], work: &mut SolveWork) -> Result<SolveStats> {
         let lv = &self.levels[0];
-        let n = lv.n();
-        let mut b = b.to_vec();
+        self.fit_work(work);
+        let SolveWork {
+            b: bw,
+            r,
+            z,
+            p,
+            q,
+            scratch,
+        } = work;
+        bw.copy_from_slice(b);
+        let b = bw;
         b.par_iter_mut()
             .zip(lv.diag.par_iter())
             .for_each(|(v, &d)| {
@@ -546,8 +607,8 @@ impl Poisson {
                     *v = 0.0
                 }
             });
-        self.project_mean(&mut b);
-        let bnorm = dot(&b, &b).sqrt();
+        self.project_mean(b);
+        let bnorm = dot(b, b).sqrt();
         if bnorm == 0.0 {
             x.iter_mut().for_each(|v| *v = 0.0);
             return Ok(SolveStats {
@@ -562,21 +623,18 @@ impl Poisson {
                     *v = 0.0
                 }
             });
-        let mut r = vec![0.0; n];
-        lv.residual(x, &b, &mut r);
-        self.project_mean(&mut r);
-        let mut z = vec![0.0; n];
-        let mut scratch = self.scratch();
-        self.vcycle(0, &mut z, &r, &mut scratch);
-        self.project_mean(&mut z);
-        let mut p = z.clone();
-        let mut rz = dot(&r, &z);
-        let mut q = vec![0.0; n];
-        let mut res = dot(&r, &r).sqrt() / bnorm;
+        // r is written whole by residual, z by the V-cycle, p by the copy and q by apply.
+        lv.residual(x, b, r);
+        self.project_mean(r);
+        self.vcycle(0, z, r, scratch);
+        self.project_mean(z);
+        p.copy_from_slice(z);
+        let mut rz = dot(r, z);
+        let mut res = dot(r, r).sqrt() / bnorm;
         let mut it = 0;
         while res > self.tolerance && it < self.max_iterations {
-            lv.apply(&p, &mut q);
-            let pq = dot(&p, &q);
+            lv.apply(p, q);
+            let pq = dot(p, q);
             if pq <= 0.0 {
                 break;
             }
@@ -587,14 +645,14 @@ impl Poisson {
             r.par_iter_mut()
                 .zip(q.par_iter())
                 .for_each(|(r, q)| *r -= alpha * q);
-            res = dot(&r, &r).sqrt() / bnorm;
+            res = dot(r, r).sqrt() / bnorm;
             it += 1;
             if res <= self.tolerance {
                 break;
             }
-            self.vcycle(0, &mut z, &r, &mut scratch);
-            self.project_mean(&mut z);
-            let rz_new = dot(&r, &z);
+            self.vcycle(0, z, r, scratch);
+            self.project_mean(z);
+            let rz_new = dot(r, z);
             let beta = rz_new / rz;
             rz = rz_new;
             p.par_iter_mut()

@@ -66,6 +66,7 @@ use crate::error::{out_of_range, FluidError, Result};
 use crate::geometry::{face_index, Geometry};
 use crate::poisson::{Poisson, SolveStats};
 use crate::profile::{Lap, PhaseTimes};
+use crate::workspace::{Field3, RedistUpdate, Workspace};
 use rayon::prelude::*;
 
 /// Kind of a domain side (or of one boundary face).
@@ -318,6 +319,8 @@ pub struct Solver {
     /// The pressure operator of the last step, reused while its face coefficients are unchanged
     /// (fixed dt, no drag change).
     poisson: Option<Poisson>,
+    /// Work arrays of the step, kept between steps (not part of the state or checkpoints).
+    work: Workspace,
 }
 
 #[inline]
@@ -455,6 +458,7 @@ impl Solver {
             periodic,
             phase_times: PhaseTimes::default(),
             poisson: None,
+            work: Workspace::default(),
         })
     }
 
@@ -648,18 +652,15 @@ impl Solver {
 
     /// The three components of [`Solver::cell_gradient`] of `x` in one pass over the grid
     /// (0 in covered cells).
-    fn gradient3(&self, x: &[f64]) -> [Vec<f64>; 3] {
-        let n = x.len();
-        let mut out: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        let [o0, o1, o2] = &mut out;
+    /// Written into `out` (each of `x`'s length).
+    fn gradient3(&self, x: &[f64], out: &mut Field3) {
+        let [o0, o1, o2] = out;
         self.for_gradient3(x, [o0, o1, o2], |_, _, gr, o| {
-            if let Some(gr) = gr {
-                for (v, gv) in o.into_iter().zip(gr) {
-                    *v = gv;
-                }
+            let gr = gr.unwrap_or([0.0; 3]);
+            for (v, gv) in o.into_iter().zip(gr) {
+                *v = gv;
             }
         });
-        out
     }
 
     fn gradient_of(&self, x: &[f64], axis: usize) -> Vec<f64> {
@@ -807,7 +808,21 @@ impl Solver {
         rayon::scope(|_| self.step_in_pool(dt, pf))
     }
 
+    /// [`Solver::step_with`] with the solver's own work arrays, which it keeps whatever the
+    /// outcome.
     fn step_in_pool(&mut self, dt: f64, pf: &ParticleFields<'_>) -> Result<StepStats> {
+        let mut ws = std::mem::take(&mut self.work);
+        let out = self.step_with(dt, pf, &mut ws);
+        self.work = ws;
+        out
+    }
+
+    fn step_with(
+        &mut self,
+        dt: f64,
+        pf: &ParticleFields<'_>,
+        ws: &mut Workspace,
+    ) -> Result<StepStats> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(out_of_range("dt (s)", dt, "finite and > 0"));
         }
@@ -819,6 +834,7 @@ impl Solver {
         let g = &self.geom;
         let [nx, ny, nz] = g.counts;
         let n = g.n_cells();
+        ws.fit(n, [0, 1, 2].map(|a| self.state.uf[a].len()));
         let dx = g.dx;
         let area = dx * dx;
         let vol = dx * dx * dx;
@@ -828,10 +844,14 @@ impl Solver {
         let eps_old = &self.state.eps;
         let eps_c = |c: usize| if g.kappa[c] > 0.0 { eps_new[c] } else { 1.0 };
         // Face eps (new) for interior faces: mean of the two cells.
-        let gp: [Vec<f64>; 3] = self.gradient3(&self.state.p);
+        self.gradient3(&self.state.p, &mut ws.gp);
+        let gp = &ws.gp;
         // Velocity gradients in the near-wall band (explicit, from u^n).
-        let band_grad: Vec<[[f64; 3]; 3]> =
-            self.band.par_iter().map(|&c| self.ls_gradient(c)).collect();
+        self.band
+            .par_iter()
+            .map(|&c| self.ls_gradient(c))
+            .collect_into_vec(&mut ws.band_grad);
+        let band_grad = &ws.band_grad;
         pt.gradients += lap.lap();
         let offset = |c: usize| -> [f64; 3] {
             let sl = g.cut_slot[c];
@@ -842,12 +862,10 @@ impl Solver {
             }
         };
         // 1. viscous explicit rates and implicit wall coefficients (the advective rate follows).
-        let mut lam: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        let mut lamu: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         {
             let st = &self.state;
-            let [l0, l1, l2] = &mut lam;
-            let [m0, m1, m2] = &mut lamu;
+            let [l0, l1, l2] = &mut ws.lam;
+            let [m0, m1, m2] = &mut ws.lamu;
             l0.par_chunks_mut(nx)
                 .zip(l1.par_chunks_mut(nx))
                 .zip(l2.par_chunks_mut(nx))
@@ -861,6 +879,9 @@ impl Solver {
                         let c = i + nx * row;
                         let kap = g.kappa[c];
                         if kap == 0.0 {
+                            for l in [&mut *l0, &mut *l1, &mut *l2, &mut *m0, &mut *m1, &mut *m2] {
+                                l[i] = 0.0;
+                            }
                             continue;
                         }
                         let ijk = [i, j, k];
@@ -1006,9 +1027,9 @@ impl Solver {
         }
         pt.viscous += lap.lap();
         // 3. predictor for a given advective rate `r` (redistributed), from u^n.
-        let predict = |rate: &[Vec<f64>; 3]| -> ([Vec<f64>; 3], [Vec<f64>; 3]) {
-            let mut us: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-            let mut dcoef: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        // Writes the predicted velocities into `us` and the coefficients into `dcoef`.
+        let (lam, lamu) = (&ws.lam, &ws.lamu);
+        let predict = |rate: &Field3, us: &mut Field3, dcoef: &mut Field3| {
             for m in 0..3 {
                 let gm = self.params.gravity[m];
                 let (u0, r, l, lu, gpm, bu) = (
@@ -1025,6 +1046,7 @@ impl Solver {
                     .enumerate()
                     .for_each(|(c, (u, d))| {
                         if g.kappa[c] == 0.0 {
+                            (*u, *d) = (0.0, 0.0);
                             return;
                         }
                         let e = eps_new[c];
@@ -1034,52 +1056,40 @@ impl Solver {
                         *d = dt / (rho * a);
                     });
             }
-            (us, dcoef)
         };
         // 2. advective rate, with flux redistribution in the cut cells (the viscous and wall
         // terms are not redistributed: redistribution would change their steady state, which
         // measured first order instead of second in the tilted-channel test; their stiffness in
         // small cells is taken by the point-implicit diagonal instead). TVD: Heun's method on the
         // advective rate, the second evaluation at the first predictor (face fluxes frozen).
-        let mut rate = self.advection_rate(&self.state.u, eps_new);
+        let (rate, rate2, updates) = (&mut ws.rate, &mut ws.rate2, &mut ws.updates);
+        let (us, dcoef) = (&mut ws.us, &mut ws.dcoef);
+        self.advection_rate(&self.state.u, eps_new, rate);
         pt.advection += lap.lap();
-        self.redistribute(&mut rate);
+        self.redistribute(rate, updates);
         pt.redistribution += lap.lap();
-        let (us, dcoef) = match self.advection {
-            Advection::Upwind => predict(&rate),
+        match self.advection {
+            Advection::Upwind => predict(rate, us, dcoef),
             Advection::Tvd(_) => {
-                let (u1, _) = predict(&rate);
+                // first predictor u1 in `us`, then the final one over it
+                predict(rate, us, dcoef);
                 pt.predictor += lap.lap();
-                let mut rate2 = self.advection_rate(&u1, eps_new);
-                drop(u1);
+                self.advection_rate(us, eps_new, rate2);
                 pt.advection += lap.lap();
-                self.redistribute(&mut rate2);
+                self.redistribute(rate2, updates);
                 for (r2, r1) in rate2.iter_mut().zip(rate.iter()) {
                     r2.par_iter_mut()
                         .zip(r1.par_iter())
                         .for_each(|(b, a)| *b = 0.5 * (*a + *b));
                 }
                 pt.redistribution += lap.lap();
-                predict(&rate2)
+                predict(rate2, us, dcoef);
             }
-        };
+        }
+        let (us, dcoef) = (&*us, &*dcoef);
         pt.predictor += lap.lap();
         // 4. predicted face velocities and Poisson coefficients.
-        let mut uhat: [Vec<f64>; 3] = [
-            vec![0.0; self.state.uf[0].len()],
-            vec![0.0; self.state.uf[1].len()],
-            vec![0.0; self.state.uf[2].len()],
-        ];
-        let mut w: [Vec<f64>; 3] = [
-            vec![0.0; self.state.uf[0].len()],
-            vec![0.0; self.state.uf[1].len()],
-            vec![0.0; self.state.uf[2].len()],
-        ];
-        let mut dface: [Vec<f64>; 3] = [
-            vec![0.0; self.state.uf[0].len()],
-            vec![0.0; self.state.uf[1].len()],
-            vec![0.0; self.state.uf[2].len()],
-        ];
+        let (uhat, w, dface) = (&mut ws.uhat, &mut ws.w, &mut ws.dface);
         for a in 0..3 {
             let mut fc = g.counts;
             fc[a] += 1;
@@ -1152,22 +1162,30 @@ impl Solver {
                 .for_each(|(r, ((uh, wf), df))| {
                     let (q1, q2) = (r % fy, r / fy);
                     for i in 0..fx {
+                        // faces that `face` leaves alone are 0
+                        (uh[i], wf[i], df[i]) = (0.0, 0.0, 0.0);
                         face(fx * r + i, [i, q1, q2], &mut uh[i], &mut wf[i], &mut df[i]);
                     }
                 });
         }
         pt.faces += lap.lap();
         // 5. right-hand side and projection.
-        let mut b = self.mass_balance(&uhat, eps_new, eps_old, dt);
+        let b = &mut ws.b;
+        self.mass_balance(uhat, eps_new, eps_old, dt, b);
         b.par_iter_mut().for_each(|v| *v = -*v);
         let mut poisson = match cached_poisson {
-            Some(p) if p.has_coefficients(&w) => p,
-            _ => Poisson::new(g.counts, self.periodic, w)?,
+            Some(p) if p.has_coefficients(w) => p,
+            old => {
+                // the new hierarchy takes `w`; the old one's coefficients become the buffer
+                let spare = old.map(Poisson::into_coefficients).unwrap_or_default();
+                Poisson::new(g.counts, self.periodic, std::mem::replace(w, spare))?
+            }
         };
         poisson.tolerance = self.params.pressure_tolerance;
-        let mut phi = vec![0.0; n];
+        let phi = &mut ws.phi;
+        phi.par_iter_mut().for_each(|v| *v = 0.0);
         pt.pressure_setup += lap.lap();
-        let stats = poisson.solve(&b, &mut phi)?;
+        let stats = poisson.solve_with(b, phi, &mut ws.solve)?;
         pt.pressure_solve += lap.lap();
         pt.pressure_iterations += stats.iterations as u64;
         // corrections
@@ -1179,7 +1197,7 @@ impl Solver {
             let periodic = self.periodic[a];
             let uh = &uhat[a];
             let dfa = &dface[a];
-            let phi = &phi;
+            let phi: &[f64] = phi;
             let correct = |f: usize, q: [usize; 3], uf: &mut f64| {
                 let idx = |v: [usize; 3]| v[0] + nx * (v[1] + ny * v[2]);
                 if dfa[f] == 0.0 {
@@ -1233,7 +1251,7 @@ impl Solver {
         let mut u_new = std::mem::take(&mut self.state.u);
         {
             let [u0, u1, u2] = &mut u_new;
-            self.for_gradient3(&phi, [u0, u1, u2], |_, c, gphi, o| {
+            self.for_gradient3(phi, [u0, u1, u2], |_, c, gphi, o| {
                 for (m, v) in o.into_iter().enumerate() {
                     *v = match gphi {
                         Some(gp) => us[m][c] - dcoef[m][c] * gp[m],
@@ -1249,7 +1267,8 @@ impl Solver {
             .zip(phi.par_iter())
             .for_each(|(p, f)| *p += f);
         pt.correction += lap.lap();
-        let res = self.mass_balance(&self.state.uf, eps_new, &self.state.eps, dt);
+        let res = &mut ws.b;
+        self.mass_balance(&self.state.uf, eps_new, &self.state.eps, dt, res);
         let res_max = res.par_iter().map(|v| v.abs()).reduce(|| 0.0, f64::max);
         let flux_max = (0..3)
             .map(|a| {
@@ -1308,7 +1327,9 @@ impl Solver {
     /// `0.5 psi(r) (u_D - u_C)` (TVD) where the upwind cell C, the downwind cell D and the far-upwind
     /// cell U behind C along the face normal are all whole fluid cells (kappa = 1); a face whose
     /// stencil holds a cut or covered cell or reaches the domain side takes the upwind value.
-    fn advection_rate(&self, u: &[Vec<f64>; 3], eps_new: &[f64]) -> [Vec<f64>; 3] {
+    ///
+    /// Written into `out` (cell-sized).
+    fn advection_rate(&self, u: &Field3, eps_new: &[f64], out: &mut Field3) {
         let g = &self.geom;
         let [nx, ny, _] = g.counts;
         let n = g.n_cells();
@@ -1330,8 +1351,8 @@ impl Solver {
             let nf: usize = fc.iter().product();
             assert!(g.aperture[a].len() == nf && uf[a].len() == nf);
         }
-        let mut out: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        let [o0, o1, o2] = &mut out;
+        assert!(out.iter().all(|v| v.len() == n));
+        let [o0, o1, o2] = out;
         o0.par_chunks_mut(nx)
             .zip(o1.par_chunks_mut(nx))
             .zip(o2.par_chunks_mut(nx))
@@ -1342,6 +1363,7 @@ impl Solver {
                     let c = i + nx * row;
                     let kap = g.kappa[c];
                     if kap == 0.0 {
+                        (o0[i], o1[i], o2[i]) = (0.0, 0.0, 0.0);
                         continue;
                     }
                     let ijk = [i, j, k];
@@ -1465,28 +1487,23 @@ impl Solver {
                     o2[i] = s * adv[2];
                 }
             });
-        out
     }
 
     /// Per cell: `sum_f eps_f a_f A U_f (outward) + kappa V (eps_new - eps_old)/dt - Q_wall`
-    /// (m^3/s), the discrete continuity residual for face velocities `uf`.
-    fn mass_balance(
-        &self,
-        uf: &[Vec<f64>; 3],
-        eps_new: &[f64],
-        eps_old: &[f64],
-        dt: f64,
-    ) -> Vec<f64> {
+    /// (m^3/s), the discrete continuity residual for face velocities `uf`, into `b` (0 in
+    /// covered cells).
+    fn mass_balance(&self, uf: &Field3, eps_new: &[f64], eps_old: &[f64], dt: f64, b: &mut [f64]) {
         let g = &self.geom;
         let [nx, ny, nz] = g.counts;
         let area = g.dx * g.dx;
         let vol = area * g.dx;
-        let mut b = vec![0.0; g.n_cells()];
+        assert_eq!(b.len(), g.n_cells());
         b.par_chunks_mut(nx).enumerate().for_each(|(row, br)| {
             let (j, k) = (row % ny, row / ny);
             for (i, bv) in br.iter_mut().enumerate() {
                 let c = i + nx * row;
                 if g.kappa[c] == 0.0 {
+                    *bv = 0.0;
                     continue;
                 }
                 let ijk = [i, j, k];
@@ -1544,7 +1561,6 @@ impl Solver {
                 *bv = div + g.kappa[c] * vol * (eps_new[c] - eps_old[c]) / dt - qin;
             }
         });
-        b
     }
 
     /// Least-squares gradient of each velocity component at cell `c` (1/s): fit of
@@ -1640,7 +1656,8 @@ impl Solver {
     /// Flux redistribution of the three rate components `r` (see the module documentation):
     /// the same arithmetic per component as one pass per component, with the 3x3x3
     /// neighbourhood of each cut cell visited once for all three.
-    fn redistribute(&self, r: &mut [Vec<f64>; 3]) {
+    /// `updates` is work storage.
+    fn redistribute(&self, r: &mut Field3, updates: &mut Vec<RedistUpdate>) {
         let g = &self.geom;
         let [nx, ny, nz] = g.counts;
         if self.small.is_empty() {
@@ -1659,8 +1676,7 @@ impl Solver {
         };
         // D_nc from the rates before any redistribution (r is only changed in the second pass).
         let rr: &[Vec<f64>; 3] = r;
-        let updates: Vec<(usize, [f64; 3], f64)> = self
-            .small
+        self.small
             .par_iter()
             .with_min_len(256)
             .map(|&c| {
@@ -1686,7 +1702,7 @@ impl Solver {
                 }
                 (c, excess, wnb)
             })
-            .collect();
+            .collect_into_vec(updates);
         // apply: own cell keeps kappa D + (1 - kappa) D_nc; neighbours receive excess / wnb
         let [r0, r1, r2] = r;
         for &(c, excess, wnb) in updates.iter() {
