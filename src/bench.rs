@@ -360,40 +360,43 @@ fn openfoam_side(
         .collect::<Vec<_>>()
         .join("\n");
     let key_path = dir.join("bench_mesh.key");
+    std::fs::write(&scene_path, &scene)?;
+    let (sp, dp, np_s) = (
+        scene_path.to_string_lossy().to_string(),
+        dir.to_string_lossy().to_string(),
+        np.to_string(),
+    );
+    // generate_case.py SCENE CASE --np N, plus `extra` options
+    let generate = |extra: &[&str]| -> Result<()> {
+        let mut args = vec![
+            "python3",
+            "openfoam_case/generate_case.py",
+            sp.as_str(),
+            dp.as_str(),
+            "--np",
+            np_s.as_str(),
+        ];
+        args.extend_from_slice(extra);
+        sh(&root, &log, &args)
+    };
     let mut mesh_s = 0.0;
     if std::fs::read_to_string(&key_path).ok().as_deref() != Some(key.as_str()) {
         if dir.exists() {
             std::fs::remove_dir_all(&dir)?;
         }
-        std::fs::write(&scene_path, &scene)?;
         eprintln!(
             "openfoam: generating and meshing {} (log {})",
             dir.display(),
             log.display()
         );
         let t0 = std::time::Instant::now();
-        let np_s = np.to_string();
-        let sp = scene_path.to_string_lossy().to_string();
-        let dp = dir.to_string_lossy().to_string();
-        sh(
-            &root,
-            &log,
-            &[
-                "python3",
-                "openfoam_case/generate_case.py",
-                &sp,
-                &dp,
-                "--np",
-                &np_s,
-            ],
-        )?;
+        generate(&[])?;
         sh(&root, &log, &["scripts/openfoam_mesh.sh", &dp, &np_s])?;
         mesh_s = t0.elapsed().as_secs_f64();
         std::fs::write(&key_path, &key)?;
     }
     // controlDict for this run (the mesh is kept): fixed dt, total steps, monitors evaluated
     // and written at the last step only, plus the centreline probes
-    std::fs::write(&scene_path, &scene)?;
     let probes_path = base.join(format!("grid_{nx}x{ny}x{nz}_np{np}.probes"));
     let pts: String = b
         .centreline
@@ -401,31 +404,17 @@ fn openfoam_side(
         .map(|p| format!("{:.9e} {:.9e} {:.9e}\n", p.point[0], p.point[1], p.point[2]))
         .collect();
     std::fs::write(&probes_path, pts)?;
-    let (sp, dp) = (
-        scene_path.to_string_lossy().to_string(),
-        dir.to_string_lossy().to_string(),
-    );
-    let (np_s, dt_s, every_s) = (np.to_string(), format!("{:.12e}", b.dt), total.to_string());
+    let (dt_s, every_s) = (format!("{:.12e}", b.dt), total.to_string());
     let pp = probes_path.to_string_lossy().to_string();
-    sh(
-        &root,
-        &log,
-        &[
-            "python3",
-            "openfoam_case/generate_case.py",
-            &sp,
-            &dp,
-            "--np",
-            &np_s,
-            "--control-only",
-            "--fixed-dt",
-            &dt_s,
-            "--monitor-every",
-            &every_s,
-            "--probes",
-            &pp,
-        ],
-    )?;
+    generate(&[
+        "--control-only",
+        "--fixed-dt",
+        &dt_s,
+        "--monitor-every",
+        &every_s,
+        "--probes",
+        &pp,
+    ])?;
     // clear earlier results
     for e in std::fs::read_dir(&dir)? {
         let e = e?;
@@ -435,8 +424,6 @@ fn openfoam_side(
             std::fs::remove_dir_all(e.path())?;
         }
     }
-    let dp = dir.to_string_lossy().to_string();
-    let np_s = np.to_string();
     let mut cmd = Command::new(root.join("scripts/openfoam_run.sh"));
     if np > 1 {
         sh(
