@@ -258,6 +258,15 @@ fn overfull_cells_redistribute_and_report() {
     }
 }
 
+/// The error message of depositing `cloud` on `g` with the default options (which must fail).
+fn deposition_error(g: &CouplingGrid, cloud: &Cloud) -> String {
+    let mut dep = Depositor::new(g);
+    let mut f = DemFields::new(g.n_cells());
+    dep.deposit(g, &cloud.particles(), &DepositOptions::default(), &mut f)
+        .unwrap_err()
+        .to_string()
+}
+
 #[test]
 fn a_bed_packed_above_the_limit_throughout_is_a_clear_error() {
     // Beads of 1 mm on a touching hcp lattice (solid fraction 0.7405) filling the lowest 30 of 40
@@ -302,12 +311,7 @@ fn a_bed_packed_above_the_limit_throughout_is_a_clear_error() {
             }
         }
     }
-    let mut dep = Depositor::new(&g);
-    let mut f = DemFields::new(g.n_cells());
-    let e = dep
-        .deposit(&g, &cloud.particles(), &DepositOptions::default(), &mut f)
-        .unwrap_err()
-        .to_string();
+    let e = deposition_error(&g, &cloud);
     assert!(
         e.contains("max_solid_fraction = 0.7") && e.contains("spacing"),
         "{} beads: {e}",
@@ -319,12 +323,7 @@ fn a_bed_packed_above_the_limit_throughout_is_a_clear_error() {
 fn too_much_solid_is_an_error_naming_both_volumes() {
     let g = CouplingGrid::all_fluid([0.0; 3], 0.001, [2, 2, 2]).unwrap();
     let cloud = Cloud::random(50, [0.0; 3], [0.002; 3], 5e-4, 5);
-    let mut dep = Depositor::new(&g);
-    let mut f = DemFields::new(g.n_cells());
-    let e = dep
-        .deposit(&g, &cloud.particles(), &DepositOptions::default(), &mut f)
-        .unwrap_err()
-        .to_string();
+    let e = deposition_error(&g, &cloud);
     assert!(e.contains("exceeds the grid's capacity"), "{e}");
 }
 
