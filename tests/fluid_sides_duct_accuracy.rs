@@ -314,20 +314,6 @@ fn native(n: usize) -> Run {
     )
 }
 
-fn sh(cmd: &mut Command, what: &str) -> String {
-    let out = cmd
-        .output()
-        .unwrap_or_else(|e| panic!("{what}: could not start: {e}"));
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(
-        out.status.success(),
-        "{what} failed ({}):\n{stdout}\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
-    stdout
-}
-
 fn openfoam(n: usize) -> Run {
     let sc = scene(n);
     let np = threads();
@@ -343,56 +329,17 @@ fn openfoam(n: usize) -> Run {
         );
     }
     let t0 = Instant::now();
-    sh(
-        Command::new("python3")
-            .arg(root().join("openfoam_case/generate_case.py"))
-            .arg(&sc)
-            .arg(&case)
-            .args(["--np", &np.to_string()]),
-        "generate_case.py",
-    );
-    sh(
-        Command::new(root().join("scripts/openfoam_mesh.sh")).arg(&case),
-        "openfoam_mesh.sh",
-    );
-    let of = root().join("scripts/openfoam_run.sh");
-    if np > 1 {
-        sh(
-            Command::new(&of)
-                .args(["decomposePar", "-force", "-case"])
-                .arg(&case),
-            "decomposePar",
-        );
-    }
+    foam::generate_and_mesh(&root(), &sc, &case, np);
+    foam::decompose(&root(), &case, np);
     let prep = t0.elapsed().as_secs_f64();
     let cpu0 = cpu_seconds(true);
     let t1 = Instant::now();
-    let log = if np > 1 {
-        sh(
-            Command::new(&of)
-                .args([
-                    "mpirun",
-                    "-np",
-                    &np.to_string(),
-                    "jetbedFoam",
-                    "-parallel",
-                    "-case",
-                ])
-                .arg(&case),
-            "mpirun jetbedFoam",
-        )
-    } else {
-        sh(
-            Command::new(&of).args(["jetbedFoam", "-case"]).arg(&case),
-            "jetbedFoam",
-        )
-    };
+    let log = foam::run_jetbedfoam(&root(), &case, np);
     let wall = t1.elapsed().as_secs_f64();
     let cpu = cpu_seconds(true) - cpu0;
-    assert!(log.contains("End"), "jetbedFoam did not finish:\n{log}");
     if np > 1 {
-        sh(
-            Command::new(&of)
+        foam::run_command(
+            Command::new(root().join("scripts/openfoam_run.sh"))
                 .args(["reconstructPar", "-case"])
                 .arg(&case),
             "reconstructPar",
@@ -428,7 +375,7 @@ fn order(coarse: f64, fine: f64) -> f64 {
 
 #[test]
 fn square_duct_profile_against_the_series_both_sides() {
-    sh(
+    foam::run_command(
         &mut Command::new(root().join("scripts/setup_openfoam.sh")),
         "setup_openfoam.sh",
     );

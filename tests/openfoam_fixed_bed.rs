@@ -20,6 +20,9 @@
 //!
 //! Run: `CARGO_TARGET_DIR=target/openfoam-helper cargo test --release --test openfoam_fixed_bed`.
 
+mod coupled_common;
+
+use coupled_common::foam;
 use std::fs::OpenOptions;
 use std::io::Write;
 use std::path::PathBuf;
@@ -28,21 +31,6 @@ use std::time::Instant;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn run(cmd: &mut Command, what: &str) -> String {
-    let out = cmd
-        .output()
-        .unwrap_or_else(|e| panic!("{what}: could not start: {e}"));
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    if !out.status.success() {
-        panic!(
-            "{what} failed ({}):\n{stdout}\n{}",
-            out.status,
-            String::from_utf8_lossy(&out.stderr)
-        );
-    }
-    stdout
 }
 
 /// Last row's last column of an OpenFOAM function-object .dat file (time, area, value).
@@ -72,53 +60,17 @@ fn fixed_bed_pressure_drop_matches_momentum_balance_np2() {
 }
 
 fn fixed_bed(np: usize) {
-    run(
+    foam::run_command(
         &mut Command::new(root().join("scripts/setup_openfoam.sh")),
         "setup_openfoam.sh",
     );
     let case = root().join(format!("target/openfoam/cases/test_fixed_bed_np{np}"));
-    run(
-        Command::new("python3")
-            .arg(root().join("openfoam_case/generate_case.py"))
-            .arg(root().join("openfoam_case/scenes/fixed_bed_column.toml"))
-            .arg(&case)
-            .args(["--np", &np.to_string()]),
-        "generate_case.py",
-    );
-    run(
-        Command::new(root().join("scripts/openfoam_mesh.sh")).arg(&case),
-        "openfoam_mesh.sh",
-    );
-    let of = root().join("scripts/openfoam_run.sh");
+    let scene = root().join("openfoam_case/scenes/fixed_bed_column.toml");
+    foam::generate_and_mesh(&root(), &scene, &case, np);
     let t0 = Instant::now();
-    let log = if np > 1 {
-        run(
-            Command::new(&of)
-                .args(["decomposePar", "-force", "-case"])
-                .arg(&case),
-            "decomposePar",
-        );
-        run(
-            Command::new(&of)
-                .args([
-                    "mpirun",
-                    "-np",
-                    &np.to_string(),
-                    "jetbedFoam",
-                    "-parallel",
-                    "-case",
-                ])
-                .arg(&case),
-            "mpirun jetbedFoam",
-        )
-    } else {
-        run(
-            Command::new(&of).args(["jetbedFoam", "-case"]).arg(&case),
-            "jetbedFoam",
-        )
-    };
+    foam::decompose(&root(), &case, np);
+    foam::run_jetbedfoam(&root(), &case, np);
     let wall_s = t0.elapsed().as_secs_f64();
-    assert!(log.contains("End"), "jetbedFoam did not finish:\n{log}");
 
     let (eps, beta, us, rho, g, h) = (0.4_f64, 5000.0_f64, 0.5_f64, 1.2_f64, 9.81_f64, 0.1_f64);
     let reference = (beta * us / (eps * eps) + rho * g) * h;
@@ -160,31 +112,16 @@ fn fixed_bed(np: usize) {
 /// solvers' tolerance is left: 1e-6 relative.
 #[test]
 fn draining_bed_outflow_matches_continuity() {
-    run(
+    foam::run_command(
         &mut Command::new(root().join("scripts/setup_openfoam.sh")),
         "setup_openfoam.sh",
     );
     let case = root().join("target/openfoam/cases/test_draining_bed");
-    run(
-        Command::new("python3")
-            .arg(root().join("openfoam_case/generate_case.py"))
-            .arg(root().join("openfoam_case/scenes/draining_bed_column.toml"))
-            .arg(&case),
-        "generate_case.py",
-    );
-    run(
-        Command::new(root().join("scripts/openfoam_mesh.sh")).arg(&case),
-        "openfoam_mesh.sh",
-    );
+    let scene = root().join("openfoam_case/scenes/draining_bed_column.toml");
+    foam::generate_and_mesh(&root(), &scene, &case, 1);
     let t0 = Instant::now();
-    let log = run(
-        Command::new(root().join("scripts/openfoam_run.sh"))
-            .args(["jetbedFoam", "-case"])
-            .arg(&case),
-        "jetbedFoam",
-    );
+    foam::run_jetbedfoam(&root(), &case, 1);
     let wall_s = t0.elapsed().as_secs_f64();
-    assert!(log.contains("End"), "jetbedFoam did not finish:\n{log}");
     let (us, area, height, rate) = (0.5_f64, 1e-4_f64, 0.1_f64, -1.0_f64);
     let reference = us * area - rate * area * height;
     let q_out = last_value(&case.join("postProcessing/outletFlow/0/surfaceFieldValue.dat"));

@@ -90,3 +90,78 @@ pub fn time_fields(case: &Path) -> Vec<Vtk> {
         })
         .collect()
 }
+
+/// Runs `cmd` to the end and returns its stdout; panics with `what`, the exit status and both
+/// outputs if it cannot start or fails.
+pub fn run_command(cmd: &mut std::process::Command, what: &str) -> String {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("{what}: could not start: {e}"));
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "{what} failed ({}):\n{stdout}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
+}
+
+/// A standalone (no DEM side) OpenFOAM case of `scene` in `case` for `np` ranks:
+/// openfoam_case/generate_case.py, then scripts/openfoam_mesh.sh.
+pub fn generate_and_mesh(root: &Path, scene: &Path, case: &Path, np: usize) {
+    run_command(
+        std::process::Command::new("python3")
+            .arg(root.join("openfoam_case/generate_case.py"))
+            .arg(scene)
+            .arg(case)
+            .args(["--np", &np.to_string()]),
+        "generate_case.py",
+    );
+    run_command(
+        std::process::Command::new(root.join("scripts/openfoam_mesh.sh")).arg(case),
+        "openfoam_mesh.sh",
+    );
+}
+
+/// `decomposePar -force` of `case` (for `np` > 1 ranks; nothing for 1).
+pub fn decompose(root: &Path, case: &Path, np: usize) {
+    if np > 1 {
+        run_command(
+            std::process::Command::new(root.join("scripts/openfoam_run.sh"))
+                .args(["decomposePar", "-force", "-case"])
+                .arg(case),
+            "decomposePar",
+        );
+    }
+}
+
+/// Runs jetbedFoam on `case`, serial or `mpirun -np np ... -parallel`, and returns its log;
+/// panics unless it finished (the log's `End`).
+pub fn run_jetbedfoam(root: &Path, case: &Path, np: usize) -> String {
+    let of = root.join("scripts/openfoam_run.sh");
+    let log = if np > 1 {
+        run_command(
+            std::process::Command::new(&of)
+                .args([
+                    "mpirun",
+                    "-np",
+                    &np.to_string(),
+                    "jetbedFoam",
+                    "-parallel",
+                    "-case",
+                ])
+                .arg(case),
+            "mpirun jetbedFoam",
+        )
+    } else {
+        run_command(
+            std::process::Command::new(&of)
+                .args(["jetbedFoam", "-case"])
+                .arg(case),
+            "jetbedFoam",
+        )
+    };
+    assert!(log.contains("End"), "jetbedFoam did not finish:\n{log}");
+    log
+}
