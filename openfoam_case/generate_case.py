@@ -127,6 +127,7 @@ class Case:
     max_co: float
     write_interval: float
     side_walls: str = "noSlip"
+    y_ends: str = "inflow_outlet"      # box: "inflow_outlet" or "periodic" (cyclic inlet/outlet pair)
     width: float = 0.0
     max_depth: float = 0.0
     jet_model: str = "none"
@@ -146,6 +147,7 @@ class Case:
     eps_rate: float = 0.0
     voidage_rate: bool = True
     inlet_ramp: list = field(default_factory=list)
+    taylor_green: tuple | None = None   # (amplitude m/s, wavelength m) of [fluid.taylor_green]
 
     @property
     def length(self):
@@ -166,7 +168,7 @@ def read_scene(path: Path, dx_override=None, jets_override=None, np_override=Non
     _unknown(fl, {"solver", "density", "viscosity", "superficial_velocity", "gravity", "end_time",
                   "dt", "max_courant", "write_interval", "n_outer_correctors", "n_correctors",
                   "n_procs", "grid", "geometry", "jets", "monitors", "fixed_bed",
-                  "inlet_ramp", "native", "openfoam"}, "fluid")
+                  "inlet_ramp", "native", "openfoam", "taylor_green"}, "fluid")
     g = fl.get("grid")
     if not isinstance(g, dict):
         raise SceneError("missing table [fluid.grid] (origin, dx, cells: the coupling grid)")
@@ -277,11 +279,27 @@ def read_scene(path: Path, dx_override=None, jets_override=None, np_override=Non
         if case.beta < 0:
             raise SceneError(f"`fluid.fixed_bed.beta` = {case.beta}: must be >= 0")
 
+    tg = fl.get("taylor_green")
+    if tg is not None:
+        case.taylor_green = read_taylor_green(tg, case)
+
     if kind == "box":
-        _unknown(geo, {"kind", "side_walls"}, "fluid.geometry")
+        _unknown(geo, {"kind", "side_walls", "y_ends"}, "fluid.geometry")
         case.side_walls = _get(geo, "side_walls", "fluid.geometry", str, "noSlip")
         if case.side_walls not in ("noSlip", "slip"):
             raise SceneError(f"`fluid.geometry.side_walls` = {case.side_walls!r}: allowed \"noSlip\", \"slip\"")
+        case.y_ends = _get(geo, "y_ends", "fluid.geometry", str, "inflow_outlet")
+        if case.y_ends not in ("inflow_outlet", "periodic"):
+            raise SceneError(f"`fluid.geometry.y_ends` = {case.y_ends!r}: allowed \"inflow_outlet\", \"periodic\"")
+        if case.y_ends == "periodic":
+            # as the native side (fluid/src/case.rs): a periodic column has no inflow and no head
+            why = "allowed 0 with fluid.geometry.y_ends = \"periodic\" (no inflow, no hydrostatic head)"
+            if case.inlet_velocity != 0:
+                raise SceneError(f"`fluid.superficial_velocity` = {case.inlet_velocity}: {why}")
+            if case.gravity[1] != 0:
+                raise SceneError(f"`fluid.gravity[1]` = {case.gravity[1]}: {why}")
+            if case.inlet_ramp:
+                raise SceneError("`fluid.inlet_ramp`: allowed only without fluid.geometry.y_ends = \"periodic\"")
         if "jets" in fl:
             raise SceneError("[fluid.jets] is only allowed with fluid.geometry.kind = \"jet_bed\"")
     else:
@@ -323,6 +341,48 @@ def read_scene(path: Path, dx_override=None, jets_override=None, np_override=Non
         if not origin[1] + 2 * dx < case.tap_elevation < origin[1] + L[1] - 2 * dx:
             raise SceneError(f"`fluid.monitors.pressure_tap_elevation` = {case.tap_elevation}: must lie inside the domain, 2 dx from its ends")
     return case
+
+
+def read_taylor_green(tg, case: Case) -> tuple:
+    """`[fluid.taylor_green]` (amplitude A m/s, wavelength m): the initial Taylor-Green vortex array
+    in the x-z plane, checked as the native side does (fluid/src/initial.rs): A and the wavelength
+    finite and > 0, a box column, x and z lengths whole multiples of half the wavelength."""
+    if not isinstance(tg, dict):
+        raise SceneError("`fluid.taylor_green`: a table (amplitude, wavelength)")
+    _unknown(tg, {"amplitude", "wavelength"}, "fluid.taylor_green")
+    a = _get(tg, "amplitude", "fluid.taylor_green", float)
+    lam = _get(tg, "wavelength", "fluid.taylor_green", float)
+    if not (math.isfinite(a) and a > 0):
+        raise SceneError(f"`fluid.taylor_green.amplitude` = {a}: allowed finite and > 0 (m/s)")
+    if not (math.isfinite(lam) and lam > 0):
+        raise SceneError(f"`fluid.taylor_green.wavelength` = {lam}: allowed finite and > 0 (m)")
+    if case.kind != "box":
+        raise SceneError("`fluid.taylor_green`: allowed with fluid.geometry.kind = \"box\" only")
+    for axis, name in ((0, "x"), (2, "z")):
+        L = case.dx * case.cells[axis]
+        halves = L / (0.5 * lam)
+        if abs(halves - round(halves)) > 1e-6 * max(halves, 1.0) or round(halves) < 1:
+            raise SceneError(f"`fluid.taylor_green.wavelength` = {lam}: allowed 2 L / m for a whole m >= 1, "
+                             f"L = {L:.12g} m the domain's {name} length (the side walls must lie on the vortex cells' edges)")
+    return (a, lam)
+
+
+def taylor_green_cells(case: Case) -> list:
+    """The initial velocity of every cell (blockMesh order: x fastest, then y, then z), as
+    fluid/src/initial.rs sets it: u_x = A sin(k x) cos(k z), u_z = -A cos(k x) sin(k z) about
+    the grid origin, k = 2 pi / wavelength, u_y the interstitial inflow velocity."""
+    a, lam = case.taylor_green
+    k = 2 * math.pi / lam
+    nx, ny, nz = case.cells
+    uy = case.inlet_velocity / case.eps_g
+    out = []
+    for kk in range(nz):
+        z = (kk + 0.5) * case.dx
+        for _ in range(ny):
+            for i in range(nx):
+                x = (i + 0.5) * case.dx
+                out.append((a * math.sin(k * x) * math.cos(k * z), uy, -a * math.cos(k * x) * math.sin(k * z)))
+    return out
 
 
 def layout_jets(case: Case, cx: float):
@@ -545,8 +605,16 @@ def block_mesh_dict(case: Case) -> str:
     x1, y1, z1 = o[0] + L[0], o[1] + L[1], o[2] + L[2]
     if case.kind == "box":
         side = "wall"
-        patches = f"""    inlet  {{ type patch; faces ((1 5 4 0)); }}
-    outlet {{ type patch; faces ((3 7 6 2)); }}
+        if case.y_ends == "periodic":
+            # the column's ends joined: a translational cyclic pair (the same faces, 1 Ly apart)
+            ends = """    inlet  { type cyclic; neighbourPatch outlet; faces ((1 5 4 0)); }
+    outlet { type cyclic; neighbourPatch inlet; faces ((3 7 6 2)); }
+"""
+        else:
+            ends = """    inlet  { type patch; faces ((1 5 4 0)); }
+    outlet { type patch; faces ((3 7 6 2)); }
+"""
+        patches = ends + f"""
     walls  {{ type {side}; faces ((0 4 7 3) (2 6 5 1) (0 3 2 1) (4 5 6 7)); }}
 """
     else:
@@ -937,12 +1005,15 @@ def fields(case: Case, scene: str, root: Path):
     # Inflow: uniform superficial velocity U_s at y = 0. The solver's U is the interstitial gas
     # velocity, so its inlet value is U_s / eps_g(inlet face); the solver sets it every step
     # from `superficialVelocity` (see openfoam_case/solver/jetbedFoam/README in docs/openfoam.md).
-    foam_file(z / "U", "volVectorField", "U", f"""
-dimensions      [0 1 -1 0 0 0 0];
-internalField   uniform (0 {Us / case.eps_g:.12g} 0);
-boundaryField
-{{
-    inlet
+    if case.taylor_green is None:
+        internal = f"uniform (0 {Us / case.eps_g:.12g} 0)"
+    else:
+        cells = taylor_green_cells(case)
+        rows = "\n".join(f"({u:.17g} {v:.17g} {w:.17g})" for u, v, w in cells)
+        internal = f"nonuniform List<vector>\n{len(cells)}\n(\n{rows}\n)\n"
+    periodic = case.kind == "box" and case.y_ends == "periodic"
+    cyclic = "    inlet  { type cyclic; }\n    outlet { type cyclic; }\n"
+    ends_u = cyclic if periodic else f"""    inlet
     {{
         type            fixedValue;
         value           uniform (0 {Us / case.eps_g:.12g} 0);
@@ -952,7 +1023,16 @@ boundaryField
         type            pressureInletOutletVelocity;
         value           uniform (0 0 0);
     }}
-{wall_u}{jets_u}}}
+"""
+    ends_p = cyclic if periodic else """    inlet           { type fixedFluxPressure; value uniform 0; }
+    outlet          { type fixedValue; value uniform 0; }
+"""
+    foam_file(z / "U", "volVectorField", "U", f"""
+dimensions      [0 1 -1 0 0 0 0];
+internalField   {internal};
+boundaryField
+{{
+{ends_u}{wall_u}{jets_u}}}
 """, scene, "0")
     foam_file(z / "p", "volScalarField", "p", f"""
 // Pressure in Pa (not kinematic): the momentum equation is divided by rho_g in the solver.
@@ -960,9 +1040,7 @@ dimensions      [1 -1 -2 0 0 0 0];
 internalField   uniform 0;
 boundaryField
 {{
-    inlet           {{ type fixedFluxPressure; value uniform 0; }}
-    outlet          {{ type fixedValue; value uniform 0; }}
-    "(walls|front|back|sideLeft|sideRight|bed)" {{ type fixedFluxPressure; value uniform 0; }}
+{ends_p}    "(walls|front|back|sideLeft|sideRight|bed)" {{ type fixedFluxPressure; value uniform 0; }}
 {"".join(f"    {j.name} {{ type fixedFluxPressure; value uniform 0; }}" + chr(10) for j in case.jets)}}}
 """, scene, "0")
     for name, cls, dim, val in (("eps_g", "volScalarField", "[0 0 0 0 0 0 0]", f"{case.eps_g:.12g}"),
@@ -975,7 +1053,7 @@ internalField   uniform {val};
 boundaryField
 {{
     ".*" {{ type zeroGradient; }}
-}}
+{cyclic if periodic else ""}}}
 """, scene, "0")
 
 
@@ -1118,8 +1196,7 @@ voidageRateInContinuity {"true" if case.voidage_rate else "false"};
 // Uniform superficial velocity U_s at these patches; the solver sets U_b = U_s / eps_g,b each step.
 superficialInlets
 {{
-    inlet       {inlet_function(case)};
-}}
+{"" if case.y_ends == "periodic" else f"    inlet       {inlet_function(case)};{chr(10)}"}}}
 """, scene, "constant")
     info = {"scene": str(scene_path), "kind": case.kind, "origin": case.origin, "dx": case.dx,
             "cells": case.cells, "n_procs": case.n_procs, "jet_model": case.jet_model}

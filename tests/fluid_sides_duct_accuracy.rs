@@ -53,10 +53,9 @@
 
 mod coupled_common;
 
-use coupled_common::{foam, record, root, vtk_files, Vtk};
+use coupled_common::standalone::{self, order, YCells};
+use coupled_common::{record, root, Vtk};
 use std::path::PathBuf;
-use std::process::Command;
-use std::time::{Duration, Instant};
 
 /// Inflow (superficial = interstitial, eps_g = 1) velocity of the scene (m/s).
 const U: f64 = 0.05;
@@ -162,7 +161,7 @@ fn analyse(
     );
     let last = &fields[fields.len() - 1];
     let prev = &fields[fields.len() - 2];
-    assert_eq!(last.counts[0], n);
+    assert_eq!([last.counts[0], last.counts[2]], [n, n], "square duct");
     let j = last.counts[1] / 2;
     let got = layer(last, j);
     let before = layer(prev, j);
@@ -208,153 +207,31 @@ fn analyse(
     }
 }
 
-/// User + system CPU seconds of this process (`children` false) or of its waited-for
-/// children (`true`), from /proc/self/stat (clock ticks of 1/100 s).
-fn cpu_seconds(children: bool) -> f64 {
-    let s = std::fs::read_to_string("/proc/self/stat").expect("/proc/self/stat");
-    // fields after the command name in parentheses: state is field 3; utime 14, stime 15,
-    // cutime 16, cstime 17 (1-based)
-    let rest = &s[s.rfind(')').unwrap() + 2..];
-    let f: Vec<f64> = rest
-        .split_whitespace()
-        .map(|x| x.parse().unwrap_or(0.0))
-        .collect();
-    let (a, b) = if children { (13, 14) } else { (11, 12) };
-    (f[a] + f[b]) / 100.0
-}
-
-/// `JETBED_REUSE_RUNS` (development aid, as the coupled validations): re-check the runs already
-/// in target/ without running them again (steps 0, times NaN).
-fn reuse() -> bool {
-    std::env::var_os("JETBED_REUSE_RUNS").is_some()
-}
-
 fn threads() -> usize {
-    std::env::var("JETBED_DUCT_THREADS")
-        .ok()
-        .map(|s| s.parse().expect("JETBED_DUCT_THREADS: a number"))
-        .unwrap_or(1)
+    standalone::threads("JETBED_DUCT_THREADS")
 }
 
-/// The scene at `n` cells across (same lengths), written to target/validation/duct/.
 fn scene(n: usize) -> PathBuf {
-    let src = root().join("scenes/validation/duct.toml");
-    let mut t: toml::Table = toml::from_str(&std::fs::read_to_string(&src).unwrap()).unwrap();
-    let grid = t["fluid"]["grid"].as_table().unwrap().clone();
-    let dx0 = grid["dx"].as_float().unwrap();
-    let c: Vec<i64> = grid["cells"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_integer().unwrap())
-        .collect();
-    assert_eq!(c[0], c[2], "square duct");
-    let f = c[0] as f64 / n as f64;
-    let cells: Vec<i64> = c.iter().map(|&m| (m as f64 / f).round() as i64).collect();
-    assert!(
-        cells
-            .iter()
-            .zip(&c)
-            .all(|(&m, &m0)| (m as f64 * f - m0 as f64).abs() < 1e-9),
-        "the scene's cells {c:?} are not divisible to {n} across"
-    );
-    let g = t
-        .get_mut("fluid")
-        .unwrap()
-        .as_table_mut()
-        .unwrap()
-        .get_mut("grid")
-        .unwrap()
-        .as_table_mut()
-        .unwrap();
-    g.insert("dx".into(), toml::Value::Float(dx0 * f));
-    g.insert(
-        "cells".into(),
-        toml::Value::Array(cells.into_iter().map(toml::Value::Integer).collect()),
-    );
-    let dir = root().join("target/validation/duct");
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(format!("duct_{n}.toml"));
-    std::fs::write(&path, toml::to_string(&t).unwrap()).unwrap();
-    path
-}
-
-fn native(n: usize) -> Run {
-    let sc = scene(n);
-    let out = root().join(format!("target/validation/duct/native_{n}/fluid"));
-    if reuse() && out.join("vtk").exists() {
-        let f = vtk_files(out.parent().unwrap());
-        return analyse("native", n, &f, 0, f64::NAN, f64::NAN);
-    }
-    let _ = std::fs::remove_dir_all(&out);
-    let opts = fluid::run::RunOptions {
-        case: sc,
-        out: out.clone(),
-        run: None,
-        resume: None,
-        max_steps: None,
-        peer_timeout: Duration::from_secs(3),
-    };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads())
-        .build()
-        .unwrap();
-    let cpu0 = cpu_seconds(false);
-    let s = pool
-        .install(|| fluid::run::run(&opts))
-        .unwrap_or_else(|e| panic!("native duct {n}: {e}"));
-    let cpu = cpu_seconds(false) - cpu0;
-    analyse(
-        "native",
+    standalone::rescaled_scene(
+        "scenes/validation/duct.toml",
         n,
-        &vtk_files(out.parent().unwrap()),
-        s.steps,
-        s.wall_s,
-        cpu,
+        "duct",
+        "duct",
+        YCells::Scaled,
     )
 }
 
+fn native(n: usize) -> Run {
+    let out = root().join(format!("target/validation/duct/native_{n}/fluid"));
+    let r = standalone::native(&scene(n), &out, threads(), &format!("duct {n}"));
+    analyse("native", n, &r.fields, r.steps, r.wall_s, r.cpu_s)
+}
+
 fn openfoam(n: usize) -> Run {
-    let sc = scene(n);
     let np = threads();
     let case = root().join(format!("target/openfoam/cases/duct_{n}_np{np}"));
-    if reuse() && case.join("case.json").exists() {
-        return analyse(
-            "openfoam",
-            n,
-            &foam::time_fields(&case),
-            0,
-            f64::NAN,
-            f64::NAN,
-        );
-    }
-    let t0 = Instant::now();
-    foam::generate_and_mesh(&root(), &sc, &case, np);
-    foam::decompose(&root(), &case, np);
-    let prep = t0.elapsed().as_secs_f64();
-    let cpu0 = cpu_seconds(true);
-    let t1 = Instant::now();
-    let log = foam::run_jetbedfoam(&root(), &case, np);
-    let wall = t1.elapsed().as_secs_f64();
-    let cpu = cpu_seconds(true) - cpu0;
-    if np > 1 {
-        foam::run_command(
-            Command::new(root().join("scripts/openfoam_run.sh"))
-                .args(["reconstructPar", "-case"])
-                .arg(&case),
-            "reconstructPar",
-        );
-    }
-    let steps = log
-        .lines()
-        .filter(|l| {
-            l.strip_prefix("Time = ")
-                .and_then(|t| t.trim().parse::<f64>().ok())
-                .is_some_and(|t| t > 0.0)
-        })
-        .count() as u64;
-    println!("openfoam {n}: case generation + blockMesh {prep:.1} s (not timed below)");
-    analyse("openfoam", n, &foam::time_fields(&case), steps, wall, cpu)
+    let r = standalone::openfoam(&scene(n), &case, np, &format!("duct {n}"));
+    analyse("openfoam", n, &r.fields, r.steps, r.wall_s, r.cpu_s)
 }
 
 /// U D / nu of the scene (checks that its inflow is [`U`]).
@@ -369,16 +246,9 @@ fn reynolds() -> f64 {
     U * d * num(&f["density"]) / num(&f["viscosity"])
 }
 
-fn order(coarse: f64, fine: f64) -> f64 {
-    (coarse / fine).ln() / 2.0_f64.ln()
-}
-
 #[test]
 fn square_duct_profile_against_the_series_both_sides() {
-    foam::run_command(
-        &mut Command::new(root().join("scripts/setup_openfoam.sh")),
-        "setup_openfoam.sh",
-    );
+    standalone::setup_openfoam();
     let mut runs = vec![];
     for &n in &GRIDS {
         runs.push(native(n));

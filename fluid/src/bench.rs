@@ -113,6 +113,7 @@ pub fn jet_case(cells: usize) -> FluidCase {
         geometry: GeometryCase {
             kind: GeometryKind::JetBed,
             side_walls: None,
+            y_ends: None,
             width: Some(0.2858),
             max_depth: Some(0.15169),
         },
@@ -132,6 +133,7 @@ pub fn jet_case(cells: usize) -> FluidCase {
         native: Some(NativeCase::default()),
         inlet_ramp: None,
         openfoam: None,
+        taylor_green: None,
     }
 }
 

@@ -12,6 +12,7 @@
 
 use crate::error::{out_of_range, FluidError, Result};
 use crate::geometry::{Geometry, LevelSet};
+use crate::initial::TaylorGreenCase;
 use crate::solver::{
     Advection, Boundaries, FaceBc, FluidParams, InflowPatch, Limiter, Solver, WallInflow,
 };
@@ -78,6 +79,8 @@ pub struct FluidCase {
     /// OpenFOAM-side switches (`[fluid.openfoam]`): checked for unknown keys and types so that a
     /// scene is valid for both fluid sides, otherwise ignored here.
     pub openfoam: Option<OpenFoamCase>,
+    /// Initial velocity field: the Taylor-Green vortex array (box columns only; default rest).
+    pub taylor_green: Option<TaylorGreenCase>,
 }
 
 /// `[fluid.openfoam]`: switches of the OpenFOAM side (openfoam_case/generate_case.py). The native
@@ -190,6 +193,17 @@ pub enum SideWalls {
     Slip,
 }
 
+/// Ends of a box column along y.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum YEnds {
+    /// Uniform superficial inflow at y = 0, pressure outlet at the top (the default).
+    InflowOutlet,
+    /// Periodic: the top joined to the bottom (no inflow, no hydrostatic head; for verification
+    /// fields such as the Taylor-Green vortex).
+    Periodic,
+}
+
 /// `[fluid.geometry]`.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -198,6 +212,8 @@ pub struct GeometryCase {
     pub kind: GeometryKind,
     /// Box only: side walls (default noSlip).
     pub side_walls: Option<SideWalls>,
+    /// Box only: the column's ends along y (default inflow at the bottom, outlet at the top).
+    pub y_ends: Option<YEnds>,
     /// Jet bed: W (m), the ellipse semi-axis along x is W/2.
     pub width: Option<f64>,
     /// Jet bed: D_mx (m), the semi-axis along z.
@@ -384,6 +400,11 @@ impl FluidCase {
         })?;
         let mut s = self.build_solver()?;
         s.advection = advection;
+        if let Some(tg) = &self.taylor_green {
+            tg.validate(self)?;
+            let eps = self.fixed_bed.as_ref().map_or(1.0, |f| f.eps_g);
+            tg.apply(&mut s, self.superficial_velocity / eps);
+        }
         Ok(s)
     }
 
@@ -395,6 +416,34 @@ impl FluidCase {
         self.native
             .as_ref()
             .map_or(Ok(Advection::default()), NativeCase::advection)
+    }
+
+    /// A periodic column has no inflow and no hydrostatic head: `superficial_velocity`,
+    /// `gravity[1]` must be 0 and `[fluid.inlet_ramp]` absent.
+    fn check_periodic_ends(&self) -> Result<()> {
+        let why = "0 with fluid.geometry.y_ends = \"periodic\" (no inflow, no hydrostatic head)";
+        if self.superficial_velocity != 0.0 {
+            return Err(out_of_range(
+                "fluid.superficial_velocity (m/s)",
+                self.superficial_velocity,
+                why,
+            ));
+        }
+        if self.gravity[1] != 0.0 {
+            return Err(out_of_range(
+                "fluid.gravity[1] (m/s^2)",
+                self.gravity[1],
+                why,
+            ));
+        }
+        if self.inlet_ramp.is_some() {
+            return Err(out_of_range(
+                "fluid.inlet_ramp (table)",
+                f64::NAN,
+                "absent with fluid.geometry.y_ends = \"periodic\"",
+            ));
+        }
+        Ok(())
     }
 
     fn build_solver(&self) -> Result<Solver> {
@@ -425,11 +474,18 @@ impl FluidCase {
                     SideWalls::NoSlip => FaceBc::Wall,
                     SideWalls::Slip => FaceBc::Slip,
                 };
+                let ends = match self.geometry.y_ends.unwrap_or(YEnds::InflowOutlet) {
+                    YEnds::InflowOutlet => [inflow, FaceBc::Outlet],
+                    YEnds::Periodic => {
+                        self.check_periodic_ends()?;
+                        [FaceBc::Periodic; 2]
+                    }
+                };
                 let geom = Geometry::new(&LevelSet::All, g.origin, g.dx, g.cells)?;
                 Solver::new(
                     geom,
                     Boundaries {
-                        sides: [[wall, wall], [inflow, FaceBc::Outlet], [wall, wall]],
+                        sides: [[wall, wall], ends, [wall, wall]],
                         patches: vec![],
                         wall_inflows: vec![],
                     },
@@ -437,6 +493,13 @@ impl FluidCase {
                 )
             }
             GeometryKind::JetBed => {
+                if self.geometry.y_ends.is_some() {
+                    return Err(out_of_range(
+                        "fluid.geometry.y_ends (jet_bed)",
+                        f64::NAN,
+                        "only with fluid.geometry.kind = \"box\"",
+                    ));
+                }
                 let w = self.geometry.width.ok_or_else(|| {
                     out_of_range("fluid.geometry.width (m)", f64::NAN, "required for jet_bed")
                 })?;

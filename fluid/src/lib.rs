@@ -6,6 +6,7 @@
 //! * [`mod@bench`] - the `fluid` benchmark (single-phase jet into the bed, cell_steps_per_s).
 //! * [`case`] - the scene's `[fluid]` table (same keys as the OpenFOAM side) and the jet layout.
 //! * [`geometry`] - level sets and cut-cell moments (volume and area fractions, wall patches).
+//! * [`initial`] - initial velocity fields other than rest (the Taylor-Green vortex).
 //! * [`monitors`] - pressure tap, inlet/outlet pressure and flows as CSV.
 //! * [`output`] - VTK field files and checkpoints.
 //! * [`poisson`] - multigrid-preconditioned CG for the pressure equation.
@@ -22,6 +23,7 @@ pub mod bench;
 pub mod case;
 pub mod error;
 pub mod geometry;
+pub mod initial;
 pub mod monitors;
 pub mod output;
 pub mod poisson;

@@ -12,6 +12,7 @@ pub mod foam;
 pub mod network;
 pub mod settling;
 pub mod spectrum;
+pub mod standalone;
 pub mod umf;
 
 use std::io::Write;
