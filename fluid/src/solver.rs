@@ -679,22 +679,53 @@ impl Solver {
     }
 
     /// Stable time step for the current velocities (s): the positivity limit of the explicit
-    /// advection plus diffusion, `cfl / (f sum_a max|u_a| / dx + 6 nu / dx^2)` with `f` the
-    /// scheme's [`Advection::courant_factor`], including the inflow velocities, capped at
-    /// `dt_max`.
+    /// advection plus diffusion, `cfl / (f max_c sum_a |u_a|_c / dx + 6 nu / dx^2)` with `f` the
+    /// scheme's [`Advection::courant_factor`] and `|u_a|_c` the largest of the cell's velocity
+    /// component and its two face velocities along axis `a`, each face's weighted by
+    /// `eps_f / eps_c` as in the advective rate (the per-cell Courant number of the fluxes
+    /// through its faces), the inflow velocities included, capped at `dt_max`.
     pub fn stable_dt(&self) -> f64 {
-        let mut umax = [0.0f64; 3];
-        for a in 0..3 {
-            let m1 = self.state.uf[a]
-                .par_iter()
-                .map(|v| v.abs())
-                .reduce(|| 0.0, f64::max);
-            let m2 = self.state.u[a]
-                .par_iter()
-                .map(|v| v.abs())
-                .reduce(|| 0.0, f64::max);
-            umax[a] = m1.max(m2);
-        }
+        let g = &self.geom;
+        let counts = g.counts;
+        let [nx, ny, _] = counts;
+        let (u, uf, eps) = (&self.state.u, &self.state.uf, &self.state.eps);
+        let cell_speed = (0..g.n_cells())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|c| {
+                if g.kappa[c] == 0.0 {
+                    return 0.0;
+                }
+                let (i, row) = (c % nx, c / nx);
+                let ijk = [i, row % ny, row / ny];
+                let fx = i + (nx + 1) * row;
+                let fy = i + nx * (ijk[1] + (ny + 1) * ijk[2]);
+                let faces = [(fx, 1), (fy, nx), (c, nx * ny)];
+                let strides = [1, nx, nx * ny];
+                // a face's flux enters the cell's rate as eps_f |u_f| / eps_c (Model A)
+                let ratio = |a: usize, hi: bool| {
+                    let inside = if hi {
+                        ijk[a] + 1 < counts[a]
+                    } else {
+                        ijk[a] > 0
+                    };
+                    if !inside {
+                        return 1.0;
+                    }
+                    let nb = if hi { c + strides[a] } else { c - strides[a] };
+                    0.5 * (1.0 + eps[nb] / eps[c])
+                };
+                (0..3)
+                    .map(|a| {
+                        let (f, step) = faces[a];
+                        u[a][c]
+                            .abs()
+                            .max(ratio(a, false) * uf[a][f].abs())
+                            .max(ratio(a, true) * uf[a][f + step].abs())
+                    })
+                    .sum::<f64>()
+            })
+            .reduce(|| 0.0, f64::max);
         // inflows not yet in the face field (first step)
         let mut uin = 0.0f64;
         for a in 0..3 {
@@ -721,7 +752,7 @@ impl Solver {
                 wall_u = wall_u.max(v.abs());
             }
         }
-        let adv = (umax[0] + umax[1] + umax[2]).max(uin / eps_min).max(wall_u) / dx;
+        let adv = cell_speed.max(uin / eps_min).max(wall_u) / dx;
         let dt = self.params.cfl / (self.advection.courant_factor() * adv + 6.0 * nu / (dx * dx));
         dt.min(self.params.dt_max)
     }
