@@ -16,6 +16,7 @@ use crate::initial::TaylorGreenCase;
 use crate::solver::{
     Advection, Boundaries, FaceBc, FluidParams, InflowPatch, Limiter, Solver, WallInflow,
 };
+use crate::viscous::ViscousMode;
 use serde::Deserialize;
 use std::path::Path;
 
@@ -287,9 +288,27 @@ pub struct NativeCase {
     pub advection: Option<String>,
     /// Limiter of the `"tvd"` scheme: `"van_leer"` (default), `"koren"` or `"minmod"`.
     pub limiter: Option<String>,
+    /// Viscous term: `"auto"` (default: implicit at low cell Reynolds number), `"explicit"` or
+    /// `"implicit"` ([`crate::viscous::ViscousMode`]).
+    pub viscous: Option<String>,
 }
 
 impl NativeCase {
+    /// The viscous treatment these keys select.
+    ///
+    /// # Errors
+    /// A message naming the key, the value and the allowed values.
+    pub fn viscous(&self) -> std::result::Result<ViscousMode, String> {
+        match self.viscous.as_deref() {
+            None | Some("auto") => Ok(ViscousMode::Auto),
+            Some("explicit") => Ok(ViscousMode::Explicit),
+            Some("implicit") => Ok(ViscousMode::Implicit),
+            Some(other) => Err(format!(
+                "fluid.native.viscous = \"{other}\" is not allowed: allowed \"auto\", \"explicit\" or \"implicit\""
+            )),
+        }
+    }
+
     /// The advection scheme these keys select.
     ///
     /// # Errors
@@ -359,6 +378,9 @@ impl FluidCase {
             .try_into()
             .map_err(|e: toml::de::Error| err(format!("[fluid]: {e}")))?;
         c.advection().map_err(err)?;
+        if let Some(n) = &c.native {
+            n.viscous().map_err(err)?;
+        }
         Ok(c)
     }
 
@@ -398,8 +420,17 @@ impl FluidCase {
             path: "<case>".into(),
             detail,
         })?;
+        let viscous = self
+            .native
+            .as_ref()
+            .map_or(Ok(ViscousMode::Auto), NativeCase::viscous)
+            .map_err(|detail| FluidError::Case {
+                path: "<case>".into(),
+                detail,
+            })?;
         let mut s = self.build_solver()?;
         s.advection = advection;
+        s.viscous = viscous;
         if let Some(tg) = &self.taylor_green {
             tg.validate(self)?;
             let eps = self.fixed_bed.as_ref().map_or(1.0, |f| f.eps_g);

@@ -64,6 +64,16 @@ pub enum FluidError {
         /// Requested tolerance.
         tolerance: f64,
     },
+    /// The implicit viscous solve of the predictor did not reach its tolerance.
+    #[error("implicit viscous solve of velocity component {component}: relative residual {residual:e} after {iterations} iterations")]
+    ViscousNotConverged {
+        /// Velocity component (0 x, 1 y, 2 z).
+        component: usize,
+        /// Iterations done.
+        iterations: usize,
+        /// Final relative residual.
+        residual: f64,
+    },
     /// A checkpoint file is unreadable or belongs to another grid.
     #[error("checkpoint {path}: {detail}")]
     Checkpoint {

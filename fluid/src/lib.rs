@@ -13,6 +13,7 @@
 //! * [`profile`] - wall time per phase of the solver step.
 //! * [`run`] - the fluid process (coupled via the `coupling` Session, or standalone).
 //! * [`solver`] - Model A gas equations, boundary conditions, projection step.
+//! * [`viscous`] - the implicit viscous term of the predictor (low cell Reynolds numbers).
 //! * `workspace` - the step's work arrays, kept between steps (not part of checkpoints).
 #![warn(missing_docs)]
 // Grid code indexes several arrays by the same axis or cell index; index loops say that more
@@ -30,6 +31,7 @@ pub mod poisson;
 pub mod profile;
 pub mod run;
 pub mod solver;
+pub mod viscous;
 mod workspace;
 
 pub use error::{FluidError, Result};

@@ -676,7 +676,7 @@ impl Poisson {
 
 /// `a . b`, summed in a fixed order (partial sums of 4096-element chunks, added in chunk
 /// order), so the result does not depend on the thread count or on work stealing.
-fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     let parts: Vec<f64> = a
         .par_chunks(4096)
         .zip(b.par_chunks(4096))

@@ -34,6 +34,13 @@ pub struct PhaseTimes {
     pub pressure_solve: f64,
     /// Pressure CG iterations (sum over the steps).
     pub pressure_iterations: u64,
+    /// CG iterations of the implicit viscous solves (sum over steps, stages and components;
+    /// 0 where the viscous term was explicit). Their time is in `predictor`.
+    pub viscous_iterations: u64,
+    /// Implicit viscous solves (one per component and predictor stage).
+    pub viscous_solves: u64,
+    /// Steps that took the viscous term implicitly.
+    pub implicit_viscous_steps: u64,
     /// Corrections of face and cell velocities and of the pressure (s).
     pub correction: f64,
     /// Continuity residual, finiteness check and state update (s).

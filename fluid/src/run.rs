@@ -43,6 +43,9 @@ pub struct RunSummary {
     pub wall_s: f64,
     /// Grid cells times steps per wall second.
     pub cell_steps_per_s: f64,
+    /// The solver's phase times and iteration counts over its life (this run and, after a
+    /// resume, only this process's steps).
+    pub phases: crate::profile::PhaseTimes,
 }
 
 fn latest_checkpoint_path(out: &Path) -> PathBuf {
@@ -292,6 +295,7 @@ fn summary(s: &Solver, start_step: u64, start: Instant) -> RunSummary {
         t: s.state.t,
         wall_s: wall,
         cell_steps_per_s: s.geom.n_cells() as f64 * steps as f64 / wall.max(1e-12),
+        phases: s.phase_times,
     }
 }
 

@@ -66,7 +66,8 @@ use crate::error::{out_of_range, FluidError, Result};
 use crate::geometry::{face_index, Geometry};
 use crate::poisson::{Poisson, SolveStats};
 use crate::profile::{Lap, PhaseTimes};
-use crate::workspace::{Field3, RedistUpdate, Workspace};
+use crate::viscous::{Operator, ViscousMode};
+use crate::workspace::{fit, Field3, RedistUpdate, Workspace};
 use rayon::prelude::*;
 
 /// Kind of a domain side (or of one boundary face).
@@ -301,6 +302,9 @@ pub struct Solver {
     pub state: State,
     /// Advection scheme (default [`Advection::default`], the TVD scheme).
     pub advection: Advection,
+    /// Treatment of the viscous term (default [`ViscousMode::Auto`]: implicit at low cell
+    /// Reynolds number).
+    pub viscous: ViscousMode,
     /// Condition of each boundary face: `face_bc[axis][side][u + n_t1 * v]` with `(u, v)` the
     /// tangential indices in increasing axis order.
     face_bc: [[Vec<FaceBc>; 2]; 3],
@@ -450,6 +454,7 @@ impl Solver {
             params,
             state,
             advection: Advection::default(),
+            viscous: ViscousMode::default(),
             face_bc,
             wall_in_slot,
             small,
@@ -678,12 +683,109 @@ impl Solver {
         g
     }
 
+    /// The implicit viscous operator of a step of `dt` (s) (see [`crate::viscous`]): the face
+    /// weights `W_f = dt nu eps_f a_f A / |delta|` (m^3) into `weights` and, per component, the
+    /// diagonal `eps_c kappa_c V a_c + sum_f W_f` into `diag` (1 in covered cells), with
+    /// `a_c = 1 + dt beta / (eps rho) + dt lam_c` the predictor's diagonal without viscosity.
+    fn implicit_viscous_operator(
+        &self,
+        dt: f64,
+        pf: &ParticleFields<'_>,
+        lam: &Field3,
+        weights: &mut Field3,
+        diag: &mut Field3,
+    ) {
+        let g = &self.geom;
+        let [nx, ny, nz] = g.counts;
+        let dx = g.dx;
+        let (area, vol) = (dx * dx, dx * dx * dx);
+        let rho = self.params.density;
+        let nu = self.params.viscosity / rho;
+        let eps = pf.eps_g;
+        let eps_c = |c: usize| if g.kappa[c] > 0.0 { eps[c] } else { 1.0 };
+        let offset = |c: usize, a: usize| -> f64 {
+            let sl = g.cut_slot[c];
+            if sl == u32::MAX {
+                0.0
+            } else {
+                g.cut[sl as usize].centroid[a]
+            }
+        };
+        for a in 0..3 {
+            let mut fc = g.counts;
+            fc[a] += 1;
+            let (fx, fy) = (fc[0], fc[1]);
+            fit(&mut weights[a], fc.iter().product());
+            let n_a = g.counts[a];
+            let periodic = self.periodic[a];
+            let degenerate = self.is_degenerate_periodic(a);
+            weights[a]
+                .par_chunks_mut(fx)
+                .enumerate()
+                .for_each(|(r, wr)| {
+                    let (q1, q2) = (r % fy, r / fy);
+                    for (i, w) in wr.iter_mut().enumerate() {
+                        *w = 0.0;
+                        let q = [i, q1, q2];
+                        let f = fx * r + i;
+                        let ap = g.aperture[a][f];
+                        if ap == 0.0 || degenerate || (!periodic && (q[a] == 0 || q[a] == n_a)) {
+                            continue;
+                        }
+                        // the cells on either side (a periodic axis' end faces join n-1 and 0)
+                        let (mut l, mut h) = (q, q);
+                        l[a] = if q[a] == 0 { n_a - 1 } else { q[a] - 1 };
+                        if q[a] == n_a {
+                            h[a] = 0;
+                        }
+                        let (cl, ch) = (
+                            l[0] + nx * (l[1] + ny * l[2]),
+                            h[0] + nx * (h[1] + ny * h[2]),
+                        );
+                        if g.kappa[cl] == 0.0 || g.kappa[ch] == 0.0 {
+                            continue;
+                        }
+                        let efn = 0.5 * (eps_c(cl) + eps_c(ch));
+                        let delta = (dx + offset(ch, a) - offset(cl, a)).abs().max(0.5 * dx);
+                        *w = dt * nu * efn * ap * area / delta;
+                    }
+                });
+        }
+        let strides = [1, nx, nx * ny];
+        let weights = &*weights;
+        for m in 0..3 {
+            fit(&mut diag[m], g.n_cells());
+            let l = &lam[m];
+            diag[m].par_iter_mut().enumerate().for_each(|(c, d)| {
+                if g.kappa[c] == 0.0 {
+                    *d = 1.0;
+                    return;
+                }
+                let (i, row) = (c % nx, c / nx);
+                let fl = [
+                    i + (nx + 1) * row,
+                    i + nx * (row % ny + (ny + 1) * (row / ny)),
+                    c,
+                ];
+                let e = eps[c];
+                let a_c = 1.0 + dt * pf.beta[c] / (e * rho) + dt * l[c];
+                let mut s = e * g.kappa[c] * vol * a_c;
+                for a in 0..3 {
+                    s += weights[a][fl[a]] + weights[a][fl[a] + strides[a]];
+                }
+                *d = s;
+            });
+        }
+        let _ = nz;
+    }
+
     /// Stable time step for the current velocities (s): the positivity limit of the explicit
     /// advection plus diffusion, `cfl / (f max_c sum_a |u_a|_c / dx + 6 nu / dx^2)` with `f` the
     /// scheme's [`Advection::courant_factor`] and `|u_a|_c` the largest of the cell's velocity
     /// component and its two face velocities along axis `a`, each face's weighted by
     /// `eps_f / eps_c` as in the advective rate (the per-cell Courant number of the fluxes
-    /// through its faces), the inflow velocities included, capped at `dt_max`.
+    /// through its faces), the inflow velocities included, capped at `dt_max`. Where the step
+    /// takes the viscous term implicitly ([`ViscousMode`]) the term `6 nu / dx^2` is left out.
     pub fn stable_dt(&self) -> f64 {
         let g = &self.geom;
         let counts = g.counts;
@@ -752,8 +854,17 @@ impl Solver {
                 wall_u = wall_u.max(v.abs());
             }
         }
-        let adv = cell_speed.max(uin / eps_min).max(wall_u) / dx;
-        let dt = self.params.cfl / (self.advection.courant_factor() * adv + 6.0 * nu / (dx * dx));
+        let adv = self.advection.courant_factor() * cell_speed.max(uin / eps_min).max(wall_u) / dx;
+        let visc = 6.0 * nu / (dx * dx);
+        let cfl = self.params.cfl;
+        let explicit = cfl / (adv + visc);
+        // with the implicit viscous term the advective limit alone (see ViscousMode::Auto:
+        // implicit exactly when the explicit step would be viscosity-limited by > 10 %)
+        let dt = if self.viscous.implicit(explicit, visc, cfl) {
+            cfl / adv
+        } else {
+            explicit
+        };
         dt.min(self.params.dt_max)
     }
 
@@ -874,6 +985,10 @@ impl Solver {
         let eps_new = pf.eps_g;
         let eps_old = &self.state.eps;
         let eps_c = |c: usize| if g.kappa[c] > 0.0 { eps_new[c] } else { 1.0 };
+        let implicit = self
+            .viscous
+            .implicit(dt, 6.0 * nu / (dx * dx), self.params.cfl);
+        let mut viscous_iterations = 0u64;
         // Face eps (new) for interior faces: mean of the two cells.
         self.gradient3(&self.state.p, &mut ws.gp);
         let gp = &ws.gp;
@@ -923,6 +1038,9 @@ impl Solver {
                         let mut lu = [0.0; 3];
                         // sum of the viscous face coefficients (m^3/s), for the point-implicit diagonal
                         let mut vdiag = 0.0;
+                        // the compact part of `vis` (the implicit mode's operator): without the
+                        // cut cells' transverse-offset corrections
+                        let mut compact = [0.0; 3];
                         if i > 0
                             && i + 1 < nx
                             && j > 0
@@ -951,6 +1069,7 @@ impl Solver {
                                     for m in 0..3 {
                                         let du = st.u[m][nb] - uc[m];
                                         vis[m] += efn * ap * area * (du / dx);
+                                        compact[m] += efn * ap * area * (du / dx);
                                     }
                                     vdiag += efn * ap * area / dx;
                                 }
@@ -998,6 +1117,7 @@ impl Solver {
                                                     du / dx
                                                 };
                                                 vis[m] += efn * ap * area * dn;
+                                                compact[m] += efn * ap * area * du / delta[a].abs();
                                             }
                                             vdiag += efn * ap * area / delta[a].abs();
                                         }
@@ -1048,19 +1168,36 @@ impl Solver {
                         // Cut cells: the cell's own share of the viscous fluxes is taken implicitly
                         // (point-implicit diagonal; the steady discretisation is unchanged), so small
                         // cells need no viscous step limit.
-                        let vd = if kap < 1.0 { nu * vdiag / ec } else { 0.0 };
+                        // Implicit mode: the compact part goes to the solve, the corrections stay
+                        // explicit.
+                        let vd = if kap < 1.0 && !implicit {
+                            nu * vdiag / ec
+                        } else {
+                            0.0
+                        };
                         for (m, (l, mu)) in out.into_iter().enumerate() {
+                            let explicit = if implicit {
+                                vis[m] - compact[m]
+                            } else {
+                                vis[m]
+                            };
                             l[i] = (la[m] + vd) / kv;
-                            mu[i] = (lu[m] + nu * vis[m] / ec + vd * uc[m]) / kv;
+                            mu[i] = (lu[m] + nu * explicit / ec + vd * uc[m]) / kv;
                         }
                     }
                 });
+        }
+        if implicit {
+            self.implicit_viscous_operator(dt, pf, &ws.lam, &mut ws.vis_weights, &mut ws.vis_diag);
         }
         pt.viscous += lap.lap();
         // 3. predictor for a given advective rate `r` (redistributed), from u^n.
         // Writes the predicted velocities into `us` and the coefficients into `dcoef`.
         let (lam, lamu) = (&ws.lam, &ws.lamu);
-        let predict = |rate: &Field3, us: &mut Field3, dcoef: &mut Field3| {
+        let (vis_rhs, vis_corr, cg) = (&mut ws.vis_rhs, &mut ws.vis_corr, &mut ws.cg);
+        let (mut stage, mut viscous_solves) = (0usize, 0u64);
+        let (vis_weights, vis_diag) = (&ws.vis_weights, &ws.vis_diag);
+        let mut predict = |rate: &Field3, us: &mut Field3, dcoef: &mut Field3| -> Result<()> {
             for m in 0..3 {
                 let gm = self.params.gravity[m];
                 let (u0, r, l, lu, gpm, bu) = (
@@ -1086,7 +1223,49 @@ impl Solver {
                             / a;
                         *d = dt / (rho * a);
                     });
+                if implicit {
+                    // right-hand side eps_c kappa_c V a_c u_c^explicit; the initial guess is
+                    // the explicit value plus, after the first stage, that stage's implicit
+                    // correction (the stages' right-hand sides differ by dt times half the
+                    // change of the advective rate)
+                    let n = us[m].len();
+                    fit(vis_rhs, n);
+                    fit(&mut vis_corr[m], n);
+                    let first = stage == 0;
+                    vis_rhs
+                        .par_iter_mut()
+                        .zip(us[m].par_iter_mut().zip(vis_corr[m].par_iter()))
+                        .enumerate()
+                        .for_each(|(c, (b, (u, corr)))| {
+                            let e = eps_new[c];
+                            let a = 1.0 + dt * pf.beta[c] / (e * rho) + dt * l[c];
+                            *b = e * g.kappa[c] * vol * a * *u;
+                            if !first {
+                                *u += corr;
+                            }
+                        });
+                    let operator = Operator {
+                        counts: g.counts,
+                        weights: vis_weights,
+                        diag: &vis_diag[m],
+                    };
+                    let it = operator.solve(m, vis_rhs, &mut us[m], cg)?;
+                    viscous_iterations += it as u64;
+                    viscous_solves += 1;
+                    vis_corr[m]
+                        .par_iter_mut()
+                        .zip(us[m].par_iter().zip(vis_rhs.par_iter()))
+                        .enumerate()
+                        .for_each(|(c, (corr, (u, b)))| {
+                            let e = eps_new[c];
+                            let a = 1.0 + dt * pf.beta[c] / (e * rho) + dt * l[c];
+                            let kv = g.kappa[c] * vol;
+                            *corr = if kv > 0.0 { u - b / (e * kv * a) } else { 0.0 };
+                        });
+                }
             }
+            stage += 1;
+            Ok(())
         };
         // 2. advective rate, with flux redistribution in the cut cells (the viscous and wall
         // terms are not redistributed: redistribution would change their steady state, which
@@ -1100,10 +1279,10 @@ impl Solver {
         self.redistribute(rate, updates);
         pt.redistribution += lap.lap();
         match self.advection {
-            Advection::Upwind => predict(rate, us, dcoef),
+            Advection::Upwind => predict(rate, us, dcoef)?,
             Advection::Tvd(_) => {
                 // first predictor u1 in `us`, then the final one over it
-                predict(rate, us, dcoef);
+                predict(rate, us, dcoef)?;
                 pt.predictor += lap.lap();
                 self.advection_rate(us, eps_new, rate2);
                 pt.advection += lap.lap();
@@ -1114,10 +1293,13 @@ impl Solver {
                         .for_each(|(b, a)| *b = 0.5 * (*a + *b));
                 }
                 pt.redistribution += lap.lap();
-                predict(rate2, us, dcoef);
+                predict(rate2, us, dcoef)?;
             }
         }
         let (us, dcoef) = (&*us, &*dcoef);
+        pt.viscous_iterations += viscous_iterations;
+        pt.viscous_solves += viscous_solves;
+        pt.implicit_viscous_steps += implicit as u64;
         pt.predictor += lap.lap();
         // 4. predicted face velocities and Poisson coefficients.
         let (uhat, w, dface) = (&mut ws.uhat, &mut ws.w, &mut ws.dface);

@@ -8,6 +8,7 @@
 //! They are not part of checkpoints, and a cloned solver starts with empty buffers.
 
 use crate::poisson::SolveWork;
+use crate::viscous::CgWork;
 
 /// The three components of a cell or face field.
 pub(crate) type Field3 = [Vec<f64>; 3];
@@ -48,6 +49,17 @@ pub(crate) struct Workspace {
     pub updates: Vec<RedistUpdate>,
     /// Work vectors of the pressure solve.
     pub solve: SolveWork,
+    /// Implicit viscous term: face weights `W_f` (m^3), sized on the first implicit step.
+    pub vis_weights: Field3,
+    /// Implicit viscous term: the diagonal per component (m^3).
+    pub vis_diag: Field3,
+    /// Implicit viscous term: right-hand side of one component's solve.
+    pub vis_rhs: Vec<f64>,
+    /// Implicit viscous term: the first predictor stage's correction (implicit minus
+    /// explicit value), the second stage's initial guess.
+    pub vis_corr: Field3,
+    /// Implicit viscous term: CG vectors.
+    pub cg: CgWork,
 }
 
 impl Clone for Workspace {

@@ -68,8 +68,14 @@ fn main() -> ExitCode {
     match run(&o) {
         Ok(s) => {
             println!(
-                "fluid_native: {} steps to t = {:.6e} s in {:.2} s wall, cell_steps_per_s: {:.4e}",
-                s.steps, s.t, s.wall_s, s.cell_steps_per_s
+                "fluid_native: {} steps to t = {:.6e} s in {:.2} s wall, cell_steps_per_s: {:.4e}, pressure iterations per step {:.2}, implicit viscous steps {} (CG iterations per component solve {:.1})",
+                s.steps,
+                s.t,
+                s.wall_s,
+                s.cell_steps_per_s,
+                s.phases.pressure_iterations as f64 / s.phases.steps.max(1) as f64,
+                s.phases.implicit_viscous_steps,
+                s.phases.viscous_iterations as f64 / s.phases.viscous_solves.max(1) as f64
             );
             ExitCode::SUCCESS
         }
