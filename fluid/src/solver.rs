@@ -1039,8 +1039,9 @@ impl Solver {
                         // sum of the viscous face coefficients (m^3/s), for the point-implicit diagonal
                         let mut vdiag = 0.0;
                         // the compact part of `vis` (the implicit mode's operator): without the
-                        // cut cells' transverse-offset corrections
+                        // cut cells' transverse-offset corrections (implicit mode, general path)
                         let mut compact = [0.0; 3];
+                        let mut plain = false;
                         if i > 0
                             && i + 1 < nx
                             && j > 0
@@ -1052,6 +1053,7 @@ impl Solver {
                             // Interior cell away from the walls: no cut cell on either side of
                             // any face, so no centroid offsets and no boundary faces; the same
                             // terms as the general path below.
+                            plain = true;
                             let strides = [1, nx, nx * ny];
                             let fl = [i + (nx + 1) * row, i + nx * (j + (ny + 1) * k), c];
                             for a in 0..3 {
@@ -1069,7 +1071,6 @@ impl Solver {
                                     for m in 0..3 {
                                         let du = st.u[m][nb] - uc[m];
                                         vis[m] += efn * ap * area * (du / dx);
-                                        compact[m] += efn * ap * area * (du / dx);
                                     }
                                     vdiag += efn * ap * area / dx;
                                 }
@@ -1117,7 +1118,10 @@ impl Solver {
                                                     du / dx
                                                 };
                                                 vis[m] += efn * ap * area * dn;
-                                                compact[m] += efn * ap * area * du / delta[a].abs();
+                                                if implicit {
+                                                    compact[m] +=
+                                                        efn * ap * area * du / delta[a].abs();
+                                                }
                                             }
                                             vdiag += efn * ap * area / delta[a].abs();
                                         }
@@ -1176,10 +1180,12 @@ impl Solver {
                             0.0
                         };
                         for (m, (l, mu)) in out.into_iter().enumerate() {
-                            let explicit = if implicit {
-                                vis[m] - compact[m]
-                            } else {
-                                vis[m]
+                            // what stays explicit: everything, or (implicit) the offset corrections,
+                            // none away from cut cells
+                            let explicit = match (implicit, plain) {
+                                (false, _) => vis[m],
+                                (true, true) => 0.0,
+                                (true, false) => vis[m] - compact[m],
                             };
                             l[i] = (la[m] + vd) / kv;
                             mu[i] = (lu[m] + nu * explicit / ec + vd * uc[m]) / kv;
