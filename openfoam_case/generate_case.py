@@ -2,7 +2,7 @@
 """Generate an OpenFOAM case for our fluid solver from a scene file (TOML).
 
     python3 openfoam_case/generate_case.py SCENE.toml CASE_DIR [--dx DX] [--jets EB|flow|none] [--np N] [--coupled NAME]
-        [--fixed-dt DT] [--monitor-every N] [--probes FILE] [--control-only]
+        [--fixed-dt DT] [--monitor-every N] [--probes FILE] [--max-steps K] [--control-only]
 
 No case is edited by hand: everything under CASE_DIR is written here from the scene.
 Two geometries (``[fluid.geometry] kind``):
@@ -1144,7 +1144,8 @@ def read_probes(path: Path) -> list:
 
 
 def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: str | None = None,
-               fixed_dt: float | None = None, monitor_every: int = 1, probes: list | None = None):
+               fixed_dt: float | None = None, monitor_every: int = 1, probes: list | None = None,
+               max_steps: int = 0):
     scene = scene_path.name
     if out.exists():
         # only ever remove what this script made
@@ -1193,6 +1194,8 @@ epsRate         {case.eps_rate:.12g};
 // coupled: exchanged with the DEM side of run `run` every step (coupling/PROTOCOL.md).
 {exchange}// d(eps_g)/dt in continuity (false only for the study of what the term does)
 voidageRateInContinuity {"true" if case.voidage_rate else "false"};
+// Stop after this many steps (0: run to endTime); --max-steps of generate_case.py.
+maxSteps        {max_steps};
 // Uniform superficial velocity U_s at these patches; the solver sets U_b = U_s / eps_g,b each step.
 superficialInlets
 {{
@@ -1242,6 +1245,8 @@ def main(argv=None):
     ap.add_argument("--fixed-dt", type=float, metavar="DT", help="constant time step DT (s) instead of the Courant-limited one")
     ap.add_argument("--monitor-every", type=int, default=1, metavar="N", help="evaluate and write the monitors every N steps (default 1)")
     ap.add_argument("--probes", type=Path, metavar="FILE", help="sample U at the points of FILE (one 'x y z' in m per line), every --monitor-every steps")
+    ap.add_argument("--max-steps", type=int, default=0, metavar="K",
+                    help="stop the solver after K time steps, writing the last one's fields (default 0: run to end_time)")
     ap.add_argument("--control-only", action="store_true",
                     help="rewrite only system/controlDict of an existing case made by this script (the mesh is kept)")
     args = ap.parse_args(argv)
@@ -1252,6 +1257,8 @@ def main(argv=None):
             raise SceneError(f"--fixed-dt {args.fixed_dt}: allowed > 0 (s)")
         if args.monitor_every < 1:
             raise SceneError(f"--monitor-every {args.monitor_every}: allowed >= 1")
+        if args.max_steps < 0:
+            raise SceneError(f"--max-steps {args.max_steps}: allowed 0 (run to end_time) or >= 1")
         probes = read_probes(args.probes) if args.probes is not None else None
         case = read_scene(args.scene, args.dx, args.jets, args.np)
         if args.control_only:
@@ -1264,7 +1271,7 @@ def main(argv=None):
             print(f"generate_case: rewrote {args.case_dir / 'system' / 'controlDict'}")
             return 0
         info = write_case(case, args.scene.resolve(), args.case_dir, args.solver, args.coupled,
-                          args.fixed_dt, args.monitor_every, probes)
+                          args.fixed_dt, args.monitor_every, probes, args.max_steps)
     except SceneError as e:
         print(f"generate_case: {args.scene}: {e}", file=sys.stderr)
         return 2

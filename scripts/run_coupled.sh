@@ -13,9 +13,9 @@
 # the DEM side from dem/checkpoints/step_K.bin, the fluid side from its step-K checkpoint
 # (native: fluid/checkpoint/step_K.bin; OpenFOAM: the time folder of step K); with nothing to
 # resume from it starts fresh, and --force always starts fresh.
-# --steps K (native fluid side only) stops after the first K fluid steps, as run NAME_stepsK in
-# its own folder, always from the start: a benchmark of the scene's start (e.g. the full-scale
-# jet bed).
+# --steps K stops after the first K fluid steps (either fluid side; OpenFOAM: the case's
+# couplingProperties maxSteps), as run NAME_stepsK in its own folder, always from the start: a
+# benchmark of the scene's start (e.g. the full-scale jet bed).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -39,7 +39,6 @@ case "$FLUID" in native|openfoam) ;; *) echo "run_coupled: --fluid must be nativ
 NAME="$(python3 -c 'import sys,tomllib; print(tomllib.load(open(sys.argv[1],"rb"))["name"])' "$SCENE")"
 if [ -n "$STEPS" ]; then
   [[ "$STEPS" =~ ^[1-9][0-9]*$ ]] || { echo "run_coupled: --steps must be a whole number >= 1, got '$STEPS'" >&2; exit 2; }
-  [ "$FLUID" = native ] || { echo "run_coupled: --steps K needs --fluid native (the OpenFOAM side runs to the scene's fluid.end_time)" >&2; exit 2; }
   NAME="${NAME}_steps${STEPS}"
   FORCE=1  # a benchmark run: always from the start
 fi
@@ -92,7 +91,7 @@ case "$FLUID" in
     scripts/setup_openfoam.sh > "$RUN_DIR/setup_openfoam.log" 2>&1 \
       || { tail -n 20 "$RUN_DIR/setup_openfoam.log" >&2; echo "run_coupled: scripts/setup_openfoam.sh failed (log $RUN_DIR/setup_openfoam.log)" >&2; exit 1; }
     if [ -z "$RESUME_K" ]; then
-      python3 openfoam_case/generate_case.py "$SCENE" "$RUN_DIR/fluid" --np "$NP" --coupled "$NAME"
+      python3 openfoam_case/generate_case.py "$SCENE" "$RUN_DIR/fluid" --np "$NP" --coupled "$NAME" --max-steps "${STEPS:-0}"
       scripts/openfoam_mesh.sh "$RUN_DIR/fluid" "$NP" > "$RUN_DIR/mesh.log" 2>&1 \
         || { tail -n 20 "$RUN_DIR/mesh.log" >&2; echo "run_coupled: meshing failed (log $RUN_DIR/mesh.log)" >&2; exit 1; }
       FLUID_CMD=("$RUN_DIR/fluid/Allrun")

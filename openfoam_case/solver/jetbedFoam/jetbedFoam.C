@@ -153,6 +153,19 @@ int main(int argc, char *argv[])
         coupled.reset(new CoupledExchange(mesh, couplingProperties, firstStep));
     }
     bool endedByDem = false;
+    // couplingProperties maxSteps K (> 0): stop after K steps of this run, writing the fields
+    // of the last one (scripts/run_coupled.sh --steps K, a benchmark of a scene's start).
+    const label maxSteps
+    (
+        couplingProperties.lookupOrDefault<label>("maxSteps", 0)
+    );
+    if (maxSteps < 0)
+    {
+        FatalIOErrorInFunction(couplingProperties)
+            << "maxSteps " << maxSteps << ": allowed 0 (run to endTime) or a step count >= 1"
+            << exit(FatalIOError);
+    }
+    label stepsThisRun = 0;
 
     Info<< "\nStarting time loop\n" << endl;
 
@@ -250,6 +263,19 @@ int main(int argc, char *argv[])
             }
         }
         runTime.printExecutionTime(Info);
+        if (maxSteps > 0 && ++stepsThisRun >= maxSteps)
+        {
+            // end time := now: the loop ends at runTime.run(), which also runs the function
+            // objects (monitors) of this last step
+            const bool written = runTime.writeTime();
+            runTime.writeAndEnd();
+            if (coupled.valid() && !written)
+            {
+                writeCouplingStep(runTime, coupled->nSteps());
+            }
+            Info<< "maxSteps " << maxSteps << " reached at time " << runTime.timeName()
+                << nl << endl;
+        }
     }
 
     if (coupled.valid() && !endedByDem)
