@@ -828,24 +828,29 @@ impl Solver {
                     .sum::<f64>()
             })
             .reduce(|| 0.0, f64::max);
-        // inflows not yet in the face field (first step)
+        // inflows not yet in the face field (first step): the interstitial speed v / eps of
+        // each inflow face's own cell
         let mut uin = 0.0f64;
         for a in 0..3 {
+            let (t1, t2) = tangential(a);
             for s in 0..2 {
-                for bc in &self.face_bc[a][s] {
+                for (q, bc) in self.face_bc[a][s].iter().enumerate() {
                     if let FaceBc::Inflow(v) = bc {
-                        uin = uin.max(*v);
+                        let mut ijk = [0usize; 3];
+                        ijk[a] = if s == 0 { 0 } else { g.counts[a] - 1 };
+                        ijk[t1] = q % g.counts[t1];
+                        ijk[t2] = q / g.counts[t1];
+                        let c = ijk[0] + nx * (ijk[1] + ny * ijk[2]);
+                        let e = if g.kappa[c] > 0.0 {
+                            eps[c].max(0.05)
+                        } else {
+                            1.0
+                        };
+                        uin = uin.max(*v / e);
                     }
                 }
             }
         }
-        let eps_min = self
-            .state
-            .eps
-            .par_iter()
-            .cloned()
-            .reduce(|| 1.0, f64::min)
-            .max(0.05);
         let dx = self.geom.dx;
         let nu = self.params.viscosity / self.params.density;
         let mut wall_u = 0.0f64;
@@ -854,7 +859,7 @@ impl Solver {
                 wall_u = wall_u.max(v.abs());
             }
         }
-        let adv = self.advection.courant_factor() * cell_speed.max(uin / eps_min).max(wall_u) / dx;
+        let adv = self.advection.courant_factor() * cell_speed.max(uin).max(wall_u) / dx;
         let visc = 6.0 * nu / (dx * dx);
         let cfl = self.params.cfl;
         let explicit = cfl / (adv + visc);
