@@ -12,8 +12,9 @@
 //! so u / u_mean is free of G; u_mean = U (the inflow) by continuity. Evaluated at the cell
 //! centres of the layer of cells at mid-height (y = 2 D, 2.3 entrance lengths
 //! (0.6 + 0.056 Re) D = 0.88 D downstream of the inlet) and compared with the measured u_y / U
-//! there. Each side at 8 and 16 cells across, each with its own stable time step (native:
-//! explicit advection-diffusion limit; OpenFOAM: Courant limit, viscosity implicit).
+//! there. Each side at 8 and 16 cells across, each with its own stable time step (native: its
+//! TVD advection limit, the viscous term implicit at this cell Reynolds number; OpenFOAM:
+//! Courant limit, viscosity implicit).
 //!
 //! Measured and asserted, per side:
 //! * rms and max of u_y/U - u/u_mean over the 16 x 16 cells at 16 cells across: rms < 2 %
