@@ -281,7 +281,7 @@ fn taylor_green_vortex_against_the_exact_decay_both_sides() {
         record(
             &case,
             "u_rms_error_over_amplitude",
-            0.0,
+            f64::NAN,
             r.rms,
             r.run.wall_s,
         );
