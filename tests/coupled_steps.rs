@@ -8,23 +8,14 @@
 
 mod coupled_common;
 
-use coupled_common::{root, Fluid};
+use coupled_common::{renamed_scene, root, Fluid};
 use std::process::Command;
 
 const K: usize = 3;
 
 fn run_steps(fluid: Fluid) -> std::path::PathBuf {
-    let text = std::fs::read_to_string(root().join("scenes/validation/fluidized.toml")).unwrap();
     let name = format!("steps_{}", fluid.arg());
-    let dir = root().join("target/validation/scenes");
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(format!("{name}.toml"));
-    assert!(text.contains("name = \"val_fluidized\""));
-    std::fs::write(
-        &path,
-        text.replace("name = \"val_fluidized\"", &format!("name = \"{name}\"")),
-    )
-    .unwrap();
+    let path = renamed_scene("fluidized", &name);
     let out = Command::new("bash")
         .current_dir(root())
         .arg("scripts/run_coupled.sh")

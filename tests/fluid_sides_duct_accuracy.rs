@@ -223,15 +223,12 @@ fn scene(n: usize) -> PathBuf {
 }
 
 fn native(n: usize) -> Run {
-    let out = root().join(format!("target/validation/duct/native_{n}/fluid"));
-    let r = standalone::native(&scene(n), &out, threads(), &format!("duct {n}"));
+    let r = standalone::native_at("duct", &scene(n), n, threads());
     analyse("native", n, &r.fields, r.steps, r.wall_s, r.cpu_s)
 }
 
 fn openfoam(n: usize) -> Run {
-    let np = threads();
-    let case = root().join(format!("target/openfoam/cases/duct_{n}_np{np}"));
-    let r = standalone::openfoam(&scene(n), &case, np, &format!("duct {n}"));
+    let r = standalone::openfoam_at("duct", &scene(n), n, threads());
     analyse("openfoam", n, &r.fields, r.steps, r.wall_s, r.cpu_s)
 }
 

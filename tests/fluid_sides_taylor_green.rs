@@ -216,16 +216,19 @@ fn scene(n: usize) -> std::path::PathBuf {
 }
 
 fn native(n: usize) -> Run {
-    let out = root().join(format!("target/validation/taylor_green/native_{n}/fluid"));
-    let r = standalone::native(&scene(n), &out, threads(), &format!("Taylor-Green {n}"));
-    analyse("native", n, r)
+    analyse(
+        "native",
+        n,
+        standalone::native_at("taylor_green", &scene(n), n, threads()),
+    )
 }
 
 fn openfoam(n: usize) -> Run {
-    let np = threads();
-    let case = root().join(format!("target/openfoam/cases/taylor_green_{n}_np{np}"));
-    let r = standalone::openfoam(&scene(n), &case, np, &format!("Taylor-Green {n}"));
-    analyse("openfoam", n, r)
+    analyse(
+        "openfoam",
+        n,
+        standalone::openfoam_at("taylor_green", &scene(n), n, threads()),
+    )
 }
 
 #[test]

@@ -121,10 +121,6 @@ impl TaylorGreenCase {
                     uf[0][face_index(g.counts, 0, i, j, k)] =
                         self.velocity_xz(node(i), centre(k)).0;
                 }
-                for i in 0..nx {
-                    uf[2][face_index(g.counts, 2, i, j, k)] =
-                        self.velocity_xz(centre(i), node(k)).1;
-                }
             }
             for j in 0..=ny {
                 for i in 0..nx {
@@ -132,10 +128,12 @@ impl TaylorGreenCase {
                 }
             }
         }
-        // the z faces of the last layer (k = nz)
-        for j in 0..ny {
-            for i in 0..nx {
-                uf[2][face_index(g.counts, 2, i, j, nz)] = self.velocity_xz(centre(i), node(nz)).1;
+        for k in 0..=nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    uf[2][face_index(g.counts, 2, i, j, k)] =
+                        self.velocity_xz(centre(i), node(k)).1;
+                }
             }
         }
         s.state.u = u;

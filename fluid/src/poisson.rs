@@ -639,12 +639,8 @@ impl Poisson {
                 break;
             }
             let alpha = rz / pq;
-            x.par_iter_mut()
-                .zip(p.par_iter())
-                .for_each(|(x, p)| *x += alpha * p);
-            r.par_iter_mut()
-                .zip(q.par_iter())
-                .for_each(|(r, q)| *r -= alpha * q);
+            add_scaled(x, alpha, p);
+            add_scaled(r, -alpha, q);
             res = dot(r, r).sqrt() / bnorm;
             it += 1;
             if res <= self.tolerance {
@@ -655,9 +651,7 @@ impl Poisson {
             let rz_new = dot(r, z);
             let beta = rz_new / rz;
             rz = rz_new;
-            p.par_iter_mut()
-                .zip(z.par_iter())
-                .for_each(|(p, z)| *p = z + beta * *p);
+            set_direction(p, z, beta);
         }
         self.project_mean(x);
         if res > self.tolerance {
@@ -672,6 +666,20 @@ impl Poisson {
             relative_residual: res,
         })
     }
+}
+
+/// `y += alpha x` (the CG solution and residual updates).
+pub(crate) fn add_scaled(y: &mut [f64], alpha: f64, x: &[f64]) {
+    y.par_iter_mut()
+        .zip(x.par_iter())
+        .for_each(|(y, x)| *y += alpha * x);
+}
+
+/// `p = z + beta p` (the CG search-direction update).
+pub(crate) fn set_direction(p: &mut [f64], z: &[f64], beta: f64) {
+    p.par_iter_mut()
+        .zip(z.par_iter())
+        .for_each(|(p, z)| *p = z + beta * *p);
 }
 
 /// `a . b`, summed in a fixed order (partial sums of 4096-element chunks, added in chunk

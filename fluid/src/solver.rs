@@ -696,7 +696,7 @@ impl Solver {
         diag: &mut Field3,
     ) {
         let g = &self.geom;
-        let [nx, ny, nz] = g.counts;
+        let [nx, ny, _] = g.counts;
         let dx = g.dx;
         let (area, vol) = (dx * dx, dx * dx * dx);
         let rho = self.params.density;
@@ -776,7 +776,6 @@ impl Solver {
                 *d = s;
             });
         }
-        let _ = nz;
     }
 
     /// Stable time step for the current velocities (s): the positivity limit of the explicit

@@ -15,7 +15,7 @@
 //! iterations at most. The steady state is the explicit scheme's (the same face fluxes).
 
 use crate::error::{FluidError, Result};
-use crate::poisson::dot;
+use crate::poisson::{add_scaled, dot, set_direction};
 use rayon::prelude::*;
 
 /// How the predictor treats the viscous term.
@@ -163,19 +163,13 @@ impl Operator<'_> {
                 });
             }
             let alpha = rz / pq;
-            x.par_iter_mut()
-                .zip(p.par_iter())
-                .for_each(|(x, p)| *x += alpha * p);
-            r.par_iter_mut()
-                .zip(q.par_iter())
-                .for_each(|(r, q)| *r -= alpha * q);
+            add_scaled(x, alpha, p);
+            add_scaled(r, -alpha, q);
             precondition(r, z);
             let rz_new = dot(r, z);
             let beta = rz_new / rz;
             rz = rz_new;
-            p.par_iter_mut()
-                .zip(z.par_iter())
-                .for_each(|(p, z)| *p = z + beta * *p);
+            set_direction(p, z, beta);
         }
         Err(FluidError::ViscousNotConverged {
             component,

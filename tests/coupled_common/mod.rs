@@ -67,8 +67,9 @@ pub fn run_scene(scene: &str, fluid: Fluid) -> (PathBuf, f64) {
     run_scene_with(scene, fluid, &[])
 }
 
-/// As [`run_scene`] with extra launch-script arguments (e.g. `--np 2`).
-pub fn run_scene_with(scene: &str, fluid: Fluid, extra: &[&str]) -> (PathBuf, f64) {
+/// A copy of `scenes/validation/SCENE.toml` (named `val_SCENE`) renamed to `name`, written as
+/// target/validation/scenes/NAME.toml; returns its path.
+pub fn renamed_scene(scene: &str, name: &str) -> PathBuf {
     let text = std::fs::read_to_string(root().join(format!("scenes/validation/{scene}.toml")))
         .expect("validation scene");
     let old = format!("name = \"val_{scene}\"");
@@ -76,11 +77,17 @@ pub fn run_scene_with(scene: &str, fluid: Fluid, extra: &[&str]) -> (PathBuf, f6
         text.contains(&old),
         "scene {scene} is not named val_{scene}"
     );
-    let name = format!("val_{scene}_{}", fluid.arg());
     let dir = root().join("target/validation/scenes");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text.replace(&old, &format!("name = \"{name}\""))).unwrap();
+    path
+}
+
+/// As [`run_scene`] with extra launch-script arguments (e.g. `--np 2`).
+pub fn run_scene_with(scene: &str, fluid: Fluid, extra: &[&str]) -> (PathBuf, f64) {
+    let name = format!("val_{scene}_{}", fluid.arg());
+    let path = renamed_scene(scene, &name);
     let run = root().join("target/runs").join(&name);
     if std::env::var_os("JETBED_REUSE_RUNS").is_some() && run.join("summary.txt").exists() {
         // development aid: re-check a finished run's outputs without running it again

@@ -143,6 +143,20 @@ pub fn native(scene: &Path, out: &Path, threads: usize, what: &str) -> SolverRun
     }
 }
 
+/// [`native`] on the `n`-cell scene of test `name`, writing under
+/// target/validation/NAME/native_N/fluid.
+pub fn native_at(name: &str, scene: &Path, n: usize, threads: usize) -> SolverRun {
+    let out = root().join(format!("target/validation/{name}/native_{n}/fluid"));
+    native(scene, &out, threads, &format!("{name} {n}"))
+}
+
+/// [`openfoam`] on the `n`-cell scene of test `name` on `np` ranks, in the case folder
+/// target/openfoam/cases/NAME_N_npNP.
+pub fn openfoam_at(name: &str, scene: &Path, n: usize, np: usize) -> SolverRun {
+    let case = root().join(format!("target/openfoam/cases/{name}_{n}_np{np}"));
+    openfoam(scene, &case, np, &format!("{name} {n}"))
+}
+
 /// jetbedFoam on `scene`, standalone, serial or on `np` MPI ranks, in the case folder `case`
 /// (generated and meshed first; that time is printed, not counted); `what` names the run.
 pub fn openfoam(scene: &Path, case: &Path, np: usize, what: &str) -> SolverRun {
