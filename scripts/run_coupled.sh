@@ -37,6 +37,9 @@ done
 [ -f "$SCENE" ] || { echo "run_coupled: scene file $SCENE not found" >&2; exit 2; }
 case "$FLUID" in native|openfoam) ;; *) echo "run_coupled: --fluid must be native or openfoam, got '$FLUID'" >&2; exit 2 ;; esac
 NAME="$(python3 -c 'import sys,tomllib; print(tomllib.load(open(sys.argv[1],"rb"))["name"])' "$SCENE")"
+# The run folder and the channels' service names come from the name: check it before anything
+# is built, started or removed (the same rule as both sides' --run; no '/', '.' or spaces).
+[[ "$NAME" =~ ^[A-Za-z0-9_-]{1,64}$ ]] || { echo "run_coupled: scene name '$NAME' in $SCENE is not allowed: use 1-64 letters, digits, '_' or '-'" >&2; exit 2; }
 if [ -n "$STEPS" ]; then
   [[ "$STEPS" =~ ^[1-9][0-9]*$ ]] || { echo "run_coupled: --steps must be a whole number >= 1, got '$STEPS'" >&2; exit 2; }
   NAME="${NAME}_steps${STEPS}"
@@ -108,6 +111,9 @@ if [ -n "$RESUME_K" ]; then
 fi
 
 echo "== run $NAME: fluid side $FLUID, outputs in $RUN_DIR"
+# An error exit prints its message, not a backtrace (panics keep theirs with RUST_BACKTRACE):
+# the failure report below shows each side's last log lines.
+export RUST_LIB_BACKTRACE=0
 T0=$(date +%s.%N)
 "${FLUID_CMD[@]}" > "$RUN_DIR/fluid.log" 2>&1 &
 FLUID_PID=$!

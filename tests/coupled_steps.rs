@@ -99,3 +99,33 @@ fn openfoam_side_stops_after_k_steps_and_writes_the_last_fields() {
         "last monitor time {t_last}"
     );
 }
+
+/// A scene whose name would not make a run folder of its own ('/', '.', spaces) is refused
+/// by the launch script before anything is built, started or removed, with a message that
+/// names the key and the allowed characters; nothing is created for it under target/runs.
+#[test]
+fn launch_refuses_a_scene_name_that_is_no_run_name() {
+    let dir = root().join("target/validation/scenes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(root().join("scenes/validation/fluidized.toml")).unwrap();
+    for bad in ["../escaped_run", "u0.9", "two words"] {
+        let path = dir.join("bad_name.toml");
+        let renamed = text.replace("name = \"val_fluidized\"", &format!("name = \"{bad}\""));
+        assert_ne!(renamed, text, "the scene's name line changed");
+        std::fs::write(&path, renamed).unwrap();
+        let out = Command::new("bash")
+            .current_dir(root())
+            .arg("scripts/run_coupled.sh")
+            .arg(&path)
+            .output()
+            .expect("bash scripts/run_coupled.sh");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {err}");
+        assert!(
+            err.contains(&format!("scene name '{bad}'")) && err.contains("letters, digits"),
+            "{bad}: {err}"
+        );
+        assert!(!root().join("target/runs").join(bad).exists(), "{bad}");
+        assert!(!root().join("target/escaped_run").exists());
+    }
+}
