@@ -18,6 +18,8 @@
 //!     walls carry less than that; in this column they carry 3-4.5 %, so its error is written to
 //!     results.csv and printed beside the walls' share, and the test asserts instead that the
 //!     bed is fluidized (walls carry < 8 % of the weight; a packed bed puts most of it there).
+//!     The plain check is asserted on the deeper study bed ([`DEEP`], not in CI), where walls
+//!     and floor together carry < 1 % and a 5 s window resolves it.
 //!
 //! Cross-check: the same scene run with both fluid sides must give time-averaged pressure drops
 //! within 2 % of each other and the same bubbling frequency within 10 % (the issue's): the
@@ -29,12 +31,71 @@ use super::spectrum::welch;
 use super::*;
 
 const RHO_G: f64 = 1.2;
-/// Averaging window (s): after the poured bed's startup slug (0-0.3 s: block means of dp
-/// 136-352 Pa against 250 Pa) to the end of the run.
+/// Averaging window (s) of the CI column: after the poured bed's startup slug (0-0.3 s: block
+/// means of dp 136-352 Pa against 250 Pa) to the end of the run.
 pub const WINDOW: (f64, f64) = (0.3, 1.0);
 /// Batch length (s) for the standard error of the mean: about one bubble period (~7 Hz), so
 /// the 0.7 s window gives 5 batches.
 pub const BATCH: f64 = 0.14;
+
+/// One fluidized-bed validation: its scene (`scenes/validation/SCENE.toml`; bead count, column
+/// cross-section and gas column height are read from it) and what the check holds it to.
+#[derive(Debug, Clone, Copy)]
+pub struct Bed {
+    /// Scene name in scenes/validation/ (and the results.csv case suffix).
+    pub scene: &'static str,
+    /// Averaging window (s); the run must end at its end.
+    pub window: (f64, f64),
+    /// Batch length (s) of the batch-means standard error.
+    pub batch: f64,
+    /// Tolerance of the plain plateau, dp against the buoyant weight per area alone, asserted
+    /// where given (with the standard error below a third of it, so the window resolves it).
+    pub plain_tolerance: Option<f64>,
+}
+
+/// The CI column (scenes/validation/fluidized.toml): 2,000 beads, a 25 mm bed, 1 s. Its floor
+/// carries ~4 % of the weight (docs/validation.md), so the plain plateau is recorded, not
+/// asserted; the momentum balance is.
+pub const COLUMN: Bed = Bed {
+    scene: "fluidized",
+    window: WINDOW,
+    batch: BATCH,
+    plain_tolerance: None,
+};
+
+/// The study bed (scenes/validation/fluidized_deep.toml): 4,000 beads, a 50 mm bed, where the
+/// paper's wall friction and the floor's load nearly cancel (0.79 % in a 1 s trial run), over a
+/// 5 s window (a 0.7 s window's standard error is ~2.6 %): the issue's plain 3 % check.
+/// Batches of 0.25 s: longer than the deeper bed's slug period (~0.2 s).
+pub const DEEP: Bed = Bed {
+    scene: "fluidized_deep",
+    window: (0.5, 5.5),
+    batch: 0.25,
+    plain_tolerance: Some(0.03),
+};
+
+/// Bead count, column cross-section (m^2, from the box wall's x and z extents) and gas column
+/// height (m, the fluid grid's y extent) of a validation scene.
+fn bed_geometry(scene: &str) -> (f64, f64, f64) {
+    let path = root().join(format!("scenes/validation/{scene}.toml"));
+    let t: toml::Table = std::fs::read_to_string(&path)
+        .expect("validation scene")
+        .parse()
+        .expect("scene TOML");
+    let num = |v: &toml::Value| v.as_float().or(v.as_integer().map(|i| i as f64)).unwrap();
+    let inserts = t["insert"].as_array().unwrap();
+    assert_eq!(inserts.len(), 1, "{scene}: one insert block");
+    let n = num(&inserts[0]["count"]);
+    let walls = t["walls"].as_array().unwrap();
+    assert_eq!(walls.len(), 1, "{scene}: one box wall");
+    let corner =
+        |k: &str| -> Vec<f64> { walls[0][k].as_array().unwrap().iter().map(num).collect() };
+    let (lo, hi) = (corner("lo"), corner("hi"));
+    let grid = &t["fluid"]["grid"];
+    let cells = num(&grid["cells"].as_array().unwrap()[1]);
+    let h = cells * num(&grid["dx"]);
+    (n, (hi[0] - lo[0]) * (hi[2] - lo[2]), h)
+}
 /// Welch segment length (s) and resampling step (s); 1 / segment is the spectral resolution.
 pub const SEGMENT: (f64, f64) = (0.34, 1.0e-3);
 /// Band searched for the bubbling peak (Hz): above the window's slow drift, below the
@@ -79,17 +140,23 @@ fn wall_force_y(run: &Path, t0: f64, t1: f64) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
 
-/// Runs the scene with fluid side `fluid` (extra launch arguments `extra`), asserts the plateau
-/// and returns the statistics.
+/// Runs the CI column ([`COLUMN`]) with fluid side `fluid` (extra launch arguments `extra`),
+/// asserts the momentum balance and returns the statistics.
 pub fn check(fluid: Fluid, extra: &[&str]) -> Stats {
-    let (run, wall) = run_scene_with("fluidized", fluid, extra);
+    check_bed(&COLUMN, fluid, extra)
+}
+
+/// Runs `bed`'s scene with fluid side `fluid`, asserts the momentum balance, that the bed is
+/// fluidized and, where `bed` asks for it, the plain plateau; returns the statistics.
+pub fn check_bed(bed: &Bed, fluid: Fluid, extra: &[&str]) -> Stats {
+    let (run, wall) = run_scene_with(bed.scene, fluid, extra);
     let dp = bed_pressure_drop(&run);
-    let (n, area, h) = (2000.0, 0.02 * 0.01, 0.1);
+    let (n, area, h) = bed_geometry(bed.scene);
     let v_p = std::f64::consts::PI / 6.0 * D_P.powi(3);
     let reference = n * v_p * (RHO_P - RHO_G) * G / area;
     let weight = n * v_p * RHO_P * G;
     let head = RHO_G * G * h;
-    let (t0, t1) = WINDOW;
+    let (t0, t1) = bed.window;
     let t_end = dp.last().unwrap().0;
     assert!(
         (t_end - t1).abs() < 1e-9,
@@ -107,11 +174,11 @@ pub fn check(fluid: Fluid, extra: &[&str]) -> Stats {
         .map(|p| p.1 - head)
         .collect();
     let sd = (window.iter().map(|p| (p - value).powi(2)).sum::<f64>() / window.len() as f64).sqrt();
-    let batches = ((t1 - t0) / BATCH).floor() as usize;
+    let batches = ((t1 - t0) / bed.batch).floor() as usize;
     let means: Vec<f64> = (0..batches)
         .map(|b| {
-            let a = t1 - (b + 1) as f64 * BATCH;
-            mean_between(&dp, a, a + BATCH) - head
+            let a = t1 - (b + 1) as f64 * bed.batch;
+            mean_between(&dp, a, a + bed.batch) - head
         })
         .collect();
     let mb = means.iter().sum::<f64>() / batches as f64;
@@ -150,14 +217,14 @@ pub fn check(fluid: Fluid, extra: &[&str]) -> Stats {
         spec.segments
     );
     record(
-        &format!("{}_fluidized", fluid.case_prefix()),
+        &format!("{}_{}", fluid.case_prefix(), bed.scene),
         "bed_pressure_drop_Pa",
         reference,
         value,
         wall,
     );
     record(
-        &format!("{}_fluidized", fluid.case_prefix()),
+        &format!("{}_{}", fluid.case_prefix(), bed.scene),
         "momentum_balance_dpA_vs_weight_plus_wall_force_N",
         (reference * area + f_wall) / weight,
         value * area / weight,
@@ -179,5 +246,23 @@ pub fn check(fluid: Fluid, extra: &[&str]) -> Stats {
         fluid.arg(),
         100.0 * stats.wall_share
     );
+    if let Some(tol) = bed.plain_tolerance {
+        assert!(
+            se / reference < tol / 3.0,
+            "{}: the standard error of the mean dp is {:.2} % of the weight: the window does not \
+             resolve a {:.0} % plateau check (lengthen it)",
+            fluid.arg(),
+            100.0 * se / reference,
+            100.0 * tol
+        );
+        assert!(
+            rel.abs() < tol,
+            "{}: time-averaged dp {value:.3} Pa against the buoyant weight per area \
+             {reference:.3} Pa: {:+.2} %, tolerance {:.0} %",
+            fluid.arg(),
+            100.0 * rel,
+            100.0 * tol
+        );
+    }
     stats
 }
