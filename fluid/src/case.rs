@@ -6,7 +6,9 @@
 //! of OpenFOAM; the projection here is non-iterative) and `n_procs` (the native solver uses the
 //! rayon threads it is given). `max_courant` must be <= 1 here: it is the fraction of the
 //! explicit scheme's positivity limit (for the default TVD advection the Courant number
-//! `sum_a |u_a| dt / dx` is then at most `max_courant / 2`, see [`crate::solver::Advection`]).
+//! `sum_a |u_a| dt / dx` is then at most `max_courant / 2`, see [`crate::solver::Advection`]);
+//! `[fluid.native] courant_number` sets the native side's Courant number directly instead (up to
+//! the scheme's limit, 0.5 with TVD), e.g. to match OpenFOAM's maxCo.
 //! Native-only keys live in `[fluid.native]`; `[fluid.openfoam]` (OpenFOAM-only switches) is
 //! checked for unknown keys and otherwise ignored.
 
@@ -291,6 +293,12 @@ pub struct NativeCase {
     /// Viscous term: `"auto"` (default: implicit at low cell Reynolds number), `"explicit"` or
     /// `"implicit"` ([`crate::viscous::ViscousMode`]).
     pub viscous: Option<String>,
+    /// Courant number of the native step, `sum_a |u_a| dt / dx` (dimensionless), in place of
+    /// the shared `max_courant` (which this side reads as a fraction of its scheme's positivity
+    /// limit: Courant `max_courant / 2` with TVD, so 0.25 at the default 0.5, against OpenFOAM's
+    /// maxCo 0.5). Allowed: (0, 1 / f] with f the scheme's
+    /// [`crate::solver::Advection::courant_factor`], i.e. 0.5 with TVD, 1 with upwind.
+    pub courant_number: Option<f64>,
 }
 
 impl NativeCase {
@@ -396,11 +404,29 @@ impl FluidCase {
                 "(0, 1] for the native solver (fraction of the explicit advection-diffusion limit)",
             ));
         }
+        let cfl = match self.native.as_ref().and_then(|n| n.courant_number) {
+            None => self.max_courant,
+            Some(c) => {
+                // the scheme is checked when the case is read; its limit sets the range
+                let f = self.advection().unwrap_or_default().courant_factor();
+                if !(c > 0.0 && c * f <= 1.0) {
+                    return Err(out_of_range(
+                        "fluid.native.courant_number",
+                        c,
+                        format!(
+                            "(0, {}] (the positivity limit of the advection scheme)",
+                            1.0 / f
+                        ),
+                    ));
+                }
+                c * f
+            }
+        };
         Ok(FluidParams {
             density: self.density,
             viscosity: self.viscosity,
             gravity: self.gravity,
-            cfl: self.max_courant,
+            cfl,
             dt_max: self.dt,
             pressure_tolerance: self
                 .native

@@ -21,7 +21,9 @@
 //!    period: every step must keep `min u_y >= 0` and `max u_y <= 1` to within 1e-12 m/s
 //!    (the rounding of sums of ~1 m/s terms plus the 1e-10 relative pressure tolerance acting
 //!    on a pressure increment that is zero in the exact solution), i.e. no new extrema (TVD),
-//!    and the total variation must not grow by more than 1e-12 m/s per step.
+//!    and the total variation must not grow by more than 1e-12 m/s per step, at the default
+//!    step and up to the scheme's positivity limit (Courant 0.5 along x); at twice the limit
+//!    the total variation must grow (the check can fail).
 //!
 //! Measured (this machine, under load; the test takes ~2.5 s): van Leer L1 error 3.20e-2,
 //! 8.48e-3, 1.95e-3 (orders 1.92, 2.12; max norm 1.46, 1.59); Koren 1.26e-2, 2.50e-3,
@@ -38,6 +40,11 @@ const RHO: f64 = 1.2;
 const MU: f64 = 1.8e-5;
 
 fn solver(nx: usize, scheme: Advection, profile: impl Fn(f64) -> f64) -> Solver {
+    solver_at(nx, scheme, 0.5, profile)
+}
+
+/// As [`solver`] with the time-step fraction `cfl` of the scheme's positivity limit.
+fn solver_at(nx: usize, scheme: Advection, cfl: f64, profile: impl Fn(f64) -> f64) -> Solver {
     let dx = L / nx as f64;
     let geom = Geometry::new(&LevelSet::All, [0.0; 3], dx, [nx, 1, 1]).unwrap();
     let bounds = Boundaries {
@@ -49,7 +56,7 @@ fn solver(nx: usize, scheme: Advection, profile: impl Fn(f64) -> f64) -> Solver 
         density: RHO,
         viscosity: MU,
         gravity: [0.0; 3],
-        cfl: 0.5,
+        cfl,
         dt_max: 1.0,
         pressure_tolerance: 1e-10,
     };
@@ -142,43 +149,112 @@ fn tvd_second_order_on_smooth_profile() {
     );
 }
 
+/// Step profile advected over half a period at the fraction `cfl` of the positivity limit
+/// (Courant number `cfl / 2`): (steps, min, max - 1, largest total-variation growth per step).
+fn step_profile(lim: Limiter, cfl: f64) -> (usize, f64, f64, f64) {
+    let nx = 64;
+    let mut s = solver_at(nx, Advection::Tvd(lim), cfl.min(1.0), |x| {
+        if x > 0.25 * L && x < 0.5 * L {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    // beyond the limit Solver::new refuses: set the fraction afterwards
+    s.params.cfl = cfl;
+    let tv = |s: &Solver| -> f64 {
+        (0..nx)
+            .map(|i| (s.state.u[1][(i + 1) % nx] - s.state.u[1][i]).abs())
+            .sum()
+    };
+    let mut tv_prev = tv(&s);
+    let (mut lo, mut hi, mut tv_growth) = (0.0f64, 1.0f64, 0.0f64);
+    let steps = advance(&mut s, 0.5 * L / U, |s| {
+        for &v in &s.state.u[1] {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        let t = tv(s);
+        tv_growth = tv_growth.max(t - tv_prev);
+        tv_prev = t;
+    });
+    (steps, lo, hi - 1.0, tv_growth)
+}
+
+/// The step's Courant number here: `stable_dt` sums `|u_x| + |u_y|` (2 m/s in the step) while
+/// only `u_x` (1 m/s) advects, so the Courant number along x is `cfl / 4`. At the default
+/// fraction (0.5: x-Courant 0.125), at the fraction 1 (what `[fluid.native] courant_number =
+/// 0.5` gives in general) and at 2 (x-Courant 0.5, the positivity limit of the scheme in one
+/// dimension) the TVD scheme makes no new extrema and does not raise the total variation; at
+/// x-Courant 1 (fraction 4) the van Leer and Koren limiters do, so the limit is real and this
+/// test can tell.
 #[test]
 fn tvd_no_new_extrema_on_step() {
     for lim in [Limiter::VanLeer, Limiter::Koren, Limiter::Minmod] {
-        let nx = 64;
-        let mut s = solver(nx, Advection::Tvd(lim), |x| {
-            if x > 0.25 * L && x < 0.5 * L {
-                1.0
-            } else {
-                0.0
-            }
-        });
-        let tv = |s: &Solver| -> f64 {
-            (0..nx)
-                .map(|i| (s.state.u[1][(i + 1) % nx] - s.state.u[1][i]).abs())
-                .sum()
-        };
-        let mut tv_prev = tv(&s);
-        let (mut lo, mut hi, mut tv_growth) = (0.0f64, 1.0f64, 0.0f64);
-        let steps = advance(&mut s, 0.5 * L / U, |s| {
-            for &v in &s.state.u[1] {
-                lo = lo.min(v);
-                hi = hi.max(v);
-            }
-            let t = tv(s);
-            tv_growth = tv_growth.max(t - tv_prev);
-            tv_prev = t;
-        });
-        println!(
-            "{lim:?}: {steps} steps, min {lo:.3e}, max - 1 {:.3e}, largest TV growth per step {tv_growth:.3e}, final TV {tv_prev:.4}",
-            hi - 1.0
-        );
-        assert!(lo >= -1e-12, "{lim:?}: new minimum {lo:e}");
-        assert!(hi <= 1.0 + 1e-12, "{lim:?}: new maximum 1 + {:e}", hi - 1.0);
+        for cfl in [0.5, 1.0, 2.0] {
+            let (steps, lo, over, tv_growth) = step_profile(lim, cfl);
+            println!(
+                "{lim:?} at x-Courant {}: {steps} steps, min {lo:.3e}, max - 1 {over:.3e}, largest TV growth per step {tv_growth:.3e}",
+                cfl / 4.0
+            );
+            assert!(lo >= -1e-12, "{lim:?}, {cfl}: new minimum {lo:e}");
+            assert!(over <= 1e-12, "{lim:?}, {cfl}: new maximum 1 + {over:e}");
+            assert!(
+                tv_growth <= 1e-12,
+                "{lim:?}, {cfl}: total variation grew by {tv_growth:e}"
+            );
+        }
+    }
+    for lim in [Limiter::VanLeer, Limiter::Koren] {
+        let (_, _, _, tv_growth) = step_profile(lim, 4.0);
+        println!("{lim:?} at x-Courant 1: largest TV growth per step {tv_growth:.3e}");
         assert!(
-            tv_growth <= 1e-12,
-            "{lim:?}: total variation grew by {tv_growth:e}"
+            tv_growth > 1e-6,
+            "{lim:?}: at twice the positivity limit the total variation did not grow: the test \
+             cannot tell"
         );
+    }
+}
+
+/// `[fluid.native] courant_number`: the native step's Courant number in place of the shared
+/// `max_courant` (a fraction of the positivity limit there): the solver's fraction is the
+/// number times the scheme's factor, and values beyond the scheme's limit are refused naming
+/// the key and the range.
+#[test]
+fn courant_number_key() {
+    let base = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/cases/jetbed_coarse.toml"
+    ))
+    .unwrap();
+    let with =
+        |extra: &str| base.replace("[fluid.native]\n", &format!("[fluid.native]\n{extra}\n"));
+    let params = |extra: &str| {
+        fluid::case::FluidCase::from_str(&with(extra))
+            .unwrap()
+            .params()
+    };
+    let shared = fluid::case::FluidCase::from_str(&base).unwrap().max_courant;
+    assert_eq!(params("").unwrap().cfl, shared);
+    assert_eq!(params("courant_number = 0.5").unwrap().cfl, 1.0);
+    assert_eq!(params("courant_number = 0.2").unwrap().cfl, 0.4);
+    assert_eq!(
+        params("advection = \"upwind\"\ncourant_number = 0.9")
+            .unwrap()
+            .cfl,
+        0.9
+    );
+    for (extra, allowed) in [
+        ("courant_number = 0.6", "(0, 0.5]"),
+        ("courant_number = 0.0", "(0, 0.5]"),
+        ("advection = \"upwind\"\ncourant_number = 1.2", "(0, 1]"),
+    ] {
+        let e = params(extra).unwrap_err().to_string();
+        assert!(
+            e.contains("fluid.native.courant_number") && e.contains(allowed),
+            "{extra}: {e}"
+        );
+        println!("{extra}: {e}");
     }
 }
 
