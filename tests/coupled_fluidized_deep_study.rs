@@ -1,5 +1,5 @@
 //! Study, on demand (`cargo test --release --test coupled_fluidized_deep_study -- --ignored
-//! --nocapture`; ~12 min native, ~25 min OpenFOAM on 2 cores, so not in the CI suite): the
+//! --nocapture`; ~12 min native, ~13 min OpenFOAM on 2 cores, so not in the CI suite): the
 //! issue's plain fluidized plateau, time-averaged dp within 3 % of the buoyant weight per area,
 //! on scenes/validation/fluidized_deep.toml (4,000 beads, a 50 mm bed, 5 s window), with the
 //! same momentum-balance and fluidization checks as the CI column (tests/coupled_common/
@@ -16,7 +16,7 @@ fn deep_bed_plateau_native() {
 }
 
 #[test]
-#[ignore = "study: ~25 min on 2 cores; run with --ignored"]
+#[ignore = "study: ~13 min on 2 cores; run with --ignored"]
 fn deep_bed_plateau_openfoam() {
     check_bed(&DEEP, Fluid::OpenFoam, &["--np", "2"]);
 }
