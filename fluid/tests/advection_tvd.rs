@@ -216,25 +216,31 @@ fn tvd_no_new_extrema_on_step() {
     }
 }
 
+/// The text of fluid/cases/jetbed_coarse.toml with `extra` lines at the top of its
+/// `[fluid.native]` table.
+fn coarse_case_with(extra: &str) -> String {
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/cases/jetbed_coarse.toml"
+    ))
+    .unwrap()
+    .replace("[fluid.native]\n", &format!("[fluid.native]\n{extra}\n"))
+}
+
 /// `[fluid.native] courant_number`: the native step's Courant number in place of the shared
 /// `max_courant` (a fraction of the positivity limit there): the solver's fraction is the
 /// number times the scheme's factor, and values beyond the scheme's limit are refused naming
 /// the key and the range.
 #[test]
 fn courant_number_key() {
-    let base = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/cases/jetbed_coarse.toml"
-    ))
-    .unwrap();
-    let with =
-        |extra: &str| base.replace("[fluid.native]\n", &format!("[fluid.native]\n{extra}\n"));
     let params = |extra: &str| {
-        fluid::case::FluidCase::from_str(&with(extra))
+        fluid::case::FluidCase::from_str(&coarse_case_with(extra))
             .unwrap()
             .params()
     };
-    let shared = fluid::case::FluidCase::from_str(&base).unwrap().max_courant;
+    let shared = fluid::case::FluidCase::from_str(&coarse_case_with(""))
+        .unwrap()
+        .max_courant;
     assert_eq!(params("").unwrap().cfl, shared);
     assert_eq!(params("courant_number = 0.5").unwrap().cfl, 1.0);
     assert_eq!(params("courant_number = 0.2").unwrap().cfl, 0.4);
@@ -262,15 +268,9 @@ fn courant_number_key() {
 /// key and the allowed values.
 #[test]
 fn advection_keys_of_the_scene() {
-    let base = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/cases/jetbed_coarse.toml"
-    ))
-    .unwrap();
-    let with =
-        |extra: &str| base.replace("[fluid.native]\n", &format!("[fluid.native]\n{extra}\n"));
-    let scheme =
-        |extra: &str| fluid::case::FluidCase::from_str(&with(extra)).map(|c| c.advection());
+    let scheme = |extra: &str| {
+        fluid::case::FluidCase::from_str(&coarse_case_with(extra)).map(|c| c.advection())
+    };
     assert_eq!(
         scheme("").unwrap().unwrap(),
         Advection::Tvd(Limiter::VanLeer)
@@ -311,6 +311,6 @@ fn advection_keys_of_the_scene() {
         println!("{extra}: {e}");
     }
     // the solver built from the scene uses the scheme
-    let c = fluid::case::FluidCase::from_str(&with("advection = \"upwind\"")).unwrap();
+    let c = fluid::case::FluidCase::from_str(&coarse_case_with("advection = \"upwind\"")).unwrap();
     assert_eq!(c.build().unwrap().advection, Advection::Upwind);
 }

@@ -74,6 +74,12 @@ pub const DEEP: Bed = Bed {
     plain_tolerance: Some(0.03),
 };
 
+/// Welch segment length (s) and resampling step (s); 1 / segment is the spectral resolution.
+pub const SEGMENT: (f64, f64) = (0.34, 1.0e-3);
+/// Band searched for the bubbling peak (Hz): above the window's slow drift, below the
+/// single-bubble passage times of a 20 mm column.
+pub const BAND: (f64, f64) = (2.0, 60.0);
+
 /// Bead count, column cross-section (m^2, from the box wall's x and z extents) and gas column
 /// height (m, the fluid grid's y extent) of a validation scene.
 fn bed_geometry(scene: &str) -> (f64, f64, f64) {
@@ -96,11 +102,6 @@ fn bed_geometry(scene: &str) -> (f64, f64, f64) {
     let h = cells * num(&grid["dx"]);
     (n, (hi[0] - lo[0]) * (hi[2] - lo[2]), h)
 }
-/// Welch segment length (s) and resampling step (s); 1 / segment is the spectral resolution.
-pub const SEGMENT: (f64, f64) = (0.34, 1.0e-3);
-/// Band searched for the bubbling peak (Hz): above the window's slow drift, below the
-/// single-bubble passage times of a 20 mm column.
-pub const BAND: (f64, f64) = (2.0, 60.0);
 
 /// Statistics of one fluidized run.
 #[derive(Debug, Clone, Copy)]
