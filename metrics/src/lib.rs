@@ -1,0 +1,5 @@
+//! The study's metrics, computed from records a run (or a lab) wrote: pure functions of the
+//! records, no simulation inside. SI units throughout (s, m, m/s, Pa, Hz).
+//!
+//! The CLI's `jetbed report ...` commands read files, call these functions and write the
+//! tables and figures; tests feed them synthetic signals whose answers are known analytically.
