@@ -16,7 +16,7 @@ Two geometries (``[fluid.geometry] kind``):
   along y, is written as an STL and cut into the grid with snappyHexMesh. The front plane
   z = 0 is the domain boundary itself; the STL's flat faces (front, bottom, top) lie
   outside the domain so that only the curved wall (and the jet ducts) cross the mesh
-  (DESIGN.md section 5). Jet models:
+  (docs/design.md, "External tools"). Jet models:
     - ``EB``: square ducts joined with the bed into one closed surface, walls on grid planes,
       extended to the domain sides; the inflow patch is a window of n x n faces at the
       duct's far end (on the domain side), n = round(sqrt(pi/4) D_j / dx), centred on the
@@ -388,7 +388,7 @@ def taylor_green_cells(case: Case) -> list:
 def layout_jets(case: Case, cx: float):
     """Snap jets to the grid: n x n inflow window centred on a node (n even) or cell centre
     (n odd), duct of m > n cells on grid planes containing the window (shifted by half a cell
-    when m - n is odd, as DESIGN.md section 5 asks)."""
+    when m - n is odd, as docs/design.md, "External tools" asks)."""
     dx = case.dx
     n = max(1, round(math.sqrt(math.pi / 4) * case.jet_diameter / dx))
     m = max(round(case.duct_edge / dx + 1e-9), n + 1)
@@ -652,7 +652,7 @@ def snappy_dict(case: Case) -> str:
     features = '        { file "bed.eMesh"; level 0; }\n' if eb else ""
     total = case.cells[0] * case.cells[1] * case.cells[2]
     return f"""
-// Settings measured to work on this bed (DESIGN.md section 5): level (0 0), no layers,
+// Settings measured to work on this bed (docs/design.md, "External tools"): level (0 0), no layers,
 // nSmoothPatch 3, tolerance 2, nRelaxIter 5, mergePatchFaces false, nSolveIter 0.
 castellatedMesh true;
 snap            true;
@@ -1161,7 +1161,7 @@ def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: st
     foam_file(out / "system" / "fvSolution", "dictionary", "fvSolution", fv_solution(case), scene, "system")
     n = case.cells
     foam_file(out / "system" / "couplingGrid", "dictionary", "couplingGrid", f"""
-// The coupling grid both sides agree on (DESIGN.md section 2); the blockMesh background grid.
+// The coupling grid both sides agree on (docs/design.md, "Two processes, one grid"); the blockMesh background grid.
 origin  {v3(case.origin)};
 dx      {case.dx:.12g};
 cells   ({n[0]} {n[1]} {n[2]});

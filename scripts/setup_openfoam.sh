@@ -20,7 +20,7 @@
 #      (incremental; jetbedFoam links -lcoupling with an rpath to that folder).
 #
 # It writes into /usr only through apt, and into /etc only the deb-src switch.
-# Facts behind the choices: ../shared/DESIGN.md section 5 and docs/openfoam.md.
+# Facts behind the choices: docs/design.md ("External tools") and docs/openfoam.md.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""What d(eps_g)/dt in the gas continuity equation does, measured (issue 5).
+"""What d(eps_g)/dt in the gas continuity equation does, measured.
 
     python3 scripts/study_voidage_rate.py [--end-time 0.3] [--dts 2e-4,5e-5]
 

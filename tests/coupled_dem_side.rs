@@ -123,7 +123,7 @@ drag = {{ WenYu = {{ sphericity = 1.0 }} }}
     println!(
         "settling velocity {v:.6e} m/s, drag-law terminal velocity {ut_lo:.6e} .. {ut_hi:.6e}"
     );
-    // 2% (issue 5's tolerance); the range covers the voidage the bead sees in its own cell
+    // 2% (the settling row's tolerance in docs/validation.md); the range covers the voidage the bead sees in its own cell
     assert!(
         v > ut_lo.min(ut_hi) * 0.98 && v < ut_lo.max(ut_hi) * 1.02,
         "{v}"

@@ -1,6 +1,6 @@
-//! Validation 3 with both fluid sides, and their cross-check (issue 6): tests/coupled_common/
+//! Validation 3 with both fluid sides, and their cross-check: tests/coupled_common/
 //! fluidized.rs. The OpenFOAM side runs decomposed on 2 ranks (`--np 2`), so this is also the
-//! coupled parallel run of issue 5 (the master rank gathers the grid, docs/openfoam.md).
+//! coupled parallel run (the master rank gathers the grid, docs/openfoam.md).
 
 mod coupled_common;
 use coupled_common::fluidized::{check, BAND, SEGMENT};

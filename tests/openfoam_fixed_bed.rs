@@ -1,7 +1,7 @@
 //! jetbedFoam (openfoam_case/solver/jetbedFoam) on a fixed, uniform particle bed: the pressure
 //! drop of uniform gas flow through it against the analytic momentum balance.
 //!
-//! Model A momentum (DESIGN.md section 3), per unit volume:
+//! Model A momentum (docs/design.md, "Gas"), per unit volume:
 //!   d(eps rho u)/dt + div(eps rho u u) = -eps grad p + div(eps tau) + eps rho g + beta (u_p - u).
 //! Column with slip side walls, eps = eps_g and beta uniform and fixed, particles at rest
 //! (u_p = 0), inflow of superficial velocity U_s along +y. Continuity d(eps)/dt + div(eps u) = 0
@@ -9,7 +9,7 @@
 //! derivative, convection and viscous terms vanish, and the y component reads
 //!   0 = -eps dp/dy - eps rho |g| - beta U_s / eps
 //!   =>  dp/dy = -(beta U_s / eps^2 + rho |g|),   p(0) - p(H) = (beta U_s / eps^2 + rho |g|) H.
-//! The scene (openfoam_case/scenes/fixed_bed_column.toml): eps = 0.4, beta = 5000 kg/m^3/s,
+//! The scene (scenes/fluid_only/fixed_bed_column.toml): eps = 0.4, beta = 5000 kg/m^3/s,
 //! U_s = 0.5 m/s, rho = 1.2 kg/m^3, g = 9.81 m/s^2, H = 50 x 2 mm = 0.1 m: 1563.68 Pa.
 //!
 //! The pressure is linear, which Gauss-linear gradients and the fixed-flux inlet reproduce
@@ -65,7 +65,7 @@ fn fixed_bed(np: usize) {
         "setup_openfoam.sh",
     );
     let case = root().join(format!("target/openfoam/cases/test_fixed_bed_np{np}"));
-    let scene = root().join("openfoam_case/scenes/fixed_bed_column.toml");
+    let scene = root().join("scenes/fluid_only/fixed_bed_column.toml");
     foam::generate_and_mesh(&root(), &scene, &case, np);
     let t0 = Instant::now();
     foam::decompose(&root(), &case, np);
@@ -103,7 +103,7 @@ fn fixed_bed(np: usize) {
     );
 }
 
-/// The d(eps_g)/dt term of continuity. openfoam_case/scenes/draining_bed_column.toml prescribes
+/// The d(eps_g)/dt term of continuity. scenes/fluid_only/draining_bed_column.toml prescribes
 /// eps_g(t) = 0.4 - 1 /s * t everywhere (exchange `uniformRate`), same column otherwise.
 /// Integrating d(eps)/dt + div(eps u) = 0 over the column (volume A H, slip side walls):
 ///   Q_out - Q_in = -(d eps/dt) A H,   Q_in = U_s A
@@ -117,7 +117,7 @@ fn draining_bed_outflow_matches_continuity() {
         "setup_openfoam.sh",
     );
     let case = root().join("target/openfoam/cases/test_draining_bed");
-    let scene = root().join("openfoam_case/scenes/draining_bed_column.toml");
+    let scene = root().join("scenes/fluid_only/draining_bed_column.toml");
     foam::generate_and_mesh(&root(), &scene, &case, 1);
     let t0 = Instant::now();
     foam::run_jetbedfoam(&root(), &case, 1);

@@ -1,13 +1,13 @@
 //! Mesh checks of the semicircular jet bed with real OpenFOAM (Debian's v1912 snappyHexMesh).
 //!
-//! Each check generates the case from `openfoam_case/scenes/jetbed_paper.toml` with
+//! Each check generates the case from `scenes/fluid_only/jetbed_paper.toml` with
 //! `openfoam_case/generate_case.py`, meshes it with `scripts/openfoam_mesh.sh` (blockMesh,
 //! snappyHexMesh, topoSet, createPatch, checkMesh) and measures it with our utility
 //! `jetbedMeshReport`. The references are computed here from the paper's Table 1 and Sec. 3.3
-//! (transcribed in ../shared/reference/jetbed.toml), independently of the generator:
+//! (transcribed in reference/jetbed.toml), independently of the generator:
 //!
 //! * bed cross-section A = pi a b / 2 (half ellipse, a = W/2, b = D_mx), within 1 % (the
-//!   paper's own acceptance; DESIGN.md measured 0.02 %). Checked on the inlet patch (the
+//!   paper's own acceptance; the first meshes measured 0.02 %). Checked on the inlet patch (the
 //!   monitor's A_bed) and on every interior y layer away from the jets (layer volume / dx).
 //! * fluid volume = A Ly (+ the EB ducts inside the domain), within 1 %.
 //! * cell count against V / dx^3: cut cells count as one cell while holding 0.15-1.7 dx^3, and
@@ -117,7 +117,7 @@ fn mesh(dx: f64, jets: &str, np: usize) -> Mesh {
     run(
         Command::new("python3")
             .arg(root().join("openfoam_case/generate_case.py"))
-            .arg(root().join("openfoam_case/scenes/jetbed_paper.toml"))
+            .arg(root().join("scenes/fluid_only/jetbed_paper.toml"))
             .arg(&case)
             .args([
                 "--dx",

@@ -79,7 +79,7 @@ fn syamlal_obrien_default_d1_is_continuous_at_085() {
     let d1 = syamlal_obrien::default_d1(c1);
     assert!(
         (d1 - 5.852).abs() < 5e-4,
-        "DESIGN.md quotes d1 = 5.852, got {d1}"
+        "docs/design.md quotes d1 = 5.852, got {d1}"
     );
     let law = DragLaw::SyamlalOBrien { c1, d1: None };
     for &slip in &[0.01, 0.5, 5.0] {

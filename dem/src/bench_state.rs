@@ -1,4 +1,4 @@
-//! Dense, settled benchmark states built without simulating a 34 cm fall (DESIGN.md 4b):
+//! Dense, settled benchmark states built without simulating a 34 cm fall (docs/design.md, "Benchmark states"):
 //! a box of beads is settled once with a soft preparation spring from a jittered loose lattice,
 //! switched to the real material and relaxed; the jet bed is made by tiling such a block through
 //! the bed's level set. States are cached as checkpoints so a second call starts at once.
@@ -15,7 +15,7 @@ use crate::{DemError, Result};
 use rand::{Rng, SeedableRng};
 use std::path::Path;
 
-/// The jet bed's bead (../shared/reference/jetbed.toml): diameter, m.
+/// The jet bed's bead (reference/jetbed.toml): diameter, m.
 pub const BEAD_DIAMETER: f64 = 0.001231;
 /// Bead density, kg/m^3.
 pub const BEAD_DENSITY: f64 = 2615.0;

@@ -72,7 +72,7 @@ fn default_skin() -> f64 {
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ContactSection {
-    /// Linear spring-dashpot (DESIGN.md section 3).
+    /// Linear spring-dashpot (docs/design.md, "Contacts").
     SpringDashpot {
         /// Normal stiffness k_n, N/m (> 0).
         spring_constant: f64,

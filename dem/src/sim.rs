@@ -28,7 +28,7 @@ const REDUCE_BLOCK: usize = 4096;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LawChoice {
-    /// Linear spring-dashpot with rotated history (DESIGN.md section 3): the default.
+    /// Linear spring-dashpot with rotated history (docs/design.md, "Contacts"): the default.
     SpringDashpot,
     /// LIGGGHTS 3.8 hooke/stiffness, tangential history, limitForce on (regression mode).
     LiggghtsHooke,

@@ -1,4 +1,4 @@
-//! Rust-native fluid solver: volume-averaged incompressible gas (Model A of DESIGN.md section 3)
+//! Rust-native fluid solver: volume-averaged incompressible gas (Model A of docs/design.md, "Gas")
 //! on the coupling grid with embedded-boundary cut cells, a projection method with an MGPCG
 //! pressure solver, and the coupling protocol's fluid side.
 //!

@@ -1,4 +1,4 @@
-//! The gas solver: volume-averaged incompressible Navier-Stokes (Model A, DESIGN.md section 3)
+//! The gas solver: volume-averaged incompressible Navier-Stokes (Model A, docs/design.md, "Gas")
 //! on the cut-cell grid of [`crate::geometry`], advanced by a projection method.
 //!
 //! Equations (u interstitial gas velocity, p pressure in Pa including the hydrostatic part,

@@ -12,7 +12,7 @@
 //! 1. Smooth profile `f = A sin(2 pi x / L)` advected over one period (t = L/U), step from
 //!    `stable_dt` rounded down so that a whole number of steps ends at t = L/U. Error: mean of
 //!    |u_y - exact| / A over the cells (L1) and the largest (max norm), on nx = 32, 64, 128 cells
-//!    (0.8 ... 3.1 mm). Requirement (issue 6): observed L1 order > 1.8 between successive grids
+//!    (0.8 ... 3.1 mm). Requirement: observed L1 order > 1.8 between successive grids
 //!    for the TVD scheme with the van Leer (default) and Koren limiters (second order; the limiter clips the two extrema to first order over
 //!    O(1) cells, which costs the max norm more than the L1 norm, so the max norm is printed,
 //!    not asserted). The upwind scheme is run too, as a check that the test can tell the
@@ -216,12 +216,12 @@ fn tvd_no_new_extrema_on_step() {
     }
 }
 
-/// The text of fluid/cases/jetbed_coarse.toml with `extra` lines at the top of its
+/// The text of scenes/fluid_only/jetbed_coarse.toml with `extra` lines at the top of its
 /// `[fluid.native]` table.
 fn coarse_case_with(extra: &str) -> String {
     std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/cases/jetbed_coarse.toml"
+        "/../scenes/fluid_only/jetbed_coarse.toml"
     ))
     .unwrap()
     .replace("[fluid.native]\n", &format!("[fluid.native]\n{extra}\n"))

@@ -11,7 +11,7 @@ use fluid::solver::ParticleFields;
 fn case(model: &str) -> FluidCase {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/cases/jetbed_coarse.toml"
+        "/../scenes/fluid_only/jetbed_coarse.toml"
     ))
     .unwrap()
     .replace("model = \"EB\"", &format!("model = \"{model}\""));

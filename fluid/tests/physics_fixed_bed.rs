@@ -3,7 +3,7 @@
 //!
 //! Column: box of 5 x 50 x 5 cells (dx = 2 mm, height H = 0.1 m), free-slip side walls, uniform
 //! superficial inflow U at y = 0, pressure outlet p = 0 at y = H; eps_g = 0.4, beta = 5000
-//! kg/(m^3 s), u_p = 0 (the fixed-bed scene of the OpenFOAM side, openfoam_case/scenes/
+//! kg/(m^3 s), u_p = 0 (the fixed-bed scene of the OpenFOAM side, scenes/fluid_only/
 //! fixed_bed_column.toml). Steady state: by continuity the interstitial velocity is u = U/eps
 //! everywhere; Model A's momentum balance with du/dt = 0, u.grad u = 0 (uniform), no shear (slip
 //! walls, uniform profile) reads

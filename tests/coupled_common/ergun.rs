@@ -1,7 +1,7 @@
-//! Validation 2 (issues 5/6): packed-bed pressure drop below U_mf against the Ergun equation,
+//! Validation 2: packed-bed pressure drop below U_mf against the Ergun equation,
 //! coupled through `scripts/run_coupled.sh scenes/validation/ergun.toml --fluid native|openfoam`.
-//! The bed is run with Gidaspow drag, whose dense branch (eps_g < 0.8) is Ergun (DESIGN.md
-//! section 4), so the reference is Ergun (1952) itself, written out below:
+//! The bed is run with Gidaspow drag, whose dense branch (eps_g < 0.8) is Ergun (docs/design.md,
+//! "Validation ladder"), so the reference is Ergun (1952) itself, written out below:
 //!   -dp/dy = 150 (1 - eps)^2 mu U / (eps^3 d^2) + 1.75 (1 - eps) rho U^2 / (eps^3 d),
 //! applied cell by cell to the bed's measured voidage (the eps_g the fluid side received from
 //! the DEM side, read from its written fields at the end of each velocity step) in the two

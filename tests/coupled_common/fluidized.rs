@@ -1,4 +1,4 @@
-//! Validation 3 (issues 5/6) and the cross-check of the two fluid sides (issue 6): the bubbling
+//! Validation 3 and the cross-check of the two fluid sides: the bubbling
 //! bed of scenes/validation/fluidized.toml (2,000 jet-bed beads in a 20 x 100 x 10 mm column at
 //! U = 1.2 m/s, about 1.55 U_mf), coupled through `scripts/run_coupled.sh --fluid native|openfoam`.
 //!

@@ -22,7 +22,7 @@ use std::time::Instant;
 
 /// Gravity (m/s^2), as the scenes.
 pub const G: f64 = 9.81;
-/// The jet-bed beads (../shared/reference/jetbed.toml).
+/// The jet-bed beads (reference/jetbed.toml).
 pub const D_P: f64 = 0.001231;
 /// Bead density (kg/m^3).
 pub const RHO_P: f64 = 2615.0;

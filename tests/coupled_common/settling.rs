@@ -1,4 +1,4 @@
-//! Validation 1 (issues 5/6): a single bead settling in a quiescent gas column, coupled through
+//! Validation 1: a single bead settling in a quiescent gas column, coupled through
 //! `scripts/run_coupled.sh scenes/validation/settling.toml --fluid native|openfoam`. The bead must reach
 //! the terminal velocity of the drag law's own force balance, beta_p(u_t) u_t =
 //! (rho_p - rho_g) g (Model A: the pressure force -V_p grad p of the hydrostatic gas supplies
@@ -63,7 +63,7 @@ pub fn check(fluid: Fluid) {
         u_gas_max < 0.005 * ut_1,
         "the bead's back-reaction moves the gas at {u_gas_max} m/s, not negligible against u_t = {ut_1}"
     );
-    // 2 % (issue 5's tolerance), around the range of voidage the bead can see
+    // 2 % (the settling row's tolerance in docs/validation.md), around the range of voidage the bead can see
     assert!(
         v > 0.98 * ut_lo.min(ut_1) && v < 1.02 * ut_lo.max(ut_1),
         "settling velocity {v} m/s against the drag law's {ut_1} m/s ({:+.2} %)",

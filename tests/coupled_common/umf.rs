@@ -1,4 +1,4 @@
-//! Validation 4 (issues 5/6): U_mf from a slow velocity ramp, the paper's procedure shortened,
+//! Validation 4: U_mf from a slow velocity ramp, the paper's procedure shortened,
 //! coupled through `scripts/run_coupled.sh scenes/validation/umf.toml --fluid native|openfoam`
 //! (`[fluid.inlet_ramp]`: settle with no flow for 0.15 s, then U from 0.4 to 1.0 m/s over
 //! 0.3 s). Measured U_mf: the superficial velocity at which the bed pressure drop (inlet -

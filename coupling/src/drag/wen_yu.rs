@@ -3,7 +3,7 @@
 //! Reference: C. Y. Wen, Y. H. Yu, "Mechanics of fluidization", Chem. Eng. Prog. Symp. Ser. 62
 //! (1966) 100-111; per-particle form as in Gidaspow, "Multiphase Flow and Fluidization" (1994).
 //!
-//! With the drag diameter `d = psi d_p` (the sphericity calibration of DESIGN.md section 3):
+//! With the drag diameter `d = psi d_p` (the sphericity calibration of docs/design.md, "Drag"):
 //!
 //! * `Re = eps_g rho_g d |u_g - u_p| / mu_g`
 //! * `C_D = 24/Re (1 + 0.15 Re^0.687)` for `Re < 1000`, else `0.44`

@@ -1,4 +1,4 @@
-//! The default law: linear spring-dashpot as in MFIX-Exa (DESIGN.md section 3).
+//! The default law: linear spring-dashpot as in MFIX-Exa (docs/design.md, "Contacts").
 //!
 //! Normal: F_n,i = -(k_n delta + eta_n v_n) n, eta_n = 2 sqrt(m_eff k_n) |ln e| / sqrt(pi^2 + ln^2 e)
 //! (Cundall & Strack 1979; the damping that gives restitution e for the linear oscillator).

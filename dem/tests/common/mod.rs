@@ -4,7 +4,7 @@
 use dem::vec3::*;
 use dem::{Scene, Simulation};
 
-/// The jet bed's beads (../shared/reference/jetbed.toml): d = 1.231 mm, rho = 2615 kg/m^3.
+/// The jet bed's beads (reference/jetbed.toml): d = 1.231 mm, rho = 2615 kg/m^3.
 pub const D: f64 = 0.001231;
 /// Density, kg/m^3.
 pub const RHO: f64 = 2615.0;

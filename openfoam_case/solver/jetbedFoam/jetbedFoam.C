@@ -3,7 +3,7 @@ Application
     jetbedFoam
 
 Description
-    Volume-averaged incompressible gas solver for CFD-DEM (Model A, DESIGN.md section 3),
+    Volume-averaged incompressible gas solver for CFD-DEM (Model A, docs/design.md, "Gas"),
     PIMPLE pressure-velocity coupling, written for this project against OpenFOAM v1912's API.
 
     With eps = eps_g, U the interstitial gas velocity, p the pressure (Pa), rho and nu the gas
