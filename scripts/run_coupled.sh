@@ -5,7 +5,8 @@
 #   scripts/run_coupled.sh SCENE.toml [--fluid native|openfoam] [--np N] [--threads T] [--steps K] [--force]
 #
 # Outputs go under target/runs/NAME/: dem/ (particle VTK, time series, checkpoint),
-# fluid/ (fields, monitors/*.csv, checkpoints), dem.log, fluid.log, summary.txt (the report).
+# fluid/ (fields, monitors/*.csv, checkpoints), dem.log, fluid.log, summary.txt (the report,
+# `jetbed report run`) and overview.png (pressure drop against time, beads seen from the front).
 # A finished run is not re-run unless --force is given. If either side fails, the other is
 # stopped and the script says which side failed, why (the tail of its log), and exits non-zero.
 # An interrupted run (the folder exists without summary.txt: Ctrl-C, kill, crash) is resumed
@@ -76,6 +77,7 @@ fi
 echo "fluid=$FLUID np=$NP" > "$RUN_DIR/run.conf"
 
 echo "== building (release)"
+scripts/setup_plotting.sh > /dev/null  # the report's figure font (idempotent)
 cargo build --release -q -p jetbed --bin jetbed
 FLUID_CMD=()
 case "$FLUID" in
@@ -164,5 +166,7 @@ if [ "$DEM_RC" -ne 0 ] || [ "$FLUID_RC" -ne 0 ]; then
   done | awk '!seen[$0]++' >&2
   exit 1
 fi
-python3 scripts/coupled_report.py "$SCENE" "$RUN_DIR" "$FLUID" "$WALL" | tee "$RUN_DIR/summary.txt"
-echo "results: $RUN_DIR (summary.txt, dem/, fluid/)"
+target/release/jetbed report run "$RUN_DIR" --scene "$SCENE" --fluid "$FLUID" --wall-s "$WALL" > "$RUN_DIR/summary.part"
+mv "$RUN_DIR/summary.part" "$RUN_DIR/summary.txt"
+cat "$RUN_DIR/summary.txt"
+echo "results: $RUN_DIR (summary.txt, overview.png, dem/, fluid/)"

@@ -22,13 +22,20 @@ import math
 import re
 import subprocess
 import sys
+import csv
 import time
 import tomllib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "scripts"))
-from coupled_report import series  # noqa: E402  (Time, value) pairs of a monitor CSV
+
+
+def series(path, col):
+    """(Time, value) pairs of a fluid side's monitor CSV."""
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return [(float(r["Time"]), float(r[col])) for r in rows]
+
 
 RHO_G, G, H = 1.2, 9.81, 0.1
 

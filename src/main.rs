@@ -1,8 +1,10 @@
-//! `jetbed`: the command-line program of the CFD-DEM system (run scenes, benchmarks).
+//! `jetbed`: the command-line program of the CFD-DEM system (run scenes, benchmarks, reports).
 
 mod bench;
 mod coupled;
 mod memory;
+mod report;
+mod run_report;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -48,6 +50,11 @@ enum Command {
     Bench {
         #[command(subcommand)]
         what: bench::BenchCommand,
+    },
+    /// Reports from records: statistics, tables and figures (not simulations).
+    Report {
+        #[command(subcommand)]
+        what: report::ReportCommand,
     },
 }
 
@@ -122,6 +129,7 @@ fn main() -> Result<()> {
             Ok(())
         }
         Command::Bench { what } => bench::run(what),
+        Command::Report { what } => report::run(what),
     }
 }
 

@@ -46,6 +46,13 @@ fn run_steps(fluid: Fluid) -> std::path::PathBuf {
         summary.contains(&format!("in {K} fluid steps")),
         "summary:\n{summary}"
     );
+    // The report's figure (`jetbed report run`): a PNG file, not an empty placeholder.
+    let png = std::fs::read(run.join("overview.png")).expect("overview.png written");
+    assert!(
+        png.len() > 10_000 && png.starts_with(b"\x89PNG\r\n\x1a\n"),
+        "overview.png is no PNG figure ({} bytes)",
+        png.len()
+    );
     let dem_log = std::fs::read_to_string(run.join("dem.log")).unwrap();
     assert!(
         dem_log.contains(&format!("fluid steps 0..{K} ({K} steps)")),
