@@ -64,7 +64,22 @@ fn ctrl_c_checkpoints_and_resume_matches_a_straight_run() {
         .stdout(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
+    // Signal once the run has visibly started (20 of its ~200 time-series rows written), so the
+    // signal lands inside the run however fast the machine is; a run that still ends first is
+    // a failure of this test, not a pass without resuming.
+    let series = dir.join("b/timeseries.csv");
+    let started = Instant::now();
+    while std::fs::read_to_string(&series)
+        .map(|t| t.lines().count())
+        .unwrap_or(0)
+        < 20
+    {
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "the run wrote no time series in 120 s"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
     let _ = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status();
@@ -73,28 +88,33 @@ fn ctrl_c_checkpoints_and_resume_matches_a_straight_run() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "interrupted run failed: {stdout}");
     assert!(t0.elapsed() < Duration::from_secs(10));
+    assert!(
+        stdout.contains("Interrupted"),
+        "the run ended before Ctrl-C took effect, so resume was not exercised: {stdout}"
+    );
     let cp = dir.join("b/checkpoint.bin");
-    if stdout.contains("Interrupted") {
-        let resumed = jetbed()
-            .args(["run", "--quiet", "--resume"])
-            .arg(&cp)
-            .arg("--output")
-            .arg(dir.join("b"))
-            .output()
-            .unwrap();
-        assert!(
-            resumed.status.success(),
-            "{}",
-            String::from_utf8_lossy(&resumed.stderr)
-        );
-    } else {
-        // The machine was fast enough to finish before the signal: nothing to resume.
-        eprintln!("run finished before Ctrl-C arrived; resume path not exercised this time");
-    }
+    let at_interrupt = dem::checkpoint::load(&cp).unwrap().sim.step;
+    let resumed = jetbed()
+        .args(["run", "--quiet", "--resume"])
+        .arg(&cp)
+        .arg("--output")
+        .arg(dir.join("b"))
+        .output()
+        .unwrap();
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
     let a = dem::checkpoint::load(&dir.join("a/checkpoint.bin"))
         .unwrap()
         .sim;
     let b = dem::checkpoint::load(&cp).unwrap().sim;
+    assert!(
+        at_interrupt < a.step,
+        "the checkpoint at the interrupt (step {at_interrupt}) is not before the end ({})",
+        a.step
+    );
     assert_eq!(a.step, b.step);
     assert_eq!(
         a.particles, b.particles,
