@@ -94,13 +94,20 @@ fn bench_dem(n: usize, scene: Option<&str>, threads: usize, steps: u64) -> Resul
     let pool = crate::thread_pool(Some(threads))?;
     let cache_dir = PathBuf::from("target/bench");
     let prep0 = std::time::Instant::now();
+    let spinner = crate::progress::Spinner::new();
+    let say = |m: &str| spinner.say(m);
     let state = pool.install(|| match scene {
-        None => dem::bench_state::dense_box(n, &cache_dir.join(format!("dense_box_{n}.bin")), true),
+        None => dem::bench_state::dense_box(
+            n,
+            &cache_dir.join(format!("dense_box_{n}.bin")),
+            Some(&say),
+        ),
         Some("jetbed") => {
-            dem::bench_state::jet_bed(7_400_000, &cache_dir.join("jetbed_7400000.bin"), true)
+            dem::bench_state::jet_bed(7_400_000, &cache_dir.join("jetbed_7400000.bin"), Some(&say))
         }
         Some(other) => Err(dem::DemError::field("--scene", other, "jetbed")),
     })?;
+    drop(spinner);
     let prep_s = prep0.elapsed().as_secs_f64();
     let mut sim = state.sim;
     sim.times = Default::default();

@@ -235,7 +235,7 @@ pub fn run_dem_side(
         scene_text: &scene_text,
         every: cs.checkpoint_every,
     };
-    let stop = dem::run::stop_flag();
+    let stop = crate::progress::ctrl_c_flag();
     let bar = progress.then(|| {
         let b = indicatif::ProgressBar::new_spinner();
         b.set_style(indicatif::ProgressStyle::with_template("{spinner} {msg}").unwrap());

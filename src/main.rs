@@ -3,6 +3,7 @@
 mod bench;
 mod coupled;
 mod memory;
+mod progress;
 mod report;
 mod run_report;
 
@@ -105,7 +106,11 @@ fn main() -> Result<()> {
                 );
             }
             let opts = dem::run::RunOptions {
-                progress: !quiet,
+                progress: (!quiet).then(|| {
+                    std::sync::Arc::new(progress::StepBar::new())
+                        as std::sync::Arc<dyn dem::run::Progress>
+                }),
+                stop: Some(progress::ctrl_c_flag()),
                 max_steps: None,
                 output_dir: output,
             };

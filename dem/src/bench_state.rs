@@ -71,7 +71,7 @@ fn mean_coordination(sim: &Simulation) -> f64 {
 /// (solid fraction 0.49), soft spring k_n = 500 N/m with e = 0.3 until the kinetic energy is
 /// below 1e-4 of the potential energy drop, stiffened to 5e5 N/m in ten damped stages, then the
 /// bead material and 300 relaxation steps.
-pub fn dense_box(n: usize, cache: &Path, progress: bool) -> Result<BenchState> {
+pub fn dense_box(n: usize, cache: &Path, progress: Option<&dyn Fn(&str)>) -> Result<BenchState> {
     let describe = |s: &Simulation| {
         format!(
             "box of {} beads settled from a jittered cubic lattice with a soft preparation spring, \
@@ -137,25 +137,20 @@ pub fn dense_box(n: usize, cache: &Path, progress: bool) -> Result<BenchState> {
         GuardSettings::default(),
     )?;
     let pe0 = sim.stats.potential;
-    let bar = progress.then(indicatif::ProgressBar::new_spinner);
     for chunk in 0.. {
         sim.run_steps(500)?;
         let ke = sim.stats.kinetic_translational + sim.stats.kinetic_rotational;
         let drop = pe0 - sim.stats.potential;
-        if let Some(b) = &bar {
-            b.set_message(format!(
+        if let Some(report) = progress {
+            report(&format!(
                 "preparing dense box: t = {:.3} s, KE/dPE = {:.2e}",
                 sim.time,
                 ke / drop.max(1e-300)
             ));
-            b.tick();
         }
         if (chunk > 10 && ke < 1e-4 * drop) || chunk > 2000 {
             break;
         }
-    }
-    if let Some(b) = &bar {
-        b.finish_and_clear();
     }
     // Stiffen in 10 steps of ~2x with heavy damping, 100 collision times each, so the soft
     // overlaps relax quasi-statically instead of exploding when the real spring is switched on.
@@ -175,7 +170,7 @@ pub fn dense_box(n: usize, cache: &Path, progress: bool) -> Result<BenchState> {
 
 /// A box of exactly `n` > [`BLOCK`] beads tiled from the settled block (square base, height about
 /// equal to the width), relaxed 300 steps; cached in `cache`.
-fn tiled_box(n: usize, cache: &Path, progress: bool) -> Result<BenchState> {
+fn tiled_box(n: usize, cache: &Path, progress: Option<&dyn Fn(&str)>) -> Result<BenchState> {
     let block = dense_box(
         BLOCK,
         &cache.with_file_name(format!("dense_box_{BLOCK}.bin")),
@@ -339,7 +334,7 @@ fn tile_block(
 /// D_mx = 0.15169 m, centre x = Lx / 2 = 0.16416 m, floor y = 0), made by tiling a settled box
 /// block (from [`dense_box`] with [`BLOCK`] beads, cached beside `cache`) through the bed, keeping beads inside the
 /// level set and below the height that gives `count` beads, then relaxing 200 steps.
-pub fn jet_bed(count: usize, cache: &Path, progress: bool) -> Result<BenchState> {
+pub fn jet_bed(count: usize, cache: &Path, progress: Option<&dyn Fn(&str)>) -> Result<BenchState> {
     let walls = jet_bed_walls();
     let describe = |s: &Simulation, top: f64| {
         format!(

@@ -1,5 +1,7 @@
-//! Driving a whole run: progress bar (simulated time, steps/s, ETA), VTK snapshots, CSV time
-//! series, periodic checkpoints, Ctrl-C (checkpoint and clean exit) and resume.
+//! Driving a whole run: VTK snapshots, CSV time series, periodic checkpoints, a stop flag
+//! (checkpoint and clean exit) and resume. What the user sees (a progress bar) and how a stop is
+//! asked for (Ctrl-C) belong to the caller: it passes a [`Progress`] and a stop flag in
+//! [`RunOptions`].
 
 use crate::checkpoint::{self, CheckpointRef, FORMAT_VERSION};
 use crate::output::{csv_header, csv_row, write_vtk};
@@ -16,15 +18,27 @@ use std::sync::Arc;
 pub enum RunEnd {
     /// Reached the scene's duration.
     Finished,
-    /// Stopped by Ctrl-C (or the stop flag); a checkpoint was written.
+    /// Stopped by the stop flag (or `max_steps`); a checkpoint was written.
     Interrupted,
 }
 
+/// Where a run reports how far it is; the caller decides how to show it.
+pub trait Progress: Send + Sync {
+    /// Called at the start and every 50 steps: the step reached, the run's total steps and the
+    /// simulated time (s).
+    fn update(&self, step: u64, total: u64, time: f64);
+    /// Called once when the run stops: `cleanly` is false when it failed.
+    fn finish(&self, cleanly: bool);
+}
+
 /// Options of [`run`].
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Default)]
 pub struct RunOptions {
-    /// Show a progress bar on stderr.
-    pub progress: bool,
+    /// Receives the run's progress (none: nothing is reported).
+    pub progress: Option<Arc<dyn Progress>>,
+    /// When raised (by the caller's Ctrl-C handler, say), the run writes a checkpoint and
+    /// returns [`RunEnd::Interrupted`] before its next step.
+    pub stop: Option<Arc<AtomicBool>>,
     /// Stop after this many steps in this call (for tests of resume); `None` = run to the end.
     pub max_steps: Option<u64>,
     /// Output folder override.
@@ -46,18 +60,6 @@ pub struct RunSummary {
     pub wall_s: f64,
     /// Final state.
     pub sim: Simulation,
-}
-
-/// Installs (once per process) a Ctrl-C handler that raises the returned flag.
-pub fn stop_flag() -> Arc<AtomicBool> {
-    static FLAG: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
-    FLAG.get_or_init(|| {
-        let f = Arc::new(AtomicBool::new(false));
-        let g = f.clone();
-        let _ = ctrlc::set_handler(move || g.store(true, Ordering::SeqCst));
-        f
-    })
-    .clone()
 }
 
 struct Schedule {
@@ -123,8 +125,11 @@ pub fn run(
     let cp_path = dir.join("checkpoint.bin");
     let mut csv = open_csv(&csv_path, csv_len, &sim)?;
     let sch = schedule(&scene, sim.dt);
-    let stop = stop_flag();
-    let bar = opts.progress.then(|| progress_bar(sch.total, sim.step));
+    let stopped = || opts.stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
+    let bar = opts.progress.as_deref();
+    if let Some(b) = bar {
+        b.update(sim.step, sch.total, sim.time);
+    }
     let t0 = std::time::Instant::now();
     let start_step = sim.step;
     let io_err = |e: std::io::Error| DemError::io(format!("writing {}", csv_path.display()), e);
@@ -155,8 +160,7 @@ pub fn run(
     };
     let mut end = RunEnd::Finished;
     while sim.step < sch.total {
-        if stop.load(Ordering::SeqCst) || opts.max_steps.is_some_and(|m| sim.step - start_step >= m)
-        {
+        if stopped() || opts.max_steps.is_some_and(|m| sim.step - start_step >= m) {
             end = RunEnd::Interrupted;
             break;
         }
@@ -164,8 +168,8 @@ pub fn run(
             let bad = dir.join(format!("unstable_{:08}.vtk", sim.step));
             let _ = write_vtk(&bad, &sim);
             let _ = csv.flush();
-            if let Some(b) = &bar {
-                b.abandon();
+            if let Some(b) = bar {
+                b.finish(false);
             }
             let last = if cp_path.exists() {
                 format!(
@@ -193,17 +197,16 @@ pub fn run(
         if s % sch.checkpoint_every == 0 {
             write_cp(&sim, &mut csv, next_vtk)?;
         }
-        if let Some(b) = &bar {
+        if let Some(b) = bar {
             if s % 50 == 0 {
-                b.set_position(s);
-                b.set_message(format!("t = {:.4e} s", sim.time));
+                b.update(s, sch.total, sim.time);
             }
         }
     }
     write_cp(&sim, &mut csv, next_vtk)?;
-    if let Some(b) = &bar {
-        b.set_position(sim.step);
-        b.finish();
+    if let Some(b) = bar {
+        b.update(sim.step, sch.total, sim.time);
+        b.finish(true);
     }
     Ok(RunSummary {
         end,
@@ -240,16 +243,4 @@ fn open_csv(
         }
     };
     Ok(std::io::BufWriter::new(f))
-}
-
-fn progress_bar(total: u64, pos: u64) -> indicatif::ProgressBar {
-    let b = indicatif::ProgressBar::new(total);
-    b.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{bar:30} {pos}/{len} steps  {msg}  {per_sec}  ETA {eta}",
-        )
-        .unwrap(),
-    );
-    b.set_position(pos);
-    b
 }

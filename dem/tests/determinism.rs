@@ -110,7 +110,8 @@ fn run_command_resume_matches_straight_run() {
     let text = dense_bed_scene(0.015).replace("duration = 1.0", "duration = 1.2e-4");
     std::fs::write(&scene, text).unwrap();
     let opts = |sub: &str, max| dem::run::RunOptions {
-        progress: false,
+        progress: None,
+        stop: None,
         max_steps: max,
         output_dir: Some(dir.join(sub)),
     };
