@@ -11,21 +11,18 @@
 //! regime with a response time of 0.2 ms, so the terminal state is reached in a few thousand
 //! DEM steps.
 
+mod coupled_common;
+
+use coupled_common::{D_P as D, G, RHO_P};
 use coupling::{CouplingGrid, Incoming, Session, SessionConfig};
 use std::process::Command;
 
+/// A liquid-like gas (kg/m^3, Pa s): the bead settles slowly enough to be resolved.
 const RHO_G: f64 = 1000.0;
 const MU_G: f64 = 1.0;
-const D: f64 = 0.001231;
-const RHO_P: f64 = 2615.0;
-const G: f64 = 9.81;
 
-/// Wen & Yu (1966) beta for a single particle: Re = eps rho d |u| / mu, C_D = 24/Re (1 + 0.15
-/// Re^0.687), beta = 3/4 C_D eps rho |u| eps^-2.65 / d.
 fn wen_yu_beta(eps: f64, slip: f64) -> f64 {
-    let re = eps * RHO_G * D * slip / MU_G;
-    let cd = 24.0 / re * (1.0 + 0.15 * re.powf(0.687));
-    0.75 * cd * eps * RHO_G * slip * eps.powf(-2.65) / D
+    coupled_common::wen_yu_beta(RHO_G, MU_G, eps, slip)
 }
 
 fn terminal_velocity(eps: f64) -> f64 {

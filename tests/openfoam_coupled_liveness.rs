@@ -19,8 +19,9 @@
 //! Run: `CARGO_TARGET_DIR=target/openfoam-helper cargo test --release --test openfoam_coupled_liveness`
 //! (~1 min each after the builds; they run one after the other, see LOCK).
 
-use std::fs::OpenOptions;
-use std::io::Write;
+mod coupled_common;
+
+use coupled_common::{record, root};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::Mutex;
@@ -28,10 +29,6 @@ use std::time::{Duration, Instant};
 
 /// The two tests share builds and 2 cores: run them one at a time.
 static LOCK: Mutex<()> = Mutex::new(());
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// A copy of the default coupled scene under run name `name`.
 fn scene_copy(name: &str) -> PathBuf {
@@ -109,27 +106,6 @@ fn data_rows(p: &Path) -> usize {
         .unwrap_or(0)
 }
 
-fn append_result(case: &str, quantity: &str, reference: f64, value: f64, wall_s: f64) {
-    let dir = root().join("target/validation");
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("results.csv");
-    let new = !path.exists();
-    let mut f = OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&path)
-        .unwrap();
-    if new {
-        writeln!(f, "case,quantity,reference,value,rel_error,wall_s").unwrap();
-    }
-    writeln!(
-        f,
-        "{case},{quantity},{reference},{value:.4},{:.4},{wall_s:.2}",
-        (value - reference) / reference
-    )
-    .unwrap();
-}
-
 enum Victim {
     Fluid,
     Dem,
@@ -191,7 +167,7 @@ fn kill_and_watch(name: &str, victim: Victim) -> (f64, PathBuf) {
         "{name}: {who} exited {exit_s:.2} s after the kill (total test {:.1} s)",
         t0.elapsed().as_secs_f64()
     );
-    append_result(
+    record(
         name,
         "survivor_exit_after_kill_s",
         5.0,

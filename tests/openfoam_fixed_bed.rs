@@ -22,16 +22,10 @@
 
 mod coupled_common;
 
-use coupled_common::foam;
-use std::fs::OpenOptions;
-use std::io::Write;
+use coupled_common::{foam, record, root};
 use std::path::PathBuf;
 use std::process::Command;
 use std::time::Instant;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// Last row's last column of an OpenFOAM function-object .dat file (time, area, value).
 fn last_value(path: &PathBuf) -> f64 {
@@ -80,23 +74,13 @@ fn fixed_bed(np: usize) {
     let rel = (dp - reference) / reference;
     println!("fixed bed (np {np}): dp = {dp:.6} Pa, analytic {reference:.6} Pa, rel. error {rel:+.2e}, solver {wall_s:.1} s");
 
-    let dir = root().join("target/validation");
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("results.csv");
-    let new = !path.exists();
-    let mut f = OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&path)
-        .unwrap();
-    if new {
-        writeln!(f, "case,quantity,reference,value,rel_error,wall_s").unwrap();
-    }
-    writeln!(
-        f,
-        "openfoam_fixed_bed_column_np{np},pressure_drop_pa,{reference:.9e},{dp:.9e},{rel:.3e},{wall_s:.1}"
-    )
-    .unwrap();
+    record(
+        &format!("openfoam_fixed_bed_column_np{np}"),
+        "pressure_drop_pa",
+        reference,
+        dp,
+        wall_s,
+    );
     assert!(
         rel.abs() < 1e-5,
         "fixed-bed pressure drop {dp} Pa vs analytic {reference} Pa (rel {rel:+.2e})"
@@ -130,23 +114,13 @@ fn draining_bed_outflow_matches_continuity() {
     println!(
         "draining bed: Q_in {q_in:.9e}, Q_out {q_out:.9e} m^3/s, expected {reference:.9e}, rel. error {rel:+.2e}, solver {wall_s:.1} s"
     );
-    let dir = root().join("target/validation");
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("results.csv");
-    let new = !path.exists();
-    let mut f = OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&path)
-        .unwrap();
-    if new {
-        writeln!(f, "case,quantity,reference,value,rel_error,wall_s").unwrap();
-    }
-    writeln!(
-        f,
-        "openfoam_draining_bed_column,outlet_flow_m3_s,{reference:.9e},{q_out:.9e},{rel:.3e},{wall_s:.1}"
-    )
-    .unwrap();
+    record(
+        "openfoam_draining_bed_column",
+        "outlet_flow_m3_s",
+        reference,
+        q_out,
+        wall_s,
+    );
     assert!(
         ((q_in - us * area) / (us * area)).abs() < 1e-9,
         "inlet flow {q_in} != U_s A"

@@ -40,9 +40,10 @@
 
 use std::collections::HashMap;
 use std::f64::consts::PI;
-use std::fs::OpenOptions;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+mod coupled_common;
+
+use coupled_common::{record, root};
+use std::path::PathBuf;
 use std::process::Command;
 use std::sync::Mutex;
 use std::time::Instant;
@@ -60,10 +61,6 @@ const DOMAIN_WIDTH: f64 = 0.32832;
 
 /// Serialises the tests: meshing is memory- and CPU-heavy, and the machine is shared.
 static SERIAL: Mutex<()> = Mutex::new(());
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn run(cmd: &mut Command, what: &str) -> String {
     let out = cmd
@@ -154,31 +151,6 @@ fn mesh(dx: f64, jets: &str, np: usize) -> Mesh {
     }
 }
 
-fn append_result(case: &str, quantity: &str, reference: f64, value: f64, wall_s: f64) {
-    let dir = root().join("target/validation");
-    std::fs::create_dir_all(&dir).expect("create target/validation");
-    let path = dir.join("results.csv");
-    let new = !Path::new(&path).exists();
-    let mut f = OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&path)
-        .expect("open results.csv");
-    if new {
-        writeln!(f, "case,quantity,reference,value,rel_error,wall_s").unwrap();
-    }
-    let rel = if reference != 0.0 {
-        (value - reference) / reference
-    } else {
-        f64::NAN
-    };
-    writeln!(
-        f,
-        "{case},{quantity},{reference:.9e},{value:.9e},{rel:.3e},{wall_s:.1}"
-    )
-    .unwrap();
-}
-
 /// Checks one mesh; returns the failures (all quantities are printed and recorded first).
 fn check(dx: f64, jets: &str, np: usize) -> Vec<String> {
     let m = mesh(dx, jets, np);
@@ -191,7 +163,7 @@ fn check(dx: f64, jets: &str, np: usize) -> Vec<String> {
     let cmp = |q: &str, reference: f64, value: f64, tol: f64| -> Option<String> {
         let rel = (value - reference) / reference;
         println!("{label}: {q}: value {value:.6e}, reference {reference:.6e}, rel. error {rel:+.3e} (tolerance {tol:.1e})");
-        append_result(&label, q, reference, value, m.wall_s);
+        record(&label, q, reference, value, m.wall_s);
         if rel.abs() > tol || rel.is_nan() {
             return Some(format!(
                 "{q}: {value:.6e} vs {reference:.6e} (rel {rel:+.3e} > {tol:.1e})"
@@ -269,14 +241,14 @@ fn check(dx: f64, jets: &str, np: usize) -> Vec<String> {
         m.get("map.max_shift_dx"),
         m.get("map.grid_cells_with_several")
     );
-    append_result(
+    record(
         &label,
         "map_grid_cells_with_several",
         0.0,
         m.get("map.grid_cells_with_several"),
         m.wall_s,
     );
-    append_result(
+    record(
         &label,
         "map_max_centroid_shift_dx",
         0.5,
@@ -315,7 +287,7 @@ fn check(dx: f64, jets: &str, np: usize) -> Vec<String> {
                     m.get(&format!("patch.{side}.area_x")),
                     0.30,
                 ));
-                append_result(
+                record(
                     &label,
                     &format!("{side}_area_vs_jet_area_m2"),
                     jet_area,
@@ -339,8 +311,8 @@ fn check(dx: f64, jets: &str, np: usize) -> Vec<String> {
         .copied()
         .unwrap_or(f64::NAN);
     println!("{label}: snappyHexMesh {snappy:.1} s, peak RSS {mem:.0} MiB (one process); whole meshing {:.1} s", m.wall_s);
-    append_result(&label, "snappyHexMesh_wall_s", f64::NAN, snappy, m.wall_s);
-    append_result(
+    record(&label, "snappyHexMesh_wall_s", f64::NAN, snappy, m.wall_s);
+    record(
         &label,
         "snappyHexMesh_peak_rss_mib",
         f64::NAN,

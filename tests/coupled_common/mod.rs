@@ -319,7 +319,11 @@ pub fn record(case: &str, quantity: &str, reference: f64, value: f64, wall_s: f6
         f.write_all(b"case,quantity,reference,value,rel_error,wall_s\n")
             .unwrap();
     }
-    let rel = (value - reference) / reference;
+    let rel = if reference != 0.0 {
+        (value - reference) / reference
+    } else {
+        f64::NAN
+    };
     let line = format!("{case},{quantity},{reference:.6e},{value:.6e},{rel:.4e},{wall_s:.1}\n");
     let mut f = std::fs::OpenOptions::new()
         .append(true)
