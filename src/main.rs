@@ -1,8 +1,9 @@
-//! `jetbed`: the command-line program of the CFD-DEM system (run scenes, benchmarks).
+//! `jetbed`: the command-line program of the CFD-DEM system (run scenes, benchmarks, reports).
 
 mod bench;
 mod coupled;
 mod memory;
+mod report;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -48,6 +49,11 @@ enum Command {
     Bench {
         #[command(subcommand)]
         what: bench::BenchCommand,
+    },
+    /// The study's metrics from records (tables and figures).
+    Report {
+        #[command(subcommand)]
+        what: report::ReportCommand,
     },
 }
 
@@ -122,6 +128,7 @@ fn main() -> Result<()> {
             Ok(())
         }
         Command::Bench { what } => bench::run(what),
+        Command::Report { what } => report::run(what),
     }
 }
 

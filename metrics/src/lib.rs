@@ -4,4 +4,6 @@
 //! The CLI's `jetbed report ...` commands read files, call these functions and write the
 //! tables and figures; tests feed them synthetic signals whose answers are known analytically.
 
+pub mod calibration;
 pub mod plot;
+pub mod pressure;
