@@ -66,6 +66,21 @@ fn a_sinusoid_record_gives_its_closed_form_statistics_and_outputs() {
     // F lies on a bin of the 30 s record
     assert!((printed(&out, "f_bub") - F).abs() < 1e-9);
     assert_eq!(printed(&out, "segments"), 5.0);
+    let names: Vec<String> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| l.split(':').next().unwrap().to_string())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "dp_mean",
+            "dp_mean_ci95",
+            "dp_std",
+            "dp_std_ci95",
+            "f_bub",
+            "segments"
+        ]
+    );
 
     let folder = dir.path().join("marginal_pressure");
     let spectrum = std::fs::read_to_string(folder.join("spectrum.csv")).unwrap();

@@ -58,8 +58,10 @@ fn sinusoid_plus_noise_gives_its_mean_std_frequency_and_amplitude() {
     // Each segment's sample variance of s_i + e_i has variance (2 sigma^4 + 4 sigma^2 A^2/2)/n
     // (noise variance term and the sinusoid-noise cross term), so the standard deviation S has
     // standard error sqrt(that)/(2S), reduced by sqrt(5) over the segments: 4 standard errors.
-    let s_true = (a * a / 2.0 + sigma * sigma).sqrt();
+    // The expected sample variance is A^2/2 n/(n-1) + sigma^2: the sinusoid's n values have
+    // mean exactly 0, so dividing by n-1 inflates their A^2/2 by n/(n-1) (0.17 % here).
     let n_seg = FS * 6.0;
+    let s_true = (a * a / 2.0 * n_seg / (n_seg - 1.0) + sigma * sigma).sqrt();
     let se_std = ((2.0 * sigma.powi(4) + 2.0 * sigma * sigma * a * a) / n_seg).sqrt()
         / (2.0 * s_true)
         / 5f64.sqrt();

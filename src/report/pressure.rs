@@ -26,7 +26,8 @@ pub struct PressureArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Reads the record, prints the statistics and writes spectrum.csv, acf.csv, spectrum.png and
+/// Reads the record, prints the statistics (stdout: exactly the six `name: value` lines) and
+/// writes spectrum.csv, acf.csv, spectrum.png and
 /// acf.png; nothing is created or overwritten unless everything succeeds.
 pub fn run(args: &PressureArgs) -> Result<()> {
     let record = pressure::read_record(&args.file, args.fs)?;
@@ -57,7 +58,7 @@ pub fn run(args: &PressureArgs) -> Result<()> {
         println!("{name}: {}", number(value));
     }
     println!("segments: {}", stats.segments);
-    println!("outputs: {}", out.display());
+    eprintln!("outputs: {}", out.display());
     Ok(())
 }
 
