@@ -5,7 +5,6 @@ mod coupled;
 mod memory;
 mod progress;
 mod report;
-mod run_report;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};

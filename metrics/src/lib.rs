@@ -5,5 +5,7 @@
 //! tables and figures; tests feed them synthetic signals whose answers are known analytically.
 
 pub mod bed_weight;
+pub mod calibration;
 pub mod overview;
 pub mod plot;
+pub mod pressure;
