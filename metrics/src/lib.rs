@@ -5,3 +5,4 @@
 //! tables and figures; tests feed them synthetic signals whose answers are known analytically.
 
 pub mod plot;
+pub mod front;
