@@ -30,6 +30,9 @@ pub struct CouplingSection {
     /// Fluid steps between DEM checkpoints (default 100).
     #[serde(default = "default_cp")]
     pub checkpoint_every: u64,
+    /// The front-face particle record (`front.bin`; absent: none is written).
+    #[serde(default)]
+    pub front_record: Option<crate::front_dump::FrontRecordSection>,
 }
 
 fn default_kernel() -> Kernel {
@@ -203,6 +206,16 @@ pub fn run_dem_side(
         });
     }
     std::fs::create_dir_all(out)?;
+    let mut front = match cs.front_record {
+        Some(spec) => Some(crate::front_dump::FrontDump::open(
+            &scene,
+            scene_path,
+            spec,
+            out,
+            start.map(|r| r.t),
+        )?),
+        None => None,
+    };
     let spec = GridSpec {
         origin: gas.grid.origin,
         dx: gas.grid.dx,
@@ -376,6 +389,9 @@ pub fn run_dem_side(
         exchange_s += ex;
         fluid_steps += 1;
         t_done = t + dt_f;
+        if let Some(f) = front.as_mut() {
+            f.after_step(t_done, &sim)?;
+        }
         writeln!(
             csv,
             "{k},{:.9e},{dt_f:.6e},{sub},{:.6e},{:.6},{ex:.6e},{dem_s:.6e},{wall_force_y:.6e},{wait_s:.6e},{interp_s:.6e}",
@@ -384,8 +400,12 @@ pub fn run_dem_side(
             report.peak_solid_fraction
         )?;
         if fluid_steps % cs.checkpoint_every == 0 {
-            // The coupling.csv rows of the steps before the checkpoint must be on disk.
+            // The coupling.csv rows (and front-record frames) of the steps before the
+            // checkpoint must be on disk.
             csv.flush()?;
+            if let Some(f) = front.as_mut() {
+                f.flush()?;
+            }
             ctx.save(&sim, fluid_steps, t_done, true)?;
         }
         if let Some(b) = &bar {
@@ -404,6 +424,9 @@ pub fn run_dem_side(
         }
     }
     csv.flush()?;
+    if let Some(f) = front {
+        f.finish()?;
+    }
     ctx.save(&sim, fluid_steps, t_done, true)?;
     dem::output::write_vtk(&out.join("particles_final.vtk"), &sim)?;
     let wall_s = t0.elapsed().as_secs_f64();

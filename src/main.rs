@@ -1,8 +1,14 @@
-//! `jetbed`: the command-line program of the CFD-DEM system (run scenes, benchmarks).
+//! `jetbed`: the command-line program of the CFD-DEM system (run scenes, benchmarks, the
+//! study's reports).
 
 mod bench;
 mod coupled;
+mod export;
+mod front_dump;
 mod memory;
+mod report;
+mod report_front;
+mod scene_bed;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -48,6 +54,16 @@ enum Command {
     Bench {
         #[command(subcommand)]
         what: bench::BenchCommand,
+    },
+    /// The study's metrics from a run's records (`name: value` lines, maps, figures).
+    Report {
+        #[command(subcommand)]
+        what: report::ReportCommand,
+    },
+    /// A run's binary records in portable formats.
+    Export {
+        #[command(subcommand)]
+        what: export::ExportCommand,
     },
 }
 
@@ -122,6 +138,8 @@ fn main() -> Result<()> {
             Ok(())
         }
         Command::Bench { what } => bench::run(what),
+        Command::Report { what } => report::run(what),
+        Command::Export { what } => export::run(what),
     }
 }
 

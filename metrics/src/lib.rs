@@ -4,5 +4,5 @@
 //! The CLI's `jetbed report ...` commands read files, call these functions and write the
 //! tables and figures; tests feed them synthetic signals whose answers are known analytically.
 
-pub mod plot;
 pub mod front;
+pub mod plot;

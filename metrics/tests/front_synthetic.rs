@@ -6,7 +6,7 @@ use metrics::front::csv_io::{CsvReader, CsvWriter};
 use metrics::front::isoline::isoline;
 use metrics::front::record::Truncation;
 use metrics::front::{
-    front_map, Frame, FroudeSettings, FrontError, ParticleRecord, Penetration, RecordHeader,
+    front_map, Frame, FrontError, FroudeSettings, ParticleRecord, Penetration, RecordHeader,
     RecordReader, RecordWriter, TimeAverage,
 };
 
@@ -252,7 +252,12 @@ fn a_window_pools_its_particles_rather_than_averaging_cell_means() {
     // Cell 0: one particle at 1 m/s; cell 1: three at rest. Window 0 covers cells 0 and 1.
     let frame = Frame {
         t: 0.0,
-        particles: vec![p(0.5 * c, 1.0), p(1.2 * c, 0.0), p(1.5 * c, 0.0), p(1.8 * c, 0.0)],
+        particles: vec![
+            p(0.5 * c, 1.0),
+            p(1.2 * c, 0.0),
+            p(1.5 * c, 0.0),
+            p(1.8 * c, 0.0),
+        ],
     };
     let map = front_map(frames_ok(vec![frame]), settings()).unwrap();
     // Particle mean 1/4 m/s (the mean of the two cells' means would be 1/2). Window 1 covers
@@ -266,7 +271,9 @@ fn a_window_pools_its_particles_rather_than_averaging_cell_means() {
 fn the_isoline_of_a_linear_field_is_the_straight_line_of_its_level() {
     let x: Vec<f64> = (0..20).map(|k| k as f64 * 0.01).collect();
     let y = x.clone();
-    let f: Vec<f64> = (0..400).map(|k| 2.0 * x[k % 20] + 0.0 * y[k / 20]).collect();
+    let f: Vec<f64> = (0..400)
+        .map(|k| 2.0 * x[k % 20] + 0.0 * y[k / 20])
+        .collect();
     let segs = isoline(&f, &x, &y, 0.25);
     // Linear along every edge: the crossings are exact, x = 0.125 up to rounding (1e-15).
     assert_eq!(segs.len(), 19, "one segment per row of squares");
@@ -290,7 +297,16 @@ fn mixed_frames(count: usize) -> Vec<Frame> {
         .map(|k| Frame {
             t: 2.0 + k as f64 * 1e-3,
             particles: (0..(50 + 13 * k))
-                .map(|_| ParticleRecord::from_values([next(), next(), next() * 0.04, next() - 0.14, 1e-30, -next()]))
+                .map(|_| {
+                    ParticleRecord::from_values([
+                        next(),
+                        next(),
+                        next() * 0.04,
+                        next() - 0.14,
+                        1e-30,
+                        -next(),
+                    ])
+                })
                 .collect(),
         })
         .collect()
@@ -303,7 +319,10 @@ fn header() -> RecordHeader {
 fn bits(f: &Frame) -> (u64, Vec<[u32; 6]>) {
     (
         f.t.to_bits(),
-        f.particles.iter().map(|p| p.values().map(f32::to_bits)).collect(),
+        f.particles
+            .iter()
+            .map(|p| p.values().map(f32::to_bits))
+            .collect(),
     )
 }
 
@@ -353,7 +372,8 @@ fn a_truncated_record_keeps_its_complete_frames_and_reports_the_cut() {
         assert_eq!(bits(a), bits(b));
     }
     let n2 = frames[2].particles.len();
-    let offset = 48 + frame_bytes(frames[0].particles.len()) + frame_bytes(frames[1].particles.len());
+    let offset =
+        48 + frame_bytes(frames[0].particles.len()) + frame_bytes(frames[1].particles.len());
     assert_eq!(
         r.truncation(),
         Some(&Truncation {
@@ -433,21 +453,40 @@ fn csv_error(text: &str) -> String {
 #[test]
 fn bad_csv_input_is_refused_with_its_line_and_column() {
     let e = csv_error("t,x,y,z,vx,vy\n0,0,0,0,0,0\n");
-    assert!(e.contains("line 1") && e.contains("expected exactly `t,x,y,z,vx,vy,vz`"), "{e}");
+    assert!(
+        e.contains("line 1") && e.contains("expected exactly `t,x,y,z,vx,vy,vz`"),
+        "{e}"
+    );
     let e = csv_error("t,x,y,z,vx,vy,vz\n0,0.1,0.1,0,0,0,0\n0,0.1,0.1,0,0,NaN,0\n");
-    assert!(e.contains("line 3") && e.contains("column vy") && e.contains("NaN"), "{e}");
-    let e = csv_error("t,x,y,z,vx,vy,vz\n0.002,0.1,0.1,0,0,0,0\n0.003,0,0,0,0,0,0\n0.001,0,0,0,0,0,0\n");
-    assert!(e.contains("line 4") && e.contains("column t") && e.contains("line 3"), "{e}");
+    assert!(
+        e.contains("line 3") && e.contains("column vy") && e.contains("NaN"),
+        "{e}"
+    );
+    let e = csv_error(
+        "t,x,y,z,vx,vy,vz\n0.002,0.1,0.1,0,0,0,0\n0.003,0,0,0,0,0,0\n0.001,0,0,0,0,0,0\n",
+    );
+    assert!(
+        e.contains("line 4") && e.contains("column t") && e.contains("line 3"),
+        "{e}"
+    );
     let e = csv_error("t,x,y,z,vx,vy,vz\n0,abc,0,0,0,0,0\n");
-    assert!(e.contains("line 2") && e.contains("column x") && e.contains("abc"), "{e}");
+    assert!(
+        e.contains("line 2") && e.contains("column x") && e.contains("abc"),
+        "{e}"
+    );
 }
 
 #[test]
 fn a_record_wider_than_the_bed_is_refused() {
     let mut f = lattice_frame(0.0, uniform);
     f.particles[10].x = 0.31; // beyond W = 0.2858: another bed's record
-    let e = front_map(frames_ok(vec![f]), settings()).unwrap_err().to_string();
-    assert!(e.contains("x = 0.31") && e.contains("0.2858") && e.contains("particle 10"), "{e}");
+    let e = front_map(frames_ok(vec![f]), settings())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("x = 0.31") && e.contains("0.2858") && e.contains("particle 10"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -478,6 +517,46 @@ fn out_of_range_settings_are_refused_by_name() {
 #[test]
 fn frames_out_of_time_order_are_refused() {
     let frames = vec![lattice_frame(0.002, uniform), lattice_frame(0.001, uniform)];
-    let e = front_map(frames_ok(frames), settings()).unwrap_err().to_string();
-    assert!(e.contains("frame 1") && e.contains("0.001") && e.contains("0.002"), "{e}");
+    let e = front_map(frames_ok(frames), settings())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("frame 1") && e.contains("0.001") && e.contains("0.002"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_resumed_record_keeps_the_frames_up_to_the_resume_time_and_appends_after_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("front.bin");
+    let frames = mixed_frames(5); // t = 2.000 .. 2.004 s
+    let mut w = RecordWriter::create(&path, header()).unwrap();
+    for f in &frames {
+        w.append(f).unwrap();
+    }
+    w.finish().unwrap();
+    // Resumed from a checkpoint at t = 2.002 s: frames 0..=2 stay, 3 and 4 are redone.
+    let (mut w, kept) = RecordWriter::resume(&path, header(), frames[2].t).unwrap();
+    assert_eq!(kept, 3);
+    // A frame not after the kept ones is refused, as in a fresh record.
+    assert!(w.append(&frames[1]).is_err());
+    let redo = mixed_frames(7).pop().unwrap(); // another content, t = 2.006 s
+    w.append(&redo).unwrap();
+    assert_eq!(w.finish().unwrap(), 4);
+    let back: Vec<Frame> = RecordReader::open(&path)
+        .unwrap()
+        .map(Result::unwrap)
+        .collect();
+    assert_eq!(back.len(), 4);
+    for (a, b) in frames[..3].iter().chain([&redo]).zip(&back) {
+        assert_eq!(bits(a), bits(b));
+    }
+    // Another bed's record is not resumed.
+    let other = RecordHeader::new(DP, 0.3, 10.0 * DP).unwrap();
+    let e = RecordWriter::resume(&path, other, 2.0)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("bed_width") && e.contains("0.2858"), "{e}");
 }

@@ -111,7 +111,9 @@ impl<R: Read> CsvReader<R> {
             .has_headers(true)
             .trim(csv::Trim::All)
             .from_reader(input);
-        let header = rd.headers().map_err(|e| csv_error(origin, 1, "header", &e))?;
+        let header = rd
+            .headers()
+            .map_err(|e| csv_error(origin, 1, "header", &e))?;
         let found: Vec<&str> = header.iter().collect();
         if found != CSV_HEADER {
             return Err(FrontError::Csv {

@@ -328,7 +328,12 @@ impl FroudeAccumulator {
         let (nc, nw) = (self.grid.cells(), self.grid.overlapping());
         for j in 0..nw {
             for i in 0..nw {
-                let cells = [j * nc + i, j * nc + i + 1, (j + 1) * nc + i, (j + 1) * nc + i + 1];
+                let cells = [
+                    j * nc + i,
+                    j * nc + i + 1,
+                    (j + 1) * nc + i,
+                    (j + 1) * nc + i + 1,
+                ];
                 let n: u32 = cells.iter().map(|&c| self.cell_n[c]).sum();
                 if n == 0 {
                     continue;

@@ -15,7 +15,7 @@ pub mod penetration;
 pub mod record;
 pub mod windows;
 
-pub use froude::{front_map, FroudeSettings, FrontMap, TimeAverage};
+pub use froude::{front_map, FrontMap, FroudeSettings, TimeAverage};
 pub use penetration::Penetration;
 pub use record::{Frame, ParticleRecord, RecordHeader, RecordReader, RecordWriter};
 

@@ -207,6 +207,68 @@ impl RecordWriter {
         })
     }
 
+    /// Reopens the record of a run resumed at time `t_keep` (s): keeps its frames with
+    /// t <= `t_keep`, drops the later ones and any truncated tail, marks the header streaming
+    /// again and appends after the kept frames. Returns the writer and the frames kept.
+    ///
+    /// # Errors
+    /// [`FrontError::Invalid`] when the file's header is for another bed (d_p, W or record
+    /// depth differ from `header`'s), [`FrontError::Format`] / [`FrontError::Io`] when it
+    /// cannot be read or rewritten.
+    pub fn resume(path: &Path, header: RecordHeader, t_keep: f64) -> Result<(Self, u64)> {
+        let mut reader = RecordReader::open(path)?;
+        let old = reader.header();
+        for (field, a, b) in [
+            (
+                "particle_diameter",
+                old.particle_diameter,
+                header.particle_diameter,
+            ),
+            ("bed_width", old.bed_width, header.bed_width),
+            ("record_depth", old.record_depth, header.record_depth),
+        ] {
+            if a != b {
+                return Err(FrontError::invalid(
+                    &format!("{} header {field} (m)", path.display()),
+                    a,
+                    &format!("the resumed run's {b} m"),
+                ));
+            }
+        }
+        let (mut keep_offset, mut kept, mut last_t) = (HEADER_BYTES, 0u64, None);
+        // A truncated tail ends the iteration (dropped below); a corrupt frame is an error.
+        for frame in reader.by_ref() {
+            let frame = frame?;
+            if frame.t > t_keep {
+                break;
+            }
+            keep_offset += FRAME_HEAD_BYTES + frame.particles.len() as u64 * PARTICLE_BYTES;
+            kept += 1;
+            last_t = Some(frame.t);
+        }
+        drop(reader);
+        let io = |e| FrontError::io(format!("resuming {}", path.display()), e);
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(path)
+            .map_err(io)?;
+        file.set_len(keep_offset).map_err(io)?;
+        file.seek(SeekFrom::Start(40)).map_err(io)?;
+        file.write_all(&STREAMING.to_le_bytes()).map_err(io)?;
+        file.seek(SeekFrom::End(0)).map_err(io)?;
+        let mut h = header;
+        h.frame_count = None;
+        let writer = RecordWriter {
+            out: BufWriter::new(file),
+            header: h,
+            frames: kept,
+            last_t,
+            path: path.to_path_buf(),
+        };
+        Ok((writer, kept))
+    }
+
     /// The header being written.
     pub fn header(&self) -> RecordHeader {
         self.header
