@@ -2,7 +2,7 @@
 //! a colour bar, the Fr = threshold isoline, the penetration row y = 8 cm, the camera frame's
 //! bottom (dashed) and the penetration points; axes in cm.
 
-use super::froude::FrontMap;
+use super::froude::{FrontMap, TimeAverage};
 use super::isoline::isoline;
 use crate::plot::{draw_error, ensure_font, PlotError, FONT_FAMILY};
 use plotters::prelude::*;
@@ -43,8 +43,12 @@ pub fn draw_front_map(map: &FrontMap, path: &Path) -> Result<(), PlotError> {
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
     let (left, right) = root.split_horizontally(MAP_PANEL);
+    let averaged = match s.time_average {
+        TimeAverage::Components => "|<u>|",
+        TimeAverage::Magnitude => "<|u|>",
+    };
     let caption = format!(
-        "Fr = |<u>| / sqrt(g d_p), z <= {} d_p, {} frames; P_jL = {}, P_jR = {}",
+        "Fr = {averaged} / sqrt(g d_p), z <= {} d_p, {} frames; P_jL = {}, P_jR = {}",
         s.depth,
         map.frames,
         cm_text(map.penetration_left.value()),
