@@ -2,9 +2,12 @@
 
 mod bench;
 mod coupled;
+mod export;
+mod front_dump;
 mod memory;
 mod progress;
 mod report;
+mod scene_bed;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -55,6 +58,11 @@ enum Command {
     Report {
         #[command(subcommand)]
         what: report::ReportCommand,
+    },
+    /// A run's binary records in portable formats.
+    Export {
+        #[command(subcommand)]
+        what: export::ExportCommand,
     },
 }
 
@@ -134,6 +142,7 @@ fn main() -> Result<()> {
         }
         Command::Bench { what } => bench::run(what),
         Command::Report { what } => report::run(what),
+        Command::Export { what } => export::run(what),
     }
 }
 

@@ -1,12 +1,15 @@
 //! `jetbed report ...`: reports from the records a run (or a lab) wrote; each command reads its
-//! input, calls the `metrics` crate and writes tables and figures.
+//! input, calls the `metrics` crate and prints `name: value` lines and writes tables and figures.
+//! Each report lives in its own module; this file only lists them.
 
 mod files;
+pub mod front;
 mod pressure;
 mod run;
 
 use anyhow::Result;
 use clap::Subcommand;
+use std::path::PathBuf;
 
 /// The report commands.
 #[derive(Subcommand)]
@@ -17,6 +20,22 @@ pub enum ReportCommand {
     /// Bed pressure statistics of a `t,dp` record: mean and standard deviation over segments
     /// with 95 % CIs, bubbling frequency, spectrum and autocorrelation (tables and figures).
     Pressure(pressure::PressureArgs),
+    /// Front-face Froude map, jet penetrations P_jL / P_jR at y = 8 cm and mean Fr, from a
+    /// front-face particle record (the simulation's analogue of the paper's PIV).
+    Front {
+        /// A front-face record: a `.bin` record, a `.csv` (`t,x,y,z,vx,vy,vz`) or a run folder
+        /// holding `dem/front.bin`.
+        input: PathBuf,
+        /// The run's scene (TOML): the bed width W (its `jet_bed` wall) and d_p.
+        #[arg(long)]
+        scene: PathBuf,
+        /// Depth filter in particle diameters: particles with z_p <= depth d_p are used.
+        #[arg(long, default_value_t = 2.0)]
+        depth: f64,
+        /// Output folder (default: `<input stem>_front` beside the input).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 /// Runs one report command.
@@ -24,5 +43,11 @@ pub fn run(command: ReportCommand) -> Result<()> {
     match command {
         ReportCommand::Run(args) => run::report_run(&args),
         ReportCommand::Pressure(args) => pressure::run(&args),
+        ReportCommand::Front {
+            input,
+            scene,
+            depth,
+            out,
+        } => front::report(&input, &scene, depth, out.as_deref()),
     }
 }

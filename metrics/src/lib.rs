@@ -6,6 +6,7 @@
 
 pub mod bed_weight;
 pub mod calibration;
+pub mod front;
 pub mod overview;
 pub mod plot;
 pub mod pressure;
