@@ -1,4 +1,6 @@
-//! `jetbed export ...`: a run's binary records in portable formats.
+//! `jetbed export ...`: a run's records in portable formats.
+
+mod pressure;
 
 use anyhow::Result;
 use clap::Subcommand;
@@ -16,11 +18,15 @@ pub enum ExportCommand {
         #[arg(long)]
         csv: PathBuf,
     },
+    /// A coupled run's bed pressure drop (tap minus outlet, optionally plus the freeboard to
+    /// the lab's exit tap) as a `t,dp` CSV at a fixed rate, for `jetbed report pressure`.
+    Pressure(pressure::PressureExportArgs),
 }
 
 /// Runs one export.
 pub fn run(cmd: ExportCommand) -> Result<()> {
     match cmd {
         ExportCommand::Front { input, csv } => crate::report::front::export(&input, &csv),
+        ExportCommand::Pressure(a) => pressure::run(&a),
     }
 }

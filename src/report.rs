@@ -2,8 +2,9 @@
 //! input, calls the `metrics` crate and prints `name: value` lines and writes tables and figures.
 //! Each report lives in its own module; this file only lists them.
 
-mod files;
+pub mod files;
 pub mod front;
+pub mod monitors;
 mod pressure;
 mod run;
 

@@ -15,7 +15,8 @@
 //! against time with the buoyant weight per area on it, and the final beads seen from the
 //! front (x across, y up), coloured by speed.
 
-use anyhow::{bail, Context, Result};
+use super::monitors::{read_csv, Monitor};
+use anyhow::{Context, Result};
 use metrics::overview::{BeadView, Overview};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -213,43 +214,6 @@ fn tap_minus_outlet(path: &Path, p_out: &HashMap<u64, f64>, from: f64) -> Result
     Ok((!d.is_empty()).then(|| d.iter().sum::<f64>() / d.len() as f64))
 }
 
-/// A monitor CSV of a fluid side: a `Time` column and named value columns.
-struct Monitor {
-    path: PathBuf,
-    names: Vec<String>,
-    time: Vec<f64>,
-    values: Vec<Vec<f64>>,
-}
-
-impl Monitor {
-    fn read(path: &Path) -> Result<Self> {
-        let (names, rows) = read_csv(path)?;
-        let t = names
-            .iter()
-            .position(|n| n == "Time")
-            .with_context(|| format!("{} has no Time column", path.display()))?;
-        Ok(Monitor {
-            path: path.to_path_buf(),
-            time: rows.iter().map(|r| r[t]).collect(),
-            values: (0..names.len())
-                .map(|c| rows.iter().map(|r| r[c]).collect())
-                .collect(),
-            names,
-        })
-    }
-
-    fn column(&self, name: &str) -> Result<&[f64]> {
-        match self.names.iter().position(|n| n == name) {
-            Some(c) => Ok(&self.values[c]),
-            None => bail!(
-                "{} has no column {name:?} (columns: {})",
-                self.path.display(),
-                self.names.join(", ")
-            ),
-        }
-    }
-}
-
 /// The DEM side's per-fluid-step record (`dem/coupling.csv`).
 struct CouplingRecord {
     names: Vec<String>,
@@ -274,49 +238,6 @@ impl CouplingRecord {
             None => 0.0,
         }
     }
-}
-
-/// A CSV of numbers with one header line; empty cells read as 0 (the records leave optional
-/// timings empty). A cell that is not a number is an error naming the file, row and column.
-fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let mut lines = text.lines();
-    let names: Vec<String> = lines
-        .next()
-        .with_context(|| format!("{} is empty", path.display()))?
-        .split(',')
-        .map(|s| s.trim().to_string())
-        .collect();
-    let mut rows = Vec::new();
-    for (i, l) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-        let cells: Vec<&str> = l.split(',').collect();
-        if cells.len() != names.len() {
-            bail!(
-                "{} row {}: {} cells, the header has {}",
-                path.display(),
-                i + 2,
-                cells.len(),
-                names.len()
-            );
-        }
-        let row = cells
-            .iter()
-            .zip(&names)
-            .map(|(c, name)| match c.trim() {
-                "" => Ok(0.0),
-                s => s.parse::<f64>().with_context(|| {
-                    format!(
-                        "{} row {}, column {name}: {s:?} is not a number",
-                        path.display(),
-                        i + 2
-                    )
-                }),
-            })
-            .collect::<Result<Vec<f64>>>()?;
-        rows.push(row);
-    }
-    Ok((names, rows))
 }
 
 /// The DEM side's `DEM side figures:` line of dem.log as name -> value (empty if absent).

@@ -20,6 +20,7 @@ pub mod acf;
 pub mod figures;
 pub mod filter;
 pub mod record;
+pub mod resample;
 pub mod segments;
 pub mod spectrum;
 
@@ -83,6 +84,17 @@ pub enum PressureError {
         step: f64,
         /// The record's median step (s).
         median_step: f64,
+    },
+    /// A monitor's times do not increase (a repeated or reordered fluid step).
+    #[error("sample {index} (t = {t} s) does not come after the one before it (t = {previous} s): the monitor's times must increase")]
+    NotIncreasing {
+        /// 1-based index of the sample among the monitor's data rows (row `index + 1` of its
+        /// file, after the header).
+        index: u64,
+        /// Its time (s).
+        t: f64,
+        /// The previous sample's time (s).
+        previous: f64,
     },
     /// The record's sampling rate disagrees with the one given.
     #[error("line {line} (t = {t} s): the record is sampled at {record_fs} Hz (1 / median step) but --fs is {expected_fs} Hz (allowed relative deviation {tol:e})", tol = record::STEP_TOLERANCE)]
