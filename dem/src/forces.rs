@@ -316,8 +316,12 @@ fn pair_chunk<L: ContactLaw>(
             let rsum = ri + rj;
             let h = hist.as_deref_mut().map(|hs| &mut hs[e - hbase]);
             if dist2 >= rsum * rsum {
-                if let Some(s) = h {
-                    *s = [0.0; 3];
+                // Not touching: the physical law forgets the history now; the LIGGGHTS law
+                // keeps it until the next list rebuild (NeighbourList::rebuild clears it then).
+                if !L::PAIR_HISTORY_UNTIL_REBUILD {
+                    if let Some(s) = h {
+                        *s = [0.0; 3];
+                    }
                 }
                 continue;
             }

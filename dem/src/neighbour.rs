@@ -1,7 +1,9 @@
 //! Neighbour search: a cell list sorts particles by cell (for memory locality), then a half
 //! Verlet list (partners j > i within r_i + r_j + skin) and a particle-wall candidate list are
 //! built. Lists are rebuilt only when some particle moved more than half the skin since the last
-//! build. Tangential histories are carried across rebuilds by particle id.
+//! build. Tangential histories are carried across rebuilds by particle id; with
+//! `only_touching` (the LIGGGHTS law, whose pair histories outlive the contact) a pair's history
+//! is carried only if the pair overlaps at the rebuild, as LIGGGHTS's granular list build does.
 //!
 //! The list also fixes the chunk length used by the force pass: chunks of `chunk_len`
 //! consecutive particles such that every partner of a particle in chunk c lies in chunk c or
@@ -101,6 +103,14 @@ impl CellGrid {
     }
 }
 
+/// Whether particles `i` and `j` overlap (the contact test of the force pass).
+#[inline]
+fn touching(p: &Particles, i: usize, j: u32) -> bool {
+    let j = j as usize;
+    let rsum = p.radius[i] + p.radius[j];
+    norm2(sub(p.position[j], p.position[i])) < rsum * rsum
+}
+
 fn bounding_box(x: &[Vec3]) -> (Vec3, Vec3) {
     x.par_iter()
         .fold(
@@ -141,13 +151,17 @@ impl NeighbourList {
 
     /// Sorts the particles by cell and rebuilds both lists, carrying tangential histories by id.
     /// `pp_history` / `pw_history` say whether particle-particle / particle-wall contacts have
-    /// friction (only then are histories kept).
+    /// friction (only then are histories kept). `only_touching`: a particle-particle history is
+    /// carried only when the pair overlaps now (|x_j - x_i|^2 < (r_i + r_j)^2), otherwise it
+    /// starts at zero; used by laws whose histories survive separation
+    /// ([`crate::contact::ContactLaw::PAIR_HISTORY_UNTIL_REBUILD`]).
     pub fn rebuild(
         &mut self,
         p: &mut Particles,
         walls: &[Wall],
         pp_history: bool,
         pw_history: bool,
+        only_touching: bool,
     ) {
         let n = p.len();
         let cutoff = 2.0 * p.max_radius() + self.skin;
@@ -238,7 +252,7 @@ impl NeighbourList {
         // Carry particle-particle histories: old pair (a, b), a < b, stored under a.
         let history = if pp_history && !self.history.is_empty() {
             let (old_off, old_partners, old_hist) = (&self.offsets, &self.partners, &self.history);
-            let (perm, offsets, partners) = (&perm, &offsets, &partners);
+            let (perm, offsets, partners, now) = (&perm, &offsets, &partners, &*p);
             (0..n)
                 .into_par_iter()
                 .flat_map_iter(|i| {
@@ -255,8 +269,10 @@ impl NeighbourList {
                             old_off[a as usize + 1] as usize,
                         );
                         match old_partners[s..t].binary_search(&b) {
-                            Ok(k) => scale(old_hist[s + k], sign),
-                            Err(_) => [0.0; 3],
+                            Ok(k) if !only_touching || touching(now, i, partners[e as usize]) => {
+                                scale(old_hist[s + k], sign)
+                            }
+                            _ => [0.0; 3],
                         }
                     })
                 })

@@ -7,7 +7,7 @@
 //! evaluated with the half-step velocity, which makes the dashpot first order in dt: the
 //! measured restitution error against dt/tau is tabulated in docs/dem.md.
 
-use crate::contact::{LiggghtsHooke, SpringDashpot};
+use crate::contact::{ContactLaw, LiggghtsHooke, SpringDashpot};
 use crate::forces::{compute_forces, ContactCoefficients, ForceStats, OverlapSite};
 use crate::guard::{Guard, GuardSettings};
 use crate::neighbour::NeighbourList;
@@ -32,6 +32,17 @@ pub enum LawChoice {
     SpringDashpot,
     /// LIGGGHTS 3.8 hooke/stiffness, tangential history, limitForce on (regression mode).
     LiggghtsHooke,
+}
+
+impl LawChoice {
+    /// Whether the law's particle-particle histories outlive the contact until a neighbour-list
+    /// rebuild ([`crate::contact::ContactLaw::PAIR_HISTORY_UNTIL_REBUILD`]).
+    pub fn pair_history_until_rebuild(self) -> bool {
+        match self {
+            LawChoice::SpringDashpot => SpringDashpot::PAIR_HISTORY_UNTIL_REBUILD,
+            LawChoice::LiggghtsHooke => LiggghtsHooke::PAIR_HISTORY_UNTIL_REBUILD,
+        }
+    }
 }
 
 /// Energies and counts after a step.
@@ -153,8 +164,9 @@ impl Simulation {
     fn rebuild(&mut self) {
         let pp = self.coefficients.pp.friction > 0.0;
         let pw = self.coefficients.pw.friction > 0.0 && !self.walls.is_empty();
+        let only_touching = self.law.pair_history_until_rebuild();
         self.neighbours
-            .rebuild(&mut self.particles, &self.walls, pp, pw);
+            .rebuild(&mut self.particles, &self.walls, pp, pw, only_touching);
     }
 
     fn forces(&mut self) -> ForceStats {

@@ -12,6 +12,9 @@
 //! - exact mode (`law = "liggghts_hooke"`, single contacts): each component of displacement,
 //!   velocity and spin after the contact agrees to 1e-9 of its vector's magnitude (floored by
 //!   the scene's speed scale, so that a zero component compares against round-off of the scale);
+//! - exact mode, re-contacts (`recontact_*`): the same rule at every step of a run in which a
+//!   pair separates and touches again (with and without a list rebuild in between) and a
+//!   particle hits a wall twice, plus the number of neighbour-list builds (equal);
 //! - settling column: statistics (solid fraction absolute 0.01, coordination number 5%, centre
 //!   of mass height 1%, floor load 1%, peak kinetic energy 2%, decay time 15%, final kinetic
 //!   energy below 1e-4 of its peak in both), for our exact mode and our default law;
@@ -32,6 +35,9 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
+
+#[path = "liggghts_regression/recontact.rs"]
+mod recontact;
 
 /// Command line.
 #[derive(Parser)]
@@ -56,6 +62,10 @@ struct Args {
 enum Kind {
     /// Exact-mode single contact: final state to 1e-9.
     Contact,
+    /// Exact-mode re-contacts of one pair and at walls: every step to 1e-9. `rebuild_between`:
+    /// both engines rebuild the list while the pair is apart but listed (LIGGGHTS then forgets
+    /// the pair's history); otherwise no rebuild happens between its contacts (LIGGGHTS keeps it).
+    Recontact { rebuild_between: bool },
     /// Settling to rest: packing statistics, energy history, wall forces.
     Settle,
     /// Dense bed: particle-steps per second on 1 and 2 cores.
@@ -72,6 +82,20 @@ const SCENES: &[(&str, Kind, bool)] = &[
     ("contact_pw_oblique_sticking", Kind::Contact, true),
     ("contact_pp_oblique_sliding", Kind::Contact, true),
     ("contact_pp_oblique_sticking", Kind::Contact, true),
+    (
+        "recontact_channel",
+        Kind::Recontact {
+            rebuild_between: false,
+        },
+        true,
+    ),
+    (
+        "recontact_channel_rebuild",
+        Kind::Recontact {
+            rebuild_between: true,
+        },
+        true,
+    ),
     ("settle_small", Kind::Settle, true),
     ("settle_column", Kind::Settle, false),
     ("dense_bed", Kind::Throughput, false),
@@ -161,6 +185,9 @@ fn main() -> Result<()> {
         let t0 = Instant::now();
         let new = match kind {
             Kind::Contact => contact(&path, &dir),
+            Kind::Recontact { rebuild_between } => {
+                recontact::recontact(&path, &dir, rebuild_between)
+            }
             Kind::Settle => settle(&path, &dir),
             Kind::Throughput => throughput(&path, &dir),
             Kind::Example => example(&path, &dir),
@@ -406,6 +433,9 @@ fn domain(scene: &Scene, p: &Particles, steps: u64, dt: f64) -> (Vec3, Vec3) {
 struct LigOutput {
     /// Thermo interval (steps) for the energy and wall-force history; 0 = none.
     thermo: u64,
+    /// Interval (steps) of the per-atom trajectory dump `traj.dump` (id radius x v omega, 17
+    /// digits); 0 = none.
+    dump_every: u64,
 }
 
 /// The LIGGGHTS input script of a `liggghts_hooke` scene reading `data` and running `steps`.
@@ -492,6 +522,15 @@ fn liggghts_input(
     } else {
         let _ = writeln!(s, "thermo {steps}");
     }
+    if o.dump_every > 0 {
+        let _ = writeln!(
+            s,
+            "dump traj all custom {} traj.dump id radius x y z vx vy vz omegax omegay omegaz\n\
+             dump_modify traj format \"%d{}\"",
+            o.dump_every,
+            " %.17g".repeat(10)
+        );
+    }
     let _ = writeln!(
         s,
         "run {steps}\nwrite_dump all custom final.dump id radius x y z vx vy vz omegax omegay \
@@ -540,11 +579,33 @@ struct DumpAtom {
     w: Vec3,
 }
 
-fn read_dump(path: &Path) -> Result<std::collections::BTreeMap<u32, DumpAtom>> {
+/// Atoms of one dump frame by id.
+type Frame = std::collections::BTreeMap<u32, DumpAtom>;
+
+/// The last frame of a `write_dump` file.
+fn read_dump(path: &Path) -> Result<Frame> {
+    read_frames(path)?
+        .pop()
+        .map(|(_, f)| f)
+        .with_context(|| format!("no frame in {}", path.display()))
+}
+
+/// All frames (time step, atoms) of a custom dump `id radius x y z vx vy vz omegax omegay omegaz`.
+fn read_frames(path: &Path) -> Result<Vec<(u64, Frame)>> {
     let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
-    let mut out = std::collections::BTreeMap::new();
+    let mut frames: Vec<(u64, Frame)> = Vec::new();
     let mut in_atoms = false;
-    for line in text.lines() {
+    let mut lines = text.lines();
+    while let Some(line) = lines.next() {
+        if line.starts_with("ITEM: TIMESTEP") {
+            let step = lines
+                .next()
+                .and_then(|l| l.trim().parse().ok())
+                .with_context(|| format!("time step after `{line}` in {}", path.display()))?;
+            frames.push((step, Frame::new()));
+            in_atoms = false;
+            continue;
+        }
         if line.starts_with("ITEM: ATOMS") {
             in_atoms = true;
             continue;
@@ -556,6 +617,10 @@ fn read_dump(path: &Path) -> Result<std::collections::BTreeMap<u32, DumpAtom>> {
         if !in_atoms {
             continue;
         }
+        let out = &mut frames
+            .last_mut()
+            .with_context(|| format!("atoms before a time step in {}", path.display()))?
+            .1;
         let f: Vec<f64> = line
             .split_whitespace()
             .map(|w| w.parse::<f64>())
@@ -572,7 +637,7 @@ fn read_dump(path: &Path) -> Result<std::collections::BTreeMap<u32, DumpAtom>> {
             },
         );
     }
-    Ok(out)
+    Ok(frames)
 }
 
 /// Thermo rows (step first) of a LIGGGHTS log with `ncol` columns.
@@ -643,7 +708,16 @@ fn contact(path: &Path, dir: &Path) -> Result<Vec<Row>> {
     let dt = probe.dt;
     let steps = steps_of(&scene, dt);
     let (data, _) = write_shared_data(&scene, dir, steps)?;
-    let input = liggghts_input(&scene, &data, steps, dt, &LigOutput { thermo: 0 })?;
+    let input = liggghts_input(
+        &scene,
+        &data,
+        steps,
+        dt,
+        &LigOutput {
+            thermo: 0,
+            dump_every: 0,
+        },
+    )?;
     run_liggghts(dir, &input, 1, "liggghts")?;
     let lig = read_dump(&dir.join("final.dump"))?;
     let mut sim = from_data(&scene, &data)
@@ -910,7 +984,16 @@ fn settle(path: &Path, dir: &Path) -> Result<Vec<Row>> {
     };
     // LIGGGHTS serial: results do not depend on the rank count, and on a shared 2-core machine
     // two busy-polling MPI ranks of a small system run up to 20x slower than one.
-    let input = liggghts_input(&exact, &data, steps, dt, &LigOutput { thermo })?;
+    let input = liggghts_input(
+        &exact,
+        &data,
+        steps,
+        dt,
+        &LigOutput {
+            thermo,
+            dump_every: 0,
+        },
+    )?;
     let t0 = Instant::now();
     let log = run_liggghts(dir, &input, 1, "liggghts")?;
     // Ours: one thread below 2000 particles (per-step overhead dominates), else two.
@@ -1204,7 +1287,16 @@ fn throughput(path: &Path, dir: &Path) -> Result<Vec<Row>> {
         ),
     ];
     for cores in [2usize, 1] {
-        let input = liggghts_input(&exact, &data, timed, sim0.dt, &LigOutput { thermo: 0 })?;
+        let input = liggghts_input(
+            &exact,
+            &data,
+            timed,
+            sim0.dt,
+            &LigOutput {
+                thermo: 0,
+                dump_every: 0,
+            },
+        )?;
         let log = run_liggghts(dir, &input, cores, &format!("liggghts_{cores}core"))?;
         let lig_rate = loop_rate(&log)?;
         // Ours: the same law (exact mode) and state; timed over the same steps after one step

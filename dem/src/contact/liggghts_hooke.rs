@@ -5,6 +5,9 @@
 //! Tangential: s += v_t dt, then s projected (not rotated) onto the tangent plane; trial
 //! F_t = -k_t s; if k_t |s| > mu F_n it slides: F_t scaled to mu F_n, s = -F_t / k_t, no damping;
 //! otherwise F_t = -k_t s - gamma_t m_eff v_t (damping added after the Coulomb check).
+//! History lifetime: a particle-particle history survives separation until a neighbour-list
+//! rebuild at which the pair does not overlap (LIGGGHTS clears it only then); a particle-wall
+//! history is cleared the first step without overlap, as LIGGGHTS's primitive walls do.
 
 use super::{ContactForce, ContactGeometry, ContactLaw, PairCoefficients};
 use crate::vec3::*;
@@ -14,6 +17,8 @@ use crate::vec3::*;
 pub struct LiggghtsHooke;
 
 impl ContactLaw for LiggghtsHooke {
+    const PAIR_HISTORY_UNTIL_REBUILD: bool = true;
+
     #[inline(always)]
     fn force(
         &self,

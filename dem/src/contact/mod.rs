@@ -65,6 +65,14 @@ pub struct PairCoefficients {
 /// Implementations are zero-sized or small `Copy` types so the force loop is monomorphised
 /// (static dispatch chosen once per run by one `match`).
 pub trait ContactLaw: Copy + Send + Sync + 'static {
+    /// Whether a particle-particle tangential history outlives the contact: `false` clears it
+    /// the first step the pair no longer overlaps (the physical reset); `true` keeps it while
+    /// the pair stays in the neighbour list and clears it only at a list rebuild at which the
+    /// pair does not overlap (what LIGGGHTS 3.8 does, docs/liggghts.md). Particle-wall
+    /// histories are cleared on separation by every law. A constant, so the force loop of a
+    /// law pays nothing for the choice.
+    const PAIR_HISTORY_UNTIL_REBUILD: bool = false;
+
     /// Evaluates one contact. `history` is `Some` exactly when the pair type has friction.
     fn force(
         &self,

@@ -1,0 +1,241 @@
+//! Kind::Recontact: exact-mode runs in which a pair separates and touches again and a particle
+//! hits a wall twice, compared with LIGGGHTS at every step.
+//!
+//! LIGGGHTS 3.8 keeps a particle-particle tangential history after the pair separates and
+//! clears it only at a neighbour-list rebuild at which the pair does not overlap; a primitive
+//! wall's history is cleared the first step without overlap (docs/liggghts.md gives the source
+//! functions and the experiments). These scenes make that visible: in one no rebuild happens
+//! between the two contacts of the pair (the kept history changes the second contact); in the
+//! other a fast bead elsewhere makes both engines rebuild while the pair is apart but still in
+//! the list (the history is cleared then). The harness checks that our run really is such a case
+//! before it compares.
+
+use super::*;
+
+/// What our run shows about the contacts of particles 1 and 2 (the scene's pair).
+#[derive(Debug, Default)]
+struct Episodes {
+    /// Particle-particle contact episodes (steps with a contact after steps without).
+    pair: u32,
+    /// Particle-wall contact episodes (over all particles and walls).
+    wall: u32,
+    /// Re-contacts after the pair left its previous contact with a non-zero history and no
+    /// list rebuild happened until it touched again (LIGGGHTS keeps the history).
+    unbuilt_gap: u32,
+    /// Re-contacts after the pair left with a non-zero history and the list was rebuilt while
+    /// the pair was apart by less than the skin, so still listed (LIGGGHTS clears it then).
+    listed_rebuild_gap: u32,
+}
+
+/// Gap between particles 1 and 2 (distance minus the radii), m.
+fn pair_gap(sim: &Simulation) -> Result<f64> {
+    let (a, b) = (
+        sim.index_of(1).context("particle 1")?,
+        sim.index_of(2).context("particle 2")?,
+    );
+    let p = &sim.particles;
+    Ok(norm(sub(p.position[b], p.position[a])) - p.radius[a] - p.radius[b])
+}
+
+/// Largest tangential displacement held by any particle-particle entry of the list, m.
+fn largest_history(sim: &Simulation) -> f64 {
+    sim.neighbours
+        .history
+        .iter()
+        .map(|h| norm(*h))
+        .fold(0.0, f64::max)
+}
+
+/// `Neighbor list builds = N` of the LIGGGHTS log (builds during the run, the setup's excluded).
+fn liggghts_builds(log: &str) -> Result<f64> {
+    let l = log
+        .lines()
+        .rev()
+        .find(|l| l.starts_with("Neighbor list builds"))
+        .context("no `Neighbor list builds` line in the LIGGGHTS log")?;
+    let n = l.rsplit('=').next().unwrap_or("").trim();
+    n.parse::<f64>()
+        .with_context(|| format!("neighbour builds in `{l}`"))
+}
+
+/// Largest relative difference of one component over the run and where it occurred.
+#[derive(Clone, Copy)]
+struct Worst {
+    /// Relative difference (|a - b| / s).
+    rel: f64,
+    /// LIGGGHTS's value there.
+    lig: f64,
+    /// Ours there.
+    ours: f64,
+    /// The scale s used there.
+    scale: f64,
+}
+
+pub(super) fn recontact(path: &Path, dir: &Path, rebuild_between: bool) -> Result<Vec<Row>> {
+    let scene = Scene::from_file(path).map_err(anyhow::Error::from)?;
+    let name = scene.name.clone();
+    let probe = scene.build().map_err(anyhow::Error::from)?;
+    let dt = probe.dt;
+    let steps = steps_of(&scene, dt);
+    let (data, _) = write_shared_data(&scene, dir, steps)?;
+    let out = LigOutput {
+        thermo: 0,
+        dump_every: 1,
+    };
+    let input = liggghts_input(&scene, &data, steps, dt, &out)?;
+    let log = run_liggghts(dir, &input, 1, "liggghts")?;
+    let frames: std::collections::BTreeMap<u64, Frame> =
+        read_frames(&dir.join("traj.dump"))?.into_iter().collect();
+    let mut sim = from_data(&scene, &data)
+        .build()
+        .map_err(anyhow::Error::from)?;
+    let x0: std::collections::BTreeMap<u32, Vec3> = sim
+        .particles
+        .id
+        .iter()
+        .zip(&sim.particles.position)
+        .map(|(&id, &x)| (id, x))
+        .collect();
+    let vscale = sim
+        .particles
+        .velocity
+        .iter()
+        .map(|v| norm(*v))
+        .fold(0.0, f64::max);
+    ensure!(vscale > 0.0, "re-contact scenes need a moving particle");
+    let rmax = sim.particles.max_radius();
+    let t_end = steps as f64 * dt;
+    let mut worst: std::collections::BTreeMap<(u32, usize, usize), Worst> = Default::default();
+    let mut ep = Episodes::default();
+    let (mut pairs_before, mut walls_before) = (0u64, 0u64);
+    // While the pair is apart: the history it left with, whether the list was rebuilt since,
+    // and whether a rebuild found it apart by less than the skin.
+    let mut apart: Option<(f64, bool, bool)> = None;
+    let skin = sim.neighbours.skin;
+    for k in 1..=steps {
+        let hist_before = largest_history(&sim);
+        let builds_before = sim.neighbours.builds;
+        sim.step().map_err(anyhow::Error::from)?;
+        let (pc, wc) = (sim.stats.pair_contacts, sim.stats.wall_contacts);
+        let rebuilt = sim.neighbours.builds > builds_before;
+        if pairs_before > 0 && pc == 0 {
+            // Left the contact: the history of its last step.
+            apart = Some((hist_before, false, false));
+        }
+        if let Some((_, any, listed)) = apart.as_mut() {
+            if rebuilt {
+                *any = true;
+                *listed |= pair_gap(&sim)? < skin;
+            }
+        }
+        if pairs_before == 0 && pc > 0 {
+            if let Some((h, any, listed)) = apart.take() {
+                if h > 0.0 && !any {
+                    ep.unbuilt_gap += 1;
+                }
+                if h > 0.0 && listed {
+                    ep.listed_rebuild_gap += 1;
+                }
+            }
+            ep.pair += 1;
+        }
+        if walls_before == 0 && wc > 0 {
+            ep.wall += 1;
+        }
+        (pairs_before, walls_before) = (pc, wc);
+        let l = frames
+            .get(&k)
+            .with_context(|| format!("LIGGGHTS dump has no step {k}"))?;
+        let p = &sim.particles;
+        for i in 0..p.len() {
+            let id = p.id[i];
+            let a = l.get(&id).with_context(|| format!("atom {id} missing"))?;
+            let ours_dx = sub(p.position[i], x0[&id]);
+            let lig_dx = sub(a.x, x0[&id]);
+            // The scales of `contact`: each vector's magnitude, floored at 1e-3 of the
+            // scene's displacement, speed and spin scales.
+            for (q, la, ob, floor) in [
+                (0, lig_dx, ours_dx, vscale * t_end),
+                (1, a.v, p.velocity[i], vscale),
+                (2, a.w, p.omega[i], vscale / rmax),
+            ] {
+                let s = norm(la).max(norm(ob)).max(floor * 1e-3);
+                for c in 0..3 {
+                    let rel = (la[c] - ob[c]).abs() / s;
+                    let e = worst.entry((id, q, c)).or_insert(Worst {
+                        rel: -1.0,
+                        lig: 0.0,
+                        ours: 0.0,
+                        scale: s,
+                    });
+                    if rel > e.rel || rel.is_nan() {
+                        *e = Worst {
+                            rel,
+                            lig: la[c],
+                            ours: ob[c],
+                            scale: s,
+                        };
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("  {name}: {ep:?}, builds {}", sim.neighbours.builds - 1);
+    // The scene must exercise what it is for, else its rows would prove nothing.
+    ensure!(
+        ep.wall >= 2,
+        "{name}: needs a particle-wall re-contact, saw {} wall contact episodes",
+        ep.wall
+    );
+    if rebuild_between {
+        ensure!(
+            ep.listed_rebuild_gap >= 1,
+            "{name}: needs a re-contact after a rebuild that found the pair apart but listed, \
+             with a non-zero history ({ep:?})"
+        );
+    } else {
+        ensure!(
+            ep.unbuilt_gap >= 1,
+            "{name}: needs a re-contact with the history of the previous contact and no \
+             rebuild in between ({ep:?})"
+        );
+    }
+    let mut rows = vec![
+        Row::new(
+            &name,
+            "steps",
+            steps as f64,
+            sim.step as f64,
+            Rule::Abs { tol: 0.0 },
+        ),
+        // Both engines rebuild when a particle has moved more than half the skin since the
+        // last build (the same test on the same positions): the counts must be equal.
+        Row::new(
+            &name,
+            "neighbour_builds",
+            liggghts_builds(&log)?,
+            (sim.neighbours.builds - 1) as f64,
+            Rule::Abs { tol: 0.0 },
+        ),
+    ];
+    // 1e-9, as for single contacts: the same formulas in a different order give round-off of
+    // 1e-16 per operation; over the four contacts of these runs it stays below 1e-13 (measured
+    // in docs/liggghts.md), while the history kept or cleared at the wrong time changes the
+    // second contact by more than 1e-4.
+    const EXACT: f64 = 1e-9;
+    for ((id, q, c), w) in worst {
+        let qn = ["dx", "v", "omega"][q];
+        let ax = ["x", "y", "z"][c];
+        rows.push(Row::new(
+            &name,
+            &format!("p{id}.{qn}{ax}(all steps)"),
+            w.lig,
+            w.ours,
+            Rule::Rel {
+                tol: EXACT,
+                floor: w.scale,
+            },
+        ));
+    }
+    Ok(rows)
+}
