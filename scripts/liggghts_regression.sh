@@ -3,7 +3,7 @@
 # the harness in release mode and runs it. Writes target/regression/liggghts.csv and prints the
 # table; exits non-zero if any row fails.
 #   scripts/liggghts_regression.sh [--quick] [other harness options, e.g. --only settle]
-# --quick: single contacts and a 300-bead settle (a few minutes on 2 cores); without it the full
+# --quick: single contacts, re-contacts and a 500-bead settle (a few minutes on 2 cores); without it the full
 # set adds the 3000-bead column, the 100,000-bead throughput bed and the shipped example.
 set -euo pipefail
 cd "$(dirname "$0")/.."

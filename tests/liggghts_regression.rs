@@ -1,7 +1,8 @@
 //! Regression against LIGGGHTS 3.8 itself (Debian `liggghts`, the independent reference):
 //! runs `scripts/liggghts_regression.sh --quick`, which installs LIGGGHTS if needed, runs the
-//! single-contact scenes (exact mode: final displacement, velocity and spin to 1e-9 relative)
-//! and a 500-bead settle (statistics within the tolerances written in docs/liggghts.md) in both
+//! single-contact scenes (exact mode: final displacement, velocity and spin to 1e-9 relative),
+//! the re-contact scenes (the same at every step, with and without a list rebuild while the
+//! pair is apart; equal rebuild counts) and a 500-bead settle (statistics within the tolerances written in docs/liggghts.md) in both
 //! engines, and writes target/regression/liggghts.csv. The test fails if the script fails or any
 //! row of the CSV has `pass = false`. About 2-4 minutes on 2 cores.
 
@@ -27,8 +28,9 @@ fn quick_set_matches_liggghts() {
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert!(
         rows.iter().any(|r| r[0].starts_with("contact_"))
+            && rows.iter().any(|r| r[0].starts_with("recontact_"))
             && rows.iter().any(|r| r[0].starts_with("settle_small")),
-        "quick set must hold the single contacts and the small settle"
+        "quick set must hold the single contacts, the re-contacts and the small settle"
     );
     let failed: Vec<String> = rows
         .iter()

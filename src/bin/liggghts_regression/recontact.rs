@@ -27,6 +27,98 @@ struct Episodes {
     listed_rebuild_gap: u32,
 }
 
+/// Follows the contacts of a run step by step and fills [`Episodes`].
+struct Tracker {
+    ep: Episodes,
+    pairs_before: u64,
+    walls_before: u64,
+    /// While the pair is apart: the history it left with, whether the list was rebuilt
+    /// since, and whether a rebuild found it apart by less than the skin.
+    apart: Option<(f64, bool, bool)>,
+}
+
+impl Tracker {
+    /// Notes the step just taken; `hist_before` / `builds_before`: the largest pair history and
+    /// the build count before it.
+    fn observe(&mut self, sim: &Simulation, hist_before: f64, builds_before: u64) -> Result<()> {
+        let (pc, wc) = (sim.stats.pair_contacts, sim.stats.wall_contacts);
+        let rebuilt = sim.neighbours.builds > builds_before;
+        if self.pairs_before > 0 && pc == 0 {
+            // Left the contact: the history of its last step.
+            self.apart = Some((hist_before, false, false));
+        }
+        if let Some((_, any, listed)) = self.apart.as_mut() {
+            if rebuilt {
+                *any = true;
+                *listed |= pair_gap(sim)? < sim.neighbours.skin;
+            }
+        }
+        if self.pairs_before == 0 && pc > 0 {
+            if let Some((h, any, listed)) = self.apart.take() {
+                if h > 0.0 && !any {
+                    self.ep.unbuilt_gap += 1;
+                }
+                if h > 0.0 && listed {
+                    self.ep.listed_rebuild_gap += 1;
+                }
+            }
+            self.ep.pair += 1;
+        }
+        if self.walls_before == 0 && wc > 0 {
+            self.ep.wall += 1;
+        }
+        (self.pairs_before, self.walls_before) = (pc, wc);
+        Ok(())
+    }
+}
+
+/// Worst difference so far per (particle id, quantity: dx v omega, component).
+type WorstMap = std::collections::BTreeMap<(u32, usize, usize), Worst>;
+
+/// Compares our state with LIGGGHTS's frame of the same step. `floors`: displacement, speed
+/// and spin scales of the scene (the rule of `contact`: each vector's magnitude, floored at
+/// 1e-3 of its scale, so a zero component compares against round-off of the scale).
+fn compare_step(
+    worst: &mut WorstMap,
+    l: &Frame,
+    sim: &Simulation,
+    x0: &std::collections::BTreeMap<u32, Vec3>,
+    floors: [f64; 3],
+) -> Result<()> {
+    let p = &sim.particles;
+    for i in 0..p.len() {
+        let id = p.id[i];
+        let a = l.get(&id).with_context(|| format!("atom {id} missing"))?;
+        let ours_dx = sub(p.position[i], x0[&id]);
+        let lig_dx = sub(a.x, x0[&id]);
+        for (q, la, ob) in [
+            (0, lig_dx, ours_dx),
+            (1, a.v, p.velocity[i]),
+            (2, a.w, p.omega[i]),
+        ] {
+            let s = norm(la).max(norm(ob)).max(floors[q] * 1e-3);
+            for c in 0..3 {
+                let rel = (la[c] - ob[c]).abs() / s;
+                let e = worst.entry((id, q, c)).or_insert(Worst {
+                    rel: -1.0,
+                    lig: 0.0,
+                    ours: 0.0,
+                    scale: s,
+                });
+                if rel > e.rel || rel.is_nan() {
+                    *e = Worst {
+                        rel,
+                        lig: la[c],
+                        ours: ob[c],
+                        scale: s,
+                    };
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Gap between particles 1 and 2 (distance minus the radii), m.
 fn pair_gap(sim: &Simulation) -> Result<f64> {
     let (a, b) = (
@@ -105,81 +197,25 @@ pub(super) fn recontact(path: &Path, dir: &Path, rebuild_between: bool) -> Resul
     ensure!(vscale > 0.0, "re-contact scenes need a moving particle");
     let rmax = sim.particles.max_radius();
     let t_end = steps as f64 * dt;
-    let mut worst: std::collections::BTreeMap<(u32, usize, usize), Worst> = Default::default();
-    let mut ep = Episodes::default();
-    let (mut pairs_before, mut walls_before) = (0u64, 0u64);
-    // While the pair is apart: the history it left with, whether the list was rebuilt since,
-    // and whether a rebuild found it apart by less than the skin.
-    let mut apart: Option<(f64, bool, bool)> = None;
-    let skin = sim.neighbours.skin;
+    let mut worst = WorstMap::new();
+    let mut track = Tracker {
+        ep: Episodes::default(),
+        pairs_before: 0,
+        walls_before: 0,
+        apart: None,
+    };
+    let floors = [vscale * t_end, vscale, vscale / rmax];
     for k in 1..=steps {
         let hist_before = largest_history(&sim);
         let builds_before = sim.neighbours.builds;
         sim.step().map_err(anyhow::Error::from)?;
-        let (pc, wc) = (sim.stats.pair_contacts, sim.stats.wall_contacts);
-        let rebuilt = sim.neighbours.builds > builds_before;
-        if pairs_before > 0 && pc == 0 {
-            // Left the contact: the history of its last step.
-            apart = Some((hist_before, false, false));
-        }
-        if let Some((_, any, listed)) = apart.as_mut() {
-            if rebuilt {
-                *any = true;
-                *listed |= pair_gap(&sim)? < skin;
-            }
-        }
-        if pairs_before == 0 && pc > 0 {
-            if let Some((h, any, listed)) = apart.take() {
-                if h > 0.0 && !any {
-                    ep.unbuilt_gap += 1;
-                }
-                if h > 0.0 && listed {
-                    ep.listed_rebuild_gap += 1;
-                }
-            }
-            ep.pair += 1;
-        }
-        if walls_before == 0 && wc > 0 {
-            ep.wall += 1;
-        }
-        (pairs_before, walls_before) = (pc, wc);
+        track.observe(&sim, hist_before, builds_before)?;
         let l = frames
             .get(&k)
             .with_context(|| format!("LIGGGHTS dump has no step {k}"))?;
-        let p = &sim.particles;
-        for i in 0..p.len() {
-            let id = p.id[i];
-            let a = l.get(&id).with_context(|| format!("atom {id} missing"))?;
-            let ours_dx = sub(p.position[i], x0[&id]);
-            let lig_dx = sub(a.x, x0[&id]);
-            // The scales of `contact`: each vector's magnitude, floored at 1e-3 of the
-            // scene's displacement, speed and spin scales.
-            for (q, la, ob, floor) in [
-                (0, lig_dx, ours_dx, vscale * t_end),
-                (1, a.v, p.velocity[i], vscale),
-                (2, a.w, p.omega[i], vscale / rmax),
-            ] {
-                let s = norm(la).max(norm(ob)).max(floor * 1e-3);
-                for c in 0..3 {
-                    let rel = (la[c] - ob[c]).abs() / s;
-                    let e = worst.entry((id, q, c)).or_insert(Worst {
-                        rel: -1.0,
-                        lig: 0.0,
-                        ours: 0.0,
-                        scale: s,
-                    });
-                    if rel > e.rel || rel.is_nan() {
-                        *e = Worst {
-                            rel,
-                            lig: la[c],
-                            ours: ob[c],
-                            scale: s,
-                        };
-                    }
-                }
-            }
-        }
+        compare_step(&mut worst, l, &sim, &x0, floors)?;
     }
+    let ep = track.ep;
     eprintln!("  {name}: {ep:?}, builds {}", sim.neighbours.builds - 1);
     // The scene must exercise what it is for, else its rows would prove nothing.
     ensure!(
