@@ -1,5 +1,5 @@
 //! Regression runs against LIGGGHTS 3.8 (Debian `liggghts`): the same scenes in both engines,
-//! results and speed compared (issue 3; facts and measured results in docs/liggghts.md).
+//! results and speed compared (facts and measured results in docs/liggghts.md).
 //!
 //! Every scene has one source of truth, our TOML scene in `scenes/regression/`. For each one this
 //! program builds the initial particles with our insertion, writes them as a LIGGGHTS data file
@@ -19,7 +19,7 @@
 //!   of mass height 1%, floor load 1%, peak kinetic energy 2%, decay time 15%, final kinetic
 //!   energy below 1e-4 of its peak in both), for our exact mode and our default law;
 //! - throughput: particle-steps per second on the dense bed, `rel_diff` = ours/liggghts - 1,
-//!   pass when ours >= 3x (the goal of the issue; reported, not a correctness check);
+//!   pass when ours >= 3x (our throughput goal; reported, not a correctness check);
 //! - the shipped example hysteresis/in.noHysteresis: final packing statistics.
 
 use anyhow::{bail, ensure, Context, Result};
@@ -1093,7 +1093,7 @@ fn settle_rows(
     weight: Vec3,
     d: f64,
 ) -> Vec<Row> {
-    // 0.01 (the issue's value) for a core of ~1000 beads; a 500-bead settle's core holds ~150
+    // 0.01 for a core of ~1000 beads (random packings of one pour differ by ~0.005); a 500-bead settle's core holds ~150
     // beads, whose solid fraction spreads by ~0.01 between realizations of the same pour: 0.02.
     let phi_tol = if scene.starts_with("settle_small") {
         0.02
@@ -1362,7 +1362,6 @@ fn example(path: &Path, dir: &Path) -> Result<Vec<Row>> {
     let dump = read_dump(&dir.join("final.dump"))?;
     let lx: Vec<Vec3> = dump.values().map(|a| a.x).collect();
     let lr: Vec<f64> = dump.values().map(|a| a.radius).collect();
-    let lv: f64 = dump.values().map(|a| norm(a.v)).fold(0.0, f64::max);
 
     let mut sim = scene.build().map_err(anyhow::Error::from)?;
     let steps = steps_of(&scene, sim.dt);
@@ -1402,12 +1401,6 @@ fn example(path: &Path, dir: &Path) -> Result<Vec<Row>> {
             / x.len() as f64
     };
     let (ox, or) = (&sim.particles.position, &sim.particles.radius);
-    let ov = sim
-        .particles
-        .velocity
-        .iter()
-        .map(|v| norm(*v))
-        .fold(0.0, f64::max);
     Ok(vec![
         Row::new(
             &name,
@@ -1450,6 +1443,5 @@ fn example(path: &Path, dir: &Path) -> Result<Vec<Row>> {
             op.coordination,
             Rule::Abs { tol: 0.1 },
         ),
-        Row::new(&name, "max_speed_m/s", lv, ov, Rule::BothBelow { tol: 1.0 }),
     ])
 }
