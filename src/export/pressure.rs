@@ -7,10 +7,9 @@
 //! lab's exit tap ([`metrics::pressure::resample`] says why and how much).
 
 use crate::report::files::Staged;
-use crate::report::monitors::Monitor;
+use crate::report::monitors::{outlet_pressure_by_time, Monitor};
 use anyhow::{ensure, Context, Result};
 use metrics::pressure::resample::{freeboard_correction, sample_at_rate};
-use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -54,13 +53,7 @@ pub fn run(a: &PressureExportArgs) -> Result<()> {
     };
     let mon = a.run_dir.join("fluid/monitors");
     let tap = Monitor::read(&mon.join("pressureTap.csv"))?;
-    let outlet = Monitor::read(&mon.join("outletPressure.csv"))?;
-    let p_out: HashMap<u64, f64> = outlet
-        .time
-        .iter()
-        .zip(outlet.column("areaAverage(p)")?)
-        .map(|(t, p)| (t.to_bits(), *p))
-        .collect();
+    let p_out = outlet_pressure_by_time(&mon)?;
     let (t, dp): (Vec<f64>, Vec<f64>) = tap
         .time
         .iter()

@@ -2,6 +2,7 @@
 //! header line, read by the run report and the pressure export.
 
 use anyhow::{bail, Context, Result};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// A monitor CSV of a fluid side: a `Time` column and named value columns.
@@ -85,4 +86,17 @@ pub fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
         rows.push(row);
     }
     Ok((names, rows))
+}
+
+/// The outlet's area-averaged pressure (Pa) of `fluid/monitors/outletPressure.csv` in the
+/// folder `monitors`, keyed by the bits of its `Time` (s): the other monitors are written at the
+/// same fluid steps, so a difference to the outlet matches times exactly.
+pub fn outlet_pressure_by_time(monitors: &Path) -> Result<HashMap<u64, f64>> {
+    let outlet = Monitor::read(&monitors.join("outletPressure.csv"))?;
+    Ok(outlet
+        .time
+        .iter()
+        .zip(outlet.column("areaAverage(p)")?)
+        .map(|(t, p)| (t.to_bits(), *p))
+        .collect())
 }

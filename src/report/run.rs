@@ -15,7 +15,7 @@
 //! against time with the buoyant weight per area on it, and the final beads seen from the
 //! front (x across, y up), coloured by speed.
 
-use super::monitors::{read_csv, Monitor};
+use super::monitors::{outlet_pressure_by_time, read_csv, Monitor};
 use anyhow::{Context, Result};
 use metrics::overview::{BeadView, Overview};
 use std::collections::HashMap;
@@ -48,18 +48,12 @@ pub fn report_run(a: &RunReportArgs) -> Result<()> {
         .with_context(|| format!("the [fluid] section of {}", a.scene.display()))?;
     let mon = a.run_dir.join("fluid/monitors");
     let inlet = Monitor::read(&mon.join("inletPressure.csv"))?;
-    let outlet = Monitor::read(&mon.join("outletPressure.csv"))?;
     let p_in = inlet.column("areaAverage(p)")?;
     let area = *inlet
         .column("Area")?
         .last()
         .context("inletPressure.csv has no rows")?;
-    let p_out: HashMap<u64, f64> = outlet
-        .time
-        .iter()
-        .zip(outlet.column("areaAverage(p)")?)
-        .map(|(t, p)| (t.to_bits(), *p))
-        .collect();
+    let p_out = outlet_pressure_by_time(&mon)?;
     let t_end = *inlet.time.last().context("inletPressure.csv has no rows")?;
     let series: Vec<(f64, f64)> = inlet
         .time

@@ -37,18 +37,7 @@ impl<W: Write> CsvWriter<W> {
     /// [`FrontError::Invalid`] when `t` is not finite or not after the previous frame's (the
     /// CSV could not be read back as the same frames); [`FrontError::Io`] on a write failure.
     pub fn write_frame(&mut self, frame: &Frame) -> Result<bool> {
-        if !frame.t.is_finite() {
-            return Err(FrontError::invalid("frame t", frame.t, "finite (s)"));
-        }
-        if let Some(prev) = self.last_t {
-            if frame.t <= prev {
-                return Err(FrontError::invalid(
-                    "frame t",
-                    frame.t,
-                    &format!("> the previous frame's t = {prev} s"),
-                ));
-            }
-        }
+        super::check_frame_time(frame.t, self.last_t)?;
         if frame.particles.is_empty() {
             return Ok(false);
         }

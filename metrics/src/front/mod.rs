@@ -113,3 +113,22 @@ impl FrontError {
 
 /// Results of this module.
 pub type Result<T> = std::result::Result<T, FrontError>;
+
+/// The check every writer of frames makes: a frame's time `t` (s) is finite and after the
+/// previous frame's (`previous`), so the frames read back in the order they were written.
+///
+/// # Errors
+/// [`FrontError::Invalid`] naming `frame t` and what it must be.
+pub fn check_frame_time(t: f64, previous: Option<f64>) -> Result<()> {
+    if !t.is_finite() {
+        return Err(FrontError::invalid("frame t", t, "finite (s)"));
+    }
+    match previous {
+        Some(prev) if t <= prev => Err(FrontError::invalid(
+            "frame t",
+            t,
+            &format!("> the previous frame's t = {prev} s (times increase)"),
+        )),
+        _ => Ok(()),
+    }
+}

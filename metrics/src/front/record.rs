@@ -280,18 +280,7 @@ impl RecordWriter {
     /// [`FrontError::Invalid`] when `t` is not finite or not after the previous frame's, or a
     /// frame has more than `u32::MAX` particles; [`FrontError::Io`] on a write failure.
     pub fn append(&mut self, frame: &Frame) -> Result<()> {
-        if !frame.t.is_finite() {
-            return Err(FrontError::invalid("frame t", frame.t, "finite (s)"));
-        }
-        if let Some(prev) = self.last_t {
-            if frame.t <= prev {
-                return Err(FrontError::invalid(
-                    "frame t",
-                    frame.t,
-                    &format!("> the previous frame's t = {prev} s (times increase)"),
-                ));
-            }
-        }
+        super::check_frame_time(frame.t, self.last_t)?;
         let n = u32::try_from(frame.particles.len()).map_err(|_| {
             FrontError::invalid(
                 "frame particle count",
