@@ -6,6 +6,7 @@ mod files;
 pub mod front;
 mod pressure;
 mod run;
+mod study;
 
 use anyhow::Result;
 use clap::Subcommand;
@@ -36,6 +37,10 @@ pub enum ReportCommand {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The paper's Table 4 beside ours: a folder of runs `<condition>_<variant>` each holding
+    /// the two reports' printed lines (`pressure.txt`, `front.txt`) gives table4.md,
+    /// table4.csv and a bar chart per condition.
+    Study(study::StudyArgs),
 }
 
 /// Runs one report command.
@@ -49,5 +54,6 @@ pub fn run(command: ReportCommand) -> Result<()> {
             depth,
             out,
         } => front::report(&input, &scene, depth, out.as_deref()),
+        ReportCommand::Study(args) => study::run(&args),
     }
 }

@@ -10,3 +10,6 @@ pub mod front;
 pub mod overview;
 pub mod plot;
 pub mod pressure;
+pub mod reference;
+pub mod study_figure;
+pub mod study_table;
