@@ -55,7 +55,11 @@ fn study_dir() -> tempfile::TempDir {
 fn two_runs_give_the_table_and_its_outputs() {
     let dir = study_dir();
     let out = jetbed(&["report", "study", s(dir.path())]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8_lossy(&out.stdout);
     // marginal experiment 3563.3 Pa, 21.83 Pa, 0.0892 m, 0.495: ours are +5 %, +20 %, 0 %,
     // missing, -20 % of them by construction (3563.3 * 1.05 = 3741.465, 21.83 * 1.2 = 26.196,
@@ -64,6 +68,8 @@ fn two_runs_give_the_table_and_its_outputs() {
         "| ours | EB_WenYu | 3741.5 (+5.0 %) | 26.20 (+20.0 %) | 0.0892 (+0.0 %) | - | 0.396 (-20.0 %) |",
         "| ours | EB_Syam | 3680.6 (+0.0 %) | 41.72 (+0.0 %) | 0.1189 (+0.0 %) | 0.1138 (+0.0 %) | 1.151 (+0.0 %) |",
         "| experiment | - | 3563.3 ± 3.6 | 21.83 ± 0.66 | 0.0892 ± 0.0013 | 0.0895 ± 0.0008 | 0.495 ± 0.017 |",
+        // the CIs as the paper gives them (13.75 Pa keeps its two decimals)
+        "| experiment | - | 3680.6 ± 13.75 | 41.72 ± 2.13 | 0.1189 ± 0.005 | 0.1138 ± 0.0053 | 1.151 ± 0.113 |",
     ] {
         assert!(stdout.lines().any(|l| l == line), "no line\n{line}\nin\n{stdout}");
     }
@@ -91,12 +97,21 @@ fn two_runs_give_the_table_and_its_outputs() {
     }
     // a second run skips its own output folder inside DIR
     let again = jetbed(&["report", "study", s(dir.path())]);
-    assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
 }
 
 fn image_size(path: &Path) -> u64 {
     let bytes = std::fs::read(path).unwrap();
-    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{} is not a PNG", path.display());
+    assert_eq!(
+        &bytes[..8],
+        b"\x89PNG\r\n\x1a\n",
+        "{} is not a PNG",
+        path.display()
+    );
     bytes.len() as u64
 }
 
@@ -105,7 +120,11 @@ fn bad_input_exits_non_zero_naming_it_and_keeps_the_outputs() {
     let dir = study_dir();
     let report = dir.path().join("study_report");
     let ok = jetbed(&["report", "study", s(dir.path())]);
-    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
     let before = std::fs::read(report.join("table4.csv")).unwrap();
     std::fs::write(report.join("table4.md"), "earlier table").unwrap();
 
@@ -115,8 +134,14 @@ fn bad_input_exits_non_zero_naming_it_and_keeps_the_outputs() {
     let out = jetbed(&["report", "study", s(dir.path())]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
-    assert!(err.contains("marginal_EB_Wenyu") && err.contains("allowed names"), "{err}");
-    assert!(err.contains("slight_flow_Syam"), "the allowed names are listed: {err}");
+    assert!(
+        err.contains("marginal_EB_Wenyu") && err.contains("allowed names"),
+        "{err}"
+    );
+    assert!(
+        err.contains("slight_flow_Syam"),
+        "the allowed names are listed: {err}"
+    );
     std::fs::remove_dir(&bad).unwrap();
 
     // a front.txt without its fr_mean line
@@ -125,17 +150,26 @@ fn bad_input_exits_non_zero_naming_it_and_keeps_the_outputs() {
     let out = jetbed(&["report", "study", s(dir.path())]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
-    assert!(err.contains("fr_mean") && err.contains("front.txt"), "{err}");
+    assert!(
+        err.contains("fr_mean") && err.contains("front.txt"),
+        "{err}"
+    );
 
     // a value that is not a number
-    std::fs::write(&front, "penetration_left: 0.1\npenetration_right: 0.1\nfr_mean: high\n")
-        .unwrap();
+    std::fs::write(
+        &front,
+        "penetration_left: 0.1\npenetration_right: 0.1\nfr_mean: high\n",
+    )
+    .unwrap();
     let out = jetbed(&["report", "study", s(dir.path())]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
     assert!(err.contains("fr_mean") && err.contains("`high`"), "{err}");
 
-    assert_eq!(std::fs::read_to_string(report.join("table4.md")).unwrap(), "earlier table");
+    assert_eq!(
+        std::fs::read_to_string(report.join("table4.md")).unwrap(),
+        "earlier table"
+    );
     assert_eq!(std::fs::read(report.join("table4.csv")).unwrap(), before);
     let leftovers: Vec<_> = std::fs::read_dir(&report)
         .unwrap()

@@ -446,7 +446,9 @@ mod tests {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../reference/jetbed.toml");
         let text = std::fs::read_to_string(path).unwrap();
         let bad = text.replace("dp_mean_ci = 3.6", "dp_mean_ci = 3.6\ndp_mean_cl = 3.6");
-        let err = Reference::parse(&bad, "edited.toml").unwrap_err().to_string();
+        let err = Reference::parse(&bad, "edited.toml")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("dp_mean_cl"), "{err}");
         assert!(err.contains("edited.toml"), "{err}");
     }

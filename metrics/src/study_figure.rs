@@ -24,7 +24,10 @@ pub fn draw_study_chart(
     let rows: Vec<&Row> = table.condition(condition).collect();
     let root = BitMapBackend::new(path, (1400, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| draw_error(path)(x))?;
-    let title = format!("Table 4, {} fluidization: experiment, MFIX-Exa, ours", condition.name());
+    let title = format!(
+        "Table 4, {} fluidization: experiment, MFIX-Exa, ours",
+        condition.name()
+    );
     let root = root
         .titled(&title, (FONT_FAMILY, 24))
         .map_err(|x| draw_error(path)(x))?;
@@ -96,7 +99,9 @@ fn panel(area: &Area, rows: &[&Row], p: &Panel, legend: bool) -> DrawResult {
             })
         })
         .fold(0.0_f64, f64::max);
-    let y_max = if top > 0.0 { 1.15 * top } else { 1.0 };
+    // head room above the tallest bar; the left panel's legend sits in it
+    let room = if legend { 1.6 } else { 1.15 };
+    let y_max = if top > 0.0 { room * top } else { 1.0 };
     let n_cat = p.metrics.len();
     let labels = p.labels;
     let mut chart = ChartBuilder::on(area)

@@ -257,7 +257,8 @@ impl StudyTable {
     /// The CSV: `condition,source,variant,metric,value,ci95,rel_error_vs_experiment`, one line
     /// per row and metric; empty fields where a value is missing or does not apply.
     pub fn csv(&self) -> String {
-        let mut s = String::from("condition,source,variant,metric,value,ci95,rel_error_vs_experiment\n");
+        let mut s =
+            String::from("condition,source,variant,metric,value,ci95,rel_error_vs_experiment\n");
         let opt = |v: Option<f64>| v.map_or_else(String::new, |x| x.to_string());
         for row in &self.rows {
             for m in Metric::ALL {
@@ -292,13 +293,14 @@ pub fn markdown_row(row: &Row) -> String {
     s
 }
 
-/// One markdown cell: `-` when missing, `v ± ci` for the experiment, `v (+x.x %)` for a model.
+/// One markdown cell: `-` when missing, `v ± ci` for the experiment (the CI as given, e.g. the
+/// paper's 13.75 Pa), `v (+x.x %)` for a model.
 pub fn markdown_cell(row: &Row, m: Metric) -> String {
     let i = m.index();
     let d = m.decimals();
     match (row.values[i], row.ci95[i], row.rel_error[i]) {
         (None, _, _) => "-".into(),
-        (Some(v), Some(ci), _) => format!("{v:.d$} ± {ci:.d$}"),
+        (Some(v), Some(ci), _) => format!("{v:.d$} ± {ci}"),
         (Some(v), None, Some(e)) => format!("{v:.d$} ({:+.1} %)", 100.0 * e),
         (Some(v), None, None) => format!("{v:.d$}"),
     }

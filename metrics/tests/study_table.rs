@@ -70,16 +70,21 @@ fn relative_errors_are_the_hand_computed_fractions() {
     assert_eq!(row.rel_error[3], None);
     // the paper's own MFIX-Exa marginal EB_WenYu mean against the paper's experiment:
     // (3849.4 - 3563.3) / 3563.3 = 286.1 / 3563.3, written out independently (1e-12 relative)
-    let paper = build(&Reference::load(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../reference/jetbed.toml"),
-    )
-    .unwrap(), &OurRuns::new());
+    let paper = build(
+        &Reference::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../reference/jetbed.toml"))
+            .unwrap(),
+        &OurRuns::new(),
+    );
     let mfix = paper
         .rows
         .iter()
         .find(|r| r.source == Source::MfixExa && r.variant == Some(Variant::EbWenYu))
         .unwrap();
-    assert_relative_eq!(mfix.rel_error[0].unwrap(), 286.1 / 3563.3, max_relative = 1e-12);
+    assert_relative_eq!(
+        mfix.rel_error[0].unwrap(),
+        286.1 / 3563.3,
+        max_relative = 1e-12
+    );
     assert_eq!(relative_error(Some(1.0), Some(0.0)), None, "zero reference");
     assert_eq!(relative_error(None, Some(1.0)), None);
 }
@@ -88,7 +93,7 @@ fn relative_errors_are_the_hand_computed_fractions() {
 fn the_markdown_holds_the_expected_rows_with_dashes_for_missing() {
     let md = build(&reference(), &ours()).markdown();
     for line in [
-        "| experiment | - | 4000.0 ± 4.0 | 20.00 ± 1.00 | 0.1000 ± 0.0020 | 0.0800 ± 0.0010 | 0.500 ± 0.020 |",
+        "| experiment | - | 4000.0 ± 4 | 20.00 ± 1 | 0.1000 ± 0.002 | 0.0800 ± 0.001 | 0.500 ± 0.02 |",
         "| ours | EB_WenYu | 4200.0 (+5.0 %) | 30.00 (+50.0 %) | 0.0900 (-10.0 %) | - | 0.600 (+20.0 %) |",
         // slight experiment is the paper's: (3500 - 3680.6) / 3680.6 = -4.9 %, (50 - 41.72) / 41.72 = +19.8 %
         "| ours | flow_Syam | 3500.0 (-4.9 %) | 50.00 (+19.8 %) | - | - | - |",
@@ -138,5 +143,8 @@ fn the_chart_is_an_image_with_our_bars() {
     // our first variant's bar colour (and the experiment's dark grey) must be drawn
     let count = |c: [u8; 3]| img.pixels().filter(|p| p.0 == c).count();
     assert!(count([214, 39, 40]) > 500, "our bars are missing");
-    assert!(count([60, 60, 60]) > 500, "the experiment's bars are missing");
+    assert!(
+        count([60, 60, 60]) > 500,
+        "the experiment's bars are missing"
+    );
 }

@@ -98,8 +98,8 @@ fn parse_name(name: &str) -> Option<(Condition, Variant)> {
 
 /// Reads every run folder of `dir` (the output folder `out`, if inside, is skipped).
 fn read_runs(dir: &Path, out: &Path) -> Result<OurRuns> {
-    let entries =
-        std::fs::read_dir(dir).with_context(|| format!("reading the run folder {}", dir.display()))?;
+    let entries = std::fs::read_dir(dir)
+        .with_context(|| format!("reading the run folder {}", dir.display()))?;
     let out = out.canonicalize().ok();
     let mut folders = Vec::new();
     for entry in entries {
