@@ -451,6 +451,12 @@ mod tests {
             .to_string();
         assert!(err.contains("dp_mean_cl"), "{err}");
         assert!(err.contains("edited.toml"), "{err}");
+        // an MFIX-Exa row is an inline table: it refuses unknown keys too
+        let bad = text.replace("fr_mean = 1.591 }", "fr_mean = 1.591, fr_max = 2.0 }");
+        let err = Reference::parse(&bad, "edited.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("fr_max"), "{err}");
     }
 
     #[test]
