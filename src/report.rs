@@ -7,6 +7,7 @@ pub mod front;
 pub mod monitors;
 mod pressure;
 mod run;
+mod study;
 
 use anyhow::Result;
 use clap::Subcommand;
@@ -37,6 +38,10 @@ pub enum ReportCommand {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The paper's Table 4 beside ours: a folder of runs `<condition>_<variant>` each holding
+    /// the two reports' printed lines (`pressure.txt`, `front.txt`) gives table4.md,
+    /// table4.csv and a bar chart per condition.
+    Study(study::StudyArgs),
 }
 
 /// Runs one report command.
@@ -50,5 +55,6 @@ pub fn run(command: ReportCommand) -> Result<()> {
             depth,
             out,
         } => front::report(&input, &scene, depth, out.as_deref()),
+        ReportCommand::Study(args) => study::run(&args),
     }
 }
