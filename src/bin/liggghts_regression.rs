@@ -245,3 +245,9 @@ fn pool(threads: usize) -> Result<rayon::ThreadPool> {
 
 // ---------------------------------------------------------------------------------------------
 // Kind::Contact
+
+/// The largest particle speed of a state (m/s): the scale against which the contact scenes
+/// compare velocity components.
+fn speed_scale(p: &Particles) -> f64 {
+    p.velocity.iter().map(|v| norm(*v)).fold(0.0, f64::max)
+}

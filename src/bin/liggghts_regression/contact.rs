@@ -25,12 +25,7 @@ pub(crate) fn contact(path: &Path, dir: &Path) -> Result<Vec<Row>> {
         .build()
         .map_err(anyhow::Error::from)?;
     let x0 = sim.particles.position.clone();
-    let vscale = sim
-        .particles
-        .velocity
-        .iter()
-        .map(|v| norm(*v))
-        .fold(0.0, f64::max);
+    let vscale = speed_scale(&sim.particles);
     ensure!(vscale > 0.0, "contact scenes need a moving particle");
     sim.run_steps(steps).map_err(anyhow::Error::from)?;
     let p = &sim.particles;

@@ -188,12 +188,7 @@ pub(super) fn recontact(path: &Path, dir: &Path, rebuild_between: bool) -> Resul
         .zip(&sim.particles.position)
         .map(|(&id, &x)| (id, x))
         .collect();
-    let vscale = sim
-        .particles
-        .velocity
-        .iter()
-        .map(|v| norm(*v))
-        .fold(0.0, f64::max);
+    let vscale = speed_scale(&sim.particles);
     ensure!(vscale > 0.0, "re-contact scenes need a moving particle");
     let rmax = sim.particles.max_radius();
     let t_end = steps as f64 * dt;
