@@ -348,6 +348,11 @@ impl NativeCase {
 }
 
 impl FluidCase {
+    /// |g| (m/s^2) of the case's gravity vector.
+    pub fn gravity_magnitude(&self) -> f64 {
+        self.gravity.iter().map(|x| x * x).sum::<f64>().sqrt()
+    }
+
     /// Reads the `[fluid]` table of a scene file.
     ///
     /// # Errors

@@ -40,7 +40,7 @@ pub fn run(a: &PressureExportArgs) -> Result<()> {
     let gas = fluid::case::FluidCase::from_str(&text)
         .with_context(|| format!("the [fluid] section of {}", a.scene.display()))?;
     let outlet_height = gas.grid.origin[1] + gas.grid.dx * gas.grid.cells[1] as f64;
-    let g = gas.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let g = gas.gravity_magnitude();
     let correction = match a.exit_tap_height {
         Some(h) => {
             ensure!(

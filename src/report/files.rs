@@ -54,3 +54,25 @@ impl Drop for Staged {
         }
     }
 }
+
+/// The default output folder of a report: `<input stem>_<suffix>` beside the input (a file or
+/// a run folder).
+pub fn beside(input: &Path, suffix: &str) -> PathBuf {
+    let stem = input
+        .file_stem()
+        .map_or_else(|| "record".into(), |s| s.to_string_lossy().into_owned());
+    input
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(format!("{stem}_{suffix}"))
+}
+
+/// A number as Rust's shortest round-trip form, NaN as `nan` (the reports' `name: value` lines
+/// and CSV cells).
+pub fn number(v: f64) -> String {
+    if v.is_nan() {
+        "nan".to_string()
+    } else {
+        v.to_string()
+    }
+}

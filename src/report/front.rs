@@ -82,7 +82,7 @@ pub fn compute(input: &Path, scene: &Path, depth: f64) -> Result<FrontMap> {
 /// `jetbed report front`: prints the numbers, writes froude_map.csv and froude_map.png.
 pub fn report(input: &Path, scene: &Path, depth: f64, out: Option<&Path>) -> Result<()> {
     let map = compute(input, scene, depth)?;
-    let out = out.map_or_else(|| default_out(input), Path::to_path_buf);
+    let out = out.map_or_else(|| super::files::beside(input, "front"), Path::to_path_buf);
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let mut staged = super::files::Staged::default();
     write_map_csv(&map, &staged.temp_for(&out.join("froude_map.csv")))?;
@@ -97,29 +97,10 @@ pub fn report(input: &Path, scene: &Path, depth: f64, out: Option<&Path>) -> Res
             eprintln!("note: {name} is nan: {why}");
         }
     }
-    println!("fr_mean: {}", fmt_nan(map.fr_mean));
+    println!("fr_mean: {}", super::files::number(map.fr_mean));
     println!("frames: {}", map.frames);
     println!("outputs: {}", out.display());
     Ok(())
-}
-
-/// `<parent>/<input stem>_front`.
-fn default_out(input: &Path) -> PathBuf {
-    let stem = input
-        .file_stem()
-        .map_or_else(|| "record".into(), |s| s.to_string_lossy().into_owned());
-    input
-        .parent()
-        .unwrap_or(Path::new("."))
-        .join(format!("{stem}_front"))
-}
-
-fn fmt_nan(v: f64) -> String {
-    if v.is_nan() {
-        "nan".into()
-    } else {
-        v.to_string()
-    }
 }
 
 /// froude_map.csv: `x,y,fr` per window centre (m, m, -), `nan` where never occupied.
@@ -127,7 +108,7 @@ fn write_map_csv(map: &FrontMap, path: &Path) -> Result<()> {
     let mut text = String::from("x,y,fr\n");
     for (j, y) in map.y.iter().enumerate() {
         for (i, x) in map.x.iter().enumerate() {
-            text.push_str(&format!("{x},{y},{}\n", fmt_nan(map.at(i, j))));
+            text.push_str(&format!("{x},{y},{}\n", super::files::number(map.at(i, j))));
         }
     }
     std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))

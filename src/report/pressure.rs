@@ -1,6 +1,6 @@
 //! `jetbed report pressure FILE.csv`: bed pressure statistics of a `t,dp` record.
 
-use super::files::Staged;
+use super::files::{number, Staged};
 use anyhow::{Context, Result};
 use metrics::pressure::{self, figures, PressureConfig, PressureStats};
 use std::fmt::Write as _;
@@ -38,7 +38,10 @@ pub fn run(args: &PressureArgs) -> Result<()> {
     };
     let stats = pressure::pressure_stats(&record, &config)
         .with_context(|| format!("reducing {}", args.file.display()))?;
-    let out = args.out.clone().unwrap_or_else(|| default_out(&args.file));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| super::files::beside(&args.file, "pressure"));
     let created = !out.exists();
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     if let Err(e) = write_outputs(&out, &stats) {
@@ -77,23 +80,6 @@ fn write_outputs(out: &Path, stats: &PressureStats) -> Result<()> {
         }
     }
     staged.commit()
-}
-
-/// `<dir>/<stem>_pressure` beside the input.
-fn default_out(file: &Path) -> PathBuf {
-    let stem = file
-        .file_stem()
-        .map_or_else(|| "record".into(), |s| s.to_string_lossy().into_owned());
-    file.with_file_name(format!("{stem}_pressure"))
-}
-
-/// A number as Rust's shortest round-trip form, NaN as `nan`.
-fn number(v: f64) -> String {
-    if v.is_nan() {
-        "nan".to_string()
-    } else {
-        format!("{v}")
-    }
 }
 
 fn spectrum_csv(stats: &PressureStats) -> String {

@@ -77,7 +77,7 @@ pub fn report_run(a: &RunReportArgs) -> Result<()> {
         let volume = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
         (*m, m / volume)
     });
-    let g = gas.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let g = gas.gravity_magnitude();
     let reference = metrics::bed_weight::buoyant_weight_per_area(beads, gas.density, g, area);
     let rel = (mean_dp - reference) / reference;
 
