@@ -15,9 +15,9 @@
 #      tree, FOAM_USER_APPBIN/LIBBIN = target/openfoam/{bin,lib}) and
 #      target/openfoam/run-env.sh (run environment: WM_PROJECT_DIR=/usr/share/openfoam,
 #      our bin/lib first on PATH/LD_LIBRARY_PATH). scripts/openfoam_run.sh wraps the latter.
-#   6. Build the coupling library (cargo build --release -p coupling, C ABI) into
+#   6. Build the coupling library's C ABI (cargo build --release -p coupling_c) into
 #      target/openfoam/lib, then our solver(s) under openfoam_case/ with wmake
-#      (incremental; jetbedFoam links -lcoupling with an rpath to that folder).
+#      (incremental; jetbedFoam links -lcoupling_c with an rpath to that folder).
 #
 # It writes into /usr only through apt, and into /etc only the deb-src switch.
 # Facts behind the choices: docs/design.md ("External tools") and docs/openfoam.md.
@@ -216,23 +216,23 @@ else
 fi
 
 # ---------------------------------------------------------------- 5b. coupling library
-# The C ABI (coupling/include/coupling.h) our solver links against: libcoupling.so, built by
+# The C ABI (coupling/c_abi/include/coupling.h) our solver links against: libcoupling_c.so, built by
 # cargo from the workspace's Cargo.lock (the same one the DEM side uses), into target/release
 # whatever CARGO_TARGET_DIR says, then copied to target/openfoam/lib (what the solver's
 # Make/options link against and its rpath names) when it changed.
 t=$(date +%s.%N)
 command -v cargo >/dev/null 2>&1 || die "cargo not found (needed to build the coupling library)"
-(cd "$ROOT" && cargo build --release -q -p coupling --target-dir "$ROOT/target" >"$OF_OUT/build-coupling.log" 2>&1) \
+(cd "$ROOT" && cargo build --release -q -p coupling_c --target-dir "$ROOT/target" >"$OF_OUT/build-coupling.log" 2>&1) \
     || { tail -n 30 "$OF_OUT/build-coupling.log" >&2; die "building the coupling library failed; see ${OF_OUT#$ROOT/}/build-coupling.log"; }
-CPL_SO="$ROOT/target/release/libcoupling.so"
-[ -f "$CPL_SO" ] || die "cargo built the coupling package but $CPL_SO is missing"
-if cmp -s "$CPL_SO" "$OF_OUT/lib/libcoupling.so"; then
-    say "coupling library up to date: ${OF_OUT#$ROOT/}/lib/libcoupling.so ($(elapsed "$t") s)"
+CPL_SO="$ROOT/target/release/libcoupling_c.so"
+[ -f "$CPL_SO" ] || die "cargo built the coupling_c package but $CPL_SO is missing"
+if cmp -s "$CPL_SO" "$OF_OUT/lib/libcoupling_c.so"; then
+    say "coupling library up to date: ${OF_OUT#$ROOT/}/lib/libcoupling_c.so ($(elapsed "$t") s)"
 else
-    cp -f "$CPL_SO" "$OF_OUT/lib/libcoupling.so.tmp" && mv -f "$OF_OUT/lib/libcoupling.so.tmp" "$OF_OUT/lib/libcoupling.so"
-    say "coupling library -> ${OF_OUT#$ROOT/}/lib/libcoupling.so ($(elapsed "$t") s)"
+    cp -f "$CPL_SO" "$OF_OUT/lib/libcoupling_c.so.tmp" && mv -f "$OF_OUT/lib/libcoupling_c.so.tmp" "$OF_OUT/lib/libcoupling_c.so"
+    say "coupling library -> ${OF_OUT#$ROOT/}/lib/libcoupling_c.so ($(elapsed "$t") s)"
 fi
-export JETBED_COUPLING_INC="$ROOT/coupling/include"
+export JETBED_COUPLING_INC="$ROOT/coupling/c_abi/include"
 export JETBED_COUPLING_LIB="$OF_OUT/lib"
 
 # ---------------------------------------------------------------- 6. our code
@@ -241,7 +241,11 @@ for app in "$ROOT"/openfoam_case/utilities/*/ "$ROOT"/openfoam_case/solver/*/; d
     name=$(basename "$app")
     t=$(date +%s.%N)
     log="$OF_OUT/build-$name.log"
-    if (cd "$app" && wmake >"$log" 2>&1); then
+    # A failed incremental build (e.g. dependency files naming a header that moved) is retried
+    # once from clean objects.
+    if (cd "$app" && wmake >"$log" 2>&1) \
+        || { say "incremental build of $name failed; wclean and one clean build"; \
+             (cd "$app" && wclean >>"$log" 2>&1 && wmake >>"$log" 2>&1); }; then
         say "built $name -> ${FOAM_USER_APPBIN#$ROOT/}/$name ($(elapsed "$t") s; log ${log#$ROOT/})"
     else
         tail -n 30 "$log" >&2

@@ -1,6 +1,7 @@
 //! `jetbed`: the command-line program of the CFD-DEM system (run scenes, benchmarks, reports).
 
 mod bench;
+mod couple;
 mod coupled;
 mod export;
 mod front_dump;
@@ -45,10 +46,13 @@ enum Command {
         #[arg(long)]
         quiet: bool,
         /// Run as the DEM side of coupled run NAME (the scene's [fluid] and [coupling] sections
-        /// are used; scripts/run_coupled.sh starts both sides).
+        /// are used; `jetbed couple` starts both sides).
         #[arg(long, value_name = "NAME")]
         couple: Option<String>,
     },
+    /// Run a coupled scene: the DEM side and a fluid side joined by the coupling channels, one
+    /// progress display, resume of an interrupted run, the report and its figure.
+    Couple(couple::CoupleArgs),
     /// Benchmarks (print named figures; not tests).
     Bench {
         #[command(subcommand)]
@@ -107,7 +111,7 @@ fn main() -> Result<()> {
                 let sc = dem::Scene::from_file(path)?;
                 anyhow::ensure!(
                     sc.fluid.is_none(),
-                    "{} has gas ([fluid]): start both sides with scripts/run_coupled.sh {}",
+                    "{} has gas ([fluid]): start both sides with `jetbed couple {}` (or scripts/run_coupled.sh)",
                     path.display(),
                     path.display()
                 );
@@ -140,6 +144,7 @@ fn main() -> Result<()> {
             println!("checkpoint: {}", summary.checkpoint.display());
             Ok(())
         }
+        Command::Couple(a) => couple::main(&a),
         Command::Bench { what } => bench::run(what),
         Command::Report { what } => report::run(what),
         Command::Export { what } => export::run(what),

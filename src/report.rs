@@ -6,7 +6,7 @@ pub mod files;
 pub mod front;
 pub mod monitors;
 mod pressure;
-mod run;
+pub mod run;
 mod study;
 
 use anyhow::Result;

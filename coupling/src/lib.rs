@@ -1,6 +1,7 @@
 //! CFD-DEM coupling: the grid both sides agree on, deposition of particles onto it,
 //! interpolation of gas fields back to particles, drag laws, the exchange protocol
-//! (PROTOCOL.md), its iceoryx2 shared-memory transport, and a C ABI for the OpenFOAM side.
+//! (PROTOCOL.md) and its iceoryx2 shared-memory transport. The C ABI for the OpenFOAM side is
+//! the `coupling_c` package (c_abi/), over [`session`].
 //!
 //! Map of the modules (one job each):
 //! * [`grid`] - Cartesian coupling grid with per-cell fluid fractions.
@@ -14,7 +15,6 @@
 //! * [`transport`] - iceoryx2 channel: loans, wake-ups, heartbeats, /dev/shm check.
 //! * [`session`] - the two sides' handshake / step / shutdown API.
 //! * [`mod@bench`] - the `exchange` benchmark (exchange_ms against memcpy_ms).
-//! * [`ffi`] - the C ABI (`include/coupling.h`) over [`session`] for the OpenFOAM side.
 //!
 //! This crate depends on neither `dem` nor any fluid solver.
 #![warn(missing_docs)]
@@ -24,7 +24,6 @@ pub mod copy;
 pub mod deposit;
 pub mod drag;
 pub mod error;
-pub mod ffi;
 pub mod fields;
 pub mod grid;
 pub mod interpolate;

@@ -99,6 +99,13 @@ impl std::fmt::Debug for Session {
     }
 }
 
+/// Bytes of /dev/shm the channels of a run with `cells` coupling-grid cells map (both
+/// directions), what each side checks before it creates anything; a launcher checks it before
+/// it starts either side.
+pub fn shm_bytes_for_cells(cells: usize) -> u64 {
+    crate::transport::shm_needed_bytes(max_len(Side::Fluid, cells), max_len(Side::Dem, cells))
+}
+
 fn max_len(side: Side, n: usize) -> usize {
     let fields = match side {
         Side::Dem => DEM_COMPONENTS * n,

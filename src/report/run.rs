@@ -39,6 +39,12 @@ pub struct RunReportArgs {
 
 /// Prints the report and writes `overview.png` into the run folder.
 pub fn report_run(a: &RunReportArgs) -> Result<()> {
+    print!("{}", report_text(a)?);
+    Ok(())
+}
+
+/// The report's text (what `jetbed report run` prints); writes `overview.png` into the run folder.
+pub fn report_text(a: &RunReportArgs) -> Result<String> {
     let scene_text = std::fs::read_to_string(&a.scene)
         .with_context(|| format!("reading the scene {}", a.scene.display()))?;
     let scene_name = dem::Scene::from_str(&scene_text, &a.scene.display().to_string())
@@ -151,8 +157,7 @@ pub fn report_run(a: &RunReportArgs) -> Result<()> {
         },
     )?;
     line(format!("  figure                {}", figure.display()));
-    print!("{out}");
-    Ok(())
+    Ok(out)
 }
 
 /// The coupled-step time split and its shares.

@@ -1,6 +1,6 @@
 /*---------------------------------------------------------------------------*\
     coupledExchange.H - the fluid side of the coupling protocol (coupling/PROTOCOL.md, v1)
-    for jetbedFoam, through the coupling library's C ABI (coupling/include/coupling.h).
+    for jetbedFoam, through the coupling library's C ABI (coupling/c_abi/include/coupling.h).
 
     Map: every OpenFOAM cell belongs to the coupling-grid cell (system/couplingGrid) holding
     its centroid. The fluid volume of a grid cell is the sum of the volumes of its OpenFOAM

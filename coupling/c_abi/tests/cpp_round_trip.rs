@@ -1,25 +1,60 @@
 //! Rust-to-C++ round trip through the C ABI: `tests/cpp/fluid_peer.cpp` is compiled with g++
-//! against `include/coupling.h` and this build's `libcoupling.so`, then runs as the fluid side
-//! against the `coupling_peer` DEM process. Both check every value they receive against the
-//! exact patterns of `coupling::selftest` (re-implemented in the C++ file), and the C++ side
-//! also checks that the library installed no signal handlers and restored its FP trap mask.
+//! against `include/coupling.h` and `libcoupling_c.so`, then runs as the fluid side against the
+//! `coupling_peer` DEM process (a binary of the `coupling` package). Both check every value they
+//! receive against the exact patterns of `coupling::selftest` (re-implemented in the C++ file),
+//! and the C++ side also checks that the library installed no signal handlers and restored its
+//! FP trap mask.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
+use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-const PEER: &str = env!("CARGO_BIN_EXE_coupling_peer");
+/// The workspace's target folder (this test runs from target/<profile>/deps).
+fn target_dir() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    exe.ancestors().nth(3).unwrap().to_path_buf()
+}
 
-fn cdylib_dir() -> PathBuf {
-    // Cargo builds the cdylib beside the test's dependencies (target/<profile>/deps).
-    let bin = Path::new(PEER);
-    let profile_dir = bin.parent().unwrap();
-    for d in [profile_dir.join("deps"), profile_dir.to_path_buf()] {
-        if d.join("libcoupling.so").exists() {
-            return d;
+/// Builds the C ABI library and the DEM peer with cargo (release, the workspace's Cargo.lock)
+/// once per test binary, the way scripts/setup_openfoam.sh builds the library, and returns
+/// target/release. A test binary of another package cannot name them otherwise: cargo gives
+/// `CARGO_BIN_EXE_*` only for the package's own binaries.
+fn built() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let target = target_dir();
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let st = Command::new(cargo)
+            .args([
+                "build",
+                "--release",
+                "-q",
+                "-p",
+                "coupling_c",
+                "-p",
+                "coupling",
+            ])
+            .args(["--lib", "--bin", "coupling_peer", "--target-dir"])
+            .arg(&target)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .status()
+            .expect("run cargo");
+        assert!(
+            st.success(),
+            "cargo build of coupling_c and coupling_peer failed"
+        );
+        let dir = target.join("release");
+        for f in ["libcoupling_c.so", "coupling_peer"] {
+            assert!(dir.join(f).is_file(), "{f} not in {}", dir.display());
         }
-    }
-    panic!("libcoupling.so not found next to {PEER}");
+        dir
+    })
+}
+
+/// The DEM peer process.
+fn peer() -> PathBuf {
+    built().join("coupling_peer")
 }
 
 fn compile_cpp(tag: &str) -> PathBuf {
@@ -28,7 +63,7 @@ fn compile_cpp(tag: &str) -> PathBuf {
     // another test is starting.
     let out =
         std::env::temp_dir().join(format!("coupling_fluid_peer_{}_{tag}", std::process::id()));
-    let lib = cdylib_dir();
+    let lib = built();
     let st = Command::new("g++")
         .args(["-std=c++17", "-O2", "-Wall", "-Werror"])
         .arg(crate_dir.join("tests/cpp/fluid_peer.cpp"))
@@ -37,7 +72,7 @@ fn compile_cpp(tag: &str) -> PathBuf {
         .arg("-L")
         .arg(&lib)
         .arg(format!("-Wl,-rpath,{}", lib.display()))
-        .arg("-lcoupling")
+        .arg("-lcoupling_c")
         .arg("-o")
         .arg(&out)
         .status()
@@ -50,7 +85,7 @@ fn compile_cpp(tag: &str) -> PathBuf {
 fn rust_dem_to_cpp_fluid_round_trip_element_by_element() {
     let exe = compile_cpp("rt");
     let run = format!("t{}-cpp", std::process::id());
-    let dem = Command::new(PEER)
+    let dem = Command::new(peer())
         .args(["--side", "dem", "--run", &run, "--counts", "16,12,9"])
         .stderr(Stdio::piped())
         .spawn()
@@ -80,7 +115,7 @@ fn rust_dem_to_cpp_fluid_round_trip_element_by_element() {
 fn cpp_fluid_reports_a_killed_dem() {
     let exe = compile_cpp("kill");
     let run = format!("t{}-cppkill", std::process::id());
-    let mut dem = Command::new(PEER)
+    let mut dem = Command::new(peer())
         .args(["--side", "dem", "--run", &run, "--step-sleep-ms", "300"])
         .stderr(Stdio::null())
         .spawn()

@@ -7,10 +7,10 @@
 //! and the environment is restored on exit (OpenFOAM enables FP traps that would otherwise fire
 //! inside Rust code).
 
-use crate::grid::CouplingGrid;
-use crate::protocol::{HEADER_LEN, PROTOCOL_VERSION};
-use crate::session::{Incoming, Session, SessionConfig, StepMessage};
-use crate::transport::Loan;
+use coupling::grid::CouplingGrid;
+use coupling::protocol::{HEADER_LEN, PROTOCOL_VERSION};
+use coupling::session::{Incoming, Session, SessionConfig, StepMessage};
+use coupling::transport::Loan;
 use std::cell::RefCell;
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};

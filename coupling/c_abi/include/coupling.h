@@ -1,4 +1,4 @@
-/* coupling.h - C ABI of the jetbed coupling library (libcoupling.so), fluid side.
+/* coupling.h - C ABI of the jetbed coupling library (libcoupling_c.so), fluid side.
  *
  * Protocol: coupling/PROTOCOL.md (version 1). The fluid side leads:
  *   s = cpl_fluid_connect(...)                  handshake (sends grid and fluid fractions)
@@ -14,7 +14,7 @@
  * and cpl_last_error() says why, naming the peer and last completed step where it applies);
  * no signal handlers are installed; the caller's floating-point environment (trap masks,
  * flags) is saved on entry and restored on return of every call.
- * Link: -lcoupling, with the library built from the same Cargo.lock as the DEM side.
+ * Link: -lcoupling_c, with the library built from the same Cargo.lock as the DEM side.
  */
 #ifndef JETBED_COUPLING_H
 #define JETBED_COUPLING_H

@@ -1,0 +1,320 @@
+//! `jetbed couple SCENE`: the launcher of a coupled run. It starts the DEM side and a fluid
+//! side joined by the coupling channels of run NAME (the scene's name), shows one progress
+//! display for the pair, resumes an interrupted run from the latest fluid step both sides
+//! checkpointed, stops the other side when one fails (naming which and why), and writes the
+//! run's report (`summary.txt`, `overview.png`).
+//!
+//! Outputs go under target/runs/NAME/: dem/, fluid/, dem.log, fluid.log, summary.txt and
+//! overview.png. Exit codes: 0 done, 1 a side failed, 2 bad arguments or set-up, 3 the run is
+//! already finished (use --force), 130 interrupted (run the same command again to resume).
+
+mod resume;
+mod sides;
+mod watch;
+
+use anyhow::{Context, Result};
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::time::Instant;
+
+use crate::report::{self, run::RunReportArgs};
+
+/// The fluid side of a coupled run.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FluidSide {
+    /// The Rust-native solver (fluid_native).
+    Native,
+    /// Our OpenFOAM solver (jetbedFoam), through the C ABI.
+    Openfoam,
+}
+
+impl FluidSide {
+    /// "native" or "openfoam", as on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            FluidSide::Native => "native",
+            FluidSide::Openfoam => "openfoam",
+        }
+    }
+}
+
+/// Arguments of `jetbed couple`.
+#[derive(clap::Args, Debug)]
+pub struct CoupleArgs {
+    /// The scene (TOML with [fluid] and [coupling]).
+    pub scene: PathBuf,
+    /// Which fluid side runs.
+    #[arg(long, value_enum, default_value_t = FluidSide::Native)]
+    pub fluid: FluidSide,
+    /// OpenFOAM ranks (decomposePar and mpirun when > 1).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub np: u32,
+    /// DEM worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Stop after the first K fluid steps, as run NAME_stepsK in its own folder, always from
+    /// the start (a benchmark of the scene's start).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub steps: Option<u64>,
+    /// Start over even if the run folder holds a finished or interrupted run.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// A failure with the exit code the launcher ends with.
+#[derive(Debug)]
+pub struct Exit(pub i32, pub String);
+
+impl std::fmt::Display for Exit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.1)
+    }
+}
+
+impl std::error::Error for Exit {}
+
+/// The run's name (checked: it names the folder and the channels' services).
+fn run_name(a: &CoupleArgs) -> Result<String> {
+    let name = dem::Scene::from_file(&a.scene)
+        .with_context(|| format!("reading the scene {}", a.scene.display()))?
+        .name;
+    let ok = (1..=64).contains(&name.len())
+        && name
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-');
+    if !ok {
+        return Err(Exit(
+            2,
+            format!(
+                "scene name '{name}' in {} is not allowed: use 1-64 letters, digits, '_' or '-'",
+                a.scene.display()
+            ),
+        )
+        .into());
+    }
+    Ok(match a.steps {
+        Some(k) => format!("{name}_steps{k}"),
+        None => name,
+    })
+}
+
+/// Fluid steps of the whole scene (end_time / dt) and the /dev/shm the channels need.
+fn scene_size(scene: &Path) -> Result<(u64, u64)> {
+    let gas = fluid::case::FluidCase::from_file(scene)
+        .with_context(|| format!("the [fluid] section of {}", scene.display()))?;
+    let steps = (gas.end_time / gas.dt).round() as u64;
+    let cells = gas.grid.cells.iter().product::<usize>();
+    Ok((steps, coupling::session::shm_bytes_for_cells(cells)))
+}
+
+/// Decides between a fresh start and a resume, and prepares the run folder.
+fn prepare_folder(
+    a: &CoupleArgs,
+    name: &str,
+    run_dir: &Path,
+) -> Result<Option<resume::ResumePoint>> {
+    let force = a.force || a.steps.is_some();
+    if run_dir.join("summary.txt").is_file() && !force {
+        return Err(Exit(
+            3,
+            format!(
+                "{} is a finished run (summary.txt exists); use --force to run it again",
+                run_dir.display()
+            ),
+        )
+        .into());
+    }
+    let conf = format!("fluid={} np={}", a.fluid.name(), a.np);
+    let mut point = None;
+    if run_dir.is_dir() && !force {
+        if let Ok(old) = std::fs::read_to_string(run_dir.join("run.conf")) {
+            if old.trim() != conf {
+                return Err(Exit(2, format!("{} is an interrupted run started with '{}', not '{conf}': give the same --fluid/--np to resume it, or --force to start over", run_dir.display(), old.trim())).into());
+            }
+        }
+        match resume::find(run_dir, a.fluid) {
+            Ok(p) => {
+                println!(
+                    "== resuming run {name} from fluid step {}, t = {} s (interrupted run in {}; --force starts over)",
+                    p.step,
+                    p.time,
+                    run_dir.display()
+                );
+                resume::prune(run_dir, a.fluid, p.step)?;
+                for side in ["dem", "fluid"] {
+                    let log = run_dir.join(format!("{side}.log"));
+                    if log.is_file() {
+                        std::fs::rename(&log, run_dir.join(format!("{side}.log.before_step_{}", p.step)))?;
+                    }
+                }
+                point = Some(p);
+            }
+            Err(why) => println!(
+                "== run {name}: {} holds an interrupted run with nothing to resume from ({why}); starting fresh",
+                run_dir.display()
+            ),
+        }
+    }
+    if point.is_none() {
+        if run_dir.exists() {
+            std::fs::remove_dir_all(run_dir)
+                .with_context(|| format!("removing {}", run_dir.display()))?;
+        }
+        std::fs::create_dir_all(run_dir)
+            .with_context(|| format!("creating {}", run_dir.display()))?;
+    }
+    std::fs::write(run_dir.join("run.conf"), format!("{conf}\n"))?;
+    Ok(point)
+}
+
+/// Runs `jetbed couple`.
+pub fn run(a: &CoupleArgs) -> Result<()> {
+    if !a.scene.is_file() {
+        return Err(Exit(2, format!("scene file {} not found", a.scene.display())).into());
+    }
+    let name = run_name(a)?;
+    let (scene_steps, shm_needed) = scene_size(&a.scene)?;
+    let shm_free = coupling::transport::shm_free_bytes()?;
+    if shm_free < shm_needed {
+        return Err(Exit(2, format!("/dev/shm has {shm_free} bytes free, the channels of this scene need {shm_needed} bytes: enlarge it (e.g. mount -o remount,size=... /dev/shm or docker --shm-size) or free it, nothing was started")).into());
+    }
+    let run_dir = PathBuf::from("target/runs").join(&name);
+    let point = prepare_folder(a, &name, &run_dir)?;
+    let cmds = sides::commands(a, &name, &run_dir, point.as_ref())
+        .map_err(|e| Exit(2, format!("{e:#}")))?;
+    println!(
+        "== run {name}: fluid side {}, outputs in {}",
+        a.fluid.name(),
+        run_dir.display()
+    );
+    let t0 = Instant::now();
+    let log = |side: &str| -> Result<Stdio> {
+        let f = std::fs::File::create(run_dir.join(format!("{side}.log")))?;
+        Ok(f.into())
+    };
+    let (mut fluid_cmd, mut dem_cmd) = (cmds.fluid, cmds.dem);
+    // An error exit prints its message, not a backtrace (panics keep theirs with
+    // RUST_BACKTRACE): the failure report shows each side's last log lines.
+    for c in [&mut fluid_cmd, &mut dem_cmd] {
+        c.env("RUST_LIB_BACKTRACE", "0").stdin(Stdio::null());
+    }
+    let fluid = fluid_cmd
+        .stdout(log("fluid")?)
+        .stderr(log("fluid")?)
+        .spawn()
+        .context("starting the fluid side")?;
+    let dem = dem_cmd
+        .stdout(log("dem")?)
+        .stderr(log("dem")?)
+        .spawn()
+        .context("starting the DEM side")?;
+    let total = a.steps.map_or(scene_steps, |k| k.min(scene_steps));
+    let first = point.as_ref().map_or(0, |p| p.step);
+    let end = watch::watch(dem, fluid, &run_dir.join("dem/coupling.csv"), total, first)?;
+    let wall = t0.elapsed().as_secs_f64();
+    let codes = format!(
+        "dem: {}, fluid: {}",
+        watch::describe(&end.dem),
+        watch::describe(&end.fluid)
+    );
+    if end.interrupted {
+        return Err(Exit(130, format!("run {name} interrupted after {wall:.1} s ({codes}); run the same command again to resume it from the last checkpoint both sides have, or with --force to start over")).into());
+    }
+    if !(end.dem.success() && end.fluid.success()) {
+        let first = end.first;
+        let mut text = format!(
+            "run {name} FAILED after {wall:.1} s: the {} side stopped first ({codes})",
+            first.name()
+        );
+        for side in [first, other(first)] {
+            let path = run_dir.join(format!("{}.log", side.name()));
+            let body = std::fs::read_to_string(&path).unwrap_or_default();
+            let lines: Vec<&str> = body.lines().collect();
+            text.push_str(&format!("\n---- last lines of {}", path.display()));
+            for l in &lines[lines.len().saturating_sub(15)..] {
+                text.push_str(&format!("\n{l}"));
+            }
+        }
+        return Err(Exit(1, text).into());
+    }
+    let summary = report::run::report_text(&RunReportArgs {
+        run_dir: run_dir.clone(),
+        scene: a.scene.clone(),
+        fluid: a.fluid.name().to_string(),
+        wall_s: wall,
+    })?;
+    let part = run_dir.join("summary.part");
+    std::fs::write(&part, &summary)?;
+    std::fs::rename(&part, run_dir.join("summary.txt"))?;
+    print!("{summary}");
+    println!(
+        "results: {} (summary.txt, overview.png, dem/, fluid/)",
+        run_dir.display()
+    );
+    Ok(())
+}
+
+/// The other side.
+fn other(w: watch::Which) -> watch::Which {
+    match w {
+        watch::Which::Dem => watch::Which::Fluid,
+        watch::Which::Fluid => watch::Which::Dem,
+    }
+}
+
+/// Runs `jetbed couple` and ends the process with its exit code on failure.
+pub fn main(a: &CoupleArgs) -> Result<()> {
+    match run(a) {
+        Ok(()) => Ok(()),
+        Err(e) => match e.downcast_ref::<Exit>() {
+            Some(Exit(code, text)) => {
+                eprintln!("jetbed couple: {text}");
+                std::process::exit(*code)
+            }
+            None => {
+                eprintln!("jetbed couple: {e:#}");
+                std::process::exit(2)
+            }
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::resume;
+    use super::FluidSide;
+
+    #[test]
+    fn resume_point_is_the_latest_step_both_sides_have() {
+        let d = tempfile::tempdir().unwrap();
+        let run = d.path();
+        std::fs::create_dir_all(run.join("dem/checkpoints")).unwrap();
+        std::fs::create_dir_all(run.join("fluid/checkpoint")).unwrap();
+        for k in [10u64, 20, 30] {
+            let base = run.join(format!("dem/checkpoints/step_{k:09}"));
+            std::fs::write(base.with_extension("bin"), b"x").unwrap();
+            std::fs::write(
+                base.with_extension("txt"),
+                format!("fluid_step {k}\nt {}\n", k as f64 * 1e-3),
+            )
+            .unwrap();
+        }
+        for k in [10u64, 20, 40] {
+            std::fs::write(run.join(format!("fluid/checkpoint/step_{k:09}.bin")), b"y").unwrap();
+        }
+        let p = resume::find(run, FluidSide::Native).unwrap();
+        assert_eq!((p.step, p.time), (20, 0.02));
+        resume::prune(run, FluidSide::Native, 20).unwrap();
+        assert!(!run.join("dem/checkpoints/step_000000030.bin").exists());
+        assert!(!run.join("fluid/checkpoint/step_000000040.bin").exists());
+        assert!(run.join("fluid/checkpoint/step_000000020.bin").exists());
+        std::fs::remove_dir_all(run.join("fluid/checkpoint")).unwrap();
+        let e = resume::find(run, FluidSide::Native)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("[10, 20]") && e.contains("native fluid side has none"),
+            "{e}"
+        );
+    }
+}
