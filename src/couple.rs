@@ -226,6 +226,12 @@ pub fn run(a: &CoupleArgs) -> Result<()> {
             "run {name} FAILED after {wall:.1} s: the {} side stopped first ({codes})",
             first.name()
         );
+        if let Some(s) = end.stopped {
+            text.push_str(&format!(
+                "; the {} side was stopped (SIGSTOP or a debugger: it hung) and the launcher killed it",
+                s.name()
+            ));
+        }
         for side in [first, other(first)] {
             let path = run_dir.join(format!("{}.log", side.name()));
             let body = std::fs::read_to_string(&path).unwrap_or_default();

@@ -55,6 +55,17 @@ pub struct Ending {
     pub fluid: ExitStatus,
     /// Whether the launcher was interrupted (SIGINT/SIGTERM).
     pub interrupted: bool,
+    /// A side the launcher found stopped (SIGSTOP, a debugger) after the other ended, and killed.
+    pub stopped: Option<Which>,
+}
+
+/// Whether process `pid` is stopped (state T or t in /proc/PID/stat).
+fn is_stopped(pid: u32) -> bool {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
+    // The state follows the command name, which is in parentheses and may hold spaces.
+    stat.rsplit_once(')')
+        .and_then(|(_, rest)| rest.split_whitespace().next())
+        .is_some_and(|s| s == "T" || s == "t")
 }
 
 /// An exit status in words: "exit code N" or "killed by signal N (NAME)".
@@ -189,8 +200,18 @@ pub fn watch(
     };
     let t0 = Instant::now();
     let mut told = false;
+    let mut stopped = None;
     while dem_st.is_none() || fluid_st.is_none() {
         if t0.elapsed() > grace {
+            break;
+        }
+        // A stopped side never ends by itself: once the other has ended, kill it at once.
+        if dem_st.is_none() && is_stopped(dem.id()) {
+            stopped = Some(Which::Dem);
+            break;
+        }
+        if fluid_st.is_none() && is_stopped(fluid.id()) {
+            stopped = Some(Which::Fluid);
             break;
         }
         if clean && !told && t0.elapsed() > Duration::from_secs(10) {
@@ -211,6 +232,7 @@ pub fn watch(
         dem: dem_st,
         fluid: fluid_st,
         interrupted: INTERRUPTED.load(Ordering::SeqCst),
+        stopped,
     })
 }
 
@@ -218,6 +240,10 @@ pub fn watch(
 fn stop(child: &mut Child, status: Option<ExitStatus>) -> Result<ExitStatus> {
     if let Some(s) = status {
         return Ok(s);
+    }
+    if is_stopped(child.id()) {
+        signal(child, libc::SIGKILL);
+        return Ok(child.wait()?);
     }
     signal(child, libc::SIGTERM);
     let t0 = Instant::now();
