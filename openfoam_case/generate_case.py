@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Generate an OpenFOAM case for our fluid solver from a scene file (TOML).
 
-    python3 openfoam_case/generate_case.py SCENE.toml CASE_DIR [--dx DX] [--jets EB|flow|none] [--np N] [--coupled NAME]
+    python3 openfoam_case/generate_case.py SCENE.toml|CASE.json CASE_DIR [--dx DX] [--jets EB|flow|none] [--np N] [--coupled NAME]
         [--fixed-dt DT] [--monitor-every N] [--probes FILE] [--max-steps K] [--control-only]
 
 No case is edited by hand: everything under CASE_DIR is written here from the scene.
@@ -33,8 +33,12 @@ into CSV by openfoam_case/monitors_to_csv.py): ``pressureTap`` (volume average o
 small box of cells at the back wall at y_DP), ``inletPressure`` (area average of p over
 the inlet plane; its logged/written area is the bed cross-section), ``outletPressure``.
 
-The scene keys read here are documented in docs/openfoam.md. Every key is validated and a
-bad value stops with a message naming the key and the allowed range.
+The scene is not read here: `jetbed scene resolve SCENE` (the scene crate, the one reader of
+scene files) checks it and writes the resolved case, JSON with every default filled in and
+every derived value computed (jet layout, tap elevation, inlet table); this script reads that,
+given a .json, or runs it for a .toml ($JETBED or target/release/jetbed). The keys are
+documented in docs/openfoam.md; a bad value stops with a message naming the key and the
+allowed range.
 """
 from __future__ import annotations
 
@@ -45,7 +49,7 @@ import math
 import os
 import shutil
 import sys
-import tomllib
+import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -53,50 +57,10 @@ HERE = Path(__file__).resolve().parent
 
 
 class SceneError(Exception):
-    """A scene value outside its allowed range (message names the key)."""
+    """A bad scene (as `jetbed scene resolve` reports it, naming the key) or a bad option."""
 
 
-# --------------------------------------------------------------------------- scene reading
-
-def _get(tbl: dict, key: str, path: str, kind, default=None, required=True):
-    full = f"{path}.{key}"
-    if key not in tbl:
-        if required and default is None:
-            raise SceneError(f"missing key `{full}`")
-        return default
-    v = tbl[key]
-    if kind is float:
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise SceneError(f"`{full}` = {v!r}: expected a number")
-        v = float(v)
-        if not math.isfinite(v):
-            raise SceneError(f"`{full}` = {v!r}: must be finite")
-    elif kind is int:
-        if isinstance(v, bool) or not isinstance(v, int):
-            raise SceneError(f"`{full}` = {v!r}: expected an integer")
-    elif kind is str:
-        if not isinstance(v, str):
-            raise SceneError(f"`{full}` = {v!r}: expected a string")
-    elif kind == "vec3":
-        if not (isinstance(v, list) and len(v) == 3 and all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in v)):
-            raise SceneError(f"`{full}` = {v!r}: expected an array of 3 numbers")
-        v = [float(c) for c in v]
-    elif kind == "ivec3":
-        if not (isinstance(v, list) and len(v) == 3 and all(isinstance(c, int) and not isinstance(c, bool) for c in v)):
-            raise SceneError(f"`{full}` = {v!r}: expected an array of 3 integers")
-    return v
-
-
-def _positive(v: float, name: str):
-    if not v > 0:
-        raise SceneError(f"`{name}` = {v}: must be > 0")
-
-
-def _unknown(tbl: dict, allowed: set, path: str):
-    extra = sorted(set(tbl) - allowed)
-    if extra:
-        raise SceneError(f"unknown key(s) in [{path}]: {', '.join(extra)} (allowed: {', '.join(sorted(allowed))})")
-
+# --------------------------------------------------------------------------- the resolved case
 
 @dataclass
 class Jet:
@@ -148,223 +112,51 @@ class Case:
     voidage_rate: bool = True
     inlet_ramp: list = field(default_factory=list)
     taylor_green: tuple | None = None   # (amplitude m/s, wavelength m) of [fluid.taylor_green]
+    bed_centre_x: float = 0.0           # x of the bed's ellipse centre (m)
+    checkpoint_every: int = 100         # fluid steps between a coupled run's checkpoints
 
     @property
     def length(self):
         return [self.cells[i] * self.dx for i in range(3)]
 
 
-def read_scene(path: Path, dx_override=None, jets_override=None, np_override=None) -> Case:
-    try:
-        with open(path, "rb") as f:
-            scene = tomllib.load(f)
-    except FileNotFoundError:
-        raise SceneError(f"scene file {path} not found")
-    except tomllib.TOMLDecodeError as e:
-        raise SceneError(f"scene file {path}: TOML syntax error: {e}")
-    if "fluid" not in scene or not isinstance(scene["fluid"], dict):
-        raise SceneError("missing table [fluid]")
-    fl = scene["fluid"]
-    _unknown(fl, {"solver", "density", "viscosity", "superficial_velocity", "gravity", "end_time",
-                  "dt", "max_courant", "write_interval", "n_outer_correctors", "n_correctors",
-                  "n_procs", "grid", "geometry", "jets", "monitors", "fixed_bed",
-                  "inlet_ramp", "native", "openfoam", "taylor_green"}, "fluid")
-    g = fl.get("grid")
-    if not isinstance(g, dict):
-        raise SceneError("missing table [fluid.grid] (origin, dx, cells: the coupling grid)")
-    _unknown(g, {"origin", "dx", "cells"}, "fluid.grid")
-    origin = _get(g, "origin", "fluid.grid", "vec3")
-    dx = _get(g, "dx", "fluid.grid", float)
-    cells = _get(g, "cells", "fluid.grid", "ivec3")
-    _positive(dx, "fluid.grid.dx")
-    for i, c in enumerate(cells):
-        if c < 1:
-            raise SceneError(f"`fluid.grid.cells[{i}]` = {c}: must be >= 1")
-    if dx_override is not None:
-        # Keep the physical domain: counts scale with the spacing and must stay integers.
-        _positive(dx_override, "--dx")
-        new = []
-        for i in range(3):
-            n = cells[i] * dx / dx_override
-            if abs(n - round(n)) > 1e-6 * n:
-                raise SceneError(f"--dx {dx_override}: domain length {cells[i] * dx} along axis {i} is not a whole number of cells ({n:.4f})")
-            new.append(int(round(n)))
-        cells, dx = new, dx_override
+def jetbed_binary() -> Path:
+    """The `jetbed` program that resolves scenes: $JETBED, or the release build of this repository."""
+    p = Path(os.environ.get("JETBED") or HERE.parent / "target" / "release" / "jetbed")
+    if not p.exists():
+        raise SceneError(f"{p} not found: build it with `cargo build --release --bin jetbed` (or set JETBED)")
+    return p
 
-    geo = fl.get("geometry")
-    if not isinstance(geo, dict):
-        raise SceneError("missing table [fluid.geometry] (kind = \"box\" or \"jet_bed\")")
-    kind = _get(geo, "kind", "fluid.geometry", str)
-    if kind not in ("box", "jet_bed"):
-        raise SceneError(f"`fluid.geometry.kind` = {kind!r}: allowed \"box\", \"jet_bed\"")
 
-    case = Case(
-        kind=kind, origin=origin, dx=dx, cells=cells,
-        rho=_get(fl, "density", "fluid", float, 1.2), mu=_get(fl, "viscosity", "fluid", float, 1.8e-5),
-        inlet_velocity=_get(fl, "superficial_velocity", "fluid", float),
-        gravity=_get(fl, "gravity", "fluid", "vec3", [0.0, -9.81, 0.0]),
-        end_time=_get(fl, "end_time", "fluid", float), dt=_get(fl, "dt", "fluid", float),
-        max_co=_get(fl, "max_courant", "fluid", float, 0.5),
-        write_interval=_get(fl, "write_interval", "fluid", float, 0.0, required=False) or 0.0,
-        n_outer=_get(fl, "n_outer_correctors", "fluid", int, 1),
-        n_corr=_get(fl, "n_correctors", "fluid", int, 2),
-        n_procs=_get(fl, "n_procs", "fluid", int, 1),
-    )
-    _positive(case.rho, "fluid.density")
-    _positive(case.mu, "fluid.viscosity")
-    _positive(case.end_time, "fluid.end_time")
-    _positive(case.dt, "fluid.dt")
-    if not 0 < case.max_co <= 5:
-        raise SceneError(f"`fluid.max_courant` = {case.max_co}: allowed (0, 5]")
-    if case.inlet_velocity < 0:
-        raise SceneError(f"`fluid.superficial_velocity` = {case.inlet_velocity}: must be >= 0 (inflow along +y)")
-    if case.write_interval <= 0:
-        case.write_interval = case.end_time
-    if not 1 <= case.n_outer <= 50:
-        raise SceneError(f"`fluid.n_outer_correctors` = {case.n_outer}: allowed 1..50")
-    if not 1 <= case.n_corr <= 10:
-        raise SceneError(f"`fluid.n_correctors` = {case.n_corr}: allowed 1..10")
-    if np_override is not None:
-        case.n_procs = np_override
-    if not 1 <= case.n_procs <= 256:
-        raise SceneError(f"`fluid.n_procs` = {case.n_procs}: allowed 1..256")
+def resolve_scene(path: Path, dx=None, jets=None, np_=None) -> dict:
+    """`jetbed scene resolve SCENE`: the scene's gas with every default filled in and every
+    derived value computed (jet layout, tap, inlet table); the scene is checked there."""
+    cmd = [str(jetbed_binary()), "scene", "resolve", str(path)]
+    for flag, v in (("--dx", dx), ("--jets", jets), ("--np", np_)):
+        if v is not None:
+            cmd += [flag, str(v)]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise SceneError(r.stderr.strip().removeprefix("Error: "))
+    return json.loads(r.stdout)
 
-    ofs = fl.get("openfoam", {})
-    if ofs:
-        # OpenFOAM-side switches ([fluid.native] holds the native solver's)
-        _unknown(ofs, {"voidage_rate_in_continuity"}, "fluid.openfoam")
-        v = ofs.get("voidage_rate_in_continuity", True)
-        if not isinstance(v, bool):
-            raise SceneError(f"`fluid.openfoam.voidage_rate_in_continuity` = {v!r}: allowed true, false")
-        case.voidage_rate = v
 
-    ramp = fl.get("inlet_ramp")
-    if ramp is not None:
-        # U_s(t) at the inlet: superficial_velocity before times[0], linear between the points,
-        # the last value after (the native side's [fluid.inlet_ramp], fluid/src/case.rs).
-        _unknown(ramp, {"times", "velocities"}, "fluid.inlet_ramp")
-        ts, vs = ramp.get("times"), ramp.get("velocities")
-        if not isinstance(ts, list) or not isinstance(vs, list) or not ts or len(ts) != len(vs):
-            raise SceneError("`fluid.inlet_ramp.times` and `.velocities`: lists of equal length >= 1")
-        prev = None
-        for i, (t, v) in enumerate(zip(ts, vs)):
-            if not isinstance(t, (int, float)) or not math.isfinite(t) or t < 0 or (prev is not None and t <= prev):
-                raise SceneError(f"`fluid.inlet_ramp.times[{i}]` = {t}: finite, >= 0 and strictly increasing (s)")
-            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
-                raise SceneError(f"`fluid.inlet_ramp.velocities[{i}]` = {v}: finite and >= 0 (m/s)")
-            prev = t
-        pts = [(float(t), float(v)) for t, v in zip(ts, vs)]
-        t0, v0 = pts[0]
-        if t0 > 0:
-            # OpenFOAM's table needs strictly increasing times: a jump at t0 from the value
-            # before becomes a step over 1e-9 t0
-            pts = ([(0.0, case.inlet_velocity)]
-                   + ([(t0 * (1 - 1e-9), case.inlet_velocity)] if v0 != case.inlet_velocity else [])
-                   + pts)
-        case.inlet_ramp = pts
-
-    fb = fl.get("fixed_bed", {})
-    if fb:
-        # A fixed, uniform particle phase for solver checks before the coupling exists:
-        # eps_g, beta (kg/m^3/s) and u_p written as initial fields.
-        _unknown(fb, {"eps_g", "beta", "u_p", "eps_rate"}, "fluid.fixed_bed")
-        case.eps_rate = _get(fb, "eps_rate", "fluid.fixed_bed", float, 0.0)
-        if not -10 <= case.eps_rate <= 10:
-            raise SceneError(f"`fluid.fixed_bed.eps_rate` = {case.eps_rate}: allowed [-10, 10] 1/s")
-        case.eps_g = _get(fb, "eps_g", "fluid.fixed_bed", float)
-        case.beta = _get(fb, "beta", "fluid.fixed_bed", float)
-        case.u_p = _get(fb, "u_p", "fluid.fixed_bed", "vec3", [0.0, 0.0, 0.0])
-        if not 0.2 <= case.eps_g <= 1.0:
-            raise SceneError(f"`fluid.fixed_bed.eps_g` = {case.eps_g}: allowed [0.2, 1]")
-        if case.beta < 0:
-            raise SceneError(f"`fluid.fixed_bed.beta` = {case.beta}: must be >= 0")
-
-    tg = fl.get("taylor_green")
-    if tg is not None:
-        case.taylor_green = read_taylor_green(tg, case)
-
-    if kind == "box":
-        _unknown(geo, {"kind", "side_walls", "y_ends"}, "fluid.geometry")
-        case.side_walls = _get(geo, "side_walls", "fluid.geometry", str, "noSlip")
-        if case.side_walls not in ("noSlip", "slip"):
-            raise SceneError(f"`fluid.geometry.side_walls` = {case.side_walls!r}: allowed \"noSlip\", \"slip\"")
-        case.y_ends = _get(geo, "y_ends", "fluid.geometry", str, "inflow_outlet")
-        if case.y_ends not in ("inflow_outlet", "periodic"):
-            raise SceneError(f"`fluid.geometry.y_ends` = {case.y_ends!r}: allowed \"inflow_outlet\", \"periodic\"")
-        if case.y_ends == "periodic":
-            # as the native side (fluid/src/case.rs): a periodic column has no inflow and no head
-            why = "allowed 0 with fluid.geometry.y_ends = \"periodic\" (no inflow, no hydrostatic head)"
-            if case.inlet_velocity != 0:
-                raise SceneError(f"`fluid.superficial_velocity` = {case.inlet_velocity}: {why}")
-            if case.gravity[1] != 0:
-                raise SceneError(f"`fluid.gravity[1]` = {case.gravity[1]}: {why}")
-            if case.inlet_ramp:
-                raise SceneError("`fluid.inlet_ramp`: allowed only without fluid.geometry.y_ends = \"periodic\"")
-        if "jets" in fl:
-            raise SceneError("[fluid.jets] is only allowed with fluid.geometry.kind = \"jet_bed\"")
+def read_case(path: Path, dx=None, jets=None, np_=None) -> tuple[Case, dict]:
+    """The case of a resolved case (JSON, from `jetbed scene resolve`) or of a scene (TOML,
+    resolved here through `jetbed`). Nothing is checked or derived here."""
+    if path.suffix == ".json":
+        if (dx, jets, np_) != (None, None, None):
+            raise SceneError("--dx, --jets and --np apply to a scene: give them to `jetbed scene resolve`")
+        r = json.loads(path.read_text())
     else:
-        _unknown(geo, {"kind", "width", "max_depth"}, "fluid.geometry")
-        case.width = _get(geo, "width", "fluid.geometry", float)
-        case.max_depth = _get(geo, "max_depth", "fluid.geometry", float)
-        _positive(case.width, "fluid.geometry.width")
-        _positive(case.max_depth, "fluid.geometry.max_depth")
-        L = case.length
-        cx = origin[0] + L[0] / 2
-        if not (case.width / 2 + 2 * dx <= L[0] / 2):
-            raise SceneError(f"`fluid.geometry.width` = {case.width}: allowed (0, Lx - 4 dx] = (0, {L[0] - 4 * dx:.6g}] so the wall stays inside the domain")
-        if not (origin[2] == 0.0):
-            raise SceneError(f"`fluid.grid.origin[2]` = {origin[2]}: the bed's front plane is z = 0, so the grid must start there (allowed: 0)")
-        if not (case.max_depth + 2 * dx <= L[2]):
-            raise SceneError(f"`fluid.geometry.max_depth` = {case.max_depth}: allowed (0, Lz - 2 dx] = (0, {L[2] - 2 * dx:.6g}]")
-        jets = fl.get("jets", {"model": "none"})
-        _unknown(jets, {"model", "diameter", "velocity", "left_elevation", "right_elevation", "depth", "duct_edge"}, "fluid.jets")
-        case.jet_model = _get(jets, "model", "fluid.jets", str)
-        if jets_override is not None:
-            case.jet_model = jets_override
-        if case.jet_model not in ("EB", "flow", "none"):
-            raise SceneError(f"`fluid.jets.model` = {case.jet_model!r}: allowed \"EB\", \"flow\", \"none\"")
-        if case.jet_model != "none":
-            case.jet_diameter = _get(jets, "diameter", "fluid.jets", float)
-            case.jet_velocity = _get(jets, "velocity", "fluid.jets", float)
-            case.duct_edge = _get(jets, "duct_edge", "fluid.jets", float, 3 * 0.00171)
-            _positive(case.jet_diameter, "fluid.jets.diameter")
-            if case.jet_velocity < 0:
-                raise SceneError(f"`fluid.jets.velocity` = {case.jet_velocity}: must be >= 0")
-            _positive(case.duct_edge, "fluid.jets.duct_edge")
-            depth = _get(jets, "depth", "fluid.jets", float)
-            case.jets = [Jet("jetLeft", -1, _get(jets, "left_elevation", "fluid.jets", float), depth),
-                         Jet("jetRight", +1, _get(jets, "right_elevation", "fluid.jets", float), depth)]
-            layout_jets(case, cx)
-        mon = fl.get("monitors", {})
-        _unknown(mon, {"pressure_tap_elevation"}, "fluid.monitors")
-        case.tap_elevation = _get(mon, "pressure_tap_elevation", "fluid.monitors", float, 0.07036)
-        if not origin[1] + 2 * dx < case.tap_elevation < origin[1] + L[1] - 2 * dx:
-            raise SceneError(f"`fluid.monitors.pressure_tap_elevation` = {case.tap_elevation}: must lie inside the domain, 2 dx from its ends")
-    return case
-
-
-def read_taylor_green(tg, case: Case) -> tuple:
-    """`[fluid.taylor_green]` (amplitude A m/s, wavelength m): the initial Taylor-Green vortex array
-    in the x-z plane, checked as the native side does (fluid/src/initial.rs): A and the wavelength
-    finite and > 0, a box column, x and z lengths whole multiples of half the wavelength."""
-    if not isinstance(tg, dict):
-        raise SceneError("`fluid.taylor_green`: a table (amplitude, wavelength)")
-    _unknown(tg, {"amplitude", "wavelength"}, "fluid.taylor_green")
-    a = _get(tg, "amplitude", "fluid.taylor_green", float)
-    lam = _get(tg, "wavelength", "fluid.taylor_green", float)
-    if not (math.isfinite(a) and a > 0):
-        raise SceneError(f"`fluid.taylor_green.amplitude` = {a}: allowed finite and > 0 (m/s)")
-    if not (math.isfinite(lam) and lam > 0):
-        raise SceneError(f"`fluid.taylor_green.wavelength` = {lam}: allowed finite and > 0 (m)")
-    if case.kind != "box":
-        raise SceneError("`fluid.taylor_green`: allowed with fluid.geometry.kind = \"box\" only")
-    for axis, name in ((0, "x"), (2, "z")):
-        L = case.dx * case.cells[axis]
-        halves = L / (0.5 * lam)
-        if abs(halves - round(halves)) > 1e-6 * max(halves, 1.0) or round(halves) < 1:
-            raise SceneError(f"`fluid.taylor_green.wavelength` = {lam}: allowed 2 L / m for a whole m >= 1, "
-                             f"L = {L:.12g} m the domain's {name} length (the side walls must lie on the vortex cells' edges)")
-    return (a, lam)
+        r = resolve_scene(path, dx, jets, np_)
+    keys = {f for f in Case.__dataclass_fields__}
+    case = Case(**{k: v for k, v in r.items() if k in keys and k != "jets"})
+    case.inlet_ramp = [tuple(p) for p in r["inlet_ramp"]]
+    case.taylor_green = tuple(r["taylor_green"]) if r["taylor_green"] is not None else None
+    case.jets = [Jet(j["name"], j["side"], j["elevation"], j["depth"], tuple(j["window_y"]), tuple(j["window_z"]),
+                     tuple(j["duct_y"]), tuple(j["duct_z"]), tuple(j["axis"])) for j in r["jets"]]
+    return case, r
 
 
 def taylor_green_cells(case: Case) -> list:
@@ -385,40 +177,11 @@ def taylor_green_cells(case: Case) -> list:
     return out
 
 
-def layout_jets(case: Case, cx: float):
-    """Snap jets to the grid: n x n inflow window centred on a node (n even) or cell centre
-    (n odd), duct of m > n cells on grid planes containing the window (shifted by half a cell
-    when m - n is odd, as docs/design.md, "External tools" asks)."""
-    dx = case.dx
-    n = max(1, round(math.sqrt(math.pi / 4) * case.jet_diameter / dx))
-    m = max(round(case.duct_edge / dx + 1e-9), n + 1)
-    case.window_cells, case.duct_cells = n, m
-    o = case.origin
-    a, b = case.width / 2, case.max_depth
-    for j in case.jets:
-        def snap(v, o0):
-            u = (v - o0) / dx
-            # nearest node (n even) or nearest cell centre (n odd; a tie goes to the lower one)
-            centre = round(u) if n % 2 == 0 else math.ceil(u - 1e-9) - 0.5
-            w0 = o0 + (centre - n / 2) * dx
-            d0 = w0 - ((m - n) // 2) * dx
-            return o0 + centre * dx, (w0, w0 + n * dx), (d0, d0 + m * dx)
-        ay, j.window_y, j.duct_y = snap(j.elevation, o[1])
-        az, j.window_z, j.duct_z = snap(j.depth, o[2])
-        j.axis = (ay, az)
-        if j.duct_z[0] < dx:
-            raise SceneError(f"`fluid.jets.depth` = {j.depth}: the duct ({m} cells) would touch the front plane; allowed >= {(m / 2 + 1) * dx:.6g}")
-        if j.duct_z[1] > 0.5 * b:
-            raise SceneError(f"`fluid.jets.depth` = {j.depth}: allowed up to half the bed depth ({0.5 * b:.6g}) so the duct meets the steep part of the wall")
-        if not (o[1] + 2 * dx <= j.duct_y[0] and j.duct_y[1] <= o[1] + case.length[1] - 2 * dx):
-            raise SceneError(f"`fluid.jets.*_elevation` = {j.elevation}: the duct must lie inside the domain, 2 dx from its ends")
-
-
 # --------------------------------------------------------------------------- geometry (STL)
 
 def wall_x(case: Case, z: float, side: int) -> float:
     a, b = case.width / 2, case.max_depth
-    cx = case.origin[0] + case.length[0] / 2
+    cx = case.bed_centre_x
     return cx + side * a * math.sqrt(max(0.0, 1 - (z / b) ** 2))
 
 
@@ -428,7 +191,7 @@ def bed_stl(case: Case) -> tuple[list, int]:
     dx = case.dx
     L = case.length
     a, b = case.width / 2, case.max_depth
-    cx = case.origin[0] + L[0] / 2
+    cx = case.bed_centre_x
     # How far the flat faces (front, bottom, top, duct ends) sit outside the domain: 10 dx, well
     # beyond the reach of snapping (tolerance 2 x edge length), or feature snapping on EB
     # meshes pulls points toward the caps' edges (measured: 3 % area defects 3 layers below the top
@@ -644,7 +407,7 @@ mergePatchPairs ();
 
 def snappy_dict(case: Case) -> str:
     L = case.length
-    cx = case.origin[0] + L[0] / 2
+    cx = case.bed_centre_x
     # a point inside the bed, away from every face: centre x, a bit above mid-height, mid-depth
     # (offset by irrational fractions of dx so it is never on a face)
     loc = (cx + 0.31 * case.dx, case.origin[1] + L[1] * 0.5 + 0.37 * case.dx, case.max_depth * 0.5 + 0.23 * case.dx)
@@ -757,7 +520,7 @@ def topo_set_dict(case: Case) -> str:
     acts = []
     L = case.length
     if case.kind == "jet_bed":
-        cx = case.origin[0] + L[0] / 2
+        cx = case.bed_centre_x
         b = case.max_depth
         # Pressure tap: the paper's ~18-cell volume at the back wall (3 x 3 cells of 1.71 mm
         # across, 2 deep, half of them cut): a box 5.13 mm x 5.13 mm x 3.42 mm, never smaller
@@ -792,15 +555,6 @@ def create_patch_dict(case: Case) -> str:
     for j in case.jets:
         pats.append(f"    {{ name {j.name}; patchInfo {{ type patch; }} constructFrom set; set {j.name}Set; }}")
     return "\npointSync false;\npatches\n(\n" + "\n".join(pats) + "\n);\n"
-
-
-def coupling_checkpoint_every(scene_path: Path) -> int:
-    """[coupling] checkpoint_every of the scene (fluid steps; default 100, as the DEM side)."""
-    with open(scene_path, "rb") as f:
-        v = tomllib.load(f).get("coupling", {}).get("checkpoint_every", 100)
-    if not (isinstance(v, int) and not isinstance(v, bool) and v >= 1):
-        raise SceneError(f"invalid value for `coupling.checkpoint_every`: {v!r} (allowed: integer >= 1)")
-    return v
 
 
 def control_dict(case: Case, solver: str, checkpoint_every: int = 0, fixed_dt: float | None = None,
@@ -1155,7 +909,7 @@ def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: st
     (out / "system").mkdir(parents=True)
     (out / "constant" / "triSurface").mkdir(parents=True)
     foam_file(out / "system" / "blockMeshDict", "dictionary", "blockMeshDict", block_mesh_dict(case), scene, "system")
-    cp_every = coupling_checkpoint_every(scene_path) if coupled is not None else 0
+    cp_every = case.checkpoint_every if coupled is not None else 0
     foam_file(out / "system" / "controlDict", "dictionary", "controlDict", control_dict(case, solver, cp_every, fixed_dt, monitor_every, probes), scene, "system")
     foam_file(out / "system" / "fvSchemes", "dictionary", "fvSchemes", fv_schemes(), scene, "system")
     foam_file(out / "system" / "fvSolution", "dictionary", "fvSolution", fv_solution(case), scene, "system")
@@ -1260,11 +1014,11 @@ def main(argv=None):
         if args.max_steps < 0:
             raise SceneError(f"--max-steps {args.max_steps}: allowed 0 (run to end_time) or >= 1")
         probes = read_probes(args.probes) if args.probes is not None else None
-        case = read_scene(args.scene, args.dx, args.jets, args.np)
+        case, _ = read_case(args.scene, args.dx, args.jets, args.np)
         if args.control_only:
             if not (args.case_dir / "case.json").exists():
                 raise SceneError(f"--control-only: {args.case_dir} is no case made by generate_case.py (no case.json)")
-            cp_every = coupling_checkpoint_every(args.scene) if args.coupled is not None else 0
+            cp_every = case.checkpoint_every if args.coupled is not None else 0
             foam_file(args.case_dir / "system" / "controlDict", "dictionary", "controlDict",
                       control_dict(case, args.solver, cp_every, args.fixed_dt, args.monitor_every, probes),
                       args.scene.resolve().name, "system")

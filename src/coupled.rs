@@ -10,55 +10,9 @@ use coupling::{
 };
 use dem::particles::LinearDrag;
 use dem::{Scene, Simulation};
-use serde::Deserialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
-
-/// `[coupling]` of a coupled scene.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CouplingSection {
-    /// Drag law, e.g. `drag = { WenYu = { sphericity = 1.167 } }`.
-    pub drag: DragLaw,
-    /// Deposition and interpolation kernel (default trilinear).
-    #[serde(default = "default_kernel")]
-    pub kernel: Kernel,
-    /// Largest solid fraction per cell before redistribution (default 0.7).
-    #[serde(default = "default_max_solid")]
-    pub max_solid_fraction: f64,
-    /// Fluid steps between DEM checkpoints (default 100).
-    #[serde(default = "default_cp")]
-    pub checkpoint_every: u64,
-    /// The front-face particle record (`front.bin`; absent: none is written).
-    #[serde(default)]
-    pub front_record: Option<crate::front_dump::FrontRecordSection>,
-}
-
-fn default_kernel() -> Kernel {
-    Kernel::Trilinear
-}
-fn default_max_solid() -> f64 {
-    0.7
-}
-fn default_cp() -> u64 {
-    100
-}
-
-/// The parts of `[fluid]` the DEM side needs (the fluid side validates the rest).
-#[derive(Debug, Clone, Deserialize)]
-struct FluidGas {
-    density: f64,
-    viscosity: f64,
-    grid: FluidGrid,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-struct FluidGrid {
-    origin: [f64; 3],
-    dx: f64,
-    cells: [usize; 3],
-}
 
 /// Summary of the DEM side of a coupled run.
 pub struct CoupledSummary {
@@ -81,37 +35,15 @@ pub struct CoupledSummary {
     pub output_dir: PathBuf,
 }
 
-fn gas_of(scene: &Scene) -> Result<(FluidGas, CouplingSection)> {
-    let fluid = scene.fluid.clone().context(
+/// The DEM part, the gas and the coupling of a coupled scene.
+fn coupled_parts(
+    scene: &scene::Scene,
+) -> Result<(&Scene, &scene::FluidCase, &scene::CouplingSection)> {
+    let dem = scene.dem()?;
+    let gas = scene.fluid.as_ref().context(
         "the scene has no [fluid] section: it is a DEM-only scene, run it without --couple",
     )?;
-    let gas: FluidGas = toml::Value::Table(fluid)
-        .try_into()
-        .context("[fluid]: density, viscosity and [fluid.grid] origin/dx/cells are required")?;
-    let c = scene
-        .coupling
-        .clone()
-        .context("a coupled scene needs a [coupling] section with the drag law")?;
-    let cs: CouplingSection = toml::Value::Table(c).try_into().context("[coupling]")?;
-    cs.drag
-        .validate()
-        .map_err(|e| anyhow::anyhow!("coupling.drag: {e}"))?;
-    if !(cs.max_solid_fraction > 0.0 && cs.max_solid_fraction < 1.0) {
-        bail!(
-            "invalid value for `coupling.max_solid_fraction`: {} (allowed: (0, 1))",
-            cs.max_solid_fraction
-        );
-    }
-    for (f, v) in [
-        ("fluid.density", gas.density),
-        ("fluid.viscosity", gas.viscosity),
-        ("fluid.grid.dx", gas.grid.dx),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            bail!("invalid value for `{f}`: {v} (allowed: > 0)");
-        }
-    }
-    Ok((gas, cs))
+    Ok((dem, gas, scene.coupling()?))
 }
 
 /// Where a resumed coupled run starts: the fluid step K both sides restart from and the time
@@ -169,11 +101,8 @@ pub fn run_dem_side(
 ) -> Result<CoupledSummary> {
     let scene_text = std::fs::read_to_string(scene_path)
         .with_context(|| format!("reading {}", scene_path.display()))?;
-    let scene = Scene::from_file(scene_path)?;
-    let (gas, cs) = gas_of(&scene)?;
-    if cs.checkpoint_every == 0 {
-        bail!("invalid value for `coupling.checkpoint_every`: 0 (allowed: >= 1)");
-    }
+    let whole = scene::Scene::from_file(scene_path)?;
+    let (scene, gas, cs) = coupled_parts(&whole)?;
     let fresh = scene.build()?;
     // The scene's DEM step bound; a checkpoint's sim.dt is the last subcycle's dt instead.
     let dt_p_max = fresh.dt;
@@ -181,7 +110,7 @@ pub fn run_dem_side(
         None => (fresh, None),
         Some(cp_path) => {
             let cp = dem::checkpoint::load(cp_path)?;
-            check_checkpoint_scene(cp_path, &cp, &scene_text, &scene, scene_path)?;
+            check_checkpoint_scene(cp_path, &cp, &scene_text, scene, scene_path)?;
             if cp.sim.particles.len() != fresh.particles.len() {
                 bail!(
                     "checkpoint {} holds {} particles, scene {} inserts {}",
@@ -208,7 +137,7 @@ pub fn run_dem_side(
     std::fs::create_dir_all(out)?;
     let mut front = match cs.front_record {
         Some(spec) => Some(crate::front_dump::FrontDump::open(
-            &scene,
+            scene,
             scene_path,
             spec,
             out,
@@ -548,9 +477,10 @@ fn check_checkpoint_scene(
             scene_path.display()
         );
     }
-    let theirs = Scene::from_str(&cp.scene_text, &cp_path.display().to_string())
-        .map(|s| s.name)
-        .unwrap_or_else(|_| "<unreadable>".into());
+    let theirs = scene::Scene::from_str(&cp.scene_text, &cp_path.display().to_string())
+        .ok()
+        .and_then(|s| s.name)
+        .unwrap_or_else(|| "<unreadable>".into());
     if theirs != scene.name {
         bail!(
             "checkpoint {} is of scene `{theirs}`, not of `{}` ({})",

@@ -3,30 +3,12 @@
 //! `rate_hz` (the paper: z_p < 10 d_p at 1000 Hz). `jetbed report front` reads it.
 
 use crate::scene_bed::{bed_geometry, BedGeometry};
-use anyhow::{ensure, Context, Result};
+use anyhow::{Context, Result};
 use dem::{Scene, Simulation};
 use metrics::front::{Frame, ParticleRecord, RecordHeader, RecordWriter};
-use serde::Deserialize;
 use std::path::Path;
 
-/// `[coupling.front_record]`: what to record.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FrontRecordSection {
-    /// Frames per simulated second, Hz (default 1000, the camera's rate; > 0).
-    #[serde(default = "default_rate")]
-    pub rate_hz: f64,
-    /// Particles with z_p < depth d_p are written (default 10; > 0).
-    #[serde(default = "default_depth")]
-    pub depth: f64,
-}
-
-fn default_rate() -> f64 {
-    1000.0
-}
-fn default_depth() -> f64 {
-    10.0
-}
+pub use scene::FrontRecordSection;
 
 /// The record being written during a run.
 pub struct FrontDump {
@@ -61,16 +43,6 @@ impl FrontDump {
         out: &Path,
         resumed_at: Option<f64>,
     ) -> Result<Self> {
-        ensure!(
-            spec.rate_hz.is_finite() && spec.rate_hz > 0.0,
-            "invalid value for `coupling.front_record.rate_hz`: {} (allowed: > 0 Hz)",
-            spec.rate_hz
-        );
-        ensure!(
-            spec.depth.is_finite() && spec.depth > 0.0,
-            "invalid value for `coupling.front_record.depth`: {} (allowed: > 0 particle diameters)",
-            spec.depth
-        );
         let bed = bed_geometry(scene, scene_path).context("coupling.front_record")?;
         let z_max = spec.depth * bed.particle_diameter;
         let header = RecordHeader::new(bed.particle_diameter, bed.width, z_max)?;

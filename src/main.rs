@@ -8,6 +8,7 @@ mod memory;
 mod progress;
 mod report;
 mod scene_bed;
+mod scene_cli;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -64,6 +65,11 @@ enum Command {
         #[command(subcommand)]
         what: export::ExportCommand,
     },
+    /// Scene files: check one, or write its resolved case for the OpenFOAM case generator.
+    Scene {
+        #[command(subcommand)]
+        what: scene_cli::SceneCommand,
+    },
 }
 
 fn main() -> Result<()> {
@@ -104,7 +110,7 @@ fn main() -> Result<()> {
                 return Ok(());
             }
             if let Some(path) = scene.as_deref() {
-                let sc = dem::Scene::from_file(path)?;
+                let sc = scene::Scene::from_file(path)?;
                 anyhow::ensure!(
                     sc.fluid.is_none(),
                     "{} has gas ([fluid]): start both sides with scripts/run_coupled.sh {}",
@@ -143,6 +149,7 @@ fn main() -> Result<()> {
         Command::Bench { what } => bench::run(what),
         Command::Report { what } => report::run(what),
         Command::Export { what } => export::run(what),
+        Command::Scene { what } => scene_cli::run(&what),
     }
 }
 

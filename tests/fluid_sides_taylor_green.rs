@@ -129,7 +129,8 @@ fn both_sides_refuse_the_same_bad_scenes() {
         let path = dir.join(format!("bad_{i}.toml"));
         std::fs::write(&path, base.replace(from, to)).unwrap();
         let native = fluid::case::FluidCase::from_file(&path)
-            .and_then(|c| c.build())
+            .map_err(fluid::FluidError::from)
+            .and_then(|c| fluid::case::CaseSolver::build(&c))
             .err()
             .unwrap_or_else(|| panic!("native side accepted {to}"))
             .to_string();

@@ -1,6 +1,8 @@
-//! Scene files (TOML): typed sections with `deny_unknown_fields`, every value validated with an
-//! error naming the field, the value and the allowed range, and the builder that turns a scene
-//! into a [`Simulation`] holding only what the scene needs.
+//! The DEM sections of a scene (TOML): typed sections with `deny_unknown_fields`, every value
+//! validated with an error naming the field, the value and the allowed range, and the builder
+//! that turns a scene into a [`Simulation`] holding only what the scene needs. The whole file
+//! (with its gas sections, which the DEM does not know) is read by the `scene` crate; the
+//! text readers here take DEM-only scenes (the DEM's own tests and runs, its checkpoints).
 
 use crate::contact::{collision_time, damping_factor_from_restitution, PairCoefficients};
 use crate::forces::ContactCoefficients;
@@ -13,7 +15,7 @@ use crate::{DemError, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// A whole scene file.
+/// The DEM part of a scene: its name and DEM sections.
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
@@ -34,13 +36,6 @@ pub struct Scene {
     /// Stability guard limits.
     #[serde(default)]
     pub guard: GuardSettings,
-    /// The gas side of a coupled scene (`[fluid]`: grid, gas properties, geometry, jets,
-    /// monitors). Read and validated by the fluid solvers and the coupled driver; the DEM
-    /// engine does not interpret it. Absent: the scene has no gas and no fluid is started.
-    pub fluid: Option<toml::Table>,
-    /// Coupling settings of a coupled scene (`[coupling]`: drag law, deposition kernel).
-    /// Read and validated by the coupled driver.
-    pub coupling: Option<toml::Table>,
 }
 
 /// `[simulation]`
@@ -210,7 +205,9 @@ impl Scene {
         Ok(scene)
     }
 
-    fn resolve_paths(&mut self, base: &Path) {
+    /// Makes the relative paths inside the insertion blocks relative to `base` (the scene
+    /// file's folder).
+    pub fn resolve_paths(&mut self, base: &Path) {
         for ins in &mut self.insert {
             ins.resolve_paths(base);
         }

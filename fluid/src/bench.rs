@@ -14,7 +14,7 @@
 //! openfoam_case/generate_case.py.
 
 use crate::case::{
-    FluidCase, GeometryCase, GeometryKind, GridCase, JetCase, JetModel, MonitorCase, NativeCase,
+    CaseSolver, FluidCase, GeometryCase, GeometryKind, GridCase, JetCase, JetModel, MonitorCase, NativeCase,
 };
 use crate::error::{out_of_range, Result};
 use crate::monitors::Monitors;
@@ -149,20 +149,10 @@ pub fn default_dt(s: &Solver) -> f64 {
 pub fn centreline_points(case: &FluidCase, s: &Solver, count: usize) -> Vec<[f64; 3]> {
     let g = &s.geom;
     let [nx, ny, _] = g.counts;
-    let Some(j) = &case.jets else {
+    let Ok(Some(layout)) = case.jet_layout() else {
         return vec![];
     };
-    let len = [
-        g.dx * nx as f64,
-        g.dx * ny as f64,
-        g.dx * g.counts[2] as f64,
-    ];
-    let Some(b) = case.geometry.max_depth else {
-        return vec![];
-    };
-    let Ok(layout) = crate::case::layout_jets(j, g.origin, g.dx, len, b) else {
-        return vec![];
-    };
+    let b = case.geometry.max_depth.unwrap_or(1.0);
     let Some(left) = layout.iter().find(|l| l.side < 0) else {
         return vec![];
     };
@@ -170,7 +160,7 @@ pub fn centreline_points(case: &FluidCase, s: &Solver, count: usize) -> Vec<[f64
     let z = 0.5 * (left.window_z.0 + left.window_z.1) + 0.25 * g.dx;
     let jj = ((y - g.origin[1]) / g.dx).floor() as usize;
     let kk = ((z - g.origin[2]) / g.dx).floor() as usize;
-    let cx = g.origin[0] + 0.5 * len[0];
+    let cx = case.bed_centre_x();
     let mut out = vec![];
     // from the duct (x < wall) towards the centre: skip until inside the bed, then take whole
     // fluid cells
@@ -251,10 +241,7 @@ pub fn bench_fluid(o: &BenchOptions) -> Result<FluidBench> {
     let cpu = process_cpu_s() - c0;
     s.step(dt, &pf)?;
     let fluid_cells = s.geom.kappa.iter().filter(|&&k| k > 0.0).count();
-    let tap_y = case
-        .monitors
-        .as_ref()
-        .map_or(0.07036, |m| m.pressure_tap_elevation);
+    let tap_y = case.tap_elevation();
     let tap = Monitors::new(&s, tap_y).tap_pressure(&s);
     let centreline = centreline_points(&case, &s, 16)
         .into_iter()

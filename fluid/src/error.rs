@@ -94,6 +94,10 @@ pub enum FluidError {
     /// An error of the coupling crate (transport, protocol, liveness).
     #[error(transparent)]
     Coupling(#[from] coupling::CouplingError),
+    /// The scene file: unreadable, malformed, or a value out of range (the message names the
+    /// key).
+    #[error(transparent)]
+    Scene(#[from] scene::SceneError),
 }
 
 /// Result alias of the fluid crate.

@@ -13,137 +13,63 @@
 //! then lie on the vortex cells' edges, where the normal velocity and the shear stress vanish
 //! (with `side_walls = "slip"` the field satisfies every wall condition exactly).
 
-use crate::case::{FluidCase, GeometryKind};
-use crate::error::{out_of_range, Result};
+pub use scene::fluid::TaylorGreenCase;
 use crate::geometry::face_index;
 use crate::solver::Solver;
-use serde::Deserialize;
 
-/// `[fluid.taylor_green]`: the vortex array's amplitude and wavelength.
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct TaylorGreenCase {
-    /// Peak velocity A of each component (m/s), > 0.
-    pub amplitude: f64,
-    /// Wavelength 2 pi / k along x and z (m), > 0; two vortices of opposite sense per
-    /// wavelength along each axis.
-    pub wavelength: f64,
-}
-
-impl TaylorGreenCase {
-    /// Wavenumber k (1/m).
-    pub fn wavenumber(&self) -> f64 {
-        2.0 * std::f64::consts::PI / self.wavelength
-    }
-
-    /// (u_x, u_z) of the initial field at (x, z) relative to the grid origin (m/s).
-    pub fn velocity_xz(&self, x: f64, z: f64) -> (f64, f64) {
-        let k = self.wavenumber();
-        let (a, b) = (k * x, k * z);
-        (
-            self.amplitude * a.sin() * b.cos(),
-            -self.amplitude * a.cos() * b.sin(),
-        )
-    }
-
-    /// Checks the keys against the scene: positive finite amplitude and wavelength, a box
-    /// column, and x and z lengths that are whole multiples of half the wavelength.
-    ///
-    /// # Errors
-    /// [`crate::FluidError::OutOfRange`] naming the key and the allowed range.
-    pub fn validate(&self, case: &FluidCase) -> Result<()> {
-        if !(self.amplitude.is_finite() && self.amplitude > 0.0) {
-            return Err(out_of_range(
-                "fluid.taylor_green.amplitude (m/s)",
-                self.amplitude,
-                "finite and > 0",
-            ));
-        }
-        if !(self.wavelength.is_finite() && self.wavelength > 0.0) {
-            return Err(out_of_range(
-                "fluid.taylor_green.wavelength (m)",
-                self.wavelength,
-                "finite and > 0",
-            ));
-        }
-        if case.geometry.kind != GeometryKind::Box {
-            return Err(out_of_range(
-                "fluid.taylor_green (fluid.geometry.kind)",
-                f64::NAN,
-                "fluid.geometry.kind = \"box\" only",
-            ));
-        }
-        let g = &case.grid;
-        for (axis, name) in [(0, "x"), (2, "z")] {
-            let halves = g.dx * g.cells[axis] as f64 / (0.5 * self.wavelength);
-            if (halves - halves.round()).abs() > 1e-6 * halves.max(1.0) || halves.round() < 1.0 {
-                return Err(out_of_range(
-                    "fluid.taylor_green.wavelength (m)",
-                    self.wavelength,
-                    format!(
-                        "2 L / m for a whole m >= 1, L = {} m the domain's {name} length (the side walls must lie on the vortex cells' edges)",
-                        g.dx * g.cells[axis] as f64
-                    ),
-                ));
-            }
-        }
-        Ok(())
-    }
-
-    /// Sets the solver's cell and face velocities to the field (u_y = `u_y`), covered cells
-    /// left at rest; the face field is the analytic normal component at the
-    /// face centres, which is discretely divergence-free on the uniform grid.
-    pub fn apply(&self, s: &mut Solver, u_y: f64) {
-        let g = &s.geom;
-        let [nx, ny, nz] = g.counts;
-        let dx = g.dx;
-        let centre = |i: usize| (i as f64 + 0.5) * dx;
-        let node = |i: usize| i as f64 * dx;
-        let mut u = std::mem::take(&mut s.state.u);
-        let mut uf = std::mem::take(&mut s.state.uf);
-        for k in 0..nz {
-            for j in 0..ny {
-                for i in 0..nx {
-                    let c = i + nx * (j + ny * k);
-                    if g.kappa[c] == 0.0 {
-                        continue;
-                    }
-                    let (ux, uz) = self.velocity_xz(centre(i), centre(k));
-                    u[0][c] = ux;
-                    u[1][c] = u_y;
-                    u[2][c] = uz;
+/// Sets the solver's cell and face velocities to the Taylor-Green field `tg` (u_y = `u_y`,
+/// m/s), covered cells left at rest; the face field is the analytic normal component at the
+/// face centres, which is discretely divergence-free on the uniform grid.
+pub fn apply_taylor_green(tg: &TaylorGreenCase, s: &mut Solver, u_y: f64) {
+    let g = &s.geom;
+    let [nx, ny, nz] = g.counts;
+    let dx = g.dx;
+    let centre = |i: usize| (i as f64 + 0.5) * dx;
+    let node = |i: usize| i as f64 * dx;
+    let mut u = std::mem::take(&mut s.state.u);
+    let mut uf = std::mem::take(&mut s.state.uf);
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                let c = i + nx * (j + ny * k);
+                if g.kappa[c] == 0.0 {
+                    continue;
                 }
+                let (ux, uz) = tg.velocity_xz(centre(i), centre(k));
+                u[0][c] = ux;
+                u[1][c] = u_y;
+                u[2][c] = uz;
             }
         }
-        for k in 0..nz {
-            for j in 0..ny {
-                for i in 0..=nx {
-                    uf[0][face_index(g.counts, 0, i, j, k)] =
-                        self.velocity_xz(node(i), centre(k)).0;
-                }
-            }
-            for j in 0..=ny {
-                for i in 0..nx {
-                    uf[1][face_index(g.counts, 1, i, j, k)] = u_y;
-                }
-            }
-        }
-        for k in 0..=nz {
-            for j in 0..ny {
-                for i in 0..nx {
-                    uf[2][face_index(g.counts, 2, i, j, k)] =
-                        self.velocity_xz(centre(i), node(k)).1;
-                }
-            }
-        }
-        s.state.u = u;
-        s.state.uf = uf;
     }
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..=nx {
+                uf[0][face_index(g.counts, 0, i, j, k)] =
+                    tg.velocity_xz(node(i), centre(k)).0;
+            }
+        }
+        for j in 0..=ny {
+            for i in 0..nx {
+                uf[1][face_index(g.counts, 1, i, j, k)] = u_y;
+            }
+        }
+    }
+    for k in 0..=nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                uf[2][face_index(g.counts, 2, i, j, k)] =
+                    tg.velocity_xz(centre(i), node(k)).1;
+            }
+        }
+    }
+    s.state.u = u;
+    s.state.uf = uf;
 }
 
 #[cfg(test)]
 mod tests {
-    use crate::case::FluidCase;
+    use crate::case::{CaseSolver, FluidCase};
 
     fn scene(cells: [usize; 3], dx: f64, extra: &str) -> String {
         format!(
@@ -199,8 +125,7 @@ mod tests {
             0.01,
             "[fluid.taylor_green]\namplitude = 1.0\nwavelength = 0.07\n",
         );
-        let e = FluidCase::from_str(&text).unwrap().build().unwrap_err();
-        let m = e.to_string();
+        let m = FluidCase::from_str(&text).unwrap_err().to_string();
         assert!(m.contains("fluid.taylor_green.wavelength"), "{m}");
         assert!(m.contains("x length"), "{m}");
         let text = scene(
@@ -208,11 +133,7 @@ mod tests {
             0.01,
             "[fluid.taylor_green]\namplitude = -1.0\nwavelength = 0.08\n",
         );
-        let m = FluidCase::from_str(&text)
-            .unwrap()
-            .build()
-            .unwrap_err()
-            .to_string();
+        let m = FluidCase::from_str(&text).unwrap_err().to_string();
         assert!(m.contains("fluid.taylor_green.amplitude"), "{m}");
         let text = scene([8, 4, 8], 0.01, "[fluid.taylor_green]\namplitude = 1.0\n");
         assert!(

@@ -4,7 +4,7 @@
 //! beta*u_p for t_k + dt_f and advances) or standalone with the case's fixed particle phase.
 //! Writes monitors (CSV), VTK fields and checkpoints; resumes from a checkpoint.
 
-use crate::case::FluidCase;
+use crate::case::CaseSolver;
 use crate::error::{FluidError, Result};
 use crate::monitors::{MonitorFiles, Monitors};
 use crate::output::{read_checkpoint, write_checkpoint, write_vtk};
@@ -58,24 +58,6 @@ pub fn step_checkpoint_path(out: &Path, step: u64) -> PathBuf {
     out.join("checkpoint").join(format!("step_{step:09}.bin"))
 }
 
-/// `[coupling] checkpoint_every` of the scene file (default 100, as on the DEM side): a coupled
-/// run checkpoints at the same fluid steps as its DEM side.
-fn coupling_checkpoint_every(case: &Path) -> Result<u64> {
-    let bad = |d: String| FluidError::Case {
-        path: case.display().to_string(),
-        detail: d,
-    };
-    let text = std::fs::read_to_string(case).map_err(|e| bad(e.to_string()))?;
-    let v: toml::Value = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
-    match v.get("coupling").and_then(|c| c.get("checkpoint_every")) {
-        None => Ok(100),
-        Some(toml::Value::Integer(k)) if *k >= 1 => Ok(*k as u64),
-        Some(other) => Err(bad(format!(
-            "invalid value for `coupling.checkpoint_every`: {other} (allowed: integer >= 1)"
-        ))),
-    }
-}
-
 /// Keeps the step checkpoints of the two largest steps that are multiples of `every`, and of
 /// `newest`, in `dir`; removes the other `step_K.bin`.
 fn prune_step_checkpoints(dir: &Path, every: u64, newest: u64) {
@@ -114,7 +96,8 @@ fn prune_step_checkpoints(dir: &Path, every: u64, newest: u64) {
 /// Case, solver, output and coupling errors ([`FluidError`]); on a solver failure in a coupled
 /// run the DEM side is sent an ERROR with the text, and the message names the last checkpoint.
 pub fn run(opts: &RunOptions) -> Result<RunSummary> {
-    let case = FluidCase::from_file(&opts.case)?;
+    let scene = scene::Scene::from_file(&opts.case)?;
+    let case = scene.fluid()?.clone();
     let mut solver = case.build()?;
     let n = solver.geom.n_cells();
     if let Some(r) = &opts.resume {
@@ -126,11 +109,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             solver.state.t
         );
     }
-    let tap_y = case
-        .monitors
-        .as_ref()
-        .map(|m| m.pressure_tap_elevation)
-        .unwrap_or(0.5 * solver.geom.dx * solver.geom.counts[1] as f64);
+    let tap_y = case.tap_elevation();
     let jets = !solver.boundaries.patches.is_empty() || !solver.boundaries.wall_inflows.is_empty();
     let mon = Monitors::new(&solver, tap_y);
     let resume_t = opts.resume.as_ref().map(|_| solver.state.t);
@@ -138,15 +117,11 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     // Coupled: the DEM side's `[coupling] checkpoint_every`, so both sides have checkpoints
     // of the same fluid steps to resume from; standalone: `[fluid.native] checkpoint_every`.
     let ckpt_every = if opts.run.is_some() {
-        coupling_checkpoint_every(&opts.case)?
+        scene.coupled_checkpoint_every()
     } else {
-        case.native
-            .as_ref()
-            .and_then(|n| n.checkpoint_every)
-            .unwrap_or(1000)
-            .max(1)
+        case.native_checkpoint_every()
     };
-    let write_interval = case.write_interval.unwrap_or(case.end_time);
+    let write_interval = case.write_interval();
     let mut next_write =
         (solver.state.t / write_interval).floor() * write_interval + write_interval;
     let ckpt_path = latest_checkpoint_path(&opts.out);

@@ -31,6 +31,7 @@
 //! 28x the van Leer error). Step: no new
 //! extrema at all (min 0, max 1 exactly), largest TV growth per step 1.3e-15 m/s (rounding).
 
+use fluid::case::CaseSolver;
 use fluid::geometry::{Geometry, LevelSet};
 use fluid::solver::{Advection, Boundaries, FaceBc, FluidParams, Limiter, ParticleFields, Solver};
 
@@ -271,35 +272,24 @@ fn advection_keys_of_the_scene() {
     let scheme = |extra: &str| {
         fluid::case::FluidCase::from_str(&coarse_case_with(extra)).map(|c| c.advection())
     };
+    assert_eq!(scheme("").unwrap(), Advection::Tvd(Limiter::VanLeer));
     assert_eq!(
-        scheme("").unwrap().unwrap(),
-        Advection::Tvd(Limiter::VanLeer)
-    );
-    assert_eq!(
-        scheme("advection = \"upwind\"").unwrap().unwrap(),
+        scheme("advection = \"upwind\"").unwrap(),
         Advection::Upwind
     );
     assert_eq!(
-        scheme("advection = \"tvd\"\nlimiter = \"koren\"")
-            .unwrap()
-            .unwrap(),
+        scheme("advection = \"tvd\"\nlimiter = \"koren\"").unwrap(),
         Advection::Tvd(Limiter::Koren)
     );
     assert_eq!(
-        scheme("limiter = \"minmod\"").unwrap().unwrap(),
+        scheme("limiter = \"minmod\"").unwrap(),
         Advection::Tvd(Limiter::Minmod)
     );
+    // unknown values are refused by the scene's parser (the message quotes the line with the
+    // key and lists the allowed values); a limiter without TVD by the scene's checks
     for (extra, key, allowed) in [
-        (
-            "advection = \"central\"",
-            "fluid.native.advection",
-            "\"tvd\" or \"upwind\"",
-        ),
-        (
-            "limiter = \"superbee\"",
-            "fluid.native.limiter",
-            "\"minmod\"",
-        ),
+        ("advection = \"central\"", "advection", "`tvd` or `upwind`"),
+        ("limiter = \"superbee\"", "limiter", "`minmod`"),
         (
             "advection = \"upwind\"\nlimiter = \"koren\"",
             "fluid.native.limiter",

@@ -5,7 +5,7 @@
 //! piecewise-linear wall through the nodes; the chord error is ~(dx/R)^2/12 ~ 2e-4, doubled for
 //! margin and the four nodes at the ends of the ellipse); flows 1e-9 relative (solver tolerance).
 
-use fluid::case::FluidCase;
+use fluid::case::{CaseSolver, FluidCase};
 use fluid::solver::ParticleFields;
 
 fn case(model: &str) -> FluidCase {

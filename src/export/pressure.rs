@@ -35,11 +35,9 @@ pub struct PressureExportArgs {
 
 /// Writes the record and prints `samples`, `freeboard_correction_pa` and `outputs`.
 pub fn run(a: &PressureExportArgs) -> Result<()> {
-    let text = std::fs::read_to_string(&a.scene)
-        .with_context(|| format!("reading the scene {}", a.scene.display()))?;
-    let gas = fluid::case::FluidCase::from_str(&text)
+    let gas = scene::FluidCase::from_file(&a.scene)
         .with_context(|| format!("the [fluid] section of {}", a.scene.display()))?;
-    let outlet_height = gas.grid.origin[1] + gas.grid.dx * gas.grid.cells[1] as f64;
+    let outlet_height = gas.grid.origin[1] + gas.domain_length()[1];
     let g = gas.gravity_magnitude();
     let correction = match a.exit_tap_height {
         Some(h) => {

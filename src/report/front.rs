@@ -17,9 +17,9 @@ pub const RUN_RECORD: &str = "dem/front.bin";
 
 /// The bed width W (m) of the scene's `jet_bed` wall and its particle diameter d_p (m).
 pub fn scene_geometry(path: &Path) -> Result<(f64, f64)> {
-    let scene = dem::Scene::from_file(path)
+    let scene = scene::Scene::from_file(path)
         .with_context(|| format!("reading the scene {}", path.display()))?;
-    let bed = crate::scene_bed::bed_geometry(&scene, path)?;
+    let bed = crate::scene_bed::bed_geometry(scene.dem()?, path)?;
     Ok((bed.width, bed.particle_diameter))
 }
 

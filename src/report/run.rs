@@ -29,9 +29,9 @@ pub struct RunReportArgs {
     /// The scene the run was started from.
     #[arg(long)]
     pub scene: PathBuf,
-    /// Which fluid side ran (native or openfoam), for the report's header.
-    #[arg(long, default_value = "native")]
-    pub fluid: String,
+    /// Which fluid side ran, for the report's header.
+    #[arg(long, value_enum, default_value_t = scene::FluidSide::Native)]
+    pub fluid: scene::FluidSide,
     /// Wall time of the whole run, s, as the launcher measured it.
     #[arg(long, default_value_t = f64::NAN)]
     pub wall_s: f64,
@@ -41,10 +41,11 @@ pub struct RunReportArgs {
 pub fn report_run(a: &RunReportArgs) -> Result<()> {
     let scene_text = std::fs::read_to_string(&a.scene)
         .with_context(|| format!("reading the scene {}", a.scene.display()))?;
-    let scene_name = dem::Scene::from_str(&scene_text, &a.scene.display().to_string())
-        .with_context(|| format!("parsing the scene {}", a.scene.display()))?
-        .name;
-    let gas = fluid::case::FluidCase::from_str(&scene_text)
+    let whole = scene::Scene::from_str(&scene_text, &a.scene.display().to_string())
+        .with_context(|| format!("parsing the scene {}", a.scene.display()))?;
+    let scene_name = whole.name.clone().unwrap_or_default();
+    let gas = whole
+        .fluid()
         .with_context(|| format!("the [fluid] section of {}", a.scene.display()))?;
     let mon = a.run_dir.join("fluid/monitors");
     let inlet = Monitor::read(&mon.join("inletPressure.csv"))?;

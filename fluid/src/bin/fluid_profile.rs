@@ -101,10 +101,7 @@ fn main() -> ExitCode {
             100.0 * t / tot
         );
     }
-    let tap_y = case
-        .monitors
-        .as_ref()
-        .map_or(0.07036, |m| m.pressure_tap_elevation);
+    let tap_y = case.tap_elevation();
     println!(
         "tap_pressure_pa: {:.12e}",
         Monitors::new(&s, tap_y).tap_pressure(&s)
