@@ -14,7 +14,8 @@
 //! openfoam_case/generate_case.py.
 
 use crate::case::{
-    CaseSolver, FluidCase, GeometryCase, GeometryKind, GridCase, JetCase, JetModel, MonitorCase, NativeCase,
+    CaseSolver, FluidCase, GeometryCase, GeometryKind, GridCase, JetCase, JetModel, MonitorCase,
+    NativeCase,
 };
 use crate::error::{out_of_range, Result};
 use crate::monitors::Monitors;

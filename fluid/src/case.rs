@@ -114,7 +114,12 @@ impl CaseSolver for FluidCase {
     }
 
     fn viscous(&self) -> ViscousMode {
-        match self.native.as_ref().and_then(|n| n.viscous).unwrap_or_default() {
+        match self
+            .native
+            .as_ref()
+            .and_then(|n| n.viscous)
+            .unwrap_or_default()
+        {
             ViscousChoice::Auto => ViscousMode::Auto,
             ViscousChoice::Explicit => ViscousMode::Explicit,
             ViscousChoice::Implicit => ViscousMode::Implicit,

@@ -13,9 +13,9 @@
 //! then lie on the vortex cells' edges, where the normal velocity and the shear stress vanish
 //! (with `side_walls = "slip"` the field satisfies every wall condition exactly).
 
-pub use scene::fluid::TaylorGreenCase;
 use crate::geometry::face_index;
 use crate::solver::Solver;
+pub use scene::fluid::TaylorGreenCase;
 
 /// Sets the solver's cell and face velocities to the Taylor-Green field `tg` (u_y = `u_y`,
 /// m/s), covered cells left at rest; the face field is the analytic normal component at the
@@ -45,8 +45,7 @@ pub fn apply_taylor_green(tg: &TaylorGreenCase, s: &mut Solver, u_y: f64) {
     for k in 0..nz {
         for j in 0..ny {
             for i in 0..=nx {
-                uf[0][face_index(g.counts, 0, i, j, k)] =
-                    tg.velocity_xz(node(i), centre(k)).0;
+                uf[0][face_index(g.counts, 0, i, j, k)] = tg.velocity_xz(node(i), centre(k)).0;
             }
         }
         for j in 0..=ny {
@@ -58,8 +57,7 @@ pub fn apply_taylor_green(tg: &TaylorGreenCase, s: &mut Solver, u_y: f64) {
     for k in 0..=nz {
         for j in 0..ny {
             for i in 0..nx {
-                uf[2][face_index(g.counts, 2, i, j, k)] =
-                    tg.velocity_xz(centre(i), node(k)).1;
+                uf[2][face_index(g.counts, 2, i, j, k)] = tg.velocity_xz(centre(i), node(k)).1;
             }
         }
     }

@@ -273,10 +273,7 @@ fn advection_keys_of_the_scene() {
         fluid::case::FluidCase::from_str(&coarse_case_with(extra)).map(|c| c.advection())
     };
     assert_eq!(scheme("").unwrap(), Advection::Tvd(Limiter::VanLeer));
-    assert_eq!(
-        scheme("advection = \"upwind\"").unwrap(),
-        Advection::Upwind
-    );
+    assert_eq!(scheme("advection = \"upwind\"").unwrap(), Advection::Upwind);
     assert_eq!(
         scheme("advection = \"tvd\"\nlimiter = \"koren\"").unwrap(),
         Advection::Tvd(Limiter::Koren)

@@ -4,6 +4,7 @@
 //! its coefficient storage handed back to the buffers, and alternate with steps that reuse it.
 
 use fluid::bench::{default_dt, jet_case};
+use fluid::case::CaseSolver;
 use fluid::solver::ParticleFields;
 
 fn bits(v: &[f64]) -> Vec<u64> {

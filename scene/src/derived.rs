@@ -55,10 +55,11 @@ impl FluidCase {
     /// The pressure tap's elevation y_DP, m: `fluid.monitors.pressure_tap_elevation`, or the
     /// middle of the domain's height when `[fluid.monitors]` is absent.
     pub fn tap_elevation(&self) -> f64 {
-        self.monitors.as_ref().map_or(
-            self.grid.origin[1] + 0.5 * self.domain_length()[1],
-            |m| m.pressure_tap_elevation,
-        )
+        self.monitors
+            .as_ref()
+            .map_or(self.grid.origin[1] + 0.5 * self.domain_length()[1], |m| {
+                m.pressure_tap_elevation
+            })
     }
 
     /// Steps between a standalone native run's checkpoints.
@@ -85,7 +86,14 @@ impl FluidCase {
             return Ok(None);
         };
         let depth = self.geometry.max_depth.unwrap_or(0.0);
-        layout_jets(j, self.grid.origin, self.grid.dx, self.domain_length(), depth).map(Some)
+        layout_jets(
+            j,
+            self.grid.origin,
+            self.grid.dx,
+            self.domain_length(),
+            depth,
+        )
+        .map(Some)
     }
 }
 

@@ -38,7 +38,11 @@ pub enum SceneError {
 }
 
 /// Shorthand for [`SceneError::Field`].
-pub fn field(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> SceneError {
+pub fn field(
+    field: impl Into<String>,
+    value: impl ToString,
+    allowed: impl Into<String>,
+) -> SceneError {
     SceneError::Field {
         field: field.into(),
         value: value.to_string(),

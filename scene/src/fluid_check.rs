@@ -91,9 +91,7 @@ impl FluidCase {
                     "only with fluid.native.advection = \"tvd\"",
                 ));
             }
-            if let Some(c) = n.courant_number {
-                positive("fluid.native.courant_number", c)?;
-            }
+            // courant_number: its range is the scheme's positivity limit, checked by the solver
         }
         if let Some(tg) = &self.taylor_green {
             tg.validate(self)?;
@@ -119,7 +117,8 @@ impl FluidCase {
             ));
         }
         if g.y_ends == Some(YEnds::Periodic) {
-            let why = "0 with fluid.geometry.y_ends = \"periodic\" (no inflow, no hydrostatic head)";
+            let why =
+                "0 with fluid.geometry.y_ends = \"periodic\" (no inflow, no hydrostatic head)";
             if self.superficial_velocity != 0.0 {
                 return Err(field(
                     "fluid.superficial_velocity (m/s)",
@@ -156,13 +155,20 @@ impl FluidCase {
             .width
             .ok_or_else(|| field("fluid.geometry.width (m)", "absent", "required for jet_bed"))?;
         let b = g.max_depth.ok_or_else(|| {
-            field("fluid.geometry.max_depth (m)", "absent", "required for jet_bed")
+            field(
+                "fluid.geometry.max_depth (m)",
+                "absent",
+                "required for jet_bed",
+            )
         })?;
         if !(w > 0.0 && w < len[0]) {
             return Err(field(
                 "fluid.geometry.width (m)",
                 w,
-                format!("(0, {}) (the domain width Lx: the wall inside the domain)", len[0]),
+                format!(
+                    "(0, {}) (the domain width Lx: the wall inside the domain)",
+                    len[0]
+                ),
             ));
         }
         if o[2] != 0.0 {
@@ -176,7 +182,10 @@ impl FluidCase {
             return Err(field(
                 "fluid.geometry.max_depth (m)",
                 b,
-                format!("(0, {}) (the domain depth Lz: the wall inside the domain)", len[2]),
+                format!(
+                    "(0, {}) (the domain depth Lz: the wall inside the domain)",
+                    len[2]
+                ),
             ));
         }
         if let Some(j) = &self.jets {

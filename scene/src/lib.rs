@@ -12,9 +12,8 @@ pub mod coupling_section;
 pub mod derived;
 pub mod error;
 pub mod fluid;
-pub mod resolved;
 mod fluid_check;
-
+pub mod resolved;
 
 pub use choices::*;
 pub use coupling_section::{CouplingSection, FrontRecordSection};
@@ -189,10 +188,11 @@ impl Scene {
     /// `coupling.checkpoint_every`, or its default without `[coupling]` (a fluid side coupled to
     /// a peer other than our DEM side).
     pub fn coupled_checkpoint_every(&self) -> u64 {
-        self.coupling.as_ref().map_or(
-            coupling_section::DEFAULT_COUPLED_CHECKPOINT_EVERY,
-            |c| c.checkpoint_every,
-        )
+        self.coupling
+            .as_ref()
+            .map_or(coupling_section::DEFAULT_COUPLED_CHECKPOINT_EVERY, |c| {
+                c.checkpoint_every
+            })
     }
 
     /// The output folder of the DEM part (`output.dir` or `target/runs/<name>`), or
@@ -223,10 +223,30 @@ fn check_bed_agrees(d: &dem::Scene, g: &FluidCase) -> Result<()> {
         } = w
         {
             for (key, dem_v, gas_v, gas_key) in [
-                ("width", *width, g.geometry.width.unwrap_or(f64::NAN), "fluid.geometry.width"),
-                ("max_depth", *max_depth, g.geometry.max_depth.unwrap_or(f64::NAN), "fluid.geometry.max_depth"),
-                ("center_x", *center_x, g.bed_centre_x(), "the middle of the fluid domain"),
-                ("floor_y", *floor_y, g.grid.origin[1], "fluid.grid.origin[1]"),
+                (
+                    "width",
+                    *width,
+                    g.geometry.width.unwrap_or(f64::NAN),
+                    "fluid.geometry.width",
+                ),
+                (
+                    "max_depth",
+                    *max_depth,
+                    g.geometry.max_depth.unwrap_or(f64::NAN),
+                    "fluid.geometry.max_depth",
+                ),
+                (
+                    "center_x",
+                    *center_x,
+                    g.bed_centre_x(),
+                    "the middle of the fluid domain",
+                ),
+                (
+                    "floor_y",
+                    *floor_y,
+                    g.grid.origin[1],
+                    "fluid.grid.origin[1]",
+                ),
             ] {
                 if !same(dem_v, gas_v) {
                     return Err(error::field(
@@ -247,10 +267,12 @@ impl FluidCase {
     /// # Errors
     /// As [`Scene::from_file`], and a scene without `[fluid]`.
     pub fn from_file(path: &Path) -> Result<FluidCase> {
-        Scene::from_file(path)?.fluid.ok_or_else(|| SceneError::Parse {
-            path: path.display().to_string(),
-            message: "no [fluid] table".into(),
-        })
+        Scene::from_file(path)?
+            .fluid
+            .ok_or_else(|| SceneError::Parse {
+                path: path.display().to_string(),
+                message: "no [fluid] table".into(),
+            })
     }
 
     /// The `[fluid]` table of scene text.

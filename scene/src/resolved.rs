@@ -142,7 +142,13 @@ pub fn apply_overrides(case: &FluidCase, o: &Overrides) -> Result<FluidCase> {
         match &mut c.jets {
             Some(j) => j.model = m,
             None if m == JetModel::None => {}
-            None => return Err(field("--jets", format!("{m:?}"), "none: the scene has no [fluid.jets]")),
+            None => {
+                return Err(field(
+                    "--jets",
+                    format!("{m:?}"),
+                    "none: the scene has no [fluid.jets]",
+                ))
+            }
         }
     }
     if let Some(n) = o.n_procs {
@@ -159,7 +165,12 @@ fn inlet_table(c: &FluidCase) -> Vec<(f64, f64)> {
     let Some(r) = &c.inlet_ramp else {
         return vec![];
     };
-    let pts: Vec<(f64, f64)> = r.times.iter().copied().zip(r.velocities.iter().copied()).collect();
+    let pts: Vec<(f64, f64)> = r
+        .times
+        .iter()
+        .copied()
+        .zip(r.velocities.iter().copied())
+        .collect();
     let (t0, v0) = pts[0];
     let u = c.superficial_velocity;
     if t0 > 0.0 {
@@ -222,7 +233,11 @@ pub fn resolve(scene: &Scene, o: &Overrides) -> Result<ResolvedCase> {
             .map(|l| ResolvedJet {
                 name: if l.side < 0 { "jetLeft" } else { "jetRight" },
                 side: l.side,
-                elevation: if l.side < 0 { j.left_elevation } else { j.right_elevation },
+                elevation: if l.side < 0 {
+                    j.left_elevation
+                } else {
+                    j.right_elevation
+                },
                 depth: j.depth,
                 layout: *l,
             })
@@ -248,7 +263,11 @@ pub fn resolve(scene: &Scene, o: &Overrides) -> Result<ResolvedCase> {
         width: c.geometry.width.unwrap_or(0.0),
         max_depth: c.geometry.max_depth.unwrap_or(0.0),
         bed_centre_x: c.bed_centre_x(),
-        jet_model: c.jets.as_ref().filter(|_| bed).map_or(JetModel::None, |j| j.model),
+        jet_model: c
+            .jets
+            .as_ref()
+            .filter(|_| bed)
+            .map_or(JetModel::None, |j| j.model),
         jet_diameter: active.as_ref().map_or(0.0, |j| j.diameter),
         jet_velocity: active.as_ref().map_or(0.0, |j| j.velocity),
         duct_edge: active

@@ -22,7 +22,12 @@ fn every_scene_of_the_repository_parses() {
     all.sort();
     // the repository holds the default scenes, validation/, regression/ and fluid_only/: a
     // handful would mean the walk missed folders
-    assert!(all.len() >= 20, "only {} scenes found under {}", all.len(), root.display());
+    assert!(
+        all.len() >= 20,
+        "only {} scenes found under {}",
+        all.len(),
+        root.display()
+    );
     let mut failed = vec![];
     for p in &all {
         match scene::Scene::from_file(p) {

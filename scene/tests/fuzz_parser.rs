@@ -115,7 +115,10 @@ fn all_scenes() -> Vec<(PathBuf, String)> {
         }
     }
     let mut v = vec![];
-    walk(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes"), &mut v);
+    walk(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes"),
+        &mut v,
+    );
     v.sort();
     v.into_iter()
         .map(|p| {

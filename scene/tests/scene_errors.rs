@@ -69,7 +69,10 @@ fn check(from: &str, to: &str, want: &[&str]) {
     assert!(GOOD.contains(from), "`{from}` is not in the scene");
     let msg = error_of(&GOOD.replacen(from, to, 1));
     for w in want {
-        assert!(msg.contains(w), "`{from}` -> `{to}`: message `{msg}` lacks `{w}`");
+        assert!(
+            msg.contains(w),
+            "`{from}` -> `{to}`: message `{msg}` lacks `{w}`"
+        );
     }
     println!("ok: {msg}");
 }
@@ -83,45 +86,145 @@ fn good_scene_is_accepted_with_its_parts() {
 
 #[test]
 fn gas_values_out_of_range_name_key_value_and_range() {
-    check("dx = 0.00684", "dx = -0.00684", &["fluid.grid.dx", "-0.00684", "> 0"]);
-    check("max_courant = 0.5", "max_courant = 2.0", &["fluid.max_courant", "2", "(0, 1]"]);
+    check(
+        "dx = 0.00684",
+        "dx = -0.00684",
+        &["fluid.grid.dx", "-0.00684", "> 0"],
+    );
+    check(
+        "max_courant = 0.5",
+        "max_courant = 2.0",
+        &["fluid.max_courant", "2", "(0, 1]"],
+    );
     check("density = 1.2", "density = 0.0", &["fluid.density", "> 0"]);
-    check("viscosity = 1.8e-5", "viscosity = nan", &["fluid.viscosity", "NaN"]);
-    check("end_time = 0.01", "end_time = -1.0", &["fluid.end_time", "> 0"]);
-    check("superficial_velocity = 0.5405", "superficial_velocity = -0.1", &["fluid.superficial_velocity", ">= 0"]);
-    check("cells = [48, 96, 32]", "cells = [48, 0, 24]", &["fluid.grid.cells[1]", ">= 1"]);
-    check("max_courant = 0.5", "max_courant = 0.5\nn_procs = 0", &["fluid.n_procs", "1..=256"]);
-    check("max_courant = 0.5", "max_courant = 0.5\nn_correctors = 11", &["fluid.n_correctors", "1..=10"]);
-    check("pressure_tap_elevation = 0.07036", "pressure_tap_elevation = 0.7", &["fluid.monitors.pressure_tap_elevation", "0.7", "inside the domain"]);
+    check(
+        "viscosity = 1.8e-5",
+        "viscosity = nan",
+        &["fluid.viscosity", "NaN"],
+    );
+    check(
+        "end_time = 0.01",
+        "end_time = -1.0",
+        &["fluid.end_time", "> 0"],
+    );
+    check(
+        "superficial_velocity = 0.5405",
+        "superficial_velocity = -0.1",
+        &["fluid.superficial_velocity", ">= 0"],
+    );
+    check(
+        "cells = [48, 96, 32]",
+        "cells = [48, 0, 24]",
+        &["fluid.grid.cells[1]", ">= 1"],
+    );
+    check(
+        "max_courant = 0.5",
+        "max_courant = 0.5\nn_procs = 0",
+        &["fluid.n_procs", "1..=256"],
+    );
+    check(
+        "max_courant = 0.5",
+        "max_courant = 0.5\nn_correctors = 11",
+        &["fluid.n_correctors", "1..=10"],
+    );
+    check(
+        "pressure_tap_elevation = 0.07036",
+        "pressure_tap_elevation = 0.7",
+        &[
+            "fluid.monitors.pressure_tap_elevation",
+            "0.7",
+            "inside the domain",
+        ],
+    );
 }
 
 #[test]
 fn bed_and_jets_out_of_range_name_the_key() {
-    check("width = 0.2858\nmax_depth = 0.15169\n[fluid.jets]", "width = 0.33\nmax_depth = 0.15169\n[fluid.jets]", &["fluid.geometry.width", "0.33", "domain width"]);
-    check("max_depth = 0.15169\n[fluid.jets]", "max_depth = 0.22\n[fluid.jets]", &["fluid.geometry.max_depth", "0.22", "domain depth"]);
-    check("depth = 0.0342", "depth = 0.005", &["fluid.jets.depth", "front plane"]);
-    check("depth = 0.0342", "depth = 0.07", &["fluid.jets.depth", "half the bed depth"]);
-    check("left_elevation = 0.0513", "left_elevation = 0.005", &["fluid.jets.left_elevation", "inside the domain"]);
-    check("diameter = 0.00386", "diameter = 0.0", &["fluid.jets.diameter", "> 0"]);
+    check(
+        "width = 0.2858\nmax_depth = 0.15169\n[fluid.jets]",
+        "width = 0.33\nmax_depth = 0.15169\n[fluid.jets]",
+        &["fluid.geometry.width", "0.33", "domain width"],
+    );
+    check(
+        "max_depth = 0.15169\n[fluid.jets]",
+        "max_depth = 0.22\n[fluid.jets]",
+        &["fluid.geometry.max_depth", "0.22", "domain depth"],
+    );
+    check(
+        "depth = 0.0342",
+        "depth = 0.005",
+        &["fluid.jets.depth", "front plane"],
+    );
+    check(
+        "depth = 0.0342",
+        "depth = 0.07",
+        &["fluid.jets.depth", "half the bed depth"],
+    );
+    check(
+        "left_elevation = 0.0513",
+        "left_elevation = 0.005",
+        &["fluid.jets.left_elevation", "inside the domain"],
+    );
+    check(
+        "diameter = 0.00386",
+        "diameter = 0.0",
+        &["fluid.jets.diameter", "> 0"],
+    );
     check("model = \"EB\"", "model = \"eb\"", &["model", "EB"]);
-    check("kind = \"jet_bed\"", "kind = \"box\"", &["fluid.geometry.width", "jet_bed"]);
-    check("[fluid.grid]\norigin = [0.0, 0.0, 0.0]", "[fluid.grid]\norigin = [0.0, 0.0, 0.01]", &["fluid.grid.origin[2]", "0"]);
+    check(
+        "kind = \"jet_bed\"",
+        "kind = \"box\"",
+        &["fluid.geometry.width", "jet_bed"],
+    );
+    check(
+        "[fluid.grid]\norigin = [0.0, 0.0, 0.0]",
+        "[fluid.grid]\norigin = [0.0, 0.0, 0.01]",
+        &["fluid.grid.origin[2]", "0"],
+    );
 }
 
 #[test]
 fn dem_and_gas_descriptions_of_the_bed_must_agree() {
-    check("center_x = 0.16416", "center_x = 0.15", &["walls[0].center_x", "0.15", "0.1641"]);
-    check("type = \"jet_bed\"\nwidth = 0.2858", "type = \"jet_bed\"\nwidth = 0.28", &["width", "0.2858"]);
+    check(
+        "center_x = 0.16416",
+        "center_x = 0.15",
+        &["walls[0].center_x", "0.15", "0.1641"],
+    );
+    check(
+        "type = \"jet_bed\"\nwidth = 0.2858",
+        "type = \"jet_bed\"\nwidth = 0.28",
+        &["width", "0.2858"],
+    );
 }
 
 #[test]
 fn coupling_values_out_of_range_name_the_key() {
-    check("checkpoint_every = 20", "checkpoint_every = 0", &["coupling.checkpoint_every", ">= 1"]);
-    check("checkpoint_every = 20", "checkpoint_every = 20\nmax_solid_fraction = 1.5", &["coupling.max_solid_fraction", "(0, 1)"]);
-    check("sphericity = 1.167", "sphericity = -1.0", &["coupling.drag", "sphericity"]);
-    check("kernel = \"Trilinear\"", "kernel = \"Bilinear\"", &["kernel", "Trilinear"]);
+    check(
+        "checkpoint_every = 20",
+        "checkpoint_every = 0",
+        &["coupling.checkpoint_every", ">= 1"],
+    );
+    check(
+        "checkpoint_every = 20",
+        "checkpoint_every = 20\nmax_solid_fraction = 1.5",
+        &["coupling.max_solid_fraction", "(0, 1)"],
+    );
+    check(
+        "sphericity = 1.167",
+        "sphericity = -1.0",
+        &["coupling.drag", "sphericity"],
+    );
+    check(
+        "kernel = \"Trilinear\"",
+        "kernel = \"Bilinear\"",
+        &["kernel", "Trilinear"],
+    );
     check("drag = { WenYu = { sphericity = 1.167 } }\n", "", &["drag"]);
-    check("checkpoint_every = 20", "checkpoint_every = 20\n[coupling.front_record]\nrate_hz = 0.0", &["coupling.front_record.rate_hz", "> 0"]);
+    check(
+        "checkpoint_every = 20",
+        "checkpoint_every = 20\n[coupling.front_record]\nrate_hz = 0.0",
+        &["coupling.front_record.rate_hz", "> 0"],
+    );
 }
 
 #[test]
@@ -129,8 +232,16 @@ fn unknown_keys_and_wrong_types_name_the_key() {
     check("dt = 1.0e-4", "dt = 1.0e-4\ndensty = 1.2", &["densty"]);
     check("dt = 1.0e-4", "dt = \"small\"", &["dt", "string"]);
     check("[fluid.monitors]", "[fluid.monitor]", &["monitor"]);
-    check("checkpoint_every = 20", "checkpoint_every = 2.5", &["checkpoint_every"]);
-    check("name = \"good\"", "name = \"good\"\n[gas]\nrho = 1.2", &["gas"]);
+    check(
+        "checkpoint_every = 20",
+        "checkpoint_every = 2.5",
+        &["checkpoint_every"],
+    );
+    check(
+        "name = \"good\"",
+        "name = \"good\"\n[gas]\nrho = 1.2",
+        &["gas"],
+    );
 }
 
 #[test]

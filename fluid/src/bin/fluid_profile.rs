@@ -9,6 +9,7 @@
 //! environment the phases are timed by the process's CPU time instead of the wall clock.
 
 use fluid::bench::{centreline_points, default_dt, jet_case, probe};
+use fluid::case::CaseSolver;
 use fluid::monitors::Monitors;
 use fluid::solver::ParticleFields;
 use std::process::ExitCode;

@@ -1,0 +1,153 @@
+//! Both fluid sides build the same case from a scene: for every scene of the repository with
+//! jets, the native solver's jet inflow windows, bed and tap position against what
+//! openfoam_case/generate_case.py writes into the OpenFOAM case (topoSetDict's jet and tap
+//! boxes, case.json's bed). Run at dx = 3.42 mm (twice the paper's spacing: a native build of
+//! ~0.9M cells, an OpenFOAM case with the 2-cell margins its mesh needs).
+//! Tolerances: windows and tap 1e-10 m (the case files print 12 significant digits of values
+//! below 0.7 m); the native tap box centre x and the bed's depth at the mid-plane 0.05 dx (the
+//! cut-cell volume fraction of the column at the ellipse's vertex, where the wall is flat to
+//! within its curvature, (dx)^2 / (2 R) ~ 0.01 dx); the inlet area 1e-3 relative against
+//! pi W D_mx / 4 from case.json (the cut faces are exact for the piecewise-linear wall, the
+//! chord error ~(dx/R)^2/12 ~ 5e-5).
+
+use fluid::case::CaseSolver;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const DX: f64 = 0.00342;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn jet_scenes() -> Vec<PathBuf> {
+    fn walk(d: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                out.push(p);
+            }
+        }
+    }
+    let mut all = vec![];
+    walk(&root().join("scenes"), &mut all);
+    all.sort();
+    all.into_iter()
+        .filter(|p| {
+            scene::Scene::from_file(p)
+                .ok()
+                .and_then(|s| s.fluid)
+                .is_some_and(|f| f.active_jets().is_some())
+        })
+        .collect()
+}
+
+/// The numbers of every `box (a b c) (d e f)` in `text`, in order.
+fn boxes(text: &str) -> Vec<[f64; 6]> {
+    text.split("box (")
+        .skip(1)
+        .map(|rest| {
+            let end = rest.find(';').unwrap();
+            let v: Vec<f64> = rest[..end]
+                .replace(['(', ')'], " ")
+                .split_whitespace()
+                .map(|x| x.parse().unwrap())
+                .collect();
+            [v[0], v[1], v[2], v[3], v[4], v[5]]
+        })
+        .collect()
+}
+
+#[test]
+fn native_and_openfoam_cases_agree_for_every_jet_scene() {
+    let scenes = jet_scenes();
+    // scenes/jetbed_marginal_eb.toml and the two fluid_only jet beds at least
+    assert!(scenes.len() >= 3, "jet scenes: {scenes:?}");
+    let out = root().join("target/test_same_case");
+    for path in &scenes {
+        let name = path.file_stem().unwrap().to_string_lossy().to_string();
+        let s = scene::Scene::from_file(path).unwrap();
+        let o = scene::resolved::Overrides {
+            dx: Some(DX),
+            ..Default::default()
+        };
+        let case = scene::resolved::apply_overrides(s.fluid().unwrap(), &o).unwrap();
+        let native = case.build().unwrap();
+        let dir = out.join(&name);
+        let st = Command::new("python3")
+            .arg(root().join("openfoam_case/generate_case.py"))
+            .arg(path)
+            .arg(&dir)
+            .args(["--dx", &DX.to_string()])
+            .env("JETBED", env!("CARGO_BIN_EXE_jetbed"))
+            .status()
+            .unwrap();
+        assert!(st.success(), "generate_case.py {}", path.display());
+        let topo = std::fs::read_to_string(dir.join("system/topoSetDict")).unwrap();
+        let b = boxes(&topo);
+        // the tap box first, then one box per jet (left, right)
+        assert_eq!(
+            b.len(),
+            1 + native.boundaries.patches.len(),
+            "{name}: {b:?}"
+        );
+        let eps = 0.25 * DX;
+        for (k, p) in native.boundaries.patches.iter().enumerate() {
+            let f = b[1 + k];
+            let foam = [f[1] - eps, f[2] - eps, f[4] + eps, f[5] + eps];
+            let ours = [p.lo[0], p.lo[1], p.hi[0], p.hi[1]];
+            for (a, c) in foam.iter().zip(ours) {
+                assert!(
+                    (a - c).abs() < 1e-10,
+                    "{name} jet {k}: OpenFOAM window {foam:?}, native {ours:?}"
+                );
+            }
+        }
+        // the tap: box centred on (cx, y_DP), at the back wall
+        let tap = b[0];
+        let (tx, ty) = (0.5 * (tap[0] + tap[3]), 0.5 * (tap[1] + tap[4]));
+        let g = &native.geom;
+        let cx = g.origin[0] + 0.5 * g.counts[0] as f64 * g.dx;
+        assert!(
+            (tx - cx).abs() < 0.05 * DX,
+            "{name}: tap x {tx} vs native bed centre {cx}"
+        );
+        assert!(
+            (ty - case.tap_elevation()).abs() < 1e-10,
+            "{name}: tap y {ty}"
+        );
+        // the bed: case.json's W and D_mx against the native cut cells
+        let info: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("case.json")).unwrap()).unwrap();
+        let (w, d) = (
+            info["bed_width"].as_f64().unwrap(),
+            info["bed_max_depth"].as_f64().unwrap(),
+        );
+        let [nx, ny, nz] = g.counts;
+        let (i, j) = (nx / 2, ny / 2);
+        let mut depth = 0.0;
+        for k in 0..nz {
+            let c = i + nx * (j + ny * k);
+            if g.kappa[c] > 0.0 {
+                depth = (k as f64 + g.kappa[c]) * g.dx;
+            }
+        }
+        // i = nx/2 is the cell right of x = cx: its centre is dx/2 off the vertex
+        let a = 0.5 * w;
+        let xc = g.origin[0] + (i as f64 + 0.5) * g.dx - cx;
+        let want = d * (1.0 - (xc / a).powi(2)).sqrt();
+        assert!(
+            (depth - want).abs() < 0.05 * DX,
+            "{name}: native depth {depth} vs {want}"
+        );
+        let area = native.geom.bottom_area();
+        let exact = std::f64::consts::PI * a * d / 2.0;
+        assert!(
+            (area - exact).abs() / exact < 1e-3,
+            "{name}: inlet area {area} vs {exact}"
+        );
+        println!("{name}: windows, tap and bed agree (depth {depth:.6} m, area {area:.6e} m^2)");
+    }
+}
