@@ -234,14 +234,10 @@ fn openfoam(n: usize) -> Run {
 
 /// U D / nu of the scene (checks that its inflow is [`U`]).
 fn reynolds() -> f64 {
-    let text = std::fs::read_to_string(root().join("scenes/validation/duct.toml")).unwrap();
-    let t: toml::Table = toml::from_str(&text).unwrap();
-    let f = t["fluid"].as_table().unwrap();
-    let num = |v: &toml::Value| v.as_float().unwrap();
-    assert_eq!(num(&f["superficial_velocity"]), U, "the scene's inflow");
-    let g = f["grid"].as_table().unwrap();
-    let d = num(&g["dx"]) * g["cells"][0].as_integer().unwrap() as f64;
-    U * d * num(&f["density"]) / num(&f["viscosity"])
+    let f = scene::FluidCase::from_file(&root().join("scenes/validation/duct.toml")).unwrap();
+    assert_eq!(f.superficial_velocity, U, "the scene's inflow");
+    let d = f.domain_length()[0];
+    U * d * f.density / f.viscosity
 }
 
 #[test]

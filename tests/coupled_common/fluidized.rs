@@ -84,22 +84,21 @@ pub const BAND: (f64, f64) = (2.0, 60.0);
 /// height (m, the fluid grid's y extent) of a validation scene.
 fn bed_geometry(scene: &str) -> (f64, f64, f64) {
     let path = root().join(format!("scenes/validation/{scene}.toml"));
-    let t: toml::Table = std::fs::read_to_string(&path)
-        .expect("validation scene")
-        .parse()
-        .expect("scene TOML");
-    let num = |v: &toml::Value| v.as_float().or(v.as_integer().map(|i| i as f64)).unwrap();
-    let inserts = t["insert"].as_array().unwrap();
-    assert_eq!(inserts.len(), 1, "{scene}: one insert block");
-    let n = num(&inserts[0]["count"]);
-    let walls = t["walls"].as_array().unwrap();
-    assert_eq!(walls.len(), 1, "{scene}: one box wall");
-    let corner =
-        |k: &str| -> Vec<f64> { walls[0][k].as_array().unwrap().iter().map(num).collect() };
-    let (lo, hi) = (corner("lo"), corner("hi"));
-    let grid = &t["fluid"]["grid"];
-    let cells = num(&grid["cells"].as_array().unwrap()[1]);
-    let h = cells * num(&grid["dx"]);
+    let s = scene::Scene::from_file(&path).expect("validation scene");
+    let d = s.dem().expect("DEM sections");
+    assert_eq!(d.insert.len(), 1, "{scene}: one insert block");
+    let n = match &d.insert[0] {
+        dem::insert::InsertSpec::Lattice {
+            count: Some(count), ..
+        }
+        | dem::insert::InsertSpec::Random { count, .. } => *count as f64,
+        other => panic!("{scene}: a lattice or random insert block, not {other:?}"),
+    };
+    assert_eq!(d.walls.len(), 1, "{scene}: one box wall");
+    let dem::scene::WallSpec::Box { lo, hi, .. } = &d.walls[0] else {
+        panic!("{scene}: a box wall");
+    };
+    let h = s.fluid().expect("[fluid]").domain_length()[1];
     (n, (hi[0] - lo[0]) * (hi[2] - lo[2]), h)
 }
 
