@@ -135,7 +135,8 @@ def resolve_scene(path: Path, dx=None, jets=None, np_=None) -> dict:
     for flag, v in (("--dx", dx), ("--jets", jets), ("--np", np_)):
         if v is not None:
             cmd += [flag, str(v)]
-    r = subprocess.run(cmd, capture_output=True, text=True)
+    env = dict(os.environ, RUST_BACKTRACE="0", RUST_LIB_BACKTRACE="0")
+    r = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if r.returncode != 0:
         raise SceneError(r.stderr.strip().removeprefix("Error: "))
     return json.loads(r.stdout)

@@ -11,7 +11,7 @@
 //! chord error ~(dx/R)^2/12 ~ 5e-5).
 
 use fluid::case::CaseSolver;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 const DX: f64 = 0.00342;
@@ -21,19 +21,7 @@ fn root() -> PathBuf {
 }
 
 fn jet_scenes() -> Vec<PathBuf> {
-    fn walk(d: &Path, out: &mut Vec<PathBuf>) {
-        for e in std::fs::read_dir(d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                walk(&p, out);
-            } else if p.extension().is_some_and(|x| x == "toml") {
-                out.push(p);
-            }
-        }
-    }
-    let mut all = vec![];
-    walk(&root().join("scenes"), &mut all);
-    all.sort();
+    let all = scene::files_under(&root().join("scenes")).unwrap();
     all.into_iter()
         .filter(|p| {
             scene::Scene::from_file(p)

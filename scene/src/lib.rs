@@ -205,6 +205,28 @@ impl Scene {
     }
 }
 
+/// Every scene file (`*.toml`) below `dir`, sorted.
+///
+/// # Errors
+/// A folder that cannot be read.
+pub fn files_under(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    fn walk(d: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+        for e in std::fs::read_dir(d)? {
+            let p = e?.path();
+            if p.is_dir() {
+                walk(&p, out)?;
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                out.push(p);
+            }
+        }
+        Ok(())
+    }
+    let mut out = vec![];
+    walk(dir, &mut out)?;
+    out.sort();
+    Ok(out)
+}
+
 /// The DEM's `jet_bed` wall and the gas's jet-bed geometry describe one bed: the same width
 /// and depth (m), the ellipse centre in the middle of the gas domain, the distributor at the
 /// grid's bottom.

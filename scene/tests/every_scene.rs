@@ -1,25 +1,12 @@
 //! Every scene of the repository (scenes/**/*.toml) is read by the scene crate, and each is one
 //! of the three kinds the program runs: DEM only, gas only, or coupled (both with [coupling]).
 
-use std::path::{Path, PathBuf};
-
-fn scenes(dir: &Path, out: &mut Vec<PathBuf>) {
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            scenes(&p, out);
-        } else if p.extension().is_some_and(|x| x == "toml") {
-            out.push(p);
-        }
-    }
-}
+use std::path::Path;
 
 #[test]
 fn every_scene_of_the_repository_parses() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes");
-    let mut all = vec![];
-    scenes(&root, &mut all);
-    all.sort();
+    let all = scene::files_under(&root).unwrap();
     // the repository holds the default scenes, validation/, regression/ and fluid_only/: a
     // handful would mean the walk missed folders
     assert!(

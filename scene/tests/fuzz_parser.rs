@@ -104,22 +104,7 @@ fn names_key(msg: &str, n: &str) -> bool {
 }
 
 fn all_scenes() -> Vec<(PathBuf, String)> {
-    fn walk(d: &Path, out: &mut Vec<PathBuf>) {
-        for e in std::fs::read_dir(d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                walk(&p, out);
-            } else if p.extension().is_some_and(|x| x == "toml") {
-                out.push(p);
-            }
-        }
-    }
-    let mut v = vec![];
-    walk(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes"),
-        &mut v,
-    );
-    v.sort();
+    let v = scene::files_under(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes")).unwrap();
     v.into_iter()
         .map(|p| {
             let t = std::fs::read_to_string(&p).unwrap();
