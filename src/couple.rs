@@ -19,24 +19,8 @@ use std::time::Instant;
 
 use crate::report::{self, run::RunReportArgs};
 
-/// The fluid side of a coupled run.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FluidSide {
-    /// The Rust-native solver (fluid_native).
-    Native,
-    /// Our OpenFOAM solver (jetbedFoam), through the C ABI.
-    Openfoam,
-}
-
-impl FluidSide {
-    /// "native" or "openfoam", as on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            FluidSide::Native => "native",
-            FluidSide::Openfoam => "openfoam",
-        }
-    }
-}
+/// The fluid side of a coupled run (the scene crate's choice, shared with clap).
+pub use scene::FluidSide;
 
 /// Arguments of `jetbed couple`.
 #[derive(clap::Args, Debug)]
@@ -75,9 +59,18 @@ impl std::error::Error for Exit {}
 
 /// The run's name (checked: it names the folder and the channels' services).
 fn run_name(a: &CoupleArgs) -> Result<String> {
-    let name = dem::Scene::from_file(&a.scene)
-        .with_context(|| format!("reading the scene {}", a.scene.display()))?
-        .name;
+    let whole = scene::Scene::from_file(&a.scene)
+        .with_context(|| format!("reading the scene {}", a.scene.display()))?;
+    let Some(name) = whole.name else {
+        return Err(Exit(
+            2,
+            format!(
+                "{} has no `name`: a coupled run is named by its scene",
+                a.scene.display()
+            ),
+        )
+        .into());
+    };
     let ok = (1..=64).contains(&name.len())
         && name
             .bytes()
@@ -100,7 +93,10 @@ fn run_name(a: &CoupleArgs) -> Result<String> {
 
 /// Fluid steps of the whole scene (end_time / dt) and the /dev/shm the channels need.
 fn scene_size(scene: &Path) -> Result<(u64, u64)> {
-    let gas = fluid::case::FluidCase::from_file(scene)
+    let whole = scene::Scene::from_file(scene)
+        .with_context(|| format!("reading the scene {}", scene.display()))?;
+    let gas = whole
+        .fluid()
         .with_context(|| format!("the [fluid] section of {}", scene.display()))?;
     let steps = (gas.end_time / gas.dt).round() as u64;
     let cells = gas.grid.cells.iter().product::<usize>();
@@ -124,7 +120,7 @@ fn prepare_folder(
         )
         .into());
     }
-    let conf = format!("fluid={} np={}", a.fluid.name(), a.np);
+    let conf = format!("fluid={} np={}", a.fluid, a.np);
     let mut point = None;
     if run_dir.is_dir() && !force {
         if let Ok(old) = std::fs::read_to_string(run_dir.join("run.conf")) {
@@ -184,7 +180,7 @@ pub fn run(a: &CoupleArgs) -> Result<()> {
         .map_err(|e| Exit(2, format!("{e:#}")))?;
     println!(
         "== run {name}: fluid side {}, outputs in {}",
-        a.fluid.name(),
+        a.fluid,
         run_dir.display()
     );
     let t0 = Instant::now();
@@ -246,7 +242,7 @@ pub fn run(a: &CoupleArgs) -> Result<()> {
     let summary = report::run::report_text(&RunReportArgs {
         run_dir: run_dir.clone(),
         scene: a.scene.clone(),
-        fluid: a.fluid.name().to_string(),
+        fluid: a.fluid,
         wall_s: wall,
     })?;
     let part = run_dir.join("summary.part");

@@ -166,7 +166,7 @@ pub fn find(run: &Path, fluid: FluidSide) -> Result<ResumePoint> {
         bail!(
             "no common checkpoint: DEM side has fluid steps {}, {} fluid side has {}",
             list(dem.keys().copied().collect()),
-            fluid.name(),
+            fluid,
             list(fl.keys().copied().collect())
         );
     };

@@ -121,6 +121,8 @@ fn openfoam(
     }
     let mut generate = Command::new("python3");
     generate
+        // The generator reads the case this program resolves (`jetbed scene resolve`).
+        .env("JETBED", std::env::current_exe()?)
         .arg("openfoam_case/generate_case.py")
         .arg(&a.scene)
         .arg(&case)

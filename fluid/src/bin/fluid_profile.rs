@@ -9,6 +9,7 @@
 //! environment the phases are timed by the process's CPU time instead of the wall clock.
 
 use fluid::bench::{centreline_points, default_dt, jet_case, probe};
+use fluid::case::CaseSolver;
 use fluid::monitors::Monitors;
 use fluid::solver::ParticleFields;
 use std::process::ExitCode;
@@ -101,10 +102,7 @@ fn main() -> ExitCode {
             100.0 * t / tot
         );
     }
-    let tap_y = case
-        .monitors
-        .as_ref()
-        .map_or(0.07036, |m| m.pressure_tap_elevation);
+    let tap_y = case.tap_elevation();
     println!(
         "tap_pressure_pa: {:.12e}",
         Monitors::new(&s, tap_y).tap_pressure(&s)
