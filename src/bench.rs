@@ -226,6 +226,9 @@ fn bench_fluid(
     println!("cell_steps_per_s: {:.4e}", b.cell_steps_per_s);
     println!("fluid_cell_steps_per_s: {:.4e}", b.fluid_cell_steps_per_s);
     println!("native_tap_pressure_pa: {:.6e}", b.tap_pressure);
+    for line in b.stages.lines("native_stage", b.steps as u64) {
+        println!("{line}");
+    }
     if !openfoam {
         println!("openfoam_cell_steps_per_s: not run (--no-openfoam)");
         println!("centreline (left jet axis, u_x m/s): x_m native");

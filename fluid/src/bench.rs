@@ -18,6 +18,7 @@ use crate::case::{
 };
 use crate::error::{out_of_range, Result};
 use crate::monitors::Monitors;
+use crate::profile::PhaseTimes;
 use crate::solver::{Advection, ParticleFields, Solver};
 use std::time::Instant;
 
@@ -83,6 +84,8 @@ pub struct FluidBench {
     pub tap_pressure: f64,
     /// Gas velocity along the left jet axis after the last step.
     pub centreline: Vec<Probe>,
+    /// Time per stage of the step over the timed steps (s, summed; [`crate::step`]).
+    pub stages: PhaseTimes,
 }
 
 /// The jet-bed case with about `cells` grid cells: counts 2m x 4m x m, m a multiple of 4
@@ -240,6 +243,7 @@ pub fn bench_fluid(o: &BenchOptions) -> Result<FluidBench> {
     for _ in 0..o.warmup {
         s.step(dt, &pf)?;
     }
+    s.phase_times = PhaseTimes::default();
     let c0 = process_cpu_s();
     let t0 = Instant::now();
     let mut its = 0usize;
@@ -249,6 +253,7 @@ pub fn bench_fluid(o: &BenchOptions) -> Result<FluidBench> {
     }
     let wall = t0.elapsed().as_secs_f64();
     let cpu = process_cpu_s() - c0;
+    let stages = s.phase_times;
     s.step(dt, &pf)?;
     let fluid_cells = s.geom.kappa.iter().filter(|&&k| k > 0.0).count();
     let tap_y = case
@@ -277,6 +282,7 @@ pub fn bench_fluid(o: &BenchOptions) -> Result<FluidBench> {
         t_end: s.state.t,
         tap_pressure: tap,
         centreline,
+        stages,
     })
 }
 

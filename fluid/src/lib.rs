@@ -12,7 +12,8 @@
 //! * [`poisson`] - multigrid-preconditioned CG for the pressure equation.
 //! * [`profile`] - wall time per phase of the solver step.
 //! * [`run`] - the fluid process (coupled via the `coupling` Session, or standalone).
-//! * [`solver`] - Model A gas equations, boundary conditions, projection step.
+//! * [`solver`] - Model A gas equations, boundary conditions, the solver state and time step.
+//! * [`mod@step`] - the time step as named, timed stages (one file each).
 //! * [`viscous`] - the implicit viscous term of the predictor (low cell Reynolds numbers).
 //! * `workspace` - the step's work arrays, kept between steps (not part of checkpoints).
 #![warn(missing_docs)]
@@ -31,6 +32,7 @@ pub mod poisson;
 pub mod profile;
 pub mod run;
 pub mod solver;
+pub mod step;
 pub mod viscous;
 mod workspace;
 

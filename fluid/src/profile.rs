@@ -1,5 +1,6 @@
-//! Time of the phases of [`crate::solver::Solver::step`], accumulated over steps, for
-//! profiling the native gas step (`fluid_profile`). The clock is the wall clock, or the
+//! Time of the stages of [`crate::solver::Solver::step`] ([`crate::step`], one field per
+//! stage, in step order), accumulated over steps, as the DEM step's stage times are: printed
+//! per step by `fluid_native`, `fluid_bench`, `jetbed bench fluid` and `fluid_profile`. The clock is the wall clock, or the
 //! process's CPU time (all threads; Linux `CLOCK_PROCESS_CPUTIME_ID`) where
 //! [`PhaseTimes::cpu_clock`] is set: on a machine shared with other jobs the CPU time of a
 //! single-threaded run is the steadier measure. Reading either clock costs well under a
@@ -51,6 +52,22 @@ impl PhaseTimes {
     /// Sum of the phase times (s).
     pub fn total(&self) -> f64 {
         self.rows().iter().map(|r| r.1).sum()
+    }
+
+    /// One line per stage, `"{prefix} {name:>15}: {ms:8.2} ms/step {share:5.1} %"`, the
+    /// times divided by `steps` (the steps they were accumulated over; at least 1).
+    pub fn lines(&self, prefix: &str, steps: u64) -> Vec<String> {
+        let (tot, k) = (self.total(), steps.max(1) as f64);
+        self.rows()
+            .iter()
+            .map(|(name, t)| {
+                let share = if tot > 0.0 { 100.0 * t / tot } else { 0.0 };
+                format!(
+                    "{prefix} {name:>15}: {:8.2} ms/step {share:5.1} %",
+                    1e3 * t / k
+                )
+            })
+            .collect()
     }
 
     /// `(name, seconds)` per phase, in step order.

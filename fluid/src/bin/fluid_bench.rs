@@ -1,6 +1,7 @@
 //! `fluid_bench --cells N [--steps K] [--warmup W] [--dt DT] [--advection tvd|koren|minmod|upwind]`:
 //! single-phase jet into the semicircular bed, the native solver alone; prints
-//! `cell_steps_per_s: X` and the figures behind it (see `fluid::bench`). The comparison with
+//! `cell_steps_per_s: X`, the figures behind it (see `fluid::bench`) and the time per stage of
+//! the step (`stage NAME: MS ms/step SHARE %`, [`fluid::step`]). The comparison with
 //! OpenFOAM on the same grid is `jetbed bench fluid`.
 
 use fluid::bench::{bench_fluid, BenchOptions};
@@ -55,6 +56,9 @@ fn main() -> ExitCode {
             );
             println!("cell_steps_per_s: {:.4e}", b.cell_steps_per_s);
             println!("fluid_cell_steps_per_s: {:.4e}", b.fluid_cell_steps_per_s);
+            for line in b.stages.lines("stage", b.steps as u64) {
+                println!("{line}");
+            }
             println!(
                 "tap_pressure_pa: {:.6e} at t = {:.4e} s",
                 b.tap_pressure, b.t_end

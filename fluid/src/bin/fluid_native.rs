@@ -4,6 +4,8 @@
 //!
 //! With `--run`, it is the fluid side of coupled run NAME (start the DEM side with the same
 //! name); without, it runs standalone with the case's `[fluid.fixed_bed]` particle phase (or none).
+//! At the end it prints the steps, throughput and iteration counts and the time per stage of the
+//! step (`stage NAME: MS ms/step SHARE %`, [`fluid::step`]).
 //! Exit status 0 on a clean end, 1 on any error (printed).
 
 use fluid::run::{run, RunOptions};
@@ -77,6 +79,9 @@ fn main() -> ExitCode {
                 s.phases.implicit_viscous_steps,
                 s.phases.viscous_iterations as f64 / s.phases.viscous_solves.max(1) as f64
             );
+            for line in s.phases.lines("stage", s.phases.steps) {
+                println!("{line}");
+            }
             ExitCode::SUCCESS
         }
         Err(e) => {

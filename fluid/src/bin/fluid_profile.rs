@@ -93,13 +93,8 @@ fn main() -> ExitCode {
         n as f64 * steps as f64 / wall,
         pt.pressure_iterations as f64 / steps as f64
     );
-    let tot = pt.total();
-    for (name, t) in pt.rows() {
-        println!(
-            "phase {name:>15}: {:8.2} ms/step {:5.1} %",
-            1e3 * t / steps as f64,
-            100.0 * t / tot
-        );
+    for line in pt.lines("phase", steps as u64) {
+        println!("{line}");
     }
     let tap_y = case
         .monitors
