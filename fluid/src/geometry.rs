@@ -191,176 +191,16 @@ impl Geometry {
             }
         }
         let [nx, ny, nz] = counts;
-        let (px, py) = (nx + 1, ny + 1);
-        // Level set at the nodes.
-        let nodes: Vec<f64> = (0..px * py * (nz + 1))
-            .into_par_iter()
-            .map(|m| {
-                let (i, j, k) = (m % px, (m / px) % py, m / (px * py));
-                ls.value([
-                    origin[0] + i as f64 * dx,
-                    origin[1] + j as f64 * dx,
-                    origin[2] + k as f64 * dx,
-                ])
-            })
-            .collect();
-        let node = |i: usize, j: usize, k: usize| nodes[i + px * (j + py * k)];
-        // Face apertures.
-        let ax: Vec<f64> = (0..px * ny * nz)
-            .into_par_iter()
-            .map(|m| {
-                let (i, j, k) = (m % px, (m / px) % ny, m / (px * ny));
-                // face coordinates (y, z)
-                clip_face([
-                    node(i, j, k),
-                    node(i, j + 1, k),
-                    node(i, j + 1, k + 1),
-                    node(i, j, k + 1),
-                ])
-                .0
-            })
-            .collect();
-        let ay: Vec<f64> = (0..nx * py * nz)
-            .into_par_iter()
-            .map(|m| {
-                let (i, j, k) = (m % nx, (m / nx) % py, m / (nx * py));
-                // face coordinates (x, z)
-                clip_face([
-                    node(i, j, k),
-                    node(i + 1, j, k),
-                    node(i + 1, j, k + 1),
-                    node(i, j, k + 1),
-                ])
-                .0
-            })
-            .collect();
-        let az: Vec<f64> = (0..nx * ny * (nz + 1))
-            .into_par_iter()
-            .map(|m| {
-                let (i, j, k) = (m % nx, (m / nx) % ny, m / (nx * ny));
-                // face coordinates (x, y)
-                clip_face([
-                    node(i, j, k),
-                    node(i + 1, j, k),
-                    node(i + 1, j + 1, k),
-                    node(i, j + 1, k),
-                ])
-                .0
-            })
-            .collect();
+        let nodes = node_values(ls, origin, dx, counts);
+        let aperture = face_apertures(&nodes, counts);
         let n = nx * ny * nz;
-        let h = dx;
         // Cell moments.
         let cells: Vec<(f64, Option<CutCell>)> = (0..n)
             .into_par_iter()
-            .map(|c| {
-                let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
-                let mut phi = [[[0.0; 2]; 2]; 2];
-                let mut any_in = false;
-                let mut all_in = true;
-                for (di, pi) in phi.iter_mut().enumerate() {
-                    for (dj, pj) in pi.iter_mut().enumerate() {
-                        for (dk, v) in pj.iter_mut().enumerate() {
-                            *v = node(i + di, j + dj, k + dk);
-                            any_in |= *v >= 0.0;
-                            all_in &= *v >= 0.0;
-                        }
-                    }
-                }
-                if all_in {
-                    return (1.0, None);
-                }
-                if !any_in {
-                    return (0.0, None);
-                }
-                let a_lo = [
-                    ax[i + px * (j + ny * k)],
-                    ay[i + nx * (j + py * k)],
-                    az[i + nx * (j + ny * k)],
-                ];
-                let a_hi = [
-                    ax[i + 1 + px * (j + ny * k)],
-                    ay[i + nx * (j + 1 + py * k)],
-                    az[i + nx * (j + ny * (k + 1))],
-                ];
-                // Edge crossings (cell-centred coordinates).
-                let mut pw = [0.0; 3];
-                let mut nc: f64 = 0.0;
-                let corner = |d: [usize; 3]| {
-                    [
-                        (d[0] as f64 - 0.5) * h,
-                        (d[1] as f64 - 0.5) * h,
-                        (d[2] as f64 - 0.5) * h,
-                    ]
-                };
-                for axis in 0..3 {
-                    for u in 0..2 {
-                        for v in 0..2 {
-                            let mut d0 = [0usize; 3];
-                            let (b1, b2) = ((axis + 1) % 3, (axis + 2) % 3);
-                            d0[b1] = u;
-                            d0[b2] = v;
-                            let mut d1 = d0;
-                            d1[axis] = 1;
-                            let f0 = phi[d0[0]][d0[1]][d0[2]];
-                            let f1 = phi[d1[0]][d1[1]][d1[2]];
-                            if (f0 >= 0.0) != (f1 >= 0.0) {
-                                let t = f0 / (f0 - f1);
-                                let x0 = corner(d0);
-                                let x1 = corner(d1);
-                                for a in 0..3 {
-                                    pw[a] += x0[a] + t * (x1[a] - x0[a]);
-                                }
-                                nc += 1.0;
-                            }
-                        }
-                    }
-                }
-                for v in pw.iter_mut() {
-                    *v /= nc.max(1.0);
-                }
-                let h2 = h * h;
-                let b = [
-                    (a_lo[0] - a_hi[0]) * h2,
-                    (a_lo[1] - a_hi[1]) * h2,
-                    (a_lo[2] - a_hi[2]) * h2,
-                ];
-                let sum_faces: f64 = (a_lo.iter().sum::<f64>() + a_hi.iter().sum::<f64>()) * h2;
-                let vol = (0.5 * h * sum_faces + pw[0] * b[0] + pw[1] * b[1] + pw[2] * b[2]) / 3.0;
-                let kappa = (vol / (h2 * h)).clamp(0.0, 1.0);
-                if kappa < KAPPA_MIN {
-                    return (0.0, None);
-                }
-                let vol = kappa * h2 * h;
-                let bn = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
-                let mut centroid = [0.0; 3];
-                for a in 0..3 {
-                    centroid[a] = ((a_hi[a] - a_lo[a]) * h2 * (0.25 * h2 - pw[a] * pw[a])
-                        / (2.0 * vol))
-                        .clamp(-0.5 * h, 0.5 * h);
-                }
-                if bn <= 1e-14 * h2 {
-                    return (kappa, None);
-                }
-                let normal = [-b[0] / bn, -b[1] / bn, -b[2] / bn];
-                let d = (centroid[0] - pw[0]) * normal[0]
-                    + (centroid[1] - pw[1]) * normal[1]
-                    + (centroid[2] - pw[2]) * normal[2];
-                (
-                    kappa,
-                    Some(CutCell {
-                        cell: c,
-                        wall_area: bn,
-                        normal,
-                        centroid,
-                        wall_point: pw,
-                        wall_distance: d.max(1e-3 * h),
-                    }),
-                )
-            })
+            .map(|c| cell_moments(c, &nodes, &aperture, counts, dx))
             .collect();
         let mut kappa: Vec<f64> = cells.iter().map(|c| c.0).collect();
-        let mut aperture = [ax, ay, az];
+        let mut aperture = aperture;
         // Close faces next to covered cells; cells left with no open face become covered.
         loop {
             close_faces(&kappa, &mut aperture, counts);
@@ -386,70 +226,7 @@ impl Geometry {
         // duct wall lying on a grid plane) turns it into wall, so the closure vector is recomputed
         // for every active cell. Cells the level set cut keep their crossing point; whole cells
         // with closed faces take the mean centre of those faces.
-        let mut cut = Vec::new();
-        let mut cut_slot = vec![u32::MAX; n];
-        let h2 = h * h;
-        for (c, (_, cc)) in cells.into_iter().enumerate() {
-            if kappa[c] == 0.0 {
-                continue;
-            }
-            let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
-            let lo = [
-                aperture[0][face_index(counts, 0, i, j, k)],
-                aperture[1][face_index(counts, 1, i, j, k)],
-                aperture[2][face_index(counts, 2, i, j, k)],
-            ];
-            let hi = [
-                aperture[0][face_index(counts, 0, i + 1, j, k)],
-                aperture[1][face_index(counts, 1, i, j + 1, k)],
-                aperture[2][face_index(counts, 2, i, j, k + 1)],
-            ];
-            // Domain-boundary faces keep their level-set aperture (their open part is inflow,
-            // outlet or wall by the boundary conditions), so the closure is the same formula.
-            let b = [
-                (lo[0] - hi[0]) * h2,
-                (lo[1] - hi[1]) * h2,
-                (lo[2] - hi[2]) * h2,
-            ];
-            let bn = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
-            if bn <= 1e-12 * h2 {
-                continue;
-            }
-            let normal = [-b[0] / bn, -b[1] / bn, -b[2] / bn];
-            let (centroid, wall_point) = match cc {
-                Some(cc) => (cc.centroid, cc.wall_point),
-                None => {
-                    let mut p = [0.0; 3];
-                    let mut m = 0.0;
-                    for a in 0..3 {
-                        if lo[a] == 0.0 {
-                            p[a] -= 0.5 * h;
-                            m += 1.0;
-                        }
-                        if hi[a] == 0.0 {
-                            p[a] += 0.5 * h;
-                            m += 1.0;
-                        }
-                    }
-                    if m == 0.0 {
-                        continue;
-                    }
-                    ([0.0; 3], p)
-                }
-            };
-            let d = (centroid[0] - wall_point[0]) * normal[0]
-                + (centroid[1] - wall_point[1]) * normal[1]
-                + (centroid[2] - wall_point[2]) * normal[2];
-            cut_slot[c] = cut.len() as u32;
-            cut.push(CutCell {
-                cell: c,
-                wall_area: bn,
-                normal,
-                centroid,
-                wall_point,
-                wall_distance: d.max(1e-3 * h),
-            });
-        }
+        let (cut, cut_slot) = wall_patches(cells, &kappa, &aperture, counts, dx);
         Ok(Self {
             origin,
             dx,
@@ -488,6 +265,268 @@ impl Geometry {
     pub fn face(&self, axis: usize, i: usize, j: usize, k: usize) -> usize {
         face_index(self.counts, axis, i, j, k)
     }
+}
+
+/// The level set at the grid's nodes (`(nx + 1) (ny + 1) (nz + 1)` values, x fastest).
+fn node_values(ls: &LevelSet, origin: [f64; 3], dx: f64, counts: [usize; 3]) -> Vec<f64> {
+    let [nx, ny, nz] = counts;
+    let (px, py) = (nx + 1, ny + 1);
+    (0..px * py * (nz + 1))
+        .into_par_iter()
+        .map(|m| {
+            let (i, j, k) = (m % px, (m / px) % py, m / (px * py));
+            ls.value([
+                origin[0] + i as f64 * dx,
+                origin[1] + j as f64 * dx,
+                origin[2] + k as f64 * dx,
+            ])
+        })
+        .collect()
+}
+
+/// The face apertures per axis from the nodes' level set (face-indexed as [`face_index`]).
+fn face_apertures(nodes: &[f64], counts: [usize; 3]) -> [Vec<f64>; 3] {
+    let [nx, ny, nz] = counts;
+    let (px, py) = (nx + 1, ny + 1);
+    let node = |i: usize, j: usize, k: usize| nodes[i + px * (j + py * k)];
+    let ax: Vec<f64> = (0..px * ny * nz)
+        .into_par_iter()
+        .map(|m| {
+            let (i, j, k) = (m % px, (m / px) % ny, m / (px * ny));
+            // face coordinates (y, z)
+            clip_face([
+                node(i, j, k),
+                node(i, j + 1, k),
+                node(i, j + 1, k + 1),
+                node(i, j, k + 1),
+            ])
+            .0
+        })
+        .collect();
+    let ay: Vec<f64> = (0..nx * py * nz)
+        .into_par_iter()
+        .map(|m| {
+            let (i, j, k) = (m % nx, (m / nx) % py, m / (nx * py));
+            // face coordinates (x, z)
+            clip_face([
+                node(i, j, k),
+                node(i + 1, j, k),
+                node(i + 1, j, k + 1),
+                node(i, j, k + 1),
+            ])
+            .0
+        })
+        .collect();
+    let az: Vec<f64> = (0..nx * ny * (nz + 1))
+        .into_par_iter()
+        .map(|m| {
+            let (i, j, k) = (m % nx, (m / nx) % ny, m / (nx * ny));
+            // face coordinates (x, y)
+            clip_face([
+                node(i, j, k),
+                node(i + 1, j, k),
+                node(i + 1, j + 1, k),
+                node(i, j + 1, k),
+            ])
+            .0
+        })
+        .collect();
+    [ax, ay, az]
+}
+
+/// Volume fraction and, for a cell the level set cuts, its wall patch (cell-centred
+/// coordinates), of cell `c` from the nodes' level set and the face apertures; `h` = dx (m).
+fn cell_moments(
+    c: usize,
+    nodes: &[f64],
+    aperture: &[Vec<f64>; 3],
+    counts: [usize; 3],
+    h: f64,
+) -> (f64, Option<CutCell>) {
+    let [nx, ny, _] = counts;
+    let (px, py) = (nx + 1, ny + 1);
+    let node = |i: usize, j: usize, k: usize| nodes[i + px * (j + py * k)];
+    let [ax, ay, az] = aperture;
+    let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
+    let mut phi = [[[0.0; 2]; 2]; 2];
+    let mut any_in = false;
+    let mut all_in = true;
+    for (di, pi) in phi.iter_mut().enumerate() {
+        for (dj, pj) in pi.iter_mut().enumerate() {
+            for (dk, v) in pj.iter_mut().enumerate() {
+                *v = node(i + di, j + dj, k + dk);
+                any_in |= *v >= 0.0;
+                all_in &= *v >= 0.0;
+            }
+        }
+    }
+    if all_in {
+        return (1.0, None);
+    }
+    if !any_in {
+        return (0.0, None);
+    }
+    let a_lo = [
+        ax[i + px * (j + ny * k)],
+        ay[i + nx * (j + py * k)],
+        az[i + nx * (j + ny * k)],
+    ];
+    let a_hi = [
+        ax[i + 1 + px * (j + ny * k)],
+        ay[i + nx * (j + 1 + py * k)],
+        az[i + nx * (j + ny * (k + 1))],
+    ];
+    // Edge crossings (cell-centred coordinates).
+    let mut pw = [0.0; 3];
+    let mut nc: f64 = 0.0;
+    let corner = |d: [usize; 3]| {
+        [
+            (d[0] as f64 - 0.5) * h,
+            (d[1] as f64 - 0.5) * h,
+            (d[2] as f64 - 0.5) * h,
+        ]
+    };
+    for axis in 0..3 {
+        for u in 0..2 {
+            for v in 0..2 {
+                let mut d0 = [0usize; 3];
+                let (b1, b2) = ((axis + 1) % 3, (axis + 2) % 3);
+                d0[b1] = u;
+                d0[b2] = v;
+                let mut d1 = d0;
+                d1[axis] = 1;
+                let f0 = phi[d0[0]][d0[1]][d0[2]];
+                let f1 = phi[d1[0]][d1[1]][d1[2]];
+                if (f0 >= 0.0) != (f1 >= 0.0) {
+                    let t = f0 / (f0 - f1);
+                    let x0 = corner(d0);
+                    let x1 = corner(d1);
+                    for a in 0..3 {
+                        pw[a] += x0[a] + t * (x1[a] - x0[a]);
+                    }
+                    nc += 1.0;
+                }
+            }
+        }
+    }
+    for v in pw.iter_mut() {
+        *v /= nc.max(1.0);
+    }
+    let h2 = h * h;
+    let b = [
+        (a_lo[0] - a_hi[0]) * h2,
+        (a_lo[1] - a_hi[1]) * h2,
+        (a_lo[2] - a_hi[2]) * h2,
+    ];
+    let sum_faces: f64 = (a_lo.iter().sum::<f64>() + a_hi.iter().sum::<f64>()) * h2;
+    let vol = (0.5 * h * sum_faces + pw[0] * b[0] + pw[1] * b[1] + pw[2] * b[2]) / 3.0;
+    let kappa = (vol / (h2 * h)).clamp(0.0, 1.0);
+    if kappa < KAPPA_MIN {
+        return (0.0, None);
+    }
+    let vol = kappa * h2 * h;
+    let bn = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+    let mut centroid = [0.0; 3];
+    for a in 0..3 {
+        centroid[a] = ((a_hi[a] - a_lo[a]) * h2 * (0.25 * h2 - pw[a] * pw[a]) / (2.0 * vol))
+            .clamp(-0.5 * h, 0.5 * h);
+    }
+    if bn <= 1e-14 * h2 {
+        return (kappa, None);
+    }
+    let normal = [-b[0] / bn, -b[1] / bn, -b[2] / bn];
+    let d = (centroid[0] - pw[0]) * normal[0]
+        + (centroid[1] - pw[1]) * normal[1]
+        + (centroid[2] - pw[2]) * normal[2];
+    (
+        kappa,
+        Some(CutCell {
+            cell: c,
+            wall_area: bn,
+            normal,
+            centroid,
+            wall_point: pw,
+            wall_distance: d.max(1e-3 * h),
+        }),
+    )
+}
+
+/// The wall patches of the fluid cells from the final apertures (see [`Geometry::new`]):
+/// the cut cells and each cell's slot among them (u32::MAX for none); `h` = dx (m).
+fn wall_patches(
+    cells: Vec<(f64, Option<CutCell>)>,
+    kappa: &[f64],
+    aperture: &[Vec<f64>; 3],
+    counts: [usize; 3],
+    h: f64,
+) -> (Vec<CutCell>, Vec<u32>) {
+    let [nx, ny, nz] = counts;
+    let n = nx * ny * nz;
+    let mut cut = Vec::new();
+    let mut cut_slot = vec![u32::MAX; n];
+    let h2 = h * h;
+    for (c, (_, cc)) in cells.into_iter().enumerate() {
+        if kappa[c] == 0.0 {
+            continue;
+        }
+        let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
+        let lo = [
+            aperture[0][face_index(counts, 0, i, j, k)],
+            aperture[1][face_index(counts, 1, i, j, k)],
+            aperture[2][face_index(counts, 2, i, j, k)],
+        ];
+        let hi = [
+            aperture[0][face_index(counts, 0, i + 1, j, k)],
+            aperture[1][face_index(counts, 1, i, j + 1, k)],
+            aperture[2][face_index(counts, 2, i, j, k + 1)],
+        ];
+        // Domain-boundary faces keep their level-set aperture (their open part is inflow,
+        // outlet or wall by the boundary conditions), so the closure is the same formula.
+        let b = [
+            (lo[0] - hi[0]) * h2,
+            (lo[1] - hi[1]) * h2,
+            (lo[2] - hi[2]) * h2,
+        ];
+        let bn = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+        if bn <= 1e-12 * h2 {
+            continue;
+        }
+        let normal = [-b[0] / bn, -b[1] / bn, -b[2] / bn];
+        let (centroid, wall_point) = match cc {
+            Some(cc) => (cc.centroid, cc.wall_point),
+            None => {
+                let mut p = [0.0; 3];
+                let mut m = 0.0;
+                for a in 0..3 {
+                    if lo[a] == 0.0 {
+                        p[a] -= 0.5 * h;
+                        m += 1.0;
+                    }
+                    if hi[a] == 0.0 {
+                        p[a] += 0.5 * h;
+                        m += 1.0;
+                    }
+                }
+                if m == 0.0 {
+                    continue;
+                }
+                ([0.0; 3], p)
+            }
+        };
+        let d = (centroid[0] - wall_point[0]) * normal[0]
+            + (centroid[1] - wall_point[1]) * normal[1]
+            + (centroid[2] - wall_point[2]) * normal[2];
+        cut_slot[c] = cut.len() as u32;
+        cut.push(CutCell {
+            cell: c,
+            wall_area: bn,
+            normal,
+            centroid,
+            wall_point,
+            wall_distance: d.max(1e-3 * h),
+        });
+    }
+    (cut, cut_slot)
 }
 
 /// Face index for `axis` in a grid of `counts` cells (see the module doc).

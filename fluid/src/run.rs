@@ -4,7 +4,7 @@
 //! beta*u_p for t_k + dt_f and advances) or standalone with the case's fixed particle phase.
 //! Writes monitors (CSV), VTK fields and checkpoints; resumes from a checkpoint.
 
-use crate::case::FluidCase;
+use crate::case::{FixedBedCase, FluidCase};
 use crate::error::{FluidError, Result};
 use crate::monitors::{MonitorFiles, Monitors};
 use crate::output::{read_checkpoint, write_checkpoint, write_vtk};
@@ -153,39 +153,8 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let start = Instant::now();
     let start_step = solver.state.step;
     let fixed = case.fixed_bed.clone();
-    let mut session = match &opts.run {
-        Some(r) => {
-            let mut cfg = SessionConfig::new(r);
-            cfg.peer_timeout = opts.peer_timeout;
-            let grid = CouplingGrid::new(
-                solver.geom.origin,
-                solver.geom.dx,
-                solver.geom.counts,
-                solver.geom.kappa.clone(),
-            )?;
-            let s = Session::connect_fluid(&cfg, &grid)?;
-            eprintln!("fluid: connected as the fluid side of run '{r}', {n} cells");
-            Some(s)
-        }
-        None => None,
-    };
-    // Standalone particle fields.
-    let (fe, fb, fu) = match &fixed {
-        Some(f) => (
-            vec![f.eps_g; n],
-            vec![f.beta; n],
-            [
-                vec![f.beta * f.u_p[0]; n],
-                vec![f.beta * f.u_p[1]; n],
-                vec![f.beta * f.u_p[2]; n],
-            ],
-        ),
-        None => (
-            vec![1.0; n],
-            vec![0.0; n],
-            [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
-        ),
-    };
+    let mut session = connect(opts, &solver)?;
+    let (fe, fb, fu) = standalone_fields(fixed.as_ref(), n);
     if session.is_none() && opts.resume.is_none() {
         solver.set_eps(&fe)?;
     }
@@ -271,6 +240,50 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         s.shutdown()?;
     }
     Ok(summary(&solver, start_step, start))
+}
+
+/// The coupling session of a coupled run (`opts.run`), connected as the fluid side on the
+/// solver's grid; `None` for a standalone run.
+fn connect(opts: &RunOptions, solver: &Solver) -> Result<Option<Session>> {
+    let Some(r) = &opts.run else {
+        return Ok(None);
+    };
+    let mut cfg = SessionConfig::new(r);
+    cfg.peer_timeout = opts.peer_timeout;
+    let grid = CouplingGrid::new(
+        solver.geom.origin,
+        solver.geom.dx,
+        solver.geom.counts,
+        solver.geom.kappa.clone(),
+    )?;
+    let s = Session::connect_fluid(&cfg, &grid)?;
+    let n = solver.geom.n_cells();
+    eprintln!("fluid: connected as the fluid side of run '{r}', {n} cells");
+    Ok(Some(s))
+}
+
+/// Standalone particle fields of `n` cells: eps_g, beta and beta u_p of the case's fixed bed,
+/// or none (eps_g = 1, beta = 0).
+fn standalone_fields(
+    fixed: Option<&FixedBedCase>,
+    n: usize,
+) -> (Vec<f64>, Vec<f64>, [Vec<f64>; 3]) {
+    match fixed {
+        Some(f) => (
+            vec![f.eps_g; n],
+            vec![f.beta; n],
+            [
+                vec![f.beta * f.u_p[0]; n],
+                vec![f.beta * f.u_p[1]; n],
+                vec![f.beta * f.u_p[2]; n],
+            ],
+        ),
+        None => (
+            vec![1.0; n],
+            vec![0.0; n],
+            [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+        ),
+    }
 }
 
 /// Writes `checkpoint/step_K.bin` of the current step K and prunes the older ones.

@@ -12,7 +12,8 @@
 //! vanishes where eps is uniform.) Unknowns: cell-centred velocity `u` (3 components), cell
 //! pressure `p`, and the face-normal velocity `U_f` that carries the fluxes.
 //!
-//! One step `t -> t + dt` (eps^n -> eps^{n+1} given, beta, beta u_p given):
+//! One step `t -> t + dt` (eps^n -> eps^{n+1} given, beta, beta u_p given; the code is in
+//! [`crate::step`], one named, timed stage a file):
 //! 1. Explicit rate `D` of each velocity component: advection in the non-conservative flux form
 //!    `-(1/(kappa V eps)) sum_f F_f (u_f - u_c)` with the face fluxes `F_f = eps_f a_f A U_f` of
 //!    the previous step (free-stream preserving for any eps; it equals the conservative form
@@ -311,6 +312,23 @@ pub struct Solver {
     pub(crate) work: Workspace,
 }
 
+/// Runs `f(row, j, k, rows)` on each x-row (`j`, `k`) of the three cell fields `o` of a grid of
+/// `counts` cells, the rows in parallel, `rows` the row's `nx` entries of each field.
+#[inline(always)]
+pub(crate) fn par_rows3(
+    counts: [usize; 3],
+    o: [&mut [f64]; 3],
+    f: impl Fn(usize, usize, usize, [&mut [f64]; 3]) + Sync + Send,
+) {
+    let [nx, ny, _] = counts;
+    let [o0, o1, o2] = o;
+    o0.par_chunks_mut(nx)
+        .zip(o1.par_chunks_mut(nx))
+        .zip(o2.par_chunks_mut(nx))
+        .enumerate()
+        .for_each(|(row, ((o0, o1), o2))| f(row, row % ny, row / ny, [o0, o1, o2]));
+}
+
 #[inline]
 pub(crate) fn tangential(a: usize) -> (usize, usize) {
     match a {
@@ -522,6 +540,44 @@ impl Solver {
     #[inline]
     pub(crate) fn is_degenerate_periodic(&self, axis: usize) -> bool {
         self.periodic[axis] && self.geom.counts[axis] == 1
+    }
+
+    /// Calls `f(axis, side, face, aperture, sign, neighbour)` for each open face (aperture > 0)
+    /// of the cell `ijk`, the axes in order and the low side first, skipping a periodic axis of
+    /// one cell; `sign` is the outward direction (-1 low, +1 high), `neighbour` as
+    /// [`Solver::neighbour`].
+    #[inline(always)]
+    pub(crate) fn for_open_faces(
+        &self,
+        ijk: [usize; 3],
+        mut f: impl FnMut(usize, usize, usize, f64, f64, Option<usize>),
+    ) {
+        for a in 0..3 {
+            if self.is_degenerate_periodic(a) {
+                continue;
+            }
+            for side in 0..2 {
+                let face = self.face_of(ijk, a, side);
+                let ap = self.geom.aperture[a][face];
+                if ap == 0.0 {
+                    continue;
+                }
+                let sign = if side == 1 { 1.0 } else { -1.0 };
+                f(a, side, face, ap, sign, self.neighbour(ijk, a, side));
+            }
+        }
+    }
+
+    /// Offset of cell `c`'s value point from its centre (m): a cut cell's centroid offset, 0
+    /// elsewhere.
+    #[inline]
+    pub(crate) fn value_offset(&self, c: usize) -> [f64; 3] {
+        let sl = self.geom.cut_slot[c];
+        if sl == u32::MAX {
+            [0.0; 3]
+        } else {
+            self.geom.cut[sl as usize].centroid
+        }
     }
 
     /// Cell gradient of the pressure (Pa/m), component `axis`, all cells (0 in covered cells).

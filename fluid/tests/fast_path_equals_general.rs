@@ -25,6 +25,7 @@
 
 use fluid::geometry::{Geometry, LevelSet};
 use fluid::solver::{Advection, Boundaries, FaceBc, FluidParams, Limiter, Solver};
+use fluid::step::paths::ViscousTerms;
 use fluid::step::Path;
 
 const N: [usize; 3] = [16, 10, 14];
@@ -184,12 +185,19 @@ fn continuity_fast_equals_general() {
     assert_bitwise("continuity residual", &fast, &general);
 }
 
-#[test]
-fn viscous_explicit_fast_equals_general() {
+/// The solver, the end-of-step eps and the "viscous" stage's outputs by the fast and the
+/// general path, the viscous term implicit or not.
+fn viscous_both(implicit: bool) -> (Solver, Vec<f64>, ViscousTerms, ViscousTerms) {
     let s = solver();
     let e = eps_new(&s);
-    let fast = s.viscous_terms_by(&e, false, Path::Fast);
-    let general = s.viscous_terms_by(&e, false, Path::General);
+    let fast = s.viscous_terms_by(&e, implicit, Path::Fast);
+    let general = s.viscous_terms_by(&e, implicit, Path::General);
+    (s, e, fast, general)
+}
+
+#[test]
+fn viscous_explicit_fast_equals_general() {
+    let (_, _, fast, general) = viscous_both(false);
     for m in 0..3 {
         assert_bitwise(&format!("lambda {m}"), &fast.lambda[m], &general.lambda[m]);
         assert_bitwise(&format!("rate {m}"), &fast.rate[m], &general.rate[m]);
@@ -198,10 +206,7 @@ fn viscous_explicit_fast_equals_general() {
 
 #[test]
 fn viscous_implicit_fast_equals_general_to_rounding() {
-    let s = solver();
-    let e = eps_new(&s);
-    let fast = s.viscous_terms_by(&e, true, Path::Fast);
-    let general = s.viscous_terms_by(&e, true, Path::General);
+    let (s, e, fast, general) = viscous_both(true);
     let [nx, ny, nz] = N;
     let nu = s.params.viscosity / s.params.density;
     let (area, vol) = (DX * DX, DX * DX * DX);

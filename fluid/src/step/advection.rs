@@ -8,9 +8,8 @@
 //! face indices from strides and unchecked reads.
 
 use super::Path;
-use crate::solver::{Advection, FaceBc, Limiter, Solver};
+use crate::solver::{par_rows3, Advection, FaceBc, Limiter, Solver};
 use crate::workspace::Field3;
-use rayon::prelude::*;
 
 impl Solver {
     /// Advective rate of each component of `u` (m/s^2), all cells (0 in covered cells):
@@ -40,49 +39,45 @@ impl Solver {
         }
         assert!(out.iter().all(|v| v.len() == n));
         let [o0, o1, o2] = out;
-        o0.par_chunks_mut(nx)
-            .zip(o1.par_chunks_mut(nx))
-            .zip(o2.par_chunks_mut(nx))
-            .enumerate()
-            .for_each(|(row, ((o0, o1), o2))| {
-                let (j, k) = (row % ny, row / ny);
-                for i in 0..nx {
-                    let c = i + nx * row;
-                    let kap = g.kappa[c];
-                    if kap == 0.0 {
-                        (o0[i], o1[i], o2[i]) = (0.0, 0.0, 0.0);
-                        continue;
-                    }
-                    let ijk = [i, j, k];
-                    let ec = eps_new[c];
-                    let uc = [u[0][c], u[1][c], u[2][c]];
-                    let interior = path == Path::Fast
-                        && i >= 2
-                        && i + 2 < nx
-                        && j >= 2
-                        && j + 2 < ny
-                        && k >= 2
-                        && k + 2 < nz;
-                    let mut adv = if interior {
-                        // SAFETY: 2 <= i, j, k and i + 2 < nx etc. (`interior`); the lengths of
-                        // u, eps, kappa, apertures and face velocities are asserted above.
-                        unsafe { self.advection_interior(u, c, ijk, uc) }
-                    } else {
-                        self.advection_general(u, c, ijk, ec, uc)
-                    };
-                    let q = self.wall_in_slot[c];
-                    if q != u32::MAX {
-                        let w = &self.boundaries.wall_inflows[q as usize];
-                        for m in 0..3 {
-                            adv[m] += -w.flow * (w.velocity[m] - uc[m]);
-                        }
-                    }
-                    let s = -1.0 / (ec * kap * vol);
-                    o0[i] = s * adv[0];
-                    o1[i] = s * adv[1];
-                    o2[i] = s * adv[2];
+        let rows = [o0.as_mut_slice(), o1.as_mut_slice(), o2.as_mut_slice()];
+        par_rows3(g.counts, rows, |row, j, k, [o0, o1, o2]| {
+            for i in 0..nx {
+                let c = i + nx * row;
+                let kap = g.kappa[c];
+                if kap == 0.0 {
+                    (o0[i], o1[i], o2[i]) = (0.0, 0.0, 0.0);
+                    continue;
                 }
-            });
+                let ijk = [i, j, k];
+                let ec = eps_new[c];
+                let uc = [u[0][c], u[1][c], u[2][c]];
+                let interior = path == Path::Fast
+                    && i >= 2
+                    && i + 2 < nx
+                    && j >= 2
+                    && j + 2 < ny
+                    && k >= 2
+                    && k + 2 < nz;
+                let mut adv = if interior {
+                    // SAFETY: 2 <= i, j, k and i + 2 < nx etc. (`interior`); the lengths of
+                    // u, eps, kappa, apertures and face velocities are asserted above.
+                    unsafe { self.advection_interior(u, c, ijk, uc) }
+                } else {
+                    self.advection_general(u, c, ijk, ec, uc)
+                };
+                let q = self.wall_in_slot[c];
+                if q != u32::MAX {
+                    let w = &self.boundaries.wall_inflows[q as usize];
+                    for m in 0..3 {
+                        adv[m] += -w.flow * (w.velocity[m] - uc[m]);
+                    }
+                }
+                let s = -1.0 / (ec * kap * vol);
+                o0[i] = s * adv[0];
+                o1[i] = s * adv[1];
+                o2[i] = s * adv[2];
+            }
+        });
     }
 
     /// Fast path of [`Solver::advection_rate`]: the face sum `sum_f F_f (u_f - u_c)` of the
@@ -165,50 +160,37 @@ impl Solver {
         let lim = self.limiter();
         let full = |c: usize| g.kappa[c] == 1.0;
         let mut adv = [0.0; 3];
-        for a in 0..3 {
-            if self.is_degenerate_periodic(a) {
-                continue;
-            }
-            for side in 0..2 {
-                let f = self.face_of(ijk, a, side);
-                let ap = g.aperture[a][f];
-                if ap == 0.0 {
-                    continue;
-                }
-                let sign = if side == 1 { 1.0 } else { -1.0 };
-                match self.neighbour(ijk, a, side) {
-                    Some(nb) => {
-                        let ef = 0.5 * (eps_old[c] + eps_old[nb]);
-                        let fout = sign * ef * ap * area * uf[a][f];
-                        let far = match lim {
-                            Some(_) if full(c) && full(nb) => {
-                                if fout > 0.0 {
-                                    self.neighbour(ijk, a, 1 - side)
-                                } else if fout < 0.0 {
-                                    let q = [nb % nx, (nb / nx) % ny, nb / (nx * ny)];
-                                    self.neighbour(q, a, side)
-                                } else {
-                                    None
-                                }
-                            }
-                            _ => None,
+        self.for_open_faces(ijk, |a, side, f, ap, sign, nb| match nb {
+            Some(nb) => {
+                let ef = 0.5 * (eps_old[c] + eps_old[nb]);
+                let fout = sign * ef * ap * area * uf[a][f];
+                let far = match lim {
+                    Some(_) if full(c) && full(nb) => {
+                        if fout > 0.0 {
+                            self.neighbour(ijk, a, 1 - side)
+                        } else if fout < 0.0 {
+                            let q = [nb % nx, (nb / nx) % ny, nb / (nx * ny)];
+                            self.neighbour(q, a, side)
+                        } else {
+                            None
                         }
-                        .filter(|&m| full(m));
-                        face_advection(lim, fout, far, |m, q| u[m][q], &uc, nb, &mut adv);
                     }
-                    None => {
-                        if let FaceBc::Inflow(us) = self.bc(a, side, ijk) {
-                            let ub = -sign * us / ec;
-                            let fout = -us * ap * area;
-                            for m in 0..3 {
-                                let uw = if m == a { ub } else { 0.0 };
-                                adv[m] += fout * (uw - uc[m]);
-                            }
-                        }
+                    _ => None,
+                }
+                .filter(|&m| full(m));
+                face_advection(lim, fout, far, |m, q| u[m][q], &uc, nb, &mut adv);
+            }
+            None => {
+                if let FaceBc::Inflow(us) = self.bc(a, side, ijk) {
+                    let ub = -sign * us / ec;
+                    let fout = -us * ap * area;
+                    for m in 0..3 {
+                        let uw = if m == a { ub } else { 0.0 };
+                        adv[m] += fout * (uw - uc[m]);
                     }
                 }
             }
-        }
+        });
         adv
     }
 

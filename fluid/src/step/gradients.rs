@@ -5,7 +5,7 @@
 //! terms in the same order as the general path.
 
 use super::Path;
-use crate::solver::{offset_cell, FaceBc, Solver};
+use crate::solver::{offset_cell, par_rows3, FaceBc, Solver};
 use crate::workspace::Field3;
 use rayon::prelude::*;
 
@@ -101,24 +101,18 @@ impl Solver {
     ) {
         let g = &self.geom;
         let [nx, ny, nz] = g.counts;
-        let [o0, o1, o2] = o;
-        o0.par_chunks_mut(nx)
-            .zip(o1.par_chunks_mut(nx))
-            .zip(o2.par_chunks_mut(nx))
-            .enumerate()
-            .for_each(|(row, ((o0, o1), o2))| {
-                let (j, k) = (row % ny, row / ny);
-                let row_inside = path == Path::Fast && j > 0 && j + 1 < ny && k > 0 && k + 1 < nz;
-                for i in 0..nx {
-                    let c = i + nx * row;
-                    let gr = if g.kappa[c] == 0.0 {
-                        None
-                    } else {
-                        Some(self.cell_gradient3(x, c, [i, j, k], row_inside))
-                    };
-                    sink(i, c, gr, [&mut o0[i], &mut o1[i], &mut o2[i]]);
-                }
-            });
+        par_rows3(g.counts, o, |row, j, k, [o0, o1, o2]| {
+            let row_inside = path == Path::Fast && j > 0 && j + 1 < ny && k > 0 && k + 1 < nz;
+            for i in 0..nx {
+                let c = i + nx * row;
+                let gr = if g.kappa[c] == 0.0 {
+                    None
+                } else {
+                    Some(self.cell_gradient3(x, c, [i, j, k], row_inside))
+                };
+                sink(i, c, gr, [&mut o0[i], &mut o1[i], &mut o2[i]]);
+            }
+        });
     }
 
     /// The three components of [`Solver::cell_gradient`] of `x` in one pass over the grid
@@ -150,8 +144,6 @@ impl Solver {
         g
     }
 
-    /// The implicit viscous operator of a step of `dt` (s) (see [`crate::viscous`]): the face
-
     /// Least-squares gradient of each velocity component at cell `c` (1/s): fit of
     /// `u_m - u_c = grad u . (x_m - x_c)` over the active cells of the 3x3x3 neighbourhood (values at
     /// the cut cells' centroids) and, in a cut cell, the wall point with the wall velocity; weights
@@ -161,14 +153,7 @@ impl Solver {
         let g = &self.geom;
         let [nx, ny, _] = g.counts;
         let ijk = [c % nx, (c / nx) % ny, c / (nx * ny)];
-        let off = |m: usize| -> [f64; 3] {
-            let sl = g.cut_slot[m];
-            if sl == u32::MAX {
-                [0.0; 3]
-            } else {
-                g.cut[sl as usize].centroid
-            }
-        };
+        let off = |m: usize| self.value_offset(m);
         let oc = off(c);
         let mut mm = [[0.0; 3]; 3];
         let mut rr = [[0.0; 3]; 3];

@@ -34,6 +34,18 @@ struct CellTerms {
     plain: bool,
 }
 
+/// The fluid cell a kernel works on.
+struct CellAt {
+    /// Linear index.
+    c: usize,
+    /// Grid position.
+    ijk: [usize; 3],
+    /// Its eps (end of step).
+    ec: f64,
+    /// Its velocity `u^n` (m/s).
+    uc: [f64; 3],
+}
+
 /// Inputs of the stage shared by all cells.
 struct Inputs<'a> {
     eps_new: &'a [f64],
@@ -106,10 +118,16 @@ impl Solver {
                         && k > 0
                         && k + 1 < nz
                         && self.band_slot[c] == u32::MAX;
+                    let at = CellAt {
+                        c,
+                        ijk: [i, j, k],
+                        ec,
+                        uc,
+                    };
                     let mut t = if interior {
-                        self.viscous_interior(&inp, c, [i, j, k], ec, uc)
+                        self.viscous_interior(&inp, &at)
                     } else {
-                        self.viscous_general(&inp, c, [i, j, k], ec, uc)
+                        self.viscous_general(&inp, &at)
                     };
                     self.wall_terms(c, &mut t);
                     let kv = kap * vol;
@@ -147,14 +165,8 @@ impl Solver {
     /// cell on either side of any face, so no centroid offsets and no boundary faces; the same
     /// terms as the general path.
     #[inline(always)]
-    fn viscous_interior(
-        &self,
-        inp: &Inputs<'_>,
-        c: usize,
-        ijk: [usize; 3],
-        ec: f64,
-        uc: [f64; 3],
-    ) -> CellTerms {
+    fn viscous_interior(&self, inp: &Inputs<'_>, at: &CellAt) -> CellTerms {
+        let (c, ijk, ec, uc) = (at.c, at.ijk, at.ec, at.uc);
         let g = &self.geom;
         let [nx, ny, _] = g.counts;
         let [i, j, k] = ijk;
@@ -191,54 +203,35 @@ impl Solver {
 
     /// General path of [`Solver::viscous_terms`]: any fluid cell; viscous fluxes between the
     /// value points (centroids of cut cells), domain walls and inflows as implicit terms.
-    fn viscous_general(
-        &self,
-        inp: &Inputs<'_>,
-        c: usize,
-        ijk: [usize; 3],
-        ec: f64,
-        uc: [f64; 3],
-    ) -> CellTerms {
+    fn viscous_general(&self, inp: &Inputs<'_>, at: &CellAt) -> CellTerms {
+        let (ijk, ec) = (at.ijk, at.ec);
         let g = &self.geom;
         let dx = g.dx;
         let area = dx * dx;
         let nu = self.params.viscosity / self.params.density;
         let mut t = CellTerms::default();
-        for a in 0..3 {
-            if self.is_degenerate_periodic(a) {
-                continue;
-            }
-            for side in 0..2 {
-                let f = self.face_of(ijk, a, side);
-                let ap = g.aperture[a][f];
-                if ap == 0.0 {
-                    continue;
-                }
-                let sign = if side == 1 { 1.0 } else { -1.0 };
-                match self.neighbour(ijk, a, side) {
-                    Some(nb) => self.viscous_face(inp, &mut t, c, nb, a, sign, ap, ec, uc),
-                    None => match self.bc(a, side, ijk) {
-                        FaceBc::Wall => {
-                            for m in 0..3 {
-                                if m != a {
-                                    t.la[m] += nu * ap * area / (0.5 * dx);
-                                }
-                            }
+        self.for_open_faces(ijk, |a, side, _, ap, sign, nb| match nb {
+            Some(nb) => self.viscous_face(inp, &mut t, at, nb, a, sign, ap),
+            None => match self.bc(a, side, ijk) {
+                FaceBc::Wall => {
+                    for m in 0..3 {
+                        if m != a {
+                            t.la[m] += nu * ap * area / (0.5 * dx);
                         }
-                        FaceBc::Inflow(us) => {
-                            let ub = -sign * us / ec;
-                            for m in 0..3 {
-                                let uw = if m == a { ub } else { 0.0 };
-                                let l = nu * ap * area / (0.5 * dx);
-                                t.la[m] += l;
-                                t.lu[m] += l * uw;
-                            }
-                        }
-                        FaceBc::Slip | FaceBc::Outlet | FaceBc::Periodic => {}
-                    },
+                    }
                 }
-            }
-        }
+                FaceBc::Inflow(us) => {
+                    let ub = -sign * us / ec;
+                    for m in 0..3 {
+                        let uw = if m == a { ub } else { 0.0 };
+                        let l = nu * ap * area / (0.5 * dx);
+                        t.la[m] += l;
+                        t.lu[m] += l * uw;
+                    }
+                }
+                FaceBc::Slip | FaceBc::Outlet | FaceBc::Periodic => {}
+            },
+        });
         t
     }
 
@@ -251,25 +244,16 @@ impl Solver {
         &self,
         inp: &Inputs<'_>,
         t: &mut CellTerms,
-        c: usize,
+        at: &CellAt,
         nb: usize,
         a: usize,
         sign: f64,
         ap: f64,
-        ec: f64,
-        uc: [f64; 3],
     ) {
-        let g = &self.geom;
-        let dx = g.dx;
+        let (c, ec, uc) = (at.c, at.ec, at.uc);
+        let dx = self.geom.dx;
         let area = dx * dx;
-        let offset = |c: usize| -> [f64; 3] {
-            let sl = g.cut_slot[c];
-            if sl == u32::MAX {
-                [0.0; 3]
-            } else {
-                g.cut[sl as usize].centroid
-            }
-        };
+        let offset = |c: usize| self.value_offset(c);
         let efn = 0.5 * (ec + inp.eps_c(self, nb));
         let (oc, on) = (offset(c), offset(nb));
         let shifted = oc != [0.0; 3] || on != [0.0; 3];
@@ -343,14 +327,7 @@ impl Solver {
         let nu = self.params.viscosity / rho;
         let eps = pf.eps_g;
         let eps_c = |c: usize| if g.kappa[c] > 0.0 { eps[c] } else { 1.0 };
-        let offset = |c: usize, a: usize| -> f64 {
-            let sl = g.cut_slot[c];
-            if sl == u32::MAX {
-                0.0
-            } else {
-                g.cut[sl as usize].centroid[a]
-            }
-        };
+        let offset = |c: usize, a: usize| self.value_offset(c)[a];
         for a in 0..3 {
             let mut fc = g.counts;
             fc[a] += 1;
