@@ -10,7 +10,7 @@
 //! * [`monitors`] - pressure tap, inlet/outlet pressure and flows as CSV.
 //! * [`output`] - VTK field files and checkpoints.
 //! * [`poisson`] - multigrid-preconditioned CG for the pressure equation.
-//! * [`profile`] - wall time per phase of the solver step.
+//! * [`profile`] - time per stage of the solver step ([`mod@step`]).
 //! * [`run`] - the fluid process (coupled via the `coupling` Session, or standalone).
 //! * [`solver`] - Model A gas equations, boundary conditions, the solver state and time step.
 //! * [`mod@step`] - the time step as named, timed stages (one file each).
