@@ -12,7 +12,8 @@
 //! vanishes where eps is uniform.) Unknowns: cell-centred velocity `u` (3 components), cell
 //! pressure `p`, and the face-normal velocity `U_f` that carries the fluxes.
 //!
-//! One step `t -> t + dt` (eps^n -> eps^{n+1} given, beta, beta u_p given):
+//! One step `t -> t + dt` (eps^n -> eps^{n+1} given, beta, beta u_p given; the code is in
+//! [`crate::step`], one named, timed stage a file):
 //! 1. Explicit rate `D` of each velocity component: advection in the non-conservative flux form
 //!    `-(1/(kappa V eps)) sum_f F_f (u_f - u_c)` with the face fluxes `F_f = eps_f a_f A U_f` of
 //!    the previous step (free-stream preserving for any eps; it equals the conservative form
@@ -62,12 +63,12 @@
 //! the ambient value. Here rho is constant; the jets carry the right volume flow, not the right
 //! momentum density at the nozzle.
 
-use crate::error::{out_of_range, FluidError, Result};
+use crate::error::{out_of_range, Result};
 use crate::geometry::{face_index, Geometry};
 use crate::poisson::{Poisson, SolveStats};
-use crate::profile::{Lap, PhaseTimes};
-use crate::viscous::{Operator, ViscousMode};
-use crate::workspace::{fit, Field3, RedistUpdate, Workspace};
+use crate::profile::PhaseTimes;
+use crate::viscous::ViscousMode;
+use crate::workspace::Workspace;
 use rayon::prelude::*;
 
 /// Kind of a domain side (or of one boundary face).
@@ -155,24 +156,6 @@ impl Advection {
         match self {
             Advection::Upwind => 1.0,
             Advection::Tvd(_) => 2.0,
-        }
-    }
-}
-
-/// `0.5 psi(a/b) b`: the limited increment from the upwind cell's value to its face value, with
-/// `a` the difference upwind of the cell (`u_C - u_U`) and `b` the downwind one (`u_D - u_C`);
-/// 0 at extrema (`a b <= 0`).
-#[inline]
-fn limited(l: Limiter, a: f64, b: f64) -> f64 {
-    if a * b <= 0.0 {
-        return 0.0;
-    }
-    match l {
-        Limiter::VanLeer => a * b / (a + b),
-        Limiter::Minmod => 0.5 * if a.abs() < b.abs() { a } else { b },
-        Limiter::Koren => {
-            let (aa, bb) = (a.abs(), b.abs());
-            0.5 * b.signum() * (2.0 * aa).min((aa + 2.0 * bb) / 3.0).min(2.0 * bb)
         }
     }
 }
@@ -307,28 +290,47 @@ pub struct Solver {
     pub viscous: ViscousMode,
     /// Condition of each boundary face: `face_bc[axis][side][u + n_t1 * v]` with `(u, v)` the
     /// tangential indices in increasing axis order.
-    face_bc: [[Vec<FaceBc>; 2]; 3],
+    pub(crate) face_bc: [[Vec<FaceBc>; 2]; 3],
     /// Wall inflow per cell: index into `boundaries.wall_inflows` or u32::MAX.
-    wall_in_slot: Vec<u32>,
+    pub(crate) wall_in_slot: Vec<u32>,
     /// Cells that are cut (0 < kappa < 1), for the redistribution.
-    small: Vec<usize>,
+    pub(crate) small: Vec<usize>,
     /// Cells that are cut or touch a cut cell through a face: where the velocity gradient is
     /// reconstructed (least squares) for the viscous fluxes; `band_slot[c]` indexes it.
-    band: Vec<usize>,
-    band_slot: Vec<u32>,
-    periodic: [bool; 3],
+    pub(crate) band: Vec<usize>,
+    /// Slot of each cell in `band` (u32::MAX outside it).
+    pub(crate) band_slot: Vec<u32>,
+    /// Whether each axis is periodic.
+    pub(crate) periodic: [bool; 3],
     /// Time per phase of [`Solver::step`] (s; wall clock, or CPU time where its `cpu_clock` is
     /// set), accumulated since the solver was built or the caller reset it, for profiling.
     pub phase_times: PhaseTimes,
     /// The pressure operator of the last step, reused while its face coefficients are unchanged
     /// (fixed dt, no drag change).
-    poisson: Option<Poisson>,
+    pub(crate) poisson: Option<Poisson>,
     /// Work arrays of the step, kept between steps (not part of the state or checkpoints).
-    work: Workspace,
+    pub(crate) work: Workspace,
+}
+
+/// Runs `f(row, j, k, rows)` on each x-row (`j`, `k`) of the three cell fields `o` of a grid of
+/// `counts` cells, the rows in parallel, `rows` the row's `nx` entries of each field.
+#[inline(always)]
+pub(crate) fn par_rows3(
+    counts: [usize; 3],
+    o: [&mut [f64]; 3],
+    f: impl Fn(usize, usize, usize, [&mut [f64]; 3]) + Sync + Send,
+) {
+    let [nx, ny, _] = counts;
+    let [o0, o1, o2] = o;
+    o0.par_chunks_mut(nx)
+        .zip(o1.par_chunks_mut(nx))
+        .zip(o2.par_chunks_mut(nx))
+        .enumerate()
+        .for_each(|(row, ((o0, o1), o2))| f(row, row % ny, row / ny, [o0, o1, o2]));
 }
 
 #[inline]
-fn tangential(a: usize) -> (usize, usize) {
+pub(crate) fn tangential(a: usize) -> (usize, usize) {
     match a {
         0 => (1, 2),
         1 => (0, 2),
@@ -494,7 +496,7 @@ impl Solver {
         Ok(())
     }
 
-    fn bc(&self, axis: usize, side: usize, ijk: [usize; 3]) -> FaceBc {
+    pub(crate) fn bc(&self, axis: usize, side: usize, ijk: [usize; 3]) -> FaceBc {
         let (t1, t2) = tangential(axis);
         self.face_bc[axis][side][ijk[t1] + self.geom.counts[t1] * ijk[t2]]
     }
@@ -502,7 +504,7 @@ impl Solver {
     /// Cell index of the neighbour of `ijk` across its `side` face along `axis` (with periodic
     /// wrap), or `None` at a non-periodic domain side.
     #[inline]
-    fn neighbour(&self, ijk: [usize; 3], axis: usize, side: usize) -> Option<usize> {
+    pub(crate) fn neighbour(&self, ijk: [usize; 3], axis: usize, side: usize) -> Option<usize> {
         let n = self.geom.counts;
         let mut q = ijk;
         if side == 0 {
@@ -527,7 +529,7 @@ impl Solver {
 
     /// Face index of the `side` face of cell `ijk` along `axis`.
     #[inline]
-    fn face_of(&self, ijk: [usize; 3], axis: usize, side: usize) -> usize {
+    pub(crate) fn face_of(&self, ijk: [usize; 3], axis: usize, side: usize) -> usize {
         let mut q = ijk;
         q[axis] += side;
         face_index(self.geom.counts, axis, q[0], q[1], q[2])
@@ -536,246 +538,51 @@ impl Solver {
     /// Whether the `side` face of `ijk` along `axis` is a periodic boundary face with a single
     /// cell along the axis (no coupling).
     #[inline]
-    fn is_degenerate_periodic(&self, axis: usize) -> bool {
+    pub(crate) fn is_degenerate_periodic(&self, axis: usize) -> bool {
         self.periodic[axis] && self.geom.counts[axis] == 1
     }
 
-    /// Cell gradient of `x` (component `axis`) at cell `c`: aperture-weighted mean of the
-    /// face-normal differences over the faces that carry pressure (interior open faces and
-    /// outlet faces with x = 0 there).
-    fn cell_gradient(&self, x: &[f64], c: usize, ijk: [usize; 3], axis: usize) -> f64 {
-        let dx = self.geom.dx;
-        let (mut s, mut w) = (0.0, 0.0);
-        for side in 0..2 {
-            if self.is_degenerate_periodic(axis) {
-                break;
-            }
-            let f = self.face_of(ijk, axis, side);
-            let ap = self.geom.aperture[axis][f];
-            if ap == 0.0 {
+    /// Calls `f(axis, side, face, aperture, sign, neighbour)` for each open face (aperture > 0)
+    /// of the cell `ijk`, the axes in order and the low side first, skipping a periodic axis of
+    /// one cell; `sign` is the outward direction (-1 low, +1 high), `neighbour` as
+    /// [`Solver::neighbour`].
+    #[inline(always)]
+    pub(crate) fn for_open_faces(
+        &self,
+        ijk: [usize; 3],
+        mut f: impl FnMut(usize, usize, usize, f64, f64, Option<usize>),
+    ) {
+        for a in 0..3 {
+            if self.is_degenerate_periodic(a) {
                 continue;
             }
-            let g = match self.neighbour(ijk, axis, side) {
-                Some(nb) => {
-                    if side == 1 {
-                        (x[nb] - x[c]) / dx
-                    } else {
-                        (x[c] - x[nb]) / dx
-                    }
+            for side in 0..2 {
+                let face = self.face_of(ijk, a, side);
+                let ap = self.geom.aperture[a][face];
+                if ap == 0.0 {
+                    continue;
                 }
-                None => match self.bc(axis, side, ijk) {
-                    FaceBc::Outlet => {
-                        if side == 1 {
-                            -x[c] / (0.5 * dx)
-                        } else {
-                            x[c] / (0.5 * dx)
-                        }
-                    }
-                    _ => continue,
-                },
-            };
-            s += ap * g;
-            w += ap;
+                let sign = if side == 1 { 1.0 } else { -1.0 };
+                f(a, side, face, ap, sign, self.neighbour(ijk, a, side));
+            }
         }
-        if w > 0.0 {
-            s / w
+    }
+
+    /// Offset of cell `c`'s value point from its centre (m): a cut cell's centroid offset, 0
+    /// elsewhere.
+    #[inline]
+    pub(crate) fn value_offset(&self, c: usize) -> [f64; 3] {
+        let sl = self.geom.cut_slot[c];
+        if sl == u32::MAX {
+            [0.0; 3]
         } else {
-            0.0
+            self.geom.cut[sl as usize].centroid
         }
     }
 
     /// Cell gradient of the pressure (Pa/m), component `axis`, all cells (0 in covered cells).
     pub fn pressure_gradient(&self, axis: usize) -> Vec<f64> {
         self.gradient_of(&self.state.p, axis)
-    }
-
-    /// The three components of [`Solver::cell_gradient`] of `x` at the fluid cell `c` =
-    /// `(i, j, k)`; `row_inside`: `0 < j < ny - 1` and `0 < k < nz - 1`, where the interior
-    /// cells take the same face terms from strides.
-    #[inline(always)]
-    fn cell_gradient3(&self, x: &[f64], c: usize, ijk: [usize; 3], row_inside: bool) -> [f64; 3] {
-        let g = &self.geom;
-        let [nx, ny, _] = g.counts;
-        let [i, j, k] = ijk;
-        let dx = g.dx;
-        let mut out = [0.0; 3];
-        if row_inside && i > 0 && i + 1 < nx {
-            let st = [1, nx, nx * ny];
-            let fl = [i + (nx + 1) * (j + ny * k), i + nx * (j + (ny + 1) * k), c];
-            for (a, o) in out.iter_mut().enumerate() {
-                let f = fl[a];
-                let (apl, aph) = (g.aperture[a][f], g.aperture[a][f + st[a]]);
-                let (mut s, mut w) = (0.0, 0.0);
-                if apl != 0.0 {
-                    s += apl * ((x[c] - x[c - st[a]]) / dx);
-                    w += apl;
-                }
-                if aph != 0.0 {
-                    s += aph * ((x[c + st[a]] - x[c]) / dx);
-                    w += aph;
-                }
-                *o = if w > 0.0 { s / w } else { 0.0 };
-            }
-        } else {
-            for (a, o) in out.iter_mut().enumerate() {
-                *o = self.cell_gradient(x, c, ijk, a);
-            }
-        }
-        out
-    }
-
-    /// For each cell `c` (position `i` in its row), calls `sink(i, c, grad x, out)` with the
-    /// three components of [`Solver::cell_gradient`] (`None` in covered cells) and the cell's
-    /// entries of the three vectors `o`, the rows in parallel.
-    fn for_gradient3(
-        &self,
-        x: &[f64],
-        o: [&mut [f64]; 3],
-        sink: impl Fn(usize, usize, Option<[f64; 3]>, [&mut f64; 3]) + Sync,
-    ) {
-        let g = &self.geom;
-        let [nx, ny, nz] = g.counts;
-        let [o0, o1, o2] = o;
-        o0.par_chunks_mut(nx)
-            .zip(o1.par_chunks_mut(nx))
-            .zip(o2.par_chunks_mut(nx))
-            .enumerate()
-            .for_each(|(row, ((o0, o1), o2))| {
-                let (j, k) = (row % ny, row / ny);
-                let row_inside = j > 0 && j + 1 < ny && k > 0 && k + 1 < nz;
-                for i in 0..nx {
-                    let c = i + nx * row;
-                    let gr = if g.kappa[c] == 0.0 {
-                        None
-                    } else {
-                        Some(self.cell_gradient3(x, c, [i, j, k], row_inside))
-                    };
-                    sink(i, c, gr, [&mut o0[i], &mut o1[i], &mut o2[i]]);
-                }
-            });
-    }
-
-    /// The three components of [`Solver::cell_gradient`] of `x` in one pass over the grid
-    /// (0 in covered cells).
-    /// Written into `out` (each of `x`'s length).
-    fn gradient3(&self, x: &[f64], out: &mut Field3) {
-        let [o0, o1, o2] = out;
-        self.for_gradient3(x, [o0, o1, o2], |_, _, gr, o| {
-            let gr = gr.unwrap_or([0.0; 3]);
-            for (v, gv) in o.into_iter().zip(gr) {
-                *v = gv;
-            }
-        });
-    }
-
-    fn gradient_of(&self, x: &[f64], axis: usize) -> Vec<f64> {
-        let [nx, ny, _] = self.geom.counts;
-        let mut g = vec![0.0; x.len()];
-        g.par_chunks_mut(nx).enumerate().for_each(|(row, gr)| {
-            let (j, k) = (row % ny, row / ny);
-            for (i, v) in gr.iter_mut().enumerate() {
-                let c = i + nx * row;
-                if self.geom.kappa[c] > 0.0 {
-                    *v = self.cell_gradient(x, c, [i, j, k], axis);
-                }
-            }
-        });
-        g
-    }
-
-    /// The implicit viscous operator of a step of `dt` (s) (see [`crate::viscous`]): the face
-    /// weights `W_f = dt nu eps_f a_f A / |delta|` (m^3) into `weights` and, per component, the
-    /// diagonal `eps_c kappa_c V a_c + sum_f W_f` into `diag` (1 in covered cells), with
-    /// `a_c = 1 + dt beta / (eps rho) + dt lam_c` the predictor's diagonal without viscosity.
-    fn implicit_viscous_operator(
-        &self,
-        dt: f64,
-        pf: &ParticleFields<'_>,
-        lam: &Field3,
-        weights: &mut Field3,
-        diag: &mut Field3,
-    ) {
-        let g = &self.geom;
-        let [nx, ny, _] = g.counts;
-        let dx = g.dx;
-        let (area, vol) = (dx * dx, dx * dx * dx);
-        let rho = self.params.density;
-        let nu = self.params.viscosity / rho;
-        let eps = pf.eps_g;
-        let eps_c = |c: usize| if g.kappa[c] > 0.0 { eps[c] } else { 1.0 };
-        let offset = |c: usize, a: usize| -> f64 {
-            let sl = g.cut_slot[c];
-            if sl == u32::MAX {
-                0.0
-            } else {
-                g.cut[sl as usize].centroid[a]
-            }
-        };
-        for a in 0..3 {
-            let mut fc = g.counts;
-            fc[a] += 1;
-            let (fx, fy) = (fc[0], fc[1]);
-            fit(&mut weights[a], fc.iter().product());
-            let n_a = g.counts[a];
-            let periodic = self.periodic[a];
-            let degenerate = self.is_degenerate_periodic(a);
-            weights[a]
-                .par_chunks_mut(fx)
-                .enumerate()
-                .for_each(|(r, wr)| {
-                    let (q1, q2) = (r % fy, r / fy);
-                    for (i, w) in wr.iter_mut().enumerate() {
-                        *w = 0.0;
-                        let q = [i, q1, q2];
-                        let f = fx * r + i;
-                        let ap = g.aperture[a][f];
-                        if ap == 0.0 || degenerate || (!periodic && (q[a] == 0 || q[a] == n_a)) {
-                            continue;
-                        }
-                        // the cells on either side (a periodic axis' end faces join n-1 and 0)
-                        let (mut l, mut h) = (q, q);
-                        l[a] = if q[a] == 0 { n_a - 1 } else { q[a] - 1 };
-                        if q[a] == n_a {
-                            h[a] = 0;
-                        }
-                        let (cl, ch) = (
-                            l[0] + nx * (l[1] + ny * l[2]),
-                            h[0] + nx * (h[1] + ny * h[2]),
-                        );
-                        if g.kappa[cl] == 0.0 || g.kappa[ch] == 0.0 {
-                            continue;
-                        }
-                        let efn = 0.5 * (eps_c(cl) + eps_c(ch));
-                        let delta = (dx + offset(ch, a) - offset(cl, a)).abs().max(0.5 * dx);
-                        *w = dt * nu * efn * ap * area / delta;
-                    }
-                });
-        }
-        let strides = [1, nx, nx * ny];
-        let weights = &*weights;
-        for m in 0..3 {
-            fit(&mut diag[m], g.n_cells());
-            let l = &lam[m];
-            diag[m].par_iter_mut().enumerate().for_each(|(c, d)| {
-                if g.kappa[c] == 0.0 {
-                    *d = 1.0;
-                    return;
-                }
-                let (i, row) = (c % nx, c / nx);
-                let fl = [
-                    i + (nx + 1) * row,
-                    i + nx * (row % ny + (ny + 1) * (row / ny)),
-                    c,
-                ];
-                let e = eps[c];
-                let a_c = 1.0 + dt * pf.beta[c] / (e * rho) + dt * l[c];
-                let mut s = e * g.kappa[c] * vol * a_c;
-                for a in 0..3 {
-                    s += weights[a][fl[a]] + weights[a][fl[a] + strides[a]];
-                }
-                *d = s;
-            });
-        }
     }
 
     /// Stable time step for the current velocities (s): the positivity limit of the explicit
@@ -872,54 +679,6 @@ impl Solver {
         dt.min(self.params.dt_max)
     }
 
-    /// Checks the particle fields: lengths, eps_g in (0, 1] and beta >= 0 in fluid cells, all
-    /// finite.
-    fn check_particles(&self, pf: &ParticleFields<'_>) -> Result<()> {
-        let n = self.geom.n_cells();
-        for (name, len) in [
-            ("eps_g", pf.eps_g.len()),
-            ("beta", pf.beta.len()),
-            ("beta_up x", pf.beta_up[0].len()),
-            ("beta_up y", pf.beta_up[1].len()),
-            ("beta_up z", pf.beta_up[2].len()),
-        ] {
-            if len != n {
-                return Err(out_of_range(
-                    format!("length of {name}"),
-                    len as f64,
-                    format!("{n} (cells)"),
-                ));
-            }
-        }
-        let bad = (0..n).into_par_iter().find_first(|&c| {
-            self.geom.kappa[c] > 0.0
-                && !(pf.eps_g[c] > 0.0
-                    && pf.eps_g[c] <= 1.0
-                    && pf.beta[c] >= 0.0
-                    && pf.beta[c].is_finite()
-                    && pf.beta_up.iter().all(|b| b[c].is_finite()))
-        });
-        if let Some(c) = bad {
-            let (field, value, allowed) = if !(pf.eps_g[c] > 0.0 && pf.eps_g[c] <= 1.0) {
-                ("eps_g", pf.eps_g[c], "(0, 1]")
-            } else if !(pf.beta[c] >= 0.0 && pf.beta[c].is_finite()) {
-                ("beta", pf.beta[c], ">= 0 and finite")
-            } else {
-                ("beta_up", f64::NAN, "finite")
-            };
-            let [nx, ny, _] = self.geom.counts;
-            return Err(FluidError::BadParticleField {
-                field,
-                cell: c,
-                ijk: [c % nx, (c / nx) % ny, c / (nx * ny)],
-                step: self.state.step,
-                value,
-                allowed,
-            });
-        }
-        Ok(())
-    }
-
     /// Sets the gas volume fraction of the current state (e.g. the first particle fields before
     /// the first step, so that d(eps)/dt of that step is 0).
     ///
@@ -962,1023 +721,6 @@ impl Solver {
         self.work = ws;
         out
     }
-
-    fn step_with(
-        &mut self,
-        dt: f64,
-        pf: &ParticleFields<'_>,
-        ws: &mut Workspace,
-    ) -> Result<StepStats> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(out_of_range("dt (s)", dt, "finite and > 0"));
-        }
-        let mut lap = Lap::start(self.phase_times.cpu_clock);
-        let mut pt = self.phase_times;
-        let cached_poisson = self.poisson.take();
-        self.check_particles(pf)?;
-        pt.checks += lap.lap();
-        let g = &self.geom;
-        let [nx, ny, nz] = g.counts;
-        let n = g.n_cells();
-        ws.fit(n, [0, 1, 2].map(|a| self.state.uf[a].len()));
-        let dx = g.dx;
-        let area = dx * dx;
-        let vol = dx * dx * dx;
-        let rho = self.params.density;
-        let nu = self.params.viscosity / rho;
-        let eps_new = pf.eps_g;
-        let eps_old = &self.state.eps;
-        let eps_c = |c: usize| if g.kappa[c] > 0.0 { eps_new[c] } else { 1.0 };
-        let implicit = self
-            .viscous
-            .implicit(dt, 6.0 * nu / (dx * dx), self.params.cfl);
-        let mut viscous_iterations = 0u64;
-        // Face eps (new) for interior faces: mean of the two cells.
-        self.gradient3(&self.state.p, &mut ws.gp);
-        let gp = &ws.gp;
-        // Velocity gradients in the near-wall band (explicit, from u^n).
-        self.band
-            .par_iter()
-            .map(|&c| self.ls_gradient(c))
-            .collect_into_vec(&mut ws.band_grad);
-        let band_grad = &ws.band_grad;
-        pt.gradients += lap.lap();
-        let offset = |c: usize| -> [f64; 3] {
-            let sl = g.cut_slot[c];
-            if sl == u32::MAX {
-                [0.0; 3]
-            } else {
-                g.cut[sl as usize].centroid
-            }
-        };
-        // 1. viscous explicit rates and implicit wall coefficients (the advective rate follows).
-        {
-            let st = &self.state;
-            let [l0, l1, l2] = &mut ws.lam;
-            let [m0, m1, m2] = &mut ws.lamu;
-            l0.par_chunks_mut(nx)
-                .zip(l1.par_chunks_mut(nx))
-                .zip(l2.par_chunks_mut(nx))
-                .zip(m0.par_chunks_mut(nx))
-                .zip(m1.par_chunks_mut(nx))
-                .zip(m2.par_chunks_mut(nx))
-                .enumerate()
-                .for_each(|(row, (((((l0, l1), l2), m0), m1), m2))| {
-                    let (j, k) = (row % ny, row / ny);
-                    for i in 0..nx {
-                        let c = i + nx * row;
-                        let kap = g.kappa[c];
-                        if kap == 0.0 {
-                            for l in [&mut *l0, &mut *l1, &mut *l2, &mut *m0, &mut *m1, &mut *m2] {
-                                l[i] = 0.0;
-                            }
-                            continue;
-                        }
-                        let ijk = [i, j, k];
-                        let ec = eps_c(c);
-                        let uc = [st.u[0][c], st.u[1][c], st.u[2][c]];
-                        let mut vis = [0.0; 3];
-                        let mut la = [0.0; 3];
-                        let mut lu = [0.0; 3];
-                        // sum of the viscous face coefficients (m^3/s), for the point-implicit diagonal
-                        let mut vdiag = 0.0;
-                        // the compact part of `vis` (the implicit mode's operator): without the
-                        // cut cells' transverse-offset corrections (implicit mode, general path)
-                        let mut compact = [0.0; 3];
-                        let mut plain = false;
-                        if i > 0
-                            && i + 1 < nx
-                            && j > 0
-                            && j + 1 < ny
-                            && k > 0
-                            && k + 1 < nz
-                            && self.band_slot[c] == u32::MAX
-                        {
-                            // Interior cell away from the walls: no cut cell on either side of
-                            // any face, so no centroid offsets and no boundary faces; the same
-                            // terms as the general path below.
-                            plain = true;
-                            let strides = [1, nx, nx * ny];
-                            let fl = [i + (nx + 1) * row, i + nx * (j + (ny + 1) * k), c];
-                            for a in 0..3 {
-                                for side in 0..2 {
-                                    let (f, nb) = if side == 1 {
-                                        (fl[a] + strides[a], c + strides[a])
-                                    } else {
-                                        (fl[a], c - strides[a])
-                                    };
-                                    let ap = g.aperture[a][f];
-                                    if ap == 0.0 {
-                                        continue;
-                                    }
-                                    let efn = 0.5 * (ec + eps_c(nb));
-                                    for m in 0..3 {
-                                        let du = st.u[m][nb] - uc[m];
-                                        vis[m] += efn * ap * area * (du / dx);
-                                    }
-                                    vdiag += efn * ap * area / dx;
-                                }
-                            }
-                        } else {
-                            for a in 0..3 {
-                                if self.is_degenerate_periodic(a) {
-                                    continue;
-                                }
-                                for side in 0..2 {
-                                    let f = self.face_of(ijk, a, side);
-                                    let ap = g.aperture[a][f];
-                                    if ap == 0.0 {
-                                        continue;
-                                    }
-                                    let sign = if side == 1 { 1.0 } else { -1.0 };
-                                    match self.neighbour(ijk, a, side) {
-                                        Some(nb) => {
-                                            let efn = 0.5 * (ec + eps_c(nb));
-                                            // Viscous flux between the value points (centroids of
-                                            // cut cells): the difference along the axis, corrected
-                                            // for the transverse offset with the mean band gradient.
-                                            let (oc, on) = (offset(c), offset(nb));
-                                            let shifted = oc != [0.0; 3] || on != [0.0; 3];
-                                            let mut delta =
-                                                [on[0] - oc[0], on[1] - oc[1], on[2] - oc[2]];
-                                            delta[a] += sign * dx;
-                                            delta[a] = sign * delta[a].abs().max(0.5 * dx);
-                                            for m in 0..3 {
-                                                let du = st.u[m][nb] - uc[m];
-                                                let dn = if shifted {
-                                                    let gc =
-                                                        &band_grad[self.band_slot[c] as usize][m];
-                                                    let gn =
-                                                        &band_grad[self.band_slot[nb] as usize][m];
-                                                    let mut corr = 0.0;
-                                                    for b in 0..3 {
-                                                        if b != a {
-                                                            corr +=
-                                                                delta[b] * 0.5 * (gc[b] + gn[b]);
-                                                        }
-                                                    }
-                                                    sign * (du - corr) / delta[a]
-                                                } else {
-                                                    du / dx
-                                                };
-                                                vis[m] += efn * ap * area * dn;
-                                                if implicit {
-                                                    compact[m] +=
-                                                        efn * ap * area * du / delta[a].abs();
-                                                }
-                                            }
-                                            vdiag += efn * ap * area / delta[a].abs();
-                                        }
-                                        None => match self.bc(a, side, ijk) {
-                                            FaceBc::Wall => {
-                                                for m in 0..3 {
-                                                    if m != a {
-                                                        la[m] += nu * ap * area / (0.5 * dx);
-                                                    }
-                                                }
-                                            }
-                                            FaceBc::Inflow(us) => {
-                                                let ub = -sign * us / ec;
-                                                for m in 0..3 {
-                                                    let uw = if m == a { ub } else { 0.0 };
-                                                    let l = nu * ap * area / (0.5 * dx);
-                                                    la[m] += l;
-                                                    lu[m] += l * uw;
-                                                }
-                                            }
-                                            FaceBc::Slip | FaceBc::Outlet | FaceBc::Periodic => {}
-                                        },
-                                    }
-                                }
-                            }
-                        }
-                        let slot = g.cut_slot[c];
-                        if slot != u32::MAX {
-                            let cc = &g.cut[slot as usize];
-                            let l = nu * cc.wall_area / cc.wall_distance;
-                            let q = self.wall_in_slot[c];
-                            let uw = if q != u32::MAX {
-                                self.boundaries.wall_inflows[q as usize].velocity
-                            } else {
-                                [0.0; 3]
-                            };
-                            for m in 0..3 {
-                                la[m] += l;
-                                lu[m] += l * uw[m];
-                            }
-                        }
-                        let kv = kap * vol;
-                        let out = [
-                            (&mut *l0, &mut *m0),
-                            (&mut *l1, &mut *m1),
-                            (&mut *l2, &mut *m2),
-                        ];
-                        // Cut cells: the cell's own share of the viscous fluxes is taken implicitly
-                        // (point-implicit diagonal; the steady discretisation is unchanged), so small
-                        // cells need no viscous step limit.
-                        // Implicit mode: the compact part goes to the solve, the corrections stay
-                        // explicit.
-                        let vd = if kap < 1.0 && !implicit {
-                            nu * vdiag / ec
-                        } else {
-                            0.0
-                        };
-                        for (m, (l, mu)) in out.into_iter().enumerate() {
-                            // what stays explicit: everything, or (implicit) the offset corrections,
-                            // none away from cut cells
-                            let explicit = match (implicit, plain) {
-                                (false, _) => vis[m],
-                                (true, true) => 0.0,
-                                (true, false) => vis[m] - compact[m],
-                            };
-                            l[i] = (la[m] + vd) / kv;
-                            mu[i] = (lu[m] + nu * explicit / ec + vd * uc[m]) / kv;
-                        }
-                    }
-                });
-        }
-        if implicit {
-            self.implicit_viscous_operator(dt, pf, &ws.lam, &mut ws.vis_weights, &mut ws.vis_diag);
-        }
-        pt.viscous += lap.lap();
-        // 3. predictor for a given advective rate `r` (redistributed), from u^n.
-        // Writes the predicted velocities into `us` and the coefficients into `dcoef`.
-        let (lam, lamu) = (&ws.lam, &ws.lamu);
-        let (vis_rhs, vis_corr, cg) = (&mut ws.vis_rhs, &mut ws.vis_corr, &mut ws.cg);
-        let (mut stage, mut viscous_solves) = (0usize, 0u64);
-        let (vis_weights, vis_diag) = (&ws.vis_weights, &ws.vis_diag);
-        let mut predict = |rate: &Field3, us: &mut Field3, dcoef: &mut Field3| -> Result<()> {
-            for m in 0..3 {
-                let gm = self.params.gravity[m];
-                let (u0, r, l, lu, gpm, bu) = (
-                    &self.state.u[m],
-                    &rate[m],
-                    &lam[m],
-                    &lamu[m],
-                    &gp[m],
-                    pf.beta_up[m],
-                );
-                us[m]
-                    .par_iter_mut()
-                    .zip(dcoef[m].par_iter_mut())
-                    .enumerate()
-                    .for_each(|(c, (u, d))| {
-                        if g.kappa[c] == 0.0 {
-                            (*u, *d) = (0.0, 0.0);
-                            return;
-                        }
-                        let e = eps_new[c];
-                        let a = 1.0 + dt * pf.beta[c] / (e * rho) + dt * l[c];
-                        *u = (u0[c] + dt * (r[c] + gm + bu[c] / (e * rho) + lu[c] - gpm[c] / rho))
-                            / a;
-                        *d = dt / (rho * a);
-                    });
-                if implicit {
-                    // right-hand side eps_c kappa_c V a_c u_c^explicit; the initial guess is
-                    // the explicit value plus, after the first stage, that stage's implicit
-                    // correction (the stages' right-hand sides differ by dt times half the
-                    // change of the advective rate)
-                    let n = us[m].len();
-                    fit(vis_rhs, n);
-                    fit(&mut vis_corr[m], n);
-                    let first = stage == 0;
-                    vis_rhs
-                        .par_iter_mut()
-                        .zip(us[m].par_iter_mut().zip(vis_corr[m].par_iter()))
-                        .enumerate()
-                        .for_each(|(c, (b, (u, corr)))| {
-                            let e = eps_new[c];
-                            let a = 1.0 + dt * pf.beta[c] / (e * rho) + dt * l[c];
-                            *b = e * g.kappa[c] * vol * a * *u;
-                            if !first {
-                                *u += corr;
-                            }
-                        });
-                    let operator = Operator {
-                        counts: g.counts,
-                        weights: vis_weights,
-                        diag: &vis_diag[m],
-                    };
-                    let it = operator.solve(m, vis_rhs, &mut us[m], cg)?;
-                    viscous_iterations += it as u64;
-                    viscous_solves += 1;
-                    vis_corr[m]
-                        .par_iter_mut()
-                        .zip(us[m].par_iter().zip(vis_rhs.par_iter()))
-                        .enumerate()
-                        .for_each(|(c, (corr, (u, b)))| {
-                            let e = eps_new[c];
-                            let a = 1.0 + dt * pf.beta[c] / (e * rho) + dt * l[c];
-                            let kv = g.kappa[c] * vol;
-                            *corr = if kv > 0.0 { u - b / (e * kv * a) } else { 0.0 };
-                        });
-                }
-            }
-            stage += 1;
-            Ok(())
-        };
-        // 2. advective rate, with flux redistribution in the cut cells (the viscous and wall
-        // terms are not redistributed: redistribution would change their steady state, which
-        // measured first order instead of second in the tilted-channel test; their stiffness in
-        // small cells is taken by the point-implicit diagonal instead). TVD: Heun's method on the
-        // advective rate, the second evaluation at the first predictor (face fluxes frozen).
-        let (rate, rate2, updates) = (&mut ws.rate, &mut ws.rate2, &mut ws.updates);
-        let (us, dcoef) = (&mut ws.us, &mut ws.dcoef);
-        self.advection_rate(&self.state.u, eps_new, rate);
-        pt.advection += lap.lap();
-        self.redistribute(rate, updates);
-        pt.redistribution += lap.lap();
-        match self.advection {
-            Advection::Upwind => predict(rate, us, dcoef)?,
-            Advection::Tvd(_) => {
-                // first predictor u1 in `us`, then the final one over it
-                predict(rate, us, dcoef)?;
-                pt.predictor += lap.lap();
-                self.advection_rate(us, eps_new, rate2);
-                pt.advection += lap.lap();
-                self.redistribute(rate2, updates);
-                for (r2, r1) in rate2.iter_mut().zip(rate.iter()) {
-                    r2.par_iter_mut()
-                        .zip(r1.par_iter())
-                        .for_each(|(b, a)| *b = 0.5 * (*a + *b));
-                }
-                pt.redistribution += lap.lap();
-                predict(rate2, us, dcoef)?;
-            }
-        }
-        let (us, dcoef) = (&*us, &*dcoef);
-        pt.viscous_iterations += viscous_iterations;
-        pt.viscous_solves += viscous_solves;
-        pt.implicit_viscous_steps += implicit as u64;
-        pt.predictor += lap.lap();
-        // 4. predicted face velocities and Poisson coefficients.
-        let (uhat, w, dface) = (&mut ws.uhat, &mut ws.w, &mut ws.dface);
-        for a in 0..3 {
-            let mut fc = g.counts;
-            fc[a] += 1;
-            let (fx, fy) = (fc[0], fc[1]);
-            let p = &self.state.p;
-            let face = |f: usize, q: [usize; 3], uh: &mut f64, wf: &mut f64, df: &mut f64| {
-                let ap = g.aperture[a][f];
-                if ap == 0.0 {
-                    return;
-                }
-                let nfa = g.counts[a];
-                if self.is_degenerate_periodic(a) {
-                    return;
-                }
-                // cells on either side
-                let hi_cell = if q[a] < nfa {
-                    Some(q)
-                } else if self.periodic[a] {
-                    return; // face n is an alias of face 0 on a periodic axis
-                } else {
-                    None
-                };
-                let lo_cell = if q[a] > 0 {
-                    let mut l = q;
-                    l[a] -= 1;
-                    Some(l)
-                } else if self.periodic[a] {
-                    let mut l = q;
-                    l[a] = nfa - 1;
-                    Some(l)
-                } else {
-                    None
-                };
-                let idx = |v: [usize; 3]| v[0] + nx * (v[1] + ny * v[2]);
-                match (lo_cell, hi_cell) {
-                    (Some(l), Some(r)) => {
-                        let (cl, cr) = (idx(l), idx(r));
-                        let ul = us[a][cl] + dcoef[a][cl] * gp[a][cl];
-                        let ur = us[a][cr] + dcoef[a][cr] * gp[a][cr];
-                        let d = 0.5 * (dcoef[a][cl] + dcoef[a][cr]);
-                        *uh = 0.5 * (ul + ur) - d * (p[cr] - p[cl]) / dx;
-                        *df = d;
-                        *wf = 0.5 * (eps_new[cl] + eps_new[cr]) * ap * area * d / dx;
-                    }
-                    (Some(l), None) | (None, Some(l)) => {
-                        let side = if hi_cell.is_none() { 1 } else { 0 };
-                        let c = idx(l);
-                        let sign = if side == 1 { 1.0 } else { -1.0 };
-                        match self.bc(a, side, l) {
-                            FaceBc::Inflow(v) => *uh = -sign * v / eps_new[c],
-                            FaceBc::Outlet => {
-                                let d = dcoef[a][c];
-                                let grad = sign * (0.0 - p[c]) / (0.5 * dx);
-                                *uh = us[a][c] + d * gp[a][c] - d * grad;
-                                *df = d;
-                                *wf = eps_new[c] * ap * area * d / (0.5 * dx);
-                            }
-                            _ => *uh = 0.0,
-                        }
-                    }
-                    (None, None) => {}
-                }
-            };
-            // one task per row of faces along x (face indices from the row, no divisions)
-            uhat[a]
-                .par_chunks_mut(fx)
-                .zip(w[a].par_chunks_mut(fx))
-                .zip(dface[a].par_chunks_mut(fx))
-                .enumerate()
-                .for_each(|(r, ((uh, wf), df))| {
-                    let (q1, q2) = (r % fy, r / fy);
-                    for i in 0..fx {
-                        // faces that `face` leaves alone are 0
-                        (uh[i], wf[i], df[i]) = (0.0, 0.0, 0.0);
-                        face(fx * r + i, [i, q1, q2], &mut uh[i], &mut wf[i], &mut df[i]);
-                    }
-                });
-        }
-        pt.faces += lap.lap();
-        // 5. right-hand side and projection.
-        let b = &mut ws.b;
-        self.mass_balance(uhat, eps_new, eps_old, dt, b);
-        b.par_iter_mut().for_each(|v| *v = -*v);
-        let mut poisson = match cached_poisson {
-            Some(p) if p.has_coefficients(w) => p,
-            old => {
-                // the new hierarchy takes `w`; the old one's coefficients become the buffer
-                let spare = old.map(Poisson::into_coefficients).unwrap_or_default();
-                Poisson::new(g.counts, self.periodic, std::mem::replace(w, spare))?
-            }
-        };
-        poisson.tolerance = self.params.pressure_tolerance;
-        let phi = &mut ws.phi;
-        phi.par_iter_mut().for_each(|v| *v = 0.0);
-        pt.pressure_setup += lap.lap();
-        let stats = poisson.solve_with(b, phi, &mut ws.solve)?;
-        pt.pressure_solve += lap.lap();
-        pt.pressure_iterations += stats.iterations as u64;
-        // corrections
-        for a in 0..3 {
-            let mut fc = g.counts;
-            fc[a] += 1;
-            let (fx, fy) = (fc[0], fc[1]);
-            let nfa = g.counts[a];
-            let periodic = self.periodic[a];
-            let uh = &uhat[a];
-            let dfa = &dface[a];
-            let phi: &[f64] = phi;
-            let correct = |f: usize, q: [usize; 3], uf: &mut f64| {
-                let idx = |v: [usize; 3]| v[0] + nx * (v[1] + ny * v[2]);
-                if dfa[f] == 0.0 {
-                    *uf = uh[f];
-                    return;
-                }
-                let grad = if q[a] == 0 && !periodic {
-                    (phi[idx(q)] - 0.0) / (0.5 * dx)
-                } else if q[a] == nfa && !periodic {
-                    let mut l = q;
-                    l[a] -= 1;
-                    (0.0 - phi[idx(l)]) / (0.5 * dx)
-                } else {
-                    let mut l = q;
-                    if q[a] == 0 {
-                        l[a] = nfa - 1;
-                    } else {
-                        l[a] -= 1;
-                    }
-                    (phi[idx(q)] - phi[idx(l)]) / dx
-                };
-                *uf = uh[f] - dfa[f] * grad;
-            };
-            self.state.uf[a]
-                .par_chunks_mut(fx)
-                .enumerate()
-                .for_each(|(r, ufr)| {
-                    let (q1, q2) = (r % fy, r / fy);
-                    for (i, uf) in ufr.iter_mut().enumerate() {
-                        correct(fx * r + i, [i, q1, q2], uf);
-                    }
-                });
-            if periodic && nfa > 1 {
-                // keep the alias face n equal to face 0
-                let (t1, t2) = tangential(a);
-                for v in 0..g.counts[t2] {
-                    for u in 0..g.counts[t1] {
-                        let mut q0 = [0usize; 3];
-                        q0[t1] = u;
-                        q0[t2] = v;
-                        let mut q1 = q0;
-                        q1[a] = nfa;
-                        let f0 = face_index(g.counts, a, q0[0], q0[1], q0[2]);
-                        let f1 = face_index(g.counts, a, q1[0], q1[1], q1[2]);
-                        self.state.uf[a][f1] = self.state.uf[a][f0];
-                    }
-                }
-            }
-        }
-        // cell velocities u = u* - d grad phi (covered cells 0), the gradient taken per cell
-        let mut u_new = std::mem::take(&mut self.state.u);
-        {
-            let [u0, u1, u2] = &mut u_new;
-            self.for_gradient3(phi, [u0, u1, u2], |_, c, gphi, o| {
-                for (m, v) in o.into_iter().enumerate() {
-                    *v = match gphi {
-                        Some(gp) => us[m][c] - dcoef[m][c] * gp[m],
-                        None => 0.0,
-                    };
-                }
-            });
-        }
-        self.state.u = u_new;
-        self.state
-            .p
-            .par_iter_mut()
-            .zip(phi.par_iter())
-            .for_each(|(p, f)| *p += f);
-        pt.correction += lap.lap();
-        let res = &mut ws.b;
-        self.mass_balance(&self.state.uf, eps_new, &self.state.eps, dt, res);
-        let res_max = res.par_iter().map(|v| v.abs()).reduce(|| 0.0, f64::max);
-        let flux_max = (0..3)
-            .map(|a| {
-                self.state.uf[a]
-                    .par_iter()
-                    .map(|v| v.abs())
-                    .reduce(|| 0.0, f64::max)
-            })
-            .fold(0.0, f64::max)
-            * area;
-        let cont = if flux_max > 0.0 {
-            res_max / flux_max
-        } else {
-            res_max
-        };
-        self.state.eps.copy_from_slice(eps_new);
-        self.state.t += dt;
-        self.state.step += 1;
-        // finiteness and continuity check
-        let bad = (0..n).into_par_iter().find_first(|&c| {
-            !(self.state.p[c].is_finite()
-                && self.state.u[0][c].is_finite()
-                && self.state.u[1][c].is_finite()
-                && self.state.u[2][c].is_finite())
-        });
-        if let Some(c) = bad {
-            return Err(FluidError::NonFinite {
-                field: if self.state.p[c].is_finite() {
-                    "u_g"
-                } else {
-                    "p"
-                },
-                cell: c,
-                ijk: [c % nx, (c / nx) % ny, c / (nx * ny)],
-                step: self.state.step,
-                t: self.state.t,
-            });
-        }
-        let _ = nz;
-        pt.diagnostics += lap.lap();
-        pt.steps += 1;
-        self.phase_times = pt;
-        self.poisson = Some(poisson);
-        Ok(StepStats {
-            dt,
-            pressure: stats,
-            continuity_residual: cont,
-        })
-    }
-
-    /// Advective rate of each component of `u` (m/s^2), all cells (0 in covered cells):
-    /// `-(1/(kappa V eps_c)) sum_f F_f (u_f - u_c)` with the outward face fluxes
-    /// `F_f = eps_f a_f A U_f` of the current face field (`eps_f` from the state's eps, `eps_c`
-    /// from `eps_new`), inflow faces and wall inflows at their boundary values. Face value
-    /// `u_f`: the upwind cell's value (upwind), or that plus the limited increment
-    /// `0.5 psi(r) (u_D - u_C)` (TVD) where the upwind cell C, the downwind cell D and the far-upwind
-    /// cell U behind C along the face normal are all whole fluid cells (kappa = 1); a face whose
-    /// stencil holds a cut or covered cell or reaches the domain side takes the upwind value.
-    ///
-    /// Written into `out` (cell-sized).
-    fn advection_rate(&self, u: &Field3, eps_new: &[f64], out: &mut Field3) {
-        let g = &self.geom;
-        let [nx, ny, _] = g.counts;
-        let n = g.n_cells();
-        let area = g.dx * g.dx;
-        let vol = area * g.dx;
-        let eps_old = &self.state.eps;
-        let uf = &self.state.uf;
-        let lim = match self.advection {
-            Advection::Upwind => None,
-            Advection::Tvd(l) => Some(l),
-        };
-        let full = |c: usize| g.kappa[c] == 1.0;
-        let nz = g.counts[2];
-        // the lengths the unchecked reads of the interior path rely on
-        assert!(u.iter().all(|v| v.len() == n) && eps_old.len() == n && g.kappa.len() == n);
-        for a in 0..3 {
-            let mut fc = g.counts;
-            fc[a] += 1;
-            let nf: usize = fc.iter().product();
-            assert!(g.aperture[a].len() == nf && uf[a].len() == nf);
-        }
-        assert!(out.iter().all(|v| v.len() == n));
-        let [o0, o1, o2] = out;
-        o0.par_chunks_mut(nx)
-            .zip(o1.par_chunks_mut(nx))
-            .zip(o2.par_chunks_mut(nx))
-            .enumerate()
-            .for_each(|(row, ((o0, o1), o2))| {
-                let (j, k) = (row % ny, row / ny);
-                for i in 0..nx {
-                    let c = i + nx * row;
-                    let kap = g.kappa[c];
-                    if kap == 0.0 {
-                        (o0[i], o1[i], o2[i]) = (0.0, 0.0, 0.0);
-                        continue;
-                    }
-                    let ijk = [i, j, k];
-                    let ec = eps_new[c];
-                    let uc = [u[0][c], u[1][c], u[2][c]];
-                    let mut adv = [0.0; 3];
-                    if i >= 2 && i + 2 < nx && j >= 2 && j + 2 < ny && k >= 2 && k + 2 < nz {
-                        // Interior cell (the two-cell TVD stencil lies inside the grid, no wrap):
-                        // the same face terms as the general path below, in the same order,
-                        // with the neighbour and face indices from strides.
-                        let st = [1, nx, nx * ny];
-                        let fl = [i + (nx + 1) * (j + ny * k), i + nx * (j + (ny + 1) * k), c];
-                        let fh = [fl[0] + 1, fl[1] + nx, fl[2] + nx * ny];
-                        let tvd_c = lim.is_some() && full(c);
-                        // SAFETY (all unchecked reads below): 2 <= i, j, k and i + 2 < nx etc., so
-                        // the cells c +- st, c +- 2 st lie in the grid (cell vectors of length n,
-                        // asserted above) and the faces fl, fh in their axis's face range
-                        // (aperture and uf lengths asserted above).
-                        let uq = |m: usize, q: usize| unsafe { *u[m].get_unchecked(q) };
-                        let fullq = |q: usize| unsafe { *g.kappa.get_unchecked(q) } == 1.0;
-                        for a in 0..3 {
-                            for side in 0..2 {
-                                let f = if side == 1 { fh[a] } else { fl[a] };
-                                let ap = unsafe { *g.aperture[a].get_unchecked(f) };
-                                if ap == 0.0 {
-                                    continue;
-                                }
-                                let (sign, nb) = if side == 1 {
-                                    (1.0, c + st[a])
-                                } else {
-                                    (-1.0, c - st[a])
-                                };
-                                let ef = 0.5
-                                    * unsafe {
-                                        eps_old.get_unchecked(c) + eps_old.get_unchecked(nb)
-                                    };
-                                let fout =
-                                    sign * ef * ap * area * unsafe { uf[a].get_unchecked(f) };
-                                let far = if tvd_c && fullq(nb) {
-                                    if fout > 0.0 {
-                                        // behind c, away from the face
-                                        Some(if side == 1 { c - st[a] } else { c + st[a] })
-                                    } else if fout < 0.0 {
-                                        // behind nb, away from the face
-                                        Some(if side == 1 { nb + st[a] } else { nb - st[a] })
-                                    } else {
-                                        None
-                                    }
-                                } else {
-                                    None
-                                }
-                                .filter(|&m| fullq(m));
-                                face_advection(lim, fout, far, uq, &uc, nb, &mut adv);
-                            }
-                        }
-                    } else {
-                        for a in 0..3 {
-                            if self.is_degenerate_periodic(a) {
-                                continue;
-                            }
-                            for side in 0..2 {
-                                let f = self.face_of(ijk, a, side);
-                                let ap = g.aperture[a][f];
-                                if ap == 0.0 {
-                                    continue;
-                                }
-                                let sign = if side == 1 { 1.0 } else { -1.0 };
-                                match self.neighbour(ijk, a, side) {
-                                    Some(nb) => {
-                                        let ef = 0.5 * (eps_old[c] + eps_old[nb]);
-                                        let fout = sign * ef * ap * area * uf[a][f];
-                                        let far = match lim {
-                                            Some(_) if full(c) && full(nb) => {
-                                                if fout > 0.0 {
-                                                    self.neighbour(ijk, a, 1 - side)
-                                                } else if fout < 0.0 {
-                                                    let q =
-                                                        [nb % nx, (nb / nx) % ny, nb / (nx * ny)];
-                                                    self.neighbour(q, a, side)
-                                                } else {
-                                                    None
-                                                }
-                                            }
-                                            _ => None,
-                                        }
-                                        .filter(|&m| full(m));
-                                        face_advection(
-                                            lim,
-                                            fout,
-                                            far,
-                                            |m, q| u[m][q],
-                                            &uc,
-                                            nb,
-                                            &mut adv,
-                                        );
-                                    }
-                                    None => {
-                                        if let FaceBc::Inflow(us) = self.bc(a, side, ijk) {
-                                            let ub = -sign * us / ec;
-                                            let fout = -us * ap * area;
-                                            for m in 0..3 {
-                                                let uw = if m == a { ub } else { 0.0 };
-                                                adv[m] += fout * (uw - uc[m]);
-                                            }
-                                        }
-                                    }
-                                }
-                            }
-                        }
-                    }
-                    let q = self.wall_in_slot[c];
-                    if q != u32::MAX {
-                        let w = &self.boundaries.wall_inflows[q as usize];
-                        for m in 0..3 {
-                            adv[m] += -w.flow * (w.velocity[m] - uc[m]);
-                        }
-                    }
-                    let s = -1.0 / (ec * kap * vol);
-                    o0[i] = s * adv[0];
-                    o1[i] = s * adv[1];
-                    o2[i] = s * adv[2];
-                }
-            });
-    }
-
-    /// Per cell: `sum_f eps_f a_f A U_f (outward) + kappa V (eps_new - eps_old)/dt - Q_wall`
-    /// (m^3/s), the discrete continuity residual for face velocities `uf`, into `b` (0 in
-    /// covered cells).
-    fn mass_balance(&self, uf: &Field3, eps_new: &[f64], eps_old: &[f64], dt: f64, b: &mut [f64]) {
-        let g = &self.geom;
-        let [nx, ny, nz] = g.counts;
-        let area = g.dx * g.dx;
-        let vol = area * g.dx;
-        assert_eq!(b.len(), g.n_cells());
-        b.par_chunks_mut(nx).enumerate().for_each(|(row, br)| {
-            let (j, k) = (row % ny, row / ny);
-            for (i, bv) in br.iter_mut().enumerate() {
-                let c = i + nx * row;
-                if g.kappa[c] == 0.0 {
-                    *bv = 0.0;
-                    continue;
-                }
-                let ijk = [i, j, k];
-                let mut div = 0.0;
-                if i > 0 && i + 1 < nx && j > 0 && j + 1 < ny && k > 0 && k + 1 < nz {
-                    // interior cell: the same terms from strides
-                    let st = [1, nx, nx * ny];
-                    let fl = [i + (nx + 1) * row, i + nx * (j + (ny + 1) * k), c];
-                    for a in 0..3 {
-                        for side in 0..2 {
-                            let (f, nb, sign) = if side == 1 {
-                                (fl[a] + st[a], c + st[a], 1.0)
-                            } else {
-                                (fl[a], c - st[a], -1.0)
-                            };
-                            let ap = g.aperture[a][f];
-                            if ap == 0.0 {
-                                continue;
-                            }
-                            let ef = 0.5 * (eps_new[c] + eps_new[nb]);
-                            div += sign * ef * ap * area * uf[a][f];
-                        }
-                    }
-                } else {
-                    for a in 0..3 {
-                        if self.is_degenerate_periodic(a) {
-                            continue;
-                        }
-                        for side in 0..2 {
-                            let mut f = self.face_of(ijk, a, side);
-                            if side == 1 && self.periodic[a] && ijk[a] + 1 == g.counts[a] {
-                                let mut q = ijk;
-                                q[a] = 0;
-                                f = face_index(g.counts, a, q[0], q[1], q[2]);
-                            }
-                            let ap = g.aperture[a][f];
-                            if ap == 0.0 {
-                                continue;
-                            }
-                            let sign = if side == 1 { 1.0 } else { -1.0 };
-                            let ef = match self.neighbour(ijk, a, side) {
-                                Some(nb) => 0.5 * (eps_new[c] + eps_new[nb]),
-                                None => eps_new[c],
-                            };
-                            div += sign * ef * ap * area * uf[a][f];
-                        }
-                    }
-                }
-                let q = self.wall_in_slot[c];
-                let qin = if q != u32::MAX {
-                    self.boundaries.wall_inflows[q as usize].flow
-                } else {
-                    0.0
-                };
-                *bv = div + g.kappa[c] * vol * (eps_new[c] - eps_old[c]) / dt - qin;
-            }
-        });
-    }
-
-    /// Least-squares gradient of each velocity component at cell `c` (1/s): fit of
-    /// `u_m - u_c = grad u . (x_m - x_c)` over the active cells of the 3x3x3 neighbourhood (values at
-    /// the cut cells' centroids) and, in a cut cell, the wall point with the wall velocity; weights
-    /// 1/|x_m - x_c|^2. First-order accurate, which keeps the viscous face fluxes of the cut cells
-    /// accurate to O(dx) and the solution to O(dx^2).
-    fn ls_gradient(&self, c: usize) -> [[f64; 3]; 3] {
-        let g = &self.geom;
-        let [nx, ny, _] = g.counts;
-        let ijk = [c % nx, (c / nx) % ny, c / (nx * ny)];
-        let off = |m: usize| -> [f64; 3] {
-            let sl = g.cut_slot[m];
-            if sl == u32::MAX {
-                [0.0; 3]
-            } else {
-                g.cut[sl as usize].centroid
-            }
-        };
-        let oc = off(c);
-        let mut mm = [[0.0; 3]; 3];
-        let mut rr = [[0.0; 3]; 3];
-        let mut add = |d: [f64; 3], du: [f64; 3]| {
-            let w = 1.0 / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-            for p in 0..3 {
-                for q in 0..3 {
-                    mm[p][q] += w * d[p] * d[q];
-                }
-                for comp in 0..3 {
-                    rr[comp][p] += w * d[p] * du[comp];
-                }
-            }
-        };
-        let uc = [self.state.u[0][c], self.state.u[1][c], self.state.u[2][c]];
-        for dk in -1i64..=1 {
-            for dj in -1i64..=1 {
-                for di in -1i64..=1 {
-                    if di == 0 && dj == 0 && dk == 0 {
-                        continue;
-                    }
-                    let dd = [di, dj, dk];
-                    let Some(m) = offset_cell(g.counts, self.periodic, ijk, dd) else {
-                        continue;
-                    };
-                    if g.kappa[m] == 0.0 || m == c {
-                        continue;
-                    }
-                    let om = off(m);
-                    let d = [
-                        di as f64 * g.dx + om[0] - oc[0],
-                        dj as f64 * g.dx + om[1] - oc[1],
-                        dk as f64 * g.dx + om[2] - oc[2],
-                    ];
-                    add(
-                        d,
-                        [
-                            self.state.u[0][m] - uc[0],
-                            self.state.u[1][m] - uc[1],
-                            self.state.u[2][m] - uc[2],
-                        ],
-                    );
-                }
-            }
-        }
-        let sl = g.cut_slot[c];
-        if sl != u32::MAX {
-            let cc = &g.cut[sl as usize];
-            let q = self.wall_in_slot[c];
-            let uw = if q != u32::MAX {
-                self.boundaries.wall_inflows[q as usize].velocity
-            } else {
-                [0.0; 3]
-            };
-            // foot of the normal from the centroid on the wall plane
-            let d = [
-                -cc.normal[0] * cc.wall_distance,
-                -cc.normal[1] * cc.wall_distance,
-                -cc.normal[2] * cc.wall_distance,
-            ];
-            add(d, [uw[0] - uc[0], uw[1] - uc[1], uw[2] - uc[2]]);
-        }
-        let tr = mm[0][0] + mm[1][1] + mm[2][2];
-        for (p, row) in mm.iter_mut().enumerate() {
-            row[p] += 1e-12 * tr;
-        }
-        let mut out = [[0.0; 3]; 3];
-        for comp in 0..3 {
-            out[comp] = solve3(mm, rr[comp]);
-        }
-        out
-    }
-
-    /// Flux redistribution of the three rate components `r` (see the module documentation):
-    /// the same arithmetic per component as one pass per component, with the 3x3x3
-    /// neighbourhood of each cut cell visited once for all three.
-    /// `updates` is work storage.
-    fn redistribute(&self, r: &mut Field3, updates: &mut Vec<RedistUpdate>) {
-        let g = &self.geom;
-        let [nx, ny, nz] = g.counts;
-        if self.small.is_empty() {
-            return;
-        }
-        // The in-grid neighbourhood of cell c: linear indices in increasing order.
-        let hood = |c: usize, f: &mut dyn FnMut(usize)| {
-            let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
-            for kk in k.saturating_sub(1)..(k + 2).min(nz) {
-                for jj in j.saturating_sub(1)..(j + 2).min(ny) {
-                    for ii in i.saturating_sub(1)..(i + 2).min(nx) {
-                        f(ii + nx * (jj + ny * kk));
-                    }
-                }
-            }
-        };
-        // D_nc from the rates before any redistribution (r is only changed in the second pass).
-        let rr: &[Vec<f64>; 3] = r;
-        self.small
-            .par_iter()
-            .with_min_len(256)
-            .map(|&c| {
-                let (mut s, mut wsum, mut wnb) = ([0.0; 3], 0.0, 0.0);
-                hood(c, &mut |m| {
-                    let km = g.kappa[m];
-                    if km == 0.0 {
-                        return;
-                    }
-                    for q in 0..3 {
-                        s[q] += km * rr[q][m];
-                    }
-                    wsum += km;
-                    if m != c {
-                        wnb += km;
-                    }
-                });
-                let kap = g.kappa[c];
-                let mut excess = [0.0; 3];
-                for q in 0..3 {
-                    let dnc = s[q] / wsum;
-                    excess[q] = kap * (1.0 - kap) * (rr[q][c] - dnc);
-                }
-                (c, excess, wnb)
-            })
-            .collect_into_vec(updates);
-        // apply: own cell keeps kappa D + (1 - kappa) D_nc; neighbours receive excess / wnb
-        let [r0, r1, r2] = r;
-        for &(c, excess, wnb) in updates.iter() {
-            let kap = g.kappa[c];
-            let rs: [&mut Vec<f64>; 3] = [&mut *r0, &mut *r1, &mut *r2];
-            for (q, rq) in rs.into_iter().enumerate() {
-                rq[c] -= excess[q] / kap;
-                if wnb == 0.0 {
-                    rq[c] += excess[q] / kap;
-                }
-            }
-            if wnb == 0.0 {
-                continue;
-            }
-            hood(c, &mut |m| {
-                if m == c || g.kappa[m] == 0.0 {
-                    return;
-                }
-                r0[m] += excess[0] / wnb;
-                r1[m] += excess[1] / wnb;
-                r2[m] += excess[2] / wnb;
-            });
-        }
-    }
-}
-
-/// Adds the advective term of one face to `adv` (m^4/s^2 per component): `fout (u_f - u_c)`
-/// with `fout` the outward face flux (m^3/s), `u_f` the upwind value plus, where `far` (the
-/// cell behind the upwind cell) is given, the limited increment; `nb` is the neighbour across
-/// the face.
-#[inline(always)]
-fn face_advection(
-    lim: Option<Limiter>,
-    fout: f64,
-    far: Option<usize>,
-    u: impl Fn(usize, usize) -> f64,
-    uc: &[f64; 3],
-    nb: usize,
-    adv: &mut [f64; 3],
-) {
-    for m in 0..3 {
-        let du = u(m, nb) - uc[m];
-        // face value minus u_c
-        let mut d = if fout < 0.0 { du } else { 0.0 };
-        if let (Some(l), Some(fu)) = (lim, far) {
-            d += if fout > 0.0 {
-                limited(l, uc[m] - u(m, fu), du)
-            } else {
-                limited(l, u(m, nb) - u(m, fu), -du)
-            };
-        }
-        adv[m] += fout * d;
-    }
 }
 
 const NEIGHBOURS6: [[i64; 3]; 6] = [
@@ -1992,7 +734,7 @@ const NEIGHBOURS6: [[i64; 3]; 6] = [
 
 /// The cell at `ijk + d` with periodic wrap on periodic axes (none along a periodic axis of one
 /// cell), or `None` outside the grid.
-fn offset_cell(
+pub(crate) fn offset_cell(
     counts: [usize; 3],
     periodic: [bool; 3],
     ijk: [usize; 3],
@@ -2011,26 +753,4 @@ fn offset_cell(
         q[a] = v as usize;
     }
     Some(q[0] + counts[0] * (q[1] + counts[1] * q[2]))
-}
-
-/// Solves the 3x3 system `m x = r` by Cramer's rule (m symmetric positive definite here).
-fn solve3(m: [[f64; 3]; 3], r: [f64; 3]) -> [f64; 3] {
-    let det = |a: [[f64; 3]; 3]| {
-        a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
-            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
-            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
-    };
-    let d = det(m);
-    if d == 0.0 {
-        return [0.0; 3];
-    }
-    let mut x = [0.0; 3];
-    for (col, xv) in x.iter_mut().enumerate() {
-        let mut a = m;
-        for row in 0..3 {
-            a[row][col] = r[row];
-        }
-        *xv = det(a) / d;
-    }
-    x
 }
