@@ -1,5 +1,6 @@
 //! `jetbed`: the command-line program of the CFD-DEM system (run scenes, benchmarks, reports).
 
+mod bed;
 mod bench;
 mod coupled;
 mod export;
@@ -48,6 +49,31 @@ enum Command {
         /// are used; scripts/run_coupled.sh starts both sides).
         #[arg(long, value_name = "NAME")]
         couple: Option<String>,
+    },
+    /// The scene's beads as a settled packed bed in its walls (made once, cached under
+    /// target/beds/<key>.bin; docs/packing.md).
+    Bed {
+        /// Scene file (TOML): its one insert block gives the beads and count, its walls the
+        /// container (with a floor), its [contact] the law of the final relaxation.
+        scene: PathBuf,
+        /// Also write the bed (checkpoint format; `jetbed run --resume` reads it) here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Make it again even if cached.
+        #[arg(long)]
+        force: bool,
+        /// Seed of the settled periodic block.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Period of the settled block, bead diameters (>= 3).
+        #[arg(long, default_value_t = 10.0)]
+        block: f64,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress display.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Benchmarks (print named figures; not tests).
     Bench {
@@ -139,6 +165,25 @@ fn main() -> Result<()> {
             println!("outputs: {}", summary.output_dir.display());
             println!("checkpoint: {}", summary.checkpoint.display());
             Ok(())
+        }
+        Command::Bed {
+            scene,
+            out,
+            force,
+            seed,
+            block,
+            threads,
+            quiet,
+        } => {
+            let args = bed::BedArgs {
+                scene,
+                out,
+                force,
+                seed,
+                block,
+                quiet,
+            };
+            thread_pool(threads)?.install(|| bed::run(&args))
         }
         Command::Bench { what } => bench::run(what),
         Command::Report { what } => report::run(what),

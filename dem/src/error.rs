@@ -68,6 +68,9 @@ pub enum DemError {
         /// What is wrong.
         message: String,
     },
+    /// Work stopped by the caller's stop flag before it finished (nothing was written).
+    #[error("stopped on request before the work finished")]
+    Stopped,
 }
 
 /// Result alias of the DEM crate.

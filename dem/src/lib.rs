@@ -16,6 +16,7 @@ pub mod guard;
 pub mod insert;
 pub mod neighbour;
 pub mod output;
+pub mod packing;
 pub mod particles;
 pub mod run;
 pub mod scene;

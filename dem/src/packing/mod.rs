@@ -1,0 +1,180 @@
+//! Settled packed beds of equal beads at any size, in any walls, cached.
+//!
+//! Pipeline ([`settled_bed`]): a block periodic in x and z is settled under gravity on a floor
+//! with a softened frictionless spring and unloaded to the real spring's overlaps
+//! ([`periodic`]); copies of it are laid side by side over the bed's region and clipped by the
+//! walls ([`tile`]); the beads are then relaxed as a run with the scene's own contact law, walls
+//! and time step until the floor carries their weight ([`relax`]); the result is measured
+//! ([`measure`]) and cached under `target/beds/<key>.bin` ([`cache`], key from [`spec`]).
+//! docs/packing.md gives the method, its reasons and measured beds.
+
+pub mod cache;
+pub mod measure;
+pub mod periodic;
+pub mod relax;
+pub mod spec;
+pub mod tile;
+
+pub use measure::BedMetrics;
+pub use relax::RelaxLimits;
+pub use spec::BedSpec;
+
+use crate::run::Progress;
+use crate::sim::Simulation;
+use crate::Result;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Estimated solid fraction of the bed when sizing the block (below the settled ~0.63, so the
+/// block is tall enough).
+const SIZING_FRACTION: f64 = 0.58;
+
+/// How [`settled_bed`] runs and reports.
+#[derive(Clone, Default)]
+pub struct BedOptions {
+    /// Cache folder (default [`cache::DEFAULT_DIR`]); `None` with `no_cache` set: no cache.
+    pub cache_dir: Option<PathBuf>,
+    /// Neither read nor write the cache.
+    pub no_cache: bool,
+    /// Make the bed again even if it is cached (and overwrite the cache).
+    pub force: bool,
+    /// When the relaxation stops (default [`RelaxLimits::default`]).
+    pub relax: Option<RelaxLimits>,
+    /// Steps of each stage (step, stage's planned steps, simulated time of the relaxation).
+    pub progress: Option<Arc<dyn Progress>>,
+    /// Stage names as they start ("settle", "unload", "tile", "relax").
+    pub stage: Option<Arc<dyn Fn(&str) + Send + Sync>>,
+    /// Raised by the caller to stop ([`crate::DemError::Stopped`]; nothing is written).
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+/// Wall seconds of each part of a generation.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BedTimings {
+    /// Settling and unloading the periodic block, s.
+    pub block_s: f64,
+    /// Tiling and clipping, s.
+    pub tile_s: f64,
+    /// Relaxation with the real law, s.
+    pub relax_s: f64,
+    /// Beads in the block.
+    pub block_beads: usize,
+    /// Relaxation steps taken.
+    pub relax_steps: u64,
+}
+
+/// A generated (or loaded) bed.
+pub struct Bed {
+    /// The bed as a run state (the scene's law, walls, gravity and dt), at rest.
+    pub sim: Simulation,
+    /// Its figures.
+    pub metrics: BedMetrics,
+    /// The cache key.
+    pub key: String,
+    /// The cache file (none without cache).
+    pub path: Option<PathBuf>,
+    /// Whether it was loaded from the cache.
+    pub from_cache: bool,
+    /// Where the time went (zero when loaded).
+    pub timings: BedTimings,
+}
+
+/// The settled bed of `spec`, from the cache when it holds one (see the module doc).
+/// `scene_text` is stored with it.
+///
+/// # Errors
+/// A bed that does not fit the walls and region, an unstable relaxation, I/O errors of the
+/// cache, and [`crate::DemError::Stopped`].
+pub fn settled_bed(spec: &BedSpec, scene_text: &str, opts: &BedOptions) -> Result<Bed> {
+    let key = spec.key();
+    let path = (!opts.no_cache).then(|| {
+        let dir = opts
+            .cache_dir
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(cache::DEFAULT_DIR));
+        cache::path_of(&dir, &key)
+    });
+    if let (Some(p), false) = (&path, opts.force) {
+        if let Some(sim) = cache::load(p) {
+            let metrics = measure::measure(&sim, spec);
+            return Ok(Bed {
+                sim,
+                metrics,
+                key,
+                path: path.clone(),
+                from_cache: true,
+                timings: BedTimings::default(),
+            });
+        }
+    }
+    let (sim, timings) = generate(spec, opts)?;
+    if let Some(p) = &path {
+        cache::save(p, &sim, scene_text)?;
+    }
+    let metrics = measure::measure(&sim, spec);
+    Ok(Bed {
+        sim,
+        metrics,
+        key,
+        path,
+        from_cache: false,
+        timings,
+    })
+}
+
+fn generate(spec: &BedSpec, opts: &BedOptions) -> Result<(Simulation, BedTimings)> {
+    let stage = |s: &str| {
+        if let Some(f) = &opts.stage {
+            f(s)
+        }
+    };
+    let stop = opts.stop.as_deref();
+    let d = spec.diameter;
+    let mut t = BedTimings::default();
+    let t0 = Instant::now();
+    let bead_volume = std::f64::consts::PI / 6.0 * d.powi(3);
+    let height =
+        spec.count as f64 * bead_volume / (SIZING_FRACTION * spec.cross_section()) + 4.0 * d;
+    let block_spec = periodic::BlockSpec {
+        lx: spec.block_diameters * d,
+        lz: spec.block_diameters * d,
+        height,
+        diameter: d,
+        mass: spec.mass(),
+        kn: spec.coefficients.pp.kn,
+        gravity: spec.gravity,
+        seed: spec.seed,
+    };
+    let last = std::sync::Mutex::new(String::new());
+    let report = |name: &str, k: u64, total: u64| {
+        let mut l = last.lock().expect("stage name lock");
+        if *l != name {
+            *l = name.to_string();
+            stage(name);
+        }
+        if let Some(p) = &opts.progress {
+            p.update(k, total, 0.0);
+        }
+    };
+    let block = periodic::settle_block(block_spec, &report, stop)?;
+    t.block_beads = block.positions.len();
+    t.block_s = t0.elapsed().as_secs_f64();
+    stage("tile");
+    let t1 = Instant::now();
+    let x = tile::tile_and_clip(&block, spec)?;
+    drop(block);
+    let mut sim = relax::bed_simulation(spec, &x)?;
+    drop(x);
+    t.tile_s = t1.elapsed().as_secs_f64();
+    stage("relax");
+    let t2 = Instant::now();
+    let limits = opts.relax.unwrap_or_default();
+    t.relax_steps = relax::relax(&mut sim, spec, limits, opts.progress.as_deref(), stop)?;
+    t.relax_s = t2.elapsed().as_secs_f64();
+    if let Some(p) = &opts.progress {
+        p.finish(true);
+    }
+    Ok((sim, t))
+}

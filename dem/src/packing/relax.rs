@@ -1,0 +1,119 @@
+//! The final relaxation: the tiled and clipped beads as a run with the scene's own contact law,
+//! walls, gravity and time step, stepped until the floor carries the bed's weight and the beads
+//! are at rest.
+
+use super::spec::BedSpec;
+use crate::particles::{ParticleInit, Particles};
+use crate::run::Progress;
+use crate::sim::Simulation;
+use crate::vec3::*;
+use crate::{DemError, Result};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Steps between checks of the rest criteria.
+const CHECK_EVERY: u64 = 100;
+
+/// When the relaxation stops.
+#[derive(Clone, Copy, Debug)]
+pub struct RelaxLimits {
+    /// Steps always taken, so that the near-wall beads find their walls.
+    pub min_steps: u64,
+    /// Steps at most.
+    pub max_steps: u64,
+    /// Rest: kinetic energy per bead below this times m g d.
+    pub kinetic_tolerance: f64,
+    /// Rest: |floor load / weight - 1| below this.
+    pub load_tolerance: f64,
+}
+
+impl Default for RelaxLimits {
+    fn default() -> Self {
+        RelaxLimits {
+            min_steps: 2000,
+            max_steps: 200_000,
+            kinetic_tolerance: 1e-8,
+            load_tolerance: 2e-3,
+        }
+    }
+}
+
+/// The run of the bed at `positions`, at rest (zero velocities), with its forces evaluated.
+pub fn bed_simulation(spec: &BedSpec, positions: &[Vec3]) -> Result<Simulation> {
+    let mut p = Particles::default();
+    for (k, &x) in positions.iter().enumerate() {
+        p.push(&ParticleInit {
+            id: k as u32 + 1,
+            position: x,
+            velocity: [0.0; 3],
+            omega: [0.0; 3],
+            diameter: spec.diameter,
+            density: spec.density,
+        });
+    }
+    Simulation::new(
+        p,
+        spec.walls.clone(),
+        spec.law,
+        spec.coefficients,
+        [0.0, -spec.gravity, 0.0],
+        spec.dt,
+        spec.skin,
+        spec.collision_time,
+        spec.guard,
+    )
+}
+
+/// Floor load over the bed's weight (1 when the floor carries everything).
+pub fn floor_load_ratio(sim: &Simulation, floor: usize) -> f64 {
+    let w = sim.total_weight()[1];
+    sim.stats.wall_force[floor][1] / w
+}
+
+/// Steps `sim` until it is at rest with the floor carrying its weight (see [`RelaxLimits`]),
+/// or `limits.max_steps`. Returns the steps taken. `progress` sees (step, max_steps, time).
+///
+/// # Errors
+/// An unstable step, or [`DemError::Stopped`] when `stop` is raised.
+pub fn relax(
+    sim: &mut Simulation,
+    spec: &BedSpec,
+    limits: RelaxLimits,
+    progress: Option<&dyn Progress>,
+    stop: Option<&AtomicBool>,
+) -> Result<u64> {
+    let n = sim.particles.len().max(1) as f64;
+    let ke_scale = n * spec.mass() * spec.gravity * spec.diameter;
+    let mut taken = 0;
+    while taken < limits.max_steps {
+        sim.step()?;
+        taken += 1;
+        if taken % 50 == 0 {
+            if let Some(p) = progress {
+                p.update(taken, limits.max_steps, sim.time);
+            }
+            if stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                return Err(DemError::Stopped);
+            }
+        }
+        if std::env::var_os("BED_DEBUG").is_some() && (taken % 500 == 0 || taken < 5) {
+            eprintln!(
+                "relax {taken}: ke/bead {:.3e} m g d, floor {:.4}, contacts {} walls {} max overlap/r {:.3e}",
+                (sim.stats.kinetic_translational + sim.stats.kinetic_rotational) / ke_scale,
+                floor_load_ratio(sim, spec.floor),
+                sim.stats.pair_contacts,
+                sim.stats.wall_contacts,
+                sim.stats.max_overlap_ratio
+            );
+        }
+        if taken >= limits.min_steps && taken % CHECK_EVERY == 0 {
+            let ke = sim.stats.kinetic_translational + sim.stats.kinetic_rotational;
+            let load = floor_load_ratio(sim, spec.floor);
+            if ke < limits.kinetic_tolerance * ke_scale
+                && (load - 1.0).abs() < limits.load_tolerance
+            {
+                break;
+            }
+        }
+    }
+    Ok(taken)
+}

@@ -1,0 +1,115 @@
+//! Settled beds from the packing generator (dem::packing) at CI size: a box and a small
+//! semicircular jet bed of the study's beads, each checked against the acceptance criteria of
+//! docs/packing.md and the LIGGGHTS poured bed; the cache key and the cached state.
+
+use dem::packing::{settled_bed, BedOptions, BedSpec};
+use dem::Scene;
+use std::path::PathBuf;
+
+/// The study's bead and law (reference/jetbed.toml: d = 1.231 mm, rho = 2615 kg/m^3,
+/// k_n = 5e5 N/m, e = 0.9165, mu = 0.2173, dt = tau/20), in walls given by `walls`.
+fn scene(walls: &str, count: usize, hi: [f64; 3]) -> String {
+    format!(
+        r#"
+name = "packing_test"
+[simulation]
+duration = 1.0
+dt_over_tau = 0.05
+gravity = [0.0, -9.81, 0.0]
+[contact]
+law = "spring_dashpot"
+spring_constant = 5.0e5
+restitution = 0.9165
+friction = 0.2173
+{walls}
+[[insert]]
+type = "random"
+diameter = 0.001231
+density = 2615.0
+count = {count}
+lo = [0.0, 0.0, 0.0]
+hi = [{}, {}, {}]
+"#,
+        hi[0], hi[1], hi[2]
+    )
+}
+
+const D: f64 = 0.001231;
+
+/// Solid fraction of the core of LIGGGHTS 3.8's poured 3000-bead column of the same beads
+/// (scenes/regression/settle_column.toml, docs/liggghts.md "Full set": 0.6046).
+const LIGGGHTS_POURED: f64 = 0.6046;
+/// Random close packing of equal spheres, 0.64 (Scott and Kilgour 1969: 0.637; Berryman 1983:
+/// 0.64 +- 0.02): no random packing is denser.
+const RCP: f64 = 0.64;
+
+fn cache_dir(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn check(text: &str, name: &str) {
+    let sc = Scene::from_str(text, name).unwrap();
+    let spec = BedSpec::from_scene(&sc, 1, 10.0).unwrap();
+    let opts = BedOptions {
+        cache_dir: Some(cache_dir(name)),
+        ..Default::default()
+    };
+    let bed = settled_bed(&spec, text, &opts).unwrap();
+    let m = bed.metrics;
+    eprintln!("{name}: {m:?} {:?}", bed.timings);
+    assert_eq!(m.count, spec.count);
+    // Acceptance (docs/packing.md): bulk coordination >= 5 (2 d from walls and surface left out).
+    assert!(m.bulk_coordination >= 5.0, "{name}: bulk coordination {}", m.bulk_coordination);
+    assert!(m.bulk_count > spec.count / 10, "{name}: bulk of {} beads", m.bulk_count);
+    // No overlap above 0.5 % of d: the real spring under the bed's weight gives ~1e-5 d.
+    assert!(m.max_pair_overlap < 0.005, "{name}: pair overlap {} d", m.max_pair_overlap);
+    assert!(m.max_wall_overlap < 0.005, "{name}: wall overlap {} d", m.max_wall_overlap);
+    // Every bead inside the walls: its centre at least r (less the allowed overlap) inside.
+    assert!(m.min_centre_clearance > 0.495, "{name}: clearance {} d", m.min_centre_clearance);
+    // At rest the floor carries the weight: the static balance, within 1 %.
+    assert!((m.floor_load_ratio - 1.0).abs() < 0.01, "{name}: floor load {}", m.floor_load_ratio);
+    // Packing against the LIGGGHTS pour: the generator settles without friction (the paper's
+    // 64 %), so its core must be at least as dense as the frictional pour (less its 0.01
+    // realisation spread) and no denser than random close packing (+0.005: sampling error and
+    // the core's finite size).
+    assert!(
+        m.core_solid_fraction >= LIGGGHTS_POURED - 0.01 && m.core_solid_fraction <= RCP + 0.005,
+        "{name}: core solid fraction {}",
+        m.core_solid_fraction
+    );
+
+    // The cache: the same spec loads the identical state; any change of a parameter changes the key.
+    let again = settled_bed(&spec, text, &opts).unwrap();
+    assert!(again.from_cache);
+    assert_eq!(again.sim.particles, bed.sim.particles);
+    let mut other = spec.clone();
+    other.seed += 1;
+    assert_ne!(other.key(), spec.key());
+    let mut other = spec.clone();
+    other.coefficients.pp.friction *= 1.01;
+    assert_ne!(other.key(), spec.key());
+    let mut other = spec.clone();
+    other.count += 1;
+    assert_ne!(other.key(), spec.key());
+}
+
+#[test]
+fn box_bed_meets_the_acceptance_criteria() {
+    let w = 12.0 * D;
+    let walls = format!(
+        "[[walls]]\ntype = \"box\"\nlo = [0.0, 0.0, 0.0]\nhi = [{w}, 0.1, {w}]\nopen = [\"ymax\"]"
+    );
+    check(&scene(&walls, 3000, [w, 0.1, w]), "box");
+}
+
+#[test]
+fn semicircular_bed_meets_the_acceptance_criteria() {
+    let (width, depth) = (26.0 * D, 13.0 * D);
+    let walls = format!(
+        "[[walls]]\ntype = \"jet_bed\"\nwidth = {width}\nmax_depth = {depth}\ncenter_x = {}",
+        0.5 * width
+    );
+    check(&scene(&walls, 3000, [width, 0.1, depth]), "jet_bed");
+}

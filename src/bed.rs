@@ -1,0 +1,82 @@
+//! `jetbed bed SCENE`: the scene's beads as a settled packed bed (dem::packing), made once and
+//! cached under target/beds/, with the figures it is accepted by.
+
+use crate::progress;
+use anyhow::{Context, Result};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Options of `jetbed bed`.
+pub struct BedArgs {
+    /// The scene whose beads, walls and law the bed is made for.
+    pub scene: PathBuf,
+    /// Also write the bed (checkpoint format) here.
+    pub out: Option<PathBuf>,
+    /// Make it again even if cached.
+    pub force: bool,
+    /// Seed of the settled block.
+    pub seed: u64,
+    /// Period of the settled block, in bead diameters.
+    pub block: f64,
+    /// No progress display.
+    pub quiet: bool,
+}
+
+/// Makes (or loads) the bed and prints its figures.
+pub fn run(a: &BedArgs) -> Result<()> {
+    let text = std::fs::read_to_string(&a.scene)
+        .with_context(|| format!("reading scene {}", a.scene.display()))?;
+    let scene = dem::Scene::from_file(&a.scene)?;
+    let spec = dem::packing::BedSpec::from_scene(&scene, a.seed, a.block)?;
+    let bar = (!a.quiet).then(|| Arc::new(progress::StepBar::new()));
+    let opts = dem::packing::BedOptions {
+        force: a.force,
+        progress: bar
+            .clone()
+            .map(|b| b as Arc<dyn dem::run::Progress>),
+        stage: (!a.quiet).then(|| {
+            Arc::new(|s: &str| eprintln!("bed: {s}")) as Arc<dyn Fn(&str) + Send + Sync>
+        }),
+        stop: Some(progress::ctrl_c_flag()),
+        ..Default::default()
+    };
+    let t0 = std::time::Instant::now();
+    let bed = dem::packing::settled_bed(&spec, &text, &opts)
+        .map_err(anyhow::Error::from)
+        .context("bed generation failed")?;
+    let m = &bed.metrics;
+    let t = &bed.timings;
+    println!("key: {}", bed.key);
+    if let Some(p) = &bed.path {
+        println!("state: {}{}", p.display(), if bed.from_cache { " (cached)" } else { "" });
+    }
+    println!("beads: {}", m.count);
+    println!("wall_s: {:.2}", t0.elapsed().as_secs_f64());
+    if !bed.from_cache {
+        println!(
+            "block_beads: {}  block_s: {:.2}  tile_s: {:.2}  relax_steps: {}  relax_s: {:.2}",
+            t.block_beads, t.block_s, t.tile_s, t.relax_steps, t.relax_s
+        );
+    }
+    println!("bulk_beads: {} (2 d from walls, floor and surface)", m.bulk_count);
+    println!("bulk_coordination: {:.3}", m.bulk_coordination);
+    println!("coordination: {:.3}", m.coordination);
+    println!("max_pair_overlap_d: {:.3e}", m.max_pair_overlap);
+    println!("max_wall_overlap_d: {:.3e}", m.max_wall_overlap);
+    println!("floor_load_over_weight: {:.5}", m.floor_load_ratio);
+    println!("surface_height_m: {:.5}", m.surface_height);
+    println!("core_solid_fraction: {:.4}", m.core_solid_fraction);
+    println!("bed_solid_fraction: {:.4}", m.bed_solid_fraction);
+    println!("kinetic_per_bead_mgd: {:.3e}", m.kinetic_per_bead);
+    if let (Some(out), Some(p)) = (&a.out, &bed.path) {
+        copy(p, out)?;
+        println!("written: {}", out.display());
+    }
+    Ok(())
+}
+
+fn copy(from: &Path, to: &Path) -> Result<()> {
+    std::fs::copy(from, to)
+        .with_context(|| format!("copying {} to {}", from.display(), to.display()))?;
+    Ok(())
+}
