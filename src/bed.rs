@@ -31,12 +31,9 @@ pub fn run(a: &BedArgs) -> Result<()> {
     let bar = (!a.quiet).then(|| Arc::new(progress::StepBar::new()));
     let opts = dem::packing::BedOptions {
         force: a.force,
-        progress: bar
-            .clone()
-            .map(|b| b as Arc<dyn dem::run::Progress>),
-        stage: (!a.quiet).then(|| {
-            Arc::new(|s: &str| eprintln!("bed: {s}")) as Arc<dyn Fn(&str) + Send + Sync>
-        }),
+        progress: bar.clone().map(|b| b as Arc<dyn dem::run::Progress>),
+        stage: (!a.quiet)
+            .then(|| Arc::new(|s: &str| eprintln!("bed: {s}")) as Arc<dyn Fn(&str) + Send + Sync>),
         stop: Some(progress::ctrl_c_flag()),
         ..Default::default()
     };
@@ -48,7 +45,11 @@ pub fn run(a: &BedArgs) -> Result<()> {
     let t = &bed.timings;
     println!("key: {}", bed.key);
     if let Some(p) = &bed.path {
-        println!("state: {}{}", p.display(), if bed.from_cache { " (cached)" } else { "" });
+        println!(
+            "state: {}{}",
+            p.display(),
+            if bed.from_cache { " (cached)" } else { "" }
+        );
     }
     println!("beads: {}", m.count);
     println!("wall_s: {:.2}", t0.elapsed().as_secs_f64());
@@ -58,7 +59,10 @@ pub fn run(a: &BedArgs) -> Result<()> {
             t.block_beads, t.block_s, t.tile_s, t.relax_steps, t.relax_s
         );
     }
-    println!("bulk_beads: {} (2 d from walls, floor and surface)", m.bulk_count);
+    println!(
+        "bulk_beads: {} (2 d from walls, floor and surface)",
+        m.bulk_count
+    );
     println!("bulk_coordination: {:.3}", m.bulk_coordination);
     println!("coordination: {:.3}", m.coordination);
     println!("max_pair_overlap_d: {:.3e}", m.max_pair_overlap);

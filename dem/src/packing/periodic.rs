@@ -206,7 +206,9 @@ impl Settler {
                         for dx in -1i64..=1 {
                             let cx = (ci[0] as i64 + dx).rem_euclid(cells.nx as i64) as usize;
                             let k = cells.index([cx, cy as usize, cz]);
-                            for &j in &cells.order[cells.start[k] as usize..cells.start[k + 1] as usize] {
+                            for &j in
+                                &cells.order[cells.start[k] as usize..cells.start[k + 1] as usize]
+                            {
                                 let j = j as usize;
                                 if j == i {
                                     continue;
@@ -234,7 +236,14 @@ impl Settler {
     /// FIRE minimisation (Bitzek et al., Phys. Rev. Lett. 97, 170201, 2006) of the
     /// frictionless spring + gravity energy at the spring `self.ks`, from rest: stops when the
     /// largest net force is below `tol` m g or after `max_iter` iterations. Returns the iterations.
-    fn fire(&mut self, g: f64, tol: f64, max_iter: u64, report: StageReport, stop: Option<&AtomicBool>) -> Result<u64> {
+    fn fire(
+        &mut self,
+        g: f64,
+        tol: f64,
+        max_iter: u64,
+        report: StageReport,
+        stop: Option<&AtomicBool>,
+    ) -> Result<u64> {
         let m = self.spec.mass;
         let (lx, lz) = (self.spec.lx, self.spec.lz);
         let omega0 = (self.ks / m).sqrt();
@@ -243,14 +252,15 @@ impl Settler {
         self.v.iter_mut().for_each(|v| *v = [0.0; 3]);
         for k in 0..max_iter {
             let f = self.forces(g, 0.0, false);
-            let fmax = f.par_iter().map(|f| norm2(*f)).reduce(|| 0.0, f64::max).sqrt();
+            let fmax = f
+                .par_iter()
+                .map(|f| norm2(*f))
+                .reduce(|| 0.0, f64::max)
+                .sqrt();
             if k % 100 == 0 {
                 report("relax block", k, max_iter);
                 if stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
                     return Err(crate::DemError::Stopped);
-                }
-                if std::env::var_os("BED_DEBUG").is_some() && k % 1000 == 0 {
-                    eprintln!("fire {k}: fmax/mg {:.3e} dt*w0 {:.3}", fmax / (m * g), dt * omega0);
                 }
             }
             if fmax < tol * m * g {
@@ -403,4 +413,3 @@ mod tests {
         }
     }
 }
-

@@ -95,16 +95,6 @@ pub fn relax(
                 return Err(DemError::Stopped);
             }
         }
-        if std::env::var_os("BED_DEBUG").is_some() && (taken % 500 == 0 || taken < 5) {
-            eprintln!(
-                "relax {taken}: ke/bead {:.3e} m g d, floor {:.4}, contacts {} walls {} max overlap/r {:.3e}",
-                (sim.stats.kinetic_translational + sim.stats.kinetic_rotational) / ke_scale,
-                floor_load_ratio(sim, spec.floor),
-                sim.stats.pair_contacts,
-                sim.stats.wall_contacts,
-                sim.stats.max_overlap_ratio
-            );
-        }
         if taken >= limits.min_steps && taken % CHECK_EVERY == 0 {
             let ke = sim.stats.kinetic_translational + sim.stats.kinetic_rotational;
             let load = floor_load_ratio(sim, spec.floor);

@@ -75,31 +75,30 @@ impl BedSpec {
                 "[0, -g, 0] with g > 0 (the bed generator settles along -y)",
             ));
         }
-        let (diameter, density, count, lo, hi) = match scene.insert.as_slice() {
-            [InsertSpec::Lattice {
-                diameter,
-                density,
-                count: Some(count),
-                lo,
-                hi,
-                ..
-            }]
-            | [InsertSpec::Random {
-                diameter,
-                density,
-                count,
-                lo,
-                hi,
-                ..
-            }] => (*diameter, *density, *count, *lo, *hi),
-            _ => {
-                return Err(DemError::field(
+        let (diameter, density, count, lo, hi) =
+            match scene.insert.as_slice() {
+                [InsertSpec::Lattice {
+                    diameter,
+                    density,
+                    count: Some(count),
+                    lo,
+                    hi,
+                    ..
+                }]
+                | [InsertSpec::Random {
+                    diameter,
+                    density,
+                    count,
+                    lo,
+                    hi,
+                    ..
+                }] => (*diameter, *density, *count, *lo, *hi),
+                _ => return Err(DemError::field(
                     "insert",
                     format!("{} block(s)", scene.insert.len()),
                     "exactly one block of type lattice (with count) or random: the beads to pack",
-                ))
-            }
-        };
+                )),
+            };
         if !(block_diameters >= 3.0 && block_diameters.is_finite()) {
             return Err(DemError::field(
                 "block width",
