@@ -33,7 +33,7 @@ pub fn run(a: &BedArgs) -> Result<()> {
         force: a.force,
         progress: bar.clone().map(|b| b as Arc<dyn dem::run::Progress>),
         stage: (!a.quiet)
-            .then(|| Arc::new(|s: &str| eprintln!("bed: {s}")) as Arc<dyn Fn(&str) + Send + Sync>),
+            .then(|| Arc::new(|s: &str| eprintln!("bed: {s}")) as dem::packing::StageCallback),
         stop: Some(progress::ctrl_c_flag()),
         ..Default::default()
     };

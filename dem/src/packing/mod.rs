@@ -31,6 +31,9 @@ use std::time::Instant;
 /// block is tall enough).
 const SIZING_FRACTION: f64 = 0.58;
 
+/// Receives the name of each stage as it starts.
+pub type StageCallback = Arc<dyn Fn(&str) + Send + Sync>;
+
 /// How [`settled_bed`] runs and reports.
 #[derive(Clone, Default)]
 pub struct BedOptions {
@@ -45,7 +48,7 @@ pub struct BedOptions {
     /// Steps of each stage (step, stage's planned steps, simulated time of the relaxation).
     pub progress: Option<Arc<dyn Progress>>,
     /// Stage names as they start ("settle", "unload", "tile", "relax").
-    pub stage: Option<Arc<dyn Fn(&str) + Send + Sync>>,
+    pub stage: Option<StageCallback>,
     /// Raised by the caller to stop ([`crate::DemError::Stopped`]; nothing is written).
     pub stop: Option<Arc<AtomicBool>>,
 }

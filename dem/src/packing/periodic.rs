@@ -338,7 +338,7 @@ pub fn settle_block(
 ) -> Result<PeriodicBlock> {
     let d = spec.diameter;
     for (name, l) in [("lx", spec.lx), ("lz", spec.lz)] {
-        if !(l >= 3.0 * d) {
+        if l.is_nan() || l < 3.0 * d {
             return Err(crate::DemError::field(
                 format!("packing block {name}"),
                 l,
