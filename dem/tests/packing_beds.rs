@@ -158,21 +158,21 @@ fn cached_bed_is_identical_and_keys_follow_the_parameters() {
     assert_eq!(again.sim.neighbours, bed.sim.neighbours);
     // Every parameter the bed depends on is in the key.
     let base = spec.key();
-    let changes: Vec<Box<dyn Fn(&mut BedSpec)>> = vec![
-        Box::new(|s| s.seed += 1),
-        Box::new(|s| s.count += 1),
-        Box::new(|s| s.diameter *= 1.001),
-        Box::new(|s| s.density *= 1.001),
-        Box::new(|s| s.coefficients.pp.kn *= 1.001),
-        Box::new(|s| s.coefficients.pp.friction *= 1.001),
-        Box::new(|s| s.gravity *= 1.001),
-        Box::new(|s| s.dt *= 1.001),
-        Box::new(|s| s.block_diameters += 1.0),
-        Box::new(|s| s.hi[0] *= 1.001),
-        Box::new(|s| {
+    let changes: &[fn(&mut BedSpec)] = &[
+        |s| s.seed += 1,
+        |s| s.count += 1,
+        |s| s.diameter *= 1.001,
+        |s| s.density *= 1.001,
+        |s| s.coefficients.pp.kn *= 1.001,
+        |s| s.coefficients.pp.friction *= 1.001,
+        |s| s.gravity *= 1.001,
+        |s| s.dt *= 1.001,
+        |s| s.block_diameters += 1.0,
+        |s| s.hi[0] *= 1.001,
+        |s| {
             s.walls.pop();
-        }),
-        Box::new(|s| s.version += 1),
+        },
+        |s| s.version += 1,
     ];
     for (k, change) in changes.iter().enumerate() {
         let mut other = spec.clone();
