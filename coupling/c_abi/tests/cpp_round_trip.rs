@@ -70,7 +70,7 @@ fn compile_cpp(tag: &str) -> PathBuf {
         .arg("-I")
         .arg(crate_dir.join("include"))
         .arg("-L")
-        .arg(&lib)
+        .arg(lib)
         .arg(format!("-Wl,-rpath,{}", lib.display()))
         .arg("-lcoupling_c")
         .arg("-o")
