@@ -111,29 +111,6 @@ fn touching(p: &Particles, i: usize, j: u32) -> bool {
     norm2(sub(p.position[j], p.position[i])) < rsum * rsum
 }
 
-fn bounding_box(x: &[Vec3]) -> (Vec3, Vec3) {
-    x.par_iter()
-        .fold(
-            || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
-            |(mut lo, mut hi), p| {
-                for k in 0..3 {
-                    lo[k] = lo[k].min(p[k]);
-                    hi[k] = hi[k].max(p[k]);
-                }
-                (lo, hi)
-            },
-        )
-        .reduce(
-            || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
-            |(a, b), (c, d)| {
-                (
-                    [a[0].min(c[0]), a[1].min(c[1]), a[2].min(c[2])],
-                    [b[0].max(d[0]), b[1].max(d[1]), b[2].max(d[2])],
-                )
-            },
-        )
-}
-
 impl NeighbourList {
     /// An empty list with the given skin (m); the first call to [`NeighbourList::rebuild`] fills it.
     pub fn new(skin: f64) -> Self {

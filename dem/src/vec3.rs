@@ -70,3 +70,24 @@ pub fn normalized(a: Vec3) -> Option<Vec3> {
 pub fn is_finite(a: Vec3) -> bool {
     a[0].is_finite() && a[1].is_finite() && a[2].is_finite()
 }
+
+/// The smallest axis-aligned box holding every point: (lower corner, upper corner); infinite
+/// corners for no points. Exact for any thread count (min and max do not round).
+pub fn bounding_box(x: &[Vec3]) -> (Vec3, Vec3) {
+    use rayon::prelude::*;
+    let empty = || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    x.par_iter()
+        .fold(empty, |(mut lo, mut hi), p| {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+            (lo, hi)
+        })
+        .reduce(empty, |(a, b), (c, d)| {
+            (
+                [a[0].min(c[0]), a[1].min(c[1]), a[2].min(c[2])],
+                [b[0].max(d[0]), b[1].max(d[1]), b[2].max(d[2])],
+            )
+        })
+}

@@ -59,14 +59,7 @@ struct Grid {
 
 impl Grid {
     fn new(x: &[Vec3], h: f64) -> Grid {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in x {
-            for a in 0..3 {
-                lo[a] = lo[a].min(p[a]);
-                hi[a] = hi[a].max(p[a]);
-            }
-        }
+        let (lo, hi) = bounding_box(x);
         let n = std::array::from_fn(|a| ((hi[a] - lo[a]) / h).floor() as usize + 1);
         let mut g = Grid {
             lo,

@@ -37,14 +37,7 @@ pub(crate) fn packing(x: &[Vec3], r: &[f64], up: usize, vessel: Vessel) -> Packi
         Vessel::Cylinder { floor, .. } => floor,
     };
     // Cell grid of size d.
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in x {
-        for a in 0..3 {
-            lo[a] = lo[a].min(p[a]);
-            hi[a] = hi[a].max(p[a]);
-        }
-    }
+    let (lo, hi) = dem::vec3::bounding_box(x);
     let nc: Vec<usize> = (0..3)
         .map(|a| (((hi[a] - lo[a]) / d).floor() as usize + 1).max(1))
         .collect();
