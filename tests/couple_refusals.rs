@@ -1,0 +1,106 @@
+//! What the launcher (`jetbed couple`) refuses before it starts either side, with nothing
+//! created or removed: a scene whose channels need more /dev/shm than is free (the message names
+//! both sizes), and an interrupted run resumed with another fluid side than it was started with.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// scenes/fluidized_column.toml named NAME, with `edit` applied, edited through the toml crate
+/// and written to target/couple_refusals/NAME.toml.
+fn scene(name: &str, edit: impl FnOnce(&mut toml::Table)) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("scenes/fluidized_column.toml")).unwrap();
+    let mut doc: toml::Table = text.parse().unwrap();
+    doc.insert("name".into(), name.into());
+    edit(&mut doc);
+    let dir = root().join("target/couple_refusals");
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, toml::to_string(&doc).unwrap()).unwrap();
+    p
+}
+
+fn couple(scene: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_jetbed"))
+        .arg("couple")
+        .arg(scene)
+        .args(args)
+        .current_dir(root())
+        .output()
+        .unwrap()
+}
+
+/// The number after `prefix` in `text`.
+fn number_after(text: &str, prefix: &str) -> u64 {
+    let i = text
+        .find(prefix)
+        .unwrap_or_else(|| panic!("no '{prefix}' in: {text}"))
+        + prefix.len();
+    text[i..]
+        .split(|c: char| !c.is_ascii_digit())
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap()
+}
+
+#[test]
+fn dev_shm_too_small_is_refused_before_start_with_the_size_needed() {
+    // The same column on a grid 400x finer in each direction: 1.28e11 cells, whose exchange
+    // blocks no /dev/shm holds.
+    let cells: [i64; 3] = [4000, 16000, 2000];
+    let sc = scene("refuse_shm", |d| {
+        let grid = d
+            .get_mut("fluid")
+            .and_then(|f| f.get_mut("grid"))
+            .and_then(|g| g.as_table_mut())
+            .expect("[fluid.grid] in the scene");
+        grid.insert("dx".into(), (0.0025 / 400.0).into());
+        grid.insert(
+            "cells".into(),
+            toml::Value::Array(cells.iter().map(|&c| c.into()).collect()),
+        );
+    });
+    let run = root().join("target/runs/refuse_shm");
+    let _ = std::fs::remove_dir_all(&run);
+    let out = couple(&sc, &[]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    let free = number_after(&err, "/dev/shm has ");
+    let needed = number_after(&err, "need ");
+    // Lower bound from the protocol alone: each direction keeps 3 samples of its field block,
+    // 8 bytes per component per cell.
+    let n: u64 = cells.iter().map(|&c| c as u64).product();
+    let fields = (coupling::DEM_COMPONENTS + coupling::FLUID_COMPONENTS) as u64;
+    assert!(
+        needed >= 3 * 8 * n * fields,
+        "needed {needed} B below the protocol's bound"
+    );
+    assert!(needed > free, "{err}");
+    assert!(err.contains("nothing was started"), "{err}");
+    assert!(!run.exists(), "the refused run created its folder");
+}
+
+#[test]
+fn interrupted_run_of_another_fluid_side_is_refused_and_kept() {
+    let sc = scene("refuse_conf", |_| {});
+    let run = root().join("target/runs/refuse_conf");
+    let _ = std::fs::remove_dir_all(&run);
+    std::fs::create_dir_all(run.join("dem")).unwrap();
+    std::fs::write(run.join("run.conf"), "fluid=openfoam np=2\n").unwrap();
+    std::fs::write(run.join("dem/kept.txt"), "an earlier attempt's output").unwrap();
+    let out = couple(&sc, &["--fluid", "native"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("started with 'fluid=openfoam np=2', not 'fluid=native np=1'"),
+        "{err}"
+    );
+    assert!(
+        run.join("dem/kept.txt").is_file(),
+        "the interrupted run's files were removed"
+    );
+}
