@@ -64,10 +64,16 @@ density = {RHO_P}
 [fluid]
 density = {RHO_G}
 viscosity = {MU_G}
+superficial_velocity = 0.0
+end_time = 0.003
+dt = 1.0e-5
 [fluid.grid]
 origin = [0.0, 0.0, 0.0]
 dx = {dx}
 cells = {cells:?}
+[fluid.geometry]
+kind = "box"
+side_walls = "slip"
 [coupling]
 drag = {{ WenYu = {{ sphericity = 1.0 }} }}
 "#

@@ -48,10 +48,16 @@ density = 2615.0
 [fluid]
 density = 1.2
 viscosity = 1.8e-5
+superficial_velocity = 0.0
+end_time = 1.0
+dt = 1.0e-5
 [fluid.grid]
 origin = [0.0, 0.0, 0.0]
 dx = {dx}
 cells = {cells:?}
+[fluid.geometry]
+kind = "box"
+side_walls = "slip"
 [coupling]
 drag = {{ WenYu = {{ sphericity = 1.0 }} }}
 front_record = {{ rate_hz = 1000.0, depth = 3.0 }}
