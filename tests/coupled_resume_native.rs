@@ -72,7 +72,8 @@ fn resume_refuses_another_scene() {
     let dir = root().join("target/resume_tests/refuse");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let sim = dem::Scene::from_file(&a).unwrap().build().unwrap();
+    let whole = scene::Scene::from_file(&a).unwrap();
+    let sim = whole.dem().unwrap().build().unwrap();
     let cp = dir.join("step_000000010.bin");
     dem::checkpoint::save(
         &cp,
