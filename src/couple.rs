@@ -58,10 +58,8 @@ impl std::fmt::Display for Exit {
 impl std::error::Error for Exit {}
 
 /// The run's name (checked: it names the folder and the channels' services).
-fn run_name(a: &CoupleArgs) -> Result<String> {
-    let whole = scene::Scene::from_file(&a.scene)
-        .with_context(|| format!("reading the scene {}", a.scene.display()))?;
-    let Some(name) = whole.name else {
+fn run_name(a: &CoupleArgs, whole: &scene::Scene) -> Result<String> {
+    let Some(name) = whole.name.clone() else {
         return Err(Exit(
             2,
             format!(
@@ -71,11 +69,7 @@ fn run_name(a: &CoupleArgs) -> Result<String> {
         )
         .into());
     };
-    let ok = (1..=64).contains(&name.len())
-        && name
-            .bytes()
-            .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-');
-    if !ok {
+    if !coupling::transport::is_valid_run_name(&name) {
         return Err(Exit(
             2,
             format!(
@@ -92,12 +86,10 @@ fn run_name(a: &CoupleArgs) -> Result<String> {
 }
 
 /// Fluid steps of the whole scene (end_time / dt) and the /dev/shm the channels need.
-fn scene_size(scene: &Path) -> Result<(u64, u64)> {
-    let whole = scene::Scene::from_file(scene)
-        .with_context(|| format!("reading the scene {}", scene.display()))?;
+fn scene_size(whole: &scene::Scene, path: &Path) -> Result<(u64, u64)> {
     let gas = whole
         .fluid()
-        .with_context(|| format!("the [fluid] section of {}", scene.display()))?;
+        .with_context(|| format!("the [fluid] section of {}", path.display()))?;
     let steps = (gas.end_time / gas.dt).round() as u64;
     let cells = gas.grid.cells.iter().product::<usize>();
     Ok((steps, coupling::session::shm_bytes_for_cells(cells)))
@@ -168,8 +160,10 @@ pub fn run(a: &CoupleArgs) -> Result<()> {
     if !a.scene.is_file() {
         return Err(Exit(2, format!("scene file {} not found", a.scene.display())).into());
     }
-    let name = run_name(a)?;
-    let (scene_steps, shm_needed) = scene_size(&a.scene)?;
+    let whole = scene::Scene::from_file(&a.scene)
+        .with_context(|| format!("reading the scene {}", a.scene.display()))?;
+    let name = run_name(a, &whole)?;
+    let (scene_steps, shm_needed) = scene_size(&whole, &a.scene)?;
     let shm_free = coupling::transport::shm_free_bytes()?;
     if shm_free < shm_needed {
         return Err(Exit(2, format!("/dev/shm has {shm_free} bytes free, the channels of this scene need {shm_needed} bytes: enlarge it (e.g. mount -o remount,size=... /dev/shm or docker --shm-size) or free it, nothing was started")).into());
@@ -245,9 +239,7 @@ pub fn run(a: &CoupleArgs) -> Result<()> {
         fluid: a.fluid,
         wall_s: wall,
     })?;
-    let part = run_dir.join("summary.part");
-    std::fs::write(&part, &summary)?;
-    std::fs::rename(&part, run_dir.join("summary.txt"))?;
+    crate::coupled::write_atomic(&run_dir.join("summary.txt"), &summary)?;
     print!("{summary}");
     println!(
         "results: {} (summary.txt, overview.png, dem/, fluid/)",

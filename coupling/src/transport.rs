@@ -132,6 +132,15 @@ fn open_pubsub(
         .map_err(|e| transport_err("open publish-subscribe service", e))
 }
 
+/// Whether `run` may name a coupled run: 1-64 letters, digits, '_' or '-' (it names the
+/// channels' services and a launcher's run folder).
+pub fn is_valid_run_name(run: &str) -> bool {
+    (1..=64).contains(&run.len())
+        && run
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+}
+
 /// Free bytes in /dev/shm (statvfs).
 ///
 /// # Errors
@@ -400,13 +409,7 @@ impl Channel {
     /// name, [`CouplingError::PeerLost`] if the peer does not appear within `connect_timeout`,
     /// [`CouplingError::Transport`] for iceoryx2 failures.
     pub fn open(cfg: &ChannelConfig) -> Result<Self> {
-        let ok_name = !cfg.run.is_empty()
-            && cfg.run.len() <= 64
-            && cfg
-                .run
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
-        if !ok_name {
+        if !is_valid_run_name(&cfg.run) {
             return Err(CouplingError::Protocol(format!(
                 "run name '{}' is not allowed: use 1-64 letters, digits, '_' or '-'",
                 cfg.run
