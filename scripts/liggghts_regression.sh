@@ -8,6 +8,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup_liggghts.sh
-export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target/liggghts-helper}"
+# The harness is built in the same target folder as everything else (CARGO_TARGET_DIR if set), so
+# after `cargo test --workspace --release` this build is a no-op instead of a second full build.
+target="${CARGO_TARGET_DIR:-$PWD/target}"
 cargo build --release --quiet --bin liggghts_regression
-exec "$CARGO_TARGET_DIR/release/liggghts_regression" "$@"
+exec "$target/release/liggghts_regression" "$@"

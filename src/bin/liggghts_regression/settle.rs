@@ -34,13 +34,49 @@ pub(crate) fn settle(path: &Path, dir: &Path) -> Result<Vec<Row>> {
             dump_every: 0,
         },
     )?;
-    let t0 = Instant::now();
-    let log = run_liggghts(dir, &input, 1, "liggghts")?;
     // Ours: one thread below 2000 particles (per-step overhead dominates), else two.
     let threads = if probe.particles.len() < 2000 { 1 } else { 2 };
+    let modes = [("exact", &exact), ("default", &scene)];
+    // With one thread each, the three runs (LIGGGHTS, our exact mode, our default law) are
+    // independent single-core jobs: they run side by side, which on 2 cores halves the wall time
+    // of the quick set. Their printed speeds are then measured under that load (the statistics
+    // compared here do not depend on timing); the throughput scene measures speed alone.
+    let concurrent = threads == 1;
+    let liggghts_run = || -> Result<(String, f64)> {
+        let t0 = Instant::now();
+        let log = run_liggghts(dir, &input, 1, "liggghts")?;
+        Ok((log, t0.elapsed().as_secs_f64()))
+    };
+    let ours_run = |sc: &Scene| run_ours(sc, &data, dt, steps, thermo, &walls, threads);
+    let ours_run = &ours_run;
+    let (lig, ours): (Result<(String, f64)>, Vec<Result<OursRun>>) = if concurrent {
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = modes
+                .iter()
+                .map(|(_, sc)| scope.spawn(move || ours_run(sc)))
+                .collect();
+            let lig = liggghts_run();
+            let ours = handles
+                .into_iter()
+                .map(|h| {
+                    h.join()
+                        .unwrap_or_else(|_| bail!("our engine's run panicked"))
+                })
+                .collect();
+            (lig, ours)
+        })
+    } else {
+        let lig = liggghts_run();
+        (lig, modes.iter().map(|(_, sc)| ours_run(sc)).collect())
+    };
+    let (log, lig_wall) = lig?;
+    let load = if concurrent {
+        ", the three runs side by side"
+    } else {
+        ""
+    };
     eprintln!(
-        "  liggghts 1 rank: {:.1} s, {:.3e} particle-steps/s",
-        t0.elapsed().as_secs_f64(),
+        "  liggghts 1 rank{load}: {lig_wall:.1} s, {:.3e} particle-steps/s",
         loop_rate(&log)?
     );
     let ncol = 4 + 3 * walls.len();
@@ -68,39 +104,15 @@ pub(crate) fn settle(path: &Path, dir: &Path) -> Result<Vec<Row>> {
     let lig_pack = packing(&lx, &lr, up, vessel);
 
     let mut rows = Vec::new();
-    for (mode, sc) in [("exact", &exact), ("default", &scene)] {
-        let mut sim = from_data(sc, &data).build().map_err(anyhow::Error::from)?;
-        ensure!(sim.dt == dt, "time step differs");
-        let mut hist = History {
-            steps: vec![0],
-            ke: vec![sim.stats.kinetic_translational + sim.stats.kinetic_rotational],
-            wall_final: vec![],
-        };
-        let mut oforces: Vec<Vec<Vec3>> = Vec::new();
-        let t0 = Instant::now();
-        pool(threads)?.install(|| -> Result<()> {
-            for s in 1..=steps {
-                sim.step().map_err(anyhow::Error::from)?;
-                if s % thermo == 0 {
-                    oforces.push(
-                        walls
-                            .iter()
-                            .map(|w| sim.wall_force(&w.name).unwrap_or([0.0; 3]))
-                            .collect(),
-                    );
-                    hist.steps.push(s);
-                    hist.ke
-                        .push(sim.stats.kinetic_translational + sim.stats.kinetic_rotational);
-                }
-            }
-            Ok(())
-        })?;
-        let wall_s = t0.elapsed().as_secs_f64();
+    for ((mode, _), run) in modes.iter().zip(ours) {
+        let mut run = run?;
         eprintln!(
-            "  ours ({mode}) {threads} thread(s): {wall_s:.1} s, {:.3e} particle-steps/s",
-            steps as f64 * sim.particles.len() as f64 / wall_s
+            "  ours ({mode}) {threads} thread(s){load}: {:.1} s, {:.3e} particle-steps/s",
+            run.wall_s,
+            steps as f64 * run.sim.particles.len() as f64 / run.wall_s
         );
-        hist.wall_final = late_mean(&hist.steps[1..], &oforces, late);
+        run.hist.wall_final = late_mean(&run.hist.steps[1..], &run.forces, late);
+        let sim = &run.sim;
         let ours_pack = packing(&sim.particles.position, &sim.particles.radius, up, vessel);
         let sc_name = format!("{name}[{mode}]");
         rows.extend(settle_rows(
@@ -108,7 +120,7 @@ pub(crate) fn settle(path: &Path, dir: &Path) -> Result<Vec<Row>> {
             &lig_pack,
             &ours_pack,
             &lig_hist,
-            &hist,
+            &run.hist,
             &walls,
             up,
             dt,
@@ -118,6 +130,59 @@ pub(crate) fn settle(path: &Path, dir: &Path) -> Result<Vec<Row>> {
         // Both engines against the analytic floor load (the weight) are in the floor rows.
     }
     Ok(rows)
+}
+
+/// One settle in our engine: the final state, its kinetic-energy history and the wall forces
+/// every `thermo` steps, and its wall time (s).
+struct OursRun {
+    sim: Simulation,
+    hist: History,
+    forces: Vec<Vec<Vec3>>,
+    wall_s: f64,
+}
+
+/// Runs `sc` from the shared data file for `steps` steps of `dt` on `threads` threads.
+fn run_ours(
+    sc: &Scene,
+    data: &Path,
+    dt: f64,
+    steps: u64,
+    thermo: u64,
+    walls: &[PrimWall],
+    threads: usize,
+) -> Result<OursRun> {
+    let mut sim = from_data(sc, data).build().map_err(anyhow::Error::from)?;
+    ensure!(sim.dt == dt, "time step differs");
+    let mut hist = History {
+        steps: vec![0],
+        ke: vec![sim.stats.kinetic_translational + sim.stats.kinetic_rotational],
+        wall_final: vec![],
+    };
+    let mut forces: Vec<Vec<Vec3>> = Vec::new();
+    let t0 = Instant::now();
+    pool(threads)?.install(|| -> Result<()> {
+        for s in 1..=steps {
+            sim.step().map_err(anyhow::Error::from)?;
+            if s % thermo == 0 {
+                forces.push(
+                    walls
+                        .iter()
+                        .map(|w| sim.wall_force(&w.name).unwrap_or([0.0; 3]))
+                        .collect(),
+                );
+                hist.steps.push(s);
+                hist.ke
+                    .push(sim.stats.kinetic_translational + sim.stats.kinetic_rotational);
+            }
+        }
+        Ok(())
+    })?;
+    Ok(OursRun {
+        sim,
+        hist,
+        forces,
+        wall_s: t0.elapsed().as_secs_f64(),
+    })
 }
 
 #[allow(clippy::too_many_arguments)]
