@@ -5,11 +5,13 @@ use crate::copy::first_non_finite;
 use crate::error::{CouplingError, Result};
 use crate::fields::{DemFields, FluidFieldsView, DEM_COMPONENTS, FLUID_COMPONENTS};
 use crate::grid::CouplingGrid;
+use crate::link::Link;
+use crate::message::{Loan, Received};
 use crate::protocol::{
     encode_text, error_from_message, Description, ErrorCode, Header, Kind, DESCRIPTION_LEN,
     HEADER_LEN, MAX_ERROR_TEXT, PROTOCOL_VERSION, WORD_CHECKED,
 };
-use crate::transport::{Channel, ChannelConfig, Loan, Received, Side};
+use crate::transport::{Channel, ChannelConfig, Side};
 use std::time::Duration;
 
 /// Grid geometry as one side knows it before the handshake (no fluid fractions).
@@ -81,16 +83,17 @@ pub enum Incoming {
     },
 }
 
-/// One side of a coupled run.
-pub struct Session {
+/// One side of a coupled run over link `L` (by default the shared-memory channel between two
+/// processes; [`crate::local::LocalLink`] between two threads).
+pub struct Session<L: Link = Channel> {
     side: Side,
-    ch: Channel,
+    ch: L,
     grid: CouplingGrid,
     ours: Description,
     last_step: std::cell::Cell<Option<u64>>,
 }
 
-impl std::fmt::Debug for Session {
+impl<L: Link> std::fmt::Debug for Session<L> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Session")
             .field("side", &self.side)
@@ -118,7 +121,19 @@ fn max_len(side: Side, n: usize) -> usize {
             .max(DESCRIPTION_LEN + n)
 }
 
-impl Session {
+/// A link's end must be the side that uses it.
+fn expect_side(ch: &impl Link, side: Side) -> Result<()> {
+    if ch.side() != side {
+        return Err(CouplingError::Protocol(format!(
+            "the {} side was given the {} end of the link",
+            side.name(),
+            ch.side().name()
+        )));
+    }
+    Ok(())
+}
+
+impl Session<Channel> {
     /// Fluid side: connects, sends HELLO with `grid`'s fluid fractions, checks the DEM's reply.
     ///
     /// # Errors
@@ -134,8 +149,40 @@ impl Session {
             peer_timeout: cfg.peer_timeout,
             connect_timeout: cfg.connect_timeout,
         })?;
+        Session::handshake_fluid(ch, cfg.version, grid)
+    }
+
+    /// DEM side: connects, receives the fluid's HELLO, checks it against `spec`, replies.
+    /// The fluid fractions of the returned session's grid come from the fluid side.
+    ///
+    /// # Errors
+    /// As [`Session::connect_fluid`]; [`CouplingError::OutOfRange`] if the received fractions
+    /// are invalid.
+    pub fn connect_dem(cfg: &SessionConfig, spec: &GridSpec) -> Result<Self> {
+        let n: usize = spec.counts.iter().product();
+        let ch = Channel::open(&ChannelConfig {
+            run: cfg.run.clone(),
+            side: Side::Dem,
+            max_send_len: max_len(Side::Dem, n),
+            max_recv_len: max_len(Side::Fluid, n),
+            peer_timeout: cfg.peer_timeout,
+            connect_timeout: cfg.connect_timeout,
+        })?;
+        Session::handshake_dem(ch, cfg.version, spec)
+    }
+}
+
+impl<L: Link> Session<L> {
+    /// Fluid side over an open link: sends HELLO (protocol `version`) with `grid`'s fluid
+    /// fractions and checks the DEM's reply.
+    ///
+    /// # Errors
+    /// As [`Session::connect_fluid`] after the link is open.
+    pub fn handshake_fluid(ch: L, version: u32, grid: &CouplingGrid) -> Result<Self> {
+        expect_side(&ch, Side::Fluid)?;
+        let n = grid.n_cells();
         let mut ours = Description::ours(Side::Fluid, grid.origin(), grid.dx(), grid.counts());
-        ours.version = cfg.version;
+        ours.version = version;
         let mut s = Self {
             side: Side::Fluid,
             ch,
@@ -166,24 +213,17 @@ impl Session {
         Ok(s)
     }
 
-    /// DEM side: connects, receives the fluid's HELLO, checks it against `spec`, replies.
-    /// The fluid fractions of the returned session's grid come from the fluid side.
+    /// DEM side over an open link: receives the fluid's HELLO, checks it against `spec`
+    /// (protocol `version`), replies. The fluid fractions of the returned session's grid come
+    /// from the fluid side.
     ///
     /// # Errors
-    /// As [`Session::connect_fluid`]; [`CouplingError::OutOfRange`] if the received fractions
-    /// are invalid.
-    pub fn connect_dem(cfg: &SessionConfig, spec: &GridSpec) -> Result<Self> {
+    /// As [`Session::connect_dem`] after the link is open.
+    pub fn handshake_dem(ch: L, version: u32, spec: &GridSpec) -> Result<Self> {
+        expect_side(&ch, Side::Dem)?;
         let n: usize = spec.counts.iter().product();
-        let ch = Channel::open(&ChannelConfig {
-            run: cfg.run.clone(),
-            side: Side::Dem,
-            max_send_len: max_len(Side::Dem, n),
-            max_recv_len: max_len(Side::Fluid, n),
-            peer_timeout: cfg.peer_timeout,
-            connect_timeout: cfg.connect_timeout,
-        })?;
         let mut ours = Description::ours(Side::Dem, spec.origin, spec.dx, spec.counts);
-        ours.version = cfg.version;
+        ours.version = version;
         let hello = ch.receive()?;
         let h = Header::decode(hello.data())?;
         if h.kind == Kind::Error {

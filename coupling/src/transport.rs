@@ -3,16 +3,14 @@
 //! channel, zero-copy loans, liveness by heartbeat timeout. Layout and rules: PROTOCOL.md.
 
 use crate::error::{CouplingError, Result};
+pub use crate::message::{Loan, Received};
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
-use iceoryx2::sample::Sample;
-use iceoryx2::sample_mut_uninit::SampleMutUninit;
 use iceoryx2::service::port_factory::{event as ev_factory, publish_subscribe as ps_factory};
-use std::mem::MaybeUninit;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc};
 use std::thread::JoinHandle;
@@ -77,7 +75,7 @@ pub struct ChannelConfig {
     pub connect_timeout: Duration,
 }
 
-fn transport_err(operation: &'static str, e: impl std::fmt::Debug) -> CouplingError {
+pub(crate) fn transport_err(operation: &'static str, e: impl std::fmt::Debug) -> CouplingError {
     CouplingError::Transport {
         operation,
         detail: format!("{e:?}"),
@@ -147,7 +145,7 @@ pub fn is_valid_run_name(run: &str) -> bool {
 /// [`CouplingError::Transport`] if statvfs fails.
 pub fn shm_free_bytes() -> Result<u64> {
     let path = c"/dev/shm";
-    let mut st = MaybeUninit::<libc::statvfs>::uninit();
+    let mut st = std::mem::MaybeUninit::<libc::statvfs>::uninit();
     // SAFETY: path is a valid C string, st points to writable memory of the right type.
     let rc = unsafe { libc::statvfs(path.as_ptr(), st.as_mut_ptr()) };
     if rc != 0 {
@@ -257,146 +255,6 @@ impl std::fmt::Debug for Channel {
             .field("side", &self.side)
             .field("last_step", &self.last_step.get())
             .finish()
-    }
-}
-
-/// A received message, read in place from shared memory until dropped.
-pub struct Received {
-    sample: Sample<ipc::Service, [f64], ()>,
-}
-
-impl Received {
-    /// The message words.
-    pub fn data(&self) -> &[f64] {
-        self.sample.payload()
-    }
-}
-
-/// A loaned sample being written in place; [`Loan::send`] publishes it.
-pub struct Loan<'a> {
-    sample: SampleMutUninit<ipc::Service, [MaybeUninit<f64>], ()>,
-    filled: usize,
-    checked: bool,
-    notifier: &'a Notifier<ipc::Service>,
-}
-
-impl Loan<'_> {
-    /// Message length (f64 words).
-    pub fn len(&self) -> usize {
-        self.sample.payload().len()
-    }
-    /// Whether the message has zero length.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-    /// Words written so far (a contiguous prefix).
-    pub fn filled(&self) -> usize {
-        self.filled
-    }
-    /// Appends `data` after what was written so far, checking in the same pass that every
-    /// value is finite ([`crate::copy::copy_checked`]).
-    ///
-    /// # Errors
-    /// [`CouplingError::LengthMismatch`] if it would run past the end;
-    /// [`CouplingError::NonFinite`] with the message word of the first non-finite value (the
-    /// data is copied all the same).
-    pub fn append(&mut self, data: &[f64]) -> Result<()> {
-        let end = self.filled + data.len();
-        if end > self.len() {
-            return Err(CouplingError::LengthMismatch {
-                field: "loaned message",
-                got: end,
-                expected: self.len(),
-            });
-        }
-        let start = self.filled;
-        let dst = &mut self.sample.payload_mut()[start..end];
-        let bad = crate::copy::copy_checked(data, dst);
-        self.filled = end;
-        if let Some(i) = bad {
-            self.checked = false;
-            return Err(CouplingError::NonFinite {
-                word: start + i,
-                value: data[i],
-            });
-        }
-        Ok(())
-    }
-    /// Whether every word so far was written by [`Loan::append`] and found finite.
-    pub fn all_checked(&self) -> bool {
-        self.checked
-    }
-    /// Overwrites word `idx`, which must already be written (used to patch header flags).
-    ///
-    /// # Errors
-    /// [`CouplingError::LengthMismatch`] if `idx` is not yet written.
-    pub fn set_word(&mut self, idx: usize, value: f64) -> Result<()> {
-        if idx >= self.filled {
-            return Err(CouplingError::LengthMismatch {
-                field: "loaned message word to patch",
-                got: idx,
-                expected: self.filled,
-            });
-        }
-        self.sample.payload_mut()[idx].write(value);
-        Ok(())
-    }
-    /// Appends `len` words produced by `f(i)`, `i` counting from 0.
-    ///
-    /// # Errors
-    /// As [`Loan::append`].
-    pub fn append_with(&mut self, len: usize, mut f: impl FnMut(usize) -> f64) -> Result<()> {
-        let end = self.filled + len;
-        if end > self.len() {
-            return Err(CouplingError::LengthMismatch {
-                field: "loaned message",
-                got: end,
-                expected: self.len(),
-            });
-        }
-        let dst = &mut self.sample.payload_mut()[self.filled..end];
-        for (i, d) in dst.iter_mut().enumerate() {
-            d.write(f(i));
-        }
-        self.filled = end;
-        self.checked = false;
-        Ok(())
-    }
-    /// Raw pointer to the start of the message (for the C ABI, which writes it directly).
-    pub fn as_mut_ptr(&mut self) -> *mut f64 {
-        self.checked = false;
-        self.sample.payload_mut().as_mut_ptr() as *mut f64
-    }
-    /// Publishes the message and wakes the peer.
-    ///
-    /// # Errors
-    /// [`CouplingError::LengthMismatch`] if not every word was written;
-    /// [`CouplingError::Transport`] if iceoryx2 fails.
-    pub fn send(self) -> Result<()> {
-        if self.filled != self.len() {
-            return Err(CouplingError::LengthMismatch {
-                field: "loaned message written words",
-                got: self.filled,
-                expected: self.len(),
-            });
-        }
-        // SAFETY: every word was written (filled == len).
-        unsafe { self.send_assume_init() }
-    }
-    /// Publishes the message without checking it was written.
-    ///
-    /// # Safety
-    /// Every word of the message must have been written (e.g. through [`Loan::as_mut_ptr`]).
-    ///
-    /// # Errors
-    /// [`CouplingError::Transport`] if iceoryx2 fails.
-    pub unsafe fn send_assume_init(self) -> Result<()> {
-        let sample = self.sample.assume_init();
-        sample.send().map_err(|e| transport_err("send sample", e))?;
-        self.notifier
-            .notify_with_custom_event_id(EventId::new(EVENT_DATA))
-            .map_err(|e| transport_err("notify peer", e))?;
-        Ok(())
     }
 }
 
@@ -514,12 +372,7 @@ impl Channel {
             .publisher
             .loan_slice_uninit(len)
             .map_err(|e| transport_err("loan sample", e))?;
-        Ok(Loan {
-            sample,
-            filled: 0,
-            checked: true,
-            notifier: &self.notifier,
-        })
+        Ok(Loan::shared_memory(sample, &self.notifier))
     }
 
     /// Sends `data` (one copy into shared memory).
@@ -546,7 +399,7 @@ impl Channel {
                 .receive()
                 .map_err(|e| transport_err("receive", e))?
             {
-                return Ok(Received { sample });
+                return Ok(Received::SharedMemory(sample));
             }
             let mut heard = false;
             // An interrupted wait (EINTR) is just a short wait.
