@@ -3,13 +3,10 @@
 mod bed;
 mod bench;
 mod couple;
-mod coupled;
 mod export;
-mod front_dump;
 mod memory;
 mod progress;
 mod report;
-mod scene_bed;
 mod scene_cli;
 
 use anyhow::{Context, Result};
@@ -118,9 +115,26 @@ fn main() -> Result<()> {
                 let scene = scene.context("--couple needs a scene file")?;
                 let out =
                     output.unwrap_or_else(|| PathBuf::from("target/runs").join(&run).join("dem"));
+                let stop = progress::ctrl_c_flag();
+                let opts = coupled_dem::RunOptions {
+                    scene: &scene,
+                    out: &out,
+                    resume: resume.as_deref(),
+                    stop: &stop,
+                };
+                let bar = (!quiet).then(progress::Spinner::new);
+                let mut show = |p: &coupled_dem::Progress| {
+                    if let Some(b) = &bar {
+                        b.say(&format!(
+                            "DEM side: fluid step {}, t = {:.5} s, {} DEM substeps",
+                            p.step, p.t, p.substeps
+                        ));
+                    }
+                };
                 let s = pool.install(|| {
-                    coupled::run_dem_side(&scene, &run, &out, !quiet, resume.as_deref())
+                    coupled_dem::run(&opts, coupled_dem::connect_shared_memory(&run), &mut show)
                 })?;
+                drop(bar);
                 println!(
                     "DEM side done: fluid steps {}..{} ({} steps), {} DEM steps in {:.2} s; exchange fraction {:.3}",
                     s.first_step,

@@ -20,6 +20,7 @@
 #![warn(missing_docs)]
 
 pub mod bench;
+pub mod checkpoints;
 pub mod copy;
 pub mod deposit;
 pub mod drag;

@@ -10,7 +10,7 @@ use crate::monitors::{MonitorFiles, Monitors};
 use crate::output::{read_checkpoint, write_checkpoint, write_vtk};
 use crate::solver::{ParticleFields, Solver};
 use coupling::protocol::ErrorCode;
-use coupling::{CouplingGrid, Incoming, Session, SessionConfig};
+use coupling::{CouplingGrid, Incoming, Link, Session, SessionConfig};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -53,41 +53,10 @@ fn latest_checkpoint_path(out: &Path) -> PathBuf {
 }
 
 /// Path of the step-numbered checkpoint after `step` fluid steps under output folder `out`
-/// (`checkpoint/step_K.bin`, K zero-padded to 9 digits), as a coupled run writes them.
+/// (`checkpoint/step_K.bin`, [`coupling::checkpoints::step_stem`]), as a coupled run writes them.
 pub fn step_checkpoint_path(out: &Path, step: u64) -> PathBuf {
-    out.join("checkpoint").join(format!("step_{step:09}.bin"))
-}
-
-/// Keeps the step checkpoints of the two largest steps that are multiples of `every`, and of
-/// `newest`, in `dir`; removes the other `step_K.bin`.
-fn prune_step_checkpoints(dir: &Path, every: u64, newest: u64) {
-    let Ok(rd) = std::fs::read_dir(dir) else {
-        return;
-    };
-    let mut steps: Vec<u64> = rd
-        .filter_map(|e| e.ok())
-        .filter_map(|e| {
-            let name = e.file_name().into_string().ok()?;
-            name.strip_prefix("step_")?
-                .strip_suffix(".bin")?
-                .parse::<u64>()
-                .ok()
-        })
-        .collect();
-    steps.sort_unstable();
-    let keep: Vec<u64> = steps
-        .iter()
-        .copied()
-        .filter(|k| k % every == 0)
-        .rev()
-        .take(2)
-        .chain([newest])
-        .collect();
-    for k in steps {
-        if !keep.contains(&k) {
-            let _ = std::fs::remove_file(dir.join(format!("step_{k:09}.bin")));
-        }
-    }
+    out.join("checkpoint")
+        .join(format!("{}.bin", coupling::checkpoints::step_stem(step)))
 }
 
 /// Runs the fluid process.
@@ -96,6 +65,20 @@ fn prune_step_checkpoints(dir: &Path, every: u64, newest: u64) {
 /// Case, solver, output and coupling errors ([`FluidError`]); on a solver failure in a coupled
 /// run the DEM side is sent an ERROR with the text, and the message names the last checkpoint.
 pub fn run(opts: &RunOptions) -> Result<RunSummary> {
+    run_with(opts, |solver| connect(opts, solver))
+}
+
+/// As [`run`], with the coupling session opened by `connect` on the built solver (`Ok(None)`:
+/// standalone). [`run`] connects over shared memory when `opts.run` names a coupled run; a
+/// caller that runs both sides in one process passes a session over the in-process link
+/// ([`coupling::LocalLink`], [`handshake_in_process`]).
+///
+/// # Errors
+/// As [`run`].
+pub fn run_with<L: Link>(
+    opts: &RunOptions,
+    connect: impl FnOnce(&Solver) -> Result<Option<Session<L>>>,
+) -> Result<RunSummary> {
     let scene = scene::Scene::from_file(&opts.case)?;
     let case = scene.fluid()?.clone();
     let mut solver = case.build()?;
@@ -114,13 +97,6 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let mon = Monitors::new(&solver, tap_y);
     let resume_t = opts.resume.as_ref().map(|_| solver.state.t);
     let mut files = MonitorFiles::open(&opts.out, mon, jets, resume_t)?;
-    // Coupled: the DEM side's `[coupling] checkpoint_every`, so both sides have checkpoints
-    // of the same fluid steps to resume from; standalone: `[fluid.native] checkpoint_every`.
-    let ckpt_every = if opts.run.is_some() {
-        scene.coupled_checkpoint_every()
-    } else {
-        case.native_checkpoint_every()
-    };
     let write_interval = case.write_interval();
     let mut next_write =
         (solver.state.t / write_interval).floor() * write_interval + write_interval;
@@ -128,7 +104,14 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let start = Instant::now();
     let start_step = solver.state.step;
     let fixed = case.fixed_bed.clone();
-    let mut session = connect(opts, &solver)?;
+    let mut session = connect(&solver)?;
+    // Coupled: the DEM side's `[coupling] checkpoint_every`, so both sides have checkpoints
+    // of the same fluid steps to resume from; standalone: `[fluid.native] checkpoint_every`.
+    let ckpt_every = if session.is_some() {
+        scene.coupled_checkpoint_every()
+    } else {
+        case.native_checkpoint_every()
+    };
     let (fe, fb, fu) = standalone_fields(fixed.as_ref(), n);
     if session.is_none() && opts.resume.is_none() {
         solver.set_eps(&fe)?;
@@ -225,15 +208,36 @@ fn connect(opts: &RunOptions, solver: &Solver) -> Result<Option<Session>> {
     };
     let mut cfg = SessionConfig::new(r);
     cfg.peer_timeout = opts.peer_timeout;
-    let grid = CouplingGrid::new(
+    let s = Session::connect_fluid(&cfg, &coupling_grid(solver)?)?;
+    let n = solver.geom.n_cells();
+    eprintln!("fluid: connected as the fluid side of run '{r}', {n} cells");
+    Ok(Some(s))
+}
+
+/// The coupling grid of `solver`: its cells and their fluid fractions.
+///
+/// # Errors
+/// When the grid is not a valid coupling grid.
+pub fn coupling_grid(solver: &Solver) -> Result<CouplingGrid> {
+    Ok(CouplingGrid::new(
         solver.geom.origin,
         solver.geom.dx,
         solver.geom.counts,
         solver.geom.kappa.clone(),
-    )?;
-    let s = Session::connect_fluid(&cfg, &grid)?;
-    let n = solver.geom.n_cells();
-    eprintln!("fluid: connected as the fluid side of run '{r}', {n} cells");
+    )?)
+}
+
+/// The fluid side's session over an open in-process link end (the fluid end of
+/// [`coupling::LocalLink::pair`]), for [`run_with`].
+///
+/// # Errors
+/// As the handshake ([`Session::handshake_fluid`]).
+pub fn handshake_in_process(
+    end: coupling::LocalLink,
+    solver: &Solver,
+) -> Result<Option<Session<coupling::LocalLink>>> {
+    let grid = coupling_grid(solver)?;
+    let s = Session::handshake_fluid(end, coupling::protocol::PROTOCOL_VERSION, &grid)?;
     Ok(Some(s))
 }
 
@@ -270,7 +274,9 @@ fn write_step_checkpoint(solver: &Solver, out: &Path, every: u64) -> Result<()> 
     let p = step_checkpoint_path(out, k);
     write_checkpoint(solver, &p)?;
     if let Some(d) = p.parent() {
-        prune_step_checkpoints(d, every, k);
+        // the policy every side follows (coupling::checkpoints); a failed prune is retried
+        // after the next write
+        let _ = coupling::checkpoints::prune(d, every, k, &["bin"]);
     }
     Ok(())
 }
@@ -289,7 +295,12 @@ fn summary(s: &Solver, start_step: u64, start: Instant) -> RunSummary {
 
 /// One coupled step: send u_g, grad p at t with dt, receive the particle fields, advance.
 /// Returns `Ok(false)` if the DEM side shut down instead of answering.
-fn coupled_step(sess: &mut Session, solver: &mut Solver, dt: f64, first: bool) -> Result<bool> {
+fn coupled_step<L: Link>(
+    sess: &mut Session<L>,
+    solver: &mut Solver,
+    dt: f64,
+    first: bool,
+) -> Result<bool> {
     let k = solver.state.step;
     let t = solver.state.t;
     let gp = [

@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use super::FluidSide;
+use coupling::checkpoints::step_of;
 
 /// A resume point both sides have.
 #[derive(Debug, Clone, PartialEq)]
@@ -24,11 +25,6 @@ pub struct ResumePoint {
     pub fluid_ref: String,
 }
 
-/// The number in `step_000000030.bin` / `.txt` names.
-fn step_of(name: &str, ext: &str) -> Option<u64> {
-    name.strip_prefix("step_")?.strip_suffix(ext)?.parse().ok()
-}
-
 /// DEM checkpoints: fluid step -> simulated time.
 fn dem_steps(run: &Path) -> BTreeMap<u64, f64> {
     let mut out = BTreeMap::new();
@@ -38,7 +34,7 @@ fn dem_steps(run: &Path) -> BTreeMap<u64, f64> {
     for e in dir.flatten() {
         let p = e.path();
         let name = e.file_name().to_string_lossy().to_string();
-        if step_of(&name, ".txt").is_none() || !p.with_extension("bin").is_file() {
+        if step_of(&name, "txt").is_none() || !p.with_extension("bin").is_file() {
             continue;
         }
         let text = std::fs::read_to_string(&p).unwrap_or_default();
@@ -61,7 +57,7 @@ fn native_steps(run: &Path) -> BTreeMap<u64, PathBuf> {
     let mut out = BTreeMap::new();
     if let Ok(dir) = std::fs::read_dir(run.join("fluid/checkpoint")) {
         for e in dir.flatten() {
-            if let Some(k) = step_of(&e.file_name().to_string_lossy(), ".bin") {
+            if let Some(k) = step_of(&e.file_name().to_string_lossy(), "bin") {
                 out.insert(k, e.path());
             }
         }
@@ -188,7 +184,7 @@ pub fn prune(run: &Path, fluid: FluidSide, k: u64) -> Result<()> {
     if let Ok(dir) = std::fs::read_dir(run.join("dem/checkpoints")) {
         for e in dir.flatten() {
             let name = e.file_name().to_string_lossy().to_string();
-            let step = step_of(&name, ".bin").or_else(|| step_of(&name, ".txt"));
+            let step = step_of(&name, "bin").or_else(|| step_of(&name, "txt"));
             if step.is_some_and(|s| s > k) {
                 std::fs::remove_file(e.path())?;
             }

@@ -19,7 +19,7 @@ pub const RUN_RECORD: &str = "dem/front.bin";
 pub fn scene_geometry(path: &Path) -> Result<(f64, f64)> {
     let scene = scene::Scene::from_file(path)
         .with_context(|| format!("reading the scene {}", path.display()))?;
-    let bed = crate::scene_bed::bed_geometry(scene.dem()?, path)?;
+    let bed = coupled_dem::bed::bed_geometry(scene.dem()?, path)?;
     Ok((bed.width, bed.particle_diameter))
 }
 

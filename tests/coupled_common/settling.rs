@@ -16,7 +16,8 @@ use super::*;
 const RHO_G: f64 = 1000.0;
 const MU_G: f64 = 1.0;
 
-fn terminal_velocity(eps: f64) -> f64 {
+/// The Wen-Yu terminal velocity (m/s) of the bead in the scene's gas at voidage `eps`.
+pub fn terminal_velocity(eps: f64) -> f64 {
     bisect(
         |u| wen_yu_beta(RHO_G, MU_G, eps, u) * u - (RHO_P - RHO_G) * G,
         1e-9,

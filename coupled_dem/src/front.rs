@@ -2,7 +2,7 @@
 //! particle with z_p < depth d_p, in bed coordinates, written to `<dem output>/front.bin` at
 //! `rate_hz` (the paper: z_p < 10 d_p at 1000 Hz). `jetbed report front` reads it.
 
-use crate::scene_bed::{bed_geometry, BedGeometry};
+use crate::bed::{bed_geometry, BedGeometry};
 use anyhow::{Context, Result};
 use dem::{Scene, Simulation};
 use metrics::front::{Frame, ParticleRecord, RecordHeader, RecordWriter};

@@ -1,0 +1,148 @@
+//! The DEM side's checkpoints in a coupled run: the latest state (`checkpoint.bin`), the step
+//! checkpoints `checkpoints/step_K.{bin,txt}` kept by the policy every side follows
+//! ([`coupling::checkpoints`]), and the checks a resumed run makes on them.
+
+use anyhow::{bail, Context, Result};
+use dem::{Scene, Simulation};
+use std::path::Path;
+
+/// Where a resumed coupled run starts: the fluid step K both sides restart from and the time
+/// t_K (s) at its start, as recorded next to the DEM checkpoint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResumePoint {
+    /// Fluid steps completed before the checkpoint (the first step of the resumed run is K).
+    pub fluid_step: u64,
+    /// Fluid time at the checkpoint, s (t + dt_f of step K - 1).
+    pub t: f64,
+}
+
+/// Reads the metadata file of DEM checkpoint `cp` (`cp` with extension `txt`: lines
+/// `fluid_step K` and `t T`).
+///
+/// # Errors
+/// A missing or malformed file, named.
+pub fn read_resume_point(cp: &Path) -> Result<ResumePoint> {
+    let meta = cp.with_extension("txt");
+    let text = std::fs::read_to_string(&meta).with_context(|| {
+        format!(
+            "reading {} (the fluid step and time of checkpoint {})",
+            meta.display(),
+            cp.display()
+        )
+    })?;
+    let (mut k, mut t) = (None, None);
+    for line in text.lines() {
+        let mut w = line.split_whitespace();
+        match (w.next(), w.next()) {
+            (Some("fluid_step"), Some(v)) => k = v.parse::<u64>().ok(),
+            (Some("t"), Some(v)) => t = v.parse::<f64>().ok(),
+            _ => {}
+        }
+    }
+    match (k, t) {
+        (Some(fluid_step), Some(t)) if t.is_finite() => Ok(ResumePoint { fluid_step, t }),
+        _ => bail!(
+            "{}: expected lines `fluid_step K` and `t T`, got {text:?}",
+            meta.display()
+        ),
+    }
+}
+
+/// A resumed run's checkpoint must come from this scene: same name, same text.
+pub(crate) fn check_checkpoint_scene(
+    cp_path: &Path,
+    cp: &dem::checkpoint::Checkpoint,
+    scene_text: &str,
+    scene: &Scene,
+    scene_path: &Path,
+) -> Result<()> {
+    if cp.scene_text.is_empty() {
+        bail!(
+            "checkpoint {} records no scene (written by an older build): cannot check it belongs to {}; start over with --force",
+            cp_path.display(),
+            scene_path.display()
+        );
+    }
+    let theirs = scene::Scene::from_str(&cp.scene_text, &cp_path.display().to_string())
+        .ok()
+        .and_then(|s| s.name)
+        .unwrap_or_else(|| "<unreadable>".into());
+    if theirs != scene.name {
+        bail!(
+            "checkpoint {} is of scene `{theirs}`, not of `{}` ({})",
+            cp_path.display(),
+            scene.name,
+            scene_path.display()
+        );
+    }
+    if cp.scene_text != scene_text {
+        bail!(
+            "checkpoint {} was written with a different text of scene `{}` than {} has now: a resumed run must use the scene it started with (use --force to start over)",
+            cp_path.display(),
+            scene.name,
+            scene_path.display()
+        );
+    }
+    Ok(())
+}
+
+/// Where and how the DEM side writes its checkpoints.
+pub(crate) struct CheckpointCtx<'a> {
+    pub(crate) out: &'a Path,
+    pub(crate) scene_text: &'a str,
+    pub(crate) every: u64,
+}
+
+impl CheckpointCtx<'_> {
+    /// Writes `checkpoint.bin` (+ `checkpoint_fluid_step.txt`, `checkpoint.txt`): the latest
+    /// state; and, when `resumable` (a state at a fluid-step boundary), also
+    /// `checkpoints/step_K.bin` + `.txt`, keeping the two latest multiples of `every` and the
+    /// newest one, so that a step both sides have survives a kill between their writes.
+    pub(crate) fn save(
+        &self,
+        sim: &Simulation,
+        fluid_step: u64,
+        t: f64,
+        resumable: bool,
+    ) -> Result<()> {
+        let cp = dem::checkpoint::CheckpointRef {
+            format_version: dem::checkpoint::FORMAT_VERSION,
+            scene_text: self.scene_text,
+            csv_len: 0,
+            next_vtk: 0,
+            sim,
+        };
+        let meta = format!("fluid_step {fluid_step}\nt {t:?}\n");
+        let latest = self.out.join("checkpoint.bin");
+        dem::checkpoint::save(&latest, &cp)?;
+        write_atomic(&latest.with_extension("txt"), &meta)?;
+        write_atomic(
+            &self.out.join("checkpoint_fluid_step.txt"),
+            &format!("{fluid_step}\n"),
+        )?;
+        if !resumable || fluid_step == 0 {
+            return Ok(());
+        }
+        let dir = self.out.join("checkpoints");
+        std::fs::create_dir_all(&dir)?;
+        let bin = dir.join(format!(
+            "{}.bin",
+            coupling::checkpoints::step_stem(fluid_step)
+        ));
+        dem::checkpoint::save(&bin, &cp)?;
+        // The metadata last: the launch script counts a step only when its .txt exists.
+        write_atomic(&bin.with_extension("txt"), &meta)?;
+        // the policy every side follows; the .txt marks a complete step checkpoint
+        coupling::checkpoints::prune(&dir, self.every, fluid_step, &["txt", "bin"])?;
+        Ok(())
+    }
+}
+
+/// Writes `text` to `path` through `path` with extension `.part` and a rename, so that a
+/// reader never sees a half-written file.
+pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
+    let tmp = path.with_extension("part");
+    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
+    Ok(())
+}

@@ -1,0 +1,53 @@
+//! `coupling.csv`, the DEM side's record of every fluid step (substeps, redistributed volume,
+//! peak solid fraction, times, wall load), kept consistent across a resume.
+
+use anyhow::{bail, Context, Result};
+use std::path::Path;
+
+/// Opens `coupling.csv`: created with its header for a fresh run; for a run resumed at fluid
+/// step `k`, the header and the rows of steps < k are kept (later ones, written after the
+/// checkpoint by the interrupted run, and a torn last line are dropped) and rows are appended.
+pub(crate) fn open_coupling_csv(
+    path: &Path,
+    resume_at: Option<u64>,
+) -> Result<std::io::BufWriter<std::fs::File>> {
+    const HEADER: &str =
+        "step,t,dt_f,substeps,redistributed_volume,peak_solid_fraction,exchange_s,dem_s,wall_force_y,wait_s,interp_s";
+    let mut keep = format!("{HEADER}\n");
+    if let Some(k) = resume_at {
+        let old = std::fs::read_to_string(path).unwrap_or_default();
+        let n_cols = HEADER.split(',').count();
+        let mut expect = 0u64;
+        for line in old.lines().skip(1) {
+            let cols: Vec<&str> = line.split(',').collect();
+            let Some(step) = cols.first().and_then(|v| v.parse::<u64>().ok()) else {
+                continue;
+            };
+            if cols.len() != n_cols || step >= k {
+                continue;
+            }
+            if step != expect {
+                bail!(
+                    "{}: row of step {step} where step {expect} was expected; cannot resume at step {k} with a broken series (use --force to start over)",
+                    path.display()
+                );
+            }
+            expect += 1;
+            keep.push_str(line);
+            keep.push('\n');
+        }
+        if expect != k {
+            bail!(
+                "{} holds rows up to step {} only; cannot resume at step {k} (use --force to start over)",
+                path.display(),
+                expect as i64 - 1
+            );
+        }
+    }
+    std::fs::write(path, &keep).with_context(|| format!("writing {}", path.display()))?;
+    let f = std::fs::OpenOptions::new()
+        .append(true)
+        .open(path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    Ok(std::io::BufWriter::new(f))
+}

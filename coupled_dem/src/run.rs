@@ -1,0 +1,300 @@
+//! The DEM side's run: connects to the fluid side over a [`Link`], answers every fluid step
+//! with [`DemSide::step`], and writes `coupling.csv`, the front-face record and the
+//! checkpoints; resumes from a step checkpoint. Progress and interruption come from the
+//! caller (a callback and a flag the program owns).
+
+use crate::checkpoint::{check_checkpoint_scene, read_resume_point, CheckpointCtx, ResumePoint};
+use crate::front::FrontDump;
+use crate::record::open_coupling_csv;
+use crate::side::{DemSide, Gas, StepError};
+use anyhow::{bail, Context, Result};
+use coupling::protocol::ErrorCode;
+use coupling::{GridSpec, Incoming, Link, Session, SessionConfig};
+use dem::Scene;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Summary of the DEM side of a coupled run.
+#[derive(Debug, Clone)]
+pub struct CoupledSummary {
+    /// Fluid step this call started at (0, or K of a resumed run).
+    pub first_step: u64,
+    /// Fluid steps completed at the end (the step index of the next step).
+    pub fluid_steps: u64,
+    /// DEM steps taken.
+    pub dem_steps: u64,
+    /// Particles at the end.
+    pub particles: usize,
+    /// Wall time of the DEM substeps alone (s).
+    pub dem_s: f64,
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// Fraction of the wall time spent in the exchange (waiting for and reading/writing the
+    /// link, interpolation and deposition included).
+    pub exchange_fraction: f64,
+    /// Output folder.
+    pub output_dir: PathBuf,
+}
+
+/// What a run is told.
+pub struct RunOptions<'a> {
+    /// The coupled scene file.
+    pub scene: &'a Path,
+    /// Output folder (coupling.csv, checkpoints, front.bin, particles_final.vtk).
+    pub out: &'a Path,
+    /// A DEM checkpoint of this scene written by a coupled run, to continue from the fluid
+    /// step K recorded with it (the fluid side must restart from the same step and time).
+    pub resume: Option<&'a Path>,
+    /// Set by the program to stop after the current step with a checkpoint (Ctrl-C).
+    pub stop: &'a AtomicBool,
+}
+
+/// Progress after each fluid step: the step k, the time at its end (s) and its substeps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// The fluid step just answered.
+    pub step: u64,
+    /// Simulated time at its end, s.
+    pub t: f64,
+    /// DEM substeps it took.
+    pub substeps: u64,
+}
+
+/// The shared-memory connection of coupled run `run` (between two processes). The DEM side
+/// listens only between fluid steps and its subcycles can take a second or two, so it allows
+/// 2 s of silence (not the default 3 s) to report a dead fluid side within 5 s.
+pub fn connect_shared_memory(run: &str) -> impl FnOnce(&GridSpec) -> Result<Session> + '_ {
+    move |spec| {
+        let mut cfg = SessionConfig::new(run);
+        cfg.peer_timeout = std::time::Duration::from_secs(2);
+        Session::connect_dem(&cfg, spec).map_err(|e| {
+            anyhow::anyhow!("DEM side: connecting to the fluid side of run `{run}`: {e}")
+        })
+    }
+}
+
+/// Runs the DEM side: `connect` opens the session on the scene's grid (see
+/// [`connect_shared_memory`]), `on_step` hears of every fluid step answered.
+///
+/// # Errors
+/// Scene, checkpoint and output errors; the fluid side's errors and a lost fluid side (a
+/// resumable checkpoint of the last completed step is written first); a DEM instability (the
+/// fluid side is told, and a checkpoint of the failed state is written, marked not
+/// resumable).
+pub fn run<L: Link>(
+    opts: &RunOptions<'_>,
+    connect: impl FnOnce(&GridSpec) -> Result<Session<L>>,
+    on_step: &mut dyn FnMut(&Progress),
+) -> Result<CoupledSummary> {
+    let scene_path = opts.scene;
+    let out = opts.out;
+    let scene_text = std::fs::read_to_string(scene_path)
+        .with_context(|| format!("reading {}", scene_path.display()))?;
+    let whole = scene::Scene::from_file(scene_path)?;
+    let scene = whole.dem()?;
+    let gas = whole.fluid.as_ref().context(
+        "the scene has no [fluid] section: it is a DEM-only scene, run it without --couple",
+    )?;
+    let cs = whole.coupling()?;
+    let fresh = scene.build()?;
+    // The scene's DEM step bound; a checkpoint's sim.dt is the last subcycle's dt instead.
+    let dt_p_max = fresh.dt;
+    let (sim, start) = match opts.resume {
+        None => (fresh, None),
+        Some(cp_path) => resumed(
+            cp_path,
+            &scene_text,
+            scene,
+            scene_path,
+            fresh.particles.len(),
+        )?,
+    };
+    std::fs::create_dir_all(out)?;
+    let mut front = match cs.front_record {
+        Some(spec) => Some(FrontDump::open(
+            scene,
+            scene_path,
+            spec,
+            out,
+            start.map(|r| r.t),
+        )?),
+        None => None,
+    };
+    let spec = GridSpec {
+        origin: gas.grid.origin,
+        dx: gas.grid.dx,
+        counts: gas.grid.cells,
+    };
+    let mut session = connect(&spec)?;
+    let gas_props = Gas {
+        density: gas.density,
+        viscosity: gas.viscosity,
+    };
+    let mut side = DemSide::new(sim, session.grid().clone(), cs, gas_props, dt_p_max)?;
+    let mut csv = open_coupling_csv(&out.join("coupling.csv"), start.map(|r| r.fluid_step))?;
+    let ctx = CheckpointCtx {
+        out,
+        scene_text: &scene_text,
+        every: cs.checkpoint_every,
+    };
+    let t0 = Instant::now();
+    let first_step = start.map_or(0, |r| r.fluid_step);
+    let (mut exchange_s, mut fluid_steps, mut dem_steps) = (0.0, first_step, 0u64);
+    let mut dem_total_s = 0.0;
+    // Fluid time at the end of the last completed step (the checkpoint's time on resume).
+    let mut t_done = start.map_or(0.0, |r| r.t);
+    loop {
+        let tx = Instant::now();
+        let msg = match session.receive() {
+            Ok(Incoming::Step(m)) => m,
+            Ok(Incoming::Shutdown { step }) => {
+                let _ = session.shutdown();
+                eprintln!("DEM side: fluid side ended the run after step {step}");
+                break;
+            }
+            Err(e) => {
+                ctx.save(side.sim(), fluid_steps, t_done, true)?;
+                bail!(
+                    "DEM side: {e}\nDEM checkpoint at fluid step {fluid_steps}: {}",
+                    out.join("checkpoint.bin").display()
+                );
+            }
+        };
+        // waiting for the fluid side's step: its solve plus the link's latency
+        let wait_s = tx.elapsed().as_secs_f64();
+        let (k, t, dt_f) = (msg.header.step, msg.header.t, msg.header.dt_f);
+        if fluid_steps == first_step {
+            if let Err(text) = check_first_step(start, first_step, k, t, dt_f) {
+                session.send_error(ErrorCode::StepOrder, &text);
+                bail!(text);
+            }
+        }
+        let stepped = side.step(&msg.fluid_fields()?, dt_f);
+        drop(msg);
+        let o = match stepped {
+            Ok(o) => o,
+            Err(StepError::Unstable(e)) => {
+                // A state inside the subcycles is no step boundary: not a resume point.
+                ctx.save(side.sim(), fluid_steps, t_done, false)?;
+                session.send_error(ErrorCode::Other, &format!("DEM side: {e}"));
+                bail!("DEM side unstable during fluid step {k}: {e}");
+            }
+            Err(e) => bail!("DEM side: fluid step {k}: {e}"),
+        };
+        exchange_s += wait_s + o.interp_s;
+        dem_steps += o.substeps;
+        dem_total_s += o.dem_s;
+        let tx = Instant::now();
+        session
+            .send_dem_fields(k, t + dt_f, dt_f, side.fields())
+            .map_err(|e| anyhow::anyhow!("DEM side: sending step {k}: {e}"))?;
+        // deposition and sending
+        let ex = o.deposit_s + tx.elapsed().as_secs_f64();
+        exchange_s += ex;
+        fluid_steps += 1;
+        t_done = t + dt_f;
+        if let Some(f) = front.as_mut() {
+            f.after_step(t_done, side.sim())?;
+        }
+        writeln!(
+            csv,
+            "{k},{:.9e},{dt_f:.6e},{},{:.6e},{:.6},{ex:.6e},{:.6e},{:.6e},{wait_s:.6e},{:.6e}",
+            t_done,
+            o.substeps,
+            o.deposition.redistributed_volume,
+            o.deposition.peak_solid_fraction,
+            o.dem_s,
+            o.wall_force_y,
+            o.interp_s
+        )?;
+        if fluid_steps % cs.checkpoint_every == 0 {
+            // The coupling.csv rows (and front-record frames) of the steps before the
+            // checkpoint must be on disk.
+            csv.flush()?;
+            if let Some(f) = front.as_mut() {
+                f.flush()?;
+            }
+            ctx.save(side.sim(), fluid_steps, t_done, true)?;
+        }
+        on_step(&Progress {
+            step: k,
+            t: t_done,
+            substeps: o.substeps,
+        });
+        if opts.stop.load(Ordering::SeqCst) {
+            csv.flush()?;
+            ctx.save(side.sim(), fluid_steps, t_done, true)?;
+            let _ = session.shutdown();
+            eprintln!("DEM side: interrupted; checkpoint at fluid step {fluid_steps}");
+            break;
+        }
+    }
+    csv.flush()?;
+    if let Some(f) = front {
+        f.finish()?;
+    }
+    ctx.save(side.sim(), fluid_steps, t_done, true)?;
+    dem::output::write_vtk(&out.join("particles_final.vtk"), side.sim())?;
+    let wall_s = t0.elapsed().as_secs_f64();
+    Ok(CoupledSummary {
+        first_step,
+        fluid_steps,
+        dem_steps,
+        particles: side.sim().particles.len(),
+        dem_s: dem_total_s,
+        wall_s,
+        exchange_fraction: exchange_s / wall_s.max(1e-12),
+        output_dir: out.to_path_buf(),
+    })
+}
+
+/// The state of a resumed run: checkpoint `cp_path`, checked against the scene.
+fn resumed(
+    cp_path: &Path,
+    scene_text: &str,
+    scene: &Scene,
+    scene_path: &Path,
+    inserted: usize,
+) -> Result<(dem::Simulation, Option<ResumePoint>)> {
+    let cp = dem::checkpoint::load(cp_path)?;
+    check_checkpoint_scene(cp_path, &cp, scene_text, scene, scene_path)?;
+    if cp.sim.particles.len() != inserted {
+        bail!(
+            "checkpoint {} holds {} particles, scene {} inserts {inserted}",
+            cp_path.display(),
+            cp.sim.particles.len(),
+            scene_path.display(),
+        );
+    }
+    let rp = read_resume_point(cp_path)?;
+    Ok((cp.sim, Some(rp)))
+}
+
+/// The first step the fluid side sends must be the one this side starts at (step K and time
+/// t_K of a resumed run).
+fn check_first_step(
+    start: Option<ResumePoint>,
+    first_step: u64,
+    k: u64,
+    t: f64,
+    dt_f: f64,
+) -> std::result::Result<(), String> {
+    if let Some(rp) = start {
+        // The session accepts any first step; a resumed run must see exactly K, t_K.
+        if k == first_step && (t - rp.t).abs() > 1e-9 * rp.t.abs().max(dt_f.abs()) {
+            return Err(format!(
+                "DEM side resumed at fluid step {} t = {:?} s, but the fluid side sent step {k} at t = {t:?} s: both sides must restart from the same checkpoint",
+                rp.fluid_step, rp.t
+            ));
+        }
+    }
+    if k != first_step {
+        return Err(format!(
+            "DEM side {} fluid step {first_step}, but the fluid side sent step {k} (t = {t:?} s): both sides must restart from the same fluid step",
+            if start.is_some() { "resumed at" } else { "starts at" }
+        ));
+    }
+    Ok(())
+}

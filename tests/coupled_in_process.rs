@@ -1,0 +1,97 @@
+//! The coupled DEM side as a library, run in-process: the DEM side (`coupled_dem::run`) and the
+//! native fluid side (`fluid::run::run_with`) as two threads of this test, joined by the
+//! in-process link (`coupling::LocalLink`) instead of shared memory, with the same session
+//! code. On the settling scene (tests/coupled_common/settling.rs) it must give
+//! - the drag law's terminal velocity (Wen & Yu's formula written out in the test support,
+//!   bisection on the force balance; tolerance 2 %, the settling validation's), and
+//! - bitwise the same bead and gas as the same scene run as two processes over shared memory
+//!   by the launcher (`jetbed couple`): the link carries the words unchanged, so any difference
+//!   would be a difference in the code paths.
+
+mod coupled_common;
+use coupled_common::{record, renamed_scene, run_scene, Fluid};
+use coupling::protocol::PROTOCOL_VERSION;
+use coupling::{LocalLink, Session};
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+/// Runs `scene` with both sides in this process; outputs under `out/{dem,fluid}`.
+fn run_in_process(scene: &Path, out: &Path) -> (coupled_dem::CoupledSummary, f64) {
+    let _ = std::fs::remove_dir_all(out);
+    let (fluid_end, dem_end) = LocalLink::pair(Duration::from_secs(5));
+    let fluid_opts = fluid::run::RunOptions {
+        case: scene.to_path_buf(),
+        out: out.join("fluid"),
+        run: None,
+        resume: None,
+        max_steps: None,
+        peer_timeout: Duration::from_secs(5),
+    };
+    let t0 = Instant::now();
+    let fluid = std::thread::spawn(move || {
+        fluid::run::run_with(&fluid_opts, |solver| {
+            fluid::run::handshake_in_process(fluid_end, solver)
+        })
+    });
+    let stop = AtomicBool::new(false);
+    let dem_out = out.join("dem");
+    let opts = coupled_dem::RunOptions {
+        scene,
+        out: &dem_out,
+        resume: None,
+        stop: &stop,
+    };
+    let dem = coupled_dem::run(
+        &opts,
+        |spec| Ok(Session::handshake_dem(dem_end, PROTOCOL_VERSION, spec)?),
+        &mut |_| {},
+    );
+    let fluid = fluid.join().expect("fluid thread");
+    let wall = t0.elapsed().as_secs_f64();
+    let fluid = fluid.expect("the fluid side of the in-process run");
+    let dem = dem.expect("the DEM side of the in-process run");
+    println!(
+        "in-process: {} fluid steps, {} DEM steps, fluid {} steps in {:.2} s; wall {wall:.2} s",
+        dem.fluid_steps, dem.dem_steps, fluid.steps, fluid.wall_s
+    );
+    (dem, wall)
+}
+
+#[test]
+fn in_process_settling_matches_the_drag_law_and_the_two_process_run() {
+    let scene = renamed_scene("settling", "val_settling_in_process");
+    let out = coupled_common::root().join("target/in_process/settling");
+    let (summary, wall) = run_in_process(&scene, &out);
+    assert_eq!(summary.fluid_steps, 400, "4 ms at dt_f = 1e-5 s");
+    let mine = dem::checkpoint::load(&out.join("dem/checkpoint.bin"))
+        .unwrap()
+        .sim;
+    let v = -mine.particles.velocity[0][1];
+    let ut = coupled_common::settling::terminal_velocity(1.0);
+    record(
+        "coupled_in_process_settling",
+        "terminal_velocity_m_s",
+        ut,
+        v,
+        wall,
+    );
+    // 2 %: the settling validation's tolerance (its voidage range is within 1e-5 of 1 here)
+    assert!(
+        (v - ut).abs() < 0.02 * ut,
+        "settling velocity {v} m/s against Wen-Yu's {ut} m/s"
+    );
+
+    let (run, _) = run_scene("settling", Fluid::Native);
+    let theirs = dem::checkpoint::load(&run.join("dem/checkpoint.bin"))
+        .unwrap()
+        .sim;
+    assert_eq!(mine.particles.position, theirs.particles.position);
+    assert_eq!(mine.particles.velocity, theirs.particles.velocity);
+    assert_eq!(mine.particles.omega, theirs.particles.omega);
+    let gas = |dir: &Path| std::fs::read(dir.join("fluid/checkpoint/latest.bin")).unwrap();
+    assert!(
+        gas(&out) == gas(&run),
+        "the gas state of the in-process run differs from the two-process run's"
+    );
+}
