@@ -2,12 +2,9 @@
 //! created or removed: a scene whose channels need more /dev/shm than is free (the message names
 //! both sizes), and an interrupted run resumed with another fluid side than it was started with.
 
+use super::root;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// scenes/fluidized_column.toml named NAME, with `edit` applied, edited through the toml crate
 /// and written to target/couple_refusals/NAME.toml.

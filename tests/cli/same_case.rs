@@ -10,15 +10,12 @@
 //! pi W D_mx / 4 from case.json (the cut faces are exact for the piecewise-linear wall, the
 //! chord error ~(dx/R)^2/12 ~ 5e-5).
 
+use super::root;
 use fluid::case::CaseSolver;
 use std::path::PathBuf;
 use std::process::Command;
 
 const DX: f64 = 0.00342;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn jet_scenes() -> Vec<PathBuf> {
     let all = scene::files_under(&root().join("scenes")).unwrap();
