@@ -105,6 +105,15 @@ impl CheckpointCtx<'_> {
         t: f64,
         resumable: bool,
     ) -> Result<()> {
+        self.write(sim, fluid_step, t, resumable).with_context(|| {
+            format!(
+                "the DEM checkpoint of fluid step {fluid_step} was not written (disk full?); the earlier checkpoints in {} are unchanged",
+                self.out.display()
+            )
+        })
+    }
+
+    fn write(&self, sim: &Simulation, fluid_step: u64, t: f64, resumable: bool) -> Result<()> {
         let cp = dem::checkpoint::CheckpointRef {
             format_version: dem::checkpoint::FORMAT_VERSION,
             scene_text: self.scene_text,
@@ -142,7 +151,14 @@ impl CheckpointCtx<'_> {
 /// reader never sees a half-written file.
 pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
     let tmp = path.with_extension("part");
-    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
+    let written = std::fs::write(&tmp, text)
+        .with_context(|| format!("writing {}", tmp.display()))
+        .and_then(|()| {
+            std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))
+        });
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written?;
     Ok(())
 }

@@ -44,7 +44,20 @@ pub struct CheckpointRef<'a> {
 /// Writes `cp` to `path` atomically.
 pub fn save(path: &Path, cp: &CheckpointRef) -> Result<()> {
     let tmp = path.with_extension("tmp");
-    let f = std::fs::File::create(&tmp)
+    let written = write_to(&tmp, path, cp).and_then(|()| {
+        std::fs::rename(&tmp, path)
+            .map_err(|e| DemError::io(format!("renaming to {}", path.display()), e))
+    });
+    if written.is_err() {
+        // a full disk leaves a partial temporary file: remove it; `path` is untouched
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
+}
+
+/// Serialises `cp` into `tmp` (the temporary file of checkpoint `path`).
+fn write_to(tmp: &Path, path: &Path, cp: &CheckpointRef) -> Result<()> {
+    let f = std::fs::File::create(tmp)
         .map_err(|e| DemError::io(format!("creating {}", tmp.display()), e))?;
     let mut w = std::io::BufWriter::new(f);
     bincode::serialize_into(&mut w, cp).map_err(|e| DemError::Checkpoint {
@@ -53,10 +66,7 @@ pub fn save(path: &Path, cp: &CheckpointRef) -> Result<()> {
     })?;
     use std::io::Write;
     w.flush()
-        .map_err(|e| DemError::io(format!("writing {}", tmp.display()), e))?;
-    drop(w);
-    std::fs::rename(&tmp, path)
-        .map_err(|e| DemError::io(format!("renaming to {}", path.display()), e))
+        .map_err(|e| DemError::io(format!("writing {}", tmp.display()), e))
 }
 
 /// Reads a checkpoint.
