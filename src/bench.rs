@@ -7,12 +7,15 @@ use std::path::PathBuf;
 /// What to benchmark.
 #[derive(Subcommand)]
 pub enum BenchCommand {
-    /// DEM throughput on a dense settled bed (a box of N beads, or the full jet bed).
+    /// DEM throughput on a bed of beads (a tiled box of N beads, the dense hcp bed of the
+    /// LIGGGHTS comparison, or the full jet bed); prints the mean coordination and calls the
+    /// state dense only at a coordination of at least 5.
     Dem {
         /// Beads in a box (ignored with --scene).
         #[arg(long, default_value_t = 100_000)]
         particles: usize,
-        /// `jetbed`: the full 7.4 million bead semicircular bed.
+        /// `jetbed`: the full 7.4 million bead semicircular bed; `hcp`: the 100,000-bead hcp bed
+        /// of scenes/regression/dense_bed.toml, relaxed as the LIGGGHTS comparison relaxes it.
         #[arg(long)]
         scene: Option<String>,
         /// Worker threads.
@@ -90,6 +93,29 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
     }
 }
 
+/// Mean coordination at and above which `bench dem` calls a state dense (a settled bed of
+/// monodisperse spheres has about 6; tiled states that lost their contacts have far less).
+const DENSE_COORDINATION: f64 = 5.0;
+
+/// The dense hcp bed of the LIGGGHTS throughput comparison: the regression scene's lattice
+/// relaxed under gravity for the scene's duration, then velocities and spins zeroed (what
+/// the regression harness writes as both engines' start).
+fn hcp_bed() -> Result<dem::bench_state::BenchState> {
+    let text = include_str!("../scenes/regression/dense_bed.toml");
+    let scene = dem::Scene::from_str(text, "scenes/regression/dense_bed.toml")?;
+    let mut sim = scene.build()?;
+    let relax = (scene.simulation.duration / sim.dt).round() as u64;
+    sim.run_steps(relax)?;
+    sim.particles.velocity.fill([0.0; 3]);
+    sim.particles.omega.fill([0.0; 3]);
+    Ok(dem::bench_state::BenchState {
+        description: format!(
+            "hcp lattice at contact spacing in a box (scenes/regression/dense_bed.toml), relaxed {relax} steps under gravity, velocities zeroed"
+        ),
+        sim,
+    })
+}
+
 fn bench_dem(n: usize, scene: Option<&str>, threads: usize, steps: u64) -> Result<()> {
     let pool = crate::thread_pool(Some(threads))?;
     let cache_dir = PathBuf::from("target/bench");
@@ -101,32 +127,50 @@ fn bench_dem(n: usize, scene: Option<&str>, threads: usize, steps: u64) -> Resul
             n,
             &cache_dir.join(format!("dense_box_{n}.bin")),
             Some(&say),
-        ),
+        )
+        .map_err(anyhow::Error::from),
         Some("jetbed") => {
             dem::bench_state::jet_bed(7_400_000, &cache_dir.join("jetbed_7400000.bin"), Some(&say))
+                .map_err(anyhow::Error::from)
         }
-        Some(other) => Err(dem::DemError::field("--scene", other, "jetbed")),
+        Some("hcp") => hcp_bed(),
+        Some(other) => Err(dem::DemError::field("--scene", other, "jetbed or hcp").into()),
     })?;
     drop(spinner);
     let prep_s = prep0.elapsed().as_secs_f64();
     let mut sim = state.sim;
     sim.times = Default::default();
     let builds0 = sim.neighbours.builds;
+    let (mut contacts, mut wall_contacts) = (0u64, 0u64);
     let t0 = std::time::Instant::now();
-    pool.install(|| sim.run_steps(steps))?;
+    pool.install(|| -> Result<()> {
+        for _ in 0..steps {
+            sim.step()?;
+            contacts += sim.stats.pair_contacts;
+            wall_contacts += sim.stats.wall_contacts;
+        }
+        Ok(())
+    })?;
     let wall = t0.elapsed().as_secs_f64();
     let np = sim.particles.len();
     let t = sim.times;
+    let per_step = |c: u64| c as f64 / (steps.max(1) as f64 * np.max(1) as f64);
+    let coordination = 2.0 * per_step(contacts);
     println!("state: {}", state.description);
     println!("preparation_s: {prep_s:.1}");
     println!("particles: {np}");
     println!("threads: {threads}");
     println!("steps: {steps}");
     println!("neighbour_builds: {}", sim.neighbours.builds - builds0);
-    println!(
-        "mean_coordination: {:.2}",
-        2.0 * sim.stats.pair_contacts as f64 / np as f64
-    );
+    println!("mean_coordination: {coordination:.2} (2 x particle-particle contacts / particles, mean over the timed steps)");
+    println!("wall_contacts_per_particle: {:.3}", per_step(wall_contacts));
+    if coordination >= DENSE_COORDINATION {
+        println!("dense: yes (mean coordination >= {DENSE_COORDINATION})");
+    } else {
+        println!(
+            "dense: no (mean coordination {coordination:.2} < {DENSE_COORDINATION}: the figures are not those of a packed bed)"
+        );
+    }
     println!(
         "half_list_entries_per_particle: {:.2}",
         sim.neighbours.partners.len() as f64 / np as f64
@@ -136,20 +180,26 @@ fn bench_dem(n: usize, scene: Option<&str>, threads: usize, steps: u64) -> Resul
         np as f64 * steps as f64 / wall
     );
     println!(
-        "bytes_per_particle: {:.0}",
+        "bytes_per_particle: {:.0} (peak resident memory of this process / particles)",
         crate::memory::peak_rss_bytes() as f64 / np as f64
     );
     println!(
-        "state_bytes_per_particle: {:.0}",
+        "state_bytes_per_particle: {:.0} (particle arrays and neighbour lists, capacity)",
         sim.heap_bytes() as f64 / np as f64
     );
+    let other = (wall - t.neighbour - t.contacts - t.walls - t.integrate).max(0.0);
     let f = |x: f64| 100.0 * x / wall;
     println!(
-        "time_split_percent: neighbour {:.1}, contacts {:.1}, walls {:.1}, integration {:.1}",
+        "time_split_percent: neighbour {:.1}, contacts {:.1}, walls {:.1}, integration {:.1}, other {:.1}",
         f(t.neighbour),
         f(t.contacts),
         f(t.walls),
-        f(t.integrate)
+        f(t.integrate),
+        f(other)
+    );
+    println!(
+        "time_split_s: neighbour {:.3}, contacts {:.3}, walls {:.3}, integration {:.3}, other {:.3} (other: stability guard and step bookkeeping)",
+        t.neighbour, t.contacts, t.walls, t.integrate, other
     );
     Ok(())
 }
