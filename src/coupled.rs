@@ -5,7 +5,7 @@
 
 use anyhow::{bail, Context, Result};
 use coupling::{
-    fluid_force, DemFields, DepositOptions, Depositor, FluidForceInput, GasAtParticle, GridSpec,
+    parcel_fluid_force, DemFields, DepositOptions, Depositor, FluidForceInput, GasAtParticle, GridSpec,
     Incoming, Interpolator, Session, SessionConfig,
 };
 use dem::particles::LinearDrag;
@@ -167,6 +167,9 @@ pub fn run_dem_side(
     let mut fields = DemFields::new(grid.n_cells());
     let mut gas_at = vec![GasAtParticle::default(); n];
     let mut beta = vec![0.0; n];
+    // A coarse-grained parcel (diameter alpha d_p) feels the drag of alpha^3 real beads, each
+    // at the real bead's Reynolds number ([fidelity], docs/fidelity.md); alpha = 1 otherwise.
+    let (alpha, beads) = (whole.coarse_grain(), whole.beads_per_parcel());
     // Initial voidage so the first interpolation sees the bed.
     deposit(&mut depositor, &grid, &sim, &beta, &opts, &mut fields)?;
 
@@ -256,9 +259,9 @@ pub fn run_dem_side(
                 .zip(ext.par_iter_mut())
                 .enumerate()
                 .for_each(|(i, (((b, c), target), e))| {
-                    let f = fluid_force(
+                    let f = parcel_fluid_force(
                         &FluidForceInput {
-                            d_p: 2.0 * radius[i],
+                            d_p: 2.0 * radius[i] / alpha,
                             u_p: velocity[i],
                             u_g: gas_at[i].u_g,
                             grad_p: gas_at[i].grad_p,
@@ -267,6 +270,7 @@ pub fn run_dem_side(
                             mu_g: gas.viscosity,
                         },
                         &cs.drag,
+                        beads,
                     );
                     *b = f.beta_p;
                     *c = f.beta_vp;

@@ -139,6 +139,7 @@ fn main() -> Result<()> {
                 println!("outputs: {}", s.output_dir.display());
                 return Ok(());
             }
+            let mut resolved = None;
             if let Some(path) = scene.as_deref() {
                 let sc = scene::Scene::from_file(path)?;
                 anyhow::ensure!(
@@ -147,6 +148,14 @@ fn main() -> Result<()> {
                     path.display(),
                     path.display()
                 );
+                if let (Some(f), Some(d)) = (&sc.fidelity, &sc.dem) {
+                    for w in &f.warnings {
+                        eprintln!("warning: {w}");
+                    }
+                    // the engine runs the parcels; its checkpoints record their DEM-only text
+                    let text = toml::to_string(d).context("writing the resolved scene")?;
+                    resolved = Some((d.clone(), text));
+                }
             }
             let opts = dem::run::RunOptions {
                 progress: (!quiet).then(|| {
@@ -158,7 +167,10 @@ fn main() -> Result<()> {
                 output_dir: output,
             };
             let summary = pool
-                .install(|| dem::run::run(scene.as_deref(), resume.as_deref(), &opts))
+                .install(|| match &resolved {
+                    Some((d, text)) if resume.is_none() => dem::run::run_scene(d, text, &opts),
+                    _ => dem::run::run(scene.as_deref(), resume.as_deref(), &opts),
+                })
                 .map_err(anyhow::Error::from)
                 .context("run failed")?;
             let s = &summary.sim;

@@ -27,7 +27,8 @@ pub enum SceneCommand {
         #[arg(long)]
         np: Option<u32>,
     },
-    /// Check a scene: prints its parts, or the first error (naming the key, the value and the
+    /// Check a scene: prints its parts (with `[fidelity]`, every block's real bead and parcel
+    /// and the expected peak overlap), or the first error (naming the key, the value and the
     /// allowed range).
     Check {
         /// Scene file (TOML).
@@ -75,6 +76,13 @@ pub fn run(c: &SceneCommand) -> Result<()> {
                 s.fluid.is_some(),
                 s.coupling.is_some()
             );
+            if let Some(f) = &s.fidelity {
+                // the real beads, the parcels that stand for them, the expected overlap
+                println!("fidelity: {}", serde_json::to_string_pretty(f)?);
+                for w in &f.warnings {
+                    eprintln!("warning: {w}");
+                }
+            }
             Ok(())
         }
     }

@@ -11,7 +11,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use coupling::drag::{beetstra, gidaspow, syamlal_obrien, wen_yu};
-use coupling::{beta, fluid_force, DragInput, DragLaw, FluidForceInput};
+use coupling::{beta, fluid_force, parcel_fluid_force, DragInput, DragLaw, FluidForceInput};
 
 #[derive(serde::Deserialize)]
 struct Case {
@@ -208,6 +208,57 @@ fn fluid_force_split_adds_up() {
         assert!((f.drag[a] - vp * b * rel[a]).abs() < 1e-14 * scale);
         assert!((f.pressure[a] + vp * inp.grad_p[a]).abs() <= 1e-15 * vp * 9000.0);
     }
+}
+
+/// A coarse-grained parcel of alpha = 2.5 standing for alpha^3 beads: its drag is alpha^3 times
+/// the drag of one real bead at the real bead's Reynolds number (Wen-Yu's published formula
+/// through [`beta`] with the bead's diameter), not the drag of a sphere of the parcel's size,
+/// whose beta_p (~1/d for Wen-Yu at this Re) would be about 2.5x smaller. Rounding only: 1e-14.
+#[test]
+fn a_parcel_feels_the_drag_of_its_real_beads() {
+    let law = DragLaw::WenYu { sphericity: 1.0 };
+    let (alpha, d) = (2.5f64, 1.231e-3);
+    let inp = FluidForceInput {
+        d_p: d,
+        u_p: [0.0, 0.1, 0.0],
+        u_g: [0.05, 1.3, 0.0],
+        grad_p: [0.0, -9000.0, 0.0],
+        eps_g: 0.5,
+        rho_g: 1.2,
+        mu_g: 1.8e-5,
+    };
+    let beads = alpha.powi(3);
+    let one = fluid_force(&inp, &law);
+    let p = parcel_fluid_force(&inp, &law, beads);
+    let slip = (0.05f64.powi(2) + 1.2f64.powi(2)).sqrt();
+    let b = beta(
+        &DragInput {
+            d_p: d,
+            eps_g: 0.5,
+            rho_g: 1.2,
+            mu_g: 1.8e-5,
+            slip,
+        },
+        &law,
+    );
+    assert!((p.beta_p - b).abs() <= 1e-14 * b, "beta_p per solid volume is the bead's");
+    let v_parcel = std::f64::consts::PI / 6.0 * (alpha * d).powi(3);
+    assert!((p.beta_vp - v_parcel * b).abs() <= 1e-14 * v_parcel * b);
+    for a in 0..3 {
+        assert!((p.drag[a] - beads * one.drag[a]).abs() <= 1e-14 * p.beta_vp * 1.3);
+        assert!((p.pressure[a] + v_parcel * inp.grad_p[a]).abs() <= 1e-14 * v_parcel * 9000.0);
+    }
+    let big = beta(
+        &DragInput {
+            d_p: alpha * d,
+            eps_g: 0.5,
+            rho_g: 1.2,
+            mu_g: 1.8e-5,
+            slip,
+        },
+        &law,
+    );
+    assert!(big < 0.6 * b, "a parcel-sized sphere's beta_p {big} vs the bead's {b}");
 }
 
 #[test]

@@ -96,6 +96,25 @@ pub fn run(
     resume: Option<&Path>,
     opts: &RunOptions,
 ) -> Result<RunSummary> {
+    run_from(scene_path, None, resume, opts)
+}
+
+/// Runs `scene`, already read and resolved by the caller (the `scene` crate's parcels of a
+/// `[fidelity]` scene), from its start; `text` is the DEM-only scene text recorded in the
+/// checkpoints (it must read back as `scene`, so a resumed run sees the same particles).
+///
+/// # Errors
+/// As [`run`].
+pub fn run_scene(scene: &Scene, text: &str, opts: &RunOptions) -> Result<RunSummary> {
+    run_from(None, Some((scene.clone(), text.to_string())), None, opts)
+}
+
+fn run_from(
+    scene_path: Option<&Path>,
+    given: Option<(Scene, String)>,
+    resume: Option<&Path>,
+    opts: &RunOptions,
+) -> Result<RunSummary> {
     let (scene, scene_text, mut sim, csv_len, mut next_vtk) = match resume {
         Some(cp_path) => {
             let cp = checkpoint::load(cp_path)?;
@@ -104,6 +123,11 @@ pub fn run(
                 &format!("{} (scene inside)", cp_path.display()),
             )?;
             (scene, cp.scene_text, cp.sim, Some(cp.csv_len), cp.next_vtk)
+        }
+        None if given.is_some() => {
+            let (scene, text) = given.unwrap();
+            let sim = scene.build()?;
+            (scene, text, sim, None, 0)
         }
         None => {
             let path = scene_path

@@ -11,6 +11,7 @@ pub mod choices;
 pub mod coupling_section;
 pub mod derived;
 pub mod error;
+pub mod fidelity;
 pub mod fluid;
 mod fluid_check;
 pub mod resolved;
@@ -19,6 +20,7 @@ pub use choices::*;
 pub use coupling_section::{CouplingSection, FrontRecordSection};
 pub use derived::{layout_jets, JetLayout};
 pub use error::{Result, SceneError};
+pub use fidelity::{Fidelity, FidelitySection};
 pub use fluid::FluidCase;
 
 use dem::guard::GuardSettings;
@@ -40,6 +42,7 @@ struct SceneFile {
     guard: Option<GuardSettings>,
     fluid: Option<FluidCase>,
     coupling: Option<CouplingSection>,
+    fidelity: Option<FidelitySection>,
 }
 
 /// A whole scene: the DEM part (particles, contacts, walls), the gas, the coupling; a scene has
@@ -55,6 +58,9 @@ pub struct Scene {
     pub fluid: Option<FluidCase>,
     /// `[coupling]`.
     pub coupling: Option<CouplingSection>,
+    /// `[fidelity]` resolved: the real beads and the parcels that stand for them (`dem` holds
+    /// the parcels already).
+    pub fidelity: Option<Fidelity>,
 }
 
 impl Scene {
@@ -86,7 +92,7 @@ impl Scene {
             message: e.to_string(),
         })?;
         let has_dem = f.simulation.is_some() || f.contact.is_some() || f.insert.is_some();
-        let dem = if has_dem {
+        let mut dem = if has_dem {
             let need = |k: &str| error::field(k, "absent", "required with the DEM sections");
             let d = dem::Scene {
                 name: f.name.clone().ok_or_else(|| need("name"))?,
@@ -135,6 +141,21 @@ impl Scene {
             }
             c.validate()?;
         }
+        let fidelity = match (&f.fidelity, dem.as_mut()) {
+            (Some(fs), Some(d)) => {
+                let r = fs.apply(d, f.fluid.as_ref(), f.coupling.as_ref())?;
+                d.validate()?;
+                Some(r)
+            }
+            (Some(_), None) => {
+                return Err(error::field(
+                    "fidelity",
+                    "a table",
+                    "only in a scene with the DEM sections",
+                ))
+            }
+            (None, _) => None,
+        };
         if let (Some(d), Some(g)) = (&dem, &f.fluid) {
             check_bed_agrees(d, g)?;
         }
@@ -143,6 +164,7 @@ impl Scene {
             dem,
             fluid: f.fluid,
             coupling: f.coupling,
+            fidelity,
         })
     }
 
@@ -193,6 +215,16 @@ impl Scene {
             .map_or(coupling_section::DEFAULT_COUPLED_CHECKPOINT_EVERY, |c| {
                 c.checkpoint_every
             })
+    }
+
+    /// Real beads per DEM particle: alpha^3 of `[fidelity]`, 1 without it.
+    pub fn beads_per_parcel(&self) -> f64 {
+        self.fidelity.as_ref().map_or(1.0, |f| f.beads_per_parcel)
+    }
+
+    /// The coarse-graining factor alpha of `[fidelity]` (parcel over bead diameter), 1 without it.
+    pub fn coarse_grain(&self) -> f64 {
+        self.fidelity.as_ref().map_or(1.0, |f| f.coarse_grain)
     }
 
     /// The output folder of the DEM part (`output.dir` or `target/runs/<name>`), or

@@ -74,14 +74,25 @@ pub const DEEP: Bed = Bed {
     plain_tolerance: Some(0.03),
 };
 
+/// The CI column coarse-grained (scenes/validation/fluidized_coarse.toml): the same 2,000
+/// beads as 250 parcels of twice the diameter; the same momentum balance (1 %) and
+/// fluidization (walls < 8 %) checks as [`COLUMN`] against the real beads' weight.
+pub const COARSE: Bed = Bed {
+    scene: "fluidized_coarse",
+    window: WINDOW,
+    batch: BATCH,
+    plain_tolerance: None,
+};
+
 /// Welch segment length (s) and resampling step (s); 1 / segment is the spectral resolution.
 pub const SEGMENT: (f64, f64) = (0.34, 1.0e-3);
 /// Band searched for the bubbling peak (Hz): above the window's slow drift, below the
 /// single-bubble passage times of a 20 mm column.
 pub const BAND: (f64, f64) = (2.0, 60.0);
 
-/// Bead count, column cross-section (m^2, from the box wall's x and z extents) and gas column
-/// height (m, the fluid grid's y extent) of a validation scene.
+/// Bead count (real beads: a coarse-grained scene's parcels times the beads each stands for),
+/// column cross-section (m^2, from the box wall's x and z extents) and gas column height (m,
+/// the fluid grid's y extent) of a validation scene.
 fn bed_geometry(scene: &str) -> (f64, f64, f64) {
     let path = root().join(format!("scenes/validation/{scene}.toml"));
     let s = scene::Scene::from_file(&path).expect("validation scene");
@@ -91,7 +102,7 @@ fn bed_geometry(scene: &str) -> (f64, f64, f64) {
         dem::insert::InsertSpec::Lattice {
             count: Some(count), ..
         }
-        | dem::insert::InsertSpec::Random { count, .. } => *count as f64,
+        | dem::insert::InsertSpec::Random { count, .. } => *count as f64 * s.beads_per_parcel(),
         other => panic!("{scene}: a lattice or random insert block, not {other:?}"),
     };
     assert_eq!(d.walls.len(), 1, "{scene}: one box wall");

@@ -43,6 +43,25 @@ pub struct FluidForce {
     pub pressure: [f64; 3],
 }
 
+/// Fluid force on a coarse-grained parcel that stands for `beads` real beads (alpha^3 for a
+/// parcel of diameter alpha d_p): the drag law is evaluated for one real bead (`input.d_p` is
+/// the real bead's diameter, so Re and C_D are the bead's), and the bead's drag and pressure
+/// forces are multiplied by `beads`. `beta_p` (per unit solid volume) is the bead's, so a
+/// deposition of the parcel's volume `beads V_p` with it carries `beads V_p beta_p`, the drag of
+/// all the beads. With `beads = 1` this is [`fluid_force`].
+#[inline]
+pub fn parcel_fluid_force(input: &FluidForceInput, law: &DragLaw, beads: f64) -> FluidForce {
+    let f = fluid_force(input, law);
+    let s = |v: [f64; 3]| [beads * v[0], beads * v[1], beads * v[2]];
+    FluidForce {
+        beta_p: f.beta_p,
+        beta_vp: beads * f.beta_vp,
+        drag_explicit: s(f.drag_explicit),
+        drag: s(f.drag),
+        pressure: s(f.pressure),
+    }
+}
+
 /// Drag and pressure force on one particle under `law`.
 #[inline]
 pub fn fluid_force(input: &FluidForceInput, law: &DragLaw) -> FluidForce {

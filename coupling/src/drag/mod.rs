@@ -18,7 +18,7 @@ pub mod wen_yu;
 use crate::error::{CouplingError, Result};
 use serde::{Deserialize, Serialize};
 
-pub use force::{fluid_force, FluidForce, FluidForceInput};
+pub use force::{fluid_force, parcel_fluid_force, FluidForce, FluidForceInput};
 
 /// Inputs of a drag law for one particle.
 #[derive(Debug, Clone, Copy, PartialEq)]
