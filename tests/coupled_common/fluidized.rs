@@ -76,10 +76,12 @@ pub const DEEP: Bed = Bed {
 
 /// The CI column coarse-grained (scenes/validation/fluidized_coarse.toml): the same 2,000
 /// beads as 250 parcels of twice the diameter; the same momentum balance (1 %) and
-/// fluidization (walls < 8 %) checks as [`COLUMN`] against the real beads' weight.
+/// fluidization (walls < 8 %) checks as [`COLUMN`] against the real beads' weight, over
+/// 0.3-2 s: the balance leaves out the bed's momentum change over the window over its length,
+/// larger for 250 heavy parcels than for 2,000 beads (-1.16 % of the weight over 0.3-1 s).
 pub const COARSE: Bed = Bed {
     scene: "fluidized_coarse",
-    window: WINDOW,
+    window: (0.3, 2.0),
     batch: BATCH,
     plain_tolerance: None,
 };
