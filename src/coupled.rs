@@ -5,8 +5,8 @@
 
 use anyhow::{bail, Context, Result};
 use coupling::{
-    parcel_fluid_force, DemFields, DepositOptions, Depositor, FluidForceInput, GasAtParticle, GridSpec,
-    Incoming, Interpolator, Session, SessionConfig,
+    parcel_fluid_force, DemFields, DepositOptions, Depositor, FluidForceInput, GasAtParticle,
+    GridSpec, Incoming, Interpolator, Session, SessionConfig,
 };
 use dem::particles::LinearDrag;
 use dem::{Scene, Simulation};

@@ -34,7 +34,9 @@ pub mod session;
 pub mod transport;
 
 pub use deposit::{DepositOptions, DepositionReport, Depositor, Particles};
-pub use drag::{beta, fluid_force, parcel_fluid_force, DragInput, DragLaw, FluidForce, FluidForceInput};
+pub use drag::{
+    beta, fluid_force, parcel_fluid_force, DragInput, DragLaw, FluidForce, FluidForceInput,
+};
 pub use error::{CouplingError, Result};
 pub use fields::{DemFields, FluidFieldsView, DEM_COMPONENTS, FLUID_COMPONENTS};
 pub use grid::CouplingGrid;

@@ -241,7 +241,10 @@ fn a_parcel_feels_the_drag_of_its_real_beads() {
         },
         &law,
     );
-    assert!((p.beta_p - b).abs() <= 1e-14 * b, "beta_p per solid volume is the bead's");
+    assert!(
+        (p.beta_p - b).abs() <= 1e-14 * b,
+        "beta_p per solid volume is the bead's"
+    );
     let v_parcel = std::f64::consts::PI / 6.0 * (alpha * d).powi(3);
     assert!((p.beta_vp - v_parcel * b).abs() <= 1e-14 * v_parcel * b);
     for a in 0..3 {
@@ -258,7 +261,10 @@ fn a_parcel_feels_the_drag_of_its_real_beads() {
         },
         &law,
     );
-    assert!(big < 0.6 * b, "a parcel-sized sphere's beta_p {big} vs the bead's {b}");
+    assert!(
+        big < 0.6 * b,
+        "a parcel-sized sphere's beta_p {big} vs the bead's {b}"
+    );
 }
 
 #[test]

@@ -174,7 +174,7 @@ impl FidelitySection {
         let mut warnings = vec![];
         if overlap.fraction_of_diameter > WARN_OVERLAP_OF_DIAMETER {
             warnings.push(format!(
-                "expected peak overlap {:.2} % of the parcel diameter at {:.3} m/s ({}): above {} %; stiffen the spring (fidelity.spring_softening) or expect softer-contact results",
+                "expected peak overlap {:.2} % of the parcel diameter at {:.3} m/s ({}): above {} %; a stiffer spring (contact k_n, fidelity.spring_softening) lowers it, or state the speed the scene expects (fidelity.impact_speed)",
                 100.0 * overlap.fraction_of_diameter,
                 overlap.impact_speed,
                 overlap.source,
@@ -256,7 +256,10 @@ impl FidelitySection {
         } else {
             0.0
         };
-        let mut best = (fall, "free fall over the insertion regions' height".to_string());
+        let mut best = (
+            fall,
+            "free fall over the insertion regions' height".to_string(),
+        );
         if 2.0 * vmax > best.0 {
             best = (2.0 * vmax, "twice the largest inserted speed".into());
         }

@@ -99,9 +99,15 @@ density = {RHO}
     );
     let (s, sim) = build(&pair);
     assert_eq!(s.dem().unwrap().insert.len(), 2);
-    assert!((sim.particles.radius[0] - 0.5 * dp).abs() < 1e-15, "parcel diameter alpha d_p");
+    assert!(
+        (sim.particles.radius[0] - 0.5 * dp).abs() < 1e-15,
+        "parcel diameter alpha d_p"
+    );
     let m = alpha.powi(3) * bead_mass();
-    assert!((sim.particles.mass[0] - m).abs() < 1e-12 * m, "parcel mass alpha^3 m");
+    assert!(
+        (sim.particles.mass[0] - m).abs() < 1e-12 * m,
+        "parcel mass alpha^3 m"
+    );
     let k = alpha * f * KN;
     let tau_parcel = analytic_tau(0.5 * m, k, e);
     let tau_bead = analytic_tau(0.5 * bead_mass(), KN, e);
@@ -122,8 +128,14 @@ density = {RHO}
         dur / tau_bead,
         t_pp.elapsed().as_secs_f64()
     );
-    assert!((e_meas - e).abs() < 0.005 * e, "restitution {e_meas} against {e}");
-    assert!((dur - tau_parcel).abs() < 0.02 * tau_parcel, "duration {dur} against {tau_parcel}");
+    assert!(
+        (e_meas - e).abs() < 0.005 * e,
+        "restitution {e_meas} against {e}"
+    );
+    assert!(
+        (dur - tau_parcel).abs() < 0.02 * tau_parcel,
+        "duration {dur} against {tau_parcel}"
+    );
 
     let wall = format!(
         r#"
@@ -158,8 +170,14 @@ density = {RHO}
     let e_meas = end.particles.velocity[0][1] / v;
     let tau_w = analytic_tau(m, k, ew);
     println!("parcel-wall: e {e_meas:.5} (input {ew}), duration {dur:.4e} s against {tau_w:.4e} s");
-    assert!((e_meas - ew).abs() < 0.005 * ew, "wall restitution {e_meas} against {ew}");
-    assert!((dur - tau_w).abs() < 0.02 * tau_w, "wall duration {dur} against {tau_w}");
+    assert!(
+        (e_meas - ew).abs() < 0.005 * ew,
+        "wall restitution {e_meas} against {ew}"
+    );
+    assert!(
+        (dur - tau_w).abs() < 0.02 * tau_w,
+        "wall duration {dur} against {tau_w}"
+    );
 }
 
 /// A column of `beads` real beads poured into a 15 x 15 mm box with frictionless walls and
@@ -202,7 +220,10 @@ energy_tolerance = 1.0
     );
     let (s, mut sim) = build(&text);
     let weight = beads as f64 * bead_mass() * 9.81;
-    assert_eq!(sim.particles.len() as f64 * s.beads_per_parcel(), beads as f64);
+    assert_eq!(
+        sim.particles.len() as f64 * s.beads_per_parcel(),
+        beads as f64
+    );
     let t = std::time::Instant::now();
     let steps = (0.35 / sim.dt).ceil() as u64;
     let tail = (0.02 / sim.dt).ceil() as u64;
@@ -236,7 +257,16 @@ fn settled_coarse_column_carries_the_real_weight_at_the_resolved_height() {
         1e3 * h2,
         100.0 * (h2 - h1) / h1
     );
-    assert!((load1 - weight).abs() < 0.01 * weight, "resolved floor load {load1} against {weight}");
-    assert!((load2 - weight).abs() < 0.01 * weight, "parcels' floor load {load2} against {weight}");
-    assert!((h2 - h1).abs() < 0.10 * h1, "parcel bed {h2} m against the resolved {h1} m");
+    assert!(
+        (load1 - weight).abs() < 0.01 * weight,
+        "resolved floor load {load1} against {weight}"
+    );
+    assert!(
+        (load2 - weight).abs() < 0.01 * weight,
+        "parcels' floor load {load2} against {weight}"
+    );
+    assert!(
+        (h2 - h1).abs() < 0.10 * h1,
+        "parcel bed {h2} m against the resolved {h1} m"
+    );
 }

@@ -67,8 +67,16 @@ fn out_of_range_factors_are_refused_with_their_range() {
         ("coarse_grain = 0.5", "fidelity.coarse_grain", "[1, 10]"),
         ("coarse_grain = 11.0", "fidelity.coarse_grain", "[1, 10]"),
         ("coarse_grain = nan", "fidelity.coarse_grain", "[1, 10]"),
-        ("spring_softening = 1.5", "fidelity.spring_softening", "(0, 1]"),
-        ("spring_softening = 0.0", "fidelity.spring_softening", "(0, 1]"),
+        (
+            "spring_softening = 1.5",
+            "fidelity.spring_softening",
+            "(0, 1]",
+        ),
+        (
+            "spring_softening = 0.0",
+            "fidelity.spring_softening",
+            "(0, 1]",
+        ),
         ("impact_speed = -1.0", "fidelity.impact_speed", "> 0"),
     ] {
         assert_names(
@@ -85,7 +93,11 @@ fn out_of_range_factors_are_refused_with_their_range() {
 #[test]
 fn a_count_the_parcels_cannot_carry_is_refused() {
     // 2000 / 27 = 74.07 parcels: rounds to 74, 0.1 % light: accepted
-    let s = Scene::from_str(&column("[fidelity]\ncoarse_grain = 3.0\n", 2000, 0.005), "t").unwrap();
+    let s = Scene::from_str(
+        &column("[fidelity]\ncoarse_grain = 3.0\n", 2000, 0.005),
+        "t",
+    )
+    .unwrap();
     let f = s.fidelity.unwrap();
     assert_eq!(f.blocks[0].parcels, Some(74));
     // 100 / 8 = 12.5 parcels: 4 % off the bed's mass
@@ -108,7 +120,11 @@ fn a_parcel_too_large_for_the_cell_is_refused() {
         &["fidelity.coarse_grain", "3", "coupling.max_solid_fraction"],
     );
     // alpha 2 (2.46 mm) fits: pi/6 (2.462 / 2.5)^3 = 0.50
-    Scene::from_str(&column("[fidelity]\ncoarse_grain = 2.0\n", 2000, 0.0025), "t").unwrap();
+    Scene::from_str(
+        &column("[fidelity]\ncoarse_grain = 2.0\n", 2000, 0.0025),
+        "t",
+    )
+    .unwrap();
 }
 
 #[test]
@@ -118,7 +134,11 @@ fn an_overlap_past_the_guard_is_refused_and_one_past_one_percent_warned() {
         &column("[fidelity]\nspring_softening = 0.01\n", 2000, 0.0025),
         &["fidelity.spring_softening", "0.01", "peak overlap"],
     );
-    let s = Scene::from_str(&column("[fidelity]\ncoarse_grain = 2.0\n", 2000, 0.0025), "t").unwrap();
+    let s = Scene::from_str(
+        &column("[fidelity]\ncoarse_grain = 2.0\n", 2000, 0.0025),
+        "t",
+    )
+    .unwrap();
     let f = s.fidelity.unwrap();
     // delta_max = v sqrt(m_eff / k) exp(-zeta/sqrt(1-zeta^2) atan(sqrt(1-zeta^2)/zeta)) at the
     // wall (m_eff = m), written out here from the damped oscillator
