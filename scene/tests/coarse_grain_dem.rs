@@ -54,6 +54,15 @@ fn impact(
     panic!("the contact did not end");
 }
 
+/// A frictionless impact scene without gravity at dt = tau' / 20: `contact` closes the
+/// `[contact]` table (restitutions, and any `[[walls]]` after it), `inserts` are its blocks.
+fn impact_scene(contact: &str, inserts: &str, alpha: f64, f: f64) -> String {
+    format!(
+        "name = \"cg_impact\"\n[simulation]\nduration = 1.0\ndt_over_tau = 0.05\ngravity = [0.0, 0.0, 0.0]\n[contact]\nlaw = \"spring_dashpot\"\nspring_constant = {KN}\nfriction = 0.0\n{contact}\n{inserts}{}",
+        fidelity(alpha, f)
+    )
+}
+
 fn fidelity(alpha: f64, f: f64) -> String {
     format!("[fidelity]\ncoarse_grain = {alpha}\nspring_softening = {f}\n")
 }
@@ -69,33 +78,16 @@ fn parcel_impacts_keep_restitution_and_scale_the_contact_duration() {
     // falls (docs/dem.md), the same for beads and parcels, whose dt / tau is the same
     let (alpha, f, e, ew, v) = (3.0, 0.5, 0.9165, 0.9165, 0.5);
     let dp = alpha * D;
-    let pair = format!(
-        r#"
-name = "cg_pair"
-[simulation]
-duration = 1.0
-dt_over_tau = 0.05
-gravity = [0.0, 0.0, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = {KN}
-restitution = {e}
-friction = 0.0
-[[insert]]
-type = "particle"
-position = [0.0, 0.0, 0.0]
-velocity = [{v}, 0.0, 0.0]
-diameter = {D}
-density = {RHO}
-[[insert]]
-type = "particle"
-position = [{x}, 0.0, 0.0]
-velocity = [-{v}, 0.0, 0.0]
-diameter = {D}
-density = {RHO}
-{fid}"#,
-        x = 1.05 * dp,
-        fid = fidelity(alpha, f)
+    let probe = |x: [f64; 3], u: [f64; 3]| {
+        format!(
+            "[[insert]]\ntype = \"particle\"\nposition = {x:?}\nvelocity = {u:?}\ndiameter = {D}\ndensity = {RHO}\n"
+        )
+    };
+    let pair = impact_scene(
+        &format!("restitution = {e}"),
+        &(probe([0.0; 3], [v, 0.0, 0.0]) + &probe([1.05 * dp, 0.0, 0.0], [-v, 0.0, 0.0])),
+        alpha,
+        f,
     );
     let (s, sim) = build(&pair);
     assert_eq!(s.dem().unwrap().insert.len(), 2);
@@ -137,32 +129,13 @@ density = {RHO}
         "duration {dur} against {tau_parcel}"
     );
 
-    let wall = format!(
-        r#"
-name = "cg_wall"
-[simulation]
-duration = 1.0
-dt_over_tau = 0.05
-gravity = [0.0, 0.0, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = {KN}
-restitution = 0.5
-restitution_wall = {ew}
-friction = 0.0
-[[walls]]
-type = "plane"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 1.0, 0.0]
-[[insert]]
-type = "particle"
-position = [0.0, {y}, 0.0]
-velocity = [0.0, -{v}, 0.0]
-diameter = {D}
-density = {RHO}
-{fid}"#,
-        y = 0.55 * dp,
-        fid = fidelity(alpha, f)
+    let wall = impact_scene(
+        &format!(
+            "restitution = 0.5\nrestitution_wall = {ew}\n[[walls]]\ntype = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]"
+        ),
+        &probe([0.0, 0.55 * dp, 0.0], [0.0, -v, 0.0]),
+        alpha,
+        f,
     );
     let (_, sim) = build(&wall);
     let floor = |s: &dem::Simulation| s.particles.radius[0] - s.particles.position[0][1];

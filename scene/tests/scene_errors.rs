@@ -5,54 +5,7 @@
 use scene::Scene;
 
 /// A small coupled jet-bed scene: every section present.
-pub const GOOD: &str = r#"
-name = "good"
-[simulation]
-duration = 0.001
-[contact]
-law = "spring_dashpot"
-spring_constant = 5.0e5
-restitution = 0.9165
-friction = 0.2173
-[[walls]]
-type = "jet_bed"
-width = 0.2858
-max_depth = 0.15169
-center_x = 0.16416
-[[insert]]
-type = "particle"
-position = [0.1, 0.01, 0.05]
-diameter = 0.001231
-density = 2615.0
-[coupling]
-drag = { WenYu = { sphericity = 1.167 } }
-kernel = "Trilinear"
-checkpoint_every = 20
-[fluid]
-density = 1.2
-viscosity = 1.8e-5
-superficial_velocity = 0.5405
-end_time = 0.01
-dt = 1.0e-4
-max_courant = 0.5
-[fluid.grid]
-origin = [0.0, 0.0, 0.0]
-dx = 0.00684
-cells = [48, 96, 32]
-[fluid.geometry]
-kind = "jet_bed"
-width = 0.2858
-max_depth = 0.15169
-[fluid.jets]
-model = "EB"
-diameter = 0.00386
-velocity = 197.0
-left_elevation = 0.0513
-right_elevation = 0.0547
-depth = 0.0342
-[fluid.monitors]
-pressure_tap_elevation = 0.07036
-"#;
+pub const GOOD: &str = include_str!("fixtures/small_jet_bed.toml");
 
 /// Parses; returns the error message (panics if the scene is accepted or the parser panics).
 fn error_of(text: &str) -> String {
