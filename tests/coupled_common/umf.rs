@@ -35,13 +35,27 @@ fn drag_gradient(eps: f64, u: f64) -> f64 {
 
 /// Runs the check with fluid side `fluid`; panics if it fails.
 pub fn check(fluid: Fluid) {
-    let (run, wall) = run_scene("umf", fluid);
+    check_scene("umf", fluid);
+}
+
+/// Runs the check on `scenes/validation/SCENE.toml` (the column of umf.toml, possibly
+/// coarse-grained: its bead count is its parcels times the beads each stands for) with fluid
+/// side `fluid`; panics if it fails; returns the measured U_mf and the bracket (m/s).
+pub fn check_scene(scene: &str, fluid: Fluid) -> (f64, f64, f64) {
+    let whole = scene::Scene::from_file(&root().join(format!("scenes/validation/{scene}.toml")))
+        .expect("validation scene");
+    let parcels = match &whole.dem().expect("DEM sections").insert[0] {
+        dem::insert::InsertSpec::Random { count, .. } => *count as f64,
+        other => panic!("{scene}: a random insert block, not {other:?}"),
+    };
+    let beads = parcels * whole.beads_per_parcel();
+    let (run, wall) = run_scene(scene, fluid);
     let dp = bed_pressure_drop(&run);
     let fields = field_files(&run, fluid);
     let packed = field_at(&fields, RAMP.0);
     let bed = Bed::new(packed, drag_gradient);
     let h = bed.dy * bed.columns[0].len() as f64;
-    let (n, area) = (3000.0, 0.02 * 0.01);
+    let (n, area) = (beads, 0.02 * 0.01);
     let v_p = std::f64::consts::PI / 6.0 * D_P.powi(3);
     let weight = n * v_p * (RHO_P - RHO_G) * G / area;
     let cell_solid: f64 =
@@ -68,7 +82,7 @@ pub fn check(fluid: Fluid) {
         100.0 * (value - centre) / centre
     );
     record(
-        &format!("{}_umf", fluid.case_prefix()),
+        &format!("{}_{scene}", fluid.case_prefix()),
         "U_mf_m_s",
         centre,
         value,
@@ -83,4 +97,5 @@ pub fn check(fluid: Fluid) {
         value > 0.95 * u_columns && value < 1.05 * u_layers,
         "U_mf {value} m/s outside [{u_columns}, {u_layers}] m/s widened by 5 %"
     );
+    (value, u_columns, u_layers)
 }
