@@ -21,4 +21,4 @@ pub mod side;
 
 pub use checkpoint::{read_resume_point, write_atomic, ResumePoint};
 pub use run::{connect_shared_memory, run, CoupledSummary, Progress, RunOptions};
-pub use side::{DemSide, Gas, StepError, StepOutcome};
+pub use side::{DemSide, Gas, Parcel, StepError, StepOutcome};

@@ -6,7 +6,7 @@
 use crate::checkpoint::{check_checkpoint_scene, read_resume_point, CheckpointCtx, ResumePoint};
 use crate::front::FrontDump;
 use crate::record::open_coupling_csv;
-use crate::side::{DemSide, Gas, StepError};
+use crate::side::{DemSide, Gas, Parcel, StepError};
 use anyhow::{bail, Context, Result};
 use coupling::protocol::ErrorCode;
 use coupling::{GridSpec, Incoming, Link, Session, SessionConfig};
@@ -132,7 +132,11 @@ pub fn run<L: Link>(
         density: gas.density,
         viscosity: gas.viscosity,
     };
-    let mut side = DemSide::new(sim, session.grid().clone(), cs, gas_props, dt_p_max)?;
+    let parcel = Parcel {
+        alpha: whole.coarse_grain(),
+        beads: whole.beads_per_parcel(),
+    };
+    let mut side = DemSide::new(sim, session.grid().clone(), cs, gas_props, parcel, dt_p_max)?;
     let mut csv = open_coupling_csv(&out.join("coupling.csv"), start.map(|r| r.fluid_step))?;
     let ctx = CheckpointCtx {
         out,

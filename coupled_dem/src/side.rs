@@ -7,12 +7,30 @@
 
 use anyhow::Result;
 use coupling::{
-    fluid_force, CouplingGrid, DemFields, DepositOptions, DepositionReport, Depositor, DragLaw,
-    FluidFieldsView, FluidForceInput, GasAtParticle, Interpolator,
+    parcel_fluid_force, CouplingGrid, DemFields, DepositOptions, DepositionReport, Depositor,
+    DragLaw, FluidFieldsView, FluidForceInput, GasAtParticle, Interpolator,
 };
 use dem::particles::LinearDrag;
 use dem::Simulation;
 use std::time::Instant;
+
+/// What a DEM particle stands for: one bead, or a coarse-grained parcel of diameter alpha d_p
+/// that stands for alpha^3 beads ([fidelity], docs/fidelity.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Parcel {
+    /// The coarse-graining factor alpha (1: the particles are the beads).
+    pub alpha: f64,
+    /// Beads per particle, alpha^3.
+    pub beads: f64,
+}
+
+impl Parcel {
+    /// A particle that is one bead.
+    pub const BEAD: Parcel = Parcel {
+        alpha: 1.0,
+        beads: 1.0,
+    };
+}
 
 /// Gas properties the drag law needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -82,13 +100,14 @@ pub struct DemSide {
     beta: Vec<f64>,
     drag: DragLaw,
     gas: Gas,
+    parcel: Parcel,
     dt_p_max: f64,
 }
 
 impl DemSide {
-    /// The DEM side of `sim` on `grid` (with the fluid side's fractions), subcycling with DEM
-    /// steps of at most `dt_p_max` s; deposits the initial voidage so that the first
-    /// interpolation sees the bed.
+    /// The DEM side of `sim` on `grid` (with the fluid side's fractions), its particles each
+    /// standing for `parcel`, subcycling with DEM steps of at most `dt_p_max` s; deposits the
+    /// initial voidage so that the first interpolation sees the bed.
     ///
     /// # Errors
     /// When the initial deposition refuses the state.
@@ -97,6 +116,7 @@ impl DemSide {
         grid: CouplingGrid,
         coupling: &scene::CouplingSection,
         gas: Gas,
+        parcel: Parcel,
         dt_p_max: f64,
     ) -> Result<Self> {
         let n = sim.particles.len();
@@ -121,6 +141,7 @@ impl DemSide {
             beta: vec![0.0; n],
             drag: coupling.drag,
             gas,
+            parcel,
             dt_p_max,
             grid,
             sim,
@@ -193,7 +214,8 @@ impl DemSide {
         })
     }
 
-    /// Each particle's drag and pressure force from the gas at it: independent per particle,
+    /// Each particle's drag and pressure force from the gas at it (a parcel feels the drag of
+    /// its alpha^3 beads, each at the real bead's Reynolds number): independent per particle,
     /// over rayon's pool (the same arithmetic per particle whatever the thread count, so the
     /// results are too).
     fn set_fluid_forces(&mut self) {
@@ -204,7 +226,7 @@ impl DemSide {
             p.drag.as_mut().expect("set in DemSide::new"),
         );
         let (radius, velocity, gas_at) = (&p.radius, &p.velocity, &self.gas_at);
-        let (gas, law) = (self.gas, &self.drag);
+        let (gas, law, parcel) = (self.gas, &self.drag, self.parcel);
         self.beta
             .par_iter_mut()
             .zip(drag.coefficient.par_iter_mut())
@@ -212,9 +234,9 @@ impl DemSide {
             .zip(ext.par_iter_mut())
             .enumerate()
             .for_each(|(i, (((b, c), target), e))| {
-                let f = fluid_force(
+                let f = parcel_fluid_force(
                     &FluidForceInput {
-                        d_p: 2.0 * radius[i],
+                        d_p: 2.0 * radius[i] / parcel.alpha,
                         u_p: velocity[i],
                         u_g: gas_at[i].u_g,
                         grad_p: gas_at[i].grad_p,
@@ -223,6 +245,7 @@ impl DemSide {
                         mu_g: gas.viscosity,
                     },
                     law,
+                    parcel.beads,
                 );
                 *b = f.beta_p;
                 *c = f.beta_vp;
