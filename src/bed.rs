@@ -26,8 +26,9 @@ pub struct BedArgs {
 pub fn run(a: &BedArgs) -> Result<()> {
     let text = std::fs::read_to_string(&a.scene)
         .with_context(|| format!("reading scene {}", a.scene.display()))?;
-    let scene = dem::Scene::from_file(&a.scene)?;
-    let spec = dem::packing::BedSpec::from_scene(&scene, a.seed, a.block)?;
+    // The scene crate reads DEM-only and coupled scenes ([fluid], [coupling]) alike.
+    let full = scene::Scene::from_file(&a.scene)?;
+    let spec = dem::packing::BedSpec::from_scene(full.dem()?, a.seed, a.block)?;
     let bar = (!a.quiet).then(|| Arc::new(progress::StepBar::new()));
     let opts = dem::packing::BedOptions {
         force: a.force,

@@ -94,10 +94,11 @@ fn check(text: &str, name: &str) {
         "{name}: floor load {}",
         m.floor_load_ratio
     );
-    // Packing against the LIGGGHTS pour: the generator settles without friction (the paper's
-    // 64 %), so its core must be at least as dense as the frictional pour (less its 0.01
-    // realisation spread) and no denser than random close packing (+0.005: sampling error and
-    // the core's finite size).
+    // Packing against the LIGGGHTS pour: the generator settles the block with a small friction
+    // (0.05, nearly the paper's frictionless 64 %) and the bed with the scene's, so its core must
+    // be at least as dense as the pour with the scene's friction (less its 0.01 realisation
+    // spread) and no denser than random close packing (+0.005: sampling error and the core's
+    // finite size).
     assert!(
         m.core_solid_fraction >= LIGGGHTS_POURED - 0.01 && m.core_solid_fraction <= RCP + 0.005,
         "{name}: core solid fraction {}",
@@ -106,7 +107,7 @@ fn check(text: &str, name: &str) {
 }
 
 #[test]
-#[ignore = "the generator does not meet these criteria yet (docs/packing.md, Measured): the relaxed bed is still compacting"]
+#[ignore = "not met yet (docs/packing.md, Measured): bulk coordination 4.7 < 5, the relaxed bed still creeps (kinetic energy rising), and the run takes ~2 min"]
 fn box_bed_meets_the_acceptance_criteria() {
     let w = 12.0 * D;
     let walls = format!(
@@ -116,7 +117,7 @@ fn box_bed_meets_the_acceptance_criteria() {
 }
 
 #[test]
-#[ignore = "the generator does not meet these criteria yet (docs/packing.md, Measured): the relaxed bed is still compacting"]
+#[ignore = "not met yet (docs/packing.md, Measured): bulk coordination 4.7 < 5, the relaxed bed still creeps (kinetic energy rising), and the run takes ~2 min"]
 fn semicircular_bed_meets_the_acceptance_criteria() {
     let (width, depth) = (26.0 * D, 13.0 * D);
     let walls = format!(

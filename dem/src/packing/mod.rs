@@ -1,19 +1,23 @@
 //! Settled packed beds of equal beads at any size, in any walls, cached.
 //!
 //! Pipeline ([`settled_bed`]): a block periodic in x and z is settled under gravity on a floor
-//! with a softened frictionless spring and unloaded to the real spring's overlaps
-//! ([`periodic`]); copies of it are laid side by side over the bed's region and clipped by the
-//! walls ([`tile`]); the beads are then relaxed as a run with the scene's own contact law, walls
-//! and time step until the floor carries their weight ([`relax`]); the result is measured
-//! ([`measure`]) and cached under `target/beds/<key>.bin` ([`cache`], key from [`spec`]).
+//! with a softened frictionless spring ([`periodic`], in the [`settler`]); copies of it are laid
+//! side by side over the bed's region and clipped by the walls ([`tile`]); the bed, now with the
+//! scene's friction and walls, is brought to rest and unloaded quasi-statically to the real
+//! spring's overlaps ([`unload`]); the beads are then relaxed as a run with the scene's own
+//! contact law, walls and time step until they are at rest and the floor carries their weight
+//! ([`relax`]); the result is measured ([`measure`]) and cached under `target/beds/<key>.bin`
+//! ([`cache`], key from [`spec`]).
 //! docs/packing.md gives the method, its reasons and measured beds.
 
 pub mod cache;
 pub mod measure;
 pub mod periodic;
 pub mod relax;
+pub mod settler;
 pub mod spec;
 pub mod tile;
+pub mod unload;
 
 pub use measure::BedMetrics;
 pub use relax::RelaxLimits;
@@ -26,6 +30,9 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Instant;
+
+/// Overlap of the softened spring at the bottom of the bed, in diameters.
+const SOFT_OVERLAP: f64 = 0.005;
 
 /// Estimated solid fraction of the bed when sizing the block (below the settled ~0.63, so the
 /// block is tall enough).
@@ -47,7 +54,7 @@ pub struct BedOptions {
     pub relax: Option<RelaxLimits>,
     /// Steps of each stage (step, stage's planned steps, simulated time of the relaxation).
     pub progress: Option<Arc<dyn Progress>>,
-    /// Stage names as they start ("settle", "unload", "tile", "relax").
+    /// Stage names as they start ("settle", "tile", "unload", "relax").
     pub stage: Option<StageCallback>,
     /// Raised by the caller to stop ([`crate::DemError::Stopped`]; nothing is written).
     pub stop: Option<Arc<AtomicBool>>,
@@ -60,6 +67,8 @@ pub struct BedTimings {
     pub block_s: f64,
     /// Tiling and clipping, s.
     pub tile_s: f64,
+    /// Settling the tiled bed with friction and unloading it to the real spring, s.
+    pub unload_s: f64,
     /// Relaxation with the real law, s.
     pub relax_s: f64,
     /// Beads in the block.
@@ -140,13 +149,19 @@ fn generate(spec: &BedSpec, opts: &BedOptions) -> Result<(Simulation, BedTimings
     let bead_volume = std::f64::consts::PI / 6.0 * d.powi(3);
     let height =
         spec.count as f64 * bead_volume / (SIZING_FRACTION * spec.cross_section()) + 4.0 * d;
+    let layers = height / d;
+    let pp = &spec.coefficients.pp;
+    // Bottom contact force ~ m g layers / 3 (about three contacts below each bead).
+    let ks = (spec.mass() * spec.gravity * layers / (3.0 * SOFT_OVERLAP * d)).min(pp.kn);
     let block_spec = periodic::BlockSpec {
         lx: spec.block_diameters * d,
         lz: spec.block_diameters * d,
         height,
         diameter: d,
         mass: spec.mass(),
-        kn: spec.coefficients.pp.kn,
+        ks,
+        kt_ratio: pp.kt / pp.kn,
+        tangential_damping: pp.tangential_damping,
         gravity: spec.gravity,
         seed: spec.seed,
     };
@@ -166,11 +181,16 @@ fn generate(spec: &BedSpec, opts: &BedOptions) -> Result<(Simulation, BedTimings
     t.block_s = t0.elapsed().as_secs_f64();
     stage("tile");
     let t1 = Instant::now();
-    let x = tile::tile_and_clip(&block, spec)?;
+    let x = tile::tile_and_clip(&block, spec, 2.0 * SOFT_OVERLAP)?;
     drop(block);
-    let mut sim = relax::bed_simulation(spec, &x)?;
-    drop(x);
     t.tile_s = t1.elapsed().as_secs_f64();
+    stage("unload");
+    let t3 = Instant::now();
+    let bed = unload::unload(spec, x, ks, layers, &report, stop)?;
+    t.unload_s = t3.elapsed().as_secs_f64();
+    let mut sim = relax::bed_simulation(spec, &bed.x)?;
+    relax::set_pair_history(&mut sim, &bed.pairs, &bed.history);
+    drop(bed);
     stage("relax");
     let t2 = Instant::now();
     let limits = opts.relax.unwrap_or_default();

@@ -63,6 +63,31 @@ pub fn bed_simulation(spec: &BedSpec, positions: &[Vec3]) -> Result<Simulation> 
     )
 }
 
+/// Gives the run's bead-bead contacts the tangential displacements `history` of `pairs`
+/// (indices of the beads as given to [`bed_simulation`], i < j, sorted); the run's own pairs
+/// absent there keep theirs.
+pub fn set_pair_history(sim: &mut Simulation, pairs: &[[u32; 2]], history: &[Vec3]) {
+    let nl = &mut sim.neighbours;
+    if nl.history.len() != nl.partners.len() {
+        return;
+    }
+    let id = &sim.particles.id;
+    for i in 0..id.len() {
+        for e in nl.offsets[i] as usize..nl.offsets[i + 1] as usize {
+            let (a, b) = (id[i] - 1, id[nl.partners[e] as usize] - 1);
+            let key = [a.min(b), a.max(b)];
+            if let Ok(k) = pairs.binary_search(&key) {
+                // The stored displacement is that of the lower index against the higher one.
+                nl.history[e] = if a < b {
+                    history[k]
+                } else {
+                    scale(history[k], -1.0)
+                };
+            }
+        }
+    }
+}
+
 /// Floor load over the bed's weight (1 when the floor carries everything).
 pub fn floor_load_ratio(sim: &Simulation, floor: usize) -> f64 {
     let w = sim.total_weight()[1];

@@ -99,11 +99,11 @@ impl BedSpec {
                     "exactly one block of type lattice (with count) or random: the beads to pack",
                 )),
             };
-        if !(block_diameters >= 3.0 && block_diameters.is_finite()) {
+        if !(block_diameters >= 3.5 && block_diameters.is_finite()) {
             return Err(DemError::field(
                 "block width",
                 block_diameters,
-                ">= 3 bead diameters",
+                ">= 3.5 bead diameters",
             ));
         }
         let walls = scene.walls()?;

@@ -7,18 +7,15 @@ use crate::vec3::*;
 use crate::{DemError, Result};
 use rayon::prelude::*;
 
-/// Overlap with a wall a kept bead may have, in diameters: the block's beads rest on its floor
-/// with overlaps ~1e-7 d (the real spring under the column's weight), which must be kept; a bead
-/// cut by a side wall with an overlap this small pushes off it with an energy ~1e-3 m g d.
-const WALL_TOLERANCE: f64 = 1e-5;
-
-/// Centres of the `spec.count` lowest beads of the tiled block that lie inside every wall
-/// (up to [`WALL_TOLERANCE`]) (the block's floor y = 0 put on the scene's floor), m.
+/// Centres of the `spec.count` lowest beads of the tiled block that lie inside every wall up to
+/// an overlap of `tolerance` diameters (the block's floor y = 0 put on the scene's floor), m.
+/// The block is at the softened spring's overlaps, so its bottom beads overlap the floor by about
+/// that much: `tolerance` must keep them; the unload pushes every bead out of the walls.
 ///
 /// # Errors
 /// When the tiled block holds fewer fitting beads than the count (block too low or walls too
 /// tight), naming the count.
-pub fn tile_and_clip(block: &PeriodicBlock, spec: &BedSpec) -> Result<Vec<Vec3>> {
+pub fn tile_and_clip(block: &PeriodicBlock, spec: &BedSpec, tolerance: f64) -> Result<Vec<Vec3>> {
     let y0 = spec.floor_y();
     let (lx, lz) = (block.lx, block.lz);
     let ix0 = (spec.lo[0] / lx).floor() as i64;
@@ -34,7 +31,7 @@ pub fn tile_and_clip(block: &PeriodicBlock, spec: &BedSpec) -> Result<Vec<Vec3>>
             block.positions.iter().filter_map(move |p| {
                 let x = [p[0] + i as f64 * lx, p[1] + y0, p[2] + k as f64 * lz];
                 let in_region = (0..3).all(|a| x[a] >= spec.lo[a] && x[a] <= spec.hi[a]);
-                (in_region && spec.fits(x, -WALL_TOLERANCE * spec.diameter)).then_some(x)
+                (in_region && spec.fits(x, -tolerance * spec.diameter)).then_some(x)
             })
         })
         .collect();

@@ -1,0 +1,28 @@
+//! Makes the settled bed of a scene (no cache) and prints the time of each stage and the bed's
+//! figures: `cargo run --release -p dem --example bed_probe -- SCENE.toml [MAX_RELAX_STEPS]`.
+
+use dem::packing::{settled_bed, BedOptions, BedSpec, RelaxLimits};
+use std::sync::Arc;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let text = std::fs::read_to_string(&args[1]).expect("scene file");
+    let sc = dem::Scene::from_str(&text, "probe").expect("scene");
+    let spec = BedSpec::from_scene(&sc, 1, 10.0).expect("spec");
+    let max_steps = args.get(2).map_or(200_000, |s| s.parse().expect("steps"));
+    let t0 = Instant::now();
+    let opts = BedOptions {
+        no_cache: true,
+        relax: Some(RelaxLimits {
+            max_steps,
+            ..Default::default()
+        }),
+        stage: Some(Arc::new(move |s: &str| {
+            eprintln!("{:8.2} s: {s}", t0.elapsed().as_secs_f64())
+        })),
+        ..Default::default()
+    };
+    let bed = settled_bed(&spec, &text, &opts).expect("bed");
+    println!("{:#?}\n{:#?}", bed.metrics, bed.timings);
+}

@@ -1,0 +1,440 @@
+//! A soft-sphere settler of equal beads for the bed generator: linear spring-dashpot contacts
+//! with a softened spring k_s, tangential history and Coulomb friction (the same form as the
+//! engine's default law, `contact::spring_dashpot`), bead rotation, frictionless walls given by
+//! their level sets, gravity along -y scaled by a factor the caller ramps, and a global viscous
+//! damping. Optionally periodic in x and z (the settled block). Deterministic for any thread
+//! count: per-pair forces are computed in parallel and summed per bead in the pair order.
+//!
+//! Why a separate settler: the engine has no periodic boundaries (its force pass's thread
+//! independence rests on partners lying in the same or the next chunk, docs/design.md), and the
+//! softened spring lets the settle run at a time step ~sqrt(k / k_s) times the real one.
+
+use crate::vec3::*;
+use crate::wall::Wall;
+use rayon::prelude::*;
+
+/// Verlet skin of the settler's pair list, in diameters.
+const SKIN: f64 = 0.1;
+
+/// What the settler is made of (SI units).
+#[derive(Clone, Debug)]
+pub struct SettlerParams {
+    /// Bead diameter, m.
+    pub diameter: f64,
+    /// Bead mass, kg.
+    pub mass: f64,
+    /// Softened normal spring k_s, N/m.
+    pub ks: f64,
+    /// Tangential over normal spring (k_t / k_n of the scene's law).
+    pub kt_ratio: f64,
+    /// Tangential over normal dashpot (eta_t / eta_n of the scene's law).
+    pub tangential_damping: f64,
+    /// Restitution of the settler's contacts (sets the dashpots).
+    pub restitution: f64,
+    /// Periods along x and z (m), or none (walls only).
+    pub period: Option<(f64, f64)>,
+    /// Walls (frictionless in the settler).
+    pub walls: Vec<Wall>,
+}
+
+/// The settler's state.
+pub struct Settler {
+    /// Parameters.
+    pub p: SettlerParams,
+    /// Time step, s.
+    pub dt: f64,
+    /// Bead-bead friction coefficient (the caller may change it between steps).
+    pub friction: f64,
+    /// Bead centres, m.
+    pub x: Vec<Vec3>,
+    /// Velocities, m/s.
+    pub v: Vec<Vec3>,
+    /// Angular velocities, rad/s.
+    pub w: Vec<Vec3>,
+    /// Vertical force of all walls on the beads at the last step, N.
+    pub wall_load: f64,
+    pairs: Vec<[u32; 2]>,
+    history: Vec<Vec3>,
+    x_built: Vec<Vec3>,
+    eta_pair: f64,
+    eta_wall: f64,
+}
+
+/// Contact dashpot eta = 2 zeta sqrt(m_eff k) for restitution `e` of the linear oscillator.
+fn dashpot(e: f64, m_eff: f64, k: f64) -> f64 {
+    let l = e.ln().abs();
+    2.0 * l / (std::f64::consts::PI.powi(2) + l * l).sqrt() * (m_eff * k).sqrt()
+}
+
+impl Settler {
+    /// A settler at `x`, at rest, frictionless until [`Settler::friction`] is set; the time
+    /// step is `dt_omega` sqrt(m / k_s).
+    pub fn new(p: SettlerParams, x: Vec<Vec3>, dt_omega: f64) -> Settler {
+        let n = x.len();
+        let dt = dt_omega * (p.mass / p.ks).sqrt();
+        Settler {
+            eta_pair: dashpot(p.restitution, 0.5 * p.mass, p.ks),
+            eta_wall: dashpot(p.restitution, p.mass, p.ks),
+            p,
+            dt,
+            friction: 0.0,
+            wall_load: 0.0,
+            x,
+            v: vec![[0.0; 3]; n],
+            w: vec![[0.0; 3]; n],
+            pairs: Vec::new(),
+            history: Vec::new(),
+            x_built: Vec::new(),
+        }
+    }
+
+    /// Kinetic energy (translational and rotational) per bead, J.
+    pub fn kinetic_per_bead(&self) -> f64 {
+        let m = self.p.mass;
+        let inertia = 0.1 * m * self.p.diameter * self.p.diameter;
+        let e: f64 = self
+            .v
+            .par_iter()
+            .zip(&self.w)
+            .map(|(v, w)| 0.5 * m * norm2(*v) + 0.5 * inertia * norm2(*w))
+            .sum();
+        e / self.x.len().max(1) as f64
+    }
+
+    /// Shortest vector from `a` to `b` (the nearest periodic image when periodic).
+    #[inline]
+    fn delta(&self, a: Vec3, b: Vec3) -> Vec3 {
+        let mut d = sub(b, a);
+        if let Some((lx, lz)) = self.p.period {
+            d[0] -= lx * (d[0] / lx).round();
+            d[2] -= lz * (d[2] / lz).round();
+        }
+        d
+    }
+
+    /// The touching pairs (i < j, sorted) and their tangential displacements, m (relative
+    /// motion of i against j, as in the engine's pair history).
+    pub fn contacts(&self) -> (Vec<[u32; 2]>, Vec<Vec3>) {
+        let d2 = self.p.diameter * self.p.diameter;
+        self.pairs
+            .iter()
+            .zip(&self.history)
+            .filter(|(&[i, j], _)| norm2(self.delta(self.x[i as usize], self.x[j as usize])) < d2)
+            .map(|(p, h)| (*p, *h))
+            .unzip()
+    }
+
+    /// Runs at gravity `g` with damping `c` until at rest (kinetic energy per bead below
+    /// `kinetic` m g d, checked every 100 steps, and the walls carrying the weight within 1 %),
+    /// or `max_steps`; `each` is called every 100 steps and may stop the run with an error.
+    /// Returns the steps taken.
+    pub fn settle<E>(
+        &mut self,
+        g: f64,
+        c: f64,
+        kinetic: f64,
+        max_steps: u64,
+        mut each: impl FnMut(u64) -> std::result::Result<(), E>,
+    ) -> std::result::Result<u64, E> {
+        let (m, d, n) = (self.p.mass, self.p.diameter, self.x.len() as f64);
+        for k in 0..max_steps {
+            self.step(g, c);
+            if k % 100 == 0 {
+                each(k)?;
+                let load = self.wall_load / (n * m * g);
+                if self.kinetic_per_bead() < kinetic * m * g * d && (load - 1.0).abs() < 0.01 {
+                    return Ok(k);
+                }
+            }
+        }
+        Ok(max_steps)
+    }
+
+    /// Whether the pair list must be rebuilt (a bead moved more than half the skin).
+    fn stale(&self) -> bool {
+        if self.x_built.len() != self.x.len() {
+            return true;
+        }
+        let lim = 0.5 * SKIN * self.p.diameter;
+        self.x
+            .par_iter()
+            .zip(&self.x_built)
+            .any(|(a, b)| norm2(self.delta(*b, *a)) > lim * lim)
+    }
+
+    /// Rebuilds the half pair list (i < j, sorted) within d + skin; the tangential history of
+    /// pairs present before is carried over by a sorted merge.
+    fn rebuild(&mut self) {
+        let cut = self.p.diameter * (1.0 + SKIN);
+        let grid = Grid::new(&self.x, cut, self.p.period);
+        let lists: Vec<Vec<u32>> = (0..self.x.len())
+            .into_par_iter()
+            .map(|i| {
+                let mut js = Vec::new();
+                grid.for_each_near(self.x[i], |j| {
+                    if j > i && norm2(self.delta(self.x[i], self.x[j])) < cut * cut {
+                        js.push(j as u32);
+                    }
+                });
+                js.sort_unstable();
+                js
+            })
+            .collect();
+        let mut pairs = Vec::with_capacity(lists.iter().map(Vec::len).sum());
+        for (i, js) in lists.iter().enumerate() {
+            pairs.extend(js.iter().map(|&j| [i as u32, j]));
+        }
+        let mut history = vec![[0.0; 3]; pairs.len()];
+        let mut k = 0;
+        for (new, h) in pairs.iter().zip(history.iter_mut()) {
+            while k < self.pairs.len() && self.pairs[k] < *new {
+                k += 1;
+            }
+            if k < self.pairs.len() && self.pairs[k] == *new {
+                *h = self.history[k];
+            }
+        }
+        self.pairs = pairs;
+        self.history = history;
+        self.x_built = self.x.clone();
+    }
+
+    /// Force and torque on every bead: contacts, walls, gravity `g` (m/s^2 along -y) and the
+    /// global damping `c` (1/s), N and N m.
+    fn forces(&mut self, g: f64, c: f64) -> (Vec<Vec3>, Vec<Vec3>) {
+        if self.stale() {
+            self.rebuild();
+        }
+        let (ks, m, d) = (self.p.ks, self.p.mass, self.p.diameter);
+        let r = 0.5 * d;
+        let kt = self.p.kt_ratio * ks;
+        let (eta_n, eta_t) = (self.eta_pair, self.eta_pair * self.p.tangential_damping);
+        let (mu, dt) = (self.friction, self.dt);
+        let (x, v, w) = (&self.x, &self.v, &self.w);
+        let delta = |a: Vec3, b: Vec3| {
+            let mut dd = sub(b, a);
+            if let Some((lx, lz)) = self.p.period {
+                dd[0] -= lx * (dd[0] / lx).round();
+                dd[2] -= lz * (dd[2] / lz).round();
+            }
+            dd
+        };
+        let pair: Vec<(Vec3, Vec3)> = self
+            .pairs
+            .par_iter()
+            .zip(self.history.par_iter_mut())
+            .map(|(&[i, j], s_ref)| {
+                let (i, j) = (i as usize, j as usize);
+                let dd = delta(x[i], x[j]);
+                let dist2 = norm2(dd);
+                if dist2 >= d * d {
+                    *s_ref = [0.0; 3];
+                    return ([0.0; 3], [0.0; 3]);
+                }
+                let dist = dist2.sqrt();
+                let n = scale(dd, 1.0 / dist);
+                let rel = add(sub(v[i], v[j]), scale(cross(add(w[i], w[j]), n), r));
+                let vn = dot(rel, n);
+                let fn_mag = ks * (d - dist) + eta_n * vn;
+                let mut s = *s_ref;
+                let s2 = norm2(s);
+                if s2 > 0.0 {
+                    let proj = add_scaled(s, n, -dot(s, n));
+                    let p2 = norm2(proj);
+                    s = if p2 > 0.0 {
+                        scale(proj, (s2 / p2).sqrt())
+                    } else {
+                        [0.0; 3]
+                    };
+                }
+                let vt = add_scaled(rel, n, -vn);
+                s = add_scaled(s, vt, dt);
+                let mut ft = add_scaled(scale(s, -kt), vt, -eta_t);
+                let fmax = mu * fn_mag.abs();
+                let ft2 = norm2(ft);
+                if ft2 > fmax * fmax {
+                    ft = if ft2 > 0.0 {
+                        scale(ft, fmax / ft2.sqrt())
+                    } else {
+                        [0.0; 3]
+                    };
+                    s = scale(add_scaled(ft, vt, eta_t), -1.0 / kt);
+                }
+                *s_ref = s;
+                (add(scale(n, -fn_mag), ft), scale(cross(n, ft), r))
+            })
+            .collect();
+        let n = x.len();
+        let mut f = vec![[0.0, -m * g, 0.0]; n];
+        let mut t = vec![[0.0; 3]; n];
+        for (&[i, j], (fi, ti)) in self.pairs.iter().zip(&pair) {
+            let (i, j) = (i as usize, j as usize);
+            f[i] = add(f[i], *fi);
+            f[j] = sub(f[j], *fi);
+            t[i] = add(t[i], *ti);
+            t[j] = add(t[j], *ti);
+        }
+        let (walls, eta_w) = (&self.p.walls, self.eta_wall);
+        let inertia = 0.1 * m * d * d;
+        self.wall_load = f
+            .par_iter_mut()
+            .zip(t.par_iter_mut())
+            .enumerate()
+            .map(|(i, (fi, ti))| {
+                let mut load = 0.0;
+                for wall in walls {
+                    let (phi, nrm) = wall.level_set(x[i], d);
+                    if phi < r {
+                        let vn = dot(v[i], nrm);
+                        let fw = scale(nrm, ks * (r - phi) - eta_w * vn);
+                        *fi = add(*fi, fw);
+                        load += fw[1];
+                    }
+                }
+                *fi = add_scaled(*fi, v[i], -c * m);
+                *ti = add_scaled(*ti, w[i], -c * inertia);
+                load
+            })
+            .collect::<Vec<f64>>()
+            .iter()
+            .sum();
+        (f, t)
+    }
+
+    /// One symplectic Euler step under gravity `g` (m/s^2 along -y) with global damping `c` (1/s).
+    pub fn step(&mut self, g: f64, c: f64) {
+        let (f, t) = self.forces(g, c);
+        let (dt, m) = (self.dt, self.p.mass);
+        let inertia = 0.1 * m * self.p.diameter * self.p.diameter;
+        let period = self.p.period;
+        self.v
+            .par_iter_mut()
+            .zip(self.w.par_iter_mut())
+            .zip(self.x.par_iter_mut())
+            .zip(f.par_iter().zip(t.par_iter()))
+            .for_each(|(((v, w), x), (f, t))| {
+                *v = add_scaled(*v, *f, dt / m);
+                *w = add_scaled(*w, *t, dt / inertia);
+                *x = add_scaled(*x, *v, dt);
+                if let Some((lx, lz)) = period {
+                    x[0] = x[0].rem_euclid(lx);
+                    x[2] = x[2].rem_euclid(lz);
+                }
+            });
+    }
+}
+
+/// Beads sorted into cells of at least the cutoff (periodic in x and z when asked; a periodic
+/// direction has at least 3 cells, so the 27 neighbour cells are distinct).
+struct Grid {
+    lo: Vec3,
+    h: Vec3,
+    n: [usize; 3],
+    periodic: bool,
+    start: Vec<u32>,
+    order: Vec<u32>,
+}
+
+impl Grid {
+    fn new(x: &[Vec3], cut: f64, period: Option<(f64, f64)>) -> Grid {
+        let (mut lo, hi) = bounding_box(x);
+        let mut n = [0usize; 3];
+        let mut h = [cut; 3];
+        for a in 0..3 {
+            n[a] = ((hi[a] - lo[a]) / cut).floor() as usize + 1;
+        }
+        if let Some((lx, lz)) = period {
+            for (a, l) in [(0, lx), (2, lz)] {
+                lo[a] = 0.0;
+                n[a] = ((l / cut).floor() as usize).max(1);
+                h[a] = l / n[a] as f64;
+                assert!(n[a] >= 3, "periodic settler: period below 3 cells");
+            }
+        }
+        let mut g = Grid {
+            lo,
+            h,
+            n,
+            periodic: period.is_some(),
+            start: vec![0; n[0] * n[1] * n[2] + 1],
+            order: vec![0; x.len()],
+        };
+        let cell: Vec<usize> = x.iter().map(|&p| g.flat(g.coords(p))).collect();
+        for &c in &cell {
+            g.start[c + 1] += 1;
+        }
+        for c in 0..g.start.len() - 1 {
+            g.start[c + 1] += g.start[c];
+        }
+        let mut fill = g.start.clone();
+        for (i, &c) in cell.iter().enumerate() {
+            g.order[fill[c] as usize] = i as u32;
+            fill[c] += 1;
+        }
+        g
+    }
+
+    fn coords(&self, p: Vec3) -> [usize; 3] {
+        std::array::from_fn(|a| {
+            (((p[a] - self.lo[a]) / self.h[a]).floor().max(0.0) as usize).min(self.n[a] - 1)
+        })
+    }
+
+    fn flat(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.n[1] + c[1]) * self.n[0] + c[0]
+    }
+
+    /// Calls `f` with every bead in the 27 cells around `p`.
+    fn for_each_near(&self, p: Vec3, mut f: impl FnMut(usize)) {
+        let c = self.coords(p);
+        for dz in -1i64..=1 {
+            for dy in -1i64..=1 {
+                for dx in -1i64..=1 {
+                    let mut q = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
+                    if self.periodic {
+                        q[0] = q[0].rem_euclid(self.n[0] as i64);
+                        q[2] = q[2].rem_euclid(self.n[2] as i64);
+                    }
+                    if (0..3).any(|a| q[a] < 0 || q[a] >= self.n[a] as i64) {
+                        continue;
+                    }
+                    let k = self.flat([q[0] as usize, q[1] as usize, q[2] as usize]);
+                    for &j in &self.order[self.start[k] as usize..self.start[k + 1] as usize] {
+                        f(j as usize);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params(period: Option<(f64, f64)>) -> SettlerParams {
+        SettlerParams {
+            diameter: 1e-3,
+            mass: 1e-6,
+            ks: 100.0,
+            kt_ratio: 2.0 / 7.0,
+            tangential_damping: 0.5,
+            restitution: 0.5,
+            period,
+            walls: Vec::new(),
+        }
+    }
+
+    /// Two beads touching across the periodic seam repel along x, equal and opposite
+    /// (Newton's third law), with the spring force k_s delta.
+    #[test]
+    fn a_pair_across_the_seam_repels_with_the_spring_force() {
+        let x = vec![[0.1e-3, 0.0, 2e-3], [4.95e-3, 0.0, 2e-3]];
+        let mut s = Settler::new(params(Some((5e-3, 5e-3))), x, 0.1);
+        let (f, _) = s.forces(0.0, 0.0);
+        // Centre distance across the seam 0.15 mm: overlap 0.85 mm.
+        let expect = 100.0 * 0.85e-3;
+        assert!((f[0][0] - expect).abs() < 1e-12, "{:?}", f);
+        assert!((f[1][0] + expect).abs() < 1e-12, "{:?}", f);
+    }
+}
