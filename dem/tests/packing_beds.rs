@@ -107,7 +107,7 @@ fn check(text: &str, name: &str) {
 }
 
 #[test]
-#[ignore = "not met yet (docs/packing.md, Measured): bulk coordination 4.7 < 5, the relaxed bed still creeps (kinetic energy rising), and the run takes ~2 min"]
+#[ignore = "not met yet (docs/packing.md, Measured): bulk coordination 4.6 < 5, floor load 0.93, the relaxed bed still creeps, and the run takes ~3 min"]
 fn box_bed_meets_the_acceptance_criteria() {
     let w = 12.0 * D;
     let walls = format!(
@@ -117,7 +117,7 @@ fn box_bed_meets_the_acceptance_criteria() {
 }
 
 #[test]
-#[ignore = "not met yet (docs/packing.md, Measured): bulk coordination 4.7 < 5, the relaxed bed still creeps (kinetic energy rising), and the run takes ~2 min"]
+#[ignore = "not met yet (docs/packing.md, Measured): bulk coordination 4.6 < 5, floor load 0.93, the relaxed bed still creeps, and the run takes ~3 min"]
 fn semicircular_bed_meets_the_acceptance_criteria() {
     let (width, depth) = (26.0 * D, 13.0 * D);
     let walls = format!(

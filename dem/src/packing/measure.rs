@@ -1,6 +1,7 @@
 //! What a generated bed is checked by: coordination in the bulk, overlaps, clearance from the
 //! walls, floor load against the weight, surface height and solid fraction.
 
+use super::settler::Grid;
 use super::spec::BedSpec;
 use crate::sim::Simulation;
 use crate::vec3::*;
@@ -48,72 +49,12 @@ pub struct BedMetrics {
     pub kinetic_per_bead: f64,
 }
 
-/// Beads sorted by cells of one diameter (for point and neighbour queries).
-struct Grid {
-    lo: Vec3,
-    h: f64,
-    n: [usize; 3],
-    start: Vec<u32>,
-    order: Vec<u32>,
-}
-
-impl Grid {
-    fn new(x: &[Vec3], h: f64) -> Grid {
-        let (lo, hi) = bounding_box(x);
-        let n = std::array::from_fn(|a| ((hi[a] - lo[a]) / h).floor() as usize + 1);
-        let mut g = Grid {
-            lo,
-            h,
-            n,
-            start: vec![0; n[0] * n[1] * n[2] + 1],
-            order: vec![0; x.len()],
-        };
-        let cell: Vec<usize> = x.iter().map(|&p| g.flat(g.coords(p))).collect();
-        for &c in &cell {
-            g.start[c + 1] += 1;
-        }
-        for c in 0..g.start.len() - 1 {
-            g.start[c + 1] += g.start[c];
-        }
-        let mut fill = g.start.clone();
-        for (i, &c) in cell.iter().enumerate() {
-            g.order[fill[c] as usize] = i as u32;
-            fill[c] += 1;
-        }
-        g
-    }
-
-    fn coords(&self, p: Vec3) -> [usize; 3] {
-        std::array::from_fn(|a| {
-            (((p[a] - self.lo[a]) / self.h).floor().max(0.0) as usize).min(self.n[a] - 1)
-        })
-    }
-
-    fn flat(&self, c: [usize; 3]) -> usize {
-        (c[2] * self.n[1] + c[1]) * self.n[0] + c[0]
-    }
-
-    /// Whether `p` lies inside some bead of radius `r` among centres `x`.
-    fn covered(&self, x: &[Vec3], p: Vec3, r: f64) -> bool {
-        let c = self.coords(p);
-        for dz in -1i64..=1 {
-            for dy in -1i64..=1 {
-                for dx in -1i64..=1 {
-                    let q = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
-                    if (0..3).any(|a| q[a] < 0 || q[a] >= self.n[a] as i64) {
-                        continue;
-                    }
-                    let k = self.flat([q[0] as usize, q[1] as usize, q[2] as usize]);
-                    for &j in &self.order[self.start[k] as usize..self.start[k + 1] as usize] {
-                        if norm2(sub(p, x[j as usize])) < r * r {
-                            return true;
-                        }
-                    }
-                }
-            }
-        }
-        false
-    }
+/// Whether `p` lies inside some bead of radius `r` among centres `x` (sorted in `grid`, cells
+/// of at least `r`).
+fn covered(grid: &Grid, x: &[Vec3], p: Vec3, r: f64) -> bool {
+    let mut hit = false;
+    grid.for_each_near(p, |j| hit |= norm2(sub(p, x[j])) < r * r);
+    hit
 }
 
 /// Measures the bed of `sim` (forces of its last step evaluated) built from `spec`.
@@ -210,7 +151,7 @@ fn core_solid_fraction(sim: &Simulation, spec: &BedSpec, surface: f64) -> f64 {
     if x.is_empty() {
         return 0.0;
     }
-    let grid = Grid::new(x, d);
+    let grid = Grid::new(x, d, None);
     let y0 = spec.floor_y();
     let (ylo, yhi) = (
         y0 + CORE_WALL_MARGIN * d,
@@ -234,7 +175,7 @@ fn core_solid_fraction(sim: &Simulation, spec: &BedSpec, surface: f64) -> f64 {
             .all(|w| w.level_set(q, CORE_WALL_MARGIN * d).0 >= CORE_WALL_MARGIN * d);
         if clear {
             total += 1;
-            inside += grid.covered(x, q, 0.5 * d) as usize;
+            inside += covered(&grid, x, q, 0.5 * d) as usize;
         }
     }
     inside as f64 / total.max(1) as f64
