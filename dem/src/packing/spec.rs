@@ -13,7 +13,7 @@ use serde::Serialize;
 
 /// Version of the generator: raise it whenever a change alters the beds it makes, so that
 /// cached beds of an older generator are not reused.
-pub const GENERATOR_VERSION: u32 = 1;
+pub const GENERATOR_VERSION: u32 = 2;
 
 /// Everything a generated bed depends on (SI units).
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -99,11 +99,11 @@ impl BedSpec {
                     "exactly one block of type lattice (with count) or random: the beads to pack",
                 )),
             };
-        if !(block_diameters >= 3.0 && block_diameters.is_finite()) {
+        if !(block_diameters >= 3.5 && block_diameters.is_finite()) {
             return Err(DemError::field(
                 "block width",
                 block_diameters,
-                ">= 3 bead diameters",
+                ">= 3.5 bead diameters",
             ));
         }
         let walls = scene.walls()?;
