@@ -99,7 +99,8 @@ pub fn run_dem_side(
     progress: bool,
     resume: Option<&Path>,
 ) -> Result<CoupledSummary> {
-    let scene_text = std::fs::read_to_string(scene_path)
+    // the text with its bases merged in: what a checkpoint records and a resume compares
+    let scene_text = scene::base::merged_text(scene_path)
         .with_context(|| format!("reading {}", scene_path.display()))?;
     let whole = scene::Scene::from_file(scene_path)?;
     let (scene, gas, cs) = coupled_parts(&whole)?;

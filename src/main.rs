@@ -2,6 +2,7 @@
 
 mod bed;
 mod bench;
+mod calibrate;
 mod couple;
 mod coupled;
 mod export;
@@ -55,6 +56,10 @@ enum Command {
     /// Run a coupled scene: the DEM side and a fluid side joined by the coupling channels, one
     /// progress display, resume of an interrupted run, the report and its figure.
     Couple(couple::CoupleArgs),
+    /// Calibrate a drag law's tuning parameter to the measured U_mf: one coupled velocity-ramp
+    /// run per value (resumable, reused), U_mf per run, a least-squares line, the calibrated
+    /// value beside the paper's, its scene part and figure (target/runs/NAME_cal_LAW/).
+    Calibrate(calibrate::CalibrateArgs),
     /// The scene's beads as a settled packed bed in its walls (made once, cached under
     /// target/beds/<key>.bin; docs/packing.md).
     Bed {
@@ -177,6 +182,7 @@ fn main() -> Result<()> {
             Ok(())
         }
         Command::Couple(a) => couple::main(&a),
+        Command::Calibrate(a) => calibrate::run(&a),
         Command::Bed {
             scene,
             out,

@@ -10,6 +10,7 @@ pub mod front;
 pub mod overview;
 pub mod plot;
 pub mod pressure;
+pub mod ramp_umf;
 pub mod reference;
 pub mod study_figure;
 pub mod study_table;

@@ -116,6 +116,8 @@ pub struct Particles {
     pub static_bed_height: f64,
     /// Minimum fluidization velocity U_mf, m/s.
     pub u_mf: f64,
+    /// The stated uncertainty (+-) of U_mf, m/s: the band of the calibration figure.
+    pub u_mf_uncertainty: f64,
     /// Number of beads.
     pub count: u64,
     /// Linear spring constant k_n, N/m.

@@ -110,3 +110,51 @@ pub enum ViscousChoice {
     /// Always implicit.
     Implicit,
 }
+
+/// A drag law with one tuning parameter, as `jetbed calibrate --law` names it: the paper's
+/// calibration moves Wen-Yu's drag-diameter sphericity or Syamlal-O'Brien's c1 (with
+/// d1 = 1.28 + ln c1 / ln 0.85).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, ValueEnum)]
+#[serde(rename_all = "snake_case")]
+#[value(rename_all = "snake_case")]
+pub enum TunedLaw {
+    /// Wen-Yu; the parameter is the sphericity psi in the drag diameter psi d_p (-).
+    WenYu,
+    /// Syamlal-O'Brien; the parameter is c1 (-), d1 follows from it.
+    SyamlalObrien,
+}
+
+impl TunedLaw {
+    /// The law's name as the command line spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            TunedLaw::WenYu => "wen_yu",
+            TunedLaw::SyamlalObrien => "syamlal_obrien",
+        }
+    }
+
+    /// The tuning parameter's name and unit, for messages and axis labels.
+    pub fn param_label(self) -> &'static str {
+        match self {
+            TunedLaw::WenYu => "Wen-Yu drag-diameter sphericity psi (-)",
+            TunedLaw::SyamlalObrien => "Syamlal-O'Brien c1 (-), d1 = 1.28 + ln c1 / ln 0.85",
+        }
+    }
+
+    /// The drag law with the parameter `p` (d1 of Syamlal-O'Brien left to its default).
+    pub fn drag(self, p: f64) -> coupling::drag::DragLaw {
+        match self {
+            TunedLaw::WenYu => coupling::drag::DragLaw::WenYu { sphericity: p },
+            TunedLaw::SyamlalObrien => coupling::drag::DragLaw::SyamlalOBrien { c1: p, d1: None },
+        }
+    }
+
+    /// Four values about the paper's calibrated value, the scan `jetbed calibrate` runs when
+    /// none are given (the paper ran four per law).
+    pub fn default_values(self) -> [f64; 4] {
+        match self {
+            TunedLaw::WenYu => [1.0, 1.1, 1.2, 1.3],
+            TunedLaw::SyamlalObrien => [0.40, 0.45, 0.50, 0.55],
+        }
+    }
+}

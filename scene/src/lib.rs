@@ -7,6 +7,7 @@
 //! The DEM knows no gas: `dem::Scene` holds only the DEM sections, and this crate depends on
 //! `dem`, not the other way round.
 
+pub mod base;
 pub mod choices;
 pub mod coupling_section;
 pub mod derived;
@@ -31,6 +32,7 @@ use std::path::{Path, PathBuf};
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SceneFile {
+    base: Option<toml::Value>,
     name: Option<String>,
     simulation: Option<SimulationSection>,
     contact: Option<ContactSection>,
@@ -58,15 +60,13 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// Reads and validates a scene file; relative paths inside it are taken from its folder.
+    /// Reads and validates a scene file with its bases merged in ([`base`]); relative paths
+    /// inside it are taken from its folder.
     ///
     /// # Errors
-    /// As [`Scene::from_str`], and [`SceneError::Io`].
+    /// As [`Scene::from_str`] and [`base::merged_text`].
     pub fn from_file(path: &Path) -> Result<Scene> {
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+        let text = base::merged_text(path)?;
         let mut s = Scene::from_str(&text, &path.display().to_string())?;
         if let Some(d) = &mut s.dem {
             d.resolve_paths(path.parent().unwrap_or(Path::new(".")));
@@ -85,6 +85,16 @@ impl Scene {
             path: origin.to_string(),
             message: e.to_string(),
         })?;
+        if f.base.is_some() {
+            return Err(SceneError::Parse {
+                path: origin.to_string(),
+                message: format!(
+                    "`{}` names files to merge: only a scene read from a file has bases \
+                     (Scene::from_file, or base::merged_text first)",
+                    base::BASE_KEY
+                ),
+            });
+        }
         let has_dem = f.simulation.is_some() || f.contact.is_some() || f.insert.is_some();
         let dem = if has_dem {
             let need = |k: &str| error::field(k, "absent", "required with the DEM sections");
@@ -205,7 +215,8 @@ impl Scene {
     }
 }
 
-/// Every scene file (`*.toml`) below `dir`, sorted.
+/// Every scene file (`*.toml`) below `dir`, sorted; folders named `parts` hold scene
+/// fragments meant as bases ([`base`]), not scenes, and are skipped.
 ///
 /// # Errors
 /// A folder that cannot be read.
@@ -214,6 +225,9 @@ pub fn files_under(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
         for e in std::fs::read_dir(d)? {
             let p = e?.path();
             if p.is_dir() {
+                if p.file_name().is_some_and(|n| n == base::PARTS_DIR) {
+                    continue;
+                }
                 walk(&p, out)?;
             } else if p.extension().is_some_and(|x| x == "toml") {
                 out.push(p);

@@ -45,7 +45,7 @@ pub fn report_run(a: &RunReportArgs) -> Result<()> {
 
 /// The report's text (what `jetbed report run` prints); writes `overview.png` into the run folder.
 pub fn report_text(a: &RunReportArgs) -> Result<String> {
-    let scene_text = std::fs::read_to_string(&a.scene)
+    let scene_text = scene::base::merged_text(&a.scene)
         .with_context(|| format!("reading the scene {}", a.scene.display()))?;
     let whole = scene::Scene::from_str(&scene_text, &a.scene.display().to_string())
         .with_context(|| format!("parsing the scene {}", a.scene.display()))?;

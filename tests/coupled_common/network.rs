@@ -34,12 +34,12 @@ pub struct Bed {
     /// Cell height (m).
     pub dy: f64,
     /// Pressure gradient (Pa/m) of a cell of voidage eps at local superficial velocity u (m/s).
-    pub gradient: fn(f64, f64) -> f64,
+    pub gradient: Box<dyn Fn(f64, f64) -> f64>,
 }
 
 impl Bed {
     /// The cells of a written field, with the cell law `gradient`.
-    pub fn new(v: &Vtk, gradient: fn(f64, f64) -> f64) -> Bed {
+    pub fn new(v: &Vtk, gradient: impl Fn(f64, f64) -> f64 + 'static) -> Bed {
         let [nx, ny, nz] = v.counts;
         let columns = (0..nx * nz)
             .map(|c| {
@@ -50,7 +50,7 @@ impl Bed {
         Bed {
             columns,
             dy: v.dx,
-            gradient,
+            gradient: Box::new(gradient),
         }
     }
 
