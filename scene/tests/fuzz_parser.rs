@@ -107,7 +107,8 @@ fn all_scenes() -> Vec<(PathBuf, String)> {
     let v = scene::files_under(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes")).unwrap();
     v.into_iter()
         .map(|p| {
-            let t = std::fs::read_to_string(&p).unwrap();
+            // a scene with bases is fuzzed as the merged text its reader parses
+            let t = scene::base::merged_text(&p).unwrap();
             (p, t)
         })
         .collect()
