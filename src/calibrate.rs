@@ -85,7 +85,7 @@ pub fn run(a: &CalibrateArgs) -> Result<()> {
     std::fs::create_dir_all(dir.join("scenes"))
         .with_context(|| format!("creating {}", dir.display()))?;
     println!(
-        "== calibrating {} on {} ({} values; ramp from {} m/s at t = {} s, dU/dt = {} m/s^2)",
+        "== calibrating {} on {} ({} values; ramp from {} m/s at t = {} s, dU/dt = {:.4} m/s^2)",
         a.law.name(),
         a.scene.display(),
         values.len(),
