@@ -61,7 +61,10 @@ pub fn checked_values(law: TunedLaw, values: Option<&[f64]>) -> Result<Vec<f64>>
     }
     for (i, &p) in v.iter().enumerate() {
         law.drag(p).validate().map_err(|e| {
-            anyhow::anyhow!("--values[{i}] = {p} is outside the {} law's range: {e}", law.name())
+            anyhow::anyhow!(
+                "--values[{i}] = {p} is outside the {} law's range: {e}",
+                law.name()
+            )
         })?;
         if v[..i].contains(&p) {
             bail!("--values[{i}] = {p} repeats an earlier value: each value is one run");
@@ -96,8 +99,9 @@ pub fn run(a: &CalibrateArgs) -> Result<()> {
     let mut points = vec![];
     for &p in &values {
         let run = runs::ensure_run(&base, a, &dir, p)?;
-        let c = detect::umf_of_run(&run.dir, &run.scene, &ramp)
-            .with_context(|| format!("U_mf of run {} ({} = {p})", run.dir.display(), a.law.name()))?;
+        let c = detect::umf_of_run(&run.dir, &run.scene, &ramp).with_context(|| {
+            format!("U_mf of run {} ({} = {p})", run.dir.display(), a.law.name())
+        })?;
         println!(
             "   {} = {p}: U_mf = {:.4} m/s (t = {:.4} s, threshold {:.2} Pa)",
             a.law.name(),
@@ -234,13 +238,22 @@ mod tests {
     #[test]
     fn values_are_checked_against_the_count_repeats_and_the_law_range() {
         let e = checked_values(TunedLaw::WenYu, Some(&[1.0, 1.1])).unwrap_err();
-        assert!(e.to_string().contains("--values: 2 value(s)") && e.to_string().contains("at least 3"), "{e}");
+        assert!(
+            e.to_string().contains("--values: 2 value(s)") && e.to_string().contains("at least 3"),
+            "{e}"
+        );
         let e = checked_values(TunedLaw::SyamlalObrien, Some(&[0.4, 0.5, 1.2])).unwrap_err();
         let m = e.to_string();
-        assert!(m.contains("--values[2] = 1.2") && m.contains("c1") && m.contains("(0, 1)"), "{m}");
+        assert!(
+            m.contains("--values[2] = 1.2") && m.contains("c1") && m.contains("(0, 1)"),
+            "{m}"
+        );
         let e = checked_values(TunedLaw::WenYu, Some(&[1.0, -0.5, 1.2])).unwrap_err();
         let m = e.to_string();
-        assert!(m.contains("--values[1] = -0.5") && m.contains("sphericity") && m.contains("> 0"), "{m}");
+        assert!(
+            m.contains("--values[1] = -0.5") && m.contains("sphericity") && m.contains("> 0"),
+            "{m}"
+        );
         let e = checked_values(TunedLaw::WenYu, Some(&[1.0, 1.1, 1.0])).unwrap_err();
         assert!(e.to_string().contains("--values[2] = 1 repeats"), "{e}");
         assert_eq!(checked_values(TunedLaw::WenYu, None).unwrap().len(), 4);

@@ -84,14 +84,25 @@ fn number_after(text: &str, key: &str) -> f64 {
 fn calibration_runs_find_each_beds_force_balance_umf_and_fit_them() {
     let build = Command::new("cargo")
         .current_dir(root())
-        .args(["build", "--release", "-q", "-p", "fluid", "--bin", "fluid_native"])
+        .args([
+            "build",
+            "--release",
+            "-q",
+            "-p",
+            "fluid",
+            "--bin",
+            "fluid_native",
+        ])
         .status()
         .expect("cargo build fluid_native");
     assert!(build.success());
     let runs = root().join("target/runs");
     if std::env::var_os("JETBED_REUSE_RUNS").is_none() {
         for v in VALUES {
-            let dir = runs.join(format!("val_cal_wen_yu_{}", format!("{v}").replace('.', "p")));
+            let dir = runs.join(format!(
+                "val_cal_wen_yu_{}",
+                format!("{v}").replace('.', "p")
+            ));
             let _ = std::fs::remove_dir_all(dir);
         }
         let _ = std::fs::remove_dir_all(runs.join("val_cal_cal_wen_yu"));
@@ -154,19 +165,32 @@ fn calibration_runs_find_each_beds_force_balance_umf_and_fit_them() {
     let m = VALUES.len() as f64;
     let (pbar, ubar) = (VALUES.iter().sum::<f64>() / m, umf.iter().sum::<f64>() / m);
     let sxx: f64 = VALUES.iter().map(|p| (p - pbar).powi(2)).sum();
-    let sxy: f64 = VALUES.iter().zip(&umf).map(|(p, u)| (p - pbar) * (u - ubar)).sum();
+    let sxy: f64 = VALUES
+        .iter()
+        .zip(&umf)
+        .map(|(p, u)| (p - pbar) * (u - ubar))
+        .sum();
     let slope = sxy / sxx;
     let p_star = (TARGET - (ubar - slope * pbar)) / slope;
     let summary = std::fs::read_to_string(cal.join("summary.txt")).unwrap();
     // summary.txt prints psi* with 4 decimals: half a unit of the last place
     let printed = number_after(&summary, "wen_yu = ");
-    assert!((printed - p_star).abs() <= 0.5e-4 + 1e-12, "{printed} vs {p_star}\n{summary}");
+    assert!(
+        (printed - p_star).abs() <= 0.5e-4 + 1e-12,
+        "{printed} vs {p_star}\n{summary}"
+    );
     let part = std::fs::read_to_string(cal.join("calibrated.toml")).unwrap();
     let written = number_after(&part, "sphericity = ");
     // written with full precision ({:?}): equal to the closed form to round-off of 3-point sums
-    assert!((written - p_star).abs() < 1e-9 * p_star.abs(), "{written} vs {p_star}");
+    assert!(
+        (written - p_star).abs() < 1e-9 * p_star.abs(),
+        "{written} vs {p_star}"
+    );
     let png = std::fs::read(cal.join("calibration.png")).unwrap();
-    assert!(png.starts_with(b"\x89PNG\r\n\x1a\n") && png.len() > 5_000, "not a drawn PNG");
+    assert!(
+        png.starts_with(b"\x89PNG\r\n\x1a\n") && png.len() > 5_000,
+        "not a drawn PNG"
+    );
 
     let (ok, again) = calibrate(values);
     assert!(ok, "second call failed:\n{again}");

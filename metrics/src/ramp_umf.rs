@@ -117,7 +117,10 @@ pub fn umf_from_ramp(
     }
     Err(RampError::NeverReached {
         threshold,
-        max_dp: dp[first..].iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        max_dp: dp[first..]
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max),
         u_end: u[u.len() - 1],
     })
 }
@@ -137,7 +140,11 @@ mod tests {
         let dp: Vec<f64> = u.iter().map(|&x| w * (x / umf).min(1.0)).collect();
         let c = umf_from_ramp(&t, &u, &dp, t0, 0.99 * w).unwrap();
         assert!((c.u_mf - 0.99 * umf).abs() < 1e-12, "{}", c.u_mf);
-        assert!((c.t - (t0 + (0.99 * umf - u0) / rate)).abs() < 1e-12, "{}", c.t);
+        assert!(
+            (c.t - (t0 + (0.99 * umf - u0) / rate)).abs() < 1e-12,
+            "{}",
+            c.t
+        );
     }
 
     #[test]
@@ -163,6 +170,9 @@ mod tests {
         let e = umf_from_ramp(&t, &u, &[6.0, 7.0, 8.0], 0.0, 5.0).unwrap_err();
         assert!(e.to_string().contains("below U_mf"), "{e}");
         let e = umf_from_ramp(&t, &u, &[1.0, 2.0, 3.0], 0.0, 5.0).unwrap_err();
-        assert!(e.to_string().contains("largest 3 Pa") && e.to_string().contains("0.3 m/s"), "{e}");
+        assert!(
+            e.to_string().contains("largest 3 Pa") && e.to_string().contains("0.3 m/s"),
+            "{e}"
+        );
     }
 }

@@ -143,7 +143,11 @@ mod tests {
     #[test]
     fn later_files_win_key_by_key_and_arrays_are_replaced_whole() {
         let d = std::env::temp_dir().join(format!("scene_base_merge_{}", std::process::id()));
-        write(&d, "parts/a.toml", "x = 1\nlist = [1, 2]\n[t]\np = 1\nq = 2\n[t.deep]\nr = 3\n");
+        write(
+            &d,
+            "parts/a.toml",
+            "x = 1\nlist = [1, 2]\n[t]\np = 1\nq = 2\n[t.deep]\nr = 3\n",
+        );
         write(&d, "parts/b.toml", "base = \"a.toml\"\n[t]\nq = 20\n");
         let top = write(
             &d,
@@ -166,9 +170,15 @@ mod tests {
         write(&d, "a.toml", "base = \"b.toml\"\nx = 1\n");
         write(&d, "b.toml", "base = \"a.toml\"\ny = 1\n");
         let e = merged_table(&d.join("a.toml")).unwrap_err().to_string();
-        assert!(e.contains("cycle") && e.contains("a.toml -> ") && e.contains("b.toml"), "{e}");
+        assert!(
+            e.contains("cycle") && e.contains("a.toml -> ") && e.contains("b.toml"),
+            "{e}"
+        );
         let own = write(&d, "self.toml", "base = \"self.toml\"\n");
-        assert!(merged_table(&own).unwrap_err().to_string().contains("cycle"));
+        assert!(merged_table(&own)
+            .unwrap_err()
+            .to_string()
+            .contains("cycle"));
         std::fs::remove_dir_all(&d).unwrap();
     }
 
@@ -177,7 +187,10 @@ mod tests {
         let d = std::env::temp_dir().join(format!("scene_base_bad_{}", std::process::id()));
         let p = write(&d, "n.toml", "base = 3\n");
         let e = merged_table(&p).unwrap_err().to_string();
-        assert!(e.contains("`base` = 3") && e.contains("array of file names"), "{e}");
+        assert!(
+            e.contains("`base` = 3") && e.contains("array of file names"),
+            "{e}"
+        );
         let p = write(&d, "m.toml", "base = \"nowhere.toml\"\n");
         let e = merged_table(&p).unwrap_err().to_string();
         assert!(e.contains("nowhere.toml"), "{e}");

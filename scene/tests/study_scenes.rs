@@ -59,14 +59,23 @@ fn the_eight_study_scenes_are_the_shared_bed_and_only_what_differs() {
                 let s = Scene::from_file(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
                 assert_eq!(s.name.as_deref(), Some(format!("study_{name}").as_str()));
                 let g = s.fluid.as_ref().unwrap();
-                assert_eq!(g.superficial_velocity, num(&r, &format!("operating.{cond}.u")));
+                assert_eq!(
+                    g.superficial_velocity,
+                    num(&r, &format!("operating.{cond}.u"))
+                );
                 let j = g.jets.as_ref().unwrap();
                 assert_eq!(j.model, model);
                 assert_eq!(j.velocity, num(&r, &format!("operating.{cond}.jet_left")));
                 assert_eq!(j.velocity, num(&r, &format!("operating.{cond}.jet_right")));
                 assert_eq!(j.diameter, num(&r, "bed.jet_diameter"));
-                assert_eq!(j.left_elevation, num(&r, "model_geometry.jet_left_elevation"));
-                assert_eq!(j.right_elevation, num(&r, "model_geometry.jet_right_elevation"));
+                assert_eq!(
+                    j.left_elevation,
+                    num(&r, "model_geometry.jet_left_elevation")
+                );
+                assert_eq!(
+                    j.right_elevation,
+                    num(&r, "model_geometry.jet_right_elevation")
+                );
                 assert_eq!(j.depth, num(&r, "model_geometry.jet_depth"));
                 assert_eq!(g.geometry.kind, GeometryKind::JetBed);
                 assert_eq!(g.grid.dx, num(&r, "model_geometry.dx"));
@@ -145,11 +154,7 @@ fn unknown_keys_in_a_base_are_refused_in_the_merged_scene() {
     let e = Scene::from_file(&top).unwrap_err().to_string();
     assert!(e.contains("spacing_typo"), "{e}");
     // and a range check applies to what a base set: the drag part's sphericity
-    std::fs::write(
-        d.join("bed.toml"),
-        std::fs::read_to_string(&bed).unwrap(),
-    )
-    .unwrap();
+    std::fs::write(d.join("bed.toml"), std::fs::read_to_string(&bed).unwrap()).unwrap();
     std::fs::write(
         d.join("drag.toml"),
         "[coupling]\ndrag = { WenYu = { sphericity = -1.0 } }\n",

@@ -122,7 +122,9 @@ mod tests {
 
     #[test]
     fn the_ramp_is_the_last_rising_segment() {
-        let g = gas("[fluid.inlet_ramp]\ntimes = [0.0, 0.1, 0.2, 0.5]\nvelocities = [0.7, 0.0, 0.3, 0.6]\n");
+        let g = gas(
+            "[fluid.inlet_ramp]\ntimes = [0.0, 0.1, 0.2, 0.5]\nvelocities = [0.7, 0.0, 0.3, 0.6]\n",
+        );
         let r = Ramp::of(&g).unwrap();
         assert_eq!((r.t_start, r.u_start), (0.2, 0.3));
         // (0.6 - 0.3) / (0.5 - 0.2) = 1 m/s^2, to round-off

@@ -95,7 +95,10 @@ pub fn ensure_run(base: &BaseScene, a: &CalibrateArgs, cal_dir: &Path, p: f64) -
     }
     let force = !same_scene && dir.exists();
     if force {
-        println!("== {name}: the run scene changed since {} was started: starting over", dir.display());
+        println!(
+            "== {name}: the run scene changed since {} was started: starting over",
+            dir.display()
+        );
     }
     crate::coupled::write_atomic(&scene_path, &text)?;
     let args = CoupleArgs {
