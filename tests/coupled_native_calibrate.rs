@@ -3,9 +3,9 @@
 //! (three velocity-ramp runs of the 3,000-bead column of scenes/validation/umf.toml).
 //!
 //! Reference, per run: the Wen-Yu force balance of that run's packed bed with the drag diameter
-//! psi d_p, written out here from the published formula (Wen & Yu 1966, the per-particle form of
-//! Gidaspow 1994), solved cell by cell on the voidage the fluid side held at the ramp's start
-//! (t = 0.15 s) in the two network limits of tests/coupled_common/network.rs (columns in
+//! psi d_p, written out from the published formula (Wen & Yu 1966, the per-particle form of
+//! Gidaspow 1994; `coupled_common::wen_yu_beta_d`, not the coupling crate's), solved cell by
+//! cell on the voidage the fluid side held at the ramp's start (t = 0.15 s) in the two network limits of tests/coupled_common/network.rs (columns in
 //! parallel, layers in series), which bracket any flow the grid can carry. As in
 //! tests/coupled_native_umf.rs, each detected U_mf must lie within its bracket widened by 5 %
 //! (the tolerance) on each side, and each bracket must be narrower than +-5 % about its
@@ -31,23 +31,12 @@ const RAMP_START: f64 = 0.15;
 /// The measured U_mf the calibration aims at (reference/jetbed.toml, particles.u_mf).
 const TARGET: f64 = 0.5325;
 
-/// Wen-Yu beta_p (kg/(m^3 s)) with drag diameter `d` (m), from the published formula.
-fn wen_yu_beta_d(d: f64, eps: f64, slip: f64) -> f64 {
-    let re = eps * RHO_G * d * slip / MU_G;
-    let cd = if re < 1000.0 {
-        24.0 / re * (1.0 + 0.15 * re.powf(0.687))
-    } else {
-        0.44
-    };
-    0.75 * cd * eps * RHO_G * slip * eps.powf(-2.65) / d
-}
-
 /// Drag per unit bed volume (Pa/m) at local superficial velocity `u` through voidage `eps`.
 fn drag_gradient(psi: f64, eps: f64, u: f64) -> f64 {
     if eps >= 1.0 - 1e-12 || u <= 0.0 {
         return 0.0;
     }
-    (1.0 - eps) * wen_yu_beta_d(psi * D_P, eps, u / eps) * u / (eps * eps)
+    (1.0 - eps) * wen_yu_beta_d(psi * D_P, RHO_G, MU_G, eps, u / eps) * u / (eps * eps)
 }
 
 fn calibrate(values: &str) -> (bool, String) {

@@ -12,7 +12,7 @@
 use anyhow::{bail, Context, Result};
 use std::path::Path;
 
-use crate::report::monitors::{outlet_pressure_by_time, Monitor};
+use crate::report::monitors::inlet_minus_outlet;
 
 /// The fraction of the weight per area at which the bed counts as fluidized (the paper's 99 %).
 pub const FLUIDIZED_FRACTION: f64 = 0.99;
@@ -70,25 +70,16 @@ pub struct Crossing {
 /// Missing or malformed monitors or DEM state; a record that never crosses or starts crossed.
 pub fn umf_of_run(run_dir: &Path, scene_path: &Path, ramp: &Ramp) -> Result<Crossing> {
     let gas = scene::FluidCase::from_file(scene_path)?;
-    let mon = run_dir.join("fluid/monitors");
-    let inlet = Monitor::read(&mon.join("inletPressure.csv"))?;
-    let p_in = inlet.column("areaAverage(p)")?;
-    let area = *inlet
-        .column("Area")?
-        .last()
-        .context("inletPressure.csv has no rows")?;
-    let p_out = outlet_pressure_by_time(&mon)?;
+    let (series, area) = inlet_minus_outlet(&run_dir.join("fluid/monitors"))?;
     let g = gas.gravity_magnitude();
     let column = gas.density * g * gas.grid.dx * gas.grid.cells[1] as f64;
     let ramp_table = gas.inlet_ramp.as_ref().context("fluid.inlet_ramp")?;
-    let (mut t, mut u, mut dp) = (vec![], vec![], vec![]);
-    for (time, p) in inlet.time.iter().zip(p_in) {
-        if let Some(q) = p_out.get(&time.to_bits()) {
-            t.push(*time);
-            u.push(ramp_table.velocity(*time, gas.superficial_velocity));
-            dp.push(p - q - column);
-        }
-    }
+    let t: Vec<f64> = series.iter().map(|s| s.0).collect();
+    let u: Vec<f64> = t
+        .iter()
+        .map(|&x| ramp_table.velocity(x, gas.superficial_velocity))
+        .collect();
+    let dp: Vec<f64> = series.iter().map(|s| s.1 - column).collect();
     let cp_path = run_dir.join("dem/checkpoint.bin");
     let cp = dem::checkpoint::load(&cp_path)
         .with_context(|| format!("the DEM side's final state {}", cp_path.display()))?;

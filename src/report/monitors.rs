@@ -100,3 +100,23 @@ pub fn outlet_pressure_by_time(monitors: &Path) -> Result<HashMap<u64, f64>> {
         .map(|(t, p)| (t.to_bits(), *p))
         .collect())
 }
+
+/// The inlet plane's area-averaged pressure minus the outlet's (Pa) at each `Time` (s) both
+/// monitors in the folder `monitors` hold, and the inlet plane's area (m^2: the bed-area
+/// monitor, the fluid cross-section where the gas enters).
+pub fn inlet_minus_outlet(monitors: &Path) -> Result<(Vec<(f64, f64)>, f64)> {
+    let inlet = Monitor::read(&monitors.join("inletPressure.csv"))?;
+    let p_in = inlet.column("areaAverage(p)")?;
+    let area = *inlet
+        .column("Area")?
+        .last()
+        .context("inletPressure.csv has no rows")?;
+    let p_out = outlet_pressure_by_time(monitors)?;
+    let series = inlet
+        .time
+        .iter()
+        .zip(p_in)
+        .filter_map(|(t, p)| p_out.get(&t.to_bits()).map(|q| (*t, p - q)))
+        .collect();
+    Ok((series, area))
+}

@@ -15,7 +15,7 @@
 //! against time with the buoyant weight per area on it, and the final beads seen from the
 //! front (x across, y up), coloured by speed.
 
-use super::monitors::{outlet_pressure_by_time, read_csv, Monitor};
+use super::monitors::{inlet_minus_outlet, outlet_pressure_by_time, read_csv, Monitor};
 use anyhow::{Context, Result};
 use metrics::overview::{BeadView, Overview};
 use std::collections::HashMap;
@@ -54,20 +54,13 @@ pub fn report_text(a: &RunReportArgs) -> Result<String> {
         .fluid()
         .with_context(|| format!("the [fluid] section of {}", a.scene.display()))?;
     let mon = a.run_dir.join("fluid/monitors");
-    let inlet = Monitor::read(&mon.join("inletPressure.csv"))?;
-    let p_in = inlet.column("areaAverage(p)")?;
-    let area = *inlet
-        .column("Area")?
-        .last()
-        .context("inletPressure.csv has no rows")?;
+    let (series, area) = inlet_minus_outlet(&mon)?;
     let p_out = outlet_pressure_by_time(&mon)?;
-    let t_end = *inlet.time.last().context("inletPressure.csv has no rows")?;
-    let series: Vec<(f64, f64)> = inlet
+    let t_end = Monitor::read(&mon.join("inletPressure.csv"))?
         .time
-        .iter()
-        .zip(p_in)
-        .filter_map(|(t, p)| p_out.get(&t.to_bits()).map(|q| (*t, p - q)))
-        .collect();
+        .last()
+        .copied()
+        .context("inletPressure.csv has no rows")?;
     let window: Vec<f64> = series
         .iter()
         .filter(|(t, _)| *t >= 0.5 * t_end)

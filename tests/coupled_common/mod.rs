@@ -281,13 +281,19 @@ pub fn layer_voidage(v: &Vtk) -> Vec<f64> {
 /// Re = eps rho_g d |u| / mu_g, C_D = 24/Re (1 + 0.15 Re^0.687) (Re < 1000, else 0.44),
 /// beta_p = 3/4 C_D eps rho_g |u| eps^-2.65 / d.
 pub fn wen_yu_beta(rho_g: f64, mu_g: f64, eps: f64, slip: f64) -> f64 {
-    let re = eps * rho_g * D_P * slip / mu_g;
+    wen_yu_beta_d(D_P, rho_g, mu_g, eps, slip)
+}
+
+/// As [`wen_yu_beta`] with the drag diameter `d` (m) in place of d_p (a calibrated sphericity
+/// psi gives d = psi d_p).
+pub fn wen_yu_beta_d(d: f64, rho_g: f64, mu_g: f64, eps: f64, slip: f64) -> f64 {
+    let re = eps * rho_g * d * slip / mu_g;
     let cd = if re < 1000.0 {
         24.0 / re * (1.0 + 0.15 * re.powf(0.687))
     } else {
         0.44
     };
-    0.75 * cd * eps * rho_g * slip * eps.powf(-2.65) / D_P
+    0.75 * cd * eps * rho_g * slip * eps.powf(-2.65) / d
 }
 
 /// Bisection for the root of a function increasing in x on [lo, hi].
