@@ -1,9 +1,24 @@
 //! Validation 3 with both fluid sides, and their cross-check: tests/coupled_common/
 //! fluidized.rs. The OpenFOAM side runs decomposed on 2 ranks (`--np 2`), so this is also the
 //! coupled parallel run (the master rank gathers the grid, docs/openfoam.md).
+//!
+//! Also the fluidized column coarse-grained, native fluid side (docs/fidelity.md): 2,000 beads
+//! as 250 parcels of alpha = 2 (scenes/validation/fluidized_coarse.toml, 2 s) held to the
+//! resolved column's checks: the momentum balance dp A = real buoyant weight + wall force within
+//! 1 % of the weight, and fluidized (walls < 8 %); the resolved native column (the same run as
+//! the cross-check's, made once for both tests) gives the wall-time ratio and the difference of
+//! the mean dp, which must lie within 3 combined standard errors (the cross-check's tolerance:
+//! two runs of a slugging bed are two realisations of a chaotic flow) or 2 %.
 
 mod coupled_common;
-use coupled_common::fluidized::{check, BAND, SEGMENT};
+use coupled_common::fluidized::{check, check_bed, Stats, BAND, COARSE, COLUMN, SEGMENT};
+use std::sync::OnceLock;
+
+/// The resolved CI column on the native side, run once for both tests that compare with it.
+fn native_column() -> Stats {
+    static RUN: OnceLock<Stats> = OnceLock::new();
+    *RUN.get_or_init(|| check(Fluid::Native, &[]))
+}
 use coupled_common::spectrum::welch;
 use coupled_common::{record, Fluid};
 
@@ -39,7 +54,7 @@ fn welch_peak_finds_a_known_frequency() {
 /// and docs/validation.md give the measured differences against the figures.
 #[test]
 fn both_fluid_sides_agree_on_a_bubbling_bed() {
-    let native = check(Fluid::Native, &[]);
+    let native = native_column();
     let foam = check(Fluid::OpenFoam, &["--np", "2"]);
     let rel_dp = (foam.dp - native.dp) / native.dp;
     let rel_f = (foam.frequency - native.frequency) / native.frequency;
@@ -92,5 +107,53 @@ fn both_fluid_sides_agree_on_a_bubbling_bed() {
     assert!(
         rel_f.abs() < tol_f,
         "bubbling frequencies differ by {rel_f:+.4} (tolerance {tol_f:.4})"
+    );
+}
+
+/// Simulated time of a bed's run (it ends at its window's end), s.
+fn sim_s(bed: &coupled_common::fluidized::Bed) -> f64 {
+    bed.window.1
+}
+
+#[test]
+fn coarse_grained_fluidized_column_carries_the_real_weight() {
+    let coarse = check_bed(&COARSE, Fluid::Native, &[]);
+    let resolved = native_column();
+    let rel = (coarse.dp - resolved.dp) / resolved.dp;
+    let se = (coarse.se.powi(2) + resolved.se.powi(2)).sqrt() / resolved.dp;
+    let tol = 0.02f64.max(3.0 * se);
+    println!(
+        "coarse (alpha 2) against resolved: dp {:.3} against {:.3} Pa ({:+.2} %, tolerance {:.2} %), wall per simulated second {:.1} s against {:.1} s (ratio {:.3}); bubbling peak {:.2} against {:.2} Hz",
+        coarse.dp,
+        resolved.dp,
+        100.0 * rel,
+        100.0 * tol,
+        coarse.wall / sim_s(&COARSE),
+        resolved.wall / sim_s(&COLUMN),
+        (coarse.wall / sim_s(&COARSE)) / (resolved.wall / sim_s(&COLUMN)),
+        coarse.frequency,
+        resolved.frequency
+    );
+    record(
+        "native_fluidized_coarse_vs_resolved",
+        "bed_pressure_drop_Pa",
+        resolved.dp,
+        coarse.dp,
+        coarse.wall,
+    );
+    record(
+        "native_fluidized_coarse_vs_resolved",
+        "wall_s_per_simulated_s_coarse_over_resolved",
+        1.0,
+        (coarse.wall / sim_s(&COARSE)) / (resolved.wall / sim_s(&COLUMN)),
+        coarse.wall + resolved.wall,
+    );
+    assert!(
+        rel.abs() < tol,
+        "coarse-grained dp {} Pa against the resolved {} Pa: {:+.2} %, tolerance {:.2} %",
+        coarse.dp,
+        resolved.dp,
+        100.0 * rel,
+        100.0 * tol
     );
 }
