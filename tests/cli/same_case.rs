@@ -8,7 +8,9 @@
 //! cut-cell volume fraction of the column at the ellipse's vertex, where the wall is flat to
 //! within its curvature, (dx)^2 / (2 R) ~ 0.01 dx); the inlet area 1e-3 relative against
 //! pi W D_mx / 4 from case.json (the cut faces are exact for the piecewise-linear wall, the
-//! chord error ~(dx/R)^2/12 ~ 5e-5).
+//! chord error ~(dx/R)^2/12 ~ 5e-5). Flow-on-wall jets (the study's `*_flow_*` scenes) have no
+//! window on the native side but inflow cells on the bed wall: each must lie inside one of the
+//! OpenFOAM jet boxes (0.25 dx margin, the snapped faces' tolerance), and each box must hold one.
 
 use super::root;
 use fluid::case::CaseSolver;
@@ -72,13 +74,44 @@ fn native_and_openfoam_cases_agree_for_every_jet_scene() {
         assert!(st.success(), "generate_case.py {}", path.display());
         let topo = std::fs::read_to_string(dir.join("system/topoSetDict")).unwrap();
         let b = boxes(&topo);
-        // the tap box first, then one box per jet (left, right)
-        assert_eq!(
-            b.len(),
-            1 + native.boundaries.patches.len(),
-            "{name}: {b:?}"
-        );
         let eps = 0.25 * DX;
+        let inflows = &native.boundaries.wall_inflows;
+        if !inflows.is_empty() {
+            // flow-on-wall jets: the tap box, then one box per jet selecting the bed-wall faces;
+            // every native inflow cell's centre lies in a jet box (in y and z), and every box
+            // holds at least one of them
+            assert_eq!(b.len(), 3, "{name}: tap and two jet boxes, got {b:?}");
+            let g = &native.geom;
+            let centre = |cell: usize, axis: usize| {
+                let (nx, ny) = (g.counts[0], g.counts[1]);
+                let ijk = [cell % nx, (cell / nx) % ny, cell / (nx * ny)];
+                g.origin[axis] + (ijk[axis] as f64 + 0.5) * g.dx
+            };
+            let inside = |f: &[f64; 6], cell: usize| {
+                (1..3).all(|a| centre(cell, a) > f[a] - eps && centre(cell, a) < f[a + 3] + eps)
+            };
+            for w in inflows {
+                assert!(
+                    b[1..].iter().any(|f| inside(f, w.cell)),
+                    "{name}: native inflow cell {} outside the OpenFOAM jet boxes {:?}",
+                    w.cell,
+                    &b[1..]
+                );
+            }
+            for f in &b[1..] {
+                assert!(
+                    inflows.iter().any(|w| inside(f, w.cell)),
+                    "{name}: OpenFOAM jet box {f:?} holds no native inflow cell"
+                );
+            }
+        } else {
+            // EB ducts: the tap box first, then one box per jet (left, right)
+            assert_eq!(
+                b.len(),
+                1 + native.boundaries.patches.len(),
+                "{name}: {b:?}"
+            );
+        }
         for (k, p) in native.boundaries.patches.iter().enumerate() {
             let f = b[1 + k];
             let foam = [f[1] - eps, f[2] - eps, f[4] + eps, f[5] + eps];
