@@ -21,6 +21,7 @@ mod runs;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 
+use crate::report::files::Staged;
 use scene::{FluidSide, TunedLaw};
 
 /// Arguments of `jetbed calibrate`.
@@ -203,21 +204,25 @@ impl Outcome<'_> {
             param_label: self.law.param_label(),
             title: &format!("U_mf against the {name} parameter"),
         };
-        let png = dir.join("calibration.png");
-        let tmp = dir.join("calibration.png.tmp.png");
-        metrics::calibration::calibration_figure(&tmp, &fig)?;
-        std::fs::rename(&tmp, &png)?;
-        coupled_dem::write_atomic(&dir.join("umf.csv"), &csv)?;
-        coupled_dem::write_atomic(&dir.join("calibrated.toml"), &part)?;
+        // every output under a temporary name first, renamed into place only when all are
+        // written (the reports' mechanism)
+        let mut staged = Staged::default();
+        metrics::calibration::calibration_figure(
+            &staged.temp_for(&dir.join("calibration.png")),
+            &fig,
+        )?;
+        staged.write(&dir.join("umf.csv"), &csv)?;
+        staged.write(&dir.join("calibrated.toml"), &part)?;
         text.push_str(&format!(
             "  files                 {} (umf.csv, calibrated.toml, calibration.png)\n",
             dir.display()
         ));
         if let Some(p) = extra {
-            coupled_dem::write_atomic(p, &part)?;
+            staged.write(p, &part)?;
             text.push_str(&format!("  written               {}\n", p.display()));
         }
-        coupled_dem::write_atomic(&dir.join("summary.txt"), &text)?;
+        staged.write(&dir.join("summary.txt"), &text)?;
+        staged.commit()?;
         print!("{text}");
         Ok(())
     }

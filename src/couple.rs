@@ -239,7 +239,7 @@ pub fn run(a: &CoupleArgs) -> Result<()> {
         fluid: a.fluid,
         wall_s: wall,
     })?;
-    coupled_dem::write_atomic(&run_dir.join("summary.txt"), &summary)?;
+    report::files::write_one(&run_dir.join("summary.txt"), &summary)?;
     print!("{summary}");
     println!(
         "results: {} (summary.txt, overview.png, dem/, fluid/)",

@@ -149,7 +149,7 @@ impl CheckpointCtx<'_> {
 
 /// Writes `text` to `path` through `path` with extension `.part` and a rename, so that a
 /// reader never sees a half-written file.
-pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
+fn write_atomic(path: &Path, text: &str) -> Result<()> {
     let tmp = path.with_extension("part");
     let written = std::fs::write(&tmp, text)
         .with_context(|| format!("writing {}", tmp.display()))

@@ -19,6 +19,6 @@ mod record;
 pub mod run;
 pub mod side;
 
-pub use checkpoint::{read_resume_point, write_atomic, ResumePoint};
+pub use checkpoint::{read_resume_point, ResumePoint};
 pub use run::{connect_shared_memory, run, CoupledSummary, Progress, RunOptions};
 pub use side::{DemSide, Gas, Parcel, StepError, StepOutcome};

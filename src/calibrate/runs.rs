@@ -100,7 +100,7 @@ pub fn ensure_run(base: &BaseScene, a: &CalibrateArgs, cal_dir: &Path, p: f64) -
             dir.display()
         );
     }
-    coupled_dem::write_atomic(&scene_path, &text)?;
+    crate::report::files::write_one(&scene_path, &text)?;
     let args = CoupleArgs {
         scene: scene_path,
         fluid: a.fluid,

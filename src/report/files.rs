@@ -55,6 +55,14 @@ impl Drop for Staged {
     }
 }
 
+/// Writes one output through a temporary name and a rename (a [`Staged`] of one file), so a
+/// reader never sees it half written.
+pub fn write_one(path: &Path, contents: &str) -> Result<()> {
+    let mut staged = Staged::default();
+    staged.write(path, contents)?;
+    staged.commit()
+}
+
 /// The default output folder of a report: `<input stem>_<suffix>` beside the input (a file or
 /// a run folder).
 pub fn beside(input: &Path, suffix: &str) -> PathBuf {
