@@ -375,16 +375,6 @@ impl Channel {
         Ok(Loan::shared_memory(sample, &self.notifier))
     }
 
-    /// Sends `data` (one copy into shared memory).
-    ///
-    /// # Errors
-    /// As [`Channel::loan`] and [`Loan::send`].
-    pub fn send_slice(&self, data: &[f64]) -> Result<()> {
-        let mut l = self.loan(data.len())?;
-        l.append(data)?;
-        l.send()
-    }
-
     /// Waits for the next message; gives up after `peer_timeout` without data or heartbeat.
     ///
     /// # Errors
