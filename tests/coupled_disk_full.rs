@@ -5,12 +5,10 @@
 //! side as threads over the in-process link), in a child process of this test so that the limit
 //! touches nothing else.
 
-use coupling::protocol::PROTOCOL_VERSION;
-use coupling::{LocalLink, Session};
+mod coupled_common;
+use coupled_common::{in_process, root};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::atomic::AtomicBool;
-use std::time::Duration;
 
 const TEST: &str = "a_full_disk_stops_the_run_and_keeps_the_last_checkpoint";
 /// The step after which the disk is full; checkpoints every 100 steps, so step 100's is the
@@ -18,13 +16,6 @@ const TEST: &str = "a_full_disk_stops_the_run_and_keeps_the_last_checkpoint";
 const FULL_AFTER: u64 = 150;
 /// File size limit, bytes: below the DEM checkpoint's size (it holds the scene text, ~2 kB).
 const LIMIT: u64 = 1024;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("the workspace folder")
-        .to_path_buf()
-}
 
 /// The settling validation scene with a checkpoint every 100 fluid steps, under `dir`.
 fn scene(dir: &Path) -> PathBuf {
@@ -47,50 +38,23 @@ fn child(dir: &Path) {
         libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
     }
     let scene = scene(dir);
-    let (fluid_end, dem_end) = LocalLink::pair(Duration::from_secs(5));
-    let fluid_opts = fluid::run::RunOptions {
-        case: scene.clone(),
-        out: dir.join("fluid"),
-        run: None,
-        resume: None,
-        max_steps: None,
-        peer_timeout: Duration::from_secs(5),
-    };
-    let fluid = std::thread::spawn(move || {
-        fluid::run::run_with(&fluid_opts, |solver| {
-            fluid::run::handshake_in_process(fluid_end, solver)
-        })
+    let run = in_process::run(&scene, dir, &mut |p| {
+        if p.step + 1 == FULL_AFTER {
+            let lim = libc::rlimit {
+                rlim_cur: LIMIT,
+                rlim_max: libc::RLIM_INFINITY,
+            };
+            // SAFETY: setrlimit on this process with a valid struct.
+            assert_eq!(unsafe { libc::setrlimit(libc::RLIMIT_FSIZE, &lim) }, 0);
+        }
     });
-    let stop = AtomicBool::new(false);
-    let out = dir.join("dem");
-    let opts = coupled_dem::RunOptions {
-        scene: &scene,
-        out: &out,
-        resume: None,
-        stop: &stop,
-    };
-    let dem = coupled_dem::run(
-        &opts,
-        |spec| Ok(Session::handshake_dem(dem_end, PROTOCOL_VERSION, spec)?),
-        &mut |p| {
-            if p.step + 1 == FULL_AFTER {
-                let lim = libc::rlimit {
-                    rlim_cur: LIMIT,
-                    rlim_max: libc::RLIM_INFINITY,
-                };
-                // SAFETY: setrlimit on this process with a valid struct.
-                assert_eq!(unsafe { libc::setrlimit(libc::RLIMIT_FSIZE, &lim) }, 0);
-            }
-        },
-    );
-    let fluid = fluid.join().unwrap();
     println!(
         "DEM_RESULT: {:?}",
-        dem.map(|s| s.fluid_steps).map_err(|e| format!("{e:#}"))
+        run.dem.map(|s| s.fluid_steps).map_err(|e| format!("{e:#}"))
     );
     println!(
         "FLUID_RESULT: {:?}",
-        fluid.map(|s| s.steps).map_err(|e| e.to_string())
+        run.fluid.map(|s| s.steps).map_err(|e| e.to_string())
     );
 }
 

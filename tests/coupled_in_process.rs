@@ -9,60 +9,24 @@
 //!   would be a difference in the code paths.
 
 mod coupled_common;
-use coupled_common::{record, renamed_scene, run_scene, Fluid};
-use coupling::protocol::PROTOCOL_VERSION;
-use coupling::{LocalLink, Session};
+use coupled_common::{in_process, record, renamed_scene, run_scene, Fluid};
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
-use std::time::{Duration, Instant};
-
-/// Runs `scene` with both sides in this process; outputs under `out/{dem,fluid}`.
-fn run_in_process(scene: &Path, out: &Path) -> (coupled_dem::CoupledSummary, f64) {
-    let _ = std::fs::remove_dir_all(out);
-    let (fluid_end, dem_end) = LocalLink::pair(Duration::from_secs(5));
-    let fluid_opts = fluid::run::RunOptions {
-        case: scene.to_path_buf(),
-        out: out.join("fluid"),
-        run: None,
-        resume: None,
-        max_steps: None,
-        peer_timeout: Duration::from_secs(5),
-    };
-    let t0 = Instant::now();
-    let fluid = std::thread::spawn(move || {
-        fluid::run::run_with(&fluid_opts, |solver| {
-            fluid::run::handshake_in_process(fluid_end, solver)
-        })
-    });
-    let stop = AtomicBool::new(false);
-    let dem_out = out.join("dem");
-    let opts = coupled_dem::RunOptions {
-        scene,
-        out: &dem_out,
-        resume: None,
-        stop: &stop,
-    };
-    let dem = coupled_dem::run(
-        &opts,
-        |spec| Ok(Session::handshake_dem(dem_end, PROTOCOL_VERSION, spec)?),
-        &mut |_| {},
-    );
-    let fluid = fluid.join().expect("fluid thread");
-    let wall = t0.elapsed().as_secs_f64();
-    let fluid = fluid.expect("the fluid side of the in-process run");
-    let dem = dem.expect("the DEM side of the in-process run");
-    println!(
-        "in-process: {} fluid steps, {} DEM steps, fluid {} steps in {:.2} s; wall {wall:.2} s",
-        dem.fluid_steps, dem.dem_steps, fluid.steps, fluid.wall_s
-    );
-    (dem, wall)
-}
 
 #[test]
 fn in_process_settling_matches_the_drag_law_and_the_two_process_run() {
     let scene = renamed_scene("settling", "val_settling_in_process");
     let out = coupled_common::root().join("target/in_process/settling");
-    let (summary, wall) = run_in_process(&scene, &out);
+    let _ = std::fs::remove_dir_all(&out);
+    let run = in_process::run(&scene, &out, &mut |_| {});
+    let (summary, wall) = (
+        run.dem.expect("the DEM side of the in-process run"),
+        run.wall_s,
+    );
+    run.fluid.expect("the fluid side of the in-process run");
+    println!(
+        "in-process: {} fluid steps, {} DEM steps; wall {wall:.2} s",
+        summary.fluid_steps, summary.dem_steps
+    );
     assert_eq!(summary.fluid_steps, 400, "4 ms at dt_f = 1e-5 s");
     let mine = dem::checkpoint::load(&out.join("dem/checkpoint.bin"))
         .unwrap()

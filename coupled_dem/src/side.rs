@@ -60,32 +60,17 @@ pub struct StepOutcome {
 }
 
 /// Why a step failed.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum StepError {
     /// The fluid side announced a step length that is not a positive finite number (s).
+    #[error("the fluid side announced dt_f = {0} s")]
     BadStepLength(f64),
     /// The DEM became unstable inside the subcycles (a state inside them is no resume point).
+    #[error("DEM unstable: {0}")]
     Unstable(dem::DemError),
     /// Interpolation or deposition refused the state.
-    Coupling(coupling::CouplingError),
-}
-
-impl std::fmt::Display for StepError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            StepError::BadStepLength(dt) => write!(f, "the fluid side announced dt_f = {dt} s"),
-            StepError::Unstable(e) => write!(f, "DEM unstable: {e}"),
-            StepError::Coupling(e) => write!(f, "{e}"),
-        }
-    }
-}
-
-impl std::error::Error for StepError {}
-
-impl From<coupling::CouplingError> for StepError {
-    fn from(e: coupling::CouplingError) -> Self {
-        StepError::Coupling(e)
-    }
+    #[error("{0}")]
+    Coupling(#[from] coupling::CouplingError),
 }
 
 /// The DEM side's state between fluid steps.

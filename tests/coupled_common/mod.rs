@@ -9,6 +9,7 @@
 pub mod ergun;
 pub mod fluidized;
 pub mod foam;
+pub mod in_process;
 pub mod network;
 pub mod settling;
 pub mod spectrum;
