@@ -21,8 +21,8 @@ pub struct GuardSettings {
     /// Largest allowed overlap as a fraction of the (smaller) radius. Default 0.1.
     #[serde(default = "default_overlap")]
     pub max_overlap_fraction: f64,
-    /// Allowed growth of the mechanical energy without input, as a fraction of the largest
-    /// kinetic + elastic energy seen so far. Default 0.05.
+    /// Allowed growth of the mechanical energy without input, in one step or since the start,
+    /// as a fraction of the largest kinetic + elastic energy seen so far. Default 0.05.
     #[serde(default = "default_energy")]
     pub energy_tolerance: f64,
 }
@@ -136,10 +136,15 @@ impl Guard {
         let step_gain = now.mechanical_energy()
             - before.mechanical_energy()
             - (now.external_work - before.external_work);
-        let step_scale = act.max(active(before));
         let total_gain = now.mechanical_energy() - self.energy_start - now.external_work;
+        // Both checks use the largest kinetic + elastic energy seen as their scale. The step's
+        // own active energy would not do: in a bed at rest it is the static elastic energy of
+        // the load-bearing contacts, and single events without any instability (a contact that
+        // formed between two steps, storing up to k (v dt)^2 / 2 that no kinetic energy paid
+        // for; a Coulomb-limited tangential spring reset) change it by several per cent in one
+        // step. A blow-up grows geometrically, so it passes this limit within a few steps.
         let gain_limit = tol * self.active_energy_max + floor;
-        if step_gain > tol * step_scale + floor || total_gain > gain_limit {
+        if step_gain > gain_limit || total_gain > gain_limit {
             let fastest = (0..p.len())
                 .max_by(|&a, &b| {
                     norm2(p.velocity[a])

@@ -96,3 +96,53 @@ fn non_finite_state_is_reported_with_the_particle() {
         "{err}"
     );
 }
+
+#[test]
+fn a_bed_at_rest_passes_the_default_guard_and_a_later_blow_up_is_still_caught() {
+    // 400 frictional beads poured into a box and left to come to rest with the default guard
+    // (energy_tolerance 0.05). A soft spring (1e3 N/m) keeps the step count small. Then the
+    // time step is pushed to 0.8 tau, past Verlet's 2 tau / pi limit for one undamped contact:
+    // the resting contacts' modes grow geometrically and the guard must stop the run.
+    let text = format!(
+        r#"
+name = "rest"
+[simulation]
+duration = 1.0
+[contact]
+law = "spring_dashpot"
+spring_constant = 1.0e3
+restitution = 0.3
+friction = 0.2173
+[[walls]]
+type = "box"
+lo = [0.0, 0.0, 0.0]
+hi = [0.008, 0.05, 0.008]
+[[insert]]
+type = "random"
+diameter = {D}
+density = {RHO}
+count = 400
+lo = [0.0, 0.0, 0.0]
+hi = [0.008, 0.04, 0.008]
+seed = 11
+"#
+    );
+    let mut sim = build(&text);
+    let settle = (0.25 / sim.dt).ceil() as u64;
+    sim.run_steps(settle)
+        .expect("a bed coming to rest must pass the default guard");
+    // at rest: the kinetic energy is a tiny part of the largest seen during the pour
+    let ke = sim.stats.kinetic_translational + sim.stats.kinetic_rotational;
+    assert!(
+        ke < 1e-3 * sim.guard.active_energy_max,
+        "not at rest after 0.25 s: {ke:.3e} J of {:.3e} J",
+        sim.guard.active_energy_max
+    );
+    sim.dt = 0.8 * sim.collision_time;
+    let err = sim.run_steps(2000).unwrap_err().to_string();
+    println!("{err}");
+    assert!(
+        err.contains("energy grew") || err.contains("% of its radius"),
+        "no diagnosis: {err}"
+    );
+}

@@ -183,11 +183,6 @@ count = {beads}
 lo = [0.0, 0.0, 0.0]
 hi = [0.015, 0.045, 0.015]
 seed = 3
-[guard]
-# the guard's per-step energy check compares a step's gain with 5 % of the kinetic + elastic
-# energy of that step, which a bed at rest makes tiny: Verlet's fluctuation in its thousands of
-# resting contacts trips it; this test checks the settled state itself
-energy_tolerance = 1.0
 {fid}"#,
         fid = fidelity(alpha, 1.0)
     );
