@@ -15,7 +15,8 @@
 #      tree, FOAM_USER_APPBIN/LIBBIN = target/openfoam/{bin,lib}) and
 #      target/openfoam/run-env.sh (run environment: WM_PROJECT_DIR=/usr/share/openfoam,
 #      our bin/lib first on PATH/LD_LIBRARY_PATH). scripts/openfoam_run.sh wraps the latter.
-#   6. Build the coupling library's C ABI (cargo build --release -p coupling_c) into
+#   6. Build the coupling library's C ABI (cargo build --release -p coupling_c, with the
+#      programs jetbed and fluid so the features match the test build) into
 #      target/openfoam/lib, then our solver(s) under openfoam_case/ with wmake
 #      (incremental; jetbedFoam links -lcoupling_c with an rpath to that folder).
 #
@@ -222,7 +223,12 @@ fi
 # Make/options link against and its rpath names) when it changed.
 t=$(date +%s.%N)
 command -v cargo >/dev/null 2>&1 || die "cargo not found (needed to build the coupling library)"
-(cd "$ROOT" && cargo build --release -q -p coupling_c --target-dir "$ROOT/target" >"$OF_OUT/build-coupling.log" 2>&1) \
+# It is built together with the two programs (jetbed, fluid_native): cargo resolves the features
+# of the dependencies over the packages it is asked for, and alone coupling_c would select other
+# features of iceoryx2's dependencies (toml, winnow, serde_core, syn) than the programs and the
+# tests do, so a fresh machine would build iceoryx2 and the coupling library twice (~2 min).
+# With the programs beside it, the test build and the launcher's build find all of it done.
+(cd "$ROOT" && cargo build --release -q -p coupling_c -p jetbed -p fluid --target-dir "$ROOT/target" >"$OF_OUT/build-coupling.log" 2>&1) \
     || { tail -n 30 "$OF_OUT/build-coupling.log" >&2; die "building the coupling library failed; see ${OF_OUT#$ROOT/}/build-coupling.log"; }
 CPL_SO="$ROOT/target/release/libcoupling_c.so"
 [ -f "$CPL_SO" ] || die "cargo built the coupling_c package but $CPL_SO is missing"
