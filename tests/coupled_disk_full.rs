@@ -117,8 +117,14 @@ fn a_full_disk_stops_the_run_and_keeps_the_last_checkpoint() {
     for f in std::fs::read_dir(dir.join("dem")).unwrap() {
         let name = f.unwrap().file_name().into_string().unwrap();
         assert!(
-            !name.ends_with(".tmp") && !name.ends_with(".part"),
+            !name.ends_with(".tmp") && !name.ends_with(".part") && !name.ends_with(".link"),
             "temporary file {name} left behind"
         );
     }
+    // The latest checkpoint is still the step-100 state, byte for byte.
+    assert!(
+        std::fs::read(dir.join("dem/checkpoint.bin")).unwrap()
+            == std::fs::read(cps.join("step_000000100.bin")).unwrap(),
+        "dem/checkpoint.bin is not the step-100 checkpoint"
+    );
 }

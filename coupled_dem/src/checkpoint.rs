@@ -97,7 +97,9 @@ impl CheckpointCtx<'_> {
     /// Writes `checkpoint.bin` (+ `checkpoint_fluid_step.txt`, `checkpoint.txt`): the latest
     /// state; and, when `resumable` (a state at a fluid-step boundary), also
     /// `checkpoints/step_K.bin` + `.txt`, keeping the two latest multiples of `every` and the
-    /// newest one, so that a step both sides have survives a kill between their writes.
+    /// newest one, so that a step both sides have survives a kill between their writes. A
+    /// resumable state is serialised once, into the step file, and `checkpoint.bin` is linked
+    /// to it.
     pub(crate) fn save(
         &self,
         sim: &Simulation,
@@ -123,28 +125,53 @@ impl CheckpointCtx<'_> {
         };
         let meta = format!("fluid_step {fluid_step}\nt {t:?}\n");
         let latest = self.out.join("checkpoint.bin");
-        dem::checkpoint::save(&latest, &cp)?;
+        let step_file = if resumable && fluid_step > 0 {
+            let dir = self.out.join("checkpoints");
+            std::fs::create_dir_all(&dir)?;
+            let bin = dir.join(format!(
+                "{}.bin",
+                coupling::checkpoints::step_stem(fluid_step)
+            ));
+            // The state is serialised once; the latest checkpoint is a second name of it.
+            dem::checkpoint::save(&bin, &cp)?;
+            link_atomic(&bin, &latest)?;
+            Some((dir, bin))
+        } else {
+            dem::checkpoint::save(&latest, &cp)?;
+            None
+        };
         write_atomic(&latest.with_extension("txt"), &meta)?;
         write_atomic(
             &self.out.join("checkpoint_fluid_step.txt"),
             &format!("{fluid_step}\n"),
         )?;
-        if !resumable || fluid_step == 0 {
-            return Ok(());
+        if let Some((dir, bin)) = step_file {
+            // The metadata last: the launch script counts a step only when its .txt exists.
+            write_atomic(&bin.with_extension("txt"), &meta)?;
+            // the policy every side follows; the .txt marks a complete step checkpoint
+            coupling::checkpoints::prune(&dir, self.every, fluid_step, &["txt", "bin"])?;
         }
-        let dir = self.out.join("checkpoints");
-        std::fs::create_dir_all(&dir)?;
-        let bin = dir.join(format!(
-            "{}.bin",
-            coupling::checkpoints::step_stem(fluid_step)
-        ));
-        dem::checkpoint::save(&bin, &cp)?;
-        // The metadata last: the launch script counts a step only when its .txt exists.
-        write_atomic(&bin.with_extension("txt"), &meta)?;
-        // the policy every side follows; the .txt marks a complete step checkpoint
-        coupling::checkpoints::prune(&dir, self.every, fluid_step, &["txt", "bin"])?;
         Ok(())
     }
+}
+
+/// Makes `to` a second name of the file `from` (a hard link; a copy where the file system has
+/// none) through `to` with extension `.link` and a rename, so that `to` is always either the
+/// old file or the new one. Both files are written once by [`dem::checkpoint::save`] (a new
+/// file renamed into place), so a later save under either name never changes the other.
+fn link_atomic(from: &Path, to: &Path) -> Result<()> {
+    let tmp = to.with_extension("link");
+    let _ = std::fs::remove_file(&tmp);
+    let linked = std::fs::hard_link(from, &tmp)
+        .or_else(|_| std::fs::copy(from, &tmp).map(|_| ()))
+        .with_context(|| format!("linking {} to {}", from.display(), tmp.display()))
+        .and_then(|()| {
+            std::fs::rename(&tmp, to).with_context(|| format!("renaming to {}", to.display()))
+        });
+    if linked.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    linked
 }
 
 /// Writes `text` to `path` through `path` with extension `.part` and a rename, so that a
