@@ -10,6 +10,7 @@
 
 mod resume;
 mod sides;
+mod stage;
 mod watch;
 
 use anyhow::{Context, Result};
@@ -157,12 +158,21 @@ fn prepare_folder(
 
 /// Runs `jetbed couple`.
 pub fn run(a: &CoupleArgs) -> Result<()> {
+    run_named(a, None)
+}
+
+/// Runs `jetbed couple` as run `name` (default: the scene's name, see [`run_name`]); a scene
+/// with a `[start] stage` has its stage run first (or its finished run reused).
+fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
     if !a.scene.is_file() {
         return Err(Exit(2, format!("scene file {} not found", a.scene.display())).into());
     }
     let whole = scene::Scene::from_file(&a.scene)
         .with_context(|| format!("reading the scene {}", a.scene.display()))?;
-    let name = run_name(a, &whole)?;
+    let name = match name {
+        Some(n) => n,
+        None => run_name(a, &whole)?,
+    };
     let (scene_steps, shm_needed) = scene_size(&whole, &a.scene)?;
     let shm_free = coupling::transport::shm_free_bytes()?;
     if shm_free < shm_needed {
@@ -170,7 +180,11 @@ pub fn run(a: &CoupleArgs) -> Result<()> {
     }
     let run_dir = PathBuf::from("target/runs").join(&name);
     let point = prepare_folder(a, &name, &run_dir)?;
-    let cmds = sides::commands(a, &name, &run_dir, point.as_ref())
+    let start_from = match (&whole.start, &point) {
+        (Some(st), None) => Some(stage::ensure(a, &st.stage)?),
+        _ => None,
+    };
+    let cmds = sides::commands(a, &name, &run_dir, point.as_ref(), start_from.as_deref())
         .map_err(|e| Exit(2, format!("{e:#}")))?;
     println!(
         "== run {name}: fluid side {}, outputs in {}",

@@ -49,6 +49,10 @@ enum Command {
         /// are used; `jetbed couple` starts both sides).
         #[arg(long, value_name = "NAME")]
         couple: Option<String>,
+        /// With --couple and a scene with a `[start] stage`: the stage run's final DEM
+        /// checkpoint (its dem/checkpoint.bin), whose beads a fresh run starts from.
+        #[arg(long, value_name = "CHECKPOINT", requires = "couple")]
+        start_from: Option<PathBuf>,
     },
     /// Run a coupled scene: the DEM side and a fluid side joined by the coupling channels, one
     /// progress display, resume of an interrupted run, the report and its figure.
@@ -114,6 +118,7 @@ fn main() -> Result<()> {
             output,
             quiet,
             couple,
+            start_from,
         } => {
             let pool = thread_pool(threads)?;
             if let Some(run) = couple {
@@ -125,6 +130,7 @@ fn main() -> Result<()> {
                     scene: &scene,
                     out: &out,
                     resume: resume.as_deref(),
+                    start_from: start_from.as_deref(),
                     stop: &stop,
                 };
                 let bar = (!quiet).then(progress::Spinner::new);

@@ -5,7 +5,9 @@
 //! Reference, per run: the Wen-Yu force balance of that run's packed bed with the drag diameter
 //! psi d_p, written out from the published formula (Wen & Yu 1966, the per-particle form of
 //! Gidaspow 1994; `coupled_common::wen_yu_beta_d`, not the coupling crate's), solved cell by
-//! cell on the voidage the fluid side held at the ramp's start (t = 0.15 s) in the two network limits of tests/coupled_common/network.rs (columns in
+//! cell on the voidage the fluid side held at the ramp's start (the end of the shared start-up
+//! stage, scenes/validation/calibrate_small_startup.toml, t = 0.15 s of its run) in the two
+//! network limits of tests/coupled_common/network.rs (columns in
 //! parallel, layers in series), which bracket any flow the grid can carry. As in
 //! tests/coupled_native_umf.rs, each detected U_mf must lie within its bracket widened by 5 %
 //! (the tolerance) on each side, and each bracket must be narrower than +-5 % about its
@@ -14,7 +16,8 @@
 //! Then the calibration's own arithmetic against closed-form least squares of the three
 //! (psi, U_mf) points: slope Sxy / Sxx, intercept, and psi* = (0.5325 - a) / b, to the 4
 //! decimals summary.txt prints; calibrated.toml must hold psi* as the Wen-Yu drag. A second call
-//! must reuse all three runs (no simulation) and write the same umf.csv.
+//! must reuse all three runs (no simulation) and write the same umf.csv. The start-up stage runs
+//! once: the first run runs it, the other two reuse it.
 
 mod coupled_common;
 
@@ -26,8 +29,8 @@ const RHO_G: f64 = 1.2;
 const MU_G: f64 = 1.8e-5;
 /// The values the test runs.
 const VALUES: [f64; 3] = [0.85, 0.95, 1.05];
-/// The ramp's start (s): the scene's settling ends there.
-const RAMP_START: f64 = 0.15;
+/// The end of the start-up stage's run (s): the beads every ramp starts from.
+const STAGE_END: f64 = 0.15;
 /// The measured U_mf the calibration aims at (reference/jetbed.toml, particles.u_mf).
 const TARGET: f64 = 0.5325;
 
@@ -95,6 +98,14 @@ fn calibration_runs_find_each_beds_force_balance_umf_and_fit_them() {
             let _ = std::fs::remove_dir_all(dir);
         }
         let _ = std::fs::remove_dir_all(runs.join("val_cal_cal_wen_yu"));
+        for e in std::fs::read_dir(&runs).into_iter().flatten().flatten() {
+            if e.file_name()
+                .to_string_lossy()
+                .starts_with("val_cal_startup_")
+            {
+                let _ = std::fs::remove_dir_all(e.path());
+            }
+        }
     }
     let values = "0.85,0.95,1.05";
     let t0 = std::time::Instant::now();
@@ -102,6 +113,20 @@ fn calibration_runs_find_each_beds_force_balance_umf_and_fit_them() {
     let wall = t0.elapsed().as_secs_f64();
     println!("{text}");
     assert!(ok, "jetbed calibrate failed:\n{text}");
+    // the stage ran once, for the first run, and the other two started from its run
+    let stage_run = text
+        .lines()
+        .find_map(|l| l.split("running it first, as run ").nth(1))
+        .unwrap_or_else(|| panic!("the start-up stage did not run:\n{text}"))
+        .trim()
+        .to_string();
+    assert_eq!(text.matches("running it first").count(), 1, "{text}");
+    assert_eq!(
+        text.matches("start-up stage").count(),
+        VALUES.len(),
+        "{text}"
+    );
+    let stage_fields = field_files(&runs.join(&stage_run), Fluid::Native);
     let cal = runs.join("val_cal_cal_wen_yu");
     let csv = std::fs::read_to_string(cal.join("umf.csv")).unwrap();
     let rows: Vec<Vec<String>> = csv
@@ -119,8 +144,8 @@ fn calibration_runs_find_each_beds_force_balance_umf_and_fit_them() {
         assert_eq!(p, psi);
         let value: f64 = row[1].parse().unwrap();
         let run = root().join(&row[4]);
-        let fields = field_files(&run, Fluid::Native);
-        let bed = Bed::new(field_at(&fields, RAMP_START), move |e, u| {
+        assert!(run.is_dir(), "{}", run.display());
+        let bed = Bed::new(field_at(&stage_fields, STAGE_END), move |e, u| {
             drag_gradient(psi, e, u)
         });
         let u_columns = invert(|u| bed.dp_columns(u), 0.99 * weight, 5.0);

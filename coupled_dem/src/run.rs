@@ -47,6 +47,9 @@ pub struct RunOptions<'a> {
     /// A DEM checkpoint of this scene written by a coupled run, to continue from the fluid
     /// step K recorded with it (the fluid side must restart from the same step and time).
     pub resume: Option<&'a Path>,
+    /// The final DEM checkpoint of the scene's start-up stage (`[start] stage`, see
+    /// [`scene::start`]): a fresh run starts at t = 0 from its beads. Ignored on resume.
+    pub start_from: Option<&'a Path>,
     /// Set by the program to stop after the current step with a checkpoint (Ctrl-C).
     pub stop: &'a AtomicBool,
 }
@@ -103,7 +106,7 @@ pub fn run<L: Link>(
     // The scene's DEM step bound; a checkpoint's sim.dt is the last subcycle's dt instead.
     let dt_p_max = fresh.dt;
     let (sim, start) = match opts.resume {
-        None => (fresh, None),
+        None => (staged(fresh, &whole, opts.start_from, scene_path)?, None),
         Some(cp_path) => resumed(
             cp_path,
             &scene_text,
@@ -275,6 +278,53 @@ fn resumed(
     }
     let rp = read_resume_point(cp_path)?;
     Ok((cp.sim, Some(rp)))
+}
+
+/// The beads a fresh run starts from: the scene's own insert, or the final state of its
+/// start-up stage (checkpoint `start_from` of the stage's run, checked against the stage's
+/// scene), with the clock set back to zero.
+fn staged(
+    fresh: dem::Simulation,
+    whole: &scene::Scene,
+    start_from: Option<&Path>,
+    scene_path: &Path,
+) -> Result<dem::Simulation> {
+    let (stage, cp_path) = match (&whole.start, start_from) {
+        (None, None) => return Ok(fresh),
+        (None, Some(cp)) => bail!(
+            "a start-up checkpoint ({}) was given, but {} has no [start] stage",
+            cp.display(),
+            scene_path.display()
+        ),
+        (Some(st), None) => bail!(
+            "{} starts from the beads of its stage {}: run it with `jetbed couple`, which runs the stage first, or give the stage run's dem/checkpoint.bin",
+            scene_path.display(),
+            st.stage.display()
+        ),
+        (Some(st), Some(cp)) => (&st.stage, cp),
+    };
+    let cp = dem::checkpoint::load(cp_path)?;
+    let stage_text = scene::base::merged_text(stage)
+        .with_context(|| format!("reading the stage {}", stage.display()))?;
+    if cp.scene_text != stage_text {
+        bail!(
+            "{} is not the end of stage {} as it is now (the checkpoint records another scene text): run the stage again (`jetbed couple` does)",
+            cp_path.display(),
+            stage.display()
+        );
+    }
+    if cp.sim.particles.len() != fresh.particles.len() {
+        bail!(
+            "the stage's checkpoint {} holds {} particles, scene {} inserts {}",
+            cp_path.display(),
+            cp.sim.particles.len(),
+            scene_path.display(),
+            fresh.particles.len()
+        );
+    }
+    let mut sim = cp.sim;
+    sim.restart_clock();
+    Ok(sim)
 }
 
 /// The first step the fluid side sends must be the one this side starts at (step K and time

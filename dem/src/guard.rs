@@ -74,6 +74,16 @@ impl Guard {
         self.potential_scale = potential_scale;
     }
 
+    /// Takes the energy references of a new run that continues these beads (the clock set back
+    /// to zero): the start energy from `s`, while the largest kinetic + elastic energy seen
+    /// keeps what the beads went through before (a bed at rest after a start-up stage would
+    /// otherwise give the checks the scale of its resting contacts alone).
+    pub fn restart(&mut self, s: &StepStats, potential_scale: f64) {
+        self.energy_start = s.mechanical_energy();
+        self.active_energy_max = self.active_energy_max.max(active(s));
+        self.potential_scale = potential_scale;
+    }
+
     /// Checks the state after a step; `before` are the stats of the previous step.
     pub fn check(
         &mut self,

@@ -161,6 +161,18 @@ impl Simulation {
         Ok(sim)
     }
 
+    /// Makes this state the start of a new run: step 0 at t = 0, no external work yet, and the
+    /// guard's energy references taken from the state as it is (a run that continues the beads
+    /// of an earlier one, such as a start-up stage; see [`Guard::restart`]). Particles,
+    /// contacts and their histories are kept.
+    pub fn restart_clock(&mut self) {
+        self.step = 0;
+        self.time = 0.0;
+        self.stats.external_work = 0.0;
+        let scale = self.potential_scale();
+        self.guard.restart(&self.stats, scale);
+    }
+
     fn rebuild(&mut self) {
         let pp = self.coefficients.pp.friction > 0.0;
         let pw = self.coefficients.pw.friction > 0.0 && !self.walls.is_empty();

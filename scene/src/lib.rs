@@ -16,6 +16,7 @@ pub mod fidelity;
 pub mod fluid;
 mod fluid_check;
 pub mod resolved;
+pub mod start;
 
 pub use choices::*;
 pub use coupling_section::{CouplingSection, FrontRecordSection};
@@ -23,6 +24,7 @@ pub use derived::{layout_jets, JetLayout};
 pub use error::{Result, SceneError};
 pub use fidelity::{Fidelity, FidelitySection};
 pub use fluid::FluidCase;
+pub use start::StartSection;
 
 use dem::guard::GuardSettings;
 use dem::insert::InsertSpec;
@@ -45,6 +47,7 @@ struct SceneFile {
     fluid: Option<FluidCase>,
     coupling: Option<CouplingSection>,
     fidelity: Option<FidelitySection>,
+    start: Option<StartSection>,
 }
 
 /// A whole scene: the DEM part (particles, contacts, walls), the gas, the coupling; a scene has
@@ -63,6 +66,8 @@ pub struct Scene {
     /// `[fidelity]` resolved: the real beads and the parcels that stand for them (`dem` holds
     /// the parcels already).
     pub fidelity: Option<Fidelity>,
+    /// `[start]`: the start-up stage whose final beads a coupled run starts from ([`start`]).
+    pub start: Option<StartSection>,
 }
 
 impl Scene {
@@ -74,8 +79,13 @@ impl Scene {
     pub fn from_file(path: &Path) -> Result<Scene> {
         let text = base::merged_text(path)?;
         let mut s = Scene::from_str(&text, &path.display().to_string())?;
+        let folder = path.parent().unwrap_or(Path::new("."));
         if let Some(d) = &mut s.dem {
-            d.resolve_paths(path.parent().unwrap_or(Path::new(".")));
+            d.resolve_paths(folder);
+        }
+        if let Some(st) = &mut s.start {
+            let (own, _) = base::merged_table(path)?;
+            start::resolve_and_check(st, folder, &own)?;
         }
         Ok(s)
     }
@@ -169,12 +179,20 @@ impl Scene {
         if let (Some(d), Some(g)) = (&dem, &f.fluid) {
             check_bed_agrees(d, g)?;
         }
+        if f.start.is_some() && f.coupling.is_none() {
+            return Err(error::field(
+                "start",
+                "a table",
+                "only in a coupled scene (the DEM sections, [fluid] and [coupling])",
+            ));
+        }
         Ok(Scene {
             name: f.name,
             dem,
             fluid: f.fluid,
             coupling: f.coupling,
             fidelity,
+            start: f.start,
         })
     }
 

@@ -209,3 +209,76 @@ fn sections_that_need_each_other() {
     let m = error_of("");
     assert!(m.contains("simulation / fluid"), "{m}");
 }
+
+/// A folder of its own under target/ for the `[start]` files (no temporary-file crate needed).
+fn start_dir(name: &str) -> std::path::PathBuf {
+    let d = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../target/scene_start_tests")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn a_start_stage_must_hold_the_same_beads_and_no_stage_of_its_own() {
+    let d = start_dir("stage");
+    std::fs::write(d.join("stage.toml"), GOOD).unwrap();
+    let main = "base = \"stage.toml\"\nname = \"main\"\n[start]\nstage = \"stage.toml\"\n";
+    std::fs::write(d.join("main.toml"), main).unwrap();
+    let s = Scene::from_file(&d.join("main.toml")).unwrap();
+    let stage = s.start.expect("[start] kept").stage;
+    assert_eq!(
+        stage,
+        d.join("stage.toml"),
+        "resolved from the scene's folder"
+    );
+
+    // other beads: the particle's diameter differs
+    let other = format!(
+        "{main}[[insert]]\ntype = \"particle\"\nposition = [0.1, 0.01, 0.05]\ndiameter = 0.002\ndensity = 2615.0\n"
+    );
+    std::fs::write(d.join("other_beads.toml"), other).unwrap();
+    let e = Scene::from_file(&d.join("other_beads.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("start.stage") && e.contains("`insert` differs"),
+        "{e}"
+    );
+
+    // a stage that starts from a stage of its own
+    std::fs::write(
+        d.join("staged_stage.toml"),
+        format!("{GOOD}[start]\nstage = \"stage.toml\"\n"),
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("main2.toml"),
+        "base = \"stage.toml\"\nname = \"main2\"\n[start]\nstage = \"staged_stage.toml\"\n",
+    )
+    .unwrap();
+    let e = Scene::from_file(&d.join("main2.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("without a [start] of its own"), "{e}");
+
+    // a stage that is not there
+    std::fs::write(
+        d.join("main3.toml"),
+        "base = \"stage.toml\"\nname = \"main3\"\n[start]\nstage = \"missing.toml\"\n",
+    )
+    .unwrap();
+    let e = Scene::from_file(&d.join("main3.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("start.stage") && e.contains("missing.toml"),
+        "{e}"
+    );
+
+    // [start] in a scene without the coupling
+    let dem_only = "name = \"d\"\n[simulation]\nduration = 1.0\n[contact]\nlaw = \"spring_dashpot\"\nspring_constant = 1.0e3\nrestitution = 0.5\nfriction = 0.0\n[[insert]]\ntype = \"particle\"\nposition = [0.0, 0.0, 0.0]\ndiameter = 0.001\ndensity = 2600.0\n[start]\nstage = \"stage.toml\"\n";
+    let e = error_of(dem_only);
+    assert!(e.contains("`start`") && e.contains("coupled scene"), "{e}");
+}

@@ -3,7 +3,7 @@
 //! Reference: the paper's numbers in reference/jetbed.toml (operating points, bed, grid, beads,
 //! the paper's calibrated drag parameters), read here with toml alone. Each study scene must be
 //! the shared bed (scenes/study/parts/bed.toml) plus exactly what differs: its name, U, the jet
-//! model and velocity (and the EB duct edge) and the drag part.
+//! model and velocity (and the EB duct edge), the drag part and the shared start-up stage.
 
 use scene::{base, GeometryKind, JetModel, Scene};
 use std::path::{Path, PathBuf};
@@ -117,12 +117,16 @@ fn the_eight_study_scenes_are_the_shared_bed_and_only_what_differs() {
                     "fluid.jets.velocity",
                     "fluid.superficial_velocity",
                     "name",
+                    "start",
                 ];
                 if jet == "eb" {
                     want.push("fluid.jets.duct_edge");
                 }
                 want.sort();
                 assert_eq!(diff, want, "{name}");
+                // every study run starts from the one shared start-up stage
+                let stage = s.start.as_ref().map(|st| st.stage.clone());
+                assert_eq!(stage, Some(dir.join("startup.toml")), "{name}");
                 seen += 1;
             }
         }

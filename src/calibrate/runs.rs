@@ -34,7 +34,18 @@ impl BaseScene {
             .name
             .clone()
             .with_context(|| format!("{} has no `name`", path.display()))?;
-        let (table, _) = scene::base::merged_table(path)?;
+        let (mut table, _) = scene::base::merged_table(path)?;
+        // the run scenes live elsewhere (the calibration's folder): name the stage absolutely
+        if let Some(st) = &whole.start {
+            let stage = std::fs::canonicalize(&st.stage)
+                .with_context(|| format!("the start-up stage {}", st.stage.display()))?;
+            let mut start = toml::Table::new();
+            start.insert(
+                "stage".into(),
+                toml::Value::String(stage.display().to_string()),
+            );
+            table.insert("start".into(), toml::Value::Table(start));
+        }
         Ok(BaseScene { table, name, fluid })
     }
 }

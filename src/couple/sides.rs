@@ -49,7 +49,8 @@ fn prepare(what: &str, cmd: &mut Command, log: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The commands of both sides of run `name` in `run_dir`, resuming at `resume` when given.
+/// The commands of both sides of run `name` in `run_dir`, resuming at `resume` when given; a
+/// fresh run of a scene with a start-up stage starts the DEM side from `start_from`.
 /// For OpenFOAM a fresh run first runs the set-up, writes the case and meshes it (before the
 /// DEM side starts, so that meshing does not count against the handshake's timeout).
 pub fn commands(
@@ -57,6 +58,7 @@ pub fn commands(
     name: &str,
     run_dir: &Path,
     resume: Option<&ResumePoint>,
+    start_from: Option<&Path>,
 ) -> Result<SideCommands> {
     let fluid = match a.fluid {
         FluidSide::Native => {
@@ -89,6 +91,8 @@ pub fn commands(
     if let Some(r) = resume {
         dem.arg("--resume")
             .arg(run_dir.join(format!("dem/checkpoints/step_{:09}.bin", r.step)));
+    } else if let Some(cp) = start_from {
+        dem.arg("--start-from").arg(cp);
     }
     Ok(SideCommands { dem, fluid })
 }

@@ -42,6 +42,7 @@ pub fn run(scene: &Path, out: &Path, on_step: &mut dyn FnMut(&coupled_dem::Progr
         scene,
         out: &dem_out,
         resume: None,
+        start_from: None,
         stop: &stop,
     };
     let dem = coupled_dem::run(
