@@ -91,6 +91,9 @@ pub struct ContactCoefficients {
 }
 
 /// Evaluates all contact forces and torques into `p.force` / `p.torque` (overwritten).
+/// `ghost` (empty: none) marks copies of particles owned elsewhere (a distributed run): they
+/// get no wall contacts, and the sums count a pair with a ghost as half a pair (its other half
+/// is counted by the rank that owns the ghost) and a pair of two ghosts not at all.
 pub fn compute_forces<L: ContactLaw>(
     law: L,
     coef: &ContactCoefficients,
@@ -98,6 +101,7 @@ pub fn compute_forces<L: ContactLaw>(
     nl: &mut NeighbourList,
     walls: &[Wall],
     dt: f64,
+    ghost: &[bool],
 ) -> ForceStats {
     let n = p.len();
     let Particles {
@@ -116,6 +120,7 @@ pub fn compute_forces<L: ContactLaw>(
         w: omega,
         r: radius,
         m: mass,
+        ghost,
     };
     let mut stats = ForceStats::empty(walls.len());
     if n == 0 {
@@ -229,6 +234,9 @@ pub fn compute_forces<L: ContactLaw>(
                 let hbase = woff[base] as usize;
                 for (li, (fi, ti)) in f.iter_mut().zip(t.iter_mut()).enumerate() {
                     let i = base + li;
+                    if crate::sim::is_ghost(kin.ghost, i) {
+                        continue;
+                    }
                     for e in woff[i] as usize..woff[i + 1] as usize {
                         let w = wids[e] as usize;
                         let ri = kin.r[i];
@@ -279,6 +287,21 @@ struct Kinematics<'a> {
     w: &'a [Vec3],
     r: &'a [f64],
     m: &'a [f64],
+    /// Ghost mask (empty: every particle owned).
+    ghost: &'a [bool],
+}
+
+impl Kinematics<'_> {
+    /// Share of a pair (i, j) in the sums: 1 for two owned particles, 1/2 with one ghost, 0
+    /// for two ghosts.
+    #[inline(always)]
+    fn share(&self, i: usize, j: usize) -> f64 {
+        if self.ghost.is_empty() {
+            1.0
+        } else {
+            0.5 * ((!self.ghost[i]) as u8 + (!self.ghost[j]) as u8) as f64
+        }
+    }
 }
 
 /// Contacts of the particles [i0, i1); `f`/`t` start at particle `i0` and cover two chunks.
@@ -355,9 +378,12 @@ fn pair_chunk<L: ContactLaw>(
             let c = cross(nrm, cf.tangential);
             ti = add_scaled(ti, c, arm_i);
             t[lj] = add_scaled(t[lj], c, arm_j);
-            st.elastic_energy += cf.elastic_energy;
-            st.pair_contacts += 1;
-            st.note_overlap(overlap / ri.min(rj), OverlapSite::Pair(i, j));
+            let share = k.share(i, j);
+            if share > 0.0 {
+                st.elastic_energy += cf.elastic_energy * share;
+                st.pair_contacts += 1;
+                st.note_overlap(overlap / ri.min(rj), OverlapSite::Pair(i, j));
+            }
         }
         let li = i - i0;
         f[li] = add(f[li], fi);

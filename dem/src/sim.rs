@@ -119,6 +119,12 @@ pub struct Simulation {
     /// Stage timers (not part of the physical state).
     #[serde(skip)]
     pub times: StageTimes,
+    /// Ghost mask of a distributed run (the `dem_mpi` crate): `ghost[i]` marks a copy of a
+    /// particle owned by another rank, which the integrator leaves alone, whose force is
+    /// discarded and which the step's sums count only through its contacts with owned
+    /// particles (half of each). Empty (the default): every particle is owned.
+    #[serde(skip)]
+    pub ghost: Vec<bool>,
 }
 
 impl Simulation {
@@ -149,6 +155,7 @@ impl Simulation {
             stats: StepStats::default(),
             collision_time,
             times: StageTimes::default(),
+            ghost: Vec::new(),
         };
         sim.rebuild();
         let fs = sim.forces();
@@ -161,7 +168,9 @@ impl Simulation {
         Ok(sim)
     }
 
-    fn rebuild(&mut self) {
+    /// Rebuilds the neighbour lists now (sorting the particles by cell); a distributed run
+    /// calls it at its own rebuild steps.
+    pub fn rebuild(&mut self) {
         let pp = self.coefficients.pp.friction > 0.0;
         let pw = self.coefficients.pw.friction > 0.0 && !self.walls.is_empty();
         let only_touching = self.law.pair_history_until_rebuild();
@@ -170,6 +179,7 @@ impl Simulation {
     }
 
     fn forces(&mut self) -> ForceStats {
+        let ghost = &self.ghost;
         let s = match self.law {
             LawChoice::SpringDashpot => compute_forces(
                 SpringDashpot,
@@ -178,6 +188,7 @@ impl Simulation {
                 &mut self.neighbours,
                 &self.walls,
                 self.dt,
+                ghost,
             ),
             LawChoice::LiggghtsHooke => compute_forces(
                 LiggghtsHooke,
@@ -186,11 +197,19 @@ impl Simulation {
                 &mut self.neighbours,
                 &self.walls,
                 self.dt,
+                ghost,
             ),
         };
         self.times.contacts += s.pair_seconds;
         self.times.walls += s.wall_seconds;
         s
+    }
+
+    /// The force pass of a step: contact forces into the particles, the step's contact
+    /// statistics into [`Simulation::stats`]; returns where the largest overlap is.
+    pub fn force_stage(&mut self) -> OverlapSite {
+        let fs = self.forces();
+        self.finish_stats(fs)
     }
 
     fn finish_stats(&mut self, fs: ForceStats) -> OverlapSite {
@@ -202,17 +221,21 @@ impl Simulation {
         fs.max_overlap_site
     }
 
-    /// Scale of the round-off in the potential energy sum, J.
-    fn potential_scale(&self) -> f64 {
+    /// Scale of the round-off in the potential energy sum (owned particles), J.
+    pub fn potential_scale(&self) -> f64 {
         let g = self.gravity;
+        let ghost = &self.ghost;
         self.particles
             .position
             .par_chunks(REDUCE_BLOCK)
             .zip(self.particles.mass.par_chunks(REDUCE_BLOCK))
-            .map(|(x, m)| {
+            .enumerate()
+            .map(|(b, (x, m))| {
                 x.iter()
                     .zip(m)
-                    .map(|(x, m)| (m * dot(g, *x)).abs())
+                    .enumerate()
+                    .filter(|(k, _)| !is_ghost(ghost, b * REDUCE_BLOCK + k))
+                    .map(|(_, (x, m))| (m * dot(g, *x)).abs())
                     .sum::<f64>()
             })
             .collect::<Vec<f64>>()
@@ -220,8 +243,9 @@ impl Simulation {
             .sum()
     }
 
-    /// (translational KE, rotational KE, potential energy, first non-finite particle index).
-    fn kinetic_and_potential(&self) -> (f64, f64, f64, Option<usize>) {
+    /// (translational KE, rotational KE, potential energy, first non-finite particle index)
+    /// of the owned particles.
+    pub fn kinetic_and_potential(&self) -> (f64, f64, f64, Option<usize>) {
         let p = &self.particles;
         let g = self.gravity;
         let parts: Vec<(f64, f64, f64, Option<usize>)> = (0..p.len().div_ceil(REDUCE_BLOCK))
@@ -230,6 +254,9 @@ impl Simulation {
                 let (s, e) = (b * REDUCE_BLOCK, ((b + 1) * REDUCE_BLOCK).min(p.len()));
                 let mut acc = (0.0, 0.0, 0.0, None);
                 for i in s..e {
+                    if is_ghost(&self.ghost, i) {
+                        continue;
+                    }
                     acc.0 += 0.5 * p.mass[i] * norm2(p.velocity[i]);
                     acc.1 += 0.5 * p.inertia(i) * norm2(p.omega[i]);
                     acc.2 -= p.mass[i] * dot(g, p.position[i]);
@@ -250,10 +277,11 @@ impl Simulation {
     }
 
     /// First half kick and drift, fused (drag, when present, implicit in v): v += dt/2 (F/m + g + F_ext/m), omega += dt/2 T/I,
-    /// x += dt v. Returns (work of external forces and drag in this half kick in J,
-    /// largest squared displacement since the last neighbour build in m^2).
-    fn kick_drift(&mut self) -> (f64, f64) {
+    /// x += dt v, for the owned particles. Returns (work of external forces and drag in this
+    /// half kick in J, largest squared displacement since the last neighbour build in m^2).
+    pub fn kick_drift(&mut self) -> (f64, f64) {
         let (half, dt, g) = (0.5 * self.dt, self.dt, self.gravity);
+        let ghost = &self.ghost;
         let x_build = &self.neighbours.position_at_build;
         let p = &mut self.particles;
         let (force, torque, mass, radius) = (&p.force, &p.torque, &p.mass, &p.radius);
@@ -270,6 +298,9 @@ impl Simulation {
                 let mut disp2: f64 = 0.0;
                 for k in 0..v.len() {
                     let i = b * REDUCE_BLOCK + k;
+                    if is_ghost(ghost, i) {
+                        continue;
+                    }
                     let inv_m = 1.0 / mass[i];
                     let mut a = add_scaled(g, force[i], inv_m);
                     if let Some(e) = ext {
@@ -303,11 +334,12 @@ impl Simulation {
             .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1.max(b.1)))
     }
 
-    /// Second half kick fused with the energy sums and the finiteness check. Returns
-    /// (translational KE, rotational KE, potential energy, first non-finite particle index,
-    /// work of external forces and drag in this half kick in J).
-    fn kick_and_energies(&mut self) -> (f64, f64, f64, Option<usize>, f64) {
+    /// Second half kick fused with the energy sums and the finiteness check, for the owned
+    /// particles. Returns (translational KE, rotational KE, potential energy, first non-finite
+    /// particle index, work of external forces and drag in this half kick in J).
+    pub fn kick_and_energies(&mut self) -> (f64, f64, f64, Option<usize>, f64) {
         let (half, g) = (0.5 * self.dt, self.gravity);
+        let ghost = &self.ghost;
         let p = &mut self.particles;
         let (force, torque, mass, radius, position) =
             (&p.force, &p.torque, &p.mass, &p.radius, &p.position);
@@ -323,6 +355,9 @@ impl Simulation {
                 let mut work = 0.0;
                 for k in 0..v.len() {
                     let i = b * REDUCE_BLOCK + k;
+                    if is_ghost(ghost, i) {
+                        continue;
+                    }
                     let m = mass[i];
                     let inv_m = 1.0 / m;
                     let mut a = add_scaled(g, force[i], inv_m);
@@ -425,6 +460,12 @@ impl Simulation {
     pub fn heap_bytes(&self) -> usize {
         self.particles.heap_bytes() + self.neighbours.heap_bytes()
     }
+}
+
+/// Whether particle `i` is a ghost copy under the mask `ghost` (empty: none is).
+#[inline(always)]
+pub fn is_ghost(ghost: &[bool], i: usize) -> bool {
+    !ghost.is_empty() && ghost[i]
 }
 
 /// Half kick of one particle over h = dt/2 with acceleration `a` and, if present, the linear

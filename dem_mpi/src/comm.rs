@@ -1,0 +1,93 @@
+//! The ranks' messages: collective reductions and byte-buffer exchanges with the two slab
+//! neighbours, with the bytes sent counted.
+
+use mpi::collective::SystemOperation;
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+
+/// The world communicator of a run and this rank's place in it.
+pub struct Comm {
+    /// The communicator of all ranks.
+    pub world: SimpleCommunicator,
+    /// This rank.
+    pub rank: usize,
+    /// Number of ranks.
+    pub size: usize,
+}
+
+impl Comm {
+    /// Wraps the world communicator.
+    pub fn new(world: SimpleCommunicator) -> Self {
+        let (rank, size) = (world.rank() as usize, world.size() as usize);
+        Comm { world, rank, size }
+    }
+
+    /// Element-wise sum over all ranks.
+    pub fn sum(&self, x: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; x.len()];
+        self.world
+            .all_reduce_into(x, &mut y[..], SystemOperation::sum());
+        y
+    }
+
+    /// Element-wise sum over all ranks of counts.
+    pub fn sum_u64(&self, x: &[u64]) -> Vec<u64> {
+        let mut y = vec![0u64; x.len()];
+        self.world
+            .all_reduce_into(x, &mut y[..], SystemOperation::sum());
+        y
+    }
+
+    /// Largest value over all ranks.
+    pub fn max(&self, x: f64) -> f64 {
+        let mut y = 0.0;
+        self.world
+            .all_reduce_into(&x, &mut y, SystemOperation::max());
+        y
+    }
+
+    /// Smallest value over all ranks.
+    pub fn min(&self, x: f64) -> f64 {
+        -self.max(-x)
+    }
+
+    /// Sends `to[0]` to the rank below and `to[1]` to the rank above (where they exist) and
+    /// returns what those two sent here (empty where there is no neighbour).
+    pub fn exchange(&self, to: [&[u8]; 2]) -> [Vec<u8>; 2] {
+        let below = (self.rank > 0).then(|| self.rank as i32 - 1);
+        let above = (self.rank + 1 < self.size).then(|| self.rank as i32 + 1);
+        let world = &self.world;
+        let mut got = [Vec::new(), Vec::new()];
+        mpi::request::scope(|scope| {
+            let mut pending = Vec::new();
+            for (side, peer) in [below, above].into_iter().enumerate() {
+                if let Some(p) = peer {
+                    pending.push(world.process_at_rank(p).immediate_send(scope, to[side]));
+                }
+            }
+            for (side, peer) in [below, above].into_iter().enumerate() {
+                if let Some(p) = peer {
+                    got[side] = world.process_at_rank(p).receive_vec::<u8>().0;
+                }
+            }
+            for r in pending {
+                r.wait();
+            }
+        });
+        got
+    }
+
+    /// Gathers every rank's buffer on rank 0 (in rank order); other ranks get an empty list.
+    pub fn gather_to_root(&self, mine: &[u8]) -> Vec<Vec<u8>> {
+        if self.rank == 0 {
+            let mut all = vec![mine.to_vec()];
+            for r in 1..self.size {
+                all.push(self.world.process_at_rank(r as i32).receive_vec::<u8>().0);
+            }
+            all
+        } else {
+            self.world.process_at_rank(0).send(mine);
+            Vec::new()
+        }
+    }
+}

@@ -1,0 +1,121 @@
+//! Slab decomposition along one axis: rank r owns the particles with cut[r-1] <= x_axis <
+//! cut[r] (the first and last slabs are open-ended). Cuts are placed by a bisection over all
+//! ranks so that each slab holds an equal share of the particles.
+
+use crate::comm::Comm;
+use anyhow::{bail, Result};
+
+/// Iterations of the cut bisection: halves the bracket 60 times, far below any particle
+/// spacing for a bed of a few metres.
+const BISECTIONS: usize = 60;
+
+/// The slabs of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Slabs {
+    /// Axis normal to the cuts (0 = x, 1 = y, 2 = z).
+    pub axis: usize,
+    /// The R - 1 cut positions along the axis, ascending, m.
+    pub cuts: Vec<f64>,
+}
+
+impl Slabs {
+    /// Number of slabs (ranks).
+    pub fn count(&self) -> usize {
+        self.cuts.len() + 1
+    }
+
+    /// The rank owning a particle at coordinate `x` along the axis (m).
+    pub fn owner(&self, x: f64) -> usize {
+        self.cuts.partition_point(|&c| c <= x)
+    }
+
+    /// Lower and upper bound of slab `r` along the axis, m (infinite at the ends).
+    pub fn bounds(&self, r: usize) -> (f64, f64) {
+        let lo = if r == 0 {
+            f64::NEG_INFINITY
+        } else {
+            self.cuts[r - 1]
+        };
+        let hi = self.cuts.get(r).copied().unwrap_or(f64::INFINITY);
+        (lo, hi)
+    }
+
+    /// Checks that the cuts ascend and that every inner slab is at least `ghost_width` (m)
+    /// thick, so that ghosts come only from the two neighbour slabs.
+    ///
+    /// # Errors
+    /// Names the slab, its thickness and the allowed range.
+    pub fn check(&self, ghost_width: f64) -> Result<()> {
+        for r in 1..self.cuts.len() {
+            let w = self.cuts[r] - self.cuts[r - 1];
+            if w.is_nan() || w < ghost_width {
+                bail!(
+                    "slab thickness of rank {r} along axis {} is {w:.6e} m; allowed: >= the \
+                     neighbour cutoff 2 r_max + skin = {ghost_width:.6e} m (use fewer ranks)",
+                    axis_name(self.axis)
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The letter of an axis index.
+pub fn axis_name(axis: usize) -> char {
+    ['x', 'y', 'z'][axis]
+}
+
+/// The axis of the longest extent of the bounding box of `positions` over all ranks (lowest
+/// index on ties).
+pub fn longest_axis(comm: &Comm, positions: &[[f64; 3]]) -> usize {
+    let ext: Vec<f64> = (0..3)
+        .map(|a| {
+            let lo = positions.iter().map(|x| x[a]).fold(f64::INFINITY, f64::min);
+            let hi = positions
+                .iter()
+                .map(|x| x[a])
+                .fold(f64::NEG_INFINITY, f64::max);
+            comm.max(hi) - comm.min(lo)
+        })
+        .collect();
+    let mut best = 0;
+    for a in 1..3 {
+        if ext[a] > ext[best] {
+            best = a;
+        }
+    }
+    best
+}
+
+/// Cuts that give every rank an equal share of the particles whose axis coordinates are
+/// `local` (this rank's owned particles; the counts are summed over all ranks). Cut k is the
+/// smallest coordinate (to the bisection's resolution) with at least round(k N / R) particles
+/// below it.
+pub fn balanced_cuts(comm: &Comm, local: &[f64]) -> Vec<f64> {
+    let mut sorted = local.to_vec();
+    sorted.sort_by(|a, b| a.total_cmp(b));
+    let lo = comm.min(sorted.first().copied().unwrap_or(f64::INFINITY));
+    let hi = comm.max(sorted.last().copied().unwrap_or(f64::NEG_INFINITY));
+    let n = comm.sum_u64(&[sorted.len() as u64])[0];
+    let r = comm.size;
+    let target: Vec<u64> = (1..r)
+        .map(|k| ((k as u64 * n) as f64 / r as f64).round() as u64)
+        .collect();
+    let mut bracket: Vec<(f64, f64)> = vec![(lo, hi); r - 1];
+    for _ in 0..BISECTIONS {
+        let mids: Vec<f64> = bracket.iter().map(|&(a, b)| 0.5 * (a + b)).collect();
+        let below: Vec<u64> = mids
+            .iter()
+            .map(|&c| sorted.partition_point(|&x| x < c) as u64)
+            .collect();
+        let below = comm.sum_u64(&below);
+        for k in 0..r - 1 {
+            if below[k] >= target[k] {
+                bracket[k].1 = mids[k];
+            } else {
+                bracket[k].0 = mids[k];
+            }
+        }
+    }
+    bracket.into_iter().map(|(_, b)| b).collect()
+}

@@ -1,0 +1,147 @@
+//! `dem_mpi`: runs a DEM scene (the TOML the `dem` engine reads) on the ranks of an MPI job
+//! (`mpirun -np R dem_mpi SCENE ...`). With one rank it is the `dem` engine itself. Prints a
+//! summary (`key = value` lines) on rank 0 and optionally writes the final state.
+
+use anyhow::{bail, Context, Result};
+use clap::Parser;
+use dem_mpi::comm::Comm;
+use dem_mpi::rank::{Options, RankSim};
+use dem_mpi::state;
+use mpi::traits::*;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Command line of `dem_mpi`.
+#[derive(Parser, Debug)]
+#[command(about = "Runs a DEM scene on MPI ranks (slab decomposition along one axis)")]
+struct Cli {
+    /// The scene (TOML, DEM sections only).
+    scene: PathBuf,
+    /// Steps to run (default: the scene's duration over its time step).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Axis normal to the cuts, x, y or z (default: the longest extent of the particles).
+    #[arg(long)]
+    axis: Option<char>,
+    /// Initial cut positions along the axis, m, comma separated (ranks - 1 values; default:
+    /// equal particle counts).
+    #[arg(long, value_delimiter = ',')]
+    cuts: Option<Vec<f64>>,
+    /// Keep the cuts fixed instead of rebalancing them at every neighbour-list rebuild.
+    #[arg(long)]
+    no_rebalance: bool,
+    /// Write the final state (ids, positions, velocities, angular velocities) here.
+    #[arg(long)]
+    state: Option<PathBuf>,
+}
+
+fn main() {
+    let universe = mpi::initialize().expect("MPI initialisation");
+    let comm = Comm::new(universe.world());
+    let rank = comm.rank;
+    if let Err(e) = run(comm) {
+        eprintln!("dem_mpi (rank {rank}): error: {e:#}");
+        // Drop the universe (MPI_Finalize) is not reached on purpose: abort every rank.
+        universe.world().abort(2);
+    }
+}
+
+fn run(comm: Comm) -> Result<()> {
+    let cli = Cli::parse();
+    let scene = dem::Scene::from_file(&cli.scene)
+        .with_context(|| format!("reading scene {}", cli.scene.display()))?;
+    let mut sim = scene.build()?;
+    let steps = cli.steps.unwrap_or(
+        ((scene.simulation.duration / sim.dt) - 1e-9)
+            .ceil()
+            .max(1.0) as u64,
+    );
+    let axis = match cli.axis {
+        None => None,
+        Some(c @ ('x' | 'y' | 'z')) => Some(c as usize - 'x' as usize),
+        Some(c) => bail!("--axis is {c:?}; allowed: x, y or z"),
+    };
+    let n = sim.particles.len() as u64;
+    if comm.size == 1 {
+        let t0 = Instant::now();
+        sim.run_steps(steps)?;
+        let wall = t0.elapsed().as_secs_f64();
+        summary(&[
+            ("ranks", "1".into()),
+            ("particles", n.to_string()),
+            ("steps", steps.to_string()),
+            ("wall_s", format!("{wall:.4}")),
+            (
+                "particle_steps_per_s",
+                format!("{:.4e}", (n * steps) as f64 / wall),
+            ),
+            ("bytes_per_step", "0".into()),
+        ]);
+        if let Some(path) = &cli.state {
+            state::write(path, &state::rows(&sim.particles, &[]))?;
+        }
+        return Ok(());
+    }
+    let opts = Options {
+        axis,
+        cuts: cli.cuts.clone(),
+        rebalance: !cli.no_rebalance,
+    };
+    let mut rs = RankSim::new(sim, comm, &opts)?;
+    rs.comm().world.barrier();
+    let start = rs.traffic;
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        rs.step()?;
+    }
+    let wall = rs.comm().max(t0.elapsed().as_secs_f64());
+    let t = rs.traffic;
+    let totals = rs.comm().sum_u64(&[
+        t.ghost_bytes - start.ghost_bytes,
+        t.migrant_bytes - start.migrant_bytes,
+        t.migrants - start.migrants,
+        t.migrant_active_histories - start.migrant_active_histories,
+    ]);
+    let owned = rs.comm().sum_u64(&[rs.owned() as u64]);
+    let rows = rs.gather_rows();
+    if rs.rank() == 0 {
+        if rows.len() as u64 != n || owned[0] != n {
+            bail!("{} particles at the end, {n} at the start", rows.len());
+        }
+        let per_step = |b: u64| format!("{:.1}", b as f64 / steps.max(1) as f64);
+        summary(&[
+            ("ranks", rs.comm().size.to_string()),
+            ("particles", n.to_string()),
+            ("steps", steps.to_string()),
+            ("wall_s", format!("{wall:.4}")),
+            (
+                "particle_steps_per_s",
+                format!("{:.4e}", (n * steps) as f64 / wall),
+            ),
+            ("bytes_per_step", per_step(totals[0] + totals[1])),
+            ("ghost_bytes_per_step", per_step(totals[0])),
+            ("migrant_bytes_per_step", per_step(totals[1])),
+            ("migrants", totals[2].to_string()),
+            ("migrant_active_histories", totals[3].to_string()),
+            (
+                "redistributions",
+                (t.redistributions - start.redistributions).to_string(),
+            ),
+            (
+                "axis",
+                dem_mpi::decomp::axis_name(rs.slabs.axis).to_string(),
+            ),
+            ("cuts", format!("{:?}", rs.slabs.cuts)),
+        ]);
+        if let Some(path) = &cli.state {
+            state::write(path, &rows)?;
+        }
+    }
+    Ok(())
+}
+
+fn summary(items: &[(&str, String)]) {
+    for (k, v) in items {
+        println!("{k} = {v}");
+    }
+}

@@ -1,0 +1,389 @@
+//! One rank's part of a distributed DEM run: its slab's particles plus ghosts, the step (the
+//! `dem` kernels between the exchanges) and the redistribution at neighbour-list rebuilds
+//! (rebalance, migration with histories, new ghost layers).
+
+use crate::comm::Comm;
+use crate::decomp::{balanced_cuts, longest_axis, Slabs};
+use crate::history::{self, HistoryMap};
+use crate::state::{self, Row};
+use crate::wire::{decode, encode, GhostUpdate, Migrants, Record};
+use anyhow::{bail, Result};
+use dem::particles::Particles;
+use dem::sim::{is_ghost, StepStats};
+use dem::Simulation;
+use std::collections::{HashMap, HashSet};
+
+/// How the slabs are chosen.
+#[derive(Clone, Debug, Default)]
+pub struct Options {
+    /// Axis normal to the cuts (0, 1, 2); `None`: the longest extent of the particles.
+    pub axis: Option<usize>,
+    /// Fixed initial cuts (R - 1 values, m); `None`: equal particle counts.
+    pub cuts: Option<Vec<f64>>,
+    /// Move the cuts to equal particle counts at every neighbour-list rebuild.
+    pub rebalance: bool,
+}
+
+/// Bytes and particles that crossed between ranks (this rank's sends).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Traffic {
+    /// Bytes of ghost messages (new ghost layers and per-step updates).
+    pub ghost_bytes: u64,
+    /// Bytes of migrant messages (particles and their histories).
+    pub migrant_bytes: u64,
+    /// Particles sent away as migrants.
+    pub migrants: u64,
+    /// Pair histories sent with migrants that were not zero (contacts in progress).
+    pub migrant_active_histories: u64,
+    /// Redistributions (neighbour-list rebuilds of the whole run).
+    pub redistributions: u64,
+}
+
+/// One rank's state.
+pub struct RankSim {
+    /// The local simulation: owned particles and ghosts (`sim.ghost` marks the ghosts).
+    pub sim: Simulation,
+    /// The current slabs.
+    pub slabs: Slabs,
+    /// What this rank sent.
+    pub traffic: Traffic,
+    comm: Comm,
+    ghost_width: f64,
+    rebalance: bool,
+    /// Local indices of the owned particles sent as ghosts to the rank below / above.
+    send_idx: [Vec<usize>; 2],
+    /// Local indices of the ghosts received from the rank below / above, in their order.
+    recv_idx: [Vec<usize>; 2],
+    /// The common mass of all particles of the run, when they are equal, kg.
+    uniform_mass: Option<f64>,
+}
+
+/// The particles `idx` of `p` (drag and external forces are not carried: DEM-only scenes).
+fn select(p: &Particles, idx: impl Iterator<Item = usize>) -> Particles {
+    let mut out = Particles::default();
+    for i in idx {
+        Record::of(p, i).push_to(&mut out);
+    }
+    out
+}
+
+impl RankSim {
+    /// Splits the full initial state `full` (identical on every rank) into this rank's slab.
+    ///
+    /// # Errors
+    /// More ranks than particles, bad cuts, slabs thinner than the neighbour cutoff, a scene
+    /// with gas forces.
+    pub fn new(full: Simulation, comm: Comm, opts: &Options) -> Result<Self> {
+        let n = full.particles.len();
+        if comm.size > n {
+            bail!(
+                "ranks = {} but the scene has {n} particles; allowed: 1 <= ranks <= {n}",
+                comm.size
+            );
+        }
+        if full.particles.external_force.is_some() || full.particles.drag.is_some() {
+            bail!("the scene has gas forces; allowed: DEM-only scenes on several ranks");
+        }
+        let ghost_width = 2.0 * full.particles.max_radius() + full.neighbours.skin;
+        let axis = opts
+            .axis
+            .unwrap_or_else(|| longest_axis(&comm, &full.particles.position));
+        let cuts = match &opts.cuts {
+            Some(c) => {
+                if c.len() != comm.size - 1 {
+                    bail!(
+                        "--cuts has {} values; allowed: exactly ranks - 1 = {}",
+                        c.len(),
+                        comm.size - 1
+                    );
+                }
+                c.clone()
+            }
+            None => {
+                // Every rank holds all particles here: each counts a disjoint share.
+                let share: Vec<f64> = (comm.rank..n)
+                    .step_by(comm.size)
+                    .map(|i| full.particles.position[i][axis])
+                    .collect();
+                balanced_cuts(&comm, &share)
+            }
+        };
+        let slabs = Slabs { axis, cuts };
+        slabs.check(ghost_width)?;
+        let map = history::collect(&full.particles, &full.neighbours, &[]);
+        let m_lo = comm.min(full.particles.min_mass());
+        let m_hi = comm.max(full.particles.mass.iter().copied().fold(0.0, f64::max));
+        let mine = (0..n).filter(|&i| slabs.owner(full.particles.position[i][axis]) == comm.rank);
+        let particles = select(&full.particles, mine);
+        let mut sim = full;
+        sim.ghost = vec![false; particles.len()];
+        sim.particles = particles;
+        let mut rs = RankSim {
+            sim,
+            slabs,
+            traffic: Traffic::default(),
+            comm,
+            ghost_width,
+            rebalance: opts.rebalance,
+            send_idx: [Vec::new(), Vec::new()],
+            recv_idx: [Vec::new(), Vec::new()],
+            uniform_mass: (m_lo == m_hi).then_some(m_lo),
+        };
+        rs.build_ghosts_and_lists(&map);
+        let site = rs.sim.force_stage();
+        let (ke_t, ke_r, pe, _) = rs.sim.kinetic_and_potential();
+        rs.reduce_stats(ke_t, ke_r, pe, 0.0);
+        let _ = site;
+        let scale = rs.comm.sum(&[rs.sim.potential_scale()])[0];
+        let stats = rs.sim.stats.clone();
+        rs.sim.guard.start(&stats, scale);
+        Ok(rs)
+    }
+
+    /// This rank's index.
+    pub fn rank(&self) -> usize {
+        self.comm.rank
+    }
+
+    /// The communicator.
+    pub fn comm(&self) -> &Comm {
+        &self.comm
+    }
+
+    /// Advances one time step on all ranks together.
+    ///
+    /// # Errors
+    /// The stability guard's diagnosis (on the rank that saw it; the others report that a
+    /// rank failed), or a redistribution error.
+    pub fn step(&mut self) -> Result<()> {
+        let before = self.sim.stats.clone();
+        let (work, disp2) = self.sim.kick_drift();
+        self.update_ghosts();
+        if self.comm.max(disp2) > self.sim.neighbours.rebuild_displacement2() {
+            self.redistribute()?;
+        }
+        let site = self.sim.force_stage();
+        let (ke_t, ke_r, pe, bad, work2) = self.sim.kick_and_energies();
+        self.reduce_stats(ke_t, ke_r, pe, work + work2);
+        self.sim.stats.external_work += before.external_work;
+        self.sim.step += 1;
+        self.sim.time += self.sim.dt;
+        let mut guard = self.sim.guard.clone();
+        let scale = guard.potential_scale;
+        let verdict = guard.check(&self.sim, &before, bad, site, scale);
+        self.sim.guard = guard;
+        let failed = self.comm.max(if verdict.is_err() { 1.0 } else { 0.0 });
+        match verdict {
+            Err(e) => bail!("rank {}: {e}", self.comm.rank),
+            Ok(()) if failed > 0.0 => bail!("rank {}: another rank failed", self.comm.rank),
+            Ok(()) => Ok(()),
+        }
+    }
+
+    /// Replaces the local step statistics by the sums over all ranks (energies, contacts,
+    /// wall forces; largest overlap); `work` is this rank's external work of the step, J.
+    fn reduce_stats(&mut self, ke_t: f64, ke_r: f64, pe: f64, work: f64) {
+        let s = &self.sim.stats;
+        let mut local = vec![
+            ke_t,
+            ke_r,
+            pe,
+            s.elastic,
+            s.pair_contacts as f64,
+            s.wall_contacts as f64,
+            work,
+        ];
+        for f in &s.wall_force {
+            local.extend_from_slice(f);
+        }
+        let g = self.comm.sum(&local);
+        let max_overlap = self.comm.max(s.max_overlap_ratio);
+        let wall_force = g[7..].chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+        self.sim.stats = StepStats {
+            kinetic_translational: g[0],
+            kinetic_rotational: g[1],
+            potential: g[2],
+            elastic: g[3],
+            pair_contacts: g[4] as u64,
+            wall_contacts: g[5] as u64,
+            max_overlap_ratio: max_overlap,
+            wall_force,
+            external_work: g[6],
+        };
+    }
+
+    /// Sends the moving state of this rank's ghosts to its neighbours and takes theirs.
+    fn update_ghosts(&mut self) {
+        let p = &self.sim.particles;
+        let msg: [Vec<u8>; 2] = std::array::from_fn(|s| {
+            let u: GhostUpdate = self.send_idx[s]
+                .iter()
+                .map(|&i| [p.position[i], p.velocity[i], p.omega[i]])
+                .collect();
+            encode(&u)
+        });
+        self.traffic.ghost_bytes += self.sent_bytes(&msg);
+        let got = self.comm.exchange([&msg[0], &msg[1]]);
+        let p = &mut self.sim.particles;
+        for s in 0..2 {
+            if self.recv_idx[s].is_empty() {
+                continue;
+            }
+            let u: GhostUpdate = decode(&got[s]);
+            for (&i, [x, v, w]) in self.recv_idx[s].iter().zip(u) {
+                p.position[i] = x;
+                p.velocity[i] = v;
+                p.omega[i] = w;
+            }
+        }
+    }
+
+    /// Bytes of `msg` that go to an existing neighbour.
+    fn sent_bytes(&self, msg: &[Vec<u8>; 2]) -> u64 {
+        let below = self.comm.rank > 0;
+        let above = self.comm.rank + 1 < self.comm.size;
+        below as u64 * msg[0].len() as u64 + above as u64 * msg[1].len() as u64
+    }
+
+    /// At a rebuild: drops the ghosts, rebalances the cuts, migrates, and builds new ghost
+    /// layers and lists, carrying every tangential history by particle id.
+    fn redistribute(&mut self) -> Result<()> {
+        let mut map = history::collect(&self.sim.particles, &self.sim.neighbours, &self.sim.ghost);
+        let ghost = std::mem::take(&mut self.sim.ghost);
+        let p = &self.sim.particles;
+        self.sim.particles = select(p, (0..p.len()).filter(|&i| !is_ghost(&ghost, i)));
+        if self.rebalance {
+            let a = self.slabs.axis;
+            let x: Vec<f64> = self.sim.particles.position.iter().map(|x| x[a]).collect();
+            self.slabs.cuts = balanced_cuts(&self.comm, &x);
+            self.slabs.check(self.ghost_width)?;
+        }
+        self.migrate(&mut map);
+        self.build_ghosts_and_lists(&map);
+        Ok(())
+    }
+
+    /// Sends owned particles outside this rank's slab one slab towards their owner, with their
+    /// histories, until every particle is home.
+    fn migrate(&mut self, map: &mut HistoryMap) {
+        let a = self.slabs.axis;
+        loop {
+            let (lo, hi) = self.slabs.bounds(self.comm.rank);
+            let p = &self.sim.particles;
+            let side_of = |i: usize| {
+                let x = p.position[i][a];
+                if x < lo {
+                    Some(0)
+                } else if x >= hi {
+                    Some(1)
+                } else {
+                    None
+                }
+            };
+            let leaving = (0..p.len()).filter(|&i| side_of(i).is_some()).count();
+            if self.comm.sum_u64(&[leaving as u64])[0] == 0 {
+                return;
+            }
+            let mut msg: [Vec<u8>; 2] = [Vec::new(), Vec::new()];
+            for (s, out) in msg.iter_mut().enumerate() {
+                let idx: Vec<usize> = (0..p.len()).filter(|&i| side_of(i) == Some(s)).collect();
+                let mut ids: Vec<u32> = idx.iter().map(|&i| p.id[i]).collect();
+                ids.sort_unstable();
+                let mut m = history::entries_of(map, &ids);
+                m.particles = idx.iter().map(|&i| Record::of(p, i)).collect();
+                self.traffic.migrant_active_histories +=
+                    m.pairs.iter().filter(|(_, h)| *h != [0.0; 3]).count() as u64;
+                *out = encode(&m);
+            }
+            self.traffic.migrant_bytes += self.sent_bytes(&msg);
+            self.traffic.migrants += leaving as u64;
+            let stay: Vec<usize> = (0..p.len()).filter(|&i| side_of(i).is_none()).collect();
+            let got = self.comm.exchange([&msg[0], &msg[1]]);
+            let mut next = select(p, stay.into_iter());
+            for b in got.iter().filter(|b| !b.is_empty()) {
+                let m: Migrants = decode(b);
+                for r in &m.particles {
+                    r.push_to(&mut next);
+                }
+                map.pairs.extend(m.pairs);
+                map.walls.extend(m.walls);
+            }
+            self.sim.particles = next;
+        }
+    }
+
+    /// Sends the owned particles within the neighbour cutoff of each face to that neighbour,
+    /// appends the ghosts received, rebuilds the lists and fills their histories from `map`.
+    fn build_ghosts_and_lists(&mut self, map: &HistoryMap) {
+        let (a, w) = (self.slabs.axis, self.ghost_width);
+        let (lo, hi) = self.slabs.bounds(self.comm.rank);
+        let p = &self.sim.particles;
+        let near = |s: usize, i: usize| {
+            let x = p.position[i][a];
+            if s == 0 {
+                x < lo + w
+            } else {
+                x >= hi - w
+            }
+        };
+        let send_ids: [Vec<u32>; 2] = std::array::from_fn(|s| {
+            (0..p.len())
+                .filter(|&i| near(s, i))
+                .map(|i| p.id[i])
+                .collect()
+        });
+        let msg: [Vec<u8>; 2] = std::array::from_fn(|s| {
+            let recs: Vec<Record> = (0..p.len())
+                .filter(|&i| near(s, i))
+                .map(|i| Record::of(p, i))
+                .collect();
+            encode(&recs)
+        });
+        self.traffic.ghost_bytes += self.sent_bytes(&msg);
+        let got = self.comm.exchange([&msg[0], &msg[1]]);
+        let owned = self.sim.particles.len();
+        let mut recv_ids: [Vec<u32>; 2] = [Vec::new(), Vec::new()];
+        for s in 0..2 {
+            if got[s].is_empty() {
+                continue;
+            }
+            let recs: Vec<Record> = decode(&got[s]);
+            for r in &recs {
+                r.push_to(&mut self.sim.particles);
+                recv_ids[s].push(r.id);
+            }
+        }
+        let ghost_ids: HashSet<u32> = self.sim.particles.id[owned..].iter().copied().collect();
+        self.sim.neighbours.history.clear();
+        self.sim.neighbours.wall_history.clear();
+        self.sim.ghost.clear();
+        self.sim.rebuild();
+        let p = &self.sim.particles;
+        self.sim.ghost = p.id.iter().map(|id| ghost_ids.contains(id)).collect();
+        self.sim.neighbours.uniform_mass = self.uniform_mass;
+        let only_touching = self.sim.law.pair_history_until_rebuild();
+        history::apply(p, &mut self.sim.neighbours, map, only_touching);
+        let index: HashMap<u32, usize> = p.id.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+        self.send_idx = send_ids.map(|ids| ids.iter().map(|id| index[id]).collect());
+        self.recv_idx = recv_ids.map(|ids| ids.iter().map(|id| index[id]).collect());
+        self.traffic.redistributions += 1;
+    }
+
+    /// The final state of all particles, on rank 0 (empty elsewhere), sorted by id.
+    pub fn gather_rows(&self) -> Vec<Row> {
+        let mine = encode(&state::rows(&self.sim.particles, &self.sim.ghost));
+        let mut all: Vec<Row> = self
+            .comm
+            .gather_to_root(&mine)
+            .iter()
+            .flat_map(|b| decode::<Vec<Row>>(b))
+            .collect();
+        all.sort_by_key(|r| r.id);
+        all
+    }
+
+    /// This rank's owned particles.
+    pub fn owned(&self) -> usize {
+        self.sim.ghost.iter().filter(|g| !**g).count()
+    }
+}
