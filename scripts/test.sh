@@ -3,7 +3,7 @@
 # Installs what the tests need (idempotent), then runs every test with the optimized test profile.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-for setup in scripts/setup_openfoam.sh scripts/setup_liggghts.sh scripts/setup_plotting.sh; do
+for setup in scripts/setup_openfoam.sh scripts/setup_liggghts.sh scripts/setup_plotting.sh scripts/setup_mpi.sh; do
   if [ -x "$setup" ]; then
     echo "== $setup"
     "$setup"

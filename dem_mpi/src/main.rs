@@ -40,9 +40,14 @@ fn main() {
     let comm = Comm::new(universe.world());
     let rank = comm.rank;
     if let Err(e) = run(comm) {
-        eprintln!("dem_mpi (rank {rank}): error: {e:#}");
-        // Drop the universe (MPI_Finalize) is not reached on purpose: abort every rank.
-        universe.world().abort(2);
+        // Every rank fails together (set-up errors are the same on all ranks; a failed step is
+        // agreed on by all): rank 0 reports, and a rank reports its own failed step.
+        let msg = format!("{e:#}");
+        if rank == 0 || (msg.starts_with("rank ") && !msg.ends_with("another rank failed")) {
+            eprintln!("dem_mpi (rank {rank}): error: {msg}");
+        }
+        drop(universe);
+        std::process::exit(2);
     }
 }
 

@@ -225,12 +225,12 @@ impl RankSim {
         self.traffic.ghost_bytes += self.sent_bytes(&msg);
         let got = self.comm.exchange([&msg[0], &msg[1]]);
         let p = &mut self.sim.particles;
-        for s in 0..2 {
-            if self.recv_idx[s].is_empty() {
+        for (idx, bytes) in self.recv_idx.iter().zip(&got) {
+            if idx.is_empty() {
                 continue;
             }
-            let u: GhostUpdate = decode(&got[s]);
-            for (&i, [x, v, w]) in self.recv_idx[s].iter().zip(u) {
+            let u: GhostUpdate = decode(bytes);
+            for (&i, [x, v, w]) in idx.iter().zip(u) {
                 p.position[i] = x;
                 p.velocity[i] = v;
                 p.omega[i] = w;
