@@ -17,7 +17,7 @@ run() {
   local label=$1
   shift
   echo "== $label"
-  "$@" | grep -E '^(particle_steps_per_s|wall_s|bytes_per_step|ghost_bytes_per_step|migrant_bytes_per_step|migrants|redistributions|axis|cuts) '
+  "$@" | grep -E "^(particle_steps_per_s|wall_s|bytes_per_step|ghost_bytes_per_step|migrant_bytes_per_step|message_s_min_max|migrants|redistributions|axis|cuts) "
 }
 run "1 rank, 2 threads" env RAYON_NUM_THREADS=2 "$BIN" "$SCENE" --steps "$STEPS"
 run "1 rank, 1 thread" env RAYON_NUM_THREADS=1 "$BIN" "$SCENE" --steps "$STEPS"

@@ -1,9 +1,13 @@
 //! Slab decomposition along one axis: rank r owns the particles with cut[r-1] <= x_axis <
 //! cut[r] (the first and last slabs are open-ended). Cuts are placed by a bisection over all
-//! ranks so that each slab holds an equal share of the particles.
+//! ranks so that each slab holds an equal share of the work (particles weighted by their
+//! neighbour-list entries and contacts, [`work_weights`]).
 
 use crate::comm::Comm;
 use anyhow::{bail, Result};
+use dem::neighbour::NeighbourList;
+use dem::particles::Particles;
+use dem::vec3::{norm2, sub};
 
 /// Iterations of the cut bisection: halves the bracket 60 times, far below any particle
 /// spacing for a bed of a few metres.
@@ -87,28 +91,56 @@ pub fn longest_axis(comm: &Comm, positions: &[[f64; 3]]) -> usize {
     best
 }
 
-/// Cuts that give every rank an equal share of the particles whose axis coordinates are
-/// `local` (this rank's owned particles; the counts are summed over all ranks). Cut k is the
-/// smallest coordinate (to the bisection's resolution) with at least round(k N / R) particles
-/// below it.
-pub fn balanced_cuts(comm: &Comm, local: &[f64]) -> Vec<f64> {
-    let mut sorted = local.to_vec();
-    sorted.sort_by(|a, b| a.total_cmp(b));
-    let lo = comm.min(sorted.first().copied().unwrap_or(f64::INFINITY));
-    let hi = comm.max(sorted.last().copied().unwrap_or(f64::NEG_INFINITY));
-    let n = comm.sum_u64(&[sorted.len() as u64])[0];
+/// Work weights of the particles of `p` for the cuts (dimensionless, in units of one
+/// particle's integration): 1 + 0.5 per neighbour-list entry and 2 per touching contact it
+/// takes part in (each pair counted at both ends), so that slabs of equal weight cost about the
+/// same force pass; `nl` is the list of the last build.
+pub fn work_weights(p: &Particles, nl: &NeighbourList) -> Vec<f64> {
+    let mut w = vec![1.0; p.len()];
+    if nl.offsets.len() != p.len() + 1 {
+        return w;
+    }
+    for i in 0..p.len() {
+        for e in nl.offsets[i] as usize..nl.offsets[i + 1] as usize {
+            let j = nl.partners[e] as usize;
+            let rs = p.radius[i] + p.radius[j];
+            let add = if norm2(sub(p.position[j], p.position[i])) < rs * rs {
+                0.25 + 1.0
+            } else {
+                0.25
+            };
+            w[i] += add;
+            w[j] += add;
+        }
+    }
+    w
+}
+
+/// Cuts that give every rank an equal share of the total weight of the particles whose axis
+/// coordinates are `local` with weights `weight` (this rank's owned particles; the sums run
+/// over all ranks). Cut k is the smallest coordinate (to the bisection's resolution) with at
+/// least k W / R of the weight W below it.
+pub fn balanced_cuts(comm: &Comm, local: &[f64], weight: &[f64]) -> Vec<f64> {
+    let mut sorted: Vec<(f64, f64)> = local.iter().copied().zip(weight.iter().copied()).collect();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut prefix = Vec::with_capacity(sorted.len() + 1);
+    prefix.push(0.0);
+    for &(_, w) in &sorted {
+        prefix.push(prefix.last().unwrap() + w);
+    }
+    let lo = comm.min(sorted.first().map_or(f64::INFINITY, |x| x.0));
+    let hi = comm.max(sorted.last().map_or(f64::NEG_INFINITY, |x| x.0));
+    let total = comm.sum(&[*prefix.last().unwrap()])[0];
     let r = comm.size;
-    let target: Vec<u64> = (1..r)
-        .map(|k| ((k as u64 * n) as f64 / r as f64).round() as u64)
-        .collect();
+    let target: Vec<f64> = (1..r).map(|k| k as f64 * total / r as f64).collect();
     let mut bracket: Vec<(f64, f64)> = vec![(lo, hi); r - 1];
     for _ in 0..BISECTIONS {
         let mids: Vec<f64> = bracket.iter().map(|&(a, b)| 0.5 * (a + b)).collect();
-        let below: Vec<u64> = mids
+        let below: Vec<f64> = mids
             .iter()
-            .map(|&c| sorted.partition_point(|&x| x < c) as u64)
+            .map(|&c| prefix[sorted.partition_point(|x| x.0 < c)])
             .collect();
-        let below = comm.sum_u64(&below);
+        let below = comm.sum(&below);
         for k in 0..r - 1 {
             if below[k] >= target[k] {
                 bracket[k].1 = mids[k];

@@ -108,6 +108,11 @@ fn run(comm: Comm) -> Result<()> {
         t.migrant_active_histories - start.migrant_active_histories,
     ]);
     let owned = rs.comm().sum_u64(&[rs.owned() as u64]);
+    let msg_s = t.message_seconds - start.message_seconds;
+    let msg_max = rs.comm().max(msg_s);
+    let msg_min = rs.comm().min(msg_s);
+    let force_s = rs.sim.times.contacts + rs.sim.times.walls;
+    let (force_min, force_max) = (rs.comm().min(force_s), rs.comm().max(force_s));
     let rows = rs.gather_rows();
     if rs.rank() == 0 {
         if rows.len() as u64 != n || owned[0] != n {
@@ -126,6 +131,11 @@ fn run(comm: Comm) -> Result<()> {
             ("bytes_per_step", per_step(totals[0] + totals[1])),
             ("ghost_bytes_per_step", per_step(totals[0])),
             ("migrant_bytes_per_step", per_step(totals[1])),
+            ("message_s_min_max", format!("{msg_min:.4} {msg_max:.4}")),
+            (
+                "force_pass_s_min_max",
+                format!("{force_min:.4} {force_max:.4}"),
+            ),
             ("migrants", totals[2].to_string()),
             ("migrant_active_histories", totals[3].to_string()),
             (

@@ -3,7 +3,7 @@
 //! (rebalance, migration with histories, new ghost layers).
 
 use crate::comm::Comm;
-use crate::decomp::{balanced_cuts, longest_axis, Slabs};
+use crate::decomp::{balanced_cuts, longest_axis, work_weights, Slabs};
 use crate::history::{self, HistoryMap};
 use crate::state::{self, Row};
 use crate::wire::{decode, encode, GhostUpdate, Migrants, Record};
@@ -18,9 +18,9 @@ use std::collections::{HashMap, HashSet};
 pub struct Options {
     /// Axis normal to the cuts (0, 1, 2); `None`: the longest extent of the particles.
     pub axis: Option<usize>,
-    /// Fixed initial cuts (R - 1 values, m); `None`: equal particle counts.
+    /// Fixed initial cuts (R - 1 values, m); `None`: equal work (weighted particle counts).
     pub cuts: Option<Vec<f64>>,
-    /// Move the cuts to equal particle counts at every neighbour-list rebuild.
+    /// Move the cuts to equal work (weighted particle counts) at every neighbour-list rebuild.
     pub rebalance: bool,
 }
 
@@ -37,6 +37,9 @@ pub struct Traffic {
     pub migrant_active_histories: u64,
     /// Redistributions (neighbour-list rebuilds of the whole run).
     pub redistributions: u64,
+    /// Wall time in the step's messages (ghost updates, reductions; waiting for the other
+    /// ranks included), s.
+    pub message_seconds: f64,
 }
 
 /// One rank's state.
@@ -101,11 +104,14 @@ impl RankSim {
             }
             None => {
                 // Every rank holds all particles here: each counts a disjoint share.
-                let share: Vec<f64> = (comm.rank..n)
-                    .step_by(comm.size)
+                let w = work_weights(&full.particles, &full.neighbours);
+                let mine = (comm.rank..n).step_by(comm.size);
+                let x: Vec<f64> = mine
+                    .clone()
                     .map(|i| full.particles.position[i][axis])
                     .collect();
-                balanced_cuts(&comm, &share)
+                let w: Vec<f64> = mine.map(|i| w[i]).collect();
+                balanced_cuts(&comm, &x, &w)
             }
         };
         let slabs = Slabs { axis, cuts };
@@ -158,13 +164,18 @@ impl RankSim {
     pub fn step(&mut self) -> Result<()> {
         let before = self.sim.stats.clone();
         let (work, disp2) = self.sim.kick_drift();
+        let t0 = std::time::Instant::now();
         self.update_ghosts();
-        if self.comm.max(disp2) > self.sim.neighbours.rebuild_displacement2() {
+        let disp2 = self.comm.max(disp2);
+        self.traffic.message_seconds += t0.elapsed().as_secs_f64();
+        if disp2 > self.sim.neighbours.rebuild_displacement2() {
             self.redistribute()?;
         }
         let site = self.sim.force_stage();
         let (ke_t, ke_r, pe, bad, work2) = self.sim.kick_and_energies();
+        let t1 = std::time::Instant::now();
         self.reduce_stats(ke_t, ke_r, pe, work + work2);
+        self.traffic.message_seconds += t1.elapsed().as_secs_f64();
         self.sim.stats.external_work += before.external_work;
         self.sim.step += 1;
         self.sim.time += self.sim.dt;
@@ -172,7 +183,9 @@ impl RankSim {
         let scale = guard.potential_scale;
         let verdict = guard.check(&self.sim, &before, bad, site, scale);
         self.sim.guard = guard;
+        let t2 = std::time::Instant::now();
         let failed = self.comm.max(if verdict.is_err() { 1.0 } else { 0.0 });
+        self.traffic.message_seconds += t2.elapsed().as_secs_f64();
         match verdict {
             Err(e) => bail!("rank {}: {e}", self.comm.rank),
             Ok(()) if failed > 0.0 => bail!("rank {}: another rank failed", self.comm.rank),
@@ -249,15 +262,20 @@ impl RankSim {
     /// layers and lists, carrying every tangential history by particle id.
     fn redistribute(&mut self) -> Result<()> {
         let mut map = history::collect(&self.sim.particles, &self.sim.neighbours, &self.sim.ghost);
+        let weights = self
+            .rebalance
+            .then(|| work_weights(&self.sim.particles, &self.sim.neighbours));
         let ghost = std::mem::take(&mut self.sim.ghost);
         let p = &self.sim.particles;
-        self.sim.particles = select(p, (0..p.len()).filter(|&i| !is_ghost(&ghost, i)));
-        if self.rebalance {
+        let owned: Vec<usize> = (0..p.len()).filter(|&i| !is_ghost(&ghost, i)).collect();
+        if let Some(w) = weights {
             let a = self.slabs.axis;
-            let x: Vec<f64> = self.sim.particles.position.iter().map(|x| x[a]).collect();
-            self.slabs.cuts = balanced_cuts(&self.comm, &x);
+            let x: Vec<f64> = owned.iter().map(|&i| p.position[i][a]).collect();
+            let w: Vec<f64> = owned.iter().map(|&i| w[i]).collect();
+            self.slabs.cuts = balanced_cuts(&self.comm, &x, &w);
             self.slabs.check(self.ghost_width)?;
         }
+        self.sim.particles = select(p, owned.into_iter());
         self.migrate(&mut map);
         self.build_ghosts_and_lists(&map);
         Ok(())
