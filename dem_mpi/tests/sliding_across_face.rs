@@ -43,6 +43,12 @@ fn scene() -> String {
         [U - 0.5 * VN * n[0], -0.5 * VN * n[1], -0.5 * VT],
     );
     assert!(a[0] < 0.0 && b[0] > 0.0, "the pair starts across the cut");
+    let sphere = |x: [f64; 3], v: [f64; 3]| {
+        format!(
+            "[[insert]]\ntype = \"particle\"\nposition = {x:?}\nvelocity = {v:?}\n\
+             diameter = {D}\ndensity = 2615.0\n"
+        )
+    };
     format!(
         r#"
 name = "slide_across"
@@ -55,22 +61,11 @@ law = "spring_dashpot"
 spring_constant = 5.0e5
 restitution = {E}
 friction = {MU}
-[[insert]]
-type = "particle"
-position = [{:e}, {:e}, {:e}]
-velocity = [{:e}, {:e}, {:e}]
-diameter = {D}
-density = 2615.0
-[[insert]]
-type = "particle"
-position = [{:e}, {:e}, {:e}]
-velocity = [{:e}, {:e}, {:e}]
-diameter = {D}
-density = 2615.0
-[output]
+{}{}[output]
 vtk_interval = 0.0
 "#,
-        a[0], a[1], a[2], va[0], va[1], va[2], b[0], b[1], b[2], vb[0], vb[1], vb[2]
+        sphere(a, va),
+        sphere(b, vb)
     )
 }
 
