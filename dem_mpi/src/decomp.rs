@@ -92,9 +92,9 @@ pub fn longest_axis(comm: &Comm, positions: &[[f64; 3]]) -> usize {
 }
 
 /// Work weights of the particles of `p` for the cuts (dimensionless, in units of one
-/// particle's integration): 1 + 0.5 per neighbour-list entry and 2 per touching contact it
-/// takes part in (each pair counted at both ends), so that slabs of equal weight cost about the
-/// same force pass; `nl` is the list of the last build.
+/// particle's integration): 1, plus half the cost of each neighbour-list pair it is in, a pair
+/// costing 0.5 (its distance test) and 2 more when it touches (the contact law), so that slabs
+/// of equal weight cost about the same force pass; `nl` is the list of the last build.
 pub fn work_weights(p: &Particles, nl: &NeighbourList) -> Vec<f64> {
     let mut w = vec![1.0; p.len()];
     if nl.offsets.len() != p.len() + 1 {
@@ -150,4 +150,56 @@ pub fn balanced_cuts(comm: &Comm, local: &[f64], weight: &[f64]) -> Vec<f64> {
         }
     }
     bracket.into_iter().map(|(_, b)| b).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_particle_on_a_cut_belongs_to_the_slab_above() {
+        let s = Slabs {
+            axis: 0,
+            cuts: vec![1.0, 2.0],
+        };
+        assert_eq!(s.owner(0.999), 0);
+        assert_eq!(s.owner(1.0), 1);
+        assert_eq!(s.owner(2.5), 2);
+        assert_eq!(s.bounds(0), (f64::NEG_INFINITY, 1.0));
+        assert_eq!(s.bounds(2), (2.0, f64::INFINITY));
+    }
+
+    #[test]
+    fn an_inner_slab_thinner_than_the_cutoff_is_named_with_the_allowed_range() {
+        let s = Slabs {
+            axis: 1,
+            cuts: vec![0.0, 1.0e-3],
+        };
+        assert!(s.check(1.0e-3).is_ok());
+        let e = s.check(1.5e-3).unwrap_err().to_string();
+        assert!(
+            e.contains("rank 1") && e.contains("axis y") && e.contains(">= the neighbour cutoff")
+        );
+    }
+
+    #[test]
+    fn a_touching_pair_weighs_its_list_entry_and_its_contact_at_both_ends() {
+        let mut p = Particles::default();
+        for (id, x) in [(1, 0.0), (2, 0.9e-3), (3, 5.0e-3)] {
+            p.push(&dem::particles::ParticleInit {
+                id,
+                position: [x, 0.0, 0.0],
+                velocity: [0.0; 3],
+                omega: [0.0; 3],
+                diameter: 1.0e-3,
+                density: 2500.0,
+            });
+        }
+        let mut nl = NeighbourList::new(1.0e-4);
+        nl.rebuild(&mut p, &[], true, false, false);
+        let w = work_weights(&p, &nl);
+        let of = |id: u32| w[p.id.iter().position(|&k| k == id).unwrap()];
+        // 1 + 0.25 (half of the entry's 0.5) + 1 (half of the contact's 2) at each end.
+        assert_eq!((of(1), of(2), of(3)), (2.25, 2.25, 1.0));
+    }
 }
