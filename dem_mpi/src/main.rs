@@ -68,6 +68,12 @@ fn run(comm: Comm) -> Result<()> {
     };
     let n = sim.particles.len() as u64;
     if comm.size == 1 {
+        if let Some(c) = cli.cuts.as_ref().filter(|c| !c.is_empty()) {
+            bail!(
+                "--cuts has {} values; allowed: exactly ranks - 1 = 0",
+                c.len()
+            );
+        }
         let t0 = Instant::now();
         sim.run_steps(steps)?;
         let wall = t0.elapsed().as_secs_f64();
