@@ -1,5 +1,8 @@
-//! A sliding contact whose pair straddles the slab face and whose first particle migrates to
-//! the other rank in the middle of the contact: the tangential history travels with it.
+//! Sliding contacts that cross the slab face x = 0 in their middle: (1) the pair straddles the
+//! face and its first sphere migrates to the rank of the second (the receiving rank already
+//! evaluates the pair on its ghost copy); (2) the pair sits side by side along the face and both
+//! spheres migrate at the same rebuild to a rank that saw them only as ghosts (it keeps no
+//! history between two ghosts): there the tangential history arrives only with the migrants.
 //!
 //! Reference (Walton 1993, as dem/tests/physics_friction.rs for a wall): when Coulomb friction
 //! is active throughout a contact, the tangential impulse is mu times the normal impulse
@@ -23,16 +26,17 @@ const E: f64 = 0.9165;
 /// 15 us: the contact (5 us) ends at about 8 us.
 const STEPS: u64 = 300;
 
-/// The scene: normal in the x-y plane at 60 degrees to x, approach speed VN along it, sliding
-/// speed VT along z; placed so that the first sphere crosses x = 0 at mid-contact and that the
-/// spheres' z offset vanishes there (the normal's tilt by the sliding, +-VT tc / 2 / d = 0.6 %,
-/// then reverses at mid-contact and the normal force's z impulse cancels to first order).
-fn scene() -> String {
+/// The scene: normal in the x-y plane at `theta` (degrees) to x, approach speed VN along it,
+/// sliding speed VT along z; placed so that the first sphere crosses x = 0 at mid-contact and
+/// that the spheres' z offset vanishes there (the normal's tilt by the sliding, +-VT tc / 2 / d
+/// = 0.6 %, then reverses at mid-contact and the normal force's z impulse cancels to first
+/// order).
+fn scene(theta: f64) -> String {
     let gap = 2.0e-6;
     let m = 2615.0 * std::f64::consts::PI / 6.0 * D.powi(3);
     let tc = std::f64::consts::PI / (5.0e5 / (0.5 * m)).sqrt();
     let t_mid = gap / VN + 0.5 * tc;
-    let n = [0.5, 0.75f64.sqrt()];
+    let n = [theta.to_radians().cos(), theta.to_radians().sin()];
     let half = 0.5 * (D + gap);
     let cx = half * n[0] - (U + 0.5 * VN * n[0]) * t_mid + 1.0e-5;
     let dz = 0.5 * VT * t_mid;
@@ -42,7 +46,10 @@ fn scene() -> String {
         [U + 0.5 * VN * n[0], 0.5 * VN * n[1], 0.5 * VT],
         [U - 0.5 * VN * n[0], -0.5 * VN * n[1], -0.5 * VT],
     );
-    assert!(a[0] < 0.0 && b[0] > 0.0, "the pair starts across the cut");
+    assert!(
+        a[0] < 0.0 && a[0] <= b[0],
+        "the first sphere starts below the cut"
+    );
     let sphere = |x: [f64; 3], v: [f64; 3]| {
         format!(
             "[[insert]]\ntype = \"particle\"\nposition = {x:?}\nvelocity = {v:?}\n\
@@ -70,9 +77,20 @@ vtk_interval = 0.0
 }
 
 #[test]
-fn migrating_mid_contact_keeps_the_coulomb_sliding_impulse() {
+fn a_straddling_pair_whose_sphere_migrates_mid_contact_slides_at_the_coulomb_limit() {
+    // 60 degrees: the second sphere starts above the cut, the first crosses at mid-contact.
+    crossing(60.0, 1);
+}
+
+#[test]
+fn a_pair_migrating_together_mid_contact_keeps_its_history_and_the_coulomb_limit() {
+    // 90 degrees: both spheres at the same x, both cross at the same rebuild.
+    crossing(90.0, 2);
+}
+
+fn crossing(theta: f64, migrants: u64) {
     let dir = tempfile::tempdir().unwrap();
-    let text = scene();
+    let text = scene(theta);
     let path = dir.path().join("slide.toml");
     std::fs::write(&path, &text).unwrap();
     let out = dir.path().join("state.bin");
@@ -91,8 +109,8 @@ fn migrating_mid_contact_keeps_the_coulomb_sliding_impulse() {
             out.to_str().unwrap(),
         ],
     );
-    // The first sphere left rank 0 while its contact had a non-zero history.
-    assert_eq!(s["migrants"], "1", "{s:?}");
+    // The spheres left rank 0 while their contact had a non-zero history (sent once).
+    assert_eq!(s["migrants"], migrants.to_string(), "{s:?}");
     assert_eq!(s["migrant_active_histories"], "1", "{s:?}");
     let two = read_state(&out);
     let (_, one) = one_rank(&text, STEPS);
@@ -104,8 +122,9 @@ fn migrating_mid_contact_keeps_the_coulomb_sliding_impulse() {
         // the contact where Coulomb uses |F_n| (~0.2 % extra impulse for e = 0.9165); the normal
         // force's z impulse cancels only to first order (the damped force peaks before
         // mid-contact, by ~3 % of t_c: VT 0.03 t_c / d / mu ~ 0.2 % more); time discretisation.
-        // A history lost at the migration would cost ~6 % (the spring re-growing at k_t VT dt
-        // per step to the limit mu F_n takes ~8 of the 100 steps of the contact).
+        // A history lost at the migration costs more: the spring restarts at zero and grows by
+        // k_t VT dt a step back to the limit mu F_n (dropping the migrants' histories on
+        // purpose gave dv_t 2.6 % low in the side-by-side case, and no bitwise match).
         assert!(
             (dvt - expect).abs() < 0.01 * expect,
             "particle {}: dv_t = {dvt:.6e}, mu (1 + e) v_n / 2 = {expect:.6e}",
