@@ -29,8 +29,11 @@ pub enum OverlapSite {
 pub struct ForceStats {
     /// Elastic energy in all contact springs, J.
     pub elastic_energy: f64,
-    /// Number of particle-particle contacts.
+    /// Number of particle-particle contacts (with a ghost mask: those with an owned particle).
     pub pair_contacts: u64,
+    /// Of those, the contacts between an owned particle and a ghost (0 without ghosts): each is
+    /// counted on both ranks that hold its particles.
+    pub ghost_pair_contacts: u64,
     /// Number of particle-wall contacts.
     pub wall_contacts: u64,
     /// Largest overlap divided by the smaller radius of the pair (or the particle's radius).
@@ -50,6 +53,7 @@ impl ForceStats {
         ForceStats {
             elastic_energy: 0.0,
             pair_contacts: 0,
+            ghost_pair_contacts: 0,
             wall_contacts: 0,
             max_overlap_ratio: 0.0,
             max_overlap_site: OverlapSite::None,
@@ -63,6 +67,7 @@ impl ForceStats {
     fn merge(&mut self, o: ForceStats) {
         self.elastic_energy += o.elastic_energy;
         self.pair_contacts += o.pair_contacts;
+        self.ghost_pair_contacts += o.ghost_pair_contacts;
         self.wall_contacts += o.wall_contacts;
         if o.max_overlap_ratio > self.max_overlap_ratio {
             self.max_overlap_ratio = o.max_overlap_ratio;
@@ -92,8 +97,9 @@ pub struct ContactCoefficients {
 
 /// Evaluates all contact forces and torques into `p.force` / `p.torque` (overwritten).
 /// `ghost` (empty: none) marks copies of particles owned elsewhere (a distributed run): they
-/// get no wall contacts, and the sums count a pair with a ghost as half a pair (its other half
-/// is counted by the rank that owns the ghost) and a pair of two ghosts not at all.
+/// get no wall contacts, the energy sums count a pair with a ghost as half a pair (its other
+/// half is counted by the rank that owns the ghost) and a pair of two ghosts not at all, and
+/// the contact counts leave out pairs of two ghosts.
 pub fn compute_forces<L: ContactLaw>(
     law: L,
     coef: &ContactCoefficients,
@@ -382,6 +388,7 @@ fn pair_chunk<L: ContactLaw>(
             if share > 0.0 {
                 st.elastic_energy += cf.elastic_energy * share;
                 st.pair_contacts += 1;
+                st.ghost_pair_contacts += (share < 1.0) as u64;
                 st.note_overlap(overlap / ri.min(rj), OverlapSite::Pair(i, j));
             }
         }

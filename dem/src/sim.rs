@@ -58,6 +58,10 @@ pub struct StepStats {
     pub elastic: f64,
     /// Particle-particle contacts.
     pub pair_contacts: u64,
+    /// Of those, contacts between an owned particle and a ghost (a distributed run's local
+    /// statistics only, where each is counted on two ranks; 0 otherwise; not in checkpoints).
+    #[serde(skip)]
+    pub ghost_pair_contacts: u64,
     /// Particle-wall contacts.
     pub wall_contacts: u64,
     /// Largest overlap / radius.
@@ -215,6 +219,7 @@ impl Simulation {
     fn finish_stats(&mut self, fs: ForceStats) -> OverlapSite {
         self.stats.elastic = fs.elastic_energy;
         self.stats.pair_contacts = fs.pair_contacts;
+        self.stats.ghost_pair_contacts = fs.ghost_pair_contacts;
         self.stats.wall_contacts = fs.wall_contacts;
         self.stats.max_overlap_ratio = fs.max_overlap_ratio;
         self.stats.wall_force = fs.wall_force;

@@ -13,5 +13,6 @@ pub mod comm;
 pub mod decomp;
 pub mod history;
 pub mod rank;
+pub mod series;
 pub mod state;
 pub mod wire;

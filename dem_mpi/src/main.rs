@@ -6,6 +6,7 @@ use anyhow::{bail, Context, Result};
 use clap::Parser;
 use dem_mpi::comm::Comm;
 use dem_mpi::rank::{Options, RankSim};
+use dem_mpi::series::Series;
 use dem_mpi::state;
 use mpi::traits::*;
 use std::path::PathBuf;
@@ -33,6 +34,10 @@ struct Cli {
     /// Write the final state (ids, positions, velocities, angular velocities) here.
     #[arg(long)]
     state: Option<PathBuf>,
+    /// Write the time series (the `dem` engine's timeseries.csv columns, summed over the
+    /// ranks) here.
+    #[arg(long)]
+    csv: Option<PathBuf>,
 }
 
 fn main() {
@@ -74,8 +79,12 @@ fn run(comm: Comm) -> Result<()> {
                 c.len()
             );
         }
+        let mut series = Series::open(cli.csv.as_deref(), true, &scene, &sim)?;
         let t0 = Instant::now();
-        sim.run_steps(steps)?;
+        for k in 0..steps {
+            sim.step()?;
+            series.after_step(&sim, k + 1 == steps)?;
+        }
         let wall = t0.elapsed().as_secs_f64();
         summary(&[
             ("ranks", "1".into()),
@@ -99,11 +108,13 @@ fn run(comm: Comm) -> Result<()> {
         rebalance: !cli.no_rebalance,
     };
     let mut rs = RankSim::new(sim, comm, &opts)?;
+    let mut series = Series::open(cli.csv.as_deref(), rs.rank() == 0, &scene, &rs.sim)?;
     rs.comm().world.barrier();
     let start = rs.traffic;
     let t0 = Instant::now();
-    for _ in 0..steps {
+    for k in 0..steps {
         rs.step()?;
+        series.after_step(&rs.sim, k + 1 == steps)?;
     }
     let wall = rs.comm().max(t0.elapsed().as_secs_f64());
     let t = rs.traffic;

@@ -202,7 +202,8 @@ impl RankSim {
             ke_r,
             pe,
             s.elastic,
-            s.pair_contacts as f64,
+            // A contact across a face is counted on both of its ranks, with one ghost each.
+            s.pair_contacts as f64 - 0.5 * s.ghost_pair_contacts as f64,
             s.wall_contacts as f64,
             work,
         ];
@@ -217,7 +218,8 @@ impl RankSim {
             kinetic_rotational: g[1],
             potential: g[2],
             elastic: g[3],
-            pair_contacts: g[4] as u64,
+            pair_contacts: g[4].round() as u64,
+            ghost_pair_contacts: 0,
             wall_contacts: g[5] as u64,
             max_overlap_ratio: max_overlap,
             wall_force,

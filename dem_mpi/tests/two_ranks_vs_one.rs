@@ -23,13 +23,30 @@ const SCENE: &str = concat!(
 );
 const STEPS: u64 = 4000;
 
+/// The rows of a time series written by `dem_mpi --csv`.
+fn series(path: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
 fn check(extra: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("state.bin");
     let steps = STEPS.to_string();
+    let (csv1, csv2) = (dir.path().join("one.csv"), dir.path().join("two.csv"));
     let mut args = vec![SCENE, "--steps", &steps, "--state", out.to_str().unwrap()];
+    args.extend_from_slice(&["--csv", csv2.to_str().unwrap()]);
     args.extend_from_slice(extra);
     let s = mpirun_ok(2, &args);
+    let one_rank_csv = std::process::Command::new(env!("CARGO_BIN_EXE_dem_mpi"))
+        .args([SCENE, "--steps", &steps, "--csv", csv1.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(one_rank_csv.status.success());
     let text = std::fs::read_to_string(Path::new(SCENE)).unwrap();
     let (sim, one) = one_rank(&text, STEPS);
     let two = read_state(&out);
@@ -57,6 +74,31 @@ fn check(extra: &[&str]) {
     println!("{extra:?}: max |dx| = {dx:.3e} m (bound {dx_bound:.3e}), max |dv| = {dv:.3e} m/s (bound {dv_bound:.3e})");
     assert!(dv <= dv_bound, "velocity: {dv:e} > {dv_bound:e}");
     assert!(dx <= dx_bound, "position: {dx:e} > {dx_bound:e}");
+    let total_mass: f64 = p.mass.iter().sum();
+    let (a, b) = (series(&csv1), series(&csv2));
+    assert_eq!(a.len(), b.len(), "same rows");
+    // Columns: time, step, ke_translational, ..., pair_contacts (7), wall_contacts (8).
+    for (ra, rb) in a.iter().zip(&b) {
+        assert_eq!(ra[..2], rb[..2], "same time and step");
+        let ke = ra[2];
+        let tol = (2.0 * total_mass * ke).sqrt() * dv_bound + 1e-9 * ke;
+        assert!(
+            (ra[2] - rb[2]).abs() <= tol,
+            "step {}: KE {} vs {}",
+            ra[1],
+            ra[2],
+            rb[2]
+        );
+        for c in [7, 8] {
+            assert!(
+                (ra[c] - rb[c]).abs() <= 1.0,
+                "step {}: column {c}: {} vs {}",
+                ra[1],
+                ra[c],
+                rb[c]
+            );
+        }
+    }
 }
 
 #[test]
