@@ -24,7 +24,7 @@ impl Series {
         let d = scene.simulation.duration;
         let steps = |t: f64| ((t / sim.dt).round() as u64).max(1);
         let every = match scene.output.csv_interval {
-            Some(x) if x == 0.0 => u64::MAX,
+            Some(0.0) => u64::MAX,
             Some(x) => steps(x),
             None => steps(d / 200.0),
         };
@@ -47,7 +47,7 @@ impl Series {
     /// I/O errors.
     pub fn after_step(&mut self, sim: &Simulation, last: bool) -> Result<()> {
         if let Some(w) = self.out.as_mut() {
-            if sim.step % self.every == 0 || last {
+            if sim.step.is_multiple_of(self.every) || last {
                 writeln!(w, "{}", csv_row(sim))?;
             }
             if last {
