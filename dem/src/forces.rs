@@ -29,8 +29,11 @@ pub enum OverlapSite {
 pub struct ForceStats {
     /// Elastic energy in all contact springs, J.
     pub elastic_energy: f64,
-    /// Number of particle-particle contacts.
+    /// Number of particle-particle contacts (with a ghost mask: those with an owned particle).
     pub pair_contacts: u64,
+    /// Of those, the contacts between an owned particle and a ghost (0 without ghosts): each is
+    /// counted on both ranks that hold its particles.
+    pub ghost_pair_contacts: u64,
     /// Number of particle-wall contacts.
     pub wall_contacts: u64,
     /// Largest overlap divided by the smaller radius of the pair (or the particle's radius).
@@ -50,6 +53,7 @@ impl ForceStats {
         ForceStats {
             elastic_energy: 0.0,
             pair_contacts: 0,
+            ghost_pair_contacts: 0,
             wall_contacts: 0,
             max_overlap_ratio: 0.0,
             max_overlap_site: OverlapSite::None,
@@ -63,6 +67,7 @@ impl ForceStats {
     fn merge(&mut self, o: ForceStats) {
         self.elastic_energy += o.elastic_energy;
         self.pair_contacts += o.pair_contacts;
+        self.ghost_pair_contacts += o.ghost_pair_contacts;
         self.wall_contacts += o.wall_contacts;
         if o.max_overlap_ratio > self.max_overlap_ratio {
             self.max_overlap_ratio = o.max_overlap_ratio;
@@ -91,6 +96,10 @@ pub struct ContactCoefficients {
 }
 
 /// Evaluates all contact forces and torques into `p.force` / `p.torque` (overwritten).
+/// `ghost` (empty: none) marks copies of particles owned elsewhere (a distributed run): they
+/// get no wall contacts, the energy sums count a pair with a ghost as half a pair (its other
+/// half is counted by the rank that owns the ghost) and a pair of two ghosts not at all, and
+/// the contact counts leave out pairs of two ghosts.
 pub fn compute_forces<L: ContactLaw>(
     law: L,
     coef: &ContactCoefficients,
@@ -98,6 +107,7 @@ pub fn compute_forces<L: ContactLaw>(
     nl: &mut NeighbourList,
     walls: &[Wall],
     dt: f64,
+    ghost: &[bool],
 ) -> ForceStats {
     let n = p.len();
     let Particles {
@@ -116,6 +126,7 @@ pub fn compute_forces<L: ContactLaw>(
         w: omega,
         r: radius,
         m: mass,
+        ghost,
     };
     let mut stats = ForceStats::empty(walls.len());
     if n == 0 {
@@ -229,6 +240,9 @@ pub fn compute_forces<L: ContactLaw>(
                 let hbase = woff[base] as usize;
                 for (li, (fi, ti)) in f.iter_mut().zip(t.iter_mut()).enumerate() {
                     let i = base + li;
+                    if crate::sim::is_ghost(kin.ghost, i) {
+                        continue;
+                    }
                     for e in woff[i] as usize..woff[i + 1] as usize {
                         let w = wids[e] as usize;
                         let ri = kin.r[i];
@@ -279,6 +293,21 @@ struct Kinematics<'a> {
     w: &'a [Vec3],
     r: &'a [f64],
     m: &'a [f64],
+    /// Ghost mask (empty: every particle owned).
+    ghost: &'a [bool],
+}
+
+impl Kinematics<'_> {
+    /// Share of a pair (i, j) in the sums: 1 for two owned particles, 1/2 with one ghost, 0
+    /// for two ghosts.
+    #[inline(always)]
+    fn share(&self, i: usize, j: usize) -> f64 {
+        if self.ghost.is_empty() {
+            1.0
+        } else {
+            0.5 * ((!self.ghost[i]) as u8 + (!self.ghost[j]) as u8) as f64
+        }
+    }
 }
 
 /// Contacts of the particles [i0, i1); `f`/`t` start at particle `i0` and cover two chunks.
@@ -355,9 +384,13 @@ fn pair_chunk<L: ContactLaw>(
             let c = cross(nrm, cf.tangential);
             ti = add_scaled(ti, c, arm_i);
             t[lj] = add_scaled(t[lj], c, arm_j);
-            st.elastic_energy += cf.elastic_energy;
-            st.pair_contacts += 1;
-            st.note_overlap(overlap / ri.min(rj), OverlapSite::Pair(i, j));
+            let share = k.share(i, j);
+            if share > 0.0 {
+                st.elastic_energy += cf.elastic_energy * share;
+                st.pair_contacts += 1;
+                st.ghost_pair_contacts += (share < 1.0) as u64;
+                st.note_overlap(overlap / ri.min(rj), OverlapSite::Pair(i, j));
+            }
         }
         let li = i - i0;
         f[li] = add(f[li], fi);

@@ -1,0 +1,179 @@
+//! `dem_mpi`: runs a DEM scene (the TOML the `dem` engine reads) on the ranks of an MPI job
+//! (`mpirun -np R dem_mpi SCENE ...`). With one rank it is the `dem` engine itself. Prints a
+//! summary (`key = value` lines) on rank 0 and optionally writes the final state.
+
+use anyhow::{bail, Context, Result};
+use clap::Parser;
+use dem_mpi::comm::Comm;
+use dem_mpi::rank::{Options, RankSim};
+use dem_mpi::series::Series;
+use dem_mpi::state;
+use mpi::traits::*;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Command line of `dem_mpi`.
+#[derive(Parser, Debug)]
+#[command(about = "Runs a DEM scene on MPI ranks (slab decomposition along one axis)")]
+struct Cli {
+    /// The scene (TOML, DEM sections only).
+    scene: PathBuf,
+    /// Steps to run (default: the scene's duration over its time step).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Axis normal to the cuts, x, y or z (default: the longest extent of the particles).
+    #[arg(long)]
+    axis: Option<char>,
+    /// Initial cut positions along the axis, m, comma separated (ranks - 1 values; default:
+    /// equal particle counts).
+    #[arg(long, value_delimiter = ',')]
+    cuts: Option<Vec<f64>>,
+    /// Keep the cuts fixed instead of rebalancing them at every neighbour-list rebuild.
+    #[arg(long)]
+    no_rebalance: bool,
+    /// Write the final state (ids, positions, velocities, angular velocities) here.
+    #[arg(long)]
+    state: Option<PathBuf>,
+    /// Write the time series (the `dem` engine's timeseries.csv columns, summed over the
+    /// ranks) here.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+}
+
+fn main() {
+    let universe = mpi::initialize().expect("MPI initialisation");
+    let comm = Comm::new(universe.world());
+    let rank = comm.rank;
+    if let Err(e) = run(comm) {
+        // Every rank fails together (set-up errors are the same on all ranks; a failed step is
+        // agreed on by all): rank 0 reports, and a rank reports its own failed step.
+        let msg = format!("{e:#}");
+        if rank == 0 || (msg.starts_with("rank ") && !msg.ends_with("another rank failed")) {
+            eprintln!("dem_mpi (rank {rank}): error: {msg}");
+        }
+        drop(universe);
+        std::process::exit(2);
+    }
+}
+
+fn run(comm: Comm) -> Result<()> {
+    let cli = Cli::parse();
+    let scene = dem::Scene::from_file(&cli.scene)
+        .with_context(|| format!("reading scene {}", cli.scene.display()))?;
+    let mut sim = scene.build()?;
+    let steps = cli.steps.unwrap_or(
+        ((scene.simulation.duration / sim.dt) - 1e-9)
+            .ceil()
+            .max(1.0) as u64,
+    );
+    let axis = match cli.axis {
+        None => None,
+        Some(c @ ('x' | 'y' | 'z')) => Some(c as usize - 'x' as usize),
+        Some(c) => bail!("--axis is {c:?}; allowed: x, y or z"),
+    };
+    let n = sim.particles.len() as u64;
+    if comm.size == 1 {
+        if let Some(c) = cli.cuts.as_ref().filter(|c| !c.is_empty()) {
+            bail!(
+                "--cuts has {} values; allowed: exactly ranks - 1 = 0",
+                c.len()
+            );
+        }
+        let mut series = Series::open(cli.csv.as_deref(), true, &scene, &sim)?;
+        let t0 = Instant::now();
+        for k in 0..steps {
+            sim.step()?;
+            series.after_step(&sim, k + 1 == steps)?;
+        }
+        let wall = t0.elapsed().as_secs_f64();
+        summary(&[
+            ("ranks", "1".into()),
+            ("particles", n.to_string()),
+            ("steps", steps.to_string()),
+            ("wall_s", format!("{wall:.4}")),
+            (
+                "particle_steps_per_s",
+                format!("{:.4e}", (n * steps) as f64 / wall),
+            ),
+            ("bytes_per_step", "0".into()),
+        ]);
+        if let Some(path) = &cli.state {
+            state::write(path, &state::rows(&sim.particles, &[]))?;
+        }
+        return Ok(());
+    }
+    let opts = Options {
+        axis,
+        cuts: cli.cuts.clone(),
+        rebalance: !cli.no_rebalance,
+    };
+    let mut rs = RankSim::new(sim, comm, &opts)?;
+    let mut series = Series::open(cli.csv.as_deref(), rs.rank() == 0, &scene, &rs.sim)?;
+    rs.comm().world.barrier();
+    let start = rs.traffic;
+    let t0 = Instant::now();
+    for k in 0..steps {
+        rs.step()?;
+        series.after_step(&rs.sim, k + 1 == steps)?;
+    }
+    let wall = rs.comm().max(t0.elapsed().as_secs_f64());
+    let t = rs.traffic;
+    let totals = rs.comm().sum_u64(&[
+        t.ghost_bytes - start.ghost_bytes,
+        t.migrant_bytes - start.migrant_bytes,
+        t.migrants - start.migrants,
+        t.migrant_active_histories - start.migrant_active_histories,
+    ]);
+    let owned = rs.comm().sum_u64(&[rs.owned() as u64]);
+    let msg_s = t.message_seconds - start.message_seconds;
+    let msg_max = rs.comm().max(msg_s);
+    let msg_min = rs.comm().min(msg_s);
+    let force_s = rs.sim.times.contacts + rs.sim.times.walls;
+    let (force_min, force_max) = (rs.comm().min(force_s), rs.comm().max(force_s));
+    let rows = rs.gather_rows();
+    if rs.rank() == 0 {
+        if rows.len() as u64 != n || owned[0] != n {
+            bail!("{} particles at the end, {n} at the start", rows.len());
+        }
+        let per_step = |b: u64| format!("{:.1}", b as f64 / steps.max(1) as f64);
+        summary(&[
+            ("ranks", rs.comm().size.to_string()),
+            ("particles", n.to_string()),
+            ("steps", steps.to_string()),
+            ("wall_s", format!("{wall:.4}")),
+            (
+                "particle_steps_per_s",
+                format!("{:.4e}", (n * steps) as f64 / wall),
+            ),
+            ("bytes_per_step", per_step(totals[0] + totals[1])),
+            ("ghost_bytes_per_step", per_step(totals[0])),
+            ("migrant_bytes_per_step", per_step(totals[1])),
+            ("message_s_min_max", format!("{msg_min:.4} {msg_max:.4}")),
+            (
+                "force_pass_s_min_max",
+                format!("{force_min:.4} {force_max:.4}"),
+            ),
+            ("migrants", totals[2].to_string()),
+            ("migrant_active_histories", totals[3].to_string()),
+            (
+                "redistributions",
+                (t.redistributions - start.redistributions).to_string(),
+            ),
+            (
+                "axis",
+                dem_mpi::decomp::axis_name(rs.slabs.axis).to_string(),
+            ),
+            ("cuts", format!("{:?}", rs.slabs.cuts)),
+        ]);
+        if let Some(path) = &cli.state {
+            state::write(path, &rows)?;
+        }
+    }
+    Ok(())
+}
+
+fn summary(items: &[(&str, String)]) {
+    for (k, v) in items {
+        println!("{k} = {v}");
+    }
+}
