@@ -94,9 +94,8 @@ pub fn run<L: Link>(
     let scene_path = opts.scene;
     let out = opts.out;
     // the text with its bases merged in: what a checkpoint records and a resume compares
-    let scene_text = scene::base::merged_text(scene_path)
+    let (whole, scene_text) = scene::Scene::from_file_with_text(scene_path)
         .with_context(|| format!("reading {}", scene_path.display()))?;
-    let whole = scene::Scene::from_file(scene_path)?;
     let scene = whole.dem()?;
     let gas = whole.fluid.as_ref().context(
         "the scene has no [fluid] section: it is a DEM-only scene, run it without --couple",

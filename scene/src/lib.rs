@@ -77,17 +77,32 @@ impl Scene {
     /// # Errors
     /// As [`Scene::from_str`] and [`base::merged_text`].
     pub fn from_file(path: &Path) -> Result<Scene> {
+        Ok(Scene::from_file_with_text(path)?.0)
+    }
+
+    /// As [`Scene::from_file`], with the merged text it read (what a checkpoint records and a
+    /// resumed run compares), so a caller that needs both reads the files once.
+    ///
+    /// # Errors
+    /// As [`Scene::from_file`].
+    pub fn from_file_with_text(path: &Path) -> Result<(Scene, String)> {
         let text = base::merged_text(path)?;
-        let mut s = Scene::from_str(&text, &path.display().to_string())?;
+        let origin = path.display().to_string();
+        let mut s = Scene::from_str(&text, &origin)?;
         let folder = path.parent().unwrap_or(Path::new("."));
         if let Some(d) = &mut s.dem {
             d.resolve_paths(folder);
         }
         if let Some(st) = &mut s.start {
-            let (own, _) = base::merged_table(path)?;
+            let own: toml::Table =
+                text.parse()
+                    .map_err(|e: toml::de::Error| SceneError::Parse {
+                        path: origin.clone(),
+                        message: e.to_string(),
+                    })?;
             start::resolve_and_check(st, folder, &own)?;
         }
-        Ok(s)
+        Ok((s, text))
     }
 
     /// Parses and validates scene text; `origin` names it in messages.
