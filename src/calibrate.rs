@@ -16,7 +16,7 @@
 //! target/runs/NAME_LAW_VALUE.
 
 mod detect;
-mod runs;
+pub mod runs;
 
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};

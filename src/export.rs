@@ -1,6 +1,6 @@
 //! `jetbed export ...`: a run's records in portable formats.
 
-mod pressure;
+pub mod pressure;
 
 use anyhow::Result;
 use clap::Subcommand;

@@ -5,6 +5,7 @@ mod bench;
 mod calibrate;
 mod couple;
 mod export;
+mod ladder;
 mod memory;
 mod progress;
 mod report;
@@ -57,6 +58,14 @@ enum Command {
     /// run per value (resumable, reused), U_mf per run, a least-squares line, the calibrated
     /// value beside the paper's, its scene part and figure (target/runs/NAME_cal_LAW/).
     Calibrate(calibrate::CalibrateArgs),
+    /// The study's runs: `jetbed study ladder SCENE --vary KEY=v1,v2,...` runs each variant
+    /// (resumable, reused) and writes its errors against the reference beside its cost
+    /// (ladder.csv, ladder.png).
+    Study {
+        /// Which study command.
+        #[command(subcommand)]
+        what: ladder::StudyCommand,
+    },
     /// The scene's beads as a settled packed bed in its walls (made once, cached under
     /// target/beds/<key>.bin; docs/packing.md).
     Bed {
@@ -209,6 +218,7 @@ fn main() -> Result<()> {
         }
         Command::Couple(a) => couple::main(&a),
         Command::Calibrate(a) => calibrate::run(&a),
+        Command::Study { what } => ladder::run(what),
         Command::Bed {
             scene,
             out,

@@ -7,6 +7,8 @@
 pub mod bed_weight;
 pub mod calibration;
 pub mod front;
+pub mod ladder;
+pub mod ladder_figure;
 pub mod overview;
 pub mod plot;
 pub mod pressure;

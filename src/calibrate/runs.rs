@@ -83,11 +83,28 @@ pub fn ensure_run(base: &BaseScene, a: &CalibrateArgs, cal_dir: &Path, p: f64) -
     let name = run_name(&base.name, a.law, p)?;
     let text = run_scene_text(base, a.law, p, &name)?;
     let scene_path = cal_dir.join("scenes").join(format!("{name}.toml"));
-    let dir = PathBuf::from("target/runs").join(&name);
-    let same_scene = std::fs::read_to_string(&scene_path).is_ok_and(|old| old == text);
+    ensure_scene_run(&name, &text, &scene_path, a.fluid, a.threads)
+        .with_context(|| format!("the calibration run {name}"))
+}
+
+/// Makes sure the run NAME of the scene `text` (written to `scene_path`) is finished in
+/// target/runs/NAME: a finished run of the same scene text is reused (nothing runs), an
+/// interrupted one is resumed by the launcher, one whose scene text changed is started over.
+///
+/// # Errors
+/// An unwritable scene, a failed run (the launcher's message).
+pub fn ensure_scene_run(
+    name: &str,
+    text: &str,
+    scene_path: &Path,
+    fluid: scene::FluidSide,
+    threads: Option<usize>,
+) -> Result<Run> {
+    let dir = PathBuf::from("target/runs").join(name);
+    let same_scene = std::fs::read_to_string(scene_path).is_ok_and(|old| old == text);
     let run = Run {
         dir: dir.clone(),
-        scene: scene_path.clone(),
+        scene: scene_path.to_path_buf(),
     };
     if same_scene && dir.join("summary.txt").is_file() {
         println!("== {name}: finished run reused ({})", dir.display());
@@ -100,16 +117,16 @@ pub fn ensure_run(base: &BaseScene, a: &CalibrateArgs, cal_dir: &Path, p: f64) -
             dir.display()
         );
     }
-    crate::report::files::write_one(&scene_path, &text)?;
+    crate::report::files::write_one(scene_path, text)?;
     let args = CoupleArgs {
-        scene: scene_path,
-        fluid: a.fluid,
+        scene: scene_path.to_path_buf(),
+        fluid,
         np: 1,
-        threads: a.threads,
+        threads,
         steps: None,
         force,
     };
-    couple::run(&args).with_context(|| format!("the calibration run {name}"))?;
+    couple::run(&args)?;
     Ok(run)
 }
 

@@ -35,6 +35,25 @@ pub struct PressureExportArgs {
 
 /// Writes the record and prints `samples`, `freeboard_correction_pa` and `outputs`.
 pub fn run(a: &PressureExportArgs) -> Result<()> {
+    let (csv, samples, correction) = record_csv(a)?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| a.run_dir.join("pressure.csv"));
+    write_staged(&out, &csv)?;
+    println!("samples: {samples}");
+    println!("freeboard_correction_pa: {correction}");
+    println!("outputs: {}", out.display());
+    Ok(())
+}
+
+/// The record's CSV text (`t,dp`), its sample count and the freeboard correction added (Pa);
+/// nothing is written.
+///
+/// # Errors
+/// An unreadable scene or monitor, an exit tap below the outlet, a record that cannot be
+/// sampled at `a.fs`.
+pub fn record_csv(a: &PressureExportArgs) -> Result<(String, usize, f64)> {
     let gas = scene::FluidCase::from_file(&a.scene)
         .with_context(|| format!("the [fluid] section of {}", a.scene.display()))?;
     let outlet_height = gas.grid.origin[1] + gas.domain_length()[1];
@@ -75,15 +94,7 @@ pub fn run(a: &PressureExportArgs) -> Result<()> {
     for (t, v) in &samples {
         writeln!(csv, "{t:?},{v:?}").expect("writing to a String");
     }
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| a.run_dir.join("pressure.csv"));
-    write_staged(&out, &csv)?;
-    println!("samples: {}", samples.len());
-    println!("freeboard_correction_pa: {correction}");
-    println!("outputs: {}", out.display());
-    Ok(())
+    Ok((csv, samples.len(), correction))
 }
 
 fn write_staged(out: &Path, text: &str) -> Result<()> {

@@ -10,6 +10,7 @@ mod report_pressure;
 mod report_study;
 mod run;
 mod same_case;
+mod study_ladder;
 
 /// The repository's root folder.
 fn root() -> std::path::PathBuf {

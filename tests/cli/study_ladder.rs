@@ -1,0 +1,229 @@
+//! `jetbed study ladder` on the 400-bead column (scenes/validation/ladder_tiny.toml, 0.03 s
+//! per run): a bad `--vary` is refused naming the key and its range before anything runs; each
+//! row of ladder.csv holds the metric that the report pipeline (`jetbed export pressure`, then
+//! `jetbed report pressure`) computes from the same run folder, the bed height of the final
+//! checkpoint, and the cost that the run's `dem/coupling.csv` gives; rel_error and cost_ratio
+//! follow from them; the reference's rows have rel_error 0 and cost_ratio 1; the second seed
+//! differs from the first; a second call reuses every run.
+
+use super::root;
+use std::collections::HashMap;
+use std::path::Path;
+use std::process::{Command, Output};
+
+const SCENE: &str = "scenes/validation/ladder_tiny.toml";
+const FS: &str = "1000";
+const RUNS: [&str; 3] = ["val_ladder_ks1", "val_ladder_ks0p5", "val_ladder_ks1_seed2"];
+
+fn ladder(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_jetbed"))
+        .args(["study", "ladder", SCENE])
+        .args(args)
+        .current_dir(root())
+        .output()
+        .unwrap()
+}
+
+fn jetbed(args: &[&str]) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_jetbed"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout).unwrap()
+}
+
+/// `name: value` of a report's printed lines.
+fn printed(text: &str, name: &str) -> f64 {
+    let line = text
+        .lines()
+        .find_map(|l| l.strip_prefix(&format!("{name}: ")))
+        .unwrap_or_else(|| panic!("no {name} in {text}"));
+    line.trim().parse().unwrap()
+}
+
+/// ladder.csv as (variant, metric) -> the six numbers after them.
+fn read_ladder(path: &Path) -> HashMap<(String, String), [f64; 6]> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("variant,metric,reference,value,rel_error,wall_s,cost_per_sim_s,cost_ratio")
+    );
+    lines
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            assert_eq!(c.len(), 8, "{l}");
+            let n: Vec<f64> = c[2..].iter().map(|x| x.parse().unwrap()).collect();
+            ((c[0].into(), c[1].into()), n.try_into().unwrap())
+        })
+        .collect()
+}
+
+/// (wall, simulated) time of a run from its coupling.csv, summed here independently.
+fn cost(run: &Path) -> (f64, f64) {
+    let text = std::fs::read_to_string(run.join("dem/coupling.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let (mut wall, mut sim) = (0.0, 0.0);
+    for l in lines {
+        let c: Vec<f64> = l.split(',').map(|x| x.parse().unwrap_or(0.0)).collect();
+        wall += ["dem_s", "interp_s", "exchange_s", "wait_s"]
+            .iter()
+            .map(|n| c[at(n)])
+            .sum::<f64>();
+        sim += c[at("dt_f")];
+    }
+    (wall, sim)
+}
+
+fn close(a: f64, b: f64, rel: f64) -> bool {
+    (a - b).abs() <= rel * a.abs().max(b.abs())
+}
+
+#[test]
+fn the_ladder_reports_the_pipeline_metrics_and_costs_and_reuses_its_runs() {
+    let out = root().join("target/cli_ladder");
+    let _ = std::fs::remove_dir_all(&out);
+    for r in RUNS {
+        let _ = std::fs::remove_dir_all(root().join("target/runs").join(r));
+    }
+    let common = [
+        "--end-time",
+        "0.03",
+        "--fs",
+        FS,
+        "--out",
+        "target/cli_ladder",
+    ];
+
+    // refused before anything runs: a value outside the scene crate's range, an unknown key
+    let bad = ladder(&[&["--vary", "spring_softening=1,1.5"][..], &common].concat());
+    let e = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success());
+    assert!(
+        e.contains("fidelity.spring_softening") && e.contains("(0, 1]"),
+        "{e}"
+    );
+    let bad = ladder(&[&["--vary", "dx=0.001,0.002"][..], &common].concat());
+    let e = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        e.contains("--vary dx") && e.contains("coarse_grain, spring_softening, dt_over_tau"),
+        "{e}"
+    );
+    assert!(
+        !root().join("target/runs").join(RUNS[0]).exists(),
+        "a refused ladder started a run"
+    );
+
+    let args = [
+        &["--vary", "spring_softening=1,0.5", "--seeds", "2"][..],
+        &common,
+    ]
+    .concat();
+    let first = ladder(&args);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let csv = out.join("ladder.csv");
+    let rows = read_ladder(&csv);
+    let csv_text = std::fs::read_to_string(&csv).unwrap();
+    let png = std::fs::read(out.join("ladder.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+
+    let (ref_wall, ref_sim) = cost(&root().join("target/runs").join(RUNS[0]));
+    for (run, variant) in RUNS.iter().zip(["ks1", "ks0p5", "ks1_seed2"]) {
+        let dir = root().join("target/runs").join(run);
+        let scene = out.join("scenes").join(format!("{run}.toml"));
+        let rec = out.join(format!("check_{variant}.csv"));
+        jetbed(&[
+            "export",
+            "pressure",
+            dir.to_str().unwrap(),
+            "--scene",
+            scene.to_str().unwrap(),
+            "--fs",
+            FS,
+            "--out",
+            rec.to_str().unwrap(),
+        ]);
+        // the ladder's default segment is the whole record: n samples / fs
+        let n = std::fs::read_to_string(&rec).unwrap().lines().count() - 1;
+        let seg = format!("{:?}", n as f64 / 1000.0);
+        let rep = jetbed(&[
+            "report",
+            "pressure",
+            rec.to_str().unwrap(),
+            "--fs",
+            FS,
+            "--segment",
+            &seg,
+        ]);
+        let cp = dem::checkpoint::load(&dir.join("dem/checkpoint.bin")).unwrap();
+        let y = &cp.sim.particles.position;
+        let height = 2.0 * y.iter().map(|p| p[1]).sum::<f64>() / y.len() as f64;
+        let (wall, sim) = cost(&dir);
+        for (metric, want) in [
+            ("dp_mean", printed(&rep, "dp_mean")),
+            ("dp_std", printed(&rep, "dp_std")),
+            ("f_bub", printed(&rep, "f_bub")),
+            ("bed_height", height),
+        ] {
+            let r = rows[&(variant.to_string(), metric.to_string())];
+            let reference = rows[&("ks1".to_string(), metric.to_string())][1];
+            // same records, same code path for the pressure; the height summed in another
+            // order: rounding only
+            assert!(
+                close(r[1], want, 1e-12),
+                "{variant} {metric}: {} against {want}",
+                r[1]
+            );
+            assert_eq!(r[0], reference, "{variant} {metric}: reference column");
+            assert!(
+                close(r[2], (r[1] - r[0]).abs() / r[0].abs(), 1e-12),
+                "{variant} {metric} rel_error"
+            );
+            // the times summed in the same order from the same file: rounding only
+            assert!(
+                close(r[3], wall, 1e-12) && close(r[4], wall / sim, 1e-12),
+                "{variant} cost"
+            );
+            assert!(
+                close(r[5], (wall / sim) / (ref_wall / ref_sim), 1e-12),
+                "{variant} cost_ratio"
+            );
+            if variant == "ks1" {
+                assert_eq!((r[2], r[5]), (0.0, 1.0), "the reference's own row");
+            }
+        }
+    }
+    // another seed is another random fill: the noise floor is not zero
+    assert!(rows[&("ks1_seed2".into(), "bed_height".into())][2] > 0.0);
+
+    let modified = |r: &str| {
+        std::fs::metadata(root().join("target/runs").join(r).join("dem/coupling.csv"))
+            .unwrap()
+            .modified()
+            .unwrap()
+    };
+    let before: Vec<_> = RUNS.iter().map(|r| modified(r)).collect();
+    let again = ladder(&args);
+    let text = String::from_utf8_lossy(&again.stdout);
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    assert_eq!(text.matches("finished run reused").count(), 3, "{text}");
+    let after: Vec<_> = RUNS.iter().map(|r| modified(r)).collect();
+    assert_eq!(before, after, "a reused run was run again");
+    assert_eq!(std::fs::read_to_string(&csv).unwrap(), csv_text);
+}
