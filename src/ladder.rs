@@ -224,7 +224,7 @@ fn write_outputs(
     let mut text = format!("ladder of {} against {reference}\n", a.scene.display());
     for c in costs {
         text.push_str(&format!(
-            "  {:<24} wall {:>10.1} s  simulated {:.5} s  cost {:.4e} s/s  worst error (DP mean, f_bub, P_j, Fr) {:.4}\n",
+            "  {:<24} wall {:>10.1} s  simulated {:.5} s  cost {:.4e} s/s  worst error (DP mean, f_bub, P_j, Fr) {:.4e}\n",
             c.variant,
             c.wall_s,
             c.sim_s,
@@ -236,7 +236,7 @@ fn write_outputs(
         text.push_str("  noise floor: not measured (run with --seeds 2)\n");
     } else {
         for (m, e) in &noise {
-            text.push_str(&format!("  noise floor {m:<22} {e:.4}\n"));
+            text.push_str(&format!("  noise floor {m:<22} {e:.4e}\n"));
         }
     }
     let mut staged = Staged::default();

@@ -80,6 +80,7 @@ fn pressure_of(
         out: None,
     };
     let (csv, _, _) = record_csv(&args)?;
+    std::fs::create_dir_all(keep).with_context(|| format!("creating {}", keep.display()))?;
     let file = keep.join("pressure.csv");
     crate::report::files::write_one(&file, &csv)?;
     let record = pressure::read_record(&file, Some(p.fs))?;

@@ -13,7 +13,7 @@ use std::process::{Command, Output};
 
 const SCENE: &str = "scenes/validation/ladder_tiny.toml";
 const FS: &str = "1000";
-const RUNS: [&str; 3] = ["val_ladder_ks1", "val_ladder_ks0p5", "val_ladder_ks1_seed2"];
+const RUNS: [&str; 3] = ["val_ladder_cg1", "val_ladder_cg2", "val_ladder_cg1_seed2"];
 
 fn ladder(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_jetbed"))
@@ -122,11 +122,7 @@ fn the_ladder_reports_the_pipeline_metrics_and_costs_and_reuses_its_runs() {
         "a refused ladder started a run"
     );
 
-    let args = [
-        &["--vary", "spring_softening=1,0.5", "--seeds", "2"][..],
-        &common,
-    ]
-    .concat();
+    let args = [&["--vary", "coarse_grain=1,2", "--seeds", "2"][..], &common].concat();
     let first = ladder(&args);
     assert!(
         first.status.success(),
@@ -140,7 +136,7 @@ fn the_ladder_reports_the_pipeline_metrics_and_costs_and_reuses_its_runs() {
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
 
     let (ref_wall, ref_sim) = cost(&root().join("target/runs").join(RUNS[0]));
-    for (run, variant) in RUNS.iter().zip(["ks1", "ks0p5", "ks1_seed2"]) {
+    for (run, variant) in RUNS.iter().zip(["cg1", "cg2", "cg1_seed2"]) {
         let dir = root().join("target/runs").join(run);
         let scene = out.join("scenes").join(format!("{run}.toml"));
         let rec = out.join(format!("check_{variant}.csv"));
@@ -178,7 +174,7 @@ fn the_ladder_reports_the_pipeline_metrics_and_costs_and_reuses_its_runs() {
             ("bed_height", height),
         ] {
             let r = rows[&(variant.to_string(), metric.to_string())];
-            let reference = rows[&("ks1".to_string(), metric.to_string())][1];
+            let reference = rows[&("cg1".to_string(), metric.to_string())][1];
             // same records, same code path for the pressure; the height summed in another
             // order: rounding only
             assert!(
@@ -200,13 +196,13 @@ fn the_ladder_reports_the_pipeline_metrics_and_costs_and_reuses_its_runs() {
                 close(r[5], (wall / sim) / (ref_wall / ref_sim), 1e-12),
                 "{variant} cost_ratio"
             );
-            if variant == "ks1" {
+            if variant == "cg1" {
                 assert_eq!((r[2], r[5]), (0.0, 1.0), "the reference's own row");
             }
         }
     }
     // another seed is another random fill: the noise floor is not zero
-    assert!(rows[&("ks1_seed2".into(), "bed_height".into())][2] > 0.0);
+    assert!(rows[&("cg1_seed2".into(), "bed_height".into())][2] > 0.0);
 
     let modified = |r: &str| {
         std::fs::metadata(root().join("target/runs").join(r).join("dem/coupling.csv"))
