@@ -17,11 +17,10 @@ pub struct Knob {
     pub tag: &'static str,
 }
 
-/// The keys available: the `[fidelity]` factors and the DEM step as a fraction of the collision
-/// time. The fluid cell size and the coupling interval (one exchange per fluid step) are not
-/// knobs: changing `fluid.grid.dx` alone would leave the cell counts, the jets' ducts and the
-/// tap cells inconsistent.
-pub const KNOBS: [Knob; 3] = [
+/// The keys available: the `[fidelity]` factors, the DEM step as a fraction of the collision
+/// time, and the fluid cell size `dx` (m; the grid rebuilt over the same domain, see
+/// [`set_dx`]). The coupling interval (one exchange per fluid step) is not a knob.
+pub const KNOBS: [Knob; 4] = [
     Knob {
         name: "coarse_grain",
         path: ["fidelity", "coarse_grain"],
@@ -36,6 +35,11 @@ pub const KNOBS: [Knob; 3] = [
         name: "dt_over_tau",
         path: ["simulation", "dt_over_tau"],
         tag: "dt",
+    },
+    Knob {
+        name: "dx",
+        path: ["fluid", "grid.dx"],
+        tag: "dx",
     },
 ];
 
@@ -66,7 +70,7 @@ pub fn parse_vary(arg: &str) -> Result<Vary> {
         .find(|k| k.name == key || format!("{}.{}", k.path[0], k.path[1]) == key)
     else {
         bail!(
-            "--vary {key}: not a ladder key; allowed: {} (the fluid cell size and the coupling interval are not keys yet)",
+            "--vary {key}: not a ladder key; allowed: {} (the coupling interval is not a key yet)",
             names()
         );
     };
@@ -181,6 +185,10 @@ pub fn scene_text(
         }
     }
     for (knob, v) in &variant.values {
+        if knob.name == "dx" {
+            set_dx(&mut t, *v)?;
+            continue;
+        }
         let section = t
             .entry(knob.path[0])
             .or_insert_with(|| toml::Value::Table(toml::Table::new()))
@@ -205,6 +213,51 @@ pub fn scene_text(
     scene::Scene::from_str(&text, name)
         .with_context(|| format!("--vary {knobs} (variant {}) is refused", variant.name))?;
     Ok(text)
+}
+
+/// Sets the fluid cell size to `dx` (m) over the same domain: every domain length must hold a
+/// whole number of the new cells (within 1e-6 of a cell), so the domain, the walls and the bed
+/// centre stay where they are; the cell counts follow. The jets (diameter, elevations, depth,
+/// duct edge) keep their physical sizes and the scene crate snaps them to the new cells (a jet
+/// narrower than one cell gets one cell: `fluid.jets` window of max(1, round(sqrt(pi/4) D_j /
+/// dx)) cells); the tap keeps its elevation.
+///
+/// # Errors
+/// No `[fluid.grid]`, a non-positive dx, a dx that does not divide the domain lengths (naming
+/// them).
+pub fn set_dx(t: &mut toml::Table, dx: f64) -> Result<()> {
+    let grid = t
+        .get_mut("fluid")
+        .and_then(|f| f.get_mut("grid"))
+        .and_then(toml::Value::as_table_mut)
+        .context("--vary dx: the scene has no [fluid.grid]")?;
+    if !(dx > 0.0) {
+        bail!("--vary dx = {dx}: allowed > 0 (m)");
+    }
+    let old = grid
+        .get("dx")
+        .and_then(toml::Value::as_float)
+        .context("--vary dx: fluid.grid.dx is not a number")?;
+    let cells: Vec<i64> = grid
+        .get("cells")
+        .and_then(toml::Value::as_array)
+        .map(|a| a.iter().filter_map(toml::Value::as_integer).collect())
+        .filter(|c: &Vec<i64>| c.len() == 3)
+        .context("--vary dx: fluid.grid.cells is not three integers")?;
+    let lengths: Vec<f64> = cells.iter().map(|&n| n as f64 * old).collect();
+    let mut new = vec![];
+    for (a, l) in lengths.iter().enumerate() {
+        let n = l / dx;
+        if (n - n.round()).abs() > 1e-6 || n.round() < 1.0 {
+            bail!(
+                "--vary dx = {dx}: allowed a cell size dividing the domain lengths {lengths:?} m (fluid.grid.cells x dx), so that the domain, walls and bed centre stay; axis {a} would hold {n:.4} cells"
+            );
+        }
+        new.push(toml::Value::Integer(n.round() as i64));
+    }
+    grid.insert("dx".into(), toml::Value::Float(dx));
+    grid.insert("cells".into(), toml::Value::Array(new));
+    Ok(())
 }
 
 /// Adds `offset` to the seed of every `random` insertion block.
@@ -241,11 +294,37 @@ mod tests {
             parse_vary("simulation.dt_over_tau=0.05").unwrap().knob.name,
             "dt_over_tau"
         );
-        let e = parse_vary("dx=1").unwrap_err().to_string();
-        assert!(e.contains("--vary dx") && e.contains("coarse_grain"), "{e}");
+        let e = parse_vary("grid=1").unwrap_err().to_string();
+        assert!(
+            e.contains("--vary grid") && e.contains("coarse_grain"),
+            "{e}"
+        );
         let e = parse_vary("coarse_grain=1,x").unwrap_err().to_string();
         assert!(e.contains("`x` is not a finite number"), "{e}");
         assert!(parse_vary("coarse_grain=1,1").is_err());
+    }
+
+    #[test]
+    fn dx_rebuilds_the_grid_over_the_same_domain_or_is_refused() {
+        let mut t: toml::Table = "[fluid.grid]\ndx = 0.0025\ncells = [8, 40, 4]\n"
+            .parse()
+            .unwrap();
+        set_dx(&mut t, 0.005).unwrap();
+        let g = &t["fluid"]["grid"];
+        assert_eq!(g["dx"].as_float(), Some(0.005));
+        let cells: Vec<i64> = g["cells"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c.as_integer().unwrap())
+            .collect();
+        assert_eq!(cells, [4, 20, 2]);
+        // 0.02 m / 0.003 m = 6.67 cells
+        let e = set_dx(&mut t, 0.003).unwrap_err().to_string();
+        assert!(
+            e.contains("--vary dx = 0.003") && e.contains("dividing"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -111,10 +111,10 @@ fn the_ladder_reports_the_pipeline_metrics_and_costs_and_reuses_its_runs() {
         e.contains("fidelity.spring_softening") && e.contains("(0, 1]"),
         "{e}"
     );
-    let bad = ladder(&[&["--vary", "dx=0.001,0.002"][..], &common].concat());
+    let bad = ladder(&[&["--vary", "grid=0.001,0.002"][..], &common].concat());
     let e = String::from_utf8_lossy(&bad.stderr);
     assert!(
-        e.contains("--vary dx") && e.contains("coarse_grain, spring_softening, dt_over_tau"),
+        e.contains("--vary grid") && e.contains("coarse_grain, spring_softening, dt_over_tau, dx"),
         "{e}"
     );
     assert!(
