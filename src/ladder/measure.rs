@@ -40,7 +40,9 @@ pub fn measure(
     push("dp_mean", stats.dp_mean);
     push("dp_std", stats.dp_std);
     push("f_bub", stats.f_bub);
-    if run_dir.join(crate::report::front::RUN_RECORD).is_file() {
+    if let Some(why) = front_unmeasurable(run_dir, scene)? {
+        eprintln!("note: {variant}: no front-face metrics: {why}");
+    } else {
         let map = crate::report::front::compute(run_dir, scene, 2.0)
             .with_context(|| format!("the front-face metrics of {}", run_dir.display()))?;
         let m = |x: metrics::front::Penetration| x.value().unwrap_or(f64::NAN);
@@ -63,6 +65,22 @@ pub fn measure(
         wall_s,
         sim_s,
     })
+}
+
+/// Why the run's front-face metrics cannot be measured (None: they can): no record, or a bed
+/// whose window grid (W x W from the distributor) does not reach the penetration line y = 8 cm.
+fn front_unmeasurable(run_dir: &Path, scene: &Path) -> Result<Option<String>> {
+    if !run_dir.join(crate::report::front::RUN_RECORD).is_file() {
+        return Ok(Some(format!(
+            "the run wrote no {}",
+            crate::report::front::RUN_RECORD
+        )));
+    }
+    let (width, dp) = crate::report::front::scene_geometry(scene)?;
+    Ok(metrics::front::FroudeSettings::study(width, dp)
+        .validate()
+        .err()
+        .map(|e| format!("the study's windows on a bed {width} m wide: {e}")))
 }
 
 /// The `jetbed report pressure` statistics of the run's exported `t,dp` record.
