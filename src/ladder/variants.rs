@@ -231,7 +231,7 @@ pub fn set_dx(t: &mut toml::Table, dx: f64) -> Result<()> {
         .and_then(|f| f.get_mut("grid"))
         .and_then(toml::Value::as_table_mut)
         .context("--vary dx: the scene has no [fluid.grid]")?;
-    if !(dx > 0.0) {
+    if dx.is_nan() || dx <= 0.0 {
         bail!("--vary dx = {dx}: allowed > 0 (m)");
     }
     let old = grid
