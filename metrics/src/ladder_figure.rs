@@ -89,6 +89,8 @@ pub fn draw_ladder(path: &Path, fig: &LadderFigure) -> Result<(), PlotError> {
         .configure_mesh()
         .x_desc("cost: wall seconds per simulated second")
         .y_desc("relative error against the reference")
+        .x_label_formatter(&|x| format!("{x:.1e}"))
+        .y_label_formatter(&|y| format!("{y:.0e}"))
         .label_style((FONT_FAMILY, 14))
         .draw()
         .map_err(&err)?;
@@ -97,11 +99,16 @@ pub fn draw_ladder(path: &Path, fig: &LadderFigure) -> Result<(), PlotError> {
         chart
             .draw_series(LineSeries::new(
                 [(c, y_lo), (c, y_hi)],
-                RGBColor(150, 150, 150).stroke_width(1),
+                RGBColor(110, 110, 110).stroke_width(3),
             ))
             .map_err(&err)?
             .label(format!("reference {} cost", fig.reference))
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RGBColor(150, 150, 150)));
+            .legend(|(x, y)| {
+                PathElement::new(
+                    [(x, y), (x + 20, y)],
+                    RGBColor(110, 110, 110).stroke_width(3),
+                )
+            });
     }
     for (k, m) in metrics.iter().enumerate() {
         let c = colour(k);
