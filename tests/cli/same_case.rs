@@ -2,7 +2,8 @@
 //! jets, the native solver's jet inflow windows, bed and tap position against what
 //! openfoam_case/generate_case.py writes into the OpenFOAM case (topoSetDict's jet and tap
 //! boxes, case.json's bed). Run at dx = 3.42 mm (twice the paper's spacing: a native build of
-//! ~0.9M cells, an OpenFOAM case with the 2-cell margins its mesh needs).
+//! ~0.9M cells, an OpenFOAM case with the 2-cell margins its mesh needs), or at the scene's own
+//! finer dx where its grid is small already (the mini jet bed, too narrow for 3.42 mm cells).
 //! Tolerances: windows and tap 1e-10 m (the case files print 12 significant digits of values
 //! below 0.7 m); the native tap box centre x and the bed's depth at the mid-plane 0.05 dx (the
 //! cut-cell volume fraction of the column at the ellipse's vertex, where the wall is flat to
@@ -18,6 +19,8 @@ use std::path::PathBuf;
 use std::process::Command;
 
 const DX: f64 = 0.00342;
+/// Scenes with at most this many cells, of at most DX, are built at their own dx.
+const SMALL_GRID: usize = 1_000_000;
 
 fn jet_scenes() -> Vec<PathBuf> {
     let all = scene::files_under(&root().join("scenes")).unwrap();
@@ -56,8 +59,11 @@ fn native_and_openfoam_cases_agree_for_every_jet_scene() {
     for path in &scenes {
         let name = path.file_stem().unwrap().to_string_lossy().to_string();
         let s = scene::Scene::from_file(path).unwrap();
+        let grid = &s.fluid().unwrap().grid;
+        let small = grid.cells.iter().product::<usize>() <= SMALL_GRID && grid.dx <= DX;
+        let dx = if small { grid.dx } else { DX };
         let o = scene::resolved::Overrides {
-            dx: Some(DX),
+            dx: (!small).then_some(DX),
             ..Default::default()
         };
         let case = scene::resolved::apply_overrides(s.fluid().unwrap(), &o).unwrap();
@@ -67,14 +73,14 @@ fn native_and_openfoam_cases_agree_for_every_jet_scene() {
             .arg(root().join("openfoam_case/generate_case.py"))
             .arg(path)
             .arg(&dir)
-            .args(["--dx", &DX.to_string()])
+            .args(["--dx", &dx.to_string()])
             .env("JETBED", env!("CARGO_BIN_EXE_jetbed"))
             .status()
             .unwrap();
         assert!(st.success(), "generate_case.py {}", path.display());
         let topo = std::fs::read_to_string(dir.join("system/topoSetDict")).unwrap();
         let b = boxes(&topo);
-        let eps = 0.25 * DX;
+        let eps = 0.25 * dx;
         let inflows = &native.boundaries.wall_inflows;
         if !inflows.is_empty() {
             // flow-on-wall jets: the tap box, then one box per jet selecting the bed-wall faces;
@@ -129,7 +135,7 @@ fn native_and_openfoam_cases_agree_for_every_jet_scene() {
         let g = &native.geom;
         let cx = g.origin[0] + 0.5 * g.counts[0] as f64 * g.dx;
         assert!(
-            (tx - cx).abs() < 0.05 * DX,
+            (tx - cx).abs() < 0.05 * dx,
             "{name}: tap x {tx} vs native bed centre {cx}"
         );
         assert!(
@@ -157,7 +163,7 @@ fn native_and_openfoam_cases_agree_for_every_jet_scene() {
         let xc = g.origin[0] + (i as f64 + 0.5) * g.dx - cx;
         let want = d * (1.0 - (xc / a).powi(2)).sqrt();
         assert!(
-            (depth - want).abs() < 0.05 * DX,
+            (depth - want).abs() < 0.05 * dx,
             "{name}: native depth {depth} vs {want}"
         );
         let area = native.geom.bottom_area();
