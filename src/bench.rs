@@ -24,6 +24,11 @@ pub enum BenchCommand {
         /// Timed steps.
         #[arg(long, default_value_t = 200)]
         steps: u64,
+        /// Particle-particle kernel: `lanes` (SIMD, the default), `scalar` (the reference), or
+        /// `both`: the same steps from the same state with each, timed back to back, and
+        /// whether their end states are bitwise equal.
+        #[arg(long, default_value = "lanes")]
+        kernel: String,
     },
     /// Native fluid solver against OpenFOAM's jetbedFoam on the same grid (single-phase jet
     /// into the semicircular bed, EB jets at 197 m/s, no particles), same fixed dt, same steps,
@@ -72,7 +77,8 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
             scene,
             threads,
             steps,
-        } => bench_dem(particles, scene.as_deref(), threads, steps),
+            kernel,
+        } => bench_dem(particles, scene.as_deref(), threads, steps, &kernel),
         BenchCommand::Fluid {
             cells,
             threads,
@@ -116,7 +122,103 @@ fn hcp_bed() -> Result<dem::bench_state::BenchState> {
     })
 }
 
-fn bench_dem(n: usize, scene: Option<&str>, threads: usize, steps: u64) -> Result<()> {
+/// Figures of `steps` timed steps of one kernel from a state.
+struct TimedSteps {
+    sim: dem::Simulation,
+    wall_s: f64,
+    /// CPU time of the process over the steps, s (less sensitive to a loaded machine).
+    cpu_s: f64,
+    contacts: u64,
+    wall_contacts: u64,
+}
+
+fn timed_steps(
+    pool: &rayon::ThreadPool,
+    mut sim: dem::Simulation,
+    kernel: dem::forces::PairKernel,
+    steps: u64,
+) -> Result<TimedSteps> {
+    sim.times = Default::default();
+    sim.pair_kernel = kernel;
+    let (mut contacts, mut wall_contacts) = (0u64, 0u64);
+    let cpu0 = cpu_seconds();
+    let t0 = std::time::Instant::now();
+    pool.install(|| -> Result<()> {
+        for _ in 0..steps {
+            sim.step()?;
+            contacts += sim.stats.pair_contacts;
+            wall_contacts += sim.stats.wall_contacts;
+        }
+        Ok(())
+    })?;
+    Ok(TimedSteps {
+        wall_s: t0.elapsed().as_secs_f64(),
+        cpu_s: cpu_seconds() - cpu0,
+        sim,
+        contacts,
+        wall_contacts,
+    })
+}
+
+/// Runs the scalar and the lanes kernel from the same state, back to back, and prints their
+/// throughputs, contact times and whether the end states are bitwise equal.
+fn compare_kernels(pool: &rayon::ThreadPool, sim: dem::Simulation, steps: u64) -> Result<TimedSteps> {
+    use dem::forces::PairKernel;
+    let np = sim.particles.len() as f64 * steps as f64;
+    let scalar = timed_steps(pool, sim.clone(), PairKernel::Scalar, steps)?;
+    let lanes = timed_steps(pool, sim, PairKernel::Lanes, steps)?;
+    let same = scalar.sim.particles == lanes.sim.particles
+        && scalar.sim.neighbours == lanes.sim.neighbours
+        && scalar.sim.stats == lanes.sim.stats;
+    for (name, r) in [("scalar", &scalar), ("lanes", &lanes)] {
+        println!(
+            "{name}_kernel: {:.4e} particle-steps/s, contacts {:.3} s, cpu {:.3} s",
+            np / r.wall_s,
+            r.sim.times.contacts,
+            r.cpu_s
+        );
+    }
+    println!(
+        "lanes_over_scalar: {:.3} (whole step, wall), {:.3} (contacts, wall), {:.3} (whole step, cpu time)",
+        scalar.wall_s / lanes.wall_s,
+        scalar.sim.times.contacts / lanes.sim.times.contacts,
+        scalar.cpu_s / lanes.cpu_s
+    );
+    println!(
+        "kernels_bitwise_equal: {}",
+        if same { "yes" } else { "NO" }
+    );
+    Ok(lanes)
+}
+
+/// User plus system CPU time of this process so far, s.
+fn cpu_seconds() -> f64 {
+    // SAFETY: getrusage writes only into the zeroed struct it is given.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: RUSAGE_SELF with a valid pointer; no other precondition.
+    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) } != 0 {
+        return 0.0;
+    }
+    let t = |v: libc::timeval| v.tv_sec as f64 + 1e-6 * v.tv_usec as f64;
+    t(u.ru_utime) + t(u.ru_stime)
+}
+
+fn bench_dem(
+    n: usize,
+    scene: Option<&str>,
+    threads: usize,
+    steps: u64,
+    kernel: &str,
+) -> Result<()> {
+    use dem::forces::PairKernel;
+    let choice = match kernel {
+        "lanes" => Some(PairKernel::Lanes),
+        "scalar" => Some(PairKernel::Scalar),
+        "both" => None,
+        other => {
+            return Err(dem::DemError::field("--kernel", other, "lanes, scalar or both").into())
+        }
+    };
     let pool = crate::thread_pool(Some(threads))?;
     let cache_dir = PathBuf::from("target/bench");
     let prep0 = std::time::Instant::now();
@@ -138,20 +240,18 @@ fn bench_dem(n: usize, scene: Option<&str>, threads: usize, steps: u64) -> Resul
     })?;
     drop(spinner);
     let prep_s = prep0.elapsed().as_secs_f64();
-    let mut sim = state.sim;
-    sim.times = Default::default();
-    let builds0 = sim.neighbours.builds;
-    let (mut contacts, mut wall_contacts) = (0u64, 0u64);
-    let t0 = std::time::Instant::now();
-    pool.install(|| -> Result<()> {
-        for _ in 0..steps {
-            sim.step()?;
-            contacts += sim.stats.pair_contacts;
-            wall_contacts += sim.stats.wall_contacts;
-        }
-        Ok(())
-    })?;
-    let wall = t0.elapsed().as_secs_f64();
+    let builds0 = state.sim.neighbours.builds;
+    let run = match choice {
+        Some(k) => timed_steps(&pool, state.sim, k, steps)?,
+        None => compare_kernels(&pool, state.sim, steps)?,
+    };
+    let TimedSteps {
+        sim,
+        wall_s: wall,
+        contacts,
+        wall_contacts,
+        ..
+    } = run;
     let np = sim.particles.len();
     let t = sim.times;
     let per_step = |c: u64| c as f64 / (steps.max(1) as f64 * np.max(1) as f64);

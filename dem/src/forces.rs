@@ -5,6 +5,7 @@
 
 use crate::contact::{ContactGeometry, ContactLaw, PairCoefficients};
 use crate::neighbour::NeighbourList;
+use crate::pair_lanes::{pair_chunk_lanes, ChunkInput};
 use crate::particles::Particles;
 use crate::vec3::*;
 use crate::wall::Wall;
@@ -46,7 +47,7 @@ pub struct ForceStats {
 }
 
 impl ForceStats {
-    fn empty(nwall: usize) -> Self {
+    pub(crate) fn empty(nwall: usize) -> Self {
         ForceStats {
             elastic_energy: 0.0,
             pair_contacts: 0,
@@ -73,7 +74,7 @@ impl ForceStats {
         }
     }
 
-    fn note_overlap(&mut self, ratio: f64, site: OverlapSite) {
+    pub(crate) fn note_overlap(&mut self, ratio: f64, site: OverlapSite) {
         if ratio > self.max_overlap_ratio || ratio.is_nan() {
             self.max_overlap_ratio = ratio;
             self.max_overlap_site = site;
@@ -90,9 +91,21 @@ pub struct ContactCoefficients {
     pub pw: PairCoefficients,
 }
 
+/// Which particle-particle kernel a force pass uses. Both give bitwise identical results.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PairKernel {
+    /// Four contacts at a time in SIMD lanes, reduced in list order (the default).
+    #[default]
+    Lanes,
+    /// One contact at a time: the reference the lanes kernel is tested against.
+    Scalar,
+}
+
 /// Evaluates all contact forces and torques into `p.force` / `p.torque` (overwritten).
+#[allow(clippy::too_many_arguments)]
 pub fn compute_forces<L: ContactLaw>(
     law: L,
+    kernel: PairKernel,
     coef: &ContactCoefficients,
     p: &mut Particles,
     nl: &mut NeighbourList,
@@ -174,6 +187,18 @@ pub fn compute_forces<L: ContactLaw>(
                 }
                 let c = 2 * k + phase;
                 let base = c * len;
+                if kernel == PairKernel::Lanes {
+                    let inp = ChunkInput {
+                        coef: &coef.pp,
+                        kin: &kin,
+                        offsets,
+                        partners,
+                        dt,
+                        mono,
+                    };
+                    let end = (base + len).min(n);
+                    return pair_chunk_lanes(law, &inp, base, end, f, t, h, walls.len());
+                }
                 pair_chunk(
                     law,
                     &coef.pp,
@@ -273,12 +298,17 @@ pub fn compute_forces<L: ContactLaw>(
 }
 
 /// Read-only particle state used by the kernels.
-struct Kinematics<'a> {
-    x: &'a [Vec3],
-    v: &'a [Vec3],
-    w: &'a [Vec3],
-    r: &'a [f64],
-    m: &'a [f64],
+pub(crate) struct Kinematics<'a> {
+    /// Positions, m.
+    pub x: &'a [Vec3],
+    /// Velocities, m/s.
+    pub v: &'a [Vec3],
+    /// Angular velocities, rad/s.
+    pub w: &'a [Vec3],
+    /// Radii, m.
+    pub r: &'a [f64],
+    /// Masses, kg.
+    pub m: &'a [f64],
 }
 
 /// Contacts of the particles [i0, i1); `f`/`t` start at particle `i0` and cover two chunks.

@@ -8,7 +8,7 @@
 //! measured restitution error against dt/tau is tabulated in docs/dem.md.
 
 use crate::contact::{ContactLaw, LiggghtsHooke, SpringDashpot};
-use crate::forces::{compute_forces, ContactCoefficients, ForceStats, OverlapSite};
+use crate::forces::{compute_forces, ContactCoefficients, ForceStats, OverlapSite, PairKernel};
 use crate::guard::{Guard, GuardSettings};
 use crate::neighbour::NeighbourList;
 use crate::particles::Particles;
@@ -119,6 +119,9 @@ pub struct Simulation {
     /// Stage timers (not part of the physical state).
     #[serde(skip)]
     pub times: StageTimes,
+    /// Particle-particle kernel (not part of the state: every kernel gives the same bits).
+    #[serde(skip)]
+    pub pair_kernel: PairKernel,
 }
 
 impl Simulation {
@@ -149,6 +152,7 @@ impl Simulation {
             stats: StepStats::default(),
             collision_time,
             times: StageTimes::default(),
+            pair_kernel: PairKernel::default(),
         };
         sim.rebuild();
         let fs = sim.forces();
@@ -173,6 +177,7 @@ impl Simulation {
         let s = match self.law {
             LawChoice::SpringDashpot => compute_forces(
                 SpringDashpot,
+                self.pair_kernel,
                 &self.coefficients,
                 &mut self.particles,
                 &mut self.neighbours,
@@ -181,6 +186,7 @@ impl Simulation {
             ),
             LawChoice::LiggghtsHooke => compute_forces(
                 LiggghtsHooke,
+                self.pair_kernel,
                 &self.coefficients,
                 &mut self.particles,
                 &mut self.neighbours,

@@ -9,7 +9,8 @@
 //! rebuild at which the pair does not overlap (LIGGGHTS clears it only then); a particle-wall
 //! history is cleared the first step without overlap, as LIGGGHTS's primitive walls do.
 
-use super::{ContactForce, ContactGeometry, ContactLaw, PairCoefficients};
+use super::{ContactForce, ContactGeometry, ContactLaw, LaneForce, LaneGeometry, PairCoefficients};
+use crate::lanes::*;
 use crate::vec3::*;
 
 /// LIGGGHTS hooke/stiffness with tangential history and limitForce.
@@ -59,6 +60,53 @@ impl ContactLaw for LiggghtsHooke {
             tangential = ft;
         }
         ContactForce {
+            force,
+            tangential,
+            elastic_energy: elastic,
+        }
+    }
+
+    #[inline(always)]
+    fn force_lanes(
+        &self,
+        g: &LaneGeometry,
+        c: &PairCoefficients,
+        history: Option<&mut V4>,
+    ) -> LaneForce {
+        let n = g.normal;
+        let vn = dot3(g.relative_velocity, n);
+        let zero = F4::splat(0.0);
+        let fn_mag = (F4::splat(c.kn) * g.overlap
+            + F4::splat(c.normal_damping) * g.effective_mass * vn)
+            .max(zero);
+        let mut force = scale3(n, -fn_mag);
+        let mut elastic = F4::splat(0.5 * c.kn) * g.overlap * g.overlap;
+        let mut tangential = ZERO3;
+        if let Some(s_ref) = history {
+            let vt = add_scaled3(g.relative_velocity, n, -vn);
+            let s0 = *s_ref;
+            let mut s = add_scaled3(s0, n, -dot3(s0, n));
+            s = add_scaled3(s, vt, F4::splat(g.dt));
+            let mut ft = scale3(s, F4::splat(-c.kt));
+            let f_shear = F4::splat(c.kt) * norm2_3(s).sqrt();
+            let f_friction = F4::splat(c.friction) * fn_mag;
+            let slide = f_shear.gt(f_friction);
+            let ft_stick = add_scaled3(ft, vt, F4::splat(-c.tangential_damping) * g.effective_mass);
+            if any(slide) {
+                let pos = f_shear.gt(zero);
+                let ft_s = scale3(ft, f_friction / f_shear);
+                let s_s = scale3(ft_s, F4::splat(-1.0 / c.kt));
+                s = select3(slide, select3(pos, s_s, s), s);
+                ft = select3(slide, select3(pos, ft_s, ZERO3), ft_stick);
+            } else {
+                ft = ft_stick;
+            }
+            *s_ref = s;
+            elastic = elastic + F4::splat(0.5 * c.kt) * norm2_3(s);
+            force = add3(force, ft);
+            tangential = ft;
+        }
+        LaneForce {
             force,
             tangential,
             elastic_energy: elastic,

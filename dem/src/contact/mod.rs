@@ -13,6 +13,7 @@ pub mod spring_dashpot;
 pub use liggghts_hooke::LiggghtsHooke;
 pub use spring_dashpot::SpringDashpot;
 
+use crate::lanes::{F4, V4};
 use crate::vec3::Vec3;
 
 /// Geometry and kinematics of one contact, as seen from particle `i`.
@@ -41,6 +42,34 @@ pub struct ContactForce {
     pub tangential: Vec3,
     /// Elastic energy stored in the contact's springs, J.
     pub elastic_energy: f64,
+}
+
+/// [`ContactGeometry`] of four contacts, one per lane (the vectorised pair kernel's input).
+#[derive(Clone, Copy, Debug)]
+pub struct LaneGeometry {
+    /// Unit normals from `i` towards the partner.
+    pub normal: V4,
+    /// Overlaps, m.
+    pub overlap: F4,
+    /// Contact-point velocities of `i` relative to the partner, m/s.
+    pub relative_velocity: V4,
+    /// Effective masses, kg.
+    pub effective_mass: F4,
+    /// Their square roots, kg^0.5.
+    pub sqrt_effective_mass: F4,
+    /// Time step, s.
+    pub dt: f64,
+}
+
+/// [`ContactForce`] of four contacts, one per lane.
+#[derive(Clone, Copy, Debug)]
+pub struct LaneForce {
+    /// Total forces on `i`, N.
+    pub force: V4,
+    /// Tangential parts of the forces on `i`, N.
+    pub tangential: V4,
+    /// Elastic energies, J.
+    pub elastic_energy: F4,
 }
 
 /// Coefficients of one pair type (particle-particle or particle-wall) of a law.
@@ -80,6 +109,18 @@ pub trait ContactLaw: Copy + Send + Sync + 'static {
         coef: &PairCoefficients,
         history: Option<&mut Vec3>,
     ) -> ContactForce;
+
+    /// Evaluates four contacts at once, lane by lane with the same IEEE operations in the same
+    /// order as [`ContactLaw::force`], so each lane is bitwise what `force` gives for that
+    /// contact. `history` holds the lanes' old histories and receives the updated ones (the
+    /// caller decides which lanes keep them). Branches become per-lane selections; a branch's
+    /// work is skipped when no lane takes it.
+    fn force_lanes(
+        &self,
+        geom: &LaneGeometry,
+        coef: &PairCoefficients,
+        history: Option<&mut V4>,
+    ) -> LaneForce;
 
     /// Radius of `i` used for its contact point (lever arm) given its radius and the overlap, m.
     fn lever_arm(&self, radius: f64, overlap: f64) -> f64;

@@ -8,7 +8,8 @@
 //! s = -(F_t + eta_t v_t) / k_t. The normal force is not clamped: the damped linear oscillator's
 //! restitution then equals e exactly for the continuous equations.
 
-use super::{ContactForce, ContactGeometry, ContactLaw, PairCoefficients};
+use super::{ContactForce, ContactGeometry, ContactLaw, LaneForce, LaneGeometry, PairCoefficients};
+use crate::lanes::*;
 use crate::vec3::*;
 
 /// Linear spring-dashpot with rotated tangential history (our default law).
@@ -59,6 +60,57 @@ impl ContactLaw for SpringDashpot {
             tangential = ft;
         }
         ContactForce {
+            force,
+            tangential,
+            elastic_energy: elastic,
+        }
+    }
+
+    #[inline(always)]
+    fn force_lanes(
+        &self,
+        g: &LaneGeometry,
+        c: &PairCoefficients,
+        history: Option<&mut V4>,
+    ) -> LaneForce {
+        let n = g.normal;
+        let eta_n = F4::splat(c.normal_damping) * g.sqrt_effective_mass * F4::splat(c.kn.sqrt());
+        let vn = dot3(g.relative_velocity, n);
+        let fn_mag = F4::splat(c.kn) * g.overlap + eta_n * vn;
+        let mut force = scale3(n, -fn_mag);
+        let mut elastic = F4::splat(0.5 * c.kn) * g.overlap * g.overlap;
+        let mut tangential = ZERO3;
+        if let Some(s_ref) = history {
+            let vt = add_scaled3(g.relative_velocity, n, -vn);
+            let eta_t = F4::splat(c.tangential_damping) * eta_n;
+            let s0 = *s_ref;
+            let s_len2 = norm2_3(s0);
+            let zero = F4::splat(0.0);
+            let proj = add_scaled3(s0, n, -dot3(s0, n));
+            let p_len2 = norm2_3(proj);
+            let rotated = select3(
+                p_len2.gt(zero),
+                scale3(proj, (s_len2 / p_len2).sqrt()),
+                ZERO3,
+            );
+            let mut s = select3(s_len2.gt(zero), rotated, s0);
+            s = add_scaled3(s, vt, F4::splat(g.dt));
+            let mut ft = add_scaled3(scale3(s, F4::splat(-c.kt)), vt, -eta_t);
+            let f_max = F4::splat(c.friction) * fn_mag.abs();
+            let ft2 = norm2_3(ft);
+            let slide = ft2.gt(f_max * f_max);
+            if any(slide) {
+                let ft_s = scale3(ft, f_max / ft2.sqrt());
+                let s_s = scale3(add_scaled3(ft_s, vt, eta_t), F4::splat(-1.0 / c.kt));
+                ft = select3(slide, ft_s, ft);
+                s = select3(slide, s_s, s);
+            }
+            *s_ref = s;
+            elastic = elastic + F4::splat(0.5 * c.kt) * norm2_3(s);
+            force = add3(force, ft);
+            tangential = ft;
+        }
+        LaneForce {
             force,
             tangential,
             elastic_energy: elastic,

@@ -82,8 +82,17 @@ pub(crate) fn throughput(path: &Path, dir: &Path) -> Result<Vec<Row>> {
         // Ours: the same law (exact mode) and state; timed over the same steps after one step
         // of warm-up (LIGGGHTS's loop time also excludes its setup).
         let mut best = 0.0f64;
-        for (mode, sc) in [("exact", &exact), ("default", &scene)] {
+        // "exact_scalar": the exact mode with the scalar reference pair kernel, for the
+        // speed-up of the lanes kernel measured in the same run (printed, not a row).
+        for (mode, sc) in [
+            ("exact", &exact),
+            ("exact_scalar", &exact),
+            ("default", &scene),
+        ] {
             let mut sim = from_data(sc, &data).build().map_err(anyhow::Error::from)?;
+            if mode == "exact_scalar" {
+                sim.pair_kernel = dem::forces::PairKernel::Scalar;
+            }
             let rate = pool(cores)?.install(|| -> Result<f64> {
                 sim.step().map_err(anyhow::Error::from)?;
                 let t0 = Instant::now();
@@ -95,7 +104,7 @@ pub(crate) fn throughput(path: &Path, dir: &Path) -> Result<Vec<Row>> {
             );
             if mode == "exact" {
                 best = rate;
-            } else {
+            } else if mode == "default" {
                 rows.push(Row::new(
                     &name,
                     &format!(
