@@ -132,41 +132,58 @@ struct TimedSteps {
     wall_contacts: u64,
 }
 
-fn timed_steps(
-    pool: &rayon::ThreadPool,
-    mut sim: dem::Simulation,
-    kernel: dem::forces::PairKernel,
-    steps: u64,
-) -> Result<TimedSteps> {
-    sim.times = Default::default();
-    sim.pair_kernel = kernel;
-    let (mut contacts, mut wall_contacts) = (0u64, 0u64);
-    let cpu0 = cpu_seconds();
-    let t0 = std::time::Instant::now();
-    pool.install(|| -> Result<()> {
-        for _ in 0..steps {
-            sim.step()?;
-            contacts += sim.stats.pair_contacts;
-            wall_contacts += sim.stats.wall_contacts;
+impl TimedSteps {
+    fn new(mut sim: dem::Simulation, kernel: dem::forces::PairKernel) -> Self {
+        sim.times = Default::default();
+        sim.pair_kernel = kernel;
+        TimedSteps {
+            sim,
+            wall_s: 0.0,
+            cpu_s: 0.0,
+            contacts: 0,
+            wall_contacts: 0,
         }
+    }
+
+    /// `steps` more timed steps.
+    fn advance(&mut self, pool: &rayon::ThreadPool, steps: u64) -> Result<()> {
+        let cpu0 = cpu_seconds();
+        let t0 = std::time::Instant::now();
+        let sim = &mut self.sim;
+        let (contacts, wall_contacts) = (&mut self.contacts, &mut self.wall_contacts);
+        pool.install(|| -> Result<()> {
+            for _ in 0..steps {
+                sim.step()?;
+                *contacts += sim.stats.pair_contacts;
+                *wall_contacts += sim.stats.wall_contacts;
+            }
+            Ok(())
+        })?;
+        self.wall_s += t0.elapsed().as_secs_f64();
+        self.cpu_s += cpu_seconds() - cpu0;
         Ok(())
-    })?;
-    Ok(TimedSteps {
-        wall_s: t0.elapsed().as_secs_f64(),
-        cpu_s: cpu_seconds() - cpu0,
-        sim,
-        contacts,
-        wall_contacts,
-    })
+    }
 }
 
-/// Runs the scalar and the lanes kernel from the same state, back to back, and prints their
-/// throughputs, contact times and whether the end states are bitwise equal.
+/// Steps per round of the kernel comparison: the kernels alternate in rounds so that both see
+/// the same share of a machine whose load changes.
+const COMPARE_ROUND: u64 = 10;
+
+/// Runs the scalar and the lanes kernel from the same state, alternating in rounds of
+/// [`COMPARE_ROUND`] steps, and prints their throughputs, contact times and whether the end
+/// states are bitwise equal.
 fn compare_kernels(pool: &rayon::ThreadPool, sim: dem::Simulation, steps: u64) -> Result<TimedSteps> {
     use dem::forces::PairKernel;
     let np = sim.particles.len() as f64 * steps as f64;
-    let scalar = timed_steps(pool, sim.clone(), PairKernel::Scalar, steps)?;
-    let lanes = timed_steps(pool, sim, PairKernel::Lanes, steps)?;
+    let mut scalar = TimedSteps::new(sim.clone(), PairKernel::Scalar);
+    let mut lanes = TimedSteps::new(sim, PairKernel::Lanes);
+    let mut done = 0;
+    while done < steps {
+        let k = COMPARE_ROUND.min(steps - done);
+        scalar.advance(pool, k)?;
+        lanes.advance(pool, k)?;
+        done += k;
+    }
     let same = scalar.sim.particles == lanes.sim.particles
         && scalar.sim.neighbours == lanes.sim.neighbours
         && scalar.sim.stats == lanes.sim.stats;
@@ -242,7 +259,11 @@ fn bench_dem(
     let prep_s = prep0.elapsed().as_secs_f64();
     let builds0 = state.sim.neighbours.builds;
     let run = match choice {
-        Some(k) => timed_steps(&pool, state.sim, k, steps)?,
+        Some(k) => {
+            let mut r = TimedSteps::new(state.sim, k);
+            r.advance(&pool, steps)?;
+            r
+        }
         None => compare_kernels(&pool, state.sim, steps)?,
     };
     let TimedSteps {
