@@ -92,13 +92,16 @@ pub struct ContactCoefficients {
 }
 
 /// Which particle-particle kernel a force pass uses. Both give bitwise identical results.
+/// The scalar kernel is the default: on the 2-core Zen 1 machine where both were measured
+/// (docs/performance.md) the lanes kernel was no faster.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum PairKernel {
-    /// Four contacts at a time in SIMD lanes, reduced in list order (the default).
+    /// One contact at a time (the default, and the reference the lanes kernel is tested
+    /// against).
     #[default]
-    Lanes,
-    /// One contact at a time: the reference the lanes kernel is tested against.
     Scalar,
+    /// Four contacts at a time in SIMD lanes, reduced in list order.
+    Lanes,
 }
 
 /// Evaluates all contact forces and torques into `p.force` / `p.torque` (overwritten).

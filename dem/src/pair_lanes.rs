@@ -83,7 +83,7 @@ pub(crate) fn pair_chunk_lanes<L: ContactLaw>(
 ) -> ForceStats {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::env::var_os("JETBED_NO_AVX").is_none() && std::arch::is_x86_feature_detected!("avx") {
+        if std::arch::is_x86_feature_detected!("avx") {
             // SAFETY: the processor supports AVX (checked just above).
             return unsafe { pair_chunk_avx(law, inp, i0, i1, f, t, hist, nwall) };
         }

@@ -96,8 +96,11 @@ fn lanes_equal_scalar(law: &str, poly: bool) {
         reference.neighbours.chunk_len < n / 2,
         "test must span several chunks"
     );
+    // Thousands of simultaneous contacts (sticking and sliding, opening and closing), so that
+    // every branch of both laws runs in many lane groups; the bed has expanded into the gaps at
+    // the walls by then, so not every bead touches.
     assert!(
-        reference.stats.pair_contacts as usize > 2 * n,
+        reference.stats.pair_contacts > 1000,
         "bed must be dense: {} contacts for {n} beads",
         reference.stats.pair_contacts
     );
