@@ -6,35 +6,9 @@ mod common;
 use common::*;
 use dem::vec3::*;
 
-/// A closed box filled with an HCP lattice compressed by 0.5% of a diameter: it expands into
-/// the gaps at the walls and becomes a dense, agitated bed with contacts everywhere.
-fn dense_bed_scene(edge: f64) -> String {
-    format!(
-        r#"
-name = "dense"
-[simulation]
-duration = 1.0
-gravity = [0.0, -9.81, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = {KN}
-restitution = 0.9165
-friction = 0.2173
-[[walls]]
-type = "box"
-lo = [0.0, 0.0, 0.0]
-hi = [{edge}, {edge}, {edge}]
-[[insert]]
-type = "lattice"
-lattice = "hcp"
-diameter = {D}
-density = {RHO}
-spacing = 0.995
-lo = [0.0, 0.0, 0.0]
-hi = [{edge}, {edge}, {edge}]
-velocity = [0.01, 0.0, -0.02]
-"#
-    )
+/// The dense bed of the shared helpers with the default law.
+fn default_law_bed(edge: f64) -> String {
+    common::dense_bed_scene("spring_dashpot", edge, false)
 }
 
 fn run_with_threads(threads: usize, steps: u64) -> dem::Simulation {
@@ -43,7 +17,7 @@ fn run_with_threads(threads: usize, steps: u64) -> dem::Simulation {
         .build()
         .unwrap();
     pool.install(|| {
-        let mut sim = build(&dense_bed_scene(0.03));
+        let mut sim = build(&default_law_bed(0.03));
         sim.run_steps(steps).unwrap();
         sim
     })
@@ -74,7 +48,7 @@ fn one_and_two_threads_give_bitwise_identical_states() {
 fn checkpoint_resume_is_bitwise_identical() {
     let dir = std::env::temp_dir().join(format!("dem_cp_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let mut straight = build(&dense_bed_scene(0.02));
+    let mut straight = build(&default_law_bed(0.02));
     let mut first = straight.clone();
     straight.run_steps(600).unwrap();
     first.run_steps(250).unwrap();
@@ -107,7 +81,7 @@ fn run_command_resume_matches_straight_run() {
     let dir = std::env::temp_dir().join(format!("dem_run_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let scene = dir.join("scene.toml");
-    let text = dense_bed_scene(0.015).replace("duration = 1.0", "duration = 1.2e-4");
+    let text = default_law_bed(0.015).replace("duration = 1.0", "duration = 1.2e-4");
     std::fs::write(&scene, text).unwrap();
     let opts = |sub: &str, max| dem::run::RunOptions {
         progress: None,
@@ -129,7 +103,7 @@ fn run_command_resume_matches_straight_run() {
 
 #[test]
 fn neighbour_list_finds_every_contact_of_a_brute_force_search() {
-    let mut sim = build(&dense_bed_scene(0.015));
+    let mut sim = build(&default_law_bed(0.015));
     sim.run_steps(50).unwrap();
     let p = &sim.particles;
     let mut brute = 0u64;

@@ -10,70 +10,6 @@ mod common;
 use common::*;
 use dem::forces::PairKernel;
 
-/// Contact block of each law, with the same physical stiffness, restitution and friction.
-fn contact(law: &str) -> &'static str {
-    match law {
-        "liggghts_hooke" => {
-            "law = \"liggghts_hooke\"\nkn = 5.0e5\nkt = 142857.14285714287\n\
-             gamman = 34719.49137961703\ngammat = 17359.745689808515\nfriction = 0.2173\n\
-             gamman_wall = 24550.38779387508\ngammat_wall = 12275.19389693754"
-        }
-        _ => "law = \"spring_dashpot\"\nspring_constant = 5.0e5\nrestitution = 0.9165\nfriction = 0.2173",
-    }
-}
-
-/// A closed box filled with hcp lattices compressed by 0.5% of a diameter (the dense bed of
-/// the determinism tests); `poly` puts beads of 0.8 d in the upper half, so that effective
-/// masses and radius sums differ between pairs.
-fn dense_bed(law: &str, edge: f64, poly: bool) -> String {
-    let (mid, d2) = if poly {
-        (0.5 * edge, 0.8 * D)
-    } else {
-        (edge, D)
-    };
-    let upper = if poly {
-        format!(
-            r#"
-[[insert]]
-type = "lattice"
-lattice = "hcp"
-diameter = {d2}
-density = {RHO}
-spacing = 0.995
-lo = [0.0, {mid}, 0.0]
-hi = [{edge}, {edge}, {edge}]
-velocity = [-0.02, 0.0, 0.01]
-"#
-        )
-    } else {
-        String::new()
-    };
-    format!(
-        r#"
-name = "dense"
-[simulation]
-duration = 1.0
-gravity = [0.0, -9.81, 0.0]
-[contact]
-{contact}
-[[walls]]
-type = "box"
-lo = [0.0, 0.0, 0.0]
-hi = [{edge}, {edge}, {edge}]
-[[insert]]
-type = "lattice"
-lattice = "hcp"
-diameter = {D}
-density = {RHO}
-spacing = 0.995
-lo = [0.0, 0.0, 0.0]
-hi = [{edge}, {mid}, {edge}]
-velocity = [0.01, 0.0, -0.02]
-{upper}"#,
-        contact = contact(law)
-    )
-}
-
 fn run(scene: &str, kernel: PairKernel, threads: usize, steps: u64) -> dem::Simulation {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -88,7 +24,7 @@ fn run(scene: &str, kernel: PairKernel, threads: usize, steps: u64) -> dem::Simu
 }
 
 fn lanes_equal_scalar(law: &str, poly: bool) {
-    let scene = dense_bed(law, 0.02, poly);
+    let scene = dense_bed_scene(law, 0.02, poly);
     let steps = 400;
     let reference = run(&scene, PairKernel::Scalar, 1, steps);
     let n = reference.particles.len();

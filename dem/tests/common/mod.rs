@@ -86,3 +86,67 @@ pub fn omega(sim: &Simulation, id: u32) -> Vec3 {
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
+
+/// Contact block of each law, with the same physical stiffness, restitution and friction.
+pub fn contact(law: &str) -> &'static str {
+    match law {
+        "liggghts_hooke" => {
+            "law = \"liggghts_hooke\"\nkn = 5.0e5\nkt = 142857.14285714287\n\
+             gamman = 34719.49137961703\ngammat = 17359.745689808515\nfriction = 0.2173\n\
+             gamman_wall = 24550.38779387508\ngammat_wall = 12275.19389693754"
+        }
+        _ => "law = \"spring_dashpot\"\nspring_constant = 5.0e5\nrestitution = 0.9165\nfriction = 0.2173",
+    }
+}
+
+/// A closed box filled with hcp lattices compressed by 0.5% of a diameter: it expands into
+/// the gaps at the walls and becomes a dense, agitated bed with contacts everywhere. `poly` puts beads of 0.8 d in the upper half, so that effective
+/// masses and radius sums differ between pairs.
+pub fn dense_bed_scene(law: &str, edge: f64, poly: bool) -> String {
+    let (mid, d2) = if poly {
+        (0.5 * edge, 0.8 * D)
+    } else {
+        (edge, D)
+    };
+    let upper = if poly {
+        format!(
+            r#"
+[[insert]]
+type = "lattice"
+lattice = "hcp"
+diameter = {d2}
+density = {RHO}
+spacing = 0.995
+lo = [0.0, {mid}, 0.0]
+hi = [{edge}, {edge}, {edge}]
+velocity = [-0.02, 0.0, 0.01]
+"#
+        )
+    } else {
+        String::new()
+    };
+    format!(
+        r#"
+name = "dense"
+[simulation]
+duration = 1.0
+gravity = [0.0, -9.81, 0.0]
+[contact]
+{contact}
+[[walls]]
+type = "box"
+lo = [0.0, 0.0, 0.0]
+hi = [{edge}, {edge}, {edge}]
+[[insert]]
+type = "lattice"
+lattice = "hcp"
+diameter = {D}
+density = {RHO}
+spacing = 0.995
+lo = [0.0, 0.0, 0.0]
+hi = [{edge}, {mid}, {edge}]
+velocity = [0.01, 0.0, -0.02]
+{upper}"#,
+        contact = contact(law)
+    )
+}
