@@ -172,7 +172,11 @@ const COMPARE_ROUND: u64 = 10;
 /// Runs the scalar and the lanes kernel from the same state, alternating in rounds of
 /// [`COMPARE_ROUND`] steps, and prints their throughputs, contact times and whether the end
 /// states are bitwise equal.
-fn compare_kernels(pool: &rayon::ThreadPool, sim: dem::Simulation, steps: u64) -> Result<TimedSteps> {
+fn compare_kernels(
+    pool: &rayon::ThreadPool,
+    sim: dem::Simulation,
+    steps: u64,
+) -> Result<TimedSteps> {
     use dem::forces::PairKernel;
     let np = sim.particles.len() as f64 * steps as f64;
     let mut scalar = TimedSteps::new(sim.clone(), PairKernel::Scalar);
@@ -201,10 +205,7 @@ fn compare_kernels(pool: &rayon::ThreadPool, sim: dem::Simulation, steps: u64) -
         scalar.sim.times.contacts / lanes.sim.times.contacts,
         scalar.cpu_s / lanes.cpu_s
     );
-    println!(
-        "kernels_bitwise_equal: {}",
-        if same { "yes" } else { "NO" }
-    );
+    println!("kernels_bitwise_equal: {}", if same { "yes" } else { "NO" });
     Ok(lanes)
 }
 

@@ -126,7 +126,11 @@ pub fn select(m: M4, a: F4, b: F4) -> F4 {
 /// Per lane: `a` where `m`, else `b`, for 3-vectors.
 #[inline(always)]
 pub fn select3(m: M4, a: V4, b: V4) -> V4 {
-    [select(m, a[0], b[0]), select(m, a[1], b[1]), select(m, a[2], b[2])]
+    [
+        select(m, a[0], b[0]),
+        select(m, a[1], b[1]),
+        select(m, a[2], b[2]),
+    ]
 }
 
 /// Whether any lane is set.

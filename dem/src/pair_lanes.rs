@@ -142,7 +142,9 @@ fn pair_chunk_generic<L: ContactLaw>(
             out.owner[q] = owner as u32;
             out.partner[q] = inp.partners[b0 + q];
         }
-        let mut h = hist.as_deref_mut().map(|hs| &mut hs[b0 - e_begin..b0 - e_begin + nb]);
+        let mut h = hist
+            .as_deref_mut()
+            .map(|hs| &mut hs[b0 - e_begin..b0 - e_begin + nb]);
         let mut g = 0;
         while g < nb {
             overlap_group::<L>(inp, &mut out, g, nb, h.as_deref_mut());
@@ -173,7 +175,10 @@ fn pair_chunk_generic<L: ContactLaw>(
             fi = add(fi, force);
             let lj = j - i0;
             f[lj] = sub(f[lj], force);
-            ti = add(ti, [out.torque_i[0][k], out.torque_i[1][k], out.torque_i[2][k]]);
+            ti = add(
+                ti,
+                [out.torque_i[0][k], out.torque_i[1][k], out.torque_i[2][k]],
+            );
             t[lj] = add(
                 t[lj],
                 [out.torque_j[0][k], out.torque_j[1][k], out.torque_j[2][k]],
@@ -287,10 +292,10 @@ fn force_group<L: ContactLaw>(
     };
     let c = cross3(nrm, cf.tangential);
     let ratio = overlap / ri.min(rj);
-    for a in 0..3 {
+    for (a, &ca) in c.iter().enumerate() {
         out.force[a][g..g + LANES].copy_from_slice(&cf.force[a].0);
-        out.torque_i[a][g..g + LANES].copy_from_slice(&(arm_i * c[a]).0);
-        out.torque_j[a][g..g + LANES].copy_from_slice(&(arm_j * c[a]).0);
+        out.torque_i[a][g..g + LANES].copy_from_slice(&(arm_i * ca).0);
+        out.torque_j[a][g..g + LANES].copy_from_slice(&(arm_j * ca).0);
     }
     out.energy[g..g + LANES].copy_from_slice(&cf.elastic_energy.0);
     out.ratio[g..g + LANES].copy_from_slice(&ratio.0);

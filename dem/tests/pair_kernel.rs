@@ -52,8 +52,14 @@ fn lanes_equal_scalar(law: &str, poly: bool) {
     for threads in [1, 2] {
         let fast = run(&scene, PairKernel::Lanes, threads, steps);
         let what = format!("{law}, poly {poly}, {threads} threads");
-        assert_eq!(reference.particles, fast.particles, "particles differ: {what}");
-        assert_eq!(reference.neighbours, fast.neighbours, "lists differ: {what}");
+        assert_eq!(
+            reference.particles, fast.particles,
+            "particles differ: {what}"
+        );
+        assert_eq!(
+            reference.neighbours, fast.neighbours,
+            "lists differ: {what}"
+        );
         assert_eq!(reference.stats, fast.stats, "statistics differ: {what}");
     }
 }
