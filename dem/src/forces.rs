@@ -5,7 +5,7 @@
 
 use crate::contact::{ContactGeometry, ContactLaw, PairCoefficients};
 use crate::neighbour::NeighbourList;
-use crate::pair_lanes::{pair_chunk_lanes, ChunkInput};
+use crate::pair_lanes::{pair_chunk_lanes, ChunkInput, ChunkSlots};
 use crate::particles::Particles;
 use crate::vec3::*;
 use crate::wall::Wall;
@@ -198,9 +198,11 @@ pub fn compute_forces<L: ContactLaw>(
                         partners,
                         dt,
                         mono,
+                        i0: base,
+                        i1: (base + len).min(n),
+                        nwall: walls.len(),
                     };
-                    let end = (base + len).min(n);
-                    return pair_chunk_lanes(law, &inp, base, end, f, t, h, walls.len());
+                    return pair_chunk_lanes(law, &inp, ChunkSlots { f, t, hist: h });
                 }
                 pair_chunk(
                     law,

@@ -66,64 +66,57 @@ pub(crate) struct ChunkInput<'a> {
     pub dt: f64,
     /// Effective mass and its root of a monodisperse run.
     pub mono: Option<(f64, f64)>,
+    /// First particle of the chunk.
+    pub i0: usize,
+    /// One past its last particle.
+    pub i1: usize,
+    /// Number of walls (for the statistics).
+    pub nwall: usize,
+}
+
+/// What one chunk's kernel writes: the force and torque slots from its first particle on (two
+/// chunks' worth), and the tangential histories of its list entries.
+pub(crate) struct ChunkSlots<'a> {
+    /// Forces, N, from particle `i0` on.
+    pub f: &'a mut [Vec3],
+    /// Torques, N m, from particle `i0` on.
+    pub t: &'a mut [Vec3],
+    /// Histories of the chunk's list entries, m (`None` without friction).
+    pub hist: Option<&'a mut [Vec3]>,
 }
 
 /// The lanes kernel over particles [i0, i1): same contract as the scalar `pair_chunk`.
 /// Chooses the AVX build of the same code when the processor has AVX.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn pair_chunk_lanes<L: ContactLaw>(
     law: L,
     inp: &ChunkInput,
-    i0: usize,
-    i1: usize,
-    f: &mut [Vec3],
-    t: &mut [Vec3],
-    hist: Option<&mut [Vec3]>,
-    nwall: usize,
+    slots: ChunkSlots,
 ) -> ForceStats {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx") {
             // SAFETY: the processor supports AVX (checked just above).
-            return unsafe { pair_chunk_avx(law, inp, i0, i1, f, t, hist, nwall) };
+            return unsafe { pair_chunk_avx(law, inp, slots) };
         }
     }
-    pair_chunk_generic(law, inp, i0, i1, f, t, hist, nwall)
+    pair_chunk_generic(law, inp, slots)
 }
 
 /// [`pair_chunk_generic`] compiled with AVX (256-bit lanes). AVX has no fused multiply-add
 /// and Rust never contracts, so the arithmetic is the same IEEE operations.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn pair_chunk_avx<L: ContactLaw>(
-    law: L,
-    inp: &ChunkInput,
-    i0: usize,
-    i1: usize,
-    f: &mut [Vec3],
-    t: &mut [Vec3],
-    hist: Option<&mut [Vec3]>,
-    nwall: usize,
-) -> ForceStats {
-    pair_chunk_generic(law, inp, i0, i1, f, t, hist, nwall)
+unsafe fn pair_chunk_avx<L: ContactLaw>(law: L, inp: &ChunkInput, slots: ChunkSlots) -> ForceStats {
+    pair_chunk_generic(law, inp, slots)
 }
 
 /// Blocks of contacts: overlap test in lanes, touching contacts compacted, their forces in
 /// lanes, then the reduction in list order.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn pair_chunk_generic<L: ContactLaw>(
-    law: L,
-    inp: &ChunkInput,
-    i0: usize,
-    i1: usize,
-    f: &mut [Vec3],
-    t: &mut [Vec3],
-    mut hist: Option<&mut [Vec3]>,
-    nwall: usize,
-) -> ForceStats {
-    let mut st = ForceStats::empty(nwall);
+fn pair_chunk_generic<L: ContactLaw>(law: L, inp: &ChunkInput, slots: ChunkSlots) -> ForceStats {
+    let ChunkSlots { f, t, mut hist } = slots;
+    let (i0, i1) = (inp.i0, inp.i1);
+    let mut st = ForceStats::empty(inp.nwall);
     let offsets = inp.offsets;
     let (e_begin, e_end) = (offsets[i0] as usize, offsets[i1] as usize);
     let mut out = BlockOut::new();
