@@ -24,10 +24,10 @@ pub enum BenchCommand {
         /// Timed steps.
         #[arg(long, default_value_t = 200)]
         steps: u64,
-        /// Particle-particle kernel: `scalar` (the default), `lanes` (SIMD over contacts), or
-        /// `both`: the same steps from the same state with each, alternating in rounds of 10
-        /// steps, and whether their end states are bitwise equal.
-        #[arg(long, default_value = "scalar")]
+        /// Particle-particle kernel: `lanes` (SIMD over contacts, the default), `scalar` (the
+        /// reference), or `both`: the same steps from the same state with each, alternating in
+        /// rounds of 10 steps, and whether their end states are bitwise equal.
+        #[arg(long, default_value = "lanes")]
         kernel: String,
     },
     /// Native fluid solver against OpenFOAM's jetbedFoam on the same grid (single-phase jet

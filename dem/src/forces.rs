@@ -91,17 +91,15 @@ pub struct ContactCoefficients {
     pub pw: PairCoefficients,
 }
 
-/// Which particle-particle kernel a force pass uses. Both give bitwise identical results.
-/// The scalar kernel is the default: on the 2-core Zen 1 machine where both were measured
-/// (docs/performance.md) the lanes kernel was no faster.
+/// Which particle-particle kernel a force pass uses. Both give bitwise identical results;
+/// the lanes kernel is the default, measured faster on dense beds (docs/performance.md).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum PairKernel {
-    /// One contact at a time (the default, and the reference the lanes kernel is tested
-    /// against).
+    /// Four contacts at a time in SIMD lanes, reduced in list order (the default).
     #[default]
-    Scalar,
-    /// Four contacts at a time in SIMD lanes, reduced in list order.
     Lanes,
+    /// One contact at a time: the reference the lanes kernel is tested against.
+    Scalar,
 }
 
 /// Evaluates all contact forces and torques into `p.force` / `p.torque` (overwritten).

@@ -82,16 +82,16 @@ pub(crate) fn throughput(path: &Path, dir: &Path) -> Result<Vec<Row>> {
         // Ours: the same law (exact mode) and state; timed over the same steps after one step
         // of warm-up (LIGGGHTS's loop time also excludes its setup).
         let mut best = 0.0f64;
-        // "exact_lanes": the exact mode with the SIMD pair kernel, for its speed against the
-        // default scalar kernel measured in the same run (printed, not a row).
+        // "exact_scalar": the exact mode with the scalar reference pair kernel, for the speed
+        // of the default lanes kernel against it in the same run (printed, not a row).
         for (mode, sc) in [
             ("exact", &exact),
-            ("exact_lanes", &exact),
+            ("exact_scalar", &exact),
             ("default", &scene),
         ] {
             let mut sim = from_data(sc, &data).build().map_err(anyhow::Error::from)?;
-            if mode == "exact_lanes" {
-                sim.pair_kernel = dem::forces::PairKernel::Lanes;
+            if mode == "exact_scalar" {
+                sim.pair_kernel = dem::forces::PairKernel::Scalar;
             }
             let rate = pool(cores)?.install(|| -> Result<f64> {
                 sim.step().map_err(anyhow::Error::from)?;
