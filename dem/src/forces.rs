@@ -5,6 +5,7 @@
 
 use crate::contact::{ContactGeometry, ContactLaw, PairCoefficients};
 use crate::neighbour::NeighbourList;
+use crate::pair_lanes::{pair_chunk_lanes, ChunkInput, ChunkSlots};
 use crate::particles::Particles;
 use crate::vec3::*;
 use crate::wall::Wall;
@@ -49,7 +50,7 @@ pub struct ForceStats {
 }
 
 impl ForceStats {
-    fn empty(nwall: usize) -> Self {
+    pub(crate) fn empty(nwall: usize) -> Self {
         ForceStats {
             elastic_energy: 0.0,
             pair_contacts: 0,
@@ -78,7 +79,7 @@ impl ForceStats {
         }
     }
 
-    fn note_overlap(&mut self, ratio: f64, site: OverlapSite) {
+    pub(crate) fn note_overlap(&mut self, ratio: f64, site: OverlapSite) {
         if ratio > self.max_overlap_ratio || ratio.is_nan() {
             self.max_overlap_ratio = ratio;
             self.max_overlap_site = site;
@@ -95,13 +96,27 @@ pub struct ContactCoefficients {
     pub pw: PairCoefficients,
 }
 
+/// Which particle-particle kernel a force pass uses. Both give bitwise identical results;
+/// the lanes kernel is the default, measured faster on dense beds (docs/performance.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PairKernel {
+    /// Four contacts at a time in SIMD lanes, reduced in list order (the default).
+    #[default]
+    Lanes,
+    /// One contact at a time: the reference the lanes kernel is tested against.
+    Scalar,
+}
+
 /// Evaluates all contact forces and torques into `p.force` / `p.torque` (overwritten).
 /// `ghost` (empty: none) marks copies of particles owned elsewhere (a distributed run): they
 /// get no wall contacts, the energy sums count a pair with a ghost as half a pair (its other
 /// half is counted by the rank that owns the ghost) and a pair of two ghosts not at all, and
-/// the contact counts leave out pairs of two ghosts.
+/// the contact counts leave out pairs of two ghosts. The lanes kernel knows no ghosts: a pass
+/// with ghosts uses the scalar kernel whatever `kernel` says.
+#[allow(clippy::too_many_arguments)]
 pub fn compute_forces<L: ContactLaw>(
     law: L,
+    kernel: PairKernel,
     coef: &ContactCoefficients,
     p: &mut Particles,
     nl: &mut NeighbourList,
@@ -185,6 +200,20 @@ pub fn compute_forces<L: ContactLaw>(
                 }
                 let c = 2 * k + phase;
                 let base = c * len;
+                if kernel == PairKernel::Lanes && kin.ghost.is_empty() {
+                    let inp = ChunkInput {
+                        coef: &coef.pp,
+                        kin: &kin,
+                        offsets,
+                        partners,
+                        dt,
+                        mono,
+                        i0: base,
+                        i1: (base + len).min(n),
+                        nwall: walls.len(),
+                    };
+                    return pair_chunk_lanes(law, &inp, ChunkSlots { f, t, hist: h });
+                }
                 pair_chunk(
                     law,
                     &coef.pp,
@@ -287,14 +316,19 @@ pub fn compute_forces<L: ContactLaw>(
 }
 
 /// Read-only particle state used by the kernels.
-struct Kinematics<'a> {
-    x: &'a [Vec3],
-    v: &'a [Vec3],
-    w: &'a [Vec3],
-    r: &'a [f64],
-    m: &'a [f64],
+pub(crate) struct Kinematics<'a> {
+    /// Positions, m.
+    pub x: &'a [Vec3],
+    /// Velocities, m/s.
+    pub v: &'a [Vec3],
+    /// Angular velocities, rad/s.
+    pub w: &'a [Vec3],
+    /// Radii, m.
+    pub r: &'a [f64],
+    /// Masses, kg.
+    pub m: &'a [f64],
     /// Ghost mask (empty: every particle owned).
-    ghost: &'a [bool],
+    pub ghost: &'a [bool],
 }
 
 impl Kinematics<'_> {

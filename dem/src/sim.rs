@@ -8,7 +8,7 @@
 //! measured restitution error against dt/tau is tabulated in docs/dem.md.
 
 use crate::contact::{ContactLaw, LiggghtsHooke, SpringDashpot};
-use crate::forces::{compute_forces, ContactCoefficients, ForceStats, OverlapSite};
+use crate::forces::{compute_forces, ContactCoefficients, ForceStats, OverlapSite, PairKernel};
 use crate::guard::{Guard, GuardSettings};
 use crate::neighbour::NeighbourList;
 use crate::particles::Particles;
@@ -129,6 +129,9 @@ pub struct Simulation {
     /// particles (half of each). Empty (the default): every particle is owned.
     #[serde(skip)]
     pub ghost: Vec<bool>,
+    /// Particle-particle kernel (not part of the state: every kernel gives the same bits).
+    #[serde(skip)]
+    pub pair_kernel: PairKernel,
 }
 
 impl Simulation {
@@ -160,6 +163,7 @@ impl Simulation {
             collision_time,
             times: StageTimes::default(),
             ghost: Vec::new(),
+            pair_kernel: PairKernel::default(),
         };
         sim.rebuild();
         let fs = sim.forces();
@@ -199,6 +203,7 @@ impl Simulation {
         let s = match self.law {
             LawChoice::SpringDashpot => compute_forces(
                 SpringDashpot,
+                self.pair_kernel,
                 &self.coefficients,
                 &mut self.particles,
                 &mut self.neighbours,
@@ -208,6 +213,7 @@ impl Simulation {
             ),
             LawChoice::LiggghtsHooke => compute_forces(
                 LiggghtsHooke,
+                self.pair_kernel,
                 &self.coefficients,
                 &mut self.particles,
                 &mut self.neighbours,
