@@ -240,79 +240,96 @@ pub fn compute_forces<L: ContactLaw>(
     // Walls: each particle only touches its own force.
     let t_walls = std::time::Instant::now();
     if !walls.is_empty() {
-        let woff = &nl.wall_offsets;
-        let wids = &nl.wall_ids;
-        let mut wh_pieces: Vec<Option<&mut [Vec3]>> = Vec::new();
-        let nblock = n.div_ceil(WALL_BLOCK);
-        if !nl.wall_history.is_empty() {
-            let mut rest: &mut [Vec3] = &mut nl.wall_history;
-            let mut consumed = 0usize;
-            for b in 0..nblock {
-                let end = woff[((b + 1) * WALL_BLOCK).min(n)] as usize;
-                let (head, tail) = rest.split_at_mut(end - consumed);
-                consumed = end;
-                rest = tail;
-                wh_pieces.push(Some(head));
-            }
-        } else {
-            wh_pieces.resize_with(nblock, || None);
-        }
-        let skin = nl.skin;
-        let partials: Vec<ForceStats> = force
-            .par_chunks_mut(WALL_BLOCK)
-            .zip(torque.par_chunks_mut(WALL_BLOCK))
-            .zip(wh_pieces.into_par_iter())
-            .enumerate()
-            .map(|(b, ((f, t), mut h))| {
-                let mut st = ForceStats::empty(walls.len());
-                let base = b * WALL_BLOCK;
-                let hbase = woff[base] as usize;
-                for (li, (fi, ti)) in f.iter_mut().zip(t.iter_mut()).enumerate() {
-                    let i = base + li;
-                    if crate::sim::is_ghost(kin.ghost, i) {
-                        continue;
-                    }
-                    for e in woff[i] as usize..woff[i + 1] as usize {
-                        let w = wids[e] as usize;
-                        let ri = kin.r[i];
-                        let (phi, g) = walls[w].level_set(kin.x[i], ri + skin);
-                        let overlap = ri - phi;
-                        let hist = h.as_deref_mut().map(|hs| &mut hs[e - hbase]);
-                        if overlap <= 0.0 {
-                            if let Some(s) = hist {
-                                *s = [0.0; 3];
-                            }
-                            continue;
-                        }
-                        let nrm = scale(g, -1.0);
-                        let arm = law.lever_arm(ri, overlap);
-                        let vrel = add(kin.v[i], cross(scale(kin.w[i], arm), nrm));
-                        let geom = ContactGeometry {
-                            normal: nrm,
-                            overlap,
-                            relative_velocity: vrel,
-                            effective_mass: kin.m[i],
-                            sqrt_effective_mass: kin.m[i].sqrt(),
-                            dt,
-                        };
-                        let cf = law.force(&geom, &coef.pw, hist);
-                        *fi = add(*fi, cf.force);
-                        *ti = add(*ti, scale(cross(nrm, cf.tangential), arm));
-                        st.wall_force[w] = sub(st.wall_force[w], cf.force);
-                        st.elastic_energy += cf.elastic_energy;
-                        st.wall_contacts += 1;
-                        st.note_overlap(overlap / ri, OverlapSite::Wall(i, w));
-                    }
-                }
-                st
-            })
-            .collect();
-        for s in partials {
+        for s in wall_pass(law, &coef.pw, &kin, nl, walls, force, torque, dt) {
             stats.merge(s);
         }
     }
     stats.wall_seconds = t_walls.elapsed().as_secs_f64();
     stats
+}
+
+/// The particle-wall pass: each particle's wall contacts, in blocks of [`WALL_BLOCK`]
+/// particles (a fixed reduction order), adding into its own `force`/`torque` slots; ghosts
+/// (`kin.ghost`) are skipped. Returns one partial sum per block, in block order.
+#[allow(clippy::too_many_arguments)]
+fn wall_pass<L: ContactLaw>(
+    law: L,
+    coef: &PairCoefficients,
+    kin: &Kinematics<'_>,
+    nl: &mut NeighbourList,
+    walls: &[Wall],
+    force: &mut [Vec3],
+    torque: &mut [Vec3],
+    dt: f64,
+) -> Vec<ForceStats> {
+    let n = force.len();
+    let woff = &nl.wall_offsets;
+    let wids = &nl.wall_ids;
+    let mut wh_pieces: Vec<Option<&mut [Vec3]>> = Vec::new();
+    let nblock = n.div_ceil(WALL_BLOCK);
+    if !nl.wall_history.is_empty() {
+        let mut rest: &mut [Vec3] = &mut nl.wall_history;
+        let mut consumed = 0usize;
+        for b in 0..nblock {
+            let end = woff[((b + 1) * WALL_BLOCK).min(n)] as usize;
+            let (head, tail) = rest.split_at_mut(end - consumed);
+            consumed = end;
+            rest = tail;
+            wh_pieces.push(Some(head));
+        }
+    } else {
+        wh_pieces.resize_with(nblock, || None);
+    }
+    let skin = nl.skin;
+    force
+        .par_chunks_mut(WALL_BLOCK)
+        .zip(torque.par_chunks_mut(WALL_BLOCK))
+        .zip(wh_pieces.into_par_iter())
+        .enumerate()
+        .map(|(b, ((f, t), mut h))| {
+            let mut st = ForceStats::empty(walls.len());
+            let base = b * WALL_BLOCK;
+            let hbase = woff[base] as usize;
+            for (li, (fi, ti)) in f.iter_mut().zip(t.iter_mut()).enumerate() {
+                let i = base + li;
+                if crate::sim::is_ghost(kin.ghost, i) {
+                    continue;
+                }
+                for e in woff[i] as usize..woff[i + 1] as usize {
+                    let w = wids[e] as usize;
+                    let ri = kin.r[i];
+                    let (phi, g) = walls[w].level_set(kin.x[i], ri + skin);
+                    let overlap = ri - phi;
+                    let hist = h.as_deref_mut().map(|hs| &mut hs[e - hbase]);
+                    if overlap <= 0.0 {
+                        if let Some(s) = hist {
+                            *s = [0.0; 3];
+                        }
+                        continue;
+                    }
+                    let nrm = scale(g, -1.0);
+                    let arm = law.lever_arm(ri, overlap);
+                    let vrel = add(kin.v[i], cross(scale(kin.w[i], arm), nrm));
+                    let geom = ContactGeometry {
+                        normal: nrm,
+                        overlap,
+                        relative_velocity: vrel,
+                        effective_mass: kin.m[i],
+                        sqrt_effective_mass: kin.m[i].sqrt(),
+                        dt,
+                    };
+                    let cf = law.force(&geom, coef, hist);
+                    *fi = add(*fi, cf.force);
+                    *ti = add(*ti, scale(cross(nrm, cf.tangential), arm));
+                    st.wall_force[w] = sub(st.wall_force[w], cf.force);
+                    st.elastic_energy += cf.elastic_energy;
+                    st.wall_contacts += 1;
+                    st.note_overlap(overlap / ri, OverlapSite::Wall(i, w));
+                }
+            }
+            st
+        })
+        .collect()
 }
 
 /// Read-only particle state used by the kernels.

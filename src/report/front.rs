@@ -15,12 +15,20 @@ use std::path::{Path, PathBuf};
 /// Where a run writes its front-face record, relative to the run folder.
 pub const RUN_RECORD: &str = "dem/front.bin";
 
-/// The bed width W (m) of the scene's `jet_bed` wall and its particle diameter d_p (m).
+/// The bed width W (m) of the scene's `jet_bed` wall and its particle diameter d_p (m): of the
+/// DEM's particles, the parcels of a coarse-grained scene.
 pub fn scene_geometry(path: &Path) -> Result<(f64, f64)> {
+    let (width, dp, _) = scene_geometry_and_alpha(path)?;
+    Ok((width, dp))
+}
+
+/// As [`scene_geometry`], with the scene's coarse-graining factor alpha (1 without
+/// `[fidelity]`): the real beads' diameter is d_p / alpha.
+fn scene_geometry_and_alpha(path: &Path) -> Result<(f64, f64, f64)> {
     let scene = scene::Scene::from_file(path)
         .with_context(|| format!("reading the scene {}", path.display()))?;
     let bed = coupled_dem::bed::bed_geometry(scene.dem()?, path)?;
-    Ok((bed.width, bed.particle_diameter))
+    Ok((bed.width, bed.particle_diameter, scene.coarse_grain()))
 }
 
 /// The record an input names: a `.bin` or `.csv` file, or a run folder's `dem/front.bin`.
@@ -51,8 +59,11 @@ fn source(input: &Path) -> Result<Source> {
 
 /// The map of the record `input` for the scene's bed, `depth` in particle diameters.
 pub fn compute(input: &Path, scene: &Path, depth: f64) -> Result<FrontMap> {
-    let (width, dp) = scene_geometry(scene)?;
+    let (width, dp, alpha) = scene_geometry_and_alpha(scene)?;
     let mut settings = FroudeSettings::study(width, dp);
+    // Fr of the real beads the parcels stand for; the depth filter stays in the record's
+    // particle diameters (the layer of parcels at the face, the layer the PIV sees)
+    settings.froude_diameter = dp / alpha;
     settings.depth = depth;
     settings.validate().context("--depth")?;
     let map = match source(input)? {

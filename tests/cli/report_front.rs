@@ -152,6 +152,51 @@ fn report_front_of_a_uniform_field_from_binary_and_exported_csv() {
     }
 }
 
+#[test]
+fn report_front_of_coarse_grained_parcels_gives_the_real_beads_froude_number() {
+    // The study's scene with parcels of alpha = 1.2 real beads' diameters (1.4772 mm, within
+    // the fluid cell's limit at dx = 1.71 mm): the record holds parcels, its header states
+    // their diameter, and the uniform field v = 0.4 sqrt(g d_p) must read Fr = 0.4 of the real
+    // beads (d_p = 1.231 mm), not 0.4 / sqrt(1.2) = 0.365 of the parcels.
+    let dir = tempfile::tempdir().unwrap();
+    let alpha = 1.2;
+    let scene = dir.path().join("coarse.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "base = {:?}\nname = \"coarse_front\"\n[fidelity]\ncoarse_grain = {alpha}\n",
+            study_scene().display().to_string()
+        ),
+    )
+    .unwrap();
+    let bin = dir.path().join("parcels.bin");
+    let v = 0.4 * fr_unit();
+    let header = RecordHeader::new(alpha * DP, W, 10.0 * alpha * DP).unwrap();
+    let mut w = RecordWriter::create(&bin, header).unwrap();
+    for f in [frame(0.0, |_| v), frame(0.001, |_| v)] {
+        w.append(&f).unwrap();
+    }
+    w.finish().unwrap();
+    let out_dir = dir.path().join("maps");
+    let out = jetbed(&[
+        "report",
+        "front",
+        s(&bin),
+        "--scene",
+        s(&scene),
+        "--out",
+        s(&out_dir),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // as the resolved uniform field above: f32 rounding and printed digits
+    let fr: f64 = value(&out, "fr_mean").parse().unwrap();
+    assert_relative_eq!(fr, 0.4, max_relative = 1e-6);
+}
+
 /// An output folder holding a previous result, to check a failed report leaves it alone.
 fn previous_result(dir: &Path) -> PathBuf {
     let out = dir.join("maps");

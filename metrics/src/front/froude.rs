@@ -42,8 +42,13 @@ pub enum TimeAverage {
 pub struct FroudeSettings {
     /// Bed width W, m.
     pub bed_width: f64,
-    /// Particle diameter d_p, m.
+    /// Particle diameter d_p, m: of the particles the record holds (the parcels of a
+    /// coarse-grained run), the unit of `depth` and what the record's header must state.
     pub particle_diameter: f64,
+    /// The diameter in the Froude number's sqrt(g d), m: the real bead's. It equals
+    /// `particle_diameter` unless the run's particles are coarse-grained parcels, which stand
+    /// for beads of this diameter (the lab's Fr is of its beads).
+    pub froude_diameter: f64,
     /// Depth filter in particle diameters: particles with z_p <= depth d_p are used (2).
     pub depth: f64,
     /// Non-overlapping windows per side (40); the map has 2n - 1 per side.
@@ -62,12 +67,13 @@ pub struct FroudeSettings {
 
 impl FroudeSettings {
     /// The study's settings for a bed of width `bed_width` (m) and beads of `particle_diameter`
-    /// (m): depth 2 d_p, 40 x 40 windows, g = 9.81, Fr = 0.15 at y = 8 cm, frame bottom
+    /// (m, also the Froude number's diameter): depth 2 d_p, 40 x 40 windows, g = 9.81, Fr = 0.15 at y = 8 cm, frame bottom
     /// 40.259 mm, components averaged.
     pub fn study(bed_width: f64, particle_diameter: f64) -> Self {
         FroudeSettings {
             bed_width,
             particle_diameter,
+            froude_diameter: particle_diameter,
             depth: 2.0,
             coarse_windows: 40,
             gravity: 9.81,
@@ -94,6 +100,7 @@ impl FroudeSettings {
         let positive = [
             ("bed_width (m)", self.bed_width),
             ("particle_diameter (m)", self.particle_diameter),
+            ("froude_diameter (m)", self.froude_diameter),
             ("depth (particle diameters)", self.depth),
             ("gravity (m/s^2)", self.gravity),
             ("threshold (Fr)", self.threshold),
@@ -357,7 +364,7 @@ impl FroudeAccumulator {
     /// The map, the penetrations and the mean Fr.
     pub fn finish(self) -> FrontMap {
         let s = self.settings;
-        let scale = 1.0 / (s.gravity * s.particle_diameter).sqrt();
+        let scale = 1.0 / (s.gravity * s.froude_diameter).sqrt();
         let fr: Vec<f64> = (0..self.occupied.len())
             .map(|w| {
                 let n = self.occupied[w];
