@@ -157,14 +157,15 @@ fn report_front_of_coarse_grained_parcels_gives_the_real_beads_froude_number() {
     // The study's scene with parcels of alpha = 1.2 real beads' diameters (1.4772 mm, within
     // the fluid cell's limit at dx = 1.71 mm): the record holds parcels, its header states
     // their diameter, and the uniform field v = 0.4 sqrt(g d_p) must read Fr = 0.4 of the real
-    // beads (d_p = 1.231 mm), not 0.4 / sqrt(1.2) = 0.365 of the parcels.
+    // beads (d_p = 1.231 mm), not 0.4 / sqrt(1.2) = 0.365 of the parcels. (`impact_speed` is
+    // required with jets; the report runs no DEM, so its value does not matter here.)
     let dir = tempfile::tempdir().unwrap();
     let alpha = 1.2;
     let scene = dir.path().join("coarse.toml");
     std::fs::write(
         &scene,
         format!(
-            "base = {:?}\nname = \"coarse_front\"\n[fidelity]\ncoarse_grain = {alpha}\n",
+            "base = {:?}\nname = \"coarse_front\"\n[fidelity]\ncoarse_grain = {alpha}\nimpact_speed = 1.0\n",
             study_scene().display().to_string()
         ),
     )
