@@ -75,6 +75,21 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// `jetbed report front INPUT --scene SCENE --out OUT`, which must succeed.
+fn report_front_ok(input: &Path, scene: &Path, out: &Path) -> Output {
+    let o = jetbed(&[
+        "report",
+        "front",
+        s(input),
+        "--scene",
+        s(scene),
+        "--out",
+        s(out),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
 #[test]
 fn report_front_reads_the_penetration_of_linear_jets_from_a_run_folder() {
     let dir = tempfile::tempdir().unwrap();
@@ -127,20 +142,7 @@ fn report_front_of_a_uniform_field_from_binary_and_exported_csv() {
             "maps_{}",
             input.extension().unwrap().to_str().unwrap()
         ));
-        let out = jetbed(&[
-            "report",
-            "front",
-            s(input),
-            "--scene",
-            s(&study_scene()),
-            "--out",
-            s(&out_dir),
-        ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let out = report_front_ok(input, &study_scene(), &out_dir);
         // Fr = 0.4 everywhere: the mean is 0.4; 1e-6 covers the f32 rounding of v (6e-8) and
         // the printed shortest-round-trip digits.
         let fr: f64 = value(&out, "fr_mean").parse().unwrap();
@@ -179,20 +181,7 @@ fn report_front_of_coarse_grained_parcels_gives_the_real_beads_froude_number() {
     }
     w.finish().unwrap();
     let out_dir = dir.path().join("maps");
-    let out = jetbed(&[
-        "report",
-        "front",
-        s(&bin),
-        "--scene",
-        s(&scene),
-        "--out",
-        s(&out_dir),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = report_front_ok(&bin, &scene, &out_dir);
     // as the resolved uniform field above: f32 rounding and printed digits
     let fr: f64 = value(&out, "fr_mean").parse().unwrap();
     assert_relative_eq!(fr, 0.4, max_relative = 1e-6);
