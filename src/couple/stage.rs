@@ -11,9 +11,7 @@ use super::CoupleArgs;
 /// The run name of stage `stage` (its scene name and the first 8 hex digits of the SHA-1 of
 /// its merged text and fluid-side choice).
 fn stage_run_name(a: &CoupleArgs, stage: &Path) -> Result<String> {
-    let text = scene::base::merged_text(stage)
-        .with_context(|| format!("reading the stage {}", stage.display()))?;
-    let whole = scene::Scene::from_file(stage)
+    let (whole, text) = scene::Scene::from_file_with_text(stage)
         .with_context(|| format!("reading the stage {}", stage.display()))?;
     let name = whole
         .name
