@@ -42,6 +42,10 @@ pub struct CalibrateArgs {
     /// DEM worker threads of each run (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Wall-clock hours of this invocation (a chunk): the run under way when they have passed
+    /// stops at its next checkpoint with exit code 75; the same command continues.
+    #[arg(long, value_parser = crate::couple::positive_hours)]
+    pub wall_hours: Option<f64>,
     /// Also write the calibrated drag part here (e.g. scenes/study/parts/drag_wen_yu.toml).
     #[arg(long)]
     pub write: Option<PathBuf>,
@@ -80,6 +84,7 @@ pub fn checked_values(law: TunedLaw, values: Option<&[f64]>) -> Result<Vec<f64>>
 /// Bad arguments or scene, a failed run, a run whose U_mf cannot be read, a degenerate fit;
 /// nothing computed before is overwritten by a failure.
 pub fn run(a: &CalibrateArgs) -> Result<()> {
+    let started = std::time::Instant::now();
     let values = checked_values(a.law, a.values.as_deref())?;
     let base = runs::BaseScene::read(&a.scene)?;
     let ramp = detect::Ramp::of(&base.fluid)
@@ -99,7 +104,12 @@ pub fn run(a: &CalibrateArgs) -> Result<()> {
     );
     let mut points = vec![];
     for &p in &values {
-        let run = runs::ensure_run(&base, a, &dir, p)?;
+        let left = crate::couple::hours_left(
+            a.wall_hours,
+            started,
+            &format!("the run of {} = {p}", a.law.name()),
+        )?;
+        let run = runs::ensure_run(&base, a, &dir, p, left)?;
         let c = detect::umf_of_run(&run.dir, &run.scene, &ramp).with_context(|| {
             format!("U_mf of run {} ({} = {p})", run.dir.display(), a.law.name())
         })?;

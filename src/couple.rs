@@ -6,8 +6,15 @@
 //!
 //! Outputs go under target/runs/NAME/: dem/, fluid/, dem.log, fluid.log, summary.txt and
 //! overview.png. Exit codes: 0 done, 1 a side failed, 2 bad arguments or set-up, 3 the run is
-//! already finished (use --force), 130 interrupted (run the same command again to resume).
+//! already finished (use --force), 75 stopped at its wall limit (`--wall-hours`) and 130
+//! interrupted (for both: run the same command again to continue).
+//!
+//! A finished run whose scene now ends later (only `fluid.end_time` / `simulation.duration`
+//! changed, [`scene::extension`]) is extended from its last checkpoint; `scene.merged.toml` in
+//! the run folder keeps the scene text the run was made with, so a resume with any other
+//! change of the scene is refused before anything starts.
 
+mod chunk;
 mod resume;
 mod sides;
 mod stage;
@@ -44,6 +51,21 @@ pub struct CoupleArgs {
     /// Start over even if the run folder holds a finished or interrupted run.
     #[arg(long)]
     pub force: bool,
+    /// Wall-clock hours of this invocation (a chunk of a long run): once they have passed, the
+    /// run stops at the next fluid step both sides checkpoint (`[coupling] checkpoint_every`)
+    /// with exit code 75; the same command continues it from there.
+    #[arg(long, value_parser = positive_hours)]
+    pub wall_hours: Option<f64>,
+}
+
+/// Parses `--wall-hours`: a finite number of hours > 0.
+pub fn positive_hours(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(h) if h.is_finite() && h > 0.0 => Ok(h),
+        _ => Err(format!(
+            "--wall-hours {s}: allowed a number of hours > 0 (e.g. 2 or 0.5)"
+        )),
+    }
 }
 
 /// A failure with the exit code the launcher ends with.
@@ -96,22 +118,100 @@ fn scene_size(whole: &scene::Scene, path: &Path) -> Result<(u64, u64)> {
     Ok((steps, coupling::session::shm_bytes_for_cells(cells)))
 }
 
-/// Decides between a fresh start and a resume, and prepares the run folder.
+/// The exit code of a chunk that reached its wall limit (`--wall-hours`; EX_TEMPFAIL: run the
+/// same command again).
+pub const CHUNK_EXIT: i32 = 75;
+
+/// What is left of a wall limit of `hours` (None: no limit) counted from `started`, in hours;
+/// exit code [`CHUNK_EXIT`] once it has passed (`next` names what would have started).
+///
+/// # Errors
+/// The [`Exit`] of a passed limit.
+pub fn hours_left(hours: Option<f64>, started: Instant, next: &str) -> Result<Option<f64>> {
+    let Some(h) = hours else {
+        return Ok(None);
+    };
+    let left = h - started.elapsed().as_secs_f64() / 3600.0;
+    if left <= 0.0 {
+        return Err(Exit(
+            CHUNK_EXIT,
+            format!("the wall limit ({h} h) has passed before {next} could start; run the same command again to continue"),
+        )
+        .into());
+    }
+    Ok(Some(left))
+}
+
+/// The file in a run folder holding the wall seconds of the pair summed over every
+/// invocation that ended in the launcher (chunks, resumes, extensions).
+pub const RUN_WALL: &str = "wall_seconds.txt";
+
+/// Adds `secs` of this invocation to the run's wall time in `run_dir` and returns the sum, s
+/// (this invocation's alone if the file cannot be read or written).
+fn add_wall_time(run_dir: &Path, secs: f64) -> f64 {
+    let path = run_dir.join(RUN_WALL);
+    let before = std::fs::read_to_string(&path)
+        .ok()
+        .and_then(|t| t.trim().parse::<f64>().ok())
+        .filter(|v| v.is_finite() && *v >= 0.0)
+        .unwrap_or(0.0);
+    let total = before + secs;
+    if std::fs::write(&path, format!("{total:.3}\n")).is_err() {
+        return secs;
+    }
+    total
+}
+
+/// The file in a run folder holding the merged scene text the run was made with.
+pub const RUN_SCENE: &str = "scene.merged.toml";
+
+/// How the scene `text` relates to the one the run in `run_dir` was made with (None: the run
+/// folder records none, as runs of older builds).
+fn scene_change(run_dir: &Path, text: &str) -> Result<Option<scene::extension::Change>> {
+    let Ok(old) = std::fs::read_to_string(run_dir.join(RUN_SCENE)) else {
+        return Ok(None);
+    };
+    Ok(Some(scene::extension::compare(&old, text)?))
+}
+
+/// A finished run in `run_dir`: extended when its scene now ends later (its summary kept as
+/// `summary_until_T.txt`), otherwise refused (exit 3).
+fn reopen_finished(
+    run_dir: &Path,
+    name: &str,
+    change: Option<scene::extension::Change>,
+) -> Result<()> {
+    use scene::extension::Change;
+    match change {
+        Some(Change::LaterEnd(old, new)) => {
+            println!("== extending the finished run {name} from t = {old} s to {new} s (its scene now ends later; --force starts over)");
+            std::fs::rename(
+                run_dir.join("summary.txt"),
+                run_dir.join(format!("summary_until_{old}.txt")),
+            )?;
+            Ok(())
+        }
+        Some(Change::Other) => Err(Exit(3, format!("{} is a finished run of another text of this scene (kept in its {RUN_SCENE}); use --force to run it again, or change only `fluid.end_time` to a later time to extend it", run_dir.display())).into()),
+        _ => Err(Exit(3, format!("{} is a finished run (summary.txt exists); use --force to run it again, or set a later `fluid.end_time` in the scene to extend it", run_dir.display())).into()),
+    }
+}
+
+/// Decides between a fresh start, a resume and an extension, and prepares the run folder.
 fn prepare_folder(
     a: &CoupleArgs,
     name: &str,
     run_dir: &Path,
+    text: &str,
 ) -> Result<Option<resume::ResumePoint>> {
+    use scene::extension::Change;
     let force = a.force || a.steps.is_some();
+    let change = if force {
+        None
+    } else {
+        scene_change(run_dir, text)?
+    };
     if run_dir.join("summary.txt").is_file() && !force {
-        return Err(Exit(
-            3,
-            format!(
-                "{} is a finished run (summary.txt exists); use --force to run it again",
-                run_dir.display()
-            ),
-        )
-        .into());
+        reopen_finished(run_dir, name, change)?;
     }
     let conf = format!("fluid={} np={}", a.fluid, a.np);
     let mut point = None;
@@ -120,6 +220,9 @@ fn prepare_folder(
             if old.trim() != conf {
                 return Err(Exit(2, format!("{} is an interrupted run started with '{}', not '{conf}': give the same --fluid/--np to resume it, or --force to start over", run_dir.display(), old.trim())).into());
             }
+        }
+        if change == Some(Change::Other) {
+            return Err(Exit(2, format!("{} is an interrupted run of another text of this scene (kept in its {RUN_SCENE}): a run resumes only with the scene it started with, or that scene ending later; --force starts over", run_dir.display())).into());
         }
         match resume::find(run_dir, a.fluid) {
             Ok(p) => {
@@ -153,6 +256,7 @@ fn prepare_folder(
             .with_context(|| format!("creating {}", run_dir.display()))?;
     }
     std::fs::write(run_dir.join("run.conf"), format!("{conf}\n"))?;
+    std::fs::write(run_dir.join(RUN_SCENE), text)?;
     Ok(point)
 }
 
@@ -164,10 +268,11 @@ pub fn run(a: &CoupleArgs) -> Result<()> {
 /// Runs `jetbed couple` as run `name` (default: the scene's name, see [`run_name`]); a scene
 /// with a `[start] stage` has its stage run first (or its finished run reused).
 fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
+    let started = Instant::now();
     if !a.scene.is_file() {
         return Err(Exit(2, format!("scene file {} not found", a.scene.display())).into());
     }
-    let whole = scene::Scene::from_file(&a.scene)
+    let (whole, text) = scene::Scene::from_file_with_text(&a.scene)
         .with_context(|| format!("reading the scene {}", a.scene.display()))?;
     let name = match name {
         Some(n) => n,
@@ -179,11 +284,13 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
         return Err(Exit(2, format!("/dev/shm has {shm_free} bytes free, the channels of this scene need {shm_needed} bytes: enlarge it (e.g. mount -o remount,size=... /dev/shm or docker --shm-size) or free it, nothing was started")).into());
     }
     let run_dir = PathBuf::from("target/runs").join(&name);
-    let point = prepare_folder(a, &name, &run_dir)?;
+    let point = prepare_folder(a, &name, &run_dir, &text)?;
     let start_from = match (&whole.start, &point) {
         (Some(st), None) => Some(stage::ensure(a, &st.stage)?),
         _ => None,
     };
+    // what the start-up stage left of the wall limit
+    let hours_left = hours_left(a.wall_hours, started, &format!("run {name}"))?;
     let cmds = sides::commands(a, &name, &run_dir, point.as_ref(), start_from.as_deref())
         .map_err(|e| Exit(2, format!("{e:#}")))?;
     println!(
@@ -214,8 +321,17 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
         .context("starting the DEM side")?;
     let total = a.steps.map_or(scene_steps, |k| k.min(scene_steps));
     let first = point.as_ref().map_or(0, |p| p.step);
-    let end = watch::watch(dem, fluid, &run_dir.join("dem/coupling.csv"), total, first)?;
+    let limit = hours_left.map(|h| chunk::WallLimit::new(h, run_dir.clone(), a.fluid));
+    let end = watch::watch(
+        dem,
+        fluid,
+        &run_dir.join("dem/coupling.csv"),
+        total,
+        first,
+        limit,
+    )?;
     let wall = t0.elapsed().as_secs_f64();
+    let run_wall = add_wall_time(&run_dir, wall);
     let codes = format!(
         "dem: {}, fluid: {}",
         watch::describe(&end.dem),
@@ -223,6 +339,13 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
     );
     if end.interrupted {
         return Err(Exit(130, format!("run {name} interrupted after {wall:.1} s ({codes}); run the same command again to resume it from the last checkpoint both sides have, or with --force to start over")).into());
+    }
+    if let Some(k) = end.chunk_end {
+        return Err(Exit(
+            CHUNK_EXIT,
+            format!("run {name} stopped at its wall limit ({} h) after {wall:.1} s, at the checkpoint of fluid step {k} ({codes}); run the same command again to continue from there", a.wall_hours.unwrap_or_default()),
+        )
+        .into());
     }
     if !(end.dem.success() && end.fluid.success()) {
         let first = end.first;
@@ -251,7 +374,7 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
         run_dir: run_dir.clone(),
         scene: a.scene.clone(),
         fluid: a.fluid,
-        wall_s: wall,
+        wall_s: run_wall,
     })?;
     report::files::write_one(&run_dir.join("summary.txt"), &summary)?;
     print!("{summary}");

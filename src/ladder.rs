@@ -82,6 +82,10 @@ pub struct LadderArgs {
     /// DEM worker threads of each run (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Wall-clock hours of this invocation (a chunk): the run under way when they have passed
+    /// stops at its next checkpoint with exit code 75; the same command continues the ladder.
+    #[arg(long, value_parser = crate::couple::positive_hours)]
+    pub wall_hours: Option<f64>,
 }
 
 /// A planned run: its variant name, run name and scene text.
@@ -164,9 +168,11 @@ pub fn ladder(a: &LadderArgs) -> Result<()> {
         segment_s: a.segment,
     };
     let mut costs: Vec<RunCost> = vec![];
+    let started = std::time::Instant::now();
     for p in &planned {
         let scene_path = out.join("scenes").join(format!("{}.toml", p.run));
-        let run = ensure_scene_run(&p.run, &p.text, &scene_path, a.fluid, a.threads)
+        let left = crate::couple::hours_left(a.wall_hours, started, &format!("run {}", p.run))?;
+        let run = ensure_scene_run(&p.run, &p.text, &scene_path, a.fluid, a.threads, left)
             .with_context(|| format!("the ladder run {}", p.run))?;
         let keep = out.join("records").join(&p.variant);
         let c = measure::measure(&p.variant, &run.dir, &run.scene, settings, &keep)?;

@@ -119,6 +119,22 @@ enum Command {
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
+    match dispatch(cli) {
+        Ok(()) => Ok(()),
+        // a launcher's exit code (a chunk's wall limit, an interruption) reaches the shell
+        // through the commands that start coupled runs (study ladder, calibrate)
+        Err(e) => match e.downcast_ref::<couple::Exit>() {
+            Some(couple::Exit(code, _)) => {
+                eprintln!("Error: {e:#}");
+                std::process::exit(*code)
+            }
+            None => Err(e),
+        },
+    }
+}
+
+/// Runs the chosen command.
+fn dispatch(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Run {
             scene,

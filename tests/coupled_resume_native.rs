@@ -6,20 +6,29 @@
 //! the same particle state as an uninterrupted run, bit for bit: both sides' checkpoints hold
 //! their complete state in binary and the exchange is deterministic.
 //! Also: the DEM side refuses a checkpoint of another scene, and a fluid side that resumed at
-//! another step than the DEM side, with messages that name what does not match.
+//! another step than the DEM side, with messages that name what does not match. And a long run
+//! made of pieces: a chunk stopped by its wall limit (`--wall-hours`), resumed, then extended
+//! to a later end by editing only `end_time`, ends in the uninterrupted run's state bit for bit.
 
 mod coupled_resume_common;
 use coupled_resume_common::*;
 use std::process::Command;
+use std::sync::OnceLock;
 use std::time::{Duration, Instant};
+
+/// The uninterrupted reference run (resume_native_ref), run once for the tests of this file.
+fn reference_once(ref_scene: &std::path::Path) {
+    static DONE: OnceLock<bool> = OnceLock::new();
+    let ok = *DONE.get_or_init(|| run_script(ref_scene, &["--force"]).status.success());
+    assert!(ok, "reference run failed");
+}
 
 #[test]
 fn interrupted_native_run_resumes_bitwise() {
     let t0 = Instant::now();
     let (ref_name, name) = ("resume_native_ref", "resume_native");
     let (ref_scene, scene_path) = (scene(ref_name), scene(name));
-    let reference = run_script(&ref_scene, &["--force"]);
-    assert!(reference.status.success(), "reference run failed");
+    reference_once(&ref_scene);
     let dir = run_dir(name);
     let _ = std::fs::remove_dir_all(&dir);
     let ready = |d: &std::path::Path| {
@@ -154,4 +163,85 @@ fn sides_resumed_at_different_steps_stop_with_both_steps(name: &str, sc: &std::p
         "DEM side: {err}"
     );
     assert!(!fl.status.success(), "fluid side did not stop");
+}
+
+/// The scene of the chunk test ending at `end` (s) instead of 0.012 s.
+fn scene_ending_at(name: &str, end: &str) -> std::path::PathBuf {
+    let p = scene(name);
+    let text = std::fs::read_to_string(&p).unwrap();
+    let text = text
+        .replace("end_time = 0.012", &format!("end_time = {end}"))
+        .replace("duration = 0.012", &format!("duration = {end}"));
+    assert!(text.contains(&format!("end_time = {end}")));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn chunked_then_extended_run_equals_a_straight_run() {
+    let t0 = Instant::now();
+    let name = "resume_chunks";
+    let dir = run_dir(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    // first half (0.006 s = 30 steps); a wall limit of 0.036 s has passed at the first look,
+    // so the chunk ends at the first common checkpoint after it
+    let half = scene_ending_at(name, "0.006");
+    let chunk = run_script(&half, &["--wall-hours", "0.00001"]);
+    let text = String::from_utf8_lossy(&chunk.stderr);
+    assert_eq!(chunk.status.code(), Some(75), "chunk: {text}");
+    assert!(text.contains("stopped at its wall limit"), "{text}");
+    assert!(
+        !dir.join("summary.txt").exists(),
+        "a chunk wrote summary.txt"
+    );
+    let rest = run_script(&half, &[]);
+    assert!(rest.status.success(), "the rest of the first half failed");
+    let k = resumed_step(&rest, name);
+    assert!(
+        k > 0 && k.is_multiple_of(EVERY) && k < STEPS / 2,
+        "resumed from step {k}"
+    );
+    // the finished half, the same scene ending later: extended, not started over
+    let whole = scene_ending_at(name, "0.012");
+    let ext = run_script(&whole, &[]);
+    assert!(ext.status.success(), "the extension failed");
+    let out = String::from_utf8_lossy(&ext.stdout);
+    assert!(
+        out.contains(&format!(
+            "extending the finished run {name} from t = 0.006 s to 0.012 s"
+        )),
+        "{out}"
+    );
+    assert_eq!(resumed_step(&ext, name), STEPS / 2);
+    assert!(dir.join("summary.txt").is_file() && dir.join("summary_until_0.006.txt").is_file());
+    check_coupling_csv(&dir);
+    // the report's wall time is every invocation's, so it holds all the coupled steps
+    let summary = std::fs::read_to_string(dir.join("summary.txt")).unwrap();
+    let outside: f64 = summary
+        .split_once("s of the wall time (")
+        .and_then(|(_, r)| r.split_whitespace().next()?.parse().ok())
+        .unwrap_or_else(|| panic!("no time split in summary.txt:\n{summary}"));
+    assert!(outside >= 0.0, "summary.txt: {summary}");
+    reference_once(&scene("resume_native_ref"));
+    let (dx, dv, bitwise) = final_state_difference(&dir, &run_dir("resume_native_ref"));
+    assert!(
+        bitwise,
+        "chunked and extended run differs from the straight run: |dx| {dx:e} m, |dv| {dv:e} m/s"
+    );
+    // any other change of the finished run's scene is refused, naming the way out
+    let other = std::fs::read_to_string(&whole)
+        .unwrap()
+        .replace("superficial_velocity = 0.8", "superficial_velocity = 0.9");
+    std::fs::write(&whole, other).unwrap();
+    let refused = run_script(&whole, &[]);
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("another text of this scene") && err.contains("--force"),
+        "{err}"
+    );
+    eprintln!(
+        "chunked_then_extended_run_equals_a_straight_run: chunk ended at step {k}, {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
 }

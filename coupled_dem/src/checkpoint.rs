@@ -75,9 +75,14 @@ pub(crate) fn check_checkpoint_scene(
             scene_path.display()
         );
     }
-    if cp.scene_text != scene_text {
+    // a scene whose only change is a later end continues its run (scene::extension)
+    let extended = matches!(
+        scene::extension::compare(&cp.scene_text, scene_text),
+        Ok(scene::extension::Change::LaterEnd(..))
+    );
+    if cp.scene_text != scene_text && !extended {
         bail!(
-            "checkpoint {} was written with a different text of scene `{}` than {} has now: a resumed run must use the scene it started with (use --force to start over)",
+            "checkpoint {} was written with a different text of scene `{}` than {} has now: a resumed run must use the scene it started with, or that scene ending later (`fluid.end_time`, `simulation.duration`); use --force to start over",
             cp_path.display(),
             scene.name,
             scene_path.display()

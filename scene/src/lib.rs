@@ -12,6 +12,7 @@ pub mod choices;
 pub mod coupling_section;
 pub mod derived;
 pub mod error;
+pub mod extension;
 pub mod fidelity;
 pub mod fluid;
 mod fluid_check;

@@ -90,17 +90,24 @@ fn run_scene_text(base: &BaseScene, law: scene::TunedLaw, p: f64, name: &str) ->
 ///
 /// # Errors
 /// An unwritable scene, a failed run (the launcher's message).
-pub fn ensure_run(base: &BaseScene, a: &CalibrateArgs, cal_dir: &Path, p: f64) -> Result<Run> {
+pub fn ensure_run(
+    base: &BaseScene,
+    a: &CalibrateArgs,
+    cal_dir: &Path,
+    p: f64,
+    wall_hours: Option<f64>,
+) -> Result<Run> {
     let name = run_name(&base.name, a.law, p)?;
     let text = run_scene_text(base, a.law, p, &name)?;
     let scene_path = cal_dir.join("scenes").join(format!("{name}.toml"));
-    ensure_scene_run(&name, &text, &scene_path, a.fluid, a.threads)
+    ensure_scene_run(&name, &text, &scene_path, a.fluid, a.threads, wall_hours)
         .with_context(|| format!("the calibration run {name}"))
 }
 
 /// Makes sure the run NAME of the scene `text` (written to `scene_path`) is finished in
 /// target/runs/NAME: a finished run of the same scene text is reused (nothing runs), an
-/// interrupted one is resumed by the launcher, one whose scene text changed is started over.
+/// interrupted one is resumed by the launcher, one whose scene now ends later is extended from
+/// its end, one whose scene text changed otherwise is started over.
 ///
 /// # Errors
 /// An unwritable scene, a failed run (the launcher's message).
@@ -110,18 +117,25 @@ pub fn ensure_scene_run(
     scene_path: &Path,
     fluid: scene::FluidSide,
     threads: Option<usize>,
+    wall_hours: Option<f64>,
 ) -> Result<Run> {
+    use scene::extension::Change;
     let dir = PathBuf::from("target/runs").join(name);
-    let same_scene = std::fs::read_to_string(scene_path).is_ok_and(|old| old == text);
+    // the scene files hold merged text: the comparison the launcher makes with the run folder
+    let change = match std::fs::read_to_string(scene_path) {
+        Ok(old) => scene::extension::compare(&old, text)?,
+        Err(_) => Change::Other,
+    };
     let run = Run {
         dir: dir.clone(),
         scene: scene_path.to_path_buf(),
     };
-    if same_scene && dir.join("summary.txt").is_file() {
+    if change == Change::Same && dir.join("summary.txt").is_file() {
         println!("== {name}: finished run reused ({})", dir.display());
         return Ok(run);
     }
-    let force = !same_scene && dir.exists();
+    // a later end extends the run (the launcher continues it from its last checkpoint)
+    let force = change == Change::Other && dir.exists();
     if force {
         println!(
             "== {name}: the run scene changed since {} was started: starting over",
@@ -136,6 +150,7 @@ pub fn ensure_scene_run(
         threads,
         steps: None,
         force,
+        wall_hours,
     };
     couple::run(&args)?;
     Ok(run)

@@ -119,7 +119,10 @@ fn openfoam(
     let case = run_dir.join("fluid");
     let mut allrun = Command::new(case.join("Allrun"));
     if let Some(r) = resume {
-        // The case, mesh and decomposition of the interrupted run; start at step K's time.
+        // The case, mesh and decomposition of the interrupted run; start at step K's time, run
+        // to the scene's end (later than the case's when the run is extended).
+        let end = scene::Scene::from_file(&a.scene)?.fluid()?.end_time;
+        set_end_time(&case.join("system/controlDict"), end)?;
         allrun.arg("--resume").arg(&r.fluid_ref);
         return Ok(allrun);
     }
@@ -141,4 +144,61 @@ fn openfoam(
     mesh.arg(&case).arg(a.np.to_string());
     prepare("meshing", &mut mesh, &run_dir.join("mesh.log"))?;
     Ok(allrun)
+}
+
+/// Sets the `endTime` entry of the generated `controlDict` at `path` to `end` (s).
+fn set_end_time(path: &Path, end: f64) -> Result<()> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading {} to resume the case", path.display()))?;
+    let mut found = false;
+    let mut out = String::with_capacity(text.len() + 16);
+    for line in text.lines() {
+        if line.split_whitespace().next() == Some("endTime") {
+            out.push_str(&format!("endTime         {end:e};"));
+            found = true;
+        } else {
+            out.push_str(line);
+        }
+        out.push('\n');
+    }
+    if !found {
+        bail!(
+            "{} has no endTime entry: not a case of generate_case.py",
+            path.display()
+        );
+    }
+    if out != text {
+        std::fs::write(path, out).with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::set_end_time;
+
+    #[test]
+    fn an_extended_openfoam_case_runs_to_the_new_end() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("controlDict");
+        let head = "FoamFile\n{\n    object      controlDict;\n}\nstopAt          endTime;\n";
+        std::fs::write(
+            &p,
+            format!("{head}endTime         0.006;\ndeltaT          2e-4;\n"),
+        )
+        .unwrap();
+        set_end_time(&p, 0.012).unwrap();
+        let text = std::fs::read_to_string(&p).unwrap();
+        let entry = text.lines().find(|l| l.starts_with("endTime")).unwrap();
+        let value: f64 = entry["endTime".len()..]
+            .trim()
+            .trim_end_matches(';')
+            .parse()
+            .unwrap();
+        assert_eq!(value, 0.012);
+        assert!(text.starts_with(head) && text.contains("deltaT          2e-4;"));
+        std::fs::write(&p, head).unwrap();
+        let e = set_end_time(&p, 1.0).unwrap_err().to_string();
+        assert!(e.contains("no endTime entry"), "{e}");
+    }
 }

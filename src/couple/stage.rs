@@ -56,6 +56,8 @@ pub fn ensure(a: &CoupleArgs, stage: &Path) -> Result<PathBuf> {
         threads: a.threads,
         steps: None,
         force: false,
+        // a chunk's wall limit covers the stage too (the scene's run gets what is left)
+        wall_hours: a.wall_hours,
     };
     super::run_named(&args, Some(name.clone()))
         .with_context(|| format!("the start-up stage {} (run {name})", stage.display()))?;

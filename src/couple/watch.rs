@@ -10,6 +10,8 @@ use std::process::{Child, ExitStatus};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use super::chunk::WallLimit;
+
 /// Raised by SIGINT or SIGTERM to the launcher.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
@@ -55,6 +57,8 @@ pub struct Ending {
     pub fluid: ExitStatus,
     /// Whether the launcher was interrupted (SIGINT/SIGTERM).
     pub interrupted: bool,
+    /// The fluid step a chunk (`--wall-hours`) stopped the pair at, after its checkpoint.
+    pub chunk_end: Option<u64>,
     /// A side the launcher found stopped (SIGSTOP, a debugger) after the other ended, and killed.
     pub stopped: Option<Which>,
 }
@@ -165,21 +169,32 @@ fn signal(child: &Child, sig: libc::c_int) {
 /// the other gets a grace period to finish (600 s after a clean end: it may be writing a
 /// full-scale bed's final outputs; 10 s after a failure: the protocol's liveness window is
 /// 5 s), then SIGTERM and, 2 s later, SIGKILL (which also ends a stopped process).
+/// With a wall `limit` (a chunk), the pair is stopped like an interruption once the limit's
+/// checkpoint is reached ([`WallLimit::reached`]).
 pub fn watch(
     mut dem: Child,
     mut fluid: Child,
     csv: &Path,
     total_steps: u64,
     first_step: u64,
+    mut limit: Option<WallLimit>,
 ) -> Result<Ending> {
     catch_signals();
     let mut display = Display::new(total_steps, first_step);
     let (mut dem_st, mut fluid_st) = (None, None);
-    while dem_st.is_none() && fluid_st.is_none() && !INTERRUPTED.load(Ordering::SeqCst) {
+    let mut chunk_end = None;
+    while dem_st.is_none()
+        && fluid_st.is_none()
+        && chunk_end.is_none()
+        && !INTERRUPTED.load(Ordering::SeqCst)
+    {
         std::thread::sleep(Duration::from_millis(100));
         dem_st = dem.try_wait().context("waiting for the DEM side")?;
         fluid_st = fluid.try_wait().context("waiting for the fluid side")?;
         display.update(csv);
+        if let Some(l) = limit.as_mut() {
+            chunk_end = l.reached(|| last_row(csv).map(|r| r.0));
+        }
     }
     display.finish();
     let first = if dem_st.is_some() {
@@ -188,7 +203,7 @@ pub fn watch(
         Which::Fluid
     };
     let clean = dem_st.or(fluid_st).is_some_and(|s| s.success());
-    let grace = if INTERRUPTED.load(Ordering::SeqCst) {
+    let grace = if INTERRUPTED.load(Ordering::SeqCst) || chunk_end.is_some() {
         for c in [&dem, &fluid] {
             signal(c, libc::SIGTERM);
         }
@@ -232,6 +247,7 @@ pub fn watch(
         dem: dem_st,
         fluid: fluid_st,
         interrupted: INTERRUPTED.load(Ordering::SeqCst),
+        chunk_end,
         stopped,
     })
 }

@@ -178,7 +178,7 @@ pub fn scene_text(
     let mut t = table.clone();
     t.insert("name".into(), toml::Value::String(name.into()));
     if let Some(e) = end_time {
-        for (sec, key) in [("fluid", "end_time"), ("simulation", "duration")] {
+        for (sec, key) in scene::extension::END_KEYS {
             if let Some(x) = t.get_mut(sec).and_then(toml::Value::as_table_mut) {
                 x.insert(key.into(), toml::Value::Float(e));
             }

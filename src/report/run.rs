@@ -32,7 +32,8 @@ pub struct RunReportArgs {
     /// Which fluid side ran, for the report's header.
     #[arg(long, value_enum, default_value_t = scene::FluidSide::Native)]
     pub fluid: scene::FluidSide,
-    /// Wall time of the whole run, s, as the launcher measured it.
+    /// Wall time of the whole run, s, as the launcher measured it (default: the run folder's
+    /// `wall_seconds.txt`, every invocation of the launcher summed).
     #[arg(long, default_value_t = f64::NAN)]
     pub wall_s: f64,
 }
@@ -50,6 +51,14 @@ pub fn report_text(a: &RunReportArgs) -> Result<String> {
     let whole = scene::Scene::from_str(&scene_text, &a.scene.display().to_string())
         .with_context(|| format!("parsing the scene {}", a.scene.display()))?;
     let scene_name = whole.name.clone().unwrap_or_default();
+    let wall_s = if a.wall_s.is_nan() {
+        std::fs::read_to_string(a.run_dir.join("wall_seconds.txt"))
+            .ok()
+            .and_then(|t| t.trim().parse().ok())
+            .unwrap_or(f64::NAN)
+    } else {
+        a.wall_s
+    };
     let gas = whole
         .fluid()
         .with_context(|| format!("the [fluid] section of {}", a.scene.display()))?;
@@ -95,7 +104,7 @@ pub fn report_text(a: &RunReportArgs) -> Result<String> {
     ));
     line(format!(
         "  simulated time        {t_end:.6} s in {} fluid steps, wall {:.1} s",
-        steps.rows, a.wall_s
+        steps.rows, wall_s
     ));
     line(format!(
         "  particles             {n}, {:.0} DEM substeps",
@@ -115,7 +124,7 @@ pub fn report_text(a: &RunReportArgs) -> Result<String> {
             "  tap - outlet          {tap:.2} Pa (pressure-tap volume, same window)"
         ));
     }
-    time_split(&mut line, &steps, a.wall_s);
+    time_split(&mut line, &steps, wall_s);
     if let Some(v) = figures.get("particle_steps_per_s") {
         line(format!("  DEM particle-steps/s  {v} (substeps only)"));
     }

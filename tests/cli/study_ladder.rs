@@ -222,4 +222,50 @@ fn the_ladder_reports_the_pipeline_metrics_and_costs_and_reuses_its_runs() {
     let after: Vec<_> = RUNS.iter().map(|r| modified(r)).collect();
     assert_eq!(before, after, "a reused run was run again");
     assert_eq!(std::fs::read_to_string(&csv).unwrap(), csv_text);
+
+    // a later end extends every finished run from its end: the rows of the first 0.03 s kept
+    // as they were, new ones up to t = 0.036 s
+    let records = |r: &str| {
+        std::fs::read_to_string(root().join("target/runs").join(r).join("dem/coupling.csv"))
+            .unwrap()
+    };
+    let kept: Vec<String> = RUNS.iter().map(|r| records(r)).collect();
+    let longer: Vec<&str> = args
+        .iter()
+        .map(|a| if *a == "0.03" { "0.036" } else { *a })
+        .collect();
+    let extended = ladder(&longer);
+    let text = String::from_utf8_lossy(&extended.stdout);
+    assert!(
+        extended.status.success(),
+        "{}",
+        String::from_utf8_lossy(&extended.stderr)
+    );
+    assert_eq!(
+        text.matches("extending the finished run").count(),
+        3,
+        "{text}"
+    );
+    for (r, old) in RUNS.iter().zip(&kept) {
+        let new = records(r);
+        assert!(
+            new.starts_with(old.as_str()),
+            "{r}: the first 0.03 s changed"
+        );
+        let last_t = |t: &str| -> f64 {
+            let row = t.lines().last().unwrap();
+            row.split(',').nth(1).unwrap().parse().unwrap()
+        };
+        assert!(
+            (last_t(old) - 0.03).abs() < 1e-9,
+            "{r}: ends at {}",
+            last_t(old)
+        );
+        assert!(
+            (last_t(&new) - 0.036).abs() < 1e-9,
+            "{r}: extended to {}",
+            last_t(&new)
+        );
+        assert!(new.lines().count() > old.lines().count(), "{r}");
+    }
 }
