@@ -309,6 +309,24 @@ fn bench_dem(
         "state_bytes_per_particle: {:.0} (particle arrays and neighbour lists, capacity)",
         sim.heap_bytes() as f64 / np as f64
     );
+    let traffic = dem::traffic::step_traffic(&sim);
+    let moved = traffic.total() / np as f64;
+    let triad = crate::triad::triad_bytes_per_s(&pool);
+    let reached = moved * np as f64 * steps as f64 / wall;
+    println!(
+        "bytes_moved_per_particle_step: {moved:.0} (lower bound: every array of a step streamed once; particles {:.0}, lists {:.0}; dem::traffic)",
+        traffic.particles / np as f64,
+        traffic.lists / np as f64
+    );
+    println!(
+        "triad_bandwidth_gb_s: {:.2} (STREAM triad on {threads} threads, measured in this run)",
+        triad / 1e9
+    );
+    println!(
+        "bandwidth_fraction: {:.3} (bytes moved x particle-steps/s = {:.2} GB/s, over the triad bandwidth)",
+        reached / triad,
+        reached / 1e9
+    );
     let other = (wall - t.neighbour - t.contacts - t.walls - t.integrate).max(0.0);
     let f = |x: f64| 100.0 * x / wall;
     println!(

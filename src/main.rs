@@ -10,6 +10,7 @@ mod memory;
 mod progress;
 mod report;
 mod scene_cli;
+mod triad;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};

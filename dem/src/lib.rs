@@ -23,6 +23,7 @@ pub mod particles;
 pub mod run;
 pub mod scene;
 pub mod sim;
+pub mod traffic;
 pub mod vec3;
 pub mod wall;
 
