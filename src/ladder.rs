@@ -47,7 +47,7 @@ pub struct LadderArgs {
     /// its first value.
     pub scene: PathBuf,
     /// A key and its values, `KEY=v1,v2,...` (keys: coarse_grain, spring_softening,
-    /// dt_over_tau, dx in m); repeat for several keys.
+    /// dt_over_tau, dx in m, coupling_interval in s); repeat for several keys.
     #[arg(long, required = true)]
     pub vary: Vec<String>,
     /// Every combination of the values instead of one key at a time.

@@ -18,9 +18,11 @@ pub struct Knob {
 }
 
 /// The keys available: the `[fidelity]` factors, the DEM step as a fraction of the collision
-/// time, and the fluid cell size `dx` (m; the grid rebuilt over the same domain, see
-/// [`set_dx`]). The coupling interval (one exchange per fluid step) is not a knob.
-pub const KNOBS: [Knob; 4] = [
+/// time, the fluid cell size `dx` (m; the grid rebuilt over the same domain, see [`set_dx`]),
+/// and the coupling interval (s): the fluid step `fluid.dt`, since the sides exchange once per
+/// fluid step (the native side takes a shorter step where its stability limit is lower; the
+/// DEM side subcycles ceil(dt_f / dt_p) steps in each).
+pub const KNOBS: [Knob; 5] = [
     Knob {
         name: "coarse_grain",
         path: ["fidelity", "coarse_grain"],
@@ -40,6 +42,11 @@ pub const KNOBS: [Knob; 4] = [
         name: "dx",
         path: ["fluid", "grid.dx"],
         tag: "dx",
+    },
+    Knob {
+        name: "coupling_interval",
+        path: ["fluid", "dt"],
+        tag: "ci",
     },
 ];
 
@@ -69,10 +76,7 @@ pub fn parse_vary(arg: &str) -> Result<Vary> {
         .iter()
         .find(|k| k.name == key || format!("{}.{}", k.path[0], k.path[1]) == key)
     else {
-        bail!(
-            "--vary {key}: not a ladder key; allowed: {} (the coupling interval is not a key yet)",
-            names()
-        );
+        bail!("--vary {key}: not a ladder key; allowed: {}", names());
     };
     let mut values = vec![];
     for raw in list.split(',') {
@@ -325,6 +329,22 @@ mod tests {
             e.contains("--vary dx = 0.003") && e.contains("dividing"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn the_coupling_interval_is_the_fluid_step_and_is_checked_by_the_scene_crate() {
+        let path = std::path::Path::new("scenes/validation/ladder_tiny.toml");
+        let (table, _) = scene::base::merged_table(path).unwrap();
+        let one = |v: &str| {
+            let vary = parse_vary(&format!("coupling_interval={v}")).unwrap();
+            let var = variant(vec![(vary.knob, vary.values[0])]);
+            scene_text(&table, "val_ladder_ci", &var, 0, None)
+        };
+        let text = one("1e-4").unwrap();
+        let s = scene::Scene::from_str(&text, "variant").unwrap();
+        assert_eq!(s.fluid().unwrap().dt, 1e-4);
+        let e = format!("{:#}", one("-1e-4").unwrap_err());
+        assert!(e.contains("fluid.dt"), "{e}");
     }
 
     #[test]
