@@ -22,6 +22,11 @@ impl Comm {
         Comm { world, rank, size }
     }
 
+    /// Waits until every rank has reached this point.
+    pub fn barrier(&self) {
+        self.world.barrier();
+    }
+
     /// Element-wise sum over all ranks.
     pub fn sum(&self, x: &[f64]) -> Vec<f64> {
         let mut y = vec![0.0; x.len()];

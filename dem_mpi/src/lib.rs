@@ -9,6 +9,7 @@
 //! is not handled here: the program then runs the `dem` engine itself.
 #![warn(missing_docs)]
 
+pub mod checkpoint;
 pub mod comm;
 pub mod decomp;
 pub mod history;

@@ -4,11 +4,11 @@
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
+use dem_mpi::checkpoint;
 use dem_mpi::comm::Comm;
 use dem_mpi::rank::{Options, RankSim};
 use dem_mpi::series::Series;
 use dem_mpi::state;
-use mpi::traits::*;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -38,6 +38,17 @@ struct Cli {
     /// ranks) here.
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Write checkpoints here (one file per rank and `checkpoint.txt`): at the end, and every
+    /// `--checkpoint-every` steps. Several ranks only.
+    #[arg(long)]
+    checkpoint_dir: Option<PathBuf>,
+    /// Steps between checkpoints (with --checkpoint-dir; default: only at the end).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    checkpoint_every: Option<u64>,
+    /// Resume from the checkpoint set in this folder (written by as many ranks), up to step
+    /// --steps of the whole run (default: the scene's duration).
+    #[arg(long)]
+    resume: Option<PathBuf>,
 }
 
 fn main() {
@@ -72,6 +83,12 @@ fn run(comm: Comm) -> Result<()> {
         Some(c) => bail!("--axis is {c:?}; allowed: x, y or z"),
     };
     let n = sim.particles.len() as u64;
+    if comm.size == 1 && (cli.resume.is_some() || cli.checkpoint_dir.is_some()) {
+        bail!("--resume and --checkpoint-dir need several ranks; on one rank run `jetbed run` (its checkpoints resume bitwise)");
+    }
+    if cli.checkpoint_every.is_some() && cli.checkpoint_dir.is_none() {
+        bail!("--checkpoint-every needs --checkpoint-dir (where the checkpoints go)");
+    }
     if comm.size == 1 {
         if let Some(c) = cli.cuts.as_ref().filter(|c| !c.is_empty()) {
             bail!(
@@ -107,15 +124,36 @@ fn run(comm: Comm) -> Result<()> {
         cuts: cli.cuts.clone(),
         rebalance: !cli.no_rebalance,
     };
-    let mut rs = RankSim::new(sim, comm, &opts)?;
+    let scene_text = std::fs::read_to_string(&cli.scene)
+        .with_context(|| format!("reading scene {}", cli.scene.display()))?;
+    let mut rs = match &cli.resume {
+        Some(dir) => {
+            let state = checkpoint::load(&comm, dir, &scene_text)?;
+            RankSim::from_state(state, comm)
+        }
+        None => RankSim::new(sim, comm, &opts)?,
+    };
+    let first = rs.sim.step;
+    if first > steps {
+        bail!("--steps {steps}: the checkpoint is at step {first} already; allowed: --steps >= {first}");
+    }
     let mut series = Series::open(cli.csv.as_deref(), rs.rank() == 0, &scene, &rs.sim)?;
-    rs.comm().world.barrier();
+    rs.comm().barrier();
     let start = rs.traffic;
     let t0 = Instant::now();
-    for k in 0..steps {
+    for k in first..steps {
         rs.step()?;
         series.after_step(&rs.sim, k + 1 == steps)?;
+        if let (Some(dir), Some(every)) = (&cli.checkpoint_dir, cli.checkpoint_every) {
+            if (k + 1) % every == 0 && k + 1 < steps {
+                checkpoint::save(rs.comm(), dir, &rs.to_state(&scene_text))?;
+            }
+        }
     }
+    if let Some(dir) = &cli.checkpoint_dir {
+        checkpoint::save(rs.comm(), dir, &rs.to_state(&scene_text))?;
+    }
+    let steps = steps - first;
     let wall = rs.comm().max(t0.elapsed().as_secs_f64());
     let t = rs.traffic;
     let totals = rs.comm().sum_u64(&[

@@ -2,6 +2,7 @@
 //! `dem` kernels between the exchanges) and the redistribution at neighbour-list rebuilds
 //! (rebalance, migration with histories, new ghost layers).
 
+use crate::checkpoint::RankState;
 use crate::comm::Comm;
 use crate::decomp::{balanced_cuts, longest_axis, work_weights, Slabs};
 use crate::history::{self, HistoryMap};
@@ -144,6 +145,46 @@ impl RankSim {
         let stats = rs.sim.stats.clone();
         rs.sim.guard.start(&stats, scale);
         Ok(rs)
+    }
+
+    /// This rank's whole state as a checkpoint part (see [`crate::checkpoint`]).
+    pub fn to_state(&self, scene_text: &str) -> RankState {
+        RankState {
+            format_version: crate::checkpoint::FORMAT_VERSION,
+            ranks: self.comm.size,
+            rank: self.comm.rank,
+            scene_text: scene_text.to_string(),
+            sim: self.sim.clone(),
+            ghost: self.sim.ghost.clone(),
+            axis: self.slabs.axis,
+            cuts: self.slabs.cuts.clone(),
+            send_idx: self.send_idx.clone(),
+            recv_idx: self.recv_idx.clone(),
+            uniform_mass: self.uniform_mass,
+            ghost_width: self.ghost_width,
+            rebalance: self.rebalance,
+        }
+    }
+
+    /// The rank of a resumed run: exactly the state [`RankSim::to_state`] took (the traffic
+    /// counters start again at zero).
+    pub fn from_state(state: RankState, comm: Comm) -> Self {
+        let mut sim = state.sim;
+        sim.ghost = state.ghost;
+        RankSim {
+            sim,
+            slabs: Slabs {
+                axis: state.axis,
+                cuts: state.cuts,
+            },
+            traffic: Traffic::default(),
+            comm,
+            ghost_width: state.ghost_width,
+            rebalance: state.rebalance,
+            send_idx: state.send_idx,
+            recv_idx: state.recv_idx,
+            uniform_mass: state.uniform_mass,
+        }
     }
 
     /// This rank's index.
