@@ -1,5 +1,13 @@
-//! `coupling.csv`, the DEM side's record of every fluid step (substeps, redistributed volume,
-//! peak solid fraction, times, wall load), kept consistent across a resume.
+//! `coupling.csv`, the DEM side's record of every fluid step, kept consistent across a resume.
+//! Columns: `step`, `t` (s, the step's end), `dt_f` (s), `substeps`, `redistributed_volume`
+//! (m^3, solid volume the deposition moved out of cells above `max_solid_fraction`),
+//! `peak_solid_fraction` (largest cell solid fraction before that), `exchange_s`, `dem_s`
+//! (wall times, s), `wall_force_y` (N, the particles' vertical force on the walls, mean over
+//! the substeps), `wait_s`, `interp_s` (s), `max_overlap_pp` and `max_overlap_pw`: the largest
+//! particle-particle overlap (as a fraction of the smaller diameter of the pair) and
+//! particle-wall overlap (as a fraction of the particle's diameter) measured by the contact
+//! passes of the step's substeps (dimensionless; a parcel's own diameter in a coarse-grained
+//! run). Readers find columns by name.
 
 use anyhow::{bail, Context, Result};
 use std::path::Path;
@@ -12,7 +20,7 @@ pub(crate) fn open_coupling_csv(
     resume_at: Option<u64>,
 ) -> Result<std::io::BufWriter<std::fs::File>> {
     const HEADER: &str =
-        "step,t,dt_f,substeps,redistributed_volume,peak_solid_fraction,exchange_s,dem_s,wall_force_y,wait_s,interp_s";
+        "step,t,dt_f,substeps,redistributed_volume,peak_solid_fraction,exchange_s,dem_s,wall_force_y,wait_s,interp_s,max_overlap_pp,max_overlap_pw";
     let mut keep = format!("{HEADER}\n");
     if let Some(k) = resume_at {
         let old = std::fs::read_to_string(path).unwrap_or_default();

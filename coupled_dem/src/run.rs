@@ -207,14 +207,16 @@ pub fn run<L: Link>(
         }
         writeln!(
             csv,
-            "{k},{:.9e},{dt_f:.6e},{},{:.6e},{:.6},{ex:.6e},{:.6e},{:.6e},{wait_s:.6e},{:.6e}",
+            "{k},{:.9e},{dt_f:.6e},{},{:.6e},{:.6},{ex:.6e},{:.6e},{:.6e},{wait_s:.6e},{:.6e},{:.6e},{:.6e}",
             t_done,
             o.substeps,
             o.deposition.redistributed_volume,
             o.deposition.peak_solid_fraction,
             o.dem_s,
             o.wall_force_y,
-            o.interp_s
+            o.interp_s,
+            o.max_pair_overlap,
+            o.max_wall_overlap
         )?;
         if fluid_steps % cs.checkpoint_every == 0 {
             // The coupling.csv rows (and front-record frames) of the steps before the

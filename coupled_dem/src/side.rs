@@ -51,6 +51,13 @@ pub struct StepOutcome {
     pub wall_force_y: f64,
     /// The deposition's redistributed volume and peak solid fraction.
     pub deposition: DepositionReport,
+    /// Largest particle-particle overlap over the substeps, as a fraction of the smaller
+    /// particle diameter of the pair (dimensionless; a parcel's own diameter in a
+    /// coarse-grained run).
+    pub max_pair_overlap: f64,
+    /// Largest particle-wall overlap over the substeps, as a fraction of the particle's
+    /// diameter (dimensionless).
+    pub max_wall_overlap: f64,
     /// Wall time of the interpolation and the drag law, s.
     pub interp_s: f64,
     /// Wall time of the DEM substeps, s.
@@ -177,10 +184,15 @@ impl DemSide {
         // it is per particle for deposition, so it is carried by id.
         let ids_before = self.sim.particles.id.clone();
         let mut wall_force_y = 0.0;
+        // largest overlap / radius over the substeps (a max-reduction of what each step's
+        // contact pass measured)
+        let (mut pair_ratio, mut wall_ratio) = (0.0f64, 0.0f64);
         for _ in 0..sub {
             let stepped = self.sim.step();
-            wall_force_y +=
-                self.sim.stats.wall_force.iter().map(|f| f[1]).sum::<f64>() / sub as f64;
+            let st = &self.sim.stats;
+            wall_force_y += st.wall_force.iter().map(|f| f[1]).sum::<f64>() / sub as f64;
+            pair_ratio = pair_ratio.max(st.max_pair_overlap_ratio);
+            wall_ratio = wall_ratio.max(st.max_wall_overlap_ratio);
             stepped.map_err(StepError::Unstable)?;
         }
         if self.sim.particles.id != ids_before {
@@ -193,6 +205,8 @@ impl DemSide {
             substeps: sub,
             wall_force_y,
             deposition,
+            max_pair_overlap: 0.5 * pair_ratio,
+            max_wall_overlap: 0.5 * wall_ratio,
             interp_s,
             dem_s,
             deposit_s: tp.elapsed().as_secs_f64(),

@@ -41,6 +41,11 @@ pub struct ForceStats {
     pub max_overlap_ratio: f64,
     /// Where the largest overlap is.
     pub max_overlap_site: OverlapSite,
+    /// Largest particle-particle overlap divided by the smaller radius of the pair (0 without
+    /// pair contacts).
+    pub max_pair_overlap_ratio: f64,
+    /// Largest particle-wall overlap divided by the particle's radius (0 without wall contacts).
+    pub max_wall_overlap_ratio: f64,
     /// Force exerted by the particles on each wall, N.
     pub wall_force: Vec<Vec3>,
     /// Wall time of the particle-particle part, s.
@@ -58,6 +63,8 @@ impl ForceStats {
             wall_contacts: 0,
             max_overlap_ratio: 0.0,
             max_overlap_site: OverlapSite::None,
+            max_pair_overlap_ratio: 0.0,
+            max_wall_overlap_ratio: 0.0,
             wall_force: vec![[0.0; 3]; nwall],
             pair_seconds: 0.0,
             wall_seconds: 0.0,
@@ -237,10 +244,14 @@ pub fn compute_forces<L: ContactLaw>(
     }
 
     stats.pair_seconds = t_pairs.elapsed().as_secs_f64();
+    // The pair pass alone has been merged so far: its largest overlap is the pairs'.
+    stats.max_pair_overlap_ratio = stats.max_overlap_ratio;
     // Walls: each particle only touches its own force.
     let t_walls = std::time::Instant::now();
     if !walls.is_empty() {
         for s in wall_pass(law, &coef.pw, &kin, nl, walls, force, torque, dt) {
+            // a max-reduction: the same value in any block order, for any thread count
+            stats.max_wall_overlap_ratio = stats.max_wall_overlap_ratio.max(s.max_overlap_ratio);
             stats.merge(s);
         }
     }

@@ -66,6 +66,14 @@ pub struct StepStats {
     pub wall_contacts: u64,
     /// Largest overlap / radius.
     pub max_overlap_ratio: f64,
+    /// Largest particle-particle overlap / the smaller radius of the pair (recomputed every
+    /// step; not in checkpoints).
+    #[serde(skip)]
+    pub max_pair_overlap_ratio: f64,
+    /// Largest particle-wall overlap / the particle's radius (recomputed every step; not in
+    /// checkpoints).
+    #[serde(skip)]
+    pub max_wall_overlap_ratio: f64,
     /// Force of the particles on each wall, N.
     pub wall_force: Vec<Vec3>,
     /// Cumulative work of external forces, J.
@@ -240,6 +248,8 @@ impl Simulation {
         self.stats.ghost_pair_contacts = fs.ghost_pair_contacts;
         self.stats.wall_contacts = fs.wall_contacts;
         self.stats.max_overlap_ratio = fs.max_overlap_ratio;
+        self.stats.max_pair_overlap_ratio = fs.max_pair_overlap_ratio;
+        self.stats.max_wall_overlap_ratio = fs.max_wall_overlap_ratio;
         self.stats.wall_force = fs.wall_force;
         fs.max_overlap_site
     }

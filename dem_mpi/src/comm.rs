@@ -46,6 +46,14 @@ impl Comm {
         y
     }
 
+    /// Element-wise largest value over all ranks.
+    pub fn max_each(&self, x: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; x.len()];
+        self.world
+            .all_reduce_into(x, &mut y[..], SystemOperation::max());
+        y
+    }
+
     /// Smallest value over all ranks.
     pub fn min(&self, x: f64) -> f64 {
         -self.max(-x)

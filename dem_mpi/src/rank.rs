@@ -211,7 +211,12 @@ impl RankSim {
             local.extend_from_slice(f);
         }
         let g = self.comm.sum(&local);
-        let max_overlap = self.comm.max(s.max_overlap_ratio);
+        // the largest overlap, of pairs and of walls: one reduction for the three
+        let overlap = self.comm.max_each(&[
+            s.max_overlap_ratio,
+            s.max_pair_overlap_ratio,
+            s.max_wall_overlap_ratio,
+        ]);
         let wall_force = g[7..].chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
         self.sim.stats = StepStats {
             kinetic_translational: g[0],
@@ -221,7 +226,9 @@ impl RankSim {
             pair_contacts: g[4].round() as u64,
             ghost_pair_contacts: 0,
             wall_contacts: g[5] as u64,
-            max_overlap_ratio: max_overlap,
+            max_overlap_ratio: overlap[0],
+            max_pair_overlap_ratio: overlap[1],
+            max_wall_overlap_ratio: overlap[2],
             wall_force,
             external_work: g[6],
         };

@@ -17,6 +17,12 @@ fn grid(case: &Path) -> ([usize; 3], f64) {
 
 /// The internal field of an OpenFOAM field file as `n * width` doubles.
 fn internal_field(path: &Path, n: usize, width: usize) -> Vec<f64> {
+    internal_values(path, Some(n), width)
+}
+
+/// The internal field of an OpenFOAM field file as `count * width` doubles, the cell count
+/// `n` checked where given (a uniform field gives `n` copies, or one without `n`).
+fn internal_values(path: &Path, n: Option<usize>, width: usize) -> Vec<f64> {
     let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let binary = position(&b, b"format      binary;", 0).is_some()
         || position(&b, b"format binary;", 0).is_some();
@@ -36,7 +42,7 @@ fn internal_field(path: &Path, n: usize, width: usize) -> Vec<f64> {
             .map(|x| x.parse().unwrap())
             .collect();
         assert_eq!(value.len(), width, "{}", path.display());
-        return (0..n).flat_map(|_| value.clone()).collect();
+        return (0..n.unwrap_or(1)).flat_map(|_| value.clone()).collect();
     }
     assert_eq!(word, "nonuniform", "{}", path.display());
     let open = position(&b, b"(", at).unwrap();
@@ -46,10 +52,12 @@ fn internal_field(path: &Path, n: usize, width: usize) -> Vec<f64> {
         .unwrap()
         .parse()
         .unwrap();
-    assert_eq!(count, n, "{}: {count} cells, grid has {n}", path.display());
+    if let Some(n) = n {
+        assert_eq!(count, n, "{}: {count} cells, grid has {n}", path.display());
+    }
     let data = &b[open + 1..];
     if binary {
-        (0..n * width)
+        (0..count * width)
             .map(|i| f64::from_le_bytes(data[8 * i..8 * i + 8].try_into().unwrap()))
             .collect()
     } else {
@@ -62,10 +70,8 @@ fn internal_field(path: &Path, n: usize, width: usize) -> Vec<f64> {
     }
 }
 
-/// Every time folder of `case` that holds eps_g and U (time > 0), in time order.
-pub fn time_fields(case: &Path) -> Vec<Vtk> {
-    let (counts, dx) = grid(case);
-    let n = counts.iter().product::<usize>();
+/// The time folders of `case` that hold eps_g and U (time > 0), in time order.
+fn field_times(case: &Path) -> Vec<(f64, std::path::PathBuf)> {
     let mut times: Vec<(f64, std::path::PathBuf)> = std::fs::read_dir(case)
         .unwrap()
         .filter_map(|e| {
@@ -76,6 +82,26 @@ pub fn time_fields(case: &Path) -> Vec<Vtk> {
         .collect();
     times.sort_by(|a, b| a.0.total_cmp(&b.0));
     times
+}
+
+/// The last written time of `case` (any mesh, cut cells included): (time s, eps_g per
+/// OpenFOAM cell, U per cell m/s as 3 doubles each).
+pub fn last_cell_fields(case: &Path) -> (f64, Vec<f64>, Vec<f64>) {
+    let (t, p) = field_times(case)
+        .pop()
+        .unwrap_or_else(|| panic!("{}: no time folder with eps_g and U", case.display()));
+    (
+        t,
+        internal_values(&p.join("eps_g"), None, 1),
+        internal_values(&p.join("U"), None, 3),
+    )
+}
+
+/// Every time folder of `case` that holds eps_g and U (time > 0), in time order.
+pub fn time_fields(case: &Path) -> Vec<Vtk> {
+    let (counts, dx) = grid(case);
+    let n = counts.iter().product::<usize>();
+    field_times(case)
         .into_iter()
         .map(|(t, p)| {
             let eps_g = internal_field(&p.join("eps_g"), n, 1);

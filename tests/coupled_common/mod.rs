@@ -98,24 +98,45 @@ pub fn run_scene_with(scene: &str, fluid: Fluid, extra: &[&str]) -> (PathBuf, f6
         );
         return (run, f64::NAN);
     }
+    let l = launch(&path, fluid, extra);
+    assert!(l.ok, "run_coupled.sh failed:\n{}", l.text);
+    (run, l.wall_s)
+}
+
+/// How `scripts/run_coupled.sh` ended.
+pub struct Launch {
+    /// Whether it exited with status 0.
+    pub ok: bool,
+    /// Its stdout and stderr.
+    pub text: String,
+    /// Wall time, s.
+    pub wall_s: f64,
+}
+
+/// Runs the scene file `path` through `scripts/run_coupled.sh --fluid SIDE --force` (and
+/// `extra`), printing its output; a failed run is returned, not a panic.
+pub fn launch(path: &Path, fluid: Fluid, extra: &[&str]) -> Launch {
     let t0 = Instant::now();
     let out = Command::new("bash")
         .current_dir(root())
         .arg("scripts/run_coupled.sh")
-        .arg(&path)
+        .arg(path)
         .args(["--fluid", fluid.arg(), "--force"])
         .args(extra)
         .output()
         .expect("bash scripts/run_coupled.sh");
-    let wall = t0.elapsed().as_secs_f64();
+    let wall_s = t0.elapsed().as_secs_f64();
     let text = format!(
         "{}\n{}",
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
     println!("{text}");
-    assert!(out.status.success(), "run_coupled.sh failed:\n{text}");
-    (run, wall)
+    Launch {
+        ok: out.status.success(),
+        text,
+        wall_s,
+    }
 }
 
 /// (time, value) pairs of column `col` of a monitor CSV (time: the first column).
