@@ -327,6 +327,10 @@ struct Volley {
     result: dem::Result<()>,
     /// Largest wall overlap seen / radius.
     max_overlap: f64,
+    /// Largest wall overlap / radius the contact pass measured (`StepStats`), over the steps.
+    max_overlap_stats: f64,
+    /// Largest pair overlap / radius the contact pass measured, over the steps.
+    max_pair_overlap_stats: f64,
     /// Largest number of bead centres outside the bed (phi < 0 on a wall) at any step.
     max_outside: usize,
     /// Beads outside at the end.
@@ -365,9 +369,12 @@ fn shoot(target: Target, angle: f64, kn: f64) -> Volley {
     let n = sim.particles.len();
     let mut touched = vec![false; n];
     let (mut max_overlap, mut max_outside) = (0.0_f64, 0);
+    let (mut stats_wall, mut stats_pair) = (0.0_f64, 0.0_f64);
     let mut result = Ok(());
     for _ in 0..100_000 {
         result = sim.step();
+        stats_wall = stats_wall.max(sim.stats.max_wall_overlap_ratio);
+        stats_pair = stats_pair.max(sim.stats.max_pair_overlap_ratio);
         let state = wall_state(&sim);
         let mut in_contact = false;
         for (i, &(ov, _)) in state.iter().enumerate() {
@@ -384,6 +391,8 @@ fn shoot(target: Target, angle: f64, kn: f64) -> Volley {
     Volley {
         result,
         max_overlap,
+        max_overlap_stats: stats_wall,
+        max_pair_overlap_stats: stats_pair,
         max_outside,
         outside_end,
         touched: touched.iter().filter(|&&t| t).count(),
@@ -500,6 +509,15 @@ fn stiff_spring_holds(target: Target, angle_deg: f64) {
         v.wall_s,
     );
     coupled_common::record(&case, "beads_outside", 0.0, v.max_outside as f64, v.wall_s);
+    // the contact pass's own measure (what coupling.csv records): the same overlaps, computed
+    // there from the same level sets at the same positions; the beads never touch each other
+    assert!(
+        rel(v.max_overlap_stats, v.max_overlap) < 1e-12,
+        "contact pass {} vs {}",
+        v.max_overlap_stats,
+        v.max_overlap
+    );
+    assert_eq!(v.max_pair_overlap_stats, 0.0);
     assert_eq!(v.touched, n, "every bead hits the wall");
     assert_eq!(v.max_outside, 0, "beads through the wall");
     assert_eq!(v.outside_end, 0);
