@@ -26,7 +26,12 @@
 //! native side's last eps_g (VTK) to 1e-12. The OpenFOAM side's grid fractions come from its
 //! snappyHexMesh mesh (not rebuilt here), so (a) and (b) are checked on the native side only.
 //!
-//! Command: `cargo test --release --test coupled_jet_extreme -- --nocapture --test-threads 1`.
+//! The guard's branch is exercised on its own (`a_guard_stop_...`): the 200 m/s native case
+//! with the guard at 0.1 % of d must stop with that diagnosis, naming a bead that is at the
+//! named place, past the limit, in the failed state the DEM side saved.
+//!
+//! Command: `cargo test --release --test coupled_jet_extreme -- --nocapture --test-threads 1`
+//! (measured 77 s for the four jet cases and 10 s for the guard stop, on 2 shared cores).
 
 mod coupled_common;
 
@@ -47,18 +52,33 @@ const OVERLAP_LIMIT: f64 = 0.01;
 /// The scene at jet speed `v` (m/s) for `fluid`, written as target/validation/scenes/NAME.toml.
 fn scene(v: f64, fluid: Fluid) -> (String, PathBuf) {
     let name = format!("val_jet_extreme_v{v:.0}_{}", fluid.arg());
-    let text = std::fs::read_to_string(root().join("scenes/validation/jet_extreme.toml")).unwrap();
-    for old in ["name = \"val_jet_extreme\"", "\nvelocity = 200.0\n"] {
+    let path = scene_with(
+        &name,
+        &[("\nvelocity = 200.0\n", &format!("\nvelocity = {v:.1}\n"))],
+    );
+    (name, path)
+}
+
+/// jet_extreme.toml named `name` with the text replacements `edits`, written as
+/// target/validation/scenes/NAME.toml.
+fn scene_with(name: &str, edits: &[(&str, &str)]) -> PathBuf {
+    let mut text =
+        std::fs::read_to_string(root().join("scenes/validation/jet_extreme.toml")).unwrap();
+    for (old, new) in [(
+        "name = \"val_jet_extreme\"",
+        &format!("name = \"{name}\"")[..],
+    )]
+    .iter()
+    .chain(edits)
+    {
         assert!(text.contains(old), "jet_extreme.toml lacks `{old}`");
+        text = text.replace(old, new);
     }
-    let text = text
-        .replace("name = \"val_jet_extreme\"", &format!("name = \"{name}\""))
-        .replace("\nvelocity = 200.0\n", &format!("\nvelocity = {v:.1}\n"));
     let dir = root().join("target/validation/scenes");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).unwrap();
-    (name, path)
+    path
 }
 
 /// Column `col` of dem/coupling.csv.
@@ -88,7 +108,7 @@ fn last_fields(run: &Path, fluid: Fluid) -> (Vec<f64>, Vec<f64>) {
     }
 }
 
-/// The final beads (the DEM side's checkpoint at the end of the run).
+/// The final beads (the DEM side's checkpoint at the end of the run, or of the failed state).
 fn final_beads(run: &Path) -> dem::Simulation {
     dem::checkpoint::load(&run.join("dem/checkpoint.bin"))
         .expect("final DEM checkpoint")
@@ -284,4 +304,96 @@ fn jets_at_200_m_s_openfoam() {
 #[test]
 fn jets_at_400_m_s_openfoam() {
     jet_case(400.0, Fluid::OpenFoam);
+}
+
+/// The numbers after `marker` in `text`: `[x, y, z]` (m).
+fn position_after(text: &str, marker: &str) -> [f64; 3] {
+    let at = text
+        .find(marker)
+        .unwrap_or_else(|| panic!("no `{marker}` in:\n{text}"));
+    let rest = &text[at + marker.len()..];
+    let inner = &rest[..rest.find(']').expect("a closing ]")];
+    let v: Vec<f64> = inner
+        .split(',')
+        .map(|x| x.trim().parse().unwrap())
+        .collect();
+    [v[0], v[1], v[2]]
+}
+
+/// The guard's stop inside a coupled run: the 200 m/s native case with the guard at 0.2 % of
+/// the radius (0.1 % of d, below the 0.16-0.20 % of d that run reaches). The launcher must
+/// fail, passing on the DEM side's diagnosis (particle, place, what to change); the particle
+/// it names must be at that place in the failed state the DEM side saved (dem/checkpoint.bin,
+/// marked not resumable), overlapping a wall or bead by more than the limit; and every
+/// completed step's measured overlaps in dem/coupling.csv must be within the limit (else the
+/// guard would have stopped there).
+#[test]
+fn a_guard_stop_names_the_particle_its_place_and_the_remedy() {
+    let _g = LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let name = "val_jet_extreme_guard_native";
+    let limit = 0.002;
+    let path = scene_with(
+        name,
+        &[(
+            "max_overlap_fraction = 0.02\n",
+            "max_overlap_fraction = 0.002\n",
+        )],
+    );
+    let l = launch(&path, Fluid::Native, &[]);
+    assert!(!l.ok, "the run should have stopped at the guard");
+    for m in [
+        "DEM side unstable",
+        "particle id",
+        " at [",
+        "guard.max_overlap_fraction",
+        "raise the spring constant",
+    ] {
+        assert!(l.text.contains(m), "the failure lacks `{m}`:\n{}", l.text);
+    }
+    let at = l.text.find("particle id ").unwrap() + "particle id ".len();
+    let id: u32 = l.text[at..].split(' ').next().unwrap().parse().unwrap();
+    let place = position_after(&l.text[at..], " at [");
+    let run = root().join("target/runs").join(name);
+    let sim = final_beads(&run);
+    let i = sim.index_of(id).expect("the named particle");
+    for a in 0..3 {
+        assert_eq!(sim.particles.position[i][a], place[a], "named place");
+    }
+    let r = sim.particles.radius[i];
+    let wall = sim
+        .walls
+        .iter()
+        .map(|w| (r - w.level_set(place, 1.0).0) / r)
+        .fold(0.0, f64::max);
+    let pair = (0..sim.particles.len())
+        .filter(|&j| j != i)
+        .map(|j| (2.0 * r - dem::vec3::norm(dem::vec3::sub(sim.particles.position[j], place))) / r)
+        .fold(0.0, f64::max);
+    assert!(
+        wall.max(pair) > limit,
+        "the named bead overlaps by {:.4}% of r only",
+        100.0 * wall.max(pair)
+    );
+    let recorded = column(&run, "max_overlap_pp")
+        .into_iter()
+        .chain(column(&run, "max_overlap_pw"))
+        .fold(0.0, f64::max);
+    assert!(
+        recorded <= 0.5 * limit,
+        "recorded {recorded} of d past the limit"
+    );
+    println!(
+        "guard stop after {:.1} s: particle {id} at {place:?}, overlap {:.3}% of r; recorded \
+         steps' peak {:.4}% of d",
+        l.wall_s,
+        100.0 * wall.max(pair),
+        100.0 * recorded
+    );
+    record(
+        "coupled_jet_extreme_guard_stop_native",
+        "named_bead_overlap_over_r",
+        limit,
+        wall.max(pair),
+        l.wall_s,
+    );
 }
