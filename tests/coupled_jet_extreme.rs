@@ -356,9 +356,8 @@ fn a_guard_stop_names_the_particle_its_place_and_the_remedy() {
     let run = root().join("target/runs").join(name);
     let sim = final_beads(&run);
     let i = sim.index_of(id).expect("the named particle");
-    for a in 0..3 {
-        assert_eq!(sim.particles.position[i][a], place[a], "named place");
-    }
+    // printed with `{:?}`: the shortest text that reads back to the same double
+    assert_eq!(sim.particles.position[i], place, "named place");
     let r = sim.particles.radius[i];
     let wall = sim
         .walls
