@@ -2,7 +2,8 @@
 //! folder: the bed pressure drop's statistics (`jetbed export pressure` then the
 //! `jetbed report pressure` reduction), the front-face Froude metrics where the run recorded
 //! the front face (`jetbed report front`), the bed height from the final DEM state, the
-//! expected peak overlap of the scene, and the wall and simulated time of its coupled steps.
+//! expected peak overlap of the scene and the measured one, and the wall and simulated time of
+//! its coupled steps.
 
 use crate::export::pressure::{record_csv, PressureExportArgs};
 use crate::report::monitors::read_csv;
@@ -57,6 +58,9 @@ pub fn measure(
     );
     if let Some(f) = &whole.fidelity {
         push("peak_overlap_expected", f.overlap.fraction_of_diameter);
+    }
+    if let Some(v) = measured_peak_overlap(run_dir)? {
+        push("peak_overlap_measured", v);
     }
     let (wall_s, sim_s) = coupled_time(run_dir)?;
     Ok(RunCost {
@@ -134,6 +138,25 @@ pub fn bed_height(run_dir: &Path, floor_y: f64) -> Result<f64> {
     ensure!(!pos.is_empty(), "{}: no particle", cp.display());
     let mean = pos.iter().map(|p| p[1] - floor_y).sum::<f64>() / pos.len() as f64;
     Ok(2.0 * mean)
+}
+
+/// The largest particle-particle or particle-wall overlap of the run as a fraction of the
+/// (parcel) diameter: the maximum of `max_overlap_pp` and `max_overlap_pw` over the rows of
+/// `dem/coupling.csv` (None for a record written before those columns existed).
+pub fn measured_peak_overlap(run_dir: &Path) -> Result<Option<f64>> {
+    let (names, rows) = read_csv(&run_dir.join("dem/coupling.csv"))?;
+    let cols: Vec<usize> = ["max_overlap_pp", "max_overlap_pw"]
+        .iter()
+        .filter_map(|n| names.iter().position(|c| c == n))
+        .collect();
+    if cols.len() < 2 {
+        return Ok(None);
+    }
+    Ok(Some(
+        rows.iter()
+            .flat_map(|r| cols.iter().map(move |&c| r[c]))
+            .fold(0.0, f64::max),
+    ))
 }
 
 /// (wall time, simulated time) of the run's coupled steps, s: the sums over `dem/coupling.csv`

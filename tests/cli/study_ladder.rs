@@ -83,6 +83,22 @@ fn cost(run: &Path) -> (f64, f64) {
     (wall, sim)
 }
 
+/// The largest of the measured overlaps (`max_overlap_pp`, `max_overlap_pw`, fractions of d)
+/// over a run's coupling.csv, read here independently.
+fn peak_overlap(run: &Path) -> f64 {
+    let text = std::fs::read_to_string(run.join("dem/coupling.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let (pp, pw) = (at("max_overlap_pp"), at("max_overlap_pw"));
+    lines
+        .map(|l| {
+            let c: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            c[pp].max(c[pw])
+        })
+        .fold(0.0, f64::max)
+}
+
 fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * a.abs().max(b.abs())
 }
@@ -172,6 +188,7 @@ fn the_ladder_reports_the_pipeline_metrics_and_costs_and_reuses_its_runs() {
             ("dp_std", printed(&rep, "dp_std")),
             ("f_bub", printed(&rep, "f_bub")),
             ("bed_height", height),
+            ("peak_overlap_measured", peak_overlap(&dir)),
         ] {
             let r = rows[&(variant.to_string(), metric.to_string())];
             let reference = rows[&("cg1".to_string(), metric.to_string())][1];
