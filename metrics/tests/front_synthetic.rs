@@ -89,6 +89,58 @@ fn penetration_of_an_exponential_jet_profile_matches_the_analytic_crossing() {
     assert!((pr - right).abs() < 1.5e-4, "P_jR {pr} vs analytic {right}");
 }
 
+#[test]
+fn a_bed_narrower_than_the_papers_gets_windows_up_to_the_penetration_elevation() {
+    // The mini reference bed's width: 40 windows of W / 40 = 1.28 mm stop at 5.1 cm, below
+    // y = 8 cm; the study's settings add rows up to one window above it.
+    let w = 0.0513;
+    let s = FroudeSettings::study(w, DP);
+    let h = w / 40.0;
+    let rows = (0.08 / h).ceil() as usize + 1;
+    assert_eq!((s.coarse_windows, s.rows_windows), (40, rows));
+    // the paper's bed keeps its square 40 x 40 region
+    assert_eq!(settings().rows_windows, 40);
+    // exponential jets narrower in proportion, read at y = 8 cm
+    let (l_left, l_right) = (0.008, 0.010);
+    let profile = |x: f64, y: f64| {
+        let f = if x < 0.5 * w {
+            (-x / l_left).exp()
+        } else {
+            0.8 * (-(w - x) / l_right).exp()
+        };
+        f * y / 0.08
+    };
+    let (nx, ny) = (80 * PER_CELL, 2 * rows * PER_CELL);
+    let step = w / nx as f64;
+    let mut particles = vec![];
+    for j in 0..ny {
+        for i in 0..nx {
+            let (x, y) = ((i as f64 + 0.5) * step, (j as f64 + 0.5) * step);
+            particles.push(ParticleRecord {
+                x: x as f32,
+                y: y as f32,
+                z: DP as f32,
+                vx: 0.0,
+                vy: (profile(x, y) * fr_unit()) as f32,
+                vz: 0.0,
+            });
+        }
+    }
+    let map = front_map(frames_ok(vec![Frame { t: 0.0, particles }]), s).unwrap();
+    assert_eq!((map.x.len(), map.y.len()), (79, 2 * rows - 1));
+    assert!(*map.y.last().unwrap() > 0.08);
+    let left = l_left * (1.0f64 / 0.15).ln();
+    let right = l_right * (0.8f64 / 0.15).ln();
+    // Tolerance 5e-5 m: the window mean of exp over its lattice columns (spread h^2 / 12)
+    // exceeds the centre value by h^2 / (24 L^2) = 1.1e-3, moving the crossing by 9e-6 m;
+    // linear interpolation between centres h/2 apart, (h/2)^2 / (8 L^2) = 8e-4, another 7e-6
+    // m; f32 positions and velocities, ~1e-7 relative. The y direction is linear: exact.
+    let pl = map.penetration_left.value().expect("a left crossing");
+    let pr = map.penetration_right.value().expect("a right crossing");
+    assert!((pl - left).abs() < 5e-5, "P_jL {pl} vs analytic {left}");
+    assert!((pr - right).abs() < 5e-5, "P_jR {pr} vs analytic {right}");
+}
+
 /// u = 0.375, v = 0.5 m/s (exact in f32): |U| = 0.625 m/s.
 fn uniform(_: f64, _: f64) -> (f64, f64) {
     (0.375, 0.5)

@@ -51,8 +51,11 @@ pub struct FroudeSettings {
     pub froude_diameter: f64,
     /// Depth filter in particle diameters: particles with z_p <= depth d_p are used (2).
     pub depth: f64,
-    /// Non-overlapping windows per side (40); the map has 2n - 1 per side.
+    /// Non-overlapping windows across the bed (40); the map has 2n - 1 across.
     pub coarse_windows: usize,
+    /// Non-overlapping windows upward from the distributor (40; more on a bed narrower than
+    /// the paper's, for the region to reach `penetration_elevation`); 2m - 1 up in the map.
+    pub rows_windows: usize,
     /// Gravity, m/s^2 (9.81).
     pub gravity: f64,
     /// Fr of the isoline that bounds the jet regions (0.15).
@@ -69,16 +72,30 @@ impl FroudeSettings {
     /// The study's settings for a bed of width `bed_width` (m) and beads of `particle_diameter`
     /// (m, also the Froude number's diameter): depth 2 d_p, 40 x 40 windows, g = 9.81, Fr = 0.15 at y = 8 cm, frame bottom
     /// 40.259 mm, components averaged.
+    ///
+    /// Windows upward: 40, or on a bed narrower than the paper's (whose 40 windows of W / 40
+    /// stop below y = 8 cm) as many as reach one window above the penetration elevation,
+    /// ceil(0.08 / h) + 1 with h = W / 40; the paper's bed keeps its 40 x 40.
     pub fn study(bed_width: f64, particle_diameter: f64) -> Self {
+        let (coarse, elevation) = (40, 0.08);
+        let edge = bed_width / coarse as f64;
+        let reach = (elevation / edge).ceil() + 1.0;
+        let rows = if reach.is_finite() && reach > coarse as f64 {
+            // a bed so narrow that this exceeds the validated range is refused by validate()
+            reach.min(1e9) as usize
+        } else {
+            coarse
+        };
         FroudeSettings {
             bed_width,
             particle_diameter,
             froude_diameter: particle_diameter,
             depth: 2.0,
-            coarse_windows: 40,
+            coarse_windows: coarse,
+            rows_windows: rows,
             gravity: 9.81,
             threshold: 0.15,
-            penetration_elevation: 0.08,
+            penetration_elevation: elevation,
             frame_bottom: 0.040259,
             time_average: TimeAverage::Components,
         }
@@ -89,6 +106,7 @@ impl FroudeSettings {
         WindowGrid {
             width: self.bed_width,
             coarse: self.coarse_windows,
+            rows: self.rows_windows,
         }
     }
 
@@ -110,20 +128,25 @@ impl FroudeSettings {
                 return Err(FrontError::invalid(field, v, "finite and > 0"));
             }
         }
-        if !(2..=10_000).contains(&self.coarse_windows) {
-            return Err(FrontError::invalid(
-                "coarse_windows",
-                self.coarse_windows as f64,
-                "an integer in 2..=10000",
-            ));
+        for (field, n) in [
+            ("coarse_windows", self.coarse_windows),
+            ("rows_windows", self.rows_windows),
+        ] {
+            if !(2..=10_000).contains(&n) {
+                return Err(FrontError::invalid(
+                    field,
+                    n as f64,
+                    "an integer in 2..=10000",
+                ));
+            }
         }
         let g = self.grid();
-        let (lo, hi) = (g.centre(0), g.centre(g.overlapping() - 1));
+        let (lo, hi) = (g.centre(0), g.centre(g.overlapping_y() - 1));
         if !(lo..=hi).contains(&self.penetration_elevation) {
             return Err(FrontError::invalid(
                 "penetration_elevation (m)",
                 self.penetration_elevation,
-                &format!("between the first and last window centres, {lo} ..= {hi} m"),
+                &format!("between the first and last window centres, {lo} ..= {hi} m (more windows up: rows_windows)"),
             ));
         }
         if !(self.frame_bottom.is_finite() && (0.0..g.height()).contains(&self.frame_bottom)) {
@@ -230,8 +253,8 @@ impl FroudeAccumulator {
     pub fn new(settings: FroudeSettings) -> Result<Self> {
         settings.validate()?;
         let grid = settings.grid();
-        let cells = grid.cells() * grid.cells();
-        let windows = grid.overlapping() * grid.overlapping();
+        let cells = grid.cells_x() * grid.cells_y();
+        let windows = grid.overlapping_x() * grid.overlapping_y();
         Ok(FroudeAccumulator {
             settings,
             grid,
@@ -288,7 +311,7 @@ impl FroudeAccumulator {
             self.settings.bed_width,
             self.settings.depth * self.settings.particle_diameter,
         );
-        let nc = self.grid.cells();
+        let nc = self.grid.cells_x();
         let names = ["x", "y", "z", "vx", "vy", "vz"];
         for (k, p) in frame.particles.iter().enumerate() {
             let outside = |field, value: f64, allowed: String| FrontError::OutsideBed {
@@ -319,7 +342,7 @@ impl FroudeAccumulator {
             if z > zmax {
                 continue;
             }
-            let (Some(i), Some(j)) = (self.grid.cell(x), self.grid.cell(y)) else {
+            let (Some(i), Some(j)) = (self.grid.cell_x(x), self.grid.cell_y(y)) else {
                 continue; // above the region of interest
             };
             let c = j * nc + i;
@@ -332,8 +355,8 @@ impl FroudeAccumulator {
 
     /// Each overlapping window's particle mean this frame, added to the time sums.
     fn pool_windows(&mut self) {
-        let (nc, nw) = (self.grid.cells(), self.grid.overlapping());
-        for j in 0..nw {
+        let (nc, nw) = (self.grid.cells_x(), self.grid.overlapping_x());
+        for j in 0..self.grid.overlapping_y() {
             for i in 0..nw {
                 let cells = [
                     j * nc + i,
@@ -379,10 +402,10 @@ impl FroudeAccumulator {
                 speed * scale
             })
             .collect();
-        let centres = self.grid.centres();
-        let nw = centres.len();
+        let (xs, ys) = (self.grid.centres_x(), self.grid.centres_y());
+        let nw = xs.len();
         let above: Vec<f64> = (0..fr.len())
-            .filter(|w| centres[w / nw] > s.frame_bottom && fr[*w].is_finite())
+            .filter(|w| ys[w / nw] > s.frame_bottom && fr[*w].is_finite())
             .map(|w| fr[w])
             .collect();
         let fr_mean = if above.is_empty() {
@@ -393,8 +416,8 @@ impl FroudeAccumulator {
         let read = |side| {
             penetration(
                 &fr,
-                &centres,
-                &centres,
+                &xs,
+                &ys,
                 s.penetration_elevation,
                 s.threshold,
                 s.bed_width,
@@ -405,8 +428,8 @@ impl FroudeAccumulator {
             penetration_left: read(Side::Left),
             penetration_right: read(Side::Right),
             settings: s,
-            x: centres.clone(),
-            y: centres,
+            x: xs.clone(),
+            y: ys.clone(),
             fr,
             occupied_frames: self.occupied,
             fr_mean,

@@ -1,24 +1,32 @@
 //! The interrogation-window geometry of the front-face analysis.
 //!
-//! The region of interest is the full bed width W and, from the distributor y = 0, the same
-//! height: `n` non-overlapping ("coarse") windows of edge h = W / n along each side (the paper's
-//! 40 x 40, h = 7.145 mm = 5.8 d_p, its PIV window being 5.6 d_p). The statistics use the
-//! 2n - 1 = 79 windows per side of the same edge h with 50 % overlap, as the PIV's 81 windows
+//! The region of interest is the full bed width W and, from the distributor y = 0, `m` windows
+//! up: `n` non-overlapping ("coarse") windows of edge h = W / n across and m of the same edge
+//! upward (the paper's 40 x 40, h = 7.145 mm = 5.8 d_p, its PIV window being 5.6 d_p; a bed
+//! narrower than the paper's needs m > n for its region to reach the jets' y = 8 cm). The statistics use the
+//! 2n - 1 = 79 windows across (2m - 1 up) of the same edge h with 50 % overlap, as the PIV's 81 windows
 //! of 16 px at 8 px spacing: overlapping window k (0-based) spans [k h/2, k h/2 + h] and has its
 //! centre at (k + 1) h / 2. The even ones are the coarse windows; an odd one straddles two coarse
 //! windows (four in 2-D, a quarter of each).
 //!
-//! Particles are sorted onto the 2n x 2n half-windows ("cells") of edge h/2: every overlapping
+//! Particles are sorted onto the 2n x 2m half-windows ("cells") of edge h/2: every overlapping
 //! window is exactly 2 x 2 cells, so pooling the cells' particles gives exactly the particles
 //! inside the window, and the coarse windows are the same pools at even indices.
 
 /// The windows over the region of interest.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WindowGrid {
-    /// Bed width W, m (the region spans x in 0..W and y in 0..W).
+    /// Bed width W, m (the region spans x in 0..W and y in 0..m W / n).
     pub width: f64,
-    /// Non-overlapping windows per side (40 in the study).
+    /// Non-overlapping windows across the bed (40 in the study).
     pub coarse: usize,
+    /// Non-overlapping windows upward (40 in the study).
+    pub rows: usize,
+}
+
+/// Half-window cells of `n` windows (2n).
+fn cells_of(n: usize) -> usize {
+    2 * n
 }
 
 impl WindowGrid {
@@ -27,19 +35,29 @@ impl WindowGrid {
         self.width / self.coarse as f64
     }
 
-    /// Height of the region of interest, m: n windows of edge W / n, i.e. W.
+    /// Height of the region of interest, m: m windows of edge W / n.
     pub fn height(&self) -> f64 {
-        self.width
+        self.rows as f64 * self.edge()
     }
 
-    /// Half-window cells per side (2n).
-    pub fn cells(&self) -> usize {
-        2 * self.coarse
+    /// Half-window cells across (2n).
+    pub fn cells_x(&self) -> usize {
+        cells_of(self.coarse)
     }
 
-    /// Overlapping windows per side (2n - 1).
-    pub fn overlapping(&self) -> usize {
-        2 * self.coarse - 1
+    /// Half-window cells upward (2m).
+    pub fn cells_y(&self) -> usize {
+        cells_of(self.rows)
+    }
+
+    /// Overlapping windows across (2n - 1).
+    pub fn overlapping_x(&self) -> usize {
+        self.cells_x() - 1
+    }
+
+    /// Overlapping windows upward (2m - 1).
+    pub fn overlapping_y(&self) -> usize {
+        self.cells_y() - 1
     }
 
     /// Centre of overlapping window `k` along either axis, m: (k + 1) h / 2.
@@ -47,16 +65,28 @@ impl WindowGrid {
         (k + 1) as f64 * 0.5 * self.edge()
     }
 
-    /// Centres of the overlapping windows along either axis, m.
-    pub fn centres(&self) -> Vec<f64> {
-        (0..self.overlapping()).map(|k| self.centre(k)).collect()
+    /// Centres of the overlapping windows across, m.
+    pub fn centres_x(&self) -> Vec<f64> {
+        (0..self.overlapping_x()).map(|k| self.centre(k)).collect()
     }
 
-    /// The half-window cell holding coordinate `s` (m) along either axis, `None` outside
-    /// 0..=extent (a particle exactly on the far edge goes to the last cell).
-    pub fn cell(&self, s: f64) -> Option<usize> {
-        let n = self.cells();
-        let extent = self.height();
+    /// Centres of the overlapping windows upward, m.
+    pub fn centres_y(&self) -> Vec<f64> {
+        (0..self.overlapping_y()).map(|k| self.centre(k)).collect()
+    }
+
+    /// The half-window cell across holding x = `s` (m), `None` outside 0..=W (a particle
+    /// exactly on the far edge goes to the last cell).
+    pub fn cell_x(&self, s: f64) -> Option<usize> {
+        self.cell_in(s, self.width, self.cells_x())
+    }
+
+    /// The half-window cell upward holding y = `s` (m), `None` outside 0..=height.
+    pub fn cell_y(&self, s: f64) -> Option<usize> {
+        self.cell_in(s, self.height(), self.cells_y())
+    }
+
+    fn cell_in(&self, s: f64, extent: f64, n: usize) -> Option<usize> {
         if !(0.0..=extent).contains(&s) {
             return None;
         }
