@@ -151,55 +151,63 @@ fn mesh(dx: f64, jets: &str, np: usize) -> Mesh {
     }
 }
 
-/// Checks one mesh; returns the failures (all quantities are printed and recorded first).
-fn check(dx: f64, jets: &str, np: usize) -> Vec<String> {
-    let m = mesh(dx, jets, np);
-    let label = format!("openfoam_mesh_jetbed_{:.2}mm_{jets}_np{np}", dx * 1e3);
-    let a = BED_WIDTH / 2.0;
-    let b = BED_MAX_DEPTH;
-    let area = PI * a * b / 2.0;
-    let n = ((PI / 4.0).sqrt() * JET_DIAMETER / dx).round().max(1.0);
-    let mut fails = Vec::new();
-    let cmp = |q: &str, reference: f64, value: f64, tol: f64| -> Option<String> {
+/// The failures of one mesh's checks, each quantity printed and recorded as it is compared.
+struct Checks<'a> {
+    m: &'a Mesh,
+    label: String,
+    fails: Vec<String>,
+}
+
+impl Checks<'_> {
+    /// Compares `value` with `reference` to the relative tolerance `tol`.
+    fn cmp(&mut self, q: &str, reference: f64, value: f64, tol: f64) {
+        let label = &self.label;
         let rel = (value - reference) / reference;
         println!("{label}: {q}: value {value:.6e}, reference {reference:.6e}, rel. error {rel:+.3e} (tolerance {tol:.1e})");
-        record(&label, q, reference, value, m.wall_s);
+        record(label, q, reference, value, self.m.wall_s);
         if rel.abs() > tol || rel.is_nan() {
-            return Some(format!(
+            self.fails.push(format!(
                 "{q}: {value:.6e} vs {reference:.6e} (rel {rel:+.3e} > {tol:.1e})"
             ));
         }
-        None
-    };
+    }
 
-    // Bed cross-section.
-    fails.extend(cmp(
-        "bed_area_inlet_m2",
-        area,
-        m.get("patch.inlet.area"),
-        0.01,
-    ));
-    fails.extend(cmp(
-        "bed_area_outlet_m2",
-        area,
-        m.get("patch.outlet.area"),
-        0.01,
-    ));
+    /// Records `value` of quantity `q` against `reference` without a verdict.
+    fn record(&self, q: &str, reference: f64, value: f64) {
+        record(&self.label, q, reference, value, self.m.wall_s);
+    }
+}
+
+/// Checks one mesh; returns the failures (all quantities are printed and recorded first).
+fn check(dx: f64, jets: &str, np: usize) -> Vec<String> {
+    let m = mesh(dx, jets, np);
+    let mut c = Checks {
+        m: &m,
+        label: format!("openfoam_mesh_jetbed_{:.2}mm_{jets}_np{np}", dx * 1e3),
+        fails: Vec::new(),
+    };
+    let n = ((PI / 4.0).sqrt() * JET_DIAMETER / dx).round().max(1.0);
+    check_bed(&mut c, dx, jets, n);
+    check_map_and_tap(&mut c);
+    check_jets(&mut c, dx, jets, n);
+    record_cost(&c);
+    c.fails
+}
+
+/// The bed's cross-section (inlet, outlet, interior layers), its fluid volume and cells; the
+/// jets are `n` x `n` cells of `dx` (m).
+fn check_bed(c: &mut Checks, dx: f64, jets: &str, n: f64) {
+    let m = c.m;
+    let a = BED_WIDTH / 2.0;
+    let b = BED_MAX_DEPTH;
+    let area = PI * a * b / 2.0;
+    c.cmp("bed_area_inlet_m2", area, m.get("patch.inlet.area"), 0.01);
+    c.cmp("bed_area_outlet_m2", area, m.get("patch.outlet.area"), 0.01);
     // Interior layers: the jets' layers carry the duct's area as well, so for EB the extremes are
     // checked against the layer-mean of the plain bed only via min (never below the bed).
-    fails.extend(cmp(
-        "bed_area_layer_min_m2",
-        area,
-        m.get("layer_area.min"),
-        0.01,
-    ));
+    c.cmp("bed_area_layer_min_m2", area, m.get("layer_area.min"), 0.01);
     if jets != "EB" {
-        fails.extend(cmp(
-            "bed_area_layer_max_m2",
-            area,
-            m.get("layer_area.max"),
-            0.01,
-        ));
+        c.cmp("bed_area_layer_max_m2", area, m.get("layer_area.max"), 0.01);
     }
     // Volume: the bed prism, plus for EB the ducts from the domain side to the wall.
     let mut volume = area * DOMAIN_HEIGHT;
@@ -220,86 +228,84 @@ fn check(dx: f64, jets: &str, np: usize) -> Vec<String> {
         let x_wall_from_side = DOMAIN_WIDTH / 2.0 - a * (1.0 - (zmid / b).powi(2)).sqrt();
         volume += 2.0 * (m_duct * dx).powi(2) * x_wall_from_side;
     }
-    fails.extend(cmp("fluid_volume_m3", volume, m.get("volume.total"), 0.01));
+    c.cmp("fluid_volume_m3", volume, m.get("volume.total"), 0.01);
     let cells = m.get("cells");
-    fails.extend(cmp(
-        "cells_vs_volume_over_dx3",
-        volume / dx.powi(3),
-        cells,
-        0.05,
-    ));
+    c.cmp("cells_vs_volume_over_dx3", volume / dx.powi(3), cells, 0.05);
     if m.get("hex_cells") != cells {
-        fails.push(format!(
+        c.fails.push(format!(
             "{} of {cells} cells are not hexahedra",
             cells - m.get("hex_cells")
         ));
     }
+}
+
+/// The centroid map onto the coupling grid (recorded) and the pressure-tap zone (must hold
+/// cells).
+fn check_map_and_tap(c: &mut Checks) {
+    let (m, label) = (c.m, &c.label);
     println!(
-        "{label}: {cells} cells, volume {:.3}-{:.3} dx^3, centroid map: largest shift {:.3} dx, {} grid cells with several mesh cells",
+        "{label}: {} cells, volume {:.3}-{:.3} dx^3, centroid map: largest shift {:.3} dx, {} grid cells with several mesh cells",
+        m.get("cells"),
         m.get("min_cell_volume_dx3"),
         m.get("max_cell_volume_dx3"),
         m.get("map.max_shift_dx"),
         m.get("map.grid_cells_with_several")
     );
-    record(
-        &label,
+    c.record(
         "map_grid_cells_with_several",
         0.0,
         m.get("map.grid_cells_with_several"),
-        m.wall_s,
     );
-    record(
-        &label,
-        "map_max_centroid_shift_dx",
-        0.5,
-        m.get("map.max_shift_dx"),
-        m.wall_s,
-    );
-
-    // Pressure-tap monitor volume must hold cells.
+    c.record("map_max_centroid_shift_dx", 0.5, m.get("map.max_shift_dx"));
     let tap = m.get("zone.pressureTap.cells");
     println!(
-        "{label}: pressure tap zone: {tap} cells, {:.3e} m^3",
+        "{}: pressure tap zone: {tap} cells, {:.3e} m^3",
+        c.label,
         m.get("zone.pressureTap.volume")
     );
     if tap < 1.0 {
-        fails.push("pressure tap cellZone is empty".into());
+        c.fails.push("pressure tap cellZone is empty".into());
     }
+}
 
-    // Jets.
+/// The jets: `n` x `n` faces of `dx` (m) each, and their inflow area.
+fn check_jets(c: &mut Checks, dx: f64, jets: &str, n: f64) {
+    let m = c.m;
     let jet_area = PI * JET_DIAMETER.powi(2) / 4.0;
     for side in ["jetLeft", "jetRight"] {
         let faces = m.get(&format!("patch.{side}.faces"));
         if faces != n * n {
-            fails.push(format!("{side}: {faces} faces, expected {}", n * n));
+            c.fails
+                .push(format!("{side}: {faces} faces, expected {}", n * n));
         }
         match jets {
-            "EB" => fails.extend(cmp(
+            "EB" => c.cmp(
                 &format!("{side}_inflow_area_m2"),
                 jet_area,
                 m.get(&format!("patch.{side}.area")),
                 0.01,
-            )),
+            ),
             "flow" => {
-                fails.extend(cmp(
+                c.cmp(
                     &format!("{side}_area_x_vs_n2dx2_m2"),
                     n * n * dx * dx,
                     m.get(&format!("patch.{side}.area_x")),
                     0.30,
-                ));
-                record(
-                    &label,
+                );
+                c.record(
                     &format!("{side}_area_vs_jet_area_m2"),
                     jet_area,
                     m.get(&format!("patch.{side}.area")),
-                    m.wall_s,
                 );
             }
             _ => {}
         }
     }
+}
 
-    // Meshing cost.
+/// The meshing cost: snappyHexMesh's wall time and peak memory (recorded).
+fn record_cost(c: &Checks) {
+    let m = c.m;
     let snappy = m
         .stats
         .get("snappyHexMesh_wall_s")
@@ -310,16 +316,9 @@ fn check(dx: f64, jets: &str, np: usize) -> Vec<String> {
         .get("snappyHexMesh_peak_rss_mib")
         .copied()
         .unwrap_or(f64::NAN);
-    println!("{label}: snappyHexMesh {snappy:.1} s, peak RSS {mem:.0} MiB (one process); whole meshing {:.1} s", m.wall_s);
-    record(&label, "snappyHexMesh_wall_s", f64::NAN, snappy, m.wall_s);
-    record(
-        &label,
-        "snappyHexMesh_peak_rss_mib",
-        f64::NAN,
-        mem,
-        m.wall_s,
-    );
-    fails
+    println!("{}: snappyHexMesh {snappy:.1} s, peak RSS {mem:.0} MiB (one process); whole meshing {:.1} s", c.label, m.wall_s);
+    c.record("snappyHexMesh_wall_s", f64::NAN, snappy);
+    c.record("snappyHexMesh_peak_rss_mib", f64::NAN, mem);
 }
 
 fn assert_ok(fails: Vec<String>) {

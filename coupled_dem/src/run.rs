@@ -115,7 +115,7 @@ pub fn run<L: Link>(
         )?,
     };
     std::fs::create_dir_all(out)?;
-    let mut front = match cs.front_record {
+    let front = match cs.front_record {
         Some(spec) => Some(FrontDump::open(
             scene,
             scene_path,
@@ -130,7 +130,7 @@ pub fn run<L: Link>(
         dx: gas.grid.dx,
         counts: gas.grid.cells,
     };
-    let mut session = connect(&spec)?;
+    let session = connect(&spec)?;
     let gas_props = Gas {
         density: gas.density,
         viscosity: gas.viscosity,
@@ -139,76 +139,123 @@ pub fn run<L: Link>(
         alpha: whole.coarse_grain(),
         beads: whole.beads_per_parcel(),
     };
-    let mut side = DemSide::new(sim, session.grid().clone(), cs, gas_props, parcel, dt_p_max)?;
-    let mut csv = open_coupling_csv(&out.join("coupling.csv"), start.map(|r| r.fluid_step))?;
-    let ctx = CheckpointCtx {
-        out,
-        scene_text: &scene_text,
-        every: cs.checkpoint_every,
+    let side = DemSide::new(sim, session.grid().clone(), cs, gas_props, parcel, dt_p_max)?;
+    let csv = open_coupling_csv(&out.join("coupling.csv"), start.map(|r| r.fluid_step))?;
+    let first_step = start.map_or(0, |r| r.fluid_step);
+    let mut lp = StepLoop {
+        session,
+        side,
+        csv,
+        front,
+        ctx: CheckpointCtx {
+            out,
+            scene_text: &scene_text,
+            every: cs.checkpoint_every,
+        },
+        start,
+        first_step,
+        fluid_steps: first_step,
+        // Fluid time at the end of the last completed step (the checkpoint's time on resume).
+        t_done: start.map_or(0.0, |r| r.t),
+        exchange_s: 0.0,
+        dem_steps: 0,
+        dem_total_s: 0.0,
     };
     let t0 = Instant::now();
-    let first_step = start.map_or(0, |r| r.fluid_step);
-    let (mut exchange_s, mut fluid_steps, mut dem_steps) = (0.0, first_step, 0u64);
-    let mut dem_total_s = 0.0;
-    // Fluid time at the end of the last completed step (the checkpoint's time on resume).
-    let mut t_done = start.map_or(0.0, |r| r.t);
-    loop {
+    while lp.answer_step(opts.stop, on_step)? {}
+    lp.finish(t0)
+}
+
+/// The DEM side between connecting and the end of the run: the session, the side, its
+/// records and what the summary counts.
+struct StepLoop<'a, L: Link> {
+    session: Session<L>,
+    side: DemSide,
+    csv: std::io::BufWriter<std::fs::File>,
+    front: Option<FrontDump>,
+    ctx: CheckpointCtx<'a>,
+    /// The resume point this run started from (none: a fresh run).
+    start: Option<ResumePoint>,
+    first_step: u64,
+    /// Fluid steps completed (the index of the next step).
+    fluid_steps: u64,
+    /// Fluid time at the end of the last completed step, s.
+    t_done: f64,
+    /// Wall time of the exchange so far, s.
+    exchange_s: f64,
+    dem_steps: u64,
+    /// Wall time of the DEM substeps so far, s.
+    dem_total_s: f64,
+}
+
+impl<L: Link> StepLoop<'_, L> {
+    /// Answers one fluid step: receives it, runs the DEM substeps, sends the DEM fields back,
+    /// records it (coupling.csv row, front-record frame, checkpoint every `every` steps) and
+    /// tells `on_step`. `Ok(false)` when the run ends here (the fluid side ended it, or `stop`
+    /// was set: a checkpoint is written).
+    fn answer_step(
+        &mut self,
+        stop: &AtomicBool,
+        on_step: &mut dyn FnMut(&Progress),
+    ) -> Result<bool> {
         let tx = Instant::now();
-        let msg = match session.receive() {
+        let msg = match self.session.receive() {
             Ok(Incoming::Step(m)) => m,
             Ok(Incoming::Shutdown { step }) => {
-                let _ = session.shutdown();
+                let _ = self.session.shutdown();
                 eprintln!("DEM side: fluid side ended the run after step {step}");
-                break;
+                return Ok(false);
             }
             Err(e) => {
-                ctx.save(side.sim(), fluid_steps, t_done, true)?;
+                self.save(true)?;
                 bail!(
-                    "DEM side: {e}\nDEM checkpoint at fluid step {fluid_steps}: {}",
-                    out.join("checkpoint.bin").display()
+                    "DEM side: {e}\nDEM checkpoint at fluid step {}: {}",
+                    self.fluid_steps,
+                    self.ctx.out.join("checkpoint.bin").display()
                 );
             }
         };
         // waiting for the fluid side's step: its solve plus the link's latency
         let wait_s = tx.elapsed().as_secs_f64();
         let (k, t, dt_f) = (msg.header.step, msg.header.t, msg.header.dt_f);
-        if fluid_steps == first_step {
-            if let Err(text) = check_first_step(start, first_step, k, t, dt_f) {
-                session.send_error(ErrorCode::StepOrder, &text);
+        if self.fluid_steps == self.first_step {
+            if let Err(text) = check_first_step(self.start, self.first_step, k, t, dt_f) {
+                self.session.send_error(ErrorCode::StepOrder, &text);
                 bail!(text);
             }
         }
-        let stepped = side.step(&msg.fluid_fields()?, dt_f);
+        let stepped = self.side.step(&msg.fluid_fields()?, dt_f);
         drop(msg);
         let o = match stepped {
             Ok(o) => o,
             Err(StepError::Unstable(e)) => {
                 // A state inside the subcycles is no step boundary: not a resume point.
-                ctx.save(side.sim(), fluid_steps, t_done, false)?;
-                session.send_error(ErrorCode::Other, &format!("DEM side: {e}"));
+                self.save(false)?;
+                self.session
+                    .send_error(ErrorCode::Other, &format!("DEM side: {e}"));
                 bail!("DEM side unstable during fluid step {k}: {e}");
             }
             Err(e) => bail!("DEM side: fluid step {k}: {e}"),
         };
-        exchange_s += wait_s + o.interp_s;
-        dem_steps += o.substeps;
-        dem_total_s += o.dem_s;
+        self.exchange_s += wait_s + o.interp_s;
+        self.dem_steps += o.substeps;
+        self.dem_total_s += o.dem_s;
         let tx = Instant::now();
-        session
-            .send_dem_fields(k, t + dt_f, dt_f, side.fields())
+        self.session
+            .send_dem_fields(k, t + dt_f, dt_f, self.side.fields())
             .map_err(|e| anyhow::anyhow!("DEM side: sending step {k}: {e}"))?;
         // deposition and sending
         let ex = o.deposit_s + tx.elapsed().as_secs_f64();
-        exchange_s += ex;
-        fluid_steps += 1;
-        t_done = t + dt_f;
-        if let Some(f) = front.as_mut() {
-            f.after_step(t_done, side.sim())?;
+        self.exchange_s += ex;
+        self.fluid_steps += 1;
+        self.t_done = t + dt_f;
+        if let Some(f) = self.front.as_mut() {
+            f.after_step(self.t_done, self.side.sim())?;
         }
         writeln!(
-            csv,
+            self.csv,
             "{k},{:.9e},{dt_f:.6e},{},{:.6e},{:.6},{ex:.6e},{:.6e},{:.6e},{wait_s:.6e},{:.6e}",
-            t_done,
+            self.t_done,
             o.substeps,
             o.deposition.redistributed_volume,
             o.deposition.peak_solid_fraction,
@@ -216,45 +263,62 @@ pub fn run<L: Link>(
             o.wall_force_y,
             o.interp_s
         )?;
-        if fluid_steps % cs.checkpoint_every == 0 {
+        if self.fluid_steps % self.ctx.every == 0 {
             // The coupling.csv rows (and front-record frames) of the steps before the
             // checkpoint must be on disk.
-            csv.flush()?;
-            if let Some(f) = front.as_mut() {
+            self.csv.flush()?;
+            if let Some(f) = self.front.as_mut() {
                 f.flush()?;
             }
-            ctx.save(side.sim(), fluid_steps, t_done, true)?;
+            self.save(true)?;
         }
         on_step(&Progress {
             step: k,
-            t: t_done,
+            t: self.t_done,
             substeps: o.substeps,
         });
-        if opts.stop.load(Ordering::SeqCst) {
-            csv.flush()?;
-            ctx.save(side.sim(), fluid_steps, t_done, true)?;
-            let _ = session.shutdown();
-            eprintln!("DEM side: interrupted; checkpoint at fluid step {fluid_steps}");
-            break;
+        if stop.load(Ordering::SeqCst) {
+            self.csv.flush()?;
+            self.save(true)?;
+            let _ = self.session.shutdown();
+            eprintln!(
+                "DEM side: interrupted; checkpoint at fluid step {}",
+                self.fluid_steps
+            );
+            return Ok(false);
         }
+        Ok(true)
     }
-    csv.flush()?;
-    if let Some(f) = front {
-        f.finish()?;
+
+    /// A checkpoint of the current state at the last completed step (`resumable`: at a step
+    /// boundary).
+    fn save(&self, resumable: bool) -> Result<()> {
+        self.ctx
+            .save(self.side.sim(), self.fluid_steps, self.t_done, resumable)
     }
-    ctx.save(side.sim(), fluid_steps, t_done, true)?;
-    dem::output::write_vtk(&out.join("particles_final.vtk"), side.sim())?;
-    let wall_s = t0.elapsed().as_secs_f64();
-    Ok(CoupledSummary {
-        first_step,
-        fluid_steps,
-        dem_steps,
-        particles: side.sim().particles.len(),
-        dem_s: dem_total_s,
-        wall_s,
-        exchange_fraction: exchange_s / wall_s.max(1e-12),
-        output_dir: out.to_path_buf(),
-    })
+
+    /// Closes the records, writes the final checkpoint and particles_final.vtk, and sums up
+    /// the run begun at `t0`.
+    fn finish(mut self, t0: Instant) -> Result<CoupledSummary> {
+        self.csv.flush()?;
+        if let Some(f) = self.front.take() {
+            f.finish()?;
+        }
+        self.save(true)?;
+        let out = self.ctx.out;
+        dem::output::write_vtk(&out.join("particles_final.vtk"), self.side.sim())?;
+        let wall_s = t0.elapsed().as_secs_f64();
+        Ok(CoupledSummary {
+            first_step: self.first_step,
+            fluid_steps: self.fluid_steps,
+            dem_steps: self.dem_steps,
+            particles: self.side.sim().particles.len(),
+            dem_s: self.dem_total_s,
+            wall_s,
+            exchange_fraction: self.exchange_s / wall_s.max(1e-12),
+            output_dir: out.to_path_buf(),
+        })
+    }
 }
 
 /// The state of a resumed run: checkpoint `cp_path`, checked against the scene.

@@ -148,6 +148,100 @@ impl SharedFlags {
     }
 }
 
+/// Checks that the particle slices and `out` fit each other and the grid, and the options.
+fn check_shapes(
+    grid: &CouplingGrid,
+    particles: &Particles<'_>,
+    options: &DepositOptions,
+    out: &DemFields,
+) -> Result<()> {
+    let np = particles.positions.len();
+    for (field, len) in [
+        ("particles.radii", particles.radii.len()),
+        ("particles.velocities", particles.velocities.len()),
+        ("particles.beta", particles.beta.len()),
+    ] {
+        if len != np {
+            return Err(CouplingError::LengthMismatch {
+                field,
+                got: len,
+                expected: np,
+            });
+        }
+    }
+    let n = grid.n_cells();
+    if out.n_cells() != n {
+        return Err(CouplingError::LengthMismatch {
+            field: "DemFields cells",
+            got: out.n_cells(),
+            expected: n,
+        });
+    }
+    let smax = options.max_solid_fraction;
+    if !(smax > 0.0 && smax < 1.0) {
+        return Err(CouplingError::OutOfRange {
+            field: "max_solid_fraction",
+            value: smax,
+            allowed: "(0, 1)",
+        });
+    }
+    Ok(())
+}
+
+/// Validates every particle (the first bad one is reported) and sums their volumes
+/// 4/3 pi r^3 in order (m^3).
+fn checked_volume(grid: &CouplingGrid, particles: &Particles<'_>, kernel: Kernel) -> Result<f64> {
+    let mut particle_volume = Neumaier::default();
+    for p in 0..particles.positions.len() {
+        let r = particles.radii[p];
+        let b = particles.beta[p];
+        let x = particles.positions[p];
+        if !(r.is_finite() && r > 0.0) {
+            return Err(CouplingError::OutOfRange {
+                field: "particle radius (m)",
+                value: r,
+                allowed: "finite and > 0",
+            });
+        }
+        if !(b.is_finite() && b >= 0.0) {
+            return Err(CouplingError::OutOfRange {
+                field: "particle beta (kg/(m^3 s))",
+                value: b,
+                allowed: "finite and >= 0",
+            });
+        }
+        if let Some(bad) = x.iter().find(|v| !v.is_finite()) {
+            return Err(CouplingError::OutOfRange {
+                field: "particle position (m)",
+                value: *bad,
+                allowed: "finite",
+            });
+        }
+        kernel.check(r, grid.dx())?;
+        particle_volume.add(4.0 / 3.0 * PI * r * r * r);
+    }
+    Ok(particle_volume.sum())
+}
+
+/// Turns the sums into per-fluid-volume fields: eps_g = 1 - V_s / V_f, beta and beta u_p
+/// divided by V_f (a covered cell, V_f = 0: eps_g = 1, its other sums left as they are).
+fn per_fluid_volume(grid: &CouplingGrid, vol: &mut [f64], vbeta: &mut [f64], vbu: &mut [f64]) {
+    let n = vol.len();
+    for c in 0..n {
+        let vf = grid.fluid_volume(c);
+        if vf > 0.0 {
+            let inv = 1.0 / vf;
+            vol[c] = 1.0 - vol[c] * inv;
+            vbeta[c] *= inv;
+            vbu[c] *= inv;
+            vbu[n + c] *= inv;
+            vbu[2 * n + c] *= inv;
+        } else {
+            vol[c] = 1.0;
+        }
+    }
+}
+
 #[derive(Clone, Default)]
 struct StencilBox(Stencil);
 
@@ -186,36 +280,8 @@ impl Depositor {
         options: &DepositOptions,
         out: &mut DemFields,
     ) -> Result<DepositionReport> {
-        let np = particles.positions.len();
-        for (field, len) in [
-            ("particles.radii", particles.radii.len()),
-            ("particles.velocities", particles.velocities.len()),
-            ("particles.beta", particles.beta.len()),
-        ] {
-            if len != np {
-                return Err(CouplingError::LengthMismatch {
-                    field,
-                    got: len,
-                    expected: np,
-                });
-            }
-        }
+        check_shapes(grid, particles, options, out)?;
         let n = grid.n_cells();
-        if out.n_cells() != n {
-            return Err(CouplingError::LengthMismatch {
-                field: "DemFields cells",
-                got: out.n_cells(),
-                expected: n,
-            });
-        }
-        let smax = options.max_solid_fraction;
-        if !(smax > 0.0 && smax < 1.0) {
-            return Err(CouplingError::OutOfRange {
-                field: "max_solid_fraction",
-                value: smax,
-                allowed: "(0, 1)",
-            });
-        }
         if self.stamp.len() != n {
             *self = Self::new(grid);
         }
@@ -223,39 +289,37 @@ impl Depositor {
         data.fill(0.0);
         let (vol, rest) = data.split_at_mut(n);
         let (vbeta, vbu) = rest.split_at_mut(n);
-        let mut report = DepositionReport::default();
-        // 1. Validate every particle (first bad one reported) and sum the volumes in order.
-        let mut particle_volume = Neumaier::default();
-        for p in 0..np {
-            let r = particles.radii[p];
-            let b = particles.beta[p];
-            let x = particles.positions[p];
-            if !(r.is_finite() && r > 0.0) {
-                return Err(CouplingError::OutOfRange {
-                    field: "particle radius (m)",
-                    value: r,
-                    allowed: "finite and > 0",
-                });
-            }
-            if !(b.is_finite() && b >= 0.0) {
-                return Err(CouplingError::OutOfRange {
-                    field: "particle beta (kg/(m^3 s))",
-                    value: b,
-                    allowed: "finite and >= 0",
-                });
-            }
-            if let Some(bad) = x.iter().find(|v| !v.is_finite()) {
-                return Err(CouplingError::OutOfRange {
-                    field: "particle position (m)",
-                    value: *bad,
-                    allowed: "finite",
-                });
-            }
-            options.kernel.check(r, grid.dx())?;
-            particle_volume.add(4.0 / 3.0 * PI * r * r * r);
-        }
-        report.particle_volume = particle_volume.sum();
-        // 2. Bucket particles by z-slab of SLAB cells (counting sort, stable).
+        let mut report = DepositionReport {
+            particle_volume: checked_volume(grid, particles, options.kernel)?,
+            ..DepositionReport::default()
+        };
+        let n_slabs = self.bucket_by_slab(grid, particles);
+        let acc = SharedAcc {
+            vol: vol.as_mut_ptr(),
+            vbeta: vbeta.as_mut_ptr(),
+            vbu: vbu.as_mut_ptr(),
+            n,
+        };
+        report.relocated_particles = self.spread(grid, particles, options.kernel, n_slabs, acc)?;
+        self.redistribute(
+            grid,
+            options.max_solid_fraction,
+            vol,
+            vbeta,
+            vbu,
+            &mut report,
+        )?;
+        let mut deposited = Neumaier::default();
+        vol.iter().for_each(|v| deposited.add(*v));
+        report.deposited_volume = deposited.sum();
+        per_fluid_volume(grid, vol, vbeta, vbu);
+        Ok(report)
+    }
+
+    /// Buckets the particles by z-slab of [`SLAB`] cells (a stable counting sort into
+    /// `order`, slab `s` from `slab_start[s]` to `slab_start[s + 1]`); returns the slab count.
+    fn bucket_by_slab(&mut self, grid: &CouplingGrid, particles: &Particles<'_>) -> usize {
+        let np = particles.positions.len();
         let nz = grid.counts()[2];
         let n_slabs = nz.div_ceil(SLAB);
         self.slab_start.clear();
@@ -275,29 +339,36 @@ impl Depositor {
         }
         self.order.clear();
         self.order.resize(np, 0);
-        {
-            let mut next = self.slab_start.clone();
-            for (p, &s) in self.slab_of.iter().enumerate() {
-                self.order[next[s as usize]] = p as u32;
-                next[s as usize] += 1;
-            }
+        let mut next = self.slab_start.clone();
+        for (p, &s) in self.slab_of.iter().enumerate() {
+            self.order[next[s as usize]] = p as u32;
+            next[s as usize] += 1;
         }
+        n_slabs
+    }
+
+    /// Adds every particle's stencil to the sums behind `acc`: the slabs of
+    /// [`Depositor::bucket_by_slab`] in parallel, then the particles whose stencil lay in no
+    /// fluid cell (moved to the nearest one, possibly far away) serially, in order. Returns how
+    /// many were moved.
+    fn spread(
+        &mut self,
+        grid: &CouplingGrid,
+        particles: &Particles<'_>,
+        kernel: Kernel,
+        n_slabs: usize,
+        acc: SharedAcc,
+    ) -> Result<usize> {
+        let np = particles.positions.len();
         self.relocated.clear();
         self.relocated.resize(np, false);
-        // 3. Even slabs in parallel, then odd ones. A stencil reaches at most MAX_REACH_CELLS
+        // Even slabs in parallel, then odd ones. A stencil reaches at most MAX_REACH_CELLS
         // cells from its centre cell and SLAB >= 2 * MAX_REACH_CELLS, so two slabs of the same
         // parity never touch the same cell; each cell therefore receives its contributions in
         // an order fixed by the particle order alone, whatever the thread count.
-        let acc = SharedAcc {
-            vol: vol.as_mut_ptr(),
-            vbeta: vbeta.as_mut_ptr(),
-            vbu: vbu.as_mut_ptr(),
-            n,
-        };
         let relocated = SharedFlags(self.relocated.as_mut_ptr());
         let order = &self.order;
         let starts = &self.slab_start;
-        let kernel = options.kernel;
         for parity in 0..2 {
             (parity..n_slabs)
                 .step_by(2)
@@ -319,35 +390,17 @@ impl Depositor {
                     Ok(())
                 })?;
         }
-        // 4. Particles moved to the nearest fluid cell (possibly far away): serially, in order.
         let st = &mut self.stencil.0;
+        let mut moved = 0;
         for p in 0..np {
             if self.relocated[p] {
-                report.relocated_particles += 1;
+                moved += 1;
                 stencil(grid, kernel, particles.positions[p], particles.radii[p], st)?;
                 // SAFETY: no other thread runs now.
                 unsafe { acc.add(st, particles, p) };
             }
         }
-        self.redistribute(grid, smax, vol, vbeta, vbu, &mut report)?;
-        let mut deposited = Neumaier::default();
-        vol.iter().for_each(|v| deposited.add(*v));
-        report.deposited_volume = deposited.sum();
-        // Turn sums into per-fluid-volume fields.
-        for c in 0..n {
-            let vf = grid.fluid_volume(c);
-            if vf > 0.0 {
-                let inv = 1.0 / vf;
-                vol[c] = 1.0 - vol[c] * inv;
-                vbeta[c] *= inv;
-                vbu[c] *= inv;
-                vbu[n + c] *= inv;
-                vbu[2 * n + c] *= inv;
-            } else {
-                vol[c] = 1.0;
-            }
-        }
-        Ok(report)
+        Ok(moved)
     }
 
     fn redistribute(

@@ -111,6 +111,127 @@ fn touching(p: &Particles, i: usize, j: u32) -> bool {
     norm2(sub(p.position[j], p.position[i])) < rsum * rsum
 }
 
+/// Sorts the particles by cell of `grid` (a stable counting sort, then [`Particles::permute`]):
+/// returns `perm[new] = old` and the first particle of every cell (length cells + 1).
+fn sort_by_cell(p: &mut Particles, grid: &CellGrid) -> (Vec<u32>, Vec<u32>) {
+    let n = p.len();
+    let cell_of: Vec<u32> = p
+        .position
+        .par_iter()
+        .map(|&x| grid.index(grid.coords(x)) as u32)
+        .collect();
+    let ncell = grid.count();
+    let mut cell_start = vec![0u32; ncell + 1];
+    for &c in &cell_of {
+        cell_start[c as usize + 1] += 1;
+    }
+    for c in 0..ncell {
+        cell_start[c + 1] += cell_start[c];
+    }
+    let mut fill = cell_start.clone();
+    let mut perm = vec![0u32; n];
+    for (old, &c) in cell_of.iter().enumerate() {
+        let slot = &mut fill[c as usize];
+        perm[*slot as usize] = old as u32;
+        *slot += 1;
+    }
+    drop(fill);
+    drop(cell_of);
+    p.permute(&perm);
+    (perm, cell_start)
+}
+
+/// The half list of particles sorted by cell (`cell_start` from [`sort_by_cell`]): for every
+/// i, the partners j > i in the 27 surrounding cells within r_i + r_j + `skin` (m), ascending,
+/// as CSR (offsets, partners).
+fn half_list(
+    p: &Particles,
+    grid: &CellGrid,
+    cell_start: &[u32],
+    skin: f64,
+) -> (Vec<u32>, Vec<u32>) {
+    let n = p.len();
+    let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(BUILD_BLOCK))
+        .into_par_iter()
+        .map(|b| {
+            let start = b * BUILD_BLOCK;
+            let end = (start + BUILD_BLOCK).min(n);
+            let mut counts = Vec::with_capacity(end - start);
+            let mut list = Vec::with_capacity((end - start) * 8);
+            let mut local = Vec::with_capacity(32);
+            for i in start..end {
+                local.clear();
+                let xi = p.position[i];
+                let ri = p.radius[i];
+                let c = grid.coords(xi);
+                for dz in -1i64..=1 {
+                    let cz = c[2] as i64 + dz;
+                    if cz < 0 || cz >= grid.dims[2] as i64 {
+                        continue;
+                    }
+                    for dy in -1i64..=1 {
+                        let cy = c[1] as i64 + dy;
+                        if cy < 0 || cy >= grid.dims[1] as i64 {
+                            continue;
+                        }
+                        let row = grid.index([0, cy as usize, cz as usize]);
+                        let x0 = c[0].saturating_sub(1);
+                        let x1 = (c[0] + 1).min(grid.dims[0] - 1);
+                        let s = cell_start[row + x0] as usize;
+                        let e = cell_start[row + x1 + 1] as usize;
+                        for j in s.max(i + 1)..e {
+                            let cut = ri + p.radius[j] + skin;
+                            if norm2(sub(p.position[j], xi)) < cut * cut {
+                                local.push(j as u32);
+                            }
+                        }
+                    }
+                }
+                local.sort_unstable();
+                counts.push(local.len() as u32);
+                list.extend_from_slice(&local);
+            }
+            (counts, list)
+        })
+        .collect();
+    let mut offsets = Vec::with_capacity(n + 1);
+    offsets.push(0u32);
+    let total: usize = blocks.iter().map(|b| b.1.len()).sum();
+    let mut partners = Vec::with_capacity(total);
+    for (counts, list) in blocks {
+        push_counts(&mut offsets, &counts);
+        partners.extend_from_slice(&list);
+    }
+    (offsets, partners)
+}
+
+/// Appends one block's per-particle entry counts to CSR `offsets`.
+fn push_counts(offsets: &mut Vec<u32>, counts: &[u32]) {
+    for &c in counts {
+        let last = *offsets.last().unwrap();
+        offsets.push(last + c);
+    }
+}
+
+/// The force pass's chunk length: the largest partner index span j - i + 1 of the half list
+/// (CSR `offsets`, `partners`), at least [`MIN_CHUNK`].
+fn chunk_len(offsets: &[u32], partners: &[u32]) -> usize {
+    let n = offsets.len() - 1;
+    let span = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let (s, e) = (offsets[i] as usize, offsets[i + 1] as usize);
+            if e > s {
+                partners[e - 1] as usize - i
+            } else {
+                0
+            }
+        })
+        .max()
+        .unwrap_or(0);
+    (span + 1).max(MIN_CHUNK)
+}
+
 impl NeighbourList {
     /// An empty list with the given skin (m); the first call to [`NeighbourList::rebuild`] fills it.
     pub fn new(skin: f64) -> Self {
@@ -140,127 +261,84 @@ impl NeighbourList {
         pw_history: bool,
         only_touching: bool,
     ) {
-        let n = p.len();
         let cutoff = 2.0 * p.max_radius() + self.skin;
         let grid = CellGrid::new(p, cutoff);
-        let cell_of: Vec<u32> = p
-            .position
-            .par_iter()
-            .map(|&x| grid.index(grid.coords(x)) as u32)
-            .collect();
-        // Stable counting sort by cell: perm[new] = old.
-        let ncell = grid.count();
-        let mut cell_start = vec![0u32; ncell + 1];
-        for &c in &cell_of {
-            cell_start[c as usize + 1] += 1;
-        }
-        for c in 0..ncell {
-            cell_start[c + 1] += cell_start[c];
-        }
-        let mut fill = cell_start.clone();
-        let mut perm = vec![0u32; n];
-        for (old, &c) in cell_of.iter().enumerate() {
-            let slot = &mut fill[c as usize];
-            perm[*slot as usize] = old as u32;
-            *slot += 1;
-        }
-        drop(fill);
-        drop(cell_of);
-        p.permute(&perm);
-
-        // Half list: for every i, partners j > i in the 27 surrounding cells, ascending.
-        let skin = self.skin;
-        let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(BUILD_BLOCK))
-            .into_par_iter()
-            .map(|b| {
-                let start = b * BUILD_BLOCK;
-                let end = (start + BUILD_BLOCK).min(n);
-                let mut counts = Vec::with_capacity(end - start);
-                let mut list = Vec::with_capacity((end - start) * 8);
-                let mut local = Vec::with_capacity(32);
-                for i in start..end {
-                    local.clear();
-                    let xi = p.position[i];
-                    let ri = p.radius[i];
-                    let c = grid.coords(xi);
-                    for dz in -1i64..=1 {
-                        let cz = c[2] as i64 + dz;
-                        if cz < 0 || cz >= grid.dims[2] as i64 {
-                            continue;
-                        }
-                        for dy in -1i64..=1 {
-                            let cy = c[1] as i64 + dy;
-                            if cy < 0 || cy >= grid.dims[1] as i64 {
-                                continue;
-                            }
-                            let row = grid.index([0, cy as usize, cz as usize]);
-                            let x0 = c[0].saturating_sub(1);
-                            let x1 = (c[0] + 1).min(grid.dims[0] - 1);
-                            let s = cell_start[row + x0] as usize;
-                            let e = cell_start[row + x1 + 1] as usize;
-                            for j in s.max(i + 1)..e {
-                                let cut = ri + p.radius[j] + skin;
-                                if norm2(sub(p.position[j], xi)) < cut * cut {
-                                    local.push(j as u32);
-                                }
-                            }
-                        }
-                    }
-                    local.sort_unstable();
-                    counts.push(local.len() as u32);
-                    list.extend_from_slice(&local);
-                }
-                (counts, list)
-            })
-            .collect();
+        let (perm, cell_start) = sort_by_cell(p, &grid);
+        let (offsets, partners) = half_list(p, &grid, &cell_start, self.skin);
         drop(cell_start);
-        let mut offsets = Vec::with_capacity(n + 1);
-        offsets.push(0u32);
-        let total: usize = blocks.iter().map(|b| b.1.len()).sum();
-        let mut partners = Vec::with_capacity(total);
-        for (counts, list) in blocks {
-            for c in counts {
-                let last = *offsets.last().unwrap();
-                offsets.push(last + c);
-            }
-            partners.extend_from_slice(&list);
-        }
-
-        // Carry particle-particle histories: old pair (a, b), a < b, stored under a.
-        let history = if pp_history && !self.history.is_empty() {
-            let (old_off, old_partners, old_hist) = (&self.offsets, &self.partners, &self.history);
-            let (perm, offsets, partners, now) = (&perm, &offsets, &partners, &*p);
-            (0..n)
-                .into_par_iter()
-                .flat_map_iter(|i| {
-                    let oi = perm[i];
-                    (offsets[i]..offsets[i + 1]).map(move |e| {
-                        let oj = perm[partners[e as usize] as usize];
-                        let (a, b, sign) = if oi < oj {
-                            (oi, oj, 1.0)
-                        } else {
-                            (oj, oi, -1.0)
-                        };
-                        let (s, t) = (
-                            old_off[a as usize] as usize,
-                            old_off[a as usize + 1] as usize,
-                        );
-                        match old_partners[s..t].binary_search(&b) {
-                            Ok(k) if !only_touching || touching(now, i, partners[e as usize]) => {
-                                scale(old_hist[s + k], sign)
-                            }
-                            _ => [0.0; 3],
-                        }
-                    })
-                })
-                .collect()
-        } else if pp_history {
-            vec![[0.0; 3]; partners.len()]
+        let history = if pp_history {
+            self.carried_history(&perm, &offsets, &partners, p, only_touching)
         } else {
             Vec::new()
         };
+        let (wall_offsets, wall_ids, wall_history) =
+            self.wall_candidates(p, walls, &perm, pw_history);
+        self.chunk_len = chunk_len(&offsets, &partners);
+        self.offsets = offsets;
+        self.partners = partners;
+        self.history = history;
+        self.wall_offsets = wall_offsets;
+        self.wall_ids = wall_ids;
+        self.wall_history = wall_history;
+        self.position_at_build = p.position.clone();
+        self.builds += 1;
+        let m0 = p.mass.first().copied().unwrap_or(0.0);
+        self.uniform_mass = p.mass.par_iter().all(|&m| m == m0).then_some(m0);
+    }
 
-        // Wall candidates: walls within r + skin.
+    /// The particle-particle histories of the new list (entries `offsets`, `partners` over the
+    /// particles `now`, sorted by `perm[new] = old`): an old pair (a, b), a < b, stored under
+    /// a, keeps its history (sign flipped when the order of the two turned), zero otherwise.
+    fn carried_history(
+        &self,
+        perm: &[u32],
+        offsets: &[u32],
+        partners: &[u32],
+        now: &Particles,
+        only_touching: bool,
+    ) -> Vec<Vec3> {
+        if self.history.is_empty() {
+            return vec![[0.0; 3]; partners.len()];
+        }
+        let (old_off, old_partners, old_hist) = (&self.offsets, &self.partners, &self.history);
+        (0..now.len())
+            .into_par_iter()
+            .flat_map_iter(|i| {
+                let oi = perm[i];
+                (offsets[i]..offsets[i + 1]).map(move |e| {
+                    let oj = perm[partners[e as usize] as usize];
+                    let (a, b, sign) = if oi < oj {
+                        (oi, oj, 1.0)
+                    } else {
+                        (oj, oi, -1.0)
+                    };
+                    let (s, t) = (
+                        old_off[a as usize] as usize,
+                        old_off[a as usize + 1] as usize,
+                    );
+                    match old_partners[s..t].binary_search(&b) {
+                        Ok(k) if !only_touching || touching(now, i, partners[e as usize]) => {
+                            scale(old_hist[s + k], sign)
+                        }
+                        _ => [0.0; 3],
+                    }
+                })
+            })
+            .collect()
+    }
+
+    /// The wall candidates (walls within r + skin) of every particle of `p`, sorted by
+    /// `perm[new] = old`: (CSR offsets, wall indices, histories carried from the old list when
+    /// `pw_history`, otherwise none).
+    fn wall_candidates(
+        &self,
+        p: &Particles,
+        walls: &[Wall],
+        perm: &[u32],
+        pw_history: bool,
+    ) -> (Vec<u32>, Vec<u16>, Vec<Vec3>) {
+        let n = p.len();
+        let skin = self.skin;
         let wall_blocks: Vec<(Vec<u32>, Vec<u16>, Vec<Vec3>)> = (0..n.div_ceil(BUILD_BLOCK))
             .into_par_iter()
             .map(|b| {
@@ -292,38 +370,11 @@ impl NeighbourList {
         let mut wall_ids = Vec::new();
         let mut wall_history = Vec::new();
         for (counts, ids, hist) in wall_blocks {
-            for c in counts {
-                let last = *wall_offsets.last().unwrap();
-                wall_offsets.push(last + c);
-            }
+            push_counts(&mut wall_offsets, &counts);
             wall_ids.extend_from_slice(&ids);
             wall_history.extend_from_slice(&hist);
         }
-
-        // Chunk length: largest partner index span + 1, at least MIN_CHUNK.
-        let span = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let (s, e) = (offsets[i] as usize, offsets[i + 1] as usize);
-                if e > s {
-                    partners[e - 1] as usize - i
-                } else {
-                    0
-                }
-            })
-            .max()
-            .unwrap_or(0);
-        self.chunk_len = (span + 1).max(MIN_CHUNK);
-        self.offsets = offsets;
-        self.partners = partners;
-        self.history = history;
-        self.wall_offsets = wall_offsets;
-        self.wall_ids = wall_ids;
-        self.wall_history = wall_history;
-        self.position_at_build = p.position.clone();
-        self.builds += 1;
-        let m0 = p.mass.first().copied().unwrap_or(0.0);
-        self.uniform_mass = p.mass.par_iter().all(|&m| m == m0).then_some(m0);
+        (wall_offsets, wall_ids, wall_history)
     }
 
     fn old_wall_history(&self, old_i: usize, wall: u16) -> Vec3 {

@@ -4,7 +4,11 @@
 //! (with its gas sections, which the DEM does not know) is read by the `scene` crate; the
 //! text readers here take DEM-only scenes (the DEM's own tests and runs, its checkpoints).
 
-use crate::contact::{collision_time, damping_factor_from_restitution, PairCoefficients};
+mod contact_section;
+
+pub use contact_section::{ContactSection, LiggghtsHookeParams, SpringDashpotParams};
+
+use crate::contact::{collision_time, PairCoefficients};
 use crate::forces::ContactCoefficients;
 use crate::guard::{GuardSettings, MAX_DT_OVER_TAU};
 use crate::insert::InsertSpec;
@@ -61,48 +65,6 @@ fn default_gravity() -> Vec3 {
 }
 fn default_skin() -> f64 {
     0.1
-}
-
-/// `[contact]`: the law, chosen by `law`.
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ContactSection {
-    /// Linear spring-dashpot (docs/design.md, "Contacts").
-    SpringDashpot {
-        /// Normal stiffness k_n, N/m (> 0).
-        spring_constant: f64,
-        /// Particle-particle restitution e (0 < e <= 1).
-        restitution: f64,
-        /// Particle-particle friction mu (>= 0; 0 keeps no tangential history).
-        friction: f64,
-        /// Particle-wall restitution (default: `restitution`).
-        restitution_wall: Option<f64>,
-        /// Particle-wall friction (default: `friction`).
-        friction_wall: Option<f64>,
-        /// k_t / k_n (default 2/7).
-        tangential_stiffness_ratio: Option<f64>,
-        /// eta_t / eta_n (default 0.5).
-        tangential_damping_ratio: Option<f64>,
-    },
-    /// LIGGGHTS hooke/stiffness, tangential history, limitForce on.
-    LiggghtsHooke {
-        /// k_n, N/m.
-        kn: f64,
-        /// k_t, N/m.
-        kt: f64,
-        /// gamma_n, 1/s (eta_n = m_eff gamma_n).
-        gamman: f64,
-        /// gamma_t, 1/s.
-        gammat: f64,
-        /// Friction coefficient.
-        friction: f64,
-        /// Wall gamma_n (default `gamman`), 1/s.
-        gamman_wall: Option<f64>,
-        /// Wall gamma_t (default `gammat`), 1/s.
-        gammat_wall: Option<f64>,
-        /// Wall friction (default `friction`).
-        friction_wall: Option<f64>,
-    },
 }
 
 /// `[[walls]]`: one wall, by `type`.
@@ -232,58 +194,7 @@ impl Scene {
         }
         finite_vec("simulation.gravity", s.gravity)?;
         in_range("simulation.skin_fraction", s.skin_fraction, 0.0, false, 1.0)?;
-        match &self.contact {
-            ContactSection::SpringDashpot {
-                spring_constant,
-                restitution,
-                friction,
-                restitution_wall,
-                friction_wall,
-                tangential_stiffness_ratio,
-                tangential_damping_ratio,
-            } => {
-                positive("contact.spring_constant", *spring_constant)?;
-                in_range("contact.restitution", *restitution, 0.0, false, 1.0)?;
-                nonneg("contact.friction", *friction)?;
-                if let Some(e) = restitution_wall {
-                    in_range("contact.restitution_wall", *e, 0.0, false, 1.0)?;
-                }
-                if let Some(m) = friction_wall {
-                    nonneg("contact.friction_wall", *m)?;
-                }
-                if let Some(r) = tangential_stiffness_ratio {
-                    positive("contact.tangential_stiffness_ratio", *r)?;
-                }
-                if let Some(r) = tangential_damping_ratio {
-                    nonneg("contact.tangential_damping_ratio", *r)?;
-                }
-            }
-            ContactSection::LiggghtsHooke {
-                kn,
-                kt,
-                gamman,
-                gammat,
-                friction,
-                gamman_wall,
-                gammat_wall,
-                friction_wall,
-            } => {
-                positive("contact.kn", *kn)?;
-                positive("contact.kt", *kt)?;
-                nonneg("contact.gamman", *gamman)?;
-                nonneg("contact.gammat", *gammat)?;
-                nonneg("contact.friction", *friction)?;
-                for (f, v) in [
-                    ("contact.gamman_wall", gamman_wall),
-                    ("contact.gammat_wall", gammat_wall),
-                    ("contact.friction_wall", friction_wall),
-                ] {
-                    if let Some(v) = v {
-                        nonneg(f, *v)?;
-                    }
-                }
-            }
-        }
+        self.contact.validate()?;
         for (k, w) in self.walls.iter().enumerate() {
             for wall in w.expand(k)? {
                 wall.validate(&format!("walls[{k}]"))?;
@@ -338,60 +249,7 @@ impl Scene {
 
     /// The law and its coefficients.
     pub fn coefficients(&self) -> (LawChoice, ContactCoefficients) {
-        match &self.contact {
-            ContactSection::SpringDashpot {
-                spring_constant,
-                restitution,
-                friction,
-                restitution_wall,
-                friction_wall,
-                tangential_stiffness_ratio,
-                tangential_damping_ratio,
-            } => {
-                let kt = spring_constant * tangential_stiffness_ratio.unwrap_or(2.0 / 7.0);
-                let td = tangential_damping_ratio.unwrap_or(0.5);
-                let pp = PairCoefficients {
-                    kn: *spring_constant,
-                    kt,
-                    friction: *friction,
-                    normal_damping: damping_factor_from_restitution(*restitution),
-                    tangential_damping: td,
-                };
-                let pw = PairCoefficients {
-                    friction: friction_wall.unwrap_or(*friction),
-                    normal_damping: damping_factor_from_restitution(
-                        restitution_wall.unwrap_or(*restitution),
-                    ),
-                    ..pp
-                };
-                (LawChoice::SpringDashpot, ContactCoefficients { pp, pw })
-            }
-            ContactSection::LiggghtsHooke {
-                kn,
-                kt,
-                gamman,
-                gammat,
-                friction,
-                gamman_wall,
-                gammat_wall,
-                friction_wall,
-            } => {
-                let pp = PairCoefficients {
-                    kn: *kn,
-                    kt: *kt,
-                    friction: *friction,
-                    normal_damping: *gamman,
-                    tangential_damping: *gammat,
-                };
-                let pw = PairCoefficients {
-                    friction: friction_wall.unwrap_or(*friction),
-                    normal_damping: gamman_wall.unwrap_or(*gamman),
-                    tangential_damping: gammat_wall.unwrap_or(*gammat),
-                    ..pp
-                };
-                (LawChoice::LiggghtsHooke, ContactCoefficients { pp, pw })
-            }
-        }
+        self.contact.coefficients()
     }
 
     /// Builds the run: inserts the particles, resolves the time step, checks it against the

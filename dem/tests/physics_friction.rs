@@ -19,31 +19,7 @@ mod common;
 use common::*;
 
 fn oblique(vt: f64, vn: f64, e: f64, mu: f64) -> dem::Simulation {
-    let text = format!(
-        r#"
-name = "oblique"
-[simulation]
-duration = 1.0
-gravity = [0.0, 0.0, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = {KN}
-restitution = {e}
-friction = {mu}
-[[walls]]
-type = "plane"
-name = "floor"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 1.0, 0.0]
-[[insert]]
-type = "particle"
-position = [0.0, 0.00062, 0.0]
-velocity = [{vt}, {vn}, 0.0]
-diameter = {D}
-density = {RHO}
-"#,
-        vn = -vn
-    );
+    let text = floor_impact("oblique", KN, e, mu, [0.0, 0.00062, 0.0], [vt, -vn, 0.0]);
     build(&text)
 }
 
@@ -90,30 +66,10 @@ fn sliding_sphere_ends_rolling_at_five_sevenths() {
     let v0 = 0.3;
     let r = 0.5 * D;
     let y0 = r - m * 9.81 / KN; // static overlap: start at equilibrium
-    let text = format!(
-        r#"
-name = "rolling"
-[simulation]
-duration = 1.0
-gravity = [0.0, -9.81, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = {KN}
-restitution = 0.9165
-friction = 0.2173
-[[walls]]
-type = "plane"
-name = "floor"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 1.0, 0.0]
-[[insert]]
-type = "particle"
-position = [0.0, {y0}, 0.0]
-velocity = [{v0}, 0.0, 0.0]
-diameter = {D}
-density = {RHO}
-"#
-    );
+    let text = head("rolling", [0.0, -9.81, 0.0])
+        + &spring_dashpot(KN, 0.9165, 0.2173)
+        + FLOOR
+        + &bead([0.0, y0, 0.0], [v0, 0.0, 0.0]);
     let mut sim = build(&text);
     // sliding time v0 (2/7) / (mu g) = 0.04 s; run 0.08 s
     let steps = (0.08 / sim.dt) as u64;

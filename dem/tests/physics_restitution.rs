@@ -8,63 +8,21 @@ use common::*;
 
 fn pair_scene(e: f64, dt_over_tau: f64) -> String {
     let v = 0.5;
-    format!(
-        r#"
-name = "pp"
-[simulation]
-duration = 1.0
-dt_over_tau = {dt_over_tau}
-gravity = [0.0, 0.0, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = {KN}
-restitution = {e}
-friction = 0.0
-[[insert]]
-type = "particle"
-position = [0.0, 0.0, 0.0]
-velocity = [{v}, 0.0, 0.0]
-diameter = {D}
-density = {RHO}
-[guard]
-# the table goes to dt = tau/5, where Verlet's energy fluctuation within a contact is ~5%
-energy_tolerance = 1.0
-[[insert]]
-type = "particle"
-position = [0.0013, 0.0, 0.0]
-velocity = [-{v}, 0.0, 0.0]
-diameter = {D}
-density = {RHO}
-"#
-    )
+    head("pp", [0.0; 3])
+        + &format!("dt_over_tau = {dt_over_tau:?}\n")
+        + &spring_dashpot(KN, e, 0.0)
+        + &bead([0.0; 3], [v, 0.0, 0.0])
+        // the table goes to dt = tau/5, where Verlet's energy fluctuation within a contact is ~5%
+        + "[guard]\nenergy_tolerance = 1.0\n"
+        + &bead([0.0013, 0.0, 0.0], [-v, 0.0, 0.0])
 }
 
 fn wall_scene(e: f64) -> String {
-    format!(
-        r#"
-name = "pw"
-[simulation]
-duration = 1.0
-gravity = [0.0, 0.0, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = {KN}
-restitution = 0.5
-restitution_wall = {e}
-friction = 0.0
-[[walls]]
-type = "plane"
-name = "floor"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 1.0, 0.0]
-[[insert]]
-type = "particle"
-position = [0.0, 0.00065, 0.0]
-velocity = [0.0, -0.7, 0.0]
-diameter = {D}
-density = {RHO}
-"#
-    )
+    head("pw", [0.0; 3])
+        + &spring_dashpot(KN, 0.5, 0.0)
+        + &format!("restitution_wall = {e:?}\n")
+        + FLOOR
+        + &bead([0.0, 0.00065, 0.0], [0.0, -0.7, 0.0])
 }
 
 /// Measured (restitution, duration) of a head-on particle-particle impact.

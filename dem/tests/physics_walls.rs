@@ -6,26 +6,7 @@ mod common;
 use common::*;
 
 fn scene(walls: &str, pos: [f64; 3], vel: [f64; 3]) -> String {
-    format!(
-        r#"
-name = "walls"
-[simulation]
-duration = 1.0
-gravity = [0.0, 0.0, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = {KN}
-restitution = 0.9165
-friction = 0.2173
-{walls}
-[[insert]]
-type = "particle"
-position = {pos:?}
-velocity = {vel:?}
-diameter = {D}
-density = {RHO}
-"#
-    )
+    head("walls", [0.0; 3]) + &spring_dashpot(KN, 0.9165, 0.2173) + walls + &bead(pos, vel)
 }
 
 const BED: &str = r#"

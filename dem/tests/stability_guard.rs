@@ -4,29 +4,13 @@ mod common;
 use common::*;
 
 fn wall_impact(speed: f64, kn: f64) -> String {
-    format!(
-        r#"
-name = "impact"
-[simulation]
-duration = 1.0
-gravity = [0.0, 0.0, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = {kn}
-restitution = 0.9165
-friction = 0.2173
-[[walls]]
-type = "plane"
-name = "floor"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 1.0, 0.0]
-[[insert]]
-type = "particle"
-position = [0.0, 0.00065, 0.0]
-velocity = [0.0, -{speed}, 0.0]
-diameter = {D}
-density = {RHO}
-"#
+    floor_impact(
+        "impact",
+        kn,
+        0.9165,
+        0.2173,
+        [0.0, 0.00065, 0.0],
+        [0.0, -speed, 0.0],
     )
 }
 

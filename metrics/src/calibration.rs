@@ -15,7 +15,7 @@
 //! `se(p*)^2 = [var(a) + p*^2 var(b) + 2 p* cov(a, b) + se(U*)^2] / b^2
 //!           = [s^2 (1/n + (p* - pbar)^2 / Sxx) + se(U*)^2] / b^2`.
 
-use crate::plot::{draw_error, ensure_font, PlotError, FONT_FAMILY};
+use crate::plot::{draw_error, ensure_font, titled_chart, white_canvas, PlotError, FONT_FAMILY};
 use nalgebra::{DMatrix, DVector};
 use plotters::prelude::*;
 use std::path::Path;
@@ -210,13 +210,8 @@ pub fn calibration_figure(path: &Path, fig: &CalibrationFigure) -> Result<(), Pl
         fig.fit.predict(x_hi),
     ]);
     let (y_lo, y_hi) = padded_range(ys);
-    let root = BitMapBackend::new(path, (800, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(&err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(fig.title, (FONT_FAMILY, 20))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
+    let root = white_canvas(path, (800, 600))?;
+    let mut chart = titled_chart(&root, fig.title)
         .build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)
         .map_err(&err)?;
     chart

@@ -4,7 +4,7 @@
 //! floor (the two reference seeds' relative difference per metric) as dashed horizontal lines.
 
 use crate::ladder::{pareto_front, worst_error, LadderRow};
-use crate::plot::{draw_error, ensure_font, PlotError, FONT_FAMILY};
+use crate::plot::{draw_error, ensure_font, titled_chart, white_canvas, PlotError, FONT_FAMILY};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -76,13 +76,8 @@ pub fn draw_ladder(path: &Path, fig: &LadderFigure) -> Result<(), PlotError> {
             .map(|r| r.rel_error)
             .chain(fig.noise_floor.iter().map(|n| n.1)),
     );
-    let root = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
-    root.fill(&WHITE).map_err(&err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(fig.title, (FONT_FAMILY, 20))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
+    let root = white_canvas(path, (1000, 700))?;
+    let mut chart = titled_chart(&root, fig.title)
         .build_cartesian_2d((x_lo..x_hi).log_scale(), (y_lo..y_hi).log_scale())
         .map_err(&err)?;
     chart

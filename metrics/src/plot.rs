@@ -76,3 +76,33 @@ pub fn draw_error<E: std::fmt::Display>(figure: &Path) -> impl Fn(E) -> PlotErro
         message: e.to_string(),
     }
 }
+
+/// The drawing area of a PNG figure.
+pub type Canvas<'a> =
+    plotters::drawing::DrawingArea<plotters::backend::BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// A white canvas of `size` pixels (width, height) that writes the PNG `path` when presented.
+///
+/// # Errors
+/// [`PlotError::Draw`] when plotters cannot fill it.
+pub fn white_canvas(path: &Path, size: (u32, u32)) -> Result<Canvas<'_>, PlotError> {
+    use plotters::prelude::*;
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(draw_error(path))?;
+    Ok(root)
+}
+
+/// The chart every single-panel figure starts from: `title` at 20 px, a 15 px margin, 45 px
+/// below the x axis and 70 px left of the y axis for the labels.
+pub fn titled_chart<'a, 'b>(
+    root: &'a Canvas<'b>,
+    title: &str,
+) -> plotters::chart::ChartBuilder<'a, 'b, plotters::backend::BitMapBackend<'b>> {
+    let mut chart = plotters::chart::ChartBuilder::on(root);
+    chart
+        .caption(title, (FONT_FAMILY, 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70);
+    chart
+}

@@ -345,36 +345,27 @@ fn zeta_of_restitution(e: f64) -> f64 {
 /// (pair, wall) peak overlaps (m) of a parcel of mass `m` (kg) at speed `v` (m/s).
 fn contact_peak_overlaps(c: &ContactSection, m: f64, v: f64) -> (f64, f64) {
     match c {
-        ContactSection::SpringDashpot {
-            spring_constant,
-            restitution,
-            restitution_wall,
-            ..
-        } => (
+        ContactSection::SpringDashpot(p) => (
             peak_overlap(
                 v,
                 0.5 * m,
-                *spring_constant,
-                zeta_of_restitution(*restitution),
+                p.spring_constant,
+                zeta_of_restitution(p.restitution),
             ),
             peak_overlap(
                 v,
                 m,
-                *spring_constant,
-                zeta_of_restitution(restitution_wall.unwrap_or(*restitution)),
+                p.spring_constant,
+                zeta_of_restitution(p.restitution_wall.unwrap_or(p.restitution)),
             ),
         ),
-        ContactSection::LiggghtsHooke {
-            kn,
-            gamman,
-            gamman_wall,
-            ..
-        } => {
+        ContactSection::LiggghtsHooke(p) => {
+            let kn = p.kn;
             // eta = m_eff gamma_n, so zeta = gamma_n sqrt(m_eff / k) / 2
             let z = |g: f64, me: f64| (0.5 * g * (me / kn).sqrt()).min(1.0);
             (
-                peak_overlap(v, 0.5 * m, *kn, z(*gamman, 0.5 * m)),
-                peak_overlap(v, m, *kn, z(gamman_wall.unwrap_or(*gamman), m)),
+                peak_overlap(v, 0.5 * m, kn, z(p.gamman, 0.5 * m)),
+                peak_overlap(v, m, kn, z(p.gamman_wall.unwrap_or(p.gamman), m)),
             )
         }
     }
@@ -386,24 +377,17 @@ fn contact_peak_overlaps(c: &ContactSection, m: f64, v: f64) -> (f64, f64) {
 fn scale_contact(c: &ContactSection, alpha: f64, f: f64) -> ContactSection {
     let mut c = c.clone();
     match &mut c {
-        ContactSection::SpringDashpot {
-            spring_constant, ..
-        } => *spring_constant *= alpha * f,
-        ContactSection::LiggghtsHooke {
-            kn,
-            kt,
-            gamman,
-            gammat,
-            gamman_wall,
-            gammat_wall,
-            ..
-        } => {
-            *kn *= alpha * f;
-            *kt *= alpha * f;
+        ContactSection::SpringDashpot(p) => p.spring_constant *= alpha * f,
+        ContactSection::LiggghtsHooke(p) => {
+            p.kn *= alpha * f;
+            p.kt *= alpha * f;
             let g = f.sqrt() / alpha;
-            *gamman *= g;
-            *gammat *= g;
-            for x in [gamman_wall, gammat_wall].into_iter().flatten() {
+            p.gamman *= g;
+            p.gammat *= g;
+            for x in [&mut p.gamman_wall, &mut p.gammat_wall]
+                .into_iter()
+                .flatten()
+            {
                 *x *= g;
             }
         }

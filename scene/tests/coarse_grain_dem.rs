@@ -4,6 +4,8 @@
 //! settled column's floor load (the real weight) and height (the resolved bed's). The scene
 //! crate resolves the parcels; the DEM engine runs them unchanged.
 
+mod common;
+use common::*;
 use std::f64::consts::PI;
 
 /// The jet bed's beads (the paper's Table 1): d = 1.231 mm, rho = 2615 kg/m^3.
@@ -159,33 +161,13 @@ fn parcel_impacts_keep_restitution_and_scale_the_contact_duration() {
 /// centroid at H / 2).
 fn settled_column(alpha: f64) -> (f64, f64, f64, f64) {
     let beads = 2000;
-    let text = format!(
-        r#"
-name = "cg_column"
-[simulation]
-duration = 0.35
-dt_over_tau = 0.05
-[contact]
-law = "spring_dashpot"
-spring_constant = 1.0e3
-restitution = 0.3
-friction = 0.2173
-friction_wall = 0.0
-[[walls]]
-type = "box"
-lo = [0.0, 0.0, 0.0]
-hi = [0.015, 0.08, 0.015]
-[[insert]]
-type = "random"
-diameter = {D}
-density = {RHO}
-count = {beads}
-lo = [0.0, 0.0, 0.0]
-hi = [0.015, 0.045, 0.015]
-seed = 3
-{fid}"#,
-        fid = fidelity(alpha, 1.0)
-    );
+    let text = head("cg_column", 0.35)
+        + &spring_dashpot(1.0e3, 0.3, 0.2173)
+        + "friction_wall = 0.0\n"
+        + &closed_box([0.015, 0.08, 0.015])
+        + &random_pour(D, RHO, beads, [0.015, 0.045, 0.015])
+        + "seed = 3\n"
+        + &fidelity(alpha, 1.0);
     let (s, mut sim) = build(&text);
     let weight = beads as f64 * bead_mass() * 9.81;
     assert_eq!(

@@ -2,33 +2,19 @@
 //! resolved to parcels by the published scaling (k times alpha f, mass alpha^3, restitution and
 //! friction kept, the DEM step times alpha / sqrt(f)) with the real bead kept beside the parcel.
 
+mod common;
+use common::*;
 use scene::Scene;
 
 /// A coupled column: 2,000 beads in a 20 x 10 mm box, cells of 2.5 mm, trilinear kernel.
 fn column(fidelity: &str, count: usize, dx: f64) -> String {
     let cells = [(0.02 / dx).round(), (0.1 / dx).round(), (0.01 / dx).round()];
-    format!(
-        r#"
-name = "fid"
-[simulation]
-duration = 0.01
-dt_over_tau = 0.05
-[contact]
-law = "spring_dashpot"
-spring_constant = 1.0e3
-restitution = 0.9165
-friction = 0.2173
-[[walls]]
-type = "box"
-lo = [0.0, 0.0, 0.0]
-hi = [0.02, 0.1, 0.01]
-[[insert]]
-type = "random"
-diameter = 0.001231
-density = 2615.0
-count = {count}
-lo = [0.0, 0.0, 0.0]
-hi = [0.02, 0.03, 0.01]
+    head("fid", 0.01)
+        + &spring_dashpot(1.0e3, 0.9165, 0.2173)
+        + &closed_box([0.02, 0.1, 0.01])
+        + &random_pour(0.001231, 2615.0, count, [0.02, 0.03, 0.01])
+        + &format!(
+            r#"
 [coupling]
 drag = {{ WenYu = {{ sphericity = 1.0 }} }}
 [fluid]
@@ -43,8 +29,8 @@ cells = [{}, {}, {}]
 kind = "box"
 {fidelity}
 "#,
-        cells[0], cells[1], cells[2]
-    )
+            cells[0], cells[1], cells[2]
+        )
 }
 
 fn error_of(text: &str) -> String {
@@ -162,12 +148,12 @@ fn resolution_scales_the_contact_the_particles_and_the_step() {
     .replace("dt_over_tau = 0.05", "dt = 1.0e-5");
     let s = Scene::from_str(&text, "t").unwrap();
     let d = s.dem().unwrap();
-    let dem::scene::ContactSection::SpringDashpot {
+    let dem::scene::ContactSection::SpringDashpot(dem::scene::SpringDashpotParams {
         spring_constant,
         restitution,
         friction,
         ..
-    } = d.contact
+    }) = d.contact
     else {
         panic!("spring_dashpot");
     };

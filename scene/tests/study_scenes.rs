@@ -85,13 +85,13 @@ fn the_eight_study_scenes_are_the_shared_bed_and_only_what_differs() {
                 let tap = g.monitors.as_ref().unwrap().pressure_tap_elevation;
                 assert_eq!(tap, num(&r, "bed.pressure_tap_elevation"));
                 let d = s.dem.as_ref().unwrap();
-                let dem::scene::ContactSection::SpringDashpot {
-                    spring_constant, ..
-                } = &d.contact
-                else {
+                let dem::scene::ContactSection::SpringDashpot(contact) = &d.contact else {
                     panic!("{name}: not the linear spring-dashpot of the paper")
                 };
-                assert_eq!(*spring_constant, num(&r, "particles.spring_constant"));
+                assert_eq!(
+                    contact.spring_constant,
+                    num(&r, "particles.spring_constant")
+                );
                 assert_eq!(d.insert.len(), 1);
                 let drag = s.coupling.as_ref().unwrap().drag;
                 let want = if law == "wen_yu" {

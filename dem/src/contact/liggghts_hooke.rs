@@ -30,9 +30,7 @@ impl ContactLaw for LiggghtsHooke {
         let n = g.normal;
         let vn = dot(g.relative_velocity, n);
         let fn_mag = (c.kn * g.overlap + c.normal_damping * g.effective_mass * vn).max(0.0);
-        let mut force = scale(n, -fn_mag);
-        let mut elastic = 0.5 * c.kn * g.overlap * g.overlap;
-        let mut tangential = [0.0; 3];
+        let mut out = ContactForce::normal(n, fn_mag, c.kn, g.overlap);
         if let Some(s_ref) = history {
             let vt = add_scaled(g.relative_velocity, n, -vn);
             // Project the stored displacement onto the current tangent plane, then add v_t dt.
@@ -55,15 +53,9 @@ impl ContactLaw for LiggghtsHooke {
                 ft = add_scaled(ft, vt, -c.tangential_damping * g.effective_mass);
             }
             *s_ref = s;
-            elastic += 0.5 * c.kt * norm2(s);
-            force = add(force, ft);
-            tangential = ft;
+            out.add_tangential(ft, s, c.kt);
         }
-        ContactForce {
-            force,
-            tangential,
-            elastic_energy: elastic,
-        }
+        out
     }
 
     #[inline(always)]
@@ -79,9 +71,7 @@ impl ContactLaw for LiggghtsHooke {
         let fn_mag = (F4::splat(c.kn) * g.overlap
             + F4::splat(c.normal_damping) * g.effective_mass * vn)
             .max(zero);
-        let mut force = scale3(n, -fn_mag);
-        let mut elastic = F4::splat(0.5 * c.kn) * g.overlap * g.overlap;
-        let mut tangential = ZERO3;
+        let mut out = LaneForce::normal(n, fn_mag, c.kn, g.overlap);
         if let Some(s_ref) = history {
             let vt = add_scaled3(g.relative_velocity, n, -vn);
             let s0 = *s_ref;
@@ -102,15 +92,9 @@ impl ContactLaw for LiggghtsHooke {
                 ft = ft_stick;
             }
             *s_ref = s;
-            elastic = elastic + F4::splat(0.5 * c.kt) * norm2_3(s);
-            force = add3(force, ft);
-            tangential = ft;
+            out.add_tangential(ft, s, c.kt);
         }
-        LaneForce {
-            force,
-            tangential,
-            elastic_energy: elastic,
-        }
+        out
     }
 
     #[inline(always)]

@@ -13,8 +13,8 @@ pub mod spring_dashpot;
 pub use liggghts_hooke::LiggghtsHooke;
 pub use spring_dashpot::SpringDashpot;
 
-use crate::lanes::{F4, V4};
-use crate::vec3::Vec3;
+use crate::lanes::{add3, norm2_3, scale3, F4, V4, ZERO3};
+use crate::vec3::{add, norm2, scale, Vec3};
 
 /// Geometry and kinematics of one contact, as seen from particle `i`.
 #[derive(Clone, Copy, Debug)]
@@ -44,6 +44,29 @@ pub struct ContactForce {
     pub elastic_energy: f64,
 }
 
+impl ContactForce {
+    /// The normal part of a contact: the force -f_n n on `i` (f_n in N, approach positive) and
+    /// the energy k_n delta^2 / 2 of the normal spring (k_n in N/m, overlap delta in m); no
+    /// tangential force yet.
+    #[inline(always)]
+    pub fn normal(n: Vec3, fn_mag: f64, kn: f64, overlap: f64) -> ContactForce {
+        ContactForce {
+            force: scale(n, -fn_mag),
+            tangential: [0.0; 3],
+            elastic_energy: 0.5 * kn * overlap * overlap,
+        }
+    }
+
+    /// Adds the tangential force `ft` (N) and the energy k_t |s|^2 / 2 of the tangential spring
+    /// (k_t in N/m) stretched by the history `s` (m).
+    #[inline(always)]
+    pub fn add_tangential(&mut self, ft: Vec3, s: Vec3, kt: f64) {
+        self.elastic_energy += 0.5 * kt * norm2(s);
+        self.force = add(self.force, ft);
+        self.tangential = ft;
+    }
+}
+
 /// [`ContactGeometry`] of four contacts, one per lane (the vectorised pair kernel's input).
 #[derive(Clone, Copy, Debug)]
 pub struct LaneGeometry {
@@ -70,6 +93,26 @@ pub struct LaneForce {
     pub tangential: V4,
     /// Elastic energies, J.
     pub elastic_energy: F4,
+}
+
+impl LaneForce {
+    /// [`ContactForce::normal`] of four contacts, with the same operations lane by lane.
+    #[inline(always)]
+    pub fn normal(n: V4, fn_mag: F4, kn: f64, overlap: F4) -> LaneForce {
+        LaneForce {
+            force: scale3(n, -fn_mag),
+            tangential: ZERO3,
+            elastic_energy: F4::splat(0.5 * kn) * overlap * overlap,
+        }
+    }
+
+    /// [`ContactForce::add_tangential`] of four contacts, with the same operations lane by lane.
+    #[inline(always)]
+    pub fn add_tangential(&mut self, ft: V4, s: V4, kt: f64) {
+        self.elastic_energy = self.elastic_energy + F4::splat(0.5 * kt) * norm2_3(s);
+        self.force = add3(self.force, ft);
+        self.tangential = ft;
+    }
 }
 
 /// Coefficients of one pair type (particle-particle or particle-wall) of a law.

@@ -28,9 +28,7 @@ impl ContactLaw for SpringDashpot {
         let eta_n = c.normal_damping * g.sqrt_effective_mass * c.kn.sqrt();
         let vn = dot(g.relative_velocity, n);
         let fn_mag = c.kn * g.overlap + eta_n * vn;
-        let mut force = scale(n, -fn_mag);
-        let mut elastic = 0.5 * c.kn * g.overlap * g.overlap;
-        let mut tangential = [0.0; 3];
+        let mut out = ContactForce::normal(n, fn_mag, c.kn, g.overlap);
         if let Some(s_ref) = history {
             let vt = add_scaled(g.relative_velocity, n, -vn);
             let eta_t = c.tangential_damping * eta_n;
@@ -55,15 +53,9 @@ impl ContactLaw for SpringDashpot {
                 s = scale(add_scaled(ft, vt, eta_t), -1.0 / c.kt);
             }
             *s_ref = s;
-            elastic += 0.5 * c.kt * norm2(s);
-            force = add(force, ft);
-            tangential = ft;
+            out.add_tangential(ft, s, c.kt);
         }
-        ContactForce {
-            force,
-            tangential,
-            elastic_energy: elastic,
-        }
+        out
     }
 
     #[inline(always)]
@@ -77,9 +69,7 @@ impl ContactLaw for SpringDashpot {
         let eta_n = F4::splat(c.normal_damping) * g.sqrt_effective_mass * F4::splat(c.kn.sqrt());
         let vn = dot3(g.relative_velocity, n);
         let fn_mag = F4::splat(c.kn) * g.overlap + eta_n * vn;
-        let mut force = scale3(n, -fn_mag);
-        let mut elastic = F4::splat(0.5 * c.kn) * g.overlap * g.overlap;
-        let mut tangential = ZERO3;
+        let mut out = LaneForce::normal(n, fn_mag, c.kn, g.overlap);
         if let Some(s_ref) = history {
             let vt = add_scaled3(g.relative_velocity, n, -vn);
             let eta_t = F4::splat(c.tangential_damping) * eta_n;
@@ -106,15 +96,9 @@ impl ContactLaw for SpringDashpot {
                 s = select3(slide, s_s, s);
             }
             *s_ref = s;
-            elastic = elastic + F4::splat(0.5 * c.kt) * norm2_3(s);
-            force = add3(force, ft);
-            tangential = ft;
+            out.add_tangential(ft, s, c.kt);
         }
-        LaneForce {
-            force,
-            tangential,
-            elastic_energy: elastic,
-        }
+        out
     }
 
     #[inline(always)]

@@ -1,7 +1,7 @@
 //! What a generated bed is checked by: coordination in the bulk, overlaps, clearance from the
 //! walls, floor load against the weight, surface height and solid fraction.
 
-use super::settler::Grid;
+pub use super::settler::Grid;
 use super::spec::BedSpec;
 use crate::sim::Simulation;
 use crate::vec3::*;
@@ -49,12 +49,29 @@ pub struct BedMetrics {
     pub kinetic_per_bead: f64,
 }
 
-/// Whether `p` lies inside some bead of radius `r` among centres `x` (sorted in `grid`, cells
-/// of at least `r`).
-fn covered(grid: &Grid, x: &[Vec3], p: Vec3, r: f64) -> bool {
+/// Whether the point `p` lies inside some bead, |p - x_j| < r_j, among centres `x` (m) sorted
+/// in `grid` (cells of at least the largest radius), `radius(j)` the radius of bead j (m).
+pub fn covered(grid: &Grid, x: &[Vec3], p: Vec3, radius: impl Fn(usize) -> f64) -> bool {
     let mut hit = false;
-    grid.for_each_near(p, |j| hit |= norm2(sub(p, x[j])) < r * r);
+    grid.for_each_near(p, |j| {
+        let r = radius(j);
+        hit |= norm2(sub(p, x[j])) < r * r
+    });
     hit
+}
+
+/// Touching pairs, |x_i - x_j| < r_i + r_j, among beads of centres `x` and radii `r` (m)
+/// sorted in `grid` (cells of at least the largest diameter).
+pub fn touching_pairs(grid: &Grid, x: &[Vec3], r: &[f64]) -> usize {
+    let mut contacts = 0usize;
+    for i in 0..x.len() {
+        grid.for_each_near(x[i], |j| {
+            if j > i && norm2(sub(x[i], x[j])) < (r[i] + r[j]) * (r[i] + r[j]) {
+                contacts += 1;
+            }
+        });
+    }
+    contacts
 }
 
 /// Measures the bed of `sim` (forces of its last step evaluated) built from `spec`.
@@ -175,7 +192,7 @@ fn core_solid_fraction(sim: &Simulation, spec: &BedSpec, surface: f64) -> f64 {
             .all(|w| w.level_set(q, CORE_WALL_MARGIN * d).0 >= CORE_WALL_MARGIN * d);
         if clear {
             total += 1;
-            inside += covered(&grid, x, q, 0.5 * d) as usize;
+            inside += covered(&grid, x, q, |_| 0.5 * d) as usize;
         }
     }
     inside as f64 / total.max(1) as f64

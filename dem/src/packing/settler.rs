@@ -326,7 +326,7 @@ impl Settler {
 
 /// Beads sorted into cells of at least the cutoff (periodic in x and z when asked; a periodic
 /// direction has at least 3 cells, so the 27 neighbour cells are distinct).
-pub(crate) struct Grid {
+pub struct Grid {
     lo: Vec3,
     h: Vec3,
     n: [usize; 3],
@@ -336,7 +336,12 @@ pub(crate) struct Grid {
 }
 
 impl Grid {
-    pub(crate) fn new(x: &[Vec3], cut: f64, period: Option<(f64, f64)>) -> Grid {
+    /// Sorts the centres `x` (m) into cells of at least `cut` (m) over their bounding box; with
+    /// `period` = (L_x, L_z) (m) periodic in x and z over [0, L_x) x [0, L_z).
+    ///
+    /// # Panics
+    /// When a period holds fewer than 3 cells.
+    pub fn new(x: &[Vec3], cut: f64, period: Option<(f64, f64)>) -> Grid {
         let (mut lo, hi) = bounding_box(x);
         let mut n = [0usize; 3];
         let mut h = [cut; 3];
@@ -385,7 +390,7 @@ impl Grid {
     }
 
     /// Calls `f` with every bead in the 27 cells around `p`.
-    pub(crate) fn for_each_near(&self, p: Vec3, mut f: impl FnMut(usize)) {
+    pub fn for_each_near(&self, p: Vec3, mut f: impl FnMut(usize)) {
         let c = self.coords(p);
         for dz in -1i64..=1 {
             for dy in -1i64..=1 {

@@ -87,6 +87,47 @@ pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
+/// The head of a test scene: its `name` and a `[simulation]` of 1 s under `gravity` (m/s^2).
+/// Lines appended right after it still belong to `[simulation]`.
+pub fn head(name: &str, gravity: Vec3) -> String {
+    format!("name = \"{name}\"\n[simulation]\nduration = 1.0\ngravity = {gravity:?}\n")
+}
+
+/// A `[contact]` of the linear spring-dashpot: k_n (N/m), restitution e, friction mu. Lines
+/// appended right after it (wall values, ratios) still belong to `[contact]`.
+pub fn spring_dashpot(kn: f64, e: f64, mu: f64) -> String {
+    format!(
+        "[contact]\nlaw = \"spring_dashpot\"\nspring_constant = {kn:?}\nrestitution = {e:?}\n\
+         friction = {mu:?}\n"
+    )
+}
+
+/// The wall plane `floor` through the origin, normal +y (particles above it).
+pub const FLOOR: &str = "[[walls]]\ntype = \"plane\"\nname = \"floor\"\n\
+    point = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]\n";
+
+/// One jet-bed bead (diameter [`D`], density [`RHO`]) at `position` (m) moving at `velocity`
+/// (m/s).
+pub fn bead(position: Vec3, velocity: Vec3) -> String {
+    format!(
+        "[[insert]]\ntype = \"particle\"\nposition = {position:?}\nvelocity = {velocity:?}\n\
+         diameter = {D:?}\ndensity = {RHO:?}\n"
+    )
+}
+
+/// One bead falling on [`FLOOR`] under no gravity, with the spring-dashpot of k_n (N/m),
+/// restitution e and friction mu; `position` and `velocity` in m and m/s.
+pub fn floor_impact(
+    name: &str,
+    kn: f64,
+    e: f64,
+    mu: f64,
+    position: Vec3,
+    velocity: Vec3,
+) -> String {
+    head(name, [0.0; 3]) + &spring_dashpot(kn, e, mu) + FLOOR + &bead(position, velocity)
+}
+
 /// Contact block of each law, with the same physical stiffness, restitution and friction.
 pub fn contact(law: &str) -> &'static str {
     match law {

@@ -2,7 +2,7 @@
 //! autocorrelation with a vertical line at the bubbling period `1 / f_bub`.
 
 use super::PressureStats;
-use crate::plot::{draw_error, ensure_font, PlotError, FONT_FAMILY};
+use crate::plot::{draw_error, ensure_font, titled_chart, white_canvas, PlotError, FONT_FAMILY};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -20,18 +20,13 @@ pub fn spectrum_figure(path: &Path, stats: &PressureStats) -> Result<(), PlotErr
     let s = &stats.spectrum;
     let f_max = s.frequency.last().copied().unwrap_or(1.0).max(1e-9);
     let a_max = s.amplitude.iter().copied().fold(0.0, f64::max).max(1e-12) * 1.15;
-    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(&err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "Single-sided amplitude spectrum of the bed pressure drop (filtered)",
-            (FONT_FAMILY, 20),
-        )
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0.0..f_max, 0.0..a_max)
-        .map_err(&err)?;
+    let root = white_canvas(path, SIZE)?;
+    let mut chart = titled_chart(
+        &root,
+        "Single-sided amplitude spectrum of the bed pressure drop (filtered)",
+    )
+    .build_cartesian_2d(0.0..f_max, 0.0..a_max)
+    .map_err(&err)?;
     chart
         .configure_mesh()
         .x_desc("frequency f (Hz)")
@@ -71,15 +66,8 @@ pub fn acf_figure(path: &Path, stats: &PressureStats) -> Result<(), PlotError> {
     let err = draw_error(path);
     let a = &stats.acf;
     let lag_max = a.lag_s.last().copied().unwrap_or(1.0).max(1e-9);
-    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(&err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "Autocorrelation of the bed pressure drop",
-            (FONT_FAMILY, 20),
-        )
-        .margin(15)
-        .x_label_area_size(45)
+    let root = white_canvas(path, SIZE)?;
+    let mut chart = titled_chart(&root, "Autocorrelation of the bed pressure drop")
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..lag_max, -1.05..1.05)
         .map_err(&err)?;

@@ -1,6 +1,7 @@
 //! Packing and kinetic-energy statistics of a settled bed, computed alike for both engines.
 
 use super::*;
+use dem::packing::measure::{covered, touching_pairs, Grid, CORE_SURFACE_MARGIN, CORE_WALL_MARGIN};
 
 /// Geometry of the packed region: up axis and the lateral core region.
 #[derive(Clone, Copy)]
@@ -36,62 +37,32 @@ pub(crate) fn packing(x: &[Vec3], r: &[f64], up: usize, vessel: Vessel) -> Packi
         Vessel::Box { lo, .. } => lo[up],
         Vessel::Cylinder { floor, .. } => floor,
     };
-    // Cell grid of size d.
-    let (lo, hi) = dem::vec3::bounding_box(x);
-    let nc: Vec<usize> = (0..3)
-        .map(|a| (((hi[a] - lo[a]) / d).floor() as usize + 1).max(1))
-        .collect();
-    let cell = |p: Vec3| -> [usize; 3] {
-        let mut c = [0; 3];
-        for a in 0..3 {
-            c[a] = (((p[a] - lo[a]) / d).floor().max(0.0) as usize).min(nc[a] - 1);
-        }
-        c
-    };
-    let mut grid: Vec<Vec<usize>> = vec![Vec::new(); nc[0] * nc[1] * nc[2]];
-    let flat = |c: [usize; 3]| (c[2] * nc[1] + c[1]) * nc[0] + c[0];
-    for (i, p) in x.iter().enumerate() {
-        grid[flat(cell(*p))].push(i);
-    }
-    let neighbours = |p: Vec3, f: &mut dyn FnMut(usize)| {
-        let c = cell(p);
-        for dz in -1i64..=1 {
-            for dy in -1i64..=1 {
-                for dx in -1i64..=1 {
-                    let q = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
-                    if (0..3).any(|a| q[a] < 0 || q[a] >= nc[a] as i64) {
-                        continue;
-                    }
-                    for &j in &grid[flat([q[0] as usize, q[1] as usize, q[2] as usize])] {
-                        f(j);
-                    }
-                }
-            }
-        }
-    };
-    let mut contacts = 0usize;
-    for i in 0..n {
-        neighbours(x[i], &mut |j| {
-            if j > i && norm2(sub(x[i], x[j])) < (r[i] + r[j]) * (r[i] + r[j]) {
-                contacts += 1;
-            }
-        });
-    }
+    let grid = Grid::new(x, d, None);
+    let contacts = touching_pairs(&grid, x, r);
     let mut tops: Vec<f64> = (0..n).map(|i| x[i][up] + r[i] - floor).collect();
     tops.sort_by(|a, b| a.partial_cmp(b).unwrap());
     let surface = tops[((0.99 * n as f64) as usize).min(n - 1)];
     let mean_height = x.iter().map(|p| p[up] - floor).sum::<f64>() / n as f64;
     // Core: sample points on a regular grid (spacing d/12), fraction inside any sphere.
-    let (ylo, yhi) = (floor + 1.5 * d, floor + surface - 2.5 * d);
+    let (ylo, yhi) = (
+        floor + CORE_WALL_MARGIN * d,
+        floor + surface - CORE_SURFACE_MARGIN * d,
+    );
     let h = d / 12.0;
     let lat: Vec<usize> = (0..3).filter(|&a| a != up).collect();
     let (clo, chi) = match vessel {
         Vessel::Box { lo, hi } => (
-            [lo[lat[0]] + 1.5 * d, lo[lat[1]] + 1.5 * d],
-            [hi[lat[0]] - 1.5 * d, hi[lat[1]] - 1.5 * d],
+            [
+                lo[lat[0]] + CORE_WALL_MARGIN * d,
+                lo[lat[1]] + CORE_WALL_MARGIN * d,
+            ],
+            [
+                hi[lat[0]] - CORE_WALL_MARGIN * d,
+                hi[lat[1]] - CORE_WALL_MARGIN * d,
+            ],
         ),
         Vessel::Cylinder { center, radius, .. } => {
-            let rc = radius - 1.5 * d;
+            let rc = radius - CORE_WALL_MARGIN * d;
             (
                 [center[lat[0]] - rc, center[lat[1]] - rc],
                 [center[lat[0]] + rc, center[lat[1]] + rc],
@@ -109,18 +80,12 @@ pub(crate) fn packing(x: &[Vec3], r: &[f64], up: usize, vessel: Vessel) -> Packi
                 p[lat[1]] = clo[1] + (i1 as f64 + 0.5) * h;
                 if let Vessel::Cylinder { center, radius, .. } = vessel {
                     let (a, b) = (p[lat[0]] - center[lat[0]], p[lat[1]] - center[lat[1]]);
-                    if (a * a + b * b).sqrt() > radius - 1.5 * d {
+                    if (a * a + b * b).sqrt() > radius - CORE_WALL_MARGIN * d {
                         continue;
                     }
                 }
                 total += 1;
-                let mut hit = false;
-                neighbours(p, &mut |j| {
-                    if !hit && norm2(sub(p, x[j])) < r[j] * r[j] {
-                        hit = true;
-                    }
-                });
-                inside += hit as usize;
+                inside += covered(&grid, x, p, |j| r[j]) as usize;
             }
         }
     }

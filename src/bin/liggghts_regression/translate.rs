@@ -1,6 +1,7 @@
 //! Our scene as a LIGGGHTS input: the contact law as LIGGGHTS hooke/stiffness coefficients, the walls as primitive walls, the domain, the input script.
 
 use super::*;
+use dem::scene::LiggghtsHookeParams;
 
 /// LIGGGHTS hooke/stiffness coefficients of one pair type.
 #[derive(Clone, Copy, Debug)]
@@ -48,7 +49,7 @@ pub(crate) fn hooke_equivalent(scene: &Scene, m: f64) -> Result<Scene> {
     let gpp = c.pp.normal_damping * (c.pp.kn / (0.5 * m)).sqrt();
     let gpw = c.pw.normal_damping * (c.pw.kn / m).sqrt();
     let mut s = scene.clone();
-    s.contact = ContactSection::LiggghtsHooke {
+    s.contact = ContactSection::LiggghtsHooke(LiggghtsHookeParams {
         kn: c.pp.kn,
         kt: c.pp.kt,
         gamman: gpp,
@@ -57,7 +58,7 @@ pub(crate) fn hooke_equivalent(scene: &Scene, m: f64) -> Result<Scene> {
         gamman_wall: Some(gpw),
         gammat_wall: Some(c.pw.tangential_damping * gpw),
         friction_wall: Some(c.pw.friction),
-    };
+    });
     Ok(s)
 }
 
