@@ -263,7 +263,7 @@ impl<L: Link> StepLoop<'_, L> {
             o.wall_force_y,
             o.interp_s
         )?;
-        if self.fluid_steps % self.ctx.every == 0 {
+        if self.fluid_steps.is_multiple_of(self.ctx.every) {
             // The coupling.csv rows (and front-record frames) of the steps before the
             // checkpoint must be on disk.
             self.csv.flush()?;
