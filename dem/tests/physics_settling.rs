@@ -17,33 +17,12 @@ fn settle() -> dem::Simulation {
     // A softer spring (k_n = 5e3 N/m, tau = 50 us) keeps the test affordable; overlaps stay
     // below 1e-4 of the radius under this bed's weight, so the packing is that of rigid spheres.
     let w = 15.0 * D;
-    let text = format!(
-        r#"
-name = "settle"
-[simulation]
-duration = 1.0
-gravity = [0.0, -9.81, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = 5000.0
-restitution = 0.5
-friction = 0.3
-friction_wall = 0.0
-[[walls]]
-type = "box"
-lo = [0.0, 0.0, 0.0]
-hi = [{w}, 0.05, {w}]
-open = ["ymax"]
-[[insert]]
-type = "random"
-diameter = {D}
-density = {RHO}
-count = {N}
-lo = [0.0, 0.0, 0.0]
-hi = [{w}, 0.028, {w}]
-seed = 3
-"#
-    );
+    let text = head("settle", [0.0, -9.81, 0.0])
+        + &spring_dashpot(5000.0, 0.5, 0.3)
+        + "friction_wall = 0.0\n"
+        + &closed_box([w, 0.05, w])
+        + "open = [\"ymax\"]\n"
+        + &random_pour(N, [w, 0.028, w], 3);
     let mut sim = build(&text);
     let steps = (0.25 / sim.dt) as u64;
     sim.run_steps(steps).unwrap();

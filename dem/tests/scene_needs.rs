@@ -6,31 +6,17 @@ use common::*;
 
 fn scene(friction: f64, walls: bool) -> String {
     let w = if walls {
-        "[[walls]]\ntype = \"box\"\nlo = [0.0, 0.0, 0.0]\nhi = [0.01, 0.01, 0.01]\n"
+        closed_box([0.01; 3])
     } else {
-        ""
+        String::new()
     };
-    format!(
-        r#"
-name = "needs"
-[simulation]
-duration = 1.0
-[contact]
-law = "spring_dashpot"
-spring_constant = {KN}
-restitution = 0.9
-friction = {friction}
-{w}
-[[insert]]
-type = "lattice"
-lattice = "hcp"
-diameter = {D}
-density = {RHO}
-spacing = 0.999
-lo = [0.0, 0.0, 0.0]
-hi = [0.01, 0.01, 0.01]
-"#
-    )
+    head("needs", [0.0, -9.81, 0.0])
+        + &spring_dashpot(KN, 0.9, friction)
+        + &w
+        + &format!(
+            "[[insert]]\ntype = \"lattice\"\nlattice = \"hcp\"\ndiameter = {D:?}\n\
+             density = {RHO:?}\nspacing = 0.999\nlo = [0.0, 0.0, 0.0]\nhi = [0.01, 0.01, 0.01]\n"
+        )
 }
 
 #[test]

@@ -87,30 +87,10 @@ fn a_bed_at_rest_passes_the_default_guard_and_a_later_blow_up_is_still_caught() 
     // (energy_tolerance 0.05). A soft spring (1e3 N/m) keeps the step count small. Then the
     // time step is pushed to 0.8 tau, past Verlet's 2 tau / pi limit for one undamped contact:
     // the resting contacts' modes grow geometrically and the guard must stop the run.
-    let text = format!(
-        r#"
-name = "rest"
-[simulation]
-duration = 1.0
-[contact]
-law = "spring_dashpot"
-spring_constant = 1.0e3
-restitution = 0.3
-friction = 0.2173
-[[walls]]
-type = "box"
-lo = [0.0, 0.0, 0.0]
-hi = [0.008, 0.05, 0.008]
-[[insert]]
-type = "random"
-diameter = {D}
-density = {RHO}
-count = 400
-lo = [0.0, 0.0, 0.0]
-hi = [0.008, 0.04, 0.008]
-seed = 11
-"#
-    );
+    let text = head("rest", [0.0, -9.81, 0.0])
+        + &spring_dashpot(1.0e3, 0.3, 0.2173)
+        + &closed_box([0.008, 0.05, 0.008])
+        + &random_pour(400, [0.008, 0.04, 0.008], 11);
     let mut sim = build(&text);
     let settle = (0.25 / sim.dt).ceil() as u64;
     sim.run_steps(settle)

@@ -115,6 +115,21 @@ pub fn bead(position: Vec3, velocity: Vec3) -> String {
     )
 }
 
+/// The walls of the closed box from the origin to `hi` (m). Lines appended right after it
+/// (`open = [...]`) still belong to the box.
+pub fn closed_box(hi: Vec3) -> String {
+    format!("[[walls]]\ntype = \"box\"\nlo = [0.0, 0.0, 0.0]\nhi = {hi:?}\n")
+}
+
+/// `count` jet-bed beads ([`D`], [`RHO`]) poured at random into the box from the origin to `hi`
+/// (m) with `seed`.
+pub fn random_pour(count: usize, hi: Vec3, seed: u64) -> String {
+    format!(
+        "[[insert]]\ntype = \"random\"\ndiameter = {D:?}\ndensity = {RHO:?}\ncount = {count}\n\
+         lo = [0.0, 0.0, 0.0]\nhi = {hi:?}\nseed = {seed}\n"
+    )
+}
+
 /// One bead falling on [`FLOOR`] under no gravity, with the spring-dashpot of k_n (N/m),
 /// restitution e and friction mu; `position` and `velocity` in m and m/s.
 pub fn floor_impact(
