@@ -1,4 +1,5 @@
-//! What every figure of the study needs before it draws text: a registered font.
+//! What every figure of the study needs before it draws text: a registered font; and the white
+//! canvas and titled chart the single-panel figures start from.
 //!
 //! plotters draws text through ab_glyph here (no system font lookup at build or run time);
 //! the font is Debian's DejaVu Sans (package `fonts-dejavu-core`, installed by
