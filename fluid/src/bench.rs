@@ -291,14 +291,16 @@ pub fn process_cpu_s() -> f64 {
 
 /// The `[fluid]` scene of the benchmark case for openfoam_case/generate_case.py: the same grid,
 /// geometry, jets and gas, fixed step `dt` (s), `total_steps` steps (end time `total_steps dt`,
-/// fields written once at the end), `n_procs` ranks.
+/// fields written once at the end), `n_procs` ranks. The step is fixed (`--fixed-dt`, no
+/// adjustTimeStep), so `max_courant` is unused; it is written at the top of the scene crate's
+/// allowed (0, 1].
 pub fn openfoam_scene(case: &FluidCase, dt: f64, total_steps: usize, n_procs: usize) -> String {
     let end = dt * total_steps as f64;
     let g = &case.grid;
     let mut t = format!(
         "# jetbed bench fluid: the native benchmark's case for the OpenFOAM side\n\
          [fluid]\ndensity = {:e}\nviscosity = {:e}\nsuperficial_velocity = {:e}\n\
-         gravity = [{:e}, {:e}, {:e}]\nend_time = {:e}\ndt = {:e}\nmax_courant = 5.0\n\
+         gravity = [{:e}, {:e}, {:e}]\nend_time = {:e}\ndt = {:e}\nmax_courant = 1.0\n\
          write_interval = {:e}\nn_procs = {n_procs}\n\n[fluid.grid]\n\
          origin = [{:e}, {:e}, {:e}]\ndx = {:e}\ncells = [{}, {}, {}]\n\n[fluid.geometry]\n\
          kind = \"jet_bed\"\n",
