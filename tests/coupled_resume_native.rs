@@ -165,15 +165,17 @@ fn sides_resumed_at_different_steps_stop_with_both_steps(name: &str, sc: &std::p
     assert!(!fl.status.success(), "fluid side did not stop");
 }
 
-/// The scene of the chunk test ending at `end` (s) instead of 0.012 s.
-fn scene_ending_at(name: &str, end: &str) -> std::path::PathBuf {
+/// The scene of the chunk test ending at `end` (s) instead of 0.012 s (edited through the toml
+/// crate: `fluid.end_time` and `simulation.duration`).
+fn scene_ending_at(name: &str, end: f64) -> std::path::PathBuf {
     let p = scene(name);
-    let text = std::fs::read_to_string(&p).unwrap();
-    let text = text
-        .replace("end_time = 0.012", &format!("end_time = {end}"))
-        .replace("duration = 0.012", &format!("duration = {end}"));
-    assert!(text.contains(&format!("end_time = {end}")));
-    std::fs::write(&p, text).unwrap();
+    let mut t: toml::Table = std::fs::read_to_string(&p).unwrap().parse().unwrap();
+    for (sec, key) in [("fluid", "end_time"), ("simulation", "duration")] {
+        let section = t[sec].as_table_mut().unwrap();
+        assert!(section.contains_key(key), "{sec}.{key} missing");
+        section.insert(key.into(), toml::Value::Float(end));
+    }
+    std::fs::write(&p, toml::to_string(&t).unwrap()).unwrap();
     p
 }
 
@@ -185,7 +187,7 @@ fn chunked_then_extended_run_equals_a_straight_run() {
     let _ = std::fs::remove_dir_all(&dir);
     // first half (0.006 s = 30 steps); a wall limit of 0.036 s has passed at the first look,
     // so the chunk ends at the first common checkpoint after it
-    let half = scene_ending_at(name, "0.006");
+    let half = scene_ending_at(name, 0.006);
     let chunk = run_script(&half, &["--wall-hours", "0.00001"]);
     let text = String::from_utf8_lossy(&chunk.stderr);
     assert_eq!(chunk.status.code(), Some(75), "chunk: {text}");
@@ -202,7 +204,7 @@ fn chunked_then_extended_run_equals_a_straight_run() {
         "resumed from step {k}"
     );
     // the finished half, the same scene ending later: extended, not started over
-    let whole = scene_ending_at(name, "0.012");
+    let whole = scene_ending_at(name, 0.012);
     let ext = run_script(&whole, &[]);
     assert!(ext.status.success(), "the extension failed");
     let out = String::from_utf8_lossy(&ext.stdout);
@@ -229,10 +231,10 @@ fn chunked_then_extended_run_equals_a_straight_run() {
         "chunked and extended run differs from the straight run: |dx| {dx:e} m, |dv| {dv:e} m/s"
     );
     // any other change of the finished run's scene is refused, naming the way out
-    let other = std::fs::read_to_string(&whole)
-        .unwrap()
-        .replace("superficial_velocity = 0.8", "superficial_velocity = 0.9");
-    std::fs::write(&whole, other).unwrap();
+    let mut other: toml::Table = std::fs::read_to_string(&whole).unwrap().parse().unwrap();
+    let fluid = other["fluid"].as_table_mut().unwrap();
+    fluid.insert("superficial_velocity".into(), toml::Value::Float(0.9));
+    std::fs::write(&whole, toml::to_string(&other).unwrap()).unwrap();
     let refused = run_script(&whole, &[]);
     let err = String::from_utf8_lossy(&refused.stderr);
     assert_eq!(refused.status.code(), Some(3), "{err}");
