@@ -98,13 +98,10 @@ fn resume_refuses_another_scene() {
     std::fs::write(cp.with_extension("txt"), "fluid_step 10\nt 0.002\n").unwrap();
     let other = scene("resume_refuse_other");
     let changed = dir.join("changed.toml");
-    std::fs::write(
-        &changed,
-        std::fs::read_to_string(&a)
-            .unwrap()
-            .replace("superficial_velocity = 0.8", "superficial_velocity = 0.9"),
-    )
-    .unwrap();
+    let mut t: toml::Table = std::fs::read_to_string(&a).unwrap().parse().unwrap();
+    let fluid = t["fluid"].as_table_mut().unwrap();
+    fluid.insert("superficial_velocity".into(), toml::Value::Float(0.9));
+    std::fs::write(&changed, toml::to_string(&t).unwrap()).unwrap();
     for (s, want) in [
         (
             &other,

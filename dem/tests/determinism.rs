@@ -81,7 +81,7 @@ fn run_command_resume_matches_straight_run() {
     let dir = std::env::temp_dir().join(format!("dem_run_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let scene = dir.join("scene.toml");
-    let text = default_law_bed(0.015).replace("duration = 1.0", "duration = 1.2e-4");
+    let text = common::with_value(&default_law_bed(0.015), &["simulation", "duration"], 1.2e-4);
     std::fs::write(&scene, text).unwrap();
     let opts = |sub: &str, max| dem::run::RunOptions {
         progress: None,

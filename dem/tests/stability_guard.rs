@@ -55,7 +55,7 @@ fn stiff_spring_keeps_restitution() {
 fn time_step_past_the_verlet_limit_is_caught_by_the_energy_check() {
     // Bypass the scene's dt check (it refuses > 0.2 tau) to see the run-time guard work:
     // at dt = 0.8 tau Verlet is unstable for an undamped contact (limit 2 tau / pi = 0.64 tau).
-    let text = wall_impact(0.5, KN).replace("restitution = 0.9165", "restitution = 1.0");
+    let text = with_value(&wall_impact(0.5, KN), &["contact", "restitution"], 1.0);
     let mut sim = build(&text);
     sim.dt = 0.8 * sim.collision_time;
     let err = sim.run_steps(1000).unwrap_err().to_string();

@@ -72,12 +72,10 @@ fn two_rank_run_resumes_bitwise_and_refuses_another_decomposition() {
         "{err}"
     );
     let changed = path("changed.toml");
-    let text = std::fs::read_to_string(&scene).unwrap();
-    std::fs::write(
-        &changed,
-        text.replace("friction = 0.2173", "friction = 0.3"),
-    )
-    .unwrap();
+    let mut t: toml::Table = std::fs::read_to_string(&scene).unwrap().parse().unwrap();
+    let contact = t["contact"].as_table_mut().unwrap();
+    contact.insert("friction".into(), toml::Value::Float(0.3));
+    std::fs::write(&changed, toml::to_string(&t).unwrap()).unwrap();
     let other = mpirun(2, &[&changed, "--resume", &cp, "--steps", STEPS]);
     let err = String::from_utf8_lossy(&other.stderr);
     assert!(

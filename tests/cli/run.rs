@@ -131,10 +131,10 @@ fn bad_scene_exits_nonzero_naming_the_field() {
     let dir = std::env::temp_dir().join(format!("jetbed_cli_bad_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let sc = scene(&dir);
-    let text = std::fs::read_to_string(&sc)
-        .unwrap()
-        .replace("restitution = 0.9165", "restitution = 1.5");
-    std::fs::write(&sc, text).unwrap();
+    let mut t: toml::Table = std::fs::read_to_string(&sc).unwrap().parse().unwrap();
+    let contact = t["contact"].as_table_mut().unwrap();
+    contact.insert("restitution".into(), toml::Value::Float(1.5));
+    std::fs::write(&sc, toml::to_string(&t).unwrap()).unwrap();
     let out = jetbed()
         .args(["run", sc.to_str().unwrap(), "--quiet"])
         .output()

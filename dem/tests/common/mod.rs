@@ -11,6 +11,23 @@ pub const RHO: f64 = 2615.0;
 /// Spring constant, N/m.
 pub const KN: f64 = 5.0e5;
 
+/// `text` with the key at `path` (table names then the key, e.g. `["contact", "restitution"]`)
+/// set to `value`, edited through the toml crate (the file's other keys unchanged); panics if
+/// a table on the path is missing, so a test cannot silently edit nothing.
+pub fn with_value(text: &str, path: &[&str], value: impl Into<toml::Value>) -> String {
+    let mut t: toml::Table = text.parse().expect("scene TOML");
+    let (key, tables) = path.split_last().expect("a key");
+    let mut at = &mut t;
+    for name in tables {
+        at = at
+            .get_mut(*name)
+            .and_then(toml::Value::as_table_mut)
+            .unwrap_or_else(|| panic!("no table [{name}] in the scene"));
+    }
+    at.insert((*key).to_string(), value.into());
+    toml::to_string(&t).expect("TOML text")
+}
+
 /// Builds a simulation from scene text.
 pub fn build(text: &str) -> Simulation {
     Scene::from_str(text, "test scene")
