@@ -8,7 +8,7 @@
 
 mod coupled_common;
 
-use coupled_common::{renamed_scene, root, Fluid};
+use coupled_common::{renamed, renamed_scene, root, Fluid};
 use std::process::Command;
 
 const K: usize = 3;
@@ -117,9 +117,7 @@ fn launch_refuses_a_scene_name_that_is_no_run_name() {
     let text = std::fs::read_to_string(root().join("scenes/validation/fluidized.toml")).unwrap();
     for bad in ["../escaped_run", "u0.9", "two words"] {
         let path = dir.join("bad_name.toml");
-        let renamed = text.replace("name = \"val_fluidized\"", &format!("name = \"{bad}\""));
-        assert_ne!(renamed, text, "the scene's name line changed");
-        std::fs::write(&path, renamed).unwrap();
+        std::fs::write(&path, renamed(&text, "val_fluidized", bad)).unwrap();
         let out = Command::new("bash")
             .current_dir(root())
             .arg("scripts/run_coupled.sh")

@@ -33,8 +33,7 @@ static LOCK: Mutex<()> = Mutex::new(());
 /// A copy of the default coupled scene under run name `name`.
 fn scene_copy(name: &str) -> PathBuf {
     let text = std::fs::read_to_string(root().join("scenes/fluidized_column.toml")).unwrap();
-    assert!(text.contains("name = \"fluidized_column\""));
-    let text = text.replace("name = \"fluidized_column\"", &format!("name = \"{name}\""));
+    let text = coupled_common::renamed(&text, "fluidized_column", name);
     let dir = root().join("target/openfoam-helper/scenes");
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join(format!("{name}.toml"));

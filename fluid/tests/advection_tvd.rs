@@ -220,12 +220,16 @@ fn tvd_no_new_extrema_on_step() {
 /// The text of scenes/fluid_only/jetbed_coarse.toml with `extra` lines at the top of its
 /// `[fluid.native]` table.
 fn coarse_case_with(extra: &str) -> String {
-    std::fs::read_to_string(concat!(
+    let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../scenes/fluid_only/jetbed_coarse.toml"
     ))
-    .unwrap()
-    .replace("[fluid.native]\n", &format!("[fluid.native]\n{extra}\n"))
+    .unwrap();
+    // the extra keys merged into [fluid.native] through the toml crate
+    let mut t: toml::Table = text.parse().unwrap();
+    let native = t["fluid"]["native"].as_table_mut().unwrap();
+    native.extend(extra.parse::<toml::Table>().unwrap());
+    toml::to_string(&t).unwrap()
 }
 
 /// `[fluid.native] courant_number`: the native step's Courant number in place of the shared

@@ -73,16 +73,23 @@ pub fn run_scene(scene: &str, fluid: Fluid) -> (PathBuf, f64) {
 pub fn renamed_scene(scene: &str, name: &str) -> PathBuf {
     let text = std::fs::read_to_string(root().join(format!("scenes/validation/{scene}.toml")))
         .expect("validation scene");
-    let old = format!("name = \"val_{scene}\"");
-    assert!(
-        text.contains(&old),
-        "scene {scene} is not named val_{scene}"
-    );
     let dir = root().join("target/validation/scenes");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(format!("{name}.toml"));
-    std::fs::write(&path, text.replace(&old, &format!("name = \"{name}\""))).unwrap();
+    std::fs::write(&path, renamed(&text, &format!("val_{scene}"), name)).unwrap();
     path
+}
+
+/// Scene `text`, named `old`, renamed `name` through the toml crate (panics on another name).
+pub fn renamed(text: &str, old: &str, name: &str) -> String {
+    let mut t: toml::Table = text.parse().expect("scene TOML");
+    assert_eq!(
+        t.get("name").and_then(toml::Value::as_str),
+        Some(old),
+        "the scene is not named {old}"
+    );
+    t.insert("name".into(), toml::Value::String(name.into()));
+    toml::to_string(&t).expect("TOML text")
 }
 
 /// As [`run_scene`] with extra launch-script arguments (e.g. `--np 2`).
