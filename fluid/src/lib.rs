@@ -4,6 +4,7 @@
 //!
 //! Map of the modules:
 //! * [`mod@bench`] - the `fluid` benchmark (single-phase jet into the bed, cell_steps_per_s).
+//! * [`free_jet`] - the paper's jet into still gas against the turbulent round free jet.
 //! * [`case`] - the scene's `[fluid]` table (same keys as the OpenFOAM side) and the jet layout.
 //! * [`geometry`] - level sets and cut-cell moments (volume and area fractions, wall patches).
 //! * [`initial`] - initial velocity fields other than rest (the Taylor-Green vortex).
@@ -24,6 +25,7 @@
 pub mod bench;
 pub mod case;
 pub mod error;
+pub mod free_jet;
 pub mod geometry;
 pub mod initial;
 pub mod monitors;
