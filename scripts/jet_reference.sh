@@ -4,7 +4,7 @@
 # jet is 2 x 2 cells of 1.71 mm), each printing the comparison (core length, fitted B and x0,
 # spreading, RMS against Panchapakesan & Lumley 1993 and Hussein, Capp & George 1994) and
 # writing OUT/jet_NxN.csv. Domains and averaging windows as measured in docs/jets.md (the finer
-# grids on shorter domains to fit a 2-core machine); about 8 minutes in all there.
+# grids on shorter domains to fit a 2-core machine); about 10 minutes in all there.
 # Usage: scripts/jet_reference.sh [OUT] [RESOLUTIONS...]   (default OUT=out/jet, 2 4 8)
 set -euo pipefail
 cd "$(dirname "$0")/.."
