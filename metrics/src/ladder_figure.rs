@@ -24,8 +24,8 @@ pub struct LadderFigure<'a> {
     pub title: &'a str,
 }
 
-/// The colour of metric number `k`.
-fn colour(k: usize) -> RGBColor {
+/// The colour of metric number `k`: the `k`-th colour of the figures' cycle (matplotlib's tab10 order).
+pub fn colour(k: usize) -> RGBColor {
     const C: [RGBColor; 8] = [
         RGBColor(31, 119, 180),
         RGBColor(255, 127, 14),

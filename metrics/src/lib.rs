@@ -7,6 +7,7 @@
 pub mod bed_weight;
 pub mod calibration;
 pub mod front;
+pub mod jet_figure;
 pub mod ladder;
 pub mod ladder_figure;
 pub mod overview;
