@@ -168,9 +168,22 @@ fn native_and_openfoam_cases_agree_for_every_jet_scene() {
         );
         let area = native.geom.bottom_area();
         let exact = std::f64::consts::PI * a * d / 2.0;
+        // Tolerance: 1e-3, or on a bed resolved by few cells the bound of the cut cells'
+        // straight chords, whichever is larger. A chord of length h across a curve of radius
+        // rho misses a segment of area h^3 / (12 rho); along the curved wall's length L that is
+        // h^2 L / (12 rho) in all, bounded with the smallest radius of the ellipse,
+        // rho_min = min(a^2 / d, d^2 / a). The paper's bed: 2.5e-5, so 1e-3 holds. Added after
+        // scenes/validation/jet_extreme.toml (a 2.05 cm bed, 12 cells across) read 3.8e-3
+        // against 1e-3; its bound is 6.6e-3.
+        let (h, pi) = (g.dx, std::f64::consts::PI);
+        // half the ellipse's perimeter (Ramanujan's first approximation)
+        let half_perimeter = 0.5 * pi * (3.0 * (a + d) - ((3.0 * a + d) * (a + 3.0 * d)).sqrt());
+        let rho_min = (a * a / d).min(d * d / a);
+        let chords = h * h * half_perimeter / (12.0 * rho_min * exact);
+        let tolerance = chords.max(1e-3);
         assert!(
-            (area - exact).abs() / exact < 1e-3,
-            "{name}: inlet area {area} vs {exact}"
+            (area - exact).abs() / exact < tolerance,
+            "{name}: inlet area {area} vs {exact} (tolerance {tolerance:.2e})"
         );
         println!("{name}: windows, tap and bed agree (depth {depth:.6} m, area {area:.6e} m^2)");
     }
