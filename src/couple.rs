@@ -142,20 +142,12 @@ pub fn hours_left(hours: Option<f64>, started: Instant, next: &str) -> Result<Op
     Ok(Some(left))
 }
 
-/// The file in a run folder holding the wall seconds of the pair summed over every
-/// invocation that ended in the launcher (chunks, resumes, extensions).
-pub const RUN_WALL: &str = "wall_seconds.txt";
-
-/// Adds `secs` of this invocation to the run's wall time in `run_dir` and returns the sum, s
-/// (this invocation's alone if the file cannot be read or written).
+/// Adds `secs` of this invocation to the run's wall time in `run_dir`
+/// ([`report::run::RUN_WALL`]) and returns the sum, s (this invocation's alone if the file
+/// cannot be written).
 fn add_wall_time(run_dir: &Path, secs: f64) -> f64 {
-    let path = run_dir.join(RUN_WALL);
-    let before = std::fs::read_to_string(&path)
-        .ok()
-        .and_then(|t| t.trim().parse::<f64>().ok())
-        .filter(|v| v.is_finite() && *v >= 0.0)
-        .unwrap_or(0.0);
-    let total = before + secs;
+    let path = run_dir.join(report::run::RUN_WALL);
+    let total = report::run::recorded_wall_s(run_dir).unwrap_or(0.0) + secs;
     if std::fs::write(&path, format!("{total:.3}\n")).is_err() {
         return secs;
     }
@@ -291,8 +283,16 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
     };
     // what the start-up stage left of the wall limit
     let hours_left = hours_left(a.wall_hours, started, &format!("run {name}"))?;
-    let cmds = sides::commands(a, &name, &run_dir, point.as_ref(), start_from.as_deref())
-        .map_err(|e| Exit(2, format!("{e:#}")))?;
+    let end_time = whole.fluid()?.end_time;
+    let cmds = sides::commands(
+        a,
+        &name,
+        &run_dir,
+        point.as_ref(),
+        start_from.as_deref(),
+        end_time,
+    )
+    .map_err(|e| Exit(2, format!("{e:#}")))?;
     println!(
         "== run {name}: fluid side {}, outputs in {}",
         a.fluid,

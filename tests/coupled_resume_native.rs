@@ -43,13 +43,7 @@ fn interrupted_native_run_resumes_bitwise() {
         !dir.join("summary.txt").exists(),
         "an interrupted run wrote summary.txt"
     );
-    let resumed = run_script(&scene_path, &[]);
-    assert!(resumed.status.success(), "resumed run failed");
-    let k = resumed_step(&resumed, name);
-    assert!(
-        k > 0 && k.is_multiple_of(EVERY) && k < STEPS,
-        "resumed from step {k}"
-    );
+    let k = resume_to_end(&scene_path, &[], name, STEPS);
     assert!(dir.join("summary.txt").is_file(), "no summary.txt");
     let dem_log = std::fs::read_to_string(dir.join("dem.log")).unwrap();
     assert!(
@@ -193,13 +187,7 @@ fn chunked_then_extended_run_equals_a_straight_run() {
         !dir.join("summary.txt").exists(),
         "a chunk wrote summary.txt"
     );
-    let rest = run_script(&half, &[]);
-    assert!(rest.status.success(), "the rest of the first half failed");
-    let k = resumed_step(&rest, name);
-    assert!(
-        k > 0 && k.is_multiple_of(EVERY) && k < STEPS / 2,
-        "resumed from step {k}"
-    );
+    let k = resume_to_end(&half, &[], name, STEPS / 2);
     // the finished half, the same scene ending later: extended, not started over
     let whole = scene_ending_at(name, 0.012);
     let ext = run_script(&whole, &[]);

@@ -50,13 +50,7 @@ fn interrupted_openfoam_run_resumes() {
         "the interrupted run reported success"
     );
     assert!(!dir.join("summary.txt").exists());
-    let resumed = run_script(&scene_path, &args);
-    assert!(resumed.status.success(), "resumed run failed");
-    let k = resumed_step(&resumed, name);
-    assert!(
-        k > 0 && k.is_multiple_of(EVERY) && k < STEPS,
-        "resumed from step {k}"
-    );
+    let k = resume_to_end(&scene_path, &args, name, STEPS);
     assert!(dir.join("summary.txt").is_file());
     let fluid_log = std::fs::read_to_string(dir.join("fluid.log")).unwrap();
     assert!(

@@ -45,12 +45,12 @@ impl WallLimit {
     /// a checkpoint of K newer than the one they held at the limit, and the DEM side's record
     /// shows fluid step K + 1 under way (`last_step`: the last row's step index of
     /// dem/coupling.csv, whose row k is the answer to the fluid side's step k, 0-based).
-    pub fn reached(&mut self, last_step: impl FnOnce() -> Option<u64>) -> Option<u64> {
+    pub fn reached(&mut self, last_step: Option<u64>) -> Option<u64> {
         if self.started.elapsed() < self.after {
             return None;
         }
         if let Some(k) = self.newer {
-            return last_step().is_some_and(|s| s >= k).then_some(k);
+            return last_step.is_some_and(|s| s >= k).then_some(k);
         }
         if self.last_probe.is_some_and(|t| t.elapsed() < PROBE_EVERY) {
             return None;

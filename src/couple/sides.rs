@@ -59,6 +59,7 @@ pub fn commands(
     run_dir: &Path,
     resume: Option<&ResumePoint>,
     start_from: Option<&Path>,
+    end_time: f64,
 ) -> Result<SideCommands> {
     let fluid = match a.fluid {
         FluidSide::Native => {
@@ -78,7 +79,7 @@ pub fn commands(
             }
             c
         }
-        FluidSide::Openfoam => openfoam(a, name, run_dir, resume)?,
+        FluidSide::Openfoam => openfoam(a, name, run_dir, resume, end_time)?,
     };
     let mut dem = Command::new(std::env::current_exe()?);
     dem.arg("run")
@@ -106,6 +107,7 @@ fn openfoam(
     name: &str,
     run_dir: &Path,
     resume: Option<&ResumePoint>,
+    end_time: f64,
 ) -> Result<Command> {
     let scripts = Path::new("scripts");
     if !scripts.join("setup_openfoam.sh").is_file() {
@@ -121,8 +123,7 @@ fn openfoam(
     if let Some(r) = resume {
         // The case, mesh and decomposition of the interrupted run; start at step K's time, run
         // to the scene's end (later than the case's when the run is extended).
-        let end = scene::Scene::from_file(&a.scene)?.fluid()?.end_time;
-        set_end_time(&case.join("system/controlDict"), end)?;
+        set_end_time(&case.join("system/controlDict"), end_time)?;
         allrun.arg("--resume").arg(&r.fluid_ref);
         return Ok(allrun);
     }

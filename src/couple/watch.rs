@@ -136,8 +136,9 @@ impl Display {
         }
     }
 
-    fn update(&mut self, csv: &Path) {
-        let Some((step, t)) = last_row(csv) else {
+    /// Shows `row`, the last row of dem/coupling.csv (fluid step, simulated time s).
+    fn update(&mut self, row: Option<(u64, f64)>) {
+        let Some((step, t)) = row else {
             return;
         };
         if let Some(b) = &self.bar {
@@ -191,9 +192,10 @@ pub fn watch(
         std::thread::sleep(Duration::from_millis(100));
         dem_st = dem.try_wait().context("waiting for the DEM side")?;
         fluid_st = fluid.try_wait().context("waiting for the fluid side")?;
-        display.update(csv);
+        let row = last_row(csv);
+        display.update(row);
         if let Some(l) = limit.as_mut() {
-            chunk_end = l.reached(|| last_row(csv).map(|r| r.0));
+            chunk_end = l.reached(row.map(|r| r.0));
         }
     }
     display.finish();

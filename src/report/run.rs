@@ -38,6 +38,18 @@ pub struct RunReportArgs {
     pub wall_s: f64,
 }
 
+/// The file in a run folder holding the launcher's wall seconds of the pair, summed over every
+/// invocation (chunks, resumes, extensions).
+pub const RUN_WALL: &str = "wall_seconds.txt";
+
+/// The run's wall time as [`RUN_WALL`] records it, s (None: absent or unreadable).
+pub fn recorded_wall_s(run_dir: &Path) -> Option<f64> {
+    std::fs::read_to_string(run_dir.join(RUN_WALL))
+        .ok()
+        .and_then(|t| t.trim().parse::<f64>().ok())
+        .filter(|v| v.is_finite() && *v >= 0.0)
+}
+
 /// Prints the report and writes `overview.png` into the run folder.
 pub fn report_run(a: &RunReportArgs) -> Result<()> {
     print!("{}", report_text(a)?);
@@ -52,10 +64,7 @@ pub fn report_text(a: &RunReportArgs) -> Result<String> {
         .with_context(|| format!("parsing the scene {}", a.scene.display()))?;
     let scene_name = whole.name.clone().unwrap_or_default();
     let wall_s = if a.wall_s.is_nan() {
-        std::fs::read_to_string(a.run_dir.join("wall_seconds.txt"))
-            .ok()
-            .and_then(|t| t.trim().parse().ok())
-            .unwrap_or(f64::NAN)
+        recorded_wall_s(&a.run_dir).unwrap_or(f64::NAN)
     } else {
         a.wall_s
     };

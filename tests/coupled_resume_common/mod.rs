@@ -131,6 +131,19 @@ pub fn run_and_interrupt(
     out
 }
 
+/// Runs SCENE ARGS again to its end after a stop: it must succeed, having resumed from a fluid
+/// step K > 0 that is a checkpoint step (a multiple of [`EVERY`]) below `below`; returns K.
+pub fn resume_to_end(scene: &Path, args: &[&str], name: &str, below: u64) -> u64 {
+    let resumed = run_script(scene, args);
+    assert!(resumed.status.success(), "resumed run failed");
+    let k = resumed_step(&resumed, name);
+    assert!(
+        k > 0 && k.is_multiple_of(EVERY) && k < below,
+        "resumed from step {k}"
+    );
+    k
+}
+
 /// The step K of "resuming run NAME from fluid step K" in the script's output.
 pub fn resumed_step(out: &Output, name: &str) -> u64 {
     let text = String::from_utf8_lossy(&out.stdout);
