@@ -13,14 +13,16 @@ use crate::comm::Comm;
 use anyhow::{bail, Context, Result};
 use dem::Simulation;
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 /// Layout version of the rank files; another is refused.
 pub const FORMAT_VERSION: u32 = 1;
 
-/// One rank's part of a checkpoint.
+/// One rank's part of a checkpoint. It borrows the rank's simulation and ghost mask when
+/// written (no copy of the state at each checkpoint) and owns them when read.
 #[derive(Serialize, Deserialize)]
-pub struct RankState {
+pub struct RankState<'a> {
     /// [`FORMAT_VERSION`].
     pub format_version: u32,
     /// Ranks of the run that wrote it.
@@ -30,9 +32,9 @@ pub struct RankState {
     /// The scene text the run was started from.
     pub scene_text: String,
     /// The local simulation (owned particles and ghosts).
-    pub sim: Simulation,
+    pub sim: Cow<'a, Simulation>,
     /// Its ghost mask (not part of a `dem` checkpoint).
-    pub ghost: Vec<bool>,
+    pub ghost: Cow<'a, [bool]>,
     /// The axis normal to the cuts (0, 1, 2).
     pub axis: usize,
     /// The cuts, m.
@@ -106,7 +108,7 @@ pub fn save(comm: &Comm, dir: &Path, state: &RankState) -> Result<()> {
 /// # Errors
 /// An incomplete set (no marker), a set of another rank count or scene, an unreadable file;
 /// each names the file and what to change.
-pub fn load(comm: &Comm, dir: &Path, scene_text: &str) -> Result<RankState> {
+pub fn load(comm: &Comm, dir: &Path, scene_text: &str) -> Result<RankState<'static>> {
     let m = marker(dir);
     let text = std::fs::read_to_string(&m).with_context(|| {
         format!(
@@ -129,7 +131,7 @@ pub fn load(comm: &Comm, dir: &Path, scene_text: &str) -> Result<RankState> {
     }
     let file = rank_file(dir, comm.rank);
     let bytes = std::fs::read(&file).with_context(|| format!("reading {}", file.display()))?;
-    let state: RankState = bincode::deserialize(&bytes)
+    let state: RankState<'static> = bincode::deserialize(&bytes)
         .with_context(|| format!("{} is not a dem_mpi rank checkpoint", file.display()))?;
     if state.format_version != FORMAT_VERSION {
         bail!(

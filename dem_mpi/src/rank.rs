@@ -12,6 +12,7 @@ use anyhow::{bail, Result};
 use dem::particles::Particles;
 use dem::sim::{is_ghost, StepStats};
 use dem::Simulation;
+use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 
 /// How the slabs are chosen.
@@ -148,14 +149,14 @@ impl RankSim {
     }
 
     /// This rank's whole state as a checkpoint part (see [`crate::checkpoint`]).
-    pub fn to_state(&self, scene_text: &str) -> RankState {
+    pub fn to_state(&self, scene_text: &str) -> RankState<'_> {
         RankState {
             format_version: crate::checkpoint::FORMAT_VERSION,
             ranks: self.comm.size,
             rank: self.comm.rank,
             scene_text: scene_text.to_string(),
-            sim: self.sim.clone(),
-            ghost: self.sim.ghost.clone(),
+            sim: Cow::Borrowed(&self.sim),
+            ghost: Cow::Borrowed(&self.sim.ghost),
             axis: self.slabs.axis,
             cuts: self.slabs.cuts.clone(),
             send_idx: self.send_idx.clone(),
@@ -168,9 +169,9 @@ impl RankSim {
 
     /// The rank of a resumed run: exactly the state [`RankSim::to_state`] took (the traffic
     /// counters start again at zero).
-    pub fn from_state(state: RankState, comm: Comm) -> Self {
-        let mut sim = state.sim;
-        sim.ghost = state.ghost;
+    pub fn from_state(state: RankState<'static>, comm: Comm) -> Self {
+        let mut sim = state.sim.into_owned();
+        sim.ghost = state.ghost.into_owned();
         RankSim {
             sim,
             slabs: Slabs {
