@@ -80,12 +80,8 @@ impl FroudeSettings {
         let (coarse, elevation) = (40, 0.08);
         let edge = bed_width / coarse as f64;
         let reach = (elevation / edge).ceil() + 1.0;
-        let rows = if reach.is_finite() && reach > coarse as f64 {
-            // a bed so narrow that this exceeds the validated range is refused by validate()
-            reach.min(1e9) as usize
-        } else {
-            coarse
-        };
+        // (a width of 0 or NaN gives a count that validate() refuses, after the width)
+        let rows = (reach as usize).max(coarse);
         FroudeSettings {
             bed_width,
             particle_diameter,
@@ -424,12 +420,13 @@ impl FroudeAccumulator {
                 side,
             )
         };
+        let (penetration_left, penetration_right) = (read(Side::Left), read(Side::Right));
         FrontMap {
-            penetration_left: read(Side::Left),
-            penetration_right: read(Side::Right),
+            penetration_left,
+            penetration_right,
             settings: s,
-            x: xs.clone(),
-            y: ys.clone(),
+            x: xs,
+            y: ys,
             fr,
             occupied_frames: self.occupied,
             fr_mean,

@@ -24,11 +24,6 @@ pub struct WindowGrid {
     pub rows: usize,
 }
 
-/// Half-window cells of `n` windows (2n).
-fn cells_of(n: usize) -> usize {
-    2 * n
-}
-
 impl WindowGrid {
     /// Edge of every window (coarse and overlapping), m: W / n.
     pub fn edge(&self) -> f64 {
@@ -42,12 +37,12 @@ impl WindowGrid {
 
     /// Half-window cells across (2n).
     pub fn cells_x(&self) -> usize {
-        cells_of(self.coarse)
+        2 * self.coarse
     }
 
     /// Half-window cells upward (2m).
     pub fn cells_y(&self) -> usize {
-        cells_of(self.rows)
+        2 * self.rows
     }
 
     /// Overlapping windows across (2n - 1).
