@@ -2,7 +2,7 @@
 //! resolution (the CSVs of `fluid_jet`) with the turbulent round free jet's references.
 
 use crate::ladder_figure::colour;
-use crate::plot::{draw_error, ensure_font, PlotError, FONT_FAMILY};
+use crate::plot::{draw_error, ensure_font, titled_chart, white_canvas, PlotError, FONT_FAMILY};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -28,18 +28,14 @@ pub fn draw_jet(path: &Path, runs: &[JetCurve], references: &[JetCurve]) -> Resu
         .chain(references)
         .flat_map(|c| c.points.iter().map(|p| p.0))
         .fold(1.0f64, f64::max);
-    let root = BitMapBackend::new(path, (1000, 650)).into_drawing_area();
-    root.fill(&WHITE).map_err(&err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "Jet into still gas: mean centreline velocity (native side)",
-            (FONT_FAMILY, 20),
-        )
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..x_hi, 0.0..1.1)
-        .map_err(&err)?;
+    let root = white_canvas(path, (1000, 650))?;
+    let mut chart = titled_chart(
+        &root,
+        "Jet into still gas: mean centreline velocity (native side)",
+    )
+    .y_label_area_size(60)
+    .build_cartesian_2d(0.0..x_hi, 0.0..1.1)
+    .map_err(&err)?;
     chart
         .configure_mesh()
         .x_desc("x / D")
