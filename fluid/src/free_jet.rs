@@ -188,6 +188,14 @@ pub struct JetResult {
     /// mean of the four directions +-y, +-z in the planes through the axis; NaN where the
     /// profile does not fall to half inside the domain.
     pub half_width: Vec<f64>,
+    /// Time-mean advective axial momentum flux (rho u_x^2 over the plane of cell centres at
+    /// each x) over the window's rho U_j^2 W^2 (dimensionless).
+    pub momentum_ratio: Vec<f64>,
+    /// The plane's pressure force (the integral of p, gauge to the outlets' 0 Pa) over the
+    /// same (dimensionless): negative where entrainment draws the pressure down; the sum of
+    /// the two is the axial momentum flux, which only the wall's suction and the box's sides
+    /// change.
+    pub pressure_ratio: Vec<f64>,
 }
 
 /// Runs the jet to `t_end`, averaging u_x over `[t_start, t_end]`; progress on stderr.
@@ -205,6 +213,9 @@ pub fn run_jet(o: &JetOptions) -> Result<JetResult> {
     };
     let t_mid = 0.5 * (o.t_start + o.t_end);
     let mut sums = [vec![0.0; n], vec![0.0; n]];
+    // time integrals of rho u_x^2 and of p per cell (Pa s): the axial momentum flux's parts
+    let mut flux_sum = vec![0.0; n];
+    let mut p_sum = vec![0.0; n];
     let mut spans = [0.0; 2];
     let t0 = Instant::now();
     while s.state.t < o.t_end * (1.0 - 1e-12) {
@@ -218,6 +229,13 @@ pub fn run_jet(o: &JetOptions) -> Result<JetResult> {
             spans[h] += w;
             for (a, u) in sums[h].iter_mut().zip(&s.state.u[0]) {
                 *a += w * u;
+            }
+            let rho = o.density;
+            for (a, u) in flux_sum.iter_mut().zip(&s.state.u[0]) {
+                *a += w * rho * u * u;
+            }
+            for (a, p) in p_sum.iter_mut().zip(&s.state.p) {
+                *a += w * p;
             }
         }
         if s.state.step % 500 == 0 {
@@ -250,6 +268,22 @@ pub fn run_jet(o: &JetOptions) -> Result<JetResult> {
             .map(|i| centreline_value(f, counts, i) / uj)
             .collect()
     };
+    // the axial momentum flux through each plane of cell centres over the window's
+    // rho U_j^2 W^2: conserved along a free jet (nothing but the far lateral outlets acts on it)
+    let window_flux = o.density * uj * uj * o.window_edge.powi(2);
+    let span = spans[0] + spans[1];
+    let area = s.geom.dx * s.geom.dx;
+    let plane_ratio = |f: &[f64]| -> Vec<f64> {
+        (0..counts[0])
+            .map(|i| {
+                let plane: f64 = (0..counts[1] * counts[2])
+                    .map(|jk| f[i + counts[0] * jk])
+                    .sum();
+                plane * area / span.max(1e-300) / window_flux
+            })
+            .collect()
+    };
+    let (momentum_ratio, pressure_ratio) = (plane_ratio(&flux_sum), plane_ratio(&p_sum));
     let half_width = (0..counts[0])
         .map(|i| half_width_at(&all, counts, i, s.geom.dx) / d)
         .collect();
@@ -263,6 +297,8 @@ pub fn run_jet(o: &JetOptions) -> Result<JetResult> {
         uc_first: line(&first),
         uc_second: line(&second),
         half_width,
+        momentum_ratio,
+        pressure_ratio,
     })
 }
 
@@ -340,6 +376,37 @@ pub const HUSSEIN_CAPP_GEORGE: Reference = Reference {
 };
 
 impl Reference {
+    /// Schlichting's laminar round jet for the run `o` (H. Schlichting, Ing.-Arch. 4, 1933; the
+    /// boundary-layer similarity solution of a point source of momentum, Boundary-Layer Theory
+    /// ch. 11): U_c = 3 K / (8 pi nu x) and r_1/2 = 2 sqrt(sqrt(2) - 1) nu x / sqrt(3 K /
+    /// (16 pi)), with K = U_j^2 W^2 the window's kinematic momentum flux (m^4/s^2). In the form
+    /// of [`Reference`]: B = 3 U_j W^2 / (8 pi nu D) = 3 Re_D / 32 and
+    /// dr_1/2/dx = 2 sqrt(sqrt(2) - 1) / (Re_W sqrt(3 / (16 pi))), Re_W = U_j W / nu, both
+    /// independent of the virtual origin, which the point source leaves open (`x0_over_d` 0
+    /// here; [`compare`] fits it). The solution holds where the jet is slender (r_1/2 << x) and
+    /// laminar: Re_D of tens to a few hundred.
+    pub fn schlichting(o: &JetOptions) -> Reference {
+        Self::schlichting_for_flux(o, 1.0)
+    }
+
+    /// [`Reference::schlichting`] for a jet that carries `flux_ratio` times the window's
+    /// momentum flux, K = flux_ratio U_j^2 W^2: B scales with K, the spreading with
+    /// 1 / sqrt(K). Near a plane wall a laminar jet's entrainment draws the wall's pressure
+    /// down and takes momentum from the jet (the more, the lower the Reynolds number), so the
+    /// far field is compared with the momentum flux it carries ([`JetResult::momentum_ratio`]
+    /// over the fit range, [`mean_over`]).
+    pub fn schlichting_for_flux(o: &JetOptions, flux_ratio: f64) -> Reference {
+        use std::f64::consts::PI;
+        let nu = o.viscosity / o.density;
+        let re_w = o.velocity * o.window_edge / nu;
+        let half = 2.0 * (2f64.sqrt() - 1.0).sqrt();
+        Reference {
+            b: flux_ratio * 3.0 * re_w * o.window_edge / (8.0 * PI * o.diameter()),
+            x0_over_d: 0.0,
+            spreading: half / (re_w * (3.0 * flux_ratio / (16.0 * PI)).sqrt()),
+        }
+    }
+
     /// U_c / U_j at `x_over_d`.
     pub fn centreline(&self, x_over_d: f64) -> f64 {
         let s = x_over_d - self.x0_over_d;
@@ -367,6 +434,18 @@ pub struct Comparison {
     /// RMS of (U_c,first half - U_c,second half)/U_j over the same cells: the statistical
     /// uncertainty of the mean.
     pub rms_halves: f64,
+}
+
+/// Mean of `values` over the cells with x/D in `[range.0, range.1]` (NaN if there are none).
+pub fn mean_over(r: &JetResult, values: &[f64], range: (f64, f64)) -> f64 {
+    let inside: Vec<f64> = r
+        .x_over_d
+        .iter()
+        .zip(values)
+        .filter(|(&x, _)| x >= range.0 && x <= range.1)
+        .map(|(_, &v)| v)
+        .collect();
+    inside.iter().sum::<f64>() / inside.len() as f64
 }
 
 /// Least-squares line `y = a + b x`: (a, b).
@@ -427,21 +506,24 @@ pub fn compare(r: &JetResult, reference: &Reference, fit: (f64, f64), x_max: f64
 }
 
 /// The centreline and half-width as CSV: `x_over_d,uc_over_uj,uc_first,uc_second,
-/// half_width_over_d,ref_panchapakesan_lumley,ref_hussein_capp_george`.
+/// half_width_over_d,ref_panchapakesan_lumley,ref_hussein_capp_george,momentum_ratio,
+/// pressure_ratio`.
 pub fn csv(r: &JetResult) -> String {
     let mut t = String::from(
-        "x_over_d,uc_over_uj,uc_first,uc_second,half_width_over_d,ref_panchapakesan_lumley,ref_hussein_capp_george\n",
+        "x_over_d,uc_over_uj,uc_first,uc_second,half_width_over_d,ref_panchapakesan_lumley,ref_hussein_capp_george,momentum_ratio,pressure_ratio\n",
     );
     for i in 0..r.x_over_d.len() {
         let x = r.x_over_d[i];
         t += &format!(
-            "{x:.4},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5}\n",
+            "{x:.4},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5}\n",
             r.uc[i],
             r.uc_first[i],
             r.uc_second[i],
             r.half_width[i],
             PANCHAPAKESAN_LUMLEY.centreline(x),
-            HUSSEIN_CAPP_GEORGE.centreline(x)
+            HUSSEIN_CAPP_GEORGE.centreline(x),
+            r.momentum_ratio[i],
+            r.pressure_ratio[i],
         );
     }
     t
@@ -476,6 +558,26 @@ mod tests {
     }
 
     #[test]
+    fn schlichting_constants_follow_the_reynolds_number() {
+        // B = 3 Re_D / 32 for a square window (W^2 = pi D^2 / 4); dr_1/2/dx = 5.946 / Re_D
+        let o = JetOptions {
+            velocity: 0.2,
+            ..JetOptions::default()
+        };
+        let re = o.reynolds();
+        let r = Reference::schlichting(&o);
+        assert!((r.b - 3.0 * re / 32.0).abs() < 1e-12 * r.b);
+        assert!((r.spreading * re - 5.946).abs() < 1e-3);
+        // a quarter of the momentum: the decay constant a quarter, the spreading twice
+        let q = Reference::schlichting_for_flux(&o, 0.25);
+        assert!((q.b - 0.25 * r.b).abs() < 1e-12 * r.b);
+        assert!((q.spreading - 2.0 * r.spreading).abs() < 1e-12 * r.spreading);
+        // the half-width is where (1 + xi^2 / 4)^-2 = 1/2
+        let xi = 2.0 * (2f64.sqrt() - 1.0).sqrt();
+        assert!(((1.0 + xi * xi / 4.0).powi(-2) - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
     fn the_fit_recovers_a_self_similar_profile() {
         // an exact B = 6, x0 = 1 D decay with half-width 0.1 (x - x0): the fit returns them
         let x: Vec<f64> = (0..40).map(|i| 0.5 * i as f64 + 0.25).collect();
@@ -489,6 +591,8 @@ mod tests {
             steps: 0,
             wall_s: 0.0,
             half_width: x.iter().map(|&x| 0.1 * (x - 1.0)).collect(),
+            momentum_ratio: vec![1.0; x.len()],
+            pressure_ratio: vec![0.0; x.len()],
             x_over_d: x,
             uc_first: u.clone(),
             uc_second: u.clone(),

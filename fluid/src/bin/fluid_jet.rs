@@ -1,11 +1,15 @@
-//! `fluid_jet [--cells-across N] [--t-start S] [--t-end S] [--length-d L] [--half-width-d H]
-//! [--out DIR]`: the paper's jet into still gas (`fluid::free_jet`, docs/jets.md) at N x N
-//! cells across the window; prints the grid, wall time, the comparison with the turbulent
-//! round free jet (Panchapakesan & Lumley 1993; Hussein, Capp & George 1994) and writes the
-//! mean centreline and half-width to `DIR/jet_NxN.csv`.
+//! `fluid_jet [--cells-across N] [--reynolds R] [--t-start S] [--t-end S] [--length-d L]
+//! [--half-width-d H] [--fit LO,HI] [--out DIR]`: the paper's jet into still gas (`fluid::free_jet`,
+//! docs/jets.md) at N x N cells across the window; prints the grid, wall time, the comparison
+//! with the turbulent round free jet (Panchapakesan & Lumley 1993; Hussein, Capp & George 1994)
+//! and with Schlichting's laminar round jet, and writes the mean centreline and half-width to
+//! `DIR/jet_NxN.csv`. The decay and spreading are fitted over x/D in `--fit` (default 0.4 to
+//! 0.8 of the box). `--reynolds R` sets the jet velocity to R mu / (rho D) (the paper's jet is
+//! Re = 50,700 at 197 m/s): a laminar jet (R of tens to hundreds) has an exact reference.
 
 use fluid::free_jet::{
-    compare, csv, run_jet, JetOptions, HUSSEIN_CAPP_GEORGE, PANCHAPAKESAN_LUMLEY,
+    compare, csv, mean_over, run_jet, JetOptions, Reference, HUSSEIN_CAPP_GEORGE,
+    PANCHAPAKESAN_LUMLEY,
 };
 use std::process::ExitCode;
 
@@ -17,19 +21,30 @@ fn main() -> ExitCode {
     let v: Vec<String> = std::env::args().skip(1).collect();
     let mut o = JetOptions::default();
     let mut out = None;
+    let mut fit = None;
     let mut i = 0;
     while i < v.len() {
         let arg = v.get(i + 1).map(String::as_str);
         let val = arg.and_then(|s| s.parse::<f64>().ok());
         match (v[i].as_str(), val, arg) {
             ("--cells-across", Some(x), _) if x >= 2.0 => o.cells_across = x as usize,
+            ("--reynolds", Some(x), _) if x > 0.0 => {
+                o.velocity = x * o.viscosity / (o.density * o.diameter())
+            }
             ("--t-start", Some(x), _) if x >= 0.0 => o.t_start = x,
             ("--t-end", Some(x), _) if x > 0.0 => o.t_end = x,
             ("--length-d", Some(x), _) if x > 0.0 => o.length_d = x,
             ("--half-width-d", Some(x), _) if x > 0.0 => o.half_width_d = x,
             ("--out", _, Some(d)) => out = Some(d.to_string()),
+            ("--fit", _, Some(r)) => match r.split_once(',').map(|(a, b)| (a.parse(), b.parse())) {
+                Some((Ok(a), Ok(b))) if 0.0 <= a && a < b => fit = Some((a, b)),
+                _ => {
+                    eprintln!("fluid_jet: --fit {r}: want LO,HI in x/D with 0 <= LO < HI");
+                    return ExitCode::from(2);
+                }
+            },
             (a, _, _) => {
-                eprintln!("fluid_jet: bad argument {a} (--cells-across N (even, >= 2), --t-start S >= 0, --t-end S > 0 (s), --length-d L, --half-width-d H (diameters, > 0), --out DIR)");
+                eprintln!("fluid_jet: bad argument {a} (--cells-across N (even, >= 2), --reynolds R > 0, --t-start S >= 0, --t-end S > 0 (s), --length-d L, --half-width-d H (diameters, > 0), --fit LO,HI (x/D), --out DIR)");
                 return ExitCode::from(2);
             }
         }
@@ -57,10 +72,20 @@ fn main() -> ExitCode {
         r.steps, o.t_end, o.t_start, o.t_end, r.wall_s
     );
     let x_max = 0.9 * o.length_d;
-    let fit = (0.4 * o.length_d, 0.8 * o.length_d);
+    let fit = fit.unwrap_or((0.4 * o.length_d, 0.8 * o.length_d));
+    println!(
+        "jet {n}x{n}: momentum flux over the fit range: rho u^2 {:.4}, pressure {:.4} of the window's rho U_j^2 W^2",
+        mean_over(&r, &r.momentum_ratio, fit),
+        mean_over(&r, &r.pressure_ratio, fit)
+    );
     for (name, rf) in [
         ("panchapakesan_lumley", PANCHAPAKESAN_LUMLEY),
         ("hussein_capp_george", HUSSEIN_CAPP_GEORGE),
+        ("schlichting_laminar", Reference::schlichting(&o)),
+        (
+            "schlichting_laminar_own_flux",
+            Reference::schlichting_for_flux(&o, mean_over(&r, &r.momentum_ratio, fit)),
+        ),
     ] {
         let c = compare(&r, &rf, fit, x_max);
         let common = compare(&r, &rf, fit, COMMON_X_MAX_D);
@@ -73,8 +98,8 @@ fn main() -> ExitCode {
     for xd in [1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 16.0] {
         if let Some(i) = r.x_over_d.iter().position(|&x| x >= xd) {
             println!(
-                "jet {n}x{n} station x/D {:.2}: Uc/Uj {:.3}, r_half/D {:.3}",
-                r.x_over_d[i], r.uc[i], r.half_width[i]
+                "jet {n}x{n} station x/D {:.2}: Uc/Uj {:.3}, r_half/D {:.3}, rho u^2 flux / window's {:.4}, pressure force / window's flux {:.4}",
+                r.x_over_d[i], r.uc[i], r.half_width[i], r.momentum_ratio[i], r.pressure_ratio[i]
             );
         }
     }

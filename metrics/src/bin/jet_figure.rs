@@ -1,6 +1,6 @@
 //! `jet_figure OUT.png DIR/jet_2x2.csv [DIR/jet_4x4.csv ...]`: the free-jet figure of
 //! docs/jets.md from `fluid_jet`'s CSVs (columns `x_over_d, uc_over_uj, ...,
-//! ref_panchapakesan_lumley, ref_hussein_capp_george`); the reference curves are taken from
+//! ref_panchapakesan_lumley, ref_hussein_capp_george[, momentum_ratio, pressure_ratio]`); the reference curves are taken from
 //! the CSV reaching furthest downstream.
 
 use metrics::jet_figure::{draw_jet, JetCurve};
@@ -14,11 +14,11 @@ fn read(path: &str) -> Result<Vec<[f64; 4]>, String> {
         .skip(1)
         .map(|l| {
             let v: Vec<f64> = l.split(',').filter_map(|s| s.parse().ok()).collect();
-            if v.len() == 7 {
+            if v.len() == 7 || v.len() == 9 {
                 Ok([v[0], v[1], v[5], v[6]])
             } else {
                 Err(format!(
-                    "{path}: a row without the 7 numbers of fluid_jet's CSV: {l}"
+                    "{path}: a row without the 9 numbers of fluid_jet's CSV (7 before the momentum columns): {l}"
                 ))
             }
         })
