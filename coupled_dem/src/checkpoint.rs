@@ -92,10 +92,13 @@ pub(crate) fn check_checkpoint_scene(
 }
 
 /// Where and how the DEM side writes its checkpoints.
-pub(crate) struct CheckpointCtx<'a> {
-    pub(crate) out: &'a Path,
-    pub(crate) scene_text: &'a str,
-    pub(crate) every: u64,
+pub struct CheckpointCtx<'a> {
+    /// The DEM side's output folder.
+    pub out: &'a Path,
+    /// The scene text the checkpoints record (bases merged in).
+    pub scene_text: &'a str,
+    /// Fluid steps between step checkpoints.
+    pub every: u64,
 }
 
 impl CheckpointCtx<'_> {
@@ -105,13 +108,7 @@ impl CheckpointCtx<'_> {
     /// newest one, so that a step both sides have survives a kill between their writes. A
     /// resumable state is serialised once, into the step file, and `checkpoint.bin` is linked
     /// to it.
-    pub(crate) fn save(
-        &self,
-        sim: &Simulation,
-        fluid_step: u64,
-        t: f64,
-        resumable: bool,
-    ) -> Result<()> {
+    pub fn save(&self, sim: &Simulation, fluid_step: u64, t: f64, resumable: bool) -> Result<()> {
         self.write(sim, fluid_step, t, resumable).with_context(|| {
             format!(
                 "the DEM checkpoint of fluid step {fluid_step} was not written (disk full?); the earlier checkpoints in {} are unchanged",

@@ -15,10 +15,16 @@
 pub mod bed;
 pub mod checkpoint;
 pub mod front;
-mod record;
+pub mod record;
 pub mod run;
 pub mod side;
 
 pub use checkpoint::{read_resume_point, ResumePoint};
-pub use run::{connect_shared_memory, run, CoupledSummary, Progress, RunOptions};
-pub use side::{DemSide, Gas, Parcel, StepError, StepOutcome};
+pub use run::{
+    check_first_step, connect_shared_memory, run, CoupledScene, CoupledSummary, Progress,
+    RunOptions,
+};
+pub use side::{
+    allocate_fluid_forces, set_fluid_forces, substeps, Coupler, DemSide, Gas, Parcel, StepError,
+    StepOutcome, SubstepTally,
+};

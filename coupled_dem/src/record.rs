@@ -9,13 +9,15 @@
 //! passes of the step's substeps (dimensionless; a parcel's own diameter in a coarse-grained
 //! run). Readers find columns by name.
 
+use crate::side::StepOutcome;
 use anyhow::{bail, Context, Result};
+use std::io::Write;
 use std::path::Path;
 
 /// Opens `coupling.csv`: created with its header for a fresh run; for a run resumed at fluid
 /// step `k`, the header and the rows of steps < k are kept (later ones, written after the
 /// checkpoint by the interrupted run, and a torn last line are dropped) and rows are appended.
-pub(crate) fn open_coupling_csv(
+pub fn open_coupling_csv(
     path: &Path,
     resume_at: Option<u64>,
 ) -> Result<std::io::BufWriter<std::fs::File>> {
@@ -58,4 +60,30 @@ pub(crate) fn open_coupling_csv(
         .open(path)
         .with_context(|| format!("opening {}", path.display()))?;
     Ok(std::io::BufWriter::new(f))
+}
+
+/// Writes the row of fluid step `k` (ending at `t_done` s, of length `dt_f` s) answered with
+/// `o`, after `wait_s` s waiting for the fluid side and `exchange_s` s of deposition and
+/// sending.
+pub fn write_row(
+    csv: &mut impl Write,
+    k: u64,
+    t_done: f64,
+    dt_f: f64,
+    o: &StepOutcome,
+    exchange_s: f64,
+    wait_s: f64,
+) -> std::io::Result<()> {
+    writeln!(
+        csv,
+        "{k},{t_done:.9e},{dt_f:.6e},{},{:.6e},{:.6},{exchange_s:.6e},{:.6e},{:.6e},{wait_s:.6e},{:.6e},{:.6e},{:.6e}",
+        o.substeps,
+        o.deposition.redistributed_volume,
+        o.deposition.peak_solid_fraction,
+        o.dem_s,
+        o.wall_force_y,
+        o.interp_s,
+        o.max_pair_overlap,
+        o.max_wall_overlap
+    )
 }

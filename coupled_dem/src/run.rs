@@ -5,7 +5,7 @@
 
 use crate::checkpoint::{check_checkpoint_scene, read_resume_point, CheckpointCtx, ResumePoint};
 use crate::front::FrontDump;
-use crate::record::open_coupling_csv;
+use crate::record::{open_coupling_csv, write_row};
 use crate::side::{DemSide, Gas, Parcel, StepError};
 use anyhow::{bail, Context, Result};
 use coupling::protocol::ErrorCode;
@@ -78,6 +78,58 @@ pub fn connect_shared_memory(run: &str) -> impl FnOnce(&GridSpec) -> Result<Sess
     }
 }
 
+/// A coupled scene as every DEM side reads it.
+pub struct CoupledScene {
+    /// The whole scene.
+    pub whole: scene::Scene,
+    /// Its text with its bases merged in: what a checkpoint records and a resume compares.
+    pub text: String,
+    /// Its DEM part built (the inserted particles at t = 0).
+    pub fresh: dem::Simulation,
+    /// The scene's DEM step bound, s (a checkpoint's `sim.dt` is the last subcycle's instead).
+    pub dt_p_max: f64,
+    /// The gas properties the drag law needs.
+    pub gas: Gas,
+    /// What each particle stands for.
+    pub parcel: Parcel,
+    /// The coupling grid.
+    pub spec: GridSpec,
+}
+
+impl CoupledScene {
+    /// Reads and builds the scene at `path`.
+    ///
+    /// # Errors
+    /// An unreadable or invalid scene, or one without `[fluid]` (a DEM-only scene).
+    pub fn read(path: &Path) -> Result<Self> {
+        let (whole, text) = scene::Scene::from_file_with_text(path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        let fresh = whole.dem()?.build()?;
+        let gas = whole.fluid.as_ref().context(
+            "the scene has no [fluid] section: it is a DEM-only scene, run it without --couple",
+        )?;
+        Ok(Self {
+            dt_p_max: fresh.dt,
+            gas: Gas {
+                density: gas.density,
+                viscosity: gas.viscosity,
+            },
+            parcel: Parcel {
+                alpha: whole.coarse_grain(),
+                beads: whole.beads_per_parcel(),
+            },
+            spec: GridSpec {
+                origin: gas.grid.origin,
+                dx: gas.grid.dx,
+                counts: gas.grid.cells,
+            },
+            fresh,
+            text,
+            whole,
+        })
+    }
+}
+
 /// Runs the DEM side: `connect` opens the session on the scene's grid (see
 /// [`connect_shared_memory`]), `on_step` hears of every fluid step answered.
 ///
@@ -93,17 +145,17 @@ pub fn run<L: Link>(
 ) -> Result<CoupledSummary> {
     let scene_path = opts.scene;
     let out = opts.out;
-    // the text with its bases merged in: what a checkpoint records and a resume compares
-    let (whole, scene_text) = scene::Scene::from_file_with_text(scene_path)
-        .with_context(|| format!("reading {}", scene_path.display()))?;
+    let CoupledScene {
+        whole,
+        text: scene_text,
+        fresh,
+        dt_p_max,
+        gas: gas_props,
+        parcel,
+        spec,
+    } = CoupledScene::read(scene_path)?;
     let scene = whole.dem()?;
-    let gas = whole.fluid.as_ref().context(
-        "the scene has no [fluid] section: it is a DEM-only scene, run it without --couple",
-    )?;
     let cs = whole.coupling()?;
-    let fresh = scene.build()?;
-    // The scene's DEM step bound; a checkpoint's sim.dt is the last subcycle's dt instead.
-    let dt_p_max = fresh.dt;
     let (sim, start) = match opts.resume {
         None => (staged(fresh, &whole, opts.start_from, scene_path)?, None),
         Some(cp_path) => resumed(
@@ -125,20 +177,7 @@ pub fn run<L: Link>(
         )?),
         None => None,
     };
-    let spec = GridSpec {
-        origin: gas.grid.origin,
-        dx: gas.grid.dx,
-        counts: gas.grid.cells,
-    };
     let session = connect(&spec)?;
-    let gas_props = Gas {
-        density: gas.density,
-        viscosity: gas.viscosity,
-    };
-    let parcel = Parcel {
-        alpha: whole.coarse_grain(),
-        beads: whole.beads_per_parcel(),
-    };
     let side = DemSide::new(sim, session.grid().clone(), cs, gas_props, parcel, dt_p_max)?;
     let csv = open_coupling_csv(&out.join("coupling.csv"), start.map(|r| r.fluid_step))?;
     let first_step = start.map_or(0, |r| r.fluid_step);
@@ -252,19 +291,7 @@ impl<L: Link> StepLoop<'_, L> {
         if let Some(f) = self.front.as_mut() {
             f.after_step(self.t_done, self.side.sim())?;
         }
-        writeln!(
-            self.csv,
-            "{k},{:.9e},{dt_f:.6e},{},{:.6e},{:.6},{ex:.6e},{:.6e},{:.6e},{wait_s:.6e},{:.6e},{:.6e},{:.6e}",
-            self.t_done,
-            o.substeps,
-            o.deposition.redistributed_volume,
-            o.deposition.peak_solid_fraction,
-            o.dem_s,
-            o.wall_force_y,
-            o.interp_s,
-            o.max_pair_overlap,
-            o.max_wall_overlap
-        )?;
+        write_row(&mut self.csv, k, self.t_done, dt_f, &o, ex, wait_s)?;
         if self.fluid_steps.is_multiple_of(self.ctx.every) {
             // The coupling.csv rows (and front-record frames) of the steps before the
             // checkpoint must be on disk.
@@ -394,7 +421,7 @@ fn staged(
 
 /// The first step the fluid side sends must be the one this side starts at (step K and time
 /// t_K of a resumed run).
-fn check_first_step(
+pub fn check_first_step(
     start: Option<ResumePoint>,
     first_step: u64,
     k: u64,

@@ -80,20 +80,60 @@ pub enum StepError {
     Coupling(#[from] coupling::CouplingError),
 }
 
+/// What every DEM side (one process, or ranks) exchanges with: the coupling grid, the
+/// kernels with their scratch, and the drag law with its inputs.
+pub struct Coupler {
+    /// The coupling grid (with the fluid side's fractions).
+    pub grid: CouplingGrid,
+    /// Deposition and its scratch.
+    pub depositor: Depositor,
+    /// Interpolation of the gas to the particles.
+    pub interp: Interpolator,
+    /// Deposition kernel and solid-fraction limit.
+    pub opts: DepositOptions,
+    /// The drag law.
+    pub drag: DragLaw,
+    /// Gas properties.
+    pub gas: Gas,
+    /// What each particle stands for.
+    pub parcel: Parcel,
+    /// Largest DEM substep, s.
+    pub dt_p_max: f64,
+}
+
+impl Coupler {
+    /// The coupler on `grid` with the scene's `coupling` section, for particles standing for
+    /// `parcel` in gas `gas`, subcycling with DEM steps of at most `dt_p_max` s.
+    pub fn new(
+        grid: CouplingGrid,
+        coupling: &scene::CouplingSection,
+        gas: Gas,
+        parcel: Parcel,
+        dt_p_max: f64,
+    ) -> Self {
+        Self {
+            depositor: Depositor::new(&grid),
+            interp: Interpolator::new(coupling.kernel),
+            opts: DepositOptions {
+                kernel: coupling.kernel,
+                max_solid_fraction: coupling.max_solid_fraction,
+            },
+            drag: coupling.drag,
+            gas,
+            parcel,
+            dt_p_max,
+            grid,
+        }
+    }
+}
+
 /// The DEM side's state between fluid steps.
 pub struct DemSide {
     sim: Simulation,
-    grid: CouplingGrid,
-    depositor: Depositor,
-    interp: Interpolator,
-    opts: DepositOptions,
+    c: Coupler,
     fields: DemFields,
     gas_at: Vec<GasAtParticle>,
     beta: Vec<f64>,
-    drag: DragLaw,
-    gas: Gas,
-    parcel: Parcel,
-    dt_p_max: f64,
 }
 
 impl DemSide {
@@ -112,30 +152,12 @@ impl DemSide {
         dt_p_max: f64,
     ) -> Result<Self> {
         let n = sim.particles.len();
-        if sim.particles.external_force.is_none() {
-            sim.particles.external_force = Some(vec![[0.0; 3]; n]);
-        }
-        if sim.particles.drag.is_none() {
-            sim.particles.drag = Some(LinearDrag {
-                coefficient: vec![0.0; n],
-                target_velocity: vec![[0.0; 3]; n],
-            });
-        }
+        allocate_fluid_forces(&mut sim.particles);
         let mut side = Self {
-            depositor: Depositor::new(&grid),
-            interp: Interpolator::new(coupling.kernel),
-            opts: DepositOptions {
-                kernel: coupling.kernel,
-                max_solid_fraction: coupling.max_solid_fraction,
-            },
             fields: DemFields::new(grid.n_cells()),
             gas_at: vec![GasAtParticle::default(); n],
             beta: vec![0.0; n],
-            drag: coupling.drag,
-            gas,
-            parcel,
-            dt_p_max,
-            grid,
+            c: Coupler::new(grid, coupling, gas, parcel, dt_p_max),
             sim,
         };
         side.deposit()?;
@@ -167,8 +189,8 @@ impl DemSide {
         }
         let ti = Instant::now();
         let p = &self.sim.particles;
-        self.interp.interpolate(
-            &self.grid,
+        self.c.interp.interpolate(
+            &self.c.grid,
             fields,
             Some(self.fields.eps_g()),
             &p.position,
@@ -178,21 +200,15 @@ impl DemSide {
         self.set_fluid_forces();
         let interp_s = ti.elapsed().as_secs_f64();
         let td = Instant::now();
-        let sub = (dt_f / self.dt_p_max).ceil().max(1.0) as u64;
+        let sub = substeps(dt_f, self.c.dt_p_max);
         self.sim.dt = dt_f / sub as f64;
         // beta follows the particles through neighbour-list reorderings inside the subcycles:
         // it is per particle for deposition, so it is carried by id.
         let ids_before = self.sim.particles.id.clone();
-        let mut wall_force_y = 0.0;
-        // largest overlap / radius over the substeps (a max-reduction of what each step's
-        // contact pass measured)
-        let (mut pair_ratio, mut wall_ratio) = (0.0f64, 0.0f64);
+        let mut tally = SubstepTally::new(sub);
         for _ in 0..sub {
             let stepped = self.sim.step();
-            let st = &self.sim.stats;
-            wall_force_y += st.wall_force.iter().map(|f| f[1]).sum::<f64>() / sub as f64;
-            pair_ratio = pair_ratio.max(st.max_pair_overlap_ratio);
-            wall_ratio = wall_ratio.max(st.max_wall_overlap_ratio);
+            tally.add(&self.sim.stats);
             stepped.map_err(StepError::Unstable)?;
         }
         if self.sim.particles.id != ids_before {
@@ -201,71 +217,154 @@ impl DemSide {
         let dem_s = td.elapsed().as_secs_f64();
         let tp = Instant::now();
         let deposition = self.deposit()?;
-        Ok(StepOutcome {
-            substeps: sub,
-            wall_force_y,
-            deposition,
-            max_pair_overlap: 0.5 * pair_ratio,
-            max_wall_overlap: 0.5 * wall_ratio,
-            interp_s,
-            dem_s,
-            deposit_s: tp.elapsed().as_secs_f64(),
-        })
+        Ok(tally.outcome(deposition, interp_s, dem_s, tp.elapsed().as_secs_f64()))
     }
 
-    /// Each particle's drag and pressure force from the gas at it (a parcel feels the drag of
-    /// its alpha^3 beads, each at the real bead's Reynolds number): independent per particle,
-    /// over rayon's pool (the same arithmetic per particle whatever the thread count, so the
-    /// results are too).
     fn set_fluid_forces(&mut self) {
-        use rayon::prelude::*;
-        let p = &mut self.sim.particles;
-        let (ext, drag) = (
-            p.external_force.as_mut().expect("set in DemSide::new"),
-            p.drag.as_mut().expect("set in DemSide::new"),
+        set_fluid_forces(
+            &mut self.sim.particles,
+            &self.gas_at,
+            &mut self.beta,
+            self.c.gas,
+            &self.c.drag,
+            self.c.parcel,
         );
-        let (radius, velocity, gas_at) = (&p.radius, &p.velocity, &self.gas_at);
-        let (gas, law, parcel) = (self.gas, &self.drag, self.parcel);
-        self.beta
-            .par_iter_mut()
-            .zip(drag.coefficient.par_iter_mut())
-            .zip(drag.target_velocity.par_iter_mut())
-            .zip(ext.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (((b, c), target), e))| {
-                let f = parcel_fluid_force(
-                    &FluidForceInput {
-                        d_p: 2.0 * radius[i] / parcel.alpha,
-                        u_p: velocity[i],
-                        u_g: gas_at[i].u_g,
-                        grad_p: gas_at[i].grad_p,
-                        eps_g: gas_at[i].eps_g,
-                        rho_g: gas.density,
-                        mu_g: gas.viscosity,
-                    },
-                    law,
-                    parcel.beads,
-                );
-                *b = f.beta_p;
-                *c = f.beta_vp;
-                *target = gas_at[i].u_g;
-                *e = f.pressure;
-            });
     }
 
     fn deposit(&mut self) -> std::result::Result<DepositionReport, coupling::CouplingError> {
         let p = &self.sim.particles;
-        self.depositor.deposit(
-            &self.grid,
+        self.c.depositor.deposit(
+            &self.c.grid,
             &coupling::Particles {
                 positions: &p.position,
                 radii: &p.radius,
                 velocities: &p.velocity,
                 beta: &self.beta,
             },
-            &self.opts,
+            &self.c.opts,
             &mut self.fields,
         )
+    }
+}
+
+/// DEM substeps of one fluid step of `dt_f` s with DEM steps of at most `dt_p_max` s:
+/// ceil(dt_f / dt_p_max), at least 1.
+pub fn substeps(dt_f: f64, dt_p_max: f64) -> u64 {
+    (dt_f / dt_p_max).ceil().max(1.0) as u64
+}
+
+/// Gives `p` zeroed per-particle external forces and linear drag where it has none (the
+/// fluid forces [`set_fluid_forces`] writes).
+pub fn allocate_fluid_forces(p: &mut dem::particles::Particles) {
+    let n = p.len();
+    if p.external_force.is_none() {
+        p.external_force = Some(vec![[0.0; 3]; n]);
+    }
+    if p.drag.is_none() {
+        p.drag = Some(LinearDrag {
+            coefficient: vec![0.0; n],
+            target_velocity: vec![[0.0; 3]; n],
+        });
+    }
+}
+
+/// Sets each particle's drag and pressure force from the gas `gas_at` it (a parcel feels the
+/// drag of its alpha^3 beads, each at the real bead's Reynolds number) and its beta_p
+/// (kg/(m^3 s), what deposition spreads) in `beta`: independent per particle, over rayon's
+/// pool (the same arithmetic per particle whatever the thread count, so the results are
+/// too). `p` must hold the fluid forces ([`allocate_fluid_forces`]); `gas_at` and `beta` are
+/// as long as `p`.
+pub fn set_fluid_forces(
+    p: &mut dem::particles::Particles,
+    gas_at: &[GasAtParticle],
+    beta: &mut [f64],
+    gas: Gas,
+    law: &DragLaw,
+    parcel: Parcel,
+) {
+    use rayon::prelude::*;
+    let (ext, drag) = (
+        p.external_force
+            .as_mut()
+            .expect("allocated by allocate_fluid_forces"),
+        p.drag.as_mut().expect("allocated by allocate_fluid_forces"),
+    );
+    let (radius, velocity) = (&p.radius, &p.velocity);
+    beta.par_iter_mut()
+        .zip(drag.coefficient.par_iter_mut())
+        .zip(drag.target_velocity.par_iter_mut())
+        .zip(ext.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (((b, c), target), e))| {
+            let f = parcel_fluid_force(
+                &FluidForceInput {
+                    d_p: 2.0 * radius[i] / parcel.alpha,
+                    u_p: velocity[i],
+                    u_g: gas_at[i].u_g,
+                    grad_p: gas_at[i].grad_p,
+                    eps_g: gas_at[i].eps_g,
+                    rho_g: gas.density,
+                    mu_g: gas.viscosity,
+                },
+                law,
+                parcel.beads,
+            );
+            *b = f.beta_p;
+            *c = f.beta_vp;
+            *target = gas_at[i].u_g;
+            *e = f.pressure;
+        });
+}
+
+/// What the substeps of one fluid step measured, gathered step by step: the walls' vertical
+/// force (mean over the substeps, N) and the largest overlap ratios.
+#[derive(Debug, Clone, Copy)]
+pub struct SubstepTally {
+    substeps: u64,
+    wall_force_y: f64,
+    // largest overlap / radius over the substeps (a max-reduction of what each step's contact
+    // pass measured)
+    pair_ratio: f64,
+    wall_ratio: f64,
+}
+
+impl SubstepTally {
+    /// An empty tally of a fluid step of `substeps` DEM steps.
+    pub fn new(substeps: u64) -> Self {
+        Self {
+            substeps,
+            wall_force_y: 0.0,
+            pair_ratio: 0.0,
+            wall_ratio: 0.0,
+        }
+    }
+
+    /// Adds the statistics of one substep (the whole bed's: summed over the ranks of a
+    /// decomposed run).
+    pub fn add(&mut self, st: &dem::sim::StepStats) {
+        self.wall_force_y += st.wall_force.iter().map(|f| f[1]).sum::<f64>() / self.substeps as f64;
+        self.pair_ratio = self.pair_ratio.max(st.max_pair_overlap_ratio);
+        self.wall_ratio = self.wall_ratio.max(st.max_wall_overlap_ratio);
+    }
+
+    /// The step's outcome with its deposition and wall times (s).
+    pub fn outcome(
+        &self,
+        deposition: DepositionReport,
+        interp_s: f64,
+        dem_s: f64,
+        deposit_s: f64,
+    ) -> StepOutcome {
+        StepOutcome {
+            substeps: self.substeps,
+            wall_force_y: self.wall_force_y,
+            deposition,
+            max_pair_overlap: 0.5 * self.pair_ratio,
+            max_wall_overlap: 0.5 * self.wall_ratio,
+            interp_s,
+            dem_s,
+            deposit_s,
+        }
     }
 }
 

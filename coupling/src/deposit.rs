@@ -280,6 +280,27 @@ impl Depositor {
         options: &DepositOptions,
         out: &mut DemFields,
     ) -> Result<DepositionReport> {
+        let mut report = self.spread_sums(grid, particles, options, out)?;
+        self.finish(grid, options, out, &mut report)?;
+        Ok(report)
+    }
+
+    /// The first half of [`Depositor::deposit`]: overwrites `out` with the raw per-cell sums
+    /// of `particles`' stencils, before redistribution: solid volume (m^3) in the eps_g
+    /// block, `sum w V_p beta_p` (kg/s) in the beta block and `sum w V_p beta_p u_p` (N) in
+    /// the beta u_p blocks. Sums of disjoint particle sets (the ranks of a decomposed DEM)
+    /// add cell by cell into the sums of their union; [`Depositor::finish`] then turns them
+    /// into the fields. The report holds `particle_volume` and `relocated_particles`.
+    ///
+    /// # Errors
+    /// As [`Depositor::deposit`], less the capacity check (that is the finish's).
+    pub fn spread_sums(
+        &mut self,
+        grid: &CouplingGrid,
+        particles: &Particles<'_>,
+        options: &DepositOptions,
+        out: &mut DemFields,
+    ) -> Result<DepositionReport> {
         check_shapes(grid, particles, options, out)?;
         let n = grid.n_cells();
         if self.stamp.len() != n {
@@ -301,19 +322,43 @@ impl Depositor {
             n,
         };
         report.relocated_particles = self.spread(grid, particles, options.kernel, n_slabs, acc)?;
-        self.redistribute(
-            grid,
-            options.max_solid_fraction,
-            vol,
-            vbeta,
-            vbu,
-            &mut report,
-        )?;
+        Ok(report)
+    }
+
+    /// The second half of [`Depositor::deposit`]: redistributes the excess of overfull cells
+    /// in the raw sums `sums` of [`Depositor::spread_sums`] and turns them into the fields
+    /// (in place), filling the rest of `report`.
+    ///
+    /// # Errors
+    /// [`CouplingError::LengthMismatch`] if `sums` is sized for another grid, bad options,
+    /// [`CouplingError::InsufficientCapacity`] if the solid does not fit.
+    pub fn finish(
+        &mut self,
+        grid: &CouplingGrid,
+        options: &DepositOptions,
+        sums: &mut DemFields,
+        report: &mut DepositionReport,
+    ) -> Result<()> {
+        let no_particles = Particles {
+            positions: &[],
+            radii: &[],
+            velocities: &[],
+            beta: &[],
+        };
+        check_shapes(grid, &no_particles, options, sums)?;
+        let n = grid.n_cells();
+        if self.stamp.len() != n {
+            *self = Self::new(grid);
+        }
+        let data = sums.as_mut_slice();
+        let (vol, rest) = data.split_at_mut(n);
+        let (vbeta, vbu) = rest.split_at_mut(n);
+        self.redistribute(grid, options.max_solid_fraction, vol, vbeta, vbu, report)?;
         let mut deposited = Neumaier::default();
         vol.iter().for_each(|v| deposited.add(*v));
         report.deposited_volume = deposited.sum();
         per_fluid_volume(grid, vol, vbeta, vbu);
-        Ok(report)
+        Ok(())
     }
 
     /// Buckets the particles by z-slab of [`SLAB`] cells (a stable counting sort into
