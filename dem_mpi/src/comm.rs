@@ -103,4 +103,18 @@ impl Comm {
             Vec::new()
         }
     }
+
+    /// Overwrites `x` on every rank with rank 0's `x` (all ranks pass the same length).
+    pub fn broadcast(&self, x: &mut [f64]) {
+        self.world.process_at_rank(0).broadcast_into(x);
+    }
+
+    /// Rank 0's `bytes` on every rank (the other ranks' `bytes` are replaced).
+    pub fn broadcast_bytes(&self, bytes: &mut Vec<u8>) {
+        let root = self.world.process_at_rank(0);
+        let mut len = bytes.len() as u64;
+        root.broadcast_into(&mut len);
+        bytes.resize(len as usize, 0);
+        root.broadcast_into(&mut bytes[..]);
+    }
 }

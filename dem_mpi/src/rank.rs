@@ -7,7 +7,7 @@ use crate::comm::Comm;
 use crate::decomp::{balanced_cuts, longest_axis, work_weights, Slabs};
 use crate::history::{self, HistoryMap};
 use crate::state::{self, Row};
-use crate::wire::{decode, encode, GhostUpdate, Migrants, Record};
+use crate::wire::{decode, empty_like, encode, GhostUpdate, Migrants, Record};
 use anyhow::{bail, Result};
 use dem::particles::Particles;
 use dem::sim::{is_ghost, StepStats};
@@ -52,6 +52,10 @@ pub struct RankSim {
     pub slabs: Slabs,
     /// What this rank sent.
     pub traffic: Traffic,
+    /// The drag law's beta_p (kg/(m^3 s)) of each local particle, in the order of
+    /// `sim.particles`, in a coupled run (the particles carry fluid forces): it travels with
+    /// migrants and ghosts. Empty in a DEM-only run.
+    pub beta: Vec<f64>,
     comm: Comm,
     ghost_width: f64,
     rebalance: bool,
@@ -63,21 +67,24 @@ pub struct RankSim {
     uniform_mass: Option<f64>,
 }
 
-/// The particles `idx` of `p` (drag and external forces are not carried: DEM-only scenes).
-fn select(p: &Particles, idx: impl Iterator<Item = usize>) -> Particles {
-    let mut out = Particles::default();
+/// The particles `idx` of `p` with their beta_p from `beta` (fluid forces carried where `p`
+/// has them).
+fn select(p: &Particles, beta: &[f64], idx: impl Iterator<Item = usize>) -> (Particles, Vec<f64>) {
+    let mut out = empty_like(p);
+    let mut out_beta = Vec::new();
     for i in idx {
-        Record::of(p, i).push_to(&mut out);
+        Record::of(p, beta, i).push_to(&mut out, &mut out_beta);
     }
-    out
+    (out, out_beta)
 }
 
 impl RankSim {
     /// Splits the full initial state `full` (identical on every rank) into this rank's slab.
     ///
     /// # Errors
-    /// More ranks than particles, bad cuts, slabs thinner than the neighbour cutoff, a scene
-    /// with gas forces.
+    /// More ranks than particles, bad cuts, slabs thinner than the neighbour cutoff. Fluid
+    /// forces (`external_force` and `drag`, both or neither) are carried with the particles,
+    /// and so is their beta_p, zero at start.
     pub fn new(full: Simulation, comm: Comm, opts: &Options) -> Result<Self> {
         let n = full.particles.len();
         if comm.size > n {
@@ -86,9 +93,15 @@ impl RankSim {
                 comm.size
             );
         }
-        if full.particles.external_force.is_some() || full.particles.drag.is_some() {
-            bail!("the scene has gas forces; allowed: DEM-only scenes on several ranks");
+        let fluid_forces = full.particles.external_force.is_some();
+        if fluid_forces != full.particles.drag.is_some() {
+            bail!("the particles carry external forces or linear drag but not both; allowed: both (a coupled run) or neither");
         }
+        let beta = if fluid_forces {
+            vec![0.0; n]
+        } else {
+            Vec::new()
+        };
         let ghost_width = 2.0 * full.particles.max_radius() + full.neighbours.skin;
         let axis = opts
             .axis
@@ -122,7 +135,7 @@ impl RankSim {
         let m_lo = comm.min(full.particles.min_mass());
         let m_hi = comm.max(full.particles.mass.iter().copied().fold(0.0, f64::max));
         let mine = (0..n).filter(|&i| slabs.owner(full.particles.position[i][axis]) == comm.rank);
-        let particles = select(&full.particles, mine);
+        let (particles, beta) = select(&full.particles, &beta, mine);
         let mut sim = full;
         sim.ghost = vec![false; particles.len()];
         sim.particles = particles;
@@ -130,6 +143,7 @@ impl RankSim {
             sim,
             slabs,
             traffic: Traffic::default(),
+            beta,
             comm,
             ghost_width,
             rebalance: opts.rebalance,
@@ -179,6 +193,8 @@ impl RankSim {
                 cuts: state.cuts,
             },
             traffic: Traffic::default(),
+            // checkpoints are of DEM-only runs (the coupled ranks write none yet)
+            beta: Vec::new(),
             comm,
             ghost_width: state.ghost_width,
             rebalance: state.rebalance,
@@ -326,7 +342,7 @@ impl RankSim {
             self.slabs.cuts = balanced_cuts(&self.comm, &x, &w);
             self.slabs.check(self.ghost_width)?;
         }
-        self.sim.particles = select(p, owned.into_iter());
+        (self.sim.particles, self.beta) = select(p, &self.beta, owned.into_iter());
         self.migrate(&mut map);
         self.build_ghosts_and_lists(&map);
         Ok(())
@@ -359,7 +375,7 @@ impl RankSim {
                 let mut ids: Vec<u32> = idx.iter().map(|&i| p.id[i]).collect();
                 ids.sort_unstable();
                 let mut m = history::entries_of(map, &ids);
-                m.particles = idx.iter().map(|&i| Record::of(p, i)).collect();
+                m.particles = idx.iter().map(|&i| Record::of(p, &self.beta, i)).collect();
                 self.traffic.migrant_active_histories +=
                     m.pairs.iter().filter(|(_, h)| *h != [0.0; 3]).count() as u64;
                 *out = encode(&m);
@@ -368,16 +384,17 @@ impl RankSim {
             self.traffic.migrants += leaving as u64;
             let stay: Vec<usize> = (0..p.len()).filter(|&i| side_of(i).is_none()).collect();
             let got = self.comm.exchange([&msg[0], &msg[1]]);
-            let mut next = select(p, stay.into_iter());
+            let (mut next, mut next_beta) = select(p, &self.beta, stay.into_iter());
             for b in got.iter().filter(|b| !b.is_empty()) {
                 let m: Migrants = decode(b);
                 for r in &m.particles {
-                    r.push_to(&mut next);
+                    r.push_to(&mut next, &mut next_beta);
                 }
                 map.pairs.extend(m.pairs);
                 map.walls.extend(m.walls);
             }
             self.sim.particles = next;
+            self.beta = next_beta;
         }
     }
 
@@ -404,7 +421,7 @@ impl RankSim {
         let msg: [Vec<u8>; 2] = std::array::from_fn(|s| {
             let recs: Vec<Record> = (0..p.len())
                 .filter(|&i| near(s, i))
-                .map(|i| Record::of(p, i))
+                .map(|i| Record::of(p, &self.beta, i))
                 .collect();
             encode(&recs)
         });
@@ -418,7 +435,7 @@ impl RankSim {
             }
             let recs: Vec<Record> = decode(&got[s]);
             for r in &recs {
-                r.push_to(&mut self.sim.particles);
+                r.push_to(&mut self.sim.particles, &mut self.beta);
                 recv_ids[s].push(r.id);
             }
         }
@@ -426,6 +443,7 @@ impl RankSim {
         self.sim.neighbours.history.clear();
         self.sim.neighbours.wall_history.clear();
         self.sim.ghost.clear();
+        let ids_before = self.sim.particles.id.clone();
         self.sim.rebuild();
         let p = &self.sim.particles;
         self.sim.ghost = p.id.iter().map(|id| ghost_ids.contains(id)).collect();
@@ -433,6 +451,14 @@ impl RankSim {
         let only_touching = self.sim.law.pair_history_until_rebuild();
         history::apply(p, &mut self.sim.neighbours, map, only_touching);
         let index: HashMap<u32, usize> = p.id.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+        if !self.beta.is_empty() {
+            // the rebuild sorted the particles by cell: beta_p follows them
+            let mut sorted = vec![0.0; self.beta.len()];
+            for (id, b) in ids_before.iter().zip(&self.beta) {
+                sorted[index[id]] = *b;
+            }
+            self.beta = sorted;
+        }
         self.send_idx = send_ids.map(|ids| ids.iter().map(|id| index[id]).collect());
         self.recv_idx = recv_ids.map(|ids| ids.iter().map(|id| index[id]).collect());
         self.traffic.redistributions += 1;

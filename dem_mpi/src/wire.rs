@@ -24,11 +24,37 @@ pub struct Record {
     pub radius: f64,
     /// Mass, kg.
     pub mass: f64,
+    /// The fluid forces of a coupled run (`None` in a DEM-only run).
+    pub gas: Option<GasLoad>,
+}
+
+/// One particle's fluid forces in a coupled run, constant over a fluid step's substeps: they
+/// travel with a migrant so that its new rank integrates it as its old one would have.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+pub struct GasLoad {
+    /// Linear drag coefficient V_p beta_p, kg/s.
+    pub drag_coefficient: f64,
+    /// Velocity the drag pulls towards (the gas velocity at the particle), m/s.
+    pub target_velocity: Vec3,
+    /// External (pressure-gradient) force, N.
+    pub external_force: Vec3,
+    /// The drag law's beta_p, kg/(m^3 s): what the deposition spreads.
+    pub beta: f64,
 }
 
 impl Record {
-    /// The record of particle `i` of `p`.
-    pub fn of(p: &Particles, i: usize) -> Self {
+    /// The record of particle `i` of `p`; `beta` holds the particles' beta_p (kg/(m^3 s))
+    /// when `p` carries fluid forces (empty otherwise).
+    pub fn of(p: &Particles, beta: &[f64], i: usize) -> Self {
+        let gas = match (&p.drag, &p.external_force) {
+            (Some(d), Some(e)) => Some(GasLoad {
+                drag_coefficient: d.coefficient[i],
+                target_velocity: d.target_velocity[i],
+                external_force: e[i],
+                beta: beta[i],
+            }),
+            _ => None,
+        };
         Record {
             id: p.id[i],
             position: p.position[i],
@@ -38,11 +64,13 @@ impl Record {
             torque: p.torque[i],
             radius: p.radius[i],
             mass: p.mass[i],
+            gas,
         }
     }
 
-    /// Appends this particle to `p`.
-    pub fn push_to(&self, p: &mut Particles) {
+    /// Appends this particle to `p` (and its beta_p to `beta` where it has fluid forces; `p`
+    /// must then hold them, see [`empty_like`]).
+    pub fn push_to(&self, p: &mut Particles, beta: &mut Vec<f64>) {
         p.id.push(self.id);
         p.position.push(self.position);
         p.velocity.push(self.velocity);
@@ -51,6 +79,25 @@ impl Record {
         p.torque.push(self.torque);
         p.radius.push(self.radius);
         p.mass.push(self.mass);
+        if let Some(g) = &self.gas {
+            let d = p.drag.as_mut().expect("particles with fluid forces");
+            d.coefficient.push(g.drag_coefficient);
+            d.target_velocity.push(g.target_velocity);
+            p.external_force
+                .as_mut()
+                .expect("particles with fluid forces")
+                .push(g.external_force);
+            beta.push(g.beta);
+        }
+    }
+}
+
+/// No particles, with fluid forces where `p` has them.
+pub fn empty_like(p: &Particles) -> Particles {
+    Particles {
+        external_force: p.external_force.as_ref().map(|_| Vec::new()),
+        drag: p.drag.as_ref().map(|_| Default::default()),
+        ..Particles::default()
     }
 }
 

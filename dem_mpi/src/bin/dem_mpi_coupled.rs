@@ -1,0 +1,266 @@
+//! `dem_mpi_coupled`: the DEM side of a coupled run on the ranks of an MPI job
+//! (`mpirun -np R dem_mpi_coupled SCENE --couple NAME --output DIR`, started by
+//! `jetbed couple SCENE --ranks R`). Rank 0 speaks the coupling protocol with the fluid side
+//! over the shared-memory link exactly as the one-process DEM side does (the same messages:
+//! the fluid side cannot tell the difference), broadcasts each step's gas fields to every
+//! rank and sends the fields combined from all ranks ([`dem_mpi::coupled`]). It writes
+//! `coupling.csv` (rank 0) and, at the end, the whole bed gathered on rank 0 as
+//! `checkpoint.bin` (marked not resumable: the ranks write no step checkpoints yet) and
+//! `particles_final.vtk`. Any error ends every rank (MPI_Abort) with the rank named.
+
+use anyhow::{bail, Context, Result};
+use clap::Parser;
+use coupled_dem::checkpoint::CheckpointCtx;
+use coupled_dem::record::{open_coupling_csv, write_row};
+use coupled_dem::{
+    allocate_fluid_forces, check_first_step, connect_shared_memory, CoupledScene, Coupler,
+};
+use coupling::protocol::ErrorCode;
+use coupling::{CouplingGrid, FluidFieldsView, Incoming, Session};
+use dem_mpi::comm::Comm;
+use dem_mpi::coupled::RanksSide;
+use dem_mpi::rank::{Options, RankSim};
+use dem_mpi::wire::{decode, empty_like, encode, Record};
+use mpi::traits::*;
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Command line of `dem_mpi_coupled`.
+#[derive(Parser, Debug)]
+#[command(about = "The DEM side of a coupled run on MPI ranks (rank 0 talks to the fluid side)")]
+struct Cli {
+    /// The coupled scene (TOML with [fluid] and [coupling]).
+    scene: PathBuf,
+    /// The coupled run's name (its channels' services).
+    #[arg(long)]
+    couple: String,
+    /// Output folder (coupling.csv, checkpoint.bin, particles_final.vtk).
+    #[arg(long)]
+    output: PathBuf,
+    /// Axis normal to the cuts, x, y or z (default: the longest extent of the particles).
+    #[arg(long)]
+    axis: Option<char>,
+    /// Keep the cuts fixed (equal work at start) instead of rebalancing them at every
+    /// neighbour-list rebuild.
+    #[arg(long)]
+    no_rebalance: bool,
+}
+
+fn main() {
+    let universe = mpi::initialize().expect("MPI initialisation");
+    let world = universe.world();
+    let comm = Comm::new(universe.world());
+    let rank = comm.rank;
+    if let Err(e) = run(comm) {
+        eprintln!("dem_mpi_coupled (rank {rank}): error: {e:#}");
+        // ends every rank: one that fails alone would leave the others waiting in a
+        // collective
+        world.abort(2);
+    }
+}
+
+/// What rank 0 hands every rank for one fluid step.
+enum Order {
+    /// Answer fluid step `k` at `t` (s) of `dt_f` (s) with these gas fields.
+    Step {
+        k: u64,
+        t: f64,
+        dt_f: f64,
+        gas: Vec<f64>,
+    },
+    /// The fluid side ended the run.
+    End,
+}
+
+fn run(comm: Comm) -> Result<()> {
+    let cli = Cli::parse();
+    let cs = CoupledScene::read(&cli.scene)?;
+    let coupling = cs.whole.coupling()?;
+    if cs.whole.start.is_some() {
+        bail!("{}: a scene with a [start] stage; allowed on several DEM ranks: scenes that start from their own insert", cli.scene.display());
+    }
+    if coupling.front_record.is_some() {
+        bail!("{}: coupling.front_record is set; allowed on several DEM ranks: no front record (not yet written by the ranks)", cli.scene.display());
+    }
+    let axis = match cli.axis {
+        None => None,
+        Some(c @ ('x' | 'y' | 'z')) => Some(c as usize - 'x' as usize),
+        Some(c) => bail!("--axis is {c:?}; allowed: x, y or z"),
+    };
+    let mut fresh = cs.fresh;
+    allocate_fluid_forces(&mut fresh.particles);
+    let n_total = fresh.particles.len();
+    let opts = Options {
+        axis,
+        cuts: None,
+        rebalance: !cli.no_rebalance,
+    };
+    let root = comm.rank == 0;
+    if root {
+        std::fs::create_dir_all(&cli.output)
+            .with_context(|| format!("creating {}", cli.output.display()))?;
+    }
+    let rs = RankSim::new(fresh, comm, &opts)?;
+    // rank 0 connects; the grid (with the fluid side's fractions) reaches every rank
+    let mut session = if root {
+        Some(connect_shared_memory(&cli.couple)(&cs.spec)?)
+    } else {
+        None
+    };
+    let n = cs.spec.counts.iter().product::<usize>();
+    let mut fractions = session
+        .as_ref()
+        .map_or_else(|| vec![0.0; n], |s| s.grid().fluid_fraction().to_vec());
+    rs.comm().broadcast(&mut fractions);
+    let grid = CouplingGrid::new(cs.spec.origin, cs.spec.dx, cs.spec.counts, fractions)?;
+    let coupler = Coupler::new(grid, coupling, cs.gas, cs.parcel, cs.dt_p_max);
+    let mut side = RanksSide::new(rs, coupler)?;
+    let mut csv = match root {
+        true => Some(open_coupling_csv(&cli.output.join("coupling.csv"), None)?),
+        false => None,
+    };
+    let (mut fluid_steps, mut t_done) = (0u64, 0.0);
+    let t0 = Instant::now();
+    loop {
+        let tx = Instant::now();
+        let order = receive(session.as_mut(), side.rs.comm(), n, fluid_steps)?;
+        let wait_s = tx.elapsed().as_secs_f64();
+        let Order::Step { k, t, dt_f, gas } = order else {
+            break;
+        };
+        let view = FluidFieldsView::new(n, &gas)?;
+        let o = match side.step(&view, dt_f) {
+            Ok(o) => o,
+            Err(e) => {
+                if let Some(s) = session.as_mut() {
+                    s.send_error(ErrorCode::Other, &format!("DEM side: {e:#}"));
+                }
+                bail!("DEM side, fluid step {k}: {e:#}");
+            }
+        };
+        let tx = Instant::now();
+        if let Some(s) = session.as_mut() {
+            s.send_dem_fields(k, t + dt_f, dt_f, side.fields())
+                .map_err(|e| anyhow::anyhow!("DEM side: sending step {k}: {e}"))?;
+        }
+        fluid_steps += 1;
+        t_done = t + dt_f;
+        if let Some(c) = csv.as_mut() {
+            let ex = o.deposit_s + tx.elapsed().as_secs_f64();
+            write_row(c, k, t_done, dt_f, &o, ex, wait_s)?;
+        }
+    }
+    if let Some(mut c) = csv {
+        c.flush()?;
+    }
+    let ranks = side.rs.comm().size;
+    if let Some(sim) = gathered(&side.rs, n_total)? {
+        let ctx = CheckpointCtx {
+            out: &cli.output,
+            scene_text: &cs.text,
+            every: coupling.checkpoint_every,
+        };
+        ctx.save(&sim, fluid_steps, t_done, false)?;
+        dem::output::write_vtk(&cli.output.join("particles_final.vtk"), &sim)?;
+        eprintln!(
+            "DEM side on {ranks} ranks: {fluid_steps} fluid steps, {n_total} particles, {:.2} s",
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+/// Rank 0 receives the next message of the fluid side and hands every rank its order.
+fn receive(
+    session: Option<&mut Session>,
+    comm: &Comm,
+    n: usize,
+    fluid_steps: u64,
+) -> Result<Order> {
+    // [kind (0 step, 1 end, 2 failed), k, t, dt_f]
+    let mut head = [2.0, 0.0, 0.0, 0.0];
+    let mut gas = vec![0.0; 6 * n];
+    let mut failure = None;
+    if let Some(s) = session {
+        match s.receive() {
+            Ok(Incoming::Step(m)) => {
+                let (k, t, dt_f) = (m.header.step, m.header.t, m.header.dt_f);
+                match check_first_step(None, fluid_steps, k, t, dt_f) {
+                    Ok(()) if m.payload().len() == gas.len() => {
+                        gas.copy_from_slice(m.payload());
+                        head = [0.0, k as f64, t, dt_f];
+                    }
+                    Ok(()) => {
+                        failure = Some(format!(
+                            "fluid step {k}: {} values, {} expected",
+                            m.payload().len(),
+                            gas.len()
+                        ))
+                    }
+                    Err(text) => {
+                        drop(m);
+                        s.send_error(ErrorCode::StepOrder, &text);
+                        failure = Some(text);
+                    }
+                }
+            }
+            Ok(Incoming::Shutdown { step }) => {
+                let _ = s.shutdown();
+                eprintln!("DEM side: fluid side ended the run after step {step}");
+                head[0] = 1.0;
+            }
+            Err(e) => failure = Some(format!("DEM side: {e}")),
+        }
+    }
+    comm.broadcast(&mut head);
+    match head[0] as u8 {
+        0 => {
+            comm.broadcast(&mut gas);
+            Ok(Order::Step {
+                k: head[1] as u64,
+                t: head[2],
+                dt_f: head[3],
+                gas,
+            })
+        }
+        1 => Ok(Order::End),
+        _ => bail!(
+            "{}",
+            failure.unwrap_or_else(|| "rank 0 lost the fluid side".into())
+        ),
+    }
+}
+
+/// The whole bed on rank 0 (sorted by id, lists rebuilt, tangential histories not carried:
+/// the final state for the report and the VTK, not a resume point); `None` elsewhere.
+fn gathered(rs: &RankSim, n_total: usize) -> Result<Option<dem::Simulation>> {
+    let p = &rs.sim.particles;
+    let mine: Vec<Record> = (0..p.len())
+        .filter(|&i| !dem::sim::is_ghost(&rs.sim.ghost, i))
+        .map(|i| Record::of(p, &rs.beta, i))
+        .collect();
+    let parts = rs.comm().gather_to_root(&encode(&mine));
+    if rs.rank() != 0 {
+        return Ok(None);
+    }
+    let mut all: Vec<Record> = parts
+        .iter()
+        .flat_map(|b| decode::<Vec<Record>>(b))
+        .collect();
+    all.sort_by_key(|r| r.id);
+    if all.len() != n_total {
+        bail!("{} particles at the end, {n_total} at the start", all.len());
+    }
+    let mut sim = rs.sim.clone();
+    let (mut particles, mut beta) = (empty_like(p), Vec::new());
+    for r in &all {
+        r.push_to(&mut particles, &mut beta);
+    }
+    sim.particles = particles;
+    sim.ghost.clear();
+    sim.neighbours.history.clear();
+    sim.neighbours.wall_history.clear();
+    sim.rebuild();
+    Ok(Some(sim))
+}
