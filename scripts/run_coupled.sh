@@ -3,7 +3,7 @@
 # `jetbed couple` (src/couple.rs), which starts the DEM side and the fluid side joined by the
 # coupling channels of run NAME (the scene's name).
 #
-#   scripts/run_coupled.sh SCENE.toml [--fluid native|openfoam] [--np N] [--threads T] [--steps K] [--force]
+#   scripts/run_coupled.sh SCENE.toml [--fluid native|openfoam] [--np N] [--ranks R] [--threads T] [--steps K] [--force]
 #
 # Outputs go under target/runs/NAME/: dem/ (particle VTK, time series, checkpoints), fluid/
 # (fields, monitors/*.csv, checkpoints), dem.log, fluid.log, summary.txt (the report) and
@@ -18,4 +18,13 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 echo "== building (release)"
 scripts/setup_plotting.sh > /dev/null  # the report's figure font (idempotent)
 cargo build --release -q -p jetbed --bin jetbed -p fluid --bin fluid_native
+# several DEM ranks (--ranks R > 1): the MPI DEM side too (OpenMPI from setup_mpi.sh)
+prev=""
+for arg in "$@"; do
+    if [[ "$prev" == "--ranks" && "$arg" != "1" ]] || [[ "$arg" == --ranks=* && "$arg" != "--ranks=1" ]]; then
+        scripts/setup_mpi.sh > /dev/null
+        cargo build --release -q -p dem_mpi --bin dem_mpi_coupled
+    fi
+    prev="$arg"
+done
 exec target/release/jetbed couple "$@"

@@ -41,9 +41,15 @@ pub struct CoupleArgs {
     /// OpenFOAM ranks (decomposePar and mpirun when > 1).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub np: u32,
-    /// DEM worker threads (default: all cores).
+    /// DEM worker threads (default: all cores; with --ranks R, per rank, default the cores
+    /// over R).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// DEM ranks: above 1 the DEM side runs as `mpirun -np R dem_mpi_coupled` (slabs with
+    /// ghosts and migration, rank 0 exchanging with the fluid side; docs/mpi.md). Native
+    /// fluid side only; such a run writes no step checkpoints yet, so it is not resumed.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub ranks: u32,
     /// Stop after the first K fluid steps, as run NAME_stepsK in its own folder, always from
     /// the start (a benchmark of the scene's start).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
@@ -205,7 +211,10 @@ fn prepare_folder(
     if run_dir.join("summary.txt").is_file() && !force {
         reopen_finished(run_dir, name, change)?;
     }
-    let conf = format!("fluid={} np={}", a.fluid, a.np);
+    let conf = match a.ranks {
+        1 => format!("fluid={} np={}", a.fluid, a.np),
+        r => format!("fluid={} np={} ranks={r}", a.fluid, a.np),
+    };
     let mut point = None;
     if run_dir.is_dir() && !force {
         if let Ok(old) = std::fs::read_to_string(run_dir.join("run.conf")) {
@@ -270,6 +279,14 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
         Some(n) => n,
         None => run_name(a, &whole)?,
     };
+    if a.ranks > 1 {
+        if a.fluid == FluidSide::Openfoam {
+            return Err(Exit(2, format!("--ranks {} with --fluid openfoam: allowed --ranks 1 with the OpenFOAM side (its per-node decomposition of the coupling is not built); several DEM ranks run with --fluid native", a.ranks)).into());
+        }
+        if whole.start.is_some() {
+            return Err(Exit(2, format!("--ranks {}: {} starts from a [start] stage; allowed on several DEM ranks: scenes that start from their own insert (use --ranks 1)", a.ranks, a.scene.display())).into());
+        }
+    }
     let (scene_steps, shm_needed) = scene_size(&whole, &a.scene)?;
     let shm_free = coupling::transport::shm_free_bytes()?;
     if shm_free < shm_needed {

@@ -9,10 +9,10 @@
 //! uninterrupted run, bit for bit.
 
 mod coupled_resume_common;
-use coupled_resume_common::{final_state_difference, root, run_dir, run_script};
-use std::os::unix::process::CommandExt;
+use coupled_resume_common::{
+    final_state_difference, root, run_dir, run_script, signal_and_wait, spawn_script,
+};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 /// Fluid steps of the chaos scene (end_time 0.008 s / dt 2e-4 s).
@@ -100,18 +100,7 @@ fn trial(i: usize, victim: Victim, fault: Fault, at: usize, reference: &Path) ->
     let dir = run_dir(&name);
     let _ = std::fs::remove_dir_all(&dir);
     let log = root().join(format!("target/chaos_tests/{name}.out"));
-    let out = std::fs::File::create(&log).unwrap();
-    let mut launcher = Command::new(root().join("scripts/run_coupled.sh"))
-        .arg(&sc)
-        .arg("--force")
-        .current_dir(root())
-        .env_remove("CARGO_TARGET_DIR")
-        .stdin(Stdio::null())
-        .stdout(out.try_clone().unwrap())
-        .stderr(out)
-        .process_group(0)
-        .spawn()
-        .unwrap();
+    let mut launcher = spawn_script(&sc, &["--force"], &log);
     let csv = dir.join("dem/coupling.csv");
     let t0 = Instant::now();
     while rows(&csv) < at {
@@ -134,15 +123,7 @@ fn trial(i: usize, victim: Victim, fault: Fault, at: usize, reference: &Path) ->
         Fault::Kill => "-KILL",
         Fault::Stop => "-STOP",
     };
-    let tf = Instant::now();
-    assert!(Command::new("kill")
-        .args([sig, &pid.to_string()])
-        .status()
-        .unwrap()
-        .success());
-    let st = launcher.wait().unwrap();
-    let ended = tf.elapsed().as_secs_f64();
-    let text = std::fs::read_to_string(&log).unwrap();
+    let (st, ended, text) = signal_and_wait(sig, pid, &mut launcher, &log);
     eprintln!(
         "trial {i}: {fault:?} {victim:?} at step {at}: launcher ended {ended:.2} s later ({st})"
     );

@@ -148,6 +148,7 @@ pub fn ensure_scene_run(
         fluid,
         np: 1,
         threads,
+        ranks: 1,
         steps: None,
         force,
         wall_hours,

@@ -81,6 +81,10 @@ pub fn commands(
         }
         FluidSide::Openfoam => openfoam(a, name, run_dir, resume, end_time)?,
     };
+    if a.ranks > 1 {
+        let dem = dem_ranks(a, name, run_dir)?;
+        return Ok(SideCommands { dem, fluid });
+    }
     let mut dem = Command::new(std::env::current_exe()?);
     dem.arg("run")
         .arg(&a.scene)
@@ -96,6 +100,30 @@ pub fn commands(
         dem.arg("--start-from").arg(cp);
     }
     Ok(SideCommands { dem, fluid })
+}
+
+/// The DEM side on `a.ranks` MPI ranks: `mpirun --oversubscribe -np R dem_mpi_coupled`
+/// (allowed as root; RAYON_NUM_THREADS per rank from --threads, default the cores over R, at
+/// least 1). mpirun ends every rank when one dies, and exits itself: the launcher watches it
+/// as the DEM side, and its log names the rank.
+fn dem_ranks(a: &CoupleArgs, name: &str, run_dir: &Path) -> Result<Command> {
+    let exe = sibling(
+        "dem_mpi_coupled",
+        "scripts/setup_mpi.sh && cargo build --release -p dem_mpi --bin dem_mpi_coupled",
+    )?;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = a.threads.unwrap_or((cores / a.ranks as usize).max(1));
+    let mut c = Command::new("mpirun");
+    c.args(["--oversubscribe", "-np", &a.ranks.to_string()])
+        .args(["-x", "RAYON_NUM_THREADS"])
+        .env("RAYON_NUM_THREADS", threads.to_string())
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .arg(exe)
+        .arg(&a.scene)
+        .args(["--couple", name, "--output"])
+        .arg(run_dir.join("dem"));
+    Ok(c)
 }
 
 /// The OpenFOAM side: set-up (idempotent: libcoupling_c and jetbedFoam), then for a fresh run

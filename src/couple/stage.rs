@@ -54,6 +54,8 @@ pub fn ensure(a: &CoupleArgs, stage: &Path) -> Result<PathBuf> {
         fluid: a.fluid,
         np: a.np,
         threads: a.threads,
+        // the stage of a multi-rank run is refused (the ranks start from their insert)
+        ranks: 1,
         steps: None,
         force: false,
         // a chunk's wall limit covers the stage too (the scene's run gets what is left)

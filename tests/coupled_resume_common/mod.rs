@@ -85,6 +85,43 @@ pub fn run_script(scene: &Path, args: &[&str]) -> Output {
     out
 }
 
+/// Starts run_coupled.sh SCENE ARGS in its own process group with its output in `log`, and
+/// returns at once.
+pub fn spawn_script(scene: &Path, args: &[&str], log: &Path) -> std::process::Child {
+    let out = std::fs::File::create(log).unwrap();
+    Command::new(root().join("scripts/run_coupled.sh"))
+        .arg(scene)
+        .args(args)
+        .current_dir(root())
+        .env_remove("CARGO_TARGET_DIR")
+        .stdin(Stdio::null())
+        .stdout(out.try_clone().unwrap())
+        .stderr(out)
+        .process_group(0)
+        .spawn()
+        .expect("run_coupled.sh starts")
+}
+
+/// Sends signal `sig` (e.g. `-KILL`) to process `pid`, then waits for `launcher` (the
+/// run_coupled.sh that runs it) to end; returns its status, the seconds from the signal to its
+/// end and its output in `log`.
+pub fn signal_and_wait(
+    sig: &str,
+    pid: u32,
+    launcher: &mut std::process::Child,
+    log: &Path,
+) -> (std::process::ExitStatus, f64, String) {
+    let tf = Instant::now();
+    assert!(Command::new("kill")
+        .args([sig, &pid.to_string()])
+        .status()
+        .unwrap()
+        .success());
+    let st = launcher.wait().unwrap();
+    let ended = tf.elapsed().as_secs_f64();
+    (st, ended, std::fs::read_to_string(log).unwrap())
+}
+
 /// Starts run_coupled.sh SCENE ARGS in its own process group, waits until `ready(run_dir)`
 /// holds (at most `limit`), then sends SIGTERM to the whole group and waits for the script.
 /// Returns the script's output.
