@@ -13,6 +13,7 @@
 //!     the weight's impulse W T: left out are the gas flux the moving beads displace
 //!     (rho_g / rho_p of their momentum, ~0.03 % of W T here) and the pairing of each step's
 //!     end dp with its substeps' mean wall force;
+//!   * on 2 ranks, move beads across the cut (migrants, with their fluid forces);
 //!   * agree with each other: the same realisation, whose states differ only by reassociated
 //!     force and deposition sums (docs/mpi.md), so their mean dp and impulse residuals must
 //!     agree far inside the cross-check's 2 % (asserted: 1e-6 of the buoyant weight per
@@ -27,6 +28,10 @@ use coupled_resume_common::{signal_and_wait, spawn_script};
 use std::process::Command;
 
 const K: u64 = 50;
+
+/// The two tests run one after the other: the fault trial's 5 s limit is timed on the 2-core
+/// machine without the other test's three processes beside it.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 const RHO_G: f64 = 1.2;
 /// Superficial gas velocity (m/s), the scene's.
 const U: f64 = 1.2;
@@ -68,10 +73,18 @@ fn run(ranks: u32) -> Run {
     let dir = root().join(format!("target/runs/{name}_steps{K}"));
     let dem_log = std::fs::read_to_string(dir.join("dem.log")).unwrap_or_default();
     if ranks > 1 {
-        assert!(
-            dem_log.contains(&format!("DEM side on {ranks} ranks")),
-            "the DEM side did not run on {ranks} ranks:\n{dem_log}"
-        );
+        let line = dem_log
+            .lines()
+            .find(|l| l.starts_with(&format!("DEM side on {ranks} ranks")))
+            .unwrap_or_else(|| panic!("the DEM side did not run on {ranks} ranks:\n{dem_log}"));
+        // beads crossed the cut with their fluid forces (8 in 50 steps, 2026-12-23)
+        let migrants: u64 = line
+            .split("; ")
+            .nth(1)
+            .and_then(|m| m.split(' ').next())
+            .and_then(|m| m.parse().ok())
+            .unwrap_or_else(|| panic!("no migrant count in: {line}"));
+        assert!(migrants > 0, "no particle crossed the cut: {line}");
     }
     let rows = series_xy(&dir.join("dem/coupling.csv"), Some("t"), "wall_force_y");
     let dts = series_xy(&dir.join("dem/coupling.csv"), Some("t"), "dt_f");
@@ -127,6 +140,7 @@ fn run(ranks: u32) -> Run {
 
 #[test]
 fn two_dem_ranks_give_the_one_process_column() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let one = run(1);
     let two = run(2);
     let (dp1, res1, w1, s1) = (one.dp, one.residual, one.wall, &one.series);
@@ -197,6 +211,7 @@ fn rank_process(name: &str, rank: u32) -> Option<u32> {
 /// message naming rank 1.
 #[test]
 fn a_dead_dem_rank_ends_the_run_and_is_named() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     use std::time::{Duration, Instant};
     let name = "ranks_fault_fluidized";
     let path = renamed_scene("fluidized", name);

@@ -155,6 +155,11 @@ fn run(comm: Comm) -> Result<()> {
         c.flush()?;
     }
     let ranks = side.rs.comm().size;
+    let t = side.rs.traffic;
+    let moved = side
+        .rs
+        .comm()
+        .sum_u64(&[t.migrants, t.migrant_active_histories]);
     if let Some(sim) = gathered(&side.rs, n_total)? {
         let ctx = CheckpointCtx {
             out: &cli.output,
@@ -164,8 +169,12 @@ fn run(comm: Comm) -> Result<()> {
         ctx.save(&sim, fluid_steps, t_done, false)?;
         dem::output::write_vtk(&cli.output.join("particles_final.vtk"), &sim)?;
         eprintln!(
-            "DEM side on {ranks} ranks: {fluid_steps} fluid steps, {n_total} particles, {:.2} s",
-            t0.elapsed().as_secs_f64()
+            "DEM side on {ranks} ranks: {fluid_steps} fluid steps, {n_total} particles, {:.2} s; {} migrants ({} with contact histories), {} redistributions, cuts {:?}",
+            t0.elapsed().as_secs_f64(),
+            moved[0],
+            moved[1],
+            t.redistributions,
+            side.rs.slabs.cuts
         );
     }
     Ok(())
