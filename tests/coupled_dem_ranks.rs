@@ -24,8 +24,7 @@ mod coupled_common;
 mod coupled_resume_common;
 
 use coupled_common::{bed_pressure_drop, renamed_scene, root, series_xy, D_P, G, RHO_P};
-use coupled_resume_common::{signal_and_wait, spawn_script};
-use std::process::Command;
+use coupled_resume_common::{run_script, signal_and_wait, spawn_script};
 
 const K: u64 = 50;
 
@@ -55,21 +54,11 @@ fn run(ranks: u32) -> Run {
     let name = format!("ranks{ranks}_fluidized");
     let path = renamed_scene("fluidized", &name);
     let t0 = std::time::Instant::now();
-    let out = Command::new("bash")
-        .current_dir(root())
-        .arg("scripts/run_coupled.sh")
-        .arg(&path)
-        .args(["--fluid", "native", "--force", "--steps", &K.to_string()])
-        .args(["--ranks", &ranks.to_string()])
-        .output()
-        .expect("bash scripts/run_coupled.sh");
+    let (k, r) = (K.to_string(), ranks.to_string());
+    // run_script prints the script's output
+    let out = run_script(&path, &["--force", "--steps", &k, "--ranks", &r]);
     let wall = t0.elapsed().as_secs_f64();
-    let log = format!(
-        "{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(out.status.success(), "--ranks {ranks} failed:\n{log}");
+    assert!(out.status.success(), "--ranks {ranks} failed");
     let dir = root().join(format!("target/runs/{name}_steps{K}"));
     let dem_log = std::fs::read_to_string(dir.join("dem.log")).unwrap_or_default();
     if ranks > 1 {
