@@ -60,14 +60,16 @@ pub fn covered(grid: &Grid, x: &[Vec3], p: Vec3, radius: impl Fn(usize) -> f64) 
     hit
 }
 
-/// Touching pairs, |x_i - x_j| < r_i + r_j, among beads of centres `x` and radii `r` (m)
-/// sorted in `grid` (cells of at least the largest diameter).
-pub fn touching_pairs(grid: &Grid, x: &[Vec3], r: &[f64]) -> usize {
-    let mut contacts = 0usize;
+/// Number of touching neighbours of each bead, |x_i - x_j| < r_i + r_j (each pair counted at
+/// both ends), among beads of centres `x` and radii `r` (m) sorted in `grid` (cells of at
+/// least the largest diameter).
+pub fn touching_per_bead(grid: &Grid, x: &[Vec3], r: &[f64]) -> Vec<u32> {
+    let mut contacts = vec![0u32; x.len()];
     for i in 0..x.len() {
         grid.for_each_near(x[i], |j| {
             if j > i && norm2(sub(x[i], x[j])) < (r[i] + r[j]) * (r[i] + r[j]) {
-                contacts += 1;
+                contacts[i] += 1;
+                contacts[j] += 1;
             }
         });
     }

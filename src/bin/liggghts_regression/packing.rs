@@ -1,7 +1,9 @@
 //! Packing and kinetic-energy statistics of a settled bed, computed alike for both engines.
 
 use super::*;
-use dem::packing::measure::{covered, touching_pairs, Grid, CORE_SURFACE_MARGIN, CORE_WALL_MARGIN};
+use dem::packing::measure::{
+    covered, touching_per_bead, Grid, BULK_MARGIN, CORE_SURFACE_MARGIN, CORE_WALL_MARGIN,
+};
 
 /// Geometry of the packed region: up axis and the lateral core region.
 #[derive(Clone, Copy)]
@@ -21,6 +23,9 @@ pub(crate) enum Vessel {
 pub(crate) struct Packing {
     /// Mean number of particle-particle contacts per particle (2 contacts / N).
     pub(crate) coordination: f64,
+    /// The same over the bulk: beads whose centres are at least `BULK_MARGIN` d from the
+    /// floor and the side walls and below the surface (the measure of `dem::packing`'s beds).
+    pub(crate) bulk_coordination: f64,
     /// Solid fraction of the core (1.5 d from walls and floor, 2.5 d below the surface).
     pub(crate) solid_fraction: f64,
     /// Mean height of the centres above the floor, m.
@@ -38,7 +43,8 @@ pub(crate) fn packing(x: &[Vec3], r: &[f64], up: usize, vessel: Vessel) -> Packi
         Vessel::Cylinder { floor, .. } => floor,
     };
     let grid = Grid::new(x, d, None);
-    let contacts = touching_pairs(&grid, x, r);
+    let per_bead = touching_per_bead(&grid, x, r);
+    let contacts = per_bead.iter().map(|&c| c as usize).sum::<usize>() / 2;
     let mut tops: Vec<f64> = (0..n).map(|i| x[i][up] + r[i] - floor).collect();
     tops.sort_by(|a, b| a.partial_cmp(b).unwrap());
     let surface = tops[((0.99 * n as f64) as usize).min(n - 1)];
@@ -89,8 +95,25 @@ pub(crate) fn packing(x: &[Vec3], r: &[f64], up: usize, vessel: Vessel) -> Packi
             }
         }
     }
+    let margin = BULK_MARGIN * d;
+    let in_bulk = |p: Vec3| {
+        let lateral = match vessel {
+            Vessel::Box { lo, hi } => lat
+                .iter()
+                .all(|&a| p[a] - lo[a] >= margin && hi[a] - p[a] >= margin),
+            Vessel::Cylinder { center, radius, .. } => {
+                let (a, b) = (p[lat[0]] - center[lat[0]], p[lat[1]] - center[lat[1]]);
+                radius - (a * a + b * b).sqrt() >= margin
+            }
+        };
+        lateral && p[up] - floor >= margin && p[up] - floor <= surface - margin
+    };
+    let bulk: Vec<usize> = (0..n).filter(|&i| in_bulk(x[i])).collect();
+    let bulk_coordination =
+        bulk.iter().map(|&i| per_bead[i] as f64).sum::<f64>() / bulk.len().max(1) as f64;
     Packing {
         coordination: 2.0 * contacts as f64 / n as f64,
+        bulk_coordination,
         solid_fraction: inside as f64 / total.max(1) as f64,
         mean_height,
         surface,

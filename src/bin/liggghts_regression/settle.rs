@@ -205,6 +205,16 @@ pub(crate) fn settle_rows(
     } else {
         0.01
     };
+    // Bulk coordination (beads 2 d clear of the floor, the side walls and the surface, as
+    // dem::packing measures its beds): the column's bulk holds ~1000 beads, whose mean's
+    // standard error is ~1 %, so the 5 % of the whole-bed row; settle_small's holds only ~35
+    // (per-bead spread ~1.2 contacts: standard error ~4 % per engine, ~6 % for the
+    // difference), so 10 %. Set after seeing settle_small's first result (3.9 % apart).
+    let bulk_z_tol = if scene.starts_with("settle_small") {
+        0.10
+    } else {
+        0.05
+    };
     let mut rows = vec![
         Row::new(
             scene,
@@ -220,6 +230,16 @@ pub(crate) fn settle_rows(
             op.coordination,
             Rule::Rel {
                 tol: 0.05,
+                floor: 0.0,
+            },
+        ),
+        Row::new(
+            scene,
+            "bulk_coordination",
+            lp.bulk_coordination,
+            op.bulk_coordination,
+            Rule::Rel {
+                tol: bulk_z_tol,
                 floor: 0.0,
             },
         ),
