@@ -47,7 +47,8 @@ pub struct CoupleArgs {
     pub threads: Option<usize>,
     /// DEM ranks: above 1 the DEM side runs as `mpirun -np R dem_mpi_coupled` (slabs with
     /// ghosts and migration, rank 0 exchanging with the fluid side; docs/mpi.md). Native
-    /// fluid side only; such a run writes no step checkpoints yet, so it is not resumed.
+    /// fluid side only; such a run writes per-rank step checkpoints and resumes on the same
+    /// rank count only.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub ranks: u32,
     /// Stop after the first K fluid steps, as run NAME_stepsK in its own folder, always from
@@ -218,6 +219,15 @@ fn prepare_folder(
     let mut point = None;
     if run_dir.is_dir() && !force {
         if let Ok(old) = std::fs::read_to_string(run_dir.join("run.conf")) {
+            let ranks_of = |c: &str| {
+                c.split_whitespace()
+                    .find_map(|w| w.strip_prefix("ranks="))
+                    .map_or(1, |r| r.parse::<u32>().unwrap_or(0))
+            };
+            let before = ranks_of(&old);
+            if before != a.ranks {
+                return Err(Exit(2, format!("{} is an interrupted run on {before} DEM ranks (--ranks {before}), this command asks for --ranks {}: a run resumes only on the rank count it started with (the slabs and the summation order of its forces belong to it); give --ranks {before}, or --force to start over", run_dir.display(), a.ranks)).into());
+            }
             if old.trim() != conf {
                 return Err(Exit(2, format!("{} is an interrupted run started with '{}', not '{conf}': give the same --fluid/--np to resume it, or --force to start over", run_dir.display(), old.trim())).into());
             }

@@ -48,22 +48,27 @@ pub fn read_resume_point(cp: &Path) -> Result<ResumePoint> {
     }
 }
 
-/// A resumed run's checkpoint must come from this scene: same name, same text.
-pub(crate) fn check_checkpoint_scene(
+/// A resumed run's checkpoint `cp_path`, which records the scene text `cp_text`, must come
+/// from this scene (`scene_text`, built as `scene`, read from `scene_path`): same name, and the
+/// same text or that text ending later.
+///
+/// # Errors
+/// Another scene, another text, or no scene recorded; each names the checkpoint.
+pub fn check_checkpoint_scene(
     cp_path: &Path,
-    cp: &dem::checkpoint::Checkpoint,
+    cp_text: &str,
     scene_text: &str,
     scene: &Scene,
     scene_path: &Path,
 ) -> Result<()> {
-    if cp.scene_text.is_empty() {
+    if cp_text.is_empty() {
         bail!(
             "checkpoint {} records no scene (written by an older build): cannot check it belongs to {}; start over with --force",
             cp_path.display(),
             scene_path.display()
         );
     }
-    let theirs = scene::Scene::from_str(&cp.scene_text, &cp_path.display().to_string())
+    let theirs = scene::Scene::from_str(cp_text, &cp_path.display().to_string())
         .ok()
         .and_then(|s| s.name)
         .unwrap_or_else(|| "<unreadable>".into());
@@ -77,10 +82,10 @@ pub(crate) fn check_checkpoint_scene(
     }
     // a scene whose only change is a later end continues its run (scene::extension)
     let extended = matches!(
-        scene::extension::compare(&cp.scene_text, scene_text),
+        scene::extension::compare(cp_text, scene_text),
         Ok(scene::extension::Change::LaterEnd(..))
     );
-    if cp.scene_text != scene_text && !extended {
+    if cp_text != scene_text && !extended {
         bail!(
             "checkpoint {} was written with a different text of scene `{}` than {} has now: a resumed run must use the scene it started with, or that scene ending later (`fluid.end_time`, `simulation.duration`); use --force to start over",
             cp_path.display(),

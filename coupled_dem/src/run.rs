@@ -359,7 +359,7 @@ fn resumed(
     inserted: usize,
 ) -> Result<(dem::Simulation, Option<ResumePoint>)> {
     let cp = dem::checkpoint::load(cp_path)?;
-    check_checkpoint_scene(cp_path, &cp, scene_text, scene, scene_path)?;
+    check_checkpoint_scene(cp_path, &cp.scene_text, scene_text, scene, scene_path)?;
     if cp.sim.particles.len() != inserted {
         bail!(
             "checkpoint {} holds {} particles, scene {} inserts {inserted}",

@@ -22,6 +22,13 @@ pub fn step_of(file_name: &str, ext: &str) -> Option<u64> {
         .ok()
 }
 
+/// The step K of a file named `step_K.<anything>` (`step_K.bin`, `step_K.txt`,
+/// `step_K.rank_0.bin`), if it is one.
+pub fn step_of_any(file_name: &str) -> Option<u64> {
+    let (k, _) = file_name.strip_prefix("step_")?.split_once('.')?;
+    k.parse().ok()
+}
+
 /// Of the checkpointed `steps`, those the policy keeps after writing `newest`: the two largest
 /// multiples of `every` and `newest` itself (sorted, without repeats).
 pub fn kept_steps(steps: &[u64], every: u64, newest: u64) -> Vec<u64> {
@@ -73,6 +80,10 @@ mod tests {
         assert_eq!(step_of("step_000000030.txt", "bin"), None);
         assert_eq!(step_of("step_000000030bin", "bin"), None);
         assert_eq!(step_of("latest.bin", "bin"), None);
+        assert_eq!(step_of_any("step_000000030.rank_1.bin"), Some(30));
+        assert_eq!(step_of_any("step_000000030.txt"), Some(30));
+        assert_eq!(step_of_any("step_000000030"), None);
+        assert_eq!(step_of_any("checkpoint.bin"), None);
     }
 
     #[test]

@@ -1,8 +1,11 @@
-//! Checkpoints of a run on R ranks: one file per rank, `DIR/rank_K.bin`, holding that rank's
-//! whole part of the run (its `dem` simulation with owned particles, ghosts, lists and
-//! tangential histories; the ghost mask; the slabs; the ghost exchange plan; the scene text),
-//! and `DIR/checkpoint.txt`, written by rank 0 after every rank has written its file, which
-//! makes the set complete (`ranks R`, `step N`, `t T`). A resumed run on the same R ranks
+//! Checkpoints of a run on R ranks: one file per rank ([`SetFiles`]: `DIR/rank_K.bin` for the
+//! DEM-only program, `DIR/step_K.rank_R.bin` for step K of a coupled run) holding that rank's
+//! whole part of the run (its `dem` simulation with owned particles, ghosts, lists,
+//! tangential histories and fluid forces; the particles' beta_p in a coupled run; the ghost
+//! mask; the slabs; the ghost exchange plan; the scene text), and a marker
+//! (`DIR/checkpoint.txt`, or `DIR/step_K.txt`), written by rank 0 after every rank has written
+//! its file, which makes the set complete (`ranks R` and what the caller records: the DEM step
+//! and time, or the fluid step and time of a coupled run). A resumed run on the same R ranks
 //! continues bitwise as the uninterrupted one would: every rank takes back exactly its state,
 //! and the next step starts from the same lists, ghosts and cuts.
 //!
@@ -17,7 +20,7 @@ use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 /// Layout version of the rank files; another is refused.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// One rank's part of a checkpoint. It borrows the rank's simulation and ghost mask when
 /// written (no copy of the state at each checkpoint) and owns them when read.
@@ -35,6 +38,9 @@ pub struct RankState<'a> {
     pub sim: Cow<'a, Simulation>,
     /// Its ghost mask (not part of a `dem` checkpoint).
     pub ghost: Cow<'a, [bool]>,
+    /// The drag law's beta_p (kg/(m^3 s)) of every local particle in a coupled run, in the
+    /// order of `sim.particles` (empty in a DEM-only run).
+    pub beta: Cow<'a, [f64]>,
     /// The axis normal to the cuts (0, 1, 2).
     pub axis: usize,
     /// The cuts, m.
@@ -51,26 +57,86 @@ pub struct RankState<'a> {
     pub rebalance: bool,
 }
 
-/// The file of rank `rank` in checkpoint folder `dir`.
-pub fn rank_file(dir: &Path, rank: usize) -> PathBuf {
-    dir.join(format!("rank_{rank}.bin"))
+/// The files of one checkpoint set: `DIR/{prefix}rank_R.bin` per rank and the marker
+/// `DIR/{marker}`.
+#[derive(Clone, Debug)]
+pub struct SetFiles {
+    /// The folder.
+    pub dir: PathBuf,
+    /// What the rank files' names start with.
+    prefix: String,
+    /// The marker's file name.
+    marker: String,
 }
 
-/// The file that completes a checkpoint set.
-fn marker(dir: &Path) -> PathBuf {
-    dir.join("checkpoint.txt")
+impl SetFiles {
+    /// The DEM-only program's set in `dir`: `rank_R.bin` and `checkpoint.txt` (each new set
+    /// replaces the last).
+    pub fn program(dir: &Path) -> Self {
+        SetFiles {
+            dir: dir.to_path_buf(),
+            prefix: String::new(),
+            marker: "checkpoint.txt".into(),
+        }
+    }
+
+    /// The set of a coupled run after fluid step `k` in `dir`: `step_K.rank_R.bin` and
+    /// `step_K.txt` (K as [`coupling::checkpoints::step_stem`] writes it).
+    pub fn coupled_step(dir: &Path, k: u64) -> Self {
+        let stem = coupling::checkpoints::step_stem(k);
+        SetFiles {
+            dir: dir.to_path_buf(),
+            prefix: format!("{stem}."),
+            marker: format!("{stem}.txt"),
+        }
+    }
+
+    /// The set whose marker is the file `marker` (`DIR/step_K.txt` or `DIR/checkpoint.txt`).
+    pub fn of_marker(marker: &Path) -> Self {
+        let dir = marker.parent().unwrap_or(Path::new(".")).to_path_buf();
+        let name = marker
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().to_string());
+        let prefix = match name.strip_suffix("txt") {
+            Some(stem) if name != "checkpoint.txt" => stem.to_string(),
+            _ => String::new(),
+        };
+        SetFiles {
+            dir,
+            prefix,
+            marker: name,
+        }
+    }
+
+    /// The file of rank `rank`.
+    pub fn rank_file(&self, rank: usize) -> PathBuf {
+        self.dir.join(format!("{}rank_{rank}.bin", self.prefix))
+    }
+
+    /// The file that completes the set.
+    pub fn marker(&self) -> PathBuf {
+        self.dir.join(&self.marker)
+    }
 }
 
-/// Writes this rank's part and, once every rank has written its own, the marker (rank 0).
-/// The previous set in `dir` stays readable until the marker is replaced: the rank files are
+/// The extension of rank `rank`'s file of a coupled step set (`step_K.<ext>`), for the
+/// pruning policy of [`coupling::checkpoints::prune`].
+pub fn rank_ext(rank: usize) -> String {
+    format!("rank_{rank}.bin")
+}
+
+/// Writes this rank's part as `files` and, once every rank has written its own, the marker
+/// (rank 0): `ranks R` and then `record` (lines the caller keeps with the set). The previous
+/// set under the same names stays readable until the marker is replaced: the rank files are
 /// written under temporary names and renamed only after every rank has written.
 ///
 /// # Errors
 /// I/O errors (naming the file) on any rank; every rank then fails together.
-pub fn save(comm: &Comm, dir: &Path, state: &RankState) -> Result<()> {
+pub fn save(comm: &Comm, files: &SetFiles, state: &RankState, record: &str) -> Result<()> {
+    let dir = &files.dir;
     let written = (|| -> Result<PathBuf> {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        let tmp = rank_file(dir, state.rank).with_extension("tmp");
+        let tmp = files.rank_file(state.rank).with_extension("tmp");
         let bytes = bincode::serialize(state)?;
         std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
         Ok(tmp)
@@ -86,30 +152,39 @@ pub fn save(comm: &Comm, dir: &Path, state: &RankState) -> Result<()> {
     };
     // every rank has its new file: drop the old marker, rename, then mark the new set
     if comm.rank == 0 {
-        let _ = std::fs::remove_file(marker(dir));
+        let _ = std::fs::remove_file(files.marker());
     }
     comm.barrier();
-    let file = rank_file(dir, state.rank);
+    let file = files.rank_file(state.rank);
     std::fs::rename(&tmp, &file).with_context(|| format!("renaming to {}", file.display()))?;
     comm.barrier();
     if comm.rank == 0 {
-        let s = &state.sim;
-        let text = format!("ranks {}\nstep {}\nt {:e}\n", state.ranks, s.step, s.time);
-        std::fs::write(marker(dir), text)
-            .with_context(|| format!("writing {}", marker(dir).display()))?;
+        let m = files.marker();
+        let text = format!("ranks {}\n{record}", state.ranks);
+        std::fs::write(&m, text).with_context(|| format!("writing {}", m.display()))?;
     }
     comm.barrier();
     Ok(())
 }
 
-/// Reads this rank's part of the checkpoint set in `dir`, written by as many ranks as this run
-/// has, of the scene `scene_text`.
+/// The caller's record of a run on R ranks as `save` writes it: the DEM step and time.
+pub fn dem_record(sim: &dem::Simulation) -> String {
+    format!("step {}\nt {:e}\n", sim.step, sim.time)
+}
+
+/// Reads this rank's part of the checkpoint set `files`, written by as many ranks as this run
+/// has; `scene_ok` judges the scene text the set records (an error says why it is refused).
 ///
 /// # Errors
-/// An incomplete set (no marker), a set of another rank count or scene, an unreadable file;
-/// each names the file and what to change.
-pub fn load(comm: &Comm, dir: &Path, scene_text: &str) -> Result<RankState<'static>> {
-    let m = marker(dir);
+/// An incomplete set (no marker), a set of another rank count, a scene `scene_ok` refuses, an
+/// unreadable file; each names the file and what to change.
+pub fn load(
+    comm: &Comm,
+    files: &SetFiles,
+    scene_ok: impl FnOnce(&Path, &str) -> Result<()>,
+) -> Result<RankState<'static>> {
+    let dir = &files.dir;
+    let m = files.marker();
     let text = std::fs::read_to_string(&m).with_context(|| {
         format!(
             "{} not found: {} holds no complete checkpoint set",
@@ -129,7 +204,7 @@ pub fn load(comm: &Comm, dir: &Path, scene_text: &str) -> Result<RankState<'stat
             comm.size
         );
     }
-    let file = rank_file(dir, comm.rank);
+    let file = files.rank_file(comm.rank);
     let bytes = std::fs::read(&file).with_context(|| format!("reading {}", file.display()))?;
     let state: RankState<'static> = bincode::deserialize(&bytes)
         .with_context(|| format!("{} is not a dem_mpi rank checkpoint", file.display()))?;
@@ -150,11 +225,22 @@ pub fn load(comm: &Comm, dir: &Path, scene_text: &str) -> Result<RankState<'stat
             comm.size
         );
     }
-    if state.scene_text != scene_text {
-        bail!(
-            "{} was written with another text of the scene: a run resumes only with the scene it started with",
-            file.display()
-        );
-    }
+    scene_ok(&file, &state.scene_text)?;
     Ok(state)
+}
+
+/// The DEM-only program's judgement of a set's scene text: exactly `scene_text`.
+///
+/// # Errors
+/// Another text, naming the file.
+pub fn same_scene(scene_text: &str) -> impl FnOnce(&Path, &str) -> Result<()> + '_ {
+    move |file, theirs| {
+        if theirs != scene_text {
+            bail!(
+                "{} was written with another text of the scene: a run resumes only with the scene it started with",
+                file.display()
+            );
+        }
+        Ok(())
+    }
 }

@@ -7,12 +7,14 @@
 //! particle counts, particles that left their slab migrate with their tangential histories
 //! (carried by particle id, [`history`]), and the ghost layers are rebuilt ([`rank`]). One rank
 //! is not handled here: the program then runs the `dem` engine itself. [`coupled`] is the DEM
-//! side of a coupled run on ranks (program `dem_mpi_coupled`): rank 0 talks to the fluid side.
+//! side of a coupled run on ranks (program `dem_mpi_coupled`): rank 0 talks to the fluid side;
+//! [`coupled_checkpoint`] its step checkpoints and resume.
 #![warn(missing_docs)]
 
 pub mod checkpoint;
 pub mod comm;
 pub mod coupled;
+pub mod coupled_checkpoint;
 pub mod decomp;
 pub mod history;
 pub mod rank;

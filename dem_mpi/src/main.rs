@@ -128,7 +128,8 @@ fn run(comm: Comm) -> Result<()> {
         .with_context(|| format!("reading scene {}", cli.scene.display()))?;
     let mut rs = match &cli.resume {
         Some(dir) => {
-            let state = checkpoint::load(&comm, dir, &scene_text)?;
+            let files = checkpoint::SetFiles::program(dir);
+            let state = checkpoint::load(&comm, &files, checkpoint::same_scene(&scene_text))?;
             RankSim::from_state(state, comm)
         }
         None => RankSim::new(sim, comm, &opts)?,
@@ -146,12 +147,12 @@ fn run(comm: Comm) -> Result<()> {
         series.after_step(&rs.sim, k + 1 == steps)?;
         if let (Some(dir), Some(every)) = (&cli.checkpoint_dir, cli.checkpoint_every) {
             if (k + 1) % every == 0 && k + 1 < steps {
-                checkpoint::save(rs.comm(), dir, &rs.to_state(&scene_text))?;
+                save(&rs, dir, &scene_text)?;
             }
         }
     }
     if let Some(dir) = &cli.checkpoint_dir {
-        checkpoint::save(rs.comm(), dir, &rs.to_state(&scene_text))?;
+        save(&rs, dir, &scene_text)?;
     }
     let steps = steps - first;
     let wall = rs.comm().max(t0.elapsed().as_secs_f64());
@@ -214,4 +215,11 @@ fn summary(items: &[(&str, String)]) {
     for (k, v) in items {
         println!("{k} = {v}");
     }
+}
+
+/// A checkpoint set of `rs` in `dir` (each replaces the last), recording the DEM step and time.
+fn save(rs: &RankSim, dir: &std::path::Path, scene_text: &str) -> Result<()> {
+    let files = checkpoint::SetFiles::program(dir);
+    let record = checkpoint::dem_record(&rs.sim);
+    checkpoint::save(rs.comm(), &files, &rs.to_state(scene_text), &record)
 }

@@ -171,6 +171,7 @@ impl RankSim {
             scene_text: scene_text.to_string(),
             sim: Cow::Borrowed(&self.sim),
             ghost: Cow::Borrowed(&self.sim.ghost),
+            beta: Cow::Borrowed(&self.beta),
             axis: self.slabs.axis,
             cuts: self.slabs.cuts.clone(),
             send_idx: self.send_idx.clone(),
@@ -193,8 +194,7 @@ impl RankSim {
                 cuts: state.cuts,
             },
             traffic: Traffic::default(),
-            // checkpoints are of DEM-only runs (the coupled ranks write none yet)
-            beta: Vec::new(),
+            beta: state.beta.into_owned(),
             comm,
             ghost_width: state.ghost_width,
             rebalance: state.rebalance,

@@ -2,7 +2,8 @@
 //! checkpoint of, and the pruning of what the interrupted attempt wrote after K.
 //!
 //! The DEM side's checkpoint of step K is `dem/checkpoints/step_K.bin` with its `.txt` (written
-//! last; it holds `fluid_step K` and `t T`). The native fluid side's is
+//! last; it holds `fluid_step K` and `t T`); on R DEM ranks, one `step_K.rank_R.bin` per rank
+//! with the `.txt` (also `ranks R`) written after all of them. The native fluid side's is
 //! `fluid/checkpoint/step_K.bin`; OpenFOAM's is a time folder whose `uniform/couplingStep`
 //! says `step K;` (in every `processor*/` of a decomposed case).
 
@@ -11,7 +12,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use super::FluidSide;
-use coupling::checkpoints::step_of;
+use coupling::checkpoints::{step_of, step_of_any};
 
 /// A resume point both sides have.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,10 +35,13 @@ fn dem_steps(run: &Path) -> BTreeMap<u64, f64> {
     for e in dir.flatten() {
         let p = e.path();
         let name = e.file_name().to_string_lossy().to_string();
-        if step_of(&name, "txt").is_none() || !p.with_extension("bin").is_file() {
+        if step_of(&name, "txt").is_none() {
             continue;
         }
         let text = std::fs::read_to_string(&p).unwrap_or_default();
+        if !dem_files_present(&p, &text) {
+            continue;
+        }
         let value = |key: &str| {
             text.lines()
                 .find_map(|l| l.strip_prefix(key)?.strip_prefix(' ').map(str::trim))
@@ -50,6 +54,20 @@ fn dem_steps(run: &Path) -> BTreeMap<u64, f64> {
         }
     }
     out
+}
+
+/// Whether the state files of the DEM step checkpoint with metadata `meta` (`step_K.txt`,
+/// holding `text`) are there: `step_K.bin`, or with a line `ranks R` one `step_K.rank_r.bin`
+/// for every rank r < R.
+fn dem_files_present(meta: &Path, text: &str) -> bool {
+    let ranks = text
+        .lines()
+        .find_map(|l| l.strip_prefix("ranks "))
+        .and_then(|v| v.trim().parse::<usize>().ok());
+    match ranks {
+        None => meta.with_extension("bin").is_file(),
+        Some(r) => (0..r).all(|i| meta.with_extension(format!("rank_{i}.bin")).is_file()),
+    }
 }
 
 /// Native fluid checkpoints: step -> file.
@@ -184,8 +202,7 @@ pub fn prune(run: &Path, fluid: FluidSide, k: u64) -> Result<()> {
     if let Ok(dir) = std::fs::read_dir(run.join("dem/checkpoints")) {
         for e in dir.flatten() {
             let name = e.file_name().to_string_lossy().to_string();
-            let step = step_of(&name, "bin").or_else(|| step_of(&name, "txt"));
-            if step.is_some_and(|s| s > k) {
+            if step_of_any(&name).is_some_and(|s| s > k) {
                 std::fs::remove_file(e.path())?;
             }
         }

@@ -82,7 +82,7 @@ pub fn commands(
         FluidSide::Openfoam => openfoam(a, name, run_dir, resume, end_time)?,
     };
     if a.ranks > 1 {
-        let dem = dem_ranks(a, name, run_dir)?;
+        let dem = dem_ranks(a, name, run_dir, resume)?;
         return Ok(SideCommands { dem, fluid });
     }
     let mut dem = Command::new(std::env::current_exe()?);
@@ -104,9 +104,15 @@ pub fn commands(
 
 /// The DEM side on `a.ranks` MPI ranks: `mpirun --oversubscribe -np R dem_mpi_coupled`
 /// (allowed as root; RAYON_NUM_THREADS per rank from --threads, default the cores over R, at
-/// least 1). mpirun ends every rank when one dies, and exits itself: the launcher watches it
-/// as the DEM side, and its log names the rank.
-fn dem_ranks(a: &CoupleArgs, name: &str, run_dir: &Path) -> Result<Command> {
+/// least 1), resuming at `resume` from the ranks' set of step K (its marker
+/// `dem/checkpoints/step_K.txt`). mpirun ends every rank when one dies, and exits itself: the
+/// launcher watches it as the DEM side, and its log names the rank.
+fn dem_ranks(
+    a: &CoupleArgs,
+    name: &str,
+    run_dir: &Path,
+    resume: Option<&ResumePoint>,
+) -> Result<Command> {
     let exe = sibling(
         "dem_mpi_coupled",
         "scripts/setup_mpi.sh && cargo build --release -p dem_mpi --bin dem_mpi_coupled",
@@ -123,6 +129,10 @@ fn dem_ranks(a: &CoupleArgs, name: &str, run_dir: &Path) -> Result<Command> {
         .arg(&a.scene)
         .args(["--couple", name, "--output"])
         .arg(run_dir.join("dem"));
+    if let Some(r) = resume {
+        c.arg("--resume")
+            .arg(run_dir.join(format!("dem/checkpoints/step_{:09}.txt", r.step)));
+    }
     Ok(c)
 }
 

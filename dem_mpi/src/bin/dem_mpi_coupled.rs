@@ -4,9 +4,12 @@
 //! over the shared-memory link exactly as the one-process DEM side does (the same messages:
 //! the fluid side cannot tell the difference), broadcasts each step's gas fields to every
 //! rank and sends the fields combined from all ranks ([`dem_mpi::coupled`]). It writes
-//! `coupling.csv` (rank 0) and, at the end, the whole bed gathered on rank 0 as
-//! `checkpoint.bin` (marked not resumable: the ranks write no step checkpoints yet) and
-//! `particles_final.vtk`. Any error ends every rank (MPI_Abort) with the rank named.
+//! `coupling.csv` (rank 0), the step checkpoints of every rank at the scene's cadence and at
+//! the end ([`dem_mpi::coupled_checkpoint`]: `checkpoints/step_K.rank_R.bin` + `step_K.txt`),
+//! and, at the end, the whole bed gathered on rank 0 as `checkpoint.bin` (the final state for
+//! the report, not a resume point) and `particles_final.vtk`. `--resume
+//! OUT/checkpoints/step_K.txt` continues from fluid step K on the same rank count. Any error
+//! ends every rank (MPI_Abort) with the rank named.
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
@@ -14,11 +17,13 @@ use coupled_dem::checkpoint::CheckpointCtx;
 use coupled_dem::record::{open_coupling_csv, write_row};
 use coupled_dem::{
     allocate_fluid_forces, check_first_step, connect_shared_memory, CoupledScene, Coupler,
+    ResumePoint,
 };
 use coupling::protocol::ErrorCode;
 use coupling::{CouplingGrid, FluidFieldsView, Incoming, Session};
 use dem_mpi::comm::Comm;
 use dem_mpi::coupled::RanksSide;
+use dem_mpi::coupled_checkpoint::{self, StepCheckpoints};
 use dem_mpi::rank::{Options, RankSim};
 use dem_mpi::wire::{decode, empty_like, encode, Record};
 use mpi::traits::*;
@@ -35,9 +40,13 @@ struct Cli {
     /// The coupled run's name (its channels' services).
     #[arg(long)]
     couple: String,
-    /// Output folder (coupling.csv, checkpoint.bin, particles_final.vtk).
+    /// Output folder (coupling.csv, checkpoints/, checkpoint.bin, particles_final.vtk).
     #[arg(long)]
     output: PathBuf,
+    /// Continue from the step checkpoint set with this marker (OUT/checkpoints/step_K.txt),
+    /// written by as many ranks of a run of this scene; the fluid side must resume at step K.
+    #[arg(long)]
+    resume: Option<PathBuf>,
     /// Axis normal to the cuts, x, y or z (default: the longest extent of the particles).
     #[arg(long)]
     axis: Option<char>,
@@ -91,6 +100,7 @@ fn run(comm: Comm) -> Result<()> {
     let mut fresh = cs.fresh;
     allocate_fluid_forces(&mut fresh.particles);
     let n_total = fresh.particles.len();
+    let scene = cs.whole.dem()?;
     let opts = Options {
         axis,
         cuts: None,
@@ -101,7 +111,14 @@ fn run(comm: Comm) -> Result<()> {
         std::fs::create_dir_all(&cli.output)
             .with_context(|| format!("creating {}", cli.output.display()))?;
     }
-    let rs = RankSim::new(fresh, comm, &opts)?;
+    let (rs, start) = match &cli.resume {
+        Some(marker) => {
+            let (rs, rp) =
+                coupled_checkpoint::resume(marker, comm, &cs.text, scene, &cli.scene, n_total)?;
+            (rs, Some(rp))
+        }
+        None => (RankSim::new(fresh, comm, &opts)?, None),
+    };
     // rank 0 connects; the grid (with the fluid side's fractions) reaches every rank
     let mut session = if root {
         Some(connect_shared_memory(&cli.couple)(&cs.spec)?)
@@ -116,15 +133,22 @@ fn run(comm: Comm) -> Result<()> {
     let grid = CouplingGrid::new(cs.spec.origin, cs.spec.dx, cs.spec.counts, fractions)?;
     let coupler = Coupler::new(grid, coupling, cs.gas, cs.parcel, cs.dt_p_max);
     let mut side = RanksSide::new(rs, coupler)?;
+    let first_step = start.map_or(0, |r| r.fluid_step);
     let mut csv = match root {
-        true => Some(open_coupling_csv(&cli.output.join("coupling.csv"), None)?),
+        true => Some(open_coupling_csv(
+            &cli.output.join("coupling.csv"),
+            start.map(|_| first_step),
+        )?),
         false => None,
     };
-    let (mut fluid_steps, mut t_done) = (0u64, 0.0);
+    let steps_cp = StepCheckpoints::new(&cli.output, &cs.text, coupling.checkpoint_every);
+    let (mut fluid_steps, mut t_done) = (first_step, start.map_or(0.0, |r| r.t));
     let t0 = Instant::now();
     loop {
         let tx = Instant::now();
-        let order = receive(session.as_mut(), side.rs.comm(), n, fluid_steps)?;
+        // the resume point is checked against the first step the fluid side sends
+        let from = start.filter(|_| fluid_steps == first_step);
+        let order = receive(session.as_mut(), side.rs.comm(), n, from, fluid_steps)?;
         let wait_s = tx.elapsed().as_secs_f64();
         let Order::Step { k, t, dt_f, gas } = order else {
             break;
@@ -150,9 +174,20 @@ fn run(comm: Comm) -> Result<()> {
             let ex = o.deposit_s + tx.elapsed().as_secs_f64();
             write_row(c, k, t_done, dt_f, &o, ex, wait_s)?;
         }
+        if steps_cp.due(fluid_steps) {
+            // the coupling.csv rows of the steps before the checkpoint must be on disk
+            if let Some(c) = csv.as_mut() {
+                c.flush()?;
+            }
+            steps_cp.save(&side.rs, fluid_steps, t_done)?;
+        }
     }
     if let Some(mut c) = csv {
         c.flush()?;
+    }
+    if fluid_steps > first_step && !steps_cp.due(fluid_steps) {
+        // the end, a resume point of a later extension as on one process
+        steps_cp.save(&side.rs, fluid_steps, t_done)?;
     }
     let ranks = side.rs.comm().size;
     let t = side.rs.traffic;
@@ -169,7 +204,7 @@ fn run(comm: Comm) -> Result<()> {
         ctx.save(&sim, fluid_steps, t_done, false)?;
         dem::output::write_vtk(&cli.output.join("particles_final.vtk"), &sim)?;
         eprintln!(
-            "DEM side on {ranks} ranks: {fluid_steps} fluid steps, {n_total} particles, {:.2} s; {} migrants ({} with contact histories), {} redistributions, cuts {:?}",
+            "DEM side on {ranks} ranks: fluid steps {first_step}..{fluid_steps}, {n_total} particles, {:.2} s; {} migrants ({} with contact histories), {} redistributions, cuts {:?}",
             t0.elapsed().as_secs_f64(),
             moved[0],
             moved[1],
@@ -181,10 +216,12 @@ fn run(comm: Comm) -> Result<()> {
 }
 
 /// Rank 0 receives the next message of the fluid side and hands every rank its order.
+/// `start`: the resume point the first step of a resumed run must match.
 fn receive(
     session: Option<&mut Session>,
     comm: &Comm,
     n: usize,
+    start: Option<ResumePoint>,
     fluid_steps: u64,
 ) -> Result<Order> {
     // [kind (0 step, 1 end, 2 failed), k, t, dt_f]
@@ -195,7 +232,7 @@ fn receive(
         match s.receive() {
             Ok(Incoming::Step(m)) => {
                 let (k, t, dt_f) = (m.header.step, m.header.t, m.header.dt_f);
-                match check_first_step(None, fluid_steps, k, t, dt_f) {
+                match check_first_step(start, fluid_steps, k, t, dt_f) {
                     Ok(()) if m.payload().len() == gas.len() => {
                         gas.copy_from_slice(m.payload());
                         head = [0.0, k as f64, t, dt_f];

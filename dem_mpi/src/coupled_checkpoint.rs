@@ -1,0 +1,117 @@
+//! The step checkpoints of the coupled DEM side on R ranks: after fluid step K (every
+//! `checkpoint_every` steps and at the end, the steps the one-process DEM side and the fluid
+//! side write theirs at) every rank writes `OUT/checkpoints/step_K.rank_R.bin` and rank 0 then
+//! the marker `step_K.txt` (`ranks R`, `fluid_step K`, `t T`: the metadata the one-process
+//! side writes beside its `step_K.bin`, so the launcher finds step K in either), and prunes
+//! older sets by the policy every side follows ([`coupling::checkpoints::prune`]). A resumed
+//! run on the same R ranks takes back each rank's state exactly ([`crate::checkpoint`]) and
+//! continues at fluid step K bitwise as the uninterrupted run.
+
+use crate::checkpoint::{self, rank_ext, SetFiles};
+use crate::comm::Comm;
+use crate::rank::RankSim;
+use anyhow::{bail, Context, Result};
+use coupled_dem::checkpoint::check_checkpoint_scene;
+use coupled_dem::{read_resume_point, ResumePoint};
+use std::path::{Path, PathBuf};
+
+/// Where and how the ranks write their step checkpoints.
+pub struct StepCheckpoints<'a> {
+    /// `OUT/checkpoints`.
+    dir: PathBuf,
+    /// The scene text the sets record (bases merged in).
+    scene_text: &'a str,
+    /// Fluid steps between step checkpoints.
+    every: u64,
+}
+
+impl<'a> StepCheckpoints<'a> {
+    /// The step checkpoints of the DEM side writing into `out`, of the scene `scene_text`,
+    /// every `every` fluid steps.
+    pub fn new(out: &Path, scene_text: &'a str, every: u64) -> Self {
+        StepCheckpoints {
+            dir: out.join("checkpoints"),
+            scene_text,
+            every,
+        }
+    }
+
+    /// Whether the state after `fluid_steps` completed fluid steps is a cadence checkpoint.
+    pub fn due(&self, fluid_steps: u64) -> bool {
+        self.every > 0 && fluid_steps.is_multiple_of(self.every)
+    }
+
+    /// Writes the set of every rank after fluid step `k` (fluid time `t` s at its end, the
+    /// time the resumed run restarts from), then (rank 0) prunes the older sets. Collective.
+    ///
+    /// # Errors
+    /// A file not written on any rank (every rank fails; the earlier sets are unchanged).
+    pub fn save(&self, rs: &RankSim, k: u64, t: f64) -> Result<()> {
+        let files = SetFiles::coupled_step(&self.dir, k);
+        let record = format!("fluid_step {k}\nt {t:?}\n");
+        checkpoint::save(rs.comm(), &files, &rs.to_state(self.scene_text), &record).with_context(
+            || {
+                format!(
+                    "the DEM checkpoint of fluid step {k} was not written (disk full?); the earlier checkpoints in {} are unchanged",
+                    self.dir.display()
+                )
+            },
+        )?;
+        if rs.rank() == 0 {
+            let mut exts = vec!["txt".to_string()];
+            exts.extend((0..rs.comm().size).map(rank_ext));
+            let exts: Vec<&str> = exts.iter().map(String::as_str).collect();
+            coupling::checkpoints::prune(&self.dir, self.every, k, &exts)?;
+        }
+        Ok(())
+    }
+}
+
+/// The rank of a resumed coupled run: its part of the set whose marker is `marker`
+/// (`OUT/checkpoints/step_K.txt`), written by as many ranks as this run has, of the scene
+/// `scene_text` (as the one-process side checks: the same text, or that text ending later;
+/// `scene` is it built, read from `scene_path`) holding `inserted` particles; and the fluid
+/// step K and time it resumes at. Collective.
+///
+/// # Errors
+/// No complete set, another rank count (naming both), another scene, another particle count.
+pub fn resume(
+    marker: &Path,
+    comm: Comm,
+    scene_text: &str,
+    scene: &dem::Scene,
+    scene_path: &Path,
+    inserted: usize,
+) -> Result<(RankSim, ResumePoint)> {
+    if marker.extension().and_then(|e| e.to_str()) != Some("txt") {
+        bail!(
+            "--resume {}: allowed: the marker step_K.txt of a step checkpoint set written by the ranks (OUT/checkpoints/step_K.txt)",
+            marker.display()
+        );
+    }
+    let files = SetFiles::of_marker(marker);
+    let state = checkpoint::load(&comm, &files, |file, theirs| {
+        check_checkpoint_scene(file, theirs, scene_text, scene, scene_path)
+    })?;
+    let rp = read_resume_point(marker)?;
+    let rs = RankSim::from_state(state, comm);
+    let owned = rs.owned() as u64;
+    let total = rs.comm().sum_u64(&[owned])[0];
+    if total != inserted as u64 {
+        bail!(
+            "checkpoint {} holds {total} particles, scene {} inserts {inserted}",
+            marker.display(),
+            scene_path.display()
+        );
+    }
+    if rs.beta.len() != rs.sim.particles.len() {
+        bail!(
+            "{}: rank {} holds {} particles but {} beta_p values: not a set of a coupled run",
+            files.rank_file(rs.rank()).display(),
+            rs.rank(),
+            rs.sim.particles.len(),
+            rs.beta.len()
+        );
+    }
+    Ok((rs, rp))
+}
