@@ -475,4 +475,34 @@ mod tests {
             "{e}"
         );
     }
+
+    /// A set of 2 DEM ranks counts once its marker and both rank files are there (step 30's
+    /// rank 1 file is missing: a kill between the ranks' writes), and pruning removes the rank
+    /// files after K.
+    #[test]
+    fn a_ranks_set_counts_only_when_complete() {
+        let d = tempfile::tempdir().unwrap();
+        let run = d.path();
+        std::fs::create_dir_all(run.join("dem/checkpoints")).unwrap();
+        std::fs::create_dir_all(run.join("fluid/checkpoint")).unwrap();
+        for k in [10u64, 20, 30] {
+            let base = run.join(format!("dem/checkpoints/step_{k:09}"));
+            let ranks = if k == 30 { 1 } else { 2 };
+            for r in 0..ranks {
+                std::fs::write(base.with_extension(format!("rank_{r}.bin")), b"x").unwrap();
+            }
+            std::fs::write(
+                base.with_extension("txt"),
+                format!("ranks 2\nfluid_step {k}\nt {}\n", k as f64 * 1e-3),
+            )
+            .unwrap();
+            std::fs::write(run.join(format!("fluid/checkpoint/step_{k:09}.bin")), b"y").unwrap();
+        }
+        let p = resume::find(run, FluidSide::Native).unwrap();
+        assert_eq!((p.step, p.time), (20, 0.02));
+        resume::prune(run, FluidSide::Native, 20).unwrap();
+        let left = |name: &str| run.join("dem/checkpoints").join(name).exists();
+        assert!(!left("step_000000030.rank_0.bin") && !left("step_000000030.txt"));
+        assert!(left("step_000000020.rank_1.bin") && left("step_000000020.txt"));
+    }
 }
