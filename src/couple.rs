@@ -442,12 +442,18 @@ mod tests {
     use super::resume;
     use super::FluidSide;
 
+    /// An empty run folder with both sides' checkpoint folders.
+    fn run_folder() -> tempfile::TempDir {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::create_dir_all(d.path().join("dem/checkpoints")).unwrap();
+        std::fs::create_dir_all(d.path().join("fluid/checkpoint")).unwrap();
+        d
+    }
+
     #[test]
     fn resume_point_is_the_latest_step_both_sides_have() {
-        let d = tempfile::tempdir().unwrap();
+        let d = run_folder();
         let run = d.path();
-        std::fs::create_dir_all(run.join("dem/checkpoints")).unwrap();
-        std::fs::create_dir_all(run.join("fluid/checkpoint")).unwrap();
         for k in [10u64, 20, 30] {
             let base = run.join(format!("dem/checkpoints/step_{k:09}"));
             std::fs::write(base.with_extension("bin"), b"x").unwrap();
@@ -481,10 +487,8 @@ mod tests {
     /// files after K.
     #[test]
     fn a_ranks_set_counts_only_when_complete() {
-        let d = tempfile::tempdir().unwrap();
+        let d = run_folder();
         let run = d.path();
-        std::fs::create_dir_all(run.join("dem/checkpoints")).unwrap();
-        std::fs::create_dir_all(run.join("fluid/checkpoint")).unwrap();
         for k in [10u64, 20, 30] {
             let base = run.join(format!("dem/checkpoints/step_{k:09}"));
             let ranks = if k == 30 { 1 } else { 2 };
