@@ -47,7 +47,8 @@ pub struct CoupleArgs {
     pub threads: Option<usize>,
     /// DEM ranks: above 1 the DEM side runs as `mpirun -np R dem_mpi_coupled` (slabs with
     /// ghosts and migration, rank 0 exchanging with the fluid side; docs/mpi.md). Native
-    /// fluid side only; such a run writes no step checkpoints yet, so it is not resumed.
+    /// fluid side only; such a run writes per-rank step checkpoints and resumes on the same
+    /// rank count only.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub ranks: u32,
     /// Stop after the first K fluid steps, as run NAME_stepsK in its own folder, always from
@@ -218,6 +219,15 @@ fn prepare_folder(
     let mut point = None;
     if run_dir.is_dir() && !force {
         if let Ok(old) = std::fs::read_to_string(run_dir.join("run.conf")) {
+            let ranks_of = |c: &str| {
+                c.split_whitespace()
+                    .find_map(|w| w.strip_prefix("ranks="))
+                    .map_or(1, |r| r.parse::<u32>().unwrap_or(0))
+            };
+            let before = ranks_of(&old);
+            if before != a.ranks {
+                return Err(Exit(2, format!("{} is an interrupted run on {before} DEM ranks (--ranks {before}), this command asks for --ranks {}: a run resumes only on the rank count it started with (the slabs and the summation order of its forces belong to it); give --ranks {before}, or --force to start over", run_dir.display(), a.ranks)).into());
+            }
             if old.trim() != conf {
                 return Err(Exit(2, format!("{} is an interrupted run started with '{}', not '{conf}': give the same --fluid/--np to resume it, or --force to start over", run_dir.display(), old.trim())).into());
             }
@@ -432,12 +442,18 @@ mod tests {
     use super::resume;
     use super::FluidSide;
 
+    /// An empty run folder with both sides' checkpoint folders.
+    fn run_folder() -> tempfile::TempDir {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::create_dir_all(d.path().join("dem/checkpoints")).unwrap();
+        std::fs::create_dir_all(d.path().join("fluid/checkpoint")).unwrap();
+        d
+    }
+
     #[test]
     fn resume_point_is_the_latest_step_both_sides_have() {
-        let d = tempfile::tempdir().unwrap();
+        let d = run_folder();
         let run = d.path();
-        std::fs::create_dir_all(run.join("dem/checkpoints")).unwrap();
-        std::fs::create_dir_all(run.join("fluid/checkpoint")).unwrap();
         for k in [10u64, 20, 30] {
             let base = run.join(format!("dem/checkpoints/step_{k:09}"));
             std::fs::write(base.with_extension("bin"), b"x").unwrap();
@@ -464,5 +480,33 @@ mod tests {
             e.contains("[10, 20]") && e.contains("native fluid side has none"),
             "{e}"
         );
+    }
+
+    /// A set of 2 DEM ranks counts once its marker and both rank files are there (step 30's
+    /// rank 1 file is missing: a kill between the ranks' writes), and pruning removes the rank
+    /// files after K.
+    #[test]
+    fn a_ranks_set_counts_only_when_complete() {
+        let d = run_folder();
+        let run = d.path();
+        for k in [10u64, 20, 30] {
+            let base = run.join(format!("dem/checkpoints/step_{k:09}"));
+            let ranks = if k == 30 { 1 } else { 2 };
+            for r in 0..ranks {
+                std::fs::write(base.with_extension(format!("rank_{r}.bin")), b"x").unwrap();
+            }
+            std::fs::write(
+                base.with_extension("txt"),
+                format!("ranks 2\nfluid_step {k}\nt {}\n", k as f64 * 1e-3),
+            )
+            .unwrap();
+            std::fs::write(run.join(format!("fluid/checkpoint/step_{k:09}.bin")), b"y").unwrap();
+        }
+        let p = resume::find(run, FluidSide::Native).unwrap();
+        assert_eq!((p.step, p.time), (20, 0.02));
+        resume::prune(run, FluidSide::Native, 20).unwrap();
+        let left = |name: &str| run.join("dem/checkpoints").join(name).exists();
+        assert!(!left("step_000000030.rank_0.bin") && !left("step_000000030.txt"));
+        assert!(left("step_000000020.rank_1.bin") && left("step_000000020.txt"));
     }
 }
