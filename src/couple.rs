@@ -21,6 +21,7 @@ mod stage;
 mod watch;
 
 use anyhow::{Context, Result};
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::time::Instant;
@@ -326,24 +327,33 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
         run_dir.display()
     );
     let t0 = Instant::now();
-    let log = |side: &str| -> Result<Stdio> {
+    // stdout and stderr share one open file (one offset), so neither overwrites the other
+    let log = |side: &str| -> Result<(Stdio, Stdio)> {
         let f = std::fs::File::create(run_dir.join(format!("{side}.log")))?;
-        Ok(f.into())
+        Ok((f.try_clone()?.into(), f.into()))
     };
     let (mut fluid_cmd, mut dem_cmd) = (cmds.fluid, cmds.dem);
     // An error exit prints its message, not a backtrace (panics keep theirs with
-    // RUST_BACKTRACE): the failure report shows each side's last log lines.
+    // RUST_BACKTRACE): the failure report shows each side's last log lines. Each side in a
+    // process group of its own, led by the process started here: the launcher
+    // can then find a stopped process anywhere in a side (jetbedFoam under Allrun, a rank under
+    // mpirun) and kill the whole side, and a terminal's Ctrl-C reaches the launcher only, which
+    // passes it on (watch).
     for c in [&mut fluid_cmd, &mut dem_cmd] {
-        c.env("RUST_LIB_BACKTRACE", "0").stdin(Stdio::null());
+        c.env("RUST_LIB_BACKTRACE", "0")
+            .stdin(Stdio::null())
+            .process_group(0);
     }
+    let (fluid_out, fluid_err) = log("fluid")?;
     let fluid = fluid_cmd
-        .stdout(log("fluid")?)
-        .stderr(log("fluid")?)
+        .stdout(fluid_out)
+        .stderr(fluid_err)
         .spawn()
         .context("starting the fluid side")?;
+    let (dem_out, dem_err) = log("dem")?;
     let dem = dem_cmd
-        .stdout(log("dem")?)
-        .stderr(log("dem")?)
+        .stdout(dem_out)
+        .stderr(dem_err)
         .spawn()
         .context("starting the DEM side")?;
     let total = a.steps.map_or(scene_steps, |k| k.min(scene_steps));

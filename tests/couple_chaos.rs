@@ -1,12 +1,13 @@
 //! Faults during a coupled run, under the launcher (`jetbed couple`, through
-//! scripts/run_coupled.sh): over 12 trials, one side (DEM or native fluid, alternating) is
-//! killed (SIGKILL) or hung (SIGSTOP) at a pseudo-random fluid step between 7 and 31 of a
-//! 40-step run with checkpoints every 5 steps. Every trial must end within 5 s of the fault
-//! (the protocol's liveness window is 5 s: the survivor notices a dead or silent peer within it,
-//! and the launcher kills a stopped side as soon as the other has ended), with a failure
-//! report that names the side and the cause (the signal, or "was stopped"), and the same
-//! command run again must resume from a checkpoint and end in the same particle state as an
-//! uninterrupted run, bit for bit.
+//! scripts/run_coupled.sh): over 12 trials with the native fluid side and 4 with OpenFOAM's
+//! (jetbedFoam under its Allrun script), one side (DEM or fluid, alternating) is killed
+//! (SIGKILL) or hung (SIGSTOP) at a pseudo-random fluid step between 7 and 31 of a 40-step run
+//! with checkpoints every 5 steps. Every trial must end within 5 s of the fault (the
+//! protocol's liveness window is 5 s: the survivor notices a dead or silent peer within it,
+//! and the launcher kills a side with a stopped process as soon as the other has ended), with
+//! a failure report that names the side and the cause (the signal, or "was stopped"), and the
+//! same command run again must resume from a checkpoint and end in the same particle state as
+//! an uninterrupted run on the same fluid side, bit for bit.
 
 mod coupled_resume_common;
 use coupled_resume_common::{
@@ -59,25 +60,65 @@ fn rows(csv: &Path) -> usize {
         .unwrap_or(0)
 }
 
-/// The child of `parent` whose command line contains `what`.
-fn child_with(parent: u32, what: &str) -> Option<u32> {
-    for e in std::fs::read_dir("/proc").ok()?.flatten() {
-        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
-            continue;
-        };
-        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
-        let ppid = stat
-            .rsplit_once(')')
-            .and_then(|(_, r)| r.split_whitespace().nth(1))
-            .and_then(|p| p.parse::<u32>().ok());
-        let cmd = std::fs::read(format!("/proc/{pid}/cmdline"))
-            .map(|b| String::from_utf8_lossy(&b).replace('\0', " "))
-            .unwrap_or_default();
-        if ppid == Some(parent) && cmd.contains(what) {
-            return Some(pid);
+/// A descendant of `root` whose command line contains `what` (jetbedFoam runs under Allrun
+/// and scripts/openfoam_run.sh, the other sides are the launcher's children).
+fn descendant_with(root: u32, what: &str) -> Option<u32> {
+    // (pid, ppid, command line) of every process
+    let procs: Vec<(u32, u32, String)> = std::fs::read_dir("/proc")
+        .ok()?
+        .flatten()
+        .filter_map(|e| {
+            let pid = e.file_name().to_string_lossy().parse::<u32>().ok()?;
+            let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+            let ppid = stat
+                .rsplit_once(')')
+                .and_then(|(_, r)| r.split_whitespace().nth(1))
+                .and_then(|p| p.parse::<u32>().ok())?;
+            let cmd = std::fs::read(format!("/proc/{pid}/cmdline"))
+                .map(|b| String::from_utf8_lossy(&b).replace('\0', " "))
+                .unwrap_or_default();
+            Some((pid, ppid, cmd))
+        })
+        .collect();
+    let mut family = vec![root];
+    let mut k = 0;
+    while k < family.len() {
+        for (pid, ppid, cmd) in &procs {
+            if *ppid == family[k] {
+                if cmd.contains(what) {
+                    return Some(*pid);
+                }
+                family.push(*pid);
+            }
         }
+        k += 1;
     }
     None
+}
+
+/// The fluid side of a trial.
+#[derive(Clone, Copy, Debug)]
+enum Side {
+    Native,
+    Openfoam,
+}
+
+impl Side {
+    /// The launcher's arguments selecting it.
+    fn args(self) -> &'static [&'static str] {
+        match self {
+            Side::Native => &[],
+            Side::Openfoam => &["--fluid", "openfoam"],
+        }
+    }
+
+    /// What the fluid process's command line contains.
+    fn process(self) -> &'static str {
+        match self {
+            Side::Native => "fluid_native",
+            Side::Openfoam => "jetbedFoam",
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -94,13 +135,14 @@ enum Fault {
 
 /// One trial: fault `fault` on `victim` at fluid step `at`; returns the seconds from the fault
 /// to the launcher's exit.
-fn trial(i: usize, victim: Victim, fault: Fault, at: usize, reference: &Path) -> f64 {
+fn trial(i: usize, side: Side, victim: Victim, fault: Fault, at: usize, reference: &Path) -> f64 {
     let name = format!("chaos_{i}");
     let sc = scene(&name);
     let dir = run_dir(&name);
     let _ = std::fs::remove_dir_all(&dir);
     let log = root().join(format!("target/chaos_tests/{name}.out"));
-    let mut launcher = spawn_script(&sc, &["--force"], &log);
+    let args: Vec<&str> = ["--force"].iter().chain(side.args()).copied().collect();
+    let mut launcher = spawn_script(&sc, &args, &log);
     let csv = dir.join("dem/coupling.csv");
     let t0 = Instant::now();
     while rows(&csv) < at {
@@ -116,16 +158,16 @@ fn trial(i: usize, victim: Victim, fault: Fault, at: usize, reference: &Path) ->
     }
     let what = match victim {
         Victim::Dem => "--couple",
-        Victim::Fluid => "fluid_native",
+        Victim::Fluid => side.process(),
     };
-    let pid = child_with(launcher.id(), what).expect("victim process");
+    let pid = descendant_with(launcher.id(), what).expect("victim process");
     let sig = match fault {
         Fault::Kill => "-KILL",
         Fault::Stop => "-STOP",
     };
     let (st, ended, text) = signal_and_wait(sig, pid, &mut launcher, &log);
     eprintln!(
-        "trial {i}: {fault:?} {victim:?} at step {at}: launcher ended {ended:.2} s later ({st})"
+        "trial {i} ({side:?}): {fault:?} {victim:?} at step {at}: launcher ended {ended:.2} s later ({st})"
     );
     assert_eq!(st.code(), Some(1), "trial {i}: launcher exit {st}:\n{text}");
     assert!(
@@ -136,10 +178,15 @@ fn trial(i: usize, victim: Victim, fault: Fault, at: usize, reference: &Path) ->
         Victim::Dem => "dem",
         Victim::Fluid => "fluid",
     };
+    // The launcher's own children report their signal; jetbedFoam's is reported by its Allrun
+    // script (exit status 128 + 9).
+    let signal_named = match (side, victim) {
+        (Side::Openfoam, Victim::Fluid) => text.contains("jetbedFoam exited with status 137"),
+        _ => text.contains(&format!("{victim_name}: killed by signal 9 (SIGKILL)")),
+    };
     let named = match fault {
         Fault::Kill => {
-            text.contains(&format!("the {victim_name} side stopped first"))
-                && text.contains(&format!("{victim_name}: killed by signal 9 (SIGKILL)"))
+            text.contains(&format!("the {victim_name} side stopped first")) && signal_named
         }
         Fault::Stop => text.contains(&format!("the {victim_name} side was stopped")),
     };
@@ -151,7 +198,7 @@ fn trial(i: usize, victim: Victim, fault: Fault, at: usize, reference: &Path) ->
         ended < 5.0,
         "trial {i}: the launcher took {ended:.2} s after the fault (limit 5 s)"
     );
-    let resumed = run_script(&sc, &[]);
+    let resumed = run_script(&sc, side.args());
     assert!(
         resumed.status.success(),
         "trial {i}: the resumed run failed"
@@ -172,13 +219,24 @@ fn trial(i: usize, victim: Victim, fault: Fault, at: usize, reference: &Path) ->
 #[test]
 fn killed_or_hung_sides_end_within_5_s_and_resume_bitwise() {
     let t0 = Instant::now();
-    let reference = scene("chaos_ref");
-    let r = run_script(&reference, &["--force"]);
-    assert!(r.status.success(), "reference run failed");
+    for (name, side) in [
+        ("chaos_ref", Side::Native),
+        ("chaos_ref_of", Side::Openfoam),
+    ] {
+        let args: Vec<&str> = ["--force"].iter().chain(side.args()).copied().collect();
+        let r = run_script(&scene(name), &args);
+        assert!(r.status.success(), "reference run {name} failed");
+    }
     let mut worst = 0.0f64;
     // A small LCG for the fault steps: reproducible, spread over 7..=31.
     let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
-    for i in 0..12 {
+    for i in 0..16 {
+        // 12 trials with the native side, then 4 with OpenFOAM's
+        let (side, reference) = if i < 12 {
+            (Side::Native, "chaos_ref")
+        } else {
+            (Side::Openfoam, "chaos_ref_of")
+        };
         state = state
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
@@ -193,10 +251,10 @@ fn killed_or_hung_sides_end_within_5_s_and_resume_bitwise() {
         } else {
             Fault::Stop
         };
-        worst = worst.max(trial(i, victim, fault, at, &run_dir("chaos_ref")));
+        worst = worst.max(trial(i, side, victim, fault, at, &run_dir(reference)));
     }
     eprintln!(
-        "12 trials: worst end {worst:.2} s after the fault; total {:.1} s",
+        "16 trials: worst end {worst:.2} s after the fault; total {:.1} s",
         t0.elapsed().as_secs_f64()
     );
 }

@@ -63,13 +63,23 @@ pub struct Ending {
     pub stopped: Option<Which>,
 }
 
-/// Whether process `pid` is stopped (state T or t in /proc/PID/stat).
-fn is_stopped(pid: u32) -> bool {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
-    // The state follows the command name, which is in parentheses and may hold spaces.
-    stat.rsplit_once(')')
-        .and_then(|(_, rest)| rest.split_whitespace().next())
-        .is_some_and(|s| s == "T" || s == "t")
+/// Whether some process of the process group `pgid` (a side: the launcher starts each as a
+/// group leader) is stopped (state T or t in /proc/PID/stat).
+fn is_stopped(pgid: u32) -> bool {
+    let Ok(entries) = std::fs::read_dir("/proc") else {
+        return false;
+    };
+    entries.flatten().any(|e| {
+        let stat = std::fs::read_to_string(e.path().join("stat")).unwrap_or_default();
+        // After the command name (in parentheses, may hold spaces): state, ppid, pgrp.
+        let mut f = stat
+            .rsplit_once(')')
+            .map_or("", |(_, rest)| rest)
+            .split_whitespace();
+        let state = f.next();
+        let pgrp = f.nth(1).and_then(|g| g.parse::<u32>().ok());
+        pgrp == Some(pgid) && matches!(state, Some("T") | Some("t"))
+    })
 }
 
 /// An exit status in words: "exit code N" or "killed by signal N (NAME)".
@@ -163,6 +173,15 @@ fn signal(child: &Child, sig: libc::c_int) {
     // SAFETY: kill(2) on our own child's pid; the pid is not reused before we wait on it.
     unsafe {
         libc::kill(child.id() as libc::pid_t, sig);
+    }
+}
+
+/// Sends `sig` to every process of the side `child` leads (its process group: the launcher
+/// starts each side as a group leader).
+fn signal_side(child: &Child, sig: libc::c_int) {
+    // SAFETY: killpg(2) on the group our own child leads.
+    unsafe {
+        libc::killpg(child.id() as libc::pid_t, sig);
     }
 }
 
@@ -260,7 +279,7 @@ fn stop(child: &mut Child, status: Option<ExitStatus>) -> Result<ExitStatus> {
         return Ok(s);
     }
     if is_stopped(child.id()) {
-        signal(child, libc::SIGKILL);
+        signal_side(child, libc::SIGKILL);
         return Ok(child.wait()?);
     }
     signal(child, libc::SIGTERM);
@@ -271,6 +290,6 @@ fn stop(child: &mut Child, status: Option<ExitStatus>) -> Result<ExitStatus> {
         }
         std::thread::sleep(Duration::from_millis(20));
     }
-    signal(child, libc::SIGKILL);
+    signal_side(child, libc::SIGKILL);
     Ok(child.wait()?)
 }
