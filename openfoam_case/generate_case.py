@@ -2,7 +2,8 @@
 """Generate an OpenFOAM case for our fluid solver from a scene file (TOML).
 
     python3 openfoam_case/generate_case.py SCENE.toml|CASE.json CASE_DIR [--dx DX] [--jets EB|flow|none] [--np N] [--coupled NAME]
-        [--fixed-dt DT] [--monitor-every N] [--probes FILE] [--max-steps K] [--control-only]
+        [--fixed-dt DT | --initial-dt DT] [--monitor-every N | --monitor-time T] [--probes FILE] [--max-steps K]
+        [--control-only]
 
 No case is edited by hand: everything under CASE_DIR is written here from the scene.
 Two geometries (``[fluid.geometry] kind``):
@@ -559,10 +560,13 @@ def create_patch_dict(case: Case) -> str:
 
 
 def control_dict(case: Case, solver: str, checkpoint_every: int = 0, fixed_dt: float | None = None,
-                 monitor_every: int = 1, probes: list | None = None) -> str:
+                 monitor_every: int = 1, probes: list | None = None,
+                 initial_dt: float | None = None, monitor_time: float | None = None) -> str:
     """system/controlDict. `fixed_dt` (s): constant step instead of the Courant-limited one;
-    `monitor_every`: the monitors are evaluated and written every this many steps; `probes`:
-    points (m) where U is sampled (a `jetProbes` function object, same interval)."""
+    `initial_dt` (s): the Courant-limited step's first step (default the scene's dt, which is
+    also its largest step); `monitor_every`: the monitors are evaluated and written every this
+    many steps, or every `monitor_time` (s) of simulated time where given; `probes`: points (m)
+    where U is sampled (a `jetProbes` function object, same interval)."""
     fos = []
     if case.kind == "jet_bed":
         fos.append("""    pressureTap
@@ -637,13 +641,18 @@ def control_dict(case: Case, solver: str, checkpoint_every: int = 0, fixed_dt: f
 {pts}        );
     }}""")
     dt = case.dt if fixed_dt is None else fixed_dt
+    first_dt = dt if initial_dt is None else initial_dt
+    if monitor_time is not None:
+        fos = [f.replace(f"writeControl    timeStep;\n        writeInterval   {monitor_every};",
+                         f"writeControl    adjustableRunTime;\n        writeInterval   {monitor_time:.12g};")
+               for f in fos]
     return f"""
 application     {solver};
 startFrom       latestTime;
 startTime       0;
 stopAt          endTime;
 endTime         {case.end_time:.12g};
-deltaT          {dt:.12g};
+deltaT          {first_dt:.12g};
 writeControl    {"runTime" if checkpoint_every else "adjustableRunTime"};
 writeInterval   {case.write_interval:.12g};
 purgeWrite      0;
@@ -900,7 +909,7 @@ def read_probes(path: Path) -> list:
 
 def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: str | None = None,
                fixed_dt: float | None = None, monitor_every: int = 1, probes: list | None = None,
-               max_steps: int = 0):
+               max_steps: int = 0, initial_dt: float | None = None, monitor_time: float | None = None):
     scene = scene_path.name
     if out.exists():
         # only ever remove what this script made
@@ -911,7 +920,8 @@ def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: st
     (out / "constant" / "triSurface").mkdir(parents=True)
     foam_file(out / "system" / "blockMeshDict", "dictionary", "blockMeshDict", block_mesh_dict(case), scene, "system")
     cp_every = case.checkpoint_every if coupled is not None else 0
-    foam_file(out / "system" / "controlDict", "dictionary", "controlDict", control_dict(case, solver, cp_every, fixed_dt, monitor_every, probes), scene, "system")
+    foam_file(out / "system" / "controlDict", "dictionary", "controlDict", control_dict(case, solver, cp_every, fixed_dt, monitor_every, probes,
+                                                                                      initial_dt, monitor_time), scene, "system")
     foam_file(out / "system" / "fvSchemes", "dictionary", "fvSchemes", fv_schemes(), scene, "system")
     foam_file(out / "system" / "fvSolution", "dictionary", "fvSolution", fv_solution(case), scene, "system")
     n = case.cells
@@ -999,6 +1009,8 @@ def main(argv=None):
     ap.add_argument("--coupled", metavar="NAME", help="coupled case for run NAME: exchange coupled, and an Allrun")
     ap.add_argument("--fixed-dt", type=float, metavar="DT", help="constant time step DT (s) instead of the Courant-limited one")
     ap.add_argument("--monitor-every", type=int, default=1, metavar="N", help="evaluate and write the monitors every N steps (default 1)")
+    ap.add_argument("--monitor-time", type=float, metavar="T", help="evaluate and write the monitors every T seconds of simulated time instead of every N steps")
+    ap.add_argument("--initial-dt", type=float, metavar="DT", help="first step DT (s) of the Courant-limited step control (default the scene's dt, its largest step)")
     ap.add_argument("--probes", type=Path, metavar="FILE", help="sample U at the points of FILE (one 'x y z' in m per line), every --monitor-every steps")
     ap.add_argument("--max-steps", type=int, default=0, metavar="K",
                     help="stop the solver after K time steps, writing the last one's fields (default 0: run to end_time)")
@@ -1010,6 +1022,11 @@ def main(argv=None):
             raise SceneError(f"--coupled {args.coupled!r}: run names are letters, digits, _ and -, at most 64 characters")
         if args.fixed_dt is not None and not (math.isfinite(args.fixed_dt) and args.fixed_dt > 0):
             raise SceneError(f"--fixed-dt {args.fixed_dt}: allowed > 0 (s)")
+        for key, v in (("--monitor-time", args.monitor_time), ("--initial-dt", args.initial_dt)):
+            if v is not None and not (math.isfinite(v) and v > 0):
+                raise SceneError(f"{key} {v}: allowed > 0 (s)")
+        if args.initial_dt is not None and args.fixed_dt is not None:
+            raise SceneError("--initial-dt: only with the Courant-limited step (without --fixed-dt)")
         if args.monitor_every < 1:
             raise SceneError(f"--monitor-every {args.monitor_every}: allowed >= 1")
         if args.max_steps < 0:
@@ -1021,12 +1038,14 @@ def main(argv=None):
                 raise SceneError(f"--control-only: {args.case_dir} is no case made by generate_case.py (no case.json)")
             cp_every = case.checkpoint_every if args.coupled is not None else 0
             foam_file(args.case_dir / "system" / "controlDict", "dictionary", "controlDict",
-                      control_dict(case, args.solver, cp_every, args.fixed_dt, args.monitor_every, probes),
+                      control_dict(case, args.solver, cp_every, args.fixed_dt, args.monitor_every, probes,
+                                   args.initial_dt, args.monitor_time),
                       args.scene.resolve().name, "system")
             print(f"generate_case: rewrote {args.case_dir / 'system' / 'controlDict'}")
             return 0
         info = write_case(case, args.scene.resolve(), args.case_dir, args.solver, args.coupled,
-                          args.fixed_dt, args.monitor_every, probes, args.max_steps)
+                          args.fixed_dt, args.monitor_every, probes, args.max_steps,
+                          args.initial_dt, args.monitor_time)
     except SceneError as e:
         print(f"generate_case: {args.scene}: {e}", file=sys.stderr)
         return 2

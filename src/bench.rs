@@ -58,6 +58,16 @@ pub enum BenchCommand {
         /// Skip the OpenFOAM side.
         #[arg(long)]
         no_openfoam: bool,
+        /// Each side at its own time-step control over the same simulated time (warm-up to
+        /// W dt, timed to (W + S + 1) dt, dt the fixed step): the native solver at its stable
+        /// step for --native-courant, OpenFOAM at maxCo 0.5 (generate_case.py's
+        /// adjustTimeStep, first step dt); prints wall seconds per simulated second.
+        #[arg(long)]
+        own_dt: bool,
+        /// With --own-dt: the native step's Courant number sum_a |u_a| dt/dx, up to the
+        /// scheme's positivity limit (0.5 for TVD, the paper scene's value; 1 for upwind).
+        #[arg(long, default_value_t = 0.5)]
+        native_courant: f64,
     },
     /// One full fluid-step exchange (both ways, all fields) through the iceoryx2 channels,
     /// against copying the same bytes once in one process.
@@ -89,7 +99,20 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
             dt,
             advection,
             no_openfoam,
-        } => bench_fluid(cells, threads, steps, warmup, dt, &advection, !no_openfoam),
+            own_dt,
+            native_courant,
+        } => bench_fluid(
+            FluidRun {
+                cells,
+                threads,
+                steps,
+                warmup,
+                dt,
+                own_courant: own_dt.then_some(native_courant),
+            },
+            &advection,
+            !no_openfoam,
+        ),
         BenchCommand::Exchange { cells, repeats } => {
             let f = coupling::bench::exchange(cells, repeats)?;
             println!("cells: {cells}");
@@ -346,17 +369,32 @@ fn bench_dem(
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments)]
-fn bench_fluid(
+/// The run settings of `bench fluid` (see [`BenchCommand::Fluid`]).
+struct FluidRun {
+    /// Grid cells asked for.
     cells: usize,
+    /// Native threads and OpenFOAM ranks.
     threads: usize,
+    /// Timed steps (of the fixed dt).
     steps: usize,
+    /// Untimed steps before them (of the fixed dt).
     warmup: usize,
+    /// Fixed step (s); default 0.7 times the native stable step at rest.
     dt: Option<f64>,
-    advection: &str,
-    openfoam: bool,
-) -> Result<()> {
+    /// `--own-dt`: the native Courant number.
+    own_courant: Option<f64>,
+}
+
+fn bench_fluid(r: FluidRun, advection: &str, openfoam: bool) -> Result<()> {
     use fluid::solver::Advection;
+    let FluidRun {
+        cells,
+        threads,
+        steps,
+        warmup,
+        dt,
+        own_courant,
+    } = r;
     anyhow::ensure!(
         warmup >= 1,
         "--warmup must be >= 1 (the first OpenFOAM step includes its start-up)"
@@ -378,8 +416,11 @@ fn bench_fluid(
         steps,
         dt,
         advection,
+        own_courant,
     };
+    let own = own_courant.is_some();
     let b = pool.install(|| fluid::bench::bench_fluid(&o))?;
+    let case = fluid::bench::jet_case(cells);
     let total = warmup + steps + 1;
     println!("scene: single-phase jet into the semicircular bed (EB jets 197 m/s, U = 0.5405 m/s, eps_g = 1)");
     println!(
@@ -388,10 +429,28 @@ fn bench_fluid(
     );
     println!("native_fluid_cells: {}", b.fluid_cells);
     println!("threads: {threads}");
-    println!(
-        "dt: {:.6e} s (fixed, both solvers), steps: {warmup} warm-up + {steps} timed + 1, t_end = {:.6e} s",
-        b.dt, b.t_end
-    );
+    match own_courant {
+        None => println!(
+            "dt: {:.6e} s (fixed, both solvers), steps: {warmup} warm-up + {steps} timed + 1, t_end = {:.6e} s",
+            b.dt, b.t_end
+        ),
+        Some(c) => {
+            println!(
+                "dt: own step control, native Courant {c}, OpenFOAM maxCo {}; warm-up to {:.6e} s, timed to the last step before t_end = {:.6e} s ({warmup} + {steps} + 1 steps of {:.6e} s)",
+                case.max_courant,
+                b.t_warm,
+                b.t_end,
+                b.dt
+            );
+            println!(
+                "native_steps: {} warm-up + {} timed + 1, mean timed dt {:.6e} s",
+                b.warmup,
+                b.steps,
+                b.timed_sim_s / b.steps.max(1) as f64
+            );
+            println!("native_s_per_sim_s: {:.4e}", b.wall_s / b.timed_sim_s);
+        }
+    }
     println!("native_advection: {advection:?}");
     println!("native_stable_dt_over_dt_at_end: {:.3}", b.stability_margin);
     println!("native_wall_s: {:.3}", b.wall_s);
@@ -403,6 +462,7 @@ fn bench_fluid(
         println!("{line}");
     }
     if !openfoam {
+        println!("native_cpu_s_all_threads: {:.3}", b.cpu_s);
         println!("openfoam_cell_steps_per_s: not run (--no-openfoam)");
         println!("centreline (left jet axis, u_x m/s): x_m native");
         for pr in &b.centreline {
@@ -410,12 +470,18 @@ fn bench_fluid(
         }
         return Ok(());
     }
-    let case = fluid::bench::jet_case(cells);
-    let of = openfoam::openfoam_side(&case, &b, threads, total)?;
-    let of_rate = b.cells as f64 * steps as f64 / of.wall_s;
+    let of = openfoam::openfoam_side(&case, &b, threads, total, own)?;
+    let of_rate = b.cells as f64 * of.steps_timed as f64 / of.wall_s;
     // the machine's load changes while OpenFOAM runs: time the native solver again after it
     let b2 = pool.install(|| fluid::bench::bench_fluid(&o))?;
     let native_rate = 0.5 * (b.cell_steps_per_s + b2.cell_steps_per_s);
+    // wall and CPU seconds per simulated second, the mean of the two native runs
+    let native_s_per_sim = 0.5 * (b.wall_s / b.timed_sim_s + b2.wall_s / b2.timed_sim_s);
+    let native_cpu_per_sim = 0.5 * (b.cpu_s / b.timed_sim_s + b2.cpu_s / b2.timed_sim_s);
+    let (of_s_per_sim, of_cpu_per_sim) = (
+        of.wall_s / of.timed_sim_s,
+        of.cpu_s * threads as f64 / of.timed_sim_s,
+    );
     println!(
         "cell_steps_per_s_after_openfoam: {:.4e}",
         b2.cell_steps_per_s
@@ -429,20 +495,43 @@ fn bench_fluid(
         of.mesh_cells.map_or("?".to_string(), |c| c.to_string())
     );
     println!("openfoam_mesh_s: {:.1} (0: cached mesh)", of.mesh_s);
-    println!("openfoam_steps_logged: {}", of.steps_logged);
+    println!(
+        "openfoam_steps_logged: {} ({} timed, mean timed dt {:.6e} s)",
+        of.steps_logged,
+        of.steps_timed,
+        of.timed_sim_s / of.steps_timed.max(1) as f64
+    );
     println!("openfoam_wall_s: {:.3}", of.wall_s);
     println!("openfoam_cpu_s_rank0: {:.3}", of.cpu_s);
     println!("openfoam_cell_steps_per_s: {of_rate:.4e}");
     if let Some(mc) = of.mesh_cells {
         println!(
             "openfoam_fluid_cell_steps_per_s: {:.4e}",
-            mc as f64 * steps as f64 / of.wall_s
+            mc as f64 * of.steps_timed as f64 / of.wall_s
         );
     }
     println!(
         "openfoam_cell_steps_per_cpu_s: {:.4e}",
-        b.cells as f64 * steps as f64 / of.cpu_s
+        b.cells as f64 * of.steps_timed as f64 / of.cpu_s
     );
+    if own {
+        println!(
+            "native_s_per_sim_s: {:.4e} / {:.4e} (before / after; CPU s per sim s, mean: {native_cpu_per_sim:.4e})",
+            b.wall_s / b.timed_sim_s,
+            b2.wall_s / b2.timed_sim_s
+        );
+        println!("openfoam_s_per_sim_s: {of_s_per_sim:.4e} (CPU s x ranks per sim s: {of_cpu_per_sim:.4e})");
+        println!(
+            "ratio_per_sim_s: {:.3} (OpenFOAM wall s per simulated s over the native mean)",
+            of_s_per_sim / native_s_per_sim
+        );
+        if native_cpu_per_sim > 0.0 {
+            println!(
+                "ratio_per_sim_s_cpu: {:.3} (the same in CPU seconds)",
+                of_cpu_per_sim / native_cpu_per_sim
+            );
+        }
+    }
     println!(
         "ratio: {:.3} (mean of the two native runs over OpenFOAM, wall time)",
         native_rate / of_rate

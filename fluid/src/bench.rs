@@ -37,6 +37,12 @@ pub struct BenchOptions {
     pub dt: Option<f64>,
     /// Advection scheme.
     pub advection: Advection,
+    /// `Some(C)`: each step at the solver's own stable step for the Courant number C
+    /// (`sum_a |u_a| dt / dx`, at most the scheme's positivity limit: 0.5 for TVD, 1 for
+    /// upwind) instead of the fixed `dt`, over the same simulated time as the fixed-step run:
+    /// warm-up until `warmup dt`, timed steps until the next step would reach
+    /// `(warmup + steps + 1) dt`, then one untimed step that ends there.
+    pub own_courant: Option<f64>,
 }
 
 /// Gas velocity at one probe point.
@@ -63,6 +69,11 @@ pub struct FluidBench {
     pub warmup: usize,
     /// Timed steps.
     pub steps: usize,
+    /// Simulated time at which the timed span was asked to start (s): `warmup dt` of the
+    /// options (with `own_courant` the timed steps start at the first step end at or after it).
+    pub t_warm: f64,
+    /// Simulated time of the timed steps (s).
+    pub timed_sim_s: f64,
     /// Wall time of the timed steps (s).
     pub wall_s: f64,
     /// CPU time of this process (all threads) over the timed steps (s), from /proc/self/stat
@@ -74,10 +85,12 @@ pub struct FluidBench {
     pub fluid_cell_steps_per_s: f64,
     /// Mean pressure CG iterations per timed step.
     pub pressure_iterations: f64,
-    /// The fixed time step (s).
+    /// The fixed time step (s); with [`BenchOptions::own_courant`] the reference step that
+    /// sets the simulated spans.
     pub dt: f64,
     /// Solver's stable step at the end over `dt` (dimensionless; < 1: dt was above the
-    /// scheme's positivity limit at the end).
+    /// scheme's positivity limit at the end; with [`BenchOptions::own_courant`] the stable
+    /// step is that of the chosen Courant number).
     pub stability_margin: f64,
     /// Time after the last step (s): (warmup + steps + 1) dt.
     pub t_end: f64,
@@ -211,7 +224,8 @@ pub fn probe(s: &Solver, p: [f64; 3]) -> Probe {
 /// Runs the benchmark (see the module documentation).
 ///
 /// # Errors
-/// Solver errors; [`crate::FluidError::OutOfRange`] for `steps` = 0 or a bad `dt`.
+/// Solver errors; [`crate::FluidError::OutOfRange`] for `steps` = 0, a bad `dt` or an
+/// `own_courant` outside (0, the scheme's positivity limit].
 pub fn bench_fluid(o: &BenchOptions) -> Result<FluidBench> {
     if o.steps == 0 {
         return Err(out_of_range("steps", 0.0, ">= 1"));
@@ -223,6 +237,17 @@ pub fn bench_fluid(o: &BenchOptions) -> Result<FluidBench> {
     if !(dt.is_finite() && dt > 0.0) {
         return Err(out_of_range("dt (s)", dt, "finite and > 0"));
     }
+    if let Some(c) = o.own_courant {
+        let f = o.advection.courant_factor();
+        if !(c > 0.0 && c * f <= 1.0) {
+            return Err(out_of_range(
+                "own Courant number",
+                c,
+                format!("(0, {}] (the scheme's positivity limit)", 1.0 / f),
+            ));
+        }
+        s.params.cfl = c * f;
+    }
     let n = s.geom.n_cells();
     let one = vec![1.0; n];
     let zero = vec![0.0; n];
@@ -231,21 +256,43 @@ pub fn bench_fluid(o: &BenchOptions) -> Result<FluidBench> {
         beta: &zero,
         beta_up: [&zero, &zero, &zero],
     };
-    for _ in 0..o.warmup {
-        s.step(dt, &pf)?;
+    // the step of the fixed-dt run, or the solver's own step (never past `t_stop`)
+    let own = o.own_courant.is_some();
+    let next_dt = |s: &Solver, t_stop: f64| {
+        if own {
+            s.stable_dt().min(t_stop - s.state.t)
+        } else {
+            dt
+        }
+    };
+    let (t_warm, t_end) = (o.warmup as f64 * dt, (o.warmup + o.steps + 1) as f64 * dt);
+    let mut warmup = 0;
+    while (own && s.state.t < t_warm) || (!own && warmup < o.warmup) {
+        s.step(next_dt(&s, t_end), &pf)?;
+        warmup += 1;
     }
     s.phase_times = PhaseTimes::default();
-    let c0 = process_cpu_s();
-    let t0 = Instant::now();
-    let mut its = 0usize;
-    for _ in 0..o.steps {
-        let st = s.step(dt, &pf)?;
-        its += st.pressure.iterations;
+    let (t0_sim, c0, t0) = (s.state.t, process_cpu_s(), Instant::now());
+    let (mut its, mut steps) = (0usize, 0usize);
+    // fixed: `steps` steps; own: while the next step ends before t_end
+    loop {
+        let h = next_dt(&s, t_end);
+        let done = if own {
+            s.state.t + h >= t_end * (1.0 - 1e-12)
+        } else {
+            steps == o.steps
+        };
+        if done {
+            break;
+        }
+        its += s.step(h, &pf)?.pressure.iterations;
+        steps += 1;
     }
     let wall = t0.elapsed().as_secs_f64();
     let cpu = process_cpu_s() - c0;
+    let timed_sim_s = s.state.t - t0_sim;
     let stages = s.phase_times;
-    s.step(dt, &pf)?;
+    s.step(if own { t_end - s.state.t } else { dt }, &pf)?;
     let fluid_cells = s.geom.kappa.iter().filter(|&&k| k > 0.0).count();
     let tap_y = case.tap_elevation();
     let tap = Monitors::new(&s, tap_y).tap_pressure(&s);
@@ -253,18 +300,21 @@ pub fn bench_fluid(o: &BenchOptions) -> Result<FluidBench> {
         .into_iter()
         .map(|p| probe(&s, p))
         .collect();
+    let per_wall = steps.max(1) as f64 / wall;
     Ok(FluidBench {
         cells: n,
         counts: s.geom.counts,
         fluid_cells,
         dx: s.geom.dx,
-        warmup: o.warmup,
-        steps: o.steps,
+        warmup,
+        steps,
+        t_warm,
+        timed_sim_s,
         wall_s: wall,
         cpu_s: cpu,
-        cell_steps_per_s: n as f64 * o.steps as f64 / wall,
-        fluid_cell_steps_per_s: fluid_cells as f64 * o.steps as f64 / wall,
-        pressure_iterations: its as f64 / o.steps as f64,
+        cell_steps_per_s: n as f64 * per_wall,
+        fluid_cell_steps_per_s: fluid_cells as f64 * per_wall,
+        pressure_iterations: its as f64 / steps.max(1) as f64,
         dt,
         stability_margin: s.stable_dt() / dt,
         t_end: s.state.t,
@@ -290,17 +340,16 @@ pub fn process_cpu_s() -> f64 {
 }
 
 /// The `[fluid]` scene of the benchmark case for openfoam_case/generate_case.py: the same grid,
-/// geometry, jets and gas, fixed step `dt` (s), `total_steps` steps (end time `total_steps dt`,
-/// fields written once at the end), `n_procs` ranks. The step is fixed (`--fixed-dt`, no
-/// adjustTimeStep), so `max_courant` is unused; it is written at the top of the scene crate's
-/// allowed (0, 1].
-pub fn openfoam_scene(case: &FluidCase, dt: f64, total_steps: usize, n_procs: usize) -> String {
-    let end = dt * total_steps as f64;
+/// geometry, jets and gas, step `dt` (s; the fixed step, or with a Courant-limited step its
+/// largest), end time `end` (s, fields written once at the end), `n_procs` ranks, and the
+/// case's `max_courant` (OpenFOAM's maxCo where the step is Courant-limited; unused with
+/// `--fixed-dt`).
+pub fn openfoam_scene(case: &FluidCase, dt: f64, end: f64, n_procs: usize) -> String {
     let g = &case.grid;
     let mut t = format!(
         "# jetbed bench fluid: the native benchmark's case for the OpenFOAM side\n\
          [fluid]\ndensity = {:e}\nviscosity = {:e}\nsuperficial_velocity = {:e}\n\
-         gravity = [{:e}, {:e}, {:e}]\nend_time = {:e}\ndt = {:e}\nmax_courant = 1.0\n\
+         gravity = [{:e}, {:e}, {:e}]\nend_time = {:e}\ndt = {:e}\nmax_courant = {:e}\n\
          write_interval = {:e}\nn_procs = {n_procs}\n\n[fluid.grid]\n\
          origin = [{:e}, {:e}, {:e}]\ndx = {:e}\ncells = [{}, {}, {}]\n\n[fluid.geometry]\n\
          kind = \"jet_bed\"\n",
@@ -312,6 +361,7 @@ pub fn openfoam_scene(case: &FluidCase, dt: f64, total_steps: usize, n_procs: us
         case.gravity[2],
         end,
         dt,
+        case.max_courant,
         end,
         g.origin[0],
         g.origin[1],

@@ -16,6 +16,10 @@ pub(super) struct OpenFoamRun {
     pub(super) cpu_s: f64,
     /// Steps found in the log.
     pub(super) steps_logged: usize,
+    /// Timed steps.
+    pub(super) steps_timed: usize,
+    /// Simulated time of the timed steps (s).
+    pub(super) timed_sim_s: f64,
     /// Tap pressure after the last step (Pa).
     pub(super) tap_pressure: Option<f64>,
     /// Probe velocities after the last step (m/s), in probe order.
@@ -93,6 +97,7 @@ impl BenchCase {
             .filter(|l| {
                 !(l.starts_with("end_time")
                     || l.starts_with("dt ")
+                    || l.starts_with("max_courant")
                     || l.starts_with("write_interval"))
             })
             .collect::<Vec<_>>()
@@ -122,9 +127,11 @@ impl BenchCase {
         Ok(mesh_s)
     }
 
-    /// Writes this run's controlDict (the mesh is kept): fixed step `dt` (s), monitors
-    /// evaluated and written every `total` steps (the last only), the centreline probes.
-    fn control(&self, b: &fluid::bench::FluidBench, total: usize) -> Result<()> {
+    /// Writes this run's controlDict (the mesh is kept), the centreline probes and: with
+    /// `own_dt` false the fixed step `b.dt` (s), monitors evaluated and written every `total`
+    /// steps (the last only); with `own_dt` the Courant-limited step (the scene's maxCo)
+    /// starting at `b.dt`, the monitors evaluated at `b.t_end` only.
+    fn control(&self, b: &fluid::bench::FluidBench, total: usize, own_dt: bool) -> Result<()> {
         let probes_path = &self.probes_path;
         let pts: String = b
             .centreline
@@ -132,14 +139,23 @@ impl BenchCase {
             .map(|p| format!("{:.9e} {:.9e} {:.9e}\n", p.point[0], p.point[1], p.point[2]))
             .collect();
         std::fs::write(probes_path, pts)?;
-        let (dt_s, every_s) = (format!("{:.12e}", b.dt), total.to_string());
+        let (dt_s, every_s, end_s) = (
+            format!("{:.12e}", b.dt),
+            total.to_string(),
+            format!("{:.12e}", b.t_end),
+        );
         let pp = probes_path.to_string_lossy().to_string();
+        let (step_key, monitor_key, monitor) = if own_dt {
+            ("--initial-dt", "--monitor-time", &end_s)
+        } else {
+            ("--fixed-dt", "--monitor-every", &every_s)
+        };
         self.generate(&[
             "--control-only",
-            "--fixed-dt",
+            step_key,
             &dt_s,
-            "--monitor-every",
-            &every_s,
+            monitor_key,
+            monitor,
             "--probes",
             &pp,
         ])
@@ -158,10 +174,11 @@ impl BenchCase {
         Ok(())
     }
 
-    /// Runs jetbedFoam (decomposed over `np` ranks when np > 1) for `total` steps, its output
-    /// in `log.bench`; returns, per logged step, when its ExecutionTime line arrived and the
-    /// value it gave (rank 0's CPU time, s).
-    fn solve(&self, total: usize) -> Result<Vec<(Instant, f64)>> {
+    /// Runs jetbedFoam (decomposed over `np` ranks when np > 1), its output in `log.bench`
+    /// (`what`: the run's length, for the message); returns, per logged step, when its
+    /// ExecutionTime line arrived, the value it gave (rank 0's CPU time, s) and the step's end
+    /// time (its `Time =` line, s).
+    fn solve(&self, what: &str) -> Result<Vec<Stamp>> {
         let (dp, np) = (self.dir.to_string_lossy(), self.np.to_string());
         let mut cmd = Command::new(self.root.join("scripts/openfoam_run.sh"));
         if self.np > 1 {
@@ -189,7 +206,7 @@ impl BenchCase {
             cmd.args(["jetbedFoam", "-case", &dp]);
         }
         eprintln!(
-            "openfoam: jetbedFoam, {total} steps on {} rank(s) (log {}/log.bench)",
+            "openfoam: jetbedFoam, {what} on {} rank(s) (log {}/log.bench)",
             self.np,
             self.dir.display()
         );
@@ -208,17 +225,24 @@ impl BenchCase {
         });
         let out = child.stdout.take().expect("piped stdout");
         let mut text = String::new();
-        let mut stamps: Vec<(Instant, f64)> = vec![];
+        let mut stamps: Vec<Stamp> = vec![];
+        let mut sim_t = f64::NAN;
+        let first_number = |rest: &str| {
+            rest.split_whitespace()
+                .next()
+                .and_then(|v| v.parse::<f64>().ok())
+        };
         for line in std::io::BufReader::new(out).lines() {
             let line = line?;
-            if let Some(rest) = line.trim_start().strip_prefix("ExecutionTime = ") {
-                if let Some(v) = rest
-                    .split_whitespace()
-                    .next()
-                    .and_then(|v| v.parse::<f64>().ok())
-                {
-                    stamps.push((Instant::now(), v));
-                }
+            let l = line.trim_start();
+            if let Some(t) = l.strip_prefix("Time = ").and_then(first_number) {
+                sim_t = t;
+            } else if let Some(v) = l.strip_prefix("ExecutionTime = ").and_then(first_number) {
+                stamps.push(Stamp {
+                    at: Instant::now(),
+                    cpu_s: v,
+                    sim_t,
+                });
             }
             text += &line;
             text.push('\n');
@@ -236,6 +260,35 @@ impl BenchCase {
         );
         Ok(stamps)
     }
+}
+
+/// One logged jetbedFoam step.
+struct Stamp {
+    /// When its ExecutionTime line arrived.
+    at: Instant,
+    /// Rank 0's CPU time at its end (s).
+    cpu_s: f64,
+    /// Simulated time at its end (s).
+    sim_t: f64,
+}
+
+/// The timed steps of a run, as indices `(first, last)` into its stamps: with `own_dt` false
+/// steps `warmup` to `warmup + steps - 1` (0-based); with `own_dt` the steps that start at or
+/// after `t_warm` (s) except the last step of the run; `None` if fewer steps were logged.
+fn timed_span(
+    stamps: &[Stamp],
+    own_dt: bool,
+    warmup: usize,
+    steps: usize,
+    t_warm: f64,
+) -> Option<(usize, usize)> {
+    if !own_dt {
+        return (warmup >= 1 && stamps.len() >= warmup + steps)
+            .then_some((warmup, warmup + steps - 1));
+    }
+    let last = stamps.len().checked_sub(2)?;
+    let first = (1..=last).find(|&k| stamps[k - 1].sim_t >= t_warm * (1.0 - 1e-9))?;
+    Some((first, last))
 }
 
 /// The last data line of a function-object output, split at white space.
@@ -298,13 +351,18 @@ fn mesh_cells(dir: &Path) -> Option<usize> {
         })
 }
 
-/// Generates (or reuses) the OpenFOAM case of the benchmark grid, runs jetbedFoam for `total`
-/// steps of the native run's dt with `np` ranks and reads the timing and the probes.
+/// Generates (or reuses) the OpenFOAM case of the benchmark grid, runs jetbedFoam with `np`
+/// ranks to the native run's end time `b.t_end` and reads the timing and the probes: with
+/// `own_dt` false `total` steps of the native run's fixed dt, timed over the steps after
+/// `b.warmup`, the last one untimed; with `own_dt` OpenFOAM's Courant-limited step (the case's
+/// maxCo, the first step `b.dt`), timed over the steps that start at or after `b.t_warm`,
+/// the last one untimed.
 pub(super) fn openfoam_side(
     case: &fluid::case::FluidCase,
     b: &fluid::bench::FluidBench,
     np: usize,
     total: usize,
+    own_dt: bool,
 ) -> Result<OpenFoamRun> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let [nx, ny, nz] = b.counts;
@@ -325,31 +383,43 @@ pub(super) fn openfoam_side(
         bc.log.display()
     );
     sh(&bc.root, &bc.log, &["scripts/setup_openfoam.sh"])?;
-    let scene = fluid::bench::openfoam_scene(case, b.dt, total, np);
+    // with its own step the scene's dt is OpenFOAM's largest step: the case's
+    let scene = if own_dt {
+        fluid::bench::openfoam_scene(case, case.dt, b.t_end, np)
+    } else {
+        fluid::bench::openfoam_scene(case, b.dt, b.dt * total as f64, np)
+    };
     std::fs::write(&bc.scene_path, &scene)?;
     let mesh_s = bc.mesh(&scene)?;
-    bc.control(b, total)?;
+    bc.control(b, total, own_dt)?;
     bc.clear_results()?;
-    let stamps = bc.solve(total)?;
+    let what = if own_dt {
+        format!("maxCo {} to t = {:.4e} s", case.max_courant, b.t_end)
+    } else {
+        format!("{total} steps")
+    };
+    let stamps = bc.solve(&what)?;
     let dir = &bc.dir;
-    let (w, s) = (b.warmup, b.steps);
-    anyhow::ensure!(
-        stamps.len() >= w + s,
-        "jetbedFoam logged {} steps, expected {total}; see {}/log.bench",
-        stamps.len(),
-        dir.display()
-    );
-    let wall_s = stamps[w + s - 1]
-        .0
-        .duration_since(stamps[w - 1].0)
+    let Some((k0, k1)) = timed_span(&stamps, own_dt, b.warmup, b.steps, b.t_warm) else {
+        anyhow::bail!(
+            "jetbedFoam logged {} steps, too few for the timed span ({what}); see {}/log.bench",
+            stamps.len(),
+            dir.display()
+        );
+    };
+    let wall_s = stamps[k1]
+        .at
+        .duration_since(stamps[k0 - 1].at)
         .as_secs_f64();
-    let cpu_s = stamps[w + s - 1].1 - stamps[w - 1].1;
+    let cpu_s = stamps[k1].cpu_s - stamps[k0 - 1].cpu_s;
     let tap_pressure = last_values(dir.join("postProcessing/pressureTap/0/volFieldValue.dat"))
         .and_then(|v| v.get(1).and_then(|x| x.parse().ok()));
     Ok(OpenFoamRun {
         wall_s,
         cpu_s,
         steps_logged: stamps.len(),
+        steps_timed: k1 + 1 - k0,
+        timed_sim_s: stamps[k1].sim_t - stamps[k0 - 1].sim_t,
         tap_pressure,
         probes: probe_velocities(dir, b.centreline.len()),
         mesh_cells: mesh_cells(dir),

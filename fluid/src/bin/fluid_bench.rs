@@ -16,6 +16,7 @@ fn main() -> ExitCode {
         steps: 10,
         dt: None,
         advection: Advection::default(),
+        own_courant: None,
     };
     let mut i = 0;
     while i < v.len() {
