@@ -66,7 +66,7 @@ pub enum BenchCommand {
         own_dt: bool,
         /// With --own-dt: the native step's Courant number sum_a |u_a| dt/dx, up to the
         /// scheme's positivity limit (0.5 for TVD, the paper scene's value; 1 for upwind).
-        #[arg(long, default_value_t = 0.5)]
+        #[arg(long, default_value_t = 0.5, requires = "own_dt")]
         native_courant: f64,
     },
     /// One full fluid-step exchange (both ways, all fields) through the iceoryx2 channels,

@@ -92,7 +92,7 @@ pub struct FluidBench {
     /// scheme's positivity limit at the end; with [`BenchOptions::own_courant`] the stable
     /// step is that of the chosen Courant number).
     pub stability_margin: f64,
-    /// Time after the last step (s): (warmup + steps + 1) dt.
+    /// Time after the last step (s): (warmup + steps + 1) dt of the options.
     pub t_end: f64,
     /// Mean pressure over the pressure-tap cells after the last step (Pa).
     pub tap_pressure: f64,
@@ -241,7 +241,7 @@ pub fn bench_fluid(o: &BenchOptions) -> Result<FluidBench> {
         let f = o.advection.courant_factor();
         if !(c > 0.0 && c * f <= 1.0) {
             return Err(out_of_range(
-                "own Courant number",
+                "own_courant (jetbed bench fluid --native-courant)",
                 c,
                 format!("(0, {}] (the scheme's positivity limit)", 1.0 / f),
             ));

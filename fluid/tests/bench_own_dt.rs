@@ -75,7 +75,7 @@ fn jet_at_the_positivity_limit_matches_the_fixed_step() {
     .unwrap_err()
     .to_string();
     assert!(
-        e.contains("own Courant number") && e.contains("(0, 0.5]"),
+        e.contains("--native-courant") && e.contains("(0, 0.5]"),
         "{e}"
     );
 }
