@@ -1,9 +1,9 @@
 //! A coupled run whose DEM side is on 2 MPI ranks (`jetbed couple SCENE --ranks 2`) resumes
 //! bitwise: the fluidized column (scenes/validation/fluidized.toml, 2,000 beads) shortened to
-//! 40 fluid steps of 0.2 ms with checkpoints every 10 steps is run straight through, and run as
+//! 80 fluid steps of 0.2 ms with checkpoints every 10 steps is run straight through, and run as
 //! a chunk stopped by its wall limit (`--wall-hours`, exit 75, at the first common checkpoint
 //! K after the limit) then resumed by the same command. The resumed run must say it resumed
-//! from a checkpoint step 0 < K < 40, end in the straight run's final DEM state bit for bit
+//! from a checkpoint step 0 < K < 80, end in the straight run's final DEM state bit for bit
 //! (positions, velocities and time; both sides' checkpoints hold their whole state and the
 //! exchange is deterministic, the ranks' deposition sums added in rank order), and its
 //! dem/coupling.csv must equal the straight run's row for row in every column that is not a
@@ -16,8 +16,10 @@ use coupled_resume_common::{final_state_difference, resumed_step, root, run_dir,
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Fluid steps of the test scene (end_time 0.008 s / dt 2e-4 s).
-const STEPS: u64 = 40;
+/// Fluid steps of the test scene (end_time 0.016 s / dt 2e-4 s): long enough that the run
+/// cannot end between the first checkpoint after the wall limit and the launcher's stop (it
+/// probes the checkpoints every 0.25 s; one of these steps takes 10-40 ms here).
+const STEPS: u64 = 80;
 /// `[coupling] checkpoint_every` of the test scene.
 const EVERY: u64 = 10;
 

@@ -64,7 +64,9 @@ pub fn open_coupling_csv(
 
 /// Writes the row of fluid step `k` (ending at `t_done` s, of length `dt_f` s) answered with
 /// `o`, after `wait_s` s waiting for the fluid side and `exchange_s` s of deposition and
-/// sending.
+/// sending, and flushes it: the launcher reads the last row for its progress and for the step
+/// a chunk (`--wall-hours`) stops after, so every row must be on disk when its step is done
+/// (one write per fluid step).
 pub fn write_row(
     csv: &mut impl Write,
     k: u64,
@@ -85,5 +87,6 @@ pub fn write_row(
         o.interp_s,
         o.max_pair_overlap,
         o.max_wall_overlap
-    )
+    )?;
+    csv.flush()
 }

@@ -10,8 +10,10 @@ use std::time::{Duration, Instant};
 use super::resume;
 use super::FluidSide;
 
-/// How often the run folder is searched for a new common checkpoint once the limit is past.
-const PROBE_EVERY: Duration = Duration::from_secs(1);
+/// How often the run folder is searched for a new common checkpoint once the limit is past
+/// (a listing of two folders; often enough that a short run cannot end unnoticed between its
+/// checkpoint and the stop).
+const PROBE_EVERY: Duration = Duration::from_millis(250);
 
 /// The wall limit of one invocation and what it has seen of the run's checkpoints.
 pub struct WallLimit {
