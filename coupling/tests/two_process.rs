@@ -14,6 +14,16 @@ use std::time::{Duration, Instant};
 
 const PEER: &str = env!("CARGO_BIN_EXE_coupling_peer");
 
+/// Held by every test of this file: they run one at a time, so that the pairs of processes of
+/// the other tests do not share the cores with a 5 s liveness check (on 2 cores, a survivor
+/// that detected its dead peer after the 3 s timeout once took 5.08 s to exit, with the other
+/// tests sharing the 2 test threads).
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn run_name(tag: &str) -> String {
     format!("t{}-{tag}", std::process::id())
 }
@@ -129,12 +139,14 @@ fn dem_round_trip(run: &str, counts: [usize; 3], steps: u64) {
 
 #[test]
 fn rust_to_rust_round_trip_element_by_element() {
+    let _serial = serial();
     // 3000 cells, 5 steps: every one of the 11 * 3000 * 5 values is checked on its receiver.
     dem_round_trip(&run_name("rt"), [20, 15, 10], 5);
 }
 
 #[test]
 fn rust_to_rust_both_as_processes() {
+    let _serial = serial();
     let run = run_name("procs");
     let dem = peer("dem", &run, &["--steps", "4"]);
     let fluid = peer("fluid", &run, &["--steps", "4"]);
@@ -216,21 +228,25 @@ fn kill_and_check_survivor(victim_side: &str, signal: i32, tag: &str) {
 
 #[test]
 fn killed_fluid_is_reported_by_dem_within_5_s() {
+    let _serial = serial();
     kill_and_check_survivor("fluid", libc::SIGKILL, "kill-fluid");
 }
 
 #[test]
 fn killed_dem_is_reported_by_fluid_within_5_s() {
+    let _serial = serial();
     kill_and_check_survivor("dem", libc::SIGKILL, "kill-dem");
 }
 
 #[test]
 fn stopped_fluid_is_reported_by_dem_within_5_s() {
+    let _serial = serial();
     kill_and_check_survivor("fluid", libc::SIGSTOP, "stop-fluid");
 }
 
 #[test]
 fn stale_resources_of_a_killed_pair_are_cleaned_at_next_start() {
+    let _serial = serial();
     // Both sides of a run die by kill -9 mid-run, leaving their nodes, ports and shared memory.
     // Each service allows one publisher and one subscriber, so without cleanup the next pair
     // under the same run name could not create its ports.
@@ -247,6 +263,7 @@ fn stale_resources_of_a_killed_pair_are_cleaned_at_next_start() {
 
 #[test]
 fn grid_mismatch_stops_both_sides_showing_both_values() {
+    let _serial = serial();
     let run = run_name("grid");
     let dem = peer("dem", &run, &["--counts", "4,3,2"]);
     let fluid = peer("fluid", &run, &["--counts", "4,3,5"]);
@@ -261,6 +278,7 @@ fn grid_mismatch_stops_both_sides_showing_both_values() {
 
 #[test]
 fn grid_spacing_mismatch_is_caught() {
+    let _serial = serial();
     let run = run_name("dx");
     let dem = peer("dem", &run, &["--dx", "0.01"]);
     let fluid = peer("fluid", &run, &["--dx", "0.0125"]);
@@ -274,6 +292,7 @@ fn grid_spacing_mismatch_is_caught() {
 
 #[test]
 fn version_mismatch_stops_both_sides_showing_both_values() {
+    let _serial = serial();
     let run = run_name("ver");
     let dem = peer("dem", &run, &[]);
     let fluid = peer("fluid", &run, &["--version", "7"]);
@@ -292,6 +311,7 @@ fn version_mismatch_stops_both_sides_showing_both_values() {
 
 #[test]
 fn non_finite_field_stops_both_sides_naming_the_cell() {
+    let _serial = serial();
     // The peer writes through `append_with` (unchecked, like the C ABI), so the DEM reader
     // scans, finds the NaN in grad p z (block 5) of cell 5 at step 1, and sends ERROR code 5.
     let run = run_name("nan");
