@@ -11,7 +11,6 @@ use anyhow::{bail, Context, Result};
 use coupling::protocol::ErrorCode;
 use coupling::{GridSpec, Incoming, Link, Session, SessionConfig};
 use dem::Scene;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -293,9 +292,8 @@ impl<L: Link> StepLoop<'_, L> {
         }
         write_row(&mut self.csv, k, self.t_done, dt_f, &o, ex, wait_s)?;
         if self.fluid_steps.is_multiple_of(self.ctx.every) {
-            // The coupling.csv rows (and front-record frames) of the steps before the
-            // checkpoint must be on disk.
-            self.csv.flush()?;
+            // The front-record frames of the steps before the checkpoint must be on disk (the
+            // coupling.csv rows are: write_row flushes each).
             if let Some(f) = self.front.as_mut() {
                 f.flush()?;
             }
@@ -307,7 +305,6 @@ impl<L: Link> StepLoop<'_, L> {
             substeps: o.substeps,
         });
         if stop.load(Ordering::SeqCst) {
-            self.csv.flush()?;
             self.save(true)?;
             let _ = self.session.shutdown();
             eprintln!(
@@ -329,7 +326,6 @@ impl<L: Link> StepLoop<'_, L> {
     /// Closes the records, writes the final checkpoint and particles_final.vtk, and sums up
     /// the run begun at `t0`.
     fn finish(mut self, t0: Instant) -> Result<CoupledSummary> {
-        self.csv.flush()?;
         if let Some(f) = self.front.take() {
             f.finish()?;
         }

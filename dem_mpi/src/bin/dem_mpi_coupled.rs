@@ -27,7 +27,6 @@ use dem_mpi::coupled_checkpoint::{self, StepCheckpoints};
 use dem_mpi::rank::{Options, RankSim};
 use dem_mpi::wire::{decode, empty_like, encode, Record};
 use mpi::traits::*;
-use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -175,15 +174,9 @@ fn run(comm: Comm) -> Result<()> {
             write_row(c, k, t_done, dt_f, &o, ex, wait_s)?;
         }
         if steps_cp.due(fluid_steps) {
-            // the coupling.csv rows of the steps before the checkpoint must be on disk
-            if let Some(c) = csv.as_mut() {
-                c.flush()?;
-            }
+            // the coupling.csv rows before it are on disk: write_row flushes each
             steps_cp.save(&side.rs, fluid_steps, t_done)?;
         }
-    }
-    if let Some(mut c) = csv {
-        c.flush()?;
     }
     if fluid_steps > first_step && !steps_cp.due(fluid_steps) {
         // the end, a resume point of a later extension as on one process
