@@ -72,7 +72,7 @@ fn fidelity(alpha: f64, f: f64) -> String {
 /// Two parcels head-on and one onto a floor, alpha = 3 and f = 0.5 (k' = 1.5 k_n, m' = 27 m).
 /// References: the damped oscillator's tau with the scaled coefficients, and tau' = tau
 /// alpha / sqrt(f) of the real beads (the scaling law itself). Tolerances as the resolved
-/// impact tests of the DEM (dem/tests/physics_restitution.rs): restitution within 0.5 %,
+/// impact tests of the DEM (dem/tests/engine/physics_restitution.rs): restitution within 0.5 %,
 /// duration within 2 % at dt = tau' / 20 (velocity Verlet's errors there: docs/dem.md).
 #[test]
 fn parcel_impacts_keep_restitution_and_scale_the_contact_duration() {

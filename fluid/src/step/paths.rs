@@ -1,6 +1,6 @@
 //! The stages with an interior fast path, callable on the solver's current state with either
 //! [`Path`], so that a test can run the fast and the general path on the same state and compare
-//! them (`fluid/tests/fast_path_equals_general.rs`). Each allocates its outputs; the step
+//! them (`fluid/tests/solver/fast_path_equals_general.rs`). Each allocates its outputs; the step
 //! itself uses the work arrays instead.
 
 use super::Path;

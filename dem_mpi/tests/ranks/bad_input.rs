@@ -1,0 +1,74 @@
+//! Bad input stops every rank with a message naming the quantity, its value and the allowed
+//! range, and writes no final state.
+
+use crate::common::*;
+
+const SCENE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../scenes/mpi/colliding_blocks.toml"
+);
+
+fn fails_with(np: usize, args: &[&str], needles: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("state.bin");
+    let mut all = args.to_vec();
+    all.extend_from_slice(&["--steps", "10", "--state", out.to_str().unwrap()]);
+    let o = mpirun(np, &all);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{args:?} should fail");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: {n:?} missing from:\n{err}");
+    }
+    assert!(!out.exists(), "no final state on error");
+}
+
+#[test]
+fn more_ranks_than_particles_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("one.toml");
+    let text = std::fs::read_to_string(SCENE).unwrap();
+    // One particle: keep the walls and contact law, replace the insertion.
+    let head = &text[..text.find("[[insert]]").unwrap()];
+    std::fs::write(
+        &path,
+        format!(
+            "{head}[[insert]]\ntype = \"particle\"\nposition = [1e-2, 1e-3, 3e-3]\n\
+             diameter = 1.231e-3\ndensity = 2615.0\n"
+        ),
+    )
+    .unwrap();
+    fails_with(
+        2,
+        &[path.to_str().unwrap()],
+        &["ranks = 2", "1 particles", "allowed: 1 <= ranks <= 1"],
+    );
+}
+
+#[test]
+fn slabs_thinner_than_the_neighbour_cutoff_are_refused() {
+    // Three slabs along x with a middle one 0.5 mm thick; the cutoff is 2 r + skin = 1.354 mm.
+    fails_with(
+        3,
+        &[SCENE, "--cuts", "1.0e-2,1.05e-2", "--no-rebalance"],
+        &[
+            "slab thickness of rank 1",
+            "5.0",
+            "allowed: >= the neighbour cutoff",
+            "1.354",
+        ],
+    );
+}
+
+#[test]
+fn a_wrong_number_of_cuts_and_an_unknown_axis_are_refused() {
+    fails_with(
+        2,
+        &[SCENE, "--cuts", "1e-2,2e-2"],
+        &["--cuts has 2 values", "exactly ranks - 1 = 1"],
+    );
+    fails_with(
+        2,
+        &[SCENE, "--axis", "w"],
+        &["--axis is 'w'", "allowed: x, y or z"],
+    );
+}

@@ -1,0 +1,235 @@
+//! The coupled DEM side on 2 MPI ranks (`jetbed couple SCENE --ranks 2`: `mpirun -np 2
+//! dem_mpi_coupled`, rank 0 exchanging with the native fluid side) against the one-process
+//! DEM side (`--ranks 1`), on the fluidized column of the validations
+//! (scenes/validation/fluidized.toml, 2,000 beads) for the first K = 50 fluid steps (0.01 s):
+//! the poured bed's start, a transient, so the balance checked is the column's impulse
+//! balance over the run, not the plateau's time average (which needs 0.3 s of start-up, the
+//! cross-check's one-second runs). Both runs must:
+//!   * satisfy the column's impulse balance, integral of (dp A - buoyant weight - F_wall,y) dt
+//!     = P_p(T) + P_g(T): the beads and the gas start at rest, P_p(T) = sum m v_y from the DEM
+//!     side's final state (gathered from the ranks for 2 ranks) and the gas column carries
+//!     P_g(T) = rho_g U A H (its flux U A through every cross-section, incompressible, over
+//!     the height H; the first step's pressure spike is that acceleration), within 0.2 % of
+//!     the weight's impulse W T: left out are the gas flux the moving beads displace
+//!     (rho_g / rho_p of their momentum, ~0.03 % of W T here) and the pairing of each step's
+//!     end dp with its substeps' mean wall force;
+//!   * on 2 ranks, move beads across the cut (migrants, with their fluid forces);
+//!   * agree with each other: the same realisation, whose states differ only by reassociated
+//!     force and deposition sums (docs/mpi.md), so their mean dp and impulse residuals must
+//!     agree far inside the cross-check's 2 % (asserted: 1e-6 of the buoyant weight per
+//!     area and of W T, a bound on the rounding differences grown through the few
+//!     collisions of 0.01 s, not a chaotic decorrelation).
+
+use crate::support::resume::{run_script, signal_and_wait, spawn_script};
+use crate::support::{bed_pressure_drop, renamed_scene, root, series_xy, D_P, G, RHO_P};
+
+const K: u64 = 50;
+
+const RHO_G: f64 = 1.2;
+/// Superficial gas velocity (m/s), the scene's.
+const U: f64 = 1.2;
+
+/// One run's results.
+struct Run {
+    /// Mean dp less the gas head over the steps, Pa.
+    dp: f64,
+    /// Impulse balance residual over W T.
+    residual: f64,
+    /// Wall time of the launch, s.
+    wall: f64,
+    /// The dp series (s, Pa).
+    series: Vec<(f64, f64)>,
+    /// Final positions sorted by particle id, m.
+    positions: Vec<[f64; 3]>,
+}
+
+/// Runs the column on `ranks` DEM ranks for K fluid steps and checks its impulse balance.
+fn run(ranks: u32) -> Run {
+    let name = format!("ranks{ranks}_fluidized");
+    let path = renamed_scene("fluidized", &name);
+    let t0 = std::time::Instant::now();
+    let (k, r) = (K.to_string(), ranks.to_string());
+    // run_script prints the script's output
+    let out = run_script(&path, &["--force", "--steps", &k, "--ranks", &r]);
+    let wall = t0.elapsed().as_secs_f64();
+    assert!(out.status.success(), "--ranks {ranks} failed");
+    let dir = root().join(format!("target/runs/{name}_steps{K}"));
+    let dem_log = std::fs::read_to_string(dir.join("dem.log")).unwrap_or_default();
+    if ranks > 1 {
+        let line = dem_log
+            .lines()
+            .find(|l| l.starts_with(&format!("DEM side on {ranks} ranks")))
+            .unwrap_or_else(|| panic!("the DEM side did not run on {ranks} ranks:\n{dem_log}"));
+        // beads crossed the cut with their fluid forces (8 in 50 steps, 2026-12-23)
+        let migrants: u64 = line
+            .split("; ")
+            .nth(1)
+            .and_then(|m| m.split(' ').next())
+            .and_then(|m| m.parse().ok())
+            .unwrap_or_else(|| panic!("no migrant count in: {line}"));
+        assert!(migrants > 0, "no particle crossed the cut: {line}");
+    }
+    let rows = series_xy(&dir.join("dem/coupling.csv"), Some("t"), "wall_force_y");
+    let dts = series_xy(&dir.join("dem/coupling.csv"), Some("t"), "dt_f");
+    assert_eq!(rows.len() as u64, K, "one coupling.csv row per fluid step");
+    let dp = bed_pressure_drop(&dir);
+    // the column: 20 x 10 mm, gas 100 mm high (the scene)
+    let (n, area, h) = (2000.0, 0.02 * 0.01, 0.1);
+    let v_p = std::f64::consts::PI / 6.0 * D_P.powi(3);
+    let weight = n * v_p * RHO_P * G;
+    let buoyant = n * v_p * (RHO_P - RHO_G) * G;
+    let head = RHO_G * G * h;
+    // dp at each step's end: the monitors' samples at the coupling.csv times
+    let dp_at = |t: f64| {
+        dp.iter()
+            .find(|(s, _)| (s - t).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("no pressure monitor sample at t = {t}"))
+            .1
+            - head
+    };
+    let t_end = rows.last().unwrap().0;
+    let mut impulse = 0.0;
+    let mut mean_dp = 0.0;
+    for ((t, f_wall), (_, dt)) in rows.iter().zip(&dts) {
+        let d = dp_at(*t);
+        impulse += (d * area - buoyant - f_wall) * dt;
+        mean_dp += d / K as f64;
+    }
+    let cp = dem::checkpoint::load(&dir.join("dem/checkpoint.bin")).expect("final DEM state");
+    let p = &cp.sim.particles;
+    assert_eq!(p.len(), 2000);
+    let p_y: f64 = p.mass.iter().zip(&p.velocity).map(|(m, v)| m * v[1]).sum();
+    let p_gas = RHO_G * U * area * h;
+    let residual = (impulse - p_y - p_gas) / (weight * t_end);
+    println!(
+        "--ranks {ranks}: mean dp {mean_dp:.6} Pa over {K} steps; impulse {impulse:.6e} N s, \
+         particles' momentum {p_y:.6e} N s, gas {p_gas:.6e} N s, residual {:+.4} % of W T; wall {wall:.1} s",
+        100.0 * residual
+    );
+    let mut by_id: Vec<(u32, [f64; 3])> =
+        p.id.iter()
+            .copied()
+            .zip(p.position.iter().copied())
+            .collect();
+    by_id.sort_by_key(|r| r.0);
+    Run {
+        dp: mean_dp,
+        residual,
+        wall,
+        series: dp,
+        positions: by_id.into_iter().map(|r| r.1).collect(),
+    }
+}
+
+#[test]
+fn two_dem_ranks_give_the_one_process_column() {
+    let _serial = crate::serial();
+    let one = run(1);
+    let two = run(2);
+    let (dp1, res1, w1, s1) = (one.dp, one.residual, one.wall, &one.series);
+    let (dp2, res2, w2, s2) = (two.dp, two.residual, two.wall, &two.series);
+    let max_dx = one
+        .positions
+        .iter()
+        .zip(&two.positions)
+        .flat_map(|(a, b)| (0..3).map(move |c| (a[c] - b[c]).abs()))
+        .fold(0.0f64, f64::max);
+    let reference =
+        2000.0 * std::f64::consts::PI / 6.0 * D_P.powi(3) * (RHO_P - RHO_G) * G / (0.02 * 0.01);
+    let max_dev = s1
+        .iter()
+        .zip(s2)
+        .map(|(a, b)| (a.1 - b.1).abs())
+        .fold(0.0f64, f64::max);
+    println!(
+        "1 process: dp {dp1:.6} Pa, residual {:+.4} % ({w1:.1} s); 2 ranks: dp {dp2:.6} Pa, \
+         residual {:+.4} % ({w2:.1} s); largest dp difference {max_dev:.3e} Pa ({:.2e} of \
+         the buoyant weight per area {reference:.2} Pa), largest final position difference \
+         {max_dx:.3e} m",
+        100.0 * res1,
+        100.0 * res2,
+        max_dev / reference
+    );
+    for (r, res) in [(1, res1), (2, res2)] {
+        assert!(
+            res.abs() < 0.002,
+            "--ranks {r}: impulse balance off by {:+.3} % of W T",
+            100.0 * res
+        );
+    }
+    assert!(
+        (dp2 - dp1).abs() < 1e-6 * reference,
+        "mean dp: 2 ranks {dp2} Pa, 1 process {dp1} Pa"
+    );
+    assert!(
+        max_dev < 1e-6 * reference,
+        "dp series differ by up to {max_dev} Pa"
+    );
+    assert!(
+        (res2 - res1).abs() < 1e-6,
+        "impulse residuals {res1} and {res2}"
+    );
+}
+
+/// The process of DEM rank `rank` of run `name`: a `dem_mpi_coupled` whose command line names
+/// the run and whose environment holds mpirun's `OMPI_COMM_WORLD_RANK=RANK`.
+fn rank_process(name: &str, rank: u32) -> Option<u32> {
+    let want = format!("OMPI_COMM_WORLD_RANK={rank}");
+    std::fs::read_dir("/proc").ok()?.flatten().find_map(|e| {
+        let pid: u32 = e.file_name().to_str()?.parse().ok()?;
+        let cmd = std::fs::read(e.path().join("cmdline")).ok()?;
+        let cmd = String::from_utf8_lossy(&cmd);
+        let env = std::fs::read(e.path().join("environ")).ok()?;
+        let env = String::from_utf8_lossy(&env);
+        (cmd.contains("dem_mpi_coupled")
+            && cmd.contains(name)
+            && env.split('\0').any(|v| v == want))
+        .then_some(pid)
+    })
+}
+
+/// Killing DEM rank 1 (SIGKILL) in the middle of a 2-rank run ends the whole run (mpirun ends
+/// rank 0, the launcher stops the fluid side) within 5 s, the issue's limit (the protocol's
+/// liveness window), with the launcher's failure report naming the DEM side and mpirun's
+/// message naming rank 1.
+#[test]
+fn a_dead_dem_rank_ends_the_run_and_is_named() {
+    let _serial = crate::serial();
+    use std::time::{Duration, Instant};
+    let name = "ranks_fault_fluidized";
+    let path = renamed_scene("fluidized", name);
+    let dir = root().join(format!("target/runs/{name}_steps5000"));
+    let _ = std::fs::remove_dir_all(&dir);
+    let log = root().join(format!("target/runs/{name}.out"));
+    let mut launcher = spawn_script(&path, &["--force", "--steps", "5000", "--ranks", "2"], &log);
+    let csv = dir.join("dem/coupling.csv");
+    let t0 = Instant::now();
+    let rows = || {
+        std::fs::read_to_string(&csv)
+            .map(|t| t.lines().count().saturating_sub(1))
+            .unwrap_or(0)
+    };
+    // coupling.csv is buffered: a few kB of rows reach the file after ~40 steps
+    while rows() < 10 {
+        assert!(
+            launcher.try_wait().unwrap().is_none(),
+            "the run ended early:\n{}",
+            std::fs::read_to_string(&log).unwrap()
+        );
+        assert!(t0.elapsed() < Duration::from_secs(300), "no steps in 300 s");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let pid = rank_process(name, 1).expect("DEM rank 1");
+    let (st, ended, text) = signal_and_wait("-KILL", pid, &mut launcher, &log);
+    println!("rank 1 killed: launcher ended {ended:.2} s later ({st})");
+    assert_eq!(st.code(), Some(1), "launcher exit {st}:\n{text}");
+    assert!(
+        text.contains("FAILED") && text.contains("the dem side stopped first"),
+        "no failure report naming the DEM side:\n{text}"
+    );
+    assert!(
+        text.contains("rank 1"),
+        "the report does not name rank 1:\n{text}"
+    );
+    assert!(ended < 5.0, "the run took {ended:.2} s to end (limit 5 s)");
+}

@@ -1,0 +1,134 @@
+//! A coupled run whose DEM side is on 2 MPI ranks (`jetbed couple SCENE --ranks 2`) resumes
+//! bitwise: the fluidized column (scenes/validation/fluidized.toml, 2,000 beads) shortened to
+//! 80 fluid steps of 0.2 ms with checkpoints every 10 steps is run straight through, and run as
+//! a chunk stopped by its wall limit (`--wall-hours`, exit 75, at the first common checkpoint
+//! K after the limit) then resumed by the same command. The resumed run must say it resumed
+//! from a checkpoint step 0 < K < 80, end in the straight run's final DEM state bit for bit
+//! (positions, velocities and time; both sides' checkpoints hold their whole state and the
+//! exchange is deterministic, the ranks' deposition sums added in rank order), and its
+//! dem/coupling.csv must equal the straight run's row for row in every column that is not a
+//! wall time (step, t, dt_f, substeps, the deposition's and the contacts' numbers, wall force).
+//! Also: resuming the interrupted 2-rank run with `--ranks 1` is refused before anything
+//! starts (exit code 2), the message naming both rank counts.
+
+use crate::support::resume::{final_state_difference, resumed_step, root, run_dir, run_script};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Fluid steps of the test scene (end_time 0.016 s / dt 2e-4 s): long enough that the run
+/// cannot end between the first checkpoint after the wall limit and the launcher's stop (it
+/// probes the checkpoints every 0.25 s; one of these steps takes 10-40 ms here).
+const STEPS: u64 = 80;
+/// `[coupling] checkpoint_every` of the test scene.
+const EVERY: u64 = 10;
+
+/// target/resume_tests/NAME.toml: the fluidized column ending after [`STEPS`] fluid steps,
+/// checkpoints every [`EVERY`] steps, named NAME (edited through the toml crate).
+fn scene(name: &str) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("scenes/validation/fluidized.toml")).unwrap();
+    let mut t: toml::Table = text.parse().unwrap();
+    let end = STEPS as f64 * 2.0e-4;
+    t.insert("name".into(), toml::Value::String(name.into()));
+    for (sec, key, v) in [
+        ("simulation", "duration", toml::Value::Float(end)),
+        ("fluid", "end_time", toml::Value::Float(end)),
+        ("fluid", "dt", toml::Value::Float(2.0e-4)),
+        (
+            "coupling",
+            "checkpoint_every",
+            toml::Value::Integer(EVERY as i64),
+        ),
+    ] {
+        let s = t[sec].as_table_mut().unwrap();
+        assert!(s.contains_key(key), "{sec}.{key} missing from the scene");
+        s.insert(key.into(), v);
+    }
+    let dir = root().join("target/resume_tests");
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, toml::to_string(&t).unwrap()).unwrap();
+    p
+}
+
+/// The columns of dem/coupling.csv in `dir` that are not wall times, one row per step.
+fn deterministic_rows(dir: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(dir.join("dem/coupling.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let timing = ["exchange_s", "dem_s", "wait_s", "interp_s"];
+    let keep: Vec<usize> = (0..header.len())
+        .filter(|&i| !timing.contains(&header[i]))
+        .collect();
+    assert!(keep.len() >= 9, "coupling.csv columns: {header:?}");
+    lines
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            keep.iter().map(|&i| c[i]).collect::<Vec<_>>().join(",")
+        })
+        .collect()
+}
+
+#[test]
+fn two_rank_coupled_run_resumes_bitwise() {
+    let t0 = Instant::now();
+    let (ref_name, name) = ("resume_ranks_ref", "resume_ranks");
+    let (ref_scene, sc) = (scene(ref_name), scene(name));
+    let straight = run_script(&ref_scene, &["--force", "--ranks", "2"]);
+    assert!(straight.status.success(), "the straight 2-rank run failed");
+    let t_straight = t0.elapsed().as_secs_f64();
+    let dir = run_dir(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    // a wall limit of 0.036 s has passed at the first look: the chunk ends at the first
+    // common checkpoint after it
+    let chunk = run_script(&sc, &["--ranks", "2", "--wall-hours", "0.00001"]);
+    let err = String::from_utf8_lossy(&chunk.stderr);
+    assert_eq!(chunk.status.code(), Some(75), "chunk: {err}");
+    assert!(
+        !dir.join("summary.txt").exists(),
+        "a chunk wrote summary.txt"
+    );
+    // another rank count is refused before anything starts
+    let other = run_script(&sc, &["--ranks", "1"]);
+    let err = String::from_utf8_lossy(&other.stderr);
+    assert_eq!(other.status.code(), Some(2), "--ranks 1: {err}");
+    assert!(
+        err.contains("on 2 DEM ranks") && err.contains("--ranks 1") && err.contains("--ranks 2"),
+        "the refusal does not name both rank counts: {err}"
+    );
+    let resumed = run_script(&sc, &["--ranks", "2"]);
+    assert!(resumed.status.success(), "the resumed run failed");
+    let k = resumed_step(&resumed, name);
+    assert!(
+        k > 0 && k.is_multiple_of(EVERY) && k < STEPS,
+        "resumed from step {k}"
+    );
+    let dem_log = std::fs::read_to_string(dir.join("dem.log")).unwrap();
+    assert!(
+        dem_log.contains(&format!("DEM side on 2 ranks: fluid steps {k}..{STEPS}")),
+        "the resumed DEM side did not run steps {k}..{STEPS} on 2 ranks: {dem_log}"
+    );
+    assert!(dir.join("summary.txt").is_file(), "no summary.txt");
+    let (a, b) = (
+        deterministic_rows(&dir),
+        deterministic_rows(&run_dir(ref_name)),
+    );
+    assert_eq!(
+        b.len() as u64,
+        STEPS,
+        "the straight run's coupling.csv rows"
+    );
+    for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+        assert_eq!(x, y, "coupling.csv row {i} (resumed at {k}) differs");
+    }
+    assert_eq!(a.len(), b.len(), "coupling.csv rows");
+    let (dx, dv, bitwise) = final_state_difference(&dir, &run_dir(ref_name));
+    eprintln!(
+        "2-rank resume from step {k}: max |dx| = {dx:e} m, |dv| = {dv:e} m/s, bitwise {bitwise}; \
+         straight run {t_straight:.1} s, test {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
+    assert!(
+        bitwise,
+        "final state differs from the straight run: |dx| {dx:e} m, |dv| {dv:e} m/s"
+    );
+}

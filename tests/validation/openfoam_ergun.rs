@@ -1,0 +1,6 @@
+//! Validation 2 with the OpenFOAM fluid side: tests/support/ergun.rs.
+
+#[test]
+fn packed_bed_pressure_drop_follows_ergun_at_three_velocities() {
+    crate::support::ergun::check(crate::support::Fluid::OpenFoam);
+}
