@@ -421,7 +421,35 @@ fn bench_fluid(r: FluidRun, advection: &str, openfoam: bool) -> Result<()> {
     let own = own_courant.is_some();
     let b = pool.install(|| fluid::bench::bench_fluid(&o))?;
     let case = fluid::bench::jet_case(cells);
-    let total = warmup + steps + 1;
+    print_native(&b, &case, threads, [warmup, steps], own_courant, advection);
+    if !openfoam {
+        println!("native_cpu_s_all_threads: {:.3}", b.cpu_s);
+        println!("openfoam_cell_steps_per_s: not run (--no-openfoam)");
+        println!("centreline (left jet axis, u_x m/s): x_m native");
+        for pr in &b.centreline {
+            println!("  {:.5} {:.4e}", pr.point[0], pr.u[0]);
+        }
+        return Ok(());
+    }
+    let of = openfoam::openfoam_side(&case, &b, threads, warmup + steps + 1, own)?;
+    // the machine's load changes while OpenFOAM runs: time the native solver again after it
+    let b2 = pool.install(|| fluid::bench::bench_fluid(&o))?;
+    print_comparison(&b, &b2, &of, threads, own);
+    print_centrelines(&b, &of);
+    Ok(())
+}
+
+/// Prints the native run's grid, step control (`counts` = warm-up and timed steps), rates,
+/// stages and tap pressure.
+fn print_native(
+    b: &fluid::bench::FluidBench,
+    case: &fluid::case::FluidCase,
+    threads: usize,
+    counts: [usize; 2],
+    own_courant: Option<f64>,
+    advection: fluid::solver::Advection,
+) {
+    let [warmup, steps] = counts;
     println!("scene: single-phase jet into the semicircular bed (EB jets 197 m/s, U = 0.5405 m/s, eps_g = 1)");
     println!(
         "grid: {} x {} x {} = {} cells, dx = {:.4e} m",
@@ -461,19 +489,18 @@ fn bench_fluid(r: FluidRun, advection: &str, openfoam: bool) -> Result<()> {
     for line in b.stages.lines("native_stage", b.steps as u64) {
         println!("{line}");
     }
-    if !openfoam {
-        println!("native_cpu_s_all_threads: {:.3}", b.cpu_s);
-        println!("openfoam_cell_steps_per_s: not run (--no-openfoam)");
-        println!("centreline (left jet axis, u_x m/s): x_m native");
-        for pr in &b.centreline {
-            println!("  {:.5} {:.4e}", pr.point[0], pr.u[0]);
-        }
-        return Ok(());
-    }
-    let of = openfoam::openfoam_side(&case, &b, threads, total, own)?;
+}
+
+/// Prints OpenFOAM's run beside the two native runs (before and after it): rates, CPU, cost
+/// per simulated second, their ratios and the tap pressures.
+fn print_comparison(
+    b: &fluid::bench::FluidBench,
+    b2: &fluid::bench::FluidBench,
+    of: &openfoam::OpenFoamRun,
+    threads: usize,
+    own: bool,
+) {
     let of_rate = b.cells as f64 * of.steps_timed as f64 / of.wall_s;
-    // the machine's load changes while OpenFOAM runs: time the native solver again after it
-    let b2 = pool.install(|| fluid::bench::bench_fluid(&o))?;
     let native_rate = 0.5 * (b.cell_steps_per_s + b2.cell_steps_per_s);
     // wall and CPU seconds per simulated second, the mean of the two native runs
     let native_s_per_sim = 0.5 * (b.wall_s / b.timed_sim_s + b2.wall_s / b2.timed_sim_s);
@@ -554,6 +581,10 @@ fn bench_fluid(r: FluidRun, advection: &str, openfoam: bool) -> Result<()> {
             b.tap_pressure
         ),
     }
+}
+
+/// Prints both sides' left-jet centrelines and their RMS difference.
+fn print_centrelines(b: &fluid::bench::FluidBench, of: &openfoam::OpenFoamRun) {
     println!("centreline (left jet axis, u_x m/s): x_m native openfoam");
     let (mut d2, mut n2, mut umax) = (0.0, 0usize, 0.0f64);
     for (pr, ofu) in b.centreline.iter().zip(&of.probes) {
@@ -574,5 +605,4 @@ fn bench_fluid(r: FluidRun, advection: &str, openfoam: bool) -> Result<()> {
             100.0 * (d2 / n2 as f64).sqrt() / umax.max(1e-30)
         );
     }
-    Ok(())
 }

@@ -151,6 +151,13 @@ fn the_ladder_reports_the_pipeline_metrics_and_costs_and_reuses_its_runs() {
     let png = std::fs::read(out.join("ladder.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
 
+    check_rows_against_the_runs(&out, &rows);
+    check_reuse_and_extension(&args, &csv, &csv_text);
+}
+
+/// Each run's row of the ladder against its pressure record re-exported and reported by the
+/// CLI, its final bed height and its cost, and the reference row's own errors and ratio.
+fn check_rows_against_the_runs(out: &Path, rows: &HashMap<(String, String), [f64; 6]>) {
     let (ref_wall, ref_sim) = cost(&root().join("target/runs").join(RUNS[0]));
     for (run, variant) in RUNS.iter().zip(["cg1", "cg2", "cg1_seed2"]) {
         let dir = root().join("target/runs").join(run);
@@ -220,7 +227,11 @@ fn the_ladder_reports_the_pipeline_metrics_and_costs_and_reuses_its_runs() {
     }
     // another seed is another random fill: the noise floor is not zero
     assert!(rows[&("cg1_seed2".into(), "bed_height".into())][2] > 0.0);
+}
 
+/// A second call reuses the finished runs (nothing rerun, the same CSV); a later end time
+/// extends each one from its end, keeping the rows it had.
+fn check_reuse_and_extension(args: &[&str], csv: &Path, csv_text: &str) {
     let modified = |r: &str| {
         std::fs::metadata(root().join("target/runs").join(r).join("dem/coupling.csv"))
             .unwrap()
@@ -228,7 +239,7 @@ fn the_ladder_reports_the_pipeline_metrics_and_costs_and_reuses_its_runs() {
             .unwrap()
     };
     let before: Vec<_> = RUNS.iter().map(|r| modified(r)).collect();
-    let again = ladder(&args);
+    let again = ladder(args);
     let text = String::from_utf8_lossy(&again.stdout);
     assert!(
         again.status.success(),
@@ -238,7 +249,7 @@ fn the_ladder_reports_the_pipeline_metrics_and_costs_and_reuses_its_runs() {
     assert_eq!(text.matches("finished run reused").count(), 3, "{text}");
     let after: Vec<_> = RUNS.iter().map(|r| modified(r)).collect();
     assert_eq!(before, after, "a reused run was run again");
-    assert_eq!(std::fs::read_to_string(&csv).unwrap(), csv_text);
+    assert_eq!(std::fs::read_to_string(csv).unwrap(), csv_text);
 
     // a later end extends every finished run from its end: the rows of the first 0.03 s kept
     // as they were, new ones up to t = 0.036 s

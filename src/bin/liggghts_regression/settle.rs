@@ -261,6 +261,15 @@ pub(crate) fn settle_rows(
             Rule::Abs { tol: 0.5 * d },
         ),
     ];
+    rows.extend(history_rows(scene, lh, oh, dt));
+    rows.extend(wall_rows(scene, lh, oh, walls, up, weight));
+    rows
+}
+
+/// The kinetic-energy history's rows: its peak, the times it falls below 10 % and 1 % of
+/// the peak, and its final fraction of the peak.
+fn history_rows(scene: &str, lh: &History, oh: &History, dt: f64) -> Vec<Row> {
+    let mut rows = Vec::new();
     let (lk, lt10, lt, lf) = history_stats(lh, dt);
     let (ok, ot10, ot, of) = history_stats(oh, dt);
     rows.push(Row::new(
@@ -300,6 +309,20 @@ pub(crate) fn settle_rows(
         of,
         Rule::BothBelow { tol: 1e-3 },
     ));
+    rows
+}
+
+/// The walls' final loads: the floor's normal force and its ratio to the weight, and each
+/// side wall's force magnitude.
+fn wall_rows(
+    scene: &str,
+    lh: &History,
+    oh: &History,
+    walls: &[PrimWall],
+    up: usize,
+    weight: Vec3,
+) -> Vec<Row> {
+    let mut rows = Vec::new();
     let w = norm(weight);
     for (k, wall) in walls.iter().enumerate() {
         let (lf, of) = (lh.wall_final[k], oh.wall_final[k]);
