@@ -346,13 +346,7 @@ pub fn jet_bed(count: usize, cache: &Path, progress: Option<&dyn Fn(&str)>) -> R
     };
     if let Ok(cp) = crate::checkpoint::load(cache) {
         if cp.sim.particles.len() == count {
-            let top = cp
-                .sim
-                .particles
-                .position
-                .iter()
-                .map(|x| x[1])
-                .fold(0.0, f64::max);
+            let top = cp.sim.particles.top_centre_y();
             return Ok(BenchState {
                 description: format!("{} (cached {})", describe(&cp.sim, top), cache.display()),
                 sim: cp.sim,
@@ -365,12 +359,7 @@ pub fn jet_bed(count: usize, cache: &Path, progress: Option<&dyn Fn(&str)>) -> R
     drop(block);
     let sim = relaxed_beads(&candidates, walls, 200)?;
     save_cache(cache, &sim)?;
-    let top = sim
-        .particles
-        .position
-        .iter()
-        .map(|x| x[1])
-        .fold(0.0, f64::max);
+    let top = sim.particles.top_centre_y();
     Ok(BenchState {
         description: describe(&sim, top),
         sim,

@@ -2,7 +2,7 @@
 //! the walls' level sets, random non-overlapping fill, single particles, and LIGGGHTS data files.
 
 use crate::particles::{ParticleInit, Particles};
-use crate::scene::{finite_vec, positive};
+use crate::scene::{finite_vec, ordered_corners, positive};
 use crate::vec3::*;
 use crate::wall::Wall;
 use crate::{DemError, Result};
@@ -96,14 +96,7 @@ impl InsertSpec {
         let region = |lo: &Vec3, hi: &Vec3| -> Result<()> {
             finite_vec(&format!("{field}.lo"), *lo)?;
             finite_vec(&format!("{field}.hi"), *hi)?;
-            if !(0..3).all(|k| lo[k] < hi[k]) {
-                return Err(DemError::field(
-                    format!("{field}.hi"),
-                    format!("{hi:?}"),
-                    format!("every component > lo = {lo:?}"),
-                ));
-            }
-            Ok(())
+            ordered_corners(field, *lo, *hi)
         };
         match self {
             InsertSpec::Lattice {

@@ -59,6 +59,11 @@ pub struct ParticleInit {
 }
 
 impl Particles {
+    /// The highest centre's y coordinate (m), 0 when there are none or all lie below y = 0.
+    pub fn top_centre_y(&self) -> f64 {
+        self.position.iter().map(|x| x[1]).fold(0.0, f64::max)
+    }
+
     /// Number of particles.
     pub fn len(&self) -> usize {
         self.id.len()

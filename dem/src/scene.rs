@@ -469,6 +469,20 @@ pub fn in_range(field: &str, v: f64, lo: f64, lo_inclusive: bool, hi: f64) -> Re
     }
 }
 
+/// Error unless every component of `hi` exceeds that of `lo` (the corners of a box); names
+/// `{field}.hi`.
+pub fn ordered_corners(field: &str, lo: Vec3, hi: Vec3) -> Result<()> {
+    if (0..3).all(|k| lo[k] < hi[k]) {
+        Ok(())
+    } else {
+        Err(DemError::field(
+            format!("{field}.hi"),
+            format!("{hi:?}"),
+            format!("every component > lo = {lo:?}"),
+        ))
+    }
+}
+
 /// Error unless every component is finite.
 pub fn finite_vec(field: &str, v: Vec3) -> Result<()> {
     if is_finite(v) {

@@ -20,7 +20,7 @@ use crate::case::{
 use crate::error::{out_of_range, Result};
 use crate::monitors::Monitors;
 use crate::profile::PhaseTimes;
-use crate::solver::{Advection, ParticleFields, Solver};
+use crate::solver::{Advection, GasOnly, Solver};
 use std::time::Instant;
 
 /// Benchmark settings.
@@ -249,13 +249,8 @@ pub fn bench_fluid(o: &BenchOptions) -> Result<FluidBench> {
         s.params.cfl = c * f;
     }
     let n = s.geom.n_cells();
-    let one = vec![1.0; n];
-    let zero = vec![0.0; n];
-    let pf = ParticleFields {
-        eps_g: &one,
-        beta: &zero,
-        beta_up: [&zero, &zero, &zero],
-    };
+    let gas = GasOnly::new(n);
+    let pf = gas.fields();
     // the step of the fixed-dt run, or the solver's own step (never past `t_stop`)
     let own = o.own_courant.is_some();
     let next_dt = |s: &Solver, t_stop: f64| {

@@ -11,7 +11,7 @@
 
 use crate::error::{out_of_range, Result};
 use crate::geometry::{Geometry, LevelSet};
-use crate::solver::{Advection, Boundaries, FaceBc, FluidParams, InflowPatch, ParticleFields};
+use crate::solver::{Advection, Boundaries, FaceBc, FluidParams, GasOnly, InflowPatch};
 use crate::Solver;
 use std::time::Instant;
 
@@ -205,12 +205,8 @@ pub struct JetResult {
 pub fn run_jet(o: &JetOptions) -> Result<JetResult> {
     let mut s = o.build()?;
     let n = s.geom.n_cells();
-    let (one, zero) = (vec![1.0; n], vec![0.0; n]);
-    let pf = ParticleFields {
-        eps_g: &one,
-        beta: &zero,
-        beta_up: [&zero, &zero, &zero],
-    };
+    let gas = GasOnly::new(n);
+    let pf = gas.fields();
     let t_mid = 0.5 * (o.t_start + o.t_end);
     let mut sums = [vec![0.0; n], vec![0.0; n]];
     // time integrals of rho u_x^2 and of p per cell (Pa s): the axial momentum flux's parts

@@ -243,6 +243,33 @@ pub struct ParticleFields<'a> {
     pub beta_up: [&'a [f64]; 3],
 }
 
+/// Owned particle-free coupling fields for `n` cells: gas fraction 1 and no drag, for runs of
+/// the gas alone (benchmarks, free jets, single-phase tests).
+#[derive(Debug, Clone)]
+pub struct GasOnly {
+    one: Vec<f64>,
+    zero: Vec<f64>,
+}
+
+impl GasOnly {
+    /// The fields of a grid of `n` cells.
+    pub fn new(n: usize) -> Self {
+        Self {
+            one: vec![1.0; n],
+            zero: vec![0.0; n],
+        }
+    }
+
+    /// Borrowed as the solver's `ParticleFields`.
+    pub fn fields(&self) -> ParticleFields<'_> {
+        ParticleFields {
+            eps_g: &self.one,
+            beta: &self.zero,
+            beta_up: [&self.zero, &self.zero, &self.zero],
+        }
+    }
+}
+
 /// The evolving gas state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct State {

@@ -233,6 +233,18 @@ fn write_shared_data(scene: &Scene, dir: &Path, steps: u64) -> Result<(PathBuf, 
     Ok((data, sim))
 }
 
+/// Reads the scene at `path`, builds it once for its time step and writes the shared data file
+/// into `dir`: returns the scene, its name, its time step (s), its step count and the data file
+/// both engines start from.
+fn prepare(path: &Path, dir: &Path) -> Result<(Scene, String, f64, u64, PathBuf)> {
+    let scene = Scene::from_file(path).map_err(anyhow::Error::from)?;
+    let name = scene.name.clone();
+    let dt = scene.build().map_err(anyhow::Error::from)?.dt;
+    let steps = steps_of(&scene, dt);
+    let (data, _) = write_shared_data(&scene, dir, steps)?;
+    Ok((scene, name, dt, steps, data))
+}
+
 fn steps_of(scene: &Scene, dt: f64) -> u64 {
     (scene.simulation.duration / dt).round() as u64
 }

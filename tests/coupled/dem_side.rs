@@ -13,7 +13,6 @@
 
 use crate::support::{D_P as D, G, RHO_P};
 use coupling::{CouplingGrid, Incoming, Session, SessionConfig};
-use std::process::Command;
 
 /// A liquid-like gas (kg/m^3, Pa s): the bead settles slowly enough to be resolved.
 const RHO_G: f64 = 1000.0;
@@ -76,20 +75,7 @@ side_walls = "slip"
 drag = {{ WenYu = {{ sphericity = 1.0 }} }}
 "#
     );
-    let scene_path = dir.join("scene.toml");
-    std::fs::write(&scene_path, scene).unwrap();
-    let mut dem = Command::new(env!("CARGO_BIN_EXE_jetbed"))
-        .args([
-            "run",
-            scene_path.to_str().unwrap(),
-            "--quiet",
-            "--couple",
-            &run,
-            "--output",
-        ])
-        .arg(dir.join("dem"))
-        .spawn()
-        .unwrap();
+    let mut dem = crate::spawn_dem_side(&dir, &run, &scene);
 
     let grid = CouplingGrid::all_fluid([0.0; 3], dx, cells).unwrap();
     let n = grid.n_cells();

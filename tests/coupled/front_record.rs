@@ -6,7 +6,6 @@
 
 use coupling::{CouplingGrid, Incoming, Session, SessionConfig};
 use metrics::front::RecordReader;
-use std::process::Command;
 
 const D: f64 = 0.001231;
 const G: f64 = 9.81;
@@ -63,20 +62,7 @@ drag = {{ WenYu = {{ sphericity = 1.0 }} }}
 front_record = {{ rate_hz = 1000.0, depth = 3.0 }}
 "#
     );
-    let scene_path = dir.join("scene.toml");
-    std::fs::write(&scene_path, scene).unwrap();
-    let mut dem = Command::new(env!("CARGO_BIN_EXE_jetbed"))
-        .args([
-            "run",
-            scene_path.to_str().unwrap(),
-            "--quiet",
-            "--couple",
-            &run,
-            "--output",
-        ])
-        .arg(dir.join("dem"))
-        .spawn()
-        .unwrap();
+    let mut dem = crate::spawn_dem_side(&dir, &run, &scene);
     let grid = CouplingGrid::all_fluid([0.0; 3], dx, cells).unwrap();
     let n = grid.n_cells();
     let mut fluid = Session::connect_fluid(&SessionConfig::new(&run), &grid).unwrap();

@@ -240,12 +240,7 @@ fn reynolds() -> f64 {
 
 #[test]
 fn square_duct_profile_against_the_series_both_sides() {
-    standalone::setup_openfoam();
-    let mut runs = vec![];
-    for &n in &GRIDS {
-        runs.push(native(n));
-        runs.push(openfoam(n));
-    }
+    let runs = standalone::both_sides(&GRIDS, native, openfoam);
     let get = |side: &str, n: usize| runs.iter().find(|r| r.side == side && r.n == n).unwrap();
     println!(
         "\nsquare duct, Re = U D / nu = {:.3}, u_y/U at mid-height against the series ({} core(s) per side)",

@@ -232,12 +232,7 @@ fn openfoam(n: usize) -> Run {
 
 #[test]
 fn taylor_green_vortex_against_the_exact_decay_both_sides() {
-    standalone::setup_openfoam();
-    let mut runs = vec![];
-    for &n in &GRIDS {
-        runs.push(native(n));
-        runs.push(openfoam(n));
-    }
+    let runs = standalone::both_sides(&GRIDS, native, openfoam);
     let get = |side: &str, n: usize| runs.iter().find(|r| r.side == side && r.n == n).unwrap();
     println!(
         "\nTaylor-Green vortex, Re = A L / nu = {:.0}, t = L / A, rms |u - exact| / amplitude ({} core(s) per side)",

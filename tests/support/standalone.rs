@@ -210,6 +210,22 @@ pub fn setup_openfoam() {
     );
 }
 
+/// Sets OpenFOAM up, then runs every grid of `grids` with the native side and with OpenFOAM,
+/// in that order (native n0, OpenFOAM n0, native n1, ...).
+pub fn both_sides<R>(
+    grids: &[usize],
+    native: impl Fn(usize) -> R,
+    openfoam: impl Fn(usize) -> R,
+) -> Vec<R> {
+    setup_openfoam();
+    let mut runs = Vec::with_capacity(2 * grids.len());
+    for &n in grids {
+        runs.push(native(n));
+        runs.push(openfoam(n));
+    }
+    runs
+}
+
 /// log2(coarse / fine): the observed order of an error between grids refined by 2.
 pub fn order(coarse: f64, fine: f64) -> f64 {
     (coarse / fine).ln() / 2.0_f64.ln()

@@ -110,16 +110,7 @@ impl Wall {
                 }
                 Ok(())
             }
-            WallShape::BoxObstacle { lo, hi } => {
-                if !(0..3).all(|k| lo[k] < hi[k]) {
-                    return Err(DemError::field(
-                        format!("{field}.hi"),
-                        format!("{hi:?}"),
-                        format!("every component > lo = {lo:?}"),
-                    ));
-                }
-                Ok(())
-            }
+            WallShape::BoxObstacle { lo, hi } => crate::scene::ordered_corners(field, *lo, *hi),
         }
     }
 }

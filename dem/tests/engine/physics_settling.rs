@@ -58,12 +58,7 @@ fn settled_bed_floor_carries_weight_and_packs_randomly() {
     let weight = -sim.total_weight()[1];
     let floor = -sim.wall_force("box.ymin").unwrap()[1]; // the particles push the floor down
     let ke = sim.stats.kinetic_translational + sim.stats.kinetic_rotational;
-    let top = sim
-        .particles
-        .position
-        .iter()
-        .map(|x| x[1])
-        .fold(0.0, f64::max);
+    let top = sim.particles.top_centre_y();
     let w = 15.0 * D;
     let phi = solid_fraction(
         &sim,

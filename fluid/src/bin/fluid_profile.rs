@@ -11,7 +11,7 @@
 use fluid::bench::{centreline_points, default_dt, jet_case, probe};
 use fluid::case::CaseSolver;
 use fluid::monitors::Monitors;
-use fluid::solver::ParticleFields;
+use fluid::solver::GasOnly;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -50,13 +50,8 @@ fn main() -> ExitCode {
     }
     let dt = default_dt(&s);
     let n = s.geom.n_cells();
-    let one = vec![1.0; n];
-    let zero = vec![0.0; n];
-    let pf = ParticleFields {
-        eps_g: &one,
-        beta: &zero,
-        beta_up: [&zero, &zero, &zero],
-    };
+    let gas = GasOnly::new(n);
+    let pf = gas.fields();
     let run = |s: &mut fluid::Solver, k: usize| -> fluid::Result<()> {
         for _ in 0..k {
             s.step(dt, &pf)?;

@@ -33,7 +33,7 @@
 
 use fluid::case::CaseSolver;
 use fluid::geometry::{Geometry, LevelSet};
-use fluid::solver::{Advection, Boundaries, FaceBc, FluidParams, Limiter, ParticleFields, Solver};
+use fluid::solver::{Advection, Boundaries, FaceBc, FluidParams, GasOnly, Limiter, Solver};
 
 const L: f64 = 0.1;
 const U: f64 = 1.0;
@@ -78,13 +78,8 @@ fn solver_at(nx: usize, scheme: Advection, cfl: f64, profile: impl Fn(f64) -> f6
 /// every step.
 fn advance(s: &mut Solver, t_end: f64, mut each: impl FnMut(&Solver)) -> usize {
     let n = s.geom.n_cells();
-    let one = vec![1.0; n];
-    let z = vec![0.0; n];
-    let pf = ParticleFields {
-        eps_g: &one,
-        beta: &z,
-        beta_up: [&z, &z, &z],
-    };
+    let gas = GasOnly::new(n);
+    let pf = gas.fields();
     let steps = (t_end / s.stable_dt()).ceil() as usize;
     let dt = t_end / steps as f64;
     for _ in 0..steps {

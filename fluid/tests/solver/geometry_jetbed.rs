@@ -6,7 +6,7 @@
 //! margin and the four nodes at the ends of the ellipse); flows 1e-9 relative (solver tolerance).
 
 use fluid::case::{CaseSolver, FluidCase};
-use fluid::solver::ParticleFields;
+use fluid::solver::GasOnly;
 
 fn case(model: &str) -> FluidCase {
     let text = std::fs::read_to_string(concat!(
@@ -28,13 +28,8 @@ fn jet_bed_area_and_jet_flows() {
             (area - exact).abs() / exact < 2e-3,
             "area {area} vs {exact}"
         );
-        let n = s.geom.n_cells();
-        let (one, z) = (vec![1.0; n], vec![0.0; n]);
-        let pf = ParticleFields {
-            eps_g: &one,
-            beta: &z,
-            beta_up: [&z, &z, &z],
-        };
+        let gas = GasOnly::new(s.geom.n_cells());
+        let pf = gas.fields();
         let dt = s.stable_dt();
         s.step(dt, &pf).unwrap();
         let q = 197.0 * std::f64::consts::PI * 0.00386f64.powi(2) / 4.0;

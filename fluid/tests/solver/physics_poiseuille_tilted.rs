@@ -15,7 +15,7 @@
 //! orders 2.01 and 2.02.
 
 use fluid::geometry::{Geometry, LevelSet};
-use fluid::solver::{Boundaries, FaceBc, FluidParams, ParticleFields, Solver};
+use fluid::solver::{Boundaries, FaceBc, FluidParams, GasOnly, Solver};
 
 /// Periodic band of channels as a level set: implemented by sampling a Union of half-space
 /// pairs covering the box (the periodic images that cross it).
@@ -72,13 +72,8 @@ fn run(nx: usize) -> (f64, f64) {
     };
     let mut s = Solver::new(geom, bounds, params).unwrap();
     let n = s.geom.n_cells();
-    let one = vec![1.0; n];
-    let z = vec![0.0; n];
-    let pf = ParticleFields {
-        eps_g: &one,
-        beta: &z,
-        beta_up: [&z, &z, &z],
-    };
+    let gas = GasOnly::new(n);
+    let pf = gas.fields();
     let mut steps = 0;
     loop {
         let before = s.state.u[2].clone();

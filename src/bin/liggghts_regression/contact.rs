@@ -3,12 +3,7 @@
 use super::*;
 
 pub(crate) fn contact(path: &Path, dir: &Path) -> Result<Vec<Row>> {
-    let scene = Scene::from_file(path).map_err(anyhow::Error::from)?;
-    let name = scene.name.clone();
-    let probe = scene.build().map_err(anyhow::Error::from)?;
-    let dt = probe.dt;
-    let steps = steps_of(&scene, dt);
-    let (data, _) = write_shared_data(&scene, dir, steps)?;
+    let (scene, name, dt, steps, data) = prepare(path, dir)?;
     let input = liggghts_input(
         &scene,
         &data,

@@ -164,12 +164,7 @@ struct Worst {
 }
 
 pub(super) fn recontact(path: &Path, dir: &Path, rebuild_between: bool) -> Result<Vec<Row>> {
-    let scene = Scene::from_file(path).map_err(anyhow::Error::from)?;
-    let name = scene.name.clone();
-    let probe = scene.build().map_err(anyhow::Error::from)?;
-    let dt = probe.dt;
-    let steps = steps_of(&scene, dt);
-    let (data, _) = write_shared_data(&scene, dir, steps)?;
+    let (scene, name, dt, steps, data) = prepare(path, dir)?;
     let out = LigOutput {
         thermo: 0,
         dump_every: 1,
