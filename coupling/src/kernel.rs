@@ -270,7 +270,7 @@ mod tests {
             let (da, db) = (dense(&a), dense(&b));
             for (p, q) in da.iter().zip(&db) {
                 // Both are sums of products of the same few numbers: rounding only.
-                assert!((p - q).abs() < 1e-14, "{p} vs {q}");
+                assert!(approx::abs_diff_eq!(p, q, epsilon = 1e-14), "{p} vs {q}");
             }
         }
     }

@@ -558,7 +558,10 @@ mod tests {
                 min = min.min(norm(sub(*x, *y)));
             }
         }
-        assert!((min - 1.0).abs() < 1e-12, "closest pair {min}");
+        assert!(
+            approx::abs_diff_eq!(min, 1.0, epsilon = 1e-12),
+            "closest pair {min}"
+        );
     }
 
     #[test]
@@ -586,7 +589,7 @@ mod tests {
             assert_eq!(b.omega, p.omega[k]);
             assert_eq!(b.diameter, 2.0 * p.radius[k]);
             // density goes through m / V and back: equal to round-off
-            assert!((b.density - 2615.0).abs() < 1e-9);
+            assert!(approx::abs_diff_eq!(b.density, 2615.0, epsilon = 1e-9));
         }
     }
 

@@ -90,7 +90,7 @@ fn check(text: &str, name: &str) {
     );
     // At rest the floor carries the weight: the static balance, within 1 %.
     assert!(
-        (m.floor_load_ratio - 1.0).abs() < 0.01,
+        approx::abs_diff_eq!(m.floor_load_ratio, 1.0, epsilon = 0.01),
         "{name}: floor load {}",
         m.floor_load_ratio
     );

@@ -338,7 +338,7 @@ mod tests {
             .map(|c| (1.0 - two.eps_g()[c]) * grid.fluid_volume(c))
             .sum();
         assert!(
-            (solid - volume).abs() < 1e-12 * volume,
+            approx::abs_diff_eq!(solid, volume, epsilon = 1e-12 * volume),
             "solid in the fields {solid:e}"
         );
         let whole = coupling::Particles {
@@ -351,7 +351,10 @@ mod tests {
         dep.deposit(&grid, &whole, &opts, &mut one).unwrap();
         let scale = one.as_slice().iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for (a, c) in two.as_slice().iter().zip(one.as_slice()) {
-            assert!((a - c).abs() <= 1e-13 * scale, "{a} against {c}");
+            assert!(
+                approx::abs_diff_eq!(a, c, epsilon = 1e-13 * scale),
+                "{a} against {c}"
+            );
         }
     }
 }

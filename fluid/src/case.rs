@@ -294,7 +294,10 @@ kind = "box"
             (2.0, 0.2),
         ] {
             let v = r.velocity(t, c.superficial_velocity);
-            assert!((v - want).abs() < 1e-12, "t = {t}: {v} != {want}");
+            assert!(
+                approx::abs_diff_eq!(v, want, epsilon = 1e-12),
+                "t = {t}: {v} != {want}"
+            );
         }
     }
 

@@ -533,8 +533,8 @@ mod tests {
     fn equivalent_diameter_and_grid_of_the_paper_jet() {
         // 2 x 2 cells of 1.71 mm: D = sqrt(4 (3.42 mm)^2 / pi) = 3.859 mm, the paper's 3.86 mm
         let o = JetOptions::default();
-        assert!((o.diameter() - 3.859e-3).abs() < 1e-6);
-        assert!((o.dx() - 1.71e-3).abs() < 1e-12);
+        assert!(approx::abs_diff_eq!(o.diameter(), 3.859e-3, epsilon = 1e-6));
+        assert!(approx::abs_diff_eq!(o.dx(), 1.71e-3, epsilon = 1e-12));
         // 20 D = 77.2 mm = 45.1 cells -> 48; 10 D = 22.6 cells -> 24
         assert_eq!(o.counts(), [48, 24, 24]);
         let bad = JetOptions {
@@ -548,9 +548,17 @@ mod tests {
     fn reference_meets_the_core_at_b_and_decays_as_one_over_x() {
         let r = PANCHAPAKESAN_LUMLEY;
         assert_eq!(r.centreline(3.0), 1.0);
-        assert!((r.centreline(12.12) - 0.5).abs() < 1e-12);
+        assert!(approx::abs_diff_eq!(
+            r.centreline(12.12),
+            0.5,
+            epsilon = 1e-12
+        ));
         let h = HUSSEIN_CAPP_GEORGE;
-        assert!((h.centreline(4.0 + 11.6) - 0.5).abs() < 1e-12);
+        assert!(approx::abs_diff_eq!(
+            h.centreline(4.0 + 11.6),
+            0.5,
+            epsilon = 1e-12
+        ));
     }
 
     #[test]
@@ -562,15 +570,31 @@ mod tests {
         };
         let re = o.reynolds();
         let r = Reference::schlichting(&o);
-        assert!((r.b - 3.0 * re / 32.0).abs() < 1e-12 * r.b);
-        assert!((r.spreading * re - 5.946).abs() < 1e-3);
+        assert!(approx::abs_diff_eq!(
+            r.b,
+            3.0 * re / 32.0,
+            epsilon = 1e-12 * r.b
+        ));
+        assert!(approx::abs_diff_eq!(
+            r.spreading * re,
+            5.946,
+            epsilon = 1e-3
+        ));
         // a quarter of the momentum: the decay constant a quarter, the spreading twice
         let q = Reference::schlichting_for_flux(&o, 0.25);
-        assert!((q.b - 0.25 * r.b).abs() < 1e-12 * r.b);
-        assert!((q.spreading - 2.0 * r.spreading).abs() < 1e-12 * r.spreading);
+        assert!(approx::abs_diff_eq!(q.b, 0.25 * r.b, epsilon = 1e-12 * r.b));
+        assert!(approx::abs_diff_eq!(
+            q.spreading,
+            2.0 * r.spreading,
+            epsilon = 1e-12 * r.spreading
+        ));
         // the half-width is where (1 + xi^2 / 4)^-2 = 1/2
         let xi = 2.0 * (2f64.sqrt() - 1.0).sqrt();
-        assert!(((1.0 + xi * xi / 4.0).powi(-2) - 0.5).abs() < 1e-15);
+        assert!(approx::abs_diff_eq!(
+            (1.0 + xi * xi / 4.0).powi(-2),
+            0.5,
+            epsilon = 1e-15
+        ));
     }
 
     #[test]
@@ -595,10 +619,10 @@ mod tests {
             uc: u,
         };
         let c = compare(&r, &PANCHAPAKESAN_LUMLEY, (8.0, 16.0), 20.0);
-        assert!((c.b - 6.0).abs() < 1e-9 && (c.x0_over_d - 1.0).abs() < 1e-9);
-        assert!((c.spreading - 0.1).abs() < 1e-9);
+        assert!(approx::abs_diff_eq!(c.b, 6.0, epsilon = 1e-9) && (c.x0_over_d - 1.0).abs() < 1e-9);
+        assert!(approx::abs_diff_eq!(c.spreading, 0.1, epsilon = 1e-9));
         assert_eq!(c.rms_halves, 0.0);
         // first cell below 0.95: x - 1 > 6.3158, x = 7.75
-        assert!((c.core_length - 7.75).abs() < 1e-12);
+        assert!(approx::abs_diff_eq!(c.core_length, 7.75, epsilon = 1e-12));
     }
 }

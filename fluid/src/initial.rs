@@ -113,7 +113,7 @@ mod tests {
         // a cell centre value: u_x = A sin(k x) cos(k z) at (0.005, 0.005)
         let k = 2.0 * std::f64::consts::PI / 0.08;
         let want = 2.0 * (k * 0.005).sin() * (k * 0.005).cos();
-        assert!((s.state.u[0][0] - want).abs() < 1e-14);
+        assert!(approx::abs_diff_eq!(s.state.u[0][0], want, epsilon = 1e-14));
     }
 
     #[test]

@@ -205,7 +205,7 @@ mod tests {
         let mut y = vec![0.0; 8];
         op.apply(&x, &mut y);
         for (y, b) in y.iter().zip(&b) {
-            assert!((y - b).abs() < 1e-11, "{y} vs {b}");
+            assert!(approx::abs_diff_eq!(y, b, epsilon = 1e-11), "{y} vs {b}");
         }
         // closed box 3 x 2 x 2, weights 1 on interior faces only
         let counts = [3, 2, 2];
@@ -244,7 +244,10 @@ mod tests {
         let mut x = vec![0.3; 12];
         op.solve(1, &b, &mut x, &mut work).unwrap();
         for v in &x {
-            assert!((v - 1.5).abs() < 1e-11, "uniform field moved: {v}");
+            assert!(
+                approx::abs_diff_eq!(*v, 1.5, epsilon = 1e-11),
+                "uniform field moved: {v}"
+            );
         }
     }
 }

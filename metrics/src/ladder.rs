@@ -170,8 +170,16 @@ mod tests {
         assert_eq!(rows[0].rel_error, 0.0);
         assert_eq!(rows[0].cost_ratio, 1.0);
         // 210 / 200 - 1 = 0.05 and (10 / 1) / (100 / 0.5) = 0.05, up to rounding
-        assert!((rows[2].rel_error - 0.05).abs() < 1e-15);
-        assert!((rows[2].cost_ratio - 0.05).abs() < 1e-15);
+        assert!(approx::abs_diff_eq!(
+            rows[2].rel_error,
+            0.05,
+            epsilon = 1e-15
+        ));
+        assert!(approx::abs_diff_eq!(
+            rows[2].cost_ratio,
+            0.05,
+            epsilon = 1e-15
+        ));
         assert!(rows[1].rel_error.is_nan());
         let text = csv(&rows);
         assert!(text.starts_with(CSV_HEADER));

@@ -139,9 +139,13 @@ mod tests {
         let u: Vec<f64> = t.iter().map(|&x| u0 + rate * (x - t0).max(0.0)).collect();
         let dp: Vec<f64> = u.iter().map(|&x| w * (x / umf).min(1.0)).collect();
         let c = umf_from_ramp(&t, &u, &dp, t0, 0.99 * w).unwrap();
-        assert!((c.u_mf - 0.99 * umf).abs() < 1e-12, "{}", c.u_mf);
         assert!(
-            (c.t - (t0 + (0.99 * umf - u0) / rate)).abs() < 1e-12,
+            approx::abs_diff_eq!(c.u_mf, 0.99 * umf, epsilon = 1e-12),
+            "{}",
+            c.u_mf
+        );
+        assert!(
+            approx::abs_diff_eq!(c.t, (t0 + (0.99 * umf - u0) / rate), epsilon = 1e-12),
             "{}",
             c.t
         );

@@ -94,19 +94,23 @@ fn parcel_impacts_keep_restitution_and_scale_the_contact_duration() {
     let (s, sim) = build(&pair);
     assert_eq!(s.dem().unwrap().insert.len(), 2);
     assert!(
-        (sim.particles.radius[0] - 0.5 * dp).abs() < 1e-15,
+        approx::abs_diff_eq!(sim.particles.radius[0], 0.5 * dp, epsilon = 1e-15),
         "parcel diameter alpha d_p"
     );
     let m = alpha.powi(3) * bead_mass();
     assert!(
-        (sim.particles.mass[0] - m).abs() < 1e-12 * m,
+        approx::abs_diff_eq!(sim.particles.mass[0], m, epsilon = 1e-12 * m),
         "parcel mass alpha^3 m"
     );
     let k = alpha * f * KN;
     let tau_parcel = analytic_tau(0.5 * m, k, e);
     let tau_bead = analytic_tau(0.5 * bead_mass(), KN, e);
     // the scaling law, exact for the damped oscillator: tau' = tau alpha / sqrt(f)
-    assert!((tau_parcel / tau_bead - alpha / f.sqrt()).abs() < 1e-12);
+    assert!(approx::abs_diff_eq!(
+        tau_parcel / tau_bead,
+        alpha / f.sqrt(),
+        epsilon = 1e-12
+    ));
     let gap = |s: &dem::Simulation| {
         let p = &s.particles;
         let dx = p.position[1][0] - p.position[0][0];
@@ -123,11 +127,11 @@ fn parcel_impacts_keep_restitution_and_scale_the_contact_duration() {
         t_pp.elapsed().as_secs_f64()
     );
     assert!(
-        (e_meas - e).abs() < 0.005 * e,
+        approx::abs_diff_eq!(e_meas, e, epsilon = 0.005 * e),
         "restitution {e_meas} against {e}"
     );
     assert!(
-        (dur - tau_parcel).abs() < 0.02 * tau_parcel,
+        approx::abs_diff_eq!(dur, tau_parcel, epsilon = 0.02 * tau_parcel),
         "duration {dur} against {tau_parcel}"
     );
 
@@ -146,11 +150,11 @@ fn parcel_impacts_keep_restitution_and_scale_the_contact_duration() {
     let tau_w = analytic_tau(m, k, ew);
     println!("parcel-wall: e {e_meas:.5} (input {ew}), duration {dur:.4e} s against {tau_w:.4e} s");
     assert!(
-        (e_meas - ew).abs() < 0.005 * ew,
+        approx::abs_diff_eq!(e_meas, ew, epsilon = 0.005 * ew),
         "wall restitution {e_meas} against {ew}"
     );
     assert!(
-        (dur - tau_w).abs() < 0.02 * tau_w,
+        approx::abs_diff_eq!(dur, tau_w, epsilon = 0.02 * tau_w),
         "wall duration {dur} against {tau_w}"
     );
 }
@@ -208,15 +212,15 @@ fn settled_coarse_column_carries_the_real_weight_at_the_resolved_height() {
         100.0 * (h2 - h1) / h1
     );
     assert!(
-        (load1 - weight).abs() < 0.01 * weight,
+        approx::abs_diff_eq!(load1, weight, epsilon = 0.01 * weight),
         "resolved floor load {load1} against {weight}"
     );
     assert!(
-        (load2 - weight).abs() < 0.01 * weight,
+        approx::abs_diff_eq!(load2, weight, epsilon = 0.01 * weight),
         "parcels' floor load {load2} against {weight}"
     );
     assert!(
-        (h2 - h1).abs() < 0.10 * h1,
+        approx::abs_diff_eq!(h2, h1, epsilon = 0.10 * h1),
         "parcel bed {h2} m against the resolved {h1} m"
     );
 }

@@ -119,7 +119,11 @@ mod tests {
         let r = Ramp::of(&g).unwrap();
         assert_eq!((r.t_start, r.u_start), (0.2, 0.3));
         // (0.6 - 0.3) / (0.5 - 0.2) = 1 m/s^2, to round-off
-        assert!((r.rate - 1.0).abs() < 1e-12, "{}", r.rate);
+        assert!(
+            approx::abs_diff_eq!(r.rate, 1.0, epsilon = 1e-12),
+            "{}",
+            r.rate
+        );
         let e = Ramp::of(&gas("")).unwrap_err().to_string();
         assert!(e.contains("fluid.inlet_ramp is absent"), "{e}");
         let g = gas("[fluid.inlet_ramp]\ntimes = [0.0, 0.5]\nvelocities = [0.7, 0.0]\n");

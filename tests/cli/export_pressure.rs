@@ -71,10 +71,16 @@ fn the_record_is_tap_minus_outlet_at_the_rate_plus_the_freeboard() {
     assert_eq!(plain.len(), 10);
     for (k, (t, dp)) in plain.iter().enumerate() {
         // 1e-12 s: t_k is computed as k / 100 from t_0 = 0
-        assert!((t - k as f64 / 100.0).abs() < 1e-12, "{t}");
+        assert!(
+            approx::abs_diff_eq!(*t, k as f64 / 100.0, epsilon = 1e-12),
+            "{t}"
+        );
         // 1e-9 relative: round-off of the 12-digit monitor values and the interpolation weight
         let want = tap(*t) - outlet(*t);
-        assert!((dp - want).abs() < 1e-9 * want, "{t}: {dp} vs {want}");
+        assert!(
+            approx::abs_diff_eq!(*dp, want, epsilon = 1e-9 * want),
+            "{t}: {dp} vs {want}"
+        );
     }
     let with_freeboard = dir.path().join("lab.csv");
     let out = export(

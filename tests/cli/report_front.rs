@@ -110,8 +110,14 @@ fn report_front_reads_the_penetration_of_linear_jets_from_a_run_folder() {
     // dFr/dx = 6 /m).
     let left: f64 = value(&out, "penetration_left").parse().unwrap();
     let right: f64 = value(&out, "penetration_right").parse().unwrap();
-    assert!((left - 0.075).abs() < 1e-7, "P_jL = {left}");
-    assert!((right - 0.075).abs() < 1e-7, "P_jR = {right}");
+    assert!(
+        approx::abs_diff_eq!(left, 0.075, epsilon = 1e-7),
+        "P_jL = {left}"
+    );
+    assert!(
+        approx::abs_diff_eq!(right, 0.075, epsilon = 1e-7),
+        "P_jR = {right}"
+    );
     assert_eq!(value(&out, "frames"), "2");
     // Default output: <input stem>_front beside the run folder.
     let maps = dir.path().join("run1_front");

@@ -57,14 +57,26 @@ fn a_sinusoid_record_gives_its_closed_form_statistics_and_outputs() {
     // whole periods per segment: each segment's mean is DP0 and its sample variance is
     // (n/2) A^2 / (n-1) exactly (n = 600); only rounding of ~3563 Pa sums remains (1e-9 rel)
     let n: f64 = 600.0;
-    assert!((printed(&out, "dp_mean") - DP0).abs() < 1e-9 * DP0);
+    assert!(approx::abs_diff_eq!(
+        printed(&out, "dp_mean"),
+        DP0,
+        epsilon = 1e-9 * DP0
+    ));
     let std = A * (n / 2.0 / (n - 1.0)).sqrt();
-    assert!((printed(&out, "dp_std") - std).abs() < 1e-9 * std);
+    assert!(approx::abs_diff_eq!(
+        printed(&out, "dp_std"),
+        std,
+        epsilon = 1e-9 * std
+    ));
     // identical segments: zero spread, so zero half-widths (to rounding)
     assert!(printed(&out, "dp_mean_ci95").abs() < 1e-8);
     assert!(printed(&out, "dp_std_ci95").abs() < 1e-8);
     // F lies on a bin of the 30 s record
-    assert!((printed(&out, "f_bub") - F).abs() < 1e-9);
+    assert!(approx::abs_diff_eq!(
+        printed(&out, "f_bub"),
+        F,
+        epsilon = 1e-9
+    ));
     assert_eq!(printed(&out, "segments"), 5.0);
     let names: Vec<String> = String::from_utf8_lossy(&out.stdout)
         .lines()

@@ -124,7 +124,7 @@ fn native_and_openfoam_cases_agree_for_every_jet_scene() {
             let ours = [p.lo[0], p.lo[1], p.hi[0], p.hi[1]];
             for (a, c) in foam.iter().zip(ours) {
                 assert!(
-                    (a - c).abs() < 1e-10,
+                    approx::abs_diff_eq!(*a, c, epsilon = 1e-10),
                     "{name} jet {k}: OpenFOAM window {foam:?}, native {ours:?}"
                 );
             }
@@ -135,11 +135,11 @@ fn native_and_openfoam_cases_agree_for_every_jet_scene() {
         let g = &native.geom;
         let cx = g.origin[0] + 0.5 * g.counts[0] as f64 * g.dx;
         assert!(
-            (tx - cx).abs() < 0.05 * dx,
+            approx::abs_diff_eq!(tx, cx, epsilon = 0.05 * dx),
             "{name}: tap x {tx} vs native bed centre {cx}"
         );
         assert!(
-            (ty - case.tap_elevation()).abs() < 1e-10,
+            approx::abs_diff_eq!(ty, case.tap_elevation(), epsilon = 1e-10),
             "{name}: tap y {ty}"
         );
         // the bed: case.json's W and D_mx against the native cut cells
@@ -163,7 +163,7 @@ fn native_and_openfoam_cases_agree_for_every_jet_scene() {
         let xc = g.origin[0] + (i as f64 + 0.5) * g.dx - cx;
         let want = d * (1.0 - (xc / a).powi(2)).sqrt();
         assert!(
-            (depth - want).abs() < 0.05 * dx,
+            approx::abs_diff_eq!(depth, want, epsilon = 0.05 * dx),
             "{name}: native depth {depth} vs {want}"
         );
         let area = native.geom.bottom_area();

@@ -285,12 +285,12 @@ fn check_reuse_and_extension(args: &[&str], csv: &Path, csv_text: &str) {
             row.split(',').nth(1).unwrap().parse().unwrap()
         };
         assert!(
-            (last_t(old) - 0.03).abs() < 1e-9,
+            approx::abs_diff_eq!(last_t(old), 0.03, epsilon = 1e-9),
             "{r}: ends at {}",
             last_t(old)
         );
         assert!(
-            (last_t(&new) - 0.036).abs() < 1e-9,
+            approx::abs_diff_eq!(last_t(&new), 0.036, epsilon = 1e-9),
             "{r}: extended to {}",
             last_t(&new)
         );

@@ -85,27 +85,47 @@ front_record = {{ rate_hz = 1000.0, depth = 3.0 }}
     let h = r.header();
     assert_eq!((h.particle_diameter, h.bed_width), (D, 0.02));
     // 3 d_p, one rounding.
-    assert!((h.record_depth - 3.0 * D).abs() < 1e-15);
+    assert!(approx::abs_diff_eq!(
+        h.record_depth,
+        3.0 * D,
+        epsilon = 1e-15
+    ));
     assert_eq!(h.frame_count, Some(3), "finished when the run ended");
     let frames: Vec<_> = r.by_ref().map(Result::unwrap).collect();
     assert_eq!(frames.len(), 3);
     for (k, f) in frames.iter().enumerate() {
         let t = (k + 1) as f64 * 1e-3;
         // The step times are sums of 1e-5 s steps: rounding only (1e-12 s).
-        assert!((f.t - t).abs() < 1e-12, "frame {k} at t = {}", f.t);
+        assert!(
+            approx::abs_diff_eq!(f.t, t, epsilon = 1e-12),
+            "frame {k} at t = {}",
+            f.t
+        );
         assert_eq!(f.particles.len(), 1, "only bead A is in the front 3 d_p");
         let p = f.particles[0];
         // Bed coordinates: x from the left wall (scene x - 2 mm), y from the floor, z as is;
         // 1e-8 m covers the f32 rounding (3e-9 m at 2 cm) and the bead's drift in x and z
         // (no force across: none).
-        assert!((f64::from(p.x) - 0.010).abs() < 1e-8, "x = {}", p.x);
-        assert!((f64::from(p.z) - 0.002).abs() < 1e-8, "z = {}", p.z);
+        assert!(
+            approx::abs_diff_eq!(f64::from(p.x), 0.010, epsilon = 1e-8),
+            "x = {}",
+            p.x
+        );
+        assert!(
+            approx::abs_diff_eq!(f64::from(p.z), 0.002, epsilon = 1e-8),
+            "z = {}",
+            p.z
+        );
         // Free fall: v = -g t, y = y0 - g t^2 / 2; 0.5 % covers the drag (< 0.1 %) and the
         // first-order DEM integration of the velocity over 1e-5 s steps.
         let (vy, fall) = (f64::from(p.vy), 0.02 - f64::from(p.y));
         assert!((vy + G * t).abs() < 5e-3 * G * t, "vy = {vy} at t = {t}");
         assert!(
-            (fall - 0.5 * G * t * t).abs() < 5e-3 * 0.5 * G * t * t + 1e-8,
+            approx::abs_diff_eq!(
+                fall,
+                0.5 * G * t * t,
+                epsilon = 5e-3 * 0.5 * G * t * t + 1e-8
+            ),
             "fall {fall}"
         );
     }

@@ -41,7 +41,7 @@ fn in_process_settling_matches_the_drag_law_and_the_two_process_run() {
     );
     // 2 %: the settling validation's tolerance (its voidage range is within 1e-5 of 1 here)
     assert!(
-        (v - ut).abs() < 0.02 * ut,
+        approx::abs_diff_eq!(v, ut, epsilon = 0.02 * ut),
         "settling velocity {v} m/s against Wen-Yu's {ut} m/s"
     );
 

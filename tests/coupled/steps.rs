@@ -84,7 +84,7 @@ fn openfoam_side_stops_after_k_steps_and_writes_the_last_fields() {
         .max_by(|a, b| a.0.total_cmp(&b.0))
         .unwrap();
     assert!(
-        (t_fields - K as f64 * dt).abs() < 1e-12,
+        approx::abs_diff_eq!(t_fields, K as f64 * dt, epsilon = 1e-12),
         "latest time folder {t_fields}"
     );
     assert!(last.join("U").exists(), "{} has no U", last.display());
@@ -100,7 +100,7 @@ fn openfoam_side_stops_after_k_steps_and_writes_the_last_fields() {
         .parse()
         .unwrap();
     assert!(
-        (t_last - K as f64 * dt).abs() < 1e-12,
+        approx::abs_diff_eq!(t_last, K as f64 * dt, epsilon = 1e-12),
         "last monitor time {t_last}"
     );
 }

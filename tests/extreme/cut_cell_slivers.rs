@@ -168,7 +168,7 @@ fn axis_aligned_walls_from_fraction_1e_4_to_0_9() {
         let o = run(plane((6.0 + f) * DX), PRESSURE_TOL);
         // the cut column holds exactly f (planar wall: the moments are exact)
         assert!(
-            (o.kappa_min - f).abs() < 1e-9 * f.max(1e-3),
+            approx::abs_diff_eq!(o.kappa_min, f, epsilon = 1e-9 * f.max(1e-3)),
             "fraction {} for f = {f}",
             o.kappa_min
         );

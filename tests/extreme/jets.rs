@@ -149,7 +149,7 @@ fn check_deposition_native(scene_path: &Path, run: &Path, eps_fluid: &[f64], red
         .map(|c| ((1.0 - raw[c]) * grid.fluid_volume(c) - SMAX * grid.fluid_volume(c)).max(0.0))
         .sum();
     assert!(
-        (redist - excess).abs() <= 1e-6 * excess,
+        approx::abs_diff_eq!(redist, excess, epsilon = 1e-6 * excess),
         "coupling.csv redistributed_volume {redist:e} vs the excess {excess:e}"
     );
     let (capped, rep) = deposit(SMAX);
@@ -157,7 +157,11 @@ fn check_deposition_native(scene_path: &Path, run: &Path, eps_fluid: &[f64], red
         .map(|c| (1.0 - capped[c]) * grid.fluid_volume(c))
         .sum();
     assert!(
-        (solid - rep.particle_volume).abs() <= 1e-12 * rep.particle_volume,
+        approx::abs_diff_eq!(
+            solid,
+            rep.particle_volume,
+            epsilon = 1e-12 * rep.particle_volume
+        ),
         "solid on the grid {solid:e} vs the beads' {:e}",
         rep.particle_volume
     );

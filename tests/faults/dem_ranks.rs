@@ -158,7 +158,7 @@ fn two_dem_ranks_give_the_one_process_column() {
         );
     }
     assert!(
-        (dp2 - dp1).abs() < 1e-6 * reference,
+        approx::abs_diff_eq!(dp2, dp1, epsilon = 1e-6 * reference),
         "mean dp: 2 ranks {dp2} Pa, 1 process {dp1} Pa"
     );
     assert!(
@@ -166,7 +166,7 @@ fn two_dem_ranks_give_the_one_process_column() {
         "dp series differ by up to {max_dev} Pa"
     );
     assert!(
-        (res2 - res1).abs() < 1e-6,
+        approx::abs_diff_eq!(res2, res1, epsilon = 1e-6),
         "impulse residuals {res1} and {res2}"
     );
 }

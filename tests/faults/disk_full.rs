@@ -100,7 +100,11 @@ fn a_full_disk_stops_the_run_and_keeps_the_last_checkpoint() {
     let cps = dir.join("dem/checkpoints");
     let cp = coupled_dem::read_resume_point(&cps.join("step_000000100.bin")).unwrap();
     assert_eq!(cp.fluid_step, 100);
-    assert!((cp.t - 100.0 * 1e-5).abs() < 1e-12, "t = {}", cp.t);
+    assert!(
+        approx::abs_diff_eq!(cp.t, 100.0 * 1e-5, epsilon = 1e-12),
+        "t = {}",
+        cp.t
+    );
     let sim = dem::checkpoint::load(&cps.join("step_000000100.bin"))
         .unwrap()
         .sim;

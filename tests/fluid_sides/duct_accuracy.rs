@@ -99,10 +99,16 @@ fn analytic(n: usize) -> Vec<f64> {
 #[test]
 fn series_reproduces_the_tabulated_square_duct() {
     let centre = series(0.0, 0.0);
-    assert!((centre - 2.0962).abs() < 1e-4, "u_max/u_mean = {centre}");
+    assert!(
+        approx::abs_diff_eq!(centre, 2.0962, epsilon = 1e-4),
+        "u_max/u_mean = {centre}"
+    );
     let m = 200;
     let mean = analytic(m).iter().sum::<f64>() / (m * m) as f64;
-    assert!((mean - 1.0).abs() < 5e-5, "mean = {mean}");
+    assert!(
+        approx::abs_diff_eq!(mean, 1.0, epsilon = 5e-5),
+        "mean = {mean}"
+    );
     for t in [-0.5, -0.3, 0.0, 0.2, 0.5] {
         for w in [
             series(0.5, t),

@@ -172,7 +172,7 @@ pub fn check_bed(bed: &Bed, fluid: Fluid, extra: &[&str]) -> Stats {
     let (t0, t1) = bed.window;
     let t_end = dp.last().unwrap().0;
     assert!(
-        (t_end - t1).abs() < 1e-9,
+        approx::abs_diff_eq!(t_end, t1, epsilon = 1e-9),
         "run ended at t = {t_end}, not {t1}"
     );
     let value = mean_between(&dp, t0, t1) - head;

@@ -23,33 +23,25 @@ pub use super::root;
 /// steps with checkpoints every 10 steps, named NAME.
 pub fn scene(name: &str) -> PathBuf {
     let text = std::fs::read_to_string(root().join("scenes/fluidized_column.toml")).unwrap();
-    let mut out = String::new();
-    for line in text.lines() {
-        let l = if line.starts_with("name = ") {
-            format!("name = \"{name}\"")
-        } else if line.starts_with("duration = ") {
-            "duration = 0.012".into()
-        } else if line.starts_with("end_time = ") {
-            "end_time = 0.012".into()
-        } else if line.starts_with("checkpoint_every = ") {
-            format!("checkpoint_every = {EVERY}")
-        } else if line.starts_with("write_interval = ") {
-            "write_interval = 0.006".into()
-        } else if line.starts_with("vtk_interval = ") {
-            "vtk_interval = 0.006".into()
-        } else {
-            line.to_string()
-        };
-        out.push_str(&l);
-        out.push('\n');
-    }
-    for (k, v) in [
-        ("name", name.to_string()),
-        ("end_time", "0.012".into()),
-        ("checkpoint_every", EVERY.to_string()),
-    ] {
-        assert!(out.contains(&format!("{k} = ")), "{k} not set: {v}");
-    }
+    let mut t: toml::Table = text.parse().expect("scene TOML");
+    t.insert("name".into(), toml::Value::String(name.into()));
+    let mut set = |section: &str, key: &str, v: toml::Value| {
+        let table = t[section]
+            .as_table_mut()
+            .unwrap_or_else(|| panic!("[{section}] is not a table"));
+        assert!(table.contains_key(key), "[{section}] has no {key}");
+        table.insert(key.into(), v);
+    };
+    set("simulation", "duration", toml::Value::Float(0.012));
+    set("fluid", "end_time", toml::Value::Float(0.012));
+    set("fluid", "write_interval", toml::Value::Float(0.006));
+    set("output", "vtk_interval", toml::Value::Float(0.006));
+    set(
+        "coupling",
+        "checkpoint_every",
+        toml::Value::Integer(EVERY as i64),
+    );
+    let out = toml::to_string(&t).expect("TOML text");
     let dir = root().join("target/resume_tests");
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join(format!("{name}.toml"));
@@ -268,7 +260,7 @@ pub fn check_monitors(dir: &Path, reference: &Path) {
             r.len()
         );
         assert!(
-            (t.last().unwrap() - r.last().unwrap()).abs() < 1e-9,
+            approx::abs_diff_eq!(t.last().unwrap(), r.last().unwrap(), epsilon = 1e-9),
             "{}: last time {} vs {}",
             p.display(),
             t.last().unwrap(),

@@ -35,7 +35,11 @@ pub fn check(fluid: Fluid) {
     let v = -sim.particles.velocity[0][1];
     let fields = field_files(&run, fluid);
     let last = fields.last().expect("written fluid fields");
-    assert!((last.t - 0.004).abs() < 1e-9, "final VTK at t = {}", last.t);
+    assert!(
+        approx::abs_diff_eq!(last.t, 0.004, epsilon = 1e-9),
+        "final VTK at t = {}",
+        last.t
+    );
     let u_gas_max = last
         .u
         .iter()

@@ -44,7 +44,10 @@ fn welch_peak_finds_a_known_frequency() {
     let spec = welch(&s, 0.15, 1.0, 1e-3, 0.34);
     let f = spec.peak(BAND.0.max(5.0), BAND.1);
     println!("peak {f:.4} Hz vs {f0} Hz, {} segments", spec.segments);
-    assert!((f - f0).abs() < 0.01 * f0, "peak {f} Hz, signal {f0} Hz");
+    assert!(
+        approx::abs_diff_eq!(f, f0, epsilon = 0.01 * f0),
+        "peak {f} Hz, signal {f0} Hz"
+    );
 }
 
 /// The issue asks for time-averaged dp within 2 % and bubbling frequency within 10 %. Two runs

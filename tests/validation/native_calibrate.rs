@@ -188,14 +188,14 @@ fn calibration_runs_find_each_beds_force_balance_umf_and_fit_them() {
     // summary.txt prints psi* with 4 decimals: half a unit of the last place
     let printed = number_after(&summary, "wen_yu = ");
     assert!(
-        (printed - p_star).abs() <= 0.5e-4 + 1e-12,
+        approx::abs_diff_eq!(printed, p_star, epsilon = 0.5e-4 + 1e-12),
         "{printed} vs {p_star}\n{summary}"
     );
     let part = std::fs::read_to_string(cal.join("calibrated.toml")).unwrap();
     let written = number_after(&part, "sphericity = ");
     // written with full precision ({:?}): equal to the closed form to round-off of 3-point sums
     assert!(
-        (written - p_star).abs() < 1e-9 * p_star.abs(),
+        approx::abs_diff_eq!(written, p_star, epsilon = 1e-9 * p_star.abs()),
         "{written} vs {p_star}"
     );
     let png = std::fs::read(cal.join("calibration.png")).unwrap();

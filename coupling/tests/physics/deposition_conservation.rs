@@ -89,12 +89,18 @@ fn grid_totals(g: &CouplingGrid, f: &DemFields) -> (f64, f64, [f64; 3]) {
 fn assert_conserved(g: &CouplingGrid, f: &DemFields, cloud: &Cloud, what: &str) {
     let (v0, b0, u0) = cloud.totals();
     let (v1, b1, u1) = grid_totals(g, f);
-    assert!((v1 - v0).abs() <= 1e-12 * v0, "{what}: volume {v1} vs {v0}");
-    assert!((b1 - b0).abs() <= 1e-12 * b0, "{what}: beta {b1} vs {b0}");
+    assert!(
+        approx::abs_diff_eq!(v1, v0, epsilon = 1e-12 * v0),
+        "{what}: volume {v1} vs {v0}"
+    );
+    assert!(
+        approx::abs_diff_eq!(b1, b0, epsilon = 1e-12 * b0),
+        "{what}: beta {b1} vs {b0}"
+    );
     // Momentum sums mix signs, so compare against the sum of magnitudes (b0 * max|u|).
     for a in 0..3 {
         assert!(
-            (u1[a] - u0[a]).abs() <= 1e-12 * b0,
+            approx::abs_diff_eq!(u1[a], u0[a], epsilon = 1e-12 * b0),
             "{what}: beta u_p[{a}] {} vs {}",
             u1[a],
             u0[a]
@@ -132,7 +138,11 @@ fn random_particles_in_open_fluid() {
         assert_conserved(&g, &f, &cloud, &format!("{k:?}"));
         assert_eq!(rep.relocated_particles, 0);
         assert_eq!(rep.overfull_cells, 0);
-        assert!((rep.deposited_volume - rep.particle_volume).abs() <= 1e-12 * rep.particle_volume);
+        assert!(approx::abs_diff_eq!(
+            rep.deposited_volume,
+            rep.particle_volume,
+            epsilon = 1e-12 * rep.particle_volume
+        ));
     }
 }
 
@@ -357,7 +367,7 @@ fn trilinear_weights_match_the_cloud_in_cell_formula() {
                 let idx = g.index(2 + a, 3 + b, 1 + c);
                 let got = (1.0 - f.eps_g()[idx]) * vc;
                 assert!(
-                    (got - w * vp).abs() < 1e-12 * vp,
+                    approx::abs_diff_eq!(got, w * vp, epsilon = 1e-12 * vp),
                     "cell {a}{b}{c}: {got} vs {}",
                     w * vp
                 );

@@ -78,7 +78,7 @@ fn syamlal_obrien_default_d1_is_continuous_at_085() {
     let c1 = 0.4757;
     let d1 = syamlal_obrien::default_d1(c1);
     assert!(
-        (d1 - 5.852).abs() < 5e-4,
+        approx::abs_diff_eq!(d1, 5.852, epsilon = 5e-4),
         "docs/design.md quotes d1 = 5.852, got {d1}"
     );
     let law = DragLaw::SyamlalOBrien { c1, d1: None };
@@ -89,7 +89,11 @@ fn syamlal_obrien_default_d1_is_continuous_at_085() {
         assert!((hi - lo).abs() / lo < 1e-7, "jump at 0.85: {lo} vs {hi}");
     }
     // Original constants: d1 = 1.28 + ln 0.8 / ln 0.85 = 2.653 (the published 2.65, rounded).
-    assert!((syamlal_obrien::default_d1(0.8) - 2.65).abs() < 5e-3);
+    assert!(approx::abs_diff_eq!(
+        syamlal_obrien::default_d1(0.8),
+        2.65,
+        epsilon = 5e-3
+    ));
 }
 
 #[test]
@@ -106,10 +110,13 @@ fn wen_yu_jump_at_re_1000_is_the_published_one() {
     let hi = beta(&input(d, eps, slip), &law);
     let ratio = hi / lo;
     assert!(
-        (ratio - expect).abs() < 1e-9,
+        approx::abs_diff_eq!(ratio, expect, epsilon = 1e-9),
         "ratio {ratio}, expected {expect}"
     );
-    assert!((ratio - 1.0).abs() < 0.004, "jump is about 0.3 %");
+    assert!(
+        approx::abs_diff_eq!(ratio, 1.0, epsilon = 0.004),
+        "jump is about 0.3 %"
+    );
     assert_eq!(wen_yu::RE_NEWTON, 1000.0);
 }
 
@@ -166,11 +173,16 @@ fn zero_slip_limits_are_stokes_like() {
     }
     // A single sphere in unbounded gas (eps = 1) under every law tends to Stokes (within the
     // law's own low-Re constant: Syamlal-O'Brien's 4.8^2 * 3/4 = 17.28, not 18).
-    assert!(
-        (beta(&input(d, 1.0, 0.0), &DragLaw::WenYu { sphericity: 1.0 }) - stokes).abs()
-            < 1e-9 * stokes
-    );
-    assert!((beetstra::beta(&input(d, 1.0, 0.0)) - stokes).abs() < 1e-9 * stokes);
+    assert!(approx::abs_diff_eq!(
+        beta(&input(d, 1.0, 0.0), &DragLaw::WenYu { sphericity: 1.0 }),
+        stokes,
+        epsilon = 1e-9 * stokes
+    ));
+    assert!(approx::abs_diff_eq!(
+        beetstra::beta(&input(d, 1.0, 0.0)),
+        stokes,
+        epsilon = 1e-9 * stokes
+    ));
 }
 
 #[test]
@@ -199,13 +211,25 @@ fn fluid_force_split_adds_up() {
         },
         &law,
     );
-    assert!((f.beta_p - b).abs() <= 1e-15 * b);
-    assert!((f.beta_vp - vp * b).abs() <= 1e-15 * vp * b);
+    assert!(approx::abs_diff_eq!(f.beta_p, b, epsilon = 1e-15 * b));
+    assert!(approx::abs_diff_eq!(
+        f.beta_vp,
+        vp * b,
+        epsilon = 1e-15 * vp * b
+    ));
     for a in 0..3 {
         let scale = f.beta_vp * 1.0;
         // drag = explicit part - beta_vp u_p
-        assert!((f.drag[a] - (f.drag_explicit[a] - f.beta_vp * inp.u_p[a])).abs() < 1e-14 * scale);
-        assert!((f.drag[a] - vp * b * rel[a]).abs() < 1e-14 * scale);
+        assert!(approx::abs_diff_eq!(
+            f.drag[a],
+            (f.drag_explicit[a] - f.beta_vp * inp.u_p[a]),
+            epsilon = 1e-14 * scale
+        ));
+        assert!(approx::abs_diff_eq!(
+            f.drag[a],
+            vp * b * rel[a],
+            epsilon = 1e-14 * scale
+        ));
         assert!((f.pressure[a] + vp * inp.grad_p[a]).abs() <= 1e-15 * vp * 9000.0);
     }
 }
@@ -242,13 +266,21 @@ fn a_parcel_feels_the_drag_of_its_real_beads() {
         &law,
     );
     assert!(
-        (p.beta_p - b).abs() <= 1e-14 * b,
+        approx::abs_diff_eq!(p.beta_p, b, epsilon = 1e-14 * b),
         "beta_p per solid volume is the bead's"
     );
     let v_parcel = std::f64::consts::PI / 6.0 * (alpha * d).powi(3);
-    assert!((p.beta_vp - v_parcel * b).abs() <= 1e-14 * v_parcel * b);
+    assert!(approx::abs_diff_eq!(
+        p.beta_vp,
+        v_parcel * b,
+        epsilon = 1e-14 * v_parcel * b
+    ));
     for a in 0..3 {
-        assert!((p.drag[a] - beads * one.drag[a]).abs() <= 1e-14 * p.beta_vp * 1.3);
+        assert!(approx::abs_diff_eq!(
+            p.drag[a],
+            beads * one.drag[a],
+            epsilon = 1e-14 * p.beta_vp * 1.3
+        ));
         assert!((p.pressure[a] + v_parcel * inp.grad_p[a]).abs() <= 1e-14 * v_parcel * 9000.0);
     }
     let big = beta(

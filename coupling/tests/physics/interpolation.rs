@@ -71,7 +71,7 @@ fn exact_for_linear_fields_away_from_walls() {
                 out[p].grad_p[comp - 3]
             };
             assert!(
-                (got - exact).abs() <= 1e-12 * scale,
+                approx::abs_diff_eq!(got, exact, epsilon = 1e-12 * scale),
                 "particle {p} comp {comp}: {got} vs {exact}"
             );
         }
@@ -195,5 +195,8 @@ fn interpolation_is_the_adjoint_of_deposition() {
     let rhs: f64 = (0..n)
         .map(|c| f.beta()[c] * g.fluid_volume(c) * data[c])
         .sum();
-    assert!((lhs - rhs).abs() <= 1e-12 * scale, "{lhs} vs {rhs}");
+    assert!(
+        approx::abs_diff_eq!(lhs, rhs, epsilon = 1e-12 * scale),
+        "{lhs} vs {rhs}"
+    );
 }

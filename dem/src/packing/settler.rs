@@ -439,7 +439,11 @@ mod tests {
         let (f, _) = s.forces(0.0, 0.0);
         // Centre distance across the seam 0.15 mm: overlap 0.85 mm.
         let expect = 100.0 * 0.85e-3;
-        assert!((f[0][0] - expect).abs() < 1e-12, "{:?}", f);
+        assert!(
+            approx::abs_diff_eq!(f[0][0], expect, epsilon = 1e-12),
+            "{:?}",
+            f
+        );
         assert!((f[1][0] + expect).abs() < 1e-12, "{:?}", f);
     }
 }

@@ -227,7 +227,11 @@ hi = [0.01, 0.05, 0.01]
         let s = BedSpec::from_scene(&sc, 1, 10.0).unwrap();
         // The d/4 grid of a 1 cm box (40 x 40 cells) is exact up to the cells cut by the
         // walls: cell centres at h/2 from the wall lie inside.
-        assert!((s.cross_section() - 1e-4).abs() < 1e-12);
+        assert!(approx::abs_diff_eq!(
+            s.cross_section(),
+            1e-4,
+            epsilon = 1e-12
+        ));
     }
 
     #[test]

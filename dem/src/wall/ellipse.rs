@@ -107,10 +107,10 @@ mod tests {
             let d = brute(&e, u, v);
             // brute force resolves the curve to ~ 2 pi a / 2e5 ~ 5e-6 m spacing: error ~ 1e-11 m
             assert!(
-                (phi.abs() - d).abs() < 1e-9,
+                approx::abs_diff_eq!(phi.abs(), d, epsilon = 1e-9),
                 "u={u} v={v} phi={phi} brute={d}"
             );
-            assert!((norm(g) - 1.0).abs() < 1e-12);
+            assert!(approx::abs_diff_eq!(norm(g), 1.0, epsilon = 1e-12));
         }
     }
 

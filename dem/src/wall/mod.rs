@@ -174,9 +174,9 @@ mod tests {
             },
         };
         let (phi, g) = w.level_set([1.5, 1.0, 1.0], 1.0);
-        assert!((phi - 0.5).abs() < 1e-15 && g == [1.0, 0.0, 0.0]);
+        assert!(approx::abs_diff_eq!(phi, 0.5, epsilon = 1e-15) && g == [1.0, 0.0, 0.0]);
         let (phi, _) = w.level_set([2.0, 3.0, 1.0], 1.0);
-        assert!((phi - 2f64.sqrt()).abs() < 1e-15);
+        assert!(approx::abs_diff_eq!(phi, 2f64.sqrt(), epsilon = 1e-15));
         let (phi, g) = w.level_set([0.5, 1.9, 1.5], 1.0);
         assert!((phi + 0.1).abs() < 1e-12 && g == [0.0, 1.0, 0.0]);
     }
@@ -192,7 +192,7 @@ mod tests {
             },
         };
         let (phi, g) = w.level_set([1.5, 0.0, 7.0], 1.0);
-        assert!((phi - 0.5).abs() < 1e-15);
+        assert!(approx::abs_diff_eq!(phi, 0.5, epsilon = 1e-15));
         assert!((g[0] + 1.0).abs() < 1e-15);
     }
 }

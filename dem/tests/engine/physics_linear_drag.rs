@@ -70,6 +70,6 @@ fn stiff_drag_is_stable() {
     sim.run_steps(50).unwrap();
     let v = sim.particles.velocity[0];
     for (a, b) in v.iter().zip([0.3, -0.2, 0.1]) {
-        assert!((a - b).abs() < 1e-9, "{v:?}");
+        assert!(approx::abs_diff_eq!(*a, b, epsilon = 1e-9), "{v:?}");
     }
 }

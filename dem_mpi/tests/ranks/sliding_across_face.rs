@@ -125,7 +125,7 @@ fn crossing(theta: f64, migrants: u64) {
         // k_t VT dt a step back to the limit mu F_n (dropping the migrants' histories on
         // purpose gave dv_t 2.6 % low in the side-by-side case, and no bitwise match).
         assert!(
-            (dvt - expect).abs() < 0.01 * expect,
+            approx::abs_diff_eq!(dvt, expect, epsilon = 0.01 * expect),
             "particle {}: dv_t = {dvt:.6e}, mu (1 + e) v_n / 2 = {expect:.6e}",
             row.id
         );

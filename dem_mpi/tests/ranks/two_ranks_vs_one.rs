@@ -82,7 +82,7 @@ fn check(extra: &[&str]) {
         let ke = ra[2];
         let tol = (2.0 * total_mass * ke).sqrt() * dv_bound + 1e-9 * ke;
         assert!(
-            (ra[2] - rb[2]).abs() <= tol,
+            approx::abs_diff_eq!(ra[2], rb[2], epsilon = tol),
             "step {}: KE {} vs {}",
             ra[1],
             ra[2],
@@ -90,7 +90,7 @@ fn check(extra: &[&str]) {
         );
         for c in [7, 8] {
             assert!(
-                (ra[c] - rb[c]).abs() <= 1.0,
+                approx::abs_diff_eq!(ra[c], rb[c], epsilon = 1.0),
                 "step {}: column {c}: {} vs {}",
                 ra[1],
                 ra[c],

@@ -35,7 +35,7 @@ fn jet_at_the_positivity_limit_matches_the_fixed_step() {
     let t_end = (o.warmup + o.steps + 1) as f64 * own.dt;
     for t in [own.t_end, fixed.t_end] {
         assert!(
-            (t - t_end).abs() <= 1e-12 * t_end,
+            approx::abs_diff_eq!(t, t_end, epsilon = 1e-12 * t_end),
             "ended at {t:e} s, not {t_end:e}"
         );
     }
@@ -59,7 +59,7 @@ fn jet_at_the_positivity_limit_matches_the_fixed_step() {
         assert_eq!(p.point, q.point);
         for a in 0..3 {
             assert!(
-                (p.u[a] - q.u[a]).abs() <= 0.05 * window,
+                approx::abs_diff_eq!(p.u[a], q.u[a], epsilon = 0.05 * window),
                 "u_{a} at {:?}: {} (Courant 0.5) against {} m/s (fixed step), window {window} m/s",
                 p.point,
                 p.u[a],

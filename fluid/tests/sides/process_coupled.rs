@@ -104,9 +104,12 @@ fn coupled_fixed_bed_against_analytic() {
     let (u, eps, beta, rho) = (0.5, 0.4, 5000.0, 1.2);
     let want_g = -(beta * u / (eps * eps) + rho * 9.81);
     // u_g, grad p of step 24 are the state after 24 steps
-    assert!((last_u - u / eps).abs() < 1e-9 * u / eps, "u_g {last_u}");
     assert!(
-        (last_g - want_g).abs() < 1e-9 * want_g.abs(),
+        approx::abs_diff_eq!(last_u, u / eps, epsilon = 1e-9 * u / eps),
+        "u_g {last_u}"
+    );
+    assert!(
+        approx::abs_diff_eq!(last_g, want_g, epsilon = 1e-9 * want_g.abs()),
         "grad p {last_g} vs {want_g}"
     );
     println!("coupled fixed bed: u_g = {last_u} m/s, grad p = {last_g} Pa/m (analytic {want_g})");

@@ -228,7 +228,7 @@ fn viscous_implicit_fast_equals_general_to_rounding() {
             let sum: f64 = nbs.iter().map(|&q| area * (u[q] - u[c]).abs() / DX).sum();
             let bound = 16.0 * f64::EPSILON * nu * sum / (e[c] * kap * vol);
             assert!(
-                (a - b).abs() <= bound,
+                approx::abs_diff_eq!(a, b, epsilon = bound),
                 "rate {m} cell {c}: fast {a:e} general {b:e} bound {bound:e}"
             );
             largest = largest.max((a - b).abs() / bound.max(f64::MIN_POSITIVE));

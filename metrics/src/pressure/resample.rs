@@ -96,7 +96,7 @@ mod tests {
         for (tk, vk) in &s {
             // 1e-9 relative: round-off of the interpolation weights only
             assert!(
-                (vk - (3500.0 + 40.0 * tk)).abs() < 1e-9 * 3500.0,
+                approx::abs_diff_eq!(*vk, (3500.0 + 40.0 * tk), epsilon = 1e-9 * 3500.0),
                 "{tk} {vk}"
             );
         }
@@ -116,6 +116,6 @@ mod tests {
     #[test]
     fn freeboard_of_the_paper_is_about_twelve_pascal() {
         let c = freeboard_correction(1.2, 9.81, 1.66, 0.65664);
-        assert!((c - 11.811_554).abs() < 1e-5, "{c}");
+        assert!(approx::abs_diff_eq!(c, 11.811_554, epsilon = 1e-5), "{c}");
     }
 }

@@ -26,12 +26,24 @@ fn an_exact_line_is_fitted_exactly() {
     let u: Vec<f64> = p.iter().map(|x| a + b * x).collect();
     let fit = fit_line(&p, &u).unwrap();
     // data with no noise: only rounding of O(1) numbers remains
-    assert!((fit.intercept - a).abs() < 1e-12, "{}", fit.intercept);
-    assert!((fit.slope - b).abs() < 1e-12, "{}", fit.slope);
+    assert!(
+        approx::abs_diff_eq!(fit.intercept, a, epsilon = 1e-12),
+        "{}",
+        fit.intercept
+    );
+    assert!(
+        approx::abs_diff_eq!(fit.slope, b, epsilon = 1e-12),
+        "{}",
+        fit.slope
+    );
     assert!(fit.residual_se < 1e-12 && fit.slope_se < 1e-12 && fit.intercept_se < 1e-12);
     // the param of U_mf = 0.5325: (0.5325 - a) / b, exact for an exact line
     let inv = fit.invert(0.5325, 0.0).unwrap();
-    assert!((inv.param - (0.5325 - a) / b).abs() < 1e-12);
+    assert!(approx::abs_diff_eq!(
+        inv.param,
+        (0.5325 - a) / b,
+        epsilon = 1e-12
+    ));
     assert!(inv.param_se < 1e-10);
 }
 
@@ -74,9 +86,21 @@ fn noisy_lines_recover_the_line_with_the_analytic_standard_errors() {
         assert_relative_eq!(inv.param_se, se_formula, max_relative = 1e-9);
         if trial == 0 {
             // one draw: within 4 of its own standard errors of the truth
-            assert!((fit.slope - b).abs() < 4.0 * fit.slope_se);
-            assert!((fit.intercept - a).abs() < 4.0 * fit.intercept_se);
-            assert!((inv.param - p_star).abs() < 4.0 * inv.param_se);
+            assert!(approx::abs_diff_eq!(
+                fit.slope,
+                b,
+                epsilon = 4.0 * fit.slope_se
+            ));
+            assert!(approx::abs_diff_eq!(
+                fit.intercept,
+                a,
+                epsilon = 4.0 * fit.intercept_se
+            ));
+            assert!(approx::abs_diff_eq!(
+                inv.param,
+                p_star,
+                epsilon = 4.0 * inv.param_se
+            ));
         }
         slopes.push(fit.slope);
         intercepts.push(fit.intercept);
@@ -95,9 +119,12 @@ fn noisy_lines_recover_the_line_with_the_analytic_standard_errors() {
     let se_a = sigma * (1.0 / n + pbar * pbar / sxx).sqrt();
     let (mb, sdb) = mean_sd(&slopes);
     let (ma, sda) = mean_sd(&intercepts);
-    assert!((mb - b).abs() < 4.0 * se_b / m.sqrt(), "slope mean {mb}");
     assert!(
-        (ma - a).abs() < 4.0 * se_a / m.sqrt(),
+        approx::abs_diff_eq!(mb, b, epsilon = 4.0 * se_b / m.sqrt()),
+        "slope mean {mb}"
+    );
+    assert!(
+        approx::abs_diff_eq!(ma, a, epsilon = 4.0 * se_a / m.sqrt()),
         "intercept mean {ma}"
     );
     assert_relative_eq!(sdb, se_b, max_relative = sd_tol);
@@ -109,7 +136,11 @@ fn noisy_lines_recover_the_line_with_the_analytic_standard_errors() {
     let rel2 = (se_b / b).powi(2);
     let se_p = sigma / b * (1.0 / n + (p_star - pbar).powi(2) / sxx).sqrt();
     let (mp, sdp) = mean_sd(&inverted);
-    assert!((mp - p_star).abs() < 4.0 * se_p / m.sqrt() + 2.0 * (p_star - pbar).abs() * rel2);
+    assert!(approx::abs_diff_eq!(
+        mp,
+        p_star,
+        epsilon = 4.0 * se_p / m.sqrt() + 2.0 * (p_star - pbar).abs() * rel2
+    ));
     assert_relative_eq!(sdp, se_p, max_relative = sd_tol + 2.0 * rel2);
 }
 
@@ -120,7 +151,11 @@ fn the_target_uncertainty_adds_in_quadrature() {
     let fit = fit_line(&p, &u).unwrap();
     // exact line: only the target's own standard error remains, divided by |b|
     let inv = fit.invert(0.5325, 0.0254).unwrap();
-    assert!((inv.param_se - 0.0254 / 0.3).abs() < 1e-10);
+    assert!(approx::abs_diff_eq!(
+        inv.param_se,
+        0.0254 / 0.3,
+        epsilon = 1e-10
+    ));
 }
 
 #[test]

@@ -85,8 +85,14 @@ fn penetration_of_an_exponential_jet_profile_matches_the_analytic_crossing() {
     // another 4e-5 m. The y direction is linear: exact.
     let pl = map.penetration_left.value().expect("a left crossing");
     let pr = map.penetration_right.value().expect("a right crossing");
-    assert!((pl - left).abs() < 1.5e-4, "P_jL {pl} vs analytic {left}");
-    assert!((pr - right).abs() < 1.5e-4, "P_jR {pr} vs analytic {right}");
+    assert!(
+        approx::abs_diff_eq!(pl, left, epsilon = 1.5e-4),
+        "P_jL {pl} vs analytic {left}"
+    );
+    assert!(
+        approx::abs_diff_eq!(pr, right, epsilon = 1.5e-4),
+        "P_jR {pr} vs analytic {right}"
+    );
 }
 
 #[test]
@@ -137,8 +143,14 @@ fn a_bed_narrower_than_the_papers_gets_windows_up_to_the_penetration_elevation()
     // m; f32 positions and velocities, ~1e-7 relative. The y direction is linear: exact.
     let pl = map.penetration_left.value().expect("a left crossing");
     let pr = map.penetration_right.value().expect("a right crossing");
-    assert!((pl - left).abs() < 5e-5, "P_jL {pl} vs analytic {left}");
-    assert!((pr - right).abs() < 5e-5, "P_jR {pr} vs analytic {right}");
+    assert!(
+        approx::abs_diff_eq!(pl, left, epsilon = 5e-5),
+        "P_jL {pl} vs analytic {left}"
+    );
+    assert!(
+        approx::abs_diff_eq!(pr, right, epsilon = 5e-5),
+        "P_jR {pr} vs analytic {right}"
+    );
 }
 
 /// u = 0.375, v = 0.5 m/s (exact in f32): |U| = 0.625 m/s.

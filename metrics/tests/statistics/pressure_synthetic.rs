@@ -54,7 +54,11 @@ fn sinusoid_plus_noise_gives_its_mean_std_frequency_and_amplitude() {
     assert_eq!(stats.segments, 5);
     // Mean of equal segments' means = mean of all N samples = dp0 + noise mean, whose standard
     // error is sigma/sqrt(N); 4 standard errors (two-sided p ~ 6e-5).
-    assert!((stats.dp_mean - dp0).abs() < 4.0 * sigma / n.sqrt());
+    assert!(approx::abs_diff_eq!(
+        stats.dp_mean,
+        dp0,
+        epsilon = 4.0 * sigma / n.sqrt()
+    ));
     // Each segment's sample variance of s_i + e_i has variance (2 sigma^4 + 4 sigma^2 A^2/2)/n
     // (noise variance term and the sinusoid-noise cross term), so the standard deviation S has
     // standard error sqrt(that)/(2S), reduced by sqrt(5) over the segments: 4 standard errors.
@@ -66,7 +70,7 @@ fn sinusoid_plus_noise_gives_its_mean_std_frequency_and_amplitude() {
         / (2.0 * s_true)
         / 5f64.sqrt();
     assert!(
-        (stats.dp_std - s_true).abs() < 4.0 * se_std,
+        approx::abs_diff_eq!(stats.dp_std, s_true, epsilon = 4.0 * se_std),
         "dp_std {} vs {s_true} (4 SE = {})",
         stats.dp_std,
         4.0 * se_std
@@ -84,7 +88,11 @@ fn sinusoid_plus_noise_gives_its_mean_std_frequency_and_amplitude() {
         .position(|&x| (x - f).abs() < 1e-9)
         .unwrap();
     let tol = 4.0 * 2.0 * sigma / n.sqrt() + 4.0 * 2.0 * a * 2.0 / n;
-    assert!((stats.spectrum.amplitude[k] - a * kernel_gain(f)).abs() < tol);
+    assert!(approx::abs_diff_eq!(
+        stats.spectrum.amplitude[k],
+        a * kernel_gain(f),
+        epsilon = tol
+    ));
 }
 
 #[test]
@@ -100,7 +108,7 @@ fn off_bin_bubbling_frequency_is_found_within_one_bin() {
     assert_eq!(stats.samples, 2400);
     let bin = FS / stats.samples as f64;
     assert!(
-        (stats.f_bub - 1.566).abs() <= bin,
+        approx::abs_diff_eq!(stats.f_bub, 1.566, epsilon = bin),
         "f_bub = {}",
         stats.f_bub
     );
@@ -127,7 +135,11 @@ fn spectrum_of_a_filtered_tone_reads_the_kernel_gain() {
         // renormalised ends only: 4 samples each off by < 2(A1 + A2), each weighing 2/N
         let tol = 4.0 * 2.0 * (a1 + a2) * 2.0 / n;
         assert!(
-            (stats.spectrum.amplitude[k] - a * kernel_gain(f)).abs() < tol,
+            approx::abs_diff_eq!(
+                stats.spectrum.amplitude[k],
+                a * kernel_gain(f),
+                epsilon = tol
+            ),
             "{f} Hz: {} vs {}",
             stats.spectrum.amplitude[k],
             a * kernel_gain(f)
@@ -160,7 +172,7 @@ fn autocorrelation_of_a_sinusoid_is_its_cosine() {
     let tol = 2.0 / (PI * f * (T - 10.0));
     for (&tau, &r) in acf.lag_s.iter().zip(&acf.r) {
         assert!(
-            (r - (2.0 * PI * f * tau).cos()).abs() < tol,
+            approx::abs_diff_eq!(r, (2.0 * PI * f * tau).cos(), epsilon = tol),
             "tau {tau}: R {r} vs cos {}",
             (2.0 * PI * f * tau).cos()
         );
@@ -171,7 +183,11 @@ fn autocorrelation_of_a_sinusoid_is_its_cosine() {
 fn confidence_intervals_follow_the_student_t_table() {
     // Independent table values of t_{0.975, dof} (3 decimals): rounding is < 5e-4 absolute.
     for (dof, table) in [(1, 12.706), (4, 2.776), (24, 2.064)] {
-        assert!((t975(dof) - table).abs() < 5e-4, "dof {dof}: {}", t975(dof));
+        assert!(
+            approx::abs_diff_eq!(t975(dof), table, epsilon = 5e-4),
+            "dof {dof}: {}",
+            t975(dof)
+        );
     }
     // Five 6 s segments at 10 Hz: segment j is c_j +- a_j alternately (60 samples), so its mean
     // is c_j and its sample standard deviation a_j sqrt(60/59).

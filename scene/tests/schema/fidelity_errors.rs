@@ -132,7 +132,11 @@ fn an_overlap_past_the_guard_is_refused_and_one_past_one_percent_warned() {
     let z = l / (pi * pi + l * l).sqrt();
     let s1 = (1.0 - z * z).sqrt();
     let want = 1.2 * (m / 2.0e3).sqrt() * (-z / s1 * (s1 / z).atan()).exp();
-    assert!((f.overlap.wall_overlap - want).abs() < 1e-12 * want);
+    assert!(approx::abs_diff_eq!(
+        f.overlap.wall_overlap,
+        want,
+        epsilon = 1e-12 * want
+    ));
     assert_eq!(f.overlap.source, "the superficial gas velocity");
     assert_eq!(f.warnings.len(), 1, "{:?}", f.warnings);
 }
@@ -166,7 +170,11 @@ fn resolution_scales_the_contact_the_particles_and_the_step() {
     };
     assert_eq!((*diameter, *count), (2.0 * 0.001231, 250));
     let dt = d.simulation.dt.unwrap();
-    assert!((dt - 1.0e-5 * 2.0 / 0.5f64.sqrt()).abs() < 1e-18);
+    assert!(approx::abs_diff_eq!(
+        dt,
+        1.0e-5 * 2.0 / 0.5f64.sqrt(),
+        epsilon = 1e-18
+    ));
     let f = s.fidelity.as_ref().unwrap();
     assert_eq!(f.blocks[0].bead_diameter, 0.001231);
     assert_eq!(f.blocks[0].beads, Some(2000));
