@@ -236,3 +236,23 @@ fn the_issue_citation_finder_finds_citations() {
     assert!(issue_citations("the issue is 3 cells wide?").is_empty());
     assert_eq!(issue_citations("x\nissue 7\n"), vec![2]);
 }
+
+#[path = "support/beads.rs"]
+mod beads;
+
+#[test]
+fn the_tests_bead_constants_are_the_reference_data() {
+    let text = std::fs::read_to_string(root().join("reference/jetbed.toml")).unwrap();
+    let t: toml::Table = text.parse().unwrap();
+    let p = t["particles"].as_table().expect("[particles]");
+    let get = |k: &str| {
+        p[k].as_float()
+            .unwrap_or_else(|| panic!("particles.{k} is not a number"))
+    };
+    // the same decimal numbers: equal to the last bit
+    assert_eq!(beads::D_P, get("diameter"));
+    assert_eq!(beads::RHO_P, get("density"));
+    assert_eq!(beads::K_N, get("spring_constant"));
+    assert_eq!(beads::RESTITUTION, get("restitution"));
+    assert_eq!(beads::FRICTION, get("friction"));
+}

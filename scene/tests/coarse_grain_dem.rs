@@ -8,12 +8,6 @@ mod common;
 use common::*;
 use std::f64::consts::PI;
 
-/// The jet bed's beads (the paper's Table 1): d = 1.231 mm, rho = 2615 kg/m^3.
-const D: f64 = 0.001231;
-const RHO: f64 = 2615.0;
-/// The paper's spring constant, N/m.
-const KN: f64 = 5.0e5;
-
 fn bead_mass() -> f64 {
     RHO * PI / 6.0 * D.powi(3)
 }

@@ -7,8 +7,7 @@
 use coupling::{CouplingGrid, Incoming, Session, SessionConfig};
 use metrics::front::RecordReader;
 
-const D: f64 = 0.001231;
-const G: f64 = 9.81;
+use crate::support::{D_P as D, G};
 
 #[test]
 fn a_coupled_run_records_the_front_layer_at_the_requested_rate_in_bed_coordinates() {

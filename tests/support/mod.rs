@@ -6,6 +6,7 @@
 //! check against the same reference.
 #![allow(dead_code)]
 
+pub mod beads;
 pub mod ergun;
 pub mod fluidized;
 pub mod foam;
@@ -22,12 +23,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-/// Gravity (m/s^2), as the scenes.
-pub const G: f64 = 9.81;
-/// The jet-bed beads (reference/jetbed.toml).
-pub const D_P: f64 = 0.001231;
-/// Bead density (kg/m^3).
-pub const RHO_P: f64 = 2615.0;
+pub use beads::{D_P, G, RHO_P};
 
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -4,12 +4,11 @@
 use dem::vec3::*;
 use dem::{Scene, Simulation};
 
-/// The jet bed's beads (reference/jetbed.toml): d = 1.231 mm, rho = 2615 kg/m^3.
-pub const D: f64 = 0.001231;
-/// Density, kg/m^3.
-pub const RHO: f64 = 2615.0;
-/// Spring constant, N/m.
-pub const KN: f64 = 5.0e5;
+#[path = "../../../tests/support/beads.rs"]
+mod beads;
+/// The jet bed's beads: diameter (m), density (kg/m^3), spring constant (N/m).
+#[allow(unused_imports)]
+pub use beads::{D_P as D, K_N as KN, RHO_P as RHO};
 
 /// `text` with the key at `path` (table names then the key, e.g. `["contact", "restitution"]`)
 /// set to `value`, edited through the toml crate (the file's other keys unchanged); panics if
