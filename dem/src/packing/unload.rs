@@ -64,7 +64,17 @@ pub fn unload(
         walls: spec.walls.clone(),
     };
     let mut s = Settler::new(params, x, DT_OMEGA);
-    s.friction = pp.friction;
+    s.friction = std::env::var("DEM_BED_UNLOAD_MU")
+        .ok()
+        .map_or(pp.friction, |v| v.parse().unwrap());
+    let trace = |s: &Settler, what: &str, gk: f64| {
+        if std::env::var("DEM_BED_TRACE").is_ok() {
+            let (z, nb) = super::measure::bulk_coordination_of(&s.x, spec);
+            let load = s.wall_load / (s.x.len() as f64 * spec.mass() * gk);
+            eprintln!("trace {what}: g {gk:.3e} bulk Z {z:.3} ({nb}) load {load:.4}");
+        }
+    };
+    trace(&s, "tiled", spec.gravity);
     let omega1 = slowest_mode(ks, spec.mass(), layers);
     let period_steps = 2.0 * std::f64::consts::PI / omega1 / s.dt;
     let g = spec.gravity;
@@ -81,6 +91,7 @@ pub fn unload(
             false => Ok(()),
         }
     })?;
+    trace(&s, "settled", g);
     // Gravity is lowered continuously, at a rate that keeps the floor load within RAMP_LOAD
     // of the weight (a lag of the elastic expansion shows as load above the weight; a bed
     // launched off its floor as load below), down to g k_s / k, where it must come to rest
@@ -113,7 +124,11 @@ pub fn unload(
                 } else if (load - 1.0).abs() < 0.5 * RAMP_LOAD {
                     rate = (rate * 1.2).min(4.0 / period_steps);
                 }
+                let before = gk;
                 gk = (gk * (-rate * CHECK_EVERY as f64).exp()).max(gf);
+                if (before / g).ln().floor() != (gk / g).ln().floor() {
+                    trace(&s, &format!("ramp step {k}"), gk);
+                }
             } else if (load - 1.0).abs() < REST_LOAD
                 && s.kinetic_per_bead() < REST_KINETIC * m * gk * spec.diameter
             {
@@ -121,6 +136,7 @@ pub fn unload(
             }
         }
     }
+    trace(&s, "unloaded", gk);
     let (pairs, history) = s.contacts();
     Ok(Unloaded {
         x: s.x,
