@@ -94,11 +94,11 @@ fn check(text: &str, name: &str) {
         "{name}: floor load {}",
         m.floor_load_ratio
     );
-    // Packing against the LIGGGHTS pour: the generator settles the block with a small friction
-    // (0.05, nearly the paper's frictionless 64 %) and the bed with the scene's, so its core must
-    // be at least as dense as the pour with the scene's friction (less its 0.01 realisation
-    // spread) and no denser than random close packing (+0.005: sampling error and the core's
-    // finite size).
+    // Packing against the LIGGGHTS pour: the generator settles and unloads the bed with a small
+    // friction (0.05, nearly the paper's frictionless 64 %) and relaxes it with the scene's, so
+    // its core must be at least as dense as the pour with the scene's friction (less its 0.01
+    // realisation spread) and no denser than random close packing (+0.005: sampling error and
+    // the core's finite size).
     assert!(
         m.core_solid_fraction >= LIGGGHTS_POURED - 0.01 && m.core_solid_fraction <= RCP + 0.005,
         "{name}: core solid fraction {}",
@@ -107,7 +107,6 @@ fn check(text: &str, name: &str) {
 }
 
 #[test]
-#[ignore = "not met yet (docs/packing.md, Measured): bulk coordination 4.6 < 5, floor load 0.93, the relaxed bed still creeps, and the run takes ~3 min"]
 fn box_bed_meets_the_acceptance_criteria() {
     let w = 12.0 * D;
     let walls = format!(
@@ -117,7 +116,6 @@ fn box_bed_meets_the_acceptance_criteria() {
 }
 
 #[test]
-#[ignore = "not met yet (docs/packing.md, Measured): bulk coordination 4.6 < 5, floor load 0.93, the relaxed bed still creeps, and the run takes ~3 min"]
 fn semicircular_bed_meets_the_acceptance_criteria() {
     let (width, depth) = (26.0 * D, 13.0 * D);
     let walls = format!(

@@ -133,45 +133,14 @@ pub fn measure(sim: &Simulation, spec: &BedSpec) -> BedMetrics {
     }
 }
 
-/// Bulk coordination and bulk count of beads at centres `x` (m) in the walls of `spec`, from
-/// the geometry alone (as [`BedMetrics::bulk_coordination`]).
-pub fn bulk_coordination_of(x: &[Vec3], spec: &BedSpec) -> (f64, usize) {
-    let d = spec.diameter;
-    if x.is_empty() {
-        return (0.0, 0);
-    }
-    let grid = Grid::new(x, d * 1.01, None);
-    let contacts = touching_per_bead(&grid, x, &vec![0.5 * d; x.len()]);
-    let surface = surface_height_of(x, spec);
-    let y0 = spec.floor_y();
-    let bulk: Vec<usize> = (0..x.len())
-        .filter(|&i| {
-            let phi = spec
-                .walls
-                .iter()
-                .map(|w| w.level_set(x[i], 3.0 * d).0)
-                .fold(f64::INFINITY, f64::min);
-            phi >= BULK_MARGIN * d && x[i][1] - y0 <= surface - BULK_MARGIN * d
-        })
-        .collect();
-    let z = bulk.iter().map(|&i| contacts[i] as f64).sum::<f64>() / bulk.len().max(1) as f64;
-    (z, bulk.len())
-}
-
 /// See [`BedMetrics::surface_height`], m.
 fn surface_height(sim: &Simulation, spec: &BedSpec) -> f64 {
-    surface_height_of(&sim.particles.position, spec)
-}
-
-/// See [`BedMetrics::surface_height`]: of equal beads at centres `x`, m.
-fn surface_height_of(x: &[Vec3], spec: &BedSpec) -> f64 {
     let d = spec.diameter;
     let w = 2.0 * d;
     let nx = ((spec.hi[0] - spec.lo[0]) / w).ceil().max(1.0) as usize;
     let nz = ((spec.hi[2] - spec.lo[2]) / w).ceil().max(1.0) as usize;
     let mut top = vec![f64::NEG_INFINITY; nx * nz];
-    let r = 0.5 * d;
-    for x in x {
+    for (x, r) in sim.particles.position.iter().zip(&sim.particles.radius) {
         let i = (((x[0] - spec.lo[0]) / w).floor().max(0.0) as usize).min(nx - 1);
         let k = (((x[2] - spec.lo[2]) / w).floor().max(0.0) as usize).min(nz - 1);
         top[i * nz + k] = top[i * nz + k].max(x[1] + r);

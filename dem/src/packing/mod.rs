@@ -1,10 +1,11 @@
 //! Settled packed beds of equal beads at any size, in any walls, cached.
 //!
 //! Pipeline ([`settled_bed`]): a block periodic in x and z is settled under gravity on a floor
-//! with a softened frictionless spring ([`periodic`], in the [`settler`]); copies of it are laid
-//! side by side over the bed's region and clipped by the walls ([`tile`]); the bed, now with the
-//! scene's friction and walls, is brought to rest and unloaded quasi-statically to the real
-//! spring's overlaps ([`unload`]); the beads are then relaxed as a run with the scene's own
+//! with a softened spring and a small friction ([`periodic`], in the [`settler`]); copies of it
+//! are laid side by side over the bed's region and clipped by the walls ([`tile`]); the bed,
+//! now with the scene's walls, is brought to rest and unloaded to the real spring's overlaps by
+//! lowering gravity, still at the small friction ([`unload`]); the beads are then relaxed as a
+//! run with the scene's own
 //! contact law, walls and time step until they are at rest and the floor carries their weight
 //! ([`relax`]); the result is measured ([`measure`]) and cached under `target/beds/<key>.bin`
 //! ([`cache`], key from [`spec`]).

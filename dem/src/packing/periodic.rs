@@ -1,6 +1,6 @@
 //! A block of equal beads settled under gravity (-y) on a floor at y = 0, periodic in x and z,
-//! with the softened spring of [`super::settler`] and no friction (the dense random packing of
-//! the paper's "64 % static packing"). The block is what the bed generator tiles: being
+//! with the softened spring of [`super::settler`] and the small friction [`SETTLE_FRICTION`]
+//! (nearly the dense random packing of the paper's "64 % static packing"). The block is what the bed generator tiles: being
 //! periodic, its copies join without seams. It is left at the softened spring's overlaps; the
 //! tiled bed is unloaded to the real spring afterwards ([`super::unload`]).
 
@@ -11,18 +11,23 @@ use crate::Result;
 use rand::{Rng, SeedableRng};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Time step times sqrt(k_s / m) of the settler: inside symplectic Euler's limit for ~12
-/// damped contacts.
-pub const DT_OMEGA: f64 = 0.1;
+/// Time step times sqrt(k_s / m) of the settler: a bead pressed by 12 contacts has
+/// omega_max ~ sqrt(2 x 12 k_s / m) ~ 4.9 sqrt(k_s / m), so dt omega_max ~ 1, inside symplectic
+/// Euler's limit 2 (0.1 gave the same beds at twice the cost, docs/packing.md).
+pub const DT_OMEGA: f64 = 0.2;
 /// Restitution of the settler's contacts (strongly dissipative: the pour comes to rest fast).
 pub const SETTLE_RESTITUTION: f64 = 0.3;
 /// The block is at rest when its kinetic energy per bead is below this times m g d.
 pub const REST_KINETIC: f64 = 1e-6;
-/// Periods of the slowest mode the block may take to come to rest after its fall.
-pub const REST_PERIODS: f64 = 30.0;
-/// Bead-bead friction while the block settles: small, so that the packing is nearly as dense as a
-/// frictionless one (the paper's 64 %), yet hyperstatic, so that it comes to rest.
-pub const BLOCK_FRICTION: f64 = 0.05;
+/// Periods of the slowest mode the block (after its fall) and the tiled bed (before its
+/// unload) may take to come to rest (the packing creeps on at friction 0.05: 30 periods gave
+/// the same beds, docs/packing.md).
+pub const REST_PERIODS: f64 = 10.0;
+/// Bead-bead friction of the settler, in the block and in the unload: small, so that the
+/// packing is nearly as dense as a frictionless one (the paper's 64 %) and keeps its contacts
+/// while unloaded, yet hyperstatic, so that it comes to rest. The scene's larger friction acts
+/// in the final relaxation only (a static state stays static under a larger friction).
+pub const SETTLE_FRICTION: f64 = 0.05;
 
 /// The settled periodic block.
 #[derive(Clone, Debug, PartialEq)]
@@ -99,9 +104,10 @@ fn initial_lattice(spec: &BlockSpec) -> Vec<Vec3> {
         .collect()
 }
 
-/// Settles the block (see the module doc): a frictionless fall from a jittered loose lattice
-/// with a light global damping, then near-critical damping until its kinetic energy per bead is
-/// below 1e-4 m g d (or four periods of its slowest mode).
+/// Settles the block (see the module doc): a fall from a jittered loose lattice with a light
+/// global damping, then near-critical damping until its kinetic energy per bead is below
+/// [`REST_KINETIC`] m g d with the floor carrying its weight within 1 % (or [`REST_PERIODS`]
+/// periods of its slowest mode).
 /// `report` is called every 100 steps; a raised `stop` ends the work with
 /// [`crate::DemError::Stopped`].
 ///
@@ -140,7 +146,7 @@ pub fn settle_block(
         walls: vec![floor],
     };
     let mut s = Settler::new(params, initial_lattice(&spec), DT_OMEGA);
-    s.friction = BLOCK_FRICTION;
+    s.friction = SETTLE_FRICTION;
     let g = spec.gravity;
     let omega1 = slowest_mode(spec.ks, spec.mass, spec.height / d);
     let period = 2.0 * std::f64::consts::PI / omega1 / s.dt;

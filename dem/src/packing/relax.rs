@@ -27,11 +27,16 @@ pub struct RelaxLimits {
 }
 
 impl Default for RelaxLimits {
+    /// 2000 to 50,000 steps; rest at a kinetic energy per bead below 1e-6 m g d and the floor
+    /// load within 0.2 %. The kinetic bound is not 1e-8: a few surface beads left on two
+    /// contacts by the unload (stable at g k_s / k, not under g) roll off their perches under
+    /// the real gravity and carry most of the kinetic energy (1e-8 to 1e-7 m g d per bead after
+    /// 2000 steps of the CI beds, growing slowly), while the bulk is at rest (docs/packing.md).
     fn default() -> Self {
         RelaxLimits {
             min_steps: 2000,
-            max_steps: 200_000,
-            kinetic_tolerance: 1e-8,
+            max_steps: 50_000,
+            kinetic_tolerance: 1e-6,
             load_tolerance: 2e-3,
         }
     }
