@@ -1,5 +1,5 @@
 //! Makes the settled bed of a scene (no cache) and prints the time of each stage and the bed's
-//! figures: `cargo run --release -p dem --example bed_probe -- SCENE.toml [MAX_RELAX_STEPS]`.
+//! figures: `cargo run --release -p dem --example bed_probe -- SCENE.toml [MAX_RELAX_STEPS] [SEED]`.
 
 use dem::packing::{settled_bed, BedOptions, BedSpec, RelaxLimits};
 use std::sync::Arc;
@@ -9,8 +9,9 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let text = std::fs::read_to_string(&args[1]).expect("scene file");
     let sc = dem::Scene::from_str(&text, "probe").expect("scene");
-    let spec = BedSpec::from_scene(&sc, 1, 10.0).expect("spec");
-    let max_steps = args.get(2).map_or(200_000, |s| s.parse().expect("steps"));
+    let seed = args.get(3).map_or(1, |s| s.parse().expect("seed"));
+    let spec = BedSpec::from_scene(&sc, seed, 10.0).expect("spec");
+    let max_steps = args.get(2).map_or(50_000, |s| s.parse().expect("steps"));
     let t0 = Instant::now();
     let opts = BedOptions {
         no_cache: true,

@@ -108,7 +108,8 @@ fn check(text: &str, name: &str) {
 
 #[test]
 fn box_bed_meets_the_acceptance_criteria() {
-    let w = 12.0 * D;
+    // The 16 d box of the LIGGGHTS poured column (scenes/regression/settle_column.toml).
+    let w = 16.0 * D;
     let walls = format!(
         "[[walls]]\ntype = \"box\"\nlo = [0.0, 0.0, 0.0]\nhi = [{w}, 0.1, {w}]\nopen = [\"ymax\"]"
     );
