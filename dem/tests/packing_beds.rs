@@ -95,7 +95,7 @@ fn check(text: &str, name: &str) {
         m.floor_load_ratio
     );
     // Packing against the LIGGGHTS pour: the generator settles and unloads the bed with a small
-    // friction (0.05, nearly the paper's frictionless 64 %) and relaxes it with the scene's, so
+    // friction (0.02, nearly the paper's frictionless 64 %) and relaxes it with the scene's, so
     // its core must be at least as dense as the pour with the scene's friction (less its 0.01
     // realisation spread) and no denser than random close packing (+0.005: sampling error and
     // the core's finite size).

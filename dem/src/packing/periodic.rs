@@ -26,8 +26,10 @@ pub const REST_PERIODS: f64 = 10.0;
 /// Bead-bead friction of the settler, in the block and in the unload: small, so that the
 /// packing is nearly as dense as a frictionless one (the paper's 64 %) and keeps its contacts
 /// while unloaded, yet hyperstatic, so that it comes to rest. The scene's larger friction acts
-/// in the final relaxation only (a static state stays static under a larger friction).
-pub const SETTLE_FRICTION: f64 = 0.05;
+/// in the final relaxation only (a static state stays static under a larger friction). 0.05
+/// gave core solid fractions 0.623-0.625 and bulk coordination 5.50-5.53 for the CI beds, 0.02
+/// gives 0.627-0.629 and 5.67-5.69 (docs/packing.md).
+pub const SETTLE_FRICTION: f64 = 0.02;
 
 /// The settled periodic block.
 #[derive(Clone, Debug, PartialEq)]

@@ -13,7 +13,7 @@ use serde::Serialize;
 
 /// Version of the generator: raise it whenever a change alters the beds it makes, so that
 /// cached beds of an older generator are not reused.
-pub const GENERATOR_VERSION: u32 = 3;
+pub const GENERATOR_VERSION: u32 = 4;
 
 /// Everything a generated bed depends on (SI units).
 #[derive(Clone, Debug, Serialize, PartialEq)]

@@ -8,10 +8,10 @@
 //! (k_s, g k_s / k) carry the real overlaps of (k, g): the real law then starts in equilibrium.
 //!
 //! Why the small friction and not the scene's: a bed at rest whose tangential forces lie inside
-//! the Coulomb cone of friction 0.05 lies inside the wider cone of any larger friction, so it is
-//! at rest under the scene's law as well; but the unload with the scene's friction (0.2173) opens
-//! the contacts (bulk coordination 5.8 before, 4.7-4.8 after), with 0.05 it keeps them (5.5,
-//! docs/packing.md).
+//! the Coulomb cone of the small friction lies inside the wider cone of any larger friction, so
+//! it is at rest under the scene's law as well; but the unload with the scene's friction
+//! (0.2173) opens the contacts (bulk coordination 5.8 before, 4.7-4.8 after), with 0.05 it
+//! keeps them (5.5, docs/packing.md).
 
 use super::periodic::{
     slowest_mode, StageReport, DT_OMEGA, REST_KINETIC, REST_PERIODS, SETTLE_FRICTION,
