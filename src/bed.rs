@@ -56,8 +56,8 @@ pub fn run(a: &BedArgs) -> Result<()> {
     println!("wall_s: {:.2}", t0.elapsed().as_secs_f64());
     if !bed.from_cache {
         println!(
-            "block_beads: {}  block_s: {:.2}  tile_s: {:.2}  relax_steps: {}  relax_s: {:.2}",
-            t.block_beads, t.block_s, t.tile_s, t.relax_steps, t.relax_s
+            "block_beads: {}  block_s: {:.2}  tile_s: {:.2}  unload_s: {:.2}  relax_steps: {}  relax_s: {:.2}",
+            t.block_beads, t.block_s, t.tile_s, t.unload_s, t.relax_steps, t.relax_s
         );
     }
     println!(
