@@ -68,7 +68,7 @@ pub struct BedTimings {
     pub block_s: f64,
     /// Tiling and clipping, s.
     pub tile_s: f64,
-    /// Settling the tiled bed with friction and unloading it to the real spring, s.
+    /// Settling the tiled bed and unloading it to the real spring (at the settler's friction), s.
     pub unload_s: f64,
     /// Relaxation with the real law, s.
     pub relax_s: f64,
