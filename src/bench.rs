@@ -4,6 +4,9 @@ use anyhow::Result;
 use clap::Subcommand;
 use std::path::PathBuf;
 
+mod liggghts;
+mod mpi;
+mod mpi_model;
 mod openfoam;
 
 /// What to benchmark.
@@ -69,6 +72,31 @@ pub enum BenchCommand {
         #[arg(long, default_value_t = 0.5, requires = "own_dt")]
         native_courant: f64,
     },
+    /// Strong scaling of the DEM alone over MPI ranks against LIGGGHTS 3.8 in one run: the
+    /// dense hcp bed of `--scene hcp` (100,000 beads) written once as a data file both engines
+    /// read, `dem_mpi` and LIGGGHTS (the regression harness's translation) on 1 and 2 ranks of
+    /// one thread each, the same steps and law; throughputs, ratios, scaling efficiencies, our
+    /// bytes sent per step; then the full jet bed's time per simulated second projected at
+    /// --project ranks from the measured per-rank figures and an assumed network
+    /// (docs/performance.md, "The DEM on MPI ranks"). Needs dem_mpi built beside jetbed.
+    Mpi {
+        /// Timed steps of each engine at each rank count.
+        #[arg(long, default_value_t = 1000)]
+        steps: u64,
+        /// Rank counts of the projection, comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "64,512,1392")]
+        project: Vec<usize>,
+        /// Assumed latency of one message, s (InfiniBand MPI latency is 1-2 us).
+        #[arg(long, default_value_t = 2.0e-6)]
+        latency: f64,
+        /// Assumed bandwidth of one rank's messages, bytes/s (a 200 Gb/s HDR InfiniBand
+        /// port shared by the 48 ranks of a node: 25 GB/s / 48).
+        #[arg(long, default_value_t = 0.52e9)]
+        bandwidth: f64,
+        /// Scene of the projected bed (beads, bead size, time step).
+        #[arg(long, default_value = "scenes/jetbed_marginal_eb.toml")]
+        jetbed_scene: PathBuf,
+    },
     /// One full fluid-step exchange (both ways, all fields) through the iceoryx2 channels,
     /// against copying the same bytes once in one process.
     Exchange {
@@ -113,6 +141,19 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
             &advection,
             !no_openfoam,
         ),
+        BenchCommand::Mpi {
+            steps,
+            project,
+            latency,
+            bandwidth,
+            jetbed_scene,
+        } => mpi::bench_mpi(&mpi::MpiRun {
+            steps,
+            project,
+            latency_s: latency,
+            bandwidth,
+            jetbed_scene,
+        }),
         BenchCommand::Exchange { cells, repeats } => {
             let f = coupling::bench::exchange(cells, repeats)?;
             println!("cells: {cells}");
@@ -128,12 +169,20 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
 /// monodisperse spheres has about 6; tiled states that lost their contacts have far less).
 const DENSE_COORDINATION: f64 = 5.0;
 
+/// The regression scene of the dense hcp bed (scenes/regression/dense_bed.toml).
+fn dense_bed_scene() -> Result<dem::Scene> {
+    let text = include_str!("../scenes/regression/dense_bed.toml");
+    Ok(dem::Scene::from_str(
+        text,
+        "scenes/regression/dense_bed.toml",
+    )?)
+}
+
 /// The dense hcp bed of the LIGGGHTS throughput comparison: the regression scene's lattice
 /// relaxed under gravity for the scene's duration, then velocities and spins zeroed (what
 /// the regression harness writes as both engines' start).
 fn hcp_bed() -> Result<dem::bench_state::BenchState> {
-    let text = include_str!("../scenes/regression/dense_bed.toml");
-    let scene = dem::Scene::from_str(text, "scenes/regression/dense_bed.toml")?;
+    let scene = dense_bed_scene()?;
     let mut sim = scene.build()?;
     let relax = (scene.simulation.duration / sim.dt).round() as u64;
     sim.run_steps(relax)?;

@@ -164,6 +164,13 @@ fn run(comm: Comm) -> Result<()> {
         t.migrant_active_histories - start.migrant_active_histories,
     ]);
     let owned = rs.comm().sum_u64(&[rs.owned() as u64]);
+    // the busiest rank's share: bytes sent per step, ghosts held (at the end)
+    let ghosts = (rs.sim.particles.len() - rs.owned()) as f64;
+    let rank_max = rs.comm().max_each(&[
+        (t.ghost_bytes - start.ghost_bytes) as f64,
+        (t.migrant_bytes - start.migrant_bytes) as f64,
+        ghosts,
+    ]);
     let msg_s = t.message_seconds - start.message_seconds;
     let msg_max = rs.comm().max(msg_s);
     let msg_min = rs.comm().min(msg_s);
@@ -187,6 +194,16 @@ fn run(comm: Comm) -> Result<()> {
             ("bytes_per_step", per_step(totals[0] + totals[1])),
             ("ghost_bytes_per_step", per_step(totals[0])),
             ("migrant_bytes_per_step", per_step(totals[1])),
+            (
+                "rank_max_ghost_bytes_per_step",
+                per_step(rank_max[0] as u64),
+            ),
+            (
+                "rank_max_migrant_bytes_per_step",
+                per_step(rank_max[1] as u64),
+            ),
+            ("rank_max_ghosts", format!("{}", rank_max[2] as u64)),
+            ("ghost_width_m", format!("{:.6e}", rs.ghost_width())),
             ("message_s_min_max", format!("{msg_min:.4} {msg_max:.4}")),
             (
                 "force_pass_s_min_max",

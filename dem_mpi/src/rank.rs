@@ -481,4 +481,10 @@ impl RankSim {
     pub fn owned(&self) -> usize {
         self.sim.ghost.iter().filter(|g| !**g).count()
     }
+
+    /// Width of the ghost layers, m: 2 r_max + the neighbour list's skin (every pair that can
+    /// touch before the next rebuild has its partner within it).
+    pub fn ghost_width(&self) -> f64 {
+        self.ghost_width
+    }
 }

@@ -226,10 +226,7 @@ fn write_shared_data(scene: &Scene, dir: &Path, steps: u64) -> Result<(PathBuf, 
     let sim = scene.build().map_err(anyhow::Error::from)?;
     let (lo, hi) = domain(scene, &sim.particles, steps, sim.dt);
     let data = dir.join("particles.data");
-    write_liggghts_data(&data, &sim.particles, lo, hi).map_err(anyhow::Error::from)?;
-    // Two atom types: particles 1, walls 2 (write_liggghts_data writes one).
-    let text = std::fs::read_to_string(&data)?.replacen("1 atom types", "2 atom types", 1);
-    std::fs::write(&data, text)?;
+    write_shared_data_file(&data, &sim.particles, lo, hi)?;
     Ok((data, sim))
 }
 

@@ -1,4 +1,4 @@
-//! Running LIGGGHTS and reading its log (thermo rows, loop rate).
+//! Running LIGGGHTS and reading its loop rate (also compiled into `jetbed bench mpi`).
 
 use super::*;
 
@@ -33,16 +33,6 @@ pub(crate) fn run_liggghts(dir: &Path, input: &str, np: usize, log: &str) -> Res
     Ok(text)
 }
 
-/// Thermo rows (step first) of a LIGGGHTS log with `ncol` columns.
-pub(crate) fn thermo_rows(log: &str, ncol: usize) -> Vec<Vec<f64>> {
-    log.lines()
-        .filter_map(|l| {
-            let v: Option<Vec<f64>> = l.split_whitespace().map(|w| w.parse().ok()).collect();
-            v.filter(|v| v.len() == ncol)
-        })
-        .collect()
-}
-
 /// LIGGGHTS particle-steps per second from the `Loop time of T on P procs for S steps with N atoms` line.
 pub(crate) fn loop_rate(log: &str) -> Result<f64> {
     let l = log
@@ -56,6 +46,3 @@ pub(crate) fn loop_rate(log: &str) -> Result<f64> {
     let atoms: f64 = w[11].trim_end_matches(',').parse()?;
     Ok(steps * atoms / t)
 }
-
-// ---------------------------------------------------------------------------------------------
-// Our engine

@@ -1,4 +1,4 @@
-//! Reading LIGGGHTS dump files (per-atom frames).
+//! Reading LIGGGHTS dump files (per-atom frames) and thermo rows of its logs.
 
 use super::*;
 
@@ -69,4 +69,14 @@ pub(crate) fn read_frames(path: &Path) -> Result<Vec<(u64, Frame)>> {
         );
     }
     Ok(frames)
+}
+
+/// Thermo rows (step first) of a LIGGGHTS log with `ncol` columns.
+pub(crate) fn thermo_rows(log: &str, ncol: usize) -> Vec<Vec<f64>> {
+    log.lines()
+        .filter_map(|l| {
+            let v: Option<Vec<f64>> = l.split_whitespace().map(|w| w.parse().ok()).collect();
+            v.filter(|v| v.len() == ncol)
+        })
+        .collect()
 }

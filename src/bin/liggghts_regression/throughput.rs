@@ -26,9 +26,7 @@ pub(crate) fn throughput(path: &Path, dir: &Path) -> Result<Vec<Row>> {
             *w = [0.0; 3];
         }
         let (lo, hi) = domain(&scene, &sim.particles, 0, sim.dt);
-        write_liggghts_data(&data, &sim.particles, lo, hi).map_err(anyhow::Error::from)?;
-        let text = std::fs::read_to_string(&data)?.replacen("1 atom types", "2 atom types", 1);
-        std::fs::write(&data, text)?;
+        write_shared_data_file(&data, &sim.particles, lo, hi)?;
     }
     let m = scene.build().map_err(anyhow::Error::from)?.particles.mass[0];
     let exact = hooke_equivalent(&scene, m)?;

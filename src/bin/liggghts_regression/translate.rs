@@ -1,4 +1,4 @@
-//! Our scene as a LIGGGHTS input: the contact law as LIGGGHTS hooke/stiffness coefficients, the walls as primitive walls, the domain, the input script.
+//! Our scene as a LIGGGHTS input: the contact law as LIGGGHTS hooke/stiffness coefficients, the walls as primitive walls, the domain, the input script (also compiled into `jetbed bench mpi`).
 
 use super::*;
 use dem::scene::LiggghtsHookeParams;
@@ -188,6 +188,16 @@ pub(crate) fn domain(scene: &Scene, p: &Particles, steps: u64, dt: f64) -> (Vec3
         }
     }
     (lo, hi)
+}
+
+/// Writes `p` as a data file that both engines read, with the LIGGGHTS domain [lo, hi] (m) and
+/// two atom types: particles 1, walls 2 (the wall material of [`liggghts_input`];
+/// `write_liggghts_data` writes one).
+pub(crate) fn write_shared_data_file(path: &Path, p: &Particles, lo: Vec3, hi: Vec3) -> Result<()> {
+    write_liggghts_data(path, p, lo, hi).map_err(anyhow::Error::from)?;
+    let text = std::fs::read_to_string(path)?.replacen("1 atom types", "2 atom types", 1);
+    std::fs::write(path, text)?;
+    Ok(())
 }
 
 /// Output requested from a LIGGGHTS run.
