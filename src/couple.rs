@@ -18,6 +18,7 @@ mod chunk;
 mod resume;
 mod sides;
 mod stage;
+mod stopped;
 mod watch;
 
 use anyhow::{Context, Result};
@@ -390,10 +391,11 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
             "run {name} FAILED after {wall:.1} s: the {} side stopped first ({codes})",
             first.name()
         );
-        if let Some(s) = end.stopped {
+        if let Some((side, p)) = end.stopped {
             text.push_str(&format!(
-                "; the {} side was stopped (SIGSTOP or a debugger: it hung) and the launcher killed it",
-                s.name()
+                "; {} of the {} side was stopped (SIGSTOP or a debugger: it hung) and the launcher killed the side",
+                p.describe(),
+                side.name()
             ));
         }
         for side in [first, other(first)] {

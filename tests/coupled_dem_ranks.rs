@@ -194,15 +194,10 @@ fn rank_process(name: &str, rank: u32) -> Option<u32> {
     })
 }
 
-/// Killing DEM rank 1 (SIGKILL) in the middle of a 2-rank run ends the whole run (mpirun ends
-/// rank 0, the launcher stops the fluid side) within 5 s, the limit (the protocol's
-/// liveness window), with the launcher's failure report naming the DEM side and mpirun's
-/// message naming rank 1.
-#[test]
-fn a_dead_dem_rank_ends_the_run_and_is_named() {
-    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+/// Starts run `name` (the column, 5000 fluid steps, 2 DEM ranks) and waits until its steps
+/// run; returns the launcher, its output file and the pid of DEM rank 1.
+fn running_on_two_ranks(name: &str) -> (std::process::Child, std::path::PathBuf, u32) {
     use std::time::{Duration, Instant};
-    let name = "ranks_fault_fluidized";
     let path = renamed_scene("fluidized", name);
     let dir = root().join(format!("target/runs/{name}_steps5000"));
     let _ = std::fs::remove_dir_all(&dir);
@@ -226,6 +221,17 @@ fn a_dead_dem_rank_ends_the_run_and_is_named() {
         std::thread::sleep(Duration::from_millis(20));
     }
     let pid = rank_process(name, 1).expect("DEM rank 1");
+    (launcher, log, pid)
+}
+
+/// Killing DEM rank 1 (SIGKILL) in the middle of a 2-rank run ends the whole run (mpirun ends
+/// rank 0, the launcher stops the fluid side) within 5 s, the limit (the protocol's
+/// liveness window), with the launcher's failure report naming the DEM side and mpirun's
+/// message naming rank 1.
+#[test]
+fn a_dead_dem_rank_ends_the_run_and_is_named() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let (mut launcher, log, pid) = running_on_two_ranks("ranks_fault_fluidized");
     let (st, ended, text) = signal_and_wait("-KILL", pid, &mut launcher, &log);
     println!("rank 1 killed: launcher ended {ended:.2} s later ({st})");
     assert_eq!(st.code(), Some(1), "launcher exit {st}:\n{text}");
@@ -236,6 +242,30 @@ fn a_dead_dem_rank_ends_the_run_and_is_named() {
     assert!(
         text.contains("rank 1"),
         "the report does not name rank 1:\n{text}"
+    );
+    assert!(ended < 5.0, "the run took {ended:.2} s to end (limit 5 s)");
+}
+
+/// Stopping DEM rank 1 (SIGSTOP: it neither runs nor ends, and mpirun sees nothing) in the
+/// middle of a 2-rank run: the launcher finds the stopped process in the DEM side's process
+/// group, kills the side and stops the fluid side, all within the same 5 s, and its failure
+/// report names the DEM side and rank 1 (mpirun does not: the rank did not die).
+#[test]
+fn a_stopped_dem_rank_ends_the_run_and_is_named() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let (mut launcher, log, pid) = running_on_two_ranks("ranks_stop_fluidized");
+    let (st, ended, text) = signal_and_wait("-STOP", pid, &mut launcher, &log);
+    println!("rank 1 stopped: launcher ended {ended:.2} s later ({st})");
+    assert_eq!(st.code(), Some(1), "launcher exit {st}:\n{text}");
+    assert!(
+        text.contains("FAILED") && text.contains("the dem side stopped first"),
+        "no failure report naming the DEM side:\n{text}"
+    );
+    assert!(
+        text.contains(&format!(
+            "process {pid} (rank 1) of the dem side was stopped"
+        )),
+        "the report does not name rank 1 as stopped:\n{text}"
     );
     assert!(ended < 5.0, "the run took {ended:.2} s to end (limit 5 s)");
 }

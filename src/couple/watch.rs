@@ -11,6 +11,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use super::chunk::WallLimit;
+use super::stopped::{side_pids, stopped_process, HangWatch, StoppedProcess, SCAN_EVERY};
 
 /// Raised by SIGINT or SIGTERM to the launcher.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
@@ -59,27 +60,15 @@ pub struct Ending {
     pub interrupted: bool,
     /// The fluid step a chunk (`--wall-hours`) stopped the pair at, after its checkpoint.
     pub chunk_end: Option<u64>,
-    /// A side the launcher found stopped (SIGSTOP, a debugger) after the other ended, and killed.
-    pub stopped: Option<Which>,
+    /// A side the launcher found stopped (SIGSTOP, a debugger) and killed: while the other side
+    /// ran (the process, named, stopped for [`super::stopped::STOPPED_LIMIT`]), or after it
+    /// ended.
+    pub stopped: Option<(Which, StoppedProcess)>,
 }
 
-/// Whether some process of the process group `pgid` (a side: the launcher starts each as a
-/// group leader) is stopped (state T or t in /proc/PID/stat).
-fn is_stopped(pgid: u32) -> bool {
-    let Ok(entries) = std::fs::read_dir("/proc") else {
-        return false;
-    };
-    entries.flatten().any(|e| {
-        let stat = std::fs::read_to_string(e.path().join("stat")).unwrap_or_default();
-        // After the command name (in parentheses, may hold spaces): state, ppid, pgrp.
-        let mut f = stat
-            .rsplit_once(')')
-            .map_or("", |(_, rest)| rest)
-            .split_whitespace();
-        let state = f.next();
-        let pgrp = f.nth(1).and_then(|g| g.parse::<u32>().ok());
-        pgrp == Some(pgid) && matches!(state, Some("T") | Some("t"))
-    })
+/// Whether some process of the side led by `leader` is stopped.
+fn is_stopped(leader: u32) -> bool {
+    stopped_process(leader).is_some()
 }
 
 /// An exit status in words: "exit code N" or "killed by signal N (NAME)".
@@ -176,12 +165,18 @@ fn signal(child: &Child, sig: libc::c_int) {
     }
 }
 
-/// Sends `sig` to every process of the side `child` leads (its process group: the launcher
-/// starts each side as a group leader).
+/// Sends `sig` to every process of the side `child` leads: its process group and every
+/// descendant (mpirun's ranks are in groups of their own), all found before the first signal
+/// (once mpirun dies, its ranks are no longer its descendants).
 fn signal_side(child: &Child, sig: libc::c_int) {
-    // SAFETY: killpg(2) on the group our own child leads.
+    let pids = side_pids(child.id());
+    // SAFETY: killpg(2) on the group our own child leads, kill(2) on the processes found in
+    // it and under it just now.
     unsafe {
         libc::killpg(child.id() as libc::pid_t, sig);
+        for pid in pids {
+            libc::kill(pid as libc::pid_t, sig);
+        }
     }
 }
 
@@ -203,9 +198,15 @@ pub fn watch(
     let mut display = Display::new(total_steps, first_step);
     let (mut dem_st, mut fluid_st) = (None, None);
     let mut chunk_end = None;
+    // a side with a process stopped for STOPPED_LIMIT hangs (a stopped rank holds up its
+    // whole side): it is taken as failed, named, and the pair is stopped
+    let (mut dem_hang, mut fluid_hang) = (HangWatch::default(), HangWatch::default());
+    let mut hung: Option<(Which, StoppedProcess)> = None;
+    let mut scanned = Instant::now();
     while dem_st.is_none()
         && fluid_st.is_none()
         && chunk_end.is_none()
+        && hung.is_none()
         && !INTERRUPTED.load(Ordering::SeqCst)
     {
         std::thread::sleep(Duration::from_millis(100));
@@ -216,14 +217,21 @@ pub fn watch(
         if let Some(l) = limit.as_mut() {
             chunk_end = l.reached(row.map(|r| r.0));
         }
+        if scanned.elapsed() >= SCAN_EVERY {
+            scanned = Instant::now();
+            hung = dem_hang
+                .scan(dem.id())
+                .map(|p| (Which::Dem, p))
+                .or_else(|| fluid_hang.scan(fluid.id()).map(|p| (Which::Fluid, p)));
+        }
     }
     display.finish();
-    let first = if dem_st.is_some() {
-        Which::Dem
-    } else {
-        Which::Fluid
+    let first = match (hung, dem_st) {
+        (Some((side, _)), _) => side,
+        (None, Some(_)) => Which::Dem,
+        (None, None) => Which::Fluid,
     };
-    let clean = dem_st.or(fluid_st).is_some_and(|s| s.success());
+    let clean = hung.is_none() && dem_st.or(fluid_st).is_some_and(|s| s.success());
     let grace = if INTERRUPTED.load(Ordering::SeqCst) || chunk_end.is_some() {
         for c in [&dem, &fluid] {
             signal(c, libc::SIGTERM);
@@ -236,19 +244,23 @@ pub fn watch(
     };
     let t0 = Instant::now();
     let mut told = false;
-    let mut stopped = None;
-    while dem_st.is_none() || fluid_st.is_none() {
+    let mut stopped = hung;
+    while stopped.is_none() && (dem_st.is_none() || fluid_st.is_none()) {
         if t0.elapsed() > grace {
             break;
         }
         // A stopped side never ends by itself: once the other has ended, kill it at once.
-        if dem_st.is_none() && is_stopped(dem.id()) {
-            stopped = Some(Which::Dem);
-            break;
+        if dem_st.is_none() {
+            if let Some(p) = stopped_process(dem.id()) {
+                stopped = Some((Which::Dem, p));
+                break;
+            }
         }
-        if fluid_st.is_none() && is_stopped(fluid.id()) {
-            stopped = Some(Which::Fluid);
-            break;
+        if fluid_st.is_none() {
+            if let Some(p) = stopped_process(fluid.id()) {
+                stopped = Some((Which::Fluid, p));
+                break;
+            }
         }
         if clean && !told && t0.elapsed() > Duration::from_secs(10) {
             println!(
