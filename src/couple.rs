@@ -393,9 +393,9 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
         );
         if let Some((side, p)) = end.stopped {
             text.push_str(&format!(
-                "; {} of the {} side was stopped (SIGSTOP or a debugger: it hung) and the launcher killed the side",
-                p.describe(),
-                side.name()
+                "; the {} side was stopped ({}; SIGSTOP or a debugger: it hung) and the launcher killed it",
+                side.name(),
+                p.describe()
             ));
         }
         for side in [first, other(first)] {

@@ -262,9 +262,7 @@ fn a_stopped_dem_rank_ends_the_run_and_is_named() {
         "no failure report naming the DEM side:\n{text}"
     );
     assert!(
-        text.contains(&format!(
-            "process {pid} (rank 1) of the dem side was stopped"
-        )),
+        text.contains(&format!("the dem side was stopped (process {pid}, rank 1;")),
         "the report does not name rank 1 as stopped:\n{text}"
     );
     assert!(ended < 5.0, "the run took {ended:.2} s to end (limit 5 s)");

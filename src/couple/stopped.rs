@@ -24,10 +24,10 @@ pub struct StoppedProcess {
 }
 
 impl StoppedProcess {
-    /// "process PID (rank R)" or "process PID".
+    /// "process PID, rank R" or "process PID".
     pub fn describe(&self) -> String {
         match self.rank {
-            Some(r) => format!("process {} (rank {r})", self.pid),
+            Some(r) => format!("process {}, rank {r}", self.pid),
             None => format!("process {}", self.pid),
         }
     }
