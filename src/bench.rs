@@ -83,6 +83,10 @@ pub enum BenchCommand {
         /// Timed steps of each engine at each rank count.
         #[arg(long, default_value_t = 1000)]
         steps: u64,
+        /// Rounds of the four runs (ours and LIGGGHTS on 1 and 2 ranks, in that order); the
+        /// best of each is kept (the one least slowed by other load on the machine).
+        #[arg(long, default_value_t = 1)]
+        rounds: usize,
         /// Rank counts of the projection, comma separated.
         #[arg(long, value_delimiter = ',', default_value = "64,512,1392")]
         project: Vec<usize>,
@@ -143,12 +147,14 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
         ),
         BenchCommand::Mpi {
             steps,
+            rounds,
             project,
             latency,
             bandwidth,
             jetbed_scene,
         } => mpi::bench_mpi(&mpi::MpiRun {
             steps,
+            rounds,
             project,
             latency_s: latency,
             bandwidth,

@@ -194,9 +194,11 @@ fn rank_process(name: &str, rank: u32) -> Option<u32> {
     })
 }
 
-/// Starts run `name` (the column, 5000 fluid steps, 2 DEM ranks) and waits until its steps
-/// run; returns the launcher, its output file and the pid of DEM rank 1.
-fn running_on_two_ranks(name: &str) -> (std::process::Child, std::path::PathBuf, u32) {
+/// Starts run `name` (the column, 5000 fluid steps, 2 DEM ranks), waits until its steps run,
+/// sends `sig` (e.g. `-KILL`) to DEM rank 1 and waits for the launcher; asserts that the run
+/// ended within 5 s, the limit (the protocol's liveness window), with exit 1 and a
+/// failure report naming the DEM side. Returns rank 1's pid and the launcher's output.
+fn fault_on_rank_1(name: &str, sig: &str) -> (u32, String) {
     use std::time::{Duration, Instant};
     let path = renamed_scene("fluidized", name);
     let dir = root().join(format!("target/runs/{name}_steps5000"));
@@ -221,49 +223,39 @@ fn running_on_two_ranks(name: &str) -> (std::process::Child, std::path::PathBuf,
         std::thread::sleep(Duration::from_millis(20));
     }
     let pid = rank_process(name, 1).expect("DEM rank 1");
-    (launcher, log, pid)
-}
-
-/// Killing DEM rank 1 (SIGKILL) in the middle of a 2-rank run ends the whole run (mpirun ends
-/// rank 0, the launcher stops the fluid side) within 5 s, the limit (the protocol's
-/// liveness window), with the launcher's failure report naming the DEM side and mpirun's
-/// message naming rank 1.
-#[test]
-fn a_dead_dem_rank_ends_the_run_and_is_named() {
-    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let (mut launcher, log, pid) = running_on_two_ranks("ranks_fault_fluidized");
-    let (st, ended, text) = signal_and_wait("-KILL", pid, &mut launcher, &log);
-    println!("rank 1 killed: launcher ended {ended:.2} s later ({st})");
+    let (st, ended, text) = signal_and_wait(sig, pid, &mut launcher, &log);
+    println!("rank 1 sent {sig}: launcher ended {ended:.2} s later ({st})");
     assert_eq!(st.code(), Some(1), "launcher exit {st}:\n{text}");
     assert!(
         text.contains("FAILED") && text.contains("the dem side stopped first"),
         "no failure report naming the DEM side:\n{text}"
     );
+    assert!(ended < 5.0, "the run took {ended:.2} s to end (limit 5 s)");
+    (pid, text)
+}
+
+/// Killing DEM rank 1 (SIGKILL) in the middle of a 2-rank run ends the whole run (mpirun ends
+/// rank 0, the launcher stops the fluid side) within 5 s, with mpirun's message naming rank 1.
+#[test]
+fn a_dead_dem_rank_ends_the_run_and_is_named() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let (_, text) = fault_on_rank_1("ranks_fault_fluidized", "-KILL");
     assert!(
         text.contains("rank 1"),
         "the report does not name rank 1:\n{text}"
     );
-    assert!(ended < 5.0, "the run took {ended:.2} s to end (limit 5 s)");
 }
 
 /// Stopping DEM rank 1 (SIGSTOP: it neither runs nor ends, and mpirun sees nothing) in the
-/// middle of a 2-rank run: the launcher finds the stopped process in the DEM side's process
-/// group, kills the side and stops the fluid side, all within the same 5 s, and its failure
-/// report names the DEM side and rank 1 (mpirun does not: the rank did not die).
+/// middle of a 2-rank run: the launcher finds the stopped process among the DEM side's
+/// descendants, kills the side and stops the fluid side, all within the same 5 s, and its
+/// failure report names the process and rank 1 (mpirun does not: the rank did not die).
 #[test]
 fn a_stopped_dem_rank_ends_the_run_and_is_named() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let (mut launcher, log, pid) = running_on_two_ranks("ranks_stop_fluidized");
-    let (st, ended, text) = signal_and_wait("-STOP", pid, &mut launcher, &log);
-    println!("rank 1 stopped: launcher ended {ended:.2} s later ({st})");
-    assert_eq!(st.code(), Some(1), "launcher exit {st}:\n{text}");
-    assert!(
-        text.contains("FAILED") && text.contains("the dem side stopped first"),
-        "no failure report naming the DEM side:\n{text}"
-    );
+    let (pid, text) = fault_on_rank_1("ranks_stop_fluidized", "-STOP");
     assert!(
         text.contains(&format!("the dem side was stopped (process {pid}, rank 1;")),
         "the report does not name rank 1 as stopped:\n{text}"
     );
-    assert!(ended < 5.0, "the run took {ended:.2} s to end (limit 5 s)");
 }

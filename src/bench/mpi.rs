@@ -16,6 +16,8 @@ use std::process::Command;
 pub(super) struct MpiRun {
     /// Timed steps of each engine and rank count.
     pub(super) steps: u64,
+    /// Rounds of the four runs (the best of each is kept).
+    pub(super) rounds: usize,
     /// Rank counts of the projection.
     pub(super) project: Vec<usize>,
     /// Assumed message latency, s.
@@ -115,6 +117,7 @@ fn jet_bed(path: &Path) -> Result<Bed> {
 /// Runs the benchmark and prints its figures.
 pub(super) fn bench_mpi(r: &MpiRun) -> Result<()> {
     ensure!(r.steps >= 1, "--steps must be >= 1");
+    ensure!(r.rounds >= 1, "--rounds must be >= 1");
     ensure!(
         r.latency_s >= 0.0 && r.bandwidth > 0.0,
         "--latency must be >= 0 s and --bandwidth > 0 bytes/s"
@@ -159,29 +162,39 @@ pub(super) fn bench_mpi(r: &MpiRun) -> Result<()> {
     );
     println!("law: liggghts_hooke (the LIGGGHTS hooke/stiffness law, both engines)");
     println!("decomposition: 2 ranks cut normal to x in both (LIGGGHTS processors * 1 1, dem_mpi --axis x)");
-    let mut ours = Vec::new();
-    let mut theirs = Vec::new();
-    for ranks in [1usize, 2] {
-        let s = run_ours(&bin, &scene_path, r.steps, ranks)?;
-        println!(
-            "ours_{ranks}_rank: {:.4e} particle-steps/s (load {})",
-            value(&s, "particle_steps_per_s")?,
-            load()
-        );
-        ours.push(s);
-        let name = format!("liggghts_{ranks}rank");
-        let log = engine::run_liggghts(&dir, &input, ranks, &name)?;
-        let rate = engine::loop_rate(&log)?;
-        println!(
-            "liggghts_{ranks}_rank: {rate:.4e} particle-steps/s (load {})",
-            load()
-        );
-        theirs.push(rate);
+    // the best of the rounds of each engine and rank count: the run least slowed by the
+    // machine's other load (every run is printed)
+    let mut ours: [Option<(f64, Summary)>; 2] = [None, None];
+    let mut theirs = [0.0f64; 2];
+    for round in 1..=r.rounds {
+        for (k, ranks) in [1usize, 2].into_iter().enumerate() {
+            let s = run_ours(&bin, &scene_path, r.steps, ranks)?;
+            let rate = value(&s, "particle_steps_per_s")?;
+            println!(
+                "round {round}: ours_{ranks}_rank {rate:.4e} particle-steps/s (load {})",
+                load()
+            );
+            if ours[k].as_ref().is_none_or(|(best, _)| rate > *best) {
+                ours[k] = Some((rate, s));
+            }
+            let name = format!("liggghts_{ranks}rank");
+            let log = engine::run_liggghts(&dir, &input, ranks, &name)?;
+            let rate = engine::loop_rate(&log)?;
+            println!(
+                "round {round}: liggghts_{ranks}_rank {rate:.4e} particle-steps/s (load {})",
+                load()
+            );
+            theirs[k] = theirs[k].max(rate);
+        }
     }
-    let o = [
-        value(&ours[0], "particle_steps_per_s")?,
-        value(&ours[1], "particle_steps_per_s")?,
-    ];
+    let [Some((o0, _)), Some((o1, two))] = ours else {
+        anyhow::bail!("--rounds must be >= 1");
+    };
+    let o = [o0, o1];
+    println!(
+        "best_of_{}_rounds: ours {:.4e} / {:.4e}, liggghts {:.4e} / {:.4e} particle-steps/s (1 / 2 ranks)",
+        r.rounds, o[0], o[1], theirs[0], theirs[1]
+    );
     for (k, ranks) in [1, 2].iter().enumerate() {
         println!(
             "ratio_ours_over_liggghts_{ranks}_rank: {:.3}",
@@ -193,7 +206,7 @@ pub(super) fn bench_mpi(r: &MpiRun) -> Result<()> {
         o[1] / (2.0 * o[0]),
         theirs[1] / (2.0 * theirs[0])
     );
-    let two = &ours[1];
+    let two = &two;
     let (ghost, migrant) = (
         value(two, "ghost_bytes_per_step")?,
         value(two, "migrant_bytes_per_step")?,
