@@ -291,10 +291,20 @@ fn compare_kernels(
 
 /// User plus system CPU time of this process so far, s.
 fn cpu_seconds() -> f64 {
+    rusage_seconds(libc::RUSAGE_SELF)
+}
+
+/// User plus system CPU time of this process's ended and waited-for children (and theirs), s.
+fn children_cpu_seconds() -> f64 {
+    rusage_seconds(libc::RUSAGE_CHILDREN)
+}
+
+/// User plus system CPU time of `who` (RUSAGE_SELF or RUSAGE_CHILDREN), s; 0 if unavailable.
+fn rusage_seconds(who: libc::c_int) -> f64 {
     // SAFETY: getrusage writes only into the zeroed struct it is given.
     let mut u: libc::rusage = unsafe { std::mem::zeroed() };
-    // SAFETY: RUSAGE_SELF with a valid pointer; no other precondition.
-    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) } != 0 {
+    // SAFETY: a valid `who` with a valid pointer; no other precondition.
+    if unsafe { libc::getrusage(who, &mut u) } != 0 {
         return 0.0;
     }
     let t = |v: libc::timeval| v.tv_sec as f64 + 1e-6 * v.tv_usec as f64;

@@ -45,6 +45,15 @@ fn value(s: &Summary, key: &str) -> Result<f64> {
         .with_context(|| format!("dem_mpi's `{key}`"))
 }
 
+/// Runs `f` (which starts and waits for child processes) and returns its result with the cores
+/// its children used: their CPU seconds over its wall seconds.
+fn cores_used<T>(f: impl FnOnce() -> Result<T>) -> Result<(T, f64)> {
+    let (cpu0, t0) = (super::children_cpu_seconds(), std::time::Instant::now());
+    let out = f()?;
+    let cpu = super::children_cpu_seconds() - cpu0;
+    Ok((out, cpu / t0.elapsed().as_secs_f64()))
+}
+
 /// Runs `dem_mpi` on `ranks` ranks of one thread each (mpirun above 1; cuts normal to x).
 fn run_ours(bin: &Path, scene: &Path, steps: u64, ranks: usize) -> Result<Summary> {
     let mut cmd = if ranks > 1 {
@@ -168,25 +177,28 @@ pub(super) fn bench_mpi(r: &MpiRun) -> Result<()> {
     let mut theirs = [0.0f64; 2];
     for round in 1..=r.rounds {
         for (k, ranks) in [1usize, 2].into_iter().enumerate() {
-            let s = run_ours(&bin, &scene_path, r.steps, ranks)?;
+            let (s, cores) = cores_used(|| run_ours(&bin, &scene_path, r.steps, ranks))?;
             let rate = value(&s, "particle_steps_per_s")?;
             println!(
-                "round {round}: ours_{ranks}_rank {rate:.4e} particle-steps/s (load {})",
+                "round {round}: ours_{ranks}_rank {rate:.4e} particle-steps/s, {cores:.2} cores used, {:.4e} per core used (load {})",
+                rate / cores,
                 load()
             );
             if ours[k].as_ref().is_none_or(|(best, _)| rate > *best) {
                 ours[k] = Some((rate, s));
             }
             let name = format!("liggghts_{ranks}rank");
-            let log = engine::run_liggghts(&dir, &input, ranks, &name)?;
+            let (log, cores) = cores_used(|| engine::run_liggghts(&dir, &input, ranks, &name))?;
             let rate = engine::loop_rate(&log)?;
             println!(
-                "round {round}: liggghts_{ranks}_rank {rate:.4e} particle-steps/s (load {})",
+                "round {round}: liggghts_{ranks}_rank {rate:.4e} particle-steps/s, {cores:.2} cores used, {:.4e} per core used (load {})",
+                rate / cores,
                 load()
             );
             theirs[k] = theirs[k].max(rate);
         }
     }
+    println!("cores_used: CPU seconds of the run's processes over its wall seconds, start-up included (MPI's busy waiting counts as use)");
     let [Some((o0, _)), Some((o1, two))] = ours else {
         anyhow::bail!("--rounds must be >= 1");
     };
