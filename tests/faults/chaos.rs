@@ -4,7 +4,7 @@
 //! (SIGKILL) or hung (SIGSTOP) at a pseudo-random fluid step between 7 and 31 of a 40-step run
 //! with checkpoints every 5 steps. Every trial must end within 5 s of the fault (the
 //! protocol's liveness window is 5 s: the survivor notices a dead or silent peer within it,
-//! and the launcher kills a side with a stopped process as soon as the other has ended), with
+//! and the launcher takes a side with a process stopped for 1 s as hung and kills it), with
 //! a failure report that names the side and the cause (the signal, or "was stopped"), and the
 //! same command run again must resume from a checkpoint and end in the same particle state as
 //! an uninterrupted run on the same fluid side, bit for bit.
