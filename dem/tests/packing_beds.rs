@@ -2,6 +2,9 @@
 //! semicircular jet bed of the study's beads, each checked against the acceptance criteria of
 //! docs/packing.md and the LIGGGHTS poured bed; the cache key and the cached state.
 
+#[path = "../../tests/support/beads.rs"]
+mod beads;
+use beads::CONTACT_TOML;
 use dem::packing::{settled_bed, BedOptions, BedSpec};
 use dem::Scene;
 use std::path::PathBuf;
@@ -16,11 +19,7 @@ name = "packing_test"
 duration = 1.0
 dt_over_tau = 0.05
 gravity = [0.0, -9.81, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = 5.0e5
-restitution = 0.9165
-friction = 0.2173
+{CONTACT_TOML}
 {walls}
 [[insert]]
 type = "random"

@@ -3,6 +3,9 @@
 //!
 //! Run: `cargo test --release --test cli` (one module: `cargo test --release --test cli report_front`).
 
+#[path = "../support/beads.rs"]
+mod beads;
+
 mod couple_refusals;
 mod export_pressure;
 mod report_front;

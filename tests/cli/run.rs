@@ -2,20 +2,18 @@
 //! `--resume` continues bitwise identically to an uninterrupted run, a bad scene exits non-zero
 //! with a message naming the field.
 
+use crate::beads::CONTACT_TOML;
 use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
 fn scene(dir: &Path) -> std::path::PathBuf {
-    let text = r#"
+    let text = format!(
+        r#"
 name = "cli"
 [simulation]
 duration = 0.02
-[contact]
-law = "spring_dashpot"
-spring_constant = 5.0e5
-restitution = 0.9165
-friction = 0.2173
+{CONTACT_TOML}
 [[walls]]
 type = "box"
 lo = [0.0, 0.0, 0.0]
@@ -32,7 +30,8 @@ seed = 5
 [output]
 vtk_interval = 0.0
 checkpoint_interval = 0.005
-"#;
+"#
+    );
     let p = dir.join("scene.toml");
     std::fs::write(&p, text).unwrap();
     p

@@ -11,6 +11,7 @@
 //! regime with a response time of 0.2 ms, so the terminal state is reached in a few thousand
 //! DEM steps.
 
+use crate::support::beads::CONTACT_TOML;
 use crate::support::{D_P as D, G, RHO_P};
 use coupling::{CouplingGrid, Incoming, Session, SessionConfig};
 
@@ -48,11 +49,7 @@ name = "{run}"
 [simulation]
 duration = 1.0
 gravity = [0.0, -{G}, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = 5.0e5
-restitution = 0.9165
-friction = 0.2173
+{CONTACT_TOML}
 [[insert]]
 type = "particle"
 position = [0.008, 0.024, 0.008]

@@ -7,6 +7,7 @@
 use coupling::{CouplingGrid, Incoming, Session, SessionConfig};
 use metrics::front::RecordReader;
 
+use crate::support::beads::CONTACT_TOML;
 use crate::support::{D_P as D, G};
 
 #[test]
@@ -23,11 +24,7 @@ name = "{run}"
 [simulation]
 duration = 1.0
 gravity = [0.0, -{G}, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = 5.0e5
-restitution = 0.9165
-friction = 0.2173
+{CONTACT_TOML}
 [[walls]]
 type = "jet_bed"
 width = 0.02

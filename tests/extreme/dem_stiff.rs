@@ -17,6 +17,7 @@
 //! Scenes are TOML text edited through the `toml` crate.
 
 use crate::dem_common::{analytic_tau, bead_mass, impact, pair_overlap, rel, velocity, D, RHO};
+use crate::support::beads::CONTACT_TOML;
 use dem::guard::MAX_DT_OVER_TAU;
 use dem::vec3::*;
 use dem::{DemError, Scene, Simulation};
@@ -31,18 +32,18 @@ const MU: f64 = 0.2173;
 const STIFFNESS: [f64; 3] = [5.0e5, 5.0e6, 5.0e7];
 
 /// A particle-free scene at dt = tau/20 without gravity.
-const BASE: &str = r#"
+fn base_text() -> String {
+    format!(
+        r#"
 name = "stiff"
 [simulation]
 duration = 1.0
 dt_over_tau = 0.05
 gravity = [0.0, 0.0, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = 5.0e5
-restitution = 0.9165
-friction = 0.2173
-"#;
+{CONTACT_TOML}
+"#
+    )
+}
 
 const FLOOR: &str = r#"
 type = "plane"
@@ -59,7 +60,7 @@ center_x = 0.16416
 "#;
 
 fn base(kn: f64) -> Table {
-    let mut t: Table = BASE.parse().unwrap();
+    let mut t: Table = base_text().parse().unwrap();
     let contact = t["contact"].as_table_mut().unwrap();
     contact.insert("spring_constant".into(), Value::Float(kn));
     assert_eq!(contact["restitution"].as_float(), Some(E));

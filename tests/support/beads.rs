@@ -16,3 +16,7 @@ pub const K_N: f64 = 5.0e5;
 pub const RESTITUTION: f64 = 0.9165;
 /// Coefficient of friction, bead-bead and bead-wall.
 pub const FRICTION: f64 = 0.2173;
+
+/// The `[contact]` table of these beads as scene text (the linear spring-dashpot of the
+/// constants above, as the scenes write it), for the tests' scene strings.
+pub const CONTACT_TOML: &str = "[contact]\nlaw = \"spring_dashpot\"\nspring_constant = 5.0e5\nrestitution = 0.9165\nfriction = 0.2173\n";

@@ -8,7 +8,7 @@ use dem::{Scene, Simulation};
 mod beads;
 /// The jet bed's beads: diameter (m), density (kg/m^3), spring constant (N/m).
 #[allow(unused_imports)]
-pub use beads::{D_P as D, K_N as KN, RHO_P as RHO};
+pub use beads::{CONTACT_TOML, D_P as D, K_N as KN, RHO_P as RHO};
 
 /// `text` with the key at `path` (table names then the key, e.g. `["contact", "restitution"]`)
 /// set to `value`, edited through the toml crate (the file's other keys unchanged); panics if

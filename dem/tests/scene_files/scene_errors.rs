@@ -1,18 +1,18 @@
 //! Malformed scenes: each gives an error that names the offending field (and, for values, the
 //! allowed range), never a panic.
 
+use crate::common::CONTACT_TOML;
 use dem::Scene;
 
-const GOOD: &str = r#"
+/// A valid scene, the base of every malformed one.
+fn good() -> String {
+    format!(
+        r#"
 name = "good"
 [simulation]
 duration = 0.001
 gravity = [0.0, -9.81, 0.0]
-[contact]
-law = "spring_dashpot"
-spring_constant = 5.0e5
-restitution = 0.9165
-friction = 0.2173
+{CONTACT_TOML}
 [[walls]]
 type = "plane"
 point = [0.0, 0.0, 0.0]
@@ -22,7 +22,9 @@ type = "particle"
 position = [0.0, 0.001, 0.0]
 diameter = 0.001231
 density = 2615.0
-"#;
+"#
+    )
+}
 
 /// Parses and builds; returns the error message.
 fn error_of(text: &str) -> String {
@@ -37,7 +39,7 @@ fn error_of(text: &str) -> String {
 }
 
 fn check(edit: impl Fn(&str) -> String, must_contain: &[&str]) {
-    let msg = error_of(&edit(GOOD));
+    let msg = error_of(&edit(&good()));
     for m in must_contain {
         assert!(msg.contains(m), "message `{msg}` lacks `{m}`");
     }
@@ -46,7 +48,7 @@ fn check(edit: impl Fn(&str) -> String, must_contain: &[&str]) {
 
 #[test]
 fn good_scene_is_accepted() {
-    Scene::from_str(GOOD, "good").unwrap().build().unwrap();
+    Scene::from_str(&good(), "good").unwrap().build().unwrap();
 }
 
 #[test]

@@ -7,7 +7,7 @@
 mod beads;
 /// The jet bed's beads: diameter (m), density (kg/m^3), spring constant (N/m).
 #[allow(unused_imports)]
-pub use beads::{D_P as D, K_N as KN, RHO_P as RHO};
+pub use beads::{CONTACT_TOML, D_P as D, K_N as KN, RHO_P as RHO};
 
 /// `name` and a `[simulation]` of `duration` (s) at dt = tau / 20.
 pub fn head(name: &str, duration: f64) -> String {
