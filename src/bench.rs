@@ -1,8 +1,8 @@
 //! Benchmark commands: each prints `name: value` lines (figures, not pass/fail).
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Subcommand;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 mod liggghts;
 mod mpi;
@@ -21,8 +21,12 @@ pub enum BenchCommand {
         particles: usize,
         /// `jetbed`: the full 7.4 million bead semicircular bed; `hcp`: the 100,000-bead hcp bed
         /// of scenes/regression/dense_bed.toml, relaxed as the LIGGGHTS comparison relaxes it.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "bed")]
         scene: Option<String>,
+        /// The settled packed bed of this scene (`jetbed bed SCENE`, seed 1, block 10 d: taken
+        /// from its cache under target/beds/, or made and cached first), at the scene's law.
+        #[arg(long)]
+        bed: Option<PathBuf>,
         /// Worker threads.
         #[arg(long, default_value_t = 2)]
         threads: usize,
@@ -119,10 +123,18 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
         BenchCommand::Dem {
             particles,
             scene,
+            bed,
             threads,
             steps,
             kernel,
-        } => bench_dem(particles, scene.as_deref(), threads, steps, &kernel),
+        } => {
+            let source = match (&scene, &bed) {
+                (_, Some(b)) => StateSource::Bed(b),
+                (Some(s), None) => StateSource::Named(s),
+                (None, None) => StateSource::Box(particles),
+            };
+            bench_dem(source, threads, steps, &kernel)
+        }
         BenchCommand::Fluid {
             cells,
             threads,
@@ -311,13 +323,48 @@ fn rusage_seconds(who: libc::c_int) -> f64 {
     t(u.ru_utime) + t(u.ru_stime)
 }
 
-fn bench_dem(
-    n: usize,
-    scene: Option<&str>,
-    threads: usize,
-    steps: u64,
-    kernel: &str,
-) -> Result<()> {
+/// Where `bench dem` takes its state from.
+enum StateSource<'a> {
+    /// A tiled box of this many beads.
+    Box(usize),
+    /// `--scene jetbed` or `--scene hcp`.
+    Named(&'a str),
+    /// `--bed SCENE`: the scene's settled packed bed.
+    Bed(&'a Path),
+}
+
+/// The settled packed bed of the scene at `path` (dem::packing with `jetbed bed`'s defaults,
+/// cached), as a benchmark state.
+fn settled_bed(path: &Path, say: &dyn Fn(&str)) -> Result<dem::bench_state::BenchState> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading scene {}", path.display()))?;
+    let full = scene::Scene::from_file(path)?;
+    let spec = dem::packing::BedSpec::from_scene(full.dem()?, 1, 10.0)?;
+    let opts = dem::packing::BedOptions {
+        stage: Some(std::sync::Arc::new(|s: &str| eprintln!("bed: {s}"))),
+        stop: Some(crate::progress::ctrl_c_flag()),
+        ..Default::default()
+    };
+    say("settled bed: from the cache or made now (jetbed bed)");
+    let bed = dem::packing::settled_bed(&spec, &text, &opts).context("bed generation failed")?;
+    let m = &bed.metrics;
+    Ok(dem::bench_state::BenchState {
+        description: format!(
+            "settled packed bed of {} ({} beads, bulk coordination {:.2}, floor load / weight {:.4}, core solid fraction {:.4}{})",
+            path.display(),
+            m.count,
+            m.bulk_coordination,
+            m.floor_load_ratio,
+            m.core_solid_fraction,
+            bed.path
+                .as_ref()
+                .map_or(String::new(), |p| format!(", {}", p.display()))
+        ),
+        sim: bed.sim,
+    })
+}
+
+fn bench_dem(source: StateSource, threads: usize, steps: u64, kernel: &str) -> Result<()> {
     use dem::forces::PairKernel;
     let choice = match kernel {
         "lanes" => Some(PairKernel::Lanes),
@@ -332,19 +379,22 @@ fn bench_dem(
     let prep0 = std::time::Instant::now();
     let spinner = crate::progress::Spinner::new();
     let say = |m: &str| spinner.say(m);
-    let state = pool.install(|| match scene {
-        None => dem::bench_state::dense_box(
+    let state = pool.install(|| match source {
+        StateSource::Box(n) => dem::bench_state::dense_box(
             n,
             &cache_dir.join(format!("dense_box_{n}.bin")),
             Some(&say),
         )
         .map_err(anyhow::Error::from),
-        Some("jetbed") => {
+        StateSource::Named("jetbed") => {
             dem::bench_state::jet_bed(7_400_000, &cache_dir.join("jetbed_7400000.bin"), Some(&say))
                 .map_err(anyhow::Error::from)
         }
-        Some("hcp") => hcp_bed(),
-        Some(other) => Err(dem::DemError::field("--scene", other, "jetbed or hcp").into()),
+        StateSource::Named("hcp") => hcp_bed(),
+        StateSource::Named(other) => {
+            Err(dem::DemError::field("--scene", other, "jetbed or hcp").into())
+        }
+        StateSource::Bed(path) => settled_bed(path, &say),
     })?;
     drop(spinner);
     let prep_s = prep0.elapsed().as_secs_f64();

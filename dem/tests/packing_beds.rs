@@ -4,7 +4,7 @@
 
 #[path = "../../tests/support/beads.rs"]
 mod beads;
-use beads::CONTACT_TOML;
+use beads::{CONTACT_TOML, D_P as D};
 use dem::packing::{settled_bed, BedOptions, BedSpec};
 use dem::Scene;
 use std::path::PathBuf;
@@ -33,7 +33,6 @@ hi = [{}, {}, {}]
     )
 }
 
-const D: f64 = 0.001231;
 
 /// Solid fraction of the core of LIGGGHTS 3.8's poured 3000-bead column of the same beads
 /// (scenes/regression/settle_column.toml, docs/liggghts.md "Full set": 0.6046).
