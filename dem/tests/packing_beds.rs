@@ -33,7 +33,6 @@ hi = [{}, {}, {}]
     )
 }
 
-
 /// Solid fraction of the core of LIGGGHTS 3.8's poured 3000-bead column of the same beads
 /// (scenes/regression/settle_column.toml, docs/liggghts.md "Full set": 0.6046).
 const LIGGGHTS_POURED: f64 = 0.6046;

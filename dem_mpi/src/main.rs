@@ -71,7 +71,7 @@ fn run(comm: Comm) -> Result<()> {
     let cli = Cli::parse();
     let scene = dem::Scene::from_file(&cli.scene)
         .with_context(|| format!("reading scene {}", cli.scene.display()))?;
-    let mut sim = scene.build()?;
+    let sim = scene.build()?;
     let steps = cli.steps.unwrap_or(
         ((scene.simulation.duration / sim.dt) - 1e-9)
             .ceil()
@@ -96,28 +96,7 @@ fn run(comm: Comm) -> Result<()> {
                 c.len()
             );
         }
-        let mut series = Series::open(cli.csv.as_deref(), true, &scene, &sim)?;
-        let t0 = Instant::now();
-        for k in 0..steps {
-            sim.step()?;
-            series.after_step(&sim, k + 1 == steps)?;
-        }
-        let wall = t0.elapsed().as_secs_f64();
-        summary(&[
-            ("ranks", "1".into()),
-            ("particles", n.to_string()),
-            ("steps", steps.to_string()),
-            ("wall_s", format!("{wall:.4}")),
-            (
-                "particle_steps_per_s",
-                format!("{:.4e}", (n * steps) as f64 / wall),
-            ),
-            ("bytes_per_step", "0".into()),
-        ]);
-        if let Some(path) = &cli.state {
-            state::write(path, &state::rows(&sim.particles, &[]))?;
-        }
-        return Ok(());
+        return run_one_rank(&cli, &scene, sim, steps);
     }
     let opts = Options {
         axis,
@@ -224,6 +203,34 @@ fn run(comm: Comm) -> Result<()> {
         if let Some(path) = &cli.state {
             state::write(path, &rows)?;
         }
+    }
+    Ok(())
+}
+
+/// Today's engine on one rank (no MPI traffic): `steps` steps of `sim`, the summary, and the
+/// final state if asked.
+fn run_one_rank(cli: &Cli, scene: &dem::Scene, mut sim: dem::Simulation, steps: u64) -> Result<()> {
+    let n = sim.particles.len() as u64;
+    let mut series = Series::open(cli.csv.as_deref(), true, scene, &sim)?;
+    let t0 = Instant::now();
+    for k in 0..steps {
+        sim.step()?;
+        series.after_step(&sim, k + 1 == steps)?;
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    summary(&[
+        ("ranks", "1".into()),
+        ("particles", n.to_string()),
+        ("steps", steps.to_string()),
+        ("wall_s", format!("{wall:.4}")),
+        (
+            "particle_steps_per_s",
+            format!("{:.4e}", (n * steps) as f64 / wall),
+        ),
+        ("bytes_per_step", "0".into()),
+    ]);
+    if let Some(path) = &cli.state {
+        state::write(path, &state::rows(&sim.particles, &[]))?;
     }
     Ok(())
 }

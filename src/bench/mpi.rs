@@ -171,38 +171,7 @@ pub(super) fn bench_mpi(r: &MpiRun) -> Result<()> {
     );
     println!("law: liggghts_hooke (the LIGGGHTS hooke/stiffness law, both engines)");
     println!("decomposition: 2 ranks cut normal to x in both (LIGGGHTS processors * 1 1, dem_mpi --axis x)");
-    // the best of the rounds of each engine and rank count: the run least slowed by the
-    // machine's other load (every run is printed)
-    let mut ours: [Option<(f64, Summary)>; 2] = [None, None];
-    let mut theirs = [0.0f64; 2];
-    for round in 1..=r.rounds {
-        for (k, ranks) in [1usize, 2].into_iter().enumerate() {
-            let (s, cores) = cores_used(|| run_ours(&bin, &scene_path, r.steps, ranks))?;
-            let rate = value(&s, "particle_steps_per_s")?;
-            println!(
-                "round {round}: ours_{ranks}_rank {rate:.4e} particle-steps/s, {cores:.2} cores used, {:.4e} per core used (load {})",
-                rate / cores,
-                load()
-            );
-            if ours[k].as_ref().is_none_or(|(best, _)| rate > *best) {
-                ours[k] = Some((rate, s));
-            }
-            let name = format!("liggghts_{ranks}rank");
-            let (log, cores) = cores_used(|| engine::run_liggghts(&dir, &input, ranks, &name))?;
-            let rate = engine::loop_rate(&log)?;
-            println!(
-                "round {round}: liggghts_{ranks}_rank {rate:.4e} particle-steps/s, {cores:.2} cores used, {:.4e} per core used (load {})",
-                rate / cores,
-                load()
-            );
-            theirs[k] = theirs[k].max(rate);
-        }
-    }
-    println!("cores_used: CPU seconds of the run's processes over its wall seconds, start-up included (MPI's busy waiting counts as use)");
-    let [Some((o0, _)), Some((o1, two))] = ours else {
-        anyhow::bail!("--rounds must be >= 1");
-    };
-    let o = [o0, o1];
+    let (o, two, theirs) = run_rounds(r, &bin, &scene_path, &dir, &input)?;
     println!(
         "best_of_{}_rounds: ours {:.4e} / {:.4e}, liggghts {:.4e} / {:.4e} particle-steps/s (1 / 2 ranks)",
         r.rounds, o[0], o[1], theirs[0], theirs[1]
@@ -218,7 +187,63 @@ pub(super) fn bench_mpi(r: &MpiRun) -> Result<()> {
         o[1] / (2.0 * o[0]),
         theirs[1] / (2.0 * theirs[0])
     );
-    let two = &two;
+    let bytes_per_ghost = print_communication(&two, &state.sim.particles, n)?;
+    println!("load_average_after: {}", load());
+    print_projection(r, &bed, o, bytes_per_ghost);
+    Ok(())
+}
+
+/// The rounds of the four runs (ours and LIGGGHTS on 1 and 2 ranks), each printed; returns
+/// the best of ours (1 and 2 ranks), the 2-rank summary of our best, and the best of LIGGGHTS.
+fn run_rounds(
+    r: &MpiRun,
+    bin: &Path,
+    scene_path: &Path,
+    dir: &Path,
+    input: &str,
+) -> Result<([f64; 2], Summary, [f64; 2])> {
+    // the best of the rounds of each engine and rank count: the run least slowed by the
+    // machine's other load (every run is printed)
+    let mut ours: [Option<(f64, Summary)>; 2] = [None, None];
+    let mut theirs = [0.0f64; 2];
+    for round in 1..=r.rounds {
+        for (k, ranks) in [1usize, 2].into_iter().enumerate() {
+            let (s, cores) = cores_used(|| run_ours(bin, scene_path, r.steps, ranks))?;
+            let rate = value(&s, "particle_steps_per_s")?;
+            println!(
+                "round {round}: ours_{ranks}_rank {rate:.4e} particle-steps/s, {cores:.2} cores used, {:.4e} per core used (load {})",
+                rate / cores,
+                load()
+            );
+            if ours[k].as_ref().is_none_or(|(best, _)| rate > *best) {
+                ours[k] = Some((rate, s));
+            }
+            let name = format!("liggghts_{ranks}rank");
+            let (log, cores) = cores_used(|| engine::run_liggghts(dir, input, ranks, &name))?;
+            let rate = engine::loop_rate(&log)?;
+            println!(
+                "round {round}: liggghts_{ranks}_rank {rate:.4e} particle-steps/s, {cores:.2} cores used, {:.4e} per core used (load {})",
+                rate / cores,
+                load()
+            );
+            theirs[k] = theirs[k].max(rate);
+        }
+    }
+    println!("cores_used: CPU seconds of the run's processes over its wall seconds, start-up included (MPI's busy waiting counts as use)");
+    let [Some((o0, _)), Some((o1, two))] = ours else {
+        anyhow::bail!("--rounds must be >= 1");
+    };
+    let o = [o0, o1];
+    Ok((o, two, theirs))
+}
+
+/// Prints our 2-rank run's communication (bytes per step, busiest rank, time in messages) and
+/// checks the ghost count against the bed's geometry; returns the bytes per ghost.
+fn print_communication(
+    two: &Summary,
+    particles: &dem::particles::Particles,
+    n: f64,
+) -> Result<f64> {
     let (ghost, migrant) = (
         value(two, "ghost_bytes_per_step")?,
         value(two, "migrant_bytes_per_step")?,
@@ -243,20 +268,25 @@ pub(super) fn bench_mpi(r: &MpiRun) -> Result<()> {
     // geometry checked on the measured face (n A w with the box's cross-section)
     let bytes_per_ghost = ghost_max / ghosts_max.max(1.0);
     let (mut plo, mut phi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for x in &state.sim.particles.position {
+    for x in &particles.position {
         for a in 0..3 {
             plo[a] = plo[a].min(x[a]);
             phi[a] = phi[a].max(x[a]);
         }
     }
-    let d = 2.0 * state.sim.particles.max_radius();
+    let d = 2.0 * particles.max_radius();
     let ext: Vec<f64> = (0..3).map(|a| phi[a] - plo[a] + d).collect();
     let width = value(two, "ghost_width_m")?;
     let geometric = n / (ext[0] * ext[1] * ext[2]) * ext[1] * ext[2] * width;
     println!(
         "model_check: {ghosts_max:.0} ghosts held against n A w = {geometric:.0} (beads per m^3 of the bed's box x its cross-section x the ghost width {width:.4e} m)"
     );
-    println!("load_average_after: {}", load());
+    Ok(bytes_per_ghost)
+}
+
+/// Prints the full jet bed's projected time per simulated second at each of `r.project`
+/// ranks, for cubes and slabs, from our measured rates `o` (1 and 2 ranks).
+fn print_projection(r: &MpiRun, bed: &Bed, o: [f64; 2], bytes_per_ghost: f64) {
     let model = |rate: f64| Costs {
         rate,
         bytes_per_ghost,
@@ -276,14 +306,14 @@ pub(super) fn bench_mpi(r: &MpiRun) -> Result<()> {
     let rates = [("1-rank core", o[0]), ("2-rank per rank", 0.5 * o[1])];
     for shape in [Shape::Cubes, Shape::Slabs] {
         for &ranks in &r.project {
-            let Some(pr) = project(&bed, &model(rates[0].1), ranks, shape) else {
+            let Some(pr) = project(bed, &model(rates[0].1), ranks, shape) else {
                 println!(
                     "projection {shape:?} {ranks} ranks: refused (slabs of {:.3e} m, thinner than the ghost width)",
                     bed.height_m / ranks as f64
                 );
                 continue;
             };
-            let slow = project(&bed, &model(rates[1].1), ranks, shape)
+            let slow = project(bed, &model(rates[1].1), ranks, shape)
                 .map_or(f64::NAN, |p| p.per_simulated_s(bed.dt_s));
             println!(
                 "projection {shape:?} {ranks} ranks: {:.0} owned + {:.0} ghosts, size {:.3e} m; per step compute {:.3e} s, latency {:.3e} s, transfer {:.3e} s ({:.3e} B); {:.4e} s per simulated s ({:.2} h; {:.4e} s at the {} rate)",
@@ -301,5 +331,4 @@ pub(super) fn bench_mpi(r: &MpiRun) -> Result<()> {
             );
         }
     }
-    Ok(())
 }
