@@ -181,6 +181,34 @@ impl Level {
             });
     }
 
+    /// `y = A x` as [`Level::apply`] and then `x . y` as [`dot`] sums it, in one pass.
+    fn apply_dot(&self, x: &[f64], y: &mut [f64]) -> f64 {
+        self.assert_len(&[x, y]);
+        let [nx, ny, _] = self.counts;
+        let parts: Vec<f64> = y
+            .par_chunks_mut(DOT_CHUNK)
+            .enumerate()
+            .map(|(ci, yc)| {
+                let c0 = ci * DOT_CHUNK;
+                let (mut i, mut j, mut k) = (c0 % nx, (c0 / nx) % ny, c0 / (nx * ny));
+                for (o, v) in yc.iter_mut().enumerate() {
+                    let c = c0 + o;
+                    *v = self.diag[c] * x[c] - self.offdiag(x, i, j, k);
+                    i += 1;
+                    if i == nx {
+                        (i, j) = (0, j + 1);
+                        if j == ny {
+                            (j, k) = (0, k + 1);
+                        }
+                    }
+                }
+                let xc = &x[c0..c0 + yc.len()];
+                xc.iter().zip(yc.iter()).map(|(u, v)| u * v).sum::<f64>()
+            })
+            .collect();
+        parts.iter().sum()
+    }
+
     fn residual(&self, x: &[f64], b: &[f64], r: &mut [f64]) {
         self.assert_len(&[x, b, r]);
         let [nx, ny, _] = self.counts;
@@ -204,12 +232,45 @@ impl Level {
     /// write the cells this row reads or writes, or read the cells it writes, during the call.
     #[inline(always)]
     unsafe fn sweep_row(&self, xs: *mut f64, b: &[f64], colour: usize, j: usize, k: usize) {
-        let [nx, ny, _] = self.counts;
+        let [nx, ny, nz] = self.counts;
         let n = self.diag.len();
         // SAFETY: see the function's contract.
         let xs = unsafe { std::slice::from_raw_parts_mut(xs, n) };
         let row = j + ny * k;
         let mut i = (colour + j + k) % 2;
+        if j > 0 && j + 1 < ny && k > 0 && k + 1 < nz {
+            // an interior row: the cells 0 < i < nx - 1 take the interior stencil directly
+            // (the same sum as `offdiag` gives them), the two end cells `offdiag`
+            let sz = nx * ny;
+            let (w0, w1, w2) = (&self.w[0], &self.w[1], &self.w[2]);
+            let (fx0, fy0, c0) = ((nx + 1) * row, nx * (j + (ny + 1) * k), nx * row);
+            while i < nx {
+                let c = i + c0;
+                // SAFETY: c < n (the contract); for 0 < i < nx - 1 the neighbour and face
+                // indices lie in range as in `offdiag`'s interior branch.
+                unsafe {
+                    let d = *self.diag.get_unchecked(c);
+                    let s = if i > 0 && i + 1 < nx {
+                        let (fx, fy) = (fx0 + i, fy0 + i);
+                        w0.get_unchecked(fx) * xs.get_unchecked(c - 1)
+                            + w0.get_unchecked(fx + 1) * xs.get_unchecked(c + 1)
+                            + w1.get_unchecked(fy) * xs.get_unchecked(c - nx)
+                            + w1.get_unchecked(fy + nx) * xs.get_unchecked(c + nx)
+                            + w2.get_unchecked(c) * xs.get_unchecked(c - sz)
+                            + w2.get_unchecked(c + sz) * xs.get_unchecked(c + sz)
+                    } else {
+                        self.offdiag(xs, i, j, k)
+                    };
+                    *xs.get_unchecked_mut(c) = if d > 0.0 {
+                        (b.get_unchecked(c) + s) / d
+                    } else {
+                        0.0
+                    };
+                }
+                i += 2;
+            }
+            return;
+        }
         while i < nx {
             let c = i + nx * row;
             // SAFETY: c < nx ny nz = n, the length of diag, xs and b (the contract).
@@ -238,6 +299,33 @@ impl Level {
                 // (neighbours) has the other colour (periodic axes have even counts, checked at build),
                 // so no location is written by one thread while another reads or writes it.
                 unsafe { self.sweep_row(p.ptr(), b, colour, row % ny, row / ny) };
+            });
+    }
+
+    /// Sets `x` to the result of the first Gauss-Seidel pass over colour 0 from `x = 0`:
+    /// `(b + 0) / d` on colour 0 (0 where `d` is 0), 0 on colour 1. With every neighbour 0
+    /// the pass's neighbour sum is +0 (each term a coefficient, >= 0, times +0), so this is
+    /// bitwise what zeroing `x` and then [`Level::sweep`] give (`b + 0` keeps the sign of a
+    /// zero `b` as that sum does), in one memory pass without the neighbour reads.
+    fn first_sweep(&self, x: &mut [f64], b: &[f64]) {
+        self.assert_len(&[x, b]);
+        let [nx, ny, _] = self.counts;
+        let d = &self.diag;
+        x.par_chunks_mut(nx)
+            .with_min_len(self.min_rows())
+            .enumerate()
+            .for_each(|(row, xr)| {
+                let (j, k) = (row % ny, row / ny);
+                let c0 = nx * row;
+                let (br, dr) = (&b[c0..c0 + nx], &d[c0..c0 + nx]);
+                let red = (j + k) % 2;
+                for (i, v) in xr.iter_mut().enumerate() {
+                    *v = if i % 2 == red && dr[i] > 0.0 {
+                        (br[i] + 0.0) / dr[i]
+                    } else {
+                        0.0
+                    };
+                }
             });
     }
 
@@ -477,9 +565,11 @@ impl Poisson {
     /// right-hand side and correction of level `l' + 1`.
     fn vcycle(&self, l: usize, x: &mut [f64], b: &[f64], scratch: &mut [(Vec<f64>, Vec<f64>)]) {
         let lv = &self.levels[l];
-        x.par_iter_mut().with_min_len(4096).for_each(|v| *v = 0.0);
+        // x = 0, then the first red half-sweep, in one pass
+        lv.first_sweep(x, b);
         if l + 1 == self.levels.len() {
-            for _ in 0..30 {
+            lv.sweep(x, b, 1);
+            for _ in 1..30 {
                 lv.sweep(x, b, 0);
                 lv.sweep(x, b, 1);
             }
@@ -489,7 +579,6 @@ impl Poisson {
             }
             return;
         }
-        lv.sweep(x, b, 0);
         lv.sweep(x, b, 1);
         lv.sweep(x, b, 0);
         lv.sweep(x, b, 1);
@@ -633,15 +722,12 @@ impl Poisson {
         let mut res = dot(r, r).sqrt() / bnorm;
         let mut it = 0;
         while res > self.tolerance && it < self.max_iterations {
-            lv.apply(p, q);
-            let pq = dot(p, q);
+            let pq = lv.apply_dot(p, q);
             if pq <= 0.0 {
                 break;
             }
             let alpha = rz / pq;
-            add_scaled(x, alpha, p);
-            add_scaled(r, -alpha, q);
-            res = dot(r, r).sqrt() / bnorm;
+            res = update_and_norm(x, r, p, q, alpha).sqrt() / bnorm;
             it += 1;
             if res <= self.tolerance {
                 break;
@@ -675,6 +761,29 @@ pub(crate) fn add_scaled(y: &mut [f64], alpha: f64, x: &[f64]) {
         .for_each(|(y, x)| *y += alpha * x);
 }
 
+/// The CG updates `x += alpha p`, `r -= alpha q` and then `r . r`, in one pass: the same
+/// values as [`add_scaled`] twice and [`dot`] (`r += (-alpha) q` per entry, `r . r` summed in
+/// [`dot`]'s chunks and order).
+fn update_and_norm(x: &mut [f64], r: &mut [f64], p: &[f64], q: &[f64], alpha: f64) -> f64 {
+    assert!(r.len() == x.len() && p.len() == x.len() && q.len() == x.len());
+    let parts: Vec<f64> = x
+        .par_chunks_mut(DOT_CHUNK)
+        .zip(r.par_chunks_mut(DOT_CHUNK))
+        .zip(p.par_chunks(DOT_CHUNK))
+        .zip(q.par_chunks(DOT_CHUNK))
+        .map(|(((x, r), p), q)| {
+            for (x, p) in x.iter_mut().zip(p) {
+                *x += alpha * p;
+            }
+            for (r, q) in r.iter_mut().zip(q) {
+                *r += -alpha * q;
+            }
+            r.iter().map(|v| v * v).sum::<f64>()
+        })
+        .collect();
+    parts.iter().sum()
+}
+
 /// `p = z + beta p` (the CG search-direction update).
 pub(crate) fn set_direction(p: &mut [f64], z: &[f64], beta: f64) {
     p.par_iter_mut()
@@ -682,12 +791,16 @@ pub(crate) fn set_direction(p: &mut [f64], z: &[f64], beta: f64) {
         .for_each(|(p, z)| *p = z + beta * *p);
 }
 
+/// Entries per partial sum of the CG dot products (fixed, so that the sums do not depend on
+/// the thread count).
+const DOT_CHUNK: usize = 4096;
+
 /// `a . b`, summed in a fixed order (partial sums of 4096-element chunks, added in chunk
 /// order), so the result does not depend on the thread count or on work stealing.
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     let parts: Vec<f64> = a
-        .par_chunks(4096)
-        .zip(b.par_chunks(4096))
+        .par_chunks(DOT_CHUNK)
+        .zip(b.par_chunks(DOT_CHUNK))
         .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u * v).sum::<f64>())
         .collect();
     parts.iter().sum()
