@@ -303,10 +303,11 @@ impl Level {
     }
 
     /// Sets `x` to the result of the first Gauss-Seidel pass over colour 0 from `x = 0`:
-    /// `(b + 0) / d` on colour 0 (0 where `d` is 0), 0 on colour 1. With every neighbour 0
-    /// the pass's neighbour sum is +0 (each term a coefficient, >= 0, times +0), so this is
-    /// bitwise what zeroing `x` and then [`Level::sweep`] give (`b + 0` keeps the sign of a
-    /// zero `b` as that sum does), in one memory pass without the neighbour reads.
+    /// `(b + 0) / d` on colour 0 (0 where `d` is not > 0), 0 on colour 1. With every
+    /// neighbour +0 the pass's neighbour sum is +0 (each term a coefficient, >= 0, times +0; it
+    /// could be -0 only if all six coefficients were -0, and then `d`, their sum, is not > 0),
+    /// so this is bitwise what zeroing `x` and then [`Level::sweep`] give (`b + 0` turns a -0
+    /// `b` into +0 as that sum does), in one memory pass without the neighbour reads.
     fn first_sweep(&self, x: &mut [f64], b: &[f64]) {
         self.assert_len(&[x, b]);
         let [nx, ny, _] = self.counts;
