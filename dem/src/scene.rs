@@ -252,6 +252,15 @@ impl Scene {
         self.contact.coefficients()
     }
 
+    /// The run's time step (s) for the collision time `tau` (s): `simulation.dt`, or
+    /// `simulation.dt_over_tau` (default 0.05) times `tau`.
+    pub fn time_step(&self, tau: f64) -> f64 {
+        match (self.simulation.dt, self.simulation.dt_over_tau) {
+            (Some(dt), _) => dt,
+            (None, r) => r.unwrap_or(0.05) * tau,
+        }
+    }
+
     /// Builds the run: inserts the particles, resolves the time step, checks it against the
     /// collision time, and evaluates the initial forces.
     ///
@@ -263,10 +272,7 @@ impl Scene {
         let particles = crate::insert::insert_all(&self.insert, &walls)?;
         let (law, coef) = self.coefficients();
         let tau = run_collision_time(law, &coef, &particles.mass)?;
-        let dt = match (self.simulation.dt, self.simulation.dt_over_tau) {
-            (Some(dt), _) => dt,
-            (None, r) => r.unwrap_or(0.05) * tau,
-        };
+        let dt = self.time_step(tau);
         if dt > MAX_DT_OVER_TAU * tau * (1.0 + 1e-12) {
             return Err(DemError::field(
                 "simulation.dt",

@@ -109,10 +109,7 @@ fn jet_bed(path: &Path) -> Result<Bed> {
     let m = density * v_p;
     let (law, c) = dem.coefficients();
     let tau = dem::scene::run_collision_time(law, &c, &[m, m])?;
-    let dt = match (dem.simulation.dt, dem.simulation.dt_over_tau) {
-        (Some(dt), _) => dt,
-        (None, r) => r.unwrap_or(0.05) * tau,
-    };
+    let dt = dem.time_step(tau);
     Ok(Bed {
         particles: *count as f64,
         // reference/jetbed.toml: the count assumes 64 % static packing, bed 0.3371 m high

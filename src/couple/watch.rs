@@ -66,11 +66,6 @@ pub struct Ending {
     pub stopped: Option<(Which, StoppedProcess)>,
 }
 
-/// Whether some process of the side led by `leader` is stopped.
-fn is_stopped(leader: u32) -> bool {
-    stopped_process(leader).is_some()
-}
-
 /// An exit status in words: "exit code N" or "killed by signal N (NAME)".
 pub fn describe(st: &ExitStatus) -> String {
     if let Some(c) = st.code() {
@@ -290,7 +285,7 @@ fn stop(child: &mut Child, status: Option<ExitStatus>) -> Result<ExitStatus> {
     if let Some(s) = status {
         return Ok(s);
     }
-    if is_stopped(child.id()) {
+    if stopped_process(child.id()).is_some() {
         signal_side(child, libc::SIGKILL);
         return Ok(child.wait()?);
     }

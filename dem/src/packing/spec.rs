@@ -120,10 +120,7 @@ impl BedSpec {
         let (law, coefficients) = scene.coefficients();
         let mass = density * std::f64::consts::PI / 6.0 * diameter.powi(3);
         let tau = run_collision_time(law, &coefficients, &[mass, mass])?;
-        let dt = match (scene.simulation.dt, scene.simulation.dt_over_tau) {
-            (Some(dt), _) => dt,
-            (None, r) => r.unwrap_or(0.05) * tau,
-        };
+        let dt = scene.time_step(tau);
         Ok(BedSpec {
             version: GENERATOR_VERSION,
             diameter,
