@@ -22,26 +22,53 @@ pub struct BedArgs {
     pub quiet: bool,
 }
 
-/// Makes (or loads) the bed and prints its figures.
-pub fn run(a: &BedArgs) -> Result<()> {
-    let text = std::fs::read_to_string(&a.scene)
-        .with_context(|| format!("reading scene {}", a.scene.display()))?;
+/// Seed of the settled block when none is given.
+pub const DEFAULT_SEED: u64 = 1;
+/// Period of the settled block when none is given, bead diameters.
+pub const DEFAULT_BLOCK: f64 = 10.0;
+
+/// The settled bed of the scene at `path` (DEM-only or coupled), from the cache under
+/// target/beds/ or made and cached now; the one way `jetbed bed` and `bench dem --bed` get it.
+/// `force` makes it again; `progress` shows the relaxation's steps; `stages` names each stage
+/// on stderr. Ctrl-C stops it (nothing is written).
+pub fn settled(
+    path: &Path,
+    seed: u64,
+    block: f64,
+    force: bool,
+    progress: Option<Arc<dyn dem::run::Progress>>,
+    stages: bool,
+) -> Result<dem::packing::Bed> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading scene {}", path.display()))?;
     // The scene crate reads DEM-only and coupled scenes ([fluid], [coupling]) alike.
-    let full = scene::Scene::from_file(&a.scene)?;
-    let spec = dem::packing::BedSpec::from_scene(full.dem()?, a.seed, a.block)?;
-    let bar = (!a.quiet).then(|| Arc::new(progress::StepBar::new()));
+    let full = scene::Scene::from_file(path)?;
+    let spec = dem::packing::BedSpec::from_scene(full.dem()?, seed, block)?;
     let opts = dem::packing::BedOptions {
-        force: a.force,
-        progress: bar.clone().map(|b| b as Arc<dyn dem::run::Progress>),
-        stage: (!a.quiet)
+        force,
+        progress,
+        stage: stages
             .then(|| Arc::new(|s: &str| eprintln!("bed: {s}")) as dem::packing::StageCallback),
         stop: Some(progress::ctrl_c_flag()),
         ..Default::default()
     };
-    let t0 = std::time::Instant::now();
-    let bed = dem::packing::settled_bed(&spec, &text, &opts)
+    dem::packing::settled_bed(&spec, &text, &opts)
         .map_err(anyhow::Error::from)
-        .context("bed generation failed")?;
+        .context("bed generation failed")
+}
+
+/// Makes (or loads) the bed and prints its figures.
+pub fn run(a: &BedArgs) -> Result<()> {
+    let bar = (!a.quiet).then(|| Arc::new(progress::StepBar::new()));
+    let t0 = std::time::Instant::now();
+    let bed = settled(
+        &a.scene,
+        a.seed,
+        a.block,
+        a.force,
+        bar.clone().map(|b| b as Arc<dyn dem::run::Progress>),
+        !a.quiet,
+    )?;
     let m = &bed.metrics;
     let t = &bed.timings;
     println!("key: {}", bed.key);

@@ -1,6 +1,6 @@
 //! Benchmark commands: each prints `name: value` lines (figures, not pass/fail).
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Subcommand;
 use std::path::{Path, PathBuf};
 
@@ -333,20 +333,18 @@ enum StateSource<'a> {
     Bed(&'a Path),
 }
 
-/// The settled packed bed of the scene at `path` (dem::packing with `jetbed bed`'s defaults,
-/// cached), as a benchmark state.
+/// The settled packed bed of the scene at `path` (`jetbed bed`'s defaults, cached), as a
+/// benchmark state.
 fn settled_bed(path: &Path, say: &dyn Fn(&str)) -> Result<dem::bench_state::BenchState> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("reading scene {}", path.display()))?;
-    let full = scene::Scene::from_file(path)?;
-    let spec = dem::packing::BedSpec::from_scene(full.dem()?, 1, 10.0)?;
-    let opts = dem::packing::BedOptions {
-        stage: Some(std::sync::Arc::new(|s: &str| eprintln!("bed: {s}"))),
-        stop: Some(crate::progress::ctrl_c_flag()),
-        ..Default::default()
-    };
     say("settled bed: from the cache or made now (jetbed bed)");
-    let bed = dem::packing::settled_bed(&spec, &text, &opts).context("bed generation failed")?;
+    let bed = crate::bed::settled(
+        path,
+        crate::bed::DEFAULT_SEED,
+        crate::bed::DEFAULT_BLOCK,
+        false,
+        None,
+        true,
+    )?;
     let m = &bed.metrics;
     Ok(dem::bench_state::BenchState {
         description: format!(

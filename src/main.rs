@@ -84,10 +84,10 @@ enum Command {
         #[arg(long)]
         force: bool,
         /// Seed of the settled periodic block.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = bed::DEFAULT_SEED)]
         seed: u64,
         /// Period of the settled block, bead diameters (>= 3).
-        #[arg(long, default_value_t = 10.0)]
+        #[arg(long, default_value_t = bed::DEFAULT_BLOCK)]
         block: f64,
         /// Worker threads (default: all cores).
         #[arg(long)]
