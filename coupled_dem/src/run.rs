@@ -157,13 +157,12 @@ pub fn run<L: Link>(
     let cs = whole.coupling()?;
     let (sim, start) = match opts.resume {
         None => (staged(fresh, &whole, opts.start_from, scene_path)?, None),
-        Some(cp_path) => resumed(
-            cp_path,
-            &scene_text,
-            scene,
-            scene_path,
-            fresh.particles.len(),
-        )?,
+        Some(cp_path) => {
+            // only its count is compared: freed before the checkpoint's state is read
+            let count = fresh.particles.len();
+            drop(fresh);
+            resumed(cp_path, &scene_text, scene, scene_path, count)?
+        }
     };
     std::fs::create_dir_all(out)?;
     let front = match cs.front_record {

@@ -6,9 +6,11 @@
 //! the in-process link ([`crate::run`]).
 
 use anyhow::Result;
+use coupling::kernel::Stencil;
 use coupling::{
     parcel_fluid_force, CouplingGrid, DemFields, DepositOptions, DepositionReport, Depositor,
-    DragLaw, FluidFieldsView, FluidForceInput, GasAtParticle, Interpolator,
+    DragLaw, FluidFieldsView, FluidForceInput, GasAtParticle, GasSampler, Interpolator,
+    SAMPLE_CHUNK,
 };
 use dem::particles::LinearDrag;
 use dem::Simulation;
@@ -132,7 +134,6 @@ pub struct DemSide {
     sim: Simulation,
     c: Coupler,
     fields: DemFields,
-    gas_at: Vec<GasAtParticle>,
     beta: Vec<f64>,
 }
 
@@ -155,7 +156,6 @@ impl DemSide {
         allocate_fluid_forces(&mut sim.particles);
         let mut side = Self {
             fields: DemFields::new(grid.n_cells()),
-            gas_at: vec![GasAtParticle::default(); n],
             beta: vec![0.0; n],
             c: Coupler::new(grid, coupling, gas, parcel, dt_p_max),
             sim,
@@ -188,16 +188,18 @@ impl DemSide {
             return Err(StepError::BadStepLength(dt_f));
         }
         let ti = Instant::now();
-        let p = &self.sim.particles;
-        self.c.interp.interpolate(
-            &self.c.grid,
-            fields,
-            Some(self.fields.eps_g()),
-            &p.position,
-            &p.radius,
-            &mut self.gas_at,
+        let gas_field = self
+            .c
+            .interp
+            .sampler(&self.c.grid, fields, Some(self.fields.eps_g()))?;
+        set_fluid_forces(
+            &mut self.sim.particles,
+            &gas_field,
+            &mut self.beta,
+            self.c.gas,
+            &self.c.drag,
+            self.c.parcel,
         )?;
-        self.set_fluid_forces();
         let interp_s = ti.elapsed().as_secs_f64();
         let td = Instant::now();
         let sub = substeps(dt_f, self.c.dt_p_max);
@@ -218,17 +220,6 @@ impl DemSide {
         let tp = Instant::now();
         let deposition = self.deposit()?;
         Ok(tally.outcome(deposition, interp_s, dem_s, tp.elapsed().as_secs_f64()))
-    }
-
-    fn set_fluid_forces(&mut self) {
-        set_fluid_forces(
-            &mut self.sim.particles,
-            &self.gas_at,
-            &mut self.beta,
-            self.c.gas,
-            &self.c.drag,
-            self.c.parcel,
-        );
     }
 
     fn deposit(&mut self) -> std::result::Result<DepositionReport, coupling::CouplingError> {
@@ -268,20 +259,23 @@ pub fn allocate_fluid_forces(p: &mut dem::particles::Particles) {
     }
 }
 
-/// Sets each particle's drag and pressure force from the gas `gas_at` it (a parcel feels the
-/// drag of its alpha^3 beads, each at the real bead's Reynolds number) and its beta_p
-/// (kg/(m^3 s), what deposition spreads) in `beta`: independent per particle, over rayon's
-/// pool (the same arithmetic per particle whatever the thread count, so the results are
-/// too). `p` must hold the fluid forces ([`allocate_fluid_forces`]); `gas_at` and `beta` are
-/// as long as `p`.
+/// Sets each particle's drag and pressure force from the gas that `gas_field` samples at it (a
+/// parcel feels the drag of its alpha^3 beads, each at the real bead's Reynolds number) and
+/// its beta_p (kg/(m^3 s), what deposition spreads) in `beta`: the gas is interpolated and
+/// used chunk by chunk, over rayon's pool, so no per-particle array of it is kept (the same
+/// arithmetic per particle whatever the thread count, so the results are too). `p` must hold
+/// the fluid forces ([`allocate_fluid_forces`]); `beta` is as long as `p`.
+///
+/// # Errors
+/// The interpolation's (a non-finite position).
 pub fn set_fluid_forces(
     p: &mut dem::particles::Particles,
-    gas_at: &[GasAtParticle],
+    gas_field: &GasSampler<'_>,
     beta: &mut [f64],
     gas: Gas,
     law: &DragLaw,
     parcel: Parcel,
-) {
+) -> coupling::Result<()> {
     use rayon::prelude::*;
     let (ext, drag) = (
         p.external_force
@@ -289,31 +283,42 @@ pub fn set_fluid_forces(
             .expect("allocated by allocate_fluid_forces"),
         p.drag.as_mut().expect("allocated by allocate_fluid_forces"),
     );
-    let (radius, velocity) = (&p.radius, &p.velocity);
-    beta.par_iter_mut()
-        .zip(drag.coefficient.par_iter_mut())
-        .zip(drag.target_velocity.par_iter_mut())
-        .zip(ext.par_iter_mut())
+    let (position, radius, velocity) = (&p.position, &p.radius, &p.velocity);
+    beta.par_chunks_mut(SAMPLE_CHUNK)
+        .zip(drag.coefficient.par_chunks_mut(SAMPLE_CHUNK))
+        .zip(drag.target_velocity.par_chunks_mut(SAMPLE_CHUNK))
+        .zip(ext.par_chunks_mut(SAMPLE_CHUNK))
         .enumerate()
-        .for_each(|(i, (((b, c), target), e))| {
-            let f = parcel_fluid_force(
-                &FluidForceInput {
-                    d_p: 2.0 * radius[i] / parcel.alpha,
-                    u_p: velocity[i],
-                    u_g: gas_at[i].u_g,
-                    grad_p: gas_at[i].grad_p,
-                    eps_g: gas_at[i].eps_g,
-                    rho_g: gas.density,
-                    mu_g: gas.viscosity,
-                },
-                law,
-                parcel.beads,
-            );
-            *b = f.beta_p;
-            *c = f.beta_vp;
-            *target = gas_at[i].u_g;
-            *e = f.pressure;
-        });
+        .try_for_each_init(
+            || (Stencil::default(), Vec::new()),
+            |(st, at), (k, (((b, c), target), e))| {
+                let i0 = k * SAMPLE_CHUNK;
+                let i1 = i0 + b.len();
+                at.resize(b.len(), GasAtParticle::default());
+                gas_field.sample(&position[i0..i1], &radius[i0..i1], at, st)?;
+                for (q, g) in at.iter().enumerate() {
+                    let i = i0 + q;
+                    let f = parcel_fluid_force(
+                        &FluidForceInput {
+                            d_p: 2.0 * radius[i] / parcel.alpha,
+                            u_p: velocity[i],
+                            u_g: g.u_g,
+                            grad_p: g.grad_p,
+                            eps_g: g.eps_g,
+                            rho_g: gas.density,
+                            mu_g: gas.viscosity,
+                        },
+                        law,
+                        parcel.beads,
+                    );
+                    b[q] = f.beta_p;
+                    c[q] = f.beta_vp;
+                    target[q] = g.u_g;
+                    e[q] = f.pressure;
+                }
+                Ok(())
+            },
+        )
 }
 
 /// What the substeps of one fluid step measured, gathered step by step: the walls' vertical

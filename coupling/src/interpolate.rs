@@ -41,24 +41,18 @@ impl Interpolator {
         Self { kernel }
     }
 
-    /// Interpolates `fluid` (in parallel over rayon's current pool) (and, if given, the voidage `eps_g` per cell, e.g. the one DEM last
-    /// deposited) to every position in `positions` (m), writing `out[p]`.
-    ///
-    /// Particles whose stencil holds no fluid cell take the values of the
-    /// nearest fluid cell. Without `eps_g`, `out[p].eps_g` is 1.
+    /// The gas of `fluid` (and, if given, the voidage `eps_g` per cell, e.g. the one DEM last
+    /// deposited) on `grid`, checked once, to be sampled at particles chunk by chunk (what a
+    /// caller uses to interpolate and use the values at once, without an array of them).
     ///
     /// # Errors
-    /// [`CouplingError::LengthMismatch`] for slices of different lengths or fields of another
-    /// grid; [`CouplingError::OutOfRange`] for a non-finite position.
-    pub fn interpolate(
-        &mut self,
-        grid: &CouplingGrid,
-        fluid: &FluidFieldsView<'_>,
-        eps_g: Option<&[f64]>,
-        positions: &[[f64; 3]],
-        radii: &[f64],
-        out: &mut [GasAtParticle],
-    ) -> Result<()> {
+    /// [`CouplingError::LengthMismatch`] for fields of another grid.
+    pub fn sampler<'a>(
+        &self,
+        grid: &'a CouplingGrid,
+        fluid: &FluidFieldsView<'a>,
+        eps_g: Option<&'a [f64]>,
+    ) -> Result<GasSampler<'a>> {
         let n = grid.n_cells();
         if fluid.n_cells() != n {
             return Err(CouplingError::LengthMismatch {
@@ -76,6 +70,32 @@ impl Interpolator {
                 });
             }
         }
+        Ok(GasSampler {
+            grid,
+            kernel: self.kernel,
+            u: [fluid.u_g(0), fluid.u_g(1), fluid.u_g(2)],
+            g: [fluid.grad_p(0), fluid.grad_p(1), fluid.grad_p(2)],
+            eps_g,
+        })
+    }
+
+    /// Interpolates `fluid` (in parallel over rayon's current pool) (and, if given, the voidage
+    /// `eps_g` per cell) to every position in `positions` (m), writing `out[p]`; see
+    /// [`GasSampler::sample`].
+    ///
+    /// # Errors
+    /// [`CouplingError::LengthMismatch`] for slices of different lengths or fields of another
+    /// grid; [`CouplingError::OutOfRange`] for a non-finite position.
+    pub fn interpolate(
+        &mut self,
+        grid: &CouplingGrid,
+        fluid: &FluidFieldsView<'_>,
+        eps_g: Option<&[f64]>,
+        positions: &[[f64; 3]],
+        radii: &[f64],
+        out: &mut [GasAtParticle],
+    ) -> Result<()> {
+        let sampler = self.sampler(grid, fluid, eps_g)?;
         for (field, len) in [("radii", radii.len()), ("out", out.len())] {
             if len != positions.len() {
                 return Err(CouplingError::LengthMismatch {
@@ -85,34 +105,62 @@ impl Interpolator {
                 });
             }
         }
-        let u = [fluid.u_g(0), fluid.u_g(1), fluid.u_g(2)];
-        let g = [fluid.grad_p(0), fluid.grad_p(1), fluid.grad_p(2)];
-        let kernel = self.kernel;
         // Particles are independent: split them over rayon's pool in fixed chunks. Each
         // particle's arithmetic is the same whatever the thread count, so results are too.
-        const CHUNK: usize = 4096;
-        out.par_chunks_mut(CHUNK)
-            .zip(positions.par_chunks(CHUNK))
-            .zip(radii.par_chunks(CHUNK))
-            .try_for_each_init(Stencil::default, |st, ((out, pos), rad)| -> Result<()> {
-                for ((o, x), r) in out.iter_mut().zip(pos).zip(rad) {
-                    stencil(grid, kernel, *x, *r, st)?;
-                    let mut v = GasAtParticle::default();
-                    let mut e_sum = 0.0;
-                    for (&c, &w) in st.cells.iter().zip(&st.weights) {
-                        for a in 0..3 {
-                            v.u_g[a] += w * u[a][c];
-                            v.grad_p[a] += w * g[a][c];
-                        }
-                        if let Some(e) = eps_g {
-                            e_sum += w * e[c];
-                        }
-                    }
-                    v.eps_g = if eps_g.is_some() { e_sum } else { 1.0 };
-                    *o = v;
+        out.par_chunks_mut(SAMPLE_CHUNK)
+            .zip(positions.par_chunks(SAMPLE_CHUNK))
+            .zip(radii.par_chunks(SAMPLE_CHUNK))
+            .try_for_each_init(Stencil::default, |st, ((out, pos), rad)| {
+                sampler.sample(pos, rad, out, st)
+            })
+    }
+}
+
+/// Particles per task of a parallel interpolation (fixed: any split gives the same values).
+pub const SAMPLE_CHUNK: usize = 4096;
+
+/// One step's gas fields, checked against the grid ([`Interpolator::sampler`]).
+#[derive(Clone, Copy)]
+pub struct GasSampler<'a> {
+    grid: &'a CouplingGrid,
+    kernel: Kernel,
+    u: [&'a [f64]; 3],
+    g: [&'a [f64]; 3],
+    eps_g: Option<&'a [f64]>,
+}
+
+impl GasSampler<'_> {
+    /// The gas at each of `positions` (m; `radii` in m matter only for [`Kernel::Cube`]) into
+    /// `out`, one particle after the other, with `st` as the stencil's scratch memory.
+    /// Particles whose stencil holds no fluid cell take the values of the nearest fluid cell.
+    /// Without a voidage field, `eps_g` is 1.
+    ///
+    /// # Errors
+    /// [`CouplingError::OutOfRange`] for a non-finite position.
+    pub fn sample(
+        &self,
+        positions: &[[f64; 3]],
+        radii: &[f64],
+        out: &mut [GasAtParticle],
+        st: &mut Stencil,
+    ) -> Result<()> {
+        let (u, g) = (&self.u, &self.g);
+        for ((o, x), r) in out.iter_mut().zip(positions).zip(radii) {
+            stencil(self.grid, self.kernel, *x, *r, st)?;
+            let mut v = GasAtParticle::default();
+            let mut e_sum = 0.0;
+            for (&c, &w) in st.cells.iter().zip(&st.weights) {
+                for a in 0..3 {
+                    v.u_g[a] += w * u[a][c];
+                    v.grad_p[a] += w * g[a][c];
                 }
-                Ok(())
-            })?;
+                if let Some(e) = self.eps_g {
+                    e_sum += w * e[c];
+                }
+            }
+            v.eps_g = if self.eps_g.is_some() { e_sum } else { 1.0 };
+            *o = v;
+        }
         Ok(())
     }
 }

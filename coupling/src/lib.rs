@@ -44,7 +44,7 @@ pub use drag::{
 pub use error::{CouplingError, Result};
 pub use fields::{DemFields, FluidFieldsView, DEM_COMPONENTS, FLUID_COMPONENTS};
 pub use grid::CouplingGrid;
-pub use interpolate::{GasAtParticle, Interpolator};
+pub use interpolate::{GasAtParticle, GasSampler, Interpolator, SAMPLE_CHUNK};
 pub use kernel::Kernel;
 pub use link::Link;
 pub use local::LocalLink;

@@ -73,12 +73,13 @@ fn write_to(tmp: &Path, path: &Path, cp: &CheckpointRef) -> Result<()> {
 pub fn load(path: &Path) -> Result<Checkpoint> {
     let f = std::fs::File::open(path)
         .map_err(|e| DemError::io(format!("opening {}", path.display()), e))?;
-    let cp: Checkpoint = bincode::deserialize_from(std::io::BufReader::new(f)).map_err(|e| {
-        DemError::Checkpoint {
-            path: path.display().to_string(),
-            message: format!("unreadable ({e}); was it written by this version?"),
-        }
-    })?;
+    let mut cp: Checkpoint =
+        bincode::deserialize_from(std::io::BufReader::new(f)).map_err(|e| {
+            DemError::Checkpoint {
+                path: path.display().to_string(),
+                message: format!("unreadable ({e}); was it written by this version?"),
+            }
+        })?;
     if cp.format_version != FORMAT_VERSION {
         return Err(DemError::Checkpoint {
             path: path.display().to_string(),
@@ -88,5 +89,6 @@ pub fn load(path: &Path) -> Result<Checkpoint> {
             ),
         });
     }
+    cp.sim.after_load();
     Ok(cp)
 }

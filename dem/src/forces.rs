@@ -4,6 +4,7 @@
 //! set by the neighbour list, so results are bitwise identical for any number of threads.
 
 use crate::contact::{ContactGeometry, ContactLaw, PairCoefficients};
+use crate::history::{HistoryWord, PairHistory};
 use crate::neighbour::NeighbourList;
 use crate::pair_lanes::{pair_chunk_lanes, ChunkInput, ChunkSlots};
 use crate::particles::Particles;
@@ -155,92 +156,22 @@ pub fn compute_forces<L: ContactLaw>(
         return stats;
     }
     let t_pairs = std::time::Instant::now();
-    let len = nl.chunk_len.max(1);
-    let nchunk = n.div_ceil(len);
-    let with_history = !nl.history.is_empty();
-    // Split the history into one slice per chunk (entries of the particles of that chunk).
-    let mut hist_even: Vec<&mut [Vec3]> = Vec::new();
-    let mut hist_odd: Vec<&mut [Vec3]> = Vec::new();
-    if with_history {
-        let mut rest: &mut [Vec3] = &mut nl.history;
-        let mut consumed = 0usize;
-        for c in 0..nchunk {
-            let end = nl.offsets[((c + 1) * len).min(n)] as usize;
-            let (head, tail) = rest.split_at_mut(end - consumed);
-            consumed = end;
-            rest = tail;
-            if c % 2 == 0 {
-                hist_even.push(head);
-            } else {
-                hist_odd.push(head);
-            }
-        }
-    }
-    let offsets = &nl.offsets;
-    let partners = &nl.partners;
-    // Monodisperse runs (one mass): the effective mass and its root are constants.
-    let mono = nl.uniform_mass.map(|m0| (0.5 * m0, (0.5 * m0).sqrt()));
-    for phase in 0..2usize {
-        let start = phase * len;
-        if start >= n {
-            break;
-        }
-        let hist = if phase == 0 {
-            std::mem::take(&mut hist_even)
-        } else {
-            std::mem::take(&mut hist_odd)
-        };
-        let mut hist_iter: Vec<Option<&mut [Vec3]>> = hist.into_iter().map(Some).collect();
-        let npiece = (n - start).div_ceil(2 * len);
-        hist_iter.resize_with(npiece, || None);
-        let partials: Vec<ForceStats> = force[start..]
-            .par_chunks_mut(2 * len)
-            .zip(torque[start..].par_chunks_mut(2 * len))
-            .zip(hist_iter.into_par_iter())
-            .enumerate()
-            .map(|(k, ((f, t), h))| {
-                if phase == 0 {
-                    // The even phase is the first writer of every slot: zero here instead of
-                    // in a separate pass (the pieces of the even phase cover all particles).
-                    f.fill([0.0; 3]);
-                    t.fill([0.0; 3]);
-                }
-                let c = 2 * k + phase;
-                let base = c * len;
-                if kernel == PairKernel::Lanes && kin.ghost.is_empty() {
-                    let inp = ChunkInput {
-                        coef: &coef.pp,
-                        kin: &kin,
-                        offsets,
-                        partners,
-                        dt,
-                        mono,
-                        i0: base,
-                        i1: (base + len).min(n),
-                        nwall: walls.len(),
-                    };
-                    return pair_chunk_lanes(law, &inp, ChunkSlots { f, t, hist: h });
-                }
-                pair_chunk(
-                    law,
-                    &coef.pp,
-                    &kin,
-                    offsets,
-                    partners,
-                    base,
-                    (base + len).min(n),
-                    f,
-                    t,
-                    h,
-                    dt,
-                    walls.len(),
-                    mono,
-                )
-            })
-            .collect();
-        for s in partials {
-            stats.merge(s);
-        }
+    let pass = PairPass {
+        law,
+        kernel,
+        coef: &coef.pp,
+        kin: &kin,
+        offsets: &nl.offsets,
+        partners: &nl.partners,
+        chunk_len: nl.chunk_len.max(1),
+        // Monodisperse runs (one mass): the effective mass and its root are constants.
+        mono: nl.uniform_mass.map(|m0| (0.5 * m0, (0.5 * m0).sqrt())),
+        dt,
+        nwall: walls.len(),
+    };
+    match &mut nl.history {
+        PairHistory::Double(h) => pass.run(force, torque, h, &mut stats),
+        PairHistory::Single(h) => pass.run(force, torque, h, &mut stats),
     }
 
     stats.pair_seconds = t_pairs.elapsed().as_secs_f64();
@@ -372,10 +303,125 @@ impl Kinematics<'_> {
     }
 }
 
+/// The particle-particle part of a force pass: what every chunk's kernel reads.
+struct PairPass<'a, L: ContactLaw> {
+    law: L,
+    kernel: PairKernel,
+    coef: &'a PairCoefficients,
+    kin: &'a Kinematics<'a>,
+    offsets: &'a [u32],
+    partners: &'a [u32],
+    chunk_len: usize,
+    mono: Option<(f64, f64)>,
+    dt: f64,
+    nwall: usize,
+}
+
+impl<L: ContactLaw> PairPass<'_, L> {
+    /// Runs the chunks in two phases (even, then odd), writing `force` and `torque` (zeroed by
+    /// the even phase) and the histories `history` (empty: frictionless), merging each chunk's
+    /// sums into `stats` in chunk order.
+    fn run<H: HistoryWord>(
+        &self,
+        force: &mut [Vec3],
+        torque: &mut [Vec3],
+        history: &mut [H],
+        stats: &mut ForceStats,
+    ) {
+        let len = self.chunk_len;
+        let n = force.len();
+        let kin = self.kin;
+        let (offsets, partners) = (self.offsets, self.partners);
+        let (law, kernel, dt, mono) = (self.law, self.kernel, self.dt, self.mono);
+        let nchunk = n.div_ceil(len);
+        let with_history = !history.is_empty();
+        // Split the history into one slice per chunk (entries of the particles of that chunk).
+        let mut hist_even: Vec<&mut [H]> = Vec::new();
+        let mut hist_odd: Vec<&mut [H]> = Vec::new();
+        if with_history {
+            let mut rest: &mut [H] = history;
+            let mut consumed = 0usize;
+            for c in 0..nchunk {
+                let end = offsets[((c + 1) * len).min(n)] as usize;
+                let (head, tail) = rest.split_at_mut(end - consumed);
+                consumed = end;
+                rest = tail;
+                if c % 2 == 0 {
+                    hist_even.push(head);
+                } else {
+                    hist_odd.push(head);
+                }
+            }
+        }
+        for phase in 0..2usize {
+            let start = phase * len;
+            if start >= n {
+                break;
+            }
+            let hist = if phase == 0 {
+                std::mem::take(&mut hist_even)
+            } else {
+                std::mem::take(&mut hist_odd)
+            };
+            let mut hist_iter: Vec<Option<&mut [H]>> = hist.into_iter().map(Some).collect();
+            let npiece = (n - start).div_ceil(2 * len);
+            hist_iter.resize_with(npiece, || None);
+            let partials: Vec<ForceStats> = force[start..]
+                .par_chunks_mut(2 * len)
+                .zip(torque[start..].par_chunks_mut(2 * len))
+                .zip(hist_iter.into_par_iter())
+                .enumerate()
+                .map(|(k, ((f, t), h))| {
+                    if phase == 0 {
+                        // The even phase is the first writer of every slot: zero here instead of
+                        // in a separate pass (the pieces of the even phase cover all particles).
+                        f.fill([0.0; 3]);
+                        t.fill([0.0; 3]);
+                    }
+                    let c = 2 * k + phase;
+                    let base = c * len;
+                    if kernel == PairKernel::Lanes && kin.ghost.is_empty() {
+                        let inp = ChunkInput {
+                            coef: self.coef,
+                            kin,
+                            offsets,
+                            partners,
+                            dt,
+                            mono,
+                            i0: base,
+                            i1: (base + len).min(n),
+                            nwall: self.nwall,
+                        };
+                        return pair_chunk_lanes(law, &inp, ChunkSlots { f, t, hist: h });
+                    }
+                    pair_chunk(
+                        law,
+                        self.coef,
+                        kin,
+                        offsets,
+                        partners,
+                        base,
+                        (base + len).min(n),
+                        f,
+                        t,
+                        h,
+                        dt,
+                        self.nwall,
+                        mono,
+                    )
+                })
+                .collect();
+            for s in partials {
+                stats.merge(s);
+            }
+        }
+    }
+}
+
 /// Contacts of the particles [i0, i1); `f`/`t` start at particle `i0` and cover two chunks.
 #[allow(clippy::too_many_arguments)]
 #[inline(never)]
-fn pair_chunk<L: ContactLaw>(
+fn pair_chunk<L: ContactLaw, H: HistoryWord>(
     law: L,
     coef: &PairCoefficients,
     k: &Kinematics,
@@ -385,7 +431,7 @@ fn pair_chunk<L: ContactLaw>(
     i1: usize,
     f: &mut [Vec3],
     t: &mut [Vec3],
-    mut hist: Option<&mut [Vec3]>,
+    mut hist: Option<&mut [H]>,
     dt: f64,
     nwall: usize,
     mono: Option<(f64, f64)>,
@@ -405,13 +451,13 @@ fn pair_chunk<L: ContactLaw>(
             let dist2 = norm2(d);
             let rj = k.r[j];
             let rsum = ri + rj;
-            let h = hist.as_deref_mut().map(|hs| &mut hs[e - hbase]);
+            let slot = hist.as_deref_mut().map(|hs| &mut hs[e - hbase]);
             if dist2 >= rsum * rsum {
                 // Not touching: the physical law forgets the history now; the LIGGGHTS law
                 // keeps it until the next list rebuild (NeighbourList::rebuild clears it then).
                 if !L::PAIR_HISTORY_UNTIL_REBUILD {
-                    if let Some(s) = h {
-                        *s = [0.0; 3];
+                    if let Some(s) = slot {
+                        *s = H::ZERO;
                     }
                 }
                 continue;
@@ -439,7 +485,15 @@ fn pair_chunk<L: ContactLaw>(
                 sqrt_effective_mass: sqrt_m_eff,
                 dt,
             };
-            let cf = law.force(&geom, coef, h);
+            let cf = match slot {
+                Some(s) => {
+                    let mut h = s.load();
+                    let cf = law.force(&geom, coef, Some(&mut h));
+                    *s = H::store(h);
+                    cf
+                }
+                None => law.force(&geom, coef, None),
+            };
             fi = add(fi, cf.force);
             let lj = j - i0;
             f[lj] = sub(f[lj], cf.force);

@@ -13,6 +13,7 @@ pub mod contact;
 pub mod error;
 pub mod forces;
 pub mod guard;
+pub mod history;
 pub mod insert;
 pub mod lanes;
 pub mod neighbour;

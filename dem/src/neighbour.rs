@@ -10,6 +10,7 @@
 //! c + 1. The chunk length depends only on the particle arrangement, never on the thread
 //! count, which is what makes the force sums bitwise identical for any number of threads.
 
+use crate::history::{HistoryPrecision, HistoryWord, PairHistory};
 use crate::particles::Particles;
 use crate::vec3::*;
 use crate::wall::Wall;
@@ -30,8 +31,9 @@ pub struct NeighbourList {
     pub offsets: Vec<u32>,
     /// Partner indices j > i.
     pub partners: Vec<u32>,
-    /// Tangential displacement per entry (empty when particle-particle contacts are frictionless), m.
-    pub history: Vec<Vec3>,
+    /// Tangential displacement per entry (empty when particle-particle contacts are
+    /// frictionless), m, in the precision of the run's law ([`crate::history`]).
+    pub history: PairHistory,
     /// CSR offsets into `wall_ids` (length N + 1).
     pub wall_offsets: Vec<u32>,
     /// Wall index per candidate.
@@ -191,6 +193,9 @@ fn half_list(
                 counts.push(local.len() as u32);
                 list.extend_from_slice(&local);
             }
+            // The block lists live together until they are joined: trimmed, they hold no more
+            // than the joined list.
+            list.shrink_to_fit();
             (counts, list)
         })
         .collect();
@@ -249,10 +254,10 @@ impl NeighbourList {
 
     /// Sorts the particles by cell and rebuilds both lists, carrying tangential histories by id.
     /// `pp_history` / `pw_history` say whether particle-particle / particle-wall contacts have
-    /// friction (only then are histories kept). `only_touching`: a particle-particle history is
-    /// carried only when the pair overlaps now (|x_j - x_i|^2 < (r_i + r_j)^2), otherwise it
-    /// starts at zero; used by laws whose histories survive separation
-    /// ([`crate::contact::ContactLaw::PAIR_HISTORY_UNTIL_REBUILD`]).
+    /// friction (only then are histories kept), `precision` how the pair histories are stored.
+    /// `only_touching`: a particle-particle history is carried only when the pair overlaps
+    /// now (|x_j - x_i|^2 < (r_i + r_j)^2), otherwise it starts at zero; used by laws whose
+    /// histories survive separation ([`crate::contact::ContactLaw::PAIR_HISTORY_UNTIL_REBUILD`]).
     pub fn rebuild(
         &mut self,
         p: &mut Particles,
@@ -260,27 +265,50 @@ impl NeighbourList {
         pp_history: bool,
         pw_history: bool,
         only_touching: bool,
+        precision: HistoryPrecision,
     ) {
         let cutoff = 2.0 * p.max_radius() + self.skin;
         let grid = CellGrid::new(p, cutoff);
         let (perm, cell_start) = sort_by_cell(p, &grid);
         let (offsets, partners) = half_list(p, &grid, &cell_start, self.skin);
         drop(cell_start);
+        self.set_history_precision(precision);
         let history = if pp_history {
-            self.carried_history(&perm, &offsets, &partners, p, only_touching)
+            match &self.history {
+                PairHistory::Double(old) => PairHistory::Double(self.carried_history(
+                    old,
+                    &perm,
+                    &offsets,
+                    &partners,
+                    p,
+                    only_touching,
+                )),
+                PairHistory::Single(old) => PairHistory::Single(self.carried_history(
+                    old,
+                    &perm,
+                    &offsets,
+                    &partners,
+                    p,
+                    only_touching,
+                )),
+            }
         } else {
-            Vec::new()
+            PairHistory::zeros(precision, 0)
         };
-        let (wall_offsets, wall_ids, wall_history) =
-            self.wall_candidates(p, walls, &perm, pw_history);
-        self.chunk_len = chunk_len(&offsets, &partners);
+        // The old pair list has given its histories: free it before the wall lists are made.
         self.offsets = offsets;
         self.partners = partners;
         self.history = history;
+        let (wall_offsets, wall_ids, wall_history) =
+            self.wall_candidates(p, walls, &perm, pw_history);
+        self.chunk_len = chunk_len(&self.offsets, &self.partners);
         self.wall_offsets = wall_offsets;
         self.wall_ids = wall_ids;
         self.wall_history = wall_history;
-        self.position_at_build = p.position.clone();
+        // in place: no second copy of the positions
+        self.position_at_build.clear();
+        self.position_at_build.extend_from_slice(&p.position);
+        self.position_at_build.shrink_to_fit();
         self.builds += 1;
         let m0 = p.mass.first().copied().unwrap_or(0.0);
         self.uniform_mass = p.mass.par_iter().all(|&m| m == m0).then_some(m0);
@@ -289,24 +317,38 @@ impl NeighbourList {
     /// The particle-particle histories of the new list (entries `offsets`, `partners` over the
     /// particles `now`, sorted by `perm[new] = old`): an old pair (a, b), a < b, stored under
     /// a, keeps its history (sign flipped when the order of the two turned), zero otherwise.
-    fn carried_history(
+    #[allow(clippy::too_many_arguments)]
+    fn carried_history<H: HistoryWord>(
         &self,
+        old_hist: &[H],
         perm: &[u32],
         offsets: &[u32],
         partners: &[u32],
         now: &Particles,
         only_touching: bool,
-    ) -> Vec<Vec3> {
-        if self.history.is_empty() {
-            return vec![[0.0; 3]; partners.len()];
+    ) -> Vec<H> {
+        if old_hist.is_empty() {
+            return vec![H::ZERO; partners.len()];
         }
-        let (old_off, old_partners, old_hist) = (&self.offsets, &self.partners, &self.history);
-        (0..now.len())
-            .into_par_iter()
-            .flat_map_iter(|i| {
+        let (old_off, old_partners) = (&self.offsets, &self.partners);
+        // Filled in place, block by block: the new histories are allocated once, at their
+        // length (a collect of unknown length would hold them twice while joining).
+        let mut history = vec![H::ZERO; partners.len()];
+        let n = now.len();
+        let mut slices = Vec::with_capacity(n.div_ceil(BUILD_BLOCK));
+        let mut rest: &mut [H] = &mut history;
+        for b in 0..n.div_ceil(BUILD_BLOCK) {
+            let (s, e) = (b * BUILD_BLOCK, ((b + 1) * BUILD_BLOCK).min(n));
+            let (head, tail) = rest.split_at_mut((offsets[e] - offsets[s]) as usize);
+            slices.push((s, e, head));
+            rest = tail;
+        }
+        slices.into_par_iter().for_each(|(start, end, out)| {
+            let base = offsets[start] as usize;
+            for i in start..end {
                 let oi = perm[i];
-                (offsets[i]..offsets[i + 1]).map(move |e| {
-                    let oj = perm[partners[e as usize] as usize];
+                for e in offsets[i] as usize..offsets[i + 1] as usize {
+                    let oj = perm[partners[e] as usize];
                     let (a, b, sign) = if oi < oj {
                         (oi, oj, 1.0)
                     } else {
@@ -316,15 +358,20 @@ impl NeighbourList {
                         old_off[a as usize] as usize,
                         old_off[a as usize + 1] as usize,
                     );
-                    match old_partners[s..t].binary_search(&b) {
-                        Ok(k) if !only_touching || touching(now, i, partners[e as usize]) => {
-                            scale(old_hist[s + k], sign)
+                    if let Ok(k) = old_partners[s..t].binary_search(&b) {
+                        if !only_touching || touching(now, i, partners[e]) {
+                            let h = old_hist[s + k];
+                            out[e - base] = if sign > 0.0 {
+                                h
+                            } else {
+                                H::store(scale(h.load(), -1.0))
+                            };
                         }
-                        _ => [0.0; 3],
                     }
-                })
-            })
-            .collect()
+                }
+            }
+        });
+        history
     }
 
     /// The wall candidates (walls within r + skin) of every particle of `p`, sorted by
@@ -391,13 +438,33 @@ impl NeighbourList {
             .unwrap_or([0.0; 3])
     }
 
+    /// Stores the pair histories in `precision` from now on (a no-op when they already are).
+    pub fn set_history_precision(&mut self, precision: HistoryPrecision) {
+        if self.history.precision() != precision {
+            self.history = std::mem::take(&mut self.history).into_precision(precision);
+        }
+    }
+
+    /// Releases the lists' spare capacity (see [`Particles::shrink_to_fit`]).
+    pub fn shrink_to_fit(&mut self) {
+        for v in [
+            &mut self.offsets,
+            &mut self.partners,
+            &mut self.wall_offsets,
+        ] {
+            v.shrink_to_fit();
+        }
+        self.wall_ids.shrink_to_fit();
+        self.history.shrink_to_fit();
+        self.wall_history.shrink_to_fit();
+        self.position_at_build.shrink_to_fit();
+    }
+
     /// Bytes held by the lists (capacity).
     pub fn heap_bytes(&self) -> usize {
         (self.offsets.capacity() + self.partners.capacity() + self.wall_offsets.capacity()) * 4
             + self.wall_ids.capacity() * 2
-            + (self.history.capacity()
-                + self.wall_history.capacity()
-                + self.position_at_build.capacity())
-                * 24
+            + self.history.heap_bytes()
+            + (self.wall_history.capacity() + self.position_at_build.capacity()) * 24
     }
 }

@@ -7,6 +7,7 @@
 
 use crate::contact::{ContactLaw, LaneGeometry, PairCoefficients};
 use crate::forces::{ForceStats, Kinematics, OverlapSite};
+use crate::history::HistoryWord;
 use crate::lanes::*;
 use crate::vec3::*;
 
@@ -76,21 +77,21 @@ pub(crate) struct ChunkInput<'a> {
 
 /// What one chunk's kernel writes: the force and torque slots from its first particle on (two
 /// chunks' worth), and the tangential histories of its list entries.
-pub(crate) struct ChunkSlots<'a> {
+pub(crate) struct ChunkSlots<'a, H> {
     /// Forces, N, from particle `i0` on.
     pub f: &'a mut [Vec3],
     /// Torques, N m, from particle `i0` on.
     pub t: &'a mut [Vec3],
     /// Histories of the chunk's list entries, m (`None` without friction).
-    pub hist: Option<&'a mut [Vec3]>,
+    pub hist: Option<&'a mut [H]>,
 }
 
 /// The lanes kernel over particles [i0, i1): same contract as the scalar `pair_chunk`.
 /// Chooses the AVX build of the same code when the processor has AVX.
-pub(crate) fn pair_chunk_lanes<L: ContactLaw>(
+pub(crate) fn pair_chunk_lanes<L: ContactLaw, H: HistoryWord>(
     law: L,
     inp: &ChunkInput,
-    slots: ChunkSlots,
+    slots: ChunkSlots<H>,
 ) -> ForceStats {
     #[cfg(target_arch = "x86_64")]
     {
@@ -106,14 +107,22 @@ pub(crate) fn pair_chunk_lanes<L: ContactLaw>(
 /// and Rust never contracts, so the arithmetic is the same IEEE operations.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
-unsafe fn pair_chunk_avx<L: ContactLaw>(law: L, inp: &ChunkInput, slots: ChunkSlots) -> ForceStats {
+unsafe fn pair_chunk_avx<L: ContactLaw, H: HistoryWord>(
+    law: L,
+    inp: &ChunkInput,
+    slots: ChunkSlots<H>,
+) -> ForceStats {
     pair_chunk_generic(law, inp, slots)
 }
 
 /// Blocks of contacts: overlap test in lanes, touching contacts compacted, their forces in
 /// lanes, then the reduction in list order.
 #[inline(always)]
-fn pair_chunk_generic<L: ContactLaw>(law: L, inp: &ChunkInput, slots: ChunkSlots) -> ForceStats {
+fn pair_chunk_generic<L: ContactLaw, H: HistoryWord>(
+    law: L,
+    inp: &ChunkInput,
+    slots: ChunkSlots<H>,
+) -> ForceStats {
     let ChunkSlots { f, t, mut hist } = slots;
     let (i0, i1) = (inp.i0, inp.i1);
     let mut st = ForceStats::empty(inp.nwall);
@@ -140,7 +149,7 @@ fn pair_chunk_generic<L: ContactLaw>(law: L, inp: &ChunkInput, slots: ChunkSlots
             .map(|hs| &mut hs[b0 - e_begin..b0 - e_begin + nb]);
         let mut g = 0;
         while g < nb {
-            overlap_group::<L>(inp, &mut out, g, nb, h.as_deref_mut());
+            overlap_group::<L, H>(inp, &mut out, g, nb, h.as_deref_mut());
             g += LANES;
         }
         let mut nt = 0;
@@ -195,12 +204,12 @@ fn pair_chunk_generic<L: ContactLaw>(law: L, inp: &ChunkInput, slots: ChunkSlots
 /// Overlap test of the contacts at block places g..g+4 (those below `nb`), into `out.touch`.
 /// The physical law forgets the history of a pair that does not touch.
 #[inline(always)]
-fn overlap_group<L: ContactLaw>(
+fn overlap_group<L: ContactLaw, H: HistoryWord>(
     inp: &ChunkInput,
     out: &mut BlockOut,
     g: usize,
     nb: usize,
-    hist: Option<&mut [Vec3]>,
+    hist: Option<&mut [H]>,
 ) {
     let k = inp.kin;
     let qs: [usize; LANES] = std::array::from_fn(|l| (g + l).min(nb - 1));
@@ -214,7 +223,7 @@ fn overlap_group<L: ContactLaw>(
     if let (Some(hs), false) = (hist, L::PAIR_HISTORY_UNTIL_REBUILD) {
         for l in 0..LANES.min(nb - g) {
             if !touch[l] {
-                hs[g + l] = [0.0; 3];
+                hs[g + l] = H::ZERO;
             }
         }
     }
@@ -224,13 +233,13 @@ fn overlap_group<L: ContactLaw>(
 /// `out` at their compacted places. `hist` starts at the block's first contact. Unused lanes
 /// repeat the last contact; their results are stored past `nt` and never read.
 #[inline(always)]
-fn force_group<L: ContactLaw>(
+fn force_group<L: ContactLaw, H: HistoryWord>(
     law: L,
     inp: &ChunkInput,
     out: &mut BlockOut,
     g: usize,
     nt: usize,
-    hist: Option<&mut [Vec3]>,
+    hist: Option<&mut [H]>,
 ) {
     let k = inp.kin;
     let m = LANES.min(nt - g);
@@ -274,10 +283,11 @@ fn force_group<L: ContactLaw>(
     };
     let cf = match hist {
         Some(hs) => {
-            let mut s = gather3(hs, &qs);
+            let old: [Vec3; LANES] = std::array::from_fn(|l| hs[qs[l]].load());
+            let mut s = gather3(&old, &std::array::from_fn(|l| l));
             let cf = law.force_lanes(&geom, inp.coef, Some(&mut s));
             for l in 0..m {
-                hs[qs[l]] = lane3(&s, l);
+                hs[qs[l]] = H::store(lane3(&s, l));
             }
             cf
         }

@@ -127,6 +127,30 @@ impl Particles {
         }
     }
 
+    /// Releases the arrays' spare capacity (a deserialised state grows its arrays by doubling:
+    /// up to 1.75 times their length).
+    pub fn shrink_to_fit(&mut self) {
+        self.id.shrink_to_fit();
+        for v in [
+            &mut self.position,
+            &mut self.velocity,
+            &mut self.omega,
+            &mut self.force,
+            &mut self.torque,
+        ] {
+            v.shrink_to_fit();
+        }
+        self.radius.shrink_to_fit();
+        self.mass.shrink_to_fit();
+        if let Some(f) = self.external_force.as_mut() {
+            f.shrink_to_fit();
+        }
+        if let Some(d) = self.drag.as_mut() {
+            d.coefficient.shrink_to_fit();
+            d.target_velocity.shrink_to_fit();
+        }
+    }
+
     /// Bytes held by the particle arrays (capacity, not just length).
     pub fn heap_bytes(&self) -> usize {
         self.id.capacity() * 4

@@ -10,6 +10,7 @@
 use crate::contact::{ContactLaw, LiggghtsHooke, SpringDashpot};
 use crate::forces::{compute_forces, ContactCoefficients, ForceStats, OverlapSite, PairKernel};
 use crate::guard::{Guard, GuardSettings};
+use crate::history::HistoryPrecision;
 use crate::neighbour::NeighbourList;
 use crate::particles::Particles;
 use crate::vec3::*;
@@ -41,6 +42,16 @@ impl LawChoice {
         match self {
             LawChoice::SpringDashpot => SpringDashpot::PAIR_HISTORY_UNTIL_REBUILD,
             LawChoice::LiggghtsHooke => LiggghtsHooke::PAIR_HISTORY_UNTIL_REBUILD,
+        }
+    }
+
+    /// How the law's pair histories are stored ([`crate::history`]): double precision for the
+    /// LIGGGHTS law (its regression rows agree with LIGGGHTS to round-off), single for the
+    /// default law.
+    pub fn history_precision(self) -> HistoryPrecision {
+        match self {
+            LawChoice::SpringDashpot => HistoryPrecision::Single,
+            LawChoice::LiggghtsHooke => HistoryPrecision::Double,
         }
     }
 }
@@ -202,8 +213,15 @@ impl Simulation {
         let pp = self.coefficients.pp.friction > 0.0;
         let pw = self.coefficients.pw.friction > 0.0 && !self.walls.is_empty();
         let only_touching = self.law.pair_history_until_rebuild();
-        self.neighbours
-            .rebuild(&mut self.particles, &self.walls, pp, pw, only_touching);
+        let precision = self.law.history_precision();
+        self.neighbours.rebuild(
+            &mut self.particles,
+            &self.walls,
+            pp,
+            pw,
+            only_touching,
+            precision,
+        );
     }
 
     fn forces(&mut self) -> ForceStats {
@@ -487,6 +505,16 @@ impl Simulation {
     /// Index of particle with identifier `id`.
     pub fn index_of(&self, id: u32) -> Option<usize> {
         self.particles.id.iter().position(|&k| k == id)
+    }
+
+    /// Makes a deserialised state ready to run: the pair histories in the law's precision (a
+    /// state is stored in double precision) and no spare capacity (the arrays grew by doubling
+    /// while they were read).
+    pub fn after_load(&mut self) {
+        self.neighbours
+            .set_history_precision(self.law.history_precision());
+        self.particles.shrink_to_fit();
+        self.neighbours.shrink_to_fit();
     }
 
     /// Bytes held by the particle arrays and lists.

@@ -8,8 +8,9 @@
 //! Per particle: position, velocity, spin, force and torque (24 B each) read and written; radius
 //! and mass (8 B each) read; the position at the last rebuild (24 B, the skin test) and the two list
 //! offsets (pairs and walls, 4 B each) read; an external force (24 B) read when present. Per pair-list entry: the
-//! partner index (4 B) read, the tangential history (24 B) read and written; the same for each
-//! wall-list entry with its wall id (2 B). A rebuild's own traffic is not counted.
+//! partner index (4 B) read, the tangential history (24 B, or 12 B stored in single precision,
+//! none without friction) read and written; for each wall-list entry its wall id (2 B) read and
+//! its history (24 B) read and written. A rebuild's own traffic is not counted.
 
 use crate::sim::Simulation;
 
@@ -43,7 +44,7 @@ pub fn step_traffic(sim: &Simulation) -> StepTraffic {
             0.0
         };
     let nb = &sim.neighbours;
-    let pair_entry = 4.0 + 2.0 * 24.0;
+    let pair_entry = 4.0 + 2.0 * nb.history.entry_bytes() as f64;
     let wall_entry = 2.0 + 2.0 * 24.0;
     StepTraffic {
         particles: n * (read_write + read_only),

@@ -206,8 +206,10 @@ pub fn load(
     }
     let file = files.rank_file(comm.rank);
     let bytes = std::fs::read(&file).with_context(|| format!("reading {}", file.display()))?;
-    let state: RankState<'static> = bincode::deserialize(&bytes)
+    let mut state: RankState<'static> = bincode::deserialize(&bytes)
         .with_context(|| format!("{} is not a dem_mpi rank checkpoint", file.display()))?;
+    drop(bytes);
+    state.sim.to_mut().after_load();
     if state.format_version != FORMAT_VERSION {
         bail!(
             "{}: format version {} (this build reads {FORMAT_VERSION})",

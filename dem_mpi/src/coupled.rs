@@ -15,7 +15,6 @@ use anyhow::{bail, Result};
 use coupled_dem::{set_fluid_forces, substeps, Coupler, StepOutcome, SubstepTally};
 use coupling::{
     CouplingGrid, DemFields, DepositOptions, DepositionReport, Depositor, FluidFieldsView,
-    GasAtParticle,
 };
 use dem::sim::is_ghost;
 use std::time::Instant;
@@ -29,7 +28,6 @@ pub struct RanksSide {
     fields: DemFields,
     /// This rank's raw deposition sums.
     sums: DemFields,
-    gas_at: Vec<GasAtParticle>,
 }
 
 /// Sums the ranks' raw deposition sums `parts` (one block each, all of one length) cell by
@@ -138,7 +136,6 @@ impl RanksSide {
             rs,
             fields: DemFields::new(n),
             sums: DemFields::new(n),
-            gas_at: Vec::new(),
             c,
         };
         side.deposit()?;
@@ -162,26 +159,21 @@ impl RanksSide {
             bail!("the fluid side announced dt_f = {dt_f} s");
         }
         let ti = Instant::now();
-        let local = self.rs.sim.particles.len();
-        self.gas_at.resize(local, GasAtParticle::default());
-        let p = &self.rs.sim.particles;
-        let interpolated = self.c.interp.interpolate(
-            &self.c.grid,
-            fluid,
-            Some(self.fields.eps_g()),
-            &p.position,
-            &p.radius,
-            &mut self.gas_at,
-        );
+        let interpolated = self
+            .c
+            .interp
+            .sampler(&self.c.grid, fluid, Some(self.fields.eps_g()))
+            .and_then(|gas_field| {
+                set_fluid_forces(
+                    &mut self.rs.sim.particles,
+                    &gas_field,
+                    &mut self.rs.beta,
+                    self.c.gas,
+                    &self.c.drag,
+                    self.c.parcel,
+                )
+            });
         agree(self.rs.comm(), "interpolation", interpolated)?;
-        set_fluid_forces(
-            &mut self.rs.sim.particles,
-            &self.gas_at,
-            &mut self.rs.beta,
-            self.c.gas,
-            &self.c.drag,
-            self.c.parcel,
-        );
         let interp_s = ti.elapsed().as_secs_f64();
         let td = Instant::now();
         let sub = substeps(dt_f, self.c.dt_p_max);

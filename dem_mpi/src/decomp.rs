@@ -196,7 +196,14 @@ mod tests {
             });
         }
         let mut nl = NeighbourList::new(1.0e-4);
-        nl.rebuild(&mut p, &[], true, false, false);
+        nl.rebuild(
+            &mut p,
+            &[],
+            true,
+            false,
+            false,
+            dem::history::HistoryPrecision::Double,
+        );
         let w = work_weights(&p, &nl);
         let of = |id: u32| w[p.id.iter().position(|&k| k == id).unwrap()];
         // 1 + 0.25 (half of the entry's 0.5) + 1 (half of the contact's 2) at each end.

@@ -38,7 +38,7 @@ pub fn collect(p: &Particles, nl: &NeighbourList, ghost: &[bool]) -> HistoryMap 
                     continue;
                 }
                 let (k, s) = key(p.id[i], p.id[j]);
-                map.pairs.insert(k, scale(nl.history[e], s));
+                map.pairs.insert(k, scale(nl.history.get(e), s));
             }
         }
     }
@@ -67,10 +67,11 @@ pub fn apply(p: &Particles, nl: &mut NeighbourList, map: &HistoryMap, only_touch
                 let (k, s) = key(p.id[i], p.id[j]);
                 let rs = p.radius[i] + p.radius[j];
                 let touching = norm2(sub(p.position[j], p.position[i])) < rs * rs;
-                nl.history[e] = match map.pairs.get(&k) {
+                let h = match map.pairs.get(&k) {
                     Some(h) if !only_touching || touching => scale(*h, s),
                     _ => [0.0; 3],
                 };
+                nl.history.set(e, h);
             }
         }
     }

@@ -83,11 +83,12 @@ pub fn set_pair_history(sim: &mut Simulation, pairs: &[[u32; 2]], history: &[Vec
             let key = [a.min(b), a.max(b)];
             if let Ok(k) = pairs.binary_search(&key) {
                 // The stored displacement is that of the lower index against the higher one.
-                nl.history[e] = if a < b {
+                let s = if a < b {
                     history[k]
                 } else {
                     scale(history[k], -1.0)
                 };
+                nl.history.set(e, s);
             }
         }
     }

@@ -90,7 +90,13 @@ struct Seen {
 fn look(s: &dem::Simulation) -> Seen {
     Seen {
         pair_contact: pair_overlap(s) > 0.0,
-        pair_history: s.neighbours.history.first().copied().unwrap_or([0.0; 3]),
+        pair_history: s
+            .neighbours
+            .history
+            .to_vec()
+            .first()
+            .copied()
+            .unwrap_or([0.0; 3]),
         wall_contacts: s.stats.wall_contacts,
         wall_history: s
             .neighbours

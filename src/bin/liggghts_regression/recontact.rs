@@ -133,6 +133,7 @@ fn pair_gap(sim: &Simulation) -> Result<f64> {
 fn largest_history(sim: &Simulation) -> f64 {
     sim.neighbours
         .history
+        .to_vec()
         .iter()
         .map(|h| norm(*h))
         .fold(0.0, f64::max)
