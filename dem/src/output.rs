@@ -7,45 +7,53 @@ use std::io::Write;
 use std::path::Path;
 
 /// Writes a legacy VTK POLYDATA file with positions (m), ids, diameters (m), velocities (m/s)
-/// and angular velocities (rad/s), big-endian binary.
+/// and angular velocities (rad/s), big-endian binary. Streamed through a buffer: a snapshot of
+/// 7.4M beads is 0.74 GB, which is never held in memory.
 pub fn write_vtk(path: &Path, sim: &Simulation) -> Result<()> {
+    let io = |e| DemError::io(format!("writing {}", path.display()), e);
+    let f = std::fs::File::create(path).map_err(io)?;
+    let mut b = std::io::BufWriter::with_capacity(1 << 20, f);
+    write_vtk_to(&mut b, sim).map_err(io)?;
+    b.flush().map_err(io)
+}
+
+/// The VTK snapshot of [`write_vtk`] into `b`.
+fn write_vtk_to(b: &mut impl Write, sim: &Simulation) -> std::io::Result<()> {
     let p = &sim.particles;
     let n = p.len();
-    let mut b: Vec<u8> = Vec::with_capacity(n * 100 + 512);
-    let _ = write!(
+    write!(
         b,
         "# vtk DataFile Version 3.0\njetbed particles step {} time {:.9e}\nBINARY\nDATASET POLYDATA\nPOINTS {n} double\n",
         sim.step, sim.time
-    );
+    )?;
     for x in &p.position {
         for c in x {
-            b.extend_from_slice(&c.to_be_bytes());
+            b.write_all(&c.to_be_bytes())?;
         }
     }
-    let _ = write!(b, "\nVERTICES {n} {}\n", 2 * n);
+    write!(b, "\nVERTICES {n} {}\n", 2 * n)?;
     for i in 0..n as i32 {
-        b.extend_from_slice(&1i32.to_be_bytes());
-        b.extend_from_slice(&i.to_be_bytes());
+        b.write_all(&1i32.to_be_bytes())?;
+        b.write_all(&i.to_be_bytes())?;
     }
     // FIELD data: every reader (ParaView, VTK's default legacy reader) loads all four arrays.
-    let _ = write!(b, "\nPOINT_DATA {n}\nFIELD attributes 4\nid 1 {n} int\n");
+    write!(b, "\nPOINT_DATA {n}\nFIELD attributes 4\nid 1 {n} int\n")?;
     for &id in &p.id {
-        b.extend_from_slice(&(id as i32).to_be_bytes());
+        b.write_all(&(id as i32).to_be_bytes())?;
     }
-    let _ = write!(b, "\ndiameter 1 {n} double\n");
+    write!(b, "\ndiameter 1 {n} double\n")?;
     for &r in &p.radius {
-        b.extend_from_slice(&(2.0 * r).to_be_bytes());
+        b.write_all(&(2.0 * r).to_be_bytes())?;
     }
     for (name, field) in [("velocity", &p.velocity), ("omega", &p.omega)] {
-        let _ = write!(b, "\n{name} 3 {n} double\n");
+        write!(b, "\n{name} 3 {n} double\n")?;
         for v in field.iter() {
             for c in v {
-                b.extend_from_slice(&c.to_be_bytes());
+                b.write_all(&c.to_be_bytes())?;
             }
         }
     }
-    b.push(b'\n');
-    std::fs::write(path, b).map_err(|e| DemError::io(format!("writing {}", path.display()), e))
+    b.write_all(b"\n")
 }
 
 /// Header of the CSV time series for the run's walls.
