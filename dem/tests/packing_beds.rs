@@ -170,6 +170,7 @@ fn cached_bed_is_identical_and_keys_follow_the_parameters() {
             s.walls.pop();
         },
         |s| s.version += 1,
+        |s| s.route = dem::packing::Route::UnloadBlock,
     ];
     for (k, change) in changes.iter().enumerate() {
         let mut other = spec.clone();

@@ -1,14 +1,17 @@
 //! Settled packed beds of equal beads at any size, in any walls, cached.
 //!
 //! Pipeline ([`settled_bed`]): a block periodic in x and z is settled under gravity on a floor
-//! with a softened spring and a small friction ([`periodic`], in the [`settler`]); copies of it
-//! are laid side by side over the bed's region and clipped by the walls ([`tile`]); the bed,
-//! now with the scene's walls, is brought to rest and unloaded to the real spring's overlaps by
-//! lowering gravity, still at the small friction ([`unload`]); the beads are then relaxed as a
-//! run with the scene's own
-//! contact law, walls and time step until they are at rest and the floor carries their weight
-//! ([`relax`]); the result is measured ([`measure`]) and cached under `target/beds/<key>.bin`
-//! ([`cache`], key from [`spec`]).
+//! with a softened spring and a small friction ([`periodic`], in the [`settler`]). By the
+//! default route ([`spec::Route::UnloadBlock`]) the block, cut to the bed's height, is unloaded
+//! to the real spring's overlaps by lowering gravity, still at the small friction and still
+//! periodic ([`unload`]); copies of it are laid side by side over the bed's region and clipped
+//! by the walls, its contacts carried to the copies ([`tile`]); the beads next to the side walls
+//! are settled with the interior held ([`wall_layer`]). By the older route
+//! ([`spec::Route::UnloadBed`]) the block is tiled first and the whole bed, in the scene's
+//! walls, brought to rest and unloaded. Either way the beads are then relaxed as a run with the
+//! scene's own contact law, walls and time step until they are at rest and the floor carries
+//! their weight ([`relax`]); the result is measured ([`measure`]) and cached under
+//! `target/beds/<key>.bin` ([`cache`], key from [`spec`]).
 //! docs/packing.md gives the method, its reasons and measured beds.
 
 pub mod cache;
@@ -19,13 +22,15 @@ pub mod settler;
 pub mod spec;
 pub mod tile;
 pub mod unload;
+pub mod wall_layer;
 
 pub use measure::BedMetrics;
 pub use relax::RelaxLimits;
-pub use spec::BedSpec;
+pub use spec::{BedSpec, Route};
 
 use crate::run::Progress;
 use crate::sim::Simulation;
+use crate::vec3;
 use crate::Result;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
@@ -38,6 +43,15 @@ const SOFT_OVERLAP: f64 = 0.005;
 /// Estimated solid fraction of the bed when sizing the block (below the settled ~0.63, so the
 /// block is tall enough).
 const SIZING_FRACTION: f64 = 0.58;
+
+/// Layers kept above the bed's height when the block is cut before its unload, in diameters:
+/// the cut surface settles, and the copies are chosen again from the unloaded block.
+const CUT_MARGIN: f64 = 0.5;
+
+/// Overlap with the walls up to which a copy of the unloaded block is kept, in diameters (the
+/// real spring's overlaps are ~1e-5 d; the wall layer starts from the soft centres, whose
+/// bottom beads overlap the floor by ~0.005 d, and pushes every bead out of the walls).
+const CLIP_OVERLAP: f64 = 1e-3;
 
 /// Receives the name of each stage as it starts.
 pub type StageCallback = Arc<dyn Fn(&str) + Send + Sync>;
@@ -55,27 +69,42 @@ pub struct BedOptions {
     pub relax: Option<RelaxLimits>,
     /// Steps of each stage (step, stage's planned steps, simulated time of the relaxation).
     pub progress: Option<Arc<dyn Progress>>,
-    /// Stage names as they start ("settle", "tile", "unload", "relax").
+    /// Stage names as they start ("settle", "unload", "tile", "wall layer", "relax").
     pub stage: Option<StageCallback>,
     /// Raised by the caller to stop ([`crate::DemError::Stopped`]; nothing is written).
     pub stop: Option<Arc<AtomicBool>>,
 }
 
-/// Wall seconds of each part of a generation.
+/// Wall seconds and work (beads times steps) of each part of a generation.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct BedTimings {
-    /// Settling and unloading the periodic block, s.
+    /// Settling the periodic block, s.
     pub block_s: f64,
     /// Tiling and clipping, s.
     pub tile_s: f64,
-    /// Settling the tiled bed and unloading it to the real spring (at the settler's friction), s.
+    /// Unloading to the real spring (at the settler's friction): the cut block (default route)
+    /// or the whole tiled bed after its settle (older route), s.
     pub unload_s: f64,
+    /// Settling the side walls' layer (default route), s.
+    pub wall_layer_s: f64,
     /// Relaxation with the real law, s.
     pub relax_s: f64,
     /// Beads in the block.
     pub block_beads: usize,
+    /// Beads unloaded.
+    pub unload_beads: usize,
+    /// Free and held beads of the wall layer's settle.
+    pub wall_layer_beads: usize,
     /// Relaxation steps taken.
     pub relax_steps: u64,
+    /// Beads times settler steps of the block's settle.
+    pub block_bead_steps: u64,
+    /// Beads times settler steps of the unload.
+    pub unload_bead_steps: u64,
+    /// Beads times settler steps of the wall layer's settle.
+    pub wall_layer_bead_steps: u64,
+    /// Beads times engine steps of the relaxation.
+    pub relax_bead_steps: u64,
 }
 
 /// A generated (or loaded) bed.
@@ -179,16 +208,13 @@ fn generate(spec: &BedSpec, opts: &BedOptions) -> Result<(Simulation, BedTimings
     };
     let block = periodic::settle_block(block_spec, &report, stop)?;
     t.block_beads = block.positions.len();
+    t.block_bead_steps = block.bead_steps;
     t.block_s = t0.elapsed().as_secs_f64();
-    stage("tile");
-    let t1 = Instant::now();
-    let x = tile::tile_and_clip(&block, spec, 2.0 * SOFT_OVERLAP)?;
-    drop(block);
-    t.tile_s = t1.elapsed().as_secs_f64();
-    stage("unload");
-    let t3 = Instant::now();
-    let bed = unload::unload(spec, x, ks, layers, &report, stop)?;
-    t.unload_s = t3.elapsed().as_secs_f64();
+    let soft = Soft { ks, layers };
+    let bed = match spec.route {
+        Route::UnloadBlock => from_unloaded_block(spec, block, soft, &mut t, &report, stop)?,
+        Route::UnloadBed => from_unloaded_bed(spec, block, soft, &mut t, &report, stop)?,
+    };
     let mut sim = relax::bed_simulation(spec, &bed.x)?;
     relax::set_pair_history(&mut sim, &bed.pairs, &bed.history);
     drop(bed);
@@ -196,9 +222,123 @@ fn generate(spec: &BedSpec, opts: &BedOptions) -> Result<(Simulation, BedTimings
     let t2 = Instant::now();
     let limits = opts.relax.unwrap_or_default();
     t.relax_steps = relax::relax(&mut sim, spec, limits, opts.progress.as_deref(), stop)?;
+    t.relax_bead_steps = t.relax_steps * spec.count as u64;
     t.relax_s = t2.elapsed().as_secs_f64();
     if let Some(p) = &opts.progress {
         p.finish(true);
     }
     Ok((sim, t))
+}
+
+/// The softened spring of a generation and the sized bed height it follows from.
+#[derive(Clone, Copy)]
+struct Soft {
+    /// k_s, N/m.
+    ks: f64,
+    /// Sized bed height, diameters.
+    layers: f64,
+}
+
+/// The older route: the soft block tiled and clipped, the whole bed settled and unloaded.
+fn from_unloaded_bed(
+    spec: &BedSpec,
+    block: periodic::PeriodicBlock,
+    soft: Soft,
+    t: &mut BedTimings,
+    report: periodic::StageReport,
+    stop: Option<&AtomicBool>,
+) -> Result<unload::Unloaded> {
+    report("tile", 0, 1);
+    let t1 = Instant::now();
+    let x = tile::tile_and_clip(&block, spec, 2.0 * SOFT_OVERLAP)?;
+    drop(block);
+    t.tile_s = t1.elapsed().as_secs_f64();
+    let t3 = Instant::now();
+    t.unload_beads = x.len();
+    let s = unload::settler(spec, x, soft.ks, None, spec.walls.clone());
+    let bed = unload::unload(s, spec, soft.layers, report, stop)?;
+    t.unload_bead_steps = bed.bead_steps;
+    t.unload_s = t3.elapsed().as_secs_f64();
+    Ok(bed)
+}
+
+/// The default route: the soft block is cut to the height the bed needs (the `count`-th lowest
+/// copy over the region, plus [`CUT_MARGIN`]) and unloaded alone; the copies the bed keeps are
+/// chosen from the unloaded block (which moved: the cut surface settles) and placed with its
+/// contacts, and the side walls' layer is settled.
+fn from_unloaded_block(
+    spec: &BedSpec,
+    block: periodic::PeriodicBlock,
+    soft: Soft,
+    t: &mut BedTimings,
+    report: periodic::StageReport,
+    stop: Option<&AtomicBool>,
+) -> Result<unload::Unloaded> {
+    let d = spec.diameter;
+    let soft_tiling = tile::select(&block, spec, 2.0 * SOFT_OVERLAP)?;
+    let top = soft_tiling
+        .copies
+        .iter()
+        .map(|c| block.positions[c.2 as usize][1])
+        .fold(0.0, f64::max);
+    let cut: Vec<vec3::Vec3> = block
+        .positions
+        .iter()
+        .copied()
+        .filter(|p| p[1] <= top + CUT_MARGIN * d)
+        .collect();
+    let t3 = Instant::now();
+    t.unload_beads = cut.len();
+    let (lx, lz) = (block.lx, block.lz);
+    let floor = vec![periodic::block_floor()];
+    let s = unload::settler(spec, cut, soft.ks, Some((lx, lz)), floor);
+    let un = unload::unload(s, spec, soft.layers, report, stop)?;
+    t.unload_bead_steps = un.bead_steps;
+    t.unload_s = t3.elapsed().as_secs_f64();
+    report("tile", 0, 1);
+    let t1 = Instant::now();
+    // The unload wraps centres into the period: the soft centres are taken at the image
+    // nearest to the unloaded ones.
+    let soft_x: Vec<vec3::Vec3> =
+        un.x.iter()
+            .zip(&un.soft)
+            .map(|(a, b)| {
+                let mut dd = vec3::sub(*b, *a);
+                dd[0] -= lx * (dd[0] / lx).round();
+                dd[2] -= lz * (dd[2] / lz).round();
+                vec3::add(*a, dd)
+            })
+            .collect();
+    let unloaded = periodic::PeriodicBlock {
+        positions: un.x,
+        bead_steps: 0,
+        ..block
+    };
+    let tiling = tile::select(&unloaded, spec, CLIP_OVERLAP)?;
+    let mut x = tiling.place(&unloaded.positions);
+    let soft_x = tiling.place(&soft_x);
+    let (mut pairs, mut history) = tiling.pairs(&unloaded.positions, &un.pairs, &un.history);
+    t.tile_s = t1.elapsed().as_secs_f64();
+    let t4 = Instant::now();
+    let w = wall_layer::settle_wall_layer(
+        spec,
+        &mut x,
+        &soft_x,
+        &mut pairs,
+        &mut history,
+        soft.ks,
+        soft.layers,
+        report,
+        stop,
+    )?;
+    t.wall_layer_beads = w.free + w.held;
+    t.wall_layer_bead_steps = w.bead_steps;
+    t.wall_layer_s = t4.elapsed().as_secs_f64();
+    Ok(unload::Unloaded {
+        x,
+        pairs,
+        history,
+        bead_steps: un.bead_steps,
+        soft: soft_x,
+    })
 }

@@ -42,6 +42,8 @@ pub struct PeriodicBlock {
     pub radius: f64,
     /// Bead centres, x in [0, lx), z in [0, lz), y above the floor y = 0, m.
     pub positions: Vec<Vec3>,
+    /// Beads times settler steps of its settle.
+    pub bead_steps: u64,
 }
 
 /// What the block is made of.
@@ -106,6 +108,17 @@ fn initial_lattice(spec: &BlockSpec) -> Vec<Vec3> {
         .collect()
 }
 
+/// The block's floor: the plane y = 0, normal +y.
+pub fn block_floor() -> Wall {
+    Wall {
+        name: "floor".into(),
+        shape: WallShape::Plane {
+            point: [0.0; 3],
+            normal: [0.0, 1.0, 0.0],
+        },
+    }
+}
+
 /// Settles the block (see the module doc): a fall from a jittered loose lattice with a light
 /// global damping, then near-critical damping until its kinetic energy per bead is below
 /// [`REST_KINETIC`] m g d with the floor carrying its weight within 1 % (or [`REST_PERIODS`]
@@ -130,13 +143,6 @@ pub fn settle_block(
             ));
         }
     }
-    let floor = Wall {
-        name: "floor".into(),
-        shape: WallShape::Plane {
-            point: [0.0; 3],
-            normal: [0.0, 1.0, 0.0],
-        },
-    };
     let params = SettlerParams {
         diameter: d,
         mass: spec.mass,
@@ -145,7 +151,7 @@ pub fn settle_block(
         tangential_damping: spec.tangential_damping,
         restitution: SETTLE_RESTITUTION,
         period: Some((spec.lx, spec.lz)),
-        walls: vec![floor],
+        walls: vec![block_floor()],
     };
     let mut s = Settler::new(params, initial_lattice(&spec), DT_OMEGA);
     s.friction = SETTLE_FRICTION;
@@ -168,6 +174,7 @@ pub fn settle_block(
         lx: spec.lx,
         lz: spec.lz,
         radius: 0.5 * d,
+        bead_steps: s.steps * s.x.len() as u64,
         positions: s.x,
     })
 }

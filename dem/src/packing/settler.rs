@@ -53,6 +53,16 @@ pub struct Settler {
     pub w: Vec<Vec3>,
     /// Vertical force of all walls on the beads at the last step, N.
     pub wall_load: f64,
+    /// Share of the weight of the beads not held that is carried at the last step: the walls'
+    /// vertical force over the weight, or with beads held ([`Settler::frozen`]), which carry
+    /// part of it, one plus the net vertical force on the free beads over their weight (1 at
+    /// rest, below 1 while beads fall).
+    pub support: f64,
+    /// Beads held in place (empty: none): they keep their positions and zero velocities, and
+    /// push the free beads as walls of their own shape do.
+    pub frozen: Vec<bool>,
+    /// Steps taken so far.
+    pub steps: u64,
     pairs: Vec<[u32; 2]>,
     history: Vec<Vec3>,
     x_built: Vec<Vec3>,
@@ -79,6 +89,9 @@ impl Settler {
             dt,
             friction: 0.0,
             wall_load: 0.0,
+            support: 0.0,
+            frozen: Vec::new(),
+            steps: 0,
             x,
             v: vec![[0.0; 3]; n],
             w: vec![[0.0; 3]; n],
@@ -88,7 +101,7 @@ impl Settler {
         }
     }
 
-    /// Kinetic energy (translational and rotational) per bead, J.
+    /// Kinetic energy (translational and rotational) per bead not held ([`Settler::frozen`]), J.
     pub fn kinetic_per_bead(&self) -> f64 {
         let m = self.p.mass;
         let inertia = 0.1 * m * self.p.diameter * self.p.diameter;
@@ -98,7 +111,8 @@ impl Settler {
             .zip(&self.w)
             .map(|(v, w)| 0.5 * m * norm2(*v) + 0.5 * inertia * norm2(*w))
             .sum();
-        e / self.x.len().max(1) as f64
+        let held = self.frozen.iter().filter(|f| **f).count();
+        e / (self.x.len() - held).max(1) as f64
     }
 
     /// Shortest vector from `a` to `b` (the nearest periodic image when periodic).
@@ -124,8 +138,17 @@ impl Settler {
             .unzip()
     }
 
+    /// Starts the pair list from the touching `pairs` (indices into the centres, i < j, sorted)
+    /// with their tangential displacements `history` (m): the next step's list keeps them.
+    pub fn set_contacts(&mut self, pairs: Vec<[u32; 2]>, history: Vec<Vec3>) {
+        self.pairs = pairs;
+        self.history = history;
+        self.x_built.clear();
+    }
+
     /// Runs at gravity `g` with damping `c` until at rest (kinetic energy per bead below
-    /// `kinetic` m g d, checked every 100 steps, and the walls carrying the weight within 1 %),
+    /// `kinetic` m g d, checked every 100 steps, and the walls carrying the weight within 1 %;
+    /// with beads held, [`Settler::frozen`], the free beads' weight: [`Settler::support`]),
     /// or `max_steps`; `each` is called every 100 steps and may stop the run with an error.
     /// Returns the steps taken.
     pub fn settle<E>(
@@ -136,13 +159,14 @@ impl Settler {
         max_steps: u64,
         mut each: impl FnMut(u64) -> std::result::Result<(), E>,
     ) -> std::result::Result<u64, E> {
-        let (m, d, n) = (self.p.mass, self.p.diameter, self.x.len() as f64);
+        let (m, d) = (self.p.mass, self.p.diameter);
         for k in 0..max_steps {
             self.step(g, c);
             if k % 100 == 0 {
                 each(k)?;
-                let load = self.wall_load / (n * m * g);
-                if self.kinetic_per_bead() < kinetic * m * g * d && (load - 1.0).abs() < 0.01 {
+                if self.kinetic_per_bead() < kinetic * m * g * d
+                    && (self.support - 1.0).abs() < 0.01
+                {
                     return Ok(k);
                 }
             }
@@ -305,14 +329,30 @@ impl Settler {
     pub fn step(&mut self, g: f64, c: f64) {
         let (f, t) = self.forces(g, c);
         let (dt, m) = (self.dt, self.p.mass);
+        let n = self.x.len();
+        self.support = match self.frozen.is_empty() {
+            true => self.wall_load / (n as f64 * m * g),
+            false => {
+                let (free, net) = (0..n)
+                    .filter(|&i| !self.frozen[i])
+                    .fold((0usize, 0.0), |(k, s), i| (k + 1, s + f[i][1]));
+                1.0 + net / (free.max(1) as f64 * m * g)
+            }
+        };
         let inertia = 0.1 * m * self.p.diameter * self.p.diameter;
         let period = self.p.period;
+        let frozen = &self.frozen;
+        self.steps += 1;
         self.v
             .par_iter_mut()
             .zip(self.w.par_iter_mut())
             .zip(self.x.par_iter_mut())
             .zip(f.par_iter().zip(t.par_iter()))
-            .for_each(|(((v, w), x), (f, t))| {
+            .enumerate()
+            .for_each(|(i, (((v, w), x), (f, t)))| {
+                if frozen.get(i) == Some(&true) {
+                    return;
+                }
                 *v = add_scaled(*v, *f, dt / m);
                 *w = add_scaled(*w, *t, dt / inertia);
                 *x = add_scaled(*x, *v, dt);

@@ -13,7 +13,23 @@ use serde::Serialize;
 
 /// Version of the generator: raise it whenever a change alters the beds it makes, so that
 /// cached beds of an older generator are not reused.
-pub const GENERATOR_VERSION: u32 = 4;
+pub const GENERATOR_VERSION: u32 = 5;
+
+/// How the settled block becomes the bed (docs/packing.md).
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq, Default)]
+pub enum Route {
+    /// The block is tiled and clipped at the softened spring, and the whole tiled bed is
+    /// settled and unloaded ([`super::unload`]) before the final relaxation. The default: the
+    /// beds it makes meet every acceptance criterion.
+    #[default]
+    UnloadBed,
+    /// The block is unloaded to the real spring's overlaps alone (periodic, its cost does not
+    /// grow with the bed), then tiled and clipped; only the layer next to the side walls is
+    /// settled again ([`super::wall_layer`]) before the final relaxation. Not yet usable: the
+    /// held beads next to the re-settled layer are not at rest in the real law and the bed
+    /// flows (docs/packing.md, "What is left").
+    UnloadBlock,
+}
 
 /// Everything a generated bed depends on (SI units).
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -52,6 +68,8 @@ pub struct BedSpec {
     pub block_diameters: f64,
     /// Seed of the block's initial jitter.
     pub seed: u64,
+    /// How the block becomes the bed.
+    pub route: Route,
 }
 
 impl BedSpec {
@@ -139,6 +157,7 @@ impl BedSpec {
             guard: scene.guard,
             block_diameters,
             seed,
+            route: Route::default(),
         })
     }
 

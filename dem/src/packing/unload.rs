@@ -20,6 +20,7 @@ use super::periodic::{
 use super::settler::{Settler, SettlerParams};
 use super::spec::BedSpec;
 use crate::vec3::*;
+use crate::wall::Wall;
 use crate::{DemError, Result};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -49,21 +50,43 @@ pub struct Unloaded {
     /// Tangential displacement of each pair, m: for linear springs the same under (k_s, g k_s / k)
     /// as under (k, g), so it is the real law's history.
     pub history: Vec<Vec3>,
+    /// Beads times settler steps of the unload.
+    pub bead_steps: u64,
+    /// Bead centres at rest under the full gravity before gravity was lowered (at the softened
+    /// spring's overlaps), m.
+    pub soft: Vec<Vec3>,
 }
 
-/// The bed unloaded to the real spring's overlaps (see the module doc). `ks` is the softened
-/// spring the block was settled with, `layers` the bed's height in diameters.
-///
-/// # Errors
-/// A stop request ([`DemError::Stopped`]).
-pub fn unload(
+/// Beads held in place ([`Settler::frozen`]) that follow the elastic unloading of the bed they
+/// belong to: for linear springs a bed at rest moves linearly with the load, so at gravity g_k
+/// they stand at `soft` + (`real` - `soft`) (g - g_k) / (g - g k_s / k).
+pub struct Held {
+    /// The held beads, indices into the settler's beads.
+    pub index: Vec<u32>,
+    /// Their centres at rest under g, m.
+    pub soft: Vec<Vec3>,
+    /// Their centres at rest under g k_s / k, m.
+    pub real: Vec<Vec3>,
+}
+
+impl Held {
+    /// Puts the held beads of `s` at the share `f` (0: soft, 1: real) of their path.
+    fn place(&self, s: &mut Settler, f: f64) {
+        for ((&i, a), b) in self.index.iter().zip(&self.soft).zip(&self.real) {
+            s.x[i as usize] = add_scaled(*a, sub(*b, *a), f);
+        }
+    }
+}
+
+/// The settler of the bed `spec`'s beads at `x` (m) with the softened spring `ks` (N/m), the
+/// settler's friction, and the walls and periods `period` (m) of the caller.
+pub fn settler(
     spec: &BedSpec,
     x: Vec<Vec3>,
     ks: f64,
-    layers: f64,
-    report: StageReport,
-    stop: Option<&AtomicBool>,
-) -> Result<Unloaded> {
+    period: Option<(f64, f64)>,
+    walls: Vec<Wall>,
+) -> Settler {
     let pp = &spec.coefficients.pp;
     let params = SettlerParams {
         diameter: spec.diameter,
@@ -72,11 +95,58 @@ pub fn unload(
         kt_ratio: pp.kt / pp.kn,
         tangential_damping: pp.tangential_damping,
         restitution: SETTLE_RESTITUTION,
-        period: None,
-        walls: spec.walls.clone(),
+        period,
+        walls,
     };
     let mut s = Settler::new(params, x, DT_OMEGA);
     s.friction = pp.friction.min(SETTLE_FRICTION);
+    s
+}
+
+/// The beads of `s` ([`settler`]: the tiled bed in the scene's walls, or the periodic block on
+/// its floor), still at the softened spring, brought to rest and unloaded to the real spring's
+/// overlaps ([`lower`]); `layers` is the bed's height in diameters.
+///
+/// # Errors
+/// A stop request ([`DemError::Stopped`]).
+pub fn unload(
+    mut s: Settler,
+    spec: &BedSpec,
+    layers: f64,
+    report: StageReport,
+    stop: Option<&AtomicBool>,
+) -> Result<Unloaded> {
+    let soft = lower(&mut s, spec, layers, None, "unload", report, stop)?;
+    let (pairs, history) = s.contacts();
+    Ok(Unloaded {
+        soft,
+        bead_steps: s.steps * s.x.len() as u64,
+        x: s.x,
+        pairs,
+        history,
+    })
+}
+
+/// The beads of `s` (at the softened spring of a bed `layers` diameters high) brought to rest
+/// under the full gravity (at most [`REST_PERIODS`] periods of the slowest mode), then unloaded
+/// to the real spring's overlaps: gravity lowered to g k_s / k, one e-fold per [`RAMP_PERIODS`]
+/// periods, and at rest there. Beads held in `s.frozen` move along `held`'s path (or stay);
+/// the rest tests then leave the load out (the held beads carry part of it). `name` is the
+/// stage reported. Returns the centres at rest under the full gravity, m.
+///
+/// # Errors
+/// A stop request ([`DemError::Stopped`]).
+pub fn lower(
+    s: &mut Settler,
+    spec: &BedSpec,
+    layers: f64,
+    held: Option<&Held>,
+    name: &str,
+    report: StageReport,
+    stop: Option<&AtomicBool>,
+) -> Result<Vec<Vec3>> {
+    let pp = &spec.coefficients.pp;
+    let ks = s.p.ks;
     let omega1 = slowest_mode(ks, spec.mass(), layers);
     let period_steps = 2.0 * std::f64::consts::PI / omega1 / s.dt;
     let g = spec.gravity;
@@ -84,44 +154,65 @@ pub fn unload(
     let efolds = -ratio.ln();
     let settle = (REST_PERIODS * period_steps).ceil() as u64;
     let ramp = (RAMP_PERIODS * efolds * period_steps).ceil() as u64;
-    let rest = (FINAL_PERIODS * period_steps).ceil() as u64;
-    let total = settle + ramp + rest;
+    let rest_steps = (FINAL_PERIODS * period_steps).ceil() as u64;
+    let total = settle + ramp + rest_steps;
     let stopped = || stop.is_some_and(|f| f.load(Ordering::Relaxed));
     let each = |k: u64| {
-        report("unload", k, total);
+        report(name, k, total);
         match stopped() {
             true => Err(DemError::Stopped),
             false => Ok(()),
         }
     };
     s.settle(g, omega1, REST_KINETIC, settle, each)?;
+    let soft = s.x.clone();
     // Gravity lowered as g exp(-k / (RAMP_PERIODS period_steps)) down to g k_s / k.
     let gf = g * ratio;
     for k in 0..ramp {
         let gk = (g * (-(k as f64) / (RAMP_PERIODS * period_steps)).exp()).max(gf);
+        if let Some(h) = held {
+            h.place(s, (g - gk) / (g - gf).max(f64::MIN_POSITIVE));
+        }
         s.step(gk, RAMP_DAMPING * omega1);
         if k % CHECK_EVERY == 0 {
             each(settle + k)?;
         }
     }
-    // At rest at g k_s / k (near-critical damping of the slowest mode).
-    let (m, n) = (spec.mass(), s.x.len() as f64);
-    for k in 0..rest {
+    if let Some(h) = held {
+        h.place(s, 1.0);
+    }
+    rest(s, spec, layers, &|k| each(settle + ramp + k))?;
+    Ok(soft)
+}
+
+/// The beads of `s` at g k_s / k (the real spring's overlaps) brought to rest under
+/// near-critical damping of the slowest mode of a bed `layers` diameters high: the free beads'
+/// weight carried within [`REST_LOAD`] and their kinetic energy per bead below
+/// [`REST_KINETIC`] m g k_s / k d, or [`FINAL_PERIODS`] periods. `each` sees the step every
+/// [`CHECK_EVERY`] steps and may stop the run.
+///
+/// # Errors
+/// What `each` returns.
+pub fn rest(
+    s: &mut Settler,
+    spec: &BedSpec,
+    layers: f64,
+    each: &dyn Fn(u64) -> Result<()>,
+) -> Result<()> {
+    let m = spec.mass();
+    let omega1 = slowest_mode(s.p.ks, m, layers);
+    let steps = (FINAL_PERIODS * 2.0 * std::f64::consts::PI / omega1 / s.dt).ceil() as u64;
+    let gf = spec.gravity * (s.p.ks / spec.coefficients.pp.kn).min(1.0);
+    for k in 0..steps {
         s.step(gf, omega1);
         if k % CHECK_EVERY == 0 {
-            each(settle + ramp + k)?;
-            let load = s.wall_load / (n * m * gf);
-            if (load - 1.0).abs() < REST_LOAD
+            each(k)?;
+            if (s.support - 1.0).abs() < REST_LOAD
                 && s.kinetic_per_bead() < REST_KINETIC * m * gf * spec.diameter
             {
                 break;
             }
         }
     }
-    let (pairs, history) = s.contacts();
-    Ok(Unloaded {
-        x: s.x,
-        pairs,
-        history,
-    })
+    Ok(())
 }
