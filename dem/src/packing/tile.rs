@@ -256,23 +256,9 @@ hi = [0.009, 0.05, 0.004]
             positions: x.clone(),
             bead_steps: 0,
         };
+        // Fewer than the copies that fit (~300 of the 3 x 150): the lowest kept.
         let mut spec = spec;
-        spec.count = 10_000;
-        let count = select(&block, &spec, 0.5).map_or_else(
-            |e| {
-                let t = e.to_string();
-                t.split("at most ")
-                    .nth(1)
-                    .unwrap()
-                    .split(' ')
-                    .next()
-                    .unwrap()
-                    .parse()
-                    .unwrap()
-            },
-            |t| t.copies.len(),
-        );
-        spec.count = count;
+        spec.count = 200;
         let t = select(&block, &spec, 0.5).unwrap();
         let placed = t.place(&x);
         let (tp, th) = t.pairs(&x, &pairs, &history);
