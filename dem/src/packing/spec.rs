@@ -211,10 +211,11 @@ impl BedSpec {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    const SCENE: &str = r#"
+    /// A 1 cm box of 1 mm beads, open at the top.
+    pub(crate) const SCENE: &str = r#"
 name = "t"
 [simulation]
 duration = 1.0

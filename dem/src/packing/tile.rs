@@ -191,36 +191,18 @@ mod tests {
     use crate::scene::Scene;
     use rand::{Rng, SeedableRng};
 
-    /// A jet bed 9 d wide and 4 d deep (d = 1 mm), tall enough for the block below.
-    const SCENE: &str = r#"
-name = "t"
-[simulation]
-duration = 1.0
-[contact]
-law = "spring_dashpot"
-spring_constant = 5.0e5
-restitution = 0.9
-friction = 0.2
-[[walls]]
-type = "jet_bed"
-width = 0.009
-max_depth = 0.004
-center_x = 0.0045
-[[insert]]
-type = "random"
-diameter = 1.0e-3
-density = 2500.0
-count = 100
-lo = [0.0, 0.0, 0.0]
-hi = [0.009, 0.05, 0.004]
-"#;
-
     /// The pairs the tiling carries to the copies are exactly the touching pairs of the
     /// placed copies found by brute force (the periodic block's pairs by their nearest
     /// image), and each keeps its displacement, negated when the copies' order is reversed.
     #[test]
     fn tiled_pairs_are_the_touching_pairs_of_the_copies() {
-        let sc = Scene::from_str(SCENE, "t").unwrap();
+        // The box scene of the spec's tests with a jet bed 9 d wide and 4 d deep (d = 1 mm).
+        let text = crate::packing::spec::tests::SCENE.replace(
+            "type = \"box\"\nlo = [0.0, 0.0, 0.0]\nhi = [0.01, 0.05, 0.01]\nopen = [\"ymax\"]",
+            "type = \"jet_bed\"\nwidth = 0.009\nmax_depth = 0.004\ncenter_x = 0.0045",
+        );
+        assert!(text.contains("jet_bed"));
+        let sc = Scene::from_str(&text, "t").unwrap();
         let spec = BedSpec::from_scene(&sc, 1, 4.0).unwrap();
         let (l, d) = (4e-3, 1e-3);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
