@@ -2,16 +2,16 @@
 //!
 //! Pipeline ([`settled_bed`]): a block periodic in x and z is settled under gravity on a floor
 //! with a softened spring and a small friction ([`periodic`], in the [`settler`]). By the
-//! default route ([`spec::Route::UnloadBlock`]) the block, cut to the bed's height, is unloaded
-//! to the real spring's overlaps by lowering gravity, still at the small friction and still
-//! periodic ([`unload`]); copies of it are laid side by side over the bed's region and clipped
-//! by the walls, its contacts carried to the copies ([`tile`]); the beads next to the side walls
-//! are settled with the interior held ([`wall_layer`]). By the older route
-//! ([`spec::Route::UnloadBed`]) the block is tiled first and the whole bed, in the scene's
-//! walls, brought to rest and unloaded. Either way the beads are then relaxed as a run with the
-//! scene's own contact law, walls and time step until they are at rest and the floor carries
-//! their weight ([`relax`]); the result is measured ([`measure`]) and cached under
-//! `target/beds/<key>.bin` ([`cache`], key from [`spec`]).
+//! default route ([`spec::Route::UnloadBed`]) copies of it are laid side by side over the
+//! bed's region and clipped by the walls ([`tile`]), and the whole bed, in the scene's walls,
+//! is brought to rest and unloaded to the real spring's overlaps by lowering gravity, still at
+//! the small friction ([`unload`]). By the unloaded-block route ([`spec::Route::UnloadBlock`],
+//! not yet usable: its beds flow in the real law) the block, cut to the bed's height, is
+//! unloaded alone and periodic, tiled with its contacts, and only the beads next to the side
+//! walls are settled again with the interior held ([`wall_layer`]). Either way the beads are
+//! then relaxed as a run with the scene's own contact law, walls and time step until they are
+//! at rest and the floor carries their weight ([`relax`]); the result is measured
+//! ([`measure`]) and cached under `target/beds/<key>.bin` ([`cache`], key from [`spec`]).
 //! docs/packing.md gives the method, its reasons and measured beds.
 
 pub mod cache;
@@ -82,10 +82,10 @@ pub struct BedTimings {
     pub block_s: f64,
     /// Tiling and clipping, s.
     pub tile_s: f64,
-    /// Unloading to the real spring (at the settler's friction): the cut block (default route)
-    /// or the whole tiled bed after its settle (older route), s.
+    /// Unloading to the real spring (at the settler's friction): the whole tiled bed after its
+    /// settle (default route) or the cut block (unloaded-block route), s.
     pub unload_s: f64,
-    /// Settling the side walls' layer (default route), s.
+    /// Settling the side walls' layer (unloaded-block route), s.
     pub wall_layer_s: f64,
     /// Relaxation with the real law, s.
     pub relax_s: f64,
@@ -239,7 +239,7 @@ struct Soft {
     layers: f64,
 }
 
-/// The older route: the soft block tiled and clipped, the whole bed settled and unloaded.
+/// The default route: the soft block tiled and clipped, the whole bed settled and unloaded.
 fn from_unloaded_bed(
     spec: &BedSpec,
     block: periodic::PeriodicBlock,
@@ -262,10 +262,10 @@ fn from_unloaded_bed(
     Ok(bed)
 }
 
-/// The default route: the soft block is cut to the height the bed needs (the `count`-th lowest
-/// copy over the region, plus [`CUT_MARGIN`]) and unloaded alone; the copies the bed keeps are
-/// chosen from the unloaded block (which moved: the cut surface settles) and placed with its
-/// contacts, and the side walls' layer is settled.
+/// The unloaded-block route: the soft block is cut to the height the bed needs (the
+/// `count`-th lowest copy over the region, plus [`CUT_MARGIN`]) and unloaded alone; the copies
+/// the bed keeps are chosen from the unloaded block (which moved: the cut surface settles) and
+/// placed with its contacts, and the side walls' layer is settled.
 fn from_unloaded_block(
     spec: &BedSpec,
     block: periodic::PeriodicBlock,
