@@ -210,10 +210,16 @@ fn generate(spec: &BedSpec, opts: &BedOptions) -> Result<(Simulation, BedTimings
     t.block_beads = block.positions.len();
     t.block_bead_steps = block.bead_steps;
     t.block_s = t0.elapsed().as_secs_f64();
-    let soft = Soft { ks, layers };
+    let run = Run {
+        spec,
+        ks,
+        layers,
+        report: &report,
+        stop,
+    };
     let bed = match spec.route {
-        Route::UnloadBlock => from_unloaded_block(spec, block, soft, &mut t, &report, stop)?,
-        Route::UnloadBed => from_unloaded_bed(spec, block, soft, &mut t, &report, stop)?,
+        Route::UnloadBlock => from_unloaded_block(&run, block, &mut t)?,
+        Route::UnloadBed => from_unloaded_bed(&run, block, &mut t)?,
     };
     let mut sim = relax::bed_simulation(spec, &bed.x)?;
     relax::set_pair_history(&mut sim, &bed.pairs, &bed.history);
@@ -230,24 +236,25 @@ fn generate(spec: &BedSpec, opts: &BedOptions) -> Result<(Simulation, BedTimings
     Ok((sim, t))
 }
 
-/// The softened spring of a generation and the sized bed height it follows from.
-#[derive(Clone, Copy)]
-struct Soft {
+/// What the stages after the block's settle share: the spec, the softened spring and the sized
+/// bed height it follows from, the progress report and the stop flag.
+struct Run<'a> {
+    spec: &'a BedSpec,
     /// k_s, N/m.
     ks: f64,
     /// Sized bed height, diameters.
     layers: f64,
+    report: periodic::StageReport<'a>,
+    stop: Option<&'a AtomicBool>,
 }
 
 /// The default route: the soft block tiled and clipped, the whole bed settled and unloaded.
 fn from_unloaded_bed(
-    spec: &BedSpec,
+    run: &Run,
     block: periodic::PeriodicBlock,
-    soft: Soft,
     t: &mut BedTimings,
-    report: periodic::StageReport,
-    stop: Option<&AtomicBool>,
 ) -> Result<unload::Unloaded> {
+    let (spec, report, stop) = (run.spec, run.report, run.stop);
     report("tile", 0, 1);
     let t1 = Instant::now();
     let x = tile::tile_and_clip(&block, spec, 2.0 * SOFT_OVERLAP)?;
@@ -255,8 +262,8 @@ fn from_unloaded_bed(
     t.tile_s = t1.elapsed().as_secs_f64();
     let t3 = Instant::now();
     t.unload_beads = x.len();
-    let s = unload::settler(spec, x, soft.ks, None, spec.walls.clone());
-    let bed = unload::unload(s, spec, soft.layers, report, stop)?;
+    let s = unload::settler(spec, x, run.ks, None, spec.walls.clone());
+    let bed = unload::unload(s, spec, run.layers, report, stop)?;
     t.unload_bead_steps = bed.bead_steps;
     t.unload_s = t3.elapsed().as_secs_f64();
     Ok(bed)
@@ -267,13 +274,11 @@ fn from_unloaded_bed(
 /// the bed keeps are chosen from the unloaded block (which moved: the cut surface settles) and
 /// placed with its contacts, and the side walls' layer is settled.
 fn from_unloaded_block(
-    spec: &BedSpec,
+    run: &Run,
     block: periodic::PeriodicBlock,
-    soft: Soft,
     t: &mut BedTimings,
-    report: periodic::StageReport,
-    stop: Option<&AtomicBool>,
 ) -> Result<unload::Unloaded> {
+    let (spec, report, stop) = (run.spec, run.report, run.stop);
     let d = spec.diameter;
     let soft_tiling = tile::select(&block, spec, 2.0 * SOFT_OVERLAP)?;
     let top = soft_tiling
@@ -291,8 +296,8 @@ fn from_unloaded_block(
     t.unload_beads = cut.len();
     let (lx, lz) = (block.lx, block.lz);
     let floor = vec![periodic::block_floor()];
-    let s = unload::settler(spec, cut, soft.ks, Some((lx, lz)), floor);
-    let un = unload::unload(s, spec, soft.layers, report, stop)?;
+    let s = unload::settler(spec, cut, run.ks, Some((lx, lz)), floor);
+    let un = unload::unload(s, spec, run.layers, report, stop)?;
     t.unload_bead_steps = un.bead_steps;
     t.unload_s = t3.elapsed().as_secs_f64();
     report("tile", 0, 1);
@@ -326,8 +331,8 @@ fn from_unloaded_block(
         &soft_x,
         &mut pairs,
         &mut history,
-        soft.ks,
-        soft.layers,
+        run.ks,
+        run.layers,
         report,
         stop,
     )?;
