@@ -2,6 +2,7 @@
 //! diagonal, the operator and residual, the red-black Gauss-Seidel sweeps, and the coarsening
 //! to the next level (the method is described in the parent module).
 
+use super::split::Split;
 use super::DOT_CHUNK;
 use rayon::prelude::*;
 
@@ -15,6 +16,9 @@ pub(super) struct Level {
     /// is unused).
     pub(super) w: [Vec<f64>; 3],
     pub(super) diag: Vec<f64>,
+    /// The colour-split coefficients where this level's V-cycle vectors are stored split by
+    /// colour ([`super::split`]); `None`: natural order.
+    pub(super) split: Option<Split>,
 }
 
 #[derive(Clone, Copy)]
@@ -104,41 +108,56 @@ impl Level {
                     + w2.get_unchecked(c + sz) * x.get_unchecked(c + sz);
             }
         }
+        self.offdiag_general(|cn| x[cn], c, i, j, k)
+    }
+
+    /// The general path of [`Level::offdiag`] (any cell: boundary faces, periodic wraps) for
+    /// cell `c = (i, j, k)`, with `x(cn)` the unknown of natural cell `cn`.
+    #[inline(always)]
+    pub(super) fn offdiag_general(
+        &self,
+        x: impl Fn(usize) -> f64,
+        c: usize,
+        i: usize,
+        j: usize,
+        k: usize,
+    ) -> f64 {
+        let [nx, ny, nz] = self.counts;
         let mut s = 0.0;
         // x
         if i > 0 {
-            s += self.w[0][self.fidx(0, i, j, k)] * x[c - 1];
+            s += self.w[0][self.fidx(0, i, j, k)] * x(c - 1);
         } else if self.periodic[0] && nx > 1 {
-            s += self.w[0][self.fidx(0, 0, j, k)] * x[c + nx - 1];
+            s += self.w[0][self.fidx(0, 0, j, k)] * x(c + nx - 1);
         }
         if i + 1 < nx {
-            s += self.w[0][self.fidx(0, i + 1, j, k)] * x[c + 1];
+            s += self.w[0][self.fidx(0, i + 1, j, k)] * x(c + 1);
         } else if self.periodic[0] && nx > 1 {
-            s += self.w[0][self.fidx(0, 0, j, k)] * x[c + 1 - nx];
+            s += self.w[0][self.fidx(0, 0, j, k)] * x(c + 1 - nx);
         }
         // y
         let sy = nx;
         if j > 0 {
-            s += self.w[1][self.fidx(1, i, j, k)] * x[c - sy];
+            s += self.w[1][self.fidx(1, i, j, k)] * x(c - sy);
         } else if self.periodic[1] && ny > 1 {
-            s += self.w[1][self.fidx(1, i, 0, k)] * x[c + sy * (ny - 1)];
+            s += self.w[1][self.fidx(1, i, 0, k)] * x(c + sy * (ny - 1));
         }
         if j + 1 < ny {
-            s += self.w[1][self.fidx(1, i, j + 1, k)] * x[c + sy];
+            s += self.w[1][self.fidx(1, i, j + 1, k)] * x(c + sy);
         } else if self.periodic[1] && ny > 1 {
-            s += self.w[1][self.fidx(1, i, 0, k)] * x[c - sy * (ny - 1)];
+            s += self.w[1][self.fidx(1, i, 0, k)] * x(c - sy * (ny - 1));
         }
         // z
         let sz = nx * ny;
         if k > 0 {
-            s += self.w[2][self.fidx(2, i, j, k)] * x[c - sz];
+            s += self.w[2][self.fidx(2, i, j, k)] * x(c - sz);
         } else if self.periodic[2] && nz > 1 {
-            s += self.w[2][self.fidx(2, i, j, 0)] * x[c + sz * (nz - 1)];
+            s += self.w[2][self.fidx(2, i, j, 0)] * x(c + sz * (nz - 1));
         }
         if k + 1 < nz {
-            s += self.w[2][self.fidx(2, i, j, k + 1)] * x[c + sz];
+            s += self.w[2][self.fidx(2, i, j, k + 1)] * x(c + sz);
         } else if self.periodic[2] && nz > 1 {
-            s += self.w[2][self.fidx(2, i, j, 0)] * x[c - sz * (nz - 1)];
+            s += self.w[2][self.fidx(2, i, j, 0)] * x(c - sz * (nz - 1));
         }
         s
     }
@@ -271,8 +290,12 @@ impl Level {
         }
     }
 
-    /// One Gauss-Seidel pass over the cells of `colour` ((i + j + k) % 2).
+    /// One Gauss-Seidel pass over the cells of `colour` ((i + j + k) % 2), `x` and `b` in this
+    /// level's order (colour-split where [`Level::split`] is set).
     pub(super) fn sweep(&self, x: &mut [f64], b: &[f64], colour: usize) {
+        if let Some(sp) = &self.split {
+            return sp.sweep(self, x, b, colour);
+        }
         self.assert_len(&[x, b]);
         let [_, ny, nz] = self.counts;
         let p = SyncPtr(x.as_mut_ptr());
@@ -293,7 +316,11 @@ impl Level {
     /// could be -0 only if all six coefficients were -0, and then `d`, their sum, is not > 0),
     /// so this is bitwise what zeroing `x` and then [`Level::sweep`] give (`b + 0` turns a -0
     /// `b` into +0 as that sum does), in one memory pass without the neighbour reads.
+    /// `x` and `b` are in this level's order, as for [`Level::sweep`].
     pub(super) fn first_sweep(&self, x: &mut [f64], b: &[f64]) {
+        if let Some(sp) = &self.split {
+            return sp.first_sweep(self, x, b);
+        }
         self.assert_len(&[x, b]);
         let [nx, ny, _] = self.counts;
         let d = &self.diag;
@@ -343,6 +370,7 @@ impl Level {
                 vec![0.0; cc[0] * cc[1] * (cc[2] + 1)],
             ],
             diag: vec![],
+            split: None,
         };
         for a in 0..3 {
             let (b1, b2) = ((a + 1) % 3, (a + 2) % 3);

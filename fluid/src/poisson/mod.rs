@@ -21,6 +21,8 @@ use crate::error::{FluidError, Result};
 use rayon::prelude::*;
 
 mod level;
+mod split;
+mod transfer;
 use level::Level;
 
 /// Work vectors of [`Poisson::solve_with`], kept by the caller between solves so that a solve
@@ -39,6 +41,9 @@ pub struct SolveWork {
     q: Vec<f64>,
     /// Right-hand side and correction of each level below the finest.
     scratch: Vec<(Vec<f64>, Vec<f64>)>,
+    /// The finest level's V-cycle right-hand side and correction in colour-split order (empty
+    /// when that level is in natural order).
+    split: (Vec<f64>, Vec<f64>),
 }
 
 /// Outcome of a solve.
@@ -102,6 +107,7 @@ impl Poisson {
             periodic,
             w,
             diag: vec![],
+            split: None,
         };
         fine.build_diag();
         // Singular if no boundary face carries a Dirichlet coupling.
@@ -128,6 +134,18 @@ impl Poisson {
         while let Some((c, f)) = levels.last().unwrap().coarsen() {
             levels.push(c);
             factors.push(f);
+        }
+        // Colour-split order on each level with an even nx of at least 8 that is coarsened by 2
+        // along x (the coarsest level stays natural): these are the finest levels, a prefix.
+        for (l, f) in factors.iter().enumerate() {
+            let nx = levels[l].counts[0];
+            if nx.is_multiple_of(2)
+                && nx >= 8
+                && f[0] == 2
+                && (l == 0 || levels[l - 1].split.is_some())
+            {
+                levels[l].split = Some(split::Split::new(&levels[l]));
+            }
         }
         Ok(Self {
             levels,
@@ -185,6 +203,9 @@ impl Poisson {
             crate::workspace::fit(b, lv.n());
             crate::workspace::fit(x, lv.n());
         }
+        let ns = if self.levels[0].split.is_some() { n } else { 0 };
+        crate::workspace::fit(&mut work.split.0, ns);
+        crate::workspace::fit(&mut work.split.1, ns);
     }
 
     /// The fine-level face coefficients this hierarchy was built from (as stored: zeroed along
@@ -195,6 +216,25 @@ impl Poisson {
             .next()
             .map(|lv| lv.w)
             .unwrap_or_default()
+    }
+
+    /// `z` = one V-cycle from zero for the fine residual `r` (both in natural order; through
+    /// the colour-split vectors `split` where the finest level is split).
+    fn precondition(
+        &self,
+        z: &mut [f64],
+        r: &[f64],
+        split: &mut (Vec<f64>, Vec<f64>),
+        scratch: &mut [(Vec<f64>, Vec<f64>)],
+    ) {
+        let lv = &self.levels[0];
+        if lv.split.is_none() {
+            return self.vcycle(0, z, r, scratch);
+        }
+        let (bs, xs) = split;
+        split::to_split(lv, r, bs);
+        self.vcycle(0, xs, bs, scratch);
+        split::from_split(lv, xs, z);
     }
 
     /// One V-cycle from zero on level `l`: `x` approximates `A_l^-1 b`. `scratch[l']` holds the
@@ -220,55 +260,10 @@ impl Poisson {
         lv.sweep(x, b, 1);
         let (here, below) = scratch.split_at_mut(1);
         let (bc, xc) = &mut here[0];
-        let cl = &self.levels[l + 1];
-        let f = self.factors[l];
-        let [cx, cy, _] = cl.counts;
-        let [nx, ny, _] = lv.counts;
-        {
-            // residual summed over each aggregate (restriction), without storing it
-            let xr: &[f64] = x;
-            lv.assert_len(&[xr, b]);
-            let mr = cl.min_rows();
-            bc.par_chunks_mut(cx)
-                .with_min_len(mr)
-                .enumerate()
-                .for_each(|(row, br)| {
-                    let (jj, kk) = (row % cy, row / cy);
-                    for (ii, v) in br.iter_mut().enumerate() {
-                        let mut s = 0.0;
-                        for dk in 0..f[2] {
-                            for dj in 0..f[1] {
-                                for di in 0..f[0] {
-                                    let (i, j, k) =
-                                        (ii * f[0] + di, jj * f[1] + dj, kk * f[2] + dk);
-                                    let c = i + nx * (j + ny * k);
-                                    s += b[c] - (lv.diag[c] * xr[c] - lv.offdiag(xr, i, j, k));
-                                }
-                            }
-                        }
-                        *v = s;
-                    }
-                });
-        }
+        let (cl, f) = (&self.levels[l + 1], self.factors[l]);
+        transfer::restrict(lv, x, b, cl, f, bc);
         self.vcycle(l + 1, xc, bc, below);
-        let xc: &[f64] = xc;
-        let mr = lv.min_rows();
-        x.par_chunks_mut(nx)
-            .with_min_len(mr)
-            .enumerate()
-            .for_each(|(row, xr)| {
-                let (j, k) = (row % ny, row / ny);
-                let base = cx * (j / f[1] + cy * (k / f[2]));
-                if f[0] == 2 {
-                    for (i, v) in xr.iter_mut().enumerate() {
-                        *v += xc[(i >> 1) + base];
-                    }
-                } else {
-                    for (i, v) in xr.iter_mut().enumerate() {
-                        *v += xc[i / f[0] + base];
-                    }
-                }
-            });
+        transfer::prolong(lv, x, cl, f, xc);
         lv.sweep(x, b, 1);
         lv.sweep(x, b, 0);
         lv.sweep(x, b, 1);
@@ -322,6 +317,7 @@ impl Poisson {
             p,
             q,
             scratch,
+            split,
         } = work;
         bw.copy_from_slice(b);
         let b = bw;
@@ -351,7 +347,7 @@ impl Poisson {
         // r is written whole by residual, z by the V-cycle, p by the copy and q by apply.
         lv.residual(x, b, r);
         self.project_mean(r);
-        self.vcycle(0, z, r, scratch);
+        self.precondition(z, r, split, scratch);
         self.project_mean(z);
         p.copy_from_slice(z);
         let mut rz = dot(r, z);
@@ -368,7 +364,7 @@ impl Poisson {
             if res <= self.tolerance {
                 break;
             }
-            self.vcycle(0, z, r, scratch);
+            self.precondition(z, r, split, scratch);
             self.project_mean(z);
             let rz_new = dot(r, z);
             let beta = rz_new / rz;

@@ -1,0 +1,329 @@
+//! Colour-split storage of a multigrid level for the red-black smoother.
+//!
+//! On a level with an even `nx` the unknown of cell `c = i + nx (j + ny k)`, of colour
+//! `q = (i + j + k) % 2`, is stored at `q n/2 + c/2`: each row holds `nx/2` cells of each
+//! colour, numbered in order by `c/2`, and every neighbour of a cell (all of the other colour)
+//! lies at the same or the next position of the other colour's row (x), of the rows beside it
+//! (y) or of the planes beside it (z). The diagonal and the six face coefficients of each cell
+//! are stored the same way, so the smoother's inner loop over one colour of an interior row is
+//! unit-stride in every array and vectorises.
+//!
+//! Every cell gets the same IEEE operations in the same order as in the natural layout
+//! ([`Level::offdiag`], [`Level::sweep`], the restriction's residual): the interior sum with its
+//! six terms in the same order, the other cells the general path, `(b + s) / d`. A red-black
+//! half-sweep updates each cell of one colour from the other colour only, so the order in which
+//! the cells are visited does not matter and the values are bitwise those of the natural
+//! layout. No fused multiply-add is formed (Rust does not contract `a * b + c`), also with AVX.
+
+use super::level::Level;
+use rayon::prelude::*;
+
+/// A level's diagonal and face coefficients in colour-split order.
+#[derive(Debug, Clone)]
+pub(super) struct Split {
+    /// Diagonal per split cell.
+    d: Vec<f64>,
+    /// Face coefficients per split cell: x low, x high, y low, y high, z low, z high.
+    w: [Vec<f64>; 6],
+}
+
+/// Position of natural cell `c` at `(i, j, k)` in the colour-split order.
+#[inline(always)]
+pub(super) fn split_index(n: usize, c: usize, i: usize, j: usize, k: usize) -> usize {
+    ((i + j + k) % 2) * (n / 2) + c / 2
+}
+
+/// The split rows `(colour, row)` of one colour-split vector of `lv`, as `(q, j, k)`.
+fn split_row(lv: &Level, srow: usize) -> (usize, usize, usize) {
+    let [_, ny, nz] = lv.counts;
+    let (q, row) = (srow / (ny * nz), srow % (ny * nz));
+    (q, row % ny, row / ny)
+}
+
+/// Whether row `(j, k)` is interior (its cells 0 < i < nx - 1 take the interior stencil).
+fn interior_row(lv: &Level, j: usize, k: usize) -> bool {
+    let [_, ny, nz] = lv.counts;
+    j > 0 && j + 1 < ny && k > 0 && k + 1 < nz
+}
+
+impl Split {
+    /// The colour-split coefficients of `lv` (whose `nx` must be even).
+    pub(super) fn new(lv: &Level) -> Split {
+        let [nx, _, _] = lv.counts;
+        assert!(
+            nx.is_multiple_of(2) && nx > 0,
+            "colour split needs an even nx"
+        );
+        let fill = |value: &(dyn Fn(usize, usize, usize, usize) -> f64 + Sync)| -> Vec<f64> {
+            let mut v = vec![0.0; lv.n()];
+            let h = nx / 2;
+            v.par_chunks_mut(h).enumerate().for_each(|(srow, out)| {
+                let (q, j, k) = split_row(lv, srow);
+                let s = (q + j + k) % 2;
+                for (m, o) in out.iter_mut().enumerate() {
+                    let i = s + 2 * m;
+                    *o = value(i + nx * (j + lv.counts[1] * k), i, j, k);
+                }
+            });
+            v
+        };
+        let face = |a: usize, da: [usize; 3]| {
+            fill(&move |_, i, j, k| lv.w[a][lv.fidx(a, i + da[0], j + da[1], k + da[2])])
+        };
+        Split {
+            d: fill(&|c, _, _, _| lv.diag[c]),
+            w: [
+                face(0, [0, 0, 0]),
+                face(0, [1, 0, 0]),
+                face(1, [0, 0, 0]),
+                face(1, [0, 1, 0]),
+                face(2, [0, 0, 0]),
+                face(2, [0, 0, 1]),
+            ],
+        }
+    }
+
+    /// Neighbour sums ([`Level::offdiag`]) of the colour-`q` cells of row `(j, k)` into `out`
+    /// (`nx/2` values), reading the other colour's unknowns `other` (`n/2` values).
+    #[inline(always)]
+    fn row_sums(&self, lv: &Level, other: &[f64], q: usize, j: usize, k: usize, out: &mut [f64]) {
+        let [nx, ny, _] = lv.counts;
+        let (h, half, row) = (nx / 2, lv.n() / 2, j + ny * k);
+        let s = (q + j + k) % 2;
+        let out = &mut out[..h];
+        let general = |m: usize| {
+            let i = s + 2 * m;
+            lv.offdiag_general(|cn| other[cn / 2], i + nx * row, i, j, k)
+        };
+        if !interior_row(lv, j, k) {
+            for (m, o) in out.iter_mut().enumerate() {
+                *o = general(m);
+            }
+            return;
+        }
+        // interior cells: m in lo..lo + l (i = s + 2m in 1..nx - 1); the end cell general
+        let (lo, l) = (1 - s, h - 1);
+        let (base, ob, hz) = (q * half + row * h + lo, row * h, h * ny);
+        let w = |a: usize| &self.w[a][base..base + l];
+        let x = |start: usize| &other[start..start + l];
+        let wx = [w(0), w(1), w(2), w(3), w(4), w(5)];
+        let xs = [
+            x(ob),
+            x(ob + 1),
+            x(ob - h + lo),
+            x(ob + h + lo),
+            x(ob - hz + lo),
+            x(ob + hz + lo),
+        ];
+        interior_sums(wx, xs, &mut out[lo..lo + l]);
+        let end = if s == 0 { 0 } else { h - 1 };
+        out[end] = general(end);
+    }
+
+    /// One Gauss-Seidel pass over the cells of colour `q`, `x` and `b` in split order.
+    pub(super) fn sweep(&self, lv: &Level, x: &mut [f64], b: &[f64], q: usize) {
+        lv.assert_len(&[x, b]);
+        let [nx, ny, _] = lv.counts;
+        let (h, half) = (nx / 2, lv.n() / 2);
+        let (x0, x1) = x.split_at_mut(half);
+        let (own, other): (&mut [f64], &[f64]) = if q == 0 { (x0, x1) } else { (x1, x0) };
+        let (bq, dq) = (&b[q * half..][..half], &self.d[q * half..][..half]);
+        own.par_chunks_mut(h)
+            .with_min_len(lv.min_rows())
+            .enumerate()
+            .for_each_init(
+                || vec![0.0; h],
+                |sums, (row, xr)| {
+                    self.row_sums(lv, other, q, row % ny, row / ny, sums);
+                    let r = row * h..row * h + h;
+                    update(xr, &bq[r.clone()], &dq[r], sums);
+                },
+            );
+    }
+
+    /// [`Level::first_sweep`] in split order: colour 0 gets `(b + 0) / d` (0 where `d` is
+    /// not > 0), colour 1 gets 0.
+    pub(super) fn first_sweep(&self, lv: &Level, x: &mut [f64], b: &[f64]) {
+        lv.assert_len(&[x, b]);
+        let half = lv.n() / 2;
+        let (x0, x1) = x.split_at_mut(half);
+        let h = (lv.counts[0] / 2).max(1);
+        x0.par_chunks_mut(h)
+            .zip(b[..half].par_chunks(h).zip(self.d[..half].par_chunks(h)))
+            .with_min_len(lv.min_rows())
+            .for_each(|(xr, (br, dr))| update_from_zero(xr, br, dr));
+        x1.par_iter_mut().for_each(|v| *v = 0.0);
+    }
+
+    /// The residual `b - A x` of the colour-`q` cells of row `(j, k)` into `out` (`nx/2`
+    /// values; `sums` is scratch of the same length), `x` and `b` in split order.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn residual_row(
+        &self,
+        lv: &Level,
+        x: &[f64],
+        b: &[f64],
+        q: usize,
+        (j, k): (usize, usize),
+        sums: &mut [f64],
+        out: &mut [f64],
+    ) {
+        let [nx, ny, _] = lv.counts;
+        let (h, half) = (nx / 2, lv.n() / 2);
+        self.row_sums(lv, &x[(1 - q) * half..][..half], q, j, k, sums);
+        let at = q * half + (j + ny * k) * h;
+        residual(
+            &mut out[..h],
+            &x[at..at + h],
+            &b[at..at + h],
+            &self.d[at..at + h],
+            &sums[..h],
+        );
+    }
+}
+
+/// Copies the natural-order `src` of `lv` into split order `dst`.
+pub(super) fn to_split(lv: &Level, src: &[f64], dst: &mut [f64]) {
+    lv.assert_len(&[src, dst]);
+    let [nx, ny, _] = lv.counts;
+    let (h, half) = (nx / 2, lv.n() / 2);
+    let (d0, d1) = dst.split_at_mut(half);
+    d0.par_chunks_mut(h)
+        .zip(d1.par_chunks_mut(h))
+        .zip(src.par_chunks(nx))
+        .with_min_len(lv.min_rows())
+        .enumerate()
+        .for_each(|(row, ((a, b), s))| {
+            // colour of i = 0 is (j + k) % 2
+            let (even, odd) = if (row % ny + row / ny) % 2 == 0 {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            for m in 0..h {
+                even[m] = s[2 * m];
+                odd[m] = s[2 * m + 1];
+            }
+        });
+}
+
+/// Copies the split-order `src` of `lv` into natural order `dst`.
+pub(super) fn from_split(lv: &Level, src: &[f64], dst: &mut [f64]) {
+    lv.assert_len(&[src, dst]);
+    let [nx, ny, _] = lv.counts;
+    let (h, half) = (nx / 2, lv.n() / 2);
+    let (s0, s1) = src.split_at(half);
+    dst.par_chunks_mut(nx)
+        .zip(s0.par_chunks(h).zip(s1.par_chunks(h)))
+        .with_min_len(lv.min_rows())
+        .enumerate()
+        .for_each(|(row, (d, (a, b)))| {
+            let (even, odd) = if (row % ny + row / ny) % 2 == 0 {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            for m in 0..h {
+                d[2 * m] = even[m];
+                d[2 * m + 1] = odd[m];
+            }
+        });
+}
+
+/// Whether the AVX kernels may run on this processor.
+#[inline(always)]
+fn avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Defines `$name` running the inline body `$body` with AVX where the processor has it (the
+/// same IEEE operations either way: packed mul, add, div and compare are exact per lane).
+macro_rules! with_avx {
+    ($(#[$doc:meta])* fn $name:ident / $avx:ident / $body:ident ($($a:ident: $t:ty),*)) => {
+        $(#[$doc])*
+        #[inline(always)]
+        fn $name($($a: $t),*) {
+            #[cfg(target_arch = "x86_64")]
+            if avx() {
+                // SAFETY: the processor supports AVX (checked just above).
+                return unsafe { $avx($($a),*) };
+            }
+            $body($($a),*)
+        }
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx")]
+        unsafe fn $avx($($a: $t),*) {
+            $body($($a),*)
+        }
+    };
+}
+
+with_avx!(
+    /// `out[t] = sum_a w[a][t] x[a][t]`, the six terms added in order (the interior stencil).
+    fn interior_sums / interior_sums_avx / interior_sums_body (w: [&[f64]; 6], x: [&[f64]; 6], out: &mut [f64])
+);
+with_avx!(
+    /// The Gauss-Seidel update `x = (b + s) / d` (0 where `d` is not > 0).
+    fn update / update_avx / update_body (x: &mut [f64], b: &[f64], d: &[f64], s: &[f64])
+);
+with_avx!(
+    /// The first update from zero, `x = (b + 0) / d` (0 where `d` is not > 0).
+    fn update_from_zero / update_from_zero_avx / update_from_zero_body (x: &mut [f64], b: &[f64], d: &[f64])
+);
+with_avx!(
+    /// The residual `r = b - (d x - s)`.
+    fn residual / residual_avx / residual_body (r: &mut [f64], x: &[f64], b: &[f64], d: &[f64], s: &[f64])
+);
+
+#[inline(always)]
+fn interior_sums_body(w: [&[f64]; 6], x: [&[f64]; 6], out: &mut [f64]) {
+    let l = out.len();
+    let [w0, w1, w2, w3, w4, w5] = w.map(|v| &v[..l]);
+    let [x0, x1, x2, x3, x4, x5] = x.map(|v| &v[..l]);
+    for t in 0..l {
+        out[t] = w0[t] * x0[t]
+            + w1[t] * x1[t]
+            + w2[t] * x2[t]
+            + w3[t] * x3[t]
+            + w4[t] * x4[t]
+            + w5[t] * x5[t];
+    }
+}
+
+#[inline(always)]
+fn update_body(x: &mut [f64], b: &[f64], d: &[f64], s: &[f64]) {
+    let l = x.len();
+    let (b, d, s) = (&b[..l], &d[..l], &s[..l]);
+    for t in 0..l {
+        x[t] = if d[t] > 0.0 {
+            (b[t] + s[t]) / d[t]
+        } else {
+            0.0
+        };
+    }
+}
+
+#[inline(always)]
+fn update_from_zero_body(x: &mut [f64], b: &[f64], d: &[f64]) {
+    let l = x.len();
+    let (b, d) = (&b[..l], &d[..l]);
+    for t in 0..l {
+        x[t] = if d[t] > 0.0 { (b[t] + 0.0) / d[t] } else { 0.0 };
+    }
+}
+
+#[inline(always)]
+fn residual_body(r: &mut [f64], x: &[f64], b: &[f64], d: &[f64], s: &[f64]) {
+    let l = r.len();
+    let (x, b, d, s) = (&x[..l], &b[..l], &d[..l], &s[..l]);
+    for t in 0..l {
+        r[t] = b[t] - (d[t] * x[t] - s[t]);
+    }
+}
