@@ -108,56 +108,41 @@ impl Level {
                     + w2.get_unchecked(c + sz) * x.get_unchecked(c + sz);
             }
         }
-        self.offdiag_general(|cn| x[cn], c, i, j, k)
-    }
-
-    /// The general path of [`Level::offdiag`] (any cell: boundary faces, periodic wraps) for
-    /// cell `c = (i, j, k)`, with `x(cn)` the unknown of natural cell `cn`.
-    #[inline(always)]
-    pub(super) fn offdiag_general(
-        &self,
-        x: impl Fn(usize) -> f64,
-        c: usize,
-        i: usize,
-        j: usize,
-        k: usize,
-    ) -> f64 {
-        let [nx, ny, nz] = self.counts;
         let mut s = 0.0;
         // x
         if i > 0 {
-            s += self.w[0][self.fidx(0, i, j, k)] * x(c - 1);
+            s += self.w[0][self.fidx(0, i, j, k)] * x[c - 1];
         } else if self.periodic[0] && nx > 1 {
-            s += self.w[0][self.fidx(0, 0, j, k)] * x(c + nx - 1);
+            s += self.w[0][self.fidx(0, 0, j, k)] * x[c + nx - 1];
         }
         if i + 1 < nx {
-            s += self.w[0][self.fidx(0, i + 1, j, k)] * x(c + 1);
+            s += self.w[0][self.fidx(0, i + 1, j, k)] * x[c + 1];
         } else if self.periodic[0] && nx > 1 {
-            s += self.w[0][self.fidx(0, 0, j, k)] * x(c + 1 - nx);
+            s += self.w[0][self.fidx(0, 0, j, k)] * x[c + 1 - nx];
         }
         // y
         let sy = nx;
         if j > 0 {
-            s += self.w[1][self.fidx(1, i, j, k)] * x(c - sy);
+            s += self.w[1][self.fidx(1, i, j, k)] * x[c - sy];
         } else if self.periodic[1] && ny > 1 {
-            s += self.w[1][self.fidx(1, i, 0, k)] * x(c + sy * (ny - 1));
+            s += self.w[1][self.fidx(1, i, 0, k)] * x[c + sy * (ny - 1)];
         }
         if j + 1 < ny {
-            s += self.w[1][self.fidx(1, i, j + 1, k)] * x(c + sy);
+            s += self.w[1][self.fidx(1, i, j + 1, k)] * x[c + sy];
         } else if self.periodic[1] && ny > 1 {
-            s += self.w[1][self.fidx(1, i, 0, k)] * x(c - sy * (ny - 1));
+            s += self.w[1][self.fidx(1, i, 0, k)] * x[c - sy * (ny - 1)];
         }
         // z
         let sz = nx * ny;
         if k > 0 {
-            s += self.w[2][self.fidx(2, i, j, k)] * x(c - sz);
+            s += self.w[2][self.fidx(2, i, j, k)] * x[c - sz];
         } else if self.periodic[2] && nz > 1 {
-            s += self.w[2][self.fidx(2, i, j, 0)] * x(c + sz * (nz - 1));
+            s += self.w[2][self.fidx(2, i, j, 0)] * x[c + sz * (nz - 1)];
         }
         if k + 1 < nz {
-            s += self.w[2][self.fidx(2, i, j, k + 1)] * x(c + sz);
+            s += self.w[2][self.fidx(2, i, j, k + 1)] * x[c + sz];
         } else if self.periodic[2] && nz > 1 {
-            s += self.w[2][self.fidx(2, i, j, 0)] * x(c - sz * (nz - 1));
+            s += self.w[2][self.fidx(2, i, j, 0)] * x[c - sz * (nz - 1)];
         }
         s
     }

@@ -23,7 +23,8 @@ use rayon::prelude::*;
 pub(super) struct Split {
     /// Diagonal per split cell.
     d: Vec<f64>,
-    /// Face coefficients per split cell: x low, x high, y low, y high, z low, z high.
+    /// Face coefficients per split cell: x low, x high, y low, y high, z low, z high (a high
+    /// face on a periodic axis's last cell is the wrap's face 0).
     w: [Vec<f64>; 6],
 }
 
@@ -67,8 +68,15 @@ impl Split {
             });
             v
         };
+        // a high face of the last cell along a periodic axis is its face 0 (the wrap)
         let face = |a: usize, da: [usize; 3]| {
-            fill(&move |_, i, j, k| lv.w[a][lv.fidx(a, i + da[0], j + da[1], k + da[2])])
+            fill(&move |_, i, j, k| {
+                let mut f = [i + da[0], j + da[1], k + da[2]];
+                if lv.periodic[a] && f[a] == lv.counts[a] {
+                    f[a] = 0;
+                }
+                lv.w[a][lv.fidx(a, f[0], f[1], f[2])]
+            })
         };
         Split {
             d: fill(&|c, _, _, _| lv.diag[c]),
@@ -90,18 +98,10 @@ impl Split {
         let [nx, ny, _] = lv.counts;
         let (h, half, row) = (nx / 2, lv.n() / 2, j + ny * k);
         let s = (q + j + k) % 2;
-        let out = &mut out[..h];
-        let general = |m: usize| {
-            let i = s + 2 * m;
-            lv.offdiag_general(|cn| other[cn / 2], i + nx * row, i, j, k)
-        };
         if !interior_row(lv, j, k) {
-            for (m, o) in out.iter_mut().enumerate() {
-                *o = general(m);
-            }
-            return;
+            return self.zero_start_sums(lv, other, q, j, k, 0..h, out);
         }
-        // interior cells: m in lo..lo + l (i = s + 2m in 1..nx - 1); the end cell general
+        // interior cells: m in lo..lo + l (i = s + 2m in 1..nx - 1); the end cell as the rest
         let (lo, l) = (1 - s, h - 1);
         let (base, ob, hz) = (q * half + row * h + lo, row * h, h * ny);
         let w = |a: usize| &self.w[a][base..base + l];
@@ -117,7 +117,84 @@ impl Split {
         ];
         interior_sums(wx, xs, &mut out[lo..lo + l]);
         let end = if s == 0 { 0 } else { h - 1 };
-        out[end] = general(end);
+        self.zero_start_sums(lv, other, q, j, k, end..end + 1, out);
+    }
+
+    /// The general path of [`Level::offdiag`] for the colour-`q` cells `ms` of row `(j, k)`
+    /// (any cell: boundary faces, periodic wraps): `out[m] = 0`, then each existing neighbour's
+    /// term added in the order x low, x high, y low, y high, z low, z high, one term at a time
+    /// over the cells (unit-stride).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn zero_start_sums(
+        &self,
+        lv: &Level,
+        other: &[f64],
+        q: usize,
+        j: usize,
+        k: usize,
+        ms: std::ops::Range<usize>,
+        out: &mut [f64],
+    ) {
+        let [nx, ny, nz] = lv.counts;
+        let (h, half, row) = (nx / 2, lv.n() / 2, j + ny * k);
+        let (s, ob, base) = ((q + j + k) % 2, row * h, q * half + row * h);
+        let p = lv.periodic;
+        out[ms.clone()].iter_mut().for_each(|v| *v = 0.0);
+        // one term over cells a..e: coefficient array `wa`, neighbours from split index `nb`
+        let mut term = |wa: usize, a: usize, e: usize, nb: usize| {
+            if a < e {
+                let w = &self.w[wa][base + a..base + e];
+                add_products(&mut out[a..e], w, &other[nb..nb + (e - a)]);
+            }
+        };
+        // x low: cell i = s + 2m has i > 0 unless s = 0, m = 0 (its wrap: cell nx - 1)
+        term(
+            0,
+            ms.start.max(1 - s),
+            ms.end,
+            ob + ms.start.max(1 - s) + s - 1,
+        );
+        if s == 0 && ms.start == 0 && p[0] && nx > 1 {
+            term(0, 0, 1, ob + h - 1);
+        }
+        // x high: i + 1 < nx unless s = 1, m = h - 1 (its wrap: cell 0)
+        term(1, ms.start, ms.end.min(h - s), ob + ms.start + s);
+        if s == 1 && ms.end == h && p[0] && nx > 1 {
+            term(1, h - 1, h, ob);
+        }
+        // y and z: the neighbour row (or its periodic wrap), the same m
+        let rows = [
+            (j > 0, p[1] && ny > 1, row.wrapping_sub(1), row + ny - 1),
+            (
+                j + 1 < ny,
+                p[1] && ny > 1,
+                row + 1,
+                row.wrapping_sub(ny - 1),
+            ),
+            (
+                k > 0,
+                p[2] && nz > 1,
+                row.wrapping_sub(ny),
+                row + ny * (nz - 1),
+            ),
+            (
+                k + 1 < nz,
+                p[2] && nz > 1,
+                row + ny,
+                row.wrapping_sub(ny * (nz - 1)),
+            ),
+        ];
+        for (t, (inside, wrap, next, wrapped)) in rows.into_iter().enumerate() {
+            let nrow = if inside {
+                next
+            } else if wrap {
+                wrapped
+            } else {
+                continue;
+            };
+            term(2 + t, ms.start, ms.end, nrow * h + ms.start);
+        }
     }
 
     /// One Gauss-Seidel pass over the cells of colour `q`, `x` and `b` in split order.
@@ -270,6 +347,10 @@ with_avx!(
     fn interior_sums / interior_sums_avx / interior_sums_body (w: [&[f64]; 6], x: [&[f64]; 6], out: &mut [f64])
 );
 with_avx!(
+    /// `out[t] += w[t] x[t]` (one term of the general path).
+    fn add_products / add_products_avx / add_products_body (out: &mut [f64], w: &[f64], x: &[f64])
+);
+with_avx!(
     /// The Gauss-Seidel update `x = (b + s) / d` (0 where `d` is not > 0).
     fn update / update_avx / update_body (x: &mut [f64], b: &[f64], d: &[f64], s: &[f64])
 );
@@ -294,6 +375,15 @@ fn interior_sums_body(w: [&[f64]; 6], x: [&[f64]; 6], out: &mut [f64]) {
             + w3[t] * x3[t]
             + w4[t] * x4[t]
             + w5[t] * x5[t];
+    }
+}
+
+#[inline(always)]
+fn add_products_body(out: &mut [f64], w: &[f64], x: &[f64]) {
+    let l = out.len();
+    let (w, x) = (&w[..l], &x[..l]);
+    for t in 0..l {
+        out[t] += w[t] * x[t];
     }
 }
 
