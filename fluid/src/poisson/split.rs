@@ -4,9 +4,10 @@
 //! `q = (i + j + k) % 2`, is stored at `q n/2 + c/2`: each row holds `nx/2` cells of each
 //! colour, numbered in order by `c/2`, and every neighbour of a cell (all of the other colour)
 //! lies at the same or the next position of the other colour's row (x), of the rows beside it
-//! (y) or of the planes beside it (z). The diagonal and the six face coefficients of each cell
+//! (y) or of the planes beside it (z). The six face coefficients of each cell
 //! are stored the same way, so the smoother's inner loop over one colour of an interior row is
-//! unit-stride in every array and vectorises.
+//! unit-stride in every array and vectorises. (The diagonal is not stored: it is the sum of the
+//! six face coefficients in `Level::build_diag`'s order, bitwise the natural level's.)
 //!
 //! Every cell gets the same IEEE operations in the same order as in the natural layout
 //! ([`Level::offdiag`], [`Level::sweep`], the restriction's residual): the interior sum with its
@@ -18,11 +19,9 @@
 use super::level::Level;
 use rayon::prelude::*;
 
-/// A level's diagonal and face coefficients in colour-split order.
+/// A level's face coefficients in colour-split order.
 #[derive(Debug, Clone)]
 pub(super) struct Split {
-    /// Diagonal per split cell.
-    d: Vec<f64>,
     /// Face coefficients per split cell: x low, x high, y low, y high, z low, z high (a high
     /// face on a periodic axis's last cell is the wrap's face 0).
     w: [Vec<f64>; 6],
@@ -79,7 +78,6 @@ impl Split {
             })
         };
         Split {
-            d: fill(&|c, _, _, _| lv.diag[c]),
             w: [
                 face(0, [0, 0, 0]),
                 face(0, [1, 0, 0]),
@@ -197,6 +195,11 @@ impl Split {
         }
     }
 
+    /// The six face coefficients of the `l` split cells from `at`.
+    fn faces(&self, at: usize, l: usize) -> [&[f64]; 6] {
+        std::array::from_fn(|a| &self.w[a][at..at + l])
+    }
+
     /// One Gauss-Seidel pass over the cells of colour `q`, `x` and `b` in split order.
     pub(super) fn sweep(&self, lv: &Level, x: &mut [f64], b: &[f64], q: usize) {
         lv.assert_len(&[x, b]);
@@ -204,7 +207,7 @@ impl Split {
         let (h, half) = (nx / 2, lv.n() / 2);
         let (x0, x1) = x.split_at_mut(half);
         let (own, other): (&mut [f64], &[f64]) = if q == 0 { (x0, x1) } else { (x1, x0) };
-        let (bq, dq) = (&b[q * half..][..half], &self.d[q * half..][..half]);
+        let bq = &b[q * half..][..half];
         own.par_chunks_mut(h)
             .with_min_len(lv.min_rows())
             .enumerate()
@@ -213,7 +216,7 @@ impl Split {
                 |sums, (row, xr)| {
                     self.row_sums(lv, other, q, row % ny, row / ny, sums);
                     let r = row * h..row * h + h;
-                    update(xr, &bq[r.clone()], &dq[r], sums);
+                    update(xr, &bq[r], self.faces(q * half + row * h, h), sums);
                 },
             );
     }
@@ -224,11 +227,12 @@ impl Split {
         lv.assert_len(&[x, b]);
         let half = lv.n() / 2;
         let (x0, x1) = x.split_at_mut(half);
-        let h = (lv.counts[0] / 2).max(1);
+        let h = lv.counts[0] / 2;
         x0.par_chunks_mut(h)
-            .zip(b[..half].par_chunks(h).zip(self.d[..half].par_chunks(h)))
+            .zip(b[..half].par_chunks(h))
             .with_min_len(lv.min_rows())
-            .for_each(|(xr, (br, dr))| update_from_zero(xr, br, dr));
+            .enumerate()
+            .for_each(|(row, (xr, br))| update_from_zero(xr, br, self.faces(row * h, h)));
         x1.par_iter_mut().for_each(|v| *v = 0.0);
     }
 
@@ -253,7 +257,7 @@ impl Split {
             &mut out[..h],
             &x[at..at + h],
             &b[at..at + h],
-            &self.d[at..at + h],
+            self.faces(at, h),
             &sums[..h],
         );
     }
@@ -352,15 +356,15 @@ with_avx!(
 );
 with_avx!(
     /// The Gauss-Seidel update `x = (b + s) / d` (0 where `d` is not > 0).
-    fn update / update_avx / update_body (x: &mut [f64], b: &[f64], d: &[f64], s: &[f64])
+    fn update / update_avx / update_body (x: &mut [f64], b: &[f64], w: [&[f64]; 6], s: &[f64])
 );
 with_avx!(
     /// The first update from zero, `x = (b + 0) / d` (0 where `d` is not > 0).
-    fn update_from_zero / update_from_zero_avx / update_from_zero_body (x: &mut [f64], b: &[f64], d: &[f64])
+    fn update_from_zero / update_from_zero_avx / update_from_zero_body (x: &mut [f64], b: &[f64], w: [&[f64]; 6])
 );
 with_avx!(
     /// The residual `r = b - (d x - s)`.
-    fn residual / residual_avx / residual_body (r: &mut [f64], x: &[f64], b: &[f64], d: &[f64], s: &[f64])
+    fn residual / residual_avx / residual_body (r: &mut [f64], x: &[f64], b: &[f64], w: [&[f64]; 6], s: &[f64])
 );
 
 #[inline(always)]
@@ -387,33 +391,38 @@ fn add_products_body(out: &mut [f64], w: &[f64], x: &[f64]) {
     }
 }
 
+/// The diagonal of split cell `t` from its face coefficients `w`, added in
+/// `Level::build_diag`'s order (so bitwise the stored diagonal).
 #[inline(always)]
-fn update_body(x: &mut [f64], b: &[f64], d: &[f64], s: &[f64]) {
+fn diagonal(w: [&[f64]; 6], t: usize) -> f64 {
+    w[0][t] + w[1][t] + w[2][t] + w[3][t] + w[4][t] + w[5][t]
+}
+
+#[inline(always)]
+fn update_body(x: &mut [f64], b: &[f64], w: [&[f64]; 6], s: &[f64]) {
     let l = x.len();
-    let (b, d, s) = (&b[..l], &d[..l], &s[..l]);
+    let (b, s, w) = (&b[..l], &s[..l], w.map(|v| &v[..l]));
     for t in 0..l {
-        x[t] = if d[t] > 0.0 {
-            (b[t] + s[t]) / d[t]
-        } else {
-            0.0
-        };
+        let d = diagonal(w, t);
+        x[t] = if d > 0.0 { (b[t] + s[t]) / d } else { 0.0 };
     }
 }
 
 #[inline(always)]
-fn update_from_zero_body(x: &mut [f64], b: &[f64], d: &[f64]) {
+fn update_from_zero_body(x: &mut [f64], b: &[f64], w: [&[f64]; 6]) {
     let l = x.len();
-    let (b, d) = (&b[..l], &d[..l]);
+    let (b, w) = (&b[..l], w.map(|v| &v[..l]));
     for t in 0..l {
-        x[t] = if d[t] > 0.0 { (b[t] + 0.0) / d[t] } else { 0.0 };
+        let d = diagonal(w, t);
+        x[t] = if d > 0.0 { (b[t] + 0.0) / d } else { 0.0 };
     }
 }
 
 #[inline(always)]
-fn residual_body(r: &mut [f64], x: &[f64], b: &[f64], d: &[f64], s: &[f64]) {
+fn residual_body(r: &mut [f64], x: &[f64], b: &[f64], w: [&[f64]; 6], s: &[f64]) {
     let l = r.len();
-    let (x, b, d, s) = (&x[..l], &b[..l], &d[..l], &s[..l]);
+    let (x, b, s, w) = (&x[..l], &b[..l], &s[..l], w.map(|v| &v[..l]));
     for t in 0..l {
-        r[t] = b[t] - (d[t] * x[t] - s[t]);
+        r[t] = b[t] - (diagonal(w, t) * x[t] - s[t]);
     }
 }
