@@ -426,3 +426,60 @@ fn residual_body(r: &mut [f64], x: &[f64], b: &[f64], w: [&[f64]; 6], s: &[f64])
         r[t] = b[t] - (diagonal(w, t) * x[t] - s[t]);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::Poisson;
+
+    /// A solve through the colour-split levels gives bitwise the solution of the same
+    /// hierarchy in natural order (the same IEEE operations per cell), on grids whose split
+    /// levels have periodic x and y axes (the wrap terms), Dirichlet or periodic z, covered
+    /// cells (diagonal 0) and uneven coefficients.
+    #[test]
+    fn split_solve_equals_natural_bitwise() {
+        for (counts, periodic) in [
+            ([16, 12, 6], [true, true, false]),
+            ([16, 8, 8], [false, false, true]),
+            ([10, 7, 5], [false, false, false]),
+        ] {
+            let face = |a: usize| {
+                let mut fc = counts;
+                fc[a] += 1;
+                let n: usize = fc.iter().product();
+                (0..n)
+                    .map(|f| {
+                        // uneven coefficients, a few zero faces (cut or covered cells)
+                        let v = 1.0 + 0.37 * ((f * 7 + a * 3) % 11) as f64;
+                        if (f * 13 + a) % 29 == 0 {
+                            0.0
+                        } else {
+                            v
+                        }
+                    })
+                    .collect::<Vec<f64>>()
+            };
+            let mut w = [face(0), face(1), face(2)];
+            // one cell covered whole: all six faces zero
+            let (i, j, k) = (5, 3, 2);
+            for (a, d) in [(0, [1, 0, 0]), (1, [0, 1, 0]), (2, [0, 0, 1])] {
+                for s in 0..2 {
+                    let f = [i + s * d[0], j + s * d[1], k + s * d[2]];
+                    w[a][crate::geometry::face_index(counts, a, f[0], f[1], f[2])] = 0.0;
+                }
+            }
+            let split = Poisson::new(counts, periodic, w).unwrap();
+            assert!(split.levels[0].split.is_some() == (counts[0] % 2 == 0));
+            let mut natural = split.clone();
+            natural.levels.iter_mut().for_each(|lv| lv.split = None);
+            let n: usize = counts.iter().product();
+            let b: Vec<f64> = (0..n).map(|c| ((c * 31) % 17) as f64 - 8.0).collect();
+            let (mut xs, mut xn) = (vec![0.0; n], vec![0.0; n]);
+            let ss = split.solve(&b, &mut xs).unwrap();
+            let sn = natural.solve(&b, &mut xn).unwrap();
+            assert_eq!(ss, sn, "{counts:?}");
+            assert!(ss.iterations > 2, "{counts:?}: {ss:?}");
+            let same = xs.iter().zip(&xn).all(|(u, v)| u.to_bits() == v.to_bits());
+            assert!(same, "{counts:?}: split and natural solutions differ");
+        }
+    }
+}
