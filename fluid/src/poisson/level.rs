@@ -2,6 +2,7 @@
 //! diagonal, the operator and residual, the red-black Gauss-Seidel sweeps, and the coarsening
 //! to the next level (the method is described in the parent module).
 
+use super::kernels::apply_interior;
 use super::split::Split;
 use super::DOT_CHUNK;
 use rayon::prelude::*;
@@ -154,43 +155,76 @@ impl Level {
         assert!(v.iter().all(|x| x.len() == n), "level vector length");
     }
 
+    /// `y[t] = (A x)` at cell `c0 + t` for the cells `c0..c0 + y.len()` (any span of the
+    /// natural order): `diag x - offdiag`, the interior cells of each interior row through
+    /// the vector kernel (the same terms in the same order as [`Level::offdiag`]).
+    fn apply_span(&self, x: &[f64], y: &mut [f64], c0: usize) {
+        let [nx, ny, nz] = self.counts;
+        let (sz, end) = (nx * ny, c0 + y.len());
+        let mut c = c0;
+        while c < end {
+            let row = c / nx;
+            let (j, k) = (row % ny, row / ny);
+            let (i0, i1) = (c - row * nx, (end - row * nx).min(nx));
+            let general = |y: &mut [f64], i: usize| {
+                let cc = i + row * nx;
+                y[cc - c0] = self.diag[cc] * x[cc] - self.offdiag(x, i, j, k);
+            };
+            if j > 0 && j + 1 < ny && k > 0 && k + 1 < nz && nx > 2 {
+                let (a, b) = (i0.max(1), i1.min(nx - 1));
+                (i0..a.min(i1)).for_each(|i| general(y, i));
+                if a < b {
+                    let (cc, l) = (row * nx + a, b - a);
+                    let (fx, fy) = (a + (nx + 1) * row, a + nx * (j + (ny + 1) * k));
+                    let (w0, w1, w2) = (&self.w[0], &self.w[1], &self.w[2]);
+                    apply_interior(
+                        &mut y[cc - c0..cc - c0 + l],
+                        &self.diag[cc..cc + l],
+                        &x[cc..cc + l],
+                        [
+                            &w0[fx..],
+                            &w0[fx + 1..],
+                            &w1[fy..],
+                            &w1[fy + nx..],
+                            &w2[cc..],
+                            &w2[cc + sz..],
+                        ],
+                        [
+                            &x[cc - 1..],
+                            &x[cc + 1..],
+                            &x[cc - nx..],
+                            &x[cc + nx..],
+                            &x[cc - sz..],
+                            &x[cc + sz..],
+                        ],
+                    );
+                }
+                (b.max(i0)..i1).for_each(|i| general(y, i));
+            } else {
+                (i0..i1).for_each(|i| general(y, i));
+            }
+            c = row * nx + i1;
+        }
+    }
+
     pub(super) fn apply(&self, x: &[f64], y: &mut [f64]) {
         self.assert_len(&[x, y]);
-        let [nx, ny, _] = self.counts;
-        let mr = self.min_rows();
+        let nx = self.counts[0];
         y.par_chunks_mut(nx)
-            .with_min_len(mr)
+            .with_min_len(self.min_rows())
             .enumerate()
-            .for_each(|(row, yr)| {
-                let (j, k) = (row % ny, row / ny);
-                for (i, v) in yr.iter_mut().enumerate() {
-                    let c = i + nx * row;
-                    *v = self.diag[c] * x[c] - self.offdiag(x, i, j, k);
-                }
-            });
+            .for_each(|(row, yr)| self.apply_span(x, yr, row * nx));
     }
 
     /// `y = A x` as [`Level::apply`] and then `x . y` as [`dot`] sums it, in one pass.
     pub(super) fn apply_dot(&self, x: &[f64], y: &mut [f64]) -> f64 {
         self.assert_len(&[x, y]);
-        let [nx, ny, _] = self.counts;
         let parts: Vec<f64> = y
             .par_chunks_mut(DOT_CHUNK)
             .enumerate()
             .map(|(ci, yc)| {
                 let c0 = ci * DOT_CHUNK;
-                let (mut i, mut j, mut k) = (c0 % nx, (c0 / nx) % ny, c0 / (nx * ny));
-                for (o, v) in yc.iter_mut().enumerate() {
-                    let c = c0 + o;
-                    *v = self.diag[c] * x[c] - self.offdiag(x, i, j, k);
-                    i += 1;
-                    if i == nx {
-                        (i, j) = (0, j + 1);
-                        if j == ny {
-                            (j, k) = (0, k + 1);
-                        }
-                    }
-                }
+                self.apply_span(x, yc, c0);
                 let xc = &x[c0..c0 + yc.len()];
                 xc.iter().zip(yc.iter()).map(|(u, v)| u * v).sum::<f64>()
             })
@@ -198,18 +232,18 @@ impl Level {
         parts.iter().sum()
     }
 
+    /// `r = b - A x` (each entry `b - (diag x - offdiag)`, as [`Level::apply`] gives the
+    /// parenthesis).
     pub(super) fn residual(&self, x: &[f64], b: &[f64], r: &mut [f64]) {
         self.assert_len(&[x, b, r]);
-        let [nx, ny, _] = self.counts;
-        let mr = self.min_rows();
+        let nx = self.counts[0];
         r.par_chunks_mut(nx)
-            .with_min_len(mr)
+            .with_min_len(self.min_rows())
             .enumerate()
             .for_each(|(row, rr)| {
-                let (j, k) = (row % ny, row / ny);
-                for (i, v) in rr.iter_mut().enumerate() {
-                    let c = i + nx * row;
-                    *v = b[c] - (self.diag[c] * x[c] - self.offdiag(x, i, j, k));
+                self.apply_span(x, rr, row * nx);
+                for (v, b) in rr.iter_mut().zip(&b[row * nx..]) {
+                    *v = b - *v;
                 }
             });
     }

@@ -20,6 +20,7 @@
 use crate::error::{FluidError, Result};
 use rayon::prelude::*;
 
+mod kernels;
 mod level;
 mod split;
 mod transfer;

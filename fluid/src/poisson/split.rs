@@ -16,6 +16,7 @@
 //! the cells are visited does not matter and the values are bitwise those of the natural
 //! layout. No fused multiply-add is formed (Rust does not contract `a * b + c`), also with AVX.
 
+use super::kernels::{add_products, interior_sums, residual, update, update_from_zero};
 use super::level::Level;
 use rayon::prelude::*;
 
@@ -309,122 +310,6 @@ pub(super) fn from_split(lv: &Level, src: &[f64], dst: &mut [f64]) {
                 d[2 * m + 1] = odd[m];
             }
         });
-}
-
-/// Whether the AVX kernels may run on this processor.
-#[inline(always)]
-fn avx() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
-/// Defines `$name` running the inline body `$body` with AVX where the processor has it (the
-/// same IEEE operations either way: packed mul, add, div and compare are exact per lane).
-macro_rules! with_avx {
-    ($(#[$doc:meta])* fn $name:ident / $avx:ident / $body:ident ($($a:ident: $t:ty),*)) => {
-        $(#[$doc])*
-        #[inline(always)]
-        fn $name($($a: $t),*) {
-            #[cfg(target_arch = "x86_64")]
-            if avx() {
-                // SAFETY: the processor supports AVX (checked just above).
-                return unsafe { $avx($($a),*) };
-            }
-            $body($($a),*)
-        }
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = "avx")]
-        unsafe fn $avx($($a: $t),*) {
-            $body($($a),*)
-        }
-    };
-}
-
-with_avx!(
-    /// `out[t] = sum_a w[a][t] x[a][t]`, the six terms added in order (the interior stencil).
-    fn interior_sums / interior_sums_avx / interior_sums_body (w: [&[f64]; 6], x: [&[f64]; 6], out: &mut [f64])
-);
-with_avx!(
-    /// `out[t] += w[t] x[t]` (one term of the general path).
-    fn add_products / add_products_avx / add_products_body (out: &mut [f64], w: &[f64], x: &[f64])
-);
-with_avx!(
-    /// The Gauss-Seidel update `x = (b + s) / d` (0 where `d` is not > 0).
-    fn update / update_avx / update_body (x: &mut [f64], b: &[f64], w: [&[f64]; 6], s: &[f64])
-);
-with_avx!(
-    /// The first update from zero, `x = (b + 0) / d` (0 where `d` is not > 0).
-    fn update_from_zero / update_from_zero_avx / update_from_zero_body (x: &mut [f64], b: &[f64], w: [&[f64]; 6])
-);
-with_avx!(
-    /// The residual `r = b - (d x - s)`.
-    fn residual / residual_avx / residual_body (r: &mut [f64], x: &[f64], b: &[f64], w: [&[f64]; 6], s: &[f64])
-);
-
-#[inline(always)]
-fn interior_sums_body(w: [&[f64]; 6], x: [&[f64]; 6], out: &mut [f64]) {
-    let l = out.len();
-    let [w0, w1, w2, w3, w4, w5] = w.map(|v| &v[..l]);
-    let [x0, x1, x2, x3, x4, x5] = x.map(|v| &v[..l]);
-    for t in 0..l {
-        out[t] = w0[t] * x0[t]
-            + w1[t] * x1[t]
-            + w2[t] * x2[t]
-            + w3[t] * x3[t]
-            + w4[t] * x4[t]
-            + w5[t] * x5[t];
-    }
-}
-
-#[inline(always)]
-fn add_products_body(out: &mut [f64], w: &[f64], x: &[f64]) {
-    let l = out.len();
-    let (w, x) = (&w[..l], &x[..l]);
-    for t in 0..l {
-        out[t] += w[t] * x[t];
-    }
-}
-
-/// The diagonal of split cell `t` from its face coefficients `w`, added in
-/// `Level::build_diag`'s order (so bitwise the stored diagonal).
-#[inline(always)]
-fn diagonal(w: [&[f64]; 6], t: usize) -> f64 {
-    w[0][t] + w[1][t] + w[2][t] + w[3][t] + w[4][t] + w[5][t]
-}
-
-#[inline(always)]
-fn update_body(x: &mut [f64], b: &[f64], w: [&[f64]; 6], s: &[f64]) {
-    let l = x.len();
-    let (b, s, w) = (&b[..l], &s[..l], w.map(|v| &v[..l]));
-    for t in 0..l {
-        let d = diagonal(w, t);
-        x[t] = if d > 0.0 { (b[t] + s[t]) / d } else { 0.0 };
-    }
-}
-
-#[inline(always)]
-fn update_from_zero_body(x: &mut [f64], b: &[f64], w: [&[f64]; 6]) {
-    let l = x.len();
-    let (b, w) = (&b[..l], w.map(|v| &v[..l]));
-    for t in 0..l {
-        let d = diagonal(w, t);
-        x[t] = if d > 0.0 { (b[t] + 0.0) / d } else { 0.0 };
-    }
-}
-
-#[inline(always)]
-fn residual_body(r: &mut [f64], x: &[f64], b: &[f64], w: [&[f64]; 6], s: &[f64]) {
-    let l = r.len();
-    let (x, b, s, w) = (&x[..l], &b[..l], &s[..l], w.map(|v| &v[..l]));
-    for t in 0..l {
-        r[t] = b[t] - (diagonal(w, t) * x[t] - s[t]);
-    }
 }
 
 #[cfg(test)]
