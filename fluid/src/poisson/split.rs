@@ -264,6 +264,16 @@ impl Split {
     }
 }
 
+/// `(a, b)` where the first cell (i = 0) of row `row` (`j + ny k`) has colour 0, else
+/// `(b, a)`: the parts of a row's cells at even and odd i.
+pub(super) fn by_first_colour<T>(row: usize, ny: usize, a: T, b: T) -> (T, T) {
+    if (row % ny + row / ny).is_multiple_of(2) {
+        (a, b)
+    } else {
+        (b, a)
+    }
+}
+
 /// Copies the natural-order `src` of `lv` into split order `dst`.
 pub(super) fn to_split(lv: &Level, src: &[f64], dst: &mut [f64]) {
     lv.assert_len(&[src, dst]);
@@ -277,11 +287,7 @@ pub(super) fn to_split(lv: &Level, src: &[f64], dst: &mut [f64]) {
         .enumerate()
         .for_each(|(row, ((a, b), s))| {
             // colour of i = 0 is (j + k) % 2
-            let (even, odd) = if (row % ny + row / ny) % 2 == 0 {
-                (a, b)
-            } else {
-                (b, a)
-            };
+            let (even, odd) = by_first_colour(row, ny, a, b);
             for m in 0..h {
                 even[m] = s[2 * m];
                 odd[m] = s[2 * m + 1];
@@ -300,11 +306,7 @@ pub(super) fn from_split(lv: &Level, src: &[f64], dst: &mut [f64]) {
         .with_min_len(lv.min_rows())
         .enumerate()
         .for_each(|(row, (d, (a, b)))| {
-            let (even, odd) = if (row % ny + row / ny) % 2 == 0 {
-                (a, b)
-            } else {
-                (b, a)
-            };
+            let (even, odd) = by_first_colour(row, ny, a, b);
             for m in 0..h {
                 d[2 * m] = even[m];
                 d[2 * m + 1] = odd[m];

@@ -5,7 +5,7 @@
 //! natural level's coarser level is natural), and a split level is coarsened by 2 along x.
 
 use super::level::Level;
-use super::split::split_index;
+use super::split::{by_first_colour, split_index};
 use rayon::prelude::*;
 
 /// `bc` = the residual `b - A x` of `lv` summed over each aggregate of `f` cells (the cells
@@ -95,11 +95,7 @@ pub(super) fn restrict(
                     |buf, (row, (o0, o1))| {
                         coarse_row(row, buf);
                         // colour of ii = 0 is (jj + kk) % 2
-                        let (even, odd) = if (row % cy + row / cy) % 2 == 0 {
-                            (o0, o1)
-                        } else {
-                            (o1, o0)
-                        };
+                        let (even, odd) = by_first_colour(row, cy, o0, o1);
                         for (m, (e, o)) in even.iter_mut().zip(odd.iter_mut()).enumerate() {
                             *e = buf[2 * m];
                             *o = buf[2 * m + 1];
