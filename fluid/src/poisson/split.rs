@@ -337,7 +337,7 @@ mod tests {
                     .map(|f| {
                         // uneven coefficients, a few zero faces (cut or covered cells)
                         let v = 1.0 + 0.37 * ((f * 7 + a * 3) % 11) as f64;
-                        if (f * 13 + a) % 29 == 0 {
+                        if (f * 13 + a).is_multiple_of(29) {
                             0.0
                         } else {
                             v
@@ -355,7 +355,7 @@ mod tests {
                 }
             }
             let split = Poisson::new(counts, periodic, w).unwrap();
-            assert!(split.levels[0].split.is_some() == (counts[0] % 2 == 0));
+            assert!(split.levels[0].split.is_some() == counts[0].is_multiple_of(2));
             let mut natural = split.clone();
             natural.levels.iter_mut().for_each(|lv| lv.split = None);
             let n: usize = counts.iter().product();
