@@ -55,37 +55,41 @@ impl Split {
             nx.is_multiple_of(2) && nx > 0,
             "colour split needs an even nx"
         );
-        let fill = |value: &(dyn Fn(usize, usize, usize, usize) -> f64 + Sync)| -> Vec<f64> {
+        // one coefficient array: the low (or high) face along axis `a` of every split cell; a
+        // row's cells of one colour take every other face from the first one's
+        let face = |a: usize, hi: bool| -> Vec<f64> {
+            let (h, counts, w) = (nx / 2, lv.counts, &lv.w[a]);
             let mut v = vec![0.0; lv.n()];
-            let h = nx / 2;
             v.par_chunks_mut(h).enumerate().for_each(|(srow, out)| {
                 let (q, j, k) = split_row(lv, srow);
                 let s = (q + j + k) % 2;
+                let mut f = [s, j, k];
+                if hi {
+                    f[a] += 1;
+                    // the high face of the last cell along a periodic y or z axis: face 0
+                    if a > 0 && lv.periodic[a] && f[a] == counts[a] {
+                        f[a] = 0;
+                    }
+                }
+                let f0 = lv.fidx(a, f[0], f[1], f[2]);
                 for (m, o) in out.iter_mut().enumerate() {
-                    let i = s + 2 * m;
-                    *o = value(i + nx * (j + lv.counts[1] * k), i, j, k);
+                    *o = w[f0 + 2 * m];
+                }
+                if hi && a == 0 && s == 1 && lv.periodic[0] {
+                    // the last cell's high x face on a periodic x axis: the row's face 0
+                    out[h - 1] = w[lv.fidx(0, 0, j, k)];
                 }
             });
             v
         };
-        // a high face of the last cell along a periodic axis is its face 0 (the wrap)
-        let face = |a: usize, da: [usize; 3]| {
-            fill(&move |_, i, j, k| {
-                let mut f = [i + da[0], j + da[1], k + da[2]];
-                if lv.periodic[a] && f[a] == lv.counts[a] {
-                    f[a] = 0;
-                }
-                lv.w[a][lv.fidx(a, f[0], f[1], f[2])]
-            })
-        };
         Split {
             w: [
-                face(0, [0, 0, 0]),
-                face(0, [1, 0, 0]),
-                face(1, [0, 0, 0]),
-                face(1, [0, 1, 0]),
-                face(2, [0, 0, 0]),
-                face(2, [0, 0, 1]),
+                face(0, false),
+                face(0, true),
+                face(1, false),
+                face(1, true),
+                face(2, false),
+                face(2, true),
             ],
         }
     }
