@@ -16,8 +16,9 @@
 //! two red-black pairs before (red, black, red, black) and two after (black, red, black, red) so
 //! the V-cycle is a symmetric
 //! preconditioner as CG requires. Parallel with rayon over grid rows inside each colour. The
-//! finer levels keep their V-cycle vectors split by colour (`poisson/split.rs`), so that a sweep over one
-//! colour runs unit-stride and vectorises; the values are bitwise those of the natural order.
+//! finer levels keep their V-cycle vectors split by colour (`poisson/split.rs`), so that a sweep
+//! over one colour runs unit-stride and vectorises; the values are bitwise those of the natural
+//! order.
 
 use crate::error::{FluidError, Result};
 use rayon::prelude::*;
