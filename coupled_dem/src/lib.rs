@@ -2,7 +2,7 @@
 //!
 //! - [`side::DemSide`]: the answer to one fluid step: the gas interpolated to the particles,
 //!   drag and pressure forces, ceil(dt_f / dt_p) DEM substeps, deposition of eps_g, beta and
-//!   beta u_p. No transport in it.
+//!   beta u_p into the message that sends them. No transport in it.
 //! - [`run::run`]: the run over any [`coupling::Link`] (the shared-memory channel between two
 //!   processes, or the in-process link between two threads): handshake, step order, resume,
 //!   `coupling.csv`, the front-face record, checkpoints by the policy every side follows
@@ -25,6 +25,6 @@ pub use run::{
     RunOptions,
 };
 pub use side::{
-    allocate_fluid_forces, set_fluid_forces, substeps, Coupler, DemSide, Gas, Parcel, StepError,
-    StepOutcome, SubstepTally,
+    allocate_fluid_forces, set_fluid_forces, substeps, Advanced, Coupler, DemSide, Gas, Parcel,
+    StepError, StepOutcome, SubstepTally,
 };

@@ -263,8 +263,8 @@ impl<L: Link> StepLoop<'_, L> {
         }
         let stepped = self.side.step(&msg.fluid_fields()?, dt_f);
         drop(msg);
-        let o = match stepped {
-            Ok(o) => o,
+        let advanced = match stepped {
+            Ok(a) => a,
             Err(StepError::Unstable(e)) => {
                 // A state inside the subcycles is no step boundary: not a resume point.
                 self.save(false)?;
@@ -274,15 +274,23 @@ impl<L: Link> StepLoop<'_, L> {
             }
             Err(e) => bail!("DEM side: fluid step {k}: {e}"),
         };
-        self.exchange_s += wait_s + o.interp_s;
+        self.exchange_s += wait_s + advanced.interp_s;
+        let tx = Instant::now();
+        // deposited straight into the message that sends it
+        let side = &mut self.side;
+        let (deposition, deposit_s) = self
+            .session
+            .send_dem_fields_in_place(k, t + dt_f, dt_f, |out| {
+                let td = Instant::now();
+                let r = side.deposit_into(out)?;
+                Ok((r, td.elapsed().as_secs_f64()))
+            })
+            .map_err(|e| anyhow::anyhow!("DEM side: depositing and sending step {k}: {e}"))?;
+        let o = advanced.outcome(deposition, deposit_s);
         self.dem_steps += o.substeps;
         self.dem_total_s += o.dem_s;
-        let tx = Instant::now();
-        self.session
-            .send_dem_fields(k, t + dt_f, dt_f, self.side.fields())
-            .map_err(|e| anyhow::anyhow!("DEM side: sending step {k}: {e}"))?;
         // deposition and sending
-        let ex = o.deposit_s + tx.elapsed().as_secs_f64();
+        let ex = tx.elapsed().as_secs_f64();
         self.exchange_s += ex;
         self.fluid_steps += 1;
         self.t_done = t + dt_f;

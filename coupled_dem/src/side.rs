@@ -133,8 +133,29 @@ impl Coupler {
 pub struct DemSide {
     sim: Simulation,
     c: Coupler,
-    fields: DemFields,
+    /// The gas volume fraction of the last deposition, per cell (what the next interpolation
+    /// corrects the gas fields with); the other deposited fields are written straight into
+    /// the message that sends them ([`DemSide::deposit_into`]).
+    eps_g: Vec<f64>,
     beta: Vec<f64>,
+}
+
+/// A fluid step's DEM substeps, done: what they measured, waiting for the deposition.
+#[derive(Debug, Clone, Copy)]
+pub struct Advanced {
+    tally: SubstepTally,
+    /// Wall time of the interpolation and the drag law, s.
+    pub interp_s: f64,
+    /// Wall time of the DEM substeps, s.
+    pub dem_s: f64,
+}
+
+impl Advanced {
+    /// The step's outcome with its `deposition`, which took `deposit_s` s.
+    pub fn outcome(&self, deposition: DepositionReport, deposit_s: f64) -> StepOutcome {
+        self.tally
+            .outcome(deposition, self.interp_s, self.dem_s, deposit_s)
+    }
 }
 
 impl DemSide {
@@ -155,12 +176,14 @@ impl DemSide {
         let n = sim.particles.len();
         allocate_fluid_forces(&mut sim.particles);
         let mut side = Self {
-            fields: DemFields::new(grid.n_cells()),
+            eps_g: Vec::new(),
             beta: vec![0.0; n],
             c: Coupler::new(grid, coupling, gas, parcel, dt_p_max),
             sim,
         };
-        side.deposit()?;
+        // The initial voidage, through a block of its own that is freed at once.
+        let mut first = DemFields::new(side.c.grid.n_cells());
+        side.deposit_into(first.as_mut_slice())?;
         Ok(side)
     }
 
@@ -169,21 +192,23 @@ impl DemSide {
         &self.sim
     }
 
-    /// The deposited fields of the last step (or the initial voidage): what is sent back.
-    pub fn fields(&self) -> &DemFields {
-        &self.fields
+    /// The gas volume fraction of the last deposition (or the initial one), per cell.
+    pub fn eps_g(&self) -> &[f64] {
+        &self.eps_g
     }
 
-    /// Answers one fluid step: the gas `fields` of the step of length `dt_f` (s).
+    /// Answers one fluid step up to its deposition: the gas `fields` of the step of length
+    /// `dt_f` (s) interpolated to the particles, their fluid forces set and the DEM substeps
+    /// run. [`DemSide::deposit_into`] then writes what is sent back.
     ///
     /// # Errors
     /// [`StepError`]: a bad step length (nothing is changed), an unstable DEM (the particles
-    /// are left as they were when it stopped), a refused interpolation or deposition.
+    /// are left as they were when it stopped), a refused interpolation.
     pub fn step(
         &mut self,
         fields: &FluidFieldsView<'_>,
         dt_f: f64,
-    ) -> std::result::Result<StepOutcome, StepError> {
+    ) -> std::result::Result<Advanced, StepError> {
         if !(dt_f.is_finite() && dt_f > 0.0) {
             return Err(StepError::BadStepLength(dt_f));
         }
@@ -191,7 +216,7 @@ impl DemSide {
         let gas_field = self
             .c
             .interp
-            .sampler(&self.c.grid, fields, Some(self.fields.eps_g()))?;
+            .sampler(&self.c.grid, fields, Some(&self.eps_g))?;
         set_fluid_forces(
             &mut self.sim.particles,
             &gas_field,
@@ -216,15 +241,22 @@ impl DemSide {
         if self.sim.particles.id != ids_before {
             self.beta = carry_by_id(&ids_before, &self.beta, &self.sim.particles.id);
         }
-        let dem_s = td.elapsed().as_secs_f64();
-        let tp = Instant::now();
-        let deposition = self.deposit()?;
-        Ok(tally.outcome(deposition, interp_s, dem_s, tp.elapsed().as_secs_f64()))
+        Ok(Advanced {
+            tally,
+            interp_s,
+            dem_s: td.elapsed().as_secs_f64(),
+        })
     }
 
-    fn deposit(&mut self) -> std::result::Result<DepositionReport, coupling::CouplingError> {
+    /// Deposits the particles into `out` (the `5 n` values of the DEM fields in protocol
+    /// layout, typically the loaned message that sends them) and keeps its gas volume fraction
+    /// for the next interpolation.
+    ///
+    /// # Errors
+    /// The deposition's (a state it refuses; `out` is then partly written).
+    pub fn deposit_into(&mut self, out: &mut [f64]) -> coupling::Result<DepositionReport> {
         let p = &self.sim.particles;
-        self.c.depositor.deposit(
+        let report = self.c.depositor.deposit_into(
             &self.c.grid,
             &coupling::Particles {
                 positions: &p.position,
@@ -233,8 +265,12 @@ impl DemSide {
                 beta: &self.beta,
             },
             &self.c.opts,
-            &mut self.fields,
-        )
+            out,
+        )?;
+        let n = self.c.grid.n_cells();
+        self.eps_g.clear();
+        self.eps_g.extend_from_slice(&out[..n]);
+        Ok(report)
     }
 }
 
@@ -244,13 +280,11 @@ pub fn substeps(dt_f: f64, dt_p_max: f64) -> u64 {
     (dt_f / dt_p_max).ceil().max(1.0) as u64
 }
 
-/// Gives `p` zeroed per-particle external forces and linear drag where it has none (the
-/// fluid forces [`set_fluid_forces`] writes).
+/// Gives `p` a zeroed per-particle linear drag where it has none (the fluid forces
+/// [`set_fluid_forces`] writes: the pressure force is folded into the drag's target velocity, so
+/// no external-force array is kept).
 pub fn allocate_fluid_forces(p: &mut dem::particles::Particles) {
     let n = p.len();
-    if p.external_force.is_none() {
-        p.external_force = Some(vec![[0.0; 3]; n]);
-    }
     if p.drag.is_none() {
         p.drag = Some(LinearDrag {
             coefficient: vec![0.0; n],
@@ -264,10 +298,16 @@ pub fn allocate_fluid_forces(p: &mut dem::particles::Particles) {
 /// its beta_p (kg/(m^3 s), what deposition spreads) in `beta`: the gas is interpolated and
 /// used chunk by chunk, over rayon's pool, so no per-particle array of it is kept (the same
 /// arithmetic per particle whatever the thread count, so the results are too). `p` must hold
-/// the fluid forces ([`allocate_fluid_forces`]); `beta` is as long as `p`.
+/// the drag ([`allocate_fluid_forces`]); `beta` is as long as `p`.
+///
+/// Both forces are stored as one linear drag: `c (u_g - v) + F_p = c (u_t - v)` with the drag
+/// coefficient `c = V_p beta_p` (kg/s) and the target velocity `u_t = u_g + F_p / c` (m/s),
+/// which the DEM's kicks integrate exactly. That saves the 24 bytes per particle of a separate
+/// pressure-force array; it needs `c > 0`, which every drag law gives (Stokes' limit at zero
+/// slip).
 ///
 /// # Errors
-/// The interpolation's (a non-finite position).
+/// The interpolation's (a non-finite position); a drag coefficient that is not positive.
 pub fn set_fluid_forces(
     p: &mut dem::particles::Particles,
     gas_field: &GasSampler<'_>,
@@ -277,21 +317,15 @@ pub fn set_fluid_forces(
     parcel: Parcel,
 ) -> coupling::Result<()> {
     use rayon::prelude::*;
-    let (ext, drag) = (
-        p.external_force
-            .as_mut()
-            .expect("allocated by allocate_fluid_forces"),
-        p.drag.as_mut().expect("allocated by allocate_fluid_forces"),
-    );
+    let drag = p.drag.as_mut().expect("allocated by allocate_fluid_forces");
     let (position, radius, velocity) = (&p.position, &p.radius, &p.velocity);
     beta.par_chunks_mut(SAMPLE_CHUNK)
         .zip(drag.coefficient.par_chunks_mut(SAMPLE_CHUNK))
         .zip(drag.target_velocity.par_chunks_mut(SAMPLE_CHUNK))
-        .zip(ext.par_chunks_mut(SAMPLE_CHUNK))
         .enumerate()
         .try_for_each_init(
             || (Stencil::default(), Vec::new()),
-            |(st, at), (k, (((b, c), target), e))| {
+            |(st, at), (k, ((b, c), target))| {
                 let i0 = k * SAMPLE_CHUNK;
                 let i1 = i0 + b.len();
                 at.resize(b.len(), GasAtParticle::default());
@@ -311,10 +345,21 @@ pub fn set_fluid_forces(
                         law,
                         parcel.beads,
                     );
+                    if !(f.beta_vp > 0.0 && f.beta_vp.is_finite()) {
+                        return Err(coupling::CouplingError::OutOfRange {
+                            field: "drag coefficient V_p beta_p of a particle (kg/s)",
+                            value: f.beta_vp,
+                            allowed: "a positive finite value (every drag law gives one)",
+                        });
+                    }
                     b[q] = f.beta_p;
                     c[q] = f.beta_vp;
-                    target[q] = g.u_g;
-                    e[q] = f.pressure;
+                    let inv_c = 1.0 / f.beta_vp;
+                    target[q] = [
+                        g.u_g[0] + f.pressure[0] * inv_c,
+                        g.u_g[1] + f.pressure[1] * inv_c,
+                        g.u_g[2] + f.pressure[2] * inv_c,
+                    ];
                 }
                 Ok(())
             },

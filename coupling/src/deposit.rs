@@ -12,7 +12,7 @@
 //! `beta (u_p - u_g)` over the fluid volume is the sum of the particle drag forces.
 
 use crate::error::{CouplingError, Result};
-use crate::fields::DemFields;
+use crate::fields::{DemFields, DEM_COMPONENTS};
 use crate::grid::CouplingGrid;
 use crate::kernel::{stencil, Kernel, Stencil, MAX_REACH_CELLS};
 use rayon::prelude::*;
@@ -148,12 +148,13 @@ impl SharedFlags {
     }
 }
 
-/// Checks that the particle slices and `out` fit each other and the grid, and the options.
+/// Checks that the particle slices and the field block `out` (protocol layout,
+/// [`crate::fields`]) fit each other and the grid, and the options.
 fn check_shapes(
     grid: &CouplingGrid,
     particles: &Particles<'_>,
     options: &DepositOptions,
-    out: &DemFields,
+    out: &[f64],
 ) -> Result<()> {
     let np = particles.positions.len();
     for (field, len) in [
@@ -170,11 +171,11 @@ fn check_shapes(
         }
     }
     let n = grid.n_cells();
-    if out.n_cells() != n {
+    if out.len() != DEM_COMPONENTS * n {
         return Err(CouplingError::LengthMismatch {
-            field: "DemFields cells",
-            got: out.n_cells(),
-            expected: n,
+            field: "deposited fields block (5 values per cell)",
+            got: out.len(),
+            expected: DEM_COMPONENTS * n,
         });
     }
     let smax = options.max_solid_fraction;
@@ -280,8 +281,24 @@ impl Depositor {
         options: &DepositOptions,
         out: &mut DemFields,
     ) -> Result<DepositionReport> {
-        let mut report = self.spread_sums(grid, particles, options, out)?;
-        self.finish(grid, options, out, &mut report)?;
+        self.deposit_into(grid, particles, options, out.as_mut_slice())
+    }
+
+    /// As [`Depositor::deposit`], into a block in protocol layout (`5 n` values: eps_g, beta,
+    /// beta u_p x, y, z; [`crate::fields`]), such as a loaned message: the fields need not be
+    /// held anywhere else.
+    ///
+    /// # Errors
+    /// As [`Depositor::deposit`].
+    pub fn deposit_into(
+        &mut self,
+        grid: &CouplingGrid,
+        particles: &Particles<'_>,
+        options: &DepositOptions,
+        out: &mut [f64],
+    ) -> Result<DepositionReport> {
+        let mut report = self.spread_sums_into(grid, particles, options, out)?;
+        self.finish_into(grid, options, out, &mut report)?;
         Ok(report)
     }
 
@@ -301,12 +318,22 @@ impl Depositor {
         options: &DepositOptions,
         out: &mut DemFields,
     ) -> Result<DepositionReport> {
-        check_shapes(grid, particles, options, out)?;
+        self.spread_sums_into(grid, particles, options, out.as_mut_slice())
+    }
+
+    /// [`Depositor::spread_sums`] into a block in protocol layout.
+    fn spread_sums_into(
+        &mut self,
+        grid: &CouplingGrid,
+        particles: &Particles<'_>,
+        options: &DepositOptions,
+        data: &mut [f64],
+    ) -> Result<DepositionReport> {
+        check_shapes(grid, particles, options, data)?;
         let n = grid.n_cells();
         if self.stamp.len() != n {
             *self = Self::new(grid);
         }
-        let data = out.as_mut_slice();
         data.fill(0.0);
         let (vol, rest) = data.split_at_mut(n);
         let (vbeta, vbu) = rest.split_at_mut(n);
@@ -339,18 +366,28 @@ impl Depositor {
         sums: &mut DemFields,
         report: &mut DepositionReport,
     ) -> Result<()> {
+        self.finish_into(grid, options, sums.as_mut_slice(), report)
+    }
+
+    /// [`Depositor::finish`] on a block in protocol layout.
+    fn finish_into(
+        &mut self,
+        grid: &CouplingGrid,
+        options: &DepositOptions,
+        data: &mut [f64],
+        report: &mut DepositionReport,
+    ) -> Result<()> {
         let no_particles = Particles {
             positions: &[],
             radii: &[],
             velocities: &[],
             beta: &[],
         };
-        check_shapes(grid, &no_particles, options, sums)?;
+        check_shapes(grid, &no_particles, options, data)?;
         let n = grid.n_cells();
         if self.stamp.len() != n {
             *self = Self::new(grid);
         }
-        let data = sums.as_mut_slice();
         let (vol, rest) = data.split_at_mut(n);
         let (vbeta, vbu) = rest.split_at_mut(n);
         self.redistribute(grid, options.max_solid_fraction, vol, vbeta, vbu, report)?;

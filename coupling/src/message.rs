@@ -121,6 +121,46 @@ impl<'a> Loan<'a> {
         }
         Ok(())
     }
+    /// Appends `len` words written in place by `write` (given them zeroed), then checks them
+    /// as [`Loan::append`] does: a field block can be produced straight into the message
+    /// instead of into an array of its own that is then copied. `write`'s error ends it before
+    /// the check (the words stay written).
+    ///
+    /// # Errors
+    /// [`CouplingError::LengthMismatch`] if it would run past the end; `write`'s error;
+    /// [`CouplingError::NonFinite`] with the message word of the first non-finite value.
+    pub fn write_in_place<R>(
+        &mut self,
+        len: usize,
+        write: impl FnOnce(&mut [f64]) -> Result<R>,
+    ) -> Result<R> {
+        let end = self.check_room(len)?;
+        let start = self.filled;
+        let words = &mut self.words_mut()[start..end];
+        for w in words.iter_mut() {
+            w.write(0.0);
+        }
+        // SAFETY: every word of `words` was just initialised, and MaybeUninit<f64> has the
+        // layout of f64.
+        let block: &mut [f64] =
+            unsafe { std::slice::from_raw_parts_mut(words.as_mut_ptr() as *mut f64, len) };
+        self.filled = end;
+        let r = match write(block) {
+            Ok(r) => r,
+            Err(e) => {
+                self.checked = false;
+                return Err(e);
+            }
+        };
+        if let Some(i) = crate::copy::first_non_finite(block) {
+            self.checked = false;
+            return Err(CouplingError::NonFinite {
+                word: start + i,
+                value: block[i],
+            });
+        }
+        Ok(r)
+    }
     /// Whether every word so far was written by [`Loan::append`] and found finite.
     pub fn all_checked(&self) -> bool {
         self.checked

@@ -25,6 +25,23 @@ pub struct GridSpec {
     pub counts: [usize; 3],
 }
 
+/// A non-finite value in the DEM fields of a STEP message (`e`, a [`CouplingError::NonFinite`]
+/// at a message word) as an error that names the field and the cell of `n`; other errors as
+/// they are.
+fn named_non_finite(e: CouplingError, n: usize, step: u64) -> CouplingError {
+    match e {
+        CouplingError::NonFinite { word, value } => {
+            let i = word - HEADER_LEN;
+            let name = ["eps_g", "beta", "beta_up x", "beta_up y", "beta_up z"][i / n];
+            CouplingError::Protocol(format!(
+                "dem: deposited {name} of cell {} is {value} at step {step}; not sent",
+                i % n
+            ))
+        }
+        other => other,
+    }
+}
+
 /// Settings of a session.
 #[derive(Debug, Clone)]
 pub struct SessionConfig {
@@ -387,17 +404,33 @@ impl<L: Link> Session<L> {
                 expected: self.grid.n_cells(),
             });
         }
+        let mut l = self.loan_step(step, t, dt_f)?;
+        l.append(f.as_slice())
+            .map_err(|e| named_non_finite(e, self.grid.n_cells(), step))?;
+        self.send_step(l, step)
+    }
+
+    /// DEM side: sends the fields that `write` produces straight into the loaned message (the
+    /// block of `5 n` values in protocol layout, given zeroed: eps_g, beta, beta u_p x, y, z),
+    /// so the DEM side need not hold them itself. Nothing is sent when `write` fails.
+    ///
+    /// # Errors
+    /// `write`'s error; [`CouplingError::Protocol`] naming the field and cell of a non-finite
+    /// value (not sent); transport errors.
+    pub fn send_dem_fields_in_place<R>(
+        &self,
+        step: u64,
+        t: f64,
+        dt_f: f64,
+        write: impl FnOnce(&mut [f64]) -> Result<R>,
+    ) -> Result<R> {
         let n = self.grid.n_cells();
         let mut l = self.loan_step(step, t, dt_f)?;
-        if let Err(CouplingError::NonFinite { word, value }) = l.append(f.as_slice()) {
-            let i = word - HEADER_LEN;
-            let name = ["eps_g", "beta", "beta_up x", "beta_up y", "beta_up z"][i / n];
-            return Err(CouplingError::Protocol(format!(
-                "dem: deposited {name} of cell {} is {value} at step {step}; not sent",
-                i % n
-            )));
-        }
-        self.send_step(l, step)
+        let r = l
+            .write_in_place(DEM_COMPONENTS * n, write)
+            .map_err(|e| named_non_finite(e, n, step))?;
+        self.send_step(l, step)?;
+        Ok(r)
     }
 
     /// Waits for the peer's next message. A STEP is checked: expected component count, all

@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 pub mod bench_state;
+pub mod build_positions;
 pub mod checkpoint;
 pub mod contact;
 pub mod error;

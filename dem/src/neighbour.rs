@@ -10,6 +10,7 @@
 //! c + 1. The chunk length depends only on the particle arrangement, never on the thread
 //! count, which is what makes the force sums bitwise identical for any number of threads.
 
+use crate::build_positions::BuildPositions;
 use crate::history::{HistoryPrecision, HistoryWord, PairHistory};
 use crate::particles::Particles;
 use crate::vec3::*;
@@ -40,8 +41,9 @@ pub struct NeighbourList {
     pub wall_ids: Vec<u16>,
     /// Tangential displacement per wall candidate (empty when walls are frictionless), m.
     pub wall_history: Vec<Vec3>,
-    /// Positions at the last build, m.
-    pub position_at_build: Vec<Vec3>,
+    /// Positions at the last build, m, in the precision of the run's law
+    /// ([`crate::build_positions`]).
+    pub position_at_build: BuildPositions,
     /// Chunk length of the force pass (see module doc).
     pub chunk_len: usize,
     /// Number of builds so far.
@@ -248,8 +250,11 @@ impl NeighbourList {
 
     /// Squared displacement since the last build beyond which the list must be rebuilt
     /// (half the skin, squared), m^2.
+    /// The stored positions' rounding is taken off the half skin, so a rebuild is never late.
     pub fn rebuild_displacement2(&self) -> f64 {
-        (0.5 * self.skin).powi(2)
+        (0.5 * self.skin - self.position_at_build.rounding())
+            .max(0.0)
+            .powi(2)
     }
 
     /// Sorts the particles by cell and rebuilds both lists, carrying tangential histories by id.
@@ -306,9 +311,7 @@ impl NeighbourList {
         self.wall_ids = wall_ids;
         self.wall_history = wall_history;
         // in place: no second copy of the positions
-        self.position_at_build.clear();
-        self.position_at_build.extend_from_slice(&p.position);
-        self.position_at_build.shrink_to_fit();
+        self.position_at_build.record(&p.position, precision);
         self.builds += 1;
         let m0 = p.mass.first().copied().unwrap_or(0.0);
         self.uniform_mass = p.mass.par_iter().all(|&m| m == m0).then_some(m0);
@@ -438,10 +441,15 @@ impl NeighbourList {
             .unwrap_or([0.0; 3])
     }
 
-    /// Stores the pair histories in `precision` from now on (a no-op when they already are).
+    /// Stores the pair histories and the build positions in `precision` from now on (a no-op
+    /// when they already are).
     pub fn set_history_precision(&mut self, precision: HistoryPrecision) {
         if self.history.precision() != precision {
             self.history = std::mem::take(&mut self.history).into_precision(precision);
+        }
+        if self.position_at_build.precision() != precision {
+            self.position_at_build =
+                std::mem::take(&mut self.position_at_build).into_precision(precision);
         }
     }
 
@@ -465,6 +473,7 @@ impl NeighbourList {
         (self.offsets.capacity() + self.partners.capacity() + self.wall_offsets.capacity()) * 4
             + self.wall_ids.capacity() * 2
             + self.history.heap_bytes()
-            + (self.wall_history.capacity() + self.position_at_build.capacity()) * 24
+            + self.position_at_build.heap_bytes()
+            + self.wall_history.capacity() * 24
     }
 }

@@ -371,11 +371,7 @@ impl Simulation {
                     let inv_i = 1.0 / (0.4 * mass[i] * radius[i] * radius[i]);
                     w[k] = add_scaled(w[k], torque[i], half * inv_i);
                     x[k] = add_scaled(x[k], v[k], dt);
-                    if let Some(x0) = x_build.get(i) {
-                        disp2 = disp2.max(norm2(sub(x[k], *x0)));
-                    } else {
-                        disp2 = f64::INFINITY;
-                    }
+                    disp2 = disp2.max(x_build.displacement2(i, x[k]));
                 }
                 (work, disp2)
             })

@@ -82,9 +82,10 @@ impl RankSim {
     /// Splits the full initial state `full` (identical on every rank) into this rank's slab.
     ///
     /// # Errors
-    /// More ranks than particles, bad cuts, slabs thinner than the neighbour cutoff. Fluid
-    /// forces (`external_force` and `drag`, both or neither) are carried with the particles,
-    /// and so is their beta_p, zero at start.
+    /// More ranks than particles, bad cuts, slabs thinner than the neighbour cutoff, particles
+    /// with an external-force array (a coupled run folds its pressure force into the drag).
+    /// The fluid forces (`drag`) are carried with the particles, and so is their beta_p, zero
+    /// at start.
     pub fn new(full: Simulation, comm: Comm, opts: &Options) -> Result<Self> {
         let n = full.particles.len();
         if comm.size > n {
@@ -93,10 +94,10 @@ impl RankSim {
                 comm.size
             );
         }
-        let fluid_forces = full.particles.external_force.is_some();
-        if fluid_forces != full.particles.drag.is_some() {
-            bail!("the particles carry external forces or linear drag but not both; allowed: both (a coupled run) or neither");
+        if full.particles.external_force.is_some() {
+            bail!("the particles carry an external-force array, which ranks do not pass on; allowed: none (a coupled run folds its pressure force into the linear drag)");
         }
+        let fluid_forces = full.particles.drag.is_some();
         let beta = if fluid_forces {
             vec![0.0; n]
         } else {

@@ -34,10 +34,9 @@ pub struct Record {
 pub struct GasLoad {
     /// Linear drag coefficient V_p beta_p, kg/s.
     pub drag_coefficient: f64,
-    /// Velocity the drag pulls towards (the gas velocity at the particle), m/s.
+    /// Velocity the drag pulls towards (the gas velocity at the particle, shifted by the
+    /// pressure force over the coefficient), m/s.
     pub target_velocity: Vec3,
-    /// External (pressure-gradient) force, N.
-    pub external_force: Vec3,
     /// The drag law's beta_p, kg/(m^3 s): what the deposition spreads.
     pub beta: f64,
 }
@@ -46,15 +45,11 @@ impl Record {
     /// The record of particle `i` of `p`; `beta` holds the particles' beta_p (kg/(m^3 s))
     /// when `p` carries fluid forces (empty otherwise).
     pub fn of(p: &Particles, beta: &[f64], i: usize) -> Self {
-        let gas = match (&p.drag, &p.external_force) {
-            (Some(d), Some(e)) => Some(GasLoad {
-                drag_coefficient: d.coefficient[i],
-                target_velocity: d.target_velocity[i],
-                external_force: e[i],
-                beta: beta[i],
-            }),
-            _ => None,
-        };
+        let gas = p.drag.as_ref().map(|d| GasLoad {
+            drag_coefficient: d.coefficient[i],
+            target_velocity: d.target_velocity[i],
+            beta: beta[i],
+        });
         Record {
             id: p.id[i],
             position: p.position[i],
@@ -83,10 +78,6 @@ impl Record {
             let d = p.drag.as_mut().expect("particles with fluid forces");
             d.coefficient.push(g.drag_coefficient);
             d.target_velocity.push(g.target_velocity);
-            p.external_force
-                .as_mut()
-                .expect("particles with fluid forces")
-                .push(g.external_force);
             beta.push(g.beta);
         }
     }
@@ -95,7 +86,6 @@ impl Record {
 /// No particles, with fluid forces where `p` has them.
 pub fn empty_like(p: &Particles) -> Particles {
     Particles {
-        external_force: p.external_force.as_ref().map(|_| Vec::new()),
         drag: p.drag.as_ref().map(|_| Default::default()),
         ..Particles::default()
     }
