@@ -176,7 +176,7 @@ pub fn run<L: Link>(
         None => None,
     };
     let session = connect(&spec)?;
-    let side = DemSide::new(sim, session.grid().clone(), cs, gas_props, parcel, dt_p_max)?;
+    let side = DemSide::new(sim, session.shared_grid(), cs, gas_props, parcel, dt_p_max)?;
     let csv = open_coupling_csv(&out.join("coupling.csv"), start.map(|r| r.fluid_step))?;
     let first_step = start.map_or(0, |r| r.fluid_step);
     let mut lp = StepLoop {

@@ -9,11 +9,12 @@ use anyhow::Result;
 use coupling::kernel::Stencil;
 use coupling::{
     parcel_fluid_force, CouplingGrid, DemFields, DepositOptions, DepositionReport, Depositor,
-    DragLaw, FluidFieldsView, FluidForceInput, GasAtParticle, GasSampler, Interpolator,
-    SAMPLE_CHUNK,
+    DragLaw, DragWeights, FluidFieldsView, FluidForceInput, GasAtParticle, GasSampler,
+    Interpolator, SAMPLE_CHUNK,
 };
 use dem::particles::LinearDrag;
 use dem::Simulation;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// What a DEM particle stands for: one bead, or a coarse-grained parcel of diameter alpha d_p
@@ -85,8 +86,8 @@ pub enum StepError {
 /// What every DEM side (one process, or ranks) exchanges with: the coupling grid, the
 /// kernels with their scratch, and the drag law with its inputs.
 pub struct Coupler {
-    /// The coupling grid (with the fluid side's fractions).
-    pub grid: CouplingGrid,
+    /// The coupling grid (with the fluid side's fractions), shared with the session.
+    pub grid: Arc<CouplingGrid>,
     /// Deposition and its scratch.
     pub depositor: Depositor,
     /// Interpolation of the gas to the particles.
@@ -107,12 +108,13 @@ impl Coupler {
     /// The coupler on `grid` with the scene's `coupling` section, for particles standing for
     /// `parcel` in gas `gas`, subcycling with DEM steps of at most `dt_p_max` s.
     pub fn new(
-        grid: CouplingGrid,
+        grid: impl Into<Arc<CouplingGrid>>,
         coupling: &scene::CouplingSection,
         gas: Gas,
         parcel: Parcel,
         dt_p_max: f64,
     ) -> Self {
+        let grid = grid.into();
         Self {
             depositor: Depositor::new(&grid),
             interp: Interpolator::new(coupling.kernel),
@@ -137,7 +139,6 @@ pub struct DemSide {
     /// corrects the gas fields with); the other deposited fields are written straight into
     /// the message that sends them ([`DemSide::deposit_into`]).
     eps_g: Vec<f64>,
-    beta: Vec<f64>,
 }
 
 /// A fluid step's DEM substeps, done: what they measured, waiting for the deposition.
@@ -167,17 +168,15 @@ impl DemSide {
     /// When the initial deposition refuses the state.
     pub fn new(
         mut sim: Simulation,
-        grid: CouplingGrid,
+        grid: impl Into<Arc<CouplingGrid>>,
         coupling: &scene::CouplingSection,
         gas: Gas,
         parcel: Parcel,
         dt_p_max: f64,
     ) -> Result<Self> {
-        let n = sim.particles.len();
         allocate_fluid_forces(&mut sim.particles);
         let mut side = Self {
             eps_g: Vec::new(),
-            beta: vec![0.0; n],
             c: Coupler::new(grid, coupling, gas, parcel, dt_p_max),
             sim,
         };
@@ -220,7 +219,7 @@ impl DemSide {
         set_fluid_forces(
             &mut self.sim.particles,
             &gas_field,
-            &mut self.beta,
+            None,
             self.c.gas,
             &self.c.drag,
             self.c.parcel,
@@ -229,17 +228,11 @@ impl DemSide {
         let td = Instant::now();
         let sub = substeps(dt_f, self.c.dt_p_max);
         self.sim.dt = dt_f / sub as f64;
-        // beta follows the particles through neighbour-list reorderings inside the subcycles:
-        // it is per particle for deposition, so it is carried by id.
-        let ids_before = self.sim.particles.id.clone();
         let mut tally = SubstepTally::new(sub);
         for _ in 0..sub {
             let stepped = self.sim.step();
             tally.add(&self.sim.stats);
             stepped.map_err(StepError::Unstable)?;
-        }
-        if self.sim.particles.id != ids_before {
-            self.beta = carry_by_id(&ids_before, &self.beta, &self.sim.particles.id);
         }
         Ok(Advanced {
             tally,
@@ -262,7 +255,14 @@ impl DemSide {
                 positions: &p.position,
                 radii: &p.radius,
                 velocities: &p.velocity,
-                beta: &self.beta,
+                // the drag coefficient V_p beta_p moves with the particles through the
+                // neighbour search's reorderings: no beta_p array to carry by id
+                beta: DragWeights::Coefficient(
+                    &p.drag
+                        .as_ref()
+                        .expect("allocated by allocate_fluid_forces")
+                        .coefficient,
+                ),
             },
             &self.c.opts,
             out,
@@ -295,10 +295,11 @@ pub fn allocate_fluid_forces(p: &mut dem::particles::Particles) {
 
 /// Sets each particle's drag and pressure force from the gas that `gas_field` samples at it (a
 /// parcel feels the drag of its alpha^3 beads, each at the real bead's Reynolds number) and
-/// its beta_p (kg/(m^3 s), what deposition spreads) in `beta`: the gas is interpolated and
+/// its beta_p (kg/(m^3 s)) in `beta` where one is given: the gas is interpolated and
 /// used chunk by chunk, over rayon's pool, so no per-particle array of it is kept (the same
 /// arithmetic per particle whatever the thread count, so the results are too). `p` must hold
-/// the drag ([`allocate_fluid_forces`]); `beta` is as long as `p`.
+/// the drag ([`allocate_fluid_forces`]); `beta` is as long as `p`. (Deposition can take the
+/// drag coefficient itself, [`coupling::DragWeights::Coefficient`], with no beta_p array.)
 ///
 /// Both forces are stored as one linear drag: `c (u_g - v) + F_p = c (u_t - v)` with the drag
 /// coefficient `c = V_p beta_p` (kg/s) and the target velocity `u_t = u_g + F_p / c` (m/s),
@@ -311,7 +312,7 @@ pub fn allocate_fluid_forces(p: &mut dem::particles::Particles) {
 pub fn set_fluid_forces(
     p: &mut dem::particles::Particles,
     gas_field: &GasSampler<'_>,
-    beta: &mut [f64],
+    beta: Option<&mut [f64]>,
     gas: Gas,
     law: &DragLaw,
     parcel: Parcel,
@@ -319,7 +320,13 @@ pub fn set_fluid_forces(
     use rayon::prelude::*;
     let drag = p.drag.as_mut().expect("allocated by allocate_fluid_forces");
     let (position, radius, velocity) = (&p.position, &p.radius, &p.velocity);
-    beta.par_chunks_mut(SAMPLE_CHUNK)
+    let chunks = position.len().div_ceil(SAMPLE_CHUNK);
+    let mut beta_chunks: Vec<Option<&mut [f64]>> = match beta {
+        Some(b) => b.chunks_mut(SAMPLE_CHUNK).map(Some).collect(),
+        None => (0..chunks).map(|_| None).collect(),
+    };
+    beta_chunks
+        .par_iter_mut()
         .zip(drag.coefficient.par_chunks_mut(SAMPLE_CHUNK))
         .zip(drag.target_velocity.par_chunks_mut(SAMPLE_CHUNK))
         .enumerate()
@@ -327,8 +334,8 @@ pub fn set_fluid_forces(
             || (Stencil::default(), Vec::new()),
             |(st, at), (k, ((b, c), target))| {
                 let i0 = k * SAMPLE_CHUNK;
-                let i1 = i0 + b.len();
-                at.resize(b.len(), GasAtParticle::default());
+                let i1 = i0 + c.len();
+                at.resize(c.len(), GasAtParticle::default());
                 gas_field.sample(&position[i0..i1], &radius[i0..i1], at, st)?;
                 for (q, g) in at.iter().enumerate() {
                     let i = i0 + q;
@@ -352,7 +359,9 @@ pub fn set_fluid_forces(
                             allowed: "a positive finite value (every drag law gives one)",
                         });
                     }
-                    b[q] = f.beta_p;
+                    if let Some(b) = b.as_deref_mut() {
+                        b[q] = f.beta_p;
+                    }
                     c[q] = f.beta_vp;
                     let inv_c = 1.0 / f.beta_vp;
                     target[q] = [
@@ -415,49 +424,5 @@ impl SubstepTally {
             dem_s,
             deposit_s,
         }
-    }
-}
-
-/// `values[i]` belongs to the particle with id `before[i]`; returns them in the order of
-/// `after` (the same ids, reordered by the neighbour search). A dense table indexed by id where
-/// the ids are compact (insertion numbers them 1..N), a hash map otherwise.
-fn carry_by_id(before: &[u32], values: &[f64], after: &[u32]) -> Vec<f64> {
-    let max_id = before.iter().copied().max().unwrap_or(0) as usize;
-    if max_id <= 4 * before.len() + 16 {
-        let mut slot = vec![u32::MAX; max_id + 1];
-        for (i, &id) in before.iter().enumerate() {
-            slot[id as usize] = i as u32;
-        }
-        after
-            .iter()
-            .map(|&id| values[slot[id as usize] as usize])
-            .collect()
-    } else {
-        let by_id: std::collections::HashMap<u32, f64> =
-            before.iter().copied().zip(values.iter().copied()).collect();
-        after.iter().map(|id| by_id[id]).collect()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::carry_by_id;
-
-    #[test]
-    fn values_follow_their_particles_through_a_reordering() {
-        let before = [3u32, 1, 2, 5, 4];
-        let values = [30.0, 10.0, 20.0, 50.0, 40.0];
-        let after = [1u32, 2, 3, 4, 5];
-        assert_eq!(
-            carry_by_id(&before, &values, &after),
-            vec![10.0, 20.0, 30.0, 40.0, 50.0]
-        );
-        // sparse ids take the hash-map path
-        let before = [7_000_000u32, 9, 1];
-        let after = [1u32, 7_000_000, 9];
-        assert_eq!(
-            carry_by_id(&before, &[1.0, 2.0, 3.0], &after),
-            vec![3.0, 1.0, 2.0]
-        );
     }
 }

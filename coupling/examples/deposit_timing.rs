@@ -3,8 +3,8 @@
 //! (a cubic all-fluid grid of CELLS_X^3 cells, beads of radius 0.4 dx).
 
 use coupling::{
-    CouplingGrid, DemFields, DepositOptions, Depositor, FluidFieldsView, GasAtParticle,
-    Interpolator, Kernel, Particles,
+    CouplingGrid, DemFields, DepositOptions, Depositor, DragWeights, FluidFieldsView,
+    GasAtParticle, Interpolator, Kernel, Particles,
 };
 use std::time::Instant;
 
@@ -54,7 +54,7 @@ fn main() {
         positions: &x,
         radii: &r,
         velocities: &u,
-        beta: &b,
+        beta: DragWeights::Beta(&b),
     };
     dep.deposit(&g, &p, &opts, &mut f).unwrap();
     let t = Instant::now();

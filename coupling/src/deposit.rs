@@ -35,8 +35,40 @@ pub struct Particles<'a> {
     pub radii: &'a [f64],
     /// Velocities (m/s).
     pub velocities: &'a [[f64; 3]],
-    /// Per-particle drag coefficient beta_p of `F_d = V_p beta_p (u_g - u_p)` (kg/(m^3 s)).
-    pub beta: &'a [f64],
+    /// Each particle's drag, as beta_p or as V_p beta_p ([`DragWeights`]).
+    pub beta: DragWeights<'a>,
+}
+
+/// Each particle's drag `F_d = V_p beta_p (u_g - u_p)`, which weighs what it deposits into the
+/// beta fields: given per unit volume, or as the DEM's linear-drag coefficient (so the DEM
+/// side need keep no array of beta_p beside its drag).
+#[derive(Debug, Clone, Copy)]
+pub enum DragWeights<'a> {
+    /// beta_p per particle, kg/(m^3 s).
+    Beta(&'a [f64]),
+    /// V_p beta_p per particle, kg/s.
+    Coefficient(&'a [f64]),
+}
+
+impl DragWeights<'_> {
+    /// Number of particles given.
+    pub fn len(&self) -> usize {
+        match self {
+            DragWeights::Beta(b) | DragWeights::Coefficient(b) => b.len(),
+        }
+    }
+    /// True when none is given.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Particle `p`'s V_p beta_p (kg/s), its volume being `vp` (m^3).
+    #[inline]
+    fn volume_beta(&self, p: usize, vp: f64) -> f64 {
+        match self {
+            DragWeights::Beta(b) => vp * b[p],
+            DragWeights::Coefficient(c) => c[p],
+        }
+    }
 }
 
 /// Deposition settings (from the scene file).
@@ -87,7 +119,6 @@ pub struct Depositor {
     stamp: Vec<u32>,
     epoch: u32,
     queue: VecDeque<usize>,
-    slab_of: Vec<u32>,
     slab_start: Vec<usize>,
     order: Vec<u32>,
     relocated: Vec<bool>,
@@ -118,7 +149,7 @@ impl SharedAcc {
     unsafe fn add(&self, st: &Stencil, particles: &Particles<'_>, p: usize) {
         let r = particles.radii[p];
         let vp = 4.0 / 3.0 * PI * r * r * r;
-        let vb = vp * particles.beta[p];
+        let vb = particles.beta.volume_beta(p, vp);
         let u = particles.velocities[p];
         let n = self.n;
         for (&c, &w) in st.cells.iter().zip(&st.weights) {
@@ -195,7 +226,7 @@ fn checked_volume(grid: &CouplingGrid, particles: &Particles<'_>, kernel: Kernel
     let mut particle_volume = Neumaier::default();
     for p in 0..particles.positions.len() {
         let r = particles.radii[p];
-        let b = particles.beta[p];
+        let b = particles.beta.volume_beta(p, 1.0);
         let x = particles.positions[p];
         if !(r.is_finite() && r > 0.0) {
             return Err(CouplingError::OutOfRange {
@@ -206,7 +237,7 @@ fn checked_volume(grid: &CouplingGrid, particles: &Particles<'_>, kernel: Kernel
         }
         if !(b.is_finite() && b >= 0.0) {
             return Err(CouplingError::OutOfRange {
-                field: "particle beta (kg/(m^3 s))",
+                field: "particle beta_p (kg/(m^3 s)) or drag coefficient V_p beta_p (kg/s)",
                 value: b,
                 allowed: "finite and >= 0",
             });
@@ -260,7 +291,6 @@ impl Depositor {
             stamp: vec![0; grid.n_cells()],
             epoch: 0,
             queue: VecDeque::new(),
-            slab_of: Vec::new(),
             slab_start: Vec::new(),
             order: Vec::new(),
             relocated: Vec::new(),
@@ -381,7 +411,7 @@ impl Depositor {
             positions: &[],
             radii: &[],
             velocities: &[],
-            beta: &[],
+            beta: DragWeights::Beta(&[]),
         };
         check_shapes(grid, &no_particles, options, data)?;
         let n = grid.n_cells();
@@ -400,21 +430,17 @@ impl Depositor {
 
     /// Buckets the particles by z-slab of [`SLAB`] cells (a stable counting sort into
     /// `order`, slab `s` from `slab_start[s]` to `slab_start[s + 1]`); returns the slab count.
+    /// Each particle's slab is found twice (to count, then to place) rather than kept: an
+    /// array of them would cost 4 bytes per particle for the whole run.
     fn bucket_by_slab(&mut self, grid: &CouplingGrid, particles: &Particles<'_>) -> usize {
         let np = particles.positions.len();
         let nz = grid.counts()[2];
         let n_slabs = nz.div_ceil(SLAB);
+        let slab_of = |x: &[f64; 3]| grid.cell_of(*x)[2] / SLAB;
         self.slab_start.clear();
         self.slab_start.resize(n_slabs + 1, 0);
-        self.slab_of.clear();
-        self.slab_of.extend(
-            particles
-                .positions
-                .iter()
-                .map(|x| (grid.cell_of(*x)[2] / SLAB) as u32),
-        );
-        for &s in &self.slab_of {
-            self.slab_start[s as usize + 1] += 1;
+        for x in particles.positions {
+            self.slab_start[slab_of(x) + 1] += 1;
         }
         for s in 0..n_slabs {
             self.slab_start[s + 1] += self.slab_start[s];
@@ -422,9 +448,10 @@ impl Depositor {
         self.order.clear();
         self.order.resize(np, 0);
         let mut next = self.slab_start.clone();
-        for (p, &s) in self.slab_of.iter().enumerate() {
-            self.order[next[s as usize]] = p as u32;
-            next[s as usize] += 1;
+        for (p, x) in particles.positions.iter().enumerate() {
+            let s = slab_of(x);
+            self.order[next[s]] = p as u32;
+            next[s] += 1;
         }
         n_slabs
     }

@@ -37,7 +37,7 @@ pub mod selftest;
 pub mod session;
 pub mod transport;
 
-pub use deposit::{DepositOptions, DepositionReport, Depositor, Particles};
+pub use deposit::{DepositOptions, DepositionReport, Depositor, DragWeights, Particles};
 pub use drag::{
     beta, fluid_force, parcel_fluid_force, DragInput, DragLaw, FluidForce, FluidForceInput,
 };

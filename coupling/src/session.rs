@@ -12,6 +12,7 @@ use crate::protocol::{
     HEADER_LEN, MAX_ERROR_TEXT, PROTOCOL_VERSION, WORD_CHECKED,
 };
 use crate::transport::{Channel, ChannelConfig, Side};
+use std::sync::Arc;
 use std::time::Duration;
 
 /// Grid geometry as one side knows it before the handshake (no fluid fractions).
@@ -105,7 +106,8 @@ pub enum Incoming {
 pub struct Session<L: Link = Channel> {
     side: Side,
     ch: L,
-    grid: CouplingGrid,
+    /// Shared with the DEM side's coupler ([`Session::shared_grid`]): one copy per process.
+    grid: Arc<CouplingGrid>,
     ours: Description,
     last_step: std::cell::Cell<Option<u64>>,
 }
@@ -203,7 +205,7 @@ impl<L: Link> Session<L> {
         let mut s = Self {
             side: Side::Fluid,
             ch,
-            grid: grid.clone(),
+            grid: Arc::new(grid.clone()),
             ours,
             last_step: std::cell::Cell::new(None),
         };
@@ -259,7 +261,7 @@ impl<L: Link> Session<L> {
         let mut s = Self {
             side: Side::Dem,
             ch,
-            grid: placeholder,
+            grid: Arc::new(placeholder),
             ours,
             last_step: std::cell::Cell::new(None),
         };
@@ -275,7 +277,7 @@ impl<L: Link> Session<L> {
             return Err(e);
         }
         match CouplingGrid::new(spec.origin, spec.dx, spec.counts, fr.to_vec()) {
-            Ok(g) => s.grid = g,
+            Ok(g) => s.grid = Arc::new(g),
             Err(e) => {
                 s.send_error(ErrorCode::Grid, &e.to_string());
                 return Err(e);
@@ -316,6 +318,12 @@ impl<L: Link> Session<L> {
     /// The coupling grid (on the DEM side with the fluid's fractions).
     pub fn grid(&self) -> &CouplingGrid {
         &self.grid
+    }
+
+    /// The coupling grid, shared (a grid of 7M cells holds 12 bytes per cell: the DEM side's
+    /// coupler uses this one instead of a copy).
+    pub fn shared_grid(&self) -> Arc<CouplingGrid> {
+        Arc::clone(&self.grid)
     }
 
     /// This side.

@@ -14,7 +14,8 @@ use crate::wire::{decode, encode};
 use anyhow::{bail, Result};
 use coupled_dem::{set_fluid_forces, substeps, Coupler, StepOutcome, SubstepTally};
 use coupling::{
-    CouplingGrid, DemFields, DepositOptions, DepositionReport, Depositor, FluidFieldsView,
+    CouplingGrid, DemFields, DepositOptions, DepositionReport, Depositor, DragWeights,
+    FluidFieldsView,
 };
 use dem::sim::is_ghost;
 use std::time::Instant;
@@ -167,7 +168,7 @@ impl RanksSide {
                 set_fluid_forces(
                     &mut self.rs.sim.particles,
                     &gas_field,
-                    &mut self.rs.beta,
+                    Some(&mut self.rs.beta),
                     self.c.gas,
                     &self.c.drag,
                     self.c.parcel,
@@ -208,7 +209,7 @@ impl RanksSide {
             positions: &x,
             radii: &r,
             velocities: &u,
-            beta: &b,
+            beta: DragWeights::Beta(&b),
         };
         let spread =
             self.c
@@ -313,7 +314,7 @@ mod tests {
                 positions: &s.0,
                 radii: &s.1,
                 velocities: &s.2,
-                beta: &s.3,
+                beta: DragWeights::Beta(&s.3),
             })
             .collect();
         let opts = DepositOptions::default();
@@ -337,7 +338,7 @@ mod tests {
             positions: &x,
             radii: &r,
             velocities: &u,
-            beta: &b,
+            beta: DragWeights::Beta(&b),
         };
         let mut one = DemFields::new(grid.n_cells());
         dep.deposit(&grid, &whole, &opts, &mut one).unwrap();

@@ -34,7 +34,7 @@
 //! (measured 77 s for the four jet cases and 10 s for the guard stop, on 2 shared cores).
 
 use crate::support::{foam, launch, read_vtk, record, root, series_xy, Fluid};
-use coupling::{DemFields, DepositOptions, Depositor, Kernel, Particles};
+use coupling::{DemFields, DepositOptions, Depositor, DragWeights, Kernel, Particles};
 use fluid::case::CaseSolver;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -126,7 +126,7 @@ fn check_deposition_native(scene_path: &Path, run: &Path, eps_fluid: &[f64], red
         positions: &p.position,
         radii: &p.radius,
         velocities: &p.velocity,
-        beta: &beta,
+        beta: DragWeights::Beta(&beta),
     };
     let deposit = |smax: f64| {
         let mut out = DemFields::new(grid.n_cells());

@@ -10,7 +10,9 @@
 // Index loops over the three vector components read closer to the formulas here.
 #![allow(clippy::needless_range_loop)]
 
-use coupling::{CouplingGrid, DemFields, DepositOptions, Depositor, Kernel, Particles};
+use coupling::{
+    CouplingGrid, DemFields, DepositOptions, Depositor, DragWeights, Kernel, Particles,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
@@ -52,7 +54,7 @@ impl Cloud {
             positions: &self.x,
             radii: &self.r,
             velocities: &self.u,
-            beta: &self.b,
+            beta: DragWeights::Beta(&self.b),
         }
     }
     fn totals(&self) -> (f64, f64, [f64; 3]) {

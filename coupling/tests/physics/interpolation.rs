@@ -9,8 +9,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use coupling::{
-    CouplingGrid, DemFields, DepositOptions, Depositor, FluidFieldsView, GasAtParticle,
-    Interpolator, Kernel, Particles,
+    CouplingGrid, DemFields, DepositOptions, Depositor, DragWeights, FluidFieldsView,
+    GasAtParticle, Interpolator, Kernel, Particles,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -171,7 +171,7 @@ fn interpolation_is_the_adjoint_of_deposition() {
                 positions: &x,
                 radii: &r,
                 velocities: &u,
-                beta: &b,
+                beta: DragWeights::Beta(&b),
             },
             &opts,
             &mut f,
