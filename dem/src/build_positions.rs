@@ -142,6 +142,14 @@ impl BuildPositions {
         }
     }
 
+    /// Bytes of one stored position: 24 in double precision, 12 in single.
+    pub fn word_bytes(&self) -> usize {
+        match self {
+            BuildPositions::Double(_) => 24,
+            BuildPositions::Single { .. } => 12,
+        }
+    }
+
     /// Bytes held (capacity).
     pub fn heap_bytes(&self) -> usize {
         match self {

@@ -6,8 +6,10 @@
 //! fraction well below 1 means the step is bound by arithmetic or latency, not by bandwidth.
 //!
 //! Per particle: position, velocity, spin, force and torque (24 B each) read and written; radius
-//! and mass (8 B each) read; the position at the last rebuild (24 B, the skin test) and the two list
-//! offsets (pairs and walls, 4 B each) read; an external force (24 B) read when present. Per pair-list entry: the
+//! and mass (8 B each) read; the position at the last rebuild (24 B, or 12 B in single
+//! precision: the skin test) and the two list offsets (pairs and walls, 4 B each) read; an
+//! external force (24 B) and a linear drag (coefficient and target velocity, 32 B) read when
+//! present. Per pair-list entry: the
 //! partner index (4 B) read, the tangential history (24 B, or 12 B stored in single precision,
 //! none without friction) read and written; for each wall-list entry its wall id (2 B) read and
 //! its history (24 B) read and written. A rebuild's own traffic is not counted.
@@ -35,15 +37,16 @@ pub fn step_traffic(sim: &Simulation) -> StepTraffic {
     let p = &sim.particles;
     let n = p.len() as f64;
     let read_write = 2.0 * 24.0 * 5.0;
+    let nb = &sim.neighbours;
     let read_only = 2.0 * 8.0
-        + 24.0
+        + nb.position_at_build.word_bytes() as f64
         + 2.0 * 4.0
         + if p.external_force.is_some() {
             24.0
         } else {
             0.0
-        };
-    let nb = &sim.neighbours;
+        }
+        + if p.drag.is_some() { 32.0 } else { 0.0 };
     let pair_entry = 4.0 + 2.0 * nb.history.entry_bytes() as f64;
     let wall_entry = 2.0 + 2.0 * 24.0;
     StepTraffic {
