@@ -9,7 +9,7 @@
 //! half skin: [`BuildPositions::rounding`]. For a bed within 1 m of the origin that is 1.2e-7
 //! m, against a half skin of tens of micrometres.
 
-use crate::history::{HistoryPrecision, HistoryWord};
+use crate::history::{serialize_widened, HistoryPrecision, HistoryWord};
 use crate::vec3::{norm2, sub, Vec3};
 use rayon::prelude::*;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -166,14 +166,7 @@ impl Serialize for BuildPositions {
     fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         match self {
             BuildPositions::Double(v) => v.serialize(s),
-            BuildPositions::Single { at, .. } => {
-                use serde::ser::SerializeSeq;
-                let mut seq = s.serialize_seq(Some(at.len()))?;
-                for x in at {
-                    seq.serialize_element(&x.load())?;
-                }
-                seq.end()
-            }
+            BuildPositions::Single { at, .. } => serialize_widened(at, s),
         }
     }
 }

@@ -179,16 +179,23 @@ impl Serialize for PairHistory {
     fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         match self {
             PairHistory::Double(v) => v.serialize(s),
-            PairHistory::Single(v) => {
-                use serde::ser::SerializeSeq;
-                let mut seq = s.serialize_seq(Some(v.len()))?;
-                for h in v {
-                    seq.serialize_element(&h.load())?;
-                }
-                seq.end()
-            }
+            PairHistory::Single(v) => serialize_widened(v, s),
         }
     }
+}
+
+/// Serialises single-precision 3-vectors `v` as the double-precision sequence they widen to
+/// (what a checkpoint holds whatever the precision kept in memory).
+pub(crate) fn serialize_widened<S: Serializer>(
+    v: &[[f32; 3]],
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    use serde::ser::SerializeSeq;
+    let mut seq = s.serialize_seq(Some(v.len()))?;
+    for h in v {
+        seq.serialize_element(&h.load())?;
+    }
+    seq.end()
 }
 
 impl<'de> Deserialize<'de> for PairHistory {
