@@ -119,8 +119,7 @@ pub enum PairKernel {
 /// `ghost` (empty: none) marks copies of particles owned elsewhere (a distributed run): they
 /// get no wall contacts, the energy sums count a pair with a ghost as half a pair (its other
 /// half is counted by the rank that owns the ghost) and a pair of two ghosts not at all, and
-/// the contact counts leave out pairs of two ghosts. The lanes kernel knows no ghosts: a pass
-/// with ghosts uses the scalar kernel whatever `kernel` says.
+/// the contact counts leave out pairs of two ghosts (in both kernels).
 #[allow(clippy::too_many_arguments)]
 pub fn compute_forces<L: ContactLaw>(
     law: L,
@@ -294,7 +293,7 @@ impl Kinematics<'_> {
     /// Share of a pair (i, j) in the sums: 1 for two owned particles, 1/2 with one ghost, 0
     /// for two ghosts.
     #[inline(always)]
-    fn share(&self, i: usize, j: usize) -> f64 {
+    pub(crate) fn share(&self, i: usize, j: usize) -> f64 {
         if self.ghost.is_empty() {
             1.0
         } else {
@@ -380,7 +379,7 @@ impl<L: ContactLaw> PairPass<'_, L> {
                     }
                     let c = 2 * k + phase;
                     let base = c * len;
-                    if kernel == PairKernel::Lanes && kin.ghost.is_empty() {
+                    if kernel == PairKernel::Lanes {
                         let inp = ChunkInput {
                             coef: self.coef,
                             kin,

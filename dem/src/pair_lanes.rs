@@ -185,9 +185,15 @@ fn pair_chunk_generic<L: ContactLaw, H: HistoryWord>(
                 t[lj],
                 [out.torque_j[0][k], out.torque_j[1][k], out.torque_j[2][k]],
             );
-            st.elastic_energy += out.energy[k];
-            st.pair_contacts += 1;
-            st.note_overlap(out.ratio[k], OverlapSite::Pair(i, j));
+            // a pair with a ghost counts half (its owner's rank counts the other half), a
+            // pair of two ghosts not at all; without ghosts the share is 1
+            let share = inp.kin.share(i, j);
+            if share > 0.0 {
+                st.elastic_energy += out.energy[k] * share;
+                st.pair_contacts += 1;
+                st.ghost_pair_contacts += u64::from(share < 1.0);
+                st.note_overlap(out.ratio[k], OverlapSite::Pair(i, j));
+            }
         }
         b0 += nb;
     }
