@@ -25,8 +25,12 @@ pub struct RanksSide {
     /// This rank's slab.
     pub rs: RankSim,
     c: Coupler,
-    /// The deposited fields of the whole bed (the same on every rank).
+    /// The deposited fields of the whole bed after the last step, on rank 0, which sends them
+    /// (an empty block on the other ranks).
     fields: DemFields,
+    /// The gas volume fraction of the whole bed after the last step, per cell (on every rank:
+    /// what the next interpolation corrects the gas with).
+    eps_g: Vec<f64>,
     /// This rank's raw deposition sums.
     sums: DemFields,
 }
@@ -133,9 +137,11 @@ impl RanksSide {
     /// When the initial deposition refuses the state (on every rank).
     pub fn new(rs: RankSim, c: Coupler) -> Result<Self> {
         let n = c.grid.n_cells();
+        let root = rs.comm().rank == 0;
         let mut side = RanksSide {
             rs,
-            fields: DemFields::new(n),
+            fields: DemFields::new(if root { n } else { 0 }),
+            eps_g: Vec::new(),
             sums: DemFields::new(n),
             c,
         };
@@ -143,9 +149,15 @@ impl RanksSide {
         Ok(side)
     }
 
-    /// The deposited fields of the whole bed after the last step (the same on every rank).
+    /// The deposited fields of the whole bed after the last step: on rank 0, which sends
+    /// them; an empty block on the other ranks, which keep only [`RanksSide::eps_g`].
     pub fn fields(&self) -> &DemFields {
         &self.fields
+    }
+
+    /// The gas volume fraction of the whole bed after the last step, per cell (every rank).
+    pub fn eps_g(&self) -> &[f64] {
+        &self.eps_g
     }
 
     /// Answers one fluid step on every rank: the gas `fluid` (the same on every rank) of a
@@ -163,7 +175,7 @@ impl RanksSide {
         let interpolated = self
             .c
             .interp
-            .sampler(&self.c.grid, fluid, Some(self.fields.eps_g()))
+            .sampler(&self.c.grid, fluid, Some(&self.eps_g))
             .and_then(|gas_field| {
                 set_fluid_forces(
                     &mut self.rs.sim.particles,
@@ -192,7 +204,9 @@ impl RanksSide {
     }
 
     /// Deposits the owned particles of every rank, combined on rank 0 in rank order and
-    /// finished there; the fields and the report reach every rank. Collective.
+    /// finished there (rank 0 keeps the fields it sends); the gas volume fraction and the
+    /// report reach every rank (not the other four fields, which only rank 0 sends).
+    /// Collective.
     fn deposit(&mut self) -> Result<DepositionReport> {
         let p = &self.rs.sim.particles;
         let ghost = &self.rs.sim.ghost;
@@ -240,22 +254,29 @@ impl RanksSide {
                 &mut self.sums,
             )
             .map(|total| {
-                let mut out = self.sums.as_slice().to_vec();
+                let mut out = self.sums.eps_g().to_vec();
                 out.extend(report_to_vec(&total));
                 out
             })
             .map_err(|e| e.to_string());
             answer = encode(&finished);
+            if finished.is_ok() {
+                // the finished sums are the fields rank 0 sends; the old fields' block is the
+                // next deposition's scratch (spread_sums overwrites all of it)
+                std::mem::swap(&mut self.fields, &mut self.sums);
+            }
         }
         comm.broadcast_bytes(&mut answer);
         let finished: std::result::Result<Vec<f64>, String> = decode(&answer);
-        let out = match finished {
+        let mut out = match finished {
             Ok(v) => v,
             Err(e) => bail!("deposition: {e}"),
         };
-        let n = self.fields.as_slice().len();
-        self.fields.as_mut_slice().copy_from_slice(&out[..n]);
-        Ok(report_from(&out[n..]))
+        let n = self.c.grid.n_cells();
+        let report = report_from(&out[n..]);
+        out.truncate(n);
+        self.eps_g = out;
+        Ok(report)
     }
 }
 
