@@ -7,7 +7,8 @@
 //! particle-particle overlap (as a fraction of the smaller diameter of the pair) and
 //! particle-wall overlap (as a fraction of the particle's diameter) measured by the contact
 //! passes of the step's substeps (dimensionless; a parcel's own diameter in a coarse-grained
-//! run). Readers find columns by name.
+//! run), `momentum_y` (kg m/s, the particles' vertical momentum at the step's end). Readers
+//! find columns by name.
 
 use crate::side::StepOutcome;
 use anyhow::{bail, Context, Result};
@@ -22,7 +23,7 @@ pub fn open_coupling_csv(
     resume_at: Option<u64>,
 ) -> Result<std::io::BufWriter<std::fs::File>> {
     const HEADER: &str =
-        "step,t,dt_f,substeps,redistributed_volume,peak_solid_fraction,exchange_s,dem_s,wall_force_y,wait_s,interp_s,max_overlap_pp,max_overlap_pw";
+        "step,t,dt_f,substeps,redistributed_volume,peak_solid_fraction,exchange_s,dem_s,wall_force_y,wait_s,interp_s,max_overlap_pp,max_overlap_pw,momentum_y";
     let mut keep = format!("{HEADER}\n");
     if let Some(k) = resume_at {
         let old = std::fs::read_to_string(path).unwrap_or_default();
@@ -78,7 +79,7 @@ pub fn write_row(
 ) -> std::io::Result<()> {
     writeln!(
         csv,
-        "{k},{t_done:.9e},{dt_f:.6e},{},{:.6e},{:.6},{exchange_s:.6e},{:.6e},{:.6e},{wait_s:.6e},{:.6e},{:.6e},{:.6e}",
+        "{k},{t_done:.9e},{dt_f:.6e},{},{:.6e},{:.6},{exchange_s:.6e},{:.6e},{:.6e},{wait_s:.6e},{:.6e},{:.6e},{:.6e},{:.9e}",
         o.substeps,
         o.deposition.redistributed_volume,
         o.deposition.peak_solid_fraction,
@@ -86,7 +87,8 @@ pub fn write_row(
         o.wall_force_y,
         o.interp_s,
         o.max_pair_overlap,
-        o.max_wall_overlap
+        o.max_wall_overlap,
+        o.momentum_y
     )?;
     csv.flush()
 }

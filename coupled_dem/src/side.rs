@@ -52,6 +52,10 @@ pub struct StepOutcome {
     /// Vertical force of the particles on all walls, averaged over the substeps, N: what the
     /// walls carry of the bed's weight (the fluidized bed's momentum balance).
     pub wall_force_y: f64,
+    /// Vertical momentum of all particles at the end of the step, kg m/s (sum of m v_y; a
+    /// parcel's mass is its beads'): its change over a window is the bed's inertia term in the
+    /// momentum balance.
+    pub momentum_y: f64,
     /// The deposition's redistributed volume and peak solid fraction.
     pub deposition: DepositionReport,
     /// Largest particle-particle overlap over the substeps, as a fraction of the smaller
@@ -234,6 +238,7 @@ impl DemSide {
             tally.add(&self.sim.stats);
             stepped.map_err(StepError::Unstable)?;
         }
+        tally.set_momentum_y(vertical_momentum(&self.sim.particles, &[]));
         Ok(Advanced {
             tally,
             interp_s,
@@ -375,12 +380,40 @@ pub fn set_fluid_forces(
         )
 }
 
+/// Particles summed per block of the momentum sum (a fixed number: the sum does not depend on
+/// the thread count).
+const MOMENTUM_BLOCK: usize = 4096;
+
+/// Vertical momentum of the particles of `p` not marked in `ghost` (empty: all), kg m/s:
+/// sum of m v_y, in blocks of [`MOMENTUM_BLOCK`] added in order (the same sum whatever the
+/// thread count).
+pub fn vertical_momentum(p: &dem::particles::Particles, ghost: &[bool]) -> f64 {
+    use rayon::prelude::*;
+    let blocks: Vec<f64> = p
+        .velocity
+        .par_chunks(MOMENTUM_BLOCK)
+        .zip(p.mass.par_chunks(MOMENTUM_BLOCK))
+        .enumerate()
+        .map(|(b, (v, m))| {
+            let mut s = 0.0;
+            for (k, (v, m)) in v.iter().zip(m).enumerate() {
+                if !dem::sim::is_ghost(ghost, b * MOMENTUM_BLOCK + k) {
+                    s += m * v[1];
+                }
+            }
+            s
+        })
+        .collect();
+    blocks.iter().sum()
+}
+
 /// What the substeps of one fluid step measured, gathered step by step: the walls' vertical
 /// force (mean over the substeps, N) and the largest overlap ratios.
 #[derive(Debug, Clone, Copy)]
 pub struct SubstepTally {
     substeps: u64,
     wall_force_y: f64,
+    momentum_y: f64,
     // largest overlap / radius over the substeps (a max-reduction of what each step's contact
     // pass measured)
     pair_ratio: f64,
@@ -393,6 +426,7 @@ impl SubstepTally {
         Self {
             substeps,
             wall_force_y: 0.0,
+            momentum_y: 0.0,
             pair_ratio: 0.0,
             wall_ratio: 0.0,
         }
@@ -406,6 +440,12 @@ impl SubstepTally {
         self.wall_ratio = self.wall_ratio.max(st.max_wall_overlap_ratio);
     }
 
+    /// Records the particles' vertical momentum after the last substep, kg m/s (the whole
+    /// bed's: summed over the ranks of a decomposed run).
+    pub fn set_momentum_y(&mut self, momentum_y: f64) {
+        self.momentum_y = momentum_y;
+    }
+
     /// The step's outcome with its deposition and wall times (s).
     pub fn outcome(
         &self,
@@ -417,6 +457,7 @@ impl SubstepTally {
         StepOutcome {
             substeps: self.substeps,
             wall_force_y: self.wall_force_y,
+            momentum_y: self.momentum_y,
             deposition,
             max_pair_overlap: 0.5 * self.pair_ratio,
             max_wall_overlap: 0.5 * self.wall_ratio,

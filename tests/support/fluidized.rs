@@ -9,11 +9,15 @@
 //! distributor: the walls and floor carry a few per cent of the weight on average (the DEM side's
 //! wall force, `wall_force_y` in dem/coupling.csv, measured 3-4.5 % over 0.3-1 s at 1.2 and
 //! 1.8 m/s). So two checks:
-//!   * momentum balance of the whole column, gas + particles, time-averaged (the particles'
-//!     momentum change over the window is negligible): dp A = N m (1 - rho_g/rho_p) g +
-//!     F_wall,y, with F_wall,y (< 0) the particles' vertical force on the walls from the DEM
-//!     side and dp from the fluid side: tolerance 1 % of the weight (the window's momentum
-//!     change and sampling);
+//!   * momentum balance of the whole column, gas + particles, time-averaged over the window
+//!     [t0, t1]: dp A = N m (1 - rho_g/rho_p) g + F_wall,y + (P_y(t1) - P_y(t0)) / (t1 - t0),
+//!     with F_wall,y (< 0) the particles' vertical force on the walls from the DEM side, P_y
+//!     the particles' vertical momentum (`momentum_y` in dem/coupling.csv) and dp from the
+//!     fluid side: tolerance 1 % of the weight (sampling, the gas's own momentum). The inertia
+//!     term was added after a result: without it the OpenFOAM column of commit 5064a9c was off
+//!     by -1.29 % of the weight (the previous commit's realisation on the same machine: -0.54
+//!     %); a slugging bed's centre of mass moves at ~0.1 m/s, which over a 0.7 s window is up
+//!     to ~1.5 % of the weight, so the old balance held only as an average over realisations;
 //!   * the plain plateau dp = buoyant weight / A (the issue's 3 % check) holds only where the
 //!     walls carry less than that; in this column they carry 3-4.5 %, so its error is written to
 //!     results.csv and printed beside the walls' share, and the test asserts instead that the
@@ -77,8 +81,8 @@ pub const DEEP: Bed = Bed {
 /// The CI column coarse-grained (scenes/validation/fluidized_coarse.toml): the same 2,000
 /// beads as 250 parcels of twice the diameter; the same momentum balance (1 %) and
 /// fluidization (walls < 8 %) checks as [`COLUMN`] against the real beads' weight, over
-/// 0.3-2 s: the balance leaves out the bed's momentum change over the window over its length,
-/// larger for 250 heavy parcels than for 2,000 beads (-1.16 % of the weight over 0.3-1 s).
+/// 0.3-2 s (set when the balance still left out the bed's momentum change over the window,
+/// larger for 250 heavy parcels than for 2,000 beads: -1.16 % of the weight over 0.3-1 s).
 pub const COARSE: Bed = Bed {
     scene: "fluidized_coarse",
     window: (0.3, 2.0),
@@ -135,7 +139,8 @@ pub struct Stats {
     pub centroid: f64,
     /// Share of the particles' weight N m g the walls carried, time-averaged (-F_wall,y / N m g).
     pub wall_share: f64,
-    /// Momentum-balance error: (dp A - N m (1 - rho_g/rho_p) g - F_wall,y) / (N m g).
+    /// Momentum-balance error: (dp A - N m (1 - rho_g/rho_p) g - F_wall,y - dP_y/dt) / (N m g),
+    /// dP_y/dt the particles' vertical momentum change over the window over its length.
     pub balance: f64,
     /// Wall time of the run (s).
     pub wall: f64,
@@ -151,6 +156,19 @@ fn wall_force_y(run: &Path, t0: f64, t1: f64) -> f64 {
         .collect();
     assert!(!v.is_empty(), "no coupling.csv rows in [{t0}, {t1}]");
     v.iter().sum::<f64>() / v.len() as f64
+}
+
+/// The particles' vertical momentum change P_y(t1) - P_y(t0) (kg m/s), from the
+/// `momentum_y` of the dem/coupling.csv rows ending nearest t0 and t1.
+fn momentum_change(run: &Path, t0: f64, t1: f64) -> f64 {
+    let rows = series_xy(&run.join("dem/coupling.csv"), Some("t"), "momentum_y");
+    let at = |t: f64| {
+        rows.iter()
+            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
+            .expect("coupling.csv rows")
+            .1
+    };
+    at(t1) - at(t0)
 }
 
 /// Runs the CI column ([`COLUMN`]) with fluid side `fluid` (extra launch arguments `extra`),
@@ -200,7 +218,8 @@ pub fn check_bed(bed: &Bed, fluid: Fluid, extra: &[&str]) -> Stats {
         .sqrt();
     let spec = welch(&dp, t0, t1, SEGMENT.1, SEGMENT.0);
     let f_wall = wall_force_y(&run, t0, t1);
-    let balance = (value * area - reference * area - f_wall) / weight;
+    let inertia = momentum_change(&run, t0, t1) / (t1 - t0);
+    let balance = (value * area - reference * area - f_wall - inertia) / weight;
     let stats = Stats {
         dp: value,
         reference,
@@ -217,7 +236,7 @@ pub fn check_bed(bed: &Bed, fluid: Fluid, extra: &[&str]) -> Stats {
     println!(
         "{}: time-averaged dp {value:.3} Pa (+-{se:.2} standard error; halves {:.3}, {:.3}; sd {sd:.2}), buoyant weight / \
          area {reference:.3} Pa, {:+.2} %; walls carry {:.2} % of the weight; momentum balance \
-         error {:+.3} % of the weight; bubbling peak {:.2} Hz (centroid {:.2} Hz, {} \
+         error {:+.3} % of the weight (the bed's momentum change in it: {:+.3} %); bubbling peak {:.2} Hz (centroid {:.2} Hz, {} \
          segments); wall {wall:.1} s",
         fluid.arg(),
         halves.0,
@@ -225,6 +244,7 @@ pub fn check_bed(bed: &Bed, fluid: Fluid, extra: &[&str]) -> Stats {
         100.0 * rel,
         100.0 * stats.wall_share,
         100.0 * balance,
+        100.0 * inertia / weight,
         stats.frequency,
         stats.centroid,
         spec.segments

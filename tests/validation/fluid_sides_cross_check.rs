@@ -10,9 +10,10 @@
 //! the mean dp, which must lie within 3 combined standard errors (the cross-check's tolerance:
 //! two runs of a slugging bed are two realisations of a chaotic flow) or 2 %.
 //! The coarse run's length was set after a result: over 1 s (window 0.3-1 s) the first trial's
-//! balance was -1.16 %, outside the 1 % tolerance, which was kept; the balance leaves out the
+//! balance was -1.16 %, outside the 1 % tolerance, which was kept; the balance then left out the
 //! bed's momentum change over the window, larger for 250 heavy parcels, so the coarse column
-//! runs 2 s (docs/fidelity.md).
+//! runs 2 s (docs/fidelity.md). The balance has since taken that change in (tests/support/
+//! fluidized.rs, after the OpenFOAM column missed the 1 % by -1.29 % without it).
 
 use crate::support::fluidized::{check, check_bed, Stats, BAND, COARSE, COLUMN, SEGMENT};
 use std::sync::OnceLock;
