@@ -287,8 +287,10 @@ pub fn substeps(dt_f: f64, dt_p_max: f64) -> u64 {
 
 /// Gives `p` a zeroed per-particle linear drag where it has none (the fluid forces
 /// [`set_fluid_forces`] writes: the pressure force is folded into the drag's target velocity, so
-/// no external-force array is kept).
+/// no external-force array is kept, and one that a state of an older build carries, its last
+/// pressure force, is dropped rather than applied again at every step).
 pub fn allocate_fluid_forces(p: &mut dem::particles::Particles) {
+    p.external_force = None;
     let n = p.len();
     if p.drag.is_none() {
         p.drag = Some(LinearDrag {
@@ -465,5 +467,35 @@ impl SubstepTally {
             dem_s,
             deposit_s,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::allocate_fluid_forces;
+    use dem::particles::Particles;
+
+    /// A state of an older build carries its last pressure force as an external-force array:
+    /// the coupled side drops it (the pressure force is now part of the drag) and gives every
+    /// particle a zeroed drag.
+    #[test]
+    fn an_older_states_external_force_is_dropped() {
+        let mut p = Particles::default();
+        for k in 0..3 {
+            p.id.push(k + 1);
+            p.position.push([k as f64, 0.0, 0.0]);
+            p.velocity.push([0.0; 3]);
+            p.omega.push([0.0; 3]);
+            p.force.push([0.0; 3]);
+            p.torque.push([0.0; 3]);
+            p.radius.push(0.5);
+            p.mass.push(1.0);
+        }
+        p.external_force = Some(vec![[0.0, 1e-3, 0.0]; 3]);
+        allocate_fluid_forces(&mut p);
+        assert!(p.external_force.is_none());
+        let d = p.drag.as_ref().expect("a drag");
+        assert_eq!(d.coefficient, vec![0.0; 3]);
+        assert_eq!(d.target_velocity, vec![[0.0; 3]; 3]);
     }
 }

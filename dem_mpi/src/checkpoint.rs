@@ -19,8 +19,9 @@ use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
-/// Layout version of the rank files; another is refused.
-pub const FORMAT_VERSION: u32 = 2;
+/// Layout version of the rank files; another is refused. 3: a coupled run's particles carry
+/// no external-force array (the pressure force is folded into the linear drag).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// One rank's part of a checkpoint. It borrows the rank's simulation and ghost mask when
 /// written (no copy of the state at each checkpoint) and owns them when read.
