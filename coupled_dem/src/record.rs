@@ -28,6 +28,13 @@ pub fn open_coupling_csv(
     if let Some(k) = resume_at {
         let old = std::fs::read_to_string(path).unwrap_or_default();
         let n_cols = HEADER.split(',').count();
+        if let Some(head) = old.lines().next().filter(|h| *h != HEADER) {
+            bail!(
+                "{}: written by another build ({} columns, this build writes {n_cols}: {HEADER}); cannot resume this run with this build (use --force to start over)",
+                path.display(),
+                head.split(',').count()
+            );
+        }
         let mut expect = 0u64;
         for line in old.lines().skip(1) {
             let cols: Vec<&str> = line.split(',').collect();
@@ -91,4 +98,31 @@ pub fn write_row(
         o.momentum_y
     )?;
     csv.flush()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::open_coupling_csv;
+
+    /// A record whose header is not this build's (an older build's, with a column fewer) is
+    /// refused on resume, naming both layouts, and left as it was.
+    #[test]
+    fn a_record_of_another_layout_is_refused_on_resume() {
+        let dir = std::env::temp_dir().join(format!("coupling_csv_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("coupling.csv");
+        let old = "step,t,dt_f\n0,1e-3,1e-3\n1,2e-3,1e-3\n";
+        std::fs::write(&path, old).unwrap();
+        let e = open_coupling_csv(&path, Some(2)).unwrap_err().to_string();
+        assert!(
+            e.contains("written by another build (3 columns") && e.contains("--force"),
+            "{e}"
+        );
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), old);
+        // a fresh run writes the header alone
+        drop(open_coupling_csv(&path, None).unwrap());
+        let head = std::fs::read_to_string(&path).unwrap();
+        assert!(head.starts_with("step,t,dt_f,substeps,") && head.ends_with("momentum_y\n"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
