@@ -25,6 +25,6 @@ pub use run::{
     RunOptions,
 };
 pub use side::{
-    allocate_fluid_forces, set_fluid_forces, substeps, vertical_momentum, Advanced, Coupler,
-    DemSide, Gas, Parcel, StepError, StepOutcome, SubstepTally,
+    allocate_fluid_forces, set_fluid_forces, substeps, Advanced, Coupler, DemSide, Gas, Parcel,
+    StepError, StepOutcome, SubstepTally,
 };

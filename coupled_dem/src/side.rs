@@ -238,7 +238,7 @@ impl DemSide {
             tally.add(&self.sim.stats);
             stepped.map_err(StepError::Unstable)?;
         }
-        tally.set_momentum_y(vertical_momentum(&self.sim.particles, &[]));
+        tally.set_momentum_y(self.sim.momentum()[1]);
         Ok(Advanced {
             tally,
             interp_s,
@@ -380,33 +380,6 @@ pub fn set_fluid_forces(
                 Ok(())
             },
         )
-}
-
-/// Particles summed per block of the momentum sum (a fixed number: the sum does not depend on
-/// the thread count).
-const MOMENTUM_BLOCK: usize = 4096;
-
-/// Vertical momentum of the particles of `p` not marked in `ghost` (empty: all), kg m/s:
-/// sum of m v_y, in blocks of [`MOMENTUM_BLOCK`] added in order (the same sum whatever the
-/// thread count).
-pub fn vertical_momentum(p: &dem::particles::Particles, ghost: &[bool]) -> f64 {
-    use rayon::prelude::*;
-    let blocks: Vec<f64> = p
-        .velocity
-        .par_chunks(MOMENTUM_BLOCK)
-        .zip(p.mass.par_chunks(MOMENTUM_BLOCK))
-        .enumerate()
-        .map(|(b, (v, m))| {
-            let mut s = 0.0;
-            for (k, (v, m)) in v.iter().zip(m).enumerate() {
-                if !dem::sim::is_ghost(ghost, b * MOMENTUM_BLOCK + k) {
-                    s += m * v[1];
-                }
-            }
-            s
-        })
-        .collect();
-    blocks.iter().sum()
 }
 
 /// What the substeps of one fluid step measured, gathered step by step: the walls' vertical

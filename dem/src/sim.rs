@@ -294,6 +294,28 @@ impl Simulation {
             .sum()
     }
 
+    /// Momentum of the owned particles, sum of m v (kg m/s), in blocks of [`REDUCE_BLOCK`]
+    /// added in order (the same sum whatever the thread count).
+    pub fn momentum(&self) -> Vec3 {
+        let p = &self.particles;
+        let parts: Vec<Vec3> = p
+            .velocity
+            .par_chunks(REDUCE_BLOCK)
+            .zip(p.mass.par_chunks(REDUCE_BLOCK))
+            .enumerate()
+            .map(|(b, (v, m))| {
+                let mut acc = [0.0; 3];
+                for (k, (v, m)) in v.iter().zip(m).enumerate() {
+                    if !is_ghost(&self.ghost, b * REDUCE_BLOCK + k) {
+                        acc = add_scaled(acc, *v, *m);
+                    }
+                }
+                acc
+            })
+            .collect();
+        parts.iter().fold([0.0; 3], |a, b| add(a, *b))
+    }
+
     /// (translational KE, rotational KE, potential energy, first non-finite particle index)
     /// of the owned particles.
     pub fn kinetic_and_potential(&self) -> (f64, f64, f64, Option<usize>) {

@@ -12,9 +12,7 @@ use crate::comm::Comm;
 use crate::rank::RankSim;
 use crate::wire::{decode, encode};
 use anyhow::{bail, Result};
-use coupled_dem::{
-    set_fluid_forces, substeps, vertical_momentum, Coupler, StepOutcome, SubstepTally,
-};
+use coupled_dem::{set_fluid_forces, substeps, Coupler, StepOutcome, SubstepTally};
 use coupling::{
     CouplingGrid, DemFields, DepositOptions, DepositionReport, Depositor, DragWeights,
     FluidFieldsView,
@@ -199,7 +197,7 @@ impl RanksSide {
             // the statistics are the sums over the ranks (RankSim::step)
             tally.add(&self.rs.sim.stats);
         }
-        let mine = vertical_momentum(&self.rs.sim.particles, &self.rs.sim.ghost);
+        let mine = self.rs.sim.momentum()[1];
         tally.set_momentum_y(self.rs.comm().sum(&[mine])[0]);
         let dem_s = td.elapsed().as_secs_f64();
         let tp = Instant::now();
