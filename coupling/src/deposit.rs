@@ -125,7 +125,7 @@ pub struct Depositor {
 }
 
 /// Thickness (cells along z) of the slabs deposited in parallel; at least twice the reach.
-const SLAB: usize = 2 * MAX_REACH_CELLS;
+pub(crate) const SLAB: usize = 2 * MAX_REACH_CELLS;
 
 /// Raw pointers to the accumulation arrays, shared by the slab threads (see `deposit`).
 #[derive(Clone, Copy)]

@@ -17,6 +17,13 @@ use std::collections::VecDeque;
 #[derive(Debug, Clone)]
 pub struct CouplingGrid {
     origin: [f64; 3],
+    /// The lower corner of the grid this one is a window of (its own `origin` for a whole
+    /// grid): the frame in which positions are turned into cells, so that a window finds
+    /// bitwise the cells and weights the whole grid finds ([`crate::window`]).
+    frame_origin: [f64; 3],
+    /// Cells of the whole grid before this window's cell (0, 0, 0), per axis (0 for a whole
+    /// grid).
+    offset: [usize; 3],
     dx: f64,
     counts: [usize; 3],
     fluid_fraction: Vec<f64>,
@@ -104,11 +111,79 @@ impl CouplingGrid {
         let nearest_fluid = nearest_fluid_table(counts, &fluid_fraction)?;
         Ok(Self {
             origin,
+            frame_origin: origin,
+            offset: [0; 3],
             dx,
             counts,
             fluid_fraction,
             nearest_fluid,
         })
+    }
+
+    /// The window of this grid from cell layer `lo` to `hi` (exclusive) along `axis`, with
+    /// every cell of the other two axes: the same cells (fractions, nearest fluid cells), its
+    /// own indices from 0, and positions turned into cells in this grid's frame, so that
+    /// stencils on the window are bitwise those on this grid wherever they lie inside it.
+    ///
+    /// # Errors
+    /// [`CouplingError::OutOfRange`] for an empty or out-of-grid range, or when the nearest
+    /// fluid cell of a window cell lies outside the window (widen it, see
+    /// [`crate::window::WindowPlanner`]).
+    pub fn window(&self, axis: usize, lo: usize, hi: usize) -> Result<Self> {
+        if axis > 2 || lo >= hi || hi > self.counts[axis.min(2)] {
+            return Err(CouplingError::OutOfRange {
+                field: "window layers (lo, hi) along its axis",
+                value: hi as f64,
+                allowed: "axis 0..2, lo < hi <= the grid's cells along the axis",
+            });
+        }
+        let mut counts = self.counts;
+        counts[axis] = hi - lo;
+        let n: usize = counts.iter().product();
+        let mut fluid_fraction = Vec::with_capacity(n);
+        let mut nearest_fluid = Vec::with_capacity(n);
+        let window_index = |t: usize| -> Result<u32> {
+            let mut c = self.ijk(t);
+            if c[axis] < lo || c[axis] >= hi {
+                return Err(CouplingError::OutOfRange {
+                    field: "layer of the nearest fluid cell of a window cell",
+                    value: c[axis] as f64,
+                    allowed: "inside the window's layers (widen the window)",
+                });
+            }
+            c[axis] -= lo;
+            Ok((c[0] + counts[0] * (c[1] + counts[1] * c[2])) as u32)
+        };
+        for (start, len) in crate::window::runs(self.counts, axis, lo, hi) {
+            fluid_fraction.extend_from_slice(&self.fluid_fraction[start..start + len]);
+            for &t in &self.nearest_fluid[start..start + len] {
+                nearest_fluid.push(window_index(t as usize)?);
+            }
+        }
+        let mut offset = self.offset;
+        offset[axis] += lo;
+        let origin = std::array::from_fn(|a| self.frame_origin[a] + offset[a] as f64 * self.dx);
+        Ok(Self {
+            origin,
+            frame_origin: self.frame_origin,
+            offset,
+            dx: self.dx,
+            counts,
+            fluid_fraction,
+            nearest_fluid,
+        })
+    }
+
+    /// The lower corner of the whole grid this one is a window of (its own origin for a
+    /// whole grid), m: positions become cells relative to it.
+    pub fn frame_origin(&self) -> [f64; 3] {
+        self.frame_origin
+    }
+
+    /// Cells of the whole grid before this window's cell (0, 0, 0), per axis (0 for a whole
+    /// grid).
+    pub fn offset(&self) -> [usize; 3] {
+        self.offset
     }
 
     /// A grid whose every cell is full fluid (fraction 1).
@@ -171,18 +246,17 @@ impl CouplingGrid {
 
     /// Centre of cell `(i, j, k)` (m).
     pub fn cell_centre(&self, i: usize, j: usize, k: usize) -> [f64; 3] {
-        [
-            self.origin[0] + (i as f64 + 0.5) * self.dx,
-            self.origin[1] + (j as f64 + 0.5) * self.dx,
-            self.origin[2] + (k as f64 + 0.5) * self.dx,
-        ]
+        let o = self.frame_origin;
+        let c = [i, j, k];
+        std::array::from_fn(|a| o[a] + ((c[a] + self.offset[a]) as f64 + 0.5) * self.dx)
     }
 
     /// The cell that holds point `x` (m), clamped into the grid for points outside it.
     pub fn cell_of(&self, x: [f64; 3]) -> [usize; 3] {
         let mut c = [0usize; 3];
         for a in 0..3 {
-            let s = ((x[a] - self.origin[a]) / self.dx).floor();
+            // in the whole grid's frame, then clamped into this window
+            let s = ((x[a] - self.frame_origin[a]) / self.dx).floor() - self.offset[a] as f64;
             c[a] = if s.is_nan() || s < 0.0 {
                 0
             } else {
@@ -195,7 +269,7 @@ impl CouplingGrid {
     /// Whether point `x` (m) lies inside the grid's bounding box.
     pub fn contains(&self, x: [f64; 3]) -> bool {
         (0..3).all(|a| {
-            let s = (x[a] - self.origin[a]) / self.dx;
+            let s = (x[a] - self.frame_origin[a]) / self.dx - self.offset[a] as f64;
             s >= 0.0 && s <= self.counts[a] as f64
         })
     }

@@ -135,6 +135,12 @@ fn axis_cube(lo: f64, hi: f64) -> Axis {
     }
 }
 
+/// `a` with its first cell counted from `offset` cells further on (a window's indices).
+fn shifted(mut a: Axis, offset: usize) -> Axis {
+    a.first -= offset as i64;
+    a
+}
+
 /// Fills `out` with the wall-aware weights of a particle at `x` (m) with radius `r` (m).
 ///
 /// # Errors
@@ -166,7 +172,10 @@ pub fn stencil(
         });
     }
     let dx = grid.dx();
-    let o = grid.origin();
+    // positions become cells in the whole grid's frame, then shift into a window's indices
+    // (zero offset for a whole grid): a window's weights are bitwise the whole grid's
+    let o = grid.frame_origin();
+    let off = grid.offset();
     let counts = grid.counts();
     let axes: [Axis; 3] = match kernel {
         Kernel::Centroid => {
@@ -181,7 +190,7 @@ pub fn stencil(
             [a(0), a(1), a(2)]
         }
         Kernel::Trilinear => {
-            let a = |ax: usize| axis_linear((x[ax] - o[ax]) / dx - 0.5);
+            let a = |ax: usize| shifted(axis_linear((x[ax] - o[ax]) / dx - 0.5), off[ax]);
             [a(0), a(1), a(2)]
         }
         Kernel::Cube { half_width_factor } => {
@@ -189,7 +198,7 @@ pub fn stencil(
             let h = (half_width_factor * r).max(0.5 * dx);
             let a = |ax: usize| {
                 let s = (x[ax] - o[ax]) / dx;
-                axis_cube(s - h / dx, s + h / dx)
+                shifted(axis_cube(s - h / dx, s + h / dx), off[ax])
             };
             [a(0), a(1), a(2)]
         }

@@ -14,6 +14,7 @@
 //! * [`copy`] - copy into shared memory with a fused finiteness check.
 //! * [`transport`] - iceoryx2 channel: loans, wake-ups, heartbeats, /dev/shm check.
 //! * [`session`] - the two sides' handshake / step / shutdown API.
+//! * [`window`] - the layers of the grid a part of the bed needs (a DEM rank's window).
 //! * [`mod@bench`] - the `exchange` benchmark (exchange_ms against memcpy_ms).
 //!
 //! This crate depends on neither `dem` nor any fluid solver.
@@ -36,6 +37,7 @@ pub mod protocol;
 pub mod selftest;
 pub mod session;
 pub mod transport;
+pub mod window;
 
 pub use deposit::{DepositOptions, DepositionReport, Depositor, DragWeights, Particles};
 pub use drag::{

@@ -2,6 +2,7 @@
 //! neighbours, with the bytes sent counted.
 
 use mpi::collective::SystemOperation;
+use mpi::datatype::Equivalence;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 
@@ -91,16 +92,32 @@ impl Comm {
     }
 
     /// Gathers every rank's buffer on rank 0 (in rank order); other ranks get an empty list.
-    pub fn gather_to_root(&self, mine: &[u8]) -> Vec<Vec<u8>> {
+    pub fn gather_to_root<T: Equivalence + Clone>(&self, mine: &[T]) -> Vec<Vec<T>> {
         if self.rank == 0 {
             let mut all = vec![mine.to_vec()];
             for r in 1..self.size {
-                all.push(self.world.process_at_rank(r as i32).receive_vec::<u8>().0);
+                all.push(self.world.process_at_rank(r as i32).receive_vec::<T>().0);
             }
             all
         } else {
             self.world.process_at_rank(0).send(mine);
             Vec::new()
+        }
+    }
+
+    /// Hands rank r the buffer `make(r)` that rank 0 makes for it (called on rank 0 only, in
+    /// rank order; rank 0 keeps its own); every rank returns its buffer.
+    pub fn scatter_from_root<T: Equivalence + Clone>(
+        &self,
+        mut make: impl FnMut(usize) -> Vec<T>,
+    ) -> Vec<T> {
+        if self.rank == 0 {
+            for r in 1..self.size {
+                self.world.process_at_rank(r as i32).send(&make(r)[..]);
+            }
+            make(0)
+        } else {
+            self.world.process_at_rank(0).receive_vec::<T>().0
         }
     }
 

@@ -1,18 +1,20 @@
 //! The DEM side of a coupled run on MPI ranks, one master: every rank steps its slab
 //! ([`RankSim`]: ghosts, migration) through a fluid step's substeps with the fluid forces of
-//! its owned particles, and deposits its owned particles; the ranks' raw deposition sums are
-//! gathered on rank 0 and added there in rank order ([`combine_in_rank_order`], so the fields
-//! do not depend on MPI's reduction order), rank 0 redistributes and finishes them and
-//! broadcasts the fields back. The gas fields reach every rank from rank 0 (which alone talks
-//! to the fluid side, see the `dem_mpi_coupled` program). The per-particle arithmetic is
-//! `coupled_dem`'s own ([`set_fluid_forces`], [`SubstepTally`]) and `coupling`'s
-//! ([`Interpolator`], [`Depositor`]).
+//! its owned particles, and deposits its owned particles onto its window of the grid (the cell
+//! layers its particles' stencils reach, [`coupling::window`]); the windows' raw sums are
+//! gathered on rank 0 and added there onto the whole grid in rank order (so the fields do not
+//! depend on MPI's reduction order), rank 0 redistributes and finishes them and hands each
+//! rank the voidage of its window. The gas fields of each rank's window reach it from rank 0
+//! (which alone talks to the fluid side, see the `dem_mpi_coupled` program). A window's
+//! stencils are bitwise the whole grid's, so the fields are those of ranks that held the whole
+//! grid. The per-particle arithmetic is `coupled_dem`'s own ([`set_fluid_forces`],
+//! [`SubstepTally`]) and `coupling`'s ([`coupling::Interpolator`], [`Depositor`]).
 
 use crate::comm::Comm;
 use crate::rank::RankSim;
-use crate::wire::{decode, encode};
 use anyhow::{bail, Result};
 use coupled_dem::{set_fluid_forces, substeps, Coupler, StepOutcome, SubstepTally};
+use coupling::window::{Layers, WindowPlanner};
 use coupling::{
     CouplingGrid, DemFields, DepositOptions, DepositionReport, Depositor, DragWeights,
     FluidFieldsView,
@@ -25,72 +27,61 @@ pub struct RanksSide {
     /// This rank's slab.
     pub rs: RankSim,
     c: Coupler,
+    /// Finds the window of the grid this rank's particles need.
+    planner: WindowPlanner,
+    /// This rank's window: the layers its particles' stencils reach after the last step (the
+    /// deposition's and the next interpolation's cells).
+    window: Layers,
+    /// The grid of [`RanksSide::window`].
+    window_grid: CouplingGrid,
+    /// Every rank's window after the last step, on rank 0 (empty elsewhere): the cells rank 0
+    /// hands each rank.
+    windows: Vec<Layers>,
     /// The deposited fields of the whole bed after the last step, on rank 0, which sends them
     /// (an empty block on the other ranks).
     fields: DemFields,
-    /// The gas volume fraction of the whole bed after the last step, per cell (on every rank:
-    /// what the next interpolation corrects the gas with).
+    /// The gas volume fraction after the last step on this rank's window (what the next
+    /// interpolation corrects the gas with).
     eps_g: Vec<f64>,
-    /// This rank's raw deposition sums.
+    /// This rank's raw deposition sums on its window.
     sums: DemFields,
+    /// Rank 0's sums of the whole bed (finished into the next fields; empty elsewhere).
+    total: DemFields,
+    /// Rank 0's deposition scratch for the whole grid's finish (`None` elsewhere).
+    finisher: Option<Depositor>,
+    /// Values (f64) this rank sent to or received from rank 0 in the coupling exchanges so
+    /// far (0 on rank 0).
+    exchanged: u64,
 }
 
-/// Sums the ranks' raw deposition sums `parts` (one block each, all of one length) cell by
-/// cell, in the order given (rank 0 first): the same additions whatever MPI's reduction
-/// order would have been.
-pub fn combine_in_rank_order(parts: &[Vec<f64>]) -> Vec<f64> {
-    let mut total = vec![0.0; parts.first().map_or(0, Vec::len)];
-    for part in parts {
-        assert_eq!(part.len(), total.len(), "deposition blocks of one grid");
-        for (t, x) in total.iter_mut().zip(part) {
-            *t += x;
-        }
-    }
-    total
-}
-
-/// Deposits the particles of each of `ranks` (one particle set per rank) with
-/// [`Depositor::spread_sums`], combines the sums in rank order and finishes them on `grid`:
-/// the fields of the union, and the report (particle volume and relocations summed over the
-/// ranks).
+/// Deposits the particles of each of `ranks` (one particle set per rank) as the ranks do:
+/// each onto the window of `grid` its stencils need ([`WindowPlanner::covering`] along
+/// `axis`) with [`Depositor::spread_sums`], the windows' sums added onto the whole grid in
+/// rank order, then finished on `grid`: the fields of the union, and the report (particle
+/// volume and relocations summed over the ranks).
 ///
 /// # Errors
-/// As [`Depositor::deposit`].
+/// As [`Depositor::deposit`], and a window refused by [`CouplingGrid::window`].
 pub fn deposit_parts(
-    depositor: &mut Depositor,
     grid: &CouplingGrid,
+    axis: usize,
     ranks: &[coupling::Particles<'_>],
     opts: &DepositOptions,
 ) -> coupling::Result<(DemFields, DepositionReport)> {
-    let mut sums = DemFields::new(grid.n_cells());
-    let mut parts = Vec::new();
-    for p in ranks {
-        let r = depositor.spread_sums(grid, p, opts, &mut sums)?;
-        parts.push((sums.as_slice().to_vec(), r));
-    }
-    let report = finish_parts(depositor, grid, opts, &parts, &mut sums)?;
-    Ok((sums, report))
-}
-
-/// Combines the ranks' raw sums and partial reports `parts` (rank order) into `sums` and
-/// finishes them ([`Depositor::finish`]); returns the whole bed's report.
-fn finish_parts(
-    depositor: &mut Depositor,
-    grid: &CouplingGrid,
-    opts: &DepositOptions,
-    parts: &[(Vec<f64>, DepositionReport)],
-    sums: &mut DemFields,
-) -> coupling::Result<DepositionReport> {
+    let planner = WindowPlanner::new(grid, axis);
+    let mut total = DemFields::new(grid.n_cells());
     let mut report = DepositionReport::default();
-    for (_, r) in parts {
+    for p in ranks {
+        let w = planner.covering(grid, p.positions);
+        let wg = grid.window(axis, w.lo, w.hi)?;
+        let mut sums = DemFields::new(wg.n_cells());
+        let r = Depositor::new(&wg).spread_sums(&wg, p, opts, &mut sums)?;
+        w.add_into(grid.counts(), sums.as_slice(), total.as_mut_slice());
         report.particle_volume += r.particle_volume;
         report.relocated_particles += r.relocated_particles;
     }
-    let blocks: Vec<Vec<f64>> = parts.iter().map(|(b, _)| b.clone()).collect();
-    sums.as_mut_slice()
-        .copy_from_slice(&combine_in_rank_order(&blocks));
-    depositor.finish(grid, opts, sums, &mut report)?;
-    Ok(report)
+    Depositor::new(grid).finish(grid, opts, &mut total, &mut report)?;
+    Ok((total, report))
 }
 
 /// A deposition report as numbers, for the broadcast.
@@ -138,11 +129,20 @@ impl RanksSide {
     pub fn new(rs: RankSim, c: Coupler) -> Result<Self> {
         let n = c.grid.n_cells();
         let root = rs.comm().rank == 0;
+        let axis = rs.slabs.axis;
+        let window = Layers::whole(&c.grid, axis);
         let mut side = RanksSide {
-            rs,
+            planner: WindowPlanner::new(&c.grid, axis),
+            window_grid: (*c.grid).clone(),
+            window,
+            windows: Vec::new(),
             fields: DemFields::new(if root { n } else { 0 }),
             eps_g: Vec::new(),
             sums: DemFields::new(n),
+            total: DemFields::new(if root { n } else { 0 }),
+            finisher: root.then(|| Depositor::new(&c.grid)),
+            exchanged: 0,
+            rs,
             c,
         };
         side.deposit()?;
@@ -155,14 +155,53 @@ impl RanksSide {
         &self.fields
     }
 
-    /// The gas volume fraction of the whole bed after the last step, per cell (every rank).
+    /// The gas volume fraction after the last step on this rank's window (every rank).
     pub fn eps_g(&self) -> &[f64] {
         &self.eps_g
     }
 
-    /// Answers one fluid step on every rank: the gas `fluid` (the same on every rank) of a
-    /// step of `dt_f` s. The outcome is the whole bed's (the same on every rank); its wall
-    /// times are this rank's.
+    /// This rank's window of the grid after the last step.
+    pub fn window(&self) -> Layers {
+        self.window
+    }
+
+    /// Values (f64, 8 bytes each) this rank has sent to or received from rank 0 in the
+    /// coupling exchanges (gas, deposition sums, voidage) so far; 0 on rank 0, so that the
+    /// sum over the ranks counts each message once.
+    pub fn exchanged_values(&self) -> u64 {
+        self.exchanged
+    }
+
+    /// Counts a message of `values` f64 between this rank and rank 0 (on the other rank).
+    fn count_exchange(&mut self, values: usize) {
+        if self.rs.comm().rank != 0 {
+            self.exchanged += values as u64;
+        }
+    }
+
+    /// Hands every rank the gas fields of its window: `whole` holds the whole grid's fields
+    /// (u_g, grad p: six blocks) on rank 0 and is ignored elsewhere. Collective; returns this
+    /// rank's six blocks.
+    pub fn scatter_gas(&mut self, whole: &[f64]) -> Vec<f64> {
+        let counts = self.c.grid.counts();
+        let windows = &self.windows;
+        let mine = self.rs.comm().scatter_from_root(|r| {
+            let mut part = Vec::new();
+            windows[r].extract(counts, whole, &mut part);
+            part
+        });
+        self.count_exchange(mine.len());
+        mine
+    }
+
+    /// Cells of this rank's window.
+    pub fn window_cells(&self) -> usize {
+        self.window_grid.n_cells()
+    }
+
+    /// Answers one fluid step on every rank: the gas `fluid` on this rank's window (from
+    /// [`RanksSide::scatter_gas`]) of a step of `dt_f` s. The outcome is the whole bed's (the
+    /// same on every rank); its wall times are this rank's.
     ///
     /// # Errors
     /// A bad step length, an interpolation or deposition refused on any rank, a DEM
@@ -175,7 +214,7 @@ impl RanksSide {
         let interpolated = self
             .c
             .interp
-            .sampler(&self.c.grid, fluid, Some(&self.eps_g))
+            .sampler(&self.window_grid, fluid, Some(&self.eps_g))
             .and_then(|gas_field| {
                 set_fluid_forces(
                     &mut self.rs.sim.particles,
@@ -205,11 +244,31 @@ impl RanksSide {
         Ok(tally.outcome(deposition, interp_s, dem_s, tp.elapsed().as_secs_f64()))
     }
 
-    /// Deposits the owned particles of every rank, combined on rank 0 in rank order and
-    /// finished there (rank 0 keeps the fields it sends); the gas volume fraction and the
-    /// report reach every rank (not the other four fields, which only rank 0 sends).
-    /// Collective.
+    /// Moves this rank's window to the layers its particles (owned and ghosts) need now.
+    /// Collective (a window refused on any rank fails on all).
+    fn place_window(&mut self) -> Result<()> {
+        let w = self
+            .planner
+            .covering(&self.c.grid, &self.rs.sim.particles.position);
+        let built = if w == self.window && !self.eps_g.is_empty() {
+            Ok(None)
+        } else {
+            self.c.grid.window(w.axis, w.lo, w.hi).map(Some)
+        };
+        if let Some(g) = agree(self.rs.comm(), "window of the grid", built)? {
+            self.sums = DemFields::new(g.n_cells());
+            self.window_grid = g;
+            self.window = w;
+        }
+        Ok(())
+    }
+
+    /// Deposits the owned particles of every rank onto its window; rank 0 adds the windows'
+    /// raw sums in rank order and finishes them (rank 0 keeps the fields it sends); the gas
+    /// volume fraction of its window and the report reach every rank (not the other four
+    /// fields, which only rank 0 sends). Collective.
     fn deposit(&mut self) -> Result<DepositionReport> {
+        self.place_window()?;
         let p = &self.rs.sim.particles;
         let ghost = &self.rs.sim.ghost;
         let own: Vec<usize> = (0..p.len()).filter(|&i| !is_ghost(ghost, i)).collect();
@@ -230,54 +289,74 @@ impl RanksSide {
         let spread =
             self.c
                 .depositor
-                .spread_sums(&self.c.grid, &mine, &self.c.opts, &mut self.sums);
+                .spread_sums(&self.window_grid, &mine, &self.c.opts, &mut self.sums);
         let report = agree(self.rs.comm(), "deposition", spread)?;
-        let mut block = self.sums.as_slice().to_vec();
+        // [lo, hi, the window's sums..., the report]
+        let mut block = vec![self.window.lo as f64, self.window.hi as f64];
+        block.extend_from_slice(self.sums.as_slice());
         block.extend(report_to_vec(&report));
-        let comm = self.rs.comm();
-        let parts = comm.gather_to_root(&encode(&block));
-        let mut answer = Vec::new();
-        if comm.rank == 0 {
-            let n = self.sums.as_slice().len();
-            let parts: Vec<(Vec<f64>, DepositionReport)> = parts
-                .iter()
-                .map(|b| {
-                    let mut v: Vec<f64> = decode(b);
-                    let r = report_from(&v[n..]);
-                    v.truncate(n);
-                    (v, r)
-                })
-                .collect();
-            let finished = finish_parts(
-                &mut self.c.depositor,
-                &self.c.grid,
-                &self.c.opts,
-                &parts,
-                &mut self.sums,
-            )
-            .map(|total| {
-                let mut out = self.sums.eps_g().to_vec();
-                out.extend(report_to_vec(&total));
-                out
-            })
-            .map_err(|e| e.to_string());
-            answer = encode(&finished);
-            if finished.is_ok() {
-                // the finished sums are the fields rank 0 sends; the old fields' block is the
-                // next deposition's scratch (spread_sums overwrites all of it)
-                std::mem::swap(&mut self.fields, &mut self.sums);
+        self.count_exchange(block.len());
+        let parts = self.rs.comm().gather_to_root(&block);
+        // [0 finished / 1 refused, the whole bed's report]
+        let mut status = [0.0; 7];
+        let mut refusal = Vec::new();
+        if self.rs.comm().rank == 0 {
+            match self.combine(&parts) {
+                Ok(total) => status[1..].copy_from_slice(&report_to_vec(&total)),
+                Err(e) => {
+                    status[0] = 1.0;
+                    refusal = e.to_string().into_bytes();
+                }
             }
         }
-        comm.broadcast_bytes(&mut answer);
-        let finished: std::result::Result<Vec<f64>, String> = decode(&answer);
-        let mut out = match finished {
-            Ok(v) => v,
-            Err(e) => bail!("deposition: {e}"),
-        };
-        let n = self.c.grid.n_cells();
-        let report = report_from(&out[n..]);
-        out.truncate(n);
-        self.eps_g = out;
+        let comm = self.rs.comm();
+        comm.broadcast(&mut status);
+        if status[0] != 0.0 {
+            comm.broadcast_bytes(&mut refusal);
+            bail!("deposition: {}", String::from_utf8_lossy(&refusal));
+        }
+        let counts = self.c.grid.counts();
+        let (windows, eps_g) = (&self.windows, self.fields.eps_g());
+        self.eps_g = comm.scatter_from_root(|r| {
+            let mut part = Vec::new();
+            windows[r].extract(counts, eps_g, &mut part);
+            part
+        });
+        self.count_exchange(self.eps_g.len());
+        Ok(report_from(&status[1..]))
+    }
+
+    /// Rank 0: adds the ranks' windows of raw sums `parts` (as [`RanksSide::deposit`] sends
+    /// them) in rank order, finishes them into the fields and keeps every rank's window;
+    /// returns the whole bed's report.
+    fn combine(&mut self, parts: &[Vec<f64>]) -> coupling::Result<DepositionReport> {
+        let grid = &self.c.grid;
+        let counts = grid.counts();
+        let axis = self.window.axis;
+        let total = self.total.as_mut_slice();
+        total.fill(0.0);
+        let mut report = DepositionReport::default();
+        self.windows.clear();
+        for part in parts {
+            let w = Layers {
+                axis,
+                lo: part[0] as usize,
+                hi: part[1] as usize,
+            };
+            let (sums, r) = part[2..].split_at(part.len() - 2 - 6);
+            w.add_into(counts, sums, total);
+            let r = report_from(r);
+            report.particle_volume += r.particle_volume;
+            report.relocated_particles += r.relocated_particles;
+            self.windows.push(w);
+        }
+        self.finisher
+            .as_mut()
+            .expect("rank 0 finishes the deposition")
+            .finish(grid, &self.c.opts, &mut self.total, &mut report)?;
+        // the finished sums are the fields rank 0 sends; the old fields' block is the next
+        // deposition's scratch (filled with zeros there)
+        std::mem::swap(&mut self.fields, &mut self.total);
         Ok(report)
     }
 }
@@ -287,20 +366,20 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
-    /// Beads straddling a cut at x = 10 mm, deposited as two ranks' sets (owner by centre)
-    /// and combined in rank order: the deposited solid volume is the beads' volume
+    /// Beads straddling a cut at x = 80 mm, deposited as two ranks' sets (owner by centre),
+    /// each onto its window (layers 16..48 of 64, across the cut), and combined in rank order: the deposited solid volume is the beads' volume
     /// sum 4/3 pi r^3 (computed here) to 1e-12 relative (Neumaier-summed cell volumes of
     /// weights summing to 1: ~1e-15 from rounding), and the fields equal a one-set
     /// deposition's to the rounding of the reassociated cell sums (1e-13 relative).
     #[test]
     fn deposition_across_the_cut_keeps_the_volume() {
-        let grid = CouplingGrid::all_fluid([0.0; 3], 0.0025, [8, 8, 4]).unwrap();
+        let grid = CouplingGrid::all_fluid([0.0; 3], 0.0025, [64, 8, 4]).unwrap();
         let (mut x, mut r, mut u, mut b) = (vec![], vec![], vec![], vec![]);
         let mut s = 0.3217f64;
         for i in 0..200 {
             s = (s * 3.91 * (1.0 - s)).clamp(1e-6, 1.0 - 1e-6);
             // centres within 2 mm of the cut, both sides
-            let cx = 0.008 + 0.004 * s;
+            let cx = 0.078 + 0.004 * s;
             x.push([
                 cx,
                 0.001 + 0.018 * ((i % 20) as f64 / 20.0),
@@ -313,7 +392,7 @@ mod tests {
         let volume: f64 = r.iter().map(|r| 4.0 / 3.0 * PI * r * r * r).sum();
         let side = |lower: bool| -> Vec<usize> {
             (0..x.len())
-                .filter(|&i| (x[i][0] < 0.01) == lower)
+                .filter(|&i| (x[i][0] < 0.08) == lower)
                 .collect()
         };
         // positions, radii, velocities, beta of each rank's beads
@@ -331,6 +410,15 @@ mod tests {
             })
             .collect();
         assert!(sets.iter().all(|s| s.0.len() > 50), "both ranks hold beads");
+        let planner = WindowPlanner::new(&grid, 0);
+        for s in &sets {
+            let w = planner.covering(&grid, &s.0);
+            assert_eq!(
+                (w.lo, w.hi),
+                (16, 48),
+                "a window across the cut, not the grid"
+            );
+        }
         let parts: Vec<coupling::Particles<'_>> = sets
             .iter()
             .map(|s| coupling::Particles {
@@ -341,8 +429,7 @@ mod tests {
             })
             .collect();
         let opts = DepositOptions::default();
-        let mut dep = Depositor::new(&grid);
-        let (two, report) = deposit_parts(&mut dep, &grid, &parts, &opts).unwrap();
+        let (two, report) = deposit_parts(&grid, 0, &parts, &opts).unwrap();
         assert_eq!(report.redistributed_volume, 0.0, "no cell overfull here");
         let rel = (report.deposited_volume - volume).abs() / volume;
         println!(
@@ -364,7 +451,9 @@ mod tests {
             beta: DragWeights::Beta(&b),
         };
         let mut one = DemFields::new(grid.n_cells());
-        dep.deposit(&grid, &whole, &opts, &mut one).unwrap();
+        Depositor::new(&grid)
+            .deposit(&grid, &whole, &opts, &mut one)
+            .unwrap();
         let scale = one.as_slice().iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for (a, c) in two.as_slice().iter().zip(one.as_slice()) {
             assert!(

@@ -70,7 +70,8 @@ fn main() {
 
 /// What rank 0 hands every rank for one fluid step.
 enum Order {
-    /// Answer fluid step `k` at `t` (s) of `dt_f` (s) with these gas fields.
+    /// Answer fluid step `k` at `t` (s) of `dt_f` (s) with these gas fields (the whole
+    /// grid's on rank 0, empty elsewhere: [`RanksSide::scatter_gas`] hands out the windows).
     Step {
         k: u64,
         t: f64,
@@ -152,7 +153,8 @@ fn run(comm: Comm) -> Result<()> {
         let Order::Step { k, t, dt_f, gas } = order else {
             break;
         };
-        let view = FluidFieldsView::new(n, &gas)?;
+        let gas = side.scatter_gas(&gas);
+        let view = FluidFieldsView::new(side.window_cells(), &gas)?;
         let o = match side.step(&view, dt_f) {
             Ok(o) => o,
             Err(e) => {
@@ -184,10 +186,12 @@ fn run(comm: Comm) -> Result<()> {
     }
     let ranks = side.rs.comm().size;
     let t = side.rs.traffic;
-    let moved = side
-        .rs
-        .comm()
-        .sum_u64(&[t.migrants, t.migrant_active_histories]);
+    let moved = side.rs.comm().sum_u64(&[
+        t.migrants,
+        t.migrant_active_histories,
+        side.exchanged_values(),
+    ]);
+    let coupled_steps = (fluid_steps - first_step).max(1);
     if let Some(sim) = gathered(&side.rs, n_total)? {
         let ctx = CheckpointCtx {
             out: &cli.output,
@@ -197,12 +201,14 @@ fn run(comm: Comm) -> Result<()> {
         ctx.save(&sim, fluid_steps, t_done, false)?;
         dem::output::write_vtk(&cli.output.join("particles_final.vtk"), &sim)?;
         eprintln!(
-            "DEM side on {ranks} ranks: fluid steps {first_step}..{fluid_steps}, {n_total} particles, {:.2} s; {} migrants ({} with contact histories), {} redistributions, cuts {:?}",
+            "DEM side on {ranks} ranks: fluid steps {first_step}..{fluid_steps}, {n_total} particles, {:.2} s; {} migrants ({} with contact histories), {} redistributions, cuts {:?}; coupling exchange between the ranks {:.4e} bytes per fluid step (grid {n} cells; rank 0's window {:?})",
             t0.elapsed().as_secs_f64(),
             moved[0],
             moved[1],
             t.redistributions,
-            side.rs.slabs.cuts
+            side.rs.slabs.cuts,
+            8.0 * moved[2] as f64 / coupled_steps as f64,
+            side.window()
         );
     }
     Ok(())
@@ -219,7 +225,12 @@ fn receive(
 ) -> Result<Order> {
     // [kind (0 step, 1 end, 2 failed), k, t, dt_f]
     let mut head = [2.0, 0.0, 0.0, 0.0];
-    let mut gas = vec![0.0; 6 * n];
+    // rank 0 holds the whole grid's gas; each rank gets its window (RanksSide::scatter_gas)
+    let mut gas = if comm.rank == 0 {
+        vec![0.0; 6 * n]
+    } else {
+        Vec::new()
+    };
     let mut failure = None;
     if let Some(s) = session {
         match s.receive() {
@@ -254,15 +265,12 @@ fn receive(
     }
     comm.broadcast(&mut head);
     match head[0] as u8 {
-        0 => {
-            comm.broadcast(&mut gas);
-            Ok(Order::Step {
-                k: head[1] as u64,
-                t: head[2],
-                dt_f: head[3],
-                gas,
-            })
-        }
+        0 => Ok(Order::Step {
+            k: head[1] as u64,
+            t: head[2],
+            dt_f: head[3],
+            gas,
+        }),
         1 => Ok(Order::End),
         _ => bail!(
             "{}",
