@@ -48,9 +48,9 @@ pub struct CoupleArgs {
     #[arg(long)]
     pub threads: Option<usize>,
     /// DEM ranks: above 1 the DEM side runs as `mpirun -np R dem_mpi_coupled` (slabs with
-    /// ghosts and migration, rank 0 exchanging with the fluid side; docs/mpi.md). Native
-    /// fluid side only; such a run writes per-rank step checkpoints and resumes on the same
-    /// rank count only.
+    /// ghosts and migration, rank 0 exchanging with the fluid side's master; docs/mpi.md),
+    /// with either fluid side; such a run writes per-rank step checkpoints and resumes on the
+    /// same rank count only.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub ranks: u32,
     /// Stop after the first K fluid steps, as run NAME_stepsK in its own folder, always from
@@ -291,13 +291,8 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
         Some(n) => n,
         None => run_name(a, &whole)?,
     };
-    if a.ranks > 1 {
-        if a.fluid == FluidSide::Openfoam {
-            return Err(Exit(2, format!("--ranks {} with --fluid openfoam: allowed --ranks 1 with the OpenFOAM side (its per-node decomposition of the coupling is not built); several DEM ranks run with --fluid native", a.ranks)).into());
-        }
-        if whole.start.is_some() {
-            return Err(Exit(2, format!("--ranks {}: {} starts from a [start] stage; allowed on several DEM ranks: scenes that start from their own insert (use --ranks 1)", a.ranks, a.scene.display())).into());
-        }
+    if a.ranks > 1 && whole.start.is_some() {
+        return Err(Exit(2, format!("--ranks {}: {} starts from a [start] stage; allowed on several DEM ranks: scenes that start from their own insert (use --ranks 1)", a.ranks, a.scene.display())).into());
     }
     let (scene_steps, shm_needed) = scene_size(&whole, &a.scene)?;
     let shm_free = coupling::transport::shm_free_bytes()?;

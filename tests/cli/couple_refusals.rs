@@ -102,18 +102,3 @@ fn interrupted_run_of_another_fluid_side_is_refused_and_kept() {
         "the interrupted run's files were removed"
     );
 }
-
-#[test]
-fn several_dem_ranks_with_the_openfoam_side_are_refused_before_start() {
-    let sc = scene("refuse_ranks_foam", |_| {});
-    let run = root().join("target/runs/refuse_ranks_foam");
-    let _ = std::fs::remove_dir_all(&run);
-    let out = couple(&sc, &["--fluid", "openfoam", "--ranks", "2"]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("--ranks 2 with --fluid openfoam") && err.contains("allowed --ranks 1"),
-        "{err}"
-    );
-    assert!(!run.exists(), "nothing is created");
-}

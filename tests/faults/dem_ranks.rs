@@ -43,16 +43,25 @@ struct Run {
     positions: Vec<[f64; 3]>,
 }
 
-/// Runs the column on `ranks` DEM ranks for K fluid steps and checks its impulse balance.
-fn run(ranks: u32) -> Run {
-    let name = format!("ranks{ranks}_fluidized");
+/// Runs the column on `ranks` DEM ranks for K fluid steps and checks its impulse balance:
+/// with the native fluid side, or with `openfoam_np` OpenFOAM ranks.
+fn run(ranks: u32, openfoam_np: Option<u32>) -> Run {
+    let name = match openfoam_np {
+        None => format!("ranks{ranks}_fluidized"),
+        Some(np) => format!("ranks{ranks}_foam{np}_fluidized"),
+    };
     let path = renamed_scene("fluidized", &name);
     let t0 = std::time::Instant::now();
     let (k, r) = (K.to_string(), ranks.to_string());
+    let np = openfoam_np.unwrap_or(1).to_string();
+    let mut args = vec!["--force", "--steps", &k, "--ranks", &r];
+    if openfoam_np.is_some() {
+        args.extend(["--fluid", "openfoam", "--np", &np]);
+    }
     // run_script prints the script's output
-    let out = run_script(&path, &["--force", "--steps", &k, "--ranks", &r]);
+    let out = run_script(&path, &args);
     let wall = t0.elapsed().as_secs_f64();
-    assert!(out.status.success(), "--ranks {ranks} failed");
+    assert!(out.status.success(), "--ranks {ranks} {args:?} failed");
     let dir = root().join(format!("target/runs/{name}_steps{K}"));
     let dem_log = std::fs::read_to_string(dir.join("dem.log")).unwrap_or_default();
     if ranks > 1 {
@@ -99,7 +108,12 @@ fn run(ranks: u32) -> Run {
     let p = &cp.sim.particles;
     assert_eq!(p.len(), 2000);
     let p_y: f64 = p.mass.iter().zip(&p.velocity).map(|(m, v)| m * v[1]).sum();
-    let p_gas = RHO_G * U * area * h;
+    // the native side starts the gas at rest (its first step accelerates the column); the
+    // OpenFOAM case starts it at U (0/U), so there P_g(T) - P_g(0) = 0
+    let p_gas = match openfoam_np {
+        None => RHO_G * U * area * h,
+        Some(_) => 0.0,
+    };
     let residual = (impulse - p_y - p_gas) / (weight * t_end);
     println!(
         "--ranks {ranks}: mean dp {mean_dp:.6} Pa over {K} steps; impulse {impulse:.6e} N s, \
@@ -124,8 +138,8 @@ fn run(ranks: u32) -> Run {
 #[test]
 fn two_dem_ranks_give_the_one_process_column() {
     let _serial = crate::serial();
-    let one = run(1);
-    let two = run(2);
+    let one = run(1, None);
+    let two = run(2, None);
     let (dp1, res1, w1, s1) = (one.dp, one.residual, one.wall, &one.series);
     let (dp2, res2, w2, s2) = (two.dp, two.residual, two.wall, &two.series);
     let max_dx = one
@@ -168,6 +182,52 @@ fn two_dem_ranks_give_the_one_process_column() {
     assert!(
         approx::abs_diff_eq!(res2, res1, epsilon = 1e-6),
         "impulse residuals {res1} and {res2}"
+    );
+}
+
+/// The column on 2 DEM ranks with 2 OpenFOAM ranks (each side's rank 0 exchanging with the
+/// other's) against 1 DEM process with 1 OpenFOAM process: they agree within the fluid sides'
+/// cross-check's tolerances (tests/validation/fluid_sides_cross_check.rs: 2 % of the buoyant
+/// weight per area on the pressure drop, 1 % of the weight on the momentum balance). Not far
+/// tighter as with the native side: the decomposed OpenFOAM case solves its pressure equation
+/// on 2 processors, whose iterations stop at the solver tolerance by another path, so the two
+/// runs may differ by the solver tolerance at every step, not by rounding alone.
+///
+/// The impulse balance of the native runs (0.2 % of W T) is printed for these runs but not
+/// asserted: on the OpenFOAM column it is +0.57 % of W T over these 50 steps (2026-12-24,
+/// both runs alike), with the gas started at U (so without the gas column's term); the
+/// first monitor sample (159 Pa against ~70 Pa after it, the voidage switched on at the first
+/// exchange) holds most of that impulse, and how the OpenFOAM side's first step should enter
+/// the balance is not worked out.
+#[test]
+fn two_dem_ranks_with_two_openfoam_ranks_give_the_one_plus_one_column() {
+    let _serial = crate::serial();
+    let one = run(1, Some(1));
+    let two = run(2, Some(2));
+    let reference =
+        2000.0 * std::f64::consts::PI / 6.0 * D_P.powi(3) * (RHO_P - RHO_G) * G / (0.02 * 0.01);
+    println!(
+        "1 + 1: dp {:.6} Pa, residual {:+.4} % ({:.1} s); 2 + 2: dp {:.6} Pa, residual {:+.4} % \
+         ({:.1} s); dp difference {:.3e} of the buoyant weight per area {reference:.2} Pa",
+        one.dp,
+        100.0 * one.residual,
+        one.wall,
+        two.dp,
+        100.0 * two.residual,
+        two.wall,
+        (two.dp - one.dp).abs() / reference
+    );
+    assert!(
+        (two.dp - one.dp).abs() < 0.02 * reference,
+        "mean dp: 2 + 2 {} Pa, 1 + 1 {} Pa",
+        two.dp,
+        one.dp
+    );
+    assert!(
+        (two.residual - one.residual).abs() < 0.01,
+        "impulse residuals {} and {}",
+        one.residual,
+        two.residual
     );
 }
 
