@@ -441,7 +441,7 @@ fn bench_dem(source: StateSource, threads: usize, steps: u64, kernel: &str) -> R
     );
     println!(
         "bytes_per_particle: {:.0} (peak resident memory of this process / particles)",
-        crate::memory::peak_rss_bytes() as f64 / np as f64
+        coupled_dem::memory::peak_rss_bytes() as f64 / np as f64
     );
     println!(
         "state_bytes_per_particle: {:.0} (particle arrays and neighbour lists, capacity)",

@@ -6,7 +6,6 @@ mod calibrate;
 mod couple;
 mod export;
 mod ladder;
-mod memory;
 mod progress;
 mod report;
 mod scene_cli;
@@ -185,7 +184,7 @@ fn dispatch(cli: Cli) -> Result<()> {
                     "DEM side figures: particles {}, particle_steps_per_s {:.4e} (DEM substeps only), peak_rss_bytes_per_particle {:.0}",
                     s.particles,
                     s.particles as f64 * s.dem_steps as f64 / s.dem_s.max(1e-12),
-                    memory::peak_rss_bytes() as f64 / s.particles.max(1) as f64
+                    coupled_dem::memory::peak_rss_bytes() as f64 / s.particles.max(1) as f64
                 );
                 println!("outputs: {}", s.output_dir.display());
                 return Ok(());

@@ -15,6 +15,7 @@
 pub mod bed;
 pub mod checkpoint;
 pub mod front;
+pub mod memory;
 pub mod record;
 pub mod run;
 pub mod side;

@@ -138,8 +138,13 @@ pub fn report_text(a: &RunReportArgs) -> Result<String> {
         line(format!("  DEM particle-steps/s  {v} (substeps only)"));
     }
     if let Some(v) = figures.get("peak_rss_bytes_per_particle") {
+        let whole = match figures.get("rank_peak_rss_bytes_max") {
+            // several DEM ranks: their peaks summed, and the largest rank's
+            Some(max) => format!("all DEM ranks' peaks summed; largest rank {max} bytes"),
+            None => "whole DEM process".into(),
+        };
         line(format!(
-            "  DEM peak memory       {v} bytes per particle (whole DEM process)"
+            "  DEM peak memory       {v} bytes per particle ({whole})"
         ));
     }
     let figure = a.run_dir.join("overview.png");

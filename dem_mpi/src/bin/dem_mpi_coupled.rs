@@ -143,6 +143,8 @@ fn run(comm: Comm) -> Result<()> {
     };
     let steps_cp = StepCheckpoints::new(&cli.output, &cs.text, coupling.checkpoint_every);
     let (mut fluid_steps, mut t_done) = (first_step, start.map_or(0.0, |r| r.t));
+    // DEM substeps and their wall time on this rank, for the figures line
+    let (mut dem_steps, mut dem_s) = (0u64, 0.0f64);
     let t0 = Instant::now();
     loop {
         let tx = Instant::now();
@@ -164,6 +166,8 @@ fn run(comm: Comm) -> Result<()> {
                 bail!("DEM side, fluid step {k}: {e:#}");
             }
         };
+        dem_steps += o.substeps;
+        dem_s += o.dem_s;
         let tx = Instant::now();
         if let Some(s) = session.as_mut() {
             s.send_dem_fields(k, t + dt_f, dt_f, side.fields())
@@ -192,6 +196,9 @@ fn run(comm: Comm) -> Result<()> {
         side.exchanged_values(),
     ]);
     let coupled_steps = (fluid_steps - first_step).max(1);
+    let peak = coupled_dem::memory::peak_rss_bytes();
+    let peak_sum = side.rs.comm().sum_u64(&[peak])[0];
+    let peak_max = side.rs.comm().max(peak as f64);
     if let Some(sim) = gathered(&side.rs, n_total)? {
         let ctx = CheckpointCtx {
             out: &cli.output,
@@ -209,6 +216,12 @@ fn run(comm: Comm) -> Result<()> {
             side.rs.slabs.cuts,
             8.0 * moved[2] as f64 / coupled_steps as f64,
             side.window()
+        );
+        // the launcher's report reads this line (as the one-process side's)
+        println!(
+            "DEM side figures: particles {n_total}, particle_steps_per_s {:.4e} (DEM substeps only, rank 0's wall time), peak_rss_bytes_per_particle {:.0} (all {ranks} ranks' peaks summed), rank_peak_rss_bytes_max {peak_max:.0}",
+            n_total as f64 * dem_steps as f64 / dem_s.max(1e-12),
+            peak_sum as f64 / n_total.max(1) as f64
         );
     }
     Ok(())

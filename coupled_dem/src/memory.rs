@@ -1,4 +1,4 @@
-//! Memory figures of this process, for the benchmarks' bytes-per-particle lines.
+//! Memory figures of this process, for the benchmarks' and the DEM sides' bytes-per-particle lines.
 
 /// Peak resident set size of this process (bytes; VmHWM of /proc/self/status), 0 where the
 /// kernel does not report it.
