@@ -223,7 +223,6 @@ impl DemSide {
         set_fluid_forces(
             &mut self.sim.particles,
             &gas_field,
-            None,
             self.c.gas,
             &self.c.drag,
             self.c.parcel,
@@ -301,12 +300,11 @@ pub fn allocate_fluid_forces(p: &mut dem::particles::Particles) {
 }
 
 /// Sets each particle's drag and pressure force from the gas that `gas_field` samples at it (a
-/// parcel feels the drag of its alpha^3 beads, each at the real bead's Reynolds number) and
-/// its beta_p (kg/(m^3 s)) in `beta` where one is given: the gas is interpolated and
-/// used chunk by chunk, over rayon's pool, so no per-particle array of it is kept (the same
-/// arithmetic per particle whatever the thread count, so the results are too). `p` must hold
-/// the drag ([`allocate_fluid_forces`]); `beta` is as long as `p`. (Deposition can take the
-/// drag coefficient itself, [`coupling::DragWeights::Coefficient`], with no beta_p array.)
+/// parcel feels the drag of its alpha^3 beads, each at the real bead's Reynolds number): the
+/// gas is interpolated and used chunk by chunk, over rayon's pool, so no per-particle array of
+/// it is kept (the same arithmetic per particle whatever the thread count, so the results are
+/// too). `p` must hold the drag ([`allocate_fluid_forces`]). The deposition spreads the drag
+/// coefficient itself ([`coupling::DragWeights::Coefficient`]): no beta_p array is kept.
 ///
 /// Both forces are stored as one linear drag: `c (u_g - v) + F_p = c (u_t - v)` with the drag
 /// coefficient `c = V_p beta_p` (kg/s) and the target velocity `u_t = u_g + F_p / c` (m/s),
@@ -319,7 +317,6 @@ pub fn allocate_fluid_forces(p: &mut dem::particles::Particles) {
 pub fn set_fluid_forces(
     p: &mut dem::particles::Particles,
     gas_field: &GasSampler<'_>,
-    beta: Option<&mut [f64]>,
     gas: Gas,
     law: &DragLaw,
     parcel: Parcel,
@@ -327,19 +324,13 @@ pub fn set_fluid_forces(
     use rayon::prelude::*;
     let drag = p.drag.as_mut().expect("allocated by allocate_fluid_forces");
     let (position, radius, velocity) = (&p.position, &p.radius, &p.velocity);
-    let chunks = position.len().div_ceil(SAMPLE_CHUNK);
-    let mut beta_chunks: Vec<Option<&mut [f64]>> = match beta {
-        Some(b) => b.chunks_mut(SAMPLE_CHUNK).map(Some).collect(),
-        None => (0..chunks).map(|_| None).collect(),
-    };
-    beta_chunks
-        .par_iter_mut()
-        .zip(drag.coefficient.par_chunks_mut(SAMPLE_CHUNK))
+    drag.coefficient
+        .par_chunks_mut(SAMPLE_CHUNK)
         .zip(drag.target_velocity.par_chunks_mut(SAMPLE_CHUNK))
         .enumerate()
         .try_for_each_init(
             || (Stencil::default(), Vec::new()),
-            |(st, at), (k, ((b, c), target))| {
+            |(st, at), (k, (c, target))| {
                 let i0 = k * SAMPLE_CHUNK;
                 let i1 = i0 + c.len();
                 at.resize(c.len(), GasAtParticle::default());
@@ -365,9 +356,6 @@ pub fn set_fluid_forces(
                             value: f.beta_vp,
                             allowed: "a positive finite value (every drag law gives one)",
                         });
-                    }
-                    if let Some(b) = b.as_deref_mut() {
-                        b[q] = f.beta_p;
                     }
                     c[q] = f.beta_vp;
                     let inv_c = 1.0 / f.beta_vp;

@@ -1,8 +1,7 @@
 //! Checkpoints of a run on R ranks: one file per rank ([`SetFiles`]: `DIR/rank_K.bin` for the
 //! DEM-only program, `DIR/step_K.rank_R.bin` for step K of a coupled run) holding that rank's
 //! whole part of the run (its `dem` simulation with owned particles, ghosts, lists,
-//! tangential histories and fluid forces; the particles' beta_p in a coupled run; the ghost
-//! mask; the slabs; the ghost exchange plan; the scene text), and a marker
+//! tangential histories and fluid forces; the ghost mask; the slabs; the ghost exchange plan; the scene text), and a marker
 //! (`DIR/checkpoint.txt`, or `DIR/step_K.txt`), written by rank 0 after every rank has written
 //! its file, which makes the set complete (`ranks R` and what the caller records: the DEM step
 //! and time, or the fluid step and time of a coupled run). A resumed run on the same R ranks
@@ -20,8 +19,9 @@ use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 /// Layout version of the rank files; another is refused. 3: a coupled run's particles carry
-/// no external-force array (the pressure force is folded into the linear drag).
-pub const FORMAT_VERSION: u32 = 3;
+/// no external-force array (the pressure force is folded into the linear drag); 4: nor a
+/// beta_p array (the deposition spreads the drag coefficient V_p beta_p).
+pub const FORMAT_VERSION: u32 = 4;
 
 /// One rank's part of a checkpoint. It borrows the rank's simulation and ghost mask when
 /// written (no copy of the state at each checkpoint) and owns them when read.
@@ -39,9 +39,6 @@ pub struct RankState<'a> {
     pub sim: Cow<'a, Simulation>,
     /// Its ghost mask (not part of a `dem` checkpoint).
     pub ghost: Cow<'a, [bool]>,
-    /// The drag law's beta_p (kg/(m^3 s)) of every local particle in a coupled run, in the
-    /// order of `sim.particles` (empty in a DEM-only run).
-    pub beta: Cow<'a, [f64]>,
     /// The axis normal to the cuts (0, 1, 2).
     pub axis: usize,
     /// The cuts, m.

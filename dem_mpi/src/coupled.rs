@@ -219,7 +219,6 @@ impl RanksSide {
                 set_fluid_forces(
                     &mut self.rs.sim.particles,
                     &gas_field,
-                    Some(&mut self.rs.beta),
                     self.c.gas,
                     &self.c.drag,
                     self.c.parcel,
@@ -274,17 +273,21 @@ impl RanksSide {
         let own: Vec<usize> = (0..p.len()).filter(|&i| !is_ghost(ghost, i)).collect();
         let pick3 = |v: &[[f64; 3]]| own.iter().map(|&i| v[i]).collect::<Vec<_>>();
         let pick = |v: &[f64]| own.iter().map(|&i| v[i]).collect::<Vec<_>>();
-        let (x, u, r, b) = (
+        let drag = p
+            .drag
+            .as_ref()
+            .expect("a coupled rank's particles carry fluid forces");
+        let (x, u, r, c) = (
             pick3(&p.position),
             pick3(&p.velocity),
             pick(&p.radius),
-            pick(&self.rs.beta),
+            pick(&drag.coefficient),
         );
         let mine = coupling::Particles {
             positions: &x,
             radii: &r,
             velocities: &u,
-            beta: DragWeights::Beta(&b),
+            beta: DragWeights::Coefficient(&c),
         };
         let spread =
             self.c

@@ -104,13 +104,11 @@ pub fn resume(
             scene_path.display()
         );
     }
-    if rs.beta.len() != rs.sim.particles.len() {
+    if rs.sim.particles.drag.is_none() {
         bail!(
-            "{}: rank {} holds {} particles but {} beta_p values: not a set of a coupled run",
+            "{}: rank {}'s particles carry no fluid forces: not a set of a coupled run",
             files.rank_file(rs.rank()).display(),
-            rs.rank(),
-            rs.sim.particles.len(),
-            rs.beta.len()
+            rs.rank()
         );
     }
     Ok((rs, rp))

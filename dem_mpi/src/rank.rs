@@ -52,10 +52,6 @@ pub struct RankSim {
     pub slabs: Slabs,
     /// What this rank sent.
     pub traffic: Traffic,
-    /// The drag law's beta_p (kg/(m^3 s)) of each local particle, in the order of
-    /// `sim.particles`, in a coupled run (the particles carry fluid forces): it travels with
-    /// migrants and ghosts. Empty in a DEM-only run.
-    pub beta: Vec<f64>,
     comm: Comm,
     ghost_width: f64,
     rebalance: bool,
@@ -67,15 +63,13 @@ pub struct RankSim {
     uniform_mass: Option<f64>,
 }
 
-/// The particles `idx` of `p` with their beta_p from `beta` (fluid forces carried where `p`
-/// has them).
-fn select(p: &Particles, beta: &[f64], idx: impl Iterator<Item = usize>) -> (Particles, Vec<f64>) {
+/// The particles `idx` of `p` (fluid forces carried where `p` has them).
+fn select(p: &Particles, idx: impl Iterator<Item = usize>) -> Particles {
     let mut out = empty_like(p);
-    let mut out_beta = Vec::new();
     for i in idx {
-        Record::of(p, beta, i).push_to(&mut out, &mut out_beta);
+        Record::of(p, i).push_to(&mut out);
     }
-    (out, out_beta)
+    out
 }
 
 impl RankSim {
@@ -84,8 +78,8 @@ impl RankSim {
     /// # Errors
     /// More ranks than particles, bad cuts, slabs thinner than the neighbour cutoff, particles
     /// with an external-force array (a coupled run folds its pressure force into the drag).
-    /// The fluid forces (`drag`) are carried with the particles, and so is their beta_p, zero
-    /// at start.
+    /// The fluid forces (`drag`: the drag coefficient V_p beta_p, which the deposition also
+    /// spreads, and the target velocity) are carried with the particles.
     pub fn new(full: Simulation, comm: Comm, opts: &Options) -> Result<Self> {
         let n = full.particles.len();
         if comm.size > n {
@@ -97,12 +91,6 @@ impl RankSim {
         if full.particles.external_force.is_some() {
             bail!("the particles carry an external-force array, which ranks do not pass on; allowed: none (a coupled run folds its pressure force into the linear drag)");
         }
-        let fluid_forces = full.particles.drag.is_some();
-        let beta = if fluid_forces {
-            vec![0.0; n]
-        } else {
-            Vec::new()
-        };
         let ghost_width = 2.0 * full.particles.max_radius() + full.neighbours.skin;
         let axis = opts
             .axis
@@ -136,7 +124,7 @@ impl RankSim {
         let m_lo = comm.min(full.particles.min_mass());
         let m_hi = comm.max(full.particles.mass.iter().copied().fold(0.0, f64::max));
         let mine = (0..n).filter(|&i| slabs.owner(full.particles.position[i][axis]) == comm.rank);
-        let (particles, beta) = select(&full.particles, &beta, mine);
+        let particles = select(&full.particles, mine);
         let mut sim = full;
         sim.ghost = vec![false; particles.len()];
         sim.particles = particles;
@@ -144,7 +132,6 @@ impl RankSim {
             sim,
             slabs,
             traffic: Traffic::default(),
-            beta,
             comm,
             ghost_width,
             rebalance: opts.rebalance,
@@ -172,7 +159,6 @@ impl RankSim {
             scene_text: scene_text.to_string(),
             sim: Cow::Borrowed(&self.sim),
             ghost: Cow::Borrowed(&self.sim.ghost),
-            beta: Cow::Borrowed(&self.beta),
             axis: self.slabs.axis,
             cuts: self.slabs.cuts.clone(),
             send_idx: self.send_idx.clone(),
@@ -195,7 +181,6 @@ impl RankSim {
                 cuts: state.cuts,
             },
             traffic: Traffic::default(),
-            beta: state.beta.into_owned(),
             comm,
             ghost_width: state.ghost_width,
             rebalance: state.rebalance,
@@ -343,7 +328,7 @@ impl RankSim {
             self.slabs.cuts = balanced_cuts(&self.comm, &x, &w);
             self.slabs.check(self.ghost_width)?;
         }
-        (self.sim.particles, self.beta) = select(p, &self.beta, owned.into_iter());
+        self.sim.particles = select(p, owned.into_iter());
         self.migrate(&mut map);
         self.build_ghosts_and_lists(&map);
         Ok(())
@@ -376,7 +361,7 @@ impl RankSim {
                 let mut ids: Vec<u32> = idx.iter().map(|&i| p.id[i]).collect();
                 ids.sort_unstable();
                 let mut m = history::entries_of(map, &ids);
-                m.particles = idx.iter().map(|&i| Record::of(p, &self.beta, i)).collect();
+                m.particles = idx.iter().map(|&i| Record::of(p, i)).collect();
                 self.traffic.migrant_active_histories +=
                     m.pairs.iter().filter(|(_, h)| *h != [0.0; 3]).count() as u64;
                 *out = encode(&m);
@@ -385,17 +370,16 @@ impl RankSim {
             self.traffic.migrants += leaving as u64;
             let stay: Vec<usize> = (0..p.len()).filter(|&i| side_of(i).is_none()).collect();
             let got = self.comm.exchange([&msg[0], &msg[1]]);
-            let (mut next, mut next_beta) = select(p, &self.beta, stay.into_iter());
+            let mut next = select(p, stay.into_iter());
             for b in got.iter().filter(|b| !b.is_empty()) {
                 let m: Migrants = decode(b);
                 for r in &m.particles {
-                    r.push_to(&mut next, &mut next_beta);
+                    r.push_to(&mut next);
                 }
                 map.pairs.extend(m.pairs);
                 map.walls.extend(m.walls);
             }
             self.sim.particles = next;
-            self.beta = next_beta;
         }
     }
 
@@ -422,7 +406,7 @@ impl RankSim {
         let msg: [Vec<u8>; 2] = std::array::from_fn(|s| {
             let recs: Vec<Record> = (0..p.len())
                 .filter(|&i| near(s, i))
-                .map(|i| Record::of(p, &self.beta, i))
+                .map(|i| Record::of(p, i))
                 .collect();
             encode(&recs)
         });
@@ -436,7 +420,7 @@ impl RankSim {
             }
             let recs: Vec<Record> = decode(&got[s]);
             for r in &recs {
-                r.push_to(&mut self.sim.particles, &mut self.beta);
+                r.push_to(&mut self.sim.particles);
                 recv_ids[s].push(r.id);
             }
         }
@@ -444,7 +428,6 @@ impl RankSim {
         self.sim.neighbours.history.clear();
         self.sim.neighbours.wall_history.clear();
         self.sim.ghost.clear();
-        let ids_before = self.sim.particles.id.clone();
         self.sim.rebuild();
         let p = &self.sim.particles;
         self.sim.ghost = p.id.iter().map(|id| ghost_ids.contains(id)).collect();
@@ -452,14 +435,6 @@ impl RankSim {
         let only_touching = self.sim.law.pair_history_until_rebuild();
         history::apply(p, &mut self.sim.neighbours, map, only_touching);
         let index: HashMap<u32, usize> = p.id.iter().enumerate().map(|(i, &id)| (id, i)).collect();
-        if !self.beta.is_empty() {
-            // the rebuild sorted the particles by cell: beta_p follows them
-            let mut sorted = vec![0.0; self.beta.len()];
-            for (id, b) in ids_before.iter().zip(&self.beta) {
-                sorted[index[id]] = *b;
-            }
-            self.beta = sorted;
-        }
         self.send_idx = send_ids.map(|ids| ids.iter().map(|id| index[id]).collect());
         self.recv_idx = recv_ids.map(|ids| ids.iter().map(|id| index[id]).collect());
         self.traffic.redistributions += 1;

@@ -37,18 +37,14 @@ pub struct GasLoad {
     /// Velocity the drag pulls towards (the gas velocity at the particle, shifted by the
     /// pressure force over the coefficient), m/s.
     pub target_velocity: Vec3,
-    /// The drag law's beta_p, kg/(m^3 s): what the deposition spreads.
-    pub beta: f64,
 }
 
 impl Record {
-    /// The record of particle `i` of `p`; `beta` holds the particles' beta_p (kg/(m^3 s))
-    /// when `p` carries fluid forces (empty otherwise).
-    pub fn of(p: &Particles, beta: &[f64], i: usize) -> Self {
+    /// The record of particle `i` of `p` (with its fluid forces where `p` carries them).
+    pub fn of(p: &Particles, i: usize) -> Self {
         let gas = p.drag.as_ref().map(|d| GasLoad {
             drag_coefficient: d.coefficient[i],
             target_velocity: d.target_velocity[i],
-            beta: beta[i],
         });
         Record {
             id: p.id[i],
@@ -63,9 +59,9 @@ impl Record {
         }
     }
 
-    /// Appends this particle to `p` (and its beta_p to `beta` where it has fluid forces; `p`
-    /// must then hold them, see [`empty_like`]).
-    pub fn push_to(&self, p: &mut Particles, beta: &mut Vec<f64>) {
+    /// Appends this particle to `p` (with its fluid forces where it has them; `p` must then
+    /// hold them, see [`empty_like`]).
+    pub fn push_to(&self, p: &mut Particles) {
         p.id.push(self.id);
         p.position.push(self.position);
         p.velocity.push(self.velocity);
@@ -78,7 +74,6 @@ impl Record {
             let d = p.drag.as_mut().expect("particles with fluid forces");
             d.coefficient.push(g.drag_coefficient);
             d.target_velocity.push(g.target_velocity);
-            beta.push(g.beta);
         }
     }
 }

@@ -298,7 +298,7 @@ fn gathered(rs: &RankSim, n_total: usize) -> Result<Option<dem::Simulation>> {
     let p = &rs.sim.particles;
     let mine: Vec<Record> = (0..p.len())
         .filter(|&i| !dem::sim::is_ghost(&rs.sim.ghost, i))
-        .map(|i| Record::of(p, &rs.beta, i))
+        .map(|i| Record::of(p, i))
         .collect();
     let parts = rs.comm().gather_to_root(&encode(&mine));
     if rs.rank() != 0 {
@@ -313,9 +313,9 @@ fn gathered(rs: &RankSim, n_total: usize) -> Result<Option<dem::Simulation>> {
         bail!("{} particles at the end, {n_total} at the start", all.len());
     }
     let mut sim = rs.sim.clone();
-    let (mut particles, mut beta) = (empty_like(p), Vec::new());
+    let mut particles = empty_like(p);
     for r in &all {
-        r.push_to(&mut particles, &mut beta);
+        r.push_to(&mut particles);
     }
     sim.particles = particles;
     sim.ghost.clear();
