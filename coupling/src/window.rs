@@ -6,9 +6,11 @@
 //! bitwise those of the whole grid on the window's cells; [`Layers::extract`] and
 //! [`Layers::add_into`] move field blocks between a window and the whole grid.
 
-use crate::deposit::SLAB;
+use crate::deposit::{cell_fields, DepositOptions, DepositionReport, Neumaier, SLAB};
+use crate::error::{CouplingError, Result};
 use crate::grid::CouplingGrid;
 use crate::kernel::MAX_REACH_CELLS;
+use crate::session::GridSpec;
 
 /// Window edges are multiples of this many layers: along z, a multiple of two deposition slabs
 /// keeps the slabs' parity and so the order in which each cell receives its particles' weights
@@ -51,6 +53,55 @@ pub fn runs(
 }
 
 impl Layers {
+    /// Number of layers.
+    pub fn len(&self) -> usize {
+        self.hi.saturating_sub(self.lo)
+    }
+
+    /// Whether there are no layers.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The layers both hold (empty, at `self.lo`, when none).
+    pub fn intersect(&self, other: &Layers) -> Layers {
+        let (lo, hi) = (self.lo.max(other.lo), self.hi.min(other.hi));
+        Layers {
+            axis: self.axis,
+            lo: if lo < hi { lo } else { self.lo },
+            hi: if lo < hi { hi } else { self.lo },
+        }
+    }
+
+    /// These layers counted from layer `base` (a block that starts there), which must not lie
+    /// past `self.lo`.
+    pub fn from_base(&self, base: usize) -> Layers {
+        Layers {
+            axis: self.axis,
+            lo: self.lo - base,
+            hi: self.hi - base,
+        }
+    }
+
+    /// The cell counts of these layers alone, in a grid of `counts` cells.
+    pub fn counts_in(&self, counts: [usize; 3]) -> [usize; 3] {
+        let mut c = counts;
+        c[self.axis] = self.len();
+        c
+    }
+
+    /// The geometry of these layers of the grid `spec` as a grid of its own (origin at the
+    /// first layer's lower face, m).
+    pub fn spec_of(&self, spec: &GridSpec) -> GridSpec {
+        let mut origin = spec.origin;
+        origin[self.axis] += self.lo as f64 * spec.dx;
+        GridSpec {
+            origin,
+            dx: spec.dx,
+            counts: self.counts_in(spec.counts),
+        }
+    }
+
     /// Every layer of `grid` along `axis`.
     pub fn whole(grid: &CouplingGrid, axis: usize) -> Self {
         Layers {
@@ -101,6 +152,73 @@ impl Layers {
             }
         }
     }
+}
+
+/// The cells of `layers` of `grid` whose raw solid volume in `sums` (the layers' raw sums of
+/// [`crate::Depositor::spread_sums`], protocol layout of the layers' cells) exceeds
+/// `max_solid_fraction` of their fluid volume: what the deposition's finish would redistribute.
+pub fn overfull_cells(
+    grid: &CouplingGrid,
+    layers: &Layers,
+    options: &DepositOptions,
+    sums: &[f64],
+) -> usize {
+    let cells = runs(grid.counts(), layers.axis, layers.lo, layers.hi).flat_map(|(s, n)| s..s + n);
+    cells
+        .zip(sums)
+        .filter(|(c, v)| **v > options.max_solid_fraction * grid.fluid_volume(*c))
+        .count()
+}
+
+/// [`crate::Depositor::finish`] of the raw sums of `layers` of `grid` alone (in place): the
+/// fields of those cells, bitwise what the whole grid's finish gives them, provided that no
+/// cell of the whole grid is overfull ([`overfull_cells`] summed over every part is 0; the
+/// redistribution of an overfull cell may reach past the layers, so the whole grid must then
+/// be finished at once). Returns the part's report (deposited volume, peak solid fraction).
+///
+/// # Errors
+/// [`CouplingError::LengthMismatch`] for sums of another size; [`CouplingError::Protocol`]
+/// when a cell of the layers is overfull.
+pub fn finish_layers(
+    grid: &CouplingGrid,
+    layers: &Layers,
+    options: &DepositOptions,
+    sums: &mut [f64],
+) -> Result<DepositionReport> {
+    let n = layers.n_cells(grid.counts());
+    if sums.len() != crate::DEM_COMPONENTS * n {
+        return Err(CouplingError::LengthMismatch {
+            field: "raw sums of the layers",
+            got: sums.len(),
+            expected: crate::DEM_COMPONENTS * n,
+        });
+    }
+    if overfull_cells(grid, layers, options, sums) > 0 {
+        return Err(CouplingError::Protocol(
+            "a cell of the layers is overfull: finish the whole grid".into(),
+        ));
+    }
+    let (vol, rest) = sums.split_at_mut(n);
+    let (vbeta, vbu) = rest.split_at_mut(n);
+    let mut report = DepositionReport::default();
+    let mut deposited = Neumaier::default();
+    let cells = runs(grid.counts(), layers.axis, layers.lo, layers.hi).flat_map(|(s, m)| s..s + m);
+    for (w, c) in cells.enumerate() {
+        let vf = grid.fluid_volume(c);
+        deposited.add(vol[w]);
+        if vf > 0.0 {
+            report.peak_solid_fraction = report.peak_solid_fraction.max(vol[w] / vf);
+        }
+        cell_fields(vf, w, n, vol, vbeta, vbu);
+    }
+    report.deposited_volume = deposited.sum();
+    Ok(report)
+}
+
+/// The run name of the channels between DEM rank `rank` and the fluid side when every DEM
+/// rank exchanges its own cells (`RUN_rR`).
+pub fn pair_run_name(run: &str, rank: usize) -> String {
+    format!("{run}_r{rank}")
 }
 
 /// Finds the window a set of particles needs on a grid: every layer their stencils reach and
@@ -328,6 +446,60 @@ mod tests {
             l.add_into(g.counts(), part.as_slice(), &mut back);
             assert_eq!(back, whole.as_slice(), "axis {axis}, window {l:?}");
         }
+    }
+
+    /// Finished part by part (owned layers), the raw sums give bitwise the whole grid's
+    /// fields on each part; a part with an overfull cell is refused and counted.
+    #[test]
+    fn parts_finish_as_the_whole_grid() {
+        let g = walled_grid();
+        let xs = positions(&g, 5000);
+        let r = vec![0.0001; xs.len()];
+        let u: Vec<[f64; 3]> = xs.iter().map(|x| [x[1], -x[0], 0.3]).collect();
+        let beta: Vec<f64> = xs.iter().map(|x| 1e4 * (1.0 + x[2])).collect();
+        let p = Particles {
+            positions: &xs,
+            radii: &r,
+            velocities: &u,
+            beta: DragWeights::Beta(&beta),
+        };
+        let opts = DepositOptions::default();
+        let mut raw = DemFields::new(g.n_cells());
+        let mut dep = Depositor::new(&g);
+        dep.spread_sums(&g, &p, &opts, &mut raw).unwrap();
+        let mut whole = raw.clone();
+        let mut report = crate::DepositionReport::default();
+        dep.finish(&g, &opts, &mut whole, &mut report).unwrap();
+        assert_eq!(report.overfull_cells, 0, "a loose fill");
+        for axis in 0..3 {
+            let n = g.counts()[axis];
+            let (mut deposited, mut peak) = (0.0, 0.0f64);
+            for (lo, hi) in [(0, n / 3), (n / 3, n)] {
+                let l = Layers { axis, lo, hi };
+                let mut part = Vec::new();
+                l.extract(g.counts(), raw.as_slice(), &mut part);
+                assert_eq!(overfull_cells(&g, &l, &opts, &part), 0);
+                let rep = finish_layers(&g, &l, &opts, &mut part).unwrap();
+                let mut want = Vec::new();
+                l.extract(g.counts(), whole.as_slice(), &mut want);
+                assert_eq!(part, want, "axis {axis}, layers {lo}..{hi}");
+                deposited += rep.deposited_volume;
+                peak = peak.max(rep.peak_solid_fraction);
+            }
+            assert_eq!(peak, report.peak_solid_fraction);
+            assert!((deposited - report.deposited_volume).abs() < 1e-14 * deposited);
+        }
+        // one cell overfilled: counted, and its part is refused
+        let l = Layers {
+            axis: 1,
+            lo: 0,
+            hi: 5,
+        };
+        let mut part = Vec::new();
+        l.extract(g.counts(), raw.as_slice(), &mut part);
+        part[7] = g.cell_volume();
+        assert_eq!(overfull_cells(&g, &l, &opts, &part), 1);
+        assert!(finish_layers(&g, &l, &opts, &mut part).is_err());
     }
 
     #[test]
