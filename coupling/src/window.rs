@@ -215,6 +215,12 @@ pub fn finish_layers(
     Ok(report)
 }
 
+/// The axis of a grid of `counts` cells with the most cells (the lowest on ties): the axis
+/// along which DEM ranks that each exchange their own cells cut the grid.
+pub fn longest_axis(counts: [usize; 3]) -> usize {
+    (0..3).fold(0, |best, a| if counts[a] > counts[best] { a } else { best })
+}
+
 /// The run name of the channels between DEM rank `rank` and the fluid side when every DEM
 /// rank exchanges its own cells (`RUN_rR`).
 pub fn pair_run_name(run: &str, rank: usize) -> String {

@@ -105,6 +105,46 @@ impl Comm {
         }
     }
 
+    /// Every rank's `mine` (all of one length), one after the other in rank order, on every
+    /// rank.
+    pub fn all_gather<T: Equivalence + Clone + Default>(&self, mine: &[T]) -> Vec<T> {
+        let mut all = vec![T::default(); mine.len() * self.size];
+        self.world.all_gather_into(mine, &mut all[..]);
+        all
+    }
+
+    /// Sends `parts[r]` to every rank r (this rank's own part stays here) and returns what
+    /// every rank sent here, in rank order (each message counted once on each end; empty
+    /// parts travel too, so every rank posts the same messages).
+    pub fn all_to_all<T: Equivalence + Clone>(&self, parts: &[Vec<T>]) -> Vec<Vec<T>> {
+        assert_eq!(parts.len(), self.size, "one part per rank");
+        let world = &self.world;
+        let mut got: Vec<Vec<T>> = vec![Vec::new(); self.size];
+        mpi::request::scope(|scope| {
+            let mut pending = Vec::new();
+            for (r, part) in parts.iter().enumerate() {
+                if r != self.rank {
+                    pending.push(
+                        world
+                            .process_at_rank(r as i32)
+                            .immediate_send(scope, &part[..]),
+                    );
+                }
+            }
+            for (r, slot) in got.iter_mut().enumerate() {
+                *slot = if r == self.rank {
+                    parts[r].clone()
+                } else {
+                    world.process_at_rank(r as i32).receive_vec::<T>().0
+                };
+            }
+            for p in pending {
+                p.wait();
+            }
+        });
+        got
+    }
+
     /// Hands rank r the buffer `make(r)` that rank 0 makes for it (called on rank 0 only, in
     /// rank order; rank 0 keeps its own); every rank returns its buffer.
     pub fn scatter_from_root<T: Equivalence + Clone>(

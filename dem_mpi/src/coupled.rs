@@ -14,7 +14,7 @@ use crate::comm::Comm;
 use crate::rank::RankSim;
 use anyhow::{bail, Result};
 use coupled_dem::{set_fluid_forces, substeps, Coupler, StepOutcome, SubstepTally};
-use coupling::window::{Layers, WindowPlanner};
+use coupling::window::{self, Layers, WindowPlanner};
 use coupling::{
     CouplingGrid, DemFields, DepositOptions, DepositionReport, Depositor, DragWeights,
     FluidFieldsView,
@@ -34,24 +34,73 @@ pub struct RanksSide {
     window: Layers,
     /// The grid of [`RanksSide::window`].
     window_grid: CouplingGrid,
-    /// Every rank's window after the last step, on rank 0 (empty elsewhere): the cells rank 0
-    /// hands each rank.
+    /// Every rank's window after the last step.
     windows: Vec<Layers>,
-    /// The deposited fields of the whole bed after the last step, on rank 0, which sends them
-    /// (an empty block on the other ranks).
-    fields: DemFields,
+    /// The cells every rank owns: exchanges with the fluid side, and finishes the deposition
+    /// of (fixed for the run; empty layers for a rank that owns none).
+    owners: Vec<Layers>,
+    /// The finished fields of this rank's owned layers after the last step (what it sends to
+    /// the fluid side; an empty block where it owns none).
+    owned_fields: DemFields,
     /// The gas volume fraction after the last step on this rank's window (what the next
     /// interpolation corrects the gas with).
     eps_g: Vec<f64>,
     /// This rank's raw deposition sums on its window.
     sums: DemFields,
-    /// Rank 0's sums of the whole bed (finished into the next fields; empty elsewhere).
-    total: DemFields,
-    /// Rank 0's deposition scratch for the whole grid's finish (`None` elsewhere).
-    finisher: Option<Depositor>,
-    /// Values (f64) this rank sent to or received from rank 0 in the coupling exchanges so
-    /// far (0 on rank 0).
+    /// Values (f64) this rank sent to other ranks in the coupling exchanges so far.
     exchanged: u64,
+}
+
+/// The layers of `counts[axis]` cells split into `ranks` blocks of (nearly) equal thickness,
+/// in rank order: the cells each DEM rank owns when every rank exchanges its own cells with
+/// the fluid side.
+pub fn equal_owners(counts: [usize; 3], axis: usize, ranks: usize) -> Vec<Layers> {
+    let n = counts[axis];
+    (0..ranks)
+        .map(|r| Layers {
+            axis,
+            lo: r * n / ranks,
+            hi: (r + 1) * n / ranks,
+        })
+        .collect()
+}
+
+/// All cells owned by rank 0 (which alone then exchanges with the fluid side), none by the
+/// other `ranks - 1`.
+pub fn root_owns_all(counts: [usize; 3], axis: usize, ranks: usize) -> Vec<Layers> {
+    (0..ranks)
+        .map(|r| Layers {
+            axis,
+            lo: 0,
+            hi: if r == 0 { counts[axis] } else { 0 },
+        })
+        .collect()
+}
+
+/// The part of `block` (component-major blocks of the cells of `layers` of a grid of
+/// `counts` cells) on the layers `part` (inside `layers`).
+fn piece(counts: [usize; 3], layers: &Layers, block: &[f64], part: &Layers) -> Vec<f64> {
+    let mut out = Vec::new();
+    if !part.is_empty() {
+        part.from_base(layers.lo)
+            .extract(layers.counts_in(counts), block, &mut out);
+    }
+    out
+}
+
+/// Adds `values` (blocks of the cells of layers `part`) onto `block` (blocks of the cells of
+/// `layers`, which hold `part`), in a grid of `counts` cells.
+fn add_piece(
+    counts: [usize; 3],
+    layers: &Layers,
+    block: &mut [f64],
+    part: &Layers,
+    values: &[f64],
+) {
+    if !part.is_empty() {
+        part.from_base(layers.lo)
+            .add_into(layers.counts_in(counts), values, block);
+    }
 }
 
 /// Deposits the particles of each of `ranks` (one particle set per rank) as the ranks do:
@@ -121,26 +170,32 @@ fn agree<T, E: std::fmt::Display>(comm: &Comm, what: &str, local: Result<T, E>) 
 impl RanksSide {
     /// The coupled side of rank `rs` (its particles carrying fluid forces,
     /// [`coupled_dem::allocate_fluid_forces`]) exchanging through `c` (the same on every
-    /// rank); deposits the initial voidage so that the first interpolation sees the bed.
-    /// Collective.
+    /// rank), the cells of the grid owned as `owners` says (one entry per rank, along the
+    /// slabs' axis: [`equal_owners`] or [`root_owns_all`]); deposits the initial voidage so
+    /// that the first interpolation sees the bed. Collective.
     ///
     /// # Errors
-    /// When the initial deposition refuses the state (on every rank).
-    pub fn new(rs: RankSim, c: Coupler) -> Result<Self> {
-        let n = c.grid.n_cells();
-        let root = rs.comm().rank == 0;
+    /// Owners not along the slabs' axis or not one per rank; the initial deposition refusing
+    /// the state (on every rank).
+    pub fn new(rs: RankSim, c: Coupler, owners: Vec<Layers>) -> Result<Self> {
         let axis = rs.slabs.axis;
+        if owners.len() != rs.comm().size || owners.iter().any(|o| o.axis != axis) {
+            bail!(
+                "cell owners {owners:?}: allowed one block of layers per rank ({}) along the slabs' axis {}",
+                rs.comm().size,
+                crate::decomp::axis_name(axis)
+            );
+        }
         let window = Layers::whole(&c.grid, axis);
         let mut side = RanksSide {
             planner: WindowPlanner::new(&c.grid, axis),
             window_grid: (*c.grid).clone(),
             window,
             windows: Vec::new(),
-            fields: DemFields::new(if root { n } else { 0 }),
+            owned_fields: DemFields::new(owners[rs.comm().rank].n_cells(c.grid.counts())),
+            owners,
             eps_g: Vec::new(),
-            sums: DemFields::new(n),
-            total: DemFields::new(if root { n } else { 0 }),
-            finisher: root.then(|| Depositor::new(&c.grid)),
+            sums: DemFields::new(c.grid.n_cells()),
             exchanged: 0,
             rs,
             c,
@@ -149,10 +204,15 @@ impl RanksSide {
         Ok(side)
     }
 
-    /// The deposited fields of the whole bed after the last step: on rank 0, which sends
-    /// them; an empty block on the other ranks, which keep only [`RanksSide::eps_g`].
-    pub fn fields(&self) -> &DemFields {
-        &self.fields
+    /// The finished fields of this rank's owned cells after the last step (what it sends to
+    /// the fluid side; an empty block where it owns none).
+    pub fn owned_fields(&self) -> &DemFields {
+        &self.owned_fields
+    }
+
+    /// The layers of the grid this rank owns.
+    pub fn owned(&self) -> Layers {
+        self.owners[self.rs.comm().rank]
     }
 
     /// The gas volume fraction after the last step on this rank's window (every rank).
@@ -165,33 +225,55 @@ impl RanksSide {
         self.window
     }
 
-    /// Values (f64, 8 bytes each) this rank has sent to or received from rank 0 in the
-    /// coupling exchanges (gas, deposition sums, voidage) so far; 0 on rank 0, so that the
-    /// sum over the ranks counts each message once.
+    /// Values (f64, 8 bytes each) this rank has sent to other ranks in the coupling exchanges
+    /// (gas, deposition sums, voidage) so far: summed over the ranks, each message once.
     pub fn exchanged_values(&self) -> u64 {
         self.exchanged
     }
 
-    /// Counts a message of `values` f64 between this rank and rank 0 (on the other rank).
-    fn count_exchange(&mut self, values: usize) {
-        if self.rs.comm().rank != 0 {
-            self.exchanged += values as u64;
-        }
+    /// Sends `parts[r]` to each rank r (counting what leaves this rank) and returns what each
+    /// rank sent here.
+    fn trade(&mut self, parts: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let me = self.rs.comm().rank;
+        self.exchanged += parts
+            .iter()
+            .enumerate()
+            .filter(|(r, _)| *r != me)
+            .map(|(_, p)| p.len() as u64)
+            .sum::<u64>();
+        self.rs.comm().all_to_all(parts)
     }
 
-    /// Hands every rank the gas fields of its window: `whole` holds the whole grid's fields
-    /// (u_g, grad p: six blocks) on rank 0 and is ignored elsewhere. Collective; returns this
-    /// rank's six blocks.
-    pub fn scatter_gas(&mut self, whole: &[f64]) -> Vec<f64> {
+    /// Hands every rank the gas fields of its window from the ranks that own them:
+    /// `owned_gas` holds the fields (u_g, grad p: six blocks) of this rank's owned cells as
+    /// its fluid partner sent them (empty where it owns none). Collective; returns this
+    /// rank's window's six blocks.
+    pub fn gather_gas(&mut self, owned_gas: &[f64]) -> Vec<f64> {
+        self.spread_to_windows(owned_gas, coupling::FLUID_COMPONENTS)
+    }
+
+    /// The owners' `blocks` component blocks `owned` (this rank's owned cells) handed to the
+    /// windows that overlap them; returns this rank's window's blocks. Collective.
+    fn spread_to_windows(&mut self, owned: &[f64], blocks: usize) -> Vec<f64> {
         let counts = self.c.grid.counts();
-        let windows = &self.windows;
-        let mine = self.rs.comm().scatter_from_root(|r| {
-            let mut part = Vec::new();
-            windows[r].extract(counts, whole, &mut part);
-            part
-        });
-        self.count_exchange(mine.len());
-        mine
+        let mine = self.owned();
+        let parts: Vec<Vec<f64>> = self
+            .windows
+            .iter()
+            .map(|w| piece(counts, &mine, owned, &w.intersect(&mine)))
+            .collect();
+        let got = self.trade(&parts);
+        let mut out = vec![0.0; blocks * self.window_grid.n_cells()];
+        for (owner, values) in self.owners.iter().zip(&got) {
+            add_piece(
+                counts,
+                &self.window,
+                &mut out,
+                &self.window.intersect(owner),
+                values,
+            );
+        }
+        out
     }
 
     /// Cells of this rank's window.
@@ -200,7 +282,7 @@ impl RanksSide {
     }
 
     /// Answers one fluid step on every rank: the gas `fluid` on this rank's window (from
-    /// [`RanksSide::scatter_gas`]) of a step of `dt_f` s. The outcome is the whole bed's (the
+    /// [`RanksSide::gather_gas`]) of a step of `dt_f` s. The outcome is the whole bed's (the
     /// same on every rank); its wall times are this rank's.
     ///
     /// # Errors
@@ -243,8 +325,8 @@ impl RanksSide {
         Ok(tally.outcome(deposition, interp_s, dem_s, tp.elapsed().as_secs_f64()))
     }
 
-    /// Moves this rank's window to the layers its particles (owned and ghosts) need now.
-    /// Collective (a window refused on any rank fails on all).
+    /// Moves this rank's window to the layers its particles (owned and ghosts) need now and
+    /// tells every rank every window. Collective (a window refused on any rank fails on all).
     fn place_window(&mut self) -> Result<()> {
         let w = self
             .planner
@@ -259,13 +341,23 @@ impl RanksSide {
             self.window_grid = g;
             self.window = w;
         }
+        let all = self.rs.comm().all_gather(&[w.lo as u64, w.hi as u64]);
+        self.windows = all
+            .chunks_exact(2)
+            .map(|b| Layers {
+                axis: w.axis,
+                lo: b[0] as usize,
+                hi: b[1] as usize,
+            })
+            .collect();
         Ok(())
     }
 
-    /// Deposits the owned particles of every rank onto its window; rank 0 adds the windows'
-    /// raw sums in rank order and finishes them (rank 0 keeps the fields it sends); the gas
-    /// volume fraction of its window and the report reach every rank (not the other four
-    /// fields, which only rank 0 sends). Collective.
+    /// Deposits the owned particles of every rank onto its window; each owner of cells adds
+    /// the windows' raw sums on its cells in rank order and finishes them (all at once on
+    /// rank 0 when a cell anywhere is overfull, since its redistribution may cross owners);
+    /// the gas volume fraction of each window and the whole bed's report reach every rank.
+    /// Collective.
     fn deposit(&mut self) -> Result<DepositionReport> {
         self.place_window()?;
         let p = &self.rs.sim.particles;
@@ -293,19 +385,100 @@ impl RanksSide {
             self.c
                 .depositor
                 .spread_sums(&self.window_grid, &mine, &self.c.opts, &mut self.sums);
-        let report = agree(self.rs.comm(), "deposition", spread)?;
-        // [lo, hi, the window's sums..., the report]
-        let mut block = vec![self.window.lo as f64, self.window.hi as f64];
-        block.extend_from_slice(self.sums.as_slice());
-        block.extend(report_to_vec(&report));
-        self.count_exchange(block.len());
-        let parts = self.rs.comm().gather_to_root(&block);
-        // [0 finished / 1 refused, the whole bed's report]
+        let spread_report = agree(self.rs.comm(), "deposition", spread)?;
+        // the window's raw sums to the owners of its cells, added there in rank order
+        let counts = self.c.grid.counts();
+        let parts: Vec<Vec<f64>> = self
+            .owners
+            .iter()
+            .map(|o| {
+                piece(
+                    counts,
+                    &self.window,
+                    self.sums.as_slice(),
+                    &self.window.intersect(o),
+                )
+            })
+            .collect();
+        let got = self.trade(&parts);
+        let owned = self.owned();
+        let mut raw = DemFields::new(owned.n_cells(counts));
+        for (w, values) in self.windows.iter().zip(&got) {
+            add_piece(
+                counts,
+                &owned,
+                raw.as_mut_slice(),
+                &w.intersect(&owned),
+                values,
+            );
+        }
+        let overfull =
+            window::overfull_cells(&self.c.grid, &owned, &self.c.opts, raw.as_slice()) as u64;
+        let overfull = self.rs.comm().sum_u64(&[overfull])[0];
+        let report = if overfull == 0 {
+            let done =
+                window::finish_layers(&self.c.grid, &owned, &self.c.opts, raw.as_mut_slice());
+            let part = agree(self.rs.comm(), "deposition", done)?;
+            self.owned_fields = raw;
+            self.whole_report(&spread_report, &part)
+        } else {
+            self.finish_on_root(raw, &spread_report)?
+        };
+        let eps = self.owned_fields.eps_g().to_vec();
+        self.eps_g = self.spread_to_windows(&eps, 1);
+        Ok(report)
+    }
+
+    /// The whole bed's report from every rank's spread report `spread` (particle volume,
+    /// relocations) and owner's finish report `part` (deposited volume, peak solid fraction),
+    /// combined in rank order on every rank.
+    fn whole_report(&self, spread: &DepositionReport, part: &DepositionReport) -> DepositionReport {
+        let mine = [
+            spread.particle_volume,
+            spread.relocated_particles as f64,
+            part.deposited_volume,
+            part.peak_solid_fraction,
+        ];
+        let all = self.rs.comm().all_gather(&mine);
+        let mut r = DepositionReport::default();
+        for v in all.chunks_exact(4) {
+            r.particle_volume += v[0];
+            r.relocated_particles += v[1] as usize;
+            r.deposited_volume += v[2];
+            r.peak_solid_fraction = r.peak_solid_fraction.max(v[3]);
+        }
+        r
+    }
+
+    /// With a cell overfull somewhere: rank 0 gathers the owners' raw sums `raw`, finishes the
+    /// whole grid (redistribution included) and hands each owner its finished cells; the
+    /// report reaches every rank. Collective.
+    fn finish_on_root(
+        &mut self,
+        raw: DemFields,
+        spread: &DepositionReport,
+    ) -> Result<DepositionReport> {
+        let counts = self.c.grid.counts();
+        let mut head = [spread.particle_volume, spread.relocated_particles as f64].to_vec();
+        head.extend_from_slice(raw.as_slice());
+        let parts = self.rs.comm().gather_to_root(&head);
+        // [0 finished / 1 refused, the report]
         let mut status = [0.0; 7];
         let mut refusal = Vec::new();
+        let mut whole = DemFields::new(0);
         if self.rs.comm().rank == 0 {
-            match self.combine(&parts) {
-                Ok(total) => status[1..].copy_from_slice(&report_to_vec(&total)),
+            let grid = &self.c.grid;
+            whole = DemFields::new(grid.n_cells());
+            let mut report = DepositionReport::default();
+            for (o, part) in self.owners.iter().zip(&parts) {
+                report.particle_volume += part[0];
+                report.relocated_particles += part[1] as usize;
+                if !o.is_empty() {
+                    o.add_into(counts, &part[2..], whole.as_mut_slice());
+                }
+            }
+            match Depositor::new(grid).finish(grid, &self.c.opts, &mut whole, &mut report) {
+                Ok(()) => status[1..].copy_from_slice(&report_to_vec(&report)),
                 Err(e) => {
                     status[0] = 1.0;
                     refusal = e.to_string().into_bytes();
@@ -318,49 +491,16 @@ impl RanksSide {
             comm.broadcast_bytes(&mut refusal);
             bail!("deposition: {}", String::from_utf8_lossy(&refusal));
         }
-        let counts = self.c.grid.counts();
-        let (windows, eps_g) = (&self.windows, self.fields.eps_g());
-        self.eps_g = comm.scatter_from_root(|r| {
-            let mut part = Vec::new();
-            windows[r].extract(counts, eps_g, &mut part);
-            part
+        let owners = &self.owners;
+        let mine = comm.scatter_from_root(|r| {
+            let mut out = Vec::new();
+            if !owners[r].is_empty() {
+                owners[r].extract(counts, whole.as_slice(), &mut out);
+            }
+            out
         });
-        self.count_exchange(self.eps_g.len());
+        self.owned_fields.as_mut_slice().copy_from_slice(&mine);
         Ok(report_from(&status[1..]))
-    }
-
-    /// Rank 0: adds the ranks' windows of raw sums `parts` (as [`RanksSide::deposit`] sends
-    /// them) in rank order, finishes them into the fields and keeps every rank's window;
-    /// returns the whole bed's report.
-    fn combine(&mut self, parts: &[Vec<f64>]) -> coupling::Result<DepositionReport> {
-        let grid = &self.c.grid;
-        let counts = grid.counts();
-        let axis = self.window.axis;
-        let total = self.total.as_mut_slice();
-        total.fill(0.0);
-        let mut report = DepositionReport::default();
-        self.windows.clear();
-        for part in parts {
-            let w = Layers {
-                axis,
-                lo: part[0] as usize,
-                hi: part[1] as usize,
-            };
-            let (sums, r) = part[2..].split_at(part.len() - 2 - 6);
-            w.add_into(counts, sums, total);
-            let r = report_from(r);
-            report.particle_volume += r.particle_volume;
-            report.relocated_particles += r.relocated_particles;
-            self.windows.push(w);
-        }
-        self.finisher
-            .as_mut()
-            .expect("rank 0 finishes the deposition")
-            .finish(grid, &self.c.opts, &mut self.total, &mut report)?;
-        // the finished sums are the fields rank 0 sends; the old fields' block is the next
-        // deposition's scratch (filled with zeros there)
-        std::mem::swap(&mut self.fields, &mut self.total);
-        Ok(report)
     }
 }
 

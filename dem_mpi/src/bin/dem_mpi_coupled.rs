@@ -20,9 +20,10 @@ use coupled_dem::{
     ResumePoint,
 };
 use coupling::protocol::ErrorCode;
+use coupling::window::pair_run_name;
 use coupling::{CouplingGrid, FluidFieldsView, Incoming, Session};
 use dem_mpi::comm::Comm;
-use dem_mpi::coupled::RanksSide;
+use dem_mpi::coupled::{equal_owners, root_owns_all, RanksSide};
 use dem_mpi::coupled_checkpoint::{self, StepCheckpoints};
 use dem_mpi::rank::{Options, RankSim};
 use dem_mpi::wire::{decode, empty_like, encode, Record};
@@ -53,6 +54,12 @@ struct Cli {
     /// neighbour-list rebuild.
     #[arg(long)]
     no_rebalance: bool,
+    /// Every rank exchanges its own cells with the fluid side, over channels of its own
+    /// (`NAME_rR`): equal blocks of layers along the cut axis (default: the grid's longest
+    /// axis), the fluid side started with the same `--paired-ranks`; without it rank 0 alone
+    /// exchanges the whole grid over `NAME`.
+    #[arg(long)]
+    paired: bool,
 }
 
 fn main() {
@@ -68,10 +75,11 @@ fn main() {
     }
 }
 
-/// What rank 0 hands every rank for one fluid step.
+/// What every rank does next, the same on all.
 enum Order {
-    /// Answer fluid step `k` at `t` (s) of `dt_f` (s) with these gas fields (the whole
-    /// grid's on rank 0, empty elsewhere: [`RanksSide::scatter_gas`] hands out the windows).
+    /// Answer fluid step `k` at `t` (s) of `dt_f` (s) with these gas fields (of this rank's
+    /// owned cells; empty where it owns none: [`RanksSide::gather_gas`] hands out the
+    /// windows).
     Step {
         k: u64,
         t: f64,
@@ -97,6 +105,11 @@ fn run(comm: Comm) -> Result<()> {
         Some(c @ ('x' | 'y' | 'z')) => Some(c as usize - 'x' as usize),
         Some(c) => bail!("--axis is {c:?}; allowed: x, y or z"),
     };
+    // paired: the cells are cut along the same axis as the particles
+    let axis = match (cli.paired, axis) {
+        (true, None) => Some(coupling::window::longest_axis(cs.spec.counts)),
+        (_, a) => a,
+    };
     let mut fresh = cs.fresh;
     allocate_fluid_forces(&mut fresh.particles);
     let n_total = fresh.particles.len();
@@ -119,20 +132,36 @@ fn run(comm: Comm) -> Result<()> {
         }
         None => (RankSim::new(fresh, comm, &opts)?, None),
     };
-    // rank 0 connects; the grid (with the fluid side's fractions) reaches every rank
-    let mut session = if root {
-        Some(connect_shared_memory(&cli.couple)(&cs.spec)?)
-    } else {
-        None
+    // the owners of cells connect, each on its own cells; the grid (with the fluid side's
+    // fractions) reaches every rank
+    let (ranks, counts) = (rs.comm().size, cs.spec.counts);
+    let owners = match cli.paired {
+        true => equal_owners(counts, rs.slabs.axis, ranks),
+        false => root_owns_all(counts, rs.slabs.axis, ranks),
+    };
+    let mine = owners[rs.rank()];
+    let mut session = match (mine.is_empty(), cli.paired) {
+        (true, _) => None,
+        (false, true) => Some(connect_shared_memory(&pair_run_name(
+            &cli.couple,
+            rs.rank(),
+        ))(&mine.spec_of(&cs.spec))?),
+        (false, false) => Some(connect_shared_memory(&cli.couple)(&cs.spec)?),
     };
     let n = cs.spec.counts.iter().product::<usize>();
-    let mut fractions = session
+    let own_fractions = session
         .as_ref()
-        .map_or_else(|| vec![0.0; n], |s| s.grid().fluid_fraction().to_vec());
+        .map_or_else(Vec::new, |s| s.grid().fluid_fraction().to_vec());
+    let parts = rs.comm().gather_to_root(&own_fractions);
+    let mut fractions = vec![0.0; n];
+    for (o, part) in owners.iter().zip(&parts).filter(|(o, _)| !o.is_empty()) {
+        o.add_into(counts, part, &mut fractions);
+    }
     rs.comm().broadcast(&mut fractions);
     let grid = CouplingGrid::new(cs.spec.origin, cs.spec.dx, cs.spec.counts, fractions)?;
     let coupler = Coupler::new(grid, coupling, cs.gas, cs.parcel, cs.dt_p_max);
-    let mut side = RanksSide::new(rs, coupler)?;
+    let n_owned = mine.n_cells(counts);
+    let mut side = RanksSide::new(rs, coupler, owners)?;
     let first_step = start.map_or(0, |r| r.fluid_step);
     let mut csv = match root {
         true => Some(open_coupling_csv(
@@ -150,12 +179,12 @@ fn run(comm: Comm) -> Result<()> {
         let tx = Instant::now();
         // the resume point is checked against the first step the fluid side sends
         let from = start.filter(|_| fluid_steps == first_step);
-        let order = receive(session.as_mut(), side.rs.comm(), n, from, fluid_steps)?;
+        let order = receive(session.as_mut(), side.rs.comm(), n_owned, from, fluid_steps)?;
         let wait_s = tx.elapsed().as_secs_f64();
         let Order::Step { k, t, dt_f, gas } = order else {
             break;
         };
-        let gas = side.scatter_gas(&gas);
+        let gas = side.gather_gas(&gas);
         let view = FluidFieldsView::new(side.window_cells(), &gas)?;
         let o = match side.step(&view, dt_f) {
             Ok(o) => o,
@@ -170,7 +199,7 @@ fn run(comm: Comm) -> Result<()> {
         dem_s += o.dem_s;
         let tx = Instant::now();
         if let Some(s) = session.as_mut() {
-            s.send_dem_fields(k, t + dt_f, dt_f, side.fields())
+            s.send_dem_fields(k, t + dt_f, dt_f, side.owned_fields())
                 .map_err(|e| anyhow::anyhow!("DEM side: sending step {k}: {e}"))?;
         }
         fluid_steps += 1;
@@ -227,8 +256,9 @@ fn run(comm: Comm) -> Result<()> {
     Ok(())
 }
 
-/// Rank 0 receives the next message of the fluid side and hands every rank its order.
-/// `start`: the resume point the first step of a resumed run must match.
+/// Every owner of cells receives the next message of the fluid side over its session (the
+/// fields of its `n` owned cells); the ranks agree on the order (rank 0's, which every other
+/// owner's must equal). `start`: the resume point the first step of a resumed run must match.
 fn receive(
     session: Option<&mut Session>,
     comm: &Comm,
@@ -236,29 +266,25 @@ fn receive(
     start: Option<ResumePoint>,
     fluid_steps: u64,
 ) -> Result<Order> {
-    // [kind (0 step, 1 end, 2 failed), k, t, dt_f]
-    let mut head = [2.0, 0.0, 0.0, 0.0];
-    // rank 0 holds the whole grid's gas; each rank gets its window (RanksSide::scatter_gas)
-    let mut gas = if comm.rank == 0 {
-        vec![0.0; 6 * n]
-    } else {
-        Vec::new()
-    };
+    // [kind (0 step, 1 end, 2 failed, 3 no session), k, t, dt_f]
+    let mut head = [3.0, 0.0, 0.0, 0.0];
+    let mut gas = Vec::new();
     let mut failure = None;
     if let Some(s) = session {
+        head[0] = 2.0;
         match s.receive() {
             Ok(Incoming::Step(m)) => {
                 let (k, t, dt_f) = (m.header.step, m.header.t, m.header.dt_f);
                 match check_first_step(start, fluid_steps, k, t, dt_f) {
-                    Ok(()) if m.payload().len() == gas.len() => {
-                        gas.copy_from_slice(m.payload());
+                    Ok(()) if m.payload().len() == 6 * n => {
+                        gas = m.payload().to_vec();
                         head = [0.0, k as f64, t, dt_f];
                     }
                     Ok(()) => {
                         failure = Some(format!(
                             "fluid step {k}: {} values, {} expected",
                             m.payload().len(),
-                            gas.len()
+                            6 * n
                         ))
                     }
                     Err(text) => {
@@ -270,25 +296,37 @@ fn receive(
             }
             Ok(Incoming::Shutdown { step }) => {
                 let _ = s.shutdown();
-                eprintln!("DEM side: fluid side ended the run after step {step}");
+                eprintln!(
+                    "DEM side (rank {}): fluid side ended the run after step {step}",
+                    comm.rank
+                );
                 head[0] = 1.0;
             }
             Err(e) => failure = Some(format!("DEM side: {e}")),
         }
     }
-    comm.broadcast(&mut head);
-    match head[0] as u8 {
+    let mut order = head;
+    comm.broadcast(&mut order);
+    if failure.is_none() && head[0] != 3.0 && head != order {
+        failure = Some(format!(
+            "rank {} received {head:?} from the fluid side, rank 0 {order:?} ([kind, step, t, dt_f])",
+            comm.rank
+        ));
+    }
+    if comm.max(if failure.is_some() { 1.0 } else { 0.0 }) > 0.0 {
+        bail!(
+            "{}",
+            failure.unwrap_or_else(|| "another rank lost the fluid side".into())
+        );
+    }
+    match order[0] as u8 {
         0 => Ok(Order::Step {
-            k: head[1] as u64,
-            t: head[2],
-            dt_f: head[3],
+            k: order[1] as u64,
+            t: order[2],
+            dt_f: order[3],
             gas,
         }),
-        1 => Ok(Order::End),
-        _ => bail!(
-            "{}",
-            failure.unwrap_or_else(|| "rank 0 lost the fluid side".into())
-        ),
+        _ => Ok(Order::End),
     }
 }
 
