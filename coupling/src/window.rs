@@ -215,10 +215,31 @@ pub fn finish_layers(
     Ok(report)
 }
 
-/// The axis of a grid of `counts` cells with the most cells (the lowest on ties): the axis
-/// along which DEM ranks that each exchange their own cells cut the grid.
-pub fn longest_axis(counts: [usize; 3]) -> usize {
-    (0..3).fold(0, |best, a| if counts[a] > counts[best] { a } else { best })
+/// The layers of `counts[axis]` cells split into `ranks` blocks of (nearly) equal thickness,
+/// in rank order: the cells each DEM rank owns when every rank exchanges its own cells with
+/// the fluid side.
+pub fn equal_blocks(counts: [usize; 3], axis: usize, ranks: usize) -> Vec<Layers> {
+    let n = counts[axis];
+    (0..ranks)
+        .map(|r| Layers {
+            axis,
+            lo: r * n / ranks,
+            hi: (r + 1) * n / ranks,
+        })
+        .collect()
+}
+
+/// The horizontal axis (x or z; y is the vertical of the scenes, up from the distributor) of
+/// a grid of `counts` cells with the more cells (x on a tie): the axis along which DEM ranks
+/// that each exchange their own cells cut the grid and the bed. Cutting across the height
+/// would give the upper ranks the freeboard's cells and few particles; across the width, equal
+/// blocks of cells hold alike shares of a bed that fills the width.
+pub fn cut_axis(counts: [usize; 3]) -> usize {
+    if counts[2] > counts[0] {
+        2
+    } else {
+        0
+    }
 }
 
 /// The run name of the channels between DEM rank `rank` and the fluid side when every DEM

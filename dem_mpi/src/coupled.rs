@@ -51,20 +51,6 @@ pub struct RanksSide {
     exchanged: u64,
 }
 
-/// The layers of `counts[axis]` cells split into `ranks` blocks of (nearly) equal thickness,
-/// in rank order: the cells each DEM rank owns when every rank exchanges its own cells with
-/// the fluid side.
-pub fn equal_owners(counts: [usize; 3], axis: usize, ranks: usize) -> Vec<Layers> {
-    let n = counts[axis];
-    (0..ranks)
-        .map(|r| Layers {
-            axis,
-            lo: r * n / ranks,
-            hi: (r + 1) * n / ranks,
-        })
-        .collect()
-}
-
 /// All cells owned by rank 0 (which alone then exchanges with the fluid side), none by the
 /// other `ranks - 1`.
 pub fn root_owns_all(counts: [usize; 3], axis: usize, ranks: usize) -> Vec<Layers> {
@@ -171,7 +157,7 @@ impl RanksSide {
     /// The coupled side of rank `rs` (its particles carrying fluid forces,
     /// [`coupled_dem::allocate_fluid_forces`]) exchanging through `c` (the same on every
     /// rank), the cells of the grid owned as `owners` says (one entry per rank, along the
-    /// slabs' axis: [`equal_owners`] or [`root_owns_all`]); deposits the initial voidage so
+    /// slabs' axis: [`coupling::window::equal_blocks`] or [`root_owns_all`]); deposits the initial voidage so
     /// that the first interpolation sees the bed. Collective.
     ///
     /// # Errors

@@ -10,7 +10,9 @@ use crate::monitors::{MonitorFiles, Monitors};
 use crate::output::{read_checkpoint, write_checkpoint, write_vtk};
 use crate::solver::{ParticleFields, Solver};
 use coupling::protocol::ErrorCode;
-use coupling::{CouplingGrid, Incoming, Link, Session, SessionConfig};
+use coupling::transport::Channel;
+use coupling::window::{self, Layers};
+use coupling::{CouplingGrid, GridSpec, Incoming, Link, Session, SessionConfig};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -30,6 +32,19 @@ pub struct RunOptions {
     pub max_steps: Option<u64>,
     /// Silence from the DEM side after which the run stops (default 3 s, reported within 5 s).
     pub peer_timeout: Duration,
+    /// DEM ranks that each exchange their own cells (equal blocks of layers along the grid's
+    /// longer horizontal axis, [`coupling::window::equal_blocks`],
+    /// [`coupling::window::cut_axis`]), each over channels of its own
+    /// (`NAME_rR`); 1: one DEM side exchanging the whole grid over `NAME`.
+    pub paired_ranks: usize,
+}
+
+/// One DEM partner of a coupled run: the layers of the grid it exchanges and its session.
+pub struct Part<L: Link> {
+    /// The partner's cells.
+    pub layers: Layers,
+    /// The session with it.
+    pub session: Session<L>,
 }
 
 /// What a run did.
@@ -65,7 +80,7 @@ pub fn step_checkpoint_path(out: &Path, step: u64) -> PathBuf {
 /// Case, solver, output and coupling errors ([`FluidError`]); on a solver failure in a coupled
 /// run the DEM side is sent an ERROR with the text, and the message names the last checkpoint.
 pub fn run(opts: &RunOptions) -> Result<RunSummary> {
-    run_with(opts, |solver| connect(opts, solver))
+    run_parts(opts, |solver| connect(opts, solver))
 }
 
 /// As [`run`], with the coupling session opened by `connect` on the built solver (`Ok(None)`:
@@ -78,6 +93,23 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
 pub fn run_with<L: Link>(
     opts: &RunOptions,
     connect: impl FnOnce(&Solver) -> Result<Option<Session<L>>>,
+) -> Result<RunSummary> {
+    run_parts(opts, |solver| {
+        let whole = Layers::whole(&coupling_grid(solver)?, 0);
+        Ok(connect(solver)?
+            .map(|session| Part {
+                layers: whole,
+                session,
+            })
+            .into_iter()
+            .collect())
+    })
+}
+
+/// As [`run_with`], with the DEM partners (none: standalone) that `connect` opens.
+fn run_parts<L: Link>(
+    opts: &RunOptions,
+    connect: impl FnOnce(&Solver) -> Result<Vec<Part<L>>>,
 ) -> Result<RunSummary> {
     let scene = scene::Scene::from_file(&opts.case)?;
     let case = scene.fluid()?.clone();
@@ -104,16 +136,18 @@ pub fn run_with<L: Link>(
     let start = Instant::now();
     let start_step = solver.state.step;
     let fixed = case.fixed_bed.clone();
-    let mut session = connect(&solver)?;
+    let mut parts = connect(&solver)?;
+    let coupled = !parts.is_empty();
+    let mut assembled = Vec::new();
     // Coupled: the DEM side's `[coupling] checkpoint_every`, so both sides have checkpoints
     // of the same fluid steps to resume from; standalone: `[fluid.native] checkpoint_every`.
-    let ckpt_every = if session.is_some() {
+    let ckpt_every = if coupled {
         scene.coupled_checkpoint_every()
     } else {
         case.native_checkpoint_every()
     };
     let (fe, fb, fu) = standalone_fields(fixed.as_ref(), n);
-    if session.is_none() && opts.resume.is_none() {
+    if !coupled && opts.resume.is_none() {
         solver.set_eps(&fe)?;
     }
     let mut first = opts.resume.is_none();
@@ -133,9 +167,11 @@ pub fn run_with<L: Link>(
             let u = r.velocity(solver.state.t + dt, case.superficial_velocity);
             solver.set_side_inflow(1, 0, u)?;
         }
-        let result = match session.as_mut() {
-            Some(sess) => coupled_step(sess, &mut solver, dt, first),
-            None => {
+        let result = match parts.as_mut_slice() {
+            [one] if one.layers.hi == solver.geom.counts[one.layers.axis] && one.layers.lo == 0 => {
+                coupled_step(&mut one.session, &mut solver, dt, first)
+            }
+            [] => {
                 let pf = ParticleFields {
                     eps_g: &fe,
                     beta: &fb,
@@ -143,6 +179,7 @@ pub fn run_with<L: Link>(
                 };
                 solver.step(dt, &pf).map(|_| true)
             }
+            several => paired_step(several, &mut assembled, &mut solver, dt, first),
         };
         match result {
             Ok(true) => {}
@@ -164,9 +201,9 @@ pub fn run_with<L: Link>(
                         "none".into()
                     }
                 );
-                if let Some(s) = session.as_mut() {
-                    if !matches!(e, FluidError::Coupling(_)) {
-                        s.send_error(ErrorCode::Other, &text);
+                if !matches!(e, FluidError::Coupling(_)) {
+                    for p in parts.iter_mut() {
+                        p.session.send_error(ErrorCode::Other, &text);
                     }
                 }
                 eprintln!("{text}");
@@ -185,33 +222,72 @@ pub fn run_with<L: Link>(
         }
         if solver.state.step % ckpt_every == 0 {
             write_checkpoint(&solver, &ckpt_path)?;
-            if session.is_some() {
+            if coupled {
                 write_step_checkpoint(&solver, &opts.out, ckpt_every)?;
             }
         }
     }
     write_checkpoint(&solver, &ckpt_path)?;
-    if session.is_some() {
+    if coupled {
         write_step_checkpoint(&solver, &opts.out, ckpt_every)?;
     }
-    if let Some(mut s) = session {
-        s.shutdown()?;
+    for p in parts.iter_mut() {
+        p.session.shutdown()?;
     }
     Ok(summary(&solver, start_step, start))
 }
 
-/// The coupling session of a coupled run (`opts.run`), connected as the fluid side on the
-/// solver's grid; `None` for a standalone run.
-fn connect(opts: &RunOptions, solver: &Solver) -> Result<Option<Session>> {
+/// The coupling sessions of a coupled run (`opts.run`), connected as the fluid side on the
+/// solver's grid: one on the whole grid, or one per DEM rank on its layers
+/// (`opts.paired_ranks` above 1); none for a standalone run.
+fn connect(opts: &RunOptions, solver: &Solver) -> Result<Vec<Part<Channel>>> {
     let Some(r) = &opts.run else {
-        return Ok(None);
+        return Ok(Vec::new());
     };
-    let mut cfg = SessionConfig::new(r);
-    cfg.peer_timeout = opts.peer_timeout;
-    let s = Session::connect_fluid(&cfg, &coupling_grid(solver)?)?;
+    let grid = coupling_grid(solver)?;
     let n = solver.geom.n_cells();
-    eprintln!("fluid: connected as the fluid side of run '{r}', {n} cells");
-    Ok(Some(s))
+    let config = |name: &str| {
+        let mut cfg = SessionConfig::new(name);
+        cfg.peer_timeout = opts.peer_timeout;
+        cfg
+    };
+    if opts.paired_ranks <= 1 {
+        let session = Session::connect_fluid(&config(r), &grid)?;
+        eprintln!("fluid: connected as the fluid side of run '{r}', {n} cells");
+        return Ok(vec![Part {
+            layers: Layers::whole(&grid, 0),
+            session,
+        }]);
+    }
+    let counts = grid.counts();
+    let spec = GridSpec {
+        origin: grid.origin(),
+        dx: grid.dx(),
+        counts,
+    };
+    let axis = window::cut_axis(counts);
+    let mut parts = Vec::new();
+    for (rank, layers) in window::equal_blocks(counts, axis, opts.paired_ranks)
+        .into_iter()
+        .enumerate()
+        .filter(|(_, l)| !l.is_empty())
+    {
+        let s = layers.spec_of(&spec);
+        let mut fractions = Vec::new();
+        layers.extract(counts, grid.fluid_fraction(), &mut fractions);
+        let own = CouplingGrid::new(s.origin, s.dx, s.counts, fractions)?;
+        let name = window::pair_run_name(r, rank);
+        let session = Session::connect_fluid(&config(&name), &own)?;
+        eprintln!(
+            "fluid: connected to DEM rank {rank} as '{name}', layers {}..{} along {} ({} cells)",
+            layers.lo,
+            layers.hi,
+            ["x", "y", "z"][axis],
+            own.n_cells()
+        );
+        parts.push(Part { layers, session });
+    }
+    Ok(parts)
 }
 
 /// The coupling grid of `solver`: its cells and their fluid fractions.
@@ -322,14 +398,7 @@ fn coupled_step<L: Link>(
         Incoming::Step(m) => {
             let n = solver.geom.n_cells();
             let p = m.payload();
-            if (m.header.dt_f - dt).abs() > 1e-12 * dt {
-                return Err(FluidError::Coupling(coupling::CouplingError::Protocol(
-                    format!(
-                        "dem echoed dt_f = {} for step {k}, fluid sent {dt}",
-                        m.header.dt_f
-                    ),
-                )));
-            }
+            check_echoed_dt(m.header.dt_f, dt, k)?;
             let pf = ParticleFields {
                 eps_g: &p[..n],
                 beta: &p[n..2 * n],
@@ -344,4 +413,68 @@ fn coupled_step<L: Link>(
         }
         Incoming::Shutdown { .. } => Ok(false),
     }
+}
+
+/// One coupled step with several DEM partners, each exchanging its own layers: sends each the
+/// gas of its cells, receives and assembles their particle fields into `assembled` (five
+/// blocks of the whole grid, reused from step to step), advances. Returns `Ok(false)` if a
+/// DEM partner shut down instead of answering.
+fn paired_step<L: Link>(
+    parts: &mut [Part<L>],
+    assembled: &mut Vec<f64>,
+    solver: &mut Solver,
+    dt: f64,
+    first: bool,
+) -> Result<bool> {
+    let (k, t) = (solver.state.step, solver.state.t);
+    let counts = solver.geom.counts;
+    let n = solver.geom.n_cells();
+    let gp = [
+        solver.pressure_gradient(0),
+        solver.pressure_gradient(1),
+        solver.pressure_gradient(2),
+    ];
+    for p in parts.iter() {
+        let l = &p.layers;
+        let mut loan = p.session.loan_step(k, t, dt)?;
+        for field in solver.state.u.iter().chain(gp.iter()) {
+            for (start, len) in window::runs(counts, l.axis, l.lo, l.hi) {
+                loan.append(&field[start..start + len])?;
+            }
+        }
+        p.session.send_step(loan, k)?;
+    }
+    assembled.clear();
+    assembled.resize(coupling::DEM_COMPONENTS * n, 0.0);
+    for p in parts.iter_mut() {
+        match p.session.receive()? {
+            Incoming::Step(m) => {
+                check_echoed_dt(m.header.dt_f, dt, k)?;
+                p.layers.add_into(counts, m.payload(), assembled);
+            }
+            Incoming::Shutdown { .. } => return Ok(false),
+        }
+    }
+    let f = &assembled[..];
+    let pf = ParticleFields {
+        eps_g: &f[..n],
+        beta: &f[n..2 * n],
+        beta_up: [&f[2 * n..3 * n], &f[3 * n..4 * n], &f[4 * n..5 * n]],
+    };
+    if first {
+        // No earlier voidage: d(eps)/dt of the first step is taken as 0.
+        solver.set_eps(pf.eps_g)?;
+    }
+    solver.step(dt, &pf)?;
+    Ok(true)
+}
+
+/// The DEM side must echo the step length it was sent.
+fn check_echoed_dt(echoed: f64, dt: f64, k: u64) -> Result<()> {
+    if (echoed - dt).abs() > 1e-12 * dt {
+        return Err(FluidError::Coupling(coupling::CouplingError::Protocol(
+            format!("dem echoed dt_f = {echoed} for step {k}, fluid sent {dt}"),
+        )));
+    }
+    Ok(())
 }

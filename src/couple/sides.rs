@@ -77,6 +77,10 @@ pub fn commands(
             if let Some(k) = a.steps {
                 c.arg("--steps").arg(k.to_string());
             }
+            if a.ranks > 1 {
+                // every DEM rank exchanges its own block of cells (dem_mpi_coupled --paired)
+                c.args(["--paired-ranks", &a.ranks.to_string()]);
+            }
             c
         }
         FluidSide::Openfoam => openfoam(a, name, run_dir, resume, end_time)?,
@@ -103,7 +107,7 @@ pub fn commands(
 }
 
 /// The DEM side on `a.ranks` MPI ranks: `mpirun --oversubscribe -np R dem_mpi_coupled`
-/// (allowed as root; RAYON_NUM_THREADS per rank from --threads, default the cores over R, at
+/// (`--paired` with the native fluid side: each rank exchanges its own cells; allowed as root; RAYON_NUM_THREADS per rank from --threads, default the cores over R, at
 /// least 1), resuming at `resume` from the ranks' set of step K (its marker
 /// `dem/checkpoints/step_K.txt`). mpirun ends every rank when one dies, and exits itself: the
 /// launcher watches it as the DEM side, and its log names the rank.
@@ -129,6 +133,11 @@ fn dem_ranks(
         .arg(&a.scene)
         .args(["--couple", name, "--output"])
         .arg(run_dir.join("dem"));
+    if a.fluid == FluidSide::Native {
+        // each rank exchanges its own cells with the native side (fluid_native
+        // --paired-ranks); with OpenFOAM, rank 0 exchanges the whole grid with its master
+        c.arg("--paired");
+    }
     if let Some(r) = resume {
         c.arg("--resume")
             .arg(run_dir.join(format!("dem/checkpoints/step_{:09}.txt", r.step)));

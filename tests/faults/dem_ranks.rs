@@ -1,5 +1,6 @@
 //! The coupled DEM side on 2 MPI ranks (`jetbed couple SCENE --ranks 2`: `mpirun -np 2
-//! dem_mpi_coupled`, rank 0 exchanging with the native fluid side) against the one-process
+//! dem_mpi_coupled --paired`, each rank exchanging its own cells with the native fluid side
+//! over channels of its own) against the one-process
 //! DEM side (`--ranks 1`), on the fluidized column of the validations
 //! (scenes/validation/fluidized.toml, 2,000 beads) for the first K = 50 fluid steps (0.01 s):
 //! the poured bed's start, a transient, so the balance checked is the column's impulse
@@ -77,6 +78,17 @@ fn run(ranks: u32, openfoam_np: Option<u32>) -> Run {
             .and_then(|m| m.parse().ok())
             .unwrap_or_else(|| panic!("no migrant count in: {line}"));
         assert!(migrants > 0, "no particle crossed the cut: {line}");
+        if openfoam_np.is_none() {
+            // with the native side every DEM rank exchanges its own cells over its own
+            // channels (docs/mpi.md)
+            let fluid_log = std::fs::read_to_string(dir.join("fluid.log")).unwrap_or_default();
+            for r in 0..ranks {
+                assert!(
+                    fluid_log.contains(&format!("connected to DEM rank {r} as")),
+                    "the fluid side did not pair with DEM rank {r}:\n{fluid_log}"
+                );
+            }
+        }
     }
     let rows = series_xy(&dir.join("dem/coupling.csv"), Some("t"), "wall_force_y");
     let dts = series_xy(&dir.join("dem/coupling.csv"), Some("t"), "dt_f");

@@ -29,6 +29,7 @@ pub fn run(scene: &Path, out: &Path, on_step: &mut dyn FnMut(&coupled_dem::Progr
         resume: None,
         max_steps: None,
         peer_timeout: Duration::from_secs(5),
+        paired_ranks: 1,
     };
     let t0 = Instant::now();
     let fluid = std::thread::spawn(move || {

@@ -125,6 +125,7 @@ pub fn native(scene: &Path, out: &Path, threads: usize, what: &str) -> SolverRun
         resume: None,
         max_steps: None,
         peer_timeout: Duration::from_secs(3),
+        paired_ranks: 1,
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

@@ -20,10 +20,10 @@ use coupled_dem::{
     ResumePoint,
 };
 use coupling::protocol::ErrorCode;
-use coupling::window::pair_run_name;
+use coupling::window::{equal_blocks, pair_run_name};
 use coupling::{CouplingGrid, FluidFieldsView, Incoming, Session};
 use dem_mpi::comm::Comm;
-use dem_mpi::coupled::{equal_owners, root_owns_all, RanksSide};
+use dem_mpi::coupled::{root_owns_all, RanksSide};
 use dem_mpi::coupled_checkpoint::{self, StepCheckpoints};
 use dem_mpi::rank::{Options, RankSim};
 use dem_mpi::wire::{decode, empty_like, encode, Record};
@@ -55,9 +55,10 @@ struct Cli {
     #[arg(long)]
     no_rebalance: bool,
     /// Every rank exchanges its own cells with the fluid side, over channels of its own
-    /// (`NAME_rR`): equal blocks of layers along the cut axis (default: the grid's longest
-    /// axis), the fluid side started with the same `--paired-ranks`; without it rank 0 alone
-    /// exchanges the whole grid over `NAME`.
+    /// (`NAME_rR`): equal blocks of layers along the grid's longer horizontal axis
+    /// (`coupling::window::cut_axis`, which the particles are cut along too), the fluid side
+    /// started with `--paired-ranks R`; without it rank 0 alone exchanges the whole grid over
+    /// `NAME`.
     #[arg(long)]
     paired: bool,
 }
@@ -107,8 +108,14 @@ fn run(comm: Comm) -> Result<()> {
     };
     // paired: the cells are cut along the same axis as the particles
     let axis = match (cli.paired, axis) {
-        (true, None) => Some(coupling::window::longest_axis(cs.spec.counts)),
-        (_, a) => a,
+        (true, a) => {
+            let cut = coupling::window::cut_axis(cs.spec.counts);
+            if a.is_some_and(|a| a != cut) {
+                bail!("--axis with --paired: allowed only the grid's cut axis {} (the fluid side's blocks of cells lie along it)", ['x', 'y', 'z'][cut]);
+            }
+            Some(cut)
+        }
+        (false, a) => a,
     };
     let mut fresh = cs.fresh;
     allocate_fluid_forces(&mut fresh.particles);
@@ -136,7 +143,7 @@ fn run(comm: Comm) -> Result<()> {
     // fractions) reaches every rank
     let (ranks, counts) = (rs.comm().size, cs.spec.counts);
     let owners = match cli.paired {
-        true => equal_owners(counts, rs.slabs.axis, ranks),
+        true => equal_blocks(counts, rs.slabs.axis, ranks),
         false => root_owns_all(counts, rs.slabs.axis, ranks),
     };
     let mine = owners[rs.rank()];

@@ -1,9 +1,11 @@
 //! The Rust-native fluid process.
 //!
-//! `fluid_native CASE.toml --out DIR [--run NAME] [--resume CKPT] [--steps K] [--peer-timeout-s S]`
+//! `fluid_native CASE.toml --out DIR [--run NAME] [--resume CKPT] [--steps K] [--peer-timeout-s S]
+//! [--paired-ranks R]`
 //!
 //! With `--run`, it is the fluid side of coupled run NAME (start the DEM side with the same
-//! name); without, it runs standalone with the case's `[fluid.fixed_bed]` particle phase (or none).
+//! name); with `--paired-ranks R` it exchanges with R DEM ranks, each over channels of its own
+//! (`NAME_rR`) on its block of layers (`dem_mpi_coupled --paired`); without `--run`, it runs standalone with the case's `[fluid.fixed_bed]` particle phase (or none).
 //! At the end it prints the steps, throughput and iteration counts and the time per stage of the
 //! step (`stage NAME: MS ms/step SHARE %`, [`fluid::step`]).
 //! Exit status 0 on a clean end, 1 on any error (printed).
@@ -22,6 +24,7 @@ fn parse() -> Result<RunOptions, String> {
         resume: None,
         max_steps: None,
         peer_timeout: Duration::from_secs(3),
+        paired_ranks: 1,
     };
     let mut i = 0;
     let mut case = None;
@@ -33,6 +36,13 @@ fn parse() -> Result<RunOptions, String> {
             "--run" => o.run = Some(val()?),
             "--resume" => o.resume = Some(PathBuf::from(val()?)),
             "--steps" => o.max_steps = Some(val()?.parse().map_err(|e| format!("--steps: {e}"))?),
+            "--paired-ranks" => {
+                let r: usize = val()?.parse().map_err(|e| format!("--paired-ranks: {e}"))?;
+                if !(1..=4096).contains(&r) {
+                    return Err(format!("--paired-ranks = {r}: allowed 1..=4096"));
+                }
+                o.paired_ranks = r;
+            }
             "--peer-timeout-s" => {
                 let s: f64 = val()?
                     .parse()
@@ -63,7 +73,7 @@ fn main() -> ExitCode {
             if !e.is_empty() {
                 eprintln!("fluid_native: {e}");
             }
-            eprintln!("usage: fluid_native CASE.toml --out DIR [--run NAME] [--resume CKPT] [--steps K] [--peer-timeout-s S]");
+            eprintln!("usage: fluid_native CASE.toml --out DIR [--run NAME] [--resume CKPT] [--steps K] [--peer-timeout-s S] [--paired-ranks R]");
             return ExitCode::from(2);
         }
     };
