@@ -95,6 +95,23 @@ pub struct CoupledScene {
     pub spec: GridSpec,
 }
 
+/// Why a scene cannot run coupled.
+const NO_FLUID: &str =
+    "the scene has no [fluid] section: it is a DEM-only scene, run it without --couple";
+
+/// The coupling grid of a coupled scene (its `[fluid]` grid), without building anything.
+///
+/// # Errors
+/// A DEM-only scene.
+pub fn grid_spec(whole: &scene::Scene) -> Result<GridSpec> {
+    let gas = whole.fluid.as_ref().context(NO_FLUID)?;
+    Ok(GridSpec {
+        origin: gas.grid.origin,
+        dx: gas.grid.dx,
+        counts: gas.grid.cells,
+    })
+}
+
 impl CoupledScene {
     /// Reads and builds the scene at `path`.
     ///
@@ -103,10 +120,9 @@ impl CoupledScene {
     pub fn read(path: &Path) -> Result<Self> {
         let (whole, text) = scene::Scene::from_file_with_text(path)
             .with_context(|| format!("reading {}", path.display()))?;
+        let spec = grid_spec(&whole)?;
         let fresh = whole.dem()?.build()?;
-        let gas = whole.fluid.as_ref().context(
-            "the scene has no [fluid] section: it is a DEM-only scene, run it without --couple",
-        )?;
+        let gas = whole.fluid.as_ref().context(NO_FLUID)?;
         Ok(Self {
             dt_p_max: fresh.dt,
             gas: Gas {
@@ -117,11 +133,7 @@ impl CoupledScene {
                 alpha: whole.coarse_grain(),
                 beads: whole.beads_per_parcel(),
             },
-            spec: GridSpec {
-                origin: gas.grid.origin,
-                dx: gas.grid.dx,
-                counts: gas.grid.cells,
-            },
+            spec,
             fresh,
             text,
             whole,

@@ -260,30 +260,17 @@ fn checked_volume(grid: &CouplingGrid, particles: &Particles<'_>, kernel: Kernel
 fn per_fluid_volume(grid: &CouplingGrid, vol: &mut [f64], vbeta: &mut [f64], vbu: &mut [f64]) {
     let n = vol.len();
     for c in 0..n {
-        cell_fields(grid.fluid_volume(c), c, n, vol, vbeta, vbu);
-    }
-}
-
-/// Turns the raw sums of cell `c` (of `n`) into its fields in place: eps_g = 1 - V_s / V_f,
-/// beta and beta u_p per fluid volume `vf` (m^3); a covered cell (vf = 0) gets eps_g = 1.
-#[inline]
-pub(crate) fn cell_fields(
-    vf: f64,
-    c: usize,
-    n: usize,
-    vol: &mut [f64],
-    vbeta: &mut [f64],
-    vbu: &mut [f64],
-) {
-    if vf > 0.0 {
-        let inv = 1.0 / vf;
-        vol[c] = 1.0 - vol[c] * inv;
-        vbeta[c] *= inv;
-        vbu[c] *= inv;
-        vbu[n + c] *= inv;
-        vbu[2 * n + c] *= inv;
-    } else {
-        vol[c] = 1.0;
+        let vf = grid.fluid_volume(c);
+        if vf > 0.0 {
+            let inv = 1.0 / vf;
+            vol[c] = 1.0 - vol[c] * inv;
+            vbeta[c] *= inv;
+            vbu[c] *= inv;
+            vbu[n + c] *= inv;
+            vbu[2 * n + c] *= inv;
+        } else {
+            vol[c] = 1.0;
+        }
     }
 }
 
@@ -653,14 +640,14 @@ impl Depositor {
 /// exact to ~1e-16 relative, so the 1e-12 volume-conservation check measures the deposition,
 /// not the summation of the check.
 #[derive(Default, Clone, Copy)]
-pub(crate) struct Neumaier {
+struct Neumaier {
     sum: f64,
     c: f64,
 }
 
 impl Neumaier {
     #[inline]
-    pub(crate) fn add(&mut self, x: f64) {
+    fn add(&mut self, x: f64) {
         let t = self.sum + x;
         if self.sum.abs() >= x.abs() {
             self.c += (self.sum - t) + x;
@@ -669,7 +656,7 @@ impl Neumaier {
         }
         self.sum = t;
     }
-    pub(crate) fn sum(self) -> f64 {
+    fn sum(self) -> f64 {
         self.sum + self.c
     }
 }

@@ -6,7 +6,7 @@
 //! bitwise those of the whole grid on the window's cells; [`Layers::extract`] and
 //! [`Layers::add_into`] move field blocks between a window and the whole grid.
 
-use crate::deposit::{cell_fields, DepositOptions, DepositionReport, Neumaier, SLAB};
+use crate::deposit::SLAB;
 use crate::error::{CouplingError, Result};
 use crate::grid::CouplingGrid;
 use crate::kernel::MAX_REACH_CELLS;
@@ -154,65 +154,30 @@ impl Layers {
     }
 }
 
-/// The cells of `layers` of `grid` whose raw solid volume in `sums` (the layers' raw sums of
-/// [`crate::Depositor::spread_sums`], protocol layout of the layers' cells) exceeds
-/// `max_solid_fraction` of their fluid volume: what the deposition's finish would redistribute.
-pub fn overfull_cells(
-    grid: &CouplingGrid,
-    layers: &Layers,
-    options: &DepositOptions,
-    sums: &[f64],
-) -> usize {
-    let cells = runs(grid.counts(), layers.axis, layers.lo, layers.hi).flat_map(|(s, n)| s..s + n);
-    cells
-        .zip(sums)
-        .filter(|(c, v)| **v > options.max_solid_fraction * grid.fluid_volume(*c))
-        .count()
-}
-
-/// [`crate::Depositor::finish`] of the raw sums of `layers` of `grid` alone (in place): the
-/// fields of those cells, bitwise what the whole grid's finish gives them, provided that no
-/// cell of the whole grid is overfull ([`overfull_cells`] summed over every part is 0; the
-/// redistribution of an overfull cell may reach past the layers, so the whole grid must then
-/// be finished at once). Returns the part's report (deposited volume, peak solid fraction).
+/// A grid of its own of the cells of `layers` of `grid` (origin at the first layer's lower
+/// face, the same fractions, nearest fluid cells sought among these cells only): where the
+/// owner of those cells finishes their deposition ([`crate::Depositor::finish`]). Its fields
+/// are bitwise the whole grid's finish on those cells when none of the whole grid's cells is
+/// overfull; the excess of an overfull cell is redistributed among the layers' cells only.
 ///
 /// # Errors
-/// [`CouplingError::LengthMismatch`] for sums of another size; [`CouplingError::Protocol`]
-/// when a cell of the layers is overfull.
-pub fn finish_layers(
-    grid: &CouplingGrid,
-    layers: &Layers,
-    options: &DepositOptions,
-    sums: &mut [f64],
-) -> Result<DepositionReport> {
-    let n = layers.n_cells(grid.counts());
-    if sums.len() != crate::DEM_COMPONENTS * n {
-        return Err(CouplingError::LengthMismatch {
-            field: "raw sums of the layers",
-            got: sums.len(),
-            expected: crate::DEM_COMPONENTS * n,
+/// Empty layers, or layers without a fluid cell ([`CouplingGrid::new`]).
+pub fn grid_of(grid: &CouplingGrid, layers: &Layers) -> Result<CouplingGrid> {
+    if layers.is_empty() {
+        return Err(CouplingError::OutOfRange {
+            field: "layers of a part of the grid",
+            value: 0.0,
+            allowed: "at least one layer",
         });
     }
-    if overfull_cells(grid, layers, options, sums) > 0 {
-        return Err(CouplingError::Protocol(
-            "a cell of the layers is overfull: finish the whole grid".into(),
-        ));
-    }
-    let (vol, rest) = sums.split_at_mut(n);
-    let (vbeta, vbu) = rest.split_at_mut(n);
-    let mut report = DepositionReport::default();
-    let mut deposited = Neumaier::default();
-    let cells = runs(grid.counts(), layers.axis, layers.lo, layers.hi).flat_map(|(s, m)| s..s + m);
-    for (w, c) in cells.enumerate() {
-        let vf = grid.fluid_volume(c);
-        deposited.add(vol[w]);
-        if vf > 0.0 {
-            report.peak_solid_fraction = report.peak_solid_fraction.max(vol[w] / vf);
-        }
-        cell_fields(vf, w, n, vol, vbeta, vbu);
-    }
-    report.deposited_volume = deposited.sum();
-    Ok(report)
+    let spec = layers.spec_of(&GridSpec {
+        origin: grid.origin(),
+        dx: grid.dx(),
+        counts: grid.counts(),
+    });
+    let mut fractions = Vec::new();
+    layers.extract(grid.counts(), grid.fluid_fraction(), &mut fractions);
+    CouplingGrid::new(spec.origin, spec.dx, spec.counts, fractions)
 }
 
 /// The layers of `counts[axis]` cells split into `ranks` blocks of (nearly) equal thickness,
@@ -475,8 +440,9 @@ mod tests {
         }
     }
 
-    /// Finished part by part (owned layers), the raw sums give bitwise the whole grid's
-    /// fields on each part; a part with an overfull cell is refused and counted.
+    /// Finished part by part on grids of their own (owned layers), the raw sums give
+    /// bitwise the whole grid's fields on each part when nothing is overfull; with an
+    /// overfull cell, a part redistributes among its own cells and keeps its solid volume.
     #[test]
     fn parts_finish_as_the_whole_grid() {
         let g = walled_grid();
@@ -500,33 +466,54 @@ mod tests {
         assert_eq!(report.overfull_cells, 0, "a loose fill");
         for axis in 0..3 {
             let n = g.counts()[axis];
-            let (mut deposited, mut peak) = (0.0, 0.0f64);
+            let mut deposited = 0.0;
             for (lo, hi) in [(0, n / 3), (n / 3, n)] {
                 let l = Layers { axis, lo, hi };
+                let own = grid_of(&g, &l).unwrap();
                 let mut part = Vec::new();
                 l.extract(g.counts(), raw.as_slice(), &mut part);
-                assert_eq!(overfull_cells(&g, &l, &opts, &part), 0);
-                let rep = finish_layers(&g, &l, &opts, &mut part).unwrap();
+                let mut fields = DemFields::new(own.n_cells());
+                fields.as_mut_slice().copy_from_slice(&part);
+                let mut rep = crate::DepositionReport::default();
+                Depositor::new(&own)
+                    .finish(&own, &opts, &mut fields, &mut rep)
+                    .unwrap();
                 let mut want = Vec::new();
                 l.extract(g.counts(), whole.as_slice(), &mut want);
-                assert_eq!(part, want, "axis {axis}, layers {lo}..{hi}");
+                assert_eq!(
+                    fields.as_slice(),
+                    &want[..],
+                    "axis {axis}, layers {lo}..{hi}"
+                );
                 deposited += rep.deposited_volume;
-                peak = peak.max(rep.peak_solid_fraction);
             }
-            assert_eq!(peak, report.peak_solid_fraction);
             assert!((deposited - report.deposited_volume).abs() < 1e-14 * deposited);
         }
-        // one cell overfilled: counted, and its part is refused
+        // one full cell overfilled: its part redistributes the excess among its own cells
         let l = Layers {
             axis: 1,
             lo: 0,
             hi: 5,
         };
+        let own = grid_of(&g, &l).unwrap();
         let mut part = Vec::new();
         l.extract(g.counts(), raw.as_slice(), &mut part);
-        part[7] = g.cell_volume();
-        assert_eq!(overfull_cells(&g, &l, &opts, &part), 1);
-        assert!(finish_layers(&g, &l, &opts, &mut part).is_err());
+        let c = own.index(30, 2, 5);
+        assert_eq!(own.fluid_fraction()[c], 1.0);
+        part[c] = 0.9 * g.cell_volume();
+        let before: f64 = part[..own.n_cells()].iter().sum();
+        let mut fields = DemFields::new(own.n_cells());
+        fields.as_mut_slice().copy_from_slice(&part);
+        let mut rep = crate::DepositionReport::default();
+        Depositor::new(&own)
+            .finish(&own, &opts, &mut fields, &mut rep)
+            .unwrap();
+        assert_eq!(rep.overfull_cells, 1);
+        assert!((rep.deposited_volume - before).abs() < 1e-12 * before);
+        assert!(fields
+            .eps_g()
+            .iter()
+            .all(|e| *e >= 1.0 - opts.max_solid_fraction - 1e-12));
     }
 
     #[test]

@@ -47,6 +47,11 @@ pub struct RanksSide {
     eps_g: Vec<f64>,
     /// This rank's raw deposition sums on its window.
     sums: DemFields,
+    /// The grid of this rank's owned cells alone, where it finishes their deposition
+    /// ([`coupling::window::grid_of`]; `None` where it owns none).
+    owned_grid: Option<CouplingGrid>,
+    /// The deposition scratch of that grid.
+    finisher: Option<Depositor>,
     /// Values (f64) this rank sent to other ranks in the coupling exchanges so far.
     exchanged: u64,
 }
@@ -119,29 +124,6 @@ pub fn deposit_parts(
     Ok((total, report))
 }
 
-/// A deposition report as numbers, for the broadcast.
-fn report_to_vec(r: &DepositionReport) -> [f64; 6] {
-    [
-        r.particle_volume,
-        r.deposited_volume,
-        r.relocated_particles as f64,
-        r.overfull_cells as f64,
-        r.redistributed_volume,
-        r.peak_solid_fraction,
-    ]
-}
-
-fn report_from(v: &[f64]) -> DepositionReport {
-    DepositionReport {
-        particle_volume: v[0],
-        deposited_volume: v[1],
-        relocated_particles: v[2] as usize,
-        overfull_cells: v[3] as usize,
-        redistributed_volume: v[4],
-        peak_solid_fraction: v[5],
-    }
-}
-
 /// Fails on every rank when `local` failed on any: this rank's own error, or a note that
 /// another rank failed.
 fn agree<T, E: std::fmt::Display>(comm: &Comm, what: &str, local: Result<T, E>) -> Result<T> {
@@ -173,7 +155,17 @@ impl RanksSide {
             );
         }
         let window = Layers::whole(&c.grid, axis);
+        let mine = owners[rs.comm().rank];
+        // collective: every rank takes part in the agreement, owner or not
+        let built = match mine.is_empty() {
+            true => Ok(None),
+            false => window::grid_of(&c.grid, &mine).map(Some),
+        };
+        let owned_grid = agree(rs.comm(), "the grid of the owned cells", built)?;
+        let finisher = owned_grid.as_ref().map(Depositor::new);
         let mut side = RanksSide {
+            owned_grid,
+            finisher,
             planner: WindowPlanner::new(&c.grid, axis),
             window_grid: (*c.grid).clone(),
             window,
@@ -340,10 +332,10 @@ impl RanksSide {
     }
 
     /// Deposits the owned particles of every rank onto its window; each owner of cells adds
-    /// the windows' raw sums on its cells in rank order and finishes them (all at once on
-    /// rank 0 when a cell anywhere is overfull, since its redistribution may cross owners);
-    /// the gas volume fraction of each window and the whole bed's report reach every rank.
-    /// Collective.
+    /// the windows' raw sums on its cells in rank order and finishes them on the grid of its
+    /// cells (bitwise the whole grid's finish there unless a cell is overfull; an overfull
+    /// cell's excess is redistributed among its owner's cells); the gas volume fraction of
+    /// each window and the whole bed's report reach every rank. Collective.
     fn deposit(&mut self) -> Result<DepositionReport> {
         self.place_window()?;
         let p = &self.rs.sim.particles;
@@ -388,105 +380,51 @@ impl RanksSide {
             .collect();
         let got = self.trade(&parts);
         let owned = self.owned();
-        let mut raw = DemFields::new(owned.n_cells(counts));
+        // the finished fields of the last step are this step's scratch: every cell is added
+        // anew (the pieces cover the owned layers) after a fill with zeros
+        let raw = self.owned_fields.as_mut_slice();
+        raw.fill(0.0);
         for (w, values) in self.windows.iter().zip(&got) {
-            add_piece(
-                counts,
-                &owned,
-                raw.as_mut_slice(),
-                &w.intersect(&owned),
-                values,
-            );
+            add_piece(counts, &owned, raw, &w.intersect(&owned), values);
         }
-        let overfull =
-            window::overfull_cells(&self.c.grid, &owned, &self.c.opts, raw.as_slice()) as u64;
-        let overfull = self.rs.comm().sum_u64(&[overfull])[0];
-        let report = if overfull == 0 {
-            let done =
-                window::finish_layers(&self.c.grid, &owned, &self.c.opts, raw.as_mut_slice());
-            let part = agree(self.rs.comm(), "deposition", done)?;
-            self.owned_fields = raw;
-            self.whole_report(&spread_report, &part)
-        } else {
-            self.finish_on_root(raw, &spread_report)?
+        let finished = match (&self.owned_grid, &mut self.finisher) {
+            (Some(g), Some(d)) => {
+                let mut part = DepositionReport::default();
+                d.finish(g, &self.c.opts, &mut self.owned_fields, &mut part)
+                    .map(|()| part)
+            }
+            _ => Ok(DepositionReport::default()),
         };
+        let part = agree(self.rs.comm(), "deposition", finished)?;
+        let report = self.whole_report(&spread_report, &part);
         let eps = self.owned_fields.eps_g().to_vec();
         self.eps_g = self.spread_to_windows(&eps, 1);
         Ok(report)
     }
 
     /// The whole bed's report from every rank's spread report `spread` (particle volume,
-    /// relocations) and owner's finish report `part` (deposited volume, peak solid fraction),
-    /// combined in rank order on every rank.
+    /// relocations) and owner's finish report `part` (deposited volume, peak solid fraction,
+    /// overfull cells, redistributed volume), combined in rank order on every rank.
     fn whole_report(&self, spread: &DepositionReport, part: &DepositionReport) -> DepositionReport {
         let mine = [
             spread.particle_volume,
             spread.relocated_particles as f64,
             part.deposited_volume,
             part.peak_solid_fraction,
+            part.overfull_cells as f64,
+            part.redistributed_volume,
         ];
         let all = self.rs.comm().all_gather(&mine);
         let mut r = DepositionReport::default();
-        for v in all.chunks_exact(4) {
+        for v in all.chunks_exact(mine.len()) {
             r.particle_volume += v[0];
             r.relocated_particles += v[1] as usize;
             r.deposited_volume += v[2];
             r.peak_solid_fraction = r.peak_solid_fraction.max(v[3]);
+            r.overfull_cells += v[4] as usize;
+            r.redistributed_volume += v[5];
         }
         r
-    }
-
-    /// With a cell overfull somewhere: rank 0 gathers the owners' raw sums `raw`, finishes the
-    /// whole grid (redistribution included) and hands each owner its finished cells; the
-    /// report reaches every rank. Collective.
-    fn finish_on_root(
-        &mut self,
-        raw: DemFields,
-        spread: &DepositionReport,
-    ) -> Result<DepositionReport> {
-        let counts = self.c.grid.counts();
-        let mut head = [spread.particle_volume, spread.relocated_particles as f64].to_vec();
-        head.extend_from_slice(raw.as_slice());
-        let parts = self.rs.comm().gather_to_root(&head);
-        // [0 finished / 1 refused, the report]
-        let mut status = [0.0; 7];
-        let mut refusal = Vec::new();
-        let mut whole = DemFields::new(0);
-        if self.rs.comm().rank == 0 {
-            let grid = &self.c.grid;
-            whole = DemFields::new(grid.n_cells());
-            let mut report = DepositionReport::default();
-            for (o, part) in self.owners.iter().zip(&parts) {
-                report.particle_volume += part[0];
-                report.relocated_particles += part[1] as usize;
-                if !o.is_empty() {
-                    o.add_into(counts, &part[2..], whole.as_mut_slice());
-                }
-            }
-            match Depositor::new(grid).finish(grid, &self.c.opts, &mut whole, &mut report) {
-                Ok(()) => status[1..].copy_from_slice(&report_to_vec(&report)),
-                Err(e) => {
-                    status[0] = 1.0;
-                    refusal = e.to_string().into_bytes();
-                }
-            }
-        }
-        let comm = self.rs.comm();
-        comm.broadcast(&mut status);
-        if status[0] != 0.0 {
-            comm.broadcast_bytes(&mut refusal);
-            bail!("deposition: {}", String::from_utf8_lossy(&refusal));
-        }
-        let owners = &self.owners;
-        let mine = comm.scatter_from_root(|r| {
-            let mut out = Vec::new();
-            if !owners[r].is_empty() {
-                owners[r].extract(counts, whole.as_slice(), &mut out);
-            }
-            out
-        });
-        self.owned_fields.as_mut_slice().copy_from_slice(&mine);
-        Ok(report_from(&status[1..]))
     }
 }
 

@@ -93,6 +93,28 @@ enum Order {
 
 fn run(comm: Comm) -> Result<()> {
     let cli = Cli::parse();
+    // the owners of cells connect before the scene is built (a bed of millions of beads takes
+    // minutes on a rank; the sessions' heartbeats keep the fluid side waiting meanwhile)
+    let spec = {
+        let whole = scene::Scene::from_file(&cli.scene)
+            .with_context(|| format!("reading {}", cli.scene.display()))?;
+        coupled_dem::run::grid_spec(&whole)?
+    };
+    let ranks = comm.size;
+    let connecting = match cli.paired {
+        true => equal_blocks(spec.counts, coupling::window::cut_axis(spec.counts), ranks)
+            [comm.rank]
+            .spec_of(&spec),
+        false => spec,
+    };
+    let name = match cli.paired {
+        true => pair_run_name(&cli.couple, comm.rank),
+        false => cli.couple.clone(),
+    };
+    let mut session = match cli.paired || comm.rank == 0 {
+        true => Some(connect_shared_memory(&name)(&connecting)?),
+        false => None,
+    };
     let cs = CoupledScene::read(&cli.scene)?;
     let coupling = cs.whole.coupling()?;
     if cs.whole.start.is_some() {
@@ -139,22 +161,13 @@ fn run(comm: Comm) -> Result<()> {
         }
         None => (RankSim::new(fresh, comm, &opts)?, None),
     };
-    // the owners of cells connect, each on its own cells; the grid (with the fluid side's
-    // fractions) reaches every rank
-    let (ranks, counts) = (rs.comm().size, cs.spec.counts);
+    // the grid (with the fluid side's fractions of each owner's cells) reaches every rank
+    let counts = cs.spec.counts;
     let owners = match cli.paired {
         true => equal_blocks(counts, rs.slabs.axis, ranks),
         false => root_owns_all(counts, rs.slabs.axis, ranks),
     };
     let mine = owners[rs.rank()];
-    let mut session = match (mine.is_empty(), cli.paired) {
-        (true, _) => None,
-        (false, true) => Some(connect_shared_memory(&pair_run_name(
-            &cli.couple,
-            rs.rank(),
-        ))(&mine.spec_of(&cs.spec))?),
-        (false, false) => Some(connect_shared_memory(&cli.couple)(&cs.spec)?),
-    };
     let n = cs.spec.counts.iter().product::<usize>();
     let own_fractions = session
         .as_ref()
