@@ -322,6 +322,45 @@ mod tests {
             .collect()
     }
 
+    /// Radii (all `r`, m), velocities and beta_p of beads at `xs`, made up from the positions.
+    fn bead_state(xs: &[[f64; 3]], r: f64) -> (Vec<f64>, Vec<[f64; 3]>, Vec<f64>) {
+        (
+            vec![r; xs.len()],
+            xs.iter().map(|x| [x[1], -x[0], 0.3]).collect(),
+            xs.iter().map(|x| 1e4 * (1.0 + x[2])).collect(),
+        )
+    }
+
+    /// The raw sums `raw` of grid `g` finished there, with the finish's report.
+    fn finished(
+        g: &CouplingGrid,
+        raw: &[f64],
+        opts: &DepositOptions,
+    ) -> (DemFields, crate::DepositionReport) {
+        let mut fields = DemFields::new(g.n_cells());
+        fields.as_mut_slice().copy_from_slice(raw);
+        let mut rep = crate::DepositionReport::default();
+        Depositor::new(g)
+            .finish(g, opts, &mut fields, &mut rep)
+            .unwrap();
+        (fields, rep)
+    }
+
+    /// The deposition's view of beads.
+    fn particles<'a>(
+        xs: &'a [[f64; 3]],
+        r: &'a [f64],
+        u: &'a [[f64; 3]],
+        beta: &'a [f64],
+    ) -> Particles<'a> {
+        Particles {
+            positions: xs,
+            radii: r,
+            velocities: u,
+            beta: DragWeights::Beta(beta),
+        }
+    }
+
     /// The indices of the whole grid's cells of a window, in window order.
     fn whole_index(g: &CouplingGrid, l: &Layers) -> Vec<usize> {
         runs(g.counts(), l.axis, l.lo, l.hi)
@@ -414,15 +453,8 @@ mod tests {
             let n_ax = g.counts()[axis] as f64 * g.dx();
             let cut = g.origin()[axis] + 0.55 * n_ax;
             let mine: Vec<[f64; 3]> = xs.iter().copied().filter(|x| x[axis] >= cut).collect();
-            let r = vec![0.0006; mine.len()];
-            let u: Vec<[f64; 3]> = mine.iter().map(|x| [x[1], -x[0], 0.3]).collect();
-            let beta: Vec<f64> = mine.iter().map(|x| 1e4 * (1.0 + x[2])).collect();
-            let p = Particles {
-                positions: &mine,
-                radii: &r,
-                velocities: &u,
-                beta: DragWeights::Beta(&beta),
-            };
+            let (r, u, beta) = bead_state(&mine, 0.0006);
+            let p = particles(&mine, &r, &u, &beta);
             let opts = DepositOptions::default();
             let mut whole = DemFields::new(g.n_cells());
             Depositor::new(&g)
@@ -447,15 +479,8 @@ mod tests {
     fn parts_finish_as_the_whole_grid() {
         let g = walled_grid();
         let xs = positions(&g, 5000);
-        let r = vec![0.0001; xs.len()];
-        let u: Vec<[f64; 3]> = xs.iter().map(|x| [x[1], -x[0], 0.3]).collect();
-        let beta: Vec<f64> = xs.iter().map(|x| 1e4 * (1.0 + x[2])).collect();
-        let p = Particles {
-            positions: &xs,
-            radii: &r,
-            velocities: &u,
-            beta: DragWeights::Beta(&beta),
-        };
+        let (r, u, beta) = bead_state(&xs, 0.0001);
+        let p = particles(&xs, &r, &u, &beta);
         let opts = DepositOptions::default();
         let mut raw = DemFields::new(g.n_cells());
         let mut dep = Depositor::new(&g);
@@ -472,12 +497,7 @@ mod tests {
                 let own = grid_of(&g, &l).unwrap();
                 let mut part = Vec::new();
                 l.extract(g.counts(), raw.as_slice(), &mut part);
-                let mut fields = DemFields::new(own.n_cells());
-                fields.as_mut_slice().copy_from_slice(&part);
-                let mut rep = crate::DepositionReport::default();
-                Depositor::new(&own)
-                    .finish(&own, &opts, &mut fields, &mut rep)
-                    .unwrap();
+                let (fields, rep) = finished(&own, &part, &opts);
                 let mut want = Vec::new();
                 l.extract(g.counts(), whole.as_slice(), &mut want);
                 assert_eq!(
@@ -502,12 +522,7 @@ mod tests {
         assert_eq!(own.fluid_fraction()[c], 1.0);
         part[c] = 0.9 * g.cell_volume();
         let before: f64 = part[..own.n_cells()].iter().sum();
-        let mut fields = DemFields::new(own.n_cells());
-        fields.as_mut_slice().copy_from_slice(&part);
-        let mut rep = crate::DepositionReport::default();
-        Depositor::new(&own)
-            .finish(&own, &opts, &mut fields, &mut rep)
-            .unwrap();
+        let (fields, rep) = finished(&own, &part, &opts);
         assert_eq!(rep.overfull_cells, 1);
         assert!((rep.deposited_volume - before).abs() < 1e-12 * before);
         assert!(fields

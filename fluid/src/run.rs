@@ -396,20 +396,8 @@ fn coupled_step<L: Link>(
     }
     match sess.receive()? {
         Incoming::Step(m) => {
-            let n = solver.geom.n_cells();
-            let p = m.payload();
             check_echoed_dt(m.header.dt_f, dt, k)?;
-            let pf = ParticleFields {
-                eps_g: &p[..n],
-                beta: &p[n..2 * n],
-                beta_up: [&p[2 * n..3 * n], &p[3 * n..4 * n], &p[4 * n..5 * n]],
-            };
-            if first {
-                // No earlier voidage: d(eps)/dt of the first step is taken as 0.
-                solver.set_eps(pf.eps_g)?;
-            }
-            solver.step(dt, &pf)?;
-            Ok(true)
+            advance(solver, m.payload(), dt, first)
         }
         Incoming::Shutdown { .. } => Ok(false),
     }
@@ -455,7 +443,13 @@ fn paired_step<L: Link>(
             Incoming::Shutdown { .. } => return Ok(false),
         }
     }
-    let f = &assembled[..];
+    advance(solver, assembled, dt, first)
+}
+
+/// Advances `solver` by `dt` (s) with the DEM side's fields `f` (protocol layout: eps_g,
+/// beta, beta u_p of every cell); on the `first` step the voidage is also the old one.
+fn advance(solver: &mut Solver, f: &[f64], dt: f64, first: bool) -> Result<bool> {
+    let n = solver.geom.n_cells();
     let pf = ParticleFields {
         eps_g: &f[..n],
         beta: &f[n..2 * n],
