@@ -145,33 +145,8 @@ impl Comm {
         got
     }
 
-    /// Hands rank r the buffer `make(r)` that rank 0 makes for it (called on rank 0 only, in
-    /// rank order; rank 0 keeps its own); every rank returns its buffer.
-    pub fn scatter_from_root<T: Equivalence + Clone>(
-        &self,
-        mut make: impl FnMut(usize) -> Vec<T>,
-    ) -> Vec<T> {
-        if self.rank == 0 {
-            for r in 1..self.size {
-                self.world.process_at_rank(r as i32).send(&make(r)[..]);
-            }
-            make(0)
-        } else {
-            self.world.process_at_rank(0).receive_vec::<T>().0
-        }
-    }
-
     /// Overwrites `x` on every rank with rank 0's `x` (all ranks pass the same length).
     pub fn broadcast(&self, x: &mut [f64]) {
         self.world.process_at_rank(0).broadcast_into(x);
-    }
-
-    /// Rank 0's `bytes` on every rank (the other ranks' `bytes` are replaced).
-    pub fn broadcast_bytes(&self, bytes: &mut Vec<u8>) {
-        let root = self.world.process_at_rank(0);
-        let mut len = bytes.len() as u64;
-        root.broadcast_into(&mut len);
-        bytes.resize(len as usize, 0);
-        root.broadcast_into(&mut bytes[..]);
     }
 }
