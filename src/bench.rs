@@ -33,10 +33,13 @@ pub enum BenchCommand {
         /// Timed steps.
         #[arg(long, default_value_t = 200)]
         steps: u64,
-        /// Particle-particle kernel: `lanes` (SIMD over contacts, the default), `scalar` (the
-        /// reference), or `both`: the same steps from the same state with each, alternating in
-        /// rounds of 10 steps, and whether their end states are bitwise equal.
-        #[arg(long, default_value = "lanes")]
+        /// Particle-particle kernel: `lanes_f32` (eight contacts at a time in single precision
+        /// for the default law, the default; the exact law runs `lanes`), `lanes` (four at a
+        /// time in double precision), `scalar` (the reference), `both`: the same steps from
+        /// the same state with `scalar` and `lanes`, alternating in rounds of 10 steps, and
+        /// whether their end states are bitwise equal, or `f32_vs_lanes`: the same with
+        /// `lanes` and `lanes_f32`, and how far apart their end states are.
+        #[arg(long, default_value = "lanes_f32")]
         kernel: String,
     },
     /// Native fluid solver against OpenFOAM's jetbedFoam on the same grid (single-phase jet
@@ -261,29 +264,33 @@ impl TimedSteps {
 /// the same share of a machine whose load changes.
 const COMPARE_ROUND: u64 = 10;
 
-/// Runs the scalar and the lanes kernel from the same state, alternating in rounds of
-/// [`COMPARE_ROUND`] steps, and prints their throughputs, contact times and whether the end
-/// states are bitwise equal.
+/// Runs kernels `a` and `b` from the same state, alternating in rounds of [`COMPARE_ROUND`]
+/// steps, and prints their throughputs, contact times, and whether the end states are bitwise
+/// equal (`bitwise`) or how far apart their positions are. Returns `b`'s run.
 fn compare_kernels(
     pool: &rayon::ThreadPool,
     sim: dem::Simulation,
     steps: u64,
+    (a, b): (dem::forces::PairKernel, dem::forces::PairKernel),
+    bitwise: bool,
 ) -> Result<TimedSteps> {
-    use dem::forces::PairKernel;
     let np = sim.particles.len() as f64 * steps as f64;
-    let mut scalar = TimedSteps::new(sim.clone(), PairKernel::Scalar);
-    let mut lanes = TimedSteps::new(sim, PairKernel::Lanes);
+    let name = |k: dem::forces::PairKernel| match k {
+        dem::forces::PairKernel::LanesF32 => "lanes_f32",
+        dem::forces::PairKernel::Lanes => "lanes",
+        dem::forces::PairKernel::Scalar => "scalar",
+    };
+    let (na, nb) = (name(a), name(b));
+    let mut first = TimedSteps::new(sim.clone(), a);
+    let mut second = TimedSteps::new(sim, b);
     let mut done = 0;
     while done < steps {
         let k = COMPARE_ROUND.min(steps - done);
-        scalar.advance(pool, k)?;
-        lanes.advance(pool, k)?;
+        first.advance(pool, k)?;
+        second.advance(pool, k)?;
         done += k;
     }
-    let same = scalar.sim.particles == lanes.sim.particles
-        && scalar.sim.neighbours == lanes.sim.neighbours
-        && scalar.sim.stats == lanes.sim.stats;
-    for (name, r) in [("scalar", &scalar), ("lanes", &lanes)] {
+    for (name, r) in [(na, &first), (nb, &second)] {
         println!(
             "{name}_kernel: {:.4e} particle-steps/s, contacts {:.3} s, cpu {:.3} s",
             np / r.wall_s,
@@ -292,13 +299,32 @@ fn compare_kernels(
         );
     }
     println!(
-        "lanes_over_scalar: {:.3} (whole step, wall), {:.3} (contacts, wall), {:.3} (whole step, cpu time)",
-        scalar.wall_s / lanes.wall_s,
-        scalar.sim.times.contacts / lanes.sim.times.contacts,
-        scalar.cpu_s / lanes.cpu_s
+        "{nb}_over_{na}: {:.3} (whole step, wall), {:.3} (contacts, wall), {:.3} (whole step, cpu time)",
+        first.wall_s / second.wall_s,
+        first.sim.times.contacts / second.sim.times.contacts,
+        first.cpu_s / second.cpu_s
     );
-    println!("kernels_bitwise_equal: {}", if same { "yes" } else { "NO" });
-    Ok(lanes)
+    if bitwise {
+        let same = first.sim.particles == second.sim.particles
+            && first.sim.neighbours == second.sim.neighbours
+            && first.sim.stats == second.sim.stats;
+        println!("kernels_bitwise_equal: {}", if same { "yes" } else { "NO" });
+    } else {
+        let (pa, pb) = (&first.sim.particles, &second.sim.particles);
+        let dx = pa
+            .position
+            .iter()
+            .zip(&pb.position)
+            .map(|(x, y)| dem::vec3::norm(dem::vec3::sub(*x, *y)))
+            .fold(0.0f64, f64::max);
+        let d_min = pa.radius.iter().fold(f64::INFINITY, |m, &r| m.min(2.0 * r));
+        println!(
+            "largest_position_difference: {:.3e} m ({:.3e} of the smallest diameter) after {steps} steps",
+            dx,
+            dx / d_min
+        );
+    }
+    Ok(second)
 }
 
 /// User plus system CPU time of this process so far, s.
@@ -364,12 +390,20 @@ fn settled_bed(path: &Path, say: &dyn Fn(&str)) -> Result<dem::bench_state::Benc
 
 fn bench_dem(source: StateSource, threads: usize, steps: u64, kernel: &str) -> Result<()> {
     use dem::forces::PairKernel;
+    // one kernel, or two to compare (and whether they must agree bitwise)
     let choice = match kernel {
-        "lanes" => Some(PairKernel::Lanes),
-        "scalar" => Some(PairKernel::Scalar),
-        "both" => None,
+        "lanes_f32" => Ok(PairKernel::LanesF32),
+        "lanes" => Ok(PairKernel::Lanes),
+        "scalar" => Ok(PairKernel::Scalar),
+        "both" => Err(((PairKernel::Scalar, PairKernel::Lanes), true)),
+        "f32_vs_lanes" => Err(((PairKernel::Lanes, PairKernel::LanesF32), false)),
         other => {
-            return Err(dem::DemError::field("--kernel", other, "lanes, scalar or both").into())
+            return Err(dem::DemError::field(
+                "--kernel",
+                other,
+                "lanes_f32, lanes, scalar, both or f32_vs_lanes",
+            )
+            .into())
         }
     };
     let pool = crate::thread_pool(Some(threads))?;
@@ -398,12 +432,12 @@ fn bench_dem(source: StateSource, threads: usize, steps: u64, kernel: &str) -> R
     let prep_s = prep0.elapsed().as_secs_f64();
     let builds0 = state.sim.neighbours.builds;
     let run = match choice {
-        Some(k) => {
+        Ok(k) => {
             let mut r = TimedSteps::new(state.sim, k);
             r.advance(&pool, steps)?;
             r
         }
-        None => compare_kernels(&pool, state.sim, steps)?,
+        Err((pair, bitwise)) => compare_kernels(&pool, state.sim, steps, pair, bitwise)?,
     };
     let TimedSteps {
         sim,
@@ -420,6 +454,7 @@ fn bench_dem(source: StateSource, threads: usize, steps: u64, kernel: &str) -> R
     println!("preparation_s: {prep_s:.1}");
     println!("particles: {np}");
     println!("threads: {threads}");
+    println!("kernel: {kernel}");
     println!("steps: {steps}");
     println!("neighbour_builds: {}", sim.neighbours.builds - builds0);
     println!("mean_coordination: {coordination:.2} (2 x particle-particle contacts / particles, mean over the timed steps)");

@@ -3,10 +3,13 @@
 //! each task owns the force slots it writes, and every per-particle sum runs in a fixed order
 //! set by the neighbour list, so results are bitwise identical for any number of threads.
 
-use crate::contact::{ContactGeometry, ContactLaw, PairCoefficients};
+use crate::contact::{
+    ContactGeometry, ContactLaw, PairCoefficients, SingleCoefficients, SingleLaneLaw,
+};
 use crate::history::{HistoryWord, PairHistory};
 use crate::neighbour::NeighbourList;
 use crate::pair_lanes::{pair_chunk_lanes, ChunkInput, ChunkSlots};
+use crate::pair_lanes8::pair_chunk_lanes8;
 use crate::particles::Particles;
 use crate::vec3::*;
 use crate::wall::Wall;
@@ -104,26 +107,82 @@ pub struct ContactCoefficients {
     pub pw: PairCoefficients,
 }
 
-/// Which particle-particle kernel a force pass uses. Both give bitwise identical results;
-/// the lanes kernel is the default, measured faster on dense beds (docs/performance.md).
+/// Which particle-particle kernel a force pass uses. `Lanes` and `Scalar` give bitwise
+/// identical results; `LanesF32` evaluates the contacts of a law with a single-precision form
+/// (the default law) in single precision, within the bound of docs/dem.md ("The
+/// single-precision pair kernel"), and runs every other law (the LIGGGHTS-exact law) as
+/// `Lanes`. Every kernel gives the same bits for any number of threads.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum PairKernel {
-    /// Four contacts at a time in SIMD lanes, reduced in list order (the default).
+    /// Eight contacts at a time in single-precision SIMD lanes for the default law (the
+    /// default kernel); `Lanes` for a law without a single-precision form.
     #[default]
+    LanesF32,
+    /// Four contacts at a time in double-precision SIMD lanes, reduced in list order: bitwise
+    /// the scalar kernel.
     Lanes,
-    /// One contact at a time: the reference the lanes kernel is tested against.
+    /// One contact at a time: the reference the lanes kernels are tested against.
     Scalar,
+}
+
+/// The kernel a law actually runs when `kernel` is asked for: `LanesF32` only for a law with
+/// a single-precision form (`single`), `Lanes` otherwise.
+pub fn effective_kernel(kernel: PairKernel, single: bool) -> PairKernel {
+    match kernel {
+        PairKernel::LanesF32 if !single => PairKernel::Lanes,
+        k => k,
+    }
 }
 
 /// Evaluates all contact forces and torques into `p.force` / `p.torque` (overwritten).
 /// `ghost` (empty: none) marks copies of particles owned elsewhere (a distributed run): they
 /// get no wall contacts, the energy sums count a pair with a ghost as half a pair (its other
 /// half is counted by the rank that owns the ghost) and a pair of two ghosts not at all, and
-/// the contact counts leave out pairs of two ghosts (in both kernels).
+/// the contact counts leave out pairs of two ghosts (in every kernel). A law without a
+/// single-precision form runs `PairKernel::LanesF32` as `PairKernel::Lanes`; see
+/// [`compute_forces_single`] for the laws with one.
 #[allow(clippy::too_many_arguments)]
 pub fn compute_forces<L: ContactLaw>(
     law: L,
     kernel: PairKernel,
+    coef: &ContactCoefficients,
+    p: &mut Particles,
+    nl: &mut NeighbourList,
+    walls: &[Wall],
+    dt: f64,
+    ghost: &[bool],
+) -> ForceStats {
+    let chunk = DoubleChunk(effective_kernel(kernel, false));
+    forces_with(law, chunk, coef, p, nl, walls, dt, ghost)
+}
+
+/// [`compute_forces`] for a law with a single-precision form: `PairKernel::LanesF32` runs its
+/// particle-particle contacts in single precision ([`crate::contact::SingleLaneLaw`]).
+#[allow(clippy::too_many_arguments)]
+pub fn compute_forces_single<L: SingleLaneLaw>(
+    law: L,
+    kernel: PairKernel,
+    coef: &ContactCoefficients,
+    p: &mut Particles,
+    nl: &mut NeighbourList,
+    walls: &[Wall],
+    dt: f64,
+    ghost: &[bool],
+) -> ForceStats {
+    match kernel {
+        PairKernel::LanesF32 => {
+            let chunk = SingleChunk(SingleCoefficients::new(&coef.pp, dt));
+            forces_with(law, chunk, coef, p, nl, walls, dt, ghost)
+        }
+        k => forces_with(law, DoubleChunk(k), coef, p, nl, walls, dt, ghost),
+    }
+}
+
+/// The force pass with the particle-particle chunk kernel `chunk`.
+#[allow(clippy::too_many_arguments)]
+fn forces_with<L: ContactLaw, K: ChunkKernel<L>>(
+    law: L,
+    chunk: K,
     coef: &ContactCoefficients,
     p: &mut Particles,
     nl: &mut NeighbourList,
@@ -157,7 +216,7 @@ pub fn compute_forces<L: ContactLaw>(
     let t_pairs = std::time::Instant::now();
     let pass = PairPass {
         law,
-        kernel,
+        chunk,
         coef: &coef.pp,
         kin: &kin,
         offsets: &nl.offsets,
@@ -302,10 +361,42 @@ impl Kinematics<'_> {
     }
 }
 
+/// A particle-particle kernel over one chunk of particles: adds the chunk's contact forces
+/// and torques into `slots`, updates its histories and returns its sums.
+trait ChunkKernel<L: ContactLaw>: Copy + Send + Sync {
+    /// The contacts of the particles [inp.i0, inp.i1).
+    fn chunk<H: HistoryWord>(&self, law: L, inp: &ChunkInput, slots: ChunkSlots<H>) -> ForceStats;
+}
+
+/// The double-precision kernels (`Lanes` or `Scalar`; bitwise the same).
+#[derive(Clone, Copy)]
+struct DoubleChunk(PairKernel);
+
+impl<L: ContactLaw> ChunkKernel<L> for DoubleChunk {
+    #[inline(always)]
+    fn chunk<H: HistoryWord>(&self, law: L, inp: &ChunkInput, slots: ChunkSlots<H>) -> ForceStats {
+        if self.0 == PairKernel::Scalar {
+            return pair_chunk(law, inp, slots);
+        }
+        pair_chunk_lanes(law, inp, slots)
+    }
+}
+
+/// The single-precision kernel with its coefficients.
+#[derive(Clone, Copy)]
+struct SingleChunk(SingleCoefficients);
+
+impl<L: SingleLaneLaw> ChunkKernel<L> for SingleChunk {
+    #[inline(always)]
+    fn chunk<H: HistoryWord>(&self, law: L, inp: &ChunkInput, slots: ChunkSlots<H>) -> ForceStats {
+        pair_chunk_lanes8(law, inp, &self.0, slots)
+    }
+}
+
 /// The particle-particle part of a force pass: what every chunk's kernel reads.
-struct PairPass<'a, L: ContactLaw> {
+struct PairPass<'a, L: ContactLaw, K: ChunkKernel<L>> {
     law: L,
-    kernel: PairKernel,
+    chunk: K,
     coef: &'a PairCoefficients,
     kin: &'a Kinematics<'a>,
     offsets: &'a [u32],
@@ -316,7 +407,7 @@ struct PairPass<'a, L: ContactLaw> {
     nwall: usize,
 }
 
-impl<L: ContactLaw> PairPass<'_, L> {
+impl<L: ContactLaw, K: ChunkKernel<L>> PairPass<'_, L, K> {
     /// Runs the chunks in two phases (even, then odd), writing `force` and `torque` (zeroed by
     /// the even phase) and the histories `history` (empty: frictionless), merging each chunk's
     /// sums into `stats` in chunk order.
@@ -331,7 +422,7 @@ impl<L: ContactLaw> PairPass<'_, L> {
         let n = force.len();
         let kin = self.kin;
         let (offsets, partners) = (self.offsets, self.partners);
-        let (law, kernel, dt, mono) = (self.law, self.kernel, self.dt, self.mono);
+        let (law, chunk, dt, mono) = (self.law, self.chunk, self.dt, self.mono);
         let nchunk = n.div_ceil(len);
         let with_history = !history.is_empty();
         // Split the history into one slice per chunk (entries of the particles of that chunk).
@@ -379,35 +470,18 @@ impl<L: ContactLaw> PairPass<'_, L> {
                     }
                     let c = 2 * k + phase;
                     let base = c * len;
-                    if kernel == PairKernel::Lanes {
-                        let inp = ChunkInput {
-                            coef: self.coef,
-                            kin,
-                            offsets,
-                            partners,
-                            dt,
-                            mono,
-                            i0: base,
-                            i1: (base + len).min(n),
-                            nwall: self.nwall,
-                        };
-                        return pair_chunk_lanes(law, &inp, ChunkSlots { f, t, hist: h });
-                    }
-                    pair_chunk(
-                        law,
-                        self.coef,
+                    let inp = ChunkInput {
+                        coef: self.coef,
                         kin,
                         offsets,
                         partners,
-                        base,
-                        (base + len).min(n),
-                        f,
-                        t,
-                        h,
                         dt,
-                        self.nwall,
                         mono,
-                    )
+                        i0: base,
+                        i1: (base + len).min(n),
+                        nwall: self.nwall,
+                    };
+                    chunk.chunk(law, &inp, ChunkSlots { f, t, hist: h })
                 })
                 .collect();
             for s in partials {
@@ -417,24 +491,17 @@ impl<L: ContactLaw> PairPass<'_, L> {
     }
 }
 
-/// Contacts of the particles [i0, i1); `f`/`t` start at particle `i0` and cover two chunks.
-#[allow(clippy::too_many_arguments)]
+/// The scalar kernel: contacts of the particles [inp.i0, inp.i1), one at a time; `slots.f` /
+/// `slots.t` start at particle `i0` and cover two chunks.
 #[inline(never)]
 fn pair_chunk<L: ContactLaw, H: HistoryWord>(
     law: L,
-    coef: &PairCoefficients,
-    k: &Kinematics,
-    offsets: &[u32],
-    partners: &[u32],
-    i0: usize,
-    i1: usize,
-    f: &mut [Vec3],
-    t: &mut [Vec3],
-    mut hist: Option<&mut [H]>,
-    dt: f64,
-    nwall: usize,
-    mono: Option<(f64, f64)>,
+    inp: &ChunkInput,
+    slots: ChunkSlots<H>,
 ) -> ForceStats {
+    let ChunkSlots { f, t, mut hist } = slots;
+    let (coef, k, offsets, partners) = (inp.coef, inp.kin, inp.offsets, inp.partners);
+    let (i0, i1, dt, nwall, mono) = (inp.i0, inp.i1, inp.dt, inp.nwall, inp.mono);
     let mut st = ForceStats::empty(nwall);
     let hbase = offsets[i0] as usize;
     for i in i0..i1 {

@@ -22,6 +22,16 @@ pub trait HistoryWord: Copy + Send + Sync + 'static {
     fn load(self) -> Vec3;
     /// The stored form of `s` (m), rounded to nearest.
     fn store(s: Vec3) -> Self;
+    /// The displacement rounded to single precision, m (the single-precision kernel's input).
+    #[inline(always)]
+    fn load_single(self) -> [f32; 3] {
+        self.load().map(|x| x as f32)
+    }
+    /// The stored form of the single-precision `s` (m).
+    #[inline(always)]
+    fn store_single(s: [f32; 3]) -> Self {
+        Self::store(s.map(f64::from))
+    }
 }
 
 impl HistoryWord for [f64; 3] {
@@ -45,6 +55,14 @@ impl HistoryWord for [f32; 3] {
     #[inline(always)]
     fn store(s: Vec3) -> Self {
         s.map(|x| x as f32)
+    }
+    #[inline(always)]
+    fn load_single(self) -> [f32; 3] {
+        self
+    }
+    #[inline(always)]
+    fn store_single(s: [f32; 3]) -> Self {
+        s
     }
 }
 

@@ -8,7 +8,9 @@
 //! measured restitution error against dt/tau is tabulated in docs/dem.md.
 
 use crate::contact::{ContactLaw, LiggghtsHooke, SpringDashpot};
-use crate::forces::{compute_forces, ContactCoefficients, ForceStats, OverlapSite, PairKernel};
+use crate::forces::{
+    compute_forces, compute_forces_single, ContactCoefficients, ForceStats, OverlapSite, PairKernel,
+};
 use crate::guard::{Guard, GuardSettings};
 use crate::history::HistoryPrecision;
 use crate::neighbour::NeighbourList;
@@ -227,7 +229,7 @@ impl Simulation {
     fn forces(&mut self) -> ForceStats {
         let ghost = &self.ghost;
         let s = match self.law {
-            LawChoice::SpringDashpot => compute_forces(
+            LawChoice::SpringDashpot => compute_forces_single(
                 SpringDashpot,
                 self.pair_kernel,
                 &self.coefficients,

@@ -14,6 +14,7 @@ pub use liggghts_hooke::LiggghtsHooke;
 pub use spring_dashpot::SpringDashpot;
 
 use crate::lanes::{add3, norm2_3, scale3, F4, V4, ZERO3};
+use crate::lanes8::{add3_8, norm2_3_8, scale3_8, F8, V8, ZERO3_8};
 use crate::vec3::{add, norm2, scale, Vec3};
 
 /// Geometry and kinematics of one contact, as seen from particle `i`.
@@ -113,6 +114,112 @@ impl LaneForce {
         self.force = add3(self.force, ft);
         self.tangential = ft;
     }
+}
+
+/// [`ContactGeometry`] of eight contacts in single precision, one per lane (the input of the
+/// single-precision pair kernel, [`crate::forces::PairKernel::LanesF32`]).
+#[derive(Clone, Copy, Debug)]
+pub struct LaneGeometry8 {
+    /// Unit normals from `i` towards the partner.
+    pub normal: V8,
+    /// Overlaps, m.
+    pub overlap: F8,
+    /// Contact-point velocities of `i` relative to the partner, m/s.
+    pub relative_velocity: V8,
+    /// Square roots of the effective masses, kg^0.5.
+    pub sqrt_effective_mass: F8,
+}
+
+/// [`ContactForce`] of eight contacts in single precision, one per lane.
+#[derive(Clone, Copy, Debug)]
+pub struct LaneForce8 {
+    /// Total forces on `i`, N.
+    pub force: V8,
+    /// Tangential parts of the forces on `i`, N.
+    pub tangential: V8,
+    /// Elastic energies, J.
+    pub elastic_energy: F8,
+}
+
+impl LaneForce8 {
+    /// [`ContactForce::normal`] of eight contacts in single precision.
+    #[inline(always)]
+    pub fn normal(n: V8, fn_mag: F8, half_kn: f32, overlap: F8) -> LaneForce8 {
+        LaneForce8 {
+            force: scale3_8(n, -fn_mag),
+            tangential: ZERO3_8,
+            elastic_energy: F8::splat(half_kn) * overlap * overlap,
+        }
+    }
+
+    /// [`ContactForce::add_tangential`] of eight contacts in single precision.
+    #[inline(always)]
+    pub fn add_tangential(&mut self, ft: V8, s: V8, half_kt: f32) {
+        self.elastic_energy = self.elastic_energy + F8::splat(half_kt) * norm2_3_8(s);
+        self.force = add3_8(self.force, ft);
+        self.tangential = ft;
+    }
+}
+
+/// The coefficients of one pair type rounded to single precision, with the derived constants
+/// the single-precision kernel uses (computed once per force pass in double precision, then
+/// rounded).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SingleCoefficients {
+    /// k_n, N/m.
+    pub kn: f32,
+    /// k_t, N/m.
+    pub kt: f32,
+    /// k_n / 2, N/m.
+    pub half_kn: f32,
+    /// k_t / 2, N/m.
+    pub half_kt: f32,
+    /// -1 / k_t, m/N.
+    pub neg_inv_kt: f32,
+    /// Coulomb coefficient mu.
+    pub friction: f32,
+    /// The law's normal damping coefficient times sqrt(k_n) (units of the law's
+    /// `normal_damping` times (N/m)^0.5).
+    pub normal_damping_root_kn: f32,
+    /// The law's tangential damping coefficient.
+    pub tangential_damping: f32,
+    /// Time step, s.
+    pub dt: f32,
+}
+
+impl SingleCoefficients {
+    /// `c` and the time step `dt` (s) in single precision.
+    pub fn new(c: &PairCoefficients, dt: f64) -> Self {
+        SingleCoefficients {
+            kn: c.kn as f32,
+            kt: c.kt as f32,
+            half_kn: (0.5 * c.kn) as f32,
+            half_kt: (0.5 * c.kt) as f32,
+            neg_inv_kt: (-1.0 / c.kt) as f32,
+            friction: c.friction as f32,
+            normal_damping_root_kn: (c.normal_damping * c.kn.sqrt()) as f32,
+            tangential_damping: c.tangential_damping as f32,
+            dt: dt as f32,
+        }
+    }
+}
+
+/// A contact law that also has a single-precision form for eight contacts at once (the
+/// kernel [`crate::forces::PairKernel::LanesF32`]; only the default law has one, the
+/// LIGGGHTS-exact law stays in double precision).
+pub trait SingleLaneLaw: ContactLaw {
+    /// Evaluates eight contacts in single precision: the same law as [`ContactLaw::force`],
+    /// its round-off that of f32 (the bound is in docs/dem.md, "The single-precision pair
+    /// kernel"). `history` holds the lanes' old histories and receives the updated ones.
+    fn force_lanes8(
+        &self,
+        geom: &LaneGeometry8,
+        coef: &SingleCoefficients,
+        history: Option<&mut V8>,
+    ) -> LaneForce8;
+
+    /// [`ContactLaw::lever_arm`] of eight contacts, m.
+    fn lever_arm8(&self, radius: F8, overlap: F8) -> F8;
 }
 
 /// Coefficients of one pair type (particle-particle or particle-wall) of a law.

@@ -8,8 +8,12 @@
 //! s = -(F_t + eta_t v_t) / k_t. The normal force is not clamped: the damped linear oscillator's
 //! restitution then equals e exactly for the continuous equations.
 
-use super::{ContactForce, ContactGeometry, ContactLaw, LaneForce, LaneGeometry, PairCoefficients};
+use super::{
+    ContactForce, ContactGeometry, ContactLaw, LaneForce, LaneForce8, LaneGeometry, LaneGeometry8,
+    PairCoefficients, SingleCoefficients, SingleLaneLaw,
+};
 use crate::lanes::*;
+use crate::lanes8::*;
 use crate::vec3::*;
 
 /// Linear spring-dashpot with rotated tangential history (our default law).
@@ -103,6 +107,61 @@ impl ContactLaw for SpringDashpot {
 
     #[inline(always)]
     fn lever_arm(&self, radius: f64, _overlap: f64) -> f64 {
+        radius
+    }
+}
+
+impl SingleLaneLaw for SpringDashpot {
+    /// The steps of [`ContactLaw::force`] in f32 lanes; branches become per-lane selections,
+    /// and the Coulomb rescale (a root and a division) runs only when a lane of the group
+    /// slides.
+    #[inline(always)]
+    fn force_lanes8(
+        &self,
+        g: &LaneGeometry8,
+        c: &SingleCoefficients,
+        history: Option<&mut V8>,
+    ) -> LaneForce8 {
+        let n = g.normal;
+        let eta_n = F8::splat(c.normal_damping_root_kn) * g.sqrt_effective_mass;
+        let vn = dot3_8(g.relative_velocity, n);
+        let fn_mag = F8::splat(c.kn) * g.overlap + eta_n * vn;
+        let mut out = LaneForce8::normal(n, fn_mag, c.half_kn, g.overlap);
+        if let Some(s_ref) = history {
+            let vt = add_scaled3_8(g.relative_velocity, n, -vn);
+            let eta_t = F8::splat(c.tangential_damping) * eta_n;
+            let s0 = *s_ref;
+            let s_len2 = norm2_3_8(s0);
+            let zero = F8::splat(0.0);
+            let proj = add_scaled3_8(s0, n, -dot3_8(s0, n));
+            let p_len2 = norm2_3_8(proj);
+            // |s| / |proj| (1 where there is nothing to rotate: the selections below drop it)
+            let has_p = p_len2.gt(zero);
+            let ratio =
+                select8(has_p, s_len2, F8::splat(1.0)) / select8(has_p, p_len2, F8::splat(1.0));
+            let rotated = select3_8(has_p, scale3_8(proj, ratio.sqrt()), ZERO3_8);
+            let mut s = select3_8(s_len2.gt(zero), rotated, s0);
+            s = add_scaled3_8(s, vt, F8::splat(c.dt));
+            let mut ft = add_scaled3_8(scale3_8(s, F8::splat(-c.kt)), vt, -eta_t);
+            let f_max = F8::splat(c.friction) * fn_mag.abs();
+            let ft2 = norm2_3_8(ft);
+            let slide = ft2.gt(f_max * f_max);
+            if any8(slide) {
+                // ft2 > f_max^2 >= 0 in a sliding lane; elsewhere the divisor is 1, dropped
+                let root = select8(slide, ft2, F8::splat(1.0)).sqrt();
+                let ft_s = scale3_8(ft, f_max / root);
+                let s_s = scale3_8(add_scaled3_8(ft_s, vt, eta_t), F8::splat(c.neg_inv_kt));
+                ft = select3_8(slide, ft_s, ft);
+                s = select3_8(slide, s_s, s);
+            }
+            *s_ref = s;
+            out.add_tangential(ft, s, c.half_kt);
+        }
+        out
+    }
+
+    #[inline(always)]
+    fn lever_arm8(&self, radius: F8, _overlap: F8) -> F8 {
         radius
     }
 }

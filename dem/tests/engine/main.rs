@@ -7,6 +7,7 @@ mod common;
 mod determinism;
 mod history_lifetime;
 mod pair_kernel;
+mod pair_kernel_f32;
 mod physics_friction;
 mod physics_linear_drag;
 mod physics_restitution;

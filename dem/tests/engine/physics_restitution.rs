@@ -26,7 +26,13 @@ fn wall_scene(e: f64) -> String {
 
 /// Measured (restitution, duration) of a head-on particle-particle impact.
 pub fn measure_pair(e: f64, dt_over_tau: f64) -> (f64, f64) {
-    let sim = build(&pair_scene(e, dt_over_tau));
+    measure_pair_with(e, dt_over_tau, dem::forces::PairKernel::default())
+}
+
+/// [`measure_pair`] with the pair kernel `kernel`.
+pub fn measure_pair_with(e: f64, dt_over_tau: f64, kernel: dem::forces::PairKernel) -> (f64, f64) {
+    let mut sim = build(&pair_scene(e, dt_over_tau));
+    sim.pair_kernel = kernel;
     let v0 = velocity(&sim, 2)[0] - velocity(&sim, 1)[0];
     let out = impact(sim, pair_overlap, 100_000);
     let v1 = velocity(&out.sim, 2)[0] - velocity(&out.sim, 1)[0];
