@@ -33,13 +33,13 @@ pub enum BenchCommand {
         /// Timed steps.
         #[arg(long, default_value_t = 200)]
         steps: u64,
-        /// Particle-particle kernel: `lanes_f32` (eight contacts at a time in single precision
-        /// for the default law, the default; the exact law runs `lanes`), `lanes` (four at a
-        /// time in double precision), `scalar` (the reference), `both`: the same steps from
-        /// the same state with `scalar` and `lanes`, alternating in rounds of 10 steps, and
-        /// whether their end states are bitwise equal, or `f32_vs_lanes`: the same with
-        /// `lanes` and `lanes_f32`, and how far apart their end states are.
-        #[arg(long, default_value = "lanes_f32")]
+        /// Particle-particle kernel: `lanes` (four contacts at a time in double precision, the
+        /// default), `lanes_f32` (eight at a time in single precision for the default law; the
+        /// exact law runs `lanes`), `scalar` (the reference), `both`: the same steps from the
+        /// same state with `scalar` and `lanes`, alternating in rounds of 10 steps, and whether
+        /// their end states are bitwise equal, or `f32_vs_lanes`: the same with `lanes` and
+        /// `lanes_f32`, and how far apart their end states are.
+        #[arg(long, default_value = "lanes")]
         kernel: String,
     },
     /// Native fluid solver against OpenFOAM's jetbedFoam on the same grid (single-phase jet

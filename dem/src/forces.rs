@@ -111,15 +111,16 @@ pub struct ContactCoefficients {
 /// identical results; `LanesF32` evaluates the contacts of a law with a single-precision form
 /// (the default law) in single precision, within the bound of docs/dem.md ("The
 /// single-precision pair kernel"), and runs every other law (the LIGGGHTS-exact law) as
-/// `Lanes`. Every kernel gives the same bits for any number of threads.
+/// `Lanes`. Every kernel gives the same bits for any number of threads. `Lanes` is the
+/// default: `LanesF32` missed one LIGGGHTS regression row (docs/performance.md).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum PairKernel {
-    /// Eight contacts at a time in single-precision SIMD lanes for the default law (the
-    /// default kernel); `Lanes` for a law without a single-precision form.
-    #[default]
+    /// Eight contacts at a time in single-precision SIMD lanes for the default law; `Lanes`
+    /// for a law without a single-precision form.
     LanesF32,
     /// Four contacts at a time in double-precision SIMD lanes, reduced in list order: bitwise
-    /// the scalar kernel.
+    /// the scalar kernel (the default).
+    #[default]
     Lanes,
     /// One contact at a time: the reference the lanes kernels are tested against.
     Scalar,

@@ -81,15 +81,19 @@ pub(crate) fn throughput(path: &Path, dir: &Path) -> Result<Vec<Row>> {
         // of warm-up (LIGGGHTS's loop time also excludes its setup).
         let mut best = 0.0f64;
         // "exact_scalar": the exact mode with the scalar reference pair kernel, for the speed
-        // of the default lanes kernel against it in the same run (printed, not a row).
+        // of the default lanes kernel against it in the same run; "default_f32": the default
+        // law with the single-precision kernel (both printed, not rows).
         for (mode, sc) in [
             ("exact", &exact),
             ("exact_scalar", &exact),
             ("default", &scene),
+            ("default_f32", &scene),
         ] {
             let mut sim = from_data(sc, &data).build().map_err(anyhow::Error::from)?;
             if mode == "exact_scalar" {
                 sim.pair_kernel = dem::forces::PairKernel::Scalar;
+            } else if mode == "default_f32" {
+                sim.pair_kernel = dem::forces::PairKernel::LanesF32;
             }
             let rate = pool(cores)?.install(|| -> Result<f64> {
                 sim.step().map_err(anyhow::Error::from)?;
