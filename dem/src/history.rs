@@ -1,8 +1,9 @@
 //! Storage of the particle-particle tangential histories (one displacement per half-list entry,
 //! m): in double precision for the LIGGGHTS law, whose regression rows compare with LIGGGHTS to
 //! round-off, and in single precision for the default law, which halves the largest array of
-//! a dense bed (12 instead of 24 bytes per entry). The contact laws always compute in double
-//! precision: a history is widened when it is read and rounded to nearest when it is stored.
+//! a dense bed (12 instead of 24 bytes per entry). The double-precision kernels widen a
+//! history when they read it and round it to nearest when they store it; the opt-in
+//! single-precision kernel ([`crate::forces::PairKernel::LanesF32`]) uses it as it is.
 //!
 //! What single precision changes: each stored displacement is off by at most half a unit in
 //! the last place, 2^-24 = 6e-8 of its size, so the spring force k_t s is too (far below the

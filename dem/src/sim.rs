@@ -150,7 +150,8 @@ pub struct Simulation {
     /// particles (half of each). Empty (the default): every particle is owned.
     #[serde(skip)]
     pub ghost: Vec<bool>,
-    /// Particle-particle kernel (not part of the state: every kernel gives the same bits).
+    /// Particle-particle kernel (not part of the state: `Lanes` and `Scalar` give the same
+    /// bits; `LanesF32`, opt-in, gives the default law's contacts to f32 round-off).
     #[serde(skip)]
     pub pair_kernel: PairKernel,
 }
