@@ -1,8 +1,9 @@
 //! Storage of the particle-particle tangential histories (one displacement per half-list entry,
 //! m): in double precision for the LIGGGHTS law, whose regression rows compare with LIGGGHTS to
 //! round-off, and in single precision for the default law, which halves the largest array of
-//! a dense bed (12 instead of 24 bytes per entry). The contact laws always compute in double
-//! precision: a history is widened when it is read and rounded to nearest when it is stored.
+//! a dense bed (12 instead of 24 bytes per entry). The double-precision kernels widen a
+//! history when they read it and round it to nearest when they store it; the opt-in
+//! single-precision kernel ([`crate::forces::PairKernel::LanesF32`]) uses it as it is.
 //!
 //! What single precision changes: each stored displacement is off by at most half a unit in
 //! the last place, 2^-24 = 6e-8 of its size, so the spring force k_t s is too (far below the
@@ -22,6 +23,16 @@ pub trait HistoryWord: Copy + Send + Sync + 'static {
     fn load(self) -> Vec3;
     /// The stored form of `s` (m), rounded to nearest.
     fn store(s: Vec3) -> Self;
+    /// The displacement rounded to single precision, m (the single-precision kernel's input).
+    #[inline(always)]
+    fn load_single(self) -> [f32; 3] {
+        self.load().map(|x| x as f32)
+    }
+    /// The stored form of the single-precision `s` (m).
+    #[inline(always)]
+    fn store_single(s: [f32; 3]) -> Self {
+        Self::store(s.map(f64::from))
+    }
 }
 
 impl HistoryWord for [f64; 3] {
@@ -45,6 +56,14 @@ impl HistoryWord for [f32; 3] {
     #[inline(always)]
     fn store(s: Vec3) -> Self {
         s.map(|x| x as f32)
+    }
+    #[inline(always)]
+    fn load_single(self) -> [f32; 3] {
+        self
+    }
+    #[inline(always)]
+    fn store_single(s: [f32; 3]) -> Self {
+        s
     }
 }
 

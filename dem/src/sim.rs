@@ -8,7 +8,9 @@
 //! measured restitution error against dt/tau is tabulated in docs/dem.md.
 
 use crate::contact::{ContactLaw, LiggghtsHooke, SpringDashpot};
-use crate::forces::{compute_forces, ContactCoefficients, ForceStats, OverlapSite, PairKernel};
+use crate::forces::{
+    compute_forces, compute_forces_single, ContactCoefficients, ForceStats, OverlapSite, PairKernel,
+};
 use crate::guard::{Guard, GuardSettings};
 use crate::history::HistoryPrecision;
 use crate::neighbour::NeighbourList;
@@ -148,7 +150,8 @@ pub struct Simulation {
     /// particles (half of each). Empty (the default): every particle is owned.
     #[serde(skip)]
     pub ghost: Vec<bool>,
-    /// Particle-particle kernel (not part of the state: every kernel gives the same bits).
+    /// Particle-particle kernel (not part of the state: `Lanes` and `Scalar` give the same
+    /// bits; `LanesF32`, opt-in, gives the default law's contacts to f32 round-off).
     #[serde(skip)]
     pub pair_kernel: PairKernel,
 }
@@ -227,7 +230,7 @@ impl Simulation {
     fn forces(&mut self) -> ForceStats {
         let ghost = &self.ghost;
         let s = match self.law {
-            LawChoice::SpringDashpot => compute_forces(
+            LawChoice::SpringDashpot => compute_forces_single(
                 SpringDashpot,
                 self.pair_kernel,
                 &self.coefficients,
