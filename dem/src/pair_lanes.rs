@@ -129,11 +129,9 @@ fn pair_chunk_generic<L: ContactLaw, H: HistoryWord>(
     let offsets = inp.offsets;
     let (e_begin, e_end) = (offsets[i0] as usize, offsets[i1] as usize);
     let mut out = BlockOut::new();
-    // Owner of the next contact to list, and particle whose sums are being reduced.
+    // Owner of the next contact to list; the per-particle sums in list order.
     let mut owner = i0;
-    let mut cur = i0;
-    let mut fi = [0.0; 3];
-    let mut ti = [0.0; 3];
+    let mut sums = ListSums::new(i0);
     let mut b0 = e_begin;
     while b0 < e_end {
         let nb = BLOCK.min(e_end - b0);
@@ -164,47 +162,102 @@ fn pair_chunk_generic<L: ContactLaw, H: HistoryWord>(
         }
         for k in 0..nt {
             let q = out.place[k] as usize;
-            let i = out.owner[q] as usize;
-            while cur < i {
-                let li = cur - i0;
-                f[li] = add(f[li], fi);
-                t[li] = add(t[li], ti);
-                (fi, ti) = ([0.0; 3], [0.0; 3]);
-                cur += 1;
-            }
-            let j = out.partner[q] as usize;
-            let force = [out.force[0][k], out.force[1][k], out.force[2][k]];
-            fi = add(fi, force);
-            let lj = j - i0;
-            f[lj] = sub(f[lj], force);
-            ti = add(
-                ti,
-                [out.torque_i[0][k], out.torque_i[1][k], out.torque_i[2][k]],
-            );
-            t[lj] = add(
-                t[lj],
-                [out.torque_j[0][k], out.torque_j[1][k], out.torque_j[2][k]],
-            );
-            // a pair with a ghost counts half (its owner's rank counts the other half), a
-            // pair of two ghosts not at all; without ghosts the share is 1
-            let share = inp.kin.share(i, j);
-            if share > 0.0 {
-                st.elastic_energy += out.energy[k] * share;
-                st.pair_contacts += 1;
-                st.ghost_pair_contacts += u64::from(share < 1.0);
-                st.note_overlap(out.ratio[k], OverlapSite::Pair(i, j));
-            }
+            let comp = |a: &[[f64; BLOCK + LANES]; 3]| -> Vec3 { [a[0][k], a[1][k], a[2][k]] };
+            let (i, j) = (out.owner[q] as usize, out.partner[q] as usize);
+            let c = ContactResult {
+                force: comp(&out.force),
+                torque_i: comp(&out.torque_i),
+                torque_j: comp(&out.torque_j),
+                energy: out.energy[k],
+                ratio: out.ratio[k],
+            };
+            sums.add(inp, f, t, &mut st, i, j, &c);
         }
         b0 += nb;
     }
-    while cur < i1 {
-        let li = cur - i0;
-        f[li] = add(f[li], fi);
-        t[li] = add(t[li], ti);
-        (fi, ti) = ([0.0; 3], [0.0; 3]);
-        cur += 1;
-    }
+    sums.finish(i1, f, t);
     st
+}
+
+/// One touching contact's results, in double precision: force on i (N), torques on i and j
+/// (N m), elastic energy (J) and overlap over the smaller radius.
+pub(crate) struct ContactResult {
+    pub(crate) force: Vec3,
+    pub(crate) torque_i: Vec3,
+    pub(crate) torque_j: Vec3,
+    pub(crate) energy: f64,
+    pub(crate) ratio: f64,
+}
+
+/// The forces and torques of a chunk's contacts added to its particles in list order (the
+/// owner's sums kept until its last contact, the partner's added at once), and the contact
+/// statistics: the reduction every lanes kernel shares, so that all give the scalar kernel's
+/// sums.
+pub(crate) struct ListSums {
+    i0: usize,
+    cur: usize,
+    fi: Vec3,
+    ti: Vec3,
+}
+
+impl ListSums {
+    /// Sums of a chunk starting at particle `i0`.
+    pub(crate) fn new(i0: usize) -> Self {
+        ListSums {
+            i0,
+            cur: i0,
+            fi: [0.0; 3],
+            ti: [0.0; 3],
+        }
+    }
+
+    /// Adds contact (i, j) (particle indices, i its list's owner) with results `c` to the
+    /// chunk's forces `f` and torques `t` (indexed from `i0`) and to `st`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn add(
+        &mut self,
+        inp: &ChunkInput,
+        f: &mut [Vec3],
+        t: &mut [Vec3],
+        st: &mut ForceStats,
+        i: usize,
+        j: usize,
+        c: &ContactResult,
+    ) {
+        self.flush_until(i, f, t);
+        self.fi = add(self.fi, c.force);
+        let lj = j - self.i0;
+        f[lj] = sub(f[lj], c.force);
+        self.ti = add(self.ti, c.torque_i);
+        t[lj] = add(t[lj], c.torque_j);
+        // a pair with a ghost counts half (its owner's rank counts the other half), a pair of
+        // two ghosts not at all; without ghosts the share is 1
+        let share = inp.kin.share(i, j);
+        if share > 0.0 {
+            st.elastic_energy += c.energy * share;
+            st.pair_contacts += 1;
+            st.ghost_pair_contacts += u64::from(share < 1.0);
+            st.note_overlap(c.ratio, OverlapSite::Pair(i, j));
+        }
+    }
+
+    /// Adds the owners' sums of every particle before `i`.
+    #[inline(always)]
+    fn flush_until(&mut self, i: usize, f: &mut [Vec3], t: &mut [Vec3]) {
+        while self.cur < i {
+            let li = self.cur - self.i0;
+            f[li] = add(f[li], self.fi);
+            t[li] = add(t[li], self.ti);
+            (self.fi, self.ti) = ([0.0; 3], [0.0; 3]);
+            self.cur += 1;
+        }
+    }
+
+    /// Adds the sums of the chunk's last owners (up to particle `i1`).
+    pub(crate) fn finish(mut self, i1: usize, f: &mut [Vec3], t: &mut [Vec3]) {
+        self.flush_until(i1, f, t);
+    }
 }
 
 /// Overlap test of the contacts at block places g..g+4 (those below `nb`), into `out.touch`.

@@ -18,11 +18,11 @@
 //! single-precision pair kernel").
 
 use crate::contact::{LaneGeometry8, SingleCoefficients, SingleLaneLaw};
-use crate::forces::{ForceStats, OverlapSite};
+use crate::forces::ForceStats;
 use crate::history::HistoryWord;
 use crate::lanes::{gather, gather3, norm2_3, not, sub3, LANES};
 use crate::lanes8::*;
-use crate::pair_lanes::{ChunkInput, ChunkSlots};
+use crate::pair_lanes::{ChunkInput, ChunkSlots, ContactResult, ListSums};
 use crate::vec3::*;
 
 /// Contacts per block: evaluated together, then reduced in list order.
@@ -220,11 +220,9 @@ fn pair_chunk_generic<L: SingleLaneLaw, H: HistoryWord, const AVX2: bool>(
     let offsets = inp.offsets;
     let (e_begin, e_end) = (offsets[i0] as usize, offsets[i1] as usize);
     let mut out = BlockOut8::new();
-    // Owner of the next contact to list, and particle whose sums are being reduced.
+    // Owner of the next contact to list; the per-particle sums in list order.
     let mut owner = i0;
-    let mut cur = i0;
-    let mut fi = [0.0; 3];
-    let mut ti = [0.0; 3];
+    let mut sums = ListSums::new(i0);
     let mut b0 = e_begin;
     while b0 < e_end {
         let nb = BLOCK.min(e_end - b0);
@@ -252,42 +250,21 @@ fn pair_chunk_generic<L: SingleLaneLaw, H: HistoryWord, const AVX2: bool>(
             g += LANES8;
         }
         for k in 0..nt {
-            let i = out.c_owner[k] as usize;
-            while cur < i {
-                let li = cur - i0;
-                f[li] = add(f[li], fi);
-                t[li] = add(t[li], ti);
-                (fi, ti) = ([0.0; 3], [0.0; 3]);
-                cur += 1;
-            }
-            let j = out.c_partner[k] as usize;
             let wide =
                 |a: &[[f32; PAD]; 3]| -> Vec3 { std::array::from_fn(|c| f64::from(a[c][k])) };
-            let force = wide(&out.force);
-            fi = add(fi, force);
-            let lj = j - i0;
-            f[lj] = sub(f[lj], force);
-            ti = add(ti, wide(&out.torque_i));
-            t[lj] = add(t[lj], wide(&out.torque_j));
-            // a pair with a ghost counts half (its owner's rank counts the other half), a
-            // pair of two ghosts not at all; without ghosts the share is 1
-            let share = inp.kin.share(i, j);
-            if share > 0.0 {
-                st.elastic_energy += f64::from(out.energy[k]) * share;
-                st.pair_contacts += 1;
-                st.ghost_pair_contacts += u64::from(share < 1.0);
-                st.note_overlap(f64::from(out.ratio[k]), OverlapSite::Pair(i, j));
-            }
+            let (i, j) = (out.c_owner[k] as usize, out.c_partner[k] as usize);
+            let c = ContactResult {
+                force: wide(&out.force),
+                torque_i: wide(&out.torque_i),
+                torque_j: wide(&out.torque_j),
+                energy: f64::from(out.energy[k]),
+                ratio: f64::from(out.ratio[k]),
+            };
+            sums.add(inp, f, t, &mut st, i, j, &c);
         }
         b0 += nb;
     }
-    while cur < i1 {
-        let li = cur - i0;
-        f[li] = add(f[li], fi);
-        t[li] = add(t[li], ti);
-        (fi, ti) = ([0.0; 3], [0.0; 3]);
-        cur += 1;
-    }
+    sums.finish(i1, f, t);
     st
 }
 
