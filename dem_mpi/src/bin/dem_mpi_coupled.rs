@@ -20,8 +20,8 @@ use coupled_dem::{
     ResumePoint,
 };
 use coupling::protocol::ErrorCode;
-use coupling::window::{equal_blocks, pair_run_name};
-use coupling::{CouplingGrid, FluidFieldsView, Incoming, Session};
+use coupling::window::{equal_blocks, pair_run_name, Layers};
+use coupling::{CouplingGrid, FluidFieldsView, GridSpec, Incoming, Session};
 use dem_mpi::comm::Comm;
 use dem_mpi::coupled::{root_owns_all, RanksSide};
 use dem_mpi::coupled_checkpoint::{self, StepCheckpoints};
@@ -93,28 +93,8 @@ enum Order {
 
 fn run(comm: Comm) -> Result<()> {
     let cli = Cli::parse();
-    // the owners of cells connect before the scene is built (a bed of millions of beads takes
-    // minutes on a rank; the sessions' heartbeats keep the fluid side waiting meanwhile)
-    let spec = {
-        let whole = scene::Scene::from_file(&cli.scene)
-            .with_context(|| format!("reading {}", cli.scene.display()))?;
-        coupled_dem::run::grid_spec(&whole)?
-    };
     let ranks = comm.size;
-    let connecting = match cli.paired {
-        true => equal_blocks(spec.counts, coupling::window::cut_axis(spec.counts), ranks)
-            [comm.rank]
-            .spec_of(&spec),
-        false => spec,
-    };
-    let name = match cli.paired {
-        true => pair_run_name(&cli.couple, comm.rank),
-        false => cli.couple.clone(),
-    };
-    let mut session = match cli.paired || comm.rank == 0 {
-        true => Some(connect_shared_memory(&name)(&connecting)?),
-        false => None,
-    };
+    let mut session = connect_owner(&cli, &comm)?;
     let cs = CoupledScene::read(&cli.scene)?;
     let coupling = cs.whole.coupling()?;
     if cs.whole.start.is_some() {
@@ -161,7 +141,6 @@ fn run(comm: Comm) -> Result<()> {
         }
         None => (RankSim::new(fresh, comm, &opts)?, None),
     };
-    // the grid (with the fluid side's fractions of each owner's cells) reaches every rank
     let counts = cs.spec.counts;
     let owners = match cli.paired {
         true => equal_blocks(counts, rs.slabs.axis, ranks),
@@ -169,16 +148,7 @@ fn run(comm: Comm) -> Result<()> {
     };
     let mine = owners[rs.rank()];
     let n = cs.spec.counts.iter().product::<usize>();
-    let own_fractions = session
-        .as_ref()
-        .map_or_else(Vec::new, |s| s.grid().fluid_fraction().to_vec());
-    let parts = rs.comm().gather_to_root(&own_fractions);
-    let mut fractions = vec![0.0; n];
-    for (o, part) in owners.iter().zip(&parts).filter(|(o, _)| !o.is_empty()) {
-        o.add_into(counts, part, &mut fractions);
-    }
-    rs.comm().broadcast(&mut fractions);
-    let grid = CouplingGrid::new(cs.spec.origin, cs.spec.dx, cs.spec.counts, fractions)?;
+    let grid = whole_grid(session.as_ref(), rs.comm(), &owners, &cs.spec)?;
     let coupler = Coupler::new(grid, coupling, cs.gas, cs.parcel, cs.dt_p_max);
     let n_owned = mine.n_cells(counts);
     let mut side = RanksSide::new(rs, coupler, owners)?;
@@ -245,9 +215,7 @@ fn run(comm: Comm) -> Result<()> {
         side.exchanged_values(),
     ]);
     let coupled_steps = (fluid_steps - first_step).max(1);
-    let peak = coupled_dem::memory::peak_rss_bytes();
-    let peak_sum = side.rs.comm().sum_u64(&[peak])[0];
-    let peak_max = side.rs.comm().max(peak as f64);
+    let figures = figures_line(&side, n_total, dem_steps, dem_s);
     if let Some(sim) = gathered(&side.rs, n_total)? {
         let ctx = CheckpointCtx {
             out: &cli.output,
@@ -267,13 +235,73 @@ fn run(comm: Comm) -> Result<()> {
             side.window()
         );
         // the launcher's report reads this line (as the one-process side's)
-        println!(
-            "DEM side figures: particles {n_total}, particle_steps_per_s {:.4e} (DEM substeps only, rank 0's wall time), peak_rss_bytes_per_particle {:.0} (all {ranks} ranks' peaks summed), rank_peak_rss_bytes_max {peak_max:.0}",
-            n_total as f64 * dem_steps as f64 / dem_s.max(1e-12),
-            peak_sum as f64 / n_total.max(1) as f64
-        );
+        println!("{figures}");
     }
     Ok(())
+}
+
+/// The `DEM side figures` line of a run of `n_total` particles whose rank 0 took `dem_steps`
+/// substeps in `dem_s` s: throughput and the ranks' peak memory (summed, and the largest).
+/// Collective.
+fn figures_line(side: &RanksSide, n_total: usize, dem_steps: u64, dem_s: f64) -> String {
+    let comm = side.rs.comm();
+    let peak = coupled_dem::memory::peak_rss_bytes();
+    let peak_sum = comm.sum_u64(&[peak])[0];
+    let peak_max = comm.max(peak as f64);
+    format!(
+        "DEM side figures: particles {n_total}, particle_steps_per_s {:.4e} (DEM substeps only, rank 0's wall time), peak_rss_bytes_per_particle {:.0} (all {} ranks' peaks summed), rank_peak_rss_bytes_max {peak_max:.0}",
+        n_total as f64 * dem_steps as f64 / dem_s.max(1e-12),
+        peak_sum as f64 / n_total.max(1) as f64,
+        comm.size
+    )
+}
+
+/// This rank's session with the fluid side, when it owns cells (every rank with `--paired`,
+/// else rank 0), opened before the scene is built: a bed of millions of beads takes minutes
+/// on a rank, and the session's heartbeats keep the fluid side waiting meanwhile.
+fn connect_owner(cli: &Cli, comm: &Comm) -> Result<Option<Session>> {
+    let whole = scene::Scene::from_file(&cli.scene)
+        .with_context(|| format!("reading {}", cli.scene.display()))?;
+    let spec = coupled_dem::run::grid_spec(&whole)?;
+    let (name, cells) = match cli.paired {
+        true => (
+            pair_run_name(&cli.couple, comm.rank),
+            equal_blocks(
+                spec.counts,
+                coupling::window::cut_axis(spec.counts),
+                comm.size,
+            )[comm.rank]
+                .spec_of(&spec),
+        ),
+        false => (cli.couple.clone(), spec),
+    };
+    match cli.paired || comm.rank == 0 {
+        true => Ok(Some(connect_shared_memory(&name)(&cells)?)),
+        false => Ok(None),
+    }
+}
+
+/// The whole coupling grid on every rank, with the fractions the fluid side sent each owner
+/// of cells (`owners`, one block per rank) over its `session`. Collective.
+fn whole_grid(
+    session: Option<&Session>,
+    comm: &Comm,
+    owners: &[Layers],
+    spec: &GridSpec,
+) -> Result<CouplingGrid> {
+    let own = session.map_or_else(Vec::new, |s| s.grid().fluid_fraction().to_vec());
+    let parts = comm.gather_to_root(&own);
+    let mut fractions = vec![0.0; spec.counts.iter().product()];
+    for (o, part) in owners.iter().zip(&parts).filter(|(o, _)| !o.is_empty()) {
+        o.add_into(spec.counts, part, &mut fractions);
+    }
+    comm.broadcast(&mut fractions);
+    Ok(CouplingGrid::new(
+        spec.origin,
+        spec.dx,
+        spec.counts,
+        fractions,
+    )?)
 }
 
 /// Every owner of cells receives the next message of the fluid side over its session (the
