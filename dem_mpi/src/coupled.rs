@@ -1,13 +1,14 @@
-//! The DEM side of a coupled run on MPI ranks, one master: every rank steps its slab
-//! ([`RankSim`]: ghosts, migration) through a fluid step's substeps with the fluid forces of
-//! its owned particles, and deposits its owned particles onto its window of the grid (the cell
-//! layers its particles' stencils reach, [`coupling::window`]); the windows' raw sums are
-//! gathered on rank 0 and added there onto the whole grid in rank order (so the fields do not
-//! depend on MPI's reduction order), rank 0 redistributes and finishes them and hands each
-//! rank the voidage of its window. The gas fields of each rank's window reach it from rank 0
-//! (which alone talks to the fluid side, see the `dem_mpi_coupled` program). A window's
-//! stencils are bitwise the whole grid's, so the fields are those of ranks that held the whole
-//! grid. The per-particle arithmetic is `coupled_dem`'s own ([`set_fluid_forces`],
+//! The DEM side of a coupled run on MPI ranks: every rank steps its slab ([`RankSim`]:
+//! ghosts, migration) through a fluid step's substeps with the fluid forces of its owned
+//! particles, and deposits its owned particles onto its window of the grid (the cell layers its
+//! particles' stencils reach, [`coupling::window`]). The grid's cells are owned in blocks of
+//! layers, one per rank (every rank with the native fluid side, rank 0 alone with OpenFOAM):
+//! each owner exchanges its cells with the fluid side over a session of its own (the
+//! `dem_mpi_coupled` program), adds the windows' raw sums on its cells in rank order (so the
+//! fields do not depend on MPI's reduction order), finishes them on the grid of its cells, and
+//! hands every window the gas and the voidage of its cells. A window's stencils are bitwise
+//! the whole grid's, so the fields are those of ranks that held the whole grid (where no cell
+//! is overfull). The per-particle arithmetic is `coupled_dem`'s own ([`set_fluid_forces`],
 //! [`SubstepTally`]) and `coupling`'s ([`coupling::Interpolator`], [`Depositor`]).
 
 use crate::comm::Comm;

@@ -1,9 +1,9 @@
 //! `dem_mpi_coupled`: the DEM side of a coupled run on the ranks of an MPI job
-//! (`mpirun -np R dem_mpi_coupled SCENE --couple NAME --output DIR`, started by
-//! `jetbed couple SCENE --ranks R`). Rank 0 speaks the coupling protocol with the fluid side
-//! over the shared-memory link exactly as the one-process DEM side does (the same messages:
-//! the fluid side cannot tell the difference), broadcasts each step's gas fields to every
-//! rank and sends the fields combined from all ranks ([`dem_mpi::coupled`]). It writes
+//! (`mpirun -np R dem_mpi_coupled SCENE --couple NAME --output DIR [--paired]`, started by
+//! `jetbed couple SCENE --ranks R`). The ranks that own cells speak the coupling protocol with
+//! the fluid side over shared-memory links exactly as the one-process DEM side does (the same
+//! messages, on their cells): with `--paired` every rank on its block of layers over channels
+//! `NAME_rR`, else rank 0 on the whole grid over `NAME` ([`dem_mpi::coupled`]). It writes
 //! `coupling.csv` (rank 0), the step checkpoints of every rank at the scene's cadence and at
 //! the end ([`dem_mpi::coupled_checkpoint`]: `checkpoints/step_K.rank_R.bin` + `step_K.txt`),
 //! and, at the end, the whole bed gathered on rank 0 as `checkpoint.bin` (the final state for
