@@ -68,7 +68,7 @@ fn run(ranks: u32, openfoam_np: Option<u32>) -> Run {
     if ranks > 1 {
         let line = dem_log
             .lines()
-            .find(|l| l.starts_with(&format!("DEM side on {ranks} ranks")))
+            .find(|l| l.contains(&format!("DEM side on {ranks} ranks")))
             .unwrap_or_else(|| panic!("the DEM side did not run on {ranks} ranks:\n{dem_log}"));
         // beads crossed the cut with their fluid forces (8 in 50 steps, 2026-12-23)
         let migrants: u64 = line

@@ -234,8 +234,10 @@ fn run(comm: Comm) -> Result<()> {
             8.0 * moved[2] as f64 / coupled_steps as f64,
             side.window()
         );
-        // the launcher's report reads this line (as the one-process side's)
-        println!("{figures}");
+        // the launcher's report reads this line (as the one-process side's) from dem.log; on
+        // the same stream as the line above, so that mpirun's forwarding of the two streams
+        // cannot interleave them
+        eprintln!("{figures}");
     }
     Ok(())
 }
