@@ -113,9 +113,7 @@ impl Layers {
 
     /// Cells of these layers in a grid of `counts` cells.
     pub fn n_cells(&self, counts: [usize; 3]) -> usize {
-        let mut c = counts;
-        c[self.axis] = self.hi - self.lo;
-        c.iter().product()
+        self.counts_in(counts).iter().product()
     }
 
     /// The window's part of `whole`, field blocks of a grid of `counts` cells one after the
@@ -242,11 +240,6 @@ impl WindowPlanner {
             target_lo,
             target_hi,
         }
-    }
-
-    /// The axis of the windows.
-    pub fn axis(&self) -> usize {
-        self.axis
     }
 
     /// The window of `grid` (the grid this planner was made for) that every stencil of

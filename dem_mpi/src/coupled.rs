@@ -49,10 +49,9 @@ pub struct RanksSide {
     /// This rank's raw deposition sums on its window.
     sums: DemFields,
     /// The grid of this rank's owned cells alone, where it finishes their deposition
-    /// ([`coupling::window::grid_of`]; `None` where it owns none).
-    owned_grid: Option<CouplingGrid>,
-    /// The deposition scratch of that grid.
-    finisher: Option<Depositor>,
+    /// ([`coupling::window::grid_of`]), with its deposition scratch (`None` where it owns
+    /// none).
+    owned_grid: Option<(CouplingGrid, Depositor)>,
     /// Values (f64) this rank sent to other ranks in the coupling exchanges so far.
     exchanged: u64,
 }
@@ -125,6 +124,22 @@ pub fn deposit_parts(
     Ok((total, report))
 }
 
+/// The window of `grid` the particles of `rs` (owned and ghosts) need, with its grid, unless
+/// it is `current` (`None`). Collective (a window refused on any rank fails on all).
+fn window_for(
+    planner: &WindowPlanner,
+    grid: &CouplingGrid,
+    rs: &RankSim,
+    current: Option<Layers>,
+) -> Result<Option<(Layers, CouplingGrid)>> {
+    let w = planner.covering(grid, &rs.sim.particles.position);
+    let built = match current == Some(w) {
+        true => Ok(None),
+        false => grid.window(w.axis, w.lo, w.hi).map(|g| Some((w, g))),
+    };
+    agree(rs.comm(), "window of the grid", built)
+}
+
 /// Fails on every rank when `local` failed on any: this rank's own error, or a note that
 /// another rank failed.
 fn agree<T, E: std::fmt::Display>(comm: &Comm, what: &str, local: Result<T, E>) -> Result<T> {
@@ -155,26 +170,29 @@ impl RanksSide {
                 crate::decomp::axis_name(axis)
             );
         }
-        let window = Layers::whole(&c.grid, axis);
         let mine = owners[rs.comm().rank];
         // collective: every rank takes part in the agreement, owner or not
         let built = match mine.is_empty() {
             true => Ok(None),
             false => window::grid_of(&c.grid, &mine).map(Some),
         };
-        let owned_grid = agree(rs.comm(), "the grid of the owned cells", built)?;
-        let finisher = owned_grid.as_ref().map(Depositor::new);
+        let owned_grid = agree(rs.comm(), "the grid of the owned cells", built)?.map(|g| {
+            let d = Depositor::new(&g);
+            (g, d)
+        });
+        let planner = WindowPlanner::new(&c.grid, axis);
+        let (window, window_grid) =
+            window_for(&planner, &c.grid, &rs, None)?.expect("a window where none is held");
         let mut side = RanksSide {
             owned_grid,
-            finisher,
-            planner: WindowPlanner::new(&c.grid, axis),
-            window_grid: (*c.grid).clone(),
+            planner,
+            sums: DemFields::new(window_grid.n_cells()),
+            window_grid,
             window,
             windows: Vec::new(),
-            owned_fields: DemFields::new(owners[rs.comm().rank].n_cells(c.grid.counts())),
+            owned_fields: DemFields::new(mine.n_cells(c.grid.counts())),
             owners,
             eps_g: Vec::new(),
-            sums: DemFields::new(c.grid.n_cells()),
             exchanged: 0,
             rs,
             c,
@@ -307,19 +325,13 @@ impl RanksSide {
     /// Moves this rank's window to the layers its particles (owned and ghosts) need now and
     /// tells every rank every window. Collective (a window refused on any rank fails on all).
     fn place_window(&mut self) -> Result<()> {
-        let w = self
-            .planner
-            .covering(&self.c.grid, &self.rs.sim.particles.position);
-        let built = if w == self.window && !self.eps_g.is_empty() {
-            Ok(None)
-        } else {
-            self.c.grid.window(w.axis, w.lo, w.hi).map(Some)
-        };
-        if let Some(g) = agree(self.rs.comm(), "window of the grid", built)? {
+        let moved = window_for(&self.planner, &self.c.grid, &self.rs, Some(self.window))?;
+        if let Some((w, g)) = moved {
             self.sums = DemFields::new(g.n_cells());
             self.window_grid = g;
             self.window = w;
         }
+        let w = self.window;
         let all = self.rs.comm().all_gather(&[w.lo as u64, w.hi as u64]);
         self.windows = all
             .chunks_exact(2)
@@ -388,13 +400,13 @@ impl RanksSide {
         for (w, values) in self.windows.iter().zip(&got) {
             add_piece(counts, &owned, raw, &w.intersect(&owned), values);
         }
-        let finished = match (&self.owned_grid, &mut self.finisher) {
-            (Some(g), Some(d)) => {
+        let finished = match &mut self.owned_grid {
+            Some((g, d)) => {
                 let mut part = DepositionReport::default();
                 d.finish(g, &self.c.opts, &mut self.owned_fields, &mut part)
                     .map(|()| part)
             }
-            _ => Ok(DepositionReport::default()),
+            None => Ok(DepositionReport::default()),
         };
         let part = agree(self.rs.comm(), "deposition", finished)?;
         let report = self.whole_report(&spread_report, &part);

@@ -12,7 +12,7 @@ use crate::solver::{ParticleFields, Solver};
 use coupling::protocol::ErrorCode;
 use coupling::transport::Channel;
 use coupling::window::{self, Layers};
-use coupling::{CouplingGrid, GridSpec, Incoming, Link, Session, SessionConfig};
+use coupling::{CouplingGrid, Incoming, Link, Session, SessionConfig};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -95,7 +95,11 @@ pub fn run_with<L: Link>(
     connect: impl FnOnce(&Solver) -> Result<Option<Session<L>>>,
 ) -> Result<RunSummary> {
     run_parts(opts, |solver| {
-        let whole = Layers::whole(&coupling_grid(solver)?, 0);
+        let whole = Layers {
+            axis: 0,
+            lo: 0,
+            hi: solver.geom.counts[0],
+        };
         Ok(connect(solver)?
             .map(|session| Part {
                 layers: whole,
@@ -260,11 +264,6 @@ fn connect(opts: &RunOptions, solver: &Solver) -> Result<Vec<Part<Channel>>> {
         }]);
     }
     let counts = grid.counts();
-    let spec = GridSpec {
-        origin: grid.origin(),
-        dx: grid.dx(),
-        counts,
-    };
     let axis = window::cut_axis(counts);
     let mut parts = Vec::new();
     for (rank, layers) in window::equal_blocks(counts, axis, opts.paired_ranks)
@@ -272,10 +271,7 @@ fn connect(opts: &RunOptions, solver: &Solver) -> Result<Vec<Part<Channel>>> {
         .enumerate()
         .filter(|(_, l)| !l.is_empty())
     {
-        let s = layers.spec_of(&spec);
-        let mut fractions = Vec::new();
-        layers.extract(counts, grid.fluid_fraction(), &mut fractions);
-        let own = CouplingGrid::new(s.origin, s.dx, s.counts, fractions)?;
+        let own = window::grid_of(&grid, &layers)?;
         let name = window::pair_run_name(r, rank);
         let session = Session::connect_fluid(&config(&name), &own)?;
         eprintln!(

@@ -142,10 +142,7 @@ fn run(comm: Comm) -> Result<()> {
         None => (RankSim::new(fresh, comm, &opts)?, None),
     };
     let counts = cs.spec.counts;
-    let owners = match cli.paired {
-        true => equal_blocks(counts, rs.slabs.axis, ranks),
-        false => root_owns_all(counts, rs.slabs.axis, ranks),
-    };
+    let owners = owners_of(cli.paired, counts, rs.slabs.axis, ranks);
     let mine = owners[rs.rank()];
     let n = cs.spec.counts.iter().product::<usize>();
     let grid = whole_grid(session.as_ref(), rs.comm(), &owners, &cs.spec)?;
@@ -265,21 +262,25 @@ fn connect_owner(cli: &Cli, comm: &Comm) -> Result<Option<Session>> {
     let whole = scene::Scene::from_file(&cli.scene)
         .with_context(|| format!("reading {}", cli.scene.display()))?;
     let spec = coupled_dem::run::grid_spec(&whole)?;
-    let (name, cells) = match cli.paired {
-        true => (
-            pair_run_name(&cli.couple, comm.rank),
-            equal_blocks(
-                spec.counts,
-                coupling::window::cut_axis(spec.counts),
-                comm.size,
-            )[comm.rank]
-                .spec_of(&spec),
-        ),
-        false => (cli.couple.clone(), spec),
+    // the axis of the blocks where they are cut (paired); rank 0's whole grid is any axis's
+    let axis = coupling::window::cut_axis(spec.counts);
+    let mine = owners_of(cli.paired, spec.counts, axis, comm.size)[comm.rank];
+    let name = match cli.paired {
+        true => pair_run_name(&cli.couple, comm.rank),
+        false => cli.couple.clone(),
     };
-    match cli.paired || comm.rank == 0 {
-        true => Ok(Some(connect_shared_memory(&name)(&cells)?)),
-        false => Ok(None),
+    match mine.is_empty() {
+        true => Ok(None),
+        false => Ok(Some(connect_shared_memory(&name)(&mine.spec_of(&spec))?)),
+    }
+}
+
+/// The cells each of `ranks` ranks owns along `axis` of a grid of `counts` cells: equal
+/// blocks where every rank exchanges its own (`paired`), else all on rank 0.
+fn owners_of(paired: bool, counts: [usize; 3], axis: usize, ranks: usize) -> Vec<Layers> {
+    match paired {
+        true => equal_blocks(counts, axis, ranks),
+        false => root_owns_all(counts, axis, ranks),
     }
 }
 
