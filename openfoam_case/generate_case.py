@@ -131,7 +131,43 @@ boundaryField
 """, scene, "0")
 
 
-def allrun(case: Case, solver: str, run: str) -> str:
+def decompose_step(n: int, blocks: tuple | None, run_sh: Path) -> str:
+    """The Allrun lines that decompose a case for n processors: the `simple` method along y,
+    or, with `blocks` (DEM ranks paired with processors), jetbedDecompose's cell list for the
+    `manual` method, so that processor b holds block b's cells."""
+    fail = lambda step: (f'|| {{ echo "Allrun: {step} failed (log.{step})" >&2; '
+                         f'tail -n 20 log.{step} >&2; exit 1; }}')
+    if blocks is None:
+        return (f'sed -i -E "s/^numberOfSubdomains .*/numberOfSubdomains {n};/; s/^method .*/method          simple;/; '
+                f's/^coeffs .*/coeffs          {{ n (1 {n} 1); }}/" system/decomposeParDict\n'
+                f'"{run_sh}" decomposePar -force -case . > log.decomposePar 2>&1 {fail("decomposePar")}')
+    return (f'"{run_sh}" jetbedDecompose -case . > log.jetbedDecompose 2>&1 {fail("jetbedDecompose")}\n'
+            f'sed -i -E "s/^numberOfSubdomains .*/numberOfSubdomains {n};/; s/^method .*/method          manual;/; '
+            f's/^coeffs .*/coeffs          {{ dataFile \\"cellDecomposition\\"; }}/" system/decomposeParDict\n'
+            f'"{run_sh}" decomposePar -force -case . > log.decomposePar 2>&1 {fail("decomposePar")}')
+
+
+def parse_blocks(text: str, case: Case) -> tuple:
+    """`--blocks AXIS:L0,L1,...,LN` (AXIS x, y or z; layers rising from 0 to the grid's count
+    along AXIS, N = fluid.n_procs blocks): (axis index, [L0, ..., LN])."""
+    axis_name, _, rest = text.partition(":")
+    axis = {"x": 0, "y": 1, "z": 2}.get(axis_name)
+    try:
+        layers = [int(v) for v in rest.split(",")]
+    except ValueError:
+        layers = []
+    n = case.cells[axis] if axis is not None else 0
+    if (axis is None or len(layers) < 2 or layers[0] != 0 or layers[-1] != n
+            or any(b <= a for a, b in zip(layers, layers[1:]))):
+        raise SceneError(f"--blocks {text!r}: allowed AXIS:L0,...,LN with AXIS x, y or z and layers rising "
+                         f"from 0 to the grid's cell count along AXIS (grid {case.cells})")
+    if len(layers) - 1 != case.n_procs:
+        raise SceneError(f"--blocks {text!r}: {len(layers) - 1} blocks for {case.n_procs} processors (--np): "
+                         "allowed one block per processor")
+    return axis, layers
+
+
+def allrun(case: Case, solver: str, run: str, blocks: tuple | None = None) -> str:
     """Allrun of a coupled case: (decomposePar,) the solver, monitors to CSV. Started through
     scripts/openfoam_run.sh after scripts/openfoam_mesh.sh. The solver's pid goes to
     solver.pid; TERM/INT are forwarded to it so stopping Allrun stops the solver.
@@ -143,8 +179,7 @@ def allrun(case: Case, solver: str, run: str) -> str:
     n = case.n_procs
     if n > 1:
         start = f"""if [ -z "$RESUME" ]; then
-sed -i -E "s/^numberOfSubdomains .*/numberOfSubdomains {n};/; s/^coeffs .*/coeffs          {{ n (1 {n} 1); }}/" system/decomposeParDict
-"{run_sh}" decomposePar -force -case . > log.decomposePar 2>&1 || {{ echo "Allrun: decomposePar failed (log.decomposePar)" >&2; tail -n 20 log.decomposePar >&2; exit 1; }}
+{decompose_step(n, blocks, run_sh)}
 else
     for d in processor*; do [ -d "$d/$RESUME" ] || {{ echo "Allrun: --resume $RESUME: $d/$RESUME does not exist" >&2; exit 2; }}; done
 fi
@@ -217,9 +252,25 @@ def read_probes(path: Path) -> list:
     return pts
 
 
+def blocks_entry(blocks: tuple | None) -> str:
+    """The `blocks` entry of system/couplingGrid (empty without blocks): processor b exchanges
+    the grid layers [layers[b], layers[b+1]) along axis with DEM rank b."""
+    if blocks is None:
+        return ""
+    axis, layers = blocks
+    return f"""// Paired: processor b exchanges the layers [layers[b], layers[b+1]) along axis with DEM rank b.
+blocks
+{{
+    axis    {axis};
+    layers  ({' '.join(str(v) for v in layers)});
+}}
+"""
+
+
 def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: str | None = None,
                fixed_dt: float | None = None, monitor_every: int = 1, probes: list | None = None,
-               max_steps: int = 0, initial_dt: float | None = None, monitor_time: float | None = None):
+               max_steps: int = 0, initial_dt: float | None = None, monitor_time: float | None = None,
+               blocks: tuple | None = None):
     scene = scene_path.name
     if out.exists():
         # only ever remove what this script made
@@ -240,7 +291,7 @@ def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: st
 origin  {v3(case.origin)};
 dx      {case.dx:.12g};
 cells   ({n[0]} {n[1]} {n[2]});
-""", scene, "system")
+{blocks_entry(blocks)}""", scene, "system")
     foam_file(out / "system" / "decomposeParDict", "dictionary", "decomposeParDict", decompose_dict(case), scene, "system")
     nu = case.mu / case.rho
     foam_file(out / "constant" / "transportProperties", "dictionary", "transportProperties", f"""
@@ -301,7 +352,7 @@ superficialInlets
         })
     fields(case, scene, out)
     if coupled is not None:
-        (out / "Allrun").write_text(allrun(case, solver, coupled))
+        (out / "Allrun").write_text(allrun(case, solver, coupled, blocks))
         (out / "Allrun").chmod(0o755)
         info["coupled_run"] = coupled
     (out / "case.json").write_text(json.dumps(info, indent=1) + "\n")
@@ -316,6 +367,9 @@ def main(argv=None):
     ap.add_argument("--jets", choices=["EB", "flow", "none"], help="override fluid.jets.model")
     ap.add_argument("--np", type=int, help="override fluid.n_procs")
     ap.add_argument("--solver", default="jetbedFoam")
+    ap.add_argument("--blocks", metavar="AXIS:L0,...,LN",
+                    help="coupled case whose N processors each exchange their own grid layers [Lb, Lb+1) along AXIS "
+                         "with DEM rank b (jetbedDecompose, decomposePar's manual method; jetbed couple --ranks N)")
     ap.add_argument("--coupled", metavar="NAME", help="coupled case for run NAME: exchange coupled, and an Allrun")
     ap.add_argument("--fixed-dt", type=float, metavar="DT", help="constant time step DT (s) instead of the Courant-limited one")
     ap.add_argument("--monitor-every", type=int, default=1, metavar="N", help="evaluate and write the monitors every N steps (default 1)")
@@ -353,9 +407,12 @@ def main(argv=None):
                       args.scene.resolve().name, "system")
             print(f"generate_case: rewrote {args.case_dir / 'system' / 'controlDict'}")
             return 0
+        blocks = parse_blocks(args.blocks, case) if args.blocks is not None else None
+        if blocks is not None and args.coupled is None:
+            raise SceneError("--blocks: only for a coupled case (--coupled NAME)")
         info = write_case(case, args.scene.resolve(), args.case_dir, args.solver, args.coupled,
                           args.fixed_dt, args.monitor_every, probes, args.max_steps,
-                          args.initial_dt, args.monitor_time)
+                          args.initial_dt, args.monitor_time, blocks)
     except SceneError as e:
         print(f"generate_case: {args.scene}: {e}", file=sys.stderr)
         return 2

@@ -40,17 +40,19 @@ pub struct CoupleArgs {
     /// Which fluid side runs.
     #[arg(long, value_enum, default_value_t = FluidSide::Native)]
     pub fluid: FluidSide,
-    /// OpenFOAM ranks (decomposePar and mpirun when > 1).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
-    pub np: u32,
+    /// OpenFOAM ranks (decomposePar and mpirun when > 1); default --ranks, so that each DEM
+    /// rank exchanges its own cells with an OpenFOAM processor of its own.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub np: Option<u32>,
     /// DEM worker threads (default: all cores; with --ranks R, per rank, default the cores
     /// over R).
     #[arg(long)]
     pub threads: Option<usize>,
     /// DEM ranks: above 1 the DEM side runs as `mpirun -np R dem_mpi_coupled` (slabs with
-    /// ghosts and migration, rank 0 exchanging with the fluid side's master; docs/mpi.md),
-    /// with either fluid side; such a run writes per-rank step checkpoints and resumes on the
-    /// same rank count only.
+    /// ghosts and migration; docs/mpi.md), with either fluid side: each rank exchanges its
+    /// own cells with the native side, or with OpenFOAM processor r when --np is R (the
+    /// default), else rank 0 exchanges the whole grid with OpenFOAM's master. Such a run
+    /// writes per-rank step checkpoints and resumes on the same rank count only.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub ranks: u32,
     /// Stop after the first K fluid steps, as run NAME_stepsK in its own folder, always from
@@ -65,6 +67,24 @@ pub struct CoupleArgs {
     /// with exit code 75; the same command continues it from there.
     #[arg(long, value_parser = positive_hours)]
     pub wall_hours: Option<f64>,
+}
+
+impl CoupleArgs {
+    /// The OpenFOAM processors: `--np`, by default `--ranks` (1 with the native side).
+    pub fn fluid_procs(&self) -> u32 {
+        match (self.np, self.fluid) {
+            (Some(n), _) => n,
+            (None, FluidSide::Openfoam) => self.ranks,
+            (None, FluidSide::Native) => 1,
+        }
+    }
+
+    /// Whether every DEM rank exchanges its own cells over channels of its own: with the
+    /// native side for any rank count above 1, with OpenFOAM when it runs one processor per
+    /// DEM rank (the case decomposed to the DEM ranks' blocks of cells).
+    pub fn paired(&self) -> bool {
+        self.ranks > 1 && (self.fluid == FluidSide::Native || self.fluid_procs() == self.ranks)
+    }
 }
 
 /// Parses `--wall-hours`: a finite number of hours > 0.
@@ -215,8 +235,8 @@ fn prepare_folder(
         reopen_finished(run_dir, name, change)?;
     }
     let conf = match a.ranks {
-        1 => format!("fluid={} np={}", a.fluid, a.np),
-        r => format!("fluid={} np={} ranks={r}", a.fluid, a.np),
+        1 => format!("fluid={} np={}", a.fluid, a.fluid_procs()),
+        r => format!("fluid={} np={} ranks={r}", a.fluid, a.fluid_procs()),
     };
     let mut point = None;
     if run_dir.is_dir() && !force {

@@ -146,7 +146,7 @@ pub fn ensure_scene_run(
     let args = CoupleArgs {
         scene: scene_path.to_path_buf(),
         fluid,
-        np: 1,
+        np: Some(1),
         threads,
         ranks: 1,
         steps: None,

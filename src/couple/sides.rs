@@ -107,7 +107,8 @@ pub fn commands(
 }
 
 /// The DEM side on `a.ranks` MPI ranks: `mpirun --oversubscribe -np R dem_mpi_coupled`
-/// (`--paired` with the native fluid side: each rank exchanges its own cells; allowed as root; RAYON_NUM_THREADS per rank from --threads, default the cores over R, at
+/// (`--paired` where each rank exchanges its own cells, [`CoupleArgs::paired`]; allowed as
+/// root; RAYON_NUM_THREADS per rank from --threads, default the cores over R, at
 /// least 1), resuming at `resume` from the ranks' set of step K (its marker
 /// `dem/checkpoints/step_K.txt`). mpirun ends every rank when one dies, and exits itself: the
 /// launcher watches it as the DEM side, and its log names the rank.
@@ -133,9 +134,10 @@ fn dem_ranks(
         .arg(&a.scene)
         .args(["--couple", name, "--output"])
         .arg(run_dir.join("dem"));
-    if a.fluid == FluidSide::Native {
-        // each rank exchanges its own cells with the native side (fluid_native
-        // --paired-ranks); with OpenFOAM, rank 0 exchanges the whole grid with its master
+    if a.paired() {
+        // each rank exchanges its own cells: with the native side (fluid_native
+        // --paired-ranks) or with OpenFOAM processor r; else rank 0 exchanges the whole grid
+        // with OpenFOAM's master
         c.arg("--paired");
     }
     if let Some(r) = resume {
@@ -181,17 +183,35 @@ fn openfoam(
         .arg("openfoam_case/generate_case.py")
         .arg(&a.scene)
         .arg(&case)
-        .args(["--np", &a.np.to_string(), "--coupled", name])
+        .args(["--np", &a.fluid_procs().to_string(), "--coupled", name])
         .args(["--max-steps", &a.steps.unwrap_or(0).to_string()]);
+    if a.paired() {
+        generate.args(["--blocks", &paired_blocks(a)?]);
+    }
     prepare(
         "openfoam_case/generate_case.py",
         &mut generate,
         &run_dir.join("case.log"),
     )?;
     let mut mesh = Command::new(scripts.join("openfoam_mesh.sh"));
-    mesh.arg(&case).arg(a.np.to_string());
+    mesh.arg(&case).arg(a.fluid_procs().to_string());
     prepare("meshing", &mut mesh, &run_dir.join("mesh.log"))?;
     Ok(allrun)
+}
+
+/// The blocks of coupling-grid layers of the DEM ranks that each exchange their own cells, as
+/// `generate_case.py --blocks` takes them (`AXIS:L0,...,LR`): the cut the DEM ranks make
+/// (`coupling::window::equal_blocks` along `cut_axis`), so that OpenFOAM processor r holds
+/// the cells DEM rank r owns.
+fn paired_blocks(a: &CoupleArgs) -> Result<String> {
+    let whole = scene::Scene::from_file(&a.scene)
+        .with_context(|| format!("reading {}", a.scene.display()))?;
+    let counts = coupled_dem::run::grid_spec(&whole)?.counts;
+    let axis = coupling::window::cut_axis(counts);
+    let blocks = coupling::window::equal_blocks(counts, axis, a.ranks as usize);
+    let mut layers: Vec<String> = blocks.iter().map(|b| b.lo.to_string()).collect();
+    layers.push(counts[axis].to_string());
+    Ok(format!("{}:{}", ["x", "y", "z"][axis], layers.join(",")))
 }
 
 /// Sets the `endTime` entry of the generated `controlDict` at `path` to `end` (s).

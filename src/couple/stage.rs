@@ -16,7 +16,7 @@ fn stage_run_name(a: &CoupleArgs, stage: &Path) -> Result<String> {
     let name = whole
         .name
         .with_context(|| format!("the stage {} has no `name`", stage.display()))?;
-    let key = format!("{text}\n# fluid={} np={}\n", a.fluid, a.np);
+    let key = format!("{text}\n# fluid={} np={}\n", a.fluid, a.fluid_procs());
     let digest = sha1_smol::Sha1::from(key.as_bytes()).digest().to_string();
     let run = format!("{name}_{}", &digest[..8]);
     if !coupling::transport::is_valid_run_name(&run) {
@@ -52,7 +52,7 @@ pub fn ensure(a: &CoupleArgs, stage: &Path) -> Result<PathBuf> {
     let args = CoupleArgs {
         scene: stage.to_path_buf(),
         fluid: a.fluid,
-        np: a.np,
+        np: Some(a.fluid_procs()),
         threads: a.threads,
         // the stage of a multi-rank run is refused (the ranks start from their insert)
         ranks: 1,

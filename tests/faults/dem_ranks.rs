@@ -78,16 +78,21 @@ fn run(ranks: u32, openfoam_np: Option<u32>) -> Run {
             .and_then(|m| m.parse().ok())
             .unwrap_or_else(|| panic!("no migrant count in: {line}"));
         assert!(migrants > 0, "no particle crossed the cut: {line}");
-        if openfoam_np.is_none() {
-            // with the native side every DEM rank exchanges its own cells over its own
-            // channels (docs/mpi.md)
-            let fluid_log = std::fs::read_to_string(dir.join("fluid.log")).unwrap_or_default();
-            for r in 0..ranks {
-                assert!(
-                    fluid_log.contains(&format!("connected to DEM rank {r} as")),
-                    "the fluid side did not pair with DEM rank {r}:\n{fluid_log}"
-                );
-            }
+        // every DEM rank exchanges its own cells over its own channels (docs/mpi.md): with
+        // the native side, and with as many OpenFOAM processors as DEM ranks, processor r
+        // holding DEM rank r's block (jetbedDecompose) and gathering nothing
+        let fluid_log = std::fs::read_to_string(dir.join("fluid.log")).unwrap_or_default();
+        for r in 0..ranks {
+            let pairing = match openfoam_np {
+                None => format!("connected to DEM rank {r} as"),
+                Some(_) => {
+                    format!("[{r}] coupling: run {name}_steps{K}_r{r}, grid 4 x 40 x 4 (640 cells")
+                }
+            };
+            assert!(
+                fluid_log.contains(&pairing),
+                "the fluid side did not pair with DEM rank {r} ('{pairing}'):\n{fluid_log}"
+            );
         }
     }
     let rows = series_xy(&dir.join("dem/coupling.csv"), Some("t"), "wall_force_y");
@@ -197,8 +202,9 @@ fn two_dem_ranks_give_the_one_process_column() {
     );
 }
 
-/// The column on 2 DEM ranks with 2 OpenFOAM ranks (each side's rank 0 exchanging with the
-/// other's) against 1 DEM process with 1 OpenFOAM process: they agree within the fluid sides'
+/// The column on 2 DEM ranks with 2 OpenFOAM ranks (DEM rank r exchanging its block of 4 x 40
+/// x 4 cells with OpenFOAM processor r, which holds exactly those cells: `run` asserts the
+/// pairing) against 1 DEM process with 1 OpenFOAM process: they agree within the fluid sides'
 /// cross-check's tolerances (tests/validation/fluid_sides_cross_check.rs: 2 % of the buoyant
 /// weight per area on the pressure drop, 1 % of the weight on the momentum balance). Not far
 /// tighter as with the native side: the decomposed OpenFOAM case solves its pressure equation

@@ -9,7 +9,15 @@
     sent with t_k and the step dt_f the fluid is about to take; eps_g, beta, beta*u_p of the
     grid cell are copied to each of its OpenFOAM cells (piecewise constant).
 
-    Parallel (mpirun -np N): the master gathers. Each rank keeps the sorted list of grid cells
+    Parallel, paired (system/couplingGrid has a `blocks` entry: axis, layers; written by
+    `jetbed couple --ranks R` with R OpenFOAM processors, the case decomposed by
+    jetbedDecompose so that processor b holds exactly the cells of block b's grid layers):
+    every processor is the fluid side of its own session with DEM rank b, on channels
+    RUN_rB, with its block as a grid of its own (origin at the block's first layer), the same
+    messages as a one-process run, and nothing gathered: no rank holds the whole grid's
+    fields. A cell whose centroid lies outside its processor's block stops the run.
+
+    Parallel, gathered (no `blocks`, mpirun -np N): the master gathers. Each rank keeps the sorted list of grid cells
     its own cells touch (fixed for the run) and sends only those values (6 per touched cell)
     to the master, which accumulates them in the loaned shared-memory sample and is the only
     process that talks to the DEM side; the answer goes back to each rank for its touched
@@ -132,10 +140,12 @@ class CoupledExchange
 {
     const Foam::fvMesh& mesh_;
     Foam::word run_;
-    Foam::vector origin_;
+    Foam::vector origin_;                  // of this rank's session grid (m)
     Foam::scalar dx_;
-    Foam::label n_[3];
-    Foam::label nGrid_;
+    Foam::label n_[3];                     // of this rank's session grid
+    Foam::label nGrid_;                    // cells of this rank's session grid
+    bool paired_;                          // every processor exchanges its own block
+    bool talks_;                           // this rank holds a session (paired, or master)
     Foam::labelList touched_;              // grid cells of this rank's cells (sorted, unique)
     Foam::labelList local_;                // per mesh cell: index into touched_
     Foam::List<Foam::labelList> touchedAll_;  // master: every rank's touched_
@@ -161,6 +171,8 @@ public:
     :
         mesh_(mesh),
         run_(cplDict.get<Foam::word>("run")),
+        paired_(false),
+        talks_(Foam::Pstream::master()),
         s_(nullptr),
         peerTimeout_(cplDict.lookupOrDefault<Foam::scalar>("peerTimeout", 3.0)),
         connectTimeout_(cplDict.lookupOrDefault<Foam::scalar>("connectTimeout", 120.0)),
@@ -180,6 +192,35 @@ public:
                 << "couplingGrid: need dx > 0 and cells (nx ny nz) >= 1" << exit(FatalIOError);
         }
         for (int d = 0; d < 3; ++d) n_[d] = cells[d];
+        const vector gridOrigin(origin_);  // of the whole grid
+        label lo[3] = {0, 0, 0};           // this rank's first layer of the whole grid
+        if (gridDict.found("blocks"))
+        {
+            const dictionary& blocks(gridDict.subDict("blocks"));
+            const label axis(blocks.get<label>("axis"));
+            const labelList layers(blocks.get<labelList>("layers"));
+            const label me = Pstream::myProcNo();
+            if (!Pstream::parRun() || layers.size() != Pstream::nProcs() + 1 || axis < 0 || axis > 2)
+            {
+                FatalIOErrorInFunction(gridDict)
+                    << "couplingGrid blocks (axis " << axis << ", layers " << layers
+                    << "): need one block per processor (" << Pstream::nProcs()
+                    << (Pstream::parRun() ? "" : ", serial run") << ") and axis 0, 1 or 2"
+                    << exit(FatalIOError);
+            }
+            if (!(0 <= layers[me] && layers[me] < layers[me + 1] && layers[me + 1] <= n_[axis]))
+            {
+                FatalIOErrorInFunction(gridDict)
+                    << "couplingGrid blocks: processor " << me << "'s layers " << layers[me]
+                    << ".." << layers[me + 1] << " are not inside the grid's 0.." << n_[axis]
+                    << exit(FatalIOError);
+            }
+            paired_ = true;
+            talks_ = true;
+            lo[axis] = layers[me];
+            n_[axis] = layers[me + 1] - layers[me];
+            origin_[axis] += layers[me]*dx_;
+        }
         nGrid_ = n_[0]*n_[1]*n_[2];
 
         // Centroid map and per-rank touched grid cells.
@@ -195,8 +236,9 @@ public:
             bool inside = true;
             for (int d = 0; d < 3; ++d)
             {
-                const scalar s = (C[c][d] - origin_[d])/dx_;
-                ijk[d] = label(std::floor(s));
+                // the layer in the whole grid's frame, then in this rank's block
+                const scalar s = (C[c][d] - gridOrigin[d])/dx_;
+                ijk[d] = label(std::floor(s)) - lo[d];
                 if (ijk[d] < 0 || ijk[d] >= n_[d]) inside = false;
             }
             if (!inside) { ++nOutside; local_[c] = -1; continue; }
@@ -210,14 +252,21 @@ public:
         {
             FatalErrorInFunction
                 << nOutside << " cell centroid(s) lie outside the coupling grid (system/couplingGrid)"
+                << (paired_ ? " or outside their processor's block: decompose the case with"
+                    " jetbedDecompose and decomposePar's manual method" : "")
                 << exit(FatalError);
         }
         touched_.transfer(touched);
         scalarField vLocal(touched_.size(), 0.0);
         forAll(C, c) vLocal[local_[c]] += V[c];
 
-        // Master gathers the touched lists and fluid volumes.
-        if (Pstream::master())
+        // Paired: each rank's own volumes; else the master gathers the touched lists and volumes.
+        if (paired_)
+        {
+            vGrid_.setSize(nGrid_, 0.0);
+            forAll(touched_, l) vGrid_[touched_[l]] += vLocal[l];
+        }
+        else if (Pstream::master())
         {
             touchedAll_.setSize(Pstream::nProcs());
             touchedAll_[0] = touched_;
@@ -240,8 +289,9 @@ public:
 
         label nTouchedTotal = touched_.size();
         reduce(nTouchedTotal, sumOp<label>());
-        if (Pstream::master())
+        if (talks_)
         {
+            const word name(paired_ ? run_ + "_r" + Foam::name(Pstream::myProcNo()) : run_);
             const scalar vCell = dx_*dx_*dx_;
             std::vector<double> frac(nGrid_);
             label nFluid = 0;
@@ -254,10 +304,11 @@ public:
                 if (vGrid_[g] > 0) ++nFluid;
                 vSum += vGrid_[g];
             }
-            Info<< "coupling: run " << run_ << ", grid " << n_[0] << " x " << n_[1] << " x " << n_[2]
+            Pout<< "coupling: run " << name << ", grid " << n_[0] << " x " << n_[1] << " x " << n_[2]
                 << " (" << nGrid_ << " cells, dx " << dx_ << " m), " << nFluid << " hold fluid, fluid volume "
                 << vSum << " m^3, largest fraction excess " << worst
-                << ", touched grid cells summed over ranks " << nTouchedTotal << endl;
+                << ", touched grid cells summed over ranks " << nTouchedTotal
+                << (paired_ ? ", paired: this processor's own block, nothing gathered" : "") << endl;
             if (worst > 1e-6)
             {
                 WarningInFunction << "a grid cell's fluid volume exceeds dx^3 by " << worst
@@ -265,17 +316,17 @@ public:
             }
             const double origin[3] = {origin_.x(), origin_.y(), origin_.z()};
             const uint64_t counts[3] = {uint64_t(n_[0]), uint64_t(n_[1]), uint64_t(n_[2])};
-            Info<< "coupling: waiting for the DEM side of run " << run_
+            Pout<< "coupling: waiting for the DEM side of run " << name
                 << " (connect timeout " << connectTimeout_ << " s)" << endl;
             {
                 FpGuard g;
                 s_ = cpl_fluid_connect
                 (
-                    run_.c_str(), origin, dx_, counts, frac.data(), peerTimeout_, connectTimeout_
+                    name.c_str(), origin, dx_, counts, frac.data(), peerTimeout_, connectTimeout_
                 );
             }
             if (!s_) fail("handshake with the DEM side failed");
-            Info<< "coupling: handshake done (protocol version "
+            Pout<< "coupling: handshake done (protocol version "
                 << label([]{ FpGuard g; return cpl_protocol_version(); }()) << ")" << endl;
         }
     }
@@ -319,7 +370,7 @@ public:
 
         label status = 1;      // 1 step, 0 shutdown by the DEM side
         scalarField mine(5*nT);
-        if (Pstream::master())
+        if (talks_)
         {
             const uint64_t k = uint64_t(nSteps_);
             double* buf;
@@ -334,7 +385,7 @@ public:
                     forAll(tl, l) buf[b*n + tl[l]] += v[b*m + l];
             };
             add(touched_, sums);
-            for (label proc = 1; proc < Pstream::nProcs(); ++proc)
+            for (label proc = 1; !paired_ && proc < Pstream::nProcs(); ++proc)
             {
                 IPstream from(Pstream::commsTypes::scheduled, proc);
                 scalarField v;
@@ -381,7 +432,7 @@ public:
                     for (int b = 0; b < 5; ++b)
                         forAll(tl, l) out[b*m + l] = f[b*n + tl[l]];
                 };
-                for (label proc = 1; proc < Pstream::nProcs(); ++proc)
+                for (label proc = 1; !paired_ && proc < Pstream::nProcs(); ++proc)
                 {
                     scalarField v;
                     pick(touchedAll_[proc], v);
@@ -393,7 +444,7 @@ public:
             }
             if (status == 0)
             {
-                for (label proc = 1; proc < Pstream::nProcs(); ++proc)
+                for (label proc = 1; !paired_ && proc < Pstream::nProcs(); ++proc)
                 {
                     OPstream to(Pstream::commsTypes::scheduled, proc);
                     to << status << scalarField();
@@ -410,6 +461,19 @@ public:
             from >> status >> mine;
         }
 
+        if (paired_)
+        {
+            // every DEM rank ends the run at the same step
+            label first = status, last = status;
+            reduce(first, minOp<label>());
+            reduce(last, maxOp<label>());
+            if (first != last)
+            {
+                FatalErrorInFunction
+                    << "coupled run '" << run_ << "', step " << nSteps_ << ": some DEM ranks "
+                    << "ended the run (SHUTDOWN), others answered the step" << exit(FatalError);
+            }
+        }
         if (status == 0) return false;
 
         // Scatter to the cells, checking the values the fluid relies on.
@@ -440,13 +504,13 @@ public:
     //- SHUTDOWN at the end time (the fluid leads).
     void shutdown()
     {
-        if (!Foam::Pstream::master() || !s_) return;
+        if (!s_) return;
         int rc;
         { FpGuard g; rc = cpl_shutdown(s_); }
         if (rc != 0) fail("SHUTDOWN after step " + Foam::name(nSteps_ - 1));
         { FpGuard g; cpl_close(s_); }
         s_ = nullptr;
-        Foam::Info<< "coupling: run " << run_ << " shut down after " << nSteps_ << " steps" << Foam::endl;
+        Foam::Pout<< "coupling: run " << run_ << " shut down after " << nSteps_ << " steps" << Foam::endl;
     }
 
     Foam::label nSteps() const { return nSteps_; }
