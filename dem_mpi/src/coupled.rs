@@ -2,7 +2,8 @@
 //! ghosts, migration) through a fluid step's substeps with the fluid forces of its owned
 //! particles, and deposits its owned particles onto its window of the grid (the cell layers its
 //! particles' stencils reach, [`coupling::window`]). The grid's cells are owned in blocks of
-//! layers, one per rank (every rank with the native fluid side, rank 0 alone with OpenFOAM):
+//! layers, one per rank (every rank when paired with the native side or with as many OpenFOAM processors,
+//! else rank 0 alone):
 //! each owner exchanges its cells with the fluid side over a session of its own (the
 //! `dem_mpi_coupled` program), adds the windows' raw sums on its cells in rank order (so the
 //! fields do not depend on MPI's reduction order), finishes them on the grid of its cells, and

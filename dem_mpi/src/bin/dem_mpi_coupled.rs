@@ -57,7 +57,8 @@ struct Cli {
     /// Every rank exchanges its own cells with the fluid side, over channels of its own
     /// (`NAME_rR`): equal blocks of layers along the grid's longer horizontal axis
     /// (`coupling::window::cut_axis`, which the particles are cut along too), the fluid side
-    /// started with `--paired-ranks R`; without it rank 0 alone exchanges the whole grid over
+    /// `fluid_native --paired-ranks R` or R jetbedFoam processors decomposed to the same
+    /// blocks (`generate_case.py --blocks`); without it rank 0 alone exchanges the whole grid over
     /// `NAME`.
     #[arg(long)]
     paired: bool,
