@@ -5,6 +5,7 @@
 mod support;
 
 mod duct_accuracy;
+mod openfoam_blocks;
 mod openfoam_fixed_bed;
 mod openfoam_mesh;
 mod taylor_green;

@@ -59,9 +59,9 @@ const DOMAIN_HEIGHT: f64 = 0.65664;
 const DOMAIN_WIDTH: f64 = 0.32832;
 
 /// Serialises the tests: meshing is memory- and CPU-heavy, and the machine is shared.
-static SERIAL: Mutex<()> = Mutex::new(());
+pub(crate) static SERIAL: Mutex<()> = Mutex::new(());
 
-fn run(cmd: &mut Command, what: &str) -> String {
+pub(crate) fn run(cmd: &mut Command, what: &str) -> String {
     let out = cmd
         .output()
         .unwrap_or_else(|e| panic!("{what}: could not start: {e}"));
@@ -74,7 +74,7 @@ fn run(cmd: &mut Command, what: &str) -> String {
     stdout
 }
 
-fn setup() {
+pub(crate) fn setup() {
     run(
         &mut Command::new(root().join("scripts/setup_openfoam.sh")),
         "scripts/setup_openfoam.sh",

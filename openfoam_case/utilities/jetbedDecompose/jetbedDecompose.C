@@ -99,7 +99,11 @@ int main(int argc, char *argv[])
                 << exit(FatalError);
         }
     }
-    decomposition.write();
+    // ASCII whatever the case's writeFormat: a list a user (and a test) can read
+    decomposition.writeObject
+    (
+        IOstream::ASCII, IOstream::currentVersion, IOstream::UNCOMPRESSED, true
+    );
     Info<< "wrote " << decomposition.objectPath() << " (" << mesh.nCells() << " cells, "
         << nBlocks << " processors)" << endl;
     return 0;
