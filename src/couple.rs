@@ -18,6 +18,7 @@ mod chunk;
 mod resume;
 mod sides;
 mod stage;
+mod stall;
 mod stopped;
 mod watch;
 
@@ -25,7 +26,7 @@ use anyhow::{Context, Result};
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use crate::report::{self, run::RunReportArgs};
 
@@ -67,6 +68,23 @@ pub struct CoupleArgs {
     /// with exit code 75; the same command continues it from there.
     #[arg(long, value_parser = positive_hours)]
     pub wall_hours: Option<f64>,
+    /// Seconds the pair may go without completing a fluid step, once this launch has
+    /// completed its first, before the launcher takes it as stalled (both sides alive, no
+    /// progress: a deadlock), says what each side was doing and stops both (exit 1). Default:
+    /// 20 x the longest gap between two steps so far, at least 120 s; before the first step,
+    /// an hour (the start-up).
+    #[arg(long, value_parser = positive_seconds)]
+    pub stall_timeout: Option<f64>,
+}
+
+/// Parses `--stall-timeout`: a finite number of seconds > 0.
+pub fn positive_seconds(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!(
+            "--stall-timeout {s}: allowed a number of seconds > 0 (e.g. 600)"
+        )),
+    }
 }
 
 impl CoupleArgs {
@@ -375,13 +393,14 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
     let total = a.steps.map_or(scene_steps, |k| k.min(scene_steps));
     let first = point.as_ref().map_or(0, |p| p.step);
     let limit = hours_left.map(|h| chunk::WallLimit::new(h, run_dir.clone(), a.fluid));
+    let stall = stall::StallWatch::new(a.stall_timeout.map(Duration::from_secs_f64));
     let end = watch::watch(
         dem,
         fluid,
         &run_dir.join("dem/coupling.csv"),
-        total,
-        first,
+        (total, first),
         limit,
+        stall,
     )?;
     let wall = t0.elapsed().as_secs_f64();
     let run_wall = add_wall_time(&run_dir, wall);
@@ -402,10 +421,16 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
     }
     if !(end.dem.success() && end.fluid.success()) {
         let first = end.first;
-        let mut text = format!(
-            "run {name} FAILED after {wall:.1} s: the {} side stopped first ({codes})",
-            first.name()
-        );
+        let mut text = match &end.stalled {
+            Some((s, dem, fluid)) => format!(
+                "run {name} FAILED after {wall:.1} s: {} ({codes}); what the sides were doing over 1 s before: the dem side: {dem}; the fluid side: {fluid}",
+                s.describe()
+            ),
+            None => format!(
+                "run {name} FAILED after {wall:.1} s: the {} side stopped first ({codes})",
+                first.name()
+            ),
+        };
         if let Some((side, p)) = end.stopped {
             text.push_str(&format!(
                 "; the {} side was stopped ({}; SIGSTOP or a debugger: it hung) and the launcher killed it",

@@ -25,6 +25,7 @@
 pub mod bench;
 pub mod case;
 pub mod error;
+pub mod fault;
 pub mod free_jet;
 pub mod geometry;
 pub mod initial;

@@ -156,7 +156,9 @@ fn run_parts<L: Link>(
     }
     let mut first = opts.resume.is_none();
     let end = case.end_time;
+    let stall_at = crate::fault::stall_step();
     loop {
+        crate::fault::stall_if_asked(stall_at, solver.state.step);
         let done_steps = solver.state.step - start_step;
         if solver.state.t >= end * (1.0 - 1e-12) || opts.max_steps.is_some_and(|m| done_steps >= m)
         {

@@ -152,6 +152,7 @@ pub fn ensure_scene_run(
         steps: None,
         force,
         wall_hours,
+        stall_timeout: None,
     };
     couple::run(&args)?;
     Ok(run)

@@ -58,6 +58,7 @@ pub fn ensure(a: &CoupleArgs, stage: &Path) -> Result<PathBuf> {
         ranks: 1,
         steps: None,
         force: false,
+        stall_timeout: a.stall_timeout,
         // a chunk's wall limit covers the stage too (the scene's run gets what is left)
         wall_hours: a.wall_hours,
     };

@@ -141,3 +141,49 @@ impl HangWatch {
             .map(|(p, _)| p)
     }
 }
+
+/// What one process of a side is doing (for the report of a stalled pair).
+#[derive(Debug, Clone)]
+pub struct ProcessState {
+    /// Its process id.
+    pub pid: u32,
+    /// Its MPI rank, for a rank under mpirun.
+    pub rank: Option<u32>,
+    /// Its command name (/proc/PID/comm).
+    pub name: String,
+    /// Its state letter (R running, S sleeping, D in uninterruptible wait, T stopped, ...).
+    pub state: char,
+    /// User and system CPU time so far, in clock ticks.
+    pub cpu_ticks: u64,
+    /// The kernel function it sleeps in (/proc/PID/wchan; "0" or empty while running).
+    pub wchan: String,
+}
+
+/// The processes of the side led by `leader` and what each is doing now.
+pub fn side_states(leader: u32) -> Vec<ProcessState> {
+    side(leader)
+        .into_iter()
+        .map(|p| {
+            let stat = std::fs::read_to_string(format!("/proc/{}/stat", p.pid)).unwrap_or_default();
+            // after the name: state (1), ..., utime (12) and stime (13), counted from 0
+            let f: Vec<&str> = stat
+                .rsplit_once(')')
+                .map_or(Vec::new(), |(_, rest)| rest.split_whitespace().collect());
+            let tick = |i: usize| f.get(i).and_then(|v| v.parse::<u64>().ok()).unwrap_or(0);
+            let read = |what: &str| {
+                std::fs::read_to_string(format!("/proc/{}/{what}", p.pid))
+                    .unwrap_or_default()
+                    .trim()
+                    .to_string()
+            };
+            ProcessState {
+                pid: p.pid,
+                rank: mpi_rank(p.pid),
+                name: read("comm"),
+                state: p.state,
+                cpu_ticks: tick(11) + tick(12),
+                wchan: read("wchan"),
+            }
+        })
+        .collect()
+}

@@ -11,6 +11,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use super::chunk::WallLimit;
+use super::stall::{side_activity, Stall, StallWatch};
 use super::stopped::{side_pids, stopped_process, HangWatch, StoppedProcess, SCAN_EVERY};
 
 /// Raised by SIGINT or SIGTERM to the launcher.
@@ -64,6 +65,10 @@ pub struct Ending {
     /// ran (the process, named, stopped for [`super::stopped::STOPPED_LIMIT`]), or after it
     /// ended.
     pub stopped: Option<(Which, StoppedProcess)>,
+    /// A pair that was alive but completed no fluid step for its limit
+    /// ([`super::stall::StallWatch`]), with what each side's processes were doing then (DEM,
+    /// fluid).
+    pub stalled: Option<(Stall, String, String)>,
 }
 
 /// An exit status in words: "exit code N" or "killed by signal N (NAME)".
@@ -180,14 +185,15 @@ fn signal_side(child: &Child, sig: libc::c_int) {
 /// full-scale bed's final outputs; 10 s after a failure: the protocol's liveness window is
 /// 5 s), then SIGTERM and, 2 s later, SIGKILL (which also ends a stopped process).
 /// With a wall `limit` (a chunk), the pair is stopped like an interruption once the limit's
-/// checkpoint is reached ([`WallLimit::reached`]).
+/// checkpoint is reached ([`WallLimit::reached`]). A pair that completes no fluid step for
+/// the `stall` watch's limit is described (each side's processes over 1 s) and stopped.
 pub fn watch(
     mut dem: Child,
     mut fluid: Child,
     csv: &Path,
-    total_steps: u64,
-    first_step: u64,
+    (total_steps, first_step): (u64, u64),
     mut limit: Option<WallLimit>,
+    mut stall: StallWatch,
 ) -> Result<Ending> {
     catch_signals();
     let mut display = Display::new(total_steps, first_step);
@@ -197,11 +203,13 @@ pub fn watch(
     // whole side): it is taken as failed, named, and the pair is stopped
     let (mut dem_hang, mut fluid_hang) = (HangWatch::default(), HangWatch::default());
     let mut hung: Option<(Which, StoppedProcess)> = None;
+    let mut stalled: Option<Stall> = None;
     let mut scanned = Instant::now();
     while dem_st.is_none()
         && fluid_st.is_none()
         && chunk_end.is_none()
         && hung.is_none()
+        && stalled.is_none()
         && !INTERRUPTED.load(Ordering::SeqCst)
     {
         std::thread::sleep(Duration::from_millis(100));
@@ -212,6 +220,7 @@ pub fn watch(
         if let Some(l) = limit.as_mut() {
             chunk_end = l.reached(row.map(|r| r.0));
         }
+        stalled = stall.check(row.map(|r| r.0));
         if scanned.elapsed() >= SCAN_EVERY {
             scanned = Instant::now();
             hung = dem_hang
@@ -221,13 +230,23 @@ pub fn watch(
         }
     }
     display.finish();
+    // what each side was doing, before they are stopped
+    let stalled = stalled.map(|s| {
+        let window = Duration::from_secs(1);
+        let (d, f) = (
+            side_activity(dem.id(), window),
+            side_activity(fluid.id(), window),
+        );
+        (s, d, f)
+    });
     let first = match (hung, dem_st) {
         (Some((side, _)), _) => side,
         (None, Some(_)) => Which::Dem,
         (None, None) => Which::Fluid,
     };
-    let clean = hung.is_none() && dem_st.or(fluid_st).is_some_and(|s| s.success());
-    let grace = if INTERRUPTED.load(Ordering::SeqCst) || chunk_end.is_some() {
+    let clean =
+        hung.is_none() && stalled.is_none() && dem_st.or(fluid_st).is_some_and(|s| s.success());
+    let grace = if INTERRUPTED.load(Ordering::SeqCst) || chunk_end.is_some() || stalled.is_some() {
         for c in [&dem, &fluid] {
             signal(c, libc::SIGTERM);
         }
@@ -277,6 +296,7 @@ pub fn watch(
         interrupted: INTERRUPTED.load(Ordering::SeqCst),
         chunk_end,
         stopped,
+        stalled,
     })
 }
 

@@ -17,3 +17,4 @@ mod chaos;
 mod dem_ranks;
 mod disk_full;
 mod openfoam_liveness;
+mod stall;
