@@ -26,19 +26,24 @@ fn key(a: u32, b: u32) -> ((u32, u32), f64) {
     }
 }
 
-/// Collects the histories of the list `nl` over `p` for the contacts with at least one owned
-/// particle (`ghost` as in [`dem::Simulation::ghost`]).
+/// Collects the nonzero histories of the list `nl` over `p` for the contacts with at least one
+/// owned particle (`ghost` as in [`dem::Simulation::ghost`]). A zero history is left out:
+/// [`apply`] starts every entry the map lacks at zero, so the map holds the contacts that carry
+/// a tangential displacement, not every pair of the list (at 7.4M beads on a contact-free
+/// lattice, 17-20 s and gigabytes of hash map per rank for nothing).
 pub fn collect(p: &Particles, nl: &NeighbourList, ghost: &[bool]) -> HistoryMap {
     let mut map = HistoryMap::default();
+    let zero = |h: &Vec3| h.iter().all(|c| *c == 0.0);
     if !nl.history.is_empty() {
         for i in 0..p.len() {
             for e in nl.offsets[i] as usize..nl.offsets[i + 1] as usize {
                 let j = nl.partners[e] as usize;
-                if is_ghost(ghost, i) && is_ghost(ghost, j) {
+                let h = nl.history.get(e);
+                if zero(&h) || (is_ghost(ghost, i) && is_ghost(ghost, j)) {
                     continue;
                 }
                 let (k, s) = key(p.id[i], p.id[j]);
-                map.pairs.insert(k, scale(nl.history.get(e), s));
+                map.pairs.insert(k, scale(h, s));
             }
         }
     }
@@ -48,8 +53,10 @@ pub fn collect(p: &Particles, nl: &NeighbourList, ghost: &[bool]) -> HistoryMap 
                 continue;
             }
             for e in nl.wall_offsets[i] as usize..nl.wall_offsets[i + 1] as usize {
-                map.walls
-                    .insert((p.id[i], nl.wall_ids[e]), nl.wall_history[e]);
+                if !zero(&nl.wall_history[e]) {
+                    map.walls
+                        .insert((p.id[i], nl.wall_ids[e]), nl.wall_history[e]);
+                }
             }
         }
     }

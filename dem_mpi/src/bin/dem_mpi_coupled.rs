@@ -95,8 +95,11 @@ enum Order {
 fn run(comm: Comm) -> Result<()> {
     let cli = Cli::parse();
     let ranks = comm.size;
+    let mut startup = StartupTimes::new();
     let mut session = connect_owner(&cli, &comm)?;
+    startup.lap("connect");
     let cs = CoupledScene::read(&cli.scene)?;
+    startup.lap("build the whole scene");
     let coupling = cs.whole.coupling()?;
     if cs.whole.start.is_some() {
         bail!("{}: a scene with a [start] stage; allowed on several DEM ranks: scenes that start from their own insert", cli.scene.display());
@@ -142,14 +145,18 @@ fn run(comm: Comm) -> Result<()> {
         }
         None => (RankSim::new(fresh, comm, &opts)?, None),
     };
+    startup.lap("decomposition, ghosts, lists");
     let counts = cs.spec.counts;
     let owners = owners_of(cli.paired, counts, rs.slabs.axis, ranks);
     let mine = owners[rs.rank()];
     let n = cs.spec.counts.iter().product::<usize>();
     let grid = whole_grid(session.as_ref(), rs.comm(), &owners, &cs.spec)?;
     let coupler = Coupler::new(grid, coupling, cs.gas, cs.parcel, cs.dt_p_max);
+    startup.lap("coupling grid");
     let n_owned = mine.n_cells(counts);
     let mut side = RanksSide::new(rs, coupler, owners)?;
+    startup.lap("windows, first deposition");
+    startup.report(side.rs.comm());
     let first_step = start.map_or(0, |r| r.fluid_step);
     let mut csv = match root {
         true => Some(open_coupling_csv(
@@ -238,6 +245,46 @@ fn run(comm: Comm) -> Result<()> {
         eprintln!("{figures}");
     }
     Ok(())
+}
+
+/// The wall time of each start-up stage on this rank.
+struct StartupTimes {
+    lap: Instant,
+    stages: Vec<(&'static str, f64)>,
+}
+
+impl StartupTimes {
+    fn new() -> Self {
+        StartupTimes {
+            lap: Instant::now(),
+            stages: Vec::new(),
+        }
+    }
+
+    /// Ends stage `name` now.
+    fn lap(&mut self, name: &'static str) {
+        self.stages.push((name, self.lap.elapsed().as_secs_f64()));
+        self.lap = Instant::now();
+    }
+
+    /// Prints on rank 0 each stage's longest time over the ranks (s), with peak memory so
+    /// far (the largest rank's VmHWM). Collective.
+    fn report(&self, comm: &Comm) {
+        let times: Vec<String> = self
+            .stages
+            .iter()
+            .map(|(name, s)| format!("{name} {:.2} s", comm.max(*s)))
+            .collect();
+        let peak = comm.max(coupled_dem::memory::peak_rss_bytes() as f64);
+        if comm.rank == 0 {
+            eprintln!(
+                "DEM start-up on {} ranks (longest rank per stage): {}; largest rank's peak memory so far {:.3e} bytes",
+                comm.size,
+                times.join(", "),
+                peak
+            );
+        }
+    }
 }
 
 /// The `DEM side figures` line of a run of `n_total` particles whose rank 0 took `dem_steps`
