@@ -53,7 +53,8 @@ pub struct CoupleArgs {
     /// ghosts and migration; docs/mpi.md), with either fluid side: each rank exchanges its
     /// own cells with the native side, or with OpenFOAM processor r when --np is R (the
     /// default), else rank 0 exchanges the whole grid with OpenFOAM's master. Such a run
-    /// writes per-rank step checkpoints and resumes on the same rank count only.
+    /// writes per-rank step checkpoints and resumes on the same rank count (bitwise) or,
+    /// with the native fluid side, on another count above 1 (cut anew).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub ranks: u32,
     /// Stop after the first K fluid steps, as run NAME_stepsK in its own folder, always from
@@ -265,10 +266,19 @@ fn prepare_folder(
                     .map_or(1, |r| r.parse::<u32>().unwrap_or(0))
             };
             let before = ranks_of(&old);
-            if before != a.ranks {
-                return Err(Exit(2, format!("{} is an interrupted run on {before} DEM ranks (--ranks {before}), this command asks for --ranks {}: a run resumes only on the rank count it started with (the slabs and the summation order of its forces belong to it); give --ranks {before}, or --force to start over", run_dir.display(), a.ranks)).into());
+            // the ranks' sets are cut anew on another count (dem_mpi::RankSim::redistributed);
+            // the native side's checkpoint is the whole grid's, OpenFOAM's is decomposed
+            let movable = before > 1 && a.ranks > 1 && a.fluid == FluidSide::Native;
+            if before != a.ranks && !movable {
+                return Err(Exit(2, format!("{} is an interrupted run on {before} DEM ranks (--ranks {before}), this command asks for --ranks {}: a run moves to another rank count only between counts above 1 with the native fluid side (one DEM process writes another kind of checkpoint; OpenFOAM's case is decomposed for its processors); give --ranks {before}, or --force to start over", run_dir.display(), a.ranks)).into());
             }
-            if old.trim() != conf {
+            let without_ranks = |c: &str| {
+                c.split_whitespace()
+                    .filter(|w| !w.starts_with("ranks="))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            };
+            if without_ranks(&old) != without_ranks(&conf) {
                 return Err(Exit(2, format!("{} is an interrupted run started with '{}', not '{conf}': give the same --fluid/--np to resume it, or --force to start over", run_dir.display(), old.trim())).into());
             }
         }

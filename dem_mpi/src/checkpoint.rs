@@ -8,8 +8,11 @@
 //! continues bitwise as the uninterrupted one would: every rank takes back exactly its state,
 //! and the next step starts from the same lists, ghosts and cuts.
 //!
-//! A set written by R ranks resumes only on R ranks: the slabs, ghosts and the summation order
-//! of every contact force belong to that decomposition (docs/mpi.md).
+//! A set written by R ranks resumes on any number of ranks ([`load`]): on R, bitwise; on
+//! another count, every rank reads the whole set and the run is cut anew
+//! ([`crate::rank::RankSim::redistributed`]): the same particles, velocities, stored forces
+//! and tangential histories, on new slabs, so it continues as the uninterrupted run up to the
+//! reassociation of force sums that any change of decomposition brings (docs/mpi.md).
 
 use crate::comm::Comm;
 use anyhow::{bail, Context, Result};
@@ -174,13 +177,13 @@ pub fn dem_record(sim: &dem::Simulation) -> String {
 /// has; `scene_ok` judges the scene text the set records (an error says why it is refused).
 ///
 /// # Errors
-/// An incomplete set (no marker), a set of another rank count, a scene `scene_ok` refuses, an
-/// unreadable file; each names the file and what to change.
+/// An incomplete set (no marker), a scene `scene_ok` refuses, an unreadable file; each names
+/// the file and what to change.
 pub fn load(
     comm: &Comm,
     files: &SetFiles,
-    scene_ok: impl FnOnce(&Path, &str) -> Result<()>,
-) -> Result<RankState<'static>> {
+    scene_ok: impl Fn(&Path, &str) -> Result<()>,
+) -> Result<Loaded> {
     let dir = &files.dir;
     let m = files.marker();
     let text = std::fs::read_to_string(&m).with_context(|| {
@@ -196,13 +199,78 @@ pub fn load(
         .and_then(|v| v.trim().parse().ok())
         .with_context(|| format!("{}: no `ranks` line", m.display()))?;
     if ranks != comm.size {
-        bail!(
-            "the checkpoint in {} was written by {ranks} ranks, this run has {}; allowed: resume on exactly {ranks} ranks (mpirun -np {ranks})",
-            dir.display(),
-            comm.size
-        );
+        return gather(files, ranks, scene_ok);
     }
-    let file = files.rank_file(comm.rank);
+    let state = read_rank(files, comm.rank, comm.size)?;
+    scene_ok(&files.rank_file(comm.rank), &state.scene_text)?;
+    Ok(Loaded::Own(state))
+}
+
+/// What a rank takes from a set ([`load`]).
+pub enum Loaded {
+    /// Its own part of a set written by as many ranks.
+    Own(RankState<'static>),
+    /// The whole run, from a set written by `written_by` ranks (another count): every owned
+    /// particle in rank order with its stored force and fluid forces (no lists: rebuild them),
+    /// the settings, step, time, stats and guard of rank 0's part (the stats and the guard are
+    /// the run's, reduced over its ranks), and the pair and wall histories of every part.
+    Gathered {
+        /// The run's state (lists not built).
+        sim: Simulation,
+        /// Its histories.
+        map: crate::history::HistoryMap,
+        /// The rank count that wrote the set.
+        written_by: usize,
+    },
+}
+
+/// Every part of a set written by `ranks` ranks, joined ([`Loaded::Gathered`]).
+fn gather(
+    files: &SetFiles,
+    ranks: usize,
+    scene_ok: impl Fn(&Path, &str) -> Result<()>,
+) -> Result<Loaded> {
+    let mut whole: Option<Simulation> = None;
+    let mut map = crate::history::HistoryMap::default();
+    for r in 0..ranks {
+        let state = read_rank(files, r, ranks)?;
+        scene_ok(&files.rank_file(r), &state.scene_text)?;
+        let part = state.sim.into_owned();
+        let ghost = state.ghost.into_owned();
+        let got = crate::history::collect(&part.particles, &part.neighbours, &ghost);
+        map.pairs.extend(got.pairs);
+        map.walls.extend(got.walls);
+        let mut owned = crate::wire::empty_like(&part.particles);
+        for i in (0..part.particles.len()).filter(|&i| !ghost[i]) {
+            crate::wire::Record::of(&part.particles, i).push_to(&mut owned);
+        }
+        match whole.as_mut() {
+            Some(sim) => {
+                for i in 0..owned.len() {
+                    crate::wire::Record::of(&owned, i).push_to(&mut sim.particles);
+                }
+            }
+            None => {
+                // rank 0's part gives the settings, clock, stats and guard
+                let mut sim = part;
+                sim.particles = owned;
+                sim.ghost = Vec::new();
+                sim.neighbours = dem::neighbour::NeighbourList::new(sim.neighbours.skin);
+                whole = Some(sim);
+            }
+        }
+    }
+    let sim = whole.context("a set of no ranks")?;
+    Ok(Loaded::Gathered {
+        sim,
+        map,
+        written_by: ranks,
+    })
+}
+
+/// The part of rank `rank` of a set written by `ranks` ranks, checked.
+fn read_rank(files: &SetFiles, rank: usize, ranks: usize) -> Result<RankState<'static>> {
+    let file = files.rank_file(rank);
     let bytes = std::fs::read(&file).with_context(|| format!("reading {}", file.display()))?;
     let mut state: RankState<'static> = bincode::deserialize(&bytes)
         .with_context(|| format!("{} is not a dem_mpi rank checkpoint", file.display()))?;
@@ -215,17 +283,14 @@ pub fn load(
             state.format_version
         );
     }
-    if state.rank != comm.rank || state.ranks != comm.size {
+    if state.rank != rank || state.ranks != ranks {
         bail!(
-            "{} belongs to rank {} of {}, not to rank {} of {}",
+            "{} belongs to rank {} of {}, not to rank {rank} of {ranks}",
             file.display(),
             state.rank,
             state.ranks,
-            comm.rank,
-            comm.size
         );
     }
-    scene_ok(&file, &state.scene_text)?;
     Ok(state)
 }
 
@@ -233,7 +298,7 @@ pub fn load(
 ///
 /// # Errors
 /// Another text, naming the file.
-pub fn same_scene(scene_text: &str) -> impl FnOnce(&Path, &str) -> Result<()> + '_ {
+pub fn same_scene(scene_text: &str) -> impl Fn(&Path, &str) -> Result<()> + '_ {
     move |file, theirs| {
         if theirs != scene_text {
             bail!(

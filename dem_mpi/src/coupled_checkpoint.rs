@@ -5,11 +5,13 @@
 //! side writes beside its `step_K.bin`, so the launcher finds step K in either), and prunes
 //! older sets by the policy every side follows ([`coupling::checkpoints::prune`]). A resumed
 //! run on the same R ranks takes back each rank's state exactly ([`crate::checkpoint`]) and
-//! continues at fluid step K bitwise as the uninterrupted run.
+//! continues at fluid step K bitwise as the uninterrupted run; on another rank count the run
+//! is cut anew from the whole set ([`RankSim::redistributed`]) and continues up to the
+//! reassociation of its force sums.
 
 use crate::checkpoint::{self, rank_ext, SetFiles};
 use crate::comm::Comm;
-use crate::rank::RankSim;
+use crate::rank::{Options, RankSim};
 use anyhow::{bail, Context, Result};
 use coupled_dem::checkpoint::check_checkpoint_scene;
 use coupled_dem::{read_resume_point, ResumePoint};
@@ -68,20 +70,19 @@ impl<'a> StepCheckpoints<'a> {
 }
 
 /// The rank of a resumed coupled run: its part of the set whose marker is `marker`
-/// (`OUT/checkpoints/step_K.txt`), written by as many ranks as this run has, of the scene
-/// `scene_text` (as the one-process side checks: the same text, or that text ending later;
-/// `scene` is it built, read from `scene_path`) holding `inserted` particles; and the fluid
-/// step K and time it resumes at. Collective.
+/// (`OUT/checkpoints/step_K.txt`) of the scene `scene_text` (as the one-process side checks:
+/// the same text, or that text ending later; `scene` is it built, read from `scene_path`)
+/// holding `inserted` particles, written by as many ranks as this run has or by another
+/// count (then cut anew with `opts`); and the fluid step K and time it resumes at. Collective.
 ///
 /// # Errors
-/// No complete set, another rank count (naming both), another scene, another particle count.
+/// No complete set, another scene, another particle count.
 pub fn resume(
     marker: &Path,
     comm: Comm,
-    scene_text: &str,
-    scene: &dem::Scene,
-    scene_path: &Path,
+    (scene_text, scene, scene_path): (&str, &dem::Scene, &Path),
     inserted: usize,
+    opts: &Options,
 ) -> Result<(RankSim, ResumePoint)> {
     if marker.extension().and_then(|e| e.to_str()) != Some("txt") {
         bail!(
@@ -90,11 +91,27 @@ pub fn resume(
         );
     }
     let files = SetFiles::of_marker(marker);
-    let state = checkpoint::load(&comm, &files, |file, theirs| {
+    let loaded = checkpoint::load(&comm, &files, |file, theirs| {
         check_checkpoint_scene(file, theirs, scene_text, scene, scene_path)
     })?;
     let rp = read_resume_point(marker)?;
-    let rs = RankSim::from_state(state, comm);
+    let rs = match loaded {
+        checkpoint::Loaded::Own(state) => RankSim::from_state(state, comm),
+        checkpoint::Loaded::Gathered {
+            sim,
+            map,
+            written_by,
+        } => {
+            if comm.rank == 0 {
+                eprintln!(
+                    "DEM side: the set {} was written by {written_by} ranks; cutting it anew for {} ranks",
+                    marker.display(),
+                    comm.size
+                );
+            }
+            RankSim::redistributed(sim, &map, comm, opts)?
+        }
+    };
     let owned = rs.owned() as u64;
     let total = rs.comm().sum_u64(&[owned])[0];
     if total != inserted as u64 {

@@ -108,8 +108,12 @@ fn run(comm: Comm) -> Result<()> {
     let mut rs = match &cli.resume {
         Some(dir) => {
             let files = checkpoint::SetFiles::program(dir);
-            let state = checkpoint::load(&comm, &files, checkpoint::same_scene(&scene_text))?;
-            RankSim::from_state(state, comm)
+            match checkpoint::load(&comm, &files, checkpoint::same_scene(&scene_text))? {
+                checkpoint::Loaded::Own(state) => RankSim::from_state(state, comm),
+                checkpoint::Loaded::Gathered { sim, map, .. } => {
+                    RankSim::redistributed(sim, &map, comm, &opts)?
+                }
+            }
         }
         None => RankSim::new(sim, comm, &opts)?,
     };

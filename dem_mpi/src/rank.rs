@@ -81,6 +81,41 @@ impl RankSim {
     /// The fluid forces (`drag`: the drag coefficient V_p beta_p, which the deposition also
     /// spreads, and the target velocity) are carried with the particles.
     pub fn new(full: Simulation, comm: Comm, opts: &Options) -> Result<Self> {
+        let map = history::collect(&full.particles, &full.neighbours, &[]);
+        let mut rs = Self::split(full, &map, comm, opts)?;
+        let site = rs.sim.force_stage();
+        let (ke_t, ke_r, pe, _) = rs.sim.kinetic_and_potential();
+        rs.reduce_stats(ke_t, ke_r, pe, 0.0);
+        let _ = site;
+        let scale = rs.comm.sum(&[rs.sim.potential_scale()])[0];
+        let stats = rs.sim.stats.clone();
+        rs.sim.guard.start(&stats, scale);
+        Ok(rs)
+    }
+
+    /// The rank of a run resumed on another rank count: `full` is the whole run as a set
+    /// written by other ranks holds it ([`crate::checkpoint::Loaded::Gathered`]: every
+    /// particle with its stored forces, the run's clock, stats and guard; no lists), `map` its
+    /// tangential histories. The lists are built, the slabs cut anew as at a start (work
+    /// weights, `opts`) and every rank takes its slab with its histories; no force pass (the
+    /// next step's first half kick uses the stored forces, as in the run that wrote the set),
+    /// and the guard goes on from the run's state. Collective.
+    ///
+    /// # Errors
+    /// As [`RankSim::new`].
+    pub fn redistributed(
+        mut full: Simulation,
+        map: &HistoryMap,
+        comm: Comm,
+        opts: &Options,
+    ) -> Result<Self> {
+        full.rebuild();
+        Self::split(full, map, comm, opts)
+    }
+
+    /// `full` (identical on every rank) cut into slabs: this rank's owned particles with
+    /// their ghosts and lists, histories from `map`. Collective.
+    fn split(full: Simulation, map: &HistoryMap, comm: Comm, opts: &Options) -> Result<Self> {
         let n = full.particles.len();
         if comm.size > n {
             bail!(
@@ -120,7 +155,6 @@ impl RankSim {
         };
         let slabs = Slabs { axis, cuts };
         slabs.check(ghost_width)?;
-        let map = history::collect(&full.particles, &full.neighbours, &[]);
         let m_lo = comm.min(full.particles.min_mass());
         let m_hi = comm.max(full.particles.mass.iter().copied().fold(0.0, f64::max));
         let mine = (0..n).filter(|&i| slabs.owner(full.particles.position[i][axis]) == comm.rank);
@@ -139,14 +173,7 @@ impl RankSim {
             recv_idx: [Vec::new(), Vec::new()],
             uniform_mass: (m_lo == m_hi).then_some(m_lo),
         };
-        rs.build_ghosts_and_lists(&map);
-        let site = rs.sim.force_stage();
-        let (ke_t, ke_r, pe, _) = rs.sim.kinetic_and_potential();
-        rs.reduce_stats(ke_t, ke_r, pe, 0.0);
-        let _ = site;
-        let scale = rs.comm.sum(&[rs.sim.potential_scale()])[0];
-        let stats = rs.sim.stats.clone();
-        rs.sim.guard.start(&stats, scale);
+        rs.build_ghosts_and_lists(map);
         Ok(rs)
     }
 

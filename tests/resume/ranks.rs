@@ -132,3 +132,59 @@ fn two_rank_coupled_run_resumes_bitwise() {
         "final state differs from the straight run: |dx| {dx:e} m, |dv| {dv:e} m/s"
     );
 }
+
+/// The same chunk (2 DEM ranks, stopped by its wall limit at checkpoint K) resumed on 3 DEM
+/// ranks (`--ranks 3`: every rank reads the 2 ranks' set and the run is cut anew): it must
+/// say so, run steps K..80 on 3 ranks and stay the straight 2-rank run's realisation. Not
+/// bitwise: the new slabs associate force and deposition sums differently. Asserted as the
+/// 2-rank column against one process (tests/faults/dem_ranks.rs): the bed pressure drop of
+/// every monitor sample within 1e-6 of the buoyant weight per area (a bound on rounding
+/// differences grown through the few collisions of 16 ms, not a decorrelation); the final
+/// positions' largest difference is printed.
+#[test]
+fn two_rank_coupled_run_resumes_on_three_ranks() {
+    use crate::support::{bed_pressure_drop, D_P, G, RHO_P};
+    let (ref_name, name) = ("resume_ranks3_ref", "resume_ranks3");
+    let (ref_scene, sc) = (scene(ref_name), scene(name));
+    let straight = run_script(&ref_scene, &["--force", "--ranks", "2"]);
+    assert!(straight.status.success(), "the straight 2-rank run failed");
+    let dir = run_dir(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    let chunk = run_script(&sc, &["--ranks", "2", "--wall-hours", "0.00001"]);
+    assert_eq!(chunk.status.code(), Some(75), "the 2-rank chunk");
+    let resumed = run_script(&sc, &["--ranks", "3"]);
+    assert!(resumed.status.success(), "the resumed 3-rank run failed");
+    let k = resumed_step(&resumed, name);
+    let dem_log = std::fs::read_to_string(dir.join("dem.log")).unwrap();
+    for want in [
+        "was written by 2 ranks; cutting it anew for 3 ranks".to_string(),
+        format!("DEM side on 3 ranks: fluid steps {k}..{STEPS}"),
+    ] {
+        assert!(
+            dem_log.contains(&want),
+            "dem.log lacks '{want}':\n{dem_log}"
+        );
+    }
+    let (a, b) = (
+        bed_pressure_drop(&dir),
+        bed_pressure_drop(&run_dir(ref_name)),
+    );
+    assert_eq!(a.len(), b.len(), "monitor samples");
+    // the column: 2,000 beads in 20 x 10 mm (the scene)
+    let reference =
+        2000.0 * std::f64::consts::PI / 6.0 * D_P.powi(3) * (RHO_P - 1.2) * G / (0.02 * 0.01);
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x.1 - y.1).abs())
+        .fold(0.0f64, f64::max);
+    let (dx, dv, _) = final_state_difference(&dir, &run_dir(ref_name));
+    eprintln!(
+        "2 ranks to step {k}, then 3 ranks: largest dp difference {worst:.3e} Pa ({:.2e} of {reference:.2} Pa), final |dx| {dx:.3e} m, |dv| {dv:.3e} m/s",
+        worst / reference
+    );
+    assert!(
+        worst < 1e-6 * reference,
+        "dp differs by up to {worst} Pa from the straight run"
+    );
+}

@@ -8,7 +8,8 @@
 //! the end ([`dem_mpi::coupled_checkpoint`]: `checkpoints/step_K.rank_R.bin` + `step_K.txt`),
 //! and, at the end, the whole bed gathered on rank 0 as `checkpoint.bin` (the final state for
 //! the report, not a resume point) and `particles_final.vtk`. `--resume
-//! OUT/checkpoints/step_K.txt` continues from fluid step K on the same rank count. Any error
+//! OUT/checkpoints/step_K.txt` continues from fluid step K: bitwise on the rank count that
+//! wrote the set, on another count cut anew ([`dem_mpi::rank::RankSim::redistributed`]). Any error
 //! ends every rank (MPI_Abort) with the rank named.
 
 use anyhow::{bail, Context, Result};
@@ -107,22 +108,7 @@ fn run(comm: Comm) -> Result<()> {
     if coupling.front_record.is_some() {
         bail!("{}: coupling.front_record is set; allowed on several DEM ranks: no front record (not yet written by the ranks)", cli.scene.display());
     }
-    let axis = match cli.axis {
-        None => None,
-        Some(c @ ('x' | 'y' | 'z')) => Some(c as usize - 'x' as usize),
-        Some(c) => bail!("--axis is {c:?}; allowed: x, y or z"),
-    };
-    // paired: the cells are cut along the same axis as the particles
-    let axis = match (cli.paired, axis) {
-        (true, a) => {
-            let cut = coupling::window::cut_axis(cs.spec.counts);
-            if a.is_some_and(|a| a != cut) {
-                bail!("--axis with --paired: allowed only the grid's cut axis {} (the fluid side's blocks of cells lie along it)", ['x', 'y', 'z'][cut]);
-            }
-            Some(cut)
-        }
-        (false, a) => a,
-    };
+    let axis = slab_axis(&cli, cs.spec.counts)?;
     let mut fresh = cs.fresh;
     allocate_fluid_forces(&mut fresh.particles);
     let n_total = fresh.particles.len();
@@ -139,8 +125,8 @@ fn run(comm: Comm) -> Result<()> {
     }
     let (rs, start) = match &cli.resume {
         Some(marker) => {
-            let (rs, rp) =
-                coupled_checkpoint::resume(marker, comm, &cs.text, scene, &cli.scene, n_total)?;
+            let on = (cs.text.as_str(), scene, cli.scene.as_path());
+            let (rs, rp) = coupled_checkpoint::resume(marker, comm, on, n_total, &opts)?;
             (rs, Some(rp))
         }
         None => (RankSim::new(fresh, comm, &opts)?, None),
@@ -301,6 +287,25 @@ fn figures_line(side: &RanksSide, n_total: usize, dem_steps: u64, dem_s: f64) ->
         peak_sum as f64 / n_total.max(1) as f64,
         comm.size
     )
+}
+
+/// The axis the particles are cut along: `--axis`, and with `--paired` the grid's cut axis
+/// (the fluid side's blocks of cells lie along it) for a grid of `counts` cells; `None`:
+/// the particles' longest extent.
+fn slab_axis(cli: &Cli, counts: [usize; 3]) -> Result<Option<usize>> {
+    let axis = match cli.axis {
+        None => None,
+        Some(c @ ('x' | 'y' | 'z')) => Some(c as usize - 'x' as usize),
+        Some(c) => bail!("--axis is {c:?}; allowed: x, y or z"),
+    };
+    if !cli.paired {
+        return Ok(axis);
+    }
+    let cut = coupling::window::cut_axis(counts);
+    if axis.is_some_and(|a| a != cut) {
+        bail!("--axis with --paired: allowed only the grid's cut axis {} (the fluid side's blocks of cells lie along it)", ['x', 'y', 'z'][cut]);
+    }
+    Ok(Some(cut))
 }
 
 /// This rank's session with the fluid side, when it owns cells (every rank with `--paired`,

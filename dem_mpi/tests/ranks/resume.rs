@@ -3,14 +3,20 @@
 //! histories, cuts and exchange plan, so every later force is summed in the same order). The
 //! scene is scenes/mpi/colliding_blocks.toml (400 beads, two blocks at +-2 m/s meeting at the
 //! cut: contacts across the face, migrations and rebuilds on both sides of the resume). A set
-//! written by 2 ranks is refused on 3, and with another text of the scene, naming what to change.
+//! is refused with another text of the scene, naming what to change.
+//!
+//! The same set resumed on 3 ranks (every rank reads the whole set, the run is cut anew:
+//! `RankSim::redistributed`) ends within the reassociation bound of `two_ranks_vs_one` of the
+//! uninterrupted 2-rank run: the states are equal at step 2000 and differ afterwards only by
+//! the order of force sums (Higham's bound on 12 contact forces at the guard's largest force,
+//! over the 2000 steps after the resume, a factor 10 for collisional amplification).
 
 use crate::common::*;
 
 const STEPS: &str = "4000";
 
 #[test]
-fn two_rank_run_resumes_bitwise_and_refuses_another_decomposition() {
+fn two_rank_run_resumes_bitwise_and_on_three_ranks_within_the_reassociation_bound() {
     let t0 = std::time::Instant::now();
     let dir = tempfile::tempdir().unwrap();
     let scene = format!(
@@ -62,14 +68,43 @@ fn two_rank_run_resumes_bitwise_and_refuses_another_decomposition() {
         read_state(&dir.path().join("straight.bin")),
         "2 ranks resumed at step 2000 vs 2 ranks straight, bitwise"
     );
-    let three = mpirun(3, &[&scene, "--resume", &cp, "--steps", STEPS]);
-    let err = String::from_utf8_lossy(&three.stderr);
-    assert!(
-        !three.status.success()
-            && err.contains("written by 2 ranks")
-            && err.contains("mpirun -np 2"),
-        "{err}"
+    let three = mpirun_ok(
+        3,
+        &[
+            &scene,
+            "--resume",
+            &cp,
+            "--steps",
+            STEPS,
+            "--state",
+            &path("three.bin"),
+        ],
     );
+    assert_eq!(three["steps"], "2000", "{three:?}");
+    let (sim, _) = one_rank(&std::fs::read_to_string(&scene).unwrap(), 1);
+    let p = &sim.particles;
+    let (m, r, kn) = (p.mass[0], p.radius[0], sim.coefficients.pp.kn);
+    let after = 2000.0;
+    let dv_bound = 10.0 * after * sim.dt / m * 11.0 * f64::EPSILON * 12.0 * kn * 0.1 * r;
+    let dx_bound = after * sim.dt * dv_bound;
+    let (a, b) = (
+        read_state(&dir.path().join("straight.bin")),
+        read_state(&dir.path().join("three.bin")),
+    );
+    assert_eq!(a.len(), b.len(), "every particle arrives");
+    let (mut dv, mut dx) = (0.0f64, 0.0f64);
+    for (a, b) in a.iter().zip(&b) {
+        assert_eq!(a.id, b.id);
+        for k in 0..3 {
+            dx = dx.max((a.position[k] - b.position[k]).abs());
+            dv = dv.max((a.velocity[k] - b.velocity[k]).abs());
+        }
+    }
+    println!(
+        "resumed on 3 ranks: max |dx| = {dx:.3e} m (bound {dx_bound:.3e}), max |dv| = {dv:.3e} m/s (bound {dv_bound:.3e})"
+    );
+    assert!(dv <= dv_bound, "velocity: {dv:e} > {dv_bound:e}");
+    assert!(dx <= dx_bound, "position: {dx:e} > {dx_bound:e}");
     let changed = path("changed.toml");
     let mut t: toml::Table = std::fs::read_to_string(&scene).unwrap().parse().unwrap();
     let contact = t["contact"].as_table_mut().unwrap();
