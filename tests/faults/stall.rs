@@ -9,10 +9,8 @@
 //! 5 s grace after SIGTERM + 2 s to SIGKILL (asserted: 15 s from the last step, with room for
 //! a loaded machine), and a report naming the stall, the last step and each side's processes.
 
-use crate::support::renamed_scene;
-use crate::support::root;
-use std::os::unix::process::CommandExt;
-use std::process::{Command, Stdio};
+use crate::support::resume::spawn_script_with;
+use crate::support::{renamed_scene, root};
 use std::time::Instant;
 
 /// Runs the stalling column on `ranks` DEM ranks; returns the launcher's output.
@@ -20,28 +18,20 @@ fn stalled_run(ranks: u32) -> String {
     let name = format!("stall_r{ranks}_fluidized");
     let path = renamed_scene("fluidized", &name);
     let log = root().join(format!("target/runs/{name}.out"));
-    let out = std::fs::File::create(&log).unwrap();
     let t0 = Instant::now();
     let r = ranks.to_string();
-    let st = Command::new(root().join("scripts/run_coupled.sh"))
-        .arg(&path)
-        .args([
-            "--force",
-            "--steps",
-            "5000",
-            "--stall-timeout",
-            "2",
-            "--ranks",
-            &r,
-        ])
-        .env("JETBED_FAULT_STALL_AT_STEP", "30")
-        .current_dir(root())
-        .env_remove("CARGO_TARGET_DIR")
-        .stdin(Stdio::null())
-        .stdout(out.try_clone().unwrap())
-        .stderr(out)
-        .process_group(0)
-        .status()
+    let args = [
+        "--force",
+        "--steps",
+        "5000",
+        "--stall-timeout",
+        "2",
+        "--ranks",
+        &r,
+    ];
+    let stall = [("JETBED_FAULT_STALL_AT_STEP", "30")];
+    let st = spawn_script_with(&path, &args, &stall, &log)
+        .wait()
         .expect("run_coupled.sh runs");
     let wall = t0.elapsed().as_secs_f64();
     let text = std::fs::read_to_string(&log).unwrap();

@@ -77,10 +77,21 @@ pub fn run_script(scene: &Path, args: &[&str]) -> Output {
 /// Starts run_coupled.sh SCENE ARGS in its own process group with its output in `log`, and
 /// returns at once.
 pub fn spawn_script(scene: &Path, args: &[&str], log: &Path) -> std::process::Child {
+    spawn_script_with(scene, args, &[], log)
+}
+
+/// [`spawn_script`] with the variables `env` (name, value) set for the run.
+pub fn spawn_script_with(
+    scene: &Path,
+    args: &[&str],
+    env: &[(&str, &str)],
+    log: &Path,
+) -> std::process::Child {
     let out = std::fs::File::create(log).unwrap();
     Command::new(root().join("scripts/run_coupled.sh"))
         .arg(scene)
         .args(args)
+        .envs(env.iter().copied())
         .current_dir(root())
         .env_remove("CARGO_TARGET_DIR")
         .stdin(Stdio::null())

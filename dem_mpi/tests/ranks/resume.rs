@@ -46,18 +46,22 @@ fn two_rank_run_resumes_bitwise_and_on_three_ranks_within_the_reassociation_boun
         marker.contains("ranks 2") && marker.contains("step 2000"),
         "{marker}"
     );
-    let rest = mpirun_ok(
-        2,
-        &[
-            &scene,
-            "--resume",
-            &cp,
-            "--steps",
-            STEPS,
-            "--state",
-            &path("resumed.bin"),
-        ],
-    );
+    // the set resumed on `np` ranks to the end, its final state written to `out`
+    let resume_on = |np: usize, out: &str| {
+        mpirun_ok(
+            np,
+            &[
+                &scene,
+                "--resume",
+                &cp,
+                "--steps",
+                STEPS,
+                "--state",
+                &path(out),
+            ],
+        )
+    };
+    let rest = resume_on(2, "resumed.bin");
     assert_eq!(rest["steps"], "2000", "{rest:?}");
     assert!(
         straight["redistributions"] != "0" && first["migrants"] != "0",
@@ -68,38 +72,14 @@ fn two_rank_run_resumes_bitwise_and_on_three_ranks_within_the_reassociation_boun
         read_state(&dir.path().join("straight.bin")),
         "2 ranks resumed at step 2000 vs 2 ranks straight, bitwise"
     );
-    let three = mpirun_ok(
-        3,
-        &[
-            &scene,
-            "--resume",
-            &cp,
-            "--steps",
-            STEPS,
-            "--state",
-            &path("three.bin"),
-        ],
-    );
+    let three = resume_on(3, "three.bin");
     assert_eq!(three["steps"], "2000", "{three:?}");
     let (sim, _) = one_rank(&std::fs::read_to_string(&scene).unwrap(), 1);
-    let p = &sim.particles;
-    let (m, r, kn) = (p.mass[0], p.radius[0], sim.coefficients.pp.kn);
-    let after = 2000.0;
-    let dv_bound = 10.0 * after * sim.dt / m * 11.0 * f64::EPSILON * 12.0 * kn * 0.1 * r;
-    let dx_bound = after * sim.dt * dv_bound;
-    let (a, b) = (
-        read_state(&dir.path().join("straight.bin")),
-        read_state(&dir.path().join("three.bin")),
+    let (dv_bound, dx_bound) = reassociation_bounds(&sim, 2000);
+    let (dx, dv) = largest_differences(
+        &read_state(&dir.path().join("straight.bin")),
+        &read_state(&dir.path().join("three.bin")),
     );
-    assert_eq!(a.len(), b.len(), "every particle arrives");
-    let (mut dv, mut dx) = (0.0f64, 0.0f64);
-    for (a, b) in a.iter().zip(&b) {
-        assert_eq!(a.id, b.id);
-        for k in 0..3 {
-            dx = dx.max((a.position[k] - b.position[k]).abs());
-            dv = dv.max((a.velocity[k] - b.velocity[k]).abs());
-        }
-    }
     println!(
         "resumed on 3 ranks: max |dx| = {dx:.3e} m (bound {dx_bound:.3e}), max |dv| = {dv:.3e} m/s (bound {dv_bound:.3e})"
     );

@@ -58,18 +58,8 @@ fn check(extra: &[&str]) {
         "{s:?}"
     );
     let p = &sim.particles;
-    let (m, r, kn) = (p.mass[0], p.radius[0], sim.coefficients.pp.kn);
-    let per_step = sim.dt / m * 11.0 * f64::EPSILON * 12.0 * kn * 0.1 * r;
-    let dv_bound = 10.0 * STEPS as f64 * per_step;
-    let dx_bound = STEPS as f64 * sim.dt * dv_bound;
-    let (mut dv, mut dx) = (0.0f64, 0.0f64);
-    for (a, b) in one.iter().zip(&two) {
-        assert_eq!(a.id, b.id);
-        for k in 0..3 {
-            dx = dx.max((a.position[k] - b.position[k]).abs());
-            dv = dv.max((a.velocity[k] - b.velocity[k]).abs());
-        }
-    }
+    let (dv_bound, dx_bound) = reassociation_bounds(&sim, STEPS);
+    let (dx, dv) = largest_differences(&one, &two);
     println!("{extra:?}: max |dx| = {dx:.3e} m (bound {dx_bound:.3e}), max |dv| = {dv:.3e} m/s (bound {dv_bound:.3e})");
     assert!(dv <= dv_bound, "velocity: {dv:e} > {dv_bound:e}");
     assert!(dx <= dx_bound, "position: {dx:e} > {dx_bound:e}");
