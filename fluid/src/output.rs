@@ -63,10 +63,14 @@ pub fn write_vtk(s: &Solver, path: &Path) -> Result<()> {
     std::fs::write(path, buf).map_err(|e| io(path, e))
 }
 
-const MAGIC: &[u8; 8] = b"JBFLCK01";
+/// The checkpoint's first bytes: 02 holds the last pressure increment after eps_g; a file of
+/// 01 (without it) is read with a zero increment.
+const MAGIC: &[u8; 8] = b"JBFLCK02";
+/// The magic of the format before the pressure increment.
+const MAGIC_01: &[u8; 8] = b"JBFLCK01";
 
-/// Writes a checkpoint of the state (grid description, t, step, u, p, face velocities, eps_g)
-/// to `path` atomically (a temporary file renamed into place).
+/// Writes a checkpoint of the state (grid description, t, step, u, p, face velocities, eps_g,
+/// the last pressure increment) to `path` atomically (a temporary file renamed into place).
 ///
 /// # Errors
 /// [`FluidError::Io`] on a write failure.
@@ -82,8 +86,8 @@ pub fn write_checkpoint(s: &Solver, path: &Path) -> Result<()> {
         b.extend_from_slice(&v.to_le_bytes());
     }
     b.extend_from_slice(&st.step.to_le_bytes());
-    let arrays: [&[f64]; 8] = [
-        &st.u[0], &st.u[1], &st.u[2], &st.p, &st.uf[0], &st.uf[1], &st.uf[2], &st.eps,
+    let arrays: [&[f64]; 9] = [
+        &st.u[0], &st.u[1], &st.u[2], &st.p, &st.uf[0], &st.uf[1], &st.uf[2], &st.eps, &st.dp,
     ];
     for a in arrays {
         b.extend_from_slice(&(a.len() as u64).to_le_bytes());
@@ -117,11 +121,15 @@ pub fn read_checkpoint(s: &mut Solver, path: &Path) -> Result<()> {
     std::fs::File::open(path)
         .and_then(|mut f| f.read_to_end(&mut b))
         .map_err(|e| io(path, e))?;
-    if b.len() < 8 || &b[..8] != MAGIC {
-        return Err(bad(
-            "not a jetbed fluid checkpoint (magic JBFLCK01 missing)".into(),
-        ));
-    }
+    let with_dp = match b.get(..8) {
+        Some(m) if m == MAGIC => true,
+        Some(m) if m == MAGIC_01 => false,
+        _ => {
+            return Err(bad(
+                "not a jetbed fluid checkpoint (magic JBFLCK02 or JBFLCK01 missing)".into(),
+            ))
+        }
+    };
     let mut pos = 8;
     let word = |pos: &mut usize| -> Result<[u8; 8]> {
         if *pos + 8 > b.len() {
@@ -159,12 +167,13 @@ pub fn read_checkpoint(s: &mut Solver, path: &Path) -> Result<()> {
     }
     let step = u64::from_le_bytes(word(&mut pos)?);
     let st = &mut s.state;
-    let targets: [&mut Vec<f64>; 8] = {
+    st.dp.iter_mut().for_each(|v| *v = 0.0);
+    let targets: [&mut Vec<f64>; 9] = {
         let [u0, u1, u2] = &mut st.u;
         let [f0, f1, f2] = &mut st.uf;
-        [u0, u1, u2, &mut st.p, f0, f1, f2, &mut st.eps]
+        [u0, u1, u2, &mut st.p, f0, f1, f2, &mut st.eps, &mut st.dp]
     };
-    for t in targets {
+    for t in targets.into_iter().take(if with_dp { 9 } else { 8 }) {
         let len = u64::from_le_bytes(word(&mut pos)?) as usize;
         if len != t.len() {
             return Err(bad(format!("array of {len} values, expected {}", t.len())));
@@ -176,4 +185,59 @@ pub fn read_checkpoint(s: &mut Solver, path: &Path) -> Result<()> {
     st.t = hdr[4];
     st.step = step;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::{CaseSolver, FluidCase};
+    use crate::solver::ParticleFields;
+
+    /// A small box column after two steps of gas at 0.5 m/s through a bed of eps_g = 0.6.
+    fn stepped() -> Solver {
+        let c = FluidCase::from_str(
+            "[fluid]\nsuperficial_velocity = 0.5\nend_time = 1.0\ndt = 1e-3\n[fluid.grid]\n\
+             origin = [0.0, 0.0, 0.0]\ndx = 0.01\ncells = [2, 6, 2]\n[fluid.geometry]\nkind = \"box\"\n",
+        )
+        .unwrap();
+        let mut s = c.build().unwrap();
+        let n = s.geom.n_cells();
+        let (e, b, u) = (vec![0.6; n], vec![50.0; n], vec![0.0; n]);
+        let pf = ParticleFields {
+            eps_g: &e,
+            beta: &b,
+            beta_up: [&u, &u, &u],
+        };
+        s.set_eps(&e).unwrap();
+        for _ in 0..2 {
+            s.step(1e-3, &pf).unwrap();
+        }
+        s
+    }
+
+    #[test]
+    fn a_checkpoint_holds_the_pressure_increment_and_reads_the_older_format() {
+        let dir = std::env::temp_dir().join(format!("fluid_ckpt_{}", std::process::id()));
+        let path = dir.join("c.bin");
+        let s = stepped();
+        assert!(
+            s.state.dp.iter().any(|v| *v != 0.0),
+            "the steps left an increment"
+        );
+        write_checkpoint(&s, &path).unwrap();
+        let mut r = stepped();
+        r.state.dp.iter_mut().for_each(|v| *v = 1.0);
+        read_checkpoint(&mut r, &path).unwrap();
+        assert_eq!(r.state.dp, s.state.dp);
+        assert_eq!(r.state.p, s.state.p);
+        // the format before the increment: magic 01, no last array; read with dp = 0
+        let mut old = std::fs::read(&path).unwrap();
+        old.truncate(old.len() - 8 * (1 + s.state.dp.len()));
+        old[..8].copy_from_slice(MAGIC_01);
+        std::fs::write(&path, &old).unwrap();
+        read_checkpoint(&mut r, &path).unwrap();
+        assert!(r.state.dp.iter().all(|v| *v == 0.0));
+        assert_eq!(r.state.u, s.state.u);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

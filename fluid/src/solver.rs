@@ -285,6 +285,10 @@ pub struct State {
     pub uf: [Vec<f64>; 3],
     /// Gas volume fraction of the last step (dimensionless).
     pub eps: Vec<f64>,
+    /// The last step's pressure increment (Pa; `p += dp`): the next pressure solve's initial
+    /// guess (the increment changes little from step to step, so the solve starts closer to
+    /// its answer than from zero). 0 before the first step and in covered cells.
+    pub dp: Vec<f64>,
 }
 
 /// Per-step diagnostics.
@@ -476,6 +480,7 @@ impl Solver {
             p: vec![0.0; n],
             uf: [vec![0.0; nf(0)], vec![0.0; nf(1)], vec![0.0; nf(2)]],
             eps: vec![1.0; n],
+            dp: vec![0.0; n],
         };
         Ok(Self {
             geom,

@@ -148,6 +148,7 @@ impl Solver {
         let stats = poisson.solve_with(b, phi, &mut ws.solve)?;
         pt.pressure_solve += lap.lap();
         pt.pressure_iterations += stats.iterations as u64;
+        self.state.dp.copy_from_slice(phi);
         self.correct_faces(uhat, dface, phi);
         self.correct_cells(&ws.us, &ws.dcoef, phi);
         pt.correction += lap.lap();

@@ -14,7 +14,8 @@ use rayon::prelude::*;
 impl Solver {
     /// Stage "pressure_setup": the right-hand side into `b` from the predicted face velocities
     /// `uhat`, the pressure operator for the face coefficients `w` (the `cached` one where its
-    /// coefficients are the same; otherwise a new hierarchy takes `w`'s storage), and `phi` = 0.
+    /// coefficients are the same; otherwise a new hierarchy takes `w`'s storage), and `phi` =
+    /// the last step's increment (the solve's initial guess).
     ///
     /// # Errors
     /// A bad Poisson operator ([`Poisson::new`]).
@@ -41,7 +42,7 @@ impl Solver {
             }
         };
         poisson.tolerance = self.params.pressure_tolerance;
-        phi.par_iter_mut().for_each(|v| *v = 0.0);
+        phi.copy_from_slice(&self.state.dp);
         Ok(poisson)
     }
 
