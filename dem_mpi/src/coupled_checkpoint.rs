@@ -60,13 +60,32 @@ impl<'a> StepCheckpoints<'a> {
             },
         )?;
         if rs.rank() == 0 {
+            // the rank files of every count the run was on (a resume on another count
+            // leaves the older sets' files of its ranks)
+            let ranks = rank_files_in(&self.dir).max(rs.comm().size);
             let mut exts = vec!["txt".to_string()];
-            exts.extend((0..rs.comm().size).map(rank_ext));
+            exts.extend((0..ranks).map(rank_ext));
             let exts: Vec<&str> = exts.iter().map(String::as_str).collect();
             coupling::checkpoints::prune(&self.dir, self.every, k, &exts)?;
         }
         Ok(())
     }
+}
+
+/// One more than the highest rank R of any `step_K.rank_R.bin` in `dir` (0 if none).
+fn rank_files_in(dir: &Path) -> usize {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    entries
+        .flatten()
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let rank = name.strip_suffix(".bin")?.rsplit_once(".rank_")?.1;
+            rank.parse::<usize>().ok().map(|r| r + 1)
+        })
+        .max()
+        .unwrap_or(0)
 }
 
 /// The rank of a resumed coupled run: its part of the set whose marker is `marker`
@@ -129,4 +148,27 @@ pub fn resume(
         );
     }
     Ok((rs, rp))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::rank_files_in;
+
+    #[test]
+    fn the_rank_files_of_an_earlier_count_are_found() {
+        let dir = std::env::temp_dir().join(format!("rank_files_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        assert_eq!(rank_files_in(&dir), 0);
+        for f in [
+            "step_000000010.txt",
+            "step_000000010.rank_0.bin",
+            "step_000000010.rank_2.bin",
+            "step_000000020.rank_1.bin",
+            "checkpoint.bin",
+        ] {
+            std::fs::write(dir.join(f), b"").unwrap();
+        }
+        assert_eq!(rank_files_in(&dir), 3);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
