@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 mod liggghts;
 mod mpi;
 mod mpi_model;
+mod omissions;
 mod openfoam;
 
 /// What to benchmark.
@@ -108,6 +109,16 @@ pub enum BenchCommand {
         #[arg(long, default_value = "scenes/jetbed_marginal_eb.toml")]
         jetbed_scene: PathBuf,
     },
+    /// What leaving out a part of the physics saves (friction and its histories, walls), in
+    /// time and state memory, on the dense hcp bed: the variants in one run, alternating.
+    Omissions {
+        /// Timed steps per variant.
+        #[arg(long, default_value_t = 200)]
+        steps: u64,
+        /// Worker threads.
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+    },
     /// One full fluid-step exchange (both ways, all fields) through the iceoryx2 channels,
     /// against copying the same bytes once in one process.
     Exchange {
@@ -175,6 +186,7 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
             bandwidth,
             jetbed_scene,
         }),
+        BenchCommand::Omissions { steps, threads } => omissions::bench_omissions(steps, threads),
         BenchCommand::Exchange { cells, repeats } => {
             let f = coupling::bench::exchange(cells, repeats)?;
             println!("cells: {cells}");
@@ -202,7 +214,7 @@ fn dense_bed_scene() -> Result<dem::Scene> {
 /// The dense hcp bed of the LIGGGHTS throughput comparison: the regression scene's lattice
 /// relaxed under gravity for the scene's duration, then velocities and spins zeroed (what
 /// the regression harness writes as both engines' start).
-fn hcp_bed() -> Result<dem::bench_state::BenchState> {
+pub(crate) fn hcp_bed() -> Result<dem::bench_state::BenchState> {
     let scene = dense_bed_scene()?;
     let mut sim = scene.build()?;
     let relax = (scene.simulation.duration / sim.dt).round() as u64;
@@ -218,7 +230,7 @@ fn hcp_bed() -> Result<dem::bench_state::BenchState> {
 }
 
 /// Figures of `steps` timed steps of one kernel from a state.
-struct TimedSteps {
+pub(crate) struct TimedSteps {
     sim: dem::Simulation,
     wall_s: f64,
     /// CPU time of the process over the steps, s (less sensitive to a loaded machine).

@@ -1,0 +1,113 @@
+//! `jetbed bench omissions`: what leaving out a part of the physics saves, on the dense hcp bed
+//! of the LIGGGHTS comparison (100,000 beads, coordination 6.8). A scene builds only what it
+//! names (docs/design.md, "Scenes"): friction zero on both contact kinds keeps no tangential
+//! history and skips the tangential force; no walls evaluates no wall contact. Each variant is
+//! the same state with that part taken out and its lists rebuilt; the variants run the same
+//! steps alternating in rounds of 10 (a changing load hits them alike). Printed per variant:
+//! throughput, its time per step over the full physics', and the bytes of state per bead
+//! (particle arrays and lists, capacity) beside the full physics'. The variants are other
+//! physics: this measures cost, not accuracy (a scene may leave out only what it does not need).
+
+use anyhow::Result;
+
+use super::TimedSteps;
+
+/// Steps per round of the alternation.
+const ROUND: u64 = 10;
+
+/// One variant: its name and what it takes out of the state.
+struct Variant {
+    name: &'static str,
+    what: &'static str,
+    strip: fn(&mut dem::Simulation),
+}
+
+fn frictionless(sim: &mut dem::Simulation) {
+    sim.coefficients.pp.friction = 0.0;
+    sim.coefficients.pw.friction = 0.0;
+}
+
+fn wall_free(sim: &mut dem::Simulation) {
+    sim.walls.clear();
+}
+
+fn neither(sim: &mut dem::Simulation) {
+    frictionless(sim);
+    wall_free(sim);
+}
+
+/// Runs the variants for `steps` steps each on `threads` threads and prints their figures.
+pub fn bench_omissions(steps: u64, threads: usize) -> Result<()> {
+    let pool = crate::thread_pool(Some(threads))?;
+    let state = pool.install(super::hcp_bed)?;
+    let variants = [
+        Variant {
+            name: "full",
+            what: "the scene as it is: bead friction with tangential histories, box walls",
+            strip: |_| {},
+        },
+        Variant {
+            name: "no_friction",
+            what: "friction 0 on pairs and walls: no tangential histories, no tangential force",
+            strip: frictionless,
+        },
+        Variant {
+            name: "no_walls",
+            what: "the box walls removed: no wall candidates or wall contacts",
+            strip: wall_free,
+        },
+        Variant {
+            name: "no_friction_no_walls",
+            what: "both",
+            strip: neither,
+        },
+    ];
+    let mut runs: Vec<TimedSteps> = variants
+        .iter()
+        .map(|v| {
+            let mut sim = state.sim.clone();
+            (v.strip)(&mut sim);
+            sim.rebuild();
+            // the lists at their length (a clone's capacity), as a scene built without the
+            // part would hold them; the rebuild carries the pair histories over
+            sim.neighbours = sim.neighbours.clone();
+            TimedSteps::new(sim, dem::forces::PairKernel::Lanes)
+        })
+        .collect();
+    drop(state);
+    let mut done = 0;
+    while done < steps {
+        let k = ROUND.min(steps - done);
+        for r in runs.iter_mut() {
+            r.advance(&pool, k)?;
+        }
+        done += k;
+    }
+    let np = runs[0].sim.particles.len() as f64;
+    let full_s = runs[0].wall_s;
+    let full_bytes = runs[0].sim.heap_bytes() as f64 / np;
+    let c = &runs[0].sim.coefficients;
+    println!(
+        "state: the dense hcp bed (scenes/regression/dense_bed.toml, relaxed), {np} beads, friction {} between beads and {} at walls, {} walls",
+        c.pp.friction,
+        c.pw.friction,
+        runs[0].sim.walls.len()
+    );
+    println!("threads: {threads}");
+    println!("steps: {steps} per variant, alternating in rounds of {ROUND}");
+    for (v, r) in variants.iter().zip(&runs) {
+        let bytes = r.sim.heap_bytes() as f64 / np;
+        println!(
+            "{}: {:.4e} particle-steps/s, time per step {:.3} of full (saves {:.1} %), cpu {:.2} s, state {:.0} B per bead (saves {:.0} B); {}",
+            v.name,
+            np * steps as f64 / r.wall_s,
+            r.wall_s / full_s,
+            100.0 * (1.0 - r.wall_s / full_s),
+            r.cpu_s,
+            bytes,
+            full_bytes - bytes,
+            v.what
+        );
+    }
+    Ok(())
+}
