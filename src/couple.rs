@@ -342,6 +342,10 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
     if a.ranks > 1 && whole.start.is_some() {
         return Err(Exit(2, format!("--ranks {}: {} starts from a [start] stage; allowed on several DEM ranks: scenes that start from their own insert (use --ranks 1)", a.ranks, a.scene.display())).into());
     }
+    if a.paired() && a.fluid == FluidSide::Openfoam {
+        // OpenFOAM's processors take the DEM ranks' blocks: every block must hold cells
+        sides::paired_blocks(a).map_err(|e| Exit(2, format!("{e:#}")))?;
+    }
     let (scene_steps, shm_needed) = scene_size(&whole, &a.scene)?;
     let shm_free = coupling::transport::shm_free_bytes()?;
     if shm_free < shm_needed {

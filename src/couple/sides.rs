@@ -203,12 +203,22 @@ fn openfoam(
 /// `generate_case.py --blocks` takes them (`AXIS:L0,...,LR`): the cut the DEM ranks make
 /// (`coupling::window::equal_blocks` along `cut_axis`), so that OpenFOAM processor r holds
 /// the cells DEM rank r owns.
-fn paired_blocks(a: &CoupleArgs) -> Result<String> {
+pub(super) fn paired_blocks(a: &CoupleArgs) -> Result<String> {
     let whole = scene::Scene::from_file(&a.scene)
         .with_context(|| format!("reading {}", a.scene.display()))?;
     let counts = coupled_dem::run::grid_spec(&whole)?.counts;
     let axis = coupling::window::cut_axis(counts);
     let blocks = coupling::window::equal_blocks(counts, axis, a.ranks as usize);
+    if blocks.iter().any(|b| b.is_empty()) {
+        bail!(
+            "--ranks {} with --np {}: the grid has {} cell layers along {}, fewer than the ranks; allowed: at most {} ranks paired with OpenFOAM processors (or --np other than --ranks: rank 0 then exchanges with OpenFOAM's master)",
+            a.ranks,
+            a.fluid_procs(),
+            counts[axis],
+            ["x", "y", "z"][axis],
+            counts[axis]
+        );
+    }
     let mut layers: Vec<String> = blocks.iter().map(|b| b.lo.to_string()).collect();
     layers.push(counts[axis].to_string());
     Ok(format!("{}:{}", ["x", "y", "z"][axis], layers.join(",")))

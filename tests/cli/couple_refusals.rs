@@ -1,7 +1,7 @@
 //! What the launcher (`jetbed couple`) refuses before it starts either side, with nothing
 //! created or removed: a scene whose channels need more /dev/shm than is free (the message names
 //! both sizes), an interrupted run resumed with another fluid side than it was started with, and
-//! several DEM ranks (`--ranks`) with the OpenFOAM side.
+//! more DEM ranks paired with OpenFOAM processors than the grid has cell layers to give them.
 
 use super::root;
 use std::path::{Path, PathBuf};
@@ -101,4 +101,22 @@ fn interrupted_run_of_another_fluid_side_is_refused_and_kept() {
         run.join("dem/kept.txt").is_file(),
         "the interrupted run's files were removed"
     );
+}
+
+/// More DEM ranks paired with OpenFOAM processors than the grid has cell layers along its cut
+/// axis (scenes/fluidized_column.toml: 10 x 40 x 5 cells of 2.5 mm, cut along x) is refused before anything
+/// starts, naming the layers and the largest rank count allowed; no run folder is made.
+#[test]
+fn more_paired_openfoam_ranks_than_cell_layers_are_refused() {
+    let sc = scene("refuse_blocks", |_| {});
+    let run = root().join("target/runs/refuse_blocks");
+    let _ = std::fs::remove_dir_all(&run);
+    let out = couple(&sc, &["--fluid", "openfoam", "--ranks", "11"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--ranks 11 with --np 11") && err.contains("at most 10 ranks paired"),
+        "{err}"
+    );
+    assert!(!run.exists(), "a run folder was made");
 }
