@@ -328,6 +328,19 @@ pub fn run(a: &CoupleArgs) -> Result<()> {
 
 /// Runs `jetbed couple` as run `name` (default: the scene's name, see [`run_name`]); a scene
 /// with a `[start] stage` has its stage run first (or its finished run reused).
+/// What several DEM ranks refuse before anything starts (exit 2): a scene with a `[start]`
+/// stage, and more ranks paired with OpenFOAM processors than the grid has layers to give them.
+fn refuse_ranks(a: &CoupleArgs, whole: &scene::Scene) -> Result<()> {
+    if a.ranks > 1 && whole.start.is_some() {
+        return Err(Exit(2, format!("--ranks {}: {} starts from a [start] stage; allowed on several DEM ranks: scenes that start from their own insert (use --ranks 1)", a.ranks, a.scene.display())).into());
+    }
+    if a.paired() && a.fluid == FluidSide::Openfoam {
+        // OpenFOAM's processors take the DEM ranks' blocks: every block must hold cells
+        sides::paired_blocks(a).map_err(|e| Exit(2, format!("{e:#}")))?;
+    }
+    Ok(())
+}
+
 fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
     let started = Instant::now();
     if !a.scene.is_file() {
@@ -339,13 +352,7 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
         Some(n) => n,
         None => run_name(a, &whole)?,
     };
-    if a.ranks > 1 && whole.start.is_some() {
-        return Err(Exit(2, format!("--ranks {}: {} starts from a [start] stage; allowed on several DEM ranks: scenes that start from their own insert (use --ranks 1)", a.ranks, a.scene.display())).into());
-    }
-    if a.paired() && a.fluid == FluidSide::Openfoam {
-        // OpenFOAM's processors take the DEM ranks' blocks: every block must hold cells
-        sides::paired_blocks(a).map_err(|e| Exit(2, format!("{e:#}")))?;
-    }
+    refuse_ranks(a, &whole)?;
     let (scene_steps, shm_needed) = scene_size(&whole, &a.scene)?;
     let shm_free = coupling::transport::shm_free_bytes()?;
     if shm_free < shm_needed {
