@@ -38,6 +38,7 @@
 \*---------------------------------------------------------------------------*/
 
 #include "coupling.h"
+#include "couplingBlocks.H"
 #include "Map.H"
 #include "DynamicList.H"
 #include "IPstream.H"
@@ -196,23 +197,15 @@ public:
         label lo[3] = {0, 0, 0};           // this rank's first layer of the whole grid
         if (gridDict.found("blocks"))
         {
-            const dictionary& blocks(gridDict.subDict("blocks"));
-            const label axis(blocks.get<label>("axis"));
-            const labelList layers(blocks.get<labelList>("layers"));
+            const jetbed::CouplingBlocks blocks(jetbed::readCouplingBlocks(gridDict.subDict("blocks"), n_));
+            const label axis = blocks.axis;
+            const labelList& layers = blocks.layers;
             const label me = Pstream::myProcNo();
-            if (!Pstream::parRun() || layers.size() != Pstream::nProcs() + 1 || axis < 0 || axis > 2)
+            if (!Pstream::parRun() || blocks.count() != Pstream::nProcs())
             {
                 FatalIOErrorInFunction(gridDict)
-                    << "couplingGrid blocks (axis " << axis << ", layers " << layers
-                    << "): need one block per processor (" << Pstream::nProcs()
-                    << (Pstream::parRun() ? "" : ", serial run") << ") and axis 0, 1 or 2"
-                    << exit(FatalIOError);
-            }
-            if (!(0 <= layers[me] && layers[me] < layers[me + 1] && layers[me + 1] <= n_[axis]))
-            {
-                FatalIOErrorInFunction(gridDict)
-                    << "couplingGrid blocks: processor " << me << "'s layers " << layers[me]
-                    << ".." << layers[me + 1] << " are not inside the grid's 0.." << n_[axis]
+                    << "couplingGrid blocks (layers " << layers << "): need one block per processor ("
+                    << Pstream::nProcs() << (Pstream::parRun() ? "" : ", serial run") << ")"
                     << exit(FatalIOError);
             }
             paired_ = true;

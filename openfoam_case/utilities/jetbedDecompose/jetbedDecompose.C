@@ -18,6 +18,7 @@
 #include "fvCFD.H"
 #include "labelIOList.H"
 #include "labelVector.H"
+#include "couplingBlocks.H"
 
 int main(int argc, char *argv[])
 {
@@ -30,27 +31,14 @@ int main(int argc, char *argv[])
     (
         IOobject("couplingGrid", runTime.system(), mesh, IOobject::MUST_READ, IOobject::NO_WRITE)
     );
-    const dictionary& blocks(grid.subDict("blocks"));
     const vector origin(grid.get<vector>("origin"));
     const scalar dx(grid.get<scalar>("dx"));
     const labelVector n(grid.get<labelVector>("cells"));
-    const label axis(blocks.get<label>("axis"));
-    const labelList layers(blocks.get<labelList>("layers"));
-    if (axis < 0 || axis > 2)
-    {
-        FatalIOErrorInFunction(blocks)
-            << "axis " << axis << ": allowed 0 (x), 1 (y) or 2 (z)" << exit(FatalIOError);
-    }
-    const label nBlocks = layers.size() - 1;
-    bool ordered = nBlocks >= 1 && layers.first() == 0 && layers.last() == n[axis];
-    for (label b = 0; ordered && b < nBlocks; ++b) ordered = layers[b] < layers[b + 1];
-    if (!ordered)
-    {
-        FatalIOErrorInFunction(blocks)
-            << "layers " << layers << ": allowed a rising list from 0 to the grid's "
-            << n[axis] << " layers along axis " << axis << " (at least two entries)"
-            << exit(FatalIOError);
-    }
+    const label cells[3] = {n.x(), n.y(), n.z()};
+    const jetbed::CouplingBlocks blocks(jetbed::readCouplingBlocks(grid.subDict("blocks"), cells));
+    const label axis = blocks.axis;
+    const labelList& layers = blocks.layers;
+    const label nBlocks = blocks.count();
 
     // block of every layer
     labelList blockOf(n[axis], -1);
