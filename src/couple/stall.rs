@@ -127,43 +127,45 @@ impl StallWatch {
     }
 }
 
-/// What the processes of the side led by `leader` are doing, sampled over `window`: per
-/// process its id, MPI rank, name, state, CPU share over the window and the kernel function
-/// it sleeps in (`/proc/PID/wchan`), e.g. "process 812 (fluid_native) S, 0 % CPU, in
-/// hrtimer_nanosleep". A side at 0 % waits (on its peer, a lock, a message); near 100 % per
-/// process it spins (a busy-polling MPI wait, a loop that does not end).
-pub fn side_activity(leader: u32, window: Duration) -> String {
-    let before = side_states(leader);
+/// What the processes of the sides led by `leaders` are doing, both sampled over the same
+/// `window`: per process its id, MPI rank, name, state, CPU share over the window and the
+/// kernel function it sleeps in (`/proc/PID/wchan`), e.g. "process 812 (fluid_native) S, 0 %
+/// CPU, in hrtimer_nanosleep". A side at 0 % waits (on its peer, a lock, a message); near
+/// 100 % per process it spins (a busy-polling MPI wait, a loop that does not end).
+pub fn sides_activity<const N: usize>(leaders: [u32; N], window: Duration) -> [String; N] {
+    let before = leaders.map(side_states);
     std::thread::sleep(window);
-    let after = side_states(leader);
     let ticks = clock_ticks_per_second();
-    let lines: Vec<String> = after
-        .iter()
-        .map(|p| {
-            let cpu0 = before
-                .iter()
-                .find(|q| q.pid == p.pid)
-                .map_or(p.cpu_ticks, |q| q.cpu_ticks);
-            let share = (p.cpu_ticks.saturating_sub(cpu0)) as f64 / ticks / window.as_secs_f64();
-            let rank = p.rank.map(|r| format!(", rank {r}")).unwrap_or_default();
-            format!(
-                "process {}{rank} ({}) {}, {:.0} % CPU, in {}",
-                p.pid,
-                p.name,
-                p.state,
-                100.0 * share,
-                if p.wchan.is_empty() || p.wchan == "0" {
-                    "-"
-                } else {
-                    &p.wchan
-                }
-            )
-        })
-        .collect();
-    match lines.is_empty() {
-        true => "no process left".into(),
-        false => lines.join("; "),
-    }
+    std::array::from_fn(|k| {
+        let lines: Vec<String> = side_states(leaders[k])
+            .iter()
+            .map(|p| {
+                let cpu0 = before[k]
+                    .iter()
+                    .find(|q| q.pid == p.pid)
+                    .map_or(p.cpu_ticks, |q| q.cpu_ticks);
+                let share =
+                    (p.cpu_ticks.saturating_sub(cpu0)) as f64 / ticks / window.as_secs_f64();
+                let rank = p.rank.map(|r| format!(", rank {r}")).unwrap_or_default();
+                format!(
+                    "process {}{rank} ({}) {}, {:.0} % CPU, in {}",
+                    p.pid,
+                    p.name,
+                    p.state,
+                    100.0 * share,
+                    if p.wchan.is_empty() || p.wchan == "0" {
+                        "-"
+                    } else {
+                        &p.wchan
+                    }
+                )
+            })
+            .collect();
+        match lines.is_empty() {
+            true => "no process left".into(),
+            false => lines.join("; "),
+        }
+    })
 }
 
 /// The kernel's clock ticks per second (the unit of /proc/PID/stat's CPU times).
@@ -213,7 +215,7 @@ mod tests {
     #[test]
     fn this_process_is_described() {
         let me = std::process::id();
-        let text = side_activity(me, Duration::from_millis(50));
+        let [text] = sides_activity([me], Duration::from_millis(50));
         assert!(text.contains(&format!("process {me} (")), "{text}");
     }
 }

@@ -33,13 +33,15 @@ impl StoppedProcess {
     }
 }
 
-/// One process: id, parent, process group and state letter (/proc/PID/stat).
+/// One process: id, parent, process group, state letter and CPU time (/proc/PID/stat).
 #[derive(Clone, Copy, Debug)]
 struct Proc {
     pid: u32,
     ppid: u32,
     pgrp: u32,
     state: char,
+    /// User and system CPU time so far, in clock ticks.
+    cpu_ticks: u64,
 }
 
 /// Every process of the machine that /proc shows.
@@ -52,16 +54,16 @@ fn processes() -> Vec<Proc> {
         .filter_map(|e| {
             let pid: u32 = e.file_name().to_str()?.parse().ok()?;
             let stat = std::fs::read_to_string(e.path().join("stat")).ok()?;
-            // After the command name (in parentheses, may hold spaces): state, ppid, pgrp.
-            let mut f = stat.rsplit_once(')')?.1.split_whitespace();
-            let state = f.next()?.chars().next()?;
-            let ppid = f.next()?.parse().ok()?;
-            let pgrp = f.next()?.parse().ok()?;
+            // After the command name (in parentheses, may hold spaces): state, ppid, pgrp,
+            // ..., utime and stime (the 12th and 13th fields after the state)
+            let f: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+            let field = |i: usize| f.get(i).and_then(|v| v.parse::<u64>().ok());
             Some(Proc {
                 pid,
-                ppid,
-                pgrp,
-                state,
+                ppid: field(1)? as u32,
+                pgrp: field(2)? as u32,
+                state: f.first()?.chars().next()?,
+                cpu_ticks: field(11).unwrap_or(0) + field(12).unwrap_or(0),
             })
         })
         .collect()
@@ -164,12 +166,6 @@ pub fn side_states(leader: u32) -> Vec<ProcessState> {
     side(leader)
         .into_iter()
         .map(|p| {
-            let stat = std::fs::read_to_string(format!("/proc/{}/stat", p.pid)).unwrap_or_default();
-            // after the name: state (1), ..., utime (12) and stime (13), counted from 0
-            let f: Vec<&str> = stat
-                .rsplit_once(')')
-                .map_or(Vec::new(), |(_, rest)| rest.split_whitespace().collect());
-            let tick = |i: usize| f.get(i).and_then(|v| v.parse::<u64>().ok()).unwrap_or(0);
             let read = |what: &str| {
                 std::fs::read_to_string(format!("/proc/{}/{what}", p.pid))
                     .unwrap_or_default()
@@ -181,7 +177,7 @@ pub fn side_states(leader: u32) -> Vec<ProcessState> {
                 rank: mpi_rank(p.pid),
                 name: read("comm"),
                 state: p.state,
-                cpu_ticks: tick(11) + tick(12),
+                cpu_ticks: p.cpu_ticks,
                 wchan: read("wchan"),
             }
         })

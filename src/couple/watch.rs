@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use super::chunk::WallLimit;
-use super::stall::{side_activity, Stall, StallWatch};
+use super::stall::{sides_activity, Stall, StallWatch};
 use super::stopped::{side_pids, stopped_process, HangWatch, StoppedProcess, SCAN_EVERY};
 
 /// Raised by SIGINT or SIGTERM to the launcher.
@@ -232,11 +232,7 @@ pub fn watch(
     display.finish();
     // what each side was doing, before they are stopped
     let stalled = stalled.map(|s| {
-        let window = Duration::from_secs(1);
-        let (d, f) = (
-            side_activity(dem.id(), window),
-            side_activity(fluid.id(), window),
-        );
+        let [d, f] = sides_activity([dem.id(), fluid.id()], Duration::from_secs(1));
         (s, d, f)
     });
     let first = match (hung, dem_st) {
