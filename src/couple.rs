@@ -80,10 +80,16 @@ pub struct CoupleArgs {
 
 /// Parses `--stall-timeout`: a finite number of seconds > 0.
 pub fn positive_seconds(s: &str) -> std::result::Result<f64, String> {
+    positive(s, "--stall-timeout", "seconds", "600")
+}
+
+/// `s` as a finite number > 0, or the error naming the option `flag`, its `unit` and an
+/// `example`.
+fn positive(s: &str, flag: &str, unit: &str, example: &str) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
         _ => Err(format!(
-            "--stall-timeout {s}: allowed a number of seconds > 0 (e.g. 600)"
+            "{flag} {s}: allowed a number of {unit} > 0 (e.g. {example})"
         )),
     }
 }
@@ -108,12 +114,7 @@ impl CoupleArgs {
 
 /// Parses `--wall-hours`: a finite number of hours > 0.
 pub fn positive_hours(s: &str) -> std::result::Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(h) if h.is_finite() && h > 0.0 => Ok(h),
-        _ => Err(format!(
-            "--wall-hours {s}: allowed a number of hours > 0 (e.g. 2 or 0.5)"
-        )),
-    }
+    positive(s, "--wall-hours", "hours", "2 or 0.5")
 }
 
 /// A failure with the exit code the launcher ends with.
@@ -326,8 +327,6 @@ pub fn run(a: &CoupleArgs) -> Result<()> {
     run_named(a, None)
 }
 
-/// Runs `jetbed couple` as run `name` (default: the scene's name, see [`run_name`]); a scene
-/// with a `[start] stage` has its stage run first (or its finished run reused).
 /// What several DEM ranks refuse before anything starts (exit 2): a scene with a `[start]`
 /// stage, and more ranks paired with OpenFOAM processors than the grid has layers to give them.
 fn refuse_ranks(a: &CoupleArgs, whole: &scene::Scene) -> Result<()> {
@@ -336,11 +335,13 @@ fn refuse_ranks(a: &CoupleArgs, whole: &scene::Scene) -> Result<()> {
     }
     if a.paired() && a.fluid == FluidSide::Openfoam {
         // OpenFOAM's processors take the DEM ranks' blocks: every block must hold cells
-        sides::paired_blocks(a).map_err(|e| Exit(2, format!("{e:#}")))?;
+        sides::paired_blocks(a, whole).map_err(|e| Exit(2, format!("{e:#}")))?;
     }
     Ok(())
 }
 
+/// Runs `jetbed couple` as run `name` (default: the scene's name, see [`run_name`]); a scene
+/// with a `[start] stage` has its stage run first (or its finished run reused).
 fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
     let started = Instant::now();
     if !a.scene.is_file() {
@@ -366,14 +367,13 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
     };
     // what the start-up stage left of the wall limit
     let hours_left = hours_left(a.wall_hours, started, &format!("run {name}"))?;
-    let end_time = whole.fluid()?.end_time;
     let cmds = sides::commands(
         a,
+        &whole,
         &name,
         &run_dir,
         point.as_ref(),
         start_from.as_deref(),
-        end_time,
     )
     .map_err(|e| Exit(2, format!("{e:#}")))?;
     println!(

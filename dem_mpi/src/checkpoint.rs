@@ -240,20 +240,18 @@ fn gather(
         let got = crate::history::collect(&part.particles, &part.neighbours, &ghost);
         map.pairs.extend(got.pairs);
         map.walls.extend(got.walls);
-        let mut owned = crate::wire::empty_like(&part.particles);
-        for i in (0..part.particles.len()).filter(|&i| !ghost[i]) {
-            crate::wire::Record::of(&part.particles, i).push_to(&mut owned);
-        }
+        let owned = (0..part.particles.len()).filter(|&i| !ghost[i]);
         match whole.as_mut() {
             Some(sim) => {
-                for i in 0..owned.len() {
-                    crate::wire::Record::of(&owned, i).push_to(&mut sim.particles);
+                for i in owned {
+                    crate::wire::Record::of(&part.particles, i).push_to(&mut sim.particles);
                 }
             }
             None => {
                 // rank 0's part gives the settings, clock, stats and guard
+                let particles = crate::rank::select(&part.particles, owned);
                 let mut sim = part;
-                sim.particles = owned;
+                sim.particles = particles;
                 sim.ghost = Vec::new();
                 sim.neighbours = dem::neighbour::NeighbourList::new(sim.neighbours.skin);
                 whole = Some(sim);

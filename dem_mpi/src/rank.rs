@@ -64,7 +64,7 @@ pub struct RankSim {
 }
 
 /// The particles `idx` of `p` (fluid forces carried where `p` has them).
-fn select(p: &Particles, idx: impl Iterator<Item = usize>) -> Particles {
+pub(crate) fn select(p: &Particles, idx: impl Iterator<Item = usize>) -> Particles {
     let mut out = empty_like(p);
     for i in idx {
         Record::of(p, i).push_to(&mut out);

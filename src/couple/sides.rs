@@ -49,17 +49,18 @@ fn prepare(what: &str, cmd: &mut Command, log: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The commands of both sides of run `name` in `run_dir`, resuming at `resume` when given; a
-/// fresh run of a scene with a start-up stage starts the DEM side from `start_from`.
+/// The commands of both sides of run `name` of the scene `whole` (read from `a.scene`) in
+/// `run_dir`, resuming at `resume` when given; a fresh run of a scene with a start-up stage
+/// starts the DEM side from `start_from`.
 /// For OpenFOAM a fresh run first runs the set-up, writes the case and meshes it (before the
 /// DEM side starts, so that meshing does not count against the handshake's timeout).
 pub fn commands(
     a: &CoupleArgs,
+    whole: &scene::Scene,
     name: &str,
     run_dir: &Path,
     resume: Option<&ResumePoint>,
     start_from: Option<&Path>,
-    end_time: f64,
 ) -> Result<SideCommands> {
     let fluid = match a.fluid {
         FluidSide::Native => {
@@ -83,7 +84,7 @@ pub fn commands(
             }
             c
         }
-        FluidSide::Openfoam => openfoam(a, name, run_dir, resume, end_time)?,
+        FluidSide::Openfoam => openfoam(a, whole, name, run_dir, resume)?,
     };
     if a.ranks > 1 {
         let dem = dem_ranks(a, name, run_dir, resume)?;
@@ -153,10 +154,10 @@ fn dem_ranks(
 /// monitors to fluid/monitors/*.csv.
 fn openfoam(
     a: &CoupleArgs,
+    whole: &scene::Scene,
     name: &str,
     run_dir: &Path,
     resume: Option<&ResumePoint>,
-    end_time: f64,
 ) -> Result<Command> {
     let scripts = Path::new("scripts");
     if !scripts.join("setup_openfoam.sh").is_file() {
@@ -172,7 +173,7 @@ fn openfoam(
     if let Some(r) = resume {
         // The case, mesh and decomposition of the interrupted run; start at step K's time, run
         // to the scene's end (later than the case's when the run is extended).
-        set_end_time(&case.join("system/controlDict"), end_time)?;
+        set_end_time(&case.join("system/controlDict"), whole.fluid()?.end_time)?;
         allrun.arg("--resume").arg(&r.fluid_ref);
         return Ok(allrun);
     }
@@ -186,7 +187,7 @@ fn openfoam(
         .args(["--np", &a.fluid_procs().to_string(), "--coupled", name])
         .args(["--max-steps", &a.steps.unwrap_or(0).to_string()]);
     if a.paired() {
-        generate.args(["--blocks", &paired_blocks(a)?]);
+        generate.args(["--blocks", &paired_blocks(a, whole)?]);
     }
     prepare(
         "openfoam_case/generate_case.py",
@@ -202,11 +203,9 @@ fn openfoam(
 /// The blocks of coupling-grid layers of the DEM ranks that each exchange their own cells, as
 /// `generate_case.py --blocks` takes them (`AXIS:L0,...,LR`): the cut the DEM ranks make
 /// (`coupling::window::equal_blocks` along `cut_axis`), so that OpenFOAM processor r holds
-/// the cells DEM rank r owns.
-pub(super) fn paired_blocks(a: &CoupleArgs) -> Result<String> {
-    let whole = scene::Scene::from_file(&a.scene)
-        .with_context(|| format!("reading {}", a.scene.display()))?;
-    let counts = coupled_dem::run::grid_spec(&whole)?.counts;
+/// the cells DEM rank r owns (`whole` is the scene of `a`).
+pub(super) fn paired_blocks(a: &CoupleArgs, whole: &scene::Scene) -> Result<String> {
+    let counts = coupled_dem::run::grid_spec(whole)?.counts;
     let axis = coupling::window::cut_axis(counts);
     let blocks = coupling::window::equal_blocks(counts, axis, a.ranks as usize);
     if blocks.iter().any(|b| b.is_empty()) {
