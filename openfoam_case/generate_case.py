@@ -135,16 +135,15 @@ def decompose_step(n: int, blocks: tuple | None, run_sh: Path) -> str:
     """The Allrun lines that decompose a case for n processors: the `simple` method along y,
     or, with `blocks` (DEM ranks paired with processors), jetbedDecompose's cell list for the
     `manual` method, so that processor b holds block b's cells."""
-    fail = lambda step: (f'|| {{ echo "Allrun: {step} failed (log.{step})" >&2; '
-                         f'tail -n 20 log.{step} >&2; exit 1; }}')
+    def step(name: str, options: str = "") -> str:
+        return (f'"{run_sh}" {name} {options}-case . > log.{name} 2>&1 || {{ echo "Allrun: {name} failed (log.{name})" >&2; '
+                f'tail -n 20 log.{name} >&2; exit 1; }}')
     if blocks is None:
-        return (f'sed -i -E "s/^numberOfSubdomains .*/numberOfSubdomains {n};/; s/^method .*/method          simple;/; '
-                f's/^coeffs .*/coeffs          {{ n (1 {n} 1); }}/" system/decomposeParDict\n'
-                f'"{run_sh}" decomposePar -force -case . > log.decomposePar 2>&1 {fail("decomposePar")}')
-    return (f'"{run_sh}" jetbedDecompose -case . > log.jetbedDecompose 2>&1 {fail("jetbedDecompose")}\n'
-            f'sed -i -E "s/^numberOfSubdomains .*/numberOfSubdomains {n};/; s/^method .*/method          manual;/; '
-            f's/^coeffs .*/coeffs          {{ dataFile \\"cellDecomposition\\"; }}/" system/decomposeParDict\n'
-            f'"{run_sh}" decomposePar -force -case . > log.decomposePar 2>&1 {fail("decomposePar")}')
+        pre, method, coeffs = "", "simple", f"n (1 {n} 1);"
+    else:
+        pre, method, coeffs = step("jetbedDecompose") + "\n", "manual", 'dataFile \\"cellDecomposition\\";'
+    return (pre + f'sed -i -E "s/^numberOfSubdomains .*/numberOfSubdomains {n};/; s/^method .*/method          {method};/; '
+            f's/^coeffs .*/coeffs          {{ {coeffs} }}/" system/decomposeParDict\n' + step("decomposePar", "-force "))
 
 
 def parse_blocks(text: str, case: Case) -> tuple:

@@ -276,6 +276,20 @@ impl TimedSteps {
 /// the same share of a machine whose load changes.
 const COMPARE_ROUND: u64 = 10;
 
+/// `steps` more timed steps of every run in `runs`, alternating in rounds of
+/// [`COMPARE_ROUND`] steps, so that a load that changes meanwhile hits them alike.
+fn alternate(pool: &rayon::ThreadPool, runs: &mut [TimedSteps], steps: u64) -> Result<()> {
+    let mut done = 0;
+    while done < steps {
+        let k = COMPARE_ROUND.min(steps - done);
+        for r in runs.iter_mut() {
+            r.advance(pool, k)?;
+        }
+        done += k;
+    }
+    Ok(())
+}
+
 /// Runs kernels `a` and `b` from the same state, alternating in rounds of [`COMPARE_ROUND`]
 /// steps, and prints their throughputs, contact times, and whether the end states are bitwise
 /// equal (`bitwise`) or how far apart their positions are. Returns `b`'s run.
@@ -293,15 +307,9 @@ fn compare_kernels(
         dem::forces::PairKernel::Scalar => "scalar",
     };
     let (na, nb) = (name(a), name(b));
-    let mut first = TimedSteps::new(sim.clone(), a);
-    let mut second = TimedSteps::new(sim, b);
-    let mut done = 0;
-    while done < steps {
-        let k = COMPARE_ROUND.min(steps - done);
-        first.advance(pool, k)?;
-        second.advance(pool, k)?;
-        done += k;
-    }
+    let mut runs = [TimedSteps::new(sim.clone(), a), TimedSteps::new(sim, b)];
+    alternate(pool, &mut runs, steps)?;
+    let [first, second] = runs;
     for (name, r) in [(na, &first), (nb, &second)] {
         println!(
             "{name}_kernel: {:.4e} particle-steps/s, contacts {:.3} s, cpu {:.3} s",

@@ -10,10 +10,7 @@
 
 use anyhow::Result;
 
-use super::TimedSteps;
-
-/// Steps per round of the alternation.
-const ROUND: u64 = 10;
+use super::{alternate, TimedSteps, COMPARE_ROUND};
 
 /// One variant: its name and what it takes out of the state.
 struct Variant {
@@ -75,14 +72,7 @@ pub fn bench_omissions(steps: u64, threads: usize) -> Result<()> {
         })
         .collect();
     drop(state);
-    let mut done = 0;
-    while done < steps {
-        let k = ROUND.min(steps - done);
-        for r in runs.iter_mut() {
-            r.advance(&pool, k)?;
-        }
-        done += k;
-    }
+    alternate(&pool, &mut runs, steps)?;
     let np = runs[0].sim.particles.len() as f64;
     let full_s = runs[0].wall_s;
     let full_bytes = runs[0].sim.heap_bytes() as f64 / np;
@@ -94,7 +84,7 @@ pub fn bench_omissions(steps: u64, threads: usize) -> Result<()> {
         runs[0].sim.walls.len()
     );
     println!("threads: {threads}");
-    println!("steps: {steps} per variant, alternating in rounds of {ROUND}");
+    println!("steps: {steps} per variant, alternating in rounds of {COMPARE_ROUND}");
     for (v, r) in variants.iter().zip(&runs) {
         let bytes = r.sim.heap_bytes() as f64 / np;
         println!(
