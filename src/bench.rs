@@ -17,11 +17,13 @@ pub enum BenchCommand {
     /// LIGGGHTS comparison, or the full jet bed); prints the mean coordination and calls the
     /// state dense only at a coordination of at least 5.
     Dem {
-        /// Beads in a box (ignored with --scene).
+        /// Beads in a box; with `--scene hcp` the beads of the hcp bed, widened in x and z
+        /// beyond 100,000 (ignored with `--scene jetbed` and `--bed`).
         #[arg(long, default_value_t = 100_000)]
         particles: usize,
-        /// `jetbed`: the full 7.4 million bead semicircular bed; `hcp`: the 100,000-bead hcp bed
-        /// of scenes/regression/dense_bed.toml, relaxed as the LIGGGHTS comparison relaxes it.
+        /// `jetbed`: the full 7.4 million bead semicircular bed; `hcp`: the hcp bed of
+        /// scenes/regression/dense_bed.toml (100,000 beads, or `--particles` on a floor widened
+        /// to the same layers), relaxed as the LIGGGHTS comparison relaxes it.
         #[arg(long, conflicts_with = "bed")]
         scene: Option<String>,
         /// The settled packed bed of this scene (`jetbed bed SCENE`, seed 1, block 10 d: taken
@@ -88,6 +90,10 @@ pub enum BenchCommand {
     /// --project ranks from the measured per-rank figures and an assumed network
     /// (docs/performance.md, "The DEM on MPI ranks"). Needs dem_mpi built beside jetbed.
     Mpi {
+        /// Beads of the dense hcp bed (100,000: the regression scene's; more: its floor widened
+        /// in x and z to the same ~55 layers, e.g. 7400000 for the jet bed's count).
+        #[arg(long, default_value_t = 100_000)]
+        particles: usize,
         /// Timed steps of each engine at each rank count.
         #[arg(long, default_value_t = 1000)]
         steps: u64,
@@ -144,7 +150,7 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
         } => {
             let source = match (&scene, &bed) {
                 (_, Some(b)) => StateSource::Bed(b),
-                (Some(s), None) => StateSource::Named(s),
+                (Some(s), None) => StateSource::Named(s, particles),
                 (None, None) => StateSource::Box(particles),
             };
             bench_dem(source, threads, steps, &kernel)
@@ -172,6 +178,7 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
             !no_openfoam,
         ),
         BenchCommand::Mpi {
+            particles,
             steps,
             rounds,
             project,
@@ -179,6 +186,7 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
             bandwidth,
             jetbed_scene,
         } => mpi::bench_mpi(&mpi::MpiRun {
+            particles,
             steps,
             rounds,
             project,
@@ -211,19 +219,75 @@ fn dense_bed_scene() -> Result<dem::Scene> {
     )?)
 }
 
-/// The dense hcp bed of the LIGGGHTS throughput comparison: the regression scene's lattice
-/// relaxed under gravity for the scene's duration, then velocities and spins zeroed (what
-/// the regression harness writes as both engines' start).
-pub(crate) fn hcp_bed() -> Result<dem::bench_state::BenchState> {
-    let scene = dense_bed_scene()?;
+/// Beads of the regression scene's dense hcp bed (scenes/regression/dense_bed.toml).
+pub(crate) const HCP_BEADS: usize = 100_000;
+
+/// The regression scene of the dense hcp bed widened to `n` beads: its box and lattice region
+/// scaled by sqrt(n / 100,000) in x and z and kept in y, so that the lattice holds the same
+/// ~55 layers (the same weight on each bead, the same contacts) over a wider floor; `n` =
+/// 100,000 is the scene unchanged.
+///
+/// # Errors
+/// `n` below 1,000 (a bed narrower than about 4 d across), naming `--particles`.
+pub(crate) fn dense_bed_of(n: usize) -> Result<dem::Scene> {
+    let mut scene = dense_bed_scene()?;
+    if n == HCP_BEADS {
+        return Ok(scene);
+    }
+    if n < 1000 {
+        return Err(dem::DemError::field(
+            "--particles",
+            n,
+            "at least 1000 beads for the widened hcp bed (default 100000)",
+        )
+        .into());
+    }
+    let s = (n as f64 / HCP_BEADS as f64).sqrt();
+    let widen = |v: &mut [f64; 3]| {
+        v[0] *= s;
+        v[2] *= s;
+    };
+    for w in &mut scene.walls {
+        if let dem::scene::WallSpec::Box { lo, hi, .. } = w {
+            widen(lo);
+            widen(hi);
+        }
+    }
+    for ins in &mut scene.insert {
+        if let dem::insert::InsertSpec::Lattice { lo, hi, count, .. } = ins {
+            widen(lo);
+            widen(hi);
+            *count = Some(n);
+        }
+    }
+    scene.name = format!("dense_bed_{n}");
+    scene.validate()?;
+    Ok(scene)
+}
+
+/// The dense hcp bed of the LIGGGHTS throughput comparison, widened to `n` beads
+/// ([`dense_bed_of`]): the lattice relaxed under gravity for the regression scene's duration,
+/// then velocities and spins zeroed (what the regression harness writes as both engines'
+/// start at 100,000 beads).
+pub(crate) fn hcp_bed(n: usize) -> Result<dem::bench_state::BenchState> {
+    let scene = dense_bed_of(n)?;
     let mut sim = scene.build()?;
+    anyhow::ensure!(
+        sim.particles.len() == n,
+        "the widened hcp box holds {} beads, not the {n} asked for",
+        sim.particles.len()
+    );
     let relax = (scene.simulation.duration / sim.dt).round() as u64;
     sim.run_steps(relax)?;
     sim.particles.velocity.fill([0.0; 3]);
     sim.particles.omega.fill([0.0; 3]);
+    let widened = match n {
+        HCP_BEADS => String::new(),
+        _ => format!(", widened to {n} beads (x and z scaled, same layers)"),
+    };
     Ok(dem::bench_state::BenchState {
         description: format!(
-            "hcp lattice at contact spacing in a box (scenes/regression/dense_bed.toml), relaxed {relax} steps under gravity, velocities zeroed"
+            "hcp lattice at contact spacing in a box (scenes/regression/dense_bed.toml{widened}), relaxed {relax} steps under gravity, velocities zeroed"
         ),
         sim,
     })
@@ -373,8 +437,8 @@ fn rusage_seconds(who: libc::c_int) -> f64 {
 enum StateSource<'a> {
     /// A tiled box of this many beads.
     Box(usize),
-    /// `--scene jetbed` or `--scene hcp`.
-    Named(&'a str),
+    /// `--scene jetbed`, or `--scene hcp` with its beads (`--particles`).
+    Named(&'a str, usize),
     /// `--bed SCENE`: the scene's settled packed bed.
     Bed(&'a Path),
 }
@@ -438,12 +502,12 @@ fn bench_dem(source: StateSource, threads: usize, steps: u64, kernel: &str) -> R
             Some(&say),
         )
         .map_err(anyhow::Error::from),
-        StateSource::Named("jetbed") => {
+        StateSource::Named("jetbed", _) => {
             dem::bench_state::jet_bed(7_400_000, &cache_dir.join("jetbed_7400000.bin"), Some(&say))
                 .map_err(anyhow::Error::from)
         }
-        StateSource::Named("hcp") => hcp_bed(),
-        StateSource::Named(other) => {
+        StateSource::Named("hcp", n) => hcp_bed(n),
+        StateSource::Named(other, _) => {
             Err(dem::DemError::field("--scene", other, "jetbed or hcp").into())
         }
         StateSource::Bed(path) => settled_bed(path, &say),

@@ -14,6 +14,8 @@ use std::process::Command;
 
 /// Settings of `bench mpi`.
 pub(super) struct MpiRun {
+    /// Beads of the dense hcp bed ([`super::dense_bed_of`]).
+    pub(super) particles: usize,
     /// Timed steps of each engine and rank count.
     pub(super) steps: u64,
     /// Rounds of the four runs (the best of each is kept).
@@ -138,9 +140,9 @@ pub(super) fn bench_mpi(r: &MpiRun) -> Result<()> {
     let dir = std::fs::canonicalize(".")?.join("target/bench/mpi");
     std::fs::create_dir_all(&dir)?;
     println!("load_average_before: {}", load());
-    let scene = super::dense_bed_scene()?;
+    let scene = super::dense_bed_of(r.particles)?;
     let pool = crate::thread_pool(Some(2))?;
-    let state = pool.install(super::hcp_bed)?;
+    let state = pool.install(|| super::hcp_bed(r.particles))?;
     let data = dir.join("dense.data");
     let (lo, hi) = translate::domain(&scene, &state.sim.particles, 0, state.sim.dt);
     translate::write_shared_data_file(&data, &state.sim.particles, lo, hi)?;

@@ -36,7 +36,7 @@ fn neither(sim: &mut dem::Simulation) {
 /// Runs the variants for `steps` steps each on `threads` threads and prints their figures.
 pub fn bench_omissions(steps: u64, threads: usize) -> Result<()> {
     let pool = crate::thread_pool(Some(threads))?;
-    let state = pool.install(super::hcp_bed)?;
+    let state = pool.install(|| super::hcp_bed(super::HCP_BEADS))?;
     let variants = [
         Variant {
             name: "full",
