@@ -2,8 +2,10 @@
 
 use anyhow::Result;
 use clap::Subcommand;
+pub(crate) use hcp::{dense_bed_of, hcp_bed, HCP_BEADS};
 use std::path::{Path, PathBuf};
 
+mod hcp;
 mod liggghts;
 mod mpi;
 mod mpi_model;
@@ -91,7 +93,7 @@ pub enum BenchCommand {
     /// (docs/performance.md, "The DEM on MPI ranks"). Needs dem_mpi built beside jetbed.
     Mpi {
         /// Beads of the dense hcp bed (100,000: the regression scene's; more: its floor widened
-        /// in x and z to the same ~55 layers, e.g. 7400000 for the jet bed's count).
+        /// in x and z to the same layers within one, e.g. 7400000 for the jet bed's count).
         #[arg(long, default_value_t = 100_000)]
         particles: usize,
         /// Timed steps of each engine at each rank count.
@@ -209,89 +211,6 @@ pub fn run(cmd: BenchCommand) -> Result<()> {
 /// Mean coordination at and above which `bench dem` calls a state dense (a settled bed of
 /// monodisperse spheres has about 6; tiled states that lost their contacts have far less).
 const DENSE_COORDINATION: f64 = 5.0;
-
-/// The regression scene of the dense hcp bed (scenes/regression/dense_bed.toml).
-fn dense_bed_scene() -> Result<dem::Scene> {
-    let text = include_str!("../scenes/regression/dense_bed.toml");
-    Ok(dem::Scene::from_str(
-        text,
-        "scenes/regression/dense_bed.toml",
-    )?)
-}
-
-/// Beads of the regression scene's dense hcp bed (scenes/regression/dense_bed.toml).
-pub(crate) const HCP_BEADS: usize = 100_000;
-
-/// The regression scene of the dense hcp bed widened to `n` beads: its box and lattice region
-/// scaled by sqrt(n / 100,000) in x and z and kept in y, so that the lattice holds the same
-/// ~55 layers (the same weight on each bead, the same contacts) over a wider floor; `n` =
-/// 100,000 is the scene unchanged.
-///
-/// # Errors
-/// `n` below 1,000 (a bed narrower than about 4 d across), naming `--particles`.
-pub(crate) fn dense_bed_of(n: usize) -> Result<dem::Scene> {
-    let mut scene = dense_bed_scene()?;
-    if n == HCP_BEADS {
-        return Ok(scene);
-    }
-    if n < 1000 {
-        return Err(dem::DemError::field(
-            "--particles",
-            n,
-            "at least 1000 beads for the widened hcp bed (default 100000)",
-        )
-        .into());
-    }
-    let s = (n as f64 / HCP_BEADS as f64).sqrt();
-    let widen = |v: &mut [f64; 3]| {
-        v[0] *= s;
-        v[2] *= s;
-    };
-    for w in &mut scene.walls {
-        if let dem::scene::WallSpec::Box { lo, hi, .. } = w {
-            widen(lo);
-            widen(hi);
-        }
-    }
-    for ins in &mut scene.insert {
-        if let dem::insert::InsertSpec::Lattice { lo, hi, count, .. } = ins {
-            widen(lo);
-            widen(hi);
-            *count = Some(n);
-        }
-    }
-    scene.name = format!("dense_bed_{n}");
-    scene.validate()?;
-    Ok(scene)
-}
-
-/// The dense hcp bed of the LIGGGHTS throughput comparison, widened to `n` beads
-/// ([`dense_bed_of`]): the lattice relaxed under gravity for the regression scene's duration,
-/// then velocities and spins zeroed (what the regression harness writes as both engines'
-/// start at 100,000 beads).
-pub(crate) fn hcp_bed(n: usize) -> Result<dem::bench_state::BenchState> {
-    let scene = dense_bed_of(n)?;
-    let mut sim = scene.build()?;
-    anyhow::ensure!(
-        sim.particles.len() == n,
-        "the widened hcp box holds {} beads, not the {n} asked for",
-        sim.particles.len()
-    );
-    let relax = (scene.simulation.duration / sim.dt).round() as u64;
-    sim.run_steps(relax)?;
-    sim.particles.velocity.fill([0.0; 3]);
-    sim.particles.omega.fill([0.0; 3]);
-    let widened = match n {
-        HCP_BEADS => String::new(),
-        _ => format!(", widened to {n} beads (x and z scaled, same layers)"),
-    };
-    Ok(dem::bench_state::BenchState {
-        description: format!(
-            "hcp lattice at contact spacing in a box (scenes/regression/dense_bed.toml{widened}), relaxed {relax} steps under gravity, velocities zeroed"
-        ),
-        sim,
-    })
-}
 
 /// Figures of `steps` timed steps of one kernel from a state.
 pub(crate) struct TimedSteps {
