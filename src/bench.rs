@@ -2,7 +2,7 @@
 
 use anyhow::Result;
 use clap::Subcommand;
-pub(crate) use hcp::{dense_bed_of, hcp_bed, HCP_BEADS};
+pub(crate) use hcp::{dense_bed_of, hcp_bed, relaxed_hcp, HCP_BEADS};
 use std::path::{Path, PathBuf};
 
 mod hcp;
@@ -25,7 +25,7 @@ pub enum BenchCommand {
         particles: usize,
         /// `jetbed`: the full 7.4 million bead semicircular bed; `hcp`: the hcp bed of
         /// scenes/regression/dense_bed.toml (100,000 beads, or `--particles` on a floor widened
-        /// to the same layers), relaxed as the LIGGGHTS comparison relaxes it.
+        /// to the same layers within one), relaxed as the LIGGGHTS comparison relaxes it.
         #[arg(long, conflicts_with = "bed")]
         scene: Option<String>,
         /// The settled packed bed of this scene (`jetbed bed SCENE`, seed 1, block 10 d: taken

@@ -24,7 +24,16 @@ pub(crate) const HCP_BEADS: usize = 100_000;
 /// `n` below 1,000 (a bed narrower than about 4 d across), naming `--particles`.
 pub(crate) fn dense_bed_of(n: usize) -> Result<dem::Scene> {
     let mut scene = dense_bed_scene()?;
-    if n == HCP_BEADS {
+    // the scene's own bead count (HCP_BEADS, asserted in the tests) is what is widened
+    let base = scene
+        .insert
+        .iter()
+        .find_map(|b| match b {
+            dem::insert::InsertSpec::Lattice { count, .. } => *count,
+            _ => None,
+        })
+        .ok_or_else(|| anyhow::anyhow!("scenes/regression/dense_bed.toml: no lattice count"))?;
+    if n == base {
         return Ok(scene);
     }
     if n < 1000 {
@@ -35,7 +44,7 @@ pub(crate) fn dense_bed_of(n: usize) -> Result<dem::Scene> {
         )
         .into());
     }
-    let s = (n as f64 / HCP_BEADS as f64).sqrt();
+    let s = (n as f64 / base as f64).sqrt();
     let widen = |v: &mut [f64; 3]| {
         v[0] *= s;
         v[2] *= s;
@@ -63,7 +72,12 @@ pub(crate) fn dense_bed_of(n: usize) -> Result<dem::Scene> {
 /// then velocities and spins zeroed (what the regression harness writes as both engines'
 /// start at 100,000 beads).
 pub(crate) fn hcp_bed(n: usize) -> Result<dem::bench_state::BenchState> {
-    let scene = dense_bed_of(n)?;
+    relaxed_hcp(&dense_bed_of(n)?, n)
+}
+
+/// [`hcp_bed`] of the widened scene `scene` ([`dense_bed_of`] of `n` beads), for a caller
+/// that needs the scene too.
+pub(crate) fn relaxed_hcp(scene: &dem::Scene, n: usize) -> Result<dem::bench_state::BenchState> {
     let mut sim = scene.build()?;
     anyhow::ensure!(
         sim.particles.len() == n,
@@ -76,7 +90,7 @@ pub(crate) fn hcp_bed(n: usize) -> Result<dem::bench_state::BenchState> {
     sim.particles.omega.fill([0.0; 3]);
     let widened = match n {
         HCP_BEADS => String::new(),
-        _ => format!(", widened to {n} beads (x and z scaled, same layers)"),
+        _ => format!(", widened to {n} beads (x and z scaled, the same layers within one)"),
     };
     Ok(dem::bench_state::BenchState {
         description: format!(

@@ -142,7 +142,7 @@ pub(super) fn bench_mpi(r: &MpiRun) -> Result<()> {
     println!("load_average_before: {}", load());
     let scene = super::dense_bed_of(r.particles)?;
     let pool = crate::thread_pool(Some(2))?;
-    let state = pool.install(|| super::hcp_bed(r.particles))?;
+    let state = pool.install(|| super::relaxed_hcp(&scene, r.particles))?;
     let data = dir.join("dense.data");
     let (lo, hi) = translate::domain(&scene, &state.sim.particles, 0, state.sim.dt);
     translate::write_shared_data_file(&data, &state.sim.particles, lo, hi)?;
