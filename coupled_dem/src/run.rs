@@ -430,6 +430,12 @@ fn staged(
         );
     }
     let mut sim = cp.sim;
+    // the run's own frozen regions, on its own clock; the stage's frozen beads move again
+    sim.freeze_pending = fresh.freeze_pending;
+    if !sim.particles.frozen.is_empty() {
+        sim.particles.frozen.clear();
+        sim.rebuild();
+    }
     sim.restart_clock();
     Ok(sim)
 }

@@ -13,6 +13,7 @@ pub mod checkpoint;
 pub mod contact;
 pub mod error;
 pub mod forces;
+pub mod frozen;
 pub mod guard;
 pub mod history;
 pub mod insert;

@@ -11,6 +11,7 @@
 //! count, which is what makes the force sums bitwise identical for any number of threads.
 
 use crate::build_positions::BuildPositions;
+use crate::frozen::is_frozen;
 use crate::history::{HistoryPrecision, HistoryWord, PairHistory};
 use crate::particles::Particles;
 use crate::vec3::*;
@@ -168,6 +169,8 @@ fn half_list(
                 let xi = p.position[i];
                 let ri = p.radius[i];
                 let c = grid.coords(xi);
+                // two frozen beads never meet (crate::frozen): their pair is left out
+                let frozen_i = is_frozen(&p.frozen, i);
                 for dz in -1i64..=1 {
                     let cz = c[2] as i64 + dz;
                     if cz < 0 || cz >= grid.dims[2] as i64 {
@@ -184,6 +187,9 @@ fn half_list(
                         let s = cell_start[row + x0] as usize;
                         let e = cell_start[row + x1 + 1] as usize;
                         for j in s.max(i + 1)..e {
+                            if frozen_i && p.frozen[j] {
+                                continue;
+                            }
                             let cut = ri + p.radius[j] + skin;
                             if norm2(sub(p.position[j], xi)) < cut * cut {
                                 local.push(j as u32);
@@ -400,7 +406,9 @@ impl NeighbourList {
                 for (i, &old_i) in perm.iter().enumerate().take(end).skip(start) {
                     let mut c = 0;
                     let reach = p.radius[i] + skin;
-                    for (w, wall) in walls.iter().enumerate() {
+                    // a frozen bead has no wall contacts (crate::frozen)
+                    let held = is_frozen(&p.frozen, i);
+                    for (w, wall) in walls.iter().enumerate().filter(|_| !held) {
                         let (phi, _) = wall.level_set(p.position[i], reach);
                         if phi < reach {
                             ids.push(w as u16);

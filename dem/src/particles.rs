@@ -29,6 +29,11 @@ pub struct Particles {
     /// Linear drag toward a velocity field, F = c (u - v), integrated implicitly in v so that
     /// stiff drag (c dt / m >> 1) stays stable. `None` without gas.
     pub drag: Option<LinearDrag>,
+    /// Frozen beads (crate::frozen): `frozen[i]` is held in place and left out of the pair
+    /// list with other frozen beads, the wall lists and the integration. Empty (the default):
+    /// none is, and nothing is allocated.
+    #[serde(default)]
+    pub frozen: Vec<bool>,
 }
 
 /// Per-particle linear drag F = coefficient (target_velocity - v) (the gas drag of a coupled
@@ -125,6 +130,9 @@ impl Particles {
             permute_vec(&mut d.coefficient, perm);
             permute_vec(&mut d.target_velocity, perm);
         }
+        if !self.frozen.is_empty() {
+            permute_vec(&mut self.frozen, perm);
+        }
     }
 
     /// Releases the arrays' spare capacity (a deserialised state grows its arrays by doubling:
@@ -149,6 +157,7 @@ impl Particles {
             d.coefficient.shrink_to_fit();
             d.target_velocity.shrink_to_fit();
         }
+        self.frozen.shrink_to_fit();
     }
 
     /// Bytes held by the particle arrays (capacity, not just length).
@@ -165,6 +174,7 @@ impl Particles {
                 .external_force
                 .as_ref()
                 .map_or(0, |f| f.capacity() * 24)
+            + self.frozen.capacity()
     }
 }
 

@@ -10,6 +10,7 @@ pub use contact_section::{ContactSection, LiggghtsHookeParams, SpringDashpotPara
 
 use crate::contact::{collision_time, PairCoefficients};
 use crate::forces::ContactCoefficients;
+use crate::frozen::FrozenSpec;
 use crate::guard::{GuardSettings, MAX_DT_OVER_TAU};
 use crate::insert::InsertSpec;
 use crate::sim::{LawChoice, Simulation};
@@ -40,6 +41,9 @@ pub struct Scene {
     /// Stability guard limits.
     #[serde(default)]
     pub guard: GuardSettings,
+    /// Frozen regions ([`crate::frozen`]; none: every bead moves).
+    #[serde(default)]
+    pub frozen: Vec<FrozenSpec>,
 }
 
 /// `[simulation]`
@@ -228,6 +232,9 @@ impl Scene {
             1.0,
         )?;
         positive("guard.energy_tolerance", self.guard.energy_tolerance)?;
+        for (k, f) in self.frozen.iter().enumerate() {
+            f.validate(&format!("frozen[{k}]"))?;
+        }
         Ok(())
     }
 
@@ -284,7 +291,7 @@ impl Scene {
             ));
         }
         let skin = self.simulation.skin_fraction * 2.0 * particles.max_radius();
-        Simulation::new(
+        let mut sim = Simulation::new(
             particles,
             walls,
             law,
@@ -294,7 +301,9 @@ impl Scene {
             skin,
             tau,
             self.guard,
-        )
+        )?;
+        sim.freeze_pending = self.frozen.clone();
+        Ok(sim)
     }
 
     /// Output folder: `output.dir` or `target/runs/<name>`.

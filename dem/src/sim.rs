@@ -11,6 +11,7 @@ use crate::contact::{ContactLaw, LiggghtsHooke, SpringDashpot};
 use crate::forces::{
     compute_forces, compute_forces_single, ContactCoefficients, ForceStats, OverlapSite, PairKernel,
 };
+use crate::frozen::{is_frozen, FrozenSpec};
 use crate::guard::{Guard, GuardSettings};
 use crate::history::HistoryPrecision;
 use crate::neighbour::NeighbourList;
@@ -154,6 +155,9 @@ pub struct Simulation {
     /// bits; `LanesF32`, opt-in, gives the default law's contacts to f32 round-off).
     #[serde(skip)]
     pub pair_kernel: PairKernel,
+    /// Frozen regions not applied yet ([`crate::frozen`]): each freezes the beads in its box
+    /// at its time, at the start of the first step that reaches it.
+    pub freeze_pending: Vec<FrozenSpec>,
 }
 
 impl Simulation {
@@ -186,6 +190,7 @@ impl Simulation {
             times: StageTimes::default(),
             ghost: Vec::new(),
             pair_kernel: PairKernel::default(),
+            freeze_pending: Vec::new(),
         };
         sim.rebuild();
         let fs = sim.forces();
@@ -361,6 +366,7 @@ impl Simulation {
         let x_build = &self.neighbours.position_at_build;
         let p = &mut self.particles;
         let (force, torque, mass, radius) = (&p.force, &p.torque, &p.mass, &p.radius);
+        let frozen = &p.frozen;
         let ext = p.external_force.as_deref();
         let drag = p.drag.as_ref();
         let parts: Vec<(f64, f64)> = p
@@ -374,7 +380,7 @@ impl Simulation {
                 let mut disp2: f64 = 0.0;
                 for k in 0..v.len() {
                     let i = b * REDUCE_BLOCK + k;
-                    if is_ghost(ghost, i) {
+                    if is_ghost(ghost, i) || is_frozen(frozen, i) {
                         continue;
                     }
                     let inv_m = 1.0 / mass[i];
@@ -415,6 +421,7 @@ impl Simulation {
         let p = &mut self.particles;
         let (force, torque, mass, radius, position) =
             (&p.force, &p.torque, &p.mass, &p.radius, &p.position);
+        let frozen = &p.frozen;
         let ext = p.external_force.as_deref();
         let drag = p.drag.as_ref();
         let parts: Vec<KickPartial> = p
@@ -431,6 +438,11 @@ impl Simulation {
                         continue;
                     }
                     let m = mass[i];
+                    if is_frozen(frozen, i) {
+                        // held: no kick, no kinetic energy; its potential energy stays in the sum
+                        acc.2 -= m * dot(g, position[i]);
+                        continue;
+                    }
                     let inv_m = 1.0 / m;
                     let mut a = add_scaled(g, force[i], inv_m);
                     if let Some(e) = ext {
@@ -474,6 +486,7 @@ impl Simulation {
     /// [`crate::DemError::Unstable`] with a diagnosis when the step produced non-finite values,
     /// an overlap above the guard's limit, or energy growth without input.
     pub fn step(&mut self) -> Result<()> {
+        let froze = !self.freeze_pending.is_empty() && self.apply_due_freezes();
         let t0 = std::time::Instant::now();
         let before = self.stats.clone();
         let (work, disp2) = self.kick_drift();
@@ -498,6 +511,12 @@ impl Simulation {
         let scale = guard.potential_scale;
         let verdict = guard.check(self, &before, bad, site, scale);
         self.guard = guard;
+        if froze {
+            // the frozen beads' kinetic energy and their pairs' springs left the sums: the
+            // energy reference starts again from this step
+            let scale = self.potential_scale();
+            self.guard.restart(&self.stats, scale);
+        }
         verdict
     }
 

@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 /// Layout version of the rank files; another is refused. 3: a coupled run's particles carry
 /// no external-force array (the pressure force is folded into the linear drag); 4: nor a
 /// beta_p array (the deposition spreads the drag coefficient V_p beta_p).
-pub const FORMAT_VERSION: u32 = 4;
+pub const FORMAT_VERSION: u32 = 5;
 
 /// One rank's part of a checkpoint. It borrows the rank's simulation and ghost mask when
 /// written (no copy of the state at each checkpoint) and owns them when read.

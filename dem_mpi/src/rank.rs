@@ -116,6 +116,12 @@ impl RankSim {
     /// `full` (identical on every rank) cut into slabs: this rank's owned particles with
     /// their ghosts and lists, histories from `map`. Collective.
     fn split(full: Simulation, map: &HistoryMap, comm: Comm, opts: &Options) -> Result<Self> {
+        if !full.freeze_pending.is_empty() || full.frozen_count() > 0 {
+            bail!(
+                "the scene has frozen regions ([[frozen]]): the distributed engine does not carry \
+                 frozen beads; run it on one rank (without --ranks)"
+            );
+        }
         let n = full.particles.len();
         if comm.size > n {
             bail!(

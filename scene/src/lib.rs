@@ -27,6 +27,7 @@ pub use fidelity::{Fidelity, FidelitySection};
 pub use fluid::FluidCase;
 pub use start::StartSection;
 
+use dem::frozen::FrozenSpec;
 use dem::guard::GuardSettings;
 use dem::insert::InsertSpec;
 use dem::scene::{ContactSection, OutputSection, SimulationSection, WallSpec};
@@ -45,6 +46,7 @@ struct SceneFile {
     insert: Option<Vec<InsertSpec>>,
     output: Option<OutputSection>,
     guard: Option<GuardSettings>,
+    frozen: Option<Vec<FrozenSpec>>,
     fluid: Option<FluidCase>,
     coupling: Option<CouplingSection>,
     fidelity: Option<FidelitySection>,
@@ -138,6 +140,7 @@ impl Scene {
                 insert: f.insert.ok_or_else(|| need("insert"))?,
                 output: f.output.unwrap_or_default(),
                 guard: f.guard.unwrap_or_default(),
+                frozen: f.frozen.unwrap_or_default(),
             };
             d.validate()?;
             Some(d)
@@ -146,6 +149,7 @@ impl Scene {
                 ("walls", f.walls.is_some()),
                 ("output", f.output.is_some()),
                 ("guard", f.guard.is_some()),
+                ("frozen", f.frozen.is_some()),
             ] {
                 if present {
                     return Err(error::field(

@@ -9,6 +9,7 @@ mod history_lifetime;
 mod pair_kernel;
 mod pair_kernel_f32;
 mod physics_friction;
+mod physics_frozen;
 mod physics_linear_drag;
 mod physics_restitution;
 mod physics_settling;

@@ -198,3 +198,24 @@ fn missing_particle_file() {
         &["/nonexistent/p.data"],
     );
 }
+
+#[test]
+fn frozen_region_out_of_range() {
+    fn region(lo: &'static str, hi: &'static str, at: &'static str) -> impl Fn(&str) -> String {
+        move |s: &str| format!("{s}[[frozen]]\nlo = {lo}\nhi = {hi}\nat = {at}\n")
+    }
+    check(
+        region("[0.0, 0.0, 0.0]", "[0.01, 0.0, 0.01]", "0.0"),
+        &["frozen[0].hi", "every component > lo"],
+    );
+    check(
+        region("[0.0, 0.0, 0.0]", "[0.01, 0.01, 0.01]", "-1.0"),
+        &["frozen[0].at", ">= 0"],
+    );
+    check(
+        |s: &str| {
+            format!("{s}[[frozen]]\nlo = [0.0, 0.0, 0.0]\nhi = [1.0, 1.0, 1.0]\nwhen = 0.1\n")
+        },
+        &["when"],
+    );
+}
