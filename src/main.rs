@@ -181,8 +181,9 @@ fn dispatch(cli: Cli) -> Result<()> {
                     s.exchange_fraction
                 );
                 println!(
-                    "DEM side figures: particles {}, particle_steps_per_s {:.4e} (DEM substeps only), peak_rss_bytes_per_particle {:.0}",
+                    "DEM side figures: particles {}, frozen {}, particle_steps_per_s {:.4e} (DEM substeps only), peak_rss_bytes_per_particle {:.0}",
                     s.particles,
+                    s.frozen,
                     s.particles as f64 * s.dem_steps as f64 / s.dem_s.max(1e-12),
                     coupled_dem::memory::peak_rss_bytes() as f64 / s.particles.max(1) as f64
                 );

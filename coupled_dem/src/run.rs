@@ -26,6 +26,8 @@ pub struct CoupledSummary {
     pub dem_steps: u64,
     /// Particles at the end.
     pub particles: usize,
+    /// Of them, frozen beads (dem::frozen).
+    pub frozen: usize,
     /// Wall time of the DEM substeps alone (s).
     pub dem_s: f64,
     /// Wall time, s.
@@ -357,6 +359,7 @@ impl<L: Link> StepLoop<'_, L> {
             fluid_steps: self.fluid_steps,
             dem_steps: self.dem_steps,
             particles: self.side.sim().particles.len(),
+            frozen: self.side.sim().frozen_count(),
             dem_s: self.dem_total_s,
             wall_s,
             exchange_fraction: self.exchange_s / wall_s.max(1e-12),

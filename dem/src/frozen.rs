@@ -68,19 +68,26 @@ impl Simulation {
         if due.is_empty() {
             return false;
         }
+        self.freeze(&due);
+        true
+    }
+
+    /// Freezes now the beads whose centres lie in any of `regions` (their times ignored) and
+    /// rebuilds the lists without the pairs of two frozen beads. Returns the frozen count.
+    pub fn freeze(&mut self, regions: &[FrozenSpec]) -> usize {
         let p = &mut self.particles;
         if p.frozen.is_empty() {
             p.frozen = vec![false; p.len()];
         }
         for i in 0..p.len() {
-            if !is_ghost(&self.ghost, i) && due.iter().any(|f| f.contains(p.position[i])) {
+            if !is_ghost(&self.ghost, i) && regions.iter().any(|f| f.contains(p.position[i])) {
                 p.frozen[i] = true;
                 p.velocity[i] = [0.0; 3];
                 p.omega[i] = [0.0; 3];
             }
         }
         self.rebuild();
-        true
+        self.frozen_count()
     }
 
     /// Number of frozen beads.

@@ -7,6 +7,7 @@
 //! throughput, its time per step over the full physics', and the bytes of state per bead
 //! (particle arrays and lists, capacity) beside the full physics'. The variants are other
 //! physics: this measures cost, not accuracy (a scene may leave out only what it does not need).
+//! A frozen lower half (dem::frozen) is the omission of a region that would not move.
 
 use anyhow::Result;
 
@@ -26,6 +27,21 @@ fn frictionless(sim: &mut dem::Simulation) {
 
 fn wall_free(sim: &mut dem::Simulation) {
     sim.walls.clear();
+}
+
+/// The beads below the bed's mid-height frozen (dem::frozen): their pairs with each other, their
+/// wall contacts and their integration left out.
+fn lower_half_frozen(sim: &mut dem::Simulation) {
+    let y = sim.particles.position.iter().map(|x| x[1]);
+    let (lo, hi) = y.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+        (a.min(y), b.max(y))
+    });
+    let big = 1e3;
+    sim.freeze(&[dem::frozen::FrozenSpec {
+        lo: [-big; 3],
+        hi: [big, 0.5 * (lo + hi), big],
+        at: 0.0,
+    }]);
 }
 
 fn neither(sim: &mut dem::Simulation) {
@@ -57,6 +73,11 @@ pub fn bench_omissions(steps: u64, threads: usize) -> Result<()> {
             name: "no_friction_no_walls",
             what: "both",
             strip: neither,
+        },
+        Variant {
+            name: "lower_half_frozen",
+            what: "the beads below mid-height frozen: no pairs among them, no wall contacts, not integrated",
+            strip: lower_half_frozen,
         },
     ];
     let mut runs: Vec<TimedSteps> = variants

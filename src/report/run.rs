@@ -115,8 +115,12 @@ pub fn report_text(a: &RunReportArgs) -> Result<String> {
         "  simulated time        {t_end:.6} s in {} fluid steps, wall {:.1} s",
         steps.rows, wall_s
     ));
+    let frozen = match figures.get("frozen").map(String::as_str) {
+        None | Some("0") => String::new(),
+        Some(k) => format!(" ({k} of them frozen)"),
+    };
     line(format!(
-        "  particles             {n}, {:.0} DEM substeps",
+        "  particles             {n}{frozen}, {:.0} DEM substeps",
         steps.sum("substeps")
     ));
     line(format!(
