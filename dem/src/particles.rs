@@ -113,6 +113,30 @@ impl Particles {
         self.mass.iter().copied().fold(f64::INFINITY, f64::min)
     }
 
+    /// Reserves room for `n` more particles in every array (fluid forces where present), so
+    /// that pushing them does not regrow the arrays by doubling.
+    pub fn reserve(&mut self, n: usize) {
+        self.id.reserve_exact(n);
+        for v in [
+            &mut self.position,
+            &mut self.velocity,
+            &mut self.omega,
+            &mut self.force,
+            &mut self.torque,
+        ] {
+            v.reserve_exact(n);
+        }
+        self.radius.reserve_exact(n);
+        self.mass.reserve_exact(n);
+        if let Some(f) = self.external_force.as_mut() {
+            f.reserve_exact(n);
+        }
+        if let Some(d) = self.drag.as_mut() {
+            d.coefficient.reserve_exact(n);
+            d.target_velocity.reserve_exact(n);
+        }
+    }
+
     /// Reorders every array so that new index `k` holds old particle `perm[k]`.
     pub fn permute(&mut self, perm: &[u32]) {
         permute_vec(&mut self.id, perm);

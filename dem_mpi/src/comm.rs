@@ -91,6 +91,26 @@ impl Comm {
         got
     }
 
+    /// On a rank other than 0: sends `parts` (`count` byte messages, the count first) to
+    /// rank 0, one at a time, for [`Comm::receive_parts_from`].
+    pub fn send_parts_to_root(&self, count: u64, parts: impl Iterator<Item = Vec<u8>>) {
+        let root = self.world.process_at_rank(0);
+        root.send(&count);
+        for p in parts {
+            root.send(&p[..]);
+        }
+    }
+
+    /// On rank 0: the messages [`Comm::send_parts_to_root`] sends from rank `from`, each
+    /// handed to `take` as it arrives (one held at a time).
+    pub fn receive_parts_from(&self, from: usize, mut take: impl FnMut(Vec<u8>)) {
+        let peer = self.world.process_at_rank(from as i32);
+        let (count, _) = peer.receive::<u64>();
+        for _ in 0..count {
+            take(peer.receive_vec::<u8>().0);
+        }
+    }
+
     /// Gathers every rank's buffer on rank 0 (in rank order); other ranks get an empty list.
     pub fn gather_to_root<T: Equivalence + Clone>(&self, mine: &[T]) -> Vec<Vec<T>> {
         if self.rank == 0 {

@@ -223,6 +223,11 @@ impl RanksSide {
         self.window
     }
 
+    /// The rank's DEM state, the coupling's grids and windows dropped (the end of a run).
+    pub fn into_rank(self) -> RankSim {
+        self.rs
+    }
+
     /// Values (f64, 8 bytes each) this rank has sent to other ranks in the coupling exchanges
     /// (gas, deposition sums, voidage) so far: summed over the ranks, each message once.
     pub fn exchanged_values(&self) -> u64 {

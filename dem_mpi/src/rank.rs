@@ -93,6 +93,12 @@ impl RankSim {
         Ok(rs)
     }
 
+    /// The local simulation and the communicator, the rest of the rank's state dropped (the
+    /// end of a run: [`crate::gather::whole_on_root`]).
+    pub fn into_sim_and_comm(self) -> (Simulation, Comm) {
+        (self.sim, self.comm)
+    }
+
     /// The rank of a run resumed on another rank count: `full` is the whole run as a set
     /// written by other ranks holds it ([`crate::checkpoint::Loaded::Gathered`]: every
     /// particle with its stored forces, the run's clock, stats and guard; no lists), `map` its

@@ -181,6 +181,37 @@ pub fn check(fluid: Fluid, extra: &[&str]) -> Stats {
 /// fluidized and, where `bed` asks for it, the plain plateau; returns the statistics.
 pub fn check_bed(bed: &Bed, fluid: Fluid, extra: &[&str]) -> Stats {
     let (run, wall) = run_scene_with(bed.scene, fluid, extra);
+    analyse(bed, fluid, &run, wall, "")
+}
+
+/// [`check_bed`] with the insertion seed of the scene's one `[[insert]]` block set to `seed`
+/// (the run `val_SCENE_FLUID_sSEED`; its rows in results.csv carry the suffix `_sSEED`): the
+/// same bed poured differently, for the seed-to-seed spread of its statistics.
+pub fn check_bed_seeded(bed: &Bed, fluid: Fluid, seed: u64) -> Stats {
+    let name = format!("val_{}_{}_s{seed}", bed.scene, fluid.arg());
+    let path = renamed_scene(bed.scene, &name);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut t: toml::Table = text.parse().expect("scene TOML");
+    let inserts = t
+        .get_mut("insert")
+        .and_then(toml::Value::as_array_mut)
+        .expect("[[insert]]");
+    assert_eq!(inserts.len(), 1, "{}: one insert block", bed.scene);
+    inserts[0]
+        .as_table_mut()
+        .expect("an insert table")
+        .insert("seed".into(), toml::Value::Integer(seed as i64));
+    std::fs::write(&path, toml::to_string(&t).unwrap()).unwrap();
+    let l = crate::support::launch(&path, fluid, &[]);
+    assert!(l.ok, "run_coupled.sh failed:\n{}", l.text);
+    let run = root().join("target/runs").join(&name);
+    analyse(bed, fluid, &run, l.wall_s, &format!("_s{seed}"))
+}
+
+/// The statistics of `bed`'s finished run `run` (wall time `wall` s) with the checks of
+/// [`check_bed`]; `suffix` is appended to the case names of its results.csv rows.
+fn analyse(bed: &Bed, fluid: Fluid, run: &Path, wall: f64, suffix: &str) -> Stats {
+    let run = run.to_path_buf();
     let dp = bed_pressure_drop(&run);
     let (n, area, h) = bed_geometry(bed.scene);
     let v_p = std::f64::consts::PI / 6.0 * D_P.powi(3);
@@ -250,14 +281,14 @@ pub fn check_bed(bed: &Bed, fluid: Fluid, extra: &[&str]) -> Stats {
         spec.segments
     );
     record(
-        &format!("{}_{}", fluid.case_prefix(), bed.scene),
+        &format!("{}_{}{suffix}", fluid.case_prefix(), bed.scene),
         "bed_pressure_drop_Pa",
         reference,
         value,
         wall,
     );
     record(
-        &format!("{}_{}", fluid.case_prefix(), bed.scene),
+        &format!("{}_{}{suffix}", fluid.case_prefix(), bed.scene),
         "momentum_balance_dpA_vs_weight_plus_wall_force_N",
         (reference * area + f_wall) / weight,
         value * area / weight,

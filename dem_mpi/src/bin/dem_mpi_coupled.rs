@@ -26,8 +26,8 @@ use coupling::{CouplingGrid, FluidFieldsView, GridSpec, Incoming, Session};
 use dem_mpi::comm::Comm;
 use dem_mpi::coupled::{root_owns_all, RanksSide};
 use dem_mpi::coupled_checkpoint::{self, StepCheckpoints};
+use dem_mpi::gather::whole_on_root;
 use dem_mpi::rank::{Options, RankSim};
-use dem_mpi::wire::{decode, empty_like, encode, Record};
 use mpi::traits::*;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -207,7 +207,9 @@ fn run(comm: Comm) -> Result<()> {
     ]);
     let coupled_steps = (fluid_steps - first_step).max(1);
     let figures = figures_line(&side, n_total, dem_steps, dem_s);
-    if let Some(sim) = gathered(&side.rs, n_total)? {
+    let (cuts, window, redistributions) =
+        (side.rs.slabs.cuts.clone(), side.window(), t.redistributions);
+    if let Some(sim) = whole_on_root(side.into_rank(), n_total)? {
         let ctx = CheckpointCtx {
             out: &cli.output,
             scene_text: &cs.text,
@@ -220,10 +222,10 @@ fn run(comm: Comm) -> Result<()> {
             t0.elapsed().as_secs_f64(),
             moved[0],
             moved[1],
-            t.redistributions,
-            side.rs.slabs.cuts,
+            redistributions,
+            cuts,
             8.0 * moved[2] as f64 / coupled_steps as f64,
-            side.window()
+            window
         );
         // the launcher's report reads this line (as the one-process side's) from dem.log; on
         // the same stream as the line above, so that mpirun's forwarding of the two streams
@@ -432,37 +434,4 @@ fn receive(
         }),
         _ => Ok(Order::End),
     }
-}
-
-/// The whole bed on rank 0 (sorted by id, lists rebuilt, tangential histories not carried:
-/// the final state for the report and the VTK, not a resume point); `None` elsewhere.
-fn gathered(rs: &RankSim, n_total: usize) -> Result<Option<dem::Simulation>> {
-    let p = &rs.sim.particles;
-    let mine: Vec<Record> = (0..p.len())
-        .filter(|&i| !dem::sim::is_ghost(&rs.sim.ghost, i))
-        .map(|i| Record::of(p, i))
-        .collect();
-    let parts = rs.comm().gather_to_root(&encode(&mine));
-    if rs.rank() != 0 {
-        return Ok(None);
-    }
-    let mut all: Vec<Record> = parts
-        .iter()
-        .flat_map(|b| decode::<Vec<Record>>(b))
-        .collect();
-    all.sort_by_key(|r| r.id);
-    if all.len() != n_total {
-        bail!("{} particles at the end, {n_total} at the start", all.len());
-    }
-    let mut sim = rs.sim.clone();
-    let mut particles = empty_like(p);
-    for r in &all {
-        r.push_to(&mut particles);
-    }
-    sim.particles = particles;
-    sim.ghost.clear();
-    sim.neighbours.history.clear();
-    sim.neighbours.wall_history.clear();
-    sim.rebuild();
-    Ok(Some(sim))
 }
