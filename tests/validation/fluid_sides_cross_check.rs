@@ -179,6 +179,10 @@ fn coarse_grained_fluidized_column_carries_the_real_weight() {
     );
 }
 
+/// One seed's (resolved dp / weight, coarse dp / weight, coarse - resolved relative, combined
+/// batch SE relative).
+type Row = (f64, f64, f64, f64);
+
 /// Seeds of the spread measurement: the scenes' own (7) and four more.
 const SPREAD_SEEDS: [u64; 5] = [7, 1, 2, 3, 4];
 
@@ -192,7 +196,7 @@ const SPREAD_SEEDS: [u64; 5] = [7, 1, 2, 3, 4];
 #[ignore]
 fn coarse_and_resolved_seed_spread() {
     use crate::support::fluidized::{check_bed_seeded, COARSE, COLUMN};
-    let mut rows = vec![];
+    let mut rows: Vec<Row> = vec![];
     for seed in SPREAD_SEEDS {
         let r = check_bed_seeded(&COLUMN, Fluid::Native, seed);
         let c = check_bed_seeded(&COARSE, Fluid::Native, seed);
@@ -211,8 +215,8 @@ fn coarse_and_resolved_seed_spread() {
         );
         rows.push((r.dp / r.reference, c.dp / c.reference, diff, se));
     }
-    let sd = |f: &dyn Fn(&(f64, f64, f64, f64)) -> f64| {
-        let v: Vec<f64> = rows.iter().map(f).collect();
+    let sd = |column: fn(&Row) -> f64| {
+        let v: Vec<f64> = rows.iter().map(column).collect();
         let m = v.iter().sum::<f64>() / v.len() as f64;
         (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
     };
@@ -220,9 +224,9 @@ fn coarse_and_resolved_seed_spread() {
     println!(
         "spread over {} seeds (sample sd): resolved {:.2} %, coarse {:.2} %, coarse - resolved {:.2} %; the test's combined se, mean over seeds: {:.2} %",
         rows.len(),
-        100.0 * sd(&|r| r.0),
-        100.0 * sd(&|r| r.1),
-        100.0 * sd(&|r| r.2),
+        100.0 * sd(|r| r.0),
+        100.0 * sd(|r| r.1),
+        100.0 * sd(|r| r.2),
         100.0 * mean_se
     );
 }
