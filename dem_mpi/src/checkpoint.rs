@@ -19,6 +19,7 @@ use anyhow::{bail, Context, Result};
 use dem::Simulation;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Layout version of the rank files; another is refused. 3: a coupled run's particles carry
@@ -138,8 +139,15 @@ pub fn save(comm: &Comm, files: &SetFiles, state: &RankState, record: &str) -> R
     let written = (|| -> Result<PathBuf> {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         let tmp = files.rank_file(state.rank).with_extension("tmp");
-        let bytes = bincode::serialize(state)?;
-        std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
+        // streamed to the file: a rank's state is not assembled in memory first (at 3.7M
+        // beads a rank's bytes are ~0.5 GB)
+        let f =
+            std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        let mut w = std::io::BufWriter::new(f);
+        bincode::serialize_into(&mut w, state)
+            .with_context(|| format!("writing {}", tmp.display()))?;
+        w.flush()
+            .with_context(|| format!("writing {}", tmp.display()))?;
         Ok(tmp)
     })();
     let failed = comm.max(if written.is_err() { 1.0 } else { 0.0 });
@@ -269,10 +277,10 @@ fn gather(
 /// The part of rank `rank` of a set written by `ranks` ranks, checked.
 fn read_rank(files: &SetFiles, rank: usize, ranks: usize) -> Result<RankState<'static>> {
     let file = files.rank_file(rank);
-    let bytes = std::fs::read(&file).with_context(|| format!("reading {}", file.display()))?;
-    let mut state: RankState<'static> = bincode::deserialize(&bytes)
+    let f = std::fs::File::open(&file).with_context(|| format!("reading {}", file.display()))?;
+    // read as it is decoded: the file's bytes are not held beside the state
+    let mut state: RankState<'static> = bincode::deserialize_from(std::io::BufReader::new(f))
         .with_context(|| format!("{} is not a dem_mpi rank checkpoint", file.display()))?;
-    drop(bytes);
     state.sim.to_mut().after_load();
     if state.format_version != FORMAT_VERSION {
         bail!(
