@@ -267,11 +267,12 @@ fn prepare_folder(
                     .map_or(1, |r| r.parse::<u32>().unwrap_or(0))
             };
             let before = ranks_of(&old);
-            // the ranks' sets are cut anew on another count (dem_mpi::RankSim::redistributed);
-            // the native side's checkpoint is the whole grid's, OpenFOAM's is decomposed
-            let movable = before > 1 && a.ranks > 1 && a.fluid == FluidSide::Native;
+            // the ranks' sets, and a one process's checkpoint, are cut anew on the new count
+            // (dem_mpi::RankSim::redistributed); the native side's checkpoint is the whole
+            // grid's, OpenFOAM's is decomposed for its processors
+            let movable = a.ranks > 1 && a.fluid == FluidSide::Native;
             if before != a.ranks && !movable {
-                return Err(Exit(2, format!("{} is an interrupted run on {before} DEM ranks (--ranks {before}), this command asks for --ranks {}: a run moves to another rank count only between counts above 1 with the native fluid side (one DEM process writes another kind of checkpoint; OpenFOAM's case is decomposed for its processors); give --ranks {before}, or --force to start over", run_dir.display(), a.ranks)).into());
+                return Err(Exit(2, format!("{} is an interrupted run on {before} DEM ranks (--ranks {before}), this command asks for --ranks {}: a run moves to another rank count only onto counts above 1 with the native fluid side (one DEM process reads no set written by ranks; OpenFOAM's case is decomposed for its processors); give --ranks {before}, or --force to start over", run_dir.display(), a.ranks)).into());
             }
             let without_ranks = |c: &str| {
                 c.split_whitespace()

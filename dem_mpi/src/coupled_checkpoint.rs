@@ -92,7 +92,9 @@ fn rank_files_in(dir: &Path) -> usize {
 /// (`OUT/checkpoints/step_K.txt`) of the scene `scene_text` (as the one-process side checks:
 /// the same text, or that text ending later; `scene` is it built, read from `scene_path`)
 /// holding `inserted` particles, written by as many ranks as this run has or by another
-/// count (then cut anew with `opts`); and the fluid step K and time it resumes at. Collective.
+/// count (then cut anew with `opts`), or by one process (`marker` then the metadata of its
+/// `step_K.bin`; cut with `opts` as well); and the fluid step K and time it resumes at.
+/// Collective.
 ///
 /// # Errors
 /// No complete set, another scene, another particle count.
@@ -105,15 +107,19 @@ pub fn resume(
 ) -> Result<(RankSim, ResumePoint)> {
     if marker.extension().and_then(|e| e.to_str()) != Some("txt") {
         bail!(
-            "--resume {}: allowed: the marker step_K.txt of a step checkpoint set written by the ranks (OUT/checkpoints/step_K.txt)",
+            "--resume {}: allowed: the marker step_K.txt of a step checkpoint set written by the ranks, or the metadata step_K.txt of a one-process step checkpoint (OUT/checkpoints/step_K.txt)",
             marker.display()
         );
+    }
+    let rp = read_resume_point(marker)?;
+    if let Some(bin) = one_process_checkpoint(marker) {
+        let rs = from_one_process(&bin, comm, (scene_text, scene, scene_path), opts)?;
+        return checked(rs, rp, marker, scene_path, inserted);
     }
     let files = SetFiles::of_marker(marker);
     let loaded = checkpoint::load(&comm, &files, |file, theirs| {
         check_checkpoint_scene(file, theirs, scene_text, scene, scene_path)
     })?;
-    let rp = read_resume_point(marker)?;
     let rs = match loaded {
         checkpoint::Loaded::Own(state) => RankSim::from_state(state, comm),
         checkpoint::Loaded::Gathered {
@@ -131,6 +137,50 @@ pub fn resume(
             RankSim::redistributed(sim, &map, comm, opts)?
         }
     };
+    checked(rs, rp, marker, scene_path, inserted)
+}
+
+/// The one-process step checkpoint `step_K.bin` beside `marker` when `marker` is its metadata
+/// (`fluid_step K`, `t T`, no `ranks` line), not the marker of a set written by ranks.
+fn one_process_checkpoint(marker: &Path) -> Option<PathBuf> {
+    let text = std::fs::read_to_string(marker).ok()?;
+    let bin = marker.with_extension("bin");
+    (!text.lines().any(|l| l.starts_with("ranks ")) && bin.is_file()).then_some(bin)
+}
+
+/// The rank of a run that one process (`jetbed run --couple`) wrote at `bin`, moved onto
+/// this run's ranks: every rank reads the whole state, takes its histories by particle id and
+/// its slab cut anew with `opts` ([`RankSim::redistributed`]; the stored forces drive the next
+/// first half kick, as in the process that wrote it). Collective.
+fn from_one_process(
+    bin: &Path,
+    comm: Comm,
+    (scene_text, scene, scene_path): (&str, &dem::Scene, &Path),
+    opts: &Options,
+) -> Result<RankSim> {
+    let cp = dem::checkpoint::load(bin)?;
+    check_checkpoint_scene(bin, &cp.scene_text, scene_text, scene, scene_path)?;
+    let map = crate::history::collect(&cp.sim.particles, &cp.sim.neighbours, &[]);
+    if comm.rank == 0 {
+        eprintln!(
+            "DEM side: {} was written by one process; cutting it for {} ranks",
+            bin.display(),
+            comm.size
+        );
+    }
+    RankSim::redistributed(cp.sim, &map, comm, opts)
+}
+
+/// `rs` with the checks every resumed rank makes: the scene's particle count over all ranks,
+/// fluid forces carried.
+fn checked(
+    rs: RankSim,
+    rp: ResumePoint,
+    marker: &Path,
+    scene_path: &Path,
+    inserted: usize,
+) -> Result<(RankSim, ResumePoint)> {
+    let files = SetFiles::of_marker(marker);
     let owned = rs.owned() as u64;
     let total = rs.comm().sum_u64(&[owned])[0];
     if total != inserted as u64 {

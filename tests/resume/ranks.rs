@@ -9,7 +9,8 @@
 //! dem/coupling.csv must equal the straight run's row for row in every column that is not a
 //! wall time (step, t, dt_f, substeps, the deposition's and the contacts' numbers, wall force).
 //! Also: resuming the interrupted 2-rank run with `--ranks 1` is refused before anything
-//! starts (exit code 2), the message naming both rank counts.
+//! starts (exit code 2), the message naming both rank counts; a one-process chunk resumes on 2
+//! ranks.
 
 use crate::support::resume::{final_state_difference, resumed_step, root, run_dir, run_script};
 use std::path::{Path, PathBuf};
@@ -181,6 +182,62 @@ fn two_rank_coupled_run_resumes_on_three_ranks() {
     let (dx, dv, _) = final_state_difference(&dir, &run_dir(ref_name));
     eprintln!(
         "2 ranks to step {k}, then 3 ranks: largest dp difference {worst:.3e} Pa ({:.2e} of {reference:.2} Pa), final |dx| {dx:.3e} m, |dv| {dv:.3e} m/s",
+        worst / reference
+    );
+    assert!(
+        worst < 1e-6 * reference,
+        "dp differs by up to {worst} Pa from the straight run"
+    );
+}
+
+/// A chunk of one DEM process (`jetbed run --couple`, stopped by its wall limit at checkpoint
+/// K) resumed on 2 DEM ranks (`--ranks 2`: every rank reads the one process's step checkpoint
+/// and takes its slab): it must say so, run steps K..80 on 2 ranks and stay the straight
+/// one-process run's realisation, to the bound of the 3-rank resume above (the one-process
+/// column and the 2-rank column agree to it, tests/faults/dem_ranks.rs).
+#[test]
+fn one_process_chunk_resumes_on_two_ranks() {
+    use crate::support::{bed_pressure_drop, D_P, G, RHO_P};
+    let (ref_name, name) = ("resume_one_to_two_ref", "resume_one_to_two");
+    let (ref_scene, sc) = (scene(ref_name), scene(name));
+    let straight = run_script(&ref_scene, &["--force"]);
+    assert!(
+        straight.status.success(),
+        "the straight one-process run failed"
+    );
+    let dir = run_dir(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    let chunk = run_script(&sc, &["--wall-hours", "0.00001"]);
+    assert_eq!(chunk.status.code(), Some(75), "the one-process chunk");
+    let resumed = run_script(&sc, &["--ranks", "2"]);
+    assert!(resumed.status.success(), "the resumed 2-rank run failed");
+    let k = resumed_step(&resumed, name);
+    assert!(k > 0 && k < STEPS, "resumed from step {k}");
+    let dem_log = std::fs::read_to_string(dir.join("dem.log")).unwrap();
+    for want in [
+        "was written by one process; cutting it for 2 ranks".to_string(),
+        format!("DEM side on 2 ranks: fluid steps {k}..{STEPS}"),
+    ] {
+        assert!(
+            dem_log.contains(&want),
+            "dem.log lacks '{want}':\n{dem_log}"
+        );
+    }
+    let (a, b) = (
+        bed_pressure_drop(&dir),
+        bed_pressure_drop(&run_dir(ref_name)),
+    );
+    assert_eq!(a.len(), b.len(), "monitor samples");
+    let reference =
+        2000.0 * std::f64::consts::PI / 6.0 * D_P.powi(3) * (RHO_P - 1.2) * G / (0.02 * 0.01);
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x.1 - y.1).abs())
+        .fold(0.0f64, f64::max);
+    let (dx, dv, _) = final_state_difference(&dir, &run_dir(ref_name));
+    eprintln!(
+        "one process to step {k}, then 2 ranks: largest dp difference {worst:.3e} Pa ({:.2e} of {reference:.2} Pa), final |dx| {dx:.3e} m, |dv| {dv:.3e} m/s",
         worst / reference
     );
     assert!(
