@@ -113,17 +113,22 @@ impl Particles {
         self.mass.iter().copied().fold(f64::INFINITY, f64::min)
     }
 
-    /// Reserves room for `n` more particles in every array (fluid forces where present), so
-    /// that pushing them does not regrow the arrays by doubling.
-    pub fn reserve(&mut self, n: usize) {
-        self.id.reserve_exact(n);
-        for v in [
+    /// The five per-particle vector arrays (position, velocity, omega, force, torque).
+    fn vector_fields(&mut self) -> [&mut Vec<Vec3>; 5] {
+        [
             &mut self.position,
             &mut self.velocity,
             &mut self.omega,
             &mut self.force,
             &mut self.torque,
-        ] {
+        ]
+    }
+
+    /// Reserves room for `n` more particles in every array (fluid forces where present), so
+    /// that pushing them does not regrow the arrays by doubling.
+    pub fn reserve(&mut self, n: usize) {
+        self.id.reserve_exact(n);
+        for v in self.vector_fields() {
             v.reserve_exact(n);
         }
         self.radius.reserve_exact(n);
@@ -163,13 +168,7 @@ impl Particles {
     /// up to 1.75 times their length).
     pub fn shrink_to_fit(&mut self) {
         self.id.shrink_to_fit();
-        for v in [
-            &mut self.position,
-            &mut self.velocity,
-            &mut self.omega,
-            &mut self.force,
-            &mut self.torque,
-        ] {
+        for v in self.vector_fields() {
             v.shrink_to_fit();
         }
         self.radius.shrink_to_fit();

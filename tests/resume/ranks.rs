@@ -144,22 +144,51 @@ fn two_rank_coupled_run_resumes_bitwise() {
 /// positions' largest difference is printed.
 #[test]
 fn two_rank_coupled_run_resumes_on_three_ranks() {
+    moved_chunk_stays_the_straight_run(
+        ("resume_ranks3_ref", "resume_ranks3"),
+        &["--ranks", "2"],
+        "3",
+        "was written by 2 ranks; cutting it anew for 3 ranks",
+        "2 ranks",
+    );
+}
+
+/// Runs the scene NAME straight with `before` (the launch arguments of the rank count it
+/// starts on) as `names.0`, and as `names.1` in a chunk stopped by its wall limit, resumed on
+/// `ranks` DEM ranks; asserts that dem.log says `moved` and that the resumed run ran the
+/// remaining steps on `ranks` ranks, and that its bed pressure drop stays within 1e-6 of the
+/// buoyant weight per area of the straight run at every monitor sample; prints the final
+/// state's difference (`label` names the count it started on).
+fn moved_chunk_stays_the_straight_run(
+    names: (&str, &str),
+    before: &[&str],
+    ranks: &str,
+    moved: &str,
+    label: &str,
+) {
     use crate::support::{bed_pressure_drop, D_P, G, RHO_P};
-    let (ref_name, name) = ("resume_ranks3_ref", "resume_ranks3");
+    let (ref_name, name) = names;
     let (ref_scene, sc) = (scene(ref_name), scene(name));
-    let straight = run_script(&ref_scene, &["--force", "--ranks", "2"]);
-    assert!(straight.status.success(), "the straight 2-rank run failed");
+    let straight = run_script(&ref_scene, &[&["--force"], before].concat());
+    assert!(
+        straight.status.success(),
+        "the straight run ({label}) failed"
+    );
     let dir = run_dir(name);
     let _ = std::fs::remove_dir_all(&dir);
-    let chunk = run_script(&sc, &["--ranks", "2", "--wall-hours", "0.00001"]);
-    assert_eq!(chunk.status.code(), Some(75), "the 2-rank chunk");
-    let resumed = run_script(&sc, &["--ranks", "3"]);
-    assert!(resumed.status.success(), "the resumed 3-rank run failed");
+    let chunk = run_script(&sc, &[before, &["--wall-hours", "0.00001"]].concat());
+    assert_eq!(chunk.status.code(), Some(75), "the chunk on {label}");
+    let resumed = run_script(&sc, &["--ranks", ranks]);
+    assert!(
+        resumed.status.success(),
+        "the run resumed on {ranks} ranks failed"
+    );
     let k = resumed_step(&resumed, name);
+    assert!(k > 0 && k < STEPS, "resumed from step {k}");
     let dem_log = std::fs::read_to_string(dir.join("dem.log")).unwrap();
     for want in [
-        "was written by 2 ranks; cutting it anew for 3 ranks".to_string(),
-        format!("DEM side on 3 ranks: fluid steps {k}..{STEPS}"),
+        moved.to_string(),
+        format!("DEM side on {ranks} ranks: fluid steps {k}..{STEPS}"),
     ] {
         assert!(
             dem_log.contains(&want),
@@ -181,7 +210,7 @@ fn two_rank_coupled_run_resumes_on_three_ranks() {
         .fold(0.0f64, f64::max);
     let (dx, dv, _) = final_state_difference(&dir, &run_dir(ref_name));
     eprintln!(
-        "2 ranks to step {k}, then 3 ranks: largest dp difference {worst:.3e} Pa ({:.2e} of {reference:.2} Pa), final |dx| {dx:.3e} m, |dv| {dv:.3e} m/s",
+        "{label} to step {k}, then {ranks} ranks: largest dp difference {worst:.3e} Pa ({:.2e} of {reference:.2} Pa), final |dx| {dx:.3e} m, |dv| {dv:.3e} m/s",
         worst / reference
     );
     assert!(
@@ -197,51 +226,11 @@ fn two_rank_coupled_run_resumes_on_three_ranks() {
 /// column and the 2-rank column agree to it, tests/faults/dem_ranks.rs).
 #[test]
 fn one_process_chunk_resumes_on_two_ranks() {
-    use crate::support::{bed_pressure_drop, D_P, G, RHO_P};
-    let (ref_name, name) = ("resume_one_to_two_ref", "resume_one_to_two");
-    let (ref_scene, sc) = (scene(ref_name), scene(name));
-    let straight = run_script(&ref_scene, &["--force"]);
-    assert!(
-        straight.status.success(),
-        "the straight one-process run failed"
-    );
-    let dir = run_dir(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    let chunk = run_script(&sc, &["--wall-hours", "0.00001"]);
-    assert_eq!(chunk.status.code(), Some(75), "the one-process chunk");
-    let resumed = run_script(&sc, &["--ranks", "2"]);
-    assert!(resumed.status.success(), "the resumed 2-rank run failed");
-    let k = resumed_step(&resumed, name);
-    assert!(k > 0 && k < STEPS, "resumed from step {k}");
-    let dem_log = std::fs::read_to_string(dir.join("dem.log")).unwrap();
-    for want in [
-        "was written by one process; cutting it for 2 ranks".to_string(),
-        format!("DEM side on 2 ranks: fluid steps {k}..{STEPS}"),
-    ] {
-        assert!(
-            dem_log.contains(&want),
-            "dem.log lacks '{want}':\n{dem_log}"
-        );
-    }
-    let (a, b) = (
-        bed_pressure_drop(&dir),
-        bed_pressure_drop(&run_dir(ref_name)),
-    );
-    assert_eq!(a.len(), b.len(), "monitor samples");
-    let reference =
-        2000.0 * std::f64::consts::PI / 6.0 * D_P.powi(3) * (RHO_P - 1.2) * G / (0.02 * 0.01);
-    let worst = a
-        .iter()
-        .zip(&b)
-        .map(|(x, y)| (x.1 - y.1).abs())
-        .fold(0.0f64, f64::max);
-    let (dx, dv, _) = final_state_difference(&dir, &run_dir(ref_name));
-    eprintln!(
-        "one process to step {k}, then 2 ranks: largest dp difference {worst:.3e} Pa ({:.2e} of {reference:.2} Pa), final |dx| {dx:.3e} m, |dv| {dv:.3e} m/s",
-        worst / reference
-    );
-    assert!(
-        worst < 1e-6 * reference,
-        "dp differs by up to {worst} Pa from the straight run"
+    moved_chunk_stays_the_straight_run(
+        ("resume_one_to_two_ref", "resume_one_to_two"),
+        &[],
+        "2",
+        "was written by one process; cutting it for 2 ranks",
+        "one process",
     );
 }

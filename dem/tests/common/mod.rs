@@ -35,6 +35,28 @@ pub fn build(text: &str) -> Simulation {
         .unwrap()
 }
 
+/// `sim` written as a checkpoint file (under the temporary folder, named after `tag`) and read
+/// back: the state a resumed run starts from.
+pub fn through_checkpoint(sim: &Simulation, tag: &str) -> Simulation {
+    let dir = std::env::temp_dir().join(format!("dem_{tag}_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("cp.bin");
+    dem::checkpoint::save(
+        &path,
+        &dem::checkpoint::CheckpointRef {
+            format_version: dem::checkpoint::FORMAT_VERSION,
+            scene_text: "",
+            csv_len: 0,
+            next_vtk: 0,
+            sim,
+        },
+    )
+    .unwrap();
+    let loaded = dem::checkpoint::load(&path).unwrap().sim;
+    std::fs::remove_dir_all(&dir).ok();
+    loaded
+}
+
 /// Mass of one bead, kg.
 pub fn bead_mass() -> f64 {
     RHO * std::f64::consts::PI / 6.0 * D * D * D

@@ -45,25 +45,11 @@ fn one_and_two_threads_give_bitwise_identical_states() {
 
 #[test]
 fn checkpoint_resume_is_bitwise_identical() {
-    let dir = std::env::temp_dir().join(format!("dem_cp_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
     let mut straight = build(&default_law_bed(0.02));
     let mut first = straight.clone();
     straight.run_steps(600).unwrap();
     first.run_steps(250).unwrap();
-    let path = dir.join("cp.bin");
-    dem::checkpoint::save(
-        &path,
-        &dem::checkpoint::CheckpointRef {
-            format_version: dem::checkpoint::FORMAT_VERSION,
-            scene_text: "",
-            csv_len: 0,
-            next_vtk: 0,
-            sim: &first,
-        },
-    )
-    .unwrap();
-    let mut resumed = dem::checkpoint::load(&path).unwrap().sim;
+    let mut resumed = through_checkpoint(&first, "cp");
     resumed.run_steps(350).unwrap();
     assert!(
         straight.neighbours.builds > 1,
@@ -71,7 +57,6 @@ fn checkpoint_resume_is_bitwise_identical() {
     );
     assert_eq!(straight.particles, resumed.particles);
     assert_eq!(straight.neighbours, resumed.neighbours);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

@@ -182,24 +182,9 @@ fn a_freeze_later_in_the_run_resumes_bitwise_identically() {
     straight.run_steps(300).unwrap();
     first.run_steps(100).unwrap();
     assert_eq!(first.frozen_count(), 0);
-    let dir = std::env::temp_dir().join(format!("dem_frozen_cp_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("cp.bin");
-    dem::checkpoint::save(
-        &path,
-        &dem::checkpoint::CheckpointRef {
-            format_version: dem::checkpoint::FORMAT_VERSION,
-            scene_text: "",
-            csv_len: 0,
-            next_vtk: 0,
-            sim: &first,
-        },
-    )
-    .unwrap();
-    let mut resumed = dem::checkpoint::load(&path).unwrap().sim;
+    let mut resumed = through_checkpoint(&first, "frozen_cp");
     resumed.run_steps(200).unwrap();
     assert!(straight.frozen_count() > 500);
     assert_eq!(straight.particles, resumed.particles);
     assert_eq!(straight.neighbours, resumed.neighbours);
-    std::fs::remove_dir_all(&dir).ok();
 }
