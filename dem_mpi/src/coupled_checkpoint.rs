@@ -61,9 +61,10 @@ impl<'a> StepCheckpoints<'a> {
         )?;
         if rs.rank() == 0 {
             // the rank files of every count the run was on (a resume on another count
-            // leaves the older sets' files of its ranks)
+            // leaves the older sets' files of its ranks), and the step files of one process
+            // (`step_K.bin`) where the run moved from one onto ranks
             let ranks = rank_files_in(&self.dir).max(rs.comm().size);
-            let mut exts = vec!["txt".to_string()];
+            let mut exts = vec!["txt".to_string(), "bin".to_string()];
             exts.extend((0..ranks).map(rank_ext));
             let exts: Vec<&str> = exts.iter().map(String::as_str).collect();
             coupling::checkpoints::prune(&self.dir, self.every, k, &exts)?;

@@ -217,6 +217,25 @@ fn moved_chunk_stays_the_straight_run(
         worst < 1e-6 * reference,
         "dp differs by up to {worst} Pa from the straight run"
     );
+    // the policy pruned whole steps: no state file is left without its step's .txt
+    for e in std::fs::read_dir(dir.join("dem/checkpoints"))
+        .unwrap()
+        .flatten()
+    {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(stem) = name
+            .strip_suffix(".bin")
+            .map(|s| s.split('.').next().unwrap())
+        else {
+            continue;
+        };
+        assert!(
+            dir.join("dem/checkpoints")
+                .join(format!("{stem}.txt"))
+                .is_file(),
+            "{name} is left without {stem}.txt"
+        );
+    }
 }
 
 /// A chunk of one DEM process (`jetbed run --couple`, stopped by its wall limit at checkpoint
