@@ -101,11 +101,12 @@ impl RankSim {
 
     /// The rank of a run resumed on another rank count: `full` is the whole run as a set
     /// written by other ranks holds it ([`crate::checkpoint::Loaded::Gathered`]: every
-    /// particle with its stored forces, the run's clock, stats and guard; no lists), `map` its
-    /// tangential histories. The lists are built, the slabs cut anew as at a start (work
-    /// weights, `opts`) and every rank takes its slab with its histories; no force pass (the
-    /// next step's first half kick uses the stored forces, as in the run that wrote the set),
-    /// and the guard goes on from the run's state. Collective.
+    /// particle with its stored forces, the run's clock, stats and guard; no lists), or as one
+    /// process wrote it (with its lists), `map` its tangential histories. Lists are built
+    /// where `full` has none, the slabs cut anew as at a start (work weights, `opts`) and every
+    /// rank takes its slab with its histories; no force pass (the next step's first half kick
+    /// uses the stored forces, as in the run that wrote the set), and the guard goes on from
+    /// the run's state. Collective.
     ///
     /// # Errors
     /// As [`RankSim::new`].
@@ -115,7 +116,11 @@ impl RankSim {
         comm: Comm,
         opts: &Options,
     ) -> Result<Self> {
-        full.rebuild();
+        // a one process's state comes with its lists (valid for its positions): the work
+        // weights need no second build of the whole bed's
+        if full.neighbours.offsets.len() != full.particles.len() + 1 {
+            full.rebuild();
+        }
         Self::split(full, map, comm, opts)
     }
 
