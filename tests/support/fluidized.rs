@@ -190,8 +190,10 @@ pub fn check_bed(bed: &Bed, fluid: Fluid, extra: &[&str]) -> Stats {
 pub fn check_bed_seeded(bed: &Bed, fluid: Fluid, seed: u64) -> Stats {
     let name = format!("val_{}_{}_s{seed}", bed.scene, fluid.arg());
     let path = renamed_scene(bed.scene, &name);
-    let text = std::fs::read_to_string(&path).unwrap();
-    let mut t: toml::Table = text.parse().expect("scene TOML");
+    let mut t: toml::Table = std::fs::read_to_string(&path)
+        .unwrap()
+        .parse()
+        .expect("scene TOML");
     let inserts = t
         .get_mut("insert")
         .and_then(toml::Value::as_array_mut)
@@ -202,17 +204,14 @@ pub fn check_bed_seeded(bed: &Bed, fluid: Fluid, seed: u64) -> Stats {
         .expect("an insert table")
         .insert("seed".into(), toml::Value::Integer(seed as i64));
     std::fs::write(&path, toml::to_string(&t).unwrap()).unwrap();
-    let l = crate::support::launch(&path, fluid, &[]);
-    assert!(l.ok, "run_coupled.sh failed:\n{}", l.text);
-    let run = root().join("target/runs").join(&name);
-    analyse(bed, fluid, &run, l.wall_s, &format!("_s{seed}"))
+    let (run, wall) = run_named(&path, &name, fluid, &[]);
+    analyse(bed, fluid, &run, wall, &format!("_s{seed}"))
 }
 
 /// The statistics of `bed`'s finished run `run` (wall time `wall` s) with the checks of
 /// [`check_bed`]; `suffix` is appended to the case names of its results.csv rows.
 fn analyse(bed: &Bed, fluid: Fluid, run: &Path, wall: f64, suffix: &str) -> Stats {
-    let run = run.to_path_buf();
-    let dp = bed_pressure_drop(&run);
+    let dp = bed_pressure_drop(run);
     let (n, area, h) = bed_geometry(bed.scene);
     let v_p = std::f64::consts::PI / 6.0 * D_P.powi(3);
     let reference = n * v_p * (RHO_P - RHO_G) * G / area;
@@ -248,8 +247,8 @@ fn analyse(bed: &Bed, fluid: Fluid, run: &Path, wall: f64, suffix: &str) -> Stat
         / ((batches - 1) * batches) as f64)
         .sqrt();
     let spec = welch(&dp, t0, t1, SEGMENT.1, SEGMENT.0);
-    let f_wall = wall_force_y(&run, t0, t1);
-    let inertia = momentum_change(&run, t0, t1) / (t1 - t0);
+    let f_wall = wall_force_y(run, t0, t1);
+    let inertia = momentum_change(run, t0, t1) / (t1 - t0);
     let balance = (value * area - reference * area - f_wall - inertia) / weight;
     let stats = Stats {
         dp: value,

@@ -93,7 +93,13 @@ pub fn renamed(text: &str, old: &str, name: &str) -> String {
 pub fn run_scene_with(scene: &str, fluid: Fluid, extra: &[&str]) -> (PathBuf, f64) {
     let name = format!("val_{scene}_{}", fluid.arg());
     let path = renamed_scene(scene, &name);
-    let run = root().join("target/runs").join(&name);
+    run_named(&path, &name, fluid, extra)
+}
+
+/// Runs the scene file `path`, named `name`, with fluid side `fluid` and the launch arguments
+/// `extra`, asserting it succeeded; returns its run folder and wall time (s).
+pub fn run_named(path: &Path, name: &str, fluid: Fluid, extra: &[&str]) -> (PathBuf, f64) {
+    let run = root().join("target/runs").join(name);
     if std::env::var_os("JETBED_REUSE_RUNS").is_some() && run.join("summary.txt").exists() {
         // development aid: re-check a finished run's outputs without running it again
         println!(
@@ -102,7 +108,7 @@ pub fn run_scene_with(scene: &str, fluid: Fluid, extra: &[&str]) -> (PathBuf, f6
         );
         return (run, f64::NAN);
     }
-    let l = launch(&path, fluid, extra);
+    let l = launch(path, fluid, extra);
     assert!(l.ok, "run_coupled.sh failed:\n{}", l.text);
     (run, l.wall_s)
 }

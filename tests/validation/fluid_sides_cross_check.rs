@@ -135,8 +135,8 @@ const REDUCED_DP_TOLERANCE: f64 = 0.10;
 /// ([`coarse_and_resolved_seed_spread`], docs/fidelity.md) shows a systematic coarse-graining
 /// error of -3.4 % (five seeds, sample sd 0.84 %: the parcels lean more on the walls of this
 /// 8-parcel-wide column), so that rule passed or failed with each run's standard-error
-/// estimate (4.2-7.7 % over the seeds) and failed a change of the pressure solver's preconditioner to single precision at
-/// -4.53 % against 4.15 %.
+/// estimate (4.2-7.7 % over the seeds) and failed a change of the pressure solver's
+/// preconditioner to single precision at -4.53 % against 4.15 %.
 #[test]
 fn coarse_grained_fluidized_column_carries_the_real_weight() {
     let coarse = check_bed(&COARSE, Fluid::Native, &[]);
