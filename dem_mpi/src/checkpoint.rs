@@ -1,7 +1,7 @@
 //! Checkpoints of a run on R ranks: one file per rank ([`SetFiles`]: `DIR/rank_K.bin` for the
 //! DEM-only program, `DIR/step_K.rank_R.bin` for step K of a coupled run) holding that rank's
 //! whole part of the run (its `dem` simulation with owned particles, ghosts, lists,
-//! tangential histories and fluid forces; the ghost mask; the slabs; the ghost exchange plan; the scene text), and a marker
+//! tangential histories and fluid forces; the ghost mask; the boxes; the ghost exchange plan; the scene text), and a marker
 //! (`DIR/checkpoint.txt`, or `DIR/step_K.txt`), written by rank 0 after every rank has written
 //! its file, which makes the set complete (`ranks R` and what the caller records: the DEM step
 //! and time, or the fluid step and time of a coupled run). A resumed run on the same R ranks
@@ -11,7 +11,7 @@
 //! A set written by R ranks resumes on any number of ranks ([`load`]): on R, bitwise; on
 //! another count, every rank reads the whole set and the run is cut anew
 //! ([`crate::rank::RankSim::redistributed`]): the same particles, velocities, stored forces
-//! and tangential histories, on new slabs, so it continues as the uninterrupted run up to the
+//! and tangential histories, on new boxes, so it continues as the uninterrupted run up to the
 //! reassociation of force sums that any change of decomposition brings (docs/mpi.md).
 
 use crate::comm::Comm;
@@ -24,8 +24,9 @@ use std::path::{Path, PathBuf};
 
 /// Layout version of the rank files; another is refused. 3: a coupled run's particles carry
 /// no external-force array (the pressure force is folded into the linear drag); 4: nor a
-/// beta_p array (the deposition spreads the drag coefficient V_p beta_p).
-pub const FORMAT_VERSION: u32 = 5;
+/// beta_p array (the deposition spreads the drag coefficient V_p beta_p); 5: frozen regions;
+/// 6: a grid of ranks (the boxes and one exchange plan per cut axis).
+pub const FORMAT_VERSION: u32 = 6;
 
 /// One rank's part of a checkpoint. It borrows the rank's simulation and ghost mask when
 /// written (no copy of the state at each checkpoint) and owns them when read.
@@ -43,14 +44,12 @@ pub struct RankState<'a> {
     pub sim: Cow<'a, Simulation>,
     /// Its ghost mask (not part of a `dem` checkpoint).
     pub ghost: Cow<'a, [bool]>,
-    /// The axis normal to the cuts (0, 1, 2).
-    pub axis: usize,
-    /// The cuts, m.
-    pub cuts: Vec<f64>,
-    /// Local indices of the owned particles sent as ghosts below / above.
-    pub send_idx: [Vec<usize>; 2],
-    /// Local indices of the ghosts received from below / above.
-    pub recv_idx: [Vec<usize>; 2],
+    /// The boxes of the ranks.
+    pub decomp: crate::decomp::Decomp,
+    /// Per cut axis, the local indices of the particles sent as ghosts below / above.
+    pub send_idx: Vec<[Vec<usize>; 2]>,
+    /// Per cut axis, the local indices of the ghosts received from below / above.
+    pub recv_idx: Vec<[Vec<usize>; 2]>,
     /// The run's common particle mass, kg, when all are equal.
     pub uniform_mass: Option<f64>,
     /// Width of the ghost layers, m.

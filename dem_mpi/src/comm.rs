@@ -1,5 +1,5 @@
-//! The ranks' messages: collective reductions and byte-buffer exchanges with the two slab
-//! neighbours, with the bytes sent counted.
+//! The ranks' messages: collective reductions and byte-buffer exchanges with the two
+//! neighbours along an axis of the rank grid.
 
 use mpi::collective::SystemOperation;
 use mpi::datatype::Equivalence;
@@ -65,23 +65,26 @@ impl Comm {
         -self.max(-x)
     }
 
-    /// Sends `to[0]` to the rank below and `to[1]` to the rank above (where they exist) and
-    /// returns what those two sent here (empty where there is no neighbour).
-    pub fn exchange(&self, to: [&[u8]; 2]) -> [Vec<u8>; 2] {
-        let below = (self.rank > 0).then(|| self.rank as i32 - 1);
-        let above = (self.rank + 1 < self.size).then(|| self.rank as i32 + 1);
+    /// Sends `to[0]` to the neighbour below and `to[1]` to the neighbour above (`peers`, where
+    /// they exist; two different ranks) and returns what those two sent here (empty where
+    /// there is no neighbour). Every rank of an axis's exchange calls it together.
+    pub fn exchange(&self, peers: [Option<usize>; 2], to: [&[u8]; 2]) -> [Vec<u8>; 2] {
         let world = &self.world;
         let mut got = [Vec::new(), Vec::new()];
         mpi::request::scope(|scope| {
             let mut pending = Vec::new();
-            for (side, peer) in [below, above].into_iter().enumerate() {
+            for (side, peer) in peers.into_iter().enumerate() {
                 if let Some(p) = peer {
-                    pending.push(world.process_at_rank(p).immediate_send(scope, to[side]));
+                    pending.push(
+                        world
+                            .process_at_rank(p as i32)
+                            .immediate_send(scope, to[side]),
+                    );
                 }
             }
-            for (side, peer) in [below, above].into_iter().enumerate() {
+            for (side, peer) in peers.into_iter().enumerate() {
                 if let Some(p) = peer {
-                    got[side] = world.process_at_rank(p).receive_vec::<u8>().0;
+                    got[side] = world.process_at_rank(p as i32).receive_vec::<u8>().0;
                 }
             }
             for r in pending {

@@ -163,7 +163,13 @@ impl RanksSide {
     /// Owners not along the slabs' axis or not one per rank; the initial deposition refusing
     /// the state (on every rank).
     pub fn new(rs: RankSim, c: Coupler, owners: Vec<Layers>) -> Result<Self> {
-        let axis = rs.slabs.axis;
+        let axis = rs.decomp.axis;
+        if !rs.decomp.is_slabs() {
+            bail!(
+                "ranks on a grid of boxes ({:?}); allowed on the coupled side: slabs along one axis (the cell windows follow slabs)",
+                rs.decomp.shape
+            );
+        }
         if owners.len() != rs.comm().size || owners.iter().any(|o| o.axis != axis) {
             bail!(
                 "cell owners {owners:?}: allowed one block of layers per rank ({}) along the slabs' axis {}",

@@ -6,6 +6,7 @@ use anyhow::{bail, Context, Result};
 use clap::Parser;
 use dem_mpi::checkpoint;
 use dem_mpi::comm::Comm;
+use dem_mpi::decomp::{axis_name, parse_shape, Decomp};
 use dem_mpi::rank::{Options, RankSim};
 use dem_mpi::series::Series;
 use dem_mpi::state;
@@ -14,7 +15,7 @@ use std::time::Instant;
 
 /// Command line of `dem_mpi`.
 #[derive(Parser, Debug)]
-#[command(about = "Runs a DEM scene on MPI ranks (slab decomposition along one axis)")]
+#[command(about = "Runs a DEM scene on MPI ranks (slabs along one axis, or a grid of boxes)")]
 struct Cli {
     /// The scene (TOML, DEM sections only).
     scene: PathBuf,
@@ -24,10 +25,14 @@ struct Cli {
     /// Axis normal to the cuts, x, y or z (default: the longest extent of the particles).
     #[arg(long)]
     axis: Option<char>,
-    /// Initial cut positions along the axis, m, comma separated (ranks - 1 values; default:
-    /// equal particle counts).
+    /// Initial cut positions, m, comma separated: along the axis, ranks - 1 values; with
+    /// --grid, the cuts of each axis in turn, x's first (default: equal work).
     #[arg(long, value_delimiter = ',')]
     cuts: Option<Vec<f64>>,
+    /// A grid of ranks PxxPyxPz (for example 2x2x1; their product the rank count) instead of
+    /// slabs: planes cut every axis with more than one rank into layers of equal work.
+    #[arg(long)]
+    grid: Option<String>,
     /// Keep the cuts fixed instead of rebalancing them at every neighbour-list rebuild.
     #[arg(long)]
     no_rebalance: bool,
@@ -90,6 +95,11 @@ fn run(comm: Comm) -> Result<()> {
         bail!("--checkpoint-every needs --checkpoint-dir (where the checkpoints go)");
     }
     if comm.size == 1 {
+        if let Some(g) = cli.grid.as_deref().map(parse_shape).transpose()? {
+            if g != [1, 1, 1] {
+                bail!("--grid {g:?} has {} ranks but the run has 1; allowed: a grid whose product is the rank count", g.iter().product::<usize>());
+            }
+        }
         if let Some(c) = cli.cuts.as_ref().filter(|c| !c.is_empty()) {
             bail!(
                 "--cuts has {} values; allowed: exactly ranks - 1 = 0",
@@ -98,9 +108,11 @@ fn run(comm: Comm) -> Result<()> {
         }
         return run_one_rank(&cli, &scene, sim, steps);
     }
+    let grid = cli.grid.as_deref().map(parse_shape).transpose()?;
     let opts = Options {
         axis,
         cuts: cli.cuts.clone(),
+        grid,
         rebalance: !cli.no_rebalance,
     };
     let scene_text = std::fs::read_to_string(&cli.scene)
@@ -198,12 +210,8 @@ fn run(comm: Comm) -> Result<()> {
                 "redistributions",
                 (t.redistributions - start.redistributions).to_string(),
             ),
-            (
-                "axis",
-                dem_mpi::decomp::axis_name(rs.slabs.axis).to_string(),
-            ),
-            ("cuts", format!("{:?}", rs.slabs.cuts)),
         ]);
+        decomposition_summary(&rs.decomp);
         if let Some(path) = &cli.state {
             state::write(path, &rows)?;
         }
@@ -237,6 +245,23 @@ fn run_one_rank(cli: &Cli, scene: &dem::Scene, mut sim: dem::Simulation, steps: 
         state::write(path, &state::rows(&sim.particles, &[]))?;
     }
     Ok(())
+}
+
+/// The summary's lines for the boxes: `axis` and `cuts` for slabs; `grid` and the cuts along
+/// each cut axis (`cuts_x`, ...) for a grid.
+fn decomposition_summary(d: &Decomp) {
+    if d.is_slabs() {
+        summary(&[
+            ("axis", axis_name(d.axis).to_string()),
+            ("cuts", format!("{:?}", d.slab_cuts())),
+        ]);
+        return;
+    }
+    let [px, py, pz] = d.shape;
+    summary(&[("grid", format!("{px}x{py}x{pz}"))]);
+    for a in d.cut_axes() {
+        println!("cuts_{} = {:?}", axis_name(a), d.cuts[a]);
+    }
 }
 
 fn summary(items: &[(&str, String)]) {

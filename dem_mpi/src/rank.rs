@@ -1,10 +1,11 @@
-//! One rank's part of a distributed DEM run: its slab's particles plus ghosts, the step (the
+//! One rank's part of a distributed DEM run: its box's particles plus ghosts, the step (the
 //! `dem` kernels between the exchanges) and the redistribution at neighbour-list rebuilds
-//! (rebalance, migration with histories, new ghost layers).
+//! (rebalance, migration with histories, new ghost layers). Every exchange runs along the cut
+//! axes in turn ([`crate::decomp`]).
 
 use crate::checkpoint::RankState;
 use crate::comm::Comm;
-use crate::decomp::{balanced_cuts, longest_axis, work_weights, Slabs};
+use crate::decomp::{balanced_cuts, longest_axis, work_weights, Decomp};
 use crate::history::{self, HistoryMap};
 use crate::state::{self, Row};
 use crate::wire::{decode, empty_like, encode, GhostUpdate, Migrants, Record};
@@ -15,13 +16,18 @@ use dem::Simulation;
 use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 
-/// How the slabs are chosen.
+/// How the boxes are chosen.
 #[derive(Clone, Debug, Default)]
 pub struct Options {
-    /// Axis normal to the cuts (0, 1, 2); `None`: the longest extent of the particles.
+    /// Slabs: the axis normal to the cuts (0, 1, 2); `None`: the longest extent of the
+    /// particles. Not with `grid`.
     pub axis: Option<usize>,
-    /// Fixed initial cuts (R - 1 values, m); `None`: equal work (weighted particle counts).
+    /// Fixed initial cuts, m: for slabs R - 1 values; for a grid the cuts of each axis in
+    /// turn, x's first. `None`: equal work (weighted particle counts).
     pub cuts: Option<Vec<f64>>,
+    /// A grid of ranks along x, y and z (their product the rank count), cut to equal work
+    /// along each axis; `None`: slabs.
+    pub grid: Option<[usize; 3]>,
     /// Move the cuts to equal work (weighted particle counts) at every neighbour-list rebuild.
     pub rebalance: bool,
 }
@@ -48,17 +54,18 @@ pub struct Traffic {
 pub struct RankSim {
     /// The local simulation: owned particles and ghosts (`sim.ghost` marks the ghosts).
     pub sim: Simulation,
-    /// The current slabs.
-    pub slabs: Slabs,
+    /// The current boxes.
+    pub decomp: Decomp,
     /// What this rank sent.
     pub traffic: Traffic,
     comm: Comm,
     ghost_width: f64,
     rebalance: bool,
-    /// Local indices of the owned particles sent as ghosts to the rank below / above.
-    send_idx: [Vec<usize>; 2],
-    /// Local indices of the ghosts received from the rank below / above, in their order.
-    recv_idx: [Vec<usize>; 2],
+    /// Per cut axis (in exchange order), the local indices of the particles sent as ghosts to
+    /// the neighbour below / above (owned ones and ghosts received along earlier axes).
+    send_idx: Vec<[Vec<usize>; 2]>,
+    /// Per cut axis, the local indices of the ghosts received from below / above, in order.
+    recv_idx: Vec<[Vec<usize>; 2]>,
     /// The common mass of all particles of the run, when they are equal, kg.
     uniform_mass: Option<f64>,
 }
@@ -134,7 +141,8 @@ impl RankSim {
             );
         }
         let n = full.particles.len();
-        if comm.size > n {
+        // equal-work cuts need a particle per rank; given cuts may leave a box empty
+        if comm.size > n && opts.cuts.is_none() {
             bail!(
                 "ranks = {} but the scene has {n} particles; allowed: 1 <= ranks <= {n}",
                 comm.size
@@ -144,50 +152,24 @@ impl RankSim {
             bail!("the particles carry an external-force array, which ranks do not pass on; allowed: none (a coupled run folds its pressure force into the linear drag)");
         }
         let ghost_width = 2.0 * full.particles.max_radius() + full.neighbours.skin;
-        let axis = opts
-            .axis
-            .unwrap_or_else(|| longest_axis(&comm, &full.particles.position));
-        let cuts = match &opts.cuts {
-            Some(c) => {
-                if c.len() != comm.size - 1 {
-                    bail!(
-                        "--cuts has {} values; allowed: exactly ranks - 1 = {}",
-                        c.len(),
-                        comm.size - 1
-                    );
-                }
-                c.clone()
-            }
-            None => {
-                // Every rank holds all particles here: each counts a disjoint share.
-                let w = work_weights(&full.particles, &full.neighbours);
-                let mine = (comm.rank..n).step_by(comm.size);
-                let x: Vec<f64> = mine
-                    .clone()
-                    .map(|i| full.particles.position[i][axis])
-                    .collect();
-                let w: Vec<f64> = mine.map(|i| w[i]).collect();
-                balanced_cuts(&comm, &x, &w)
-            }
-        };
-        let slabs = Slabs { axis, cuts };
-        slabs.check(ghost_width)?;
+        let decomp = initial_decomp(&full, &comm, opts)?;
+        decomp.check(ghost_width)?;
         let m_lo = comm.min(full.particles.min_mass());
         let m_hi = comm.max(full.particles.mass.iter().copied().fold(0.0, f64::max));
-        let mine = (0..n).filter(|&i| slabs.owner(full.particles.position[i][axis]) == comm.rank);
+        let mine = (0..n).filter(|&i| decomp.owner(full.particles.position[i]) == comm.rank);
         let particles = select(&full.particles, mine);
         let mut sim = full;
         sim.ghost = vec![false; particles.len()];
         sim.particles = particles;
         let mut rs = RankSim {
             sim,
-            slabs,
+            decomp,
             traffic: Traffic::default(),
             comm,
             ghost_width,
             rebalance: opts.rebalance,
-            send_idx: [Vec::new(), Vec::new()],
-            recv_idx: [Vec::new(), Vec::new()],
+            send_idx: Vec::new(),
+            recv_idx: Vec::new(),
             uniform_mass: (m_lo == m_hi).then_some(m_lo),
         };
         rs.build_ghosts_and_lists(map);
@@ -203,8 +185,7 @@ impl RankSim {
             scene_text: scene_text.to_string(),
             sim: Cow::Borrowed(&self.sim),
             ghost: Cow::Borrowed(&self.sim.ghost),
-            axis: self.slabs.axis,
-            cuts: self.slabs.cuts.clone(),
+            decomp: self.decomp.clone(),
             send_idx: self.send_idx.clone(),
             recv_idx: self.recv_idx.clone(),
             uniform_mass: self.uniform_mass,
@@ -220,10 +201,7 @@ impl RankSim {
         sim.ghost = state.ghost.into_owned();
         RankSim {
             sim,
-            slabs: Slabs {
-                axis: state.axis,
-                cuts: state.cuts,
-            },
+            decomp: state.decomp,
             traffic: Traffic::default(),
             comm,
             ghost_width: state.ghost_width,
@@ -322,37 +300,36 @@ impl RankSim {
         };
     }
 
-    /// Sends the moving state of this rank's ghosts to its neighbours and takes theirs.
+    /// Sends the moving state of this rank's ghosts to its neighbours and takes theirs, along
+    /// one cut axis after the other (a ghost passed on along a later axis carries the state
+    /// just received along an earlier one).
     fn update_ghosts(&mut self) {
-        let p = &self.sim.particles;
-        let msg: [Vec<u8>; 2] = std::array::from_fn(|s| {
-            let u: GhostUpdate = self.send_idx[s]
-                .iter()
-                .map(|&i| [p.position[i], p.velocity[i], p.omega[i]])
-                .collect();
-            encode(&u)
-        });
-        self.traffic.ghost_bytes += self.sent_bytes(&msg);
-        let got = self.comm.exchange([&msg[0], &msg[1]]);
-        let p = &mut self.sim.particles;
-        for (idx, bytes) in self.recv_idx.iter().zip(&got) {
-            if idx.is_empty() {
-                continue;
-            }
-            let u: GhostUpdate = decode(bytes);
-            for (&i, [x, v, w]) in idx.iter().zip(u) {
-                p.position[i] = x;
-                p.velocity[i] = v;
-                p.omega[i] = w;
+        let axes: Vec<usize> = self.decomp.cut_axes().collect();
+        for (k, &a) in axes.iter().enumerate() {
+            let peers = self.decomp.neighbours(self.comm.rank, a);
+            let p = &self.sim.particles;
+            let msg: [Vec<u8>; 2] = std::array::from_fn(|s| {
+                let u: GhostUpdate = self.send_idx[k][s]
+                    .iter()
+                    .map(|&i| [p.position[i], p.velocity[i], p.omega[i]])
+                    .collect();
+                encode(&u)
+            });
+            self.traffic.ghost_bytes += sent_bytes(peers, &msg);
+            let got = self.comm.exchange(peers, [&msg[0], &msg[1]]);
+            let p = &mut self.sim.particles;
+            for (idx, bytes) in self.recv_idx[k].iter().zip(&got) {
+                if idx.is_empty() {
+                    continue;
+                }
+                let u: GhostUpdate = decode(bytes);
+                for (&i, [x, v, w]) in idx.iter().zip(u) {
+                    p.position[i] = x;
+                    p.velocity[i] = v;
+                    p.omega[i] = w;
+                }
             }
         }
-    }
-
-    /// Bytes of `msg` that go to an existing neighbour.
-    fn sent_bytes(&self, msg: &[Vec<u8>; 2]) -> u64 {
-        let below = self.comm.rank > 0;
-        let above = self.comm.rank + 1 < self.comm.size;
-        below as u64 * msg[0].len() as u64 + above as u64 * msg[1].len() as u64
     }
 
     /// At a rebuild: drops the ghosts, rebalances the cuts, migrates, and builds new ghost
@@ -366,11 +343,13 @@ impl RankSim {
         let p = &self.sim.particles;
         let owned: Vec<usize> = (0..p.len()).filter(|&i| !is_ghost(&ghost, i)).collect();
         if let Some(w) = weights {
-            let a = self.slabs.axis;
-            let x: Vec<f64> = owned.iter().map(|&i| p.position[i][a]).collect();
             let w: Vec<f64> = owned.iter().map(|&i| w[i]).collect();
-            self.slabs.cuts = balanced_cuts(&self.comm, &x, &w);
-            self.slabs.check(self.ghost_width)?;
+            let axes: Vec<usize> = self.decomp.cut_axes().collect();
+            for a in axes {
+                let x: Vec<f64> = owned.iter().map(|&i| p.position[i][a]).collect();
+                self.decomp.cuts[a] = balanced_cuts(&self.comm, &x, &w, self.decomp.shape[a]);
+            }
+            self.decomp.check(self.ghost_width)?;
         }
         self.sim.particles = select(p, owned.into_iter());
         self.migrate(&mut map);
@@ -378,12 +357,20 @@ impl RankSim {
         Ok(())
     }
 
-    /// Sends owned particles outside this rank's slab one slab towards their owner, with their
-    /// histories, until every particle is home.
+    /// Sends owned particles outside this rank's box one box towards their owner, with their
+    /// histories, along one cut axis after the other, until every particle is home.
     fn migrate(&mut self, map: &mut HistoryMap) {
-        let a = self.slabs.axis;
+        let axes: Vec<usize> = self.decomp.cut_axes().collect();
+        for a in axes {
+            self.migrate_along(a, map);
+        }
+    }
+
+    /// [`RankSim::migrate`] along axis `a`: until every particle is in its owner's layer.
+    fn migrate_along(&mut self, a: usize, map: &mut HistoryMap) {
+        let peers = self.decomp.neighbours(self.comm.rank, a);
+        let (lo, hi) = self.decomp.bounds(self.comm.rank, a);
         loop {
-            let (lo, hi) = self.slabs.bounds(self.comm.rank);
             let p = &self.sim.particles;
             let side_of = |i: usize| {
                 let x = p.position[i][a];
@@ -410,10 +397,10 @@ impl RankSim {
                     m.pairs.iter().filter(|(_, h)| *h != [0.0; 3]).count() as u64;
                 *out = encode(&m);
             }
-            self.traffic.migrant_bytes += self.sent_bytes(&msg);
+            self.traffic.migrant_bytes += sent_bytes(peers, &msg);
             self.traffic.migrants += leaving as u64;
             let stay: Vec<usize> = (0..p.len()).filter(|&i| side_of(i).is_none()).collect();
-            let got = self.comm.exchange([&msg[0], &msg[1]]);
+            let got = self.comm.exchange(peers, [&msg[0], &msg[1]]);
             let mut next = select(p, stay.into_iter());
             for b in got.iter().filter(|b| !b.is_empty()) {
                 let m: Migrants = decode(b);
@@ -427,46 +414,19 @@ impl RankSim {
         }
     }
 
-    /// Sends the owned particles within the neighbour cutoff of each face to that neighbour,
-    /// appends the ghosts received, rebuilds the lists and fills their histories from `map`.
+    /// Sends the particles within the neighbour cutoff of each face to that neighbour, one cut
+    /// axis after the other (the ghosts received along an axis are candidates along the later
+    /// ones), appends the ghosts received, rebuilds the lists and fills their histories from
+    /// `map`.
     fn build_ghosts_and_lists(&mut self, map: &HistoryMap) {
-        let (a, w) = (self.slabs.axis, self.ghost_width);
-        let (lo, hi) = self.slabs.bounds(self.comm.rank);
-        let p = &self.sim.particles;
-        let near = |s: usize, i: usize| {
-            let x = p.position[i][a];
-            if s == 0 {
-                x < lo + w
-            } else {
-                x >= hi - w
-            }
-        };
-        let send_ids: [Vec<u32>; 2] = std::array::from_fn(|s| {
-            (0..p.len())
-                .filter(|&i| near(s, i))
-                .map(|i| p.id[i])
-                .collect()
-        });
-        let msg: [Vec<u8>; 2] = std::array::from_fn(|s| {
-            let recs: Vec<Record> = (0..p.len())
-                .filter(|&i| near(s, i))
-                .map(|i| Record::of(p, i))
-                .collect();
-            encode(&recs)
-        });
-        self.traffic.ghost_bytes += self.sent_bytes(&msg);
-        let got = self.comm.exchange([&msg[0], &msg[1]]);
         let owned = self.sim.particles.len();
-        let mut recv_ids: [Vec<u32>; 2] = [Vec::new(), Vec::new()];
-        for s in 0..2 {
-            if got[s].is_empty() {
-                continue;
-            }
-            let recs: Vec<Record> = decode(&got[s]);
-            for r in &recs {
-                r.push_to(&mut self.sim.particles);
-                recv_ids[s].push(r.id);
-            }
+        let axes: Vec<usize> = self.decomp.cut_axes().collect();
+        let mut send_ids: Vec<[Vec<u32>; 2]> = Vec::with_capacity(axes.len());
+        let mut recv_ids: Vec<[Vec<u32>; 2]> = Vec::with_capacity(axes.len());
+        for &a in &axes {
+            let (sent, got) = self.ghost_layer_along(a);
+            send_ids.push(sent);
+            recv_ids.push(got);
         }
         let ghost_ids: HashSet<u32> = self.sim.particles.id[owned..].iter().copied().collect();
         self.sim.neighbours.history.clear();
@@ -479,9 +439,55 @@ impl RankSim {
         let only_touching = self.sim.law.pair_history_until_rebuild();
         history::apply(p, &mut self.sim.neighbours, map, only_touching);
         let index: HashMap<u32, usize> = p.id.iter().enumerate().map(|(i, &id)| (id, i)).collect();
-        self.send_idx = send_ids.map(|ids| ids.iter().map(|id| index[id]).collect());
-        self.recv_idx = recv_ids.map(|ids| ids.iter().map(|id| index[id]).collect());
+        let to_idx = |ids: [Vec<u32>; 2]| ids.map(|ids| ids.iter().map(|id| index[id]).collect());
+        self.send_idx = send_ids.into_iter().map(to_idx).collect();
+        self.recv_idx = recv_ids.into_iter().map(to_idx).collect();
         self.traffic.redistributions += 1;
+    }
+
+    /// One axis of [`RankSim::build_ghosts_and_lists`]: sends every local particle within the
+    /// ghost width of a face along `a` to the neighbour across it and appends what arrives;
+    /// returns the ids sent and received, below / above.
+    fn ghost_layer_along(&mut self, a: usize) -> ([Vec<u32>; 2], [Vec<u32>; 2]) {
+        let w = self.ghost_width;
+        let peers = self.decomp.neighbours(self.comm.rank, a);
+        let (lo, hi) = self.decomp.bounds(self.comm.rank, a);
+        let p = &self.sim.particles;
+        let near = |s: usize, i: usize| {
+            let x = p.position[i][a];
+            if s == 0 {
+                x < lo + w
+            } else {
+                x >= hi - w
+            }
+        };
+        let sent: [Vec<u32>; 2] = std::array::from_fn(|s| {
+            (0..p.len())
+                .filter(|&i| near(s, i))
+                .map(|i| p.id[i])
+                .collect()
+        });
+        let msg: [Vec<u8>; 2] = std::array::from_fn(|s| {
+            let recs: Vec<Record> = (0..p.len())
+                .filter(|&i| near(s, i))
+                .map(|i| Record::of(p, i))
+                .collect();
+            encode(&recs)
+        });
+        self.traffic.ghost_bytes += sent_bytes(peers, &msg);
+        let got = self.comm.exchange(peers, [&msg[0], &msg[1]]);
+        let mut received: [Vec<u32>; 2] = [Vec::new(), Vec::new()];
+        for s in 0..2 {
+            if got[s].is_empty() {
+                continue;
+            }
+            let recs: Vec<Record> = decode(&got[s]);
+            for r in &recs {
+                r.push_to(&mut self.sim.particles);
+                received[s].push(r.id);
+            }
+        }
+        (sent, received)
     }
 
     /// The final state of all particles, on rank 0 (empty elsewhere), sorted by id.
@@ -507,4 +513,90 @@ impl RankSim {
     pub fn ghost_width(&self) -> f64 {
         self.ghost_width
     }
+}
+
+/// Bytes of `msg` that go to an existing neighbour (`peers`, below / above).
+fn sent_bytes(peers: [Option<usize>; 2], msg: &[Vec<u8>; 2]) -> u64 {
+    (0..2)
+        .filter(|&s| peers[s].is_some())
+        .map(|s| msg[s].len() as u64)
+        .sum()
+}
+
+/// The boxes of a start: `opts`'s grid or slabs, cut to equal work where no cuts are given
+/// (every rank holds all particles of `full` here and counts a disjoint share). Collective.
+///
+/// # Errors
+/// A grid whose rank count is not the run's, a grid with `axis`, a wrong number of cuts.
+fn initial_decomp(full: &Simulation, comm: &Comm, opts: &Options) -> Result<Decomp> {
+    let mut decomp = match opts.grid {
+        Some(shape) => {
+            let n: usize = shape.iter().product();
+            if n != comm.size {
+                bail!(
+                    "--grid {}x{}x{} has {n} ranks but the run has {}; allowed: a grid whose \
+                     product is the rank count",
+                    shape[0],
+                    shape[1],
+                    shape[2],
+                    comm.size
+                );
+            }
+            if opts.axis.is_some() {
+                bail!("--grid with --axis; allowed: one of them (--axis is the slabs' axis)");
+            }
+            let axis = (0..3).find(|&a| shape[a] > 1).unwrap_or(0);
+            let mut decomp = Decomp {
+                shape,
+                cuts: std::array::from_fn(|a| vec![0.0; shape[a] - 1]),
+                axis,
+            };
+            if let Some(c) = &opts.cuts {
+                let want: usize = shape.iter().map(|p| p - 1).sum();
+                if c.len() != want {
+                    bail!(
+                        "--cuts has {} values; allowed with --grid: the cuts of each axis in turn, x's first, (Px - 1) + (Py - 1) + (Pz - 1) = {want}",
+                        c.len()
+                    );
+                }
+                let mut rest = &c[..];
+                for (cuts, p) in decomp.cuts.iter_mut().zip(shape) {
+                    let (mine, more) = rest.split_at(p - 1);
+                    *cuts = mine.to_vec();
+                    rest = more;
+                }
+                return Ok(decomp);
+            }
+            decomp
+        }
+        None => {
+            let axis = opts
+                .axis
+                .unwrap_or_else(|| longest_axis(comm, &full.particles.position));
+            if let Some(c) = &opts.cuts {
+                if c.len() != comm.size - 1 {
+                    bail!(
+                        "--cuts has {} values; allowed: exactly ranks - 1 = {}",
+                        c.len(),
+                        comm.size - 1
+                    );
+                }
+                return Ok(Decomp::slabs(axis, c.clone()));
+            }
+            Decomp::slabs(axis, vec![0.0; comm.size - 1])
+        }
+    };
+    let n = full.particles.len();
+    let w = work_weights(&full.particles, &full.neighbours);
+    let mine: Vec<usize> = (comm.rank..n).step_by(comm.size).collect();
+    let w: Vec<f64> = mine.iter().map(|&i| w[i]).collect();
+    let axes: Vec<usize> = decomp.cut_axes().collect();
+    for a in axes {
+        let x: Vec<f64> = mine
+            .iter()
+            .map(|&i| full.particles.position[i][a])
+            .collect();
+        decomp.cuts[a] = balanced_cuts(comm, &x, &w, decomp.shape[a]);
+    }
+    Ok(decomp)
 }

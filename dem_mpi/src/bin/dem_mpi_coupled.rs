@@ -116,6 +116,7 @@ fn run(comm: Comm) -> Result<()> {
     let opts = Options {
         axis,
         cuts: None,
+        grid: None,
         rebalance: !cli.no_rebalance,
     };
     let root = comm.rank == 0;
@@ -133,7 +134,7 @@ fn run(comm: Comm) -> Result<()> {
     };
     startup.lap("decomposition, ghosts, lists");
     let counts = cs.spec.counts;
-    let owners = owners_of(cli.paired, counts, rs.slabs.axis, ranks);
+    let owners = owners_of(cli.paired, counts, rs.decomp.axis, ranks);
     let mine = owners[rs.rank()];
     let n = cs.spec.counts.iter().product::<usize>();
     let grid = whole_grid(session.as_ref(), rs.comm(), &owners, &cs.spec)?;
@@ -207,8 +208,11 @@ fn run(comm: Comm) -> Result<()> {
     ]);
     let coupled_steps = (fluid_steps - first_step).max(1);
     let figures = figures_line(&side, n_total, dem_steps, dem_s);
-    let (cuts, window, redistributions) =
-        (side.rs.slabs.cuts.clone(), side.window(), t.redistributions);
+    let (cuts, window, redistributions) = (
+        side.rs.decomp.slab_cuts().to_vec(),
+        side.window(),
+        t.redistributions,
+    );
     if let Some(sim) = whole_on_root(side.into_rank(), n_total)? {
         let ctx = CheckpointCtx {
             out: &cli.output,

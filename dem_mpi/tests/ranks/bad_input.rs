@@ -72,3 +72,44 @@ fn a_wrong_number_of_cuts_and_an_unknown_axis_are_refused() {
         &["--axis is 'w'", "allowed: x, y or z"],
     );
 }
+
+#[test]
+fn a_bad_grid_of_ranks_is_refused_naming_what_is_allowed() {
+    fails_with(
+        4,
+        &[SCENE, "--grid", "2x2"],
+        &["--grid is \"2x2\"", "PxxPyxPz"],
+    );
+    fails_with(
+        4,
+        &[SCENE, "--grid", "2x1x1"],
+        &["has 2 ranks but the run has 4", "product is the rank count"],
+    );
+    fails_with(
+        4,
+        &[SCENE, "--grid", "2x2x1", "--axis", "x"],
+        &["--grid with --axis"],
+    );
+    fails_with(
+        4,
+        &[SCENE, "--grid", "2x2x1", "--cuts", "1e-2"],
+        &["--cuts has 1 values", "(Px - 1) + (Py - 1) + (Pz - 1) = 2"],
+    );
+    // three layers along y of a 7.386 mm box, the middle one 0.5 mm thick
+    fails_with(
+        6,
+        &[
+            SCENE,
+            "--grid",
+            "2x3x1",
+            "--cuts",
+            "1.2e-2,3e-3,3.5e-3",
+            "--no-rebalance",
+        ],
+        &[
+            "thickness of layer 1 of the rank grid",
+            "axis y",
+            "allowed: >= the neighbour cutoff",
+        ],
+    );
+}

@@ -101,3 +101,72 @@ fn two_rank_run_resumes_bitwise_and_on_three_ranks_within_the_reassociation_boun
         t0.elapsed().as_secs_f64()
     );
 }
+
+/// A run on a 2 x 2 x 1 grid of ranks stopped at step 2000 and resumed: on the same 4 ranks
+/// (the set's own boxes and exchange plans, whatever the options say) bitwise the straight
+/// grid run; on 2 ranks as slabs (the run cut anew) within the reassociation bound of the
+/// test above.
+#[test]
+fn a_grid_run_resumes_bitwise_and_as_slabs_on_another_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = format!(
+        "{}/../scenes/mpi/colliding_blocks.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let grid = ["--grid", "2x2x1"];
+    let run = |np: usize, args: &[&str], extra: &[&str]| {
+        let mut all = vec![scene.as_str()];
+        all.extend_from_slice(args);
+        all.extend_from_slice(extra);
+        mpirun_ok(np, &all)
+    };
+    let straight = run(
+        4,
+        &["--steps", STEPS, "--state", &path("straight.bin")],
+        &grid,
+    );
+    assert_eq!(straight["grid"], "2x2x1", "{straight:?}");
+    let cp = path("cp");
+    run(4, &["--steps", "2000", "--checkpoint-dir", &cp], &grid);
+    let rest = run(
+        4,
+        &[
+            "--resume",
+            &cp,
+            "--steps",
+            STEPS,
+            "--state",
+            &path("resumed.bin"),
+        ],
+        &[],
+    );
+    assert_eq!(rest["grid"], "2x2x1", "the set's own boxes: {rest:?}");
+    assert_eq!(
+        read_state(&dir.path().join("resumed.bin")),
+        read_state(&dir.path().join("straight.bin")),
+        "2 x 2 grid resumed at step 2000 vs straight, bitwise"
+    );
+    let slabs = run(
+        2,
+        &[
+            "--resume",
+            &cp,
+            "--steps",
+            STEPS,
+            "--state",
+            &path("slabs.bin"),
+        ],
+        &[],
+    );
+    assert_eq!(slabs["axis"], "x", "{slabs:?}");
+    let (sim, _) = one_rank(&std::fs::read_to_string(&scene).unwrap(), 1);
+    let (dv_bound, dx_bound) = reassociation_bounds(&sim, 2000);
+    let (dx, dv) = largest_differences(
+        &read_state(&dir.path().join("straight.bin")),
+        &read_state(&dir.path().join("slabs.bin")),
+    );
+    println!("grid set resumed on 2 slabs: max |dx| = {dx:.3e} m (bound {dx_bound:.3e}), max |dv| = {dv:.3e} m/s (bound {dv_bound:.3e})");
+    assert!(dv <= dv_bound, "velocity: {dv:e} > {dv_bound:e}");
+    assert!(dx <= dx_bound, "position: {dx:e} > {dx_bound:e}");
+}

@@ -26,11 +26,12 @@ const E: f64 = 0.9165;
 const STEPS: u64 = 300;
 
 /// The scene: normal in the x-y plane at `theta` (degrees) to x, approach speed VN along it,
-/// sliding speed VT along z; placed so that the first sphere crosses x = 0 at mid-contact and
-/// that the spheres' z offset vanishes there (the normal's tilt by the sliding, +-VT tc / 2 / d
+/// sliding speed VT along z, both spheres drifting at U along x and `w` along z; placed so that
+/// the first sphere crosses x = 0 at mid-contact and that the spheres' z offset vanishes there
+/// (with a drift along z, their common z crosses 0 just after, by 5 um / w) (the normal's tilt by the sliding, +-VT tc / 2 / d
 /// = 0.6 %, then reverses at mid-contact and the normal force's z impulse cancels to first
 /// order).
-fn scene(theta: f64) -> String {
+fn scene(theta: f64, w: f64) -> String {
     let gap = 2.0e-6;
     let m = 2615.0 * std::f64::consts::PI / 6.0 * D.powi(3);
     let tc = std::f64::consts::PI / (5.0e5 / (0.5 * m)).sqrt();
@@ -39,11 +40,12 @@ fn scene(theta: f64) -> String {
     let half = 0.5 * (D + gap);
     let cx = half * n[0] - (U + 0.5 * VN * n[0]) * t_mid + 1.0e-5;
     let dz = 0.5 * VT * t_mid;
-    let a = [cx - half * n[0], -half * n[1], -dz];
-    let b = [cx + half * n[0], half * n[1], dz];
+    let z0 = if w == 0.0 { 0.0 } else { -w * t_mid - 5.0e-6 };
+    let a = [cx - half * n[0], -half * n[1], z0 - dz];
+    let b = [cx + half * n[0], half * n[1], z0 + dz];
     let (va, vb) = (
-        [U + 0.5 * VN * n[0], 0.5 * VN * n[1], 0.5 * VT],
-        [U - 0.5 * VN * n[0], -0.5 * VN * n[1], -0.5 * VT],
+        [U + 0.5 * VN * n[0], 0.5 * VN * n[1], w + 0.5 * VT],
+        [U - 0.5 * VN * n[0], -0.5 * VN * n[1], w - 0.5 * VT],
     );
     assert!(
         a[0] < 0.0 && a[0] <= b[0],
@@ -87,36 +89,60 @@ fn a_pair_migrating_together_mid_contact_keeps_its_history_and_the_coulomb_limit
     crossing(90.0, 2);
 }
 
+#[test]
+fn a_pair_crossing_an_edge_of_a_rank_grid_together_mid_contact_keeps_its_history() {
+    // 90 degrees with a drift of 25 m/s along z, on a 2 x 1 x 2 grid cut at x = 0 and z = 0:
+    // the two spheres, side by side, cross x = 0 and z = 0 together in mid-contact, so they
+    // move to the box across the edge, which saw them only as ghosts passed on from x's
+    // exchange to z's, in two steps (x's migration, then z's) that must each carry the
+    // history: 4 migrant sends, the pair's history in 2 of the messages.
+    let s = run_crossing(90.0, 25.0, &["--grid", "2x1x2", "--cuts", "0,0"], 4);
+    assert_eq!(s["migrant_active_histories"], "2", "{s:?}");
+}
+
 fn crossing(theta: f64, migrants: u64) {
+    let s = run_crossing(theta, 0.0, &["--axis", "x", "--cuts", "0"], migrants);
+    // The spheres left rank 0 while their contact had a non-zero history (sent once).
+    assert_eq!(s["migrant_active_histories"], "1", "{s:?}");
+}
+
+/// Runs the scene at `theta` with drift `w` along z on the ranks `decomposition` (with fixed
+/// cuts) asks for; checks
+/// the migrant count, the one-rank engine's state bitwise and the Coulomb limit; returns the
+/// summary.
+fn run_crossing(
+    theta: f64,
+    w: f64,
+    decomposition: &[&str],
+    migrants: u64,
+) -> std::collections::HashMap<String, String> {
     let dir = tempfile::tempdir().unwrap();
-    let text = scene(theta);
+    let text = scene(theta, w);
     let path = dir.path().join("slide.toml");
     std::fs::write(&path, &text).unwrap();
     let out = dir.path().join("state.bin");
-    let s = mpirun_ok(
-        2,
-        &[
-            path.to_str().unwrap(),
-            "--axis",
-            "x",
-            "--cuts",
-            "0",
-            "--no-rebalance",
-            "--steps",
-            &STEPS.to_string(),
-            "--state",
-            out.to_str().unwrap(),
-        ],
-    );
-    // The spheres left rank 0 while their contact had a non-zero history (sent once).
+    let steps = STEPS.to_string();
+    let mut args = vec![path.to_str().unwrap(), "--no-rebalance", "--steps", &steps];
+    args.extend_from_slice(&["--state", out.to_str().unwrap()]);
+    args.extend_from_slice(decomposition);
+    let np = match decomposition.iter().position(|a| *a == "--grid") {
+        Some(k) => dem_mpi::decomp::parse_shape(decomposition[k + 1])
+            .unwrap()
+            .iter()
+            .product(),
+        None => 2,
+    };
+    let s = mpirun_ok(np, &args);
     assert_eq!(s["migrants"], migrants.to_string(), "{s:?}");
-    assert_eq!(s["migrant_active_histories"], "1", "{s:?}");
     let two = read_state(&out);
     let (_, one) = one_rank(&text, STEPS);
-    assert_eq!(two, one, "2 ranks vs the one-rank engine, bitwise");
+    assert_eq!(
+        two, one,
+        "{decomposition:?} vs the one-rank engine, bitwise"
+    );
     let expect = MU * (1.0 + E) * VN / 2.0;
     for (row, v0) in two.iter().zip([0.5 * VT, -0.5 * VT]) {
-        let dvt = (v0 - row.velocity[2]).abs();
+        let dvt = (v0 + w - row.velocity[2]).abs();
         // 1 %: as the wall test, the damped normal force turns slightly attractive at the end of
         // the contact where Coulomb uses |F_n| (~0.2 % extra impulse for e = 0.9165); the normal
         // force's z impulse cancels only to first order (the damped force peaks before
@@ -130,4 +156,5 @@ fn crossing(theta: f64, migrants: u64) {
             row.id
         );
     }
+    s
 }

@@ -1,6 +1,7 @@
 //! The colliding-blocks scene (scenes/mpi/colliding_blocks.toml: contacts, migrations and the
-//! rebalanced cut all at the middle of the long axis) on 2 ranks against today's one-rank
-//! engine in this process.
+//! rebalanced cut all at the middle of the long axis) on 2 ranks (slabs), and on grids of 2 x 2
+//! and 2 x 2 x 2 ranks (contacts across the edges and corners of the boxes, ghosts passed on
+//! from one axis's exchange to the next), against today's one-rank engine in this process.
 //!
 //! Not bitwise: a particle's contact forces are summed in the order of its rank's neighbour
 //! list (cell order, chunking), which differs from the one-rank order for the particles near
@@ -33,6 +34,10 @@ fn series(path: &Path) -> Vec<Vec<f64>> {
 }
 
 fn check(extra: &[&str]) {
+    check_on(2, extra);
+}
+
+fn check_on(np: usize, extra: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("state.bin");
     let steps = STEPS.to_string();
@@ -40,7 +45,7 @@ fn check(extra: &[&str]) {
     let mut args = vec![SCENE, "--steps", &steps, "--state", out.to_str().unwrap()];
     args.extend_from_slice(&["--csv", csv2.to_str().unwrap()]);
     args.extend_from_slice(extra);
-    let s = mpirun_ok(2, &args);
+    let s = mpirun_ok(np, &args);
     let one_rank_csv = std::process::Command::new(env!("CARGO_BIN_EXE_dem_mpi"))
         .args([SCENE, "--steps", &steps, "--csv", csv1.to_str().unwrap()])
         .output()
@@ -51,7 +56,18 @@ fn check(extra: &[&str]) {
     let two = read_state(&out);
     assert_eq!(two.len(), one.len(), "every particle arrives");
     // The decomposition was exercised: ghosts every step, particles crossing the cut.
-    assert_eq!(s["axis"], "x", "{s:?}");
+    match extra.iter().position(|a| *a == "--grid") {
+        Some(k) => {
+            assert_eq!(s["grid"], extra[k + 1], "{s:?}");
+            // every cut axis moved its cuts to the work's middle: inside the box
+            for axis in ["x", "y", "z"] {
+                if let Some(c) = s.get(&format!("cuts_{axis}")) {
+                    assert!(!c.contains("0.0]") && c != "[]", "{axis}: {c}");
+                }
+            }
+        }
+        None => assert_eq!(s["axis"], "x", "{s:?}"),
+    }
     assert!(s["migrants"].parse::<u64>().unwrap() > 0, "{s:?}");
     assert!(
         s["ghost_bytes_per_step"].parse::<f64>().unwrap() > 0.0,
@@ -98,4 +114,14 @@ fn two_ranks_with_rebalancing_match_one_rank_within_the_reassociation_bound() {
 #[test]
 fn two_ranks_with_a_fixed_middle_cut_match_one_rank_within_the_reassociation_bound() {
     check(&["--cuts", "1.231e-2", "--no-rebalance"]);
+}
+
+#[test]
+fn a_two_by_two_grid_matches_one_rank_within_the_reassociation_bound() {
+    check_on(4, &["--grid", "2x2x1"]);
+}
+
+#[test]
+fn a_two_by_two_by_two_grid_matches_one_rank_within_the_reassociation_bound() {
+    check_on(8, &["--grid", "2x2x2"]);
 }
