@@ -45,9 +45,10 @@ pub(super) struct Costs {
 /// Subdomain shape.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Shape {
-    /// Slabs along the bed's height (what dem_mpi decomposes into today).
+    /// Slabs along the bed's height (dem_mpi's default, and what the coupled side takes).
     Slabs,
-    /// Cubes of the bed's volume over P (not built).
+    /// Cubes of the bed's volume over P (dem_mpi `--grid`, with its boxes taken as equal
+    /// cubes; an interior box with all 26 neighbours).
     Cubes,
 }
 
