@@ -22,8 +22,8 @@ pub mod side;
 
 pub use checkpoint::{read_resume_point, ResumePoint};
 pub use run::{
-    check_first_step, connect_shared_memory, run, CoupledScene, CoupledSummary, Progress,
-    RunOptions,
+    check_first_step, connect_shared_memory, run, CoupledScene, CoupledSceneSpec, CoupledSummary,
+    Progress, RunOptions,
 };
 pub use side::{
     allocate_fluid_forces, set_fluid_forces, substeps, Advanced, Coupler, DemSide, Gas, Parcel,

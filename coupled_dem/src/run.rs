@@ -114,8 +114,23 @@ pub fn grid_spec(whole: &scene::Scene) -> Result<GridSpec> {
     })
 }
 
-impl CoupledScene {
-    /// Reads and builds the scene at `path`.
+/// A coupled scene read and checked, its DEM part not built: what [`CoupledScene`] holds
+/// besides the built particles (the DEM ranks each build their own part).
+pub struct CoupledSceneSpec {
+    /// The whole scene.
+    pub whole: scene::Scene,
+    /// Its text with its bases merged in: what a checkpoint records and a resume compares.
+    pub text: String,
+    /// The gas properties the drag law needs.
+    pub gas: Gas,
+    /// What each particle stands for.
+    pub parcel: Parcel,
+    /// The coupling grid.
+    pub spec: GridSpec,
+}
+
+impl CoupledSceneSpec {
+    /// Reads the scene at `path`.
     ///
     /// # Errors
     /// An unreadable or invalid scene, or one without `[fluid]` (a DEM-only scene).
@@ -123,10 +138,8 @@ impl CoupledScene {
         let (whole, text) = scene::Scene::from_file_with_text(path)
             .with_context(|| format!("reading {}", path.display()))?;
         let spec = grid_spec(&whole)?;
-        let fresh = whole.dem()?.build()?;
         let gas = whole.fluid.as_ref().context(NO_FLUID)?;
         Ok(Self {
-            dt_p_max: fresh.dt,
             gas: Gas {
                 density: gas.density,
                 viscosity: gas.viscosity,
@@ -135,6 +148,31 @@ impl CoupledScene {
                 alpha: whole.coarse_grain(),
                 beads: whole.beads_per_parcel(),
             },
+            spec,
+            text,
+            whole,
+        })
+    }
+}
+
+impl CoupledScene {
+    /// Reads and builds the scene at `path`.
+    ///
+    /// # Errors
+    /// An unreadable or invalid scene, or one without `[fluid]` (a DEM-only scene).
+    pub fn read(path: &Path) -> Result<Self> {
+        let CoupledSceneSpec {
+            whole,
+            text,
+            gas,
+            parcel,
+            spec,
+        } = CoupledSceneSpec::read(path)?;
+        let fresh = whole.dem()?.build()?;
+        Ok(Self {
+            dt_p_max: fresh.dt,
+            gas,
+            parcel,
             spec,
             fresh,
             text,

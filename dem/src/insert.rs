@@ -168,6 +168,16 @@ impl InsertSpec {
 
 /// Runs every insertion block in order; ids are 1-based and consecutive unless a file gives them.
 pub fn insert_all(specs: &[InsertSpec], walls: &[Wall]) -> Result<Particles> {
+    let mut p = Particles::default();
+    for q in &inserted(specs, walls)? {
+        p.push(q);
+    }
+    Ok(p)
+}
+
+/// The particles every insertion block places, in order, before they become a state (96 B a
+/// particle): [`insert_all`] without the state, for a start that keeps only a part of them.
+pub fn inserted(specs: &[InsertSpec], walls: &[Wall]) -> Result<Vec<ParticleInit>> {
     let mut all: Vec<ParticleInit> = Vec::new();
     for (k, spec) in specs.iter().enumerate() {
         let which = format!("insert[{k}]");
@@ -257,11 +267,7 @@ pub fn insert_all(specs: &[InsertSpec], walls: &[Wall]) -> Result<Particles> {
             "unique ids",
         ));
     }
-    let mut p = Particles::default();
-    for q in &all {
-        p.push(q);
-    }
-    Ok(p)
+    Ok(all)
 }
 
 fn init(x: Vec3, v: Vec3, d: f64, rho: f64) -> ParticleInit {

@@ -275,10 +275,45 @@ impl Scene {
     /// Insertion failures, and a time step above [`MAX_DT_OVER_TAU`] of the collision time
     /// (the message gives the limit in seconds).
     pub fn build(&self) -> Result<Simulation> {
+        let all = self.inserted()?;
+        self.build_part(&all, |_| true)
+    }
+
+    /// The particles the scene's insertion blocks place, in order, ids set ([`Scene::build`]
+    /// makes them a run).
+    ///
+    /// # Errors
+    /// Insertion failures.
+    pub fn inserted(&self) -> Result<Vec<crate::particles::ParticleInit>> {
+        crate::insert::inserted(&self.insert, &self.walls()?)
+    }
+
+    /// Builds the run of the particles `keep` selects out of the scene's whole insertion `all`
+    /// ([`Scene::inserted`]), in their order, with the time step and the neighbour skin of the
+    /// whole run (its lightest pair and its largest radius): one rank's part of a distributed
+    /// start. With every particle kept it is [`Scene::build`].
+    ///
+    /// # Errors
+    /// As [`Scene::build`].
+    pub fn build_part(
+        &self,
+        all: &[crate::particles::ParticleInit],
+        keep: impl Fn(&crate::particles::ParticleInit) -> bool,
+    ) -> Result<Simulation> {
         let walls = self.walls()?;
-        let particles = crate::insert::insert_all(&self.insert, &walls)?;
+        let mut particles = crate::particles::Particles::default();
+        for q in all.iter().filter(|q| keep(q)) {
+            particles.push(q);
+        }
+        // the same arithmetic as Particles::push, over every particle of the run
+        let mass: Vec<f64> = all
+            .iter()
+            .map(|q| q.density * crate::particles::sphere_volume(0.5 * q.diameter))
+            .collect();
+        let max_radius = all.iter().map(|q| 0.5 * q.diameter).fold(0.0, f64::max);
         let (law, coef) = self.coefficients();
-        let tau = run_collision_time(law, &coef, &particles.mass)?;
+        let tau = run_collision_time(law, &coef, &mass)?;
+        drop(mass);
         let dt = self.time_step(tau);
         if dt > MAX_DT_OVER_TAU * tau * (1.0 + 1e-12) {
             return Err(DemError::field(
@@ -290,7 +325,7 @@ impl Scene {
                 ),
             ));
         }
-        let skin = self.simulation.skin_fraction * 2.0 * particles.max_radius();
+        let skin = self.simulation.skin_fraction * 2.0 * max_radius;
         let mut sim = Simulation::new(
             particles,
             walls,

@@ -22,5 +22,6 @@ pub mod gather;
 pub mod history;
 pub mod rank;
 pub mod series;
+pub mod start;
 pub mod state;
 pub mod wire;

@@ -76,18 +76,16 @@ fn run(comm: Comm) -> Result<()> {
     let cli = Cli::parse();
     let scene = dem::Scene::from_file(&cli.scene)
         .with_context(|| format!("reading scene {}", cli.scene.display()))?;
-    let sim = scene.build()?;
-    let steps = cli.steps.unwrap_or(
-        ((scene.simulation.duration / sim.dt) - 1e-9)
-            .ceil()
-            .max(1.0) as u64,
-    );
+    // the scene's duration over the run's time step
+    let steps_of = |dt: f64| {
+        cli.steps
+            .unwrap_or(((scene.simulation.duration / dt) - 1e-9).ceil().max(1.0) as u64)
+    };
     let axis = match cli.axis {
         None => None,
         Some(c @ ('x' | 'y' | 'z')) => Some(c as usize - 'x' as usize),
         Some(c) => bail!("--axis is {c:?}; allowed: x, y or z"),
     };
-    let n = sim.particles.len() as u64;
     if comm.size == 1 && (cli.resume.is_some() || cli.checkpoint_dir.is_some()) {
         bail!("--resume and --checkpoint-dir need several ranks; on one rank run `jetbed run` (its checkpoints resume bitwise)");
     }
@@ -106,6 +104,8 @@ fn run(comm: Comm) -> Result<()> {
                 c.len()
             );
         }
+        let sim = scene.build()?;
+        let steps = steps_of(sim.dt);
         return run_one_rank(&cli, &scene, sim, steps);
     }
     let grid = cli.grid.as_deref().map(parse_shape).transpose()?;
@@ -127,8 +127,11 @@ fn run(comm: Comm) -> Result<()> {
                 }
             }
         }
-        None => RankSim::new(sim, comm, &opts)?,
+        // every rank builds its own box's particles only
+        None => dem_mpi::start::start(&scene, comm, &opts, |_| {})?,
     };
+    let steps = steps_of(rs.sim.dt);
+    let n = rs.comm().sum_u64(&[rs.owned() as u64])[0];
     let first = rs.sim.step;
     if first > steps {
         bail!("--steps {steps}: the checkpoint is at step {first} already; allowed: --steps >= {first}");

@@ -80,16 +80,52 @@ pub(crate) fn select(p: &Particles, idx: impl Iterator<Item = usize>) -> Particl
 }
 
 impl RankSim {
-    /// Splits the full initial state `full` (identical on every rank) into this rank's slab.
+    /// The rank of a distributed start: `part` is the run of this rank's box's particles
+    /// alone, built by every rank for its own box of `decomp` (cut by particle count, or the
+    /// given cuts; [`crate::start`]) out of a scene of `n_total` particles. The ghosts and lists
+    /// are built, the cuts moved to equal work (as a start from the whole run would place
+    /// them) unless they were given, and the first forces evaluated. Collective.
     ///
     /// # Errors
-    /// More ranks than particles, bad cuts, slabs thinner than the neighbour cutoff, particles
-    /// with an external-force array (a coupled run folds its pressure force into the drag).
-    /// The fluid forces (`drag`: the drag coefficient V_p beta_p, which the deposition also
-    /// spreads, and the target velocity) are carried with the particles.
-    pub fn new(full: Simulation, comm: Comm, opts: &Options) -> Result<Self> {
-        let map = history::collect(&full.particles, &full.neighbours, &[]);
-        let mut rs = Self::split(full, &map, comm, opts)?;
+    /// More ranks than particles, bad cuts, boxes thinner than the neighbour cutoff, particles
+    /// with an external-force array (a coupled run folds its pressure force into the drag),
+    /// frozen regions. The fluid forces (`drag`: the drag coefficient V_p beta_p, which the
+    /// deposition also spreads, and the target velocity) are carried with the particles.
+    pub fn from_part(
+        part: Simulation,
+        comm: Comm,
+        opts: &Options,
+        decomp: Decomp,
+        n_total: usize,
+    ) -> Result<Self> {
+        refuse_unsupported(&part, &comm, n_total, opts)?;
+        let ghost_width = 2.0 * comm.max(part.particles.max_radius()) + part.neighbours.skin;
+        decomp.check(ghost_width)?;
+        let uniform_mass = uniform_mass(&comm, &part.particles);
+        let mut sim = part;
+        sim.ghost = vec![false; sim.particles.len()];
+        let mut rs = RankSim {
+            sim,
+            decomp,
+            traffic: Traffic::default(),
+            comm,
+            ghost_width,
+            rebalance: opts.rebalance,
+            send_idx: Vec::new(),
+            recv_idx: Vec::new(),
+            uniform_mass,
+        };
+        rs.build_ghosts_and_lists(&HistoryMap::default());
+        if opts.cuts.is_none() {
+            rs.redistribute_with(true)?;
+        }
+        Ok(rs.first_forces())
+    }
+
+    /// The first force pass of a start, the step statistics summed over the ranks and the
+    /// guard's references taken from them. Collective.
+    fn first_forces(mut self) -> Self {
+        let rs = &mut self;
         let site = rs.sim.force_stage();
         let (ke_t, ke_r, pe, _) = rs.sim.kinetic_and_potential();
         rs.reduce_stats(ke_t, ke_r, pe, 0.0);
@@ -97,7 +133,7 @@ impl RankSim {
         let scale = rs.comm.sum(&[rs.sim.potential_scale()])[0];
         let stats = rs.sim.stats.clone();
         rs.sim.guard.start(&stats, scale);
-        Ok(rs)
+        self
     }
 
     /// The local simulation and the communicator, the rest of the rank's state dropped (the
@@ -116,7 +152,7 @@ impl RankSim {
     /// the run's state. Collective.
     ///
     /// # Errors
-    /// As [`RankSim::new`].
+    /// As [`RankSim::from_part`].
     pub fn redistributed(
         mut full: Simulation,
         map: &HistoryMap,
@@ -134,28 +170,15 @@ impl RankSim {
     /// `full` (identical on every rank) cut into slabs: this rank's owned particles with
     /// their ghosts and lists, histories from `map`. Collective.
     fn split(full: Simulation, map: &HistoryMap, comm: Comm, opts: &Options) -> Result<Self> {
-        if !full.freeze_pending.is_empty() || full.frozen_count() > 0 {
-            bail!(
-                "the scene has frozen regions ([[frozen]]): the distributed engine does not carry \
-                 frozen beads; run it on one rank (without --ranks)"
-            );
-        }
         let n = full.particles.len();
-        // equal-work cuts need a particle per rank; given cuts may leave a box empty
-        if comm.size > n && opts.cuts.is_none() {
-            bail!(
-                "ranks = {} but the scene has {n} particles; allowed: 1 <= ranks <= {n}",
-                comm.size
-            );
-        }
-        if full.particles.external_force.is_some() {
-            bail!("the particles carry an external-force array, which ranks do not pass on; allowed: none (a coupled run folds its pressure force into the linear drag)");
-        }
+        refuse_unsupported(&full, &comm, n, opts)?;
         let ghost_width = 2.0 * full.particles.max_radius() + full.neighbours.skin;
-        let decomp = initial_decomp(&full, &comm, opts)?;
+        let weights = work_weights(&full.particles, &full.neighbours);
+        let p = &full.particles;
+        let decomp = initial_decomp(&comm, opts, n, |i| p.position[i], |i| weights[i])?;
+        drop(weights);
         decomp.check(ghost_width)?;
-        let m_lo = comm.min(full.particles.min_mass());
-        let m_hi = comm.max(full.particles.mass.iter().copied().fold(0.0, f64::max));
+        let uniform_mass = uniform_mass(&comm, &full.particles);
         let mine = (0..n).filter(|&i| decomp.owner(full.particles.position[i]) == comm.rank);
         let particles = select(&full.particles, mine);
         let mut sim = full;
@@ -170,7 +193,7 @@ impl RankSim {
             rebalance: opts.rebalance,
             send_idx: Vec::new(),
             recv_idx: Vec::new(),
-            uniform_mass: (m_lo == m_hi).then_some(m_lo),
+            uniform_mass,
         };
         rs.build_ghosts_and_lists(map);
         Ok(rs)
@@ -335,10 +358,13 @@ impl RankSim {
     /// At a rebuild: drops the ghosts, rebalances the cuts, migrates, and builds new ghost
     /// layers and lists, carrying every tangential history by particle id.
     fn redistribute(&mut self) -> Result<()> {
+        self.redistribute_with(self.rebalance)
+    }
+
+    /// [`RankSim::redistribute`], the cuts moved to equal work if `rebalance`.
+    fn redistribute_with(&mut self, rebalance: bool) -> Result<()> {
         let mut map = history::collect(&self.sim.particles, &self.sim.neighbours, &self.sim.ghost);
-        let weights = self
-            .rebalance
-            .then(|| work_weights(&self.sim.particles, &self.sim.neighbours));
+        let weights = rebalance.then(|| work_weights(&self.sim.particles, &self.sim.neighbours));
         let ghost = std::mem::take(&mut self.sim.ghost);
         let p = &self.sim.particles;
         let owned: Vec<usize> = (0..p.len()).filter(|&i| !is_ghost(&ghost, i)).collect();
@@ -523,12 +549,50 @@ fn sent_bytes(peers: [Option<usize>; 2], msg: &[Vec<u8>; 2]) -> u64 {
         .sum()
 }
 
-/// The boxes of a start: `opts`'s grid or slabs, cut to equal work where no cuts are given
-/// (every rank holds all particles of `full` here and counts a disjoint share). Collective.
+/// Refuses what the distributed engine does not carry: frozen regions, more ranks than the
+/// run's `n` particles when the cuts are to be balanced, an external-force array.
+fn refuse_unsupported(sim: &Simulation, comm: &Comm, n: usize, opts: &Options) -> Result<()> {
+    if !sim.freeze_pending.is_empty() || sim.frozen_count() > 0 {
+        bail!(
+            "the scene has frozen regions ([[frozen]]): the distributed engine does not carry \
+             frozen beads; run it on one rank (without --ranks)"
+        );
+    }
+    // equal-work cuts need a particle per rank; given cuts may leave a box empty
+    if comm.size > n && opts.cuts.is_none() {
+        bail!(
+            "ranks = {} but the scene has {n} particles; allowed: 1 <= ranks <= {n}",
+            comm.size
+        );
+    }
+    if sim.particles.external_force.is_some() {
+        bail!("the particles carry an external-force array, which ranks do not pass on; allowed: none (a coupled run folds its pressure force into the linear drag)");
+    }
+    Ok(())
+}
+
+/// The common mass of all particles of the run (each rank holding `p`), when they are equal,
+/// kg. Collective.
+fn uniform_mass(comm: &Comm, p: &Particles) -> Option<f64> {
+    let m_lo = comm.min(p.min_mass());
+    let m_hi = comm.max(p.mass.iter().copied().fold(0.0, f64::max));
+    (m_lo == m_hi).then_some(m_lo)
+}
+
+/// The boxes of a start: `opts`'s grid or slabs, cut to equal weight where no cuts are given,
+/// over the run's `n` particles, particle i at `position(i)` (m) weighing `weight(i)`: every
+/// rank can name every particle here and counts a disjoint share. Collective.
 ///
 /// # Errors
 /// A grid whose rank count is not the run's, a grid with `axis`, a wrong number of cuts.
-fn initial_decomp(full: &Simulation, comm: &Comm, opts: &Options) -> Result<Decomp> {
+pub(crate) fn initial_decomp(
+    comm: &Comm,
+    opts: &Options,
+    n: usize,
+    position: impl Fn(usize) -> dem::vec3::Vec3,
+    weight: impl Fn(usize) -> f64,
+) -> Result<Decomp> {
+    let mine: Vec<usize> = (comm.rank..n).step_by(comm.size).collect();
     let mut decomp = match opts.grid {
         Some(shape) => {
             let n: usize = shape.iter().product();
@@ -570,9 +634,10 @@ fn initial_decomp(full: &Simulation, comm: &Comm, opts: &Options) -> Result<Deco
             decomp
         }
         None => {
-            let axis = opts
-                .axis
-                .unwrap_or_else(|| longest_axis(comm, &full.particles.position));
+            let axis = opts.axis.unwrap_or_else(|| {
+                let x: Vec<_> = mine.iter().map(|&i| position(i)).collect();
+                longest_axis(comm, &x)
+            });
             if let Some(c) = &opts.cuts {
                 if c.len() != comm.size - 1 {
                     bail!(
@@ -586,16 +651,10 @@ fn initial_decomp(full: &Simulation, comm: &Comm, opts: &Options) -> Result<Deco
             Decomp::slabs(axis, vec![0.0; comm.size - 1])
         }
     };
-    let n = full.particles.len();
-    let w = work_weights(&full.particles, &full.neighbours);
-    let mine: Vec<usize> = (comm.rank..n).step_by(comm.size).collect();
-    let w: Vec<f64> = mine.iter().map(|&i| w[i]).collect();
+    let w: Vec<f64> = mine.iter().map(|&i| weight(i)).collect();
     let axes: Vec<usize> = decomp.cut_axes().collect();
     for a in axes {
-        let x: Vec<f64> = mine
-            .iter()
-            .map(|&i| full.particles.position[i][a])
-            .collect();
+        let x: Vec<f64> = mine.iter().map(|&i| position(i)[a]).collect();
         decomp.cuts[a] = balanced_cuts(comm, &x, &w, decomp.shape[a]);
     }
     Ok(decomp)

@@ -17,7 +17,7 @@ use clap::Parser;
 use coupled_dem::checkpoint::CheckpointCtx;
 use coupled_dem::record::{open_coupling_csv, write_row};
 use coupled_dem::{
-    allocate_fluid_forces, check_first_step, connect_shared_memory, CoupledScene, Coupler,
+    allocate_fluid_forces, check_first_step, connect_shared_memory, CoupledSceneSpec, Coupler,
     ResumePoint,
 };
 use coupling::protocol::ErrorCode;
@@ -27,7 +27,7 @@ use dem_mpi::comm::Comm;
 use dem_mpi::coupled::{root_owns_all, RanksSide};
 use dem_mpi::coupled_checkpoint::{self, StepCheckpoints};
 use dem_mpi::gather::whole_on_root;
-use dem_mpi::rank::{Options, RankSim};
+use dem_mpi::rank::Options;
 use mpi::traits::*;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -99,8 +99,8 @@ fn run(comm: Comm) -> Result<()> {
     let mut startup = StartupTimes::new();
     let mut session = connect_owner(&cli, &comm)?;
     startup.lap("connect");
-    let cs = CoupledScene::read(&cli.scene)?;
-    startup.lap("build the whole scene");
+    let cs = CoupledSceneSpec::read(&cli.scene)?;
+    startup.lap("read the scene");
     let coupling = cs.whole.coupling()?;
     if cs.whole.start.is_some() {
         bail!("{}: a scene with a [start] stage; allowed on several DEM ranks: scenes that start from their own insert", cli.scene.display());
@@ -109,9 +109,6 @@ fn run(comm: Comm) -> Result<()> {
         bail!("{}: coupling.front_record is set; allowed on several DEM ranks: no front record (not yet written by the ranks)", cli.scene.display());
     }
     let axis = slab_axis(&cli, cs.spec.counts)?;
-    let mut fresh = cs.fresh;
-    allocate_fluid_forces(&mut fresh.particles);
-    let n_total = fresh.particles.len();
     let scene = cs.whole.dem()?;
     let opts = Options {
         axis,
@@ -124,21 +121,34 @@ fn run(comm: Comm) -> Result<()> {
         std::fs::create_dir_all(&cli.output)
             .with_context(|| format!("creating {}", cli.output.display()))?;
     }
-    let (rs, start) = match &cli.resume {
+    // the scene's particle count and DEM step bound (a checkpoint's `sim.dt` is the last
+    // subcycle's); no rank builds the whole scene
+    let (rs, start, n_total, dt_p_max) = match &cli.resume {
         Some(marker) => {
+            let all = scene.inserted()?;
+            let n_total = all.len();
+            let dt_p_max = scene.build_part(&all, |_| false)?.dt;
+            drop(all);
             let on = (cs.text.as_str(), scene, cli.scene.as_path());
             let (rs, rp) = coupled_checkpoint::resume(marker, comm, on, n_total, &opts)?;
-            (rs, Some(rp))
+            (rs, Some(rp), n_total, dt_p_max)
         }
-        None => (RankSim::new(fresh, comm, &opts)?, None),
+        None => {
+            let rs = dem_mpi::start::start(scene, comm, &opts, |sim| {
+                allocate_fluid_forces(&mut sim.particles)
+            })?;
+            let n_total = rs.comm().sum_u64(&[rs.owned() as u64])[0] as usize;
+            let dt_p_max = rs.sim.dt;
+            (rs, None, n_total, dt_p_max)
+        }
     };
-    startup.lap("decomposition, ghosts, lists");
+    startup.lap("this rank's particles, decomposition, ghosts, lists");
     let counts = cs.spec.counts;
     let owners = owners_of(cli.paired, counts, rs.decomp.axis, ranks);
     let mine = owners[rs.rank()];
     let n = cs.spec.counts.iter().product::<usize>();
     let grid = whole_grid(session.as_ref(), rs.comm(), &owners, &cs.spec)?;
-    let coupler = Coupler::new(grid, coupling, cs.gas, cs.parcel, cs.dt_p_max);
+    let coupler = Coupler::new(grid, coupling, cs.gas, cs.parcel, dt_p_max);
     startup.lap("coupling grid");
     let n_owned = mine.n_cells(counts);
     let mut side = RanksSide::new(rs, coupler, owners)?;
