@@ -256,7 +256,13 @@ pub fn inserted(specs: &[InsertSpec], walls: &[Wall]) -> Result<Vec<ParticleInit
                 p.id = next_id + n as u32;
             }
         }
-        all.extend(block);
+        // the first block becomes the list itself: an extend would hold it twice (7.4M
+        // beads: 0.7 GB more at the peak)
+        if all.is_empty() {
+            all = block;
+        } else {
+            all.extend(block);
+        }
     }
     let mut ids: Vec<u32> = all.iter().map(|p| p.id).collect();
     ids.sort_unstable();

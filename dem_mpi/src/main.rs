@@ -174,10 +174,19 @@ fn run(comm: Comm) -> Result<()> {
     let msg_min = rs.comm().min(msg_s);
     let force_s = rs.sim.times.contacts + rs.sim.times.walls;
     let (force_min, force_max) = (rs.comm().min(force_s), rs.comm().max(force_s));
-    let rows = rs.gather_rows();
+    // the whole bed on rank 0 only when it is to be written (7.4M rows: 0.6 GB)
+    let rows = match cli.state {
+        Some(_) => rs.gather_rows(),
+        None => Vec::new(),
+    };
     if rs.rank() == 0 {
-        if rows.len() as u64 != n || owned[0] != n {
-            bail!("{} particles at the end, {n} at the start", rows.len());
+        let gathered = cli.state.is_none() || rows.len() as u64 == n;
+        if !gathered || owned[0] != n {
+            bail!(
+                "{} particles at the end ({} gathered), {n} at the start",
+                owned[0],
+                rows.len()
+            );
         }
         let per_step = |b: u64| format!("{:.1}", b as f64 / steps.max(1) as f64);
         summary(&[
