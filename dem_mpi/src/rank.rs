@@ -8,7 +8,7 @@ use crate::comm::Comm;
 use crate::decomp::{balanced_cuts, longest_axis, work_weights, Decomp};
 use crate::history::{self, HistoryMap};
 use crate::state::{self, Row};
-use crate::wire::{decode, empty_like, encode, GhostUpdate, Migrants, Record};
+use crate::wire::{decode, encode, select, GhostUpdate, Migrants, Record};
 use anyhow::{bail, Result};
 use dem::particles::Particles;
 use dem::sim::{is_ghost, StepStats};
@@ -68,15 +68,6 @@ pub struct RankSim {
     recv_idx: Vec<[Vec<usize>; 2]>,
     /// The common mass of all particles of the run, when they are equal, kg.
     uniform_mass: Option<f64>,
-}
-
-/// The particles `idx` of `p` (fluid forces carried where `p` has them).
-pub(crate) fn select(p: &Particles, idx: impl Iterator<Item = usize>) -> Particles {
-    let mut out = empty_like(p);
-    for i in idx {
-        Record::of(p, i).push_to(&mut out);
-    }
-    out
 }
 
 impl RankSim {

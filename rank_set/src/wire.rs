@@ -110,3 +110,12 @@ pub fn encode<T: Serialize>(x: &T) -> Vec<u8> {
 pub fn decode<T: for<'de> Deserialize<'de>>(b: &[u8]) -> T {
     bincode::deserialize(b).expect("a message from another rank of the same build")
 }
+
+/// The particles `idx` of `p` (fluid forces carried where `p` has them).
+pub fn select(p: &Particles, idx: impl Iterator<Item = usize>) -> Particles {
+    let mut out = empty_like(p);
+    for i in idx {
+        Record::of(p, i).push_to(&mut out);
+    }
+    out
+}
