@@ -54,7 +54,7 @@ pub struct CoupleArgs {
     /// own cells with the native side, or with OpenFOAM processor r when --np is R (the
     /// default), else rank 0 exchanges the whole grid with OpenFOAM's master. Such a run
     /// writes per-rank step checkpoints and resumes on the same rank count (bitwise) or,
-    /// with the native fluid side, on another count above 1 (cut anew).
+    /// with the native fluid side, on another count (cut anew) or in one process (joined).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub ranks: u32,
     /// Stop after the first K fluid steps, as run NAME_stepsK in its own folder, always from
@@ -268,11 +268,12 @@ fn prepare_folder(
             };
             let before = ranks_of(&old);
             // the ranks' sets, and a one process's checkpoint, are cut anew on the new count
-            // (dem_mpi::RankSim::redistributed); the native side's checkpoint is the whole
-            // grid's, OpenFOAM's is decomposed for its processors
-            let movable = a.ranks > 1 && a.fluid == FluidSide::Native;
+            // (dem_mpi::RankSim::redistributed) or joined into one process
+            // (rank_set::set::read_whole); the native side's checkpoint is the whole grid's,
+            // OpenFOAM's is decomposed for its processors
+            let movable = a.fluid == FluidSide::Native;
             if before != a.ranks && !movable {
-                return Err(Exit(2, format!("{} is an interrupted run on {before} DEM ranks (--ranks {before}), this command asks for --ranks {}: a run moves to another rank count only onto counts above 1 with the native fluid side (one DEM process reads no set written by ranks; OpenFOAM's case is decomposed for its processors); give --ranks {before}, or --force to start over", run_dir.display(), a.ranks)).into());
+                return Err(Exit(2, format!("{} is an interrupted run on {before} DEM ranks (--ranks {before}), this command asks for --ranks {}: a run moves to another rank count only with the native fluid side (OpenFOAM's case is decomposed for its processors); give --ranks {before}, or --force to start over", run_dir.display(), a.ranks)).into());
             }
             let without_ranks = |c: &str| {
                 c.split_whitespace()

@@ -155,8 +155,12 @@ impl CheckpointCtx<'_> {
         if let Some((dir, bin)) = step_file {
             // The metadata last: the launch script counts a step only when its .txt exists.
             write_atomic(&bin.with_extension("txt"), &meta)?;
-            // the policy every side follows; the .txt marks a complete step checkpoint
-            coupling::checkpoints::prune(&dir, self.every, fluid_step, &["txt", "bin"])?;
+            // the policy every side follows; the .txt marks a complete step checkpoint. A run
+            // moved here from ranks prunes the ranks' step files (step_K.rank_R.bin) with it.
+            let mut exts = vec!["txt".to_string(), "bin".to_string()];
+            exts.extend((0..rank_set::set::rank_files_in(&dir)).map(rank_set::set::rank_ext));
+            let exts: Vec<&str> = exts.iter().map(String::as_str).collect();
+            coupling::checkpoints::prune(&dir, self.every, fluid_step, &exts)?;
         }
         Ok(())
     }

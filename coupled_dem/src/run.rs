@@ -414,18 +414,64 @@ fn resumed(
     scene_path: &Path,
     inserted: usize,
 ) -> Result<(dem::Simulation, Option<ResumePoint>)> {
-    let cp = dem::checkpoint::load(cp_path)?;
-    check_checkpoint_scene(cp_path, &cp.scene_text, scene_text, scene, scene_path)?;
-    if cp.sim.particles.len() != inserted {
+    let sim = match ranks_set_of(cp_path) {
+        Some(ranks) => joined_set(cp_path, ranks, scene_text, scene, scene_path)?,
+        None => {
+            let cp = dem::checkpoint::load(cp_path)?;
+            check_checkpoint_scene(cp_path, &cp.scene_text, scene_text, scene, scene_path)?;
+            cp.sim
+        }
+    };
+    if sim.particles.len() != inserted {
         bail!(
             "checkpoint {} holds {} particles, scene {} inserts {inserted}",
             cp_path.display(),
-            cp.sim.particles.len(),
+            sim.particles.len(),
             scene_path.display(),
         );
     }
     let rp = read_resume_point(cp_path)?;
-    Ok((cp.sim, Some(rp)))
+    Ok((sim, Some(rp)))
+}
+
+/// The rank count R of the step whose one-process state file would be `cp_path`
+/// (`step_K.bin`) when the step was written by R DEM ranks instead: no such file, and its
+/// `step_K.txt` has a `ranks R` line.
+fn ranks_set_of(cp_path: &Path) -> Option<usize> {
+    if cp_path.is_file() {
+        return None;
+    }
+    let text = std::fs::read_to_string(cp_path.with_extension("txt")).ok()?;
+    text.lines()
+        .find_map(|l| l.strip_prefix("ranks "))
+        .and_then(|v| v.trim().parse().ok())
+}
+
+/// The whole run of the set of step K written by `ranks` DEM ranks (`cp_path` the
+/// one-process file name of that step): every part joined ([`rank_set::set::read_whole`],
+/// each checked against the scene as a one-process checkpoint is), the lists built and the
+/// tangential histories put back by particle id. The stored forces are kept (the next first
+/// half kick uses them, as on the ranks).
+fn joined_set(
+    cp_path: &Path,
+    ranks: usize,
+    scene_text: &str,
+    scene: &Scene,
+    scene_path: &Path,
+) -> Result<dem::Simulation> {
+    let marker = cp_path.with_extension("txt");
+    let files = rank_set::set::SetFiles::of_marker(&marker);
+    let (mut sim, map) = rank_set::set::read_whole(&files, ranks, |file, theirs| {
+        check_checkpoint_scene(file, theirs, scene_text, scene, scene_path)
+    })?;
+    eprintln!(
+        "DEM side: the set {} was written by {ranks} ranks; joining it into one process",
+        marker.display()
+    );
+    sim.rebuild();
+    let only_touching = sim.law.pair_history_until_rebuild();
+    rank_set::history::apply(&sim.particles, &mut sim.neighbours, &map, only_touching);
+    Ok(sim)
 }
 
 /// The beads a fresh run starts from: the scene's own insert, or the final state of its

@@ -18,7 +18,7 @@ use crate::comm::Comm;
 use anyhow::{bail, Context, Result};
 use dem::Simulation;
 pub use rank_set::set::{
-    rank_ext, read_rank, read_whole, same_scene, RankState, SetFiles, FORMAT_VERSION,
+    rank_ext, rank_files_in, read_rank, read_whole, same_scene, RankState, SetFiles, FORMAT_VERSION,
 };
 use std::io::Write;
 use std::path::{Path, PathBuf};

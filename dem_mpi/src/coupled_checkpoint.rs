@@ -9,7 +9,7 @@
 //! is cut anew from the whole set ([`RankSim::redistributed`]) and continues up to the
 //! reassociation of its force sums.
 
-use crate::checkpoint::{self, rank_ext, SetFiles};
+use crate::checkpoint::{self, rank_ext, rank_files_in, SetFiles};
 use crate::comm::Comm;
 use crate::rank::{Options, RankSim};
 use anyhow::{bail, Context, Result};
@@ -71,22 +71,6 @@ impl<'a> StepCheckpoints<'a> {
         }
         Ok(())
     }
-}
-
-/// One more than the highest rank R of any `step_K.rank_R.bin` in `dir` (0 if none).
-fn rank_files_in(dir: &Path) -> usize {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return 0;
-    };
-    entries
-        .flatten()
-        .filter_map(|e| {
-            let name = e.file_name().to_string_lossy().into_owned();
-            let rank = name.strip_suffix(".bin")?.rsplit_once(".rank_")?.1;
-            rank.parse::<usize>().ok().map(|r| r + 1)
-        })
-        .max()
-        .unwrap_or(0)
 }
 
 /// The rank of a resumed coupled run: its part of the set whose marker is `marker`

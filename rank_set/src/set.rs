@@ -110,6 +110,22 @@ impl SetFiles {
     }
 }
 
+/// One more than the highest rank R of any `step_K.rank_R.bin` in `dir` (0 if none).
+pub fn rank_files_in(dir: &Path) -> usize {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    entries
+        .flatten()
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let rank = name.strip_suffix(".bin")?.rsplit_once(".rank_")?.1;
+            rank.parse::<usize>().ok().map(|r| r + 1)
+        })
+        .max()
+        .unwrap_or(0)
+}
+
 /// The extension of rank `rank`'s file of a coupled step set (`step_K.<ext>`), for the
 /// pruning policy of [`coupling::checkpoints::prune`].
 pub fn rank_ext(rank: usize) -> String {

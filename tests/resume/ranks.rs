@@ -8,9 +8,10 @@
 //! exchange is deterministic, the ranks' deposition sums added in rank order), and its
 //! dem/coupling.csv must equal the straight run's row for row in every column that is not a
 //! wall time (step, t, dt_f, substeps, the deposition's and the contacts' numbers, wall force).
-//! Also: resuming the interrupted 2-rank run with `--ranks 1` is refused before anything
-//! starts (exit code 2), the message naming both rank counts; a one-process chunk resumes on 2
-//! ranks.
+//! Also: resuming the interrupted 2-rank run with `--ranks 1 --fluid openfoam` is refused
+//! before anything starts (exit code 2), the message naming both rank counts (OpenFOAM's case
+//! is decomposed for its processors); a one-process chunk resumes on 2 ranks, and a 2-rank
+//! chunk in one process.
 
 use crate::support::resume::{final_state_difference, resumed_step, root, run_dir, run_script};
 use std::path::{Path, PathBuf};
@@ -88,10 +89,14 @@ fn two_rank_coupled_run_resumes_bitwise() {
         !dir.join("summary.txt").exists(),
         "a chunk wrote summary.txt"
     );
-    // another rank count is refused before anything starts
-    let other = run_script(&sc, &["--ranks", "1"]);
+    // another rank count with OpenFOAM is refused before anything starts
+    let other = run_script(&sc, &["--ranks", "1", "--fluid", "openfoam"]);
     let err = String::from_utf8_lossy(&other.stderr);
-    assert_eq!(other.status.code(), Some(2), "--ranks 1: {err}");
+    assert_eq!(
+        other.status.code(),
+        Some(2),
+        "--ranks 1 --fluid openfoam: {err}"
+    );
     assert!(
         err.contains("on 2 DEM ranks") && err.contains("--ranks 1") && err.contains("--ranks 2"),
         "the refusal does not name both rank counts: {err}"
@@ -186,10 +191,11 @@ fn moved_chunk_stays_the_straight_run(
     let k = resumed_step(&resumed, name);
     assert!(k > 0 && k < STEPS, "resumed from step {k}");
     let dem_log = std::fs::read_to_string(dir.join("dem.log")).unwrap();
-    for want in [
-        moved.to_string(),
-        format!("DEM side on {ranks} ranks: fluid steps {k}..{STEPS}"),
-    ] {
+    let ran = match ranks {
+        "1" => format!("DEM side done: fluid steps {k}..{STEPS}"),
+        r => format!("DEM side on {r} ranks: fluid steps {k}..{STEPS}"),
+    };
+    for want in [moved.to_string(), ran] {
         assert!(
             dem_log.contains(&want),
             "dem.log lacks '{want}':\n{dem_log}"
@@ -251,5 +257,20 @@ fn one_process_chunk_resumes_on_two_ranks() {
         "2",
         "was written by one process; cutting it for 2 ranks",
         "one process",
+    );
+}
+
+/// The 2-rank chunk (stopped by its wall limit at checkpoint K) resumed in one DEM process
+/// (`--ranks 1`: the one-process side joins the ranks' set, builds the lists and puts the
+/// histories back by particle id): it must say so, run steps K..80 in one process and stay the
+/// straight 2-rank run's realisation to the bound of the moves above.
+#[test]
+fn two_rank_chunk_resumes_in_one_process() {
+    moved_chunk_stays_the_straight_run(
+        ("resume_two_to_one_ref", "resume_two_to_one"),
+        &["--ranks", "2"],
+        "1",
+        "was written by 2 ranks; joining it into one process",
+        "2 ranks",
     );
 }
