@@ -81,40 +81,18 @@ fn run(comm: Comm) -> Result<()> {
         cli.steps
             .unwrap_or(((scene.simulation.duration / dt) - 1e-9).ceil().max(1.0) as u64)
     };
-    let axis = match cli.axis {
-        None => None,
-        Some(c @ ('x' | 'y' | 'z')) => Some(c as usize - 'x' as usize),
-        Some(c) => bail!("--axis is {c:?}; allowed: x, y or z"),
-    };
     if comm.size == 1 && (cli.resume.is_some() || cli.checkpoint_dir.is_some()) {
         bail!("--resume and --checkpoint-dir need several ranks; on one rank run `jetbed run` (its checkpoints resume bitwise)");
     }
     if cli.checkpoint_every.is_some() && cli.checkpoint_dir.is_none() {
         bail!("--checkpoint-every needs --checkpoint-dir (where the checkpoints go)");
     }
+    let opts = options(&cli, comm.size)?;
     if comm.size == 1 {
-        if let Some(g) = cli.grid.as_deref().map(parse_shape).transpose()? {
-            if g != [1, 1, 1] {
-                bail!("--grid {g:?} has {} ranks but the run has 1; allowed: a grid whose product is the rank count", g.iter().product::<usize>());
-            }
-        }
-        if let Some(c) = cli.cuts.as_ref().filter(|c| !c.is_empty()) {
-            bail!(
-                "--cuts has {} values; allowed: exactly ranks - 1 = 0",
-                c.len()
-            );
-        }
         let sim = scene.build()?;
         let steps = steps_of(sim.dt);
         return run_one_rank(&cli, &scene, sim, steps);
     }
-    let grid = cli.grid.as_deref().map(parse_shape).transpose()?;
-    let opts = Options {
-        axis,
-        cuts: cli.cuts.clone(),
-        grid,
-        rebalance: !cli.no_rebalance,
-    };
     let scene_text = std::fs::read_to_string(&cli.scene)
         .with_context(|| format!("reading scene {}", cli.scene.display()))?;
     let mut rs = match &cli.resume {
@@ -229,6 +207,33 @@ fn run(comm: Comm) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The decomposition the command line asks for, checked against the run's `ranks`.
+fn options(cli: &Cli, ranks: usize) -> Result<Options> {
+    let axis = match cli.axis {
+        None => None,
+        Some(c @ ('x' | 'y' | 'z')) => Some(c as usize - 'x' as usize),
+        Some(c) => bail!("--axis is {c:?}; allowed: x, y or z"),
+    };
+    let grid = cli.grid.as_deref().map(parse_shape).transpose()?;
+    if ranks == 1 {
+        if let Some(g) = grid.filter(|g| *g != [1, 1, 1]) {
+            bail!("--grid {g:?} has {} ranks but the run has 1; allowed: a grid whose product is the rank count", g.iter().product::<usize>());
+        }
+        if let Some(c) = cli.cuts.as_ref().filter(|c| !c.is_empty()) {
+            bail!(
+                "--cuts has {} values; allowed: exactly ranks - 1 = 0",
+                c.len()
+            );
+        }
+    }
+    Ok(Options {
+        axis,
+        cuts: cli.cuts.clone(),
+        grid,
+        rebalance: !cli.no_rebalance,
+    })
 }
 
 /// Today's engine on one rank (no MPI traffic): `steps` steps of `sim`, the summary, and the

@@ -27,7 +27,7 @@ use dem_mpi::comm::Comm;
 use dem_mpi::coupled::{root_owns_all, RanksSide};
 use dem_mpi::coupled_checkpoint::{self, StepCheckpoints};
 use dem_mpi::gather::whole_on_root;
-use dem_mpi::rank::Options;
+use dem_mpi::rank::{Options, RankSim};
 use mpi::traits::*;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -109,7 +109,6 @@ fn run(comm: Comm) -> Result<()> {
         bail!("{}: coupling.front_record is set; allowed on several DEM ranks: no front record (not yet written by the ranks)", cli.scene.display());
     }
     let axis = slab_axis(&cli, cs.spec.counts)?;
-    let scene = cs.whole.dem()?;
     let opts = Options {
         axis,
         cuts: None,
@@ -121,27 +120,7 @@ fn run(comm: Comm) -> Result<()> {
         std::fs::create_dir_all(&cli.output)
             .with_context(|| format!("creating {}", cli.output.display()))?;
     }
-    // the scene's particle count and DEM step bound (a checkpoint's `sim.dt` is the last
-    // subcycle's); no rank builds the whole scene
-    let (rs, start, n_total, dt_p_max) = match &cli.resume {
-        Some(marker) => {
-            let all = scene.inserted()?;
-            let n_total = all.len();
-            let dt_p_max = scene.build_part(&all, |_| false)?.dt;
-            drop(all);
-            let on = (cs.text.as_str(), scene, cli.scene.as_path());
-            let (rs, rp) = coupled_checkpoint::resume(marker, comm, on, n_total, &opts)?;
-            (rs, Some(rp), n_total, dt_p_max)
-        }
-        None => {
-            let rs = dem_mpi::start::start(scene, comm, &opts, |sim| {
-                allocate_fluid_forces(&mut sim.particles)
-            })?;
-            let n_total = rs.comm().sum_u64(&[rs.owned() as u64])[0] as usize;
-            let dt_p_max = rs.sim.dt;
-            (rs, None, n_total, dt_p_max)
-        }
-    };
+    let (rs, start, n_total, dt_p_max) = start_or_resume(&cli, &cs, comm, &opts)?;
     startup.lap("this rank's particles, decomposition, ghosts, lists");
     let counts = cs.spec.counts;
     let owners = owners_of(cli.paired, counts, rs.decomp.axis, ranks);
@@ -448,4 +427,36 @@ fn receive(
         }),
         _ => Ok(Order::End),
     }
+}
+
+/// This rank's part of the run: resumed from `cli.resume` or started from the scene (each
+/// rank building its own particles only), with the fluid step it resumes at, the scene's
+/// particle count and its DEM step bound (a checkpoint's `sim.dt` is the last subcycle's).
+/// Collective.
+fn start_or_resume(
+    cli: &Cli,
+    cs: &CoupledSceneSpec,
+    comm: Comm,
+    opts: &Options,
+) -> Result<(RankSim, Option<ResumePoint>, usize, f64)> {
+    let scene = cs.whole.dem()?;
+    Ok(match &cli.resume {
+        Some(marker) => {
+            let all = scene.inserted()?;
+            let n_total = all.len();
+            let dt_p_max = scene.build_part(&all, |_| false)?.dt;
+            drop(all);
+            let on = (cs.text.as_str(), scene, cli.scene.as_path());
+            let (rs, rp) = coupled_checkpoint::resume(marker, comm, on, n_total, opts)?;
+            (rs, Some(rp), n_total, dt_p_max)
+        }
+        None => {
+            let rs = dem_mpi::start::start(scene, comm, opts, |sim| {
+                allocate_fluid_forces(&mut sim.particles)
+            })?;
+            let n_total = rs.comm().sum_u64(&[rs.owned() as u64])[0] as usize;
+            let dt_p_max = rs.sim.dt;
+            (rs, None, n_total, dt_p_max)
+        }
+    })
 }
