@@ -92,21 +92,14 @@ impl RankSim {
         refuse_unsupported(&part, &comm, n_total, opts)?;
         let ghost_width = 2.0 * comm.max(part.particles.max_radius()) + part.neighbours.skin;
         decomp.check(ghost_width)?;
-        let uniform_mass = uniform_mass(&comm, &part.particles);
-        let mut sim = part;
-        sim.ghost = vec![false; sim.particles.len()];
-        let mut rs = RankSim {
-            sim,
+        let mut rs = Self::of_owned(
+            part,
             decomp,
-            traffic: Traffic::default(),
             comm,
+            opts,
             ghost_width,
-            rebalance: opts.rebalance,
-            send_idx: Vec::new(),
-            recv_idx: Vec::new(),
-            uniform_mass,
-        };
-        rs.build_ghosts_and_lists(&HistoryMap::default());
+            &HistoryMap::default(),
+        );
         if opts.cuts.is_none() {
             rs.redistribute_with(true)?;
         }
@@ -169,12 +162,25 @@ impl RankSim {
         let decomp = initial_decomp(&comm, opts, n, |i| p.position[i], |i| weights[i])?;
         drop(weights);
         decomp.check(ghost_width)?;
-        let uniform_mass = uniform_mass(&comm, &full.particles);
         let mine = (0..n).filter(|&i| decomp.owner(full.particles.position[i]) == comm.rank);
         let particles = select(&full.particles, mine);
         let mut sim = full;
-        sim.ghost = vec![false; particles.len()];
         sim.particles = particles;
+        Ok(Self::of_owned(sim, decomp, comm, opts, ghost_width, map))
+    }
+
+    /// The rank whose run `sim` holds its owned particles of `decomp` only: the ghosts and
+    /// lists built, the histories taken from `map`. Collective.
+    fn of_owned(
+        mut sim: Simulation,
+        decomp: Decomp,
+        comm: Comm,
+        opts: &Options,
+        ghost_width: f64,
+        map: &HistoryMap,
+    ) -> Self {
+        let uniform_mass = uniform_mass(&comm, &sim.particles);
+        sim.ghost = vec![false; sim.particles.len()];
         let mut rs = RankSim {
             sim,
             decomp,
@@ -187,7 +193,7 @@ impl RankSim {
             uniform_mass,
         };
         rs.build_ghosts_and_lists(map);
-        Ok(rs)
+        rs
     }
 
     /// This rank's whole state as a checkpoint part (see [`crate::checkpoint`]).
