@@ -130,8 +130,8 @@ impl RankSim {
     /// written by other ranks holds it ([`crate::checkpoint::Loaded::Gathered`]: every
     /// particle with its stored forces, the run's clock, stats and guard; no lists), or as one
     /// process wrote it (with its lists), `map` its tangential histories. Lists are built
-    /// where `full` has none, the slabs cut anew as at a start (work weights, `opts`) and every
-    /// rank takes its slab with its histories; no force pass (the next step's first half kick
+    /// where `full` has none, the boxes cut anew as at a start (work weights, `opts`) and every
+    /// rank takes its box with its histories; no force pass (the next step's first half kick
     /// uses the stored forces, as in the run that wrote the set), and the guard goes on from
     /// the run's state. Collective.
     ///
@@ -151,7 +151,7 @@ impl RankSim {
         Self::split(full, map, comm, opts)
     }
 
-    /// `full` (identical on every rank) cut into slabs: this rank's owned particles with
+    /// `full` (identical on every rank) cut into boxes (`opts`): this rank's owned particles with
     /// their ghosts and lists, histories from `map`. Collective.
     fn split(full: Simulation, map: &HistoryMap, comm: Comm, opts: &Options) -> Result<Self> {
         let n = full.particles.len();

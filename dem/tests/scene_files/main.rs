@@ -5,3 +5,4 @@ mod common;
 
 mod scene_errors;
 mod scene_needs;
+mod scene_parts;
