@@ -157,10 +157,7 @@ impl CheckpointCtx<'_> {
             write_atomic(&bin.with_extension("txt"), &meta)?;
             // the policy every side follows; the .txt marks a complete step checkpoint. A run
             // moved here from ranks prunes the ranks' step files (step_K.rank_R.bin) with it.
-            let mut exts = vec!["txt".to_string(), "bin".to_string()];
-            exts.extend((0..rank_set::set::rank_files_in(&dir)).map(rank_set::set::rank_ext));
-            let exts: Vec<&str> = exts.iter().map(String::as_str).collect();
-            coupling::checkpoints::prune(&dir, self.every, fluid_step, &exts)?;
+            rank_set::set::prune_steps(&dir, self.every, fluid_step, 0)?;
         }
         Ok(())
     }

@@ -442,9 +442,7 @@ fn ranks_set_of(cp_path: &Path) -> Option<usize> {
         return None;
     }
     let text = std::fs::read_to_string(cp_path.with_extension("txt")).ok()?;
-    text.lines()
-        .find_map(|l| l.strip_prefix("ranks "))
-        .and_then(|v| v.trim().parse().ok())
+    rank_set::set::marker_ranks(&text)
 }
 
 /// The whole run of the set of step K written by `ranks` DEM ranks (`cp_path` the

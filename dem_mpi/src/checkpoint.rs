@@ -18,7 +18,8 @@ use crate::comm::Comm;
 use anyhow::{bail, Context, Result};
 use dem::Simulation;
 pub use rank_set::set::{
-    rank_ext, rank_files_in, read_rank, read_whole, same_scene, RankState, SetFiles, FORMAT_VERSION,
+    marker_ranks, prune_steps, rank_ext, rank_files_in, read_rank, read_whole, same_scene,
+    RankState, SetFiles, FORMAT_VERSION,
 };
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -97,11 +98,8 @@ pub fn load(
             dir.display()
         )
     })?;
-    let ranks: usize = text
-        .lines()
-        .find_map(|l| l.strip_prefix("ranks "))
-        .and_then(|v| v.trim().parse().ok())
-        .with_context(|| format!("{}: no `ranks` line", m.display()))?;
+    let ranks: usize =
+        marker_ranks(&text).with_context(|| format!("{}: no `ranks` line", m.display()))?;
     if ranks != comm.size {
         let (sim, map) = read_whole(files, ranks, scene_ok)?;
         return Ok(Loaded::Gathered {

@@ -9,7 +9,7 @@
 //! is cut anew from the whole set ([`RankSim::redistributed`]) and continues up to the
 //! reassociation of its force sums.
 
-use crate::checkpoint::{self, rank_ext, rank_files_in, SetFiles};
+use crate::checkpoint::{self, SetFiles};
 use crate::comm::Comm;
 use crate::rank::{Options, RankSim};
 use anyhow::{bail, Context, Result};
@@ -63,11 +63,7 @@ impl<'a> StepCheckpoints<'a> {
             // the rank files of every count the run was on (a resume on another count
             // leaves the older sets' files of its ranks), and the step files of one process
             // (`step_K.bin`) where the run moved from one onto ranks
-            let ranks = rank_files_in(&self.dir).max(rs.comm().size);
-            let mut exts = vec!["txt".to_string(), "bin".to_string()];
-            exts.extend((0..ranks).map(rank_ext));
-            let exts: Vec<&str> = exts.iter().map(String::as_str).collect();
-            coupling::checkpoints::prune(&self.dir, self.every, k, &exts)?;
+            checkpoint::prune_steps(&self.dir, self.every, k, rs.comm().size)?;
         }
         Ok(())
     }
@@ -187,7 +183,7 @@ fn checked(
 
 #[cfg(test)]
 mod tests {
-    use super::rank_files_in;
+    use crate::checkpoint::rank_files_in;
 
     #[test]
     fn the_rank_files_of_an_earlier_count_are_found() {

@@ -126,6 +126,31 @@ pub fn rank_files_in(dir: &Path) -> usize {
         .unwrap_or(0)
 }
 
+/// The rank count R of a set's marker text (its `ranks R` line); `None` for the metadata of a
+/// one process's checkpoint, which has none.
+pub fn marker_ranks(text: &str) -> Option<usize> {
+    text.lines()
+        .find_map(|l| l.strip_prefix("ranks "))
+        .and_then(|v| v.trim().parse().ok())
+}
+
+/// Prunes the step checkpoints in `dir` after writing step `newest` by the policy every side
+/// follows ([`coupling::checkpoints::prune`], every `every` steps), the steps counted by
+/// their `.txt`: with a step's metadata go its one-process state (`step_K.bin`) and the
+/// files of its ranks (`step_K.rank_R.bin`) of every count the run was on, at least `ranks`
+/// (a run moved between counts, or between one process and ranks, leaves the older steps'
+/// files of the other count).
+///
+/// # Errors
+/// When `dir` cannot be read.
+pub fn prune_steps(dir: &Path, every: u64, newest: u64, ranks: usize) -> std::io::Result<()> {
+    let ranks = rank_files_in(dir).max(ranks);
+    let mut exts = vec!["txt".to_string(), "bin".to_string()];
+    exts.extend((0..ranks).map(rank_ext));
+    let exts: Vec<&str> = exts.iter().map(String::as_str).collect();
+    coupling::checkpoints::prune(dir, every, newest, &exts)
+}
+
 /// The extension of rank `rank`'s file of a coupled step set (`step_K.<ext>`), for the
 /// pruning policy of [`coupling::checkpoints::prune`].
 pub fn rank_ext(rank: usize) -> String {

@@ -60,13 +60,9 @@ fn dem_steps(run: &Path) -> BTreeMap<u64, f64> {
 /// holding `text`) are there: `step_K.bin`, or with a line `ranks R` one `step_K.rank_r.bin`
 /// for every rank r < R.
 fn dem_files_present(meta: &Path, text: &str) -> bool {
-    let ranks = text
-        .lines()
-        .find_map(|l| l.strip_prefix("ranks "))
-        .and_then(|v| v.trim().parse::<usize>().ok());
-    match ranks {
+    match rank_set::set::marker_ranks(text) {
         None => meta.with_extension("bin").is_file(),
-        Some(r) => (0..r).all(|i| meta.with_extension(format!("rank_{i}.bin")).is_file()),
+        Some(r) => (0..r).all(|i| meta.with_extension(rank_set::set::rank_ext(i)).is_file()),
     }
 }
 
