@@ -13,7 +13,7 @@
 use crate::comm::Comm;
 use dem::neighbour::NeighbourList;
 use dem::particles::Particles;
-use dem::vec3::{norm2, sub};
+use dem::vec3::{norm2, sub, Vec3};
 pub use rank_set::decomp::{axis_name, parse_shape, Decomp};
 
 /// Iterations of the cut bisection: halves the bracket 60 times, far below any particle
@@ -102,6 +102,17 @@ pub fn balanced_cuts(comm: &Comm, local: &[f64], weight: &[f64], parts: usize) -
         }
     }
     bracket.into_iter().map(|(_, b)| b).collect()
+}
+
+/// Moves the cuts of every cut axis of `decomp` to equal weight ([`balanced_cuts`]) over the
+/// particles at `x` (m) weighing `w`: this rank's share; the sums run over all ranks.
+/// Collective.
+pub fn balance(decomp: &mut Decomp, comm: &Comm, x: &[Vec3], w: &[f64]) {
+    let axes: Vec<usize> = decomp.cut_axes().collect();
+    for a in axes {
+        let along: Vec<f64> = x.iter().map(|p| p[a]).collect();
+        decomp.cuts[a] = balanced_cuts(comm, &along, w, decomp.shape[a]);
+    }
 }
 
 #[cfg(test)]

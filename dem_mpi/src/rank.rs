@@ -5,7 +5,7 @@
 
 use crate::checkpoint::RankState;
 use crate::comm::Comm;
-use crate::decomp::{balanced_cuts, longest_axis, work_weights, Decomp};
+use crate::decomp::{balance, longest_axis, work_weights, Decomp};
 use crate::history::{self, HistoryMap};
 use crate::state::{self, Row};
 use crate::wire::{decode, encode, select, GhostUpdate, Migrants, Record};
@@ -366,12 +366,9 @@ impl RankSim {
         let p = &self.sim.particles;
         let owned: Vec<usize> = (0..p.len()).filter(|&i| !is_ghost(&ghost, i)).collect();
         if let Some(w) = weights {
+            let x: Vec<_> = owned.iter().map(|&i| p.position[i]).collect();
             let w: Vec<f64> = owned.iter().map(|&i| w[i]).collect();
-            let axes: Vec<usize> = self.decomp.cut_axes().collect();
-            for a in axes {
-                let x: Vec<f64> = owned.iter().map(|&i| p.position[i][a]).collect();
-                self.decomp.cuts[a] = balanced_cuts(&self.comm, &x, &w, self.decomp.shape[a]);
-            }
+            balance(&mut self.decomp, &self.comm, &x, &w);
             self.decomp.check(self.ghost_width)?;
         }
         self.sim.particles = select(p, owned.into_iter());
@@ -484,19 +481,14 @@ impl RankSim {
                 x >= hi - w
             }
         };
-        let sent: [Vec<u32>; 2] = std::array::from_fn(|s| {
+        let recs: [Vec<Record>; 2] = std::array::from_fn(|s| {
             (0..p.len())
                 .filter(|&i| near(s, i))
-                .map(|i| p.id[i])
+                .map(|i| Record::of(p, i))
                 .collect()
         });
-        let msg: [Vec<u8>; 2] = std::array::from_fn(|s| {
-            let recs: Vec<Record> = (0..p.len())
-                .filter(|&i| near(s, i))
-                .map(|i| Record::of(p, i))
-                .collect();
-            encode(&recs)
-        });
+        let msg: [Vec<u8>; 2] = std::array::from_fn(|s| encode(&recs[s]));
+        let sent = recs.map(|r| r.iter().map(|r| r.id).collect());
         self.traffic.ghost_bytes += sent_bytes(peers, &msg);
         let got = self.comm.exchange(peers, [&msg[0], &msg[1]]);
         let mut received: [Vec<u32>; 2] = [Vec::new(), Vec::new()];
@@ -648,11 +640,8 @@ pub(crate) fn initial_decomp(
             Decomp::slabs(axis, vec![0.0; comm.size - 1])
         }
     };
+    let x: Vec<_> = mine.iter().map(|&i| position(i)).collect();
     let w: Vec<f64> = mine.iter().map(|&i| weight(i)).collect();
-    let axes: Vec<usize> = decomp.cut_axes().collect();
-    for a in axes {
-        let x: Vec<f64> = mine.iter().map(|&i| position(i)[a]).collect();
-        decomp.cuts[a] = balanced_cuts(comm, &x, &w, decomp.shape[a]);
-    }
+    balance(&mut decomp, comm, &x, &w);
     Ok(decomp)
 }
