@@ -305,26 +305,9 @@ impl Scene {
         for q in all.iter().filter(|q| keep(q)) {
             particles.push(q);
         }
-        // the same arithmetic as Particles::push, over every particle of the run
-        let mass: Vec<f64> = all
-            .iter()
-            .map(|q| q.density * crate::particles::sphere_volume(0.5 * q.diameter))
-            .collect();
-        let max_radius = all.iter().map(|q| 0.5 * q.diameter).fold(0.0, f64::max);
+        let (dt, tau) = self.run_time_step(all)?;
         let (law, coef) = self.coefficients();
-        let tau = run_collision_time(law, &coef, &mass)?;
-        drop(mass);
-        let dt = self.time_step(tau);
-        if dt > MAX_DT_OVER_TAU * tau * (1.0 + 1e-12) {
-            return Err(DemError::field(
-                "simulation.dt",
-                format!("{dt:.4e} s (= {:.3} tau)", dt / tau),
-                format!(
-                    "<= {:.4e} s: at most {MAX_DT_OVER_TAU} of the collision time tau = {tau:.4e} s",
-                    MAX_DT_OVER_TAU * tau
-                ),
-            ));
-        }
+        let max_radius = all.iter().map(|q| 0.5 * q.diameter).fold(0.0, f64::max);
         let skin = self.simulation.skin_fraction * 2.0 * max_radius;
         let mut sim = Simulation::new(
             particles,
@@ -339,6 +322,35 @@ impl Scene {
         )?;
         sim.freeze_pending = self.frozen.clone();
         Ok(sim)
+    }
+
+    /// The time step of the run of the particles `all` (s) and its collision time tau (s):
+    /// tau from the run's lightest pair and the wall contact of its lightest particle, the
+    /// step from the scene ([`Scene::time_step`]), checked against the limit.
+    ///
+    /// # Errors
+    /// No particles, an overdamped contact, a time step above [`MAX_DT_OVER_TAU`] of tau (the
+    /// message gives the limit in seconds).
+    pub fn run_time_step(&self, all: &[crate::particles::ParticleInit]) -> Result<(f64, f64)> {
+        // the same arithmetic as Particles::push, over every particle of the run
+        let mass: Vec<f64> = all
+            .iter()
+            .map(|q| q.density * crate::particles::sphere_volume(0.5 * q.diameter))
+            .collect();
+        let (law, coef) = self.coefficients();
+        let tau = run_collision_time(law, &coef, &mass)?;
+        let dt = self.time_step(tau);
+        if dt > MAX_DT_OVER_TAU * tau * (1.0 + 1e-12) {
+            return Err(DemError::field(
+                "simulation.dt",
+                format!("{dt:.4e} s (= {:.3} tau)", dt / tau),
+                format!(
+                    "<= {:.4e} s: at most {MAX_DT_OVER_TAU} of the collision time tau = {tau:.4e} s",
+                    MAX_DT_OVER_TAU * tau
+                ),
+            ));
+        }
+        Ok((dt, tau))
     }
 
     /// Output folder: `output.dir` or `target/runs/<name>`.

@@ -444,7 +444,7 @@ fn start_or_resume(
         Some(marker) => {
             let all = scene.inserted()?;
             let n_total = all.len();
-            let dt_p_max = scene.build_part(&all, |_| false)?.dt;
+            let (dt_p_max, _) = scene.run_time_step(&all)?;
             drop(all);
             let on = (cs.text.as_str(), scene, cli.scene.as_path());
             let (rs, rp) = coupled_checkpoint::resume(marker, comm, on, n_total, opts)?;
