@@ -131,7 +131,7 @@ boundaryField
 """, scene, "0")
 
 
-def decompose_step(n: int, blocks: tuple | None, run_sh: Path) -> str:
+def decompose_step(n: int, blocks: list | None, run_sh: Path) -> str:
     """The Allrun lines that decompose a case for n processors: the `simple` method along y,
     or, with `blocks` (DEM ranks paired with processors), jetbedDecompose's cell list for the
     `manual` method, so that processor b holds block b's cells."""
@@ -146,27 +146,35 @@ def decompose_step(n: int, blocks: tuple | None, run_sh: Path) -> str:
             f's/^coeffs .*/coeffs          {{ {coeffs} }}/" system/decomposeParDict\n' + step("decomposePar", "-force "))
 
 
-def parse_blocks(text: str, case: Case) -> tuple:
-    """`--blocks AXIS:L0,L1,...,LN` (AXIS x, y or z; layers rising from 0 to the grid's count
-    along AXIS, N = fluid.n_procs blocks): (axis index, [L0, ..., LN])."""
-    axis_name, _, rest = text.partition(":")
-    axis = {"x": 0, "y": 1, "z": 2}.get(axis_name)
-    try:
-        layers = [int(v) for v in rest.split(",")]
-    except ValueError:
-        layers = []
-    n = case.cells[axis] if axis is not None else 0
-    if (axis is None or len(layers) < 2 or layers[0] != 0 or layers[-1] != n
-            or any(b <= a for a, b in zip(layers, layers[1:]))):
-        raise SceneError(f"--blocks {text!r}: allowed AXIS:L0,...,LN with AXIS x, y or z and layers rising "
-                         f"from 0 to the grid's cell count along AXIS (grid {case.cells})")
-    if len(layers) - 1 != case.n_procs:
-        raise SceneError(f"--blocks {text!r}: {len(layers) - 1} blocks for {case.n_procs} processors (--np): "
+def parse_blocks(text: str, case: Case) -> list:
+    """`--blocks AXIS:L0,L1,...,LP[;AXIS:...]` (each AXIS x, y or z at most once; its layers
+    rising from 0 to the grid's count along AXIS; axes not named are not cut; the product of
+    the boxes along the axes = fluid.n_procs): the layer bounds along x, y and z."""
+    cuts = [[0, n] for n in case.cells]
+    named = set()
+    allowed = (f"allowed AXIS:L0,...,LP[;AXIS:...] with each AXIS x, y or z at most once and its layers "
+               f"rising from 0 to the grid's cell count along AXIS (grid {case.cells})")
+    for item in text.split(";"):
+        axis_name, _, rest = item.partition(":")
+        axis = {"x": 0, "y": 1, "z": 2}.get(axis_name.strip())
+        try:
+            layers = [int(v) for v in rest.split(",")]
+        except ValueError:
+            layers = []
+        n = case.cells[axis] if axis is not None else 0
+        if (axis is None or axis in named or len(layers) < 2 or layers[0] != 0 or layers[-1] != n
+                or any(b <= a for a, b in zip(layers, layers[1:]))):
+            raise SceneError(f"--blocks {text!r}: {allowed}")
+        named.add(axis)
+        cuts[axis] = layers
+    boxes = (len(cuts[0]) - 1) * (len(cuts[1]) - 1) * (len(cuts[2]) - 1)
+    if boxes != case.n_procs:
+        raise SceneError(f"--blocks {text!r}: {boxes} blocks for {case.n_procs} processors (--np): "
                          "allowed one block per processor")
-    return axis, layers
+    return cuts
 
 
-def allrun(case: Case, solver: str, run: str, blocks: tuple | None = None) -> str:
+def allrun(case: Case, solver: str, run: str, blocks: list | None = None) -> str:
     """Allrun of a coupled case: (decomposePar,) the solver, monitors to CSV. Started through
     scripts/openfoam_run.sh after scripts/openfoam_mesh.sh. The solver's pid goes to
     solver.pid; TERM/INT are forwarded to it so stopping Allrun stops the solver.
@@ -251,17 +259,18 @@ def read_probes(path: Path) -> list:
     return pts
 
 
-def blocks_entry(blocks: tuple | None) -> str:
-    """The `blocks` entry of system/couplingGrid (empty without blocks): processor b exchanges
-    the grid layers [layers[b], layers[b+1]) along axis with DEM rank b."""
+def blocks_entry(blocks: list | None) -> str:
+    """The `blocks` entry of system/couplingGrid (empty without blocks): the layer bounds along
+    x, y and z; processor b = ix + Px (iy + Py iz) exchanges its box's cells with DEM rank b."""
     if blocks is None:
         return ""
-    axis, layers = blocks
-    return f"""// Paired: processor b exchanges the layers [layers[b], layers[b+1]) along axis with DEM rank b.
+    lists = "\n".join(f"    {name}       ({' '.join(str(v) for v in cuts)});"
+                      for name, cuts in zip("xyz", blocks))
+    return f"""// Paired: processor b = ix + Px (iy + Py iz) exchanges the cells of its box (layers
+// [x[ix], x[ix+1]) along x, and so on) with DEM rank b.
 blocks
 {{
-    axis    {axis};
-    layers  ({' '.join(str(v) for v in layers)});
+{lists}
 }}
 """
 
@@ -269,7 +278,7 @@ blocks
 def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: str | None = None,
                fixed_dt: float | None = None, monitor_every: int = 1, probes: list | None = None,
                max_steps: int = 0, initial_dt: float | None = None, monitor_time: float | None = None,
-               blocks: tuple | None = None):
+               blocks: list | None = None):
     scene = scene_path.name
     if out.exists():
         # only ever remove what this script made
@@ -366,9 +375,10 @@ def main(argv=None):
     ap.add_argument("--jets", choices=["EB", "flow", "none"], help="override fluid.jets.model")
     ap.add_argument("--np", type=int, help="override fluid.n_procs")
     ap.add_argument("--solver", default="jetbedFoam")
-    ap.add_argument("--blocks", metavar="AXIS:L0,...,LN",
-                    help="coupled case whose N processors each exchange their own grid layers [Lb, Lb+1) along AXIS "
-                         "with DEM rank b (jetbedDecompose, decomposePar's manual method; jetbed couple --ranks N)")
+    ap.add_argument("--blocks", metavar="AXIS:L0,...,LP[;AXIS:...]",
+                    help="coupled case whose processors each exchange their own box of grid cells with a DEM rank: "
+                         "the layer bounds along each cut axis, processor b = ix + Px (iy + Py iz) holding box b "
+                         "(jetbedDecompose, decomposePar's manual method; jetbed couple --ranks N [--grid G])")
     ap.add_argument("--coupled", metavar="NAME", help="coupled case for run NAME: exchange coupled, and an Allrun")
     ap.add_argument("--fixed-dt", type=float, metavar="DT", help="constant time step DT (s) instead of the Courant-limited one")
     ap.add_argument("--monitor-every", type=int, default=1, metavar="N", help="evaluate and write the monitors every N steps (default 1)")

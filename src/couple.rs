@@ -57,6 +57,11 @@ pub struct CoupleArgs {
     /// with the native fluid side, on another count (cut anew) or in one process (joined).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub ranks: u32,
+    /// With --ranks R: the DEM ranks on a grid of boxes PxxPyxPz (product R, e.g. 2x1x2)
+    /// instead of slabs; paired with the fluid side, the grid's cells are owned in equal boxes
+    /// of the same shape, and OpenFOAM's processors are decomposed to them (docs/mpi.md).
+    #[arg(long, value_parser = parse_grid)]
+    pub grid: Option<[usize; 3]>,
     /// Stop after the first K fluid steps, as run NAME_stepsK in its own folder, always from
     /// the start (a benchmark of the scene's start).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
@@ -76,6 +81,11 @@ pub struct CoupleArgs {
     /// an hour (the start-up).
     #[arg(long, value_parser = positive_seconds)]
     pub stall_timeout: Option<f64>,
+}
+
+/// Parses `--grid`: three positive counts PxxPyxPz ([`coupling::window::parse_shape`]).
+fn parse_grid(s: &str) -> std::result::Result<[usize; 3], String> {
+    coupling::window::parse_shape(s)
 }
 
 /// Parses `--stall-timeout`: a finite number of seconds > 0.
@@ -254,9 +264,14 @@ fn prepare_folder(
     if run_dir.join("summary.txt").is_file() && !force {
         reopen_finished(run_dir, name, change)?;
     }
-    let conf = match a.ranks {
-        1 => format!("fluid={} np={}", a.fluid, a.fluid_procs()),
-        r => format!("fluid={} np={} ranks={r}", a.fluid, a.fluid_procs()),
+    let conf = match (a.ranks, a.grid) {
+        (1, _) => format!("fluid={} np={}", a.fluid, a.fluid_procs()),
+        (r, None) => format!("fluid={} np={} ranks={r}", a.fluid, a.fluid_procs()),
+        (r, Some([x, y, z])) => format!(
+            "fluid={} np={} ranks={r} grid={x}x{y}x{z}",
+            a.fluid,
+            a.fluid_procs()
+        ),
     };
     let mut point = None;
     if run_dir.is_dir() && !force {
@@ -267,6 +282,12 @@ fn prepare_folder(
                     .map_or(1, |r| r.parse::<u32>().unwrap_or(0))
             };
             let before = ranks_of(&old);
+            let grid_of = |c: &str| {
+                c.split_whitespace()
+                    .find_map(|w| w.strip_prefix("grid="))
+                    .map(str::to_string)
+            };
+            let (grid_before, grid_now) = (grid_of(&old), grid_of(&conf));
             // the ranks' sets, and a one process's checkpoint, are cut anew on the new count
             // (dem_mpi::RankSim::redistributed) or joined into one process
             // (rank_set::set::read_whole); the native side's checkpoint is the whole grid's,
@@ -275,9 +296,16 @@ fn prepare_folder(
             if before != a.ranks && !movable {
                 return Err(Exit(2, format!("{} is an interrupted run on {before} DEM ranks (--ranks {before}), this command asks for --ranks {}: a run moves to another rank count only with the native fluid side (OpenFOAM's case is decomposed for its processors); give --ranks {before}, or --force to start over", run_dir.display(), a.ranks)).into());
             }
+            if grid_before != grid_now && !movable {
+                let name = |g: &Option<String>| {
+                    g.as_ref()
+                        .map_or("slabs (no --grid)".to_string(), |g| format!("--grid {g}"))
+                };
+                return Err(Exit(2, format!("{} is an interrupted run on {}, this command asks for {}: with OpenFOAM a run resumes only on the cells' boxes its case was decomposed to; give {}, or --force to start over", run_dir.display(), name(&grid_before), name(&grid_now), name(&grid_before))).into());
+            }
             let without_ranks = |c: &str| {
                 c.split_whitespace()
-                    .filter(|w| !w.starts_with("ranks="))
+                    .filter(|w| !w.starts_with("ranks=") && !w.starts_with("grid="))
                     .collect::<Vec<_>>()
                     .join(" ")
             };
@@ -330,8 +358,15 @@ pub fn run(a: &CoupleArgs) -> Result<()> {
 }
 
 /// What several DEM ranks refuse before anything starts (exit 2): a scene with a `[start]`
-/// stage, and more ranks paired with OpenFOAM processors than the grid has layers to give them.
+/// stage, a `--grid` without ranks or of another rank count, and more ranks paired with
+/// OpenFOAM processors than the grid has layers to give them.
 fn refuse_ranks(a: &CoupleArgs, whole: &scene::Scene) -> Result<()> {
+    if let Some(g) = a.grid {
+        let n: usize = g.iter().product();
+        if a.ranks < 2 || n != a.ranks as usize {
+            return Err(Exit(2, format!("--grid {}x{}x{} has {n} boxes for --ranks {}; allowed: a grid whose product is --ranks, with --ranks above 1", g[0], g[1], g[2], a.ranks)).into());
+        }
+    }
     if a.ranks > 1 && whole.start.is_some() {
         return Err(Exit(2, format!("--ranks {}: {} starts from a [start] stage; allowed on several DEM ranks: scenes that start from their own insert (use --ranks 1)", a.ranks, a.scene.display())).into());
     }

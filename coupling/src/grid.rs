@@ -7,7 +7,11 @@
 //! values in between a cut cell whose fluid volume is `fluid_fraction * dx^3`.
 
 use crate::error::{CouplingError, Result};
+use crate::window::CellBox;
 use std::collections::VecDeque;
+
+/// The nearest-fluid entry of a window cell whose nearest fluid cell lies outside the window.
+const OUTSIDE: u32 = u32::MAX;
 
 /// Cartesian coupling grid with per-cell fluid-volume fractions.
 ///
@@ -120,48 +124,48 @@ impl CouplingGrid {
         })
     }
 
-    /// The window of this grid from cell layer `lo` to `hi` (exclusive) along `axis`, with
-    /// every cell of the other two axes: the same cells (fractions, nearest fluid cells), its
-    /// own indices from 0, and positions turned into cells in this grid's frame, so that
-    /// stencils on the window are bitwise those on this grid wherever they lie inside it.
+    /// The window `cells` of this grid (a box of its cells): the same cells (fractions,
+    /// nearest fluid cells), its own indices from 0, and positions turned into cells in this
+    /// grid's frame, so that stencils on the window are bitwise those on this grid wherever
+    /// they lie inside it. A window cell whose nearest fluid cell lies outside the window has
+    /// none in it ([`CouplingGrid::nearest_fluid_cell`]); a particle centred there is refused
+    /// by the stencil ([`crate::kernel::stencil`]: widen the window, as
+    /// [`crate::window::WindowPlanner`] does).
     ///
     /// # Errors
-    /// [`CouplingError::OutOfRange`] for an empty or out-of-grid range, or when the nearest
-    /// fluid cell of a window cell lies outside the window (widen it, see
-    /// [`crate::window::WindowPlanner`]).
-    pub fn window(&self, axis: usize, lo: usize, hi: usize) -> Result<Self> {
-        if axis > 2 || lo >= hi || hi > self.counts[axis.min(2)] {
+    /// [`CouplingError::OutOfRange`] for an empty or out-of-grid box.
+    pub fn window(&self, cells: &CellBox) -> Result<Self> {
+        if cells.is_empty() || (0..3).any(|a| cells.hi[a] > self.counts[a]) {
             return Err(CouplingError::OutOfRange {
-                field: "window layers (lo, hi) along its axis",
-                value: hi as f64,
-                allowed: "axis 0..2, lo < hi <= the grid's cells along the axis",
+                field: "window cells (lo, hi) along an axis",
+                value: cells.n_cells() as f64,
+                allowed: "lo < hi <= the grid's cells along every axis",
             });
         }
-        let mut counts = self.counts;
-        counts[axis] = hi - lo;
+        let counts = cells.dims();
         let n: usize = counts.iter().product();
         let mut fluid_fraction = Vec::with_capacity(n);
         let mut nearest_fluid = Vec::with_capacity(n);
-        let window_index = |t: usize| -> Result<u32> {
-            let mut c = self.ijk(t);
-            if c[axis] < lo || c[axis] >= hi {
-                return Err(CouplingError::OutOfRange {
-                    field: "layer of the nearest fluid cell of a window cell",
-                    value: c[axis] as f64,
-                    allowed: "inside the window's layers (widen the window)",
-                });
+        let window_index = |t: usize| -> u32 {
+            let c = self.ijk(t);
+            match (0..3).all(|a| (cells.lo[a]..cells.hi[a]).contains(&c[a])) {
+                true => {
+                    let l: [usize; 3] = std::array::from_fn(|a| c[a] - cells.lo[a]);
+                    (l[0] + counts[0] * (l[1] + counts[1] * l[2])) as u32
+                }
+                false => OUTSIDE,
             }
-            c[axis] -= lo;
-            Ok((c[0] + counts[0] * (c[1] + counts[1] * c[2])) as u32)
         };
-        for (start, len) in crate::window::runs(self.counts, axis, lo, hi) {
+        for (start, len) in cells.runs(self.counts) {
             fluid_fraction.extend_from_slice(&self.fluid_fraction[start..start + len]);
             for &t in &self.nearest_fluid[start..start + len] {
-                nearest_fluid.push(window_index(t as usize)?);
+                nearest_fluid.push(match t {
+                    OUTSIDE => OUTSIDE,
+                    t => window_index(t as usize),
+                });
             }
         }
-        let mut offset = self.offset;
-        offset[axis] += lo;
+        let offset: [usize; 3] = std::array::from_fn(|a| self.offset[a] + cells.lo[a]);
         let origin = std::array::from_fn(|a| self.frame_origin[a] + offset[a] as f64 * self.dx);
         Ok(Self {
             origin,
@@ -281,10 +285,15 @@ impl CouplingGrid {
     }
 
     /// Cell `idx` itself if it holds fluid, else the nearest fluid cell (6-connected
-    /// breadth-first distance; ties broken by the search order, deterministic).
+    /// breadth-first distance; ties broken by the search order, deterministic); `None` in a
+    /// window ([`CouplingGrid::window`]) whose cell `idx` has its nearest fluid cell outside
+    /// the window.
     #[inline]
-    pub fn nearest_fluid_cell(&self, idx: usize) -> usize {
-        self.nearest_fluid[idx] as usize
+    pub fn nearest_fluid_cell(&self, idx: usize) -> Option<usize> {
+        match self.nearest_fluid[idx] {
+            OUTSIDE => None,
+            t => Some(t as usize),
+        }
     }
 
     /// Total fluid volume of the grid (m^3).
@@ -386,7 +395,9 @@ mod tests {
         }
         let g = CouplingGrid::new([0.0; 3], 1.0, counts, f).unwrap();
         for idx in 0..n {
-            let m = g.nearest_fluid_cell(idx);
+            let m = g
+                .nearest_fluid_cell(idx)
+                .expect("a whole grid's cell has one");
             assert!(g.is_fluid(m));
             let [_, j, k] = g.ijk(idx);
             assert_eq!(

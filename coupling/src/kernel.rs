@@ -145,7 +145,8 @@ fn shifted(mut a: Axis, offset: usize) -> Axis {
 ///
 /// # Errors
 /// [`CouplingError::OutOfRange`] if a `Cube` kernel's half-width exceeds 3.5 dx or its factor is
-/// not positive, or if `x` is not finite.
+/// not positive, if `x` is not finite, or if the particle is relocated on a window whose
+/// cell at `x` has its nearest fluid cell outside the window ([`CouplingGrid::window`]).
 pub fn stencil(
     grid: &CouplingGrid,
     kernel: Kernel,
@@ -240,7 +241,14 @@ pub fn stencil(
         let [i, j, k] = grid.cell_of(x);
         out.cells.clear();
         out.weights.clear();
-        out.cells.push(grid.nearest_fluid_cell(grid.index(i, j, k)));
+        let target =
+            grid.nearest_fluid_cell(grid.index(i, j, k))
+                .ok_or(CouplingError::OutOfRange {
+                    field: "nearest fluid cell of a particle's centre cell (a window of the grid)",
+                    value: x[0],
+                    allowed: "inside the window (widen the window to hold it)",
+                })?;
+        out.cells.push(target);
         out.weights.push(1.0);
         out.relocated = true;
     }

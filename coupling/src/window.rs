@@ -1,10 +1,12 @@
-//! Windows of the coupling grid: the cell layers [lo, hi) along one axis, with every cell of
-//! the other two. A DEM rank that holds only part of the bed deposits onto and interpolates
-//! from the window its particles' stencils reach ([`WindowPlanner::covering`]) instead of the
-//! whole grid. A window grid ([`CouplingGrid::window`]) turns positions into cells in the whole
-//! grid's frame, so its stencils, and hence its deposited sums and interpolated values, are
-//! bitwise those of the whole grid on the window's cells; [`Layers::extract`] and
-//! [`Layers::add_into`] move field blocks between a window and the whole grid.
+//! Windows of the coupling grid: boxes of cells [lo, hi) along each axis. A DEM rank that
+//! holds only part of the bed deposits onto and interpolates from the window its particles'
+//! stencils reach ([`WindowPlanner::covering`]) instead of the whole grid, and the cells are
+//! owned (exchanged with the fluid side, their deposition finished) in boxes of a grid of
+//! owners ([`owner_boxes`]: slabs of layers along one axis, or a Px x Py x Pz grid of boxes).
+//! A window grid ([`CouplingGrid::window`]) turns positions into cells in the whole grid's
+//! frame, so its stencils, and hence its deposited sums and interpolated values, are bitwise
+//! those of the whole grid on the window's cells; [`CellBox::extract`] and
+//! [`CellBox::add_into`] move field blocks between a box and the whole grid.
 
 use crate::deposit::SLAB;
 use crate::error::{CouplingError, Result};
@@ -14,132 +16,126 @@ use crate::session::GridSpec;
 
 /// Window edges are multiples of this many layers: along z, a multiple of two deposition slabs
 /// keeps the slabs' parity and so the order in which each cell receives its particles' weights
-/// (the window's sums are then bitwise the whole grid's); it also keeps a window unchanged
-/// while its particles move a little.
+/// (the window's sums are then bitwise the whole grid's); along every axis it also keeps a
+/// window unchanged while its particles move a little.
 pub const SNAP_LAYERS: usize = 2 * SLAB;
 
-/// The cell layers [lo, hi) along `axis` (0 = x, 1 = y, 2 = z) of a grid.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Layers {
-    /// Axis across the layers.
-    pub axis: usize,
-    /// First layer.
-    pub lo: usize,
-    /// One past the last layer.
-    pub hi: usize,
+/// The cells [lo[a], hi[a]) along each axis a (0 = x, 1 = y, 2 = z) of a grid: a window, or
+/// the cells a rank owns. Empty when any axis has no layer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct CellBox {
+    /// First cell along each axis.
+    pub lo: [usize; 3],
+    /// One past the last cell along each axis.
+    pub hi: [usize; 3],
 }
 
-/// The runs of consecutive cell indices of a grid of `counts` cells that make up the layers
-/// [lo, hi) along `axis`, in the window's own index order: `(first index, length)`.
-pub fn runs(
-    counts: [usize; 3],
-    axis: usize,
-    lo: usize,
-    hi: usize,
-) -> impl Iterator<Item = (usize, usize)> {
-    let [nx, ny, nz] = counts;
-    let (outer, inner, len): (usize, usize, usize) = match axis {
-        0 => (nz, ny, hi - lo),
-        1 => (nz, 1, nx * (hi - lo)),
-        _ => (1, 1, nx * ny * (hi - lo)),
-    };
-    (0..outer).flat_map(move |k| {
-        (0..inner).map(move |j| match axis {
-            0 => (lo + nx * (j + ny * k), len),
-            1 => (nx * (lo + ny * k), len),
-            _ => (nx * ny * lo, len),
-        })
-    })
-}
-
-impl Layers {
-    /// Number of layers.
-    pub fn len(&self) -> usize {
-        self.hi.saturating_sub(self.lo)
+impl CellBox {
+    /// Every cell of a grid of `counts` cells.
+    pub fn whole(counts: [usize; 3]) -> Self {
+        CellBox {
+            lo: [0; 3],
+            hi: counts,
+        }
     }
 
-    /// Whether there are no layers.
+    /// The layers [lo, hi) along `axis` of a grid of `counts` cells, with every cell of the
+    /// other two axes (a slab).
+    pub fn layers(counts: [usize; 3], axis: usize, lo: usize, hi: usize) -> Self {
+        let mut b = CellBox::whole(counts);
+        b.lo[axis] = lo;
+        b.hi[axis] = hi;
+        b
+    }
+
+    /// Cells along each axis.
+    pub fn dims(&self) -> [usize; 3] {
+        std::array::from_fn(|a| self.hi[a].saturating_sub(self.lo[a]))
+    }
+
+    /// Number of cells.
+    pub fn n_cells(&self) -> usize {
+        self.dims().iter().product()
+    }
+
+    /// Whether the box holds no cell.
     pub fn is_empty(&self) -> bool {
-        self.len() == 0
+        self.n_cells() == 0
     }
 
-    /// The layers both hold (empty, at `self.lo`, when none).
-    pub fn intersect(&self, other: &Layers) -> Layers {
-        let (lo, hi) = (self.lo.max(other.lo), self.hi.min(other.hi));
-        Layers {
-            axis: self.axis,
-            lo: if lo < hi { lo } else { self.lo },
-            hi: if lo < hi { hi } else { self.lo },
+    /// The cells both hold (empty, at `self.lo`, when none).
+    pub fn intersect(&self, other: &CellBox) -> CellBox {
+        let lo: [usize; 3] = std::array::from_fn(|a| self.lo[a].max(other.lo[a]));
+        let hi: [usize; 3] = std::array::from_fn(|a| self.hi[a].min(other.hi[a]));
+        match (0..3).all(|a| lo[a] < hi[a]) {
+            true => CellBox { lo, hi },
+            false => CellBox {
+                lo: self.lo,
+                hi: self.lo,
+            },
         }
     }
 
-    /// These layers counted from layer `base` (a block that starts there), which must not lie
-    /// past `self.lo`.
-    pub fn from_base(&self, base: usize) -> Layers {
-        Layers {
-            axis: self.axis,
-            lo: self.lo - base,
-            hi: self.hi - base,
+    /// This box counted from cell `base` (a box that starts there), which must not lie past
+    /// `self.lo` on any axis.
+    pub fn from_base(&self, base: [usize; 3]) -> CellBox {
+        CellBox {
+            lo: std::array::from_fn(|a| self.lo[a] - base[a]),
+            hi: std::array::from_fn(|a| self.hi[a] - base[a]),
         }
     }
 
-    /// The cell counts of these layers alone, in a grid of `counts` cells.
-    pub fn counts_in(&self, counts: [usize; 3]) -> [usize; 3] {
-        let mut c = counts;
-        c[self.axis] = self.len();
-        c
-    }
-
-    /// The geometry of these layers of the grid `spec` as a grid of its own (origin at the
-    /// first layer's lower face, m).
+    /// The geometry of this box of the grid `spec` as a grid of its own (origin at the box's
+    /// lower corner, m).
     pub fn spec_of(&self, spec: &GridSpec) -> GridSpec {
-        let mut origin = spec.origin;
-        origin[self.axis] += self.lo as f64 * spec.dx;
         GridSpec {
-            origin,
+            origin: std::array::from_fn(|a| spec.origin[a] + self.lo[a] as f64 * spec.dx),
             dx: spec.dx,
-            counts: self.counts_in(spec.counts),
+            counts: self.dims(),
         }
     }
 
-    /// Every layer of `grid` along `axis`.
-    pub fn whole(grid: &CouplingGrid, axis: usize) -> Self {
-        Layers {
-            axis,
-            lo: 0,
-            hi: grid.counts()[axis],
-        }
+    /// The runs of consecutive cell indices of a grid of `counts` cells that make up this
+    /// box, in the box's own index order (x fastest): `(first index, length)`. A box that
+    /// spans the grid along x (and y) is a run per z-y row (per z layer, or one run).
+    pub fn runs(&self, counts: [usize; 3]) -> impl Iterator<Item = (usize, usize)> {
+        let [nx, ny, _] = counts;
+        let (lo, hi, d) = (self.lo, self.hi, self.dims());
+        let full_x = lo[0] == 0 && hi[0] == nx;
+        let full_xy = full_x && lo[1] == 0 && hi[1] == ny;
+        let (ks, js, len) = match (self.is_empty(), full_xy, full_x) {
+            (true, _, _) => (0..0, 0..0, 0),
+            (false, true, _) => (lo[2]..lo[2] + 1, 0..1, nx * ny * d[2]),
+            (false, false, true) => (lo[2]..hi[2], lo[1]..lo[1] + 1, nx * d[1]),
+            _ => (lo[2]..hi[2], lo[1]..hi[1], d[0]),
+        };
+        ks.flat_map(move |k| js.clone().map(move |j| (lo[0] + nx * (j + ny * k), len)))
     }
 
-    /// Cells of these layers in a grid of `counts` cells.
-    pub fn n_cells(&self, counts: [usize; 3]) -> usize {
-        self.counts_in(counts).iter().product()
-    }
-
-    /// The window's part of `whole`, field blocks of a grid of `counts` cells one after the
+    /// The box's part of `whole`, field blocks of a grid of `counts` cells one after the
     /// other (component-major, as in the protocol), into `out` (overwritten): the same blocks
-    /// of the window's cells.
+    /// of the box's cells.
     pub fn extract(&self, counts: [usize; 3], whole: &[f64], out: &mut Vec<f64>) {
         let n: usize = counts.iter().product();
         out.clear();
         for block in whole.chunks_exact(n) {
-            for (start, len) in runs(counts, self.axis, self.lo, self.hi) {
+            for (start, len) in self.runs(counts) {
                 out.extend_from_slice(&block[start..start + len]);
             }
         }
     }
 
-    /// Adds the window's blocks `part` (as [`Layers::extract`] gives them) onto the same cells
+    /// Adds the box's blocks `part` (as [`CellBox::extract`] gives them) onto the same cells
     /// of `whole` (the blocks of a grid of `counts` cells).
     ///
     /// # Panics
-    /// When the lengths do not match the layers.
+    /// When the lengths do not match the box.
     pub fn add_into(&self, counts: [usize; 3], part: &[f64], whole: &mut [f64]) {
-        let (n, m) = (counts.iter().product::<usize>(), self.n_cells(counts));
+        let (n, m) = (counts.iter().product::<usize>(), self.n_cells());
         assert_eq!(whole.len() / n, part.len() / m, "blocks of one layout");
         for (block, mine) in whole.chunks_exact_mut(n).zip(part.chunks_exact(m)) {
             let mut at = 0;
-            for (start, len) in runs(counts, self.axis, self.lo, self.hi) {
+            for (start, len) in self.runs(counts) {
                 for (w, x) in block[start..start + len]
                     .iter_mut()
                     .zip(&mine[at..at + len])
@@ -152,56 +148,126 @@ impl Layers {
     }
 }
 
-/// A grid of its own of the cells of `layers` of `grid` (origin at the first layer's lower
-/// face, the same fractions, nearest fluid cells sought among these cells only): where the
-/// owner of those cells finishes their deposition ([`crate::Depositor::finish`]). Its fields
-/// are bitwise the whole grid's finish on those cells when none of the whole grid's cells is
-/// overfull; the excess of an overfull cell is redistributed among the layers' cells only.
+/// A grid of its own of the cells of `cells` of `grid` (origin at the box's lower corner, the
+/// same fractions, nearest fluid cells sought among these cells only): where the owner of
+/// those cells finishes their deposition ([`crate::Depositor::finish`]). Its fields are
+/// bitwise the whole grid's finish on those cells when none of the whole grid's cells is
+/// overfull; the excess of an overfull cell is redistributed among the box's cells only.
 ///
 /// # Errors
-/// Empty layers, or layers without a fluid cell ([`CouplingGrid::new`]).
-pub fn grid_of(grid: &CouplingGrid, layers: &Layers) -> Result<CouplingGrid> {
-    if layers.is_empty() {
+/// An empty box, or a box without a fluid cell ([`CouplingGrid::new`]).
+pub fn grid_of(grid: &CouplingGrid, cells: &CellBox) -> Result<CouplingGrid> {
+    if cells.is_empty() {
         return Err(CouplingError::OutOfRange {
-            field: "layers of a part of the grid",
+            field: "cells of a part of the grid",
             value: 0.0,
-            allowed: "at least one layer",
+            allowed: "at least one cell",
         });
     }
-    let spec = layers.spec_of(&GridSpec {
+    let spec = cells.spec_of(&GridSpec {
         origin: grid.origin(),
         dx: grid.dx(),
         counts: grid.counts(),
     });
     let mut fractions = Vec::new();
-    layers.extract(grid.counts(), grid.fluid_fraction(), &mut fractions);
+    cells.extract(grid.counts(), grid.fluid_fraction(), &mut fractions);
     CouplingGrid::new(spec.origin, spec.dx, spec.counts, fractions)
 }
 
-/// The layers of `counts[axis]` cells split into `ranks` blocks of (nearly) equal thickness,
-/// in rank order: the cells each DEM rank owns when every rank exchanges its own cells with
-/// the fluid side.
-pub fn equal_blocks(counts: [usize; 3], axis: usize, ranks: usize) -> Vec<Layers> {
-    let n = counts[axis];
-    (0..ranks)
-        .map(|r| Layers {
-            axis,
-            lo: r * n / ranks,
-            hi: (r + 1) * n / ranks,
-        })
-        .collect()
+/// The bounds of `n` layers split into `parts` blocks of (nearly) equal thickness: `parts + 1`
+/// values rising from 0 to `n` (equal values where a block is empty, `parts > n`).
+pub fn equal_cuts(n: usize, parts: usize) -> Vec<usize> {
+    (0..=parts).map(|p| p * n / parts).collect()
+}
+
+/// The boxes of the grid of owners with the layer bounds `cuts` along each axis (each as
+/// [`equal_cuts`] gives them), in rank order: rank r = ix + Px (iy + Py iz), as the DEM
+/// ranks' grid of boxes numbers its boxes.
+pub fn boxes_of(cuts: &[Vec<usize>; 3]) -> Vec<CellBox> {
+    let shape: [usize; 3] = std::array::from_fn(|a| cuts[a].len().saturating_sub(1));
+    let mut out = Vec::with_capacity(shape.iter().product());
+    for iz in 0..shape[2] {
+        for iy in 0..shape[1] {
+            for ix in 0..shape[0] {
+                let i = [ix, iy, iz];
+                out.push(CellBox {
+                    lo: std::array::from_fn(|a| cuts[a][i[a]]),
+                    hi: std::array::from_fn(|a| cuts[a][i[a] + 1]),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// The shape (owners along x, y, z) of the grid of owners of `ranks` DEM ranks that each
+/// exchange their own cells of a grid of `counts` cells: `grid` when given (a Px x Py x Pz
+/// grid of boxes, as the DEM ranks' `--grid`), else slabs along [`cut_axis`].
+///
+/// # Errors
+/// A `grid` whose product is not `ranks`.
+pub fn owner_shape(
+    counts: [usize; 3],
+    ranks: usize,
+    grid: Option<[usize; 3]>,
+) -> Result<[usize; 3]> {
+    match grid {
+        Some(g) if g.iter().product::<usize>() != ranks => Err(CouplingError::OutOfRange {
+            field: "grid of cell owners (product of its counts)",
+            value: g.iter().product::<usize>() as f64,
+            allowed: "the number of DEM ranks",
+        }),
+        Some(g) => Ok(g),
+        None => {
+            let mut s = [1; 3];
+            s[cut_axis(counts)] = ranks;
+            Ok(s)
+        }
+    }
+}
+
+/// The layer bounds along each axis of the grid of owners of shape `shape` on a grid of
+/// `counts` cells: equal blocks ([`equal_cuts`]) along every axis.
+pub fn owner_cuts(counts: [usize; 3], shape: [usize; 3]) -> [Vec<usize>; 3] {
+    std::array::from_fn(|a| equal_cuts(counts[a], shape[a]))
+}
+
+/// The cells each DEM rank owns when every rank exchanges its own cells with the fluid side:
+/// the boxes of the grid of owners of shape `shape` ([`owner_shape`]), in rank order. The
+/// DEM side, the native fluid side and the OpenFOAM case generator all cut by this.
+pub fn owner_boxes(counts: [usize; 3], shape: [usize; 3]) -> Vec<CellBox> {
+    boxes_of(&owner_cuts(counts, shape))
 }
 
 /// The horizontal axis (x or z; y is the vertical of the scenes, up from the distributor) of
 /// a grid of `counts` cells with the more cells (x on a tie): the axis along which DEM ranks
-/// that each exchange their own cells cut the grid and the bed. Cutting across the height
-/// would give the upper ranks the freeboard's cells and few particles; across the width, equal
-/// blocks of cells hold alike shares of a bed that fills the width.
+/// on slabs that each exchange their own cells cut the grid and the bed. Cutting across the
+/// height would give the upper ranks the freeboard's cells and few particles; across the
+/// width, equal blocks of cells hold alike shares of a bed that fills the width.
 pub fn cut_axis(counts: [usize; 3]) -> usize {
     if counts[2] > counts[0] {
         2
     } else {
         0
+    }
+}
+
+/// Parses a grid of ranks `PxxPyxPz` (for example `2x2x1`: ranks along x, y and z), the form
+/// of every `--grid` option (the DEM ranks' boxes, the cell owners').
+///
+/// # Errors
+/// A text naming the option, the text and the allowed form.
+pub fn parse_shape(text: &str) -> std::result::Result<[usize; 3], String> {
+    let parts: Vec<Option<usize>> = text
+        .split('x')
+        .map(|s| s.trim().parse::<usize>().ok().filter(|&n| n > 0))
+        .collect();
+    match parts[..] {
+        [Some(a), Some(b), Some(c)] => Ok([a, b, c]),
+        _ => Err(format!(
+            "--grid is {text:?}; allowed: three positive rank counts along x, y and z as PxxPyxPz \
+             (for example 2x2x1)"
+        )),
     }
 }
 
@@ -211,32 +277,36 @@ pub fn pair_run_name(run: &str, rank: usize) -> String {
     format!("{run}_r{rank}")
 }
 
-/// Finds the window a set of particles needs on a grid: every layer their stencils reach and
-/// every layer holding the nearest fluid cell of their centre cells (where a particle whose
-/// stencil holds no fluid goes), snapped outwards to [`SNAP_LAYERS`].
+/// Finds the window a set of particles needs on a grid: along each axis, every layer their
+/// stencils reach and every layer holding the nearest fluid cell of a cell in their layers
+/// (where a particle whose stencil holds no fluid goes), snapped outwards to [`SNAP_LAYERS`].
 #[derive(Debug, Clone)]
 pub struct WindowPlanner {
-    axis: usize,
-    /// Per layer: the lowest layer holding the nearest fluid cell of one of its cells.
-    target_lo: Vec<usize>,
-    /// Per layer: the highest such layer.
-    target_hi: Vec<usize>,
+    /// Per axis, per layer: the lowest layer holding the nearest fluid cell of one of its
+    /// cells.
+    target_lo: [Vec<usize>; 3],
+    /// Per axis, per layer: the highest such layer.
+    target_hi: [Vec<usize>; 3],
 }
 
 impl WindowPlanner {
-    /// The planner of windows along `axis` of `grid` (one pass over the grid).
-    pub fn new(grid: &CouplingGrid, axis: usize) -> Self {
-        let layers = grid.counts()[axis];
-        let (mut target_lo, mut target_hi): (Vec<usize>, Vec<usize>) =
-            (0..layers).map(|l| (l, l)).unzip();
+    /// The planner of windows of `grid` (one pass over the grid).
+    pub fn new(grid: &CouplingGrid) -> Self {
+        let counts = grid.counts();
+        let mut target_lo: [Vec<usize>; 3] = std::array::from_fn(|a| (0..counts[a]).collect());
+        let mut target_hi = target_lo.clone();
         for idx in 0..grid.n_cells() {
-            let l = grid.ijk(idx)[axis];
-            let t = grid.ijk(grid.nearest_fluid_cell(idx))[axis];
-            target_lo[l] = target_lo[l].min(t);
-            target_hi[l] = target_hi[l].max(t);
+            // every cell of a whole grid has a nearest fluid cell
+            let Some(t) = grid.nearest_fluid_cell(idx) else {
+                continue;
+            };
+            let (c, t) = (grid.ijk(idx), grid.ijk(t));
+            for a in 0..3 {
+                target_lo[a][c[a]] = target_lo[a][c[a]].min(t[a]);
+                target_hi[a][c[a]] = target_hi[a][c[a]].max(t[a]);
+            }
         }
         WindowPlanner {
-            axis,
             target_lo,
             target_hi,
         }
@@ -244,33 +314,37 @@ impl WindowPlanner {
 
     /// The window of `grid` (the grid this planner was made for) that every stencil of
     /// particles centred at `positions` (m) lies in, with the nearest fluid cells of their
-    /// centre cells; a single snapped block of layers at the grid's bottom when there are no
+    /// centre cells; a single snapped block at the grid's lower corner when there are no
     /// particles.
-    pub fn covering(&self, grid: &CouplingGrid, positions: &[[f64; 3]]) -> Layers {
-        let a = self.axis;
-        let n = grid.counts()[a];
-        let (lo, hi) = positions
-            .iter()
-            .map(|x| grid.cell_of(*x)[a])
-            .fold((usize::MAX, 0), |(lo, hi), c| (lo.min(c), hi.max(c)));
-        if lo > hi {
-            return Layers {
-                axis: a,
-                lo: 0,
-                hi: SNAP_LAYERS.min(n),
+    pub fn covering(&self, grid: &CouplingGrid, positions: &[[f64; 3]]) -> CellBox {
+        let n = grid.counts();
+        let (lo, hi) = positions.iter().map(|x| grid.cell_of(*x)).fold(
+            ([usize::MAX; 3], [0; 3]),
+            |(lo, hi), c| {
+                (
+                    std::array::from_fn(|a| lo[a].min(c[a])),
+                    std::array::from_fn(|a| hi[a].max(c[a])),
+                )
+            },
+        );
+        if positions.is_empty() {
+            return CellBox {
+                lo: [0; 3],
+                hi: n.map(|c| SNAP_LAYERS.min(c)),
             };
         }
-        let mut first = lo.saturating_sub(MAX_REACH_CELLS);
-        let mut last = (hi + MAX_REACH_CELLS).min(n - 1);
-        for l in lo..=hi {
-            first = first.min(self.target_lo[l]);
-            last = last.max(self.target_hi[l]);
+        let mut b = CellBox::default();
+        for a in 0..3 {
+            let mut first = lo[a].saturating_sub(MAX_REACH_CELLS);
+            let mut last = (hi[a] + MAX_REACH_CELLS).min(n[a] - 1);
+            for l in lo[a]..=hi[a] {
+                first = first.min(self.target_lo[a][l]);
+                last = last.max(self.target_hi[a][l]);
+            }
+            b.lo[a] = first / SNAP_LAYERS * SNAP_LAYERS;
+            b.hi[a] = ((last + 1).div_ceil(SNAP_LAYERS) * SNAP_LAYERS).min(n[a]);
         }
-        Layers {
-            axis: a,
-            lo: first / SNAP_LAYERS * SNAP_LAYERS,
-            hi: ((last + 1).div_ceil(SNAP_LAYERS) * SNAP_LAYERS).min(n),
-        }
+        b
     }
 }
 
@@ -354,43 +428,68 @@ mod tests {
         }
     }
 
-    /// The indices of the whole grid's cells of a window, in window order.
-    fn whole_index(g: &CouplingGrid, l: &Layers) -> Vec<usize> {
-        runs(g.counts(), l.axis, l.lo, l.hi)
-            .flat_map(|(s, n)| s..s + n)
-            .collect()
+    /// The indices of the whole grid's cells of a box, in the box's order.
+    fn whole_index(g: &CouplingGrid, b: &CellBox) -> Vec<usize> {
+        b.runs(g.counts()).flat_map(|(s, n)| s..s + n).collect()
+    }
+
+    /// Boxes of every shape the runs distinguish: slabs along each axis (whole in x, in x
+    /// and y, or neither) and a box that is whole along no axis.
+    fn boxes(counts: [usize; 3]) -> Vec<CellBox> {
+        let mut out: Vec<CellBox> = (0..3).map(|a| CellBox::layers(counts, a, 2, 7)).collect();
+        out.push(CellBox {
+            lo: [3, 10, 4],
+            hi: [20, 30, 33],
+        });
+        out
     }
 
     #[test]
-    fn extract_and_add_move_the_windows_cells() {
+    fn extract_and_add_move_the_boxes_cells() {
         let g = walled_grid();
         let n = g.n_cells();
         let whole: Vec<f64> = (0..2 * n).map(|i| i as f64 * 0.5).collect();
-        for axis in 0..3 {
-            let l = Layers { axis, lo: 2, hi: 7 };
-            let idx = whole_index(&g, &l);
-            assert_eq!(idx.len(), l.n_cells(g.counts()));
-            for &c in &idx {
-                assert!((2..7).contains(&g.ijk(c)[axis]), "cell {c} in the layers");
-            }
+        for b in boxes(g.counts()) {
+            let inside = |c: usize| (0..3).all(|a| (b.lo[a]..b.hi[a]).contains(&g.ijk(c)[a]));
+            let idx = whole_index(&g, &b);
+            assert_eq!(idx.len(), b.n_cells());
+            let mut sorted = idx.clone();
+            sorted.sort_unstable();
+            assert_eq!(sorted, idx, "the box's own order is the grid's");
+            assert!(idx.iter().all(|&c| inside(c)), "{b:?}");
             let mut part = Vec::new();
-            l.extract(g.counts(), &whole, &mut part);
+            b.extract(g.counts(), &whole, &mut part);
             let m = idx.len();
             for (w, &c) in idx.iter().enumerate() {
                 assert_eq!(part[w], whole[c]);
                 assert_eq!(part[m + w], whole[n + c]);
             }
             let mut sum = vec![1.0; 2 * n];
-            l.add_into(g.counts(), &part, &mut sum);
+            b.add_into(g.counts(), &part, &mut sum);
             for c in 0..n {
-                let inside = (2..7).contains(&g.ijk(c)[axis]);
-                assert_eq!(sum[c], 1.0 + if inside { whole[c] } else { 0.0 });
+                assert_eq!(sum[c], 1.0 + if inside(c) { whole[c] } else { 0.0 });
             }
         }
     }
 
+    /// The particles of `xs` inside the fractions [0.4, 0.7) of the grid's extent along
+    /// `axes` (as a rank of slabs or of a grid of boxes holds them).
+    fn in_part(g: &CouplingGrid, xs: &[[f64; 3]], axes: &[usize]) -> Vec<[f64; 3]> {
+        let inside = |x: &[f64; 3]| {
+            axes.iter().all(|&a| {
+                let ext = g.counts()[a] as f64 * g.dx();
+                (g.origin()[a] + 0.4 * ext..g.origin()[a] + 0.7 * ext).contains(&x[a])
+            })
+        };
+        xs.iter().copied().filter(inside).collect()
+    }
+
+    /// The parts of the grid a rank may hold: a slab along each axis, and a box cut along x
+    /// and z.
+    const PARTS: [&[usize]; 4] = [&[0], &[1], &[2], &[0, 2]];
+
     /// On a window that covers them, every particle's stencil is the whole grid's, bit for
-    /// bit (same cells, same weights, same relocations), for each kernel and axis.
+    /// bit (same cells, same weights, same relocations), for each kernel, on slabs and boxes.
     #[test]
     fn stencils_on_a_window_are_the_whole_grids() {
         let g = walled_grid();
@@ -403,23 +502,13 @@ mod tests {
             },
         ];
         let mut relocated = 0;
-        for axis in 0..3 {
-            let planner = WindowPlanner::new(&g, axis);
-            // the particles of one slab of the whole grid, as a rank holds them
-            let n_ax = g.counts()[axis] as f64 * g.dx();
-            let (a, b) = (g.origin()[axis] + 0.4 * n_ax, g.origin()[axis] + 0.7 * n_ax);
-            let mine: Vec<[f64; 3]> = xs
-                .iter()
-                .copied()
-                .filter(|x| (a..b).contains(&x[axis]))
-                .collect();
-            let l = planner.covering(&g, &mine);
-            assert!(
-                l.hi - l.lo < g.counts()[axis],
-                "the window is a part: {l:?}"
-            );
-            let w = g.window(axis, l.lo, l.hi).unwrap();
-            let idx = whole_index(&g, &l);
+        let planner = WindowPlanner::new(&g);
+        for axes in PARTS {
+            let mine = in_part(&g, &xs, axes);
+            let b = planner.covering(&g, &mine);
+            assert!(b.n_cells() < g.n_cells(), "the window is a part: {b:?}");
+            let w = g.window(&b).unwrap();
+            let idx = whole_index(&g, &b);
             for kernel in kernels {
                 let (mut sw, mut sg) = (Stencil::default(), Stencil::default());
                 for x in &mine {
@@ -436,16 +525,15 @@ mod tests {
         assert!(relocated > 0, "some particles lie in the covered block");
     }
 
-    /// Deposited onto their window, a slab's particles give bitwise the sums the whole grid
-    /// gets on those cells, and nothing elsewhere.
+    /// Deposited onto their window, a slab's or a box's particles give bitwise the sums the
+    /// whole grid gets on those cells, and nothing elsewhere.
     #[test]
     fn deposition_on_a_window_is_the_whole_grids() {
         let g = walled_grid();
         let xs = positions(&g, 4000);
-        for axis in 0..3 {
-            let n_ax = g.counts()[axis] as f64 * g.dx();
-            let cut = g.origin()[axis] + 0.55 * n_ax;
-            let mine: Vec<[f64; 3]> = xs.iter().copied().filter(|x| x[axis] >= cut).collect();
+        let planner = WindowPlanner::new(&g);
+        for axes in PARTS {
+            let mine = in_part(&g, &xs, axes);
             let (r, u, beta) = bead_state(&mine, 0.0006);
             let p = particles(&mine, &r, &u, &beta);
             let opts = DepositOptions::default();
@@ -453,21 +541,22 @@ mod tests {
             Depositor::new(&g)
                 .spread_sums(&g, &p, &opts, &mut whole)
                 .unwrap();
-            let l = WindowPlanner::new(&g, axis).covering(&g, &mine);
-            let w = g.window(axis, l.lo, l.hi).unwrap();
+            let b = planner.covering(&g, &mine);
+            let w = g.window(&b).unwrap();
             let mut part = DemFields::new(w.n_cells());
             Depositor::new(&w)
                 .spread_sums(&w, &p, &opts, &mut part)
                 .unwrap();
             let mut back = vec![0.0; whole.as_slice().len()];
-            l.add_into(g.counts(), part.as_slice(), &mut back);
-            assert_eq!(back, whole.as_slice(), "axis {axis}, window {l:?}");
+            b.add_into(g.counts(), part.as_slice(), &mut back);
+            assert_eq!(back, whole.as_slice(), "parts along {axes:?}, window {b:?}");
         }
     }
 
-    /// Finished part by part on grids of their own (owned layers), the raw sums give
-    /// bitwise the whole grid's fields on each part when nothing is overfull; with an
-    /// overfull cell, a part redistributes among its own cells and keeps its solid volume.
+    /// Finished part by part on grids of their own (owned slabs or boxes of a grid of
+    /// owners), the raw sums give bitwise the whole grid's fields on each part when nothing
+    /// is overfull; with an overfull cell, a part redistributes among its own cells and
+    /// keeps its solid volume.
     #[test]
     fn parts_finish_as_the_whole_grid() {
         let g = walled_grid();
@@ -482,35 +571,27 @@ mod tests {
         let mut report = crate::DepositionReport::default();
         dep.finish(&g, &opts, &mut whole, &mut report).unwrap();
         assert_eq!(report.overfull_cells, 0, "a loose fill");
-        for axis in 0..3 {
-            let n = g.counts()[axis];
+        let counts = g.counts();
+        let owners = [[3, 1, 1], [1, 2, 1], [1, 1, 3], [2, 1, 2], [2, 2, 3]];
+        for shape in owners {
             let mut deposited = 0.0;
-            for (lo, hi) in [(0, n / 3), (n / 3, n)] {
-                let l = Layers { axis, lo, hi };
-                let own = grid_of(&g, &l).unwrap();
+            for b in owner_boxes(counts, shape) {
+                let own = grid_of(&g, &b).unwrap();
                 let mut part = Vec::new();
-                l.extract(g.counts(), raw.as_slice(), &mut part);
+                b.extract(counts, raw.as_slice(), &mut part);
                 let (fields, rep) = finished(&own, &part, &opts);
                 let mut want = Vec::new();
-                l.extract(g.counts(), whole.as_slice(), &mut want);
-                assert_eq!(
-                    fields.as_slice(),
-                    &want[..],
-                    "axis {axis}, layers {lo}..{hi}"
-                );
+                b.extract(counts, whole.as_slice(), &mut want);
+                assert_eq!(fields.as_slice(), &want[..], "owners {shape:?}, box {b:?}");
                 deposited += rep.deposited_volume;
             }
             assert!((deposited - report.deposited_volume).abs() < 1e-14 * deposited);
         }
         // one full cell overfilled: its part redistributes the excess among its own cells
-        let l = Layers {
-            axis: 1,
-            lo: 0,
-            hi: 5,
-        };
-        let own = grid_of(&g, &l).unwrap();
+        let b = CellBox::layers(counts, 1, 0, 5);
+        let own = grid_of(&g, &b).unwrap();
         let mut part = Vec::new();
-        l.extract(g.counts(), raw.as_slice(), &mut part);
+        b.extract(counts, raw.as_slice(), &mut part);
         let c = own.index(30, 2, 5);
         assert_eq!(own.fluid_fraction()[c], 1.0);
         part[c] = 0.9 * g.cell_volume();
@@ -524,8 +605,47 @@ mod tests {
             .all(|e| *e >= 1.0 - opts.max_solid_fraction - 1e-12));
     }
 
+    /// The owners' boxes cover every cell once, in rank order ix + Px (iy + Py iz); slabs
+    /// along the longer horizontal axis without a grid; a grid of another rank count is
+    /// refused by name.
     #[test]
-    fn a_window_without_its_nearest_fluid_cells_is_refused() {
+    fn owner_boxes_tile_the_grid_in_rank_order() {
+        let counts = [10, 7, 12];
+        let shape = owner_shape(counts, 12, Some([2, 3, 2])).unwrap();
+        let boxes = owner_boxes(counts, shape);
+        assert_eq!(boxes.len(), 12);
+        let mut owner = vec![usize::MAX; counts.iter().product()];
+        for (r, b) in boxes.iter().enumerate() {
+            for (s, n) in b.runs(counts) {
+                for c in &mut owner[s..s + n] {
+                    assert_eq!(*c, usize::MAX, "cell {s}.. owned twice");
+                    *c = r;
+                }
+            }
+        }
+        assert!(owner.iter().all(|&r| r < 12), "every cell owned");
+        // rank 1 is the next box along x, rank 2 the next along y, rank 6 the next along z
+        assert_eq!(
+            (boxes[1].lo, boxes[2].lo, boxes[6].lo),
+            ([5, 0, 0], [0, 2, 0], [0, 0, 6])
+        );
+        assert_eq!(
+            owner_shape(counts, 3, None).unwrap(),
+            [1, 1, 3],
+            "slabs along z"
+        );
+        assert_eq!(owner_shape([12, 7, 10], 3, None).unwrap(), [3, 1, 1]);
+        let e = owner_shape(counts, 8, Some([2, 3, 2]))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("grid of cell owners") && e.contains("DEM ranks"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_particle_whose_nearest_fluid_cell_is_outside_its_window_is_refused() {
         // fluid only in the last layer along y: every other cell's nearest fluid cell is there
         let counts = [2, 8, 2];
         let g0 = CouplingGrid::all_fluid([0.0; 3], 1.0, counts).unwrap();
@@ -533,12 +653,23 @@ mod tests {
             .map(|c| if g0.ijk(c)[1] == 7 { 1.0 } else { 0.0 })
             .collect();
         let g = CouplingGrid::new([0.0; 3], 1.0, counts, f).unwrap();
-        let e = g.window(1, 0, 4).unwrap_err().to_string();
+        let narrow = g.window(&CellBox::layers(counts, 1, 0, 4)).unwrap();
+        let x = [0.5, 0.5, 0.5];
+        let mut st = Stencil::default();
+        let e = stencil(&narrow, Kernel::Trilinear, x, 0.1, &mut st)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("widen"), "{e}");
         // the planner's window for a particle in layer 0 reaches the fluid layer
-        let l = WindowPlanner::new(&g, 1).covering(&g, &[[0.5, 0.5, 0.5]]);
-        assert_eq!((l.lo, l.hi), (0, 8));
-        assert!(g.window(1, l.lo, l.hi).is_ok());
-        assert!(g.window(1, 3, 3).is_err(), "an empty range");
+        let b = WindowPlanner::new(&g).covering(&g, &[x]);
+        assert_eq!((b.lo[1], b.hi[1]), (0, 8));
+        let w = g.window(&b).unwrap();
+        stencil(&w, Kernel::Trilinear, x, 0.1, &mut st).unwrap();
+        stencil(&g, Kernel::Trilinear, x, 0.1, &mut Stencil::default()).unwrap();
+        assert!(st.relocated);
+        assert!(
+            g.window(&CellBox::layers(counts, 1, 3, 3)).is_err(),
+            "an empty box"
+        );
     }
 }

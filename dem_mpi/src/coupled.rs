@@ -1,9 +1,10 @@
-//! The DEM side of a coupled run on MPI ranks: every rank steps its slab ([`RankSim`]:
+//! The DEM side of a coupled run on MPI ranks: every rank steps its slab or box ([`RankSim`]:
 //! ghosts, migration) through a fluid step's substeps with the fluid forces of its owned
-//! particles, and deposits its owned particles onto its window of the grid (the cell layers its
-//! particles' stencils reach, [`coupling::window`]). The grid's cells are owned in blocks of
-//! layers, one per rank (every rank when paired with the native side or with as many OpenFOAM processors,
-//! else rank 0 alone):
+//! particles, and deposits its owned particles onto its window of the grid (the box of cells
+//! its particles' stencils reach, [`coupling::window`]). The grid's cells are owned in boxes,
+//! one per rank (slabs of layers or a grid of boxes, [`coupling::window::owner_boxes`], every
+//! rank when paired with the native side or with as many OpenFOAM processors; else rank 0
+//! alone):
 //! each owner exchanges its cells with the fluid side over a session of its own (the
 //! `dem_mpi_coupled` program), adds the windows' raw sums on its cells in rank order (so the
 //! fields do not depend on MPI's reduction order), finishes them on the grid of its cells, and
@@ -16,7 +17,7 @@ use crate::comm::Comm;
 use crate::rank::RankSim;
 use anyhow::{bail, Result};
 use coupled_dem::{set_fluid_forces, substeps, Coupler, StepOutcome, SubstepTally};
-use coupling::window::{self, Layers, WindowPlanner};
+use coupling::window::{self, CellBox, WindowPlanner};
 use coupling::{
     CouplingGrid, DemFields, DepositOptions, DepositionReport, Depositor, DragWeights,
     FluidFieldsView,
@@ -26,22 +27,22 @@ use std::time::Instant;
 
 /// The coupled DEM side of one rank.
 pub struct RanksSide {
-    /// This rank's slab.
+    /// This rank's slab or box of particles.
     pub rs: RankSim,
     c: Coupler,
     /// Finds the window of the grid this rank's particles need.
     planner: WindowPlanner,
-    /// This rank's window: the layers its particles' stencils reach after the last step (the
+    /// This rank's window: the cells its particles' stencils reach after the last step (the
     /// deposition's and the next interpolation's cells).
-    window: Layers,
+    window: CellBox,
     /// The grid of [`RanksSide::window`].
     window_grid: CouplingGrid,
     /// Every rank's window after the last step.
-    windows: Vec<Layers>,
+    windows: Vec<CellBox>,
     /// The cells every rank owns: exchanges with the fluid side, and finishes the deposition
-    /// of (fixed for the run; empty layers for a rank that owns none).
-    owners: Vec<Layers>,
-    /// The finished fields of this rank's owned layers after the last step (what it sends to
+    /// of (fixed for the run; an empty box for a rank that owns none).
+    owners: Vec<CellBox>,
+    /// The finished fields of this rank's owned cells after the last step (what it sends to
     /// the fluid side; an empty block where it owns none).
     owned_fields: DemFields,
     /// The gas volume fraction after the last step on this rank's window (what the next
@@ -59,45 +60,38 @@ pub struct RanksSide {
 
 /// All cells owned by rank 0 (which alone then exchanges with the fluid side), none by the
 /// other `ranks - 1`.
-pub fn root_owns_all(counts: [usize; 3], axis: usize, ranks: usize) -> Vec<Layers> {
+pub fn root_owns_all(counts: [usize; 3], ranks: usize) -> Vec<CellBox> {
     (0..ranks)
-        .map(|r| Layers {
-            axis,
-            lo: 0,
-            hi: if r == 0 { counts[axis] } else { 0 },
+        .map(|r| match r {
+            0 => CellBox::whole(counts),
+            _ => CellBox::default(),
         })
         .collect()
 }
 
-/// The part of `block` (component-major blocks of the cells of `layers` of a grid of
-/// `counts` cells) on the layers `part` (inside `layers`).
-fn piece(counts: [usize; 3], layers: &Layers, block: &[f64], part: &Layers) -> Vec<f64> {
+/// The part of `block` (component-major blocks of the cells of the box `cells`) on the box
+/// `part` (inside `cells`).
+fn piece(cells: &CellBox, block: &[f64], part: &CellBox) -> Vec<f64> {
     let mut out = Vec::new();
     if !part.is_empty() {
-        part.from_base(layers.lo)
-            .extract(layers.counts_in(counts), block, &mut out);
+        part.from_base(cells.lo)
+            .extract(cells.dims(), block, &mut out);
     }
     out
 }
 
-/// Adds `values` (blocks of the cells of layers `part`) onto `block` (blocks of the cells of
-/// `layers`, which hold `part`), in a grid of `counts` cells.
-fn add_piece(
-    counts: [usize; 3],
-    layers: &Layers,
-    block: &mut [f64],
-    part: &Layers,
-    values: &[f64],
-) {
+/// Adds `values` (blocks of the cells of the box `part`) onto `block` (blocks of the cells of
+/// the box `cells`, which holds `part`).
+fn add_piece(cells: &CellBox, block: &mut [f64], part: &CellBox, values: &[f64]) {
     if !part.is_empty() {
-        part.from_base(layers.lo)
-            .add_into(layers.counts_in(counts), values, block);
+        part.from_base(cells.lo)
+            .add_into(cells.dims(), values, block);
     }
 }
 
 /// Deposits the particles of each of `ranks` (one particle set per rank) as the ranks do:
-/// each onto the window of `grid` its stencils need ([`WindowPlanner::covering`] along
-/// `axis`) with [`Depositor::spread_sums`], the windows' sums added onto the whole grid in
+/// each onto the window of `grid` its stencils need ([`WindowPlanner::covering`]) with
+/// [`Depositor::spread_sums`], the windows' sums added onto the whole grid in
 /// rank order, then finished on `grid`: the fields of the union, and the report (particle
 /// volume and relocations summed over the ranks).
 ///
@@ -105,16 +99,15 @@ fn add_piece(
 /// As [`Depositor::deposit`], and a window refused by [`CouplingGrid::window`].
 pub fn deposit_parts(
     grid: &CouplingGrid,
-    axis: usize,
     ranks: &[coupling::Particles<'_>],
     opts: &DepositOptions,
 ) -> coupling::Result<(DemFields, DepositionReport)> {
-    let planner = WindowPlanner::new(grid, axis);
+    let planner = WindowPlanner::new(grid);
     let mut total = DemFields::new(grid.n_cells());
     let mut report = DepositionReport::default();
     for p in ranks {
         let w = planner.covering(grid, p.positions);
-        let wg = grid.window(axis, w.lo, w.hi)?;
+        let wg = grid.window(&w)?;
         let mut sums = DemFields::new(wg.n_cells());
         let r = Depositor::new(&wg).spread_sums(&wg, p, opts, &mut sums)?;
         w.add_into(grid.counts(), sums.as_slice(), total.as_mut_slice());
@@ -131,12 +124,12 @@ fn window_for(
     planner: &WindowPlanner,
     grid: &CouplingGrid,
     rs: &RankSim,
-    current: Option<Layers>,
-) -> Result<Option<(Layers, CouplingGrid)>> {
+    current: Option<CellBox>,
+) -> Result<Option<(CellBox, CouplingGrid)>> {
     let w = planner.covering(grid, &rs.sim.particles.position);
     let built = match current == Some(w) {
         true => Ok(None),
-        false => grid.window(w.axis, w.lo, w.hi).map(|g| Some((w, g))),
+        false => grid.window(&w).map(|g| Some((w, g))),
     };
     agree(rs.comm(), "window of the grid", built)
 }
@@ -155,26 +148,27 @@ fn agree<T, E: std::fmt::Display>(comm: &Comm, what: &str, local: Result<T, E>) 
 impl RanksSide {
     /// The coupled side of rank `rs` (its particles carrying fluid forces,
     /// [`coupled_dem::allocate_fluid_forces`]) exchanging through `c` (the same on every
-    /// rank), the cells of the grid owned as `owners` says (one entry per rank, along the
-    /// slabs' axis: [`coupling::window::equal_blocks`] or [`root_owns_all`]); deposits the initial voidage so
-    /// that the first interpolation sees the bed. Collective.
+    /// rank), the cells of the grid owned as `owners` says (one box per rank, disjoint:
+    /// [`coupling::window::owner_boxes`] or [`root_owns_all`]); deposits the initial voidage
+    /// so that the first interpolation sees the bed. The particles may be cut otherwise than
+    /// the cells (slabs or boxes, moved by rebalancing): every rank's window follows its
+    /// particles. Collective.
     ///
     /// # Errors
-    /// Owners not along the slabs' axis or not one per rank; the initial deposition refusing
-    /// the state (on every rank).
-    pub fn new(rs: RankSim, c: Coupler, owners: Vec<Layers>) -> Result<Self> {
-        let axis = rs.decomp.axis;
-        if !rs.decomp.is_slabs() {
+    /// Not one box of owned cells per rank, or boxes that do not cover the grid's cells once;
+    /// the initial deposition refusing the state (on every rank).
+    pub fn new(rs: RankSim, c: Coupler, owners: Vec<CellBox>) -> Result<Self> {
+        let covered: usize = owners.iter().map(CellBox::n_cells).sum();
+        let disjoint = owners.iter().enumerate().all(|(i, a)| {
+            owners[i + 1..]
+                .iter()
+                .all(|b| a.is_empty() || a.intersect(b).is_empty())
+        });
+        if owners.len() != rs.comm().size || covered != c.grid.n_cells() || !disjoint {
             bail!(
-                "ranks on a grid of boxes ({:?}); allowed on the coupled side: slabs along one axis (the cell windows follow slabs)",
-                rs.decomp.shape
-            );
-        }
-        if owners.len() != rs.comm().size || owners.iter().any(|o| o.axis != axis) {
-            bail!(
-                "cell owners {owners:?}: allowed one block of layers per rank ({}) along the slabs' axis {}",
+                "cell owners {owners:?}: allowed one box of cells per rank ({}), together every cell of the grid ({:?}) once",
                 rs.comm().size,
-                crate::decomp::axis_name(axis)
+                c.grid.counts()
             );
         }
         let mine = owners[rs.comm().rank];
@@ -187,7 +181,7 @@ impl RanksSide {
             let d = Depositor::new(&g);
             (g, d)
         });
-        let planner = WindowPlanner::new(&c.grid, axis);
+        let planner = WindowPlanner::new(&c.grid);
         let (window, window_grid) =
             window_for(&planner, &c.grid, &rs, None)?.expect("a window where none is held");
         let mut side = RanksSide {
@@ -197,7 +191,7 @@ impl RanksSide {
             window_grid,
             window,
             windows: Vec::new(),
-            owned_fields: DemFields::new(mine.n_cells(c.grid.counts())),
+            owned_fields: DemFields::new(mine.n_cells()),
             owners,
             eps_g: Vec::new(),
             exchanged: 0,
@@ -214,8 +208,8 @@ impl RanksSide {
         &self.owned_fields
     }
 
-    /// The layers of the grid this rank owns.
-    pub fn owned(&self) -> Layers {
+    /// The cells of the grid this rank owns.
+    pub fn owned(&self) -> CellBox {
         self.owners[self.rs.comm().rank]
     }
 
@@ -225,7 +219,7 @@ impl RanksSide {
     }
 
     /// This rank's window of the grid after the last step.
-    pub fn window(&self) -> Layers {
+    pub fn window(&self) -> CellBox {
         self.window
     }
 
@@ -264,18 +258,16 @@ impl RanksSide {
     /// The owners' `blocks` component blocks `owned` (this rank's owned cells) handed to the
     /// windows that overlap them; returns this rank's window's blocks. Collective.
     fn spread_to_windows(&mut self, owned: &[f64], blocks: usize) -> Vec<f64> {
-        let counts = self.c.grid.counts();
         let mine = self.owned();
         let parts: Vec<Vec<f64>> = self
             .windows
             .iter()
-            .map(|w| piece(counts, &mine, owned, &w.intersect(&mine)))
+            .map(|w| piece(&mine, owned, &w.intersect(&mine)))
             .collect();
         let got = self.trade(&parts);
         let mut out = vec![0.0; blocks * self.window_grid.n_cells()];
         for (owner, values) in self.owners.iter().zip(&got) {
             add_piece(
-                counts,
                 &self.window,
                 &mut out,
                 &self.window.intersect(owner),
@@ -334,7 +326,7 @@ impl RanksSide {
         Ok(tally.outcome(deposition, interp_s, dem_s, tp.elapsed().as_secs_f64()))
     }
 
-    /// Moves this rank's window to the layers its particles (owned and ghosts) need now and
+    /// Moves this rank's window to the cells its particles (owned and ghosts) need now and
     /// tells every rank every window. Collective (a window refused on any rank fails on all).
     fn place_window(&mut self) -> Result<()> {
         let moved = window_for(&self.planner, &self.c.grid, &self.rs, Some(self.window))?;
@@ -344,13 +336,13 @@ impl RanksSide {
             self.window = w;
         }
         let w = self.window;
-        let all = self.rs.comm().all_gather(&[w.lo as u64, w.hi as u64]);
+        let mine: Vec<u64> = w.lo.iter().chain(&w.hi).map(|&c| c as u64).collect();
+        let all = self.rs.comm().all_gather(&mine);
         self.windows = all
-            .chunks_exact(2)
-            .map(|b| Layers {
-                axis: w.axis,
-                lo: b[0] as usize,
-                hi: b[1] as usize,
+            .chunks_exact(6)
+            .map(|b| CellBox {
+                lo: std::array::from_fn(|a| b[a] as usize),
+                hi: std::array::from_fn(|a| b[3 + a] as usize),
             })
             .collect();
         Ok(())
@@ -390,13 +382,11 @@ impl RanksSide {
                 .spread_sums(&self.window_grid, &mine, &self.c.opts, &mut self.sums);
         let spread_report = agree(self.rs.comm(), "deposition", spread)?;
         // the window's raw sums to the owners of its cells, added there in rank order
-        let counts = self.c.grid.counts();
         let parts: Vec<Vec<f64>> = self
             .owners
             .iter()
             .map(|o| {
                 piece(
-                    counts,
                     &self.window,
                     self.sums.as_slice(),
                     &self.window.intersect(o),
@@ -406,11 +396,11 @@ impl RanksSide {
         let got = self.trade(&parts);
         let owned = self.owned();
         // the finished fields of the last step are this step's scratch: every cell is added
-        // anew (the pieces cover the owned layers) after a fill with zeros
+        // anew (the pieces cover the owned cells) after a fill with zeros
         let raw = self.owned_fields.as_mut_slice();
         raw.fill(0.0);
         for (w, values) in self.windows.iter().zip(&got) {
-            add_piece(counts, &owned, raw, &w.intersect(&owned), values);
+            add_piece(&owned, raw, &w.intersect(&owned), values);
         }
         let finished = match &mut self.owned_grid {
             Some((g, d)) => {
@@ -502,11 +492,11 @@ mod tests {
             })
             .collect();
         assert!(sets.iter().all(|s| s.0.len() > 50), "both ranks hold beads");
-        let planner = WindowPlanner::new(&grid, 0);
+        let planner = WindowPlanner::new(&grid);
         for s in &sets {
             let w = planner.covering(&grid, &s.0);
             assert_eq!(
-                (w.lo, w.hi),
+                (w.lo[0], w.hi[0]),
                 (16, 48),
                 "a window across the cut, not the grid"
             );
@@ -521,7 +511,7 @@ mod tests {
             })
             .collect();
         let opts = DepositOptions::default();
-        let (two, report) = deposit_parts(&grid, 0, &parts, &opts).unwrap();
+        let (two, report) = deposit_parts(&grid, &parts, &opts).unwrap();
         assert_eq!(report.redistributed_volume, 0.0, "no cell overfull here");
         let rel = (report.deposited_volume - volume).abs() / volume;
         println!(

@@ -11,7 +11,7 @@ use crate::output::{read_checkpoint, write_checkpoint, write_vtk};
 use crate::solver::{ParticleFields, Solver};
 use coupling::protocol::ErrorCode;
 use coupling::transport::Channel;
-use coupling::window::{self, Layers};
+use coupling::window::{self, CellBox};
 use coupling::{CouplingGrid, Incoming, Link, Session, SessionConfig};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -32,17 +32,20 @@ pub struct RunOptions {
     pub max_steps: Option<u64>,
     /// Silence from the DEM side after which the run stops (default 3 s, reported within 5 s).
     pub peer_timeout: Duration,
-    /// DEM ranks that each exchange their own cells (equal blocks of layers along the grid's
-    /// longer horizontal axis, [`coupling::window::equal_blocks`],
-    /// [`coupling::window::cut_axis`]), each over channels of its own
+    /// DEM ranks that each exchange their own cells (the boxes of
+    /// [`coupling::window::owner_boxes`]: equal blocks of layers along the grid's longer
+    /// horizontal axis, or the grid of boxes `paired_grid`), each over channels of its own
     /// (`NAME_rR`); 1: one DEM side exchanging the whole grid over `NAME`.
     pub paired_ranks: usize,
+    /// The grid of boxes (owners along x, y, z; product `paired_ranks`) the paired DEM ranks'
+    /// cells are cut into (`dem_mpi_coupled --paired --grid`); `None`: slabs.
+    pub paired_grid: Option<[usize; 3]>,
 }
 
-/// One DEM partner of a coupled run: the layers of the grid it exchanges and its session.
+/// One DEM partner of a coupled run: the cells of the grid it exchanges and its session.
 pub struct Part<L: Link> {
     /// The partner's cells.
-    pub layers: Layers,
+    pub cells: CellBox,
     /// The session with it.
     pub session: Session<L>,
 }
@@ -95,14 +98,10 @@ pub fn run_with<L: Link>(
     connect: impl FnOnce(&Solver) -> Result<Option<Session<L>>>,
 ) -> Result<RunSummary> {
     run_parts(opts, |solver| {
-        let whole = Layers {
-            axis: 0,
-            lo: 0,
-            hi: solver.geom.counts[0],
-        };
+        let whole = CellBox::whole(solver.geom.counts);
         Ok(connect(solver)?
             .map(|session| Part {
-                layers: whole,
+                cells: whole,
                 session,
             })
             .into_iter()
@@ -174,7 +173,7 @@ fn run_parts<L: Link>(
             solver.set_side_inflow(1, 0, u)?;
         }
         let result = match parts.as_mut_slice() {
-            [one] if one.layers.hi == solver.geom.counts[one.layers.axis] && one.layers.lo == 0 => {
+            [one] if one.cells == CellBox::whole(solver.geom.counts) => {
                 coupled_step(&mut one.session, &mut solver, dt, first)
             }
             [] => {
@@ -244,7 +243,7 @@ fn run_parts<L: Link>(
 }
 
 /// The coupling sessions of a coupled run (`opts.run`), connected as the fluid side on the
-/// solver's grid: one on the whole grid, or one per DEM rank on its layers
+/// solver's grid: one on the whole grid, or one per DEM rank on its box of cells
 /// (`opts.paired_ranks` above 1); none for a standalone run.
 fn connect(opts: &RunOptions, solver: &Solver) -> Result<Vec<Part<Channel>>> {
     let Some(r) = &opts.run else {
@@ -261,29 +260,28 @@ fn connect(opts: &RunOptions, solver: &Solver) -> Result<Vec<Part<Channel>>> {
         let session = Session::connect_fluid(&config(r), &grid)?;
         eprintln!("fluid: connected as the fluid side of run '{r}', {n} cells");
         return Ok(vec![Part {
-            layers: Layers::whole(&grid, 0),
+            cells: CellBox::whole(grid.counts()),
             session,
         }]);
     }
     let counts = grid.counts();
-    let axis = window::cut_axis(counts);
+    let shape = window::owner_shape(counts, opts.paired_ranks, opts.paired_grid)?;
     let mut parts = Vec::new();
-    for (rank, layers) in window::equal_blocks(counts, axis, opts.paired_ranks)
+    for (rank, cells) in window::owner_boxes(counts, shape)
         .into_iter()
         .enumerate()
-        .filter(|(_, l)| !l.is_empty())
+        .filter(|(_, b)| !b.is_empty())
     {
-        let own = window::grid_of(&grid, &layers)?;
+        let own = window::grid_of(&grid, &cells)?;
         let name = window::pair_run_name(r, rank);
         let session = Session::connect_fluid(&config(&name), &own)?;
         eprintln!(
-            "fluid: connected to DEM rank {rank} as '{name}', layers {}..{} along {} ({} cells)",
-            layers.lo,
-            layers.hi,
-            ["x", "y", "z"][axis],
+            "fluid: connected to DEM rank {rank} as '{name}', cells {:?}..{:?} ({} cells)",
+            cells.lo,
+            cells.hi,
             own.n_cells()
         );
-        parts.push(Part { layers, session });
+        parts.push(Part { cells, session });
     }
     Ok(parts)
 }
@@ -401,7 +399,7 @@ fn coupled_step<L: Link>(
     }
 }
 
-/// One coupled step with several DEM partners, each exchanging its own layers: sends each the
+/// One coupled step with several DEM partners, each exchanging its own cells: sends each the
 /// gas of its cells, receives and assembles their particle fields into `assembled` (five
 /// blocks of the whole grid, reused from step to step), advances. Returns `Ok(false)` if a
 /// DEM partner shut down instead of answering.
@@ -421,10 +419,9 @@ fn paired_step<L: Link>(
         solver.pressure_gradient(2),
     ];
     for p in parts.iter() {
-        let l = &p.layers;
         let mut loan = p.session.loan_step(k, t, dt)?;
         for field in solver.state.u.iter().chain(gp.iter()) {
-            for (start, len) in window::runs(counts, l.axis, l.lo, l.hi) {
+            for (start, len) in p.cells.runs(counts) {
                 loan.append(&field[start..start + len])?;
             }
         }
@@ -436,7 +433,7 @@ fn paired_step<L: Link>(
         match p.session.receive()? {
             Incoming::Step(m) => {
                 check_echoed_dt(m.header.dt_f, dt, k)?;
-                p.layers.add_into(counts, m.payload(), assembled);
+                p.cells.add_into(counts, m.payload(), assembled);
             }
             Incoming::Shutdown { .. } => return Ok(false),
         }

@@ -5,11 +5,15 @@
 
         blocks
         {
-            axis    0;           // 0 = x, 1 = y, 2 = z: the axis the blocks are cut along
-            layers  (0 4 8);     // block b holds the grid layers [layers[b], layers[b+1])
+            x       (0 4 8);     // the layer bounds along x: 2 blocks, layers [0, 4) and [4, 8)
+            y       (0 40);      // not cut along y
+            z       (0 2 4);     // 2 blocks along z
         }
 
-    written by openfoam_case/generate_case.py --blocks (docs/mpi.md, "Pairing").
+    A grid of Px x Py x Pz boxes (one more bound than boxes along each axis); box
+    b = ix + Px (iy + Py iz) holds the cells whose layers lie in [x[ix], x[ix+1]) and so on,
+    as the DEM ranks number their boxes. Slabs are the grid cut along one axis. Written by
+    openfoam_case/generate_case.py --blocks (docs/mpi.md, "Pairing").
 \*---------------------------------------------------------------------------*/
 
 #ifndef couplingBlocks_H
@@ -21,35 +25,51 @@
 namespace jetbed
 {
 
-//- The blocks of a coupling grid: the cut axis and the layer bounds (one more than blocks).
+//- The boxes of a coupling grid: the layer bounds along each axis.
 struct CouplingBlocks
 {
-    Foam::label axis;
-    Foam::labelList layers;
+    Foam::labelList cuts[3];
 
-    Foam::label count() const { return layers.size() - 1; }
+    //- Boxes along axis d.
+    Foam::label shape(const int d) const { return cuts[d].size() - 1; }
+
+    //- Boxes in all.
+    Foam::label count() const { return shape(0)*shape(1)*shape(2); }
+
+    //- Index of box b along axis d.
+    Foam::label along(const Foam::label b, const int d) const
+    {
+        return d == 0 ? b % shape(0) : d == 1 ? (b/shape(0)) % shape(1) : b/(shape(0)*shape(1));
+    }
+
+    //- First layer of box b along axis d.
+    Foam::label lo(const Foam::label b, const int d) const { return cuts[d][along(b, d)]; }
+
+    //- One past the last layer of box b along axis d.
+    Foam::label hi(const Foam::label b, const int d) const { return cuts[d][along(b, d) + 1]; }
 };
 
-//- The `blocks` sub-dictionary `blocks` of a grid of `cells` cells per axis, checked: axis
-//  0, 1 or 2 and layers rising from 0 to the grid's cells along it (at least one block).
-//  Anything else is a fatal error naming the entry and what is allowed.
+//- The `blocks` sub-dictionary `blocks` of a grid of `cells` cells per axis, checked: along
+//  each axis x, y, z a list of layer bounds rising from 0 to the grid's cells along it (at
+//  least two entries). Anything else is a fatal error naming the entry and what is allowed.
 inline CouplingBlocks readCouplingBlocks(const Foam::dictionary& blocks, const Foam::label cells[3])
 {
     using namespace Foam;
-    CouplingBlocks b{blocks.get<label>("axis"), blocks.get<labelList>("layers")};
-    if (b.axis < 0 || b.axis > 2)
+    CouplingBlocks b;
+    const char* names[3] = {"x", "y", "z"};
+    for (int d = 0; d < 3; ++d)
     {
-        FatalIOErrorInFunction(blocks)
-            << "axis " << b.axis << ": allowed 0 (x), 1 (y) or 2 (z)" << exit(FatalIOError);
-    }
-    bool ordered = b.count() >= 1 && b.layers.first() == 0 && b.layers.last() == cells[b.axis];
-    for (label k = 0; ordered && k < b.count(); ++k) ordered = b.layers[k] < b.layers[k + 1];
-    if (!ordered)
-    {
-        FatalIOErrorInFunction(blocks)
-            << "layers " << b.layers << ": allowed a rising list from 0 to the grid's "
-            << cells[b.axis] << " layers along axis " << b.axis << " (at least two entries)"
-            << exit(FatalIOError);
+        b.cuts[d] = blocks.get<labelList>(names[d]);
+        const labelList& c = b.cuts[d];
+        bool ordered = c.size() >= 2 && c.first() == 0 && c.last() == cells[d];
+        for (label k = 0; ordered && k + 1 < c.size(); ++k) ordered = c[k] < c[k + 1];
+        if (!ordered)
+        {
+            FatalIOErrorInFunction(blocks)
+                << names[d] << " " << c << ": allowed a rising list of layer bounds from 0 to the"
+                << " grid's " << cells[d] << " layers along " << names[d] << " (at least two entries)"
+                << exit(FatalIOError);
+        }
     }
     return b;
 }

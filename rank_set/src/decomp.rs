@@ -140,22 +140,12 @@ impl Decomp {
     }
 }
 
-/// Parses a rank grid `PxxPyxPz` (for example `2x2x1`).
+/// Parses a rank grid `PxxPyxPz` (for example `2x2x1`): [`coupling::window::parse_shape`].
 ///
 /// # Errors
 /// Names the option, the text and the allowed form.
 pub fn parse_shape(text: &str) -> Result<[usize; 3]> {
-    let parts: Vec<Option<usize>> = text
-        .split('x')
-        .map(|s| s.trim().parse::<usize>().ok().filter(|&n| n > 0))
-        .collect();
-    match parts[..] {
-        [Some(a), Some(b), Some(c)] => Ok([a, b, c]),
-        _ => bail!(
-            "--grid is {text:?}; allowed: three positive rank counts along x, y and z as PxxPyxPz \
-             (for example 2x2x1)"
-        ),
-    }
+    coupling::window::parse_shape(text).map_err(anyhow::Error::msg)
 }
 
 /// The letter of an axis index.

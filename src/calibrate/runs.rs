@@ -149,6 +149,7 @@ pub fn ensure_scene_run(
         np: Some(1),
         threads,
         ranks: 1,
+        grid: None,
         steps: None,
         force,
         wall_hours,

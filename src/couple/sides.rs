@@ -79,8 +79,11 @@ pub fn commands(
                 c.arg("--steps").arg(k.to_string());
             }
             if a.ranks > 1 {
-                // every DEM rank exchanges its own block of cells (dem_mpi_coupled --paired)
+                // every DEM rank exchanges its own box of cells (dem_mpi_coupled --paired)
                 c.args(["--paired-ranks", &a.ranks.to_string()]);
+            }
+            if let (true, Some(g)) = (a.ranks > 1, a.grid) {
+                c.args(["--paired-grid", &shape_text(g)]);
             }
             c
         }
@@ -135,6 +138,9 @@ fn dem_ranks(
         .arg(&a.scene)
         .args(["--couple", name, "--output"])
         .arg(run_dir.join("dem"));
+    if let Some(g) = a.grid {
+        c.args(["--grid", &shape_text(g)]);
+    }
     if a.paired() {
         // each rank exchanges its own cells: with the native side (fluid_native
         // --paired-ranks) or with OpenFOAM processor r; else rank 0 exchanges the whole grid
@@ -200,27 +206,43 @@ fn openfoam(
     Ok(allrun)
 }
 
-/// The blocks of coupling-grid layers of the DEM ranks that each exchange their own cells, as
-/// `generate_case.py --blocks` takes them (`AXIS:L0,...,LR`): the cut the DEM ranks make
-/// (`coupling::window::equal_blocks` along `cut_axis`), so that OpenFOAM processor r holds
+/// A grid of boxes as the `--grid` options take it (`PxxPyxPz`).
+fn shape_text(g: [usize; 3]) -> String {
+    format!("{}x{}x{}", g[0], g[1], g[2])
+}
+
+/// The boxes of coupling-grid cells of the DEM ranks that each exchange their own cells, as
+/// `generate_case.py --blocks` takes them (`AXIS:L0,...,LP[;AXIS:...]`, the layer bounds of
+/// each axis that is cut): the cut the DEM ranks make (`coupling::window::owner_cuts` of
+/// `owner_shape`: slabs along `cut_axis`, or `--grid`), so that OpenFOAM processor r holds
 /// the cells DEM rank r owns (`whole` is the scene of `a`).
 pub(super) fn paired_blocks(a: &CoupleArgs, whole: &scene::Scene) -> Result<String> {
+    use coupling::window::{owner_cuts, owner_shape};
     let counts = coupled_dem::run::grid_spec(whole)?.counts;
-    let axis = coupling::window::cut_axis(counts);
-    let blocks = coupling::window::equal_blocks(counts, axis, a.ranks as usize);
-    if blocks.iter().any(|b| b.is_empty()) {
-        bail!(
-            "--ranks {} with --np {}: the grid has {} cell layers along {}, fewer than the ranks; allowed: at most {} ranks paired with OpenFOAM processors (or --np other than --ranks: rank 0 then exchanges with OpenFOAM's master)",
-            a.ranks,
-            a.fluid_procs(),
-            counts[axis],
-            ["x", "y", "z"][axis],
-            counts[axis]
-        );
+    let shape = owner_shape(counts, a.ranks as usize, a.grid)?;
+    let mut axes = Vec::new();
+    for (axis, cuts) in owner_cuts(counts, shape).iter().enumerate() {
+        let name = ["x", "y", "z"][axis];
+        if cuts.windows(2).any(|w| w[0] == w[1]) {
+            bail!(
+                "--ranks {} with --np {}: the grid has {} cell layers along {name}, fewer than the {} boxes along it; allowed: at most {} boxes along {name} paired with OpenFOAM processors (or --np other than --ranks: rank 0 then exchanges with OpenFOAM's master)",
+                a.ranks,
+                a.fluid_procs(),
+                counts[axis],
+                shape[axis],
+                counts[axis]
+            );
+        }
+        if shape[axis] > 1 {
+            let layers: Vec<String> = cuts.iter().map(|c| c.to_string()).collect();
+            axes.push(format!("{name}:{}", layers.join(",")));
+        }
     }
-    let mut layers: Vec<String> = blocks.iter().map(|b| b.lo.to_string()).collect();
-    layers.push(counts[axis].to_string());
-    Ok(format!("{}:{}", ["x", "y", "z"][axis], layers.join(",")))
+    if axes.is_empty() {
+        // one box (a single rank's whole grid): the grid along x
+        axes.push(format!("x:0,{}", counts[0]));
+    }
+    Ok(axes.join(";"))
 }
 
 /// Sets the `endTime` entry of the generated `controlDict` at `path` to `end` (s).

@@ -56,6 +56,7 @@ pub fn ensure(a: &CoupleArgs, stage: &Path) -> Result<PathBuf> {
         threads: a.threads,
         // the stage of a multi-rank run is refused (the ranks start from their insert)
         ranks: 1,
+        grid: None,
         steps: None,
         force: false,
         stall_timeout: a.stall_timeout,

@@ -1,13 +1,14 @@
-//! The OpenFOAM decomposition of a case whose processors each exchange their own block of
-//! coupling-grid layers with a DEM rank (`generate_case.py --blocks`, `jetbedDecompose`,
+//! The OpenFOAM decomposition of a case whose processors each exchange their own box of
+//! coupling-grid cells with a DEM rank (`generate_case.py --blocks`, `jetbedDecompose`,
 //! docs/mpi.md "Pairing"), on the fluidized column (scenes/validation/fluidized.toml: a
 //! blockMesh box of 8 x 40 x 4 cells of 2.5 mm).
 //!
 //! Reference: blockMesh numbers the cells of one block x fastest, then y, then z, so cell
-//! i = ix + 8 (iy + 40 iz) has its centroid in grid layer ix along x; with the blocks
-//! x:0,3,8 processor 0 must get exactly the cells with ix < 3 (480 cells) and processor 1 the
-//! rest (800). Exact: a centroid lies half a cell from every layer boundary. The refusals name
-//! `--blocks` and what is allowed.
+//! i = ix + 8 (iy + 40 iz) has its centroid in grid cell (ix, iy, iz); with the slabs x:0,3,8
+//! processor 0 must get exactly the cells with ix < 3 (480 cells) and processor 1 the rest
+//! (800); with the grid of boxes x:0,3,8;z:0,1,4 processor (ix >= 3) + 2 (iz >= 1), the
+//! numbering of the DEM ranks' boxes (rank = bx + Px (by + Py bz)). Exact: a centroid lies
+//! half a cell from every layer boundary. The refusals name `--blocks` and what is allowed.
 
 use super::openfoam_mesh::{run, setup, SERIAL};
 use crate::support::root;
@@ -46,7 +47,8 @@ fn blocks_decompose_the_column_by_its_grid_layers() {
         String::from_utf8_lossy(&out.stderr)
     );
     let grid = std::fs::read_to_string(case.join("system/couplingGrid")).unwrap();
-    assert!(grid.contains("layers  (0 3 8);"), "{grid}");
+    assert!(grid.contains("x       (0 3 8);"), "{grid}");
+    assert!(grid.contains("y       (0 40);"), "{grid}");
     run(
         Command::new(root().join("scripts/openfoam_mesh.sh")).arg(&case),
         "scripts/openfoam_mesh.sh",
@@ -58,12 +60,46 @@ fn blocks_decompose_the_column_by_its_grid_layers() {
         "jetbedDecompose",
     );
     assert!(
-        log.contains("block 0: layers 0..3 along axis 0, 480 mesh cells"),
+        log.contains("block 0: cells (0 0 0)..(3 40 4), 480 mesh cells"),
         "{log}"
     );
     let text = std::fs::read_to_string(case.join("constant/cellDecomposition")).unwrap();
     let got = labels(&text);
     let want: Vec<i64> = (0..1280).map(|i| i64::from(i % 8 >= 3)).collect();
+    assert_eq!(got, want, "processor of each cell (x fastest)");
+}
+
+#[test]
+fn a_grid_of_boxes_decomposes_the_column_in_rank_order() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    setup();
+    let case = root().join("target/openfoam/cases/test_boxes_column");
+    let out = generate(&case, &["--np", "4", "--blocks", "x:0,3,8;z:0,1,4"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    run(
+        Command::new(root().join("scripts/openfoam_mesh.sh")).arg(&case),
+        "scripts/openfoam_mesh.sh",
+    );
+    let log = run(
+        Command::new(root().join("scripts/openfoam_run.sh"))
+            .args(["jetbedDecompose", "-case"])
+            .arg(&case),
+        "jetbedDecompose",
+    );
+    // box 3: x layers 3..8, all of y, z layers 1..4: 5 x 40 x 3 cells
+    assert!(
+        log.contains("block 3: cells (3 0 1)..(8 40 4), 600 mesh cells"),
+        "{log}"
+    );
+    let text = std::fs::read_to_string(case.join("constant/cellDecomposition")).unwrap();
+    let got = labels(&text);
+    let want: Vec<i64> = (0..1280)
+        .map(|i| i64::from(i % 8 >= 3) + 2 * i64::from(i / 320 >= 1))
+        .collect();
     assert_eq!(got, want, "processor of each cell (x fastest)");
 }
 
@@ -81,6 +117,14 @@ fn blocks_that_do_not_cut_the_grid_are_refused() {
             "2 blocks for 3 processors",
         ),
         (&["--np", "2", "--blocks", "x:0,4,4,8"][..], "rising"),
+        (
+            &["--np", "4", "--blocks", "x:0,4,8;x:0,2,8"][..],
+            "at most once",
+        ),
+        (
+            &["--np", "2", "--blocks", "x:0,4,8;z:0,2,4"][..],
+            "4 blocks for 2 processors",
+        ),
     ]
     .into_iter()
     .enumerate()

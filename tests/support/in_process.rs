@@ -30,6 +30,7 @@ pub fn run(scene: &Path, out: &Path, on_step: &mut dyn FnMut(&coupled_dem::Progr
         max_steps: None,
         peer_timeout: Duration::from_secs(5),
         paired_ranks: 1,
+        paired_grid: None,
     };
     let t0 = Instant::now();
     let fluid = std::thread::spawn(move || {

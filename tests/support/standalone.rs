@@ -126,6 +126,7 @@ pub fn native(scene: &Path, out: &Path, threads: usize, what: &str) -> SolverRun
         max_steps: None,
         peer_timeout: Duration::from_secs(3),
         paired_ranks: 1,
+        paired_grid: None,
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

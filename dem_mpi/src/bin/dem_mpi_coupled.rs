@@ -2,8 +2,9 @@
 //! (`mpirun -np R dem_mpi_coupled SCENE --couple NAME --output DIR [--paired]`, started by
 //! `jetbed couple SCENE --ranks R`). The ranks that own cells speak the coupling protocol with
 //! the fluid side over shared-memory links exactly as the one-process DEM side does (the same
-//! messages, on their cells): with `--paired` every rank on its block of layers over channels
-//! `NAME_rR`, else rank 0 on the whole grid over `NAME` ([`dem_mpi::coupled`]). It writes
+//! messages, on their cells): with `--paired` every rank on its box of cells (a slab of
+//! layers, or with `--grid` a box of a grid of boxes) over channels `NAME_rR`, else rank 0 on
+//! the whole grid over `NAME` ([`dem_mpi::coupled`]). It writes
 //! `coupling.csv` (rank 0), the step checkpoints of every rank at the scene's cadence and at
 //! the end ([`dem_mpi::coupled_checkpoint`]: `checkpoints/step_K.rank_R.bin` + `step_K.txt`),
 //! and, at the end, the whole bed gathered on rank 0 as `checkpoint.bin` (the final state for
@@ -21,11 +22,12 @@ use coupled_dem::{
     ResumePoint,
 };
 use coupling::protocol::ErrorCode;
-use coupling::window::{equal_blocks, pair_run_name, Layers};
+use coupling::window::{owner_boxes, owner_shape, pair_run_name, CellBox};
 use coupling::{CouplingGrid, FluidFieldsView, GridSpec, Incoming, Session};
 use dem_mpi::comm::Comm;
 use dem_mpi::coupled::{root_owns_all, RanksSide};
 use dem_mpi::coupled_checkpoint::{self, StepCheckpoints};
+use dem_mpi::decomp::parse_shape;
 use dem_mpi::gather::whole_on_root;
 use dem_mpi::rank::{Options, RankSim};
 use mpi::traits::*;
@@ -51,15 +53,22 @@ struct Cli {
     /// Axis normal to the cuts, x, y or z (default: the longest extent of the particles).
     #[arg(long)]
     axis: Option<char>,
+    /// A grid of ranks PxxPyxPz (their product the rank count) instead of slabs: the
+    /// particles cut into boxes of equal work along each axis, and with `--paired` the grid's
+    /// cells owned in a grid of equal boxes of the same shape
+    /// (`coupling::window::owner_boxes`). Not with `--axis`.
+    #[arg(long)]
+    grid: Option<String>,
     /// Keep the cuts fixed (equal work at start) instead of rebalancing them at every
     /// neighbour-list rebuild.
     #[arg(long)]
     no_rebalance: bool,
     /// Every rank exchanges its own cells with the fluid side, over channels of its own
     /// (`NAME_rR`): equal blocks of layers along the grid's longer horizontal axis
-    /// (`coupling::window::cut_axis`, which the particles are cut along too), the fluid side
-    /// `fluid_native --paired-ranks R` or R jetbedFoam processors decomposed to the same
-    /// blocks (`generate_case.py --blocks`); without it rank 0 alone exchanges the whole grid over
+    /// (`coupling::window::cut_axis`, which the particles are cut along too), or with `--grid`
+    /// the equal boxes of that grid; the fluid side `fluid_native --paired-ranks R
+    /// [--paired-grid G]` or R jetbedFoam processors decomposed to the same boxes
+    /// (`generate_case.py --blocks`); without it rank 0 alone exchanges the whole grid over
     /// `NAME`.
     #[arg(long)]
     paired: bool,
@@ -108,11 +117,15 @@ fn run(comm: Comm) -> Result<()> {
     if coupling.front_record.is_some() {
         bail!("{}: coupling.front_record is set; allowed on several DEM ranks: no front record (not yet written by the ranks)", cli.scene.display());
     }
-    let axis = slab_axis(&cli, cs.spec.counts)?;
+    let grid = rank_grid(&cli, ranks)?;
+    let axis = match grid {
+        Some(_) => None,
+        None => slab_axis(&cli, cs.spec.counts)?,
+    };
     let opts = Options {
         axis,
         cuts: None,
-        grid: None,
+        grid,
         rebalance: !cli.no_rebalance,
     };
     let root = comm.rank == 0;
@@ -123,13 +136,13 @@ fn run(comm: Comm) -> Result<()> {
     let (rs, start, n_total, dt_p_max) = start_or_resume(&cli, &cs, comm, &opts)?;
     startup.lap("this rank's particles, decomposition, ghosts, lists");
     let counts = cs.spec.counts;
-    let owners = owners_of(cli.paired, counts, rs.decomp.axis, ranks);
+    let owners = owners_of(&cli, counts, ranks)?;
     let mine = owners[rs.rank()];
     let n = cs.spec.counts.iter().product::<usize>();
     let grid = whole_grid(session.as_ref(), rs.comm(), &owners, &cs.spec)?;
     let coupler = Coupler::new(grid, coupling, cs.gas, cs.parcel, dt_p_max);
     startup.lap("coupling grid");
-    let n_owned = mine.n_cells(counts);
+    let n_owned = mine.n_cells();
     let mut side = RanksSide::new(rs, coupler, owners)?;
     startup.lap("windows, first deposition");
     startup.report(side.rs.comm());
@@ -284,6 +297,24 @@ fn figures_line(side: &RanksSide, n_total: usize, dem_steps: u64, dem_s: f64) ->
     )
 }
 
+/// The shape of `--grid` (its product `ranks`), refused with `--axis`; `None`: slabs.
+fn rank_grid(cli: &Cli, ranks: usize) -> Result<Option<[usize; 3]>> {
+    let Some(text) = &cli.grid else {
+        return Ok(None);
+    };
+    let g = parse_shape(text)?;
+    if cli.axis.is_some() {
+        bail!("--grid with --axis: allowed one of them (--axis cuts slabs)");
+    }
+    if g.iter().product::<usize>() != ranks {
+        bail!(
+            "--grid {text} has {} ranks but the run has {ranks}; allowed: a grid whose product is the rank count",
+            g.iter().product::<usize>()
+        );
+    }
+    Ok(Some(g))
+}
+
 /// The axis the particles are cut along: `--axis`, and with `--paired` the grid's cut axis
 /// (the fluid side's blocks of cells lie along it) for a grid of `counts` cells; `None`:
 /// the particles' longest extent.
@@ -310,9 +341,8 @@ fn connect_owner(cli: &Cli, comm: &Comm) -> Result<Option<Session>> {
     let whole = scene::Scene::from_file(&cli.scene)
         .with_context(|| format!("reading {}", cli.scene.display()))?;
     let spec = coupled_dem::run::grid_spec(&whole)?;
-    // the axis of the blocks where they are cut (paired); rank 0's whole grid is any axis's
-    let axis = coupling::window::cut_axis(spec.counts);
-    let mine = owners_of(cli.paired, spec.counts, axis, comm.size)[comm.rank];
+    rank_grid(cli, comm.size)?;
+    let mine = owners_of(cli, spec.counts, comm.size)?[comm.rank];
     let name = match cli.paired {
         true => pair_run_name(&cli.couple, comm.rank),
         false => cli.couple.clone(),
@@ -323,13 +353,17 @@ fn connect_owner(cli: &Cli, comm: &Comm) -> Result<Option<Session>> {
     }
 }
 
-/// The cells each of `ranks` ranks owns along `axis` of a grid of `counts` cells: equal
-/// blocks where every rank exchanges its own (`paired`), else all on rank 0.
-fn owners_of(paired: bool, counts: [usize; 3], axis: usize, ranks: usize) -> Vec<Layers> {
-    match paired {
-        true => equal_blocks(counts, axis, ranks),
-        false => root_owns_all(counts, axis, ranks),
-    }
+/// The cells each of `ranks` ranks owns of a grid of `counts` cells: where every rank
+/// exchanges its own (`--paired`), the boxes of the grid of owners (slabs along the cut axis,
+/// or `--grid`'s shape), else all on rank 0.
+fn owners_of(cli: &Cli, counts: [usize; 3], ranks: usize) -> Result<Vec<CellBox>> {
+    Ok(match cli.paired {
+        true => {
+            let grid = cli.grid.as_deref().map(parse_shape).transpose()?;
+            owner_boxes(counts, owner_shape(counts, ranks, grid)?)
+        }
+        false => root_owns_all(counts, ranks),
+    })
 }
 
 /// The whole coupling grid on every rank, with the fractions the fluid side sent each owner
@@ -337,7 +371,7 @@ fn owners_of(paired: bool, counts: [usize; 3], axis: usize, ranks: usize) -> Vec
 fn whole_grid(
     session: Option<&Session>,
     comm: &Comm,
-    owners: &[Layers],
+    owners: &[CellBox],
     spec: &GridSpec,
 ) -> Result<CouplingGrid> {
     let own = session.map_or_else(Vec::new, |s| s.grid().fluid_fraction().to_vec());

@@ -1,11 +1,12 @@
 //! The Rust-native fluid process.
 //!
 //! `fluid_native CASE.toml --out DIR [--run NAME] [--resume CKPT] [--steps K] [--peer-timeout-s S]
-//! [--paired-ranks R]`
+//! [--paired-ranks R [--paired-grid PxxPyxPz]]`
 //!
 //! With `--run`, it is the fluid side of coupled run NAME (start the DEM side with the same
 //! name); with `--paired-ranks R` it exchanges with R DEM ranks, each over channels of its own
-//! (`NAME_rR`) on its block of layers (`dem_mpi_coupled --paired`); without `--run`, it runs standalone with the case's `[fluid.fixed_bed]` particle phase (or none).
+//! (`NAME_rR`) on its block of layers, or with `--paired-grid` on its box of that grid of boxes
+//! (`dem_mpi_coupled --paired [--grid]`); without `--run`, it runs standalone with the case's `[fluid.fixed_bed]` particle phase (or none).
 //! At the end it prints the steps, throughput and iteration counts and the time per stage of the
 //! step (`stage NAME: MS ms/step SHARE %`, [`fluid::step`]).
 //! Exit status 0 on a clean end, 1 on any error (printed).
@@ -25,6 +26,7 @@ fn parse() -> Result<RunOptions, String> {
         max_steps: None,
         peer_timeout: Duration::from_secs(3),
         paired_ranks: 1,
+        paired_grid: None,
     };
     let mut i = 0;
     let mut case = None;
@@ -42,6 +44,9 @@ fn parse() -> Result<RunOptions, String> {
                     return Err(format!("--paired-ranks = {r}: allowed 1..=4096"));
                 }
                 o.paired_ranks = r;
+            }
+            "--paired-grid" => {
+                o.paired_grid = Some(coupling::window::parse_shape(&val()?)?);
             }
             "--peer-timeout-s" => {
                 let s: f64 = val()?
@@ -62,6 +67,12 @@ fn parse() -> Result<RunOptions, String> {
         }
         i += 2;
     }
+    if let Some(g) = o.paired_grid {
+        let n: usize = g.iter().product();
+        if n != o.paired_ranks {
+            return Err(format!("--paired-grid {g:?} has {n} boxes for --paired-ranks {}; allowed: a grid whose product is --paired-ranks", o.paired_ranks));
+        }
+    }
     o.case = case.ok_or("missing CASE file")?;
     Ok(o)
 }
@@ -73,7 +84,7 @@ fn main() -> ExitCode {
             if !e.is_empty() {
                 eprintln!("fluid_native: {e}");
             }
-            eprintln!("usage: fluid_native CASE.toml --out DIR [--run NAME] [--resume CKPT] [--steps K] [--peer-timeout-s S] [--paired-ranks R]");
+            eprintln!("usage: fluid_native CASE.toml --out DIR [--run NAME] [--resume CKPT] [--steps K] [--peer-timeout-s S] [--paired-ranks R [--paired-grid PxxPyxPz]]");
             return ExitCode::from(2);
         }
     };

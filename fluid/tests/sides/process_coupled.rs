@@ -186,6 +186,7 @@ fn checkpoint_resume_is_bit_identical() {
         max_steps: Some(steps),
         peer_timeout: Duration::from_secs(3),
         paired_ranks: 1,
+        paired_grid: None,
     };
     run(&opts("a", 20, None)).unwrap();
     run(&opts("b", 10, None)).unwrap();

@@ -9,11 +9,11 @@
     sent with t_k and the step dt_f the fluid is about to take; eps_g, beta, beta*u_p of the
     grid cell are copied to each of its OpenFOAM cells (piecewise constant).
 
-    Parallel, paired (system/couplingGrid has a `blocks` entry: axis, layers; written by
-    `jetbed couple --ranks R` with R OpenFOAM processors, the case decomposed by
-    jetbedDecompose so that processor b holds exactly the cells of block b's grid layers):
-    every processor is the fluid side of its own session with DEM rank b, on channels
-    RUN_rB, with its block as a grid of its own (origin at the block's first layer), the same
+    Parallel, paired (system/couplingGrid has a `blocks` entry: the layer bounds along x, y
+    and z, couplingBlocks.H; written by `jetbed couple --ranks R [--grid G]` with R OpenFOAM
+    processors, the case decomposed by jetbedDecompose so that processor b holds exactly the
+    cells of box b): every processor is the fluid side of its own session with DEM rank b, on
+    channels RUN_rB, with its box as a grid of its own (origin at the box's lower corner), the same
     messages as a one-process run, and nothing gathered: no rank holds the whole grid's
     fields. A cell whose centroid lies outside its processor's block stops the run.
 
@@ -198,21 +198,22 @@ public:
         if (gridDict.found("blocks"))
         {
             const jetbed::CouplingBlocks blocks(jetbed::readCouplingBlocks(gridDict.subDict("blocks"), n_));
-            const label axis = blocks.axis;
-            const labelList& layers = blocks.layers;
             const label me = Pstream::myProcNo();
             if (!Pstream::parRun() || blocks.count() != Pstream::nProcs())
             {
                 FatalIOErrorInFunction(gridDict)
-                    << "couplingGrid blocks (layers " << layers << "): need one block per processor ("
+                    << "couplingGrid blocks (" << blocks.count() << " boxes): need one box per processor ("
                     << Pstream::nProcs() << (Pstream::parRun() ? "" : ", serial run") << ")"
                     << exit(FatalIOError);
             }
             paired_ = true;
             talks_ = true;
-            lo[axis] = layers[me];
-            n_[axis] = layers[me + 1] - layers[me];
-            origin_[axis] += layers[me]*dx_;
+            for (int d = 0; d < 3; ++d)
+            {
+                lo[d] = blocks.lo(me, d);
+                n_[d] = blocks.hi(me, d) - blocks.lo(me, d);
+                origin_[d] += lo[d]*dx_;
+            }
         }
         nGrid_ = n_[0]*n_[1]*n_[2];
 

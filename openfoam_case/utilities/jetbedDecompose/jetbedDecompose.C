@@ -2,17 +2,13 @@
     jetbedDecompose: the OpenFOAM decomposition of a coupled case whose DEM ranks each
     exchange their own cells (docs/mpi.md, "Pairing with OpenFOAM").
 
-    Reads the coupling grid (origin, dx, cells) and its blocks from system/couplingGrid:
-        blocks
-        {
-            axis    0;           // 0 = x, 2 = z: the axis the blocks are cut along
-            layers  (0 4 8);     // block b holds the grid layers [layers[b], layers[b+1])
-        }
-    and writes constant/cellDecomposition (the labelList of decomposePar's `manual` method):
-    every mesh cell goes to the block holding its centroid's layer, so processor b holds
-    exactly the cells of the coupling-grid cells DEM rank b owns. Fails, naming the cell and
-    the layer, when a centroid lies outside the blocks; fails when a block gets no cell.
-    Prints one line per block: its layers and mesh cells. Serial only.
+    Reads the coupling grid (origin, dx, cells) and its boxes from system/couplingGrid
+    (couplingBlocks.H: the layer bounds along x, y and z; box b = ix + Px (iy + Py iz)) and
+    writes constant/cellDecomposition (the labelList of decomposePar's `manual` method): every
+    mesh cell goes to the box holding its centroid's cell, so processor b holds exactly the
+    mesh cells of the coupling-grid cells DEM rank b owns. Fails, naming the cell and the
+    layer, when a centroid lies outside the grid; fails when a box gets no cell. Prints one
+    line per box: its cells and mesh cells. Serial only.
 \*---------------------------------------------------------------------------*/
 
 #include "fvCFD.H"
@@ -36,15 +32,17 @@ int main(int argc, char *argv[])
     const labelVector n(grid.get<labelVector>("cells"));
     const label cells[3] = {n.x(), n.y(), n.z()};
     const jetbed::CouplingBlocks blocks(jetbed::readCouplingBlocks(grid.subDict("blocks"), cells));
-    const label axis = blocks.axis;
-    const labelList& layers = blocks.layers;
     const label nBlocks = blocks.count();
 
-    // block of every layer
-    labelList blockOf(n[axis], -1);
-    for (label b = 0; b < nBlocks; ++b)
+    // along each axis, the box index of every layer
+    List<labelList> boxOf(3);
+    for (int d = 0; d < 3; ++d)
     {
-        for (label l = layers[b]; l < layers[b + 1]; ++l) blockOf[l] = b;
+        boxOf[d].setSize(cells[d], -1);
+        for (label i = 0; i < blocks.shape(d); ++i)
+        {
+            for (label l = blocks.cuts[d][i]; l < blocks.cuts[d][i + 1]; ++l) boxOf[d][l] = i;
+        }
     }
 
     labelIOList decomposition
@@ -64,27 +62,33 @@ int main(int argc, char *argv[])
     const volVectorField& C = mesh.C();
     forAll(C, c)
     {
-        const label l = label(std::floor((C[c][axis] - origin[axis])/dx));
-        if (l < 0 || l >= n[axis])
+        label at[3];
+        for (int d = 0; d < 3; ++d)
         {
-            FatalErrorInFunction
-                << "cell " << c << " (centroid " << C[c] << ") lies in layer " << l
-                << " along axis " << axis << ", outside the coupling grid's 0.."
-                << n[axis] - 1 << exit(FatalError);
+            const label l = label(std::floor((C[c][d] - origin[d])/dx));
+            if (l < 0 || l >= cells[d])
+            {
+                FatalErrorInFunction
+                    << "cell " << c << " (centroid " << C[c] << ") lies in layer " << l
+                    << " along axis " << d << ", outside the coupling grid's 0.."
+                    << cells[d] - 1 << exit(FatalError);
+            }
+            at[d] = boxOf[d][l];
         }
-        decomposition[c] = blockOf[l];
-        ++cellsOf[blockOf[l]];
+        const label b = at[0] + blocks.shape(0)*(at[1] + blocks.shape(1)*at[2]);
+        decomposition[c] = b;
+        ++cellsOf[b];
     }
     for (label b = 0; b < nBlocks; ++b)
     {
-        Info<< "block " << b << ": layers " << layers[b] << ".." << layers[b + 1]
-            << " along axis " << axis << ", " << cellsOf[b] << " mesh cells" << nl;
+        Info<< "block " << b << ": cells (" << blocks.lo(b, 0) << " " << blocks.lo(b, 1) << " "
+            << blocks.lo(b, 2) << ")..(" << blocks.hi(b, 0) << " " << blocks.hi(b, 1) << " "
+            << blocks.hi(b, 2) << "), " << cellsOf[b] << " mesh cells" << nl;
         if (cellsOf[b] == 0)
         {
             FatalErrorInFunction
-                << "block " << b << " (layers " << layers[b] << ".." << layers[b + 1]
-                << ") holds no mesh cell: OpenFOAM cannot run a processor without cells"
-                << exit(FatalError);
+                << "block " << b << " holds no mesh cell: OpenFOAM cannot run a processor"
+                << " without cells" << exit(FatalError);
         }
     }
     // ASCII whatever the case's writeFormat: a list a user (and a test) can read
