@@ -448,100 +448,108 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
-    /// Beads straddling a cut at x = 80 mm, deposited as two ranks' sets (owner by centre),
-    /// each onto its window (layers 16..48 of 64, across the cut), and combined in rank order: the deposited solid volume is the beads' volume
-    /// sum 4/3 pi r^3 (computed here) to 1e-12 relative (Neumaier-summed cell volumes of
-    /// weights summing to 1: ~1e-15 from rounding), and the fields equal a one-set
-    /// deposition's to the rounding of the reassociated cell sums (1e-13 relative).
+    /// Beads around the line x = z = 80 mm (within 3 mm of it), deposited as the ranks' sets (owner by centre) of
+    /// two slabs cut at x = 80 mm and of a 2 x 1 x 2 grid of boxes cut there and at z = 80 mm,
+    /// each set onto its window (cells 16..48 of 64 across each cut, not the grid), and
+    /// combined in rank order: the deposited solid volume is the beads' volume sum
+    /// 4/3 pi r^3 (computed here) to 1e-12 relative (Neumaier-summed cell volumes of weights
+    /// summing to 1: ~1e-15 from rounding), and the fields equal a one-set deposition's to the
+    /// rounding of the reassociated cell sums (1e-13 relative).
     #[test]
-    fn deposition_across_the_cut_keeps_the_volume() {
-        let grid = CouplingGrid::all_fluid([0.0; 3], 0.0025, [64, 8, 4]).unwrap();
+    fn deposition_across_the_cuts_keeps_the_volume() {
+        let grid = CouplingGrid::all_fluid([0.0; 3], 0.0025, [64, 8, 64]).unwrap();
         let (mut x, mut r, mut u, mut b) = (vec![], vec![], vec![], vec![]);
-        let mut s = 0.3217f64;
-        for i in 0..200 {
-            s = (s * 3.91 * (1.0 - s)).clamp(1e-6, 1.0 - 1e-6);
-            // centres within 2 mm of the cut, both sides
-            let cx = 0.078 + 0.004 * s;
-            x.push([
-                cx,
-                0.001 + 0.018 * ((i % 20) as f64 / 20.0),
-                0.001 + 0.008 * s,
-            ]);
-            r.push(0.0005 + 0.0001 * s);
-            u.push([0.1 * s, -0.2, 0.05]);
-            b.push(1.0e4 * (1.0 + s));
+        // a low-discrepancy (Weyl) sequence per coordinate: every quadrant alike filled
+        let weyl = |i: usize, a: f64| (0.5 + i as f64 * a).fract();
+        for i in 0..240 {
+            // centres within 3 mm of both cuts, on every side (a loose fill: no cell overfull)
+            let (cx, cz) = (
+                0.077 + 0.006 * weyl(i, 0.618034),
+                0.077 + 0.006 * weyl(i, 0.754878),
+            );
+            let (cy, v) = (0.001 + 0.018 * weyl(i, 0.569840), weyl(i, 0.412454));
+            x.push([cx, cy, cz]);
+            r.push(0.0005 + 0.0001 * v);
+            u.push([0.1 * v, -0.2, 0.05]);
+            b.push(1.0e4 * (1.0 + v));
         }
         let volume: f64 = r.iter().map(|r| 4.0 / 3.0 * PI * r * r * r).sum();
-        let side = |lower: bool| -> Vec<usize> {
-            (0..x.len())
-                .filter(|&i| (x[i][0] < 0.08) == lower)
-                .collect()
-        };
-        // positions, radii, velocities, beta of each rank's beads
-        type Set = (Vec<[f64; 3]>, Vec<f64>, Vec<[f64; 3]>, Vec<f64>);
-        let sets: Vec<Set> = [true, false]
-            .iter()
-            .map(|&lo| {
-                let idx = side(lo);
-                (
-                    idx.iter().map(|&i| x[i]).collect(),
-                    idx.iter().map(|&i| r[i]).collect(),
-                    idx.iter().map(|&i| u[i]).collect(),
-                    idx.iter().map(|&i| b[i]).collect(),
-                )
-            })
-            .collect();
-        assert!(sets.iter().all(|s| s.0.len() > 50), "both ranks hold beads");
-        let planner = WindowPlanner::new(&grid);
-        for s in &sets {
-            let w = planner.covering(&grid, &s.0);
-            assert_eq!(
-                (w.lo[0], w.hi[0]),
-                (16, 48),
-                "a window across the cut, not the grid"
-            );
-        }
-        let parts: Vec<coupling::Particles<'_>> = sets
-            .iter()
-            .map(|s| coupling::Particles {
-                positions: &s.0,
-                radii: &s.1,
-                velocities: &s.2,
-                beta: DragWeights::Beta(&s.3),
-            })
-            .collect();
-        let opts = DepositOptions::default();
-        let (two, report) = deposit_parts(&grid, &parts, &opts).unwrap();
-        assert_eq!(report.redistributed_volume, 0.0, "no cell overfull here");
-        let rel = (report.deposited_volume - volume).abs() / volume;
-        println!(
-            "deposited {:e} m^3 against {volume:e} m^3: {rel:e}",
-            report.deposited_volume
-        );
-        assert!(rel < 1e-12, "volume off by {rel:e}");
-        let solid: f64 = (0..grid.n_cells())
-            .map(|c| (1.0 - two.eps_g()[c]) * grid.fluid_volume(c))
-            .sum();
-        assert!(
-            approx::abs_diff_eq!(solid, volume, epsilon = 1e-12 * volume),
-            "solid in the fields {solid:e}"
-        );
         let whole = coupling::Particles {
             positions: &x,
             radii: &r,
             velocities: &u,
             beta: DragWeights::Beta(&b),
         };
+        let opts = DepositOptions::default();
         let mut one = DemFields::new(grid.n_cells());
         Depositor::new(&grid)
             .deposit(&grid, &whole, &opts, &mut one)
             .unwrap();
         let scale = one.as_slice().iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        for (a, c) in two.as_slice().iter().zip(one.as_slice()) {
+        let planner = WindowPlanner::new(&grid);
+        // the owner of a centre: slabs by x; the grid's box ix + 2 iz
+        let slab = |p: &[f64; 3]| usize::from(p[0] >= 0.08);
+        let quadrant = |p: &[f64; 3]| usize::from(p[0] >= 0.08) + 2 * usize::from(p[2] >= 0.08);
+        type Owner<'a> = &'a dyn Fn(&[f64; 3]) -> usize;
+        let cuts: [(usize, Owner); 2] = [(2, &slab), (4, &quadrant)];
+        for (ranks, owner) in cuts {
+            // positions, radii, velocities, beta of each rank's beads
+            type Set = (Vec<[f64; 3]>, Vec<f64>, Vec<[f64; 3]>, Vec<f64>);
+            let sets: Vec<Set> = (0..ranks)
+                .map(|rank| {
+                    let idx: Vec<usize> = (0..x.len()).filter(|&i| owner(&x[i]) == rank).collect();
+                    (
+                        idx.iter().map(|&i| x[i]).collect(),
+                        idx.iter().map(|&i| r[i]).collect(),
+                        idx.iter().map(|&i| u[i]).collect(),
+                        idx.iter().map(|&i| b[i]).collect(),
+                    )
+                })
+                .collect();
             assert!(
-                approx::abs_diff_eq!(a, c, epsilon = 1e-13 * scale),
-                "{a} against {c}"
+                sets.iter().all(|s| s.0.len() > 30),
+                "every rank holds beads"
             );
+            for s in &sets {
+                let w = planner.covering(&grid, &s.0);
+                for a in [0, 2] {
+                    assert_eq!(
+                        (w.lo[a], w.hi[a]),
+                        (16, 48),
+                        "a window across the cuts, not the grid: {w:?}"
+                    );
+                }
+            }
+            let parts: Vec<coupling::Particles<'_>> = sets
+                .iter()
+                .map(|s| coupling::Particles {
+                    positions: &s.0,
+                    radii: &s.1,
+                    velocities: &s.2,
+                    beta: DragWeights::Beta(&s.3),
+                })
+                .collect();
+            let (many, report) = deposit_parts(&grid, &parts, &opts).unwrap();
+            assert_eq!(report.redistributed_volume, 0.0, "no cell overfull here");
+            let rel = (report.deposited_volume - volume).abs() / volume;
+            println!(
+                "{ranks} ranks: deposited {:e} m^3 against {volume:e} m^3: {rel:e}",
+                report.deposited_volume
+            );
+            assert!(rel < 1e-12, "volume off by {rel:e}");
+            let solid: f64 = (0..grid.n_cells())
+                .map(|c| (1.0 - many.eps_g()[c]) * grid.fluid_volume(c))
+                .sum();
+            assert!(
+                approx::abs_diff_eq!(solid, volume, epsilon = 1e-12 * volume),
+                "solid in the fields {solid:e}"
+            );
+            for (a, c) in many.as_slice().iter().zip(one.as_slice()) {
+                assert!(
+                    approx::abs_diff_eq!(a, c, epsilon = 1e-13 * scale),
+                    "{a} against {c}"
+                );
+            }
         }
     }
 }

@@ -1,6 +1,7 @@
-//! The coupled DEM side on 2 MPI ranks (`jetbed couple SCENE --ranks 2`: `mpirun -np 2
+//! The coupled DEM side on MPI ranks (`jetbed couple SCENE --ranks 2`: `mpirun -np 2
 //! dem_mpi_coupled --paired`, each rank exchanging its own cells with the native fluid side
-//! over channels of its own) against the one-process
+//! over channels of its own; and `--ranks 4 --grid 2x1x2`, the particles and the cells cut
+//! into a grid of 2 x 1 x 2 boxes) against the one-process
 //! DEM side (`--ranks 1`), on the fluidized column of the validations
 //! (scenes/validation/fluidized.toml, 2,000 beads) for the first K = 50 fluid steps (0.01 s):
 //! the poured bed's start, a transient, so the balance checked is the column's impulse
@@ -14,7 +15,7 @@
 //!     the weight's impulse W T: left out are the gas flux the moving beads displace
 //!     (rho_g / rho_p of their momentum, ~0.03 % of W T here) and the pairing of each step's
 //!     end dp with its substeps' mean wall force;
-//!   * on 2 ranks, move beads across the cut (migrants, with their fluid forces);
+//!   * on ranks, move beads across the cuts (migrants, with their fluid forces);
 //!   * agree with each other: the same realisation, whose states differ only by reassociated
 //!     force and deposition sums (docs/mpi.md), so their mean dp and impulse residuals must
 //!     agree far inside the cross-check's 2 % (asserted: 1e-6 of the buoyant weight per
@@ -44,18 +45,26 @@ struct Run {
     positions: Vec<[f64; 3]>,
 }
 
-/// Runs the column on `ranks` DEM ranks for K fluid steps and checks its impulse balance:
-/// with the native fluid side, or with `openfoam_np` OpenFOAM ranks.
-fn run(ranks: u32, openfoam_np: Option<u32>) -> Run {
+/// The column's coupling grid: 8 x 40 x 4 cells (the scene's [fluid] grid).
+const CELLS: [usize; 3] = [8, 40, 4];
+
+/// Runs the column on `ranks` DEM ranks (slabs, or the grid of boxes `grid`, e.g. "2x1x2")
+/// for K fluid steps and checks its impulse balance: with the native fluid side, or with
+/// `openfoam_np` OpenFOAM ranks.
+fn run(ranks: u32, grid: Option<&str>, openfoam_np: Option<u32>) -> Run {
+    let shape = grid.map_or(format!("slabs{ranks}"), |g| format!("grid{g}"));
     let name = match openfoam_np {
-        None => format!("ranks{ranks}_fluidized"),
-        Some(np) => format!("ranks{ranks}_foam{np}_fluidized"),
+        None => format!("ranks_{shape}_fluidized"),
+        Some(np) => format!("ranks_{shape}_foam{np}_fluidized"),
     };
     let path = renamed_scene("fluidized", &name);
     let t0 = std::time::Instant::now();
     let (k, r) = (K.to_string(), ranks.to_string());
     let np = openfoam_np.unwrap_or(1).to_string();
     let mut args = vec!["--force", "--steps", &k, "--ranks", &r];
+    if let Some(g) = grid {
+        args.extend(["--grid", g]);
+    }
     if openfoam_np.is_some() {
         args.extend(["--fluid", "openfoam", "--np", &np]);
     }
@@ -70,7 +79,14 @@ fn run(ranks: u32, openfoam_np: Option<u32>) -> Run {
             .lines()
             .find(|l| l.contains(&format!("DEM side on {ranks} ranks")))
             .unwrap_or_else(|| panic!("the DEM side did not run on {ranks} ranks:\n{dem_log}"));
-        // beads crossed the cut with their fluid forces (8 in 50 steps, 2026-12-23)
+        if let Some(g) = grid {
+            assert!(
+                line.contains(&format!("grid {g}")),
+                "not on the grid {g}: {line}"
+            );
+        }
+        // beads crossed the cuts with their fluid forces (8 in 50 steps on 2 slabs,
+        // 2026-12-23)
         let migrants: u64 = line
             .split("; ")
             .nth(1)
@@ -80,14 +96,21 @@ fn run(ranks: u32, openfoam_np: Option<u32>) -> Run {
         assert!(migrants > 0, "no particle crossed the cut: {line}");
         // every DEM rank exchanges its own cells over its own channels (docs/mpi.md): with
         // the native side, and with as many OpenFOAM processors as DEM ranks, processor r
-        // holding DEM rank r's block (jetbedDecompose) and gathering nothing
+        // holding DEM rank r's box of cells (jetbedDecompose) and gathering nothing; the
+        // boxes: slabs along x (the longer horizontal axis), or the grid's
+        let boxes: Vec<usize> = match grid {
+            Some(g) => g.split('x').map(|n| n.parse().unwrap()).collect(),
+            None => vec![ranks as usize, 1, 1],
+        };
+        let [bx, by, bz] = [0, 1, 2].map(|a| CELLS[a] / boxes[a]);
         let fluid_log = std::fs::read_to_string(dir.join("fluid.log")).unwrap_or_default();
         for r in 0..ranks {
             let pairing = match openfoam_np {
                 None => format!("connected to DEM rank {r} as"),
-                Some(_) => {
-                    format!("[{r}] coupling: run {name}_steps{K}_r{r}, grid 4 x 40 x 4 (640 cells")
-                }
+                Some(_) => format!(
+                    "[{r}] coupling: run {name}_steps{K}_r{r}, grid {bx} x {by} x {bz} ({} cells",
+                    bx * by * bz
+                ),
             };
             assert!(
                 fluid_log.contains(&pairing),
@@ -152,101 +175,127 @@ fn run(ranks: u32, openfoam_np: Option<u32>) -> Run {
     }
 }
 
-#[test]
-fn two_dem_ranks_give_the_one_process_column() {
-    let _serial = crate::serial();
-    let one = run(1, None);
-    let two = run(2, None);
-    let (dp1, res1, w1, s1) = (one.dp, one.residual, one.wall, &one.series);
-    let (dp2, res2, w2, s2) = (two.dp, two.residual, two.wall, &two.series);
-    let max_dx = one
-        .positions
-        .iter()
-        .zip(&two.positions)
-        .flat_map(|(a, b)| (0..3).map(move |c| (a[c] - b[c]).abs()))
-        .fold(0.0f64, f64::max);
-    let reference =
-        2000.0 * std::f64::consts::PI / 6.0 * D_P.powi(3) * (RHO_P - RHO_G) * G / (0.02 * 0.01);
-    let max_dev = s1
-        .iter()
-        .zip(s2)
-        .map(|(a, b)| (a.1 - b.1).abs())
-        .fold(0.0f64, f64::max);
-    println!(
-        "1 process: dp {dp1:.6} Pa, residual {:+.4} % ({w1:.1} s); 2 ranks: dp {dp2:.6} Pa, \
-         residual {:+.4} % ({w2:.1} s); largest dp difference {max_dev:.3e} Pa ({:.2e} of \
-         the buoyant weight per area {reference:.2} Pa), largest final position difference \
-         {max_dx:.3e} m",
-        100.0 * res1,
-        100.0 * res2,
-        max_dev / reference
-    );
-    for (r, res) in [(1, res1), (2, res2)] {
-        assert!(
-            res.abs() < 0.002,
-            "--ranks {r}: impulse balance off by {:+.3} % of W T",
-            100.0 * res
-        );
-    }
-    assert!(
-        approx::abs_diff_eq!(dp2, dp1, epsilon = 1e-6 * reference),
-        "mean dp: 2 ranks {dp2} Pa, 1 process {dp1} Pa"
-    );
-    assert!(
-        max_dev < 1e-6 * reference,
-        "dp series differ by up to {max_dev} Pa"
-    );
-    assert!(
-        approx::abs_diff_eq!(res2, res1, epsilon = 1e-6),
-        "impulse residuals {res1} and {res2}"
-    );
+/// The buoyant weight of the column's beads per area of its cross-section (Pa): the scale of
+/// the agreement bounds.
+fn buoyant_weight_per_area() -> f64 {
+    2000.0 * std::f64::consts::PI / 6.0 * D_P.powi(3) * (RHO_P - RHO_G) * G / (0.02 * 0.01)
 }
 
-/// The column on 2 DEM ranks with 2 OpenFOAM ranks (DEM rank r exchanging its block of 4 x 40
-/// x 4 cells with OpenFOAM processor r, which holds exactly those cells: `run` asserts the
-/// pairing) against 1 DEM process with 1 OpenFOAM process: they agree within the fluid sides'
-/// cross-check's tolerances (tests/validation/fluid_sides_cross_check.rs: 2 % of the buoyant
-/// weight per area on the pressure drop, 1 % of the weight on the momentum balance). Not far
-/// tighter as with the native side: the decomposed OpenFOAM case solves its pressure equation
-/// on 2 processors, whose iterations stop at the solver tolerance by another path, so the two
-/// runs may differ by the solver tolerance at every step, not by rounding alone.
+#[test]
+fn dem_ranks_on_slabs_and_on_a_grid_give_the_one_process_column() {
+    let _serial = crate::serial();
+    let one = run(1, None, None);
+    let reference = buoyant_weight_per_area();
+    assert!(
+        one.residual.abs() < 0.002,
+        "--ranks 1: impulse balance off by {:+.3} % of W T",
+        100.0 * one.residual
+    );
+    for (ranks, grid) in [(2, None), (4, Some("2x1x2"))] {
+        let many = run(ranks, grid, None);
+        let max_dx = one
+            .positions
+            .iter()
+            .zip(&many.positions)
+            .flat_map(|(a, b)| (0..3).map(move |c| (a[c] - b[c]).abs()))
+            .fold(0.0f64, f64::max);
+        let max_dev = one
+            .series
+            .iter()
+            .zip(&many.series)
+            .map(|(a, b)| (a.1 - b.1).abs())
+            .fold(0.0f64, f64::max);
+        let what = format!(
+            "--ranks {ranks} {}",
+            grid.map_or(String::new(), |g| format!("--grid {g}"))
+        );
+        println!(
+            "1 process: dp {:.6} Pa, residual {:+.4} % ({:.1} s); {what}: dp {:.6} Pa, \
+             residual {:+.4} % ({:.1} s); largest dp difference {max_dev:.3e} Pa ({:.2e} of \
+             the buoyant weight per area {reference:.2} Pa), largest final position difference \
+             {max_dx:.3e} m",
+            one.dp,
+            100.0 * one.residual,
+            one.wall,
+            many.dp,
+            100.0 * many.residual,
+            many.wall,
+            max_dev / reference
+        );
+        assert!(
+            many.residual.abs() < 0.002,
+            "{what}: impulse balance off by {:+.3} % of W T",
+            100.0 * many.residual
+        );
+        assert!(
+            approx::abs_diff_eq!(many.dp, one.dp, epsilon = 1e-6 * reference),
+            "mean dp: {what} {} Pa, 1 process {} Pa",
+            many.dp,
+            one.dp
+        );
+        assert!(
+            max_dev < 1e-6 * reference,
+            "{what}: dp series differ by up to {max_dev} Pa"
+        );
+        assert!(
+            approx::abs_diff_eq!(many.residual, one.residual, epsilon = 1e-6),
+            "{what}: impulse residuals {} and {}",
+            one.residual,
+            many.residual
+        );
+    }
+}
+
+/// The column on DEM ranks each paired with an OpenFOAM processor (DEM rank r exchanging its
+/// box of cells with OpenFOAM processor r, which holds exactly those cells: `run` asserts the
+/// pairing): 2 ranks on slabs of 4 x 40 x 4 cells, and 4 ranks on a 2 x 1 x 2 grid of boxes of
+/// 4 x 40 x 2 cells, against 1 DEM process with 1 OpenFOAM process: they agree within the
+/// fluid sides' cross-check's tolerances (tests/validation/fluid_sides_cross_check.rs: 2 % of
+/// the buoyant weight per area on the pressure drop, 1 % of the weight on the momentum
+/// balance). Not far tighter as with the native side: the decomposed OpenFOAM case solves its
+/// pressure equation on several processors, whose iterations stop at the solver tolerance by
+/// another path, so the runs may differ by the solver tolerance at every step, not by
+/// rounding alone.
 ///
 /// The impulse balance of the native runs (0.2 % of W T) is printed for these runs but not
 /// asserted: on the OpenFOAM column it is +0.57 % of W T over these 50 steps (2026-12-24,
-/// both runs alike), with the gas started at U (so without the gas column's term); the
+/// 1 + 1 and 2 + 2 alike), with the gas started at U (so without the gas column's term); the
 /// first monitor sample (159 Pa against ~70 Pa after it, the voidage switched on at the first
 /// exchange) holds most of that impulse, and how the OpenFOAM side's first step should enter
 /// the balance is not worked out.
 #[test]
-fn two_dem_ranks_with_two_openfoam_ranks_give_the_one_plus_one_column() {
+fn dem_ranks_paired_with_openfoam_processors_give_the_one_plus_one_column() {
     let _serial = crate::serial();
-    let one = run(1, Some(1));
-    let two = run(2, Some(2));
-    let reference =
-        2000.0 * std::f64::consts::PI / 6.0 * D_P.powi(3) * (RHO_P - RHO_G) * G / (0.02 * 0.01);
-    println!(
-        "1 + 1: dp {:.6} Pa, residual {:+.4} % ({:.1} s); 2 + 2: dp {:.6} Pa, residual {:+.4} % \
-         ({:.1} s); dp difference {:.3e} of the buoyant weight per area {reference:.2} Pa",
-        one.dp,
-        100.0 * one.residual,
-        one.wall,
-        two.dp,
-        100.0 * two.residual,
-        two.wall,
-        (two.dp - one.dp).abs() / reference
-    );
-    assert!(
-        (two.dp - one.dp).abs() < 0.02 * reference,
-        "mean dp: 2 + 2 {} Pa, 1 + 1 {} Pa",
-        two.dp,
-        one.dp
-    );
-    assert!(
-        (two.residual - one.residual).abs() < 0.01,
-        "impulse residuals {} and {}",
-        one.residual,
-        two.residual
-    );
+    let one = run(1, None, Some(1));
+    let reference = buoyant_weight_per_area();
+    for (ranks, grid) in [(2, None), (4, Some("2x1x2"))] {
+        let many = run(ranks, grid, Some(ranks));
+        println!(
+            "1 + 1: dp {:.6} Pa, residual {:+.4} % ({:.1} s); {ranks} + {ranks} ({}): dp {:.6} Pa, \
+             residual {:+.4} % ({:.1} s); dp difference {:.3e} of the buoyant weight per area \
+             {reference:.2} Pa",
+            one.dp,
+            100.0 * one.residual,
+            one.wall,
+            grid.unwrap_or("slabs"),
+            many.dp,
+            100.0 * many.residual,
+            many.wall,
+            (many.dp - one.dp).abs() / reference
+        );
+        assert!(
+            (many.dp - one.dp).abs() < 0.02 * reference,
+            "mean dp: {ranks} + {ranks} {} Pa, 1 + 1 {} Pa",
+            many.dp,
+            one.dp
+        );
+        assert!(
+            (many.residual - one.residual).abs() < 0.01,
+            "impulse residuals {} and {}",
+            one.residual,
+            many.residual
+        );
+    }
 }
 
 /// The process of DEM rank `rank` of run `name`: a `dem_mpi_coupled` whose command line names

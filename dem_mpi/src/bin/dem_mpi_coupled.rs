@@ -210,11 +210,8 @@ fn run(comm: Comm) -> Result<()> {
     ]);
     let coupled_steps = (fluid_steps - first_step).max(1);
     let figures = figures_line(&side, n_total, dem_steps, dem_s);
-    let (cuts, window, redistributions) = (
-        side.rs.decomp.slab_cuts().to_vec(),
-        side.window(),
-        t.redistributions,
-    );
+    let (cuts, window, redistributions) =
+        (cuts_text(&side.rs.decomp), side.window(), t.redistributions);
     if let Some(sim) = whole_on_root(side.into_rank(), n_total)? {
         let ctx = CheckpointCtx {
             out: &cli.output,
@@ -224,7 +221,7 @@ fn run(comm: Comm) -> Result<()> {
         ctx.save(&sim, fluid_steps, t_done, false)?;
         dem::output::write_vtk(&cli.output.join("particles_final.vtk"), &sim)?;
         eprintln!(
-            "DEM side on {ranks} ranks: fluid steps {first_step}..{fluid_steps}, {n_total} particles, {:.2} s; {} migrants ({} with contact histories), {} redistributions, cuts {:?}; coupling exchange between the ranks {:.4e} bytes per fluid step (grid {n} cells; rank 0's window {:?})",
+            "DEM side on {ranks} ranks: fluid steps {first_step}..{fluid_steps}, {n_total} particles, {:.2} s; {} migrants ({} with contact histories), {} redistributions, {}; coupling exchange between the ranks {:.4e} bytes per fluid step (grid {n} cells; rank 0's window {:?})",
             t0.elapsed().as_secs_f64(),
             moved[0],
             moved[1],
@@ -239,6 +236,21 @@ fn run(comm: Comm) -> Result<()> {
         eprintln!("{figures}");
     }
     Ok(())
+}
+
+/// The final cuts of the particles' boxes, for the end line: the slabs' axis and cuts, or the
+/// grid's shape and the cuts of each axis it cuts (m).
+fn cuts_text(d: &dem_mpi::decomp::Decomp) -> String {
+    use dem_mpi::decomp::axis_name;
+    if d.is_slabs() {
+        return format!("cuts along {} {:?}", axis_name(d.axis), d.slab_cuts());
+    }
+    let [px, py, pz] = d.shape;
+    let axes: Vec<String> = d
+        .cut_axes()
+        .map(|a| format!("{} {:?}", axis_name(a), d.cuts[a]))
+        .collect();
+    format!("grid {px}x{py}x{pz}, cuts {}", axes.join(", "))
 }
 
 /// The wall time of each start-up stage on this rank.
