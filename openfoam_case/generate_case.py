@@ -190,7 +190,7 @@ def allrun(case: Case, solver: str, run: str, blocks: list | None = None) -> str
 else
     for d in processor*; do [ -d "$d/$RESUME" ] || {{ echo "Allrun: --resume $RESUME: $d/$RESUME does not exist" >&2; exit 2; }}; done
 fi
-"{run_sh}" mpirun --oversubscribe -np {n} {solver} -parallel -case . &"""
+"{run_sh}" mpirun -np {n} {solver} -parallel -case . &"""
         post = f'"{run_sh}" reconstructPar -case . > log.reconstructPar 2>&1 || echo "Allrun: reconstructPar failed (log.reconstructPar)" >&2'
     else:
         start = f'"{run_sh}" {solver} -case . &'

@@ -8,6 +8,7 @@
 //! exchange is deterministic, the ranks' deposition sums added in rank order), and its
 //! dem/coupling.csv must equal the straight run's row for row in every column that is not a
 //! wall time (step, t, dt_f, substeps, the deposition's and the contacts' numbers, wall force).
+//! The same on a 2 x 1 x 2 grid of 4 DEM ranks (`--ranks 4 --grid 2x1x2`).
 //! Also: resuming the interrupted 2-rank run with `--ranks 1 --fluid openfoam` is refused
 //! before anything starts (exit code 2), the message naming both rank counts (OpenFOAM's case
 //! is decomposed for its processors); a one-process chunk resumes on 2 ranks, and a 2-rank
@@ -72,36 +73,61 @@ fn deterministic_rows(dir: &Path) -> Vec<String> {
 
 #[test]
 fn two_rank_coupled_run_resumes_bitwise() {
+    resumes_bitwise("resume_ranks", &["--ranks", "2"], "2 ranks");
+}
+
+/// The same on a 2 x 1 x 2 grid of DEM ranks (`--ranks 4 --grid 2x1x2`), each exchanging its
+/// box of cells with the native side: the checkpoint set holds the boxes, the resumed run
+/// keeps them and ends bitwise in the straight run's state.
+#[test]
+fn grid_coupled_run_resumes_bitwise() {
+    resumes_bitwise(
+        "resume_grid",
+        &["--ranks", "4", "--grid", "2x1x2"],
+        "4 ranks",
+    );
+}
+
+/// Runs the test scene `name` straight and as a chunk resumed, both with the DEM options
+/// `ranks` (whose DEM side runs on `on`, e.g. "2 ranks"), and asserts the resume bitwise;
+/// on 2 ranks also the refusal of another rank count with OpenFOAM.
+fn resumes_bitwise(name: &str, ranks: &[&str], on: &str) {
     let t0 = Instant::now();
-    let (ref_name, name) = ("resume_ranks_ref", "resume_ranks");
-    let (ref_scene, sc) = (scene(ref_name), scene(name));
-    let straight = run_script(&ref_scene, &["--force", "--ranks", "2"]);
-    assert!(straight.status.success(), "the straight 2-rank run failed");
+    let ref_name = format!("{name}_ref");
+    let (ref_scene, sc) = (scene(&ref_name), scene(name));
+    let with =
+        |extra: &[&'static str]| -> Vec<&str> { extra.iter().chain(ranks).copied().collect() };
+    let straight = run_script(&ref_scene, &with(&["--force"]));
+    assert!(straight.status.success(), "the straight {on} run failed");
     let t_straight = t0.elapsed().as_secs_f64();
     let dir = run_dir(name);
     let _ = std::fs::remove_dir_all(&dir);
     // a wall limit of 0.036 s has passed at the first look: the chunk ends at the first
     // common checkpoint after it
-    let chunk = run_script(&sc, &["--ranks", "2", "--wall-hours", "0.00001"]);
+    let chunk = run_script(&sc, &with(&["--wall-hours", "0.00001"]));
     let err = String::from_utf8_lossy(&chunk.stderr);
     assert_eq!(chunk.status.code(), Some(75), "chunk: {err}");
     assert!(
         !dir.join("summary.txt").exists(),
         "a chunk wrote summary.txt"
     );
-    // another rank count with OpenFOAM is refused before anything starts
-    let other = run_script(&sc, &["--ranks", "1", "--fluid", "openfoam"]);
-    let err = String::from_utf8_lossy(&other.stderr);
-    assert_eq!(
-        other.status.code(),
-        Some(2),
-        "--ranks 1 --fluid openfoam: {err}"
-    );
-    assert!(
-        err.contains("on 2 DEM ranks") && err.contains("--ranks 1") && err.contains("--ranks 2"),
-        "the refusal does not name both rank counts: {err}"
-    );
-    let resumed = run_script(&sc, &["--ranks", "2"]);
+    if on == "2 ranks" {
+        // another rank count with OpenFOAM is refused before anything starts
+        let other = run_script(&sc, &["--ranks", "1", "--fluid", "openfoam"]);
+        let err = String::from_utf8_lossy(&other.stderr);
+        assert_eq!(
+            other.status.code(),
+            Some(2),
+            "--ranks 1 --fluid openfoam: {err}"
+        );
+        assert!(
+            err.contains("on 2 DEM ranks")
+                && err.contains("--ranks 1")
+                && err.contains("--ranks 2"),
+            "the refusal does not name both rank counts: {err}"
+        );
+    }
+    let resumed = run_script(&sc, &with(&[]));
     assert!(resumed.status.success(), "the resumed run failed");
     let k = resumed_step(&resumed, name);
     assert!(
@@ -110,13 +136,19 @@ fn two_rank_coupled_run_resumes_bitwise() {
     );
     let dem_log = std::fs::read_to_string(dir.join("dem.log")).unwrap();
     assert!(
-        dem_log.contains(&format!("DEM side on 2 ranks: fluid steps {k}..{STEPS}")),
-        "the resumed DEM side did not run steps {k}..{STEPS} on 2 ranks: {dem_log}"
+        dem_log.contains(&format!("DEM side on {on}: fluid steps {k}..{STEPS}")),
+        "the resumed DEM side did not run steps {k}..{STEPS} on {on}: {dem_log}"
     );
+    if let Some(g) = ranks.iter().skip_while(|a| **a != "--grid").nth(1) {
+        assert!(
+            dem_log.contains(&format!("grid {g}, cuts")),
+            "the resumed DEM side is not on the grid {g}: {dem_log}"
+        );
+    }
     assert!(dir.join("summary.txt").is_file(), "no summary.txt");
     let (a, b) = (
         deterministic_rows(&dir),
-        deterministic_rows(&run_dir(ref_name)),
+        deterministic_rows(&run_dir(&ref_name)),
     );
     assert_eq!(
         b.len() as u64,
@@ -127,9 +159,9 @@ fn two_rank_coupled_run_resumes_bitwise() {
         assert_eq!(x, y, "coupling.csv row {i} (resumed at {k}) differs");
     }
     assert_eq!(a.len(), b.len(), "coupling.csv rows");
-    let (dx, dv, bitwise) = final_state_difference(&dir, &run_dir(ref_name));
+    let (dx, dv, bitwise) = final_state_difference(&dir, &run_dir(&ref_name));
     eprintln!(
-        "2-rank resume from step {k}: max |dx| = {dx:e} m, |dv| = {dv:e} m/s, bitwise {bitwise}; \
+        "{on} resume from step {k}: max |dx| = {dx:e} m, |dv| = {dv:e} m/s, bitwise {bitwise}; \
          straight run {t_straight:.1} s, test {:.1} s",
         t0.elapsed().as_secs_f64()
     );
