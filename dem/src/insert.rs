@@ -176,13 +176,138 @@ pub fn insert_all(specs: &[InsertSpec], walls: &[Wall]) -> Result<Particles> {
 }
 
 /// The particles every insertion block places, in order, before they become a state (96 B a
-/// particle): [`insert_all`] without the state, for a start that keeps only a part of them.
+/// particle): [`insert_all`] without the state, for a start that keeps only a part of them
+/// (or [`each_inserted`], which holds none of them).
 pub fn inserted(specs: &[InsertSpec], walls: &[Wall]) -> Result<Vec<ParticleInit>> {
-    let mut all: Vec<ParticleInit> = Vec::new();
+    // the blocks' stated counts: the list is allocated once where they are all known
+    let hint: usize = specs
+        .iter()
+        .map(|s| match s {
+            InsertSpec::Lattice { count, .. } => count.unwrap_or(0),
+            InsertSpec::Random { count, .. } => *count,
+            InsertSpec::Particle { .. } => 1,
+            InsertSpec::File { .. } => 0,
+        })
+        .sum();
+    let mut all = Vec::with_capacity(hint);
+    each_inserted(specs, walls, |q| all.push(*q))?;
+    Ok(all)
+}
+
+/// What a start needs to know of the whole insertion besides its particles: their number and
+/// the bounds that set the run's time step and neighbour skin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InsertionBounds {
+    /// Particles inserted.
+    pub count: usize,
+    /// The two smallest particle masses, kg (both the one mass of a single particle), with
+    /// the arithmetic of [`Particles::push`].
+    pub lightest: [f64; 2],
+    /// The largest particle radius, m.
+    pub max_radius: f64,
+}
+
+impl InsertionBounds {
+    /// The bounds of the particles `all`.
+    pub fn of(all: &[ParticleInit]) -> Self {
+        let mut b = Self::empty();
+        for q in all {
+            b.add(q);
+        }
+        b
+    }
+
+    fn empty() -> Self {
+        InsertionBounds {
+            count: 0,
+            lightest: [f64::INFINITY; 2],
+            max_radius: 0.0,
+        }
+    }
+
+    fn add(&mut self, q: &ParticleInit) {
+        let m = q.density * crate::particles::sphere_volume(0.5 * q.diameter);
+        if m < self.lightest[0] {
+            self.lightest = [m, self.lightest[0]];
+        } else if m < self.lightest[1] {
+            self.lightest[1] = m;
+        }
+        self.max_radius = self.max_radius.max(0.5 * q.diameter);
+        self.count += 1;
+    }
+
+    /// The two lightest masses of a run (kg): a single particle pairs with its own mass.
+    pub fn lightest_pair(&self) -> [f64; 2] {
+        match self.count {
+            1 => [self.lightest[0]; 2],
+            _ => self.lightest,
+        }
+    }
+}
+
+/// Hands every particle the insertion blocks place to `f`, one at a time, in the order and with
+/// the ids of [`inserted`], without holding them: lattice sites are generated as they are
+/// handed on; only where a random block follows are the earlier blocks' particles kept (it
+/// places its particles clear of them), and a data file is read whole. Returns the
+/// insertion's [`InsertionBounds`]. Ids are 1-based and consecutive unless a file gives them.
+///
+/// # Errors
+/// A block that cannot place its particles (naming it), a data file that cannot be read, and
+/// an id given twice.
+pub fn each_inserted(
+    specs: &[InsertSpec],
+    walls: &[Wall],
+    mut f: impl FnMut(&ParticleInit),
+) -> Result<InsertionBounds> {
+    let last_random = specs
+        .iter()
+        .rposition(|s| matches!(s, InsertSpec::Random { .. }));
+    let any_file = specs.iter().any(|s| matches!(s, InsertSpec::File { .. }));
+    // the particles a later random block must avoid
+    let mut earlier: Vec<ParticleInit> = Vec::new();
+    // every id, where a file may repeat one
+    let mut ids: Vec<u32> = Vec::new();
+    let mut bounds = InsertionBounds::empty();
+    let mut max_id = 0u32;
     for (k, spec) in specs.iter().enumerate() {
         let which = format!("insert[{k}]");
-        let next_id = all.iter().map(|p| p.id).max().unwrap_or(0) + 1;
-        let mut block = match spec {
+        let next_id = max_id + 1;
+        let keep = last_random.is_some_and(|r| k < r);
+        // a random block's sites, placed clear of the earlier blocks' particles
+        let random_sites = match spec {
+            InsertSpec::Random {
+                diameter,
+                count,
+                lo,
+                hi,
+                seed,
+                ..
+            } => Some(
+                random_fill(*diameter, *count, *lo, *hi, *seed, walls, &earlier).map_err(
+                    |message| DemError::Insertion {
+                        which: which.clone(),
+                        message,
+                    },
+                )?,
+            ),
+            _ => None,
+        };
+        let mut emit = |q: ParticleInit| {
+            max_id = max_id.max(q.id);
+            bounds.add(&q);
+            if any_file {
+                ids.push(q.id);
+            }
+            if keep {
+                earlier.push(q);
+            }
+            f(&q);
+        };
+        let with_id = |mut q: ParticleInit, n: usize| {
+            q.id = next_id + n as u32;
+            q
+        };
+        match spec {
             InsertSpec::Lattice {
                 lattice,
                 diameter,
@@ -193,78 +318,69 @@ pub fn inserted(specs: &[InsertSpec], walls: &[Wall]) -> Result<Vec<ParticleInit
                 spacing,
                 velocity,
             } => {
-                let sites = lattice_sites(
+                let v = velocity.unwrap_or_default();
+                let mut n = 0;
+                each_lattice_site(
                     *lattice,
                     *diameter * spacing.unwrap_or(1.001),
                     0.5 * diameter,
                     *lo,
                     *hi,
                     walls,
+                    |x| {
+                        if count.is_some_and(|want| n >= want) {
+                            return false;
+                        }
+                        emit(with_id(init(x, v, *diameter, *density), n));
+                        n += 1;
+                        true
+                    },
                 );
-                let want = count.unwrap_or(sites.len());
-                if sites.len() < want {
+                if let Some(want) = count.filter(|&want| n < want) {
                     return Err(DemError::Insertion {
                         which,
                         message: format!(
-                            "the region holds only {} lattice sites, {want} requested: enlarge lo/hi \
-                             or lower the spacing",
-                            sites.len()
+                            "the region holds only {n} lattice sites, {want} requested: enlarge \
+                             lo/hi or lower the spacing"
                         ),
                     });
                 }
-                sites
-                    .into_iter()
-                    .take(want)
-                    .map(|x| init(x, velocity.unwrap_or_default(), *diameter, *density))
-                    .collect()
             }
             InsertSpec::Random {
                 diameter,
                 density,
-                count,
-                lo,
-                hi,
-                seed,
                 velocity,
-            } => random_fill(*diameter, *count, *lo, *hi, *seed, walls, &all)
-                .map_err(|message| DemError::Insertion {
-                    which: which.clone(),
-                    message,
-                })?
-                .into_iter()
-                .map(|x| init(x, velocity.unwrap_or_default(), *diameter, *density))
-                .collect(),
+                ..
+            } => {
+                let v = velocity.unwrap_or_default();
+                for (n, x) in random_sites.into_iter().flatten().enumerate() {
+                    emit(with_id(init(x, v, *diameter, *density), n));
+                }
+            }
             InsertSpec::Particle {
                 position,
                 velocity,
                 omega,
                 diameter,
                 density,
-            } => vec![ParticleInit {
-                id: 0,
-                position: *position,
-                velocity: velocity.unwrap_or_default(),
-                omega: omega.unwrap_or_default(),
-                diameter: *diameter,
-                density: *density,
-            }],
-            InsertSpec::File { path } => read_liggghts_data(path)?,
-        };
-        let from_file = matches!(spec, InsertSpec::File { .. });
-        for (n, p) in block.iter_mut().enumerate() {
-            if !from_file {
-                p.id = next_id + n as u32;
+            } => emit(with_id(
+                ParticleInit {
+                    id: 0,
+                    position: *position,
+                    velocity: velocity.unwrap_or_default(),
+                    omega: omega.unwrap_or_default(),
+                    diameter: *diameter,
+                    density: *density,
+                },
+                0,
+            )),
+            InsertSpec::File { path } => {
+                for q in read_liggghts_data(path)? {
+                    emit(q);
+                }
             }
         }
-        // the first block becomes the list itself: an extend would hold it twice (7.4M
-        // beads: 0.7 GB more at the peak)
-        if all.is_empty() {
-            all = block;
-        } else {
-            all.extend(block);
-        }
     }
-    let mut ids: Vec<u32> = all.iter().map(|p| p.id).collect();
     ids.sort_unstable();
     if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
         return Err(DemError::field(
@@ -273,7 +389,7 @@ pub fn inserted(specs: &[InsertSpec], walls: &[Wall]) -> Result<Vec<ParticleInit
             "unique ids",
         ));
     }
-    Ok(all)
+    Ok(bounds)
 }
 
 fn init(x: Vec3, v: Vec3, d: f64, rho: f64) -> ParticleInit {
@@ -303,6 +419,24 @@ pub fn lattice_sites(
     walls: &[Wall],
 ) -> Vec<Vec3> {
     let mut out = Vec::new();
+    each_lattice_site(kind, a, r, lo, hi, walls, |x| {
+        out.push(x);
+        true
+    });
+    out
+}
+
+/// Hands the sites of [`lattice_sites`] to `f` in their order, one at a time, until `f`
+/// returns false.
+fn each_lattice_site(
+    kind: LatticeKind,
+    a: f64,
+    r: f64,
+    lo: Vec3,
+    hi: Vec3,
+    walls: &[Wall],
+    mut f: impl FnMut(Vec3) -> bool,
+) {
     let (dx, dz, dy) = match kind {
         LatticeKind::Cubic => (a, a, a),
         LatticeKind::Hcp => (a, a * 3f64.sqrt() / 2.0, a * (2.0f64 / 3.0).sqrt()),
@@ -328,13 +462,12 @@ pub fn lattice_sites(
                     lo[1] + r + l as f64 * dy,
                     lo[2] + r + k as f64 * dz + oz,
                 ];
-                if inside(x, r, lo, hi, walls) {
-                    out.push(x);
+                if inside(x, r, lo, hi, walls) && !f(x) {
+                    return;
                 }
             }
         }
     }
-    out
 }
 
 /// Random sequential addition of `count` spheres of diameter `d` (m), no overlap with each other
@@ -603,6 +736,67 @@ mod tests {
             // density goes through m / V and back: equal to round-off
             assert!(approx::abs_diff_eq!(b.density, 2615.0, epsilon = 1e-9));
         }
+    }
+
+    /// A lattice, a random fill, a single bead and a second lattice, streamed: ids 1..N in
+    /// order, the random fill clear of the first lattice's beads it was placed among (the
+    /// stream keeps them for it), no pair closer than its radius sum, and the bounds those of
+    /// the beads themselves (count, the two lightest masses, the largest radius).
+    #[test]
+    fn a_streamed_insertion_places_random_fills_clear_of_earlier_blocks() {
+        let lattice = |d: f64, lo: f64, hi: f64| InsertSpec::Lattice {
+            lattice: LatticeKind::Cubic,
+            diameter: d,
+            density: 2500.0,
+            count: None,
+            lo: [0.0, lo, 0.0],
+            hi: [6.0, hi, 6.0],
+            spacing: Some(1.5),
+            velocity: None,
+        };
+        let specs = [
+            lattice(1.0, 0.0, 6.0),
+            InsertSpec::Random {
+                diameter: 0.4,
+                density: 1000.0,
+                count: 300,
+                lo: [0.0; 3],
+                hi: [6.0; 3],
+                seed: 3,
+                velocity: None,
+            },
+            InsertSpec::Particle {
+                position: [3.0, 9.0, 3.0],
+                velocity: None,
+                omega: None,
+                diameter: 0.3,
+                density: 1200.0,
+            },
+            lattice(0.5, 10.0, 12.0),
+        ];
+        let mut all = Vec::new();
+        let bounds = each_inserted(&specs, &[], |q| all.push(*q)).unwrap();
+        let ids: Vec<u32> = all.iter().map(|q| q.id).collect();
+        assert_eq!(ids, (1..=all.len() as u32).collect::<Vec<_>>());
+        assert_eq!(bounds, InsertionBounds::of(&all));
+        assert_eq!(bounds.count, all.len());
+        let kinds = |d: f64| all.iter().filter(|q| q.diameter == d).count();
+        assert_eq!((kinds(1.0), kinds(0.4), kinds(0.3)), (64, 300, 1));
+        assert!(kinds(0.5) > 0, "the second lattice");
+        for (a, p) in all.iter().enumerate() {
+            for q in &all[a + 1..] {
+                let reach = 0.5 * (p.diameter + q.diameter);
+                assert!(
+                    norm(sub(p.position, q.position)) >= reach,
+                    "beads {} and {} overlap",
+                    p.id,
+                    q.id
+                );
+            }
+        }
+        let m = |d: f64, rho: f64| rho * crate::particles::sphere_volume(0.5 * d);
+        assert_eq!(bounds.lightest, [m(0.3, 1200.0), m(0.4, 1000.0)]);
+        assert_eq!(bounds.max_radius, 0.5);
     }
 
     #[test]

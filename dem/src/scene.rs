@@ -12,7 +12,7 @@ use crate::contact::{collision_time, PairCoefficients};
 use crate::forces::ContactCoefficients;
 use crate::frozen::FrozenSpec;
 use crate::guard::{GuardSettings, MAX_DT_OVER_TAU};
-use crate::insert::InsertSpec;
+use crate::insert::{InsertSpec, InsertionBounds};
 use crate::sim::{LawChoice, Simulation};
 use crate::vec3::*;
 use crate::wall::{EllipseCylinderY, Wall, WallShape};
@@ -288,6 +288,19 @@ impl Scene {
         crate::insert::inserted(&self.insert, &self.walls()?)
     }
 
+    /// Hands every particle of [`Scene::inserted`] to `f` in order without holding them
+    /// ([`crate::insert::each_inserted`]); returns the insertion's count and bounds (what
+    /// [`Scene::build_selected`] needs of the whole run).
+    ///
+    /// # Errors
+    /// Insertion failures.
+    pub fn each_inserted(
+        &self,
+        f: impl FnMut(&crate::particles::ParticleInit),
+    ) -> Result<InsertionBounds> {
+        crate::insert::each_inserted(&self.insert, &self.walls()?, f)
+    }
+
     /// Builds the run of the particles `keep` selects out of the scene's whole insertion `all`
     /// ([`Scene::inserted`]), in their order, with the time step and the neighbour skin of the
     /// whole run (its lightest pair and its largest radius): one rank's part of a distributed
@@ -300,15 +313,28 @@ impl Scene {
         all: &[crate::particles::ParticleInit],
         keep: impl Fn(&crate::particles::ParticleInit) -> bool,
     ) -> Result<Simulation> {
-        let walls = self.walls()?;
         let mut particles = crate::particles::Particles::default();
         for q in all.iter().filter(|q| keep(q)) {
             particles.push(q);
         }
-        let (dt, tau) = self.run_time_step(all)?;
+        self.build_selected(particles, &InsertionBounds::of(all))
+    }
+
+    /// Builds the run of `particles` (a part of the scene's insertion, in its order) with the
+    /// time step and the neighbour skin of the whole run, from the whole insertion's `bounds`
+    /// ([`Scene::each_inserted`]): the part of a start that never holds the whole insertion.
+    ///
+    /// # Errors
+    /// As [`Scene::build`].
+    pub fn build_selected(
+        &self,
+        particles: crate::particles::Particles,
+        bounds: &InsertionBounds,
+    ) -> Result<Simulation> {
+        let walls = self.walls()?;
+        let (dt, tau) = self.run_time_step(bounds)?;
         let (law, coef) = self.coefficients();
-        let max_radius = all.iter().map(|q| 0.5 * q.diameter).fold(0.0, f64::max);
-        let skin = self.simulation.skin_fraction * 2.0 * max_radius;
+        let skin = self.simulation.skin_fraction * 2.0 * bounds.max_radius;
         let mut sim = Simulation::new(
             particles,
             walls,
@@ -324,21 +350,23 @@ impl Scene {
         Ok(sim)
     }
 
-    /// The time step of the run of the particles `all` (s) and its collision time tau (s):
-    /// tau from the run's lightest pair and the wall contact of its lightest particle, the
+    /// The time step of the run of an insertion with `bounds` (s) and its collision time tau
+    /// (s): tau from the run's lightest pair and the wall contact of its lightest particle, the
     /// step from the scene ([`Scene::time_step`]), checked against the limit.
     ///
     /// # Errors
     /// No particles, an overdamped contact, a time step above [`MAX_DT_OVER_TAU`] of tau (the
     /// message gives the limit in seconds).
-    pub fn run_time_step(&self, all: &[crate::particles::ParticleInit]) -> Result<(f64, f64)> {
-        // the same arithmetic as Particles::push, over every particle of the run
-        let mass: Vec<f64> = all
-            .iter()
-            .map(|q| q.density * crate::particles::sphere_volume(0.5 * q.diameter))
-            .collect();
+    pub fn run_time_step(&self, bounds: &InsertionBounds) -> Result<(f64, f64)> {
+        if bounds.count == 0 {
+            return Err(DemError::field(
+                "insert",
+                "no particles inserted",
+                "at least one particle",
+            ));
+        }
         let (law, coef) = self.coefficients();
-        let tau = run_collision_time(law, &coef, &mass)?;
+        let tau = run_collision_time(law, &coef, &bounds.lightest_pair())?;
         let dt = self.time_step(tau);
         if dt > MAX_DT_OVER_TAU * tau * (1.0 + 1e-12) {
             return Err(DemError::field(

@@ -159,7 +159,11 @@ impl RankSim {
         let ghost_width = 2.0 * full.particles.max_radius() + full.neighbours.skin;
         let weights = work_weights(&full.particles, &full.neighbours);
         let p = &full.particles;
-        let decomp = initial_decomp(&comm, opts, n, |i| p.position[i], |i| weights[i])?;
+        // this rank's stride of the particles: its share of the cuts' sums
+        let stride = (comm.rank..n).step_by(comm.size);
+        let x: Vec<_> = stride.clone().map(|i| p.position[i]).collect();
+        let w: Vec<f64> = stride.map(|i| weights[i]).collect();
+        let decomp = initial_decomp(&comm, opts, &x, &w)?;
         drop(weights);
         decomp.check(ghost_width)?;
         let mine = (0..n).filter(|&i| decomp.owner(full.particles.position[i]) == comm.rank);
@@ -569,19 +573,17 @@ fn uniform_mass(comm: &Comm, p: &Particles) -> Option<f64> {
 }
 
 /// The boxes of a start: `opts`'s grid or slabs, cut to equal weight where no cuts are given,
-/// over the run's `n` particles, particle i at `position(i)` (m) weighing `weight(i)`: every
-/// rank can name every particle here and counts a disjoint share. Collective.
+/// over the run's particles, of which this rank counts a disjoint share (every rank's
+/// together the whole run): at `position` (m), weighing `weight`. Collective.
 ///
 /// # Errors
 /// A grid whose rank count is not the run's, a grid with `axis`, a wrong number of cuts.
 pub(crate) fn initial_decomp(
     comm: &Comm,
     opts: &Options,
-    n: usize,
-    position: impl Fn(usize) -> dem::vec3::Vec3,
-    weight: impl Fn(usize) -> f64,
+    position: &[dem::vec3::Vec3],
+    weight: &[f64],
 ) -> Result<Decomp> {
-    let mine: Vec<usize> = (comm.rank..n).step_by(comm.size).collect();
     let mut decomp = match opts.grid {
         Some(shape) => {
             let n: usize = shape.iter().product();
@@ -623,10 +625,7 @@ pub(crate) fn initial_decomp(
             decomp
         }
         None => {
-            let axis = opts.axis.unwrap_or_else(|| {
-                let x: Vec<_> = mine.iter().map(|&i| position(i)).collect();
-                longest_axis(comm, &x)
-            });
+            let axis = opts.axis.unwrap_or_else(|| longest_axis(comm, position));
             if let Some(c) = &opts.cuts {
                 if c.len() != comm.size - 1 {
                     bail!(
@@ -640,8 +639,6 @@ pub(crate) fn initial_decomp(
             Decomp::slabs(axis, vec![0.0; comm.size - 1])
         }
     };
-    let x: Vec<_> = mine.iter().map(|&i| position(i)).collect();
-    let w: Vec<f64> = mine.iter().map(|&i| weight(i)).collect();
-    balance(&mut decomp, comm, &x, &w);
+    balance(&mut decomp, comm, position, weight);
     Ok(decomp)
 }

@@ -1,13 +1,17 @@
-//! A distributed start: no rank builds the whole run. Every rank places the scene's particles
-//! (the insertion alone: 96 B a particle, freed before the run is stepped), the boxes are cut
-//! by particle count (or the given cuts), each rank builds the run of its own box's particles
-//! only (its state, lists and first forces), and the cuts are then moved to equal work by one
-//! redistribution, as a start from the whole run would place them (work weights from the
-//! lists, [`crate::decomp::work_weights`]).
+//! A distributed start: no rank builds or holds the whole run. Every rank generates the
+//! scene's insertion twice, holding neither pass whole ([`dem::Scene::each_inserted`]): first
+//! keeping the positions of its stride of the particles (every R-th, 24 B a particle: the cuts'
+//! partial sums), from which the boxes are cut by particle count (or the given cuts); then
+//! keeping only its own box's particles, of which it builds its run (state, lists, first
+//! forces) with the whole insertion's time step and skin. The cuts are then moved to equal
+//! work by one redistribution, as a start from the whole run would place them (work weights
+//! from the lists, [`crate::decomp::work_weights`]). A scene with a random fill keeps the
+//! particles that fill must avoid while it is placed.
 
 use crate::comm::Comm;
 use crate::rank::{initial_decomp, Options, RankSim};
 use anyhow::Result;
+use dem::particles::Particles;
 use dem::Simulation;
 
 /// This rank's part of `scene` started on the ranks of `comm`; `prepare` is applied to the
@@ -21,12 +25,24 @@ pub fn start(
     opts: &Options,
     prepare: impl FnOnce(&mut Simulation),
 ) -> Result<RankSim> {
-    let all = scene.inserted()?;
-    let n = all.len();
-    let decomp = initial_decomp(&comm, opts, n, |i| all[i].position, |_| 1.0)?;
-    let rank = comm.rank;
-    let mut part = scene.build_part(&all, |q| decomp.owner(q.position) == rank)?;
-    drop(all);
+    let (rank, size) = (comm.rank, comm.size);
+    // this rank's stride of the positions: its share of the cuts' sums
+    let (mut stride, mut i) = (Vec::new(), 0usize);
+    let bounds = scene.each_inserted(|q| {
+        if i % size == rank {
+            stride.push(q.position);
+        }
+        i += 1;
+    })?;
+    let decomp = initial_decomp(&comm, opts, &stride, &vec![1.0; stride.len()])?;
+    drop(stride);
+    let mut mine = Particles::default();
+    scene.each_inserted(|q| {
+        if decomp.owner(q.position) == rank {
+            mine.push(q);
+        }
+    })?;
+    let mut part = scene.build_selected(mine, &bounds)?;
     prepare(&mut part);
-    RankSim::from_part(part, comm, opts, decomp, n)
+    RankSim::from_part(part, comm, opts, decomp, bounds.count)
 }

@@ -104,19 +104,41 @@ fn interrupted_run_of_another_fluid_side_is_refused_and_kept() {
 }
 
 /// More DEM ranks paired with OpenFOAM processors than the grid has cell layers along its cut
-/// axis (scenes/fluidized_column.toml: 10 x 40 x 5 cells of 2.5 mm, cut along x) is refused before anything
-/// starts, naming the layers and the largest rank count allowed; no run folder is made.
+/// axis (scenes/fluidized_column.toml: 10 x 40 x 5 cells of 2.5 mm, cut along x), or a grid of
+/// ranks with more boxes along z than its 5 layers, is refused before anything starts, naming
+/// the layers and the largest count allowed; so is a `--grid` whose product is not `--ranks`.
+/// No run folder is made.
 #[test]
 fn more_paired_openfoam_ranks_than_cell_layers_are_refused() {
     let sc = scene("refuse_blocks", |_| {});
     let run = root().join("target/runs/refuse_blocks");
     let _ = std::fs::remove_dir_all(&run);
-    let out = couple(&sc, &["--fluid", "openfoam", "--ranks", "11"]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("--ranks 11 with --np 11") && err.contains("at most 10 ranks paired"),
-        "{err}"
-    );
-    assert!(!run.exists(), "a run folder was made");
+    for (args, says) in [
+        (
+            &["--fluid", "openfoam", "--ranks", "11"][..],
+            &[
+                "--ranks 11 with --np 11",
+                "10 cell layers along x",
+                "at most 10 boxes along x",
+            ][..],
+        ),
+        (
+            &["--fluid", "openfoam", "--ranks", "6", "--grid", "1x1x6"][..],
+            &["5 cell layers along z", "at most 5 boxes along z"][..],
+        ),
+        (
+            &["--ranks", "4", "--grid", "2x2x2"][..],
+            &["--grid 2x2x2 has 8 boxes for --ranks 4"][..],
+        ),
+        (&["--grid", "2x1x1"][..], &["with --ranks above 1"][..]),
+        (&["--ranks", "2", "--grid", "2x1"][..], &["PxxPyxPz"][..]),
+    ] {
+        let out = couple(&sc, args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        for s in says {
+            assert!(err.contains(s), "{args:?}: no '{s}' in: {err}");
+        }
+        assert!(!run.exists(), "{args:?}: a run folder was made");
+    }
 }

@@ -488,10 +488,10 @@ fn start_or_resume(
     let scene = cs.whole.dem()?;
     Ok(match &cli.resume {
         Some(marker) => {
-            let all = scene.inserted()?;
-            let n_total = all.len();
-            let (dt_p_max, _) = scene.run_time_step(&all)?;
-            drop(all);
+            // the whole insertion's count and step bound, without holding it
+            let bounds = scene.each_inserted(|_| {})?;
+            let n_total = bounds.count;
+            let (dt_p_max, _) = scene.run_time_step(&bounds)?;
             let on = (cs.text.as_str(), scene, cli.scene.as_path());
             let (rs, rp) = coupled_checkpoint::resume(marker, comm, on, n_total, opts)?;
             (rs, Some(rp), n_total, dt_p_max)
