@@ -408,26 +408,9 @@ fn inside(x: Vec3, r: f64, lo: Vec3, hi: Vec3, walls: &[Wall]) -> bool {
         && walls.iter().all(|w| w.level_set(x, r).0 >= r)
 }
 
-/// Lattice sites with centre distance `a` (m) for spheres of radius `r` inside the region and
-/// every wall, sorted by y, then z, then x (the fill grows upwards).
-pub fn lattice_sites(
-    kind: LatticeKind,
-    a: f64,
-    r: f64,
-    lo: Vec3,
-    hi: Vec3,
-    walls: &[Wall],
-) -> Vec<Vec3> {
-    let mut out = Vec::new();
-    each_lattice_site(kind, a, r, lo, hi, walls, |x| {
-        out.push(x);
-        true
-    });
-    out
-}
-
-/// Hands the sites of [`lattice_sites`] to `f` in their order, one at a time, until `f`
-/// returns false.
+/// Hands the lattice sites with centre distance `a` (m) for spheres of radius `r` inside the
+/// region and every wall to `f`, sorted by y, then z, then x (the fill grows upwards), one at a
+/// time, until `f` returns false.
 fn each_lattice_site(
     kind: LatticeKind,
     a: f64,
@@ -696,7 +679,11 @@ mod tests {
 
     #[test]
     fn hcp_sites_touch_at_the_spacing() {
-        let s = lattice_sites(LatticeKind::Hcp, 1.0, 0.5, [0.0; 3], [6.0, 6.0, 6.0], &[]);
+        let mut s = Vec::new();
+        each_lattice_site(LatticeKind::Hcp, 1.0, 0.5, [0.0; 3], [6.0; 3], &[], |x| {
+            s.push(x);
+            true
+        });
         let mut min = f64::INFINITY;
         for (a, x) in s.iter().enumerate() {
             for y in &s[a + 1..] {

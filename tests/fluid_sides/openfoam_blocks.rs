@@ -35,68 +35,55 @@ fn labels(text: &str) -> Vec<i64> {
         .collect()
 }
 
-#[test]
-fn blocks_decompose_the_column_by_its_grid_layers() {
+/// The column's case in `case` generated for `np` processors with `--blocks blocks`, meshed
+/// and decomposed by jetbedDecompose: its log and the processor of each cell.
+fn decompose(case: &std::path::Path, np: &str, blocks: &str) -> (String, Vec<i64>) {
     let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     setup();
-    let case = root().join("target/openfoam/cases/test_blocks_column");
-    let out = generate(&case, &["--np", "2", "--blocks", "x:0,3,8"]);
+    let out = generate(case, &["--np", np, "--blocks", blocks]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let grid = std::fs::read_to_string(case.join("system/couplingGrid")).unwrap();
-    assert!(grid.contains("x       (0 3 8);"), "{grid}");
-    assert!(grid.contains("y       (0 40);"), "{grid}");
     run(
-        Command::new(root().join("scripts/openfoam_mesh.sh")).arg(&case),
+        Command::new(root().join("scripts/openfoam_mesh.sh")).arg(case),
         "scripts/openfoam_mesh.sh",
     );
     let log = run(
         Command::new(root().join("scripts/openfoam_run.sh"))
             .args(["jetbedDecompose", "-case"])
-            .arg(&case),
+            .arg(case),
         "jetbedDecompose",
     );
+    let text = std::fs::read_to_string(case.join("constant/cellDecomposition")).unwrap();
+    (log, labels(&text))
+}
+
+#[test]
+fn blocks_decompose_the_column_by_its_grid_layers() {
+    let case = root().join("target/openfoam/cases/test_blocks_column");
+    let (log, got) = decompose(&case, "2", "x:0,3,8");
+    let grid = std::fs::read_to_string(case.join("system/couplingGrid")).unwrap();
+    assert!(grid.contains("x       (0 3 8);"), "{grid}");
+    assert!(grid.contains("y       (0 40);"), "{grid}");
     assert!(
         log.contains("block 0: cells (0 0 0)..(3 40 4), 480 mesh cells"),
         "{log}"
     );
-    let text = std::fs::read_to_string(case.join("constant/cellDecomposition")).unwrap();
-    let got = labels(&text);
     let want: Vec<i64> = (0..1280).map(|i| i64::from(i % 8 >= 3)).collect();
     assert_eq!(got, want, "processor of each cell (x fastest)");
 }
 
 #[test]
 fn a_grid_of_boxes_decomposes_the_column_in_rank_order() {
-    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    setup();
     let case = root().join("target/openfoam/cases/test_boxes_column");
-    let out = generate(&case, &["--np", "4", "--blocks", "x:0,3,8;z:0,1,4"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    run(
-        Command::new(root().join("scripts/openfoam_mesh.sh")).arg(&case),
-        "scripts/openfoam_mesh.sh",
-    );
-    let log = run(
-        Command::new(root().join("scripts/openfoam_run.sh"))
-            .args(["jetbedDecompose", "-case"])
-            .arg(&case),
-        "jetbedDecompose",
-    );
+    let (log, got) = decompose(&case, "4", "x:0,3,8;z:0,1,4");
     // box 3: x layers 3..8, all of y, z layers 1..4: 5 x 40 x 3 cells
     assert!(
         log.contains("block 3: cells (3 0 1)..(8 40 4), 600 mesh cells"),
         "{log}"
     );
-    let text = std::fs::read_to_string(case.join("constant/cellDecomposition")).unwrap();
-    let got = labels(&text);
     let want: Vec<i64> = (0..1280)
         .map(|i| i64::from(i % 8 >= 3) + 2 * i64::from(i / 320 >= 1))
         .collect();
