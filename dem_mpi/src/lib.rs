@@ -9,8 +9,8 @@
 //! (carried by particle id, [`history`]), and the ghost layers are rebuilt ([`rank`]). One rank
 //! is not handled here: the program then runs the `dem` engine itself. [`coupled`] is the DEM
 //! side of a coupled run on ranks (program `dem_mpi_coupled`): rank 0 talks to the fluid side;
-//! [`coupled_checkpoint`] its step checkpoints and resume; [`gather`] the whole bed on rank 0
-//! at the end.
+//! [`coupled_checkpoint`] its step checkpoints and resume; [`front`] its front-face record;
+//! [`gather`] the whole bed on rank 0 at the end.
 #![warn(missing_docs)]
 
 pub mod checkpoint;
@@ -18,6 +18,7 @@ pub mod comm;
 pub mod coupled;
 pub mod coupled_checkpoint;
 pub mod decomp;
+pub mod front;
 pub mod gather;
 pub mod rank;
 pub mod series;

@@ -16,5 +16,6 @@ pub fn serial() -> std::sync::MutexGuard<'static, ()> {
 mod chaos;
 mod dem_ranks;
 mod disk_full;
+mod front_ranks;
 mod openfoam_liveness;
 mod stall;

@@ -5,7 +5,7 @@
 //! messages, on their cells): with `--paired` every rank on its box of cells (a slab of
 //! layers, or with `--grid` a box of a grid of boxes) over channels `NAME_rR`, else rank 0 on
 //! the whole grid over `NAME` ([`dem_mpi::coupled`]). It writes
-//! `coupling.csv` (rank 0), the step checkpoints of every rank at the scene's cadence and at
+//! `coupling.csv` and the front record `front.bin` (rank 0, [`dem_mpi::front`]), the step checkpoints of every rank at the scene's cadence and at
 //! the end ([`dem_mpi::coupled_checkpoint`]: `checkpoints/step_K.rank_R.bin` + `step_K.txt`),
 //! and, at the end, the whole bed gathered on rank 0 as `checkpoint.bin` (the final state for
 //! the report, not a resume point) and `particles_final.vtk`. `--resume
@@ -28,6 +28,7 @@ use dem_mpi::comm::Comm;
 use dem_mpi::coupled::{root_owns_all, RanksSide};
 use dem_mpi::coupled_checkpoint::{self, StepCheckpoints};
 use dem_mpi::decomp::parse_shape;
+use dem_mpi::front::RanksFront;
 use dem_mpi::gather::whole_on_root;
 use dem_mpi::rank::{Options, RankSim};
 use mpi::traits::*;
@@ -114,9 +115,6 @@ fn run(comm: Comm) -> Result<()> {
     if cs.whole.start.is_some() {
         bail!("{}: a scene with a [start] stage; allowed on several DEM ranks: scenes that start from their own insert", cli.scene.display());
     }
-    if coupling.front_record.is_some() {
-        bail!("{}: coupling.front_record is set; allowed on several DEM ranks: no front record (not yet written by the ranks)", cli.scene.display());
-    }
     let grid = rank_grid(&cli, ranks)?;
     let axis = match grid {
         Some(_) => None,
@@ -155,6 +153,17 @@ fn run(comm: Comm) -> Result<()> {
         false => None,
     };
     let steps_cp = StepCheckpoints::new(&cli.output, &cs.text, coupling.checkpoint_every);
+    let mut front = match coupling.front_record {
+        Some(spec) => Some(RanksFront::open(
+            side.rs.rank(),
+            cs.whole.dem()?,
+            &cli.scene,
+            spec,
+            &cli.output,
+            start.map(|r| r.t),
+        )?),
+        None => None,
+    };
     let (mut fluid_steps, mut t_done) = (first_step, start.map_or(0.0, |r| r.t));
     // DEM substeps and their wall time on this rank, for the figures line
     let (mut dem_steps, mut dem_s) = (0u64, 0.0f64);
@@ -188,14 +197,24 @@ fn run(comm: Comm) -> Result<()> {
         }
         fluid_steps += 1;
         t_done = t + dt_f;
+        if let Some(f) = front.as_mut() {
+            f.after_step(t_done, &side.rs.sim, side.rs.comm())?;
+        }
         if let Some(c) = csv.as_mut() {
             let ex = o.deposit_s + tx.elapsed().as_secs_f64();
             write_row(c, k, t_done, dt_f, &o, ex, wait_s)?;
         }
         if steps_cp.due(fluid_steps) {
-            // the coupling.csv rows before it are on disk: write_row flushes each
+            // the coupling.csv rows before it are on disk (write_row flushes each), and so
+            // must the front record's frames be
+            if let Some(f) = front.as_mut() {
+                f.flush()?;
+            }
             steps_cp.save(&side.rs, fluid_steps, t_done)?;
         }
+    }
+    if let Some(f) = front.take() {
+        f.finish()?;
     }
     if fluid_steps > first_step && !steps_cp.due(fluid_steps) {
         // the end, a resume point of a later extension as on one process
