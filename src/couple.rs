@@ -357,18 +357,15 @@ pub fn run(a: &CoupleArgs) -> Result<()> {
     run_named(a, None)
 }
 
-/// What several DEM ranks refuse before anything starts (exit 2): a scene with a `[start]`
-/// stage, a `--grid` without ranks or of another rank count, and more ranks paired with
-/// OpenFOAM processors than the grid has layers to give them.
+/// What several DEM ranks refuse before anything starts (exit 2): a `--grid` without ranks or
+/// of another rank count, and more ranks paired with OpenFOAM processors than the grid has
+/// layers to give them.
 fn refuse_ranks(a: &CoupleArgs, whole: &scene::Scene) -> Result<()> {
     if let Some(g) = a.grid {
         let n: usize = g.iter().product();
         if a.ranks < 2 || n != a.ranks as usize {
             return Err(Exit(2, format!("--grid {}x{}x{} has {n} boxes for --ranks {}; allowed: a grid whose product is --ranks, with --ranks above 1", g[0], g[1], g[2], a.ranks)).into());
         }
-    }
-    if a.ranks > 1 && whole.start.is_some() {
-        return Err(Exit(2, format!("--ranks {}: {} starts from a [start] stage; allowed on several DEM ranks: scenes that start from their own insert (use --ranks 1)", a.ranks, a.scene.display())).into());
     }
     if a.paired() && a.fluid == FluidSide::Openfoam {
         // OpenFOAM's processors take the DEM ranks' blocks: every block must hold cells

@@ -473,16 +473,39 @@ fn joined_set(
 }
 
 /// The beads a fresh run starts from: the scene's own insert, or the final state of its
-/// start-up stage (checkpoint `start_from` of the stage's run, checked against the stage's
-/// scene), with the clock set back to zero.
+/// start-up stage ([`stage_start`]).
 fn staged(
     fresh: dem::Simulation,
     whole: &scene::Scene,
     start_from: Option<&Path>,
     scene_path: &Path,
 ) -> Result<dem::Simulation> {
+    let count = fresh.particles.len();
+    Ok(
+        match stage_start(whole, start_from, scene_path, count, &fresh.freeze_pending)? {
+            Some(sim) => sim,
+            None => fresh,
+        },
+    )
+}
+
+/// The final state of the start-up stage of `whole` (the scene at `scene_path`, inserting
+/// `count` particles, with the frozen regions `frozen` of its own): checkpoint `start_from`
+/// of the stage's run, checked against the stage's scene, with the clock set back to zero
+/// and the stage's frozen beads moving again; `None` for a scene without a `[start]` stage.
+///
+/// # Errors
+/// A checkpoint without a stage or a stage without one, a checkpoint of another text of the
+/// stage or of another particle count, an unreadable checkpoint.
+pub fn stage_start(
+    whole: &scene::Scene,
+    start_from: Option<&Path>,
+    scene_path: &Path,
+    count: usize,
+    frozen: &[dem::frozen::FrozenSpec],
+) -> Result<Option<dem::Simulation>> {
     let (stage, cp_path) = match (&whole.start, start_from) {
-        (None, None) => return Ok(fresh),
+        (None, None) => return Ok(None),
         (None, Some(cp)) => bail!(
             "a start-up checkpoint ({}) was given, but {} has no [start] stage",
             cp.display(),
@@ -505,24 +528,23 @@ fn staged(
             stage.display()
         );
     }
-    if cp.sim.particles.len() != fresh.particles.len() {
+    if cp.sim.particles.len() != count {
         bail!(
-            "the stage's checkpoint {} holds {} particles, scene {} inserts {}",
+            "the stage's checkpoint {} holds {} particles, scene {} inserts {count}",
             cp_path.display(),
             cp.sim.particles.len(),
             scene_path.display(),
-            fresh.particles.len()
         );
     }
     let mut sim = cp.sim;
     // the run's own frozen regions, on its own clock; the stage's frozen beads move again
-    sim.freeze_pending = fresh.freeze_pending;
+    sim.freeze_pending = frozen.to_vec();
     if !sim.particles.frozen.is_empty() {
         sim.particles.frozen.clear();
         sim.rebuild();
     }
     sim.restart_clock();
-    Ok(sim)
+    Ok(Some(sim))
 }
 
 /// The first step the fluid side sends must be the one this side starts at (step K and time

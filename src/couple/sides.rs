@@ -90,7 +90,7 @@ pub fn commands(
         FluidSide::Openfoam => openfoam(a, whole, name, run_dir, resume)?,
     };
     if a.ranks > 1 {
-        let dem = dem_ranks(a, name, run_dir, resume)?;
+        let dem = dem_ranks(a, name, run_dir, resume, start_from)?;
         return Ok(SideCommands { dem, fluid });
     }
     let mut dem = Command::new(std::env::current_exe()?);
@@ -114,13 +114,15 @@ pub fn commands(
 /// (`--paired` where each rank exchanges its own cells, [`CoupleArgs::paired`]; allowed as
 /// root; RAYON_NUM_THREADS per rank from --threads, default the cores over R, at
 /// least 1), resuming at `resume` from the ranks' set of step K (its marker
-/// `dem/checkpoints/step_K.txt`). mpirun ends every rank when one dies, and exits itself: the
+/// `dem/checkpoints/step_K.txt`) or starting a fresh run from the start-up stage's final state
+/// `start_from` (written by one process; every rank reads it and takes its box). mpirun ends every rank when one dies, and exits itself: the
 /// launcher watches it as the DEM side, and its log names the rank.
 fn dem_ranks(
     a: &CoupleArgs,
     name: &str,
     run_dir: &Path,
     resume: Option<&ResumePoint>,
+    start_from: Option<&Path>,
 ) -> Result<Command> {
     let exe = sibling(
         "dem_mpi_coupled",
@@ -150,6 +152,8 @@ fn dem_ranks(
     if let Some(r) = resume {
         c.arg("--resume")
             .arg(run_dir.join(format!("dem/checkpoints/step_{:09}.txt", r.step)));
+    } else if let Some(cp) = start_from {
+        c.arg("--start-from").arg(cp);
     }
     Ok(c)
 }

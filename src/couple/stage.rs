@@ -37,13 +37,26 @@ pub fn ensure(a: &CoupleArgs, stage: &Path) -> Result<PathBuf> {
     let name = stage_run_name(a, stage)?;
     let dir = PathBuf::from("target/runs").join(&name);
     let checkpoint = dir.join("dem/checkpoint.bin");
-    if dir.join("summary.txt").is_file() && checkpoint.is_file() {
+    let finished = dir.join("summary.txt").is_file() && checkpoint.is_file();
+    // a finished run of an older build whose checkpoint this build cannot read is run again
+    let stale = match finished {
+        true => dem::checkpoint::load(&checkpoint).err(),
+        false => None,
+    };
+    if finished && stale.is_none() {
         println!(
             "== start-up stage {}: finished run reused ({})",
             stage.display(),
             dir.display()
         );
         return Ok(checkpoint);
+    }
+    if let Some(e) = &stale {
+        println!(
+            "== start-up stage {}: its finished run {} cannot be read by this build ({e}); running it again",
+            stage.display(),
+            dir.display()
+        );
     }
     println!(
         "== start-up stage {}: running it first, as run {name}",
@@ -54,11 +67,11 @@ pub fn ensure(a: &CoupleArgs, stage: &Path) -> Result<PathBuf> {
         fluid: a.fluid,
         np: Some(a.fluid_procs()),
         threads: a.threads,
-        // the stage of a multi-rank run is refused (the ranks start from their insert)
+        // on one process; a run on ranks reads its final state whole and cuts it
         ranks: 1,
         grid: None,
         steps: None,
-        force: false,
+        force: stale.is_some(),
         stall_timeout: a.stall_timeout,
         // a chunk's wall limit covers the stage too (the scene's run gets what is left)
         wall_hours: a.wall_hours,

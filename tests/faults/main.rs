@@ -18,4 +18,5 @@ mod dem_ranks;
 mod disk_full;
 mod front_ranks;
 mod openfoam_liveness;
+mod stage_ranks;
 mod stall;

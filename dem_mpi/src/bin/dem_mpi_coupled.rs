@@ -32,7 +32,7 @@ use dem_mpi::front::RanksFront;
 use dem_mpi::gather::whole_on_root;
 use dem_mpi::rank::{Options, RankSim};
 use mpi::traits::*;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Command line of `dem_mpi_coupled`.
@@ -51,6 +51,11 @@ struct Cli {
     /// written by as many ranks of a run of this scene; the fluid side must resume at step K.
     #[arg(long)]
     resume: Option<PathBuf>,
+    /// A fresh run of a scene with a `[start]` stage starts from this final checkpoint of the
+    /// stage's run (`dem/checkpoint.bin`, written by one process; `jetbed couple` runs the
+    /// stage first): every rank reads it and takes its box.
+    #[arg(long)]
+    start_from: Option<PathBuf>,
     /// Axis normal to the cuts, x, y or z (default: the longest extent of the particles).
     #[arg(long)]
     axis: Option<char>,
@@ -112,9 +117,6 @@ fn run(comm: Comm) -> Result<()> {
     let cs = CoupledSceneSpec::read(&cli.scene)?;
     startup.lap("read the scene");
     let coupling = cs.whole.coupling()?;
-    if cs.whole.start.is_some() {
-        bail!("{}: a scene with a [start] stage; allowed on several DEM ranks: scenes that start from their own insert", cli.scene.display());
-    }
     let grid = rank_grid(&cli, ranks)?;
     let axis = match grid {
         Some(_) => None,
@@ -494,10 +496,11 @@ fn receive(
     }
 }
 
-/// This rank's part of the run: resumed from `cli.resume` or started from the scene (each
-/// rank building its own particles only), with the fluid step it resumes at, the scene's
-/// particle count and its DEM step bound (a checkpoint's `sim.dt` is the last subcycle's).
-/// Collective.
+/// This rank's part of the run: resumed from `cli.resume`, started from the final state of
+/// the scene's start-up stage (`cli.start_from`, read whole by every rank and cut into boxes
+/// as a one-process run that moves onto ranks is), or started from the scene (each rank
+/// building its own particles only), with the fluid step it resumes at, the scene's particle
+/// count and its DEM step bound (a checkpoint's `sim.dt` is the last subcycle's). Collective.
 fn start_or_resume(
     cli: &Cli,
     cs: &CoupledSceneSpec,
@@ -514,6 +517,29 @@ fn start_or_resume(
             let on = (cs.text.as_str(), scene, cli.scene.as_path());
             let (rs, rp) = coupled_checkpoint::resume(marker, comm, on, n_total, opts)?;
             (rs, Some(rp), n_total, dt_p_max)
+        }
+        None if cs.whole.start.is_some() || cli.start_from.is_some() => {
+            let bounds = scene.each_inserted(|_| {})?;
+            let (dt_p_max, _) = scene.run_time_step(&bounds)?;
+            let staged = coupled_dem::run::stage_start(
+                &cs.whole,
+                cli.start_from.as_deref(),
+                &cli.scene,
+                bounds.count,
+                &scene.frozen,
+            )?;
+            let mut sim = staged.expect("a scene with a [start] stage");
+            allocate_fluid_forces(&mut sim.particles);
+            let map = dem_mpi::history::collect(&sim.particles, &sim.neighbours, &[]);
+            if comm.rank == 0 {
+                eprintln!(
+                    "DEM side: starting from the stage's final state {}; cutting it for {} ranks",
+                    cli.start_from.as_deref().unwrap_or(Path::new("")).display(),
+                    comm.size
+                );
+            }
+            let rs = RankSim::redistributed(sim, &map, comm, opts)?;
+            (rs, None, bounds.count, dt_p_max)
         }
         None => {
             let rs = dem_mpi::start::start(scene, comm, opts, |sim| {
