@@ -188,6 +188,10 @@ def allrun(case: Case, solver: str, run: str, blocks: list | None = None) -> str
         start = f"""if [ -z "$RESUME" ]; then
 {decompose_step(n, blocks, run_sh)}
 else
+    if [ ! -d processor0 ]; then
+        # moved from another processor count: time $RESUME was reconstructed, decompose it anew
+{decompose_step(n, blocks, run_sh)}
+    fi
     for d in processor*; do [ -d "$d/$RESUME" ] || {{ echo "Allrun: --resume $RESUME: $d/$RESUME does not exist" >&2; exit 2; }}; done
 fi
 "{run_sh}" mpirun -np {n} {solver} -parallel -case . &"""
@@ -275,6 +279,32 @@ blocks
 """
 
 
+def write_decomposition(case: Case, scene: str, out: Path, blocks: list | None) -> None:
+    """What the case's processor count and the DEM ranks' boxes decide, besides the Allrun:
+    system/couplingGrid (with the boxes' `blocks`) and system/decomposeParDict."""
+    n = case.cells
+    foam_file(out / "system" / "couplingGrid", "dictionary", "couplingGrid", f"""
+// The coupling grid both sides agree on (docs/design.md, "Two processes, one grid"); the blockMesh background grid.
+origin  {v3(case.origin)};
+dx      {case.dx:.12g};
+cells   ({n[0]} {n[1]} {n[2]});
+{blocks_entry(blocks)}""", scene, "system")
+    foam_file(out / "system" / "decomposeParDict", "dictionary", "decomposeParDict", decompose_dict(case), scene, "system")
+
+
+def redecompose(case: Case, scene_path: Path, out: Path, solver: str, coupled: str, blocks: list | None) -> None:
+    """An existing coupled case moved to `case.n_procs` processors (and the DEM ranks' boxes
+    `blocks`): rewrites system/couplingGrid, system/decomposeParDict and the Allrun, whose
+    resume then decomposes the reconstructed time anew; the mesh, fields and controlDict stay."""
+    if not (out / "case.json").exists():
+        raise SceneError(f"--redecompose: {out} is no case made by generate_case.py (no case.json)")
+    write_decomposition(case, scene_path.name, out, blocks)
+    (out / "Allrun").write_text(allrun(case, solver, coupled, blocks))
+    info = json.loads((out / "case.json").read_text())
+    info["n_procs"] = case.n_procs
+    (out / "case.json").write_text(json.dumps(info, indent=1) + "\n")
+
+
 def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: str | None = None,
                fixed_dt: float | None = None, monitor_every: int = 1, probes: list | None = None,
                max_steps: int = 0, initial_dt: float | None = None, monitor_time: float | None = None,
@@ -293,14 +323,7 @@ def write_case(case: Case, scene_path: Path, out: Path, solver: str, coupled: st
                                                                                       initial_dt, monitor_time), scene, "system")
     foam_file(out / "system" / "fvSchemes", "dictionary", "fvSchemes", fv_schemes(), scene, "system")
     foam_file(out / "system" / "fvSolution", "dictionary", "fvSolution", fv_solution(case), scene, "system")
-    n = case.cells
-    foam_file(out / "system" / "couplingGrid", "dictionary", "couplingGrid", f"""
-// The coupling grid both sides agree on (docs/design.md, "Two processes, one grid"); the blockMesh background grid.
-origin  {v3(case.origin)};
-dx      {case.dx:.12g};
-cells   ({n[0]} {n[1]} {n[2]});
-{blocks_entry(blocks)}""", scene, "system")
-    foam_file(out / "system" / "decomposeParDict", "dictionary", "decomposeParDict", decompose_dict(case), scene, "system")
+    write_decomposition(case, scene, out, blocks)
     nu = case.mu / case.rho
     foam_file(out / "constant" / "transportProperties", "dictionary", "transportProperties", f"""
 transportModel  Newtonian;
@@ -389,6 +412,9 @@ def main(argv=None):
                     help="stop the solver after K time steps, writing the last one's fields (default 0: run to end_time)")
     ap.add_argument("--control-only", action="store_true",
                     help="rewrite only system/controlDict of an existing case made by this script (the mesh is kept)")
+    ap.add_argument("--redecompose", action="store_true",
+                    help="an existing coupled case moved to --np processors (and --blocks): rewrite only couplingGrid, "
+                         "decomposeParDict and the Allrun, whose --resume decomposes the reconstructed time anew")
     args = ap.parse_args(argv)
     try:
         if args.coupled is not None and not re.fullmatch(r"[A-Za-z0-9_-]{1,64}", args.coupled):
@@ -419,6 +445,12 @@ def main(argv=None):
         blocks = parse_blocks(args.blocks, case) if args.blocks is not None else None
         if blocks is not None and args.coupled is None:
             raise SceneError("--blocks: only for a coupled case (--coupled NAME)")
+        if args.redecompose:
+            if args.coupled is None:
+                raise SceneError("--redecompose: only for a coupled case (--coupled NAME)")
+            redecompose(case, args.scene.resolve(), args.case_dir, args.solver, args.coupled, blocks)
+            print(f"generate_case: {args.case_dir} decomposed for {case.n_procs} processor(s) at its next --resume")
+            return 0
         info = write_case(case, args.scene.resolve(), args.case_dir, args.solver, args.coupled,
                           args.fixed_dt, args.monitor_every, probes, args.max_steps,
                           args.initial_dt, args.monitor_time, blocks)

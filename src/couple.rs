@@ -15,6 +15,7 @@
 //! change of the scene is refused before anything starts.
 
 mod chunk;
+mod foam_move;
 mod resume;
 mod sides;
 mod stage;
@@ -274,44 +275,11 @@ fn prepare_folder(
         ),
     };
     let mut point = None;
+    // the processors that wrote an OpenFOAM case to be decomposed anew for this command
+    let mut foam_move = None;
     if run_dir.is_dir() && !force {
         if let Ok(old) = std::fs::read_to_string(run_dir.join("run.conf")) {
-            let ranks_of = |c: &str| {
-                c.split_whitespace()
-                    .find_map(|w| w.strip_prefix("ranks="))
-                    .map_or(1, |r| r.parse::<u32>().unwrap_or(0))
-            };
-            let before = ranks_of(&old);
-            let grid_of = |c: &str| {
-                c.split_whitespace()
-                    .find_map(|w| w.strip_prefix("grid="))
-                    .map(str::to_string)
-            };
-            let (grid_before, grid_now) = (grid_of(&old), grid_of(&conf));
-            // the ranks' sets, and a one process's checkpoint, are cut anew on the new count
-            // (dem_mpi::RankSim::redistributed) or joined into one process
-            // (rank_set::set::read_whole); the native side's checkpoint is the whole grid's,
-            // OpenFOAM's is decomposed for its processors
-            let movable = a.fluid == FluidSide::Native;
-            if before != a.ranks && !movable {
-                return Err(Exit(2, format!("{} is an interrupted run on {before} DEM ranks (--ranks {before}), this command asks for --ranks {}: a run moves to another rank count only with the native fluid side (OpenFOAM's case is decomposed for its processors); give --ranks {before}, or --force to start over", run_dir.display(), a.ranks)).into());
-            }
-            if grid_before != grid_now && !movable {
-                let name = |g: &Option<String>| {
-                    g.as_ref()
-                        .map_or("slabs (no --grid)".to_string(), |g| format!("--grid {g}"))
-                };
-                return Err(Exit(2, format!("{} is an interrupted run on {}, this command asks for {}: with OpenFOAM a run resumes only on the cells' boxes its case was decomposed to; give {}, or --force to start over", run_dir.display(), name(&grid_before), name(&grid_now), name(&grid_before))).into());
-            }
-            let without_ranks = |c: &str| {
-                c.split_whitespace()
-                    .filter(|w| !w.starts_with("ranks=") && !w.starts_with("grid="))
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            };
-            if without_ranks(&old) != without_ranks(&conf) {
-                return Err(Exit(2, format!("{} is an interrupted run started with '{}', not '{conf}': give the same --fluid/--np to resume it, or --force to start over", run_dir.display(), old.trim())).into());
-            }
+            foam_move = resumable_under(a, run_dir, &old, &conf)?;
         }
         if change == Some(Change::Other) {
             return Err(Exit(2, format!("{} is an interrupted run of another text of this scene (kept in its {RUN_SCENE}): a run resumes only with the scene it started with, or that scene ending later; --force starts over", run_dir.display())).into());
@@ -325,6 +293,9 @@ fn prepare_folder(
                     run_dir.display()
                 );
                 resume::prune(run_dir, a.fluid, p.step)?;
+                if let Some(old_np) = foam_move {
+                    foam_move::redecompose(a, run_dir, name, &p.fluid_ref, old_np)?;
+                }
                 for side in ["dem", "fluid"] {
                     let log = run_dir.join(format!("{side}.log"));
                     if log.is_file() {
@@ -350,6 +321,32 @@ fn prepare_folder(
     std::fs::write(run_dir.join("run.conf"), format!("{conf}\n"))?;
     std::fs::write(run_dir.join(RUN_SCENE), text)?;
     Ok(point)
+}
+
+/// Whether the interrupted run in `run_dir`, started with the run.conf line `old`, resumes
+/// under this command's `conf`: only with the same fluid side. Another DEM rank count or grid
+/// is a move (the ranks' sets are cut anew, joined into one process, or a one process's state
+/// cut: dem_mpi::RankSim::redistributed, rank_set::set::read_whole); the native side's
+/// checkpoint is the whole grid's; an OpenFOAM case written for other processors or other
+/// ranks' boxes is decomposed anew ([`foam_move::redecompose`]): `Some(processors that wrote
+/// it)`.
+///
+/// # Errors
+/// Another fluid side (exit 2, naming both configurations).
+fn resumable_under(a: &CoupleArgs, run_dir: &Path, old: &str, conf: &str) -> Result<Option<u32>> {
+    let value = |c: &str, key: &str| {
+        c.split_whitespace()
+            .find_map(|w| w.strip_prefix(key))
+            .map(str::to_string)
+    };
+    if value(old, "fluid=") != value(conf, "fluid=") {
+        return Err(Exit(2, format!("{} is an interrupted run started with '{}', not '{conf}': give the same --fluid to resume it, or --force to start over", run_dir.display(), old.trim())).into());
+    }
+    if a.fluid == FluidSide::Native || old.trim() == conf.trim() {
+        return Ok(None);
+    }
+    let old_np = value(old, "np=").and_then(|n| n.parse().ok()).unwrap_or(1);
+    Ok(Some(old_np))
 }
 
 /// Runs `jetbed couple`.

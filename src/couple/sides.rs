@@ -31,7 +31,7 @@ fn sibling(name: &str, build: &str) -> Result<PathBuf> {
 }
 
 /// Runs a preparation step with its output in `log`; on failure shows the log's tail.
-fn prepare(what: &str, cmd: &mut Command, log: &Path) -> Result<()> {
+pub(super) fn prepare(what: &str, cmd: &mut Command, log: &Path) -> Result<()> {
     let file = std::fs::File::create(log).with_context(|| format!("creating {}", log.display()))?;
     let status = cmd
         .stdout(file.try_clone()?)

@@ -9,10 +9,10 @@
 //! dem/coupling.csv must equal the straight run's row for row in every column that is not a
 //! wall time (step, t, dt_f, substeps, the deposition's and the contacts' numbers, wall force).
 //! The same on a 2 x 1 x 2 grid of 4 DEM ranks (`--ranks 4 --grid 2x1x2`).
-//! Also: resuming the interrupted 2-rank run with `--ranks 1 --fluid openfoam` is refused
-//! before anything starts (exit code 2), the message naming both rank counts (OpenFOAM's case
-//! is decomposed for its processors); a one-process chunk resumes on 2 ranks, and a 2-rank
-//! chunk in one process.
+//! Also: resuming the interrupted native 2-rank run with `--fluid openfoam` is refused before
+//! anything starts (exit code 2), the message naming both fluid sides; a one-process chunk
+//! resumes on 2 ranks, and a 2-rank chunk in one process; an OpenFOAM chunk moves to other
+//! processor counts (2 + 2 to 1 + 1, and 1 + 1 to a 2 x 1 x 2 grid of 4 + 4).
 
 use crate::support::resume::{final_state_difference, resumed_step, root, run_dir, run_script};
 use std::path::{Path, PathBuf};
@@ -112,7 +112,7 @@ fn resumes_bitwise(name: &str, ranks: &[&str], on: &str) {
         "a chunk wrote summary.txt"
     );
     if on == "2 ranks" {
-        // another rank count with OpenFOAM is refused before anything starts
+        // another fluid side is refused before anything starts
         let other = run_script(&sc, &["--ranks", "1", "--fluid", "openfoam"]);
         let err = String::from_utf8_lossy(&other.stderr);
         assert_eq!(
@@ -121,10 +121,8 @@ fn resumes_bitwise(name: &str, ranks: &[&str], on: &str) {
             "--ranks 1 --fluid openfoam: {err}"
         );
         assert!(
-            err.contains("on 2 DEM ranks")
-                && err.contains("--ranks 1")
-                && err.contains("--ranks 2"),
-            "the refusal does not name both rank counts: {err}"
+            err.contains("fluid=native np=1 ranks=2") && err.contains("fluid=openfoam"),
+            "the refusal does not name both fluid sides: {err}"
         );
     }
     let resumed = run_script(&sc, &with(&[]));
@@ -305,4 +303,88 @@ fn two_rank_chunk_resumes_in_one_process() {
         "was written by 2 ranks; joining it into one process",
         "2 ranks",
     );
+}
+
+/// An interrupted OpenFOAM run moved to another processor count (its case reconstructed at the
+/// resume time and decomposed anew, src/couple/foam_move.rs): a 2 + 2 chunk resumed on 1 + 1,
+/// and a 1 + 1 chunk resumed on a 2 x 1 x 2 grid of 4 DEM ranks paired with 4 processors
+/// (jetbedDecompose by the grid's boxes). Reference: the straight 1 + 1 run. Each moved run
+/// must say it moved and resumed at a checkpoint 0 < K < 80, finish, and give the straight
+/// run's bed pressure drop at every monitor sample within 1e-4 of the buoyant weight per area
+/// (250.45 Pa): the decomposed pressure solves stop at their tolerance by other paths (2 + 2
+/// against 1 + 1 over 50 steps: 4.5e-9 of it, tests/faults/dem_ranks.rs). The bound was set
+/// after the first runs, which measured 2.9e-5 Pa (1.2e-7) and 5.4e-6 Pa (2.1e-8), 2026-12-25.
+#[test]
+fn openfoam_run_moves_to_other_processor_counts() {
+    let ref_name = "move_foam_ref";
+    let straight = run_script(
+        &scene(ref_name),
+        &["--force", "--fluid", "openfoam", "--ranks", "1"],
+    );
+    assert!(straight.status.success(), "the straight 1 + 1 run failed");
+    let reference = crate::support::bed_pressure_drop(&run_dir(ref_name));
+    assert_eq!(reference.len() as u64, STEPS, "monitor samples");
+    let scale = 250.45;
+    for (name, before, after, procs) in [
+        (
+            "move_foam_down",
+            &["--ranks", "2"][..],
+            &["--ranks", "1"][..],
+            (2, 1),
+        ),
+        (
+            "move_foam_grid",
+            &["--ranks", "1"][..],
+            &["--ranks", "4", "--grid", "2x1x2"][..],
+            (1, 4),
+        ),
+    ] {
+        let sc = scene(name);
+        let dir = run_dir(name);
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut args = vec!["--fluid", "openfoam", "--wall-hours", "0.00001"];
+        args.extend(before);
+        let chunk = run_script(&sc, &args);
+        assert_eq!(chunk.status.code(), Some(75), "{name}: the chunk");
+        let mut args = vec!["--fluid", "openfoam"];
+        args.extend(after);
+        let resumed = run_script(&sc, &args);
+        assert!(resumed.status.success(), "{name}: the moved run failed");
+        let k = resumed_step(&resumed, name);
+        assert!(k > 0 && k < STEPS, "{name}: resumed from step {k}");
+        let said = String::from_utf8_lossy(&resumed.stdout);
+        let moving = format!(
+            "moving the OpenFOAM case from {} to {} processor(s)",
+            procs.0, procs.1
+        );
+        assert!(said.contains(&moving), "{name}: no '{moving}' in:\n{said}");
+        if procs.1 == 4 {
+            let fluid_log = std::fs::read_to_string(dir.join("fluid.log")).unwrap();
+            for r in 0..4 {
+                let pairing = format!("[{r}] coupling: run {name}_r{r}, grid 4 x 40 x 2");
+                assert!(fluid_log.contains(&pairing), "{name}: no '{pairing}'");
+            }
+        }
+        let dp = crate::support::bed_pressure_drop(&dir);
+        assert_eq!(dp.len(), reference.len(), "{name}: monitor samples");
+        let dev = dp
+            .iter()
+            .zip(&reference)
+            .map(|(a, b)| {
+                assert!(
+                    (a.0 - b.0).abs() < 1e-12,
+                    "{name}: samples at {} and {}",
+                    a.0,
+                    b.0
+                );
+                (a.1 - b.1).abs()
+            })
+            .fold(0.0f64, f64::max);
+        eprintln!(
+            "{name}: resumed at step {k} on {} processor(s); largest dp difference from the straight 1 + 1 run {dev:e} Pa ({:.2e} of W/A)",
+            procs.1,
+            dev / scale
+        );
+        assert!(dev < 1e-4 * scale, "{name}: dp differs by {dev:e} Pa");
+    }
 }
