@@ -17,43 +17,110 @@ pub fn write_vtk(path: &Path, sim: &Simulation) -> Result<()> {
     b.flush().map_err(io)
 }
 
-/// The VTK snapshot of [`write_vtk`] into `b`.
-fn write_vtk_to(b: &mut impl Write, sim: &Simulation) -> std::io::Result<()> {
-    let p = &sim.particles;
-    let n = p.len();
+/// The point arrays of a VTK snapshot, in the file's order ([`VTK_ARRAYS`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VtkArray {
+    /// Centres, m (the POINTS).
+    Positions,
+    /// Particle ids.
+    Ids,
+    /// Diameters, m.
+    Diameters,
+    /// Velocities, m/s.
+    Velocities,
+    /// Angular velocities, rad/s.
+    AngularVelocities,
+}
+
+/// Every array of a snapshot in the order the file holds them.
+pub const VTK_ARRAYS: [VtkArray; 5] = [
+    VtkArray::Positions,
+    VtkArray::Ids,
+    VtkArray::Diameters,
+    VtkArray::Velocities,
+    VtkArray::AngularVelocities,
+];
+
+/// The header of a snapshot of `n` particles at `step` and `time` (s): what precedes the
+/// positions' values. A snapshot is the header, then for each of [`VTK_ARRAYS`] its
+/// [`vtk_array_start`] and the values of every particle ([`vtk_array_bytes`], which several
+/// writers may give piece by piece: the ranks of a run on MPI), then [`vtk_end`].
+pub fn vtk_begin(b: &mut impl Write, step: u64, time: f64, n: usize) -> std::io::Result<()> {
     write!(
         b,
-        "# vtk DataFile Version 3.0\njetbed particles step {} time {:.9e}\nBINARY\nDATASET POLYDATA\nPOINTS {n} double\n",
-        sim.step, sim.time
-    )?;
-    for x in &p.position {
-        for c in x {
-            b.write_all(&c.to_be_bytes())?;
+        "# vtk DataFile Version 3.0\njetbed particles step {step} time {time:.9e}\nBINARY\nDATASET POLYDATA\nPOINTS {n} double\n"
+    )
+}
+
+/// What precedes the values of `array` in a snapshot of `n` particles (after the previous
+/// array's values): before the ids, the vertices (one per point) and the field header.
+pub fn vtk_array_start(b: &mut impl Write, array: VtkArray, n: usize) -> std::io::Result<()> {
+    match array {
+        VtkArray::Positions => Ok(()),
+        VtkArray::Ids => {
+            write!(b, "\nVERTICES {n} {}\n", 2 * n)?;
+            for i in 0..n as i32 {
+                b.write_all(&1i32.to_be_bytes())?;
+                b.write_all(&i.to_be_bytes())?;
+            }
+            // FIELD data: every reader (ParaView, VTK's default legacy reader) loads all four
+            // arrays.
+            write!(b, "\nPOINT_DATA {n}\nFIELD attributes 4\nid 1 {n} int\n")
         }
+        VtkArray::Diameters => write!(b, "\ndiameter 1 {n} double\n"),
+        VtkArray::Velocities => write!(b, "\nvelocity 3 {n} double\n"),
+        VtkArray::AngularVelocities => write!(b, "\nomega 3 {n} double\n"),
     }
-    write!(b, "\nVERTICES {n} {}\n", 2 * n)?;
-    for i in 0..n as i32 {
-        b.write_all(&1i32.to_be_bytes())?;
-        b.write_all(&i.to_be_bytes())?;
-    }
-    // FIELD data: every reader (ParaView, VTK's default legacy reader) loads all four arrays.
-    write!(b, "\nPOINT_DATA {n}\nFIELD attributes 4\nid 1 {n} int\n")?;
-    for &id in &p.id {
-        b.write_all(&(id as i32).to_be_bytes())?;
-    }
-    write!(b, "\ndiameter 1 {n} double\n")?;
-    for &r in &p.radius {
-        b.write_all(&(2.0 * r).to_be_bytes())?;
-    }
-    for (name, field) in [("velocity", &p.velocity), ("omega", &p.omega)] {
-        write!(b, "\n{name} 3 {n} double\n")?;
-        for v in field.iter() {
-            for c in v {
-                b.write_all(&c.to_be_bytes())?;
+}
+
+/// The values of `array` of the particles of `p` at `indices`, in that order, as the file
+/// holds them (big-endian), appended to `out`.
+pub fn vtk_array_bytes(
+    p: &crate::particles::Particles,
+    array: VtkArray,
+    indices: impl Iterator<Item = usize>,
+    out: &mut Vec<u8>,
+) {
+    for i in indices {
+        match array {
+            VtkArray::Ids => out.extend_from_slice(&(p.id[i] as i32).to_be_bytes()),
+            VtkArray::Diameters => out.extend_from_slice(&(2.0 * p.radius[i]).to_be_bytes()),
+            VtkArray::Positions | VtkArray::Velocities | VtkArray::AngularVelocities => {
+                let v = match array {
+                    VtkArray::Positions => p.position[i],
+                    VtkArray::Velocities => p.velocity[i],
+                    _ => p.omega[i],
+                };
+                for c in v {
+                    out.extend_from_slice(&c.to_be_bytes());
+                }
             }
         }
     }
+}
+
+/// The end of a snapshot.
+pub fn vtk_end(b: &mut impl Write) -> std::io::Result<()> {
     b.write_all(b"\n")
+}
+
+/// The VTK snapshot of [`write_vtk`] into `b`, one array at a time (a chunk of particles'
+/// values in memory, never the whole file).
+fn write_vtk_to(b: &mut impl Write, sim: &Simulation) -> std::io::Result<()> {
+    let p = &sim.particles;
+    let n = p.len();
+    vtk_begin(b, sim.step, sim.time, n)?;
+    let mut bytes = Vec::new();
+    for array in VTK_ARRAYS {
+        vtk_array_start(b, array, n)?;
+        for lo in (0..n).step_by(1 << 16) {
+            bytes.clear();
+            let hi = (lo + (1 << 16)).min(n);
+            vtk_array_bytes(p, array, lo..hi, &mut bytes);
+            b.write_all(&bytes)?;
+        }
+    }
+    vtk_end(b)
 }
 
 /// Header of the CSV time series for the run's walls.

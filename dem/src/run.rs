@@ -69,6 +69,13 @@ struct Schedule {
     checkpoint_every: u64,
 }
 
+/// Steps between the VTK snapshots of a run of `scene` at step `dt` (s): the scene's
+/// `output.vtk_interval` (default a tenth of the duration), `None` for an interval of 0 (no
+/// snapshots).
+pub fn snapshot_every(scene: &Scene, dt: f64) -> Option<u64> {
+    Some(schedule(scene, dt).vtk_every).filter(|&e| e != u64::MAX)
+}
+
 fn schedule(scene: &Scene, dt: f64) -> Schedule {
     let d = scene.simulation.duration;
     let steps = |t: f64| ((t / dt).round() as u64).max(1);

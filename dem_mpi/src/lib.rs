@@ -10,7 +10,7 @@
 //! is not handled here: the program then runs the `dem` engine itself. [`coupled`] is the DEM
 //! side of a coupled run on ranks (program `dem_mpi_coupled`): rank 0 talks to the fluid side;
 //! [`coupled_checkpoint`] its step checkpoints and resume; [`front`] its front-face record;
-//! [`gather`] the whole bed on rank 0 at the end.
+//! [`gather`] the whole bed on rank 0 at the end; [`snapshot`] VTK snapshots of a run.
 #![warn(missing_docs)]
 
 pub mod checkpoint;
@@ -22,6 +22,7 @@ pub mod front;
 pub mod gather;
 pub mod rank;
 pub mod series;
+pub mod snapshot;
 pub mod start;
 pub mod state;
 pub use rank_set::{history, wire};

@@ -50,6 +50,11 @@ struct Cli {
     /// Steps between checkpoints (with --checkpoint-dir; default: only at the end).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     checkpoint_every: Option<u64>,
+    /// Write VTK snapshots of the whole bed here (`particles_step_K.vtk`, the format of
+    /// `jetbed run`'s), at the start of a fresh run, every `[output] vtk_interval` of the
+    /// scene (default a tenth of its duration; 0: none) and at the end. Several ranks only.
+    #[arg(long)]
+    vtk_dir: Option<PathBuf>,
     /// Resume from the checkpoint set in this folder (written by as many ranks), up to step
     /// --steps of the whole run (default: the scene's duration).
     #[arg(long)]
@@ -81,8 +86,10 @@ fn run(comm: Comm) -> Result<()> {
         cli.steps
             .unwrap_or(((scene.simulation.duration / dt) - 1e-9).ceil().max(1.0) as u64)
     };
-    if comm.size == 1 && (cli.resume.is_some() || cli.checkpoint_dir.is_some()) {
-        bail!("--resume and --checkpoint-dir need several ranks; on one rank run `jetbed run` (its checkpoints resume bitwise)");
+    if comm.size == 1
+        && (cli.resume.is_some() || cli.checkpoint_dir.is_some() || cli.vtk_dir.is_some())
+    {
+        bail!("--resume, --checkpoint-dir and --vtk-dir need several ranks; on one rank run `jetbed run` (its checkpoints resume bitwise, it writes the snapshots)");
     }
     if cli.checkpoint_every.is_some() && cli.checkpoint_dir.is_none() {
         bail!("--checkpoint-every needs --checkpoint-dir (where the checkpoints go)");
@@ -115,12 +122,17 @@ fn run(comm: Comm) -> Result<()> {
         bail!("--steps {steps}: the checkpoint is at step {first} already; allowed: --steps >= {first}");
     }
     let mut series = Series::open(cli.csv.as_deref(), rs.rank() == 0, &scene, &rs.sim)?;
+    let snapshots = Snapshots::new(cli.vtk_dir.as_deref(), &scene, rs.sim.dt, steps, n)?;
+    if first == 0 {
+        snapshots.after_step(&rs, 0)?;
+    }
     rs.comm().barrier();
     let start = rs.traffic;
     let t0 = Instant::now();
     for k in first..steps {
         rs.step()?;
         series.after_step(&rs.sim, k + 1 == steps)?;
+        snapshots.after_step(&rs, k + 1)?;
         if let (Some(dir), Some(every)) = (&cli.checkpoint_dir, cli.checkpoint_every) {
             if (k + 1) % every == 0 && k + 1 < steps {
                 save(&rs, dir, &scene_text)?;
@@ -207,6 +219,48 @@ fn run(comm: Comm) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Where and when the VTK snapshots of a run go (`--vtk-dir`).
+struct Snapshots<'a> {
+    dir: Option<&'a std::path::Path>,
+    every: Option<u64>,
+    last: u64,
+    n: u64,
+}
+
+impl<'a> Snapshots<'a> {
+    /// The snapshots into `dir` of a run of `scene` at step `dt` (s) to step `last`, of `n`
+    /// particles; the folder is made.
+    fn new(
+        dir: Option<&'a std::path::Path>,
+        scene: &dem::Scene,
+        dt: f64,
+        last: u64,
+        n: u64,
+    ) -> Result<Self> {
+        if let Some(d) = dir {
+            std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
+        }
+        Ok(Snapshots {
+            dir,
+            every: dem::run::snapshot_every(scene, dt),
+            last,
+            n,
+        })
+    }
+
+    /// After step `s`: the snapshot, when one is due. Collective.
+    fn after_step(&self, rs: &RankSim, s: u64) -> Result<()> {
+        let (Some(dir), Some(every)) = (self.dir, self.every) else {
+            return Ok(());
+        };
+        if s % every == 0 || s == self.last {
+            let path = dir.join(format!("particles_step_{s:09}.vtk"));
+            dem_mpi::snapshot::write_vtk(rs, &path, self.n as usize)?;
+        }
+        Ok(())
+    }
 }
 
 /// The decomposition the command line asks for, checked against the run's `ranks`.

@@ -8,4 +8,5 @@ mod bad_input;
 mod regression_pairs;
 mod resume;
 mod sliding_across_face;
+mod snapshots;
 mod two_ranks_vs_one;
