@@ -255,7 +255,7 @@ impl<'a> Snapshots<'a> {
         let (Some(dir), Some(every)) = (self.dir, self.every) else {
             return Ok(());
         };
-        if s % every == 0 || s == self.last {
+        if s.is_multiple_of(every) || s == self.last {
             let path = dir.join(format!("particles_step_{s:09}.vtk"));
             dem_mpi::snapshot::write_vtk(rs, &path, self.n as usize)?;
         }
