@@ -59,24 +59,14 @@ impl RanksFront {
             return Ok(());
         }
         let mine = self.sampler().records(sim, |i| !is_ghost(&sim.ghost, i));
-        let flat: Vec<f32> = mine
-            .iter()
-            .flat_map(|r| [r.x, r.y, r.z, r.vx, r.vy, r.vz])
-            .collect();
+        let flat: Vec<f32> = mine.iter().flat_map(ParticleRecord::values).collect();
         let parts = comm.gather_to_root(&flat);
         match self {
             Self::Writer(d) => {
                 let particles = parts
                     .iter()
                     .flat_map(|p| p.chunks_exact(VALUES))
-                    .map(|v| ParticleRecord {
-                        x: v[0],
-                        y: v[1],
-                        z: v[2],
-                        vx: v[3],
-                        vy: v[4],
-                        vz: v[5],
-                    })
+                    .map(|v| ParticleRecord::from_values(v.try_into().expect("six values")))
                     .collect();
                 d.write(t, particles)
             }

@@ -6,7 +6,7 @@
 //! anew (jetbedDecompose where the ranks pair with the processors, decomposePar). The mesh
 //! and the other time folders' monitors stay as they are.
 
-use super::sides::{paired_blocks, prepare};
+use super::sides::{generate_case, prepare};
 use super::CoupleArgs;
 use anyhow::{Context, Result};
 use std::path::Path;
@@ -49,17 +49,8 @@ pub fn redecompose(
     }
     let whole = scene::Scene::from_file(&a.scene)
         .with_context(|| format!("reading {}", a.scene.display()))?;
-    let mut generate = Command::new("python3");
-    generate
-        .env("JETBED", std::env::current_exe()?)
-        .arg("openfoam_case/generate_case.py")
-        .arg(&a.scene)
-        .arg(&case)
-        .args(["--np", &a.fluid_procs().to_string(), "--coupled", name])
-        .arg("--redecompose");
-    if a.paired() {
-        generate.args(["--blocks", &paired_blocks(a, &whole)?]);
-    }
+    let mut generate = generate_case(a, &whole, &case, name)?;
+    generate.arg("--redecompose");
     prepare(
         "generate_case.py --redecompose",
         &mut generate,

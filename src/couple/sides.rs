@@ -187,18 +187,8 @@ fn openfoam(
         allrun.arg("--resume").arg(&r.fluid_ref);
         return Ok(allrun);
     }
-    let mut generate = Command::new("python3");
-    generate
-        // The generator reads the case this program resolves (`jetbed scene resolve`).
-        .env("JETBED", std::env::current_exe()?)
-        .arg("openfoam_case/generate_case.py")
-        .arg(&a.scene)
-        .arg(&case)
-        .args(["--np", &a.fluid_procs().to_string(), "--coupled", name])
-        .args(["--max-steps", &a.steps.unwrap_or(0).to_string()]);
-    if a.paired() {
-        generate.args(["--blocks", &paired_blocks(a, whole)?]);
-    }
+    let mut generate = generate_case(a, whole, &case, name)?;
+    generate.args(["--max-steps", &a.steps.unwrap_or(0).to_string()]);
     prepare(
         "openfoam_case/generate_case.py",
         &mut generate,
@@ -208,6 +198,28 @@ fn openfoam(
     mesh.arg(&case).arg(a.fluid_procs().to_string());
     prepare("meshing", &mut mesh, &run_dir.join("mesh.log"))?;
     Ok(allrun)
+}
+
+/// `generate_case.py` on the scene of `a` (`whole`) for the case folder `case` of run `name`:
+/// its processors, and the DEM ranks' boxes where they pair with them.
+pub(super) fn generate_case(
+    a: &CoupleArgs,
+    whole: &scene::Scene,
+    case: &Path,
+    name: &str,
+) -> Result<Command> {
+    let mut generate = Command::new("python3");
+    generate
+        // The generator reads the case this program resolves (`jetbed scene resolve`).
+        .env("JETBED", std::env::current_exe()?)
+        .arg("openfoam_case/generate_case.py")
+        .arg(&a.scene)
+        .arg(case)
+        .args(["--np", &a.fluid_procs().to_string(), "--coupled", name]);
+    if a.paired() {
+        generate.args(["--blocks", &paired_blocks(a, whole)?]);
+    }
+    Ok(generate)
 }
 
 /// A grid of boxes as the `--grid` options take it (`PxxPyxPz`).
