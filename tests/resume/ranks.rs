@@ -25,12 +25,26 @@ const STEPS: u64 = 80;
 /// `[coupling] checkpoint_every` of the test scene.
 const EVERY: u64 = 10;
 
+/// Fluid steps of the OpenFOAM move test's scene: its chunk stops at the first common
+/// checkpoint after the launcher's first look, which OpenFOAM's start-up (decomposePar,
+/// mpirun) delays by a few tenths of a second; 80 steps left that chunk ending at step 60 on a
+/// quiet machine, too close to the end.
+const MOVE_STEPS: u64 = 400;
+/// Steps of the OpenFOAM move test's reference runs (`--steps`): the moved run is compared up
+/// to 20 steps after its resume, which must lie this far in.
+const MOVE_COMPARED: u64 = 120;
+
 /// target/resume_tests/NAME.toml: the fluidized column ending after [`STEPS`] fluid steps,
 /// checkpoints every [`EVERY`] steps, named NAME (edited through the toml crate).
 fn scene(name: &str) -> PathBuf {
+    scene_of(name, STEPS)
+}
+
+/// The scene of [`scene`] ending after `steps` fluid steps.
+fn scene_of(name: &str, steps: u64) -> PathBuf {
     let text = std::fs::read_to_string(root().join("scenes/validation/fluidized.toml")).unwrap();
     let mut t: toml::Table = text.parse().unwrap();
-    let end = STEPS as f64 * 2.0e-4;
+    let end = steps as f64 * 2.0e-4;
     t.insert("name".into(), toml::Value::String(name.into()));
     for (sec, key, v) in [
         ("simulation", "duration", toml::Value::Float(end)),
@@ -308,22 +322,19 @@ fn two_rank_chunk_resumes_in_one_process() {
 /// An interrupted OpenFOAM run moved to another processor count (its case reconstructed at the
 /// resume time and decomposed anew, src/couple/foam_move.rs): a 2 + 2 chunk resumed on 1 + 1,
 /// and a 1 + 1 chunk resumed on a 2 x 1 x 2 grid of 4 DEM ranks paired with 4 processors
-/// (jetbedDecompose by the grid's boxes). Reference: the straight 1 + 1 run. Each moved run
-/// must say it moved and resumed at a checkpoint 0 < K < 80, finish, and give the straight
-/// run's bed pressure drop at every monitor sample within 1e-4 of the buoyant weight per area
-/// (250.45 Pa): the decomposed pressure solves stop at their tolerance by other paths (2 + 2
-/// against 1 + 1 over 50 steps: 4.5e-9 of it, tests/faults/dem_ranks.rs). The bound was set
-/// after the first runs, which measured 2.9e-5 Pa (1.2e-7) and 5.4e-6 Pa (2.1e-8), 2026-12-25.
+/// (jetbedDecompose by the grid's boxes), the column run for [`MOVE_STEPS`] steps. Each moved
+/// run must say it moved, resume at a checkpoint 0 < K < [`MOVE_COMPARED`] - 20, finish, and
+/// continue the interrupted run's state: up to step K + 20 its bed pressure drop is, at every
+/// monitor sample, within 1e-4 of the buoyant weight per area (250.45 Pa) of the straight run
+/// on the chunk's own processors (`--steps MOVE_COMPARED`): the same run to step K, then the
+/// other decomposition's pressure solves, which stop at their tolerance by other paths (2 + 2
+/// against 1 + 1 over 50 steps: 4.5e-9 of it, tests/faults/dem_ranks.rs). Later the bed's
+/// chaos parts the two runs (over 400 steps the moved 2 + 2 -> 1 + 1 run ends 5 Pa from a
+/// straight 1 + 1 run, 2 % of W/A), so only the steps after the move are compared. The bound
+/// was set after the first runs (80 steps against the straight 1 + 1 run: 2.9e-5 Pa and
+/// 5.4e-6 Pa, 2026-12-25).
 #[test]
 fn openfoam_run_moves_to_other_processor_counts() {
-    let ref_name = "move_foam_ref";
-    let straight = run_script(
-        &scene(ref_name),
-        &["--force", "--fluid", "openfoam", "--ranks", "1"],
-    );
-    assert!(straight.status.success(), "the straight 1 + 1 run failed");
-    let reference = crate::support::bed_pressure_drop(&run_dir(ref_name));
-    assert_eq!(reference.len() as u64, STEPS, "monitor samples");
     let scale = 250.45;
     for (name, before, after, procs) in [
         (
@@ -339,7 +350,17 @@ fn openfoam_run_moves_to_other_processor_counts() {
             (1, 4),
         ),
     ] {
-        let sc = scene(name);
+        let ref_name = format!("{name}_ref");
+        let n = MOVE_COMPARED.to_string();
+        let mut args = vec!["--force", "--fluid", "openfoam", "--steps", &n];
+        args.extend(before);
+        let straight = run_script(&scene_of(&ref_name, MOVE_STEPS), &args);
+        assert!(straight.status.success(), "{name}: the straight run failed");
+        let reference = crate::support::bed_pressure_drop(
+            &root().join(format!("target/runs/{ref_name}_steps{MOVE_COMPARED}")),
+        );
+        assert_eq!(reference.len() as u64, MOVE_COMPARED, "monitor samples");
+        let sc = scene_of(name, MOVE_STEPS);
         let dir = run_dir(name);
         let _ = std::fs::remove_dir_all(&dir);
         let mut args = vec!["--fluid", "openfoam", "--wall-hours", "0.00001"];
@@ -351,7 +372,10 @@ fn openfoam_run_moves_to_other_processor_counts() {
         let resumed = run_script(&sc, &args);
         assert!(resumed.status.success(), "{name}: the moved run failed");
         let k = resumed_step(&resumed, name);
-        assert!(k > 0 && k < STEPS, "{name}: resumed from step {k}");
+        assert!(
+            k > 0 && k + 20 <= MOVE_COMPARED,
+            "{name}: resumed from step {k}"
+        );
         let said = String::from_utf8_lossy(&resumed.stdout);
         let moving = format!(
             "moving the OpenFOAM case from {} to {} processor(s)",
@@ -366,10 +390,11 @@ fn openfoam_run_moves_to_other_processor_counts() {
             }
         }
         let dp = crate::support::bed_pressure_drop(&dir);
-        assert_eq!(dp.len(), reference.len(), "{name}: monitor samples");
+        assert_eq!(dp.len() as u64, MOVE_STEPS, "{name}: monitor samples");
         let dev = dp
             .iter()
             .zip(&reference)
+            .take(k as usize + 20)
             .map(|(a, b)| {
                 assert!(
                     (a.0 - b.0).abs() < 1e-12,
@@ -381,8 +406,10 @@ fn openfoam_run_moves_to_other_processor_counts() {
             })
             .fold(0.0f64, f64::max);
         eprintln!(
-            "{name}: resumed at step {k} on {} processor(s); largest dp difference from the straight 1 + 1 run {dev:e} Pa ({:.2e} of W/A)",
+            "{name}: resumed at step {k} on {} processor(s); largest dp difference from the straight run on {} to step {} {dev:e} Pa ({:.2e} of W/A)",
             procs.1,
+            procs.0,
+            k + 20,
             dev / scale
         );
         assert!(dev < 1e-4 * scale, "{name}: dp differs by {dev:e} Pa");
