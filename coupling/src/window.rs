@@ -39,15 +39,6 @@ impl CellBox {
         }
     }
 
-    /// The layers [lo, hi) along `axis` of a grid of `counts` cells, with every cell of the
-    /// other two axes (a slab).
-    pub fn layers(counts: [usize; 3], axis: usize, lo: usize, hi: usize) -> Self {
-        let mut b = CellBox::whole(counts);
-        b.lo[axis] = lo;
-        b.hi[axis] = hi;
-        b
-    }
-
     /// Cells along each axis.
     pub fn dims(&self) -> [usize; 3] {
         std::array::from_fn(|a| self.hi[a].saturating_sub(self.lo[a]))
@@ -428,6 +419,15 @@ mod tests {
         }
     }
 
+    /// The layers [lo, hi) along `axis` of a grid of `counts` cells, with every cell of the
+    /// other two axes (a slab).
+    fn layers(counts: [usize; 3], axis: usize, lo: usize, hi: usize) -> CellBox {
+        let mut b = CellBox::whole(counts);
+        b.lo[axis] = lo;
+        b.hi[axis] = hi;
+        b
+    }
+
     /// The indices of the whole grid's cells of a box, in the box's order.
     fn whole_index(g: &CouplingGrid, b: &CellBox) -> Vec<usize> {
         b.runs(g.counts()).flat_map(|(s, n)| s..s + n).collect()
@@ -436,7 +436,7 @@ mod tests {
     /// Boxes of every shape the runs distinguish: slabs along each axis (whole in x, in x
     /// and y, or neither) and a box that is whole along no axis.
     fn boxes(counts: [usize; 3]) -> Vec<CellBox> {
-        let mut out: Vec<CellBox> = (0..3).map(|a| CellBox::layers(counts, a, 2, 7)).collect();
+        let mut out: Vec<CellBox> = (0..3).map(|a| layers(counts, a, 2, 7)).collect();
         out.push(CellBox {
             lo: [3, 10, 4],
             hi: [20, 30, 33],
@@ -588,7 +588,7 @@ mod tests {
             assert!((deposited - report.deposited_volume).abs() < 1e-14 * deposited);
         }
         // one full cell overfilled: its part redistributes the excess among its own cells
-        let b = CellBox::layers(counts, 1, 0, 5);
+        let b = layers(counts, 1, 0, 5);
         let own = grid_of(&g, &b).unwrap();
         let mut part = Vec::new();
         b.extract(counts, raw.as_slice(), &mut part);
@@ -653,7 +653,7 @@ mod tests {
             .map(|c| if g0.ijk(c)[1] == 7 { 1.0 } else { 0.0 })
             .collect();
         let g = CouplingGrid::new([0.0; 3], 1.0, counts, f).unwrap();
-        let narrow = g.window(&CellBox::layers(counts, 1, 0, 4)).unwrap();
+        let narrow = g.window(&layers(counts, 1, 0, 4)).unwrap();
         let x = [0.5, 0.5, 0.5];
         let mut st = Stencil::default();
         let e = stencil(&narrow, Kernel::Trilinear, x, 0.1, &mut st)
@@ -667,9 +667,6 @@ mod tests {
         stencil(&w, Kernel::Trilinear, x, 0.1, &mut st).unwrap();
         stencil(&g, Kernel::Trilinear, x, 0.1, &mut Stencil::default()).unwrap();
         assert!(st.relocated);
-        assert!(
-            g.window(&CellBox::layers(counts, 1, 3, 3)).is_err(),
-            "an empty box"
-        );
+        assert!(g.window(&layers(counts, 1, 3, 3)).is_err(), "an empty box");
     }
 }

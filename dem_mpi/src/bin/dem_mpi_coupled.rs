@@ -112,12 +112,12 @@ fn run(comm: Comm) -> Result<()> {
     let cli = Cli::parse();
     let ranks = comm.size;
     let mut startup = StartupTimes::new();
-    let mut session = connect_owner(&cli, &comm)?;
+    let grid = rank_grid(&cli, ranks)?;
+    let (mut session, owners) = connect_owner(&cli, &comm, grid)?;
     startup.lap("connect");
     let cs = CoupledSceneSpec::read(&cli.scene)?;
     startup.lap("read the scene");
     let coupling = cs.whole.coupling()?;
-    let grid = rank_grid(&cli, ranks)?;
     let axis = match grid {
         Some(_) => None,
         None => slab_axis(&cli, cs.spec.counts)?,
@@ -135,8 +135,6 @@ fn run(comm: Comm) -> Result<()> {
     }
     let (rs, start, n_total, dt_p_max) = start_or_resume(&cli, &cs, comm, &opts)?;
     startup.lap("this rank's particles, decomposition, ghosts, lists");
-    let counts = cs.spec.counts;
-    let owners = owners_of(&cli, counts, ranks)?;
     let mine = owners[rs.rank()];
     let n = cs.spec.counts.iter().product::<usize>();
     let grid = whole_grid(session.as_ref(), rs.comm(), &owners, &cs.spec)?;
@@ -369,32 +367,40 @@ fn slab_axis(cli: &Cli, counts: [usize; 3]) -> Result<Option<usize>> {
 
 /// This rank's session with the fluid side, when it owns cells (every rank with `--paired`,
 /// else rank 0), opened before the scene is built: a bed of millions of beads takes minutes
-/// on a rank, and the session's heartbeats keep the fluid side waiting meanwhile.
-fn connect_owner(cli: &Cli, comm: &Comm) -> Result<Option<Session>> {
+/// on a rank, and the session's heartbeats keep the fluid side waiting meanwhile. Returned
+/// with the cells every rank owns ([`owners_of`], the ranks' grid `grid`).
+fn connect_owner(
+    cli: &Cli,
+    comm: &Comm,
+    grid: Option<[usize; 3]>,
+) -> Result<(Option<Session>, Vec<CellBox>)> {
     let whole = scene::Scene::from_file(&cli.scene)
         .with_context(|| format!("reading {}", cli.scene.display()))?;
     let spec = coupled_dem::run::grid_spec(&whole)?;
-    rank_grid(cli, comm.size)?;
-    let mine = owners_of(cli, spec.counts, comm.size)?[comm.rank];
+    let owners = owners_of(cli.paired, grid, spec.counts, comm.size)?;
+    let mine = owners[comm.rank];
     let name = match cli.paired {
         true => pair_run_name(&cli.couple, comm.rank),
         false => cli.couple.clone(),
     };
-    match mine.is_empty() {
-        true => Ok(None),
-        false => Ok(Some(connect_shared_memory(&name)(&mine.spec_of(&spec))?)),
-    }
+    let session = match mine.is_empty() {
+        true => None,
+        false => Some(connect_shared_memory(&name)(&mine.spec_of(&spec))?),
+    };
+    Ok((session, owners))
 }
 
 /// The cells each of `ranks` ranks owns of a grid of `counts` cells: where every rank
-/// exchanges its own (`--paired`), the boxes of the grid of owners (slabs along the cut axis,
-/// or `--grid`'s shape), else all on rank 0.
-fn owners_of(cli: &Cli, counts: [usize; 3], ranks: usize) -> Result<Vec<CellBox>> {
-    Ok(match cli.paired {
-        true => {
-            let grid = cli.grid.as_deref().map(parse_shape).transpose()?;
-            owner_boxes(counts, owner_shape(counts, ranks, grid)?)
-        }
+/// exchanges its own (`paired`), the boxes of the grid of owners (slabs along the cut axis,
+/// or the ranks' `grid`'s shape), else all on rank 0.
+fn owners_of(
+    paired: bool,
+    grid: Option<[usize; 3]>,
+    counts: [usize; 3],
+    ranks: usize,
+) -> Result<Vec<CellBox>> {
+    Ok(match paired {
+        true => owner_boxes(counts, owner_shape(counts, ranks, grid)?),
         false => root_owns_all(counts, ranks),
     })
 }
@@ -508,38 +514,22 @@ fn start_or_resume(
     opts: &Options,
 ) -> Result<(RankSim, Option<ResumePoint>, usize, f64)> {
     let scene = cs.whole.dem()?;
+    // the whole insertion's count and step bound, without holding it
+    let whole_insertion = || -> Result<(usize, f64)> {
+        let bounds = scene.each_inserted(|_| {})?;
+        Ok((bounds.count, scene.run_time_step(&bounds)?.0))
+    };
     Ok(match &cli.resume {
         Some(marker) => {
-            // the whole insertion's count and step bound, without holding it
-            let bounds = scene.each_inserted(|_| {})?;
-            let n_total = bounds.count;
-            let (dt_p_max, _) = scene.run_time_step(&bounds)?;
+            let (n_total, dt_p_max) = whole_insertion()?;
             let on = (cs.text.as_str(), scene, cli.scene.as_path());
             let (rs, rp) = coupled_checkpoint::resume(marker, comm, on, n_total, opts)?;
             (rs, Some(rp), n_total, dt_p_max)
         }
         None if cs.whole.start.is_some() || cli.start_from.is_some() => {
-            let bounds = scene.each_inserted(|_| {})?;
-            let (dt_p_max, _) = scene.run_time_step(&bounds)?;
-            let staged = coupled_dem::run::stage_start(
-                &cs.whole,
-                cli.start_from.as_deref(),
-                &cli.scene,
-                bounds.count,
-                &scene.frozen,
-            )?;
-            let mut sim = staged.expect("a scene with a [start] stage");
-            allocate_fluid_forces(&mut sim.particles);
-            let map = dem_mpi::history::collect(&sim.particles, &sim.neighbours, &[]);
-            if comm.rank == 0 {
-                eprintln!(
-                    "DEM side: starting from the stage's final state {}; cutting it for {} ranks",
-                    cli.start_from.as_deref().unwrap_or(Path::new("")).display(),
-                    comm.size
-                );
-            }
-            let rs = RankSim::redistributed(sim, &map, comm, opts)?;
-            (rs, None, bounds.count, dt_p_max)
+            let (n_total, dt_p_max) = whole_insertion()?;
+            let rs = from_stage(cli, cs, n_total, comm, opts)?;
+            (rs, None, n_total, dt_p_max)
         }
         None => {
             let rs = dem_mpi::start::start(scene, comm, opts, |sim| {
@@ -550,4 +540,34 @@ fn start_or_resume(
             (rs, None, n_total, dt_p_max)
         }
     })
+}
+
+/// This rank's part of the final state of the scene's start-up stage (`cli.start_from`, of
+/// `n_total` particles): every rank reads it whole, and it is cut into boxes as a one-process
+/// run that moves onto ranks is. Collective.
+fn from_stage(
+    cli: &Cli,
+    cs: &CoupledSceneSpec,
+    n_total: usize,
+    comm: Comm,
+    opts: &Options,
+) -> Result<RankSim> {
+    let staged = coupled_dem::run::stage_start(
+        &cs.whole,
+        cli.start_from.as_deref(),
+        &cli.scene,
+        n_total,
+        &cs.whole.dem()?.frozen,
+    )?;
+    let mut sim = staged.expect("a scene with a [start] stage");
+    allocate_fluid_forces(&mut sim.particles);
+    let map = dem_mpi::history::collect(&sim.particles, &sim.neighbours, &[]);
+    if comm.rank == 0 {
+        eprintln!(
+            "DEM side: starting from the stage's final state {}; cutting it for {} ranks",
+            cli.start_from.as_deref().unwrap_or(Path::new("")).display(),
+            comm.size
+        );
+    }
+    RankSim::redistributed(sim, &map, comm, opts)
 }
