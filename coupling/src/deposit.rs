@@ -15,16 +15,12 @@ use crate::error::{CouplingError, Result};
 use crate::fields::{DemFields, DEM_COMPONENTS};
 use crate::grid::CouplingGrid;
 use crate::kernel::{stencil, Kernel, Stencil, MAX_REACH_CELLS};
+use crate::redistribute::{redistribute_grid, Search};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::collections::VecDeque;
 use std::f64::consts::PI;
 
-/// How far (cells, in each direction: a (2R+1)^3 block) the redistribution searches for room
-/// for one cell's excess before it gives up with [`CouplingError::OverpackedRegion`]. A settled or
-/// fluidized bed places its excess within one or two cells; a bed packed above the limit
-/// everywhere would need a search through the whole bed per cell (quadratic in the cells).
-pub const REDISTRIBUTION_REACH: usize = 10;
+pub use crate::redistribute::REDISTRIBUTION_REACH;
 
 /// Particle data for deposition, as structure-of-arrays slices of equal length.
 #[derive(Debug, Clone, Copy)]
@@ -116,9 +112,7 @@ pub struct DepositionReport {
 #[derive(Debug, Clone)]
 pub struct Depositor {
     stencil: StencilBox,
-    stamp: Vec<u32>,
-    epoch: u32,
-    queue: VecDeque<usize>,
+    search: Search,
     slab_start: Vec<usize>,
     order: Vec<u32>,
     relocated: Vec<bool>,
@@ -284,13 +278,11 @@ impl std::fmt::Debug for StencilBox {
 }
 
 impl Depositor {
-    /// Scratch for `grid`.
-    pub fn new(grid: &CouplingGrid) -> Self {
+    /// Scratch for `grid` (sized on use: the same scratch serves any grid).
+    pub fn new(_grid: &CouplingGrid) -> Self {
         Self {
             stencil: StencilBox::default(),
-            stamp: vec![0; grid.n_cells()],
-            epoch: 0,
-            queue: VecDeque::new(),
+            search: Search::default(),
             slab_start: Vec::new(),
             order: Vec::new(),
             relocated: Vec::new(),
@@ -361,9 +353,6 @@ impl Depositor {
     ) -> Result<DepositionReport> {
         check_shapes(grid, particles, options, data)?;
         let n = grid.n_cells();
-        if self.stamp.len() != n {
-            *self = Self::new(grid);
-        }
         data.fill(0.0);
         let (vol, rest) = data.split_at_mut(n);
         let (vbeta, vbu) = rest.split_at_mut(n);
@@ -399,6 +388,22 @@ impl Depositor {
         self.finish_into(grid, options, sums.as_mut_slice(), report)
     }
 
+    /// The finish of sums already redistributed across the owners of the grid's cells
+    /// ([`crate::redistribute::Region`]): [`Depositor::finish`] without its redistribution,
+    /// filling the report's deposited volume alone.
+    ///
+    /// # Errors
+    /// As [`Depositor::finish`], less the capacity check.
+    pub fn finish_redistributed(
+        &mut self,
+        grid: &CouplingGrid,
+        options: &DepositOptions,
+        sums: &mut DemFields,
+        report: &mut DepositionReport,
+    ) -> Result<()> {
+        self.finish_block(grid, options, sums.as_mut_slice(), report, false)
+    }
+
     /// [`Depositor::finish`] on a block in protocol layout.
     fn finish_into(
         &mut self,
@@ -407,6 +412,18 @@ impl Depositor {
         data: &mut [f64],
         report: &mut DepositionReport,
     ) -> Result<()> {
+        self.finish_block(grid, options, data, report, true)
+    }
+
+    /// The finish of a block in protocol layout, with or without the redistribution.
+    fn finish_block(
+        &mut self,
+        grid: &CouplingGrid,
+        options: &DepositOptions,
+        data: &mut [f64],
+        report: &mut DepositionReport,
+        redistribute: bool,
+    ) -> Result<()> {
         let no_particles = Particles {
             positions: &[],
             radii: &[],
@@ -414,13 +431,13 @@ impl Depositor {
             beta: DragWeights::Beta(&[]),
         };
         check_shapes(grid, &no_particles, options, data)?;
-        let n = grid.n_cells();
-        if self.stamp.len() != n {
-            *self = Self::new(grid);
+        if redistribute {
+            let smax = options.max_solid_fraction;
+            redistribute_grid(&mut self.search, grid, smax, data, report)?;
         }
+        let n = grid.n_cells();
         let (vol, rest) = data.split_at_mut(n);
         let (vbeta, vbu) = rest.split_at_mut(n);
-        self.redistribute(grid, options.max_solid_fraction, vol, vbeta, vbu, report)?;
         let mut deposited = Neumaier::default();
         vol.iter().for_each(|v| deposited.add(*v));
         report.deposited_volume = deposited.sum();
@@ -511,143 +528,20 @@ impl Depositor {
         }
         Ok(moved)
     }
-
-    fn redistribute(
-        &mut self,
-        grid: &CouplingGrid,
-        smax: f64,
-        vol: &mut [f64],
-        vbeta: &mut [f64],
-        vbu: &mut [f64],
-        report: &mut DepositionReport,
-    ) -> Result<()> {
-        let n = grid.n_cells();
-        let cap = |c: usize| smax * grid.fluid_volume(c);
-        let mut total = Neumaier::default();
-        let (mut overfull_cells, mut fluid_cells) = (0usize, 0usize);
-        for (c, &v) in vol.iter().enumerate() {
-            total.add(v);
-            let vf = grid.fluid_volume(c);
-            if vf > 0.0 {
-                fluid_cells += 1;
-                report.peak_solid_fraction = report.peak_solid_fraction.max(v / vf);
-            }
-            if v > cap(c) {
-                overfull_cells += 1;
-            }
-        }
-        if overfull_cells == 0 {
-            return Ok(());
-        }
-        let max_visits = (2 * REDISTRIBUTION_REACH + 1).pow(3);
-        let capacity = smax * grid.total_fluid_volume();
-        let total = total.sum();
-        if total > capacity {
-            return Err(CouplingError::InsufficientCapacity {
-                solid_volume: total,
-                capacity,
-            });
-        }
-        let [nx, ny, nz] = grid.counts();
-        for c in 0..n {
-            let excess = vol[c] - cap(c);
-            if excess <= 0.0 {
-                continue;
-            }
-            report.overfull_cells += 1;
-            report.redistributed_volume += excess;
-            let share_total = excess / vol[c];
-            let (b0, bu0) = (vbeta[c], [vbu[c], vbu[n + c], vbu[2 * n + c]]);
-            self.epoch = self.epoch.wrapping_add(1);
-            if self.epoch == 0 {
-                self.stamp.fill(0);
-                self.epoch = 1;
-            }
-            self.queue.clear();
-            self.stamp[c] = self.epoch;
-            self.queue.push_back(c);
-            let mut left = excess;
-            let mut visits = 0usize;
-            while left > 0.0 {
-                visits += 1;
-                if visits > max_visits {
-                    return Err(CouplingError::OverpackedRegion {
-                        cell: grid.ijk(c),
-                        max_solid_fraction: smax,
-                        reach: REDISTRIBUTION_REACH,
-                        overfull_cells,
-                        fluid_cells,
-                    });
-                }
-                let Some(m) = self.queue.pop_front() else {
-                    return Err(CouplingError::InsufficientCapacity {
-                        solid_volume: excess,
-                        capacity: excess - left,
-                    });
-                };
-                if m != c {
-                    let room = cap(m) - vol[m];
-                    if room > 0.0 {
-                        let dv = room.min(left);
-                        let share = dv / excess * share_total;
-                        vol[m] += dv;
-                        vbeta[m] += share * b0;
-                        vbu[m] += share * bu0[0];
-                        vbu[n + m] += share * bu0[1];
-                        vbu[2 * n + m] += share * bu0[2];
-                        left -= dv;
-                        if left <= 0.0 {
-                            break;
-                        }
-                    }
-                }
-                let [i, j, k] = grid.ijk(m);
-                for dk in -1i64..=1 {
-                    let kk = k as i64 + dk;
-                    if kk < 0 || kk >= nz as i64 {
-                        continue;
-                    }
-                    for dj in -1i64..=1 {
-                        let jj = j as i64 + dj;
-                        if jj < 0 || jj >= ny as i64 {
-                            continue;
-                        }
-                        for di in -1i64..=1 {
-                            let ii = i as i64 + di;
-                            if ii < 0 || ii >= nx as i64 {
-                                continue;
-                            }
-                            let q = grid.index(ii as usize, jj as usize, kk as usize);
-                            if self.stamp[q] != self.epoch && grid.is_fluid(q) {
-                                self.stamp[q] = self.epoch;
-                                self.queue.push_back(q);
-                            }
-                        }
-                    }
-                }
-            }
-            vol[c] -= excess;
-            vbeta[c] -= share_total * b0;
-            vbu[c] -= share_total * bu0[0];
-            vbu[n + c] -= share_total * bu0[1];
-            vbu[2 * n + c] -= share_total * bu0[2];
-        }
-        Ok(())
-    }
 }
 
 /// Neumaier's compensated sum: the report's totals over millions of particles and cells stay
 /// exact to ~1e-16 relative, so the 1e-12 volume-conservation check measures the deposition,
 /// not the summation of the check.
 #[derive(Default, Clone, Copy)]
-struct Neumaier {
+pub(crate) struct Neumaier {
     sum: f64,
     c: f64,
 }
 
 impl Neumaier {
     #[inline]
-    fn add(&mut self, x: f64) {
+    pub(crate) fn add(&mut self, x: f64) {
         let t = self.sum + x;
         if self.sum.abs() >= x.abs() {
             self.c += (self.sum - t) + x;
@@ -656,7 +550,7 @@ impl Neumaier {
         }
         self.sum = t;
     }
-    fn sum(self) -> f64 {
+    pub(crate) fn sum(self) -> f64 {
         self.sum + self.c
     }
 }

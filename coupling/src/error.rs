@@ -40,7 +40,7 @@ pub enum CouplingError {
         /// Total capacity of the fluid cells at the maximum packing (m^3).
         capacity: f64,
     },
-    /// A cell's excess solid volume found no room within [`crate::deposit::REDISTRIBUTION_REACH`]
+    /// A cell's excess solid volume found no room within [`crate::redistribute::REDISTRIBUTION_REACH`]
     /// cells: the particles are packed above `max_solid_fraction` over a wide region.
     #[error(
         "the particle volume around coupling cell {cell:?} exceeds coupling.max_solid_fraction = \

@@ -7,6 +7,7 @@
 //! * [`grid`] - Cartesian coupling grid with per-cell fluid fractions.
 //! * [`kernel`] - wall-aware weight stencils (trilinear, centroid, cube).
 //! * [`deposit`] - volume-conserving deposition of eps_g, beta, beta*u_p.
+//! * [`redistribute`] - the excess of overfull cells moved to their neighbours (whole grid or a region of owned cells).
 //! * [`interpolate`] - u_g and grad p from cells to particles.
 //! * [`drag`] - drag laws (one file each) and the per-particle fluid force.
 //! * [`fields`] - the field blocks in protocol layout.
@@ -34,6 +35,7 @@ pub mod link;
 pub mod local;
 pub mod message;
 pub mod protocol;
+pub mod redistribute;
 pub mod selftest;
 pub mod session;
 pub mod transport;
