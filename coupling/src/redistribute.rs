@@ -624,8 +624,8 @@ mod tests {
         let g = CouplingGrid::all_fluid([0.0; 3], 0.002, [30, 4, 30]).unwrap();
         let n = g.n_cells();
         let mut data = vec![0.0; DEM_COMPONENTS * n];
-        for c in 0..n {
-            data[c] = SMAX * g.fluid_volume(c);
+        for (c, v) in data[..n].iter_mut().enumerate() {
+            *v = SMAX * g.fluid_volume(c);
         }
         let c = g.index(15, 2, 15);
         data[c] *= 1.5;
