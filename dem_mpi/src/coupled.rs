@@ -9,11 +9,13 @@
 //! `dem_mpi_coupled` program), adds the windows' raw sums on its cells in rank order (so the
 //! fields do not depend on MPI's reduction order), finishes them on the grid of its cells, and
 //! hands every window the gas and the voidage of its cells. A window's stencils are bitwise
-//! the whole grid's, so the fields are those of ranks that held the whole grid (where no cell
-//! is overfull). The per-particle arithmetic is `coupled_dem`'s own ([`set_fluid_forces`],
+//! the whole grid's, so the fields are those of ranks that held the whole grid; the excess of
+//! overfull cells is redistributed across the owners' boxes as on the whole grid
+//! ([`crate::overfull`]). The per-particle arithmetic is `coupled_dem`'s own ([`set_fluid_forces`],
 //! [`SubstepTally`]) and `coupling`'s ([`coupling::Interpolator`], [`Depositor`]).
 
 use crate::comm::Comm;
+use crate::overfull::OwnedCells;
 use crate::rank::RankSim;
 use anyhow::{bail, Result};
 use coupled_dem::{set_fluid_forces, substeps, Coupler, StepOutcome, SubstepTally};
@@ -136,7 +138,11 @@ fn window_for(
 
 /// Fails on every rank when `local` failed on any: this rank's own error, or a note that
 /// another rank failed.
-fn agree<T, E: std::fmt::Display>(comm: &Comm, what: &str, local: Result<T, E>) -> Result<T> {
+pub(crate) fn agree<T, E: std::fmt::Display>(
+    comm: &Comm,
+    what: &str,
+    local: Result<T, E>,
+) -> Result<T> {
     let failed = comm.max(if local.is_err() { 1.0 } else { 0.0 });
     match local {
         Err(e) => bail!("rank {}: {what}: {e}", comm.rank),
@@ -350,8 +356,8 @@ impl RanksSide {
 
     /// Deposits the owned particles of every rank onto its window; each owner of cells adds
     /// the windows' raw sums on its cells in rank order and finishes them on the grid of its
-    /// cells (bitwise the whole grid's finish there unless a cell is overfull; an overfull
-    /// cell's excess is redistributed among its owner's cells); the gas volume fraction of
+    /// cells, the excess of overfull cells redistributed across the owners as on the whole
+    /// grid ([`OwnedCells::finish`]: bitwise the whole grid's finish); the gas volume fraction of
     /// each window and the whole bed's report reach every rank. Collective.
     fn deposit(&mut self) -> Result<DepositionReport> {
         self.place_window()?;
@@ -402,15 +408,12 @@ impl RanksSide {
         for (w, values) in self.windows.iter().zip(&got) {
             add_piece(&owned, raw, &w.intersect(&owned), values);
         }
-        let finished = match &mut self.owned_grid {
-            Some((g, d)) => {
-                let mut part = DepositionReport::default();
-                d.finish(g, &self.c.opts, &mut self.owned_fields, &mut part)
-                    .map(|()| part)
-            }
-            None => Ok(DepositionReport::default()),
+        let mut cells = OwnedCells {
+            whole: &self.c.grid,
+            owned,
+            grid: self.owned_grid.as_mut(),
         };
-        let part = agree(self.rs.comm(), "deposition", finished)?;
+        let part = cells.finish(self.rs.comm(), &self.c.opts, &mut self.owned_fields)?;
         let report = self.whole_report(&spread_report, &part);
         let eps = self.owned_fields.eps_g().to_vec();
         self.eps_g = self.spread_to_windows(&eps, 1);

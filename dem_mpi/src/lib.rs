@@ -10,6 +10,7 @@
 //! is not handled here: the program then runs the `dem` engine itself. [`coupled`] is the DEM
 //! side of a coupled run on ranks (program `dem_mpi_coupled`): rank 0 talks to the fluid side;
 //! [`coupled_checkpoint`] its step checkpoints and resume; [`front`] its front-face record;
+//! [`overfull`] the finish of the owners' cells with the redistribution across their boxes;
 //! [`gather`] the whole bed on rank 0 at the end; [`snapshot`] VTK snapshots of a run.
 #![warn(missing_docs)]
 
@@ -20,6 +21,7 @@ pub mod coupled_checkpoint;
 pub mod decomp;
 pub mod front;
 pub mod gather;
+pub mod overfull;
 pub mod rank;
 pub mod series;
 pub mod snapshot;

@@ -18,5 +18,6 @@ mod dem_ranks;
 mod disk_full;
 mod front_ranks;
 mod openfoam_liveness;
+mod overfull_ranks;
 mod stage_ranks;
 mod stall;
