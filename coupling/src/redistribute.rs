@@ -264,6 +264,10 @@ pub struct Region {
     pub cells: Vec<usize>,
     /// Their raw sums, five blocks.
     pub sums: Vec<f64>,
+    /// Where each cell came from in [`Region::merge`]: (part, index in it).
+    origin: Vec<(u32, u32)>,
+    /// The cells of each part merged.
+    sizes: Vec<usize>,
 }
 
 /// What a redistribution on a [`Region`] ended with.
@@ -329,39 +333,47 @@ impl Region {
     /// their sums (five blocks of its cells), as [`Region::cells_near`] and the owner's
     /// fields give them.
     pub fn merge(parts: &[(Vec<usize>, Vec<f64>)]) -> Region {
-        let mut at: Vec<(usize, usize, usize)> = parts
+        let mut at: Vec<(usize, u32, u32)> = parts
             .iter()
             .enumerate()
-            .flat_map(|(p, (cells, _))| cells.iter().enumerate().map(move |(i, &c)| (c, p, i)))
+            .flat_map(|(p, (cells, _))| {
+                cells
+                    .iter()
+                    .enumerate()
+                    .map(move |(i, &c)| (c, p as u32, i as u32))
+            })
             .collect();
-        at.sort_unstable();
+        at.sort_unstable_by_key(|t| t.0);
         let m = at.len();
         let mut sums = vec![0.0; DEM_COMPONENTS * m];
         for (slot, &(_, p, i)) in at.iter().enumerate() {
-            let (cells, values) = &parts[p];
+            let (cells, values) = &parts[p as usize];
             let k = cells.len();
             for b in 0..DEM_COMPONENTS {
-                sums[b * m + slot] = values[b * k + i];
+                sums[b * m + slot] = values[b * k + i as usize];
             }
         }
         Region {
             cells: at.iter().map(|t| t.0).collect(),
             sums,
+            origin: at.iter().map(|t| (t.1, t.2)).collect(),
+            sizes: parts.iter().map(|p| p.0.len()).collect(),
         }
     }
 
-    /// The sums of the cells `cells` (cells of the region, any order) in five blocks, as a
-    /// part given to [`Region::merge`] is laid out: what goes back to its owner.
-    ///
-    /// # Panics
-    /// A cell not in the region.
-    pub fn split(&self, cells: &[usize]) -> Vec<f64> {
-        let (m, k) = (self.cells.len(), cells.len());
-        let mut out = vec![0.0; DEM_COMPONENTS * k];
-        for (i, c) in cells.iter().enumerate() {
-            let slot = self.cells.binary_search(c).expect("a cell of the region");
+    /// The region's sums handed back to the parts [`Region::merge`] took: each part's cells
+    /// in its order, five blocks, as the part was laid out (empty for a region not merged).
+    pub fn split(&self) -> Vec<Vec<f64>> {
+        let m = self.cells.len();
+        let mut out: Vec<Vec<f64>> = self
+            .sizes
+            .iter()
+            .map(|&k| vec![0.0; DEM_COMPONENTS * k])
+            .collect();
+        for (slot, &(p, i)) in self.origin.iter().enumerate() {
+            let k = self.sizes[p as usize];
             for b in 0..DEM_COMPONENTS {
-                out[b * k + i] = self.sums[b * m + slot];
+                out[p as usize][b * k + i as usize] = self.sums[b * m + slot];
             }
         }
         out
@@ -548,8 +560,7 @@ mod tests {
             RegionOutcome::Placed => {}
         }
         let mut out = data.to_vec();
-        for (cells, _) in &parts {
-            let back = region.split(cells);
+        for ((cells, _), back) in parts.iter().zip(region.split()) {
             for (i, &c) in cells.iter().enumerate() {
                 for k in 0..DEM_COMPONENTS {
                     out[k * n + c] = back[k * cells.len() + i];

@@ -4,9 +4,9 @@
 //! overfull cell with their raw sums ([`coupling::redistribute::Region`]), rank 0
 //! redistributes that region on the whole grid, in the whole grid's order, and hands each
 //! owner its cells back; then every owner turns its sums into fields. The fields are so
-//! bitwise the one-process deposition's however the cells are owned. A halo of two cells
-//! holds the search of a bed that is overfull in scattered cells; a wider packing is
-//! gathered again with the search's whole reach.
+//! bitwise the one-process deposition's however the cells are owned. A halo of one cell
+//! holds the search of a bed that is overfull in scattered cells; a region too narrow for a
+//! search is gathered again, wider ([`HALOS`]).
 
 use crate::comm::Comm;
 use anyhow::{bail, Result};
@@ -16,8 +16,9 @@ use coupling::{CouplingError, CouplingGrid, DemFields, DepositOptions, Depositio
 use coupling::{Depositor, DEM_COMPONENTS};
 
 /// Halos (cells) of the regions gathered, narrowest first: the last is the search's reach,
-/// which always holds it.
-const HALOS: [usize; 2] = [2, REDISTRIBUTION_REACH];
+/// which always holds it. At the paper's jet bed's lattice start (13,000 overfull cells) a
+/// halo of one cell holds every search.
+const HALOS: [usize; 3] = [1, 3, REDISTRIBUTION_REACH];
 
 /// The cells of the grid one rank owns and finishes.
 pub struct OwnedCells<'a> {
@@ -131,7 +132,7 @@ impl OwnedCells<'_> {
                     let mut region = Region::merge(&parts);
                     let done = region.redistribute(self.whole, smax, counts, part);
                     if let Ok(RegionOutcome::Placed) = done {
-                        back = parts.iter().map(|(c, _)| region.split(c)).collect();
+                        back = region.split();
                     }
                     done.map(|o| o == RegionOutcome::Placed)
                 }
