@@ -262,10 +262,18 @@ pub fn parse_shape(text: &str) -> std::result::Result<[usize; 3], String> {
     }
 }
 
-/// The run name of the channels between DEM rank `rank` and the fluid side when every DEM
-/// rank exchanges its own cells (`RUN_rR`).
-pub fn pair_run_name(run: &str, rank: usize) -> String {
-    format!("{run}_r{rank}")
+/// The run name of the channels of the fluid side's box `pair` of cells (its processor or
+/// paired rank `pair`) and the DEM rank that owns it (`RUN_rP`).
+pub fn pair_run_name(run: &str, pair: usize) -> String {
+    format!("{run}_r{pair}")
+}
+
+/// The DEM rank that owns each of `boxes` boxes of cells when `boxes` fluid processors pair
+/// with `ranks` DEM ranks (`boxes` <= `ranks`): box j is owned by rank floor(j R / B), the
+/// first of the R / B DEM slabs that equal cuts would place in slab j of B along the same
+/// axis (every rank when `boxes` = `ranks`).
+pub fn box_owners(boxes: usize, ranks: usize) -> Vec<usize> {
+    (0..boxes).map(|j| j * ranks / boxes.max(1)).collect()
 }
 
 /// Finds the window a set of particles needs on a grid: along each axis, every layer their
@@ -668,5 +676,20 @@ mod tests {
         stencil(&g, Kernel::Trilinear, x, 0.1, &mut Stencil::default()).unwrap();
         assert!(st.relocated);
         assert!(g.window(&layers(counts, 1, 3, 3)).is_err(), "an empty box");
+    }
+
+    /// Fewer fluid boxes than DEM ranks: each box has its own owner, the first rank of its
+    /// share, ascending; as many boxes as ranks: every rank its own.
+    #[test]
+    fn fewer_boxes_than_ranks_have_distinct_owners() {
+        assert_eq!(box_owners(4, 4), vec![0, 1, 2, 3]);
+        assert_eq!(box_owners(2, 4), vec![0, 2]);
+        assert_eq!(box_owners(3, 8), vec![0, 2, 5]);
+        for ranks in 1..12 {
+            for boxes in 1..=ranks {
+                let o = box_owners(boxes, ranks);
+                assert!(o.windows(2).all(|w| w[0] < w[1]) && o[boxes - 1] < ranks);
+            }
+        }
     }
 }

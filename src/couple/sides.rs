@@ -148,6 +148,9 @@ fn dem_ranks(
         // --paired-ranks) or with OpenFOAM processor r; else rank 0 exchanges the whole grid
         // with OpenFOAM's master
         c.arg("--paired");
+        if a.paired_boxes() != a.ranks {
+            c.args(["--paired-boxes", &a.paired_boxes().to_string()]);
+        }
     }
     if let Some(r) = resume {
         c.arg("--resume")
@@ -231,11 +234,14 @@ fn shape_text(g: [usize; 3]) -> String {
 /// `generate_case.py --blocks` takes them (`AXIS:L0,...,LP[;AXIS:...]`, the layer bounds of
 /// each axis that is cut): the cut the DEM ranks make (`coupling::window::owner_cuts` of
 /// `owner_shape`: slabs along `cut_axis`, or `--grid`), so that OpenFOAM processor r holds
-/// the cells DEM rank r owns (`whole` is the scene of `a`).
+/// the cells DEM rank r owns; with fewer processors N than DEM ranks, N slabs along
+/// `cut_axis` (`whole` is the scene of `a`).
 pub(super) fn paired_blocks(a: &CoupleArgs, whole: &scene::Scene) -> Result<String> {
     use coupling::window::{owner_cuts, owner_shape};
     let counts = coupled_dem::run::grid_spec(whole)?.counts;
-    let shape = owner_shape(counts, a.ranks as usize, a.grid)?;
+    // the processors' boxes: the DEM ranks' (slabs or --grid), or fewer slabs than ranks
+    let grid = a.grid.filter(|_| a.paired_boxes() == a.ranks);
+    let shape = owner_shape(counts, a.paired_boxes() as usize, grid)?;
     let mut axes = Vec::new();
     for (axis, cuts) in owner_cuts(counts, shape).iter().enumerate() {
         let name = ["x", "y", "z"][axis];

@@ -22,7 +22,7 @@ use coupled_dem::{
     ResumePoint,
 };
 use coupling::protocol::ErrorCode;
-use coupling::window::{owner_boxes, owner_shape, pair_run_name, CellBox};
+use coupling::window::{box_owners, owner_boxes, owner_shape, pair_run_name, CellBox};
 use coupling::{CouplingGrid, FluidFieldsView, GridSpec, Incoming, Session};
 use dem_mpi::comm::Comm;
 use dem_mpi::coupled::{root_owns_all, RanksSide};
@@ -78,6 +78,12 @@ struct Cli {
     /// `NAME`.
     #[arg(long)]
     paired: bool,
+    /// With `--paired`: the fluid side's processors B, fewer than the ranks R (default R):
+    /// the grid's cells owned in B equal slabs along the cut axis, slab j by rank
+    /// floor(j R / B) over channels `NAME_rJ`, the other ranks owning none
+    /// (`coupling::window::box_owners`). Not with `--grid`.
+    #[arg(long)]
+    paired_boxes: Option<usize>,
 }
 
 fn main() {
@@ -377,11 +383,11 @@ fn connect_owner(
     let whole = scene::Scene::from_file(&cli.scene)
         .with_context(|| format!("reading {}", cli.scene.display()))?;
     let spec = coupled_dem::run::grid_spec(&whole)?;
-    let owners = owners_of(cli.paired, grid, spec.counts, comm.size)?;
+    let (owners, pairs) = owners_of(cli, grid, spec.counts, comm.size)?;
     let mine = owners[comm.rank];
-    let name = match cli.paired {
-        true => pair_run_name(&cli.couple, comm.rank),
-        false => cli.couple.clone(),
+    let name = match pairs.iter().position(|&r| r == comm.rank) {
+        Some(pair) if cli.paired => pair_run_name(&cli.couple, pair),
+        _ => cli.couple.clone(),
     };
     let session = match mine.is_empty() {
         true => None,
@@ -390,19 +396,34 @@ fn connect_owner(
     Ok((session, owners))
 }
 
-/// The cells each of `ranks` ranks owns of a grid of `counts` cells: where every rank
-/// exchanges its own (`paired`), the boxes of the grid of owners (slabs along the cut axis,
-/// or the ranks' `grid`'s shape), else all on rank 0.
+/// The cells each of `ranks` ranks owns of a grid of `counts` cells, and the rank that owns
+/// each of the fluid side's boxes: where the ranks pair with the fluid side (`--paired`), the
+/// boxes of the grid of owners (slabs along the cut axis, or the ranks' `grid`'s shape), one
+/// per rank, or with `--paired-boxes B` below the rank count B slabs owned as
+/// [`box_owners`] says; else all on rank 0.
 fn owners_of(
-    paired: bool,
+    cli: &Cli,
     grid: Option<[usize; 3]>,
     counts: [usize; 3],
     ranks: usize,
-) -> Result<Vec<CellBox>> {
-    Ok(match paired {
-        true => owner_boxes(counts, owner_shape(counts, ranks, grid)?),
-        false => root_owns_all(counts, ranks),
-    })
+) -> Result<(Vec<CellBox>, Vec<usize>)> {
+    let boxes = cli.paired_boxes.unwrap_or(ranks);
+    if !cli.paired {
+        return Ok((root_owns_all(counts, ranks), vec![0]));
+    }
+    if boxes == 0 || boxes > ranks || (boxes < ranks && grid.is_some()) {
+        bail!(
+            "--paired-boxes {boxes} with {ranks} ranks{}: allowed 1 to {ranks} boxes, and with --grid only {ranks}",
+            grid.map_or(String::new(), |_| " on a --grid".into())
+        );
+    }
+    let fluid = owner_boxes(counts, owner_shape(counts, boxes, grid)?);
+    let pairs = box_owners(boxes, ranks);
+    let mut owners = vec![CellBox::default(); ranks];
+    for (b, &r) in fluid.iter().zip(&pairs) {
+        owners[r] = *b;
+    }
+    Ok((owners, pairs))
 }
 
 /// The whole coupling grid on every rank, with the fractions the fluid side sent each owner
