@@ -53,9 +53,10 @@ pub struct CoupleArgs {
     /// DEM ranks: above 1 the DEM side runs as `mpirun -np R dem_mpi_coupled` (slabs with
     /// ghosts and migration; docs/mpi.md), with either fluid side: each rank exchanges its
     /// own cells with the native side, or with OpenFOAM processor r when --np is R (the
-    /// default); with 1 < --np N < R on slabs, the N processors' slabs are each exchanged by
-    /// one DEM rank (floor(j R / N) for slab j); else rank 0 exchanges the whole grid with
-    /// OpenFOAM's master. Such a run
+    /// default); with another --np N above 1 on slabs, the N processors' slabs are each
+    /// exchanged by one DEM rank (floor(j R / N) for slab j: with N > R a rank exchanges
+    /// several adjacent slabs); else rank 0 exchanges the whole grid with OpenFOAM's master.
+    /// Such a run
     /// writes per-rank step checkpoints and resumes on the same rank count (bitwise) or,
     /// with the native fluid side, on another count (cut anew) or in one process (joined).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
@@ -120,12 +121,12 @@ impl CoupleArgs {
     /// Whether the DEM ranks exchange their own cells over channels of their own: with the
     /// native side for any rank count above 1, with OpenFOAM when it runs one processor per
     /// DEM rank (the case decomposed to the DEM ranks' blocks of cells), or on slabs with
-    /// fewer processors than DEM ranks, each processor's slab exchanged by one DEM rank
+    /// another processor count above 1, each processor's slab exchanged by one DEM rank
     /// ([`coupling::window::box_owners`]).
     pub fn paired(&self) -> bool {
         let (n, r) = (self.fluid_procs(), self.ranks);
-        let fewer = n > 1 && n < r && self.grid.is_none();
-        r > 1 && (self.fluid == FluidSide::Native || n == r || fewer)
+        let slabs = n > 1 && self.grid.is_none();
+        r > 1 && (self.fluid == FluidSide::Native || n == r || slabs)
     }
 
     /// The fluid side's boxes of cells when paired: its processors (OpenFOAM) or the DEM

@@ -268,10 +268,11 @@ pub fn pair_run_name(run: &str, pair: usize) -> String {
     format!("{run}_r{pair}")
 }
 
-/// The DEM rank that owns each of `boxes` boxes of cells when `boxes` fluid processors pair
-/// with `ranks` DEM ranks (`boxes` <= `ranks`): box j is owned by rank floor(j R / B), the
-/// first of the R / B DEM slabs that equal cuts would place in slab j of B along the same
-/// axis (every rank when `boxes` = `ranks`).
+/// The DEM rank that exchanges each of `boxes` boxes of cells (slabs along one axis, in
+/// order) when `boxes` fluid processors pair with `ranks` DEM ranks: box j goes to rank
+/// floor(j R / B). With fewer boxes than ranks that is the first of the DEM slabs that equal
+/// cuts would place in slab j; with more, every rank gets adjacent boxes (at least one);
+/// with as many, every rank its own.
 pub fn box_owners(boxes: usize, ranks: usize) -> Vec<usize> {
     (0..boxes).map(|j| j * ranks / boxes.max(1)).collect()
 }
@@ -679,7 +680,8 @@ mod tests {
     }
 
     /// Fewer fluid boxes than DEM ranks: each box has its own owner, the first rank of its
-    /// share, ascending; as many boxes as ranks: every rank its own.
+    /// share, ascending; as many boxes as ranks: every rank its own; more: every rank a run
+    /// of adjacent boxes.
     #[test]
     fn fewer_boxes_than_ranks_have_distinct_owners() {
         assert_eq!(box_owners(4, 4), vec![0, 1, 2, 3]);
@@ -689,6 +691,16 @@ mod tests {
             for boxes in 1..=ranks {
                 let o = box_owners(boxes, ranks);
                 assert!(o.windows(2).all(|w| w[0] < w[1]) && o[boxes - 1] < ranks);
+            }
+        }
+        // more boxes than ranks: every rank a run of adjacent boxes, at least one
+        assert_eq!(box_owners(4, 2), vec![0, 0, 1, 1]);
+        assert_eq!(box_owners(5, 3), vec![0, 0, 1, 1, 2]);
+        for ranks in 1..8 {
+            for boxes in ranks..3 * ranks {
+                let o = box_owners(boxes, ranks);
+                assert!(o.windows(2).all(|w| w[1] == w[0] || w[1] == w[0] + 1));
+                assert_eq!((o[0], o[boxes - 1]), (0, ranks - 1));
             }
         }
     }

@@ -11,9 +11,11 @@ use super::resume;
 use super::FluidSide;
 
 /// How often the run folder is searched for a new common checkpoint once the limit is past
-/// (a listing of two folders; often enough that a short run cannot end unnoticed between its
-/// checkpoint and the stop).
-const PROBE_EVERY: Duration = Duration::from_millis(250);
+/// (a listing of two folders, cheap at 40 a second): often enough that a run cannot pass
+/// many checkpoints, or end, between a checkpoint and the stop. At 250 ms the small column
+/// of the resume tests (5 ms a fluid step on a quiet machine, a checkpoint every 10 steps)
+/// ran from its checkpoint of step 60 to its end at 80 before the stop (2026-12-25).
+const PROBE_EVERY: Duration = Duration::from_millis(25);
 
 /// The wall limit of one invocation and what it has seen of the run's checkpoints.
 pub struct WallLimit {
@@ -41,6 +43,11 @@ impl WallLimit {
             newer: None,
             last_probe: None,
         }
+    }
+
+    /// Whether the wall limit has passed (the launcher then watches the run more often).
+    pub fn past(&self) -> bool {
+        self.started.elapsed() >= self.after
     }
 
     /// The step K the chunk ends at, once it is reached: the limit has passed, both sides hold

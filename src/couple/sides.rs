@@ -234,12 +234,12 @@ fn shape_text(g: [usize; 3]) -> String {
 /// `generate_case.py --blocks` takes them (`AXIS:L0,...,LP[;AXIS:...]`, the layer bounds of
 /// each axis that is cut): the cut the DEM ranks make (`coupling::window::owner_cuts` of
 /// `owner_shape`: slabs along `cut_axis`, or `--grid`), so that OpenFOAM processor r holds
-/// the cells DEM rank r owns; with fewer processors N than DEM ranks, N slabs along
+/// the cells DEM rank r owns; with another processor count N than DEM ranks, N slabs along
 /// `cut_axis` (`whole` is the scene of `a`).
 pub(super) fn paired_blocks(a: &CoupleArgs, whole: &scene::Scene) -> Result<String> {
     use coupling::window::{owner_cuts, owner_shape};
     let counts = coupled_dem::run::grid_spec(whole)?.counts;
-    // the processors' boxes: the DEM ranks' (slabs or --grid), or fewer slabs than ranks
+    // the processors' boxes: the DEM ranks' (slabs or --grid), or N slabs for N processors
     let grid = a.grid.filter(|_| a.paired_boxes() == a.ranks);
     let shape = owner_shape(counts, a.paired_boxes() as usize, grid)?;
     let mut axes = Vec::new();

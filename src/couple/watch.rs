@@ -212,7 +212,13 @@ pub fn watch(
         && stalled.is_none()
         && !INTERRUPTED.load(Ordering::SeqCst)
     {
-        std::thread::sleep(Duration::from_millis(100));
+        // past a wall limit the chunk's end is watched closely: a fast run must not pass
+        // many checkpoints, or end, between the one the chunk stops at and the stop
+        let nap = match limit.as_ref().is_some_and(WallLimit::past) {
+            true => 20,
+            false => 100,
+        };
+        std::thread::sleep(Duration::from_millis(nap));
         dem_st = dem.try_wait().context("waiting for the DEM side")?;
         fluid_st = fluid.try_wait().context("waiting for the fluid side")?;
         let row = last_row(csv);

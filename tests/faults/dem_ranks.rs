@@ -98,8 +98,8 @@ fn run(ranks: u32, grid: Option<&str>, openfoam_np: Option<u32>) -> Run {
         // the native side, and with as many OpenFOAM processors as DEM ranks, processor r
         // holding DEM rank r's box of cells (jetbedDecompose) and gathering nothing; the
         // boxes: slabs along x (the longer horizontal axis), or the grid's
-        // with fewer OpenFOAM processors N than DEM ranks, N slabs, each exchanged by one DEM
-        // rank
+        // with another OpenFOAM processor count N than DEM ranks, N slabs, each exchanged by
+        // one DEM rank
         let pairs = openfoam_np.unwrap_or(ranks);
         let boxes: Vec<usize> = match grid {
             Some(g) => g.split('x').map(|n| n.parse().unwrap()).collect(),
@@ -252,9 +252,10 @@ fn dem_ranks_on_slabs_and_on_a_grid_give_the_one_process_column() {
 /// The column on DEM ranks each paired with an OpenFOAM processor (DEM rank r exchanging its
 /// box of cells with OpenFOAM processor r, which holds exactly those cells: `run` asserts the
 /// pairing): 2 ranks on slabs of 4 x 40 x 4 cells, 4 ranks on a 2 x 1 x 2 grid of boxes of
-/// 4 x 40 x 2 cells, and 4 ranks on slabs with 2 processors (DEM ranks 0 and 2 exchanging
-/// the processors' slabs of 4 x 40 x 4 cells, ranks 1 and 3 none), against 1 DEM process with
-/// 1 OpenFOAM process: they agree within the
+/// 4 x 40 x 2 cells, 4 ranks on slabs with 2 processors (DEM ranks 0 and 2 exchanging the
+/// processors' slabs of 4 x 40 x 4 cells, ranks 1 and 3 none) and 2 ranks on slabs with 4
+/// processors (each DEM rank exchanging two adjacent slabs of 2 x 40 x 4 cells over two
+/// sessions), against 1 DEM process with 1 OpenFOAM process: they agree within the
 /// fluid sides' cross-check's tolerances (tests/validation/fluid_sides_cross_check.rs: 2 % of
 /// the buoyant weight per area on the pressure drop, 1 % of the weight on the momentum
 /// balance). Not far tighter as with the native side: the decomposed OpenFOAM case solves its
@@ -273,7 +274,12 @@ fn dem_ranks_paired_with_openfoam_processors_give_the_one_plus_one_column() {
     let _serial = crate::serial();
     let one = run(1, None, Some(1));
     let reference = buoyant_weight_per_area();
-    for (ranks, grid, np) in [(2, None, 2), (4, Some("2x1x2"), 4), (4, None, 2)] {
+    for (ranks, grid, np) in [
+        (2, None, 2),
+        (4, Some("2x1x2"), 4),
+        (4, None, 2),
+        (2, None, 4),
+    ] {
         let many = run(ranks, grid, Some(np));
         println!(
             "1 + 1: dp {:.6} Pa, residual {:+.4} % ({:.1} s); {ranks} + {np} ({}): dp {:.6} Pa, \

@@ -24,6 +24,7 @@ fn reference_once(ref_scene: &std::path::Path) {
 
 #[test]
 fn interrupted_native_run_resumes_bitwise() {
+    let _load = crate::shared();
     let t0 = Instant::now();
     let (ref_name, name) = ("resume_native_ref", "resume_native");
     let (ref_scene, scene_path) = (scene(ref_name), scene(name));
@@ -68,6 +69,7 @@ fn interrupted_native_run_resumes_bitwise() {
 
 #[test]
 fn resume_refuses_another_scene() {
+    let _load = crate::shared();
     // A checkpoint of scene A given to scene B (another name), and to a changed text of A.
     let name = "resume_refuse";
     let a = scene(name);
@@ -171,6 +173,7 @@ fn scene_ending_at(name: &str, end: f64) -> std::path::PathBuf {
 
 #[test]
 fn chunked_then_extended_run_equals_a_straight_run() {
+    let _load = crate::shared();
     let t0 = Instant::now();
     let name = "resume_chunks";
     let dir = run_dir(name);

@@ -34,6 +34,7 @@ fn foam_has(dir: &Path, k: u64) -> bool {
 
 #[test]
 fn interrupted_openfoam_run_resumes() {
+    let _load = crate::shared();
     let t0 = Instant::now();
     let (ref_name, name) = ("resume_foam_ref", "resume_foam");
     let (ref_scene, scene_path) = (scene(ref_name), scene(name));

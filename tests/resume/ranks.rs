@@ -20,7 +20,9 @@ use std::time::Instant;
 
 /// Fluid steps of the test scene (end_time 0.016 s / dt 2e-4 s): long enough that the run
 /// cannot end between the first checkpoint after the wall limit and the launcher's stop (it
-/// probes the checkpoints every 0.25 s; one of these steps takes 10-40 ms here).
+/// probes the checkpoints every 25 ms; one of these steps takes 5-40 ms here: 5 ms on a
+/// quiet machine, 2026-12-25, where the earlier probe every 250 ms let the chunk run to its
+/// end).
 const STEPS: u64 = 80;
 /// `[coupling] checkpoint_every` of the test scene.
 const EVERY: u64 = 10;
@@ -87,6 +89,7 @@ fn deterministic_rows(dir: &Path) -> Vec<String> {
 
 #[test]
 fn two_rank_coupled_run_resumes_bitwise() {
+    let _load = crate::shared();
     resumes_bitwise("resume_ranks", &["--ranks", "2"], "2 ranks");
 }
 
@@ -95,6 +98,7 @@ fn two_rank_coupled_run_resumes_bitwise() {
 /// keeps them and ends bitwise in the straight run's state.
 #[test]
 fn grid_coupled_run_resumes_bitwise() {
+    let _load = crate::shared();
     resumes_bitwise(
         "resume_grid",
         &["--ranks", "4", "--grid", "2x1x2"],
@@ -193,6 +197,7 @@ fn resumes_bitwise(name: &str, ranks: &[&str], on: &str) {
 /// positions' largest difference is printed.
 #[test]
 fn two_rank_coupled_run_resumes_on_three_ranks() {
+    let _load = crate::shared();
     moved_chunk_stays_the_straight_run(
         ("resume_ranks3_ref", "resume_ranks3"),
         &["--ranks", "2"],
@@ -295,6 +300,7 @@ fn moved_chunk_stays_the_straight_run(
 /// column and the 2-rank column agree to it, tests/faults/dem_ranks.rs).
 #[test]
 fn one_process_chunk_resumes_on_two_ranks() {
+    let _load = crate::shared();
     moved_chunk_stays_the_straight_run(
         ("resume_one_to_two_ref", "resume_one_to_two"),
         &[],
@@ -310,6 +316,7 @@ fn one_process_chunk_resumes_on_two_ranks() {
 /// straight 2-rank run's realisation to the bound of the moves above.
 #[test]
 fn two_rank_chunk_resumes_in_one_process() {
+    let _load = crate::shared();
     moved_chunk_stays_the_straight_run(
         ("resume_two_to_one_ref", "resume_two_to_one"),
         &["--ranks", "2"],
@@ -335,6 +342,7 @@ fn two_rank_chunk_resumes_in_one_process() {
 /// 5.4e-6 Pa, 2026-12-25).
 #[test]
 fn openfoam_run_moves_to_other_processor_counts() {
+    let _load = crate::alone();
     let scale = 250.45;
     for (name, before, after, procs) in [
         (

@@ -3,8 +3,9 @@
 //! `jetbed couple SCENE --ranks R`). The ranks that own cells speak the coupling protocol with
 //! the fluid side over shared-memory links exactly as the one-process DEM side does (the same
 //! messages, on their cells): with `--paired` every rank on its box of cells (a slab of
-//! layers, or with `--grid` a box of a grid of boxes) over channels `NAME_rR`, else rank 0 on
-//! the whole grid over `NAME` ([`dem_mpi::coupled`]). It writes
+//! layers, or with `--grid` a box of a grid of boxes) over channels `NAME_rR`, or with
+//! `--paired-boxes B` on the fluid side's B slabs ([`dem_mpi::links`]), else rank 0 on the
+//! whole grid over `NAME` ([`dem_mpi::coupled`]). It writes
 //! `coupling.csv` and the front record `front.bin` (rank 0, [`dem_mpi::front`]), the step checkpoints of every rank at the scene's cadence and at
 //! the end ([`dem_mpi::coupled_checkpoint`]: `checkpoints/step_K.rank_R.bin` + `step_K.txt`),
 //! and, at the end, the whole bed gathered on rank 0 as `checkpoint.bin` (the final state for
@@ -18,18 +19,18 @@ use clap::Parser;
 use coupled_dem::checkpoint::CheckpointCtx;
 use coupled_dem::record::{open_coupling_csv, write_row};
 use coupled_dem::{
-    allocate_fluid_forces, check_first_step, connect_shared_memory, CoupledSceneSpec, Coupler,
-    ResumePoint,
+    allocate_fluid_forces, connect_shared_memory, CoupledSceneSpec, Coupler, ResumePoint,
 };
 use coupling::protocol::ErrorCode;
 use coupling::window::{box_owners, owner_boxes, owner_shape, pair_run_name, CellBox};
-use coupling::{CouplingGrid, FluidFieldsView, GridSpec, Incoming, Session};
+use coupling::{CouplingGrid, FluidFieldsView, GridSpec};
 use dem_mpi::comm::Comm;
 use dem_mpi::coupled::{root_owns_all, RanksSide};
 use dem_mpi::coupled_checkpoint::{self, StepCheckpoints};
 use dem_mpi::decomp::parse_shape;
 use dem_mpi::front::RanksFront;
 use dem_mpi::gather::whole_on_root;
+use dem_mpi::links::{FluidLinks, Order};
 use dem_mpi::rank::{Options, RankSim};
 use mpi::traits::*;
 use std::path::{Path, PathBuf};
@@ -78,10 +79,11 @@ struct Cli {
     /// `NAME`.
     #[arg(long)]
     paired: bool,
-    /// With `--paired`: the fluid side's processors B, fewer than the ranks R (default R):
-    /// the grid's cells owned in B equal slabs along the cut axis, slab j by rank
-    /// floor(j R / B) over channels `NAME_rJ`, the other ranks owning none
-    /// (`coupling::window::box_owners`). Not with `--grid`.
+    /// With `--paired`: the fluid side's processors B (default the rank count R): the
+    /// grid's cells cut into B equal slabs along the cut axis, slab j exchanged by rank
+    /// floor(j R / B) over channels `NAME_rJ` (`coupling::window::box_owners`): with fewer
+    /// slabs than ranks some ranks own none, with more a rank owns adjacent slabs, one session
+    /// each. Not with `--grid` (there B must be R).
     #[arg(long)]
     paired_boxes: Option<usize>,
 }
@@ -99,27 +101,12 @@ fn main() {
     }
 }
 
-/// What every rank does next, the same on all.
-enum Order {
-    /// Answer fluid step `k` at `t` (s) of `dt_f` (s) with these gas fields (of this rank's
-    /// owned cells; empty where it owns none: [`RanksSide::gather_gas`] hands out the
-    /// windows).
-    Step {
-        k: u64,
-        t: f64,
-        dt_f: f64,
-        gas: Vec<f64>,
-    },
-    /// The fluid side ended the run.
-    End,
-}
-
 fn run(comm: Comm) -> Result<()> {
     let cli = Cli::parse();
     let ranks = comm.size;
     let mut startup = StartupTimes::new();
     let grid = rank_grid(&cli, ranks)?;
-    let (mut session, owners) = connect_owner(&cli, &comm, grid)?;
+    let (mut links, owners) = connect_owner(&cli, &comm, grid)?;
     startup.lap("connect");
     let cs = CoupledSceneSpec::read(&cli.scene)?;
     startup.lap("read the scene");
@@ -141,12 +128,10 @@ fn run(comm: Comm) -> Result<()> {
     }
     let (rs, start, n_total, dt_p_max) = start_or_resume(&cli, &cs, comm, &opts)?;
     startup.lap("this rank's particles, decomposition, ghosts, lists");
-    let mine = owners[rs.rank()];
     let n = cs.spec.counts.iter().product::<usize>();
-    let grid = whole_grid(session.as_ref(), rs.comm(), &owners, &cs.spec)?;
+    let grid = whole_grid(&links, rs.comm(), &owners, &cs.spec)?;
     let coupler = Coupler::new(grid, coupling, cs.gas, cs.parcel, dt_p_max);
     startup.lap("coupling grid");
-    let n_owned = mine.n_cells();
     let mut side = RanksSide::new(rs, coupler, owners)?;
     startup.lap("windows, first deposition");
     startup.report(side.rs.comm());
@@ -178,7 +163,7 @@ fn run(comm: Comm) -> Result<()> {
         let tx = Instant::now();
         // the resume point is checked against the first step the fluid side sends
         let from = start.filter(|_| fluid_steps == first_step);
-        let order = receive(session.as_mut(), side.rs.comm(), n_owned, from, fluid_steps)?;
+        let order = links.receive(side.rs.comm(), from, fluid_steps)?;
         let wait_s = tx.elapsed().as_secs_f64();
         let Order::Step { k, t, dt_f, gas } = order else {
             break;
@@ -188,19 +173,14 @@ fn run(comm: Comm) -> Result<()> {
         let o = match side.step(&view, dt_f) {
             Ok(o) => o,
             Err(e) => {
-                if let Some(s) = session.as_mut() {
-                    s.send_error(ErrorCode::Other, &format!("DEM side: {e:#}"));
-                }
+                links.send_error(ErrorCode::Other, &format!("DEM side: {e:#}"));
                 bail!("DEM side, fluid step {k}: {e:#}");
             }
         };
         dem_steps += o.substeps;
         dem_s += o.dem_s;
         let tx = Instant::now();
-        if let Some(s) = session.as_mut() {
-            s.send_dem_fields(k, t + dt_f, dt_f, side.owned_fields())
-                .map_err(|e| anyhow::anyhow!("DEM side: sending step {k}: {e}"))?;
-        }
+        links.send_dem_fields(k, t + dt_f, dt_f, side.owned_fields())?;
         fluid_steps += 1;
         t_done = t + dt_f;
         if let Some(f) = front.as_mut() {
@@ -371,70 +351,87 @@ fn slab_axis(cli: &Cli, counts: [usize; 3]) -> Result<Option<usize>> {
     Ok(Some(cut))
 }
 
-/// This rank's session with the fluid side, when it owns cells (every rank with `--paired`,
-/// else rank 0), opened before the scene is built: a bed of millions of beads takes minutes
-/// on a rank, and the session's heartbeats keep the fluid side waiting meanwhile. Returned
-/// with the cells every rank owns ([`owners_of`], the ranks' grid `grid`).
+/// This rank's sessions with the fluid side, when it owns cells (every rank, or with
+/// `--paired-boxes` the owners of the fluid side's boxes, with `--paired`; else rank 0),
+/// opened before the scene is built: a bed of millions of beads takes minutes on a rank, and
+/// the sessions' heartbeats keep the fluid side waiting meanwhile. Returned with the cells
+/// every rank owns ([`owners_of`], the ranks' grid `grid`).
 fn connect_owner(
     cli: &Cli,
     comm: &Comm,
     grid: Option<[usize; 3]>,
-) -> Result<(Option<Session>, Vec<CellBox>)> {
+) -> Result<(FluidLinks, Vec<CellBox>)> {
     let whole = scene::Scene::from_file(&cli.scene)
         .with_context(|| format!("reading {}", cli.scene.display()))?;
     let spec = coupled_dem::run::grid_spec(&whole)?;
-    let (owners, pairs) = owners_of(cli, grid, spec.counts, comm.size)?;
-    let mine = owners[comm.rank];
-    let name = match pairs.iter().position(|&r| r == comm.rank) {
-        Some(pair) if cli.paired => pair_run_name(&cli.couple, pair),
-        _ => cli.couple.clone(),
-    };
-    let session = match mine.is_empty() {
-        true => None,
-        false => Some(connect_shared_memory(&name)(&mine.spec_of(&spec))?),
-    };
-    Ok((session, owners))
+    let (owners, fluid) = owners_of(cli, grid, spec.counts, comm.size)?;
+    let mut parts = Vec::new();
+    for (j, (b, r)) in fluid.iter().enumerate() {
+        if *r != comm.rank {
+            continue;
+        }
+        let name = match cli.paired {
+            true => pair_run_name(&cli.couple, j),
+            false => cli.couple.clone(),
+        };
+        parts.push((*b, connect_shared_memory(&name)(&b.spec_of(&spec))?));
+    }
+    Ok((FluidLinks::new(owners[comm.rank], parts), owners))
 }
 
-/// The cells each of `ranks` ranks owns of a grid of `counts` cells, and the rank that owns
-/// each of the fluid side's boxes: where the ranks pair with the fluid side (`--paired`), the
-/// boxes of the grid of owners (slabs along the cut axis, or the ranks' `grid`'s shape), one
-/// per rank, or with `--paired-boxes B` below the rank count B slabs owned as
-/// [`box_owners`] says; else all on rank 0.
+/// The fluid side's boxes of cells, each with the DEM rank that exchanges it.
+type FluidBoxes = Vec<(CellBox, usize)>;
+
+/// The cells each of `ranks` ranks owns of a grid of `counts` cells, and the fluid side's
+/// boxes with the rank that exchanges each: where the ranks pair with the fluid side
+/// (`--paired`), the boxes of the grid of owners (slabs along the cut axis, or the ranks'
+/// `grid`'s shape), one per rank, or with `--paired-boxes B` B slabs owned as
+/// [`box_owners`] says (several adjacent slabs make one rank's box when B is above the rank
+/// count); else the whole grid on rank 0.
 fn owners_of(
     cli: &Cli,
     grid: Option<[usize; 3]>,
     counts: [usize; 3],
     ranks: usize,
-) -> Result<(Vec<CellBox>, Vec<usize>)> {
+) -> Result<(Vec<CellBox>, FluidBoxes)> {
     let boxes = cli.paired_boxes.unwrap_or(ranks);
     if !cli.paired {
-        return Ok((root_owns_all(counts, ranks), vec![0]));
+        return Ok((
+            root_owns_all(counts, ranks),
+            vec![(CellBox::whole(counts), 0)],
+        ));
     }
-    if boxes == 0 || boxes > ranks || (boxes < ranks && grid.is_some()) {
+    if boxes == 0 || (boxes != ranks && grid.is_some()) {
         bail!(
-            "--paired-boxes {boxes} with {ranks} ranks{}: allowed 1 to {ranks} boxes, and with --grid only {ranks}",
+            "--paired-boxes {boxes} with {ranks} ranks{}: allowed at least 1 box, and with --grid only {ranks}",
             grid.map_or(String::new(), |_| " on a --grid".into())
         );
     }
     let fluid = owner_boxes(counts, owner_shape(counts, boxes, grid)?);
-    let pairs = box_owners(boxes, ranks);
+    let by = box_owners(boxes, ranks);
     let mut owners = vec![CellBox::default(); ranks];
-    for (b, &r) in fluid.iter().zip(&pairs) {
-        owners[r] = *b;
+    for (b, &r) in fluid.iter().zip(&by) {
+        // a rank's slabs are adjacent: its box is their hull
+        owners[r] = match owners[r].is_empty() {
+            true => *b,
+            false => CellBox {
+                lo: std::array::from_fn(|a| owners[r].lo[a].min(b.lo[a])),
+                hi: std::array::from_fn(|a| owners[r].hi[a].max(b.hi[a])),
+            },
+        };
     }
-    Ok((owners, pairs))
+    Ok((owners, fluid.into_iter().zip(by).collect()))
 }
 
 /// The whole coupling grid on every rank, with the fractions the fluid side sent each owner
-/// of cells (`owners`, one block per rank) over its `session`. Collective.
+/// of cells (`owners`, one block per rank) over its sessions. Collective.
 fn whole_grid(
-    session: Option<&Session>,
+    links: &FluidLinks,
     comm: &Comm,
     owners: &[CellBox],
     spec: &GridSpec,
 ) -> Result<CouplingGrid> {
-    let own = session.map_or_else(Vec::new, |s| s.grid().fluid_fraction().to_vec());
+    let own = links.fractions();
     let parts = comm.gather_to_root(&own);
     let mut fractions = vec![0.0; spec.counts.iter().product()];
     for (o, part) in owners.iter().zip(&parts).filter(|(o, _)| !o.is_empty()) {
@@ -447,80 +444,6 @@ fn whole_grid(
         spec.counts,
         fractions,
     )?)
-}
-
-/// Every owner of cells receives the next message of the fluid side over its session (the
-/// fields of its `n` owned cells); the ranks agree on the order (rank 0's, which every other
-/// owner's must equal). `start`: the resume point the first step of a resumed run must match.
-fn receive(
-    session: Option<&mut Session>,
-    comm: &Comm,
-    n: usize,
-    start: Option<ResumePoint>,
-    fluid_steps: u64,
-) -> Result<Order> {
-    // [kind (0 step, 1 end, 2 failed, 3 no session), k, t, dt_f]
-    let mut head = [3.0, 0.0, 0.0, 0.0];
-    let mut gas = Vec::new();
-    let mut failure = None;
-    if let Some(s) = session {
-        head[0] = 2.0;
-        match s.receive() {
-            Ok(Incoming::Step(m)) => {
-                let (k, t, dt_f) = (m.header.step, m.header.t, m.header.dt_f);
-                match check_first_step(start, fluid_steps, k, t, dt_f) {
-                    Ok(()) if m.payload().len() == 6 * n => {
-                        gas = m.payload().to_vec();
-                        head = [0.0, k as f64, t, dt_f];
-                    }
-                    Ok(()) => {
-                        failure = Some(format!(
-                            "fluid step {k}: {} values, {} expected",
-                            m.payload().len(),
-                            6 * n
-                        ))
-                    }
-                    Err(text) => {
-                        drop(m);
-                        s.send_error(ErrorCode::StepOrder, &text);
-                        failure = Some(text);
-                    }
-                }
-            }
-            Ok(Incoming::Shutdown { step }) => {
-                let _ = s.shutdown();
-                eprintln!(
-                    "DEM side (rank {}): fluid side ended the run after step {step}",
-                    comm.rank
-                );
-                head[0] = 1.0;
-            }
-            Err(e) => failure = Some(format!("DEM side: {e}")),
-        }
-    }
-    let mut order = head;
-    comm.broadcast(&mut order);
-    if failure.is_none() && head[0] != 3.0 && head != order {
-        failure = Some(format!(
-            "rank {} received {head:?} from the fluid side, rank 0 {order:?} ([kind, step, t, dt_f])",
-            comm.rank
-        ));
-    }
-    if comm.max(if failure.is_some() { 1.0 } else { 0.0 }) > 0.0 {
-        bail!(
-            "{}",
-            failure.unwrap_or_else(|| "another rank lost the fluid side".into())
-        );
-    }
-    match order[0] as u8 {
-        0 => Ok(Order::Step {
-            k: order[1] as u64,
-            t: order[2],
-            dt_f: order[3],
-            gas,
-        }),
-        _ => Ok(Order::End),
-    }
 }
 
 /// This rank's part of the run: resumed from `cli.resume`, started from the final state of
