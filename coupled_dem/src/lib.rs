@@ -26,6 +26,6 @@ pub use run::{
     Progress, RunOptions,
 };
 pub use side::{
-    allocate_fluid_forces, set_fluid_forces, substeps, Advanced, Coupler, DemSide, Gas, Parcel,
-    StepError, StepOutcome, SubstepTally,
+    allocate_fluid_forces, set_fluid_forces, substeps, Advanced, Coupler, DemSide, Exchange, Gas,
+    Parcel, StepError, StepOutcome, SubstepTally,
 };

@@ -87,11 +87,9 @@ pub enum StepError {
     Coupling(#[from] coupling::CouplingError),
 }
 
-/// What every DEM side (one process, or ranks) exchanges with: the coupling grid, the
-/// kernels with their scratch, and the drag law with its inputs.
-pub struct Coupler {
-    /// The coupling grid (with the fluid side's fractions), shared with the session.
-    pub grid: Arc<CouplingGrid>,
+/// What every DEM side (one process, or ranks) exchanges with, the grid aside: the kernels
+/// with their scratch, and the drag law with its inputs (the same on every rank).
+pub struct Exchange {
     /// Deposition and its scratch.
     pub depositor: Depositor,
     /// Interpolation of the gas to the particles.
@@ -108,6 +106,33 @@ pub struct Coupler {
     pub dt_p_max: f64,
 }
 
+impl Exchange {
+    /// The exchange of the scene's `coupling` section, for particles standing for `parcel`
+    /// in gas `gas`, subcycling with DEM steps of at most `dt_p_max` s.
+    pub fn new(coupling: &scene::CouplingSection, gas: Gas, parcel: Parcel, dt_p_max: f64) -> Self {
+        Self {
+            depositor: Depositor::default(),
+            interp: Interpolator::new(coupling.kernel),
+            opts: DepositOptions {
+                kernel: coupling.kernel,
+                max_solid_fraction: coupling.max_solid_fraction,
+            },
+            drag: coupling.drag,
+            gas,
+            parcel,
+            dt_p_max,
+        }
+    }
+}
+
+/// What a one-process DEM side exchanges with: the coupling grid and the [`Exchange`].
+pub struct Coupler {
+    /// The coupling grid (with the fluid side's fractions), shared with the session.
+    pub grid: Arc<CouplingGrid>,
+    /// The kernels, the drag law and their inputs.
+    pub x: Exchange,
+}
+
 impl Coupler {
     /// The coupler on `grid` with the scene's `coupling` section, for particles standing for
     /// `parcel` in gas `gas`, subcycling with DEM steps of at most `dt_p_max` s.
@@ -118,19 +143,9 @@ impl Coupler {
         parcel: Parcel,
         dt_p_max: f64,
     ) -> Self {
-        let grid = grid.into();
         Self {
-            depositor: Depositor::new(&grid),
-            interp: Interpolator::new(coupling.kernel),
-            opts: DepositOptions {
-                kernel: coupling.kernel,
-                max_solid_fraction: coupling.max_solid_fraction,
-            },
-            drag: coupling.drag,
-            gas,
-            parcel,
-            dt_p_max,
-            grid,
+            grid: grid.into(),
+            x: Exchange::new(coupling, gas, parcel, dt_p_max),
         }
     }
 }
@@ -218,18 +233,19 @@ impl DemSide {
         let ti = Instant::now();
         let gas_field = self
             .c
+            .x
             .interp
             .sampler(&self.c.grid, fields, Some(&self.eps_g))?;
         set_fluid_forces(
             &mut self.sim.particles,
             &gas_field,
-            self.c.gas,
-            &self.c.drag,
-            self.c.parcel,
+            self.c.x.gas,
+            &self.c.x.drag,
+            self.c.x.parcel,
         )?;
         let interp_s = ti.elapsed().as_secs_f64();
         let td = Instant::now();
-        let sub = substeps(dt_f, self.c.dt_p_max);
+        let sub = substeps(dt_f, self.c.x.dt_p_max);
         self.sim.dt = dt_f / sub as f64;
         let mut tally = SubstepTally::new(sub);
         for _ in 0..sub {
@@ -253,7 +269,7 @@ impl DemSide {
     /// The deposition's (a state it refuses; `out` is then partly written).
     pub fn deposit_into(&mut self, out: &mut [f64]) -> coupling::Result<DepositionReport> {
         let p = &self.sim.particles;
-        let report = self.c.depositor.deposit_into(
+        let report = self.c.x.depositor.deposit_into(
             &self.c.grid,
             &coupling::Particles {
                 positions: &p.position,
@@ -268,7 +284,7 @@ impl DemSide {
                         .coefficient,
                 ),
             },
-            &self.c.opts,
+            &self.c.x.opts,
             out,
         )?;
         let n = self.c.grid.n_cells();

@@ -109,7 +109,7 @@ pub struct DepositionReport {
 /// Deposition with its scratch memory (the per-step call allocates only when the particle
 /// count grows). Runs in parallel over rayon's current pool, deterministically: the result is
 /// bitwise the same for any thread count.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Depositor {
     stencil: StencilBox,
     search: Search,

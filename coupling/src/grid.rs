@@ -7,6 +7,7 @@
 //! values in between a cut cell whose fluid volume is `fluid_fraction * dx^3`.
 
 use crate::error::{CouplingError, Result};
+use crate::session::GridSpec;
 use crate::window::CellBox;
 use std::collections::VecDeque;
 
@@ -102,16 +103,7 @@ impl CouplingGrid {
                 expected: n,
             });
         }
-        if let Some(bad) = fluid_fraction
-            .iter()
-            .position(|f| !(f.is_finite() && (0.0..=1.0).contains(f)))
-        {
-            return Err(CouplingError::OutOfRange {
-                field: "fluid_fraction (first bad cell)",
-                value: fluid_fraction[bad],
-                allowed: "[0, 1]",
-            });
-        }
+        check_fractions(&fluid_fraction)?;
         let nearest_fluid = nearest_fluid_table(counts, &fluid_fraction)?;
         Ok(Self {
             origin,
@@ -135,13 +127,7 @@ impl CouplingGrid {
     /// # Errors
     /// [`CouplingError::OutOfRange`] for an empty or out-of-grid box.
     pub fn window(&self, cells: &CellBox) -> Result<Self> {
-        if cells.is_empty() || (0..3).any(|a| cells.hi[a] > self.counts[a]) {
-            return Err(CouplingError::OutOfRange {
-                field: "window cells (lo, hi) along an axis",
-                value: cells.n_cells() as f64,
-                allowed: "lo < hi <= the grid's cells along every axis",
-            });
-        }
+        check_box(cells, self.counts)?;
         let counts = cells.dims();
         let n: usize = counts.iter().product();
         let mut fluid_fraction = Vec::with_capacity(n);
@@ -176,6 +162,65 @@ impl CouplingGrid {
             fluid_fraction,
             nearest_fluid,
         })
+    }
+
+    /// The window `cells` of a whole grid (`frame`: its lower corner, cell edge and cells)
+    /// from the parts [`CouplingGrid::window`] gave another process: the window's fluid
+    /// fractions and its table of nearest fluid cells ([`CouplingGrid::nearest_fluid_table`]).
+    /// The same grid as `window` made there, value for value.
+    ///
+    /// # Errors
+    /// [`CouplingError::OutOfRange`] for an empty or out-of-grid box, a bad fraction or a
+    /// nearest fluid cell that is neither outside nor a fluid cell of the window;
+    /// [`CouplingError::LengthMismatch`] for parts of another size than the box.
+    pub fn window_from_parts(
+        frame: &GridSpec,
+        cells: &CellBox,
+        fluid_fraction: Vec<f64>,
+        nearest_fluid: Vec<u32>,
+    ) -> Result<Self> {
+        check_box(cells, frame.counts)?;
+        let n = cells.n_cells();
+        for (field, got) in [
+            ("window fluid_fraction", fluid_fraction.len()),
+            ("window nearest_fluid", nearest_fluid.len()),
+        ] {
+            if got != n {
+                return Err(CouplingError::LengthMismatch {
+                    field,
+                    got,
+                    expected: n,
+                });
+            }
+        }
+        check_fractions(&fluid_fraction)?;
+        let bad = nearest_fluid.iter().position(|&t| {
+            t != OUTSIDE && !fluid_fraction.get(t as usize).is_some_and(|&f| f > 0.0)
+        });
+        if let Some(bad) = bad {
+            return Err(CouplingError::OutOfRange {
+                field: "window nearest_fluid (first bad cell)",
+                value: nearest_fluid[bad] as f64,
+                allowed: "a fluid cell of the window, or outside it",
+            });
+        }
+        let (offset, dx) = (cells.lo, frame.dx);
+        Ok(Self {
+            origin: std::array::from_fn(|a| frame.origin[a] + offset[a] as f64 * dx),
+            frame_origin: frame.origin,
+            offset,
+            dx,
+            counts: cells.dims(),
+            fluid_fraction,
+            nearest_fluid,
+        })
+    }
+
+    /// Per cell: itself if it holds fluid, else its nearest fluid cell (indices of this
+    /// grid; `u32::MAX` in a window where that cell lies outside it): the part of a window
+    /// [`CouplingGrid::window_from_parts`] takes with the fractions.
+    pub fn nearest_fluid_table(&self) -> &[u32] {
+        &self.nearest_fluid
     }
 
     /// The lower corner of the whole grid this one is a window of (its own origin for a
@@ -257,17 +302,7 @@ impl CouplingGrid {
 
     /// The cell that holds point `x` (m), clamped into the grid for points outside it.
     pub fn cell_of(&self, x: [f64; 3]) -> [usize; 3] {
-        let mut c = [0usize; 3];
-        for a in 0..3 {
-            // in the whole grid's frame, then clamped into this window
-            let s = ((x[a] - self.frame_origin[a]) / self.dx).floor() - self.offset[a] as f64;
-            c[a] = if s.is_nan() || s < 0.0 {
-                0
-            } else {
-                (s as usize).min(self.counts[a] - 1)
-            };
-        }
-        c
+        cell_in_frame(self.frame_origin, self.dx, self.offset, self.counts, x)
     }
 
     /// Whether point `x` (m) lies inside the grid's bounding box.
@@ -299,6 +334,59 @@ impl CouplingGrid {
     /// Total fluid volume of the grid (m^3).
     pub fn total_fluid_volume(&self) -> f64 {
         self.fluid_fraction.iter().sum::<f64>() * self.cell_volume()
+    }
+}
+
+/// The cell of the whole grid `frame` that holds point `x` (m), clamped into the grid for
+/// points outside it: bitwise the cell [`CouplingGrid::cell_of`] gives on that grid.
+pub fn whole_cell_of(frame: &GridSpec, x: [f64; 3]) -> [usize; 3] {
+    cell_in_frame(frame.origin, frame.dx, [0; 3], frame.counts, x)
+}
+
+/// The cell holding `x` (m) of a grid of `counts` cells that starts `offset` cells into a
+/// whole grid with lower corner `frame_origin` (m) and cell edge `dx` (m), clamped into it.
+fn cell_in_frame(
+    frame_origin: [f64; 3],
+    dx: f64,
+    offset: [usize; 3],
+    counts: [usize; 3],
+    x: [f64; 3],
+) -> [usize; 3] {
+    std::array::from_fn(|a| {
+        // in the whole grid's frame, then clamped into this window
+        let s = ((x[a] - frame_origin[a]) / dx).floor() - offset[a] as f64;
+        if s.is_nan() || s < 0.0 {
+            0
+        } else {
+            (s as usize).min(counts[a] - 1)
+        }
+    })
+}
+
+/// Refuses a box of cells that is empty or reaches past a grid of `counts` cells.
+fn check_box(cells: &CellBox, counts: [usize; 3]) -> Result<()> {
+    match cells.is_empty() || (0..3).any(|a| cells.hi[a] > counts[a]) {
+        true => Err(CouplingError::OutOfRange {
+            field: "window cells (lo, hi) along an axis",
+            value: cells.n_cells() as f64,
+            allowed: "lo < hi <= the grid's cells along every axis",
+        }),
+        false => Ok(()),
+    }
+}
+
+/// Refuses a fluid fraction outside [0, 1], naming the first bad cell's value.
+fn check_fractions(fluid_fraction: &[f64]) -> Result<()> {
+    match fluid_fraction
+        .iter()
+        .position(|f| !(f.is_finite() && (0.0..=1.0).contains(f)))
+    {
+        Some(bad) => Err(CouplingError::OutOfRange {
+            field: "fluid_fraction (first bad cell)",
+            value: fluid_fraction[bad],
+            allowed: "[0, 1]",
+        }),
+        None => Ok(()),
     }
 }
 

@@ -10,7 +10,7 @@
 
 use crate::deposit::SLAB;
 use crate::error::{CouplingError, Result};
-use crate::grid::CouplingGrid;
+use crate::grid::{whole_cell_of, CouplingGrid};
 use crate::kernel::MAX_REACH_CELLS;
 use crate::session::GridSpec;
 
@@ -282,6 +282,8 @@ pub fn box_owners(boxes: usize, ranks: usize) -> Vec<usize> {
 /// (where a particle whose stencil holds no fluid goes), snapped outwards to [`SNAP_LAYERS`].
 #[derive(Debug, Clone)]
 pub struct WindowPlanner {
+    /// The whole grid's lower corner, cell edge and cells.
+    frame: GridSpec,
     /// Per axis, per layer: the lowest layer holding the nearest fluid cell of one of its
     /// cells.
     target_lo: [Vec<usize>; 3],
@@ -290,7 +292,7 @@ pub struct WindowPlanner {
 }
 
 impl WindowPlanner {
-    /// The planner of windows of `grid` (one pass over the grid).
+    /// The planner of windows of the whole grid `grid` (one pass over the grid).
     pub fn new(grid: &CouplingGrid) -> Self {
         let counts = grid.counts();
         let mut target_lo: [Vec<usize>; 3] = std::array::from_fn(|a| (0..counts[a]).collect());
@@ -307,26 +309,83 @@ impl WindowPlanner {
             }
         }
         WindowPlanner {
+            frame: GridSpec {
+                origin: grid.origin(),
+                dx: grid.dx(),
+                counts,
+            },
             target_lo,
             target_hi,
         }
     }
 
-    /// The window of `grid` (the grid this planner was made for) that every stencil of
-    /// particles centred at `positions` (m) lies in, with the nearest fluid cells of their
-    /// centre cells; a single snapped block at the grid's lower corner when there are no
-    /// particles.
-    pub fn covering(&self, grid: &CouplingGrid, positions: &[[f64; 3]]) -> CellBox {
-        let n = grid.counts();
-        let (lo, hi) = positions.iter().map(|x| grid.cell_of(*x)).fold(
-            ([usize::MAX; 3], [0; 3]),
-            |(lo, hi), c| {
-                (
-                    std::array::from_fn(|a| lo[a].min(c[a])),
-                    std::array::from_fn(|a| hi[a].max(c[a])),
-                )
-            },
-        );
+    /// The whole grid's lower corner (m), cell edge (m) and cells.
+    pub fn frame(&self) -> &GridSpec {
+        &self.frame
+    }
+
+    /// The planner's layer tables, for [`WindowPlanner::from_layers`] on another process:
+    /// per axis its lowest then its highest target layers (2 (nx + ny + nz) values).
+    pub fn layers(&self) -> Vec<usize> {
+        (0..3)
+            .flat_map(|a| self.target_lo[a].iter().chain(&self.target_hi[a]))
+            .copied()
+            .collect()
+    }
+
+    /// The planner of the whole grid `frame` from the layer tables `layers` that
+    /// [`WindowPlanner::layers`] gave on another process: the same planner.
+    ///
+    /// # Errors
+    /// [`CouplingError::LengthMismatch`] for tables of another size than the grid's layers;
+    /// [`CouplingError::OutOfRange`] for a target layer outside its axis.
+    pub fn from_layers(frame: GridSpec, layers: &[usize]) -> Result<Self> {
+        let n = frame.counts;
+        let expected = 2 * n.iter().sum::<usize>();
+        if layers.len() != expected {
+            return Err(CouplingError::LengthMismatch {
+                field: "window planner layers",
+                got: layers.len(),
+                expected,
+            });
+        }
+        let (mut lo, mut hi): ([Vec<usize>; 3], [Vec<usize>; 3]) = Default::default();
+        let mut rest = layers;
+        for a in 0..3 {
+            let (l, r) = rest.split_at(n[a]);
+            let (h, r) = r.split_at(n[a]);
+            if let Some(&bad) = l.iter().chain(h).find(|&&t| t >= n[a]) {
+                return Err(CouplingError::OutOfRange {
+                    field: "window planner target layer",
+                    value: bad as f64,
+                    allowed: "below the grid's layers along its axis",
+                });
+            }
+            (lo[a], hi[a], rest) = (l.to_vec(), h.to_vec(), r);
+        }
+        Ok(WindowPlanner {
+            frame,
+            target_lo: lo,
+            target_hi: hi,
+        })
+    }
+
+    /// The window of the whole grid that every stencil of particles centred at `positions`
+    /// (m) lies in, with the nearest fluid cells of their centre cells; a single snapped
+    /// block at the grid's lower corner when there are no particles.
+    pub fn covering(&self, positions: &[[f64; 3]]) -> CellBox {
+        let n = self.frame.counts;
+        let cell_of = |x: &[f64; 3]| whole_cell_of(&self.frame, *x);
+        let (lo, hi) =
+            positions
+                .iter()
+                .map(cell_of)
+                .fold(([usize::MAX; 3], [0; 3]), |(lo, hi), c| {
+                    (
+                        std::array::from_fn(|a| lo[a].min(c[a])),
+                        std::array::from_fn(|a| hi[a].max(c[a])),
+                    )
+                });
         if positions.is_empty() {
             return CellBox {
                 lo: [0; 3],
@@ -514,7 +573,7 @@ mod tests {
         let planner = WindowPlanner::new(&g);
         for axes in PARTS {
             let mine = in_part(&g, &xs, axes);
-            let b = planner.covering(&g, &mine);
+            let b = planner.covering(&mine);
             assert!(b.n_cells() < g.n_cells(), "the window is a part: {b:?}");
             let w = g.window(&b).unwrap();
             let idx = whole_index(&g, &b);
@@ -534,6 +593,63 @@ mod tests {
         assert!(relocated > 0, "some particles lie in the covered block");
     }
 
+    /// A planner and a window sent to another process as their parts
+    /// ([`WindowPlanner::layers`], [`CouplingGrid::fluid_fraction`] and
+    /// [`CouplingGrid::nearest_fluid_table`]) are rebuilt there the same: the same coverings,
+    /// the same cells, frame and tables; parts that do not fit the box are refused by name.
+    #[test]
+    fn a_planner_and_a_window_rebuilt_from_their_parts_are_the_same() {
+        let g = walled_grid();
+        let xs = positions(&g, 3000);
+        let planner = WindowPlanner::new(&g);
+        let frame = *planner.frame();
+        let sent = WindowPlanner::from_layers(frame, &planner.layers()).unwrap();
+        for axes in PARTS {
+            let mine = in_part(&g, &xs, axes);
+            let b = planner.covering(&mine);
+            assert_eq!(sent.covering(&mine), b);
+            let w = g.window(&b).unwrap();
+            let (f, t) = (
+                w.fluid_fraction().to_vec(),
+                w.nearest_fluid_table().to_vec(),
+            );
+            let r = CouplingGrid::window_from_parts(&frame, &b, f, t).unwrap();
+            assert_eq!(r.fluid_fraction(), w.fluid_fraction());
+            assert_eq!(r.nearest_fluid_table(), w.nearest_fluid_table());
+            assert_eq!(
+                (r.origin(), r.frame_origin(), r.offset(), r.dx(), r.counts()),
+                (w.origin(), w.frame_origin(), w.offset(), w.dx(), w.counts())
+            );
+            for x in &mine {
+                assert_eq!(r.cell_of(*x), w.cell_of(*x));
+            }
+        }
+        // the whole grid as a window: it holds the covered block
+        let b = CellBox::whole(g.counts());
+        let w = g.window(&b).unwrap();
+        let (f, t) = (
+            w.fluid_fraction().to_vec(),
+            w.nearest_fluid_table().to_vec(),
+        );
+        let short = CouplingGrid::window_from_parts(&frame, &b, f[1..].to_vec(), t.clone());
+        assert!(format!("{}", short.unwrap_err()).contains("window fluid_fraction"));
+        // a covered cell named as its own nearest fluid cell
+        let c = f.iter().position(|&v| v == 0.0).expect("a covered cell");
+        let mut bad = t.clone();
+        bad[c] = c as u32;
+        let e = CouplingGrid::window_from_parts(&frame, &b, f.clone(), bad).unwrap_err();
+        assert!(format!("{e}").contains("nearest_fluid"), "{e}");
+        let past = CellBox {
+            lo: [0; 3],
+            hi: [frame.counts[0] + 1, 1, 1],
+        };
+        assert!(CouplingGrid::window_from_parts(&frame, &past, f, t).is_err());
+        let e = WindowPlanner::from_layers(frame, &planner.layers()[1..])
+            .err()
+            .unwrap();
+        assert!(format!("{e}").contains("window planner layers"), "{e}");
+    }
+
     /// Deposited onto their window, a slab's or a box's particles give bitwise the sums the
     /// whole grid gets on those cells, and nothing elsewhere.
     #[test]
@@ -550,7 +666,7 @@ mod tests {
             Depositor::new(&g)
                 .spread_sums(&g, &p, &opts, &mut whole)
                 .unwrap();
-            let b = planner.covering(&g, &mine);
+            let b = planner.covering(&mine);
             let w = g.window(&b).unwrap();
             let mut part = DemFields::new(w.n_cells());
             Depositor::new(&w)
@@ -670,7 +786,7 @@ mod tests {
             .to_string();
         assert!(e.contains("widen"), "{e}");
         // the planner's window for a particle in layer 0 reaches the fluid layer
-        let b = WindowPlanner::new(&g).covering(&g, &[x]);
+        let b = WindowPlanner::new(&g).covering(&[x]);
         assert_eq!((b.lo[1], b.hi[1]), (0, 8));
         let w = g.window(&b).unwrap();
         stencil(&w, Kernel::Trilinear, x, 0.1, &mut st).unwrap();

@@ -168,6 +168,31 @@ impl Comm {
         got
     }
 
+    /// Hands every rank r its pair of buffers `part(r)`, made on rank 0 one rank at a time
+    /// (one pair held there at a time beside rank 0's own); `part` runs on rank 0 only.
+    /// Returns this rank's pair.
+    pub fn scatter_pairs_from_root<A: Equivalence + Clone, B: Equivalence + Clone>(
+        &self,
+        mut part: impl FnMut(usize) -> (Vec<A>, Vec<B>),
+    ) -> (Vec<A>, Vec<B>) {
+        match self.rank {
+            0 => {
+                for r in 1..self.size {
+                    let (a, b) = part(r);
+                    let to = self.world.process_at_rank(r as i32);
+                    to.send(&a[..]);
+                    to.send(&b[..]);
+                }
+                part(0)
+            }
+            _ => {
+                let root = self.world.process_at_rank(0);
+                let a = root.receive_vec::<A>().0;
+                (a, root.receive_vec::<B>().0)
+            }
+        }
+    }
+
     /// Overwrites `x` on every rank with rank 0's `x` (all ranks pass the same length).
     pub fn broadcast(&self, x: &mut [f64]) {
         self.world.process_at_rank(0).broadcast_into(x);

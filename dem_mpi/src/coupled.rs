@@ -15,11 +15,12 @@
 //! [`SubstepTally`]) and `coupling`'s ([`coupling::Interpolator`], [`Depositor`]).
 
 use crate::comm::Comm;
+use crate::geometry::GridGeometry;
 use crate::overfull::OwnedCells;
 use crate::rank::RankSim;
 use anyhow::{bail, Result};
-use coupled_dem::{set_fluid_forces, substeps, Coupler, StepOutcome, SubstepTally};
-use coupling::window::{self, CellBox, WindowPlanner};
+use coupled_dem::{set_fluid_forces, substeps, Exchange, StepOutcome, SubstepTally};
+use coupling::window::{CellBox, WindowPlanner};
 use coupling::{
     CouplingGrid, DemFields, DepositOptions, DepositionReport, Depositor, DragWeights,
     FluidFieldsView,
@@ -31,9 +32,9 @@ use std::time::Instant;
 pub struct RanksSide {
     /// This rank's slab or box of particles.
     pub rs: RankSim,
-    c: Coupler,
-    /// Finds the window of the grid this rank's particles need.
-    planner: WindowPlanner,
+    x: Exchange,
+    /// The grid's geometry: its frame, the window planner, the whole grid on rank 0.
+    geometry: GridGeometry,
     /// This rank's window: the cells its particles' stencils reach after the last step (the
     /// deposition's and the next interpolation's cells).
     window: CellBox,
@@ -53,7 +54,8 @@ pub struct RanksSide {
     /// This rank's raw deposition sums on its window.
     sums: DemFields,
     /// The grid of this rank's owned cells alone, where it finishes their deposition
-    /// ([`coupling::window::grid_of`]), with its deposition scratch (`None` where it owns
+    /// (a grid of its own, from the fractions the fluid side sent), with its deposition
+    /// scratch (`None` where it owns
     /// none).
     owned_grid: Option<(CouplingGrid, Depositor)>,
     /// Values (f64) this rank sent to other ranks in the coupling exchanges so far.
@@ -108,7 +110,7 @@ pub fn deposit_parts(
     let mut total = DemFields::new(grid.n_cells());
     let mut report = DepositionReport::default();
     for p in ranks {
-        let w = planner.covering(grid, p.positions);
+        let w = planner.covering(p.positions);
         let wg = grid.window(&w)?;
         let mut sums = DemFields::new(wg.n_cells());
         let r = Depositor::new(&wg).spread_sums(&wg, p, opts, &mut sums)?;
@@ -120,20 +122,17 @@ pub fn deposit_parts(
     Ok((total, report))
 }
 
-/// The window of `grid` the particles of `rs` (owned and ghosts) need, with its grid, unless
-/// it is `current` (`None`). Collective (a window refused on any rank fails on all).
+/// The window of the grid the particles of `rs` (owned and ghosts) need, with its grid
+/// from rank 0 ([`GridGeometry::window`]), unless it is `current` (`None`). Collective (a
+/// window refused on any rank fails on all).
 fn window_for(
-    planner: &WindowPlanner,
-    grid: &CouplingGrid,
+    geometry: &GridGeometry,
     rs: &RankSim,
     current: Option<CellBox>,
 ) -> Result<Option<(CellBox, CouplingGrid)>> {
-    let w = planner.covering(grid, &rs.sim.particles.position);
-    let built = match current == Some(w) {
-        true => Ok(None),
-        false => grid.window(&w).map(|g| Some((w, g))),
-    };
-    agree(rs.comm(), "window of the grid", built)
+    let w = geometry.covering(&rs.sim.particles.position);
+    let wanted = (current != Some(w)).then_some(w);
+    Ok(geometry.window(rs.comm(), wanted)?.map(|g| (w, g)))
 }
 
 /// Fails on every rank when `local` failed on any: this rank's own error, or a note that
@@ -153,46 +152,56 @@ pub(crate) fn agree<T, E: std::fmt::Display>(
 
 impl RanksSide {
     /// The coupled side of rank `rs` (its particles carrying fluid forces,
-    /// [`coupled_dem::allocate_fluid_forces`]) exchanging through `c` (the same on every
-    /// rank), the cells of the grid owned as `owners` says (one box per rank, disjoint:
-    /// [`coupling::window::owner_boxes`] or [`root_owns_all`]); deposits the initial voidage
-    /// so that the first interpolation sees the bed. The particles may be cut otherwise than
-    /// the cells (slabs or boxes, moved by rebalancing): every rank's window follows its
-    /// particles. Collective.
+    /// [`coupled_dem::allocate_fluid_forces`]) exchanging through `x` (the same on every
+    /// rank) on the grid `geometry`, the cells of the grid owned as `owners` says (one box
+    /// per rank, disjoint: [`coupling::window::owner_boxes`] or [`root_owns_all`]), this
+    /// rank's own with the fluid fractions `owned_fractions` (as the fluid side sent them;
+    /// empty where it owns none); deposits the initial voidage so that the first
+    /// interpolation sees the bed. The particles may be cut otherwise than the cells (slabs
+    /// or boxes, moved by rebalancing): every rank's window follows its particles.
+    /// Collective.
     ///
     /// # Errors
     /// Not one box of owned cells per rank, or boxes that do not cover the grid's cells once;
     /// the initial deposition refusing the state (on every rank).
-    pub fn new(rs: RankSim, c: Coupler, owners: Vec<CellBox>) -> Result<Self> {
+    pub fn new(
+        rs: RankSim,
+        x: Exchange,
+        geometry: GridGeometry,
+        owners: Vec<CellBox>,
+        owned_fractions: Vec<f64>,
+    ) -> Result<Self> {
         let covered: usize = owners.iter().map(CellBox::n_cells).sum();
         let disjoint = owners.iter().enumerate().all(|(i, a)| {
             owners[i + 1..]
                 .iter()
                 .all(|b| a.is_empty() || a.intersect(b).is_empty())
         });
-        if owners.len() != rs.comm().size || covered != c.grid.n_cells() || !disjoint {
+        if owners.len() != rs.comm().size || covered != geometry.n_cells() || !disjoint {
             bail!(
                 "cell owners {owners:?}: allowed one box of cells per rank ({}), together every cell of the grid ({:?}) once",
                 rs.comm().size,
-                c.grid.counts()
+                geometry.frame().counts
             );
         }
         let mine = owners[rs.comm().rank];
         // collective: every rank takes part in the agreement, owner or not
         let built = match mine.is_empty() {
             true => Ok(None),
-            false => window::grid_of(&c.grid, &mine).map(Some),
+            false => {
+                let spec = mine.spec_of(geometry.frame());
+                CouplingGrid::new(spec.origin, spec.dx, spec.counts, owned_fractions).map(Some)
+            }
         };
         let owned_grid = agree(rs.comm(), "the grid of the owned cells", built)?.map(|g| {
             let d = Depositor::new(&g);
             (g, d)
         });
-        let planner = WindowPlanner::new(&c.grid);
         let (window, window_grid) =
-            window_for(&planner, &c.grid, &rs, None)?.expect("a window where none is held");
+            window_for(&geometry, &rs, None)?.expect("a window where none is held");
         let mut side = RanksSide {
             owned_grid,
-            planner,
+            geometry,
             sums: DemFields::new(window_grid.n_cells()),
             window_grid,
             window,
@@ -202,7 +211,7 @@ impl RanksSide {
             eps_g: Vec::new(),
             exchanged: 0,
             rs,
-            c,
+            x,
         };
         side.deposit()?;
         Ok(side)
@@ -301,22 +310,22 @@ impl RanksSide {
         }
         let ti = Instant::now();
         let interpolated = self
-            .c
+            .x
             .interp
             .sampler(&self.window_grid, fluid, Some(&self.eps_g))
             .and_then(|gas_field| {
                 set_fluid_forces(
                     &mut self.rs.sim.particles,
                     &gas_field,
-                    self.c.gas,
-                    &self.c.drag,
-                    self.c.parcel,
+                    self.x.gas,
+                    &self.x.drag,
+                    self.x.parcel,
                 )
             });
         agree(self.rs.comm(), "interpolation", interpolated)?;
         let interp_s = ti.elapsed().as_secs_f64();
         let td = Instant::now();
-        let sub = substeps(dt_f, self.c.dt_p_max);
+        let sub = substeps(dt_f, self.x.dt_p_max);
         self.rs.sim.dt = dt_f / sub as f64;
         let mut tally = SubstepTally::new(sub);
         for _ in 0..sub {
@@ -335,7 +344,7 @@ impl RanksSide {
     /// Moves this rank's window to the cells its particles (owned and ghosts) need now and
     /// tells every rank every window. Collective (a window refused on any rank fails on all).
     fn place_window(&mut self) -> Result<()> {
-        let moved = window_for(&self.planner, &self.c.grid, &self.rs, Some(self.window))?;
+        let moved = window_for(&self.geometry, &self.rs, Some(self.window))?;
         if let Some((w, g)) = moved {
             self.sums = DemFields::new(g.n_cells());
             self.window_grid = g;
@@ -383,9 +392,9 @@ impl RanksSide {
             beta: DragWeights::Coefficient(&c),
         };
         let spread =
-            self.c
+            self.x
                 .depositor
-                .spread_sums(&self.window_grid, &mine, &self.c.opts, &mut self.sums);
+                .spread_sums(&self.window_grid, &mine, &self.x.opts, &mut self.sums);
         let spread_report = agree(self.rs.comm(), "deposition", spread)?;
         // the window's raw sums to the owners of its cells, added there in rank order
         let parts: Vec<Vec<f64>> = self
@@ -409,11 +418,12 @@ impl RanksSide {
             add_piece(&owned, raw, &w.intersect(&owned), values);
         }
         let mut cells = OwnedCells {
-            whole: &self.c.grid,
+            whole: self.geometry.whole(),
+            counts: self.geometry.frame().counts,
             owned,
             grid: self.owned_grid.as_mut(),
         };
-        let part = cells.finish(self.rs.comm(), &self.c.opts, &mut self.owned_fields)?;
+        let part = cells.finish(self.rs.comm(), &self.x.opts, &mut self.owned_fields)?;
         let report = self.whole_report(&spread_report, &part);
         let eps = self.owned_fields.eps_g().to_vec();
         self.eps_g = self.spread_to_windows(&eps, 1);
@@ -514,7 +524,7 @@ mod tests {
                 "every rank holds beads"
             );
             for s in &sets {
-                let w = planner.covering(&grid, &s.0);
+                let w = planner.covering(&s.0);
                 for a in [0, 2] {
                     assert_eq!(
                         (w.lo[a], w.hi[a]),

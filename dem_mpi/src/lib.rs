@@ -10,7 +10,8 @@
 //! is not handled here: the program then runs the `dem` engine itself. [`coupled`] is the DEM
 //! side of a coupled run on ranks (program `dem_mpi_coupled`): rank 0 talks to the fluid side;
 //! [`coupled_checkpoint`] its step checkpoints and resume; [`front`] its front-face record;
-//! [`links`] a rank's sessions with the fluid side; [`overfull`] the finish of the owners'
+//! [`geometry`] the grid's geometry on the ranks (the whole grid on rank 0 alone); [`links`]
+//! a rank's sessions with the fluid side; [`overfull`] the finish of the owners'
 //! cells with the redistribution across their boxes;
 //! [`gather`] the whole bed on rank 0 at the end; [`snapshot`] VTK snapshots of a run.
 #![warn(missing_docs)]
@@ -22,6 +23,7 @@ pub mod coupled_checkpoint;
 pub mod decomp;
 pub mod front;
 pub mod gather;
+pub mod geometry;
 pub mod links;
 pub mod overfull;
 pub mod rank;

@@ -22,8 +22,10 @@ const HALOS: [usize; 3] = [1, 3, REDISTRIBUTION_REACH];
 
 /// The cells of the grid one rank owns and finishes.
 pub struct OwnedCells<'a> {
-    /// The whole grid (every rank holds its geometry).
-    pub whole: &'a CouplingGrid,
+    /// The whole grid (rank 0, which redistributes; `None` on the others).
+    pub whole: Option<&'a CouplingGrid>,
+    /// The whole grid's cells along x, y and z.
+    pub counts: [usize; 3],
     /// The box of cells this rank owns (empty where it owns none).
     pub owned: CellBox,
     /// The grid of the owned cells with its deposition scratch (`None` where it owns none).
@@ -33,14 +35,15 @@ pub struct OwnedCells<'a> {
 impl OwnedCells<'_> {
     /// Index in the whole grid of the owned box's cell `local`.
     fn global(&self, local: usize) -> usize {
-        let (d, lo, n) = (self.owned.dims(), self.owned.lo, self.whole.counts());
+        let (d, lo, n) = (self.owned.dims(), self.owned.lo, self.counts);
         let q = [local % d[0], (local / d[0]) % d[1], local / (d[0] * d[1])];
         ((lo[2] + q[2]) * n[1] + lo[1] + q[1]) * n[0] + lo[0] + q[0]
     }
 
     /// Index in the owned box of the whole grid's cell `cell` (one of the box).
     fn local(&self, cell: usize) -> usize {
-        let (d, lo, q) = (self.owned.dims(), self.owned.lo, self.whole.ijk(cell));
+        let (d, lo, n) = (self.owned.dims(), self.owned.lo, self.counts);
+        let q = [cell % n[0], (cell / n[0]) % n[1], cell / (n[0] * n[1])];
         ((q[2] - lo[2]) * d[1] + q[1] - lo[1]) * d[0] + q[0] - lo[0]
     }
 
@@ -113,7 +116,7 @@ impl OwnedCells<'_> {
     ) -> Result<()> {
         let n = self.owned.n_cells();
         for halo in HALOS {
-            let cells = Region::cells_near(&self.owned, self.whole.counts(), overfull, halo);
+            let cells = Region::cells_near(&self.owned, self.counts, overfull, halo);
             let data = raw.as_slice();
             let values: Vec<f64> = (0..DEM_COMPONENTS)
                 .flat_map(|b| cells.iter().map(move |&c| (b, c)))
@@ -122,21 +125,21 @@ impl OwnedCells<'_> {
             let index: Vec<u64> = cells.iter().map(|&c| c as u64).collect();
             let (indices, sums) = (comm.gather_to_root(&index), comm.gather_to_root(&values));
             let mut back = vec![Vec::new(); comm.size];
-            let placed = match comm.rank {
-                0 => {
+            let placed = match self.whole {
+                Some(whole) => {
                     let parts: Vec<(Vec<usize>, Vec<f64>)> = indices
                         .iter()
                         .map(|i| i.iter().map(|&c| c as usize).collect())
                         .zip(sums)
                         .collect();
                     let mut region = Region::merge(&parts);
-                    let done = region.redistribute(self.whole, smax, counts, part);
+                    let done = region.redistribute(whole, smax, counts, part);
                     if let Ok(RegionOutcome::Placed) = done {
                         back = region.split();
                     }
                     done.map(|o| o == RegionOutcome::Placed)
                 }
-                _ => Ok(true),
+                None => Ok(true),
             };
             let placed = crate::coupled::agree(comm, "redistribution of overfull cells", placed)?;
             if comm.min(if placed { 1.0 } else { 0.0 }) == 0.0 {

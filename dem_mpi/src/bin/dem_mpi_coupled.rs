@@ -19,17 +19,18 @@ use clap::Parser;
 use coupled_dem::checkpoint::CheckpointCtx;
 use coupled_dem::record::{open_coupling_csv, write_row};
 use coupled_dem::{
-    allocate_fluid_forces, connect_shared_memory, CoupledSceneSpec, Coupler, ResumePoint,
+    allocate_fluid_forces, connect_shared_memory, CoupledSceneSpec, Exchange, ResumePoint,
 };
 use coupling::protocol::ErrorCode;
 use coupling::window::{box_owners, owner_boxes, owner_shape, pair_run_name, CellBox};
-use coupling::{CouplingGrid, FluidFieldsView, GridSpec};
+use coupling::FluidFieldsView;
 use dem_mpi::comm::Comm;
 use dem_mpi::coupled::{root_owns_all, RanksSide};
 use dem_mpi::coupled_checkpoint::{self, StepCheckpoints};
 use dem_mpi::decomp::parse_shape;
 use dem_mpi::front::RanksFront;
 use dem_mpi::gather::whole_on_root;
+use dem_mpi::geometry::GridGeometry;
 use dem_mpi::links::{FluidLinks, Order};
 use dem_mpi::rank::{Options, RankSim};
 use mpi::traits::*;
@@ -129,10 +130,11 @@ fn run(comm: Comm) -> Result<()> {
     let (rs, start, n_total, dt_p_max) = start_or_resume(&cli, &cs, comm, &opts)?;
     startup.lap("this rank's particles, decomposition, ghosts, lists");
     let n = cs.spec.counts.iter().product::<usize>();
-    let grid = whole_grid(&links, rs.comm(), &owners, &cs.spec)?;
-    let coupler = Coupler::new(grid, coupling, cs.gas, cs.parcel, dt_p_max);
+    let own = links.fractions();
+    let geometry = GridGeometry::assemble(rs.comm(), &cs.spec, &owners, &own)?;
+    let exchange = Exchange::new(coupling, cs.gas, cs.parcel, dt_p_max);
     startup.lap("coupling grid");
-    let mut side = RanksSide::new(rs, coupler, owners)?;
+    let mut side = RanksSide::new(rs, exchange, geometry, owners, own)?;
     startup.lap("windows, first deposition");
     startup.report(side.rs.comm());
     let first_step = start.map_or(0, |r| r.fluid_step);
@@ -421,29 +423,6 @@ fn owners_of(
         };
     }
     Ok((owners, fluid.into_iter().zip(by).collect()))
-}
-
-/// The whole coupling grid on every rank, with the fractions the fluid side sent each owner
-/// of cells (`owners`, one block per rank) over its sessions. Collective.
-fn whole_grid(
-    links: &FluidLinks,
-    comm: &Comm,
-    owners: &[CellBox],
-    spec: &GridSpec,
-) -> Result<CouplingGrid> {
-    let own = links.fractions();
-    let parts = comm.gather_to_root(&own);
-    let mut fractions = vec![0.0; spec.counts.iter().product()];
-    for (o, part) in owners.iter().zip(&parts).filter(|(o, _)| !o.is_empty()) {
-        o.add_into(spec.counts, part, &mut fractions);
-    }
-    comm.broadcast(&mut fractions);
-    Ok(CouplingGrid::new(
-        spec.origin,
-        spec.dx,
-        spec.counts,
-        fractions,
-    )?)
 }
 
 /// This rank's part of the run: resumed from `cli.resume`, started from the final state of
