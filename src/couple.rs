@@ -53,9 +53,10 @@ pub struct CoupleArgs {
     /// DEM ranks: above 1 the DEM side runs as `mpirun -np R dem_mpi_coupled` (slabs with
     /// ghosts and migration; docs/mpi.md), with either fluid side: each rank exchanges its
     /// own cells with the native side, or with OpenFOAM processor r when --np is R (the
-    /// default); with another --np N above 1 on slabs, the N processors' slabs are each
-    /// exchanged by one DEM rank (floor(j R / N) for slab j: with N > R a rank exchanges
-    /// several adjacent slabs); else rank 0 exchanges the whole grid with OpenFOAM's master.
+    /// default); with another --np N above 1, the case is cut into N slabs along the cut
+    /// axis, each exchanged by one DEM rank (on slabs floor(j R / N) for slab j: with N > R a
+    /// rank exchanges several adjacent slabs; on a --grid the same along each axis); with
+    /// --np 1 rank 0 exchanges the whole grid with OpenFOAM.
     /// Such a run
     /// writes per-rank step checkpoints and resumes on the same rank count (bitwise) or,
     /// with the native fluid side, on another count (cut anew) or in one process (joined).
@@ -63,7 +64,8 @@ pub struct CoupleArgs {
     pub ranks: u32,
     /// With --ranks R: the DEM ranks on a grid of boxes PxxPyxPz (product R, e.g. 2x1x2)
     /// instead of slabs; paired with the fluid side, the grid's cells are owned in equal boxes
-    /// of the same shape, and OpenFOAM's processors are decomposed to them (docs/mpi.md).
+    /// of the same shape, and OpenFOAM's processors (--np R) are decomposed to them; with
+    /// another --np the processors' slabs go to the ranks of the grid (docs/mpi.md).
     #[arg(long, value_parser = parse_grid)]
     pub grid: Option<[usize; 3]>,
     /// Stop after the first K fluid steps, as run NAME_stepsK in its own folder, always from
@@ -119,14 +121,13 @@ impl CoupleArgs {
     }
 
     /// Whether the DEM ranks exchange their own cells over channels of their own: with the
-    /// native side for any rank count above 1, with OpenFOAM when it runs one processor per
-    /// DEM rank (the case decomposed to the DEM ranks' blocks of cells), or on slabs with
-    /// another processor count above 1, each processor's slab exchanged by one DEM rank
-    /// ([`coupling::window::box_owners`]).
+    /// native side for any rank count above 1, with OpenFOAM on more than one processor:
+    /// one per DEM rank (the case decomposed to the DEM ranks' boxes of cells), or another
+    /// count N, the case cut into N slabs along the cut axis, each exchanged by one DEM rank
+    /// ([`coupling::window::grid_box_owners`]).
     pub fn paired(&self) -> bool {
-        let (n, r) = (self.fluid_procs(), self.ranks);
-        let slabs = n > 1 && self.grid.is_none();
-        r > 1 && (self.fluid == FluidSide::Native || n == r || slabs)
+        let n = self.fluid_procs();
+        self.ranks > 1 && (self.fluid == FluidSide::Native || n > 1)
     }
 
     /// The fluid side's boxes of cells when paired: its processors (OpenFOAM) or the DEM

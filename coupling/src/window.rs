@@ -277,6 +277,25 @@ pub fn box_owners(boxes: usize, ranks: usize) -> Vec<usize> {
     (0..boxes).map(|j| j * ranks / boxes.max(1)).collect()
 }
 
+/// The DEM rank that exchanges each box of a grid of fluid boxes of shape `fluid` (the boxes
+/// in [`owner_boxes`]'s order) when the DEM ranks' cells are owned in a grid of shape
+/// `ranks` (rank ix + Px (iy + Py iz)): along each axis, fluid layer j of F goes to rank
+/// layer floor(j P / F) ([`box_owners`] per axis). The boxes a rank gets make one box (a run
+/// of adjacent layers along each axis); with fewer fluid layers than rank layers along an
+/// axis, the ranks past the first of each share get none.
+pub fn grid_box_owners(fluid: [usize; 3], ranks: [usize; 3]) -> Vec<usize> {
+    let per_axis: [Vec<usize>; 3] = std::array::from_fn(|a| box_owners(fluid[a], ranks[a]));
+    let mut out = Vec::with_capacity(fluid.iter().product());
+    for &iz in &per_axis[2] {
+        for &iy in &per_axis[1] {
+            for &ix in &per_axis[0] {
+                out.push(ix + ranks[0] * (iy + ranks[1] * iz));
+            }
+        }
+    }
+    out
+}
+
 /// Finds the window a set of particles needs on a grid: along each axis, every layer their
 /// stencils reach and every layer holding the nearest fluid cell of a cell in their layers
 /// (where a particle whose stencil holds no fluid goes), snapped outwards to [`SNAP_LAYERS`].
@@ -793,6 +812,54 @@ mod tests {
         stencil(&g, Kernel::Trilinear, x, 0.1, &mut Stencil::default()).unwrap();
         assert!(st.relocated);
         assert!(g.window(&layers(counts, 1, 3, 3)).is_err(), "an empty box");
+    }
+
+    /// A grid of fluid boxes against a grid of owners: each fluid box goes to one rank, the
+    /// boxes of a rank make one box of cells, and together they tile the grid; slabs against
+    /// slabs are [`box_owners`]'s.
+    #[test]
+    fn fluid_boxes_of_another_grid_make_one_box_per_rank() {
+        let counts = [24, 12, 8];
+        for (fluid, ranks) in [
+            ([2, 1, 1], [2, 1, 2]),
+            ([4, 1, 1], [2, 1, 2]),
+            ([4, 1, 2], [2, 1, 2]),
+            ([1, 1, 2], [4, 1, 1]),
+            ([3, 2, 1], [2, 1, 2]),
+            ([6, 1, 1], [4, 1, 1]),
+        ] {
+            let boxes = owner_boxes(counts, fluid);
+            let by = grid_box_owners(fluid, ranks);
+            assert_eq!(by.len(), boxes.len());
+            let n_ranks: usize = ranks.iter().product();
+            let mut total = 0;
+            for r in 0..n_ranks {
+                let mine: Vec<&CellBox> = boxes
+                    .iter()
+                    .zip(&by)
+                    .filter(|(_, &o)| o == r)
+                    .map(|(b, _)| b)
+                    .collect();
+                if mine.is_empty() {
+                    continue;
+                }
+                let hull = CellBox {
+                    lo: std::array::from_fn(|a| mine.iter().map(|b| b.lo[a]).min().unwrap()),
+                    hi: std::array::from_fn(|a| mine.iter().map(|b| b.hi[a]).max().unwrap()),
+                };
+                let cells: usize = mine.iter().map(|b| b.n_cells()).sum();
+                assert_eq!(
+                    cells,
+                    hull.n_cells(),
+                    "rank {r}'s boxes make its hull ({fluid:?} on {ranks:?})"
+                );
+                total += cells;
+            }
+            assert_eq!(total, counts.iter().product::<usize>(), "every cell once");
+        }
+        assert_eq!(grid_box_owners([4, 1, 1], [2, 1, 1]), box_owners(4, 2));
+        assert_eq!(grid_box_owners([2, 1, 1], [2, 1, 2]), vec![0, 1]);
+        assert_eq!(grid_box_owners([1, 1, 2], [2, 1, 2]), vec![0, 2]);
     }
 
     /// Fewer fluid boxes than DEM ranks: each box has its own owner, the first rank of its

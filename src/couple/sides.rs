@@ -145,8 +145,8 @@ fn dem_ranks(
     }
     if a.paired() {
         // each rank exchanges its own cells: with the native side (fluid_native
-        // --paired-ranks) or with OpenFOAM processor r; else rank 0 exchanges the whole grid
-        // with OpenFOAM's master
+        // --paired-ranks) or with OpenFOAM processor r, or the processors' slabs; else
+        // (--np 1) rank 0 exchanges the whole grid with the one OpenFOAM process
         c.arg("--paired");
         if a.paired_boxes() != a.ranks {
             c.args(["--paired-boxes", &a.paired_boxes().to_string()]);
@@ -247,7 +247,7 @@ pub(super) fn paired_blocks(a: &CoupleArgs, whole: &scene::Scene) -> Result<Stri
         let name = ["x", "y", "z"][axis];
         if cuts.windows(2).any(|w| w[0] == w[1]) {
             bail!(
-                "--ranks {} with --np {}: the grid has {} cell layers along {name}, fewer than the {} boxes along it; allowed: at most {} boxes along {name} paired with OpenFOAM processors (or --np other than --ranks: rank 0 then exchanges with OpenFOAM's master)",
+                "--ranks {} with --np {}: the grid has {} cell layers along {name}, fewer than the {} boxes along it; allowed: at most {} boxes along {name} (one per OpenFOAM processor)",
                 a.ranks,
                 a.fluid_procs(),
                 counts[axis],

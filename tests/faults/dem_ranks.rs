@@ -99,11 +99,11 @@ fn run(ranks: u32, grid: Option<&str>, openfoam_np: Option<u32>) -> Run {
         // holding DEM rank r's box of cells (jetbedDecompose) and gathering nothing; the
         // boxes: slabs along x (the longer horizontal axis), or the grid's
         // with another OpenFOAM processor count N than DEM ranks, N slabs, each exchanged by
-        // one DEM rank
+        // one DEM rank (on slabs or on a grid)
         let pairs = openfoam_np.unwrap_or(ranks);
         let boxes: Vec<usize> = match grid {
-            Some(g) => g.split('x').map(|n| n.parse().unwrap()).collect(),
-            None => vec![pairs as usize, 1, 1],
+            Some(g) if pairs == ranks => g.split('x').map(|n| n.parse().unwrap()).collect(),
+            _ => vec![pairs as usize, 1, 1],
         };
         let [bx, by, bz] = [0, 1, 2].map(|a| CELLS[a] / boxes[a]);
         let fluid_log = std::fs::read_to_string(dir.join("fluid.log")).unwrap_or_default();
@@ -255,7 +255,9 @@ fn dem_ranks_on_slabs_and_on_a_grid_give_the_one_process_column() {
 /// 4 x 40 x 2 cells, 4 ranks on slabs with 2 processors (DEM ranks 0 and 2 exchanging the
 /// processors' slabs of 4 x 40 x 4 cells, ranks 1 and 3 none) and 2 ranks on slabs with 4
 /// processors (each DEM rank exchanging two adjacent slabs of 2 x 40 x 4 cells over two
-/// sessions), against 1 DEM process with 1 OpenFOAM process: they agree within the
+/// sessions) and 4 ranks on a 2 x 1 x 2 grid with 2 processors (slabs of 4 x 40 x 4 cells,
+/// exchanged by the ranks 0 and 1 of the grid's first z layer), against 1 DEM process with
+/// 1 OpenFOAM process: they agree within the
 /// fluid sides' cross-check's tolerances (tests/validation/fluid_sides_cross_check.rs: 2 % of
 /// the buoyant weight per area on the pressure drop, 1 % of the weight on the momentum
 /// balance). Not far tighter as with the native side: the decomposed OpenFOAM case solves its
@@ -279,6 +281,7 @@ fn dem_ranks_paired_with_openfoam_processors_give_the_one_plus_one_column() {
         (4, Some("2x1x2"), 4),
         (4, None, 2),
         (2, None, 4),
+        (4, Some("2x1x2"), 2),
     ] {
         let many = run(ranks, grid, Some(np));
         println!(

@@ -22,7 +22,7 @@ use coupled_dem::{
     allocate_fluid_forces, connect_shared_memory, CoupledSceneSpec, Exchange, ResumePoint,
 };
 use coupling::protocol::ErrorCode;
-use coupling::window::{box_owners, owner_boxes, owner_shape, pair_run_name, CellBox};
+use coupling::window::{grid_box_owners, owner_boxes, owner_shape, pair_run_name, CellBox};
 use coupling::FluidFieldsView;
 use dem_mpi::comm::Comm;
 use dem_mpi::coupled::{root_owns_all, RanksSide};
@@ -80,13 +80,15 @@ struct Cli {
     /// `NAME`.
     #[arg(long)]
     paired: bool,
-    /// With `--paired`: the fluid side's processors B (default the rank count R): the
-    /// grid's cells cut into B equal slabs along the cut axis, slab j exchanged by rank
-    /// floor(j R / B) over channels `NAME_rJ` (`coupling::window::box_owners`): with fewer
-    /// slabs than ranks some ranks own none, with more a rank owns adjacent slabs, one session
-    /// each. Not with `--grid` (there B must be R).
+    /// With `--paired`: the fluid side's boxes, when they are not the ranks' own: a count B
+    /// (B equal slabs along the cut axis) or a grid FxxFyxFz of equal boxes, box j exchanged
+    /// over channels `NAME_rJ` by the rank `coupling::window::grid_box_owners` names (along
+    /// each axis fluid layer j of F goes to the ranks' layer floor(j P / F), P the ranks'
+    /// boxes along it: slabs along the cut axis, or `--grid`): with fewer boxes than ranks
+    /// along an axis some ranks own none, with more a rank owns adjacent boxes, one session
+    /// each.
     #[arg(long)]
-    paired_boxes: Option<usize>,
+    paired_boxes: Option<String>,
 }
 
 fn main() {
@@ -387,33 +389,37 @@ type FluidBoxes = Vec<(CellBox, usize)>;
 /// The cells each of `ranks` ranks owns of a grid of `counts` cells, and the fluid side's
 /// boxes with the rank that exchanges each: where the ranks pair with the fluid side
 /// (`--paired`), the boxes of the grid of owners (slabs along the cut axis, or the ranks'
-/// `grid`'s shape), one per rank, or with `--paired-boxes B` B slabs owned as
-/// [`box_owners`] says (several adjacent slabs make one rank's box when B is above the rank
-/// count); else the whole grid on rank 0.
+/// `grid`'s shape), one per rank, or with `--paired-boxes` the fluid side's own boxes owned
+/// as [`grid_box_owners`] says (a rank's box the hull of its fluid boxes, which make one
+/// box); else the whole grid on rank 0.
 fn owners_of(
     cli: &Cli,
     grid: Option<[usize; 3]>,
     counts: [usize; 3],
     ranks: usize,
 ) -> Result<(Vec<CellBox>, FluidBoxes)> {
-    let boxes = cli.paired_boxes.unwrap_or(ranks);
     if !cli.paired {
         return Ok((
             root_owns_all(counts, ranks),
             vec![(CellBox::whole(counts), 0)],
         ));
     }
-    if boxes == 0 || (boxes != ranks && grid.is_some()) {
-        bail!(
-            "--paired-boxes {boxes} with {ranks} ranks{}: allowed at least 1 box, and with --grid only {ranks}",
-            grid.map_or(String::new(), |_| " on a --grid".into())
-        );
-    }
-    let fluid = owner_boxes(counts, owner_shape(counts, boxes, grid)?);
-    let by = box_owners(boxes, ranks);
+    let shape = owner_shape(counts, ranks, grid)?;
+    let fluid_shape = match &cli.paired_boxes {
+        None => shape,
+        Some(text) if text.contains('x') => {
+            parse_shape(text).with_context(|| format!("--paired-boxes {text}"))?
+        }
+        Some(text) => match text.parse::<usize>() {
+            Ok(b) if b >= 1 => owner_shape(counts, b, None)?,
+            _ => bail!("--paired-boxes {text}: allowed a count of at least 1 or a grid FxxFyxFz"),
+        },
+    };
+    let fluid = owner_boxes(counts, fluid_shape);
+    let by = grid_box_owners(fluid_shape, shape);
     let mut owners = vec![CellBox::default(); ranks];
     for (b, &r) in fluid.iter().zip(&by) {
-        // a rank's slabs are adjacent: its box is their hull
+        // a rank's boxes are adjacent along every axis: its box is their hull
         owners[r] = match owners[r].is_empty() {
             true => *b,
             false => CellBox {
