@@ -16,6 +16,7 @@
 
 mod chunk;
 mod foam_move;
+mod hosts;
 mod resume;
 mod sides;
 mod stage;
@@ -68,6 +69,13 @@ pub struct CoupleArgs {
     /// another --np the processors' slabs go to the ranks of the grid (docs/mpi.md).
     #[arg(long, value_parser = parse_grid)]
     pub grid: Option<[usize; 3]>,
+    /// Several machines: an MPI hostfile (`NAME [slots=N]` a line) on which the DEM ranks
+    /// fill the slots in order and every OpenFOAM processor runs on the host of the DEM rank
+    /// that exchanges its cells (the pairs talk through shared memory). With --ranks above 1
+    /// and --fluid openfoam on more than one processor; the run folder and the build must be
+    /// at the same paths on every host (docs/mpi.md, "Several machines").
+    #[arg(long)]
+    pub hostfile: Option<PathBuf>,
     /// Stop after the first K fluid steps, as run NAME_stepsK in its own folder, always from
     /// the start (a benchmark of the scene's start).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
@@ -380,6 +388,12 @@ fn refuse_ranks(a: &CoupleArgs, whole: &scene::Scene) -> Result<()> {
         if a.ranks < 2 || n != a.ranks as usize {
             return Err(Exit(2, format!("--grid {}x{}x{} has {n} boxes for --ranks {}; allowed: a grid whose product is --ranks, with --ranks above 1", g[0], g[1], g[2], a.ranks)).into());
         }
+    }
+    if let Some(f) = &a.hostfile {
+        if a.ranks < 2 || a.fluid != FluidSide::Openfoam || a.fluid_procs() < 2 {
+            return Err(Exit(2, format!("--hostfile {} with --ranks {} --fluid {} --np {}: allowed only with --ranks above 1 and --fluid openfoam on more than one processor (every other process runs on this host: the native fluid side and a one-process side are not started by mpirun)", f.display(), a.ranks, a.fluid, a.fluid_procs())).into());
+        }
+        sides::placement(a, whole).map_err(|e| Exit(2, format!("{e:#}")))?;
     }
     if a.paired() && a.fluid == FluidSide::Openfoam {
         // OpenFOAM's processors take the DEM ranks' blocks: every block must hold cells

@@ -150,6 +150,7 @@ pub fn ensure_scene_run(
         threads,
         ranks: 1,
         grid: None,
+        hostfile: None,
         steps: None,
         force,
         wall_hours,

@@ -62,7 +62,12 @@ pub fn commands(
     resume: Option<&ResumePoint>,
     start_from: Option<&Path>,
 ) -> Result<SideCommands> {
-    let fluid = match a.fluid {
+    // several machines: each side's hostfile in the run folder
+    let hostfiles = match &a.hostfile {
+        Some(_) => Some(write_hostfiles(a, whole, run_dir)?),
+        None => None,
+    };
+    let mut fluid = match a.fluid {
         FluidSide::Native => {
             let mut c = Command::new(sibling(
                 "fluid_native",
@@ -89,8 +94,15 @@ pub fn commands(
         }
         FluidSide::Openfoam => openfoam(a, whole, name, run_dir, resume)?,
     };
+    if let Some((_, f)) = &hostfiles {
+        // the solver's mpirun in the case's Allrun (OpenMPI's parameters by environment)
+        fluid
+            .env("OMPI_MCA_orte_default_hostfile", f)
+            .env("OMPI_MCA_rmaps_base_mapping_policy", "slot");
+    }
     if a.ranks > 1 {
-        let dem = dem_ranks(a, name, run_dir, resume, start_from)?;
+        let hosts = hostfiles.as_ref().map(|(d, _)| d.as_path());
+        let dem = dem_ranks(a, name, run_dir, resume, start_from, hosts)?;
         return Ok(SideCommands { dem, fluid });
     }
     let mut dem = Command::new(std::env::current_exe()?);
@@ -123,6 +135,7 @@ fn dem_ranks(
     run_dir: &Path,
     resume: Option<&ResumePoint>,
     start_from: Option<&Path>,
+    hostfile: Option<&Path>,
 ) -> Result<Command> {
     let exe = sibling(
         "dem_mpi_coupled",
@@ -131,8 +144,12 @@ fn dem_ranks(
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = a.threads.unwrap_or((cores / a.ranks as usize).max(1));
     let mut c = Command::new("mpirun");
-    c.args(["--oversubscribe", "-np", &a.ranks.to_string()])
-        .args(["-x", "RAYON_NUM_THREADS"])
+    c.args(["--oversubscribe", "-np", &a.ranks.to_string()]);
+    if let Some(f) = hostfile {
+        // rank i on the i-th slot of the DEM side's hostfile
+        c.arg("--hostfile").arg(f).args(["--map-by", "slot"]);
+    }
+    c.args(["-x", "RAYON_NUM_THREADS"])
         .env("RAYON_NUM_THREADS", threads.to_string())
         .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
         .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
@@ -223,6 +240,53 @@ pub(super) fn generate_case(
         generate.args(["--blocks", &paired_blocks(a, whole)?]);
     }
     Ok(generate)
+}
+
+/// Where each side's processes run with `--hostfile` (its hosts, the DEM ranks' hosts, the
+/// OpenFOAM processors' hosts): the ranks fill the slots in order, every processor goes to
+/// the host of the DEM rank that exchanges its cells (`coupling::window::grid_box_owners` of
+/// the processors' boxes and the ranks'; `whole` is the scene of `a`).
+pub(super) fn placement(
+    a: &CoupleArgs,
+    whole: &scene::Scene,
+) -> Result<(Vec<super::hosts::HostSlots>, Vec<usize>, Vec<usize>)> {
+    use coupling::window::{grid_box_owners, owner_shape};
+    let file = a
+        .hostfile
+        .as_deref()
+        .context("placement without --hostfile")?;
+    let hosts = super::hosts::read_hostfile(file)?;
+    let counts = coupled_dem::run::grid_spec(whole)?.counts;
+    let (r, n) = (a.ranks as usize, a.fluid_procs() as usize);
+    let ranks_shape = owner_shape(counts, r, a.grid)?;
+    let fluid_shape = match n == r {
+        true => ranks_shape,
+        false => owner_shape(counts, n, None)?,
+    };
+    let rank_host = super::hosts::place_ranks(&hosts, r)?;
+    let owners = grid_box_owners(fluid_shape, ranks_shape);
+    let fluid_host = super::hosts::place_processors(&rank_host, &owners)?;
+    Ok((hosts, rank_host, fluid_host))
+}
+
+/// Writes the DEM side's and the fluid side's hostfiles of `--hostfile`'s placement into
+/// `run_dir` (`hosts_dem.txt`, `hosts_fluid.txt`) and returns their paths.
+fn write_hostfiles(
+    a: &CoupleArgs,
+    whole: &scene::Scene,
+    run_dir: &Path,
+) -> Result<(PathBuf, PathBuf)> {
+    let (hosts, dem, fluid) = placement(a, whole)?;
+    std::fs::create_dir_all(run_dir)?;
+    let mut paths = Vec::new();
+    for (file, placed) in [("hosts_dem.txt", &dem), ("hosts_fluid.txt", &fluid)] {
+        let path = std::path::absolute(run_dir.join(file))?;
+        std::fs::write(&path, super::hosts::hostfile_text(&hosts, placed))
+            .with_context(|| format!("writing {}", path.display()))?;
+        paths.push(path);
+    }
+    let fluid = paths.pop().expect("two files");
+    Ok((paths.pop().expect("two files"), fluid))
 }
 
 /// A grid of boxes as the `--grid` options take it (`PxxPyxPz`).

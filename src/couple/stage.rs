@@ -70,6 +70,8 @@ pub fn ensure(a: &CoupleArgs, stage: &Path) -> Result<PathBuf> {
         // on one process; a run on ranks reads its final state whole and cuts it
         ranks: 1,
         grid: None,
+        // on this host (one DEM process: not started by mpirun)
+        hostfile: None,
         steps: None,
         force: stale.is_some(),
         stall_timeout: a.stall_timeout,

@@ -142,3 +142,78 @@ fn more_paired_openfoam_ranks_than_cell_layers_are_refused() {
         assert!(!run.exists(), "{args:?}: a run folder was made");
     }
 }
+
+/// `--hostfile` is refused before anything starts, naming what is allowed: with a side that
+/// mpirun does not start (the native fluid side, one DEM process, one OpenFOAM process), a
+/// line of another form than `NAME [slots=N]`, more DEM ranks than the hosts' slots. No run
+/// folder is made.
+#[test]
+fn bad_hostfiles_are_refused() {
+    let sc = scene("refuse_hosts", |_| {});
+    let run = root().join("target/runs/refuse_hosts");
+    let _ = std::fs::remove_dir_all(&run);
+    let dir = root().join("target/cli_hostfiles");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let (two, bad) = (
+        file("two.txt", "a slots=1\nb slots=1\n"),
+        file("bad.txt", "a cpus=2\n"),
+    );
+    let foam = ["--fluid", "openfoam", "--ranks", "2", "--np", "2"];
+    let cases: [(Vec<&str>, &[&str]); 5] = [
+        (
+            vec!["--ranks", "2", "--hostfile", &two],
+            &[
+                "--fluid native",
+                "allowed only with --ranks above 1 and --fluid openfoam",
+            ],
+        ),
+        (
+            vec!["--fluid", "openfoam", "--np", "2", "--hostfile", &two],
+            &["--ranks 1"],
+        ),
+        (
+            vec![
+                "--fluid",
+                "openfoam",
+                "--ranks",
+                "2",
+                "--np",
+                "1",
+                "--hostfile",
+                &two,
+            ],
+            &["--np 1"],
+        ),
+        (
+            [&foam[..], &["--hostfile", &bad]].concat(),
+            &["line 1: 'a cpus=2'", "NAME [slots=N]"],
+        ),
+        (
+            vec![
+                "--fluid",
+                "openfoam",
+                "--ranks",
+                "3",
+                "--np",
+                "3",
+                "--hostfile",
+                &two,
+            ],
+            &["the hostfile has 2 slots", "at most 2 DEM ranks"],
+        ),
+    ];
+    for (args, says) in cases {
+        let out = couple(&sc, &args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        for s in says {
+            assert!(err.contains(s), "{args:?}: no '{s}' in: {err}");
+        }
+        assert!(!run.exists(), "{args:?}: a run folder was made");
+    }
+}

@@ -394,3 +394,71 @@ fn a_stopped_dem_rank_ends_the_run_and_is_named() {
         "the report does not name rank 1 as stopped:\n{text}"
     );
 }
+
+/// `--hostfile`: on this one machine, a hostfile of `localhost` runs the column on 2 DEM
+/// ranks with 2 OpenFOAM processors as without it, each side's hostfile in the run folder
+/// holding its own processes (2 ranks, 2 processors on localhost); a hostfile whose second
+/// slot is a host that does not exist puts DEM rank 1 (and its processor) there, so the DEM
+/// side's mpirun cannot start it and the run fails, ending both sides, instead of running
+/// everything here (the hostfile is what mpirun reads).
+#[test]
+fn a_hostfile_places_the_ranks_and_their_processors() {
+    let _serial = crate::serial();
+    let dir = root().join("target/validation/hostfiles");
+    std::fs::create_dir_all(&dir).unwrap();
+    let steps = "5";
+    for (file, text, runs) in [
+        ("local.txt", "# this machine\nlocalhost slots=4\n", true),
+        (
+            "missing.txt",
+            "localhost slots=1\nno-such-host.invalid slots=1\n",
+            false,
+        ),
+    ] {
+        let hosts = dir.join(file);
+        std::fs::write(&hosts, text).unwrap();
+        let name = format!("hosts_{}_fluidized", file.trim_end_matches(".txt"));
+        let path = renamed_scene("fluidized", &name);
+        let h = hosts.to_str().unwrap();
+        let args = [
+            "--force",
+            "--steps",
+            steps,
+            "--ranks",
+            "2",
+            "--fluid",
+            "openfoam",
+            "--np",
+            "2",
+            "--hostfile",
+            h,
+        ];
+        let t0 = std::time::Instant::now();
+        let out = run_script(&path, &args);
+        let wall = t0.elapsed().as_secs_f64();
+        let run_dir = root().join(format!("target/runs/{name}_steps{steps}"));
+        let placed = |f: &str| std::fs::read_to_string(run_dir.join(f)).unwrap_or_default();
+        println!("{file}: {} in {wall:.1} s", out.status);
+        match runs {
+            true => {
+                assert!(out.status.success(), "the run on localhost failed");
+                assert_eq!(placed("hosts_dem.txt"), "localhost slots=2\n");
+                assert_eq!(placed("hosts_fluid.txt"), "localhost slots=2\n");
+                let rows = series_xy(&run_dir.join("dem/coupling.csv"), Some("t"), "dt_f");
+                assert_eq!(rows.len(), 5, "one coupling.csv row per fluid step");
+            }
+            false => {
+                assert!(
+                    !out.status.success(),
+                    "rank 1 ran although its host does not exist"
+                );
+                assert_eq!(
+                    placed("hosts_dem.txt"),
+                    "localhost slots=1\nno-such-host.invalid slots=1\n"
+                );
+                // ended, not hung: the launcher stops the fluid side once the DEM side failed
+                assert!(wall < 300.0, "the failed run took {wall:.0} s");
+            }
+        }
+    }
+}
