@@ -76,6 +76,11 @@ pub struct CoupleArgs {
     /// at the same paths on every host (docs/mpi.md, "Several machines").
     #[arg(long)]
     pub hostfile: Option<PathBuf>,
+    /// With --fluid openfoam on another processor count N than --ranks: the processors'
+    /// boxes a grid FxxFyxFz of equal boxes (product N) instead of N slabs along the cut axis;
+    /// each box exchanged by one DEM rank (docs/mpi.md).
+    #[arg(long, value_parser = parse_grid)]
+    pub fluid_grid: Option<[usize; 3]>,
     /// Stop after the first K fluid steps, as run NAME_stepsK in its own folder, always from
     /// the start (a benchmark of the scene's start).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
@@ -290,7 +295,7 @@ fn prepare_folder(
     if run_dir.join("summary.txt").is_file() && !force {
         reopen_finished(run_dir, name, change)?;
     }
-    let conf = match (a.ranks, a.grid) {
+    let mut conf = match (a.ranks, a.grid) {
         (1, _) => format!("fluid={} np={}", a.fluid, a.fluid_procs()),
         (r, None) => format!("fluid={} np={} ranks={r}", a.fluid, a.fluid_procs()),
         (r, Some([x, y, z])) => format!(
@@ -299,6 +304,10 @@ fn prepare_folder(
             a.fluid_procs()
         ),
     };
+    if let Some([x, y, z]) = a.fluid_grid {
+        // another decomposition of the case: a resume under another one moves it
+        conf.push_str(&format!(" fluid_grid={x}x{y}x{z}"));
+    }
     let mut point = None;
     // the processors that wrote an OpenFOAM case to be decomposed anew for this command
     let mut foam_move = None;
@@ -387,6 +396,13 @@ fn refuse_ranks(a: &CoupleArgs, whole: &scene::Scene) -> Result<()> {
         let n: usize = g.iter().product();
         if a.ranks < 2 || n != a.ranks as usize {
             return Err(Exit(2, format!("--grid {}x{}x{} has {n} boxes for --ranks {}; allowed: a grid whose product is --ranks, with --ranks above 1", g[0], g[1], g[2], a.ranks)).into());
+        }
+    }
+    if let Some(g) = a.fluid_grid {
+        let n: usize = g.iter().product();
+        let (r, np) = (a.ranks, a.fluid_procs());
+        if a.fluid != FluidSide::Openfoam || r < 2 || n != np as usize || np == r {
+            return Err(Exit(2, format!("--fluid-grid {}x{}x{} ({n} boxes) with --ranks {r} --fluid {} --np {np}: allowed with --fluid openfoam, --ranks above 1 and --np other than --ranks, a grid whose product is --np (with --np equal to --ranks the processors take the ranks' boxes)", g[0], g[1], g[2], a.fluid)).into());
         }
     }
     if let Some(f) = &a.hostfile {

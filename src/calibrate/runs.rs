@@ -151,6 +151,7 @@ pub fn ensure_scene_run(
         ranks: 1,
         grid: None,
         hostfile: None,
+        fluid_grid: None,
         steps: None,
         force,
         wall_hours,

@@ -102,7 +102,8 @@ pub fn commands(
     }
     if a.ranks > 1 {
         let hosts = hostfiles.as_ref().map(|(d, _)| d.as_path());
-        let dem = dem_ranks(a, name, run_dir, resume, start_from, hosts)?;
+        let counts = coupled_dem::run::grid_spec(whole)?.counts;
+        let dem = dem_ranks(a, counts, name, run_dir, resume, start_from, hosts)?;
         return Ok(SideCommands { dem, fluid });
     }
     let mut dem = Command::new(std::env::current_exe()?);
@@ -131,6 +132,7 @@ pub fn commands(
 /// launcher watches it as the DEM side, and its log names the rank.
 fn dem_ranks(
     a: &CoupleArgs,
+    counts: [usize; 3],
     name: &str,
     run_dir: &Path,
     resume: Option<&ResumePoint>,
@@ -165,8 +167,9 @@ fn dem_ranks(
         // --paired-ranks) or with OpenFOAM processor r, or the processors' slabs; else
         // (--np 1) rank 0 exchanges the whole grid with the one OpenFOAM process
         c.arg("--paired");
-        if a.paired_boxes() != a.ranks {
-            c.args(["--paired-boxes", &a.paired_boxes().to_string()]);
+        let (ranks, fluid) = owner_shapes(a, counts)?;
+        if fluid != ranks {
+            c.args(["--paired-boxes", &shape_text(fluid)]);
         }
     }
     if let Some(r) = resume {
@@ -242,6 +245,21 @@ pub(super) fn generate_case(
     Ok(generate)
 }
 
+/// The boxes of cells of the DEM ranks' owners (slabs along the cut axis, or `--grid`) and
+/// of the fluid side's processors (the same with as many processors, else `--fluid-grid` or
+/// N slabs along the cut axis) on a grid of `counts` cells.
+pub(super) fn owner_shapes(a: &CoupleArgs, counts: [usize; 3]) -> Result<([usize; 3], [usize; 3])> {
+    use coupling::window::owner_shape;
+    let (r, n) = (a.ranks as usize, a.paired_boxes() as usize);
+    let ranks = owner_shape(counts, r, a.grid)?;
+    let fluid = match (a.fluid_grid, n == r) {
+        (Some(g), _) => g,
+        (None, true) => ranks,
+        (None, false) => owner_shape(counts, n, None)?,
+    };
+    Ok((ranks, fluid))
+}
+
 /// Where each side's processes run with `--hostfile` (its hosts, the DEM ranks' hosts, the
 /// OpenFOAM processors' hosts): the ranks fill the slots in order, every processor goes to
 /// the host of the DEM rank that exchanges its cells (`coupling::window::grid_box_owners` of
@@ -250,20 +268,15 @@ pub(super) fn placement(
     a: &CoupleArgs,
     whole: &scene::Scene,
 ) -> Result<(Vec<super::hosts::HostSlots>, Vec<usize>, Vec<usize>)> {
-    use coupling::window::{grid_box_owners, owner_shape};
+    use coupling::window::grid_box_owners;
     let file = a
         .hostfile
         .as_deref()
         .context("placement without --hostfile")?;
     let hosts = super::hosts::read_hostfile(file)?;
     let counts = coupled_dem::run::grid_spec(whole)?.counts;
-    let (r, n) = (a.ranks as usize, a.fluid_procs() as usize);
-    let ranks_shape = owner_shape(counts, r, a.grid)?;
-    let fluid_shape = match n == r {
-        true => ranks_shape,
-        false => owner_shape(counts, n, None)?,
-    };
-    let rank_host = super::hosts::place_ranks(&hosts, r)?;
+    let (ranks_shape, fluid_shape) = owner_shapes(a, counts)?;
+    let rank_host = super::hosts::place_ranks(&hosts, a.ranks as usize)?;
     let owners = grid_box_owners(fluid_shape, ranks_shape);
     let fluid_host = super::hosts::place_processors(&rank_host, &owners)?;
     Ok((hosts, rank_host, fluid_host))
@@ -301,11 +314,10 @@ fn shape_text(g: [usize; 3]) -> String {
 /// the cells DEM rank r owns; with another processor count N than DEM ranks, N slabs along
 /// `cut_axis` (`whole` is the scene of `a`).
 pub(super) fn paired_blocks(a: &CoupleArgs, whole: &scene::Scene) -> Result<String> {
-    use coupling::window::{owner_cuts, owner_shape};
+    use coupling::window::owner_cuts;
     let counts = coupled_dem::run::grid_spec(whole)?.counts;
-    // the processors' boxes: the DEM ranks' (slabs or --grid), or N slabs for N processors
-    let grid = a.grid.filter(|_| a.paired_boxes() == a.ranks);
-    let shape = owner_shape(counts, a.paired_boxes() as usize, grid)?;
+    // the processors' boxes: the DEM ranks' (slabs or --grid), or N slabs (or --fluid-grid)
+    let shape = owner_shapes(a, counts)?.1;
     let mut axes = Vec::new();
     for (axis, cuts) in owner_cuts(counts, shape).iter().enumerate() {
         let name = ["x", "y", "z"][axis];

@@ -72,6 +72,7 @@ pub fn ensure(a: &CoupleArgs, stage: &Path) -> Result<PathBuf> {
         grid: None,
         // on this host (one DEM process: not started by mpirun)
         hostfile: None,
+        fluid_grid: None,
         steps: None,
         force: stale.is_some(),
         stall_timeout: a.stall_timeout,

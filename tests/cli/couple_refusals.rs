@@ -217,3 +217,28 @@ fn bad_hostfiles_are_refused() {
         assert!(!run.exists(), "{args:?}: a run folder was made");
     }
 }
+
+/// `--fluid-grid` is refused before anything starts, naming what is allowed: a product other
+/// than --np, the native side, --np equal to --ranks (the processors then take the ranks'
+/// boxes). No run folder is made.
+#[test]
+fn bad_fluid_grids_are_refused() {
+    let sc = scene("refuse_fluid_grid", |_| {});
+    let run = root().join("target/runs/refuse_fluid_grid");
+    let _ = std::fs::remove_dir_all(&run);
+    let foam = ["--fluid", "openfoam", "--ranks", "2"];
+    for args in [
+        [&foam[..], &["--np", "4", "--fluid-grid", "2x1x1"]].concat(),
+        [&foam[..], &["--np", "2", "--fluid-grid", "2x1x1"]].concat(),
+        vec!["--ranks", "2", "--fluid-grid", "2x1x1"],
+    ] {
+        let out = couple(&sc, &args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("allowed with --fluid openfoam, --ranks above 1 and --np other than --ranks, a grid whose product is --np"),
+            "{args:?}: {err}"
+        );
+        assert!(!run.exists(), "{args:?}: a run folder was made");
+    }
+}

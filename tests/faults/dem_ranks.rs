@@ -51,8 +51,11 @@ const CELLS: [usize; 3] = [8, 40, 4];
 /// Runs the column on `ranks` DEM ranks (slabs, or the grid of boxes `grid`, e.g. "2x1x2")
 /// for K fluid steps and checks its impulse balance: with the native fluid side, or with
 /// `openfoam_np` OpenFOAM ranks.
-fn run(ranks: u32, grid: Option<&str>, openfoam_np: Option<u32>) -> Run {
-    let shape = grid.map_or(format!("slabs{ranks}"), |g| format!("grid{g}"));
+fn run(ranks: u32, grid: Option<&str>, openfoam_np: Option<u32>, fluid_grid: Option<&str>) -> Run {
+    let mut shape = grid.map_or(format!("slabs{ranks}"), |g| format!("grid{g}"));
+    if let Some(f) = fluid_grid {
+        shape.push_str(&format!("_fluid{f}"));
+    }
     let name = match openfoam_np {
         None => format!("ranks_{shape}_fluidized"),
         Some(np) => format!("ranks_{shape}_foam{np}_fluidized"),
@@ -67,6 +70,9 @@ fn run(ranks: u32, grid: Option<&str>, openfoam_np: Option<u32>) -> Run {
     }
     if openfoam_np.is_some() {
         args.extend(["--fluid", "openfoam", "--np", &np]);
+    }
+    if let Some(f) = fluid_grid {
+        args.extend(["--fluid-grid", f]);
     }
     // run_script prints the script's output
     let out = run_script(&path, &args);
@@ -101,8 +107,9 @@ fn run(ranks: u32, grid: Option<&str>, openfoam_np: Option<u32>) -> Run {
         // with another OpenFOAM processor count N than DEM ranks, N slabs, each exchanged by
         // one DEM rank (on slabs or on a grid)
         let pairs = openfoam_np.unwrap_or(ranks);
-        let boxes: Vec<usize> = match grid {
-            Some(g) if pairs == ranks => g.split('x').map(|n| n.parse().unwrap()).collect(),
+        let boxes: Vec<usize> = match (fluid_grid, grid) {
+            (Some(g), _) => g.split('x').map(|n| n.parse().unwrap()).collect(),
+            (None, Some(g)) if pairs == ranks => g.split('x').map(|n| n.parse().unwrap()).collect(),
             _ => vec![pairs as usize, 1, 1],
         };
         let [bx, by, bz] = [0, 1, 2].map(|a| CELLS[a] / boxes[a]);
@@ -187,7 +194,7 @@ fn buoyant_weight_per_area() -> f64 {
 #[test]
 fn dem_ranks_on_slabs_and_on_a_grid_give_the_one_process_column() {
     let _serial = crate::serial();
-    let one = run(1, None, None);
+    let one = run(1, None, None, None);
     let reference = buoyant_weight_per_area();
     assert!(
         one.residual.abs() < 0.002,
@@ -195,7 +202,7 @@ fn dem_ranks_on_slabs_and_on_a_grid_give_the_one_process_column() {
         100.0 * one.residual
     );
     for (ranks, grid) in [(2, None), (4, Some("2x1x2"))] {
-        let many = run(ranks, grid, None);
+        let many = run(ranks, grid, None, None);
         let max_dx = one
             .positions
             .iter()
@@ -256,7 +263,9 @@ fn dem_ranks_on_slabs_and_on_a_grid_give_the_one_process_column() {
 /// processors' slabs of 4 x 40 x 4 cells, ranks 1 and 3 none) and 2 ranks on slabs with 4
 /// processors (each DEM rank exchanging two adjacent slabs of 2 x 40 x 4 cells over two
 /// sessions) and 4 ranks on a 2 x 1 x 2 grid with 2 processors (slabs of 4 x 40 x 4 cells,
-/// exchanged by the ranks 0 and 1 of the grid's first z layer), against 1 DEM process with
+/// exchanged by the ranks 0 and 1 of the grid's first z layer), and 2 ranks on slabs with 4
+/// processors on a 2 x 1 x 2 grid of their own (`--fluid-grid`: each rank two boxes of
+/// 4 x 40 x 2 cells stacked along z), against 1 DEM process with
 /// 1 OpenFOAM process: they agree within the
 /// fluid sides' cross-check's tolerances (tests/validation/fluid_sides_cross_check.rs: 2 % of
 /// the buoyant weight per area on the pressure drop, 1 % of the weight on the momentum
@@ -274,16 +283,17 @@ fn dem_ranks_on_slabs_and_on_a_grid_give_the_one_process_column() {
 #[test]
 fn dem_ranks_paired_with_openfoam_processors_give_the_one_plus_one_column() {
     let _serial = crate::serial();
-    let one = run(1, None, Some(1));
+    let one = run(1, None, Some(1), None);
     let reference = buoyant_weight_per_area();
-    for (ranks, grid, np) in [
-        (2, None, 2),
-        (4, Some("2x1x2"), 4),
-        (4, None, 2),
-        (2, None, 4),
-        (4, Some("2x1x2"), 2),
+    for (ranks, grid, np, fluid_grid) in [
+        (2, None, 2, None),
+        (4, Some("2x1x2"), 4, None),
+        (4, None, 2, None),
+        (2, None, 4, None),
+        (4, Some("2x1x2"), 2, None),
+        (2, None, 4, Some("2x1x2")),
     ] {
-        let many = run(ranks, grid, Some(np));
+        let many = run(ranks, grid, Some(np), fluid_grid);
         println!(
             "1 + 1: dp {:.6} Pa, residual {:+.4} % ({:.1} s); {ranks} + {np} ({}): dp {:.6} Pa, \
              residual {:+.4} % ({:.1} s); dp difference {:.3e} of the buoyant weight per area \
@@ -291,7 +301,10 @@ fn dem_ranks_paired_with_openfoam_processors_give_the_one_plus_one_column() {
             one.dp,
             100.0 * one.residual,
             one.wall,
-            grid.unwrap_or("slabs"),
+            match fluid_grid {
+                Some(f) => format!("{}, processors {f}", grid.unwrap_or("slabs")),
+                None => grid.unwrap_or("slabs").to_string(),
+            },
             many.dp,
             100.0 * many.residual,
             many.wall,
