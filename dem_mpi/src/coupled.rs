@@ -93,6 +93,32 @@ fn add_piece(cells: &CellBox, block: &mut [f64], part: &CellBox, values: &[f64])
     }
 }
 
+/// Adds the cells of the box `part` (inside both `from` and `to`) of the blocks `src` (of the
+/// cells of the box `from`) onto the same cells of the blocks `dst` (of the cells of the box
+/// `to`), block for block: [`add_piece`] of [`piece`] without the piece.
+fn add_across(from: &CellBox, src: &[f64], to: &CellBox, dst: &mut [f64], part: &CellBox) {
+    if part.is_empty() {
+        return;
+    }
+    let (df, dt, dp) = (from.dims(), to.dims(), part.dims());
+    let row = |d: [usize; 3], base: [usize; 3], j: usize, k: usize| {
+        part.lo[0] - base[0] + d[0] * (part.lo[1] - base[1] + j + d[1] * (part.lo[2] - base[2] + k))
+    };
+    for (s, d) in src
+        .chunks_exact(from.n_cells())
+        .zip(dst.chunks_exact_mut(to.n_cells()))
+    {
+        for k in 0..dp[2] {
+            for j in 0..dp[1] {
+                let (a, b) = (row(df, from.lo, j, k), row(dt, to.lo, j, k));
+                for (y, x) in d[b..b + dp[0]].iter_mut().zip(&s[a..a + dp[0]]) {
+                    *y += x;
+                }
+            }
+        }
+    }
+}
+
 /// Deposits the particles of each of `ranks` (one particle set per rank) as the ranks do:
 /// each onto the window of `grid` its stencils need ([`WindowPlanner::covering`]) with
 /// [`Depositor::spread_sums`], the windows' sums added onto the whole grid in
@@ -273,21 +299,26 @@ impl RanksSide {
     /// The owners' `blocks` component blocks `owned` (this rank's owned cells) handed to the
     /// windows that overlap them; returns this rank's window's blocks. Collective.
     fn spread_to_windows(&mut self, owned: &[f64], blocks: usize) -> Vec<f64> {
-        let mine = self.owned();
+        let (mine, me) = (self.owned(), self.rs.comm().rank);
+        // this rank's own cells of its window are copied below, not traded
         let parts: Vec<Vec<f64>> = self
             .windows
             .iter()
-            .map(|w| piece(&mine, owned, &w.intersect(&mine)))
+            .enumerate()
+            .map(|(r, w)| match r == me {
+                true => Vec::new(),
+                false => piece(&mine, owned, &w.intersect(&mine)),
+            })
             .collect();
         let got = self.trade(&parts);
+        drop(parts);
         let mut out = vec![0.0; blocks * self.window_grid.n_cells()];
-        for (owner, values) in self.owners.iter().zip(&got) {
-            add_piece(
-                &self.window,
-                &mut out,
-                &self.window.intersect(owner),
-                values,
-            );
+        for (r, (owner, values)) in self.owners.iter().zip(&got).enumerate() {
+            let part = self.window.intersect(owner);
+            match r == me {
+                true => add_across(&mine, owned, &self.window, &mut out, &part),
+                false => add_piece(&self.window, &mut out, &part, values),
+            }
         }
         out
     }
@@ -397,25 +428,34 @@ impl RanksSide {
                 .spread_sums(&self.window_grid, &mine, &self.x.opts, &mut self.sums);
         let spread_report = agree(self.rs.comm(), "deposition", spread)?;
         // the window's raw sums to the owners of its cells, added there in rank order
+        let me = self.rs.comm().rank;
+        // this rank's sums on its own cells are added below, not traded
         let parts: Vec<Vec<f64>> = self
             .owners
             .iter()
-            .map(|o| {
-                piece(
+            .enumerate()
+            .map(|(r, o)| match r == me {
+                true => Vec::new(),
+                false => piece(
                     &self.window,
                     self.sums.as_slice(),
                     &self.window.intersect(o),
-                )
+                ),
             })
             .collect();
         let got = self.trade(&parts);
+        drop(parts);
         let owned = self.owned();
         // the finished fields of the last step are this step's scratch: every cell is added
-        // anew (the pieces cover the owned cells) after a fill with zeros
+        // anew (the pieces cover the owned cells) after a fill with zeros, in rank order
         let raw = self.owned_fields.as_mut_slice();
         raw.fill(0.0);
-        for (w, values) in self.windows.iter().zip(&got) {
-            add_piece(&owned, raw, &w.intersect(&owned), values);
+        for (r, (w, values)) in self.windows.iter().zip(&got).enumerate() {
+            let part = w.intersect(&owned);
+            match r == me {
+                true => add_across(&self.window, self.sums.as_slice(), &owned, raw, &part),
+                false => add_piece(&owned, raw, &part, values),
+            }
         }
         let mut cells = OwnedCells {
             whole: self.geometry.whole(),
@@ -460,6 +500,29 @@ impl RanksSide {
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    /// Adding a box's cells straight across two boxes of blocks gives what adding its piece
+    /// does, value for value, for boxes whole along x or x and y in one and not the other.
+    #[test]
+    fn adding_across_boxes_is_adding_the_piece() {
+        let b = |lo: [usize; 3], hi: [usize; 3]| CellBox { lo, hi };
+        for (from, to) in [
+            (b([2, 1, 0], [10, 7, 5]), b([0, 3, 1], [8, 9, 6])),
+            (b([0, 0, 0], [12, 8, 4]), b([3, 2, 1], [9, 8, 4])),
+            (b([0, 2, 1], [12, 6, 4]), b([0, 0, 0], [12, 8, 6])),
+        ] {
+            let part = from.intersect(&to);
+            assert!(!part.is_empty());
+            let src: Vec<f64> = (0..2 * from.n_cells())
+                .map(|i| 1.0 + 0.37 * i as f64)
+                .collect();
+            let start: Vec<f64> = (0..2 * to.n_cells()).map(|i| (i % 7) as f64).collect();
+            let (mut one, mut two) = (start.clone(), start);
+            add_piece(&to, &mut one, &part, &piece(&from, &src, &part));
+            add_across(&from, &src, &to, &mut two, &part);
+            assert_eq!(one, two, "{from:?} to {to:?}");
+        }
+    }
 
     /// Beads around the line x = z = 80 mm (within 3 mm of it), deposited as the ranks' sets (owner by centre) of
     /// two slabs cut at x = 80 mm and of a 2 x 1 x 2 grid of boxes cut there and at z = 80 mm,

@@ -31,6 +31,18 @@ fn couple(scene: &Path, args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// Runs `jetbed couple SCENE ARGS` and asserts that it is refused (exit 2) with every text of
+/// `says` in its message, and that it made no run folder `run`.
+fn assert_refused(scene: &Path, run: &Path, args: &[&str], says: &[&str]) {
+    let out = couple(scene, args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    for s in says {
+        assert!(err.contains(s), "{args:?}: no '{s}' in: {err}");
+    }
+    assert!(!run.exists(), "{args:?}: a run folder was made");
+}
+
 /// The number after `prefix` in `text`.
 fn number_after(text: &str, prefix: &str) -> u64 {
     let i = text
@@ -133,13 +145,7 @@ fn more_paired_openfoam_ranks_than_cell_layers_are_refused() {
         (&["--grid", "2x1x1"][..], &["with --ranks above 1"][..]),
         (&["--ranks", "2", "--grid", "2x1"][..], &["PxxPyxPz"][..]),
     ] {
-        let out = couple(&sc, args);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        for s in says {
-            assert!(err.contains(s), "{args:?}: no '{s}' in: {err}");
-        }
-        assert!(!run.exists(), "{args:?}: a run folder was made");
+        assert_refused(&sc, &run, args, says);
     }
 }
 
@@ -208,13 +214,7 @@ fn bad_hostfiles_are_refused() {
         ),
     ];
     for (args, says) in cases {
-        let out = couple(&sc, &args);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        for s in says {
-            assert!(err.contains(s), "{args:?}: no '{s}' in: {err}");
-        }
-        assert!(!run.exists(), "{args:?}: a run folder was made");
+        assert_refused(&sc, &run, &args, says);
     }
 }
 
@@ -232,13 +232,7 @@ fn bad_fluid_grids_are_refused() {
         [&foam[..], &["--np", "2", "--fluid-grid", "2x1x1"]].concat(),
         vec!["--ranks", "2", "--fluid-grid", "2x1x1"],
     ] {
-        let out = couple(&sc, &args);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(
-            err.contains("allowed with --fluid openfoam, --ranks above 1 and --np other than --ranks, a grid whose product is --np"),
-            "{args:?}: {err}"
-        );
-        assert!(!run.exists(), "{args:?}: a run folder was made");
+        let says = "allowed with --fluid openfoam, --ranks above 1 and --np other than --ranks, a grid whose product is --np";
+        assert_refused(&sc, &run, &args, &[says]);
     }
 }
