@@ -172,7 +172,9 @@ fn run(comm: Comm) -> Result<()> {
         let Order::Step { k, t, dt_f, gas } = order else {
             break;
         };
-        let gas = side.gather_gas(&gas);
+        // the owned cells' gas is freed once the windows have theirs (it is not needed in
+        // the substeps and the deposition)
+        let gas = side.gather_gas(&{ gas });
         let view = FluidFieldsView::new(side.window_cells(), &gas)?;
         let o = match side.step(&view, dt_f) {
             Ok(o) => o,
