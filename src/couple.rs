@@ -55,10 +55,9 @@ pub struct CoupleArgs {
     /// ghosts and migration; docs/mpi.md), with either fluid side: each rank exchanges its
     /// own cells with the native side, or with OpenFOAM processor r when --np is R (the
     /// default); with another --np N above 1, the case is cut into N slabs along the cut
-    /// axis, each exchanged by one DEM rank (on slabs floor(j R / N) for slab j: with N > R a
-    /// rank exchanges several adjacent slabs; on a --grid the same along each axis); with
-    /// --np 1 rank 0 exchanges the whole grid with OpenFOAM.
-    /// Such a run
+    /// axis (or --fluid-grid), each exchanged by one DEM rank (on slabs floor(j R / N) for
+    /// slab j: with N > R a rank exchanges several adjacent slabs; on a --grid the same along
+    /// each axis); with --np 1 rank 0 exchanges the whole grid with OpenFOAM. Such a run
     /// writes per-rank step checkpoints and resumes on the same rank count (bitwise) or,
     /// with the native fluid side, on another count (cut anew) or in one process (joined).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
@@ -136,8 +135,8 @@ impl CoupleArgs {
     /// Whether the DEM ranks exchange their own cells over channels of their own: with the
     /// native side for any rank count above 1, with OpenFOAM on more than one processor:
     /// one per DEM rank (the case decomposed to the DEM ranks' boxes of cells), or another
-    /// count N, the case cut into N slabs along the cut axis, each exchanged by one DEM rank
-    /// ([`coupling::window::grid_box_owners`]).
+    /// count N, the case cut into N slabs along the cut axis (or --fluid-grid), each
+    /// exchanged by one DEM rank ([`coupling::window::grid_box_owners`]).
     pub fn paired(&self) -> bool {
         let n = self.fluid_procs();
         self.ranks > 1 && (self.fluid == FluidSide::Native || n > 1)

@@ -365,13 +365,13 @@ fn cell_in_frame(
 
 /// Refuses a box of cells that is empty or reaches past a grid of `counts` cells.
 fn check_box(cells: &CellBox, counts: [usize; 3]) -> Result<()> {
-    match cells.is_empty() || (0..3).any(|a| cells.hi[a] > counts[a]) {
-        true => Err(CouplingError::OutOfRange {
+    match cells.fits(counts) {
+        false => Err(CouplingError::OutOfRange {
             field: "window cells (lo, hi) along an axis",
             value: cells.n_cells() as f64,
             allowed: "lo < hi <= the grid's cells along every axis",
         }),
-        false => Ok(()),
+        true => Ok(()),
     }
 }
 

@@ -60,6 +60,11 @@ impl CellBox {
         self.n_cells() == 0
     }
 
+    /// Whether the box holds cells and lies inside a grid of `counts` cells.
+    pub fn fits(&self, counts: [usize; 3]) -> bool {
+        !self.is_empty() && (0..3).all(|a| self.hi[a] <= counts[a])
+    }
+
     /// The cells both hold (empty, at `self.lo`, when none).
     pub fn intersect(&self, other: &CellBox) -> CellBox {
         let lo: [usize; 3] = std::array::from_fn(|a| self.lo[a].max(other.lo[a]));

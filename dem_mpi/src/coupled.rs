@@ -55,8 +55,7 @@ pub struct RanksSide {
     sums: DemFields,
     /// The grid of this rank's owned cells alone, where it finishes their deposition
     /// (a grid of its own, from the fractions the fluid side sent), with its deposition
-    /// scratch (`None` where it owns
-    /// none).
+    /// scratch (`None` where it owns none).
     owned_grid: Option<(CouplingGrid, Depositor)>,
     /// Values (f64) this rank sent to other ranks in the coupling exchanges so far.
     exchanged: u64,
@@ -149,16 +148,18 @@ pub fn deposit_parts(
 }
 
 /// The window of the grid the particles of `rs` (owned and ghosts) need, with its grid
-/// from rank 0 ([`GridGeometry::window`]), unless it is `current` (`None`). Collective (a
-/// window refused on any rank fails on all).
+/// from rank 0 ([`GridGeometry::window`]) unless it is `current` (`None`), and the windows
+/// every rank moved to (`None` where one kept its own). Collective (a window refused on any
+/// rank fails on all).
 fn window_for(
     geometry: &GridGeometry,
     rs: &RankSim,
     current: Option<CellBox>,
-) -> Result<Option<(CellBox, CouplingGrid)>> {
+) -> Result<(CellBox, Option<CouplingGrid>, Vec<Option<CellBox>>)> {
     let w = geometry.covering(&rs.sim.particles.position);
     let wanted = (current != Some(w)).then_some(w);
-    Ok(geometry.window(rs.comm(), wanted)?.map(|g| (w, g)))
+    let (grid, moved) = geometry.window(rs.comm(), wanted)?;
+    Ok((w, grid, moved))
 }
 
 /// Fails on every rank when `local` failed on any: this rank's own error, or a note that
@@ -223,15 +224,20 @@ impl RanksSide {
             let d = Depositor::new(&g);
             (g, d)
         });
-        let (window, window_grid) =
-            window_for(&geometry, &rs, None)?.expect("a window where none is held");
+        // every rank takes its first window: every rank's is in `first`
+        let (window, window_grid, first) = window_for(&geometry, &rs, None)?;
+        let window_grid = window_grid.expect("a window where none is held");
+        let windows = first
+            .into_iter()
+            .map(|w| w.expect("every rank's first window"))
+            .collect();
         let mut side = RanksSide {
             owned_grid,
             geometry,
             sums: DemFields::new(window_grid.n_cells()),
             window_grid,
             window,
-            windows: Vec::new(),
+            windows,
             owned_fields: DemFields::new(mine.n_cells()),
             owners,
             eps_g: Vec::new(),
@@ -373,24 +379,20 @@ impl RanksSide {
     }
 
     /// Moves this rank's window to the cells its particles (owned and ghosts) need now and
-    /// tells every rank every window. Collective (a window refused on any rank fails on all).
+    /// tells every rank every window that moved. Collective (a window refused on any rank
+    /// fails on all).
     fn place_window(&mut self) -> Result<()> {
-        let moved = window_for(&self.geometry, &self.rs, Some(self.window))?;
-        if let Some((w, g)) = moved {
+        let (w, grid, moved) = window_for(&self.geometry, &self.rs, Some(self.window))?;
+        if let Some(g) = grid {
             self.sums = DemFields::new(g.n_cells());
             self.window_grid = g;
             self.window = w;
         }
-        let w = self.window;
-        let mine: Vec<u64> = w.lo.iter().chain(&w.hi).map(|&c| c as u64).collect();
-        let all = self.rs.comm().all_gather(&mine);
-        self.windows = all
-            .chunks_exact(6)
-            .map(|b| CellBox {
-                lo: std::array::from_fn(|a| b[a] as usize),
-                hi: std::array::from_fn(|a| b[3 + a] as usize),
-            })
-            .collect();
+        for (known, m) in self.windows.iter_mut().zip(moved) {
+            if let Some(m) = m {
+                *known = m;
+            }
+        }
         Ok(())
     }
 

@@ -94,12 +94,16 @@ impl GridGeometry {
 
     /// The grid of the window `wanted` of every rank that wants one (`None`: it keeps its
     /// own), cut by rank 0 from the whole grid and handed over: this rank's, if it wanted
-    /// one. Collective.
+    /// one, with every rank's `wanted` (in rank order). Collective.
     ///
     /// # Errors
     /// A window out of the grid (any rank's, named), or parts this rank refuses: on every
     /// rank.
-    pub fn window(&self, comm: &Comm, wanted: Option<CellBox>) -> Result<Option<CouplingGrid>> {
+    pub fn window(
+        &self,
+        comm: &Comm,
+        wanted: Option<CellBox>,
+    ) -> Result<(Option<CouplingGrid>, Vec<Option<CellBox>>)> {
         let mine: Vec<u64> = match wanted {
             Some(w) => std::iter::once(1)
                 .chain(w.lo.iter().chain(&w.hi).map(|&c| c as u64))
@@ -118,15 +122,15 @@ impl GridGeometry {
             .collect();
         // the same boxes on every rank: every rank refuses the same one
         let n = self.frame.counts;
-        let out = all.iter().enumerate().find_map(|(r, w)| {
-            w.filter(|w| w.is_empty() || (0..3).any(|a| w.hi[a] > n[a]))
-                .map(|w| (r, w))
-        });
+        let out = all
+            .iter()
+            .enumerate()
+            .find_map(|(r, w)| w.filter(|w| !w.fits(n)).map(|w| (r, w)));
         if let Some((r, w)) = out {
             bail!("rank {r}'s window {w:?}: allowed a box of cells inside the grid's {n:?}");
         }
         if all.iter().all(Option::is_none) {
-            return Ok(None);
+            return Ok((None, all));
         }
         let (fractions, table) = comm.scatter_pairs_from_root(|r| match (&self.whole, all[r]) {
             (Some(g), Some(w)) => {
@@ -142,6 +146,9 @@ impl GridGeometry {
             Some(w) => CouplingGrid::window_from_parts(&self.frame, &w, fractions, table).map(Some),
             None => Ok(None),
         };
-        agree(comm, "the window's geometry from rank 0", built)
+        Ok((
+            agree(comm, "the window's geometry from rank 0", built)?,
+            all,
+        ))
     }
 }

@@ -40,22 +40,18 @@ fn parse_hostfile(text: &str) -> std::result::Result<Vec<HostSlots>, String> {
         let mut words = line.split_whitespace();
         let host = words.next().unwrap_or_default().to_string();
         let slots = match (words.next(), words.next()) {
-            (None, _) => 1,
-            (Some(w), None) => match w.strip_prefix("slots=").map(str::parse::<usize>) {
-                Some(Ok(n)) if n >= 1 => n,
-                _ => {
-                    return Err(format!(
-                        "line {}: '{line}'; allowed: NAME [slots=N], N >= 1",
-                        i + 1
-                    ))
-                }
-            },
-            _ => {
-                return Err(format!(
-                    "line {}: '{line}'; allowed: NAME [slots=N], N >= 1",
-                    i + 1
-                ))
-            }
+            (None, _) => Some(1),
+            (Some(w), None) => w
+                .strip_prefix("slots=")
+                .and_then(|n| n.parse::<usize>().ok())
+                .filter(|&n| n >= 1),
+            _ => None,
+        };
+        let Some(slots) = slots else {
+            return Err(format!(
+                "line {}: '{line}'; allowed: NAME [slots=N], N >= 1",
+                i + 1
+            ));
         };
         if hosts.iter().any(|h| h.host == host) {
             return Err(format!(

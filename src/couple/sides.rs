@@ -164,7 +164,7 @@ fn dem_ranks(
     }
     if a.paired() {
         // each rank exchanges its own cells: with the native side (fluid_native
-        // --paired-ranks) or with OpenFOAM processor r, or the processors' slabs; else
+        // --paired-ranks) or with OpenFOAM processor r, or the processors' boxes; else
         // (--np 1) rank 0 exchanges the whole grid with the one OpenFOAM process
         c.arg("--paired");
         let (ranks, fluid) = owner_shapes(a, counts)?;
@@ -291,15 +291,16 @@ fn write_hostfiles(
 ) -> Result<(PathBuf, PathBuf)> {
     let (hosts, dem, fluid) = placement(a, whole)?;
     std::fs::create_dir_all(run_dir)?;
-    let mut paths = Vec::new();
-    for (file, placed) in [("hosts_dem.txt", &dem), ("hosts_fluid.txt", &fluid)] {
+    let write = |file: &str, placed: &[usize]| -> Result<PathBuf> {
         let path = std::path::absolute(run_dir.join(file))?;
         std::fs::write(&path, super::hosts::hostfile_text(&hosts, placed))
             .with_context(|| format!("writing {}", path.display()))?;
-        paths.push(path);
-    }
-    let fluid = paths.pop().expect("two files");
-    Ok((paths.pop().expect("two files"), fluid))
+        Ok(path)
+    };
+    Ok((
+        write("hosts_dem.txt", &dem)?,
+        write("hosts_fluid.txt", &fluid)?,
+    ))
 }
 
 /// A grid of boxes as the `--grid` options take it (`PxxPyxPz`).
@@ -312,7 +313,7 @@ fn shape_text(g: [usize; 3]) -> String {
 /// each axis that is cut): the cut the DEM ranks make (`coupling::window::owner_cuts` of
 /// `owner_shape`: slabs along `cut_axis`, or `--grid`), so that OpenFOAM processor r holds
 /// the cells DEM rank r owns; with another processor count N than DEM ranks, N slabs along
-/// `cut_axis` (`whole` is the scene of `a`).
+/// `cut_axis` or `--fluid-grid` ([`owner_shapes`]; `whole` is the scene of `a`).
 pub(super) fn paired_blocks(a: &CoupleArgs, whole: &scene::Scene) -> Result<String> {
     use coupling::window::owner_cuts;
     let counts = coupled_dem::run::grid_spec(whole)?.counts;

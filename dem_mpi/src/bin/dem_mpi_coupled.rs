@@ -4,7 +4,7 @@
 //! the fluid side over shared-memory links exactly as the one-process DEM side does (the same
 //! messages, on their cells): with `--paired` every rank on its box of cells (a slab of
 //! layers, or with `--grid` a box of a grid of boxes) over channels `NAME_rR`, or with
-//! `--paired-boxes B` on the fluid side's B slabs ([`dem_mpi::links`]), else rank 0 on the
+//! `--paired-boxes FxxFyxFz` on the fluid side's boxes ([`dem_mpi::links`]), else rank 0 on the
 //! whole grid over `NAME` ([`dem_mpi::coupled`]). It writes
 //! `coupling.csv` and the front record `front.bin` (rank 0, [`dem_mpi::front`]), the step checkpoints of every rank at the scene's cadence and at
 //! the end ([`dem_mpi::coupled_checkpoint`]: `checkpoints/step_K.rank_R.bin` + `step_K.txt`),
@@ -80,8 +80,8 @@ struct Cli {
     /// `NAME`.
     #[arg(long)]
     paired: bool,
-    /// With `--paired`: the fluid side's boxes, when they are not the ranks' own: a count B
-    /// (B equal slabs along the cut axis) or a grid FxxFyxFz of equal boxes, box j exchanged
+    /// With `--paired`: the fluid side's boxes, when they are not the ranks' own: a grid
+    /// FxxFyxFz of equal boxes (slabs along the cut axis are one such grid), box j exchanged
     /// over channels `NAME_rJ` by the rank `coupling::window::grid_box_owners` names (along
     /// each axis fluid layer j of F goes to the ranks' layer floor(j P / F), P the ranks'
     /// boxes along it: slabs along the cut axis, or `--grid`): with fewer boxes than ranks
@@ -409,13 +409,7 @@ fn owners_of(
     let shape = owner_shape(counts, ranks, grid)?;
     let fluid_shape = match &cli.paired_boxes {
         None => shape,
-        Some(text) if text.contains('x') => {
-            parse_shape(text).with_context(|| format!("--paired-boxes {text}"))?
-        }
-        Some(text) => match text.parse::<usize>() {
-            Ok(b) if b >= 1 => owner_shape(counts, b, None)?,
-            _ => bail!("--paired-boxes {text}: allowed a count of at least 1 or a grid FxxFyxFz"),
-        },
+        Some(text) => parse_shape(text).with_context(|| format!("--paired-boxes {text}"))?,
     };
     let fluid = owner_boxes(counts, fluid_shape);
     let by = grid_box_owners(fluid_shape, shape);
