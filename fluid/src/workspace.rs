@@ -104,8 +104,8 @@ impl Workspace {
 }
 
 /// Makes `v` hold `n` values: untouched if it does, else a fresh zeroed vector.
-pub(crate) fn fit(v: &mut Vec<f64>, n: usize) {
+pub(crate) fn fit<T: Copy + Default>(v: &mut Vec<T>, n: usize) {
     if v.len() != n {
-        *v = vec![0.0; n];
+        *v = vec![T::default(); n];
     }
 }

@@ -6,6 +6,8 @@
 //! same with or without AVX.
 #![allow(clippy::needless_range_loop)] // indexed loops over equal-length slices vectorise
 
+use super::real::Real;
+
 /// Whether the AVX kernels may run on this processor.
 #[inline(always)]
 fn avx() -> bool {
@@ -25,7 +27,7 @@ macro_rules! with_avx {
     ($(#[$doc:meta])* fn $name:ident / $avx:ident / $body:ident ($($a:ident: $t:ty),*)) => {
         $(#[$doc])*
         #[inline(always)]
-        pub(super) fn $name($($a: $t),*) {
+        pub(super) fn $name<T: Real>($($a: $t),*) {
             #[cfg(target_arch = "x86_64")]
             if avx() {
                 // SAFETY: the processor supports AVX (checked just above).
@@ -35,7 +37,7 @@ macro_rules! with_avx {
         }
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = "avx")]
-        unsafe fn $avx($($a: $t),*) {
+        unsafe fn $avx<T: Real>($($a: $t),*) {
             $body($($a),*)
         }
     };
@@ -43,27 +45,27 @@ macro_rules! with_avx {
 
 with_avx!(
     /// `out[t] = sum_a w[a][t] x[a][t]`, the six terms added in order (the interior stencil).
-    fn interior_sums / interior_sums_avx / interior_sums_body (w: [&[f64]; 6], x: [&[f64]; 6], out: &mut [f64])
+    fn interior_sums / interior_sums_avx / interior_sums_body (w: [&[T]; 6], x: [&[T]; 6], out: &mut [T])
 );
 with_avx!(
     /// `out[t] += w[t] x[t]` (one term of the general path).
-    fn add_products / add_products_avx / add_products_body (out: &mut [f64], w: &[f64], x: &[f64])
+    fn add_products / add_products_avx / add_products_body (out: &mut [T], w: &[T], x: &[T])
 );
 with_avx!(
     /// The Gauss-Seidel update `x = (b + s) / d` (0 where `d` is not > 0).
-    fn update / update_avx / update_body (x: &mut [f64], b: &[f64], w: [&[f64]; 6], s: &[f64])
+    fn update / update_avx / update_body (x: &mut [T], b: &[T], w: [&[T]; 6], s: &[T])
 );
 with_avx!(
     /// The first update from zero, `x = (b + 0) / d` (0 where `d` is not > 0).
-    fn update_from_zero / update_from_zero_avx / update_from_zero_body (x: &mut [f64], b: &[f64], w: [&[f64]; 6])
+    fn update_from_zero / update_from_zero_avx / update_from_zero_body (x: &mut [T], b: &[T], w: [&[T]; 6])
 );
 with_avx!(
     /// The residual `r = b - (d x - s)`.
-    fn residual / residual_avx / residual_body (r: &mut [f64], x: &[f64], b: &[f64], w: [&[f64]; 6], s: &[f64])
+    fn residual / residual_avx / residual_body (r: &mut [T], x: &[T], b: &[T], w: [&[T]; 6], s: &[T])
 );
 
 #[inline(always)]
-fn interior_sums_body(w: [&[f64]; 6], x: [&[f64]; 6], out: &mut [f64]) {
+fn interior_sums_body<T: Real>(w: [&[T]; 6], x: [&[T]; 6], out: &mut [T]) {
     let l = out.len();
     let [w0, w1, w2, w3, w4, w5] = w.map(|v| &v[..l]);
     let [x0, x1, x2, x3, x4, x5] = x.map(|v| &v[..l]);
@@ -78,7 +80,7 @@ fn interior_sums_body(w: [&[f64]; 6], x: [&[f64]; 6], out: &mut [f64]) {
 }
 
 #[inline(always)]
-fn add_products_body(out: &mut [f64], w: &[f64], x: &[f64]) {
+fn add_products_body<T: Real>(out: &mut [T], w: &[T], x: &[T]) {
     let l = out.len();
     let (w, x) = (&w[..l], &x[..l]);
     for t in 0..l {
@@ -89,32 +91,40 @@ fn add_products_body(out: &mut [f64], w: &[f64], x: &[f64]) {
 /// The diagonal of split cell `t` from its face coefficients `w`, added in
 /// `Level::build_diag`'s order (so bitwise the stored diagonal).
 #[inline(always)]
-fn diagonal(w: [&[f64]; 6], t: usize) -> f64 {
+fn diagonal<T: Real>(w: [&[T]; 6], t: usize) -> T {
     w[0][t] + w[1][t] + w[2][t] + w[3][t] + w[4][t] + w[5][t]
 }
 
 #[inline(always)]
-fn update_body(x: &mut [f64], b: &[f64], w: [&[f64]; 6], s: &[f64]) {
+fn update_body<T: Real>(x: &mut [T], b: &[T], w: [&[T]; 6], s: &[T]) {
     let l = x.len();
     let (b, s, w) = (&b[..l], &s[..l], w.map(|v| &v[..l]));
     for t in 0..l {
         let d = diagonal(w, t);
-        x[t] = if d > 0.0 { (b[t] + s[t]) / d } else { 0.0 };
+        x[t] = if d > T::ZERO {
+            (b[t] + s[t]) / d
+        } else {
+            T::ZERO
+        };
     }
 }
 
 #[inline(always)]
-fn update_from_zero_body(x: &mut [f64], b: &[f64], w: [&[f64]; 6]) {
+fn update_from_zero_body<T: Real>(x: &mut [T], b: &[T], w: [&[T]; 6]) {
     let l = x.len();
     let (b, w) = (&b[..l], w.map(|v| &v[..l]));
     for t in 0..l {
         let d = diagonal(w, t);
-        x[t] = if d > 0.0 { (b[t] + 0.0) / d } else { 0.0 };
+        x[t] = if d > T::ZERO {
+            (b[t] + T::ZERO) / d
+        } else {
+            T::ZERO
+        };
     }
 }
 
 #[inline(always)]
-fn residual_body(r: &mut [f64], x: &[f64], b: &[f64], w: [&[f64]; 6], s: &[f64]) {
+fn residual_body<T: Real>(r: &mut [T], x: &[T], b: &[T], w: [&[T]; 6], s: &[T]) {
     let l = r.len();
     let (x, b, s, w) = (&x[..l], &b[..l], &s[..l], w.map(|v| &v[..l]));
     for t in 0..l {
@@ -124,11 +134,11 @@ fn residual_body(r: &mut [f64], x: &[f64], b: &[f64], w: [&[f64]; 6], s: &[f64])
 with_avx!(
     /// `y = d x - s`, `s` the interior stencil's six terms `w[a] xn[a]` added in order
     /// (`Level::offdiag`'s interior branch): the operator on interior cells, natural order.
-    fn apply_interior / apply_interior_avx / apply_interior_body (y: &mut [f64], d: &[f64], x: &[f64], w: [&[f64]; 6], xn: [&[f64]; 6])
+    fn apply_interior / apply_interior_avx / apply_interior_body (y: &mut [T], d: &[T], x: &[T], w: [&[T]; 6], xn: [&[T]; 6])
 );
 
 #[inline(always)]
-fn apply_interior_body(y: &mut [f64], d: &[f64], x: &[f64], w: [&[f64]; 6], xn: [&[f64]; 6]) {
+fn apply_interior_body<T: Real>(y: &mut [T], d: &[T], x: &[T], w: [&[T]; 6], xn: [&[T]; 6]) {
     let l = y.len();
     let (d, x) = (&d[..l], &x[..l]);
     let [w0, w1, w2, w3, w4, w5] = w.map(|v| &v[..l]);

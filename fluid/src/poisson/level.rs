@@ -3,40 +3,41 @@
 //! to the next level (the method is described in the parent module).
 
 use super::kernels::apply_interior;
+use super::real::Real;
 use super::split::Split;
 use super::DOT_CHUNK;
 use rayon::prelude::*;
 
 /// One level of the hierarchy.
 #[derive(Debug, Clone)]
-pub(super) struct Level {
+pub(super) struct Level<T: Real> {
     pub(super) counts: [usize; 3],
     pub(super) periodic: [bool; 3],
     /// Face coefficients per axis, face-indexed as in [`crate::geometry`] (boundary faces hold
     /// the Dirichlet coupling; on a periodic axis face 0 couples cell 0 with cell n-1 and face n
     /// is unused).
-    pub(super) w: [Vec<f64>; 3],
-    pub(super) diag: Vec<f64>,
+    pub(super) w: [Vec<T>; 3],
+    pub(super) diag: Vec<T>,
     /// The colour-split coefficients where this level's V-cycle vectors are stored split by
     /// colour ([`super::split`]); `None`: natural order.
-    pub(super) split: Option<Split>,
+    pub(super) split: Option<Split<T>>,
 }
 
 #[derive(Clone, Copy)]
-struct SyncPtr(*mut f64);
+struct SyncPtr<T>(*mut T);
 // SAFETY: used only for red-black sweeps in which concurrently written cells (one colour) are
 // never read or written by another thread in the same sweep.
-unsafe impl Sync for SyncPtr {}
-unsafe impl Send for SyncPtr {}
+unsafe impl<T> Sync for SyncPtr<T> {}
+unsafe impl<T> Send for SyncPtr<T> {}
 
-impl SyncPtr {
+impl<T> SyncPtr<T> {
     // A method (not the field) so closures capture the whole Sync wrapper.
-    fn ptr(&self) -> *mut f64 {
+    fn ptr(&self) -> *mut T {
         self.0
     }
 }
 
-impl Level {
+impl<T: Real> Level<T> {
     pub(super) fn n(&self) -> usize {
         self.counts.iter().product()
     }
@@ -58,7 +59,7 @@ impl Level {
                 && self.w[1].len() == nx * (ny + 1) * nz
                 && self.w[2].len() == nx * ny * (nz + 1)
         );
-        let mut d = vec![0.0; nx * ny * nz];
+        let mut d = vec![T::ZERO; nx * ny * nz];
         for k in 0..nz {
             for j in 0..ny {
                 for i in 0..nx {
@@ -84,7 +85,7 @@ impl Level {
 
     /// `sum_nb w x_nb` for cell (i, j, k).
     #[inline(always)]
-    pub(super) fn offdiag(&self, x: &[f64], i: usize, j: usize, k: usize) -> f64 {
+    pub(super) fn offdiag(&self, x: &[T], i: usize, j: usize, k: usize) -> T {
         let [nx, ny, nz] = self.counts;
         let c = i + nx * (j + ny * k);
         if i > 0 && i + 1 < nx && j > 0 && j + 1 < ny && k > 0 && k + 1 < nz {
@@ -101,15 +102,15 @@ impl Level {
             // nx (ny + 1) nz, nx ny (nz + 1): the lengths of w0, w1, w2, asserted in
             // `build_diag`, which every level goes through).
             unsafe {
-                return w0.get_unchecked(fx) * x.get_unchecked(c - 1)
-                    + w0.get_unchecked(fx + 1) * x.get_unchecked(c + 1)
-                    + w1.get_unchecked(fy) * x.get_unchecked(c - nx)
-                    + w1.get_unchecked(fy + nx) * x.get_unchecked(c + nx)
-                    + w2.get_unchecked(c) * x.get_unchecked(c - sz)
-                    + w2.get_unchecked(c + sz) * x.get_unchecked(c + sz);
+                return *w0.get_unchecked(fx) * *x.get_unchecked(c - 1)
+                    + *w0.get_unchecked(fx + 1) * *x.get_unchecked(c + 1)
+                    + *w1.get_unchecked(fy) * *x.get_unchecked(c - nx)
+                    + *w1.get_unchecked(fy + nx) * *x.get_unchecked(c + nx)
+                    + *w2.get_unchecked(c) * *x.get_unchecked(c - sz)
+                    + *w2.get_unchecked(c + sz) * *x.get_unchecked(c + sz);
             }
         }
-        let mut s = 0.0;
+        let mut s = T::ZERO;
         // x
         if i > 0 {
             s += self.w[0][self.fidx(0, i, j, k)] * x[c - 1];
@@ -150,7 +151,7 @@ impl Level {
 
     /// Panics unless every vector has this level's cell count (the unchecked interior
     /// stencil of [`Level::offdiag`] relies on it).
-    pub(super) fn assert_len(&self, v: &[&[f64]]) {
+    pub(super) fn assert_len(&self, v: &[&[T]]) {
         let n = self.diag.len();
         assert!(v.iter().all(|x| x.len() == n), "level vector length");
     }
@@ -158,7 +159,7 @@ impl Level {
     /// `y[t] = (A x)` at cell `c0 + t` for the cells `c0..c0 + y.len()` (any span of the
     /// natural order): `diag x - offdiag`, the interior cells of each interior row through
     /// the vector kernel (the same terms in the same order as [`Level::offdiag`]).
-    fn apply_span(&self, x: &[f64], y: &mut [f64], c0: usize) {
+    fn apply_span(&self, x: &[T], y: &mut [T], c0: usize) {
         let [nx, ny, nz] = self.counts;
         let (sz, end) = (nx * ny, c0 + y.len());
         let mut c = c0;
@@ -166,7 +167,7 @@ impl Level {
             let row = c / nx;
             let (j, k) = (row % ny, row / ny);
             let (i0, i1) = (c - row * nx, (end - row * nx).min(nx));
-            let general = |y: &mut [f64], i: usize| {
+            let general = |y: &mut [T], i: usize| {
                 let cc = i + row * nx;
                 y[cc - c0] = self.diag[cc] * x[cc] - self.offdiag(x, i, j, k);
             };
@@ -207,7 +208,7 @@ impl Level {
         }
     }
 
-    pub(super) fn apply(&self, x: &[f64], y: &mut [f64]) {
+    pub(super) fn apply(&self, x: &[T], y: &mut [T]) {
         self.assert_len(&[x, y]);
         let nx = self.counts[0];
         y.par_chunks_mut(nx)
@@ -217,24 +218,24 @@ impl Level {
     }
 
     /// `y = A x` as [`Level::apply`] and then `x . y` as [`dot`] sums it, in one pass.
-    pub(super) fn apply_dot(&self, x: &[f64], y: &mut [f64]) -> f64 {
+    pub(super) fn apply_dot(&self, x: &[T], y: &mut [T]) -> T {
         self.assert_len(&[x, y]);
-        let parts: Vec<f64> = y
+        let parts: Vec<T> = y
             .par_chunks_mut(DOT_CHUNK)
             .enumerate()
             .map(|(ci, yc)| {
                 let c0 = ci * DOT_CHUNK;
                 self.apply_span(x, yc, c0);
                 let xc = &x[c0..c0 + yc.len()];
-                xc.iter().zip(yc.iter()).map(|(u, v)| u * v).sum::<f64>()
+                xc.iter().zip(yc.iter()).map(|(u, v)| *u * *v).sum::<T>()
             })
             .collect();
-        parts.iter().sum()
+        parts.into_iter().sum()
     }
 
     /// `r = b - A x` (each entry `b - (diag x - offdiag)`, as [`Level::apply`] gives the
     /// parenthesis).
-    pub(super) fn residual(&self, x: &[f64], b: &[f64], r: &mut [f64]) {
+    pub(super) fn residual(&self, x: &[T], b: &[T], r: &mut [T]) {
         self.assert_len(&[x, b, r]);
         let nx = self.counts[0];
         r.par_chunks_mut(nx)
@@ -243,7 +244,7 @@ impl Level {
             .for_each(|(row, rr)| {
                 self.apply_span(x, rr, row * nx);
                 for (v, b) in rr.iter_mut().zip(&b[row * nx..]) {
-                    *v = b - *v;
+                    *v = *b - *v;
                 }
             });
     }
@@ -254,7 +255,7 @@ impl Level {
     /// `xs` points to this level's `n` unknowns and `b` has `n` values; no other thread may
     /// write the cells this row reads or writes, or read the cells it writes, during the call.
     #[inline(always)]
-    unsafe fn sweep_row(&self, xs: *mut f64, b: &[f64], colour: usize, j: usize, k: usize) {
+    unsafe fn sweep_row(&self, xs: *mut T, b: &[T], colour: usize, j: usize, k: usize) {
         let [nx, ny, nz] = self.counts;
         let n = self.diag.len();
         // SAFETY: see the function's contract.
@@ -275,19 +276,19 @@ impl Level {
                     let d = *self.diag.get_unchecked(c);
                     let s = if i > 0 && i + 1 < nx {
                         let (fx, fy) = (fx0 + i, fy0 + i);
-                        w0.get_unchecked(fx) * xs.get_unchecked(c - 1)
-                            + w0.get_unchecked(fx + 1) * xs.get_unchecked(c + 1)
-                            + w1.get_unchecked(fy) * xs.get_unchecked(c - nx)
-                            + w1.get_unchecked(fy + nx) * xs.get_unchecked(c + nx)
-                            + w2.get_unchecked(c) * xs.get_unchecked(c - sz)
-                            + w2.get_unchecked(c + sz) * xs.get_unchecked(c + sz)
+                        *w0.get_unchecked(fx) * *xs.get_unchecked(c - 1)
+                            + *w0.get_unchecked(fx + 1) * *xs.get_unchecked(c + 1)
+                            + *w1.get_unchecked(fy) * *xs.get_unchecked(c - nx)
+                            + *w1.get_unchecked(fy + nx) * *xs.get_unchecked(c + nx)
+                            + *w2.get_unchecked(c) * *xs.get_unchecked(c - sz)
+                            + *w2.get_unchecked(c + sz) * *xs.get_unchecked(c + sz)
                     } else {
                         self.offdiag(xs, i, j, k)
                     };
-                    *xs.get_unchecked_mut(c) = if d > 0.0 {
-                        (b.get_unchecked(c) + s) / d
+                    *xs.get_unchecked_mut(c) = if d > T::ZERO {
+                        (*b.get_unchecked(c) + s) / d
                     } else {
-                        0.0
+                        T::ZERO
                     };
                 }
                 i += 2;
@@ -299,10 +300,10 @@ impl Level {
             // SAFETY: c < nx ny nz = n, the length of diag, xs and b (the contract).
             unsafe {
                 let d = *self.diag.get_unchecked(c);
-                *xs.get_unchecked_mut(c) = if d > 0.0 {
-                    (b.get_unchecked(c) + self.offdiag(xs, i, j, k)) / d
+                *xs.get_unchecked_mut(c) = if d > T::ZERO {
+                    (*b.get_unchecked(c) + self.offdiag(xs, i, j, k)) / d
                 } else {
-                    0.0
+                    T::ZERO
                 };
             }
             i += 2;
@@ -311,7 +312,7 @@ impl Level {
 
     /// One Gauss-Seidel pass over the cells of `colour` ((i + j + k) % 2), `x` and `b` in this
     /// level's order (colour-split where [`Level::split`] is set).
-    pub(super) fn sweep(&self, x: &mut [f64], b: &[f64], colour: usize) {
+    pub(super) fn sweep(&self, x: &mut [T], b: &[T], colour: usize) {
         if let Some(sp) = &self.split {
             return sp.sweep(self, x, b, colour);
         }
@@ -336,7 +337,7 @@ impl Level {
     /// so this is bitwise what zeroing `x` and then [`Level::sweep`] give (`b + 0` turns a -0
     /// `b` into +0 as that sum does), in one memory pass without the neighbour reads.
     /// `x` and `b` are in this level's order, as for [`Level::sweep`].
-    pub(super) fn first_sweep(&self, x: &mut [f64], b: &[f64]) {
+    pub(super) fn first_sweep(&self, x: &mut [T], b: &[T]) {
         if let Some(sp) = &self.split {
             return sp.first_sweep(self, x, b);
         }
@@ -352,16 +353,16 @@ impl Level {
                 let (br, dr) = (&b[c0..c0 + nx], &d[c0..c0 + nx]);
                 let red = (j + k) % 2;
                 for (i, v) in xr.iter_mut().enumerate() {
-                    *v = if i % 2 == red && dr[i] > 0.0 {
-                        (br[i] + 0.0) / dr[i]
+                    *v = if i % 2 == red && dr[i] > T::ZERO {
+                        (br[i] + T::ZERO) / dr[i]
                     } else {
-                        0.0
+                        T::ZERO
                     };
                 }
             });
     }
 
-    pub(super) fn coarsen(&self) -> Option<(Level, [usize; 3])> {
+    pub(super) fn coarsen(&self) -> Option<(Level<T>, [usize; 3])> {
         let mut f = [1usize; 3];
         for a in 0..3 {
             let n = self.counts[a];
@@ -384,9 +385,9 @@ impl Level {
             counts: cc,
             periodic: self.periodic,
             w: [
-                vec![0.0; (cc[0] + 1) * cc[1] * cc[2]],
-                vec![0.0; cc[0] * (cc[1] + 1) * cc[2]],
-                vec![0.0; cc[0] * cc[1] * (cc[2] + 1)],
+                vec![T::ZERO; (cc[0] + 1) * cc[1] * cc[2]],
+                vec![T::ZERO; cc[0] * (cc[1] + 1) * cc[2]],
+                vec![T::ZERO; cc[0] * cc[1] * (cc[2] + 1)],
             ],
             diag: vec![],
             split: None,
@@ -399,7 +400,7 @@ impl Level {
                 for jj in 0..fc[1] {
                     for ii in 0..fc[0] {
                         let cidx = [ii, jj, kk];
-                        let mut s = 0.0;
+                        let mut s = T::ZERO;
                         for u in 0..f[b1] {
                             for v in 0..f[b2] {
                                 let mut fi = [0usize; 3];
@@ -410,12 +411,30 @@ impl Level {
                             }
                         }
                         let ci = lv.fidx(a, ii, jj, kk);
-                        lv.w[a][ci] = s / f[a] as f64;
+                        lv.w[a][ci] = s / T::from_f64(f[a] as f64);
                     }
                 }
             }
         }
         lv.build_diag();
         Some((lv, f))
+    }
+}
+
+impl Level<f64> {
+    /// This level in single precision for the V-cycle: the face coefficients times `scale`,
+    /// rounded, and the diagonal summed anew from them as [`Level::build_diag`] sums it; in
+    /// natural order.
+    pub(super) fn to_single(&self, scale: f64) -> Level<f32> {
+        let round = |w: &Vec<f64>| w.par_iter().map(|v| (v * scale) as f32).collect();
+        let mut lv = Level {
+            counts: self.counts,
+            periodic: self.periodic,
+            w: [round(&self.w[0]), round(&self.w[1]), round(&self.w[2])],
+            diag: vec![],
+            split: None,
+        };
+        lv.build_diag();
+        lv
     }
 }

@@ -19,12 +19,22 @@
 //! finer levels keep their V-cycle vectors split by colour (`poisson/split.rs`), so that a sweep
 //! over one colour runs unit-stride and vectorises; the values are bitwise those of the natural
 //! order.
+//!
+//! Mixed precision: the V-cycle runs in single precision (`poisson/real.rs`) on the fine
+//! level's coefficients rounded and on levels coarsened from them in single precision, since
+//! its sweeps stream every level's coefficients and unknowns and are bound by memory traffic.
+//! The CG iteration (operator, residual, solution, dot products, convergence test) stays in
+//! double precision, so the tolerance is that of the double-precision residual. The
+//! coefficients are scaled by one factor (the inverse of the largest) before rounding, which
+//! keeps them far from single precision's range limits; CG does not depend on a constant
+//! factor of its preconditioner.
 
 use crate::error::{FluidError, Result};
 use rayon::prelude::*;
 
 mod kernels;
 mod level;
+mod real;
 mod split;
 mod transfer;
 use level::Level;
@@ -43,11 +53,11 @@ pub struct SolveWork {
     p: Vec<f64>,
     /// Operator times the search direction.
     q: Vec<f64>,
-    /// Right-hand side and correction of each level below the finest.
-    scratch: Vec<(Vec<f64>, Vec<f64>)>,
-    /// The finest level's V-cycle right-hand side and correction in colour-split order (empty
-    /// when that level is in natural order).
-    split: (Vec<f64>, Vec<f64>),
+    /// Right-hand side and correction of each level below the finest (single precision).
+    scratch: Vec<(Vec<f32>, Vec<f32>)>,
+    /// The finest level's V-cycle right-hand side and correction in single precision, in
+    /// colour-split order where that level is split.
+    split: (Vec<f32>, Vec<f32>),
 }
 
 /// Outcome of a solve.
@@ -62,7 +72,10 @@ pub struct SolveStats {
 /// MGPCG solver for one operator (rebuild when the coefficients change).
 #[derive(Debug, Clone)]
 pub struct Poisson {
-    levels: Vec<Level>,
+    /// The fine operator in double precision (what CG applies).
+    fine: Level<f64>,
+    /// The V-cycle's levels in single precision, the finest first.
+    levels: Vec<Level<f32>>,
     factors: Vec<[usize; 3]>,
     singular: bool,
     /// Relative residual tolerance (dimensionless), default 1e-9.
@@ -133,7 +146,11 @@ impl Poisson {
                 }
             }
         }
-        let mut levels = vec![fine];
+        // the V-cycle's hierarchy: the fine level rounded to single precision (scaled by the
+        // inverse of its largest coefficient), coarsened in single precision
+        let scale = 1.0 / fine.w.iter().flatten().fold(0.0f64, |m, &v| m.max(v.abs()));
+        let scale = if scale.is_finite() { scale } else { 1.0 };
+        let mut levels = vec![fine.to_single(scale)];
         let mut factors = vec![];
         while let Some((c, f)) = levels.last().unwrap().coarsen() {
             levels.push(c);
@@ -152,6 +169,7 @@ impl Poisson {
             }
         }
         Ok(Self {
+            fine,
             levels,
             factors,
             singular: dirichlet == 0.0,
@@ -163,7 +181,7 @@ impl Poisson {
     /// Whether `w` equals (bitwise, as f64 values) the face coefficients this hierarchy was
     /// built from, so that it can be reused for a new right-hand side.
     pub fn has_coefficients(&self, w: &[Vec<f64>; 3]) -> bool {
-        let lv = &self.levels[0];
+        let lv = &self.fine;
         (0..3).all(|a| {
             // a single periodic cell's coefficients are zeroed by `new` whatever they are
             (lv.w[a].len() == w[a].len() && lv.periodic[a] && lv.counts[a] == 1)
@@ -182,14 +200,14 @@ impl Poisson {
 
     /// `y = A x` with the fine operator.
     pub fn apply(&self, x: &[f64], y: &mut [f64]) {
-        self.levels[0].apply(x, y);
+        self.fine.apply(x, y);
     }
 
     /// Sizes the work vectors of a solve for this hierarchy: the fine-level vectors and, per
     /// level below the finest, the right-hand side and correction of its V-cycles (no-op when
     /// already sized).
     fn fit_work(&self, work: &mut SolveWork) {
-        let n = self.levels[0].n();
+        let n = self.fine.n();
         for v in [
             &mut work.b,
             &mut work.r,
@@ -207,35 +225,38 @@ impl Poisson {
             crate::workspace::fit(b, lv.n());
             crate::workspace::fit(x, lv.n());
         }
-        let ns = if self.levels[0].split.is_some() { n } else { 0 };
-        crate::workspace::fit(&mut work.split.0, ns);
-        crate::workspace::fit(&mut work.split.1, ns);
+        crate::workspace::fit(&mut work.split.0, n);
+        crate::workspace::fit(&mut work.split.1, n);
     }
 
     /// The fine-level face coefficients this hierarchy was built from (as stored: zeroed along
     /// a single periodic cell), giving their storage back for reuse.
     pub fn into_coefficients(self) -> [Vec<f64>; 3] {
-        self.levels
-            .into_iter()
-            .next()
-            .map(|lv| lv.w)
-            .unwrap_or_default()
+        self.fine.w
     }
 
-    /// `z` = one V-cycle from zero for the fine residual `r` (both in natural order; through
-    /// the colour-split vectors `split` where the finest level is split).
+    /// `z` = one V-cycle from zero for the fine residual `r` (both in natural order, double
+    /// precision), run in single precision on the vectors `fine` (colour-split where the
+    /// finest level is split).
     fn precondition(
         &self,
         z: &mut [f64],
         r: &[f64],
-        split: &mut (Vec<f64>, Vec<f64>),
-        scratch: &mut [(Vec<f64>, Vec<f64>)],
+        fine: &mut (Vec<f32>, Vec<f32>),
+        scratch: &mut [(Vec<f32>, Vec<f32>)],
     ) {
         let lv = &self.levels[0];
+        let (bs, xs) = fine;
         if lv.split.is_none() {
-            return self.vcycle(0, z, r, scratch);
+            bs.par_iter_mut()
+                .zip(r.par_iter())
+                .for_each(|(b, r)| *b = *r as f32);
+            self.vcycle(0, xs, bs, scratch);
+            z.par_iter_mut()
+                .zip(xs.par_iter())
+                .for_each(|(z, x)| *z = *x as f64);
+            return;
         }
-        let (bs, xs) = split;
         split::to_split(lv, r, bs);
         self.vcycle(0, xs, bs, scratch);
         split::from_split(lv, xs, z);
@@ -243,7 +264,7 @@ impl Poisson {
 
     /// One V-cycle from zero on level `l`: `x` approximates `A_l^-1 b`. `scratch[l']` holds the
     /// right-hand side and correction of level `l' + 1`.
-    fn vcycle(&self, l: usize, x: &mut [f64], b: &[f64], scratch: &mut [(Vec<f64>, Vec<f64>)]) {
+    fn vcycle(&self, l: usize, x: &mut [f32], b: &[f32], scratch: &mut [(Vec<f32>, Vec<f32>)]) {
         let lv = &self.levels[l];
         // x = 0, then the first red half-sweep, in one pass
         lv.first_sweep(x, b);
@@ -278,7 +299,7 @@ impl Poisson {
         if !self.singular {
             return;
         }
-        let d = &self.levels[0].diag;
+        let d = &self.fine.diag;
         let (s, m) = v
             .par_iter()
             .zip(d.par_iter())
@@ -312,7 +333,7 @@ impl Poisson {
     /// # Errors
     /// As [`Poisson::solve`].
     pub fn solve_with(&self, b: &[f64], x: &mut [f64], work: &mut SolveWork) -> Result<SolveStats> {
-        let lv = &self.levels[0];
+        let lv = &self.fine;
         self.fit_work(work);
         let SolveWork {
             b: bw,

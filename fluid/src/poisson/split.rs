@@ -18,14 +18,15 @@
 
 use super::kernels::{add_products, interior_sums, residual, update, update_from_zero};
 use super::level::Level;
+use super::real::Real;
 use rayon::prelude::*;
 
 /// A level's face coefficients in colour-split order.
 #[derive(Debug, Clone)]
-pub(super) struct Split {
+pub(super) struct Split<T: Real> {
     /// Face coefficients per split cell: x low, x high, y low, y high, z low, z high (a high
     /// face on a periodic axis's last cell is the wrap's face 0).
-    w: [Vec<f64>; 6],
+    w: [Vec<T>; 6],
 }
 
 /// Position of natural cell `c` at `(i, j, k)` in the colour-split order.
@@ -35,21 +36,21 @@ pub(super) fn split_index(n: usize, c: usize, i: usize, j: usize, k: usize) -> u
 }
 
 /// The split rows `(colour, row)` of one colour-split vector of `lv`, as `(q, j, k)`.
-fn split_row(lv: &Level, srow: usize) -> (usize, usize, usize) {
+fn split_row<T: Real>(lv: &Level<T>, srow: usize) -> (usize, usize, usize) {
     let [_, ny, nz] = lv.counts;
     let (q, row) = (srow / (ny * nz), srow % (ny * nz));
     (q, row % ny, row / ny)
 }
 
 /// Whether row `(j, k)` is interior (its cells 0 < i < nx - 1 take the interior stencil).
-fn interior_row(lv: &Level, j: usize, k: usize) -> bool {
+fn interior_row<T: Real>(lv: &Level<T>, j: usize, k: usize) -> bool {
     let [_, ny, nz] = lv.counts;
     j > 0 && j + 1 < ny && k > 0 && k + 1 < nz
 }
 
-impl Split {
+impl<T: Real> Split<T> {
     /// The colour-split coefficients of `lv` (whose `nx` must be even).
-    pub(super) fn new(lv: &Level) -> Split {
+    pub(super) fn new(lv: &Level<T>) -> Split<T> {
         let [nx, _, _] = lv.counts;
         assert!(
             nx.is_multiple_of(2) && nx > 0,
@@ -57,9 +58,9 @@ impl Split {
         );
         // one coefficient array: the low (or high) face along axis `a` of every split cell; a
         // row's cells of one colour take every other face from the first one's
-        let face = |a: usize, hi: bool| -> Vec<f64> {
+        let face = |a: usize, hi: bool| -> Vec<T> {
             let (h, counts, w) = (nx / 2, lv.counts, &lv.w[a]);
-            let mut v = vec![0.0; lv.n()];
+            let mut v = vec![T::ZERO; lv.n()];
             v.par_chunks_mut(h).enumerate().for_each(|(srow, out)| {
                 let (q, j, k) = split_row(lv, srow);
                 let s = (q + j + k) % 2;
@@ -97,7 +98,7 @@ impl Split {
     /// Neighbour sums ([`Level::offdiag`]) of the colour-`q` cells of row `(j, k)` into `out`
     /// (`nx/2` values), reading the other colour's unknowns `other` (`n/2` values).
     #[inline(always)]
-    fn row_sums(&self, lv: &Level, other: &[f64], q: usize, j: usize, k: usize, out: &mut [f64]) {
+    fn row_sums(&self, lv: &Level<T>, other: &[T], q: usize, j: usize, k: usize, out: &mut [T]) {
         let [nx, ny, _] = lv.counts;
         let (h, half, row) = (nx / 2, lv.n() / 2, j + ny * k);
         let s = (q + j + k) % 2;
@@ -131,19 +132,19 @@ impl Split {
     #[inline(always)]
     fn zero_start_sums(
         &self,
-        lv: &Level,
-        other: &[f64],
+        lv: &Level<T>,
+        other: &[T],
         q: usize,
         j: usize,
         k: usize,
         ms: std::ops::Range<usize>,
-        out: &mut [f64],
+        out: &mut [T],
     ) {
         let [nx, ny, nz] = lv.counts;
         let (h, half, row) = (nx / 2, lv.n() / 2, j + ny * k);
         let (s, ob, base) = ((q + j + k) % 2, row * h, q * half + row * h);
         let p = lv.periodic;
-        out[ms.clone()].iter_mut().for_each(|v| *v = 0.0);
+        out[ms.clone()].iter_mut().for_each(|v| *v = T::ZERO);
         // one term over cells a..e: coefficient array `wa`, neighbours from split index `nb`
         let mut term = |wa: usize, a: usize, e: usize, nb: usize| {
             if a < e {
@@ -201,23 +202,23 @@ impl Split {
     }
 
     /// The six face coefficients of the `l` split cells from `at`.
-    fn faces(&self, at: usize, l: usize) -> [&[f64]; 6] {
+    fn faces(&self, at: usize, l: usize) -> [&[T]; 6] {
         std::array::from_fn(|a| &self.w[a][at..at + l])
     }
 
     /// One Gauss-Seidel pass over the cells of colour `q`, `x` and `b` in split order.
-    pub(super) fn sweep(&self, lv: &Level, x: &mut [f64], b: &[f64], q: usize) {
+    pub(super) fn sweep(&self, lv: &Level<T>, x: &mut [T], b: &[T], q: usize) {
         lv.assert_len(&[x, b]);
         let [nx, ny, _] = lv.counts;
         let (h, half) = (nx / 2, lv.n() / 2);
         let (x0, x1) = x.split_at_mut(half);
-        let (own, other): (&mut [f64], &[f64]) = if q == 0 { (x0, x1) } else { (x1, x0) };
+        let (own, other): (&mut [T], &[T]) = if q == 0 { (x0, x1) } else { (x1, x0) };
         let bq = &b[q * half..][..half];
         own.par_chunks_mut(h)
             .with_min_len(lv.min_rows())
             .enumerate()
             .for_each_init(
-                || vec![0.0; h],
+                || vec![T::ZERO; h],
                 |sums, (row, xr)| {
                     self.row_sums(lv, other, q, row % ny, row / ny, sums);
                     let r = row * h..row * h + h;
@@ -228,7 +229,7 @@ impl Split {
 
     /// [`Level::first_sweep`] in split order: colour 0 gets `(b + 0) / d` (0 where `d` is
     /// not > 0), colour 1 gets 0.
-    pub(super) fn first_sweep(&self, lv: &Level, x: &mut [f64], b: &[f64]) {
+    pub(super) fn first_sweep(&self, lv: &Level<T>, x: &mut [T], b: &[T]) {
         lv.assert_len(&[x, b]);
         let half = lv.n() / 2;
         let (x0, x1) = x.split_at_mut(half);
@@ -238,7 +239,7 @@ impl Split {
             .with_min_len(lv.min_rows())
             .enumerate()
             .for_each(|(row, (xr, br))| update_from_zero(xr, br, self.faces(row * h, h)));
-        x1.par_iter_mut().for_each(|v| *v = 0.0);
+        x1.par_iter_mut().for_each(|v| *v = T::ZERO);
     }
 
     /// The residual `b - A x` of the colour-`q` cells of row `(j, k)` into `out` (`nx/2`
@@ -246,13 +247,13 @@ impl Split {
     #[allow(clippy::too_many_arguments)]
     pub(super) fn residual_row(
         &self,
-        lv: &Level,
-        x: &[f64],
-        b: &[f64],
+        lv: &Level<T>,
+        x: &[T],
+        b: &[T],
         q: usize,
         (j, k): (usize, usize),
-        sums: &mut [f64],
-        out: &mut [f64],
+        sums: &mut [T],
+        out: &mut [T],
     ) {
         let [nx, ny, _] = lv.counts;
         let (h, half) = (nx / 2, lv.n() / 2);
@@ -278,9 +279,10 @@ pub(super) fn by_first_colour<T>(row: usize, ny: usize, a: T, b: T) -> (T, T) {
     }
 }
 
-/// Copies the natural-order `src` of `lv` into split order `dst`.
-pub(super) fn to_split(lv: &Level, src: &[f64], dst: &mut [f64]) {
-    lv.assert_len(&[src, dst]);
+/// Copies the natural-order `src` of `lv` into split order `dst` (rounded to `dst`'s type).
+pub(super) fn to_split<S: Real, T: Real>(lv: &Level<T>, src: &[S], dst: &mut [T]) {
+    assert!(src.len() == lv.n());
+    lv.assert_len(&[dst]);
     let [nx, ny, _] = lv.counts;
     let (h, half) = (nx / 2, lv.n() / 2);
     let (d0, d1) = dst.split_at_mut(half);
@@ -293,15 +295,16 @@ pub(super) fn to_split(lv: &Level, src: &[f64], dst: &mut [f64]) {
             // colour of i = 0 is (j + k) % 2
             let (even, odd) = by_first_colour(row, ny, a, b);
             for m in 0..h {
-                even[m] = s[2 * m];
-                odd[m] = s[2 * m + 1];
+                even[m] = T::from_f64(s[2 * m].to_f64());
+                odd[m] = T::from_f64(s[2 * m + 1].to_f64());
             }
         });
 }
 
-/// Copies the split-order `src` of `lv` into natural order `dst`.
-pub(super) fn from_split(lv: &Level, src: &[f64], dst: &mut [f64]) {
-    lv.assert_len(&[src, dst]);
+/// Copies the split-order `src` of `lv` into natural order `dst` (as `dst`'s type).
+pub(super) fn from_split<T: Real, D: Real>(lv: &Level<T>, src: &[T], dst: &mut [D]) {
+    assert!(dst.len() == lv.n());
+    lv.assert_len(&[src]);
     let [nx, ny, _] = lv.counts;
     let (h, half) = (nx / 2, lv.n() / 2);
     let (s0, s1) = src.split_at(half);
@@ -312,8 +315,8 @@ pub(super) fn from_split(lv: &Level, src: &[f64], dst: &mut [f64]) {
         .for_each(|(row, (d, (a, b)))| {
             let (even, odd) = by_first_colour(row, ny, a, b);
             for m in 0..h {
-                d[2 * m] = even[m];
-                d[2 * m + 1] = odd[m];
+                d[2 * m] = D::from_f64(even[m].to_f64());
+                d[2 * m + 1] = D::from_f64(odd[m].to_f64());
             }
         });
 }

@@ -5,18 +5,19 @@
 //! natural level's coarser level is natural), and a split level is coarsened by 2 along x.
 
 use super::level::Level;
+use super::real::Real;
 use super::split::{by_first_colour, split_index};
 use rayon::prelude::*;
 
 /// `bc` = the residual `b - A x` of `lv` summed over each aggregate of `f` cells (the cells
 /// added in z, y, x order from 0), in `cl`'s order.
-pub(super) fn restrict(
-    lv: &Level,
-    x: &[f64],
-    b: &[f64],
-    cl: &Level,
+pub(super) fn restrict<T: Real>(
+    lv: &Level<T>,
+    x: &[T],
+    b: &[T],
+    cl: &Level<T>,
     f: [usize; 3],
-    bc: &mut [f64],
+    bc: &mut [T],
 ) {
     lv.assert_len(&[x, b]);
     cl.assert_len(&[bc]);
@@ -34,7 +35,7 @@ pub(super) fn restrict(
             .for_each(|(row, br)| {
                 let (jj, kk) = (row % cy, row / cy);
                 for (ii, v) in br.iter_mut().enumerate() {
-                    let mut s = 0.0;
+                    let mut s = T::ZERO;
                     for dk in 0..f[2] {
                         for dj in 0..f[1] {
                             for di in 0..f[0] {
@@ -55,18 +56,18 @@ pub(super) fn restrict(
     );
     // One coarse row (natural order) into acc: the fine rows' residuals of both colours, the
     // colour of i = 2 ii (di = 0) first; cell (2 ii + di) of colour q is split cell ii.
-    let coarse_row = |row: usize, buf: &mut [f64]| {
+    let coarse_row = |row: usize, buf: &mut [T]| {
         let (acc, rest) = buf.split_at_mut(cx);
         let (sums, res) = rest.split_at_mut(cx);
         let (jj, kk) = (row % cy, row / cy);
-        acc.iter_mut().for_each(|v| *v = 0.0);
+        acc.iter_mut().for_each(|v| *v = T::ZERO);
         for dk in 0..f[2] {
             for dj in 0..f[1] {
                 let (j, k) = (jj * f[1] + dj, kk * f[2] + dk);
                 for di in 0..2 {
                     sp.residual_row(lv, x, b, (j + k + di) % 2, (j, k), sums, res);
                     for (a, r) in acc.iter_mut().zip(res.iter()) {
-                        *a += r;
+                        *a += *r;
                     }
                 }
             }
@@ -78,7 +79,7 @@ pub(super) fn restrict(
             .with_min_len(mr)
             .enumerate()
             .for_each_init(
-                || vec![0.0; 3 * cx],
+                || vec![T::ZERO; 3 * cx],
                 |buf, (row, out)| {
                     coarse_row(row, buf);
                     out.copy_from_slice(&buf[..cx]);
@@ -91,7 +92,7 @@ pub(super) fn restrict(
                 .with_min_len(mr)
                 .enumerate()
                 .for_each_init(
-                    || vec![0.0; 3 * cx],
+                    || vec![T::ZERO; 3 * cx],
                     |buf, (row, (o0, o1))| {
                         coarse_row(row, buf);
                         // colour of ii = 0 is (jj + kk) % 2
@@ -108,7 +109,7 @@ pub(super) fn restrict(
 
 /// `x += P xc`: each fine cell of `lv` gets the value of its aggregate's coarse cell of `cl`
 /// (aggregates of `f` cells), `x` and `xc` in their levels' orders.
-pub(super) fn prolong(lv: &Level, x: &mut [f64], cl: &Level, f: [usize; 3], xc: &[f64]) {
+pub(super) fn prolong<T: Real>(lv: &Level<T>, x: &mut [T], cl: &Level<T>, f: [usize; 3], xc: &[T]) {
     lv.assert_len(&[x]);
     cl.assert_len(&[xc]);
     let [cx, cy, _] = cl.counts;
@@ -149,7 +150,7 @@ pub(super) fn prolong(lv: &Level, x: &mut [f64], cl: &Level, f: [usize; 3], xc: 
         .with_min_len(mr)
         .enumerate()
         .for_each_init(
-            || vec![0.0; cx],
+            || vec![T::ZERO; cx],
             |cb, (row, (r0, r1))| {
                 let (j, k) = (row % ny, row / ny);
                 let (jj, kk) = (j / f[1], k / f[2]);
@@ -163,10 +164,10 @@ pub(super) fn prolong(lv: &Level, x: &mut [f64], cl: &Level, f: [usize; 3], xc: 
                     }
                 }
                 for (v, c) in r0.iter_mut().zip(cb.iter()) {
-                    *v += c;
+                    *v += *c;
                 }
                 for (v, c) in r1.iter_mut().zip(cb.iter()) {
-                    *v += c;
+                    *v += *c;
                 }
             },
         );
