@@ -141,6 +141,90 @@ fn shifted(mut a: Axis, offset: usize) -> Axis {
     a
 }
 
+/// The raw weights of the cells of `axes` inside the grid that hold fluid, pushed onto `out`
+/// in z, y, x order; returns their sum (0: no cell of the stencil holds fluid).
+fn raw_weights(grid: &CouplingGrid, axes: &[Axis; 3], frac: &[f64], out: &mut Stencil) -> f64 {
+    let counts = grid.counts();
+    let mut sum = 0.0;
+    for c in 0..axes[2].len {
+        let k = axes[2].first + c as i64;
+        if k < 0 || k >= counts[2] as i64 {
+            continue;
+        }
+        for b in 0..axes[1].len {
+            let j = axes[1].first + b as i64;
+            if j < 0 || j >= counts[1] as i64 {
+                continue;
+            }
+            let wjk = axes[2].w[c] * axes[1].w[b];
+            for a in 0..axes[0].len {
+                let i = axes[0].first + a as i64;
+                if i < 0 || i >= counts[0] as i64 {
+                    continue;
+                }
+                let idx = grid.index(i as usize, j as usize, k as usize);
+                let w = wjk * axes[0].w[a] * frac[idx];
+                if w > 0.0 {
+                    out.cells.push(idx);
+                    out.weights.push(w);
+                    sum += w;
+                }
+            }
+        }
+    }
+    sum
+}
+
+/// The trilinear stencil of a particle whose 2 x 2 x 2 cells all lie in the grid (most
+/// particles), into `out`: the general loop of [`stencil`] without its per-cell range tests
+/// and index products, the same products, sum and order, so bitwise the same weights. `false`
+/// (nothing written) when a cell lies outside the grid or no cell holds fluid: the general
+/// loop handles those.
+#[inline]
+fn trilinear_inside(axes: &[Axis; 3], counts: [usize; 3], frac: &[f64], out: &mut Stencil) -> bool {
+    if (0..3).any(|a| axes[a].first < 0 || axes[a].first + 1 >= counts[a] as i64) {
+        return false;
+    }
+    let (i0, j0, k0) = (
+        axes[0].first as usize,
+        axes[1].first as usize,
+        axes[2].first as usize,
+    );
+    let (sy, sz) = (counts[0], counts[0] * counts[1]);
+    let base = i0 + counts[0] * (j0 + counts[1] * k0);
+    let mut cells = [0usize; 8];
+    let mut weights = [0.0f64; 8];
+    let mut n = 0;
+    let mut sum = 0.0;
+    for c in 0..2 {
+        for b in 0..2 {
+            let wjk = axes[2].w[c] * axes[1].w[b];
+            let row = base + b * sy + c * sz;
+            for a in 0..2 {
+                let idx = row + a;
+                let w = wjk * axes[0].w[a] * frac[idx];
+                if w > 0.0 {
+                    cells[n] = idx;
+                    weights[n] = w;
+                    n += 1;
+                    sum += w;
+                }
+            }
+        }
+    }
+    if sum <= 0.0 {
+        return false;
+    }
+    let inv = 1.0 / sum;
+    for w in &mut weights[..n] {
+        *w *= inv;
+    }
+    out.cells.extend_from_slice(&cells[..n]);
+    out.weights.extend_from_slice(&weights[..n]);
+    out.len = n;
+    true
+}
+
 /// Fills `out` with the wall-aware weights of a particle at `x` (m) with radius `r` (m).
 ///
 /// # Errors
@@ -205,33 +289,10 @@ pub fn stencil(
         }
     };
     let frac = grid.fluid_fraction();
-    let mut sum = 0.0;
-    for c in 0..axes[2].len {
-        let k = axes[2].first + c as i64;
-        if k < 0 || k >= counts[2] as i64 {
-            continue;
-        }
-        for b in 0..axes[1].len {
-            let j = axes[1].first + b as i64;
-            if j < 0 || j >= counts[1] as i64 {
-                continue;
-            }
-            let wjk = axes[2].w[c] * axes[1].w[b];
-            for a in 0..axes[0].len {
-                let i = axes[0].first + a as i64;
-                if i < 0 || i >= counts[0] as i64 {
-                    continue;
-                }
-                let idx = grid.index(i as usize, j as usize, k as usize);
-                let w = wjk * axes[0].w[a] * frac[idx];
-                if w > 0.0 {
-                    out.cells.push(idx);
-                    out.weights.push(w);
-                    sum += w;
-                }
-            }
-        }
+    if kernel == Kernel::Trilinear && trilinear_inside(&axes, counts, frac, out) {
+        return Ok(());
     }
+    let sum = raw_weights(grid, &axes, frac, out);
     if sum > 0.0 {
         let inv = 1.0 / sum;
         for w in out.weights.iter_mut() {
@@ -290,5 +351,62 @@ mod tests {
                 assert!(approx::abs_diff_eq!(p, q, epsilon = 1e-14), "{p} vs {q}");
             }
         }
+    }
+
+    #[test]
+    fn trilinear_fast_path_gives_the_general_loops_weights_bitwise() {
+        // Cut-cell fractions in (0, 1], some cells covered (0), on a grid whose edges the
+        // stencils cross: every particle's stencil is compared with the general loop's
+        // (`raw_weights` and its normalisation), cell for cell and bit for bit.
+        let counts = [7, 6, 5];
+        let n = counts[0] * counts[1] * counts[2];
+        let mut frac = vec![1.0; n];
+        let mut state = 12345u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for f in frac.iter_mut() {
+            let u = next();
+            *f = if u < 0.15 {
+                0.0
+            } else if u < 0.4 {
+                1e-4 + u
+            } else {
+                1.0
+            };
+        }
+        let (origin, dx) = ([0.1, -0.2, 0.3], 0.05);
+        let g = CouplingGrid::new(origin, dx, counts, frac).unwrap();
+        let (mut fast, mut general) = (Stencil::default(), Stencil::default());
+        let mut inside = 0;
+        for _ in 0..2000 {
+            let x = [0, 1, 2].map(|a| origin[a] + (next() * 1.2 - 0.1) * dx * counts[a] as f64);
+            if (0..3).any(|a| x[a] < origin[a] || x[a] >= origin[a] + dx * counts[a] as f64) {
+                continue;
+            }
+            stencil(&g, Kernel::Trilinear, x, 0.001, &mut fast).unwrap();
+            let axes = [0, 1, 2].map(|a| axis_linear((x[a] - origin[a]) / dx - 0.5));
+            general.cells.clear();
+            general.weights.clear();
+            let sum = raw_weights(&g, &axes, g.fluid_fraction(), &mut general);
+            if sum <= 0.0 {
+                assert!(fast.relocated);
+                continue;
+            }
+            for w in general.weights.iter_mut() {
+                *w *= 1.0 / sum;
+            }
+            assert_eq!(fast.cells, general.cells, "cells at {x:?}");
+            let bits = |s: &Stencil| s.weights.iter().map(|w| w.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&fast), bits(&general), "weights at {x:?}");
+            assert_eq!(fast.len, fast.cells.len());
+            if (0..3).all(|a| axes[a].first >= 0 && axes[a].first + 1 < counts[a] as i64) {
+                inside += 1;
+            }
+        }
+        assert!(inside > 500, "only {inside} particles took the fast path");
     }
 }

@@ -578,10 +578,31 @@ fn half_kick(v: Vec3, a: Vec3, drag: Option<(f64, Vec3)>, inv_m: f64, h: f64) ->
     match drag {
         Some((c, u)) if c > 0.0 => {
             let r = h * c * inv_m;
-            let k = -(-r).exp_m1();
-            add_scaled(add_scaled(v, sub(u, v), k), a, h * k / r)
+            let (k, k_over_r) = relaxation_factors(r);
+            add_scaled(add_scaled(v, sub(u, v), k), a, h * k_over_r)
         }
         _ => add_scaled(v, a, h),
+    }
+}
+
+/// Below this r the factors of [`relaxation_factors`] come from their Taylor series: its
+/// first omitted term, r^5 / 720 relative, is below 2e-18, under half an ulp of 1.
+const SERIES_LIMIT: f64 = 1e-3;
+
+/// k = 1 - exp(-r) and k / r for r = c h / m > 0 (dimensionless). A half kick's r is small in
+/// every coupled run (h ~ 1e-7..1e-5 s against a particle relaxation time m / c of 1e-4..1 s),
+/// where the series 1 - r/2 + r^2/6 - r^3/24 + r^4/120 of k / r replaces the exponential and
+/// the division (together a few percent of a coupled DEM step); above `SERIES_LIMIT` the
+/// exponential is evaluated (`exp_m1`, accurate for any r).
+#[inline(always)]
+pub fn relaxation_factors(r: f64) -> (f64, f64) {
+    if r < SERIES_LIMIT {
+        let k_over_r =
+            1.0 + r * (-1.0 / 2.0 + r * (1.0 / 6.0 + r * (-1.0 / 24.0 + r * (1.0 / 120.0))));
+        (r * k_over_r, k_over_r)
+    } else {
+        let k = -(-r).exp_m1();
+        (k, k / r)
     }
 }
 

@@ -73,3 +73,33 @@ fn stiff_drag_is_stable() {
         assert!(approx::abs_diff_eq!(*a, b, epsilon = 1e-9), "{v:?}");
     }
 }
+
+#[test]
+fn relaxation_factors_match_the_exponential_on_both_sides_of_the_series_limit() {
+    // The kick's factors k = 1 - exp(-r) and k / r: a Taylor series for small r, `exp_m1`
+    // above. The reference is libm's exp_m1 for every r; the bound is a few ulps (the series'
+    // truncation is below 2e-18 relative, the rest is the rounding of its Horner steps).
+    let mut r = 1e-12;
+    while r < 10.0 {
+        let (k, k_over_r) = dem::sim::relaxation_factors(r);
+        let exact = -(-r).exp_m1();
+        assert!(rel(k, exact) < 4e-16, "r {r}: k {k} against {exact}");
+        assert!(rel(k_over_r, exact / r) < 4e-16, "r {r}: k/r {k_over_r}");
+        r *= 1.07;
+    }
+}
+
+#[test]
+fn slow_relaxation_is_exact_on_the_series_path() {
+    // A response time of 10 ms: r = dt / (2 tau_p) ~ 1e-5 per half kick, the series' range
+    // (the coupled runs' usual one). Exact solution as in the test above; over 40,000 steps
+    // the round-off grows to ~1e-12, bound 1e-9 as above.
+    let m = bead_mass();
+    let tau_p = 1e-2;
+    let mut sim = with_drag(free_particle(0.0), m / tau_p, [1.0, 0.0, 0.0]);
+    assert!(sim.dt / (2.0 * tau_p) < 1e-3, "not the series path");
+    sim.run_steps((tau_p / sim.dt) as u64).unwrap();
+    let expect = 1.0 - (-sim.time / tau_p).exp();
+    let v = sim.particles.velocity[0][0];
+    assert!(rel(v, expect) < 1e-9, "{v} vs {expect}");
+}
