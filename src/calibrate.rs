@@ -22,7 +22,7 @@ use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 
 use crate::report::files::Staged;
-use scene::{FluidSide, TunedLaw};
+use scene::TunedLaw;
 
 /// Arguments of `jetbed calibrate`.
 #[derive(clap::Args, Debug)]
@@ -36,12 +36,9 @@ pub struct CalibrateArgs {
     /// paper's calibrated value, see TunedLaw::default_values).
     #[arg(long, value_delimiter = ',', num_args = 1..)]
     pub values: Option<Vec<f64>>,
-    /// Which fluid side runs.
-    #[arg(long, value_enum, default_value_t = FluidSide::Native)]
-    pub fluid: FluidSide,
-    /// DEM worker threads of each run (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
+    /// How each run is launched: fluid side, threads, DEM ranks.
+    #[command(flatten)]
+    pub launch: crate::calibrate::runs::Launch,
     /// Wall-clock hours of this invocation (a chunk): the run under way when they have passed
     /// stops at its next checkpoint with exit code 75; the same command continues.
     #[arg(long, value_parser = crate::couple::positive_hours)]

@@ -102,7 +102,7 @@ pub struct CoupleArgs {
 }
 
 /// Parses `--grid`: three positive counts PxxPyxPz ([`coupling::window::parse_shape`]).
-fn parse_grid(s: &str) -> std::result::Result<[usize; 3], String> {
+pub fn parse_grid(s: &str) -> std::result::Result<[usize; 3], String> {
     coupling::window::parse_shape(s)
 }
 

@@ -76,12 +76,9 @@ pub struct LadderArgs {
     /// default: the scene's).
     #[arg(long)]
     pub end_time: Option<f64>,
-    /// Which fluid side runs.
-    #[arg(long, value_enum, default_value_t = scene::FluidSide::Native)]
-    pub fluid: scene::FluidSide,
-    /// DEM worker threads of each run (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
+    /// How each run is launched: fluid side, threads, DEM ranks.
+    #[command(flatten)]
+    pub launch: crate::calibrate::runs::Launch,
     /// Wall-clock hours of this invocation (a chunk): the run under way when they have passed
     /// stops at its next checkpoint with exit code 75; the same command continues the ladder.
     #[arg(long, value_parser = crate::couple::positive_hours)]
@@ -172,7 +169,7 @@ pub fn ladder(a: &LadderArgs) -> Result<()> {
     for p in &planned {
         let scene_path = out.join("scenes").join(format!("{}.toml", p.run));
         let left = crate::couple::hours_left(a.wall_hours, started, &format!("run {}", p.run))?;
-        let run = ensure_scene_run(&p.run, &p.text, &scene_path, a.fluid, a.threads, left)
+        let run = ensure_scene_run(&p.run, &p.text, &scene_path, &a.launch, left)
             .with_context(|| format!("the ladder run {}", p.run))?;
         let keep = out.join("records").join(&p.variant);
         let c = measure::measure(&p.variant, &run.dir, &run.scene, settings, &keep)?;

@@ -297,3 +297,65 @@ fn check_reuse_and_extension(args: &[&str], csv: &Path, csv_text: &str) {
         assert!(new.lines().count() > old.lines().count(), "{r}");
     }
 }
+
+/// `--ranks 2` reaches the ladder's runs (the launch options `jetbed calibrate` shares): the
+/// same variant on one process and on two DEM ranks paired with the native fluid side, each
+/// under a scene name of its own (so that neither reuses the other's run), gives the same
+/// metrics. Reference: the one-process run; the ranks' deposition and exchange are the whole
+/// grid's to rounding (docs/mpi.md; `tests/faults/dem_ranks.rs` holds dp to 1e-6 of W/A), so
+/// each metric within 1e-6 relative.
+#[test]
+fn ladder_runs_go_on_the_dem_ranks_asked_for() {
+    let dir = root().join("target/validation/scenes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut tables = vec![];
+    for (ranks, conf) in [
+        ("1", "fluid=native np=1"),
+        ("2", "fluid=native np=1 ranks=2"),
+    ] {
+        let name = format!("val_ladder_ranks{ranks}");
+        let scene = dir.join(format!("{name}.toml"));
+        let base = root().join(SCENE);
+        std::fs::write(
+            &scene,
+            format!("base = {:?}\nname = {name:?}\n", base.display().to_string()),
+        )
+        .unwrap();
+        let run = root().join("target/runs").join(format!("{name}_cg1"));
+        let out = root().join("target/runs").join(format!("{name}_ladder"));
+        for d in [&run, &out] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+        jetbed(&[
+            "study",
+            "ladder",
+            scene.to_str().unwrap(),
+            "--vary",
+            "coarse_grain=1",
+            "--ranks",
+            ranks,
+            "--end-time",
+            "0.01",
+            "--fs",
+            FS,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let written = std::fs::read_to_string(run.join("run.conf")).unwrap();
+        assert_eq!(written.trim(), conf, "{}", run.display());
+        tables.push(read_ladder(&out.join("ladder.csv")));
+    }
+    let (one, two) = (&tables[0], &tables[1]);
+    assert_eq!(one.len(), two.len());
+    for (key, a) in one {
+        let b = two
+            .get(key)
+            .unwrap_or_else(|| panic!("no {key:?} on 2 ranks"));
+        assert!(
+            close(a[1], b[1], 1e-6),
+            "{key:?}: {} against {}",
+            a[1],
+            b[1]
+        );
+    }
+}
