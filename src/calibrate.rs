@@ -38,7 +38,7 @@ pub struct CalibrateArgs {
     pub values: Option<Vec<f64>>,
     /// How each run is launched: fluid side, threads, DEM ranks.
     #[command(flatten)]
-    pub launch: crate::calibrate::runs::Launch,
+    pub launch: crate::couple::Launch,
     /// Wall-clock hours of this invocation (a chunk): the run under way when they have passed
     /// stops at its next checkpoint with exit code 75; the same command continues.
     #[arg(long, value_parser = crate::couple::positive_hours)]

@@ -35,18 +35,13 @@ use crate::report::{self, run::RunReportArgs};
 /// The fluid side of a coupled run (the scene crate's choice, shared with clap).
 pub use scene::FluidSide;
 
-/// Arguments of `jetbed couple`.
-#[derive(clap::Args, Debug)]
-pub struct CoupleArgs {
-    /// The scene (TOML with [fluid] and [coupling]).
-    pub scene: PathBuf,
+/// How a coupled run is launched: its fluid side, threads and DEM ranks (the options that
+/// `jetbed couple`, `jetbed calibrate` and `jetbed study ladder` share).
+#[derive(clap::Args, Debug, Clone)]
+pub struct Launch {
     /// Which fluid side runs.
     #[arg(long, value_enum, default_value_t = FluidSide::Native)]
     pub fluid: FluidSide,
-    /// OpenFOAM ranks (decomposePar and mpirun when > 1); default --ranks, so that each DEM
-    /// rank exchanges its own cells with an OpenFOAM processor of its own.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
-    pub np: Option<u32>,
     /// DEM worker threads (default: all cores; with --ranks R, per rank, default the cores
     /// over R).
     #[arg(long)]
@@ -75,6 +70,20 @@ pub struct CoupleArgs {
     /// at the same paths on every host (docs/mpi.md, "Several machines").
     #[arg(long)]
     pub hostfile: Option<PathBuf>,
+}
+
+/// Arguments of `jetbed couple`.
+#[derive(clap::Args, Debug)]
+pub struct CoupleArgs {
+    /// The scene (TOML with [fluid] and [coupling]).
+    pub scene: PathBuf,
+    /// Fluid side, threads and DEM ranks.
+    #[command(flatten)]
+    pub launch: Launch,
+    /// OpenFOAM ranks (decomposePar and mpirun when > 1); default --ranks, so that each DEM
+    /// rank exchanges its own cells with an OpenFOAM processor of its own.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub np: Option<u32>,
     /// With --fluid openfoam on another processor count N than --ranks: the processors'
     /// boxes a grid FxxFyxFz of equal boxes (product N) instead of N slabs along the cut axis;
     /// each box exchanged by one DEM rank (docs/mpi.md).
@@ -125,9 +134,9 @@ fn positive(s: &str, flag: &str, unit: &str, example: &str) -> std::result::Resu
 impl CoupleArgs {
     /// The OpenFOAM processors: `--np`, by default `--ranks` (1 with the native side).
     pub fn fluid_procs(&self) -> u32 {
-        match (self.np, self.fluid) {
+        match (self.np, self.launch.fluid) {
             (Some(n), _) => n,
-            (None, FluidSide::Openfoam) => self.ranks,
+            (None, FluidSide::Openfoam) => self.launch.ranks,
             (None, FluidSide::Native) => 1,
         }
     }
@@ -139,15 +148,15 @@ impl CoupleArgs {
     /// exchanged by one DEM rank ([`coupling::window::grid_box_owners`]).
     pub fn paired(&self) -> bool {
         let n = self.fluid_procs();
-        self.ranks > 1 && (self.fluid == FluidSide::Native || n > 1)
+        self.launch.ranks > 1 && (self.launch.fluid == FluidSide::Native || n > 1)
     }
 
     /// The fluid side's boxes of cells when paired: its processors (OpenFOAM) or the DEM
     /// ranks (native).
     pub fn paired_boxes(&self) -> u32 {
-        match self.fluid {
+        match self.launch.fluid {
             FluidSide::Openfoam => self.fluid_procs(),
-            FluidSide::Native => self.ranks,
+            FluidSide::Native => self.launch.ranks,
         }
     }
 }
@@ -294,12 +303,12 @@ fn prepare_folder(
     if run_dir.join("summary.txt").is_file() && !force {
         reopen_finished(run_dir, name, change)?;
     }
-    let mut conf = match (a.ranks, a.grid) {
-        (1, _) => format!("fluid={} np={}", a.fluid, a.fluid_procs()),
-        (r, None) => format!("fluid={} np={} ranks={r}", a.fluid, a.fluid_procs()),
+    let mut conf = match (a.launch.ranks, a.launch.grid) {
+        (1, _) => format!("fluid={} np={}", a.launch.fluid, a.fluid_procs()),
+        (r, None) => format!("fluid={} np={} ranks={r}", a.launch.fluid, a.fluid_procs()),
         (r, Some([x, y, z])) => format!(
             "fluid={} np={} ranks={r} grid={x}x{y}x{z}",
-            a.fluid,
+            a.launch.fluid,
             a.fluid_procs()
         ),
     };
@@ -317,7 +326,7 @@ fn prepare_folder(
         if change == Some(Change::Other) {
             return Err(Exit(2, format!("{} is an interrupted run of another text of this scene (kept in its {RUN_SCENE}): a run resumes only with the scene it started with, or that scene ending later; --force starts over", run_dir.display())).into());
         }
-        match resume::find(run_dir, a.fluid) {
+        match resume::find(run_dir, a.launch.fluid) {
             Ok(p) => {
                 println!(
                     "== resuming run {name} from fluid step {}, t = {} s (interrupted run in {}; --force starts over)",
@@ -325,7 +334,7 @@ fn prepare_folder(
                     p.time,
                     run_dir.display()
                 );
-                resume::prune(run_dir, a.fluid, p.step)?;
+                resume::prune(run_dir, a.launch.fluid, p.step)?;
                 if let Some(old_np) = foam_move {
                     foam_move::redecompose(a, run_dir, name, &p.fluid_ref, old_np)?;
                 }
@@ -375,7 +384,7 @@ fn resumable_under(a: &CoupleArgs, run_dir: &Path, old: &str, conf: &str) -> Res
     if value(old, "fluid=") != value(conf, "fluid=") {
         return Err(Exit(2, format!("{} is an interrupted run started with '{}', not '{conf}': give the same --fluid to resume it, or --force to start over", run_dir.display(), old.trim())).into());
     }
-    if a.fluid == FluidSide::Native || old.trim() == conf.trim() {
+    if a.launch.fluid == FluidSide::Native || old.trim() == conf.trim() {
         return Ok(None);
     }
     let old_np = value(old, "np=").and_then(|n| n.parse().ok()).unwrap_or(1);
@@ -391,26 +400,26 @@ pub fn run(a: &CoupleArgs) -> Result<()> {
 /// of another rank count, and more ranks paired with OpenFOAM processors than the grid has
 /// layers to give them.
 fn refuse_ranks(a: &CoupleArgs, whole: &scene::Scene) -> Result<()> {
-    if let Some(g) = a.grid {
+    if let Some(g) = a.launch.grid {
         let n: usize = g.iter().product();
-        if a.ranks < 2 || n != a.ranks as usize {
-            return Err(Exit(2, format!("--grid {}x{}x{} has {n} boxes for --ranks {}; allowed: a grid whose product is --ranks, with --ranks above 1", g[0], g[1], g[2], a.ranks)).into());
+        if a.launch.ranks < 2 || n != a.launch.ranks as usize {
+            return Err(Exit(2, format!("--grid {}x{}x{} has {n} boxes for --ranks {}; allowed: a grid whose product is --ranks, with --ranks above 1", g[0], g[1], g[2], a.launch.ranks)).into());
         }
     }
     if let Some(g) = a.fluid_grid {
         let n: usize = g.iter().product();
-        let (r, np) = (a.ranks, a.fluid_procs());
-        if a.fluid != FluidSide::Openfoam || r < 2 || n != np as usize || np == r {
-            return Err(Exit(2, format!("--fluid-grid {}x{}x{} ({n} boxes) with --ranks {r} --fluid {} --np {np}: allowed with --fluid openfoam, --ranks above 1 and --np other than --ranks, a grid whose product is --np (with --np equal to --ranks the processors take the ranks' boxes)", g[0], g[1], g[2], a.fluid)).into());
+        let (r, np) = (a.launch.ranks, a.fluid_procs());
+        if a.launch.fluid != FluidSide::Openfoam || r < 2 || n != np as usize || np == r {
+            return Err(Exit(2, format!("--fluid-grid {}x{}x{} ({n} boxes) with --ranks {r} --fluid {} --np {np}: allowed with --fluid openfoam, --ranks above 1 and --np other than --ranks, a grid whose product is --np (with --np equal to --ranks the processors take the ranks' boxes)", g[0], g[1], g[2], a.launch.fluid)).into());
         }
     }
-    if let Some(f) = &a.hostfile {
-        if a.ranks < 2 || a.fluid != FluidSide::Openfoam || a.fluid_procs() < 2 {
-            return Err(Exit(2, format!("--hostfile {} with --ranks {} --fluid {} --np {}: allowed only with --ranks above 1 and --fluid openfoam on more than one processor (every other process runs on this host: the native fluid side and a one-process side are not started by mpirun)", f.display(), a.ranks, a.fluid, a.fluid_procs())).into());
+    if let Some(f) = &a.launch.hostfile {
+        if a.launch.ranks < 2 || a.launch.fluid != FluidSide::Openfoam || a.fluid_procs() < 2 {
+            return Err(Exit(2, format!("--hostfile {} with --ranks {} --fluid {} --np {}: allowed only with --ranks above 1 and --fluid openfoam on more than one processor (every other process runs on this host: the native fluid side and a one-process side are not started by mpirun)", f.display(), a.launch.ranks, a.launch.fluid, a.fluid_procs())).into());
         }
         sides::placement(a, whole).map_err(|e| Exit(2, format!("{e:#}")))?;
     }
-    if a.paired() && a.fluid == FluidSide::Openfoam {
+    if a.paired() && a.launch.fluid == FluidSide::Openfoam {
         // OpenFOAM's processors take the DEM ranks' blocks: every block must hold cells
         sides::paired_blocks(a, whole).map_err(|e| Exit(2, format!("{e:#}")))?;
     }
@@ -455,7 +464,7 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
     .map_err(|e| Exit(2, format!("{e:#}")))?;
     println!(
         "== run {name}: fluid side {}, outputs in {}",
-        a.fluid,
+        a.launch.fluid,
         run_dir.display()
     );
     let t0 = Instant::now();
@@ -490,7 +499,7 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
         .context("starting the DEM side")?;
     let total = a.steps.map_or(scene_steps, |k| k.min(scene_steps));
     let first = point.as_ref().map_or(0, |p| p.step);
-    let limit = hours_left.map(|h| chunk::WallLimit::new(h, run_dir.clone(), a.fluid));
+    let limit = hours_left.map(|h| chunk::WallLimit::new(h, run_dir.clone(), a.launch.fluid));
     let stall = stall::StallWatch::new(a.stall_timeout.map(Duration::from_secs_f64));
     let end = watch::watch(
         dem,
@@ -550,7 +559,7 @@ fn run_named(a: &CoupleArgs, name: Option<String>) -> Result<()> {
     let summary = report::run::report_text(&RunReportArgs {
         run_dir: run_dir.clone(),
         scene: a.scene.clone(),
-        fluid: a.fluid,
+        fluid: a.launch.fluid,
         wall_s: run_wall,
     })?;
     report::files::write_one(&run_dir.join("summary.txt"), &summary)?;

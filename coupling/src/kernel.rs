@@ -143,8 +143,8 @@ fn shifted(mut a: Axis, offset: usize) -> Axis {
 
 /// The raw weights of the cells of `axes` inside the grid that hold fluid, pushed onto `out`
 /// in z, y, x order; returns their sum (0: no cell of the stencil holds fluid).
-fn raw_weights(grid: &CouplingGrid, axes: &[Axis; 3], frac: &[f64], out: &mut Stencil) -> f64 {
-    let counts = grid.counts();
+fn raw_weights(grid: &CouplingGrid, axes: &[Axis; 3], out: &mut Stencil) -> f64 {
+    let (counts, frac) = (grid.counts(), grid.fluid_fraction());
     let mut sum = 0.0;
     for c in 0..axes[2].len {
         let k = axes[2].first + c as i64;
@@ -288,11 +288,10 @@ pub fn stencil(
             [a(0), a(1), a(2)]
         }
     };
-    let frac = grid.fluid_fraction();
-    if kernel == Kernel::Trilinear && trilinear_inside(&axes, counts, frac, out) {
+    if kernel == Kernel::Trilinear && trilinear_inside(&axes, counts, grid.fluid_fraction(), out) {
         return Ok(());
     }
-    let sum = raw_weights(grid, &axes, frac, out);
+    let sum = raw_weights(grid, &axes, out);
     if sum > 0.0 {
         let inv = 1.0 / sum;
         for w in out.weights.iter_mut() {
@@ -391,7 +390,7 @@ mod tests {
             let axes = [0, 1, 2].map(|a| axis_linear((x[a] - origin[a]) / dx - 0.5));
             general.cells.clear();
             general.weights.clear();
-            let sum = raw_weights(&g, &axes, g.fluid_fraction(), &mut general);
+            let sum = raw_weights(&g, &axes, &mut general);
             if sum <= 0.0 {
                 assert!(fast.relocated);
                 continue;

@@ -7,7 +7,7 @@ use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 
 use super::CalibrateArgs;
-use crate::couple::{self, CoupleArgs};
+use crate::couple::{self, CoupleArgs, Launch};
 
 /// The calibration scene as read once: merged TOML, name and gas.
 pub struct BaseScene {
@@ -104,39 +104,6 @@ pub fn ensure_run(
         .with_context(|| format!("the calibration run {name}"))
 }
 
-/// How each run of a calibration or a ladder is launched: its fluid side, threads and DEM ranks
-/// (the options of `jetbed couple` that such a run takes).
-#[derive(clap::Args, Debug, Clone)]
-pub struct Launch {
-    /// Which fluid side runs.
-    #[arg(long, value_enum, default_value_t = scene::FluidSide::Native)]
-    pub fluid: scene::FluidSide,
-    /// DEM worker threads of each run (default: all cores; with --ranks R, per rank, the
-    /// cores over R).
-    #[arg(long)]
-    pub threads: Option<usize>,
-    /// The DEM ranks of each run.
-    #[command(flatten)]
-    pub ranks: RunRanks,
-}
-
-/// The DEM ranks of each run, as `jetbed couple --ranks R [--grid ...] [--hostfile ...]`: the
-/// fluid side paired with them (OpenFOAM on R processors). The start-up stage a scene names
-/// still runs on one process (its final state is cut for the ranks).
-#[derive(clap::Args, Debug, Clone)]
-pub struct RunRanks {
-    /// DEM ranks of each run (above 1: `mpirun -np R dem_mpi_coupled`, docs/mpi.md).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
-    pub ranks: u32,
-    /// With --ranks R: the ranks on a grid of boxes PxxPyxPz (product R) instead of slabs.
-    #[arg(long, value_parser = crate::couple::parse_grid)]
-    pub grid: Option<[usize; 3]>,
-    /// Several machines: an MPI hostfile (`NAME [slots=N]` a line), as `jetbed couple
-    /// --hostfile` takes it (with --ranks above 1 and OpenFOAM on more than one processor).
-    #[arg(long)]
-    pub hostfile: Option<PathBuf>,
-}
-
 /// Makes sure the run NAME of the scene `text` (written to `scene_path`) is finished in
 /// target/runs/NAME: a finished run of the same scene text is reused (nothing runs), an
 /// interrupted one is resumed by the launcher, one whose scene now ends later is extended from
@@ -177,13 +144,9 @@ pub fn ensure_scene_run(
     crate::report::files::write_one(scene_path, text)?;
     let args = CoupleArgs {
         scene: scene_path.to_path_buf(),
-        fluid: launch.fluid,
-        // one process: one OpenFOAM processor; on ranks, one paired with each rank
-        np: (launch.ranks.ranks == 1).then_some(1),
-        threads: launch.threads,
-        ranks: launch.ranks.ranks,
-        grid: launch.ranks.grid,
-        hostfile: launch.ranks.hostfile.clone(),
+        launch: launch.clone(),
+        // the default: one OpenFOAM processor per DEM rank (one on one process)
+        np: None,
         fluid_grid: None,
         steps: None,
         force,

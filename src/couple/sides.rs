@@ -63,11 +63,11 @@ pub fn commands(
     start_from: Option<&Path>,
 ) -> Result<SideCommands> {
     // several machines: each side's hostfile in the run folder
-    let hostfiles = match &a.hostfile {
+    let hostfiles = match &a.launch.hostfile {
         Some(_) => Some(write_hostfiles(a, whole, run_dir)?),
         None => None,
     };
-    let mut fluid = match a.fluid {
+    let mut fluid = match a.launch.fluid {
         FluidSide::Native => {
             let mut c = Command::new(sibling(
                 "fluid_native",
@@ -83,11 +83,11 @@ pub fn commands(
             if let Some(k) = a.steps {
                 c.arg("--steps").arg(k.to_string());
             }
-            if a.ranks > 1 {
+            if a.launch.ranks > 1 {
                 // every DEM rank exchanges its own box of cells (dem_mpi_coupled --paired)
-                c.args(["--paired-ranks", &a.ranks.to_string()]);
+                c.args(["--paired-ranks", &a.launch.ranks.to_string()]);
             }
-            if let (true, Some(g)) = (a.ranks > 1, a.grid) {
+            if let (true, Some(g)) = (a.launch.ranks > 1, a.launch.grid) {
                 c.args(["--paired-grid", &shape_text(g)]);
             }
             c
@@ -100,7 +100,7 @@ pub fn commands(
             .env("OMPI_MCA_orte_default_hostfile", f)
             .env("OMPI_MCA_rmaps_base_mapping_policy", "slot");
     }
-    if a.ranks > 1 {
+    if a.launch.ranks > 1 {
         let hosts = hostfiles.as_ref().map(|(d, _)| d.as_path());
         let counts = coupled_dem::run::grid_spec(whole)?.counts;
         let dem = dem_ranks(a, counts, name, run_dir, resume, start_from, hosts)?;
@@ -111,7 +111,7 @@ pub fn commands(
         .arg(&a.scene)
         .args(["--couple", name, "--quiet", "--output"])
         .arg(run_dir.join("dem"));
-    if let Some(t) = a.threads {
+    if let Some(t) = a.launch.threads {
         dem.arg("--threads").arg(t.to_string());
     }
     if let Some(r) = resume {
@@ -123,7 +123,7 @@ pub fn commands(
     Ok(SideCommands { dem, fluid })
 }
 
-/// The DEM side on `a.ranks` MPI ranks: `mpirun --oversubscribe -np R dem_mpi_coupled`
+/// The DEM side on `a.launch.ranks` MPI ranks: `mpirun --oversubscribe -np R dem_mpi_coupled`
 /// (`--paired` where each rank exchanges its own cells, [`CoupleArgs::paired`]; allowed as
 /// root; RAYON_NUM_THREADS per rank from --threads, default the cores over R, at
 /// least 1), resuming at `resume` from the ranks' set of step K (its marker
@@ -144,9 +144,12 @@ fn dem_ranks(
         "scripts/setup_mpi.sh && cargo build --release -p dem_mpi --bin dem_mpi_coupled",
     )?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let threads = a.threads.unwrap_or((cores / a.ranks as usize).max(1));
+    let threads = a
+        .launch
+        .threads
+        .unwrap_or((cores / a.launch.ranks as usize).max(1));
     let mut c = Command::new("mpirun");
-    c.args(["--oversubscribe", "-np", &a.ranks.to_string()]);
+    c.args(["--oversubscribe", "-np", &a.launch.ranks.to_string()]);
     if let Some(f) = hostfile {
         // rank i on the i-th slot of the DEM side's hostfile
         c.arg("--hostfile").arg(f).args(["--map-by", "slot"]);
@@ -159,7 +162,7 @@ fn dem_ranks(
         .arg(&a.scene)
         .args(["--couple", name, "--output"])
         .arg(run_dir.join("dem"));
-    if let Some(g) = a.grid {
+    if let Some(g) = a.launch.grid {
         c.args(["--grid", &shape_text(g)]);
     }
     if a.paired() {
@@ -250,8 +253,8 @@ pub(super) fn generate_case(
 /// N slabs along the cut axis) on a grid of `counts` cells.
 pub(super) fn owner_shapes(a: &CoupleArgs, counts: [usize; 3]) -> Result<([usize; 3], [usize; 3])> {
     use coupling::window::owner_shape;
-    let (r, n) = (a.ranks as usize, a.paired_boxes() as usize);
-    let ranks = owner_shape(counts, r, a.grid)?;
+    let (r, n) = (a.launch.ranks as usize, a.paired_boxes() as usize);
+    let ranks = owner_shape(counts, r, a.launch.grid)?;
     let fluid = match (a.fluid_grid, n == r) {
         (Some(g), _) => g,
         (None, true) => ranks,
@@ -270,13 +273,14 @@ pub(super) fn placement(
 ) -> Result<(Vec<super::hosts::HostSlots>, Vec<usize>, Vec<usize>)> {
     use coupling::window::grid_box_owners;
     let file = a
+        .launch
         .hostfile
         .as_deref()
         .context("placement without --hostfile")?;
     let hosts = super::hosts::read_hostfile(file)?;
     let counts = coupled_dem::run::grid_spec(whole)?.counts;
     let (ranks_shape, fluid_shape) = owner_shapes(a, counts)?;
-    let rank_host = super::hosts::place_ranks(&hosts, a.ranks as usize)?;
+    let rank_host = super::hosts::place_ranks(&hosts, a.launch.ranks as usize)?;
     let owners = grid_box_owners(fluid_shape, ranks_shape);
     let fluid_host = super::hosts::place_processors(&rank_host, &owners)?;
     Ok((hosts, rank_host, fluid_host))
@@ -325,7 +329,7 @@ pub(super) fn paired_blocks(a: &CoupleArgs, whole: &scene::Scene) -> Result<Stri
         if cuts.windows(2).any(|w| w[0] == w[1]) {
             bail!(
                 "--ranks {} with --np {}: the grid has {} cell layers along {name}, fewer than the {} boxes along it; allowed: at most {} boxes along {name} (one per OpenFOAM processor)",
-                a.ranks,
+                a.launch.ranks,
                 a.fluid_procs(),
                 counts[axis],
                 shape[axis],

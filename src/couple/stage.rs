@@ -16,7 +16,11 @@ fn stage_run_name(a: &CoupleArgs, stage: &Path) -> Result<String> {
     let name = whole
         .name
         .with_context(|| format!("the stage {} has no `name`", stage.display()))?;
-    let key = format!("{text}\n# fluid={} np={}\n", a.fluid, a.fluid_procs());
+    let key = format!(
+        "{text}\n# fluid={} np={}\n",
+        a.launch.fluid,
+        a.fluid_procs()
+    );
     let digest = sha1_smol::Sha1::from(key.as_bytes()).digest().to_string();
     let run = format!("{name}_{}", &digest[..8]);
     if !coupling::transport::is_valid_run_name(&run) {
@@ -64,14 +68,16 @@ pub fn ensure(a: &CoupleArgs, stage: &Path) -> Result<PathBuf> {
     );
     let args = CoupleArgs {
         scene: stage.to_path_buf(),
-        fluid: a.fluid,
+        launch: super::Launch {
+            fluid: a.launch.fluid,
+            threads: a.launch.threads,
+            // on one process; a run on ranks reads its final state whole and cuts it
+            ranks: 1,
+            grid: None,
+            // on this host (one DEM process: not started by mpirun)
+            hostfile: None,
+        },
         np: Some(a.fluid_procs()),
-        threads: a.threads,
-        // on one process; a run on ranks reads its final state whole and cuts it
-        ranks: 1,
-        grid: None,
-        // on this host (one DEM process: not started by mpirun)
-        hostfile: None,
         fluid_grid: None,
         steps: None,
         force: stale.is_some(),
