@@ -68,6 +68,14 @@ pub struct Settler {
     x_built: Vec<Vec3>,
     eta_pair: f64,
     eta_wall: f64,
+    /// Where each bead's pairs as the second bead are listed in `second` (length beads + 1).
+    second_start: Vec<u32>,
+    /// Indices of the pairs by their second bead, ascending within each bead.
+    second: Vec<u32>,
+    /// Where each bead's pairs as the first bead start in `pairs` (length beads + 1).
+    first_start: Vec<u32>,
+    /// The last force pass's force on the first bead of each pair and torque on either, N, N m.
+    pair_force: Vec<(Vec3, Vec3)>,
 }
 
 /// Contact dashpot eta = 2 zeta sqrt(m_eff k) for restitution `e` of the linear oscillator.
@@ -98,6 +106,10 @@ impl Settler {
             pairs: Vec::new(),
             history: Vec::new(),
             x_built: Vec::new(),
+            second_start: Vec::new(),
+            second: Vec::new(),
+            first_start: Vec::new(),
+            pair_force: Vec::new(),
         }
     }
 
@@ -221,6 +233,36 @@ impl Settler {
         self.pairs = pairs;
         self.history = history;
         self.x_built = self.x.clone();
+        self.index_pairs();
+    }
+
+    /// Indexes the sorted pair list by bead: the pairs where a bead comes first (a contiguous
+    /// range) and those where it comes second (ascending), so that each bead can sum its
+    /// pairs' forces in pair order by itself.
+    fn index_pairs(&mut self) {
+        let n = self.x.len();
+        let mut first = vec![0u32; n + 1];
+        let mut second = vec![0u32; n + 1];
+        for &[i, j] in &self.pairs {
+            first[i as usize + 1] += 1;
+            second[j as usize + 1] += 1;
+        }
+        for b in 0..n {
+            first[b + 1] += first[b];
+            second[b + 1] += second[b];
+        }
+        let mut fill = second.clone();
+        let mut by_second = vec![0u32; self.pairs.len()];
+        for (k, &[_, j]) in self.pairs.iter().enumerate() {
+            by_second[fill[j as usize] as usize] = k as u32;
+            fill[j as usize] += 1;
+        }
+        self.first_start = first;
+        self.second_start = second;
+        self.second = by_second;
+        self.pair_force.clear();
+        self.pair_force
+            .resize(self.pairs.len(), ([0.0; 3], [0.0; 3]));
     }
 
     /// Force and torque on every bead: contacts, walls, gravity `g` (m/s^2 along -y) and the
@@ -243,17 +285,18 @@ impl Settler {
             }
             dd
         };
-        let pair: Vec<(Vec3, Vec3)> = self
-            .pairs
+        self.pairs
             .par_iter()
             .zip(self.history.par_iter_mut())
-            .map(|(&[i, j], s_ref)| {
+            .zip(self.pair_force.par_iter_mut())
+            .for_each(|((&[i, j], s_ref), out)| {
                 let (i, j) = (i as usize, j as usize);
                 let dd = delta(x[i], x[j]);
                 let dist2 = norm2(dd);
                 if dist2 >= d * d {
                     *s_ref = [0.0; 3];
-                    return ([0.0; 3], [0.0; 3]);
+                    *out = ([0.0; 3], [0.0; 3]);
+                    return;
                 }
                 let dist = dist2.sqrt();
                 let n = scale(dd, 1.0 / dist);
@@ -285,26 +328,35 @@ impl Settler {
                     s = scale(add_scaled(ft, vt, eta_t), -1.0 / kt);
                 }
                 *s_ref = s;
-                (add(scale(n, -fn_mag), ft), scale(cross(n, ft), r))
-            })
-            .collect();
+                *out = (add(scale(n, -fn_mag), ft), scale(cross(n, ft), r));
+            });
         let n = x.len();
         let mut f = vec![[0.0, -m * g, 0.0]; n];
         let mut t = vec![[0.0; 3]; n];
-        for (&[i, j], (fi, ti)) in self.pairs.iter().zip(&pair) {
-            let (i, j) = (i as usize, j as usize);
-            f[i] = add(f[i], *fi);
-            f[j] = sub(f[j], *fi);
-            t[i] = add(t[i], *ti);
-            t[j] = add(t[j], *ti);
-        }
         let (walls, eta_w) = (&self.p.walls, self.eta_wall);
         let inertia = 0.1 * m * d * d;
+        let (pf, second, second_start, first_start) = (
+            &self.pair_force,
+            &self.second,
+            &self.second_start,
+            &self.first_start,
+        );
         self.wall_load = f
             .par_iter_mut()
             .zip(t.par_iter_mut())
             .enumerate()
             .map(|(i, (fi, ti))| {
+                // The pairs' forces in pair order: those where i is the second bead come first
+                // (the list is sorted), then those where it is the first.
+                for &k in &second[second_start[i] as usize..second_start[i + 1] as usize] {
+                    let (pfk, ptk) = pf[k as usize];
+                    *fi = sub(*fi, pfk);
+                    *ti = add(*ti, ptk);
+                }
+                for (pfk, ptk) in &pf[first_start[i] as usize..first_start[i + 1] as usize] {
+                    *fi = add(*fi, *pfk);
+                    *ti = add(*ti, *ptk);
+                }
                 let mut load = 0.0;
                 for wall in walls {
                     let (phi, nrm) = wall.level_set(x[i], d);
