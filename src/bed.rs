@@ -20,6 +20,8 @@ pub struct BedArgs {
     pub block: f64,
     /// No progress display.
     pub quiet: bool,
+    /// Minutes between checkpoints of a running generation (None: the library's default).
+    pub checkpoint_minutes: Option<f64>,
 }
 
 /// Seed of the settled block when none is given.
@@ -30,7 +32,9 @@ pub const DEFAULT_BLOCK: f64 = 10.0;
 /// The settled bed of the scene at `path` (DEM-only or coupled), from the cache under
 /// target/beds/ or made and cached now; the one way `jetbed bed` and `bench dem --bed` get it.
 /// `force` makes it again; `progress` shows the relaxation's steps; `stages` names each stage
-/// on stderr. Ctrl-C stops it (nothing is written).
+/// on stderr; `checkpoint_every` is the wall time between checkpoints. Ctrl-C stops it: the
+/// generation's state is written next to the cache and the same call goes on from it
+/// (dem::packing::resume).
 pub fn settled(
     path: &Path,
     seed: u64,
@@ -38,6 +42,7 @@ pub fn settled(
     force: bool,
     progress: Option<Arc<dyn dem::run::Progress>>,
     stages: bool,
+    checkpoint_every: Option<std::time::Duration>,
 ) -> Result<dem::packing::Bed> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading scene {}", path.display()))?;
@@ -50,11 +55,37 @@ pub fn settled(
         stage: stages
             .then(|| Arc::new(|s: &str| eprintln!("bed: {s}")) as dem::packing::StageCallback),
         stop: Some(progress::ctrl_c_flag()),
+        checkpoint_every,
         ..Default::default()
     };
-    dem::packing::settled_bed(&spec, &text, &opts)
-        .map_err(anyhow::Error::from)
-        .context("bed generation failed")
+    match dem::packing::settled_bed(&spec, &text, &opts) {
+        Ok(bed) => Ok(bed),
+        Err(dem::DemError::Stopped) => {
+            let saved = dem::packing::resume::header_path(
+                Path::new(dem::packing::cache::DEFAULT_DIR),
+                &spec.key(),
+            );
+            anyhow::bail!(
+                "bed generation stopped on request; its state is kept in {} and the same \
+                 command goes on from it",
+                saved.display()
+            )
+        }
+        Err(e) => Err(anyhow::Error::from(e).context("bed generation failed")),
+    }
+}
+
+/// The wall time between checkpoints from `--checkpoint-minutes` (positive and finite).
+pub fn checkpoint_every(minutes: Option<f64>) -> Result<Option<std::time::Duration>> {
+    minutes
+        .map(|m| {
+            anyhow::ensure!(
+                m.is_finite() && m > 0.0,
+                "--checkpoint-minutes must be a positive number of minutes, got {m}"
+            );
+            Ok(std::time::Duration::from_secs_f64(60.0 * m))
+        })
+        .transpose()
 }
 
 /// Makes (or loads) the bed and prints its figures.
@@ -68,6 +99,7 @@ pub fn run(a: &BedArgs) -> Result<()> {
         a.force,
         bar.clone().map(|b| b as Arc<dyn dem::run::Progress>),
         !a.quiet,
+        checkpoint_every(a.checkpoint_minutes)?,
     )?;
     let m = &bed.metrics;
     let t = &bed.timings;

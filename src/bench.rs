@@ -373,6 +373,7 @@ fn settled_bed(path: &Path, say: &dyn Fn(&str)) -> Result<dem::bench_state::Benc
         false,
         None,
         true,
+        None,
     )?;
     let m = &bed.metrics;
     Ok(dem::bench_state::BenchState {

@@ -94,6 +94,10 @@ enum Command {
         /// No progress display.
         #[arg(long)]
         quiet: bool,
+        /// Minutes between checkpoints of a running generation (default 10; Ctrl-C writes
+        /// one too, and the same command goes on from it).
+        #[arg(long)]
+        checkpoint_minutes: Option<f64>,
     },
     /// Benchmarks (print named figures; not tests).
     Bench {
@@ -250,6 +254,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             block,
             threads,
             quiet,
+            checkpoint_minutes,
         } => {
             let args = bed::BedArgs {
                 scene,
@@ -258,6 +263,7 @@ fn dispatch(cli: Cli) -> Result<()> {
                 seed,
                 block,
                 quiet,
+                checkpoint_minutes,
             };
             thread_pool(threads)?.install(|| bed::run(&args))
         }

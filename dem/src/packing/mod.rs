@@ -18,6 +18,7 @@ pub mod cache;
 pub mod measure;
 pub mod periodic;
 pub mod relax;
+pub mod resume;
 pub mod settler;
 pub mod spec;
 pub mod tile;
@@ -35,7 +36,7 @@ use crate::Result;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Overlap of the softened spring at the bottom of the bed, in diameters.
 const SOFT_OVERLAP: f64 = 0.005;
@@ -52,6 +53,10 @@ const CUT_MARGIN: f64 = 0.5;
 /// real spring's overlaps are ~1e-5 d; the wall layer starts from the soft centres, whose
 /// bottom beads overlap the floor by ~0.005 d, and pushes every bead out of the walls).
 const CLIP_OVERLAP: f64 = 1e-3;
+
+/// Wall time between the checkpoints of a running generation when none is given
+/// ([`BedOptions::checkpoint_every`]).
+pub const DEFAULT_CHECKPOINT_EVERY: Duration = Duration::from_secs(600);
 
 /// Receives the name of each stage as it starts.
 pub type StageCallback = Arc<dyn Fn(&str) + Send + Sync>;
@@ -71,12 +76,17 @@ pub struct BedOptions {
     pub progress: Option<Arc<dyn Progress>>,
     /// Stage names as they start ("settle", "unload", "tile", "wall layer", "relax").
     pub stage: Option<StageCallback>,
-    /// Raised by the caller to stop ([`crate::DemError::Stopped`]; nothing is written).
+    /// Raised by the caller to stop ([`crate::DemError::Stopped`]): with the cache, the
+    /// generation's state is written next to it ([`resume`]) and the next call goes on from it.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Wall time between checkpoints of the unload and the relaxation (default
+    /// [`DEFAULT_CHECKPOINT_EVERY`]; written with the cache only).
+    pub checkpoint_every: Option<Duration>,
 }
 
-/// Wall seconds and work (beads times steps) of each part of a generation.
-#[derive(Clone, Copy, Debug, Default)]
+/// Wall seconds and work (beads times steps) of each part of a generation (summed over the
+/// calls of a resumed one).
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct BedTimings {
     /// Settling the periodic block, s.
     pub block_s: f64,
@@ -151,9 +161,13 @@ pub fn settled_bed(spec: &BedSpec, scene_text: &str, opts: &BedOptions) -> Resul
             });
         }
     }
-    let (sim, timings) = generate(spec, opts)?;
+    let dir = path.as_ref().and_then(|p| p.parent());
+    let (sim, timings) = generate(spec, &key, scene_text, dir, opts)?;
     if let Some(p) = &path {
         cache::save(p, &sim, scene_text)?;
+    }
+    if let Some(dir) = dir {
+        resume::remove(dir, &key);
     }
     let metrics = measure::measure(&sim, spec);
     Ok(Bed {
@@ -166,7 +180,22 @@ pub fn settled_bed(spec: &BedSpec, scene_text: &str, opts: &BedOptions) -> Resul
     })
 }
 
-fn generate(spec: &BedSpec, opts: &BedOptions) -> Result<(Simulation, BedTimings)> {
+/// Where a generation writes its checkpoints: the cache folder, the key, the wall time between
+/// them and the scene's text.
+struct Checkpoints<'a> {
+    dir: &'a std::path::Path,
+    key: &'a str,
+    every: Duration,
+    scene_text: &'a str,
+}
+
+fn generate(
+    spec: &BedSpec,
+    key: &str,
+    scene_text: &str,
+    dir: Option<&std::path::Path>,
+    opts: &BedOptions,
+) -> Result<(Simulation, BedTimings)> {
     let stage = |s: &str| {
         if let Some(f) = &opts.stage {
             f(s)
@@ -174,7 +203,6 @@ fn generate(spec: &BedSpec, opts: &BedOptions) -> Result<(Simulation, BedTimings
     };
     let stop = opts.stop.as_deref();
     let d = spec.diameter;
-    let mut t = BedTimings::default();
     let t0 = Instant::now();
     let bead_volume = std::f64::consts::PI / 6.0 * d.powi(3);
     let height =
@@ -183,18 +211,6 @@ fn generate(spec: &BedSpec, opts: &BedOptions) -> Result<(Simulation, BedTimings
     let pp = &spec.coefficients.pp;
     // Bottom contact force ~ m g layers / 3 (about three contacts below each bead).
     let ks = (spec.mass() * spec.gravity * layers / (3.0 * SOFT_OVERLAP * d)).min(pp.kn);
-    let block_spec = periodic::BlockSpec {
-        lx: spec.block_diameters * d,
-        lz: spec.block_diameters * d,
-        height,
-        diameter: d,
-        mass: spec.mass(),
-        ks,
-        kt_ratio: pp.kt / pp.kn,
-        tangential_damping: pp.tangential_damping,
-        gravity: spec.gravity,
-        seed: spec.seed,
-    };
     let last = std::sync::Mutex::new(String::new());
     let report = |name: &str, k: u64, total: u64| {
         let mut l = last.lock().expect("stage name lock");
@@ -206,10 +222,28 @@ fn generate(spec: &BedSpec, opts: &BedOptions) -> Result<(Simulation, BedTimings
             p.update(k, total, 0.0);
         }
     };
-    let block = periodic::settle_block(block_spec, &report, stop)?;
-    t.block_beads = block.positions.len();
-    t.block_bead_steps = block.bead_steps;
-    t.block_s = t0.elapsed().as_secs_f64();
+    let ck = dir.map(|dir| Checkpoints {
+        dir,
+        key,
+        every: opts.checkpoint_every.unwrap_or(DEFAULT_CHECKPOINT_EVERY),
+        scene_text,
+    });
+    let saved = match (&ck, opts.force) {
+        (Some(c), false) => resume::load(c.dir, key),
+        (Some(c), true) => {
+            resume::remove(c.dir, key);
+            None
+        }
+        (None, _) => None,
+    };
+    if let (Some(c), Some(sv)) = (&ck, &saved) {
+        let part = match sv {
+            resume::Saved::Unload { .. } => "unload",
+            resume::Saved::Relax { .. } => "relax",
+        };
+        let path = resume::header_path(c.dir, key);
+        stage(&format!("resuming the {part} from {}", path.display()));
+    }
     let run = Run {
         spec,
         ks,
@@ -217,19 +251,90 @@ fn generate(spec: &BedSpec, opts: &BedOptions) -> Result<(Simulation, BedTimings
         report: &report,
         stop,
     };
-    let bed = match spec.route {
-        Route::UnloadBlock => from_unloaded_block(&run, block, &mut t)?,
-        Route::UnloadBed => from_unloaded_bed(&run, block, &mut t)?,
+    let (mut sim, mut t, from) = match saved {
+        Some(resume::Saved::Relax {
+            sim,
+            taken,
+            timings,
+        }) => (*sim, timings, taken),
+        saved => {
+            let (bed, t) = match saved {
+                Some(resume::Saved::Unload {
+                    settler,
+                    at,
+                    soft,
+                    timings,
+                }) => {
+                    let mut s = unload::settler(spec, Vec::new(), ks, None, spec.walls.clone());
+                    s.restore(*settler);
+                    unload_bed(&run, s, at, soft, timings, ck.as_ref())?
+                }
+                _ => {
+                    let block_spec = periodic::BlockSpec {
+                        lx: spec.block_diameters * d,
+                        lz: spec.block_diameters * d,
+                        height,
+                        diameter: d,
+                        mass: spec.mass(),
+                        ks,
+                        kt_ratio: pp.kt / pp.kn,
+                        tangential_damping: pp.tangential_damping,
+                        gravity: spec.gravity,
+                        seed: spec.seed,
+                    };
+                    let block = periodic::settle_block(block_spec, &report, stop)?;
+                    let mut t = BedTimings {
+                        block_beads: block.positions.len(),
+                        block_bead_steps: block.bead_steps,
+                        block_s: t0.elapsed().as_secs_f64(),
+                        ..Default::default()
+                    };
+                    match spec.route {
+                        Route::UnloadBlock => (from_unloaded_block(&run, block, &mut t)?, t),
+                        Route::UnloadBed => from_tiled_bed(&run, block, t, ck.as_ref())?,
+                    }
+                }
+            };
+            let mut sim = relax::bed_simulation(spec, &bed.x)?;
+            relax::set_pair_history(&mut sim, &bed.pairs, &bed.history);
+            drop(bed);
+            if let Some(c) = ck.as_ref().filter(|c| t0.elapsed() >= c.every) {
+                // The unload's result is worth keeping before the relaxation starts.
+                resume::save_relax(c.dir, key, &t, &sim, 0, scene_text)?;
+            }
+            (sim, t, 0)
+        }
     };
-    let mut sim = relax::bed_simulation(spec, &bed.x)?;
-    relax::set_pair_history(&mut sim, &bed.pairs, &bed.history);
-    drop(bed);
     stage("relax");
     let t2 = Instant::now();
+    let relax_s0 = t.relax_s;
     let limits = opts.relax.unwrap_or_default();
-    t.relax_steps = relax::relax(&mut sim, spec, limits, opts.progress.as_deref(), stop)?;
+    let mut last_save = Instant::now();
+    let mut save = |sim: &Simulation, taken: u64, stopping: bool| -> Result<()> {
+        let Some(c) = ck.as_ref() else { return Ok(()) };
+        if !stopping && last_save.elapsed() < c.every {
+            return Ok(());
+        }
+        let mut tt = t;
+        tt.relax_s = relax_s0 + t2.elapsed().as_secs_f64();
+        tt.relax_steps = taken;
+        tt.relax_bead_steps = taken * spec.count as u64;
+        resume::save_relax(c.dir, c.key, &tt, sim, taken, c.scene_text)?;
+        last_save = Instant::now();
+        Ok(())
+    };
+    let progress = opts.progress.as_deref();
+    t.relax_steps = relax::relax(
+        &mut sim,
+        spec,
+        limits,
+        progress,
+        stop,
+        from,
+        Some(&mut save),
+    )?;
     t.relax_bead_steps = t.relax_steps * spec.count as u64;
-    t.relax_s = t2.elapsed().as_secs_f64();
+    t.relax_s = relax_s0 + t2.elapsed().as_secs_f64();
     if let Some(p) = &opts.progress {
         p.finish(true);
     }
@@ -248,25 +353,66 @@ struct Run<'a> {
     stop: Option<&'a AtomicBool>,
 }
 
-/// The default route: the soft block tiled and clipped, the whole bed settled and unloaded.
-fn from_unloaded_bed(
+/// The default route: the soft block tiled and clipped, the whole bed settled and unloaded
+/// ([`unload_bed`]). `t` holds the block's figures.
+fn from_tiled_bed(
     run: &Run,
     block: periodic::PeriodicBlock,
-    t: &mut BedTimings,
-) -> Result<unload::Unloaded> {
-    let (spec, report, stop) = (run.spec, run.report, run.stop);
-    report("tile", 0, 1);
+    mut t: BedTimings,
+    ck: Option<&Checkpoints>,
+) -> Result<(unload::Unloaded, BedTimings)> {
+    let spec = run.spec;
+    (run.report)("tile", 0, 1);
     let t1 = Instant::now();
     let x = tile::tile_and_clip(&block, spec, 2.0 * SOFT_OVERLAP)?;
     drop(block);
     t.tile_s = t1.elapsed().as_secs_f64();
-    let t3 = Instant::now();
     t.unload_beads = x.len();
     let s = unload::settler(spec, x, run.ks, None, spec.walls.clone());
-    let bed = unload::unload(s, spec, run.layers, report, stop)?;
+    unload_bed(run, s, unload::UnloadAt::Settle(0), None, t, ck)
+}
+
+/// The tiled bed in the settler `s` unloaded from `at` (with the centres at rest under g,
+/// `soft`, when past the settle), writing checkpoints to `ck` every `ck.every` and on a stop;
+/// `t` holds the figures so far (of earlier calls too, when resumed).
+fn unload_bed(
+    run: &Run,
+    s: settler::Settler,
+    at: unload::UnloadAt,
+    soft: Option<Vec<vec3::Vec3>>,
+    mut t: BedTimings,
+    ck: Option<&Checkpoints>,
+) -> Result<(unload::Unloaded, BedTimings)> {
+    let t3 = Instant::now();
+    let unload_s0 = t.unload_s;
+    let mut last_save = Instant::now();
+    let beads = s.x.len() as u64;
+    let mut save = |s: &settler::Settler,
+                    at: unload::UnloadAt,
+                    soft: Option<&[vec3::Vec3]>,
+                    stopping: bool|
+     -> Result<()> {
+        let Some(c) = ck else { return Ok(()) };
+        if !stopping && last_save.elapsed() < c.every {
+            return Ok(());
+        }
+        let mut tt = t;
+        tt.unload_s = unload_s0 + t3.elapsed().as_secs_f64();
+        tt.unload_bead_steps = s.steps * beads;
+        resume::save_unload(c.dir, c.key, &tt, s.state(), at, soft)?;
+        last_save = Instant::now();
+        Ok(())
+    };
+    let ctl = unload::Control {
+        from: at,
+        soft,
+        save: Some(&mut save),
+        ..unload::Control::fresh("unload", run.report, run.stop)
+    };
+    let bed = unload::unload(s, run.spec, run.layers, ctl)?;
     t.unload_bead_steps = bed.bead_steps;
-    t.unload_s = t3.elapsed().as_secs_f64();
-    Ok(bed)
+    t.unload_s = unload_s0 + t3.elapsed().as_secs_f64();
+    Ok((bed, t))
 }
 
 /// The unloaded-block route: the soft block is cut to the height the bed needs (the
@@ -297,7 +443,12 @@ fn from_unloaded_block(
     let (lx, lz) = (block.lx, block.lz);
     let floor = vec![periodic::block_floor()];
     let s = unload::settler(spec, cut, run.ks, Some((lx, lz)), floor);
-    let un = unload::unload(s, spec, run.layers, report, stop)?;
+    let un = unload::unload(
+        s,
+        spec,
+        run.layers,
+        unload::Control::fresh("unload", report, stop),
+    )?;
     t.unload_bead_steps = un.bead_steps;
     t.unload_s = t3.elapsed().as_secs_f64();
     report("tile", 0, 1);

@@ -161,15 +161,15 @@ pub fn settle_block(
     // The fall from the top of the lattice (~2 heights), lightly damped.
     let fall_steps = ((2.0 * 2.0 * spec.height / g).sqrt() / s.dt).ceil() as u64;
     let max_steps = fall_steps + (REST_PERIODS * period) as u64;
-    let each = |k: u64| {
+    let each = |_: &Settler, k: u64| {
         report("settle", k, max_steps);
         match stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
             true => Err(crate::DemError::Stopped),
             false => Ok(()),
         }
     };
-    s.settle(g, 0.2 * omega1, 0.0, fall_steps, each)?;
-    s.settle(g, omega1, REST_KINETIC, max_steps - fall_steps, each)?;
+    s.settle(g, 0.2 * omega1, 0.0, 0, fall_steps, each)?;
+    s.settle(g, omega1, REST_KINETIC, 0, max_steps - fall_steps, each)?;
     Ok(PeriodicBlock {
         lx: spec.lx,
         lz: spec.lz,

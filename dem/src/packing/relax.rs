@@ -100,39 +100,50 @@ pub fn floor_load_ratio(sim: &Simulation, floor: usize) -> f64 {
     sim.stats.wall_force[floor][1] / w
 }
 
-/// Steps `sim` until it is at rest with the floor carrying its weight (see [`RelaxLimits`]),
-/// or `limits.max_steps`. Returns the steps taken. `progress` sees (step, max_steps, time).
+/// Writes a checkpoint of the relaxation when one is due (always when stopping): called every
+/// 50 steps with the run, the steps done and whether a stop was asked.
+pub type RelaxSave<'a> = &'a mut dyn FnMut(&Simulation, u64, bool) -> Result<()>;
+
+/// Steps `sim`, which has taken `from` relaxation steps, until it is at rest with the floor
+/// carrying its weight (see [`RelaxLimits`]), or `limits.max_steps`. Returns the steps taken in
+/// all. `progress` sees (step, max_steps, time); `save` writes checkpoints.
 ///
 /// # Errors
-/// An unstable step, or [`DemError::Stopped`] when `stop` is raised.
+/// An unstable step, the writer's error, or [`DemError::Stopped`] when `stop` is raised.
 pub fn relax(
     sim: &mut Simulation,
     spec: &BedSpec,
     limits: RelaxLimits,
     progress: Option<&dyn Progress>,
     stop: Option<&AtomicBool>,
+    from: u64,
+    mut save: Option<RelaxSave>,
 ) -> Result<u64> {
     let n = sim.particles.len().max(1) as f64;
     let ke_scale = n * spec.mass() * spec.gravity * spec.diameter;
-    let mut taken = 0;
+    let mut taken = from;
     while taken < limits.max_steps {
         sim.step()?;
         taken += 1;
-        if taken % 50 == 0 {
-            if let Some(p) = progress {
-                p.update(taken, limits.max_steps, sim.time);
-            }
-            if stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
-                return Err(DemError::Stopped);
-            }
-        }
-        if taken >= limits.min_steps && taken % CHECK_EVERY == 0 {
+        if taken >= limits.min_steps && taken.is_multiple_of(CHECK_EVERY) {
             let ke = sim.stats.kinetic_translational + sim.stats.kinetic_rotational;
             let load = floor_load_ratio(sim, spec.floor);
             if ke < limits.kinetic_tolerance * ke_scale
                 && (load - 1.0).abs() < limits.load_tolerance
             {
                 break;
+            }
+        }
+        if taken.is_multiple_of(50) {
+            if let Some(p) = progress {
+                p.update(taken, limits.max_steps, sim.time);
+            }
+            let stopping = stop.is_some_and(|f| f.load(Ordering::Relaxed));
+            if let Some(save) = save.as_mut() {
+                save(sim, taken, stopping)?;
+            }
+            if stopping {
+                return Err(DemError::Stopped);
             }
         }
     }

@@ -12,6 +12,7 @@
 use crate::vec3::*;
 use crate::wall::Wall;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 /// Verlet skin of the settler's pair list, in diameters.
 const SKIN: f64 = 0.1;
@@ -78,6 +79,53 @@ pub struct Settler {
     pair_force: Vec<(Vec3, Vec3)>,
 }
 
+/// Everything a settler's steps read besides its parameters, borrowed for writing: a settler
+/// restored from it ([`Settler::restore`]) takes the same steps bit for bit.
+#[derive(Serialize)]
+pub struct SettlerStateRef<'a> {
+    /// Bead centres, m.
+    pub x: &'a [Vec3],
+    /// Velocities, m/s.
+    pub v: &'a [Vec3],
+    /// Angular velocities, rad/s.
+    pub w: &'a [Vec3],
+    /// Centres at the last pair-list build, m.
+    pub x_built: &'a [Vec3],
+    /// The pair list (i < j, sorted).
+    pub pairs: &'a [[u32; 2]],
+    /// Tangential displacement of each pair, m.
+    pub history: &'a [Vec3],
+    /// Beads held in place.
+    pub frozen: &'a [bool],
+    /// Bead-bead friction coefficient.
+    pub friction: f64,
+    /// Steps taken.
+    pub steps: u64,
+}
+
+/// [`SettlerStateRef`] read back (the same layout, owned).
+#[derive(Deserialize)]
+pub struct SettlerState {
+    /// Bead centres, m.
+    pub x: Vec<Vec3>,
+    /// Velocities, m/s.
+    pub v: Vec<Vec3>,
+    /// Angular velocities, rad/s.
+    pub w: Vec<Vec3>,
+    /// Centres at the last pair-list build, m.
+    pub x_built: Vec<Vec3>,
+    /// The pair list (i < j, sorted).
+    pub pairs: Vec<[u32; 2]>,
+    /// Tangential displacement of each pair, m.
+    pub history: Vec<Vec3>,
+    /// Beads held in place.
+    pub frozen: Vec<bool>,
+    /// Bead-bead friction coefficient.
+    pub friction: f64,
+    /// Steps taken.
+    pub steps: u64,
+}
+
 /// Contact dashpot eta = 2 zeta sqrt(m_eff k) for restitution `e` of the linear oscillator.
 fn dashpot(e: f64, m_eff: f64, k: f64) -> f64 {
     let l = e.ln().abs();
@@ -110,6 +158,38 @@ impl Settler {
             second: Vec::new(),
             first_start: Vec::new(),
             pair_force: Vec::new(),
+        }
+    }
+
+    /// The state its next steps continue from ([`Settler::restore`]).
+    pub fn state(&self) -> SettlerStateRef<'_> {
+        SettlerStateRef {
+            x: &self.x,
+            v: &self.v,
+            w: &self.w,
+            x_built: &self.x_built,
+            pairs: &self.pairs,
+            history: &self.history,
+            frozen: &self.frozen,
+            friction: self.friction,
+            steps: self.steps,
+        }
+    }
+
+    /// Continues from `state` (taken by [`Settler::state`] of a settler with the same
+    /// parameters): the following steps are those the saved settler would have taken.
+    pub fn restore(&mut self, state: SettlerState) {
+        self.x = state.x;
+        self.v = state.v;
+        self.w = state.w;
+        self.x_built = state.x_built;
+        self.pairs = state.pairs;
+        self.history = state.history;
+        self.frozen = state.frozen;
+        self.friction = state.friction;
+        self.steps = state.steps;
+        if self.x_built.len() == self.x.len() {
+            self.index_pairs();
         }
     }
 
@@ -158,29 +238,31 @@ impl Settler {
         self.x_built.clear();
     }
 
-    /// Runs at gravity `g` with damping `c` until at rest (kinetic energy per bead below
-    /// `kinetic` m g d, checked every 100 steps, and the walls carrying the weight within 1 %;
-    /// with beads held, [`Settler::frozen`], the free beads' weight: [`Settler::support`]),
-    /// or `max_steps`; `each` is called every 100 steps and may stop the run with an error.
+    /// Runs at gravity `g` with damping `c` from step `from` of the stage until at rest
+    /// (kinetic energy per bead below `kinetic` m g d, checked every 100 steps, and the walls
+    /// carrying the weight within 1 %; with beads held, [`Settler::frozen`], the free beads'
+    /// weight: [`Settler::support`]), or `max_steps`; at every check that does not end it,
+    /// `each` sees the settler and the step checked, and may stop the run with an error.
     /// Returns the steps taken.
     pub fn settle<E>(
         &mut self,
         g: f64,
         c: f64,
         kinetic: f64,
+        from: u64,
         max_steps: u64,
-        mut each: impl FnMut(u64) -> std::result::Result<(), E>,
+        mut each: impl FnMut(&Settler, u64) -> std::result::Result<(), E>,
     ) -> std::result::Result<u64, E> {
         let (m, d) = (self.p.mass, self.p.diameter);
-        for k in 0..max_steps {
+        for k in from..max_steps {
             self.step(g, c);
             if k % 100 == 0 {
-                each(k)?;
                 if self.kinetic_per_bead() < kinetic * m * g * d
                     && (self.support - 1.0).abs() < 0.01
                 {
                     return Ok(k);
                 }
+                each(self, k)?;
             }
         }
         Ok(max_steps)

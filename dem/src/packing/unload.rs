@@ -22,6 +22,7 @@ use super::spec::BedSpec;
 use crate::vec3::*;
 use crate::wall::Wall;
 use crate::{DemError, Result};
+use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Periods of the estimated slowest mode per e-fold of gravity (1 launches the bed off its
@@ -103,20 +104,84 @@ pub fn settler(
     s
 }
 
+/// Where an unload stands ([`lower`]): its part and the next step of that part to take.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum UnloadAt {
+    /// Coming to rest under the full gravity.
+    Settle(u64),
+    /// Gravity being lowered.
+    Ramp(u64),
+    /// Coming to rest at g k_s / k.
+    Rest(u64),
+}
+
+/// Called at the unload's checks with the settler, where it stands (the step it would go on
+/// from), the centres at rest under the full gravity once known, and whether a stop was asked:
+/// it writes a checkpoint when one is due (always when stopping).
+pub type UnloadSave<'a> =
+    &'a mut dyn FnMut(&Settler, UnloadAt, Option<&[Vec3]>, bool) -> Result<()>;
+
+/// How an unload reports and where it starts: the stage's name and report, the stop flag, the
+/// point it goes on from (a fresh unload: `UnloadAt::Settle(0)`) with the centres at rest under
+/// the full gravity when that point is past the settle, and the checkpoint writer.
+pub struct Control<'a> {
+    /// The stage reported.
+    pub name: &'a str,
+    /// Progress of the stage.
+    pub report: StageReport<'a>,
+    /// Raised by the caller to stop ([`DemError::Stopped`]).
+    pub stop: Option<&'a AtomicBool>,
+    /// Where the unload goes on from.
+    pub from: UnloadAt,
+    /// The centres at rest under the full gravity, m, when `from` is past the settle.
+    pub soft: Option<Vec<Vec3>>,
+    /// Writes the checkpoints (none: no checkpoint).
+    pub save: Option<UnloadSave<'a>>,
+}
+
+impl<'a> Control<'a> {
+    /// A fresh unload reported as `name`, without checkpoints.
+    pub fn fresh(name: &'a str, report: StageReport<'a>, stop: Option<&'a AtomicBool>) -> Self {
+        Control {
+            name,
+            report,
+            stop,
+            from: UnloadAt::Settle(0),
+            soft: None,
+            save: None,
+        }
+    }
+
+    /// At a check: reports step `step` of `total`, lets the writer checkpoint the state that
+    /// goes on from `next`, and stops when asked.
+    fn check(
+        &mut self,
+        s: &Settler,
+        step: u64,
+        total: u64,
+        next: UnloadAt,
+        soft: Option<&[Vec3]>,
+    ) -> Result<()> {
+        (self.report)(self.name, step, total);
+        let stopping = self.stop.is_some_and(|f| f.load(Ordering::Relaxed));
+        if let Some(save) = self.save.as_mut() {
+            save(s, next, soft, stopping)?;
+        }
+        match stopping {
+            true => Err(DemError::Stopped),
+            false => Ok(()),
+        }
+    }
+}
+
 /// The beads of `s` ([`settler`]: the tiled bed in the scene's walls, or the periodic block on
 /// its floor), still at the softened spring, brought to rest and unloaded to the real spring's
 /// overlaps ([`lower`]); `layers` is the bed's height in diameters.
 ///
 /// # Errors
-/// A stop request ([`DemError::Stopped`]).
-pub fn unload(
-    mut s: Settler,
-    spec: &BedSpec,
-    layers: f64,
-    report: StageReport,
-    stop: Option<&AtomicBool>,
-) -> Result<Unloaded> {
-    let soft = lower(&mut s, spec, layers, None, "unload", report, stop)?;
+/// A stop request ([`DemError::Stopped`]), or the checkpoint writer's error.
+pub fn unload(mut s: Settler, spec: &BedSpec, layers: f64, ctl: Control) -> Result<Unloaded> {
+    let soft = lower(&mut s, spec, layers, None, ctl)?;
     let (pairs, history) = s.contacts();
     Ok(Unloaded {
         soft,
@@ -131,19 +196,18 @@ pub fn unload(
 /// under the full gravity (at most [`REST_PERIODS`] periods of the slowest mode), then unloaded
 /// to the real spring's overlaps: gravity lowered to g k_s / k, one e-fold per [`RAMP_PERIODS`]
 /// periods, and at rest there. Beads held in `s.frozen` move along `held`'s path (or stay);
-/// the rest tests then leave the load out (the held beads carry part of it). `name` is the
-/// stage reported. Returns the centres at rest under the full gravity, m.
+/// the rest tests then leave the load out (the held beads carry part of it). `ctl` names the
+/// stage, says where to go on from and writes checkpoints. Returns the centres at rest under
+/// the full gravity, m.
 ///
 /// # Errors
-/// A stop request ([`DemError::Stopped`]).
+/// A stop request ([`DemError::Stopped`]), or the checkpoint writer's error.
 pub fn lower(
     s: &mut Settler,
     spec: &BedSpec,
     layers: f64,
     held: Option<&Held>,
-    name: &str,
-    report: StageReport,
-    stop: Option<&AtomicBool>,
+    mut ctl: Control,
 ) -> Result<Vec<Vec3>> {
     let pp = &spec.coefficients.pp;
     let ks = s.p.ks;
@@ -156,40 +220,56 @@ pub fn lower(
     let ramp = (RAMP_PERIODS * efolds * period_steps).ceil() as u64;
     let rest_steps = (FINAL_PERIODS * period_steps).ceil() as u64;
     let total = settle + ramp + rest_steps;
-    let stopped = || stop.is_some_and(|f| f.load(Ordering::Relaxed));
-    let each = |k: u64| {
-        report(name, k, total);
-        match stopped() {
-            true => Err(DemError::Stopped),
-            false => Ok(()),
+    let from = ctl.from;
+    let (ramp_from, rest_from) = match from {
+        UnloadAt::Settle(k) => {
+            s.settle(g, omega1, REST_KINETIC, k, settle, |s, k| {
+                ctl.check(s, k, total, UnloadAt::Settle(k + 1), None)
+            })?;
+            (0, 0)
         }
+        UnloadAt::Ramp(k) => (k, 0),
+        UnloadAt::Rest(k) => (ramp, k),
     };
-    s.settle(g, omega1, REST_KINETIC, settle, each)?;
-    let soft = s.x.clone();
+    // Past the settle the centres at rest under g come with the checkpoint (the resume file
+    // always holds them there, `super::resume`).
+    let soft = match (from, ctl.soft.take()) {
+        (UnloadAt::Settle(_), _) | (_, None) => s.x.clone(),
+        (_, Some(soft)) => soft,
+    };
     // Gravity lowered as g exp(-k / (RAMP_PERIODS period_steps)) down to g k_s / k.
     let gf = g * ratio;
-    for k in 0..ramp {
+    for k in ramp_from..ramp {
         let gk = (g * (-(k as f64) / (RAMP_PERIODS * period_steps)).exp()).max(gf);
         if let Some(h) = held {
             h.place(s, (g - gk) / (g - gf).max(f64::MIN_POSITIVE));
         }
         s.step(gk, RAMP_DAMPING * omega1);
         if k % CHECK_EVERY == 0 {
-            each(settle + k)?;
+            ctl.check(s, settle + k, total, UnloadAt::Ramp(k + 1), Some(&soft))?;
         }
     }
     if let Some(h) = held {
         h.place(s, 1.0);
     }
-    rest(s, spec, layers, &|k| each(settle + ramp + k))?;
+    rest(s, spec, layers, rest_from, &mut |s, k| {
+        ctl.check(
+            s,
+            settle + ramp + k,
+            total,
+            UnloadAt::Rest(k + 1),
+            Some(&soft),
+        )
+    })?;
     Ok(soft)
 }
 
 /// The beads of `s` at g k_s / k (the real spring's overlaps) brought to rest under
-/// near-critical damping of the slowest mode of a bed `layers` diameters high: the free beads'
-/// weight carried within [`REST_LOAD`] and their kinetic energy per bead below
-/// [`REST_KINETIC`] m g k_s / k d, or [`FINAL_PERIODS`] periods. `each` sees the step every
-/// [`CHECK_EVERY`] steps and may stop the run.
+/// near-critical damping of the slowest mode of a bed `layers` diameters high, from step
+/// `from` of this part: the free beads' weight carried within [`REST_LOAD`] and their kinetic
+/// energy per bead below [`REST_KINETIC`] m g k_s / k d, or [`FINAL_PERIODS`] periods. `each`
+/// sees the settler and the step at every [`CHECK_EVERY`] steps that does not end it, and may
+/// stop the run.
 ///
 /// # Errors
 /// What `each` returns.
@@ -197,21 +277,22 @@ pub fn rest(
     s: &mut Settler,
     spec: &BedSpec,
     layers: f64,
-    each: &dyn Fn(u64) -> Result<()>,
+    from: u64,
+    each: &mut dyn FnMut(&Settler, u64) -> Result<()>,
 ) -> Result<()> {
     let m = spec.mass();
     let omega1 = slowest_mode(s.p.ks, m, layers);
     let steps = (FINAL_PERIODS * 2.0 * std::f64::consts::PI / omega1 / s.dt).ceil() as u64;
     let gf = spec.gravity * (s.p.ks / spec.coefficients.pp.kn).min(1.0);
-    for k in 0..steps {
+    for k in from..steps {
         s.step(gf, omega1);
         if k % CHECK_EVERY == 0 {
-            each(k)?;
             if (s.support - 1.0).abs() < REST_LOAD
                 && s.kinetic_per_bead() < REST_KINETIC * m * gf * spec.diameter
             {
                 break;
             }
+            each(s, k)?;
         }
     }
     Ok(())

@@ -115,15 +115,8 @@ pub fn settle_wall_layer(
         index: held,
     };
     s.frozen = frozen;
-    unload::lower(
-        &mut s,
-        spec,
-        layers,
-        Some(&held),
-        "wall layer",
-        report,
-        stop,
-    )?;
+    let ctl = unload::Control::fresh("wall layer", report, stop);
+    unload::lower(&mut s, spec, layers, Some(&held), ctl)?;
     stats.steps = s.steps;
     stats.bead_steps = s.steps * s.x.len() as u64;
     for (l, &i) in sel.iter().enumerate() {
