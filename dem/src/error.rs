@@ -68,7 +68,8 @@ pub enum DemError {
         /// What is wrong.
         message: String,
     },
-    /// Work stopped by the caller's stop flag before it finished (nothing was written).
+    /// Work stopped by the caller's stop flag before it finished (what it keeps, if anything,
+    /// is the caller's: a run's checkpoint, a bed generation's resume files).
     #[error("stopped on request before the work finished")]
     Stopped,
 }

@@ -77,6 +77,8 @@ pub struct Settler {
     first_start: Vec<u32>,
     /// The last force pass's force on the first bead of each pair and torque on either, N, N m.
     pair_force: Vec<(Vec3, Vec3)>,
+    /// The last step's vertical wall force and vertical force on each bead, N.
+    bead_sums: Vec<(f64, f64)>,
 }
 
 /// Everything a settler's steps read besides its parameters, borrowed for writing: a settler
@@ -158,6 +160,7 @@ impl Settler {
             second: Vec::new(),
             first_start: Vec::new(),
             pair_force: Vec::new(),
+            bead_sums: Vec::new(),
         }
     }
 
@@ -347,13 +350,14 @@ impl Settler {
             .resize(self.pairs.len(), ([0.0; 3], [0.0; 3]));
     }
 
-    /// Force and torque on every bead: contacts, walls, gravity `g` (m/s^2 along -y) and the
-    /// global damping `c` (1/s), N and N m.
-    fn forces(&mut self, g: f64, c: f64) -> (Vec<Vec3>, Vec<Vec3>) {
+    /// The pair pass: each pair's force on its first bead and torque on either (contacts of
+    /// the softened spring-dashpot with tangential history and Coulomb cap), into
+    /// `pair_force`, its tangential history updated; the pair list rebuilt first when stale.
+    fn pair_pass(&mut self) {
         if self.stale() {
             self.rebuild();
         }
-        let (ks, m, d) = (self.p.ks, self.p.mass, self.p.diameter);
+        let (ks, d) = (self.p.ks, self.p.diameter);
         let r = 0.5 * d;
         let kt = self.p.kt_ratio * ks;
         let (eta_n, eta_t) = (self.eta_pair, self.eta_pair * self.p.tangential_damping);
@@ -412,89 +416,146 @@ impl Settler {
                 *s_ref = s;
                 *out = (add(scale(n, -fn_mag), ft), scale(cross(n, ft), r));
             });
-        let n = x.len();
-        let mut f = vec![[0.0, -m * g, 0.0]; n];
-        let mut t = vec![[0.0; 3]; n];
-        let (walls, eta_w) = (&self.p.walls, self.eta_wall);
-        let inertia = 0.1 * m * d * d;
-        let (pf, second, second_start, first_start) = (
-            &self.pair_force,
-            &self.second,
-            &self.second_start,
-            &self.first_start,
-        );
-        self.wall_load = f
-            .par_iter_mut()
-            .zip(t.par_iter_mut())
-            .enumerate()
-            .map(|(i, (fi, ti))| {
-                // The pairs' forces in pair order: those where i is the second bead come first
-                // (the list is sorted), then those where it is the first.
-                for &k in &second[second_start[i] as usize..second_start[i + 1] as usize] {
-                    let (pfk, ptk) = pf[k as usize];
-                    *fi = sub(*fi, pfk);
-                    *ti = add(*ti, ptk);
-                }
-                for (pfk, ptk) in &pf[first_start[i] as usize..first_start[i + 1] as usize] {
-                    *fi = add(*fi, *pfk);
-                    *ti = add(*ti, *ptk);
-                }
-                let mut load = 0.0;
-                for wall in walls {
-                    let (phi, nrm) = wall.level_set(x[i], d);
-                    if phi < r {
-                        let vn = dot(v[i], nrm);
-                        let fw = scale(nrm, ks * (r - phi) - eta_w * vn);
-                        *fi = add(*fi, fw);
-                        load += fw[1];
-                    }
-                }
-                *fi = add_scaled(*fi, v[i], -c * m);
-                *ti = add_scaled(*ti, w[i], -c * inertia);
-                load
-            })
-            .collect::<Vec<f64>>()
-            .iter()
-            .sum();
-        (f, t)
     }
 
-    /// One symplectic Euler step under gravity `g` (m/s^2 along -y) with global damping `c` (1/s).
+    /// What the bead pass reads besides each bead's own state.
+    fn bead_view(&self) -> BeadView<'_> {
+        BeadView {
+            pair_force: &self.pair_force,
+            second: &self.second,
+            second_start: &self.second_start,
+            first_start: &self.first_start,
+            walls: &self.p.walls,
+            ks: self.p.ks,
+            eta_wall: self.eta_wall,
+            mass: self.p.mass,
+            diameter: self.p.diameter,
+        }
+    }
+
+    /// Force and torque on every bead after a pair pass, under gravity `g` and damping `c`, N
+    /// and N m (the step computes them bead by bead without keeping them).
+    #[cfg(test)]
+    fn forces(&mut self, g: f64, c: f64) -> (Vec<Vec3>, Vec<Vec3>) {
+        self.pair_pass();
+        let view = self.bead_view();
+        (0..self.x.len())
+            .map(|i| {
+                let (f, t, _) = view.force(i, self.x[i], self.v[i], self.w[i], g, c);
+                (f, t)
+            })
+            .unzip()
+    }
+
+    /// One symplectic Euler step under gravity `g` (m/s^2 along -y) with global damping `c`
+    /// (1/s): the pair pass, then one pass over the beads that sums each bead's force and
+    /// moves it.
     pub fn step(&mut self, g: f64, c: f64) {
-        let (f, t) = self.forces(g, c);
+        self.pair_pass();
         let (dt, m) = (self.dt, self.p.mass);
         let n = self.x.len();
-        self.support = match self.frozen.is_empty() {
-            true => self.wall_load / (n as f64 * m * g),
-            false => {
-                let (free, net) = (0..n)
-                    .filter(|&i| !self.frozen[i])
-                    .fold((0usize, 0.0), |(k, s), i| (k + 1, s + f[i][1]));
-                1.0 + net / (free.max(1) as f64 * m * g)
-            }
-        };
         let inertia = 0.1 * m * self.p.diameter * self.p.diameter;
         let period = self.p.period;
+        let mut sums = std::mem::take(&mut self.bead_sums);
+        sums.resize(n, (0.0, 0.0));
+        // The moving state out of `self` while the view borrows the rest (moves, no copies).
+        let (mut xs, mut vs, mut ws) = (
+            std::mem::take(&mut self.x),
+            std::mem::take(&mut self.v),
+            std::mem::take(&mut self.w),
+        );
+        let view = self.bead_view();
         let frozen = &self.frozen;
-        self.steps += 1;
-        self.v
-            .par_iter_mut()
-            .zip(self.w.par_iter_mut())
-            .zip(self.x.par_iter_mut())
-            .zip(f.par_iter().zip(t.par_iter()))
+        vs.par_iter_mut()
+            .zip(ws.par_iter_mut())
+            .zip(xs.par_iter_mut())
+            .zip(sums.par_iter_mut())
             .enumerate()
-            .for_each(|(i, (((v, w), x), (f, t)))| {
+            .for_each(|(i, (((v, w), x), sum))| {
+                let (f, t, load) = view.force(i, *x, *v, *w, g, c);
+                *sum = (load, f[1]);
                 if frozen.get(i) == Some(&true) {
                     return;
                 }
-                *v = add_scaled(*v, *f, dt / m);
-                *w = add_scaled(*w, *t, dt / inertia);
+                *v = add_scaled(*v, f, dt / m);
+                *w = add_scaled(*w, t, dt / inertia);
                 *x = add_scaled(*x, *v, dt);
                 if let Some((lx, lz)) = period {
                     x[0] = x[0].rem_euclid(lx);
                     x[2] = x[2].rem_euclid(lz);
                 }
             });
+        (self.x, self.v, self.w) = (xs, vs, ws);
+        // Sums in bead order, whatever the threads.
+        self.wall_load = sums.iter().map(|s| s.0).sum();
+        self.support = match self.frozen.is_empty() {
+            true => self.wall_load / (n as f64 * m * g),
+            false => {
+                let (free, net) = (0..n)
+                    .filter(|&i| !self.frozen[i])
+                    .fold((0usize, 0.0), |(k, s), i| (k + 1, s + sums[i].1));
+                1.0 + net / (free.max(1) as f64 * m * g)
+            }
+        };
+        self.bead_sums = sums;
+        self.steps += 1;
+    }
+}
+
+/// The settler's pair forces, their index by bead and the walls, borrowed for the bead pass.
+struct BeadView<'a> {
+    pair_force: &'a [(Vec3, Vec3)],
+    second: &'a [u32],
+    second_start: &'a [u32],
+    first_start: &'a [u32],
+    walls: &'a [Wall],
+    ks: f64,
+    eta_wall: f64,
+    mass: f64,
+    diameter: f64,
+}
+
+impl BeadView<'_> {
+    /// Force and torque on bead `i` at `x` moving at `v` and spinning at `w`: its pairs' (in
+    /// pair order: those where it is the second bead come first, the list being sorted, then
+    /// those where it is the first), the walls', gravity `g` along -y and the global damping
+    /// `c` (1/s); and the walls' vertical force on it. N, N m, N.
+    #[inline]
+    fn force(&self, i: usize, x: Vec3, v: Vec3, w: Vec3, g: f64, c: f64) -> (Vec3, Vec3, f64) {
+        let (m, d) = (self.mass, self.diameter);
+        let r = 0.5 * d;
+        let mut f = [0.0, -m * g, 0.0];
+        let mut t = [0.0; 3];
+        let (s0, s1) = (
+            self.second_start[i] as usize,
+            self.second_start[i + 1] as usize,
+        );
+        for &k in &self.second[s0..s1] {
+            let (pf, pt) = self.pair_force[k as usize];
+            f = sub(f, pf);
+            t = add(t, pt);
+        }
+        let (f0, f1) = (
+            self.first_start[i] as usize,
+            self.first_start[i + 1] as usize,
+        );
+        for (pf, pt) in &self.pair_force[f0..f1] {
+            f = add(f, *pf);
+            t = add(t, *pt);
+        }
+        let mut load = 0.0;
+        for wall in self.walls {
+            let (phi, nrm) = wall.level_set(x, d);
+            if phi < r {
+                let vn = dot(v, nrm);
+                let fw = scale(nrm, self.ks * (r - phi) - self.eta_wall * vn);
+                f = add(f, fw);
+                load += fw[1];
+            }
+        }
+        f = add_scaled(f, v, -c * m);
+        t = add_scaled(t, w, -c * 0.1 * m * d * d);
+        (f, t, load)
     }
 }
 
