@@ -79,6 +79,9 @@ pub struct Settler {
     pair_force: Vec<(Vec3, Vec3)>,
     /// The last step's vertical wall force and vertical force on each bead, N.
     bead_sums: Vec<(f64, f64)>,
+    /// The pair list's buffers of the build before (reused by the next build).
+    spare_pairs: Vec<[u32; 2]>,
+    spare_history: Vec<Vec3>,
 }
 
 /// Everything a settler's steps read besides its parameters, borrowed for writing: a settler
@@ -161,6 +164,8 @@ impl Settler {
             first_start: Vec::new(),
             pair_force: Vec::new(),
             bead_sums: Vec::new(),
+            spare_pairs: Vec::new(),
+            spare_history: Vec::new(),
         }
     }
 
@@ -191,9 +196,7 @@ impl Settler {
         self.frozen = state.frozen;
         self.friction = state.friction;
         self.steps = state.steps;
-        if self.x_built.len() == self.x.len() {
-            self.index_pairs();
-        }
+        self.index_pairs();
     }
 
     /// Kinetic energy (translational and rotational) per bead not held ([`Settler::frozen`]), J.
@@ -239,6 +242,7 @@ impl Settler {
         self.pairs = pairs;
         self.history = history;
         self.x_built.clear();
+        self.index_pairs();
     }
 
     /// Runs at gravity `g` with damping `c` from step `from` of the stage until at rest
@@ -283,41 +287,68 @@ impl Settler {
             .any(|(a, b)| norm2(self.delta(*b, *a)) > lim * lim)
     }
 
-    /// Rebuilds the half pair list (i < j, sorted) within d + skin; the tangential history of
-    /// pairs present before is carried over by a sorted merge.
+    /// Rebuilds the half pair list (i < j, sorted) within d + skin, in parallel over chunks of
+    /// beads; a pair present before keeps its tangential history (found among the old partners
+    /// of its first bead), a new one starts at zero. The list's buffers are kept and reused.
     fn rebuild(&mut self) {
+        /// Beads per task of the list build.
+        const CHUNK: usize = 4096;
+        let n = self.x.len();
         let cut = self.p.diameter * (1.0 + SKIN);
         let grid = Grid::new(&self.x, cut, self.p.period);
-        let lists: Vec<Vec<u32>> = (0..self.x.len())
+        let chunks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
-            .map(|i| {
-                let mut js = Vec::new();
-                grid.for_each_near(self.x[i], |j| {
-                    if j > i && norm2(self.delta(self.x[i], self.x[j])) < cut * cut {
-                        js.push(j as u32);
-                    }
-                });
-                js.sort_unstable();
-                js
+            .map(|c| {
+                let (mut partners, mut counts) = (Vec::new(), Vec::with_capacity(CHUNK));
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let start = partners.len();
+                    grid.for_each_near(self.x[i], |j| {
+                        if j > i && norm2(self.delta(self.x[i], self.x[j])) < cut * cut {
+                            partners.push(j as u32);
+                        }
+                    });
+                    partners[start..].sort_unstable();
+                    counts.push((partners.len() - start) as u32);
+                }
+                (partners, counts)
             })
             .collect();
-        let mut pairs = Vec::with_capacity(lists.iter().map(Vec::len).sum());
-        for (i, js) in lists.iter().enumerate() {
-            pairs.extend(js.iter().map(|&j| [i as u32, j]));
-        }
-        let mut history = vec![[0.0; 3]; pairs.len()];
-        let mut k = 0;
-        for (new, h) in pairs.iter().zip(history.iter_mut()) {
-            while k < self.pairs.len() && self.pairs[k] < *new {
-                k += 1;
+        drop(grid);
+        // The old list's first-bead index (set_contacts and restore keep it valid).
+        let old_first = std::mem::take(&mut self.first_start);
+        let mut pairs = std::mem::take(&mut self.spare_pairs);
+        pairs.clear();
+        let mut i = 0u32;
+        for (partners, counts) in &chunks {
+            let mut at = 0;
+            for &c in counts {
+                pairs.extend(partners[at..at + c as usize].iter().map(|&j| [i, j]));
+                at += c as usize;
+                i += 1;
             }
-            if k < self.pairs.len() && self.pairs[k] == *new {
-                *h = self.history[k];
-            }
         }
-        self.pairs = pairs;
-        self.history = history;
-        self.x_built = self.x.clone();
+        drop(chunks);
+        let mut history = std::mem::take(&mut self.spare_history);
+        history.clear();
+        history.resize(pairs.len(), [0.0; 3]);
+        let (old_pairs, old_history) = (&self.pairs, &self.history);
+        history
+            .par_iter_mut()
+            .zip(pairs.par_iter())
+            .for_each(|(h, &[i, j])| {
+                let Some(&[a, b]) = old_first.get(i as usize..i as usize + 2) else {
+                    return;
+                };
+                let old = &old_pairs[a as usize..b as usize];
+                if let Ok(k) = old.binary_search_by(|p| p[1].cmp(&j)) {
+                    *h = old_history[a as usize + k];
+                }
+            });
+        self.spare_pairs = std::mem::replace(&mut self.pairs, pairs);
+        self.spare_history = std::mem::replace(&mut self.history, history);
+        self.first_start = old_first;
+        self.x_built.clear();
+        self.x_built.extend_from_slice(&self.x);
         self.index_pairs();
     }
 
@@ -326,8 +357,11 @@ impl Settler {
     /// pairs' forces in pair order by itself.
     fn index_pairs(&mut self) {
         let n = self.x.len();
-        let mut first = vec![0u32; n + 1];
-        let mut second = vec![0u32; n + 1];
+        let (first, second) = (&mut self.first_start, &mut self.second_start);
+        for v in [&mut *first, &mut *second] {
+            v.clear();
+            v.resize(n + 1, 0);
+        }
         for &[i, j] in &self.pairs {
             first[i as usize + 1] += 1;
             second[j as usize + 1] += 1;
@@ -337,14 +371,12 @@ impl Settler {
             second[b + 1] += second[b];
         }
         let mut fill = second.clone();
-        let mut by_second = vec![0u32; self.pairs.len()];
+        self.second.clear();
+        self.second.resize(self.pairs.len(), 0);
         for (k, &[_, j]) in self.pairs.iter().enumerate() {
-            by_second[fill[j as usize] as usize] = k as u32;
+            self.second[fill[j as usize] as usize] = k as u32;
             fill[j as usize] += 1;
         }
-        self.first_start = first;
-        self.second_start = second;
-        self.second = by_second;
         self.pair_force.clear();
         self.pair_force
             .resize(self.pairs.len(), ([0.0; 3], [0.0; 3]));
