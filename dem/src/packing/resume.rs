@@ -5,10 +5,11 @@
 //! [`crate::checkpoint`] format). The next call with the same spec reads it and takes the same
 //! steps as an uninterrupted generation, bit for bit; a finished bed removes both files.
 
+use super::cache;
 use super::settler::{SettlerState, SettlerStateRef};
 use super::unload::UnloadAt;
 use super::BedTimings;
-use crate::checkpoint::{self, CheckpointRef, FORMAT_VERSION};
+use crate::checkpoint;
 use crate::sim::Simulation;
 use crate::vec3::Vec3;
 use crate::{DemError, Result};
@@ -105,6 +106,29 @@ fn write_atomically(
     written
 }
 
+/// Writes the resume file of `key` in `dir`: the header of `phase` with `timings`, then what
+/// `body` writes after it.
+fn write_resume(
+    dir: &Path,
+    key: &str,
+    timings: &BedTimings,
+    phase: Phase,
+    body: impl FnOnce(&mut BufWriter<std::fs::File>) -> bincode::Result<()>,
+) -> Result<()> {
+    let path = header_path(dir, key);
+    let header = Header {
+        version: RESUME_VERSION,
+        key: key.to_string(),
+        timings: *timings,
+        phase,
+    };
+    write_atomically(&path, |w| {
+        bincode::serialize_into(&mut *w, &header)
+            .and_then(|()| body(w))
+            .map_err(|e| encode(&path, e))
+    })
+}
+
 /// Saves an unload: the settler's `state`, where it stands, and the centres at rest under g
 /// once known.
 pub fn save_unload(
@@ -115,22 +139,14 @@ pub fn save_unload(
     at: UnloadAt,
     soft: Option<&[Vec3]>,
 ) -> Result<()> {
-    let path = header_path(dir, key);
-    let header = Header {
-        version: RESUME_VERSION,
-        key: key.to_string(),
-        timings: *timings,
-        phase: Phase::Unload { at },
-    };
-    write_atomically(&path, |w| {
-        bincode::serialize_into(&mut *w, &header).map_err(|e| encode(&path, e))?;
-        bincode::serialize_into(&mut *w, &state).map_err(|e| encode(&path, e))?;
-        bincode::serialize_into(&mut *w, &soft).map_err(|e| encode(&path, e))
+    write_resume(dir, key, timings, Phase::Unload { at }, |w| {
+        bincode::serialize_into(&mut *w, &state)?;
+        bincode::serialize_into(&mut *w, &soft)
     })
 }
 
 /// Saves the relaxation's run `sim` after `taken` steps (`scene_text`: the scene it is made
-/// for, as the run's checkpoints carry it).
+/// for, as the run's checkpoints carry it), in the cache's format.
 pub fn save_relax(
     dir: &Path,
     key: &str,
@@ -139,27 +155,8 @@ pub fn save_relax(
     taken: u64,
     scene_text: &str,
 ) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| io("creating", dir, e))?;
-    checkpoint::save(
-        &sim_path(dir, key),
-        &CheckpointRef {
-            format_version: FORMAT_VERSION,
-            scene_text,
-            csv_len: 0,
-            next_vtk: 0,
-            sim,
-        },
-    )?;
-    let path = header_path(dir, key);
-    let header = Header {
-        version: RESUME_VERSION,
-        key: key.to_string(),
-        timings: *timings,
-        phase: Phase::Relax { taken },
-    };
-    write_atomically(&path, |w| {
-        bincode::serialize_into(&mut *w, &header).map_err(|e| encode(&path, e))
-    })
+    cache::save(&sim_path(dir, key), sim, scene_text)?;
+    write_resume(dir, key, timings, Phase::Relax { taken }, |_| Ok(()))
 }
 
 /// The saved generation of the bed `key` in `dir`, if there is a readable one of this layout
