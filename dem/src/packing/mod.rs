@@ -251,7 +251,7 @@ fn generate(
         report: &report,
         stop,
     };
-    let (mut sim, mut t, from) = match saved {
+    let (mut sim, t, from) = match saved {
         Some(resume::Saved::Relax {
             sim,
             taken,
@@ -306,12 +306,30 @@ fn generate(
         }
     };
     stage("relax");
+    let t = relax_bed(&mut sim, spec, t, from, ck.as_ref(), opts)?;
+    if let Some(p) = &opts.progress {
+        p.finish(true);
+    }
+    Ok((sim, t))
+}
+
+/// The bed's run `sim`, `from` relaxation steps done, relaxed in the real law
+/// ([`relax::relax`]) with checkpoints to `ck`; `t` holds the figures so far. Returns them with
+/// the relaxation's.
+fn relax_bed(
+    sim: &mut Simulation,
+    spec: &BedSpec,
+    mut t: BedTimings,
+    from: u64,
+    ck: Option<&Checkpoints>,
+    opts: &BedOptions,
+) -> Result<BedTimings> {
     let t2 = Instant::now();
     let relax_s0 = t.relax_s;
     let limits = opts.relax.unwrap_or_default();
     let mut last_save = Instant::now();
     let mut save = |sim: &Simulation, taken: u64, stopping: bool| -> Result<()> {
-        let Some(c) = ck.as_ref() else { return Ok(()) };
+        let Some(c) = ck else { return Ok(()) };
         if !stopping && last_save.elapsed() < c.every {
             return Ok(());
         }
@@ -324,21 +342,11 @@ fn generate(
         Ok(())
     };
     let progress = opts.progress.as_deref();
-    t.relax_steps = relax::relax(
-        &mut sim,
-        spec,
-        limits,
-        progress,
-        stop,
-        from,
-        Some(&mut save),
-    )?;
+    let stop = opts.stop.as_deref();
+    t.relax_steps = relax::relax(sim, spec, limits, progress, stop, from, Some(&mut save))?;
     t.relax_bead_steps = t.relax_steps * spec.count as u64;
     t.relax_s = relax_s0 + t2.elapsed().as_secs_f64();
-    if let Some(p) = &opts.progress {
-        p.finish(true);
-    }
-    Ok((sim, t))
+    Ok(t)
 }
 
 /// What the stages after the block's settle share: the spec, the softened spring and the sized
