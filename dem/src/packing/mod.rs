@@ -189,6 +189,18 @@ struct Checkpoints<'a> {
     scene_text: &'a str,
 }
 
+impl Checkpoints<'_> {
+    /// Whether a checkpoint is due: always when stopping, else once `every` has passed since
+    /// `last` (which is then reset).
+    fn due(&self, last: &mut Instant, stopping: bool) -> bool {
+        let due = stopping || last.elapsed() >= self.every;
+        if due {
+            *last = Instant::now();
+        }
+        due
+    }
+}
+
 fn generate(
     spec: &BedSpec,
     key: &str,
@@ -330,16 +342,14 @@ fn relax_bed(
     let mut last_save = Instant::now();
     let mut save = |sim: &Simulation, taken: u64, stopping: bool| -> Result<()> {
         let Some(c) = ck else { return Ok(()) };
-        if !stopping && last_save.elapsed() < c.every {
+        if !c.due(&mut last_save, stopping) {
             return Ok(());
         }
         let mut tt = t;
         tt.relax_s = relax_s0 + t2.elapsed().as_secs_f64();
         tt.relax_steps = taken;
         tt.relax_bead_steps = taken * spec.count as u64;
-        resume::save_relax(c.dir, c.key, &tt, sim, taken, c.scene_text)?;
-        last_save = Instant::now();
-        Ok(())
+        resume::save_relax(c.dir, c.key, &tt, sim, taken, c.scene_text)
     };
     let progress = opts.progress.as_deref();
     let stop = opts.stop.as_deref();
@@ -401,15 +411,13 @@ fn unload_bed(
                     stopping: bool|
      -> Result<()> {
         let Some(c) = ck else { return Ok(()) };
-        if !stopping && last_save.elapsed() < c.every {
+        if !c.due(&mut last_save, stopping) {
             return Ok(());
         }
         let mut tt = t;
         tt.unload_s = unload_s0 + t3.elapsed().as_secs_f64();
         tt.unload_bead_steps = s.steps * beads;
-        resume::save_unload(c.dir, c.key, &tt, s.state(), at, soft)?;
-        last_save = Instant::now();
-        Ok(())
+        resume::save_unload(c.dir, c.key, &tt, s.state(), at, soft)
     };
     let ctl = unload::Control {
         from: at,
